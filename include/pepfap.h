@@ -1,0 +1,232 @@
+/*
+ * pepfap — Partial Expression Parameters (PEP) to MPEG-4 Facial Animation Parameters (FAP),
+ * for firmware. C99, no heap, no floating point, no stdio, no global mutable data.
+ *
+ * One header for users: it includes the codec (pepfap_fba.h) and servo (pepfap_servo.h) parts.
+ *
+ * ---------------------------------------------------------------------------------------------
+ * Fixed-point formats (one per quantity)
+ * ---------------------------------------------------------------------------------------------
+ *  pepfap_q14_t  int16_t, Q1.14: 1.0 == PEPFAP_Q14_ONE == 16384, exact; range [-16384, +16384].
+ *                Used for PEP values, alpha coefficients, coupling coefficients, expression
+ *                intensities and blend weights. Values outside [-1, +1] are clamped (see below).
+ *  FAP value     int32_t, integer FAP units (FAPU, or 1e-5 rad for rotations). The 16-bit
+ *                tables of key-FAP extremes are in FAP units too.
+ *  Products      q14 x q14 and q14 x FAP are formed in int32_t and rounded to nearest, ties away
+ *                from zero: round(a*b / 16384). Shifts are never applied to negative numbers
+ *                (implementation-defined in C99); magnitudes are shifted and the sign restored.
+ *  Saturation    every FAP sum saturates at the FAP's limits (pepfap_fap_limits()); every coupled
+ *                PEP saturates at [-1, +1].
+ *
+ * Everything is correct with a 16-bit `int` (AVR): all intermediate products are int32_t.
+ *
+ * ---------------------------------------------------------------------------------------------
+ * Return values
+ * ---------------------------------------------------------------------------------------------
+ *  ret <  0  error: nothing was written to the outputs (unless the function says otherwise).
+ *  ret == 0  PEPFAP_OK.
+ *  ret >  0  a result that is not an error: the outputs are valid (e.g. PEPFAP_CLAMPED: an input
+ *            was outside its range and was clamped; PEPFAP_FRAME: the decoder produced a frame).
+ */
+#ifndef PEPFAP_H
+#define PEPFAP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(__GNUC__) || defined(__clang__)
+#define PEPFAP_CHECK __attribute__((warn_unused_result))
+#else
+#define PEPFAP_CHECK
+#endif
+
+/* ---- the one error / result enum ------------------------------------------------------------ */
+typedef enum {
+    /* results that carry valid output */
+    PEPFAP_OK = 0,
+    PEPFAP_CLAMPED = 1,         /* an input lay outside its range; it was clamped, output valid */
+    PEPFAP_FRAME = 2,           /* decoder: a complete frame was written to the output */
+    PEPFAP_NEED_INPUT = 3,      /* decoder: no complete frame yet, feed more bytes */
+    PEPFAP_END = 4,             /* decoder: end-of-stream code seen */
+
+    /* errors: outputs untouched */
+    PEPFAP_ERR_NULL = -1,       /* a required pointer was NULL */
+    PEPFAP_ERR_ARG = -2,        /* argument outside its domain: bad id, bad option, bad config */
+    PEPFAP_ERR_NOT_FOUND = -3,  /* no such name (expression, FAP, ...) */
+    PEPFAP_ERR_BUF_SMALL = -4,  /* output buffer too small; nothing was written */
+    PEPFAP_ERR_STATE = -5,      /* call out of sequence (e.g. frame before begin) */
+    PEPFAP_ERR_OVERFLOW = -6,   /* decoder input buffer full: a frame longer than it can hold */
+    PEPFAP_ERR_SYNTAX = -7,     /* bitstream: bad start code, reserved value, bad field */
+    PEPFAP_ERR_MARKER = -8,     /* bitstream: a marker bit was 0 */
+    PEPFAP_ERR_STUFFING = -9,   /* bitstream: 0 where a stuffing 1 must be */
+    PEPFAP_ERR_SYMBOL = -10,    /* bitstream: arithmetic-decoded symbol outside the model */
+    PEPFAP_ERR_TRUNCATED = -11, /* bitstream: frame cut short (next start code came too early) */
+    PEPFAP_ERR_NO_INTRA = -12,  /* bitstream: inter frame without a preceding intra frame */
+    PEPFAP_ERR_UNSUPPORTED = -13, /* bitstream: valid syntax we do not decode (DCT, BAP) */
+    PEPFAP_ERR_INTEGRITY = -14, /* bitstream: the frame's integrity check failed */
+    PEPFAP_ERR_VALUE = -15      /* a value outside the coded range could not be coded */
+} pepfap_err_t;
+
+/* A short constant English text for an error code (never NULL). */
+const char *pepfap_strerror(pepfap_err_t err);
+
+/* ---- fixed point ---------------------------------------------------------------------------- */
+typedef int16_t pepfap_q14_t;
+#define PEPFAP_Q14_ONE ((pepfap_q14_t)16384)
+/* Compile-time conversion of a decimal constant, e.g. PEPFAP_Q14(0.78). Host/constant use only:
+ * the library never evaluates it at run time. Rounds to nearest, ties away from zero. */
+#define PEPFAP_Q14(x) ((pepfap_q14_t)((x) >= 0 ? (x) * 16384.0 + 0.5 : (x) * 16384.0 - 0.5))
+
+/* ---- FAPs ----------------------------------------------------------------------------------- */
+#define PEPFAP_NUM_FAPS 68        /* FAP numbers 1..68; arrays are indexed by FAP number - 1 */
+#define PEPFAP_NUM_FAP_GROUPS 10
+#define PEPFAP_MASK_BYTES 9       /* 68 bits */
+
+/* FAP 1 (viseme), as in the bitstream and the .fap file. */
+typedef struct {
+    uint8_t select1, select2; /* 0..14 */
+    uint8_t blend;            /* 0..63 */
+    uint8_t def;              /* viseme_def bit */
+} pepfap_viseme_t;
+
+/* FAP 2 (expression), as in the bitstream and the .fap file. MPEG-4 select codes:
+ * 0 neutral, 1 joy, 2 sadness, 3 anger, 4 fear, 5 disgust, 6 surprise. */
+typedef struct {
+    uint8_t select1, intensity1; /* 0..6, 0..63 */
+    uint8_t select2, intensity2;
+    uint8_t init_face, def;      /* init_face and expression_def bits */
+} pepfap_expression_t;
+
+/* One frame of FAPs. value[n-1] is FAP n in FAP units; mask bit n-1 says FAP n is present.
+ * value[0] and value[1] are unused: FAP 1 and 2 live in .viseme / .expression. */
+typedef struct {
+    int32_t value[PEPFAP_NUM_FAPS];
+    uint8_t mask[PEPFAP_MASK_BYTES]; /* bit ((n-1) & 7) of mask[(n-1) >> 3] */
+    pepfap_viseme_t viseme;
+    pepfap_expression_t expression;
+} pepfap_fap_frame_t;
+
+/* Mask helpers; n is a FAP number 1..68 (out of range: no effect / returns 0). */
+void pepfap_fap_clear(pepfap_fap_frame_t *frame);           /* all zero, nothing masked */
+void pepfap_fap_set(pepfap_fap_frame_t *frame, unsigned n, int32_t value); /* value + mask bit */
+int pepfap_fap_is_set(const pepfap_fap_frame_t *frame, unsigned n);
+
+typedef enum {
+    PEPFAP_UNIT_NONE = 0, /* FAP 1, 2 */
+    PEPFAP_UNIT_IRISD,
+    PEPFAP_UNIT_ES,
+    PEPFAP_UNIT_ENS,
+    PEPFAP_UNIT_MNS,
+    PEPFAP_UNIT_MW,
+    PEPFAP_UNIT_AU        /* 1e-5 rad */
+} pepfap_unit_t;
+
+/* Per-FAP data of the MPEG-4 table (tables/fap_table.csv). Copied out so it can live in flash
+ * (PROGMEM on AVR). */
+typedef struct {
+    uint8_t group;           /* 1..10 */
+    uint8_t unit;            /* pepfap_unit_t */
+    uint8_t unidirectional;  /* 1: the FAP is never negative (open_jaw, thrust_jaw, lift cheek, tongue_roll) */
+    uint16_t qp;             /* quantiser scale, intra == inter */
+    uint16_t intra_range;    /* default intra symbol range magnitude, quantised units, multiple of 60 */
+    uint16_t inter_range;    /* default inter symbol range magnitude, quantised units */
+} pepfap_fap_info_t;
+
+pepfap_err_t pepfap_fap_info(unsigned n, pepfap_fap_info_t *out);
+/* Saturation limits of FAP n in FAP units, used by pep_to_fap(): +-(intra_range * qp), and
+ * min = 0 for unidirectional FAPs. */
+pepfap_err_t pepfap_fap_limits(unsigned n, int32_t *min, int32_t *max);
+
+/* Names for hosts (src/fap_names.c; firmware that does not call these does not link them). */
+const char *pepfap_fap_name(unsigned n);      /* "open_jaw"; NULL if n is out of range */
+const char *pepfap_fap_direction(unsigned n); /* "down", "up", "left", ... ; NULL if out of range */
+const char *pepfap_unit_name(pepfap_unit_t unit); /* "MNS", ... */
+/* FAP number for a name, 0 if none. */
+unsigned pepfap_fap_by_name(const char *name);
+
+/* ---- PEPs ----------------------------------------------------------------------------------- */
+/* The paper's 12 PEPs (Table 1), in the paper's order. The first six (brows, eyes) exist once per
+ * side. */
+typedef enum {
+    PEPFAP_PEP_1_1 = 0, /* brows raised (+) / lowered (-)                    key F33 */
+    PEPFAP_PEP_1_2,     /* brows knitted (+) / spread (-)                    key F37 */
+    PEPFAP_PEP_1_3,     /* inner ends up, outer down (+) / the reverse (-)   key F31 */
+    PEPFAP_PEP_2_1,     /* eyelids open (+) / closed (-)                     key F19 */
+    PEPFAP_PEP_2_2,     /* eyes look left (+) / right (-), face's own left   key F23 */
+    PEPFAP_PEP_2_3,     /* eyes look down (+) / up (-)                       key F25 */
+    PEPFAP_PEP_3_1,     /* lips part (+) / close (-)                         key F5  */
+    PEPFAP_PEP_3_2,     /* mouth corners up (+) / down (-)                   key F12 */
+    PEPFAP_PEP_3_3,     /* lips pushed forward (+) / drawn back (-)          key F16 */
+    PEPFAP_PEP_3_4,     /* corners pulled apart (+) / drawn in (-)           key F6  */
+    PEPFAP_PEP_4_1,     /* jaw down (+) / chin up (-)                        key F3  */
+    PEPFAP_PEP_4_2,     /* chin to the left (+) / right (-), face's own left key F15 */
+    PEPFAP_NUM_PEPS
+} pepfap_pep_id_t;
+
+#define PEPFAP_NUM_SIDED_PEPS 6 /* PEPs 1.1 .. 2.3 have a left and a right instance */
+
+/* One frame of PEPs. value[id] is the PEP; for the sided PEPs (id < 6) it is the left side, and
+ * with PEPFAP_SYMMETRY it drives both sides (right[] is then ignored). Without PEPFAP_SYMMETRY,
+ * right[id] drives the right side. */
+typedef struct {
+    pepfap_q14_t value[PEPFAP_NUM_PEPS];
+    pepfap_q14_t right[PEPFAP_NUM_SIDED_PEPS];
+} pepfap_pep_frame_t;
+
+/* Options of pep_to_fap() / pepfap_pep_couple(). */
+#define PEPFAP_SYMMETRY 0x1u         /* Table 3 / eq. 3: left value drives both sides */
+#define PEPFAP_COUPLING 0x2u         /* Table 3 / eq. 4: primary-secondary coupling */
+#define PEPFAP_DEFAULT_OPTIONS (PEPFAP_SYMMETRY | PEPFAP_COUPLING)
+
+/* Applies symmetry and coupling: out holds the PEPs that drive the FAP mapping (with
+ * PEPFAP_SYMMETRY, out->right[] == out->value[] for the sided PEPs). in and out may alias.
+ * Inputs outside [-1, +1] are clamped and PEPFAP_CLAMPED is returned. Unknown option bits:
+ * PEPFAP_ERR_ARG. */
+PEPFAP_CHECK pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options,
+                                            pepfap_pep_frame_t *out);
+
+/* The per-frame entry point: coupling (eq. 3, 4) then mapping (eq. 1, 2; Table 2). out gets the
+ * 40 PEP-driven FAPs masked (always the same set) and every other FAP zero and unmasked. */
+PEPFAP_CHECK pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options,
+                                     pepfap_fap_frame_t *out);
+
+/* PEP labels for hosts: "1.1" .. "4.2", and a short English meaning. NULL if out of range. */
+const char *pepfap_pep_label(pepfap_pep_id_t id);
+const char *pepfap_pep_meaning(pepfap_pep_id_t id);
+
+/* ---- expressions (paper Table 4) -------------------------------------------------------------- */
+typedef enum {
+    PEPFAP_EXPR_NEUTRAL = 0,
+    PEPFAP_EXPR_JOY,
+    PEPFAP_EXPR_DISGUST,
+    PEPFAP_EXPR_ANGER,
+    PEPFAP_EXPR_SADNESS,
+    PEPFAP_EXPR_FEAR,
+    PEPFAP_EXPR_SURPRISE,
+    PEPFAP_EXPR_ANXIETY,
+    PEPFAP_NUM_EXPRESSIONS
+} pepfap_expr_id_t;
+
+/* The PEPs of expression id at intensity [0, 1] (both sides equal). */
+PEPFAP_CHECK pepfap_err_t pepfap_expression_pep(pepfap_expr_id_t id, pepfap_q14_t intensity,
+                                                pepfap_pep_frame_t *out);
+/* (1 - weight_b) * a + weight_b * b, all times intensity; weights in [0, 1]. */
+PEPFAP_CHECK pepfap_err_t pepfap_expression_blend(pepfap_expr_id_t a, pepfap_expr_id_t b,
+                                                  pepfap_q14_t weight_b, pepfap_q14_t intensity,
+                                                  pepfap_pep_frame_t *out);
+const char *pepfap_expression_name(pepfap_expr_id_t id); /* "joy"; NULL if out of range */
+/* Case-insensitive lookup of a name. */
+PEPFAP_CHECK pepfap_err_t pepfap_expression_find(const char *name, pepfap_expr_id_t *id);
+
+#ifdef __cplusplus
+}
+#endif
+
+#include "pepfap_fba.h"
+#include "pepfap_servo.h"
+
+#endif /* PEPFAP_H */

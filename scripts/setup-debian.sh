@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs everything pepfap's build, tests, cross builds and benchmarks use, from Debian's
+# packages. Run as root (or with sudo). Safe to run again.
+set -euo pipefail
+PKGS=(
+  build-essential make libcmocka-dev            # host build and unit tests
+  gcc-avr avr-libc simavr libsimavr-dev         # ATmega328P build and cycle counts
+  gcc-arm-none-eabi libnewlib-arm-none-eabi     # Cortex-M0+/M4 builds
+  qemu-user crossbuild-essential-i386 crossbuild-essential-s390x   # 32-bit and big-endian runs
+  clang lld libclang-rt-14-dev                  # fuzzer, WebAssembly
+  valgrind socat libxml2-utils librsvg2-bin     # callgrind, pty pairs, SVG checks, SVG -> PNG
+  chromium                                      # editor page test in a real browser
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  SUDO=; [ "$(id -u)" = 0 ] || SUDO=sudo
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+else
+  echo "setup: all packages present"
+fi

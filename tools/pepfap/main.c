@@ -1,0 +1,51 @@
+/* pepfap host tool: dispatches `pepfap COMMAND [ARGS]` to cmd_COMMAND(). */
+#include <stdio.h>
+#include <string.h>
+
+#include "cmds.h"
+
+typedef struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} command_t;
+
+static const command_t commands[] = {
+    {"fap", cmd_fap, "print the FAP frame for PEPs or a preset (.fap or --table)"},
+    {"encode", cmd_encode, "encode a .fap file to an MPEG-4 FBA stream"},
+    {"decode", cmd_decode, "decode an FBA stream to a .fap file"},
+    {"info", cmd_info, "print per-frame statistics of an FBA stream"},
+    {"listen", cmd_listen, "receive a live stream from a serial device or stdin"},
+    {"servo", cmd_servo, "turn a stream or .fap file into servo pulse widths"},
+    {"render", cmd_render, "draw the face as SVG, a contact sheet or an HTML animation"},
+    {"editor", cmd_editor, "write the interactive expression editor page"},
+};
+
+static void usage(FILE *out)
+{
+    size_t i;
+    fputs("usage: pepfap COMMAND [OPTIONS]\n"
+          "       pepfap COMMAND --help\n\n"
+          "Partial Expression Parameters to MPEG-4 facial animation.\n\ncommands:\n",
+          out);
+    for (i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        fprintf(out, "  %-8s %s\n", commands[i].name, commands[i].summary);
+}
+
+int main(int argc, char **argv)
+{
+    size_t i;
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "help") == 0) {
+        usage(stdout);
+        return 0;
+    }
+    for (i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(argv[1], commands[i].name) == 0)
+            return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "pepfap: unknown command '%s' (try 'pepfap --help')\n", argv[1]);
+    return 2;
+}
