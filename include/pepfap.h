@@ -227,6 +227,7 @@ PEPFAP_CHECK pepfap_err_t pepfap_expression_find(const char *name, pepfap_expr_i
 #endif
 
 #include "pepfap_fba.h"
+#include "pepfap_fbadec.h"
 #include "pepfap_servo.h"
 
 #endif /* PEPFAP_H */

@@ -1,0 +1,62 @@
+/*
+ * ASCII .fap files ("FAP file version 2.1"), host side.
+ *
+ * Reading is lenient (../shared/spec/fap-files-and-data.md, A.5): LF/CRLF/CR, blank and '#'
+ * lines anywhere, names with spaces or Windows paths, 68 or 69 mask tokens, float values (rounded
+ * to the nearest integer, ties away from zero), Greta's single-token FAP 1/2, frame numbers out of
+ * order or with gaps. Problems that do not stop the read are reported as warnings
+ * ("NAME:LINE: warning: ..."); errors stop it ("NAME:LINE: error: ...").
+ *
+ * Writing is strict (A.3), so that both Xface and Greta play the file: version 2.1, one token
+ * name, integer fps, exact count, frames 0..count-1, 68 mask tokens, FAP 1/2 never flagged,
+ * integer values, LF line ends, no comments, no trailing blank line.
+ */
+#ifndef PEPFAP_FAPFILE_H
+#define PEPFAP_FAPFILE_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "pepfap.h"
+
+/* What an unflagged FAP means in a frame that was read. */
+typedef enum {
+    FAPFILE_UNFLAGGED_ZERO = 0, /* as Xface plays it: 0 in that frame (default) */
+    FAPFILE_UNFLAGGED_HOLD = 1  /* as a bitstream decoder does: keeps the previous frame's value */
+} fapfile_unflagged_t;
+
+typedef struct {
+    char name[256];              /* header name field, as text (may hold spaces) */
+    double frame_rate;           /* header frame rate, as read (may be fractional) */
+    long header_count;           /* frame count stated in the header */
+    size_t count;                /* frames actually present: frames[0 .. count-1] */
+    pepfap_fap_frame_t *frames;  /* heap (host only); frame k is the record numbered k */
+    unsigned warnings;           /* number of warnings reported while reading */
+} fapfile_t;
+
+typedef struct {
+    fapfile_unflagged_t unflagged;
+    int clamp;        /* 1: clamp values to the FAP limits (pepfap_fap_limits) with a warning */
+    FILE *diag;       /* where warnings and errors go (NULL: silent) */
+    const char *name; /* name used in messages (e.g. the path); NULL: "<input>" */
+} fapfile_read_opts_t;
+
+void fapfile_read_opts_default(fapfile_read_opts_t *opts);
+
+/* Reads a whole .fap file from `in`. 0 on success, -1 on error (message sent to opts->diag).
+ * On success the caller owns out->frames and frees it with fapfile_free(). */
+int fapfile_read(FILE *in, const fapfile_read_opts_t *opts, fapfile_t *out);
+/* Opens path ("-" = stdin) and reads it. */
+int fapfile_load(const char *path, const fapfile_read_opts_t *opts, fapfile_t *out);
+void fapfile_free(fapfile_t *file);
+
+/* Writing, frame by frame (for streams of unknown length, write the frames to a temporary
+ * buffer or pass the final count). `name` is sanitised into one printable token. */
+int fapfile_write_header(FILE *out, const char *name, unsigned fps, size_t count);
+/* Writes one record: the mask line (68 tokens, FAP 1/2 always 0) and the value line. Values are
+ * clamped to the FAP limits. Returns 0, or -1 on an I/O error. */
+int fapfile_write_frame(FILE *out, size_t frame_number, const pepfap_fap_frame_t *frame);
+/* Header plus every frame of `file`. */
+int fapfile_write(FILE *out, const fapfile_t *file);
+
+#endif /* PEPFAP_FAPFILE_H */
