@@ -19,6 +19,10 @@
 
 #include "pepfap.h"
 
+/* Largest frame number the reader accepts (a bound on memory: about 29 MB of frames, i.e. more
+ * than an hour at 25 fps). A record numbered higher is an error. */
+#define FAPFILE_MAX_FRAME_NUMBER 99999L
+
 /* What an unflagged FAP means in a frame that was read. */
 typedef enum {
     FAPFILE_UNFLAGGED_ZERO = 0, /* as Xface plays it: 0 in that frame (default) */
@@ -26,37 +30,52 @@ typedef enum {
 } fapfile_unflagged_t;
 
 typedef struct {
-    char name[256];              /* header name field, as text (may hold spaces) */
-    double frame_rate;           /* header frame rate, as read (may be fractional) */
+    char name[256];              /* header name field, as text (may hold spaces); NUL-terminated */
+    double frame_rate;           /* header frame rate, as read (may be fractional; > 0) */
     long header_count;           /* frame count stated in the header */
-    size_t count;                /* frames actually present: frames[0 .. count-1] */
-    pepfap_fap_frame_t *frames;  /* heap (host only); frame k is the record numbered k */
+    size_t count;                /* frames[0 .. count-1]: highest frame number read + 1 */
+    size_t records;              /* records actually present (count minus gaps, plus duplicates) */
+    pepfap_fap_frame_t *frames;  /* heap (host only); frame k is the record numbered k. A frame no
+                                  * record fills has an empty mask (values: 0, or held). The mask
+                                  * of a frame is exactly what its record flagged; value[] of an
+                                  * unflagged FAP is 0 (UNFLAGGED_ZERO) or the previous frame's
+                                  * value (UNFLAGGED_HOLD; 0 before the first flag). */
     unsigned warnings;           /* number of warnings reported while reading */
 } fapfile_t;
 
 typedef struct {
     fapfile_unflagged_t unflagged;
-    int clamp;        /* 1: clamp values to the FAP limits (pepfap_fap_limits) with a warning */
+    int clamp;        /* 1: clamp values to the FAP limits (pepfap_fap_limits) with a warning;
+                       * 0: keep them as they are (values must still fit int32_t) */
     FILE *diag;       /* where warnings and errors go (NULL: silent) */
     const char *name; /* name used in messages (e.g. the path); NULL: "<input>" */
 } fapfile_read_opts_t;
 
+/* unflagged = ZERO, clamp = 1, diag = stderr, name = NULL. */
 void fapfile_read_opts_default(fapfile_read_opts_t *opts);
 
-/* Reads a whole .fap file from `in`. 0 on success, -1 on error (message sent to opts->diag).
+/* Reads a whole .fap file from `in`. 0 on success, -1 on error (message sent to opts->diag;
+ * *out is then empty: frames NULL, count 0). opts NULL: the defaults.
  * On success the caller owns out->frames and frees it with fapfile_free(). */
 int fapfile_read(FILE *in, const fapfile_read_opts_t *opts, fapfile_t *out);
-/* Opens path ("-" = stdin) and reads it. */
+/* Opens path ("-" = stdin) and reads it. opts->name NULL: the path is used in messages. */
 int fapfile_load(const char *path, const fapfile_read_opts_t *opts, fapfile_t *out);
+/* Frees out->frames and empties the struct (safe on an empty or already freed struct). */
 void fapfile_free(fapfile_t *file);
 
 /* Writing, frame by frame (for streams of unknown length, write the frames to a temporary
- * buffer or pass the final count). `name` is sanitised into one printable token. */
+ * buffer or pass the final count).
+ * `name` is sanitised into one printable token: every byte outside '!'..'~' and every '#'
+ * becomes '_', it is cut to 64 bytes, and NULL or "" gives "pepfap".
+ * fps must be >= 1 (0 returns -1 and writes nothing). */
 int fapfile_write_header(FILE *out, const char *name, unsigned fps, size_t count);
-/* Writes one record: the mask line (68 tokens, FAP 1/2 always 0) and the value line. Values are
- * clamped to the FAP limits. Returns 0, or -1 on an I/O error. */
+/* Writes one record: the mask line (68 tokens, FAP 1/2 always 0) and the value line. A low-level
+ * FAP is flagged when its mask bit is set OR its value is non-zero (A.3 rule 8: Xface plays an
+ * unflagged FAP as 0). FAP 1/2 (viseme, expression) are never written. Values are clamped to the
+ * FAP limits. Returns 0, or -1 on an I/O error (or a NULL argument). */
 int fapfile_write_frame(FILE *out, size_t frame_number, const pepfap_fap_frame_t *frame);
-/* Header plus every frame of `file`. */
+/* Header plus every frame of `file`, numbered 0..count-1. fps = frame_rate rounded to the
+ * nearest integer, at least 1. */
 int fapfile_write(FILE *out, const fapfile_t *file);
 
 #endif /* PEPFAP_FAPFILE_H */
