@@ -136,9 +136,583 @@ void fapfile_free(fapfile_t *file)
     empty_file(file);
 }
 
+/* The reader works on the whole input in memory: lines are spans of that buffer, tokens are spans
+ * of a line, and numbers are parsed from a bounded copy of one token (the buffer may hold any
+ * byte, NUL included). */
+
+#define READ_MAX_BYTES (256ul * 1024ul * 1024ul) /* refuse larger inputs */
+#define TOKEN_MAX 63                             /* longest numeric token accepted */
+#define WARNINGS_SHOWN 50                        /* later warnings are counted, not printed */
+
+typedef struct {
+    const char *p;
+    size_t len;
+} span_t;
+
+typedef struct {
+    const fapfile_read_opts_t *opts;
+    const char *name;
+    unsigned warnings;
+    const char *buf; /* whole input */
+    size_t size;
+    size_t pos;      /* start of the next physical line */
+    unsigned long line; /* number of the line last returned (1-based) */
+    /* Clamped low-level values, summarised per FAP at the end (one warning per FAP, not one per
+     * value: the Xface samples have dozens of slightly negative lift_cheek values). */
+    unsigned long clamped[PEPFAP_NUM_FAPS + 1];
+    unsigned long clamped_line[PEPFAP_NUM_FAPS + 1];
+    char clamped_first[PEPFAP_NUM_FAPS + 1][TOKEN_MAX + 1];
+} reader_t;
+
+static void report(reader_t *r, unsigned long line, const char *kind, const char *fmt, va_list ap)
+{
+    if (!r->opts->diag)
+        return;
+    if (line)
+        fprintf(r->opts->diag, "%s:%lu: %s: ", r->name, line, kind);
+    else
+        fprintf(r->opts->diag, "%s: %s: ", r->name, kind);
+    vfprintf(r->opts->diag, fmt, ap);
+    fputc('\n', r->opts->diag);
+}
+
+#if defined(__GNUC__) || defined(__clang__)
+#define PRINTF_LIKE(f, a) __attribute__((format(printf, f, a)))
+#else
+#define PRINTF_LIKE(f, a)
+#endif
+
+static void warn(reader_t *r, unsigned long line, const char *fmt, ...) PRINTF_LIKE(3, 4);
+static void fail(reader_t *r, unsigned long line, const char *fmt, ...) PRINTF_LIKE(3, 4);
+
+static void warn(reader_t *r, unsigned long line, const char *fmt, ...)
+{
+    va_list ap;
+    r->warnings++;
+    if (r->warnings > WARNINGS_SHOWN)
+        return;
+    va_start(ap, fmt);
+    report(r, line, "warning", fmt, ap);
+    va_end(ap);
+    if (r->warnings == WARNINGS_SHOWN && r->opts->diag)
+        fprintf(r->opts->diag, "%s: note: further warnings are counted but not shown\n", r->name);
+}
+
+static void fail(reader_t *r, unsigned long line, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    report(r, line, "error", fmt, ap);
+    va_end(ap);
+}
+
+/* Whole stream into one heap buffer. */
+static int slurp(FILE *in, reader_t *r, char **buf, size_t *size)
+{
+    size_t cap = 0, len = 0;
+    char *b = NULL;
+
+    for (;;) {
+        size_t got;
+        if (len == cap) {
+            size_t ncap = cap ? cap * 2u : 65536u;
+            char *nb;
+            if (cap >= READ_MAX_BYTES) {
+                free(b);
+                fail(r, 0, "input larger than %lu bytes", READ_MAX_BYTES);
+                return -1;
+            }
+            nb = realloc(b, ncap);
+            if (!nb) {
+                free(b);
+                fail(r, 0, "out of memory");
+                return -1;
+            }
+            b = nb;
+            cap = ncap;
+        }
+        got = fread(b + len, 1, cap - len, in);
+        len += got;
+        if (got == 0)
+            break;
+    }
+    if (ferror(in)) {
+        free(b);
+        fail(r, 0, "read error");
+        return -1;
+    }
+    *buf = b;
+    *size = len;
+    return 0;
+}
+
+static int is_blank(char c)
+{
+    return c == ' ' || c == '\t' || c == '\v' || c == '\f';
+}
+
+/* Next physical line (LF, CRLF or lone CR ends it). 0 at end of input. */
+static int next_physical_line(reader_t *r, span_t *line)
+{
+    size_t start = r->pos, end = r->pos;
+    if (start >= r->size)
+        return 0;
+    while (end < r->size && r->buf[end] != '\n' && r->buf[end] != '\r')
+        end++;
+    line->p = r->buf + start;
+    line->len = end - start;
+    if (end < r->size && r->buf[end] == '\r' && end + 1 < r->size && r->buf[end + 1] == '\n')
+        end++;
+    r->pos = end < r->size ? end + 1 : end;
+    r->line++;
+    return 1;
+}
+
+/* Next line that is neither blank nor a '#' comment. 0 at end of input. */
+static int next_line(reader_t *r, span_t *line)
+{
+    while (next_physical_line(r, line)) {
+        size_t i = 0;
+        while (i < line->len && is_blank(line->p[i]))
+            i++;
+        if (i < line->len && line->p[i] != '#')
+            return 1;
+    }
+    return 0;
+}
+
+/* Next whitespace-separated token of *rest (consumed from it). 0 if none is left. */
+static int next_token(span_t *rest, span_t *tok)
+{
+    size_t i = 0, j;
+    while (i < rest->len && is_blank(rest->p[i]))
+        i++;
+    if (i == rest->len)
+        return 0;
+    j = i;
+    while (j < rest->len && !is_blank(rest->p[j]))
+        j++;
+    tok->p = rest->p + i;
+    tok->len = j - i;
+    rest->p += j;
+    rest->len -= j;
+    return 1;
+}
+
+static size_t count_tokens(span_t s)
+{
+    span_t t;
+    size_t n = 0;
+    while (next_token(&s, &t))
+        n++;
+    return n;
+}
+
+/* The token as a C string for messages and strto*: cut to TOKEN_MAX bytes, 0 if it was longer. */
+static int token_text(span_t tok, char text[TOKEN_MAX + 1])
+{
+    size_t n = tok.len < TOKEN_MAX ? tok.len : TOKEN_MAX;
+    memcpy(text, tok.p, n);
+    text[n] = '\0';
+    return tok.len <= TOKEN_MAX && memchr(tok.p, '\0', tok.len) == NULL;
+}
+
+/* A decimal integer (optional sign); 0 on failure. */
+static int parse_long(span_t tok, long *v)
+{
+    char text[TOKEN_MAX + 1], *end;
+    if (!token_text(tok, text))
+        return 0;
+    errno = 0;
+    *v = strtol(text, &end, 10);
+    return end != text && *end == '\0' && errno == 0;
+}
+
+/* Any strtod number (integers, decimals, exponents); 0 on failure. NaN and inf pass: the caller
+ * rejects them with its own message. */
+static int parse_double(span_t tok, double *v)
+{
+    char text[TOKEN_MAX + 1], *end;
+    if (!token_text(tok, text))
+        return 0;
+    *v = strtod(text, &end);
+    return end != text && *end == '\0';
+}
+
+/* A quoted, bounded form of a token for messages. */
+static const char *shown(span_t tok, char text[TOKEN_MAX + 1])
+{
+    size_t i;
+    token_text(tok, text);
+    for (i = 0; text[i]; i++)
+        if ((unsigned char)text[i] < ' ' || (unsigned char)text[i] > '~')
+            text[i] = '?';
+    return text;
+}
+
+static int parse_header(reader_t *r, span_t line, fapfile_t *out)
+{
+    span_t rest = line, tok, first, rate, count, name;
+    size_t ntok = count_tokens(line), i;
+    char text[TOKEN_MAX + 1];
+    double version;
+    long n;
+
+    if (ntok < 4) {
+        fail(r, r->line, "header has %zu fields; expected 'version name frame_rate frame_count'",
+             ntok);
+        return -1;
+    }
+    next_token(&rest, &first);
+    if (!parse_double(first, &version) || !isfinite(version)) {
+        fail(r, r->line, "header version '%s' is not a number", shown(first, text));
+        return -1;
+    }
+    if (fabs(version - 2.0) > 1e-9 && fabs(version - 2.1) > 1e-9 && fabs(version - 2.2) > 1e-9)
+        warn(r, r->line, "unknown .fap version '%s' (2.0, 2.1, 2.2 are known); reading on",
+             shown(first, text));
+    name = rest; /* from after the version to the frame rate */
+    for (i = 1; i < ntok - 2; i++)
+        next_token(&rest, &tok);
+    next_token(&rest, &rate);
+    next_token(&rest, &count);
+    name.len = (size_t)(rate.p - name.p);
+    while (name.len && is_blank(name.p[0])) {
+        name.p++;
+        name.len--;
+    }
+    while (name.len && is_blank(name.p[name.len - 1]))
+        name.len--;
+    if (name.len >= sizeof out->name) {
+        warn(r, r->line, "name of %zu bytes cut to %zu", name.len, sizeof out->name - 1);
+        name.len = sizeof out->name - 1;
+    }
+    memcpy(out->name, name.p, name.len);
+    out->name[name.len] = '\0';
+
+    if (!parse_double(rate, &out->frame_rate) || !isfinite(out->frame_rate) ||
+        out->frame_rate <= 0.0) {
+        fail(r, r->line, "header frame rate '%s' is not a positive number", shown(rate, text));
+        return -1;
+    }
+    if (!parse_long(count, &n) || n < 0) {
+        fail(r, r->line, "header frame count '%s' is not a non-negative integer",
+             shown(count, text));
+        return -1;
+    }
+    out->header_count = n;
+    return 0;
+}
+
+/* Mask line -> flags[1..68] (0/1). 69 tokens: the 69th (Greta's spare slot) is ignored. */
+static int parse_mask(reader_t *r, span_t line, unsigned char flags[PEPFAP_NUM_FAPS + 1])
+{
+    size_t ntok = count_tokens(line);
+    span_t tok;
+    unsigned n;
+    char text[TOKEN_MAX + 1];
+
+    if (ntok != 68 && ntok != 69) {
+        fail(r, r->line, "mask line has %zu tokens; expected 68 (or 69)", ntok);
+        return -1;
+    }
+    for (n = 1; n <= PEPFAP_NUM_FAPS; n++) {
+        long v;
+        next_token(&line, &tok);
+        if (!parse_long(tok, &v) || (v != 0 && v != 1)) {
+            fail(r, r->line, "mask token %u (FAP %u) is '%s', not 0 or 1", n, n,
+                 shown(tok, text));
+            return -1;
+        }
+        flags[n] = (unsigned char)v;
+    }
+    return 0;
+}
+
+/* One FAP 1/2 sub-value, an integer in lo..hi (floats are rounded; outside: clamped, warned). */
+static int parse_small(reader_t *r, span_t tok, const char *what, long lo, long hi, uint8_t *out)
+{
+    char text[TOKEN_MAX + 1];
+    double d;
+    if (!parse_double(tok, &d) || !isfinite(d)) {
+        fail(r, r->line, "%s '%s' is not a finite number", what, shown(tok, text));
+        return -1;
+    }
+    d = round(d);
+    if (d < (double)lo || d > (double)hi) {
+        warn(r, r->line, "%s %s outside %ld..%ld, clamped", what, shown(tok, text), lo, hi);
+        d = d < (double)lo ? (double)lo : (double)hi;
+    }
+    *out = (uint8_t)(long)d;
+    return 0;
+}
+
+static int parse_viseme(reader_t *r, span_t *rest, int single, pepfap_viseme_t *v)
+{
+    static const char *const what[4] = {"viseme_select1", "viseme_select2", "viseme_blend",
+                                        "viseme_def"};
+    static const long hi[4] = {14, 14, 63, 1};
+    uint8_t *field[4];
+    span_t tok;
+    int i;
+    field[0] = &v->select1;
+    field[1] = &v->select2;
+    field[2] = &v->blend;
+    field[3] = &v->def;
+    for (i = 0; i < (single ? 1 : 4); i++) {
+        next_token(rest, &tok);
+        if (parse_small(r, tok, what[i], 0, hi[i], field[i]) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+static int parse_expression(reader_t *r, span_t *rest, int single, pepfap_expression_t *e)
+{
+    static const char *const what[6] = {"expression_select1", "expression_intensity1",
+                                        "expression_select2", "expression_intensity2",
+                                        "init_face", "expression_def"};
+    static const long hi[6] = {6, 63, 6, 63, 1, 1};
+    uint8_t *field[6];
+    span_t tok;
+    int i;
+    field[0] = &e->select1;
+    field[1] = &e->intensity1;
+    field[2] = &e->select2;
+    field[3] = &e->intensity2;
+    field[4] = &e->init_face;
+    field[5] = &e->def;
+    for (i = 0; i < (single ? 1 : 6); i++) {
+        next_token(rest, &tok);
+        if (parse_small(r, tok, what[i], 0, hi[i], field[i]) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* One low-level FAP value: rounded to nearest, ties away from zero (C99 round()). */
+static int parse_fap_value(reader_t *r, span_t tok, unsigned n, int32_t *out)
+{
+    char text[TOKEN_MAX + 1];
+    double d;
+    if (!parse_double(tok, &d)) {
+        fail(r, r->line, "FAP %u value '%s' is not a number", n, shown(tok, text));
+        return -1;
+    }
+    if (!isfinite(d)) {
+        fail(r, r->line, "FAP %u value '%s' is not finite", n, shown(tok, text));
+        return -1;
+    }
+    d = round(d);
+    if (r->opts->clamp) {
+        int32_t lo, hi;
+        fap_limits(n, &lo, &hi);
+        if (d < (double)lo || d > (double)hi) {
+            if (r->clamped[n]++ == 0) {
+                r->clamped_line[n] = r->line;
+                shown(tok, r->clamped_first[n]);
+            }
+            d = d < (double)lo ? (double)lo : (double)hi;
+        }
+    } else if (d < -2147483647.0 || d > 2147483647.0) {
+        fail(r, r->line, "FAP %u value '%s' does not fit 32 bits", n, shown(tok, text));
+        return -1;
+    }
+    *out = (int32_t)d;
+    return 0;
+}
+
+/* Value line of one record, with the flags of its mask line. */
+static int parse_values(reader_t *r, span_t line, const unsigned char flags[PEPFAP_NUM_FAPS + 1],
+                        long *frame_number, pepfap_fap_frame_t *rec)
+{
+    span_t rest = line, tok;
+    size_t c = count_tokens(line) - 1u, low = 0, standard, single;
+    unsigned n;
+    char text[TOKEN_MAX + 1];
+    int greta;
+
+    next_token(&rest, &tok);
+    if (!parse_long(tok, frame_number) || *frame_number < 0) {
+        fail(r, r->line, "frame number '%s' is not a non-negative integer", shown(tok, text));
+        return -1;
+    }
+    if (*frame_number > FAPFILE_MAX_FRAME_NUMBER) {
+        fail(r, r->line, "frame number %ld is above the limit %ld", *frame_number,
+             FAPFILE_MAX_FRAME_NUMBER);
+        return -1;
+    }
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
+        low += flags[n];
+    standard = low + 4u * flags[1] + 6u * flags[2];
+    single = low + flags[1] + flags[2];
+    if (c != standard && c != single) {
+        if (standard == single)
+            fail(r, r->line, "value line has %zu values after the frame number; its mask flags "
+                 "%zu FAPs", c, low);
+        else
+            fail(r, r->line, "value line has %zu values after the frame number; its mask expects "
+                 "%zu (FAP 1 as 4 and FAP 2 as 6 values) or %zu (one value each)", c, standard,
+                 single);
+        return -1;
+    }
+    greta = c != standard;
+    pepfap_fap_clear(rec);
+    for (n = 1; n <= PEPFAP_NUM_FAPS; n++) {
+        if (!flags[n])
+            continue;
+        if (n == 1) {
+            if (parse_viseme(r, &rest, greta, &rec->viseme) != 0)
+                return -1;
+            pepfap_fap_set(rec, 1, 0);
+        } else if (n == 2) {
+            if (parse_expression(r, &rest, greta, &rec->expression) != 0)
+                return -1;
+            pepfap_fap_set(rec, 2, 0);
+        } else {
+            int32_t v;
+            next_token(&rest, &tok);
+            if (parse_fap_value(r, tok, n, &v) != 0)
+                return -1;
+            pepfap_fap_set(rec, n, v);
+        }
+    }
+    return 0;
+}
+
+/* Frames and the line of the record that filled each (0: none), grown as numbers come in. */
+typedef struct {
+    pepfap_fap_frame_t *frames;
+    unsigned long *line_of;
+    size_t cap;
+    size_t count;
+} frame_store_t;
+
+static int store_reserve(reader_t *r, frame_store_t *s, size_t need)
+{
+    size_t ncap;
+    pepfap_fap_frame_t *nf;
+    unsigned long *nl;
+    if (need <= s->cap)
+        return 0;
+    ncap = s->cap ? s->cap : 64u;
+    while (ncap < need)
+        ncap *= 2u;
+    nf = realloc(s->frames, ncap * sizeof *nf);
+    if (nf)
+        s->frames = nf;
+    nl = realloc(s->line_of, ncap * sizeof *nl);
+    if (nl)
+        s->line_of = nl;
+    if (!nf || !nl) {
+        fail(r, r->line, "out of memory");
+        return -1;
+    }
+    memset(s->frames + s->cap, 0, (ncap - s->cap) * sizeof *nf);
+    memset(s->line_of + s->cap, 0, (ncap - s->cap) * sizeof *nl);
+    s->cap = ncap;
+    return 0;
+}
+
+static int read_records(reader_t *r, fapfile_t *out, frame_store_t *s)
+{
+    unsigned char flags[PEPFAP_NUM_FAPS + 1];
+    span_t line;
+    pepfap_fap_frame_t rec;
+
+    while (next_line(r, &line)) {
+        unsigned long mask_line = r->line;
+        long fn;
+        size_t k;
+        if (parse_mask(r, line, flags) != 0)
+            return -1;
+        if (!next_line(r, &line)) {
+            fail(r, mask_line, "mask line without a value line at the end of the file");
+            return -1;
+        }
+        if (parse_values(r, line, flags, &fn, &rec) != 0)
+            return -1;
+        k = (size_t)fn;
+        if (store_reserve(r, s, k + 1u) != 0)
+            return -1;
+        if (s->line_of[k])
+            warn(r, r->line, "frame %ld was already given at line %lu; this record replaces it",
+                 fn, s->line_of[k]);
+        s->frames[k] = rec;
+        s->line_of[k] = r->line;
+        if (k + 1u > s->count)
+            s->count = k + 1u;
+        out->records++;
+    }
+    return 0;
+}
+
+/* Gaps, header count, and the meaning of unflagged FAPs. */
+static void finish(reader_t *r, fapfile_t *out, frame_store_t *s, unsigned long header_line)
+{
+    size_t k, gap_start = 0;
+    int in_gap = 0;
+    unsigned n;
+
+    for (k = 0; k < s->count; k++) {
+        if (!s->line_of[k]) {
+            if (!in_gap)
+                gap_start = k;
+            in_gap = 1;
+        } else if (in_gap) {
+            if (gap_start + 1u == k)
+                warn(r, s->line_of[k], "frame %zu has no record (it stays empty)", gap_start);
+            else
+                warn(r, s->line_of[k], "frames %zu..%zu have no record (they stay empty)",
+                     gap_start, k - 1u);
+            in_gap = 0;
+        }
+    }
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        int32_t lo, hi;
+        if (!r->clamped[n])
+            continue;
+        fap_limits(n, &lo, &hi);
+        warn(r, r->clamped_line[n], "FAP %u: %lu value%s outside %ld..%ld clamped (first: %s)", n,
+             r->clamped[n], r->clamped[n] == 1 ? "" : "s", (long)lo, (long)hi,
+             r->clamped_first[n]);
+    }
+    /* Xface pre-allocates header_count frames and indexes them by frame number unchecked. */
+    if ((unsigned long)out->header_count != out->records ||
+        (unsigned long)out->header_count != s->count)
+        warn(r, header_line, "header says %ld frames; the file has %zu records for frames 0..%ld",
+             out->header_count, out->records, (long)s->count - 1);
+
+    if (r->opts->unflagged == FAPFILE_UNFLAGGED_HOLD) {
+        for (k = 1; k < s->count; k++) {
+            pepfap_fap_frame_t *f = &s->frames[k];
+            const pepfap_fap_frame_t *prev = &s->frames[k - 1u];
+            if (!pepfap_fap_is_set(f, 1))
+                f->viseme = prev->viseme;
+            if (!pepfap_fap_is_set(f, 2))
+                f->expression = prev->expression;
+            for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
+                if (!pepfap_fap_is_set(f, n))
+                    f->value[n - 1u] = prev->value[n - 1u];
+        }
+    }
+    out->count = s->count;
+    out->frames = s->count ? s->frames : NULL;
+    if (!s->count)
+        free(s->frames);
+    s->frames = NULL;
+}
+
 int fapfile_read(FILE *in, const fapfile_read_opts_t *opts, fapfile_t *out)
 {
     fapfile_read_opts_t defaults;
+    reader_t r;
+    frame_store_t store;
+    char *buf = NULL;
+    size_t size = 0;
+    span_t line;
+    unsigned long header_line;
+    int rc = -1;
 
     if (!out)
         return -1;
@@ -147,13 +721,40 @@ int fapfile_read(FILE *in, const fapfile_read_opts_t *opts, fapfile_t *out)
         fapfile_read_opts_default(&defaults);
         opts = &defaults;
     }
-    if (!in)
+    memset(&r, 0, sizeof r);
+    memset(&store, 0, sizeof store);
+    r.opts = opts;
+    r.name = opts->name ? opts->name : "<input>";
+    if (!in) {
+        fail(&r, 0, "no input stream");
         return -1;
-    /* The lenient reader lands in the next commit. */
-    if (opts->diag)
-        fprintf(opts->diag, "%s: error: .fap reading is not implemented yet\n",
-                opts->name ? opts->name : "<input>");
-    return -1;
+    }
+    if (slurp(in, &r, &buf, &size) != 0)
+        return -1;
+    r.buf = buf;
+    r.size = size;
+    if (size >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0) {
+        warn(&r, 1, "UTF-8 byte-order mark skipped");
+        r.pos = 3;
+    }
+    if (!next_line(&r, &line)) {
+        fail(&r, r.line, "no header line (empty file)");
+        goto done;
+    }
+    header_line = r.line;
+    if (parse_header(&r, line, out) != 0 || read_records(&r, out, &store) != 0)
+        goto done;
+    finish(&r, out, &store, header_line);
+    rc = 0;
+done:
+    free(buf);
+    free(store.line_of);
+    if (rc != 0) {
+        free(store.frames);
+        empty_file(out);
+    }
+    out->warnings = r.warnings;
+    return rc;
 }
 
 int fapfile_load(const char *path, const fapfile_read_opts_t *opts, fapfile_t *out)
