@@ -1,8 +1,30 @@
 /*
  * pepfap — FAP frames to servo pulse widths, with limits, slew-rate limits and a relax state.
- * Allocation-free. Include pepfap.h, not this.
+ * Allocation-free, no floating point. Include pepfap.h, not this.
  *
- * DRAFT CONTRACT: owned by the servo module; filled in there.
+ * A servo map is const data (it can live in flash): one pepfap_servo_channel_t per actuator and a
+ * pepfap_servo_map_t that lists them. The caller owns a pepfap_servo_t with the moving state and
+ * calls pepfap_servo_update() once per frame period:
+ *
+ *   drive   d = sum over the terms of round(FAP value * weight / 16384)   (FAP units; an unmasked
+ *               FAP counts as 0, as Xface plays a .fap file; values are saturated at +-2^20 first)
+ *   offset  o = round(d * gain_q16 / 65536) microseconds, saturated at +-PEPFAP_SERVO_SPAN_US
+ *   target  t = neutral_us + o            (direction -1: neutral_us - o)
+ *   clamp   t into [min_us, max_us]       (PEPFAP_CLAMPED is returned; the clamped value is used)
+ *   slew    pulse moves toward t by at most slew_us per frame (slew_us == 0: no limit)
+ *
+ * Relax: every call with frame == NULL is a frame period without a valid frame (lost, corrupted,
+ * not arrived). Such a call never moves toward a new target. After relax_after of them in a row
+ * the servos ease to neutral (at most relax_slew_us per frame, and never faster than a channel's
+ * own slew_us), and once every channel sits at neutral the outputs are switched off (pulse 0 =
+ * no pulses, the servo goes limp). The next valid frame starts from neutral, where the relax left
+ * the horns, with the slew limits applying from there. Before the first valid frame the state is
+ * OFF with every channel at neutral.
+ *
+ * PCA9685 (16-channel 12-bit PWM, I2C): helpers that produce the register bytes a firmware sends
+ * as I2C write transactions (address, then the bytes; the first byte is the register). 50 Hz with
+ * the 25 MHz internal oscillator: PRESCALE = round(25e6 / (4096 * 50)) - 1 = 121; one tick is
+ * 20000 us / 4096 = 4.8828 us.
  */
 #ifndef PEPFAP_SERVO_H
 #define PEPFAP_SERVO_H
@@ -12,6 +34,91 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+#define PEPFAP_SERVO_MAX_TERMS 3     /* FAPs per actuator */
+#define PEPFAP_SERVO_MAX_CHANNELS 16 /* one PCA9685 */
+#define PEPFAP_SERVO_SPAN_US 4000    /* |offset| saturates here; wider than any hobby servo */
+#define PEPFAP_SERVO_MAX_PULSE_US 3000u /* min/neutral/max must lie in [1, 3000] */
+
+typedef struct {
+    uint8_t fap;         /* FAP number 3..68; 0 ends the list (later terms are ignored) */
+    pepfap_q14_t weight; /* Q14 weight of this FAP, [-1, +1] */
+} pepfap_servo_term_t;
+
+typedef struct {
+    const char *name;                               /* "jaw"; for hosts, may be NULL */
+    pepfap_servo_term_t term[PEPFAP_SERVO_MAX_TERMS];
+    uint16_t neutral_us, min_us, max_us;            /* min_us <= neutral_us <= max_us */
+    int8_t direction;                               /* +1 or -1 (mirrored mounting) */
+    uint32_t gain_q16;                              /* microseconds per FAP unit, Q16, <= 2^24 */
+    uint16_t slew_us;                               /* largest change per frame; 0 = unlimited */
+} pepfap_servo_channel_t;
+
+typedef struct {
+    const pepfap_servo_channel_t *channel; /* count entries */
+    uint8_t count;                         /* 1..PEPFAP_SERVO_MAX_CHANNELS */
+    uint16_t relax_after;                  /* frame periods without a valid frame before relaxing, >= 1 */
+    uint16_t relax_slew_us;                /* step toward neutral per frame while relaxing, >= 1 */
+} pepfap_servo_map_t;
+
+typedef enum {
+    PEPFAP_SERVO_OFF = 0,      /* no pulses; horns rest at neutral */
+    PEPFAP_SERVO_ACTIVE = 1,   /* following valid frames (or holding through a short gap) */
+    PEPFAP_SERVO_RELAXING = 2  /* easing to neutral after relax_after missing frames */
+} pepfap_servo_state_t;
+
+typedef struct {
+    const pepfap_servo_map_t *map;
+    uint16_t pulse_us[PEPFAP_SERVO_MAX_CHANNELS]; /* position commanded (kept while OFF) */
+    uint16_t missed;                              /* frame periods since the last valid frame */
+    uint8_t state;                                /* pepfap_servo_state_t */
+} pepfap_servo_t;
+
+/* Checks the map (PEPFAP_ERR_ARG if a channel breaks the rules above) and starts OFF at neutral. */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_init(pepfap_servo_t *servo, const pepfap_servo_map_t *map);
+
+/* One frame period. frame == NULL: no valid frame in this period. Returns PEPFAP_OK, or
+ * PEPFAP_CLAMPED when a channel's target lay outside [min_us, max_us]. */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t *frame);
+
+/* Pulse width to send on channel ch: 0 when the outputs are off or ch is out of range. */
+uint16_t pepfap_servo_pulse(const pepfap_servo_t *servo, unsigned ch);
+
+/* The unlimited, unclamped-by-slew target of one channel for a frame (clamped to min/max);
+ * *clamped (may be NULL) is set to 1 if the clamp acted. For tools and tests. */
+uint16_t pepfap_servo_target(const pepfap_servo_channel_t *channel, const pepfap_fap_frame_t *frame,
+                             int *clamped);
+
+/* The example hobby face: 9 servos on PCA9685 channels 0..8, in this order: jaw, left brow,
+ * right brow, left upper lid, right upper lid, eye yaw, eye pitch, left mouth corner, right mouth
+ * corner. 25 fps: relax after 25 missing frames (1 s). */
+#define PEPFAP_SERVO_FACE_CHANNELS 9
+extern const pepfap_servo_map_t pepfap_servo_hobby_face;
+
+/* ---- PCA9685 ---------------------------------------------------------------------------------- */
+#define PEPFAP_PCA9685_ADDR 0x40u     /* 7-bit I2C address with A0..A5 low */
+#define PEPFAP_PCA9685_MODE1 0x00u
+#define PEPFAP_PCA9685_MODE2 0x01u
+#define PEPFAP_PCA9685_LED0_ON_L 0x06u /* LEDn_ON_L = 0x06 + 4n, then ON_H, OFF_L, OFF_H */
+#define PEPFAP_PCA9685_PRESCALE 0xFEu
+#define PEPFAP_PCA9685_PRESCALE_50HZ 121u
+#define PEPFAP_PCA9685_INIT_WRITES 5   /* transactions of pepfap_pca9685_init_write() */
+
+/* Pulse width in microseconds to 12-bit OFF ticks at 50 Hz: round(us * 4096 / 20000), at most
+ * 4095. */
+uint16_t pepfap_pca9685_ticks(uint16_t us);
+
+/* Transaction i (0 .. PEPFAP_PCA9685_INIT_WRITES-1) of the power-up sequence: MODE1 = SLEEP,
+ * PRESCALE = 121, MODE2 = OUTDRV, MODE1 = AI|ALLCALL (wake; wait 500 us after this one),
+ * MODE1 = RESTART|AI|ALLCALL. Writes 2 bytes (register, value) to buf; returns the byte count, or
+ * 0 if i is out of range or size < 2. */
+size_t pepfap_pca9685_init_write(unsigned i, uint8_t *buf, size_t size);
+
+/* One auto-increment write that sets channels 0..count-1 from the servo state: register
+ * LED0_ON_L, then per channel ON_L ON_H OFF_L OFF_H with ON = 0 and OFF = ticks, or OFF_H =
+ * 0x10 (full off) when the pulse is 0. 1 + 4 * count bytes; returns the byte count, or 0 if the
+ * buffer is too small. */
+size_t pepfap_pca9685_frame_write(const pepfap_servo_t *servo, uint8_t *buf, size_t size);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,236 @@
+/* FAP frames to servo pulse widths: weighted sums, gain, clamping, slew limits, relax; PCA9685
+ * register bytes. The formulas are in pepfap_servo.h. */
+#include <string.h>
+
+#include "pepfap.h"
+
+#define FAP_SATURATION 1048576L /* 2^20: above every FAP's coding range (largest 552960) */
+
+static uint32_t magnitude(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uint32_t)v; }
+
+/* round(v * w / 16384), ties away from zero, with |v| first saturated at 2^20. The product is
+ * split so that no intermediate exceeds 2^28: v = hi * 2^14 + lo. */
+static int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
+{
+    uint32_t mv = magnitude(v), mw = magnitude((int32_t)w), r;
+    if (mv > (uint32_t)FAP_SATURATION)
+        mv = (uint32_t)FAP_SATURATION;
+    r = (mv >> 14) * mw + (((mv & 0x3FFFu) * mw + 8192u) >> 14);
+    return ((v < 0) != (w < 0)) ? -(int32_t)r : (int32_t)r;
+}
+
+/* round(d * gain / 65536) microseconds, saturated at +-PEPFAP_SERVO_SPAN_US. */
+static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
+{
+    uint32_t md = magnitude(d), r;
+    if (gain_q16 == 0u)
+        return 0;
+    /* md * gain must stay below 2^31: beyond (SPAN << 16) / gain the result saturates anyway. */
+    if (md > ((uint32_t)PEPFAP_SERVO_SPAN_US << 16) / gain_q16)
+        r = PEPFAP_SERVO_SPAN_US;
+    else {
+        r = (md * gain_q16 + 32768u) >> 16;
+        if (r > PEPFAP_SERVO_SPAN_US)
+            r = PEPFAP_SERVO_SPAN_US;
+    }
+    return d < 0 ? -(int32_t)r : (int32_t)r;
+}
+
+uint16_t pepfap_servo_target(const pepfap_servo_channel_t *ch, const pepfap_fap_frame_t *frame,
+                             int *clamped)
+{
+    int32_t drive = 0, t;
+    unsigned i;
+    if (clamped)
+        *clamped = 0;
+    if (!ch)
+        return 0;
+    if (!frame)
+        return ch->neutral_us;
+    for (i = 0; i < PEPFAP_SERVO_MAX_TERMS && ch->term[i].fap != 0u; i++) {
+        unsigned n = ch->term[i].fap;
+        if (pepfap_fap_is_set(frame, n))
+            drive += fap_times_q14(frame->value[n - 1u], ch->term[i].weight);
+    }
+    t = drive_to_us(drive, ch->gain_q16);
+    t = (int32_t)ch->neutral_us + (ch->direction < 0 ? -t : t);
+    if (t < (int32_t)ch->min_us || t > (int32_t)ch->max_us) {
+        if (clamped)
+            *clamped = 1;
+        t = t < (int32_t)ch->min_us ? (int32_t)ch->min_us : (int32_t)ch->max_us;
+    }
+    return (uint16_t)t;
+}
+
+static int channel_ok(const pepfap_servo_channel_t *ch)
+{
+    unsigned i;
+    if (ch->min_us < 1u || ch->max_us > PEPFAP_SERVO_MAX_PULSE_US || ch->min_us > ch->neutral_us ||
+        ch->neutral_us > ch->max_us)
+        return 0;
+    if (ch->direction != 1 && ch->direction != -1)
+        return 0;
+    if (ch->gain_q16 > (1uL << 24))
+        return 0;
+    for (i = 0; i < PEPFAP_SERVO_MAX_TERMS && ch->term[i].fap != 0u; i++) {
+        if (ch->term[i].fap < 3u || ch->term[i].fap > PEPFAP_NUM_FAPS)
+            return 0;
+        if (ch->term[i].weight > PEPFAP_Q14_ONE || ch->term[i].weight < -PEPFAP_Q14_ONE)
+            return 0;
+    }
+    return 1;
+}
+
+pepfap_err_t pepfap_servo_init(pepfap_servo_t *servo, const pepfap_servo_map_t *map)
+{
+    unsigned c;
+    if (!servo || !map || !map->channel)
+        return PEPFAP_ERR_NULL;
+    if (map->count < 1u || map->count > PEPFAP_SERVO_MAX_CHANNELS || map->relax_after < 1u ||
+        map->relax_slew_us < 1u)
+        return PEPFAP_ERR_ARG;
+    for (c = 0; c < map->count; c++)
+        if (!channel_ok(&map->channel[c]))
+            return PEPFAP_ERR_ARG;
+    memset(servo, 0, sizeof *servo);
+    servo->map = map;
+    for (c = 0; c < map->count; c++)
+        servo->pulse_us[c] = map->channel[c].neutral_us;
+    servo->state = PEPFAP_SERVO_OFF;
+    return PEPFAP_OK;
+}
+
+/* Moves *pos toward target by at most step (step 0: all the way). */
+static void step_toward(uint16_t *pos, uint16_t target, uint16_t step)
+{
+    if (step == 0u || (*pos < target ? target - *pos : *pos - target) <= step)
+        *pos = target;
+    else if (*pos < target)
+        *pos = (uint16_t)(*pos + step);
+    else
+        *pos = (uint16_t)(*pos - step);
+}
+
+pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t *frame)
+{
+    const pepfap_servo_map_t *map;
+    unsigned c;
+    int any_clamped = 0;
+    if (!servo || !servo->map)
+        return PEPFAP_ERR_NULL;
+    map = servo->map;
+    if (frame) {
+        for (c = 0; c < map->count; c++) {
+            int clamped;
+            uint16_t t = pepfap_servo_target(&map->channel[c], frame, &clamped);
+            any_clamped |= clamped;
+            step_toward(&servo->pulse_us[c], t, map->channel[c].slew_us);
+        }
+        servo->missed = 0;
+        servo->state = PEPFAP_SERVO_ACTIVE;
+        return any_clamped ? PEPFAP_CLAMPED : PEPFAP_OK;
+    }
+    if (servo->missed < UINT16_MAX)
+        servo->missed++;
+    if (servo->state == PEPFAP_SERVO_OFF || servo->missed < map->relax_after)
+        return PEPFAP_OK; /* hold (short gap) or stay off */
+    {
+        /* Off only once a whole period has been shown at neutral, so the horns rest there. */
+        int was_neutral = 1;
+        for (c = 0; c < map->count; c++)
+            if (servo->pulse_us[c] != map->channel[c].neutral_us)
+                was_neutral = 0;
+        if (was_neutral && servo->state == PEPFAP_SERVO_RELAXING) {
+            servo->state = PEPFAP_SERVO_OFF;
+            return PEPFAP_OK;
+        }
+        servo->state = PEPFAP_SERVO_RELAXING;
+        for (c = 0; c < map->count; c++) {
+            const pepfap_servo_channel_t *ch = &map->channel[c];
+            uint16_t step = map->relax_slew_us;
+            if (ch->slew_us != 0u && ch->slew_us < step)
+                step = ch->slew_us;
+            step_toward(&servo->pulse_us[c], ch->neutral_us, step);
+        }
+    }
+    return PEPFAP_OK;
+}
+
+uint16_t pepfap_servo_pulse(const pepfap_servo_t *servo, unsigned ch)
+{
+    if (!servo || !servo->map || ch >= servo->map->count || servo->state == PEPFAP_SERVO_OFF)
+        return 0;
+    return servo->pulse_us[ch];
+}
+
+/* ---- the example hobby face ----------------------------------------------------------------
+ * Gains: the FAP amplitude of a full expression (spec fap-files-and-data.md B.2/B.3) is mapped
+ * to a comfortable horn travel. GAIN(us, units) = us per FAP unit in Q16 = us * 65536 / units. */
+#define GAIN(us, units) ((uint32_t)(((us) * 65536uL + (units) / 2u) / (units)))
+#define THIRD ((pepfap_q14_t)5461) /* 1/3 in Q14 */
+#define HALF ((pepfap_q14_t)8192)
+
+static const pepfap_servo_channel_t hobby_face_channels[PEPFAP_SERVO_FACE_CHANNELS] = {
+    /* jaw: open_jaw 0..600 (speech up to 450, AU27 800) -> 700 us of travel from closed. */
+    {"jaw", {{3, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1000, 1000, 1800, 1, GAIN(700u, 600u), 40},
+    /* brows: mean of inner, middle, outer raise; +-300 ENS -> +-400 us; mirrored mounting. */
+    {"brow_l", {{31, THIRD}, {33, THIRD}, {35, THIRD}}, 1500, 1100, 1900, 1, GAIN(400u, 300u), 30},
+    {"brow_r", {{32, THIRD}, {34, THIRD}, {36, THIRD}}, 1500, 1100, 1900, -1, GAIN(400u, 300u), 30},
+    /* upper lids: close_t 1050 IRISD (blink) -> 600 us closing; widening (-450) opens further. */
+    {"lid_l", {{19, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1400, 1100, 2000, 1, GAIN(600u, 1050u), 150},
+    {"lid_r", {{20, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1600, 1000, 1900, -1, GAIN(600u, 1050u), 150},
+    /* eyes: mean of both eyeballs; +-60000 AU yaw, +-40000 AU pitch -> +-400 us. */
+    {"eye_yaw", {{23, HALF}, {24, HALF}, {0, 0}}, 1500, 1100, 1900, 1, GAIN(400u, 60000u), 60},
+    {"eye_pitch", {{25, HALF}, {26, HALF}, {0, 0}}, 1500, 1100, 1900, 1, GAIN(400u, 40000u), 60},
+    /* mouth corners: raise plus half the stretch; +-350 units -> +-400 us; mirrored. */
+    {"corner_l", {{12, PEPFAP_Q14_ONE}, {6, HALF}, {0, 0}}, 1500, 1050, 1950, -1, GAIN(400u, 350u), 40},
+    {"corner_r", {{13, PEPFAP_Q14_ONE}, {7, HALF}, {0, 0}}, 1500, 1050, 1950, 1, GAIN(400u, 350u), 40},
+};
+
+const pepfap_servo_map_t pepfap_servo_hobby_face = {hobby_face_channels, PEPFAP_SERVO_FACE_CHANNELS,
+                                                    25, 10};
+
+/* ---- PCA9685 --------------------------------------------------------------------------------- */
+uint16_t pepfap_pca9685_ticks(uint16_t us)
+{
+    /* us * 4096 / 20000 == us * 128 / 625; 3000 * 128 fits easily in 32 bits. */
+    uint32_t t = ((uint32_t)us * 128u + 312u) / 625u;
+    return (uint16_t)(t > 4095u ? 4095u : t);
+}
+
+size_t pepfap_pca9685_init_write(unsigned i, uint8_t *buf, size_t size)
+{
+    static const uint8_t seq[PEPFAP_PCA9685_INIT_WRITES][2] = {
+        {PEPFAP_PCA9685_MODE1, 0x10},                        /* SLEEP: PRESCALE is writable only now */
+        {PEPFAP_PCA9685_PRESCALE, PEPFAP_PCA9685_PRESCALE_50HZ},
+        {PEPFAP_PCA9685_MODE2, 0x04},                        /* OUTDRV: totem-pole outputs */
+        {PEPFAP_PCA9685_MODE1, 0x21},                        /* wake, AI (auto-increment), ALLCALL */
+        {PEPFAP_PCA9685_MODE1, 0xA1},                        /* RESTART, 500 us after waking */
+    };
+    if (!buf || i >= PEPFAP_PCA9685_INIT_WRITES || size < 2u)
+        return 0;
+    buf[0] = seq[i][0];
+    buf[1] = seq[i][1];
+    return 2;
+}
+
+size_t pepfap_pca9685_frame_write(const pepfap_servo_t *servo, uint8_t *buf, size_t size)
+{
+    size_t need, k = 0;
+    unsigned c;
+    if (!servo || !servo->map || !buf)
+        return 0;
+    need = 1u + 4u * (size_t)servo->map->count;
+    if (size < need)
+        return 0;
+    buf[k++] = PEPFAP_PCA9685_LED0_ON_L;
+    for (c = 0; c < servo->map->count; c++) {
+        uint16_t us = pepfap_servo_pulse(servo, c);
+        uint16_t ticks = pepfap_pca9685_ticks(us);
+        buf[k++] = 0; /* ON_L */
+        buf[k++] = 0; /* ON_H */
+        buf[k++] = (uint8_t)(us ? (ticks & 0xFFu) : 0u);
+        buf[k++] = (uint8_t)(us ? (unsigned)(ticks >> 8) : 0x10u); /* bit 4 of OFF_H: full off */
+    }
+    return k;
+}
