@@ -10,8 +10,9 @@
  *  pepfap_q14_t  int16_t, Q1.14: 1.0 == PEPFAP_Q14_ONE == 16384, exact; range [-16384, +16384].
  *                Used for PEP values, alpha coefficients, coupling coefficients, expression
  *                intensities and blend weights. Values outside [-1, +1] are clamped (see below).
- *  FAP value     int32_t, integer FAP units (FAPU, or 1e-5 rad for rotations). The 16-bit
- *                tables of key-FAP extremes are in FAP units too.
+ *  FAP value     int32_t, integer FAP units (FAPU, or 1e-5 rad for rotations). The tables of
+ *                key-FAP extremes (int32_t, |value| <= 131071 so that value * 16384 fits
+ *                int32_t) are in FAP units too.
  *  Products      q14 x q14 and q14 x FAP are formed in int32_t and rounded to nearest, ties away
  *                from zero: round(a*b / 16384). Shifts are never applied to negative numbers
  *                (implementation-defined in C99); magnitudes are shifted and the sign restored.
@@ -137,15 +138,16 @@ typedef struct {
 } pepfap_fap_info_t;
 
 pepfap_err_t pepfap_fap_info(unsigned n, pepfap_fap_info_t *out);
-/* Saturation limits of FAP n in FAP units, used by pep_to_fap(): +-(intra_range * qp), and
- * min = 0 for unidirectional FAPs. */
+/* Saturation limits of FAP n (3..68) in FAP units, used by pep_to_fap(): +-(intra_range * qp),
+ * and min = 0 for unidirectional FAPs. FAP 1 and 2 (viseme, expression) have sub-values, not one
+ * value with a range: PEPFAP_ERR_ARG, like any n outside 3..68. */
 pepfap_err_t pepfap_fap_limits(unsigned n, int32_t *min, int32_t *max);
 
 /* Names for hosts (src/fap_names.c; firmware that does not call these does not link them). */
 const char *pepfap_fap_name(unsigned n);      /* "open_jaw"; NULL if n is out of range */
 const char *pepfap_fap_direction(unsigned n); /* "down", "up", "left", ... ; NULL if out of range */
-const char *pepfap_unit_name(pepfap_unit_t unit); /* "MNS", ... */
-/* FAP number for a name, 0 if none. */
+const char *pepfap_unit_name(pepfap_unit_t unit); /* "MNS", ..., "NONE"; "?" if out of range */
+/* FAP number for a name (ASCII case-insensitive, e.g. "open_jaw" -> 3), 0 if none. */
 unsigned pepfap_fap_by_name(const char *name);
 
 /* ---- PEPs ----------------------------------------------------------------------------------- */

@@ -1,0 +1,590 @@
+/*
+ * gen_tables: turns the CSV tables of tables/ into the library's const C arrays.
+ *
+ *   gen_tables TABLE_DIR OUT_DIR    reads the CSV files of TABLE_DIR, writes OUT_DIR/pepfap_tables.c and
+ *                                   OUT_DIR/pepfap_tables.h
+ *
+ * Host program, C99 + libc only. Every number is parsed as exact decimal text (no floating
+ * point), so the output is the same on every host. Decimal fractions become Q14 by rounding to
+ * nearest, ties away from zero. Any malformed row, out-of-range number or inconsistency stops
+ * the generator with "FILE:LINE: message" and exit status 1, so a bad table never builds.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define NUM_FAPS 68
+#define NUM_PEPS 12
+#define NUM_SIDED 6
+#define NUM_INST (NUM_PEPS + NUM_SIDED) /* PEP ids 0..11 (left/single), 12..17 right of 0..5 */
+#define MAX_DEPS 64
+#define MAX_COUPLINGS 16
+#define NUM_EXPR 8
+#define MAX_FIELDS 20
+#define KEY_LIMIT 131071L /* |t| * 16384 must fit int32 */
+
+static const char *cur_file;
+static int cur_line;
+
+static void die(const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "%s:%d: ", cur_file ? cur_file : "gen_tables", cur_line);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    exit(1);
+}
+
+/* ---- CSV reading: '#' lines and blank lines skipped, first data line is the header ---------- */
+typedef struct {
+    FILE *f;
+    int header_done;
+    char line[1024];
+    char *field[MAX_FIELDS];
+    int nfields;
+} csv_t;
+
+static void csv_open(csv_t *c, const char *dir, const char *name)
+{
+    static char path[1024];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    memset(c, 0, sizeof *c);
+    c->f = fopen(path, "r");
+    cur_file = path;
+    cur_line = 0;
+    if (!c->f)
+        die("cannot open");
+}
+
+/* Splits the next data row into fields. The last column (source) takes the rest of the line,
+ * commas included. Returns 0 at end of file. */
+static int csv_row(csv_t *c, int ncols)
+{
+    for (;;) {
+        char *p;
+        size_t n;
+        if (!fgets(c->line, sizeof c->line, c->f))
+            return 0;
+        cur_line++;
+        n = strlen(c->line);
+        if (n && c->line[n - 1] != '\n' && !feof(c->f))
+            die("line too long");
+        while (n && (c->line[n - 1] == '\n' || c->line[n - 1] == '\r'))
+            c->line[--n] = '\0';
+        p = c->line;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '\0' || *p == '#')
+            continue;
+        c->nfields = 0;
+        while (c->nfields < ncols - 1) {
+            char *comma = strchr(p, ',');
+            if (!comma)
+                break;
+            *comma = '\0';
+            c->field[c->nfields++] = p;
+            p = comma + 1;
+        }
+        c->field[c->nfields++] = p;
+        if (c->nfields != ncols)
+            die("expected %d columns, found %d", ncols, c->nfields);
+        if (!c->header_done) {
+            c->header_done = 1;
+            continue;
+        }
+        return 1;
+    }
+}
+
+static long parse_int(const char *s, long lo, long hi, const char *what)
+{
+    char *end;
+    long v;
+    if (*s == '\0')
+        die("%s: empty", what);
+    v = strtol(s, &end, 10);
+    if (*end != '\0')
+        die("%s: '%s' is not an integer", what, s);
+    if (v < lo || v > hi)
+        die("%s: %ld outside [%ld, %ld]", what, v, lo, hi);
+    return v;
+}
+
+/* Exact decimal "[-]D[.DDDD]" -> Q14, rounded to nearest, ties away from zero. */
+static long parse_q14(const char *s, const char *what)
+{
+    const char *p = s;
+    int neg = 0, frac_digits = 0, any = 0;
+    long long num = 0, den = 1, q;
+    if (*p == '-' || *p == '+')
+        neg = (*p++ == '-');
+    for (; *p >= '0' && *p <= '9'; p++, any = 1)
+        num = num * 10 + (*p - '0');
+    if (*p == '.')
+        for (p++; *p >= '0' && *p <= '9'; p++, any = 1) {
+            if (++frac_digits > 8)
+                die("%s: '%s' has too many decimals", what, s);
+            num = num * 10 + (*p - '0');
+            den *= 10;
+        }
+    if (*p != '\0' || !any)
+        die("%s: '%s' is not a decimal number", what, s);
+    q = (num * 16384 * 2 + den) / (2 * den); /* round half up on the magnitude */
+    if (q > 16384)
+        die("%s: %s outside [-1, 1]", what, s);
+    return neg ? -(long)q : (long)q;
+}
+
+/* "1.1" .. "4.2" -> 0..11 */
+static const char *const pep_labels[NUM_PEPS] = {"1.1", "1.2", "1.3", "2.1", "2.2", "2.3",
+                                                  "3.1", "3.2", "3.3", "3.4", "4.1", "4.2"};
+static int parse_pep(const char *s)
+{
+    int i;
+    for (i = 0; i < NUM_PEPS; i++)
+        if (strcmp(s, pep_labels[i]) == 0)
+            return i;
+    die("unknown PEP '%s'", s);
+    return -1;
+}
+
+/* side "L"/"R"/"-" of PEP pep -> instance index */
+static int parse_inst(int pep, const char *side)
+{
+    int sided = pep < NUM_SIDED;
+    if (sided && strcmp(side, "L") == 0)
+        return pep;
+    if (sided && strcmp(side, "R") == 0)
+        return NUM_PEPS + pep;
+    if (!sided && strcmp(side, "-") == 0)
+        return pep;
+    die("side '%s' is wrong for PEP %s (sided PEPs 1.1-2.3 take L or R, the others -)", side,
+        pep_labels[pep]);
+    return -1;
+}
+
+/* ---- the data ------------------------------------------------------------------------------- */
+static char fap_name[NUM_FAPS + 1][32];
+static char fap_dir[NUM_FAPS + 1][32];
+static int fap_unit[NUM_FAPS + 1], fap_unidir[NUM_FAPS + 1], fap_group[NUM_FAPS + 1];
+static long fap_qp[NUM_FAPS + 1], fap_intra[NUM_FAPS + 1], fap_inter[NUM_FAPS + 1];
+
+static char pep_pos[NUM_PEPS][80], pep_neg[NUM_PEPS][80];
+
+static int key_fap[NUM_INST];
+static long key_plus[NUM_INST], key_minus[NUM_INST];
+
+typedef struct {
+    int inst, fap;
+    long apos, aneg;
+} dep_t;
+static dep_t deps[MAX_DEPS];
+static int ndeps;
+
+static int cpl_pri[MAX_COUPLINGS], cpl_sec[MAX_COUPLINGS], ncpl;
+static long cpl_coef[MAX_COUPLINGS];
+
+static char expr_name[NUM_EXPR][24];
+static long expr_pep[NUM_EXPR][NUM_PEPS];
+
+static const char *const unit_names[] = {"NONE", "IRISD", "ES", "ENS", "MNS", "MW", "AU"};
+
+static void read_fap_table(const char *dir)
+{
+    csv_t c;
+    int n = 0, expect = 1;
+    unsigned u;
+    csv_open(&c, dir, "fap_table.csv");
+    while (csv_row(&c, 10)) {
+        n = (int)parse_int(c.field[0], 1, NUM_FAPS, "fap");
+        if (n != expect)
+            die("FAP %d out of order (expected %d)", n, expect);
+        expect++;
+        if (strlen(c.field[1]) >= sizeof fap_name[0] || strlen(c.field[4]) >= sizeof fap_dir[0])
+            die("name or direction too long");
+        strcpy(fap_name[n], c.field[1]);
+        strcpy(fap_dir[n], c.field[4]);
+        fap_unit[n] = -1;
+        for (u = 0; u < sizeof unit_names / sizeof unit_names[0]; u++)
+            if (strcmp(c.field[2], unit_names[u]) == 0)
+                fap_unit[n] = (int)u;
+        if (fap_unit[n] < 0)
+            die("unknown unit '%s'", c.field[2]);
+        if (strcmp(c.field[3], "U") == 0)
+            fap_unidir[n] = 1;
+        else if (strcmp(c.field[3], "B") == 0 || strcmp(c.field[3], "-") == 0)
+            fap_unidir[n] = 0;
+        else
+            die("ub must be U, B or -");
+        fap_group[n] = (int)parse_int(c.field[5], 1, 10, "group");
+        fap_qp[n] = parse_int(c.field[6], 1, 65535, "qp");
+        fap_intra[n] = parse_int(c.field[7], 0, 65535, "intra_range");
+        fap_inter[n] = parse_int(c.field[8], 0, 65535, "inter_range");
+        if (fap_intra[n] % 60 != 0)
+            die("intra_range %ld is not a multiple of 60", fap_intra[n]);
+        if (fap_intra[n] * fap_qp[n] > 2147483647L / 2)
+            die("intra_range * qp too large");
+    }
+    if (expect != NUM_FAPS + 1)
+        die("expected %d FAPs, found %d", NUM_FAPS, expect - 1);
+    fclose(c.f);
+}
+
+static void read_peps(const char *dir)
+{
+    csv_t c;
+    int expect = 0;
+    csv_open(&c, dir, "peps.csv");
+    while (csv_row(&c, 5)) {
+        int p = parse_pep(c.field[0]);
+        if (p != expect++)
+            die("PEP %s out of order", c.field[0]);
+        if (parse_int(c.field[1], 0, 1, "sided") != (p < NUM_SIDED))
+            die("PEPs 1.1 .. 2.3 and only they are sided");
+        if (strlen(c.field[2]) >= sizeof pep_pos[0] || strlen(c.field[3]) >= sizeof pep_neg[0])
+            die("meaning too long");
+        strcpy(pep_pos[p], c.field[2]);
+        strcpy(pep_neg[p], c.field[3]);
+    }
+    if (expect != NUM_PEPS)
+        die("expected %d PEPs", NUM_PEPS);
+    fclose(c.f);
+}
+
+static void read_keys(const char *dir)
+{
+    csv_t c;
+    int i;
+    csv_open(&c, dir, "pep_keys.csv");
+    while (csv_row(&c, 6)) {
+        int p = parse_pep(c.field[0]);
+        int inst = parse_inst(p, c.field[1]);
+        int f = (int)parse_int(c.field[2], 3, NUM_FAPS, "key_fap");
+        long lim = fap_intra[f] * fap_qp[f];
+        if (key_fap[inst])
+            die("second key row for PEP %s side %s", c.field[0], c.field[1]);
+        key_fap[inst] = f;
+        key_plus[inst] = parse_int(c.field[3], -KEY_LIMIT, KEY_LIMIT, "t_plus");
+        key_minus[inst] = parse_int(c.field[4], -KEY_LIMIT, KEY_LIMIT, "t_minus");
+        if (labs(key_plus[inst]) > lim || labs(key_minus[inst]) > lim)
+            die("extreme beyond the FAP %d limit %ld", f, lim);
+        if (fap_unidir[f] && (key_plus[inst] < 0 || key_minus[inst] < 0))
+            die("FAP %d is unidirectional: extremes must be >= 0", f);
+    }
+    for (i = 0; i < NUM_INST; i++)
+        if (!key_fap[i])
+            die("no key row for PEP %s side %s", pep_labels[i % NUM_PEPS],
+                i >= NUM_PEPS ? "R" : (i < NUM_SIDED ? "L" : "-"));
+    fclose(c.f);
+}
+
+static void read_alphas(const char *dir)
+{
+    csv_t c;
+    int i;
+    csv_open(&c, dir, "pep_alphas.csv");
+    while (csv_row(&c, 6)) {
+        int p = parse_pep(c.field[0]);
+        int inst = parse_inst(p, c.field[1]);
+        int f = (int)parse_int(c.field[2], 3, NUM_FAPS, "fap");
+        if (ndeps == MAX_DEPS)
+            die("too many rows");
+        if (f == key_fap[inst])
+            die("FAP %d is the key FAP of this PEP", f);
+        for (i = 0; i < ndeps; i++)
+            if (deps[i].inst == inst && deps[i].fap == f)
+                die("FAP %d listed twice", f);
+        deps[ndeps].inst = inst;
+        deps[ndeps].fap = f;
+        deps[ndeps].apos = parse_q14(c.field[3], "alpha_key_pos");
+        deps[ndeps].aneg = parse_q14(c.field[4], "alpha_key_neg");
+        ndeps++;
+    }
+    fclose(c.f);
+}
+
+static void read_coupling(const char *dir)
+{
+    csv_t c;
+    csv_open(&c, dir, "coupling.csv");
+    while (csv_row(&c, 5)) {
+        int a = parse_pep(c.field[0]), b = parse_pep(c.field[1]);
+        long coef = parse_q14(c.field[2], "coef");
+        if (ncpl == MAX_COUPLINGS)
+            die("too many couplings");
+        if (coef < 0)
+            die("coef must be in [0, 1]; the sign goes into the sign column");
+        if ((a < NUM_SIDED) != (b < NUM_SIDED))
+            die("a coupling joins two sided or two single PEPs");
+        if (a == b)
+            die("a PEP cannot drive itself");
+        if (strcmp(c.field[3], "+") == 0)
+            cpl_coef[ncpl] = coef;
+        else if (strcmp(c.field[3], "-") == 0)
+            cpl_coef[ncpl] = -coef;
+        else
+            die("sign must be + or -");
+        cpl_pri[ncpl] = a;
+        cpl_sec[ncpl] = b;
+        ncpl++;
+    }
+    fclose(c.f);
+    /* The converter applies every coupling to the user's primaries in one pass; that equals
+     * the paper's rule only if no secondary is also a primary (no chains). */
+    {
+        int i, j;
+        for (i = 0; i < ncpl; i++)
+            for (j = 0; j < ncpl; j++)
+                if (cpl_sec[i] == cpl_pri[j])
+                    die("PEP %s is both a secondary and a primary (chains are not supported)",
+                        pep_labels[cpl_sec[i]]);
+    }
+}
+
+static void read_expressions(const char *dir)
+{
+    csv_t c;
+    int expect = 0, k;
+    csv_open(&c, dir, "expressions.csv");
+    while (csv_row(&c, 3 + NUM_PEPS)) {
+        int id = (int)parse_int(c.field[0], 0, NUM_EXPR - 1, "id");
+        if (id != expect++)
+            die("expression %d out of order", id);
+        if (strlen(c.field[1]) >= sizeof expr_name[0] || !c.field[1][0])
+            die("bad name");
+        strcpy(expr_name[id], c.field[1]);
+        for (k = 0; k < NUM_PEPS; k++)
+            expr_pep[id][k] = parse_q14(c.field[2 + k], "PEP value");
+    }
+    if (expect != NUM_EXPR)
+        die("expected %d expressions", NUM_EXPR);
+    fclose(c.f);
+}
+
+/* ---- output --------------------------------------------------------------------------------- */
+/* Each file is written to NAME.tmp and renamed over NAME only if its content changed: an
+ * unchanged table leaves the generated C (and its timestamp) alone, and a reader running in
+ * parallel never sees a half-written file. */
+static char out_path[1024], tmp_path[1100];
+
+static FILE *create(const char *dir, const char *name)
+{
+    FILE *f;
+    snprintf(out_path, sizeof out_path, "%s/%s", dir, name);
+    snprintf(tmp_path, sizeof tmp_path, "%s.tmp", out_path);
+    f = fopen(tmp_path, "w");
+    cur_file = tmp_path;
+    cur_line = 0;
+    if (!f)
+        die("cannot create");
+    return f;
+}
+
+static int same_content(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int same = fa && fb, ca, cb;
+    while (same) {
+        ca = getc(fa);
+        cb = getc(fb);
+        if (ca != cb)
+            same = 0;
+        else if (ca == EOF)
+            break;
+    }
+    if (fa)
+        fclose(fa);
+    if (fb)
+        fclose(fb);
+    return same;
+}
+
+static void close_out(FILE *f)
+{
+    if (ferror(f) || fclose(f) != 0)
+        die("write error");
+    if (same_content(tmp_path, out_path))
+        remove(tmp_path);
+    else if (rename(tmp_path, out_path) != 0)
+        die("cannot rename to %s", out_path);
+}
+
+static const char *banner =
+    "/* GENERATED by tables/gen_tables.c from tables/ (CSV) - do not edit; edit the CSV and run make. */\n";
+
+static void list_u(FILE *f, const char *type, const char *name, const long *v, int n, int first)
+{
+    int i;
+    fprintf(f, "const %s %s[%d] PEPFAP_FLASH = {", type, name, n);
+    for (i = 0; i < n; i++)
+        fprintf(f, "%s%ld", i == 0 ? "\n    " : (i % 12 ? ", " : ",\n    "), v[first + i]);
+    fprintf(f, "\n};\n\n");
+}
+
+static void write_h(const char *dir)
+{
+    FILE *f = create(dir, "pepfap_tables.h");
+    int i;
+    fputs(banner, f);
+    fputs("/* Internal: the library's const tables (flash) and how to read them. */\n"
+          "#ifndef PEPFAP_TABLES_H\n#define PEPFAP_TABLES_H\n\n#include <stdint.h>\n\n"
+          "/* On AVR the tables live in flash (PROGMEM) and are read with pgm_read_*; elsewhere\n"
+          " * const data is in flash already and is read directly. */\n"
+          "#if defined(__AVR__)\n#include <avr/pgmspace.h>\n#define PEPFAP_FLASH PROGMEM\n"
+          "#define PEPFAP_RD_U8(p) ((uint8_t)pgm_read_byte(p))\n"
+          "#define PEPFAP_RD_U16(p) ((uint16_t)pgm_read_word(p))\n"
+          "#define PEPFAP_RD_U32(p) ((uint32_t)pgm_read_dword(p))\n"
+          "#else\n#define PEPFAP_FLASH\n#define PEPFAP_RD_U8(p) (*(const uint8_t *)(p))\n"
+          "#define PEPFAP_RD_U16(p) (*(const uint16_t *)(p))\n"
+          "#define PEPFAP_RD_U32(p) (*(const uint32_t *)(p))\n#endif\n"
+          "/* Signed reads: a two's-complement bit pattern back to its value without an\n"
+          " * implementation-defined conversion. */\n"
+          "static inline int16_t pepfap_rd_i16(const int16_t *p)\n{\n"
+          "    uint16_t u = PEPFAP_RD_U16(p);\n"
+          "    return u < 0x8000u ? (int16_t)u : (int16_t)(-(int16_t)(0xFFFFu - u) - 1);\n}\n"
+          "static inline int32_t pepfap_rd_i32(const int32_t *p)\n{\n"
+          "    uint32_t u = PEPFAP_RD_U32(p);\n"
+          "    return u < 0x80000000u ? (int32_t)u : -(int32_t)(0xFFFFFFFFu - u) - 1;\n}\n\n",
+          f);
+    fprintf(f, "#define PEPFAP_TAB_NUM_INST %d /* PEP instances: id (left/single), %d + id (right) */\n",
+            NUM_INST, NUM_PEPS);
+    fprintf(f, "#define PEPFAP_TAB_NUM_DEPS %d\n#define PEPFAP_TAB_NUM_COUPLINGS %d\n\n", ndeps, ncpl);
+    fputs("/* FAP table, index = FAP number - 1 */\n"
+          "extern const uint8_t pepfap_tab_fap_group[68];\n"
+          "extern const uint8_t pepfap_tab_fap_unit[68];\n"
+          "extern const uint8_t pepfap_tab_fap_unidir[68];\n"
+          "extern const uint16_t pepfap_tab_fap_qp[68];\n"
+          "extern const uint16_t pepfap_tab_fap_intra[68];\n"
+          "extern const uint16_t pepfap_tab_fap_inter[68];\n\n"
+          "/* Key FAP and signed extremes per PEP instance (FAP units) */\n"
+          "extern const uint8_t pepfap_tab_key_fap[PEPFAP_TAB_NUM_INST];\n"
+          "extern const int32_t pepfap_tab_key_plus[PEPFAP_TAB_NUM_INST];\n"
+          "extern const int32_t pepfap_tab_key_minus[PEPFAP_TAB_NUM_INST];\n"
+          "/* Non-key FAPs of instance i: entries dep_first[i] .. dep_first[i+1]-1; alphas in Q14 */\n"
+          "extern const uint8_t pepfap_tab_dep_first[PEPFAP_TAB_NUM_INST + 1];\n"
+          "extern const uint8_t pepfap_tab_dep_fap[PEPFAP_TAB_NUM_DEPS];\n"
+          "extern const int16_t pepfap_tab_dep_alpha_pos[PEPFAP_TAB_NUM_DEPS];\n"
+          "extern const int16_t pepfap_tab_dep_alpha_neg[PEPFAP_TAB_NUM_DEPS];\n\n"
+          "/* Couplings: signed Q14 coefficient, primary and secondary PEP ids */\n"
+          "extern const uint8_t pepfap_tab_couple_primary[PEPFAP_TAB_NUM_COUPLINGS];\n"
+          "extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];\n"
+          "extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];\n\n"
+          "/* Expressions (paper Table 4), Q14 */\n"
+          "extern const int16_t pepfap_tab_expr_pep[8][12];\n\n",
+          f);
+    fputs("/* Texts, for the host-name functions only (src/fap_names.c defines\n"
+          " * PEPFAP_TABLES_WANT_NAMES); kept out of the numeric object so firmware that never asks\n"
+          " * for a name does not carry them. */\n#ifdef PEPFAP_TABLES_WANT_NAMES\n", f);
+    fputs("static const char *const pepfap_tab_fap_name[68] = {", f);
+    for (i = 1; i <= NUM_FAPS; i++)
+        fprintf(f, "%s\"%s\"", i == 1 ? "\n    " : ((i - 1) % 4 ? ", " : ",\n    "), fap_name[i]);
+    fputs("\n};\nstatic const char *const pepfap_tab_fap_direction[68] = {", f);
+    for (i = 1; i <= NUM_FAPS; i++)
+        fprintf(f, "%s\"%s\"", i == 1 ? "\n    " : ((i - 1) % 6 ? ", " : ",\n    "), fap_dir[i]);
+    fputs("\n};\nstatic const char *const pepfap_tab_unit_name[7] = {", f);
+    for (i = 0; i < 7; i++)
+        fprintf(f, "%s\"%s\"", i ? ", " : "", unit_names[i]);
+    fputs("};\nstatic const char *const pepfap_tab_pep_label[12] = {", f);
+    for (i = 0; i < NUM_PEPS; i++)
+        fprintf(f, "%s\"%s\"", i ? ", " : "", pep_labels[i]);
+    fputs("};\nstatic const char *const pepfap_tab_pep_meaning[12] = {", f);
+    for (i = 0; i < NUM_PEPS; i++)
+        fprintf(f, "\n    \"%s (+) / %s (-)\",", pep_pos[i], pep_neg[i]);
+    fputs("\n};\nstatic const char *const pepfap_tab_expr_name[8] = {", f);
+    for (i = 0; i < NUM_EXPR; i++)
+        fprintf(f, "%s\"%s\"", i ? ", " : "", expr_name[i]);
+    fputs("};\n#endif /* PEPFAP_TABLES_WANT_NAMES */\n\n#endif /* PEPFAP_TABLES_H */\n", f);
+    close_out(f);
+}
+
+static void write_c(const char *dir)
+{
+    FILE *f = create(dir, "pepfap_tables.c");
+    long v[NUM_FAPS + 1 > MAX_DEPS ? NUM_FAPS + 1 : MAX_DEPS];
+    long first[NUM_INST + 1];
+    int order[MAX_DEPS];
+    int i, j, k;
+
+    fputs(banner, f);
+    fputs("#include \"pepfap_tables.h\"\n\n", f);
+    fputs("/* tables/fap_table.csv */\n", f);
+#define FAPCOL(arr, type, name)                                                                    \
+    do {                                                                                           \
+        for (i = 1; i <= NUM_FAPS; i++)                                                            \
+            v[i - 1] = (long)(arr)[i];                                                             \
+        list_u(f, type, name, v, NUM_FAPS, 0);                                                     \
+    } while (0)
+    FAPCOL(fap_group, "uint8_t", "pepfap_tab_fap_group");
+    FAPCOL(fap_unit, "uint8_t", "pepfap_tab_fap_unit");
+    FAPCOL(fap_unidir, "uint8_t", "pepfap_tab_fap_unidir");
+    FAPCOL(fap_qp, "uint16_t", "pepfap_tab_fap_qp");
+    FAPCOL(fap_intra, "uint16_t", "pepfap_tab_fap_intra");
+    FAPCOL(fap_inter, "uint16_t", "pepfap_tab_fap_inter");
+
+    fputs("/* tables/pep_keys.csv */\n", f);
+    for (i = 0; i < NUM_INST; i++)
+        v[i] = key_fap[i];
+    list_u(f, "uint8_t", "pepfap_tab_key_fap", v, NUM_INST, 0);
+    list_u(f, "int32_t", "pepfap_tab_key_plus", key_plus, NUM_INST, 0);
+    list_u(f, "int32_t", "pepfap_tab_key_minus", key_minus, NUM_INST, 0);
+
+    /* dependents sorted by instance index (stable: CSV order inside an instance) */
+    k = 0;
+    for (i = 0; i < NUM_INST; i++) {
+        first[i] = k;
+        for (j = 0; j < ndeps; j++)
+            if (deps[j].inst == i)
+                order[k++] = j;
+    }
+    first[NUM_INST] = k;
+    fputs("/* tables/pep_alphas.csv */\n", f);
+    list_u(f, "uint8_t", "pepfap_tab_dep_first", first, NUM_INST + 1, 0);
+    for (i = 0; i < ndeps; i++)
+        v[i] = deps[order[i]].fap;
+    list_u(f, "uint8_t", "pepfap_tab_dep_fap", v, ndeps, 0);
+    for (i = 0; i < ndeps; i++)
+        v[i] = deps[order[i]].apos;
+    list_u(f, "int16_t", "pepfap_tab_dep_alpha_pos", v, ndeps, 0);
+    for (i = 0; i < ndeps; i++)
+        v[i] = deps[order[i]].aneg;
+    list_u(f, "int16_t", "pepfap_tab_dep_alpha_neg", v, ndeps, 0);
+
+    fputs("/* tables/coupling.csv */\n", f);
+    for (i = 0; i < ncpl; i++)
+        v[i] = cpl_pri[i];
+    list_u(f, "uint8_t", "pepfap_tab_couple_primary", v, ncpl, 0);
+    for (i = 0; i < ncpl; i++)
+        v[i] = cpl_sec[i];
+    list_u(f, "uint8_t", "pepfap_tab_couple_secondary", v, ncpl, 0);
+    list_u(f, "int16_t", "pepfap_tab_couple_coef", cpl_coef, ncpl, 0);
+
+    fputs("/* tables/expressions.csv */\nconst int16_t pepfap_tab_expr_pep[8][12] PEPFAP_FLASH = {\n", f);
+    for (i = 0; i < NUM_EXPR; i++) {
+        fputs("    {", f);
+        for (k = 0; k < NUM_PEPS; k++)
+            fprintf(f, "%s%ld", k ? ", " : "", expr_pep[i][k]);
+        fprintf(f, "}, /* %s */\n", expr_name[i]);
+    }
+    fputs("};\n", f);
+    close_out(f);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 3) {
+        fprintf(stderr, "usage: gen_tables TABLE_DIR OUT_DIR\n");
+        return 2;
+    }
+    read_fap_table(argv[1]);
+    read_peps(argv[1]);
+    read_keys(argv[1]);
+    read_alphas(argv[1]);
+    read_coupling(argv[1]);
+    read_expressions(argv[1]);
+    write_h(argv[2]);
+    write_c(argv[2]);
+    return 0;
+}
