@@ -259,6 +259,632 @@ static void writer_reports_io_errors(void **state)
     assert_int_equal(fapfile_write_header(NULL, "x", 25, 1), -1);
 }
 
+/* ---- reader: helpers ---------------------------------------------------------------------- */
+
+static const char *shared_dir(void)
+{
+    const char *s = getenv("PEPFAP_SHARED");
+    return s && *s ? s : "../shared";
+}
+
+static void shared_path(char *buf, size_t size, const char *rel)
+{
+    snprintf(buf, size, "%s/data/fap/%s", shared_dir(), rel);
+}
+
+/* Diagnostics of the last read, kept for assertions. */
+static char diag_text[1 << 16];
+
+static void opts_capture(fapfile_read_opts_t *o, FILE **diag)
+{
+    fapfile_read_opts_default(o);
+    *diag = fmemopen(diag_text, sizeof diag_text, "w");
+    assert_non_null(*diag);
+    setvbuf(*diag, NULL, _IONBF, 0);
+    memset(diag_text, 0, sizeof diag_text);
+    o->diag = *diag;
+    o->name = "t.fap";
+}
+
+/* Reads `len` bytes of text (NUL bytes allowed) with the given options (diag into diag_text). */
+static int read_bytes(const char *text, size_t len, fapfile_read_opts_t *o, fapfile_t *f)
+{
+    FILE *in = fmemopen((void *)text, len ? len : 1, "r");
+    int rc;
+    assert_non_null(in);
+    if (len == 0) { /* fmemopen needs a size >= 1: read past the one byte first */
+        fgetc(in);
+    }
+    rc = fapfile_read(in, o, f);
+    fclose(in);
+    return rc;
+}
+
+static int read_text(const char *text, fapfile_read_opts_t *o, fapfile_t *f)
+{
+    return read_bytes(text, strlen(text), o, f);
+}
+
+static int32_t fapv(const fapfile_t *f, size_t k, unsigned n)
+{
+    assert_true(k < f->count);
+    return f->frames[k].value[n - 1];
+}
+
+/* A 68-token mask line with ones at the FAPs of flags[] (0-terminated), plus '\n'. */
+static const char *mask_line(const unsigned *flags)
+{
+    static char buf[4][200];
+    static int which;
+    char *b = buf[which++ & 3];
+    unsigned n;
+    size_t used = 0;
+    for (n = 1; n <= 68; n++) {
+        const unsigned *p;
+        int on = 0;
+        for (p = flags; *p; p++)
+            on |= *p == n;
+        used += (size_t)snprintf(b + used, 200 - used, "%d%s", on, n < 68 ? " " : "\n");
+    }
+    return b;
+}
+
+static const unsigned only_f3[] = {3, 0};
+static const unsigned f3_f23[] = {3, 23, 0};
+
+/* ---- reader: the shared data files ----------------------------------------------------------- */
+
+static void reads_lab_targets_with_comments_and_floats(void **state)
+{
+    /* 7_basic_emotion.fap: '#' line before each record, floats. Expected values: spec B.1 table
+     * (frames 0..6 = anger, disgust, fear, sadness, surprise, joy, neutral), rounded. */
+    char path[512];
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    shared_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
+    opts_capture(&o, &diag);
+    assert_int_equal(fapfile_load(path, &o, &f), 0);
+    assert_string_equal(f.name, "Xface::FapFile");
+    assert_true(f.frame_rate == 25.0);
+    assert_int_equal(f.header_count, 7);
+    assert_int_equal(f.count, 7);
+    assert_int_equal(f.records, 7);
+    assert_int_equal(fapv(&f, 0, 31), -180);  /* anger F31 */
+    assert_int_equal(fapv(&f, 0, 4), -155);   /* anger F4 -154.8 */
+    assert_int_equal(fapv(&f, 0, 37), 220);   /* anger F37 */
+    assert_int_equal(fapv(&f, 1, 21), 380);   /* disgust F21 380.13 */
+    assert_int_equal(fapv(&f, 1, 39), -29);   /* disgust F39 -29.1255 */
+    assert_int_equal(fapv(&f, 1, 12), 83);    /* disgust F12 83.2 */
+    assert_false(pepfap_fap_is_set(&f.frames[1], 7)); /* disgust is one-sided: F7 unflagged */
+    assert_int_equal(fapv(&f, 1, 7), 0);
+    assert_int_equal(fapv(&f, 2, 5), -72);    /* fear F5 -71.601 */
+    assert_int_equal(fapv(&f, 2, 12), -72);   /* fear F12 -71.6014 */
+    assert_int_equal(fapv(&f, 2, 41), 0);     /* fear F41 -160.755: unidirectional, clamped */
+    assert_int_equal(fapv(&f, 3, 12), -223);  /* sadness F12 -223.2 */
+    assert_int_equal(fapv(&f, 3, 31), 150);   /* sadness F31 */
+    assert_int_equal(fapv(&f, 3, 33), -130);  /* sadness F33 */
+    assert_int_equal(fapv(&f, 4, 3), 200);    /* surprise F3 */
+    assert_int_equal(fapv(&f, 4, 57), -320);  /* surprise F57 */
+    assert_int_equal(fapv(&f, 5, 12), 353);   /* joy F12 353.2 */
+    assert_int_equal(fapv(&f, 5, 59), 353);   /* joy F59 353.2 */
+    assert_false(pepfap_fap_is_set(&f.frames[5], 31));
+    assert_int_equal(fapv(&f, 6, 4), 10);     /* neutral offset F4 */
+    assert_int_equal(fapv(&f, 6, 58), 10);    /* neutral offset F58 */
+    assert_false(pepfap_fap_is_set(&f.frames[6], 12));
+    /* the only problems: F41/F42 negative (unidirectional) in fear and sadness */
+    assert_int_equal(f.warnings, 2);
+    assert_non_null(strstr(diag_text, "FAP 41: 2 values outside 0..1200 clamped"));
+    assert_null(strstr(diag_text, "error"));
+    fapfile_free(&f);
+
+    /* without clamping, the negative lift-cheek values stay (sadness F41 -241.132) */
+    o.clamp = 0;
+    assert_int_equal(fapfile_load(path, &o, &f), 0);
+    assert_int_equal(fapv(&f, 3, 41), -241);
+    assert_int_equal(fapv(&f, 2, 42), -161);
+    assert_int_equal(f.warnings, 0);
+    fapfile_free(&f);
+    fclose(diag);
+}
+
+/* Largest value of FAP n over the frames where it is flagged. */
+static int32_t flagged_max(const fapfile_t *f, unsigned n)
+{
+    int32_t m = INT32_MIN;
+    size_t k;
+    for (k = 0; k < f->count; k++)
+        if (pepfap_fap_is_set(&f->frames[k], n) && f->frames[k].value[n - 1] > m)
+            m = f->frames[k].value[n - 1];
+    return m;
+}
+
+static int32_t flagged_min(const fapfile_t *f, unsigned n)
+{
+    int32_t m = INT32_MAX;
+    size_t k;
+    for (k = 0; k < f->count; k++)
+        if (pepfap_fap_is_set(&f->frames[k], n) && f->frames[k].value[n - 1] < m)
+            m = f->frames[k].value[n - 1];
+    return m;
+}
+
+static void reads_demo_sequence_with_huge_eyeball_values(void **state)
+{
+    /* interpolation_emot.fap, spec B.1: 224 frames; F33 reaches 643, F37 408; eyelids F19 -358,
+     * F20 -884 and +707; eyeballs F23 600000 and F25 400000 (beyond +-153600 / +-115200).
+     * Cross-checked with an awk scan of the file (max 643.019, 407.757, 706.844; min -358.007,
+     * -883.555). */
+    char path[512];
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    shared_path(path, sizeof path, "crystal-ttvs/interpolation_emot.fap");
+    opts_capture(&o, &diag);
+    o.clamp = 0;
+    assert_int_equal(fapfile_load(path, &o, &f), 0);
+    assert_int_equal(f.count, 224);
+    assert_int_equal(f.records, 224);
+    assert_int_equal(f.warnings, 0);
+    assert_int_equal(flagged_max(&f, 33), 643);
+    assert_int_equal(flagged_max(&f, 37), 408);
+    assert_int_equal(flagged_min(&f, 19), -358);
+    assert_int_equal(flagged_min(&f, 20), -884);
+    assert_int_equal(flagged_max(&f, 20), 707);
+    assert_int_equal(flagged_max(&f, 23), 600000);
+    assert_int_equal(flagged_max(&f, 25), 400000);
+    /* frame 0 is a record with an empty mask and a lone frame number */
+    assert_memory_equal(f.frames[0].mask, "\0\0\0\0\0\0\0\0\0", 9);
+    fapfile_free(&f);
+
+    o.clamp = 1;
+    assert_int_equal(fapfile_load(path, &o, &f), 0);
+    assert_int_equal(flagged_max(&f, 23), 153600);
+    assert_int_equal(flagged_max(&f, 25), 115200);
+    assert_int_equal(flagged_max(&f, 33), 643);
+    assert_non_null(strstr(diag_text, "FAP 23: 80 values outside -153600..153600 clamped"));
+    fapfile_free(&f);
+    fclose(diag);
+}
+
+static void reads_every_xface_sample(void **state)
+{
+    /* CRLF, Windows-path name, trailing spaces. Per-file values from an awk scan of each file:
+     * record count, largest F19 (a blink reaches 1024, spec B.2), smallest F23. */
+    static const struct {
+        const char *file;
+        size_t frames;
+        int32_t f19_max, f23_min;
+    } want[] = {
+        {"anger.fap", 108, 0, -2686},   {"beg.fap", 107, 1024, -451},
+        {"disgust.fap", 107, 1024, -2200}, {"fear.fap", 107, 0, -1927},
+        {"happy-for.fap", 107, 1024, -2040}, {"hate.fap", 107, 1024, -2426},
+        {"joy.fap", 108, 128, -1085},   {"pride.fap", 107, 1024, -2422},
+    };
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof want / sizeof want[0]; i++) {
+        char path[512], rel[64];
+        fapfile_read_opts_t o;
+        fapfile_t f;
+        FILE *diag;
+        snprintf(rel, sizeof rel, "xface/%s", want[i].file);
+        shared_path(path, sizeof path, rel);
+        opts_capture(&o, &diag);
+        assert_int_equal(fapfile_load(path, &o, &f), 0);
+        assert_string_equal(f.name, "C:\\Users\\balci\\Work\\FACE\\exml2fap\\files\\TempFile");
+        assert_int_equal(f.count, want[i].frames);
+        assert_int_equal(f.records, want[i].frames);
+        assert_int_equal(f.header_count, (long)want[i].frames);
+        assert_int_equal(flagged_max(&f, 19), want[i].f19_max);
+        assert_int_equal(flagged_min(&f, 23), want[i].f23_min);
+        assert_null(strstr(diag_text, "error"));
+        fapfile_free(&f);
+        fclose(diag);
+    }
+}
+
+static void xface_first_record_values(void **state)
+{
+    /* disgust.fap record 0 (read by eye): mask F3..F18, F23..F26, F31..F42, F48..F63 flagged;
+     * values "0 10 10 0 0 10 10 10 10 0 ..." for F3..F12. */
+    char path[512];
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    unsigned n;
+    (void)state;
+    shared_path(path, sizeof path, "xface/disgust.fap");
+    opts_capture(&o, &diag);
+    assert_int_equal(fapfile_load(path, &o, &f), 0);
+    for (n = 1; n <= 68; n++) {
+        int on = (n >= 3 && n <= 18) || (n >= 23 && n <= 26) || (n >= 31 && n <= 42) ||
+                 (n >= 48 && n <= 63);
+        assert_int_equal(pepfap_fap_is_set(&f.frames[0], n), on);
+    }
+    assert_int_equal(fapv(&f, 0, 3), 0);
+    assert_int_equal(fapv(&f, 0, 4), 10);
+    assert_int_equal(fapv(&f, 0, 5), 10);
+    assert_int_equal(fapv(&f, 0, 6), 0);
+    assert_int_equal(fapv(&f, 0, 8), 10);
+    assert_int_equal(fapv(&f, 0, 11), 10);
+    assert_int_equal(fapv(&f, 0, 12), 0);
+    fapfile_free(&f);
+    fclose(diag);
+}
+
+/* ---- reader: hand-made files ----------------------------------------------------------------- */
+
+static void reads_greta_style_file(void **state)
+{
+    /* tests/data/greta_single.fap: 69 mask tokens, FAP 1 and FAP 2 as one integer each, a name
+     * with spaces (Greta's request id), trailing spaces. */
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    opts_capture(&o, &diag);
+    assert_int_equal(fapfile_load("tests/data/greta_single.fap", &o, &f), 0);
+    assert_string_equal(f.name, "C:/greta/output/request 12.fap");
+    assert_int_equal(f.count, 2);
+    assert_int_equal(f.warnings, 0);
+    assert_true(pepfap_fap_is_set(&f.frames[0], 1));
+    assert_true(pepfap_fap_is_set(&f.frames[0], 2));
+    assert_int_equal(f.frames[0].viseme.select1, 3);
+    assert_int_equal(f.frames[0].expression.select1, 1);
+    assert_int_equal(fapv(&f, 0, 3), 120);
+    assert_int_equal(fapv(&f, 0, 19), -40);
+    assert_int_equal(f.frames[1].viseme.select1, 4);
+    assert_int_equal(f.frames[1].expression.select1, 2);
+    assert_int_equal(fapv(&f, 1, 3), 240);
+    assert_int_equal(fapv(&f, 1, 19), -80);
+    fapfile_free(&f);
+    fclose(diag);
+}
+
+static void reads_standard_fap1_fap2_layout(void **state)
+{
+    /* tests/data/standard_fap12.fap: "0 | 5 9 32 1 | 1 40 3 20 1 0 | 150", version 2.2, 30 fps */
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    opts_capture(&o, &diag);
+    assert_int_equal(fapfile_load("tests/data/standard_fap12.fap", &o, &f), 0);
+    assert_true(f.frame_rate == 30.0);
+    assert_int_equal(f.count, 1);
+    assert_int_equal(f.frames[0].viseme.select1, 5);
+    assert_int_equal(f.frames[0].viseme.select2, 9);
+    assert_int_equal(f.frames[0].viseme.blend, 32);
+    assert_int_equal(f.frames[0].viseme.def, 1);
+    assert_int_equal(f.frames[0].expression.select1, 1);
+    assert_int_equal(f.frames[0].expression.intensity1, 40);
+    assert_int_equal(f.frames[0].expression.select2, 3);
+    assert_int_equal(f.frames[0].expression.intensity2, 20);
+    assert_int_equal(f.frames[0].expression.init_face, 1);
+    assert_int_equal(f.frames[0].expression.def, 0);
+    assert_int_equal(fapv(&f, 0, 3), 150);
+    assert_int_equal(f.warnings, 0);
+    fapfile_free(&f);
+    fclose(diag);
+}
+
+static void places_records_by_number_zero_or_hold(void **state)
+{
+    /* tests/data/sparse.fap, lines: 4/5 frame 3 F3=5; 6/7 frame 0 F3=100 F4=7; 9/10 frame 1
+     * F3=50; 11/13 frame 1 again F3=60 (wins). Frame 2 has no record. */
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    opts_capture(&o, &diag);
+    o.name = NULL; /* messages name the path */
+    assert_int_equal(fapfile_load("tests/data/sparse.fap", &o, &f), 0);
+    assert_int_equal(f.count, 4);
+    assert_int_equal(f.records, 4);
+    assert_int_equal(fapv(&f, 0, 3), 100);
+    assert_int_equal(fapv(&f, 0, 4), 7);
+    assert_int_equal(fapv(&f, 1, 3), 60);
+    assert_int_equal(fapv(&f, 1, 4), 0); /* Xface: unflagged = 0 */
+    assert_int_equal(fapv(&f, 2, 3), 0);
+    assert_int_equal(fapv(&f, 3, 3), 5);
+    assert_memory_equal(f.frames[2].mask, "\0\0\0\0\0\0\0\0\0", 9);
+    assert_false(pepfap_fap_is_set(&f.frames[1], 4));
+    assert_int_equal(f.warnings, 2);
+    assert_non_null(strstr(diag_text, "tests/data/sparse.fap:13: warning: frame 1 was already "
+                                      "given at line 10"));
+    assert_non_null(strstr(diag_text, "tests/data/sparse.fap:5: warning: frame 2 has no record"));
+    fapfile_free(&f);
+
+    o.unflagged = FAPFILE_UNFLAGGED_HOLD;
+    assert_int_equal(fapfile_load("tests/data/sparse.fap", &o, &f), 0);
+    assert_int_equal(fapv(&f, 0, 3), 100);
+    assert_int_equal(fapv(&f, 1, 3), 60);
+    assert_int_equal(fapv(&f, 2, 3), 60);
+    assert_int_equal(fapv(&f, 3, 3), 5);
+    assert_int_equal(fapv(&f, 1, 4), 7);
+    assert_int_equal(fapv(&f, 3, 4), 7);
+    assert_int_equal(fapv(&f, 3, 5), 0); /* never flagged: 0 */
+    assert_false(pepfap_fap_is_set(&f.frames[3], 4)); /* the mask stays what the record said */
+    fapfile_free(&f);
+    fclose(diag);
+}
+
+static void line_ends_lf_crlf_cr_read_alike(void **state)
+{
+    static const char *const ends[] = {"\n", "\r\n", "\r"};
+    size_t i;
+    (void)state;
+    for (i = 0; i < 3; i++) {
+        char text[1024];
+        fapfile_read_opts_t o;
+        fapfile_t f;
+        FILE *diag;
+        const char *e = ends[i];
+        snprintf(text, sizeof text, "# top%s2.1 x 25 2%s%s%.*s%s0 1%s%s#mid%s%.*s%s1 -2%s", e, e, e,
+                 (int)strlen(mask_line(only_f3)) - 1, mask_line(only_f3), e, e, e, e,
+                 (int)strlen(mask_line(only_f3)) - 1, mask_line(only_f3), e, e);
+        opts_capture(&o, &diag);
+        assert_int_equal(read_text(text, &o, &f), 0);
+        assert_int_equal(f.count, 2);
+        assert_int_equal(fapv(&f, 0, 3), 1);
+        assert_int_equal(fapv(&f, 1, 3), 0); /* -2 on a unidirectional FAP: clamped */
+        assert_int_equal(f.warnings, 1);
+        /* line numbers count LF, CRLF and CR alike: frame 1's value line is line 9 */
+        assert_non_null(strstr(diag_text, "t.fap:9: warning: FAP 3: 1 value outside 0..4320"));
+        fapfile_free(&f);
+        fclose(diag);
+    }
+}
+
+static void rounds_to_nearest_ties_away_from_zero(void **state)
+{
+    /* F4 is bidirectional (+-1200): 2.5 -> 3, -2.5 -> -3, 0.4999 -> 0, -0.5 -> -1, 1e2 -> 100,
+     * -71.601 -> -72, 353.2 -> 353, 1.5e0 -> 2, +7 -> 7 */
+    static const unsigned flags[] = {4, 5, 6, 7, 8, 9, 10, 11, 12, 0};
+    static const int32_t want[] = {3, -3, 0, -1, 100, -72, 353, 2, 7};
+    char text[512];
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    unsigned i;
+    (void)state;
+    snprintf(text, sizeof text, "2.1 r 25 1\n%s0 2.5 -2.5 0.4999 -0.5 1e2 -71.601 353.2 1.5e0 +7\n",
+             mask_line(flags));
+    opts_capture(&o, &diag);
+    assert_int_equal(read_text(text, &o, &f), 0);
+    for (i = 0; i < 9; i++)
+        assert_int_equal(fapv(&f, 0, flags[i]), want[i]);
+    assert_int_equal(f.warnings, 0);
+    fapfile_free(&f);
+    fclose(diag);
+}
+
+static void clamp_option_keeps_or_clamps_out_of_range_values(void **state)
+{
+    char text[512];
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    snprintf(text, sizeof text, "2.1 r 25 1\n%s0 -1 600000\n", mask_line(f3_f23));
+    opts_capture(&o, &diag);
+    assert_int_equal(read_text(text, &o, &f), 0);
+    assert_int_equal(fapv(&f, 0, 3), 0);
+    assert_int_equal(fapv(&f, 0, 23), 153600); /* 1200 x QP 128 */
+    assert_int_equal(f.warnings, 2);
+    assert_non_null(strstr(diag_text, "t.fap:3: warning: FAP 23: 1 value outside "
+                                      "-153600..153600 clamped (first: 600000)"));
+    fapfile_free(&f);
+    o.clamp = 0;
+    assert_int_equal(read_text(text, &o, &f), 0);
+    assert_int_equal(fapv(&f, 0, 3), -1);
+    assert_int_equal(fapv(&f, 0, 23), 600000);
+    assert_int_equal(f.warnings, 0);
+    fapfile_free(&f);
+    /* without clamping a value must still fit 32 bits */
+    snprintf(text, sizeof text, "2.1 r 25 1\n%s0 1 3e9\n", mask_line(f3_f23));
+    assert_int_equal(read_text(text, &o, &f), -1);
+    assert_non_null(strstr(diag_text, "t.fap:3: error: FAP 23 value '3e9' does not fit 32 bits"));
+    fclose(diag);
+}
+
+static void header_variants(void **state)
+{
+    char text[512];
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    opts_capture(&o, &diag);
+    /* fractional frame rate kept as read, spaces in the name kept, unknown version warned,
+     * header count differing from the records warned, BOM skipped */
+    snprintf(text, sizeof text, "\xEF\xBB\xBF" "3.0   my  face  12.5 5\n%s0 1\n",
+             mask_line(only_f3));
+    assert_int_equal(read_text(text, &o, &f), 0);
+    assert_string_equal(f.name, "my  face");
+    assert_true(f.frame_rate == 12.5);
+    assert_int_equal(f.header_count, 5);
+    assert_int_equal(f.count, 1);
+    assert_int_equal(f.warnings, 3);
+    assert_non_null(strstr(diag_text, "t.fap:1: warning: UTF-8 byte-order mark skipped"));
+    assert_non_null(strstr(diag_text, "t.fap:1: warning: unknown .fap version '3.0'"));
+    assert_non_null(strstr(diag_text, "t.fap:1: warning: header says 5 frames; the file has 1 "
+                                      "records for frames 0..0"));
+    fapfile_free(&f);
+    /* a header with no records is a valid empty file */
+    assert_int_equal(read_text("2.0 empty 25 0\n", &o, &f), 0);
+    assert_int_equal(f.count, 0);
+    assert_null(f.frames);
+    assert_int_equal(f.warnings, 0);
+    fapfile_free(&f);
+    fapfile_free(&f); /* twice is harmless */
+    fclose(diag);
+}
+
+/* Broken inputs: each must fail with "t.fap:LINE: error: <text>" and leave *out empty. */
+static void expect_error(const char *text, size_t len, const char *message)
+{
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    opts_capture(&o, &diag);
+    memset(&f, 0x5a, sizeof f);
+    if (read_bytes(text, len, &o, &f) != -1)
+        fail_msg("no error for '%s'; expected '%s'", text, message);
+    if (!strstr(diag_text, message))
+        fail_msg("expected '%s' in '%s'", message, diag_text);
+    assert_null(f.frames);
+    assert_int_equal(f.count, 0);
+    fclose(diag);
+}
+
+static void broken_files_give_errors_with_line_numbers(void **state)
+{
+    char text[2048];
+    const char *m3 = mask_line(only_f3);
+    const char *m323 = mask_line(f3_f23);
+    (void)state;
+    expect_error("", 0, "t.fap: error: no header line (empty file)");
+    expect_error("# only a comment\n\n", 18, "t.fap:2: error: no header line");
+    expect_error("2.1 x 25\n", 9, "t.fap:1: error: header has 3 fields");
+    expect_error("v2.1 x 25 1\n", 12, "t.fap:1: error: header version 'v2.1' is not a number");
+    expect_error("2.1 x fast 1\n", 13, "t.fap:1: error: header frame rate 'fast' is not a positive");
+    expect_error("2.1 x 0 1\n", 10, "t.fap:1: error: header frame rate '0' is not a positive");
+    expect_error("2.1 x nan 1\n", 12, "t.fap:1: error: header frame rate 'nan'");
+    expect_error("2.1 x 25 -1\n", 12, "t.fap:1: error: header frame count '-1'");
+    expect_error("2.1 x 25 7.5\n", 13, "t.fap:1: error: header frame count '7.5'");
+
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0\n", m3);
+    expect_error(text, strlen(text), "t.fap:3: error: value line has 0 values after the frame "
+                                     "number; its mask flags 1 FAPs");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0 1 2\n", m3);
+    expect_error(text, strlen(text), "t.fap:3: error: value line has 2 values");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0 1 nan\n", m323);
+    expect_error(text, strlen(text), "t.fap:3: error: FAP 23 value 'nan' is not finite");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0 -inf 1\n", m323);
+    expect_error(text, strlen(text), "t.fap:3: error: FAP 3 value '-inf' is not finite");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0 1 12abc\n", m323);
+    expect_error(text, strlen(text), "t.fap:3: error: FAP 23 value '12abc' is not a number");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0 1 1,5\n", m323);
+    expect_error(text, strlen(text), "t.fap:3: error: FAP 23 value '1,5' is not a number");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s-1 1\n", m3);
+    expect_error(text, strlen(text), "t.fap:3: error: frame number '-1' is not a non-negative");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0.5 1\n", m3);
+    expect_error(text, strlen(text), "t.fap:3: error: frame number '0.5'");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s100000 1\n", m3);
+    expect_error(text, strlen(text), "t.fap:3: error: frame number 100000 is above the limit");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s", m3);
+    expect_error(text, strlen(text), "t.fap:2: error: mask line without a value line");
+
+    /* mask token 2, 67 and 70 tokens */
+    snprintf(text, sizeof text, "2.1 x 25 1\n0 0 2%s0 1\n", m3 + 5);
+    expect_error(text, strlen(text), "t.fap:2: error: mask token 3 (FAP 3) is '2', not 0 or 1");
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0\n", m3 + 2);
+    expect_error(text, strlen(text), "t.fap:2: error: mask line has 67 tokens; expected 68");
+    snprintf(text, sizeof text, "2.1 x 25 1\n0 0 %s0 1\n", m3);
+    expect_error(text, strlen(text), "t.fap:2: error: mask line has 70 tokens");
+
+    /* FAP 1, 2 and 3 flagged: 11 values (4 + 6 + 1) or 3 (Greta: 1 + 1 + 1); 5 fits neither */
+    snprintf(text, sizeof text, "2.1 x 25 1\n1 1%s0 1 2 3 4 5\n", m3 + 3);
+    expect_error(text, strlen(text), "t.fap:3: error: value line has 5 values after the frame "
+                                     "number; its mask expects 11 (FAP 1 as 4 and FAP 2 as 6 "
+                                     "values) or 3 (one value each)");
+    /* a NUL byte inside a value token */
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0 1x\n", m3);
+    text[strlen(text) - 2] = '\0';
+    expect_error(text, strlen(text) + 2, "t.fap:3: error: FAP 3 value '1?' is not a number");
+}
+
+static void fap1_fap2_fields_are_clamped_to_their_ranges(void **state)
+{
+    static const unsigned f12[] = {1, 2, 0};
+    char text[512];
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    /* viseme select1 20 > 14; expression intensity1 99 > 63 */
+    snprintf(text, sizeof text, "2.1 x 25 1\n%s0 20 1 2 0 1 99 0 0 0 0\n", mask_line(f12));
+    opts_capture(&o, &diag);
+    assert_int_equal(read_text(text, &o, &f), 0);
+    assert_int_equal(f.frames[0].viseme.select1, 14);
+    assert_int_equal(f.frames[0].expression.intensity1, 63);
+    assert_int_equal(f.warnings, 2);
+    assert_non_null(strstr(diag_text, "t.fap:3: warning: viseme_select1 20 outside 0..14"));
+    fapfile_free(&f);
+    fclose(diag);
+}
+
+static void load_reports_a_missing_file(void **state)
+{
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    opts_capture(&o, &diag);
+    o.name = NULL;
+    assert_int_equal(fapfile_load("tests/data/no-such-file.fap", &o, &f), -1);
+    assert_non_null(strstr(diag_text, "tests/data/no-such-file.fap: error: cannot open"));
+    assert_null(f.frames);
+    fclose(diag);
+}
+
+/* ---- round trip ----------------------------------------------------------------------------- */
+
+static void round_trip_every_shared_file(void **state)
+{
+    static const char *const files[] = {
+        "crystal-ttvs/7_basic_emotion.fap", "crystal-ttvs/interpolation_emot.fap",
+        "xface/anger.fap", "xface/beg.fap", "xface/disgust.fap", "xface/fear.fap",
+        "xface/happy-for.fap", "xface/hate.fap", "xface/joy.fap", "xface/pride.fap",
+    };
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof files / sizeof files[0]; i++) {
+        char path[512];
+        fapfile_read_opts_t o;
+        fapfile_t a, b;
+        capture_t c;
+        FILE *diag, *in;
+        size_t k;
+        unsigned n;
+        shared_path(path, sizeof path, files[i]);
+        opts_capture(&o, &diag);
+        assert_int_equal(fapfile_load(path, &o, &a), 0);
+        capture_open(&c);
+        assert_int_equal(fapfile_write(c.f, &a), 0);
+        capture_text(&c);
+        /* the written file follows A.3: no '#', no CR, no '.', ends in one LF */
+        assert_null(memchr(c.buf, '#', c.len));
+        assert_null(memchr(c.buf, '\r', c.len));
+        assert_null(strchr(strchr(c.buf, '\n'), '.'));
+        assert_int_equal(c.buf[c.len - 1], '\n');
+        assert_int_not_equal(c.buf[c.len - 2], '\n');
+        in = fmemopen(c.buf, c.len, "r");
+        assert_non_null(in);
+        assert_int_equal(fapfile_read(in, &o, &b), 0);
+        fclose(in);
+        assert_int_equal(b.warnings, 0); /* clamped already, complete, counted */
+        assert_int_equal(b.count, a.count);
+        assert_int_equal(b.header_count, (long)a.count);
+        assert_true(b.frame_rate == 25.0);
+        assert_string_equal(b.name, a.name);
+        for (k = 0; k < a.count; k++)
+            for (n = 3; n <= 68; n++) {
+                assert_int_equal(b.frames[k].value[n - 1], a.frames[k].value[n - 1]);
+                assert_int_equal(pepfap_fap_is_set(&b.frames[k], n),
+                                 pepfap_fap_is_set(&a.frames[k], n));
+            }
+        fapfile_free(&a);
+        fapfile_free(&b);
+        capture_close(&c);
+        fclose(diag);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -270,6 +896,21 @@ int main(void)
         cmocka_unit_test(writer_flags_nonzero_values_and_never_fap1_fap2),
         cmocka_unit_test(write_rounds_the_frame_rate_and_numbers_frames_from_zero),
         cmocka_unit_test(writer_reports_io_errors),
+        cmocka_unit_test(reads_lab_targets_with_comments_and_floats),
+        cmocka_unit_test(reads_demo_sequence_with_huge_eyeball_values),
+        cmocka_unit_test(reads_every_xface_sample),
+        cmocka_unit_test(xface_first_record_values),
+        cmocka_unit_test(reads_greta_style_file),
+        cmocka_unit_test(reads_standard_fap1_fap2_layout),
+        cmocka_unit_test(places_records_by_number_zero_or_hold),
+        cmocka_unit_test(line_ends_lf_crlf_cr_read_alike),
+        cmocka_unit_test(rounds_to_nearest_ties_away_from_zero),
+        cmocka_unit_test(clamp_option_keeps_or_clamps_out_of_range_values),
+        cmocka_unit_test(header_variants),
+        cmocka_unit_test(broken_files_give_errors_with_line_numbers),
+        cmocka_unit_test(fap1_fap2_fields_are_clamped_to_their_ranges),
+        cmocka_unit_test(load_reports_a_missing_file),
+        cmocka_unit_test(round_trip_every_shared_file),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -7,25 +7,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* ---- FAP limits -------------------------------------------------------------------------------
- * LOCAL FALLBACK until src/fap_info.c (CORE) lands: the intra spans at fap_quant 1 of
- * ../shared/spec/mpeg4-fap-coding.md section 2 (range x QP; FAP 63 uses the decoder's 720), min 0
- * for the unidirectional FAPs 3, 14, 41, 42, 47. Same rule as pepfap_fap_limits(). */
-static const int32_t fallback_span[PEPFAP_NUM_FAPS] = {
-    0,      0,      4320,   1200,   3720,   1200,   1200,   1200,   1200,   3720,  /*  1..10 */
-    3720,   1200,   1200,   600,    1080,   1080,   1080,   420,    1080,   1080,  /* 11..20 */
-    600,    600,    153600, 153600, 115200, 115200, 600,    600,    420,    420,   /* 21..30 */
-    1800,   1800,   1800,   1800,   1800,   1800,   900,    900,    1800,   1800,  /* 31..40 */
-    1200,   1200,   1080,   1080,   1080,   1080,   552960, 316200, 316200, 316200, /* 41..50 */
-    1200,   3720,   1200,   1200,   1200,   1200,   3720,   3720,   1200,   1200,  /* 51..60 */
-    540,    540,    720,    900,    900,    900,    900,    900                    /* 61..68 */
-};
-
+/* ---- FAP limits ------------------------------------------------------------------------------
+ * The core library's saturation limits: +-(default intra range x QP), min 0 for the
+ * unidirectional FAPs (open_jaw, thrust_jaw, lift cheeks, tongue_roll). */
 static void fap_limits(unsigned n, int32_t *min, int32_t *max)
 {
-    int32_t span = fallback_span[n - 1u];
-    *max = span;
-    *min = (n == 3u || n == 14u || n == 41u || n == 42u || n == 47u) ? 0 : -span;
+    if (pepfap_fap_limits(n, min, max) != PEPFAP_OK) {
+        *min = 0; /* n is always 3..68 here, so this does not happen */
+        *max = 0;
+    }
 }
 
 static int32_t clamp_to_limits(unsigned n, int32_t v)
@@ -342,11 +332,14 @@ static int parse_double(span_t tok, double *v)
 /* A quoted, bounded form of a token for messages. */
 static const char *shown(span_t tok, char text[TOKEN_MAX + 1])
 {
-    size_t i;
-    token_text(tok, text);
-    for (i = 0; text[i]; i++)
-        if ((unsigned char)text[i] < ' ' || (unsigned char)text[i] > '~')
-            text[i] = '?';
+    size_t i, n = tok.len < TOKEN_MAX ? tok.len : TOKEN_MAX;
+    for (i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)tok.p[i];
+        text[i] = (c < ' ' || c > '~') ? '?' : (char)c;
+    }
+    text[n] = '\0';
+    if (tok.len > TOKEN_MAX && n >= 3)
+        memcpy(text + n - 3, "...", 3);
     return text;
 }
 
