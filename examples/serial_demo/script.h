@@ -1,0 +1,84 @@
+/*
+ * Expression script: a small line-oriented text format that drives the PEPs of the serial demo
+ * (grammar in README.md, "Script format"). Fixed point, no heap, no stdio: it runs on the
+ * firmware, reading the script straight from flash on AVR.
+ *
+ *   script_player_t p;
+ *   script_begin(&p, NULL, 25);             NULL: the built-in default script
+ *   while ((r = script_next(&p, &pep)) == PEPFAP_OK) { ... one frame ... }
+ *   r == PEPFAP_END: the script is over; r < 0: an error on line p.line
+ */
+#ifndef SERIAL_DEMO_SCRIPT_H
+#define SERIAL_DEMO_SCRIPT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pepfap.h"
+
+#ifdef __AVR__
+#include <avr/pgmspace.h>
+#define SCRIPT_FLASH PROGMEM
+#define SCRIPT_CHAR(p) ((char)pgm_read_byte(p))
+#else
+#define SCRIPT_FLASH
+#define SCRIPT_CHAR(p) (*(p))
+#endif
+
+#define SCRIPT_LINE_MAX 120       /* characters per line, without the line end */
+#define SCRIPT_MAX_SECONDS 600u   /* largest time field */
+#define SCRIPT_DEFAULT_IN_MS 500u /* transition time when a target has no "in" */
+#define SCRIPT_DEFAULT_BLINK_MS 200u
+
+typedef enum {
+    SCRIPT_NONE = 0, /* blank or comment line */
+    SCRIPT_MOVE,     /* go to a target, then hold it */
+    SCRIPT_BLINK,    /* close and reopen the eyelids over the current face */
+    SCRIPT_HOLD,     /* keep the current face */
+    SCRIPT_LOOP      /* start again from the first line */
+} script_kind_t;
+
+typedef enum { SCRIPT_EASE_LINEAR = 0, SCRIPT_EASE_IN, SCRIPT_EASE_OUT, SCRIPT_EASE_INOUT } script_ease_t;
+
+typedef struct {
+    uint8_t kind;   /* script_kind_t */
+    uint8_t ease;   /* script_ease_t, for MOVE */
+    uint8_t sided;  /* 1: the line set a left or right PEP on its own ("2.1l=...") */
+    uint32_t in_ms; /* MOVE: transition time; BLINK: blink time */
+    uint32_t hold_ms;
+    pepfap_pep_frame_t target; /* MOVE: right[] always filled (equal to value[] unless sided) */
+} script_step_t;
+
+/* Parses one line (without its line end). PEPFAP_OK with step->kind (SCRIPT_NONE for a blank or
+ * comment line); PEPFAP_ERR_SYNTAX (bad token, line too long), PEPFAP_ERR_NOT_FOUND (unknown
+ * expression), PEPFAP_ERR_ARG (value outside [-1, 1] or time outside [0, 600] s). */
+PEPFAP_CHECK pepfap_err_t script_parse_line(const char *line, script_step_t *step);
+
+/* Smoothing curves on t in Q14 [0, 16384]; result in the same range. */
+pepfap_q14_t script_ease(script_ease_t ease, pepfap_q14_t t);
+
+typedef struct {
+    const char *text; /* NUL-terminated script (in flash on AVR) */
+    size_t pos;       /* offset of the next line */
+    uint16_t line;    /* number of the line of the current step (1-based) */
+    uint16_t next_line;
+    uint8_t fps;
+    uint8_t sided;    /* a sided assignment has been seen: drive the PEPs without PEPFAP_SYMMETRY */
+    uint8_t produced; /* a frame came out since the start (guards "loop" on an empty script) */
+    script_step_t step;
+    uint32_t start_ms; /* script clock at the start of the step, modulo 1000 ms */
+    uint32_t frame, in_frames, total_frames;
+    pepfap_pep_frame_t from, now;
+} script_player_t;
+
+/* text == NULL: the built-in default script. fps: 1..255 (0 is taken as 25). */
+void script_begin(script_player_t *p, const char *text, uint8_t fps);
+/* The PEPs of the next frame: PEPFAP_OK, PEPFAP_END after the last line, or an error of
+ * script_parse_line() for line p->line. */
+PEPFAP_CHECK pepfap_err_t script_next(script_player_t *p, pepfap_pep_frame_t *out);
+
+/* The built-in default: neutral -> joy -> blink -> surprise -> sadness -> anger -> ... -> neutral,
+ * 11.04 s (276 frames at 25 fps). */
+extern const char script_default[] SCRIPT_FLASH;
+
+#endif /* SERIAL_DEMO_SCRIPT_H */
