@@ -1,0 +1,31 @@
+# Instruction counts from qemu's "-d in_asm,exec,nochain" log (see bench/arm/target.c).
+#  "IN: fn" starts a translated block; its "0x...:" lines are its instructions.
+#  "Trace N: host [flags/PC/...] fn" says the block at PC ran once.
+# Output: one RESULT line per end marker: n, sum, min, max of the instructions between
+# bench_mark_begin and that marker (the markers' own blocks excluded).
+/^IN:/ { inblock = 1; pc = ""; n = 0; next }
+inblock && /^0x[0-9a-f]+:/ { if (pc == "") pc = substr($1, 3, 8); n++; next }
+inblock { if (pc != "") { sub(/^0+/, "", pc); size[pc] = n }; inblock = 0 }
+/^Trace / {
+    split($4, f, "/"); p = f[2]; sub(/^0+/, "", p)
+    fn = $NF
+    if (fn == "bench_mark_begin") { counting = 1; c = 0; next }
+    if (counting && fn ~ /^bench_mark_end_/) {
+        counting = 0; k = substr(fn, 16)
+        cnt[k]++; sum[k] += c
+        if (!(k in mx) || c > mx[k]) mx[k] = c
+        if (!(k in mn) || c < mn[k]) mn[k] = c
+        next
+    }
+    if (counting) {
+        if (!(p in size)) { unknown++; next }
+        c += size[p]
+    }
+}
+END {
+    for (k in cnt) {
+        split(k, parts, "_"); seq = parts[1]; probe = substr(k, length(seq) + 2)
+        printf "RESULT unit=instructions seq=%s probe=%s n=%d sum=%d min=%d max=%d\n", seq, probe, cnt[k], sum[k], mn[k], mx[k]
+    }
+    if (unknown) printf "WARN blocks_without_size=%d\n", unknown
+}

@@ -1,0 +1,179 @@
+/*
+ * bench.h on the ATmega328P / ATmega2560 under simavr.
+ *
+ * Cycles: Timer1 at prescaler 1 counts CPU cycles (simavr models it exactly); its overflow
+ * interrupt extends it to 32 bits. A probe restarts the timer at 0 and reads it at the end with
+ * interrupts off (a pending overflow with a small count is added). The EMPTY probe's count (probe overhead) is printed and
+ * subtracted by the report. The overflow interrupt costs some 25 cycles per 65536 (< 0.05 %).
+ *
+ * Stack: bench_probe_begin() paints the free RAM between the end of .bss/heap and the current
+ * stack pointer; bench_probe_end() finds the deepest byte that changed. The depth reported is
+ * measured from the stack pointer at the call, so it is the callee's own use (return address,
+ * saved registers, locals), which is what a firmware has to leave free.
+ *
+ * Output: UART0 (simavr prints it on stdout), then cli + sleep ends the simulation.
+ */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+#include <string.h>
+
+#include <avr/avr_mcu_section.h> /* simavr: -I/usr/include/simavr */
+#include "bench.h"
+
+#ifndef F_CPU
+#define F_CPU 16000000UL
+#endif
+#ifdef __AVR_ATmega2560__
+AVR_MCU(F_CPU, "atmega2560");
+#else
+AVR_MCU(F_CPU, "atmega328p");
+#endif
+
+#define PAINT 0xA5u
+#define MAX_SEQS 2
+
+typedef struct {
+    uint32_t n, sum_lo, sum_hi, max, min;
+    uint16_t stack_max;
+} stat_t;
+
+static volatile uint16_t overflows;
+static stat_t stats[MAX_SEQS][BENCH_NUM_PROBES];
+static const bench_seq_t *seq_slot[MAX_SEQS];
+static uint8_t *paint_low, *paint_high;
+
+extern uint8_t __heap_start;
+
+ISR(TIMER1_OVF_vect) { overflows++; }
+
+void bench_flash_read(void *dst, const void *flash_src, size_t n) { memcpy_P(dst, flash_src, n); }
+
+static void uart_putc(char c)
+{
+    while (!(UCSR0A & _BV(UDRE0)))
+        ;
+    UCSR0A |= _BV(TXC0); /* clear "transmit complete"; main() waits for it at the end */
+    UDR0 = (uint8_t)c;
+}
+
+void bench_print(const char *text)
+{
+    while (*text)
+        uart_putc(*text++);
+}
+
+void bench_print_u32(const char *key, uint32_t value)
+{
+    char digits[11];
+    unsigned k = 0;
+    uart_putc(' ');
+    bench_print(key);
+    uart_putc('=');
+    do {
+        digits[k++] = (char)('0' + (char)(value % 10u));
+        value /= 10u;
+    } while (value);
+    while (k)
+        uart_putc(digits[--k]);
+}
+
+__attribute__((noinline)) void bench_probe_begin(void)
+{
+    uint8_t *p;
+    /* Paint from above the heap start to 16 bytes below this frame. */
+    paint_low = &__heap_start + 16;
+    paint_high = (uint8_t *)SP - 16;
+    for (p = paint_low; p < paint_high; p++)
+        *p = PAINT;
+    overflows = 0;
+    TCCR1A = 0;
+    TCCR1B = 0;
+    TCNT1 = 0;
+    TIFR1 = _BV(TOV1);
+    TIMSK1 = _BV(TOIE1);
+    sei();
+    TCCR1B = _BV(CS10); /* start: prescaler 1 */
+}
+
+static stat_t *slot(const bench_seq_t *seq, bench_probe_t probe)
+{
+    unsigned s;
+    for (s = 0; s < MAX_SEQS; s++) {
+        if (seq_slot[s] == NULL) seq_slot[s] = seq;
+        if (seq_slot[s] == seq) return &stats[s][probe];
+    }
+    return NULL;
+}
+
+__attribute__((noinline)) void bench_probe_end(const bench_seq_t *seq, bench_probe_t probe)
+{
+    uint32_t cycles;
+    uint16_t depth = 0;
+    uint8_t *p;
+    stat_t *st;
+    cli();
+    cycles = TCNT1; /* read while running: simavr only updates TCNT1 for a running timer */
+    if ((TIFR1 & _BV(TOV1)) && cycles < 0x8000u) /* an overflow the ISR has not seen yet */
+        overflows++;
+    TCCR1B = 0; /* stop */
+    TIFR1 = _BV(TOV1);
+    cycles += (uint32_t)overflows << 16;
+    for (p = paint_low; p < paint_high; p++)
+        if (*p != PAINT) {
+            depth = (uint16_t)(paint_high + 16 - p);
+            break;
+        }
+    st = slot(seq, probe);
+    if (st == NULL) return;
+    if (st->n == 0 || cycles < st->min) st->min = cycles;
+    if (cycles > st->max) st->max = cycles;
+    if (depth > st->stack_max) st->stack_max = depth;
+    st->sum_lo += cycles;
+    if (st->sum_lo < cycles) st->sum_hi++;
+    st->n++;
+}
+
+static void report(void)
+{
+    unsigned s, p;
+    for (s = 0; s < MAX_SEQS && seq_slot[s]; s++)
+        for (p = 0; p < BENCH_NUM_PROBES; p++) {
+            const stat_t *st = &stats[s][p];
+            if (st->n == 0) continue;
+            bench_print("RESULT unit=cycles seq=");
+            bench_print(seq_slot[s]->name);
+            bench_print(" probe=");
+            bench_print(bench_probe_name((bench_probe_t)p));
+            bench_print_u32("n", st->n);
+            bench_print_u32("sum_hi", st->sum_hi);
+            bench_print_u32("sum_lo", st->sum_lo);
+            bench_print_u32("min", st->min);
+            bench_print_u32("max", st->max);
+            bench_print_u32("stack", st->stack_max);
+            bench_print("\n");
+        }
+}
+
+extern const bench_seq_t *const bench_sequences[];
+
+int main(void)
+{
+    unsigned s;
+    /* 8N1 at 38400 baud from 16 MHz (UBRR 25); simavr prints what is sent. */
+    UBRR0H = 0;
+    UBRR0L = 25;
+    UCSR0B = _BV(TXEN0);
+    UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
+    bench_print("BENCH start\n");
+    for (s = 0; bench_sequences[s] != NULL; s++)
+        (void)bench_run(bench_sequences[s]);
+    report();
+    bench_print("BENCH end\n");
+    while (!(UCSR0A & _BV(TXC0)))
+        ;
+    cli();
+    sleep_enable();
+    sleep_cpu();
+    return 0;
+}

@@ -1,0 +1,82 @@
+/*
+ * pepfap benchmarks: the frame path measured the same way on every target.
+ *
+ * One loop (bench_run.c) walks a sequence of frames and, for every frame, brackets each measured
+ * call with bench_probe_begin() / bench_probe_end(). What a probe counts belongs to the target:
+ *   AVR   Timer1 cycles (prescaler 1) under simavr, plus stack painting  -> bench/avr/target.c
+ *   ARM   instructions, counted outside the program from qemu's TB trace -> bench/arm/target.c
+ *   host  instructions under callgrind (client requests)                  -> bench/host/target.c
+ * The EMPTY probe brackets nothing; its count is the probe overhead that the reports subtract.
+ *
+ * Bench code is not library code: it may keep static state. It still builds with the library's
+ * warning flags on every target.
+ */
+#ifndef PEPFAP_BENCH_H
+#define PEPFAP_BENCH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pepfap.h"
+
+/* What a probe brackets. Names (bench_probe_name) appear in every result line. */
+typedef enum {
+    BENCH_PROBE_EMPTY = 0,    /* nothing: the probe overhead */
+    BENCH_PROBE_PEP,          /* pep_to_fap() with PEPFAP_DEFAULT_OPTIONS */
+    BENCH_PROBE_ENC_INTRA,    /* one frame, profile INTRA_ONLY (every frame intra) */
+    BENCH_PROBE_ENC_INTER_I,  /* one intra frame of the INTER profile stream */
+    BENCH_PROBE_ENC_INTER_P,  /* one inter frame of the INTER profile stream */
+    BENCH_NUM_PROBES
+} bench_probe_t;
+
+const char *bench_probe_name(bench_probe_t probe);
+
+/* Tables of frames live in flash: PROGMEM on AVR (read with bench_flash_read). */
+#ifdef __AVR__
+#include <avr/pgmspace.h>
+#define BENCH_FLASH PROGMEM
+#else
+#define BENCH_FLASH
+#endif
+
+/* ---- sequences (generated at build time by bench/gen_seq.c into build/bench/seq_NAME.c) ---- */
+
+/* One FAP frame in flash: the mask, FAP 1/2, and an offset into the sequence's value array that
+ * holds the flagged low-level FAPs in FAP order. */
+typedef struct {
+    uint8_t mask[PEPFAP_MASK_BYTES];
+    uint8_t viseme[4];     /* select1, select2, blend, def */
+    uint8_t expression[6]; /* select1, intensity1, select2, intensity2, init_face, def */
+    uint16_t first;        /* index of this frame's first value in values[] */
+} bench_fap_rec_t;
+
+typedef struct {
+    const char *name;                 /* "emot", "demo" */
+    uint16_t count;                   /* frames */
+    const pepfap_q14_t (*pep)[PEPFAP_NUM_PEPS]; /* PEP frames (both sides equal), or NULL */
+    const bench_fap_rec_t *fap;       /* FAP frames from a file, or NULL (then pep_to_fap's) */
+    const int16_t *values;            /* FAP values of fap[] */
+} bench_seq_t;
+
+/* The sequences linked into this program, NULL-terminated (generated). */
+extern const bench_seq_t *const bench_sequences[];
+
+/* Copies n bytes from a table in flash (PROGMEM on AVR; plain memory elsewhere). */
+void bench_flash_read(void *dst, const void *flash_src, size_t n);
+/* Frame i of seq into caller structs (outside any probe). */
+void bench_seq_pep(const bench_seq_t *seq, unsigned i, pepfap_pep_frame_t *out);
+void bench_seq_fap(const bench_seq_t *seq, unsigned i, pepfap_fap_frame_t *out);
+
+/* ---- target hooks --------------------------------------------------------------------------- */
+void bench_probe_begin(void);
+void bench_probe_end(const bench_seq_t *seq, bench_probe_t probe);
+/* A line of text to the target's console (UART0 / semihosting / stdout). */
+void bench_print(const char *text);
+void bench_print_u32(const char *key, uint32_t value); /* " key=value" without newline */
+
+/* ---- the loop ------------------------------------------------------------------------------- */
+/* Runs every probe over every frame of seq; prints a CHECK line (checksum of every output, so
+ * that the targets can be compared) and returns the number of failed calls. */
+unsigned bench_run(const bench_seq_t *seq);
+
+#endif

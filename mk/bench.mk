@@ -1,0 +1,110 @@
+# Benchmarks (issue 6): `make bench` measures the frame path on the ATmega328P (simavr),
+# Cortex-M0+/M4 (qemu-system-arm) and the host (callgrind), sizes and bit rates, then writes
+# BENCHMARKS.md. Nothing here is part of `make test`; a part that cannot run reports "n/a".
+
+BENCH_DIR   := $(BUILD)/bench
+BENCH_RES   := $(BENCH_DIR)/results
+BENCH_EMOT  := $(SHARED)/data/fap/crystal-ttvs/interpolation_emot.fap
+BENCH_COMMON_SRCS := bench/bench_run.c bench/bench_codec.c
+BENCH_HDRS  := $(wildcard bench/*.h) $(wildcard include/*.h) $(wildcard src/*.h)
+
+# ---- host side: the sequence generator and the feature probe -------------------------------
+# Links only the .fap reader, not the whole tool library.
+$(BENCH_DIR)/gen_seq: bench/gen_seq.c $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
+
+# Which library parts exist, from the host library's symbols (the harness builds without them).
+$(BENCH_DIR)/bench_features.h: $(LIB) mk/bench.mk
+	@mkdir -p $(dir $@)
+	@{ syms=$$(nm -g --defined-only $(LIB) 2>/dev/null | awk '{print $$3}'); \
+	   has() { printf '#ifndef %s\n#define %s %s\n#endif\n' $$1 $$1 \
+	     $$(echo "$$syms" | grep -qx "$$2" && echo 1 || echo 0); }; \
+	   has BENCH_HAVE_PEP_TO_FAP pep_to_fap; \
+	   has BENCH_HAVE_ENCODER pepfap_fba_enc_frame; \
+	 } > $@.tmp && mv $@.tmp $@
+
+$(BENCH_DIR)/seq_emot.c: $(BENCH_EMOT) $(BENCH_DIR)/gen_seq
+	$(BENCH_DIR)/gen_seq --name emot --fap $< -o $@
+
+# Sequence lists: one C file per program, naming the bench_seq_* it links.
+define bench_seqlist
+	@mkdir -p $(dir $@)
+	@{ echo '#include "bench.h"'; for s in $(1); do echo "extern const bench_seq_t bench_seq_$$s;"; done; \
+	   printf 'const bench_seq_t *const bench_sequences[] = {'; \
+	   for s in $(1); do printf '&bench_seq_%s, ' $$s; done; echo 'NULL};'; } > $@
+endef
+
+# ---- AVR under simavr ------------------------------------------------------------------------
+AVR_CC     ?= avr-gcc
+AVR_SIZE   ?= avr-size
+AVR_FLAGS   = -std=c99 $(WARN) -Os -DF_CPU=16000000UL -ffunction-sections -fdata-sections
+AVR_LDFLAGS = -Wl,--gc-sections -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000
+BENCH_AVR_SRCS = $(BENCH_COMMON_SRCS) bench/avr/target.c $(LIB_SRCS)
+
+# $(1) name, $(2) -mmcu, $(3) sequences
+define bench_avr
+$(BENCH_DIR)/$(1)/seqlist.c: mk/bench.mk
+	$$(call bench_seqlist,$(3))
+$(BENCH_DIR)/$(1)/bench.elf: $(BENCH_AVR_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h \
+		$(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(3),$(BENCH_DIR)/seq_$(s).c)
+	$(AVR_CC) -mmcu=$(2) $(AVR_FLAGS) -Iinclude -Ibench -I/usr/include/simavr \
+	  -include $(BENCH_DIR)/bench_features.h $(AVR_LDFLAGS) -o $$@ \
+	  $(BENCH_AVR_SRCS) $(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(3),$(BENCH_DIR)/seq_$(s).c)
+$(BENCH_RES)/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf
+	@mkdir -p $$(dir $$@)
+	sh bench/run_avr.sh $(1) $$< > $$@.tmp && mv $$@.tmp $$@
+endef
+$(eval $(call bench_avr,avr328p_emot,atmega328p,emot))
+
+bench-avr: $(BENCH_RES)/avr328p_emot.txt
+
+.PHONY: bench-avr bench-report
+bench-report: bench-avr
+	sh bench/report.sh $(BENCH_RES) BENCHMARKS.md
+
+BENCH_TARGETS += bench-report
+CLEAN_FILES +=
+
+# ---- Cortex-M0+ / M4 under qemu-system-arm ---------------------------------------------------
+ARM_CC     ?= arm-none-eabi-gcc
+ARM_SIZE   ?= arm-none-eabi-size
+ARM_FLAGS   = -std=c99 $(WARN) -Os -mthumb -ffunction-sections -fdata-sections
+ARM_M0_CPU := -mcpu=cortex-m0plus
+ARM_M4_CPU := -mcpu=cortex-m4 -mfloat-abi=soft
+ARM_LDFLAGS = -nostartfiles --specs=nano.specs -Wl,--gc-sections -Lbench/arm
+BENCH_ARM_SRCS = $(BENCH_COMMON_SRCS) bench/arm/target.c bench/arm/startup.c $(LIB_SRCS)
+
+# $(1) name, $(2) cpu flags, $(3) linker script, $(4) qemu machine, $(5) sequences
+define bench_arm
+$(BENCH_DIR)/$(1)/seqlist.c: mk/bench.mk
+	$$(call bench_seqlist,$(5))
+$(BENCH_DIR)/$(1)/bench.elf: $(BENCH_ARM_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h \
+		bench/arm/$(3) bench/arm/sections.ld \
+		$(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(5),$(BENCH_DIR)/seq_$(s).c)
+	$(ARM_CC) $(2) $(ARM_FLAGS) -Iinclude -Ibench -include $(BENCH_DIR)/bench_features.h \
+	  $(ARM_LDFLAGS) -T bench/arm/$(3) -o $$@ \
+	  $(BENCH_ARM_SRCS) $(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(5),$(BENCH_DIR)/seq_$(s).c)
+$(BENCH_RES)/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf bench/run_arm.sh bench/arm/count.awk
+	@mkdir -p $$(dir $$@)
+	sh bench/run_arm.sh $(1) $(4) $$< > $$@.tmp && mv $$@.tmp $$@
+endef
+$(eval $(call bench_arm,m0plus,$(ARM_M0_CPU),microbit.ld,microbit,emot))
+$(eval $(call bench_arm,m4,$(ARM_M4_CPU),mps2.ld,mps2-an386,emot))
+
+bench-arm: $(BENCH_RES)/m0plus.txt $(BENCH_RES)/m4.txt
+.PHONY: bench-arm
+
+# ---- host under callgrind --------------------------------------------------------------------
+BENCH_HOST_SRCS = $(BENCH_COMMON_SRCS) bench/host/target.c
+$(BENCH_DIR)/host/seqlist.c: mk/bench.mk
+	$(call bench_seqlist,emot)
+$(BENCH_DIR)/host/bench: $(BENCH_HOST_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h \
+		$(BENCH_DIR)/host/seqlist.c $(BENCH_DIR)/seq_emot.c $(LIB)
+	$(CC) $(HOST_CFLAGS) -Ibench -include $(BENCH_DIR)/bench_features.h -o $@ \
+	  $(BENCH_HOST_SRCS) $(BENCH_DIR)/host/seqlist.c $(BENCH_DIR)/seq_emot.c $(LIB)
+$(BENCH_RES)/host.txt: $(BENCH_DIR)/host/bench bench/run_host.sh
+	@mkdir -p $(dir $@)
+	sh bench/run_host.sh host $< > $@.tmp && mv $@.tmp $@
+bench-host: $(BENCH_RES)/host.txt
+.PHONY: bench-host
