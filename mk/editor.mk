@@ -1,0 +1,61 @@
+# The expression editor page (issue 7): the library and the face renderer compiled to
+# WebAssembly, embedded with the page's HTML/CSS/JS into one self-contained HTML file, which is
+# compiled into the host tool (`pepfap editor -o editor.html` writes it).
+#
+#   build/editor/pepfap.wasm      library + tools/pepfap/face.c + editor/wasm_glue.c, wasm32
+#   build/editor/editor.html      the page (template + CSS + JS + wasm as base64)
+#   build/editor/editor_page.h    the page as a C array, included by tools/pepfap/cmd_editor.c
+#   make test-editor              headless Chromium test; leaves build/editor.png to look at
+#
+# A failing wasm build does not break `make all` for everyone: it leaves an empty module, the
+# page then says so, and `make test-editor` fails loudly.
+
+EDITOR_DIR    := $(BUILD)/editor
+EDITOR_CLANG  ?= clang
+EDITOR_FACE   := $(wildcard tools/pepfap/face.c)
+# The library sources (its generated tables are committed in src/), the face, the glue.
+EDITOR_WASM_SRCS = $(LIB_SRCS) $(EDITOR_FACE) editor/wasm_glue.c
+EDITOR_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib \
+    -isystem editor/wasm_include -Iinclude -Itools/pepfap $(if $(EDITOR_FACE),-DEDITOR_HAVE_FACE) \
+    -Wall -Wextra -Wno-unused-parameter
+EDITOR_WASM_LDFLAGS := --target=wasm32 -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
+    -Wl,-z,stack-size=1048576
+EDITOR_PARTS  := editor/page.html editor/editor.css editor/editor.js
+
+# Each source is compiled on its own; one that does not compile for wasm (say, a codec file in
+# the middle of a change) is skipped with a note, and only matters if the editor needs it: the
+# link then fails on its missing symbols.
+$(EDITOR_DIR)/pepfap.wasm: $(EDITOR_WASM_SRCS) $(wildcard include/*.h) $(wildcard src/*.h) \
+        $(wildcard tools/pepfap/face.h) $(wildcard editor/wasm_include/*.h) mk/editor.mk
+	@rm -rf $(EDITOR_DIR)/wasm-obj && mkdir -p $(EDITOR_DIR)/wasm-obj
+	@: > $(EDITOR_DIR)/wasm.log; objs=; \
+	for f in $(EDITOR_WASM_SRCS); do \
+	    o=$(EDITOR_DIR)/wasm-obj/$$(echo $$f | tr / _).o; \
+	    if $(EDITOR_CLANG) $(EDITOR_WASM_CFLAGS) -c $$f -o $$o 2>>$(EDITOR_DIR)/wasm.log; then objs="$$objs $$o"; \
+	    else echo "editor: note: $$f does not compile for wasm32 (skipped; see $(EDITOR_DIR)/wasm.log)" >&2; fi; \
+	done; \
+	if $(EDITOR_CLANG) $(EDITOR_WASM_LDFLAGS) -o $@ $$objs 2>>$(EDITOR_DIR)/wasm.log; then \
+	    echo "editor: built $@ ($$(wc -c < $@) bytes)"; \
+	else \
+	    cat $(EDITOR_DIR)/wasm.log >&2; \
+	    echo "editor: WARNING: the WebAssembly link failed (see $(EDITOR_DIR)/wasm.log); the editor page will not work" >&2; \
+	    : > $@; \
+	fi
+
+$(EDITOR_DIR)/gen_page: editor/gen_page.c
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L $(WARN) -O2 -o $@ $<
+
+# The page and the C array, in one step.
+$(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm
+	$(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h
+
+$(BUILD)/obj/tools/pepfap/cmd_editor.o: $(EDITOR_DIR)/editor_page.h
+$(BUILD)/obj/tools/pepfap/cmd_editor.o: HOST_CFLAGS += -I$(EDITOR_DIR)
+
+.PHONY: test-editor
+test-editor: $(TOOL)
+	@tests/editor/run.sh $(TOOL) $(BUILD)
+
+# Hooked into `make test` once the core library it needs is in main:
+# TEST_TARGETS += test-editor

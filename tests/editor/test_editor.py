@@ -1,0 +1,291 @@
+#!/usr/bin/env python3
+"""The expression editor in a real browser (headless Chromium over the DevTools protocol).
+
+    test_editor.py TOOL OUT_DIR SCREENSHOT
+
+Writes the page with `TOOL editor -o`, loads it from file:// (no network), and checks that what a
+user does on the page gives exactly what the host tool computes for the same PEPs:
+  - dragging the mouth-corner slider (PEP 3.2) with the mouse: F12/F13 in the FAP table equal
+    `TOOL fap --pep 3.2=VALUE`, bit for bit, and the page's .fap export is that output byte for
+    byte; the face changes; a screenshot of the smile is left at SCREENSHOT;
+  - typed PEP values (one side, symmetry off, coupling off), presets with intensity, a blend:
+    the .fap export equals `TOOL fap` with the same options;
+  - the decimal -> Q14 rule on awkward inputs (ties, 15+ digits, clamping) matches the tool;
+  - importing a .fap file steps through its frames with the values of the file;
+  - the serial-demo script line and the tables row are written to OUT_DIR for the rebuild test.
+"""
+import os
+import shlex
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cdp import Browser  # noqa: E402
+
+FAILURES = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        FAILURES.append(what)
+    return cond
+
+
+def run_tool(tool, args):
+    r = subprocess.run([tool] + args, capture_output=True, text=True, timeout=20)
+    if r.returncode != 0:
+        raise RuntimeError(f"{tool} {' '.join(args)}: exit {r.returncode}: {r.stderr.strip()}")
+    return r.stdout
+
+
+def fap_values(text):
+    """{FAP number: value} of the single frame of a .fap text (strict format, as written)."""
+    lines = text.split("\n")
+    mask = lines[1].split()
+    values = lines[2].split()[1:]
+    flagged = [n for n in range(1, 69) if mask[n - 1] == "1"]
+    assert len(flagged) == len(values), "mask and value line disagree"
+    return {n: int(v) for n, v in zip(flagged, values)}
+
+
+def hundredths(v):
+    """Slider position (an integer, hundredths) as exact decimal text, as the page writes it."""
+    m = abs(v)
+    frac = f"{m % 100:02d}".rstrip("0")
+    return ("-" if v < 0 else "") + str(m // 100) + ("." + frac if frac else "")
+
+
+def page_table(b):
+    """{FAP number: value} of the visible rows of the page's FAP table."""
+    return {int(k): int(v) for k, v in b.eval("""(() => {
+        const out = {};
+        for (const tr of document.querySelectorAll('#fap-table tbody tr'))
+          if (!tr.hidden) out[tr.id.slice(4)] = tr.cells[2].textContent;
+        return out; })()""").items()}
+
+
+def slider_box(b, element_id):
+    return b.eval(f"""(() => {{ const r = document.getElementById({element_id!r}).getBoundingClientRect();
+        return [r.left, r.top, r.width, r.height]; }})()""")
+
+
+def set_box(b, element_id, text):
+    """Types into a PEP value box and commits it, as a user pressing Enter does (change event)."""
+    b.eval(f"""(() => {{ const e = document.getElementById({element_id!r});
+        e.focus(); e.value = {text!r}; e.dispatchEvent(new Event('change')); e.blur(); }})()""")
+
+
+def set_control(b, element_id, value, event="input"):
+    b.eval(f"""(() => {{ const e = document.getElementById({element_id!r});
+        e.value = {str(value)!r}; e.dispatchEvent(new Event({event!r})); }})()""")
+
+
+def page_command(b, tool):
+    """The `pepfap fap ...` command line the page shows for its state, with TOOL substituted."""
+    words = shlex.split(b.eval("document.getElementById('export-fap-cmd').textContent"))
+    assert words[:2] == ["pepfap", "fap"], words
+    return words[2:]
+
+
+def export_fap(b):
+    return b.eval("document.getElementById('export-fap').value")
+
+
+def compare_with_tool(b, tool, args, what):
+    expected = run_tool(tool, ["fap"] + args)
+    got = export_fap(b)
+    same = check(got == expected, f"{what}: page .fap export == `pepfap fap {' '.join(args)}` byte for byte")
+    if not same:
+        print("  page:", repr(got[:300]))
+        print("  tool:", repr(expected[:300]))
+    table = page_table(b)
+    check(table == fap_values(expected), f"{what}: every value of the page's FAP table == the tool's")
+    return expected
+
+
+def drag_slider_to(b, element_id, fraction):
+    """Grabs the thumb of a range slider (wherever it is) and drags it to `fraction` of the track."""
+    left, top, width, height = slider_box(b, element_id)
+    lo, hi, v = b.eval(f"""(() => {{ const e = document.getElementById({element_id!r});
+        return [Number(e.min), Number(e.max), Number(e.value)]; }})()""")
+    thumb = 8  # half a thumb: the track runs from left+thumb to left+width-thumb
+    x0 = left + thumb + (width - 2 * thumb) * (v - lo) / (hi - lo)
+    x1 = left + thumb + (width - 2 * thumb) * fraction
+    y = top + height / 2
+    b.drag(x0, y, x1)
+    return int(b.eval(f"document.getElementById({element_id!r}).value"))
+
+
+def main():
+    tool, out_dir, screenshot = sys.argv[1:4]
+    os.makedirs(out_dir, exist_ok=True)
+    page = os.path.abspath(os.path.join(out_dir, "editor.html"))
+    run_tool(tool, ["editor", "-o", page])
+    check(os.path.getsize(page) > 10000, "pepfap editor -o writes the page")
+    shared = os.environ.get("PEPFAP_SHARED") or os.path.abspath("../shared")
+
+    with Browser() as b:
+        b.call("Page.navigate", url="file://" + page)
+        b.wait_for("window.pepfapEditorReady === true || /failed|no WebAssembly/.test(document.getElementById('status').textContent)",
+                   "the editor to start")
+        status = b.eval("document.getElementById('status').textContent")
+        if not check(b.eval("window.pepfapEditorReady === true"), f"page starts (status: {status})"):
+            return
+        check(b.eval("document.querySelectorAll('#pep-table input[type=range]').length") == 18,
+              "18 PEP sliders: 6 brow/eye PEPs per side + 6 single")
+        neutral = page_table(b)
+        check(len(neutral) == 40 and not any(neutral.values()), "neutral: 40 PEP-driven FAPs shown, all 0")
+        neutral_svg = b.eval("document.getElementById('face').innerHTML")
+        check("<svg" in neutral_svg, "the face preview is an SVG")
+
+        # --- the acceptance test: drag PEP 3.2 (mouth corners) with the mouse ---
+        v = drag_slider_to(b, "pep-3.2", 0.85)
+        value = hundredths(v)
+        check(v > 0, f"dragging the 3.2 slider to the right gives a positive PEP ({value})")
+        check(b.eval("document.getElementById('pep-3.2-value').value") == value,
+              "the value box shows the slider's value")
+        expected = compare_with_tool(b, tool, ["--pep", f"3.2={value}"], f"3.2={value} (dragged)")
+        faps = fap_values(expected)
+        table = page_table(b)
+        check(table[12] == faps[12] and table[13] == faps[13],
+              f"F12/F13 on the page ({table[12]}, {table[13]}) == pepfap fap --pep 3.2={value} ({faps[12]}, {faps[13]})")
+        check(faps[12] > 0 and faps[13] > 0, "the corners go up (raise_*_cornerlip > 0): a smile")
+        check(b.eval("document.getElementById('fap-12').classList.contains('moved') && "
+                     "document.getElementById('fap-12').classList.contains('changed')"),
+              "F12 is highlighted as moved and changed")
+        check(not b.eval("document.getElementById('fap-3').classList.contains('moved')"),
+              "F3 (not driven by 3.2) is not highlighted")
+        smile_svg = b.eval("document.getElementById('face').innerHTML")
+        check(smile_svg != neutral_svg, "the face changed")
+        check(page_command(b, tool) == ["--pep", f"3.2={value}"], "the page shows the equivalent command")
+        b.screenshot(screenshot)
+        check(os.path.getsize(screenshot) > 10000, f"screenshot written to {screenshot}")
+
+        v = drag_slider_to(b, "pep-3.2", 0.2)
+        check(v < 0, f"dragging it to the left gives a negative PEP ({hundredths(v)})")
+        compare_with_tool(b, tool, ["--pep", f"3.2={hundredths(v)}"], f"3.2={hundredths(v)} (dragged)")
+
+        # --- decimal -> Q14: the page's rule is the tool's rule, on the awkward cases ---
+        for text in ["0.5", "-0.37", "0.000030517578125", "-0.000030517578125", "0.0000305175781249",
+                     "0.00009155273437500001", "0.123456789012345678", "1", "-1.0", "0.99997"]:
+            set_box(b, "pep-3.2-value", text)
+            compare_with_tool(b, tool, ["--pep", f"3.2={text}"], f"typed 3.2={text}")
+
+        # --- one side, symmetry off, coupling on/off ---
+        b.eval("document.getElementById('btn-neutral').click()")
+        b.eval("document.getElementById('opt-symmetry').click()")
+        check(not b.eval("document.getElementById('pep-1.1R').disabled"), "symmetry off unlocks the right side")
+        set_box(b, "pep-1.1L-value", "0.4567")
+        set_box(b, "pep-1.1R-value", "-0.25")
+        set_box(b, "pep-2.1L-value", "-1")
+        set_box(b, "pep-3.1-value", "0.3333")
+        set_box(b, "pep-3.3-value", "0.5")
+        args = ["--no-symmetry", "--pep", "1.1L=0.4567", "--pep", "1.1R=-0.25", "--pep", "2.1L=-1",
+                "--pep", "3.1=0.3333", "--pep", "3.3=0.5"]
+        compare_with_tool(b, tool, args, "one-sided brows, closed left lid, coupling on")
+        check(sorted(page_command(b, tool)) == sorted(args), "the page's command matches")
+        check(b.eval("document.getElementById('pep-4.1-coupled').classList.contains('differs')"),
+              "coupling 3.1 -> 4.1 shows a coupled 4.1 that differs from its slider")
+        b.eval("document.getElementById('opt-coupling').click()")
+        compare_with_tool(b, tool, ["--no-coupling"] + args, "same, coupling off")
+        b.eval("document.getElementById('opt-coupling').click()")
+        b.eval("document.getElementById('opt-symmetry').click()")
+        check(b.eval("document.getElementById('pep-1.1R').disabled"), "symmetry on locks the right side")
+
+        # --- presets, intensity, blend ---
+        names = b.eval("[...document.getElementById('preset-a').options].map(o => o.textContent)")
+        check(names[:2] == ["neutral", "joy"] and len(names) >= 8, f"presets listed: {names}")
+        joy = names.index("joy")
+        set_control(b, "preset-a", joy, "input")
+        set_control(b, "preset-b", 0, "input")
+        set_control(b, "preset-weight", 0)
+        set_control(b, "preset-intensity", 60)
+        compare_with_tool(b, tool, ["--preset", "joy@0.6"], "preset joy at intensity 0.6")
+        set_control(b, "preset-intensity", 100)
+        compare_with_tool(b, tool, ["--preset", "joy"], "preset joy")
+        set_control(b, "preset-a", names.index("anger"), "input")
+        set_control(b, "preset-b", names.index("fear"), "input")
+        set_control(b, "preset-weight", 35)
+        set_control(b, "preset-intensity", 80)
+        compare_with_tool(b, tool, page_command(b, tool), "blend anger/fear 0.35 at 0.8, via the page's command")
+
+        # --- exports for the firmware: a serial-demo script line and a tables row ---
+        b.eval("document.getElementById('export-name').value = 'editor_test'; "
+               "document.getElementById('export-name').dispatchEvent(new Event('input'))")
+        row = b.eval("document.getElementById('export-row').value")
+        script = b.eval("document.getElementById('export-script').value")
+        check(row.startswith("editor_test") or ",editor_test," in row, f"tables row names the preset: {row!r}")
+        with open(os.path.join(out_dir, "row.csv"), "w") as f:
+            f.write(row.rstrip("\n") + "\n")
+        with open(os.path.join(out_dir, "row.fap"), "w") as f:
+            f.write(export_fap(b))
+        with open(os.path.join(out_dir, "script.txt"), "w") as f:
+            f.write(script.rstrip("\n") + "\n")
+
+        # --- import a .fap file and step through it ---
+        path = os.path.join(shared, "data", "fap", "xface", "joy.fap")
+        if check(os.path.exists(path), f"sample file {path}"):
+            frames = read_fap_frames(path)
+            b.call("DOM.enable")
+            doc = b.call("DOM.getDocument")
+            node = b.call("DOM.querySelector", nodeId=doc["root"]["nodeId"], selector="#import-file")
+            b.call("DOM.setFileInputFiles", files=[path], nodeId=node["nodeId"])
+            b.wait_for("document.body.classList.contains('importing')", "the import")
+            check(b.eval("Number(document.getElementById('import-frame').max)") == len(frames) - 1,
+                  f"import: {len(frames)} frames")
+            k = len(frames) // 2
+            set_control(b, "import-frame", k)
+            table = page_table(b)
+            limits = fap_limits()
+            want = {n: max(limits[n][0], min(limits[n][1], v)) for n, v in frames[k].items() if n >= 3}
+            check(table == want, f"import: frame {k}'s FAPs on the page == the file's (clamped to the FAP ranges)")
+            b.eval("document.getElementById('import-close').click()")
+            check(not b.eval("document.body.classList.contains('importing')"), "back to the PEPs")
+
+
+def read_fap_frames(path):
+    """Frames of a .fap file as {FAP: value} (integer file values; FAP 1/2 skipped)."""
+    with open(path, newline="") as f:
+        lines = [l.strip() for l in f.read().replace("\r\n", "\n").replace("\r", "\n").split("\n")]
+    lines = [l for l in lines if l and not l.startswith("#")]
+    frames = {}
+    for i in range(1, len(lines) - 1, 2):
+        mask, vals = lines[i].split(), lines[i + 1].split()
+        k, frame = 1, {}
+        for n in range(1, 69):
+            if mask[n - 1] == "0":
+                continue
+            if n in (1, 2):
+                k += 4 if n == 1 else 6
+                continue
+            x = float(vals[k])
+            frame[n] = int(abs(x) + 0.5) * (1 if x >= 0 else -1)
+            k += 1
+        frames[int(vals[0])] = frame
+    return [frames.get(i, {}) for i in range(max(frames) + 1)]
+
+
+def fap_limits():
+    """{FAP: (min, max)}: +-(intra_range * qp), min 0 for unidirectional FAPs (pepfap.h)."""
+    out = {}
+    with open("tables/fap_table.csv") as f:
+        rows = [l.rstrip("\n").split(",") for l in f if l.strip() and not l.startswith("#")]
+    head = rows[0]
+    for r in rows[1:]:
+        d = dict(zip(head, r))
+        n, m = int(d["fap"]), int(d["intra_range"]) * int(d["qp"])
+        out[n] = (0 if d["ub"] == "U" else -m, m)
+    return out
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except Exception as e:  # a broken harness is a failure, not a crash without a verdict
+        FAILURES.append(f"{type(e).__name__}: {e}")
+        print("FAIL", FAILURES[-1])
+    if FAILURES:
+        print(f"test-editor: {len(FAILURES)} check(s) failed")
+        sys.exit(1)
+    print("test-editor: all checks passed")
