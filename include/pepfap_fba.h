@@ -1,11 +1,25 @@
 /*
- * pepfap — MPEG-4 FBA FAP bitstream (predictive mode, arithmetic coded): encoder and streaming
- * decoder. Allocation-free: every context is a caller-owned struct. Include pepfap.h, not this.
+ * pepfap — MPEG-4 FBA FAP bitstream encoder (predictive mode, arithmetic coded) and the
+ * configuration shared with the streaming decoder (pepfap_fbadec.h). Allocation-free: every
+ * context is a caller-owned struct. Include pepfap.h, not this.
  *
- * The bytes on the wire are specified in SPEC.md.
+ * The bytes on the wire, and every choice on the spec's open questions, are in SPEC.md.
  *
- * DRAFT CONTRACT: the codec owner may refine these declarations; other modules use only
- * the functions below.
+ * Use:
+ *     pepfap_fba_config_t cfg;  pepfap_fba_enc_t enc;  uint8_t buf[PEPFAP_FBA_FRAME_BYTES_MAX];
+ *     pepfap_fba_config_default(&cfg);  cfg.profile = PEPFAP_FBA_INTRA_ONLY;
+ *     pepfap_fba_enc_init(&enc, &cfg, NULL, 0);
+ *     for each frame: pepfap_fba_enc_frame(&enc, &frame, buf, sizeof buf, &len); send(buf, len);
+ *     at the end:     pepfap_fba_enc_end(&enc, buf, sizeof buf, &len);   send(buf, len);
+ *
+ * Output: each call returns the complete bytes it produced. Without start codes frames are not
+ * byte-aligned; the last, partial byte of a frame stays in the context and goes out with the
+ * next call (pepfap_fba_enc_end() emits it). The object start code goes out with the first frame.
+ *
+ * Memory: the INTRA_ONLY profile needs nothing beyond the context (sizeof (pepfap_fba_enc_t)). The
+ * INTER profile needs a caller-provided workspace of uint16_t words for the previous
+ * reconstruction and the adaptive inter models: pepfap_fba_enc_work_words() says how many for a
+ * mask. Each masked low-level FAP costs 2 * (inter range in levels) + 1 words (SPEC.md, "RAM").
  */
 #ifndef PEPFAP_FBA_H
 #define PEPFAP_FBA_H
@@ -18,24 +32,97 @@ extern "C" {
 
 /* Encoder profiles. */
 typedef enum {
-    PEPFAP_FBA_INTRA_ONLY = 0, /* every frame intra: no model tables at all (ATmega328P) */
-    PEPFAP_FBA_INTER = 1       /* adaptive inter models with ranges fitted to the PEP tables */
+    PEPFAP_FBA_INTRA_ONLY = 0, /* every frame intra: no model tables, no workspace (ATmega328P) */
+    PEPFAP_FBA_INTER = 1       /* intra every intra_period frames, adaptive inter models between */
 } pepfap_fba_profile_t;
 
-/* Encoder flags. */
-#define PEPFAP_FBA_START_CODES 0x1u /* byte-aligned plane start code before frames (default on) */
-#define PEPFAP_FBA_INTEGRITY 0x2u   /* pepfap integrity field per frame (SPEC.md); off for files */
+/* Flags (encoder, and the decoder's expectations). */
+#define PEPFAP_FBA_START_CODES 0x1u /* byte-aligned plane start code before every frame (default) */
+#define PEPFAP_FBA_INTEGRITY 0x2u   /* CRC-16 per frame (SPEC.md); needs START_CODES; off for files */
+
+/* Range codes per FAP, as sent in the range tables of intra frames (spec 5.5): magnitude in units
+ * of 60 quantised levels, 0..31. Index = FAP number - 1; entries 0 and 1 (FAP 1, 2) are unused. */
+typedef struct {
+    uint8_t intra_max[PEPFAP_NUM_FAPS];
+    uint8_t intra_min[PEPFAP_NUM_FAPS]; /* magnitude of the (negative) minimum */
+    uint8_t inter_max[PEPFAP_NUM_FAPS];
+    uint8_t inter_min[PEPFAP_NUM_FAPS];
+} pepfap_fba_ranges_t;
 
 typedef struct {
     uint8_t profile;       /* pepfap_fba_profile_t */
     uint8_t fap_quant;     /* 0..31; 0 = lossless */
-    uint8_t frame_rate;    /* frames per second, 1..255 */
+    uint8_t frame_rate;    /* frames per second, 1..255, sent in every intra frame */
     uint8_t flags;         /* PEPFAP_FBA_* */
-    uint16_t intra_period; /* an intra frame every N frames; 0 = only the first */
+    uint16_t intra_period; /* INTER profile: an intra frame every N frames; 0 = only when needed */
+    /* NULL: built-in ranges (SPEC.md): the decoder's default intra ranges, not sent; in the INTER
+     * profile inter ranges of code 1 (+-60/s levels), sent in every intra frame. Otherwise all
+     * four tables are sent in every intra frame. The table must outlive the encoder. */
+    const pepfap_fba_ranges_t *ranges;
 } pepfap_fba_config_t;
 
-/* profile INTER, fap_quant 1, 25 fps, start codes on, integrity off, intra every 25 frames. */
+/* profile INTER, fap_quant 1, 25 fps, start codes on, integrity off, intra every 25 frames,
+ * built-in ranges. */
 void pepfap_fba_config_default(pepfap_fba_config_t *cfg);
+
+/* The largest output of one pepfap_fba_enc_frame() call (all 68 FAPs, all four range tables,
+ * start code, integrity field, the carried partial byte) and of pepfap_fba_enc_end() (which may
+ * append one frame, see SPEC.md "false stuffing"). A buffer this large never gets
+ * PEPFAP_ERR_BUF_SMALL; smaller ones work when the frame fits. */
+#define PEPFAP_FBA_FRAME_BYTES_MAX 360u
+#define PEPFAP_FBA_END_BYTES_MAX (PEPFAP_FBA_FRAME_BYTES_MAX + 6u)
+
+/* What the last successful pepfap_fba_enc_frame() did (stats, tests, `pepfap info`-like tools). */
+#define PEPFAP_FBA_EV_INTRA 0x01u       /* the frame was coded intra */
+#define PEPFAP_FBA_EV_START_CODE 0x02u  /* preceded by a plane start code */
+#define PEPFAP_FBA_EV_SC_OMITTED 0x04u  /* start code left out to avoid false stuffing (SPEC.md) */
+#define PEPFAP_FBA_EV_FORCED_INTRA 0x08u /* intra because an inter difference left the inter range
+                                            or to avoid false stuffing */
+#define PEPFAP_FBA_EV_NUDGED 0x10u      /* one level moved by a step to avoid false stuffing */
+
+typedef struct {
+    pepfap_fba_config_t cfg;
+    uint16_t *work;        /* INTER: caller's workspace (reconstruction + models) */
+    size_t work_words;
+    uint32_t frames;       /* frames encoded so far */
+    uint16_t since_intra;  /* frames since the last intra frame */
+    uint16_t last_bits;    /* bits of the last frame, from its first preamble bit to its last bit */
+    uint8_t last_events;   /* PEPFAP_FBA_EV_* of the last frame */
+    uint8_t last_clamped;  /* values clamped in the last frame */
+    uint8_t intra_mask[PEPFAP_MASK_BYTES]; /* mask of the current intra period */
+    uint8_t acc, nacc;     /* the partial byte not yet emitted */
+    uint8_t watch;         /* false-stuffing look-ahead still open after the last frame */
+    uint8_t state;         /* internal flags */
+} pepfap_fba_enc_t;
+
+/* Workspace (uint16_t words) the INTER profile needs for frames with this mask (NULL: every FAP
+ * masked, the worst case). 0 for INTRA_ONLY. */
+size_t pepfap_fba_enc_work_words(const pepfap_fba_config_t *cfg, const uint8_t *mask);
+
+/* Checks cfg (PEPFAP_ERR_ARG: profile, fap_quant > 31, frame_rate 0, INTEGRITY without
+ * START_CODES, unknown flags, range code > 31) and starts a stream. work may be NULL for
+ * INTRA_ONLY. */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_t *cfg,
+                                              uint16_t *work, size_t work_words);
+
+/* Encodes one frame into out[0..cap-1], *len = bytes produced.
+ *  out == NULL: sizing mode, *len = the bytes this frame would produce; nothing changes.
+ *  PEPFAP_OK / PEPFAP_CLAMPED (a value lay outside its coded range and was clamped; the output
+ *  is valid). PEPFAP_ERR_BUF_SMALL: cap too small; nothing was written, nothing changed.
+ *  Viseme/expression selects, blends and intensities outside their ranges are clamped as well.
+ *  PEPFAP_ERR_ARG: the INTER workspace is too small for this frame's mask.
+ *  PEPFAP_ERR_STATE: after pepfap_fba_enc_end().
+ *  PEPFAP_ERR_VALUE: false stuffing could not be avoided (SPEC.md; never seen in practice). */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *frame,
+                                               uint8_t *out, size_t cap, size_t *len);
+
+/* Makes the next frame intra (e.g. when a receiver asks to resync). */
+void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc);
+
+/* Ends the stream: the pending bits, next_start_code stuffing and the end code (and the object
+ * start code if no frame was sent). Same buffer rules as pepfap_fba_enc_frame(). */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap,
+                                             size_t *len);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,197 @@
+/*
+ * Internals of the MPEG-4 FBA FAP codec shared by the encoder (fba_enc.c, fba_bitw.c,
+ * fba_arith_enc.c) and the decoder (fba_dec.c, fba_bitr.c, fba_arith_dec.c). Not public.
+ *
+ * Everything here follows ../shared/spec/mpeg4-fap-coding.md (the "spec"); section numbers in
+ * the comments are the spec's. The bytes on the wire, and our choices, are in SPEC.md.
+ *
+ * Implemented in fba_model.c: group boundaries, quantiser, ranges, frequency models, CRC.
+ */
+#ifndef PEPFAP_FBA_INTERNAL_H
+#define PEPFAP_FBA_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pepfap.h"
+
+/* ---- start codes (5.1), 32 bits, byte-aligned ------------------------------------------------ */
+#define FBA_OBJECT_START_CODE 0x000001BAul
+#define FBA_PLANE_START_CODE 0x000001BBul
+#define FBA_END_CODE 0x000001B1ul
+#define FBA_OLD_OBJECT_START_CODE 0x00000101ul /* pre-standard values [DEC] still accepts */
+#define FBA_OLD_PLANE_START_CODE 0x00000103ul
+#define FBA_STUFFING_BYTE 0x7Fu /* next_start_code when already aligned (5.2) */
+
+/* ---- arithmetic coder (6.1) ------------------------------------------------------------------ */
+#define FBA_TOP 65535ul
+#define FBA_Q1 16384ul
+#define FBA_Q2 32768ul
+#define FBA_Q3 49152ul
+#define FBA_MAX_FREQ 16383u  /* a table whose total reaches this is halved before the next update */
+#define FBA_STUFF_RUN 22u    /* after 22 coded zeros a '1' is stuffed (6.4) */
+#define FBA_REWIND_BITS 14u  /* the decoder reads 14 bits past every segment and moves back (6.6) */
+/* The look-ahead of those 14 bits runs through the decoder's stuffing filter (spec 14.6): a
+ * segment that ends in z >= FBA_HAZARD_MIN_ZEROS coded zeros, followed by 22 - z raw zeros,
+ * makes the decoder misread. The encoder avoids it (SPEC.md, "false stuffing"). */
+#define FBA_HAZARD_MIN_ZEROS 9u
+
+/* ---- syntax constants ------------------------------------------------------------------------ */
+#define FBA_PARAMSET_FAP 1u      /* fba_object_mask: FAPs only */
+#define FBA_RANGE_DELTA 60u      /* ranges travel in units of 60 quantised levels (5.5) */
+#define FBA_RANGE_V_MAX 31u      /* 5-bit range code: at most 31 * 60 = 1860 */
+#define FBA_FIRST_LL 2u          /* array index of FAP 3, the first low-level FAP */
+#define FBA_NUM_LL 66u           /* low-level FAPs 3..68 */
+#define FBA_NUM_VISEMES 15u      /* viseme selects 0..14 */
+#define FBA_NUM_EXPR_SELECTS 7u  /* expression selects 0..6 */
+#define FBA_SUB_VALUE_MAX 63u    /* viseme blend, expression intensities 0..63 */
+#define FBA_SKIP_CHUNK_MAX 15u   /* number_of_frames_to_skip chunks (5.3) */
+
+/* The seven viseme/expression sub-values, in bitstream order (5.6; the decoder's order, 14.1). */
+enum {
+    FBA_SUB_VIS_SEL1 = 0,
+    FBA_SUB_VIS_SEL2,
+    FBA_SUB_VIS_BLEND,
+    FBA_SUB_EXP_SEL1,
+    FBA_SUB_EXP_INT1,
+    FBA_SUB_EXP_SEL2,
+    FBA_SUB_EXP_INT2,
+    FBA_NUM_SUB
+};
+
+/* Group g (1..10) holds array indices fba_group_first(g-1) .. fba_group_first(g)-1 (section 4:
+ * mask_index = {0, 2, 18, 30, 38, 42, 47, 50, 60, 64, 68}). g in 0..10. */
+unsigned fba_group_first(unsigned g);
+
+/* Mask bit of array index i (FAP i+1) in a pepfap_fap_frame_t-style 9-byte mask. */
+static inline unsigned fba_mask_bit(const uint8_t *mask, unsigned i)
+{
+    return (unsigned)(mask[i >> 3] >> (i & 7u)) & 1u;
+}
+
+/* fap_mask_type of group g (1..10) for `mask`: 0 none, 3 all, 1 some (then a group mask follows). */
+unsigned fba_group_mask_type(const uint8_t *mask, unsigned g);
+
+/* ---- quantiser (8.2 - 8.4) ------------------------------------------------------------------- */
+/* quant(x, step): round half up on the magnitude, exactly half a step to 0; step 0: x. Saturates
+ * instead of overflowing (only reachable with |x| near 2^31). */
+int32_t fba_quant(int32_t x, uint32_t step);
+/* level * step (level itself for step 0), saturating at the int32_t limits. */
+int32_t fba_dequant(int32_t level, uint32_t step);
+/* Step of low-level FAP at array index i (2..67): QP[i] * fap_quant (0 for fap_quant 0). */
+uint32_t fba_step_ll(unsigned i, unsigned fap_quant);
+/* Step of a viseme/expression sub-value: fap_quant (selects: 0, they are never quantised). */
+uint32_t fba_step_sub(unsigned sub, unsigned fap_quant);
+
+/* ---- ranges (5.5, 5.6, 8.5), in quantised levels --------------------------------------------- */
+/* The division the decoder applies to ranges: fap_quant, or 1 for fap_quant 0. */
+static inline unsigned fba_range_divisor(unsigned fap_quant)
+{
+    return fap_quant == 0u ? 1u : fap_quant;
+}
+/* Magnitude in levels of a transmitted range code v (0..31): v * 60 / s, C truncation. */
+int16_t fba_range_levels(unsigned v, unsigned fap_quant);
+/* Default range code (magnitude / 60, rounded up) of low-level FAP at array index i (2..67), for
+ * intra (inter = 0) or inter (inter = 1); spec section 2, from pepfap_fap_info(). */
+unsigned fba_default_range_v(unsigned i, int inter);
+/* Range code of a magnitude in levels: ceil(m / 60), at most 31. */
+unsigned fba_range_v_ceil(uint32_t magnitude);
+/* Symbol range [*min, *max] of sub-value `sub` (FBA_SUB_*), intra or inter (5.6, decoder's B
+ * of 14.3: B = (63 + q/2) / q, or 63 for q = 0). */
+void fba_sub_range(unsigned sub, unsigned fap_quant, int inter, int16_t *min, int16_t *max);
+
+/* ---- frequency models (7) -------------------------------------------------------------------- */
+/* A downward cumulative table of n symbols: cumul[0] = total, cumul[n] = 0, symbol s owns
+ * [cumul[s+1], cumul[s]). Dense models store cumul[0..n-1] in caller memory (n words; cumul[n]
+ * is always 0 and not stored). A model with cumul == NULL is uniform in closed form,
+ * cumul[k] = n - k, and needs no storage: every intra table. */
+#define FBA_MODEL_MAX_SYMBOLS 3721u /* 2 * 1860 + 1: the widest range a stream can declare */
+
+typedef struct {
+    uint16_t *cumul; /* NULL: uniform closed form */
+    uint16_t n;      /* number of symbols, 1 .. FBA_MODEL_MAX_SYMBOLS */
+} fba_model_t;
+
+/* Uniform model of n symbols, no storage (intra tables). */
+void fba_model_uniform(fba_model_t *m, uint16_t n);
+/* Dense adaptive model of n symbols in mem[0..n-1], initialised uniform (the state of every inter
+ * table after an intra frame). mem == NULL gives a uniform model. */
+void fba_model_bind(fba_model_t *m, uint16_t *mem, uint16_t n);
+/* Back to uniform (freq 1 each), keeping the storage. */
+void fba_model_reset(fba_model_t *m);
+/* cumul[k], k in 0..n (cumul[n] = 0; k > n reads as 0). */
+uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k);
+static inline uint16_t fba_model_total(const fba_model_t *m)
+{
+    return fba_model_cumul(m, 0);
+}
+/* Decoder side: the symbol s with cumul[s+1] <= cum < cumul[s], for cum < total (cum >= total,
+ * which a valid stream never produces, gives 0). */
+uint16_t fba_model_find(const fba_model_t *m, uint16_t cum);
+/* The adaptive update after symbol s was coded (7): halve first if the total is 16383, then
+ * freq[s] += 1. No effect on a uniform model (intra tables are never adapted: both sides treat
+ * them as uniform, see SPEC.md). s >= n: no effect. */
+void fba_model_update(fba_model_t *m, uint16_t s);
+
+/* ---- integrity field (SPEC.md): CRC-16/CCITT-FALSE --------------------------------------------- */
+#define FBA_CRC_INIT 0xFFFFu
+/* poly 0x1021, no reflection, no final xor: "123456789" gives 0x29B1. */
+uint16_t fba_crc16_byte(uint16_t crc, uint8_t byte);
+uint16_t fba_crc16(uint16_t crc, const uint8_t *data, size_t n);
+
+/* ---- encoder side: bit writer (fba_bitw.c) ------------------------------------------------------ */
+/* Writes MSB first into out[0..cap-1]; out == NULL counts only. Complete bytes go out; the partial
+ * byte stays in acc. A byte that does not fit sets `overflow` and is dropped: nothing is ever
+ * written at or past out + cap. */
+typedef struct {
+    uint8_t *out;
+    size_t cap;
+    size_t len;        /* complete bytes produced (written, or counted) */
+    uint32_t nbits;    /* bits put since init (stats) */
+    uint16_t crc;      /* CRC-16 of the complete bytes since fba_bitw_crc_start() */
+    uint8_t crc_on;
+    uint8_t acc;       /* partial byte: the nacc high bits are valid */
+    uint8_t nacc;      /* 0..7 */
+    uint8_t overflow;
+    uint8_t zero_run;  /* zero run of coded bits in the current segment (6.4) */
+    uint8_t watch;     /* false-stuffing look-ahead: raw bits still to check, 0 = none */
+    uint8_t hazard;    /* 1: the decoder's look-ahead would misread (spec 14.6) */
+} fba_bitw_t;
+
+void fba_bitw_init(fba_bitw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t nacc,
+                   uint8_t watch);
+/* One raw bit / n raw bits (n <= 32) MSB first: fixed-length fields, no stuffing filter. */
+void fba_bitw_raw(fba_bitw_t *w, unsigned bit);
+void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n);
+/* One arithmetic-coded bit through the zero-run filter (6.4). */
+void fba_bitw_coded(fba_bitw_t *w, unsigned bit);
+/* Start of a segment: the filter's zero run restarts at 0. */
+void fba_bitw_segment_start(fba_bitw_t *w);
+/* End of a segment (after the flush): arms the look-ahead check for the bits that follow. */
+void fba_bitw_segment_end(fba_bitw_t *w);
+/* Would the next bits (the nbits high bits of `bits`, MSB first) trip the armed look-ahead
+ * check? Pessimistic when nbits is shorter than the window and all zero. */
+int fba_bitw_would_trip(const fba_bitw_t *w, uint32_t bits, unsigned nbits);
+/* next_start_code stuffing (5.2): '0' then '1's to the byte boundary, 0x7F when aligned. */
+void fba_bitw_next_start_code(fba_bitw_t *w);
+/* Number of stuffing bits next_start_code would write now (1..8). */
+static inline unsigned fba_bitw_stuffing_len(const fba_bitw_t *w)
+{
+    return 8u - w->nacc;
+}
+/* CRC over the complete bytes produced from now on (call when aligned). */
+void fba_bitw_crc_start(fba_bitw_t *w);
+
+/* ---- encoder side: arithmetic encoder (fba_arith_enc.c) ---------------------------------------- */
+typedef struct {
+    uint32_t low, high, pending;
+} fba_arith_enc_t;
+
+/* Segment start: low 0, high top, pending 0, zero run 0. */
+void fba_arith_enc_start(fba_arith_enc_t *ae, fba_bitw_t *w);
+/* One symbol s (< m->n) of model m (6.2). The model is not updated here. */
+void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s);
+/* Flush (6.3) and arm the look-ahead check. */
+void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w);
+
+#endif /* PEPFAP_FBA_INTERNAL_H */

@@ -1,0 +1,213 @@
+/* The FBA codec core shared by encoder and decoder: group boundaries, quantiser, ranges,
+ * frequency models (spec 7) and the CRC of the integrity field (SPEC.md). */
+#include "fba_internal.h"
+
+unsigned fba_group_first(unsigned g)
+{
+    /* mask_index of spec section 4, as a switch so that AVR keeps it in flash. */
+    switch (g) {
+    case 0: return 0u;
+    case 1: return 2u;
+    case 2: return 18u;
+    case 3: return 30u;
+    case 4: return 38u;
+    case 5: return 42u;
+    case 6: return 47u;
+    case 7: return 50u;
+    case 8: return 60u;
+    case 9: return 64u;
+    default: return 68u;
+    }
+}
+
+unsigned fba_group_mask_type(const uint8_t *mask, unsigned g)
+{
+    unsigned i, set = 0, first = fba_group_first(g - 1u), end = fba_group_first(g);
+    for (i = first; i < end; i++)
+        set += fba_mask_bit(mask, i);
+    if (set == 0u)
+        return 0u;
+    return set == end - first ? 3u : 1u;
+}
+
+/* ---- quantiser ----------------------------------------------------------------------------- */
+int32_t fba_quant(int32_t x, uint32_t step)
+{
+    uint32_t mag, half, level;
+    if (step == 0u)
+        return x;
+    /* Magnitude in unsigned arithmetic: -INT32_MIN does not exist in int32_t. */
+    mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
+    half = step / 2u;
+    if (mag <= half)
+        return 0;
+    level = mag / step + ((mag % step) + half) / step; /* (mag + half) / step without overflow */
+    if (level > 0x7FFFFFFFul)
+        level = 0x7FFFFFFFul;
+    return x < 0 ? -(int32_t)level : (int32_t)level;
+}
+
+int32_t fba_dequant(int32_t level, uint32_t step)
+{
+    uint32_t mag, limit;
+    if (step == 0u)
+        return level;
+    mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level;
+    limit = 0x7FFFFFFFul / step;
+    if (mag > limit)
+        return level < 0 ? -0x7FFFFFFFl - 1 : 0x7FFFFFFFl;
+    return level < 0 ? -(int32_t)(mag * step) : (int32_t)(mag * step);
+}
+
+uint32_t fba_step_ll(unsigned i, unsigned fap_quant)
+{
+    pepfap_fap_info_t info;
+    if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+        return (uint32_t)fap_quant;
+    return (uint32_t)info.qp * (uint32_t)fap_quant;
+}
+
+uint32_t fba_step_sub(unsigned sub, unsigned fap_quant)
+{
+    /* Selects are sent as they are (5.6); blend and intensities with step fap_quant (8.2). */
+    if (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT1 || sub == FBA_SUB_EXP_INT2)
+        return (uint32_t)fap_quant;
+    return 0u;
+}
+
+/* ---- ranges -------------------------------------------------------------------------------- */
+int16_t fba_range_levels(unsigned v, unsigned fap_quant)
+{
+    if (v > FBA_RANGE_V_MAX)
+        v = FBA_RANGE_V_MAX;
+    return (int16_t)(((uint16_t)v * FBA_RANGE_DELTA) / fba_range_divisor(fap_quant));
+}
+
+unsigned fba_default_range_v(unsigned i, int inter)
+{
+    pepfap_fap_info_t info;
+    uint16_t r;
+    if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+        return 0u;
+    r = inter ? info.inter_range : info.intra_range;
+    return fba_range_v_ceil(r);
+}
+
+unsigned fba_range_v_ceil(uint32_t magnitude)
+{
+    uint32_t v = (magnitude + (FBA_RANGE_DELTA - 1u)) / FBA_RANGE_DELTA;
+    if (magnitude > FBA_RANGE_V_MAX * FBA_RANGE_DELTA)
+        return FBA_RANGE_V_MAX;
+    return (unsigned)v;
+}
+
+void fba_sub_range(unsigned sub, unsigned fap_quant, int inter, int16_t *min, int16_t *max)
+{
+    int16_t top;
+    if (sub == FBA_SUB_VIS_SEL1 || sub == FBA_SUB_VIS_SEL2)
+        top = (int16_t)(FBA_NUM_VISEMES - 1u);
+    else if (sub == FBA_SUB_EXP_SEL1 || sub == FBA_SUB_EXP_SEL2)
+        top = (int16_t)(FBA_NUM_EXPR_SELECTS - 1u);
+    else if (fap_quant == 0u)
+        top = (int16_t)FBA_SUB_VALUE_MAX;
+    else /* the decoder's B (spec 14.3), not the reference encoder's 63 / fap_quant */
+        top = (int16_t)((FBA_SUB_VALUE_MAX + fap_quant / 2u) / fap_quant);
+    *max = top;
+    *min = inter ? (int16_t)-top : 0;
+}
+
+/* ---- frequency models ---------------------------------------------------------------------- */
+void fba_model_uniform(fba_model_t *m, uint16_t n)
+{
+    m->cumul = NULL;
+    m->n = n;
+}
+
+void fba_model_bind(fba_model_t *m, uint16_t *mem, uint16_t n)
+{
+    m->cumul = mem;
+    m->n = n;
+    fba_model_reset(m);
+}
+
+void fba_model_reset(fba_model_t *m)
+{
+    uint16_t k;
+    if (m->cumul == NULL)
+        return;
+    for (k = 0; k < m->n; k++)
+        m->cumul[k] = (uint16_t)(m->n - k);
+}
+
+uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
+{
+    if (k >= m->n)
+        return 0u;
+    if (m->cumul == NULL)
+        return (uint16_t)(m->n - k);
+    return m->cumul[k];
+}
+
+uint16_t fba_model_find(const fba_model_t *m, uint16_t cum)
+{
+    uint16_t lo = 0, hi = m->n, mid;
+    if (cum >= fba_model_total(m))
+        return 0u;
+    if (m->cumul == NULL) /* n - k <= cum  <=>  k >= n - cum; the symbol is that k minus 1 */
+        return (uint16_t)(m->n - cum - 1u);
+    /* Invariant: cumul[lo] > cum >= cumul[hi]. Frequencies never drop below 1, so cumul is
+     * strictly decreasing and the answer is unique. */
+    while ((uint16_t)(hi - lo) > 1u) {
+        mid = (uint16_t)(lo + (uint16_t)(hi - lo) / 2u);
+        if (m->cumul[mid] > cum)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+static void model_halve(fba_model_t *m)
+{
+    /* freq[j] = (freq[j] + 1) / 2 from the top symbol down, cumul[j] the running sum. Going
+     * down, cumul[j+1] is overwritten before j is reached, so its old value is carried. */
+    uint16_t j = m->n, old_above = 0, new_above = 0, old_here, freq;
+    while (j > 0u) {
+        j--;
+        old_here = m->cumul[j];
+        freq = (uint16_t)(old_here - old_above);
+        freq = (uint16_t)((freq + 1u) / 2u);
+        new_above = (uint16_t)(new_above + freq);
+        m->cumul[j] = new_above;
+        old_above = old_here;
+    }
+}
+
+void fba_model_update(fba_model_t *m, uint16_t s)
+{
+    uint16_t k;
+    if (m->cumul == NULL || s >= m->n)
+        return;
+    if (m->cumul[0] == FBA_MAX_FREQ) /* tested before the increment (spec 7) */
+        model_halve(m);
+    for (k = 0; k <= s; k++)
+        m->cumul[k]++;
+}
+
+/* ---- CRC-16/CCITT-FALSE -------------------------------------------------------------------- */
+uint16_t fba_crc16_byte(uint16_t crc, uint8_t byte)
+{
+    unsigned i;
+    crc = (uint16_t)(crc ^ (uint16_t)((uint16_t)byte << 8));
+    for (i = 0; i < 8u; i++)
+        crc = (uint16_t)((crc & 0x8000u) ? ((unsigned)crc << 1) ^ 0x1021u : (unsigned)crc << 1);
+    return crc;
+}
+
+uint16_t fba_crc16(uint16_t crc, const uint8_t *data, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        crc = fba_crc16_byte(crc, data[i]);
+    return crc;
+}
