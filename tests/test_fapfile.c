@@ -6,6 +6,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -885,6 +886,215 @@ static void round_trip_every_shared_file(void **state)
     }
 }
 
+/* ---- bounded fuzzing ------------------------------------------------------------------------ */
+
+/* Deterministic generator (a 32-bit LCG, Numerical Recipes constants): same inputs every run. */
+static uint32_t fuzz_state = 12345u;
+
+static uint32_t fuzz_next(void)
+{
+    fuzz_state = fuzz_state * 1664525u + 1013904223u;
+    return fuzz_state >> 8;
+}
+
+static size_t fuzz_below(size_t n)
+{
+    return n ? (size_t)fuzz_next() % n : 0;
+}
+
+/* The first `lines` LF-ended lines of a file (at most `max` bytes). */
+static char *load_lines(const char *path, size_t max, unsigned lines, size_t *len)
+{
+    FILE *in = fopen(path, "rb");
+    char *buf = malloc(max);
+    int c;
+    assert_non_null(in);
+    assert_non_null(buf);
+    *len = 0;
+    while (lines > 0 && *len < max && (c = fgetc(in)) != EOF) {
+        buf[(*len)++] = (char)c;
+        lines -= c == '\n';
+    }
+    fclose(in);
+    return buf;
+}
+
+/* Inserts src[0..n) at buf[at] if it fits (src may point into buf: it is copied first). */
+static void insert_bytes(char *buf, size_t *len, size_t cap, size_t at, const char *src, size_t n)
+{
+    char tmp[512];
+    if (at > *len || n > sizeof tmp || n > cap - *len)
+        return;
+    memcpy(tmp, src, n);
+    memmove(buf + at + n, buf + at, *len - at);
+    memcpy(buf + at, tmp, n);
+    *len += n;
+}
+
+/* Applies random edits to buf[0..*len) (capacity cap): mostly one, sometimes two or three. */
+static void mutate(char *buf, size_t *len, size_t cap)
+{
+    static const char *const pieces[] = {
+        "nan", "inf", "-inf", "1e999", "-", "+", ".", "99999999999999999999", "#", "\r", "\n",
+        "\r\n", " ", "\t", "2", "0", "1", "100000", "99999", "0x10", "1e-400", "-0", "\0",
+        "\xff", "2.1 x 25 1\n", "0 0 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 "
+        "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"};
+    size_t edits = fuzz_below(4) ? 1 : 2 + fuzz_below(2), e;
+    for (e = 0; e < edits; e++) {
+        size_t at = fuzz_below(*len + 1), n;
+        switch (fuzz_below(8)) {
+        case 0: /* overwrite one byte with any value */
+            if (*len)
+                buf[fuzz_below(*len)] = (char)fuzz_below(256);
+            break;
+        case 1: { /* insert a piece */
+            size_t k = fuzz_below(sizeof pieces / sizeof pieces[0]);
+            n = k == 22 ? 1 : strlen(pieces[k]); /* pieces[22] is one NUL byte */
+            insert_bytes(buf, len, cap, at, pieces[k], n);
+            break;
+        }
+        case 2: /* delete up to 40 bytes */
+            n = fuzz_below(41);
+            if (at + n > *len)
+                n = *len - at;
+            memmove(buf + at, buf + at + n, *len - at - n);
+            *len -= n;
+            break;
+        case 3: { /* duplicate up to 300 bytes (whole lines, records) */
+            size_t from = fuzz_below(*len + 1);
+            n = fuzz_below(301);
+            if (from + n > *len)
+                n = *len - from;
+            insert_bytes(buf, len, cap, at, buf + from, n);
+            break;
+        }
+        case 4: /* truncate */
+            *len = at;
+            break;
+        default: /* turn a byte into a digit (keeps the token structure, changes numbers) */
+            if (*len)
+                buf[fuzz_below(*len)] = (char)('0' + fuzz_below(10));
+            break;
+        }
+    }
+}
+
+static void check_read_result(int rc, const fapfile_t *f, int clamp)
+{
+    size_t k;
+    unsigned n;
+    if (rc != 0) {
+        assert_int_equal(rc, -1);
+        assert_null(f->frames);
+        assert_int_equal(f->count, 0);
+        assert_non_null(strstr(diag_text, "fuzz:"));
+        assert_non_null(strstr(diag_text, ": error: "));
+        return;
+    }
+    assert_true((f->count == 0) == (f->frames == NULL));
+    assert_true(f->count <= (size_t)FAPFILE_MAX_FRAME_NUMBER + 1u);
+    assert_true(f->count == 0 || f->records >= 1);
+    assert_true(strlen(f->name) < sizeof f->name);
+    assert_true(f->frame_rate > 0.0 && isfinite(f->frame_rate));
+    for (k = 0; k < f->count; k++) {
+        const pepfap_fap_frame_t *fr = &f->frames[k];
+        assert_true(fr->viseme.select1 <= 14 && fr->viseme.select2 <= 14);
+        assert_true(fr->viseme.blend <= 63 && fr->viseme.def <= 1);
+        assert_true(fr->expression.select1 <= 6 && fr->expression.intensity1 <= 63);
+        assert_true(fr->expression.select2 <= 6 && fr->expression.intensity2 <= 63);
+        assert_true(fr->expression.init_face <= 1 && fr->expression.def <= 1);
+        for (n = 3; clamp && n <= 68; n++) {
+            int32_t lo, hi;
+            assert_int_equal(pepfap_fap_limits(n, &lo, &hi), PEPFAP_OK);
+            if (fr->value[n - 1] < lo || fr->value[n - 1] > hi)
+                fail_msg("frame %zu FAP %u = %ld outside %ld..%ld", k, n,
+                         (long)fr->value[n - 1], (long)lo, (long)hi);
+        }
+    }
+}
+
+/* Whatever the reader accepted, the writer turns into a file the reader takes back without a
+ * single warning, with the same (clamped) values. */
+static void check_rewrite(const fapfile_t *a)
+{
+    fapfile_read_opts_t o;
+    fapfile_t b;
+    capture_t c;
+    FILE *diag, *in;
+    size_t k;
+    unsigned n;
+    capture_open(&c);
+    assert_int_equal(fapfile_write(c.f, a), 0);
+    capture_text(&c);
+    opts_capture(&o, &diag);
+    in = fmemopen(c.buf, c.len, "r");
+    assert_non_null(in);
+    if (fapfile_read(in, &o, &b) != 0)
+        fail_msg("rewritten file rejected: %s", diag_text);
+    fclose(in);
+    if (b.warnings != 0)
+        fail_msg("rewritten file warned: %s", diag_text);
+    assert_int_equal(b.count, a->count);
+    for (k = 0; k < a->count; k++)
+        for (n = 3; n <= 68; n++) {
+            int32_t lo, hi, v = a->frames[k].value[n - 1];
+            assert_int_equal(pepfap_fap_limits(n, &lo, &hi), PEPFAP_OK);
+            v = v < lo ? lo : v > hi ? hi : v;
+            assert_int_equal(b.frames[k].value[n - 1], v);
+        }
+    fapfile_free(&b);
+    capture_close(&c);
+    fclose(diag);
+}
+
+static void fuzzed_inputs_never_crash_and_always_report(void **state)
+{
+    enum { ITERATIONS = 3000, CAP = 16384 };
+    char seeds[4][512];
+    char *seed_buf[4];
+    size_t seed_len[4], i;
+    unsigned accepted = 0, rejected = 0;
+    char *buf = malloc(CAP);
+    (void)state;
+    assert_non_null(buf);
+    shared_path(seeds[0], sizeof seeds[0], "crystal-ttvs/7_basic_emotion.fap");
+    shared_path(seeds[1], sizeof seeds[1], "xface/anger.fap"); /* header + 6 CRLF records */
+    snprintf(seeds[2], sizeof seeds[2], "tests/data/greta_single.fap");
+    snprintf(seeds[3], sizeof seeds[3], "tests/data/sparse.fap");
+    for (i = 0; i < 4; i++)
+        seed_buf[i] = load_lines(seeds[i], 4096, i == 1 ? 13u : 1000u, &seed_len[i]);
+    for (i = 0; i < ITERATIONS; i++) {
+        size_t s = i % 4, len = seed_len[s];
+        fapfile_read_opts_t o;
+        fapfile_t f;
+        FILE *diag;
+        int rc;
+        memcpy(buf, seed_buf[s], len);
+        mutate(buf, &len, CAP);
+        opts_capture(&o, &diag);
+        o.name = "fuzz";
+        o.clamp = (int)(fuzz_next() & 1u);
+        o.unflagged = (fuzz_next() & 1u) ? FAPFILE_UNFLAGGED_HOLD : FAPFILE_UNFLAGGED_ZERO;
+        rc = read_bytes(buf, len, &o, &f);
+        fclose(diag);
+        check_read_result(rc, &f, o.clamp);
+        if (rc == 0) {
+            accepted++;
+            check_rewrite(&f);
+        } else {
+            rejected++;
+        }
+        fapfile_free(&f);
+    }
+    print_message("fuzz: %u accepted, %u rejected\n", accepted, rejected);
+    /* both outcomes must be exercised, or the mutations are too mild or too wild */
+    assert_true(accepted > ITERATIONS / 20);
+    assert_true(rejected > ITERATIONS / 20);
+    for (i = 0; i < 4; i++)
+        free(seed_buf[i]);
+    free(buf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -911,6 +1121,7 @@ int main(void)
         cmocka_unit_test(fap1_fap2_fields_are_clamped_to_their_ranges),
         cmocka_unit_test(load_reports_a_missing_file),
         cmocka_unit_test(round_trip_every_shared_file),
+        cmocka_unit_test(fuzzed_inputs_never_crash_and_always_report),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
