@@ -81,6 +81,10 @@ typedef int16_t pepfap_q14_t;
 /* Compile-time conversion of a decimal constant, e.g. PEPFAP_Q14(0.78). Host/constant use only:
  * the library never evaluates it at run time. Rounds to nearest, ties away from zero. */
 #define PEPFAP_Q14(x) ((pepfap_q14_t)((x) >= 0 ? (x) * 16384.0 + 0.5 : (x) * 16384.0 - 0.5))
+/* round(a * b / 16384), ties away from zero: a Q14 factor times a Q14 or FAP value. Defined for
+ * every input: a is clamped to [-16384, 16384] and b to [-131071, 131071] first, so the product
+ * always fits int32_t. */
+int32_t pepfap_q14_mul(int32_t a, int32_t b);
 
 /* ---- FAPs ----------------------------------------------------------------------------------- */
 #define PEPFAP_NUM_FAPS 68        /* FAP numbers 1..68; arrays are indexed by FAP number - 1 */
@@ -142,6 +146,10 @@ pepfap_err_t pepfap_fap_info(unsigned n, pepfap_fap_info_t *out);
  * and min = 0 for unidirectional FAPs. FAP 1 and 2 (viseme, expression) have sub-values, not one
  * value with a range: PEPFAP_ERR_ARG, like any n outside 3..68. */
 pepfap_err_t pepfap_fap_limits(unsigned n, int32_t *min, int32_t *max);
+
+/* Clamps every masked FAP 3..68 of frame to pepfap_fap_limits() (FAP 1/2 untouched). Returns the
+ * number of values it changed (0 for NULL). pep_to_fap() ends with it. */
+unsigned pepfap_fap_saturate(pepfap_fap_frame_t *frame);
 
 /* Names for hosts (src/fap_names.c; firmware that does not call these does not link them). */
 const char *pepfap_fap_name(unsigned n);      /* "open_jaw"; NULL if n is out of range */

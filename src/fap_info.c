@@ -34,3 +34,23 @@ pepfap_err_t pepfap_fap_limits(unsigned n, int32_t *min, int32_t *max)
     *min = PEPFAP_RD_U8(&pepfap_tab_fap_unidir[i]) ? 0 : -span;
     return PEPFAP_OK;
 }
+
+unsigned pepfap_fap_saturate(pepfap_fap_frame_t *frame)
+{
+    unsigned n, changed = 0;
+    if (!frame)
+        return 0;
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        int32_t lo, hi, *v = &frame->value[n - 1u];
+        if (!pepfap_fap_is_set(frame, n) || pepfap_fap_limits(n, &lo, &hi) != PEPFAP_OK)
+            continue;
+        if (*v > hi) {
+            *v = hi;
+            changed++;
+        } else if (*v < lo) {
+            *v = lo;
+            changed++;
+        }
+    }
+    return changed;
+}
