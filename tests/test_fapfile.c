@@ -390,6 +390,91 @@ static void reads_lab_targets_with_comments_and_floats(void **state)
     fclose(diag);
 }
 
+/* Spec B.1's table, copied verbatim (columns: anger, disgust, fear, sadness, surprise, joy,
+ * neutral = records 0..6 of the file; "" = not flagged). It lists every FAP present. */
+static void reads_lab_targets_exactly_as_the_spec_table(void **state)
+{
+    static const struct {
+        unsigned fap;
+        const char *value[7];
+    } table[] = {
+        {3, {"", "", "", "", "200", "", ""}}, /* open_jaw */
+        {4, {"-154.8", "-40", "-100", "-30", "-143.2", "-203.2", "10"}}, /* lower_t_midlip */
+        {5, {"-44.8", "-20", "-71.601", "143.2", "-280", "-10", "10"}}, /* raise_b_midlip */
+        {6, {"80", "-70", "-71.601", "", "-80", "100", ""}}, /* stretch_l_cornerlip */
+        {7, {"80", "", "-71.601", "", "-80", "100", ""}}, /* stretch_r_cornerlip */
+        {8, {"-114.8", "-184.8", "-100", "10", "-143.2", "-203.2", "10"}}, /* lower_t_lip_lm */
+        {9, {"-114.8", "", "-100", "10", "-143.2", "-203.2", "10"}}, /* lower_t_lip_rm */
+        {10, {"-44.8", "-73.2", "-100", "10", "-320", "-10", "10"}}, /* raise_b_lip_lm */
+        {11, {"-44.8", "", "-100", "10", "-320", "-10", "10"}}, /* raise_b_lip_rm */
+        {12, {"-114.8", "83.2", "-71.6014", "-223.2", "", "353.2", ""}}, /* raise_l_cornerlip */
+        {13, {"-114.8", "83.2", "-71.6014", "-223.2", "", "353.2", ""}}, /* raise_r_cornerlip */
+        {19, {"240", "240", "-170", "300", "-300", "100", ""}}, /* close_t_l_eyelid */
+        {20, {"240", "240", "-170", "300", "-300", "100", ""}}, /* close_t_r_eyelid */
+        {21, {"300", "380.13", "-130", "240", "-170", "120", ""}}, /* close_b_l_eyelid */
+        {22, {"300", "380.13", "-130", "240", "-170", "120", ""}}, /* close_b_r_eyelid */
+        {31, {"-180", "", "150", "150", "10", "", ""}}, /* raise_l_i_eyebrow */
+        {32, {"-180", "", "150", "150", "10", "", ""}}, /* raise_r_i_eyebrow */
+        {33, {"-150", "-160", "-130", "-130", "200", "", ""}}, /* raise_l_m_eyebrow */
+        {34, {"-150", "-160", "-130", "-130", "200", "", ""}}, /* raise_r_m_eyebrow */
+        {35, {"-50", "-50", "-37", "-37", "10", "", ""}}, /* raise_l_o_eyebrow */
+        {36, {"-50", "-50", "-37", "-37", "10", "", ""}}, /* raise_r_o_eyebrow */
+        {37, {"220", "120", "50", "50", "50", "", ""}}, /* squeeze_l_eyebrow */
+        {38, {"220", "120", "50", "50", "50", "", ""}}, /* squeeze_r_eyebrow */
+        {39, {"", "-29.1255", "", "", "", "", ""}}, /* puff_l_cheek */
+        {41, {"", "", "-160.755", "-241.132", "", "", ""}}, /* lift_l_cheek */
+        {42, {"", "", "-160.755", "-241.132", "", "", ""}}, /* lift_r_cheek */
+        {51, {"-114.8", "-40", "-71.601", "10", "-143.2", "-203.2", "10"}}, /* lower_t_midlip_o */
+        {52, {"-44.8", "-20", "-143.2", "10", "-280", "-10", "10"}}, /* raise_b_midlip_o */
+        {53, {"80", "-70", "-71.601", "", "-80", "100", ""}}, /* stretch_l_cornerlip_o */
+        {54, {"80", "", "-71.601", "", "-80", "100", ""}}, /* stretch_r_cornerlip_o */
+        {55, {"-114.8", "-244.8", "-71.601", "50", "-100", "-203.2", "10"}}, /* lower_t_lip_lm_o */
+        {56, {"-114.8", "", "-71.601", "50", "-100", "-203.2", "10"}}, /* lower_t_lip_rm_o */
+        {57, {"-44.8", "", "-143.2", "100", "-320", "-10", "10"}}, /* raise_b_lip_lm_o */
+        {58, {"-44.8", "", "-143.2", "100", "-320", "-10", "10"}}, /* raise_b_lip_rm_o */
+        {59, {"-114.8", "83.2", "-71.6014", "-223.2", "", "353.2", ""}}, /* raise_l_cornerlip_o */
+        {60, {"-114.8", "83.2", "-71.6014", "-223.2", "", "353.2", ""}}, /* raise_r_cornerlip_o */
+    };
+    char path[512];
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    size_t i, k;
+    unsigned flagged[7] = {0};
+    (void)state;
+    shared_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
+    opts_capture(&o, &diag);
+    o.clamp = 0; /* compare as written (F41/F42 are negative there) */
+    assert_int_equal(fapfile_load(path, &o, &f), 0);
+    assert_int_equal(f.count, 7);
+    for (i = 0; i < sizeof table / sizeof table[0]; i++)
+        for (k = 0; k < 7; k++) {
+            const char *text = table[i].value[k];
+            unsigned n = table[i].fap;
+            if (!*text) {
+                assert_false(pepfap_fap_is_set(&f.frames[k], n));
+                assert_int_equal(fapv(&f, k, n), 0);
+            } else {
+                /* nearest, ties away from zero: sign(x) * floor(|x| + 0.5) */
+                double x = strtod(text, NULL);
+                long want = x < 0 ? -(long)floor(-x + 0.5) : (long)floor(x + 0.5);
+                assert_true(pepfap_fap_is_set(&f.frames[k], n));
+                if (fapv(&f, k, n) != want)
+                    fail_msg("record %zu F%u: got %ld, table says %s", k, n,
+                             (long)fapv(&f, k, n), text);
+                flagged[k]++;
+            }
+        }
+    for (k = 0; k < 7; k++) { /* nothing flagged beyond the table */
+        unsigned n, count = 0;
+        for (n = 1; n <= 68; n++)
+            count += (unsigned)pepfap_fap_is_set(&f.frames[k], n);
+        assert_int_equal(count, flagged[k]);
+    }
+    fapfile_free(&f);
+    fclose(diag);
+}
+
 /* Largest value of FAP n over the frames where it is flagged. */
 static int32_t flagged_max(const fapfile_t *f, unsigned n)
 {
@@ -722,6 +807,28 @@ static void header_variants(void **state)
     assert_int_equal(f.warnings, 0);
     fapfile_free(&f);
     fapfile_free(&f); /* twice is harmless */
+    assert_int_equal(read_text("2.1 empty 25 3\n# nothing follows\n", &o, &f), 0);
+    assert_int_equal(f.warnings, 1);
+    assert_non_null(strstr(diag_text, "t.fap:1: warning: header says 3 frames; the file has no "
+                                      "records"));
+    fapfile_free(&f);
+    /* version 2.0: values are taken as they are (no VREng divide-by-20, spec A.5 rule 7) */
+    snprintf(text, sizeof text, "2.0 old 25 1\n%s0 200\n", mask_line(only_f3));
+    assert_int_equal(read_text(text, &o, &f), 0);
+    assert_int_equal(fapv(&f, 0, 3), 200);
+    assert_int_equal(f.warnings, 0);
+    fapfile_free(&f);
+    /* a name longer than the 255-byte field is cut, with a warning */
+    {
+        char big[700];
+        memset(big, 'n', 300);
+        snprintf(big + 300, sizeof big - 300, " 25 1\n%s0 1\n", mask_line(only_f3));
+        memcpy(big, "2.1 ", 4);
+        assert_int_equal(read_text(big, &o, &f), 0);
+        assert_int_equal(strlen(f.name), 255);
+        assert_non_null(strstr(diag_text, "t.fap:1: warning: name of 296 bytes cut to 255"));
+        fapfile_free(&f);
+    }
     fclose(diag);
 }
 
@@ -830,6 +937,22 @@ static void load_reports_a_missing_file(void **state)
     assert_int_equal(fapfile_load("tests/data/no-such-file.fap", &o, &f), -1);
     assert_non_null(strstr(diag_text, "tests/data/no-such-file.fap: error: cannot open"));
     assert_null(f.frames);
+    fclose(diag);
+}
+
+static void load_dash_reads_stdin(void **state)
+{
+    fapfile_read_opts_t o;
+    fapfile_t f;
+    FILE *diag;
+    (void)state;
+    assert_non_null(freopen("tests/data/sparse.fap", "r", stdin));
+    opts_capture(&o, &diag);
+    o.name = NULL;
+    assert_int_equal(fapfile_load("-", &o, &f), 0);
+    assert_int_equal(f.count, 4);
+    assert_non_null(strstr(diag_text, "<stdin>:13: warning: frame 1 was already given"));
+    fapfile_free(&f);
     fclose(diag);
 }
 
@@ -1107,6 +1230,7 @@ int main(void)
         cmocka_unit_test(write_rounds_the_frame_rate_and_numbers_frames_from_zero),
         cmocka_unit_test(writer_reports_io_errors),
         cmocka_unit_test(reads_lab_targets_with_comments_and_floats),
+        cmocka_unit_test(reads_lab_targets_exactly_as_the_spec_table),
         cmocka_unit_test(reads_demo_sequence_with_huge_eyeball_values),
         cmocka_unit_test(reads_every_xface_sample),
         cmocka_unit_test(xface_first_record_values),
@@ -1120,6 +1244,7 @@ int main(void)
         cmocka_unit_test(broken_files_give_errors_with_line_numbers),
         cmocka_unit_test(fap1_fap2_fields_are_clamped_to_their_ranges),
         cmocka_unit_test(load_reports_a_missing_file),
+        cmocka_unit_test(load_dash_reads_stdin),
         cmocka_unit_test(round_trip_every_shared_file),
         cmocka_unit_test(fuzzed_inputs_never_crash_and_always_report),
     };

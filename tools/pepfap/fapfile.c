@@ -671,10 +671,13 @@ static void finish(reader_t *r, fapfile_t *out, frame_store_t *s, unsigned long 
              r->clamped_first[n]);
     }
     /* Xface pre-allocates header_count frames and indexes them by frame number unchecked. */
-    if ((unsigned long)out->header_count != out->records ||
-        (unsigned long)out->header_count != s->count)
-        warn(r, header_line, "header says %ld frames; the file has %zu records for frames 0..%ld",
-             out->header_count, out->records, (long)s->count - 1);
+    if (s->count == 0 && out->header_count != 0)
+        warn(r, header_line, "header says %ld frames; the file has no records",
+             out->header_count);
+    else if ((unsigned long)out->header_count != out->records ||
+             (unsigned long)out->header_count != s->count)
+        warn(r, header_line, "header says %ld frames; the file has %zu records for frames 0..%zu",
+             out->header_count, out->records, s->count - 1u);
 
     if (r->opts->unflagged == FAPFILE_UNFLAGGED_HOLD) {
         for (k = 1; k < s->count; k++) {
@@ -765,10 +768,13 @@ int fapfile_load(const char *path, const fapfile_read_opts_t *opts, fapfile_t *o
         local = *opts;
     else
         fapfile_read_opts_default(&local);
+    if (strcmp(path, "-") == 0) {
+        if (!local.name)
+            local.name = "<stdin>";
+        return fapfile_read(stdin, &local, out);
+    }
     if (!local.name)
         local.name = path;
-    if (strcmp(path, "-") == 0)
-        return fapfile_read(stdin, &local, out);
     in = fopen(path, "rb");
     if (!in) {
         if (local.diag)

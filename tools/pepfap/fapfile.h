@@ -58,7 +58,7 @@ void fapfile_read_opts_default(fapfile_read_opts_t *opts);
  * *out is then empty: frames NULL, count 0). opts NULL: the defaults.
  * On success the caller owns out->frames and frees it with fapfile_free(). */
 int fapfile_read(FILE *in, const fapfile_read_opts_t *opts, fapfile_t *out);
-/* Opens path ("-" = stdin) and reads it. opts->name NULL: the path is used in messages. */
+/* Opens path ("-" = stdin) and reads it. opts->name NULL: messages name the path ("<stdin>"). */
 int fapfile_load(const char *path, const fapfile_read_opts_t *opts, fapfile_t *out);
 /* Frees out->frames and empties the struct (safe on an empty or already freed struct). */
 void fapfile_free(fapfile_t *file);
