@@ -31,3 +31,21 @@ check-tables: $(GEN_TABLES)
 	@echo "check-tables: generated tables match tables/*.csv"
 
 TEST_TARGETS += check-tables
+
+# pepfap fap as a user sees it: exit codes, the .fap shape, one value checked by hand
+# (joy: PEP 3.2 = 0.74 -> Q14 12124; F12 = 12124 * 480 / 16384 = 355.2 -> 355).
+.PHONY: check-cli-fap
+check-cli-fap: $(TOOL)
+	@set -e; t=$(TOOL); \
+	$$t fap --help >/dev/null; \
+	for bad in "--preset nosuch" "--pep 1.1=1.5" "--pep 4.1L=0" "--blend joy" "--frobnicate"; do \
+	  rc=0; $$t fap $$bad >/dev/null 2>&1 || rc=$$?; \
+	  [ $$rc -eq 2 ] || { echo "check-cli-fap: '$$bad' exited $$rc, want 2"; exit 1; }; done; \
+	$$t fap --preset joy > $(BUILD)/joy.fap; \
+	[ "$$(head -1 $(BUILD)/joy.fap)" = "2.1 pepfap 25 1" ] || { echo "check-cli-fap: bad header"; exit 1; }; \
+	[ "$$(wc -l < $(BUILD)/joy.fap)" -eq 3 ] || { echo "check-cli-fap: want 3 lines"; exit 1; }; \
+	$$t fap --preset joy --table | grep -q '^F12  raise_l_cornerlip  *355  MNS' || { echo "check-cli-fap: joy F12 != 355"; exit 1; }; \
+	rc=0; $$t fap --preset joy -o /nonexistent/dir/x.fap 2>/dev/null || rc=$$?; [ $$rc -eq 1 ] || { echo "check-cli-fap: unwritable -o exited $$rc"; exit 1; }; \
+	echo "check-cli-fap: ok"
+
+TEST_TARGETS += check-cli-fap
