@@ -956,6 +956,146 @@ static void load_dash_reads_stdin(void **state)
     fclose(diag);
 }
 
+static char *load_lines(const char *path, size_t max, unsigned lines, size_t *len);
+
+/* ---- models of the two players' readers (spec A.2), to check what the writer writes --------- */
+
+/* Java's Integer.parseInt on a token: optional '-' (we also allow '+', as Java does), digits. */
+static int java_int(const char *t, size_t n)
+{
+    size_t i = (n > 0 && (t[0] == '-' || t[0] == '+')) ? 1 : 0;
+    if (i == n)
+        return 0;
+    for (; i < n; i++)
+        if (t[i] < '0' || t[i] > '9')
+            return 0;
+    return 1;
+}
+
+/* Greta (AnimationParametersFrameParser.readFromFile): line 1 is skipped unread, then strict
+ * mask/value line pairs; a blank line ends the read with an error; mask tokens fill slots 1..69;
+ * every value is Integer.parseInt, FAP 1 and 2 one token each. Returns the records read, or -1
+ * where Greta would log an exception. */
+static long greta_model_records(const char *buf, size_t len)
+{
+    const char *p = memchr(buf, '\n', len), *end = buf + len;
+    long records = 0;
+    if (!p)
+        return -1;
+    p++;
+    while (p < end) {
+        const char *mask_end = memchr(p, '\n', (size_t)(end - p)), *val, *val_end, *t;
+        int flags[70] = {0};
+        unsigned slots = 0, needed = 0, got = 0;
+        if (!mask_end)
+            return -1;
+        val = mask_end + 1;
+        val_end = val < end ? memchr(val, '\n', (size_t)(end - val)) : NULL;
+        if (!val_end || mask_end == p || val_end == val)
+            return -1; /* missing or blank line */
+        for (t = p; t < mask_end;) {
+            const char *e = t;
+            while (e < mask_end && *e != ' ')
+                e++;
+            if (e > t) {
+                if (!java_int(t, (size_t)(e - t)) || ++slots > 69)
+                    return -1;
+                flags[slots] = (e - t == 1 && *t == '1');
+            }
+            t = e + 1;
+        }
+        for (slots = 1; slots <= 68; slots++)
+            needed += (unsigned)flags[slots];
+        for (t = val; t < val_end;) {
+            const char *e = t;
+            while (e < val_end && *e != ' ')
+                e++;
+            if (e > t) {
+                if (!java_int(t, (size_t)(e - t)))
+                    return -1;
+                got++;
+            }
+            t = e + 1;
+        }
+        if (got != 1 + needed)
+            return -1;
+        records++;
+        p = val_end + 1;
+    }
+    return records;
+}
+
+/* Xface (FAPFile::open): token-based (>>), header "version name fps count", then per record 68
+ * mask integers (non-zero = present), the frame number used unchecked as an index into `count`
+ * pre-allocated frames, 4 tokens for FAP 1, 6 for FAP 2, one atof token per other FAP. Returns
+ * the records read, or -1 where Xface would fail or index out of bounds. */
+static long xface_model_records(const char *buf, size_t len)
+{
+    char *text = malloc(len + 1), *tok, *save = NULL;
+    long count, records = 0;
+    unsigned n;
+    assert_non_null(text);
+    memcpy(text, buf, len);
+    text[len] = '\0';
+#define NEXT() (tok = strtok_r(save ? NULL : text, " \t\r\n", &save))
+    if (!NEXT() || !NEXT() || !NEXT() || !NEXT()) /* version, name, fps, count */
+        goto bad;
+    count = strtol(tok, NULL, 10);
+    while (NEXT()) {
+        int flags[69];
+        long frame;
+        char *e;
+        for (n = 1; n <= 68; n++) {
+            if (n > 1 && !NEXT())
+                goto bad;
+            flags[n] = (int)strtol(tok, &e, 10) != 0;
+            if (*e)
+                goto bad; /* e.g. a '#' or a float: the stream read fails */
+        }
+        if (!NEXT())
+            goto bad;
+        frame = strtol(tok, &e, 10);
+        if (*e || frame < 0 || frame >= count)
+            goto bad;
+        for (n = 1; n <= 68; n++) {
+            unsigned k, tokens = n == 1 ? 4u : n == 2 ? 6u : 1u;
+            if (!flags[n])
+                continue;
+            for (k = 0; k < tokens; k++)
+                if (!NEXT() || !isfinite(atof(tok)))
+                    goto bad;
+        }
+        records++;
+    }
+#undef NEXT
+    free(text);
+    return records;
+bad:
+    free(text);
+    return -1;
+}
+
+static void models_accept_the_spec_example_and_reject_real_world_quirks(void **state)
+{
+    /* the models themselves: the A.4 example plays in both; 7_basic_emotion.fap (floats,
+     * comments between records) in neither, as spec B.1 says; a Greta file not in Xface */
+    char path[512];
+    size_t len;
+    char *text;
+    (void)state;
+    assert_int_equal(greta_model_records(a4_example, sizeof a4_example - 1), 3);
+    assert_int_equal(xface_model_records(a4_example, sizeof a4_example - 1), 3);
+    shared_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
+    text = load_lines(path, 8192, 1000, &len);
+    assert_int_equal(greta_model_records(text, len), -1);
+    assert_int_equal(xface_model_records(text, len), -1);
+    free(text);
+    text = load_lines("tests/data/greta_single.fap", 8192, 1000, &len);
+    assert_int_equal(greta_model_records(text, len), 2);
+    assert_int_equal(xface_model_records(text, len), -1);
+    free(text);
+}
+
 /* ---- round trip ----------------------------------------------------------------------------- */
 
 static void round_trip_every_shared_file(void **state)
@@ -987,6 +1127,9 @@ static void round_trip_every_shared_file(void **state)
         assert_null(strchr(strchr(c.buf, '\n'), '.'));
         assert_int_equal(c.buf[c.len - 1], '\n');
         assert_int_not_equal(c.buf[c.len - 2], '\n');
+        /* ... and both players' readers take every record */
+        assert_int_equal(greta_model_records(c.buf, c.len), (long)a.count);
+        assert_int_equal(xface_model_records(c.buf, c.len), (long)a.count);
         in = fmemopen(c.buf, c.len, "r");
         assert_non_null(in);
         assert_int_equal(fapfile_read(in, &o, &b), 0);
@@ -1149,6 +1292,8 @@ static void check_rewrite(const fapfile_t *a)
     capture_open(&c);
     assert_int_equal(fapfile_write(c.f, a), 0);
     capture_text(&c);
+    assert_int_equal(greta_model_records(c.buf, c.len), (long)a->count);
+    assert_int_equal(xface_model_records(c.buf, c.len), (long)a->count);
     opts_capture(&o, &diag);
     in = fmemopen(c.buf, c.len, "r");
     assert_non_null(in);
@@ -1245,6 +1390,7 @@ int main(void)
         cmocka_unit_test(fap1_fap2_fields_are_clamped_to_their_ranges),
         cmocka_unit_test(load_reports_a_missing_file),
         cmocka_unit_test(load_dash_reads_stdin),
+        cmocka_unit_test(models_accept_the_spec_example_and_reject_real_world_quirks),
         cmocka_unit_test(round_trip_every_shared_file),
         cmocka_unit_test(fuzzed_inputs_never_crash_and_always_report),
     };
