@@ -16,6 +16,9 @@ let fapRows = new Map();   /* FAP number -> {tr, value} */
 let previousFaps = null;   /* FAP values of the previous state, for the "changed" highlight */
 let imported = null;       /* {name, fps, frames: [Map n -> value]} while viewing a .fap file */
 let playTimer = null;
+/* Where the sliders' values came from: the preset controls ({kind: 1 expr / 2 blend, a, b, w, k})
+ * until a PEP is edited ({kind: 0}). The script line then names the preset instead of 12 numbers. */
+let origin = {kind: 0};
 
 const $ = (id) => document.getElementById(id);
 
@@ -150,6 +153,7 @@ function setPepText(id, side, text) {
     return;
   }
   row.sides[side].box.classList.remove('bad');
+  origin = {kind: 0};
   if (p.clamped) setStatus('PEP ' + row.label + ': ' + text + ' clamped to ' + formatQ14(p.q), true);
   lib.ed_pep_set(id, side, p.q);
   update();
@@ -160,8 +164,10 @@ function loadPreset() {
   const k = parseQ14(hundredths(Number($('preset-intensity').value))).q;
   $('preset-weight-out').textContent = formatQ14(w);
   $('preset-intensity-out').textContent = formatQ14(k);
-  const err = lib.ed_load_blend(Number($('preset-a').value), Number($('preset-b').value), w, k);
+  const a = Number($('preset-a').value), b = Number($('preset-b').value);
+  const err = lib.ed_load_blend(a, b, w, k);
   if (err < 0) { setStatus('blend: ' + cstr(lib.ed_strerror(err)), true); return; }
+  origin = w === 0 ? {kind: 1, a, b: a, w: 0, k} : {kind: 2, a, b, w, k};
   update();
 }
 
@@ -207,10 +213,20 @@ function showFaps(note) {
   setStatus(note || 'ready', Boolean(note));
 }
 
+/* Preset names: what the script parser and the table generator accept (15 characters keeps it
+ * within the script parser's name buffer). */
 function exportName() {
-  const raw = $('export-name').value.trim().toLowerCase().replace(/[^a-z0-9_]+/g, '_');
+  const raw = $('export-name').value.trim().toLowerCase().replace(/[^a-z0-9_]+/g, '_').slice(0, 15);
   return /^[a-z]/.test(raw) ? raw : 'my_expression';
 }
+
+/* Seconds (text) -> milliseconds, 0 .. 600 s; the default when the text is not a number. */
+function milliseconds(id, fallback) {
+  const v = Number($(id).value);
+  return Number.isFinite(v) && v >= 0 && v <= 600 ? Math.round(v * 1000) : fallback;
+}
+
+const NOTE_SIDES_DIFFER = 1, NOTE_APPROX = 2, NOTE_TOO_LONG = 4;
 
 function refreshExports() {
   const name = exportName();
@@ -221,10 +237,21 @@ function refreshExports() {
   if (a.href.startsWith('blob:')) URL.revokeObjectURL(a.href);
   a.href = URL.createObjectURL(new Blob([fap], {type: 'text/plain'}));
   a.download = name + '.fap';
-  $('export-script').value = typeof lib.ed_script_line === 'function'
-    ? outText(lib.ed_script_line(putIn(name), options())) : '(not available in this build)';
-  $('export-row').value = typeof lib.ed_table_row === 'function'
-    ? outText(lib.ed_table_row(putIn(name))) : '(not available in this build)';
+
+  const o = origin;
+  $('export-script').value = outText(lib.ed_script_line(options(), o.kind, o.a || 0, o.b || 0, o.w || 0,
+    o.k || 0, milliseconds('export-in', 500), milliseconds('export-hold', 1000)));
+  let notes = lib.ed_export_notes();
+  const sn = [];
+  if (notes & NOTE_APPROX) sn.push('a value is rounded by 1/16384: the script reads 4 decimals');
+  if (notes & NOTE_TOO_LONG) sn.push('longer than the 120 characters a script line may have: use fewer PEPs');
+  if (!(options() & COUPLING)) sn.push('the demo always plays with coupling on');
+  $('export-script-note').textContent = sn.join('; ');
+
+  $('export-row').value = outText(lib.ed_table_row(lib.ed_num_expressions(), putIn(name), options()));
+  notes = lib.ed_export_notes();
+  $('export-row-note').textContent = (notes & NOTE_SIDES_DIFFER)
+    ? 'a table row holds one value per PEP for both sides: the left side was written' : '';
 }
 
 /* The `pepfap fap` command line that prints the same frame. */
@@ -350,11 +377,12 @@ function wire() {
     update();
   });
   $('opt-coupling').addEventListener('change', update);
-  $('btn-neutral').addEventListener('click', () => { lib.ed_pep_reset(); update(); });
+  $('btn-neutral').addEventListener('click', () => { lib.ed_pep_reset(); origin = {kind: 0}; update(); });
   for (const id of ['preset-a', 'preset-b', 'preset-weight', 'preset-intensity'])
     $(id).addEventListener('input', loadPreset);
   $('btn-preset').addEventListener('click', loadPreset);
-  $('export-name').addEventListener('input', refreshExports);
+  for (const id of ['export-name', 'export-in', 'export-hold'])
+    $(id).addEventListener('input', refreshExports);
   $('import-file').addEventListener('change', (e) => { if (e.target.files[0]) openImport(e.target.files[0]); });
   $('import-frame').addEventListener('input', () => { if (imported) { stopPlay(); showImportedFrame(Number($('import-frame').value)); } });
   $('import-prev').addEventListener('click', () => { stopPlay(); stepImport(-1); });

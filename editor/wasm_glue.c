@@ -378,6 +378,164 @@ ED_EXPORT(ed_fap_text) int ed_fap_text(unsigned name_len)
     return text_result(&t);
 }
 
+/* Notes on the last export (ed_export_notes): what the text could not say exactly. */
+#define ED_NOTE_SIDES_DIFFER 1u  /* a tables row has one value per PEP: the right side was dropped */
+#define ED_NOTE_APPROX 2u        /* a script value is 1/16384 off: its parser reads 4 decimals */
+#define ED_NOTE_TOO_LONG 4u      /* the script line is longer than the demo's 120 characters */
+static unsigned ed_notes;
+
+ED_EXPORT(ed_export_notes) unsigned ed_export_notes(void) { return ed_notes; }
+
+/* The Q14 the serial demo's script parser gives for v/10^4 (examples/serial_demo/script.c,
+ * parse_value): round(v * 16384 / 10^4), half up on the magnitude. */
+static uint32_t script_q14(uint32_t v) { return (v * 16384u + 5000u) / 10000u; }
+
+/* A value for the script: the shortest decimal of at most 4 digits that the script parser reads
+ * back as q. Not every Q14 has one (a step of 1e-4 is 1.6384 Q14 units): then the nearest, and
+ * ED_NOTE_APPROX is set. */
+static void put_script_value(ed_text_t *t, int32_t q)
+{
+    uint32_t m = (uint32_t)(q < 0 ? -q : q), pow10 = 1, c = 0, v, best = 0;
+    int k;
+    char buf[8];
+    for (k = 0; k <= 4; k++, pow10 *= 10u) {
+        c = (m * pow10 + 8192u) / 16384u;
+        if (script_q14(c * (10000u / pow10)) == m)
+            break;
+    }
+    if (k > 4) { /* no exact decimal: nearest 4-digit value */
+        k = 4;
+        pow10 = 10000u;
+        for (v = m * 10000u / 16384u, best = v; v <= m * 10000u / 16384u + 1u; v++)
+            if ((script_q14(v) > m ? script_q14(v) - m : m - script_q14(v)) <
+                (script_q14(best) > m ? script_q14(best) - m : m - script_q14(best)))
+                best = v;
+        c = best;
+        ed_notes |= ED_NOTE_APPROX;
+    }
+    if (q < 0 && c != 0)
+        put_str(t, "-");
+    put_long(t, (long)(c / pow10));
+    if (k > 0) {
+        int j;
+        uint32_t f = c % pow10;
+        buf[k] = '\0';
+        for (j = k - 1; j >= 0; j--, f /= 10u)
+            buf[j] = (char)('0' + (int)(f % 10u));
+        put_str(t, ".");
+        put_str(t, buf);
+    }
+}
+
+/* Milliseconds as seconds with up to 3 decimals ("0.5", "1", "0.125"). */
+static void put_seconds(ed_text_t *t, uint32_t ms)
+{
+    char buf[5];
+    int k = 3;
+    uint32_t f = ms % 1000u;
+    put_long(t, (long)(ms / 1000u));
+    if (f == 0u)
+        return;
+    while (f % 10u == 0u)
+        f /= 10u, k--;
+    buf[k] = '\0';
+    for (; k > 0; k--, f /= 10u)
+        buf[k - 1] = (char)('0' + (int)(f % 10u));
+    put_str(t, ".");
+    put_str(t, buf);
+}
+
+/* One line of the serial demo's expression script (examples/serial_demo/README.md) that moves to
+ * the current state in in_ms and holds it for hold_ms:
+ *   kind 1: "expr A K", kind 2: "blend A B W K" (the preset controls, when the sliders still hold
+ *   exactly what they loaded: the demo then calls the same pepfap_expression_blend());
+ *   kind 0: "pep 1.1=... 3.2=..." with every non-zero PEP ("1.1l=... 1.1r=..." without symmetry),
+ *   or "neutral". a, b: expression ids; w, k: Q14 weight and intensity. */
+ED_EXPORT(ed_script_line) int ed_script_line(unsigned options, int kind, int a, int b, int w, int k,
+                                             unsigned in_ms, unsigned hold_ms)
+{
+    ed_text_t t = {0, 0};
+    int id, any = 0;
+    const char *na = pepfap_expression_name((pepfap_expr_id_t)a);
+    const char *nb = pepfap_expression_name((pepfap_expr_id_t)b);
+    ed_notes = 0;
+    if (kind == 1 && na) {
+        put_str(&t, "expr ");
+        put_str(&t, na);
+        if (k != PEPFAP_Q14_ONE) {
+            put_str(&t, " ");
+            put_script_value(&t, k);
+        }
+    } else if (kind == 2 && na && nb) {
+        put_str(&t, "blend ");
+        put_str(&t, na);
+        put_str(&t, " ");
+        put_str(&t, nb);
+        put_str(&t, " ");
+        put_script_value(&t, w);
+        if (k != PEPFAP_Q14_ONE) {
+            put_str(&t, " ");
+            put_script_value(&t, k);
+        }
+    } else {
+        for (id = 0; id < PEPFAP_NUM_PEPS; id++) {
+            int sided = id < PEPFAP_NUM_SIDED_PEPS && !(options & PEPFAP_SYMMETRY);
+            int side;
+            for (side = 0; side <= sided; side++) {
+                int32_t q = side ? ed_pep.right[id] : ed_pep.value[id];
+                if (q == 0)
+                    continue;
+                put_str(&t, any ? " " : "pep ");
+                put_str(&t, pepfap_pep_label((pepfap_pep_id_t)id));
+                if (sided)
+                    put_str(&t, side ? "r" : "l");
+                put_str(&t, "=");
+                put_script_value(&t, q);
+                any = 1;
+            }
+        }
+        if (!any)
+            put_str(&t, "neutral");
+    }
+    put_str(&t, " in ");
+    put_seconds(&t, in_ms);
+    put_str(&t, " hold ");
+    put_seconds(&t, hold_ms);
+    if (t.len > 120u)
+        ed_notes |= ED_NOTE_TOO_LONG;
+    return text_result(&t);
+}
+
+/* The current sliders as a row of tables/expressions.csv ("id,name,p1.1,...,p4.2,source"), values
+ * before coupling as in paper Table 4, each the shortest decimal that the table generator reads
+ * back as the same Q14 (same rounding rule as q14_parse()). One value per PEP: with symmetry off
+ * the left side is written, and ED_NOTE_SIDES_DIFFER says whether that lost anything.
+ * ed_in[0 .. name_len-1] is the name. */
+ED_EXPORT(ed_table_row) int ed_table_row(int row_id, unsigned name_len, unsigned options)
+{
+    ed_text_t t = {0, 0};
+    unsigned i;
+    int id;
+    char name[24];
+    for (i = 0; i < name_len && i < ED_IN_SIZE && i + 1u < sizeof name; i++)
+        name[i] = ed_in[i];
+    name[i] = '\0';
+    ed_notes = 0;
+    if (!(options & PEPFAP_SYMMETRY))
+        for (id = 0; id < PEPFAP_NUM_SIDED_PEPS; id++)
+            if (ed_pep.right[id] != ed_pep.value[id])
+                ed_notes |= ED_NOTE_SIDES_DIFFER;
+    put_long(&t, row_id);
+    put_str(&t, ",");
+    put_str(&t, name);
+    for (id = 0; id < PEPFAP_NUM_PEPS; id++) {
+        put_str(&t, ",");
+        put_q14(&t, ed_pep.value[id]);
+    }
+    put_str(&t, ",user preset exported by the pepfap expression editor (PEPs before coupling)\n");
+    return text_result(&t);
+}
+
 /* The face, as SVG text: the same drawing as `pepfap render` (tools/pepfap/face.c). */
 ED_EXPORT(ed_render_svg) int ed_render_svg(void)
 {

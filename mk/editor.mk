@@ -53,9 +53,15 @@ $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(EDITOR_DIR)/gen_page 
 $(BUILD)/obj/tools/pepfap/cmd_editor.o: $(EDITOR_DIR)/editor_page.h
 $(BUILD)/obj/tools/pepfap/cmd_editor.o: HOST_CFLAGS += -I$(EDITOR_DIR)
 
+# The serial demo's own script parser, to check the editor's script lines (tests/editor).
+$(EDITOR_DIR)/script_check: tests/editor/script_check.c examples/serial_demo/script.c \
+        examples/serial_demo/script.h $(LIB)
+	$(CC) $(HOST_CFLAGS) -Iexamples/serial_demo -o $@ tests/editor/script_check.c \
+	    examples/serial_demo/script.c $(LIB)
+
 .PHONY: test-editor
-test-editor: $(TOOL)
-	@tests/editor/run.sh $(TOOL) $(BUILD)
+test-editor: $(TOOL) $(EDITOR_DIR)/script_check
+	@tests/editor/run.sh $(TOOL) $(BUILD) $(EDITOR_DIR)/script_check
 
 # Hooked into `make test` once the core library it needs is in main:
 # TEST_TARGETS += test-editor

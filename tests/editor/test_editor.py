@@ -16,6 +16,7 @@ user does on the page gives exactly what the host tool computes for the same PEP
 """
 import os
 import shlex
+from fractions import Fraction
 import subprocess
 import sys
 
@@ -88,6 +89,47 @@ def page_command(b, tool):
     return words[2:]
 
 
+def q14(text):
+    """The exact decimal -> Q14 rule (round half away from zero of d * 16384, clamped to +-1)."""
+    d = Fraction(text)
+    q = int(abs(d) * 16384 + Fraction(1, 2))
+    return max(-16384, min(16384, -q if d < 0 else q))
+
+
+def page_peps(b):
+    """{(label, side): Q14} of the page's PEP inputs (the value boxes hold exact decimals)."""
+    boxes = b.eval("[...document.querySelectorAll('.pep-value')].map(e => [e.id, e.value])")
+    out = {}
+    for element_id, text in boxes:
+        key = element_id[len("pep-"):-len("-value")]
+        label, side = (key[:-1], key[-1]) if key[-1] in "LR" else (key, "-")
+        out[(label, side)] = q14(text)
+    return out
+
+
+def check_script_line(b, script_check, what):
+    """The exported script line, parsed by the serial demo's own parser, moves to the page's PEPs."""
+    line = b.eval("document.getElementById('export-script').value")
+    note = b.eval("document.getElementById('export-script-note').textContent")
+    r = subprocess.run([script_check, line], capture_output=True, text=True, timeout=10)
+    if not check(r.returncode == 0, f"{what}: the demo's parser accepts {line!r} ({r.stderr.strip()})"):
+        return
+    target = {}
+    for l in r.stdout.splitlines():
+        if not l.startswith("in_ms"):
+            label, side, value = l.split()
+            target[(label, side)] = int(value)
+    want = page_peps(b)
+    sym = b.eval("document.getElementById('opt-symmetry').checked")
+    if sym:  # the right side follows the left (the boxes show it)
+        want = {k: (want[(k[0], "L")] if k[1] == "R" else v) for k, v in want.items()}
+    diff = max(abs(target[k] - want[k]) for k in want)
+    approx = "rounded by 1/16384" in note
+    check(diff == 0 or (approx and diff <= 1),
+          f"{what}: the script line moves to the page's PEPs (largest difference {diff} Q14 units{', noted' if approx else ''})")
+    return line
+
+
 def export_fap(b):
     return b.eval("document.getElementById('export-fap').value")
 
@@ -118,7 +160,7 @@ def drag_slider_to(b, element_id, fraction):
 
 
 def main():
-    tool, out_dir, screenshot = sys.argv[1:4]
+    tool, out_dir, screenshot, script_check = sys.argv[1:5]
     os.makedirs(out_dir, exist_ok=True)
     page = os.path.abspath(os.path.join(out_dir, "editor.html"))
     run_tool(tool, ["editor", "-o", page])
@@ -127,7 +169,7 @@ def main():
 
     with Browser() as b:
         b.call("Page.navigate", url="file://" + page)
-        b.wait_for("window.pepfapEditorReady === true || /failed|no WebAssembly/.test(document.getElementById('status').textContent)",
+        b.wait_for("window.pepfapEditorReady === true || /failed|no WebAssembly/.test((document.getElementById('status') || {}).textContent)",
                    "the editor to start")
         status = b.eval("document.getElementById('status').textContent")
         if not check(b.eval("window.pepfapEditorReady === true"), f"page starts (status: {status})"):
@@ -159,6 +201,8 @@ def main():
         smile_svg = b.eval("document.getElementById('face').innerHTML")
         check(smile_svg != neutral_svg, "the face changed")
         check(page_command(b, tool) == ["--pep", f"3.2={value}"], "the page shows the equivalent command")
+        line = check_script_line(b, script_check, "3.2 dragged")
+        check(line == f"pep 3.2={value} in 0.5 hold 1", f"script line {line!r}")
         b.screenshot(screenshot)
         check(os.path.getsize(screenshot) > 10000, f"screenshot written to {screenshot}")
 
@@ -185,6 +229,7 @@ def main():
                 "--pep", "3.1=0.3333", "--pep", "3.3=0.5"]
         compare_with_tool(b, tool, args, "one-sided brows, closed left lid, coupling on")
         check(sorted(page_command(b, tool)) == sorted(args), "the page's command matches")
+        check_script_line(b, script_check, "one-sided state")
         check(b.eval("document.getElementById('pep-4.1-coupled').classList.contains('differs')"),
               "coupling 3.1 -> 4.1 shows a coupled 4.1 that differs from its slider")
         b.eval("document.getElementById('opt-coupling').click()")
@@ -202,6 +247,8 @@ def main():
         set_control(b, "preset-weight", 0)
         set_control(b, "preset-intensity", 60)
         compare_with_tool(b, tool, ["--preset", "joy@0.6"], "preset joy at intensity 0.6")
+        line = check_script_line(b, script_check, "joy at 0.6")
+        check(line.startswith("expr joy 0.6 "), f"a preset exports as an expr line: {line!r}")
         set_control(b, "preset-intensity", 100)
         compare_with_tool(b, tool, ["--preset", "joy"], "preset joy")
         set_control(b, "preset-a", names.index("anger"), "input")
@@ -209,6 +256,10 @@ def main():
         set_control(b, "preset-weight", 35)
         set_control(b, "preset-intensity", 80)
         compare_with_tool(b, tool, page_command(b, tool), "blend anger/fear 0.35 at 0.8, via the page's command")
+        line = check_script_line(b, script_check, "blend")
+        check(line.startswith("blend anger fear 0.35 0.8 "), f"a blend exports as a blend line: {line!r}")
+        set_box(b, "pep-3.4-value", "0.12345")
+        check_script_line(b, script_check, "blend, then 3.4 edited by hand")
 
         # --- exports for the firmware: a serial-demo script line and a tables row ---
         b.eval("document.getElementById('export-name').value = 'editor_test'; "
