@@ -573,11 +573,11 @@ static void draw_head(writer_t *w, const face_points_t *f)
     }
     for (i = 0; i < sizeof outline; i++)
         pts[i] = at(f, (face_point_id_t)outline[i]);
-    put_s(w, "<path d=\"");
+    put_s(w, "\n<path d=\"");
     put_curve(w, pts, sizeof outline, 1, 1);
     put_s(w, "\" fill=\"" C_SKIN "\" stroke=\"" C_LINE "\" stroke-width=\"1.4\"/>");
     /* hair: fixed to the skull */
-    put_s(w, "<path d=\"M41,80C36,40 62,17 100,17C138,17 164,40 159,80C154,60 146,50 132,46"
+    put_s(w, "\n<path d=\"M41,80C36,40 62,17 100,17C138,17 164,40 159,80C154,60 146,50 132,46"
              "C112,52 84,40 62,50C52,56 46,66 41,80Z\" fill=\"" C_HAIR "\"/>");
 }
 
@@ -617,6 +617,8 @@ static void draw_eyes(writer_t *w, const face_points_t *f, const char *prefix)
     for (side = 0; side < 2; side++) {
         eye_t e;
         xy_t c = at(f, side == 0 ? FACE_P_3_5 : FACE_P_3_6);
+        if (side)
+            put_c(w, '\n');
         eye_shape(f, side, &e);
         if (!e.closed) {
             put_s(w, "<path d=\"");
@@ -673,6 +675,7 @@ static void draw_mouth(writer_t *w, const face_points_t *f, const char *prefix)
 {
     lips_t l;
     xy_t back[5];
+    int side;
     float jaw_dx = f->p[FACE_P_2_1].x - neutral[FACE_P_2_1].x;
     float jaw_dy = f->p[FACE_P_2_1].y - neutral[FACE_P_2_1].y;
     lips_shape(f, &l);
@@ -689,7 +692,7 @@ static void draw_mouth(writer_t *w, const face_points_t *f, const char *prefix)
 
     /* upper lip: outer contour left to right, then the inner contour back */
     reverse5(l.upper_inner, back);
-    put_s(w, "<path d=\"");
+    put_s(w, "\n<path d=\"");
     put_curve(w, l.upper_outer, 5, 1, 0);
     put_curve(w, back, 5, 0, 0);
     put_c(w, 'Z');
@@ -702,8 +705,27 @@ static void draw_mouth(writer_t *w, const face_points_t *f, const char *prefix)
     put_curve(w, l.upper_inner, 5, 1, 0);
     put_s(w, "\" fill=\"none\" stroke=\"" C_MOUTH "\" stroke-width=\"0.9\" stroke-linecap=\"round\"/>");
 
+    /* smile lines (nasolabial folds): they deepen as the outer corners rise and spread */
+    for (side = 0; side < 2; side++) {
+        face_point_id_t corner = side == 0 ? FACE_P_8_3 : FACE_P_8_4;
+        xy_t c = at(f, corner), wing = at(f, side == 0 ? FACE_P_9_1 : FACE_P_9_2);
+        float out = side == 0 ? 1.0f : -1.0f;
+        float lift = (neutral[corner].y - c.y) + out * (c.x - neutral[corner].x);
+        if (lift > 1.0f) {
+            put_s(w, "\n<path d=\"M");
+            put_xy(w, wing.x + out * 3.0f, wing.y + 1.0f);
+            put_s(w, "Q");
+            put_xy(w, c.x + out * 7.0f, (wing.y + c.y) / 2.0f + 2.0f);
+            put_c(w, ' ');
+            put_xy(w, c.x + out * 3.5f, c.y + 4.0f);
+            put_s(w, "\" fill=\"none\" stroke=\"" C_LINE "\" stroke-width=\"0.8\" stroke-linecap=\"round\" opacity=\"");
+            put_num(w, clampf(lift / 12.0f, 0.0f, 0.7f));
+            put_s(w, "\"/>");
+        }
+    }
+
     /* chin crease at the chin boss 2.10 */
-    put_s(w, "<path d=\"M");
+    put_s(w, "\n<path d=\"M");
     put_xy(w, f->p[FACE_P_2_10].x - 6.0f, f->p[FACE_P_2_10].y);
     put_s(w, "q6,2.2 12,0\" fill=\"none\" stroke=\"" C_LINE "\" stroke-width=\"0.8\" opacity=\"0.5\"/>");
 }
@@ -735,13 +757,13 @@ static void draw_profile(writer_t *w, const face_points_t *f)
     put_s(w, "<g><rect x=\"172\" y=\"104\" width=\"56\" height=\"116\" rx=\"4\" fill=\"#f4f4f6\" stroke=\"#ccc\" stroke-width=\"0.6\"/>"
              "<text x=\"200\" y=\"216\" font-family=\"sans-serif\" font-size=\"7\" text-anchor=\"middle\" fill=\"#888\">side</text>");
     profile_points(&neutral_face, pts);
-    put_s(w, "<path d=\"");
+    put_s(w, "\n<path d=\"");
     put_curve(w, pts, 11, 1, 0);
     put_s(w, "\" fill=\"none\" stroke=\"#999\" stroke-width=\"0.7\" stroke-dasharray=\"2,1.5\"/>");
     profile_points(f, pts);
-    put_s(w, "<path d=\"");
+    put_s(w, "\n<path d=\"");
     put_curve(w, pts, 11, 1, 0);
-    put_s(w, "\" fill=\"none\" stroke=\"" C_LINE "\" stroke-width=\"1.2\" stroke-linejoin=\"round\"/></g>");
+    put_s(w, "\" fill=\"none\" stroke=\"" C_LINE "\" stroke-width=\"1.2\" stroke-linejoin=\"round\"/>\n</g>");
 }
 
 long face_svg(const pepfap_fap_frame_t *frame, const face_style_t *style_in, char *buf, size_t cap)
@@ -787,13 +809,13 @@ long face_svg(const pepfap_fap_frame_t *frame, const face_style_t *style_in, cha
     put_id(&w, style.id, "\"");
     put_s(&w, ">\n<defs>");
     for (side = 0; side < 2; side++) {
-        put_s(&w, "<clipPath id=\"");
+        put_s(&w, "\n<clipPath id=\"");
         put_id(&w, style.id, side == 0 ? "-el\"><path d=\"" : "-er\"><path d=\"");
         eye_shape(&f, side, &e);
         put_eye_path(&w, &e);
         put_s(&w, "\"/></clipPath>");
     }
-    put_s(&w, "<clipPath id=\"");
+    put_s(&w, "\n<clipPath id=\"");
     put_id(&w, style.id, "-m\"><path d=\"");
     lips_shape(&f, &l);
     put_mouth_path(&w, &l);
@@ -805,6 +827,7 @@ long face_svg(const pepfap_fap_frame_t *frame, const face_style_t *style_in, cha
     draw_head(&w, &f);
     put_c(&w, '\n');
     draw_cheeks(&w, &f);
+    put_c(&w, '\n');
     draw_brows(&w, &f);
     put_c(&w, '\n');
     draw_eyes(&w, &f, style.id);

@@ -1,0 +1,71 @@
+# The preview renderer (issue 5): pepfap render, the face model in tools/pepfap/face.c.
+#
+#   make sheet         build/faces.svg + build/faces.png: the eight Table 4 expressions (look at it)
+#   make render-test   (part of make test) the CLI end to end: well-formed SVG (xmllint) for one
+#                      frame, a preset, a .fap frame and both contact sheets; usage errors; the
+#                      HTML animation of a real .fap file played in headless Chromium; face.c
+#                      compiled for wasm32 freestanding with no imports (the editor embeds it)
+
+RENDER_DIR   := $(BUILD)/render
+RENDER_FAP   := $(SHARED)/data/fap/crystal-ttvs/7_basic_emotion.fap
+RENDER_ANIM  := $(SHARED)/data/fap/crystal-ttvs/interpolation_emot.fap
+RENDER_CHROMIUM ?= $(shell command -v chromium 2>/dev/null)
+
+.PHONY: sheet render-test render-wasm-check
+
+$(BUILD)/faces.svg: $(TOOL)
+	$(TOOL) render --sheet --scale 1.5 -o $@
+
+$(BUILD)/faces.png: $(BUILD)/faces.svg
+	rsvg-convert $< -o $@
+
+sheet: $(BUILD)/faces.png
+	@echo "sheet: $(BUILD)/faces.svg and $(BUILD)/faces.png (open the PNG and look)"
+
+# Fails if face.c needs anything from outside itself when built like the editor builds it.
+render-wasm-check:
+	@if command -v clang >/dev/null 2>&1 && command -v llvm-nm >/dev/null 2>&1; then \
+	  mkdir -p $(RENDER_DIR); \
+	  clang --target=wasm32 -std=c99 $(WARN) -O2 -ffreestanding -nostdlib -Iinclude -Itools/pepfap \
+	    -c tools/pepfap/face.c -o $(RENDER_DIR)/face.wasm.o || exit 1; \
+	  undef=$$(llvm-nm -u $(RENDER_DIR)/face.wasm.o | grep -v __stack_pointer || true); \
+	  if [ -n "$$undef" ]; then echo "render-wasm-check: face.c imports: $$undef"; exit 1; fi; \
+	  echo "render-wasm-check: face.c builds for wasm32 with no imports"; \
+	else echo "render-wasm-check: clang/llvm-nm not installed, skipped"; fi
+
+render-test: $(TOOL) render-wasm-check
+	@set -e; d=$(RENDER_DIR); mkdir -p $$d; t=$(TOOL); \
+	$$t render --help >/dev/null; \
+	for bad in "--frame" "--every 0" "--columns x" "--bogus" "--sheet --html" "--pep 9.9=1" \
+	           "--preset joy $(RENDER_FAP)" "a.fap b.fap"; do \
+	  st=0; $$t render $$bad -o $$d/bad.svg 2>$$d/err.txt || st=$$?; \
+	  [ "$$st" = 2 ] || { echo "render-test: '$$bad' exit $$st, expected 2"; exit 1; }; \
+	  grep -q '^pepfap render: ' $$d/err.txt || { echo "render-test: '$$bad': no 'pepfap render:' message"; exit 1; }; \
+	done; \
+	if $$t render /nonexistent.fap -o $$d/x.svg 2>/dev/null; then echo "render-test: missing file accepted"; exit 1; fi; \
+	$$t render -o $$d/neutral.svg; \
+	$$t render --preset joy --label joy -o - > $$d/joy.svg; \
+	$$t render --pep 3.2=-1 --pep 1.3=1 --no-coupling -o $$d/pep.svg; \
+	$$t render $(RENDER_FAP) --frame 4 --no-profile -o $$d/frame4.svg; \
+	$$t render --sheet -o $$d/presets.svg; \
+	$$t render $(RENDER_ANIM) --sheet --every 16 --columns 5 -o $$d/anim-sheet.svg; \
+	xmllint --noout $$d/neutral.svg $$d/joy.svg $$d/pep.svg $$d/frame4.svg $$d/presets.svg $$d/anim-sheet.svg; \
+	cmp -s $$d/neutral.svg $$d/joy.svg && { echo "render-test: joy looks neutral"; exit 1; }; \
+	[ $$(grep -c '<g transform="translate' $$d/presets.svg) = 8 ] || { echo "render-test: preset sheet is not 8 faces"; exit 1; }; \
+	for e in neutral joy disgust anger sadness fear surprise anxiety; do \
+	  grep -q ">$$e</text>" $$d/presets.svg || { echo "render-test: no label $$e"; exit 1; }; done; \
+	[ $$(grep -c '<g transform="translate' $$d/anim-sheet.svg) = 14 ] || { echo "render-test: 224 frames every 16 is not 14 faces"; exit 1; }; \
+	$$t render $(RENDER_ANIM) --html -o $$d/anim.html; \
+	grep -q 'var FPS=25;' $$d/anim.html || { echo "render-test: the page does not play at the file's 25 fps"; exit 1; }; \
+	if [ -n "$(RENDER_CHROMIUM)" ]; then \
+	  timeout 120 $(RENDER_CHROMIUM) --headless --no-sandbox --disable-gpu --virtual-time-budget=2000 \
+	    --dump-dom file://$(abspath $(RENDER_DIR))/anim.html 2>/dev/null > $$d/anim-dom.html; \
+	  grep -q 'id="info">frame [1-9][0-9]* / 223 ' $$d/anim-dom.html || \
+	    { echo "render-test: the animation did not advance in Chromium:"; grep -o 'id="info">[^<]*' $$d/anim-dom.html; exit 1; }; \
+	  grep -q '<svg xmlns="http://www.w3.org/2000/svg"' $$d/anim-dom.html || { echo "render-test: no face in the page"; exit 1; }; \
+	  echo "render-test: animation plays in Chromium ($$(grep -o 'frame [0-9]* / 223' $$d/anim-dom.html) after 2 s virtual time)"; \
+	else echo "render-test: chromium not installed, the HTML page was not played"; fi; \
+	echo "render-test: all render CLI checks passed"
+
+TEST_TARGETS += render-test
+CLEAN_FILES  +=
