@@ -16,6 +16,7 @@ let fapRows = new Map();   /* FAP number -> {tr, value} */
 let previousFaps = null;   /* FAP values of the previous state, for the "changed" highlight */
 let imported = null;       /* {name, fps, frames: [Map n -> value]} while viewing a .fap file */
 let playTimer = null;
+let lastSvg = '';          /* the face as the library wrote it (innerHTML re-serialises it) */
 /* Where the sliders' values came from: the preset controls ({kind: 1 expr / 2 blend, a, b, w, k})
  * until a PEP is edited ({kind: 0}). The script line then names the preset instead of 12 numbers. */
 let origin = {kind: 0};
@@ -133,6 +134,11 @@ function buildFapTable() {
 }
 
 function buildPresets() {
+  const rowSel = $('export-row-id');
+  const n = lib.ed_num_expressions();
+  rowSel.add(new Option('new preset, id ' + n, n));
+  for (let id = 0; id < n; id++)
+    rowSel.add(new Option('replace id ' + id + ' (' + cstr(lib.ed_expression_name(id)) + ')', id));
   for (const sel of [$('preset-a'), $('preset-b')]) {
     for (let id = 0; id < lib.ed_num_expressions(); id++) {
       const o = document.createElement('option');
@@ -209,7 +215,8 @@ function showFaps(note) {
     r.tr.classList.toggle('changed', previousFaps !== null && previousFaps.get(n) !== now.get(n));
   }
   previousFaps = now;
-  $('face').innerHTML = outText(lib.ed_render_svg());
+  lastSvg = outText(lib.ed_render_svg());
+  $('face').innerHTML = lastSvg;
   setStatus(note || 'ready', Boolean(note));
 }
 
@@ -248,7 +255,7 @@ function refreshExports() {
   if (!(options() & COUPLING)) sn.push('the demo always plays with coupling on');
   $('export-script-note').textContent = sn.join('; ');
 
-  $('export-row').value = outText(lib.ed_table_row(lib.ed_num_expressions(), putIn(name), options()));
+  $('export-row').value = outText(lib.ed_table_row(Number($('export-row-id').value), putIn(name), options()));
   notes = lib.ed_export_notes();
   $('export-row-note').textContent = (notes & NOTE_SIDES_DIFFER)
     ? 'a table row holds one value per PEP for both sides: the left side was written' : '';
@@ -381,7 +388,7 @@ function wire() {
   for (const id of ['preset-a', 'preset-b', 'preset-weight', 'preset-intensity'])
     $(id).addEventListener('input', loadPreset);
   $('btn-preset').addEventListener('click', loadPreset);
-  for (const id of ['export-name', 'export-in', 'export-hold'])
+  for (const id of ['export-name', 'export-in', 'export-hold', 'export-row-id'])
     $(id).addEventListener('input', refreshExports);
   $('import-file').addEventListener('change', (e) => { if (e.target.files[0]) openImport(e.target.files[0]); });
   $('import-frame').addEventListener('input', () => { if (imported) { stopPlay(); showImportedFrame(Number($('import-frame').value)); } });
@@ -409,6 +416,7 @@ async function start() {
   buildPresets();
   wire();
   update();
+  window.pepfapEditor = {svg: () => lastSvg}; /* for tests */
   window.pepfapEditorReady = true;
 }
 

@@ -542,10 +542,9 @@ ED_EXPORT(ed_render_svg) int ed_render_svg(void)
 #ifdef EDITOR_HAVE_FACE
     face_style_t style;
     long n;
-    face_style_default(&style);
-    style.id = "ed";
+    face_style_default(&style); /* the style of `pepfap render -o face.svg`: the same bytes */
     n = face_svg(&ed_fap, &style, ed_out, ED_OUT_SIZE);
-    return n < 0 ? (int)n : (int)n;
+    return (int)n;
 #else
     ed_text_t t = {0, 0};
     put_str(&t, "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 200 240\">"

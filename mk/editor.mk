@@ -63,5 +63,4 @@ $(EDITOR_DIR)/script_check: tests/editor/script_check.c examples/serial_demo/scr
 test-editor: $(TOOL) $(EDITOR_DIR)/script_check
 	@tests/editor/run.sh $(TOOL) $(BUILD) $(EDITOR_DIR)/script_check
 
-# Hooked into `make test` once the core library it needs is in main:
-# TEST_TARGETS += test-editor
+TEST_TARGETS += test-editor

@@ -200,6 +200,13 @@ def main():
               "F3 (not driven by 3.2) is not highlighted")
         smile_svg = b.eval("document.getElementById('face').innerHTML")
         check(smile_svg != neutral_svg, "the face changed")
+        r = subprocess.run([tool, "render", "--pep", f"3.2={value}", "-o", "-"], capture_output=True,
+                           text=True, timeout=20)
+        if "not available in this build" in r.stderr:
+            print("NOTE `pepfap render` is not in this build: the face was not compared with it")
+        else:
+            check(r.returncode == 0 and b.eval("window.pepfapEditor.svg()") == r.stdout,
+                  f"the face is the same SVG, byte for byte, as `pepfap render --pep 3.2={value}`")
         check(page_command(b, tool) == ["--pep", f"3.2={value}"], "the page shows the equivalent command")
         line = check_script_line(b, script_check, "3.2 dragged")
         check(line == f"pep 3.2={value} in 0.5 hold 1", f"script line {line!r}")
