@@ -19,6 +19,7 @@
 #include <cmocka.h>
 
 #include "face.h"
+#include "fapfile.h"
 #include "pepfap.h"
 
 enum { X, Y, Z };
@@ -323,6 +324,109 @@ static void test_eyeball_rotation_follows_sine(void **state)
     assert_true(big.p[FACE_P_3_6].y > n.p[FACE_P_4_4].y);   /* below the brow */
 }
 
+static void check_svg(const char *svg);
+
+/* ---- expressions read as their names ------------------------------------------------------- */
+
+/* What a person looks at, as numbers (face units, positive = the named direction). */
+typedef struct {
+    float corners_up;    /* mean rise of the four lip corners */
+    float mouth_open;    /* gap between the inner lips at the middle */
+    float chin_down;
+    float inner_brows_up, middle_brows_up;
+    float inner_brows_in; /* toward the midline */
+    float eyes_open;     /* lid distance minus the neutral one */
+} looks_t;
+
+static looks_t look_at(const pepfap_fap_frame_t *frame)
+{
+    face_points_t n, f;
+    looks_t l;
+    assert_int_equal(face_points(NULL, &n), PEPFAP_OK);
+    assert_int_equal(face_points(frame, &f), PEPFAP_OK);
+#define UP_BY(id) (n.p[id].y - f.p[id].y)
+    l.corners_up = (UP_BY(FACE_P_2_4) + UP_BY(FACE_P_2_5) + UP_BY(FACE_P_8_3) + UP_BY(FACE_P_8_4)) / 4.0f;
+    l.mouth_open = f.p[FACE_P_2_3].y - f.p[FACE_P_2_2].y;
+    l.chin_down = -UP_BY(FACE_P_2_1);
+    l.inner_brows_up = (UP_BY(FACE_P_4_1) + UP_BY(FACE_P_4_2)) / 2.0f;
+    l.middle_brows_up = (UP_BY(FACE_P_4_3) + UP_BY(FACE_P_4_4)) / 2.0f;
+    l.inner_brows_in = ((n.p[FACE_P_4_1].x - f.p[FACE_P_4_1].x) + (f.p[FACE_P_4_2].x - n.p[FACE_P_4_2].x)) / 2.0f;
+    l.eyes_open = ((f.p[FACE_P_3_3].y - f.p[FACE_P_3_1].y) + (f.p[FACE_P_3_4].y - f.p[FACE_P_3_2].y)) / 2.0f -
+                  (n.p[FACE_P_3_3].y - n.p[FACE_P_3_1].y);
+#undef UP_BY
+    return l;
+}
+
+/* The paper authors' own targets (spec B.1), drawn: the signs of their FAPs, seen on the face.
+ * Records in the file: anger, disgust, fear, sadness, surprise, joy, neutral. */
+static void test_lab_expressions_look_like_their_names(void **state)
+{
+    const char *shared = getenv("PEPFAP_SHARED");
+    char path[512];
+    fapfile_read_opts_t opts;
+    fapfile_t file;
+    looks_t anger, sadness, surprise, joy, neutral;
+    (void)state;
+    snprintf(path, sizeof path, "%s/data/fap/crystal-ttvs/7_basic_emotion.fap", shared ? shared : "../shared");
+    fapfile_read_opts_default(&opts);
+    opts.clamp = 0;
+    opts.diag = NULL;
+    assert_int_equal(fapfile_load(path, &opts, &file), 0);
+    assert_int_equal(file.count, 7);
+    anger = look_at(&file.frames[0]);
+    sadness = look_at(&file.frames[3]);
+    surprise = look_at(&file.frames[4]);
+    joy = look_at(&file.frames[5]);
+    neutral = look_at(&file.frames[6]);
+
+    /* joy: F12 = F13 = F59 = F60 = 353.2 MNS lift the corners by 353 x 20/1024 = 6.9 units */
+    assert_true(joy.corners_up > 5.0f);
+    /* sadness: the corners fall (-223.2), the inner brows rise (F31 = 150), the lids narrow (F19 = 300) */
+    assert_true(sadness.corners_up < -3.0f);
+    assert_true(sadness.inner_brows_up > 3.0f && sadness.middle_brows_up < 0.0f);
+    assert_true(sadness.eyes_open < -2.0f);
+    /* surprise: jaw down (F3 = 200), lips apart (F5 = -280 below F4 = -143), brows up (F33 = 200),
+     * eyes wide (F19 = -300, F21 = -170) */
+    assert_true(surprise.chin_down > 3.0f);
+    assert_true(surprise.mouth_open > 5.0f);
+    assert_true(surprise.middle_brows_up > 5.0f);
+    assert_true(surprise.eyes_open > 3.0f);
+    /* anger: brows down (F31 = -180) and knitted (F37 = F38 = 220), eyes narrowed (F19 = 240) */
+    assert_true(anger.inner_brows_up < -5.0f && anger.inner_brows_in > 5.0f);
+    assert_true(anger.eyes_open < -2.0f);
+    /* neutral: only the 10-unit lip offsets, 0.2 units */
+    assert_true(fabsf(neutral.corners_up) < 0.5f && fabsf(neutral.mouth_open) < 0.5f);
+    fapfile_free(&file);
+}
+
+/* The presets of pep_to_fap() (what `pepfap render --sheet` draws) read the same way. */
+static void test_presets_look_like_their_names(void **state)
+{
+    looks_t l[PEPFAP_NUM_EXPRESSIONS];
+    char *svg;
+    int e;
+    (void)state;
+    for (e = 0; e < PEPFAP_NUM_EXPRESSIONS; e++) {
+        pepfap_pep_frame_t pep;
+        pepfap_fap_frame_t frame;
+        assert_true(pepfap_expression_pep((pepfap_expr_id_t)e, PEPFAP_Q14_ONE, &pep) >= 0);
+        assert_true(pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &frame) >= 0);
+        l[e] = look_at(&frame);
+        svg = render(&frame);
+        check_svg(svg);
+        free(svg);
+    }
+    /* Table 4: joy 3.2 = +0.74 (corners up), sadness 3.2 = -0.82, surprise 3.1 = +0.88 (lips part)
+     * and 1.1 = +0.74 (brows up), anger 1.2 = +1 (knitted) with 1.3 = -0.76 (inner ends down) */
+    assert_true(l[PEPFAP_EXPR_JOY].corners_up > 3.0f);
+    assert_true(l[PEPFAP_EXPR_SADNESS].corners_up < -3.0f);
+    assert_true(l[PEPFAP_EXPR_SADNESS].inner_brows_up > 2.0f);
+    assert_true(l[PEPFAP_EXPR_SURPRISE].mouth_open > 5.0f);
+    assert_true(l[PEPFAP_EXPR_SURPRISE].middle_brows_up > 3.0f);
+    assert_true(l[PEPFAP_EXPR_ANGER].inner_brows_in > 3.0f && l[PEPFAP_EXPR_ANGER].inner_brows_up < -3.0f);
+    assert_true(l[PEPFAP_EXPR_NEUTRAL].corners_up == 0.0f && l[PEPFAP_EXPR_NEUTRAL].mouth_open == 0.0f);
+}
+
 /* ---- SVG well-formedness ------------------------------------------------------------------- */
 
 /* A minimal XML checker: balanced tags with matching names, quoted attributes, no raw '<' or
@@ -522,6 +626,8 @@ int main(void)
         cmocka_unit_test(test_displacement_is_value_times_fapu),
         cmocka_unit_test(test_unmasked_values_are_ignored),
         cmocka_unit_test(test_eyeball_rotation_follows_sine),
+        cmocka_unit_test(test_lab_expressions_look_like_their_names),
+        cmocka_unit_test(test_presets_look_like_their_names),
         cmocka_unit_test(test_svg_is_well_formed),
         cmocka_unit_test(test_embedded_group_with_label),
         cmocka_unit_test(test_buffer_too_small),
