@@ -15,17 +15,31 @@ $(BENCH_DIR)/gen_seq: bench/gen_seq.c $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB)
 	$(CC) $(HOST_CFLAGS) -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
 
 # Which library parts exist, from the host library's symbols (the harness builds without them).
-$(BENCH_DIR)/bench_features.h: $(LIB) mk/bench.mk
+$(BENCH_DIR)/bench_features.h: $(LIB) mk/bench.mk $(wildcard include/*.h)
 	@mkdir -p $(dir $@)
 	@{ syms=$$(nm -g --defined-only $(LIB) 2>/dev/null | awk '{print $$3}'); \
 	   has() { printf '#ifndef %s\n#define %s %s\n#endif\n' $$1 $$1 \
 	     $$(echo "$$syms" | grep -qx "$$2" && echo 1 || echo 0); }; \
 	   has BENCH_HAVE_PEP_TO_FAP pep_to_fap; \
 	   has BENCH_HAVE_ENCODER pepfap_fba_enc_frame; \
+	   hastype() { printf '#ifndef %s\n#define %s %s\n#endif\n' $$1 $$1 \
+	     $$(cat include/*.h | grep -q "} $$2;" && echo 1 || echo 0); }; \
+	   hastype BENCH_HAVE_DECODER pepfap_fba_dec_t; \
+	   hastype BENCH_HAVE_SERVO pepfap_servo_t; \
 	 } > $@.tmp && mv $@.tmp $@
 
 $(BENCH_DIR)/seq_emot.c: $(BENCH_EMOT) $(BENCH_DIR)/gen_seq
 	$(BENCH_DIR)/gen_seq --name emot --fap $< -o $@
+
+# The serial demo's default script, played on the host into a PEP table.
+BENCH_DEMO_SRCS := $(wildcard examples/serial_demo/script.c)
+$(BENCH_DIR)/demo_peps: bench/demo_peps.c $(BENCH_DEMO_SRCS) $(wildcard examples/serial_demo/*.h) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Iexamples/serial_demo -o $@ $< $(BENCH_DEMO_SRCS) $(LIB)
+$(BENCH_DIR)/demo_peps.txt: $(BENCH_DIR)/demo_peps
+	$< > $@.tmp && mv $@.tmp $@
+$(BENCH_DIR)/seq_demo.c: $(BENCH_DIR)/demo_peps.txt $(BENCH_DIR)/gen_seq
+	$(BENCH_DIR)/gen_seq --name demo --pep-table $< -o $@
 
 # Sequence lists: one C file per program, naming the bench_seq_* it links.
 define bench_seqlist
@@ -51,20 +65,15 @@ $(BENCH_DIR)/$(1)/bench.elf: $(BENCH_AVR_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_
 	$(AVR_CC) -mmcu=$(2) $(AVR_FLAGS) -Iinclude -Ibench -I/usr/include/simavr \
 	  -include $(BENCH_DIR)/bench_features.h $(AVR_LDFLAGS) -o $$@ \
 	  $(BENCH_AVR_SRCS) $(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(3),$(BENCH_DIR)/seq_$(s).c)
-$(BENCH_RES)/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf
+$(BENCH_RES)/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf bench/run_avr.sh
 	@mkdir -p $$(dir $$@)
 	sh bench/run_avr.sh $(1) $$< > $$@.tmp && mv $$@.tmp $$@
 endef
-$(eval $(call bench_avr,avr328p_emot,atmega328p,emot))
-
-bench-avr: $(BENCH_RES)/avr328p_emot.txt
-
-.PHONY: bench-avr bench-report
-bench-report: bench-avr
-	sh bench/report.sh $(BENCH_RES) BENCHMARKS.md
-
-BENCH_TARGETS += bench-report
-CLEAN_FILES +=
+# The 328P's 32 KB flash holds one sequence at a time: one program per sequence.
+BENCH_SEQS := emot $(if $(BENCH_DEMO_SRCS),demo)
+$(foreach s,$(BENCH_SEQS),$(eval $(call bench_avr,avr328p_$(s),atmega328p,$(s))))
+bench-avr: $(foreach s,$(BENCH_SEQS),$(BENCH_RES)/avr328p_$(s).txt)
+.PHONY: bench-avr
 
 # ---- Cortex-M0+ / M4 under qemu-system-arm ---------------------------------------------------
 ARM_CC     ?= arm-none-eabi-gcc
@@ -89,8 +98,8 @@ $(BENCH_RES)/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf bench/run_arm.sh bench/arm/co
 	@mkdir -p $$(dir $$@)
 	sh bench/run_arm.sh $(1) $(4) $$< > $$@.tmp && mv $$@.tmp $$@
 endef
-$(eval $(call bench_arm,m0plus,$(ARM_M0_CPU),microbit.ld,microbit,emot))
-$(eval $(call bench_arm,m4,$(ARM_M4_CPU),mps2.ld,mps2-an386,emot))
+$(eval $(call bench_arm,m0plus,$(ARM_M0_CPU),microbit.ld,microbit,$(BENCH_SEQS)))
+$(eval $(call bench_arm,m4,$(ARM_M4_CPU),mps2.ld,mps2-an386,$(BENCH_SEQS)))
 
 bench-arm: $(BENCH_RES)/m0plus.txt $(BENCH_RES)/m4.txt
 .PHONY: bench-arm
@@ -98,13 +107,47 @@ bench-arm: $(BENCH_RES)/m0plus.txt $(BENCH_RES)/m4.txt
 # ---- host under callgrind --------------------------------------------------------------------
 BENCH_HOST_SRCS = $(BENCH_COMMON_SRCS) bench/host/target.c
 $(BENCH_DIR)/host/seqlist.c: mk/bench.mk
-	$(call bench_seqlist,emot)
+	$(call bench_seqlist,$(BENCH_SEQS))
 $(BENCH_DIR)/host/bench: $(BENCH_HOST_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h \
-		$(BENCH_DIR)/host/seqlist.c $(BENCH_DIR)/seq_emot.c $(LIB)
+		$(BENCH_DIR)/host/seqlist.c $(foreach s,$(BENCH_SEQS),$(BENCH_DIR)/seq_$(s).c) $(LIB)
 	$(CC) $(HOST_CFLAGS) -Ibench -include $(BENCH_DIR)/bench_features.h -o $@ \
-	  $(BENCH_HOST_SRCS) $(BENCH_DIR)/host/seqlist.c $(BENCH_DIR)/seq_emot.c $(LIB)
+	  $(BENCH_HOST_SRCS) $(BENCH_DIR)/host/seqlist.c $(foreach s,$(BENCH_SEQS),$(BENCH_DIR)/seq_$(s).c) $(LIB)
 $(BENCH_RES)/host.txt: $(BENCH_DIR)/host/bench bench/run_host.sh
 	@mkdir -p $(dir $@)
 	sh bench/run_host.sh host $< > $@.tmp && mv $@.tmp $@
 bench-host: $(BENCH_RES)/host.txt
 .PHONY: bench-host
+
+# ---- sizes -----------------------------------------------------------------------------------
+$(BENCH_RES)/sizes.txt: $(LIB_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h bench/sizes.sh bench/sizeof_probe.c
+	@mkdir -p $(dir $@)
+	{ sh bench/sizes.sh avr328p $(BENCH_DIR)/bench_features.h $(AVR_SIZE) avr-nm $(AVR_CC) -mmcu=atmega328p $(AVR_FLAGS); \
+	  sh bench/sizes.sh m0plus $(BENCH_DIR)/bench_features.h $(ARM_SIZE) arm-none-eabi-nm $(ARM_CC) $(ARM_M0_CPU) $(ARM_FLAGS); \
+	  sh bench/sizes.sh m4 $(BENCH_DIR)/bench_features.h $(ARM_SIZE) arm-none-eabi-nm $(ARM_CC) $(ARM_M4_CPU) $(ARM_FLAGS); \
+	  sh bench/sizes.sh host $(BENCH_DIR)/bench_features.h size nm $(CC) $(LIB_CFLAGS); } > $@.tmp && mv $@.tmp $@
+bench-sizes: $(BENCH_RES)/sizes.txt
+.PHONY: bench-sizes
+
+# ---- bits per frame: the encoder's table (bench/fba_bits.c, ENC) and the text/raw rows ------
+BENCH_FAP_FILES = $(sort $(wildcard $(SHARED)/data/fap/*/*.fap))
+$(BENCH_DIR)/text_bits: bench/text_bits.c $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) $(BENCH_DIR)/bench_features.h
+	$(CC) $(HOST_CFLAGS) -include $(BENCH_DIR)/bench_features.h -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
+$(BENCH_RES)/text_bits.txt: $(BENCH_DIR)/text_bits $(BENCH_FAP_FILES) $(if $(BENCH_DEMO_SRCS),$(BENCH_DIR)/demo_peps.txt)
+	@mkdir -p $(dir $@)
+	{ $(BENCH_DIR)/text_bits $(BENCH_FAP_FILES); \
+	  if [ -n "$(BENCH_DEMO_SRCS)" ]; then $(BENCH_DIR)/text_bits --pep-table $(BENCH_DIR)/demo_peps.txt demo; fi; \
+	} > $@.tmp && mv $@.tmp $@
+bench-bits: $(BENCH_RES)/text_bits.txt
+.PHONY: bench-bits
+
+# ---- the report ------------------------------------------------------------------------------
+# Results are deterministic: they are re-measured when a program or a script changes.
+BENCH_RESULTS = $(foreach s,$(BENCH_SEQS),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/m0plus.txt \
+	$(BENCH_RES)/m4.txt $(BENCH_RES)/host.txt $(BENCH_RES)/sizes.txt $(BENCH_RES)/text_bits.txt
+bench-report: $(BENCH_RESULTS)
+	AVR_CC='$(AVR_CC)' AVR_FLAGS='$(AVR_FLAGS)' ARM_CC='$(ARM_CC)' ARM_FLAGS='$(ARM_FLAGS)' \
+	CC='$(CC)' LIB_CFLAGS='$(LIB_CFLAGS)' HOST_ARCH=$$(uname -m) \
+	  sh bench/report.sh $(BENCH_RES) BENCHMARKS.md
+.PHONY: bench-report
+BENCH_TARGETS += bench-report
+CLEAN_FILES +=

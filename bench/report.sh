@@ -1,0 +1,171 @@
+#!/bin/sh
+# Collects build/bench/results/*.txt (RESULT, STACK, SIZE, SIZEOF, BITS, FAIL lines; key=value
+# fields) into one Markdown table, writes it to OUT and prints it.
+#   report.sh RESULTS_DIR OUT.md
+# Environment (from mk/bench.mk): AVR_FLAGS ARM_FLAGS LIB_CFLAGS AVR_CC ARM_CC CC, and FBA_BITS
+# (a file with the encoder's bits table from build/bench_fba, if it ran).
+res=$1 out=$2
+ver() { "$@" 2>&1 | head -n 1; }
+pkgver() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "?"; }
+{
+echo "# pepfap benchmarks"
+echo
+echo "Written by \`make bench\` on $(date -u '+%Y-%m-%d %H:%M UTC') ($(uname -m) host, git $(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet HEAD -- src include 2>/dev/null || echo ', library with uncommitted changes'))."
+echo "Every number below is measured by the build; methods and caveats follow the table."
+echo
+echo "| tool | version | flags |"
+echo "|---|---|---|"
+echo "| AVR compiler | $(ver ${AVR_CC:-avr-gcc} --version) | \`-mmcu=atmega328p ${AVR_FLAGS}\` |"
+echo "| ARM compiler | $(ver ${ARM_CC:-arm-none-eabi-gcc} --version) | \`-mcpu=cortex-m0plus / -mcpu=cortex-m4 -mfloat-abi=soft ${ARM_FLAGS}\` |"
+echo "| host compiler | $(ver ${CC:-cc} --version) | \`${LIB_CFLAGS}\` |"
+echo "| simavr | Debian $(pkgver simavr) | ATmega328P at 16 MHz |"
+echo "| qemu-system-arm | $(ver qemu-system-arm --version) | \`-M microbit\` (M0+ code), \`-M mps2-an386\` (M4), \`-d in_asm,exec,nochain\` |"
+echo "| valgrind | $(ver valgrind --version) | \`--tool=callgrind --collect-atstart=no\` |"
+echo
+cat "$res"/*.txt 2>/dev/null | awk -v fba_bits="${FBA_BITS:-}" '
+function kv(line,   i, n, f, e) {
+    delete F; n = split(line, f, " "); F["kind"] = f[1]
+    for (i = 2; i <= n; i++) { e = index(f[i], "="); if (e) F[substr(f[i], 1, e - 1)] = substr(f[i], e + 1) }
+}
+function row(area, what, target, config, mean, worst, unit, note) {
+    printf "| %s | %s | %s | %s | %s | %s | %s | %s |\n", area, what, target, config, mean, worst, unit, note
+}
+function fmt(x) { return (x >= 100 || x == int(x)) ? sprintf("%d", x + 0.5) : sprintf("%.1f", x) }
+function probe_text(p) {
+    if (p == "pep_to_fap") return "`pep_to_fap()` (symmetry + coupling)"
+    if (p == "enc_intra_only") return "encode 1 frame, INTRA_ONLY profile"
+    if (p == "enc_inter_intra") return "encode 1 intra frame, INTER profile"
+    if (p == "enc_inter_inter") return "encode 1 inter frame, INTER profile"
+    return p
+}
+function seq_text(s) {
+    if (s == "emot") return "interpolation_emot.fap"
+    if (s == "demo") return "demo default script"
+    return s
+}
+function target_text(t) {
+    if (t ~ /^avr328p/) return "ATmega328P"
+    if (t ~ /^avr2560/) return "ATmega2560"
+    if (t == "m0plus") return "Cortex-M0+"
+    if (t == "m4") return "Cortex-M4"
+    if (t == "host") return "host " host_arch
+    return t
+}
+# smallest standard UART rate that carries bytes_per_s at 8N1 (10 bits per byte)
+function baud(bits_per_frame, fps,   need, i, n, r) {
+    need = int((bits_per_frame + 7) / 8) * 10 * fps
+    n = split("300 600 1200 2400 4800 9600 19200 38400 57600 115200 230400 460800 921600 1000000 2000000", r, " ")
+    for (i = 1; i <= n; i++) if (r[i] + 0 >= need) return r[i]
+    return "> 2 Mbaud"
+}
+BEGIN { host_arch = ENVIRON["HOST_ARCH"] }
+{ kv($0) }
+F["kind"] == "RESULT" {
+    t = F["target"]; sub(/_(emot|demo)$/, "", t)
+    k = t SUBSEP F["seq"] SUBSEP F["probe"]
+    if (F["unit"] == "cycles") { sum = F["sum_hi"] * 4294967296 + F["sum_lo"] } else sum = F["sum"]
+    N[k] = F["n"]; SUM[k] = sum; MAX[k] = F["max"]; UNIT[k] = F["unit"]
+    if (F["stack"] != "") STK[k] = F["stack"]
+    if (!(k in ORDER)) { ORDER[k] = ++nres; KEYS[nres] = k }
+    next
+}
+F["kind"] == "STACK" { ASTK[F["target"] SUBSEP F["probe"]] = F["bytes"]; next }
+F["kind"] == "SIZE" && F["what"] == "library" { LIBSZ[++nlib] = $0; next }
+F["kind"] == "SIZE" && F["what"] ~ /^elf:/ { ELFSZ[++nelf] = $0; next }
+F["kind"] == "SIZEOF" { SZOF[++nszof] = $0; next }
+F["kind"] == "BITS" { BITS[++nbits] = $0; next }
+F["kind"] == "FAIL" || F["kind"] == "WARN" { FAILS[++nfail] = $0; next }
+F["kind"] == "CHECK" {
+    # every target must compute the same outputs: checksums per sequence
+    s = F["seq"]; v = F["pep"] "/" F["enc"]
+    if (!(s in CHK)) { CHK[s] = v; CHKT[s] = 0; CHKS[++nchk] = s }
+    if (CHK[s] != v) CHKBAD[s] = CHKBAD[s] " " F["target"]
+    CHKT[s]++; if (F["failures"] + 0) CHKFAIL[s] = CHKFAIL[s] " " F["target"] "(" F["failures"] " failed calls)"
+    next
+}
+END {
+    print "| area | measurement | target | input / configuration | mean | worst | unit | notes |"
+    print "|---|---|---|---|---|---|---|---|"
+    # time per frame: overhead (the empty probe) subtracted
+    for (i = 1; i <= nres; i++) {
+        k = KEYS[i]; split(k, p, SUBSEP)
+        if (p[3] == "empty") continue
+        e = p[1] SUBSEP p[2] SUBSEP "empty"
+        ov = (e in N && N[e] > 0) ? SUM[e] / N[e] : 0
+        mean = SUM[k] / N[k] - ov; worst = MAX[k] - ov
+        note = N[k] " calls"
+        if (UNIT[k] == "cycles") {
+            note = note sprintf("; %.0f / %.0f us at 16 MHz = %.2f %% / %.2f %% of a 40 ms frame", mean / 16, worst / 16, mean / 6400, worst / 6400)
+            if (k in STK) note = note "; stack " STK[k] " B (painted)"
+        } else if ((p[1], p[3]) in ASTK) {
+            note = note "; stack " ASTK[p[1], p[3]] " B (painted)"
+        }
+        row(UNIT[k] == "cycles" ? "time" : "instructions", probe_text(p[3]), target_text(p[1]), seq_text(p[2]), fmt(mean), fmt(worst), UNIT[k] "/call", note)
+    }
+    for (i = 1; i <= nlib; i++) {
+        kv(LIBSZ[i])
+        row("size", "library, all of src/ (sum of objects)", target_text(F["target"]), "every function, flags above", F["flash"], "", "bytes flash", "RAM (data+bss): " F["ram"] " B")
+    }
+    for (i = 1; i <= nelf; i++) {
+        kv(ELFSZ[i]); w = substr(F["what"], 5)
+        row("size", w, target_text(F["target"]), F["config"] != "" ? F["config"] : "linked, --gc-sections", F["flash"], "", "bytes flash", "RAM (data+bss): " F["ram"] " B")
+    }
+    for (i = 1; i <= nszof; i++) {
+        kv(SZOF[i])
+        row("size", "`sizeof(" F["type"] ")`", target_text(F["target"]), "", F["bytes"], "", "bytes", "")
+    }
+    row("bits", "raw 16-bit FAPs (comparison)", "", "40 PEP FAPs x 16 bit", 640, 640, "bits/frame", sprintf("%.1f kbit/s at 25 fps; lowest 8N1 rate: %s baud", 640 * 25 / 1000, baud(640, 25)))
+    for (i = 1; i <= nbits; i++) {
+        kv(BITS[i])
+        cfg = F["source"] " " F["coding"]
+        if (F["profile"] != "") cfg = F["source"] ", " F["profile"] ", fap_quant " F["quant"]
+        if (F["coding"] == "fap_text") cfg = F["source"] ", ASCII .fap as the strict writer writes it"
+        if (F["coding"] == "fap_text_as_file") cfg = F["source"] ", ASCII .fap as the file holds it"
+        row("bits", F["coding"] ~ /fap_text/ ? "ASCII .fap text (comparison)" : "MPEG-4 FBA stream", "", cfg, F["mean"], F["max"], "bits/frame",
+            sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], F["mean"] * 25 / 1000, baud(F["max"], 25)))
+    }
+    for (i = 1; i <= nchk; i++) {
+        c = CHKS[i]
+        row("check", "outputs identical on every target", CHKT[c] " programs", seq_text(c), "", "", "",
+            (CHKBAD[c] == "" ? "yes (FNV-1a of every FAP frame and coded byte)" : "NO, differ:" CHKBAD[c]) (CHKFAIL[c] == "" ? "" : "; errors:" CHKFAIL[c]))
+    }
+    for (i = 1; i <= nfail; i++) print "| n/a | " FAILS[i] " | | | | | | |"
+}'
+cat <<'NOTES'
+
+## How each number is measured
+
+- **Time on the ATmega328P** (`bench/avr/target.c`): the library and the harness are built with
+  avr-gcc and run under simavr at 16 MHz. Timer1 at prescaler 1 counts CPU cycles; it is restarted
+  before each call and read right after it, with an overflow interrupt extending it to 32 bits.
+  The cost of an empty measurement is subtracted. "worst" is the slowest single call of the
+  sequence. The share of a frame is cycles / (16 MHz x 40 ms = 640 000 cycles).
+- **Stack**: before each call the free RAM below the stack pointer is painted with a pattern; after
+  it the deepest changed byte gives the call's own stack use (return address included). AVR:
+  simavr; Cortex-M: qemu. This is a measurement along the paths the sequence exercised, not a
+  static bound.
+- **Instructions on Cortex-M0+ / M4** (`bench/arm/`): bare-metal ELFs run in qemu-system-arm
+  (`microbit` is a Cortex-M0, the same ARMv6-M instruction set as the M0+ the code is compiled for;
+  `mps2-an386` is a Cortex-M4). Debian's qemu has no instruction-count plugins, so qemu logs every
+  translated block it executes (`-d in_asm,exec,nochain`) and `bench/arm/count.awk` adds up the
+  instructions of the blocks run between two marker functions. No interrupts are enabled, so every
+  block runs to its end and the count is exact. These are instructions, not cycles: on an M0+ most
+  take 1 cycle, loads/stores 2, taken branches 2-3, so cycles are roughly 1.2-1.5x the count; there
+  is no hardware divider on the M0+ (divisions are `__aeabi_idiv` calls, counted).
+- **Instructions on the host**: `valgrind --tool=callgrind`, collection switched on only around each
+  call (client requests), one dump per call; repeatable to the instruction.
+- **Sizes**: every `src/*.c` compiled for the target with the flags above; "library" is the sum over
+  the objects (everything, as if all were linked). `sizeof` values are read from symbol sizes of
+  arrays declared as large as each type (`bench/sizeof_probe.c`), so nothing has to run.
+- **Inputs**: `interpolation_emot.fap` (224 frames, crystal-ttvs) is turned into const tables at build
+  time (`bench/gen_seq.c`); its FAP frames are encoded as they are, and for `pep_to_fap()` PEP frames
+  are derived from it (each PEP = its key FAP / the file's largest |key FAP|, with the sign of paper
+  Table 2 / B.4). The demo script is the serial demo's built-in default, played on the host by its own
+  player (`examples/serial_demo/script.c`) into a PEP table; its frames go through `pep_to_fap()` and
+  then the encoder.
+- **Link budget**: kbit/s = bits/frame x 25 / 1000. The baud column is the lowest standard UART rate
+  that sends the **worst** frame, rounded up to whole bytes at 10 bits per byte (8N1), within one
+  40 ms frame period (no buffering across frames).
+NOTES
+} > "$out.tmp" && mv "$out.tmp" "$out"
+cat "$out"
