@@ -8,6 +8,7 @@
 #   make check-lib-symbols  fails if a library object (host or cross) references the heap, stdio,
 #                           libm or soft-float helpers; the host library is also compiled once with
 #                           -mgeneral-regs-only (x86), which rejects any floating-point operation
+#   make test-avr           the programs listed in VEC_AVR (tests/vec_core.c) on AVR under simavr
 #   make test-cross         every tests/vec_*.c (a self-contained program: own main, no CMocka,
 #                           prints "N passed, N failed", exit status != 0 on failure) built with
 #                           the library for the host, i686 (32-bit, qemu-i386) and s390x
@@ -130,5 +131,25 @@ test-cross: $(VEC_BINS)
 	    echo "$$out" | tail -1; done; done; \
 	echo "test-cross: all vector programs passed on native, i686 and s390x"
 
-TEST_TARGETS += check-lib-symbols test-cross
+# AVR vector runs (16-bit int, 8-bit core) under simavr. Opt-in per program: append to VEC_AVR
+# (a program must fit the ATmega1284P: 128 KB flash, 16 KB RAM; golden data is in RAM on AVR).
+# The simulation ends when vec_report() sleeps with interrupts off; its last line is checked.
+VEC_AVR += tests/vec_core.c
+AVR_VEC_MCU := atmega1284p
+AVR_VEC_BINS := $(patsubst tests/%.c,$(BUILD)/cross/avr-sim/%.elf,$(VEC_AVR))
+$(BUILD)/cross/avr-sim/%.elf: tests/%.c $(LIB_SRCS) $(wildcard include/*.h) $(wildcard src/*.h) $(wildcard tests/*.h)
+	@mkdir -p $(dir $@)
+	avr-gcc -mmcu=$(AVR_VEC_MCU) -std=c99 -Wall -Wextra -Wpedantic -Werror -Wshadow -Iinclude -Itests -Os \
+	  -ffunction-sections -fdata-sections -Wl,--gc-sections -o $@ $< $(LIB_SRCS)
+
+.PHONY: test-avr
+test-avr: $(AVR_VEC_BINS)
+	@set -e; for e in $(AVR_VEC_BINS); do \
+	  printf "== %s on AVR (%s, simavr): " $$(basename $$e .elf) $(AVR_VEC_MCU); \
+	  out=$$(timeout 600 simavr -m $(AVR_VEC_MCU) -f 16000000 $$e 2>&1 | sed 's/\x1b\[[0-9;]*m//g'); \
+	  line=$$(echo "$$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -1); \
+	  case "$$line" in *", 0 failed"*) echo "$$line";; \
+	    *) echo "FAILED"; echo "$$out" | grep -v '^Loaded' | tail -20; exit 1;; esac; done
+
+TEST_TARGETS += check-lib-symbols test-cross test-avr
 CLEAN_FILES +=
