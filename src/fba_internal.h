@@ -16,18 +16,18 @@
 #include "pepfap.h"
 
 /* ---- start codes (5.1), 32 bits, byte-aligned ------------------------------------------------ */
-#define FBA_OBJECT_START_CODE 0x000001BAul
-#define FBA_PLANE_START_CODE 0x000001BBul
-#define FBA_END_CODE 0x000001B1ul
-#define FBA_OLD_OBJECT_START_CODE 0x00000101ul /* pre-standard values [DEC] still accepts */
-#define FBA_OLD_PLANE_START_CODE 0x00000103ul
+#define FBA_OBJECT_START_CODE ((uint32_t)0x000001BAu)
+#define FBA_PLANE_START_CODE ((uint32_t)0x000001BBu)
+#define FBA_END_CODE ((uint32_t)0x000001B1u)
+#define FBA_OLD_OBJECT_START_CODE ((uint32_t)0x00000101u) /* pre-standard values [DEC] still accepts */
+#define FBA_OLD_PLANE_START_CODE ((uint32_t)0x00000103u)
 #define FBA_STUFFING_BYTE 0x7Fu /* next_start_code when already aligned (5.2) */
 
 /* ---- arithmetic coder (6.1) ------------------------------------------------------------------ */
-#define FBA_TOP 65535ul
-#define FBA_Q1 16384ul
-#define FBA_Q2 32768ul
-#define FBA_Q3 49152ul
+#define FBA_TOP ((uint32_t)65535u)
+#define FBA_Q1 ((uint32_t)16384u)
+#define FBA_Q2 ((uint32_t)32768u)
+#define FBA_Q3 ((uint32_t)49152u)
 #define FBA_MAX_FREQ 16383u  /* a table whose total reaches this is halved before the next update */
 #define FBA_STUFF_RUN 22u    /* after 22 coded zeros a '1' is stuffed (6.4) */
 #define FBA_REWIND_BITS 14u  /* the decoder reads 14 bits past every segment and moves back (6.6) */
@@ -156,7 +156,11 @@ typedef struct {
     uint8_t zero_run;  /* zero run of coded bits in the current segment (6.4) */
     uint8_t watch;     /* false-stuffing look-ahead: raw bits still to check, 0 = none */
     uint8_t hazard;    /* 1: the decoder's look-ahead would misread (spec 14.6) */
+    uint8_t tag;       /* caller's label for the segment that armed `watch` */
+    uint8_t hazard_tag; /* `tag` of the segment whose look-ahead tripped */
 } fba_bitw_t;
+
+#define FBA_TAG_PREVIOUS 0xFFu /* a window left open by the previous call */
 
 void fba_bitw_init(fba_bitw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t nacc,
                    uint8_t watch);
@@ -167,8 +171,9 @@ void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n);
 void fba_bitw_coded(fba_bitw_t *w, unsigned bit);
 /* Start of a segment: the filter's zero run restarts at 0. */
 void fba_bitw_segment_start(fba_bitw_t *w);
-/* End of a segment (after the flush): arms the look-ahead check for the bits that follow. */
-void fba_bitw_segment_end(fba_bitw_t *w);
+/* End of a segment (after the flush): arms the look-ahead check for the bits that follow; `tag`
+ * names the segment in hazard_tag if it trips. */
+void fba_bitw_segment_end(fba_bitw_t *w, uint8_t tag);
 /* Would the next bits (the nbits high bits of `bits`, MSB first) trip the armed look-ahead
  * check? Pessimistic when nbits is shorter than the window and all zero. */
 int fba_bitw_would_trip(const fba_bitw_t *w, uint32_t bits, unsigned nbits);
@@ -191,7 +196,7 @@ typedef struct {
 void fba_arith_enc_start(fba_arith_enc_t *ae, fba_bitw_t *w);
 /* One symbol s (< m->n) of model m (6.2). The model is not updated here. */
 void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s);
-/* Flush (6.3) and arm the look-ahead check. */
-void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w);
+/* Flush (6.3) and arm the look-ahead check (tag: see fba_bitw_segment_end). */
+void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w, uint8_t tag);
 
 #endif /* PEPFAP_FBA_INTERNAL_H */

@@ -1,0 +1,130 @@
+/* Bit writer of the FBA encoder: raw fields, coded bits through the zero-run stuffing filter
+ * (spec 6.4), next_start_code stuffing (5.2), the CRC of the integrity field, and an exact model
+ * of the decoder's 14-bit look-ahead after each segment (spec 14.6, SPEC.md section 7). */
+#include "fba_internal.h"
+
+void fba_bitw_init(fba_bitw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t nacc,
+                   uint8_t watch)
+{
+    w->out = out;
+    w->cap = out ? cap : 0u;
+    w->len = 0;
+    w->nbits = 0;
+    w->crc = FBA_CRC_INIT;
+    w->crc_on = 0;
+    w->acc = (uint8_t)(nacc ? acc : 0u);
+    w->nacc = (uint8_t)(nacc & 7u);
+    w->overflow = 0;
+    w->zero_run = 0;
+    w->watch = watch;
+    w->hazard = 0;
+    w->tag = FBA_TAG_PREVIOUS;
+    w->hazard_tag = 0;
+}
+
+/* Every bit on the wire goes through here: raw, coded and stuffing bits alike, because the
+ * decoder's look-ahead reads them all raw. */
+static void put(fba_bitw_t *w, unsigned bit)
+{
+    bit &= 1u;
+    if (w->watch) {
+        if (bit) {
+            w->watch = 0; /* a '1' resets the decoder's zero count: the window is safe */
+        } else if (--w->watch == 0u && !w->hazard) {
+            /* 22 - z zeros seen: the decoder's next look-ahead read is a stuffing check */
+            w->hazard = 1;
+            w->hazard_tag = w->tag;
+        }
+    }
+    w->acc = (uint8_t)(w->acc | (bit << (7u - w->nacc)));
+    w->nacc++;
+    w->nbits++;
+    if (w->nacc == 8u) {
+        if (w->out) {
+            if (w->len < w->cap)
+                w->out[w->len] = w->acc;
+            else
+                w->overflow = 1;
+        }
+        if (w->crc_on)
+            w->crc = fba_crc16_byte(w->crc, w->acc);
+        w->len++;
+        w->acc = 0;
+        w->nacc = 0;
+    }
+}
+
+void fba_bitw_raw(fba_bitw_t *w, unsigned bit)
+{
+    put(w, bit);
+}
+
+void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n)
+{
+    while (n > 0u) {
+        n--;
+        put(w, (unsigned)(value >> n) & 1u);
+    }
+}
+
+void fba_bitw_coded(fba_bitw_t *w, unsigned bit)
+{
+    if (w->zero_run == FBA_STUFF_RUN) {
+        put(w, 1u);
+        w->zero_run = 0;
+    }
+    put(w, bit);
+    w->zero_run = (uint8_t)((bit & 1u) ? 0u : w->zero_run + 1u);
+}
+
+void fba_bitw_segment_start(fba_bitw_t *w)
+{
+    w->zero_run = 0;
+}
+
+void fba_bitw_segment_end(fba_bitw_t *w, uint8_t tag)
+{
+    unsigned z = w->zero_run;
+    /* Every segment holds a '1' (a flush writes "0 1..." or "1 0..."), so an earlier window has
+     * been closed by now and this one simply replaces it. */
+    w->tag = tag;
+    if (z >= FBA_STUFF_RUN) {
+        /* the decoder's very next look-ahead read is a stuffing check, whatever follows */
+        w->watch = 0;
+        if (!w->hazard) {
+            w->hazard = 1;
+            w->hazard_tag = tag;
+        }
+    } else if (z >= FBA_HAZARD_MIN_ZEROS) {
+        w->watch = (uint8_t)(FBA_STUFF_RUN - z);
+    } else {
+        w->watch = 0;
+    }
+    w->zero_run = 0;
+}
+
+int fba_bitw_would_trip(const fba_bitw_t *w, uint32_t bits, unsigned nbits)
+{
+    unsigned i;
+    if (w->hazard)
+        return 1;
+    if (w->watch == 0u)
+        return 0;
+    for (i = 0; i < nbits && i < w->watch; i++)
+        if ((bits >> (nbits - 1u - i)) & 1u)
+            return 0;
+    return 1; /* watch zeros in a row, or too few bits known to tell: assume the worst */
+}
+
+void fba_bitw_next_start_code(fba_bitw_t *w)
+{
+    put(w, 0u);
+    while (w->nacc != 0u)
+        put(w, 1u);
+}
+
+void fba_bitw_crc_start(fba_bitw_t *w)
+{
+    w->crc = FBA_CRC_INIT;
+    w->crc_on = 1;
+}

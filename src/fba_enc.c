@@ -1,0 +1,717 @@
+/* MPEG-4 FBA FAP encoder, predictive mode (spec 5.x; our subset and choices: SPEC.md).
+ *
+ * A frame is written by one "pass" over the syntax that never changes the encoder's state; only
+ * after a pass succeeded (fits, no false-stuffing hazard) does apply_frame() commit it: models,
+ * reconstruction, counters. So a failed or sizing call leaves everything as it was. */
+#include "fba_internal.h"
+
+/* enc->state bits */
+#define ST_STARTED 0x01u    /* object start code written */
+#define ST_HAVE_INTRA 0x02u /* an intra frame has been written: inter frames may follow */
+#define ST_ENDED 0x04u
+#define ST_WANT_INTRA 0x08u
+
+/* Workspace layout (uint16_t words), INTER profile. */
+#define WS_RECON 0u                          /* int32 reconstruction per FAP index: hi, lo */
+#define WS_SUB (2u * PEPFAP_NUM_FAPS)        /* sub-value reconstructions, 7 words */
+#define WS_MODELS (WS_SUB + (unsigned)FBA_NUM_SUB) /* inter models, in coding order */
+
+/* Segment tags for the false-stuffing check. */
+#define SEG_VISEME 0u
+#define SEG_EXPRESSION 1u
+#define SEG_LOW_LEVEL 2u
+#define SEG_NONE 3u
+
+#define MAX_ATTEMPTS 8u
+
+typedef struct {
+    uint8_t intra;
+    uint8_t start_code;
+    uint8_t nudge_seg;   /* SEG_* whose last symbol is moved, SEG_NONE for none */
+    int8_t nudge;        /* levels added to that symbol */
+    uint8_t natural_intra; /* intra for the reasons of SPEC.md 3.1 before any forcing */
+} plan_t;
+
+/* One coded parameter's symbol and what it reconstructs to. */
+typedef struct {
+    int32_t recon;  /* new reconstruction (FAP units, or sub-value units) */
+    uint16_t symbol;
+    uint16_t n;     /* symbols of its model */
+    uint8_t clamped;
+    uint8_t ok;     /* 0: does not fit the inter range (escape to intra), or a nudge left it */
+} coded_t;
+
+/* ---- small helpers ------------------------------------------------------------------------- */
+static int32_t rd32(const uint16_t *p)
+{
+    uint32_t u = ((uint32_t)p[0] << 16) | p[1];
+    return u < 0x80000000ul ? (int32_t)u : -(int32_t)(0xFFFFFFFFul - u) - 1;
+}
+
+static void wr32(uint16_t *p, int32_t v)
+{
+    uint32_t u = (uint32_t)v;
+    p[0] = (uint16_t)(u >> 16);
+    p[1] = (uint16_t)(u & 0xFFFFu);
+}
+
+static int32_t clamp32(int32_t v, int32_t lo, int32_t hi, uint8_t *clamped)
+{
+    if (v < lo) {
+        *clamped = 1;
+        return lo;
+    }
+    if (v > hi) {
+        *clamped = 1;
+        return hi;
+    }
+    return v;
+}
+
+static int mask_equal(const uint8_t *a, const uint8_t *b)
+{
+    unsigned k;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+        if (a[k] != b[k])
+            return 0;
+    return 1;
+}
+
+/* Range codes (5-bit v) of low-level FAP index i. */
+static unsigned range_v(const pepfap_fba_config_t *cfg, unsigned i, int inter, int is_max)
+{
+    if (cfg->ranges) {
+        if (inter)
+            return is_max ? cfg->ranges->inter_max[i] : cfg->ranges->inter_min[i];
+        return is_max ? cfg->ranges->intra_max[i] : cfg->ranges->intra_min[i];
+    }
+    if (inter && cfg->profile == PEPFAP_FBA_INTER)
+        return 1u; /* SPEC.md 4.1: the built-in inter range */
+    return fba_default_range_v(i, inter);
+}
+
+static void ll_range(const pepfap_fba_config_t *cfg, unsigned i, int inter, int16_t *min,
+                     int16_t *max)
+{
+    *max = fba_range_levels(range_v(cfg, i, inter, 1), cfg->fap_quant);
+    *min = (int16_t)-fba_range_levels(range_v(cfg, i, inter, 0), cfg->fap_quant);
+}
+
+static uint16_t range_n(int16_t min, int16_t max)
+{
+    return (uint16_t)((int32_t)max - (int32_t)min + 1);
+}
+
+/* The raw value of sub-value `sub` in a frame, as an int32. */
+static int32_t sub_value(const pepfap_fap_frame_t *f, unsigned sub)
+{
+    switch (sub) {
+    case FBA_SUB_VIS_SEL1: return f->viseme.select1;
+    case FBA_SUB_VIS_SEL2: return f->viseme.select2;
+    case FBA_SUB_VIS_BLEND: return f->viseme.blend;
+    case FBA_SUB_EXP_SEL1: return f->expression.select1;
+    case FBA_SUB_EXP_INT1: return f->expression.intensity1;
+    case FBA_SUB_EXP_SEL2: return f->expression.select2;
+    default: return f->expression.intensity2;
+    }
+}
+
+static int has_viseme(const uint8_t *mask)
+{
+    return (int)fba_mask_bit(mask, 0);
+}
+static int has_expression(const uint8_t *mask)
+{
+    return (int)fba_mask_bit(mask, 1);
+}
+
+/* Index of the last masked low-level FAP, or 0 if none. */
+static unsigned last_ll(const uint8_t *mask)
+{
+    unsigned i, last = 0;
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++)
+        if (fba_mask_bit(mask, i))
+            last = i;
+    return last;
+}
+
+/* ---- symbols --------------------------------------------------------------------------------- */
+/* Symbol of a value with step `step` and symbol range [min, max] in levels, intra or inter
+ * (prev = previous reconstruction). The value is first clamped to [vlo, vhi]; the
+ * reconstruction must stay in [rlo, rhi] (only a nudge can break that). */
+typedef struct {
+    int32_t vlo, vhi, rlo, rhi;
+} bounds_t;
+
+static void code_value(int32_t value, int32_t prev, uint32_t step, int16_t min, int16_t max,
+                       const bounds_t *b, int inter, int nudge, coded_t *c)
+{
+    int32_t target, level;
+    c->clamped = 0;
+    c->ok = 1;
+    c->n = range_n(min, max);
+    target = clamp32(value, b->vlo, b->vhi, &c->clamped);
+    level = fba_quant(inter ? target - prev : target, step) + nudge;
+    if (level < min || level > max) {
+        c->ok = 0; /* inter: escape to intra; with a nudge: that nudge is not possible */
+        level = level < min ? min : max;
+    }
+    c->symbol = (uint16_t)(level - min);
+    c->recon = (inter ? prev : 0) + fba_dequant(level, step);
+    if (c->recon < b->rlo || c->recon > b->rhi)
+        c->ok = 0;
+}
+
+/* Low-level FAP index i of frame f. */
+static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
+                    int inter, int nudge, coded_t *c)
+{
+    int16_t imin, imax, min, max;
+    uint32_t step = fba_step_ll(i, enc->cfg.fap_quant);
+    int32_t unit = step ? (int32_t)step : 1;
+    int32_t prev = 0;
+    bounds_t b;
+    ll_range(&enc->cfg, i, 0, &imin, &imax);
+    if (inter) {
+        ll_range(&enc->cfg, i, 1, &min, &max);
+        prev = rd32(enc->work + WS_RECON + 2u * i);
+    } else {
+        min = imin;
+        max = imax;
+    }
+    /* |imin| * unit <= 1860 * 15872 < 2^25: exact in int32 */
+    b.vlo = b.rlo = (int32_t)imin * unit;
+    b.vhi = b.rhi = (int32_t)imax * unit;
+    code_value(f->value[i], prev, step, min, max, &b, inter, nudge, c);
+}
+
+static void code_sub(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned sub,
+                     int inter, int nudge, coded_t *c)
+{
+    int16_t imin, imax, min, max;
+    uint32_t step = fba_step_sub(sub, enc->cfg.fap_quant);
+    int32_t prev = 0;
+    bounds_t b;
+    fba_sub_range(sub, enc->cfg.fap_quant, 0, &imin, &imax);
+    if (inter) {
+        fba_sub_range(sub, enc->cfg.fap_quant, 1, &min, &max);
+        prev = (int32_t)enc->work[WS_SUB + sub];
+    } else {
+        min = imin;
+        max = imax;
+    }
+    b.vlo = b.rlo = 0;
+    if (step == 0u) { /* selects, and lossless blends: the level is the value */
+        b.vhi = b.rhi = imax;
+    } else { /* blend / intensity: a value is at most 63; its reconstruction up to B * step */
+        b.vhi = (int32_t)FBA_SUB_VALUE_MAX;
+        b.rhi = (int32_t)imax * (int32_t)step;
+    }
+    code_value(sub_value(f, sub), prev, step, min, max, &b, inter, nudge, c);
+}
+
+/* Words of the inter models for a mask. */
+static size_t model_words(const pepfap_fba_config_t *cfg, const uint8_t *mask)
+{
+    size_t words = 0;
+    unsigned i, sub;
+    int16_t min, max;
+    for (sub = 0; sub < FBA_NUM_SUB; sub++) {
+        if ((sub < FBA_SUB_EXP_SEL1 && has_viseme(mask)) ||
+            (sub >= FBA_SUB_EXP_SEL1 && has_expression(mask))) {
+            fba_sub_range(sub, cfg->fap_quant, 1, &min, &max);
+            words += range_n(min, max);
+        }
+    }
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++)
+        if (fba_mask_bit(mask, i)) {
+            ll_range(cfg, i, 1, &min, &max);
+            words += range_n(min, max);
+        }
+    return words;
+}
+
+/* ---- configuration ------------------------------------------------------------------------- */
+void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
+{
+    if (!cfg)
+        return;
+    cfg->profile = PEPFAP_FBA_INTER;
+    cfg->fap_quant = 1;
+    cfg->frame_rate = 25;
+    cfg->flags = PEPFAP_FBA_START_CODES;
+    cfg->intra_period = 25;
+    cfg->ranges = NULL;
+}
+
+static int config_ok(const pepfap_fba_config_t *cfg)
+{
+    unsigned i;
+    if (cfg->profile != PEPFAP_FBA_INTRA_ONLY && cfg->profile != PEPFAP_FBA_INTER)
+        return 0;
+    if (cfg->fap_quant > 31u || cfg->frame_rate == 0u)
+        return 0;
+    if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY))
+        return 0;
+    if ((cfg->flags & PEPFAP_FBA_INTEGRITY) && !(cfg->flags & PEPFAP_FBA_START_CODES))
+        return 0;
+    if (cfg->ranges)
+        for (i = 0; i < PEPFAP_NUM_FAPS; i++)
+            if (cfg->ranges->intra_max[i] > FBA_RANGE_V_MAX || cfg->ranges->intra_min[i] > FBA_RANGE_V_MAX ||
+                cfg->ranges->inter_max[i] > FBA_RANGE_V_MAX || cfg->ranges->inter_min[i] > FBA_RANGE_V_MAX)
+                return 0;
+    return 1;
+}
+
+size_t pepfap_fba_enc_work_words(const pepfap_fba_config_t *cfg, const uint8_t *mask)
+{
+    static const uint8_t all[PEPFAP_MASK_BYTES] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
+    if (!cfg || cfg->profile != PEPFAP_FBA_INTER)
+        return 0;
+    return WS_MODELS + model_words(cfg, mask ? mask : all);
+}
+
+pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_t *cfg,
+                                 uint16_t *work, size_t work_words)
+{
+    unsigned k;
+    if (!enc || !cfg)
+        return PEPFAP_ERR_NULL;
+    if (!config_ok(cfg))
+        return PEPFAP_ERR_ARG;
+    if (cfg->profile == PEPFAP_FBA_INTER && (!work || work_words < WS_MODELS))
+        return PEPFAP_ERR_ARG;
+    enc->cfg = *cfg;
+    enc->work = cfg->profile == PEPFAP_FBA_INTER ? work : NULL;
+    enc->work_words = cfg->profile == PEPFAP_FBA_INTER ? work_words : 0u;
+    enc->frames = 0;
+    enc->since_intra = 0;
+    enc->last_bits = 0;
+    enc->last_events = 0;
+    enc->last_clamped = 0;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+        enc->intra_mask[k] = 0;
+    enc->acc = 0;
+    enc->nacc = 0;
+    enc->watch = 0;
+    enc->state = 0;
+    return PEPFAP_OK;
+}
+
+void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
+{
+    if (enc)
+        enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+}
+
+/* ---- the syntax ---------------------------------------------------------------------------- */
+static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
+                              int inter, int is_max)
+{
+    unsigned i, j = 0, g = 2;
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
+        if (i == fba_group_first(g - 1u)) { /* first index of group g */
+            j = 0;
+            g++;
+        }
+        if (j % 4u == 0u)
+            fba_bitw_raw(w, 1u); /* marker, whether or not the FAP is masked */
+        if (fba_mask_bit(mask, i))
+            fba_bitw_raw_bits(w, range_v(cfg, i, inter, is_max), 5);
+        j++;
+    }
+}
+
+static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask)
+{
+    unsigned g, i, type, send_i, send_p;
+    fba_bitw_raw_bits(w, cfg->frame_rate, 8);
+    fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
+    fba_bitw_raw(w, 0u);         /* frequency_offset */
+    fba_bitw_raw(w, 0u);         /* is_time_code */
+    fba_bitw_raw(w, 0u);         /* skip_frames */
+    fba_bitw_raw_bits(w, cfg->fap_quant, 5);
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        fba_bitw_raw(w, 1u); /* marker_bit */
+        type = fba_group_mask_type(mask, g);
+        fba_bitw_raw_bits(w, type, 2);
+        if (type == 1u)
+            for (i = fba_group_first(g - 1u); i < fba_group_first(g); i++)
+                fba_bitw_raw(w, fba_mask_bit(mask, i));
+    }
+    fba_bitw_raw(w, 0u); /* suggested_gender */
+    fba_bitw_raw(w, 0u); /* coding_type: predictive */
+    send_i = cfg->ranges != NULL;
+    send_p = cfg->ranges != NULL || cfg->profile == PEPFAP_FBA_INTER;
+    fba_bitw_raw(w, send_i);
+    fba_bitw_raw(w, send_i);
+    fba_bitw_raw(w, send_p);
+    fba_bitw_raw(w, send_p);
+    if (send_i) {
+        write_range_table(w, cfg, mask, 0, 1);
+        write_range_table(w, cfg, mask, 0, 0);
+    }
+    if (send_p) {
+        write_range_table(w, cfg, mask, 1, 1);
+        write_range_table(w, cfg, mask, 1, 0);
+    }
+}
+
+/* Model of a coded parameter: uniform for intra; for inter the dense table at *mem. */
+static void param_model(fba_model_t *m, int inter, uint16_t **mem, uint16_t n)
+{
+    if (inter) {
+        m->cumul = *mem;
+        m->n = n;
+        *mem += n;
+    } else {
+        fba_model_uniform(m, n);
+    }
+}
+
+/* Writes the whole frame (preamble included) to w. Returns the number of clamped values, or -1
+ * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible. */
+static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
+                       fba_bitw_t *w)
+{
+    const uint8_t *mask = f->mask;
+    int inter = !p->intra;
+    int clamped = 0;
+    unsigned i, sub, seg, first, end, last;
+    uint16_t *mem = enc->work ? enc->work + WS_MODELS : NULL;
+    fba_arith_enc_t ae;
+    fba_model_t m;
+    coded_t c;
+    int integrity = (enc->cfg.flags & PEPFAP_FBA_INTEGRITY) != 0u;
+
+    if (!(enc->state & ST_STARTED))
+        fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
+    if (p->start_code) {
+        if (!integrity) /* integrity streams are aligned here (SPEC.md 6) */
+            fba_bitw_next_start_code(w);
+        if (integrity)
+            fba_bitw_crc_start(w);
+        fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+    }
+    fba_bitw_raw(w, p->intra);
+    fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
+    if (p->intra) {
+        fba_bitw_raw(w, 1u); /* is_frame_rate */
+        write_intra_header(w, &enc->cfg, mask);
+    } else {
+        fba_bitw_raw(w, 0u); /* skip_frames */
+    }
+
+    /* FAP 1 and FAP 2 segments */
+    for (seg = SEG_VISEME; seg <= SEG_EXPRESSION; seg++) {
+        if (!(seg == SEG_VISEME ? has_viseme(mask) : has_expression(mask)))
+            continue;
+        first = seg == SEG_VISEME ? FBA_SUB_VIS_SEL1 : FBA_SUB_EXP_SEL1;
+        end = seg == SEG_VISEME ? FBA_SUB_EXP_SEL1 : FBA_NUM_SUB;
+        fba_arith_enc_start(&ae, w);
+        for (sub = first; sub < end; sub++) {
+            code_sub(enc, f, sub, inter, (p->nudge_seg == seg && sub == end - 1u) ? p->nudge : 0, &c);
+            if (!c.ok)
+                return -1;
+            clamped += c.clamped;
+            param_model(&m, inter, &mem, c.n);
+            fba_arith_enc_symbol(&ae, w, &m, c.symbol);
+        }
+        fba_arith_enc_flush(&ae, w, (uint8_t)seg);
+        if (seg == SEG_VISEME) {
+            fba_bitw_raw(w, f->viseme.def);
+        } else {
+            fba_bitw_raw(w, f->expression.init_face);
+            fba_bitw_raw(w, f->expression.def);
+        }
+    }
+
+    /* low-level segment, always present */
+    last = last_ll(mask);
+    fba_arith_enc_start(&ae, w);
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
+        if (!fba_mask_bit(mask, i))
+            continue;
+        code_ll(enc, f, i, inter, (p->nudge_seg == SEG_LOW_LEVEL && i == last) ? p->nudge : 0, &c);
+        if (!c.ok)
+            return -1;
+        clamped += c.clamped;
+        param_model(&m, inter, &mem, c.n);
+        fba_arith_enc_symbol(&ae, w, &m, c.symbol);
+    }
+    fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
+
+    if (integrity) {
+        uint16_t crc;
+        do /* '1' stuffing to the byte boundary, at least one bit */
+            fba_bitw_raw(w, 1u);
+        while (w->nacc != 0u);
+        crc = w->crc;
+        w->crc_on = 0;
+        fba_bitw_raw_bits(w, crc, 16);
+    }
+    return clamped;
+}
+
+/* Commits a frame coded with plan p: models, reconstruction, mask, counters. */
+static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p)
+{
+    unsigned i, sub, seg, last = last_ll(f->mask);
+    int inter = !p->intra;
+    uint16_t *mem;
+    fba_model_t m;
+    coded_t c;
+
+    if (p->intra) {
+        for (i = 0; i < PEPFAP_MASK_BYTES; i++)
+            enc->intra_mask[i] = f->mask[i];
+        enc->since_intra = 0;
+        enc->state = (uint8_t)((enc->state | ST_HAVE_INTRA) & ~ST_WANT_INTRA);
+    } else if (enc->since_intra < 0xFFFFu) {
+        enc->since_intra++;
+    }
+    if (!enc->work)
+        return;
+    /* INTER profile: new reconstruction; inter models reset (intra) or updated (inter). */
+    mem = enc->work + WS_MODELS;
+    for (sub = 0; sub < FBA_NUM_SUB; sub++) {
+        seg = sub < FBA_SUB_EXP_SEL1 ? SEG_VISEME : SEG_EXPRESSION;
+        if (!(seg == SEG_VISEME ? has_viseme(f->mask) : has_expression(f->mask)))
+            continue;
+        code_sub(enc, f, sub, inter,
+                 (p->nudge_seg == seg && (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
+                 &c);
+        enc->work[WS_SUB + sub] = (uint16_t)c.recon;
+        if (p->intra) {
+            int16_t min, max;
+            fba_sub_range(sub, enc->cfg.fap_quant, 1, &min, &max);
+            fba_model_bind(&m, mem, range_n(min, max));
+        } else {
+            m.cumul = mem;
+            m.n = c.n;
+            fba_model_update(&m, c.symbol);
+        }
+        mem += m.n;
+    }
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
+        if (!fba_mask_bit(f->mask, i))
+            continue;
+        code_ll(enc, f, i, inter, (p->nudge_seg == SEG_LOW_LEVEL && i == last) ? p->nudge : 0, &c);
+        wr32(enc->work + WS_RECON + 2u * i, c.recon);
+        if (p->intra) {
+            int16_t min, max;
+            ll_range(&enc->cfg, i, 1, &min, &max);
+            fba_model_bind(&m, mem, range_n(min, max));
+        } else {
+            m.cumul = mem;
+            m.n = c.n;
+            fba_model_update(&m, c.symbol);
+        }
+        mem += m.n;
+    }
+}
+
+/* The next nudge to try after a hazard in segment `seg`; 0 when there is none left. */
+static int next_nudge(plan_t *p, uint8_t seg)
+{
+    static const int8_t steps[4] = {1, -1, 2, -2};
+    unsigned k;
+    if (seg > SEG_LOW_LEVEL)
+        return 0; /* a window from before this frame: the preamble plan already handled it */
+    if (p->nudge_seg != seg) {
+        p->nudge_seg = seg;
+        p->nudge = steps[0];
+        return 1;
+    }
+    for (k = 0; k + 1u < 4u; k++)
+        if (p->nudge == steps[k]) {
+            p->nudge = steps[k + 1u];
+            return 1;
+        }
+    return 0;
+}
+
+/* Runs the plan (and nudged variants) until a pass without hazard. With out == NULL only counts.
+ * Returns clamped count (>= 0) with *p and *w final, or a negative pepfap_err_t. */
+static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, plan_t *p,
+                    fba_bitw_t *w, uint8_t *out, size_t cap)
+{
+    unsigned attempt;
+    int r;
+    for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
+        fba_bitw_init(w, out, cap, enc->acc, enc->nacc, enc->watch);
+        r = encode_pass(enc, f, p, w);
+        if (r < 0) {
+            if (p->nudge_seg == SEG_NONE)
+                return (int)PEPFAP_ERR_STATE; /* escape: the caller re-plans as intra */
+            if (!next_nudge(p, p->nudge_seg))
+                break;
+            continue;
+        }
+        if (!w->hazard)
+            return r;
+        if (!next_nudge(p, w->hazard_tag))
+            break;
+    }
+    return (int)PEPFAP_ERR_VALUE;
+}
+
+/* Would the planned next_start_code (and the start code or end code after it) trip the window
+ * the previous frame left open? */
+static int stuffing_trips(const fba_bitw_t *probe)
+{
+    unsigned stuff = fba_bitw_stuffing_len(probe);
+    if (stuff == 1u) /* '0', then the start code's 23 zeros and its '1' */
+        return fba_bitw_would_trip(probe, 0x1u, 25u);
+    /* '0' then stuff - 1 ones */
+    return fba_bitw_would_trip(probe, (1u << (stuff - 1u)) - 1u, stuff);
+}
+
+/* Plans the preamble and frame type; see SPEC.md 3.1 and 7. */
+static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, plan_t *p)
+{
+    fba_bitw_t probe;
+    int integrity = (enc->cfg.flags & PEPFAP_FBA_INTEGRITY) != 0u;
+
+    p->nudge_seg = SEG_NONE;
+    p->nudge = 0;
+    p->intra = (uint8_t)(enc->cfg.profile == PEPFAP_FBA_INTRA_ONLY || !(enc->state & ST_HAVE_INTRA) ||
+                         (enc->state & ST_WANT_INTRA) || !mask_equal(f->mask, enc->intra_mask) ||
+                         (enc->cfg.intra_period != 0u &&
+                          (uint32_t)enc->since_intra + 1u >= enc->cfg.intra_period));
+    p->natural_intra = p->intra;
+    p->start_code = (enc->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
+    if (integrity)
+        return; /* aligned here, and the previous frame's '1' stuffing closed any window */
+
+    /* The false-stuffing window the previous frame left open (SPEC.md 7). */
+    fba_bitw_init(&probe, NULL, 0, enc->acc, enc->nacc, enc->watch);
+    if (p->start_code && stuffing_trips(&probe))
+        p->start_code = 0;
+    if (!p->start_code && !p->intra && fba_bitw_would_trip(&probe, 0x1u, 3u)) /* header 0 01 */
+        p->intra = 1;
+}
+
+static int ws_too_small(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f)
+{
+    return enc->work != NULL && WS_MODELS + model_words(&enc->cfg, f->mask) > enc->work_words;
+}
+
+/* Codes frame f with plan p: sizing (out == NULL), or writes and commits. */
+static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, plan_t *p,
+                                 uint8_t *out, size_t cap, size_t *len)
+{
+    fba_bitw_t w;
+    int r;
+    /* A buffer that holds any frame is written at once; otherwise count first, so that a frame
+     * that does not fit leaves the buffer untouched. */
+    int direct = out != NULL && cap >= PEPFAP_FBA_FRAME_BYTES_MAX;
+    plan_t first = *p;
+
+    if (p->intra && ws_too_small(enc, f))
+        return PEPFAP_ERR_ARG;
+    r = run_plan(enc, f, p, &w, direct ? out : NULL, cap);
+    if (r == (int)PEPFAP_ERR_STATE) { /* an inter difference left the inter range */
+        *p = first;
+        p->intra = 1;
+        if (ws_too_small(enc, f))
+            return PEPFAP_ERR_ARG;
+        r = run_plan(enc, f, p, &w, direct ? out : NULL, cap);
+    }
+    if (r < 0)
+        return (pepfap_err_t)r;
+    if (!out) {
+        *len = w.len;
+        return PEPFAP_OK;
+    }
+    if (w.len > cap || w.overflow)
+        return PEPFAP_ERR_BUF_SMALL;
+    if (!direct) {
+        fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
+        r = encode_pass(enc, f, p, &w);
+    }
+    *len = w.len;
+    apply_frame(enc, f, p);
+    enc->state = (uint8_t)(enc->state | ST_STARTED);
+    enc->acc = w.acc;
+    enc->nacc = w.nacc;
+    enc->watch = w.watch;
+    enc->frames++;
+    enc->last_bits = (uint16_t)(w.nbits > 0xFFFFu ? 0xFFFFu : w.nbits);
+    enc->last_clamped = (uint8_t)(r > 255 ? 255 : r);
+    enc->last_events = (uint8_t)((p->intra ? PEPFAP_FBA_EV_INTRA : 0u) |
+                                 (p->start_code ? PEPFAP_FBA_EV_START_CODE : 0u) |
+                                 ((enc->cfg.flags & PEPFAP_FBA_START_CODES) && !p->start_code
+                                      ? PEPFAP_FBA_EV_SC_OMITTED : 0u) |
+                                 (p->intra && !p->natural_intra ? PEPFAP_FBA_EV_FORCED_INTRA : 0u) |
+                                 (p->nudge_seg != SEG_NONE ? PEPFAP_FBA_EV_NUDGED : 0u));
+    return r > 0 ? PEPFAP_CLAMPED : PEPFAP_OK;
+}
+
+pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *frame,
+                                  uint8_t *out, size_t cap, size_t *len)
+{
+    plan_t p;
+    if (!enc || !frame || !len)
+        return PEPFAP_ERR_NULL;
+    if (enc->state & ST_ENDED)
+        return PEPFAP_ERR_STATE;
+    make_plan(enc, frame, &p);
+    return frame_common(enc, frame, &p, out, cap, len);
+}
+
+/* Object start code if no frame went out, the empty intra frame if the tail would trip the
+ * false-stuffing window (SPEC.md 7), next_start_code (not in integrity streams) and the end
+ * code. */
+static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t *w)
+{
+    if (empty_frame) {
+        pepfap_fba_enc_t quiet = *enc;
+        pepfap_fap_frame_t none;
+        plan_t p;
+        quiet.work = NULL; /* no FAP is masked: no model, no reconstruction is read */
+        pepfap_fap_clear(&none);
+        p.intra = 1;
+        p.natural_intra = 1;
+        p.start_code = 0;
+        p.nudge_seg = SEG_NONE;
+        p.nudge = 0;
+        (void)encode_pass(&quiet, &none, &p, w);
+    } else if (!(enc->state & ST_STARTED)) {
+        fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
+    }
+    if (!(enc->cfg.flags & PEPFAP_FBA_INTEGRITY))
+        fba_bitw_next_start_code(w);
+    fba_bitw_raw_bits(w, FBA_END_CODE, 32);
+}
+
+pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap, size_t *len)
+{
+    fba_bitw_t w;
+    int empty_frame;
+    if (!enc || !len)
+        return PEPFAP_ERR_NULL;
+    if (enc->state & ST_ENDED)
+        return PEPFAP_ERR_STATE;
+    fba_bitw_init(&w, NULL, 0, enc->acc, enc->nacc, enc->watch);
+    empty_frame = !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && stuffing_trips(&w);
+    write_tail(enc, empty_frame, &w);
+    if (!out) {
+        *len = w.len;
+        return PEPFAP_OK;
+    }
+    if (w.len > cap)
+        return PEPFAP_ERR_BUF_SMALL;
+    fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
+    write_tail(enc, empty_frame, &w);
+    *len = w.len;
+    if (empty_frame) {
+        enc->frames++;
+        enc->last_events = PEPFAP_FBA_EV_INTRA | PEPFAP_FBA_EV_FORCED_INTRA;
+    }
+    enc->state = (uint8_t)(enc->state | ST_ENDED | ST_STARTED);
+    enc->acc = 0;
+    enc->nacc = 0;
+    enc->watch = 0;
+    return PEPFAP_OK;
+}

@@ -1,0 +1,525 @@
+#!/usr/bin/env python3
+"""Independent reference model of the FBA FAP syntax, written from
+../shared/spec/mpeg4-fap-coding.md (sections quoted in comments) and SPEC.md, NOT from the C code.
+
+It is the "pencil" of the golden-stream derivations in tests/golden/*.md: it prints every field
+and every coder step so a reader can follow the bits, and it decodes streams the way the
+reference decoder [DEC] does (stuffing filter in the 14-bit look-ahead, spec 14.6).
+
+    fba_ref.py trace GOLDEN      print the derivation of one golden stream (see STREAMS below)
+    fba_ref.py decode FILE.fba   decode a stream, print frames (plain streams only)
+
+The FAP table (QP, default ranges) is parsed from the spec's section 2 table itself.
+"""
+import os
+import re
+import sys
+
+SHARED = os.environ.get("PEPFAP_SHARED", os.path.join(os.path.dirname(__file__), "../../../shared"))
+
+TOP, Q1, Q2, Q3, MAXF = 65535, 16384, 32768, 49152, 16383
+MASK_INDEX = [0, 2, 18, 30, 38, 42, 47, 50, 60, 64, 68]  # spec section 4
+
+
+def fap_table():
+    """{fap number: (qp, intra default, inter default)} from spec section 2; ranges rounded up to
+    a multiple of 60 as the decoder does (680 -> 720)."""
+    text = open(os.path.join(SHARED, "spec/mpeg4-fap-coding.md")).read()
+    tab = {}
+    for line in text.splitlines():
+        m = re.match(r"\| (\d+) \| (\w+) \| (\w+) \| (U|B) \|[^|]*\| (\d+) \| (\d+) \| (\d+)[^|]*\| (\d+) \|", line)
+        if m:
+            n = int(m.group(1))
+            qp, intra, inter = int(m.group(6)), int(m.group(7)), int(m.group(8))
+            r60 = lambda v: (v + 59) // 60 * 60
+            tab[n] = (qp, r60(intra), r60(inter))
+    assert len(tab) == 66, len(tab)
+    return tab
+
+
+FAPS = fap_table()
+
+
+# ---- bit writer -------------------------------------------------------------------------------
+class Writer:
+    def __init__(self, log):
+        self.bits = []
+        self.zero_run = 0
+        self.log = log
+
+    def raw(self, value, n, what):
+        b = [(value >> (n - 1 - i)) & 1 for i in range(n)]
+        self.bits += b
+        if self.log is not None:
+            self.log.append("raw   %-28s %s" % (what, "".join(map(str, b))))
+
+    def coded(self, b):  # spec 6.4 put_coded_bit
+        out = []
+        if self.zero_run == 22:
+            self.bits.append(1)
+            out.append("(stuff 1)")
+            self.zero_run = 0
+        self.bits.append(b)
+        out.append(str(b))
+        self.zero_run = self.zero_run + 1 if b == 0 else 0
+        return " ".join(out)
+
+    def next_start_code(self, what="next_start_code"):  # spec 5.2
+        n = 8 - len(self.bits) % 8
+        self.raw((1 << (n - 1)) - 1, n, what)
+
+    def bytes(self):
+        b = self.bits + [0] * (-len(self.bits) % 8)
+        return bytes(int("".join(map(str, b[i:i + 8])), 2) for i in range(0, len(b), 8))
+
+
+class ArithEnc:  # spec 6.2 / 6.3
+    def __init__(self, w):
+        self.w = w
+        self.low, self.high, self.pending = 0, TOP, 0
+        w.zero_run = 0
+
+    def emit(self, b):
+        s = [self.w.coded(b)]
+        for _ in range(self.pending):
+            s.append(self.w.coded(1 - b))
+        self.pending = 0
+        return " ".join(s)
+
+    def encode(self, cumul, k, what):
+        length = self.high - self.low + 1
+        old = (self.low, self.high)
+        self.high = self.low - 1 + (length * cumul[k]) // cumul[0]
+        self.low = self.low + (length * cumul[k + 1]) // cumul[0]
+        steps = []
+        while True:
+            if self.high < Q2:
+                steps.append("emit0[" + self.emit(0) + "]")
+            elif self.low >= Q2:
+                steps.append("emit1[" + self.emit(1) + "]")
+                self.low -= Q2
+                self.high -= Q2
+            elif self.low >= Q1 and self.high < Q3:
+                self.pending += 1
+                steps.append("pend")
+                self.low -= Q1
+                self.high -= Q1
+            else:
+                break
+            self.low = 2 * self.low
+            self.high = 2 * self.high + 1
+        if self.w.log is not None:
+            self.w.log.append("sym   %-28s k=%d of n=%d (cumul[k]=%d cumul[k+1]=%d total=%d) "
+                              "low,high %d,%d -> len %d -> %d,%d  %s" % (
+                                  what, k, len(cumul) - 1, cumul[k], cumul[k + 1], cumul[0],
+                                  old[0], old[1], length,
+                                  self.low, self.high, " ".join(steps) or "(no shift)"))
+
+    def flush(self):
+        self.pending += 1
+        b = 0 if self.low < Q1 else 1
+        s = self.emit(b)
+        if self.w.log is not None:
+            self.w.log.append("flush low=%d %s -> %s ; trailing coded zeros z=%d" % (
+                self.low, "< q1: emit 0" if b == 0 else ">= q1: emit 1", s, self.w.zero_run))
+        z = self.w.zero_run
+        self.low, self.high = 0, TOP
+        return z
+
+
+def uniform(n):
+    return [n - j for j in range(n + 1)]
+
+
+def quant(x, step):  # spec 8.3
+    if step == 0:
+        return x
+    h = step // 2
+    if abs(x) <= h:
+        return 0
+    lv = (abs(x) + h) // step
+    return -lv if x < 0 else lv
+
+
+class Model:  # dense inter table, spec 7
+    def __init__(self, n):
+        self.cumul = uniform(n)
+
+    def update(self, k):
+        c = self.cumul
+        n = len(c) - 1
+        if c[0] == MAXF:
+            freq = [c[j] - c[j + 1] for j in range(n)]
+            freq = [(f + 1) // 2 for f in freq]
+            for j in range(n - 1, -1, -1):
+                c[j] = c[j + 1] + freq[j]
+        for j in range(k + 1):
+            c[j] += 1
+
+
+def sub_range(sub, q, inter):  # spec 5.6 with the decoder's B (14.3)
+    if sub in (0, 1):
+        top = 14
+    elif sub in (3, 5):
+        top = 6
+    else:
+        top = 63 if q == 0 else (63 + q // 2) // q
+    return (-top if inter else 0), top
+
+
+# ---- encoder: the subset of SPEC.md -----------------------------------------------------------
+class Encoder:
+    """frames: dicts {fap number: value} plus optional 'viseme': (s1, s2, blend, def) and
+    'expression': (s1, i1, s2, i2, init_face, def)."""
+
+    def __init__(self, q=1, rate=25, start_codes=False, inter_v=None, log=None):
+        self.q, self.rate, self.sc, self.inter_v = q, rate, start_codes, inter_v
+        self.w = Writer(log)
+        self.w.raw(0x1BA, 32, "fba_object_start_code")
+        self.recon = {}
+        self.models = {}
+        self.log = log
+
+    def note(self, s):
+        if self.log is not None:
+            self.log.append(s)
+
+    def ranges(self, n, inter):
+        s = self.q or 1
+        qp, ir, pr = FAPS[n]
+        if inter:
+            mag = (self.inter_v * 60 if self.inter_v is not None else pr) // s
+        else:
+            mag = ir // s
+        return -mag, mag
+
+    def frame(self, f, intra):
+        w = self.w
+        faps = sorted(k for k in f if isinstance(k, int))
+        mask = set(faps) | ({1} if "viseme" in f else set()) | ({2} if "expression" in f else set())
+        self.note("--- frame (%s), starts at bit %d" % ("intra" if intra else "inter", len(w.bits)))
+        if self.sc:
+            w.next_start_code()
+            w.raw(0x1BB, 32, "fba_object_plane_start_code")
+        w.raw(1 if intra else 0, 1, "is_intra")
+        w.raw(1, 2, "fba_object_mask (FAP)")
+        if intra:
+            w.raw(1, 1, "is_frame_rate")
+            w.raw(self.rate, 8, "frame_rate")
+            w.raw(0, 4, "seconds")
+            w.raw(0, 1, "frequency_offset")
+            w.raw(0, 1, "is_time_code")
+        w.raw(0, 1, "skip_frames")
+        if intra:
+            w.raw(self.q, 5, "fap_quant")
+            for g in range(1, 11):
+                idx = range(MASK_INDEX[g - 1], MASK_INDEX[g])
+                cnt = sum(1 for i in idx if i + 1 in mask)
+                t = 0 if cnt == 0 else (3 if cnt == len(idx) else 1)
+                w.raw(1, 1, "marker_bit (group %d)" % g)
+                w.raw(t, 2, "fap_mask_type (group %d)" % g)
+                if t == 1:
+                    v = 0
+                    for i in idx:
+                        v = 2 * v + (1 if i + 1 in mask else 0)
+                    w.raw(v, len(idx), "group_mask (group %d)" % g)
+            w.raw(0, 1, "suggested_gender")
+            w.raw(0, 1, "coding_type")
+            p = 1 if self.inter_v is not None else 0
+            w.raw(0, 1, "is_i_new_max")
+            w.raw(0, 1, "is_i_new_min")
+            w.raw(p, 1, "is_p_new_max")
+            w.raw(p, 1, "is_p_new_min")
+            if p:
+                for which in ("inter max", "inter min"):
+                    j = 0
+                    for i in range(2, 68):
+                        if i in MASK_INDEX:
+                            j = 0
+                        if j % 4 == 0:
+                            w.raw(1, 1, "marker (%s, FAP %d)" % (which, i + 1))
+                        if i + 1 in mask:
+                            w.raw(self.inter_v, 5, "%s FAP %d" % (which, i + 1))
+                        j += 1
+            self.models = {}
+        zs = []
+        if "viseme" in f or "expression" in f:
+            for key, subs in (("viseme", (0, 1, 2)), ("expression", (3, 4, 5, 6))):
+                if key not in f:
+                    continue
+                vals = f[key]
+                ae = ArithEnc(w)
+                self.note("segment %s" % key)
+                for pos, sub in enumerate(subs):
+                    lo, hi = sub_range(sub, self.q, not intra)
+                    step = self.q if sub in (2, 4, 6) else 0
+                    v = vals[pos]
+                    if intra:
+                        lv = quant(v, step)
+                    else:
+                        lv = quant(v - self.recon[("s", sub)], step)
+                    self.recon[("s", sub)] = (self.recon.get(("s", sub), 0) if not intra else 0) + (lv * step if step else lv)
+                    n = hi - lo + 1
+                    if intra:
+                        cm = uniform(n)
+                        self.models[("s", sub)] = Model(n) if False else None
+                    else:
+                        m = self.models.setdefault(("s", sub), Model(n))
+                        cm = m.cumul
+                    ae.encode(cm, lv - lo, "sub %d value %d level %d" % (sub, v, lv))
+                    if not intra:
+                        self.models[("s", sub)].update(lv - lo)
+                zs.append(ae.flush())
+                if key == "viseme":
+                    w.raw(vals[3], 1, "viseme_def")
+                else:
+                    w.raw(vals[4], 1, "init_face")
+                    w.raw(vals[5], 1, "expression_def")
+        ae = ArithEnc(w)
+        self.note("segment low-level")
+        for n in faps:
+            qp = FAPS[n][0]
+            step = qp * self.q
+            lo, hi = self.ranges(n, not intra)
+            x = f[n]
+            if intra:
+                lv = quant(x, step)
+                self.recon[n] = lv * step if step else lv
+                sym = lv - lo
+                cm = uniform(hi - lo + 1)
+            else:
+                d = x - self.recon[n]
+                lv = quant(d, step)
+                self.recon[n] += lv * step if step else lv
+                sym = lv - lo
+                m = self.models.setdefault(n, Model(hi - lo + 1))
+                cm = m.cumul
+            assert lo <= lv <= hi
+            ae.encode(cm, sym, "FAP %d value %d level %d" % (n, x, lv))
+            if not intra:
+                self.models[n].update(sym)
+        zs.append(ae.flush())
+        return zs
+
+    def end(self):
+        self.w.next_start_code()
+        self.w.raw(0x1B1, 32, "end code")
+        return self.w.bytes()
+
+
+# ---- decoder in the manner of [DEC] ----------------------------------------------------------
+class Reader:
+    def __init__(self, data):
+        self.bits = [(byte >> (7 - i)) & 1 for byte in data for i in range(8)]
+        self.pos = 0
+        self.zero_run = 0
+
+    def raw(self, n):
+        v = 0
+        for _ in range(n):
+            v = 2 * v + self.bits[self.pos]
+            self.pos += 1
+        return v
+
+    def coded(self):  # spec 6.4 get_coded_bit
+        b = self.raw(1)
+        if self.zero_run == 22:
+            if b != 1:
+                raise ValueError("stuffing violation at bit %d" % self.pos)
+            b = self.raw(1)
+            self.zero_run = 1 if b == 0 else 0
+        else:
+            self.zero_run = self.zero_run + 1 if b == 0 else 0
+        return b
+
+    def peek_aligned32(self):  # nextbits_bytealigned
+        p = (self.pos | 7) + 1
+        if p + 32 > len(self.bits):
+            return None, p
+        v = 0
+        for i in range(32):
+            v = 2 * v + self.bits[p + i]
+        return v, p
+
+
+class ArithDec:  # spec 6.5
+    def __init__(self, r):
+        self.r = r
+        r.zero_run = 0
+        self.low, self.high, self.code = 0, TOP, 0
+        for _ in range(16):
+            self.code = 2 * self.code + r.coded()
+
+    def decode(self, cumul):
+        length = self.high - self.low + 1
+        cum = ((self.code - self.low + 1) * cumul[0] - 1) // length
+        k = 1
+        while cumul[k] > cum:
+            k += 1
+        self.high = self.low - 1 + (length * cumul[k - 1]) // cumul[0]
+        self.low = self.low + (length * cumul[k]) // cumul[0]
+        while True:
+            if self.high < Q2:
+                pass
+            elif self.low >= Q2:
+                self.code -= Q2
+                self.low -= Q2
+                self.high -= Q2
+            elif self.low >= Q1 and self.high < Q3:
+                self.code -= Q1
+                self.low -= Q1
+                self.high -= Q1
+            else:
+                break
+            self.low = 2 * self.low
+            self.high = 2 * self.high + 1
+            self.code = 2 * self.code + self.r.coded()
+        return k - 1
+
+    def done(self):
+        self.r.pos -= 14  # spec 6.6
+
+
+def decode(data):
+    """Yields (is_intra, {fap: value}) for every frame; plain and start-code streams."""
+    r = Reader(data)
+    assert r.raw(32) in (0x1BA, 0x101), "no object start code"
+    q = None
+    mask = set()
+    ranges = {}
+    recon = {}
+    models = {}
+    while True:
+        v, p = r.peek_aligned32()
+        if v == 0x1B1:
+            return
+        if v in (0x1BB, 0x103):
+            r.pos = p + 32
+        intra = r.raw(1)
+        assert r.raw(2) == 1
+        if intra:
+            if r.raw(1):
+                r.raw(13)
+            if r.raw(1):
+                r.raw(18)
+        if r.raw(1):
+            while r.raw(4) == 15:
+                pass
+        if intra:
+            q = r.raw(5)
+            mask = set()
+            for g in range(1, 11):
+                assert r.raw(1) == 1, "marker"
+                t = r.raw(2)
+                idx = range(MASK_INDEX[g - 1], MASK_INDEX[g])
+                if t == 3:
+                    mask |= {i + 1 for i in idx}
+                elif t in (1, 2):
+                    for i in idx:
+                        if r.raw(1):
+                            mask.add(i + 1)
+            r.raw(1)
+            assert r.raw(1) == 0
+            flags = [r.raw(1) for _ in range(4)]
+            s = q or 1
+            if not ranges:
+                for n, (qp, ir, pr) in FAPS.items():
+                    ranges[n] = [ir // s, -(ir // s), pr // s, -(pr // s)]
+            for t in range(4):
+                if not flags[t]:
+                    continue
+                j = 0
+                for i in range(2, 68):
+                    if i in MASK_INDEX:
+                        j = 0
+                    if j % 4 == 0:
+                        assert r.raw(1) == 1, "table marker"
+                    if i + 1 in mask:
+                        vv = r.raw(5) * 60 // s
+                        ranges[i + 1][t] = vv if t % 2 == 0 else -vv
+                    j += 1
+            models = {}
+        out = {}
+        for key, subs in ((1, (0, 1, 2)), (2, (3, 4, 5, 6))):
+            if key not in mask:
+                continue
+            ad = ArithDec(r)
+            vals = []
+            for sub in subs:
+                lo, hi = sub_range(sub, q, not intra)
+                step = q if sub in (2, 4, 6) else 0
+                n = hi - lo + 1
+                if intra:
+                    lv = ad.decode(uniform(n)) + lo
+                    recon[("s", sub)] = lv * step if step else lv
+                else:
+                    m = models.setdefault(("s", sub), Model(n))
+                    k = ad.decode(m.cumul)
+                    m.update(k)
+                    lv = k + lo
+                    recon[("s", sub)] += lv * step if step else lv
+                vals.append(recon[("s", sub)])
+            ad.done()
+            vals += [r.raw(1)] if key == 1 else [r.raw(1), r.raw(1)]
+            out["viseme" if key == 1 else "expression"] = tuple(vals)
+        ad = ArithDec(r)
+        for n in range(3, 69):
+            if n not in mask:
+                continue
+            step = FAPS[n][0] * q
+            if intra:
+                lo, hi = ranges[n][1], ranges[n][0]
+                lv = ad.decode(uniform(hi - lo + 1)) + lo
+                recon[n] = lv * step if step else lv
+            else:
+                lo, hi = ranges[n][3], ranges[n][2]
+                m = models.setdefault(n, Model(hi - lo + 1))
+                k = ad.decode(m.cumul)
+                m.update(k)
+                recon[n] += (k + lo) * step if step else (k + lo)
+            out[n] = recon[n]
+        ad.done()
+        yield intra, out
+
+
+# ---- the golden streams -----------------------------------------------------------------------
+def golden(name, log):
+    if name == "intra2":  # one intra frame, FAP 3 = 250 and FAP 19 = -37, fap_quant 1, plain
+        e = Encoder(q=1, log=log)
+        e.frame({3: 250, 19: -37}, True)
+    elif name == "inter2":  # intra + 2 inter frames, FAP 3 only, built-in inter range code 1
+        e = Encoder(q=1, inter_v=1, log=log)
+        e.frame({3: 250}, True)
+        e.frame({3: 262}, False)
+        e.frame({3: 262}, False)
+    elif name == "expr":  # FAP 2 expression segment + FAP 3, fap_quant 2, plain
+        e = Encoder(q=2, log=log)
+        e.frame({3: 100, "expression": (1, 40, 6, 21, 1, 0)}, True)
+    elif name == "stuff":  # coded zero run: FAP 3, 4, 5 at the top of their intra ranges (the last symbol owns [0, 1))
+        e = Encoder(q=1, log=log)
+        e.frame({3: 4320, 4: 1200, 5: 3720}, True)
+    elif name == "sc":  # the intra2 frame with plane start codes
+        e = Encoder(q=1, start_codes=True, log=log)
+        e.frame({3: 250, 19: -37}, True)
+    else:
+        raise SystemExit("unknown golden stream " + name)
+    return e.end()
+
+
+def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "trace":
+        log = []
+        data = golden(sys.argv[2], log)
+        print("\n".join(log))
+        print("bytes (%d): %s" % (len(data), " ".join("%02X" % b for b in data)))
+        for intra, vals in decode(data):
+            print("decoded:", "I" if intra else "P", vals)
+    elif len(sys.argv) == 3 and sys.argv[1] == "decode":
+        for intra, vals in decode(open(sys.argv[2], "rb").read()):
+            print("I" if intra else "P", " ".join("%s=%s" % kv for kv in sorted(vals.items(), key=str)))
+    else:
+        raise SystemExit(__doc__)
+
+
+if __name__ == "__main__":
+    main()
