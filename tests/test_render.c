@@ -326,6 +326,32 @@ static void test_eyeball_rotation_follows_sine(void **state)
 
 static void check_svg(const char *svg);
 
+/* Head rotation (F48-F50, 1e-5 rad): yaw to the face's left carries the nose to the viewer's
+ * right; pitch down lowers it; roll to the face's right tilts the top of the head to the viewer's
+ * left, i.e. counter-clockwise on screen: a negative SVG angle. */
+static void test_head_rotation_directions(void **state)
+{
+    face_points_t n, f;
+    pepfap_fap_frame_t frame;
+    char *svg;
+    (void)state;
+    assert_int_equal(face_points(NULL, &n), PEPFAP_OK);
+    pepfap_fap_clear(&frame);
+    pepfap_fap_set(&frame, 49, 10000);
+    pepfap_fap_set(&frame, 48, 10000);
+    assert_int_equal(face_points(&frame, &f), PEPFAP_OK);
+    assert_true(f.p[FACE_P_9_3].x > n.p[FACE_P_9_3].x + 1.0f);
+    assert_true(f.p[FACE_P_9_3].y > n.p[FACE_P_9_3].y + 1.0f);
+    assert_true(f.p[FACE_P_HEAD_TOP].x == n.p[FACE_P_HEAD_TOP].x); /* the silhouette stays */
+    pepfap_fap_clear(&frame);
+    pepfap_fap_set(&frame, 50, 10000); /* 0.1 rad = 5.73 degrees */
+    assert_int_equal(face_points(&frame, &f), PEPFAP_OK);
+    assert_float_equal(f.head_roll_deg, -5.7296, 1e-3);
+    svg = render(&frame);
+    assert_non_null(strstr(svg, "rotate(-5.73 "));
+    free(svg);
+}
+
 /* ---- expressions read as their names ------------------------------------------------------- */
 
 /* What a person looks at, as numbers (face units, positive = the named direction). */
@@ -626,6 +652,7 @@ int main(void)
         cmocka_unit_test(test_displacement_is_value_times_fapu),
         cmocka_unit_test(test_unmasked_values_are_ignored),
         cmocka_unit_test(test_eyeball_rotation_follows_sine),
+        cmocka_unit_test(test_head_rotation_directions),
         cmocka_unit_test(test_lab_expressions_look_like_their_names),
         cmocka_unit_test(test_presets_look_like_their_names),
         cmocka_unit_test(test_svg_is_well_formed),
