@@ -1,6 +1,52 @@
 /*
  * pepfap — streaming MPEG-4 FBA FAP decoder, allocation-free. Include pepfap.h, not this.
- * DRAFT CONTRACT: owned by the decoder module; filled in there.
+ *
+ * Decodes the FAP predictive syntax of ../shared/spec/mpeg4-fap-coding.md section 5 (and SPEC.md):
+ * object start codes (0x1BA and the old 0x101), optional plane start codes (0x1BB, old 0x103),
+ * intra and inter frames, range tables, FAP 1 / FAP 2 segments, the low-level segment, the end
+ * code 0x1B1. Where implementations disagree it follows the reference decoder (spec section 14).
+ *
+ * Use (heatshrink style): feed bytes as they arrive, in pieces of any size; poll for frames.
+ *
+ *     pepfap_fba_dec_init(&dec, &cfg);
+ *     for each piece of input:
+ *         size_t off = 0;
+ *         while (off < len) {
+ *             size_t used;
+ *             pepfap_fba_dec_feed(&dec, data + off, len - off, &used);
+ *             off += used;
+ *             while ((r = pepfap_fba_dec_poll(&dec, &frame, &info)) != PEPFAP_NEED_INPUT)
+ *                 if (r == PEPFAP_FRAME) use(&frame); else if (r < 0) count_error(r);
+ *         }
+ *     pepfap_fba_dec_finish(&dec);   then poll until PEPFAP_END
+ *
+ * poll() results:
+ *   PEPFAP_FRAME       a complete frame was written to *frame (and *info).
+ *   PEPFAP_NEED_INPUT  nothing more can be decoded from the bytes fed so far.
+ *   PEPFAP_END         the end code 0x1B1 was read (once per end code; the decoder then looks for
+ *                      a new object or plane start code, so a restarted sender is picked up), or,
+ *                      after finish(), every byte has been used.
+ *   < 0                a frame was dropped for that reason (never emitted); the decoder has already
+ *                      moved on: it skips to the next plane (or object) start code followed by an
+ *                      intra frame. Call poll() again.
+ *
+ * A frame is emitted once every bit the reference decoder reads for it has arrived: the frame and
+ * the 14 bits of arithmetic look-ahead after its last segment (part of the next frame, a start
+ * code or the end code), or at finish().
+ *
+ * Output frames: masked FAPs hold the decoded values; unmasked FAPs hold their previous values
+ * (as the reference decoder: "not coded, keep the previous reconstruction"; 0 before any frame
+ * masked them). The mask says which FAPs this frame coded. FAP 1 / FAP 2 likewise.
+ *
+ * Values always lie inside the declared ranges: an intra value is at most the intra range times
+ * the step; an inter reconstruction that would leave the intra range (only a foreign or corrupt
+ * stream does that) is clamped to it and counted in stats.clamped. Viseme blend and expression
+ * intensities are clamped to 0..63 in the output, selects to 0..14 / 0..6.
+ *
+ * Memory: everything lives in the caller's pepfap_fba_dec_t plus the input buffer the caller
+ * hands to init() (cfg.buf). The buffer must hold one whole frame plus 6 bytes; a longer frame
+ * is dropped with PEPFAP_ERR_OVERFLOW. Intra frames of the PEP profile take about 70 bytes,
+ * 300 bytes cover any intra frame with all four range tables.
  */
 #ifndef PEPFAP_FBADEC_H
 #define PEPFAP_FBADEC_H
@@ -10,6 +56,117 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* Decoder flags (pepfap_fba_dec_config_t.flags). */
+/* Every frame carries the integrity field of SPEC.md section 6 (the encoder's
+ * PEPFAP_FBA_INTEGRITY, same value): a missing start code, bad stuffing or a CRC mismatch drops
+ * the frame (PEPFAP_ERR_INTEGRITY) and the decoder waits for the next intra frame. */
+#define PEPFAP_FBADEC_INTEGRITY PEPFAP_FBA_INTEGRITY
+
+#define PEPFAP_FBADEC_MIN_BUF 16u /* smallest accepted input buffer */
+
+/* Words of model memory that hold the inter models of every FAP at the widest ranges a stream
+ * can declare (66 x 3721 + 7 viseme/expression tables): enough for any foreign stream. */
+#define PEPFAP_FBADEC_MODEL_WORDS_MAX (66ul * 3721ul + 29ul + 29ul + 127ul + 13ul + 127ul + 13ul + 127ul)
+
+typedef struct {
+    uint8_t *buf;         /* input buffer, owned by the caller, alive as long as the decoder */
+    uint16_t buf_size;    /* >= PEPFAP_FBADEC_MIN_BUF */
+    uint8_t flags;        /* PEPFAP_FBADEC_* */
+    /* Memory of the adaptive inter models (spec 7), owned by the caller; NULL/0 for an
+     * intra-only receiver. At each intra frame one table of n words is laid out per coded
+     * parameter, n = the number of inter symbols (2 * inter range + 1, in levels). When the
+     * tables of an intra frame do not fit, its inter frames are dropped with
+     * PEPFAP_ERR_BUF_SMALL until the next intra frame. */
+    uint16_t *model_mem;
+    uint32_t model_words;
+} pepfap_fba_dec_config_t;
+
+/* What the decoder knows about one emitted frame. */
+typedef struct {
+    uint32_t time_ms;     /* presentation time: from the time code, else advanced by
+                             (skip + 1) frame periods per frame; 0 at the first frame */
+    uint32_t fps_milli;   /* frame rate in 1/1000 frames per second (frame_rate + seconds/16,
+                             x 1000/1001 with frequency_offset); 30000 until a rate was sent */
+    uint32_t bits;        /* bits of the frame, its plane start code and stuffing included */
+    uint32_t number;      /* frame index counted from the stream start, skipped frames included */
+    uint16_t skipped;     /* number_of_frames_to_skip of this frame (saturates at 65535) */
+    uint8_t is_intra;
+    uint8_t fap_quant;    /* 0..31, of the last intra frame */
+    uint8_t start_code;   /* 1: a plane start code preceded the frame */
+    uint8_t gender;       /* suggested_gender of the last intra frame */
+} pepfap_fba_dec_info_t;
+
+typedef struct {
+    uint32_t bytes_in;      /* bytes fed */
+    uint32_t frames;        /* frames emitted */
+    uint32_t intra_frames;  /* of which intra */
+    uint32_t errors;        /* frames dropped (each one poll() result < 0) */
+    uint32_t resyncs;       /* times decoding resumed at an intra frame after an error */
+    uint32_t bytes_skipped; /* bytes thrown away while looking for a start code */
+    uint32_t clamped;       /* reconstructed values clamped into their range */
+    uint32_t end_codes;     /* end codes seen */
+    int16_t last_error;     /* the last error (pepfap_err_t), 0 if none */
+} pepfap_fba_dec_stats_t;
+
+/* Internal sizes (exposed only so that the context can be a plain struct). */
+#define PEPFAP_FBADEC_NUM_LL 66 /* low-level FAPs 3..68 */
+#define PEPFAP_FBADEC_NUM_HL 7  /* viseme/expression sub-values */
+
+typedef struct {
+    int16_t max, min; /* symbol range in quantised units, min <= 0 <= max */
+} pepfap_fba_dec_range_t;
+
+/* The decoder context. Treat the members as private; read stats via pepfap_fba_dec_stats(). */
+typedef struct {
+    pepfap_fba_dec_config_t cfg;
+    uint16_t fill;        /* bytes in cfg.buf */
+    uint32_t pos;         /* bit position in cfg.buf of the next unparsed bit */
+    uint8_t state;        /* internal: hunting, synced, ... */
+    uint8_t finished;     /* finish() was called */
+    uint8_t have_intra;   /* intra state valid: inter frames can be decoded */
+    uint8_t fap_quant;
+    uint8_t gender;
+    uint8_t group_mask[PEPFAP_MASK_BYTES]; /* FAPs coded since the last intra frame */
+    uint8_t pending_resync; /* an error happened: the next intra frame counts as a resync */
+    uint8_t have_rate;
+    uint8_t rate_offset;  /* frequency_offset */
+    uint16_t rate16;      /* frame rate in 1/16 fps */
+    uint32_t time_ms, time_rem; /* presentation time and its remainder (units of 1/(rate16) ms) */
+    uint32_t number;
+    uint8_t after_plane_code; /* the hunt stopped right after a plane start code */
+    uint8_t emitted_any;
+    uint8_t models_ok;    /* the inter models of the last intra frame fit in cfg.model_mem */
+    uint32_t model_off[PEPFAP_FBADEC_NUM_HL + PEPFAP_FBADEC_NUM_LL]; /* table offsets in model_mem */
+    /* Ranges in use (intra, inter), and the ones of the last accepted intra frame: an intra
+     * frame that is dropped must not leave its (possibly damaged) tables behind. */
+    pepfap_fba_dec_range_t irange[PEPFAP_FBADEC_NUM_LL];
+    pepfap_fba_dec_range_t prange[PEPFAP_FBADEC_NUM_LL];
+    pepfap_fba_dec_range_t irange_ok[PEPFAP_FBADEC_NUM_LL];
+    pepfap_fba_dec_range_t prange_ok[PEPFAP_FBADEC_NUM_LL];
+    pepfap_fap_frame_t recon;  /* last accepted reconstruction */
+    pepfap_fap_frame_t work;   /* frame being decoded */
+    pepfap_fba_dec_stats_t stats;
+} pepfap_fba_dec_t;
+
+/* Resets the decoder; it first looks for an object start code (or a plane start code followed
+ * by an intra frame). PEPFAP_ERR_NULL, PEPFAP_ERR_ARG (buffer too small, unknown flags). */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_config_t *cfg);
+
+/* Copies up to len bytes into the input buffer; *consumed says how many (0 when the buffer is
+ * full: poll first). PEPFAP_OK, PEPFAP_ERR_NULL, PEPFAP_ERR_STATE (after finish()). */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_dec_feed(pepfap_fba_dec_t *dec, const uint8_t *data, size_t len,
+                                              size_t *consumed);
+
+/* Decodes the next frame (see the results above). info may be NULL. */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *frame,
+                                              pepfap_fba_dec_info_t *info);
+
+/* No more input will come: the last frame may use the end of the data as its end. */
+pepfap_err_t pepfap_fba_dec_finish(pepfap_fba_dec_t *dec);
+
+/* Counters since init(). */
+const pepfap_fba_dec_stats_t *pepfap_fba_dec_stats(const pepfap_fba_dec_t *dec);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,90 @@
+/* Bit reader of the FBA decoder: raw fields, the stuffing filter of arithmetic-coded bits
+ * (spec 6.4) and the 14-bit rewind after each segment (spec 6.6). */
+#include "fba_dec_internal.h"
+
+void fba_bitr_init(fba_bitr_t *r, const uint8_t *data, uint32_t nbytes, uint32_t pos)
+{
+    r->data = data;
+    r->end = nbytes * 8u;
+    r->pos = pos;
+    r->short_read = 0;
+    r->zero_run = 0;
+}
+
+static unsigned bit_at(const fba_bitr_t *r, uint32_t pos)
+{
+    return (unsigned)(r->data[pos >> 3] >> (7u - (pos & 7u))) & 1u;
+}
+
+unsigned fba_bitr_bit(fba_bitr_t *r)
+{
+    unsigned b = 0;
+    if (r->pos < r->end)
+        b = bit_at(r, r->pos);
+    else
+        r->short_read = 1;
+    r->pos++;
+    return b;
+}
+
+uint32_t fba_bitr_bits(fba_bitr_t *r, unsigned n)
+{
+    uint32_t v = 0;
+    unsigned i;
+    for (i = 0; i < n; i++)
+        v = (v << 1) | (uint32_t)fba_bitr_bit(r);
+    return v;
+}
+
+pepfap_err_t fba_bitr_coded_bit(fba_bitr_t *r, unsigned *bit)
+{
+    unsigned b;
+    if (r->pos >= r->end) { /* not there (yet): the caller retries or drops the frame */
+        r->short_read = 1;
+        r->pos++;
+        *bit = 0;
+        return PEPFAP_OK;
+    }
+    b = fba_bitr_bit(r);
+    if (r->zero_run == FBA_DEC_STUFF_RUN) {
+        if (b == 0)
+            return PEPFAP_ERR_STUFFING;
+        if (r->pos >= r->end) {
+            r->short_read = 1;
+            r->pos++;
+            *bit = 0;
+            return PEPFAP_OK;
+        }
+        b = fba_bitr_bit(r);
+        r->zero_run = (uint8_t)(b == 0 ? 1u : 0u);
+    } else {
+        r->zero_run = (uint8_t)(b == 0 ? r->zero_run + 1u : 0u);
+    }
+    *bit = b;
+    return PEPFAP_OK;
+}
+
+void fba_bitr_rewind_segment(fba_bitr_t *r)
+{
+    /* Every segment reads at least 16 bits, so pos >= 14 here; the guard keeps it that way. */
+    r->pos = r->pos >= FBA_DEC_REWIND_BITS ? r->pos - FBA_DEC_REWIND_BITS : 0u;
+}
+
+uint32_t fba_bitr_next_aligned(uint32_t pos)
+{
+    return (pos | 7u) + 1u;
+}
+
+uint32_t fba_bitr_peek32_at(const fba_bitr_t *r, uint32_t pos, int *ok)
+{
+    uint32_t v = 0;
+    unsigned i;
+    if (pos > r->end || r->end - pos < 32u) {
+        *ok = 0;
+        return 0;
+    }
+    for (i = 0; i < 32u; i++)
+        v = (v << 1) | (uint32_t)bit_at(r, pos + i);
+    *ok = 1;
+    return v;
+}

@@ -1,0 +1,71 @@
+/*
+ * Decoder internals shared by fba_bitr.c, fba_arith_dec.c and fba_dec.c (not public).
+ *
+ * The bit reader works on a contiguous byte buffer that may end before the frame does: a read at
+ * or past `end` returns 0 and sets `short_read`, so the frame parser can give up and retry the
+ * same frame later, from its first bit, when more bytes have arrived.
+ */
+#ifndef PEPFAP_FBA_DEC_INTERNAL_H
+#define PEPFAP_FBA_DEC_INTERNAL_H
+
+#include <stdint.h>
+
+#include "pepfap.h"
+
+/* Zero-run stuffing of arithmetic-coded bits (spec 6.4): after 22 coded zeros a '1' is stuffed. */
+#define FBA_DEC_STUFF_RUN 22u
+/* The decoder reads 14 bits beyond every arithmetic segment and moves back by that much (6.6). */
+#define FBA_DEC_REWIND_BITS 14u
+
+typedef struct {
+    const uint8_t *data;
+    uint32_t end;       /* number of bits present in data */
+    uint32_t pos;       /* next raw bit to read */
+    uint8_t short_read; /* 1: some read wanted a bit at or past `end` (it read as 0) */
+    uint8_t zero_run;   /* coded-bit zero run of the stuffing filter */
+} fba_bitr_t;
+
+void fba_bitr_init(fba_bitr_t *r, const uint8_t *data, uint32_t nbytes, uint32_t pos);
+/* One raw bit (fixed-length fields, no stuffing filter). */
+unsigned fba_bitr_bit(fba_bitr_t *r);
+/* n raw bits, MSB first, n in 0..32. */
+uint32_t fba_bitr_bits(fba_bitr_t *r, unsigned n);
+/* One arithmetic-coded bit through the stuffing filter of spec 6.4. A bit that is not there yet
+ * reads as 0 and is not counted in the zero run. Returns PEPFAP_OK or PEPFAP_ERR_STUFFING. */
+pepfap_err_t fba_bitr_coded_bit(fba_bitr_t *r, unsigned *bit);
+/* The 14-bit raw rewind after an arithmetic segment (spec 6.6). */
+void fba_bitr_rewind_segment(fba_bitr_t *r);
+/* Position of the first bit after next_start_code stuffing: the rest of the current byte, or a
+ * whole byte when already aligned (spec 5.2, nextbits_bytealigned). */
+uint32_t fba_bitr_next_aligned(uint32_t pos);
+/* 32 raw bits at bit position pos without moving; *ok = 0 if they are not all present. */
+uint32_t fba_bitr_peek32_at(const fba_bitr_t *r, uint32_t pos, int *ok);
+
+/* 16-bit arithmetic decoder (spec 6.5). A frequency model is a downward cumulative table:
+ * cumul[0] = total, cumul[n] = 0; symbol k owns [cumul[k+1], cumul[k]). Decoding one symbol is
+ * two calls, so that any model representation can be used in between:
+ *   cum = fba_arith_dec_target(ad, total)       -> the model finds the symbol s with
+ *                                                  cumul[s+1] <= cum < cumul[s]
+ *   fba_arith_dec_consume(ad, r, cumul[s], cumul[s+1], total)
+ */
+typedef struct {
+    uint32_t low, high, code;
+} fba_arith_dec_t;
+
+#define FBA_ARITH_TOP 65535u
+#define FBA_ARITH_Q1 16384u
+#define FBA_ARITH_Q2 32768u
+#define FBA_ARITH_Q3 49152u
+
+/* decoder_reset: registers to their initial state, zero run 0, 16 coded bits into code. */
+pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r);
+/* The cumulative count the code value points at, in [0, total); PEPFAP_ERR_SYMBOL (as a
+ * negative value) if the code value lies outside the current interval (not a valid stream). */
+int32_t fba_arith_dec_target(const fba_arith_dec_t *ad, uint32_t total);
+/* Narrows the interval to [c_lo, c_hi) of total and renormalises. */
+pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t c_hi, uint32_t c_lo,
+                                   uint32_t total);
+/* One symbol of a uniform model of n symbols (cumul[k] = n - k): every intra table (spec 7). */
+pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t n, uint32_t *symbol);
+
+#endif /* PEPFAP_FBA_DEC_INTERNAL_H */
