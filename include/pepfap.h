@@ -194,13 +194,21 @@ typedef struct {
 
 /* Applies symmetry and coupling: out holds the PEPs that drive the FAP mapping (with
  * PEPFAP_SYMMETRY, out->right[] == out->value[] for the sided PEPs). in and out may alias.
+ * Coupling (tables/coupling.csv; reference state: neutral): secondary += sign * alpha * primary,
+ * per side for the brow/eye pairs, with the primaries read from the (clamped) inputs; the
+ * secondary is then clamped to [-1, +1] (not reported: that is the rule, not an input error).
  * Inputs outside [-1, +1] are clamped and PEPFAP_CLAMPED is returned. Unknown option bits:
- * PEPFAP_ERR_ARG. */
+ * PEPFAP_ERR_ARG; NULL: PEPFAP_ERR_NULL (out untouched on errors). */
 PEPFAP_CHECK pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options,
                                             pepfap_pep_frame_t *out);
 
 /* The per-frame entry point: coupling (eq. 3, 4) then mapping (eq. 1, 2; Table 2). out gets the
- * 40 PEP-driven FAPs masked (always the same set) and every other FAP zero and unmasked. */
+ * 40 PEP-driven FAPs masked (always the same set) and every other FAP zero and unmasked; viseme
+ * and expression zero. Per PEP instance: key = P * t_plus (P >= 0) or |P| * t_minus (P < 0),
+ * each non-key FAP = alpha * key with alpha chosen by the key's sign (tables/pep_keys.csv,
+ * pep_alphas.csv); contributions to one FAP add, then pepfap_fap_saturate(). Returns PEPFAP_OK,
+ * PEPFAP_CLAMPED (an input PEP was outside [-1, +1]; output valid), or an error of
+ * pepfap_pep_couple() with out untouched. Stack: about 200 bytes on AVR. */
 PEPFAP_CHECK pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options,
                                      pepfap_fap_frame_t *out);
 
@@ -221,10 +229,13 @@ typedef enum {
     PEPFAP_NUM_EXPRESSIONS
 } pepfap_expr_id_t;
 
-/* The PEPs of expression id at intensity [0, 1] (both sides equal). */
+/* The PEPs of expression id at intensity [0, 1] (both sides equal): round(row * intensity).
+ * Table 4 rows are the values before coupling: feed them to pep_to_fap(). intensity outside
+ * [0, 1]: clamped, PEPFAP_CLAMPED. Bad id: PEPFAP_ERR_ARG, NULL: PEPFAP_ERR_NULL (out untouched). */
 PEPFAP_CHECK pepfap_err_t pepfap_expression_pep(pepfap_expr_id_t id, pepfap_q14_t intensity,
                                                 pepfap_pep_frame_t *out);
-/* (1 - weight_b) * a + weight_b * b, all times intensity; weights in [0, 1]. */
+/* round((1 - weight_b) * a + weight_b * b), then times intensity (rounded again); weight_b and
+ * intensity outside [0, 1] are clamped (PEPFAP_CLAMPED). Errors as pepfap_expression_pep(). */
 PEPFAP_CHECK pepfap_err_t pepfap_expression_blend(pepfap_expr_id_t a, pepfap_expr_id_t b,
                                                   pepfap_q14_t weight_b, pepfap_q14_t intensity,
                                                   pepfap_pep_frame_t *out);

@@ -14,9 +14,13 @@ $(GEN_TABLES): tables/gen_tables.c
 	@mkdir -p $(dir $@)
 	$(GEN_CC) -std=c99 $(WARN) -O1 -o $@ $<
 
+# Only the top-level make regenerates: `make test` runs the sanitizer build (SAN=1) as a parallel
+# sub-make, and two generators must not race on src/.
+ifneq ($(SAN),1)
 $(TABLES_GEN) &: $(TABLE_CSVS) tables/gen_tables.c | $(GEN_TABLES)
 	$(GEN_TABLES) tables src
 	@touch $(TABLES_GEN)
+endif
 
 .PHONY: check-tables tables
 tables: $(TABLES_GEN)
