@@ -449,8 +449,8 @@ static void put_seconds(ed_text_t *t, uint32_t ms)
  * the current state in in_ms and holds it for hold_ms:
  *   kind 1: "expr A K", kind 2: "blend A B W K" (the preset controls, when the sliders still hold
  *   exactly what they loaded: the demo then calls the same pepfap_expression_blend());
- *   kind 0: "pep 1.1=... 3.2=..." with every non-zero PEP ("1.1l=... 1.1r=..." without symmetry),
- *   or "neutral". a, b: expression ids; w, k: Q14 weight and intensity. */
+ *   kind 0: "pep 1.1=... 3.2=..." with every non-zero PEP ("1.1l=... 1.1r=..." without symmetry
+ *   where the sides differ), or "neutral". a, b: expression ids; w, k: Q14 weight and intensity. */
 ED_EXPORT(ed_script_line) int ed_script_line(unsigned options, int kind, int a, int b, int w, int k,
                                              unsigned in_ms, unsigned hold_ms)
 {
@@ -479,7 +479,10 @@ ED_EXPORT(ed_script_line) int ed_script_line(unsigned options, int kind, int a, 
         }
     } else {
         for (id = 0; id < PEPFAP_NUM_PEPS; id++) {
-            int sided = id < PEPFAP_NUM_SIDED_PEPS && !(options & PEPFAP_SYMMETRY);
+            /* "1.1l=.. 1.1r=.." only where the sides differ: a sided assignment makes the demo
+             * play without symmetry, and "1.1=v" sets both sides alike. */
+            int sided = id < PEPFAP_NUM_SIDED_PEPS && !(options & PEPFAP_SYMMETRY) &&
+                        ed_pep.right[id] != ed_pep.value[id];
             int side;
             for (side = 0; side <= sided; side++) {
                 int32_t q = side ? ed_pep.right[id] : ed_pep.value[id];

@@ -165,6 +165,20 @@ def main():
     page = os.path.abspath(os.path.join(out_dir, "editor.html"))
     run_tool(tool, ["editor", "-o", page])
     check(os.path.getsize(page) > 10000, "pepfap editor -o writes the page")
+    with open(page, "rb") as f:
+        page_bytes = f.read()
+    r = subprocess.run([tool, "editor", "-o", "-"], capture_output=True, timeout=20)
+    check(r.returncode == 0 and r.stdout == page_bytes and not r.stderr, "pepfap editor -o - writes the same page to stdout")
+    check(b"http://" not in page_bytes.replace(b"http://www.w3.org/", b"") and b"https://" not in page_bytes,
+          "the page refers to no network resource")
+    r = subprocess.run([tool, "editor", "--help"], capture_output=True, text=True, timeout=20)
+    check(r.returncode == 0 and r.stdout.startswith("usage: pepfap editor"), "pepfap editor --help: usage, exit 0")
+    r = subprocess.run([tool, "editor", "--bogus"], capture_output=True, text=True, timeout=20)
+    check(r.returncode == 2 and r.stderr.startswith("pepfap editor: ") and r.stderr.count("\n") == 1,
+          "pepfap editor --bogus: one-line message, exit 2")
+    r = subprocess.run([tool, "editor", "-o", os.path.join(out_dir, "no-such-dir", "x.html")],
+                       capture_output=True, text=True, timeout=20)
+    check(r.returncode == 1 and r.stderr.startswith("pepfap editor: "), "unwritable -o: exit 1")
     shared = os.environ.get("PEPFAP_SHARED") or os.path.abspath("../shared")
 
     with Browser() as b:
