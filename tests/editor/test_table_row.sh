@@ -44,3 +44,17 @@ if ! cmp -s "$tmp/preset.fap" "$out/row.fap"; then
     exit 1
 fi
 echo "ok   the exported row '$name' compiles in: the rebuilt pepfap fap --preset $name == the editor's .fap, byte for byte"
+# The same regenerated tables in firmware: the ATmega328P build of the library's table file.
+if command -v avr-gcc >/dev/null 2>&1; then
+    if avr-gcc -mmcu=atmega328p -Os -std=c99 -Wall -Wextra -Werror -I"$tmp/include" \
+            -c "$tmp/src/pepfap_tables.c" -o "$tmp/tables_avr.o" 2>"$tmp/avr.log" &&
+       grep -q "$name" "$tmp/src/pepfap_tables.c"; then
+        echo "ok   the regenerated tables with '$name' compile for the ATmega328P (avr-gcc)"
+    else
+        cat "$tmp/avr.log"
+        echo "test-editor: FAIL: the regenerated tables do not build for the ATmega328P"
+        exit 1
+    fi
+else
+    echo "test-editor: NOTE: avr-gcc not installed: the firmware build of the tables was not tried"
+fi
