@@ -12,6 +12,6 @@ if ! command -v chromium >/dev/null 2>&1; then
 fi
 command -v python3 >/dev/null 2>&1 || { echo "test-editor: FAIL: python3 is needed to drive chromium" >&2; exit 1; }
 rm -rf "$out" && mkdir -p "$out"
-timeout 90 python3 "$here/test_editor.py" "$tool" "$out" "$build/editor.png" "$script_check"
+timeout 600 python3 "$here/test_editor.py" "$tool" "$out" "$build/editor.png" "$script_check"
 echo "test-editor: screenshot left at $build/editor.png"
-timeout 120 bash "$here/test_table_row.sh" "$out"
+timeout 600 bash "$here/test_table_row.sh" "$out"

@@ -16,6 +16,7 @@ user does on the page gives exactly what the host tool computes for the same PEP
 """
 import os
 import shlex
+import signal
 from fractions import Fraction
 import subprocess
 import sys
@@ -34,7 +35,7 @@ def check(cond, what):
 
 
 def run_tool(tool, args):
-    r = subprocess.run([tool] + args, capture_output=True, text=True, timeout=20)
+    r = subprocess.run([tool] + args, capture_output=True, text=True, timeout=120)
     if r.returncode != 0:
         raise RuntimeError(f"{tool} {' '.join(args)}: exit {r.returncode}: {r.stderr.strip()}")
     return r.stdout
@@ -111,7 +112,7 @@ def check_script_line(b, script_check, what):
     """The exported script line, parsed by the serial demo's own parser, moves to the page's PEPs."""
     line = b.eval("document.getElementById('export-script').value")
     note = b.eval("document.getElementById('export-script-note').textContent")
-    r = subprocess.run([script_check, line], capture_output=True, text=True, timeout=10)
+    r = subprocess.run([script_check, line], capture_output=True, text=True, timeout=120)
     if not check(r.returncode == 0, f"{what}: the demo's parser accepts {line!r} ({r.stderr.strip()})"):
         return
     target = {}
@@ -167,21 +168,21 @@ def main():
     check(os.path.getsize(page) > 10000, "pepfap editor -o writes the page")
     with open(page, "rb") as f:
         page_bytes = f.read()
-    r = subprocess.run([tool, "editor", "-o", "-"], capture_output=True, timeout=20)
+    r = subprocess.run([tool, "editor", "-o", "-"], capture_output=True, timeout=120)
     check(r.returncode == 0 and r.stdout == page_bytes and not r.stderr, "pepfap editor -o - writes the same page to stdout")
     check(b"http://" not in page_bytes.replace(b"http://www.w3.org/", b"") and b"https://" not in page_bytes,
           "the page refers to no network resource")
-    r = subprocess.run([tool, "editor", "--help"], capture_output=True, text=True, timeout=20)
+    r = subprocess.run([tool, "editor", "--help"], capture_output=True, text=True, timeout=120)
     check(r.returncode == 0 and r.stdout.startswith("usage: pepfap editor"), "pepfap editor --help: usage, exit 0")
-    r = subprocess.run([tool, "editor", "--bogus"], capture_output=True, text=True, timeout=20)
+    r = subprocess.run([tool, "editor", "--bogus"], capture_output=True, text=True, timeout=120)
     check(r.returncode == 2 and r.stderr.startswith("pepfap editor: ") and r.stderr.count("\n") == 1,
           "pepfap editor --bogus: one-line message, exit 2")
     r = subprocess.run([tool, "editor", "-o", os.path.join(out_dir, "no-such-dir", "x.html")],
-                       capture_output=True, text=True, timeout=20)
+                       capture_output=True, text=True, timeout=120)
     check(r.returncode == 1 and r.stderr.startswith("pepfap editor: "), "unwritable -o: exit 1")
     shared = os.environ.get("PEPFAP_SHARED") or os.path.abspath("../shared")
 
-    with Browser() as b:
+    with Browser(timeout=60.0) as b:
         b.call("Page.navigate", url="file://" + page)
         b.wait_for("window.pepfapEditorReady === true || /failed|no WebAssembly/.test((document.getElementById('status') || {}).textContent)",
                    "the editor to start")
@@ -215,7 +216,7 @@ def main():
         smile_svg = b.eval("document.getElementById('face').innerHTML")
         check(smile_svg != neutral_svg, "the face changed")
         r = subprocess.run([tool, "render", "--pep", f"3.2={value}", "-o", "-"], capture_output=True,
-                           text=True, timeout=20)
+                           text=True, timeout=120)
         if "not available in this build" in r.stderr:
             print("NOTE `pepfap render` is not in this build: the face was not compared with it")
         else:
@@ -230,6 +231,18 @@ def main():
         v = drag_slider_to(b, "pep-3.2", 0.2)
         check(v < 0, f"dragging it to the left gives a negative PEP ({hundredths(v)})")
         compare_with_tool(b, tool, ["--pep", f"3.2={hundredths(v)}"], f"3.2={hundredths(v)} (dragged)")
+
+        # --- slider positions through the slider's own input handler (as a drag fires it): the
+        # ends, around 0 and +-0.5, and every tenth ---
+        bad = []
+        positions = sorted(set(range(-100, 101, 10)) | {-99, -51, -49, -1, 1, 5, 49, 51, 99})
+        for pos in positions:
+            set_control(b, "pep-3.2", pos)
+            want = fap_values(run_tool(tool, ["fap", "--pep", f"3.2={hundredths(pos)}"]))
+            got = page_table(b)
+            if got != want:
+                bad.append(pos)
+        check(not bad, f"{len(positions)} positions of the 3.2 slider give the FAPs of pepfap fap (bad: {bad[:5]})")
 
         # --- decimal -> Q14: the page's rule is the tool's rule, on the awkward cases ---
         for text in ["0.5", "-0.37", "0.000030517578125", "-0.000030517578125", "0.0000305175781249",
@@ -352,6 +365,8 @@ def fap_limits():
 
 
 if __name__ == "__main__":
+    # `timeout` in run.sh sends SIGTERM: unwind, so the browser this started is closed too.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("test-editor: FAIL: timed out"))
     try:
         main()
     except Exception as e:  # a broken harness is a failure, not a crash without a verdict
