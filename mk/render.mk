@@ -2,7 +2,8 @@
 #
 #   make sheet         build/faces.svg + build/faces.png: the eight Table 4 expressions (look at it)
 #   make render-test   (part of make test) the CLI end to end: well-formed SVG (xmllint) for one
-#                      frame, a preset, a .fap frame and both contact sheets; usage errors; the
+#                      frame, a preset, a .fap frame and both contact sheets; usage errors; an
+#                      .fba stream (pepfap encode) drawn exactly as pepfap decode's .fap of it; the
 #                      HTML animation of a real .fap file played in headless Chromium; face.c
 #                      compiled for wasm32 freestanding with no imports (the editor embeds it)
 
@@ -55,6 +56,19 @@ render-test: $(TOOL) render-wasm-check
 	for e in neutral joy disgust anger sadness fear surprise anxiety; do \
 	  grep -q ">$$e</text>" $$d/presets.svg || { echo "render-test: no label $$e"; exit 1; }; done; \
 	[ $$(grep -c '<g transform="translate' $$d/anim-sheet.svg) = 14 ] || { echo "render-test: 224 frames every 16 is not 14 faces"; exit 1; }; \
+	$$t encode $(RENDER_ANIM) -o $$d/anim.fba 2>/dev/null; \
+	$$t render $$d/anim.fba --sheet --every 16 --columns 5 -o $$d/fba-sheet.svg; \
+	xmllint --noout $$d/fba-sheet.svg; \
+	[ $$(grep -c '<g transform="translate' $$d/fba-sheet.svg) = 14 ] || { echo "render-test: the .fba sheet is not 14 faces"; exit 1; }; \
+	grep -q '(FBA stream)</text>' $$d/fba-sheet.svg || { echo "render-test: the .fba was not read as a stream"; exit 1; }; \
+	$$t decode $$d/anim.fba -o $$d/anim-dec.fap 2>/dev/null; \
+	for k in 0 57 120 223; do \
+	  $$t render $$d/anim.fba --frame $$k -o $$d/fba-$$k.svg; \
+	  $$t render $$d/anim-dec.fap --hold --frame $$k -o $$d/dec-$$k.svg; \
+	  cmp -s $$d/fba-$$k.svg $$d/dec-$$k.svg || { echo "render-test: frame $$k of the stream differs from pepfap decode's .fap"; exit 1; }; \
+	done; \
+	$$t render $$d/anim.fba --html -o $$d/fba.html; \
+	grep -q 'var FPS=25;' $$d/fba.html || { echo "render-test: the stream page does not play at 25 fps"; exit 1; }; \
 	$$t render $(RENDER_ANIM) --html -o $$d/anim.html; \
 	grep -q 'var FPS=25;' $$d/anim.html || { echo "render-test: the page does not play at the file's 25 fps"; exit 1; }; \
 	if [ -n "$(RENDER_CHROMIUM)" ]; then \

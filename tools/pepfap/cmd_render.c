@@ -22,7 +22,8 @@ static const char usage_text[] =
     "motions of the lips and jaw).\n"
     "\n"
     "input (one of):\n"
-    "  FILE                  a .fap file ('-' = stdin)\n"
+    "  FILE                  a .fap file or an MPEG-4 FBA stream (.fba, told apart by its\n"
+    "                        start code), '-' = stdin\n"
     "  PEP options           the face of pep_to_fap() for the PEPs below\n"
     "  (neither)             --sheet: the eight expressions of the paper's Table 4;\n"
     "                        --html: a tour of them; otherwise the neutral face\n"
@@ -37,7 +38,7 @@ static const char usage_text[] =
     "                        frame rate, with play/pause and a scrubber\n"
     "\n"
     "more:\n"
-    "  --fps R               frame rate of the animation (default: the file's)\n"
+    "  --fps R               frame rate of the animation (default: the file's or stream's)\n"
     "  --hold                a FAP not flagged in a frame keeps its previous value (as a stream\n"
     "                        decoder does); default: it is 0 in that frame (as Xface plays it)\n"
     "  --label TEXT          label of a single frame\n"
@@ -68,6 +69,7 @@ typedef struct {
     size_t count;
     double fps;
     char name[256];
+    int labels_in_animation; /* the labels say more than the frame number (the preset tour) */
 } frames_t;
 
 static void frames_free(frames_t *f)
@@ -272,15 +274,114 @@ static int load_tour(unsigned options, frames_t *out)
     if (frames_alloc(out, (PEPFAP_NUM_EXPRESSIONS - 1) * per, 25.0) != 0)
         return -1;
     snprintf(out->name, sizeof out->name, "a tour of the paper's Table 4 expressions (pep_to_fap)");
+    out->labels_in_animation = 1;
     for (e = 1; e < PEPFAP_NUM_EXPRESSIONS; e++) {
         for (j = 0; j < (int)per; j++, k++) {
             double t = j < TOUR_RAMP ? (double)j / TOUR_RAMP
                        : j < TOUR_RAMP + TOUR_HOLD ? 1.0 : (double)(per - 1 - (size_t)j) / TOUR_RAMP;
             if (expression_frame((pepfap_expr_id_t)e, t, options, &out->frames[k]) != 0)
                 return -1;
+            snprintf(out->labels[k], sizeof out->labels[k], "%s %.2f",
+                     pepfap_expression_name((pepfap_expr_id_t)e), t);
         }
     }
     return 0;
+}
+
+/* An MPEG-4 FBA stream starts with the object start code 0x000001BA (or the old 0x00000101). */
+static int is_fba(const unsigned char *d, size_t len)
+{
+    return len >= 4 && d[0] == 0 && d[1] == 0 && d[2] == 1 && (d[3] == 0xBA || d[3] == 0x01);
+}
+
+static int append_frame(frames_t *out, size_t *cap, const pepfap_fap_frame_t *frame)
+{
+    if (out->count == *cap) {
+        size_t new_cap = *cap ? 2 * *cap : 256;
+        pepfap_fap_frame_t *bigger = realloc(out->frames, new_cap * sizeof *bigger);
+        if (!bigger)
+            return -1;
+        out->frames = bigger;
+        *cap = new_cap;
+    }
+    out->frames[out->count++] = *frame;
+    return 0;
+}
+
+/* Decodes a whole stream with the streaming decoder, as a receiver would; dropped frames are
+ * reported and skipped. */
+static int load_fba(const char *path, const unsigned char *data, size_t len, frames_t *out)
+{
+    static uint8_t inbuf[4096];
+    pepfap_fba_dec_config_t cfg;
+    pepfap_fba_dec_t *dec = malloc(sizeof *dec);
+    uint16_t *models = malloc(PEPFAP_FBADEC_MODEL_WORDS_MAX * sizeof *models);
+    pepfap_fap_frame_t frame;
+    pepfap_fba_dec_info_t info;
+    size_t off = 0, cap = 0, dropped = 0;
+    int finished = 0, r = -1, have_rate = 0;
+    const char *name = strcmp(path, "-") == 0 ? "<stdin>" : path;
+
+    if (!dec || !models) {
+        fputs(CMD ": out of memory\n", stderr);
+        goto done;
+    }
+    memset(&cfg, 0, sizeof cfg);
+    cfg.buf = inbuf;
+    cfg.buf_size = (uint16_t)sizeof inbuf;
+    cfg.model_mem = models;
+    cfg.model_words = (uint32_t)PEPFAP_FBADEC_MODEL_WORDS_MAX;
+    if (pepfap_fba_dec_init(dec, &cfg) != PEPFAP_OK) {
+        fputs(CMD ": decoder init failed\n", stderr);
+        goto done;
+    }
+    out->fps = 25.0;
+    for (;;) {
+        pepfap_err_t e = pepfap_fba_dec_poll(dec, &frame, &info);
+        if (e == PEPFAP_FRAME) {
+            if (!have_rate) {
+                out->fps = (double)info.fps_milli / 1000.0;
+                have_rate = 1;
+            }
+            if (append_frame(out, &cap, &frame) != 0) {
+                fputs(CMD ": out of memory\n", stderr);
+                goto done;
+            }
+        } else if (e < 0) {
+            if (dropped++ < 10)
+                fprintf(stderr, CMD ": %s: warning: a frame was dropped: %s\n", name, pepfap_strerror(e));
+        } else if (e == PEPFAP_END) {
+            if (finished && off == len)
+                break;
+        } else if (off < len) { /* PEPFAP_NEED_INPUT */
+            size_t used = 0;
+            if (pepfap_fba_dec_feed(dec, data + off, len - off, &used) != PEPFAP_OK || used == 0) {
+                fprintf(stderr, CMD ": %s: the decoder takes no more input\n", name);
+                goto done;
+            }
+            off += used;
+        } else if (!finished) {
+            (void)pepfap_fba_dec_finish(dec);
+            finished = 1;
+        } else {
+            break;
+        }
+    }
+    if (dropped)
+        fprintf(stderr, CMD ": %s: %zu frame%s dropped\n", name, dropped, dropped == 1 ? "" : "s");
+    if (out->count == 0) {
+        fprintf(stderr, CMD ": %s: no frames decoded\n", name);
+        goto done;
+    }
+    if (!(out->fps > 0.0))
+        out->fps = 25.0;
+    snprintf(out->name, sizeof out->name, "FBA stream");
+    accumulate_masks(out); /* the decoder keeps uncoded FAPs at their previous values */
+    r = label_frames(out);
+done:
+    free(dec);
+    free(models);
+    return r;
 }
 
 static int load_input(const render_opts_t *o, frames_t *out)
@@ -311,7 +412,10 @@ static int load_input(const render_opts_t *o, frames_t *out)
     data = slurp(o->file, &len);
     if (!data)
         return -1;
-    r = load_fap(o->file, data, len, o->hold, out);
+    if (is_fba(data, len))
+        r = load_fba(o->file, data, len, out);
+    else
+        r = load_fap(o->file, data, len, o->hold, out);
     free(data);
     return r;
 }
@@ -554,6 +658,8 @@ static int write_html(FILE *out, const render_opts_t *o, const frames_t *f, cons
         style.id = "f";
         style.standalone = 0;
         style.profile = o->profile;
+        if (f->labels_in_animation)
+            style.label = f->labels[k];
         g = face_text(&f->frames[k], &style);
         if (!g)
             goto done;
