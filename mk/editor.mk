@@ -18,6 +18,8 @@ EDITOR_WASM_SRCS = $(LIB_SRCS) $(EDITOR_FACE) editor/wasm_glue.c
 EDITOR_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib \
     -isystem editor/wasm_include -Iinclude -Itools/pepfap $(if $(EDITOR_FACE),-DEDITOR_HAVE_FACE) \
     -Wall -Wextra -Wno-unused-parameter
+# The glue is ours: held to the house warnings (others' files get -Wall -Wextra, not -Werror).
+EDITOR_GLUE_STRICT := -Wpedantic -Wconversion -Wshadow -Wstrict-prototypes -Werror
 EDITOR_WASM_LDFLAGS := --target=wasm32 -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
     -Wl,-z,stack-size=1048576
 EDITOR_PARTS  := editor/page.html editor/editor.css editor/editor.js
@@ -31,7 +33,8 @@ $(EDITOR_DIR)/pepfap.wasm: $(EDITOR_WASM_SRCS) $(wildcard include/*.h) $(wildcar
 	@: > $(EDITOR_DIR)/wasm.log; objs=; \
 	for f in $(EDITOR_WASM_SRCS); do \
 	    o=$(EDITOR_DIR)/wasm-obj/$$(echo $$f | tr / _).o; \
-	    if $(EDITOR_CLANG) $(EDITOR_WASM_CFLAGS) -c $$f -o $$o 2>>$(EDITOR_DIR)/wasm.log; then objs="$$objs $$o"; \
+	    strict=; [ $$f != editor/wasm_glue.c ] || strict="$(EDITOR_GLUE_STRICT)"; \
+	    if $(EDITOR_CLANG) $(EDITOR_WASM_CFLAGS) $$strict -c $$f -o $$o 2>>$(EDITOR_DIR)/wasm.log; then objs="$$objs $$o"; \
 	    else echo "editor: note: $$f does not compile for wasm32 (skipped; see $(EDITOR_DIR)/wasm.log)" >&2; fi; \
 	done; \
 	if $(EDITOR_CLANG) $(EDITOR_WASM_LDFLAGS) -o $@ $$objs 2>>$(EDITOR_DIR)/wasm.log; then \
