@@ -4,7 +4,9 @@
 #   make demo                          sender -> pty pair at 115200 baud -> pepfap listen -> build/demo.fap
 #   make demo DEVICE=/dev/ttyUSB0      the sender on a real serial device (listen elsewhere)
 #   make demo DEMO_FAST=1              no pacing (seconds instead of the script's 11 s)
+#   make demo LISTEN_DEVICE=/dev/ttyUSB1   ... and the listener on another one
 #   make demo-size                     flash/RAM of the ATmega328P and Cortex-M4 firmware
+#   make demo-avr-stack                stack high-water mark of the AVR build under simavr (slow)
 
 DEMO_DIR    := examples/serial_demo
 DEMO_HDRS   := $(wildcard $(DEMO_DIR)/*.h) $(wildcard include/*.h) tools/pepfap/tty.h tools/pepfap/fapfile.h
@@ -16,6 +18,7 @@ DEVICE      ?=
 
 # ---- host build ---------------------------------------------------------------------------------
 SERIAL_DEMO := $(BUILD)/serial_demo
+all: $(SERIAL_DEMO)
 $(SERIAL_DEMO): $(DEMO_CORE) $(DEMO_DIR)/port_posix.c $(DEMO_HDRS) $(TOOLLIB) $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -I$(DEMO_DIR) -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_posix.c $(TOOLLIB) $(LIB) $(LDSAN) -lm
@@ -29,9 +32,97 @@ $(E2E)/test_script: tests/e2e/test_script.c $(DEMO_DIR)/script.c $(DEMO_HDRS) $(
 	$(CC) $(HOST_CFLAGS) -Wno-conversion -I$(DEMO_DIR) -O1 -g $(E2E_SAN) -o $@ \
 	  tests/e2e/test_script.c $(DEMO_DIR)/script.c $(LIB) $(TEST_LIBS)
 
-.PHONY: test-e2e
-test-e2e: $(E2E)/test_script
+# Pty pair with a paced, fault-injecting relay; received-vs-sent checker; offline fault measurement.
+$(E2E)/ptylink: tests/e2e/ptylink.c tools/pepfap/tty.c tools/pepfap/tty.h
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -o $@ tests/e2e/ptylink.c tools/pepfap/tty.c -lutil
+$(E2E)/fapcheck: tests/e2e/fapcheck.c $(TOOLLIB) $(LIB) tools/pepfap/fapfile.h
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -o $@ tests/e2e/fapcheck.c $(TOOLLIB) $(LIB) -lm
+$(E2E)/faultsim: tests/e2e/faultsim.c $(DEMO_DIR)/script.c $(DEMO_HDRS) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -I$(DEMO_DIR) -O1 -g $(E2E_SAN) -o $@ tests/e2e/faultsim.c $(DEMO_DIR)/script.c $(LIB)
+
+E2E_BINS := $(E2E)/test_script $(E2E)/ptylink $(E2E)/fapcheck $(E2E)/faultsim $(SERIAL_DEMO) $(TOOL)
+
+.PHONY: test-e2e test-e2e-cortexm
+test-e2e: $(E2E_BINS) test-e2e-cortexm
 	@echo "== $(E2E)/test_script"
 	@./$(E2E)/test_script
+	@sh tests/e2e/run.sh $(BUILD)
+
+# The Cortex-M4 firmware under qemu (mps2-an386, UART0 to a file) must send the very bytes the
+# host build sends.
+define cm4_vs_host # $(1) ELF, $(2) name, $(3) host flags
+	@rm -f $(E2E)/cm4_$(2).fba
+	@timeout 60 qemu-system-arm -M mps2-an386 -display none -semihosting -monitor none \
+	  -serial file:$(E2E)/cm4_$(2).fba -kernel $(1) > $(E2E)/qemu_$(2).log 2>&1
+	@$(SERIAL_DEMO) --fast $(3) > $(E2E)/host_$(2).fba 2> /dev/null
+	@cmp $(E2E)/host_$(2).fba $(E2E)/cm4_$(2).fba && echo "  $(2): $$(wc -c < $(E2E)/cm4_$(2).fba) bytes, identical"
+endef
+test-e2e-cortexm: $(BUILD)/demo/cm4/serial_demo_qemu.elf $(BUILD)/demo/cm4/serial_demo_qemu_inter.elf $(SERIAL_DEMO)
+	@echo "== Cortex-M4 firmware under qemu-system-arm -M mps2-an386: output equals the host's"
+	@mkdir -p $(E2E)
+	$(call cm4_vs_host,$(BUILD)/demo/cm4/serial_demo_qemu.elf,intra,)
+	$(call cm4_vs_host,$(BUILD)/demo/cm4/serial_demo_qemu_inter.elf,inter,--inter)
+
+# ---- make demo ----------------------------------------------------------------------------------
+LISTEN_DEVICE ?=
+.PHONY: demo
+demo: $(SERIAL_DEMO) $(TOOL) $(E2E)/ptylink
+	@sh $(DEMO_DIR)/run_demo.sh $(BUILD) $(DEMO_BAUD) "$(DEMO_FAST)" "$(DEVICE)" "$(LISTEN_DEVICE)"
+
+# ---- cross builds ---------------------------------------------------------------------------------
+# The library sources go in whole; --gc-sections keeps what the demo uses.
+DEMO_LIB_SRCS = $(LIB_SRCS)
+
+AVR_DEMO_CC    ?= avr-gcc
+AVR_DEMO_FLAGS  = -mmcu=atmega328p -std=c99 $(WARN) -Os -DF_CPU=16000000UL -DDEMO_OUT_BYTES=128 \
+                  -ffunction-sections -fdata-sections -Iinclude -I$(DEMO_DIR) -Wl,--gc-sections
+$(BUILD)/demo/avr/serial_demo.elf: $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
+	@mkdir -p $(dir $@)
+	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_LIB_SRCS)
+# For simavr: tagged ELF, 10 frames unpaced, then the stack high-water mark on the UART.
+$(BUILD)/demo/avr/serial_demo_sim.elf: $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
+	@mkdir -p $(dir $@)
+	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -DDEMO_SIMAVR -DDEMO_FAST -DDEMO_LOOP=0 -DDEMO_FRAMES=10 \
+	  -I/usr/include/simavr -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000 \
+	  -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_LIB_SRCS)
+
+CM_DEMO_CC    ?= arm-none-eabi-gcc
+CM_DEMO_FLAGS  = -mcpu=cortex-m4 -mthumb -std=c99 $(WARN) -Os -ffunction-sections -fdata-sections \
+                 -Iinclude -I$(DEMO_DIR) -nostartfiles --specs=nano.specs -Wl,--gc-sections \
+                 -T $(DEMO_DIR)/cortexm.ld
+CM_DEMO_DEPS   = $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cortexm.ld $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
+$(BUILD)/demo/cm4/serial_demo.elf: $(CM_DEMO_DEPS)
+	@mkdir -p $(dir $@)
+	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_LIB_SRCS)
+$(BUILD)/demo/cm4/serial_demo_inter.elf: $(CM_DEMO_DEPS)
+	@mkdir -p $(dir $@)
+	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_INTER -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_LIB_SRCS)
+# For qemu: the script once, unpaced, then a semihosting exit.
+$(BUILD)/demo/cm4/serial_demo_qemu.elf: $(CM_DEMO_DEPS)
+	@mkdir -p $(dir $@)
+	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_FAST -DDEMO_LOOP=0 -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_LIB_SRCS)
+$(BUILD)/demo/cm4/serial_demo_qemu_inter.elf: $(CM_DEMO_DEPS)
+	@mkdir -p $(dir $@)
+	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_FAST -DDEMO_LOOP=0 -DDEMO_INTER -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_LIB_SRCS)
+
+DEMO_CROSS := $(BUILD)/demo/avr/serial_demo.elf $(BUILD)/demo/cm4/serial_demo.elf $(BUILD)/demo/cm4/serial_demo_inter.elf
+
+# Flash = .text + .data (initial values), RAM = .data + .bss (+ the stack: AVR measured under
+# simavr by `make demo-avr-stack`; Cortex-M: the linker script reserves 4 KB, included in .bss).
+.PHONY: demo-size demo-avr-stack
+demo-size: $(DEMO_CROSS)
+	@echo "serial_demo firmware sizes (bytes):"
+	@avr-size $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 {printf "  ATmega328P (avr-gcc -Os, intra-only): flash %d of 32768, RAM static %d of 2048 (+ stack, about 1.1 KB measured)\n", $$1+$$2, $$2+$$3}'
+	@arm-none-eabi-size $(BUILD)/demo/cm4/serial_demo.elf | awk 'NR==2 {printf "  Cortex-M4 MPS2-AN386 (-Os, intra-only): flash %d, RAM static %d (incl. 4096 stack reserve)\n", $$1+$$2, $$2+$$3}'
+	@arm-none-eabi-size $(BUILD)/demo/cm4/serial_demo_inter.elf | awk 'NR==2 {printf "  Cortex-M4 MPS2-AN386 (-Os, inter, 10 KB workspace): flash %d, RAM static %d (incl. 4096 stack reserve)\n", $$1+$$2, $$2+$$3}'
+	@avr-size $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 { if ($$1+$$2 > 32768 || $$2+$$3 > 2048) { print "demo-size: the ATmega328P build does not fit"; exit 1 } }'
+
+demo-avr-stack: $(BUILD)/demo/avr/serial_demo_sim.elf
+	@timeout 300 simavr $< 2>&1 | grep -a -o 'STACK [0-9]*' | sed 's/^/ATmega328P serial_demo: bytes of stack used (simavr, 10 frames): /'
+
+SIZE_TARGETS += demo-size
 
 TEST_TARGETS += test-e2e

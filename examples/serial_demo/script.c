@@ -81,10 +81,20 @@ static token_t next_token(const char **p)
     return t;
 }
 
+/* Keywords live in flash on AVR (PSTR), like the script itself. */
+#ifdef __AVR__
+#define KW(s) PSTR(s)
+#else
+#define KW(s) (s)
+#endif
+
 static int token_is(token_t t, const char *word)
 {
-    size_t n = strlen(word);
-    return t.n == n && memcmp(t.s, word, n) == 0;
+    size_t i;
+    for (i = 0; i < t.n; i++)
+        if (SCRIPT_CHAR(word + i) != t.s[i])
+            return 0;
+    return SCRIPT_CHAR(word + i) == '\0';
 }
 
 /* Unsigned decimal "digits[.digits]" of s[0..n) into an integer scaled by 10^decimals, rounded
@@ -176,27 +186,40 @@ static int looks_like_value(token_t t)
     return 1;
 }
 
+/* The expression names of pepfap_expression_name(), in pepfap_expr_id_t order, kept here in
+ * flash so that the firmware needs no name table in RAM (tests/e2e/test_script.c checks that
+ * both agree). */
+static const char expr_names[] SCRIPT_FLASH =
+    "neutral\0joy\0disgust\0anger\0sadness\0fear\0surprise\0anxiety\0";
+
+static char lower(char c) { return c >= 'A' && c <= 'Z' ? (char)(c - 'A' + 'a') : c; }
+
+/* Case-insensitive lookup of an expression name. */
 static pepfap_err_t parse_expression(token_t t, pepfap_expr_id_t *id)
 {
-    char name[16];
+    const char *name = expr_names;
+    unsigned k;
     if (t.n == 0)
         return PEPFAP_ERR_SYNTAX;
-    if (t.n >= sizeof name)
-        return PEPFAP_ERR_NOT_FOUND;
-    memcpy(name, t.s, t.n);
-    name[t.n] = '\0';
-    return pepfap_expression_find(name, id) == PEPFAP_OK ? PEPFAP_OK : PEPFAP_ERR_NOT_FOUND;
+    for (k = 0; k < PEPFAP_NUM_EXPRESSIONS; k++) {
+        size_t i = 0;
+        while (i < t.n && SCRIPT_CHAR(name + i) != '\0' && SCRIPT_CHAR(name + i) == lower(t.s[i]))
+            i++;
+        if (i == t.n && SCRIPT_CHAR(name + i) == '\0') {
+            *id = (pepfap_expr_id_t)k;
+            return PEPFAP_OK;
+        }
+        while (SCRIPT_CHAR(name) != '\0')
+            name++;
+        name++;
+    }
+    return PEPFAP_ERR_NOT_FOUND;
 }
 
 /* "X.Y[l|r]=value": sets the PEP in the target. Returns PEPFAP_ERR_NOT_FOUND if the token is not
  * an assignment at all (so the caller reports a syntax error). */
 static pepfap_err_t parse_assignment(token_t t, script_step_t *step)
 {
-    /* The 12 PEP labels in pepfap_pep_id_t order. */
-    static const char labels[PEPFAP_NUM_PEPS][3] = {{'1', '.', '1'}, {'1', '.', '2'}, {'1', '.', '3'},
-                                                    {'2', '.', '1'}, {'2', '.', '2'}, {'2', '.', '3'},
-                                                    {'3', '.', '1'}, {'3', '.', '2'}, {'3', '.', '3'},
-                                                    {'3', '.', '4'}, {'4', '.', '1'}, {'4', '.', '2'}};
     size_t eq = 0, id;
     char side = 0;
     pepfap_q14_t v;
@@ -209,10 +232,16 @@ static pepfap_err_t parse_assignment(token_t t, script_step_t *step)
         side = t.s[3];
     else if (eq != 3)
         return PEPFAP_ERR_SYNTAX;
-    for (id = 0; id < PEPFAP_NUM_PEPS; id++)
-        if (memcmp(t.s, labels[id], 3) == 0)
-            break;
-    if (id == PEPFAP_NUM_PEPS || (side && id >= PEPFAP_NUM_SIDED_PEPS))
+    /* "R.K": region R 1..4 with 3, 3, 4, 2 PEPs; ids count on in pepfap_pep_id_t order. */
+    {
+        unsigned region = (unsigned)(t.s[0] - '0'), k = (unsigned)(t.s[2] - '0');
+        unsigned first = region == 1 ? 0u : region == 2 ? 3u : region == 3 ? 6u : 10u;
+        unsigned count = region == 3 ? 4u : region == 4 ? 2u : 3u;
+        if (t.s[0] < '1' || t.s[0] > '4' || t.s[1] != '.' || t.s[2] < '1' || k > count)
+            return PEPFAP_ERR_SYNTAX;
+        id = first + k - 1u;
+    }
+    if (side && id >= PEPFAP_NUM_SIDED_PEPS)
         return PEPFAP_ERR_SYNTAX;
     r = parse_value(t.s + eq + 1, t.n - eq - 1, &v);
     if (r != PEPFAP_OK)
@@ -233,9 +262,9 @@ static pepfap_err_t parse_target(const char **p, token_t word, script_step_t *st
     pepfap_err_t r;
     const char *save;
     token_t t;
-    if (token_is(word, "neutral") || token_is(word, "pep"))
+    if (token_is(word, KW("neutral")) || token_is(word, KW("pep")))
         return PEPFAP_OK; /* the target is already all zero: the neutral face */
-    if (token_is(word, "expr")) {
+    if (token_is(word, KW("expr"))) {
         r = parse_expression(next_token(p), &a);
         if (r != PEPFAP_OK)
             return r;
@@ -251,7 +280,7 @@ static pepfap_err_t parse_target(const char **p, token_t word, script_step_t *st
             return PEPFAP_ERR_ARG;
         return pepfap_expression_pep(a, intensity, &step->target) < 0 ? PEPFAP_ERR_ARG : PEPFAP_OK;
     }
-    if (token_is(word, "blend")) {
+    if (token_is(word, KW("blend"))) {
         r = parse_expression(next_token(p), &a);
         if (r == PEPFAP_OK)
             r = parse_expression(next_token(p), &b);
@@ -289,14 +318,14 @@ pepfap_err_t script_parse_line(const char *line, script_step_t *step)
     word = next_token(&p);
     if (word.n == 0)
         return PEPFAP_OK; /* SCRIPT_NONE */
-    if (token_is(word, "loop")) {
+    if (token_is(word, KW("loop"))) {
         step->kind = SCRIPT_LOOP;
-    } else if (token_is(word, "hold")) {
+    } else if (token_is(word, KW("hold"))) {
         step->kind = SCRIPT_HOLD;
         r = parse_seconds(next_token(&p), &step->hold_ms);
         if (r != PEPFAP_OK)
             return r;
-    } else if (token_is(word, "blink")) {
+    } else if (token_is(word, KW("blink"))) {
         const char *save = p;
         step->kind = SCRIPT_BLINK;
         step->in_ms = SCRIPT_DEFAULT_BLINK_MS;
@@ -318,20 +347,20 @@ pepfap_err_t script_parse_line(const char *line, script_step_t *step)
         for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++)
             step->target.right[i] = step->target.value[i];
         for (t = next_token(&p); t.n > 0; t = next_token(&p)) {
-            if (token_is(t, "in"))
+            if (token_is(t, KW("in")))
                 r = parse_seconds(next_token(&p), &step->in_ms);
-            else if (token_is(t, "hold"))
+            else if (token_is(t, KW("hold")))
                 r = parse_seconds(next_token(&p), &step->hold_ms);
-            else if (token_is(t, "ease")) {
+            else if (token_is(t, KW("ease"))) {
                 token_t e = next_token(&p);
                 r = PEPFAP_OK;
-                if (token_is(e, "linear"))
+                if (token_is(e, KW("linear")))
                     step->ease = SCRIPT_EASE_LINEAR;
-                else if (token_is(e, "in"))
+                else if (token_is(e, KW("in")))
                     step->ease = SCRIPT_EASE_IN;
-                else if (token_is(e, "out"))
+                else if (token_is(e, KW("out")))
                     step->ease = SCRIPT_EASE_OUT;
-                else if (token_is(e, "inout"))
+                else if (token_is(e, KW("inout")))
                     step->ease = SCRIPT_EASE_INOUT;
                 else
                     r = PEPFAP_ERR_SYNTAX;

@@ -4,6 +4,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -47,6 +48,10 @@ static void pep_assignments_and_options(void **state)
     assert_int_equal(st.ease, SCRIPT_EASE_INOUT);
     /* Values: 0.78 -> 12779.52 -> 12780; 1 -> 16384; 5 decimals: 0.33333 -> 0.3333 -> 5460.8 -> 5461;
      * +.5 -> 8192; the last assignment of a PEP wins. */
+    st = parse_ok("pep 3.4=0.25 2.3=-0.25 1.3=1");
+    assert_int_equal(st.target.value[PEPFAP_PEP_3_4], 4096);
+    assert_int_equal(st.target.value[PEPFAP_PEP_2_3], -4096);
+    assert_int_equal(st.target.value[PEPFAP_PEP_1_3], 16384);
     st = parse_ok("pep 1.1=0.78 4.1=1 1.2=0.33333 3.1=+.5 4.2=1 4.2=-1  # trailing comment");
     assert_int_equal(st.target.value[PEPFAP_PEP_1_1], 12780);
     assert_int_equal(st.target.value[PEPFAP_PEP_4_1], 16384);
@@ -106,6 +111,25 @@ static void expressions_call_the_presets(void **state)
     assert_memory_equal(st.target.value, want.value, sizeof want.value);
 }
 
+/* script.c keeps its own flash copy of the names: it must agree with the library's. */
+static void expression_names_agree_with_the_library(void **state)
+{
+    unsigned id;
+    (void)state;
+    for (id = 0; id < PEPFAP_NUM_EXPRESSIONS; id++) {
+        char line[64];
+        script_step_t st;
+        pepfap_pep_frame_t want;
+        snprintf(line, sizeof line, "expr %s 0.5", pepfap_expression_name((pepfap_expr_id_t)id));
+        st = parse_ok(line);
+        assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)id, 8192, &want), PEPFAP_OK);
+        assert_memory_equal(st.target.value, want.value, sizeof want.value);
+    }
+    assert_int_equal(script_parse_line("expr jo", &(script_step_t){0}), PEPFAP_ERR_NOT_FOUND);
+    assert_int_equal(script_parse_line("expr joyful", &(script_step_t){0}), PEPFAP_ERR_NOT_FOUND);
+    assert_int_equal(parse_ok("expr ANXIETY").kind, SCRIPT_MOVE);
+}
+
 static void other_commands(void **state)
 {
     script_step_t st;
@@ -133,6 +157,10 @@ static void bad_lines_are_rejected(void **state)
     assert_int_equal(script_parse_line("pep 1.1=1.0001", &st), PEPFAP_ERR_ARG);
     assert_int_equal(script_parse_line("pep 1.1=abc", &st), PEPFAP_ERR_SYNTAX);
     assert_int_equal(script_parse_line("pep 5.1=0.5", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("pep 4.3=0.5", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("pep 3.5=0.5", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("pep 1.0=0.5", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("pep 1,1=0.5", &st), PEPFAP_ERR_SYNTAX);
     assert_int_equal(script_parse_line("pep 1.1=", &st), PEPFAP_ERR_SYNTAX);
     assert_int_equal(script_parse_line("pep 1.1=0.", &st), PEPFAP_ERR_SYNTAX);
     assert_int_equal(script_parse_line("neutral in", &st), PEPFAP_ERR_SYNTAX);
@@ -283,6 +311,7 @@ int main(void)
         cmocka_unit_test(pep_assignments_and_options),
         cmocka_unit_test(sided_assignments),
         cmocka_unit_test(expressions_call_the_presets),
+        cmocka_unit_test(expression_names_agree_with_the_library),
         cmocka_unit_test(other_commands),
         cmocka_unit_test(bad_lines_are_rejected),
         cmocka_unit_test(ease_curves),

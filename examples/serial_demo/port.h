@@ -1,0 +1,63 @@
+/*
+ * The serial demo's port interface: what one target (POSIX host, ATmega328P, Cortex-M) provides
+ * to the frame loop in demo.c, and the loop's entry point. Each port_*.c has main(), sets up its
+ * UART and timer, fills a demo_port_t and calls demo_run().
+ */
+#ifndef SERIAL_DEMO_PORT_H
+#define SERIAL_DEMO_PORT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pepfap.h"
+
+/* Bytes of the encoder output buffer: one frame. A target with little RAM can lower it (the
+ * ATmega328P build uses 128: an intra frame of the 40 PEP-driven FAPs takes about 75 bytes with
+ * its start code and integrity field). */
+#ifndef DEMO_OUT_BYTES
+#define DEMO_OUT_BYTES PEPFAP_FBA_END_BYTES_MAX
+#endif
+
+typedef struct {
+    void *ctx;
+    /* Sends len bytes (blocking until they are queued or sent). 0, or -1 to stop the demo. */
+    int (*write)(void *ctx, const uint8_t *data, size_t len);
+    /* Returns at the start of the next frame period (1 / fps after the previous one). */
+    void (*wait_frame)(void *ctx);
+    /* Optional (NULL): called after each write, with the FAP frame given to the encoder (NULL
+     * for the end of the stream) and the bytes sent (the host uses it for --dump). */
+    void (*sent)(void *ctx, const pepfap_fap_frame_t *frame, const uint8_t *data, size_t len);
+} demo_port_t;
+
+typedef struct {
+    const char *script;           /* NULL: the built-in script (script.c) */
+    uint32_t max_frames;          /* 0: until the script ends */
+    uint8_t loop;                 /* 1: start the script again at its end (firmware forever) */
+    pepfap_fba_config_t enc;      /* frame_rate paces the loop */
+    uint16_t *enc_work;           /* INTER profile workspace, NULL for INTRA_ONLY */
+    size_t enc_work_words;
+} demo_config_t;
+
+/* Intra-only, start codes and integrity on, 25 fps, fap_quant 1, the built-in script once. */
+void demo_config_default(demo_config_t *cfg);
+
+/* What went wrong, for a port to report. */
+typedef struct {
+    pepfap_err_t err;  /* PEPFAP_OK, or the error that stopped the loop */
+    uint8_t where;     /* DEMO_AT_* */
+    uint16_t line;     /* script line, for DEMO_AT_SCRIPT */
+    uint32_t frames;   /* frames sent */
+    uint32_t bytes;    /* bytes sent */
+} demo_result_t;
+
+#define DEMO_AT_NONE 0
+#define DEMO_AT_SCRIPT 1
+#define DEMO_AT_PEP 2
+#define DEMO_AT_ENCODER 3
+#define DEMO_AT_PORT 4
+
+/* The frame loop: script -> PEP frame -> pep_to_fap() -> encoder -> port. Ends the stream with
+ * the end code. Returns PEPFAP_OK or the error that stopped it (details in *result). */
+pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_result_t *result);
+
+#endif /* SERIAL_DEMO_PORT_H */

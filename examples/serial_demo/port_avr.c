@@ -1,0 +1,150 @@
+/* ATmega328P port of the serial demo: USART0 at DEMO_BAUD (8N1, polled), Timer1 in CTC mode
+ * paces the frames. F_CPU 16 MHz (Arduino Uno / Nano). The stream is intra-only: no inter model
+ * tables fit in 2 KB of RAM.
+ *
+ * Build flags: -DDEMO_LOOP=0 plays the script once and then sleeps (simavr stops there);
+ * -DDEMO_FAST skips the pacing; -DDEMO_FRAMES=N stops after N frames; -DDEMO_SIMAVR tags the ELF for simavr and prints the stack
+ * high-water mark after the stream ("\nSTACK n\n"). */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+
+#include "port.h"
+
+#ifndef F_CPU
+#define F_CPU 16000000UL
+#endif
+#ifndef DEMO_BAUD
+#define DEMO_BAUD 115200UL
+#endif
+#ifndef DEMO_LOOP
+#define DEMO_LOOP 1
+#endif
+#ifndef DEMO_FRAMES
+#define DEMO_FRAMES 0 /* 0: the whole script */
+#endif
+
+/* 115200 baud from 16 MHz: U2X0 on, UBRR0 = 16: 16e6 / (8 * 17) = 117647 baud, +2.1 %, inside
+ * the tolerance of a UART receiver (about +-4 % for 8N1); the host side runs at 115200. */
+#define BAUD DEMO_BAUD
+#define BAUD_TOL 3
+#include <util/setbaud.h>
+
+#ifdef DEMO_SIMAVR
+#include <avr/avr_mcu_section.h>
+AVR_MCU(F_CPU, "atmega328p");
+#endif
+
+static void uart_init(void)
+{
+    UBRR0H = UBRRH_VALUE;
+    UBRR0L = UBRRL_VALUE;
+#if USE_2X
+    UCSR0A = _BV(U2X0);
+#else
+    UCSR0A = 0;
+#endif
+    UCSR0C = _BV(UCSZ01) | _BV(UCSZ00); /* 8 data bits, no parity, 1 stop bit */
+    UCSR0B = _BV(TXEN0);
+}
+
+static int uart_write(void *ctx, const uint8_t *data, size_t len)
+{
+    (void)ctx;
+    while (len--) {
+        loop_until_bit_is_set(UCSR0A, UDRE0);
+        UCSR0A |= _BV(TXC0); /* writing 1 clears it: set again once this byte has left */
+        UDR0 = *data++;
+    }
+    return 0;
+}
+
+/* Timer1, prescaler 256: 62500 ticks per second; CTC at OCR1A = 62500 / fps - 1. */
+static void timer_init(uint8_t fps)
+{
+    TCCR1A = 0;
+    TCCR1B = 0;
+    TCNT1 = 0;
+    OCR1A = (uint16_t)(62500u / fps - 1u);
+    TIFR1 = _BV(OCF1A);
+    TCCR1B = _BV(WGM12) | _BV(CS12);
+}
+
+/* ctx: a uint8_t, 0 until the first frame (which goes out at once). */
+static void timer_wait_frame(void *ctx)
+{
+#ifndef DEMO_FAST
+    uint8_t *started = ctx;
+    if (!*started) {
+        *started = 1;
+        TCNT1 = 0;
+        TIFR1 = _BV(OCF1A);
+        return;
+    }
+    loop_until_bit_is_set(TIFR1, OCF1A);
+    TIFR1 = _BV(OCF1A);
+#else
+    (void)ctx;
+#endif
+}
+
+#ifdef DEMO_SIMAVR
+/* Stack high-water mark: paint the free RAM before main, find the untouched part after. */
+extern uint8_t __heap_start;
+#define STACK_PAINT 0xA5u
+static void paint_stack(void) __attribute__((naked, used, section(".init3")));
+static void paint_stack(void)
+{
+    uint8_t *p = &__heap_start;
+    while (p < (uint8_t *)SP - 4)
+        *p++ = STACK_PAINT;
+}
+
+static void report_stack(void)
+{
+    const uint8_t *p = &__heap_start;
+    uint16_t used, v;
+    char text[16];
+    uint8_t i = 0, k;
+    while (*p == STACK_PAINT && p < (const uint8_t *)RAMEND)
+        p++;
+    used = (uint16_t)(RAMEND - (uint16_t)p + 1u);
+    text[i++] = '\n';
+    text[i++] = 'S'; text[i++] = 'T'; text[i++] = 'A'; text[i++] = 'C'; text[i++] = 'K'; text[i++] = ' ';
+    for (v = 10000; v > 0; v /= 10)
+        if (used >= v || v == 1) {
+            k = (uint8_t)((used / v) % 10u);
+            text[i++] = (char)('0' + k);
+        }
+    text[i++] = '\n';
+    uart_write(NULL, (const uint8_t *)text, i);
+}
+#endif
+
+int main(void)
+{
+    demo_config_t cfg;
+    demo_port_t port;
+    demo_result_t res;
+    uint8_t started = 0;
+
+    demo_config_default(&cfg); /* intra-only, start codes + CRC-16, 25 fps */
+    cfg.loop = DEMO_LOOP;
+    cfg.max_frames = DEMO_FRAMES;
+    uart_init();
+    timer_init(cfg.enc.frame_rate);
+    port.ctx = &started;
+    port.write = uart_write;
+    port.wait_frame = timer_wait_frame;
+    port.sent = NULL;
+    (void)demo_run(&cfg, &port, &res);
+#ifdef DEMO_SIMAVR
+    report_stack();
+#endif
+    loop_until_bit_is_set(UCSR0A, TXC0); /* the last stop bit is out */
+    cli();
+    sleep_enable();
+    sleep_cpu();
+    for (;;)
+        ;
+}

@@ -1,0 +1,151 @@
+/* Cortex-M4 port of the serial demo for the Arm MPS2+ AN386 board (and qemu-system-arm -M
+ * mps2-an386): CMSDK APB UART0 at DEMO_BAUD (8N1, polled), SysTick at 1 kHz paces the frames.
+ * The system clock is 25 MHz. Startup code and vector table are here too (no vendor files).
+ *
+ * Build flags: -DDEMO_LOOP=0 plays the script once, then stops (under qemu with -semihosting
+ * it exits); -DDEMO_FAST skips the pacing; -DDEMO_INTER uses the inter profile (the workspace
+ * is a static array). */
+#include <stdint.h>
+#include <string.h>
+
+#include "port.h"
+
+#ifndef DEMO_BAUD
+#define DEMO_BAUD 115200u
+#endif
+#ifndef DEMO_LOOP
+#define DEMO_LOOP 1
+#endif
+#define SYSCLK_HZ 25000000u
+
+/* CMSDK APB UART (Arm DDI 0479): DATA, STATE (bit 0: TX buffer full), CTRL (bit 0: TX enable),
+ * BAUDDIV (>= 16). */
+typedef struct {
+    volatile uint32_t data, state, ctrl, intstatus, bauddiv;
+} cmsdk_uart_t;
+#define UART0 ((cmsdk_uart_t *)0x40004000u)
+
+/* SysTick (Armv7-M ARM B3.3). */
+#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
+#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
+#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
+#define SYST_CSR_ENABLE 0x1u
+#define SYST_CSR_CLKSOURCE 0x4u
+#define SYST_CSR_COUNTFLAG 0x10000u
+
+static int uart_write(void *ctx, const uint8_t *data, size_t len)
+{
+    (void)ctx;
+    while (len--) {
+        while (UART0->state & 1u)
+            ;
+        UART0->data = *data++;
+    }
+    return 0;
+}
+
+typedef struct {
+    uint32_t ms_per_frame_x1000; /* frame period in microseconds */
+    uint32_t elapsed_us;         /* time since the last frame went out */
+    uint8_t started;
+} pacer_t;
+
+/* SysTick wraps once per millisecond; a frame period is counted in whole wraps of 1000 us. */
+static void systick_wait_frame(void *ctx)
+{
+#ifndef DEMO_FAST
+    pacer_t *p = ctx;
+    if (!p->started) {
+        p->started = 1;
+        SYST_CVR = 0;
+        (void)SYST_CSR; /* reading clears COUNTFLAG */
+        return;
+    }
+    while (p->elapsed_us < p->ms_per_frame_x1000) {
+        while (!(SYST_CSR & SYST_CSR_COUNTFLAG))
+            ;
+        p->elapsed_us += 1000u;
+    }
+    p->elapsed_us -= p->ms_per_frame_x1000;
+#else
+    (void)ctx;
+#endif
+}
+
+/* Semihosting SYS_EXIT (ADP_Stopped_ApplicationExit): qemu -semihosting ends the run. */
+static void semihosting_exit(void)
+{
+    register uint32_t op __asm__("r0") = 0x18u;
+    register uint32_t arg __asm__("r1") = 0x20026u;
+    __asm__ volatile("bkpt 0xab" : : "r"(op), "r"(arg) : "memory");
+}
+
+#ifdef DEMO_INTER
+static uint16_t enc_work[5120]; /* the 40 PEP FAPs need 4983 words (pepfap_fba_enc_work_words) */
+#endif
+
+int main(void)
+{
+    demo_config_t cfg;
+    demo_port_t port;
+    demo_result_t res;
+    pacer_t pacer;
+
+    demo_config_default(&cfg);
+    cfg.loop = DEMO_LOOP;
+#ifdef DEMO_INTER
+    cfg.enc.profile = PEPFAP_FBA_INTER;
+    cfg.enc_work = enc_work;
+    cfg.enc_work_words = sizeof enc_work / sizeof enc_work[0];
+#endif
+    UART0->bauddiv = SYSCLK_HZ / DEMO_BAUD;
+    UART0->ctrl = 1u;
+    SYST_RVR = SYSCLK_HZ / 1000u - 1u;
+    SYST_CVR = 0;
+    SYST_CSR = SYST_CSR_ENABLE | SYST_CSR_CLKSOURCE;
+    memset(&pacer, 0, sizeof pacer);
+    pacer.ms_per_frame_x1000 = 1000000u / cfg.enc.frame_rate;
+    port.ctx = &pacer;
+    port.write = uart_write;
+    port.wait_frame = systick_wait_frame;
+    port.sent = NULL;
+    (void)demo_run(&cfg, &port, &res);
+    semihosting_exit();
+    for (;;)
+        ;
+}
+
+/* ---- startup ------------------------------------------------------------------------------- */
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+
+void Reset_Handler(void);
+void Default_Handler(void);
+
+void Reset_Handler(void)
+{
+    uint32_t *src = &_sidata, *dst = &_sdata;
+    while (dst < &_edata)
+        *dst++ = *src++;
+    for (dst = &_sbss; dst < &_ebss;)
+        *dst++ = 0;
+#if defined(__ARM_FP)
+    /* Enable the FPU (CPACR CP10/CP11): the compiler may use it for memcpy and friends. */
+    *(volatile uint32_t *)0xE000ED88u |= 0xFu << 20;
+#endif
+    (void)main();
+    for (;;)
+        ;
+}
+
+void Default_Handler(void)
+{
+    for (;;)
+        ;
+}
+
+typedef void (*vector_t)(void);
+__attribute__((section(".isr_vector"), used)) static const vector_t vectors[16] = {
+    (vector_t)(uintptr_t)&_estack, Reset_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, 0, 0, 0, 0, Default_Handler,
+    Default_Handler, 0, Default_Handler, Default_Handler,
+};

@@ -1,0 +1,313 @@
+/* Host port of the serial demo: a tty (termios raw 8N1 at --baud) or stdout, paced with
+ * clock_nanosleep at the frame rate (--fast: no pacing, for tests). --dump writes the frames a
+ * receiver must reconstruct (the sender decodes its own bytes) as an ASCII .fap file. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "fapfile.h"
+#include "port.h"
+#include "tty.h"
+
+typedef struct {
+    int fd;
+    int fast;
+    struct timespec next; /* start of the next frame period */
+    long period_ns;
+    int started;
+    /* --dump */
+    pepfap_fba_dec_t dec;
+    uint8_t dec_buf[1024];
+    uint16_t *models;
+    pepfap_fap_frame_t *frames;
+    size_t count, cap;
+    unsigned dec_errors;
+} host_port_t;
+
+static int host_write(void *ctx, const uint8_t *data, size_t len)
+{
+    host_port_t *hp = ctx;
+    if (tty_write_all(hp->fd, data, len) != 0) {
+        fprintf(stderr, "serial_demo: write failed: %s\n", strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+static void host_wait_frame(void *ctx)
+{
+    host_port_t *hp = ctx;
+    if (hp->fast)
+        return;
+    if (!hp->started) {
+        clock_gettime(CLOCK_MONOTONIC, &hp->next);
+        hp->started = 1;
+    } else {
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &hp->next, NULL) == EINTR)
+            ;
+    }
+    hp->next.tv_nsec += hp->period_ns;
+    while (hp->next.tv_nsec >= 1000000000L) {
+        hp->next.tv_nsec -= 1000000000L;
+        hp->next.tv_sec++;
+    }
+}
+
+static void dump_collect(host_port_t *hp)
+{
+    pepfap_fap_frame_t f;
+    pepfap_err_t r;
+    while ((r = pepfap_fba_dec_poll(&hp->dec, &f, NULL)) != PEPFAP_NEED_INPUT) {
+        if (r == PEPFAP_FRAME) {
+            if (hp->count == hp->cap) {
+                size_t cap = hp->cap ? 2 * hp->cap : 512;
+                pepfap_fap_frame_t *p = realloc(hp->frames, cap * sizeof *p);
+                if (!p) {
+                    fprintf(stderr, "serial_demo: out of memory\n");
+                    exit(1);
+                }
+                hp->frames = p;
+                hp->cap = cap;
+            }
+            hp->frames[hp->count++] = f;
+        } else if (r < 0)
+            hp->dec_errors++;
+        else if (r == PEPFAP_END && hp->dec.finished)
+            break;
+    }
+}
+
+static void dump_feed(host_port_t *hp, const uint8_t *data, size_t len)
+{
+    size_t off = 0;
+    while (off < len) {
+        size_t used = 0;
+        if (pepfap_fba_dec_feed(&hp->dec, data + off, len - off, &used) < 0)
+            break;
+        off += used;
+        dump_collect(hp);
+    }
+}
+
+static void host_sent(void *ctx, const pepfap_fap_frame_t *frame, const uint8_t *data, size_t len)
+{
+    (void)frame;
+    dump_feed(ctx, data, len);
+}
+
+static void usage(FILE *out)
+{
+    fputs("usage: serial_demo [DEVICE|-] [--baud B] [--script FILE] [--fps N] [--frames N] [--loop]\n"
+          "                   [--fast] [--inter] [--intra-period N] [--quant Q] [--no-integrity]\n"
+          "                   [--no-start-codes] [--dump FILE.fap]\n"
+          "Plays an expression script (built-in default: about 11 s) as an MPEG-4 FBA FAP stream\n"
+          "on a serial device (raw 8N1, default 115200 baud) or stdout ('-', the default).\n",
+          out);
+}
+
+static int usage_error(const char *msg, const char *arg)
+{
+    fprintf(stderr, "serial_demo: %s%s%s\n", msg, arg ? ": " : "", arg ? arg : "");
+    return 2;
+}
+
+static char *read_file(const char *path)
+{
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    char *buf = NULL;
+    size_t n = 0, cap = 0;
+    int c;
+    if (!f)
+        return NULL;
+    while ((c = getc(f)) != EOF) {
+        if (n + 2 > cap) {
+            char *p = realloc(buf, cap = cap ? 2 * cap : 4096);
+            if (!p) {
+                free(buf);
+                return NULL;
+            }
+            buf = p;
+        }
+        buf[n++] = (char)c;
+    }
+    if (!buf && !(buf = malloc(1)))
+        return NULL;
+    buf[n] = '\0';
+    if (f != stdin)
+        fclose(f);
+    return buf;
+}
+
+static int parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *v)
+{
+    char *end;
+    if (!s || !*s)
+        return 0;
+    errno = 0;
+    *v = strtoul(s, &end, 10);
+    return !errno && !*end && *v >= lo && *v <= hi;
+}
+
+int main(int argc, char **argv)
+{
+    static host_port_t hp;
+    demo_config_t cfg;
+    demo_port_t port;
+    demo_result_t res;
+    const char *device = "-", *script_path = NULL, *dump_path = NULL;
+    char *script = NULL, err[256];
+    unsigned long baud = 115200, v;
+    int i, have_device = 0;
+    pepfap_err_t r;
+
+    demo_config_default(&cfg);
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        } else if (strcmp(a, "--baud") == 0) {
+            if (!(baud = tty_parse_baud(next)))
+                return usage_error("--baud needs a supported rate", next);
+            i++;
+        } else if (strcmp(a, "--script") == 0) {
+            if (!next)
+                return usage_error("--script needs a file", NULL);
+            script_path = argv[++i];
+        } else if (strcmp(a, "--fps") == 0) {
+            if (!parse_uint(next, 1, 255, &v))
+                return usage_error("--fps needs 1..255", next);
+            cfg.enc.frame_rate = (uint8_t)v;
+            i++;
+        } else if (strcmp(a, "--frames") == 0) {
+            if (!parse_uint(next, 1, 100000000, &v))
+                return usage_error("--frames needs a positive count", next);
+            cfg.max_frames = (uint32_t)v;
+            i++;
+        } else if (strcmp(a, "--intra-period") == 0) {
+            if (!parse_uint(next, 0, 65535, &v))
+                return usage_error("--intra-period needs 0..65535", next);
+            cfg.enc.intra_period = (uint16_t)v;
+            i++;
+        } else if (strcmp(a, "--quant") == 0) {
+            if (!parse_uint(next, 0, 31, &v))
+                return usage_error("--quant needs 0..31", next);
+            cfg.enc.fap_quant = (uint8_t)v;
+            i++;
+        } else if (strcmp(a, "--dump") == 0) {
+            if (!next)
+                return usage_error("--dump needs a file", NULL);
+            dump_path = argv[++i];
+        } else if (strcmp(a, "--loop") == 0)
+            cfg.loop = 1;
+        else if (strcmp(a, "--fast") == 0)
+            hp.fast = 1;
+        else if (strcmp(a, "--inter") == 0)
+            cfg.enc.profile = PEPFAP_FBA_INTER;
+        else if (strcmp(a, "--no-integrity") == 0)
+            cfg.enc.flags &= (uint8_t)~PEPFAP_FBA_INTEGRITY;
+        else if (strcmp(a, "--no-start-codes") == 0)
+            cfg.enc.flags &= (uint8_t) ~(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY);
+        else if (a[0] == '-' && a[1] != '\0')
+            return usage_error("unknown option", a);
+        else if (have_device)
+            return usage_error("more than one device", a);
+        else {
+            device = a;
+            have_device = 1;
+        }
+    }
+    if (script_path) {
+        script = read_file(script_path);
+        if (!script) {
+            fprintf(stderr, "serial_demo: cannot read %s: %s\n", script_path, strerror(errno));
+            return 1;
+        }
+        cfg.script = script;
+    }
+    if (cfg.enc.profile == PEPFAP_FBA_INTER) {
+        cfg.enc_work_words = pepfap_fba_enc_work_words(&cfg.enc, NULL);
+        cfg.enc_work = calloc(cfg.enc_work_words ? cfg.enc_work_words : 1, sizeof *cfg.enc_work);
+        if (!cfg.enc_work) {
+            fprintf(stderr, "serial_demo: out of memory\n");
+            return 1;
+        }
+    }
+    if (strcmp(device, "-") == 0) {
+        if (isatty(STDOUT_FILENO))
+            return usage_error("stdout is a terminal: give a serial device or redirect the output", NULL);
+        hp.fd = STDOUT_FILENO;
+    } else if ((hp.fd = tty_open(device, baud, 0, err, sizeof err)) < 0) {
+        fprintf(stderr, "serial_demo: %s\n", err);
+        return 1;
+    }
+    hp.period_ns = 1000000000L / cfg.enc.frame_rate;
+    port.ctx = &hp;
+    port.write = host_write;
+    port.wait_frame = host_wait_frame;
+    port.sent = NULL;
+    if (dump_path) {
+        pepfap_fba_dec_config_t dc;
+        memset(&dc, 0, sizeof dc);
+        dc.buf = hp.dec_buf;
+        dc.buf_size = sizeof hp.dec_buf;
+        if (cfg.enc.flags & PEPFAP_FBA_INTEGRITY)
+            dc.flags = PEPFAP_FBADEC_INTEGRITY;
+        dc.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
+        dc.model_mem = hp.models = calloc(dc.model_words, sizeof *hp.models);
+        if (!hp.models || pepfap_fba_dec_init(&hp.dec, &dc) < 0) {
+            fprintf(stderr, "serial_demo: cannot start the --dump decoder\n");
+            return 1;
+        }
+        port.sent = host_sent;
+    }
+
+    r = demo_run(&cfg, &port, &res);
+    if (r < 0) {
+        if (res.where == DEMO_AT_SCRIPT)
+            fprintf(stderr, "serial_demo: %s:%u: %s\n", script_path ? script_path : "<built-in>",
+                    (unsigned)res.line, pepfap_strerror(r));
+        else if (res.where != DEMO_AT_PORT)
+            fprintf(stderr, "serial_demo: frame %lu: %s\n", (unsigned long)res.frames, pepfap_strerror(r));
+        return 1;
+    }
+    if (dump_path) {
+        FILE *out;
+        pepfap_fba_dec_finish(&hp.dec);
+        dump_collect(&hp);
+        out = strcmp(dump_path, "-") == 0 ? stdout : fopen(dump_path, "w");
+        if (!out || fapfile_write_header(out, "serial_demo", cfg.enc.frame_rate, hp.count) != 0) {
+            fprintf(stderr, "serial_demo: cannot write %s\n", dump_path);
+            return 1;
+        }
+        for (v = 0; v < hp.count; v++)
+            if (fapfile_write_frame(out, v, &hp.frames[v]) != 0) {
+                fprintf(stderr, "serial_demo: cannot write %s\n", dump_path);
+                return 1;
+            }
+        if (out != stdout && fclose(out) != 0) {
+            fprintf(stderr, "serial_demo: cannot write %s\n", dump_path);
+            return 1;
+        }
+        if (hp.count != res.frames || hp.dec_errors)
+            fprintf(stderr, "serial_demo: warning: the dump decoder got %zu of %lu frames (%u errors)\n",
+                    hp.count, (unsigned long)res.frames, hp.dec_errors);
+    }
+    fprintf(stderr, "serial_demo: sent %lu frames, %lu bytes (%s, %u fps, %s)\n",
+            (unsigned long)res.frames, (unsigned long)res.bytes,
+            cfg.enc.profile == PEPFAP_FBA_INTER ? "inter" : "intra-only", (unsigned)cfg.enc.frame_rate,
+            cfg.enc.flags & PEPFAP_FBA_INTEGRITY ? "CRC-16" : "no integrity field");
+    if (hp.fd != STDOUT_FILENO) {
+        tcdrain(hp.fd);
+        close(hp.fd);
+    }
+    free(script);
+    free(cfg.enc_work);
+    free(hp.models);
+    free(hp.frames);
+    return 0;
+}

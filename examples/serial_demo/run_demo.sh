@@ -1,0 +1,47 @@
+#!/bin/sh
+# `make demo`: the serial demo end to end.
+#   run_demo.sh BUILD_DIR BAUD FAST DEVICE LISTEN_DEVICE
+# Without DEVICE: a pty pair joined by build/e2e/ptylink, paced at BAUD; the sender plays the
+# built-in script on one end, `pepfap listen` decodes it on the other and writes build/demo.fap.
+# With DEVICE: the sender writes to DEVICE and the listener reads LISTEN_DEVICE (default: the
+# same device, for a loopback plug or a TX-RX jumper on a USB-serial adapter).
+set -eu
+B=$1
+BAUD=$2
+FAST=$3
+DEVICE=${4:-}
+LISTEN_DEVICE=${5:-$DEVICE}
+OUT=$B/demo.fap
+LINK=
+LISTEN=
+cleanup() {
+    [ -n "$LISTEN" ] && kill "$LISTEN" 2>/dev/null || true
+    [ -n "$LINK" ] && kill "$LINK" 2>/dev/null || true
+}
+trap cleanup EXIT INT TERM
+SPEED=
+[ -n "$FAST" ] && SPEED=--fast
+
+if [ -z "$DEVICE" ]; then
+    mkdir -p "$B/demo"
+    "$B/e2e/ptylink" "$B/demo/ttyA" "$B/demo/ttyB" --baud "$BAUD" > "$B/demo/link.out" 2> "$B/demo/link.err" &
+    LINK=$!
+    i=0
+    while ! grep -q ready "$B/demo/link.out" 2>/dev/null; do
+        i=$((i + 1))
+        [ $i -gt 100 ] && { echo "make demo: the pty pair did not come up" >&2; exit 1; }
+        sleep 0.05
+    done
+    DEVICE=$B/demo/ttyA
+    LISTEN_DEVICE=$B/demo/ttyB
+    echo "make demo: pty pair $DEVICE -> $LISTEN_DEVICE at $BAUD baud (8N1, raw)"
+else
+    echo "make demo: sending on $DEVICE, listening on $LISTEN_DEVICE at $BAUD baud"
+fi
+timeout 120 "$B/pepfap" listen "$LISTEN_DEVICE" --baud "$BAUD" --timeout 2 -o "$OUT" &
+LISTEN=$!
+sleep 0.2
+"$B/serial_demo" "$DEVICE" --baud "$BAUD" $SPEED
+wait "$LISTEN"
+LISTEN=
+echo "make demo: wrote $OUT (ASCII .fap, plays in Xface and Greta)"

@@ -1,0 +1,129 @@
+#!/bin/sh
+# End-to-end tests of the serial demo (issue 4), run by `make test-e2e`:
+#  1. pty pair at 115200 baud, clean: the demo sends the built-in script, is restarted and sends
+#     again; `pepfap listen` must receive every frame equal to the sender's --dump, nothing dropped.
+#  2. the same link with faults injected by the relay (bit flips, drops, duplicates, cuts), for
+#     the intra-only and the inter profile: no received frame may differ from a sent one, no
+#     value out of range, no servo step above its slew limit, the gaps bounded by the intra
+#     period, the faults counted in the listener's status.
+#  3. offline fault measurement (faultsim --check): per fault, resync within one intra period,
+#     no corrupted frame passed on with the CRC-16; without it, the figures are reported.
+# Every step is bounded by `timeout`; the whole script takes about 20 s.
+set -eu
+B=${1:-build}
+E=$B/e2e
+W=$E/work
+rm -rf "$W"
+mkdir -p "$W"
+LINK=
+LISTEN=
+
+fail() {
+    echo "test-e2e: FAIL: $*" >&2
+    [ -n "$LINK" ] && kill "$LINK" 2>/dev/null || true
+    [ -n "$LISTEN" ] && kill "$LISTEN" 2>/dev/null || true
+    for f in "$W"/*.err; do [ -f "$f" ] && sed "s|^|  $(basename "$f"): |" "$f" >&2; done
+    exit 1
+}
+
+start_link() {
+    : > "$W/link.out"
+    "$E/ptylink" "$W/ttyA" "$W/ttyB" "$@" > "$W/link.out" 2> "$W/link.err" &
+    LINK=$!
+    i=0
+    while ! grep -q ready "$W/link.out"; do
+        i=$((i + 1))
+        [ $i -gt 100 ] && fail "ptylink did not start"
+        sleep 0.05
+    done
+}
+
+stop_link() {
+    kill "$LINK"
+    wait "$LINK" || true
+    LINK=
+}
+
+# start_listen OUT.fap: listens on ttyB until the line has been idle for 2 s.
+start_listen() {
+    timeout 60 "$B/pepfap" listen "$W/ttyB" --baud 115200 --timeout 2 -o "$1" 2> "$W/listen.err" &
+    LISTEN=$!
+}
+
+wait_listen() {
+    wait "$LISTEN" || fail "pepfap listen failed"
+    LISTEN=
+    grep '^pepfap listen: frames' "$W/listen.err" | sed 's/^/  /'
+}
+
+# field NAME: the number after NAME in the listener's summary.
+field() {
+    sed -n "s/^pepfap listen: frames.* $1 \([0-9]*\).*/\1/p" "$W/listen.err"
+}
+
+send() {
+    timeout 60 "$B/serial_demo" "$W/ttyA" --baud 115200 --fast "$@" 2> "$W/send.err" || fail "serial_demo $*"
+}
+
+echo "== e2e 1: pty pair at 115200 baud, clean line, sender restarted"
+start_link --baud 115200
+start_listen "$W/got1.fap"
+send --dump "$W/sent1a.fap"
+send --frames 60 --dump "$W/sent1b.fap"
+wait_listen
+stop_link
+"$E/fapcheck" "$W/got1.fap" "$W/sent1a.fap" "$W/sent1b.fap" --expect-all || fail "clean link: frames differ"
+[ "$(field errors)" = 0 ] || fail "clean link: the listener counted errors"
+[ "$(field end_codes)" = 2 ] || fail "clean link: expected 2 end codes (one per sender run)"
+
+echo "== e2e 2: faults on the line, intra-only (every frame intra)"
+start_link --baud 115200 --flip 1e-4 --drop 5e-5 --dup 5e-5 --cut 3e-5:30 --seed 11 --clean 1500
+start_listen "$W/got2.fap"
+send --dump "$W/sent2.fap"
+wait_listen
+stop_link
+sed 's/^/  /' "$W/link.err"
+"$E/fapcheck" "$W/got2.fap" "$W/sent2.fap" --max-gap 6 || fail "intra-only with faults"
+[ "$(field errors)" -ge 1 ] || fail "faults were injected but the listener counted no error"
+[ "$(field resyncs)" -ge 1 ] || fail "faults were injected but the listener counted no resync"
+
+echo "== e2e 3: faults on the line, inter profile, intra every 25 frames"
+start_link --baud 115200 --flip 2e-5 --drop 1e-5 --dup 1e-5 --seed 5 --clean 1500
+start_listen "$W/got3.fap"
+send --inter --intra-period 25 --dump "$W/sent3.fap"
+wait_listen
+stop_link
+sed 's/^/  /' "$W/link.err"
+"$E/fapcheck" "$W/got3.fap" "$W/sent3.fap" --max-gap 60 || fail "inter with faults"
+[ "$(field errors)" -ge 1 ] || fail "faults were injected but the listener counted no error"
+
+echo "== e2e 4: pepfap servo on the received file"
+"$B/pepfap" servo "$W/got1.fap" > "$W/servo.csv" || fail "pepfap servo"
+[ "$(wc -l < "$W/servo.csv")" -eq "$(($(sed -n '1s/.* //p' "$W/got1.fap") + 1))" ] || fail "servo: one line per frame"
+"$B/pepfap" servo "$W/got1.fap" --pca9685 > "$W/servo.pca" || fail "pepfap servo --pca9685"
+grep -q '^init FE 79' "$W/servo.pca" || fail "servo --pca9685: no PRESCALE write"
+
+# faultsim ARGS...: runs it, indents its report, fails the test if it fails.
+faultsim() {
+    timeout 60 "$E/faultsim" "$@" > "$W/faultsim.out" 2> "$W/faultsim.err" || {
+        cat "$W/faultsim.out" >&2
+        fail "faultsim $*"
+    }
+    sed 's/^/  /' "$W/faultsim.out"
+}
+
+echo "== e2e 5: fault measurement (faultsim), CRC-16 on: checked"
+for p in "--flip 1e-4" "--flip 1e-3" "--drop 1e-3 --dup 1e-3" "--cut 1e-4:40"; do
+    # shellcheck disable=SC2086
+    faultsim --check --frames 1380 --runs 2 $p
+    # shellcheck disable=SC2086
+    faultsim --check --inter --intra-period 25 --frames 1380 --runs 2 $p
+done
+echo "== e2e 6: fault measurement without the integrity field (reported, not checked)"
+for p in "--flip 1e-4" "--flip 1e-3"; do
+    # shellcheck disable=SC2086
+    faultsim --no-integrity --frames 1380 --runs 2 $p
+    # shellcheck disable=SC2086
+    faultsim --no-integrity --inter --intra-period 25 --frames 1380 --runs 2 $p
+done
+echo "test-e2e: all passed"

@@ -1,0 +1,353 @@
+/* pepfap listen: receive a live FBA FAP stream from a serial device or stdin, decode it frame by
+ * frame with the streaming decoder, show a one-line status, write an ASCII .fap at the end.
+ * Bad frames (integrity check, syntax, lost sync) are dropped by the decoder and counted here;
+ * a restarted sender is picked up at its next start code. */
+#include <errno.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cmds.h"
+#include "fapfile.h"
+#include "pepfap.h"
+#include "tty.h"
+
+#define LISTEN_BUF 2048 /* decoder input buffer: several frames with all range tables */
+
+static volatile sig_atomic_t listen_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    listen_stop = 1;
+}
+
+typedef struct {
+    const char *device, *out_path;
+    unsigned long baud, max_frames;
+    double timeout; /* idle seconds; 0: none */
+    int print, quiet, integrity;
+} listen_opts_t;
+
+typedef struct {
+    pepfap_fap_frame_t *frames;
+    size_t count, cap;
+    unsigned long errors_by_kind[32]; /* index -err */
+    unsigned long rejected;           /* frames with a value outside its limits (never expected) */
+    unsigned fps;                     /* from the stream, for the .fap header */
+    double t_first_byte, t_last_byte;
+    int have_bytes;
+} listen_state_t;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
+}
+
+static void usage(FILE *out)
+{
+    fputs("usage: pepfap listen DEVICE|- [--baud B] [-o OUT.fap] [--print] [--frames N]\n"
+          "                     [--timeout S] [--no-integrity] [--quiet]\n"
+          "Receives an MPEG-4 FBA FAP stream from a serial device (raw 8N1, default 115200 baud)\n"
+          "or stdin ('-'), decodes it live and writes the frames as an ASCII .fap file (-o).\n"
+          "  --print         print each frame's FAPs on stdout\n"
+          "  --frames N      stop after N frames\n"
+          "  --timeout S     stop when no byte arrived for S seconds\n"
+          "  --no-integrity  the stream has no CRC-16 per frame (files, foreign senders)\n"
+          "  --quiet         no status line and no summary\n"
+          "It stops at end of input, after --frames or --timeout, or on Ctrl-C, then writes the file.\n",
+          out);
+}
+
+static int usage_error(const char *msg, const char *arg)
+{
+    fprintf(stderr, "pepfap listen: %s%s%s\n", msg, arg ? ": " : "", arg ? arg : "");
+    return 2;
+}
+
+static int parse_args(int argc, char **argv, listen_opts_t *o)
+{
+    int i;
+    memset(o, 0, sizeof *o);
+    o->baud = 115200;
+    o->integrity = 1;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
+        char *end;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        } else if (strcmp(a, "--baud") == 0) {
+            if (!(o->baud = tty_parse_baud(next)))
+                return usage_error("--baud needs a supported rate", next);
+            i++;
+        } else if (strcmp(a, "-o") == 0) {
+            if (!next)
+                return usage_error("-o needs a file", NULL);
+            o->out_path = argv[++i];
+        } else if (strcmp(a, "--frames") == 0) {
+            errno = 0;
+            o->max_frames = next ? strtoul(next, &end, 10) : 0;
+            if (!next || errno || *end || o->max_frames == 0)
+                return usage_error("--frames needs a positive count", next);
+            i++;
+        } else if (strcmp(a, "--timeout") == 0) {
+            o->timeout = next ? strtod(next, &end) : 0;
+            if (!next || *end || !(o->timeout > 0))
+                return usage_error("--timeout needs a positive number of seconds", next);
+            i++;
+        } else if (strcmp(a, "--print") == 0)
+            o->print = 1;
+        else if (strcmp(a, "--quiet") == 0)
+            o->quiet = 1;
+        else if (strcmp(a, "--no-integrity") == 0)
+            o->integrity = 0;
+        else if (a[0] == '-' && a[1] != '\0')
+            return usage_error("unknown option", a);
+        else if (o->device)
+            return usage_error("more than one device", a);
+        else
+            o->device = a;
+    }
+    if (!o->device)
+        return usage_error("missing DEVICE (or - for stdin)", NULL);
+    if (o->print && o->out_path && strcmp(o->out_path, "-") == 0)
+        return usage_error("--print and -o - both write to stdout", NULL);
+    return -1; /* go on */
+}
+
+static void print_frame(const pepfap_fap_frame_t *f, const pepfap_fba_dec_info_t *info)
+{
+    unsigned n;
+    printf("frame %lu t=%lu %s", (unsigned long)info->number, (unsigned long)info->time_ms,
+           info->is_intra ? "intra" : "inter");
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
+        if (pepfap_fap_is_set(f, n))
+            printf(" %u=%ld", n, (long)f->value[n - 1]);
+    putchar('\n');
+}
+
+/* A decoded frame whose masked values all lie within their limits (the decoder promises it;
+ * this is the last line of defence before anything is passed on). */
+static int frame_in_limits(const pepfap_fap_frame_t *f)
+{
+    unsigned n;
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        int32_t lo, hi;
+        if (pepfap_fap_is_set(f, n) && pepfap_fap_limits(n, &lo, &hi) == PEPFAP_OK &&
+            (f->value[n - 1] < lo || f->value[n - 1] > hi))
+            return 0;
+    }
+    return 1;
+}
+
+static int keep_frame(listen_state_t *st, const pepfap_fap_frame_t *f)
+{
+    if (st->count == st->cap) {
+        size_t cap = st->cap ? 2 * st->cap : 1024;
+        pepfap_fap_frame_t *p = realloc(st->frames, cap * sizeof *p);
+        if (!p)
+            return -1;
+        st->frames = p;
+        st->cap = cap;
+    }
+    st->frames[st->count++] = *f;
+    return 0;
+}
+
+/* Polls every frame the bytes fed so far allow. Returns -1 on out of memory. */
+static int drain(pepfap_fba_dec_t *dec, listen_state_t *st, const listen_opts_t *o)
+{
+    pepfap_fap_frame_t f;
+    pepfap_fba_dec_info_t info;
+    pepfap_err_t r;
+    while ((r = pepfap_fba_dec_poll(dec, &f, &info)) != PEPFAP_NEED_INPUT) {
+        if (r == PEPFAP_FRAME) {
+            if (!frame_in_limits(&f)) {
+                st->rejected++;
+                continue;
+            }
+            if (info.fps_milli)
+                st->fps = (unsigned)((info.fps_milli + 500u) / 1000u);
+            if (keep_frame(st, &f) != 0)
+                return -1;
+            if (o->print)
+                print_frame(&f, &info);
+            if (o->max_frames && st->count >= o->max_frames)
+                return 0;
+        } else if (r < 0) {
+            unsigned k = (unsigned)(-(int)r);
+            st->errors_by_kind[k < 32 ? k : 31]++;
+        } else if (r == PEPFAP_END && dec->finished)
+            break;
+    }
+    if (o->print)
+        fflush(stdout);
+    return 0;
+}
+
+static void status_line(FILE *out, const pepfap_fba_dec_t *dec, const listen_state_t *st, double t,
+                        int final)
+{
+    const pepfap_fba_dec_stats_t *s = pepfap_fba_dec_stats(dec);
+    double secs = st->have_bytes ? (final ? st->t_last_byte : t) - st->t_first_byte : 0.0;
+    double fps = secs > 0 ? (double)st->count / secs : 0.0;
+    double kbps = secs > 0 ? (double)s->bytes_in * 8.0 / secs / 1000.0 : 0.0;
+    fprintf(out,
+            "%sframes %zu intra %lu fps %.1f kbit/s %.1f errors %lu resyncs %lu skipped %lu "
+            "end_codes %lu rejected %lu bytes %lu seconds %.2f",
+            final ? "pepfap listen: " : "\rlisten: ", st->count, (unsigned long)s->intra_frames, fps,
+            kbps, (unsigned long)s->errors, (unsigned long)s->resyncs, (unsigned long)s->bytes_skipped,
+            (unsigned long)s->end_codes, st->rejected, (unsigned long)s->bytes_in, secs);
+    if (final) {
+        unsigned k;
+        int first = 1;
+        for (k = 1; k < 32; k++)
+            if (st->errors_by_kind[k]) {
+                fprintf(out, "%s%s %lu", first ? "\npepfap listen: dropped frames: " : ", ",
+                        pepfap_strerror((pepfap_err_t)(-(int)k)), st->errors_by_kind[k]);
+                first = 0;
+            }
+        fputc('\n', out);
+    } else
+        fputs("\033[K", out);
+    fflush(out);
+}
+
+static int write_fap(const char *path, const listen_state_t *st)
+{
+    FILE *out = strcmp(path, "-") == 0 ? stdout : fopen(path, "w");
+    size_t i;
+    int bad = 0;
+    if (!out) {
+        fprintf(stderr, "pepfap listen: cannot write %s: %s\n", path, strerror(errno));
+        return 1;
+    }
+    bad |= fapfile_write_header(out, "pepfap_listen", st->fps ? st->fps : 25u, st->count);
+    for (i = 0; i < st->count && !bad; i++)
+        bad |= fapfile_write_frame(out, i, &st->frames[i]);
+    if (out != stdout)
+        bad |= fclose(out);
+    else
+        bad |= fflush(out);
+    if (bad) {
+        fprintf(stderr, "pepfap listen: cannot write %s\n", path);
+        return 1;
+    }
+    return 0;
+}
+
+int cmd_listen(int argc, char **argv)
+{
+    listen_opts_t o;
+    listen_state_t st;
+    pepfap_fba_dec_t dec;
+    pepfap_fba_dec_config_t dc;
+    static uint8_t inbuf[LISTEN_BUF];
+    uint8_t chunk[512];
+    char err[256];
+    int fd, rc = 0, live, eof = 0;
+    double last_status = 0, t;
+    struct sigaction sa;
+
+    if ((rc = parse_args(argc, argv, &o)) >= 0)
+        return rc;
+    rc = 0;
+    memset(&st, 0, sizeof st);
+    memset(&dc, 0, sizeof dc);
+    dc.buf = inbuf;
+    dc.buf_size = sizeof inbuf;
+    dc.flags = o.integrity ? PEPFAP_FBADEC_INTEGRITY : 0u;
+    dc.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
+    dc.model_mem = calloc(dc.model_words, sizeof *dc.model_mem);
+    if (!dc.model_mem || pepfap_fba_dec_init(&dec, &dc) != PEPFAP_OK) {
+        fprintf(stderr, "pepfap listen: cannot start the decoder\n");
+        free(dc.model_mem);
+        return 1;
+    }
+    if (strcmp(o.device, "-") == 0)
+        fd = STDIN_FILENO;
+    else if ((fd = tty_open(o.device, o.baud, 1, err, sizeof err)) < 0) {
+        fprintf(stderr, "pepfap listen: %s\n", err);
+        free(dc.model_mem);
+        return 1;
+    }
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    listen_stop = 0;
+    live = !o.quiet && isatty(STDERR_FILENO);
+    st.t_last_byte = now_s();
+
+    while (!listen_stop && !eof && !(o.max_frames && st.count >= o.max_frames)) {
+        struct pollfd p;
+        int pr;
+        p.fd = fd;
+        p.events = POLLIN;
+        p.revents = 0;
+        pr = poll(&p, 1, 100);
+        t = now_s();
+        if (pr < 0 && errno != EINTR) {
+            fprintf(stderr, "pepfap listen: poll: %s\n", strerror(errno));
+            rc = 1;
+            break;
+        }
+        if (pr > 0) {
+            ssize_t n = read(fd, chunk, sizeof chunk);
+            if (n > 0) {
+                size_t off = 0;
+                if (!st.have_bytes) {
+                    st.have_bytes = 1;
+                    st.t_first_byte = t;
+                }
+                st.t_last_byte = t;
+                while (off < (size_t)n) {
+                    size_t used = 0;
+                    if (pepfap_fba_dec_feed(&dec, chunk + off, (size_t)n - off, &used) != PEPFAP_OK)
+                        break;
+                    off += used;
+                    if (drain(&dec, &st, &o) != 0) {
+                        fprintf(stderr, "pepfap listen: out of memory\n");
+                        listen_stop = 1;
+                        rc = 1;
+                        break;
+                    }
+                    if (o.max_frames && st.count >= o.max_frames)
+                        break;
+                }
+            } else if (n == 0 || (errno != EINTR && errno != EAGAIN))
+                eof = 1; /* end of a file or pipe; EIO: the other end of a pty went away */
+        }
+        if (o.timeout > 0 && t - st.t_last_byte >= o.timeout)
+            break;
+        if (live && t - last_status >= 0.25) {
+            status_line(stderr, &dec, &st, t, 0);
+            last_status = t;
+        }
+    }
+    if (!(o.max_frames && st.count >= o.max_frames)) {
+        pepfap_fba_dec_finish(&dec);
+        if (drain(&dec, &st, &o) != 0)
+            rc = 1;
+    }
+    if (o.max_frames && st.count > o.max_frames)
+        st.count = o.max_frames;
+    if (live)
+        fputs("\r\033[K", stderr);
+    if (!o.quiet)
+        status_line(stderr, &dec, &st, now_s(), 1);
+    if (o.out_path && write_fap(o.out_path, &st) != 0)
+        rc = 1;
+    if (fd != STDIN_FILENO)
+        close(fd);
+    free(dc.model_mem);
+    free(st.frames);
+    return rc;
+}

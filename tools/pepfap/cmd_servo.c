@@ -1,0 +1,357 @@
+/* pepfap servo: FAP frames (an .fba stream or an ASCII .fap file) to servo pulse widths per frame
+ * through the library's servo mapper (limits, slew, relax), as CSV text, or as the PCA9685 I2C
+ * register writes a firmware would send. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cmds.h"
+#include "fapfile.h"
+#include "pepfap.h"
+
+typedef struct {
+    pepfap_servo_channel_t ch[PEPFAP_SERVO_MAX_CHANNELS];
+    char names[PEPFAP_SERVO_MAX_CHANNELS][32];
+    pepfap_servo_map_t map;
+} map_file_t;
+
+static void usage(FILE *out)
+{
+    fputs("usage: pepfap servo IN.fba|IN.fap|- [--map FILE] [--pca9685] [-o OUT]\n"
+          "       pepfap servo --print-map [--map FILE]\n"
+          "Runs every frame through the servo mapper (built-in: the 9-servo hobby face) and\n"
+          "prints the pulse widths in microseconds per frame as CSV (0 = outputs off).\n"
+          "  --pca9685    print the PCA9685 I2C writes instead (register byte first, hex)\n"
+          "  --map FILE   a servo map in the text format printed by --print-map\n"
+          "A frame the decoder drops counts as a frame period without a valid frame.\n",
+          out);
+}
+
+static int usage_error(const char *msg, const char *arg)
+{
+    fprintf(stderr, "pepfap servo: %s%s%s\n", msg, arg ? ": " : "", arg ? arg : "");
+    return 2;
+}
+
+/* ---- map files -------------------------------------------------------------------------------
+ *   # comment
+ *   relax_after FRAMES
+ *   relax_slew US
+ *   NAME NEUTRAL MIN MAX DIR US PER_UNITS SLEW FAP:WEIGHT [FAP:WEIGHT [FAP:WEIGHT]]
+ * gain = US microseconds per PER_UNITS FAP units; DIR is +1 or -1; WEIGHT in [-1, 1]. */
+static void print_map(FILE *out, const pepfap_servo_map_t *map)
+{
+    unsigned c, t;
+    fprintf(out, "# pepfap servo map: NAME NEUTRAL MIN MAX DIR US PER_UNITS SLEW FAP:WEIGHT...\n"
+                 "# gain = US microseconds per PER_UNITS FAP units (here PER_UNITS = 65536, US = gain_q16)\n");
+    fprintf(out, "relax_after %u\nrelax_slew %u\n", (unsigned)map->relax_after, (unsigned)map->relax_slew_us);
+    for (c = 0; c < map->count; c++) {
+        const pepfap_servo_channel_t *ch = &map->channel[c];
+        fprintf(out, "%s %u %u %u %+d %lu 65536 %u", ch->name ? ch->name : "servo", (unsigned)ch->neutral_us,
+                (unsigned)ch->min_us, (unsigned)ch->max_us, (int)ch->direction,
+                (unsigned long)ch->gain_q16, (unsigned)ch->slew_us);
+        for (t = 0; t < PEPFAP_SERVO_MAX_TERMS && ch->term[t].fap; t++)
+            fprintf(out, " %u:%.6g", (unsigned)ch->term[t].fap, ch->term[t].weight / 16384.0);
+        fputc('\n', out);
+    }
+}
+
+static int load_map(const char *path, map_file_t *m)
+{
+    FILE *f = fopen(path, "r");
+    char line[512];
+    unsigned lineno = 0, n = 0;
+    memset(m, 0, sizeof *m);
+    m->map.relax_after = 25;
+    m->map.relax_slew_us = 10;
+    if (!f) {
+        fprintf(stderr, "pepfap servo: cannot open %s: %s\n", path, strerror(errno));
+        return -1;
+    }
+    while (fgets(line, sizeof line, f)) {
+        char name[32], *p = line, *hash = strchr(line, '#');
+        unsigned neutral, lo, hi, slew, fap, v;
+        int dir, used, t = 0;
+        double us, per, w;
+        lineno++;
+        if (hash)
+            *hash = '\0';
+        if (sscanf(p, " %31s%n", name, &used) != 1)
+            continue;
+        if (strcmp(name, "relax_after") == 0 || strcmp(name, "relax_slew") == 0) {
+            if (sscanf(p + used, "%u", &v) != 1 || v < 1 || v > 65535)
+                goto bad;
+            if (name[6] == 'a')
+                m->map.relax_after = (uint16_t)v;
+            else
+                m->map.relax_slew_us = (uint16_t)v;
+            continue;
+        }
+        if (n == PEPFAP_SERVO_MAX_CHANNELS)
+            goto bad;
+        p += used;
+        if (sscanf(p, "%u %u %u %d %lf %lf %u%n", &neutral, &lo, &hi, &dir, &us, &per, &slew, &used) != 7 ||
+            neutral > 65535 || lo > 65535 || hi > 65535 || slew > 65535 || !(per > 0) || us < 0 ||
+            us / per * 65536.0 > 16777216.0)
+            goto bad;
+        p += used;
+        memcpy(m->names[n], name, sizeof m->names[n]);
+        m->ch[n].name = m->names[n];
+        m->ch[n].neutral_us = (uint16_t)neutral;
+        m->ch[n].min_us = (uint16_t)lo;
+        m->ch[n].max_us = (uint16_t)hi;
+        m->ch[n].direction = (int8_t)(dir < 0 ? -1 : (dir > 0 ? 1 : 0));
+        m->ch[n].gain_q16 = (uint32_t)(us / per * 65536.0 + 0.5);
+        m->ch[n].slew_us = (uint16_t)slew;
+        while (sscanf(p, " %u:%lf%n", &fap, &w, &used) == 2) {
+            if (t == PEPFAP_SERVO_MAX_TERMS || fap > 255 || w < -1 || w > 1)
+                goto bad;
+            m->ch[n].term[t].fap = (uint8_t)fap;
+            m->ch[n].term[t].weight = (pepfap_q14_t)(w * 16384.0 + (w < 0 ? -0.5 : 0.5));
+            t++;
+            p += used;
+        }
+        if (sscanf(p, " %1s", name) == 1 || t == 0)
+            goto bad;
+        n++;
+    }
+    fclose(f);
+    m->map.channel = m->ch;
+    m->map.count = (uint8_t)n;
+    return 0;
+bad:
+    fprintf(stderr, "pepfap servo: %s:%u: bad line (see pepfap servo --print-map)\n", path, lineno);
+    fclose(f);
+    return -1;
+}
+
+/* ---- output ------------------------------------------------------------------------------------ */
+typedef struct {
+    FILE *out;
+    int pca;
+    unsigned long frame;
+} sink_t;
+
+static void emit(sink_t *s, pepfap_servo_t *servo, const pepfap_fap_frame_t *frame)
+{
+    static const char *const states[] = {"off", "active", "relaxing"};
+    unsigned c;
+    pepfap_err_t r = pepfap_servo_update(servo, frame);
+    if (r < 0)
+        return;
+    if (s->pca) {
+        uint8_t buf[1 + 4 * PEPFAP_SERVO_MAX_CHANNELS];
+        size_t n = pepfap_pca9685_frame_write(servo, buf, sizeof buf), i;
+        fprintf(s->out, "frame %lu", s->frame);
+        for (i = 0; i < n; i++)
+            fprintf(s->out, " %02X", (unsigned)buf[i]);
+        fputc('\n', s->out);
+    } else {
+        fprintf(s->out, "%lu,%s", s->frame, states[servo->state < 3 ? servo->state : 0]);
+        for (c = 0; c < servo->map->count; c++)
+            fprintf(s->out, ",%u", (unsigned)pepfap_servo_pulse(servo, c));
+        fputc('\n', s->out);
+    }
+    s->frame++;
+}
+
+static void header(sink_t *s, const pepfap_servo_map_t *map)
+{
+    unsigned c;
+    if (s->pca) {
+        uint8_t buf[2];
+        unsigned i;
+        fprintf(s->out, "# PCA9685 at I2C address 0x%02X, 50 Hz: one write per line, register first\n",
+                PEPFAP_PCA9685_ADDR);
+        for (i = 0; i < PEPFAP_PCA9685_INIT_WRITES; i++)
+            if (pepfap_pca9685_init_write(i, buf, sizeof buf) == 2)
+                fprintf(s->out, "init %02X %02X%s\n", (unsigned)buf[0], (unsigned)buf[1],
+                        i == 3 ? "  # then wait 500 us" : "");
+        return;
+    }
+    fputs("frame,state", s->out);
+    for (c = 0; c < map->count; c++)
+        fprintf(s->out, ",%s", map->channel[c].name ? map->channel[c].name : "servo");
+    fputc('\n', s->out);
+}
+
+static unsigned char *slurp(FILE *f, size_t *len)
+{
+    unsigned char *buf = NULL;
+    size_t n = 0, cap = 0, got;
+    for (;;) {
+        if (n == cap) {
+            unsigned char *p = realloc(buf, cap = cap ? 2 * cap : 65536);
+            if (!p) {
+                free(buf);
+                return NULL;
+            }
+            buf = p;
+        }
+        got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (got == 0)
+            break;
+    }
+    *len = n;
+    return buf;
+}
+
+/* Decodes an .fba held in memory; every frame (or NULL for a dropped frame) goes to emit() when
+ * s is not NULL. Returns the number of frames decoded, or -1 if the decoder could not start. */
+static long run_fba(const unsigned char *data, size_t len, int integrity, sink_t *s, pepfap_servo_t *servo)
+{
+    pepfap_fba_dec_t dec;
+    pepfap_fba_dec_config_t dc;
+    static uint8_t inbuf[4096];
+    pepfap_fap_frame_t f;
+    size_t off = 0;
+    long frames = 0;
+    int finished = 0;
+    memset(&dc, 0, sizeof dc);
+    dc.buf = inbuf;
+    dc.buf_size = sizeof inbuf;
+    dc.flags = integrity ? PEPFAP_FBADEC_INTEGRITY : 0u;
+    dc.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
+    dc.model_mem = calloc(dc.model_words, sizeof *dc.model_mem);
+    if (!dc.model_mem || pepfap_fba_dec_init(&dec, &dc) != PEPFAP_OK) {
+        free(dc.model_mem);
+        return -1;
+    }
+    for (;;) {
+        pepfap_err_t r;
+        if (off < len) {
+            size_t used = 0;
+            if (pepfap_fba_dec_feed(&dec, data + off, len - off, &used) != PEPFAP_OK)
+                break;
+            off += used;
+        } else if (!finished) {
+            pepfap_fba_dec_finish(&dec);
+            finished = 1;
+        }
+        while ((r = pepfap_fba_dec_poll(&dec, &f, NULL)) != PEPFAP_NEED_INPUT) {
+            if (r == PEPFAP_FRAME) {
+                frames++;
+                if (s)
+                    emit(s, servo, &f);
+            } else if (r < 0 && s)
+                emit(s, servo, NULL);
+            else if (r == PEPFAP_END && finished)
+                break;
+        }
+        if (finished)
+            break;
+    }
+    free(dc.model_mem);
+    return frames;
+}
+
+int cmd_servo(int argc, char **argv)
+{
+    const char *in_path = NULL, *out_path = "-", *map_path = NULL;
+    int pca = 0, print = 0, i, rc = 0;
+    map_file_t mf;
+    const pepfap_servo_map_t *map = &pepfap_servo_hobby_face;
+    pepfap_servo_t servo;
+    sink_t sink;
+    FILE *in;
+    unsigned char *data;
+    size_t len;
+
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        } else if (strcmp(a, "--pca9685") == 0)
+            pca = 1;
+        else if (strcmp(a, "--print-map") == 0)
+            print = 1;
+        else if (strcmp(a, "--map") == 0 || strcmp(a, "-o") == 0) {
+            if (i + 1 >= argc)
+                return usage_error(a[1] == 'o' ? "-o needs a file" : "--map needs a file", NULL);
+            if (a[1] == 'o')
+                out_path = argv[++i];
+            else
+                map_path = argv[++i];
+        } else if (a[0] == '-' && a[1] != '\0')
+            return usage_error("unknown option", a);
+        else if (in_path)
+            return usage_error("more than one input", a);
+        else
+            in_path = a;
+    }
+    if (map_path) {
+        if (load_map(map_path, &mf) != 0)
+            return 1;
+        map = &mf.map;
+    }
+    if (pepfap_servo_init(&servo, map) != PEPFAP_OK) {
+        fprintf(stderr, "pepfap servo: %s: the map breaks a rule of pepfap_servo.h (limits, direction, "
+                        "FAP 3..68, 1..16 channels)\n", map_path ? map_path : "built-in map");
+        return 1;
+    }
+    if (print) {
+        print_map(stdout, map);
+        return 0;
+    }
+    if (!in_path)
+        return usage_error("missing input (IN.fba, IN.fap or -)", NULL);
+    in = strcmp(in_path, "-") == 0 ? stdin : fopen(in_path, "rb");
+    if (!in) {
+        fprintf(stderr, "pepfap servo: cannot open %s: %s\n", in_path, strerror(errno));
+        return 1;
+    }
+    data = slurp(in, &len);
+    if (in != stdin)
+        fclose(in);
+    if (!data) {
+        fprintf(stderr, "pepfap servo: cannot read %s\n", in_path);
+        return 1;
+    }
+    sink.out = strcmp(out_path, "-") == 0 ? stdout : fopen(out_path, "w");
+    sink.pca = pca;
+    sink.frame = 0;
+    if (!sink.out) {
+        fprintf(stderr, "pepfap servo: cannot write %s: %s\n", out_path, strerror(errno));
+        free(data);
+        return 1;
+    }
+    header(&sink, map);
+    /* An FBA stream begins with a start code (a 0x00 byte); a .fap file with its version text. */
+    if (len > 0 && data[0] != 0) {
+        fapfile_read_opts_t ro;
+        fapfile_t ff;
+        FILE *mem = fmemopen(data, len, "r");
+        size_t k;
+        fapfile_read_opts_default(&ro);
+        ro.diag = stderr;
+        ro.name = in_path;
+        ro.clamp = 1;
+        if (!mem || fapfile_read(mem, &ro, &ff) != 0)
+            rc = 1;
+        else {
+            for (k = 0; k < ff.count; k++)
+                emit(&sink, &servo, &ff.frames[k]);
+            fapfile_free(&ff);
+        }
+        if (mem)
+            fclose(mem);
+    } else {
+        /* Live links carry the integrity field, files usually not: take the reading that
+         * decodes frames. */
+        int integrity = run_fba(data, len, 1, NULL, NULL) > 0;
+        if (run_fba(data, len, integrity, &sink, &servo) < 0) {
+            fprintf(stderr, "pepfap servo: cannot start the decoder\n");
+            rc = 1;
+        }
+    }
+    if (sink.out != stdout) {
+        if (fclose(sink.out) != 0)
+            rc = 1;
+    } else if (fflush(stdout) != 0)
+        rc = 1;
+    free(data);
+    return rc;
+}
