@@ -1,6 +1,7 @@
 # The preview renderer (issue 5): pepfap render, the face model in tools/pepfap/face.c.
 #
-#   make sheet         build/faces.svg + build/faces.png: the eight Table 4 expressions (look at it)
+#   make sheet         build/faces.svg + build/faces.png: the eight Table 4 expressions, and
+#                      build/peps.png: each PEP alone at +1 and -1 (look at them)
 #   make render-test   (part of make test) the CLI end to end: well-formed SVG (xmllint) for one
 #                      frame, a preset, a .fap frame and both contact sheets; usage errors; an
 #                      .fba stream (pepfap encode) drawn exactly as pepfap decode's .fap of it; the
@@ -20,8 +21,14 @@ $(BUILD)/faces.svg: $(TOOL)
 $(BUILD)/faces.png: $(BUILD)/faces.svg
 	rsvg-convert $< -o $@
 
-sheet: $(BUILD)/faces.png
-	@echo "sheet: $(BUILD)/faces.svg and $(BUILD)/faces.png (open the PNG and look)"
+$(BUILD)/peps.svg: $(TOOL)
+	$(TOOL) render --pep-sheet -o $@
+
+$(BUILD)/peps.png: $(BUILD)/peps.svg
+	rsvg-convert $< -o $@
+
+sheet: $(BUILD)/faces.png $(BUILD)/peps.png
+	@echo "sheet: $(BUILD)/faces.png (Table 4 expressions) and $(BUILD)/peps.png (each PEP at +-1): open and look"
 
 # Fails if face.c needs anything from outside itself when built like the editor builds it.
 render-wasm-check:
@@ -37,7 +44,7 @@ render-wasm-check:
 render-test: $(TOOL) render-wasm-check
 	@set -e; d=$(RENDER_DIR); mkdir -p $$d; t=$(TOOL); \
 	$$t render --help >/dev/null; \
-	for bad in "--frame" "--every 0" "--columns x" "--bogus" "--sheet --html" "--pep 9.9=1" \
+	for bad in "--frame" "--every 0" "--columns x" "--bogus" "--sheet --html" "--pep 9.9=1" "--pep-sheet --preset joy" \
 	           "--preset joy $(RENDER_FAP)" "a.fap b.fap"; do \
 	  st=0; $$t render $$bad -o $$d/bad.svg 2>$$d/err.txt || st=$$?; \
 	  [ "$$st" = 2 ] || { echo "render-test: '$$bad' exit $$st, expected 2"; exit 1; }; \
@@ -49,8 +56,11 @@ render-test: $(TOOL) render-wasm-check
 	$$t render --pep 3.2=-1 --pep 1.3=1 --no-coupling -o $$d/pep.svg; \
 	$$t render $(RENDER_FAP) --frame 4 --no-profile -o $$d/frame4.svg; \
 	$$t render --sheet -o $$d/presets.svg; \
+	$$t render --pep-sheet --no-coupling -o $$d/peps.svg; \
+	[ $$(grep -c '<g transform="translate' $$d/peps.svg) = 24 ] || { echo "render-test: the PEP sheet is not 24 faces"; exit 1; }; \
+	grep -q '>PEP 4.2 = -1</text>' $$d/peps.svg || { echo "render-test: no label 'PEP 4.2 = -1'"; exit 1; }; \
 	$$t render $(RENDER_ANIM) --sheet --every 16 --columns 5 -o $$d/anim-sheet.svg; \
-	xmllint --noout $$d/neutral.svg $$d/joy.svg $$d/pep.svg $$d/frame4.svg $$d/presets.svg $$d/anim-sheet.svg; \
+	xmllint --noout $$d/neutral.svg $$d/joy.svg $$d/pep.svg $$d/frame4.svg $$d/presets.svg $$d/peps.svg $$d/anim-sheet.svg; \
 	cmp -s $$d/neutral.svg $$d/joy.svg && { echo "render-test: joy looks neutral"; exit 1; }; \
 	[ $$(grep -c '<g transform="translate' $$d/presets.svg) = 8 ] || { echo "render-test: preset sheet is not 8 faces"; exit 1; }; \
 	for e in neutral joy disgust anger sadness fear surprise anxiety; do \

@@ -32,6 +32,8 @@ static const char usage_text[] =
     "  -o, --output OUT      where to write ('-' = stdout, the default)\n"
     "  --frame N             the frame of FILE to draw (default 0)\n"
     "  --sheet               a labelled contact sheet: every Nth frame of FILE\n"
+    "  --pep-sheet           a contact sheet of each PEP alone at +1 and -1 (both sides;\n"
+    "                        --no-coupling shows the PEP without its secondaries)\n"
     "  --every N             frame step of the sheet (default 1)\n"
     "  --columns N           faces per row of the sheet (default 4)\n"
     "  --html                a self-contained HTML page that plays every frame of FILE at its\n"
@@ -57,7 +59,7 @@ typedef struct {
     long columns;
     double fps;
     float scale;
-    int sheet, html, hold, profile;
+    int sheet, html, hold, profile, pep_sheet;
     int peps_given; /* a PEP option was given: draw pep_to_fap() of peps */
     pepargs_t peps;
 } render_opts_t;
@@ -263,6 +265,30 @@ static int load_presets(unsigned options, frames_t *out)
     return 0;
 }
 
+/* Each PEP alone at +1 and at -1 (both sides). */
+static int load_pep_sheet(unsigned options, frames_t *out)
+{
+    int id, s;
+    size_t k = 0;
+    if (frames_alloc(out, 2 * PEPFAP_NUM_PEPS, 1.0) != 0)
+        return -1;
+    snprintf(out->name, sizeof out->name, "each PEP alone at +1 and -1 (pep_to_fap)");
+    for (id = 0; id < PEPFAP_NUM_PEPS; id++) {
+        for (s = 1; s >= -1; s -= 2, k++) {
+            pepfap_pep_frame_t pep;
+            memset(&pep, 0, sizeof pep);
+            pep.value[id] = (pepfap_q14_t)(s * PEPFAP_Q14_ONE);
+            if (id < PEPFAP_NUM_SIDED_PEPS)
+                pep.right[id] = pep.value[id];
+            if (pep_frame(&pep, options, &out->frames[k]) != 0)
+                return -1;
+            snprintf(out->labels[k], sizeof out->labels[k], "PEP %s = %+d",
+                     pepfap_pep_label((pepfap_pep_id_t)id), s);
+        }
+    }
+    return 0;
+}
+
 /* A tour for --html: each expression ramps in over 0.5 s, holds 1 s and ramps out (25 fps). */
 #define TOUR_RAMP 12
 #define TOUR_HOLD 25
@@ -398,6 +424,8 @@ static int load_input(const render_opts_t *o, frames_t *out)
         return pep_frame(&o->peps.pep, o->peps.options, &out->frames[0]);
     }
     if (!o->file) {
+        if (o->pep_sheet)
+            return load_pep_sheet(o->peps.options, out);
         if (o->sheet)
             return load_presets(o->peps.options, out);
         if (o->html)
@@ -771,6 +799,8 @@ int cmd_render(int argc, char **argv)
             i++;
         } else if (strcmp(a, "--sheet") == 0) {
             o.sheet = 1;
+        } else if (strcmp(a, "--pep-sheet") == 0) {
+            o.pep_sheet = o.sheet = 1;
         } else if (strcmp(a, "--html") == 0) {
             o.html = 1;
         } else if (strcmp(a, "--hold") == 0) {
@@ -787,6 +817,8 @@ int cmd_render(int argc, char **argv)
     }
     if (o.sheet && o.html)
         return usage_error("%s", "--sheet and --html exclude each other");
+    if (o.pep_sheet && (o.file || o.peps_given))
+        return usage_error("%s", "--pep-sheet draws the PEPs itself: no FILE or PEP options");
     if (o.file && o.peps_given)
         return usage_error("give PEP options or a FILE ('%s'), not both", o.file);
     if (pepargs_finish(&o.peps, "render") != 0)

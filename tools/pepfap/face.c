@@ -710,7 +710,8 @@ static void draw_mouth(writer_t *w, const face_points_t *f, const char *prefix)
         face_point_id_t corner = side == 0 ? FACE_P_8_3 : FACE_P_8_4;
         xy_t c = at(f, corner), wing = at(f, side == 0 ? FACE_P_9_1 : FACE_P_9_2);
         float out = side == 0 ? 1.0f : -1.0f;
-        float lift = (neutral[corner].y - c.y) + out * (c.x - neutral[corner].x);
+        /* the lips' own motion: without the half of the jaw's that the corners ride along */
+        float lift = (neutral[corner].y - c.y + 0.5f * jaw_dy) + out * (c.x - neutral[corner].x - 0.5f * jaw_dx);
         if (lift > 1.0f) {
             put_s(w, "\n<path d=\"M");
             put_xy(w, wing.x + out * 3.0f, wing.y + 1.0f);
