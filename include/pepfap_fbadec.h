@@ -117,6 +117,22 @@ typedef struct {
     int16_t max, min; /* symbol range in quantised units, min <= 0 <= max */
 } pepfap_fba_dec_range_t;
 
+/* The frame being decoded: its header fields, its inter symbols (the models are updated when
+ * the frame is accepted) and the point inside the low-level segment where the last attempt ran
+ * out of input, so that the next attempt continues there instead of starting over. */
+typedef struct {
+    uint32_t skip, time_code_ms;
+    uint16_t rate16;
+    uint8_t is_intra, start_code, has_time_code, has_rate, rate_offset, clamped;
+    uint16_t sym[PEPFAP_FBADEC_NUM_HL + PEPFAP_FBADEC_NUM_LL];
+    uint8_t resumable;    /* 1: the fields below hold a resume point */
+    uint8_t next_idx;     /* array index of the next low-level FAP to decode */
+    uint8_t zero_run;
+    uint32_t frame_start; /* bit position (in the input buffer) of the frame's first bit */
+    uint32_t pos;         /* bit position of the reader at the resume point */
+    uint32_t low, high, code; /* arithmetic decoder registers there */
+} pepfap_fba_dec_partial_t;
+
 /* The decoder context. Treat the members as private; read stats via pepfap_fba_dec_stats(). */
 typedef struct {
     pepfap_fba_dec_config_t cfg;
@@ -136,7 +152,8 @@ typedef struct {
     uint32_t number;
     uint8_t after_plane_code; /* the hunt stopped right after a plane start code */
     uint8_t emitted_any;
-    uint8_t models_ok;    /* the inter models of the last intra frame fit in cfg.model_mem */
+    uint8_t models_bound; /* the inter models of this intra period are laid out */
+    uint8_t models_ok;    /* they fit in cfg.model_mem */
     uint32_t model_off[PEPFAP_FBADEC_NUM_HL + PEPFAP_FBADEC_NUM_LL]; /* table offsets in model_mem */
     /* Ranges in use (intra, inter), and the ones of the last accepted intra frame: an intra
      * frame that is dropped must not leave its (possibly damaged) tables behind. */
@@ -146,6 +163,7 @@ typedef struct {
     pepfap_fba_dec_range_t prange_ok[PEPFAP_FBADEC_NUM_LL];
     pepfap_fap_frame_t recon;  /* last accepted reconstruction */
     pepfap_fap_frame_t work;   /* frame being decoded */
+    pepfap_fba_dec_partial_t part;
     pepfap_fba_dec_stats_t stats;
 } pepfap_fba_dec_t;
 

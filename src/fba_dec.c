@@ -105,13 +105,7 @@ static void model_of(const pepfap_fba_dec_t *dec, unsigned param, int inter, uin
 
 /* ---- the frame parser ------------------------------------------------------------------------ */
 
-typedef struct {
-    uint8_t is_intra, start_code, has_time_code, has_rate, rate_offset, clamped;
-    uint16_t rate16;
-    uint32_t skip;
-    uint32_t time_code_ms;
-    uint16_t sym[NUM_PARAMS]; /* inter symbols, for the model updates once the frame is accepted */
-} frame_hdr_t;
+typedef pepfap_fba_dec_partial_t frame_hdr_t;
 
 /* One symbol of model `param`; *q = its level (symbol + range min). */
 static pepfap_err_t decode_symbol(pepfap_fba_dec_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h,
@@ -189,21 +183,42 @@ static pepfap_err_t decode_sub_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, fra
     return PEPFAP_OK;
 }
 
-/* The low-level segment: one symbol per coded FAP 3..68 (spec 5.7). It always exists. */
-static pepfap_err_t decode_ll_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr_t *h)
+/* The low-level segment: one symbol per coded FAP 3..68 (spec 5.7). It always exists.
+ * Before each symbol the decoder state is kept in h (the resume point); when the input runs out
+ * the loop stops before touching the value, and the next attempt continues from there. */
+static pepfap_err_t decode_ll_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr_t *h, int resume)
 {
     fba_arith_dec_t ad;
-    unsigned idx;
-    pepfap_err_t e = fba_arith_dec_reset(&ad, r);
-    if (e != PEPFAP_OK)
-        return e;
-    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+    unsigned idx = FBA_FIRST_LL;
+    pepfap_err_t e;
+    if (resume) {
+        idx = h->next_idx;
+        r->pos = h->pos;
+        r->zero_run = h->zero_run;
+        ad.low = h->low;
+        ad.high = h->high;
+        ad.code = h->code;
+    } else {
+        e = fba_arith_dec_reset(&ad, r);
+        if (e != PEPFAP_OK || r->short_read)
+            return e;
+    }
+    for (; idx < PEPFAP_NUM_FAPS; idx++) {
         const pepfap_fba_dec_range_t *ir = &dec->irange[idx - FBA_FIRST_LL];
         uint32_t st;
         int32_t q;
         if (!fba_mask_bit(dec->group_mask, idx))
             continue;
+        h->resumable = 1;
+        h->next_idx = (uint8_t)idx;
+        h->pos = r->pos;
+        h->zero_run = r->zero_run;
+        h->low = ad.low;
+        h->high = ad.high;
+        h->code = ad.code;
         e = decode_symbol(dec, &ad, r, h, FBA_NUM_SUB + idx - FBA_FIRST_LL, &q);
+        if (r->short_read) /* whatever e says: not real, the bits are missing */
+            return PEPFAP_OK;
         if (e != PEPFAP_OK)
             return e;
         st = fba_step_ll(idx, dec->fap_quant);
@@ -213,6 +228,14 @@ static pepfap_err_t decode_ll_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, fram
             dec->work.value[idx] = clamp32(dec->work.value[idx] + fba_dequant(q, st), fba_dequant(ir->min, st),
                                            fba_dequant(ir->max, st), &h->clamped);
     }
+    /* Past the last symbol: a later attempt (look-ahead or integrity bytes missing) resumes here. */
+    h->resumable = 1;
+    h->next_idx = PEPFAP_NUM_FAPS;
+    h->pos = r->pos;
+    h->zero_run = r->zero_run;
+    h->low = ad.low;
+    h->high = ad.high;
+    h->code = ad.code;
     fba_bitr_rewind_segment(r);
     return PEPFAP_OK;
 }
@@ -266,7 +289,6 @@ static pepfap_err_t decode_ranges(pepfap_fba_dec_t *dec, fba_bitr_t *r, const un
 static pepfap_err_t decode_intra_header(pepfap_fba_dec_t *dec, fba_bitr_t *r)
 {
     unsigned g, idx, flags[4], k;
-    pepfap_err_t e;
     memcpy(dec->irange, dec->irange_ok, sizeof dec->irange);
     memcpy(dec->prange, dec->prange_ok, sizeof dec->prange);
     dec->fap_quant = (uint8_t)fba_bitr_bits(r, 5);
@@ -285,11 +307,7 @@ static pepfap_err_t decode_intra_header(pepfap_fba_dec_t *dec, fba_bitr_t *r)
         return PEPFAP_ERR_UNSUPPORTED;
     for (k = 0; k < 4u; k++)
         flags[k] = fba_bitr_bit(r);
-    e = decode_ranges(dec, r, flags);
-    if (e != PEPFAP_OK)
-        return e;
-    bind_models(dec);
-    return PEPFAP_OK;
+    return decode_ranges(dec, r, flags);
 }
 
 /* The integrity field of SPEC.md section 6, after the frame's last bit: '1' stuffing to the byte
@@ -311,10 +329,13 @@ static pepfap_err_t check_integrity(const pepfap_fba_dec_t *dec, fba_bitr_t *r, 
 }
 
 /* One frame from r->pos (after any plane start code). */
-static pepfap_err_t decode_frame(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr_t *h, uint32_t frame_start)
+static pepfap_err_t decode_frame(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr_t *h, uint32_t frame_start,
+                                int resume)
 {
     unsigned mask;
     pepfap_err_t e;
+    if (resume)
+        goto low_level;
     h->is_intra = (uint8_t)fba_bitr_bit(r);
     mask = (unsigned)fba_bitr_bits(r, 2);
     if (r->short_read)
@@ -355,8 +376,13 @@ static pepfap_err_t decode_frame(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr
         e = decode_intra_header(dec, r);
         if (e != PEPFAP_OK || r->short_read)
             return e;
-    } else if (!dec->models_ok) {
-        return PEPFAP_ERR_BUF_SMALL;
+    } else {
+        if (!dec->models_bound) { /* uniform: nothing was updated since the intra frame */
+            bind_models(dec);
+            dec->models_bound = 1;
+        }
+        if (!dec->models_ok)
+            return PEPFAP_ERR_BUF_SMALL;
     }
     if (fba_mask_bit(dec->group_mask, 0)) {
         e = decode_sub_segment(dec, r, h, FBA_SUB_VIS_SEL1, 3);
@@ -368,8 +394,9 @@ static pepfap_err_t decode_frame(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr
         if (e != PEPFAP_OK)
             return e;
     }
-    e = decode_ll_segment(dec, r, h);
-    if (e != PEPFAP_OK)
+low_level:
+    e = decode_ll_segment(dec, r, h, resume);
+    if (e != PEPFAP_OK || r->short_read)
         return e;
     if (dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY)
         e = check_integrity(dec, r, frame_start);
@@ -381,6 +408,7 @@ static pepfap_err_t decode_frame(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr
 static void reset_stream_state(pepfap_fba_dec_t *dec)
 {
     dec->have_intra = 0;
+    dec->part.resumable = 0;
     memset(dec->irange, 0, sizeof dec->irange);
     memset(dec->prange, 0, sizeof dec->prange);
     memset(dec->irange_ok, 0, sizeof dec->irange_ok);
@@ -420,6 +448,10 @@ static void compact(pepfap_fba_dec_t *dec)
     memmove(dec->cfg.buf, dec->cfg.buf + drop, (size_t)(dec->fill - drop));
     dec->fill = (uint16_t)(dec->fill - drop);
     dec->pos -= drop * 8u;
+    if (dec->part.resumable) { /* the resume point lies at or after pos */
+        dec->part.frame_start -= drop * 8u;
+        dec->part.pos -= drop * 8u;
+    }
 }
 
 pepfap_err_t pepfap_fba_dec_feed(pepfap_fba_dec_t *dec, const uint8_t *data, size_t len, size_t *consumed)
@@ -459,6 +491,8 @@ const pepfap_fba_dec_stats_t *pepfap_fba_dec_stats(const pepfap_fba_dec_t *dec)
 
 static pepfap_err_t fail(pepfap_fba_dec_t *dec, pepfap_err_t e, uint32_t hunt_from)
 {
+    dec->after_plane_code = 0;
+    dec->part.resumable = 0;
     dec->stats.errors++;
     dec->stats.last_error = (int16_t)e;
     dec->have_intra = 0;
@@ -585,13 +619,15 @@ static int span_has_start_code(const pepfap_fba_dec_t *dec, uint32_t from_bit, u
 pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
 {
     fba_bitr_t r;
-    frame_hdr_t h;
+    frame_hdr_t *h;
     uint32_t prev_end, frame_start;
     pepfap_err_t e;
     unsigned k;
+    int start_code = 0, resume;
 
     if (!dec || !frame)
         return PEPFAP_ERR_NULL;
+    h = &dec->part;
     if (dec->state == ST_HUNT) {
         e = hunt(dec);
         if (e == PEPFAP_NEED_INPUT && dec->finished)
@@ -600,11 +636,10 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
             return e;
     }
     fba_bitr_init(&r, dec->cfg.buf, dec->fill, dec->pos);
-    memset(&h, 0, sizeof h);
     prev_end = dec->pos;
     frame_start = dec->pos;
     if (dec->after_plane_code) {
-        h.start_code = 1;
+        start_code = 1;
     } else {
         /* nextbits_bytealigned(): 32 bits after the stuffing (spec 5.2). Integrity streams have
          * no stuffing between frames: the start code follows the CRC directly (SPEC.md 6). */
@@ -621,7 +656,7 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
             }
         } else if (v == SC_PLANE || v == SC_PLANE_OLD) {
             frame_start = a + 32u;
-            h.start_code = 1;
+            start_code = 1;
         } else if (v == SC_END) {
             dec->pos = a + 32u;
             dec->stats.end_codes++;
@@ -634,27 +669,29 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
         if (!ok && integrity)
             return fail(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u);
     }
+    /* Continue the last attempt of this frame if it got into the low-level segment. */
+    resume = h->resumable && h->frame_start == frame_start;
+    if (!resume) {
+        memset(h, 0, sizeof *h);
+        h->frame_start = frame_start;
+        memcpy(&dec->work, &dec->recon, sizeof dec->work);
+    }
+    h->start_code = (uint8_t)start_code;
     r.pos = frame_start;
-    memcpy(&dec->work, &dec->recon, sizeof dec->work);
-    e = decode_frame(dec, &r, &h, frame_start);
+    e = decode_frame(dec, &r, h, frame_start, resume);
     if (r.short_read) {
         /* Some bit was not there. Before finish() the same frame is tried again with more bytes
          * (whatever error the missing bits caused is not real); after it, the frame is cut
          * short, unless only arithmetic look-ahead beyond the frame was missing. */
         if (!dec->finished) {
-            if (dec->fill == dec->cfg.buf_size && (prev_end >> 3) == 0u) {
-                dec->after_plane_code = 0;
+            if (dec->fill == dec->cfg.buf_size && (prev_end >> 3) == 0u)
                 return fail(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u);
-            }
             return PEPFAP_NEED_INPUT;
         }
-        if (e != PEPFAP_OK || r.pos > r.end) {
-            dec->after_plane_code = 0;
+        if (e != PEPFAP_OK || r.pos > r.end)
             return fail(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u);
-        }
     }
     if (e != PEPFAP_OK || span_has_start_code(dec, frame_start, r.pos)) {
-        dec->after_plane_code = 0;
         if (e == PEPFAP_OK || span_has_start_code(dec, frame_start, r.pos))
             e = PEPFAP_ERR_TRUNCATED;
         return fail(dec, e, frame_start);
@@ -662,7 +699,8 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
 
     /* Accepted. */
     dec->after_plane_code = 0;
-    if (!h.is_intra) {
+    h->resumable = 0;
+    if (!h->is_intra) {
         for (k = 0; k < NUM_PARAMS; k++) {
             fba_model_t m;
             int32_t lo, hi;
@@ -670,10 +708,13 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
                 continue;
             param_range(dec, k, 1, &lo, &hi);
             model_of(dec, k, 1, (uint32_t)(hi - lo) + 1u, &m);
-            fba_model_update(&m, h.sym[k]);
+            fba_model_update(&m, h->sym[k]);
         }
     }
-    if (h.is_intra) {
+    if (h->is_intra) {
+        /* The inter models restart uniform at every intra frame (spec 7); they are laid out at
+         * the first inter frame that needs them (an intra-only stream never pays for that). */
+        dec->models_bound = 0;
         memcpy(dec->irange_ok, dec->irange, sizeof dec->irange_ok);
         memcpy(dec->prange_ok, dec->prange, sizeof dec->prange_ok);
         dec->have_intra = 1;
@@ -683,7 +724,7 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
             dec->stats.resyncs++;
         }
     }
-    if (h.clamped)
+    if (h->clamped)
         dec->stats.clamped++;
     memcpy(dec->work.mask, dec->group_mask, sizeof dec->work.mask);
     memcpy(&dec->recon, &dec->work, sizeof dec->recon);
@@ -696,7 +737,7 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
     if (frame->expression.intensity2 > 63u)
         frame->expression.intensity2 = 63u;
     dec->stats.frames++;
-    advance_time(dec, &h, info);
+    advance_time(dec, h, info);
     if (info)
         info->bits = r.pos - prev_end;
     dec->pos = r.pos;
