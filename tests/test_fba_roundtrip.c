@@ -18,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 
 #include "fapfile.h"
 #include "golden/golden_fba.h"
@@ -126,10 +127,12 @@ static void encode_file(const fapfile_t *f, const pepfap_fba_config_t *cfg, stre
 }
 
 /* ---- decode it back, in pieces of `piece` bytes (0: all at once) ---- */
+static uint16_t dec_buf_size = sizeof dec_buf;
+
 static pepfap_fap_frame_t *decode_stream(const stream_t *s, uint8_t flags, size_t piece, int allow_errors,
                                          size_t *count, pepfap_fba_dec_stats_t *stats)
 {
-    pepfap_fba_dec_config_t cfg = {dec_buf, sizeof dec_buf, flags, model_mem, PEPFAP_FBADEC_MODEL_WORDS_MAX};
+    pepfap_fba_dec_config_t cfg = {dec_buf, dec_buf_size, flags, model_mem, PEPFAP_FBADEC_MODEL_WORDS_MAX};
     pepfap_fap_frame_t *out = NULL, f;
     size_t n = 0, cap = 0, off = 0;
     int finished = 0;
@@ -276,6 +279,13 @@ static void integrity_and_small_pieces(void **state)
             check_round_trip(fi, &cfg, 1);
             cfg.flags = 0;
             check_round_trip(fi, &cfg, 3);
+            /* a buffer a few frames long: compaction happens in the middle of frames that are
+             * being resumed */
+            dec_buf_size = 300;
+            check_round_trip(fi, &cfg, 1);
+            cfg.flags = PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY;
+            check_round_trip(fi, &cfg, 5);
+            dec_buf_size = sizeof dec_buf;
         }
 }
 
@@ -395,7 +405,86 @@ static void golden_streams_decode(void **state)
     }
 }
 
-int main(void)
+/* ---- the host tool: pepfap encode | pepfap decode, exit codes ---- */
+static char tool_path[1024];
+
+static int sh(const char *fmt, const char *a, const char *b)
+{
+    char cmd[4096];
+    int st;
+    /* fmt uses positional conversions: %1$s the tool, %2$s a, %3$s b */
+    if (snprintf(cmd, sizeof cmd, fmt, tool_path, a, b) >= (int)sizeof cmd)
+        return -1;
+    st = system(cmd);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static void decode_tool_round_trip_and_exit_codes(void **state)
+{
+    char out[1100], damaged[1100];
+    fapfile_t got;
+    fapfile_read_opts_t o;
+    size_t fi, k, i;
+    FILE *f;
+    static uint8_t bytes[1 << 16];
+    size_t n;
+    (void)state;
+    for (fi = 0; fi < nfiles; fi++)
+        if (strstr(file_names[fi], "joy.fap"))
+            break;
+    assert_true(fi < nfiles);
+    snprintf(out, sizeof out, "%s", "build/test_fba_roundtrip_joy.fap");
+    /* through pipes, stdin to stdout: q 3, inter profile */
+    assert_int_equal(sh("%1$s encode '%2$s' --quant 3 -o - 2>/dev/null | %1$s decode - -o '%3$s' 2>/dev/null",
+                        file_names[fi], out), 0);
+    fapfile_read_opts_default(&o);
+    o.diag = NULL;
+    o.clamp = 0;
+    assert_int_equal(fapfile_load(out, &o, &got), 0);
+    assert_int_equal(got.warnings, 0); /* the strict writer's output reads back without a remark */
+    assert_int_equal(got.count, files[fi].count);
+    assert_true(got.frame_rate == 25.0);
+    for (k = 0; k < got.count; k++) {
+        /* FAP 1 / 2 are never written; every other flag comes back as it was */
+        assert_memory_equal(got.frames[k].mask + 1, files[fi].frames[k].mask + 1, PEPFAP_MASK_BYTES - 1);
+        assert_int_equal(got.frames[k].mask[0] & 0xFCu, files[fi].frames[k].mask[0] & 0xFCu);
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+            int32_t step, want, err;
+            if (!pepfap_fap_is_set(&files[fi].frames[k], (unsigned)i + 1))
+                continue;
+            want = expected_target((unsigned)i, files[fi].frames[k].value[i], 3, &step);
+            err = got.frames[k].value[i] - want;
+            assert_true(2 * (err < 0 ? -err : err) <= step);
+        }
+    }
+    fapfile_free(&got);
+    /* usage and help */
+    assert_int_equal(sh("%1$s decode --help >/dev/null", "", ""), 0);
+    assert_int_equal(sh("%1$s decode 2>/dev/null", "", ""), 2);
+    assert_int_equal(sh("%1$s decode --bogus x.fba 2>/dev/null", "", ""), 2);
+    assert_int_equal(sh("%1$s decode /nonexistent.fba 2>/dev/null", "", ""), 1);
+    /* a damaged stream: frames dropped, still exit 0 with a warning; --strict makes it 1 */
+    snprintf(damaged, sizeof damaged, "%s", "build/test_fba_roundtrip_damaged.fba");
+    assert_int_equal(sh("%1$s encode '%2$s' -o '%3$s' 2>/dev/null", file_names[fi], damaged), 0);
+    f = fopen(damaged, "r+b");
+    assert_non_null(f);
+    n = fread(bytes, 1, sizeof bytes, f);
+    assert_true(n > 1000);
+    for (k = 500; k < 520; k++)
+        bytes[k] ^= 0xA5;
+    rewind(f);
+    assert_int_equal(fwrite(bytes, 1, n, f), n);
+    fclose(f);
+    assert_int_equal(sh("%1$s decode '%2$s' -o /dev/null 2>/dev/null", damaged, ""), 0);
+    assert_int_equal(sh("%1$s decode --strict '%2$s' -o /dev/null 2>/dev/null", damaged, ""), 1);
+    assert_int_equal(sh("%1$s decode --quiet '%2$s' -o /dev/null 2>&1 | grep -q 'dropped'", damaged, ""), 0);
+    /* no frame at all: exit 1 */
+    assert_int_equal(sh("head -c 100 /dev/zero | %1$s decode - -o /dev/null 2>/dev/null", "", ""), 1);
+    remove(out);
+    remove(damaged);
+}
+
+int main(int argc, char **argv)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(golden_streams_decode),
@@ -403,6 +492,16 @@ int main(void)
         cmocka_unit_test(every_file_every_quant_inter),
         cmocka_unit_test(integrity_and_small_pieces),
         cmocka_unit_test(integrity_drops_every_damaged_frame),
+        cmocka_unit_test(decode_tool_round_trip_and_exit_codes),
     };
+    /* the tool of this build: argv[0] is BUILD/tests/test_fba_roundtrip */
+    {
+        const char *slash;
+        size_t len;
+        (void)argc;
+        slash = strstr(argv[0], "/tests/");
+        len = slash ? (size_t)(slash - argv[0]) : 0;
+        snprintf(tool_path, sizeof tool_path, "%.*s/pepfap", (int)len, len ? argv[0] : "build");
+    }
     return cmocka_run_group_tests(tests, load_files, free_files);
 }
