@@ -11,6 +11,7 @@
 
 #include "fapfile.h"
 #include "port.h"
+#include "script.h"
 #include "tty.h"
 
 typedef struct {
@@ -270,7 +271,7 @@ int main(int argc, char **argv)
     if (r < 0) {
         if (res.where == DEMO_AT_SCRIPT)
             fprintf(stderr, "serial_demo: %s:%u: %s\n", script_path ? script_path : "<built-in>",
-                    (unsigned)res.line, pepfap_strerror(r));
+                    (unsigned)res.line, script_strerror(r));
         else if (res.where != DEMO_AT_PORT)
             fprintf(stderr, "serial_demo: frame %lu: %s\n", (unsigned long)res.frames, pepfap_strerror(r));
         return 1;

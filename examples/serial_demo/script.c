@@ -378,6 +378,20 @@ pepfap_err_t script_parse_line(const char *line, script_step_t *step)
     return next_token(&p).n == 0 ? PEPFAP_OK : PEPFAP_ERR_SYNTAX;
 }
 
+const char *script_strerror(pepfap_err_t err)
+{
+    switch (err) {
+    case PEPFAP_ERR_SYNTAX:
+        return "not a step of the script format (see examples/serial_demo/README.md)";
+    case PEPFAP_ERR_NOT_FOUND:
+        return "unknown expression name";
+    case PEPFAP_ERR_ARG:
+        return "value outside [-1, 1] (intensity, weight: [0, 1]) or time outside 0..600 s";
+    default:
+        return pepfap_strerror(err);
+    }
+}
+
 /* ---- player ------------------------------------------------------------------------------------ */
 void script_begin(script_player_t *p, const char *text, uint8_t fps)
 {

@@ -54,6 +54,9 @@ typedef struct {
  * expression), PEPFAP_ERR_ARG (value outside [-1, 1] or time outside [0, 600] s). */
 PEPFAP_CHECK pepfap_err_t script_parse_line(const char *line, script_step_t *step);
 
+/* What a script_parse_line() error means for a script line (host messages). */
+const char *script_strerror(pepfap_err_t err);
+
 /* Smoothing curves on t in Q14 [0, 16384]; result in the same range. */
 pepfap_q14_t script_ease(script_ease_t ease, pepfap_q14_t t);
 

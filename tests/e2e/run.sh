@@ -102,6 +102,31 @@ echo "== e2e 4: pepfap servo on the received file"
 [ "$(wc -l < "$W/servo.csv")" -eq "$(($(sed -n '1s/.* //p' "$W/got1.fap") + 1))" ] || fail "servo: one line per frame"
 "$B/pepfap" servo "$W/got1.fap" --pca9685 > "$W/servo.pca" || fail "pepfap servo --pca9685"
 grep -q '^init FE 79' "$W/servo.pca" || fail "servo --pca9685: no PRESCALE write"
+# The map file format round-trips: the printed built-in map gives the same pulses.
+"$B/pepfap" servo --print-map > "$W/face.map" || fail "pepfap servo --print-map"
+"$B/pepfap" servo "$W/got1.fap" --map "$W/face.map" | cmp -s - "$W/servo.csv" || fail "servo --map of the printed map differs"
+# The stream itself gives the same pulses as the received .fap.
+"$B/serial_demo" --fast 2> /dev/null > "$W/demo.fba"
+"$B/pepfap" servo "$W/sent1a.fap" > "$W/servo_a.csv"
+"$B/pepfap" servo "$W/demo.fba" | cmp -s - "$W/servo_a.csv" || fail "servo of the .fba differs from servo of its .fap"
+
+echo "== e2e 5: command lines"
+"$B/pepfap" listen --help > /dev/null || fail "listen --help"
+"$B/pepfap" servo --help > /dev/null || fail "servo --help"
+"$B/serial_demo" --help > /dev/null || fail "serial_demo --help"
+for bad in "listen" "listen - --baud 12345" "listen - --frames 0" "listen - --bogus" "servo" "servo x --bogus"; do
+    # shellcheck disable=SC2086
+    set +e; "$B/pepfap" $bad > /dev/null 2> "$W/usage.err"; rc=$?; set -e
+    [ $rc -eq 2 ] || fail "pepfap $bad: exit $rc, expected 2"
+    [ "$(wc -l < "$W/usage.err")" -eq 1 ] || fail "pepfap $bad: the usage error is not one line"
+done
+set +e; "$B/pepfap" listen /nonexistent/tty 2> /dev/null; rc=$?; set -e
+[ $rc -eq 1 ] || fail "listen on a missing device: exit $rc, expected 1"
+set +e; "$B/serial_demo" --fast --script /nonexistent > /dev/null 2>&1; rc=$?; set -e
+[ $rc -eq 1 ] || fail "serial_demo with a missing script: exit $rc, expected 1"
+printf 'neutral in 0.1\nexpr joy 2\n' > "$W/bad.script"
+set +e; "$B/serial_demo" --fast --script "$W/bad.script" > /dev/null 2> "$W/script.err"; rc=$?; set -e
+[ $rc -eq 1 ] && grep -q 'bad.script:2:' "$W/script.err" || fail "serial_demo: a bad script line is reported with its number"
 
 # faultsim ARGS...: runs it, indents its report, fails the test if it fails.
 faultsim() {
@@ -112,14 +137,14 @@ faultsim() {
     sed 's/^/  /' "$W/faultsim.out"
 }
 
-echo "== e2e 5: fault measurement (faultsim), CRC-16 on: checked"
+echo "== e2e 6: fault measurement (faultsim), CRC-16 on: checked"
 for p in "--flip 1e-4" "--flip 1e-3" "--drop 1e-3 --dup 1e-3" "--cut 1e-4:40"; do
     # shellcheck disable=SC2086
     faultsim --check --frames 1380 --runs 2 $p
     # shellcheck disable=SC2086
     faultsim --check --inter --intra-period 25 --frames 1380 --runs 2 $p
 done
-echo "== e2e 6: fault measurement without the integrity field (reported, not checked)"
+echo "== e2e 7: fault measurement without the integrity field (reported, not checked)"
 for p in "--flip 1e-4" "--flip 1e-3"; do
     # shellcheck disable=SC2086
     faultsim --no-integrity --frames 1380 --runs 2 $p
