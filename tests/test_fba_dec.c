@@ -787,6 +787,83 @@ static void truncated_frames(void **state)
     end_test();
 }
 
+/* Spec 14.6 / 14.10: the reference decoder runs its 14 look-ahead bits through the stuffing
+ * filter with the segment's zero count. A last segment that ends in z >= 9 coded zeros one bit
+ * before a byte boundary is followed by the one-bit stuffing '0' and the end code's zeros: the
+ * filter sees 22 zeros and then a '0' where a stuffing '1' must be. We follow the decoder: the
+ * frame fails with PEPFAP_ERR_STUFFING. (pepfap's encoder never writes this; SPEC.md 7.) */
+static unsigned trailing_zeros(const tw_t *w)
+{
+    unsigned z = 0;
+    while (z < w->nbits && !((w->buf[(w->nbits - 1 - z) >> 3] >> (7u - ((w->nbits - 1 - z) & 7u))) & 1u))
+        z++;
+    return z;
+}
+
+static void false_stuffing_in_the_look_ahead(void **state)
+{
+    uint32_t seed = 1;
+    int found = 0, tries, variant;
+    int32_t l3 = 0, l4 = 0, l5 = 0;
+    (void)state;
+    /* about 1 segment in 1000 ends in >= 9 zeros; the header fields then move its end to one
+     * bit before a byte boundary (frame rate +13 bits, time code +18, a skip chunk +4) */
+    for (tries = 0; tries < 100000 && !found; tries++) {
+        seed = seed * 1103515245u + 12345u;
+        l3 = (int32_t)((seed >> 8) % 2161u) - 1080;
+        seed = seed * 1103515245u + 12345u;
+        l4 = (int32_t)((seed >> 8) % 1201u) - 600;
+        seed = seed * 1103515245u + 12345u;
+        l5 = (int32_t)((seed >> 8) % 3721u) - 1860;
+        for (variant = 0; variant < 8 && !found; variant++) {
+            begin(0x000001BAu);
+            set_bit(F.mask, 2);
+            set_bit(F.mask, 3);
+            set_bit(F.mask, 4);
+            F.level[2] = l3;
+            F.level[3] = l4;
+            F.level[4] = l5;
+            F.has_rate = variant & 1;
+            F.rate = 25;
+            F.has_tc = (variant >> 1) & 1;
+            F.tc_marker = 1;
+            F.skip_chunks = (variant >> 2) & 1;
+            F.chunk[0] = 3;
+            tw_frame(&W, &ST, &F, 1);
+            if (trailing_zeros(&W) < 9) {
+                end_test();
+                break; /* the segment does not depend on the header: next values */
+            }
+            if (W.nbits % 8 == 7)
+                found = 1;
+            else
+                end_test();
+        }
+    }
+    assert_true(found);
+    finish_stream(); /* '0' stuffing, then 00 00 01 B1 */
+    run_all_ways(W.buf, tw_bytes(&W), 0);
+    assert_int_equal(run_a.result[0], PEPFAP_ERR_STUFFING);
+    assert_int_equal(run_a.result[1], PEPFAP_END); /* found again by the hunt */
+    /* the same frame followed by an intra frame (its header starts with '1') decodes */
+    W.nbits -= 33;
+    memset(W.buf + (W.nbits >> 3) + 1, 0, 8);
+    W.buf[W.nbits >> 3] &= (uint8_t)(0xFF00u >> (W.nbits & 7u));
+    memset(F.mask, 0, sizeof F.mask);
+    tw_frame(&W, &ST, &F, 1); /* codes nothing: its empty segment "01" ends in z = 0 */
+    finish_stream();
+    run_all_ways(W.buf, tw_bytes(&W), 0);
+    assert_int_equal(run_a.n, 3);
+    assert_int_equal(run_a.result[0], PEPFAP_FRAME);
+    assert_int_equal(run_a.frame[0].value[2], l3 * 4);
+    assert_int_equal(run_a.frame[0].value[3], l4 * 2);
+    assert_int_equal(run_a.frame[0].value[4], l5 * 2);
+    assert_int_equal(run_a.result[1], PEPFAP_FRAME);
+    assert_int_equal(run_a.frame[1].value[2], l3 * 4); /* unmasked: held */
+    assert_int_equal(run_a.result[2], PEPFAP_END);
+    end_test();
+}
+
 /* A frame longer than the input buffer is dropped with PEPFAP_ERR_OVERFLOW, the next fits. */
 static void overflow_of_the_input_buffer(void **state)
 {
@@ -929,6 +1006,7 @@ int main(void)
         cmocka_unit_test(errors_are_typed),
         cmocka_unit_test(stuffing_inside_a_segment),
         cmocka_unit_test(truncated_frames),
+        cmocka_unit_test(false_stuffing_in_the_look_ahead),
         cmocka_unit_test(overflow_of_the_input_buffer),
         cmocka_unit_test(halving_after_16262_inter_frames),
         cmocka_unit_test(model_memory_too_small),
