@@ -19,11 +19,12 @@
  * no step may exceed a channel's slew limit and no pulse may leave its limits.
  *
  *   faultsim [--inter] [--intra-period N] [--no-integrity] [--frames N] [--seed N] [--runs N]
- *            [--flip P] [--drop P] [--dup P] [--cut P:LEN] [--check] [--quiet]
+ *            [--flip P] [--drop P] [--dup P] [--cut P:LEN] [--check | --strict] [--quiet]
  *
  * --check: exit 1 if any frame passed bad, a resync came later than the second clean intra
  * frame after a fault, a value left its range, or the servo check failed. Clean frames lost and
- * resyncs later than the first clean intra frame are reported (see the report in README.md). Without it the figures are only reported. */
+ * resyncs later than the first clean intra frame are reported (see the report in README.md);
+ * --strict fails on them too (every resync at the first clean intra frame, no clean frame lost). Without it the figures are only reported. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -348,7 +349,7 @@ int main(int argc, char **argv)
     faults_t fl;
     size_t frames = 2760;
     unsigned long seed = 1, runs = 1, r;
-    int check = 0, quiet = 0, i, fail = 0, integrity;
+    int check = 0, strict = 0, quiet = 0, i, fail = 0, integrity;
     stream_t s;
     frames_t sent;
     result_t total;
@@ -365,6 +366,8 @@ int main(int argc, char **argv)
             cfg.flags = PEPFAP_FBA_START_CODES;
         else if (strcmp(a, "--check") == 0)
             check = 1;
+        else if (strcmp(a, "--strict") == 0)
+            check = strict = 1;
         else if (strcmp(a, "--quiet") == 0)
             quiet = 1;
         else if (strcmp(a, "--intra-period") == 0 && ++i)
@@ -451,7 +454,8 @@ int main(int argc, char **argv)
                    fl.cut_len, total.flips, total.drops, total.dups, total.cuts, total.touched, total.received,
                    total.passed_bad, total.lost_clean, total.dec_errors, total.dec_resyncs, total.worst_resync,
                    period, total.late_resyncs, total.very_late_resyncs, total.out_of_range, total.servo_bad);
-        if (check && (total.passed_bad || total.out_of_range || total.servo_bad || total.very_late_resyncs)) {
+        if (check && (total.passed_bad || total.out_of_range || total.servo_bad || total.very_late_resyncs ||
+                      (strict && (total.lost_clean || total.late_resyncs)))) {
             fprintf(stderr, "faultsim: CHECK FAILED\n");
             fail = 1;
         }
