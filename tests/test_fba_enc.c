@@ -365,18 +365,52 @@ static uint32_t lcg(uint32_t *s)
     return (*s >> 16) & 0x7FFFu;
 }
 
+/* Decodes a whole stream with the library's decoder (which reproduces the reference decoder's
+ * look-ahead, spec 14.6): frames out and errors. */
+static uint8_t dec_buf[1024];
+static uint16_t dec_models[4096];
+static void decode_all(const uint8_t *data, size_t len, unsigned *frames, unsigned *errors,
+                       pepfap_fap_frame_t *last)
+{
+    pepfap_fba_dec_config_t cfg = {dec_buf, sizeof dec_buf, 0, dec_models, 4096};
+    static pepfap_fba_dec_t dec;
+    pepfap_fap_frame_t f;
+    size_t used;
+    pepfap_err_t r;
+    unsigned guard, ends = 0;
+    *frames = *errors = 0;
+    assert_int_equal(pepfap_fba_dec_init(&dec, &cfg), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_dec_feed(&dec, data, len, &used), PEPFAP_OK);
+    assert_int_equal(used, len);
+    assert_int_equal(pepfap_fba_dec_finish(&dec), PEPFAP_OK);
+    /* After finish(), END comes at the end code and again once every byte is used. */
+    for (guard = 0; guard < 10000u; guard++) {
+        r = pepfap_fba_dec_poll(&dec, &f, NULL);
+        if (r == PEPFAP_NEED_INPUT || (r == PEPFAP_END && ends++ > 0))
+            break;
+        if (r == PEPFAP_FRAME) {
+            ++*frames;
+            *last = f;
+        } else if (r < 0) {
+            ++*errors;
+        }
+    }
+    assert_true(guard < 10000u);
+}
+
 /* Finds frames whose low-level segment ends in >= 9 coded zeros one bit before a byte boundary:
  * the next frame's plane start code must be left out, and at the end an empty intra frame goes
- * before the end code (SPEC.md 7). */
+ * before the end code (SPEC.md 7). The same streams written without that care (the encoder told
+ * that no window is open) make the decoder fail: the hazard is real. */
 static void false_stuffing_is_avoided(void **state)
 {
     pepfap_fba_config_t cfg;
     pepfap_fba_enc_t enc, copy;
-    pepfap_fap_frame_t f;
-    uint8_t out[2 * PEPFAP_FBA_FRAME_BYTES_MAX];
-    size_t len, len2;
+    pepfap_fap_frame_t f, got;
+    static uint8_t good[3 * PEPFAP_FBA_FRAME_BYTES_MAX], naive[3 * PEPFAP_FBA_FRAME_BYTES_MAX];
+    size_t n1, len, glen, nlen;
     uint32_t seed = 1;
-    unsigned trial, i, omitted = 0, appended = 0;
+    unsigned trial, i, omitted = 0, appended = 0, frames, errors;
     (void)state;
     pepfap_fba_config_default(&cfg);
     cfg.profile = PEPFAP_FBA_INTRA_ONLY;
@@ -386,20 +420,48 @@ static void false_stuffing_is_avoided(void **state)
         for (i = 3; i <= 68; i++)
             if (lcg(&seed) % 8u == 0u)
                 pepfap_fap_set(&f, i, (int32_t)(lcg(&seed) % 601u) - 300);
-        assert_true(pepfap_fba_enc_frame(&enc, &f, out, sizeof out, &len) >= 0);
+        assert_true(pepfap_fba_enc_frame(&enc, &f, good, sizeof good, &n1) >= 0);
         if (enc.watch == 0 || enc.nacc != 7)
             continue; /* z < 9, or the stuffing would be longer than 1 bit */
+        memcpy(naive, good, n1);
+
+        /* the stream ends here: one empty intra frame before the end code */
         copy = enc;
-        assert_int_equal(pepfap_fba_enc_end(&copy, out, sizeof out, &len2), PEPFAP_OK);
-        assert_int_equal(copy.frames, 2); /* the empty intra frame */
-        /* its header starts with the '1' of is_intra, right in the partial byte (bit 0 of 7) */
-        assert_int_equal(out[0] & 1, 1);
-        assert_memory_equal(out + len2 - 4, "\x00\x00\x01\xB1", 4);
+        assert_int_equal(pepfap_fba_enc_end(&copy, good + n1, sizeof good - n1, &len), PEPFAP_OK);
+        assert_int_equal(copy.frames, 2);
+        assert_int_equal(good[n1] & 1, 1); /* its is_intra '1' completes the partial byte */
+        assert_memory_equal(good + n1 + len - 4, "\x00\x00\x01\xB1", 4);
+        decode_all(good, n1 + len, &frames, &errors, &got);
+        assert_int_equal(errors, 0);
+        assert_int_equal(frames, 2); /* the frame, and its repetition */
+        copy = enc;
+        copy.watch = 0; /* naive: the encoder does not know */
+        assert_int_equal(pepfap_fba_enc_end(&copy, naive + n1, sizeof naive - n1, &len), PEPFAP_OK);
+        assert_int_equal(copy.frames, 1);
+        decode_all(naive, n1 + len, &frames, &errors, &got);
+        assert_true(errors >= 1 || frames == 0);
         appended++;
-        assert_true(pepfap_fba_enc_frame(&enc, &f, out, sizeof out, &len) >= 0);
+
+        /* another frame follows: its plane start code is left out */
+        copy = enc;
+        assert_true(pepfap_fba_enc_frame(&enc, &f, good + n1, sizeof good - n1, &len) >= 0);
         assert_true(enc.last_events & PEPFAP_FBA_EV_SC_OMITTED);
         assert_false(enc.last_events & PEPFAP_FBA_EV_START_CODE);
-        assert_int_equal(out[0] & 1, 1); /* the intra frame's '1' completes the partial byte */
+        assert_int_equal(good[n1] & 1, 1);
+        glen = n1 + len;
+        assert_int_equal(pepfap_fba_enc_end(&enc, good + glen, sizeof good - glen, &len), PEPFAP_OK);
+        glen += len;
+        decode_all(good, glen, &frames, &errors, &got);
+        assert_int_equal(errors, 0);
+        assert_true(frames >= 2);
+        copy.watch = 0;
+        assert_true(pepfap_fba_enc_frame(&copy, &f, naive + n1, sizeof naive - n1, &len) >= 0);
+        assert_true(copy.last_events & PEPFAP_FBA_EV_START_CODE);
+        nlen = n1 + len;
+        assert_int_equal(pepfap_fba_enc_end(&copy, naive + nlen, sizeof naive - nlen, &len), PEPFAP_OK);
+        nlen += len;
+        decode_all(naive, nlen, &frames, &errors, &got);
+        assert_true(errors >= 1);
         omitted++;
     }
     print_message("found %u cases in %u trials\n", omitted, trial);
