@@ -935,6 +935,99 @@ static void halving_after_16262_inter_frames(void **state)
     end_test();
 }
 
+/* ---- the integrity field (SPEC.md 6) ---- */
+/* CRC-16/CCITT-FALSE written out bit by bit: poly 0x1021, init 0xFFFF, no reflection. */
+static uint16_t crc16_plain(const uint8_t *d, size_t n)
+{
+    uint16_t crc = 0xFFFF;
+    size_t i;
+    int b;
+    for (i = 0; i < n; i++)
+        for (b = 7; b >= 0; b--) {
+            unsigned in = (d[i] >> b) & 1u, top = (crc >> 15) & 1u;
+            crc = (uint16_t)(crc << 1);
+            if (in ^ top)
+                crc ^= 0x1021;
+        }
+    return crc;
+}
+
+/* 00 00 01 BB, the frame, '1' stuffing to the byte boundary (at least one), the CRC of all of
+ * it; no next_start_code stuffing anywhere. */
+static void tw_integrity_frame(int is_intra)
+{
+    uint32_t sc = W.nbits / 8;
+    assert_int_equal(W.nbits % 8, 0);
+    tw_putn(&W, 0x000001BBu, 32);
+    tw_frame(&W, &ST, &F, is_intra);
+    do
+        tw_put(&W, 1);
+    while (W.nbits & 7u);
+    tw_putn(&W, crc16_plain(W.buf + sc, W.nbits / 8 - sc), 16);
+}
+
+static uint32_t integ_start[4];
+
+static void build_integrity_stream(void)
+{
+    int k;
+    begin(0x000001BAu);
+    set_bit(F.mask, 2);
+    set_bit(F.mask, 3);
+    for (k = 0; k < 4; k++) {
+        integ_start[k] = W.nbits / 8;
+        F.level[2] = k == 2 ? 30 : 10 + k;
+        F.level[3] = -k;
+        tw_integrity_frame(k != 1 && k != 3); /* intra, inter, intra, inter */
+    }
+    tw_putn(&W, 0x000001B1u, 32); /* right after the last CRC */
+}
+
+static void integrity_field(void **state)
+{
+    static uint8_t copy[4096];
+    uint32_t len;
+    (void)state;
+    assert_int_equal(crc16_plain((const uint8_t *)"123456789", 9), 0x29B1);
+    build_integrity_stream();
+    len = tw_bytes(&W);
+    run_all_ways(W.buf, len, PEPFAP_FBADEC_INTEGRITY);
+    assert_int_equal(run_a.n, 5);
+    assert_int_equal(run_a.frame[0].value[2], 40);
+    assert_int_equal(run_a.frame[1].value[2], 40 + 44);
+    assert_int_equal(run_a.frame[1].value[3], -2);
+    assert_int_equal(run_a.frame[2].value[2], 120);
+    assert_int_equal(run_a.frame[3].value[2], 120 + 52);
+    assert_int_equal(run_a.result[4], PEPFAP_END);
+    assert_int_equal(run_a.info[0].bits, (integ_start[1] - integ_start[0]) * 8);
+    /* a flipped CRC bit drops frame 1; frame 2 (intra) resyncs */
+    memcpy(copy, W.buf, len);
+    copy[integ_start[2] - 1] ^= 0x10;
+    run_decoder(copy, len, 0, PEPFAP_FBADEC_INTEGRITY, 4096, &run_a);
+    assert_int_equal(run_a.result[0], PEPFAP_FRAME);
+    assert_int_equal(run_a.result[1], PEPFAP_ERR_INTEGRITY);
+    assert_int_equal(run_a.result[2], PEPFAP_FRAME);
+    assert_int_equal(run_a.frame[2].value[2], 120);
+    assert_int_equal(run_a.stats.resyncs, 1);
+    /* a '0' in the stuffing before the CRC: frame 2's stuffing byte is xxx..1111 */
+    memcpy(copy, W.buf, len);
+    copy[integ_start[3] - 3] &= 0xFE;
+    run_decoder(copy, len, 0, PEPFAP_FBADEC_INTEGRITY, 4096, &run_a);
+    assert_int_equal(run_a.result[2], PEPFAP_ERR_INTEGRITY);
+    assert_int_equal(run_a.frames, 2); /* frame 3 (inter) has no intra before it */
+    /* frame 1 without its start code */
+    memcpy(copy, W.buf, integ_start[1]);
+    memcpy(copy + integ_start[1], W.buf + integ_start[1] + 4, len - integ_start[1] - 4);
+    run_decoder(copy, len - 4, 0, PEPFAP_FBADEC_INTEGRITY, 4096, &run_a);
+    assert_int_equal(run_a.result[1], PEPFAP_ERR_INTEGRITY);
+    assert_int_equal(run_a.result[2], PEPFAP_FRAME); /* frame 2 */
+    assert_int_equal(run_a.frame[2].value[2], 120);
+    /* a decoder that does not expect the field misreads the stuffing and CRC as a frame */
+    run_decoder(W.buf, len, 0, 0, 4096, &run_a);
+    assert_true(run_a.stats.errors >= 1);
+    end_test();
+}
+
 /* Inter frames whose model memory is too small are dropped; intra frames still decode. */
 static void model_memory_too_small(void **state)
 {
@@ -1009,6 +1102,7 @@ int main(void)
         cmocka_unit_test(false_stuffing_in_the_look_ahead),
         cmocka_unit_test(overflow_of_the_input_buffer),
         cmocka_unit_test(halving_after_16262_inter_frames),
+        cmocka_unit_test(integrity_field),
         cmocka_unit_test(model_memory_too_small),
         cmocka_unit_test(api_guards),
     };
