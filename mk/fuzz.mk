@@ -38,3 +38,32 @@ fuzz: fuzz-build
 	$(FUZZ_RUN) -max_total_time=$(FUZZ_TIME)
 
 TEST_TARGETS += fuzz-ci
+
+# ---- decoder sizes (the decoder's make file; the encoder's are in fba.mk) --------------------
+#   make size-fbadec   sizeof of the decoder context and its structs, host and cross (AVR,
+#                      Cortex-M0+), and the flash of the decoder objects (-Os)
+FBADEC_SIZEOF_SRC := $(BUILD)/fbadec_sizeof.c
+FBADEC_OBJS := src/fba_dec.c src/fba_bitr.c src/fba_arith_dec.c
+$(FBADEC_SIZEOF_SRC): include/pepfap_fbadec.h include/pepfap.h
+	@mkdir -p $(dir $@)
+	@printf '#include "pepfap.h"\nconst char sizeof_pepfap_fba_dec_t[sizeof(pepfap_fba_dec_t)];\nconst char sizeof_pepfap_fba_dec_info_t[sizeof(pepfap_fba_dec_info_t)];\nconst char sizeof_pepfap_fba_dec_stats_t[sizeof(pepfap_fba_dec_stats_t)];\n' > $@
+
+.PHONY: size-fbadec
+size-fbadec: $(FBADEC_SIZEOF_SRC)
+	@echo "== FBA decoder (bytes): host, avr (atmega328p), cortex-m0+"
+	@for t in host avr m0; do \
+	  case $$t in host) cc="$(CC)"; nm=nm; sz=size;; \
+	    avr) cc="avr-gcc -mmcu=atmega328p"; nm=avr-nm; sz=avr-size;; \
+	    m0) cc="arm-none-eabi-gcc -mcpu=cortex-m0plus -mthumb"; nm=arm-none-eabi-nm; sz=arm-none-eabi-size;; esac; \
+	  $$cc -std=c99 -Iinclude -fcommon -c $(FBADEC_SIZEOF_SRC) -o $(BUILD)/fbadec_sizeof_$$t.o && \
+	  $$nm -S $(BUILD)/fbadec_sizeof_$$t.o | grep ' sizeof_' | while read a s k n; do \
+	    printf "  %-5s %-28s %d\n" $$t $${n#sizeof_} $$((0x$$s)); done; \
+	  flash=0; for f in $(FBADEC_OBJS); do \
+	    $$cc -std=c99 -Iinclude -Os -ffunction-sections -c $$f -o $(BUILD)/fbadec_$$t.o && \
+	    flash=$$((flash + $$($$sz $(BUILD)/fbadec_$$t.o | awk 'NR==2 {print $$1 + $$2}'))); done; \
+	  printf "  %-5s %-28s %d\n" $$t "flash (fba_dec+bitr+arith)" $$flash; \
+	done
+	@echo "  plus the caller's input buffer (one frame + 6 bytes; 300 cover any intra frame) and, for"
+	@echo "  inter streams, model memory: 2 bytes x (2 x inter range + 1) per coded FAP (SPEC.md 5)"
+
+SIZE_TARGETS += size-fbadec
