@@ -304,12 +304,22 @@ function parseFap(text) {
     if (mask.length !== 68 && mask.length !== 69) throw new Error('line ' + (i + 1) + ': mask has ' + mask.length + ' tokens');
     const vals = lines[i + 1].split(/\s+/).map(Number);
     const number = vals[0];
+    /* FAP 1/2 take 4 and 6 values (Xface, the reference encoder) or one each (Greta): the count
+     * of values on the line says which. */
+    const flagged = (n) => mask[n - 1] !== '0';
+    let low = 0;
+    for (let n = 3; n <= 68; n++) if (flagged(n)) low++;
+    const standard = low + (flagged(1) ? 4 : 0) + (flagged(2) ? 6 : 0);
+    const single = low + (flagged(1) ? 1 : 0) + (flagged(2) ? 1 : 0);
+    if (vals.length - 1 !== standard && vals.length - 1 !== single)
+      throw new Error('line ' + (i + 2) + ': ' + (vals.length - 1) + ' values for ' + low + ' flagged FAPs');
+    const greta = vals.length - 1 !== standard;
     let k = 1;
     const frame = new Map();
     for (let n = 1; n <= 68; n++) {
-      if (mask[n - 1] === '0') continue;
-      if (n === 1) { k += 4; continue; }
-      if (n === 2) { k += 6; continue; }
+      if (!flagged(n)) continue;
+      if (n === 1) { k += greta ? 1 : 4; continue; }
+      if (n === 2) { k += greta ? 1 : 6; continue; }
       const v = vals[k++];
       if (!Number.isFinite(v)) throw new Error('frame ' + number + ': bad value for F' + n);
       frame.set(n, Math.sign(v) * Math.round(Math.abs(v)));

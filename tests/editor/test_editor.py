@@ -308,23 +308,32 @@ def main():
         with open(os.path.join(out_dir, "script.txt"), "w") as f:
             f.write(script.rstrip("\n") + "\n")
 
-        # --- import a .fap file and step through it ---
-        path = os.path.join(shared, "data", "fap", "xface", "joy.fap")
-        if check(os.path.exists(path), f"sample file {path}"):
+        # --- import .fap files and step through them (Xface sample; CRLF/comments/floats/huge values) ---
+        for path in [os.path.join(shared, "data", "fap", "xface", "joy.fap"),
+                     os.path.join(shared, "data", "fap", "crystal-ttvs", "interpolation_emot.fap"),
+                     os.path.abspath("tests/data/greta_single.fap"),    # 69 mask tokens, FAP 1/2 single
+                     os.path.abspath("tests/data/standard_fap12.fap"),  # FAP 1/2 as 4 and 6 values
+                     os.path.abspath("tests/data/sparse.fap")]:         # out of order, gap, duplicate
+            if not check(os.path.exists(path), f"sample file {path}"):
+                continue
             frames = read_fap_frames(path)
+            if path.endswith("sparse.fap"):  # the reference reader, checked by hand on this file
+                check(frames == [{3: 100, 4: 7}, {3: 60}, {}, {3: 5}],
+                      "sparse.fap by hand: frame 1's second record wins, frame 2 (a gap) is empty")
             b.call("DOM.enable")
             doc = b.call("DOM.getDocument")
             node = b.call("DOM.querySelector", nodeId=doc["root"]["nodeId"], selector="#import-file")
             b.call("DOM.setFileInputFiles", files=[path], nodeId=node["nodeId"])
             b.wait_for("document.body.classList.contains('importing')", "the import")
+            name = os.path.basename(path)
             check(b.eval("Number(document.getElementById('import-frame').max)") == len(frames) - 1,
-                  f"import: {len(frames)} frames")
-            k = len(frames) // 2
-            set_control(b, "import-frame", k)
-            table = page_table(b)
+                  f"import {name}: {len(frames)} frames")
             limits = fap_limits()
-            want = {n: max(limits[n][0], min(limits[n][1], v)) for n, v in frames[k].items() if n >= 3}
-            check(table == want, f"import: frame {k}'s FAPs on the page == the file's (clamped to the FAP ranges)")
+            for k in sorted({0, 1, len(frames) // 2, len(frames) - 1} & set(range(len(frames)))):
+                set_control(b, "import-frame", k)
+                table = page_table(b)
+                want = {n: max(limits[n][0], min(limits[n][1], v)) for n, v in frames[k].items() if n >= 3}
+                check(table == want, f"import {name}: frame {k}'s FAPs on the page == the file's (clamped to the FAP ranges)")
             b.eval("document.getElementById('import-close').click()")
             check(not b.eval("document.body.classList.contains('importing')"), "back to the PEPs")
 
@@ -337,12 +346,13 @@ def read_fap_frames(path):
     frames = {}
     for i in range(1, len(lines) - 1, 2):
         mask, vals = lines[i].split(), lines[i + 1].split()
+        flagged = [n for n in range(1, 69) if mask[n - 1] != "0"]
+        low = len([n for n in flagged if n >= 3])
+        greta = len(vals) - 1 == low + (1 in flagged) + (2 in flagged)  # FAP 1/2 as one value each
         k, frame = 1, {}
-        for n in range(1, 69):
-            if mask[n - 1] == "0":
-                continue
+        for n in flagged:
             if n in (1, 2):
-                k += 4 if n == 1 else 6
+                k += 1 if greta else (4 if n == 1 else 6)
                 continue
             x = float(vals[k])
             frame[n] = int(abs(x) + 0.5) * (1 if x >= 0 else -1)
