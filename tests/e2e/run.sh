@@ -44,9 +44,9 @@ stop_link() {
     LINK=
 }
 
-# start_listen OUT.fap: listens on ttyB until the line has been idle for 2 s.
+# start_listen OUT.fap [IDLE]: listens on ttyB until the line has been idle for IDLE s (3).
 start_listen() {
-    timeout 60 "$B/pepfap" listen "$W/ttyB" --baud 115200 --timeout 2 -o "$1" 2> "$W/listen.err" &
+    timeout 60 "$B/pepfap" listen "$W/ttyB" --baud 115200 --timeout "${2:-3}" -o "$1" 2> "$W/listen.err" &
     LISTEN=$!
 }
 
@@ -75,6 +75,20 @@ stop_link
 "$E/fapcheck" "$W/got1.fap" "$W/sent1a.fap" "$W/sent1b.fap" --expect-all || fail "clean link: frames differ"
 [ "$(field errors)" = 0 ] || fail "clean link: the listener counted errors"
 [ "$(field end_codes)" = 2 ] || fail "clean link: expected 2 end codes (one per sender run)"
+
+echo "== e2e 1b: the link goes away (both ptys closed) and comes back; listen reopens the device"
+start_link --baud 115200
+start_listen "$W/got1b.fap" 5
+send --frames 50 --dump "$W/sent1c.fap"
+sleep 1.5 # the relay needs 0.3 s for these 3.6 KB at 115200 baud
+stop_link
+sleep 0.3
+start_link --baud 115200
+send --frames 40 --dump "$W/sent1d.fap"
+wait_listen
+stop_link
+"$E/fapcheck" "$W/got1b.fap" "$W/sent1c.fap" "$W/sent1d.fap" --expect-all || fail "reconnect: frames differ"
+[ "$(field disconnects)" -ge 1 ] || fail "reconnect: the listener saw no disconnect"
 
 echo "== e2e 2: faults on the line, intra-only (every frame intra)"
 start_link --baud 115200 --flip 1e-4 --drop 5e-5 --dup 5e-5 --cut 3e-5:30 --seed 11 --clean 1500

@@ -38,6 +38,7 @@ typedef struct {
     size_t count, cap;
     unsigned long errors_by_kind[32]; /* index -err */
     unsigned long rejected;           /* frames with a value outside its limits (never expected) */
+    unsigned long disconnects, reconnects; /* the device went away / came back */
     unsigned fps;                     /* from the stream, for the .fap header */
     double t_first_byte, t_last_byte;
     int have_bytes;
@@ -61,7 +62,8 @@ static void usage(FILE *out)
           "  --timeout S     stop when no byte arrived for S seconds\n"
           "  --no-integrity  the stream has no CRC-16 per frame (files, foreign senders)\n"
           "  --quiet         no status line and no summary\n"
-          "It stops at end of input, after --frames or --timeout, or on Ctrl-C, then writes the file.\n",
+          "It stops at end of input, after --frames or --timeout, or on Ctrl-C, then writes the file.\n"
+          "A device that goes away (unplugged adapter) is opened again until it is back.\n",
           out);
 }
 
@@ -201,10 +203,10 @@ static void status_line(FILE *out, const pepfap_fba_dec_t *dec, const listen_sta
     double kbps = secs > 0 ? (double)s->bytes_in * 8.0 / secs / 1000.0 : 0.0;
     fprintf(out,
             "%sframes %zu intra %lu fps %.1f kbit/s %.1f errors %lu resyncs %lu skipped %lu "
-            "end_codes %lu rejected %lu bytes %lu seconds %.2f",
+            "end_codes %lu rejected %lu disconnects %lu bytes %lu seconds %.2f",
             final ? "pepfap listen: " : "\rlisten: ", st->count, (unsigned long)s->intra_frames, fps,
             kbps, (unsigned long)s->errors, (unsigned long)s->resyncs, (unsigned long)s->bytes_skipped,
-            (unsigned long)s->end_codes, st->rejected, (unsigned long)s->bytes_in, secs);
+            (unsigned long)s->end_codes, st->rejected, st->disconnects, (unsigned long)s->bytes_in, secs);
     if (final) {
         unsigned k;
         int first = 1;
@@ -289,6 +291,18 @@ int cmd_listen(int argc, char **argv)
     while (!listen_stop && !eof && !(o.max_frames && st.count >= o.max_frames)) {
         struct pollfd p;
         int pr;
+        if (fd < 0) {
+            /* The device went away (a USB adapter unplugged, the far end of a pty closed): try
+             * to open it again every 250 ms; --timeout still counts from the last byte. */
+            struct timespec quarter_second = {0, 250000000L};
+            t = now_s();
+            if (o.timeout > 0 && t - st.t_last_byte >= o.timeout)
+                break;
+            nanosleep(&quarter_second, NULL);
+            if ((fd = tty_open(o.device, o.baud, 1, err, sizeof err)) >= 0)
+                st.reconnects++;
+            continue;
+        }
         p.fd = fd;
         p.events = POLLIN;
         p.revents = 0;
@@ -322,8 +336,15 @@ int cmd_listen(int argc, char **argv)
                     if (o.max_frames && st.count >= o.max_frames)
                         break;
                 }
-            } else if (n == 0 || (errno != EINTR && errno != EAGAIN))
-                eof = 1; /* end of a file or pipe; EIO: the other end of a pty went away */
+            } else if (n == 0 || (errno != EINTR && errno != EAGAIN)) {
+                if (fd == STDIN_FILENO)
+                    eof = 1; /* end of a file or pipe */
+                else {
+                    close(fd); /* EIO / hang-up: wait for the device to come back */
+                    fd = -1;
+                    st.disconnects++;
+                }
+            }
         }
         if (o.timeout > 0 && t - st.t_last_byte >= o.timeout)
             break;
@@ -345,7 +366,7 @@ int cmd_listen(int argc, char **argv)
         status_line(stderr, &dec, &st, now_s(), 1);
     if (o.out_path && write_fap(o.out_path, &st) != 0)
         rc = 1;
-    if (fd != STDIN_FILENO)
+    if (fd >= 0 && fd != STDIN_FILENO)
         close(fd);
     free(dc.model_mem);
     free(st.frames);
