@@ -265,9 +265,12 @@ static int config_ok(const pepfap_fba_config_t *cfg)
 
 size_t pepfap_fba_enc_work_words(const pepfap_fba_config_t *cfg, const uint8_t *mask)
 {
-    static const uint8_t all[PEPFAP_MASK_BYTES] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
+    uint8_t all[PEPFAP_MASK_BYTES];
+    unsigned k;
     if (!cfg || cfg->profile != PEPFAP_FBA_INTER)
         return 0;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) /* on the stack: AVR would copy a const to RAM */
+        all[k] = k + 1u < PEPFAP_MASK_BYTES ? 0xFFu : 0x0Fu;
     return WS_MODELS + model_words(cfg, mask ? mask : all);
 }
 
@@ -511,24 +514,21 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     }
 }
 
-/* The next nudge to try after a hazard in segment `seg`; 0 when there is none left. */
+/* The next nudge to try after a hazard in segment `seg`: +1, -1, +2, -2 levels; 0 when there is
+ * none left. */
 static int next_nudge(plan_t *p, uint8_t seg)
 {
-    static const int8_t steps[4] = {1, -1, 2, -2};
-    unsigned k;
     if (seg > SEG_LOW_LEVEL)
         return 0; /* a window from before this frame: the preamble plan already handled it */
     if (p->nudge_seg != seg) {
         p->nudge_seg = seg;
-        p->nudge = steps[0];
+        p->nudge = 1;
         return 1;
     }
-    for (k = 0; k + 1u < 4u; k++)
-        if (p->nudge == steps[k]) {
-            p->nudge = steps[k + 1u];
-            return 1;
-        }
-    return 0;
+    if (p->nudge == -2)
+        return 0;
+    p->nudge = (int8_t)(p->nudge > 0 ? -p->nudge : 1 - p->nudge);
+    return 1;
 }
 
 /* Runs the plan (and nudged variants) until a pass without hazard. With out == NULL only counts.

@@ -4,20 +4,21 @@
 
 unsigned fba_group_first(unsigned g)
 {
-    /* mask_index of spec section 4, as a switch so that AVR keeps it in flash. */
-    switch (g) {
-    case 0: return 0u;
-    case 1: return 2u;
-    case 2: return 18u;
-    case 3: return 30u;
-    case 4: return 38u;
-    case 5: return 42u;
-    case 6: return 47u;
-    case 7: return 50u;
-    case 8: return 60u;
-    case 9: return 64u;
-    default: return 68u;
+    /* mask_index of spec section 4. Two 32-bit constants instead of a table, so that AVR keeps
+     * nothing in RAM: the group sizes 2,16,12,8,4,5,3,10,4,4, 5 bits each, low group first. */
+    static const unsigned sizes_per_word = 6u;
+    uint32_t packed;
+    unsigned first = 0, k;
+    if (g > PEPFAP_NUM_FAP_GROUPS)
+        g = PEPFAP_NUM_FAP_GROUPS;
+    for (k = 0; k < g; k++) {
+        packed = k < sizes_per_word
+                     ? ((uint32_t)2u | (uint32_t)16u << 5 | (uint32_t)12u << 10 | (uint32_t)8u << 15 |
+                        (uint32_t)4u << 20 | (uint32_t)5u << 25)
+                     : ((uint32_t)3u | (uint32_t)10u << 5 | (uint32_t)4u << 10 | (uint32_t)4u << 15);
+        first += (unsigned)(packed >> (5u * (k % sizes_per_word))) & 31u;
     }
+    return first;
 }
 
 unsigned fba_group_mask_type(const uint8_t *mask, unsigned g)
