@@ -4,10 +4,14 @@
  *
  * How streaming works: bytes accumulate in the caller's buffer. poll() parses one frame from its
  * first bit. If a bit it needs has not arrived, the attempt is abandoned (PEPFAP_NEED_INPUT) and
- * repeated from the same first bit later. An attempt changes nothing that a repeat would not
- * change the same way (intra headers overwrite, never accumulate), and the adaptive inter models
- * are updated only when a frame is accepted: within one frame each table codes one symbol, so the
- * symbols are kept and applied at the end.
+ * repeated later: from the resume point inside the low-level segment if it got that far (the
+ * arithmetic decoder state before the symbol that ran out, kept in dec->part), else from the
+ * frame's first bit. An attempt changes nothing that a repeat would not change the same way
+ * (intra headers overwrite, never accumulate; a value is written only once its symbol is
+ * complete), and the adaptive inter models are updated only when a frame is accepted: within one
+ * frame each table codes one symbol, so the symbols are kept and applied at the end. A dropped
+ * frame leaves nothing behind: the ranges of an intra frame become current only when it is
+ * accepted (irange_ok / prange_ok).
  */
 #include <string.h>
 
@@ -552,11 +556,8 @@ static pepfap_err_t hunt(pepfap_fba_dec_t *dec)
             i = start;
         dec->pos = i * 8u;
     }
-    {
-        uint32_t skipped_to = (res == PEPFAP_NEED_INPUT) ? i : i;
-        if (skipped_to > start)
-            dec->stats.bytes_skipped += skipped_to - start;
-    }
+    if (i > start) /* the bytes before the start code (or before the kept tail) */
+        dec->stats.bytes_skipped += i - start;
     return res;
 }
 
