@@ -197,7 +197,7 @@ def main():
         check("<svg" in neutral_svg, "the face preview is an SVG")
 
         # --- the acceptance test: drag PEP 3.2 (mouth corners) with the mouse ---
-        v = drag_slider_to(b, "pep-3.2", 0.85)
+        v = drag_slider_to(b, "pep-3.2", 0.95)
         value = hundredths(v)
         check(v > 0, f"dragging the 3.2 slider to the right gives a positive PEP ({value})")
         check(b.eval("document.getElementById('pep-3.2-value').value") == value,
@@ -307,6 +307,15 @@ def main():
             f.write(export_fap(b))
         with open(os.path.join(out_dir, "script.txt"), "w") as f:
             f.write(script.rstrip("\n") + "\n")
+
+        # --- a state too long for one script line: the page says so, and the demo's parser agrees ---
+        for label in ["1.1", "1.2", "1.3", "2.1", "2.2", "2.3", "3.1", "3.2", "3.3", "3.4", "4.1", "4.2"]:
+            set_box(b, f"pep-{label}{'L' if label < '3' else ''}-value", "-0.1234")
+        line = b.eval("document.getElementById('export-script').value")
+        note = b.eval("document.getElementById('export-script-note').textContent")
+        r = subprocess.run([script_check, line], capture_output=True, text=True, timeout=120)
+        check(len(line) > 120 and "longer than the 120 characters" in note and r.returncode != 0,
+              f"a {len(line)}-character script line is flagged, and the demo's parser refuses it")
 
         # --- import .fap files and step through them (Xface sample; CRLF/comments/floats/huge values) ---
         for path in [os.path.join(shared, "data", "fap", "xface", "joy.fap"),
