@@ -469,6 +469,50 @@ static void false_stuffing_is_avoided(void **state)
     assert_true(appended >= 3);
 }
 
+/* A false-stuffing window inside a frame: the viseme segment ends in >= 9 coded zeros, viseme_def
+ * is 0 and the low-level segment starts with zeros (FAP 3 at the top of its range). No choice of
+ * preamble helps there: the encoder moves the blend by a level (SPEC.md 7). The decoder must read
+ * every such frame without error, and the blend must be within 2.5 steps. */
+static void false_stuffing_inside_a_frame_is_nudged_away(void **state)
+{
+    pepfap_fba_config_t cfg;
+    pepfap_fba_enc_t enc;
+    pepfap_fap_frame_t f, got;
+    uint8_t out[2 * PEPFAP_FBA_FRAME_BYTES_MAX];
+    size_t len, len2;
+    unsigned s1, s2, blend, nudged = 0, frames, errors;
+    (void)state;
+    pepfap_fba_config_default(&cfg);
+    cfg.profile = PEPFAP_FBA_INTRA_ONLY;
+    cfg.flags = 0;
+    for (s1 = 0; s1 < 15; s1++)
+        for (s2 = 0; s2 < 15; s2++)
+            for (blend = 0; blend < 64; blend++) {
+                assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, NULL, 0), PEPFAP_OK);
+                pepfap_fap_clear(&f);
+                pepfap_fap_set(&f, 3, 4320);
+                f.mask[0] |= 0x01; /* FAP 1 */
+                f.viseme.select1 = (uint8_t)s1;
+                f.viseme.select2 = (uint8_t)s2;
+                f.viseme.blend = (uint8_t)blend;
+                assert_int_equal(pepfap_fba_enc_frame(&enc, &f, out, sizeof out, &len), PEPFAP_OK);
+                if (!(enc.last_events & PEPFAP_FBA_EV_NUDGED))
+                    continue;
+                nudged++;
+                assert_int_equal(pepfap_fba_enc_end(&enc, out + len, sizeof out - len, &len2), PEPFAP_OK);
+                decode_all(out, len + len2, &frames, &errors, &got);
+                assert_int_equal(errors, 0);
+                assert_true(frames >= 1);
+                assert_int_equal(got.viseme.select1, s1);
+                assert_int_equal(got.viseme.select2, s2);
+                assert_true(got.viseme.blend + 2u >= blend && got.viseme.blend <= blend + 2u);
+                assert_int_not_equal(got.viseme.blend, blend);
+                assert_int_equal(got.value[2], 4320);
+            }
+    print_message("%u of %u frames nudged\n", nudged, 15u * 15u * 64u);
+    assert_true(nudged >= 10);
+}
+
 static void context_sizes(void **state)
 {
     (void)state;
@@ -490,6 +534,7 @@ int main(void)
         cmocka_unit_test(workspace_too_small_for_the_mask),
         cmocka_unit_test(lookahead_hazard_model),
         cmocka_unit_test(false_stuffing_is_avoided),
+        cmocka_unit_test(false_stuffing_inside_a_frame_is_nudged_away),
         cmocka_unit_test(context_sizes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
