@@ -68,8 +68,11 @@ void bench_seq_pep(const bench_seq_t *seq, unsigned i, pepfap_pep_frame_t *out);
 void bench_seq_fap(const bench_seq_t *seq, unsigned i, pepfap_fap_frame_t *out);
 
 /* ---- target hooks --------------------------------------------------------------------------- */
+/* begin ... end bracket one call; commit then files the count under seq/probe (the probe can be
+ * chosen after the call, e.g. by whether the encoder coded the frame intra). */
 void bench_probe_begin(void);
-void bench_probe_end(const bench_seq_t *seq, bench_probe_t probe);
+void bench_probe_end(void);
+void bench_probe_commit(const bench_seq_t *seq, bench_probe_t probe);
 /* A line of text to the target's console (UART0 / semihosting / stdout). */
 void bench_print(const char *text);
 void bench_print_u32(const char *key, uint32_t value); /* " key=value" without newline */

@@ -90,21 +90,53 @@ static pepfap_pep_frame_t pep_in;
 static pepfap_fap_frame_t fap_from_pep, fap_from_file;
 static uint8_t stream_buf[BENCH_STREAM_BUF];
 
+
+static void count_bits(bench_enc_id_t id, uint32_t *sum, uint32_t *max)
+{
+    uint32_t b = bench_enc_last_bits(id);
+    sum[id] += b;
+    if (b > max[id]) max[id] = b;
+}
+
+/* The union of the masks of every frame the encoder will see: it sizes the INTER workspace. */
+static void union_mask(const bench_seq_t *seq, uint8_t mask[PEPFAP_MASK_BYTES])
+{
+    unsigned i, k;
+    memset(mask, 0, PEPFAP_MASK_BYTES);
+    for (i = 0; i < seq->count; i++) {
+        if (seq->fap != NULL) {
+            bench_seq_fap(seq, i, &fap_from_file);
+        } else {
+#if BENCH_HAVE_PEP_TO_FAP
+            bench_seq_pep(seq, i, &pep_in);
+            if (pep_to_fap(&pep_in, PEPFAP_DEFAULT_OPTIONS, &fap_from_file) < 0)
+                continue;
+#endif
+        }
+        for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+            mask[k] = (uint8_t)(mask[k] | fap_from_file.mask[k]);
+    }
+}
+
 unsigned bench_run(const bench_seq_t *seq)
 {
     unsigned i, failures = 0;
-    uint32_t check_pep = 2166136261u, check_enc = 2166136261u;
-    int have_enc = bench_enc_available();
+    uint32_t check_pep = 2166136261u, check_intra = 2166136261u, check_inter = 2166136261u;
+    uint8_t mask[PEPFAP_MASK_BYTES];
+    int have_intra, have_inter;
+    uint32_t bits_sum[BENCH_NUM_ENC] = {0, 0}, bits_max[BENCH_NUM_ENC] = {0, 0};
 
-    bench_enc_begin(BENCH_ENC_INTRA_ONLY);
-    bench_enc_begin(BENCH_ENC_INTER);
+    union_mask(seq, mask);
+    have_intra = bench_enc_begin(BENCH_ENC_INTRA_ONLY, mask) == 0;
+    have_inter = bench_enc_begin(BENCH_ENC_INTER, mask) == 0;
     for (i = 0; i < seq->count; i++) {
         const pepfap_fap_frame_t *to_encode = &fap_from_pep;
         size_t len = 0;
         int r;
 
         bench_probe_begin();
-        bench_probe_end(seq, BENCH_PROBE_EMPTY);
+        bench_probe_end();
+        bench_probe_commit(seq, BENCH_PROBE_EMPTY);
 
         memset(&fap_from_pep, 0, sizeof fap_from_pep);
         if (seq->pep != NULL && BENCH_HAVE_PEP_TO_FAP) {
@@ -116,7 +148,8 @@ unsigned bench_run(const bench_seq_t *seq)
 #else
             e = PEPFAP_ERR_STATE;
 #endif
-            bench_probe_end(seq, BENCH_PROBE_PEP);
+            bench_probe_end();
+            bench_probe_commit(seq, BENCH_PROBE_PEP);
             failures += e < 0;
             check_pep = fold_fap(check_pep, &fap_from_pep);
         }
@@ -124,33 +157,48 @@ unsigned bench_run(const bench_seq_t *seq)
             bench_seq_fap(seq, i, &fap_from_file);
             to_encode = &fap_from_file;
         }
-        if (!have_enc)
-            continue;
 
-        bench_probe_begin();
-        r = bench_enc_frame(BENCH_ENC_INTRA_ONLY, to_encode, stream_buf, sizeof stream_buf, &len);
-        bench_probe_end(seq, BENCH_PROBE_ENC_INTRA);
-        failures += r < 0;
-        check_enc = fold(check_enc, stream_buf, len);
-
-        if (bench_enc_next_is_intra(BENCH_ENC_INTER)) {
+        if (have_intra) {
             bench_probe_begin();
-            r = bench_enc_frame(BENCH_ENC_INTER, to_encode, stream_buf, sizeof stream_buf, &len);
-            bench_probe_end(seq, BENCH_PROBE_ENC_INTER_I);
-        } else {
-            bench_probe_begin();
-            r = bench_enc_frame(BENCH_ENC_INTER, to_encode, stream_buf, sizeof stream_buf, &len);
-            bench_probe_end(seq, BENCH_PROBE_ENC_INTER_P);
+            r = bench_enc_frame(BENCH_ENC_INTRA_ONLY, to_encode, stream_buf, sizeof stream_buf, &len);
+            bench_probe_end();
+            bench_probe_commit(seq, BENCH_PROBE_ENC_INTRA);
+            failures += r < 0;
+            count_bits(BENCH_ENC_INTRA_ONLY, bits_sum, bits_max);
+            check_intra = fold(check_intra, stream_buf, len);
         }
-        failures += r < 0;
-        check_enc = fold(check_enc, stream_buf, len);
+        if (have_inter) {
+            bench_probe_begin();
+            r = bench_enc_frame(BENCH_ENC_INTER, to_encode, stream_buf, sizeof stream_buf, &len);
+            bench_probe_end();
+            bench_probe_commit(seq, bench_enc_last_was_intra(BENCH_ENC_INTER) ? BENCH_PROBE_ENC_INTER_I
+                                                                              : BENCH_PROBE_ENC_INTER_P);
+            failures += r < 0;
+            count_bits(BENCH_ENC_INTER, bits_sum, bits_max);
+            check_inter = fold(check_inter, stream_buf, len);
+        }
     }
     bench_print("CHECK seq=");
     bench_print(seq->name);
     bench_print_u32("frames", seq->count);
-    bench_print_u32("pep", check_pep);
-    bench_print_u32("enc", check_enc);
+    if (seq->pep != NULL && BENCH_HAVE_PEP_TO_FAP)
+        bench_print_u32("pep", check_pep);
+    if (have_intra) /* only what ran: the ATmega328P program runs no INTER stream */
+        bench_print_u32("enc_intra", check_intra);
+    if (have_inter)
+        bench_print_u32("enc_inter", check_inter);
     bench_print_u32("failures", failures);
     bench_print("\n");
+    for (i = 0; i < BENCH_NUM_ENC; i++) {
+        if (!(i == BENCH_ENC_INTRA_ONLY ? have_intra : have_inter)) continue;
+        bench_print("ENCBITS seq=");
+        bench_print(seq->name);
+        bench_print(i == BENCH_ENC_INTRA_ONLY ? " profile=INTRA_ONLY" : " profile=INTER");
+        bench_print_u32("quant", 1);
+        bench_print_u32("frames", seq->count);
+        bench_print_u32("sum", bits_sum[i]);
+        bench_print_u32("max", bits_max[i]);
+        bench_print("\n");
+    }
     return failures;
 }

@@ -22,7 +22,10 @@ echo "| simavr | Debian $(pkgver simavr) | ATmega328P at 16 MHz |"
 echo "| qemu-system-arm | $(ver qemu-system-arm --version) | \`-M microbit\` (M0+ code), \`-M mps2-an386\` (M4), \`-d in_asm,exec,nochain\` |"
 echo "| valgrind | $(ver valgrind --version) | \`--tool=callgrind --collect-atstart=no\` |"
 echo
-cat "$res"/*.txt 2>/dev/null | awk -v fba_bits="${FBA_BITS:-}" '
+{ cat "$res"/*.txt 2>/dev/null
+  # the encoder's Markdown table (bench/fba_bits.c): its rows, fields separated by "|"
+  [ -f "$res/fba_bits.md" ] && grep '^| ' "$res/fba_bits.md" | grep -v '^| sequence ' | sed 's/^/FBAROW /'
+} | awk -v fba_bits="${FBA_BITS:-}" '
 function kv(line,   i, n, f, e) {
     delete F; n = split(line, f, " "); F["kind"] = f[1]
     for (i = 2; i <= n; i++) { e = index(f[i], "="); if (e) F[substr(f[i], 1, e - 1)] = substr(f[i], e + 1) }
@@ -59,11 +62,17 @@ function baud(bits_per_frame, fps,   need, i, n, r) {
     return "> 2 Mbaud"
 }
 BEGIN { host_arch = ENVIRON["HOST_ARCH"] }
+/^FBAROW / {
+    # | sequence | profile | fap_quant | frames | intra | bits/frame sc | worst sc | ...
+    n = split(substr($0, 8), c, "|"); for (i = 1; i <= n; i++) gsub(/^ +| +$/, "", c[i])
+    if (c[4] == "1" && c[7] ~ /^[0-9.]+$/) FBA[++nfba] = c[2] "|" c[3] "|" c[5] "|" c[7] "|" c[8]
+    next
+}
 { kv($0) }
 F["kind"] == "RESULT" {
-    t = F["target"]; sub(/_(emot|demo)$/, "", t)
+    t = F["target"]; sub(/_(emot|demo).*$/, "", t)
     k = t SUBSEP F["seq"] SUBSEP F["probe"]
-    if (F["unit"] == "cycles") { sum = F["sum_hi"] * 4294967296 + F["sum_lo"] } else sum = F["sum"]
+    sum = ("sum_lo" in F) ? F["sum_hi"] * 4294967296 + F["sum_lo"] : F["sum"]
     N[k] = F["n"]; SUM[k] = sum; MAX[k] = F["max"]; UNIT[k] = F["unit"]
     if (F["stack"] != "") STK[k] = F["stack"]
     if (!(k in ORDER)) { ORDER[k] = ++nres; KEYS[nres] = k }
@@ -74,13 +83,20 @@ F["kind"] == "SIZE" && F["what"] == "library" { LIBSZ[++nlib] = $0; next }
 F["kind"] == "SIZE" && F["what"] ~ /^elf:/ { ELFSZ[++nelf] = $0; next }
 F["kind"] == "SIZEOF" { SZOF[++nszof] = $0; next }
 F["kind"] == "BITS" { BITS[++nbits] = $0; next }
+F["kind"] == "ENCBITS" && F["target"] == "host" { ENCB[++nencb] = $0; next }
 F["kind"] == "FAIL" || F["kind"] == "WARN" { FAILS[++nfail] = $0; next }
 F["kind"] == "CHECK" {
-    # every target must compute the same outputs: checksums per sequence
-    s = F["seq"]; v = F["pep"] "/" F["enc"]
-    if (!(s in CHK)) { CHK[s] = v; CHKT[s] = 0; CHKS[++nchk] = s }
-    if (CHK[s] != v) CHKBAD[s] = CHKBAD[s] " " F["target"]
-    CHKT[s]++; if (F["failures"] + 0) CHKFAIL[s] = CHKFAIL[s] " " F["target"] "(" F["failures"] " failed calls)"
+    # every target must compute the same outputs: compare each checksum among the programs
+    # that computed it
+    s = F["seq"] " " F["frames"] # the 328P encodes every second frame of emot: its own group
+    if (!(s in CHKT)) { CHKS[++nchk] = s; CHKT[s] = 0 }
+    CHKT[s]++
+    for (f in F) if (f == "pep" || f == "enc_intra" || f == "enc_inter") {
+        if (!((s, f) in CHK)) CHK[s, f] = F[f]
+        else if (CHK[s, f] != F[f]) CHKBAD[s] = CHKBAD[s] " " F["target"] "(" f ")"
+        CHKN[s, f]++
+    }
+    if (F["failures"] + 0) CHKFAIL[s] = CHKFAIL[s] " " F["target"] "(" F["failures"] " failed calls)"
     next
 }
 END {
@@ -107,14 +123,26 @@ END {
         row("size", "library, all of src/ (sum of objects)", target_text(F["target"]), "every function, flags above", F["flash"], "", "bytes flash", "RAM (data+bss): " F["ram"] " B")
     }
     for (i = 1; i <= nelf; i++) {
-        kv(ELFSZ[i]); w = substr(F["what"], 5)
-        row("size", w, target_text(F["target"]), F["config"] != "" ? F["config"] : "linked, --gc-sections", F["flash"], "", "bytes flash", "RAM (data+bss): " F["ram"] " B")
+        kv(ELFSZ[i]); w = substr(F["what"], 5); cfg = F["config"]; gsub(/,/, ", ", cfg)
+        if (w == "frame_path") w = "firmware: PEPs -> `pep_to_fap()` -> 1 encoded frame (`bench/size_frame.c`)"
+        if (w == "serial_demo") w = "firmware: serial demo (examples/serial_demo, mk/demo.mk)"
+        row("size", w, target_text(F["target"]), cfg ", linked with --gc-sections", F["flash"], "", "bytes flash", "static RAM (data+bss): " F["ram"] " B, stack not included")
     }
     for (i = 1; i <= nszof; i++) {
         kv(SZOF[i])
         row("size", "`sizeof(" F["type"] ")`", target_text(F["target"]), "", F["bytes"], "", "bytes", "")
     }
     row("bits", "raw 16-bit FAPs (comparison)", "", "40 PEP FAPs x 16 bit", 640, 640, "bits/frame", sprintf("%.1f kbit/s at 25 fps; lowest 8N1 rate: %s baud", 640 * 25 / 1000, baud(640, 25)))
+    for (i = 1; i <= nencb; i++) {
+        kv(ENCB[i]); m = F["sum"] / F["frames"]
+        row("bits", "MPEG-4 FBA stream, frame path above", "", seq_text(F["seq"]) ", " F["profile"] ", fap_quant " F["quant"] ", start codes", sprintf("%.1f", m), F["max"], "bits/frame",
+            sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], m * 25 / 1000, baud(F["max"], 25)))
+    }
+    for (i = 1; i <= nfba; i++) {
+        split(FBA[i], c, "|")
+        row("bits", "MPEG-4 FBA stream (bench_fba)", "", c[1] ", " (c[2] == "intra" ? "INTRA_ONLY" : "INTER") ", fap_quant 1, start codes", c[4], c[5], "bits/frame",
+            sprintf("%s frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", c[3], c[4] * 25 / 1000, baud(c[5], 25)))
+    }
     for (i = 1; i <= nbits; i++) {
         kv(BITS[i])
         cfg = F["source"] " " F["coding"]
@@ -125,12 +153,18 @@ END {
             sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], F["mean"] * 25 / 1000, baud(F["max"], 25)))
     }
     for (i = 1; i <= nchk; i++) {
-        c = CHKS[i]
-        row("check", "outputs identical on every target", CHKT[c] " programs", seq_text(c), "", "", "",
-            (CHKBAD[c] == "" ? "yes (FNV-1a of every FAP frame and coded byte)" : "NO, differ:" CHKBAD[c]) (CHKFAIL[c] == "" ? "" : "; errors:" CHKFAIL[c]))
+        c = CHKS[i]; split(c, cs, " ")
+        row("check", "outputs identical on every target", CHKT[c] " programs", seq_text(cs[1]) ", " cs[2] " frames", "", "", "",
+            (CHKBAD[c] == "" ? "yes" : "NO, differ:" CHKBAD[c]) sprintf(" (FNV-1a of every output: pep_to_fap on %d, INTRA_ONLY stream on %d, INTER stream on %d programs)", CHKN[c, "pep"], CHKN[c, "enc_intra"], CHKN[c, "enc_inter"]) (CHKFAIL[c] == "" ? "" : "; errors:" CHKFAIL[c]))
     }
     for (i = 1; i <= nfail; i++) print "| n/a | " FAILS[i] " | | | | | | |"
 }'
+if [ -f "$res/fba_bits.md" ]; then
+    echo
+    echo "## Encoder bit rates per file, profile and fap_quant (\`bench/fba_bits.c\`)"
+    echo
+    sed 's/^###* .*//' "$res/fba_bits.md" | sed '/./,$!d'
+fi
 cat <<'NOTES'
 
 ## How each number is measured

@@ -5,4 +5,4 @@
 name=$1 elf=$2
 out=$(timeout 600 simavr "$elf" 2>&1 | sed 's/\x1b\[[0-9;]*m//g')
 echo "$out" | grep -q 'BENCH end' || { echo "FAIL target=$name simavr did not finish"; echo "$out" | tail -5 >&2; exit 0; }
-echo "$out" | sed -n "s/^.*\(RESULT\|CHECK\) /\1 target=$name /p" | sed "s/\.$//"
+echo "$out" | sed -n "s/^.*\(RESULT\|CHECK\|NOTE\|ENCBITS\) /\1 target=$name /p" | sed "s/\.$//"

@@ -8,7 +8,7 @@ trap 'rm -rf "$tmp"' EXIT
 valgrind --tool=callgrind --collect-atstart=no --dump-instr=no --compress-strings=no \
     --combine-dumps=yes --callgrind-out-file="$tmp/cg.out" "$prog" > "$tmp/out" 2> "$tmp/err"
 grep -q 'BENCH end' "$tmp/out" || { echo "FAIL target=$name valgrind run failed"; tail -5 "$tmp/err" >&2; exit 0; }
-sed -n "s/^CHECK /CHECK target=$name /p" "$tmp/out"
+sed -n "s/^\(CHECK\|NOTE\|ENCBITS\) /\1 target=$name /p" "$tmp/out"
 awk -v target="$name" '
 /^desc: Trigger: Client Request: / { what = $5 }
 /^summary: / && what != "" {

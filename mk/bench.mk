@@ -30,6 +30,10 @@ $(BENCH_DIR)/bench_features.h: $(LIB) mk/bench.mk $(wildcard include/*.h)
 
 $(BENCH_DIR)/seq_emot.c: $(BENCH_EMOT) $(BENCH_DIR)/gen_seq
 	$(BENCH_DIR)/gen_seq --name emot --fap $< -o $@
+$(BENCH_DIR)/seq_emot_pep.c: $(BENCH_EMOT) $(BENCH_DIR)/gen_seq
+	$(BENCH_DIR)/gen_seq --name emot --only pep --fap $< -o $@
+$(BENCH_DIR)/seq_emot_fap.c: $(BENCH_EMOT) $(BENCH_DIR)/gen_seq
+	$(BENCH_DIR)/gen_seq --name emot --only fap --stride 2 --fap $< -o $@
 
 # The serial demo's default script, played on the host into a PEP table.
 BENCH_DEMO_SRCS := $(wildcard examples/serial_demo/script.c)
@@ -41,12 +45,13 @@ $(BENCH_DIR)/demo_peps.txt: $(BENCH_DIR)/demo_peps
 $(BENCH_DIR)/seq_demo.c: $(BENCH_DIR)/demo_peps.txt $(BENCH_DIR)/gen_seq
 	$(BENCH_DIR)/gen_seq --name demo --pep-table $< -o $@
 
-# Sequence lists: one C file per program, naming the bench_seq_* it links.
+# Sequence lists: one C file per program, naming the bench_seq_* it links. $(1) are seq_*.c
+# stems; emot_pep / emot_fap are halves of emot (symbol bench_seq_emot).
 define bench_seqlist
 	@mkdir -p $(dir $@)
-	@{ echo '#include "bench.h"'; for s in $(1); do echo "extern const bench_seq_t bench_seq_$$s;"; done; \
+	@{ echo '#include "bench.h"'; for s in $(1); do echo "extern const bench_seq_t bench_seq_$${s%_*p};"; done; \
 	   printf 'const bench_seq_t *const bench_sequences[] = {'; \
-	   for s in $(1); do printf '&bench_seq_%s, ' $$s; done; echo 'NULL};'; } > $@
+	   for s in $(1); do printf '&bench_seq_%s, ' $${s%_*p}; done; echo 'NULL};'; } > $@
 endef
 
 # ---- AVR under simavr ------------------------------------------------------------------------
@@ -56,23 +61,34 @@ AVR_FLAGS   = -std=c99 $(WARN) -Os -DF_CPU=16000000UL -ffunction-sections -fdata
 AVR_LDFLAGS = -Wl,--gc-sections -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000
 BENCH_AVR_SRCS = $(BENCH_COMMON_SRCS) bench/avr/target.c $(LIB_SRCS)
 
-# $(1) name, $(2) -mmcu, $(3) sequences
+# $(1) name, $(2) -mmcu, $(3) sequences, $(4) extra flags
 define bench_avr
 $(BENCH_DIR)/$(1)/seqlist.c: mk/bench.mk
 	$$(call bench_seqlist,$(3))
 $(BENCH_DIR)/$(1)/bench.elf: $(BENCH_AVR_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h \
 		$(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(3),$(BENCH_DIR)/seq_$(s).c)
-	$(AVR_CC) -mmcu=$(2) $(AVR_FLAGS) -Iinclude -Ibench -I/usr/include/simavr \
+	$(AVR_CC) -mmcu=$(2) $(AVR_FLAGS) $(4) -Iinclude -Ibench -I/usr/include/simavr \
 	  -include $(BENCH_DIR)/bench_features.h $(AVR_LDFLAGS) -o $$@ \
 	  $(BENCH_AVR_SRCS) $(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(3),$(BENCH_DIR)/seq_$(s).c)
 $(BENCH_RES)/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf bench/run_avr.sh
 	@mkdir -p $$(dir $$@)
 	sh bench/run_avr.sh $(1) $$< > $$@.tmp && mv $$@.tmp $$@
 endef
-# The 328P's 32 KB flash holds one sequence at a time: one program per sequence.
+# The 328P's 32 KB flash holds one sequence at a time: one program per sequence. Its 2 KB of RAM
+# cannot hold the INTER workspace (about 10 KB for the 40 PEP FAPs, SPEC.md section 5), so the
+# INTER profile runs on the ATmega1284P: the same AVR core and instruction timings (2-byte PC,
+# unlike the 2560), 16 KB RAM.
 BENCH_SEQS := emot $(if $(BENCH_DEMO_SRCS),demo)
-$(foreach s,$(BENCH_SEQS),$(eval $(call bench_avr,avr328p_$(s),atmega328p,$(s))))
-bench-avr: $(foreach s,$(BENCH_SEQS),$(BENCH_RES)/avr328p_$(s).txt)
+# interpolation_emot.fap's tables (about 25 KB) are split over two programs: PEP frames for
+# pep_to_fap(), FAP frames for the encoder; even these (20 KB) and the codec do not fit 32 KB, so
+# the 328P encodes every second frame (112 of 224). An INTRA_ONLY frame does not depend on the
+# frames before it; the 1284P program encodes all 224 with the same core timing.
+BENCH_328P := emot_pep emot_fap $(if $(BENCH_DEMO_SRCS),demo)
+$(eval $(call bench_avr,avr328p_emot_pep,atmega328p,emot_pep,-DBENCH_WORK_WORDS=0 -DBENCH_HAVE_ENCODER=0))
+$(eval $(call bench_avr,avr328p_emot_fap,atmega328p,emot_fap,-DBENCH_WORK_WORDS=0))
+$(eval $(call bench_avr,avr328p_demo,atmega328p,demo,-DBENCH_WORK_WORDS=0))
+$(eval $(call bench_avr,avr1284p,atmega1284p,$(BENCH_SEQS),-DBENCH_WORK_WORDS=6000))
+bench-avr: $(foreach s,$(BENCH_328P),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/avr1284p.txt
 .PHONY: bench-avr
 
 # ---- Cortex-M0+ / M4 under qemu-system-arm ---------------------------------------------------
@@ -81,10 +97,13 @@ ARM_SIZE   ?= arm-none-eabi-size
 ARM_FLAGS   = -std=c99 $(WARN) -Os -mthumb -ffunction-sections -fdata-sections
 ARM_M0_CPU := -mcpu=cortex-m0plus
 ARM_M4_CPU := -mcpu=cortex-m4 -mfloat-abi=soft
+# System clock periods of the qemu boards (SysTick runs on them): microbit 16 MHz, mps2 25 MHz.
+ARM_M0_TICK := -DBENCH_TICK_PS=62500u
+ARM_M4_TICK := -DBENCH_TICK_PS=40000u
 ARM_LDFLAGS = -nostartfiles --specs=nano.specs -Wl,--gc-sections -Lbench/arm
 BENCH_ARM_SRCS = $(BENCH_COMMON_SRCS) bench/arm/target.c bench/arm/startup.c $(LIB_SRCS)
 
-# $(1) name, $(2) cpu flags, $(3) linker script, $(4) qemu machine, $(5) sequences
+# $(1) name, $(2) cpu flags + workspace words, $(3) linker script, $(4) qemu machine, $(5) sequences
 define bench_arm
 $(BENCH_DIR)/$(1)/seqlist.c: mk/bench.mk
 	$$(call bench_seqlist,$(5))
@@ -97,12 +116,19 @@ $(BENCH_DIR)/$(1)/bench.elf: $(BENCH_ARM_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_
 $(BENCH_RES)/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf bench/run_arm.sh bench/arm/count.awk
 	@mkdir -p $$(dir $$@)
 	sh bench/run_arm.sh $(1) $(4) $$< > $$@.tmp && mv $$@.tmp $$@
+# The slow cross-check of the icount numbers: the same ELF counted from qemu's block trace.
+$(BENCH_RES)/trace/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf bench/run_arm.sh bench/arm/count.awk
+	@mkdir -p $$(dir $$@)
+	sh bench/run_arm.sh $(1) $(4) $$< trace > $$@.tmp && mv $$@.tmp $$@
 endef
-$(eval $(call bench_arm,m0plus,$(ARM_M0_CPU),microbit.ld,microbit,$(BENCH_SEQS)))
-$(eval $(call bench_arm,m4,$(ARM_M4_CPU),mps2.ld,mps2-an386,$(BENCH_SEQS)))
+$(eval $(call bench_arm,m0plus,$(ARM_M0_CPU) $(ARM_M0_TICK) -DBENCH_WORK_WORDS=5200,microbit.ld,microbit,$(BENCH_SEQS)))
+$(eval $(call bench_arm,m4,$(ARM_M4_CPU) $(ARM_M4_TICK) -DBENCH_WORK_WORDS=9000,mps2.ld,mps2-an386,$(BENCH_SEQS)))
 
 bench-arm: $(BENCH_RES)/m0plus.txt $(BENCH_RES)/m4.txt
-.PHONY: bench-arm
+# Not part of `make bench` (tens of minutes): compares with the icount results.
+bench-arm-trace: $(BENCH_RES)/trace/m0plus.txt $(BENCH_RES)/trace/m4.txt
+	sh bench/compare_trace.sh $(BENCH_RES) m0plus m4
+.PHONY: bench-arm bench-arm-trace
 
 # ---- host under callgrind --------------------------------------------------------------------
 BENCH_HOST_SRCS = $(BENCH_COMMON_SRCS) bench/host/target.c
@@ -110,7 +136,7 @@ $(BENCH_DIR)/host/seqlist.c: mk/bench.mk
 	$(call bench_seqlist,$(BENCH_SEQS))
 $(BENCH_DIR)/host/bench: $(BENCH_HOST_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h \
 		$(BENCH_DIR)/host/seqlist.c $(foreach s,$(BENCH_SEQS),$(BENCH_DIR)/seq_$(s).c) $(LIB)
-	$(CC) $(HOST_CFLAGS) -Ibench -include $(BENCH_DIR)/bench_features.h -o $@ \
+	$(CC) $(HOST_CFLAGS) -DBENCH_WORK_WORDS=9000 -Ibench -include $(BENCH_DIR)/bench_features.h -o $@ \
 	  $(BENCH_HOST_SRCS) $(BENCH_DIR)/host/seqlist.c $(foreach s,$(BENCH_SEQS),$(BENCH_DIR)/seq_$(s).c) $(LIB)
 $(BENCH_RES)/host.txt: $(BENCH_DIR)/host/bench bench/run_host.sh
 	@mkdir -p $(dir $@)
@@ -125,7 +151,35 @@ $(BENCH_RES)/sizes.txt: $(LIB_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h 
 	  sh bench/sizes.sh m0plus $(BENCH_DIR)/bench_features.h $(ARM_SIZE) arm-none-eabi-nm $(ARM_CC) $(ARM_M0_CPU) $(ARM_FLAGS); \
 	  sh bench/sizes.sh m4 $(BENCH_DIR)/bench_features.h $(ARM_SIZE) arm-none-eabi-nm $(ARM_CC) $(ARM_M4_CPU) $(ARM_FLAGS); \
 	  sh bench/sizes.sh host $(BENCH_DIR)/bench_features.h size nm $(CC) $(LIB_CFLAGS); } > $@.tmp && mv $@.tmp $@
-bench-sizes: $(BENCH_RES)/sizes.txt
+
+# The frame path as a firmware, per target and profile; and the serial demo's firmware (SERIAL
+# part, mk/demo.mk) where it is built. "SIZE ... what=elf:NAME config=..." lines.
+BENCH_SIZE_ELFS := avr328p_intra avr328p_inter m0plus_intra m0plus_inter m4_intra m4_inter
+$(BENCH_DIR)/size/avr328p_%.elf: bench/size_frame.c $(LIB_SRCS) $(BENCH_HDRS)
+	@mkdir -p $(dir $@)
+	$(AVR_CC) -mmcu=atmega328p $(AVR_FLAGS) -DBENCH_PROFILE=$(if $(filter inter,$*),1,0) -Iinclude \
+	  -Wl,--gc-sections -o $@ $< $(LIB_SRCS)
+$(BENCH_DIR)/size/m0plus_%.elf: bench/size_frame.c bench/arm/startup.c $(LIB_SRCS) $(BENCH_HDRS)
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_M0_CPU) $(ARM_FLAGS) -DBENCH_PROFILE=$(if $(filter inter,$*),1,0) -Iinclude \
+	  $(ARM_LDFLAGS) -T bench/arm/microbit.ld -o $@ $< bench/arm/startup.c $(LIB_SRCS)
+$(BENCH_DIR)/size/m4_%.elf: bench/size_frame.c bench/arm/startup.c $(LIB_SRCS) $(BENCH_HDRS)
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_M4_CPU) $(ARM_FLAGS) -DBENCH_PROFILE=$(if $(filter inter,$*),1,0) -Iinclude \
+	  $(ARM_LDFLAGS) -T bench/arm/mps2.ld -o $@ $< bench/arm/startup.c $(LIB_SRCS)
+BENCH_DEMO_ELFS := $(if $(wildcard mk/demo.mk),$(BUILD)/demo/avr/serial_demo.elf $(BUILD)/demo/cm4/serial_demo.elf $(BUILD)/demo/cm4/serial_demo_inter.elf)
+$(BENCH_RES)/elf_sizes.txt: $(foreach e,$(BENCH_SIZE_ELFS),$(BENCH_DIR)/size/$(e).elf) $(BENCH_DEMO_ELFS)
+	@mkdir -p $(dir $@)
+	@{ for e in $(BENCH_SIZE_ELFS); do \
+	     t=$${e%_*}; p=$${e#*_}; case $$t in avr*) sz=$(AVR_SIZE);; *) sz=$(ARM_SIZE);; esac; \
+	     $$sz $(BENCH_DIR)/size/$$e.elf | awk -v t=$$t -v p=$$p 'NR == 2 { printf "SIZE target=%s what=elf:frame_path config=%s text=%d data=%d bss=%d flash=%d ram=%d\n", t, p == "inter" ? "INTER(+workspace)" : "INTRA_ONLY", $$1, $$2, $$3, $$1 + $$2, $$2 + $$3 }'; \
+	   done; \
+	   for e in $(BENCH_DEMO_ELFS); do \
+	     case $$e in */avr/*) t=avr328p sz=$(AVR_SIZE);; *) t=m4 sz=$(ARM_SIZE);; esac; \
+	     case $$e in *inter*) p='INTER,10KB-workspace';; *) p=INTRA_ONLY;; esac; \
+	     $$sz $$e | awk -v t=$$t -v p=$$p 'NR == 2 { printf "SIZE target=%s what=elf:serial_demo config=%s text=%d data=%d bss=%d flash=%d ram=%d\n", t, p, $$1, $$2, $$3, $$1 + $$2, $$2 + $$3 }'; \
+	   done; } > $@.tmp && mv $@.tmp $@
+bench-sizes: $(BENCH_RES)/sizes.txt $(BENCH_RES)/elf_sizes.txt
 .PHONY: bench-sizes
 
 # ---- bits per frame: the encoder's table (bench/fba_bits.c, ENC) and the text/raw rows ------
@@ -142,8 +196,16 @@ bench-bits: $(BENCH_RES)/text_bits.txt
 
 # ---- the report ------------------------------------------------------------------------------
 # Results are deterministic: they are re-measured when a program or a script changes.
-BENCH_RESULTS = $(foreach s,$(BENCH_SEQS),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/m0plus.txt \
-	$(BENCH_RES)/m4.txt $(BENCH_RES)/host.txt $(BENCH_RES)/sizes.txt $(BENCH_RES)/text_bits.txt
+BENCH_RESULTS = $(foreach s,$(BENCH_328P),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/avr1284p.txt $(BENCH_RES)/m0plus.txt \
+	$(BENCH_RES)/m4.txt $(BENCH_RES)/host.txt $(BENCH_RES)/sizes.txt $(BENCH_RES)/elf_sizes.txt \
+	$(BENCH_RES)/text_bits.txt
+# The encoder's own table (bench/fba_bits.c and its rule in mk/fba.mk, the ENC part), when present.
+ifneq ($(and $(wildcard bench/fba_bits.c),$(wildcard mk/fba.mk)),)
+$(BENCH_RES)/fba_bits.md: $(BUILD)/bench_fba $(BENCH_FAP_FILES)
+	@mkdir -p $(dir $@)
+	$(BUILD)/bench_fba $(BENCH_FAP_FILES) > $@.tmp && mv $@.tmp $@
+BENCH_RESULTS += $(BENCH_RES)/fba_bits.md
+endif
 bench-report: $(BENCH_RESULTS)
 	AVR_CC='$(AVR_CC)' AVR_FLAGS='$(AVR_FLAGS)' ARM_CC='$(ARM_CC)' ARM_FLAGS='$(ARM_FLAGS)' \
 	CC='$(CC)' LIB_CFLAGS='$(LIB_CFLAGS)' HOST_ARCH=$$(uname -m) \

@@ -1,8 +1,9 @@
 # Instruction counts from qemu's "-d in_asm,exec,nochain" log (see bench/arm/target.c).
 #  "IN: fn" starts a translated block; its "0x...:" lines are its instructions.
 #  "Trace N: host [flags/PC/...] fn" says the block at PC ran once.
-# Output: one RESULT line per end marker: n, sum, min, max of the instructions between
-# bench_mark_begin and that marker (the markers' own blocks excluded).
+# Output: one RESULT line per tag: n, sum, min, max of the instructions between bench_mark_begin
+# and bench_mark_end (the markers' own blocks excluded); the bench_mark_tag_SEQ_PROBE called
+# after the end names the count.
 /^IN:/ { inblock = 1; pc = ""; n = 0; next }
 inblock && /^0x[0-9a-f]+:/ { if (pc == "") pc = substr($1, 3, 8); n++; next }
 inblock { if (pc != "") { sub(/^0+/, "", pc); size[pc] = n }; inblock = 0 }
@@ -10,11 +11,12 @@ inblock { if (pc != "") { sub(/^0+/, "", pc); size[pc] = n }; inblock = 0 }
     split($4, f, "/"); p = f[2]; sub(/^0+/, "", p)
     fn = $NF
     if (fn == "bench_mark_begin") { counting = 1; c = 0; next }
-    if (counting && fn ~ /^bench_mark_end_/) {
-        counting = 0; k = substr(fn, 16)
-        cnt[k]++; sum[k] += c
-        if (!(k in mx) || c > mx[k]) mx[k] = c
-        if (!(k in mn) || c < mn[k]) mn[k] = c
+    if (counting && fn == "bench_mark_end") { counting = 0; pending = c; have = 1; next }
+    if (have && fn ~ /^bench_mark_tag_/) {
+        have = 0; k = substr(fn, 16)
+        cnt[k]++; sum[k] += pending
+        if (!(k in mx) || pending > mx[k]) mx[k] = pending
+        if (!(k in mn) || pending < mn[k]) mn[k] = pending
         next
     }
     if (counting) {

@@ -1,5 +1,5 @@
 /*
- * bench.h on the ATmega328P / ATmega2560 under simavr.
+ * bench.h on the ATmega328P (and the ATmega1284P for the INTER profile) under simavr.
  *
  * Cycles: Timer1 at prescaler 1 counts CPU cycles (simavr models it exactly); its overflow
  * interrupt extends it to 32 bits. A probe restarts the timer at 0 and reads it at the end with
@@ -24,7 +24,9 @@
 #ifndef F_CPU
 #define F_CPU 16000000UL
 #endif
-#ifdef __AVR_ATmega2560__
+#if defined(__AVR_ATmega1284P__)
+AVR_MCU(F_CPU, "atmega1284p");
+#elif defined(__AVR_ATmega2560__)
 AVR_MCU(F_CPU, "atmega2560");
 #else
 AVR_MCU(F_CPU, "atmega328p");
@@ -106,29 +108,36 @@ static stat_t *slot(const bench_seq_t *seq, bench_probe_t probe)
     return NULL;
 }
 
-__attribute__((noinline)) void bench_probe_end(const bench_seq_t *seq, bench_probe_t probe)
+static uint32_t pending_cycles;
+static uint16_t pending_depth;
+
+__attribute__((noinline)) void bench_probe_end(void)
 {
     uint32_t cycles;
-    uint16_t depth = 0;
     uint8_t *p;
-    stat_t *st;
     cli();
     cycles = TCNT1; /* read while running: simavr only updates TCNT1 for a running timer */
     if ((TIFR1 & _BV(TOV1)) && cycles < 0x8000u) /* an overflow the ISR has not seen yet */
         overflows++;
     TCCR1B = 0; /* stop */
     TIFR1 = _BV(TOV1);
-    cycles += (uint32_t)overflows << 16;
+    pending_cycles = cycles + ((uint32_t)overflows << 16);
+    pending_depth = 0;
     for (p = paint_low; p < paint_high; p++)
         if (*p != PAINT) {
-            depth = (uint16_t)(paint_high + 16 - p);
+            pending_depth = (uint16_t)(paint_high + 16 - p);
             break;
         }
-    st = slot(seq, probe);
+}
+
+void bench_probe_commit(const bench_seq_t *seq, bench_probe_t probe)
+{
+    uint32_t cycles = pending_cycles;
+    stat_t *st = slot(seq, probe);
     if (st == NULL) return;
     if (st->n == 0 || cycles < st->min) st->min = cycles;
     if (cycles > st->max) st->max = cycles;
-    if (depth > st->stack_max) st->stack_max = depth;
+    if (pending_depth > st->stack_max) st->stack_max = pending_depth;
     st->sum_lo += cycles;
     if (st->sum_lo < cycles) st->sum_hi++;
     st->n++;
@@ -160,9 +169,11 @@ extern const bench_seq_t *const bench_sequences[];
 int main(void)
 {
     unsigned s;
-    /* 8N1 at 38400 baud from 16 MHz (UBRR 25); simavr prints what is sent. */
+    /* 8N1 at 2 Mbaud (U2X, UBRR 0): simavr sleeps 1 us on every poll of a busy UART, so a slow
+     * rate would make the run take minutes of wall time. simavr prints what is sent. */
+    UCSR0A = _BV(U2X0);
     UBRR0H = 0;
-    UBRR0L = 25;
+    UBRR0L = 0;
     UCSR0B = _BV(TXEN0);
     UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
     bench_print("BENCH start\n");

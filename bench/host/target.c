@@ -3,7 +3,7 @@
  *
  * A probe zeroes the counters and switches collection on (client requests from
  * <valgrind/callgrind.h>); the end switches it off and dumps the counts with the sequence and
- * probe as the dump's description. bench/run_host.sh reads the "summary:" instruction count of
+ * probe as the dump's description (bench_probe_commit). bench/run_host.sh reads the "summary:" instruction count of
  * every dump (one per call) and prints mean and worst case. Outside valgrind the requests do
  * nothing, so the program also runs plainly (that is how its CHECK line is compared).
  */
@@ -25,10 +25,11 @@ __attribute__((noinline)) void bench_probe_begin(void)
     CALLGRIND_TOGGLE_COLLECT;
 }
 
-__attribute__((noinline)) void bench_probe_end(const bench_seq_t *seq, bench_probe_t probe)
+__attribute__((noinline)) void bench_probe_end(void) { CALLGRIND_TOGGLE_COLLECT; }
+
+void bench_probe_commit(const bench_seq_t *seq, bench_probe_t probe)
 {
     char what[64];
-    CALLGRIND_TOGGLE_COLLECT;
     snprintf(what, sizeof what, "%s/%s", seq->name, bench_probe_name(probe));
     CALLGRIND_DUMP_STATS_AT(what);
 }
