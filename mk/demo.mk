@@ -79,15 +79,19 @@ DEMO_LIB_SRCS = $(LIB_SRCS)
 AVR_DEMO_CC    ?= avr-gcc
 AVR_DEMO_FLAGS  = -mmcu=atmega328p -std=c99 $(WARN) -Os -DF_CPU=16000000UL -DDEMO_OUT_BYTES=128 \
                   -ffunction-sections -fdata-sections -Iinclude -I$(DEMO_DIR) -Wl,--gc-sections
-$(BUILD)/demo/avr/serial_demo.elf: $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
+AVR_DEMO_SRCS  = $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_DIR)/pca9685.c
+$(BUILD)/demo/avr/serial_demo.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
-	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_LIB_SRCS)
+	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -o $@ $(AVR_DEMO_SRCS) $(DEMO_LIB_SRCS)
+$(BUILD)/demo/avr/serial_demo_noservo.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
+	@mkdir -p $(dir $@)
+	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -DDEMO_SERVOS=0 -o $@ $(AVR_DEMO_SRCS) $(DEMO_LIB_SRCS)
 # For simavr: tagged ELF, 10 frames unpaced, then the stack high-water mark on the UART.
-$(BUILD)/demo/avr/serial_demo_sim.elf: $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
+$(BUILD)/demo/avr/serial_demo_sim.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
 	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -DDEMO_SIMAVR -DDEMO_FAST -DDEMO_LOOP=0 -DDEMO_FRAMES=10 \
 	  -I/usr/include/simavr -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000 \
-	  -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_LIB_SRCS)
+	  -o $@ $(AVR_DEMO_SRCS) $(DEMO_LIB_SRCS)
 
 CM_DEMO_CC    ?= arm-none-eabi-gcc
 CM_DEMO_FLAGS  = -mcpu=cortex-m4 -mthumb -std=c99 $(WARN) -Os -ffunction-sections -fdata-sections \
@@ -108,14 +112,16 @@ $(BUILD)/demo/cm4/serial_demo_qemu_inter.elf: $(CM_DEMO_DEPS)
 	@mkdir -p $(dir $@)
 	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_FAST -DDEMO_LOOP=0 -DDEMO_INTER -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_LIB_SRCS)
 
-DEMO_CROSS := $(BUILD)/demo/avr/serial_demo.elf $(BUILD)/demo/cm4/serial_demo.elf $(BUILD)/demo/cm4/serial_demo_inter.elf
+DEMO_CROSS := $(BUILD)/demo/avr/serial_demo.elf $(BUILD)/demo/avr/serial_demo_noservo.elf \
+              $(BUILD)/demo/cm4/serial_demo.elf $(BUILD)/demo/cm4/serial_demo_inter.elf
 
 # Flash = .text + .data (initial values), RAM = .data + .bss (+ the stack: AVR measured under
 # simavr by `make demo-avr-stack`; Cortex-M: the linker script reserves 4 KB, included in .bss).
 .PHONY: demo-size demo-avr-stack
 demo-size: $(DEMO_CROSS)
 	@echo "serial_demo firmware sizes (bytes):"
-	@avr-size $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 {printf "  ATmega328P (avr-gcc -Os, intra-only): flash %d of 32768, RAM static %d of 2048 (+ stack, about 1.1 KB measured)\n", $$1+$$2, $$2+$$3}'
+	@avr-size $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 {printf "  ATmega328P (avr-gcc -Os, intra-only, + 9 servos on a PCA9685): flash %d of 32768, RAM static %d of 2048 (+ stack, see demo-avr-stack)\n", $$1+$$2, $$2+$$3}'
+	@avr-size $(BUILD)/demo/avr/serial_demo_noservo.elf | awk 'NR==2 {printf "  ATmega328P (avr-gcc -Os, intra-only, stream only): flash %d of 32768, RAM static %d of 2048\n", $$1+$$2, $$2+$$3}'
 	@arm-none-eabi-size $(BUILD)/demo/cm4/serial_demo.elf | awk 'NR==2 {printf "  Cortex-M4 MPS2-AN386 (-Os, intra-only): flash %d, RAM static %d (incl. 4096 stack reserve)\n", $$1+$$2, $$2+$$3}'
 	@arm-none-eabi-size $(BUILD)/demo/cm4/serial_demo_inter.elf | awk 'NR==2 {printf "  Cortex-M4 MPS2-AN386 (-Os, inter, 10 KB workspace): flash %d, RAM static %d (incl. 4096 stack reserve)\n", $$1+$$2, $$2+$$3}'
 	@avr-size $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 { if ($$1+$$2 > 32768 || $$2+$$3 > 2048) { print "demo-size: the ATmega328P build does not fit"; exit 1 } }'

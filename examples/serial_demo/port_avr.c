@@ -1,6 +1,9 @@
 /* ATmega328P port of the serial demo: USART0 at DEMO_BAUD (8N1, polled), Timer1 in CTC mode
  * paces the frames. F_CPU 16 MHz (Arduino Uno / Nano). The stream is intra-only: no inter model
- * tables fit in 2 KB of RAM.
+ * tables fit in 2 KB of RAM. The board also drives the hobby face itself: each frame goes
+ * through the servo mapper to a PCA9685 on the TWI bus (SDA = PC4/A4, SCL = PC5/A5, 400 kHz);
+ * without a PCA9685 on the bus the servo part switches itself off (-DDEMO_SERVOS=0 leaves it
+ * out).
  *
  * Build flags: -DDEMO_LOOP=0 plays the script once and then sleeps (simavr stops there);
  * -DDEMO_FAST skips the pacing; -DDEMO_FRAMES=N stops after N frames; -DDEMO_SIMAVR tags the ELF for simavr and prints the stack
@@ -8,7 +11,9 @@
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
+#include <util/delay.h>
 
+#include "pca9685.h"
 #include "port.h"
 
 #ifndef F_CPU
@@ -23,6 +28,18 @@
 #ifndef DEMO_FRAMES
 #define DEMO_FRAMES 0 /* 0: the whole script */
 #endif
+#ifndef DEMO_SERVOS
+#define DEMO_SERVOS 1
+#endif
+
+typedef struct {
+    uint8_t started; /* the first frame went out: pace from now on */
+#if DEMO_SERVOS
+    uint8_t servos_ok;
+    pepfap_servo_t servo;
+    pca9685_t pca;
+#endif
+} avr_port_t;
 
 /* 115200 baud from 16 MHz: U2X0 on, UBRR0 = 16: 16e6 / (8 * 17) = 117647 baud, +2.1 %, inside
  * the tolerance of a UART receiver (about +-4 % for 8N1); the host side runs at 115200. */
@@ -70,13 +87,13 @@ static void timer_init(uint8_t fps)
     TCCR1B = _BV(WGM12) | _BV(CS12);
 }
 
-/* ctx: a uint8_t, 0 until the first frame (which goes out at once). */
+/* The first frame goes out at once. */
 static void timer_wait_frame(void *ctx)
 {
 #ifndef DEMO_FAST
-    uint8_t *started = ctx;
-    if (!*started) {
-        *started = 1;
+    avr_port_t *p = ctx;
+    if (!p->started) {
+        p->started = 1;
         TCNT1 = 0;
         TIFR1 = _BV(OCF1A);
         return;
@@ -87,6 +104,73 @@ static void timer_wait_frame(void *ctx)
     (void)ctx;
 #endif
 }
+
+#if DEMO_SERVOS
+/* TWI master, polled, every wait bounded (a missing chip or a stuck bus never hangs the loop). */
+#define TW_STATUS_MASK 0xF8u
+static int twi_wait(uint8_t expect)
+{
+    uint16_t n = 0;
+    while (!(TWCR & _BV(TWINT)))
+        if (++n == 0u)
+            return -1;
+    return (TWSR & TW_STATUS_MASK) == expect ? 0 : -1;
+}
+
+static int twi_write(void *ctx, uint8_t addr7, const uint8_t *data, size_t len)
+{
+    int r = -1;
+    (void)ctx;
+    TWCR = _BV(TWINT) | _BV(TWSTA) | _BV(TWEN);
+    if (twi_wait(0x08u) != 0) /* START sent */
+        goto stop;
+    TWDR = (uint8_t)(addr7 << 1);
+    TWCR = _BV(TWINT) | _BV(TWEN);
+    if (twi_wait(0x18u) != 0) /* SLA+W acknowledged */
+        goto stop;
+    while (len--) {
+        TWDR = *data++;
+        TWCR = _BV(TWINT) | _BV(TWEN);
+        if (twi_wait(0x28u) != 0) /* data acknowledged */
+            goto stop;
+    }
+    r = 0;
+stop:
+    TWCR = _BV(TWINT) | _BV(TWSTO) | _BV(TWEN);
+    return r;
+}
+
+static void delay_us(void *ctx, uint16_t us)
+{
+    (void)ctx;
+    while (us--)
+        _delay_us(1);
+}
+
+/* After each frame went out: the same FAPs move the local face. */
+static void servo_frame(void *ctx, const pepfap_fap_frame_t *frame, const uint8_t *data, size_t len)
+{
+    avr_port_t *p = ctx;
+    (void)data;
+    (void)len;
+    if (!p->servos_ok || !frame)
+        return;
+    if (pepfap_servo_update(&p->servo, frame) < 0 || pca9685_update(&p->pca, &p->servo) != 0)
+        p->servos_ok = 0;
+}
+
+static void servos_init(avr_port_t *p)
+{
+    TWSR = 0;                                    /* prescaler 1 */
+    TWBR = (uint8_t)((F_CPU / 400000UL - 16u) / 2u); /* 400 kHz: 12 at 16 MHz */
+    p->pca.ctx = NULL;
+    p->pca.i2c_write = twi_write;
+    p->pca.delay_us = delay_us;
+    p->pca.addr7 = PEPFAP_PCA9685_ADDR;
+    p->servos_ok = pepfap_servo_init(&p->servo, &pepfap_servo_hobby_face) == PEPFAP_OK &&
+                   pca9685_begin(&p->pca) == 0;
+}
+#endif
 
 #ifdef DEMO_SIMAVR
 /* Stack high-water mark: paint the free RAM before main, find the untouched part after. */
@@ -126,17 +210,22 @@ int main(void)
     demo_config_t cfg;
     demo_port_t port;
     demo_result_t res;
-    uint8_t started = 0;
+    avr_port_t ap;
 
     demo_config_default(&cfg); /* intra-only, start codes + CRC-16, 25 fps */
     cfg.loop = DEMO_LOOP;
     cfg.max_frames = DEMO_FRAMES;
     uart_init();
     timer_init(cfg.enc.frame_rate);
-    port.ctx = &started;
+    ap.started = 0;
+    port.ctx = &ap;
     port.write = uart_write;
     port.wait_frame = timer_wait_frame;
     port.sent = NULL;
+#if DEMO_SERVOS
+    servos_init(&ap);
+    port.sent = servo_frame;
+#endif
     (void)demo_run(&cfg, &port, &res);
 #ifdef DEMO_SIMAVR
     report_stack();
