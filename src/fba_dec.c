@@ -596,19 +596,18 @@ static void advance_time(pepfap_fba_dec_t *dec, const frame_hdr_t *h, pepfap_fba
     }
 }
 
-/* Does the frame's span hold a byte-aligned start code we recognise? Then the frame was cut short
- * by the next start code (whatever it parsed to), or it ran over one while misparsing damage.
+/* Does a byte-aligned start code we recognise begin in the frame's bytes, after its first byte
+ * and at or before last_byte? Then the frame was cut short by the next start code (whatever it
+ * parsed to), or it ran over one while misparsing damage.
  * A stream the reference decoder reads correctly does not emulate a start code inside a frame
  * (its arithmetic data has at most 22 zeros in a row; see SPEC.md for the one contrived
  * exception at a segment end), so this costs nothing on valid streams and keeps a damaged frame
  * from swallowing the start code the decoder must resume at. */
-static int span_has_start_code(const pepfap_fba_dec_t *dec, uint32_t from_bit, uint32_t to_bit)
+static int span_has_start_code(const pepfap_fba_dec_t *dec, uint32_t from_bit, uint32_t last_byte)
 {
-    uint32_t i = (from_bit >> 3) + 1u, end = to_bit >> 3;
+    uint32_t i = (from_bit >> 3) + 1u;
     const uint8_t *b = dec->cfg.buf;
-    if (end > dec->fill)
-        end = dec->fill;
-    for (; i + 4u <= end; i++) {
+    for (; i <= last_byte && i + 4u <= dec->fill; i++) {
         uint8_t c = b[i + 3u];
         if (b[i] == 0u && b[i + 1u] == 0u && b[i + 2u] == 1u &&
             (c == 0xBAu || c == 0xBBu || c == 0xB1u || c == 0x01u || c == 0x03u))
@@ -692,11 +691,26 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
         if (e != PEPFAP_OK || r.pos > r.end)
             return fail(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u);
     }
-    if (e != PEPFAP_OK || span_has_start_code(dec, frame_start, r.pos)) {
-        if (e == PEPFAP_OK || span_has_start_code(dec, frame_start, r.pos))
-            e = PEPFAP_ERR_TRUNCATED;
+    /* A fixed field broken by the zeros of a start code that begins in the bytes read (or the
+     * next byte) means the frame was cut short by that code: PEPFAP_ERR_TRUNCATED. Other errors
+     * keep their names: a stuffing error looks exactly like the reference decoder's false
+     * stuffing in the look-ahead (spec 14.6), and an unsupported or inter-before-intra frame
+     * followed by a start code is just that. The check waits for the code's bytes, so that the
+     * same input gives the same result however it is cut into pieces. An accepted frame must not
+     * contain a start code at all (start codes after r.pos belong to what follows). */
+    if (e != PEPFAP_OK) {
+        uint32_t last = (r.pos - 1u) >> 3;
+        if (e == PEPFAP_ERR_MARKER || e == PEPFAP_ERR_SYNTAX) {
+            if (last + 5u > dec->fill && !dec->finished &&
+                !(dec->fill == dec->cfg.buf_size && (prev_end >> 3) == 0u))
+                return PEPFAP_NEED_INPUT;
+            if (span_has_start_code(dec, frame_start, last + 1u))
+                e = PEPFAP_ERR_TRUNCATED;
+        }
         return fail(dec, e, frame_start);
     }
+    if ((r.pos >> 3) >= 4u && span_has_start_code(dec, frame_start, (r.pos >> 3) - 4u))
+        return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
 
     /* Accepted. */
     dec->after_plane_code = 0;

@@ -780,7 +780,7 @@ static void truncated_frames(void **state)
     finish_stream();
     run_all_ways(W.buf, tw_bytes(&W), 0);
     assert_int_equal(run_a.result[0], PEPFAP_FRAME);
-    assert_true(run_a.result[1] < 0);
+    assert_int_equal(run_a.result[1], PEPFAP_ERR_TRUNCATED);
     assert_int_equal(run_a.result[2], PEPFAP_FRAME);
     assert_int_equal(run_a.frame[2].value[2], 28);
     assert_int_equal(run_a.result[3], PEPFAP_END);
