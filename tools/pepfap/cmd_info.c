@@ -22,7 +22,7 @@ static unsigned count_mask(const uint8_t *mask)
 {
     unsigned n = 0, i;
     for (i = 0; i < PEPFAP_NUM_FAPS; i++)
-        n += (mask[i >> 3] >> (i & 7u)) & 1u;
+        n += (unsigned)(mask[i >> 3] >> (i & 7u)) & 1u;
     return n;
 }
 
