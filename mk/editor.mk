@@ -5,7 +5,8 @@
 #   build/editor/pepfap.wasm      library + tools/pepfap/face.c + editor/wasm_glue.c, wasm32
 #   build/editor/editor.html      the page (template + CSS + JS + wasm as base64)
 #   build/editor/editor_page.h    the page as a C array, included by tools/pepfap/cmd_editor.c
-#   make test-editor              headless Chromium test; leaves build/editor.png to look at
+#   make test-editor              headless Chromium test; leaves build/editor.png (and
+#                                 build/editor-face.png, the face close up) to look at
 #
 # A failing wasm build does not break `make all` for everyone: it leaves an empty module, the
 # page then says so, and `make test-editor` fails loudly.

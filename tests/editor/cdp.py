@@ -196,8 +196,11 @@ class Browser:
             self.mouse("mouseMoved", x0 + (x1 - x0) * i / steps, y)
         self.mouse("mouseReleased", x1, y, buttons=0)
 
-    def screenshot(self, path):
-        data = self.call("Page.captureScreenshot", format="png")["data"]
+    def screenshot(self, path, clip=None):
+        params = {"format": "png"}
+        if clip:
+            params["clip"] = clip  # {x, y, width, height, scale} in CSS pixels
+        data = self.call("Page.captureScreenshot", **params)["data"]
         with open(path, "wb") as f:
             f.write(base64.b64decode(data))
 

@@ -227,6 +227,10 @@ def main():
         check(line == f"pep 3.2={value} in 0.5 hold 1", f"script line {line!r}")
         b.screenshot(screenshot)
         check(os.path.getsize(screenshot) > 10000, f"screenshot written to {screenshot}")
+        left, top, width, height = slider_box(b, "face")
+        close_up = os.path.splitext(screenshot)[0] + "-face.png"
+        b.screenshot(close_up, clip={"x": left, "y": top, "width": width, "height": height, "scale": 2})
+        print(f"     (and a close-up of the face: {close_up})")
 
         v = drag_slider_to(b, "pep-3.2", 0.2)
         check(v < 0, f"dragging it to the left gives a negative PEP ({hundredths(v)})")
