@@ -426,7 +426,7 @@ async function start() {
   buildPresets();
   wire();
   update();
-  window.pepfapEditor = {svg: () => lastSvg}; /* for tests */
+  window.pepfapEditor = {svg: () => lastSvg, lib}; /* for tests */
   window.pepfapEditorReady = true;
 }
 

@@ -427,6 +427,17 @@ static void put_script_value(ed_text_t *t, int32_t q)
     }
 }
 
+/* For tests: a value as the script line writes it. */
+ED_EXPORT(ed_format_script_value) int ed_format_script_value(int q)
+{
+    ed_text_t t = {0, 0};
+    if (q < -PEPFAP_Q14_ONE || q > PEPFAP_Q14_ONE)
+        return PEPFAP_ERR_ARG;
+    ed_notes = 0;
+    put_script_value(&t, (int32_t)q);
+    return text_result(&t);
+}
+
 /* Milliseconds as seconds with up to 3 decimals ("0.5", "1", "0.125"). */
 static void put_seconds(ed_text_t *t, uint32_t ms)
 {

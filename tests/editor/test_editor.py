@@ -131,6 +131,22 @@ def check_script_line(b, script_check, what):
     return line
 
 
+def script_q14(v):
+    """The serial demo's parser (script.c parse_value): v in 1e-4 units -> round(v * 16384 / 10^4)."""
+    return (v * 16384 + 5000) // 10000
+
+
+def script_rule(text):
+    """A script value text -> Q14 by the demo parser's rule (4 decimals, a fifth rounds half up)."""
+    neg = text.startswith("-")
+    whole, _, frac = text.lstrip("+-").partition(".")
+    v = int(whole or "0") * 10000 + int((frac + "0000")[:4])
+    if len(frac) > 4 and frac[4] >= "5":
+        v += 1
+    q = script_q14(v)
+    return -q if neg else q
+
+
 def export_fap(b):
     return b.eval("document.getElementById('export-fap').value")
 
@@ -253,6 +269,29 @@ def main():
                      "0.00009155273437500001", "0.123456789012345678", "1", "-1.0", "0.99997"]:
             set_box(b, "pep-3.2-value", text)
             compare_with_tool(b, tool, ["--pep", f"3.2={text}"], f"typed 3.2={text}")
+
+        # --- the module's decimal texts, for every Q14 value from -1 to +1 ---
+        texts = b.eval("""(() => { const L = window.pepfapEditor.lib, out = [];
+            const text = (n) => new TextDecoder().decode(new Uint8Array(L.memory.buffer, L.ed_out_buf(), n));
+            for (let q = -16384; q <= 16384; q++) {
+              const a = text(L.ed_format_q14(q));
+              const b = text(L.ed_format_script_value(q));
+              out.push([a, b, L.ed_export_notes()]);
+            }
+            return out; })()""")
+        bad_format, bad_script = [], []
+        reachable = {script_q14(v) for v in range(10001)}
+        for q, (text, script_text, notes) in zip(range(-16384, 16385), texts):
+            digits = len(text.split(".")[1]) if "." in text else 0
+            shorter = any(q14(f"{round(Fraction(q * 10**k, 16384)) / Fraction(10**k)}") == q for k in range(digits))
+            if q14(text) != q or digits > 5 or shorter:
+                bad_format.append((q, text))
+            got = script_rule(script_text)
+            if not (got == q or (abs(got - q) == 1 and notes & 2 and abs(q) not in reachable)):
+                bad_script.append((q, script_text))
+        check(not bad_format, f"every Q14 is shown as the shortest decimal that reads back exactly (bad: {bad_format[:3]})")
+        check(not bad_script, f"every Q14 is written for the script parser exactly, or 1 off only where no 4-digit decimal exists (bad: {bad_script[:3]})")
+        check(len(reachable) < 16385, f"(the script's 4 decimals reach {len(reachable)} of the 16385 magnitudes)")
 
         # --- one side, symmetry off, coupling on/off ---
         b.eval("document.getElementById('btn-neutral').click()")
