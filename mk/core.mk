@@ -32,6 +32,18 @@ check-tables: $(GEN_TABLES)
 	  cmp -s $(BUILD)/check-tables/$$f src/$$f || { \
 	    echo "check-tables: src/$$f differs from what tables/*.csv generate; run make and commit it"; \
 	    diff -u src/$$f $(BUILD)/check-tables/$$f | head -20; exit 1; }; done
+	@# CI runs `make all` first, which regenerates src/ from the CSV files: the check above then
+	@# compares the generator with itself. So, when tables/ is as committed, the committed C
+	@# must be what the committed CSV files generate (a CSV edit committed without its C fails).
+	@if [ "$$(git rev-parse --show-toplevel 2>/dev/null)" = "$$(pwd -P)" ] && git cat-file -e HEAD:src/pepfap_tables.c 2>/dev/null; then \
+	  if git diff --quiet HEAD -- tables/; then \
+	    for f in pepfap_tables.c pepfap_tables.h; do \
+	      git show HEAD:src/$$f | cmp -s - $(BUILD)/check-tables/$$f || { \
+	        echo "check-tables: the committed src/$$f is not what the committed tables/*.csv generate; run make and commit src/$$f"; \
+	        exit 1; }; done; \
+	    echo "check-tables: committed src/pepfap_tables.* match the committed tables/*.csv"; \
+	  else echo "check-tables: tables/ has uncommitted edits: commit src/pepfap_tables.* with them"; fi; \
+	else echo "check-tables: not a git checkout: committed C not compared"; fi
 	@echo "check-tables: generated tables match tables/*.csv"
 	@# a broken table must stop the generator: alpha > 1, an extreme beyond the FAP range, a
 	@# negative extreme on unidirectional F3, a coupling chain
