@@ -67,3 +67,17 @@ size-fbadec: $(FBADEC_SIZEOF_SRC)
 	@echo "  inter streams, model memory: 2 bytes x (2 x inter range + 1) per coded FAP (SPEC.md 5)"
 
 SIZE_TARGETS += size-fbadec
+
+# ---- decoder vectors on AVR (tests/vec_fbadec.c; test-cross runs it on native, i686, s390x) ----
+#   make test-avr-fbadec   ATmega1284P under simavr: 16-bit int, 8-bit core (cross.mk's ELF rule)
+.PHONY: test-avr-fbadec
+$(BUILD)/cross/avr-sim/vec_fbadec.elf: tests/golden/golden_fba.h
+
+test-avr-fbadec: $(BUILD)/cross/avr-sim/vec_fbadec.elf
+	@printf "== vec_fbadec on AVR (atmega1284p, simavr): "; \
+	out=$$(timeout 600 simavr -m atmega1284p -f 16000000 $< 2>&1 | sed 's/\x1b\[[0-9;]*m//g'); \
+	line=$$(echo "$$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -1); \
+	case "$$line" in *", 0 failed"*) echo "$$line";; \
+	  *) echo "FAILED"; echo "$$out" | grep -v '^Loaded' | tail -20; exit 1;; esac
+
+TEST_TARGETS += test-avr-fbadec

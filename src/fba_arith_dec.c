@@ -7,7 +7,7 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
     unsigned i, b;
     pepfap_err_t e;
     ad->low = 0;
-    ad->high = FBA_ARITH_TOP;
+    ad->high = FBA_TOP;
     ad->code = 0;
     r->zero_run = 0;
     for (i = 0; i < 16u; i++) {
@@ -44,16 +44,16 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
     ad->high = ad->low - 1u + (length * c_hi) / total;
     ad->low = ad->low + (length * c_lo) / total;
     for (;;) {
-        if (ad->high < FBA_ARITH_Q2) {
+        if (ad->high < FBA_Q2) {
             /* nothing subtracted */
-        } else if (ad->low >= FBA_ARITH_Q2) {
-            ad->code -= FBA_ARITH_Q2;
-            ad->low -= FBA_ARITH_Q2;
-            ad->high -= FBA_ARITH_Q2;
-        } else if (ad->low >= FBA_ARITH_Q1 && ad->high < FBA_ARITH_Q3) {
-            ad->code -= FBA_ARITH_Q1;
-            ad->low -= FBA_ARITH_Q1;
-            ad->high -= FBA_ARITH_Q1;
+        } else if (ad->low >= FBA_Q2) {
+            ad->code -= FBA_Q2;
+            ad->low -= FBA_Q2;
+            ad->high -= FBA_Q2;
+        } else if (ad->low >= FBA_Q1 && ad->high < FBA_Q3) {
+            ad->code -= FBA_Q1;
+            ad->low -= FBA_Q1;
+            ad->high -= FBA_Q1;
         } else {
             break;
         }
@@ -67,16 +67,4 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
         ad->code = (2u * ad->code) | (uint32_t)b;
     }
     return PEPFAP_OK;
-}
-
-pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t n, uint32_t *symbol)
-{
-    int32_t cum = fba_arith_dec_target(ad, n);
-    uint32_t s;
-    if (cum < 0)
-        return (pepfap_err_t)cum;
-    /* cumul[k] = n - k: the smallest k >= 1 with n - k <= cum is n - cum; the symbol is k - 1. */
-    s = n - (uint32_t)cum - 1u;
-    *symbol = s;
-    return fba_arith_dec_consume(ad, r, n - s, n - s - 1u, n);
 }

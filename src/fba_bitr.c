@@ -46,7 +46,7 @@ pepfap_err_t fba_bitr_coded_bit(fba_bitr_t *r, unsigned *bit)
         return PEPFAP_OK;
     }
     b = fba_bitr_bit(r);
-    if (r->zero_run == FBA_DEC_STUFF_RUN) {
+    if (r->zero_run == FBA_STUFF_RUN) {
         if (b == 0)
             return PEPFAP_ERR_STUFFING;
         if (r->pos >= r->end) {
@@ -67,7 +67,7 @@ pepfap_err_t fba_bitr_coded_bit(fba_bitr_t *r, unsigned *bit)
 void fba_bitr_rewind_segment(fba_bitr_t *r)
 {
     /* Every segment reads at least 16 bits, so pos >= 14 here; the guard keeps it that way. */
-    r->pos = r->pos >= FBA_DEC_REWIND_BITS ? r->pos - FBA_DEC_REWIND_BITS : 0u;
+    r->pos = r->pos >= FBA_REWIND_BITS ? r->pos - FBA_REWIND_BITS : 0u;
 }
 
 uint32_t fba_bitr_next_aligned(uint32_t pos)

@@ -10,12 +10,8 @@
 
 #include <stdint.h>
 
+#include "fba_internal.h" /* the codec constants: FBA_STUFF_RUN, FBA_REWIND_BITS, FBA_Q1.. */
 #include "pepfap.h"
-
-/* Zero-run stuffing of arithmetic-coded bits (spec 6.4): after 22 coded zeros a '1' is stuffed. */
-#define FBA_DEC_STUFF_RUN 22u
-/* The decoder reads 14 bits beyond every arithmetic segment and moves back by that much (6.6). */
-#define FBA_DEC_REWIND_BITS 14u
 
 typedef struct {
     const uint8_t *data;
@@ -52,11 +48,6 @@ typedef struct {
     uint32_t low, high, code;
 } fba_arith_dec_t;
 
-#define FBA_ARITH_TOP 65535u
-#define FBA_ARITH_Q1 16384u
-#define FBA_ARITH_Q2 32768u
-#define FBA_ARITH_Q3 49152u
-
 /* decoder_reset: registers to their initial state, zero run 0, 16 coded bits into code. */
 pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r);
 /* The cumulative count the code value points at, in [0, total); PEPFAP_ERR_SYMBOL (as a
@@ -65,7 +56,5 @@ int32_t fba_arith_dec_target(const fba_arith_dec_t *ad, uint32_t total);
 /* Narrows the interval to [c_lo, c_hi) of total and renormalises. */
 pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t c_hi, uint32_t c_lo,
                                    uint32_t total);
-/* One symbol of a uniform model of n symbols (cumul[k] = n - k): every intra table (spec 7). */
-pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t n, uint32_t *symbol);
 
 #endif /* PEPFAP_FBA_DEC_INTERNAL_H */
