@@ -14,7 +14,9 @@ user does on the page gives exactly what the host tool computes for the same PEP
   - importing a .fap file steps through its frames with the values of the file;
   - the serial-demo script line and the tables row are written to OUT_DIR for the rebuild test.
 """
+import json
 import os
+import random
 import shlex
 import signal
 from fractions import Fraction
@@ -129,6 +131,22 @@ def check_script_line(b, script_check, what):
     check(diff == 0 or (approx and diff <= 1),
           f"{what}: the script line moves to the page's PEPs (largest difference {diff} Q14 units{', noted' if approx else ''})")
     return line
+
+
+def decimal_text(t):
+    """The exact decimal text of a fraction whose denominator is a power of 2 (at most 2^15)."""
+    scaled = t * 10**15
+    assert scaled.denominator == 1
+    return f"0.{scaled.numerator:015d}".rstrip("0")
+
+
+def shave(text):
+    """A decimal just below a positive exact decimal text: 0.5 -> 0.4999...9 (33 digits)."""
+    return decimal_text_below(Fraction(text))
+
+
+def decimal_text_below(t):
+    return "0." + f"{int(t * 10**33) - 1:033d}"
 
 
 def script_q14(v):
@@ -292,6 +310,25 @@ def main():
         check(not bad_format, f"every Q14 is shown as the shortest decimal that reads back exactly (bad: {bad_format[:3]})")
         check(not bad_script, f"every Q14 is written for the script parser exactly, or 1 off only where no 4-digit decimal exists (bad: {bad_script[:3]})")
         check(len(reachable) < 16385, f"(the script's 4 decimals reach {len(reachable)} of the 16385 magnitudes)")
+
+        # --- the module's decimal reader against the exact rule: every rounding threshold
+        # (2k+1)/32768 written out exactly, just below and just above it, and random decimals ---
+        rng = random.Random(7)
+        cases = []
+        for k in range(0, 16384, 7):
+            t = Fraction(2 * k + 1, 32768)
+            exact = decimal_text(t)
+            cases += [exact, "-" + exact, exact + "000000000000000001", shave(exact)]
+        for _ in range(2000):
+            digits = rng.randint(1, 22)
+            cases.append(("-" if rng.random() < 0.5 else "") + "0." + "".join(rng.choice("0123456789") for _ in range(digits)))
+        got = b.eval(f"""(() => {{ const L = window.pepfapEditor.lib, enc = new TextEncoder();
+            return {json.dumps(cases)}.map((c) => {{
+              const bytes = enc.encode(c);
+              new Uint8Array(L.memory.buffer, L.ed_in_buf(), bytes.length).set(bytes);
+              return L.ed_parse_q14(bytes.length) < 0 ? null : L.ed_parsed_q14(); }}); }})()""")
+        bad = [(c, g, q14(c)) for c, g in zip(cases, got) if g != q14(c)]
+        check(not bad, f"{len(cases)} decimals (ties, ties +-1e-33, random up to 22 digits) read as the exact rule says (bad: {bad[:3]})")
 
         # --- one side, symmetry off, coupling on/off ---
         b.eval("document.getElementById('btn-neutral').click()")
