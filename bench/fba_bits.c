@@ -33,6 +33,9 @@ typedef struct {
     unsigned intra;
 } result_t;
 
+/* False-stuffing events over every run (SPEC.md 7). */
+static unsigned long ev_omitted, ev_forced, ev_nudged, ev_appended, runs;
+
 /* The value the encoder codes: clamped to the default intra range (SPEC.md 4.1). */
 static int32_t target_of(unsigned i, int32_t v, unsigned q, int32_t *step)
 {
@@ -46,7 +49,7 @@ static int32_t target_of(unsigned i, int32_t v, unsigned q, int32_t *step)
 }
 
 static int run(const pepfap_fap_frame_t *frames, size_t count, unsigned profile, unsigned period,
-               unsigned q, unsigned flags, result_t *res)
+               unsigned inter_range, unsigned q, unsigned flags, result_t *res)
 {
     pepfap_fba_config_t cfg;
     pepfap_fba_enc_t enc;
@@ -64,6 +67,7 @@ static int run(const pepfap_fap_frame_t *frames, size_t count, unsigned profile,
     cfg.fap_quant = (uint8_t)q;
     cfg.flags = (uint8_t)flags;
     cfg.intra_period = (uint16_t)period;
+    cfg.inter_range = (uint8_t)inter_range;
     for (k = 0; k < count; k++)
         for (i = 0; i < PEPFAP_MASK_BYTES; i++)
             mask[i] = (uint8_t)(mask[i] | frames[k].mask[i]);
@@ -88,10 +92,15 @@ static int run(const pepfap_fap_frame_t *frames, size_t count, unsigned profile,
             res->bits_worst = enc.last_bits;
         res->clamped += enc.last_clamped;
         res->intra += (enc.last_events & PEPFAP_FBA_EV_INTRA) != 0;
+        ev_omitted += (enc.last_events & PEPFAP_FBA_EV_SC_OMITTED) != 0;
+        ev_nudged += (enc.last_events & PEPFAP_FBA_EV_NUDGED) != 0;
+        ev_forced += (enc.last_events & PEPFAP_FBA_EV_FORCED_INTRA) != 0;
     }
+    runs++;
     if (pepfap_fba_enc_end(&enc, stream + pos, MAX_STREAM - pos, &len) != PEPFAP_OK)
         return -1;
     pos += len;
+    ev_appended += enc.frames > count;
     free(work);
     res->frames = count;
     res->bytes = pos;
@@ -160,15 +169,18 @@ static void row(const char *name, const pepfap_fap_frame_t *frames, size_t count
     static const unsigned quants[4] = {1, 2, 4, 8};
     /* intra-only; inter with an intra frame every 25 frames (1 s, the default); inter with intra
      * frames only where needed (first frame, mask change, escape) */
-    static const unsigned profiles[3] = {PEPFAP_FBA_INTRA_ONLY, PEPFAP_FBA_INTER, PEPFAP_FBA_INTER};
-    static const unsigned periods[3] = {0, 25, 0};
-    static const char *const names[3] = {"intra", "inter/25", "inter/0"};
+    static const unsigned profiles[4] = {PEPFAP_FBA_INTRA_ONLY, PEPFAP_FBA_INTER, PEPFAP_FBA_INTER,
+                                         PEPFAP_FBA_INTER};
+    static const unsigned periods[4] = {0, 25, 0, 0};
+    static const unsigned ranges[4] = {1, 1, 1, 3};
+    static const char *const names[4] = {"intra", "inter/25", "inter/0", "inter/0 r3"};
     unsigned p, qi;
-    for (p = 0; p < 3; p++)
+    for (p = 0; p < 4; p++)
         for (qi = 0; qi < 4; qi++) {
             result_t sc, plain;
-            int r1 = run(frames, count, profiles[p], periods[p], quants[qi], PEPFAP_FBA_START_CODES, &sc);
-            int r2 = run(frames, count, profiles[p], periods[p], quants[qi], 0, &plain);
+            int r1 = run(frames, count, profiles[p], periods[p], ranges[p], quants[qi],
+                         PEPFAP_FBA_START_CODES, &sc);
+            int r2 = run(frames, count, profiles[p], periods[p], ranges[p], quants[qi], 0, &plain);
             if (r1 != 0 || r2 != 0 || sc.max_steps > 0.5 || plain.max_steps > 0.5) {
                 printf("| %s | %s | %u | FAILED (%d %d) | | | | | | | |\n", name, names[p], quants[qi], r1, r2);
                 *bad = 1;
@@ -197,7 +209,8 @@ int main(int argc, char **argv)
     printf("Encoder: pepfap_fba_enc (SPEC.md); intra = INTRA_ONLY profile; inter/25 = INTER profile "
            "with an intra frame every 25 frames (the default), inter/0 = INTER with intra frames only "
            "where needed (first frame, mask change, a jump beyond the inter range); both with the "
-           "built-in inter range (code 1). *sc* = plane start "
+           "built-in inter range code 1 (+-60/q levels per frame); inter/0 r3 = the same with "
+           "inter range code 3 (--inter-range 3: three times the model RAM, fewer escapes). *sc* = plane start "
            "code before every frame (the default), *plain* = frames back to back as the reference "
            "encoder writes them. Bits of a frame count its start code and stuffing. kbit/s at 25 fps. "
            "Error: largest |decoded - coded value| over every masked FAP (FAP units; in steps, must be "
@@ -235,6 +248,9 @@ int main(int argc, char **argv)
         fapfile_free(&file);
     }
     pepfap_fba_config_default(&cfg);
+    printf("\nFalse stuffing (SPEC.md 7) over these %lu encodes: %lu plane start codes left out, %lu "
+           "empty intra frames appended at the end, %lu values nudged; intra frames forced "
+           "(escape or stuffing): %lu.\n", runs, ev_omitted, ev_appended, ev_nudged, ev_forced);
     printf("\nContexts: sizeof(pepfap_fba_enc_t) = %u, sizeof(pepfap_fba_config_t) = %u, "
            "sizeof(pepfap_fba_ranges_t) = %u (host); INTER workspace for the 40 PEP FAPs: "
            "%u words at fap_quant 1 (see `make size-fba` for AVR / Cortex-M sizes).\n",

@@ -55,14 +55,18 @@ typedef struct {
     uint8_t frame_rate;    /* frames per second, 1..255, sent in every intra frame */
     uint8_t flags;         /* PEPFAP_FBA_* */
     uint16_t intra_period; /* INTER profile: an intra frame every N frames; 0 = only when needed */
-    /* NULL: built-in ranges (SPEC.md): the decoder's default intra ranges, not sent; in the INTER
-     * profile inter ranges of code 1 (+-60/s levels), sent in every intra frame. Otherwise all
+    /* INTER profile with built-in ranges: the inter range code v (1..31; 0 means 1) of every FAP,
+     * +-60 v / s levels per frame. RAM grows with it (SPEC.md 5); a bigger v means fewer escapes
+     * to intra on jumpy data. */
+    uint8_t inter_range;
+    /* NULL: built-in ranges (SPEC.md 4.1): the decoder's default intra ranges, not sent; in the
+     * INTER profile inter ranges of code inter_range, sent in every intra frame. Otherwise all
      * four tables are sent in every intra frame. The table must outlive the encoder. */
     const pepfap_fba_ranges_t *ranges;
 } pepfap_fba_config_t;
 
 /* profile INTER, fap_quant 1, 25 fps, start codes on, integrity off, intra every 25 frames,
- * built-in ranges. */
+ * built-in ranges with inter range code 1. */
 void pepfap_fba_config_default(pepfap_fba_config_t *cfg);
 
 /* The largest output of one pepfap_fba_enc_frame() call (all 68 FAPs, all four range tables,
@@ -100,7 +104,7 @@ typedef struct {
 size_t pepfap_fba_enc_work_words(const pepfap_fba_config_t *cfg, const uint8_t *mask);
 
 /* Checks cfg (PEPFAP_ERR_ARG: profile, fap_quant > 31, frame_rate 0, INTEGRITY without
- * START_CODES, unknown flags, range code > 31) and starts a stream. work may be NULL for
+ * START_CODES, unknown flags, a range code > 31) and starts a stream. work may be NULL for
  * INTRA_ONLY. */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_t *cfg,
                                               uint16_t *work, size_t work_words);

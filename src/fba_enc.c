@@ -86,7 +86,7 @@ static unsigned range_v(const pepfap_fba_config_t *cfg, unsigned i, int inter, i
         return is_max ? cfg->ranges->intra_max[i] : cfg->ranges->intra_min[i];
     }
     if (inter && cfg->profile == PEPFAP_FBA_INTER)
-        return 1u; /* SPEC.md 4.1: the built-in inter range */
+        return cfg->inter_range ? cfg->inter_range : 1u; /* SPEC.md 4.1: built-in inter range */
     return fba_default_range_v(i, inter);
 }
 
@@ -241,6 +241,7 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
     cfg->frame_rate = 25;
     cfg->flags = PEPFAP_FBA_START_CODES;
     cfg->intra_period = 25;
+    cfg->inter_range = 1;
     cfg->ranges = NULL;
 }
 
@@ -249,7 +250,7 @@ static int config_ok(const pepfap_fba_config_t *cfg)
     unsigned i;
     if (cfg->profile != PEPFAP_FBA_INTRA_ONLY && cfg->profile != PEPFAP_FBA_INTER)
         return 0;
-    if (cfg->fap_quant > 31u || cfg->frame_rate == 0u)
+    if (cfg->fap_quant > 31u || cfg->frame_rate == 0u || cfg->inter_range > FBA_RANGE_V_MAX)
         return 0;
     if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY))
         return 0;

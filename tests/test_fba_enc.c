@@ -260,6 +260,8 @@ static void configuration_is_checked(void **state)
     assert_int_equal(cfg.frame_rate, 25);
     assert_int_equal(cfg.flags, PEPFAP_FBA_START_CODES);
     assert_int_equal(cfg.intra_period, 25);
+    assert_int_equal(cfg.inter_range, 1);
+    assert_null(cfg.ranges);
     assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, NULL, 0), PEPFAP_ERR_ARG); /* no workspace */
     cfg.fap_quant = 32;
     assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, work, 1000), PEPFAP_ERR_ARG);
@@ -285,6 +287,11 @@ static void configuration_is_checked(void **state)
     assert_int_equal(pepfap_fba_enc_work_words(&cfg, mask), 143 + 121);
     cfg.fap_quant = 4;
     assert_int_equal(pepfap_fba_enc_work_words(&cfg, mask), 143 + 31);
+    cfg.inter_range = 3; /* +-180 / 4 = 45 levels: 91 symbols */
+    assert_int_equal(pepfap_fba_enc_work_words(&cfg, mask), 143 + 91);
+    cfg.inter_range = 32;
+    assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, work, 1000), PEPFAP_ERR_ARG);
+    cfg.inter_range = 1;
     cfg.profile = PEPFAP_FBA_INTRA_ONLY;
     assert_int_equal(pepfap_fba_enc_work_words(&cfg, mask), 0);
     assert_int_equal(pepfap_fba_enc_work_words(&cfg, NULL), 0);

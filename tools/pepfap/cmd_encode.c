@@ -11,13 +11,15 @@ static void encode_usage(FILE *out)
 {
     fputs("usage: pepfap encode IN.fap -o OUT.fba [--quant Q] [--intra-period N]\n"
           "                     [--profile intra|inter] [--no-start-codes] [--integrity]\n"
-          "                     [--fps N]\n"
+          "                     [--inter-range V] [--fps N]\n"
           "Encodes a .fap file (read leniently: CRLF, comments, floats, 69 mask flags) to an\n"
           "MPEG-4 FBA FAP stream, predictive mode (SPEC.md). '-' is stdin / stdout.\n"
           "  --quant Q          fap_quant 0..31 (default 1; 0 = lossless)\n"
           "  --intra-period N   inter profile: an intra frame every N frames (default 25; 0 =\n"
           "                     only when needed)\n"
           "  --profile P        intra: every frame intra, no model memory; inter (default)\n"
+          "  --inter-range V    inter profile: inter range code 1..31, +-60 V / Q levels per frame\n"
+          "                     (default 1; bigger: fewer escapes to intra, more model RAM)\n"
           "  --no-start-codes   no plane start codes: frames back to back, unaligned, as the\n"
           "                     reference encoder writes them\n"
           "  --integrity        CRC-16 per frame (pepfap receivers only, see SPEC.md)\n"
@@ -81,6 +83,13 @@ int cmd_encode(int argc, char **argv)
                 return 2;
             }
             cfg.intra_period = (uint16_t)v;
+            i++;
+        } else if (strcmp(a, "--inter-range") == 0) {
+            if (parse_uint(val, 31, &v) != 0 || v == 0) {
+                fprintf(stderr, "pepfap encode: --inter-range needs 1..31\n");
+                return 2;
+            }
+            cfg.inter_range = (uint8_t)v;
             i++;
         } else if (strcmp(a, "--profile") == 0) {
             if (val && strcmp(val, "intra") == 0)
