@@ -73,7 +73,14 @@ check-cli-fap: $(TOOL)
 	[ "$$(head -1 $(BUILD)/joy.fap)" = "2.1 pepfap 25 1" ] || { echo "check-cli-fap: bad header"; exit 1; }; \
 	[ "$$(wc -l < $(BUILD)/joy.fap)" -eq 3 ] || { echo "check-cli-fap: want 3 lines"; exit 1; }; \
 	$$t fap --preset joy --table | grep -q '^F12  raise_l_cornerlip  *355  MNS' || { echo "check-cli-fap: joy F12 != 355"; exit 1; }; \
-	rc=0; $$t fap --preset joy -o /nonexistent/dir/x.fap 2>/dev/null || rc=$$?; [ $$rc -eq 1 ] || { echo "check-cli-fap: unwritable -o exited $$rc"; exit 1; }; \
+	rc=0; $$t fap --preset joy -o /nonexistent/dir/x.fap 2>$(BUILD)/fap-err.txt || rc=$$?; [ $$rc -eq 1 ] || { echo "check-cli-fap: unwritable -o exited $$rc"; exit 1; }; \
+	grep -q '^pepfap fap: cannot open /nonexistent/dir/x.fap: ' $(BUILD)/fap-err.txt || { echo "check-cli-fap: unwritable -o: message does not name the file"; exit 1; }; \
+	for bad in "--pep 1.1=nan" "--pep 1.1=inf" "--pep 1.1=0.5junk" "--pep 1.1=1e309" "--pep 9.9=1" "--preset joy@2" "--preset joy@" "--blend joy:anger:2" "--pep"; do \
+	  rc=0; $$t fap $$bad >/dev/null 2>$(BUILD)/fap-err.txt || rc=$$?; \
+	  [ $$rc -eq 2 ] || { echo "check-cli-fap: '$$bad' exited $$rc, want 2"; exit 1; }; \
+	  [ $$(wc -l < $(BUILD)/fap-err.txt) -eq 1 ] && grep -q '^pepfap fap: --' $(BUILD)/fap-err.txt || \
+	    { echo "check-cli-fap: '$$bad': want one line 'pepfap fap: --...'"; cat $(BUILD)/fap-err.txt; exit 1; }; done; \
+	grep -qx 'pepfap fap: --pep needs a value' $(BUILD)/fap-err.txt || { echo "check-cli-fap: bad message for a missing --pep value"; exit 1; }; \
 	echo "check-cli-fap: ok"
 
 TEST_TARGETS += check-cli-fap

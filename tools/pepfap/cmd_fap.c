@@ -1,5 +1,6 @@
 /* pepfap fap: PEPs (a preset, a blend, single values) -> one FAP frame, as a one-frame ASCII
  * .fap file (../shared/spec/fap-files-and-data.md A.3) or, with --table, as a readable table. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -105,7 +106,7 @@ int cmd_fap(int argc, char **argv)
 
     out = strcmp(out_path, "-") == 0 ? stdout : fopen(out_path, "w");
     if (!out) {
-        perror("pepfap fap: cannot open output");
+        fprintf(stderr, "pepfap fap: cannot open %s: %s\n", out_path, strerror(errno));
         return 1;
     }
     if (table) {

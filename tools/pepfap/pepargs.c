@@ -64,7 +64,10 @@ static int split_intensity(const char *s, size_t *name_len, pepfap_q14_t *intens
 
 static int bad(const char *cmd, const char *opt, const char *val, const char *why)
 {
-    fprintf(stderr, "pepfap %s: %s %s: %s\n", cmd, opt, val ? val : "", why);
+    if (val)
+        fprintf(stderr, "pepfap %s: %s %s: %s\n", cmd, opt, val, why);
+    else
+        fprintf(stderr, "pepfap %s: %s %s\n", cmd, opt, why);
     return -1;
 }
 
