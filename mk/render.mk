@@ -51,6 +51,17 @@ render-test: $(TOOL) render-wasm-check
 	  grep -q '^pepfap render: ' $$d/err.txt || { echo "render-test: '$$bad': no 'pepfap render:' message"; exit 1; }; \
 	done; \
 	if $$t render /nonexistent.fap -o $$d/x.svg 2>/dev/null; then echo "render-test: missing file accepted"; exit 1; fi; \
+	: > $$d/empty.fap; printf '2.1 x 25 1\n\001\377\000junk\n' > $$d/garbage.fap; \
+	head -c 1500 $(RENDER_FAP) > $$d/cut.fap; $$t encode $(RENDER_FAP) -o - 2>/dev/null | head -c 40 > $$d/cut.fba; \
+	for bad in empty.fap garbage.fap cut.fap cut.fba; do \
+	  st=0; $$t render $$d/$$bad -o $$d/bad.svg 2>$$d/err.txt || st=$$?; \
+	  [ "$$st" = 1 ] || { echo "render-test: $$bad exit $$st, expected 1"; exit 1; }; \
+	  grep -q "$$bad" $$d/err.txt || { echo "render-test: $$bad: the message does not name the file"; exit 1; }; \
+	done; \
+	$$t render $$d/empty.fap 2>&1 >/dev/null | grep -q ': empty input' || \
+	  { echo "render-test: an empty file is not reported as empty"; exit 1; }; \
+	st=0; $$t render --sheet -o /nonexistent/dir/x.svg 2>/dev/null || st=$$?; \
+	[ "$$st" = 1 ] || { echo "render-test: unwritable -o exit $$st, expected 1"; exit 1; }; \
 	$$t render -o $$d/neutral.svg; \
 	$$t render --preset joy --label joy -o - > $$d/joy.svg; \
 	$$t render --pep 3.2=-1 --pep 1.3=1 --no-coupling -o $$d/pep.svg; \

@@ -145,7 +145,7 @@ static unsigned char *slurp(const char *path, size_t *len)
         n += got;
         if (got == 0) {
             if (ferror(in)) {
-                fprintf(stderr, CMD ": %s: read error\n", path);
+                fprintf(stderr, CMD ": %s: read error: %s\n", path, strerror(errno));
                 free(buf);
                 buf = NULL;
             }
@@ -193,7 +193,7 @@ static int load_fap(const char *path, const unsigned char *data, size_t len, int
     opts.clamp = 0; /* draw what the file says; the face keeps absurd angles in the eye */
     opts.diag = stderr;
     opts.name = strcmp(path, "-") == 0 ? "<stdin>" : path;
-    mem = fmemopen((void *)(uintptr_t)data, len ? len : 1, "r");
+    mem = fmemopen((void *)(uintptr_t)data, len, "r"); /* len > 0: load_input() */
     if (!mem) {
         fprintf(stderr, CMD ": %s: %s\n", path, strerror(errno));
         return -1;
@@ -440,6 +440,12 @@ static int load_input(const render_opts_t *o, frames_t *out)
     data = slurp(o->file, &len);
     if (!data)
         return -1;
+    if (len == 0) {
+        fprintf(stderr, CMD ": %s: empty input (neither a .fap file nor an FBA stream)\n",
+                strcmp(o->file, "-") == 0 ? "<stdin>" : o->file);
+        free(data);
+        return -1;
+    }
     if (is_fba(data, len))
         r = load_fba(o->file, data, len, out);
     else
