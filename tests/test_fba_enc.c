@@ -13,6 +13,7 @@
 #include "golden/golden_fba.h"
 
 static uint16_t work[60000];
+static uint8_t work_bytes[PEPFAP_FBA_FRAME_BYTES_MAX];
 
 static void golden_streams_are_byte_exact(void **state)
 {
@@ -520,6 +521,53 @@ static void false_stuffing_inside_a_frame_is_nudged_away(void **state)
     assert_true(nudged >= 10);
 }
 
+/* PEPFAP_FBA_FRAME_BYTES_MAX holds the heaviest frames: every FAP masked, all four range tables at
+ * code 31, FAP 1 and FAP 2, the integrity field, a carried partial byte, values at the extremes
+ * and at random. */
+static void frame_bytes_max_is_an_upper_bound(void **state)
+{
+    pepfap_fba_config_t cfg;
+    pepfap_fba_enc_t enc;
+    pepfap_fba_ranges_t wide;
+    pepfap_fap_frame_t f;
+    size_t need, worst = 0, e;
+    uint32_t seed = 7;
+    unsigned i, k, flags;
+    (void)state;
+    memset(&wide, 31, sizeof wide);
+    for (flags = 0; flags < 3; flags++)
+        for (k = 0; k < 60; k++) {
+            pepfap_fba_config_default(&cfg);
+            cfg.profile = PEPFAP_FBA_INTRA_ONLY; /* intra frames are the heaviest: all tables */
+            cfg.ranges = &wide;
+            cfg.fap_quant = 0; /* widest symbol ranges: 3721 symbols */
+            cfg.flags = (uint8_t)(flags == 0 ? 0 : flags == 1 ? PEPFAP_FBA_START_CODES
+                                                             : PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY);
+            assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, work, sizeof work / 2), PEPFAP_OK);
+            pepfap_fap_clear(&f);
+            for (i = 3; i <= 68; i++)
+                pepfap_fap_set(&f, i, k % 3 == 0 ? 1860 : k % 3 == 1 ? -1860 : (int32_t)(lcg(&seed) % 3721u) - 1860);
+            f.mask[0] |= 0x03;
+            f.viseme.select1 = 14;
+            f.viseme.blend = (uint8_t)(lcg(&seed) % 64u);
+            f.expression.select2 = 6;
+            f.expression.intensity1 = (uint8_t)(lcg(&seed) % 64u);
+            /* a first tiny frame leaves a partial byte (plain streams) */
+            assert_true(pepfap_fba_enc_frame(&enc, &f, NULL, 0, &need) >= 0);
+            assert_true(pepfap_fba_enc_frame(&enc, &f, work_bytes, sizeof work_bytes, &e) >= 0);
+            assert_true(pepfap_fba_enc_frame(&enc, &f, NULL, 0, &need) >= 0);
+            if (need > worst)
+                worst = need;
+            assert_true(need <= PEPFAP_FBA_FRAME_BYTES_MAX);
+            pepfap_fba_enc_request_intra(&enc);
+            assert_true(pepfap_fba_enc_frame(&enc, &f, NULL, 0, &need) >= 0);
+            assert_true(need <= PEPFAP_FBA_FRAME_BYTES_MAX);
+            if (need > worst)
+                worst = need;
+        }
+    print_message("heaviest frame: %u bytes (bound %u)\n", (unsigned)worst, PEPFAP_FBA_FRAME_BYTES_MAX);
+}
+
 static void context_sizes(void **state)
 {
     (void)state;
@@ -542,6 +590,7 @@ int main(void)
         cmocka_unit_test(lookahead_hazard_model),
         cmocka_unit_test(false_stuffing_is_avoided),
         cmocka_unit_test(false_stuffing_inside_a_frame_is_nudged_away),
+        cmocka_unit_test(frame_bytes_max_is_an_upper_bound),
         cmocka_unit_test(context_sizes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
