@@ -280,6 +280,54 @@ static void test_displacement_is_value_times_fapu(void **state)
     assert_float_equal(f.p[FACE_P_4_6].y - n.p[FACE_P_4_6].y, (n.p[FACE_P_9_15].y - n.p[FACE_P_3_5].y) / 4.0f, 1e-3);
 }
 
+/* Every displacement FAP of both lists moves its own feature point by exactly value x the FAPU
+ * that the library's FAP table (tables/fap_table.csv, checked against the spec by
+ * test_fap_info) names for it: face.c keeps its own unit per FAP, and this catches a wrong one. */
+static float fapu_of(const face_fapu_t *u, unsigned unit)
+{
+    switch (unit) {
+    case PEPFAP_UNIT_IRISD: return u->irisd;
+    case PEPFAP_UNIT_ES: return u->es;
+    case PEPFAP_UNIT_ENS: return u->ens;
+    case PEPFAP_UNIT_MNS: return u->mns;
+    case PEPFAP_UNIT_MW: return u->mw;
+    default: return 0.0f;
+    }
+}
+
+static void check_units(const fap_case_t *cases, size_t count)
+{
+    face_points_t n, f;
+    face_fapu_t u;
+    size_t c;
+    face_fapu(&u);
+    assert_int_equal(face_points(NULL, &n), PEPFAP_OK);
+    for (c = 0; c < count; c++) {
+        const fap_case_t *k = &cases[c];
+        pepfap_fap_info_t info;
+        pepfap_fap_frame_t frame;
+        float delta, want;
+        assert_int_equal(pepfap_fap_info(k->fap, &info), PEPFAP_OK);
+        if (info.unit == PEPFAP_UNIT_AU)
+            continue; /* eyeball rotations: test_eyeball_rotation_follows_sine */
+        pepfap_fap_clear(&frame);
+        pepfap_fap_set(&frame, k->fap, 256);
+        assert_int_equal(face_points(&frame, &f), PEPFAP_OK);
+        delta = coord(&f.p[k->point], k->axis) - coord(&n.p[k->point], k->axis);
+        want = (float)k->sign * 256.0f * fapu_of(&u, info.unit);
+        if (!(want != 0.0f && fabsf(delta - want) < 1e-3f))
+            fail_msg("FAP %u = 256 %s: point %d moved %.4f, want %.4f", k->fap,
+                     pepfap_unit_name((pepfap_unit_t)info.unit), k->point, delta, want);
+    }
+}
+
+static void test_each_fap_moves_by_its_table_unit(void **state)
+{
+    (void)state;
+    check_units(pep_faps, sizeof pep_faps / sizeof pep_faps[0]);
+    check_units(extra_faps, sizeof extra_faps / sizeof extra_faps[0]);
+}
+
 /* An unmasked value does not count: a .fap frame only says what its mask says. */
 static void test_unmasked_values_are_ignored(void **state)
 {
@@ -650,6 +698,7 @@ int main(void)
         cmocka_unit_test(test_left_is_the_viewers_right),
         cmocka_unit_test(test_fapu_follow_the_definition),
         cmocka_unit_test(test_displacement_is_value_times_fapu),
+        cmocka_unit_test(test_each_fap_moves_by_its_table_unit),
         cmocka_unit_test(test_unmasked_values_are_ignored),
         cmocka_unit_test(test_eyeball_rotation_follows_sine),
         cmocka_unit_test(test_head_rotation_directions),
