@@ -568,6 +568,129 @@ static void frame_bytes_max_is_an_upper_bound(void **state)
     print_message("heaviest frame: %u bytes (bound %u)\n", (unsigned)worst, PEPFAP_FBA_FRAME_BYTES_MAX);
 }
 
+/* Property test: random configurations, masks, values (in and out of range), FAP 1 / FAP 2, random
+ * buffer sizes. Sizing always predicts the bytes; the decoder reads every stream without error and
+ * every masked value comes back within half a step of the (clamped) input, except in frames the
+ * encoder reports as nudged. */
+static void random_streams_size_exactly_and_decode(void **state)
+{
+    static uint8_t stream[64 * PEPFAP_FBA_FRAME_BYTES_MAX];
+    static pepfap_fap_frame_t in[40];
+    static uint8_t nudged[40];
+    static pepfap_fba_dec_t dec;
+    pepfap_fba_config_t cfg;
+    pepfap_fba_enc_t enc;
+    pepfap_fap_frame_t f;
+    uint32_t seed = 12345;
+    unsigned run, k, i, nframes, out_frames;
+    size_t pos, need, len, cap, used;
+    (void)state;
+    for (run = 0; run < 150; run++) {
+        pepfap_fba_config_default(&cfg);
+        cfg.profile = (uint8_t)(lcg(&seed) % 2u);
+        cfg.fap_quant = (uint8_t)(lcg(&seed) % 32u);
+        cfg.intra_period = (uint16_t)(lcg(&seed) % 12u);
+        cfg.inter_range = (uint8_t)(1u + lcg(&seed) % 3u);
+        cfg.flags = (uint8_t)(lcg(&seed) % 3u); /* plain, start codes, (1 | 2) below */
+        if (cfg.flags == 2u)
+            cfg.flags = PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY;
+        assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, work, sizeof work / 2), PEPFAP_OK);
+        nframes = 10u + lcg(&seed) % 30u;
+        pos = 0;
+        pepfap_fap_clear(&f);
+        for (k = 0; k < nframes; k++) {
+            if (k == 0 || lcg(&seed) % 8u == 0u) { /* a new mask now and then */
+                pepfap_fap_clear(&f);
+                for (i = 3; i <= 68; i++)
+                    if (lcg(&seed) % 3u == 0u)
+                        pepfap_fap_set(&f, i, 0);
+                if (lcg(&seed) % 4u == 0u)
+                    f.mask[0] |= 0x01;
+                if (lcg(&seed) % 4u == 0u)
+                    f.mask[0] |= 0x02;
+            }
+            for (i = 2; i < 68; i++) /* small steps mostly, a jump or an outlier sometimes */
+                f.value[i] += (int32_t)(lcg(&seed) % 41u) - 20 +
+                              (lcg(&seed) % 16u == 0u ? (int32_t)(lcg(&seed) % 20001u) - 10000 : 0);
+            f.viseme.select1 = (uint8_t)(lcg(&seed) % 17u);
+            f.viseme.select2 = (uint8_t)(lcg(&seed) % 15u);
+            f.viseme.blend = (uint8_t)(lcg(&seed) % 70u);
+            f.viseme.def = (uint8_t)(lcg(&seed) % 2u);
+            f.expression.select1 = (uint8_t)(lcg(&seed) % 7u);
+            f.expression.intensity1 = (uint8_t)(lcg(&seed) % 64u);
+            f.expression.select2 = (uint8_t)(lcg(&seed) % 8u);
+            f.expression.intensity2 = (uint8_t)(lcg(&seed) % 64u);
+            f.expression.init_face = (uint8_t)(lcg(&seed) % 2u);
+            f.expression.def = (uint8_t)(lcg(&seed) % 2u);
+            in[k] = f;
+            assert_true(pepfap_fba_enc_frame(&enc, &f, NULL, 0, &need) >= 0);
+            cap = lcg(&seed) % 2u ? need : sizeof stream - pos;
+            assert_true(pepfap_fba_enc_frame(&enc, &f, stream + pos, cap, &len) >= 0);
+            assert_int_equal(len, need);
+            nudged[k] = (enc.last_events & PEPFAP_FBA_EV_NUDGED) != 0;
+            pos += len;
+        }
+        assert_int_equal(pepfap_fba_enc_end(&enc, NULL, 0, &need), PEPFAP_OK);
+        assert_int_equal(pepfap_fba_enc_end(&enc, stream + pos, need, &len), PEPFAP_OK);
+        assert_int_equal(len, need);
+        pos += len;
+
+        {
+            pepfap_fba_dec_config_t dcfg = {dec_buf, sizeof dec_buf,
+                                            (uint8_t)((cfg.flags & PEPFAP_FBA_INTEGRITY) ? PEPFAP_FBADEC_INTEGRITY : 0u),
+                                            NULL, 0};
+            static uint16_t big_models[66u * 361u + 400u];
+            pepfap_err_t r;
+            unsigned guard;
+            dcfg.model_mem = big_models;
+            dcfg.model_words = sizeof big_models / sizeof big_models[0];
+            assert_int_equal(pepfap_fba_dec_init(&dec, &dcfg), PEPFAP_OK);
+            out_frames = 0;
+            for (used = 0, k = 0, guard = 0; guard < 1000000u; guard++) {
+                size_t u;
+                if (used < pos) {
+                    assert_int_equal(pepfap_fba_dec_feed(&dec, stream + used, pos - used, &u), PEPFAP_OK);
+                    used += u;
+                    if (used == pos)
+                        assert_int_equal(pepfap_fba_dec_finish(&dec), PEPFAP_OK);
+                }
+                r = pepfap_fba_dec_poll(&dec, &f, NULL);
+                if ((r == PEPFAP_NEED_INPUT || r == PEPFAP_END) && used == pos)
+                    break;
+                assert_true(r >= 0);
+                if (r != PEPFAP_FRAME)
+                    continue;
+                if (out_frames < nframes && !nudged[out_frames]) {
+                    const pepfap_fap_frame_t *x = &in[out_frames];
+                    for (i = 2; i < 68; i++) {
+                        uint32_t step = fba_step_ll(i, cfg.fap_quant), unit = step ? step : 1u;
+                        int32_t lim = (int32_t)fba_range_levels(fba_default_range_v(i, 0), cfg.fap_quant) * (int32_t)unit;
+                        int32_t t = x->value[i] < -lim ? -lim : x->value[i] > lim ? lim : x->value[i];
+                        int32_t e = f.value[i] - t;
+                        if (!pepfap_fap_is_set(x, i + 1u))
+                            continue;
+                        if (e < 0)
+                            e = -e;
+                        assert_true(2u * (uint32_t)e <= step);
+                    }
+                    if (pepfap_fap_is_set(x, 1)) {
+                        assert_int_equal(f.viseme.select1, x->viseme.select1 > 14 ? 14 : x->viseme.select1);
+                        assert_int_equal(f.viseme.select2, x->viseme.select2);
+                        assert_int_equal(f.viseme.def, x->viseme.def);
+                    }
+                    if (pepfap_fap_is_set(x, 2)) {
+                        assert_int_equal(f.expression.select2, x->expression.select2 > 6 ? 6 : x->expression.select2);
+                        assert_int_equal(f.expression.init_face, x->expression.init_face);
+                    }
+                }
+                out_frames++;
+            }
+            assert_true(out_frames >= nframes);
+            assert_int_equal(pepfap_fba_dec_stats(&dec)->errors, 0);
+        }
+    }
+}
+
 static void context_sizes(void **state)
 {
     (void)state;
@@ -591,6 +714,7 @@ int main(void)
         cmocka_unit_test(false_stuffing_is_avoided),
         cmocka_unit_test(false_stuffing_inside_a_frame_is_nudged_away),
         cmocka_unit_test(frame_bytes_max_is_an_upper_bound),
+        cmocka_unit_test(random_streams_size_exactly_and_decode),
         cmocka_unit_test(context_sizes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
