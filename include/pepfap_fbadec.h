@@ -43,10 +43,24 @@
  * stream does that) is clamped to it and counted in stats.clamped. Viseme blend and expression
  * intensities are clamped to 0..63 in the output, selects to 0..14 / 0..6.
  *
- * Memory: everything lives in the caller's pepfap_fba_dec_t plus the input buffer the caller
- * hands to init() (cfg.buf). The buffer must hold one whole frame plus 6 bytes; a longer frame
- * is dropped with PEPFAP_ERR_OVERFLOW. Intra frames of the PEP profile take about 70 bytes,
- * 300 bytes cover any intra frame with all four range tables.
+ * Errors: PEPFAP_ERR_MARKER / _SYNTAX / _STUFFING / _SYMBOL / _UNSUPPORTED (coding_type 1 = DCT,
+ * or BAP data) / _NO_INTRA / _INTEGRITY / _OVERFLOW / _BUF_SMALL (model memory) as documented in
+ * pepfap.h. PEPFAP_ERR_TRUNCATED: the input ended inside the frame (after finish()), or a fixed
+ * field of the frame ran into the next start code (the frame was cut short by it). A stuffing
+ * error keeps its name even there: the reference decoder's false stuffing in the look-ahead
+ * (spec 14.6), which this decoder reproduces, is the same bit pattern. The arithmetic decoder of
+ * spec 6.5 maps every code value to a symbol of the model, so PEPFAP_ERR_SYMBOL is a guard that a
+ * valid model never trips. To give the same results however the input is cut, an error may be
+ * reported only once the 4 bytes after the failing bit have arrived.
+ *
+ * Memory: everything lives in the caller's pepfap_fba_dec_t (about 2.2 KB on AVR, Cortex-M0+ and
+ * x86-64: `make size-fbadec`) plus the input buffer the caller hands to init() (cfg.buf) and, for
+ * inter streams, the model memory (cfg.model_mem). The buffer must hold one whole frame plus 8
+ * bytes (the previous frame's last byte, stuffing, start code, look-ahead); a longer frame is
+ * dropped with PEPFAP_ERR_OVERFLOW. Frames of the 40 PEP-driven FAPs take about 70 bytes intra,
+ * 10-40 bytes inter; PEPFAP_FBA_FRAME_BYTES_MAX + 8 bytes hold anything pepfap's encoder writes.
+ * The input is decoded in one pass: a frame that is not complete yet is continued where it
+ * stopped inside its low-level segment (the header, at most a few hundred bits, is re-read).
  */
 #ifndef PEPFAP_FBADEC_H
 #define PEPFAP_FBADEC_H
