@@ -4,6 +4,7 @@
 #                       reconstruction error, context RAM, per profile and fap_quant (Markdown)
 #   make test-avr-fba   tests/vec_fba.c (golden streams) on an ATmega1284P under simavr: 16-bit int
 #   make size-fba       sizeof of every encoder context, host and cross (AVR, Cortex-M0+)
+#   make test-fba-ref   pepfap decode and the Python spec model agree on encoded shared data
 
 BENCH_FBA := $(BUILD)/bench_fba
 
@@ -47,3 +48,22 @@ size-fba: $(FBA_SIZEOF_SRC)
 	@echo "  (INTRA_ONLY needs nothing else; INTER adds pepfap_fba_enc_work_words() x 2 bytes, SPEC.md 5)"
 
 SIZE_TARGETS += size-fba
+
+# Two decoders written independently must agree on the encoder's bytes: pepfap decode (C) and
+# tests/golden/fba_ref.py (Python, from the spec alone, with the reference decoder's look-ahead),
+# over every shared .fap file in three configurations.
+FBA_REF_DIR := $(BUILD)/fba-ref
+.PHONY: test-fba-ref
+test-fba-ref: $(TOOL)
+	@mkdir -p $(FBA_REF_DIR); set -e; n=0; \
+	for f in $(sort $(wildcard $(SHARED)/data/fap/*/*.fap)); do \
+	  for opts in "--profile intra --quant 1" "--profile inter --quant 4 --no-start-codes" \
+	              "--profile inter --quant 2 --inter-range 3 --intra-period 10"; do \
+	    $(TOOL) encode "$$f" -o $(FBA_REF_DIR)/s.fba $$opts 2>/dev/null; \
+	    $(TOOL) decode $(FBA_REF_DIR)/s.fba -o $(FBA_REF_DIR)/s.fap 2>/dev/null; \
+	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py compare $(FBA_REF_DIR)/s.fba $(FBA_REF_DIR)/s.fap >$(FBA_REF_DIR)/log \
+	      || { echo "test-fba-ref: $$f ($$opts):"; cat $(FBA_REF_DIR)/log; exit 1; }; \
+	    n=$$((n + 1)); done; done; \
+	echo "test-fba-ref: $$n streams, the C decoder and the spec model agree"
+
+TEST_TARGETS += test-fba-ref

@@ -7,7 +7,11 @@ and every coder step so a reader can follow the bits, and it decodes streams the
 reference decoder [DEC] does (stuffing filter in the 14-bit look-ahead, spec 14.6).
 
     fba_ref.py trace GOLDEN      print the derivation of one golden stream (see STREAMS below)
-    fba_ref.py decode FILE.fba   decode a stream, print frames (plain streams only)
+    fba_ref.py decode FILE.fba   decode a stream (plain or with plane start codes), print frames
+    fba_ref.py compare FILE.fba FILE.fap
+                                 decode FILE.fba here and compare every coded low-level FAP with
+                                 FILE.fap (written by `pepfap decode`): two decoders written
+                                 independently must agree on pepfap's bytes (make test-fba-ref)
 
 The FAP table (QP, default ranges) is parsed from the spec's section 2 table itself.
 """
@@ -517,6 +521,25 @@ def main():
     elif len(sys.argv) == 3 and sys.argv[1] == "decode":
         for intra, vals in decode(open(sys.argv[2], "rb").read()):
             print("I" if intra else "P", " ".join("%s=%s" % kv for kv in sorted(vals.items(), key=str)))
+    elif len(sys.argv) == 4 and sys.argv[1] == "compare":
+        ours = list(decode(open(sys.argv[2], "rb").read()))
+        lines = [l.split() for l in open(sys.argv[3]).read().splitlines() if l.strip()]
+        count = int(lines[0][3])
+        bad = 0
+        if count < len(ours):
+            print("compare: %s has %d frames, the stream %d" % (sys.argv[3], count, len(ours)))
+            bad += 1
+        for k, (intra, vals) in enumerate(ours[:count]):
+            mask, values = lines[1 + 2 * k], lines[2 + 2 * k]
+            flagged = [n for n in range(1, 69) if mask[n - 1] == "1"]
+            theirs = dict(zip(flagged, (int(v) for v in values[1:])))
+            for n, v in vals.items():
+                if isinstance(n, int) and n >= 3 and theirs.get(n) != v:
+                    if bad < 10:
+                        print("compare: frame %d FAP %d: reference %d, pepfap %s" % (k, n, v, theirs.get(n)))
+                    bad += 1
+        print("compare: %d frames, %s" % (len(ours), "agree" if bad == 0 else "%d differences" % bad))
+        sys.exit(1 if bad else 0)
     else:
         raise SystemExit(__doc__)
 
