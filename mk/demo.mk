@@ -60,11 +60,18 @@ define cm4_vs_host # $(1) ELF, $(2) name, $(3) host flags
 	@$(SERIAL_DEMO) --fast $(3) > $(E2E)/host_$(2).fba 2> /dev/null
 	@cmp $(E2E)/host_$(2).fba $(E2E)/cm4_$(2).fba && echo "  $(2): $$(wc -c < $(E2E)/cm4_$(2).fba) bytes, identical"
 endef
+# Debian package qemu-system-arm; without it the check says so and is skipped.
+HAVE_QEMU_ARM := $(shell command -v qemu-system-arm 2> /dev/null)
+ifneq ($(HAVE_QEMU_ARM),)
 test-e2e-cortexm: $(BUILD)/demo/cm4/serial_demo_qemu.elf $(BUILD)/demo/cm4/serial_demo_qemu_inter.elf $(SERIAL_DEMO)
 	@echo "== Cortex-M4 firmware under qemu-system-arm -M mps2-an386: output equals the host's"
 	@mkdir -p $(E2E)
 	$(call cm4_vs_host,$(BUILD)/demo/cm4/serial_demo_qemu.elf,intra,)
 	$(call cm4_vs_host,$(BUILD)/demo/cm4/serial_demo_qemu_inter.elf,inter,--inter)
+else
+test-e2e-cortexm:
+	@echo "== Cortex-M4 firmware under qemu: SKIPPED, qemu-system-arm is not installed"
+endif
 
 # ---- make demo ----------------------------------------------------------------------------------
 LISTEN_DEVICE ?=
