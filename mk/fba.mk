@@ -67,3 +67,23 @@ test-fba-ref: $(TOOL)
 	echo "test-fba-ref: $$n streams, the C decoder and the spec model agree"
 
 TEST_TARGETS += test-fba-ref
+
+# pepfap encode / info at the command line: exit codes, stdin/stdout, the totals line.
+.PHONY: test-fba-cli
+test-fba-cli: $(TOOL)
+	@mkdir -p $(FBA_REF_DIR); set -e; joy=$(SHARED)/data/fap/xface/joy.fap; \
+	fail() { echo "test-fba-cli: $$1"; exit 1; }; \
+	$(TOOL) encode --help >/dev/null || fail "encode --help"; \
+	$(TOOL) info --help >/dev/null || fail "info --help"; \
+	st=0; $(TOOL) encode 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "encode without args: $$st"; \
+	st=0; $(TOOL) encode $$joy -o - --quant 32 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "--quant 32: $$st"; \
+	st=0; $(TOOL) encode $$joy -o - --no-start-codes --integrity 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "--integrity without start codes: $$st"; \
+	st=0; $(TOOL) encode /nonexistent.fap -o $(FBA_REF_DIR)/x.fba 2>/dev/null || st=$$?; [ $$st -eq 1 ] || fail "missing input: $$st"; \
+	cat $$joy | $(TOOL) encode - -o - --profile intra 2>/dev/null > $(FBA_REF_DIR)/joy.fba; \
+	$(TOOL) info $(FBA_REF_DIR)/joy.fba --totals | grep -q "^total: 108 frames (108 intra, 0 inter)" || fail "info totals"; \
+	[ $$($(TOOL) info $(FBA_REF_DIR)/joy.fba | wc -l) -eq 110 ] || fail "info: one line per frame"; \
+	$(TOOL) encode $$joy -o - --integrity 2>/dev/null | $(TOOL) info - --integrity --totals | grep -q "^total: 108 frames" || fail "integrity stream"; \
+	st=0; $(TOOL) info $(FBA_REF_DIR)/joy.fba --integrity >/dev/null 2>&1 || st=$$?; [ $$st -eq 1 ] || fail "CRC errors must exit 1: $$st"; \
+	echo "test-fba-cli: encode and info behave"
+
+TEST_TARGETS += test-fba-cli
