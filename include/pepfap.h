@@ -195,8 +195,9 @@ typedef struct {
 /* Applies symmetry and coupling: out holds the PEPs that drive the FAP mapping (with
  * PEPFAP_SYMMETRY, out->right[] == out->value[] for the sided PEPs). in and out may alias.
  * Coupling (tables/coupling.csv; reference state: neutral): secondary += sign * alpha * primary,
- * per side for the brow/eye pairs, with the primaries read from the (clamped) inputs; the
- * secondary is then clamped to [-1, +1] (not reported: that is the rule, not an input error).
+ * per side for the brow/eye pairs, with the primaries read from the (clamped) inputs; all the
+ * contributions to a secondary are summed, then the sum is clamped once to [-1, +1] (so the
+ * order of the coupling rows does not matter; not reported: that is the rule, not an input error).
  * Inputs outside [-1, +1] are clamped and PEPFAP_CLAMPED is returned. Unknown option bits:
  * PEPFAP_ERR_ARG; NULL: PEPFAP_ERR_NULL (out untouched on errors). */
 PEPFAP_CHECK pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options,
@@ -208,7 +209,8 @@ PEPFAP_CHECK pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsign
  * each non-key FAP = alpha * key with alpha chosen by the key's sign (tables/pep_keys.csv,
  * pep_alphas.csv); contributions to one FAP add, then pepfap_fap_saturate(). Returns PEPFAP_OK,
  * PEPFAP_CLAMPED (an input PEP was outside [-1, +1]; output valid), or an error of
- * pepfap_pep_couple() with out untouched. Stack: about 200 bytes on AVR. */
+ * pepfap_pep_couple() with out untouched. Stack: about 230 bytes on AVR (avr-gcc -Os,
+ * -fstack-usage: pep_to_fap 70 + pepfap_pep_couple 136 + pepfap_q14_mul 16 + calls). */
 PEPFAP_CHECK pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options,
                                      pepfap_fap_frame_t *out);
 

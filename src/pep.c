@@ -45,7 +45,6 @@ static pepfap_q14_t *inst_value(pepfap_pep_frame_t *f, unsigned i)
 pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options, pepfap_pep_frame_t *out)
 {
     pepfap_pep_frame_t user; /* the clamped inputs: every coupling reads its primary from here */
-    pepfap_pep_frame_t res;
     pepfap_err_t ret = PEPFAP_OK;
     unsigned i, c;
 
@@ -68,12 +67,16 @@ pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options, p
                 ret = PEPFAP_CLAMPED;
         }
     }
-    res = user;
-
+    /* no error from here on: out may be written (in and out may alias; user is a copy) */
+    *out = user;
     if (options & PEPFAP_COUPLING) {
         /* eq. 4 with the neutral face as reference state: secondary += sign * alpha * primary.
-         * The generator rejects chains, so reading primaries from the user's values equals
-         * applying the couplings one after the other. */
+         * The generator rejects chains, so every primary is a user value. All contributions to
+         * one secondary are summed first and clamped once, so that the result does not depend
+         * on the order of the rows in coupling.csv (2.1 has three primaries). */
+        int32_t sum[PEPFAP_TAB_NUM_INST];
+        for (i = 0; i < PEPFAP_TAB_NUM_INST; i++)
+            sum[i] = *inst_value(&user, i);
         for (c = 0; c < PEPFAP_TAB_NUM_COUPLINGS; c++) {
             unsigned pri = PEPFAP_RD_U8(&pepfap_tab_couple_primary[c]);
             unsigned sec = PEPFAP_RD_U8(&pepfap_tab_couple_secondary[c]);
@@ -81,13 +84,13 @@ pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options, p
             unsigned sides = pri < PEPFAP_NUM_SIDED_PEPS ? 2u : 1u, s;
             for (s = 0; s < sides; s++) {
                 unsigned off = s ? (unsigned)PEPFAP_NUM_PEPS : 0u;
-                pepfap_q14_t *dst = inst_value(&res, sec + off);
-                int32_t sum = (int32_t)*dst + pepfap_q14_mul(coef, *inst_value(&user, pri + off));
-                *dst = clamp_pep(sum);
+                /* |each term| <= 2^14 and there are at most PEPFAP_TAB_NUM_COUPLINGS: no overflow */
+                sum[sec + off] += pepfap_q14_mul(coef, *inst_value(&user, pri + off));
             }
         }
+        for (i = 0; i < PEPFAP_TAB_NUM_INST; i++)
+            *inst_value(out, i) = clamp_pep(sum[i]);
     }
-    *out = res;
     return ret;
 }
 

@@ -293,6 +293,16 @@ static void coupling_adds_to_user_value_and_clamps(void **state)
     p.value[PEPFAP_PEP_2_1] = -PEPFAP_Q14(0.5);
     assert_int_equal(pepfap_pep_couple(&p, PEPFAP_DEFAULT_OPTIONS, &c), PEPFAP_OK);
     assert_int_equal(c.value[PEPFAP_PEP_2_1], -ONE); /* -20152 clamped */
+    /* the sum is clamped once, not after each pair: 0.9 + 0.3 - 0.33 =
+     * 14746 + 4915 - 5407 = 14254 (clamping after 1.1 -> 2.1 would give 16384 - 5407 = 10977,
+     * and a different value again for another row order in coupling.csv) */
+    pep_zero(&p);
+    p.value[PEPFAP_PEP_2_1] = PEPFAP_Q14(0.9);
+    p.value[PEPFAP_PEP_1_1] = ONE;
+    p.value[PEPFAP_PEP_1_3] = ONE;
+    assert_int_equal(pepfap_pep_couple(&p, PEPFAP_DEFAULT_OPTIONS, &c), PEPFAP_OK);
+    assert_int_equal(c.value[PEPFAP_PEP_2_1], 14254);
+    assert_int_equal(c.right[PEPFAP_PEP_2_1], 14254);
 }
 
 static void coupling_is_per_side(void **state)
