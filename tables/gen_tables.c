@@ -122,7 +122,8 @@ static long parse_q14(const char *s, const char *what)
     if (*p == '-' || *p == '+')
         neg = (*p++ == '-');
     for (; *p >= '0' && *p <= '9'; p++, any = 1)
-        num = num * 10 + (*p - '0');
+        if ((num = num * 10 + (*p - '0')) > 1) /* also keeps long text from overflowing num */
+            die("%s: %s outside [-1, 1]", what, s);
     if (*p == '.')
         for (p++; *p >= '0' && *p <= '9'; p++, any = 1) {
             if (++frac_digits > 8)
@@ -132,9 +133,9 @@ static long parse_q14(const char *s, const char *what)
         }
     if (*p != '\0' || !any)
         die("%s: '%s' is not a decimal number", what, s);
-    q = (num * 16384 * 2 + den) / (2 * den); /* round half up on the magnitude */
-    if (q > 16384)
+    if (num > den) /* exact: 1.00001 is outside too, though it rounds to 16384 */
         die("%s: %s outside [-1, 1]", what, s);
+    q = (num * 16384 * 2 + den) / (2 * den); /* round half up on the magnitude */
     return neg ? -(long)q : (long)q;
 }
 
