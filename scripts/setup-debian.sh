@@ -9,7 +9,7 @@ PKGS=(
   qemu-user crossbuild-essential-i386 crossbuild-essential-s390x   # 32-bit and big-endian runs
   clang lld libclang-rt-14-dev                  # fuzzer, WebAssembly
   valgrind socat libxml2-utils librsvg2-bin     # callgrind, pty pairs, SVG checks, SVG -> PNG
-  chromium                                      # editor page test in a real browser
+  chromium python3                              # editor page test in a real browser (CDP driver)
 )
 missing=()
 for p in "${PKGS[@]}"; do
