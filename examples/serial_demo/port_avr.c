@@ -137,6 +137,11 @@ static int twi_write(void *ctx, uint8_t addr7, const uint8_t *data, size_t len)
     r = 0;
 stop:
     TWCR = _BV(TWINT) | _BV(TWSTO) | _BV(TWEN);
+    {
+        uint16_t n = 0; /* the STOP is on the bus once TWSTO clears; bounded like every wait */
+        while ((TWCR & _BV(TWSTO)) && ++n != 0u)
+            ;
+    }
     return r;
 }
 

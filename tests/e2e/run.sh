@@ -108,7 +108,9 @@ send --inter --intra-period 25 --dump "$W/sent3.fap"
 wait_listen
 stop_link
 sed 's/^/  /' "$W/link.err"
-"$E/fapcheck" "$W/got3.fap" "$W/sent3.fap" --max-gap 60 || fail "inter with faults"
+# A fault costs the rest of its intra period (25 frames) plus the frame it hit; the decoder's
+# start-code compaction (README, "The link") can cost one period more.
+"$E/fapcheck" "$W/got3.fap" "$W/sent3.fap" --max-gap 52 || fail "inter with faults"
 [ "$(field errors)" -ge 1 ] || fail "faults were injected but the listener counted no error"
 
 echo "== e2e 4: pepfap servo on the received file"
