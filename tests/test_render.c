@@ -410,6 +410,8 @@ typedef struct {
     float inner_brows_up, middle_brows_up;
     float inner_brows_in; /* toward the midline */
     float eyes_open;     /* lid distance minus the neutral one */
+    float gaze_down;     /* mean drop of the two iris centres */
+    float mouth_wider;   /* outer corner-to-corner width minus the neutral one */
 } looks_t;
 
 static looks_t look_at(const pepfap_fap_frame_t *frame)
@@ -427,6 +429,8 @@ static looks_t look_at(const pepfap_fap_frame_t *frame)
     l.inner_brows_in = ((n.p[FACE_P_4_1].x - f.p[FACE_P_4_1].x) + (f.p[FACE_P_4_2].x - n.p[FACE_P_4_2].x)) / 2.0f;
     l.eyes_open = ((f.p[FACE_P_3_3].y - f.p[FACE_P_3_1].y) + (f.p[FACE_P_3_4].y - f.p[FACE_P_3_2].y)) / 2.0f -
                   (n.p[FACE_P_3_3].y - n.p[FACE_P_3_1].y);
+    l.gaze_down = -(UP_BY(FACE_P_3_5) + UP_BY(FACE_P_3_6)) / 2.0f;
+    l.mouth_wider = (f.p[FACE_P_8_3].x - f.p[FACE_P_8_4].x) - (n.p[FACE_P_8_3].x - n.p[FACE_P_8_4].x);
 #undef UP_BY
     return l;
 }
@@ -499,6 +503,44 @@ static void test_presets_look_like_their_names(void **state)
     assert_true(l[PEPFAP_EXPR_SURPRISE].middle_brows_up > 3.0f);
     assert_true(l[PEPFAP_EXPR_ANGER].inner_brows_in > 3.0f && l[PEPFAP_EXPR_ANGER].inner_brows_up < -3.0f);
     assert_true(l[PEPFAP_EXPR_NEUTRAL].corners_up == 0.0f && l[PEPFAP_EXPR_NEUTRAL].mouth_open == 0.0f);
+    /* the other three rows, by hand with this face's FAPU (ENS0 = 40.5, MNS0 = 20, IRISD0 = 10,
+     * ES0 = 52, MW0 = 42 units; a FAPU is 1/1024 of it) and the FAPs of vec_core.c's goldens:
+     * fear: 2.1 = +0.8 widens the eyes (F19 -241, F21 -137: 2.4 + 1.3 = 3.7 units), 3.2 = -0.88
+     *   drops the corners (F12 -238: 4.6 units, plus half the jaw's 216: 2.1), 1.3 = +0.8 lifts
+     *   the inner brows (F31 140: 5.5 units) */
+    assert_true(l[PEPFAP_EXPR_FEAR].eyes_open > 2.0f);
+    assert_true(l[PEPFAP_EXPR_FEAR].corners_up < -3.0f);
+    assert_true(l[PEPFAP_EXPR_FEAR].inner_brows_up > 3.0f);
+    /* disgust: 1.1 = -0.74 lowers the brows (F33 -163: 6.4 units), 2.3 = +0.74 looks down
+     *   (F25 29600 = 0.296 rad on an 11-unit eyeball radius: 3.2 units) */
+    assert_true(l[PEPFAP_EXPR_DISGUST].middle_brows_up < -3.0f);
+    assert_true(l[PEPFAP_EXPR_DISGUST].gaze_down > 2.0f);
+    /* anxiety: 3.4 = -0.74 draws the corners in (F53 = F54 = -74: 3.0 units each), 1.2 = +0.92
+     *   knits the brows (F37 202, 0.6 of it at the inner end: 6.2 units); joy widens (F6 102) */
+    assert_true(l[PEPFAP_EXPR_ANXIETY].mouth_wider < -3.0f);
+    assert_true(l[PEPFAP_EXPR_ANXIETY].inner_brows_in > 3.0f);
+    assert_true(l[PEPFAP_EXPR_JOY].mouth_wider > 3.0f);
+    /* eight recognisably different faces: every pair differs by 2 units or more somewhere */
+    {
+        enum { NUM_LOOKS = sizeof(looks_t) / sizeof(float) };
+        int a, b;
+        assert_int_equal(sizeof(looks_t), NUM_LOOKS * sizeof(float)); /* floats only, no padding */
+        for (a = 0; a < PEPFAP_NUM_EXPRESSIONS; a++)
+            for (b = a + 1; b < PEPFAP_NUM_EXPRESSIONS; b++) {
+                float x[NUM_LOOKS], y[NUM_LOOKS];
+                float most = 0.0f;
+                size_t k;
+                memcpy(x, &l[a], sizeof x);
+                memcpy(y, &l[b], sizeof y);
+                for (k = 0; k < NUM_LOOKS; k++)
+                    if (fabsf(x[k] - y[k]) > most)
+                        most = fabsf(x[k] - y[k]);
+                if (most < 2.0f)
+                    fail_msg("presets %s and %s look alike (largest difference %.2f units)",
+                             pepfap_expression_name((pepfap_expr_id_t)a),
+                             pepfap_expression_name((pepfap_expr_id_t)b), most);
+            }
+    }
 }
 
 /* ---- SVG well-formedness ------------------------------------------------------------------- */
