@@ -10,7 +10,11 @@ pkgver() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || echo "?"; }
 {
 echo "# pepfap benchmarks"
 echo
-echo "Written by \`make bench\` on $(date -u '+%Y-%m-%d %H:%M UTC') ($(uname -m) host, git $(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet HEAD -- src include 2>/dev/null || echo ', library with uncommitted changes'))."
+if [ -n "$BENCH_REV" ]; then rev=$BENCH_REV; else
+    rev=$(git rev-parse --short HEAD 2>/dev/null || echo '?')
+    git diff --quiet HEAD -- src include examples 2>/dev/null || rev="$rev, with uncommitted changes to src/include/examples"
+fi
+echo "Written by \`make bench\` on $(date -u '+%Y-%m-%d %H:%M UTC') ($(uname -m) host, $(nproc 2>/dev/null || echo '?') cores, git $rev)."
 echo "Every number below is measured by the build; methods and caveats follow the table."
 echo
 echo "| tool | version | flags |"
@@ -25,6 +29,14 @@ echo
 { cat "$res"/*.txt 2>/dev/null
   # the encoder's Markdown table (bench/fba_bits.c): its rows, fields separated by "|"
   [ -f "$res/fba_bits.md" ] && grep '^| ' "$res/fba_bits.md" | grep -v '^| sequence ' | sed 's/^/FBAROW /'
+  # the Cortex-M cross-check (make bench-arm-trace), if it ran on the current programs
+  for t in m0plus m4; do
+      tr="$res/trace/$t.txt" elf="$res/../$t/bench.elf"
+      if [ -f "$tr" ] && [ -f "$elf" ] && [ "$tr" -nt "$elf" ]; then
+          sh "$(dirname "$0")/compare_trace.sh" "$res" "$t" | awk -v t="$t" '
+              { if ($1 == "same") s++; else d++ } END { printf "TRACECHECK target=%s same=%d diff=%d\n", t, s, d }'
+      fi
+  done
 } | awk -v fba_bits="${FBA_BITS:-}" '
 function kv(line,   i, n, f, e) {
     delete F; n = split(line, f, " "); F["kind"] = f[1]
@@ -48,7 +60,7 @@ function seq_text(s) {
 }
 function target_text(t) {
     if (t ~ /^avr328p/) return "ATmega328P"
-    if (t ~ /^avr2560/) return "ATmega2560"
+    if (t ~ /^avr1284p/) return "ATmega1284P (328P core timing)"
     if (t == "m0plus") return "Cortex-M0+"
     if (t == "m4") return "Cortex-M4"
     if (t == "host") return "host " host_arch
@@ -61,11 +73,27 @@ function baud(bits_per_frame, fps,   need, i, n, r) {
     for (i = 1; i <= n; i++) if (r[i] + 0 >= need) return r[i]
     return "> 2 Mbaud"
 }
+function time_row(k,   p, e, ov, mean, worst, note) {
+    split(k, p, SUBSEP)
+    e = p[1] SUBSEP p[2] SUBSEP "empty"
+    ov = (e in N && N[e] > 0) ? SUM[e] / N[e] : 0
+    mean = SUM[k] / N[k] - ov; worst = MAX[k] - ov
+    note = N[k] " calls"
+    if (p[1] == "avr328p" && p[2] == "emot" && p[3] ~ /^enc/) note = note " (every 2nd frame: flash)"
+    if (UNIT[k] == "cycles") {
+        note = note sprintf("; %.0f / %.0f us at 16 MHz = %.1f %% / %.1f %% of a 40 ms frame", mean / 16, worst / 16, mean / 6400, worst / 6400)
+        if (k in STK) note = note "; stack " STK[k] " B"
+    } else if ((p[1], p[3]) in ASTK) {
+        note = note "; stack " ASTK[p[1], p[3]] " B"
+    }
+    row(UNIT[k] == "cycles" ? "time" : "instructions", probe_text(p[3]), target_text(p[1]), seq_text(p[2]), fmt(mean), fmt(worst), UNIT[k] "/call", note)
+}
 BEGIN { host_arch = ENVIRON["HOST_ARCH"] }
 /^FBAROW / {
     # | sequence | profile | fap_quant | frames | intra | bits/frame sc | worst sc | ...
     n = split(substr($0, 8), c, "|"); for (i = 1; i <= n; i++) gsub(/^ +| +$/, "", c[i])
     if (c[4] == "1" && c[7] ~ /^[0-9.]+$/) FBA[++nfba] = c[2] "|" c[3] "|" c[5] "|" c[7] "|" c[8]
+    delete c
     next
 }
 { kv($0) }
@@ -85,6 +113,8 @@ F["kind"] == "SIZEOF" { SZOF[++nszof] = $0; next }
 F["kind"] == "BITS" { BITS[++nbits] = $0; next }
 F["kind"] == "ENCBITS" && F["target"] == "host" { ENCB[++nencb] = $0; next }
 F["kind"] == "FAIL" || F["kind"] == "WARN" { FAILS[++nfail] = $0; next }
+F["kind"] == "NOTE" { if (F["target"] ~ /^avr328p_/) NOTES[++nnote] = $0; next }
+F["kind"] == "TRACECHECK" { TRC[++ntrc] = $0; next }
 F["kind"] == "CHECK" {
     # every target must compute the same outputs: compare each checksum among the programs
     # that computed it
@@ -102,21 +132,17 @@ F["kind"] == "CHECK" {
 END {
     print "| area | measurement | target | input / configuration | mean | worst | unit | notes |"
     print "|---|---|---|---|---|---|---|---|"
-    # time per frame: overhead (the empty probe) subtracted
+    # time per call, overhead (the empty probe) subtracted; fixed order of targets and probes
+    nt = split("avr328p avr1284p m0plus m4 host", TL, " ")
+    nq = split("demo emot", SL, " ")
+    np = split("pep_to_fap enc_intra_only enc_inter_intra enc_inter_inter", PL, " ")
+    for (pi = 1; pi <= np; pi++) for (ti = 1; ti <= nt; ti++) for (si = 1; si <= nq; si++) {
+        k = TL[ti] SUBSEP SL[si] SUBSEP PL[pi]
+        if (k in N) { time_row(k); DONE[k] = 1 }
+    }
     for (i = 1; i <= nres; i++) {
         k = KEYS[i]; split(k, p, SUBSEP)
-        if (p[3] == "empty") continue
-        e = p[1] SUBSEP p[2] SUBSEP "empty"
-        ov = (e in N && N[e] > 0) ? SUM[e] / N[e] : 0
-        mean = SUM[k] / N[k] - ov; worst = MAX[k] - ov
-        note = N[k] " calls"
-        if (UNIT[k] == "cycles") {
-            note = note sprintf("; %.0f / %.0f us at 16 MHz = %.2f %% / %.2f %% of a 40 ms frame", mean / 16, worst / 16, mean / 6400, worst / 6400)
-            if (k in STK) note = note "; stack " STK[k] " B (painted)"
-        } else if ((p[1], p[3]) in ASTK) {
-            note = note "; stack " ASTK[p[1], p[3]] " B (painted)"
-        }
-        row(UNIT[k] == "cycles" ? "time" : "instructions", probe_text(p[3]), target_text(p[1]), seq_text(p[2]), fmt(mean), fmt(worst), UNIT[k] "/call", note)
+        if (p[3] != "empty" && !(k in DONE)) time_row(k)
     }
     for (i = 1; i <= nlib; i++) {
         kv(LIBSZ[i])
@@ -128,9 +154,18 @@ END {
         if (w == "serial_demo") w = "firmware: serial demo (examples/serial_demo, mk/demo.mk)"
         row("size", w, target_text(F["target"]), cfg ", linked with --gc-sections", F["flash"], "", "bytes flash", "static RAM (data+bss): " F["ram"] " B, stack not included")
     }
+    # sizeof: one row per type, the targets side by side
     for (i = 1; i <= nszof; i++) {
-        kv(SZOF[i])
-        row("size", "`sizeof(" F["type"] ")`", target_text(F["target"]), "", F["bytes"], "", "bytes", "")
+        kv(SZOF[i]); ty = F["type"]
+        if (!(ty in SZT)) { SZT[ty] = ++ntypes; TYPES[ntypes] = ty }
+        SZV[ty] = SZV[ty] (SZV[ty] == "" ? "" : " / ") F["bytes"]
+        SZW[ty] = SZW[ty] (SZW[ty] == "" ? "" : " / ") target_text(F["target"])
+    }
+    for (i = 1; i <= ntypes; i++)
+        row("size", "`sizeof(" TYPES[i] ")`", SZW[TYPES[i]], "", SZV[TYPES[i]], "", "bytes", TYPES[i] == "pepfap_fba_enc_t" ? "INTER adds a caller-owned workspace: see the workspace rows and SPEC.md section 5" : "")
+    for (i = 1; i <= nnote; i++) {
+        kv(NOTES[i])
+        row("size", "INTER workspace the sequence needs", target_text(F["target"]), seq_text(F["target"] ~ /demo/ ? "demo" : "emot"), 2 * F["need"], "", "bytes", F["need"] " words (pepfap_fba_enc_work_words); this program has " 2 * F["have"] " B, so it runs no INTER stream")
     }
     row("bits", "raw 16-bit FAPs (comparison)", "", "40 PEP FAPs x 16 bit", 640, 640, "bits/frame", sprintf("%.1f kbit/s at 25 fps; lowest 8N1 rate: %s baud", 640 * 25 / 1000, baud(640, 25)))
     for (i = 1; i <= nencb; i++) {
@@ -139,26 +174,33 @@ END {
             sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], m * 25 / 1000, baud(F["max"], 25)))
     }
     for (i = 1; i <= nfba; i++) {
-        split(FBA[i], c, "|")
-        row("bits", "MPEG-4 FBA stream (bench_fba)", "", c[1] ", " (c[2] == "intra" ? "INTRA_ONLY" : "INTER") ", fap_quant 1, start codes", c[4], c[5], "bits/frame",
-            sprintf("%s frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", c[3], c[4] * 25 / 1000, baud(c[5], 25)))
+        split(FBA[i], fr, "|")
+        prof = fr[2] == "intra" ? "INTRA_ONLY" : fr[2] == "inter/25" ? "INTER, intra every 25" : fr[2] == "inter/0" ? "INTER, intra when needed" : fr[2]
+        row("bits", "MPEG-4 FBA stream (bench_fba)", "", fr[1] ", " prof ", fap_quant 1, start codes", fr[4], fr[5], "bits/frame",
+            sprintf("%s frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", fr[3], fr[4] * 25 / 1000, baud(fr[5], 25)))
     }
     for (i = 1; i <= nbits; i++) {
         kv(BITS[i])
         cfg = F["source"] " " F["coding"]
         if (F["profile"] != "") cfg = F["source"] ", " F["profile"] ", fap_quant " F["quant"]
+        if (F["coding"] == "fba_integrity") cfg = seq_text(F["source"] == "interpolation_emot.fap" ? "emot" : F["source"]) ", " F["profile"] ", fap_quant " F["quant"] ", start codes + integrity field (CRC-16), as on the UART"
         if (F["coding"] == "fap_text") cfg = F["source"] ", ASCII .fap as the strict writer writes it"
         if (F["coding"] == "fap_text_as_file") cfg = F["source"] ", ASCII .fap as the file holds it"
-        row("bits", F["coding"] ~ /fap_text/ ? "ASCII .fap text (comparison)" : "MPEG-4 FBA stream", "", cfg, F["mean"], F["max"], "bits/frame",
+        row("bits", F["coding"] ~ /fap_text/ ? "ASCII .fap text (comparison)" : "MPEG-4 FBA stream on the link", "", cfg, F["mean"], F["max"], "bits/frame",
             sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], F["mean"] * 25 / 1000, baud(F["max"], 25)))
     }
     for (i = 1; i <= nchk; i++) {
-        c = CHKS[i]; split(c, cs, " ")
-        row("check", "outputs identical on every target", CHKT[c] " programs", seq_text(cs[1]) ", " cs[2] " frames", "", "", "",
-            (CHKBAD[c] == "" ? "yes" : "NO, differ:" CHKBAD[c]) sprintf(" (FNV-1a of every output: pep_to_fap on %d, INTRA_ONLY stream on %d, INTER stream on %d programs)", CHKN[c, "pep"], CHKN[c, "enc_intra"], CHKN[c, "enc_inter"]) (CHKFAIL[c] == "" ? "" : "; errors:" CHKFAIL[c]))
+        g = CHKS[i]; split(g, gs, " ")
+        row("check", "outputs identical on every target", CHKT[g] " programs", seq_text(gs[1]) ", " gs[2] " frames", "", "", "",
+            (CHKBAD[g] == "" ? "yes" : "NO, differ:" CHKBAD[g]) sprintf(" (FNV-1a of every output: pep_to_fap on %d, INTRA_ONLY stream on %d, INTER stream on %d programs)", CHKN[g, "pep"], CHKN[g, "enc_intra"], CHKN[g, "enc_inter"]) (CHKFAIL[g] == "" ? "" : "; errors:" CHKFAIL[g]))
+    }
+    for (i = 1; i <= ntrc; i++) {
+        kv(TRC[i])
+        row("check", "icount = block-trace instruction counts", target_text(F["target"]), "every sequence and probe", "", "", "",
+            (F["diff"] == 0 ? "yes: " : "NO: ") F["same"] " of " F["same"] + F["diff"] " probes identical (sum and worst case; `make bench-arm-trace`)")
     }
     for (i = 1; i <= nfail; i++) print "| n/a | " FAILS[i] " | | | | | | |"
-}'
+}' || { echo "report.sh: the table could not be made" >&2; exit 1; }
 if [ -f "$res/fba_bits.md" ]; then
     echo
     echo "## Encoder bit rates per file, profile and fap_quant (\`bench/fba_bits.c\`)"
@@ -201,5 +243,6 @@ cat <<'NOTES'
   that sends the **worst** frame, rounded up to whole bytes at 10 bits per byte (8N1), within one
   40 ms frame period (no buffering across frames).
 NOTES
-} > "$out.tmp" && mv "$out.tmp" "$out"
+} > "$out.tmp" || { rm -f "$out.tmp"; exit 1; }
+mv "$out.tmp" "$out"
 cat "$out"

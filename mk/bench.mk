@@ -172,7 +172,7 @@ $(BENCH_RES)/elf_sizes.txt: $(foreach e,$(BENCH_SIZE_ELFS),$(BENCH_DIR)/size/$(e
 	@mkdir -p $(dir $@)
 	@{ for e in $(BENCH_SIZE_ELFS); do \
 	     t=$${e%_*}; p=$${e#*_}; case $$t in avr*) sz=$(AVR_SIZE);; *) sz=$(ARM_SIZE);; esac; \
-	     $$sz $(BENCH_DIR)/size/$$e.elf | awk -v t=$$t -v p=$$p 'NR == 2 { printf "SIZE target=%s what=elf:frame_path config=%s text=%d data=%d bss=%d flash=%d ram=%d\n", t, p == "inter" ? "INTER(+workspace)" : "INTRA_ONLY", $$1, $$2, $$3, $$1 + $$2, $$2 + $$3 }'; \
+	     $$sz $(BENCH_DIR)/size/$$e.elf | awk -v t=$$t -v p=$$p 'NR == 2 { printf "SIZE target=%s what=elf:frame_path config=%s text=%d data=%d bss=%d flash=%d ram=%d\n", t, p == "inter" ? "INTER,workspace-not-included" : "INTRA_ONLY", $$1, $$2, $$3, $$1 + $$2, $$2 + $$3 }'; \
 	   done; \
 	   for e in $(BENCH_DEMO_ELFS); do \
 	     case $$e in */avr/*) t=avr328p sz=$(AVR_SIZE);; *) t=m4 sz=$(ARM_SIZE);; esac; \
@@ -191,14 +191,21 @@ $(BENCH_RES)/text_bits.txt: $(BENCH_DIR)/text_bits $(BENCH_FAP_FILES) $(if $(BEN
 	{ $(BENCH_DIR)/text_bits $(BENCH_FAP_FILES); \
 	  if [ -n "$(BENCH_DEMO_SRCS)" ]; then $(BENCH_DIR)/text_bits --pep-table $(BENCH_DIR)/demo_peps.txt demo; fi; \
 	} > $@.tmp && mv $@.tmp $@
-bench-bits: $(BENCH_RES)/text_bits.txt
+$(BENCH_DIR)/link_bits: bench/link_bits.c $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB)
+	$(CC) $(HOST_CFLAGS) -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
+$(BENCH_RES)/link_bits.txt: $(BENCH_DIR)/link_bits $(BENCH_FAP_FILES) $(if $(BENCH_DEMO_SRCS),$(BENCH_DIR)/demo_peps.txt)
+	@mkdir -p $(dir $@)
+	{ $(BENCH_DIR)/link_bits $(BENCH_EMOT); \
+	  if [ -n "$(BENCH_DEMO_SRCS)" ]; then $(BENCH_DIR)/link_bits --pep-table $(BENCH_DIR)/demo_peps.txt demo; fi; \
+	} > $@.tmp && mv $@.tmp $@
+bench-bits: $(BENCH_RES)/text_bits.txt $(BENCH_RES)/link_bits.txt
 .PHONY: bench-bits
 
 # ---- the report ------------------------------------------------------------------------------
 # Results are deterministic: they are re-measured when a program or a script changes.
 BENCH_RESULTS = $(foreach s,$(BENCH_328P),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/avr1284p.txt $(BENCH_RES)/m0plus.txt \
 	$(BENCH_RES)/m4.txt $(BENCH_RES)/host.txt $(BENCH_RES)/sizes.txt $(BENCH_RES)/elf_sizes.txt \
-	$(BENCH_RES)/text_bits.txt
+	$(BENCH_RES)/text_bits.txt $(BENCH_RES)/link_bits.txt
 # The encoder's own table (bench/fba_bits.c and its rule in mk/fba.mk, the ENC part), when present.
 ifneq ($(and $(wildcard bench/fba_bits.c),$(wildcard mk/fba.mk)),)
 $(BENCH_RES)/fba_bits.md: $(BUILD)/bench_fba $(BENCH_FAP_FILES)
@@ -208,7 +215,7 @@ BENCH_RESULTS += $(BENCH_RES)/fba_bits.md
 endif
 bench-report: $(BENCH_RESULTS)
 	AVR_CC='$(AVR_CC)' AVR_FLAGS='$(AVR_FLAGS)' ARM_CC='$(ARM_CC)' ARM_FLAGS='$(ARM_FLAGS)' \
-	CC='$(CC)' LIB_CFLAGS='$(LIB_CFLAGS)' HOST_ARCH=$$(uname -m) \
+	CC='$(CC)' LIB_CFLAGS='$(LIB_CFLAGS)' HOST_ARCH=$$(uname -m) BENCH_REV='$(BENCH_REV)' \
 	  sh bench/report.sh $(BENCH_RES) BENCHMARKS.md
 .PHONY: bench-report
 BENCH_TARGETS += bench-report
