@@ -2,6 +2,8 @@
 #
 #   make sheet         build/faces.svg + build/faces.png: the eight Table 4 expressions, and
 #                      build/peps.png: each PEP alone at +1 and -1 (look at them)
+#   make docs-sheet    copies faces.svg/.png to docs/ (the README's picture; render-test warns
+#                      when docs/faces.svg is stale)
 #   make render-test   (part of make test) the CLI end to end: well-formed SVG (xmllint) for one
 #                      frame, a preset, a .fap frame and both contact sheets; usage errors; an
 #                      .fba stream (pepfap encode) drawn exactly as pepfap decode's .fap of it; the
@@ -29,6 +31,11 @@ $(BUILD)/peps.png: $(BUILD)/peps.svg
 
 sheet: $(BUILD)/faces.png $(BUILD)/peps.png
 	@echo "sheet: $(BUILD)/faces.png (Table 4 expressions) and $(BUILD)/peps.png (each PEP at +-1): open and look"
+
+# The README's picture: refresh it after a change to the tables or the face, then commit docs/.
+.PHONY: docs-sheet
+docs-sheet: $(BUILD)/faces.svg $(BUILD)/faces.png
+	cp $(BUILD)/faces.svg $(BUILD)/faces.png docs/
 
 # Fails if face.c needs anything from outside itself when built like the editor builds it.
 render-wasm-check:
@@ -100,6 +107,9 @@ render-test: $(TOOL) render-wasm-check
 	  grep -q '<svg xmlns="http://www.w3.org/2000/svg"' $$d/anim-dom.html || { echo "render-test: no face in the page"; exit 1; }; \
 	  echo "render-test: animation plays in Chromium ($$(grep -o 'frame [0-9]* / 223' $$d/anim-dom.html) after 2 s virtual time)"; \
 	else echo "render-test: chromium not installed, the HTML page was not played"; fi; \
+	$$t render --sheet --scale 1.5 -o $$d/docs-faces.svg; \
+	cmp -s $$d/docs-faces.svg docs/faces.svg || \
+	  echo "render-test: warning: docs/faces.svg (the README's contact sheet) is not what the tables draw now: make docs-sheet"; \
 	echo "render-test: all render CLI checks passed"
 
 TEST_TARGETS += render-test
