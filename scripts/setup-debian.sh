@@ -6,6 +6,7 @@ PKGS=(
   build-essential make libcmocka-dev            # host build and unit tests
   gcc-avr avr-libc simavr libsimavr-dev         # ATmega328P build and cycle counts
   gcc-arm-none-eabi libnewlib-arm-none-eabi     # Cortex-M0+/M4 builds
+  qemu-system-arm                               # Cortex-M4 firmware run (MPS2-AN386), instruction counts
   qemu-user crossbuild-essential-i386 crossbuild-essential-s390x   # 32-bit and big-endian runs
   clang lld libclang-rt-14-dev                  # fuzzer, WebAssembly
   valgrind socat libxml2-utils librsvg2-bin     # callgrind, pty pairs, SVG checks, SVG -> PNG
