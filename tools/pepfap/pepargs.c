@@ -12,11 +12,36 @@ void pepargs_init(pepargs_t *a)
     snprintf(a->source, sizeof a->source, "neutral");
 }
 
+/* Every expression compiled in (the paper's, then the user presets of tables/expressions.csv),
+ * separated by spaces, wrapped before column 80 after indent spaces. */
+static void list_expressions(FILE *out, unsigned indent)
+{
+    unsigned id, col = indent;
+    fprintf(out, "%*s", (int)indent, "");
+    for (id = 0; id < pepfap_expression_count(); id++) {
+        const char *name = pepfap_expression_name((pepfap_expr_id_t)id);
+        unsigned len = (unsigned)strlen(name);
+        if (col > indent && col + 1u + len > 79u) {
+            fprintf(out, "\n%*s", (int)indent, "");
+            col = indent;
+        }
+        if (col > indent) {
+            fputc(' ', out);
+            col++;
+        }
+        fputs(name, out);
+        col += len;
+    }
+    fputc('\n', out);
+}
+
 void pepargs_usage(FILE *out)
 {
-    fputs("  --preset NAME[@I]     Table 4 expression at intensity I in [0,1] (default 1):\n"
-          "                        neutral joy disgust anger sadness fear surprise anxiety\n"
-          "  --blend A:B:W[@I]     blend of two expressions, (1-W)*A + W*B, W in [0,1]\n"
+    fputs("  --preset NAME[@I]     expression at intensity I in [0,1] (default 1): neutral and\n"
+          "                        paper Table 4, then the presets added to tables/expressions.csv:\n",
+          out);
+    list_expressions(out, 24);
+    fputs("  --blend A:B:W[@I]     blend of two expressions, (1-W)*A + W*B, W in [0,1]\n"
           "  --pep ID=VALUE        one PEP in [-1,1], repeatable, after the preset; ID 1.1 .. 4.2\n"
           "                        sets both sides, 1.1L/1.1R (PEPs 1.1..2.3) one side and turns\n"
           "                        the symmetry off\n"
@@ -30,7 +55,8 @@ static int parse_q14(const char *s, double lo, double hi, pepfap_q14_t *out)
 {
     char *end;
     double v;
-    if (!s || !*s)
+    /* a plain decimal: strtod would also take leading blanks and hex floats ("0x0.8") */
+    if (!s || !*s || !strchr("+-.0123456789", *s) || strpbrk(s, "xX"))
         return -1;
     v = strtod(s, &end);
     if (*end != '\0' || !(v >= lo && v <= hi))
@@ -71,6 +97,17 @@ static int bad(const char *cmd, const char *opt, const char *val, const char *wh
     return -1;
 }
 
+/* One line, naming every expression compiled in. */
+static int unknown_expression(const char *cmd, const char *opt, const char *val)
+{
+    unsigned id;
+    fprintf(stderr, "pepfap %s: %s %s: unknown expression (known:", cmd, opt, val);
+    for (id = 0; id < pepfap_expression_count(); id++)
+        fprintf(stderr, " %s", pepfap_expression_name((pepfap_expr_id_t)id));
+    fputs(")\n", stderr);
+    return -1;
+}
+
 static int set_base(pepargs_t *a, const char *cmd, const char *opt, const char *val)
 {
     pepfap_q14_t intensity;
@@ -83,7 +120,7 @@ static int set_base(pepargs_t *a, const char *cmd, const char *opt, const char *
         if (split_intensity(val, &len, &intensity) != 0)
             return bad(cmd, opt, val, "intensity must be a number in [0, 1]");
         if (find_expr(val, len, &id) != 0)
-            return bad(cmd, opt, val, "unknown expression (neutral joy disgust anger sadness fear surprise anxiety)");
+            return unknown_expression(cmd, opt, val);
         if (pepfap_expression_pep(id, intensity, &a->pep) < 0)
             return bad(cmd, opt, val, "internal error");
     } else {
@@ -95,7 +132,7 @@ static int set_base(pepargs_t *a, const char *cmd, const char *opt, const char *
         if (!c1 || !c2)
             return bad(cmd, opt, val, "expected A:B:W[@INTENSITY]");
         if (find_expr(val, (size_t)(c1 - val), &ea) != 0 || find_expr(c1 + 1, (size_t)(c2 - c1 - 1), &eb) != 0)
-            return bad(cmd, opt, val, "unknown expression");
+            return unknown_expression(cmd, opt, val);
         at = strchr(c2 + 1, '@');
         len = at ? (size_t)(at - c2 - 1) : strlen(c2 + 1);
         if (len == 0 || len >= sizeof wbuf)
