@@ -22,8 +22,8 @@ echo "|---|---|---|"
 echo "| AVR compiler | $(ver ${AVR_CC:-avr-gcc} --version) | \`-mmcu=atmega328p ${AVR_FLAGS}\` |"
 echo "| ARM compiler | $(ver ${ARM_CC:-arm-none-eabi-gcc} --version) | \`-mcpu=cortex-m0plus / -mcpu=cortex-m4 -mfloat-abi=soft ${ARM_FLAGS}\` |"
 echo "| host compiler | $(ver ${CC:-cc} --version) | \`${LIB_CFLAGS}\` |"
-echo "| simavr | Debian $(pkgver simavr) | ATmega328P at 16 MHz |"
-echo "| qemu-system-arm | $(ver qemu-system-arm --version) | \`-M microbit\` (M0+ code), \`-M mps2-an386\` (M4), \`-d in_asm,exec,nochain\` |"
+echo "| simavr | Debian $(pkgver simavr) | ATmega328P and ATmega1284P at 16 MHz |"
+echo "| qemu-system-arm | $(ver qemu-system-arm --version) | \`-M microbit\` (M0+ code), \`-M mps2-an386\` (M4), \`-icount shift=8,sleep=off\` (cross-check: \`-d in_asm,exec,nochain\`) |"
 echo "| valgrind | $(ver valgrind --version) | \`--tool=callgrind --collect-atstart=no\` |"
 echo
 { cat "$res"/*.txt 2>/dev/null
@@ -212,7 +212,12 @@ cat <<'NOTES'
 ## How each number is measured
 
 - **Time on the ATmega328P** (`bench/avr/target.c`): the library and the harness are built with
-  avr-gcc and run under simavr at 16 MHz. Timer1 at prescaler 1 counts CPU cycles; it is restarted
+  avr-gcc and run under simavr at 16 MHz. The 328P's 2 KB RAM cannot hold the INTER workspace
+  (about 10 KB, see the workspace rows), so the INTER profile runs on an ATmega1284P (16 KB RAM, the
+  same AVR core, 2-byte program counter, identical instruction timings: its `pep_to_fap()` and
+  INTRA_ONLY rows equal the 328P's). The 328P's 32 KB flash holds either the PEP or the FAP frames of
+  `interpolation_emot.fap` with the library, not both: one program each, and the FAP program encodes
+  every second frame (an INTRA_ONLY frame does not depend on the frames before it). Timer1 at prescaler 1 counts CPU cycles; it is restarted
   before each call and read right after it, with an overflow interrupt extending it to 32 bits.
   The cost of an empty measurement is subtracted. "worst" is the slowest single call of the
   sequence. The share of a frame is cycles / (16 MHz x 40 ms = 640 000 cycles).
@@ -222,12 +227,17 @@ cat <<'NOTES'
   static bound.
 - **Instructions on Cortex-M0+ / M4** (`bench/arm/`): bare-metal ELFs run in qemu-system-arm
   (`microbit` is a Cortex-M0, the same ARMv6-M instruction set as the M0+ the code is compiled for;
-  `mps2-an386` is a Cortex-M4). Debian's qemu has no instruction-count plugins, so qemu logs every
-  translated block it executes (`-d in_asm,exec,nochain`) and `bench/arm/count.awk` adds up the
-  instructions of the blocks run between two marker functions. No interrupts are enabled, so every
-  block runs to its end and the count is exact. These are instructions, not cycles: on an M0+ most
-  take 1 cycle, loads/stores 2, taken branches 2-3, so cycles are roughly 1.2-1.5x the count; there
-  is no hardware divider on the M0+ (divisions are `__aeabi_idiv` calls, counted).
+  `mps2-an386` is a Cortex-M4). Debian's qemu has no instruction-count plugins. With
+  `-icount shift=8` qemu's virtual clock advances exactly 256 ns per executed instruction, and a
+  timer read sees the clock up to that instruction; SysTick (board clock: 62.5 ns / 40 ns per
+  tick) is read before and after each call, so instructions = ticks x tick period / 256 ns, exact
+  because one instruction is several ticks. `make bench-arm-trace` counts the same programs a second
+  way, from qemu's log of every executed translated block (`-d in_asm,exec,nochain`, summed by
+  `bench/arm/count.awk`; about 10 minutes), and compares: when it has run on the current programs
+  the table has a "check" row. These are instructions, not cycles: on an M0+ most take 1 cycle,
+  loads/stores 2, taken branches 2-3, so cycles are roughly 1.2-1.5x the count; the M0+ has no
+  hardware divider (divisions are `__aeabi_idiv` calls, counted); M4 flash wait states are not
+  modelled.
 - **Instructions on the host**: `valgrind --tool=callgrind`, collection switched on only around each
   call (client requests), one dump per call; repeatable to the instruction.
 - **Sizes**: every `src/*.c` compiled for the target with the flags above; "library" is the sum over
