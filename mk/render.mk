@@ -78,6 +78,8 @@ render-test: $(TOOL) render-wasm-check
 	[ $$(grep -c '<g transform="translate' $$d/peps.svg) = 24 ] || { echo "render-test: the PEP sheet is not 24 faces"; exit 1; }; \
 	grep -q '>PEP 4.2 = -1</text>' $$d/peps.svg || { echo "render-test: no label 'PEP 4.2 = -1'"; exit 1; }; \
 	$$t render $(RENDER_ANIM) --sheet --every 16 --columns 5 -o $$d/anim-sheet.svg; \
+	{ printf '2.1 caf\351 25 7\n'; tail -n +2 $(RENDER_FAP); } > $$d/latin1.fap; \
+	$$t render $$d/latin1.fap --sheet -o $$d/latin1.svg 2>/dev/null; xmllint --noout $$d/latin1.svg; \
 	xmllint --noout $$d/neutral.svg $$d/joy.svg $$d/pep.svg $$d/frame4.svg $$d/presets.svg $$d/peps.svg $$d/anim-sheet.svg; \
 	cmp -s $$d/neutral.svg $$d/joy.svg && { echo "render-test: joy looks neutral"; exit 1; }; \
 	[ $$(grep -c '<g transform="translate' $$d/presets.svg) = 8 ] || { echo "render-test: preset sheet is not 8 faces"; exit 1; }; \

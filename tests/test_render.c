@@ -703,6 +703,41 @@ static void test_embedded_group_with_label(void **state)
 }
 
 /* Too small a buffer: an error, an empty string, and not one byte past the capacity. */
+/* Labels come from file names and .fap headers, which need not be UTF-8 (a Latin-1 "caf\xe9"
+ * made the SVG unreadable): well-formed UTF-8 passes through, every other byte becomes '?'. */
+static void test_label_bytes_that_are_not_utf8(void **state)
+{
+    face_style_t style;
+    char *svg;
+    long n;
+    (void)state;
+    /* by hand from RFC 3629 */
+    assert_int_equal(face_utf8_len("a"), 1);
+    assert_int_equal(face_utf8_len(""), 0);
+    assert_int_equal(face_utf8_len("\xc3\xa9"), 2);         /* U+00E9 */
+    assert_int_equal(face_utf8_len("\xe2\x82\xac"), 3);     /* U+20AC */
+    assert_int_equal(face_utf8_len("\xf0\x9f\x98\x80"), 4); /* U+1F600 */
+    assert_int_equal(face_utf8_len("\xe9t"), 0);             /* Latin-1 e-acute */
+    assert_int_equal(face_utf8_len("\xc0\xaf"), 0);         /* overlong '/' */
+    assert_int_equal(face_utf8_len("\xe0\x80\xaf"), 0);     /* overlong '/' */
+    assert_int_equal(face_utf8_len("\xed\xa0\x80"), 0);     /* surrogate U+D800 */
+    assert_int_equal(face_utf8_len("\xef\xbf\xbf"), 0);     /* U+FFFF: not an XML character */
+    assert_int_equal(face_utf8_len("\xf4\x90\x80\x80"), 0); /* U+110000 */
+    assert_int_equal(face_utf8_len("\xc3"), 0);              /* cut short by the NUL */
+    assert_int_equal(face_utf8_len("\xa9"), 0);              /* a lone continuation byte */
+
+    face_style_default(&style);
+    style.label = "caf\xe9 \xc3\xa9 \xed\xa0\x80.";
+    n = face_svg(NULL, &style, NULL, 0);
+    assert_true(n > 0);
+    svg = malloc((size_t)n + 1u);
+    assert_non_null(svg);
+    assert_int_equal(face_svg(NULL, &style, svg, (size_t)n + 1u), n);
+    assert_non_null(strstr(svg, ">caf? \xc3\xa9 ???.</text>"));
+    check_svg(svg);
+    free(svg);
+}
+
 static void test_buffer_too_small(void **state)
 {
     char buf[600];
@@ -748,6 +783,7 @@ int main(void)
         cmocka_unit_test(test_presets_look_like_their_names),
         cmocka_unit_test(test_svg_is_well_formed),
         cmocka_unit_test(test_embedded_group_with_label),
+        cmocka_unit_test(test_label_bytes_that_are_not_utf8),
         cmocka_unit_test(test_buffer_too_small),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -497,10 +497,24 @@ static int write_single(FILE *out, const render_opts_t *o, const frames_t *f)
     return r;
 }
 
+/* A character that is not UTF-8 is written as '?'; else its bytes; returns how many it used. */
+static size_t put_utf8_char(FILE *out, const char *s)
+{
+    size_t n = face_utf8_len(s);
+    if (n == 0) {
+        fputc('?', out);
+        return 1;
+    }
+    fwrite(s, 1, n, out);
+    return n;
+}
+
 static void put_xml_escaped(FILE *out, const char *s)
 {
     for (; *s; s++) {
-        if (*s == '&')
+        if ((unsigned char)*s >= 0x80u)
+            s += put_utf8_char(out, s) - 1u;
+        else if (*s == '&')
             fputs("&amp;", out);
         else if (*s == '<')
             fputs("&lt;", out);
@@ -567,6 +581,8 @@ static void put_js_string(FILE *out, const char *s)
             fputs("\\n", out);
         else if (*s == '<' && s[1] == '/')
             fputs("<\\/", out), s++;
+        else if ((unsigned char)*s >= 0x80u)
+            s += put_utf8_char(out, s) - 1u;
         else if ((unsigned char)*s >= 0x20u)
             fputc(*s, out);
     }

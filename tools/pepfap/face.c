@@ -361,10 +361,47 @@ static void put_xy(writer_t *w, float x, float y)
     put_num(w, y);
 }
 
+size_t face_utf8_len(const char *text)
+{
+    const unsigned char *s = (const unsigned char *)text;
+    size_t n, i;
+    unsigned long cp;
+    if (s[0] < 0x80u)
+        return s[0] ? 1u : 0u;
+    if (s[0] >= 0xC2u && s[0] <= 0xDFu)
+        n = 2, cp = s[0] & 0x1Fu;
+    else if (s[0] >= 0xE0u && s[0] <= 0xEFu)
+        n = 3, cp = s[0] & 0x0Fu;
+    else if (s[0] >= 0xF0u && s[0] <= 0xF4u)
+        n = 4, cp = s[0] & 0x07u;
+    else
+        return 0; /* a continuation byte, an overlong lead (C0, C1) or F5..FF */
+    for (i = 1; i < n; i++) {
+        if ((s[i] & 0xC0u) != 0x80u)
+            return 0; /* also stops at the NUL */
+        cp = (cp << 6) | (s[i] & 0x3Fu);
+    }
+    if ((n == 3 && cp < 0x800u) || (n == 4 && (cp < 0x10000u || cp > 0x10FFFFu)) ||
+        (cp >= 0xD800u && cp <= 0xDFFFu) || cp == 0xFFFEu || cp == 0xFFFFu)
+        return 0; /* overlong, beyond Unicode, a surrogate, or not an XML character */
+    return n;
+}
+
 /* Text content or attribute value, XML-escaped. */
 static void put_escaped(writer_t *w, const char *s)
 {
     for (; *s; s++) {
+        if ((unsigned char)*s >= 0x80u) {
+            size_t n = face_utf8_len(s);
+            if (n == 0) {
+                put_c(w, '?'); /* not UTF-8 (e.g. a Latin-1 file name): the SVG must stay well-formed */
+                continue;
+            }
+            for (; n > 1; n--)
+                put_c(w, *s++);
+            put_c(w, *s);
+            continue;
+        }
         switch (*s) {
         case '&': put_s(w, "&amp;"); break;
         case '<': put_s(w, "&lt;"); break;

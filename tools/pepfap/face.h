@@ -125,6 +125,11 @@ void face_style_default(face_style_t *style); /* standalone, scale 1, profile on
  * Sizing mode: with buf == NULL (cap ignored) it returns the length that would be written.
  * A face needs about 8 KB; FACE_SVG_MAX is a safe capacity.
  */
+/* Length (1..4) of the well-formed UTF-8 character at text, 0 at the NUL or where the bytes are
+ * not UTF-8 (overlongs, surrogates, > U+10FFFF, U+FFFE/FFFF). Text written into SVG or HTML goes
+ * through it: a byte that is not UTF-8 becomes '?', so the document stays well-formed. */
+size_t face_utf8_len(const char *text);
+
 #define FACE_SVG_MAX 16384
 long face_svg(const pepfap_fap_frame_t *frame, const face_style_t *style, char *buf, size_t cap);
 
