@@ -145,6 +145,8 @@ typedef struct {
     uint32_t frame_start; /* bit position (in the input buffer) of the frame's first bit */
     uint32_t pos;         /* bit position of the reader at the resume point */
     uint32_t low, high, code; /* arithmetic decoder registers there */
+    uint32_t model_off;   /* inter frames: offset in model_mem of the next coded parameter's table
+                             (the tables lie in parameter order, see bind_models()) */
 } pepfap_fba_dec_partial_t;
 
 /* The decoder context. Treat the members as private; read stats via pepfap_fba_dec_stats(). */
@@ -168,7 +170,6 @@ typedef struct {
     uint8_t emitted_any;
     uint8_t models_bound; /* the inter models of this intra period are laid out */
     uint8_t models_ok;    /* they fit in cfg.model_mem */
-    uint32_t model_off[PEPFAP_FBADEC_NUM_HL + PEPFAP_FBADEC_NUM_LL]; /* table offsets in model_mem */
     /* Ranges in use (intra, inter), and the ones of the last accepted intra frame: an intra
      * frame that is dropped must not leave its (possibly damaged) tables behind. */
     pepfap_fba_dec_range_t irange[PEPFAP_FBADEC_NUM_LL];

@@ -73,8 +73,18 @@ static void param_range(const pepfap_fba_dec_t *dec, unsigned param, int inter, 
     }
 }
 
-/* Lays the inter tables of the coded parameters out in the model memory, all uniform (spec 7:
- * every intra frame resets them). */
+/* Words of the inter table of parameter p: the number of its inter symbols. */
+static uint32_t model_words(const pepfap_fba_dec_t *dec, unsigned p)
+{
+    int32_t lo, hi;
+    param_range(dec, p, 1, &lo, &hi);
+    return (uint32_t)(hi - lo) + 1u;
+}
+
+/* Lays the inter tables of the coded parameters out in the model memory, one after the other in
+ * parameter order (sub-values 0..6, then FAP 3..68), all uniform (spec 7: every intra frame
+ * resets them). A frame codes its parameters in that same order, so it finds each table at a
+ * running offset and no table of offsets is kept. */
 static void bind_models(pepfap_fba_dec_t *dec)
 {
     uint32_t off = 0;
@@ -82,36 +92,26 @@ static void bind_models(pepfap_fba_dec_t *dec)
     uint32_t words = dec->cfg.model_mem ? dec->cfg.model_words : 0u;
     dec->models_ok = 1;
     for (p = 0; p < NUM_PARAMS; p++) {
-        int32_t lo, hi;
         uint32_t n;
         fba_model_t m;
         if (!fba_mask_bit(dec->group_mask, param_fap(p)))
             continue;
-        param_range(dec, p, 1, &lo, &hi);
-        n = (uint32_t)(hi - lo) + 1u;
+        n = model_words(dec, p);
         if (n > words - off || n > FBA_MODEL_MAX_SYMBOLS) {
             dec->models_ok = 0;
             break;
         }
-        dec->model_off[p] = off;
         fba_model_bind(&m, dec->cfg.model_mem + off, (uint16_t)n);
         off += n;
     }
-}
-
-static void model_of(const pepfap_fba_dec_t *dec, unsigned param, int inter, uint32_t n, fba_model_t *m)
-{
-    if (inter)
-        *m = (fba_model_t){dec->cfg.model_mem + dec->model_off[param], (uint16_t)n};
-    else
-        fba_model_uniform(m, (uint16_t)n);
 }
 
 /* ---- the frame parser ------------------------------------------------------------------------ */
 
 typedef pepfap_fba_dec_partial_t frame_hdr_t;
 
-/* One symbol of model `param`; *q = its level (symbol + range min). */
+/* One symbol of model `param`; *q = its level (symbol + range min). Inter frames: the table is
+ * at h->model_off; the caller moves that on once the symbol is complete. */
 static pepfap_err_t decode_symbol(pepfap_fba_dec_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h,
                                   unsigned param, int32_t *q)
 {
@@ -122,7 +122,12 @@ static pepfap_err_t decode_symbol(pepfap_fba_dec_t *dec, fba_arith_dec_t *ad, fb
     fba_model_t m;
     param_range(dec, param, inter, &lo, &hi);
     n = (uint32_t)(hi - lo) + 1u;
-    model_of(dec, param, inter, n, &m);
+    if (inter) {
+        m.cumul = dec->cfg.model_mem + h->model_off;
+        m.n = (uint16_t)n;
+    } else {
+        fba_model_uniform(&m, (uint16_t)n);
+    }
     total = fba_model_total(&m);
     cum = fba_arith_dec_target(ad, total);
     if (cum < 0)
@@ -164,6 +169,8 @@ static pepfap_err_t decode_sub_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, fra
         e = decode_symbol(dec, &ad, r, h, sub, &q);
         if (e != PEPFAP_OK)
             return e;
+        if (!h->is_intra)
+            h->model_off += model_words(dec, sub);
         param_range(dec, sub, 0, &lo, &hi);
         if (h->is_intra)
             val[k] = fba_dequant(q, st);
@@ -225,6 +232,8 @@ static pepfap_err_t decode_ll_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, fram
             return PEPFAP_OK;
         if (e != PEPFAP_OK)
             return e;
+        if (!h->is_intra)
+            h->model_off += model_words(dec, FBA_NUM_SUB + idx - FBA_FIRST_LL);
         st = fba_step_ll(idx, dec->fap_quant);
         if (h->is_intra)
             dec->work.value[idx] = fba_dequant(q, st);
@@ -716,13 +725,14 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
     dec->after_plane_code = 0;
     h->resumable = 0;
     if (!h->is_intra) {
+        uint32_t off = 0;
         for (k = 0; k < NUM_PARAMS; k++) {
             fba_model_t m;
-            int32_t lo, hi;
             if (!fba_mask_bit(dec->group_mask, param_fap(k)))
                 continue;
-            param_range(dec, k, 1, &lo, &hi);
-            model_of(dec, k, 1, (uint32_t)(hi - lo) + 1u, &m);
+            m.cumul = dec->cfg.model_mem + off;
+            m.n = (uint16_t)model_words(dec, k);
+            off += m.n;
             fba_model_update(&m, h->sym[k]);
         }
     }
