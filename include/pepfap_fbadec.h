@@ -53,7 +53,7 @@
  * valid model never trips. To give the same results however the input is cut, an error may be
  * reported only once the 4 bytes after the failing bit have arrived.
  *
- * Memory: everything lives in the caller's pepfap_fba_dec_t (about 2.2 KB on AVR, Cortex-M0+ and
+ * Memory: everything lives in the caller's pepfap_fba_dec_t (about 1.9 KB on AVR, Cortex-M0+ and
  * x86-64: `make size-fbadec`) plus the input buffer the caller hands to init() (cfg.buf) and, for
  * inter streams, the model memory (cfg.model_mem). The buffer must hold one whole frame plus 8
  * bytes (the previous frame's last byte, stuffing, start code, look-ahead); a longer frame is
