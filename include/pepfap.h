@@ -218,7 +218,13 @@ PEPFAP_CHECK pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned opt
 const char *pepfap_pep_label(pepfap_pep_id_t id);
 const char *pepfap_pep_meaning(pepfap_pep_id_t id);
 
-/* ---- expressions (paper Table 4) -------------------------------------------------------------- */
+/* ---- expressions (paper Table 4, then user presets) ------------------------------------------ */
+/* Expression ids are the rows of tables/expressions.csv. Ids 0..7 are always neutral and the
+ * paper's Table 4, named below; PEPFAP_NUM_EXPRESSIONS (8) counts these paper rows only. Rows
+ * from 8 on are user presets (e.g. exported by `pepfap editor`) compiled in from the tables:
+ * they have no enumerator; use pepfap_expression_find() for their id, and
+ * pepfap_expression_count() (8 + the number of presets, at most 127) as the bound of a loop
+ * over all of them. Every function below accepts any id < pepfap_expression_count(). */
 typedef enum {
     PEPFAP_EXPR_NEUTRAL = 0,
     PEPFAP_EXPR_JOY,
@@ -228,8 +234,11 @@ typedef enum {
     PEPFAP_EXPR_FEAR,
     PEPFAP_EXPR_SURPRISE,
     PEPFAP_EXPR_ANXIETY,
-    PEPFAP_NUM_EXPRESSIONS
+    PEPFAP_NUM_EXPRESSIONS /* the paper's rows only; see pepfap_expression_count() */
 } pepfap_expr_id_t;
+
+/* Number of expressions compiled in: PEPFAP_NUM_EXPRESSIONS + the user presets of the tables. */
+unsigned pepfap_expression_count(void);
 
 /* The PEPs of expression id at intensity [0, 1] (both sides equal): round(row * intensity).
  * Table 4 rows are the values before coupling: feed them to pep_to_fap(). intensity outside

@@ -1,5 +1,6 @@
-/* Expressions (paper Table 4, tables/expressions.csv): one row at an intensity, or a blend of two
- * rows. The result is a PEP frame for pep_to_fap(), both sides equal. */
+/* Expressions (tables/expressions.csv: neutral + paper Table 4, then any user presets): one row at
+ * an intensity, or a blend of two rows. The result is a PEP frame for pep_to_fap(), both sides
+ * equal. */
 #include "pepfap.h"
 #include "pepfap_tables.h"
 
@@ -24,6 +25,8 @@ static int32_t round_q14(int32_t x)
     return x < 0 ? -(int32_t)m : (int32_t)m;
 }
 
+unsigned pepfap_expression_count(void) { return PEPFAP_EXPR_TABLE_COUNT; }
+
 pepfap_err_t pepfap_expression_blend(pepfap_expr_id_t a, pepfap_expr_id_t b, pepfap_q14_t weight_b,
                                      pepfap_q14_t intensity, pepfap_pep_frame_t *out)
 {
@@ -32,7 +35,7 @@ pepfap_err_t pepfap_expression_blend(pepfap_expr_id_t a, pepfap_expr_id_t b, pep
     int32_t wa;
     if (!out)
         return PEPFAP_ERR_NULL;
-    if ((unsigned)a >= PEPFAP_NUM_EXPRESSIONS || (unsigned)b >= PEPFAP_NUM_EXPRESSIONS)
+    if ((unsigned)a >= PEPFAP_EXPR_TABLE_COUNT || (unsigned)b >= PEPFAP_EXPR_TABLE_COUNT)
         return PEPFAP_ERR_ARG;
     weight_b = clamp_unit(weight_b, &ret);
     intensity = clamp_unit(intensity, &ret);

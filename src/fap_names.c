@@ -59,7 +59,7 @@ const char *pepfap_pep_meaning(pepfap_pep_id_t id)
 
 const char *pepfap_expression_name(pepfap_expr_id_t id)
 {
-    return (unsigned)id < PEPFAP_NUM_EXPRESSIONS ? pepfap_tab_expr_name[id] : NULL;
+    return (unsigned)id < PEPFAP_EXPR_TABLE_COUNT ? pepfap_tab_expr_name[id] : NULL;
 }
 
 pepfap_err_t pepfap_expression_find(const char *name, pepfap_expr_id_t *id)
@@ -67,7 +67,7 @@ pepfap_err_t pepfap_expression_find(const char *name, pepfap_expr_id_t *id)
     unsigned i;
     if (!name || !id)
         return PEPFAP_ERR_NULL;
-    for (i = 0; i < PEPFAP_NUM_EXPRESSIONS; i++)
+    for (i = 0; i < PEPFAP_EXPR_TABLE_COUNT; i++)
         if (same_name(name, pepfap_tab_expr_name[i])) {
             *id = (pepfap_expr_id_t)i;
             return PEPFAP_OK;

@@ -110,7 +110,7 @@ const int16_t pepfap_tab_couple_coef[5] PEPFAP_FLASH = {
 };
 
 /* tables/expressions.csv */
-const int16_t pepfap_tab_expr_pep[8][12] PEPFAP_FLASH = {
+const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12] PEPFAP_FLASH = {
     {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, /* neutral */
     {12780, 0, 0, 0, 0, 0, -328, 12124, -5571, 5571, 0, 0}, /* joy */
     {-12124, 14746, 0, 0, 0, 12124, 1311, -5571, 0, 0, -655, 0}, /* disgust */

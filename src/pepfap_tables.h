@@ -59,8 +59,10 @@ extern const uint8_t pepfap_tab_couple_primary[PEPFAP_TAB_NUM_COUPLINGS];
 extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];
 extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];
 
-/* Expressions (paper Table 4), Q14 */
-extern const int16_t pepfap_tab_expr_pep[8][12];
+/* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expr_id_t), then 0 user
+ * preset(s) of tables/expressions.csv */
+#define PEPFAP_EXPR_TABLE_COUNT 8
+extern const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12];
 
 /* Texts, for the host-name functions only (src/fap_names.c defines
  * PEPFAP_TABLES_WANT_NAMES); kept out of the numeric object so firmware that never asks
@@ -115,7 +117,7 @@ static const char *const pepfap_tab_pep_meaning[12] = {
     "jaw down (+) / chin pulled up (-)",
     "chin to the left (+) / chin to the right (-)",
 };
-static const char *const pepfap_tab_expr_name[8] = {"neutral", "joy", "disgust", "anger", "sadness", "fear", "surprise", "anxiety"};
+static const char *const pepfap_tab_expr_name[PEPFAP_EXPR_TABLE_COUNT] = {"neutral", "joy", "disgust", "anger", "sadness", "fear", "surprise", "anxiety"};
 #endif /* PEPFAP_TABLES_WANT_NAMES */
 
 #endif /* PEPFAP_TABLES_H */

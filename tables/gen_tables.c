@@ -20,7 +20,11 @@
 #define NUM_INST (NUM_PEPS + NUM_SIDED) /* PEP ids 0..11 (left/single), 12..17 right of 0..5 */
 #define MAX_DEPS 64
 #define MAX_COUPLINGS 16
-#define NUM_EXPR 8
+#define NUM_PAPER_EXPR 8 /* rows 0..7: neutral + paper Table 4, fixed (pepfap_expr_id_t) */
+/* Rows 8.. are user presets. 127 in all at most: every id must fit pepfap_expr_id_t whatever
+ * integer type the compiler picks for it (arm-none-eabi uses short enums: a signed or unsigned char). */
+#define MAX_EXPR 127
+#define EXPR_NAME_MAX 23 /* characters; the editor's export names are at most 15 */
 #define MAX_FIELDS 20
 #define KEY_LIMIT 131071L /* |t| * 16384 must fit int32 */
 
@@ -188,8 +192,12 @@ static int ndeps;
 static int cpl_pri[MAX_COUPLINGS], cpl_sec[MAX_COUPLINGS], ncpl;
 static long cpl_coef[MAX_COUPLINGS];
 
-static char expr_name[NUM_EXPR][24];
-static long expr_pep[NUM_EXPR][NUM_PEPS];
+static char expr_name[MAX_EXPR][EXPR_NAME_MAX + 1];
+static long expr_pep[MAX_EXPR][NUM_PEPS];
+static int nexpr;
+/* The order of pepfap_expr_id_t in include/pepfap.h */
+static const char *const paper_expr_names[NUM_PAPER_EXPR] = {"neutral", "joy",  "disgust",  "anger",
+                                                             "sadness", "fear", "surprise", "anxiety"};
 
 static const char *const unit_names[] = {"NONE", "IRISD", "ES", "ENS", "MNS", "MW", "AU"};
 
@@ -345,23 +353,39 @@ static void read_coupling(const char *dir)
     }
 }
 
+/* Rows 0..7 are the paper's, by name, in pepfap_expr_id_t order; every further row is a user
+ * preset with the next id. Names: [a-z][a-z0-9_]*, unique (the library looks them up ignoring
+ * case; the CLI and the serial demo's script take them as single tokens). */
 static void read_expressions(const char *dir)
 {
     csv_t c;
-    int expect = 0, k;
+    int k;
     csv_open(&c, dir, "expressions.csv");
     while (csv_row(&c, 3 + NUM_PEPS)) {
-        int id = (int)parse_int(c.field[0], 0, NUM_EXPR - 1, "id");
-        if (id != expect++)
-            die("expression %d out of order", id);
-        if (strlen(c.field[1]) >= sizeof expr_name[0] || !c.field[1][0])
-            die("bad name");
-        strcpy(expr_name[id], c.field[1]);
+        const char *name = c.field[1], *p;
+        int id = (int)parse_int(c.field[0], 0, MAX_EXPR - 1, "id");
+        if (id != nexpr)
+            die("expression id %d out of order (expected %d: ids count up from 0)", id, nexpr);
+        if (!name[0] || strlen(name) > EXPR_NAME_MAX)
+            die("name '%s': 1 to %d characters", name, EXPR_NAME_MAX);
+        for (p = name; *p; p++)
+            if (!((*p >= 'a' && *p <= 'z') || (p > name && ((*p >= '0' && *p <= '9') || *p == '_'))))
+                die("name '%s': lowercase letters, digits and '_', starting with a letter", name);
+        if (id < NUM_PAPER_EXPR && strcmp(name, paper_expr_names[id]) != 0)
+            die("row %d must be the paper's '%s' (rows 0..%d are neutral + Table 4 in pepfap_expr_id_t "
+                "order; add presets as new rows after them)", id, paper_expr_names[id], NUM_PAPER_EXPR - 1);
+        for (k = 0; k < nexpr; k++)
+            if (strcmp(name, expr_name[k]) == 0)
+                die("name '%s' is already expression %d", name, k);
+        if (!c.field[2 + NUM_PEPS][0])
+            die("expression '%s': the source column is empty (say where the values come from)", name);
+        strcpy(expr_name[id], name);
         for (k = 0; k < NUM_PEPS; k++)
             expr_pep[id][k] = parse_q14(c.field[2 + k], "PEP value");
+        nexpr++;
     }
-    if (expect != NUM_EXPR)
-        die("expected %d expressions", NUM_EXPR);
+    if (nexpr < NUM_PAPER_EXPR)
+        die("expected at least the paper's %d expressions, found %d", NUM_PAPER_EXPR, nexpr);
     fclose(c.f);
 }
 
@@ -472,10 +496,13 @@ static void write_h(const char *dir)
           "/* Couplings: signed Q14 coefficient, primary and secondary PEP ids */\n"
           "extern const uint8_t pepfap_tab_couple_primary[PEPFAP_TAB_NUM_COUPLINGS];\n"
           "extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];\n"
-          "extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];\n\n"
-          "/* Expressions (paper Table 4), Q14 */\n"
-          "extern const int16_t pepfap_tab_expr_pep[8][12];\n\n",
+          "extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];\n\n",
           f);
+    fprintf(f, "/* Expressions, Q14: rows 0..%d neutral + paper Table 4 (pepfap_expr_id_t), then %d user\n"
+               " * preset(s) of tables/expressions.csv */\n"
+               "#define PEPFAP_EXPR_TABLE_COUNT %d\n"
+               "extern const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12];\n\n",
+            NUM_PAPER_EXPR - 1, nexpr - NUM_PAPER_EXPR, nexpr);
     fputs("/* Texts, for the host-name functions only (src/fap_names.c defines\n"
           " * PEPFAP_TABLES_WANT_NAMES); kept out of the numeric object so firmware that never asks\n"
           " * for a name does not carry them. */\n#ifdef PEPFAP_TABLES_WANT_NAMES\n", f);
@@ -494,8 +521,8 @@ static void write_h(const char *dir)
     fputs("};\nstatic const char *const pepfap_tab_pep_meaning[12] = {", f);
     for (i = 0; i < NUM_PEPS; i++)
         fprintf(f, "\n    \"%s (+) / %s (-)\",", pep_pos[i], pep_neg[i]);
-    fputs("\n};\nstatic const char *const pepfap_tab_expr_name[8] = {", f);
-    for (i = 0; i < NUM_EXPR; i++)
+    fputs("\n};\nstatic const char *const pepfap_tab_expr_name[PEPFAP_EXPR_TABLE_COUNT] = {", f);
+    for (i = 0; i < nexpr; i++)
         fprintf(f, "%s\"%s\"", i ? ", " : "", expr_name[i]);
     fputs("};\n#endif /* PEPFAP_TABLES_WANT_NAMES */\n\n#endif /* PEPFAP_TABLES_H */\n", f);
     close_out(f);
@@ -562,8 +589,9 @@ static void write_c(const char *dir)
     list_u(f, "uint8_t", "pepfap_tab_couple_secondary", v, ncpl, 0);
     list_u(f, "int16_t", "pepfap_tab_couple_coef", cpl_coef, ncpl, 0);
 
-    fputs("/* tables/expressions.csv */\nconst int16_t pepfap_tab_expr_pep[8][12] PEPFAP_FLASH = {\n", f);
-    for (i = 0; i < NUM_EXPR; i++) {
+    fputs("/* tables/expressions.csv */\n"
+          "const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12] PEPFAP_FLASH = {\n", f);
+    for (i = 0; i < nexpr; i++) {
         fputs("    {", f);
         for (k = 0; k < NUM_PEPS; k++)
             fprintf(f, "%s%ld", k ? ", " : "", expr_pep[i][k]);

@@ -1,8 +1,10 @@
-/* Expressions (src/expr.c): Table 4 exactly as printed, intensity, blend, names. */
+/* Expressions (src/expr.c): Table 4 exactly as printed, intensity, blend, names, the count of
+ * rows (paper rows + user presets of tables/expressions.csv). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -98,18 +100,76 @@ static void bad_ids_and_nulls(void **state)
 {
     pepfap_pep_frame_t p;
     pepfap_expr_id_t id = PEPFAP_EXPR_JOY;
+    unsigned n = pepfap_expression_count(); /* the first id past the table */
     (void)state;
     memset(&p, 0x11, sizeof p);
-    assert_int_equal(pepfap_expression_pep(PEPFAP_NUM_EXPRESSIONS, ONE, &p), PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)n, ONE, &p), PEPFAP_ERR_ARG);
     assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)-1, ONE, &p), PEPFAP_ERR_ARG);
-    assert_int_equal(pepfap_expression_blend(PEPFAP_EXPR_JOY, (pepfap_expr_id_t)9, 0, ONE, &p), PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_expression_blend(PEPFAP_EXPR_JOY, (pepfap_expr_id_t)(n + 1u), 0, ONE, &p),
+                     PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_expression_blend((pepfap_expr_id_t)n, PEPFAP_EXPR_JOY, 0, ONE, &p), PEPFAP_ERR_ARG);
     assert_int_equal(p.value[0], 0x1111); /* untouched */
     assert_int_equal(pepfap_expression_pep(PEPFAP_EXPR_JOY, ONE, NULL), PEPFAP_ERR_NULL);
     assert_int_equal(pepfap_expression_find(NULL, &id), PEPFAP_ERR_NULL);
     assert_int_equal(pepfap_expression_find("joy", NULL), PEPFAP_ERR_NULL);
     assert_int_equal(pepfap_expression_find("happiness", &id), PEPFAP_ERR_NOT_FOUND);
     assert_int_equal(id, PEPFAP_EXPR_JOY);
-    assert_null(pepfap_expression_name(PEPFAP_NUM_EXPRESSIONS));
+    assert_null(pepfap_expression_name((pepfap_expr_id_t)n));
+}
+
+/* The data rows of tables/expressions.csv (tests run from the repo root), counted here without
+ * the generator: '#' and blank lines are comments, the first other line is the header. */
+static unsigned csv_expression_rows(void)
+{
+    char line[1024];
+    unsigned rows = 0;
+    int header = 1;
+    FILE *f = fopen("tables/expressions.csv", "r");
+    assert_non_null(f);
+    while (fgets(line, sizeof line, f)) {
+        const char *p = line;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '#' || *p == '\n' || *p == '\r' || *p == '\0')
+            continue;
+        if (header)
+            header = 0;
+        else
+            rows++;
+    }
+    fclose(f);
+    return rows;
+}
+
+/* One id per CSV row: the shipped tables hold the paper's 8 (neutral + Table 4 rows b..h), and a
+ * preset added as a new row is the next id, found by name, with the same functions. */
+static void count_matches_the_tables(void **state)
+{
+    unsigned n = pepfap_expression_count(), rows = csv_expression_rows(), e;
+    (void)state;
+    assert_int_equal(n, rows);
+    assert_true(n >= 8u && n <= 127u);
+    assert_int_equal(PEPFAP_NUM_EXPRESSIONS, 8); /* the paper's rows keep their ids */
+    for (e = PEPFAP_NUM_EXPRESSIONS; e < n; e++) { /* user presets, if any were added */
+        pepfap_pep_frame_t p;
+        pepfap_expr_id_t id;
+        const char *name = pepfap_expression_name((pepfap_expr_id_t)e);
+        assert_non_null(name);
+        assert_int_equal(pepfap_expression_find(name, &id), PEPFAP_OK);
+        assert_int_equal(id, e);
+        assert_true(pepfap_expression_pep(id, ONE, &p) >= 0);
+        assert_int_equal(pepfap_expression_blend(id, PEPFAP_EXPR_JOY, ONE, ONE, &p), PEPFAP_OK);
+    }
+}
+
+/* The shipped tables: exactly the paper's 8 rows, no presets (a user's added row changes this on
+ * purpose; see tables/README.md). Hand count: neutral + Table 4 rows b..h = 1 + 7. */
+static void shipped_tables_hold_the_papers_8(void **state)
+{
+    (void)state;
+    if (csv_expression_rows() != 8u)
+        skip(); /* a tree with user presets: count_matches_the_tables covers it */
+    assert_int_equal(pepfap_expression_count(), 8);
 }
 
 static void names_and_lookup(void **state)
@@ -139,6 +199,8 @@ int main(void)
         cmocka_unit_test(blend_of_two_rows),
         cmocka_unit_test(bad_ids_and_nulls),
         cmocka_unit_test(names_and_lookup),
+        cmocka_unit_test(count_matches_the_tables),
+        cmocka_unit_test(shipped_tables_hold_the_papers_8),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -37,8 +37,8 @@ static void list_expressions(FILE *out, unsigned indent)
 
 void pepargs_usage(FILE *out)
 {
-    fputs("  --preset NAME[@I]     expression at intensity I in [0,1] (default 1): neutral and\n"
-          "                        paper Table 4, then the presets added to tables/expressions.csv:\n",
+    fputs("  --preset NAME[@I]     an expression at intensity I in [0,1] (default 1):\n"
+          "                        the paper's 8, then tables/expressions.csv's presets:\n",
           out);
     list_expressions(out, 24);
     fputs("  --blend A:B:W[@I]     blend of two expressions, (1-W)*A + W*B, W in [0,1]\n"
