@@ -77,6 +77,8 @@ check-cli-fap: $(TOOL)
 	[ "$$(wc -l < $(BUILD)/joy.fap)" -eq 3 ] || { echo "check-cli-fap: want 3 lines"; exit 1; }; \
 	$$t fap --preset joy --table | grep -q '^F12  raise_l_cornerlip  *355  MNS' || { echo "check-cli-fap: joy F12 != 355"; exit 1; }; \
 	rc=0; $$t fap --preset joy -o /nonexistent/dir/x.fap 2>$(BUILD)/fap-err.txt || rc=$$?; [ $$rc -eq 1 ] || { echo "check-cli-fap: unwritable -o exited $$rc"; exit 1; }; \
+	if [ -w /dev/full ]; then rc=0; $$t fap --preset joy > /dev/full 2>/dev/null || rc=$$?; \
+	  [ $$rc -eq 1 ] || { echo "check-cli-fap: a full stdout exited $$rc, want 1"; exit 1; }; fi; \
 	grep -q '^pepfap fap: cannot open /nonexistent/dir/x.fap: ' $(BUILD)/fap-err.txt || { echo "check-cli-fap: unwritable -o: message does not name the file"; exit 1; }; \
 	for bad in "--pep 1.1=nan" "--pep 1.1=inf" "--pep 1.1=0.5junk" "--pep 1.1=1e309" "--pep 1.1=0x0.8" "--pep 9.9=1" "--preset joy@2" "--preset joy@" "--blend joy:anger:2" "--pep"; do \
 	  rc=0; $$t fap $$bad >/dev/null 2>$(BUILD)/fap-err.txt || rc=$$?; \

@@ -69,6 +69,8 @@ render-test: $(TOOL) render-wasm-check
 	  { echo "render-test: an empty file is not reported as empty"; exit 1; }; \
 	st=0; $$t render --sheet -o /nonexistent/dir/x.svg 2>/dev/null || st=$$?; \
 	[ "$$st" = 1 ] || { echo "render-test: unwritable -o exit $$st, expected 1"; exit 1; }; \
+	if [ -w /dev/full ]; then st=0; $$t render --sheet > /dev/full 2>/dev/null || st=$$?; \
+	  [ "$$st" = 1 ] || { echo "render-test: a full stdout exit $$st, expected 1"; exit 1; }; fi; \
 	$$t render -o $$d/neutral.svg; \
 	$$t render --preset joy --label joy -o - > $$d/joy.svg; \
 	$$t render --pep 3.2=-1 --pep 1.3=1 --no-coupling -o $$d/pep.svg; \

@@ -122,7 +122,8 @@ int cmd_fap(int argc, char **argv)
     if (out != stdout && fclose(out) != 0)
         r = -1;
     if (r != 0) {
-        fprintf(stderr, "pepfap fap: write error on %s\n", out_path);
+        fprintf(stderr, "pepfap fap: write error on %s: %s\n", strcmp(out_path, "-") == 0 ? "<stdout>" : out_path,
+                strerror(errno));
         return 1;
     }
     return 0;

@@ -876,10 +876,16 @@ int cmd_render(int argc, char **argv)
         r = write_html(out, &o, &frames, title);
     else
         r = write_single(out, &o, &frames);
-    if (fflush(out) != 0 || ferror(out))
-        r = -1, fprintf(stderr, CMD ": %s: write error\n", o.out_path ? o.out_path : "-");
-    if (out != stdout)
-        fclose(out);
+    {
+        int to_stdout = out == stdout, failed = fflush(out) != 0 || ferror(out);
+        if (!to_stdout && fclose(out) != 0)
+            failed = 1;
+        if (failed) {
+            fprintf(stderr, CMD ": %s: write error: %s\n", to_stdout ? "<stdout>" : o.out_path,
+                    strerror(errno));
+            r = -1;
+        }
+    }
     frames_free(&frames);
     return r == 0 ? 0 : 1;
 }
