@@ -667,17 +667,17 @@ pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_
 static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t *w)
 {
     if (empty_frame) {
-        pepfap_fba_enc_t quiet = *enc;
-        pepfap_fap_frame_t none;
-        plan_t p;
-        quiet.work = NULL; /* no FAP is masked: no model, no reconstruction is read */
-        pepfap_fap_clear(&none);
-        p.intra = 1;
-        p.natural_intra = 1;
-        p.start_code = 0;
-        p.nudge_seg = SEG_NONE;
-        p.nudge = 0;
-        (void)encode_pass(&quiet, &none, &p, w);
+        /* What encode_pass() writes for an intra frame with nothing masked and no start code,
+         * without a 300-byte pepfap_fap_frame_t on a small stack. A window is open only after a
+         * frame, so the object start code is already out. */
+        uint8_t none[PEPFAP_MASK_BYTES] = {0};
+        fba_arith_enc_t ae;
+        fba_bitw_raw(w, 1u); /* is_intra */
+        fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
+        fba_bitw_raw(w, 1u); /* is_frame_rate */
+        write_intra_header(w, &enc->cfg, none);
+        fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
+        fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     } else if (!(enc->state & ST_STARTED)) {
         fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
     }
