@@ -16,22 +16,21 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/pepfap-editor-rebuild.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 tar --exclude=./build --exclude=./.git -C "$repo" -cf - . | tar -x -C "$tmp"
 
-# The generator takes a fixed number of expression rows (PEPFAP_NUM_EXPRESSIONS): a row with a new
-# id is appended when it accepts one, otherwise the row replaces the last preset (same id).
-cp "$tmp/tables/expressions.csv" "$tmp/expressions.orig"
-printf '%s\n' "$row" >> "$tmp/tables/expressions.csv"
-mkdir -p "$tmp/probe"
-(cd "$tmp" && make -s build/gen/gen_tables >/dev/null)
-if ! "$tmp/build/gen/gen_tables" "$tmp/tables" "$tmp/probe" 2>"$tmp/probe.err"; then
-    last=$(grep -E '^[0-9]+,' "$tmp/expressions.orig" | tail -1 | cut -d, -f1)
-    echo "test-editor: NOTE: the table generator refuses a new expression row ($(cat "$tmp/probe.err"));"
-    echo "test-editor: NOTE: testing the same row as a replacement of preset id $last instead"
-    grep -v -E "^$last," "$tmp/expressions.orig" > "$tmp/tables/expressions.csv"
-    printf '%s\n' "$last,${rest}" >> "$tmp/tables/expressions.csv"
+# The row must be a NEW preset: the next id after the last row of tables/expressions.csv (8 for
+# the shipped tables: neutral + Table 4's seven rows are ids 0..7), appended as it is.
+next_id=$(grep -c -E '^[0-9]+,' "$tmp/tables/expressions.csv")
+if [ "$id" != "$next_id" ]; then
+    echo "test-editor: FAIL: the exported row has id $id, want the next free id $next_id (a new preset)"
+    exit 1
 fi
+printf '%s\n' "$row" >> "$tmp/tables/expressions.csv"
 if ! (cd "$tmp" && make -j2 build/pepfap >"$tmp/make.log" 2>&1); then
     tail -20 "$tmp/make.log"
     echo "test-editor: FAIL: the rebuild with the exported row failed"
+    exit 1
+fi
+if ! grep -q -x "#define PEPFAP_EXPR_TABLE_COUNT $((id + 1))" "$tmp/src/pepfap_tables.h"; then
+    echo "test-editor: FAIL: the regenerated src/pepfap_tables.h does not count $((id + 1)) expressions"
     exit 1
 fi
 if ! "$tmp/build/pepfap" fap --preset "$name" > "$tmp/preset.fap"; then
@@ -43,7 +42,20 @@ if ! cmp -s "$tmp/preset.fap" "$out/row.fap"; then
     diff "$out/row.fap" "$tmp/preset.fap" | head -10
     exit 1
 fi
-echo "ok   the exported row '$name' compiles in: the rebuilt pepfap fap --preset $name == the editor's .fap, byte for byte"
+echo "ok   the exported row '$name' compiles in as new preset id $id: the rebuilt pepfap fap --preset $name == the editor's .fap, byte for byte"
+# It is listed with the others, after the paper's, and the paper's presets did not move.
+if ! "$tmp/build/pepfap" fap --help | tr -s ' \n' '  ' | grep -q -F " anxiety $name "; then
+    "$tmp/build/pepfap" fap --help | grep -A2 -e '--preset' || true
+    echo "test-editor: FAIL: the rebuilt pepfap fap --help does not list '$name' after anxiety"
+    exit 1
+fi
+for paper in neutral joy anxiety; do
+    if ! "$tmp/build/pepfap" fap --preset "$paper" --table | cmp -s - <("$repo/build/pepfap" fap --preset "$paper" --table); then
+        echo "test-editor: FAIL: adding '$name' changed the paper preset '$paper'"
+        exit 1
+    fi
+done
+echo "ok   the rebuilt pepfap fap --help lists '$name' after the paper's 8; neutral, joy, anxiety unchanged"
 # The same regenerated tables in firmware: the ATmega328P build of the library's table file.
 if command -v avr-gcc >/dev/null 2>&1; then
     if avr-gcc -mmcu=atmega328p -Os -std=c99 -Wall -Wextra -Werror -I"$tmp/include" \
