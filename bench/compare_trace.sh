@@ -17,9 +17,9 @@ done | awk '
 END { bad = 0
   for (k in K) {
     e = K[k]
-    for (m = 0; m < 2; m++) { mm = m ? "trace" : "icount"; ov = S[e, mm] / N[e, mm]
+    for (m = 0; m < 2; m++) { mm = m ? "trace" : "icount"; ov = ((e, mm) in S && N[e, mm] > 0) ? S[e, mm] / N[e, mm] : 0
       NET[mm] = S[k, mm] - N[k, mm] * ov; NMX[mm] = MX[k, mm] - ov }
-    same = (NET["icount"] == NET["trace"] && NMX["icount"] == NMX["trace"])
+    same = ((k, "icount") in S && (k, "trace") in S && NET["icount"] == NET["trace"] && NMX["icount"] == NMX["trace"])
     if (!same) bad++
-    printf "%s %s: icount sum=%d max=%d, trace sum=%d max=%d (overhead subtracted)\n", same ? "same" : "DIFF", k, NET["icount"], NMX["icount"], NET["trace"], NMX["trace"] }
+    printf "%s %s: icount sum=%.0f max=%.0f, trace sum=%.0f max=%.0f (overhead subtracted)\n", same ? "same" : "DIFF", k, NET["icount"], NMX["icount"], NET["trace"], NMX["trace"] }
   exit bad != 0 }'

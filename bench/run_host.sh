@@ -20,6 +20,6 @@ awk -v target="$name" '
 END {
     for (k in n) {
         split(k, p, "/")
-        printf "RESULT target=%s unit=instructions seq=%s probe=%s n=%d sum=%d min=%d max=%d\n", target, p[1], p[2], n[k], sum[k], mn[k], mx[k]
+        printf "RESULT target=%s unit=instructions seq=%s probe=%s n=%d sum=%.0f min=%.0f max=%.0f\n", target, p[1], p[2], n[k], sum[k], mn[k], mx[k]
     }
 }' "$tmp/cg.out"

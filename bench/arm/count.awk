@@ -27,7 +27,7 @@ inblock { if (pc != "") { sub(/^0+/, "", pc); size[pc] = n }; inblock = 0 }
 END {
     for (k in cnt) {
         split(k, parts, "_"); seq = parts[1]; probe = substr(k, length(seq) + 2)
-        printf "RESULT unit=instructions seq=%s probe=%s n=%d sum=%d min=%d max=%d\n", seq, probe, cnt[k], sum[k], mn[k], mx[k]
+        printf "RESULT unit=instructions seq=%s probe=%s n=%d sum=%.0f min=%.0f max=%.0f\n", seq, probe, cnt[k], sum[k], mn[k], mx[k]
     }
     if (unknown) printf "WARN blocks_without_size=%d\n", unknown
 }
