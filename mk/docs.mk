@@ -1,0 +1,5 @@
+# The README's code example must compile against the current API.
+.PHONY: check-readme
+check-readme:
+	@bash scripts/readme_example.sh $(BUILD)/readme
+TEST_TARGETS += check-readme
