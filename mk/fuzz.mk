@@ -4,7 +4,9 @@
 #   make fuzz      longer run (FUZZ_TIME seconds, default 600) on the same corpus
 #
 # The seed corpus is generated at build time: every shared .fap file through `pepfap encode`
-# (fuzz/seeds.sh). Crashes land in build/fuzz/ as crash-* / timeout-* files.
+# (fuzz/seeds.sh). Crashes land in build/fuzz/ as crash-* / timeout-* files. The per-input
+# timeout is generous (60 s; an input takes well under 0.1 s of CPU) because a loaded CI machine
+# stretched one to 14 s of wall time once.
 
 FUZZ_CC      ?= clang
 FUZZ_DIR     := $(BUILD)/fuzz
@@ -14,7 +16,7 @@ FUZZ_STAMP   := $(FUZZ_DIR)/seeds.stamp
 FUZZ_CI_TIME ?= 45
 FUZZ_TIME    ?= 600
 FUZZ_CFLAGS  := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Iinclude
-FUZZ_RUN     = $(FUZZ_BIN) -timeout=10 -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 \
+FUZZ_RUN     = $(FUZZ_BIN) -timeout=60 -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 \
                -artifact_prefix=$(FUZZ_DIR)/ $(FUZZ_CORPUS)
 
 .PHONY: fuzz fuzz-ci fuzz-build
