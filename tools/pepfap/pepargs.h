@@ -1,8 +1,9 @@
 /*
  * Command-line PEP options shared by subcommands that turn PEPs into a face (fap, render, ...):
  *
- *   --preset NAME[@INTENSITY]   a Table 4 expression (neutral joy disgust anger sadness fear
- *                               surprise anxiety; case-insensitive), INTENSITY in [0, 1], default 1
+ *   --preset NAME[@INTENSITY]   an expression compiled in (neutral joy disgust anger sadness fear
+ *                               surprise anxiety, then the user presets of tables/expressions.csv;
+ *                               case-insensitive), INTENSITY in [0, 1], default 1
  *   --blend A:B:W[@INTENSITY]   (1 - W) * A + W * B, W in [0, 1], then times INTENSITY
  *   --pep ID=VALUE              one PEP, VALUE in [-1, 1]; repeatable, applied after the preset.
  *                               ID 1.1 .. 4.2 sets both sides; 1.1L / 1.1R (sided PEPs 1.1 .. 2.3)
