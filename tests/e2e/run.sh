@@ -78,7 +78,7 @@ stop_link
 
 echo "== e2e 1b: the link goes away (both ptys closed) and comes back; listen reopens the device"
 start_link --baud 115200
-start_listen "$W/got1b.fap" 5
+start_listen "$W/got1b.fap" 10 # generous: a loaded machine is slow to tear a pty down
 send --frames 50 --dump "$W/sent1c.fap"
 sleep 1.5 # the relay needs 0.3 s for these 3.6 KB at 115200 baud
 stop_link

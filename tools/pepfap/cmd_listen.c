@@ -336,7 +336,10 @@ int cmd_listen(int argc, char **argv)
                     if (o.max_frames && st.count >= o.max_frames)
                         break;
                 }
-            } else if (n == 0 || (errno != EINTR && errno != EAGAIN)) {
+            } else if (n == 0 || (errno != EINTR && errno != EAGAIN) ||
+                       (p.revents & (POLLHUP | POLLERR))) {
+                /* A pty whose master closed can report POLLHUP while read() still says EAGAIN
+                 * (the kernel's hang-up work is asynchronous): that is a disconnect too. */
                 if (fd == STDIN_FILENO)
                     eof = 1; /* end of a file or pipe */
                 else {
