@@ -144,6 +144,17 @@ END {
         k = KEYS[i]; split(k, p, SUBSEP)
         if (p[3] != "empty" && !(k in DONE)) time_row(k)
     }
+    # the whole frame path on AVR: pep_to_fap + one INTRA_ONLY frame of its output (the demo;
+    # emot encodes the file frames, not pep_to_fap output)
+    for (ti = 1; ti <= nt; ti++) for (si = 1; si <= nq; si++) if (SL[si] == "demo") {
+        a = TL[ti] SUBSEP SL[si] SUBSEP "pep_to_fap"; b = TL[ti] SUBSEP SL[si] SUBSEP "enc_intra_only"
+        e = TL[ti] SUBSEP SL[si] SUBSEP "empty"
+        if (!(a in N) || !(b in N) || N[a] != N[b] || UNIT[a] != "cycles") continue
+        ov = (e in N && N[e] > 0) ? SUM[e] / N[e] : 0
+        mean = SUM[a] / N[a] + SUM[b] / N[b] - 2 * ov; worst = MAX[a] + MAX[b] - 2 * ov
+        row("time", "frame path: `pep_to_fap()` + encode 1 frame INTRA_ONLY", target_text(TL[ti]), seq_text(SL[si]), fmt(mean), "<= " fmt(worst), "cycles/frame",
+            sprintf("%.1f %% of a 40 ms frame (mean); the worst case is bounded by the sum of both worst cases (%.1f %%)", mean / 6400, worst / 6400))
+    }
     for (i = 1; i <= nlib; i++) {
         kv(LIBSZ[i])
         row("size", "library, all of src/ (sum of objects)", target_text(F["target"]), "every function, flags above", F["flash"], "", "bytes flash", "RAM (data+bss): " F["ram"] " B")
