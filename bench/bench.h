@@ -67,10 +67,28 @@ void bench_flash_read(void *dst, const void *flash_src, size_t n);
 void bench_seq_pep(const bench_seq_t *seq, unsigned i, pepfap_pep_frame_t *out);
 void bench_seq_fap(const bench_seq_t *seq, unsigned i, pepfap_fap_frame_t *out);
 
+/* The stack pointer of the code that makes the measured call, taken in that code (not inside the
+ * probe function, whose own frame lies lower): the painted stack depth is measured from it. */
+#if defined(__AVR__)
+#include <avr/io.h>
+#define BENCH_SP() ((uintptr_t)SP)
+#elif defined(__arm__)
+static inline uintptr_t bench_sp(void)
+{
+    uintptr_t sp;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    return sp;
+}
+#define BENCH_SP() bench_sp()
+#else
+#define BENCH_SP() ((uintptr_t)0)
+#endif
+
 /* ---- target hooks --------------------------------------------------------------------------- */
 /* begin ... end bracket one call; commit then files the count under seq/probe (the probe can be
  * chosen after the call, e.g. by whether the encoder coded the frame intra). */
-void bench_probe_begin(void);
+#define bench_probe_begin() bench_probe_begin_at(BENCH_SP())
+void bench_probe_begin_at(uintptr_t caller_sp);
 void bench_probe_end(void);
 void bench_probe_commit(const bench_seq_t *seq, bench_probe_t probe);
 /* A line of text to the target's console (UART0 / semihosting / stdout). */

@@ -16,7 +16,8 @@
  *    bench_mark_tag_*() function called next names the sequence and probe.
  * No interrupts are enabled in either mode.
  *
- * Stack: painted below the stack pointer before the probe and scanned after it, as on AVR.
+ * Stack: painted below the probe's stack pointer before the call and scanned after it, counted
+ * from the caller's stack pointer (BENCH_SP()), as on AVR.
  */
 #include <string.h>
 
@@ -101,10 +102,13 @@ extern uint32_t _ebss;
 static uint32_t *paint_low;
 static uint32_t pending_depth;
 
-__attribute__((noinline)) void bench_probe_begin(void)
+static uintptr_t caller_sp;
+
+__attribute__((noinline)) void bench_probe_begin_at(uintptr_t sp)
 {
     uint32_t *p;
     uint32_t here;
+    caller_sp = sp;
     paint_top = (uint32_t *)((uintptr_t)&here & ~(uintptr_t)3) - 8;
     paint_low = paint_top - PAINT_WORDS;
     if (paint_low < &_ebss) paint_low = &_ebss; /* never over .bss (16 KB board) */
@@ -127,7 +131,8 @@ __attribute__((noinline)) void bench_probe_end(void)
     pending_depth = 0;
     for (p = paint_low; p < paint_top; p++)
         if (*p != PAINT) {
-            pending_depth = (uint32_t)((uintptr_t)paint_top - (uintptr_t)p) + 32u;
+            /* full descending stack: the callee's pushes go below the caller's SP */
+            pending_depth = (uint32_t)(caller_sp - (uintptr_t)p);
             break;
         }
 }

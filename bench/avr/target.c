@@ -6,10 +6,11 @@
  * interrupts off (a pending overflow with a small count is added). The EMPTY probe's count (probe overhead) is printed and
  * subtracted by the report. The overflow interrupt costs some 25 cycles per 65536 (< 0.05 %).
  *
- * Stack: bench_probe_begin() paints the free RAM between the end of .bss/heap and the current
- * stack pointer; bench_probe_end() finds the deepest byte that changed. The depth reported is
- * measured from the stack pointer at the call, so it is the callee's own use (return address,
- * saved registers, locals), which is what a firmware has to leave free.
+ * Stack: bench_probe_begin() paints the free RAM between the end of .bss/heap and (16 bytes below)
+ * its own stack pointer; bench_probe_end() finds the deepest byte that changed. The depth is
+ * counted from the caller's stack pointer (BENCH_SP(), taken where the measured call is made), so
+ * it is the callee's own use (return address, saved registers, locals): what a firmware has to
+ * leave free. Uses under about 20 bytes do not reach the painted area and read as 0.
  *
  * Output: UART0 (simavr prints it on stdout), then cli + sleep ends the simulation.
  */
@@ -44,6 +45,7 @@ static volatile uint16_t overflows;
 static stat_t stats[MAX_SEQS][BENCH_NUM_PROBES];
 static const bench_seq_t *seq_slot[MAX_SEQS];
 static uint8_t *paint_low, *paint_high;
+static uintptr_t caller_sp;
 
 extern uint8_t __heap_start;
 
@@ -80,9 +82,10 @@ void bench_print_u32(const char *key, uint32_t value)
         uart_putc(digits[--k]);
 }
 
-__attribute__((noinline)) void bench_probe_begin(void)
+__attribute__((noinline)) void bench_probe_begin_at(uintptr_t sp)
 {
     uint8_t *p;
+    caller_sp = sp;
     /* Paint from above the heap start to 16 bytes below this frame. */
     paint_low = &__heap_start + 16;
     paint_high = (uint8_t *)SP - 16;
@@ -125,7 +128,8 @@ __attribute__((noinline)) void bench_probe_end(void)
     pending_depth = 0;
     for (p = paint_low; p < paint_high; p++)
         if (*p != PAINT) {
-            pending_depth = (uint16_t)(paint_high + 16 - p);
+            /* AVR SP points at the next free byte: the call writes at SP and below */
+            pending_depth = (uint16_t)(caller_sp + 1u - (uintptr_t)p);
             break;
         }
 }

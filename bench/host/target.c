@@ -19,8 +19,9 @@ void bench_print(const char *text) { fputs(text, stdout); }
 
 void bench_print_u32(const char *key, uint32_t value) { printf(" %s=%lu", key, (unsigned long)value); }
 
-__attribute__((noinline)) void bench_probe_begin(void)
+__attribute__((noinline)) void bench_probe_begin_at(uintptr_t sp)
 {
+    (void)sp;
     CALLGRIND_ZERO_STATS;
     CALLGRIND_TOGGLE_COLLECT;
 }
