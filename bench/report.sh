@@ -228,14 +228,15 @@ cat <<'NOTES'
   same AVR core, 2-byte program counter, identical instruction timings: its `pep_to_fap()` and
   INTRA_ONLY rows equal the 328P's). The 328P's 32 KB flash holds either the PEP or the FAP frames of
   `interpolation_emot.fap` with the library, not both: one program each, and the FAP program encodes
-  every second frame (an INTRA_ONLY frame does not depend on the frames before it). Timer1 at prescaler 1 counts CPU cycles; it is restarted
-  before each call and read right after it, with an overflow interrupt extending it to 32 bits.
+  every second frame (an INTRA_ONLY frame does not depend on the frames before it). Timer1 at
+  prescaler 1 counts CPU cycles; it is restarted before each call and read right after it, with
+  an overflow interrupt extending it to 32 bits.
   The cost of an empty measurement is subtracted. "worst" is the slowest single call of the
   sequence. The share of a frame is cycles / (16 MHz x 40 ms = 640 000 cycles).
-- **Stack**: before each call the free RAM below the stack pointer is painted with a pattern; after
-  it the deepest changed byte gives the call's own stack use (return address included). AVR:
-  simavr; Cortex-M: qemu. This is a measurement along the paths the sequence exercised, not a
-  static bound.
+- **Stack**: before each call the free RAM below the stack pointer is painted with a pattern;
+  after it, the deepest changed byte, counted from the caller's stack pointer, gives the call's
+  own stack use (return address, saved registers, locals). AVR: simavr; Cortex-M: qemu. This is
+  a measurement along the paths the sequences exercised, not a static bound.
 - **Instructions on Cortex-M0+ / M4** (`bench/arm/`): bare-metal ELFs run in qemu-system-arm
   (`microbit` is a Cortex-M0, the same ARMv6-M instruction set as the M0+ the code is compiled for;
   `mps2-an386` is a Cortex-M4). Debian's qemu has no instruction-count plugins. With
