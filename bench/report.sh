@@ -225,8 +225,8 @@ cat <<'NOTES'
 - **Time on the ATmega328P** (`bench/avr/target.c`): the library and the harness are built with
   avr-gcc and run under simavr at 16 MHz. The 328P's 2 KB RAM cannot hold the INTER workspace
   (about 10 KB, see the workspace rows), so the INTER profile runs on an ATmega1284P (16 KB RAM, the
-  same AVR core, 2-byte program counter, identical instruction timings: its `pep_to_fap()` and
-  INTRA_ONLY rows equal the 328P's). The 328P's 32 KB flash holds either the PEP or the FAP frames of
+  same AVR core, 2-byte program counter, identical instruction timings: its `pep_to_fap()` rows and the demo's
+  INTRA_ONLY row equal the 328P's). The 328P's 32 KB flash holds either the PEP or the FAP frames of
   `interpolation_emot.fap` with the library, not both: one program each, and the FAP program encodes
   every second frame (an INTRA_ONLY frame does not depend on the frames before it). Timer1 at
   prescaler 1 counts CPU cycles; it is restarted before each call and read right after it, with
