@@ -453,9 +453,13 @@ pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_con
 /* Drops the bytes before the current position (they are parsed or skipped). */
 static void compact(pepfap_fba_dec_t *dec)
 {
+    /* Right after a plane start code, or inside a frame that had one, keep the start code's 4
+     * bytes: the integrity CRC (SPEC.md 6) covers them. */
+    uint32_t keep = (dec->after_plane_code || dec->part.resumable) ? 4u : 0u;
     uint32_t drop = dec->pos >> 3;
-    if (drop == 0u)
+    if (drop <= keep)
         return;
+    drop -= keep;
     if (drop > dec->fill)
         drop = dec->fill;
     memmove(dec->cfg.buf, dec->cfg.buf + drop, (size_t)(dec->fill - drop));

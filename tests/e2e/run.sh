@@ -6,7 +6,7 @@
 #     the intra-only and the inter profile: no received frame may differ from a sent one, no
 #     value out of range, no servo step above its slew limit, the gaps bounded by the intra
 #     period, the faults counted in the listener's status.
-#  3. offline fault measurement (faultsim --check): per fault, resync within one intra period,
+#  3. offline fault measurement (faultsim --strict): every resync at the first clean intra frame,
 #     no corrupted frame passed on with the CRC-16; without it, the figures are reported.
 # Every step is bounded by `timeout`; the whole script takes about 20 s.
 set -eu
@@ -156,9 +156,9 @@ faultsim() {
 echo "== e2e 6: fault measurement (faultsim), CRC-16 on: checked"
 for p in "--flip 1e-4" "--flip 1e-3" "--drop 1e-3 --dup 1e-3" "--cut 1e-4:40"; do
     # shellcheck disable=SC2086
-    faultsim --check --frames 1380 --runs 2 $p
+    faultsim --strict --frames 1380 --runs 2 $p
     # shellcheck disable=SC2086
-    faultsim --check --inter --intra-period 25 --frames 1380 --runs 2 $p
+    faultsim --strict --inter --intra-period 25 --frames 1380 --runs 2 $p
 done
 echo "== e2e 7: fault measurement without the integrity field (reported, not checked)"
 for p in "--flip 1e-4" "--flip 1e-3"; do
