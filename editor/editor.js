@@ -136,8 +136,10 @@ function buildFapTable() {
 function buildPresets() {
   const rowSel = $('export-row-id');
   const n = lib.ed_num_expressions();
+  /* A new preset takes the next free id; only user presets (after the paper's rows, which the
+   * table generator keeps fixed) can be replaced. */
   rowSel.add(new Option('new preset, id ' + n, n));
-  for (let id = 0; id < n; id++)
+  for (let id = lib.ed_num_paper_expressions(); id < n; id++)
     rowSel.add(new Option('replace id ' + id + ' (' + cstr(lib.ed_expression_name(id)) + ')', id));
   for (const sel of [$('preset-a'), $('preset-b')]) {
     for (let id = 0; id < lib.ed_num_expressions(); id++) {

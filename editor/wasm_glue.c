@@ -295,7 +295,11 @@ ED_EXPORT(ed_update) int ed_update(unsigned options)
 }
 
 /* ---- expressions ---------------------------------------------------------------------------- */
-ED_EXPORT(ed_num_expressions) int ed_num_expressions(void) { return PEPFAP_NUM_EXPRESSIONS; }
+/* Every expression compiled in: the paper's 8 (ids 0..7), then the user presets of
+ * tables/expressions.csv. The count is also the id of the next new preset. */
+ED_EXPORT(ed_num_expressions) int ed_num_expressions(void) { return (int)pepfap_expression_count(); }
+/* Ids below this are the paper's rows, which the table generator does not let a row replace. */
+ED_EXPORT(ed_num_paper_expressions) int ed_num_paper_expressions(void) { return PEPFAP_NUM_EXPRESSIONS; }
 ED_EXPORT(ed_expression_name) const char *ed_expression_name(int id) { return pepfap_expression_name((pepfap_expr_id_t)id); }
 
 /* Loads (1 - weight_b) * a + weight_b * b at intensity into the sliders' PEPs. */

@@ -64,6 +64,12 @@ extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];
 #define PEPFAP_EXPR_TABLE_COUNT 8
 extern const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12];
 
+/* The same names as one string: each ended by '\0', the list by an empty name (for
+ * firmware that searches them in flash, examples/serial_demo/script.c) */
+#define PEPFAP_EXPR_NAMES_PACKED \
+    "neutral\0" "joy\0" "disgust\0" "anger\0" "sadness\0" "fear\0" \
+    "surprise\0" "anxiety\0"
+
 /* Texts, for the host-name functions only (src/fap_names.c defines
  * PEPFAP_TABLES_WANT_NAMES); kept out of the numeric object so firmware that never asks
  * for a name does not carry them. */

@@ -503,6 +503,17 @@ static void write_h(const char *dir)
                "#define PEPFAP_EXPR_TABLE_COUNT %d\n"
                "extern const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12];\n\n",
             NUM_PAPER_EXPR - 1, nexpr - NUM_PAPER_EXPR, nexpr);
+    /* Firmware that looks names up itself keeps them in flash as one string (a pointer table of
+     * string literals would sit in AVR RAM): "name\0" per row, the literal's own NUL as an empty
+     * last name. A macro, so it costs nothing where it is not used. Names start with a letter,
+     * so no "\0" is read together with a following digit as a longer octal escape. */
+    fputs("/* The same names as one string: each ended by '\\0', the list by an empty name (for\n"
+          " * firmware that searches them in flash, examples/serial_demo/script.c) */\n"
+          "#define PEPFAP_EXPR_NAMES_PACKED",
+          f);
+    for (i = 0; i < nexpr; i++)
+        fprintf(f, "%s\"%s\\0\"", i % 6 ? " " : " \\\n    ", expr_name[i]);
+    fputs("\n\n", f);
     fputs("/* Texts, for the host-name functions only (src/fap_names.c defines\n"
           " * PEPFAP_TABLES_WANT_NAMES); kept out of the numeric object so firmware that never asks\n"
           " * for a name does not carry them. */\n#ifdef PEPFAP_TABLES_WANT_NAMES\n", f);

@@ -2,6 +2,8 @@
 #include <string.h>
 
 #include "script.h"
+/* The library's internal table header (hence the path), for PEPFAP_EXPR_NAMES_PACKED only. */
+#include "../../src/pepfap_tables.h"
 
 const char script_default[] SCRIPT_FLASH =
     "# pepfap serial demo: the built-in script (11 s)\n"
@@ -186,11 +188,12 @@ static int looks_like_value(token_t t)
     return 1;
 }
 
-/* The expression names of pepfap_expression_name(), in pepfap_expr_id_t order, kept here in
- * flash so that the firmware needs no name table in RAM (tests/e2e/test_script.c checks that
- * both agree). */
-static const char expr_names[] SCRIPT_FLASH =
-    "neutral\0joy\0disgust\0anger\0sadness\0fear\0surprise\0anxiety\0";
+/* Every expression compiled in (the paper's 8, then the user presets of tables/expressions.csv),
+ * in id order, as the table generator writes them into src/pepfap_tables.h: one string of
+ * "name\0" entries ended by an empty name, kept here in flash. The library's
+ * pepfap_expression_find() would link its table of name pointers, which avr-gcc puts in RAM;
+ * tests/e2e/test_script.c checks that both agree. */
+static const char expr_names[] SCRIPT_FLASH = PEPFAP_EXPR_NAMES_PACKED;
 
 static char lower(char c) { return c >= 'A' && c <= 'Z' ? (char)(c - 'A' + 'a') : c; }
 
@@ -201,7 +204,7 @@ static pepfap_err_t parse_expression(token_t t, pepfap_expr_id_t *id)
     unsigned k;
     if (t.n == 0)
         return PEPFAP_ERR_SYNTAX;
-    for (k = 0; k < PEPFAP_NUM_EXPRESSIONS; k++) {
+    for (k = 0; SCRIPT_CHAR(name) != '\0'; k++) {
         size_t i = 0;
         while (i < t.n && SCRIPT_CHAR(name + i) != '\0' && SCRIPT_CHAR(name + i) == lower(t.s[i]))
             i++;

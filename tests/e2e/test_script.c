@@ -111,12 +111,14 @@ static void expressions_call_the_presets(void **state)
     assert_memory_equal(st.target.value, want.value, sizeof want.value);
 }
 
-/* script.c keeps its own flash copy of the names: it must agree with the library's. */
+/* script.c keeps its own flash copy of the names (every one compiled in, user presets too): it
+ * must agree with the library's. */
 static void expression_names_agree_with_the_library(void **state)
 {
     unsigned id;
     (void)state;
-    for (id = 0; id < PEPFAP_NUM_EXPRESSIONS; id++) {
+    assert_true(pepfap_expression_count() >= PEPFAP_NUM_EXPRESSIONS);
+    for (id = 0; id < pepfap_expression_count(); id++) {
         char line[64];
         script_step_t st;
         pepfap_pep_frame_t want;

@@ -355,6 +355,7 @@ def main():
         # --- presets, intensity, blend ---
         names = b.eval("[...document.getElementById('preset-a').options].map(o => o.textContent)")
         check(names[:2] == ["neutral", "joy"] and len(names) >= 8, f"presets listed: {names}")
+        check_row_choices(b, table_expression_names(), "the shipped tables")
         joy = names.index("joy")
         set_control(b, "preset-a", joy, "input")
         set_control(b, "preset-b", 0, "input")
@@ -425,6 +426,28 @@ def main():
                 check(table == want, f"import {name}: frame {k}'s FAPs on the page == the file's (clamped to the FAP ranges)")
             b.eval("document.getElementById('import-close').click()")
             check(not b.eval("document.body.classList.contains('importing')"), "back to the PEPs")
+
+
+def table_expression_names(csv_path="tables/expressions.csv"):
+    """The names of tables/expressions.csv's rows, in id order (rows 0..7: the paper's)."""
+    with open(csv_path) as f:
+        rows = [l.split(",") for l in f if l[:1].isdigit()]
+    assert [int(r[0]) for r in rows] == list(range(len(rows))), "ids 0, 1, ... in order"
+    return [r[1] for r in rows]
+
+
+def check_row_choices(b, names, what):
+    """The tables-row choices: a new preset at the next free id, then "replace" for the user presets
+    only (ids 8..): the generator refuses a row that replaces one of the paper's 8."""
+    want = [f"new preset, id {len(names)}"] + [f"replace id {i} ({names[i]})" for i in range(8, len(names))]
+    got = b.eval("[...document.getElementById('export-row-id').options].map(o => o.textContent)")
+    check(got == want, f"{what}: tables-row choices {got} == {want}")
+    check(b.eval("document.getElementById('export-row-id').value") == str(len(names)),
+          f"{what}: the tables row is a new preset by default (id {len(names)})")
+    listed = b.eval("[...document.getElementById('preset-a').options].map(o => o.textContent)")
+    check(listed == names and
+          b.eval("[...document.getElementById('preset-b').options].map(o => o.textContent)") == names,
+          f"{what}: both preset lists hold every row of tables/expressions.csv, in order")
 
 
 def read_fap_frames(path):

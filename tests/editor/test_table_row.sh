@@ -70,3 +70,55 @@ if command -v avr-gcc >/dev/null 2>&1; then
 else
     echo "test-editor: NOTE: avr-gcc not installed: the firmware build of the tables was not tried"
 fi
+
+# The serial demo's script plays the new preset by name: its parser, rebuilt in the copy, reads
+# "expr NAME" as the row's values (Q14 of the row's decimals, both sides alike: before coupling,
+# intensity 1), and the e2e script test (every compiled-in name agrees with the library's, now 9)
+# passes there.
+if ! (cd "$tmp" && make -j2 build/editor/script_check build/e2e/test_script >>"$tmp/make.log" 2>&1); then
+    tail -20 "$tmp/make.log"
+    echo "test-editor: FAIL: the demo's script parser does not build with the exported row"
+    exit 1
+fi
+if ! "$tmp/build/editor/script_check" "expr $name in 0.5 hold 1" > "$tmp/script_target.txt"; then
+    echo "test-editor: FAIL: the rebuilt demo script parser refuses 'expr $name'"
+    exit 1
+fi
+want=$(python3 - "$row" <<'PY'
+import sys
+from fractions import Fraction
+f = sys.argv[1].rstrip("\n").split(",")
+labels = ["1.1", "1.2", "1.3", "2.1", "2.2", "2.3", "3.1", "3.2", "3.3", "3.4", "4.1", "4.2"]
+def q14(t):  # round half away from zero of d * 16384 (tables/README.md, "Fixed point")
+    d = Fraction(t)
+    q = int(abs(d) * 16384 + Fraction(1, 2))
+    return -q if d < 0 else q
+for i, label in enumerate(labels):
+    sides = "LR" if i < 6 else "-"
+    for s in sides:
+        print(label, s, q14(f[2 + i]))
+print("in_ms 500 hold_ms 1000 sided 0")
+PY
+)
+if [ "$want" != "$(cat "$tmp/script_target.txt")" ]; then
+    diff <(printf '%s\n' "$want") "$tmp/script_target.txt" | head -10
+    echo "test-editor: FAIL: 'expr $name' in the rebuilt demo script does not move to the row's PEPs"
+    exit 1
+fi
+if ! "$tmp/build/editor/script_check" "expr ${name}x" >/dev/null 2>&1 &&
+   "$tmp/build/editor/script_check" "expr ANXIETY" >/dev/null; then
+    echo "ok   the rebuilt demo script plays 'expr $name' as the row's 12 PEPs; 'expr ${name}x' is still unknown, the paper's names still work"
+else
+    echo "test-editor: FAIL: the rebuilt demo script's name lookup is off (${name}x / ANXIETY)"
+    exit 1
+fi
+if ! (cd "$tmp" && ./build/e2e/test_script > "$tmp/test_script.log" 2>&1); then
+    cat "$tmp/test_script.log"
+    echo "test-editor: FAIL: the e2e script test fails in the tree with '$name'"
+    exit 1
+fi
+echo "ok   the e2e script test passes with '$name' compiled in (the script's names == pepfap_expression_name() for all 9)"
+
+# The rebuilt page lists the preset and offers to replace it (and only it).
+timeout 600 python3 "$(dirname "$0")/test_page_presets.py" "$tmp/build/pepfap" "$tmp" "$out" \
+    "$tmp/build/editor/script_check"
