@@ -257,10 +257,16 @@ function refreshExports() {
   if (!(options() & COUPLING)) sn.push('the demo always plays with coupling on');
   $('export-script-note').textContent = sn.join('; ');
 
-  $('export-row').value = outText(lib.ed_table_row(Number($('export-row-id').value), putIn(name), options()));
+  /* A replacement keeps the replaced preset's name, so scripts and --preset that use it still work. */
+  const rowId = Number($('export-row-id').value);
+  const replacing = rowId < lib.ed_num_expressions();
+  const rowName = replacing ? cstr(lib.ed_expression_name(rowId)) : name;
+  $('export-row').value = outText(lib.ed_table_row(rowId, putIn(rowName), options()));
   notes = lib.ed_export_notes();
-  $('export-row-note').textContent = (notes & NOTE_SIDES_DIFFER)
-    ? 'a table row holds one value per PEP for both sides: the left side was written' : '';
+  const rn = [];
+  if (replacing) rn.push('put it in place of row ' + rowId + ' (' + rowName + '), which keeps its name');
+  if (notes & NOTE_SIDES_DIFFER) rn.push('a table row holds one value per PEP for both sides: the left side was written');
+  $('export-row-note').textContent = rn.join('; ');
 }
 
 /* The `pepfap fap` command line that prints the same frame. */

@@ -35,7 +35,12 @@ def main():
         check_row_choices(b, names, f"rebuilt with preset '{name}'")
         set_control(b, "export-row-id", 8, "input")
         row = b.eval("document.getElementById('export-row').value")
-        check(row.startswith("8,"), f"'replace id 8' writes a row with id 8: {row[:40]!r}")
+        note = b.eval("document.getElementById('export-row-note').textContent")
+        check(row.startswith(f"8,{name},") and "in place of row 8" in note,
+              f"'replace id 8' writes a row with id 8 and the preset's own name: {row[:40]!r} ({note})")
+        set_control(b, "export-row-id", 9, "input")
+        row = b.eval("document.getElementById('export-row').value")
+        check(row.startswith("9,my_expression,"), f"'new preset, id 9' writes id 9 with the export name: {row[:40]!r}")
 
         set_control(b, "preset-a", 8, "input")
         set_control(b, "preset-b", 0, "input")
