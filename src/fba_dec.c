@@ -450,12 +450,24 @@ pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_con
     return PEPFAP_OK;
 }
 
+/* Bytes before the current position that compaction must keep: the plane start code that the
+ * hunt stopped after (the integrity CRC of SPEC.md 6 covers it). Any other start code of the
+ * frame lies at or after the current position. */
+static uint32_t compact_keep(const pepfap_fba_dec_t *dec)
+{
+    return dec->after_plane_code ? 4u : 0u;
+}
+
+/* The buffer is full and compaction cannot free a byte: the frame does not fit. */
+static int buffer_stuck(const pepfap_fba_dec_t *dec)
+{
+    return dec->fill == dec->cfg.buf_size && (dec->pos >> 3) <= compact_keep(dec);
+}
+
 /* Drops the bytes before the current position (they are parsed or skipped). */
 static void compact(pepfap_fba_dec_t *dec)
 {
-    /* Right after a plane start code, or inside a frame that had one, keep the start code's 4
-     * bytes: the integrity CRC (SPEC.md 6) covers them. */
-    uint32_t keep = (dec->after_plane_code || dec->part.resumable) ? 4u : 0u;
+    uint32_t keep = compact_keep(dec);
     uint32_t drop = dec->pos >> 3;
     if (drop <= keep)
         return;
@@ -697,7 +709,7 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
          * (whatever error the missing bits caused is not real); after it, the frame is cut
          * short, unless only arithmetic look-ahead beyond the frame was missing. */
         if (!dec->finished) {
-            if (dec->fill == dec->cfg.buf_size && (prev_end >> 3) == 0u)
+            if (buffer_stuck(dec))
                 return fail(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u);
             return PEPFAP_NEED_INPUT;
         }
@@ -714,8 +726,7 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
     if (e != PEPFAP_OK) {
         uint32_t last = (r.pos - 1u) >> 3;
         if (e == PEPFAP_ERR_MARKER || e == PEPFAP_ERR_SYNTAX) {
-            if (last + 5u > dec->fill && !dec->finished &&
-                !(dec->fill == dec->cfg.buf_size && (prev_end >> 3) == 0u))
+            if (last + 5u > dec->fill && !dec->finished && !buffer_stuck(dec))
                 return PEPFAP_NEED_INPUT;
             if (span_has_start_code(dec, frame_start, last + 1u))
                 e = PEPFAP_ERR_TRUNCATED;

@@ -41,7 +41,7 @@ static void run_decoder(const uint8_t *data, size_t len, long piece, uint8_t fla
     pepfap_fba_dec_info_t info;
     size_t off = 0;
     unsigned seed = 12345u;
-    int finished = 0;
+    int finished = 0, stalls = 0;
     memset(out, 0, sizeof *out);
     cfg.buf = buf;
     cfg.buf_size = buf_size;
@@ -63,6 +63,12 @@ static void run_decoder(const uint8_t *data, size_t len, long piece, uint8_t fla
             }
             assert_int_equal(pepfap_fba_dec_feed(&dec, data + off, want, &used), PEPFAP_OK);
             off += used;
+            /* A full buffer that poll() cannot empty would deadlock the caller's loop. */
+            if (used == 0u)
+                stalls++;
+            else
+                stalls = 0;
+            assert_true(stalls < 3);
         } else if (!finished) {
             assert_int_equal(pepfap_fba_dec_finish(&dec), PEPFAP_OK);
             finished = 1;
@@ -983,6 +989,48 @@ static void build_integrity_stream(void)
     tw_putn(&W, 0x000001B1u, 32); /* right after the last CRC */
 }
 
+/* The long frame of overflow_of_the_input_buffer when its plane start code was found by hunting
+ * (a receiver that joined late: no object start code), and in integrity streams (the CRC covers
+ * the start code, so compaction keeps its 4 bytes): the buffer cannot hold the frame, so it must
+ * be dropped with PEPFAP_ERR_OVERFLOW, not wait forever for room that never comes. */
+static void overflow_after_a_hunted_or_integrity_start_code(void **state)
+{
+    static const uint32_t first[3] = {0x000001BBu, 0xFFFFFFFFu, 0x000001BAu};
+    unsigned i, v;
+    (void)state;
+    for (v = 0; v < 3u; v++) {
+        int integrity = v > 0u;
+        begin(first[v]); /* plain: the frame's plane start code; else garbage or the object code */
+        for (i = 2; i < 68; i++)
+            set_bit(F.mask, i);
+        F.tflags[0] = F.tflags[1] = F.tflags[2] = F.tflags[3] = 1;
+        memset(F.tv, 20, sizeof F.tv);
+        if (integrity)
+            tw_integrity_frame(1);
+        else
+            tw_frame(&W, &ST, &F, 1); /* about 200 bytes */
+        memset(F.mask, 0, sizeof F.mask);
+        set_bit(F.mask, 2);
+        memset(F.tflags, 0, sizeof F.tflags);
+        F.level[2] = 5;
+        tst_free(&ST);
+        tst_init(&ST);
+        if (integrity) {
+            tw_integrity_frame(1);
+            tw_putn(&W, 0x000001B1u, 32);
+        } else {
+            tw_start_code(&W, 0x000001BBu);
+            tw_frame(&W, &ST, &F, 1);
+            finish_stream();
+        }
+        run_decoder(W.buf, tw_bytes(&W), 1, integrity ? (uint8_t)PEPFAP_FBADEC_INTEGRITY : 0u, 64, &run_a);
+        assert_int_equal(run_a.result[0], PEPFAP_ERR_OVERFLOW);
+        assert_int_equal(run_a.result[1], PEPFAP_FRAME);
+        assert_int_equal(run_a.frame[1].value[2], 20);
+        end_test();
+    }
+}
+
 static void integrity_field(void **state)
 {
     static uint8_t copy[4096];
@@ -1101,6 +1149,7 @@ int main(void)
         cmocka_unit_test(truncated_frames),
         cmocka_unit_test(false_stuffing_in_the_look_ahead),
         cmocka_unit_test(overflow_of_the_input_buffer),
+        cmocka_unit_test(overflow_after_a_hunted_or_integrity_start_code),
         cmocka_unit_test(halving_after_16262_inter_frames),
         cmocka_unit_test(integrity_field),
         cmocka_unit_test(model_memory_too_small),
