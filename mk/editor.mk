@@ -60,6 +60,7 @@ $(BUILD)/obj/tools/pepfap/cmd_editor.o: HOST_CFLAGS += -I$(EDITOR_DIR)
 # The serial demo's own script parser, to check the editor's script lines (tests/editor).
 $(EDITOR_DIR)/script_check: tests/editor/script_check.c examples/serial_demo/script.c \
         examples/serial_demo/script.h $(LIB)
+	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Iexamples/serial_demo -o $@ tests/editor/script_check.c \
 	    examples/serial_demo/script.c $(LIB)
 
