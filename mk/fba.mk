@@ -68,7 +68,8 @@ test-fba-ref: $(TOOL)
 
 TEST_TARGETS += test-fba-ref
 
-# pepfap encode / info at the command line: exit codes, stdin/stdout, the totals line.
+# pepfap encode / decode / info at the command line: exit codes, stdin/stdout, the totals line,
+# concatenated streams.
 .PHONY: test-fba-cli
 test-fba-cli: $(TOOL)
 	@mkdir -p $(FBA_REF_DIR); set -e; joy=$(SHARED)/data/fap/xface/joy.fap; \
@@ -84,6 +85,13 @@ test-fba-cli: $(TOOL)
 	[ $$($(TOOL) info $(FBA_REF_DIR)/joy.fba | wc -l) -eq 110 ] || fail "info: one line per frame"; \
 	$(TOOL) encode $$joy -o - --integrity 2>/dev/null | $(TOOL) info - --integrity --totals | grep -q "^total: 108 frames" || fail "integrity stream"; \
 	st=0; $(TOOL) info $(FBA_REF_DIR)/joy.fba --integrity >/dev/null 2>&1 || st=$$?; [ $$st -eq 1 ] || fail "CRC errors must exit 1: $$st"; \
+	cat $(FBA_REF_DIR)/joy.fba $(FBA_REF_DIR)/joy.fba | $(TOOL) info - --totals | grep -q "^total: 216 frames (216 intra, 0 inter)" || fail "info: concatenated streams"; \
+	st=0; $(TOOL) info /dev/null >/dev/null 2>&1 || st=$$?; [ $$st -eq 1 ] || fail "info of an empty file must exit 1: $$st"; \
+	st=0; $(TOOL) info $(FBA_REF_DIR)/nonexistent.fba >/dev/null 2>&1 || st=$$?; [ $$st -eq 1 ] || fail "info of a missing file: $$st"; \
+	st=0; $(TOOL) decode /dev/null -o $(FBA_REF_DIR)/x.fap 2>/dev/null || st=$$?; [ $$st -eq 1 ] || fail "decode of an empty file must exit 1: $$st"; \
+	st=0; $(TOOL) decode $(FBA_REF_DIR)/joy.fba -o /nonexistent/x.fap 2>/dev/null || st=$$?; [ $$st -eq 1 ] || fail "decode to an unwritable file: $$st"; \
+	st=0; $(TOOL) decode 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "decode without args: $$st"; \
+	$(TOOL) decode $(FBA_REF_DIR)/joy.fba 2>/dev/null | head -1 | grep -q "^2.1 joy.fba 25 108$$" || fail "decode to stdout"; \
 	echo "test-fba-cli: encode and info behave"
 
 TEST_TARGETS += test-fba-cli

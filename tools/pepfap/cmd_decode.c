@@ -69,7 +69,7 @@ int cmd_decode(int argc, char **argv)
     static uint16_t models[PEPFAP_FBADEC_MODEL_WORDS_MAX];
     static pepfap_fba_dec_t dec;
     const char *in_path = NULL, *out_path = "-", *name = NULL;
-    int strict = 0, quiet = 0, i, status = 0;
+    int strict = 0, quiet = 0, i, status = 0, read_error = 0;
     unsigned fps = 0;
     FILE *in, *out;
     pepfap_fba_dec_config_t cfg;
@@ -140,7 +140,7 @@ int cmd_decode(int argc, char **argv)
             if (got == 0) {
                 if (ferror(in)) {
                     fprintf(stderr, "pepfap decode: %s: read error\n", in_path);
-                    status = 1;
+                    read_error = 1;
                 }
                 (void)pepfap_fba_dec_finish(&dec);
                 finished = 1;
@@ -221,7 +221,7 @@ int cmd_decode(int argc, char **argv)
     free(list.frames);
     if (strict && st->errors)
         return 1;
-    return status;
+    return status || read_error;
 
 oom:
     fprintf(stderr, "pepfap decode: out of memory\n");

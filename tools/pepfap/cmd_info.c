@@ -1,4 +1,5 @@
 /* pepfap info: per-frame statistics of an FBA stream, decoded with pepfap_fba_dec. */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,7 +15,8 @@ static void info_usage(FILE *out)
           "totals: frames, mean bits per frame, kbit/s at the stream's frame rate. '-' = stdin.\n"
           "  --integrity   the stream carries the integrity field (pepfap encode --integrity)\n"
           "  --totals      only the totals\n"
-          "Exit status 1 if the stream had errors (dropped frames), 0 otherwise.\n",
+          "Exit status 1 if the stream had errors (dropped frames), no FBA stream was found or the\n"
+          "input could not be read; 2 on a usage error; 0 otherwise.\n",
           out);
 }
 
@@ -40,7 +42,7 @@ int cmd_info(int argc, char **argv)
     uint8_t chunk[4096];
     size_t got = 0, off = 0, used;
     unsigned long frames = 0, intra = 0, bits = 0, fps_milli = 0, errors = 0;
-    int finished = 0, eof = 0;
+    int finished = 0, eof = 0, read_error = 0;
     pepfap_err_t r;
 
     for (i = 1; i < argc; i++) {
@@ -67,7 +69,7 @@ int cmd_info(int argc, char **argv)
     }
     fp = strcmp(in, "-") == 0 ? stdin : fopen(in, "rb");
     if (!fp) {
-        perror(in);
+        fprintf(stderr, "pepfap info: %s: %s\n", in, strerror(errno));
         return 1;
     }
     cfg.buf = dec_buf;
@@ -83,37 +85,51 @@ int cmd_info(int argc, char **argv)
     }
     if (!totals_only)
         printf("%6s %4s %6s %7s %5s\n", "frame", "type", "bytes", "bits", "faps");
+    /* Feed what was read, poll until the decoder needs more. After finish(), PEPFAP_END comes
+     * once per end code still in the buffer (concatenated streams go on after it) and then, with
+     * every byte used, again and again: two in a row mean done. */
     for (;;) {
+        int last_end = 0;
         if (off == got && !eof) {
             got = fread(chunk, 1, sizeof chunk, fp);
             off = 0;
-            if (got == 0)
+            if (got == 0) {
                 eof = 1;
+                if (ferror(fp)) {
+                    fprintf(stderr, "pepfap info: %s: read error\n", in);
+                    read_error = 1;
+                }
+            }
         }
         if (off < got) {
             if (pepfap_fba_dec_feed(&dec, chunk + off, got - off, &used) != PEPFAP_OK)
-                break;
+                break; /* cannot happen: feed fails only on NULL or after finish() */
             off += used;
         } else if (eof && !finished) {
             (void)pepfap_fba_dec_finish(&dec);
             finished = 1;
         }
-        r = pepfap_fba_dec_poll(&dec, &frame, &info);
-        if (r == PEPFAP_FRAME) {
-            if (!totals_only)
-                printf("%6lu %4s %6lu %7lu %5u\n", (unsigned long)info.number, info.is_intra ? "I" : "P",
-                       (unsigned long)((info.bits + 7u) / 8u), (unsigned long)info.bits,
-                       count_mask(frame.mask));
-            frames++;
-            intra += info.is_intra;
-            bits += info.bits;
-            fps_milli = info.fps_milli;
-        } else if (r < 0) {
-            errors++;
-            fprintf(stderr, "pepfap info: frame dropped: %s\n", pepfap_strerror(r));
-        } else if ((r == PEPFAP_NEED_INPUT || r == PEPFAP_END) && finished) {
-            break;
+        for (;;) {
+            r = pepfap_fba_dec_poll(&dec, &frame, &info);
+            if (r == PEPFAP_NEED_INPUT || (r == PEPFAP_END && finished && last_end))
+                break;
+            last_end = r == PEPFAP_END;
+            if (r == PEPFAP_FRAME) {
+                if (!totals_only)
+                    printf("%6lu %4s %6lu %7lu %5u\n", (unsigned long)info.number, info.is_intra ? "I" : "P",
+                           (unsigned long)((info.bits + 7u) / 8u), (unsigned long)info.bits,
+                           count_mask(frame.mask));
+                frames++;
+                intra += info.is_intra;
+                bits += info.bits;
+                fps_milli = info.fps_milli;
+            } else if (r < 0) {
+                errors++;
+                fprintf(stderr, "pepfap info: %s: frame dropped: %s\n", in, pepfap_strerror(r));
+            }
         }
+        if (finished)
+            break;
     }
     if (fp != stdin)
         fclose(fp);
@@ -128,5 +144,10 @@ int cmd_info(int argc, char **argv)
     }
     if (errors)
         printf("errors: %lu frames dropped\n", errors);
-    return errors ? 1 : 0;
+    if (frames == 0 && errors == 0 && pepfap_fba_dec_stats(&dec)->end_codes == 0) {
+        /* not even an empty stream (object start code, end code): nothing we recognise */
+        fprintf(stderr, "pepfap info: %s: no FBA stream found\n", in);
+        return 1;
+    }
+    return errors || read_error ? 1 : 0;
 }
