@@ -9,8 +9,11 @@
  * --flip P: each bit flips with probability P; --drop/--dup P: each byte is lost / sent twice
  * with probability P; --cut P:LEN: with probability P per byte the line goes dead for LEN
  * bytes; --clean BYTES: no faults in the first BYTES bytes. A_PATH and B_PATH become symlinks to
- * the pty slaves. It prints "ready" on stdout when both exist, runs until SIGTERM/SIGINT, then
- * prints its counts on stderr. */
+ * the pty slaves. It prints "ready" on stdout when both exist, runs until SIGTERM/SIGINT (stop
+ * at once) or SIGUSR1 (drain, then stop), then prints its counts on stderr. Draining: what the
+ * sender already wrote is still relayed (paced), and the link stays up until the listener has
+ * read it all (a pty hang-up discards unread input), for at most STOP_DRAIN_S seconds; so a test
+ * can cut the link right after the sender exits without a guessed sleep. */
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
@@ -20,16 +23,21 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "tty.h"
 
-static volatile sig_atomic_t stop_now;
+#define STOP_DRAIN_S 10.0 /* bound on the drain at stop (a listener that reads nothing) */
+#define DRAIN_QUIET 4      /* empty queues seen this many times in a row (50 ms apart) */
+
+static volatile sig_atomic_t stop_now, drain_first;
 static void on_signal(int sig)
 {
-    (void)sig;
+    if (sig == SIGUSR1)
+        drain_first = 1;
     stop_now = 1;
 }
 
@@ -47,6 +55,13 @@ static double now_s(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
+}
+
+/* Bytes waiting in fd's input queue (0 if the ioctl fails). */
+static int queued(int fd)
+{
+    int n = 0;
+    return ioctl(fd, FIONREAD, &n) == 0 ? n : 0;
 }
 
 static int make_pty(const char *link_path, unsigned long baud, int *master, int *slave)
@@ -74,7 +89,8 @@ int main(int argc, char **argv)
     unsigned long baud = 115200, clean = 0, cut_len = 0, cut_left = 0;
     double p_flip = 0, p_drop = 0, p_dup = 0, p_cut = 0, t_next;
     unsigned long long in = 0, out = 0, flips = 0, drops = 0, dups = 0, cuts = 0, cut_bytes = 0;
-    int am, as, bm, bs, i;
+    int am, as, bm, bs, i, quiet = 0;
+    double stop_by = 0;
     struct sigaction sa;
 
     if (argc < 3) {
@@ -111,21 +127,33 @@ int main(int argc, char **argv)
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGUSR1, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
     printf("ready\n");
     fflush(stdout);
 
     t_next = now_s();
-    while (!stop_now) {
+    for (;;) {
         struct pollfd p[2];
         unsigned char buf[256], obuf[512];
         ssize_t n;
         size_t k, m = 0;
+        if (stop_now) {
+            /* Drained: nothing left from the sender, nothing unread by the listener, several
+             * times in a row (bytes written to a pty master reach the slave's queue a moment
+             * later, from a kernel worker). */
+            double t = now_s();
+            if (stop_by == 0)
+                stop_by = t + STOP_DRAIN_S;
+            quiet = queued(am) == 0 && queued(bs) == 0 ? quiet + 1 : 0;
+            if (!drain_first || quiet >= DRAIN_QUIET || t > stop_by)
+                break;
+        }
         p[0].fd = am;
         p[0].events = POLLIN;
         p[1].fd = bm; /* whatever the listener side might echo: discard */
         p[1].events = POLLIN;
-        if (poll(p, 2, 100) <= 0)
+        if (poll(p, 2, stop_now ? 50 : 100) <= 0)
             continue;
         if (p[1].revents & POLLIN) {
             n = read(bm, buf, sizeof buf);

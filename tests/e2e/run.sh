@@ -8,21 +8,31 @@
 #     period, the faults counted in the listener's status.
 #  3. offline fault measurement (faultsim --strict): every resync at the first clean intra frame,
 #     no corrupted frame passed on with the CRC-16; without it, the figures are reported.
-# Every step is bounded by `timeout`; the whole script takes about 20 s.
+# Every step is bounded by `timeout`; no step waits a guessed time for another: the listener
+# stops on its frame count or on an idle line, the link is cut only once drained. The whole
+# script takes about 25 s. Each run has its own work directory (build/e2e/work.XXXXXX, removed
+# when the run passes), so two runs in one tree (`make test` twice at once) do not collide.
 set -eu
 B=${1:-build}
 E=$B/e2e
-W=$E/work
-rm -rf "$W"
-mkdir -p "$W"
+W=$(mktemp -d "$E/work.XXXXXX")
 LINK=
 LISTEN=
 
-fail() {
-    echo "test-e2e: FAIL: $*" >&2
+stop_children() {
     [ -n "$LINK" ] && kill "$LINK" 2>/dev/null || true
     [ -n "$LISTEN" ] && kill "$LISTEN" 2>/dev/null || true
+    LINK=
+    LISTEN=
+}
+trap stop_children EXIT
+trap 'stop_children; exit 130' INT TERM
+
+fail() {
+    echo "test-e2e: FAIL: $*" >&2
+    stop_children
     for f in "$W"/*.err; do [ -f "$f" ] && sed "s|^|  $(basename "$f"): |" "$f" >&2; done
+    echo "test-e2e: the run's files are in $W" >&2
     exit 1
 }
 
@@ -38,15 +48,26 @@ start_link() {
     done
 }
 
+# stop_link: cuts the link at once (the listener is done). drain_link: cuts it once the relay
+# has passed on what the sender wrote and the listener has read it (ptylink, SIGUSR1).
 stop_link() {
     kill "$LINK"
     wait "$LINK" || true
     LINK=
 }
+drain_link() {
+    kill -USR1 "$LINK"
+    wait "$LINK" || true
+    LINK=
+}
 
-# start_listen OUT.fap [IDLE]: listens on ttyB until the line has been idle for IDLE s (3).
+# start_listen OUT.fap [IDLE [OPTION...]]: listens on ttyB until the line has been idle for
+# IDLE s (3), or until an OPTION such as --frames N stops it.
 start_listen() {
-    timeout 60 "$B/pepfap" listen "$W/ttyB" --baud 115200 --timeout "${2:-3}" -o "$1" 2> "$W/listen.err" &
+    out=$1
+    idle=${2:-3}
+    [ $# -ge 2 ] && shift 2 || shift $#
+    timeout 60 "$B/pepfap" listen "$W/ttyB" --baud 115200 --timeout "$idle" -o "$out" "$@" 2> "$W/listen.err" &
     LISTEN=$!
 }
 
@@ -77,12 +98,12 @@ stop_link
 [ "$(field end_codes)" = 2 ] || fail "clean link: expected 2 end codes (one per sender run)"
 
 echo "== e2e 1b: the link goes away (both ptys closed) and comes back; listen reopens the device"
+# The listener stops when it has all 50 + 40 frames; the idle bound only ends a failing run
+# (frames lost), and must outlast a slow pty teardown on a loaded machine.
 start_link --baud 115200
-start_listen "$W/got1b.fap" 10 # generous: a loaded machine is slow to tear a pty down
+start_listen "$W/got1b.fap" 20 --frames 90
 send --frames 50 --dump "$W/sent1c.fap"
-sleep 1.5 # the relay needs 0.3 s for these 3.6 KB at 115200 baud
-stop_link
-sleep 0.3
+drain_link
 start_link --baud 115200
 send --frames 40 --dump "$W/sent1d.fap"
 wait_listen
@@ -167,4 +188,5 @@ for p in "--flip 1e-4" "--flip 1e-3"; do
     # shellcheck disable=SC2086
     faultsim --no-integrity --inter --intra-period 25 --frames 1380 --runs 2 $p
 done
+rm -rf "$W"
 echo "test-e2e: all passed"
