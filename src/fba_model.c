@@ -1,24 +1,17 @@
 /* The FBA codec core shared by encoder and decoder: group boundaries, quantiser, ranges,
  * frequency models (spec 7) and the CRC of the integrity field (SPEC.md). */
 #include "fba_internal.h"
+#include "pepfap_tables.h"
+
+/* mask_index of spec section 4, in flash (AVR keeps nothing in RAM). */
+static const uint8_t group_first_tab[PEPFAP_NUM_FAP_GROUPS + 1u] PEPFAP_FLASH = {
+    0, 2, 18, 30, 38, 42, 47, 50, 60, 64, 68};
 
 unsigned fba_group_first(unsigned g)
 {
-    /* mask_index of spec section 4. Two 32-bit constants instead of a table, so that AVR keeps
-     * nothing in RAM: the group sizes 2,16,12,8,4,5,3,10,4,4, 5 bits each, low group first. */
-    static const unsigned sizes_per_word = 6u;
-    uint32_t packed;
-    unsigned first = 0, k;
     if (g > PEPFAP_NUM_FAP_GROUPS)
         g = PEPFAP_NUM_FAP_GROUPS;
-    for (k = 0; k < g; k++) {
-        packed = k < sizes_per_word
-                     ? ((uint32_t)2u | (uint32_t)16u << 5 | (uint32_t)12u << 10 | (uint32_t)8u << 15 |
-                        (uint32_t)4u << 20 | (uint32_t)5u << 25)
-                     : ((uint32_t)3u | (uint32_t)10u << 5 | (uint32_t)4u << 10 | (uint32_t)4u << 15);
-        first += (unsigned)(packed >> (5u * (k % sizes_per_word))) & 31u;
-    }
-    return first;
+    return PEPFAP_RD_U8(&group_first_tab[g]);
 }
 
 unsigned fba_group_mask_type(const uint8_t *mask, unsigned g)
@@ -42,7 +35,12 @@ int32_t fba_quant(int32_t x, uint32_t step)
     half = step / 2u;
     if (mag <= half)
         return 0;
-    level = mag / step + ((mag % step) + half) / step; /* (mag + half) / step without overflow */
+    /* mag <= 2^31 and half < 2^31: mag + half never wraps. AVR: a 16-bit division when it fits
+     * (a third of the cycles of the 32-bit one). */
+    if (mag + half <= 0xFFFFu && step <= 0xFFFFu)
+        level = (uint16_t)(mag + half) / (uint16_t)step;
+    else
+        level = (mag + half) / step;
     if (level > 0x7FFFFFFFul)
         level = 0x7FFFFFFFul;
     return x < 0 ? -(int32_t)level : (int32_t)level;
@@ -54,6 +52,10 @@ int32_t fba_dequant(int32_t level, uint32_t step)
     if (step == 0u)
         return level;
     mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level;
+    if (mag <= 0xFFFFu && step <= 0x7FFFu) { /* < 2^31, no division for the limit (AVR) */
+        uint32_t prod = (uint32_t)(uint16_t)mag * (uint16_t)step;
+        return level < 0 ? -(int32_t)prod : (int32_t)prod;
+    }
     limit = 0x7FFFFFFFul / step;
     if (mag > limit)
         return level < 0 ? -0x7FFFFFFFl - 1 : 0x7FFFFFFFl;
@@ -62,10 +64,10 @@ int32_t fba_dequant(int32_t level, uint32_t step)
 
 uint32_t fba_step_ll(unsigned i, unsigned fap_quant)
 {
-    pepfap_fap_info_t info;
-    if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+    /* straight from the table (pepfap_fap_info() would read every column) */
+    if (i >= PEPFAP_NUM_FAPS)
         return (uint32_t)fap_quant;
-    return (uint32_t)info.qp * (uint32_t)fap_quant;
+    return (uint32_t)PEPFAP_RD_U16(&pepfap_tab_fap_qp[i]) * (uint32_t)fap_quant;
 }
 
 uint32_t fba_step_sub(unsigned sub, unsigned fap_quant)
@@ -86,12 +88,10 @@ int16_t fba_range_levels(unsigned v, unsigned fap_quant)
 
 unsigned fba_default_range_v(unsigned i, int inter)
 {
-    pepfap_fap_info_t info;
-    uint16_t r;
-    if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+    if (i >= PEPFAP_NUM_FAPS)
         return 0u;
-    r = inter ? info.inter_range : info.intra_range;
-    return fba_range_v_ceil(r);
+    return fba_range_v_ceil(inter ? PEPFAP_RD_U16(&pepfap_tab_fap_inter[i])
+                                  : PEPFAP_RD_U16(&pepfap_tab_fap_intra[i]));
 }
 
 unsigned fba_range_v_ceil(uint32_t magnitude)
@@ -196,12 +196,20 @@ void fba_model_update(fba_model_t *m, uint16_t s)
 }
 
 /* ---- CRC-16/CCITT-FALSE -------------------------------------------------------------------- */
+/* crc_nibble_tab[k] = k << 12 shifted through 4 steps of poly 0x1021. */
+static const uint16_t crc_nibble_tab[16] PEPFAP_FLASH = {
+    0x0000, 0x1021, 0x2042, 0x3063, 0x4084, 0x50A5, 0x60C6, 0x70E7,
+    0x8108, 0x9129, 0xA14A, 0xB16B, 0xC18C, 0xD1AD, 0xE1CE, 0xF1EF};
+
 uint16_t fba_crc16_byte(uint16_t crc, uint8_t byte)
 {
-    unsigned i;
-    crc = (uint16_t)(crc ^ (uint16_t)((uint16_t)byte << 8));
-    for (i = 0; i < 8u; i++)
-        crc = (uint16_t)((crc & 0x8000u) ? ((unsigned)crc << 1) ^ 0x1021u : (unsigned)crc << 1);
+    /* Two nibble steps: crc = (crc << 4) ^ T[top nibble of crc ^ data nibble], T[k] the CRC of
+     * nibble k; the same result as the bitwise loop, for 32 bytes of flash. */
+    unsigned k;
+    k = ((unsigned)(crc >> 12) ^ ((unsigned)byte >> 4)) & 0xFu;
+    crc = (uint16_t)((uint16_t)(crc << 4) ^ PEPFAP_RD_U16(&crc_nibble_tab[k]));
+    k = ((unsigned)(crc >> 12) ^ (unsigned)byte) & 0xFu;
+    crc = (uint16_t)((uint16_t)(crc << 4) ^ PEPFAP_RD_U16(&crc_nibble_tab[k]));
     return crc;
 }
 
