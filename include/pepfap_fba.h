@@ -116,7 +116,8 @@ PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfa
  *  Viseme/expression selects, blends and intensities outside their ranges are clamped as well.
  *  PEPFAP_ERR_ARG: the INTER workspace is too small for this frame's mask.
  *  PEPFAP_ERR_STATE: after pepfap_fba_enc_end().
- *  PEPFAP_ERR_VALUE: false stuffing could not be avoided (SPEC.md; never seen in practice). */
+ *  PEPFAP_ERR_VALUE: false stuffing could not be avoided (SPEC.md; never seen in practice);
+ *  the state is unchanged, but a buffer of PEPFAP_FBA_FRAME_BYTES_MAX or more may hold scratch. */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *frame,
                                                uint8_t *out, size_t cap, size_t *len);
 

@@ -65,7 +65,7 @@ size-fbadec: $(FBADEC_SIZEOF_SRC)
 	    flash=$$((flash + $$($$sz $(BUILD)/fbadec_$$t.o | awk 'NR==2 {print $$1 + $$2}'))); done; \
 	  printf "  %-5s %-28s %d\n" $$t "flash (fba_dec+bitr+arith)" $$flash; \
 	done
-	@echo "  plus the caller's input buffer (one frame + 6 bytes; 300 cover any intra frame) and, for"
+	@echo "  plus the caller's input buffer (one frame + 8 bytes; PEPFAP_FBA_FRAME_BYTES_MAX + 8 hold any frame of pepfap's encoder) and, for"
 	@echo "  inter streams, model memory: 2 bytes x (2 x inter range + 1) per coded FAP (SPEC.md 5)"
 
 SIZE_TARGETS += size-fbadec
