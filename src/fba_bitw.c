@@ -9,11 +9,12 @@ void fba_bitw_init(fba_bitw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t
     w->out = out;
     w->cap = out ? cap : 0u;
     w->len = 0;
-    w->nbits = 0;
     w->crc = FBA_CRC_INIT;
     w->crc_on = 0;
     w->acc = (uint8_t)(nacc ? acc : 0u);
     w->nacc = (uint8_t)(nacc & 7u);
+    w->next_bit = (uint8_t)(0x80u >> w->nacc);
+    w->nacc0 = w->nacc;
     w->overflow = 0;
     w->zero_run = 0;
     w->watch = watch;
@@ -22,59 +23,83 @@ void fba_bitw_init(fba_bitw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t
     w->hazard_tag = 0;
 }
 
+/* The false-stuffing look-ahead sees bit `bit` (only while a window is open). */
+static void watch_bit(fba_bitw_t *w, unsigned bit)
+{
+    if (bit) {
+        w->watch = 0; /* a '1' resets the decoder's zero count: the window is safe */
+    } else if (--w->watch == 0u && !w->hazard) {
+        /* 22 - z zeros seen: the decoder's next look-ahead read is a stuffing check */
+        w->hazard = 1;
+        w->hazard_tag = w->tag;
+    }
+}
+
+/* acc is a complete byte: out it goes. */
+static void byte_out(fba_bitw_t *w)
+{
+    if (w->out) {
+        if (w->len < w->cap)
+            w->out[w->len] = w->acc;
+        else
+            w->overflow = 1;
+    }
+    if (w->crc_on)
+        w->crc = fba_crc16_byte(w->crc, w->acc);
+    w->len++;
+    w->acc = 0;
+    w->nacc = 0;
+    w->next_bit = 0x80u;
+}
+
 /* Every bit on the wire goes through here: raw, coded and stuffing bits alike, because the
- * decoder's look-ahead reads them all raw. */
+ * decoder's look-ahead reads them all raw. `bit` is 0 or 1. Kept small for AVR: the byte
+ * and the look-ahead window are handled out of line. */
 static void put(fba_bitw_t *w, unsigned bit)
 {
-    bit &= 1u;
-    if (w->watch) {
-        if (bit) {
-            w->watch = 0; /* a '1' resets the decoder's zero count: the window is safe */
-        } else if (--w->watch == 0u && !w->hazard) {
-            /* 22 - z zeros seen: the decoder's next look-ahead read is a stuffing check */
-            w->hazard = 1;
-            w->hazard_tag = w->tag;
-        }
-    }
-    w->acc = (uint8_t)(w->acc | (bit << (7u - w->nacc)));
-    w->nacc++;
-    w->nbits++;
-    if (w->nacc == 8u) {
-        if (w->out) {
-            if (w->len < w->cap)
-                w->out[w->len] = w->acc;
-            else
-                w->overflow = 1;
-        }
-        if (w->crc_on)
-            w->crc = fba_crc16_byte(w->crc, w->acc);
-        w->len++;
-        w->acc = 0;
-        w->nacc = 0;
-    }
+    if (w->watch)
+        watch_bit(w, bit);
+    if (bit)
+        w->acc = (uint8_t)(w->acc | w->next_bit);
+    w->next_bit = (uint8_t)(w->next_bit >> 1);
+    if (++w->nacc == 8u)
+        byte_out(w);
 }
 
 void fba_bitw_raw(fba_bitw_t *w, unsigned bit)
 {
-    put(w, bit);
+    put(w, bit & 1u);
 }
 
 void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n)
 {
+    if (n == 0u)
+        return;
+    value <<= 32u - n; /* MSB first from bit 31: no variable shift per bit (AVR) */
     while (n > 0u) {
+        if (n >= 8u && w->nacc == 0u && w->watch == 0u) {
+            /* a whole aligned byte with no window open: the same as 8 put()s */
+            w->acc = (uint8_t)(value >> 24);
+            value <<= 8;
+            n -= 8u;
+            byte_out(w);
+            continue;
+        }
+        put(w, (unsigned)(value >> 31));
+        value <<= 1;
         n--;
-        put(w, (unsigned)(value >> n) & 1u);
     }
 }
 
 void fba_bitw_coded(fba_bitw_t *w, unsigned bit)
 {
+    bit &= 1u;
     if (w->zero_run == FBA_STUFF_RUN) {
         put(w, 1u);
         w->zero_run = 0;
     }
     put(w, bit);
-    w->zero_run = (uint8_t)((bit & 1u) ? 0u : w->zero_run + 1u);
+    w->zero_run = (uint8_t)(bit ? 0u : w->zero_run + 1u);
 }
 
 void fba_bitw_segment_start(fba_bitw_t *w)

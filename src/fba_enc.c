@@ -638,7 +638,10 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
     enc->nacc = w.nacc;
     enc->watch = w.watch;
     enc->frames++;
-    enc->last_bits = (uint16_t)(w.nbits > 0xFFFFu ? 0xFFFFu : w.nbits);
+    {
+        uint32_t bits = fba_bitw_bits(&w);
+        enc->last_bits = (uint16_t)(bits > 0xFFFFu ? 0xFFFFu : bits);
+    }
     enc->last_clamped = (uint8_t)(r > 255 ? 255 : r);
     enc->last_events = (uint8_t)((p->intra ? PEPFAP_FBA_EV_INTRA : 0u) |
                                  (p->start_code ? PEPFAP_FBA_EV_START_CODE : 0u) |

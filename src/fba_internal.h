@@ -147,11 +147,12 @@ typedef struct {
     uint8_t *out;
     size_t cap;
     size_t len;        /* complete bytes produced (written, or counted) */
-    uint32_t nbits;    /* bits put since init (stats) */
     uint16_t crc;      /* CRC-16 of the complete bytes since fba_bitw_crc_start() */
     uint8_t crc_on;
     uint8_t acc;       /* partial byte: the nacc high bits are valid */
     uint8_t nacc;      /* 0..7 */
+    uint8_t next_bit;  /* 0x80 >> nacc: where the next bit goes in acc */
+    uint8_t nacc0;     /* nacc at init, for fba_bitw_bits() */
     uint8_t overflow;
     uint8_t zero_run;  /* zero run of coded bits in the current segment (6.4) */
     uint8_t watch;     /* false-stuffing look-ahead: raw bits still to check, 0 = none */
@@ -179,6 +180,11 @@ void fba_bitw_segment_end(fba_bitw_t *w, uint8_t tag);
 int fba_bitw_would_trip(const fba_bitw_t *w, uint32_t bits, unsigned nbits);
 /* next_start_code stuffing (5.2): '0' then '1's to the byte boundary, 0x7F when aligned. */
 void fba_bitw_next_start_code(fba_bitw_t *w);
+/* Bits put since init (stats). */
+static inline uint32_t fba_bitw_bits(const fba_bitw_t *w)
+{
+    return (uint32_t)w->len * 8u + w->nacc - w->nacc0;
+}
 /* Number of stuffing bits next_start_code would write now (1..8). */
 static inline unsigned fba_bitw_stuffing_len(const fba_bitw_t *w)
 {
