@@ -91,6 +91,8 @@ test-fba-cli: $(TOOL)
 	st=0; $(TOOL) decode /dev/null -o $(FBA_REF_DIR)/x.fap 2>/dev/null || st=$$?; [ $$st -eq 1 ] || fail "decode of an empty file must exit 1: $$st"; \
 	st=0; $(TOOL) decode $(FBA_REF_DIR)/joy.fba -o /nonexistent/x.fap 2>/dev/null || st=$$?; [ $$st -eq 1 ] || fail "decode to an unwritable file: $$st"; \
 	st=0; $(TOOL) decode 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "decode without args: $$st"; \
+	if [ -c /dev/full ]; then st=0; $(TOOL) encode $$joy -o /dev/full 2>/dev/null || st=$$?; \
+	  [ $$st -eq 1 ] || fail "encode to a full device must exit 1: $$st"; [ -c /dev/full ] || fail "encode removed /dev/full"; fi; \
 	$(TOOL) decode $(FBA_REF_DIR)/joy.fba 2>/dev/null | head -1 | grep -q "^2.1 joy.fba 25 108$$" || fail "decode to stdout"; \
 	echo "test-fba-cli: encode and info behave"
 

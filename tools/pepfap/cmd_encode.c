@@ -1,7 +1,9 @@
 /* pepfap encode: .fap file -> MPEG-4 FBA stream (SPEC.md). */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cmds.h"
 #include "fapfile.h"
@@ -53,7 +55,7 @@ int cmd_encode(int argc, char **argv)
     unsigned long v, fps = 0, clamped = 0;
     uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
     FILE *out;
-    int i, status = 0;
+    int i, status = 0, write_error = 0;
     pepfap_err_t e;
 
     pepfap_fba_config_default(&cfg);
@@ -157,7 +159,7 @@ int cmd_encode(int argc, char **argv)
     }
     out = strcmp(outpath, "-") == 0 ? stdout : fopen(outpath, "wb");
     if (!out) {
-        perror(outpath);
+        fprintf(stderr, "pepfap encode: %s: %s\n", outpath, strerror(errno));
         free(work);
         fapfile_free(&file);
         return 1;
@@ -170,21 +172,30 @@ int cmd_encode(int argc, char **argv)
         } else {
             clamped += enc.last_clamped;
             if (len && fwrite(buf, 1, len, out) != len)
-                status = 1;
+                status = write_error = 1;
         }
     }
     if (status == 0) {
         e = pepfap_fba_enc_end(&enc, buf, sizeof buf, &len);
-        if (e < 0 || (len && fwrite(buf, 1, len, out) != len))
+        if (e < 0) {
+            fprintf(stderr, "pepfap encode: end of stream: %s\n", pepfap_strerror(e));
             status = 1;
+        } else if (len && fwrite(buf, 1, len, out) != len) {
+            status = write_error = 1;
+        }
     }
     if (out != stdout) {
+        /* no half-written stream left behind; only a regular file (never /dev/..., a fifo) */
+        struct stat sb;
+        int regular = fstat(fileno(out), &sb) == 0 && S_ISREG(sb.st_mode);
         if (fclose(out) != 0)
-            status = 1;
+            status = write_error = 1;
+        if (status && regular)
+            remove(outpath);
     } else if (fflush(out) != 0) {
-        status = 1;
+        status = write_error = 1;
     }
-    if (status)
+    if (write_error)
         fprintf(stderr, "pepfap encode: failed to write %s\n", outpath);
     if (clamped)
         fprintf(stderr, "pepfap encode: %lu value%s clamped to the coded range\n", clamped,
