@@ -20,33 +20,74 @@ void fba_arith_enc_start(fba_arith_enc_t *ae, fba_bitw_t *w)
     fba_bitw_segment_start(w);
 }
 
+/* num / d for num < d * 2^17 and 1 <= d < 2^15: the 17 quotient bits by shift and subtract with
+ * a 16-bit remainder (rem < d before each shift) and 16-bit registers only. AVR has no divider;
+ * this costs about a third of the 32-bit library division. */
+static uint32_t div_q17(uint32_t num, uint16_t d)
+{
+    uint16_t hi = (uint16_t)(num >> 16), lo = (uint16_t)num;
+    uint16_t rem = (uint16_t)(hi >> 1);
+    uint32_t q16 = 0; /* quotient bit 16 */
+    unsigned k;
+    rem = (uint16_t)((unsigned)(rem << 1) | (hi & 1u));
+    if (rem >= d) {
+        rem = (uint16_t)(rem - d);
+        q16 = (uint32_t)1u << 16;
+    }
+    /* lo's bits leave at the top while the quotient bits enter at the bottom */
+    for (k = 0; k < 16u; k++) {
+        unsigned top = (unsigned)(lo >> 15);
+        lo = (uint16_t)(lo << 1);
+        rem = (uint16_t)((unsigned)(rem << 1) | top);
+        if (rem >= d) {
+            rem = (uint16_t)(rem - d);
+            lo |= 1u;
+        }
+    }
+    return q16 | lo;
+}
+
+/* (length * c) / total, length <= 2^16, c <= total */
+static uint32_t scale(uint32_t length, uint16_t c, uint16_t total)
+{
+    uint32_t num = length * c;
+    if (total < 0x8000u) /* always: totals stay below 16384 (spec 7) */
+        return div_q17(num, total);
+    return num / total;
+}
+
 void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s)
 {
-    uint32_t length = ae->high - ae->low + 1u;
-    uint32_t total = fba_model_total(m);
-    uint32_t c_hi = fba_model_cumul(m, s);
-    uint32_t c_lo = fba_model_cumul(m, (uint16_t)(s + 1u));
+    /* low and high always fit 16 bits (0 .. FBA_TOP); 16-bit locals halve the work on AVR */
+    uint16_t low = (uint16_t)ae->low, high = (uint16_t)ae->high;
+    uint32_t length = (uint32_t)high - low + 1u;
+    uint16_t total = fba_model_total(m);
+    uint16_t c_hi = fba_model_cumul(m, s);
+    uint16_t c_lo = fba_model_cumul(m, (uint16_t)(s + 1u));
     /* Both lines use the old low. (length * c_hi) / total >= 1 because c_hi >= 1 and
-     * length > total, so the "- 1" never wraps. */
-    ae->high = ae->low + (length * c_hi) / total - 1u;
-    ae->low = ae->low + (length * c_lo) / total;
+     * length > total, so the "- 1" never wraps; neither result exceeds the old high. */
+    high = (uint16_t)(low + scale(length, c_hi, total) - 1u);
+    low = (uint16_t)(low + scale(length, c_lo, total));
     for (;;) {
-        if (ae->high < FBA_Q2) {
+        if (high < (uint16_t)FBA_Q2) {
             emit(ae, w, 0u);
-        } else if (ae->low >= FBA_Q2) {
+        } else if (low >= (uint16_t)FBA_Q2) {
             emit(ae, w, 1u);
-            ae->low -= FBA_Q2;
-            ae->high -= FBA_Q2;
-        } else if (ae->low >= FBA_Q1 && ae->high < FBA_Q3) {
+            low = (uint16_t)(low - (uint16_t)FBA_Q2);
+            high = (uint16_t)(high - (uint16_t)FBA_Q2);
+        } else if (low >= (uint16_t)FBA_Q1 && high < (uint16_t)FBA_Q3) {
             ae->pending++;
-            ae->low -= FBA_Q1;
-            ae->high -= FBA_Q1;
+            low = (uint16_t)(low - (uint16_t)FBA_Q1);
+            high = (uint16_t)(high - (uint16_t)FBA_Q1);
         } else {
             break;
         }
-        ae->low = 2u * ae->low;
-        ae->high = 2u * ae->high + 1u;
+        /* both below FBA_Q2 here */
+        low = (uint16_t)(2u * low);
+        high = (uint16_t)(2u * high + 1u);
     }
+    ae->low = low;
+    ae->high = high;
 }
 
 void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w, uint8_t tag)

@@ -94,7 +94,8 @@ static void ll_range(const pepfap_fba_config_t *cfg, unsigned i, int inter, int1
                      int16_t *max)
 {
     *max = fba_range_levels(range_v(cfg, i, inter, 1), cfg->fap_quant);
-    *min = (int16_t)-fba_range_levels(range_v(cfg, i, inter, 0), cfg->fap_quant);
+    /* without a table both codes are the same: no second look-up (perf) */
+    *min = (int16_t)-(cfg->ranges ? fba_range_levels(range_v(cfg, i, inter, 0), cfg->fap_quant) : *max);
 }
 
 static uint16_t range_n(int16_t min, int16_t max)

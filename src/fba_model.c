@@ -83,6 +83,8 @@ int16_t fba_range_levels(unsigned v, unsigned fap_quant)
 {
     if (v > FBA_RANGE_V_MAX)
         v = FBA_RANGE_V_MAX;
+    if (fap_quant <= 1u) /* the usual case, no division */
+        return (int16_t)((uint16_t)v * FBA_RANGE_DELTA);
     return (int16_t)(((uint16_t)v * FBA_RANGE_DELTA) / fba_range_divisor(fap_quant));
 }
 
@@ -96,10 +98,10 @@ unsigned fba_default_range_v(unsigned i, int inter)
 
 unsigned fba_range_v_ceil(uint32_t magnitude)
 {
-    uint32_t v = (magnitude + (FBA_RANGE_DELTA - 1u)) / FBA_RANGE_DELTA;
     if (magnitude > FBA_RANGE_V_MAX * FBA_RANGE_DELTA)
         return FBA_RANGE_V_MAX;
-    return (unsigned)v;
+    /* <= 1860 here: a 16-bit division (AVR) */
+    return (unsigned)(uint16_t)((uint16_t)(magnitude + (FBA_RANGE_DELTA - 1u)) / FBA_RANGE_DELTA);
 }
 
 void fba_sub_range(unsigned sub, unsigned fap_quant, int inter, int16_t *min, int16_t *max)
