@@ -59,6 +59,7 @@ static void golden_streams_through_exact_buffers(void **state)
 
 static void buffer_too_small_writes_nothing_and_changes_nothing(void **state)
 {
+    static uint16_t work_before[sizeof work / sizeof work[0]];
     const golden_fba_t *g = &golden_fba[1]; /* inter2: three frames */
     pepfap_fba_config_t cfg;
     pepfap_fba_enc_t enc, before;
@@ -75,11 +76,13 @@ static void buffer_too_small_writes_nothing_and_changes_nothing(void **state)
         memset(out + pos, 0xAA, sizeof out - pos);
         memcpy(guard, out, sizeof out);
         before = enc;
+        memcpy(work_before, work, sizeof work);
         if (need > 0) {
             assert_int_equal(pepfap_fba_enc_frame(&enc, &f, out + pos, need - 1, &len),
                              PEPFAP_ERR_BUF_SMALL);
             assert_memory_equal(out, guard, sizeof out); /* not one byte touched */
             assert_memory_equal(&enc, &before, sizeof enc);
+            assert_memory_equal(work, work_before, sizeof work); /* models, reconstruction */
         }
         assert_int_equal(pepfap_fba_enc_frame(&enc, &f, out + pos, need, &len), PEPFAP_OK);
         pos += len;
@@ -358,7 +361,7 @@ static void lookahead_hazard_model(void **state)
     fba_bitw_init(&w, buf, sizeof buf, 0, 0, 0);
     for (i = 0; i < 23; i++)
         fba_bitw_coded(&w, 0);
-    assert_int_equal(w.nbits, 24);
+    assert_int_equal(fba_bitw_bits(&w), 24);
     assert_int_equal(w.len, 3);
     assert_memory_equal(buf, "\x00\x00\x02", 3); /* 22 zeros, the stuffed '1', the 23rd zero */
     fba_bitw_raw_bits(&w, 0xFF, 8);
