@@ -5,11 +5,8 @@
 /* emit(b): b, then the owed opposite bits; all through the stuffing filter. */
 static void emit(fba_arith_enc_t *ae, fba_bitw_t *w, unsigned bit)
 {
-    fba_bitw_coded(w, bit);
-    while (ae->pending > 0u) {
-        fba_bitw_coded(w, bit ^ 1u);
-        ae->pending--;
-    }
+    fba_bitw_coded_follow(w, bit, ae->pending);
+    ae->pending = 0;
 }
 
 void fba_arith_enc_start(fba_arith_enc_t *ae, fba_bitw_t *w)

@@ -52,10 +52,17 @@ static void byte_out(fba_bitw_t *w)
     w->next_bit = 0x80u;
 }
 
+/* Inlined into every loop below (AVR: a call per bit costs more than the bit). */
+#if defined(__GNUC__)
+#define FBA_HOT_INLINE static inline __attribute__((always_inline))
+#else
+#define FBA_HOT_INLINE static inline
+#endif
+
 /* Every bit on the wire goes through here: raw, coded and stuffing bits alike, because the
  * decoder's look-ahead reads them all raw. `bit` is 0 or 1. Kept small for AVR: the byte
  * and the look-ahead window are handled out of line. */
-static void put(fba_bitw_t *w, unsigned bit)
+FBA_HOT_INLINE void put(fba_bitw_t *w, unsigned bit)
 {
     if (w->watch)
         watch_bit(w, bit);
@@ -91,15 +98,29 @@ void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n)
     }
 }
 
-void fba_bitw_coded(fba_bitw_t *w, unsigned bit)
+/* One coded bit (0 or 1) through the zero-run filter (6.4). */
+FBA_HOT_INLINE void coded(fba_bitw_t *w, unsigned bit)
 {
-    bit &= 1u;
     if (w->zero_run == FBA_STUFF_RUN) {
         put(w, 1u);
         w->zero_run = 0;
     }
     put(w, bit);
     w->zero_run = (uint8_t)(bit ? 0u : w->zero_run + 1u);
+}
+
+void fba_bitw_coded(fba_bitw_t *w, unsigned bit)
+{
+    coded(w, bit & 1u);
+}
+
+void fba_bitw_coded_follow(fba_bitw_t *w, unsigned bit, uint32_t follow)
+{
+    bit &= 1u;
+    coded(w, bit);
+    bit ^= 1u;
+    for (; follow > 0u; follow--)
+        coded(w, bit);
 }
 
 void fba_bitw_segment_start(fba_bitw_t *w)

@@ -170,6 +170,8 @@ void fba_bitw_raw(fba_bitw_t *w, unsigned bit);
 void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n);
 /* One arithmetic-coded bit through the zero-run filter (6.4). */
 void fba_bitw_coded(fba_bitw_t *w, unsigned bit);
+/* fba_bitw_coded(bit), then `follow` times fba_bitw_coded(!bit): the arithmetic coder's emit. */
+void fba_bitw_coded_follow(fba_bitw_t *w, unsigned bit, uint32_t follow);
 /* Start of a segment: the filter's zero run restarts at 0. */
 void fba_bitw_segment_start(fba_bitw_t *w);
 /* End of a segment (after the flush): arms the look-ahead check for the bits that follow; `tag`
