@@ -3,7 +3,8 @@
  *
  * The bit reader works on a contiguous byte buffer that may end before the frame does: a read at
  * or past `end` returns 0 and sets `short_read`, so the frame parser can give up and retry the
- * same frame later, from its first bit, when more bytes have arrived.
+ * same frame later, when more bytes have arrived (from its first bit, or from the resume point
+ * inside its low-level segment that fba_dec.c keeps).
  */
 #ifndef PEPFAP_FBA_DEC_INTERNAL_H
 #define PEPFAP_FBA_DEC_INTERNAL_H
