@@ -215,7 +215,7 @@ int main(int argc, char **argv)
            "encoder writes them. Bits of a frame count its start code and stuffing. kbit/s at 25 fps. "
            "Error: largest |decoded - coded value| over every masked FAP (FAP units; in steps, must be "
            "<= 0.5), decoded with pepfap_fba_dec. RAM: encoder context + INTER workspace for the "
-           "file's FAPs (host sizes; sizeof(pepfap_fba_enc_t) = %u here, 35 on AVR).\n\n",
+           "file's FAPs (host sizes; sizeof(pepfap_fba_enc_t) = %u here, 36 on AVR: make size-fba).\n\n",
            (unsigned)sizeof(pepfap_fba_enc_t));
     printf("| sequence | profile | fap_quant | frames | intra | bits/frame sc | worst sc | bits/frame plain "
            "| kbit/s sc | kbit/s plain | max error (steps) | RAM bytes |\n");
