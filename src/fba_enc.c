@@ -129,11 +129,18 @@ static int has_expression(const uint8_t *mask)
 /* Index of the last masked low-level FAP, or 0 if none. */
 static unsigned last_ll(const uint8_t *mask)
 {
-    unsigned i, last = 0;
-    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++)
+    unsigned i;
+    for (i = PEPFAP_NUM_FAPS; i-- > FBA_FIRST_LL;) /* from the top: usually a few steps */
         if (fba_mask_bit(mask, i))
-            last = i;
-    return last;
+            return i;
+    return 0;
+}
+
+/* The mask bit after `bit` (a one-bit byte mask) while walking a mask upwards: the hot loops
+ * walk the mask with it instead of fba_mask_bit()'s variable shift (a loop on AVR). */
+static unsigned next_mask_bit(unsigned bit)
+{
+    return bit == 0x80u ? 1u : bit << 1;
 }
 
 /* ---- symbols --------------------------------------------------------------------------------- */
@@ -329,7 +336,7 @@ static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, con
 
 static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask)
 {
-    unsigned g, i, type, send_i, send_p;
+    unsigned g, i, type, send_i, send_p, bit;
     fba_bitw_raw_bits(w, cfg->frame_rate, 8);
     fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
     fba_bitw_raw(w, 0u);         /* frequency_offset */
@@ -340,9 +347,12 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
         fba_bitw_raw(w, 1u); /* marker_bit */
         type = fba_group_mask_type(mask, g);
         fba_bitw_raw_bits(w, type, 2);
-        if (type == 1u)
-            for (i = fba_group_first(g - 1u); i < fba_group_first(g); i++)
-                fba_bitw_raw(w, fba_mask_bit(mask, i));
+        if (type == 1u) {
+            unsigned end = fba_group_first(g);
+            i = fba_group_first(g - 1u);
+            for (bit = 1u << (i & 7u); i < end; i++, bit = next_mask_bit(bit))
+                fba_bitw_raw(w, (mask[i >> 3] & bit) != 0u);
+        }
     }
     fba_bitw_raw(w, 0u); /* suggested_gender */
     fba_bitw_raw(w, 0u); /* coding_type: predictive */
@@ -382,7 +392,7 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     const uint8_t *mask = f->mask;
     int inter = !p->intra;
     int clamped = 0;
-    unsigned i, sub, seg, first, end, last;
+    unsigned i, sub, seg, first, end, last, bit;
     uint16_t *mem = enc->work ? enc->work + WS_MODELS : NULL;
     fba_arith_enc_t ae;
     fba_model_t m;
@@ -434,8 +444,9 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     /* low-level segment, always present */
     last = last_ll(mask);
     fba_arith_enc_start(&ae, w);
-    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
-        if (!fba_mask_bit(mask, i))
+    bit = 1u << (FBA_FIRST_LL & 7u);
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
+        if (!(mask[i >> 3] & bit))
             continue;
         code_ll(enc, f, i, inter, (p->nudge_seg == SEG_LOW_LEVEL && i == last) ? p->nudge : 0, &c);
         if (!c.ok)

@@ -17,8 +17,12 @@ unsigned fba_group_first(unsigned g)
 unsigned fba_group_mask_type(const uint8_t *mask, unsigned g)
 {
     unsigned i, set = 0, first = fba_group_first(g - 1u), end = fba_group_first(g);
-    for (i = first; i < end; i++)
-        set += fba_mask_bit(mask, i);
+    unsigned bit = 1u << (first & 7u); /* walks the mask: no variable shift per bit (AVR) */
+    for (i = first; i < end; i++) {
+        if (mask[i >> 3] & bit)
+            set++;
+        bit = bit == 0x80u ? 1u : bit << 1;
+    }
     if (set == 0u)
         return 0u;
     return set == end - first ? 3u : 1u;
