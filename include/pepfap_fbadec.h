@@ -18,7 +18,9 @@
  *             while ((r = pepfap_fba_dec_poll(&dec, &frame, &info)) != PEPFAP_NEED_INPUT)
  *                 if (r == PEPFAP_FRAME) use(&frame); else if (r < 0) count_error(r);
  *         }
- *     pepfap_fba_dec_finish(&dec);   then poll until PEPFAP_END
+ *     pepfap_fba_dec_finish(&dec);   then poll until PEPFAP_END comes twice in a row (one END
+ *                                     per end code still buffered, e.g. of concatenated streams,
+ *                                     then END again and again once every byte is used)
  *
  * poll() results:
  *   PEPFAP_FRAME       a complete frame was written to *frame (and *info).
