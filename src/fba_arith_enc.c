@@ -58,9 +58,16 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
     /* low and high always fit 16 bits (0 .. FBA_TOP); 16-bit locals halve the work on AVR */
     uint16_t low = (uint16_t)ae->low, high = (uint16_t)ae->high;
     uint32_t length = (uint32_t)high - low + 1u;
-    uint16_t total = fba_model_total(m);
-    uint16_t c_hi = fba_model_cumul(m, s);
-    uint16_t c_lo = fba_model_cumul(m, (uint16_t)(s + 1u));
+    uint16_t total, c_hi, c_lo;
+    if (m->cumul == NULL && s < m->n) { /* uniform (every intra table): cumul[k] = n - k */
+        total = m->n;
+        c_hi = (uint16_t)(m->n - s);
+        c_lo = (uint16_t)(c_hi - 1u);
+    } else {
+        total = fba_model_total(m);
+        c_hi = fba_model_cumul(m, s);
+        c_lo = fba_model_cumul(m, (uint16_t)(s + 1u));
+    }
     /* Both lines use the old low. (length * c_hi) / total >= 1 because c_hi >= 1 and
      * length > total, so the "- 1" never wraps; neither result exceeds the old high. */
     high = (uint16_t)(low + scale(length, c_hi, total) - 1u);

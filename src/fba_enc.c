@@ -187,9 +187,15 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
         min = imin;
         max = imax;
     }
-    /* |imin| * unit <= 1860 * 15872 < 2^25: exact in int32 */
-    b.vlo = b.rlo = (int32_t)imin * unit;
-    b.vhi = b.rhi = (int32_t)imax * unit;
+    /* |imin| * unit <= 1860 * 15872 < 2^25: exact in int32; a 16 x 16 bit product when the
+     * unit fits (always: qp <= 512, fap_quant <= 31), cheaper on AVR */
+    if (unit <= 0x7FFF) {
+        b.vlo = b.rlo = (int32_t)imin * (int32_t)(int16_t)unit;
+        b.vhi = b.rhi = (int32_t)imax * (int32_t)(int16_t)unit;
+    } else {
+        b.vlo = b.rlo = (int32_t)imin * unit;
+        b.vhi = b.rhi = (int32_t)imax * unit;
+    }
     code_value(f->value[i], prev, step, min, max, &b, inter, nudge, c);
 }
 

@@ -1,0 +1,286 @@
+/* The speed-ups of the FBA encoder core (bit writer, arithmetic coder, quantiser, ranges, CRC)
+ * must not change a single bit. Each fast routine is checked here against the plain formula it
+ * replaced (the straightforward code from before, kept below as the reference), exhaustively
+ * where the domain is small and on a dense grid / a pseudo-random sweep elsewhere. The golden
+ * streams (test_fba_enc.c) and round trips (test_fba_roundtrip.c) check the whole encoder. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "../src/fba_internal.h"
+
+/* ---- the reference formulas -------------------------------------------------------------- */
+static uint16_t ref_crc16_byte(uint16_t crc, uint8_t byte)
+{
+    unsigned i;
+    crc = (uint16_t)(crc ^ (uint16_t)((uint16_t)byte << 8));
+    for (i = 0; i < 8u; i++)
+        crc = (uint16_t)((crc & 0x8000u) ? ((unsigned)crc << 1) ^ 0x1021u : (unsigned)crc << 1);
+    return crc;
+}
+
+static int32_t ref_quant(int32_t x, uint32_t step)
+{
+    uint32_t mag, half, level;
+    if (step == 0u)
+        return x;
+    mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
+    half = step / 2u;
+    if (mag <= half)
+        return 0;
+    level = mag / step + ((mag % step) + half) / step;
+    if (level > 0x7FFFFFFFul)
+        level = 0x7FFFFFFFul;
+    return x < 0 ? -(int32_t)level : (int32_t)level;
+}
+
+static int32_t ref_dequant(int32_t level, uint32_t step)
+{
+    uint32_t mag, limit;
+    if (step == 0u)
+        return level;
+    mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level;
+    limit = 0x7FFFFFFFul / step;
+    if (mag > limit)
+        return level < 0 ? -0x7FFFFFFFl - 1 : 0x7FFFFFFFl;
+    return level < 0 ? -(int32_t)(mag * step) : (int32_t)(mag * step);
+}
+
+static unsigned ref_range_v_ceil(uint32_t magnitude)
+{
+    uint32_t v = (magnitude + (FBA_RANGE_DELTA - 1u)) / FBA_RANGE_DELTA;
+    return magnitude > FBA_RANGE_V_MAX * FBA_RANGE_DELTA ? FBA_RANGE_V_MAX : (unsigned)v;
+}
+
+/* The arithmetic coder of spec 6.2 with 32-bit registers and library divisions, writing through
+ * the bit writer one coded bit at a time. */
+typedef struct {
+    uint32_t low, high, pending;
+} ref_ae_t;
+
+static void ref_emit(ref_ae_t *ae, fba_bitw_t *w, unsigned bit)
+{
+    fba_bitw_coded(w, bit);
+    while (ae->pending > 0u) {
+        fba_bitw_coded(w, bit ^ 1u);
+        ae->pending--;
+    }
+}
+
+static void ref_symbol(ref_ae_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s)
+{
+    uint32_t length = ae->high - ae->low + 1u;
+    uint32_t total = fba_model_total(m);
+    uint32_t c_hi = fba_model_cumul(m, s), c_lo = fba_model_cumul(m, (uint16_t)(s + 1u));
+    ae->high = ae->low + (length * c_hi) / total - 1u;
+    ae->low = ae->low + (length * c_lo) / total;
+    for (;;) {
+        if (ae->high < FBA_Q2) {
+            ref_emit(ae, w, 0u);
+        } else if (ae->low >= FBA_Q2) {
+            ref_emit(ae, w, 1u);
+            ae->low -= FBA_Q2;
+            ae->high -= FBA_Q2;
+        } else if (ae->low >= FBA_Q1 && ae->high < FBA_Q3) {
+            ae->pending++;
+            ae->low -= FBA_Q1;
+            ae->high -= FBA_Q1;
+        } else {
+            break;
+        }
+        ae->low = 2u * ae->low;
+        ae->high = 2u * ae->high + 1u;
+    }
+}
+
+static void ref_flush(ref_ae_t *ae, fba_bitw_t *w)
+{
+    ae->pending++;
+    ref_emit(ae, w, ae->low < FBA_Q1 ? 0u : 1u);
+    fba_bitw_segment_end(w, 0);
+}
+
+static uint32_t rng_state = 12345u;
+static uint32_t rnd(void) /* LCG (Numerical Recipes constants): reproducible, no libc rand */
+{
+    rng_state = rng_state * 1664525u + 1013904223u;
+    return rng_state >> 8;
+}
+
+/* ---- the checks -------------------------------------------------------------------------- */
+static void crc_table_matches_bitwise(void **state)
+{
+    uint32_t crc;
+    unsigned b;
+    (void)state;
+    for (crc = 0; crc <= 0xFFFFu; crc += 7u) /* every byte with 9363 CRC states */
+        for (b = 0; b < 256u; b++)
+            assert_int_equal(fba_crc16_byte((uint16_t)crc, (uint8_t)b),
+                             ref_crc16_byte((uint16_t)crc, (uint8_t)b));
+}
+
+static void range_ceil_matches_division(void **state)
+{
+    uint32_t m;
+    (void)state;
+    for (m = 0; m <= 70000u; m++) /* exhaustive through the 16-bit domain and past the clamp */
+        assert_int_equal(fba_range_v_ceil(m), ref_range_v_ceil(m));
+    assert_int_equal(fba_range_v_ceil(0xFFFFFFFFul), ref_range_v_ceil(0xFFFFFFFFul));
+}
+
+static void quant_dequant_match_reference(void **state)
+{
+    static const uint32_t steps[] = {0, 1, 2, 3, 4, 7, 31, 60, 128, 170, 255, 256, 512, 5270,
+                                     15872, 0x7FFF, 0x8000, 0xFFFF, 0x10000, 0x12345, 0x7FFFFFFF,
+                                     0x80000000ul, 0xFFFFFFFFul};
+    size_t k;
+    int32_t x;
+    unsigned n;
+    (void)state;
+    for (k = 0; k < sizeof steps / sizeof steps[0]; k++) {
+        for (x = -70000; x <= 70000; x++) {
+            assert_int_equal(fba_quant(x, steps[k]), ref_quant(x, steps[k]));
+            assert_int_equal(fba_dequant(x, steps[k]), ref_dequant(x, steps[k]));
+        }
+        for (n = 0; n < 20000u; n++) {
+            x = (int32_t)(rnd() ^ (rnd() << 24));
+            assert_int_equal(fba_quant(x, steps[k]), ref_quant(x, steps[k]));
+            assert_int_equal(fba_dequant(x, steps[k]), ref_dequant(x, steps[k]));
+        }
+        assert_int_equal(fba_quant(INT32_MIN, steps[k]), ref_quant(INT32_MIN, steps[k]));
+        assert_int_equal(fba_quant(INT32_MAX, steps[k]), ref_quant(INT32_MAX, steps[k]));
+        assert_int_equal(fba_dequant(INT32_MIN, steps[k]), ref_dequant(INT32_MIN, steps[k]));
+        assert_int_equal(fba_dequant(INT32_MAX, steps[k]), ref_dequant(INT32_MAX, steps[k]));
+    }
+}
+
+static void group_mask_type_matches_count(void **state)
+{
+    uint8_t mask[PEPFAP_MASK_BYTES];
+    unsigned trial, g, i, k, set, size, expect;
+    (void)state;
+    for (trial = 0; trial < 3000u; trial++) {
+        for (k = 0; k < PEPFAP_MASK_BYTES; k++) /* sparse, dense, full and empty masks */
+            mask[k] = (uint8_t)(trial % 4u == 0u ? 0xFFu : trial % 4u == 1u ? 0u
+                                : trial % 4u == 2u ? rnd() : rnd() & rnd() & rnd());
+        for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+            set = 0;
+            for (i = fba_group_first(g - 1u); i < fba_group_first(g); i++)
+                set += (unsigned)(mask[i / 8u] >> (i % 8u)) & 1u;
+            size = fba_group_first(g) - fba_group_first(g - 1u);
+            expect = set == 0u ? 0u : set == size ? 3u : 1u;
+            assert_int_equal(fba_group_mask_type(mask, g), expect);
+        }
+    }
+}
+
+/* Random symbol runs through the encoder and the reference: same bytes, same partial byte,
+ * same look-ahead state; uniform models of every intra size class and dense models with
+ * totals up to the 16383 limit. */
+static void arith_coder_matches_reference(void **state)
+{
+    enum { CAP = 4096, NSYM = 200 };
+    static uint8_t a[CAP], b[CAP];
+    static uint16_t cumul[FBA_MODEL_MAX_SYMBOLS];
+    unsigned trial, k;
+    (void)state;
+    for (trial = 0; trial < 600u; trial++) {
+        fba_bitw_t wa, wb;
+        fba_arith_enc_t ae;
+        ref_ae_t re;
+        fba_model_t m;
+        uint16_t n = (uint16_t)(1u + rnd() % (trial % 3u == 0u ? 8u : FBA_MODEL_MAX_SYMBOLS));
+        int dense = trial % 2u == 1u;
+        if (dense) { /* random frequencies 1..f, total <= 16383 */
+            uint32_t f = 1u + rnd() % (16383u / n), total = 0;
+            for (k = n; k-- > 0u;) {
+                total += 1u + rnd() % f;
+                cumul[k] = (uint16_t)total;
+            }
+            assert_true(total <= 16383u);
+            m.cumul = cumul;
+            m.n = n;
+        } else {
+            fba_model_uniform(&m, n);
+        }
+        fba_bitw_init(&wa, a, CAP, 0, 0, 0);
+        fba_bitw_init(&wb, b, CAP, 0, 0, 0);
+        fba_arith_enc_start(&ae, &wa);
+        re.low = 0;
+        re.high = FBA_TOP;
+        re.pending = 0;
+        fba_bitw_segment_start(&wb);
+        for (k = 0; k < NSYM; k++) {
+            /* skewed choice: long runs of the first / last symbols give long pending runs and
+             * long zero runs (the stuffing filter) */
+            uint16_t s = (uint16_t)(k % 5u == 0u ? rnd() % n : (trial & 4u) ? n - 1u : 0u);
+            fba_arith_enc_symbol(&ae, &wa, &m, s);
+            ref_symbol(&re, &wb, &m, s);
+            assert_int_equal(ae.low, re.low);
+            assert_int_equal(ae.high, re.high);
+            assert_int_equal(ae.pending, re.pending);
+        }
+        fba_arith_enc_flush(&ae, &wa, 0);
+        ref_flush(&re, &wb);
+        fba_bitw_raw_bits(&wa, 0x1u, 20); /* raw bits through an armed look-ahead window */
+        fba_bitw_raw_bits(&wb, 0x1u, 20);
+        assert_int_equal(wa.len, wb.len);
+        assert_memory_equal(a, b, wa.len);
+        assert_int_equal(wa.nacc, wb.nacc);
+        assert_int_equal(wa.acc, wb.acc);
+        assert_int_equal(wa.hazard, wb.hazard);
+        assert_int_equal(fba_bitw_bits(&wa), fba_bitw_bits(&wb));
+    }
+}
+
+/* raw_bits writes aligned bytes whole when no window is open: the same bits as one at a time,
+ * from every starting alignment, with and without a window and the CRC. */
+static void raw_bits_match_single_bits(void **state)
+{
+    uint8_t a[64], b[64];
+    unsigned trial, k;
+    (void)state;
+    for (trial = 0; trial < 4000u; trial++) {
+        fba_bitw_t wa, wb;
+        uint8_t nacc = (uint8_t)(trial % 8u), acc = (uint8_t)(rnd() & (0xFF00u >> nacc));
+        uint8_t watch = (uint8_t)(trial % 3u == 0u ? 1u + rnd() % 13u : 0u);
+        fba_bitw_init(&wa, a, sizeof a, acc, nacc, watch);
+        fba_bitw_init(&wb, b, sizeof b, acc, nacc, watch);
+        if (trial % 2u) {
+            fba_bitw_crc_start(&wa);
+            fba_bitw_crc_start(&wb);
+        }
+        for (k = 0; k < 10u; k++) {
+            unsigned n = rnd() % 33u, i;
+            uint32_t v = rnd() ^ (rnd() << 16);
+            if (trial % 5u == 0u)
+                v &= 0xFu; /* mostly zeros: trips an open window */
+            fba_bitw_raw_bits(&wa, v, n);
+            for (i = n; i-- > 0u;)
+                fba_bitw_raw(&wb, (unsigned)(v >> i) & 1u);
+        }
+        assert_int_equal(wa.len, wb.len);
+        assert_memory_equal(a, b, wa.len);
+        assert_int_equal(wa.acc, wb.acc);
+        assert_int_equal(wa.nacc, wb.nacc);
+        assert_int_equal(wa.crc, wb.crc);
+        assert_int_equal(wa.watch, wb.watch);
+        assert_int_equal(wa.hazard, wb.hazard);
+        assert_int_equal(fba_bitw_bits(&wa), fba_bitw_bits(&wb));
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(crc_table_matches_bitwise),
+        cmocka_unit_test(range_ceil_matches_division),
+        cmocka_unit_test(quant_dequant_match_reference),
+        cmocka_unit_test(group_mask_type_matches_count),
+        cmocka_unit_test(arith_coder_matches_reference),
+        cmocka_unit_test(raw_bits_match_single_bits),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
