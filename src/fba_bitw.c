@@ -111,16 +111,19 @@ FBA_HOT_INLINE void coded(fba_bitw_t *w, unsigned bit)
 
 void fba_bitw_coded(fba_bitw_t *w, unsigned bit)
 {
-    coded(w, bit & 1u);
+    fba_bitw_coded_follow(w, bit, 0u); /* one inlined copy of the filter, not two (flash) */
 }
 
 void fba_bitw_coded_follow(fba_bitw_t *w, unsigned bit, uint32_t follow)
 {
-    bit &= 1u;
-    coded(w, bit);
-    bit ^= 1u;
-    for (; follow > 0u; follow--)
-        coded(w, bit);
+    unsigned b = bit & 1u;
+    for (;;) { /* one inlined copy of the filter (flash) */
+        coded(w, b);
+        if (follow == 0u)
+            break;
+        follow--;
+        b = (bit & 1u) ^ 1u;
+    }
 }
 
 void fba_bitw_segment_start(fba_bitw_t *w)
@@ -164,9 +167,9 @@ int fba_bitw_would_trip(const fba_bitw_t *w, uint32_t bits, unsigned nbits)
 
 void fba_bitw_next_start_code(fba_bitw_t *w)
 {
-    put(w, 0u);
+    fba_bitw_raw(w, 0u);
     while (w->nacc != 0u)
-        put(w, 1u);
+        fba_bitw_raw(w, 1u);
 }
 
 void fba_bitw_crc_start(fba_bitw_t *w)

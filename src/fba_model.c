@@ -107,7 +107,7 @@ unsigned fba_range_v_ceil(uint32_t magnitude)
     /* x = magnitude + 59 <= 1919 here, and x / 60 == (x * 2185) >> 17 for every x <= 1919
      * (2185 = ceil(2^17 / 60); checked exhaustively in tests/test_fba_perf.c): a multiply
      * instead of a division (AVR) */
-    return (unsigned)(((uint32_t)(uint16_t)(magnitude + (FBA_RANGE_DELTA - 1u)) * 2185u) >> 17);
+    return (unsigned)((uint16_t)(((uint32_t)(uint16_t)(magnitude + (FBA_RANGE_DELTA - 1u)) * 2185u) >> 16) >> 1);
 }
 
 void fba_sub_range(unsigned sub, unsigned fap_quant, int inter, int16_t *min, int16_t *max)
