@@ -39,9 +39,12 @@ int32_t fba_quant(int32_t x, uint32_t step)
     half = step / 2u;
     if (mag <= half)
         return 0;
-    /* mag <= 2^31 and half < 2^31: mag + half never wraps. AVR: a 16-bit division when it fits
+    /* (mag + half) / step; mag <= 2^31 and half < 2^31, so mag + half never wraps. AVR: no
+     * division for the usual steps 1 and 2 (qp 1, 2 at fap_quant 1), a 16-bit one when it fits
      * (a third of the cycles of the 32-bit one). */
-    if (mag + half <= 0xFFFFu && step <= 0xFFFFu)
+    if (step <= 2u && mag <= 0x7FFFFFFFul)
+        level = step == 1u ? mag : (mag + 1u) >> 1;
+    else if (mag + half <= 0xFFFFu && step <= 0xFFFFu)
         level = (uint16_t)(mag + half) / (uint16_t)step;
     else
         level = (mag + half) / step;
@@ -71,6 +74,8 @@ uint32_t fba_step_ll(unsigned i, unsigned fap_quant)
     /* straight from the table (pepfap_fap_info() would read every column) */
     if (i >= PEPFAP_NUM_FAPS)
         return (uint32_t)fap_quant;
+    if (fap_quant <= 0xFFFFu) /* always (<= 31): a 16 x 16 bit product (AVR) */
+        return (uint32_t)PEPFAP_RD_U16(&pepfap_tab_fap_qp[i]) * (uint16_t)fap_quant;
     return (uint32_t)PEPFAP_RD_U16(&pepfap_tab_fap_qp[i]) * (uint32_t)fap_quant;
 }
 
