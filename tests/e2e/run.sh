@@ -157,8 +157,16 @@ for bad in "listen" "listen - --baud 12345" "listen - --frames 0" "listen - --bo
     [ $rc -eq 2 ] || fail "pepfap $bad: exit $rc, expected 2"
     [ "$(wc -l < "$W/usage.err")" -eq 1 ] || fail "pepfap $bad: the usage error is not one line"
 done
-set +e; "$B/pepfap" listen /nonexistent/tty 2> /dev/null; rc=$?; set -e
-[ $rc -eq 1 ] || fail "listen on a missing device: exit $rc, expected 1"
+set +e; "$B/pepfap" listen /nonexistent/tty 2> "$W/usage.err"; rc=$?; set -e
+[ $rc -eq 1 ] && grep -q '^pepfap listen: cannot open /nonexistent/tty: ' "$W/usage.err" ||
+    fail "listen on a missing device: exit $rc, expected 1 and a message naming it"
+set +e; timeout 10 "$B/pepfap" listen "$W" 2> "$W/usage.err"; rc=$?; set -e
+[ $rc -eq 1 ] || fail "listen on a directory: exit $rc, expected 1"
+# A regular file as DEVICE is read once, like stdin (it is not reopened as a vanished tty).
+timeout 10 "$B/pepfap" listen "$W/demo.fba" --quiet -o "$W/from_file.fap" || fail "listen FILE"
+timeout 10 "$B/pepfap" listen - --quiet -o "$W/from_stdin.fap" < "$W/demo.fba" || fail "listen - < FILE"
+cmp -s "$W/from_file.fap" "$W/from_stdin.fap" || fail "listen FILE and listen - < FILE differ"
+"$E/fapcheck" "$W/from_file.fap" "$W/sent1a.fap" --expect-all || fail "listen FILE: frames differ"
 set +e; "$B/serial_demo" --fast --script /nonexistent > /dev/null 2>&1; rc=$?; set -e
 [ $rc -eq 1 ] || fail "serial_demo with a missing script: exit $rc, expected 1"
 printf 'neutral in 0.1\nexpr joy 2\n' > "$W/bad.script"

@@ -62,8 +62,12 @@ static void usage(FILE *out)
           "  --timeout S     stop when no byte arrived for S seconds\n"
           "  --no-integrity  the stream has no CRC-16 per frame (files, foreign senders)\n"
           "  --quiet         no status line and no summary\n"
-          "It stops at end of input, after --frames or --timeout, or on Ctrl-C, then writes the file.\n"
-          "A device that goes away (unplugged adapter) is opened again until it is back.\n",
+          "It stops at end of input, after --frames or --timeout, or on Ctrl-C, then writes the file\n"
+          "and prints a summary on stderr (the status line is shown while stderr is a terminal).\n"
+          "A serial device that goes away (unplugged adapter) is opened again until it is back; a\n"
+          "regular file, pipe or FIFO given as DEVICE ends at its end, like stdin.\n"
+          "Exit status: 0 (also after Ctrl-C or --timeout), 1 on a read or write failure, 2 on\n"
+          "a usage error.\n",
           out);
 }
 
@@ -254,7 +258,7 @@ int cmd_listen(int argc, char **argv)
     static uint8_t inbuf[LISTEN_BUF];
     uint8_t chunk[512];
     char err[256];
-    int fd, rc = 0, live, eof = 0;
+    int fd, rc = 0, live, eof = 0, reopen;
     double last_status = 0, t;
     struct sigaction sa;
 
@@ -280,6 +284,8 @@ int cmd_listen(int argc, char **argv)
         free(dc.model_mem);
         return 1;
     }
+    /* Only a terminal can come back after a hang-up; a file would be read again from the start. */
+    reopen = fd != STDIN_FILENO && isatty(fd);
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
@@ -340,9 +346,13 @@ int cmd_listen(int argc, char **argv)
                        (p.revents & (POLLHUP | POLLERR))) {
                 /* A pty whose master closed can report POLLHUP while read() still says EAGAIN
                  * (the kernel's hang-up work is asynchronous): that is a disconnect too. */
-                if (fd == STDIN_FILENO)
+                if (!reopen) {
                     eof = 1; /* end of a file or pipe */
-                else {
+                    if (n < 0 && errno != EINTR && errno != EAGAIN) {
+                        fprintf(stderr, "pepfap listen: cannot read %s: %s\n", o.device, strerror(errno));
+                        rc = 1;
+                    }
+                } else {
                     close(fd); /* EIO / hang-up: wait for the device to come back */
                     fd = -1;
                     st.disconnects++;

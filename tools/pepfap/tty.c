@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -110,8 +111,14 @@ int tty_set_raw(int fd, unsigned long baud)
 int tty_open(const char *path, unsigned long baud, int for_reading, char *err, size_t err_size)
 {
     int fd = open(path, (for_reading ? O_RDONLY : O_WRONLY) | O_NOCTTY);
+    struct stat st;
     if (fd < 0) {
         snprintf(err, err_size, "cannot open %s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) { /* open(O_RDONLY) accepts a directory */
+        snprintf(err, err_size, "cannot open %s: %s", path, strerror(EISDIR));
+        close(fd);
         return -1;
     }
     if (isatty(fd) && tty_set_raw(fd, baud) != 0) {

@@ -14,7 +14,7 @@ int tty_baud_supported(unsigned long baud);
 int tty_set_raw(int fd, unsigned long baud);
 
 /* Opens path (O_NOCTTY; O_RDONLY when for_reading, else O_WRONLY) and, if it is a terminal,
- * sets it raw at baud. Returns the fd, or -1 with a message in err. */
+ * sets it raw at baud. A directory is refused. Returns the fd, or -1 with a message in err. */
 int tty_open(const char *path, unsigned long baud, int for_reading, char *err, size_t err_size);
 
 /* Writes all len bytes (retrying after EINTR and short writes). 0, or -1 with errno set. */
