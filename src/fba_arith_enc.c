@@ -72,23 +72,29 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
      * length > total, so the "- 1" never wraps; neither result exceeds the old high. */
     high = (uint16_t)(low + scale(length, c_hi, total) - 1u);
     low = (uint16_t)(low + scale(length, c_lo, total));
-    for (;;) {
-        if (high < (uint16_t)FBA_Q2) {
-            emit(ae, w, 0u);
-        } else if (low >= (uint16_t)FBA_Q2) {
-            emit(ae, w, 1u);
-            low = (uint16_t)(low - (uint16_t)FBA_Q2);
-            high = (uint16_t)(high - (uint16_t)FBA_Q2);
-        } else if (low >= (uint16_t)FBA_Q1 && high < (uint16_t)FBA_Q3) {
-            ae->pending++;
-            low = (uint16_t)(low - (uint16_t)FBA_Q1);
-            high = (uint16_t)(high - (uint16_t)FBA_Q1);
-        } else {
-            break;
+    /* The renormalisation of 6.2 in two runs, the same steps in the same order:
+     * 1. while the top bits of low and high agree (high < Q2: a 0; low >= Q2: a 1), that bit
+     *    goes out and both shift (low in 0s, high in 1s); after 16 steps they differ for sure.
+     *    The bits are written in one call, the first one followed by the pending opposites.
+     * 2. then low < Q2 <= high, and each underflow step (Q1 <= low, high < Q3) keeps it so:
+     *    low - Q1 < Q1 doubles to below Q2, high - Q1 >= Q1 to above it; so no bit can follow. */
+    {
+        uint16_t out = low;
+        unsigned n = 0;
+        while (((low ^ high) & 0x8000u) == 0u) {
+            low = (uint16_t)(low << 1);
+            high = (uint16_t)((unsigned)(high << 1) | 1u);
+            n++;
         }
-        /* both below FBA_Q2 here */
-        low = (uint16_t)(2u * low);
-        high = (uint16_t)(2u * high + 1u);
+        if (n > 0u) {
+            fba_bitw_coded_bits(w, out, n, ae->pending);
+            ae->pending = 0;
+        }
+    }
+    while (low >= (uint16_t)FBA_Q1 && high < (uint16_t)FBA_Q3) {
+        ae->pending++;
+        low = (uint16_t)((unsigned)(low - (uint16_t)FBA_Q1) << 1);
+        high = (uint16_t)(((unsigned)(high - (uint16_t)FBA_Q1) << 1) | 1u);
     }
     ae->low = low;
     ae->high = high;

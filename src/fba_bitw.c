@@ -116,13 +116,23 @@ void fba_bitw_coded(fba_bitw_t *w, unsigned bit)
 
 void fba_bitw_coded_follow(fba_bitw_t *w, unsigned bit, uint32_t follow)
 {
-    unsigned b = bit & 1u;
+    fba_bitw_coded_bits(w, (bit & 1u) ? 0x8000u : 0u, 1u, follow);
+}
+
+void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow)
+{
+    unsigned first = (unsigned)(bits >> 15), b = first;
     for (;;) { /* one inlined copy of the filter (flash) */
         coded(w, b);
-        if (follow == 0u)
+        if (follow > 0u) {
+            follow--;
+            b = first ^ 1u;
+            continue;
+        }
+        if (--n == 0u)
             break;
-        follow--;
-        b = (bit & 1u) ^ 1u;
+        bits = (uint16_t)(bits << 1);
+        b = (unsigned)(bits >> 15);
     }
 }
 

@@ -172,6 +172,9 @@ void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n);
 void fba_bitw_coded(fba_bitw_t *w, unsigned bit);
 /* fba_bitw_coded(bit), then `follow` times fba_bitw_coded(!bit): the arithmetic coder's emit. */
 void fba_bitw_coded_follow(fba_bitw_t *w, unsigned bit, uint32_t follow);
+/* The n (1..16) high bits of `bits` MSB first as coded bits, the first one followed by `follow`
+ * copies of its opposite: the arithmetic coder's run of shifted-out bits. */
+void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow);
 /* Start of a segment: the filter's zero run restarts at 0. */
 void fba_bitw_segment_start(fba_bitw_t *w);
 /* End of a segment (after the flush): arms the look-ahead check for the bits that follow; `tag`
