@@ -18,30 +18,31 @@ void fba_arith_enc_start(fba_arith_enc_t *ae, fba_bitw_t *w)
 }
 
 /* num / d for num < d * 2^17 and 1 <= d < 2^15: the 17 quotient bits by shift and subtract with
- * a 16-bit remainder (rem < d before each shift) and 16-bit registers only. AVR has no divider;
- * this costs about a third of the 32-bit library division. */
+ * a 16-bit remainder (rem < d before each shift). AVR has no divider; this costs well under half
+ * of the 32-bit library division. */
 static uint32_t div_q17(uint32_t num, uint16_t d)
 {
-    uint16_t hi = (uint16_t)(num >> 16), lo = (uint16_t)num;
+    uint16_t hi = (uint16_t)(num >> 16);
     uint16_t rem = (uint16_t)(hi >> 1);
     uint32_t q16 = 0; /* quotient bit 16 */
-    unsigned k;
+    uint32_t acc;     /* rem : lo, one register: a shift moves lo's top bit into rem */
+    uint8_t k;
     rem = (uint16_t)((unsigned)(rem << 1) | (hi & 1u));
     if (rem >= d) {
         rem = (uint16_t)(rem - d);
         q16 = (uint32_t)1u << 16;
     }
-    /* lo's bits leave at the top while the quotient bits enter at the bottom */
+    /* lo's bits leave at the top while the quotient bits enter at the bottom; rem < d < 2^15,
+     * so the shifted remainder never loses a bit */
+    acc = ((uint32_t)rem << 16) | (uint16_t)num;
     for (k = 0; k < 16u; k++) {
-        unsigned top = (unsigned)(lo >> 15);
-        lo = (uint16_t)(lo << 1);
-        rem = (uint16_t)((unsigned)(rem << 1) | top);
-        if (rem >= d) {
-            rem = (uint16_t)(rem - d);
-            lo |= 1u;
+        acc <<= 1;
+        if ((uint16_t)(acc >> 16) >= d) {
+            acc -= (uint32_t)d << 16;
+            acc |= 1u;
         }
     }
-    return q16 | lo;
+    return q16 | (uint16_t)acc;
 }
 
 /* (length * c) / total, length <= 2^16, c <= total */
