@@ -98,15 +98,23 @@ void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n)
     }
 }
 
-/* One coded bit (0 or 1) through the zero-run filter (6.4). */
-FBA_HOT_INLINE void coded(fba_bitw_t *w, unsigned bit)
+/* put() on local copies of the partial byte (registers on AVR) for the coded-bit loop:
+ * watch_bit() touches none of them, and byte_out() gets acc written back first. */
+FBA_HOT_INLINE void put_local(fba_bitw_t *w, uint8_t *acc, uint8_t *next, uint8_t *nacc,
+                              unsigned bit)
 {
-    if (w->zero_run == FBA_STUFF_RUN) {
-        put(w, 1u);
-        w->zero_run = 0;
+    if (w->watch)
+        watch_bit(w, bit);
+    if (bit)
+        *acc = (uint8_t)(*acc | *next);
+    *next = (uint8_t)(*next >> 1);
+    if (++*nacc == 8u) {
+        w->acc = *acc;
+        byte_out(w); /* acc 0, nacc 0, next_bit 0x80 */
+        *acc = 0;
+        *next = 0x80u;
+        *nacc = 0;
     }
-    put(w, bit);
-    w->zero_run = (uint8_t)(bit ? 0u : w->zero_run + 1u);
 }
 
 void fba_bitw_coded(fba_bitw_t *w, unsigned bit)
@@ -122,8 +130,14 @@ void fba_bitw_coded_follow(fba_bitw_t *w, unsigned bit, uint32_t follow)
 void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow)
 {
     unsigned first = (unsigned)(bits >> 15), b = first;
-    for (;;) { /* one inlined copy of the filter (flash) */
-        coded(w, b);
+    uint8_t acc = w->acc, next = w->next_bit, nacc = w->nacc, run = w->zero_run;
+    for (;;) { /* one bit through the zero-run filter (6.4); the only inlined copy (flash) */
+        if (run == FBA_STUFF_RUN) {
+            put_local(w, &acc, &next, &nacc, 1u);
+            run = 0;
+        }
+        put_local(w, &acc, &next, &nacc, b);
+        run = (uint8_t)(b ? 0u : run + 1u);
         if (follow > 0u) {
             follow--;
             b = first ^ 1u;
@@ -134,6 +148,10 @@ void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t foll
         bits = (uint16_t)(bits << 1);
         b = (unsigned)(bits >> 15);
     }
+    w->acc = acc;
+    w->next_bit = next;
+    w->nacc = nacc;
+    w->zero_run = run;
 }
 
 void fba_bitw_segment_start(fba_bitw_t *w)

@@ -102,6 +102,48 @@ static void ref_flush(ref_ae_t *ae, fba_bitw_t *w)
     fba_bitw_segment_end(w, 0);
 }
 
+/* The bit writer from before (one call per bit, the bit placed by a variable shift), on its
+ * own copy of the state: what fba_bitw_coded_bits() must reproduce. */
+typedef struct {
+    uint8_t out[4096];
+    size_t len;
+    uint16_t crc;
+    uint8_t crc_on, acc, nacc, zero_run, watch, hazard, tag, hazard_tag;
+} ref_w_t;
+
+static void ref_put(ref_w_t *w, unsigned bit)
+{
+    bit &= 1u;
+    if (w->watch) {
+        if (bit) {
+            w->watch = 0;
+        } else if (--w->watch == 0u && !w->hazard) {
+            w->hazard = 1;
+            w->hazard_tag = w->tag;
+        }
+    }
+    w->acc = (uint8_t)(w->acc | (bit << (7u - w->nacc)));
+    w->nacc++;
+    if (w->nacc == 8u) {
+        w->out[w->len] = w->acc;
+        if (w->crc_on)
+            w->crc = ref_crc16_byte(w->crc, w->acc);
+        w->len++;
+        w->acc = 0;
+        w->nacc = 0;
+    }
+}
+
+static void ref_coded(ref_w_t *w, unsigned bit)
+{
+    if (w->zero_run == FBA_STUFF_RUN) {
+        ref_put(w, 1u);
+        w->zero_run = 0;
+    }
+    ref_put(w, bit);
+    w->zero_run = (uint8_t)((bit & 1u) ? 0u : w->zero_run + 1u);
+}
+
 static uint32_t rng_state = 12345u;
 static uint32_t rnd(void) /* LCG (Numerical Recipes constants): reproducible, no libc rand */
 {
@@ -272,6 +314,89 @@ static void raw_bits_match_single_bits(void **state)
     }
 }
 
+/* Coded-bit runs (mostly zeros: stuffing every 22), pending follows, raw bits and segment ends
+ * that arm the look-ahead window, from every alignment, with the CRC on and off. */
+static void coded_bits_match_reference(void **state)
+{
+    static uint8_t a[4096];
+    static ref_w_t r;
+    unsigned trial, k;
+    (void)state;
+    for (trial = 0; trial < 3000u; trial++) {
+        fba_bitw_t w;
+        uint8_t nacc = (uint8_t)(trial % 8u), acc = (uint8_t)(rnd() & (0xFF00u >> nacc));
+        uint8_t watch = (uint8_t)(trial % 4u == 0u ? 1u + rnd() % 13u : 0u);
+        fba_bitw_init(&w, a, sizeof a, acc, nacc, watch);
+        r.len = 0;
+        r.crc = FBA_CRC_INIT;
+        r.crc_on = 0;
+        r.acc = nacc ? acc : 0u;
+        r.nacc = nacc;
+        r.zero_run = 0;
+        r.watch = watch;
+        r.hazard = 0;
+        r.tag = FBA_TAG_PREVIOUS;
+        r.hazard_tag = 0;
+        if (trial % 2u) {
+            fba_bitw_crc_start(&w);
+            r.crc = FBA_CRC_INIT;
+            r.crc_on = 1;
+        }
+        for (k = 0; k < 40u; k++) {
+            unsigned what = rnd() % 8u, n, i;
+            if (what < 5u) { /* a run of coded bits, maybe with pending opposites */
+                uint16_t bits = (uint16_t)rnd();
+                uint32_t follow = what == 0u ? rnd() % 30u : 0u;
+                if (trial % 3u != 0u)
+                    bits = (uint16_t)(bits & rnd() & rnd()); /* mostly zeros */
+                n = 1u + rnd() % 16u;
+                fba_bitw_coded_bits(&w, bits, n, follow);
+                for (i = 0; i < n; i++) {
+                    unsigned b = (unsigned)(bits >> (15u - i)) & 1u;
+                    ref_coded(&r, b);
+                    if (i == 0u)
+                        for (; follow > 0u; follow--)
+                            ref_coded(&r, b ^ 1u);
+                }
+            } else if (what == 5u) { /* raw bits, mostly zeros (they run through a window) */
+                uint32_t v = rnd() & 0x7u;
+                n = rnd() % 20u;
+                fba_bitw_raw_bits(&w, v, n);
+                for (i = n; i-- > 0u;)
+                    ref_put(&r, (unsigned)(v >> i) & 1u);
+            } else if (what == 6u) { /* segment end: arms the window like the encoder does */
+                uint8_t tag = (uint8_t)(rnd() % 3u), z = r.zero_run;
+                fba_bitw_segment_end(&w, tag);
+                r.tag = tag;
+                if (z >= FBA_STUFF_RUN) {
+                    r.watch = 0;
+                    if (!r.hazard) {
+                        r.hazard = 1;
+                        r.hazard_tag = tag;
+                    }
+                } else {
+                    r.watch = (uint8_t)(z >= FBA_HAZARD_MIN_ZEROS ? FBA_STUFF_RUN - z : 0u);
+                }
+                r.zero_run = 0;
+            } else { /* segment start */
+                fba_bitw_segment_start(&w);
+                r.zero_run = 0;
+            }
+            if (r.len > 3000u)
+                break;
+        }
+        assert_int_equal(w.len, r.len);
+        assert_memory_equal(a, r.out, r.len);
+        assert_int_equal(w.acc, r.acc);
+        assert_int_equal(w.nacc, r.nacc);
+        assert_int_equal(w.zero_run, r.zero_run);
+        assert_int_equal(w.watch, r.watch);
+        assert_int_equal(w.hazard, r.hazard);
+        assert_int_equal(w.hazard_tag, r.hazard_tag);
+        assert_int_equal(w.crc, r.crc);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -281,6 +406,7 @@ int main(void)
         cmocka_unit_test(group_mask_type_matches_count),
         cmocka_unit_test(arith_coder_matches_reference),
         cmocka_unit_test(raw_bits_match_single_bits),
+        cmocka_unit_test(coded_bits_match_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
