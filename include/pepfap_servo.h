@@ -35,6 +35,19 @@
 extern "C" {
 #endif
 
+/* Where a map's channel array lives. On AVR const data is copied to RAM at start-up unless it is
+ * put in flash, so there the channels MUST be declared PEPFAP_SERVO_FLASH (PROGMEM) and the
+ * library reads them with memcpy_P: the limits cannot be overwritten by a stray RAM write, and
+ * the 9-channel face costs no RAM. Elsewhere it is empty (const data is in flash already). The
+ * pepfap_servo_map_t itself (7 bytes) is ordinary const data; channel names are for hosts (the
+ * built-in face has none on AVR: a name would be a pointer to RAM). */
+#if defined(__AVR__)
+#include <avr/pgmspace.h>
+#define PEPFAP_SERVO_FLASH PROGMEM
+#else
+#define PEPFAP_SERVO_FLASH
+#endif
+
 #define PEPFAP_SERVO_MAX_TERMS 3     /* FAPs per actuator */
 #define PEPFAP_SERVO_MAX_CHANNELS 16 /* one PCA9685 */
 #define PEPFAP_SERVO_SPAN_US 4000    /* |offset| saturates here; wider than any hobby servo */
@@ -55,7 +68,7 @@ typedef struct {
 } pepfap_servo_channel_t;
 
 typedef struct {
-    const pepfap_servo_channel_t *channel; /* count entries */
+    const pepfap_servo_channel_t *channel; /* count entries, PEPFAP_SERVO_FLASH */
     uint8_t count;                         /* 1..PEPFAP_SERVO_MAX_CHANNELS */
     uint16_t relax_after;                  /* frame periods without a valid frame before relaxing, >= 1 */
     uint16_t relax_slew_us;                /* step toward neutral per frame while relaxing, >= 1 */
@@ -85,7 +98,8 @@ PEPFAP_CHECK pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfa
 uint16_t pepfap_servo_pulse(const pepfap_servo_t *servo, unsigned ch);
 
 /* The unlimited, unclamped-by-slew target of one channel for a frame (clamped to min/max);
- * *clamped (may be NULL) is set to 1 if the clamp acted. For tools and tests. */
+ * *clamped (may be NULL) is set to 1 if the clamp acted. channel is stored like a map's channels
+ * (PEPFAP_SERVO_FLASH: in flash on AVR). For tools and tests. */
 uint16_t pepfap_servo_target(const pepfap_servo_channel_t *channel, const pepfap_fap_frame_t *frame,
                              int *clamped);
 

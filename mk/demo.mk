@@ -139,3 +139,10 @@ demo-avr-stack: $(BUILD)/demo/avr/serial_demo_sim.elf
 SIZE_TARGETS += demo-size
 
 TEST_TARGETS += test-e2e
+
+# The servo mapping on AVR under simavr (make test-avr): the face's channels read from flash.
+# mk/cross.mk has expanded VEC_AVR into AVR_VEC_BINS already (:=), so both are extended here;
+# its recipe loops over AVR_VEC_BINS when it runs.
+VEC_AVR += tests/vec_servo.c
+AVR_VEC_BINS += $(BUILD)/cross/avr-sim/vec_servo.elf
+test-avr: $(BUILD)/cross/avr-sim/vec_servo.elf

@@ -3,6 +3,17 @@
 #include <string.h>
 
 #include "pepfap.h"
+#include "pepfap_tables.h" /* PEPFAP_FLASH, PEPFAP_RD_U8 */
+
+/* A channel from the map's storage (flash on AVR, see PEPFAP_SERVO_FLASH) into RAM. */
+static void read_channel(pepfap_servo_channel_t *dst, const pepfap_servo_channel_t *src)
+{
+#if defined(__AVR__)
+    memcpy_P(dst, src, sizeof *dst);
+#else
+    *dst = *src;
+#endif
+}
 
 #define FAP_SATURATION 1048576L /* 2^20: above every FAP's coding range (largest 552960) */
 
@@ -36,17 +47,13 @@ static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
     return d < 0 ? -(int32_t)r : (int32_t)r;
 }
 
-uint16_t pepfap_servo_target(const pepfap_servo_channel_t *ch, const pepfap_fap_frame_t *frame,
-                             int *clamped)
+/* The target of a channel already in RAM; frame is not NULL. */
+static uint16_t channel_target(const pepfap_servo_channel_t *ch, const pepfap_fap_frame_t *frame,
+                               int *clamped)
 {
     int32_t drive = 0, t;
     unsigned i;
-    if (clamped)
-        *clamped = 0;
-    if (!ch)
-        return 0;
-    if (!frame)
-        return ch->neutral_us;
+    *clamped = 0;
     for (i = 0; i < PEPFAP_SERVO_MAX_TERMS && ch->term[i].fap != 0u; i++) {
         unsigned n = ch->term[i].fap;
         if (pepfap_fap_is_set(frame, n))
@@ -55,11 +62,29 @@ uint16_t pepfap_servo_target(const pepfap_servo_channel_t *ch, const pepfap_fap_
     t = drive_to_us(drive, ch->gain_q16);
     t = (int32_t)ch->neutral_us + (ch->direction < 0 ? -t : t);
     if (t < (int32_t)ch->min_us || t > (int32_t)ch->max_us) {
-        if (clamped)
-            *clamped = 1;
+        *clamped = 1;
         t = t < (int32_t)ch->min_us ? (int32_t)ch->min_us : (int32_t)ch->max_us;
     }
     return (uint16_t)t;
+}
+
+uint16_t pepfap_servo_target(const pepfap_servo_channel_t *channel, const pepfap_fap_frame_t *frame,
+                             int *clamped)
+{
+    pepfap_servo_channel_t ch;
+    int c = 0;
+    uint16_t t;
+    if (clamped)
+        *clamped = 0;
+    if (!channel)
+        return 0;
+    read_channel(&ch, channel);
+    if (!frame)
+        return ch.neutral_us;
+    t = channel_target(&ch, frame, &c);
+    if (clamped)
+        *clamped = c;
+    return t;
 }
 
 static int channel_ok(const pepfap_servo_channel_t *ch)
@@ -89,13 +114,19 @@ pepfap_err_t pepfap_servo_init(pepfap_servo_t *servo, const pepfap_servo_map_t *
     if (map->count < 1u || map->count > PEPFAP_SERVO_MAX_CHANNELS || map->relax_after < 1u ||
         map->relax_slew_us < 1u)
         return PEPFAP_ERR_ARG;
-    for (c = 0; c < map->count; c++)
-        if (!channel_ok(&map->channel[c]))
+    for (c = 0; c < map->count; c++) {
+        pepfap_servo_channel_t ch;
+        read_channel(&ch, &map->channel[c]);
+        if (!channel_ok(&ch))
             return PEPFAP_ERR_ARG;
+    }
     memset(servo, 0, sizeof *servo);
     servo->map = map;
-    for (c = 0; c < map->count; c++)
-        servo->pulse_us[c] = map->channel[c].neutral_us;
+    for (c = 0; c < map->count; c++) {
+        pepfap_servo_channel_t ch;
+        read_channel(&ch, &map->channel[c]);
+        servo->pulse_us[c] = ch.neutral_us;
+    }
     servo->state = PEPFAP_SERVO_OFF;
     return PEPFAP_OK;
 }
@@ -121,10 +152,13 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
     map = servo->map;
     if (frame) {
         for (c = 0; c < map->count; c++) {
+            pepfap_servo_channel_t ch;
             int clamped;
-            uint16_t t = pepfap_servo_target(&map->channel[c], frame, &clamped);
+            uint16_t t;
+            read_channel(&ch, &map->channel[c]);
+            t = channel_target(&ch, frame, &clamped);
             any_clamped |= clamped;
-            step_toward(&servo->pulse_us[c], t, map->channel[c].slew_us);
+            step_toward(&servo->pulse_us[c], t, ch.slew_us);
         }
         servo->missed = 0;
         servo->state = PEPFAP_SERVO_ACTIVE;
@@ -137,20 +171,24 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
     {
         /* Off only once a whole period has been shown at neutral, so the horns rest there. */
         int was_neutral = 1;
-        for (c = 0; c < map->count; c++)
-            if (servo->pulse_us[c] != map->channel[c].neutral_us)
+        for (c = 0; c < map->count; c++) {
+            pepfap_servo_channel_t ch;
+            read_channel(&ch, &map->channel[c]);
+            if (servo->pulse_us[c] != ch.neutral_us)
                 was_neutral = 0;
+        }
         if (was_neutral && servo->state == PEPFAP_SERVO_RELAXING) {
             servo->state = PEPFAP_SERVO_OFF;
             return PEPFAP_OK;
         }
         servo->state = PEPFAP_SERVO_RELAXING;
         for (c = 0; c < map->count; c++) {
-            const pepfap_servo_channel_t *ch = &map->channel[c];
+            pepfap_servo_channel_t ch;
             uint16_t step = map->relax_slew_us;
-            if (ch->slew_us != 0u && ch->slew_us < step)
-                step = ch->slew_us;
-            step_toward(&servo->pulse_us[c], ch->neutral_us, step);
+            read_channel(&ch, &map->channel[c]);
+            if (ch.slew_us != 0u && ch.slew_us < step)
+                step = ch.slew_us;
+            step_toward(&servo->pulse_us[c], ch.neutral_us, step);
         }
     }
     return PEPFAP_OK;
@@ -169,22 +207,27 @@ uint16_t pepfap_servo_pulse(const pepfap_servo_t *servo, unsigned ch)
 #define GAIN(us, units) ((uint32_t)(((us) * 65536uL + (units) / 2u) / (units)))
 #define THIRD ((pepfap_q14_t)5461) /* 1/3 in Q14 */
 #define HALF ((pepfap_q14_t)8192)
+#if defined(__AVR__)
+#define NAME(s) NULL /* a string literal would sit in RAM */
+#else
+#define NAME(s) s
+#endif
 
-static const pepfap_servo_channel_t hobby_face_channels[PEPFAP_SERVO_FACE_CHANNELS] = {
+static const pepfap_servo_channel_t hobby_face_channels[PEPFAP_SERVO_FACE_CHANNELS] PEPFAP_SERVO_FLASH = {
     /* jaw: open_jaw 0..600 (speech up to 450, AU27 800) -> 700 us of travel from closed. */
-    {"jaw", {{3, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1000, 1000, 1800, 1, GAIN(700u, 600u), 40},
+    {NAME("jaw"), {{3, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1000, 1000, 1800, 1, GAIN(700u, 600u), 40},
     /* brows: mean of inner, middle, outer raise; +-300 ENS -> +-400 us; mirrored mounting. */
-    {"brow_l", {{31, THIRD}, {33, THIRD}, {35, THIRD}}, 1500, 1100, 1900, 1, GAIN(400u, 300u), 30},
-    {"brow_r", {{32, THIRD}, {34, THIRD}, {36, THIRD}}, 1500, 1100, 1900, -1, GAIN(400u, 300u), 30},
+    {NAME("brow_l"), {{31, THIRD}, {33, THIRD}, {35, THIRD}}, 1500, 1100, 1900, 1, GAIN(400u, 300u), 30},
+    {NAME("brow_r"), {{32, THIRD}, {34, THIRD}, {36, THIRD}}, 1500, 1100, 1900, -1, GAIN(400u, 300u), 30},
     /* upper lids: close_t 1050 IRISD (blink) -> 600 us closing; widening (-450) opens further. */
-    {"lid_l", {{19, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1400, 1100, 2000, 1, GAIN(600u, 1050u), 150},
-    {"lid_r", {{20, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1600, 1000, 1900, -1, GAIN(600u, 1050u), 150},
+    {NAME("lid_l"), {{19, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1400, 1100, 2000, 1, GAIN(600u, 1050u), 150},
+    {NAME("lid_r"), {{20, PEPFAP_Q14_ONE}, {0, 0}, {0, 0}}, 1600, 1000, 1900, -1, GAIN(600u, 1050u), 150},
     /* eyes: mean of both eyeballs; +-60000 AU yaw, +-40000 AU pitch -> +-400 us. */
-    {"eye_yaw", {{23, HALF}, {24, HALF}, {0, 0}}, 1500, 1100, 1900, 1, GAIN(400u, 60000u), 60},
-    {"eye_pitch", {{25, HALF}, {26, HALF}, {0, 0}}, 1500, 1100, 1900, 1, GAIN(400u, 40000u), 60},
+    {NAME("eye_yaw"), {{23, HALF}, {24, HALF}, {0, 0}}, 1500, 1100, 1900, 1, GAIN(400u, 60000u), 60},
+    {NAME("eye_pitch"), {{25, HALF}, {26, HALF}, {0, 0}}, 1500, 1100, 1900, 1, GAIN(400u, 40000u), 60},
     /* mouth corners: raise plus half the stretch; +-350 units -> +-400 us; mirrored. */
-    {"corner_l", {{12, PEPFAP_Q14_ONE}, {6, HALF}, {0, 0}}, 1500, 1050, 1950, -1, GAIN(400u, 350u), 40},
-    {"corner_r", {{13, PEPFAP_Q14_ONE}, {7, HALF}, {0, 0}}, 1500, 1050, 1950, 1, GAIN(400u, 350u), 40},
+    {NAME("corner_l"), {{12, PEPFAP_Q14_ONE}, {6, HALF}, {0, 0}}, 1500, 1050, 1950, -1, GAIN(400u, 350u), 40},
+    {NAME("corner_r"), {{13, PEPFAP_Q14_ONE}, {7, HALF}, {0, 0}}, 1500, 1050, 1950, 1, GAIN(400u, 350u), 40},
 };
 
 const pepfap_servo_map_t pepfap_servo_hobby_face = {hobby_face_channels, PEPFAP_SERVO_FACE_CHANNELS,
@@ -200,7 +243,7 @@ uint16_t pepfap_pca9685_ticks(uint16_t us)
 
 size_t pepfap_pca9685_init_write(unsigned i, uint8_t *buf, size_t size)
 {
-    static const uint8_t seq[PEPFAP_PCA9685_INIT_WRITES][2] = {
+    static const uint8_t seq[PEPFAP_PCA9685_INIT_WRITES][2] PEPFAP_FLASH = {
         {PEPFAP_PCA9685_MODE1, 0x10},                        /* SLEEP: PRESCALE is writable only now */
         {PEPFAP_PCA9685_PRESCALE, PEPFAP_PCA9685_PRESCALE_50HZ},
         {PEPFAP_PCA9685_MODE2, 0x04},                        /* OUTDRV: totem-pole outputs */
@@ -209,8 +252,8 @@ size_t pepfap_pca9685_init_write(unsigned i, uint8_t *buf, size_t size)
     };
     if (!buf || i >= PEPFAP_PCA9685_INIT_WRITES || size < 2u)
         return 0;
-    buf[0] = seq[i][0];
-    buf[1] = seq[i][1];
+    buf[0] = PEPFAP_RD_U8(&seq[i][0]);
+    buf[1] = PEPFAP_RD_U8(&seq[i][1]);
     return 2;
 }
 
