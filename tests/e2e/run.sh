@@ -162,6 +162,10 @@ set +e; "$B/pepfap" listen /nonexistent/tty 2> "$W/usage.err"; rc=$?; set -e
     fail "listen on a missing device: exit $rc, expected 1 and a message naming it"
 set +e; timeout 10 "$B/pepfap" listen "$W" 2> "$W/usage.err"; rc=$?; set -e
 [ $rc -eq 1 ] || fail "listen on a directory: exit $rc, expected 1"
+set +e; "$B/pepfap" servo "$W" > /dev/null 2>&1; rc=$?; set -e
+[ $rc -eq 1 ] || fail "servo on a directory: exit $rc, expected 1"
+set +e; "$B/pepfap" servo - < /dev/null > /dev/null 2>&1; rc=$?; set -e
+[ $rc -eq 1 ] || fail "servo on an empty input: exit $rc, expected 1"
 # A regular file as DEVICE is read once, like stdin (it is not reopened as a vanished tty).
 timeout 10 "$B/pepfap" listen "$W/demo.fba" --quiet -o "$W/from_file.fap" || fail "listen FILE"
 timeout 10 "$B/pepfap" listen - --quiet -o "$W/from_stdin.fap" < "$W/demo.fba" || fail "listen - < FILE"

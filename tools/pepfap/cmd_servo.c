@@ -194,6 +194,10 @@ static unsigned char *slurp(FILE *f, size_t *len)
         if (got == 0)
             break;
     }
+    if (ferror(f)) { /* a directory, an I/O error: not an empty input */
+        free(buf);
+        return NULL;
+    }
     *len = n;
     return buf;
 }
@@ -306,8 +310,9 @@ int cmd_servo(int argc, char **argv)
     data = slurp(in, &len);
     if (in != stdin)
         fclose(in);
-    if (!data) {
-        fprintf(stderr, "pepfap servo: cannot read %s\n", in_path);
+    if (!data || len == 0) {
+        fprintf(stderr, "pepfap servo: %s %s\n", data ? "empty input:" : "cannot read", in_path);
+        free(data);
         return 1;
     }
     sink.out = strcmp(out_path, "-") == 0 ? stdout : fopen(out_path, "w");
@@ -320,7 +325,7 @@ int cmd_servo(int argc, char **argv)
     }
     header(&sink, map);
     /* An FBA stream begins with a start code (a 0x00 byte); a .fap file with its version text. */
-    if (len > 0 && data[0] != 0) {
+    if (data[0] != 0) {
         fapfile_read_opts_t ro;
         fapfile_t ff;
         FILE *mem = fmemopen(data, len, "r");
@@ -347,11 +352,10 @@ int cmd_servo(int argc, char **argv)
             rc = 1;
         }
     }
-    if (sink.out != stdout) {
-        if (fclose(sink.out) != 0)
-            rc = 1;
-    } else if (fflush(stdout) != 0)
+    if (sink.out != stdout ? fclose(sink.out) != 0 : fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "pepfap servo: cannot write %s\n", out_path);
         rc = 1;
+    }
     free(data);
     return rc;
 }
