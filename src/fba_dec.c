@@ -45,19 +45,6 @@ static void set_mask(uint8_t *mask, unsigned idx, unsigned bit)
         mask[idx >> 3] = (uint8_t)(mask[idx >> 3] & (uint8_t)~m);
 }
 
-static int32_t clamp32(int32_t v, int32_t lo, int32_t hi, uint8_t *clamped)
-{
-    if (v < lo) {
-        *clamped = 1;
-        return lo;
-    }
-    if (v > hi) {
-        *clamped = 1;
-        return hi;
-    }
-    return v;
-}
-
 /* Symbol range [min, max] in levels of model `param`, intra or inter, for the current state. */
 static void param_range(const pepfap_fba_dec_t *dec, unsigned param, int inter, int32_t *min, int32_t *max)
 {
@@ -175,7 +162,7 @@ static pepfap_err_t decode_sub_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, fra
         if (h->is_intra)
             val[k] = fba_dequant(q, st);
         else
-            val[k] = clamp32(val[k] + fba_dequant(q, st), fba_dequant(lo, st), fba_dequant(hi, st), &h->clamped);
+            val[k] = fba_clamp32(val[k] + fba_dequant(q, st), fba_dequant(lo, st), fba_dequant(hi, st), &h->clamped);
     }
     fba_bitr_rewind_segment(r);
     if (first == FBA_SUB_VIS_SEL1) {
@@ -238,7 +225,7 @@ static pepfap_err_t decode_ll_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, fram
         if (h->is_intra)
             dec->work.value[idx] = fba_dequant(q, st);
         else
-            dec->work.value[idx] = clamp32(dec->work.value[idx] + fba_dequant(q, st), fba_dequant(ir->min, st),
+            dec->work.value[idx] = fba_clamp32(dec->work.value[idx] + fba_dequant(q, st), fba_dequant(ir->min, st),
                                            fba_dequant(ir->max, st), &h->clamped);
     }
     /* Past the last symbol: a later attempt (look-ahead or integrity bytes missing) resumes here. */

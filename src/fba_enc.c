@@ -55,19 +55,6 @@ static void wr32(uint16_t *p, int32_t v)
     p[1] = (uint16_t)(u & 0xFFFFu);
 }
 
-static int32_t clamp32(int32_t v, int32_t lo, int32_t hi, uint8_t *clamped)
-{
-    if (v < lo) {
-        *clamped = 1;
-        return lo;
-    }
-    if (v > hi) {
-        *clamped = 1;
-        return hi;
-    }
-    return v;
-}
-
 static int mask_equal(const uint8_t *a, const uint8_t *b)
 {
     unsigned k;
@@ -158,7 +145,7 @@ static void code_value(int32_t value, int32_t prev, uint32_t step, int16_t min, 
     c->clamped = 0;
     c->ok = 1;
     c->n = range_n(min, max);
-    target = clamp32(value, b->vlo, b->vhi, &c->clamped);
+    target = fba_clamp32(value, b->vlo, b->vhi, &c->clamped);
     level = fba_quant(inter ? target - prev : target, step) + nudge;
     if (level < min || level > max) {
         c->ok = 0; /* inter: escape to intra; with a nudge: that nudge is not possible */

@@ -78,6 +78,8 @@ unsigned fba_group_mask_type(const uint8_t *mask, unsigned g);
 int32_t fba_quant(int32_t x, uint32_t step);
 /* level * step (level itself for step 0), saturating at the int32_t limits. */
 int32_t fba_dequant(int32_t level, uint32_t step);
+/* v limited to [lo, hi]; sets *clamped when it had to move it. */
+int32_t fba_clamp32(int32_t v, int32_t lo, int32_t hi, uint8_t *clamped);
 /* Step of low-level FAP at array index i (2..67): QP[i] * fap_quant (0 for fap_quant 0). */
 uint32_t fba_step_ll(unsigned i, unsigned fap_quant);
 /* Step of a viseme/expression sub-value: fap_quant (selects: 0, they are never quantised). */

@@ -233,3 +233,17 @@ uint16_t fba_crc16(uint16_t crc, const uint8_t *data, size_t n)
         crc = fba_crc16_byte(crc, data[i]);
     return crc;
 }
+
+/* v limited to [lo, hi]; sets *clamped when it had to move it (encoder and decoder). */
+int32_t fba_clamp32(int32_t v, int32_t lo, int32_t hi, uint8_t *clamped)
+{
+    if (v < lo) {
+        *clamped = 1;
+        return lo;
+    }
+    if (v > hi) {
+        *clamped = 1;
+        return hi;
+    }
+    return v;
+}
