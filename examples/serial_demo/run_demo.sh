@@ -38,9 +38,10 @@ if [ -z "$DEVICE" ]; then
 else
     echo "make demo: sending on $DEVICE, listening on $LISTEN_DEVICE at $BAUD baud"
 fi
-timeout 120 "$B/pepfap" listen "$LISTEN_DEVICE" --baud "$BAUD" --timeout 2 -o "$OUT" &
+# The listener stops at the sender's end code; 10 s without a byte ends it if that was lost.
+timeout 120 "$B/pepfap" listen "$LISTEN_DEVICE" --baud "$BAUD" --ends 1 --timeout 10 -o "$OUT" &
 LISTEN=$!
-sleep 0.2
+sleep 0.2 # a real port loses what arrives before the listener has opened it (a pty keeps it)
 "$B/serial_demo" "$DEVICE" --baud "$BAUD" $SPEED
 wait "$LISTEN"
 LISTEN=

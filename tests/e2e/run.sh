@@ -9,8 +9,9 @@
 #  3. offline fault measurement (faultsim --strict): every resync at the first clean intra frame,
 #     no corrupted frame passed on with the CRC-16; without it, the figures are reported.
 # Every step is bounded by `timeout`; no step waits a guessed time for another: the listener
-# stops on its frame count or on an idle line, the link is cut only once drained. The whole
-# script takes about 25 s. Each run has its own work directory (build/e2e/work.XXXXXX, removed
+# stops at the sender's end code (--ends) or frame count (--frames), its idle timeout only ends
+# a run whose end code was lost; the link is cut only once drained. The whole script takes
+# about 20 s. Each run has its own work directory (build/e2e/work.XXXXXX, removed
 # when the run passes), so two runs in one tree (`make test` twice at once) do not collide.
 set -eu
 B=${1:-build}
@@ -88,7 +89,7 @@ send() {
 
 echo "== e2e 1: pty pair at 115200 baud, clean line, sender restarted"
 start_link --baud 115200
-start_listen "$W/got1.fap"
+start_listen "$W/got1.fap" 10 --ends 2
 send --dump "$W/sent1a.fap"
 send --frames 60 --dump "$W/sent1b.fap"
 wait_listen
@@ -113,7 +114,7 @@ stop_link
 
 echo "== e2e 2: faults on the line, intra-only (every frame intra)"
 start_link --baud 115200 --flip 1e-4 --drop 5e-5 --dup 5e-5 --cut 3e-5:30 --seed 11 --clean 1500
-start_listen "$W/got2.fap"
+start_listen "$W/got2.fap" 3 --ends 1
 send --dump "$W/sent2.fap"
 wait_listen
 stop_link
@@ -124,7 +125,7 @@ sed 's/^/  /' "$W/link.err"
 
 echo "== e2e 3: faults on the line, inter profile, intra every 25 frames"
 start_link --baud 115200 --flip 2e-5 --drop 1e-5 --dup 1e-5 --seed 5 --clean 1500
-start_listen "$W/got3.fap"
+start_listen "$W/got3.fap" 3 --ends 1
 send --inter --intra-period 25 --dump "$W/sent3.fap"
 wait_listen
 stop_link
@@ -151,7 +152,7 @@ echo "== e2e 5: command lines"
 "$B/pepfap" listen --help > /dev/null || fail "listen --help"
 "$B/pepfap" servo --help > /dev/null || fail "servo --help"
 "$B/serial_demo" --help > /dev/null || fail "serial_demo --help"
-for bad in "listen" "listen - --baud 12345" "listen - --frames 0" "listen - --bogus" "servo" "servo x --bogus"; do
+for bad in "listen" "listen - --baud 12345" "listen - --frames 0" "listen - --ends x" "listen - --bogus" "servo" "servo x --bogus"; do
     # shellcheck disable=SC2086
     set +e; "$B/pepfap" $bad > /dev/null 2> "$W/usage.err"; rc=$?; set -e
     [ $rc -eq 2 ] || fail "pepfap $bad: exit $rc, expected 2"

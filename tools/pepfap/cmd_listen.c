@@ -28,7 +28,7 @@ static void on_signal(int sig)
 
 typedef struct {
     const char *device, *out_path;
-    unsigned long baud, max_frames;
+    unsigned long baud, max_frames, max_ends;
     double timeout; /* idle seconds; 0: none */
     int print, quiet, integrity;
 } listen_opts_t;
@@ -54,16 +54,17 @@ static double now_s(void)
 static void usage(FILE *out)
 {
     fputs("usage: pepfap listen DEVICE|- [--baud B] [-o OUT.fap] [--print] [--frames N]\n"
-          "                     [--timeout S] [--no-integrity] [--quiet]\n"
+          "                     [--ends N] [--timeout S] [--no-integrity] [--quiet]\n"
           "Receives an MPEG-4 FBA FAP stream from a serial device (raw 8N1, default 115200 baud)\n"
           "or stdin ('-'), decodes it live and writes the frames as an ASCII .fap file (-o).\n"
           "  --print         print each frame's FAPs on stdout\n"
           "  --frames N      stop after N frames\n"
+          "  --ends N        stop after N end codes (the end of N sender runs)\n"
           "  --timeout S     stop when no byte arrived for S seconds\n"
           "  --no-integrity  the stream has no CRC-16 per frame (files, foreign senders)\n"
           "  --quiet         no status line and no summary\n"
-          "It stops at end of input, after --frames or --timeout, or on Ctrl-C, then writes the file\n"
-          "and prints a summary on stderr (the status line is shown while stderr is a terminal).\n"
+          "It stops at end of input, after --frames, --ends or --timeout, or on Ctrl-C, then writes\n"
+          "the file and prints a summary on stderr (a live status line while stderr is a terminal).\n"
           "A serial device that goes away (unplugged adapter) is opened again until it is back; a\n"
           "regular file, pipe or FIFO given as DEVICE ends at its end, like stdin.\n"
           "Exit status: 0 (also after Ctrl-C or --timeout), 1 on a read or write failure, 2 on\n"
@@ -102,6 +103,12 @@ static int parse_args(int argc, char **argv, listen_opts_t *o)
             o->max_frames = next ? strtoul(next, &end, 10) : 0;
             if (!next || errno || *end || o->max_frames == 0)
                 return usage_error("--frames needs a positive count", next);
+            i++;
+        } else if (strcmp(a, "--ends") == 0) {
+            errno = 0;
+            o->max_ends = next ? strtoul(next, &end, 10) : 0;
+            if (!next || errno || *end || o->max_ends == 0)
+                return usage_error("--ends needs a positive count", next);
             i++;
         } else if (strcmp(a, "--timeout") == 0) {
             o->timeout = next ? strtod(next, &end) : 0;
@@ -153,6 +160,13 @@ static int frame_in_limits(const pepfap_fap_frame_t *f)
     return 1;
 }
 
+/* --frames or --ends reached. */
+static int enough(const pepfap_fba_dec_t *dec, const listen_state_t *st, const listen_opts_t *o)
+{
+    return (o->max_frames && st->count >= o->max_frames) ||
+           (o->max_ends && pepfap_fba_dec_stats(dec)->end_codes >= o->max_ends);
+}
+
 static int keep_frame(listen_state_t *st, const pepfap_fap_frame_t *f)
 {
     if (st->count == st->cap) {
@@ -185,12 +199,12 @@ static int drain(pepfap_fba_dec_t *dec, listen_state_t *st, const listen_opts_t 
                 return -1;
             if (o->print)
                 print_frame(&f, &info);
-            if (o->max_frames && st->count >= o->max_frames)
+            if (enough(dec, st, o))
                 return 0;
         } else if (r < 0) {
             unsigned k = (unsigned)(-(int)r);
             st->errors_by_kind[k < 32 ? k : 31]++;
-        } else if (r == PEPFAP_END && dec->finished)
+        } else if (r == PEPFAP_END && (dec->finished || enough(dec, st, o)))
             break;
     }
     if (o->print)
@@ -294,7 +308,7 @@ int cmd_listen(int argc, char **argv)
     live = !o.quiet && isatty(STDERR_FILENO);
     st.t_last_byte = now_s();
 
-    while (!listen_stop && !eof && !(o.max_frames && st.count >= o.max_frames)) {
+    while (!listen_stop && !eof && !enough(&dec, &st, &o)) {
         struct pollfd p;
         int pr;
         if (fd < 0) {
@@ -339,7 +353,7 @@ int cmd_listen(int argc, char **argv)
                         rc = 1;
                         break;
                     }
-                    if (o.max_frames && st.count >= o.max_frames)
+                    if (enough(&dec, &st, &o))
                         break;
                 }
             } else if (n == 0 || (errno != EINTR && errno != EAGAIN) ||
@@ -366,7 +380,7 @@ int cmd_listen(int argc, char **argv)
             last_status = t;
         }
     }
-    if (!(o.max_frames && st.count >= o.max_frames)) {
+    if (!enough(&dec, &st, &o)) { /* else what follows the last frame or end code wanted is left */
         pepfap_fba_dec_finish(&dec);
         if (drain(&dec, &st, &o) != 0)
             rc = 1;
