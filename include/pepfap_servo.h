@@ -14,10 +14,11 @@
  *   slew    pulse moves toward t by at most slew_us per frame (slew_us == 0: no limit)
  *
  * Relax: every call with frame == NULL is a frame period without a valid frame (lost, corrupted,
- * not arrived). Such a call never moves toward a new target. After relax_after of them in a row
- * the servos ease to neutral (at most relax_slew_us per frame, and never faster than a channel's
- * own slew_us), and once every channel sits at neutral the outputs are switched off (pulse 0 =
- * no pulses, the servo goes limp). The next valid frame starts from neutral, where the relax left
+ * not arrived). Such a call never moves toward a new target: the first relax_after - 1 of them
+ * in a row hold the position, and from the relax_after-th on the servos ease to neutral (at
+ * most relax_slew_us per frame, and never faster than a channel's own slew_us); one period after
+ * every channel reached neutral the outputs are switched off (pulse 0 = no pulses, the servo
+ * goes limp). The next valid frame starts from neutral, where the relax left
  * the horns, with the slew limits applying from there. Before the first valid frame the state is
  * OFF with every channel at neutral.
  *
@@ -70,7 +71,8 @@ typedef struct {
 typedef struct {
     const pepfap_servo_channel_t *channel; /* count entries, PEPFAP_SERVO_FLASH */
     uint8_t count;                         /* 1..PEPFAP_SERVO_MAX_CHANNELS */
-    uint16_t relax_after;                  /* frame periods without a valid frame before relaxing, >= 1 */
+    uint16_t relax_after;                  /* the Nth frame period in a row without a valid frame
+                                              is the first relaxing one; >= 1 */
     uint16_t relax_slew_us;                /* step toward neutral per frame while relaxing, >= 1 */
 } pepfap_servo_map_t;
 
@@ -105,7 +107,8 @@ uint16_t pepfap_servo_target(const pepfap_servo_channel_t *channel, const pepfap
 
 /* The example hobby face: 9 servos on PCA9685 channels 0..8, in this order: jaw, left brow,
  * right brow, left upper lid, right upper lid, eye yaw, eye pitch, left mouth corner, right mouth
- * corner. 25 fps: relax after 25 missing frames (1 s). */
+ * corner. 25 fps: relax_after 25 (the easing starts 1 s after the last valid frame), at
+ * relax_slew_us 10 per frame. */
 #define PEPFAP_SERVO_FACE_CHANNELS 9
 extern const pepfap_servo_map_t pepfap_servo_hobby_face;
 

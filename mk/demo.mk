@@ -36,10 +36,10 @@ $(E2E)/test_script: tests/e2e/test_script.c $(DEMO_DIR)/script.c $(DEMO_HDRS) $(
 $(E2E)/ptylink: tests/e2e/ptylink.c tools/pepfap/tty.c tools/pepfap/tty.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -o $@ tests/e2e/ptylink.c tools/pepfap/tty.c -lutil
-$(E2E)/fapcheck: tests/e2e/fapcheck.c $(TOOLLIB) $(LIB) tools/pepfap/fapfile.h
+$(E2E)/fapcheck: tests/e2e/fapcheck.c tests/e2e/same_frame.h $(TOOLLIB) $(LIB) tools/pepfap/fapfile.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -o $@ tests/e2e/fapcheck.c $(TOOLLIB) $(LIB) -lm
-$(E2E)/faultsim: tests/e2e/faultsim.c $(DEMO_DIR)/script.c $(DEMO_HDRS) $(LIB)
+$(E2E)/faultsim: tests/e2e/faultsim.c tests/e2e/same_frame.h $(DEMO_DIR)/script.c $(DEMO_HDRS) $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -I$(DEMO_DIR) -O1 -g $(E2E_SAN) -o $@ tests/e2e/faultsim.c $(DEMO_DIR)/script.c $(LIB)
 

@@ -31,6 +31,7 @@
 #include <string.h>
 
 #include "pepfap.h"
+#include "same_frame.h"
 #include "script.h"
 
 typedef struct {
@@ -166,17 +167,6 @@ static int decode(const uint8_t *b, size_t len, int integrity, frames_t *out)
     out->resyncs = pepfap_fba_dec_stats(&dec)->resyncs;
     free(dc.model_mem);
     return 0;
-}
-
-static int same_frame(const pepfap_fap_frame_t *a, const pepfap_fap_frame_t *b)
-{
-    unsigned n;
-    if (memcmp(a->mask, b->mask, sizeof a->mask) != 0)
-        return 0;
-    for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
-        if (pepfap_fap_is_set(a, n) && a->value[n - 1] != b->value[n - 1])
-            return 0;
-    return 1;
 }
 
 typedef struct {
