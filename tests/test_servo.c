@@ -55,6 +55,58 @@ static void init_rejects_bad_maps(void **state)
     map.count = 1;
     map.relax_after = 0;
     assert_int_equal(pepfap_servo_init(&s, &map), PEPFAP_ERR_ARG);
+    map.relax_after = 3;
+    map.relax_slew_us = 0; /* a relax that never moves */
+    assert_int_equal(pepfap_servo_init(&s, &map), PEPFAP_ERR_ARG);
+    map.relax_slew_us = 50;
+    ch.term[0].weight = PEPFAP_Q14_ONE + 1; /* weights lie in [-1, +1] */
+    assert_int_equal(pepfap_servo_init(&s, &map), PEPFAP_ERR_ARG);
+    ch.term[0].weight = -PEPFAP_Q14_ONE - 1;
+    assert_int_equal(pepfap_servo_init(&s, &map), PEPFAP_ERR_ARG);
+    ch.term[0].weight = -PEPFAP_Q14_ONE;
+    ch.gain_q16 = (1uL << 24) + 1u; /* above 256 us per unit */
+    assert_int_equal(pepfap_servo_init(&s, &map), PEPFAP_ERR_ARG);
+    ch.gain_q16 = 1uL << 24;
+    ch.term[1].fap = PEPFAP_NUM_FAPS + 1; /* no FAP 69 */
+    ch.term[1].weight = PEPFAP_Q14_ONE;
+    assert_int_equal(pepfap_servo_init(&s, &map), PEPFAP_ERR_ARG);
+    ch.term[1].fap = 0; /* ends the list: the bad third term is never looked at */
+    ch.term[2].fap = 99;
+    assert_int_equal(pepfap_servo_init(&s, &map), PEPFAP_OK);
+}
+
+/* Clamp first, then slew: a target beyond max_us is walked toward max_us at the slew limit and
+ * never beyond it; a valid frame in the middle of a relax moves on from where the relax got. */
+static void clamp_then_slew_and_relax_interrupted(void **state)
+{
+    pepfap_servo_t s;
+    pepfap_servo_channel_t ch = simple_channel(1, 100);
+    pepfap_servo_map_t map = {&ch, 1, 2, 50};
+    pepfap_fap_frame_t far = frame_with(3, 1000); /* 1500 + 1000 = 2500 -> clamped to 2000 */
+    pepfap_fap_frame_t zero = frame_with(3, 0);
+    unsigned k;
+    (void)state;
+    assert_int_equal(pepfap_servo_init(&s, &map), PEPFAP_OK);
+    for (k = 1; k <= 5; k++) {
+        assert_int_equal(pepfap_servo_update(&s, &far), PEPFAP_CLAMPED);
+        assert_int_equal(pepfap_servo_pulse(&s, 0), 1500 + 100 * k); /* 1600 .. 2000 */
+    }
+    assert_int_equal(pepfap_servo_update(&s, &far), PEPFAP_CLAMPED);
+    assert_int_equal(pepfap_servo_pulse(&s, 0), 2000);
+    /* relax_after 2: one missing period holds, the second eases by min(50, 100) = 50. */
+    assert_int_equal(pepfap_servo_update(&s, NULL), PEPFAP_OK);
+    assert_int_equal(pepfap_servo_pulse(&s, 0), 2000);
+    assert_int_equal(pepfap_servo_update(&s, NULL), PEPFAP_OK);
+    assert_int_equal(s.state, PEPFAP_SERVO_RELAXING);
+    assert_int_equal(pepfap_servo_pulse(&s, 0), 1950);
+    /* A frame at neutral arrives: from 1950 at the slew limit 100, not a jump. */
+    assert_int_equal(pepfap_servo_update(&s, &zero), PEPFAP_OK);
+    assert_int_equal(s.state, PEPFAP_SERVO_ACTIVE);
+    assert_int_equal(pepfap_servo_pulse(&s, 0), 1850);
+    /* And a frame far the other way (1500 - 1000 = 500 -> 1000) is slewed too. */
+    far = frame_with(3, -1000);
+    assert_int_equal(pepfap_servo_update(&s, &far), PEPFAP_CLAMPED);
+    assert_int_equal(pepfap_servo_pulse(&s, 0), 1750);
 }
 
 static void starts_off_at_neutral(void **state)
@@ -308,6 +360,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(init_rejects_bad_maps),
+        cmocka_unit_test(clamp_then_slew_and_relax_interrupted),
         cmocka_unit_test(starts_off_at_neutral),
         cmocka_unit_test(target_follows_gain_and_direction),
         cmocka_unit_test(out_of_range_targets_are_clamped),
