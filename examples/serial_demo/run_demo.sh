@@ -41,7 +41,28 @@ fi
 # The listener stops at the sender's end code; 10 s without a byte ends it if that was lost.
 timeout 120 "$B/pepfap" listen "$LISTEN_DEVICE" --baud "$BAUD" --ends 1 --timeout 10 -o "$OUT" &
 LISTEN=$!
-sleep 0.2 # a real port loses what arrives before the listener has opened it (a pty keeps it)
+# A real port loses what arrives before the listener has opened it (a pty keeps it): wait until
+# the listener (the child of timeout) holds the device, as /proc shows; 5 s at most, and where
+# there is no /proc, a short sleep.
+listener_has() { # DEVICE (resolved path)
+    for pid in $(pgrep -P "$LISTEN"); do
+        for fd in /proc/"$pid"/fd/*; do
+            [ "$(readlink "$fd" 2>/dev/null)" = "$1" ] && return 0
+        done
+    done
+    return 1
+}
+if [ -d /proc/self/fd ]; then
+    dev=$(readlink -f "$LISTEN_DEVICE")
+    i=0
+    until listener_has "$dev"; do
+        i=$((i + 1))
+        [ $i -gt 100 ] && break
+        sleep 0.05
+    done
+else
+    sleep 0.5
+fi
 "$B/serial_demo" "$DEVICE" --baud "$BAUD" $SPEED
 wait "$LISTEN"
 LISTEN=
