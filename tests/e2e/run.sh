@@ -167,6 +167,8 @@ set +e; "$B/pepfap" servo "$W" > /dev/null 2>&1; rc=$?; set -e
 [ $rc -eq 1 ] || fail "servo on a directory: exit $rc, expected 1"
 set +e; "$B/pepfap" servo - < /dev/null > /dev/null 2>&1; rc=$?; set -e
 [ $rc -eq 1 ] || fail "servo on an empty input: exit $rc, expected 1"
+set +e; timeout 10 "$B/pepfap" listen - -o "$W/no/such/dir.fap" < "$W/demo.fba" 2> /dev/null; rc=$?; set -e
+[ $rc -eq 1 ] || fail "listen with an unwritable -o: exit $rc, expected 1"
 # A regular file as DEVICE is read once, like stdin (it is not reopened as a vanished tty).
 timeout 10 "$B/pepfap" listen "$W/demo.fba" --quiet -o "$W/from_file.fap" || fail "listen FILE"
 timeout 10 "$B/pepfap" listen - --quiet -o "$W/from_stdin.fap" < "$W/demo.fba" || fail "listen - < FILE"

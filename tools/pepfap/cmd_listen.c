@@ -240,15 +240,11 @@ static void status_line(FILE *out, const pepfap_fba_dec_t *dec, const listen_sta
     fflush(out);
 }
 
-static int write_fap(const char *path, const listen_state_t *st)
+/* out was opened before listening, so a bad path fails at once, not after a long capture. */
+static int write_fap(FILE *out, const char *path, const listen_state_t *st)
 {
-    FILE *out = strcmp(path, "-") == 0 ? stdout : fopen(path, "w");
     size_t i;
     int bad = 0;
-    if (!out) {
-        fprintf(stderr, "pepfap listen: cannot write %s: %s\n", path, strerror(errno));
-        return 1;
-    }
     bad |= fapfile_write_header(out, "pepfap_listen", st->fps ? st->fps : 25u, st->count);
     for (i = 0; i < st->count && !bad; i++)
         bad |= fapfile_write_frame(out, i, &st->frames[i]);
@@ -273,6 +269,7 @@ int cmd_listen(int argc, char **argv)
     uint8_t chunk[512];
     char err[256];
     int fd, rc = 0, live, eof = 0, reopen;
+    FILE *out = NULL;
     double last_status = 0, t;
     struct sigaction sa;
 
@@ -295,6 +292,14 @@ int cmd_listen(int argc, char **argv)
         fd = STDIN_FILENO;
     else if ((fd = tty_open(o.device, o.baud, 1, err, sizeof err)) < 0) {
         fprintf(stderr, "pepfap listen: %s\n", err);
+        free(dc.model_mem);
+        return 1;
+    }
+    /* The device first (a missing one leaves an existing OUT alone), then OUT. */
+    if (o.out_path && !(out = strcmp(o.out_path, "-") == 0 ? stdout : fopen(o.out_path, "w"))) {
+        fprintf(stderr, "pepfap listen: cannot write %s: %s\n", o.out_path, strerror(errno));
+        if (fd != STDIN_FILENO)
+            close(fd);
         free(dc.model_mem);
         return 1;
     }
@@ -391,7 +396,7 @@ int cmd_listen(int argc, char **argv)
         fputs("\r\033[K", stderr);
     if (!o.quiet)
         status_line(stderr, &dec, &st, now_s(), 1);
-    if (o.out_path && write_fap(o.out_path, &st) != 0)
+    if (out && write_fap(out, o.out_path, &st) != 0)
         rc = 1;
     if (fd >= 0 && fd != STDIN_FILENO)
         close(fd);
