@@ -38,7 +38,7 @@ typedef struct {
     size_t count, cap;
     unsigned long errors_by_kind[32]; /* index -err */
     unsigned long rejected;           /* frames with a value outside its limits (never expected) */
-    unsigned long disconnects, reconnects; /* the device went away / came back */
+    unsigned long disconnects;        /* the device went away (hang-up, EIO) */
     unsigned fps;                     /* from the stream, for the .fap header */
     double t_first_byte, t_last_byte;
     int have_bytes;
@@ -324,8 +324,7 @@ int cmd_listen(int argc, char **argv)
             if (o.timeout > 0 && t - st.t_last_byte >= o.timeout)
                 break;
             nanosleep(&quarter_second, NULL);
-            if ((fd = tty_open(o.device, o.baud, 1, err, sizeof err)) >= 0)
-                st.reconnects++;
+            fd = tty_open(o.device, o.baud, 1, err, sizeof err);
             continue;
         }
         p.fd = fd;
