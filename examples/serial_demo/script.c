@@ -258,27 +258,32 @@ static pepfap_err_t parse_assignment(token_t t, script_step_t *step)
     return PEPFAP_OK;
 }
 
+/* An optional intensity after an expression: taken if the next token is a number, otherwise the
+ * token is left for the options. */
+static pepfap_err_t parse_optional_intensity(const char **p, pepfap_q14_t *intensity)
+{
+    const char *save = *p;
+    token_t t = next_token(p);
+    if (looks_like_value(t))
+        return parse_value_token(t, intensity);
+    *p = save;
+    return PEPFAP_OK;
+}
+
 static pepfap_err_t parse_target(const char **p, token_t word, script_step_t *step)
 {
     pepfap_expr_id_t a, b;
     pepfap_q14_t weight, intensity = PEPFAP_Q14_ONE;
     pepfap_err_t r;
-    const char *save;
-    token_t t;
     if (token_is(word, KW("neutral")) || token_is(word, KW("pep")))
         return PEPFAP_OK; /* the target is already all zero: the neutral face */
     if (token_is(word, KW("expr"))) {
         r = parse_expression(next_token(p), &a);
         if (r != PEPFAP_OK)
             return r;
-        save = *p;
-        t = next_token(p);
-        if (looks_like_value(t)) {
-            r = parse_value_token(t, &intensity);
-            if (r != PEPFAP_OK)
-                return r;
-        } else
-            *p = save;
+        r = parse_optional_intensity(p, &intensity);
+        if (r != PEPFAP_OK)
+            return r;
         if (intensity < 0)
             return PEPFAP_ERR_ARG;
         return pepfap_expression_pep(a, intensity, &step->target) < 0 ? PEPFAP_ERR_ARG : PEPFAP_OK;
@@ -291,14 +296,9 @@ static pepfap_err_t parse_target(const char **p, token_t word, script_step_t *st
             r = parse_value_token(next_token(p), &weight);
         if (r != PEPFAP_OK)
             return r;
-        save = *p;
-        t = next_token(p);
-        if (looks_like_value(t)) {
-            r = parse_value_token(t, &intensity);
-            if (r != PEPFAP_OK)
-                return r;
-        } else
-            *p = save;
+        r = parse_optional_intensity(p, &intensity);
+        if (r != PEPFAP_OK)
+            return r;
         if (weight < 0 || intensity < 0)
             return PEPFAP_ERR_ARG;
         return pepfap_expression_blend(a, b, weight, intensity, &step->target) < 0 ? PEPFAP_ERR_ARG
