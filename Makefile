@@ -85,8 +85,10 @@ unit-tests: $(TEST_BINS) $(TOOL)
 unit-tests-san:
 	$(MAKE) --no-print-directory BUILD=$(BUILD)/san SAN=1 unit-tests
 
+# make stops at the first failing stage, so reaching the last line means every stage passed.
 test: unit-tests unit-tests-san $(TEST_TARGETS)
-	@echo "make test: all test stages passed"
+	@echo "make test: all test stages passed ($(strip unit-tests unit-tests-san $(TEST_TARGETS)))"
+	@echo "stages: $(words unit-tests unit-tests-san $(TEST_TARGETS)) passed, 0 failed"
 
 size: $(SIZE_TARGETS)
 bench: $(BENCH_TARGETS)
