@@ -144,6 +144,33 @@ static void ref_coded(ref_w_t *w, unsigned bit)
     w->zero_run = (uint8_t)((bit & 1u) ? 0u : w->zero_run + 1u);
 }
 
+/* The plain model reset and update (spec 7): cumul[k] = n - k; halve at total 16383, freq by freq
+ * ((f + 1) / 2), before the increment; then cumul[0..s] += 1. */
+static void ref_model_reset(uint16_t *cumul, uint16_t n)
+{
+    uint16_t k;
+    for (k = 0; k < n; k++)
+        cumul[k] = (uint16_t)(n - k);
+}
+
+static void ref_model_update(uint16_t *cumul, uint16_t n, uint16_t s)
+{
+    static uint16_t freq[FBA_MODEL_MAX_SYMBOLS];
+    uint16_t k, sum = 0;
+    if (s >= n)
+        return;
+    if (cumul[0] == FBA_MAX_FREQ) {
+        for (k = 0; k < n; k++)
+            freq[k] = (uint16_t)(cumul[k] - (k + 1u < n ? cumul[k + 1u] : 0u));
+        for (k = n; k-- > 0u;) {
+            sum = (uint16_t)(sum + (freq[k] + 1u) / 2u);
+            cumul[k] = sum;
+        }
+    }
+    for (k = 0; k <= s; k++)
+        cumul[k]++;
+}
+
 static uint32_t rng_state = 12345u;
 static uint32_t rnd(void) /* LCG (Numerical Recipes constants): reproducible, no libc rand */
 {
@@ -397,6 +424,38 @@ static void coded_bits_match_reference(void **state)
     }
 }
 
+/* fba_model_reset / fba_model_update (local pointer, two words a step) against the plain loops,
+ * for odd and even n and s, through several halvings, with guard words past n untouched. */
+static void model_update_matches_reference(void **state)
+{
+    static uint16_t mem[FBA_MODEL_MAX_SYMBOLS + 2u], ref[FBA_MODEL_MAX_SYMBOLS + 2u];
+    static const uint16_t sizes[] = {1, 2, 3, 4, 121, 122, 241, FBA_MODEL_MAX_SYMBOLS};
+    unsigned t, k, u;
+    (void)state;
+    for (t = 0; t < sizeof sizes / sizeof sizes[0]; t++) {
+        uint16_t n = sizes[t];
+        fba_model_t m;
+        for (k = 0; k < FBA_MODEL_MAX_SYMBOLS + 2u; k++)
+            mem[k] = ref[k] = 0xBEEFu;
+        fba_model_bind(&m, mem, n);
+        ref_model_reset(ref, n);
+        assert_memory_equal(mem, ref, sizeof mem);
+        for (u = 0; u < 40000u; u++) {
+            /* mostly near the middle (small inter differences), sometimes anywhere, and s >= n */
+            uint32_t r = rnd();
+            uint16_t s = (uint16_t)((r & 3u) == 0u ? (r >> 2) % (n + 2u)
+                                                    : (n / 2u + (r >> 2) % 5u) % n);
+            fba_model_update(&m, s);
+            ref_model_update(ref, n, s);
+            if (u % 997u == 0u || u + 1u == 40000u)
+                assert_memory_equal(mem, ref, sizeof mem);
+        }
+        fba_model_reset(&m);
+        ref_model_reset(ref, n);
+        assert_memory_equal(mem, ref, sizeof mem);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -407,6 +466,7 @@ int main(void)
         cmocka_unit_test(arith_coder_matches_reference),
         cmocka_unit_test(raw_bits_match_single_bits),
         cmocka_unit_test(coded_bits_match_reference),
+        cmocka_unit_test(model_update_matches_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
