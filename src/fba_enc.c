@@ -12,7 +12,14 @@
 #define ST_WANT_INTRA 0x08u
 
 /* Workspace layout (uint16_t words), INTER profile. */
-#define WS_RECON 0u                          /* int32 reconstruction per FAP index: hi, lo */
+/* Two words per FAP index: the reconstruction in levels (recon / step, or recon for step 0), then
+ * that of the frame being written. A reconstruction is always a whole number of steps (intra:
+ * level * step; inter: previous + level * step) and lies in the intra range, |levels| <= 1860,
+ * so one int16 holds it exactly. encode_pass() leaves the new one in the second word (only when
+ * it writes output, never when sizing), and apply_frame() takes it from there instead of coding
+ * every FAP a second time. */
+#define WS_RECON 0u
+#define WS_RECON_NEXT 1u
 #define WS_SUB (2u * PEPFAP_NUM_FAPS)        /* sub-value reconstructions, 7 words */
 #define WS_MODELS (WS_SUB + (unsigned)FBA_NUM_SUB) /* inter models, in coding order */
 
@@ -35,6 +42,7 @@ typedef struct {
 /* One coded parameter's symbol and what it reconstructs to. */
 typedef struct {
     int32_t recon;  /* new reconstruction (FAP units, or sub-value units) */
+    int16_t level;  /* the level coded (symbol + min) */
     uint16_t symbol;
     uint16_t n;     /* symbols of its model */
     uint8_t clamped;
@@ -42,17 +50,10 @@ typedef struct {
 } coded_t;
 
 /* ---- small helpers ------------------------------------------------------------------------- */
-static int32_t rd32(const uint16_t *p)
+/* A workspace word as the int16 it holds (two's complement, spelled out). */
+static int16_t rd16(uint16_t u)
 {
-    uint32_t u = ((uint32_t)p[0] << 16) | p[1];
-    return u < 0x80000000ul ? (int32_t)u : -(int32_t)(0xFFFFFFFFul - u) - 1;
-}
-
-static void wr32(uint16_t *p, int32_t v)
-{
-    uint32_t u = (uint32_t)v;
-    p[0] = (uint16_t)(u >> 16);
-    p[1] = (uint16_t)(u & 0xFFFFu);
+    return u < 0x8000u ? (int16_t)u : (int16_t)(-(int16_t)(0xFFFFu - u) - 1);
 }
 
 static int mask_equal(const uint8_t *a, const uint8_t *b)
@@ -152,16 +153,18 @@ static void code_value(int32_t value, int32_t prev, uint32_t step, int16_t min, 
         level = level < min ? min : max;
     }
     c->symbol = (uint16_t)(level - min);
+    c->level = (int16_t)level;
     c->recon = (inter ? prev : 0) + fba_dequant(level, step);
     if (c->recon < b->rlo || c->recon > b->rhi)
         c->ok = 0;
 }
 
-/* Low-level FAP index i of frame f. */
+/* Low-level FAP index i of frame f; *next = the new reconstruction in levels (see WS_RECON),
+ * meaningful when c->ok. */
 static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
-                    int inter, int nudge, coded_t *c)
+                    int inter, int nudge, coded_t *c, int16_t *next)
 {
-    int16_t imin, imax, min, max;
+    int16_t imin, imax, min, max, prev_levels = 0;
     uint32_t step = fba_step_ll(i, enc->cfg.fap_quant);
     int32_t unit = step ? (int32_t)step : 1;
     int32_t prev = 0;
@@ -169,7 +172,10 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
     ll_range(&enc->cfg, i, 0, &imin, &imax);
     if (inter) {
         ll_range(&enc->cfg, i, 1, &min, &max);
-        prev = rd32(enc->work + WS_RECON + 2u * i);
+        prev_levels = rd16(enc->work[WS_RECON + 2u * i]);
+        /* |prev_levels| <= 1860 and unit <= 15872: exact in int32 */
+        prev = unit <= 0x7FFF ? (int32_t)prev_levels * (int32_t)(int16_t)unit
+                              : (int32_t)prev_levels * unit;
     } else {
         min = imin;
         max = imax;
@@ -184,6 +190,8 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
         b.vhi = b.rhi = (int32_t)imax * unit;
     }
     code_value(f->value[i], prev, step, min, max, &b, inter, nudge, c);
+    /* when c->ok: |prev_levels + level| <= 1860 (the reconstruction is in the intra range) */
+    *next = c->ok ? (int16_t)(prev_levels + c->level) : 0;
 }
 
 static void code_sub(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned sub,
@@ -387,6 +395,9 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     int clamped = 0;
     unsigned i, sub, seg, first, end, last, bit;
     uint16_t *mem = enc->work ? enc->work + WS_MODELS : NULL;
+    /* the new reconstructions go to the workspace only from a pass that writes output */
+    uint16_t *recon_next = enc->work && w->out ? enc->work + WS_RECON + WS_RECON_NEXT : NULL;
+    int16_t next;
     fba_arith_enc_t ae;
     fba_model_t m;
     coded_t c;
@@ -441,9 +452,12 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
         if (!(mask[i >> 3] & bit))
             continue;
-        code_ll(enc, f, i, inter, (p->nudge_seg == SEG_LOW_LEVEL && i == last) ? p->nudge : 0, &c);
+        code_ll(enc, f, i, inter, (p->nudge_seg == SEG_LOW_LEVEL && i == last) ? p->nudge : 0, &c,
+                &next);
         if (!c.ok)
             return -1;
+        if (recon_next)
+            recon_next[2u * i] = (uint16_t)next;
         clamped += c.clamped;
         param_model(&m, inter, &mem, c.n);
         fba_arith_enc_symbol(&ae, w, &m, c.symbol);
@@ -465,7 +479,7 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
 /* Commits a frame coded with plan p: models, reconstruction, mask, counters. */
 static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p)
 {
-    unsigned i, sub, seg, last = last_ll(f->mask);
+    unsigned i, sub, seg;
     int inter = !p->intra;
     uint16_t *mem;
     fba_model_t m;
@@ -502,20 +516,22 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
         }
         mem += m.n;
     }
+    /* Low-level FAPs: the last pass (it wrote the output) left the new reconstruction in levels
+     * beside the old one; the inter symbol is their difference minus the range's min. */
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
+        uint16_t *r = enc->work + WS_RECON + 2u * i;
+        int16_t min, max;
         if (!fba_mask_bit(f->mask, i))
             continue;
-        code_ll(enc, f, i, inter, (p->nudge_seg == SEG_LOW_LEVEL && i == last) ? p->nudge : 0, &c);
-        wr32(enc->work + WS_RECON + 2u * i, c.recon);
+        ll_range(&enc->cfg, i, 1, &min, &max);
         if (p->intra) {
-            int16_t min, max;
-            ll_range(&enc->cfg, i, 1, &min, &max);
             fba_model_bind(&m, mem, range_n(min, max));
         } else {
             m.cumul = mem;
-            m.n = c.n;
-            fba_model_update(&m, c.symbol);
+            m.n = range_n(min, max);
+            fba_model_update(&m, (uint16_t)((int32_t)rd16(r[WS_RECON_NEXT]) - rd16(r[0]) - min));
         }
+        r[0] = r[WS_RECON_NEXT];
         mem += m.n;
     }
 }

@@ -7,6 +7,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 #include <cmocka.h>
 
 #include "../src/fba_internal.h"
@@ -456,6 +457,93 @@ static void model_update_matches_reference(void **state)
     }
 }
 
+/* The INTER encoder keeps each FAP's reconstruction in levels and takes the new one from the
+ * pass that wrote the frame (fba_enc.c, WS_RECON) instead of coding the frame a second time.
+ * Checked here: sizing calls and too-small buffers with some other frame in between leave the
+ * whole workspace as it was, and the stream written directly (buffer >= FRAME_BYTES_MAX) or
+ * sized first (exact buffer) is the same as that of an encoder that only writes, byte for byte,
+ * through random walks, big jumps (escapes to intra), intra periods and no start codes. */
+static void random_fba_frame(pepfap_fap_frame_t *f, int32_t *walk, int jump)
+{
+    unsigned n;
+    memset(f, 0, sizeof *f);
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        if (n % 3u != 0u && n != 48u && n != 49u) /* 48, 49: qp 512 and 170 */
+            continue;
+        if (jump)
+            walk[n - 1u] = (int32_t)(rnd() % 4001u) * 16 - 32000;
+        else
+            walk[n - 1u] += (int32_t)(rnd() % 121u) - 60;
+        pepfap_fap_set(f, n, walk[n - 1u]);
+    }
+    f->mask[0] |= 3u; /* FAP 1 and 2 */
+    f->viseme.select1 = (uint8_t)(rnd() % 15u);
+    f->viseme.select2 = (uint8_t)(rnd() % 15u);
+    f->viseme.blend = (uint8_t)(rnd() % 64u);
+    f->expression.select1 = (uint8_t)(rnd() % 7u);
+    f->expression.intensity1 = (uint8_t)(rnd() % 64u);
+    f->expression.select2 = (uint8_t)(rnd() % 7u);
+    f->expression.intensity2 = (uint8_t)(rnd() % 64u);
+}
+
+static void inter_stream_independent_of_sizing_and_buffers(void **state)
+{
+    static uint16_t wa[8000], wb[8000], wb_before[8000];
+    static int32_t walk[PEPFAP_NUM_FAPS], other_walk[PEPFAP_NUM_FAPS];
+    uint8_t oa[PEPFAP_FBA_END_BYTES_MAX], ob[PEPFAP_FBA_END_BYTES_MAX];
+    unsigned flags, k, inter = 0, intra = 0;
+    (void)state;
+    for (flags = 0; flags < 2u; flags++) {
+        pepfap_fba_config_t cfg;
+        pepfap_fba_enc_t a, b, b_before;
+        pepfap_fap_frame_t f, g;
+        size_t la, lb, need;
+        pepfap_err_t ra, rb;
+        pepfap_fba_config_default(&cfg);
+        cfg.flags = flags ? PEPFAP_FBA_START_CODES : 0u;
+        cfg.intra_period = flags ? 25u : 40u;
+        assert_int_equal(pepfap_fba_enc_init(&a, &cfg, wa, sizeof wa / sizeof wa[0]), PEPFAP_OK);
+        assert_int_equal(pepfap_fba_enc_init(&b, &cfg, wb, sizeof wb / sizeof wb[0]), PEPFAP_OK);
+        memset(walk, 0, sizeof walk);
+        memset(other_walk, 0, sizeof other_walk);
+        for (k = 0; k < 300u; k++) {
+            random_fba_frame(&f, walk, rnd() % 29u == 0u);
+            random_fba_frame(&g, other_walk, rnd() % 3u == 0u);
+            ra = pepfap_fba_enc_frame(&a, &f, oa, sizeof oa, &la);
+            /* b: another frame sized, then refused for a one-byte buffer: nothing changes */
+            b_before = b;
+            memcpy(wb_before, wb, sizeof wb);
+            assert_true(pepfap_fba_enc_frame(&b, &g, NULL, 0, &need) >= 0);
+            assert_true(need > 1u);
+            assert_int_equal(pepfap_fba_enc_frame(&b, &g, ob, 1, &lb), PEPFAP_ERR_BUF_SMALL);
+            assert_memory_equal(&b, &b_before, sizeof b);
+            assert_memory_equal(wb, wb_before, sizeof wb);
+            /* then f, half the time into an exact buffer (sized first), else directly */
+            if (k & 1u) {
+                assert_true(pepfap_fba_enc_frame(&b, &f, NULL, 0, &need) >= 0);
+                rb = pepfap_fba_enc_frame(&b, &f, ob, need, &lb);
+            } else {
+                rb = pepfap_fba_enc_frame(&b, &f, ob, sizeof ob, &lb);
+            }
+            assert_int_equal(ra, rb);
+            assert_true(ra >= 0);
+            assert_int_equal(la, lb);
+            assert_memory_equal(oa, ob, la);
+            assert_int_equal(a.last_events, b.last_events);
+            if (a.last_events & PEPFAP_FBA_EV_INTRA)
+                intra++;
+            else
+                inter++;
+        }
+        assert_int_equal(pepfap_fba_enc_end(&a, oa, sizeof oa, &la), PEPFAP_OK);
+        assert_int_equal(pepfap_fba_enc_end(&b, ob, sizeof ob, &lb), PEPFAP_OK);
+        assert_int_equal(la, lb);
+        assert_memory_equal(oa, ob, la);
+    }
+    assert_true(inter > 400u); /* mostly inter frames, and a fair number of intra ones */
+    assert_true(intra > 30u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -467,6 +555,7 @@ int main(void)
         cmocka_unit_test(raw_bits_match_single_bits),
         cmocka_unit_test(coded_bits_match_reference),
         cmocka_unit_test(model_update_matches_reference),
+        cmocka_unit_test(inter_stream_independent_of_sizing_and_buffers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
