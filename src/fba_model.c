@@ -207,16 +207,17 @@ void fba_model_update(fba_model_t *m, uint16_t s)
         return;
     if (m->cumul[0] == FBA_MAX_FREQ) /* tested before the increment (spec 7) */
         model_halve(m);
-    /* cumul[0..s] += 1, two words a step (half the loop overhead on AVR); s < n <= 3721, so
-     * s + 1 does not wrap */
+    /* cumul[0..s] += 1, four words a step (a quarter of the loop overhead on AVR); s < n <=
+     * 3721, so s + 1 does not wrap */
     p = m->cumul;
-    k = (uint16_t)(s + 1u);
-    if (k & 1u)
+    for (k = (uint16_t)((s + 1u) & 3u); k > 0u; k--)
         (*p++)++;
-    for (k = (uint16_t)(k >> 1); k > 0u; k--) {
+    for (k = (uint16_t)((s + 1u) >> 2); k > 0u; k--) {
         p[0]++;
         p[1]++;
-        p += 2;
+        p[2]++;
+        p[3]++;
+        p += 4;
     }
 }
 
