@@ -64,10 +64,6 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
         total = m->n;
         c_hi = (uint16_t)(m->n - s);
         c_lo = (uint16_t)(c_hi - 1u);
-    } else if (s < m->n) { /* dense (inter tables): straight from the table, no calls */
-        total = m->cumul[0];
-        c_hi = m->cumul[s];
-        c_lo = (uint16_t)(s + 1u) < m->n ? m->cumul[s + 1u] : 0u;
     } else {
         total = fba_model_total(m);
         c_hi = fba_model_cumul(m, s);
