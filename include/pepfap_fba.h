@@ -117,7 +117,8 @@ PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfa
  *  PEPFAP_ERR_ARG: the INTER workspace is too small for this frame's mask.
  *  PEPFAP_ERR_STATE: after pepfap_fba_enc_end().
  *  PEPFAP_ERR_VALUE: false stuffing could not be avoided (SPEC.md; never seen in practice);
- *  the state is unchanged, but a buffer of PEPFAP_FBA_FRAME_BYTES_MAX or more may hold scratch. */
+ *  the state is unchanged, but a buffer of PEPFAP_FBA_FRAME_BYTES_MAX or more may hold scratch,
+ *  and so may the scratch half of the INTER workspace (rewritten before it is next read). */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *frame,
                                                uint8_t *out, size_t cap, size_t *len);
 
