@@ -195,18 +195,11 @@ static pepfap_err_t q14_parse(const char *s, size_t len, int32_t *out)
     return PEPFAP_OK;
 }
 
-/* The shortest decimal (0 to 5 fractional digits) that q14_parse() turns back into q. */
-static void put_q14(ed_text_t *t, int32_t q)
+/* c / 10^k as a decimal with exactly k fractional digits (pow10 = 10^k), '-' if negative and c != 0. */
+static void put_fixed(ed_text_t *t, int negative, uint32_t c, uint32_t pow10, int k)
 {
-    uint32_t m = (uint32_t)(q < 0 ? -q : q), pow10 = 1, c = 0;
-    int k;
-    char buf[16];
-    for (k = 0; k <= 5; k++, pow10 *= 10u) {
-        c = (m * pow10 + 8192u) / 16384u; /* nearest k-digit decimal, in units of 10^-k */
-        if (((uint64_t)c * 16384u * 2u + pow10) / (2u * (uint64_t)pow10) == m)
-            break; /* round_half_away(c / 10^k * 16384) == m */
-    }
-    if (q < 0 && c != 0)
+    char buf[8];
+    if (negative && c != 0)
         put_str(t, "-");
     put_long(t, (long)(c / pow10));
     if (k > 0) {
@@ -218,6 +211,19 @@ static void put_q14(ed_text_t *t, int32_t q)
         put_str(t, ".");
         put_str(t, buf);
     }
+}
+
+/* The shortest decimal (0 to 5 fractional digits) that q14_parse() turns back into q. */
+static void put_q14(ed_text_t *t, int32_t q)
+{
+    uint32_t m = (uint32_t)(q < 0 ? -q : q), pow10 = 1, c = 0;
+    int k;
+    for (k = 0; k <= 5; k++, pow10 *= 10u) {
+        c = (m * pow10 + 8192u) / 16384u; /* nearest k-digit decimal, in units of 10^-k */
+        if (((uint64_t)c * 16384u * 2u + pow10) / (2u * (uint64_t)pow10) == m)
+            break; /* round_half_away(c / 10^k * 16384) == m */
+    }
+    put_fixed(t, q < 0, c, pow10, k);
 }
 
 /* Parses ed_in[0 .. len-1]; the value is then read with ed_parsed_q14(). */
@@ -401,7 +407,6 @@ static void put_script_value(ed_text_t *t, int32_t q)
 {
     uint32_t m = (uint32_t)(q < 0 ? -q : q), pow10 = 1, c = 0, v, best = 0;
     int k;
-    char buf[8];
     for (k = 0; k <= 4; k++, pow10 *= 10u) {
         c = (m * pow10 + 8192u) / 16384u;
         if (script_q14(c * (10000u / pow10)) == m)
@@ -417,18 +422,7 @@ static void put_script_value(ed_text_t *t, int32_t q)
         c = best;
         ed_notes |= ED_NOTE_APPROX;
     }
-    if (q < 0 && c != 0)
-        put_str(t, "-");
-    put_long(t, (long)(c / pow10));
-    if (k > 0) {
-        int j;
-        uint32_t f = c % pow10;
-        buf[k] = '\0';
-        for (j = k - 1; j >= 0; j--, f /= 10u)
-            buf[j] = (char)('0' + (int)(f % 10u));
-        put_str(t, ".");
-        put_str(t, buf);
-    }
+    put_fixed(t, q < 0, c, pow10, k);
 }
 
 /* For tests: a value as the script line writes it. */
