@@ -14,6 +14,7 @@
 
 #include "fapfile.h"
 #include "pepfap.h"
+#include "pep_table.h"
 
 #define MAX_FRAMES 4000
 
@@ -72,14 +73,7 @@ int main(int argc, char **argv)
         }
         while (n < MAX_FRAMES && fgets(line, sizeof line, in)) {
             pepfap_pep_frame_t pep;
-            char *p = line, *end;
-            unsigned k;
-            if (line[0] == '#') continue;
-            memset(&pep, 0, sizeof pep);
-            for (k = 0; k < PEPFAP_NUM_PEPS; k++, p = end) {
-                double v = strtod(p, &end) * 16384.0;
-                pep.value[k] = (pepfap_q14_t)(v < 0 ? v - 0.5 : v + 0.5);
-            }
+            if (!bench_pep_line(line, &pep)) continue;
             if (pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &frames[n]) >= 0) n++;
         }
         fclose(in);

@@ -13,6 +13,7 @@
 
 #include "fapfile.h"
 #include "pepfap.h"
+#include "pep_table.h"
 
 #ifndef BENCH_HAVE_PEP_TO_FAP
 #define BENCH_HAVE_PEP_TO_FAP 0
@@ -97,14 +98,7 @@ int main(int argc, char **argv)
         while (fgets(line, sizeof line, in)) {
             pepfap_pep_frame_t pep;
             pepfap_fap_frame_t fap;
-            char *p = line, *end;
-            unsigned k;
-            if (line[0] == '#') continue;
-            memset(&pep, 0, sizeof pep);
-            for (k = 0; k < PEPFAP_NUM_PEPS; k++, p = end) {
-                double v = strtod(p, &end) * 16384.0;
-                pep.value[k] = (pepfap_q14_t)(v < 0 ? v - 0.5 : v + 0.5);
-            }
+            if (!bench_pep_line(line, &pep)) continue;
             if (pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &fap) < 0) continue;
             add(&s, 8.0 * (double)written_bytes(frame++, &fap));
         }

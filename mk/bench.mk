@@ -184,14 +184,14 @@ bench-sizes: $(BENCH_RES)/sizes.txt $(BENCH_RES)/elf_sizes.txt
 
 # ---- bits per frame: the encoder's table (bench/fba_bits.c, ENC) and the text/raw rows ------
 BENCH_FAP_FILES = $(sort $(wildcard $(SHARED)/data/fap/*/*.fap))
-$(BENCH_DIR)/text_bits: bench/text_bits.c $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) $(BENCH_DIR)/bench_features.h
+$(BENCH_DIR)/text_bits: bench/text_bits.c bench/pep_table.h $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) $(BENCH_DIR)/bench_features.h
 	$(CC) $(HOST_CFLAGS) -include $(BENCH_DIR)/bench_features.h -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
 $(BENCH_RES)/text_bits.txt: $(BENCH_DIR)/text_bits $(BENCH_FAP_FILES) $(if $(BENCH_DEMO_SRCS),$(BENCH_DIR)/demo_peps.txt)
 	@mkdir -p $(dir $@)
 	{ $(BENCH_DIR)/text_bits $(BENCH_FAP_FILES); \
 	  if [ -n "$(BENCH_DEMO_SRCS)" ]; then $(BENCH_DIR)/text_bits --pep-table $(BENCH_DIR)/demo_peps.txt demo; fi; \
 	} > $@.tmp && mv $@.tmp $@
-$(BENCH_DIR)/link_bits: bench/link_bits.c $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB)
+$(BENCH_DIR)/link_bits: bench/link_bits.c bench/pep_table.h $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB)
 	$(CC) $(HOST_CFLAGS) -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
 $(BENCH_RES)/link_bits.txt: $(BENCH_DIR)/link_bits $(BENCH_FAP_FILES) $(if $(BENCH_DEMO_SRCS),$(BENCH_DIR)/demo_peps.txt)
 	@mkdir -p $(dir $@)
