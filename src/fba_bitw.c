@@ -21,6 +21,8 @@ void fba_bitw_init(fba_bitw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t
     w->hazard = 0;
     w->tag = FBA_TAG_PREVIOUS;
     w->hazard_tag = 0;
+    w->zbytes = 0;
+    w->emul = 0;
 }
 
 /* The false-stuffing look-ahead sees bit `bit` (only while a window is open). */
@@ -46,6 +48,15 @@ static void byte_out(fba_bitw_t *w)
     }
     if (w->crc_on)
         w->crc = fba_crc16_byte(w->crc, w->acc);
+    /* start-code emulation (SPEC.md 7.1): 01 after two zero bytes */
+    if (w->acc == 0u) {
+        if (w->zbytes < 2u)
+            w->zbytes++;
+    } else {
+        if (w->acc == 1u && w->zbytes == 2u)
+            w->emul = 1;
+        w->zbytes = 0;
+    }
     w->len++;
     w->acc = 0;
     w->nacc = 0;

@@ -36,6 +36,7 @@ typedef struct {
     uint8_t start_code;
     uint8_t nudge_seg;   /* SEG_* whose last symbol is moved, SEG_NONE for none */
     int8_t nudge;        /* levels added to that symbol */
+    uint8_t nudge_first; /* 1: the nudge moves the segment's first symbol instead (SPEC.md 7.1) */
     uint8_t natural_intra; /* intra for the reasons of SPEC.md 3.1 before any forcing */
 } plan_t;
 
@@ -386,9 +387,11 @@ static void param_model(fba_model_t *m, int inter, uint16_t **mem, uint16_t n)
 }
 
 /* Writes the whole frame (preamble included) to w. Returns the number of clamped values, or -1
- * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible. */
+ * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible.
+ * *emul_seg: the segment during which a start-code emulation (SPEC.md 7.1) was written, or
+ * SEG_NONE. */
 static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
-                       fba_bitw_t *w)
+                       fba_bitw_t *w, uint8_t *emul_seg)
 {
     const uint8_t *mask = f->mask;
     int inter = !p->intra;
@@ -402,15 +405,21 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_model_t m;
     coded_t c;
     int integrity = (enc->cfg.flags & PEPFAP_FBA_INTEGRITY) != 0u;
+    uint8_t emul;
 
-    if (!(enc->state & ST_STARTED))
+    *emul_seg = SEG_NONE;
+    if (!(enc->state & ST_STARTED)) {
         fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
+        w->emul = 0; /* the real one */
+    }
     if (p->start_code) {
         if (!integrity) /* integrity streams are aligned here (SPEC.md 6) */
             fba_bitw_next_start_code(w);
         if (integrity)
             fba_bitw_crc_start(w);
+        emul = w->emul;
         fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+        w->emul = emul; /* the real one does not count */
     }
     fba_bitw_raw(w, p->intra);
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
@@ -429,7 +438,8 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         end = seg == SEG_VISEME ? FBA_SUB_EXP_SEL1 : FBA_NUM_SUB;
         fba_arith_enc_start(&ae, w);
         for (sub = first; sub < end; sub++) {
-            code_sub(enc, f, sub, inter, (p->nudge_seg == seg && sub == end - 1u) ? p->nudge : 0, &c);
+            code_sub(enc, f, sub, inter,
+                     (p->nudge_seg == seg && sub == end - 1u && !p->nudge_first) ? p->nudge : 0, &c);
             if (!c.ok)
                 return -1;
             clamped += c.clamped;
@@ -443,10 +453,15 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
             fba_bitw_raw(w, f->expression.init_face);
             fba_bitw_raw(w, f->expression.def);
         }
+        if (w->emul && *emul_seg == SEG_NONE)
+            *emul_seg = (uint8_t)seg;
     }
 
-    /* low-level segment, always present */
+    /* low-level segment, always present; a first-symbol nudge moves the lowest masked FAP */
     last = last_ll(mask);
+    if (p->nudge_first)
+        for (last = FBA_FIRST_LL; last < PEPFAP_NUM_FAPS && !fba_mask_bit(mask, last); last++)
+            ;
     fba_arith_enc_start(&ae, w);
     bit = 1u << (FBA_FIRST_LL & 7u);
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
@@ -463,6 +478,8 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         fba_arith_enc_symbol(&ae, w, &m, c.symbol);
     }
     fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
+    if (w->emul && *emul_seg == SEG_NONE)
+        *emul_seg = SEG_LOW_LEVEL;
 
     if (integrity) {
         uint16_t crc;
@@ -502,7 +519,8 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
         if (!(seg == SEG_VISEME ? has_viseme(f->mask) : has_expression(f->mask)))
             continue;
         code_sub(enc, f, sub, inter,
-                 (p->nudge_seg == seg && (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
+                 (p->nudge_seg == seg && !p->nudge_first &&
+                  (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
                  &c);
         enc->work[WS_SUB + sub] = (uint16_t)c.recon;
         if (p->intra) {
@@ -559,10 +577,11 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                     fba_bitw_t *w, uint8_t *out, size_t cap)
 {
     unsigned attempt;
+    uint8_t emul_seg;
     int r;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
         fba_bitw_init(w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, w);
+        r = encode_pass(enc, f, p, w, &emul_seg);
         if (r < 0) {
             if (p->nudge_seg == SEG_NONE)
                 return (int)PEPFAP_ERR_STATE; /* escape: the caller re-plans as intra */
@@ -570,8 +589,21 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                 break;
             continue;
         }
+        if (emul_seg != SEG_NONE && !w->hazard) {
+            /* a start-code emulation (SPEC.md 7.1): an inter frame is coded intra instead (the
+             * same values, other header bits); an intra frame moves the first low-level symbol
+             * (or the last symbol of a viseme / expression segment) by a step */
+            if (!p->intra && p->nudge_seg == SEG_NONE)
+                return (int)PEPFAP_ERR_STATE;
+            if (p->nudge_seg != emul_seg)
+                p->nudge_first = emul_seg == SEG_LOW_LEVEL;
+            if (!next_nudge(p, emul_seg))
+                break;
+            continue;
+        }
         if (!w->hazard)
             return r;
+        p->nudge_first = 0;
         if (!next_nudge(p, w->hazard_tag))
             break;
     }
@@ -597,6 +629,7 @@ static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
 
     p->nudge_seg = SEG_NONE;
     p->nudge = 0;
+    p->nudge_first = 0;
     p->intra = (uint8_t)(enc->cfg.profile == PEPFAP_FBA_INTRA_ONLY || !(enc->state & ST_HAVE_INTRA) ||
                          (enc->state & ST_WANT_INTRA) || !mask_equal(f->mask, enc->intra_mask) ||
                          (enc->cfg.intra_period != 0u &&
@@ -649,8 +682,9 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
     if (w.len > cap || w.overflow)
         return PEPFAP_ERR_BUF_SMALL;
     if (!direct) {
+        uint8_t emul_seg;
         fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, &w);
+        r = encode_pass(enc, f, p, &w, &emul_seg);
     }
     *len = w.len;
     apply_frame(enc, f, p);

@@ -161,6 +161,9 @@ typedef struct {
     uint8_t hazard;    /* 1: the decoder's look-ahead would misread (spec 14.6) */
     uint8_t tag;       /* caller's label for the segment that armed `watch` */
     uint8_t hazard_tag; /* `tag` of the segment whose look-ahead tripped */
+    uint8_t zbytes;    /* complete zero bytes just written, 0..2 (start-code emulation check) */
+    uint8_t emul;      /* 1: a byte-aligned 00 00 01 was written (SPEC.md 7.1); the caller
+                        * clears it after writing a real start code */
 } fba_bitw_t;
 
 #define FBA_TAG_PREVIOUS 0xFFu /* a window left open by the previous call */
