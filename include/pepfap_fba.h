@@ -63,7 +63,17 @@ typedef struct {
      * INTER profile inter ranges of code inter_range, sent in every intra frame. Otherwise all
      * four tables are sent in every intra frame. The table must outlive the encoder. */
     const pepfap_fba_ranges_t *ranges;
+    /* With ranges: the tables intra frames do NOT send (PEPFAP_FBA_KEEP_*), because the decoder
+     * already holds exactly those codes for every masked FAP (from an earlier intra frame, or its
+     * defaults for the intra tables). 0 (the default): all four are sent. Ignored without ranges.
+     * The encoder codes with `ranges` either way: the caller keeps them equal to what is held. */
+    uint8_t keep_tables;
 } pepfap_fba_config_t;
+
+#define PEPFAP_FBA_KEEP_INTRA_MAX 0x1u
+#define PEPFAP_FBA_KEEP_INTRA_MIN 0x2u
+#define PEPFAP_FBA_KEEP_INTER_MAX 0x4u
+#define PEPFAP_FBA_KEEP_INTER_MIN 0x8u
 
 /* profile INTER, fap_quant 1, 25 fps, start codes on, integrity off, intra every 25 frames,
  * built-in ranges with inter range code 1. */
@@ -124,6 +134,28 @@ PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepf
 
 /* Makes the next frame intra (e.g. when a receiver asks to resync). */
 void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc);
+
+/* New range tables from the next frame on, which is coded intra (host encoders that fit the
+ * ranges to each intra period, SPEC.md 4.3). keep_tables as in pepfap_fba_config_t. The table
+ * must outlive its use (until the next call or the end). PEPFAP_ERR_ARG: a code > 31 or unknown
+ * keep bits; PEPFAP_ERR_NULL: enc or ranges NULL. The INTER workspace must be large enough for
+ * the new inter ranges (pepfap_fba_enc_work_words() with a config holding them). */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_ranges_t *ranges,
+                                                    uint8_t keep_tables);
+
+/* Range fitting for one intra period (host encoders, two passes; SPEC.md 4.3): frames[0] coded
+ * intra, frames[1..count-1] inter, every frame with the low-level FAPs of `mask` (the frames' own
+ * masks are not read), fap_quant q. For each masked FAP 3..68, *out gets the smallest codes whose
+ * intra range holds every reconstruction of the period and whose inter range holds every
+ * difference between successive reconstructions (closed loop, exactly as the encoder codes them).
+ * Entries of unmasked FAPs are 0. A value beyond the widest intra range (code 31: 1860 / s levels)
+ * cannot be coded at this fap_quant; *clamped (may be NULL) counts them (the encoder clamps them).
+ * last (may be NULL): the reconstruction of each masked FAP after the last frame, FAP units
+ * (index = FAP number - 1; unmasked: untouched). */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_fit_ranges(const pepfap_fap_frame_t *frames, size_t count,
+                                                const uint8_t *mask, unsigned fap_quant,
+                                                pepfap_fba_ranges_t *out, uint32_t *clamped,
+                                                int32_t *last);
 
 /* Ends the stream: the pending bits, next_start_code stuffing and the end code (and the object
  * start code if no frame was sent). Same buffer rules as pepfap_fba_enc_frame(). */

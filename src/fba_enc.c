@@ -253,6 +253,7 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
     cfg->intra_period = 25;
     cfg->inter_range = 1;
     cfg->ranges = NULL;
+    cfg->keep_tables = 0;
 }
 
 static int config_ok(const pepfap_fba_config_t *cfg)
@@ -265,6 +266,8 @@ static int config_ok(const pepfap_fba_config_t *cfg)
     if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY))
         return 0;
     if ((cfg->flags & PEPFAP_FBA_INTEGRITY) && !(cfg->flags & PEPFAP_FBA_START_CODES))
+        return 0;
+    if (cfg->keep_tables > 0xFu)
         return 0;
     if (cfg->ranges)
         for (i = 0; i < PEPFAP_NUM_FAPS; i++)
@@ -318,6 +321,22 @@ void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
         enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
 }
 
+pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_ranges_t *ranges,
+                                       uint8_t keep_tables)
+{
+    pepfap_fba_config_t c;
+    if (!enc || !ranges)
+        return PEPFAP_ERR_NULL;
+    c = enc->cfg;
+    c.ranges = ranges;
+    c.keep_tables = keep_tables;
+    if (!config_ok(&c))
+        return PEPFAP_ERR_ARG;
+    enc->cfg = c;
+    enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+    return PEPFAP_OK;
+}
+
 /* ---- the syntax ---------------------------------------------------------------------------- */
 static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
                               int inter, int is_max)
@@ -360,18 +379,15 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     fba_bitw_raw(w, 0u); /* coding_type: predictive */
     send_i = cfg->ranges != NULL;
     send_p = cfg->ranges != NULL || cfg->profile == PEPFAP_FBA_INTER;
-    fba_bitw_raw(w, send_i);
-    fba_bitw_raw(w, send_i);
-    fba_bitw_raw(w, send_p);
-    fba_bitw_raw(w, send_p);
-    if (send_i) {
-        write_range_table(w, cfg, mask, 0, 1);
-        write_range_table(w, cfg, mask, 0, 0);
-    }
-    if (send_p) {
-        write_range_table(w, cfg, mask, 1, 1);
-        write_range_table(w, cfg, mask, 1, 0);
-    }
+    /* send bits: I max, I min, P max, P min (SPEC.md 4.1, 4.3) */
+    send_i = (send_i ? 3u : 0u) | (send_p ? 12u : 0u);
+    if (cfg->ranges)
+        send_i &= ~(unsigned)cfg->keep_tables;
+    for (i = 0; i < 4u; i++)
+        fba_bitw_raw(w, (send_i >> i) & 1u);
+    for (i = 0; i < 4u; i++)
+        if ((send_i >> i) & 1u)
+            write_range_table(w, cfg, mask, i >= 2u, !(i & 1u));
 }
 
 /* Model of a coded parameter: uniform for intra; for inter the dense table at *mem. */

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include "cmds.h"
+#include "fapenc.h"
 #include "fapfile.h"
 #include "pepfap.h"
 
@@ -13,20 +14,32 @@ static void encode_usage(FILE *out)
 {
     fputs("usage: pepfap encode IN.fap -o OUT.fba [--quant Q] [--intra-period N]\n"
           "                     [--profile intra|inter] [--no-start-codes] [--integrity]\n"
-          "                     [--inter-range V] [--fps N]\n"
+          "                     [--hold] [--builtin-ranges] [--inter-range V] [--all-tables]\n"
+          "                     [--fps N]\n"
           "Encodes a .fap file (read leniently: CRLF, comments, floats, 69 mask flags) to an\n"
           "MPEG-4 FBA FAP stream, predictive mode (SPEC.md). '-' is stdin / stdout.\n"
-          "  --quant Q          fap_quant 0..31 (default 1; 0 = lossless)\n"
+          "An unflagged FAP means 0 in that frame (as Xface plays it); the decoded stream shows\n"
+          "the same face (SPEC.md 12). Each intra period codes the union of what its frames flag,\n"
+          "with range tables fitted to its data (SPEC.md 4.3).\n"
+          "  --quant Q          fap_quant 0..31 (default 1; 0 = lossless for values the syntax\n"
+          "                     can code: |value| <= 1860 per FAP, see SPEC.md 4.3)\n"
           "  --intra-period N   inter profile: an intra frame every N frames (default 25; 0 =\n"
-          "                     only when needed)\n"
+          "                     one intra frame for the whole file)\n"
           "  --profile P        intra: every frame intra, no model memory; inter (default)\n"
-          "  --inter-range V    inter profile: inter range code 1..31, +-60 V / Q levels per frame\n"
-          "                     (default 1; bigger: fewer escapes to intra, more model RAM)\n"
+          "  --hold             an unflagged FAP keeps its previous value (a decoder's meaning)\n"
+          "  --builtin-ranges   the decoder's default intra ranges and one inter range code for\n"
+          "                     every FAP, as a firmware encoder sends them (values beyond the\n"
+          "                     default ranges are clamped)\n"
+          "  --inter-range V    with --builtin-ranges (implied): inter range code 1..31\n"
+          "  --all-tables       send all four range tables in every intra frame (without start\n"
+          "                     codes a table the decoder already holds is otherwise left out;\n"
+          "                     with start codes they are always sent)\n"
           "  --no-start-codes   no plane start codes: frames back to back, unaligned, as the\n"
           "                     reference encoder writes them\n"
           "  --integrity        CRC-16 per frame (pepfap receivers only, see SPEC.md)\n"
           "  --fps N            frame rate to send (default: the file's, rounded)\n"
-          "Values outside the coded ranges are clamped; their count is reported on stderr.\n",
+          "Values the syntax cannot code are clamped; their count is reported on stderr, as are\n"
+          "frames with a value moved by a step to avoid false stuffing or a start-code emulation.\n",
           out);
 }
 
@@ -43,21 +56,25 @@ static int parse_uint(const char *s, unsigned long max, unsigned long *out)
     return 0;
 }
 
+static int write_out(void *ctx, const uint8_t *data, size_t len)
+{
+    return fwrite(data, 1, len, (FILE *)ctx) == len ? 0 : -1;
+}
+
 int cmd_encode(int argc, char **argv)
 {
     const char *in = NULL, *outpath = NULL;
+    fapenc_opts_t eo;
     pepfap_fba_config_t cfg;
-    pepfap_fba_enc_t enc;
+    fapenc_stats_t st;
     fapfile_read_opts_t ro;
     fapfile_t file;
-    uint16_t *work = NULL;
-    size_t words = 0, k, len;
-    unsigned long v, fps = 0, clamped = 0;
-    uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
+    unsigned long v, fps = 0;
+    char err[128];
     FILE *out;
-    int i, status = 0, write_error = 0;
-    pepfap_err_t e;
+    int i, status = 0, write_error = 0, hold = 0;
 
+    fapenc_opts_default(&eo);
     pepfap_fba_config_default(&cfg);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -92,6 +109,7 @@ int cmd_encode(int argc, char **argv)
                 return 2;
             }
             cfg.inter_range = (uint8_t)v;
+            eo.fitted = 0;
             i++;
         } else if (strcmp(a, "--profile") == 0) {
             if (val && strcmp(val, "intra") == 0)
@@ -109,6 +127,12 @@ int cmd_encode(int argc, char **argv)
                 return 2;
             }
             i++;
+        } else if (strcmp(a, "--hold") == 0) {
+            hold = 1;
+        } else if (strcmp(a, "--builtin-ranges") == 0) {
+            eo.fitted = 0;
+        } else if (strcmp(a, "--all-tables") == 0) {
+            eo.keep = 0;
         } else if (strcmp(a, "--no-start-codes") == 0) {
             cfg.flags = (uint8_t)(cfg.flags & ~PEPFAP_FBA_START_CODES);
         } else if (strcmp(a, "--integrity") == 0) {
@@ -135,6 +159,8 @@ int cmd_encode(int argc, char **argv)
     fapfile_read_opts_default(&ro);
     ro.diag = stderr;
     ro.name = strcmp(in, "-") == 0 ? "<stdin>" : in;
+    ro.unflagged = hold ? FAPFILE_UNFLAGGED_HOLD : FAPFILE_UNFLAGGED_ZERO;
+    ro.clamp = 0; /* every value the syntax can code goes through as it is */
     if (fapfile_load(in, &ro, &file) != 0)
         return 1;
     if (fps == 0) {
@@ -142,47 +168,20 @@ int cmd_encode(int argc, char **argv)
         fps = r < 1.0 ? 1ul : r > 255.0 ? 255ul : (unsigned long)r;
     }
     cfg.frame_rate = (uint8_t)fps;
-    if (cfg.profile == PEPFAP_FBA_INTER) {
-        words = pepfap_fba_enc_work_words(&cfg, NULL); /* any mask the file may use */
-        work = malloc(words * sizeof *work);
-        if (!work) {
-            fprintf(stderr, "pepfap encode: out of memory\n");
-            fapfile_free(&file);
-            return 1;
-        }
-    }
-    if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK) {
-        fprintf(stderr, "pepfap encode: bad configuration\n");
-        free(work);
-        fapfile_free(&file);
-        return 2;
-    }
+    eo.cfg = cfg;
+    eo.unflagged_zero = !hold;
     out = strcmp(outpath, "-") == 0 ? stdout : fopen(outpath, "wb");
     if (!out) {
         fprintf(stderr, "pepfap encode: %s: %s\n", outpath, strerror(errno));
-        free(work);
         fapfile_free(&file);
         return 1;
     }
-    for (k = 0; k < file.count && status == 0; k++) {
-        e = pepfap_fba_enc_frame(&enc, &file.frames[k], buf, sizeof buf, &len);
-        if (e < 0) {
-            fprintf(stderr, "pepfap encode: frame %lu: %s\n", (unsigned long)k, pepfap_strerror(e));
-            status = 1;
-        } else {
-            clamped += enc.last_clamped;
-            if (len && fwrite(buf, 1, len, out) != len)
-                status = write_error = 1;
-        }
-    }
-    if (status == 0) {
-        e = pepfap_fba_enc_end(&enc, buf, sizeof buf, &len);
-        if (e < 0) {
-            fprintf(stderr, "pepfap encode: end of stream: %s\n", pepfap_strerror(e));
-            status = 1;
-        } else if (len && fwrite(buf, 1, len, out) != len) {
-            status = write_error = 1;
-        }
+    if (fapenc_encode(file.frames, file.count, &eo, write_out, out, &st, err, sizeof err) != 0) {
+        if (strcmp(err, "write") == 0)
+            write_error = 1;
+        else
+            fprintf(stderr, "pepfap encode: %s\n", err);
+        status = 1;
     }
     if (out != stdout) {
         /* no half-written stream left behind; only a regular file (never /dev/..., a fifo) */
@@ -197,10 +196,13 @@ int cmd_encode(int argc, char **argv)
     }
     if (write_error)
         fprintf(stderr, "pepfap encode: failed to write %s\n", outpath);
-    if (clamped)
-        fprintf(stderr, "pepfap encode: %lu value%s clamped to the coded range\n", clamped,
-                clamped == 1 ? "" : "s");
-    free(work);
+    if (st.clamped)
+        fprintf(stderr, "pepfap encode: %lu value%s clamped to the coded range%s\n", st.clamped,
+                st.clamped == 1 ? "" : "s",
+                eo.fitted ? " (beyond what the syntax can code at this fap_quant)" : "");
+    if (st.nudged)
+        fprintf(stderr, "pepfap encode: %lu frame%s with a value moved by a step (SPEC.md 7)\n",
+                st.nudged, st.nudged == 1 ? "" : "s");
     fapfile_free(&file);
     return status;
 }

@@ -1,0 +1,44 @@
+/*
+ * Host encoding of a whole .fap sequence (pepfap encode, bench/fba_bits.c): two passes per intra
+ * period. The mask of a period is the union of what its frames flag (plus, with the Xface
+ * meaning, every FAP whose held value would otherwise differ from the source, coded as an
+ * explicit 0), so a mask change no longer forces an intra frame; the range tables are fitted to
+ * the period's data (pepfap_fba_fit_ranges) and, where the decoder already holds codes that do
+ * at least as well, left out: every choice is measured by trial encodes (SPEC.md 4.3, 12.1).
+ */
+#ifndef PEPFAP_FAPENC_H
+#define PEPFAP_FAPENC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pepfap.h"
+
+typedef struct {
+    pepfap_fba_config_t cfg; /* profile, fap_quant, frame_rate, flags, intra_period, inter_range;
+                              * cfg.ranges must be NULL */
+    int fitted;        /* 1 (default): ranges fitted per intra period; 0: cfg's built-in ranges */
+    int keep;          /* 1 (default): may leave out tables the decoder holds; only without start
+                        * codes (with them a receiver may join at any intra frame) */
+    int unflagged_zero; /* 1 (default): the frames come from a reader with the Xface meaning
+                        * (unflagged = 0); 0: hold meaning (unflagged = previous value) */
+} fapenc_opts_t;
+
+typedef struct {
+    unsigned long frames, intra, bits; /* bits: every frame's, start codes and stuffing included */
+    unsigned long clamped;             /* values the syntax cannot code at this fap_quant */
+    unsigned long nudged, forced, omitted, tables_sent, tables_kept, explicit_zero_faps;
+} fapenc_stats_t;
+
+/* Receives the stream's bytes; returns 0, or -1 to stop (a write error). */
+typedef int (*fapenc_write_fn)(void *ctx, const uint8_t *data, size_t len);
+
+void fapenc_opts_default(fapenc_opts_t *o);
+
+/* Encodes frames[0..count-1] (the reader's frames: masks as flagged, values already carrying the
+ * meaning of unflagged FAPs) to a whole stream, end code included. 0 on success; -1 on error with
+ * a message in err (an encoder error, out of memory, or the writer's -1, then "write"). */
+int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                  fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen);
+
+#endif /* PEPFAP_FAPENC_H */
