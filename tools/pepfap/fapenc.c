@@ -59,8 +59,24 @@ static pepfap_err_t code_frames(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t 
     return PEPFAP_OK;
 }
 
-int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
-                  fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
+/* Does value x need coding when the decoder holds `held` (within half a step, it shows x)? */
+static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsigned q)
+{
+    pepfap_fap_info_t info;
+    int64_t d = (int64_t)f->value[i] - held, step;
+    if (d == 0)
+        return 0;
+    if (q == 0 || pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+        return 1;
+    step = (int64_t)info.qp * q;
+    return 2 * (d < 0 ? -d : d) >= step;
+}
+
+/* gi, gp (NULL: fitted to each period): per period, the intra / inter tables to send when they
+ * are sent (wider ones, fitted to a window of periods, let later periods leave them out). */
+static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                       const pepfap_fba_ranges_t *gi, const pepfap_fba_ranges_t *gp,
+                       fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     pepfap_fba_config_t cfg = o->cfg, wide;
     pepfap_fba_ranges_t widest, cur, cand, fit;
@@ -135,12 +151,20 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
         for (k = a; k < b; k++)
             for (i = 0; i < PEPFAP_MASK_BYTES; i++)
                 mask[i] = (uint8_t)(mask[i] | frames[k].mask[i]);
-        if (o->unflagged_zero) /* the decoder holds a non-zero value the source does not show */
-            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-                if (!mask_ll(mask, i) && held_value[i] != 0) {
-                    mask[i >> 3] = (uint8_t)(mask[i >> 3] | (1u << (i & 7u)));
-                    st->explicit_zero_faps++;
-                }
+        /* Which low-level FAPs this period codes: those whose value (with the source's meaning
+         * of unflagged FAPs, already in value[]) is not what the decoder holds, in some frame.
+         * The others it shows right without a bit: flagged or not in the source. */
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+            int need = 0;
+            for (k = a; k < b && !need; k++)
+                need = differs(&frames[k], i, held_value[i], cfg.fap_quant);
+            if (need && !mask_ll(mask, i))
+                st->explicit_zero_faps++; /* not flagged in the period: an explicit value */
+            if (need)
+                mask[i >> 3] = (uint8_t)(mask[i >> 3] | (1u << (i & 7u)));
+            else
+                mask[i >> 3] = (uint8_t)(mask[i >> 3] & ~(1u << (i & 7u)));
+        }
         for (k = a; k < b; k++) {
             per[k - a] = frames[k];
             memcpy(per[k - a].mask, mask, sizeof mask);
@@ -150,15 +174,6 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
             goto done;
         }
         (void)clamped; /* the encoder counts the same values (st->clamped) */
-        /* [DEC] recomputes its default ranges at an intra frame while FAP 4's entries of a
-         * pair are both 0 (spec 14.4, SPEC.md 11.1): never leave them so, or a table that is not
-         * sent again would be replaced by the defaults */
-        if (mask_ll(mask, 3)) {
-            if (fit.intra_max[3] == 0 && fit.intra_min[3] == 0)
-                fit.intra_max[3] = 1;
-            if (fit.inter_max[3] == 0 && fit.inter_min[3] == 0)
-                fit.inter_max[3] = 1;
-        }
         /* every allowed choice of tables to leave out, measured by a trial encode */
         for (keep = 0; keep < 16u; keep++) {
             fapenc_stats_t ts;
@@ -166,6 +181,14 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
             if (keep && (!o->keep || (cfg.flags & PEPFAP_FBA_START_CODES)))
                 break;
             cand = fit;
+            if (gi) {
+                memcpy(cand.intra_max, gi[a / period].intra_max, sizeof cand.intra_max);
+                memcpy(cand.intra_min, gi[a / period].intra_min, sizeof cand.intra_min);
+            }
+            if (gp) {
+                memcpy(cand.inter_max, gp[a / period].inter_max, sizeof cand.inter_max);
+                memcpy(cand.inter_min, gp[a / period].inter_min, sizeof cand.inter_min);
+            }
             keep_ok = 1;
             for (t = 0; t < NT && keep_ok; t++) {
                 if (!((keep >> t) & 1u))
@@ -181,6 +204,14 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
             }
             if (!keep_ok)
                 continue;
+            /* [DEC] recomputes its default ranges at an intra frame while FAP 4's entries of a
+             * pair are both 0 (spec 14.4, SPEC.md 11.1): never leave them so, or a table that is
+             * not sent again would be replaced by the defaults. (Only a sent entry can be 0 / 0:
+             * the held ones never are.) */
+            if (mask_ll(mask, 3))
+                for (t = 0; t < NT; t += 2)
+                    if (table(&cand, t)[3] == 0 && table(&cand, t + 1)[3] == 0)
+                        table(&cand, (keep >> t) & 1u ? t + 1 : t)[3] = 1;
             trial = enc;
             trial.work = scratch;
             memset(&ts, 0, sizeof ts);
@@ -236,5 +267,84 @@ done:
     free(per);
     free(work);
     free(scratch);
+    return rc;
+}
+
+static void widen(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f)
+{
+    unsigned i;
+    for (i = 0; i < PEPFAP_NUM_FAPS; i++) {
+        g->intra_max[i] = f->intra_max[i] > g->intra_max[i] ? f->intra_max[i] : g->intra_max[i];
+        g->intra_min[i] = f->intra_min[i] > g->intra_min[i] ? f->intra_min[i] : g->intra_min[i];
+        g->inter_max[i] = f->inter_max[i] > g->inter_max[i] ? f->inter_max[i] : g->inter_max[i];
+        g->inter_min[i] = f->inter_min[i] > g->inter_min[i] ? f->inter_min[i] : g->inter_min[i];
+    }
+}
+
+#define NWIN 5
+static const size_t windows[NWIN] = {1, 2, 3, 4, (size_t)-1}; /* periods; -1: to the end */
+
+int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                  fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
+{
+    pepfap_fba_ranges_t *fits = NULL, *win[NWIN] = {NULL};
+    uint8_t all[PEPFAP_MASK_BYTES];
+    size_t a, b, period, np, p, q;
+    unsigned wi, wp, best_i = 0, best_p = 0;
+    unsigned long best_bits = 0;
+    int rc = -1, first = 1;
+    if (!o->fitted || count == 0)
+        return encode_mode(frames, count, o, NULL, NULL, wr, ctx, st, err, errlen);
+    /* every FAP's fit per period (it depends on the FAP's own values only), and for each window
+     * of w periods starting at a period the widest of those */
+    memset(all, 0xFF, sizeof all);
+    period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
+    np = (count + period - 1) / period;
+    fits = calloc(np, sizeof *fits);
+    for (wi = 0; wi < NWIN; wi++)
+        win[wi] = calloc(np, sizeof *win[wi]);
+    for (wi = 0; wi < NWIN; wi++)
+        if (!win[wi])
+            fits = (free(fits), NULL);
+    if (!fits) {
+        snprintf(err, errlen, "out of memory");
+        goto out;
+    }
+    for (p = 0, a = 0; a < count; a = b, p++) {
+        b = a + period < count ? a + period : count;
+        if (pepfap_fba_fit_ranges(frames + a, b - a, all, o->cfg.fap_quant, &fits[p], NULL, NULL) != PEPFAP_OK) {
+            snprintf(err, errlen, "range fitting failed");
+            goto out;
+        }
+    }
+    for (wi = 0; wi < NWIN; wi++)
+        for (p = 0; p < np; p++)
+            for (q = p; q < np && q - p < windows[wi]; q++)
+                widen(&win[wi][p], &fits[q]);
+    /* every pair of windows (intra tables, inter tables), each measured over the whole file; the
+     * cheapest is written. Window 1 is the period's own fit. */
+    for (wi = 0; wi < NWIN; wi++)
+        for (wp = 0; wp < NWIN; wp++) {
+            if (encode_mode(frames, count, o, win[wi], win[wp], NULL, NULL, st, err, errlen) != 0)
+                goto out;
+            if (first || st->bits < best_bits) {
+                best_bits = st->bits;
+                best_i = wi;
+                best_p = wp;
+                first = 0;
+            }
+            if (np == 1)
+                break;
+        }
+    if (getenv("FAPENC_DEBUG"))
+        fprintf(stderr, "fapenc: windows %u %u\n", best_i, best_p);
+    rc = encode_mode(frames, count, o, win[best_i], win[best_p], wr, ctx, st, err, errlen);
+    if (getenv("FAPENC_DEBUG"))
+        fprintf(stderr, "fapenc: tables sent %lu kept %lu, explicit %lu\n", st->tables_sent,
+                st->tables_kept, st->explicit_zero_faps);
+out:
+    free(fits);
+    for (wi = 0; wi < NWIN; wi++)
+        free(win[wi]);
     return rc;
 }

@@ -1,0 +1,296 @@
+/* Host encoding of .fap files (tools/pepfap/fapenc.c, src/fba_fit.c; SPEC.md 4.3, 12.1): the
+ * decoded stream shows, in every frame, the face the source file means (Xface: a FAP unflagged in
+ * a frame is 0 there; --hold: the previous value), within half a quantiser step, for every value
+ * the syntax can code; fitted ranges are exactly the hand-derived ones; no mask change forces an
+ * intra frame. Decoded by pepfap_fba_dec (the C decoder); tests/golden/fba_ref.py checks the same
+ * streams from the spec alone (make test-fba-ref). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "fapenc.h"
+#include "fapfile.h"
+#include "pepfap.h"
+
+static const char *shared_dir(void)
+{
+    const char *s = getenv("PEPFAP_SHARED");
+    return s && *s ? s : "../shared";
+}
+
+static uint8_t stream[1u << 20];
+static size_t stream_len;
+static uint8_t dec_buf[8192];
+static uint16_t dec_models[PEPFAP_FBADEC_MODEL_WORDS_MAX];
+static pepfap_fap_frame_t decoded[4096];
+static size_t ndecoded;
+
+static int to_mem(void *ctx, const uint8_t *data, size_t len)
+{
+    (void)ctx;
+    if (stream_len + len > sizeof stream)
+        return -1;
+    memcpy(stream + stream_len, data, len);
+    stream_len += len;
+    return 0;
+}
+
+static void decode_stream(void)
+{
+    pepfap_fba_dec_config_t cfg = {dec_buf, sizeof dec_buf, 0, dec_models, PEPFAP_FBADEC_MODEL_WORDS_MAX};
+    static pepfap_fba_dec_t dec;
+    pepfap_fap_frame_t f;
+    size_t pos = 0, used;
+    unsigned guard, finished = 0;
+    pepfap_err_t r;
+    ndecoded = 0;
+    assert_int_equal(pepfap_fba_dec_init(&dec, &cfg), PEPFAP_OK);
+    for (guard = 0; guard < 1000000u; guard++) {
+        if (pos < stream_len) {
+            assert_int_equal(pepfap_fba_dec_feed(&dec, stream + pos, stream_len - pos, &used), PEPFAP_OK);
+            pos += used;
+        } else if (!finished) {
+            assert_int_equal(pepfap_fba_dec_finish(&dec), PEPFAP_OK);
+            finished = 1;
+        }
+        r = pepfap_fba_dec_poll(&dec, &f, NULL);
+        assert_true(r >= 0); /* no frame is dropped */
+        if (r == PEPFAP_FRAME && ndecoded < sizeof decoded / sizeof decoded[0])
+            decoded[ndecoded++] = f;
+        if (finished && (r == PEPFAP_NEED_INPUT || r == PEPFAP_END))
+            break;
+    }
+    assert_true(guard < 1000000u);
+}
+
+static int32_t step_of(unsigned n, unsigned q)
+{
+    pepfap_fap_info_t info;
+    assert_int_equal(pepfap_fap_info(n, &info), PEPFAP_OK);
+    return (int32_t)info.qp * (int32_t)q;
+}
+
+/* |decoded - meant| <= step / 2 (0 for fap_quant 0) for every FAP 3..68 of every frame, except
+ * values the syntax cannot code (beyond 1860 / s levels), which are counted. */
+static unsigned long check_frames(const pepfap_fap_frame_t *meant, size_t count, unsigned q)
+{
+    size_t k;
+    unsigned n;
+    unsigned long beyond = 0;
+    assert_true(ndecoded >= count);
+    for (k = 0; k < count; k++)
+        for (n = 3; n <= 68; n++) {
+            int32_t step = step_of(n, q), unit = step ? step : 1;
+            int64_t v = meant[k].value[n - 1], e = (int64_t)decoded[k].value[n - 1] - v;
+            int64_t lim = (int64_t)(1860 / (q ? q : 1)) * unit;
+            if (v > lim || v < -lim) {
+                beyond++;
+                continue;
+            }
+            if (e < 0)
+                e = -e;
+            if (2 * e > step) {
+                print_message("frame %lu FAP %u: meant %ld, decoded %ld (step %ld)\n", (unsigned long)k,
+                              n, (long)v, (long)decoded[k].value[n - 1], (long)step);
+                fail();
+            }
+        }
+    return beyond;
+}
+
+static void encode_text(const char *text, int hold, const fapenc_opts_t *o, fapfile_t *file,
+                        fapenc_stats_t *st)
+{
+    fapfile_read_opts_t ro;
+    char err[128];
+    FILE *in = fmemopen((void *)text, strlen(text), "r");
+    assert_non_null(in);
+    fapfile_read_opts_default(&ro);
+    ro.diag = NULL;
+    ro.clamp = 0;
+    ro.unflagged = hold ? FAPFILE_UNFLAGGED_HOLD : FAPFILE_UNFLAGGED_ZERO;
+    assert_int_equal(fapfile_read(in, &ro, file), 0);
+    fclose(in);
+    stream_len = 0;
+    assert_int_equal(fapenc_encode(file->frames, file->count, o, to_mem, NULL, st, err, sizeof err), 0);
+    decode_stream();
+}
+
+/* The issue's case: frame 0 flags F3 = 400 and F4 = 10, frames 1-2 flag only F4 = 10. Xface plays
+ * the jaw closed in frames 1-2 (F3 = 0 there); the stream must say so, not hold 400. With --hold
+ * the file means F3 = 400 in frames 1-2. Checked by hand: step of F3 at fap_quant 1 is 4, of F4 2;
+ * 400 and 10 are multiples, so they decode exactly. */
+static void unflagged_means_zero_and_hold_means_hold(void **state)
+{
+    static const char text[] =
+        "2.1 jaw 25 3\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "0 400 10\n"
+        "0 0 0 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "1 10\n"
+        "0 0 0 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "2 10\n";
+    fapenc_opts_t o;
+    fapenc_stats_t st;
+    fapfile_t file;
+    unsigned sc, k;
+    (void)state;
+    for (sc = 0; sc < 2; sc++) {
+        fapenc_opts_default(&o);
+        o.cfg.flags = sc ? PEPFAP_FBA_START_CODES : 0u;
+        encode_text(text, 0, &o, &file, &st);
+        assert_int_equal(ndecoded, 3);
+        assert_int_equal(st.intra, 1); /* one intra period: the mask did not change it */
+        for (k = 0; k < 3; k++) {
+            assert_int_equal(decoded[k].value[2], k == 0 ? 400 : 0);
+            assert_int_equal(decoded[k].value[3], 10);
+        }
+        fapfile_free(&file);
+        o.unflagged_zero = 0;
+        encode_text(text, 1, &o, &file, &st);
+        assert_int_equal(ndecoded, 3);
+        for (k = 0; k < 3; k++) {
+            assert_int_equal(decoded[k].value[2], 400);
+            assert_int_equal(decoded[k].value[3], 10);
+        }
+        fapfile_free(&file);
+    }
+}
+
+/* A FAP flagged in the first intra period only: in the next period Xface shows it as 0, so the
+ * stream codes an explicit 0 there (the decoder would hold 300 otherwise). Intra period 2. */
+static void a_value_left_behind_is_coded_as_zero(void **state)
+{
+    static const char text[] =
+        "2.1 left 25 4\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "0 300 10\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "1 300 12\n"
+        "0 0 0 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "2 14\n"
+        "0 0 0 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "3 16\n";
+    fapenc_opts_t o;
+    fapenc_stats_t st;
+    fapfile_t file;
+    (void)state;
+    fapenc_opts_default(&o);
+    o.cfg.intra_period = 2;
+    o.cfg.flags = 0;
+    encode_text(text, 0, &o, &file, &st);
+    assert_int_equal(ndecoded, 4);
+    assert_int_equal(decoded[1].value[2], 300);
+    assert_int_equal(decoded[2].value[2], 0);
+    assert_int_equal(decoded[3].value[2], 0);
+    assert_int_equal(decoded[3].value[3], 16);
+    assert_true(pepfap_fap_is_set(&decoded[2], 3)); /* coded, not held */
+    assert_int_equal(st.explicit_zero_faps, 1);
+    assert_int_equal(st.intra, 2);
+    fapfile_free(&file);
+}
+
+/* pepfap_fba_fit_ranges() against a hand derivation: FAP 3 (step 4 at fap_quant 1) = 250, 262, 262.
+ * Intra: every value within 66 levels (262 / 4 = 65.5, up): code 2 (120 levels), min code 0.
+ * Closed loop: 250 -> level 63 (252); 262 - 252 = 10 -> 3 (264); 262 - 264 = -2 -> 0 (half a step
+ * goes to 0). Inter differences 3 and 0: max code 1, min code 0. Last reconstruction 264 (the
+ * golden stream inter2 decodes to 252, 264, 264). FAP 19 unmasked: all codes 0. */
+static void fitted_ranges_match_a_hand_derivation(void **state)
+{
+    pepfap_fap_frame_t f[3];
+    pepfap_fba_ranges_t r;
+    uint32_t clamped = 99;
+    int32_t last[PEPFAP_NUM_FAPS] = {0};
+    unsigned k;
+    (void)state;
+    for (k = 0; k < 3; k++) {
+        pepfap_fap_clear(&f[k]);
+        pepfap_fap_set(&f[k], 3, k == 0 ? 250 : 262);
+        f[k].value[18] = 5000; /* FAP 19, not in the mask below: ignored */
+    }
+    assert_int_equal(pepfap_fba_fit_ranges(f, 3, f[0].mask, 1, &r, &clamped, last), PEPFAP_OK);
+    assert_int_equal(r.intra_max[2], 2);
+    assert_int_equal(r.intra_min[2], 0);
+    assert_int_equal(r.inter_max[2], 1);
+    assert_int_equal(r.inter_min[2], 0);
+    assert_int_equal(r.intra_max[18], 0);
+    assert_int_equal(clamped, 0);
+    assert_int_equal(last[2], 264);
+    /* beyond the syntax: 1860 levels x 4 = 7440 is the most FAP 3 can carry at fap_quant 1 */
+    f[1].value[2] = 7440;
+    f[2].value[2] = 7443;
+    assert_int_equal(pepfap_fba_fit_ranges(f, 3, f[0].mask, 1, &r, &clamped, NULL), PEPFAP_OK);
+    assert_int_equal(r.intra_max[2], 31);
+    assert_int_equal(clamped, 1);
+    assert_int_equal(pepfap_fba_fit_ranges(f, 0, f[0].mask, 1, &r, NULL, NULL), PEPFAP_ERR_ARG);
+}
+
+/* Every shared file, several configurations: every frame decodes to the file's meaning, intra
+ * frames are placed every N frames only (no mask change forces one), and the only values not
+ * carried are the ones the syntax cannot code (counted the same by the encoder). */
+static void shared_files_decode_to_their_meaning(void **state)
+{
+    static const char *const files[] = {
+        "crystal-ttvs/7_basic_emotion.fap", "crystal-ttvs/interpolation_emot.fap", "xface/anger.fap",
+        "xface/beg.fap", "xface/disgust.fap", "xface/fear.fap", "xface/happy-for.fap", "xface/hate.fap",
+        "xface/joy.fap", "xface/pride.fap"};
+    static const struct {
+        unsigned profile, q, period, flags, hold;
+    } cfgs[] = {{PEPFAP_FBA_INTER, 4, 25, 0, 0},  {PEPFAP_FBA_INTER, 1, 25, PEPFAP_FBA_START_CODES, 0},
+                {PEPFAP_FBA_INTER, 0, 10, 0, 1},  {PEPFAP_FBA_INTRA_ONLY, 2, 0, 0, 0},
+                {PEPFAP_FBA_INTER, 31, 0, 0, 0}};
+    unsigned fi, ci;
+    unsigned long kept = 0;
+    (void)state;
+    for (fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
+        char path[512];
+        for (ci = 0; ci < sizeof cfgs / sizeof cfgs[0]; ci++) {
+            fapfile_read_opts_t ro;
+            fapenc_opts_t o;
+            fapenc_stats_t st;
+            fapfile_t file;
+            char err[128];
+            unsigned long beyond;
+            snprintf(path, sizeof path, "%s/data/fap/%s", shared_dir(), files[fi]);
+            fapfile_read_opts_default(&ro);
+            ro.diag = NULL;
+            ro.clamp = 0;
+            ro.unflagged = cfgs[ci].hold ? FAPFILE_UNFLAGGED_HOLD : FAPFILE_UNFLAGGED_ZERO;
+            assert_int_equal(fapfile_load(path, &ro, &file), 0);
+            fapenc_opts_default(&o);
+            o.cfg.profile = (uint8_t)cfgs[ci].profile;
+            o.cfg.fap_quant = (uint8_t)cfgs[ci].q;
+            o.cfg.intra_period = (uint16_t)cfgs[ci].period;
+            o.cfg.flags = (uint8_t)cfgs[ci].flags;
+            o.unflagged_zero = !cfgs[ci].hold;
+            stream_len = 0;
+            assert_int_equal(fapenc_encode(file.frames, file.count, &o, to_mem, NULL, &st, err, sizeof err), 0);
+            decode_stream();
+            beyond = check_frames(file.frames, file.count, cfgs[ci].q);
+            assert_int_equal(beyond, st.clamped);
+            if (cfgs[ci].profile == PEPFAP_FBA_INTER) /* intra every N, + at most a forced one */
+                assert_true(st.intra <= (cfgs[ci].period ? (file.count + cfgs[ci].period - 1) / cfgs[ci].period : 1) + st.forced);
+            if (cfgs[ci].flags & PEPFAP_FBA_START_CODES)
+                assert_int_equal(st.tables_kept, 0); /* a receiver may join at any intra frame */
+            kept += st.tables_kept;
+            fapfile_free(&file);
+        }
+    }
+    assert_true(kept > 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(unflagged_means_zero_and_hold_means_hold),
+        cmocka_unit_test(a_value_left_behind_is_coded_as_zero),
+        cmocka_unit_test(fitted_ranges_match_a_hand_derivation),
+        cmocka_unit_test(shared_files_decode_to_their_meaning),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
