@@ -445,15 +445,16 @@ static void decode_tool_round_trip_and_exit_codes(void **state)
     assert_int_equal(got.count, files[fi].count);
     assert_true(got.frame_rate == 25.0);
     for (k = 0; k < got.count; k++) {
-        /* FAP 1 / 2 are never written; every other flag comes back as it was */
-        assert_memory_equal(got.frames[k].mask + 1, files[fi].frames[k].mask + 1, PEPFAP_MASK_BYTES - 1);
-        assert_int_equal(got.frames[k].mask[0] & 0xFCu, files[fi].frames[k].mask[0] & 0xFCu);
+        /* What Xface shows comes back (an unflagged FAP is 0 in its frame, SPEC.md 12): the
+         * encoder codes the FAPs whose shown value changes, so the flags themselves may differ
+         * (a flagged 0 may come back unflagged, and the other way round). All of joy's values
+         * lie in the syntax's ranges at q 3 (no clamp). */
         for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
-            int32_t step, want, err;
-            if (!pepfap_fap_is_set(&files[fi].frames[k], (unsigned)i + 1))
-                continue;
-            want = expected_target((unsigned)i, files[fi].frames[k].value[i], 3, &step);
-            err = got.frames[k].value[i] - want;
+            int32_t step, want, err, shown;
+            want = pepfap_fap_is_set(&files[fi].frames[k], (unsigned)i + 1) ? files[fi].frames[k].value[i] : 0;
+            want = expected_target((unsigned)i, want, 3, &step);
+            shown = pepfap_fap_is_set(&got.frames[k], (unsigned)i + 1) ? got.frames[k].value[i] : 0;
+            err = shown - want;
             assert_true(2 * (err < 0 ? -err : err) <= step);
         }
     }
