@@ -39,6 +39,9 @@ typedef enum {
 /* Flags (encoder, and the decoder's expectations). */
 #define PEPFAP_FBA_START_CODES 0x1u /* byte-aligned plane start code before every frame (default) */
 #define PEPFAP_FBA_INTEGRITY 0x2u   /* CRC-16 per frame (SPEC.md); needs START_CODES; off for files */
+#define PEPFAP_FBA_SC_INTRA 0x4u    /* with START_CODES: the plane start code only before intra frames
+                                       (the only frames a receiver can resync at, SPEC.md 2.2); not
+                                       with INTEGRITY */
 
 /* Range codes per FAP, as sent in the range tables of intra frames (spec 5.5): magnitude in units
  * of 60 quantised levels, 0..31. Index = FAP number - 1; entries 0 and 1 (FAP 1, 2) are unused. */

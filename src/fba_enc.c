@@ -263,7 +263,10 @@ static int config_ok(const pepfap_fba_config_t *cfg)
         return 0;
     if (cfg->fap_quant > 31u || cfg->frame_rate == 0u || cfg->inter_range > FBA_RANGE_V_MAX)
         return 0;
-    if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY))
+    if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY | PEPFAP_FBA_SC_INTRA))
+        return 0;
+    if ((cfg->flags & PEPFAP_FBA_SC_INTRA) &&
+        (!(cfg->flags & PEPFAP_FBA_START_CODES) || (cfg->flags & PEPFAP_FBA_INTEGRITY)))
         return 0;
     if ((cfg->flags & PEPFAP_FBA_INTEGRITY) && !(cfg->flags & PEPFAP_FBA_START_CODES))
         return 0;
@@ -651,7 +654,8 @@ static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
                          (enc->cfg.intra_period != 0u &&
                           (uint32_t)enc->since_intra + 1u >= enc->cfg.intra_period));
     p->natural_intra = p->intra;
-    p->start_code = (enc->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
+    p->start_code = (enc->cfg.flags & PEPFAP_FBA_START_CODES) != 0u &&
+                    (!(enc->cfg.flags & PEPFAP_FBA_SC_INTRA) || p->intra);
     if (integrity)
         return; /* aligned here, and the previous frame's '1' stuffing closed any window */
 
@@ -716,7 +720,8 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
     enc->last_clamped = (uint8_t)(r > 255 ? 255 : r);
     enc->last_events = (uint8_t)((p->intra ? PEPFAP_FBA_EV_INTRA : 0u) |
                                  (p->start_code ? PEPFAP_FBA_EV_START_CODE : 0u) |
-                                 ((enc->cfg.flags & PEPFAP_FBA_START_CODES) && !p->start_code
+                                 ((enc->cfg.flags & PEPFAP_FBA_START_CODES) && !p->start_code &&
+                                  (!(enc->cfg.flags & PEPFAP_FBA_SC_INTRA) || p->natural_intra)
                                       ? PEPFAP_FBA_EV_SC_OMITTED : 0u) |
                                  (p->intra && !p->natural_intra ? PEPFAP_FBA_EV_FORCED_INTRA : 0u) |
                                  (p->nudge_seg != SEG_NONE ? PEPFAP_FBA_EV_NUDGED : 0u));

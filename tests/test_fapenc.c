@@ -29,6 +29,7 @@ static uint8_t dec_buf[8192];
 static uint16_t dec_models[PEPFAP_FBADEC_MODEL_WORDS_MAX];
 static pepfap_fap_frame_t decoded[4096];
 static size_t ndecoded;
+static uint8_t decoded_intra[4096];
 
 static int to_mem(void *ctx, const uint8_t *data, size_t len)
 {
@@ -45,6 +46,7 @@ static void decode_stream(void)
     pepfap_fba_dec_config_t cfg = {dec_buf, sizeof dec_buf, 0, dec_models, PEPFAP_FBADEC_MODEL_WORDS_MAX};
     static pepfap_fba_dec_t dec;
     pepfap_fap_frame_t f;
+    pepfap_fba_dec_info_t info;
     size_t pos = 0, used;
     unsigned guard, finished = 0;
     pepfap_err_t r;
@@ -58,10 +60,12 @@ static void decode_stream(void)
             assert_int_equal(pepfap_fba_dec_finish(&dec), PEPFAP_OK);
             finished = 1;
         }
-        r = pepfap_fba_dec_poll(&dec, &f, NULL);
+        r = pepfap_fba_dec_poll(&dec, &f, &info);
         assert_true(r >= 0); /* no frame is dropped */
-        if (r == PEPFAP_FRAME && ndecoded < sizeof decoded / sizeof decoded[0])
+        if (r == PEPFAP_FRAME && ndecoded < sizeof decoded / sizeof decoded[0]) {
+            decoded_intra[ndecoded] = info.is_intra;
             decoded[ndecoded++] = f;
+        }
         if (finished && (r == PEPFAP_NEED_INPUT || r == PEPFAP_END))
             break;
     }
@@ -247,6 +251,26 @@ static void shared_files_decode_to_their_meaning(void **state)
     unsigned fi, ci;
     unsigned long kept = 0;
     (void)state;
+    {   /* without placement, intra frames come exactly every N frames: no mask change forces one */
+        fapfile_read_opts_t ro;
+        fapenc_opts_t o;
+        fapenc_stats_t st;
+        fapfile_t file;
+        char path[512], err[128];
+        snprintf(path, sizeof path, "%s/data/fap/%s", shared_dir(), files[1]);
+        fapfile_read_opts_default(&ro);
+        ro.diag = NULL;
+        ro.clamp = 0;
+        assert_int_equal(fapfile_load(path, &ro, &file), 0);
+        fapenc_opts_default(&o);
+        o.place = 0;
+        o.cfg.fap_quant = 4;
+        o.cfg.flags = 0;
+        stream_len = 0;
+        assert_int_equal(fapenc_encode(file.frames, file.count, &o, to_mem, NULL, &st, err, sizeof err), 0);
+        assert_int_equal(st.intra, (file.count + 24) / 25 + st.forced);
+        fapfile_free(&file);
+    }
     for (fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
         char path[512];
         for (ci = 0; ci < sizeof cfgs / sizeof cfgs[0]; ci++) {
@@ -273,8 +297,17 @@ static void shared_files_decode_to_their_meaning(void **state)
             decode_stream();
             beyond = check_frames(file.frames, file.count, cfgs[ci].q);
             assert_int_equal(beyond, st.clamped);
-            if (cfgs[ci].profile == PEPFAP_FBA_INTER) /* intra every N, + at most a forced one */
-                assert_true(st.intra <= (cfgs[ci].period ? (file.count + cfgs[ci].period - 1) / cfgs[ci].period : 1) + st.forced);
+            if (cfgs[ci].profile == PEPFAP_FBA_INTER) { /* intra at most N frames apart */
+                size_t k, gap = 0;
+                for (k = 0; k < file.count; k++) {
+                    gap = decoded_intra[k] ? 1 : gap + 1;
+                    assert_true(k > 0 || decoded_intra[0]);
+                    if (cfgs[ci].period)
+                        assert_true(gap <= cfgs[ci].period);
+                }
+                if (!cfgs[ci].period) /* one intra frame (and the forced ones) */
+                    assert_int_equal(st.intra, 1 + st.forced);
+            }
             if (cfgs[ci].flags & PEPFAP_FBA_START_CODES)
                 assert_int_equal(st.tables_kept, 0); /* a receiver may join at any intra frame */
             kept += st.tables_kept;

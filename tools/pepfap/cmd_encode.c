@@ -36,6 +36,8 @@ static void encode_usage(FILE *out)
           "                     with start codes they are always sent)\n"
           "  --no-start-codes   no plane start codes: frames back to back, unaligned, as the\n"
           "                     reference encoder writes them\n"
+          "  --intra-start-codes  plane start codes before intra frames only (a receiver can\n"
+          "                     resync only there anyway)\n"
           "  --integrity        CRC-16 per frame (pepfap receivers only, see SPEC.md)\n"
           "  --fps N            frame rate to send (default: the file's, rounded)\n"
           "Values the syntax cannot code are clamped; their count is reported on stderr, as are\n"
@@ -135,6 +137,8 @@ int cmd_encode(int argc, char **argv)
             eo.keep = 0;
         } else if (strcmp(a, "--no-start-codes") == 0) {
             cfg.flags = (uint8_t)(cfg.flags & ~PEPFAP_FBA_START_CODES);
+        } else if (strcmp(a, "--intra-start-codes") == 0) {
+            cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBA_START_CODES | PEPFAP_FBA_SC_INTRA);
         } else if (strcmp(a, "--integrity") == 0) {
             cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBA_INTEGRITY);
         } else if (a[0] == '-' && a[1] != '\0') {
@@ -153,6 +157,14 @@ int cmd_encode(int argc, char **argv)
     }
     if ((cfg.flags & PEPFAP_FBA_INTEGRITY) && !(cfg.flags & PEPFAP_FBA_START_CODES)) {
         fprintf(stderr, "pepfap encode: --integrity needs start codes\n");
+        return 2;
+    }
+    if ((cfg.flags & PEPFAP_FBA_INTEGRITY) && (cfg.flags & PEPFAP_FBA_SC_INTRA)) {
+        fprintf(stderr, "pepfap encode: --integrity needs a start code before every frame\n");
+        return 2;
+    }
+    if ((cfg.flags & PEPFAP_FBA_SC_INTRA) && !(cfg.flags & PEPFAP_FBA_START_CODES)) {
+        fprintf(stderr, "pepfap encode: --intra-start-codes and --no-start-codes exclude each other\n");
         return 2;
     }
 

@@ -12,6 +12,7 @@ void fapenc_opts_default(fapenc_opts_t *o)
     pepfap_fba_config_default(&o->cfg);
     o->fitted = 1;
     o->keep = 1;
+    o->place = 1;
     o->unflagged_zero = 1;
 }
 
@@ -75,6 +76,7 @@ static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsign
 /* gi, gp (NULL: fitted to each period): per period, the intra / inter tables to send when they
  * are sent (wider ones, fitted to a window of periods, let later periods leave them out). */
 static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                       const size_t *starts, size_t np,
                        const pepfap_fba_ranges_t *gi, const pepfap_fba_ranges_t *gp,
                        fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
@@ -84,7 +86,7 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
     static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
     pepfap_fap_frame_t *per = NULL;
     uint16_t *work = NULL, *scratch = NULL;
-    size_t words = 0, a, b, k, period, len;
+    size_t words = 0, a, b, k, period = 0, len, pi;
     /* what the decoder holds: codes per table and FAP, and whether it is known */
     uint8_t held[NT][PEPFAP_NUM_FAPS], known[NT][PEPFAP_NUM_FAPS];
     int32_t held_value[PEPFAP_NUM_FAPS], last[PEPFAP_NUM_FAPS];
@@ -134,20 +136,21 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
             known[0][i] = known[1][i] = 1;
         }
     }
-    period = cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
-    if (period == 0)
-        period = 1;
+    for (pi = 0; pi < np; pi++)
+        if ((pi + 1 < np ? starts[pi + 1] : count) - starts[pi] > period)
+            period = (pi + 1 < np ? starts[pi + 1] : count) - starts[pi];
     per = malloc((period ? period : 1) * sizeof *per);
     if (!per) {
         snprintf(err, errlen, "out of memory");
         goto done;
     }
-    for (a = 0; a < count; a = b) {
+    for (pi = 0; pi < np; pi++) {
         uint8_t mask[PEPFAP_MASK_BYTES] = {0};
         unsigned long best_bits = 0;
         unsigned best_keep = 0;
         uint32_t clamped = 0;
-        b = a + period < count ? a + period : count;
+        a = starts[pi];
+        b = pi + 1 < np ? starts[pi + 1] : count;
         for (k = a; k < b; k++)
             for (i = 0; i < PEPFAP_MASK_BYTES; i++)
                 mask[i] = (uint8_t)(mask[i] | frames[k].mask[i]);
@@ -182,12 +185,12 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
                 break;
             cand = fit;
             if (gi) {
-                memcpy(cand.intra_max, gi[a / period].intra_max, sizeof cand.intra_max);
-                memcpy(cand.intra_min, gi[a / period].intra_min, sizeof cand.intra_min);
+                memcpy(cand.intra_max, gi[pi].intra_max, sizeof cand.intra_max);
+                memcpy(cand.intra_min, gi[pi].intra_min, sizeof cand.intra_min);
             }
             if (gp) {
-                memcpy(cand.inter_max, gp[a / period].inter_max, sizeof cand.inter_max);
-                memcpy(cand.inter_min, gp[a / period].inter_min, sizeof cand.inter_min);
+                memcpy(cand.inter_max, gp[pi].inter_max, sizeof cand.inter_max);
+                memcpy(cand.inter_min, gp[pi].inter_min, sizeof cand.inter_min);
             }
             keep_ok = 1;
             for (t = 0; t < NT && keep_ok; t++) {
@@ -232,6 +235,12 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         e = code_frames(&enc, per, b - a, buf, sizeof buf, wr, ctx, st, &write_failed);
         if (e < 0)
             goto enc_error;
+        if (wr && getenv("FAPENC_DEBUG")) {
+            unsigned nm = 0;
+            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+                nm += (unsigned)mask_ll(mask, i);
+            fprintf(stderr, "period %lu: %u FAPs, keep %x, bits %lu\n", (unsigned long)a, nm, best_keep, best_bits);
+        }
         for (t = 0; t < NT; t++) {
             if ((best_keep >> t) & 1u) {
                 st->tables_kept++;
@@ -284,22 +293,146 @@ static void widen(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f)
 #define NWIN 5
 static const size_t windows[NWIN] = {1, 2, 3, 4, (size_t)-1}; /* periods; -1: to the end */
 
+/* Bits of frames[a..b-1] as one intra period, from a fresh encoder (the cost model of the
+ * placement: fitted tables, intra tables either sent or the decoder's defaults, whichever is
+ * smaller; held values taken as frame a-1's). */
+static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, const fapenc_opts_t *o,
+                       pepfap_fap_frame_t *per, uint16_t *work, size_t words, unsigned long *bits)
+{
+    uint8_t mask[PEPFAP_MASK_BYTES] = {0};
+    pepfap_fba_ranges_t fit, def;
+    pepfap_fba_config_t cfg = o->cfg;
+    pepfap_fba_enc_t enc;
+    static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
+    unsigned i, v, keep;
+    size_t k, len;
+    unsigned long best = 0;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        int need = 0;
+        for (k = a; k < b && !need; k++)
+            need = differs(&frames[k], i, a ? frames[a - 1].value[i] : 0, cfg.fap_quant);
+        if (need)
+            mask[i >> 3] = (uint8_t)(mask[i >> 3] | (1u << (i & 7u)));
+    }
+    for (k = a; k < b; k++) {
+        per[k - a] = frames[k];
+        memcpy(per[k - a].mask, mask, sizeof mask);
+    }
+    if (pepfap_fba_fit_ranges(per, b - a, mask, cfg.fap_quant, &fit, NULL, NULL) != PEPFAP_OK)
+        return -1;
+    if (fit.intra_max[3] == 0 && fit.intra_min[3] == 0)
+        fit.intra_max[3] = 1;
+    if (fit.inter_max[3] == 0 && fit.inter_min[3] == 0)
+        fit.inter_max[3] = 1;
+    def = fit;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        pepfap_fap_info_t info;
+        if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+            return -1;
+        v = ((unsigned)info.intra_range + 59u) / 60u;
+        def.intra_max[i] = def.intra_min[i] = (uint8_t)(v > 31u ? 31u : v);
+    }
+    for (keep = 0; keep < 2; keep++) {
+        unsigned long sum = 0;
+        const pepfap_fba_ranges_t *r = keep ? &def : &fit;
+        if (keep) {
+            int ok = 1;
+            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+                if (mask[i >> 3] & (1u << (i & 7u)))
+                    ok &= def.intra_max[i] >= fit.intra_max[i] && def.intra_min[i] >= fit.intra_min[i];
+            if (!ok || !o->keep || (cfg.flags & PEPFAP_FBA_START_CODES))
+                break;
+        }
+        cfg.ranges = r;
+        cfg.keep_tables = (uint8_t)(keep ? 3u : 0u);
+        cfg.intra_period = 0;
+        if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK)
+            return -1;
+        enc.state |= 0x01u; /* ST_STARTED: no object start code in the cost */
+        for (k = 0; k < b - a; k++) {
+            if (pepfap_fba_enc_frame(&enc, &per[k], buf, sizeof buf, &len) < 0)
+                return -1;
+            sum += enc.last_bits;
+        }
+        if (keep == 0 || sum < best)
+            best = sum;
+    }
+    *bits = best;
+    return 0;
+}
+
+/* Intra frames where they cost least: periods of 1..max frames, chosen by dynamic programming
+ * over the period costs (SPEC.md 4.3). Returns the number of periods, their starts in starts[]. */
+static size_t place_intra(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                          size_t max, size_t *starts)
+{
+    unsigned long *best = calloc(count + 1, sizeof *best);
+    size_t *from = calloc(count + 1, sizeof *from), a, b, np = 0, k;
+    pepfap_fap_frame_t *per = malloc(max * sizeof *per);
+    pepfap_fba_ranges_t widest;
+    pepfap_fba_config_t wide = o->cfg;
+    size_t words;
+    uint16_t *work;
+    memset(&widest, 31, sizeof widest);
+    wide.ranges = &widest;
+    words = pepfap_fba_enc_work_words(&wide, NULL);
+    work = malloc(words * sizeof *work);
+    if (!best || !from || !per || !work)
+        goto fixed;
+    for (b = 1; b <= count; b++) {
+        int first = 1;
+        for (a = b > max ? b - max : 0; a < b; a++) {
+            unsigned long c;
+            if (period_cost(frames, a, b, o, per, work, words, &c) != 0)
+                goto fixed;
+            if (first || best[a] + c < best[b]) {
+                best[b] = best[a] + c;
+                from[b] = a;
+                first = 0;
+            }
+        }
+    }
+    for (b = count; b > 0; b = from[b])
+        np++;
+    k = np;
+    for (b = count; b > 0; b = from[b])
+        starts[--k] = from[b];
+    goto out;
+fixed: /* out of memory or an encoder error: every max frames */
+    for (np = 0, a = 0; a < count; a += max)
+        starts[np++] = a;
+out:
+    free(best);
+    free(from);
+    free(per);
+    free(work);
+    return np;
+}
 int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
                   fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     pepfap_fba_ranges_t *fits = NULL, *win[NWIN] = {NULL};
     uint8_t all[PEPFAP_MASK_BYTES];
-    size_t a, b, period, np, p, q;
+    size_t a, b, period, np, p, q, *starts = NULL;
     unsigned wi, wp, best_i = 0, best_p = 0;
     unsigned long best_bits = 0;
     int rc = -1, first = 1;
     if (!o->fitted || count == 0)
-        return encode_mode(frames, count, o, NULL, NULL, wr, ctx, st, err, errlen);
+        return encode_mode(frames, count, o, NULL, 0, NULL, NULL, wr, ctx, st, err, errlen);
+    period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
+    starts = malloc(count * sizeof *starts);
+    if (!starts) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    if (o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place)
+        np = place_intra(frames, count, o, period, starts);
+    else
+        for (np = 0, a = 0; a < count; a += period)
+            starts[np++] = a;
     /* every FAP's fit per period (it depends on the FAP's own values only), and for each window
      * of w periods starting at a period the widest of those */
     memset(all, 0xFF, sizeof all);
-    period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
-    np = (count + period - 1) / period;
     fits = calloc(np, sizeof *fits);
     for (wi = 0; wi < NWIN; wi++)
         win[wi] = calloc(np, sizeof *win[wi]);
@@ -310,8 +443,9 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
         snprintf(err, errlen, "out of memory");
         goto out;
     }
-    for (p = 0, a = 0; a < count; a = b, p++) {
-        b = a + period < count ? a + period : count;
+    for (p = 0; p < np; p++) {
+        a = starts[p];
+        b = p + 1 < np ? starts[p + 1] : count;
         if (pepfap_fba_fit_ranges(frames + a, b - a, all, o->cfg.fap_quant, &fits[p], NULL, NULL) != PEPFAP_OK) {
             snprintf(err, errlen, "range fitting failed");
             goto out;
@@ -325,7 +459,7 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
      * cheapest is written. Window 1 is the period's own fit. */
     for (wi = 0; wi < NWIN; wi++)
         for (wp = 0; wp < NWIN; wp++) {
-            if (encode_mode(frames, count, o, win[wi], win[wp], NULL, NULL, st, err, errlen) != 0)
+            if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], NULL, NULL, st, err, errlen) != 0)
                 goto out;
             if (first || st->bits < best_bits) {
                 best_bits = st->bits;
@@ -338,11 +472,12 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
         }
     if (getenv("FAPENC_DEBUG"))
         fprintf(stderr, "fapenc: windows %u %u\n", best_i, best_p);
-    rc = encode_mode(frames, count, o, win[best_i], win[best_p], wr, ctx, st, err, errlen);
+    rc = encode_mode(frames, count, o, starts, np, win[best_i], win[best_p], wr, ctx, st, err, errlen);
     if (getenv("FAPENC_DEBUG"))
         fprintf(stderr, "fapenc: tables sent %lu kept %lu, explicit %lu\n", st->tables_sent,
                 st->tables_kept, st->explicit_zero_faps);
 out:
+    free(starts);
     free(fits);
     for (wi = 0; wi < NWIN; wi++)
         free(win[wi]);

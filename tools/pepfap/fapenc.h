@@ -20,6 +20,9 @@ typedef struct {
     int fitted;        /* 1 (default): ranges fitted per intra period; 0: cfg's built-in ranges */
     int keep;          /* 1 (default): may leave out tables the decoder holds; only without start
                         * codes (with them a receiver may join at any intra frame) */
+    int place;         /* 1 (default): inter profile, intra_period N > 1: intra frames where they
+                        * cost least, at most N frames apart (dynamic programming over measured
+                        * period costs); 0: exactly every N frames */
     int unflagged_zero; /* 1 (default): the frames come from a reader with the Xface meaning
                         * (unflagged = 0); 0: hold meaning (unflagged = previous value) */
 } fapenc_opts_t;
