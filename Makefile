@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # pepfap — top-level build. See README.md.
 #
 #   make          build/libpepfap.a and the host tool build/pepfap
@@ -12,7 +13,8 @@
 CC      ?= cc
 AR      ?= ar
 BUILD   ?= build
-SHARED  ?= $(abspath ../shared)
+# Reference data (FAP files, the spec notes): in the repository, see ref/README.md.
+SHARED  ?= $(abspath ref)
 export PEPFAP_SHARED := $(SHARED)
 
 # Host flags. The library must also build warning-free with these for every cross target.
@@ -27,7 +29,11 @@ LIB_CFLAGS  = -std=c99 $(WARN) -Iinclude -ffunction-sections -fdata-sections $(O
 # Host tools and tests: POSIX, stdio allowed.
 HOST_CFLAGS = -std=c99 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L $(WARN) -Iinclude -Itools/pepfap $(OPT)
 
-LIB_SRCS   := $(sort $(wildcard src/*.c))
+# The library's sources come from pepfap.mk (the lists Makefile users include); check-pepfap-mk
+# fails if a src/*.c is missing from them.
+PEPFAP_DIR := .
+include pepfap.mk
+LIB_SRCS   := $(sort $(patsubst ./%,%,$(PEPFAP_SRCS)))
 LIB_OBJS   := $(LIB_SRCS:%.c=$(BUILD)/obj/%.o)
 LIB        := $(BUILD)/libpepfap.a
 

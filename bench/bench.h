@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * pepfap benchmarks: the frame path measured the same way on every target.
  *

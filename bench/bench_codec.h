@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The encoder as the benchmark drives it: two streams (INTRA_ONLY and INTER profile, default
  * configuration otherwise: fap_quant 1, 25 fps, start codes, intra every 25 frames), one frame
  * per call. A thin layer so that the loop does not change when the encoder API does. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The measured frame path, shared by every target (see bench.h). */
 #include <string.h>
 

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # Compares the Cortex-M instruction counts of the two methods (bench/arm/target.c): icount
 # (results/T.txt) against the block trace (results/trace/T.txt), each with its own marker
 # overhead (the "empty" probe) subtracted, as in the report. Prints one line per probe; exit 1

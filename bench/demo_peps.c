@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Build-time helper: plays the serial demo's script (examples/serial_demo/script.c; the built-in
  * default when no file is given) and prints its PEP frames as a table for gen_seq --pep-table:

@@ -1,10 +1,11 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * bench_fba: what the FBA encoder costs on real data. For every .fap file given (and one
  * synthetic PEP-driven sequence), per profile and fap_quant: frames, mean and worst bits per
  * frame, kbit/s at 25 fps, the largest reconstruction error after decoding (FAP units, and in
  * steps: must be <= 0.5), and the encoder's RAM. Prints Markdown.
  *
- *   build/bench_fba FILE.fap...       (make bench-fba runs it over ../shared/data/fap)
+ *   build/bench_fba FILE.fap...       (make bench-fba runs it over ref/data/fap)
  *
  * Compare with Lavagetto & Pockaj (70 bits/frame at 25 fps for a full face) and the ~2 kbit/s
  * usually quoted for MPEG-4 face streams.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Build-time generator: a frame sequence -> build/bench/seq_NAME.c, const tables for bench.h.
  *
@@ -5,7 +6,7 @@
  *       the file's FAP frames (encoded as they are), plus PEP frames derived from them for
  *       pep_to_fap(): PEP = sign * key FAP / (largest |key FAP| in the file), clamped to [-1, 1],
  *       0 where the key FAP is never flagged. Key FAPs and signs: paper Table 2 and
- *       ../shared/spec/fap-files-and-data.md B.4. This is an input with the file's timing and
+ *       ref/spec/fap-files-and-data.md B.4. This is an input with the file's timing and
  *       range, not an inverse of the mapping (the library has none).
  *       --only pep / --only fap keeps one of the two tables (the ATmega328P's flash holds one).
  *   gen_seq --name NAME --pep-table FILE [--stride K] -o OUT.c

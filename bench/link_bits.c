@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Bits per frame on the serial link: the FBA stream as the serial demo sends it, with start
  * codes and the integrity field (PEPFAP_FBA_INTEGRITY: stuffing to a byte boundary + CRC-16 per

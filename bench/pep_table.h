@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Host bench tools: one line of a PEP table (bench/demo_peps.c writes them: 12 decimals per line,
  * '#' lines are comments) into a PEP frame, rounded to Q14 with ties away from zero. Returns 0 for a
  * comment line, 1 for a frame. */

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # Collects build/bench/results/*.txt (RESULT, STACK, SIZE, SIZEOF, BITS, FAIL lines; key=value
 # fields) into one Markdown table, writes it to OUT and prints it.
 #   report.sh RESULTS_DIR OUT.md

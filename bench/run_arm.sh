@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # Runs one Cortex-M bench ELF under qemu-system-arm and prints RESULT/CHECK/STACK/... lines
 # tagged with the target (see bench/arm/target.c for the two counting methods).
 #   run_arm.sh TARGET MACHINE ELF [icount|trace]

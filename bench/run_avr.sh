@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # Runs one AVR bench ELF under simavr and prints its RESULT/CHECK lines, tagged with the target.
 # simavr colours UART lines with ANSI escapes; they are stripped. A run that does not finish
 # (no "BENCH end") prints a FAIL line instead of numbers.

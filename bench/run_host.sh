@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # Runs the host bench program under callgrind (one dump per measured call) and prints
 # RESULT lines (instructions: n, sum, min, max per sequence and probe) plus its CHECK line.
 name=$1 prog=$2

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The smallest firmware that runs the frame path (PEPs -> pep_to_fap() -> one encoded frame),
  * linked per target and profile so that its flash and static RAM can be read with size(1).

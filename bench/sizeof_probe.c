@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * sizeof of each context, per target, without running anything: each object below is an array
  * as large as the type, and bench/sizes.sh reads the symbol sizes with nm -S.

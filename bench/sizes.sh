@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # Flash/RAM of the library for one target, and sizeof of each context.
 #   sizes.sh TARGET FEATURES_H SIZE_TOOL NM_TOOL CC [CFLAGS...]
 # Compiles every src/*.c with the target's flags, sums text/data/bss over the objects (what the

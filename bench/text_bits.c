@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Bits per frame of the ASCII .fap text the players exchange, for the link-budget rows:
  *   text_bits FILE.fap...            every frame as the file holds it (its own record bytes:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Zlib
 /*
  * The editor page's logic. It holds no model of its own: PEP values live in the wasm module as
  * Q14 (editor/wasm_glue.c), every conversion (decimal text -> Q14, Q14 -> decimal text), the

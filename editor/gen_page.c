@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Build-time generator of the editor page: fills the template's placeholders with the CSS, the
  * JavaScript and the WebAssembly module (as base64), writes the page, and writes the same bytes

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The editor page's WebAssembly module: the pepfap library itself (the src/ files and the face
  * renderer, compiled freestanding for wasm32) plus this thin glue that the page's JavaScript

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * libFuzzer target for the streaming FBA decoder (src/fba_dec.c).
  *

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # Seed corpus for fuzz/fuzz_fba_dec.c: every shared .fap file through `pepfap encode` at a few
 # quant levels, profiles and stream forms, each file prefixed by the fuzzer's configuration
 # byte (bit 0: integrity expected; bits 2..7: piece size - 1).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * pepfap — Partial Expression Parameters (PEP) to MPEG-4 Facial Animation Parameters (FAP),
  * for firmware. C99, no heap, no floating point, no stdio, no global mutable data.
@@ -34,6 +35,16 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+/* Library version (semantic versioning: MAJOR changes break the API or the stream format,
+ * MINOR adds, PATCH fixes). PEPFAP_VERSION is MAJOR * 10000 + MINOR * 100 + PATCH for #if tests.
+ * The stream format has its own version, PEPFAP_STREAM_FORMAT (SPEC.md, "Stream format version"). */
+#define PEPFAP_VERSION_MAJOR 0
+#define PEPFAP_VERSION_MINOR 2
+#define PEPFAP_VERSION_PATCH 0
+#define PEPFAP_VERSION (PEPFAP_VERSION_MAJOR * 10000L + PEPFAP_VERSION_MINOR * 100L + PEPFAP_VERSION_PATCH)
+#define PEPFAP_VERSION_STRING "0.2.0"
+#define PEPFAP_STREAM_FORMAT 1
 
 #ifdef __cplusplus
 extern "C" {

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * pepfap — MPEG-4 FBA FAP bitstream encoder (predictive mode, arithmetic coded) and the
  * configuration shared with the streaming decoder (pepfap_fbadec.h). Allocation-free: every

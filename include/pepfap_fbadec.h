@@ -1,7 +1,8 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * pepfap — streaming MPEG-4 FBA FAP decoder, allocation-free. Include pepfap.h, not this.
  *
- * Decodes the FAP predictive syntax of ../shared/spec/mpeg4-fap-coding.md section 5 (and SPEC.md):
+ * Decodes the FAP predictive syntax of ref/spec/mpeg4-fap-coding.md section 5 (and SPEC.md):
  * object start codes (0x1BA and the old 0x101), optional plane start codes (0x1BB, old 0x103),
  * intra and inter frames, range tables, FAP 1 / FAP 2 segments, the low-level segment, the end
  * code 0x1B1. Where implementations disagree it follows the reference decoder (spec section 14).

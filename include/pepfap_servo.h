@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * pepfap — FAP frames to servo pulse widths, with limits, slew-rate limits and a relax state.
  * Allocation-free, no floating point. Include pepfap.h, not this.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # Benchmarks (issue 6): `make bench` measures the frame path on the ATmega328P (simavr),
 # Cortex-M0+/M4 (qemu-system-arm) and the host (callgrind), sizes and bit rates, then writes
 # BENCHMARKS.md. Nothing here is part of `make test`; a part that cannot run reports "n/a".

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # Core (issue 2): table generation and its CI check.
 #
 # tables/*.csv --(tables/gen_tables.c, a host C program)--> src/pepfap_tables.c + src/pepfap_tables.h

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # Cross builds of the library (issue 2, item 7), the flash/RAM report, the symbol check, and the
 # cross-target vector runs.
 #

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # The serial demo (issue 4): examples/serial_demo on the host, its cross builds, `make demo`,
 # and the end-to-end tests (test-e2e: script parser, pty link, fault injection).
 #

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # The README's code example must compile against the current API.
 .PHONY: check-readme
 check-readme:

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # The expression editor page (issue 7): the library and the face renderer compiled to
 # WebAssembly, embedded with the page's HTML/CSS/JS into one self-contained HTML file, which is
 # compiled into the host tool (`pepfap editor -o editor.html` writes it).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # FBA encoder (issue 3, encoder half): bench, AVR vector run, context sizes.
 #
 #   make bench-fba      build/bench_fba over every shared .fap file: bits per frame, kbit/s,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # Fuzzing the streaming FBA decoder with libFuzzer (clang, ASan + UBSan): fuzz/fuzz_fba_dec.c.
 #
 #   make fuzz-ci   bounded run (FUZZ_CI_TIME seconds, default 45), part of `make test`

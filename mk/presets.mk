@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # User presets in tables/expressions.csv (issue 7): the generator's checks on expression rows, and
 # a 9th row rebuilt into the tool and the library in a scratch copy of the tree.
 .PHONY: test-presets

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # The preview renderer (issue 5): pepfap render, the face model in tools/pepfap/face.c.
 #
 #   make sheet         build/faces.svg + build/faces.png: the eight Table 4 expressions, and

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Zlib
 # Extracts the firmware frame loop from README.md and compiles it against include/ for the host
 # and, when avr-gcc is present, for the ATmega328P (and checks it pulls in no float routines),
 # so the README's example cannot drift from the API.

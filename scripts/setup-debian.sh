@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Zlib
 # Installs everything pepfap's build, tests, cross builds and benchmarks use, from Debian's
 # packages. Run as root (or with sudo). Safe to run again.
 set -euo pipefail
@@ -9,6 +10,7 @@ PKGS=(
   qemu-system-arm                               # Cortex-M4 firmware run (MPS2-AN386), instruction counts
   qemu-user crossbuild-essential-i386 crossbuild-essential-s390x   # 32-bit and big-endian runs
   clang lld libclang-rt-14-dev                  # fuzzer, WebAssembly
+  cmake pkgconf arduino-builder arduino-core-avr # packaging checks: CMake consumer, pkg-config, Arduino Uno build
   valgrind socat libxml2-utils librsvg2-bin     # callgrind, pty pairs, SVG checks, SVG -> PNG
   chromium python3                              # editor page test in a real browser (CDP driver)
 )

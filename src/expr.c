@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Expressions (tables/expressions.csv: neutral + paper Table 4, then any user presets): one row at
  * an intensity, or a blend of two rows. The result is a PEP frame for pep_to_fap(), both sides
  * equal. */

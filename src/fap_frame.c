@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* FAP frame helpers: mask bits and clearing. */
 #include <string.h>
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Per-FAP data of the MPEG-4 table (tables/fap_table.csv), read from flash. */
 #include "pepfap.h"
 #include "pepfap_tables.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Names for hosts: FAPs, directions, units, PEPs, expressions. All texts live in this object
  * (from the tables/ CSV files via the generated pepfap_tables.h), so firmware that never asks for a name
  * links none of them. */

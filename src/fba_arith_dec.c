@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The 16-bit arithmetic decoder of MPEG-4 FBA (spec 6.5), model-agnostic: the caller looks the
  * target count up in whatever model it keeps and hands the symbol's bounds back. */
 #include "fba_dec_internal.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The 16-bit arithmetic encoder of MPEG-4 FBA (spec 6.2, 6.3). Registers are uint32_t so the
  * products length * cumul (< 2^16 * 2^14) are exact on 16-bit-int targets too. */
 #include "fba_internal.h"

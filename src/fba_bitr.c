@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Bit reader of the FBA decoder: raw fields, the stuffing filter of arithmetic-coded bits
  * (spec 6.4) and the 14-bit rewind after each segment (spec 6.6). */
 #include "fba_dec_internal.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Bit writer of the FBA encoder: raw fields, coded bits through the zero-run stuffing filter
  * (spec 6.4), next_start_code stuffing (5.2), the CRC of the integrity field, and an exact model
  * of the decoder's 14-bit look-ahead after each segment (spec 14.6, SPEC.md section 7). */

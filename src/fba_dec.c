@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Streaming MPEG-4 FBA FAP decoder: the syntax of spec section 5 on top of fba_bitr.c and
  * fba_arith_dec.c, plus the input buffer, start-code hunting and resynchronisation.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Decoder internals shared by fba_bitr.c, fba_arith_dec.c and fba_dec.c (not public).
  *

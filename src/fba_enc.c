@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* MPEG-4 FBA FAP encoder, predictive mode (spec 5.x; our subset and choices: SPEC.md).
  *
  * A frame is written by one "pass" over the syntax that never changes the encoder's state; only

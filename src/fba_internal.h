@@ -1,8 +1,9 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Internals of the MPEG-4 FBA FAP codec shared by the encoder (fba_enc.c, fba_bitw.c,
  * fba_arith_enc.c) and the decoder (fba_dec.c, fba_bitr.c, fba_arith_dec.c). Not public.
  *
- * Everything here follows ../shared/spec/mpeg4-fap-coding.md (the "spec"); section numbers in
+ * Everything here follows ref/spec/mpeg4-fap-coding.md (the "spec"); section numbers in
  * the comments are the spec's. The bytes on the wire, and our choices, are in SPEC.md.
  *
  * Implemented in fba_model.c: group boundaries, quantiser, ranges, frequency models, CRC.

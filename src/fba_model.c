@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The FBA codec core shared by encoder and decoder: group boundaries, quantiser, ranges,
  * frequency models (spec 7) and the CRC of the integrity field (SPEC.md). */
 #include "fba_internal.h"

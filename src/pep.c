@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* PEP -> FAP (paper eq. 1-4, Tables 2-3): validation, left/right symmetry, primary-secondary
  * coupling, the piecewise-linear key FAP, the alpha-proportional non-key FAPs, the sum and its
  * saturation. Numbers: the generated tables (tables/ CSV files -> pepfap_tables.c). */

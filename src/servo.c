@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* FAP frames to servo pulse widths: weighted sums, gain, clamping, slew limits, relax; PCA9685
  * register bytes. The formulas are in pepfap_servo.h. */
 #include <string.h>

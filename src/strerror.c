@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Texts for pepfap_err_t. */
 #include "pepfap.h"
 

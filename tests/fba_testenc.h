@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * A tiny FBA bitstream writer for the decoder tests, written from
- * ../shared/spec/mpeg4-fap-coding.md alone (sections 5, 6, 7), independently of src/fba_enc.c:
+ * ref/spec/mpeg4-fap-coding.md alone (sections 5, 6, 7), independently of src/fba_enc.c:
  * hand-made streams, every syntax element under the test's control, including wrong ones.
  * Test-only (heap and asserts are fine here). Used by test_fba_dec.c and fuzz/.
  */

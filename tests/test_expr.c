@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Expressions (src/expr.c): Table 4 exactly as printed, intensity, blend, names, the count of
  * rows (paper rows + user presets of tables/expressions.csv). */
 #include <setjmp.h>
@@ -12,7 +13,7 @@
 
 #define ONE PEPFAP_Q14_ONE
 
-/* Typed from the paper's Table 4 (../shared/paper/README.md section 6), columns in Table 1
+/* Typed from the paper's Table 4 (section 6 of the team's English rendering of the paper), columns in Table 1
  * order 1.1 .. 4.2; neutral = all zero (row a missing; PEP definition). */
 static const double table4[PEPFAP_NUM_EXPRESSIONS][12] = {
     {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0},

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* FAP frame mask helpers. */
 #include <setjmp.h>
 #include <stdarg.h>

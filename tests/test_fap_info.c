@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* FAP table: every row of the library against the spec's own table (read from
  * $PEPFAP_SHARED/spec/mpeg4-fap-coding.md section 2, independent of tables/fap_table.csv), plus
  * limits, names and lookups. */
@@ -15,7 +16,7 @@
 static const char *shared_dir(void)
 {
     const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "../shared";
+    return s && *s ? s : "ref";
 }
 
 static void trim(char *s)

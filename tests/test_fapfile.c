@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: Zlib */
 /* ASCII .fap reader and writer (tools/pepfap/fapfile.c), against
- * ../shared/spec/fap-files-and-data.md Part A and the real files in ../shared/data/fap/. */
+ * ref/spec/fap-files-and-data.md Part A and the real files in ref/data/fap/. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -265,7 +266,7 @@ static void writer_reports_io_errors(void **state)
 static const char *shared_dir(void)
 {
     const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "../shared";
+    return s && *s ? s : "ref";
 }
 
 static void shared_path(char *buf, size_t size, const char *rel)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Streaming FBA decoder: bit reader, stuffing filter, arithmetic decoder, every syntax element
  * and every error on hand-made streams (tests/fba_testenc.h writes them from the spec alone),

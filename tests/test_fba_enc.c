@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The FBA encoder (src/fba_enc.c, fba_bitw.c, fba_arith_enc.c): golden streams derived by hand
  * (tests/golden/NAME.md), buffer rules, clamping, frame-type decisions, the integrity field and the
  * false-stuffing avoidance of SPEC.md section 7. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The shared FBA codec core (src/fba_model.c): frequency models of spec 7, quantiser of spec 8,
  * ranges of spec 5.5/5.6, group masks of spec 4, the CRC of SPEC.md. Expected values are the
  * spec's own examples or hand computations written next to them. */

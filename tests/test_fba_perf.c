@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The speed-ups of the FBA encoder core (bit writer, arithmetic coder, quantiser, ranges, CRC)
  * must not change a single bit. Each fast routine is checked here against the plain formula it
  * replaced (the straightforward code from before, kept below as the reference), exhaustively

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Encoder -> decoder round trips on every shared .fap file, fap_quant 0..31, intra-only and
  * inter profiles, with and without plane start codes and with the integrity field; the golden
@@ -37,7 +38,7 @@ static size_t nfiles;
 static const char *shared_dir(void)
 {
     const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "../shared";
+    return s && *s ? s : "ref";
 }
 
 static int load_files(void **state)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* PEP -> FAP converter (src/pep.c): key FAPs, Table 2 membership, symmetry, coupling,
  * superposition, saturation, input validation, and an independent double-precision reference
  * computed straight from the tables/ CSV files. */
@@ -74,7 +75,7 @@ static void key_fap_is_piecewise_linear(void **state)
 }
 
 /* ---- 2. Table 2: only the listed FAPs move; the mask is the 40-FAP set -------------------------
- * Lists typed from the paper's Table 2 (../shared/paper/README.md 4.2), both sides. */
+ * Lists typed from the paper's Table 2 (section 4.2 of the team's English rendering of the paper), both sides. */
 static const unsigned table2[12][13] = {
     {33, 31, 35, 34, 32, 36},
     {37, 38},

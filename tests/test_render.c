@@ -1,8 +1,9 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The preview face (tools/pepfap/face.c): FAPU, the direction of every PEP-driven FAP, isolation
  * of unrelated features, and well-formed SVG.
  *
- * Expected directions come from the FAP table (../shared/spec/mpeg4-fap-coding.md, section 2),
+ * Expected directions come from the FAP table (ref/spec/mpeg4-fap-coding.md, section 2),
  * written here by hand in SVG axes: "up" = y decreases, "down" = y increases, the face's own
  * "left" = x increases (the viewer's right in a front view), "right" = x decreases, "forward" = z
  * increases (toward the viewer).
@@ -445,7 +446,7 @@ static void test_lab_expressions_look_like_their_names(void **state)
     fapfile_t file;
     looks_t anger, sadness, surprise, joy, neutral;
     (void)state;
-    snprintf(path, sizeof path, "%s/data/fap/crystal-ttvs/7_basic_emotion.fap", shared ? shared : "../shared");
+    snprintf(path, sizeof path, "%s/data/fap/crystal-ttvs/7_basic_emotion.fap", shared ? shared : "ref");
     fapfile_read_opts_default(&opts);
     opts.clamp = 0;
     opts.diag = NULL;

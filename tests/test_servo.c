@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Servo mapping: targets, weighted sums, clamping, slew, invalid frames, relax, PCA9685 bytes.
  * Expected values are worked out by hand from the formulas in pepfap_servo.h (shown next to each). */
 #include <setjmp.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Minimal harness for the vector programs tests/vec_*.c (make test-cross): each is one
  * self-contained C99 program (own main, no CMocka, only stdio) built with the library for the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Golden PEP -> FAP vectors (make test-cross: host, i686, s390x). Every preset of Table 4 with
  * the default options (symmetry + coupling) and with coupling off, two asymmetric / blended

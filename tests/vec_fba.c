@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Cross-target check of the FBA encoder (make test-cross: host, i686, big-endian s390x under
  * qemu-user; make test-avr-fba: ATmega1284P under simavr, 16-bit int): the golden streams of

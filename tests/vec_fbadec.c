@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Decoder vectors for every target (make test-cross: native, i686, big-endian s390x under
  * qemu-user; make test-avr-fbadec: ATmega1284P under simavr, 16-bit int): the golden streams

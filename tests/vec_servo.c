@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Servo mapping on every target, above all on AVR (make test-avr): there the hobby face's
  * channels live in flash (PEPFAP_SERVO_FLASH) and are read with memcpy_P, and int is 16 bits.
  * Expected values are worked out by hand from the formulas in pepfap_servo.h and the channel

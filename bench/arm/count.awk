@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # Instruction counts from qemu's "-d in_asm,exec,nochain" log (see bench/arm/target.c).
 #  "IN: fn" starts a translated block; its "0x...:" lines are its instructions.
 #  "Trace N: host [flags/PC/...] fn" says the block at PC ran once.

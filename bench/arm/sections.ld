@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Sections for the benchmark ELFs; the MEMORY block comes from microbit.ld / mps2.ld. */
 ENTRY(bench_reset)
 SECTIONS

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Minimal Cortex-M start-up for the benchmark: vector table, .data copy, .bss clear, main(),
  * then semihosting SYS_EXIT so that qemu quits. */
 #include <stdint.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * bench.h on Cortex-M0+ (qemu machine "microbit", an ARMv6-M core like the M0+) and Cortex-M4
  * (qemu machine "mps2-an386"), bare metal, output by semihosting.

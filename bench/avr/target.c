@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * bench.h on the ATmega328P (and the ATmega1284P for the INTER profile) under simavr.
  *

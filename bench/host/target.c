@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * bench.h on the host under valgrind --tool=callgrind --collect-atstart=no.
  *

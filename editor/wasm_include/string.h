@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The few <string.h> functions the library and the editor glue use, for the freestanding
  * WebAssembly build (clang ships no string.h for wasm32 without a libc). Defined in
  * editor/wasm_glue.c. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Memory map of the MPS2+ AN386 (Cortex-M4): code in the 4 MB SSRAM1 at 0 (loaded by the board /
  * qemu like flash), data in SSRAM2 at 0x20000000. The size report counts .text + .rodata +
  * .data as flash and .data + .bss + the stack reserve as RAM. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The serial demo's frame loop, as firmware writes it: one frame per period, from the expression
  * script through pep_to_fap() and the FBA encoder to the UART. Target-independent: the UART and
  * the frame timer are behind demo_port_t (port.h). */

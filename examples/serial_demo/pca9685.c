@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* PCA9685 over a port's I2C write function (pca9685.h). */
 #include "pca9685.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * PCA9685 servo driver on the firmware side: sends the register bytes of the library
  * (pepfap_pca9685_init_write(), pepfap_pca9685_frame_write()) as I2C write transactions through

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The serial demo's port interface: what one target (POSIX host, ATmega328P, Cortex-M) provides
  * to the frame loop in demo.c, and the loop's entry point. Each port_*.c has main(), sets up its

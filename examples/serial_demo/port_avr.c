@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* ATmega328P port of the serial demo: USART0 at DEMO_BAUD (8N1, polled), Timer1 in CTC mode
  * paces the frames. F_CPU 16 MHz (Arduino Uno / Nano). The stream is intra-only: no inter model
  * tables fit in 2 KB of RAM. The board also drives the hobby face itself: each frame goes

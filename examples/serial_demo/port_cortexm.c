@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Cortex-M4 port of the serial demo for the Arm MPS2+ AN386 board (and qemu-system-arm -M
  * mps2-an386): CMSDK APB UART0 at DEMO_BAUD (8N1, polled), SysTick at 1 kHz paces the frames.
  * The system clock is 25 MHz. Startup code and vector table are here too (no vendor files).

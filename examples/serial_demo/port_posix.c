@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Host port of the serial demo: a tty (termios raw 8N1 at --baud) or stdout, paced with
  * clock_nanosleep at the frame rate (--fast: no pacing, for tests). --dump writes the frames a
  * receiver must reconstruct (the sender decodes its own bytes) as an ASCII .fap file. */

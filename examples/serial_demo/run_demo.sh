@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # `make demo`: the serial demo end to end.
 #   run_demo.sh BUILD_DIR BAUD FAST DEVICE LISTEN_DEVICE
 # Without DEVICE: a pty pair joined by build/e2e/ptylink, paced at BAUD; the sender plays the

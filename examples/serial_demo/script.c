@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Expression script: parser and player (format in README.md). Fixed point, no heap, no stdio. */
 #include <string.h>
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Expression script: a small line-oriented text format that drives the PEPs of the serial demo
  * (grammar in README.md, "Script format"). Fixed point, no heap, no stdio: it runs on the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* fapcheck: compares what a listener received (GOT.fap) with what the sender sent (its --dump
  * files, in the order they were sent) and checks what a servo would have done with it.
  *

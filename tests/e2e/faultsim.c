@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* faultsim: measures what byte faults on the link do to the frames a receiver passes on.
  *
  * It plays the demo's built-in script (looped to --frames frames) through pep_to_fap() and the

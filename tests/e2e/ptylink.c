@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* ptylink: two pseudo-terminals joined by a one-way relay, A -> B, at a real baud rate, with
  * optional fault injection. The sender opens A (a tty: termios works on it), the listener opens
  * B. The relay paces the bytes at baud / 10 bytes per second (8N1: 10 bits per byte) and can

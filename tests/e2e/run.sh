@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # End-to-end tests of the serial demo (issue 4), run by `make test-e2e`:
 #  1. pty pair at 115200 baud, clean: the demo sends the built-in script, is restarted and sends
 #     again; `pepfap listen` must receive every frame equal to the sender's --dump, nothing dropped.

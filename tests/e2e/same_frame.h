@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The e2e checkers' frame comparison: same mask, same value for every masked low-level FAP. */
 #ifndef PEPFAP_E2E_SAME_FRAME_H
 #define PEPFAP_E2E_SAME_FRAME_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Expression script parser and player (examples/serial_demo/script.c). Expected values are
  * worked out by hand from the grammar in examples/serial_demo/README.md (shown next to each). */
 #include <setjmp.h>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 """A minimal Chrome DevTools Protocol client on the Python standard library only: starts a
 headless Chromium, speaks WebSocket (RFC 6455, client side) by hand, and sends CDP commands.
 

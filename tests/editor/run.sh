@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Zlib
 # make test-editor: the editor page in headless Chromium, then the tables-row rebuild test.
 #   run.sh TOOL BUILD_DIR SCRIPT_CHECK
 # Leaves BUILD_DIR/editor.png (the page after the mouth-corner drag) for a person to look at.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* test-editor helper: parses one line of the serial demo's expression script with the demo's own
  * parser (examples/serial_demo/script.c) and prints the PEP target it moves to, one line per PEP
  * instance: "LABEL SIDE Q14" (SIDE L/R for 1.1-2.3, - for the others). Exit 1 on a parse error. */

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Zlib
 """The expression editor in a real browser (headless Chromium over the DevTools protocol).
 
     test_editor.py TOOL OUT_DIR SCREENSHOT
@@ -214,7 +215,7 @@ def main():
     r = subprocess.run([tool, "editor", "-o", os.path.join(out_dir, "no-such-dir", "x.html")],
                        capture_output=True, text=True, timeout=120)
     check(r.returncode == 1 and r.stderr.startswith("pepfap editor: "), "unwritable -o: exit 1")
-    shared = os.environ.get("PEPFAP_SHARED") or os.path.abspath("../shared")
+    shared = os.environ.get("PEPFAP_SHARED") or os.path.abspath("ref")
 
     with Browser(timeout=60.0) as b:
         b.call("Page.navigate", url="file://" + page)

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Zlib
 """test-editor, part 3: the page of a tool rebuilt with a user preset (test_table_row.sh).
 
     test_page_presets.py TOOL TREE OUT_DIR SCRIPT_CHECK

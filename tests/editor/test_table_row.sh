@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Zlib
 # test-editor, part 2: a preset exported by the editor as a tables row compiles in after a rebuild.
 #   test_table_row.sh OUT_DIR
 # OUT_DIR holds what test_editor.py saved from the page: row.csv (the tables row) and row.fap (the

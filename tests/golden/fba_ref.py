@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Zlib
 """Independent reference model of the FBA FAP syntax, written from
-../shared/spec/mpeg4-fap-coding.md (sections quoted in comments) and SPEC.md, NOT from the C code.
+ref/spec/mpeg4-fap-coding.md (sections quoted in comments) and SPEC.md, NOT from the C code.
 
 It is the "pencil" of the golden-stream derivations in tests/golden/*.md: it prints every field
 and every coder step so a reader can follow the bits, and it decodes streams the way the
@@ -19,7 +20,7 @@ import os
 import re
 import sys
 
-SHARED = os.environ.get("PEPFAP_SHARED", os.path.join(os.path.dirname(__file__), "../../../shared"))
+SHARED = os.environ.get("PEPFAP_SHARED", os.path.join(os.path.dirname(__file__), "../../ref"))
 
 TOP, Q1, Q2, Q3, MAXF = 65535, 16384, 32768, 49152, 16383
 MASK_INDEX = [0, 2, 18, 30, 38, 42, 47, 50, 60, 64, 68]  # spec section 4

@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Golden FBA streams: inputs and the exact bytes, each derived by hand from
- * ../shared/spec/mpeg4-fap-coding.md, bit by bit, in tests/golden/NAME.md (with the independent
+ * ref/spec/mpeg4-fap-coding.md, bit by bit, in tests/golden/NAME.md (with the independent
  * model tests/golden/fba_ref.py, written from the spec, as the pencil). Used by
  * tests/test_fba_enc.c (CMocka) and tests/vec_fba.c (cross-target run). Plain C99, no heap.
  */

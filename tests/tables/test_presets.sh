@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Zlib
 # test-presets: user presets in tables/expressions.csv (rows after the paper's 8).
 #   tests/tables/test_presets.sh GEN_TABLES
 # 1. The generator rejects broken expression tables, each for its own reason (the message is

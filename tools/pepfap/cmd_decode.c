@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap decode: an MPEG-4 FBA FAP stream to an ASCII .fap file (Xface and Greta play it). */
 #include <errno.h>
 #include <stdio.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap editor: writes the expression editor page, one self-contained HTML file (the library
  * compiled to WebAssembly is inside it as base64), built by mk/editor.mk from editor/. */
 #include <stdio.h>

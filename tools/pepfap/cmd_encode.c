@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap encode: .fap file -> MPEG-4 FBA stream (SPEC.md). */
 #include <errno.h>
 #include <stdio.h>

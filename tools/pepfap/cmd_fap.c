@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap fap: PEPs (a preset, a blend, single values) -> one FAP frame, as a one-frame ASCII
- * .fap file (../shared/spec/fap-files-and-data.md A.3) or, with --table, as a readable table. */
+ * .fap file (ref/spec/fap-files-and-data.md A.3) or, with --table, as a readable table. */
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap info: per-frame statistics of an FBA stream, decoded with pepfap_fba_dec. */
 #include <errno.h>
 #include <stdio.h>

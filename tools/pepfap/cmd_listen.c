@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap listen: receive a live FBA FAP stream from a serial device or stdin, decode it frame by
  * frame with the streaming decoder, show a one-line status, write an ASCII .fap at the end.
  * Bad frames (integrity check, syntax, lost sync) are dropped by the decoder and counted here;

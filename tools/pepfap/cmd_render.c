@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * pepfap render: the preview face (face.c) as one SVG frame, a labelled contact sheet, or a
  * self-contained HTML page that plays a whole .fap file at its frame rate.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap servo: FAP frames (an .fba stream or an ASCII .fap file) to servo pulse widths per frame
  * through the library's servo mapper (limits, slew, relax), as CSV text, or as the PCA9685 I2C
  * register writes a firmware would send. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap host tool: one function per subcommand, each in its own cmd_*.c file.
  * Each returns the process exit status: 0 success, 1 failure while working, 2 usage error. */
 #ifndef PEPFAP_CMDS_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The preview face (see face.h): neutral feature points, FAPU, FAP -> displacement, SVG text.
  * No libc, no <math.h>: this file is also built freestanding for WebAssembly.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The preview face: a 2-D front view of an MPEG-4 face, moved by FAPs, drawn as SVG text.
  *

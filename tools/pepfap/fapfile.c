@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* ASCII .fap reader (lenient, spec A.5) and writer (strict, spec A.3). See fapfile.h. */
 #include "fapfile.h"
 

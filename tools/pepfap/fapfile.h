@@ -1,7 +1,8 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * ASCII .fap files ("FAP file version 2.1"), host side.
  *
- * Reading is lenient (../shared/spec/fap-files-and-data.md, A.5): LF/CRLF/CR, blank and '#'
+ * Reading is lenient (ref/spec/fap-files-and-data.md, A.5): LF/CRLF/CR, blank and '#'
  * lines anywhere, names with spaces or Windows paths, 68 or 69 mask tokens, float values (rounded
  * to the nearest integer, ties away from zero), Greta's single-token FAP 1/2, frame numbers out of
  * order or with gaps. Problems that do not stop the read are reported as warnings

@@ -1,8 +1,10 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap host tool: dispatches `pepfap COMMAND [ARGS]` to cmd_COMMAND(). */
 #include <stdio.h>
 #include <string.h>
 
 #include "cmds.h"
+#include "pepfap.h"
 
 typedef struct {
     const char *name;
@@ -25,7 +27,8 @@ static void usage(FILE *out)
 {
     size_t i;
     fputs("usage: pepfap COMMAND [OPTIONS]\n"
-          "       pepfap COMMAND --help\n\n"
+          "       pepfap COMMAND --help\n"
+          "       pepfap --version\n\n"
           "Partial Expression Parameters to MPEG-4 facial animation.\n\ncommands:\n",
           out);
     for (i = 0; i < sizeof commands / sizeof commands[0]; i++)
@@ -41,6 +44,10 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "help") == 0) {
         usage(stdout);
+        return 0;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        printf("pepfap %s (stream format %d)\n", PEPFAP_VERSION_STRING, PEPFAP_STREAM_FORMAT);
         return 0;
     }
     for (i = 0; i < sizeof commands / sizeof commands[0]; i++)

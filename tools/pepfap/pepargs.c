@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Shared PEP command-line options (see pepargs.h). */
 #include <math.h>
 #include <stdlib.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Command-line PEP options shared by subcommands that turn PEPs into a face (fap, render, ...):
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Weak placeholders: a subcommand whose cmd_*.c is not written yet reports so instead of
  * breaking the link. A real definition in cmd_*.c replaces its stub. */
 #include <stdio.h>

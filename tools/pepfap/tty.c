@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* termios helpers: raw 8N1 at a given baud rate. */
 #include "tty.h"
 

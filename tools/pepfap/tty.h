@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Serial lines on POSIX hosts: open a tty raw at a baud rate, 8N1, no flow control. Used by
  * `pepfap listen` and by the host build of examples/serial_demo. */
 #ifndef PEPFAP_TTY_H

@@ -1,0 +1,28 @@
+# pepfap.mk: the library's source lists, for Makefile users (and for pepfap's own Makefile).
+#
+#   PEPFAP_DIR := path/to/pepfap          # set before including; defaults to this file's folder
+#   include $(PEPFAP_DIR)/pepfap.mk
+#   SRCS     += $(PEPFAP_CORE_SRCS) $(PEPFAP_ENC_SRCS)   # pick the features you use
+#   CFLAGS   += $(PEPFAP_CFLAGS)
+#
+# Features (each list needs PEPFAP_CORE_SRCS beside it; the codec lists need PEPFAP_FBA_SRCS):
+#   PEPFAP_CORE_SRCS   pep_to_fap(), expressions, FAP table, names, error strings
+#   PEPFAP_FBA_SRCS    the arithmetic-coding model shared by the FBA encoder and decoder
+#   PEPFAP_ENC_SRCS    the MPEG-4 FBA encoder (include/pepfap_fba.h)
+#   PEPFAP_DEC_SRCS    the streaming FBA decoder (include/pepfap_fbadec.h)
+#   PEPFAP_SERVO_SRCS  FAP frames to servo pulse widths (include/pepfap_servo.h)
+#   PEPFAP_SRCS        all of them
+# C99, no heap, no floating point, no stdio: the sources build freestanding (AVR, Cortex-M, wasm).
+
+PEPFAP_DIR ?= $(patsubst %/,%,$(dir $(lastword $(MAKEFILE_LIST))))
+
+PEPFAP_CORE_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,pep.c expr.c fap_frame.c fap_info.c fap_names.c \
+                       pepfap_tables.c strerror.c)
+PEPFAP_FBA_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_model.c)
+PEPFAP_ENC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_enc.c fba_arith_enc.c fba_bitw.c)
+PEPFAP_DEC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_dec.c fba_arith_dec.c fba_bitr.c)
+PEPFAP_SERVO_SRCS := $(addprefix $(PEPFAP_DIR)/src/,servo.c)
+PEPFAP_SRCS       := $(PEPFAP_CORE_SRCS) $(PEPFAP_FBA_SRCS) $(PEPFAP_ENC_SRCS) $(PEPFAP_DEC_SRCS) \
+                     $(PEPFAP_SERVO_SRCS)
+PEPFAP_INC        := $(PEPFAP_DIR)/include
+PEPFAP_CFLAGS     := -std=c99 -I$(PEPFAP_INC)
