@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # pepfap.mk: the library's source lists, for Makefile users (and for pepfap's own Makefile).
 #
 #   PEPFAP_DIR := path/to/pepfap          # set before including; defaults to this file's folder

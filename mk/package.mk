@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # Packaging (issue 13): every way into a firmware or host project, each checked in make test.
 #
 #   make check            the quick checks: unit tests (plain), table check, pepfap.mk lists, SPDX
