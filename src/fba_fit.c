@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Range tables fitted to one intra period (SPEC.md 4.3): for host encoders that see the data
  * before they code it (`pepfap encode`). The closed loop is simulated exactly as fba_enc.c codes
  * it (fba_quant, the clamp to the intra range, prev + level * step). */

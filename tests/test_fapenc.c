@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Host encoding of .fap files (tools/pepfap/fapenc.c, src/fba_fit.c; SPEC.md 4.3, 12.1): the
  * decoded stream shows, in every frame, the face the source file means (Xface: a FAP unflagged in
  * a frame is 0 there; --hold: the previous value), within half a quantiser step, for every value
@@ -20,7 +21,7 @@
 static const char *shared_dir(void)
 {
     const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "../shared";
+    return s && *s ? s : "ref";
 }
 
 static uint8_t stream[1u << 20];

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Start-code emulation (issue 10, SPEC.md 7.1): raw header zeros followed by a segment's leading
  * coded zeros can form a byte-aligned 00 00 01 inside a frame, which a decoder takes for a start
  * code (`pepfap decode` then finds no frame). The encoder must never write one: these tests scan

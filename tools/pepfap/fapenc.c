@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Host encoding of a .fap sequence: see fapenc.h and SPEC.md 4.3, 12.1. */
 #include "fapenc.h"
 

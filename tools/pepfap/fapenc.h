@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Host encoding of a whole .fap sequence (pepfap encode, bench/fba_bits.c): two passes per intra
  * period. The mask of a period is the union of what its frames flag (plus, with the Xface
