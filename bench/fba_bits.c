@@ -14,6 +14,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <math.h>
+
+#include "fapenc.h"
 #include "fapfile.h"
 #include "pepfap.h"
 
@@ -198,6 +201,302 @@ static void row(const char *name, const pepfap_fap_frame_t *frames, size_t count
         }
 }
 
+/* ---- host encode (pepfap encode: fitted ranges per intra period, issue 10) ------------------ */
+static uint8_t host_stream[MAX_STREAM];
+static size_t host_len;
+static pepfap_fap_frame_t host_dec[8192];
+static size_t host_ndec;
+
+static int host_write(void *ctx, const uint8_t *data, size_t len)
+{
+    (void)ctx;
+    if (host_len + len > sizeof host_stream)
+        return -1;
+    memcpy(host_stream + host_len, data, len);
+    host_len += len;
+    return 0;
+}
+
+static int host_decode(void)
+{
+    pepfap_fba_dec_config_t dcfg = {dec_buf, sizeof dec_buf, 0, dec_models, PEPFAP_FBADEC_MODEL_WORDS_MAX};
+    pepfap_fap_frame_t f;
+    size_t k = 0, used;
+    unsigned guard, finished = 0;
+    pepfap_err_t r;
+    host_ndec = 0;
+    if (pepfap_fba_dec_init(&dec, &dcfg) != PEPFAP_OK)
+        return -1;
+    for (guard = 0; guard < 100000000u; guard++) {
+        if (k < host_len) {
+            if (pepfap_fba_dec_feed(&dec, host_stream + k, host_len - k, &used) != PEPFAP_OK)
+                return -1;
+            k += used;
+        } else if (!finished) {
+            if (pepfap_fba_dec_finish(&dec) != PEPFAP_OK)
+                return -1;
+            finished = 1;
+        }
+        r = pepfap_fba_dec_poll(&dec, &f, NULL);
+        if (finished && (r == PEPFAP_NEED_INPUT || r == PEPFAP_END))
+            break;
+        if (r < 0)
+            return -1;
+        if (r == PEPFAP_FRAME && host_ndec < sizeof host_dec / sizeof host_dec[0])
+            host_dec[host_ndec++] = f;
+    }
+    return 0;
+}
+
+static int32_t qp_of(unsigned n)
+{
+    pepfap_fap_info_t info;
+    return pepfap_fap_info(n, &info) == PEPFAP_OK ? (int32_t)info.qp : 1;
+}
+
+/* quant() of spec 8.3 (round half up on the magnitude, exactly half a step to 0) */
+static int32_t level_of(int32_t x, int32_t step)
+{
+    int32_t m = x < 0 ? -x : x, l;
+    if (step == 0)
+        return x;
+    l = m <= step / 2 ? 0 : (m + step / 2) / step;
+    return x < 0 ? -l : l;
+}
+
+/* Zero-order entropy bound (bits per frame): for every FAP 3..68, the empirical entropy of its
+ * quantised level differences between successive frames (the first against 0), over the file,
+ * times their number; summed over the FAPs, divided by the frames. Values with the file's
+ * meaning (unflagged = 0). What a coder with ideal fixed per-FAP probabilities would need for the
+ * values alone: no headers, masks, ranges or model learning. */
+static double entropy_bound(const pepfap_fap_frame_t *frames, size_t count, unsigned q)
+{
+    static int32_t d[8192];
+    double total = 0.0;
+    unsigned n;
+    size_t k, j;
+    if (count > sizeof d / sizeof d[0])
+        count = sizeof d / sizeof d[0];
+    for (n = 3; n <= 68; n++) {
+        int32_t step = qp_of(n) * (int32_t)q, prev = 0;
+        for (k = 0; k < count; k++) {
+            int32_t l = level_of(frames[k].value[n - 1], step);
+            d[k] = l - prev;
+            prev = l;
+        }
+        for (k = 0; k < count; k++) { /* count each distinct difference once (its first place) */
+            size_t c = 0, seen = 0;
+            for (j = 0; j < count && !seen; j++)
+                if (d[j] == d[k])
+                    seen = j < k;
+            if (seen)
+                continue;
+            for (j = k; j < count; j++)
+                c += d[j] == d[k];
+            total -= (double)c * log2((double)c / (double)count);
+        }
+    }
+    return total / (double)count;
+}
+
+/* The floor the standard's adaptive models leave (bits per frame): the inter symbols alone,
+ * exactly as the spec's model codes them (uniform start over the fitted range, +1 per symbol; the
+ * halving at 16383 never happens here), with ideal arithmetic coding, per 25-frame period with the
+ * smallest range codes that hold the period's closed-loop differences. No intra frame, header,
+ * table or flush: what is left once those are free. */
+static double model_floor(const pepfap_fap_frame_t *frames, size_t count, unsigned q, size_t period)
+{
+    static int32_t d[64];
+    static uint32_t freq[3721];
+    double total = 0.0;
+    unsigned n;
+    size_t a, b, k;
+    int32_t unit_range = (int32_t)(60u / (q ? q : 1u));
+    for (n = 3; n <= 68; n++) {
+        int32_t step = qp_of(n) * (int32_t)q, unit = step ? step : 1;
+        for (a = 0; a < count; a = b) {
+            int32_t rec, hi = 0, lo = 0, vmax, vmin, m;
+            uint32_t total_f;
+            b = a + period < count ? a + period : count;
+            rec = level_of(frames[a].value[n - 1], step) * unit;
+            for (k = a + 1; k < b; k++) {
+                int32_t l = level_of(frames[k].value[n - 1] - rec, step);
+                d[k - a - 1] = l;
+                rec += l * unit;
+                hi = l > hi ? l : hi;
+                lo = l < lo ? l : lo;
+            }
+            if (hi == 0 && lo == 0)
+                continue;
+            vmax = (hi + unit_range - 1) / unit_range;
+            vmin = (-lo + unit_range - 1) / unit_range;
+            m = (vmax + vmin) * unit_range + 1;
+            if (m > 3721)
+                m = 3721;
+            for (k = 0; k < (size_t)m; k++)
+                freq[k] = 1;
+            total_f = (uint32_t)m;
+            for (k = 0; k + a + 1 < b; k++) {
+                uint32_t s = (uint32_t)(d[k] + vmin * unit_range);
+                if (s >= (uint32_t)m)
+                    s = (uint32_t)m - 1;
+                total += log2((double)total_f / (double)freq[s]);
+                freq[s]++;
+                total_f++;
+            }
+        }
+    }
+    return total / (double)count;
+}
+
+typedef struct {
+    double bits, bound, floor;
+    unsigned long intra, beyond, wrong;
+} host_result_t;
+
+/* pepfap encode's path on one file: bits per frame, entropy bound, and the decoded check: every
+ * value the syntax can code (|level| <= 1860 / s) within half a step of the file's meaning
+ * (`wrong` counts the others: must be 0), and the values beyond the syntax (`beyond`). */
+static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned flags, int fitted,
+                    host_result_t *res)
+{
+    fapenc_opts_t o;
+    fapenc_stats_t st;
+    char err[128];
+    size_t k;
+    unsigned n;
+    memset(res, 0, sizeof *res);
+    fapenc_opts_default(&o);
+    o.cfg.fap_quant = (uint8_t)q;
+    o.cfg.intra_period = (uint16_t)period;
+    o.cfg.flags = (uint8_t)flags;
+    o.cfg.frame_rate = 25;
+    o.fitted = fitted;
+    host_len = 0;
+    if (fapenc_encode(file->frames, file->count, &o, host_write, NULL, &st, err, sizeof err) != 0)
+        return -1;
+    if (host_decode() != 0 || host_ndec < file->count)
+        return -2;
+    res->bits = (double)st.bits / (double)file->count;
+    res->intra = st.intra;
+    res->bound = entropy_bound(file->frames, file->count, q);
+    res->floor = model_floor(file->frames, file->count, q, 25);
+    for (k = 0; k < file->count; k++)
+        for (n = 3; n <= 68; n++) {
+            int32_t step = qp_of(n) * (int32_t)q, unit = step ? step : 1;
+            int64_t v = file->frames[k].value[n - 1], e = (int64_t)host_dec[k].value[n - 1] - v;
+            int64_t lim = (int64_t)(1860 / (q ? q : 1)) * unit;
+            if (v > lim || v < -lim) {
+                res->beyond++;
+                continue;
+            }
+            if (2 * (e < 0 ? -e : e) > step)
+                res->wrong++;
+        }
+    return 0;
+}
+
+static void host_table(int argc, char **argv, int *bad)
+{
+    static const struct {
+        const char *name;
+        unsigned flags;
+    } scs[3] = {{"none", 0}, {"every frame", PEPFAP_FBA_START_CODES},
+                {"intra frames", PEPFAP_FBA_START_CODES | PEPFAP_FBA_SC_INTRA}};
+    fapfile_read_opts_t ro;
+    unsigned long wrong = 0, beyond = 0, runs_host = 0;
+    double sum_bits = 0.0, sum_bound = 0.0, sum_builtin = 0.0, sum_floor = 0.0;
+    unsigned nfiles = 0, si;
+    int i;
+    printf("\n### Host encode (`pepfap encode`): fitted ranges per intra period (issue 10)\n\n");
+    printf("`pepfap encode FILE --quant Q --intra-period 25 [start codes]` (tools/pepfap/fapenc.c): per "
+           "intra period the mask codes the FAPs whose shown value changes (a FAP unflagged in a frame is 0 "
+           "there, as Xface plays it), range tables fitted to the period's data or left out where the "
+           "decoder holds wider ones, intra frames at most 25 frames apart where they cost least; all "
+           "measured by trial encodes. *built-in*: the same frames through the firmware's ranges "
+           "(`--builtin-ranges`: decoder default intra ranges, inter code 1, a mask change forces an "
+           "intra frame). Bits count start codes and stuffing. *Bound*: zero-order entropy of the "
+           "quantised level differences (per FAP, over the file), bits per frame: values alone, no "
+           "headers, masks, ranges or model learning. Decoded with pepfap_fba_dec and checked: every "
+           "value the syntax can code within half a step of the file's meaning.\n\n");
+    printf("*Model floor*: the inter symbols alone as the standard's adaptive models code them (uniform "
+           "start over the smallest range codes that hold a 25-frame period's closed-loop differences, "
+           "+1 per symbol, ideal arithmetic coding), bits per frame: what remains when intra frames, "
+           "headers, tables and flushes cost nothing. The syntax's range unit (60 / fap_quant levels) "
+           "and the model reset at every intra frame put it well above the entropy bound at fap_quant 1.\n\n");
+    printf("| file | fap_quant | start codes | frames | intra | bits/frame | built-in | entropy bound | model floor |\n");
+    printf("|---|---|---|---|---|---|---|---|---|\n");
+    fapfile_read_opts_default(&ro);
+    ro.diag = NULL;
+    ro.clamp = 0;
+    for (i = 1; i < argc; i++) {
+        fapfile_t file;
+        const char *base = strrchr(argv[i], '/');
+        host_result_t r, b;
+        int interp = strstr(argv[i], "interpolation_emot") != NULL;
+        if (fapfile_load(argv[i], &ro, &file) != 0)
+            continue;
+        base = base ? base + 1 : argv[i];
+        /* q1, no start codes: every file (the mean row) */
+        if (host_run(&file, 1, 25, 0, 1, &r) != 0 || host_run(&file, 1, 25, 0, 0, &b) != 0) {
+            printf("| %s | 1 | none | FAILED | | | | | |\n", base);
+            *bad = 1;
+        } else {
+            printf("| %s | 1 | none | %lu | %lu | %.1f | %.1f | %.1f | %.1f |\n", base, (unsigned long)file.count,
+                   r.intra, r.bits, b.bits, r.bound, r.floor);
+            sum_floor += r.floor;
+            sum_bits += r.bits;
+            sum_builtin += b.bits;
+            sum_bound += r.bound;
+            nfiles++;
+            wrong += r.wrong;
+            beyond += r.beyond;
+            runs_host++;
+        }
+        if (interp) /* the issue's file at q4, the three start-code settings */
+            for (si = 0; si < 3; si++) {
+                if (host_run(&file, 4, 25, scs[si].flags, 1, &r) != 0 ||
+                    host_run(&file, 4, 25, scs[si].flags, 0, &b) != 0) {
+                    printf("| %s | 4 | %s | FAILED | | | | | |\n", base, scs[si].name);
+                    *bad = 1;
+                    continue;
+                }
+                printf("| %s | 4 | %s | %lu | %lu | %.1f | %.1f | %.1f | %.1f |\n", base, scs[si].name,
+                       (unsigned long)file.count, r.intra, r.bits, b.bits, r.bound, r.floor);
+                wrong += r.wrong;
+                beyond += r.beyond;
+                runs_host++;
+            }
+        /* more settings for the clamp count: q 0 (lossless), q 2 with start codes, q 8 */
+        if (host_run(&file, 0, 25, 0, 1, &r) == 0) {
+            wrong += r.wrong;
+            beyond += r.beyond;
+            runs_host++;
+        } else {
+            *bad = 1;
+        }
+        if (host_run(&file, 8, 25, PEPFAP_FBA_START_CODES, 1, &r) == 0) {
+            wrong += r.wrong;
+            beyond += r.beyond;
+            runs_host++;
+        } else {
+            *bad = 1;
+        }
+        fapfile_free(&file);
+    }
+    if (nfiles)
+        printf("| **mean of the %u files** | 1 | none | | | **%.1f** | %.1f | %.1f | %.1f |\n", nfiles,
+               sum_bits / nfiles, sum_builtin / nfiles, sum_bound / nfiles, sum_floor / nfiles);
+    printf("\nValues clamped that the syntax can code (decoded more than half a step from the file's "
+           "value, |level| <= 1860 / s), over %lu host encodes of these files (q 0, 1, 4, 8; start codes "
+           "none / every frame / intra frames): **%lu**. Values beyond the syntax (clamped to the widest "
+           "range, counted by `pepfap encode` on stderr): %lu (the eyeball rotations of "
+           "interpolation_emot.fap, 600000 AU against 1860 x QP = 238080).\n",
+           runs_host, wrong, beyond);
+    if (wrong)
+        *bad = 1;
+}
+
 int main(int argc, char **argv)
 {
     static pepfap_fap_frame_t pep[250];
@@ -257,5 +556,6 @@ int main(int argc, char **argv)
            "%u words at fap_quant 1 (see `make size-fba` for AVR / Cortex-M sizes).\n",
            (unsigned)sizeof(pepfap_fba_enc_t), (unsigned)sizeof(pepfap_fba_config_t),
            (unsigned)sizeof(pepfap_fba_ranges_t), (unsigned)pepfap_fba_enc_work_words(&cfg, pep[0].mask));
+    host_table(argc, argv, &bad);
     return bad;
 }

@@ -409,61 +409,84 @@ out:
     free(work);
     return np;
 }
+/* For periods starts[0..np-1]: each FAP's fit per period (it depends on the FAP's own values
+ * only) and, for each window of w periods starting at a period, the widest of those. */
+static int build_windows(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                         const size_t *starts, size_t np, pepfap_fba_ranges_t *fits,
+                         pepfap_fba_ranges_t *const *win)
+{
+    uint8_t all[PEPFAP_MASK_BYTES];
+    size_t p, q, a, b;
+    unsigned wi;
+    memset(all, 0xFF, sizeof all);
+    for (p = 0; p < np; p++) {
+        a = starts[p];
+        b = p + 1 < np ? starts[p + 1] : count;
+        if (pepfap_fba_fit_ranges(frames + a, b - a, all, o->cfg.fap_quant, &fits[p], NULL, NULL) != PEPFAP_OK)
+            return -1;
+    }
+    for (wi = 0; wi < NWIN; wi++)
+        for (p = 0; p < np; p++) {
+            memset(&win[wi][p], 0, sizeof win[wi][p]);
+            for (q = p; q < np && q - p < windows[wi]; q++)
+                widen(&win[wi][p], &fits[q]);
+        }
+    return 0;
+}
+
+/* Whole-file bits for periods starts[0..np-1] and window pair (wi, wp). */
+static int measure(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                   const size_t *starts, size_t np, pepfap_fba_ranges_t *fits,
+                   pepfap_fba_ranges_t *const *win, unsigned wi, unsigned wp, unsigned long *bits,
+                   char *err, size_t errlen)
+{
+    fapenc_stats_t st;
+    if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
+        snprintf(err, errlen, "range fitting failed");
+        return -1;
+    }
+    if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], NULL, NULL, &st, err, errlen) != 0)
+        return -1;
+    *bits = st.bits;
+    return 0;
+}
+
 int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
                   fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     pepfap_fba_ranges_t *fits = NULL, *win[NWIN] = {NULL};
-    uint8_t all[PEPFAP_MASK_BYTES];
-    size_t a, b, period, np, p, q, *starts = NULL;
+    size_t a, period, np, *starts = NULL, *trial = NULL;
     unsigned wi, wp, best_i = 0, best_p = 0;
-    unsigned long best_bits = 0;
+    unsigned long best_bits = 0, bits;
     int rc = -1, first = 1;
     if (!o->fitted || count == 0)
         return encode_mode(frames, count, o, NULL, 0, NULL, NULL, wr, ctx, st, err, errlen);
     period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
     starts = malloc(count * sizeof *starts);
-    if (!starts) {
+    trial = malloc(count * sizeof *trial);
+    fits = calloc(count, sizeof *fits);
+    for (wi = 0; wi < NWIN; wi++)
+        win[wi] = calloc(count, sizeof *win[wi]);
+    for (wi = 0; wi < NWIN; wi++)
+        if (!win[wi])
+            fits = (free(fits), NULL);
+    if (!starts || !trial || !fits) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        goto out;
     }
     if (o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place)
         np = place_intra(frames, count, o, period, starts);
     else
         for (np = 0, a = 0; a < count; a += period)
             starts[np++] = a;
-    /* every FAP's fit per period (it depends on the FAP's own values only), and for each window
-     * of w periods starting at a period the widest of those */
-    memset(all, 0xFF, sizeof all);
-    fits = calloc(np, sizeof *fits);
-    for (wi = 0; wi < NWIN; wi++)
-        win[wi] = calloc(np, sizeof *win[wi]);
-    for (wi = 0; wi < NWIN; wi++)
-        if (!win[wi])
-            fits = (free(fits), NULL);
-    if (!fits) {
-        snprintf(err, errlen, "out of memory");
-        goto out;
-    }
-    for (p = 0; p < np; p++) {
-        a = starts[p];
-        b = p + 1 < np ? starts[p + 1] : count;
-        if (pepfap_fba_fit_ranges(frames + a, b - a, all, o->cfg.fap_quant, &fits[p], NULL, NULL) != PEPFAP_OK) {
-            snprintf(err, errlen, "range fitting failed");
-            goto out;
-        }
-    }
-    for (wi = 0; wi < NWIN; wi++)
-        for (p = 0; p < np; p++)
-            for (q = p; q < np && q - p < windows[wi]; q++)
-                widen(&win[wi][p], &fits[q]);
-    /* every pair of windows (intra tables, inter tables), each measured over the whole file; the
-     * cheapest is written. Window 1 is the period's own fit. */
+    /* every pair of windows (intra tables, inter tables), each measured over the whole file.
+     * Window 1 is the period's own fit. */
     for (wi = 0; wi < NWIN; wi++)
         for (wp = 0; wp < NWIN; wp++) {
-            if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], NULL, NULL, st, err, errlen) != 0)
+            if (measure(frames, count, o, starts, np, fits, win, wi, wp, &bits, err, errlen) != 0)
                 goto out;
-            if (first || st->bits < best_bits) {
-                best_bits = st->bits;
+            if (first || bits < best_bits) {
+                best_bits = bits;
                 best_i = wi;
                 best_p = wp;
                 first = 0;
@@ -472,13 +495,18 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                 break;
         }
     if (getenv("FAPENC_DEBUG"))
-        fprintf(stderr, "fapenc: windows %u %u\n", best_i, best_p);
+        fprintf(stderr, "fapenc: windows %u %u, %lu periods\n", best_i, best_p, (unsigned long)np);
+    if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
+        snprintf(err, errlen, "range fitting failed");
+        goto out;
+    }
     rc = encode_mode(frames, count, o, starts, np, win[best_i], win[best_p], wr, ctx, st, err, errlen);
     if (getenv("FAPENC_DEBUG"))
         fprintf(stderr, "fapenc: tables sent %lu kept %lu, explicit %lu\n", st->tables_sent,
                 st->tables_kept, st->explicit_zero_faps);
 out:
     free(starts);
+    free(trial);
     free(fits);
     for (wi = 0; wi < NWIN; wi++)
         free(win[wi]);
