@@ -248,6 +248,31 @@ static int host_decode(void)
     return 0;
 }
 
+/* MPEG-4 left/right interpolation on decoded frames (as tests/test_fapenc.c): where exactly one
+ * side of a pair is masked, the other shows its value; persist: the copy stays in the state. */
+static const unsigned lr_pairs_left[23] = {6, 8, 10, 12, 19, 21, 23, 25, 27, 29, 31, 33, 35, 37, 39, 41,
+                                           53, 55, 57, 59, 61, 65, 67};
+static void lr_show(pepfap_fap_frame_t *fr, size_t n, int persist)
+{
+    size_t k;
+    unsigned p;
+    for (k = 0; k < n; k++)
+        for (p = 0; p < 23; p++) {
+            unsigned l = lr_pairs_left[p], r = l + 1;
+            int hl = pepfap_fap_is_set(&fr[k], l) != 0, hr = pepfap_fap_is_set(&fr[k], r) != 0;
+            if (hl && !hr)
+                fr[k].value[r - 1] = fr[k].value[l - 1];
+            else if (hr && !hl)
+                fr[k].value[l - 1] = fr[k].value[r - 1];
+            else if (!hl && !hr && persist && k > 0) {
+                fr[k].value[l - 1] = fr[k - 1].value[l - 1];
+                fr[k].value[r - 1] = fr[k - 1].value[r - 1];
+            }
+        }
+}
+
+static pepfap_fap_frame_t host_shown[8192];
+
 static int32_t qp_of(unsigned n)
 {
     pepfap_fap_info_t info;
@@ -314,10 +339,18 @@ static double model_floor(const pepfap_fap_frame_t *frames, size_t count, unsign
     int32_t unit_range = (int32_t)(60u / (q ? q : 1u));
     for (n = 3; n <= 68; n++) {
         int32_t step = qp_of(n) * (int32_t)q, unit = step ? step : 1;
+        unsigned pr, is_right = 0;
+        for (pr = 0; pr < 23; pr++)
+            is_right |= lr_pairs_left[pr] + 1u == n;
         for (a = 0; a < count; a = b) {
             int32_t rec, hi = 0, lo = 0, vmax, vmin, m;
             uint32_t total_f;
+            int same = is_right != 0u;
             b = a + period < count ? a + period : count;
+            for (k = a; k < b && same; k++) /* the left side codes it (MPEG-4 pair copy) */
+                same = frames[k].value[n - 1] == frames[k].value[n - 2];
+            if (same)
+                continue;
             rec = level_of(frames[a].value[n - 1], step) * unit;
             for (k = a + 1; k < b; k++) {
                 int32_t l = level_of(frames[k].value[n - 1] - rec, step);
@@ -365,6 +398,7 @@ static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned
     char err[128];
     size_t k;
     unsigned n;
+    int persist;
     memset(res, 0, sizeof *res);
     fapenc_opts_default(&o);
     o.cfg.fap_quant = (uint8_t)q;
@@ -381,10 +415,14 @@ static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned
     res->intra = st.intra;
     res->bound = entropy_bound(file->frames, file->count, q);
     res->floor = model_floor(file->frames, file->count, q, 25);
+    for (persist = 0; persist < 2; persist++) {
+    memcpy(host_shown, host_dec, host_ndec * sizeof host_shown[0]);
+    lr_show(host_shown, host_ndec, persist);
+    res->beyond = 0;
     for (k = 0; k < file->count; k++)
         for (n = 3; n <= 68; n++) {
             int32_t step = qp_of(n) * (int32_t)q, unit = step ? step : 1;
-            int64_t v = file->frames[k].value[n - 1], e = (int64_t)host_dec[k].value[n - 1] - v;
+            int64_t v = file->frames[k].value[n - 1], e = (int64_t)host_shown[k].value[n - 1] - v;
             int64_t lim = (int64_t)(1860 / (q ? q : 1)) * unit;
             if (v > lim || v < -lim) {
                 res->beyond++;
@@ -393,6 +431,7 @@ static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned
             if (2 * (e < 0 ? -e : e) > step)
                 res->wrong++;
         }
+    }
     return 0;
 }
 
@@ -411,17 +450,20 @@ static void host_table(int argc, char **argv, int *bad)
     printf("\n### Host encode (`pepfap encode`): fitted ranges per intra period (issue 10)\n\n");
     printf("`pepfap encode FILE --quant Q --intra-period 25 [start codes]` (tools/pepfap/fapenc.c): per "
            "intra period the mask codes the FAPs whose shown value changes (a FAP unflagged in a frame is 0 "
-           "there, as Xface plays it), range tables fitted to the period's data or left out where the "
+           "there, as Xface plays it), a left/right pair whose sides are equal in the whole period by "
+           "its left side (MPEG-4 decoders copy it to the right), range tables fitted to the period's data or left out where the "
            "decoder holds wider ones, intra frames at most 25 frames apart where they cost least; all "
            "measured by trial encodes. *built-in*: the same frames through the firmware's ranges "
            "(`--builtin-ranges`: decoder default intra ranges, inter code 1, a mask change forces an "
            "intra frame). Bits count start codes and stuffing. *Bound*: zero-order entropy of the "
            "quantised level differences (per FAP, over the file), bits per frame: values alone, no "
-           "headers, masks, ranges or model learning. Decoded with pepfap_fba_dec and checked: every "
+           "headers, masks, ranges or model learning (per FAP: the pair copy is not counted). Decoded with pepfap_fba_dec, "
+           "left/right copy applied (both as output post-processing and kept in the decoder's state), and checked: every "
            "value the syntax can code within half a step of the file's meaning.\n\n");
     printf("*Model floor*: the inter symbols alone as the standard's adaptive models code them (uniform "
            "start over the smallest range codes that hold a 25-frame period's closed-loop differences, "
-           "+1 per symbol, ideal arithmetic coding), bits per frame: what remains when intra frames, "
+           "+1 per symbol, ideal arithmetic coding; a right side equal to its left side in the period "
+           "left out), bits per frame: what remains when intra frames, "
            "headers, tables and flushes cost nothing. The syntax's range unit (60 / fap_quant levels) "
            "and the model reset at every intra frame put it well above the entropy bound at fap_quant 1.\n\n");
     printf("| file | fap_quant | start codes | frames | intra | bits/frame | built-in | entropy bound | model floor |\n");

@@ -73,6 +73,31 @@ static void decode_stream(void)
     assert_true(guard < 1000000u);
 }
 
+/* MPEG-4 left/right interpolation ([DEC]'s interpolateLR) on decoded frames: where exactly one
+ * side of a pair is masked, the other side shows its value. persist 1: the copy stays in the
+ * decoder's state (a later frame that masks neither side shows it); 0: output post-processing
+ * only (a later frame shows the decoder's own held value). The encoder must be right for both. */
+static const unsigned lr_pairs_left[23] = {6, 8, 10, 12, 19, 21, 23, 25, 27, 29, 31, 33, 35, 37, 39, 41,
+                                           53, 55, 57, 59, 61, 65, 67};
+static void lr_show(pepfap_fap_frame_t *fr, size_t n, int persist)
+{
+    size_t k;
+    unsigned p;
+    for (k = 0; k < n; k++)
+        for (p = 0; p < 23; p++) {
+            unsigned l = lr_pairs_left[p], r = l + 1;
+            int hl = pepfap_fap_is_set(&fr[k], l) != 0, hr = pepfap_fap_is_set(&fr[k], r) != 0;
+            if (hl && !hr)
+                fr[k].value[r - 1] = fr[k].value[l - 1];
+            else if (hr && !hl)
+                fr[k].value[l - 1] = fr[k].value[r - 1];
+            else if (!hl && !hr && persist && k > 0) {
+                fr[k].value[l - 1] = fr[k - 1].value[l - 1];
+                fr[k].value[r - 1] = fr[k - 1].value[r - 1];
+            }
+        }
+}
+
 static int32_t step_of(unsigned n, unsigned q)
 {
     pepfap_fap_info_t info;
@@ -82,16 +107,23 @@ static int32_t step_of(unsigned n, unsigned q)
 
 /* |decoded - meant| <= step / 2 (0 for fap_quant 0) for every FAP 3..68 of every frame, except
  * values the syntax cannot code (beyond 1860 / s levels), which are counted. */
+static pepfap_fap_frame_t shown[4096];
+
 static unsigned long check_frames(const pepfap_fap_frame_t *meant, size_t count, unsigned q)
 {
     size_t k;
     unsigned n;
     unsigned long beyond = 0;
+    int persist;
     assert_true(ndecoded >= count);
+    for (persist = 0; persist < 2; persist++) {
+    memcpy(shown, decoded, ndecoded * sizeof shown[0]);
+    lr_show(shown, ndecoded, persist);
+    beyond = 0;
     for (k = 0; k < count; k++)
         for (n = 3; n <= 68; n++) {
             int32_t step = step_of(n, q), unit = step ? step : 1;
-            int64_t v = meant[k].value[n - 1], e = (int64_t)decoded[k].value[n - 1] - v;
+            int64_t v = meant[k].value[n - 1], e = (int64_t)shown[k].value[n - 1] - v;
             int64_t lim = (int64_t)(1860 / (q ? q : 1)) * unit;
             if (v > lim || v < -lim) {
                 beyond++;
@@ -100,11 +132,12 @@ static unsigned long check_frames(const pepfap_fap_frame_t *meant, size_t count,
             if (e < 0)
                 e = -e;
             if (2 * e > step) {
-                print_message("frame %lu FAP %u: meant %ld, decoded %ld (step %ld)\n", (unsigned long)k,
-                              n, (long)v, (long)decoded[k].value[n - 1], (long)step);
+                print_message("frame %lu FAP %u: meant %ld, shown %ld (step %ld, persist %d)\n",
+                              (unsigned long)k, n, (long)v, (long)shown[k].value[n - 1], (long)step, persist);
                 fail();
             }
         }
+    }
     return beyond;
 }
 
@@ -235,6 +268,45 @@ static void fitted_ranges_match_a_hand_derivation(void **state)
     assert_int_equal(pepfap_fba_fit_ranges(f, 0, f[0].mask, 1, &r, NULL, NULL), PEPFAP_ERR_ARG);
 }
 
+/* Left/right pairs: F6 = F7 in every frame (stretch_l / r_cornerlip): coded by F6 alone, the
+ * decoder's left/right copy shows F7. F8 moves while F9 stays 0: a decoder that copies a pair
+ * with only one side masked would show F9 = F8, so F9 is coded too (as 0). Without lr both F6
+ * and F7 are coded. Hand-made values, multiples of the steps (QP 2 x fap_quant 1). */
+static void left_right_pairs(void **state)
+{
+    static const char text[] =
+        "2.1 lr 25 3\n"
+        "0 0 0 0 0 1 1 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "0 40 40 10 0\n"
+        "0 0 0 0 0 1 1 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "1 60 60 20 0\n"
+        "0 0 0 0 0 1 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "2 80 80 30\n";
+    fapenc_opts_t o;
+    fapenc_stats_t st;
+    fapfile_t file;
+    unsigned lr, k;
+    (void)state;
+    for (lr = 0; lr < 2; lr++) {
+        fapenc_opts_default(&o);
+        o.cfg.flags = 0;
+        o.lr = (int)lr;
+        encode_text(text, 0, &o, &file, &st);
+        assert_int_equal(ndecoded, 3);
+        assert_int_equal(st.lr_filled, lr);
+        for (k = 0; k < 3; k++) {
+            assert_true(pepfap_fap_is_set(&decoded[k], 6));
+            assert_int_equal(pepfap_fap_is_set(&decoded[k], 7) != 0, !lr);
+            assert_true(pepfap_fap_is_set(&decoded[k], 8));
+            assert_true(pepfap_fap_is_set(&decoded[k], 9));
+            assert_int_equal(decoded[k].value[5], 40 + 20 * (int)k);
+            assert_int_equal(decoded[k].value[8], 0);
+        }
+        assert_int_equal(check_frames(file.frames, file.count, 1), 0);
+        fapfile_free(&file);
+    }
+}
+
 /* Every shared file, several configurations: every frame decodes to the file's meaning, intra
  * frames are placed every N frames only (no mask change forces one), and the only values not
  * carried are the ones the syntax cannot code (counted the same by the encoder). */
@@ -324,6 +396,7 @@ int main(void)
         cmocka_unit_test(unflagged_means_zero_and_hold_means_hold),
         cmocka_unit_test(a_value_left_behind_is_coded_as_zero),
         cmocka_unit_test(fitted_ranges_match_a_hand_derivation),
+        cmocka_unit_test(left_right_pairs),
         cmocka_unit_test(shared_files_decode_to_their_meaning),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

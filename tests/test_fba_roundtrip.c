@@ -420,6 +420,28 @@ static int sh(const char *fmt, const char *a, const char *b)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+/* MPEG-4 left/right interpolation on decoded frames ([DEC]'s interpolateLR, output
+ * post-processing): where exactly one side of a pair is masked, the other shows its value.
+ * `pepfap encode` codes a pair that is equal in a whole intra period by its left side only. */
+static void lr_show(pepfap_fap_frame_t *fr, size_t n)
+{
+    static const unsigned left[23] = {6, 8, 10, 12, 19, 21, 23, 25, 27, 29, 31, 33, 35, 37, 39, 41,
+                                      53, 55, 57, 59, 61, 65, 67};
+    size_t k;
+    unsigned p;
+    for (k = 0; k < n; k++)
+        for (p = 0; p < 23; p++) {
+            unsigned l = left[p], r = l + 1;
+            int hl = pepfap_fap_is_set(&fr[k], l) != 0, hr = pepfap_fap_is_set(&fr[k], r) != 0;
+            if (hl && !hr) {
+                fr[k].value[r - 1] = fr[k].value[l - 1];
+                pepfap_fap_set(&fr[k], r, fr[k].value[l - 1]);
+            } else if (hr && !hl) {
+                pepfap_fap_set(&fr[k], l, fr[k].value[r - 1]);
+            }
+        }
+}
+
 static void decode_tool_round_trip_and_exit_codes(void **state)
 {
     char out[1100], damaged[1100];
@@ -445,6 +467,7 @@ static void decode_tool_round_trip_and_exit_codes(void **state)
     assert_int_equal(got.warnings, 0); /* the strict writer's output reads back without a remark */
     assert_int_equal(got.count, files[fi].count);
     assert_true(got.frame_rate == 25.0);
+    lr_show(got.frames, got.count);
     for (k = 0; k < got.count; k++) {
         /* What Xface shows comes back (an unflagged FAP is 0 in its frame, SPEC.md 12): the
          * encoder codes the FAPs whose shown value changes, so the flags themselves may differ

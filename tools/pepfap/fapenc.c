@@ -14,6 +14,7 @@ void fapenc_opts_default(fapenc_opts_t *o)
     o->fitted = 1;
     o->keep = 1;
     o->place = 1;
+    o->lr = 1;
     o->unflagged_zero = 1;
 }
 
@@ -25,6 +26,50 @@ static uint8_t *table(pepfap_fba_ranges_t *r, unsigned t)
 static int mask_ll(const uint8_t *mask, unsigned i)
 {
     return (mask[i >> 3] >> (i & 7u)) & 1;
+}
+
+static void mask_put(uint8_t *mask, unsigned i, int on)
+{
+    if (on)
+        mask[i >> 3] = (uint8_t)(mask[i >> 3] | (1u << (i & 7u)));
+    else
+        mask[i >> 3] = (uint8_t)(mask[i >> 3] & ~(1u << (i & 7u)));
+}
+
+/* Left/right FAP pairs (spec section 2 names: ..._l_... then ..._r_...): FAP numbers of the left
+ * side, the right one is the next. MPEG-4 decoders ([DEC]'s interpolateLR) copy a pair's masked
+ * side to the other when only one side is masked (SPEC.md 4.3). */
+static const uint8_t lr_left[] = {6, 8, 10, 12, 19, 21, 23, 25, 27, 29, 31, 33, 35, 37, 39, 41, 53, 55,
+                                  57, 59, 61, 65, 67};
+#define NUM_LR (sizeof lr_left / sizeof lr_left[0])
+
+/* The pair rule on a period's mask (array indices: FAP number - 1): never exactly one side of a
+ * pair masked unless the two sides mean the same value in every frame; with o->lr, such a pair
+ * is coded by its left side alone. Returns the number of right sides left to the decoder's copy,
+ * and marks them in lr_filled. */
+static unsigned pair_rule(const pepfap_fap_frame_t *frames, size_t a, size_t b, int lr, uint8_t *mask,
+                          uint8_t *lr_filled)
+{
+    unsigned k, filled = 0;
+    size_t f;
+    for (k = 0; k < NUM_LR; k++) {
+        unsigned l = lr_left[k] - 1u, r = l + 1u;
+        int sym = 1;
+        if (lr_filled)
+            lr_filled[r] = 0;
+        if (!mask_ll(mask, l) && !mask_ll(mask, r))
+            continue;
+        for (f = a; f < b && sym; f++)
+            sym = frames[f].value[l] == frames[f].value[r];
+        mask_put(mask, l, 1);
+        mask_put(mask, r, !(lr && sym));
+        if (lr && sym) {
+            filled++;
+            if (lr_filled)
+                lr_filled[r] = 1;
+        }
+    }
+    return filled;
 }
 
 typedef struct {
@@ -90,13 +135,19 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
     size_t words = 0, a, b, k, period = 0, len, pi;
     /* what the decoder holds: codes per table and FAP, and whether it is known */
     uint8_t held[NT][PEPFAP_NUM_FAPS], known[NT][PEPFAP_NUM_FAPS];
-    int32_t held_value[PEPFAP_NUM_FAPS], last[PEPFAP_NUM_FAPS];
+    /* what the decoder shows for each FAP: held_value if its left/right copies persist in its
+     * state, held_alt if they are output post-processing only; they differ only for a right side
+     * left to the copy, and a FAP is coded whenever its meant value differs from either */
+    int32_t held_value[PEPFAP_NUM_FAPS], held_alt[PEPFAP_NUM_FAPS], last[PEPFAP_NUM_FAPS];
+    uint8_t lr_filled[PEPFAP_NUM_FAPS];
     int write_failed = 0, rc = -1, keep_ok;
     unsigned i, t, keep;
     pepfap_err_t e = PEPFAP_OK;
 
     memset(st, 0, sizeof *st);
     memset(held_value, 0, sizeof held_value);
+    memset(held_alt, 0, sizeof held_alt);
+    memset(lr_filled, 0, sizeof lr_filled);
     cfg.ranges = NULL;
     cfg.keep_tables = 0;
     if (o->fitted && cfg.profile == PEPFAP_FBA_INTER)
@@ -161,14 +212,13 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
             int need = 0;
             for (k = a; k < b && !need; k++)
-                need = differs(&frames[k], i, held_value[i], cfg.fap_quant);
+                need = differs(&frames[k], i, held_value[i], cfg.fap_quant) ||
+                       differs(&frames[k], i, held_alt[i], cfg.fap_quant);
             if (need && !mask_ll(mask, i))
                 st->explicit_zero_faps++; /* not flagged in the period: an explicit value */
-            if (need)
-                mask[i >> 3] = (uint8_t)(mask[i >> 3] | (1u << (i & 7u)));
-            else
-                mask[i >> 3] = (uint8_t)(mask[i >> 3] & ~(1u << (i & 7u)));
+            mask_put(mask, i, need);
         }
+        st->lr_filled += pair_rule(frames, a, b, o->lr, mask, lr_filled);
         for (k = a; k < b; k++) {
             per[k - a] = frames[k];
             memcpy(per[k - a].mask, mask, sizeof mask);
@@ -256,7 +306,17 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         }
         for (i = 2; i < PEPFAP_NUM_FAPS; i++)
             if (mask_ll(mask, i))
-                held_value[i] = last[i];
+                held_value[i] = held_alt[i] = last[i];
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+            if (lr_filled[i]) { /* the right side shows the left one's value, clamped alike */
+                pepfap_fap_info_t info;
+                int64_t lim = (int64_t)(1860u / (cfg.fap_quant ? cfg.fap_quant : 1u));
+                if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK && cfg.fap_quant)
+                    lim *= (int64_t)info.qp * cfg.fap_quant;
+                held_value[i] = last[i - 1];
+                for (k = a; k < b; k++)
+                    st->clamped += frames[k].value[i] > lim || frames[k].value[i] < -lim;
+            }
     }
 end:
     e = pepfap_fba_enc_end(&enc, buf, sizeof buf, &len);
@@ -312,9 +372,9 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
         int need = 0;
         for (k = a; k < b && !need; k++)
             need = differs(&frames[k], i, a ? frames[a - 1].value[i] : 0, cfg.fap_quant);
-        if (need)
-            mask[i >> 3] = (uint8_t)(mask[i >> 3] | (1u << (i & 7u)));
+        mask_put(mask, i, need);
     }
+    (void)pair_rule(frames, a, b, o->lr, mask, NULL);
     for (k = a; k < b; k++) {
         per[k - a] = frames[k];
         memcpy(per[k - a].mask, mask, sizeof mask);

@@ -24,6 +24,11 @@ typedef struct {
     int place;         /* 1 (default): inter profile, intra_period N > 1: intra frames where they
                         * cost least, at most N frames apart (dynamic programming over measured
                         * period costs); 0: exactly every N frames */
+    int lr;            /* 1 (default): a left/right pair whose sides mean the same value in every
+                        * frame of a period is coded by its left side alone: MPEG-4 decoders copy
+                        * it to the right ([DEC]'s interpolateLR; pepfap's decoder with
+                        * left/right interpolation on). 0: both sides coded. Either way never
+                        * exactly one side of a pair that differs (SPEC.md 4.3). */
     int unflagged_zero; /* 1 (default): the frames come from a reader with the Xface meaning
                         * (unflagged = 0); 0: hold meaning (unflagged = previous value) */
 } fapenc_opts_t;
@@ -32,6 +37,7 @@ typedef struct {
     unsigned long frames, intra, bits; /* bits: every frame's, start codes and stuffing included */
     unsigned long clamped;             /* values the syntax cannot code at this fap_quant */
     unsigned long nudged, forced, omitted, tables_sent, tables_kept, explicit_zero_faps;
+    unsigned long lr_filled; /* right sides left to the decoder's left/right copy, per period */
 } fapenc_stats_t;
 
 /* Receives the stream's bytes; returns 0, or -1 to stop (a write error). */
