@@ -16,6 +16,7 @@ static void encode_usage(FILE *out)
     fputs("usage: pepfap encode IN.fap -o OUT.fba [--quant Q] [--intra-period N]\n"
           "                     [--profile intra|inter] [--no-start-codes] [--integrity]\n"
           "                     [--hold] [--builtin-ranges] [--inter-range V] [--all-tables]\n"
+          "                     [--no-lr] [--fixed-intra] [--intra-start-codes]\n"
           "                     [--fps N]\n"
           "Encodes a .fap file (read leniently: CRLF, comments, floats, 69 mask flags) to an\n"
           "MPEG-4 FBA FAP stream, predictive mode (SPEC.md). '-' is stdin / stdout.\n"
@@ -32,6 +33,11 @@ static void encode_usage(FILE *out)
           "                     every FAP, as a firmware encoder sends them (values beyond the\n"
           "                     default ranges are clamped)\n"
           "  --inter-range V    with --builtin-ranges (implied): inter range code 1..31\n"
+          "  --no-lr            code both sides of a left/right pair (by default a pair equal in a\n"
+          "                     whole intra period is coded by its left side: MPEG-4 decoders copy\n"
+          "                     it to the right; use this for a decoder without that copy)\n"
+          "  --fixed-intra      intra frames exactly every N frames (by default they are placed\n"
+          "                     where they cost least, at most N frames apart)\n"
           "  --all-tables       send all four range tables in every intra frame (without start\n"
           "                     codes a table the decoder already holds is otherwise left out;\n"
           "                     with start codes they are always sent)\n"
@@ -136,6 +142,10 @@ int cmd_encode(int argc, char **argv)
             eo.fitted = 0;
         } else if (strcmp(a, "--all-tables") == 0) {
             eo.keep = 0;
+        } else if (strcmp(a, "--no-lr") == 0) {
+            eo.lr = 0;
+        } else if (strcmp(a, "--fixed-intra") == 0) {
+            eo.place = 0;
         } else if (strcmp(a, "--no-start-codes") == 0) {
             cfg.flags = (uint8_t)(cfg.flags & ~PEPFAP_FBA_START_CODES);
         } else if (strcmp(a, "--intra-start-codes") == 0) {
