@@ -232,8 +232,11 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         for (keep = 0; keep < 16u; keep++) {
             fapenc_stats_t ts;
             int dummy = 0;
-            if (keep && (!o->keep || (cfg.flags & PEPFAP_FBA_START_CODES)))
-                break;
+            /* a one-frame period never reads its inter tables (the next frame is intra again): they
+             * may always be left out; other tables only without start codes */
+            if (keep && (!o->keep || (cfg.flags & PEPFAP_FBA_START_CODES)) &&
+                !(b - a == 1u && (keep & 3u) == 0u))
+                continue;
             cand = fit;
             if (gi) {
                 memcpy(cand.intra_max, gi[pi].intra_max, sizeof cand.intra_max);
@@ -247,6 +250,8 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
             for (t = 0; t < NT && keep_ok; t++) {
                 if (!((keep >> t) & 1u))
                     continue;
+                if (t >= 2u && b - a == 1u)
+                    continue; /* unread: nothing to hold */
                 for (i = 2; i < PEPFAP_NUM_FAPS; i++)
                     if (mask_ll(mask, i)) {
                         if (!known[t][i] || held[t][i] < table(&fit, t)[i]) {
@@ -405,7 +410,7 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
                 break;
         }
         cfg.ranges = r;
-        cfg.keep_tables = (uint8_t)(keep ? 3u : 0u);
+        cfg.keep_tables = (uint8_t)((keep ? 3u : 0u) | (b - a == 1u ? 12u : 0u));
         cfg.intra_period = 0;
         if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK)
             return -1;
