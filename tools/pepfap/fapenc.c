@@ -299,7 +299,10 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         }
         for (t = 0; t < NT; t++) {
             if ((best_keep >> t) & 1u) {
-                st->tables_kept++;
+                if (t >= 2u && b - a == 1u)
+                    st->tables_unread++;
+                else
+                    st->tables_kept++;
                 continue;
             }
             st->tables_sent++;

@@ -37,6 +37,7 @@ typedef struct {
     unsigned long frames, intra, bits; /* bits: every frame's, start codes and stuffing included */
     unsigned long clamped;             /* values the syntax cannot code at this fap_quant */
     unsigned long nudged, forced, omitted, tables_sent, tables_kept, explicit_zero_faps;
+    unsigned long tables_unread; /* inter tables of one-frame periods, left out (never read) */
     unsigned long lr_filled; /* right sides left to the decoder's left/right copy, per period */
 } fapenc_stats_t;
 
