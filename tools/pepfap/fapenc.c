@@ -171,9 +171,34 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         goto done;
     }
     if (!o->fitted) {
-        e = code_frames(&enc, frames, count, buf, sizeof buf, wr, ctx, st, &write_failed);
-        if (e < 0)
-            goto enc_error;
+        /* frame by frame, the library's built-in ranges; each frame's mask: what it flags plus
+         * every FAP whose meant value differs from what the decoder holds (the file's meaning,
+         * SPEC.md 12.1), and the pair rule (both sides, or the left one of an equal pair) */
+        pepfap_fap_frame_t f;
+        for (k = 0; k < count; k++) {
+            f = frames[k];
+            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+                if (differs(&f, i, held_value[i], cfg.fap_quant) || differs(&f, i, held_alt[i], cfg.fap_quant))
+                    mask_put(f.mask, i, 1);
+            st->lr_filled += pair_rule(frames, k, k + 1, o->lr, f.mask, lr_filled);
+            e = code_frames(&enc, &f, 1, buf, sizeof buf, wr, ctx, st, &write_failed);
+            if (e < 0)
+                goto enc_error;
+            for (i = 2; i < PEPFAP_NUM_FAPS; i++) { /* held: the value coded, clamped as coded */
+                pepfap_fap_info_t info;
+                int32_t v = f.value[i], lim;
+                if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK) {
+                    lim = (int32_t)(((unsigned)info.intra_range + 59u) / 60u * 60u /
+                                    (cfg.fap_quant ? cfg.fap_quant : 1u)) *
+                          (int32_t)(cfg.fap_quant ? info.qp * cfg.fap_quant : 1u);
+                    v = v > lim ? lim : v < -lim ? -lim : v;
+                }
+                if (mask_ll(f.mask, i))
+                    held_value[i] = held_alt[i] = v;
+                else if (lr_filled[i])
+                    held_value[i] = held_value[i - 1];
+            }
+        }
         goto end;
     }
 
