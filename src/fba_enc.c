@@ -30,7 +30,7 @@
 #define SEG_LOW_LEVEL 2u
 #define SEG_NONE 3u
 
-#define MAX_ATTEMPTS 8u
+#define MAX_ATTEMPTS 24u
 
 typedef struct {
     uint8_t intra;
@@ -38,6 +38,7 @@ typedef struct {
     uint8_t nudge_seg;   /* SEG_* whose last symbol is moved, SEG_NONE for none */
     int8_t nudge;        /* levels added to that symbol */
     uint8_t nudge_first; /* 1: the nudge moves the segment's first symbol instead (SPEC.md 7.1) */
+    uint8_t alt_group;   /* intra: group (1..10) whose mask goes in its other legal form, 0: none */
     uint8_t natural_intra; /* intra for the reasons of SPEC.md 3.1 before any forcing */
 } plan_t;
 
@@ -359,7 +360,10 @@ static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, con
     }
 }
 
-static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask)
+/* alt_group: 0, or the group (1..10) whose fap_mask_type 0 / 3 is written as type 1 with a group
+ * mask of zeros / ones instead: the same mask, other bits and length (SPEC.md 7.1). */
+static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
+                               unsigned alt_group)
 {
     unsigned g, i, type, send_i, send_p, bit;
     fba_bitw_raw_bits(w, cfg->frame_rate, 8);
@@ -371,6 +375,12 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         fba_bitw_raw(w, 1u); /* marker_bit */
         type = fba_group_mask_type(mask, g);
+        if (g == alt_group && type != 1u) {
+            unsigned n = fba_group_first(g) - fba_group_first(g - 1u);
+            fba_bitw_raw_bits(w, 1u, 2);
+            fba_bitw_raw_bits(w, type == 3u ? (1u << n) - 1u : 0u, n);
+            continue;
+        }
         fba_bitw_raw_bits(w, type, 2);
         if (type == 1u) {
             unsigned end = fba_group_first(g);
@@ -445,7 +455,7 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
     if (p->intra) {
         fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, mask);
+        write_intra_header(w, &enc->cfg, mask, p->alt_group);
     } else {
         fba_bitw_raw(w, 0u); /* skip_frames */
     }
@@ -615,6 +625,19 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
              * (or the last symbol of a viseme / expression segment) by a step */
             if (!p->intra && p->nudge_seg == SEG_NONE)
                 return (int)PEPFAP_ERR_STATE;
+            /* lossless first: a group mask of type 0 / 3 in its type-1 form shifts and changes
+             * every bit after it */
+            if (p->nudge_seg == SEG_NONE) {
+                unsigned g = p->alt_group, t = 0;
+                while (++g <= PEPFAP_NUM_FAP_GROUPS && (t = fba_group_mask_type(f->mask, g)) == 1u)
+                    ;
+                if (g <= PEPFAP_NUM_FAP_GROUPS) {
+                    (void)t;
+                    p->alt_group = (uint8_t)g;
+                    continue;
+                }
+                p->alt_group = 0;
+            }
             if (p->nudge_seg != emul_seg)
                 p->nudge_first = emul_seg == SEG_LOW_LEVEL;
             if (!next_nudge(p, emul_seg))
@@ -650,6 +673,7 @@ static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
     p->nudge_seg = SEG_NONE;
     p->nudge = 0;
     p->nudge_first = 0;
+    p->alt_group = 0;
     p->intra = (uint8_t)(enc->cfg.profile == PEPFAP_FBA_INTRA_ONLY || !(enc->state & ST_HAVE_INTRA) ||
                          (enc->state & ST_WANT_INTRA) || !mask_equal(f->mask, enc->intra_mask) ||
                          (enc->cfg.intra_period != 0u &&
@@ -755,7 +779,7 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
         fba_bitw_raw(w, 1u); /* is_intra */
         fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
         fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, none);
+        write_intra_header(w, &enc->cfg, none, 0u);
         fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
         fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     } else if (!(enc->state & ST_STARTED)) {
