@@ -62,6 +62,8 @@ static void decode_stream(void)
             finished = 1;
         }
         r = pepfap_fba_dec_poll(&dec, &f, &info);
+        if (r < 0)
+            print_message("decoder: %d after %lu frames\n", (int)r, (unsigned long)ndecoded);
         assert_true(r >= 0); /* no frame is dropped */
         if (r == PEPFAP_FRAME && ndecoded < sizeof decoded / sizeof decoded[0]) {
             decoded_intra[ndecoded] = info.is_intra;
@@ -108,6 +110,13 @@ static int32_t step_of(unsigned n, unsigned q)
 /* |decoded - meant| <= step / 2 (0 for fap_quant 0) for every FAP 3..68 of every frame, except
  * values the syntax cannot code (beyond 1860 / s levels), which are counted. */
 static pepfap_fap_frame_t shown[4096];
+
+static unsigned long check_frames(const pepfap_fap_frame_t *meant, size_t count, unsigned q);
+/* check_frames() for a stream that starts later in the file: its frame 0 is meant[0]. */
+static unsigned long check_frames_from(const pepfap_fap_frame_t *meant, size_t count, unsigned q)
+{
+    return check_frames(meant, count, q);
+}
 
 static unsigned long check_frames(const pepfap_fap_frame_t *meant, size_t count, unsigned q)
 {
@@ -157,6 +166,37 @@ static void encode_text(const char *text, int hold, const fapenc_opts_t *o, fapf
     stream_len = 0;
     assert_int_equal(fapenc_encode(file->frames, file->count, o, to_mem, NULL, st, err, sizeof err), 0);
     decode_stream();
+}
+
+/* A receiver that joins at a plane start code before an intra frame (the object start code, then
+ * the stream from there) must show the file's meaning from that frame on, as one that saw it all:
+ * every such join point of the stream in stream[] is tried. */
+static void late_joiners_see_the_same(const pepfap_fap_frame_t *meant, size_t count, unsigned q)
+{
+    static uint8_t whole[sizeof stream];
+    size_t whole_len = stream_len, i, joins = 0;
+    memcpy(whole, stream, whole_len);
+    for (i = 4; i + 4 < whole_len; i++) {
+        size_t skip;
+        if (!(whole[i] == 0 && whole[i + 1] == 0 && whole[i + 2] == 1 && whole[i + 3] == 0xBB &&
+              (whole[i + 4] & 0x80u)))
+            continue;
+        stream[0] = 0;
+        stream[1] = 0;
+        stream[2] = 1;
+        stream[3] = 0xBA;
+        stream[4] = 0x7F; /* next_start_code, as after every object start code (SPEC.md 2) */
+        memcpy(stream + 5, whole + i, whole_len - i);
+        stream_len = 5 + whole_len - i;
+        decode_stream();
+        assert_true(ndecoded <= count);
+        skip = count - ndecoded; /* the frames before the join point */
+        (void)check_frames_from(meant + skip, ndecoded, q);
+        joins++;
+    }
+    assert_true(joins >= 1);
+    memcpy(stream, whole, whole_len);
+    stream_len = whole_len;
 }
 
 /* The issue's case: frame 0 flags F3 = 400 and F4 = 10, frames 1-2 flag only F4 = 10. Xface plays
@@ -382,7 +422,7 @@ static void shared_files_decode_to_their_meaning(void **state)
                     assert_int_equal(st.intra, 1 + st.forced);
             }
             if (cfgs[ci].flags & PEPFAP_FBA_START_CODES)
-                assert_int_equal(st.tables_kept, 0); /* a receiver may join at any intra frame */
+                late_joiners_see_the_same(file.frames, file.count, cfgs[ci].q);
             kept += st.tables_kept;
             fapfile_free(&file);
         }

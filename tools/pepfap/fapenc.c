@@ -140,6 +140,10 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
      * left to the copy, and a FAP is coded whenever its meant value differs from either */
     int32_t held_value[PEPFAP_NUM_FAPS], held_alt[PEPFAP_NUM_FAPS], last[PEPFAP_NUM_FAPS];
     uint8_t lr_filled[PEPFAP_NUM_FAPS];
+    uint8_t isent[2] = {0, 0}; /* an intra max / min table was sent */
+    /* with start codes a receiver may start at any intra frame, holding 0 everywhere: every
+     * period codes each FAP that is not 0 in it as well */
+    int late_join = (o->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
     int write_failed = 0, rc = -1, keep_ok;
     unsigned i, t, keep;
     pepfap_err_t e = PEPFAP_OK;
@@ -178,7 +182,8 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         for (k = 0; k < count; k++) {
             f = frames[k];
             for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-                if (differs(&f, i, held_value[i], cfg.fap_quant) || differs(&f, i, held_alt[i], cfg.fap_quant))
+                if (differs(&f, i, held_value[i], cfg.fap_quant) || differs(&f, i, held_alt[i], cfg.fap_quant) ||
+                    (late_join && differs(&f, i, 0, cfg.fap_quant)))
                     mask_put(f.mask, i, 1);
             st->lr_filled += pair_rule(frames, k, k + 1, o->lr, f.mask, lr_filled);
             e = code_frames(&enc, &f, 1, buf, sizeof buf, wr, ctx, st, &write_failed);
@@ -238,7 +243,8 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
             int need = 0;
             for (k = a; k < b && !need; k++)
                 need = differs(&frames[k], i, held_value[i], cfg.fap_quant) ||
-                       differs(&frames[k], i, held_alt[i], cfg.fap_quant);
+                       differs(&frames[k], i, held_alt[i], cfg.fap_quant) ||
+                       (late_join && differs(&frames[k], i, 0, cfg.fap_quant));
             if (need && !mask_ll(mask, i))
                 st->explicit_zero_faps++; /* not flagged in the period: an explicit value */
             mask_put(mask, i, need);
@@ -259,8 +265,14 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
             int dummy = 0;
             /* a one-frame period never reads its inter tables (the next frame is intra again): they
              * may always be left out; other tables only without start codes */
-            if (keep && (!o->keep || (cfg.flags & PEPFAP_FBA_START_CODES)) &&
-                !(b - a == 1u && (keep & 3u) == 0u))
+            if (keep && !o->keep)
+                break;
+            /* With start codes a receiver may start at any intra frame: it holds the defaults
+             * only. So an intra table may be left out only while none was ever sent (everyone
+             * has the defaults), an inter table only where nobody reads it. */
+            if ((cfg.flags & PEPFAP_FBA_START_CODES) &&
+                (((keep & 1u) && isent[0]) || ((keep & 2u) && isent[1]) ||
+                 ((keep & 12u) && b - a != 1u)))
                 continue;
             cand = fit;
             if (gi) {
@@ -331,6 +343,8 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
                 continue;
             }
             st->tables_sent++;
+            if (t < 2u)
+                isent[t] = 1;
             for (i = 2; i < PEPFAP_NUM_FAPS; i++)
                 if (mask_ll(mask, i)) {
                     held[t][i] = table(&cur, t)[i];
@@ -404,7 +418,8 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
     for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
         int need = 0;
         for (k = a; k < b && !need; k++)
-            need = differs(&frames[k], i, a ? frames[a - 1].value[i] : 0, cfg.fap_quant);
+            need = differs(&frames[k], i, a ? frames[a - 1].value[i] : 0, cfg.fap_quant) ||
+                   ((cfg.flags & PEPFAP_FBA_START_CODES) && differs(&frames[k], i, 0, cfg.fap_quant));
         mask_put(mask, i, need);
     }
     (void)pair_rule(frames, a, b, o->lr, mask, NULL);
