@@ -151,25 +151,32 @@ static pepfap_err_t parse_seconds(token_t t, uint32_t *ms)
     return PEPFAP_OK;
 }
 
-/* [+-]digits[.digits] in [-1, 1] -> Q14: the decimal is read exactly to 1e-4 (rounded), then
- * scaled: round(v * 16384 / 10000). */
-static pepfap_err_t parse_value(const char *s, size_t n, pepfap_q14_t *out)
+/* [+-]digits[.digits] in [-1, 1] -> Q14: the decimal is read exactly to 10^-decimals (rounded),
+ * then scaled: round(v * 16384 / 10^decimals). Script values use 4 decimals; PEP track ("frame")
+ * values 5, which is finer than a Q14 step (6.1e-5), so a Q14 value written with 5 decimals
+ * reads back exactly. v * 16384 <= 1.64e9 fits int32. */
+static pepfap_err_t parse_value_d(const char *s, size_t n, unsigned decimals, pepfap_q14_t *out)
 {
     int neg = 0;
-    int32_t v;
+    int32_t v, one = decimals == 5u ? 100000 : 10000;
     if (n > 0 && (s[0] == '-' || s[0] == '+')) {
         neg = s[0] == '-';
         s++;
         n--;
     }
-    v = parse_decimal(s, n, 4, 1000);
+    v = parse_decimal(s, n, decimals, 1000);
     if (v < 0)
         return PEPFAP_ERR_SYNTAX;
-    if (v > 10000)
+    if (v > one)
         return PEPFAP_ERR_ARG;
-    v = (v * 16384 + 5000) / 10000; /* <= 1.64e8: fits */
+    v = (v * 16384 + one / 2) / one;
     *out = (pepfap_q14_t)(neg ? -v : v);
     return PEPFAP_OK;
+}
+
+static pepfap_err_t parse_value(const char *s, size_t n, pepfap_q14_t *out)
+{
+    return parse_value_d(s, n, 4u, out);
 }
 
 static pepfap_err_t parse_value_token(token_t t, pepfap_q14_t *out)
@@ -329,6 +336,26 @@ pepfap_err_t script_parse_line(const char *line, script_step_t *step)
         r = parse_seconds(next_token(&p), &step->hold_ms);
         if (r != PEPFAP_OK)
             return r;
+    } else if (token_is(word, KW("frame"))) {
+        /* A PEP track line: 18 values in the order 1.1l 1.1r 1.2l 1.2r 1.3l 1.3r 2.1l 2.1r 2.2l
+         * 2.2r 2.3l 2.3r 3.1 3.2 3.3 3.4 4.1 4.2 (left then right of each sided PEP). */
+        step->kind = SCRIPT_FRAME;
+        step->sided = 1;
+        for (i = 0; i < PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS; i++) {
+            pepfap_q14_t v;
+            token_t tv = next_token(&p);
+            r = tv.n == 0 ? PEPFAP_ERR_SYNTAX : parse_value_d(tv.s, tv.n, 5u, &v);
+            if (r != PEPFAP_OK)
+                return r;
+            if (i < 2u * PEPFAP_NUM_SIDED_PEPS) {
+                if (i & 1u)
+                    step->target.right[i / 2u] = v;
+                else
+                    step->target.value[i / 2u] = v;
+            } else {
+                step->target.value[i - PEPFAP_NUM_SIDED_PEPS] = v;
+            }
+        }
     } else if (token_is(word, KW("blink"))) {
         const char *save = p;
         step->kind = SCRIPT_BLINK;
@@ -437,6 +464,17 @@ static void load_step(script_player_t *p)
     uint32_t start, mid, end;
     p->start_ms %= 1000u; /* rebase by whole seconds: frame counts stay exact */
     start = frames_at(p->start_ms, p->fps);
+    if (p->step.kind == SCRIPT_FRAME) {
+        /* Exactly one frame at any rate: the clock moves to (the ms nearest) the next frame
+         * time, which frames_at() maps back to start + 1 (0.5 ms off at most, far less than
+         * half a frame at 255 fps). */
+        p->start_ms = ((start + 1u) * 1000u + p->fps / 2u) / p->fps;
+        p->in_frames = 0;
+        p->total_frames = 1;
+        p->frame = 0;
+        p->from = p->now = p->step.target;
+        return;
+    }
     mid = frames_at(p->start_ms + p->step.in_ms, p->fps);
     end = frames_at(p->start_ms + p->step.in_ms + p->step.hold_ms, p->fps);
     p->start_ms += p->step.in_ms + p->step.hold_ms;
@@ -482,7 +520,7 @@ static void frame_of_step(script_player_t *p)
         p->now.value[PEPFAP_PEP_2_1] = lerp(p->from.value[PEPFAP_PEP_2_1], -PEPFAP_Q14_ONE, b);
         p->now.right[PEPFAP_PEP_2_1] = lerp(p->from.right[PEPFAP_PEP_2_1], -PEPFAP_Q14_ONE, b);
     }
-    /* SCRIPT_HOLD: now stays. */
+    /* SCRIPT_HOLD, SCRIPT_FRAME: now stays. */
     p->frame++;
 }
 

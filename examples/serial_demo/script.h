@@ -26,7 +26,8 @@
 #define SCRIPT_CHAR(p) (*(p))
 #endif
 
-#define SCRIPT_LINE_MAX 120       /* characters per line, without the line end */
+#define SCRIPT_LINE_MAX 160       /* characters per line, without the line end (a "frame" line
+                                     with 18 values of 4 decimals fits) */
 #define SCRIPT_MAX_SECONDS 600u   /* largest time field */
 #define SCRIPT_DEFAULT_IN_MS 500u /* transition time when a target has no "in" */
 #define SCRIPT_DEFAULT_BLINK_MS 200u
@@ -36,7 +37,8 @@ typedef enum {
     SCRIPT_MOVE,     /* go to a target, then hold it */
     SCRIPT_BLINK,    /* close and reopen the eyelids over the current face */
     SCRIPT_HOLD,     /* keep the current face */
-    SCRIPT_LOOP      /* start again from the first line */
+    SCRIPT_LOOP,     /* start again from the first line */
+    SCRIPT_FRAME     /* one frame of 18 PEP values, no transition (a PEP track line) */
 } script_kind_t;
 
 typedef enum { SCRIPT_EASE_LINEAR = 0, SCRIPT_EASE_IN, SCRIPT_EASE_OUT, SCRIPT_EASE_INOUT } script_ease_t;
@@ -47,7 +49,7 @@ typedef struct {
     uint8_t sided;  /* 1: the line set a left or right PEP on its own ("2.1l=...") */
     uint32_t in_ms; /* MOVE: transition time; BLINK: blink time */
     uint32_t hold_ms;
-    pepfap_pep_frame_t target; /* MOVE: right[] always filled (equal to value[] unless sided) */
+    pepfap_pep_frame_t target; /* MOVE, FRAME: right[] always filled (equal to value[] unless sided) */
 } script_step_t;
 
 /* Parses one line (without its line end). PEPFAP_OK with step->kind (SCRIPT_NONE for a blank or

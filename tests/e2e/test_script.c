@@ -177,9 +177,9 @@ static void bad_lines_are_rejected(void **state)
     assert_int_equal(script_parse_line("blend joy 0.5", &st), PEPFAP_ERR_NOT_FOUND);
     memset(longline, ' ', sizeof longline);
     memcpy(longline, "neutral", 7);
-    longline[SCRIPT_LINE_MAX + 1] = '\0'; /* 121 characters */
+    longline[SCRIPT_LINE_MAX + 1] = '\0'; /* one character too many */
     assert_int_equal(script_parse_line(longline, &st), PEPFAP_ERR_SYNTAX);
-    longline[SCRIPT_LINE_MAX] = '\0'; /* 120: allowed */
+    longline[SCRIPT_LINE_MAX] = '\0'; /* the longest allowed */
     assert_int_equal(script_parse_line(longline, &st), PEPFAP_OK);
 }
 

@@ -8,16 +8,59 @@
 #include "cmds.h"
 #include "fapfile.h"
 #include "pepargs.h"
+#include "peptrack.h"
+
+/* --track: the frames of a PEP track as a .fap file. */
+static int write_track_fap(const char *track, const char *out_path)
+{
+    fapfile_read_opts_t ro;
+    fapfile_t file;
+    FILE *out;
+    size_t k;
+    int r;
+    fapfile_read_opts_default(&ro);
+    ro.clamp = 0;
+    if (fapfile_load(track, &ro, &file) != 0)
+        return 1;
+    if (strcmp(file.name, "pep_track") != 0 || file.count == 0) {
+        fprintf(stderr, "pepfap fap: %s is not a PEP track (its first line is '" PEPTRACK_MAGIC ": fps N')\n",
+                track);
+        fapfile_free(&file);
+        return 1;
+    }
+    out = strcmp(out_path, "-") == 0 ? stdout : fopen(out_path, "w");
+    if (!out) {
+        fprintf(stderr, "pepfap fap: cannot open %s: %s\n", out_path, strerror(errno));
+        fapfile_free(&file);
+        return 1;
+    }
+    r = fapfile_write_header(out, "pepfap_track", (unsigned)(file.frame_rate + 0.5), file.count);
+    for (k = 0; k < file.count && r == 0; k++)
+        r = fapfile_write_frame(out, k, &file.frames[k]);
+    fapfile_free(&file);
+    if (fflush(out) != 0 || ferror(out))
+        r = -1;
+    if (out != stdout && fclose(out) != 0)
+        r = -1;
+    if (r != 0) {
+        fprintf(stderr, "pepfap fap: write error on %s: %s\n", out_path, strerror(errno));
+        return 1;
+    }
+    return 0;
+}
 
 static void usage(FILE *out)
 {
     fputs("usage: pepfap fap [--preset NAME[@I] | --blend A:B:W[@I]] [--pep ID=VALUE]...\n"
-          "                  [--no-symmetry] [--no-coupling] [--table] [-o FILE]\n\n"
-          "Prints the FAP frame of the given PEPs as a one-frame .fap file (25 fps) on stdout.\n\n"
+          "                  [--no-symmetry] [--no-coupling] [--table] [-o FILE]\n"
+          "       pepfap fap --track TRACK.pep [-o FILE]\n\n"
+          "Prints the FAP frame of the given PEPs as a one-frame .fap file (25 fps) on stdout;\n"
+          "with --track, every frame of a PEP track (pepfap fit writes them) as a .fap file.\n\n"
           "options:\n",
           out);
     pepargs_usage(out);
-    fputs("  --table               a readable table instead: PEP inputs, coupled PEPs, FAPs\n"
+    fputs("  --track FILE          a PEP track ('-' = stdin): all its frames\n"
+          "  --table               a readable table instead: PEP inputs, coupled PEPs, FAPs\n"
           "  -o FILE               write to FILE ('-' = stdout)\n"
           "  -h, --help            this help\n\n"
           "examples:\n"
@@ -70,7 +113,7 @@ int cmd_fap(int argc, char **argv)
     pepargs_t a;
     pepfap_pep_frame_t coupled;
     pepfap_fap_frame_t frame;
-    const char *out_path = "-";
+    const char *out_path = "-", *track = NULL;
     int table = 0, i, r;
     FILE *out;
 
@@ -87,6 +130,12 @@ int cmd_fap(int argc, char **argv)
             continue;
         if (strcmp(argv[i], "--table") == 0) {
             table = 1;
+        } else if (strcmp(argv[i], "--track") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "pepfap fap: --track needs a file name\n");
+                return 2;
+            }
+            track = argv[++i];
         } else if (strcmp(argv[i], "-o") == 0) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "pepfap fap: -o needs a file name\n");
@@ -97,6 +146,13 @@ int cmd_fap(int argc, char **argv)
             fprintf(stderr, "pepfap fap: unknown argument '%s' (try 'pepfap fap --help')\n", argv[i]);
             return 2;
         }
+    }
+    if (track) {
+        if (table || a.nset || a.have_base) {
+            fprintf(stderr, "pepfap fap: --track takes no PEP options and no --table\n");
+            return 2;
+        }
+        return write_track_fap(track, out_path);
     }
     if (pepargs_finish(&a, "fap") != 0)
         return 2;

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /* ASCII .fap reader (lenient, spec A.5) and writer (strict, spec A.3). See fapfile.h. */
 #include "fapfile.h"
+#include "peptrack.h"
 
 #include <errno.h>
 #include <math.h>
@@ -730,6 +731,11 @@ int fapfile_read(FILE *in, const fapfile_read_opts_t *opts, fapfile_t *out)
         return -1;
     r.buf = buf;
     r.size = size;
+    if (peptrack_is(buf, size)) { /* a PEP track (peptrack.h): played into FAP frames */
+        rc = peptrack_read(buf, size, r.name, opts->diag, out, NULL);
+        free(buf);
+        return rc;
+    }
     if (size >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0) {
         warn(&r, 1, "UTF-8 byte-order mark skipped");
         r.pos = 3;

@@ -20,6 +20,7 @@ static const command_t commands[] = {
     {"listen", cmd_listen, "receive a live stream from a serial device or stdin"},
     {"servo", cmd_servo, "turn a stream or .fap file into servo pulse widths"},
     {"render", cmd_render, "draw the face as SVG, a contact sheet or an HTML animation"},
+    {"fit", cmd_fit, "fit PEPs to a FAP animation: a PEP track and its error"},
     {"editor", cmd_editor, "write the interactive expression editor page"},
 };
 

@@ -1,0 +1,251 @@
+/* SPDX-License-Identifier: Zlib */
+/* pepfap fit: any FAP animation (.fap, FBA stream, PEP track) -> a PEP track, with the
+ * reconstruction error per frame and per FAP (fit.h says what "closest" means). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cmds.h"
+#include "fit.h"
+#include "frames_in.h"
+#include "peptrack.h"
+
+#define CMD "pepfap fit"
+
+static void usage(FILE *out)
+{
+    fputs("usage: pepfap fit IN.fap|IN.fba|IN.pep|- [-o OUT.pep|-] [--smooth S] [--hold] [--quiet]\n"
+          "\n"
+          "Fits every frame of IN with the PEPs (both sides, in [-1, 1], before coupling) whose\n"
+          "pep_to_fap() output is closest to it: least squares over the 40 PEP-driven FAPs, each\n"
+          "FAP weighted by the length its unit moves a point of the reference face, so that eyes\n"
+          "and lips count alike (tools/pepfap/fit.h). Writes a PEP track (one 'frame' line per\n"
+          "frame; encode, render, servo and the serial demo play it) and reports the error per\n"
+          "frame and per FAP, in FAP units and in % of the FAP's range; FAPs no PEP drives are\n"
+          "reported as residual.\n"
+          "\n"
+          "  -o FILE     the track (default: stdout; the report then goes to stderr)\n"
+          "  --smooth S  temporal smoothing: adds S * (p - p_previous)^2 per PEP value to the cost,\n"
+          "              in face units^2 (0 = off, the default; 1e4 is gentle, 1e6 strong)\n"
+          "  --hold      .fap input: an unflagged FAP keeps its previous value (default: it is 0,\n"
+          "              as Xface plays it)\n"
+          "  --quiet     no per-frame lines\n"
+          "\n"
+          "Exit status: 0 done, 1 failed (input, output), 2 usage.\n",
+          out);
+}
+
+typedef struct {
+    double sum_abs, max_abs, sum_val, max_val;
+    unsigned long n;
+} fap_stat_t;
+
+static int write_track(const char *path, const char *source, unsigned fps, const pepfap_pep_frame_t *peps,
+                       size_t count)
+{
+    char tmp[4096];
+    FILE *out;
+    size_t k;
+    int bad = 0;
+    if (strcmp(path, "-") == 0) {
+        out = stdout;
+    } else {
+        if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp) {
+            fprintf(stderr, CMD ": %s: path too long\n", path);
+            return -1;
+        }
+        out = fopen(tmp, "w");
+        if (!out) {
+            fprintf(stderr, CMD ": %s: cannot write: %s\n", path, strerror(errno));
+            return -1;
+        }
+    }
+    bad |= peptrack_write_header(out, fps, source);
+    for (k = 0; k < count && !bad; k++)
+        bad |= peptrack_write_frame(out, &peps[k]);
+    if (out == stdout) {
+        if (fflush(stdout) != 0 || bad) {
+            fprintf(stderr, CMD ": <stdout>: write error: %s\n", strerror(errno));
+            return -1;
+        }
+        return 0;
+    }
+    if (fflush(out) != 0 || fsync(fileno(out)) != 0)
+        bad = 1;
+    if (fclose(out) != 0)
+        bad = 1;
+    if (bad || rename(tmp, path) != 0) {
+        fprintf(stderr, CMD ": %s: write error: %s\n", path, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+int cmd_fit(int argc, char **argv)
+{
+    const char *in = NULL, *outpath = "-";
+    frames_in_opts_t io;
+    fit_opts_t fo;
+    fit_model_t model;
+    fapfile_t file;
+    pepfap_pep_frame_t *peps;
+    pepfap_fap_frame_t recon;
+    fap_stat_t st[PEPFAP_NUM_FAPS];
+    FILE *rep;
+    int quiet = 0, hold = 0, i, rc = 1;
+    size_t k;
+    unsigned n, fps;
+    double total_abs = 0.0, total_pct = 0.0, secs;
+    unsigned long total_n = 0, sweeps = 0;
+    clock_t t0;
+    char source[400];
+
+    fit_opts_default(&fo);
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        } else if (strcmp(a, "-o") == 0 && i + 1 < argc) {
+            outpath = argv[++i];
+        } else if (strcmp(a, "--smooth") == 0 && i + 1 < argc) {
+            char *end;
+            errno = 0;
+            fo.smooth = strtod(argv[++i], &end);
+            if (errno || *end || end == argv[i] || !(fo.smooth >= 0.0) || fo.smooth > 1e12) {
+                fprintf(stderr, CMD ": --smooth wants a number in [0, 1e12], not '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (strcmp(a, "--hold") == 0) {
+            hold = 1;
+        } else if (strcmp(a, "--quiet") == 0) {
+            quiet = 1;
+        } else if (a[0] == '-' && a[1] != '\0') {
+            fprintf(stderr, CMD ": unknown option '%s' (try --help)\n", a);
+            return 2;
+        } else if (!in) {
+            in = a;
+        } else {
+            fprintf(stderr, CMD ": one input only ('%s' and '%s')\n", in, a);
+            return 2;
+        }
+    }
+    if (!in) {
+        usage(stderr);
+        return 2;
+    }
+    if (strcmp(outpath, "-") != 0 && strcmp(in, "-") != 0 && strcmp(in, outpath) == 0) {
+        fprintf(stderr, CMD ": the output '%s' is the input\n", outpath);
+        return 2;
+    }
+    memset(&io, 0, sizeof io);
+    io.hold = hold;
+    io.diag = stderr;
+    io.cmd = CMD;
+    if (frames_in_load(in, &io, &file) != 0)
+        return 1;
+    rep = strcmp(outpath, "-") == 0 ? stderr : stdout;
+    peps = calloc(file.count, sizeof *peps);
+    if (!peps) {
+        fprintf(stderr, CMD ": out of memory\n");
+        fapfile_free(&file);
+        return 1;
+    }
+    fit_model_init(&model);
+    memset(st, 0, sizeof st);
+    fps = file.frame_rate >= 1.0 && file.frame_rate <= 255.0 ? (unsigned)lround(file.frame_rate) : 25u;
+    fprintf(rep, "%s: %zu frames%s, %u PEP-driven FAPs, smoothing %g\n", in, file.count,
+            io.dropped ? " (frames dropped by the decoder are not in them)" : "", model.num_driven, fo.smooth);
+    if (!quiet)
+        fprintf(rep, "frame  rms_err(face units)  max_err  at FAP  sweeps\n");
+    t0 = clock();
+    for (k = 0; k < file.count; k++) {
+        const pepfap_fap_frame_t *t = &file.frames[k];
+        double e2, worst = 0.0;
+        unsigned worst_n = 0;
+        int s = fit_frame(&model, &fo, t, k ? &peps[k - 1] : NULL, (k && fo.smooth > 0.0) ? &peps[k - 1] : NULL,
+                          &peps[k], &recon);
+        if (s < 0) {
+            fprintf(stderr, CMD ": frame %zu: pep_to_fap failed\n", k);
+            goto done;
+        }
+        sweeps += (unsigned long)s;
+        e2 = fit_error2(&model, t, &recon);
+        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+            double tv = fit_target(t, n), d;
+            if (!model.driven[n - 1]) {
+                if (tv != 0.0) {
+                    st[n - 1].sum_val += fabs(tv);
+                    if (fabs(tv) > st[n - 1].max_val)
+                        st[n - 1].max_val = fabs(tv);
+                    st[n - 1].n++;
+                }
+                continue;
+            }
+            d = fabs((double)recon.value[n - 1] - tv);
+            st[n - 1].sum_abs += d;
+            st[n - 1].n++;
+            if (d > st[n - 1].max_abs)
+                st[n - 1].max_abs = d;
+            if (d > worst) {
+                worst = d;
+                worst_n = n;
+            }
+        }
+        if (!quiet)
+            fprintf(rep, "%5zu  %19.3f  %7.0f  %6s  %6d\n", k, sqrt(e2 / model.num_driven), worst,
+                    worst_n ? (snprintf(source, sizeof source, "F%u", worst_n), source) : "-", s);
+    }
+    secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+
+    fprintf(rep, "\nper FAP (PEP-driven): mean and max |error| in FAP units and in %% of the FAP's range\n");
+    fprintf(rep, "  FAP  name                        unit    mean     max  mean%%   max%%\n");
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        int32_t lo, hi;
+        pepfap_fap_info_t info;
+        double range, mean;
+        if (!model.driven[n - 1] || st[n - 1].n == 0 || pepfap_fap_limits(n, &lo, &hi) < 0 ||
+            pepfap_fap_info(n, &info) < 0)
+            continue;
+        range = (double)hi - (double)lo;
+        mean = st[n - 1].sum_abs / (double)st[n - 1].n;
+        total_abs += st[n - 1].sum_abs;
+        total_pct += st[n - 1].sum_abs * 100.0 / range;
+        total_n += st[n - 1].n;
+        fprintf(rep, "  %3u  %-26s  %-5s %7.1f %7.0f %6.2f %6.2f\n", n, pepfap_fap_name(n),
+                pepfap_unit_name((pepfap_unit_t)info.unit), mean, st[n - 1].max_abs, mean * 100.0 / range,
+                st[n - 1].max_abs * 100.0 / range);
+    }
+    {
+        int any = 0;
+        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+            if (model.driven[n - 1] || st[n - 1].n == 0)
+                continue;
+            if (!any)
+                fprintf(rep, "residual (FAPs no PEP drives, left as they are): mean and max |value| where non-zero\n");
+            any = 1;
+            fprintf(rep, "  %3u  %-26s  %7.1f %7.0f  (%lu frames)\n", n, pepfap_fap_name(n),
+                    st[n - 1].sum_val / (double)st[n - 1].n, st[n - 1].max_val, st[n - 1].n);
+        }
+    }
+    fprintf(rep, "mean reconstruction error over the PEP-driven FAPs: %.2f FAP units (%.3f %% of the range)\n",
+            total_n ? total_abs / (double)total_n : 0.0, total_n ? total_pct / (double)total_n : 0.0);
+    fprintf(rep, "fit time: %.3f s, %.2f ms per frame (%.1f coordinate sweeps per frame)\n", secs,
+            file.count ? 1000.0 * secs / (double)file.count : 0.0,
+            file.count ? (double)sweeps / (double)file.count : 0.0);
+
+    snprintf(source, sizeof source, "fitted by pepfap fit from %s (%zu frames, smoothing %g)",
+             strcmp(in, "-") == 0 ? "<stdin>" : in, file.count, fo.smooth);
+    if (write_track(outpath, source, fps, peps, file.count) != 0)
+        goto done;
+    rc = 0;
+done:
+    free(peps);
+    fapfile_free(&file);
+    return rc;
+}
