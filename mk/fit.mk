@@ -16,3 +16,35 @@ $(SCRIPT_OBJ): examples/serial_demo/script.c examples/serial_demo/script.h $(wil
 test-fit: $(TOOL) $(BUILD)/serial_demo
 	@bash tests/fit/run.sh $(BUILD) $(SHARED)
 TEST_TARGETS += test-fit
+
+# The fidelity report (docs/fidelity.md): the presets against the authors' lab targets, with the
+# hand-set tables (compiled in) and with tables/calibrated (pepfap calibrate's output, checked to
+# be a table set the generator takes). `make calibrate` refits tables/calibrated.
+FIDELITY_REF := $(SHARED)/data/fap/crystal-ttvs/7_basic_emotion.fap
+FID_DIR      := $(BUILD)/fidelity
+.PHONY: fidelity calibrate check-calibrated
+calibrate: $(TOOL)
+	@mkdir -p tables/calibrated
+	$(TOOL) calibrate $(FIDELITY_REF) -o tables/calibrated
+
+check-calibrated: $(GEN_TABLES)
+	@rm -rf $(FID_DIR) && mkdir -p $(FID_DIR)/tables $(FID_DIR)/src
+	cp tables/*.csv $(FID_DIR)/tables/ && cp tables/calibrated/*.csv $(FID_DIR)/tables/
+	$(GEN_TABLES) $(FID_DIR)/tables $(FID_DIR)/src > /dev/null
+	@echo "check-calibrated: tables/calibrated is a table set the generator takes"
+
+fidelity: $(TOOL) check-calibrated
+	@{ echo "# Fidelity: the presets against the paper authors' lab targets"; echo; \
+	   echo "\`make fidelity\` writes this page. Reference: \`ref/data/fap/crystal-ttvs/7_basic_emotion.fap\`"; \
+	   echo "(the lab's FAP targets, ref/spec/fap-files-and-data.md B.1). Each preset is the paper's Table 4 row"; \
+	   echo "through pep_to_fap() with the default options. r: Pearson over the 40 PEP-driven FAPs (an FAP the"; \
+	   echo "reference does not flag counts as 0), then over the 36 the lab records (it has no eyeball FAPs);"; \
+	   echo "signs: the FAPs both move by 5 units or more. Why the calibrated set is not the default:"; \
+	   echo "tables/README.md, \"Calibration against the lab targets\"."; echo; \
+	   echo "## The tables compiled in (tables/*.csv)"; echo; \
+	   $(TOOL) fidelity $(FIDELITY_REF) | tail -n +3; echo; \
+	   echo "## Calibrated (tables/calibrated/, \`pepfap calibrate\`)"; echo; \
+	   $(TOOL) fidelity $(FIDELITY_REF) --tables $(FID_DIR)/tables | tail -n +3; } > docs/fidelity.md.tmp
+	@mv docs/fidelity.md.tmp docs/fidelity.md
+	@echo "fidelity: docs/fidelity.md"
+TEST_TARGETS += check-calibrated

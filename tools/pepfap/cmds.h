@@ -12,6 +12,8 @@ int cmd_listen(int argc, char **argv);  /* live stream from a tty or stdin      
 int cmd_servo(int argc, char **argv);   /* stream or .fap -> servo pulse widths  (cmd_servo.c)  */
 int cmd_render(int argc, char **argv);  /* SVG / contact sheet / HTML animation  (cmd_render.c) */
 int cmd_fit(int argc, char **argv);     /* FAP animation -> PEP track            (cmd_fit.c)    */
+int cmd_calibrate(int argc, char **argv); /* fit the open coefficients to references (cmd_calibrate.c) */
+int cmd_fidelity(int argc, char **argv);  /* presets against reference frames     (cmd_calibrate.c) */
 int cmd_editor(int argc, char **argv);  /* writes the expression editor page     (cmd_editor.c) */
 
 #endif

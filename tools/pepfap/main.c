@@ -21,6 +21,8 @@ static const command_t commands[] = {
     {"servo", cmd_servo, "turn a stream or .fap file into servo pulse widths"},
     {"render", cmd_render, "draw the face as SVG, a contact sheet or an HTML animation"},
     {"fit", cmd_fit, "fit PEPs to a FAP animation: a PEP track and its error"},
+    {"calibrate", cmd_calibrate, "fit the open coefficients to reference expressions"},
+    {"fidelity", cmd_fidelity, "how well the presets agree with reference expressions"},
     {"editor", cmd_editor, "write the interactive expression editor page"},
 };
 

@@ -1,0 +1,519 @@
+/* SPDX-License-Identifier: Zlib */
+/* pepfap calibrate: fits the converter's open coefficients to reference frames of named
+ * expressions, Table 4's PEPs held as printed (calib.h says what may move);
+ * pepfap fidelity: how well the presets agree with the reference frames. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <stdint.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "calib.h"
+#include "cmds.h"
+#include "fapfile.h"
+#include "fit.h"
+
+#define MAX_REFS 64
+
+typedef struct {
+    pepfap_fap_frame_t frame;
+    pepfap_expr_id_t expr;
+    char name[32];
+} ref_t;
+
+static int g_verbose; /* list the FAPs whose signs disagree */
+/* FAPs some reference frame flags. One no frame flags was not recorded (the lab targets have no
+ * eyeball FAPs at all): a mismatch there says nothing about the coefficients, so it is left out
+ * of the fit and of the second r (the first r counts it as 0, as the issue's measure does). */
+static uint8_t g_recorded[PEPFAP_NUM_FAPS];
+
+static void mark_recorded(const ref_t *refs, unsigned nrefs)
+{
+    unsigned k, n;
+    memset(g_recorded, 0, sizeof g_recorded);
+    for (k = 0; k < nrefs; k++)
+        for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
+            if (pepfap_fap_is_set(&refs[k].frame, n))
+                g_recorded[n - 1] = 1;
+}
+
+
+/* The expression names of a reference file: the '# NAME' comment lines (the lab file's
+ * layout), in order, or the --names list. */
+static int ref_names(const char *path, const char *list, char names[][32], unsigned max, unsigned *n)
+{
+    *n = 0;
+    if (list) {
+        const char *p = list;
+        while (*p && *n < max) {
+            size_t k = strcspn(p, ",");
+            if (k == 0 || k >= 32)
+                return -1;
+            memcpy(names[*n], p, k);
+            names[(*n)++][k] = '\0';
+            p += k;
+            if (*p == ',')
+                p++;
+        }
+        return 0;
+    } else {
+        char line[4096];
+        FILE *in = fopen(path, "r");
+        if (!in)
+            return -1;
+        while (fgets(line, sizeof line, in) && *n < max) {
+            char word[32];
+            pepfap_expr_id_t id;
+            if (line[0] == '#' && sscanf(line + 1, " %31[a-z_0-9]", word) == 1 && pepfap_expression_find(word, &id) == PEPFAP_OK)
+                strcpy(names[(*n)++], word);
+        }
+        fclose(in);
+    }
+    return 0;
+}
+
+static int load_refs(int nfiles, char **files, const char *names_opt, ref_t *refs, unsigned *nrefs, const char *cmd)
+{
+    int i;
+    *nrefs = 0;
+    for (i = 0; i < nfiles; i++) {
+        fapfile_read_opts_t ro;
+        fapfile_t f;
+        char names[MAX_REFS][32];
+        unsigned nn, k;
+        fapfile_read_opts_default(&ro);
+        ro.clamp = 0;
+        if (fapfile_load(files[i], &ro, &f) != 0)
+            return -1;
+        if (ref_names(files[i], names_opt, names, MAX_REFS, &nn) != 0 || nn != f.count) {
+            fprintf(stderr, "%s: %s: %zu frames but %u expression names (name them with --names a,b,... or '# name' lines)\n",
+                    cmd, files[i], f.count, nn);
+            fapfile_free(&f);
+            return -1;
+        }
+        for (k = 0; k < nn && *nrefs < MAX_REFS; k++) {
+            ref_t *r = &refs[*nrefs];
+            if (pepfap_expression_find(names[k], &r->expr) != PEPFAP_OK) {
+                fprintf(stderr, "%s: %s: '%s' is not an expression compiled in\n", cmd, files[i], names[k]);
+                fapfile_free(&f);
+                return -1;
+            }
+            r->frame = f.frames[k];
+            memcpy(r->name, names[k], sizeof r->name - 1);
+            r->name[sizeof r->name - 1] = '\0';
+            (*nrefs)++;
+        }
+        fapfile_free(&f);
+    }
+    return 0;
+}
+
+static void preset_faps(const calib_tables_t *t, pepfap_expr_id_t e, double fap[PEPFAP_NUM_FAPS])
+{
+    pepfap_pep_frame_t pep;
+    if (pepfap_expression_pep(e, PEPFAP_Q14_ONE, &pep) < 0)
+        memset(&pep, 0, sizeof pep);
+    if (t) {
+        calib_eval(t, &pep, PEPFAP_DEFAULT_OPTIONS, fap);
+    } else {
+        pepfap_fap_frame_t f;
+        unsigned n;
+        if (pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &f) < 0)
+            pepfap_fap_clear(&f);
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+            fap[n] = f.value[n];
+    }
+}
+
+/* The agreement table: per reference, r and signs; totals. Returns the mean r (40 FAPs). */
+static double g_last_rec; /* the mean r over the recorded FAPs of the last report() */
+
+static double report(FILE *out, const calib_tables_t *t, const ref_t *refs, unsigned nrefs, double *min_r,
+                     double *sign_pct)
+{
+    unsigned k, both = 0, agree = 0, nr = 0, recorded = 0, n;
+    double sum = 0.0, sum_rec = 0.0, min_rec = 2.0;
+    for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+        recorded += g_recorded[n];
+    *min_r = 2.0;
+    fprintf(out, "| expression | r, 40 PEP-driven FAPs | r, the %u of them the references record | signs agree (both FAPs move >= 5) |\n"
+                 "|---|---|---|---|\n", recorded);
+    for (k = 0; k < nrefs; k++) {
+        double f[PEPFAP_NUM_FAPS];
+        calib_fidelity_t fi;
+        if (refs[k].expr == PEPFAP_EXPR_NEUTRAL)
+            continue; /* all zero on both sides: no r */
+        preset_faps(t, refs[k].expr, f);
+        calib_fidelity(f, &refs[k].frame, g_recorded, &fi);
+        fprintf(out, "| %s | %+.2f | %+.2f | %u of %u |", refs[k].name, fi.r, fi.r_recorded, fi.agree, fi.both);
+        if (g_verbose) {
+            fputs(" opposite:", out);
+            for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+                double y = fit_target(&refs[k].frame, n);
+                if (fabs(f[n - 1]) >= 5.0 && fabs(y) >= 5.0 && (f[n - 1] > 0.0) != (y > 0.0))
+                    fprintf(out, " F%u %.0f/%.0f", n, f[n - 1], y);
+            }
+        }
+        fputc('\n', out);
+        sum += fi.r;
+        sum_rec += fi.r_recorded;
+        nr++;
+        both += fi.both;
+        agree += fi.agree;
+        if (fi.r < *min_r)
+            *min_r = fi.r;
+        if (fi.r_recorded < min_rec)
+            min_rec = fi.r_recorded;
+    }
+    *sign_pct = both ? 100.0 * agree / both : 0.0;
+    g_last_rec = nr ? sum_rec / nr : 0.0;
+    fprintf(out, "| **mean** (lowest) | **%+.2f** (%+.2f) | **%+.2f** (%+.2f) | **%u of %u, %.1f %%** |\n",
+            nr ? sum / nr : 0.0, *min_r, nr ? sum_rec / nr : 0.0, min_rec, agree, both, *sign_pct);
+    return nr ? sum / nr : 0.0;
+}
+
+/* ---- the fit --------------------------------------------------------------------------------- */
+
+typedef struct {
+    double *v;    /* the parameter */
+    double lo, hi;
+    double start; /* its value before calibration (the regulariser's anchor) */
+    double scale;
+    int whole;    /* 1: whole FAP units (an extreme); 0: 4 decimals (an alpha, a coupling) */
+} param_t;
+
+static const ref_t *g_refs;
+static unsigned g_nrefs;
+
+static double g_reg = 1e-2; /* weight of ((v - start) / scale)^2 per parameter */
+static unsigned g_rounds = 20; /* perturb-and-descend rounds */
+
+/* Mirrors copy left rows to right rows. */
+static void sync_mirrors(calib_tables_t *t)
+{
+    unsigned i, d;
+    for (i = 0; i < CALIB_NUM_INST; i++)
+        if (t->mirror_of[i] >= 0) {
+            t->t_plus[i] = t->t_plus[t->mirror_of[i]];
+            t->t_minus[i] = t->t_minus[t->mirror_of[i]];
+        }
+    for (d = 0; d < t->ndep; d++)
+        if (t->dep_mirror_of[d] >= 0) {
+            t->alpha_pos[d] = t->alpha_pos[t->dep_mirror_of[d]];
+            t->alpha_neg[d] = t->alpha_neg[t->dep_mirror_of[d]];
+        }
+}
+
+/* Least squares on the raw FAP values over the 40 PEP-driven FAPs, each expression divided by
+ * its own reference energy (every expression counts alike, as r does), plus the pull toward the
+ * hand-set values that keeps the coefficients no reference constrains where they were. */
+static double objective(calib_tables_t *t, const param_t *ps, unsigned np)
+{
+    static fit_model_t m; /* which FAPs the converter drives: the same for every call */
+    static int have_m;
+    double c = 0.0;
+    unsigned k, n, p;
+    if (!have_m) {
+        fit_model_init(&m);
+        have_m = 1;
+    }
+    sync_mirrors(t);
+    for (k = 0; k < g_nrefs; k++) {
+        double f[PEPFAP_NUM_FAPS], e = 0.0, norm = 1.0;
+        if (g_refs[k].expr == PEPFAP_EXPR_NEUTRAL)
+            continue;
+        preset_faps(t, g_refs[k].expr, f);
+        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+            double y, d;
+            if (!m.driven[n - 1] || !g_recorded[n - 1])
+                continue;
+            y = fit_target(&g_refs[k].frame, n);
+            d = f[n - 1] - y;
+            e += d * d;
+            norm += y * y;
+        }
+        c += e / norm;
+    }
+    for (p = 0; p < np; p++) {
+        double d = (*ps[p].v - ps[p].start) / ps[p].scale;
+        c += g_reg * d * d;
+    }
+    return c;
+}
+
+static void golden(calib_tables_t *t, const param_t *ps, unsigned np, unsigned i)
+{
+    static const double g = 0.6180339887498949;
+    double a = ps[i].lo, b = ps[i].hi, x1, x2, c1, c2, best, keep = *ps[i].v, bc;
+    unsigned it;
+    bc = objective(t, ps, np);
+    best = keep;
+    x1 = b - g * (b - a);
+    x2 = a + g * (b - a);
+    *ps[i].v = x1;
+    c1 = objective(t, ps, np);
+    *ps[i].v = x2;
+    c2 = objective(t, ps, np);
+    for (it = 0; it < 28; it++) { /* 0.618^28: 1.5e-6 of the box */
+        if (c1 <= c2) {
+            b = x2;
+            x2 = x1;
+            c2 = c1;
+            x1 = b - g * (b - a);
+            *ps[i].v = x1;
+            c1 = objective(t, ps, np);
+        } else {
+            a = x1;
+            x1 = x2;
+            c1 = c2;
+            x2 = a + g * (b - a);
+            *ps[i].v = x2;
+            c2 = objective(t, ps, np);
+        }
+    }
+    *ps[i].v = c1 <= c2 ? x1 : x2;
+    if (fmin(c1, c2) >= bc)
+        *ps[i].v = best;
+}
+
+/* Coordinate descent until a sweep gains nothing; returns the sweeps. */
+static unsigned descend(calib_tables_t *t, const param_t *ps, unsigned np, unsigned max_sweeps)
+{
+    double prev = objective(t, ps, np), now;
+    unsigned sweep, p;
+    for (sweep = 1; sweep <= max_sweeps; sweep++) {
+        for (p = 0; p < np; p++)
+            golden(t, ps, np, p);
+        now = objective(t, ps, np);
+        if (prev - now < 1e-9 * (1.0 + prev))
+            break;
+        prev = now;
+    }
+    return sweep;
+}
+
+/* The parameters calibration may move, with their boxes (signs kept, |alpha| <= 1, |t| within
+ * the key FAP's limits, coupling in [0, 1]). */
+static unsigned collect(calib_tables_t *t, param_t *ps)
+{
+    unsigned np = 0, i, d, c;
+    for (i = 0; i < PEPFAP_NUM_PEPS; i++) { /* left and single instances; right ones mirror */
+        double *v[2] = {&t->t_plus[i], &t->t_minus[i]};
+        int32_t lo, hi;
+        unsigned s;
+        if (!t->key_fap[i] || pepfap_fap_limits(t->key_fap[i], &lo, &hi) != PEPFAP_OK)
+            continue;
+        for (s = 0; s < 2; s++) {
+            double x = *v[s], lim = x > 0 ? (double)hi : -(double)lo;
+            if (x == 0.0)
+                continue;
+            if (lim > 131071.0)
+                lim = 131071.0;
+            ps[np].v = v[s];
+            ps[np].lo = x > 0 ? 0.0 : -lim;
+            ps[np].hi = x > 0 ? lim : 0.0;
+            ps[np].start = x;
+            ps[np].scale = fabs(x);
+            ps[np].whole = 1;
+            np++;
+        }
+    }
+    for (d = 0; d < t->ndep; d++) {
+        double *v[2] = {&t->alpha_pos[d], &t->alpha_neg[d]};
+        unsigned s;
+        if (t->dep_fixed[d] || t->dep_mirror_of[d] >= 0)
+            continue;
+        for (s = 0; s < 2; s++) {
+            double x = *v[s];
+            ps[np].v = v[s];
+            ps[np].lo = -1.0; /* an alpha's sign is not Table 1's: it may turn */
+            ps[np].hi = 1.0;
+            ps[np].start = x;
+            ps[np].scale = 0.5;
+            ps[np].whole = 0;
+            np++;
+        }
+    }
+    for (c = 0; c < t->ncpl; c++) {
+        ps[np].v = &t->cpl_coef[c];
+        ps[np].lo = 0.0;
+        ps[np].hi = 1.0;
+        ps[np].start = t->cpl_coef[c];
+        ps[np].scale = 0.5;
+        ps[np].whole = 0;
+        np++;
+    }
+    return np;
+}
+
+static void usage_calibrate(FILE *out)
+{
+    fputs("usage: pepfap calibrate REF.fap... [--names a,b,...] [--tables DIR] -o OUTDIR [--reg R]\n"
+          "                        [--rounds N]\n"
+          "\n"
+          "Fits the coefficients the paper leaves open (F(+1)/F(-1) of every PEP, the alphas\n"
+          "except PEP 1.3's 0.9008 and 0.7584, the five coupling strengths) so that Table 4's\n"
+          "expressions, held as printed, come as close as they can to reference frames of the same\n"
+          "expressions: least squares over the 40 PEP-driven FAPs, each expression weighted by its\n"
+          "own size, with a pull of R (default 1e-2) toward the values in DIR. Kept: Table 2's\n"
+          "membership, every sign, the left/right mirror. Frames are named by '# NAME' lines\n"
+          "before them (the lab file's layout) or by --names. Writes pep_keys.csv,\n"
+          "pep_alphas.csv and coupling.csv into OUTDIR (the changed rows say what they were) and\n"
+          "prints the agreement before and after.\n"
+          "\n"
+          "  --tables DIR  the coefficients to start from (default: tables)\n"
+          "  --rounds N    perturb-and-descend rounds after the first descent (default 20)\n"
+          "\n"
+          "Exit status: 0 done, 1 failed, 2 usage.\n",
+          out);
+}
+
+int cmd_calibrate(int argc, char **argv)
+{
+    static ref_t refs[MAX_REFS];
+    static param_t ps[256];
+    calib_tables_t t, old;
+    const char *dir = "tables", *out = NULL, *names = NULL;
+    char *files[MAX_REFS];
+    int nfiles = 0, i;
+    unsigned nrefs, np, sweep, p;
+    double before, after, minr, signs, before_rec;
+    char note[256];
+    struct stat st;
+
+    for (i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            usage_calibrate(stdout);
+            return 0;
+        } else if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
+            out = argv[++i];
+        } else if (strcmp(argv[i], "--tables") == 0 && i + 1 < argc) {
+            dir = argv[++i];
+        } else if (strcmp(argv[i], "--names") == 0 && i + 1 < argc) {
+            names = argv[++i];
+        } else if (strcmp(argv[i], "--rounds") == 0 && i + 1 < argc) {
+            g_rounds = (unsigned)strtoul(argv[++i], NULL, 10);
+        } else if (strcmp(argv[i], "--reg") == 0 && i + 1 < argc) {
+            char *end;
+            g_reg = strtod(argv[++i], &end);
+            if (*end || !(g_reg >= 0.0) || g_reg > 1e6) {
+                fprintf(stderr, "pepfap calibrate: --reg wants a number in [0, 1e6]\n");
+                return 2;
+            }
+        } else if (argv[i][0] == '-') {
+            fprintf(stderr, "pepfap calibrate: unknown option '%s' (try --help)\n", argv[i]);
+            return 2;
+        } else if (nfiles < MAX_REFS) {
+            files[nfiles++] = argv[i];
+        }
+    }
+    if (nfiles == 0 || !out) {
+        usage_calibrate(stderr);
+        return 2;
+    }
+    if (stat(out, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "pepfap calibrate: %s: not a directory\n", out);
+        return 1;
+    }
+    if (load_refs(nfiles, files, names, refs, &nrefs, "pepfap calibrate") != 0 || calib_read(dir, &t, stderr) != 0)
+        return 1;
+    old = t;
+    g_refs = refs;
+    g_nrefs = nrefs;
+    mark_recorded(refs, nrefs);
+    printf("before (%s):\n\n", dir);
+    before = report(stdout, &t, refs, nrefs, &minr, &signs);
+    before_rec = g_last_rec;
+    np = collect(&t, ps);
+    sweep = descend(&t, ps, np, 60);
+    /* The objective has many local minima (signs, clamps): perturb a few parameters at a time
+     * and descend again, keeping what improves (a seeded generator: the same run every time). */
+    {
+        static double keep[256];
+        unsigned round, k;
+        uint32_t seed = 2026u;
+        double best = objective(&t, ps, np);
+        for (round = 0; round < g_rounds; round++) {
+            double now;
+            for (p = 0; p < np; p++)
+                keep[p] = *ps[p].v;
+            for (k = 0; k < 4; k++) {
+                double u;
+                seed = seed * 1103515245u + 12345u;
+                p = (seed >> 8) % np;
+                seed = seed * 1103515245u + 12345u;
+                u = (double)((seed >> 8) & 0xFFFFu) / 65535.0;
+                *ps[p].v = ps[p].lo + u * (ps[p].hi - ps[p].lo);
+            }
+            sweep += descend(&t, ps, np, 4);
+            now = objective(&t, ps, np);
+            if (now < best - 1e-12)
+                best = now;
+            else
+                for (p = 0; p < np; p++)
+                    *ps[p].v = keep[p];
+        }
+        sync_mirrors(&t);
+    }
+    /* The tables hold whole FAP units and 4-decimal alphas: round, then report what they give. */
+    for (p = 0; p < np; p++)
+        *ps[p].v = ps[p].whole ? round(*ps[p].v) : round(*ps[p].v * 1e4) / 1e4;
+    sync_mirrors(&t);
+    printf("\nafter (%u parameters, %u sweeps, pull %g):\n\n", np, sweep, g_reg);
+    after = report(stdout, &t, refs, nrefs, &minr, &signs);
+    snprintf(note, sizeof note, "pepfap calibrate against %s (mean r %.2f -> %.2f; over the recorded FAPs %.2f -> %.2f)",
+             files[0], before, after, before_rec, g_last_rec);
+    if (calib_write(dir, out, &t, &old, note, stderr) != 0)
+        return 1;
+    printf("wrote %s/pep_keys.csv, pep_alphas.csv, coupling.csv\n", out);
+    return 0;
+}
+
+/* ---- fidelity ---------------------------------------------------------------------------------- */
+
+int cmd_fidelity(int argc, char **argv)
+{
+    static ref_t refs[MAX_REFS];
+    calib_tables_t t;
+    const char *dir = NULL, *names = NULL;
+    char *files[MAX_REFS];
+    int nfiles = 0, i;
+    unsigned nrefs;
+    double minr, signs;
+    for (i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            fputs("usage: pepfap fidelity REF.fap... [--names a,b,...] [--tables DIR]\n\n"
+                  "How well the expressions agree with reference frames of the same expressions:\n"
+                  "Pearson r over the 40 PEP-driven FAPs (raw values) and the signs of the FAPs both\n"
+                  "move by 5 units or more. The compiled-in tables, or with --tables the CSV files\n"
+                  "of DIR (through a double-precision model of pep_to_fap).\n",
+                  stdout);
+            return 0;
+        } else if (strcmp(argv[i], "--tables") == 0 && i + 1 < argc) {
+            dir = argv[++i];
+        } else if (strcmp(argv[i], "--names") == 0 && i + 1 < argc) {
+            names = argv[++i];
+        } else if (strcmp(argv[i], "--verbose") == 0) {
+            g_verbose = 1;
+        } else if (argv[i][0] == '-') {
+            fprintf(stderr, "pepfap fidelity: unknown option '%s' (try --help)\n", argv[i]);
+            return 2;
+        } else if (nfiles < MAX_REFS) {
+            files[nfiles++] = argv[i];
+        }
+    }
+    if (nfiles == 0) {
+        fputs("usage: pepfap fidelity REF.fap... [--names a,b,...] [--tables DIR]\n", stderr);
+        return 2;
+    }
+    if (load_refs(nfiles, files, names, refs, &nrefs, "pepfap fidelity") != 0)
+        return 1;
+    if (dir && calib_read(dir, &t, stderr) != 0)
+        return 1;
+    mark_recorded(refs, nrefs);
+    printf("tables: %s\n\n", dir ? dir : "compiled in");
+    report(stdout, dir ? &t : NULL, refs, nrefs, &minr, &signs);
+    return 0;
+}
