@@ -563,7 +563,7 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                   fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     pepfap_fba_ranges_t *fits = NULL, *win[NWIN] = {NULL};
-    size_t a, period, np, *starts = NULL, *trial = NULL;
+    size_t a, period, np, *starts = NULL;
     unsigned wi, wp, best_i = 0, best_p = 0;
     unsigned long best_bits = 0, bits;
     int rc = -1, first = 1;
@@ -571,14 +571,13 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
         return encode_mode(frames, count, o, NULL, 0, NULL, NULL, wr, ctx, st, err, errlen);
     period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
     starts = malloc(count * sizeof *starts);
-    trial = malloc(count * sizeof *trial);
     fits = calloc(count, sizeof *fits);
     for (wi = 0; wi < NWIN; wi++)
         win[wi] = calloc(count, sizeof *win[wi]);
     for (wi = 0; wi < NWIN; wi++)
         if (!win[wi])
             fits = (free(fits), NULL);
-    if (!starts || !trial || !fits) {
+    if (!starts || !fits) {
         snprintf(err, errlen, "out of memory");
         goto out;
     }
@@ -614,7 +613,6 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                 st->tables_kept, st->explicit_zero_faps);
 out:
     free(starts);
-    free(trial);
     free(fits);
     for (wi = 0; wi < NWIN; wi++)
         free(win[wi]);
