@@ -328,12 +328,6 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         e = code_frames(&enc, per, b - a, buf, sizeof buf, wr, ctx, st, &write_failed);
         if (e < 0)
             goto enc_error;
-        if (wr && getenv("FAPENC_DEBUG")) {
-            unsigned nm = 0;
-            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-                nm += (unsigned)mask_ll(mask, i);
-            fprintf(stderr, "period %lu: %u FAPs, keep %x, bits %lu\n", (unsigned long)a, nm, best_keep, best_bits);
-        }
         for (t = 0; t < NT; t++) {
             if ((best_keep >> t) & 1u) {
                 if (t >= 2u && b - a == 1u)
@@ -601,16 +595,11 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
             if (np == 1)
                 break;
         }
-    if (getenv("FAPENC_DEBUG"))
-        fprintf(stderr, "fapenc: windows %u %u, %lu periods\n", best_i, best_p, (unsigned long)np);
     if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
         snprintf(err, errlen, "range fitting failed");
         goto out;
     }
     rc = encode_mode(frames, count, o, starts, np, win[best_i], win[best_p], wr, ctx, st, err, errlen);
-    if (getenv("FAPENC_DEBUG"))
-        fprintf(stderr, "fapenc: tables sent %lu kept %lu, explicit %lu\n", st->tables_sent,
-                st->tables_kept, st->explicit_zero_faps);
 out:
     free(starts);
     free(fits);
