@@ -151,6 +151,21 @@ pepfap_err_t pepfap_fap_limits(unsigned n, int32_t *min, int32_t *max);
  * number of values it changed (0 for NULL). pep_to_fap() ends with it. */
 unsigned pepfap_fap_saturate(pepfap_fap_frame_t *frame);
 
+/* Left/right pairs (src/fap_lr.c, SPEC.md "Symmetric mode"): 23 pairs of a left FAP n and its
+ * right twin n + 1 (6/7 stretch_l/r_cornerlip ... 67/68 pull_l/r_ear). The FAP directions make a
+ * copied value symmetric (both corners outward, both brows to the midline, both eyes the same way).
+ * pepfap_fap_lr_pair(): FAP numbers of pair k < PEPFAP_NUM_LR_PAIRS (PEPFAP_ERR_ARG beyond).
+ * pepfap_fap_lr_drop_right(): symmetric mode, sender side: unmasks the right member of every pair
+ *   whose two members are masked with equal values (so the receiver's interpolation restores it
+ *   exactly); returns how many it unmasked.
+ * pepfap_fap_interpolate_lr(): MPEG-4 left-right interpolation, receiver side (the reference
+ *   decoder's interpolateLR): every pair with exactly one member masked gets the other member set
+ *   to the same value and masked; returns how many it filled. NULL frames: no effect, 0. */
+#define PEPFAP_NUM_LR_PAIRS 23
+pepfap_err_t pepfap_fap_lr_pair(unsigned k, unsigned *left, unsigned *right);
+unsigned pepfap_fap_lr_drop_right(pepfap_fap_frame_t *frame);
+unsigned pepfap_fap_interpolate_lr(pepfap_fap_frame_t *frame);
+
 /* Names for hosts (src/fap_names.c; firmware that does not call these does not link them). */
 const char *pepfap_fap_name(unsigned n);      /* "open_jaw"; NULL if n is out of range */
 const char *pepfap_fap_direction(unsigned n); /* "down", "up", "left", ... ; NULL if out of range */

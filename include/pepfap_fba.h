@@ -49,6 +49,15 @@ typedef struct {
     uint8_t inter_min[PEPFAP_NUM_FAPS];
 } pepfap_fba_ranges_t;
 
+/* Intra range codes fitted to what pep_to_fap() can produce at this fap_quant (SPEC.md "Firmware
+ * ranges"; src/fap_ranges.c, from the extremes tables/gen_tables.c derives from tables/): for each
+ * FAP the smallest codes that hold every value pep_to_fap() can give it (0 / 0 for FAPs it never
+ * sets, so only pep_to_fap() frames fit them); inter codes all inter_range (0 means 1). For
+ * cfg.ranges. PEPFAP_CLAMPED: fap_quant 0, where the eyeball rotations exceed the widest code
+ * (they get 31); PEPFAP_ERR_ARG: fap_quant > 31 or inter_range > 31; PEPFAP_ERR_NULL. */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_ranges_fitted(unsigned fap_quant, unsigned inter_range,
+                                                   pepfap_fba_ranges_t *out);
+
 typedef struct {
     uint8_t profile;       /* pepfap_fba_profile_t */
     uint8_t fap_quant;     /* 0..31; 0 = lossless */

@@ -78,6 +78,11 @@ extern "C" {
  * PEPFAP_FBA_INTEGRITY, same value): a missing start code, bad stuffing or a CRC mismatch drops
  * the frame (PEPFAP_ERR_INTEGRITY) and the decoder waits for the next intra frame. */
 #define PEPFAP_FBADEC_INTEGRITY PEPFAP_FBA_INTEGRITY
+/* Switches off the MPEG-4 left-right interpolation, which is on by default: after every frame, a
+ * left/right FAP pair with only one side masked gets the other side at the same value, masked
+ * (pepfap_fap_interpolate_lr(), as the reference decoder's interpolateLR; SPEC.md 11.1). The
+ * filled values are held like decoded ones. */
+#define PEPFAP_FBADEC_NO_LR 0x04u
 
 #define PEPFAP_FBADEC_MIN_BUF 16u /* smallest accepted input buffer */
 

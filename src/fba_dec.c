@@ -428,7 +428,7 @@ pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_con
 {
     if (!dec || !cfg || !cfg->buf)
         return PEPFAP_ERR_NULL;
-    if (cfg->buf_size < PEPFAP_FBADEC_MIN_BUF || (cfg->flags & ~(unsigned)PEPFAP_FBADEC_INTEGRITY))
+    if (cfg->buf_size < PEPFAP_FBADEC_MIN_BUF || (cfg->flags & ~(unsigned)(PEPFAP_FBADEC_INTEGRITY | PEPFAP_FBADEC_NO_LR)))
         return PEPFAP_ERR_ARG;
     memset(dec, 0, sizeof *dec);
     dec->cfg = *cfg;
@@ -754,6 +754,8 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
     if (h->clamped)
         dec->stats.clamped++;
     memcpy(dec->work.mask, dec->group_mask, sizeof dec->work.mask);
+    if (!(dec->cfg.flags & PEPFAP_FBADEC_NO_LR)) /* MPEG-4 left/right fill (SPEC.md 11.1) */
+        (void)pepfap_fap_interpolate_lr(&dec->work);
     memcpy(&dec->recon, &dec->work, sizeof dec->recon);
     memcpy(frame, &dec->work, sizeof *frame);
     /* The internal blend / intensities may reach B * fap_quant (up to 75); the output is 0..63. */

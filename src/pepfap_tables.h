@@ -59,6 +59,12 @@ extern const uint8_t pepfap_tab_couple_primary[PEPFAP_TAB_NUM_COUPLINGS];
 extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];
 extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];
 
+/* Fitted ranges (tables/gen_tables.c compute_fit(), SPEC.md "Firmware ranges"): the extremes
+ * of pep_to_fap() per FAP over every PEP input in [-1, 1], any options, after saturation;
+ * FAP units, index = FAP number - 1; 0 and 0 for a FAP it never sets. */
+extern const int32_t pepfap_tab_fit_min[68];
+extern const int32_t pepfap_tab_fit_max[68];
+
 /* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expr_id_t), then 0 user
  * preset(s) of tables/expressions.csv */
 #define PEPFAP_EXPR_TABLE_COUNT 8

@@ -449,6 +449,96 @@ static void list_u(FILE *f, const char *type, const char *name, const long *v, i
     fprintf(f, "\n};\n\n");
 }
 
+/* ---- fitted ranges (SPEC.md "Firmware ranges") ---------------------------------------------- */
+/* The smallest and the largest value pep_to_fap() can give each FAP, over every PEP input in
+ * [-1, 1], with or without symmetry and coupling, after saturation. Derived from the tables by
+ * the converter's own arithmetic (src/pep.c):
+ * - a coupled PEP lies in [-1, 1] (secondaries are clamped there) and can reach -1, 0 and +1
+ *   whatever its primaries are (its own user value is free); no FAP depends on both a primary and
+ *   one of its secondaries (checked below), so the PEP instances that drive one FAP vary
+ *   independently;
+ * - an instance's key FAP is P * t_plus (P >= 0) or |P| * t_minus (P < 0) and a non-key FAP
+ *   alpha * key: both monotone in P on each side of 0 (round(a * b / 16384) is monotone in b), so
+ *   the extremes of one contribution lie at P = -1, 0 or +1: key t_minus, 0, t_plus; non-key
+ *   round(alpha(t) * t / 16384) for t = t_minus, t_plus (alpha chosen by the sign of t), and 0;
+ * - contributions to one FAP add, so its extremes are the sums of the contributions' extremes,
+ *   then saturated at the FAP's limits (+-intra_range * qp, 0 below for unidirectional FAPs).
+ * tests/test_fap_ranges.c checks that no output leaves [fit_min, fit_max] and that both ends are
+ * reached. */
+static long fit_min[NUM_FAPS + 1], fit_max[NUM_FAPS + 1];
+
+static long gen_q14_mul(long a, long b) /* pepfap_q14_mul() for |a| <= 16384, |b| <= KEY_LIMIT */
+{
+    long m = (labs(a) * labs(b) + 8192) >> 14;
+    return (a < 0) != (b < 0) ? -m : m;
+}
+
+static void fit_add(int fap, long v0, long v1)
+{
+    long lo = v0 < v1 ? v0 : v1, hi = v0 < v1 ? v1 : v0;
+    fit_min[fap] += lo < 0 ? lo : 0; /* P = 0 gives 0 */
+    fit_max[fap] += hi > 0 ? hi : 0;
+}
+
+static void compute_fit(void)
+{
+    int i, d, c, f, side;
+    long lim;
+    /* which PEP instances drive each FAP, for the independence check */
+    static int drives[NUM_FAPS + 1][NUM_INST];
+    for (i = 0; i < NUM_INST; i++) {
+        fit_add(key_fap[i], key_plus[i], key_minus[i]);
+        drives[key_fap[i]][i] = 1;
+    }
+    for (d = 0; d < ndeps; d++) {
+        i = deps[d].inst;
+        fit_add(deps[d].fap, gen_q14_mul(key_plus[i] >= 0 ? deps[d].apos : deps[d].aneg, key_plus[i]),
+                gen_q14_mul(key_minus[i] >= 0 ? deps[d].apos : deps[d].aneg, key_minus[i]));
+        drives[deps[d].fap][i] = 1;
+    }
+    for (f = 1; f <= NUM_FAPS; f++)
+        for (c = 0; c < ncpl; c++)
+            for (side = 0; side < 2; side++) {
+                int off = side ? NUM_PEPS : 0;
+                if (side && cpl_pri[c] >= NUM_SIDED)
+                    continue;
+                if (drives[f][cpl_pri[c] + off] && drives[f][cpl_sec[c] + off])
+                    die("FAP %d depends on PEP %s and on its secondary %s: the fitted range would "
+                        "not be exact (extend compute_fit)", f, pep_labels[cpl_pri[c]], pep_labels[cpl_sec[c]]);
+            }
+    for (f = 3; f <= NUM_FAPS; f++) {
+        lim = fap_intra[f] * fap_qp[f];
+        if (fit_max[f] > lim)
+            fit_max[f] = lim;
+        if (fit_min[f] < (fap_unidir[f] ? 0 : -lim))
+            fit_min[f] = fap_unidir[f] ? 0 : -lim;
+    }
+}
+
+static void write_fit_h(FILE *f)
+{
+    fputs("/* Fitted ranges (tables/gen_tables.c compute_fit(), SPEC.md \"Firmware ranges\"): the extremes\n"
+          " * of pep_to_fap() per FAP over every PEP input in [-1, 1], any options, after saturation;\n"
+          " * FAP units, index = FAP number - 1; 0 and 0 for a FAP it never sets. */\n"
+          "extern const int32_t pepfap_tab_fit_min[68];\n"
+          "extern const int32_t pepfap_tab_fit_max[68];\n\n",
+          f);
+}
+
+static void write_fit_c(FILE *f)
+{
+    long v[NUM_FAPS];
+    int i;
+    compute_fit();
+    fputs("/* fitted ranges: extremes of pep_to_fap() (compute_fit()) */\n", f);
+    for (i = 0; i < NUM_FAPS; i++)
+        v[i] = fit_min[i + 1];
+    list_u(f, "int32_t", "pepfap_tab_fit_min", v, NUM_FAPS, 0);
+    for (i = 0; i < NUM_FAPS; i++)
+        v[i] = fit_max[i + 1];
+    list_u(f, "int32_t", "pepfap_tab_fit_max", v, NUM_FAPS, 0);
+}
+
 static void write_h(const char *dir)
 {
     FILE *f = create(dir, "pepfap_tables.h");
@@ -498,6 +588,7 @@ static void write_h(const char *dir)
           "extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];\n"
           "extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];\n\n",
           f);
+    write_fit_h(f);
     fprintf(f, "/* Expressions, Q14: rows 0..%d neutral + paper Table 4 (pepfap_expr_id_t), then %d user\n"
                " * preset(s) of tables/expressions.csv */\n"
                "#define PEPFAP_EXPR_TABLE_COUNT %d\n"
@@ -609,6 +700,7 @@ static void write_c(const char *dir)
         fprintf(f, "}, /* %s */\n", expr_name[i]);
     }
     fputs("};\n", f);
+    write_fit_c(f);
     close_out(f);
 }
 

@@ -446,7 +446,9 @@ static void viseme_and_expression(void **state)
     assert_int_equal(run_a.frame[1].expression.intensity2, 6);
     assert_int_equal(run_a.frame[1].expression.def, 1);
     assert_int_equal(run_a.frame[1].value[5], -6 * 4);
-    assert_int_equal(run_a.frame[1].mask[0], 0x23);
+    /* FAP 6 coded, FAP 7 filled from it by the left/right interpolation (on by default) */
+    assert_int_equal(run_a.frame[1].mask[0], 0x63);
+    assert_int_equal(run_a.frame[1].value[6], -6 * 4);
     end_test();
 }
 

@@ -201,7 +201,10 @@ static void check_round_trip(size_t fi, const pepfap_fba_config_t *cfg, size_t p
     assert_int_equal(st.errors, 0);
     assert_int_equal(st.frames, f->count);
     for (k = 0; k < n; k++) {
-        const pepfap_fap_frame_t *o = &f->frames[k], *d = &got[k];
+        /* what the decoder emits: the frame, plus its left/right interpolation (on by default) */
+        pepfap_fap_frame_t sent = f->frames[k];
+        const pepfap_fap_frame_t *o = &sent, *d = &got[k];
+        (void)pepfap_fap_interpolate_lr(&sent);
         assert_memory_equal(d->mask + 0, o->mask + 0, 1); /* FAP 1..8 incl. viseme/expression */
         assert_memory_equal(d->mask, o->mask, PEPFAP_MASK_BYTES);
         for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
