@@ -195,10 +195,12 @@ END {
         cfg = F["source"] " " F["coding"]
         if (F["profile"] != "") cfg = F["source"] ", " F["profile"] ", fap_quant " F["quant"]
         if (F["coding"] == "fba_integrity") cfg = seq_text(F["source"] == "interpolation_emot.fap" ? "emot" : F["source"]) ", " F["profile"] ", fap_quant " F["quant"] ", start codes + integrity field (CRC-16), as on the UART"
+        if (F["coding"] == "fba_integrity_fit") cfg = seq_text(F["source"]) ", " F["profile"] ", fap_quant " F["quant"] ", symmetric mode, fitted intra ranges (tables every " F["table_period"] " frames), start codes + CRC-16: the serial demo link"
         if (F["coding"] == "fap_text") cfg = F["source"] ", ASCII .fap as the strict writer writes it"
         if (F["coding"] == "fap_text_as_file") cfg = F["source"] ", ASCII .fap as the file holds it"
         row("bits", F["coding"] ~ /fap_text/ ? "ASCII .fap text (comparison)" : "MPEG-4 FBA stream on the link", "", cfg, F["mean"], F["max"], "bits/frame",
-            sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], F["mean"] * 25 / 1000, baud(F["max"], 25)))
+            sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], F["mean"] * 25 / 1000, baud(F["max"], 25)) \
+            (F["h0_levels"] == "" ? "" : sprintf("; coded values: %s bits/frame as uniform intra symbols, zero-order entropy %s (levels) / %s (level differences)", F["payload"], F["h0_levels"], F["h0_diffs"])))
     }
     for (i = 1; i <= nchk; i++) {
         g = CHKS[i]; split(g, gs, " ")

@@ -68,14 +68,22 @@ typedef struct {
      * +-60 v / s levels per frame. RAM grows with it (SPEC.md 5); a bigger v means fewer escapes
      * to intra on jumpy data. */
     uint8_t inter_range;
+    /* 0: the range tables (cfg.ranges, or the INTER profile's inter tables) go in every intra
+     * frame. N (1..255): in the first intra frame, then in the first intra frame once N frames have
+     * passed since the last one that carried them (and after pepfap_fba_enc_request_intra());
+     * other intra frames send none and decoders keep the last tables (SPEC.md 4.1). The
+     * INTRA_ONLY profile never sends inter tables. */
+    uint8_t table_period;
     /* NULL: built-in ranges (SPEC.md 4.1): the decoder's default intra ranges, not sent; in the
-     * INTER profile inter ranges of code inter_range, sent in every intra frame. Otherwise all
-     * four tables are sent in every intra frame. The table must outlive the encoder. */
+     * INTER profile inter ranges of code inter_range, sent with the tables. Otherwise these
+     * ranges, sent as tables (intra max/min; inter max/min in the INTER profile) in the intra
+     * frames table_period says. pepfap_fba_ranges_fitted() gives ranges fitted to pep_to_fap().
+     * The table must outlive the encoder. */
     const pepfap_fba_ranges_t *ranges;
 } pepfap_fba_config_t;
 
 /* profile INTER, fap_quant 1, 25 fps, start codes on, integrity off, intra every 25 frames,
- * built-in ranges with inter range code 1. */
+ * built-in ranges with inter range code 1, range tables in every intra frame (table_period 0). */
 void pepfap_fba_config_default(pepfap_fba_config_t *cfg);
 
 /* The largest output of one pepfap_fba_enc_frame() call (all 68 FAPs, all four range tables,
@@ -99,6 +107,7 @@ typedef struct {
     size_t work_words;
     uint32_t frames;       /* frames encoded so far */
     uint16_t since_intra;  /* frames since the last intra frame */
+    uint8_t since_tables;  /* frames since the last frame with range tables (saturates) */
     uint16_t last_bits;    /* bits of the last frame, from its first preamble bit to its last bit */
     uint8_t last_events;   /* PEPFAP_FBA_EV_* of the last frame */
     uint8_t last_clamped;  /* values clamped in the last frame */

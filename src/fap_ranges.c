@@ -3,13 +3,15 @@
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 
-/* The smallest code v whose range v * 60 / s levels holds the level of value x at this step. */
+/* The smallest code v whose range, v * 60 / s levels of this step, holds value x itself (not
+ * only its rounded level: the encoder clamps a value beyond levels * step, SPEC.md 4), i.e.
+ * v * 60 / s >= ceil(|x| / step). */
 static uint8_t fit_code(int32_t x, unsigned i, unsigned fap_quant, int *clamped)
 {
-    int32_t level = fba_quant(x, fba_step_ll(i, fap_quant));
+    uint32_t step = fba_step_ll(i, fap_quant);
+    uint32_t mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
+    int32_t level = (int32_t)(step ? (mag + step - 1u) / step : mag);
     unsigned v;
-    if (level < 0)
-        level = -level;
     for (v = 0; v <= FBA_RANGE_V_MAX; v++)
         if ((int32_t)fba_range_levels(v, fap_quant) >= level)
             return (uint8_t)v;

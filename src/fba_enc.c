@@ -10,6 +10,7 @@
 #define ST_HAVE_INTRA 0x02u /* an intra frame has been written: inter frames may follow */
 #define ST_ENDED 0x04u
 #define ST_WANT_INTRA 0x08u
+#define ST_HAVE_TABLES 0x10u /* a frame with the range tables has been written (cfg.table_period) */
 
 /* Workspace layout (uint16_t words), INTER profile. */
 /* Two words per FAP index: the reconstruction in levels (recon / step, or recon for step 0), then
@@ -252,6 +253,7 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
     cfg->intra_period = 25;
     cfg->inter_range = 1;
     cfg->ranges = NULL;
+    cfg->table_period = 0;
 }
 
 static int config_ok(const pepfap_fba_config_t *cfg)
@@ -299,6 +301,7 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
     enc->work_words = cfg->profile == PEPFAP_FBA_INTER ? work_words : 0u;
     enc->frames = 0;
     enc->since_intra = 0;
+    enc->since_tables = 0;
     enc->last_bits = 0;
     enc->last_events = 0;
     enc->last_clamped = 0;
@@ -313,8 +316,17 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
 
 void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
 {
-    if (enc)
+    if (enc) {
         enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+        enc->since_tables = 0xFFu; /* and with the range tables (cfg.table_period) */
+    }
+}
+
+/* Do the range tables go into an intra frame now (SPEC.md 4.1, cfg.table_period)? */
+static int tables_due(const pepfap_fba_enc_t *enc)
+{
+    return enc->cfg.table_period == 0u || !(enc->state & ST_HAVE_TABLES) ||
+           (uint32_t)enc->since_tables + 1u >= enc->cfg.table_period;
 }
 
 /* ---- the syntax ---------------------------------------------------------------------------- */
@@ -335,7 +347,8 @@ static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, con
     }
 }
 
-static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask)
+static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
+                               int tables)
 {
     unsigned g, i, type, send_i, send_p, bit;
     fba_bitw_raw_bits(w, cfg->frame_rate, 8);
@@ -357,8 +370,9 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     }
     fba_bitw_raw(w, 0u); /* suggested_gender */
     fba_bitw_raw(w, 0u); /* coding_type: predictive */
-    send_i = cfg->ranges != NULL;
-    send_p = cfg->ranges != NULL || cfg->profile == PEPFAP_FBA_INTER;
+    /* an intra-only stream never reads inter tables: they are not sent */
+    send_i = tables && cfg->ranges != NULL;
+    send_p = tables && cfg->profile == PEPFAP_FBA_INTER;
     fba_bitw_raw(w, send_i);
     fba_bitw_raw(w, send_i);
     fba_bitw_raw(w, send_p);
@@ -416,7 +430,7 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
     if (p->intra) {
         fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, mask);
+        write_intra_header(w, &enc->cfg, mask, tables_due(enc));
     } else {
         fba_bitw_raw(w, 0u); /* skip_frames */
     }
@@ -485,6 +499,12 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     fba_model_t m;
     coded_t c;
 
+    if (p->intra && tables_due(enc)) {
+        enc->since_tables = 0;
+        enc->state = (uint8_t)(enc->state | ST_HAVE_TABLES);
+    } else if (enc->since_tables < 0xFFu) {
+        enc->since_tables++;
+    }
     if (p->intra) {
         for (i = 0; i < PEPFAP_MASK_BYTES; i++)
             enc->intra_mask[i] = f->mask[i];
@@ -699,7 +719,7 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
         fba_bitw_raw(w, 1u); /* is_intra */
         fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
         fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, none);
+        write_intra_header(w, &enc->cfg, none, tables_due(enc));
         fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
         fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     } else if (!(enc->state & ST_STARTED)) {

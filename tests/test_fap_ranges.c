@@ -4,7 +4,9 @@
  * Inputs: every PEP corner in {-1, 0, +1}^12 with symmetry + coupling (531441 frames), every
  * {-1, +1} corner of the 18 PEP instances without symmetry (262144), and 200000 random frames
  * with every option combination. Quantiser and range sizes are re-implemented here from the spec
- * (mpeg4-fap-coding.md 8.3, 5.5), not taken from the library. */
+ * (mpeg4-fap-coding.md 8.3, 5.5), not taken from the library. A value fits when the range holds
+ * the value itself (levels x step >= |value|), as the encoder requires (SPEC.md 4), not only its
+ * rounded level. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -99,6 +101,11 @@ static int32_t quant(int32_t x, int32_t step)
     return x < 0 ? -level : level;
 }
 
+static int32_t ceil_div(int32_t x, int32_t step) /* x >= 0 */
+{
+    return (x + step - 1) / step;
+}
+
 /* spec 5.5: a code v gives v * 60 / s levels, s = fap_quant or 1 */
 static int32_t levels(unsigned v, unsigned q)
 {
@@ -126,8 +133,10 @@ static void fitted_codes_hold_every_output_and_are_the_smallest(void **state)
                 assert_int_equal(r.intra_min[i], 0);
                 continue;
             }
-            hi = quant(seen_max[i], step);
-            lo = quant(seen_min[i], step);
+            /* the encoder keeps a value only up to levels x step: the whole value must fit */
+            hi = ceil_div(seen_max[i], step);
+            lo = -ceil_div(-seen_min[i], step);
+            assert_true(quant(seen_max[i], step) <= hi);
             if (hi > levels(r.intra_max[i], q) || -lo > levels(r.intra_min[i], q))
                 fail_msg("q %u FAP %u: output levels %d..%d outside codes -%u..%u", q, n, lo, hi,
                          r.intra_min[i], r.intra_max[i]);
@@ -135,6 +144,9 @@ static void fitted_codes_hold_every_output_and_are_the_smallest(void **state)
                 (r.intra_min[i] > 0 && -lo <= levels(r.intra_min[i] - 1u, q)))
                 fail_msg("q %u FAP %u: codes -%u..%u are wider than the outputs %d..%d need", q, n,
                          r.intra_min[i], r.intra_max[i], lo, hi);
+            /* FAP 4 never 0 / 0: [DEC] would take that as "no table yet" (spec 5.5) */
+            if (n == 4)
+                assert_true(r.intra_max[i] > 0 && r.intra_min[i] > 0);
             /* never wider than the decoder's default (spec section 2) */
             assert_true(levels(r.intra_max[i], q) <= levels((info.intra_range + 59u) / 60u, q));
         }

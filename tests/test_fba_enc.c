@@ -538,10 +538,13 @@ static void frame_bytes_max_is_an_upper_bound(void **state)
     unsigned i, k, flags;
     (void)state;
     memset(&wide, 31, sizeof wide);
+    /* inter codes 0: the models of 66 FAPs fit the workspace; the tables are as long as ever */
+    memset(wide.inter_max, 0, sizeof wide.inter_max);
+    memset(wide.inter_min, 0, sizeof wide.inter_min);
     for (flags = 0; flags < 3; flags++)
         for (k = 0; k < 60; k++) {
             pepfap_fba_config_default(&cfg);
-            cfg.profile = PEPFAP_FBA_INTRA_ONLY; /* intra frames are the heaviest: all tables */
+            cfg.profile = PEPFAP_FBA_INTER; /* intra frames are the heaviest: all four tables */
             cfg.ranges = &wide;
             cfg.fap_quant = 0; /* widest symbol ranges: 3721 symbols */
             cfg.flags = (uint8_t)(flags == 0 ? 0 : flags == 1 ? PEPFAP_FBA_START_CODES

@@ -33,12 +33,23 @@ typedef struct {
     const char *script;           /* NULL: the built-in script (script.c) */
     uint32_t max_frames;          /* 0: until the script ends */
     uint8_t loop;                 /* 1: start the script again at its end (firmware forever) */
-    pepfap_fba_config_t enc;      /* frame_rate paces the loop */
+    pepfap_fba_config_t enc;      /* frame_rate paces the loop; enc.ranges is set by demo_run()
+                                     when `fitted` is on */
+    /* 1: intra ranges fitted to pep_to_fap() (pepfap_fba_ranges_fitted() at enc.fap_quant, sent
+     * as range tables every enc.table_period frames); 0: the encoder's built-in ranges. */
+    uint8_t fitted;
+    /* 1: symmetric mode: of a left/right FAP pair with equal sides only the left one is sent
+     * (pepfap_fap_lr_drop_right()); the receiver's decoder fills in the right one (MPEG-4
+     * left-right interpolation, SPEC.md "Symmetric mode"). Off for scripts that set the sides
+     * separately, where it is of little use. */
+    uint8_t symmetric;
     uint16_t *enc_work;           /* INTER profile workspace, NULL for INTRA_ONLY */
     size_t enc_work_words;
 } demo_config_t;
 
-/* Intra-only, start codes and integrity on, 25 fps, fap_quant 1, the built-in script once. */
+/* Intra-only, start codes and integrity on, 25 fps, fap_quant 8, fitted ranges (tables every 50
+ * frames, 2 s), symmetric mode, the built-in script once: about 290 bits per frame (SPEC.md
+ * "Firmware ranges"). */
 void demo_config_default(demo_config_t *cfg);
 
 /* What went wrong, for a port to report. */

@@ -104,9 +104,13 @@ static void usage(FILE *out)
 {
     fputs("usage: serial_demo [DEVICE|-] [--baud B] [--script FILE] [--fps N] [--frames N] [--loop]\n"
           "                   [--fast] [--inter] [--intra-period N] [--quant Q] [--no-integrity]\n"
-          "                   [--no-start-codes] [--dump FILE.fap]\n"
+          "                   [--no-start-codes] [--default-ranges] [--table-period N]\n"
+          "                   [--both-sides] [--dump FILE.fap]\n"
           "Plays an expression script (built-in default: about 11 s) as an MPEG-4 FBA FAP stream\n"
-          "on a serial device (raw 8N1, default 115200 baud) or stdout ('-', the default).\n",
+          "on a serial device (raw 8N1, default 115200 baud) or stdout ('-', the default).\n"
+          "Default link: intra-only, fap_quant 8, CRC-16, intra ranges fitted to pep_to_fap() (range\n"
+          "tables every 50 frames; --default-ranges: the decoder's defaults, --table-period N: every N),\n"
+          "symmetric mode (one side of equal left/right pairs; --both-sides: both).\n",
           out);
 }
 
@@ -199,6 +203,11 @@ int main(int argc, char **argv)
                 return usage_error("--quant needs 0..31", next);
             cfg.enc.fap_quant = (uint8_t)v;
             i++;
+        } else if (strcmp(a, "--table-period") == 0) {
+            if (!parse_uint(next, 0, 255, &v))
+                return usage_error("--table-period needs 0..255", next);
+            cfg.enc.table_period = (uint8_t)v;
+            i++;
         } else if (strcmp(a, "--dump") == 0) {
             if (!next)
                 return usage_error("--dump needs a file", NULL);
@@ -207,6 +216,10 @@ int main(int argc, char **argv)
             cfg.loop = 1;
         else if (strcmp(a, "--fast") == 0)
             hp.fast = 1;
+        else if (strcmp(a, "--default-ranges") == 0)
+            cfg.fitted = 0;
+        else if (strcmp(a, "--both-sides") == 0)
+            cfg.symmetric = 0;
         else if (strcmp(a, "--inter") == 0)
             cfg.enc.profile = PEPFAP_FBA_INTER;
         else if (strcmp(a, "--no-integrity") == 0)

@@ -124,7 +124,8 @@ sed 's/^/  /' "$W/link.err"
 [ "$(field resyncs)" -ge 1 ] || fail "faults were injected but the listener counted no resync"
 
 echo "== e2e 3: faults on the line, inter profile, intra every 25 frames"
-start_link --baud 115200 --flip 2e-5 --drop 1e-5 --dup 1e-5 --seed 5 --clean 1500
+# (the fitted fap_quant 8 link sends about 4.4 KB here: faults from byte 300 on)
+start_link --baud 115200 --flip 1e-4 --drop 1e-5 --dup 1e-5 --seed 5 --clean 300
 start_listen "$W/got3.fap" 3 --ends 1
 send --inter --intra-period 25 --dump "$W/sent3.fap"
 wait_listen

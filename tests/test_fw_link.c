@@ -1,0 +1,228 @@
+/* The firmware link (SPEC.md "Firmware ranges", "Symmetric mode"): fitted intra ranges sent as
+ * range tables every cfg.table_period frames, one side of each equal left/right pair, read back
+ * by our decoder with its left/right interpolation. Expected values: the spec's quantiser
+ * (mpeg4-fap-coding.md 8.3) applied to pep_to_fap()'s output, re-implemented here. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "pepfap.h"
+
+#define NFRAMES 300
+#define PEP_FAPS 40
+
+static uint32_t rng = 99u;
+static uint32_t next_rand(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 17;
+    rng ^= rng << 5;
+    return rng;
+}
+
+/* Frame k of the test sequence: the paper's expressions at rising intensity, then random PEPs
+ * (the ends often). */
+static void pep_frame(unsigned k, pepfap_fap_frame_t *f)
+{
+    pepfap_pep_frame_t pep;
+    unsigned i;
+    if (k < 100) {
+        assert_true(pepfap_expression_pep((pepfap_expr_id_t)(k % PEPFAP_NUM_EXPRESSIONS),
+                                          (pepfap_q14_t)(k * 163u), &pep) >= 0);
+    } else {
+        memset(&pep, 0, sizeof pep);
+        for (i = 0; i < PEPFAP_NUM_PEPS; i++) {
+            uint32_t r = next_rand();
+            pep.value[i] = (r & 3u) == 0 ? 16384 : (r & 3u) == 1 ? -16384
+                                                                 : (pepfap_q14_t)((int32_t)((r >> 2) % 32769u) - 16384);
+        }
+    }
+    assert_true(pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, f) >= 0);
+}
+
+static int32_t quant(int32_t x, int32_t step) /* spec 8.3 */
+{
+    int32_t m = x < 0 ? -x : x, h = step / 2, level;
+    level = m <= h ? 0 : (m + h) / step;
+    return x < 0 ? -level : level;
+}
+
+static uint8_t stream[NFRAMES * 120];
+static size_t frame_end[NFRAMES], stream_len;
+static pepfap_fba_ranges_t ranges;
+
+static void encode(const pepfap_fba_config_t *cfg, uint16_t *work, size_t words)
+{
+    pepfap_fba_enc_t enc;
+    pepfap_fap_frame_t f;
+    size_t len;
+    unsigned k;
+    stream_len = 0;
+    assert_int_equal(pepfap_fba_enc_init(&enc, cfg, work, words), PEPFAP_OK);
+    rng = 99u;
+    for (k = 0; k < NFRAMES; k++) {
+        pep_frame(k, &f);
+        assert_int_equal(pepfap_fap_lr_drop_right(&f), 16);
+        assert_true(stream_len + PEPFAP_FBA_FRAME_BYTES_MAX <= sizeof stream);
+        /* PEPFAP_OK, not PEPFAP_CLAMPED: every pep_to_fap() value fits the fitted ranges */
+        assert_int_equal(pepfap_fba_enc_frame(&enc, &f, stream + stream_len, sizeof stream - stream_len, &len),
+                         PEPFAP_OK);
+        stream_len += len;
+        frame_end[k] = stream_len;
+    }
+    assert_int_equal(pepfap_fba_enc_end(&enc, stream + stream_len, sizeof stream - stream_len, &len), PEPFAP_OK);
+    stream_len += len;
+}
+
+/* Decodes stream[from..] and checks every frame against the source from frame `first` on. */
+static unsigned decode_and_check(size_t from, unsigned first, uint8_t flags, unsigned q)
+{
+    static uint8_t buf[1024];
+    static uint16_t models[8000];
+    pepfap_fba_dec_config_t dc;
+    pepfap_fba_dec_t dec;
+    pepfap_fba_dec_info_t info;
+    pepfap_fap_frame_t got, want;
+    size_t off = from, used;
+    unsigned k = first, n;
+    int r, finished = 0;
+    memset(&dc, 0, sizeof dc);
+    dc.buf = buf;
+    dc.buf_size = sizeof buf;
+    dc.flags = flags;
+    dc.model_mem = models;
+    dc.model_words = sizeof models / sizeof models[0];
+    assert_int_equal(pepfap_fba_dec_init(&dec, &dc), PEPFAP_OK);
+    rng = 99u;
+    for (n = 0; n < first; n++)
+        pep_frame(n, &want); /* the random sequence up to the first frame */
+    for (;;) {
+        if (off < stream_len) {
+            assert_int_equal(pepfap_fba_dec_feed(&dec, stream + off, stream_len - off, &used), PEPFAP_OK);
+            off += used;
+        } else if (!finished) {
+            pepfap_fba_dec_finish(&dec);
+            finished = 1;
+        }
+        while ((r = pepfap_fba_dec_poll(&dec, &got, &info)) != PEPFAP_NEED_INPUT) {
+            if (r == PEPFAP_END) {
+                if (finished)
+                    return k - first;
+                continue;
+            }
+            assert_int_equal(r, PEPFAP_FRAME);
+            assert_true(k < NFRAMES);
+            pep_frame(k, &want);
+            /* the 40 PEP FAPs, the right sides filled in by the interpolation */
+            assert_memory_equal(got.mask, want.mask, PEPFAP_MASK_BYTES);
+            for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+                pepfap_fap_info_t fi;
+                int32_t step;
+                if (!pepfap_fap_is_set(&want, n))
+                    continue;
+                assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
+                step = (int32_t)fi.qp * (int32_t)q;
+                /* inter frames: closed-loop prediction, within half a step of the value */
+                if (!info.is_intra && labs((long)got.value[n - 1] - want.value[n - 1]) <= step / 2)
+                    continue;
+                if (got.value[n - 1] != quant(want.value[n - 1], step) * step)
+                    fail_msg("frame %u FAP %u: got %d, want %d (value %d, step %d)", k, n, got.value[n - 1],
+                             quant(want.value[n - 1], step) * step, want.value[n - 1], step);
+            }
+            k++;
+        }
+    }
+}
+
+static void link_config(pepfap_fba_config_t *cfg, unsigned q)
+{
+    pepfap_fba_config_default(cfg);
+    cfg->profile = PEPFAP_FBA_INTRA_ONLY;
+    cfg->flags = PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY;
+    cfg->fap_quant = (uint8_t)q;
+    cfg->table_period = 50;
+    assert_int_equal(pepfap_fba_ranges_fitted(q, 1, &ranges), PEPFAP_OK);
+    cfg->ranges = &ranges;
+}
+
+static void intra_only_link_reads_back(void **state)
+{
+    pepfap_fba_config_t cfg;
+    unsigned q;
+    (void)state;
+    for (q = 1; q <= 31; q += 7) {
+        link_config(&cfg, q);
+        encode(&cfg, NULL, 0);
+        assert_int_equal(decode_and_check(0, 0, PEPFAP_FBADEC_INTEGRITY, q), NFRAMES);
+    }
+}
+
+/* A receiver that starts at a frame with the tables reads the stream from there (frame 100: an
+ * integrity stream has a plane start code at every frame boundary). */
+static void late_receiver_from_a_table_frame(void **state)
+{
+    pepfap_fba_config_t cfg;
+    (void)state;
+    link_config(&cfg, 8);
+    encode(&cfg, NULL, 0);
+    assert_int_equal(decode_and_check(frame_end[99], 100, PEPFAP_FBADEC_INTEGRITY, 8), NFRAMES - 100);
+}
+
+static void inter_link_reads_back(void **state)
+{
+    static uint16_t work[6000];
+    pepfap_fba_config_t cfg;
+    (void)state;
+    link_config(&cfg, 8);
+    cfg.profile = PEPFAP_FBA_INTER;
+    cfg.intra_period = 25;
+    assert_true(pepfap_fba_enc_work_words(&cfg, NULL) <= sizeof work / sizeof work[0]);
+    encode(&cfg, work, sizeof work / sizeof work[0]);
+    assert_int_equal(decode_and_check(0, 0, PEPFAP_FBADEC_INTEGRITY, 8), NFRAMES);
+}
+
+/* Which frames carry the tables: the bits of identical frames differ by exactly the tables,
+ * 2 x (18 markers + 5 bits x 24 FAPs) = 276 (intra-only: no inter tables). */
+static void tables_every_table_period_frames(void **state)
+{
+    pepfap_fba_config_t cfg;
+    pepfap_fba_enc_t enc;
+    pepfap_fap_frame_t f;
+    uint16_t bits[13];
+    size_t len;
+    unsigned k, period;
+    (void)state;
+    for (period = 0; period <= 5; period += 5) {
+        link_config(&cfg, 8);
+        cfg.flags = 0; /* plain: no stuffing to a byte boundary, exact bit counts */
+        cfg.table_period = (uint8_t)period;
+        assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, NULL, 0), PEPFAP_OK);
+        pep_frame(1, &f); /* joy */
+        pepfap_fap_lr_drop_right(&f);
+        for (k = 0; k < 13; k++) {
+            if (k == 7)
+                pepfap_fba_enc_request_intra(&enc); /* a receiver asked: tables at once */
+            assert_int_equal(pepfap_fba_enc_frame(&enc, &f, stream, sizeof stream, &len), PEPFAP_OK);
+            bits[k] = enc.last_bits;
+        }
+        for (k = 1; k < 13; k++) {
+            int tables = period == 0 || k == 5 || k == 7 || k == 12;
+            assert_int_equal(bits[k], bits[2] + (tables && period ? 276 : 0));
+        }
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(intra_only_link_reads_back),
+        cmocka_unit_test(late_receiver_from_a_table_frame),
+        cmocka_unit_test(inter_link_reads_back),
+        cmocka_unit_test(tables_every_table_period_frames),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
