@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Left/right FAP pairs: the symmetric mode's mask filter (sender) and MPEG-4's left-right
  * interpolation (receiver), SPEC.md "Symmetric mode". */
 #include "pepfap.h"

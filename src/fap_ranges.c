@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Intra ranges fitted to what pep_to_fap() can produce (SPEC.md "Firmware ranges"): range codes
  * for one fap_quant from the generated extremes (tables/gen_tables.c compute_fit()). */
 #include "fba_internal.h"

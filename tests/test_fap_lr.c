@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Left/right pairs, the symmetric mode's mask filter and MPEG-4's left-right interpolation
  * (src/fap_lr.c, SPEC.md "Symmetric mode"), and the decoder applying it (on by default,
  * PEPFAP_FBADEC_NO_LR switches it off). */

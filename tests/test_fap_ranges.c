@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Firmware ranges (SPEC.md "Firmware ranges"): the intra range codes of
  * pepfap_fba_ranges_fitted(), derived by tables/gen_tables.c from tables/, hold every value
  * pep_to_fap() can produce, and are the smallest codes that do (both ends are reached).

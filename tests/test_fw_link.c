@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The firmware link (SPEC.md "Firmware ranges", "Symmetric mode"): fitted intra ranges sent as
  * range tables every cfg.table_period frames, one side of each equal left/right pair, read back
  * by our decoder with its left/right interpolation. Expected values: the spec's quantiser
