@@ -99,7 +99,7 @@ static void run_fit(const char *name, const pepfap_fap_frame_t *src, size_t coun
     cfg.flags = PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY;
     cfg.fap_quant = (uint8_t)q;
     cfg.table_period = (uint8_t)period;
-    if (pepfap_fba_ranges_fitted(q, 1, &ranges) < 0)
+    if (pepfap_fba_pep_ranges(q, 1, &ranges) < 0)
         return;
     cfg.ranges = &ranges;
     if (pepfap_fba_enc_init(&enc, &cfg, NULL, 0) < 0)

@@ -20,7 +20,7 @@ static uint8_t fit_code(int32_t x, unsigned i, unsigned fap_quant, int *clamped)
     return (uint8_t)FBA_RANGE_V_MAX;
 }
 
-pepfap_err_t pepfap_fba_ranges_fitted(unsigned fap_quant, unsigned inter_range, pepfap_fba_ranges_t *out)
+pepfap_err_t pepfap_fba_pep_ranges(unsigned fap_quant, unsigned inter_range, pepfap_fba_ranges_t *out)
 {
     unsigned i;
     int clamped = 0;

@@ -38,6 +38,7 @@ typedef struct {
     uint8_t start_code;
     uint8_t nudge_seg;   /* SEG_* whose last symbol is moved, SEG_NONE for none */
     int8_t nudge;        /* levels added to that symbol */
+    uint8_t nudge_first; /* 1: the nudge moves the segment's first symbol instead (SPEC.md 7.1) */
     uint8_t natural_intra; /* intra for the reasons of SPEC.md 3.1 before any forcing */
 } plan_t;
 
@@ -255,6 +256,7 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
     cfg->inter_range = 1;
     cfg->ranges = NULL;
     cfg->table_period = 0;
+    cfg->keep_tables = 0;
 }
 
 static int config_ok(const pepfap_fba_config_t *cfg)
@@ -267,6 +269,8 @@ static int config_ok(const pepfap_fba_config_t *cfg)
     if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY))
         return 0;
     if ((cfg->flags & PEPFAP_FBA_INTEGRITY) && !(cfg->flags & PEPFAP_FBA_START_CODES))
+        return 0;
+    if (cfg->keep_tables > 0xFu)
         return 0;
     if (cfg->ranges)
         for (i = 0; i < PEPFAP_NUM_FAPS; i++)
@@ -330,6 +334,22 @@ static int tables_due(const pepfap_fba_enc_t *enc)
            (uint32_t)enc->since_tables + 1u >= enc->cfg.table_period;
 }
 
+pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_ranges_t *ranges,
+                                       uint8_t keep_tables)
+{
+    pepfap_fba_config_t c;
+    if (!enc || !ranges)
+        return PEPFAP_ERR_NULL;
+    c = enc->cfg;
+    c.ranges = ranges;
+    c.keep_tables = keep_tables;
+    if (!config_ok(&c))
+        return PEPFAP_ERR_ARG;
+    enc->cfg = c;
+    enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+    return PEPFAP_OK;
+}
+
 /* ---- the syntax ---------------------------------------------------------------------------- */
 static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
                               int inter, int is_max)
@@ -371,21 +391,21 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     }
     fba_bitw_raw(w, 0u); /* suggested_gender */
     fba_bitw_raw(w, 0u); /* coding_type: predictive */
-    /* an intra-only stream never reads inter tables: they are not sent */
-    send_i = tables && cfg->ranges != NULL;
-    send_p = tables && cfg->profile == PEPFAP_FBA_INTER;
-    fba_bitw_raw(w, send_i);
-    fba_bitw_raw(w, send_i);
-    fba_bitw_raw(w, send_p);
-    fba_bitw_raw(w, send_p);
-    if (send_i) {
-        write_range_table(w, cfg, mask, 0, 1);
-        write_range_table(w, cfg, mask, 0, 0);
-    }
-    if (send_p) {
-        write_range_table(w, cfg, mask, 1, 1);
-        write_range_table(w, cfg, mask, 1, 0);
-    }
+    send_i = cfg->ranges != NULL;
+    send_p = cfg->ranges != NULL || cfg->profile == PEPFAP_FBA_INTER;
+    /* send bits: I max, I min, P max, P min (SPEC.md 4.1, 4.3) */
+    send_i = (send_i ? 3u : 0u) | (send_p ? 12u : 0u);
+    if (cfg->ranges)
+        send_i &= ~(unsigned)cfg->keep_tables;
+    if (cfg->profile == PEPFAP_FBA_INTRA_ONLY) /* an intra-only stream never reads inter tables */
+        send_i &= 3u;
+    if (!tables) /* cfg.table_period: the decoder holds the last tables */
+        send_i = 0;
+    for (i = 0; i < 4u; i++)
+        fba_bitw_raw(w, (send_i >> i) & 1u);
+    for (i = 0; i < 4u; i++)
+        if ((send_i >> i) & 1u)
+            write_range_table(w, cfg, mask, i >= 2u, !(i & 1u));
 }
 
 /* Model of a coded parameter: uniform for intra; for inter the dense table at *mem. */
@@ -401,9 +421,11 @@ static void param_model(fba_model_t *m, int inter, uint16_t **mem, uint16_t n)
 }
 
 /* Writes the whole frame (preamble included) to w. Returns the number of clamped values, or -1
- * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible. */
+ * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible.
+ * *emul_seg: the segment during which a start-code emulation (SPEC.md 7.1) was written, or
+ * SEG_NONE. */
 static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
-                       fba_bitw_t *w)
+                       fba_bitw_t *w, uint8_t *emul_seg)
 {
     const uint8_t *mask = f->mask;
     int inter = !p->intra;
@@ -417,15 +439,21 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_model_t m;
     coded_t c;
     int integrity = (enc->cfg.flags & PEPFAP_FBA_INTEGRITY) != 0u;
+    uint8_t emul;
 
-    if (!(enc->state & ST_STARTED))
+    *emul_seg = SEG_NONE;
+    if (!(enc->state & ST_STARTED)) {
         fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
+        w->emul = 0; /* the real one */
+    }
     if (p->start_code) {
         if (!integrity) /* integrity streams are aligned here (SPEC.md 6) */
             fba_bitw_next_start_code(w);
         if (integrity)
             fba_bitw_crc_start(w);
+        emul = w->emul;
         fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+        w->emul = emul; /* the real one does not count */
     }
     fba_bitw_raw(w, p->intra);
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
@@ -444,7 +472,8 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         end = seg == SEG_VISEME ? FBA_SUB_EXP_SEL1 : FBA_NUM_SUB;
         fba_arith_enc_start(&ae, w);
         for (sub = first; sub < end; sub++) {
-            code_sub(enc, f, sub, inter, (p->nudge_seg == seg && sub == end - 1u) ? p->nudge : 0, &c);
+            code_sub(enc, f, sub, inter,
+                     (p->nudge_seg == seg && sub == end - 1u && !p->nudge_first) ? p->nudge : 0, &c);
             if (!c.ok)
                 return -1;
             clamped += c.clamped;
@@ -458,10 +487,15 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
             fba_bitw_raw(w, f->expression.init_face);
             fba_bitw_raw(w, f->expression.def);
         }
+        if (w->emul && *emul_seg == SEG_NONE)
+            *emul_seg = (uint8_t)seg;
     }
 
-    /* low-level segment, always present */
+    /* low-level segment, always present; a first-symbol nudge moves the lowest masked FAP */
     last = last_ll(mask);
+    if (p->nudge_first)
+        for (last = FBA_FIRST_LL; last < PEPFAP_NUM_FAPS && !fba_mask_bit(mask, last); last++)
+            ;
     fba_arith_enc_start(&ae, w);
     bit = 1u << (FBA_FIRST_LL & 7u);
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
@@ -478,6 +512,8 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         fba_arith_enc_symbol(&ae, w, &m, c.symbol);
     }
     fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
+    if (w->emul && *emul_seg == SEG_NONE)
+        *emul_seg = SEG_LOW_LEVEL;
 
     if (integrity) {
         uint16_t crc;
@@ -523,7 +559,8 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
         if (!(seg == SEG_VISEME ? has_viseme(f->mask) : has_expression(f->mask)))
             continue;
         code_sub(enc, f, sub, inter,
-                 (p->nudge_seg == seg && (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
+                 (p->nudge_seg == seg && !p->nudge_first &&
+                  (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
                  &c);
         enc->work[WS_SUB + sub] = (uint16_t)c.recon;
         if (p->intra) {
@@ -580,10 +617,11 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                     fba_bitw_t *w, uint8_t *out, size_t cap)
 {
     unsigned attempt;
+    uint8_t emul_seg;
     int r;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
         fba_bitw_init(w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, w);
+        r = encode_pass(enc, f, p, w, &emul_seg);
         if (r < 0) {
             if (p->nudge_seg == SEG_NONE)
                 return (int)PEPFAP_ERR_STATE; /* escape: the caller re-plans as intra */
@@ -591,8 +629,21 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                 break;
             continue;
         }
+        if (emul_seg != SEG_NONE && !w->hazard) {
+            /* a start-code emulation (SPEC.md 7.1): an inter frame is coded intra instead (the
+             * same values, other header bits); an intra frame moves the first low-level symbol
+             * (or the last symbol of a viseme / expression segment) by a step */
+            if (!p->intra && p->nudge_seg == SEG_NONE)
+                return (int)PEPFAP_ERR_STATE;
+            if (p->nudge_seg != emul_seg)
+                p->nudge_first = emul_seg == SEG_LOW_LEVEL;
+            if (!next_nudge(p, emul_seg))
+                break;
+            continue;
+        }
         if (!w->hazard)
             return r;
+        p->nudge_first = 0;
         if (!next_nudge(p, w->hazard_tag))
             break;
     }
@@ -618,6 +669,7 @@ static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
 
     p->nudge_seg = SEG_NONE;
     p->nudge = 0;
+    p->nudge_first = 0;
     p->intra = (uint8_t)(enc->cfg.profile == PEPFAP_FBA_INTRA_ONLY || !(enc->state & ST_HAVE_INTRA) ||
                          (enc->state & ST_WANT_INTRA) || !mask_equal(f->mask, enc->intra_mask) ||
                          (enc->cfg.intra_period != 0u &&
@@ -670,8 +722,9 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
     if (w.len > cap || w.overflow)
         return PEPFAP_ERR_BUF_SMALL;
     if (!direct) {
+        uint8_t emul_seg;
         fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, &w);
+        r = encode_pass(enc, f, p, &w, &emul_seg);
     }
     *len = w.len;
     apply_frame(enc, f, p);

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: Zlib */
 /* Firmware ranges (SPEC.md "Firmware ranges"): the intra range codes of
- * pepfap_fba_ranges_fitted(), derived by tables/gen_tables.c from tables/, hold every value
+ * pepfap_fba_pep_ranges(), derived by tables/gen_tables.c from tables/, hold every value
  * pep_to_fap() can produce, and are the smallest codes that do (both ends are reached).
  * Inputs: every PEP corner in {-1, 0, +1}^12 with symmetry + coupling (531441 frames), every
  * {-1, +1} corner of the 18 PEP instances without symmetry (262144), and 200000 random frames
@@ -120,7 +120,7 @@ static void fitted_codes_hold_every_output_and_are_the_smallest(void **state)
     (void)state;
     assert_int_equal(frames_seen, 531441ul + 262144ul + 200000ul);
     for (q = 1; q <= 31; q++) {
-        assert_int_equal(pepfap_fba_ranges_fitted(q, 0, &r), PEPFAP_OK);
+        assert_int_equal(pepfap_fba_pep_ranges(q, 0, &r), PEPFAP_OK);
         for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
             pepfap_fap_info_t info;
             int32_t step, hi, lo;
@@ -167,7 +167,7 @@ static void hand_checked_extremes(void **state)
     /* F33 = 1.1 key (-220..270) + 1.3's -0.9008 |F31| (F31 up to 240): -220 - 216 = -436 */
     assert_int_equal(seen_min[32], -436);
     assert_int_equal(seen_max[32], 270);
-    assert_int_equal(pepfap_fba_ranges_fitted(1, 0, &r), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_pep_ranges(1, 0, &r), PEPFAP_OK);
     assert_int_equal(r.intra_max[2], 2);    /* 450 / QP 4 = 113 levels -> code 2 (120) */
     assert_int_equal(r.intra_min[2], 0);
     assert_int_equal(r.intra_max[22], 8);   /* (60000 + 64) / 128 = 469 -> code 8 (480) */
@@ -179,13 +179,13 @@ static void arguments(void **state)
 {
     pepfap_fba_ranges_t r;
     (void)state;
-    assert_int_equal(pepfap_fba_ranges_fitted(32, 0, &r), PEPFAP_ERR_ARG);
-    assert_int_equal(pepfap_fba_ranges_fitted(1, 32, &r), PEPFAP_ERR_ARG);
-    assert_int_equal(pepfap_fba_ranges_fitted(1, 0, NULL), PEPFAP_ERR_NULL);
-    assert_int_equal(pepfap_fba_ranges_fitted(8, 3, &r), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_pep_ranges(32, 0, &r), PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_fba_pep_ranges(1, 32, &r), PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_fba_pep_ranges(1, 0, NULL), PEPFAP_ERR_NULL);
+    assert_int_equal(pepfap_fba_pep_ranges(8, 3, &r), PEPFAP_OK);
     assert_int_equal(r.inter_max[40], 3);
     /* fap_quant 0 (step 0, levels are FAP units): 60000 needs code 1000; the eyeballs get 31 */
-    assert_int_equal(pepfap_fba_ranges_fitted(0, 0, &r), PEPFAP_CLAMPED);
+    assert_int_equal(pepfap_fba_pep_ranges(0, 0, &r), PEPFAP_CLAMPED);
     assert_int_equal(r.intra_max[22], 31);
     assert_int_equal(r.intra_max[2], 8);    /* 450 -> ceil(450 / 60) */
 }

@@ -146,7 +146,7 @@ static void link_config(pepfap_fba_config_t *cfg, unsigned q)
     cfg->flags = PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY;
     cfg->fap_quant = (uint8_t)q;
     cfg->table_period = 50;
-    assert_int_equal(pepfap_fba_ranges_fitted(q, 1, &ranges), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_pep_ranges(q, 1, &ranges), PEPFAP_OK);
     cfg->ranges = &ranges;
 }
 

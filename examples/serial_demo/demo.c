@@ -45,7 +45,7 @@ pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_re
 
     memset(res, 0, sizeof *res);
     if (cfg->fitted) {
-        r = pepfap_fba_ranges_fitted(enc_cfg.fap_quant, enc_cfg.inter_range, &ranges);
+        r = pepfap_fba_pep_ranges(enc_cfg.fap_quant, enc_cfg.inter_range, &ranges);
         if (r < 0)
             return stop(res, r, DEMO_AT_ENCODER);
         enc_cfg.ranges = &ranges;

@@ -36,7 +36,7 @@ typedef struct {
     uint8_t loop;                 /* 1: start the script again at its end (firmware forever) */
     pepfap_fba_config_t enc;      /* frame_rate paces the loop; enc.ranges is set by demo_run()
                                      when `fitted` is on */
-    /* 1: intra ranges fitted to pep_to_fap() (pepfap_fba_ranges_fitted() at enc.fap_quant, sent
+    /* 1: intra ranges fitted to pep_to_fap() (pepfap_fba_pep_ranges() at enc.fap_quant, sent
      * as range tables every enc.table_period frames); 0: the encoder's built-in ranges. */
     uint8_t fitted;
     /* 1: symmetric mode: of a left/right FAP pair with equal sides only the left one is sent
