@@ -369,12 +369,15 @@ static void golden_streams_decode(void **state)
         {"expr", 1, {104}, 0, 0, 0},
         {"stuff", 1, {4320}, 1200, 3720, 0},
         {"sc", 1, {252}, 0, 0, -37},
+        /* fwlink (q 8): F3 450 / 32 -> 14 -> 448, 200 -> 6 -> 192, 0; F19 300 / 8 = 37.5 -> 38 ->
+         * 304; frames 1-2 decoded with the tables of frame 0 held (frame 1 sends none) */
+        {"fwlink", 3, {448, 192, 0}, 0, 0, 304},
     };
     size_t g, k, n, w;
     pepfap_fba_dec_stats_t st;
     (void)state;
     golden_header_is_used();
-    assert_int_equal(GOLDEN_FBA_COUNT, 5);
+    assert_int_equal(GOLDEN_FBA_COUNT, 6);
     for (g = 0; g < GOLDEN_FBA_COUNT; g++) {
         stream_t s;
         pepfap_fap_frame_t *got;
@@ -396,6 +399,18 @@ static void golden_streams_decode(void **state)
                 assert_int_equal(got[0].value[4], want[w].fap5);
             }
             assert_int_equal(got[0].value[18], want[w].fap19);
+            if (strcmp(want[w].name, "fwlink") == 0) {
+                /* F19 1050 / 8 -> 131 -> 1048, -450 -> -56 -> -448; F23 -60000 / 1024 -> -59 ->
+                 * -60416, 30000 -> 29 -> 29696; F20 / F24 filled by the L/R interpolation */
+                assert_int_equal(got[1].value[18], 1048);
+                assert_int_equal(got[2].value[18], -448);
+                assert_int_equal(got[0].value[22], -60416);
+                assert_int_equal(got[1].value[22], 29696);
+                for (f = 0; f < n; f++) {
+                    assert_int_equal(got[f].value[19], got[f].value[18]);
+                    assert_int_equal(got[f].value[23], got[f].value[22]);
+                }
+            }
             if (strcmp(want[w].name, "expr") == 0) {
                 assert_int_equal(got[0].expression.select1, 1);
                 assert_int_equal(got[0].expression.intensity1, 40);

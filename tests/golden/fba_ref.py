@@ -177,8 +177,11 @@ class Encoder:
     """frames: dicts {fap number: value} plus optional 'viseme': (s1, s2, blend, def) and
     'expression': (s1, i1, s2, i2, init_face, def)."""
 
-    def __init__(self, q=1, rate=25, start_codes=False, inter_v=None, log=None):
+    def __init__(self, q=1, rate=25, start_codes=False, inter_v=None, log=None, intra_codes=None):
         self.q, self.rate, self.sc, self.inter_v = q, rate, start_codes, inter_v
+        # intra_codes: {fap: (max code, min code)}, sent as intra max/min tables (spec 5.5) in the
+        # intra frames called with tables=True; the decoder holds them in between
+        self.intra_codes = intra_codes
         self.w = Writer(log)
         self.w.raw(0x1BA, 32, "fba_object_start_code")
         self.recon = {}
@@ -194,11 +197,14 @@ class Encoder:
         qp, ir, pr = FAPS[n]
         if inter:
             mag = (self.inter_v * 60 if self.inter_v is not None else pr) // s
+        elif self.intra_codes is not None:
+            vmax, vmin = self.intra_codes[n]
+            return -(vmin * 60 // s), vmax * 60 // s
         else:
             mag = ir // s
         return -mag, mag
 
-    def frame(self, f, intra):
+    def frame(self, f, intra, tables=True):
         w = self.w
         faps = sorted(k for k in f if isinstance(k, int))
         mask = set(faps) | ({1} if "viseme" in f else set()) | ({2} if "expression" in f else set())
@@ -231,10 +237,22 @@ class Encoder:
             w.raw(0, 1, "suggested_gender")
             w.raw(0, 1, "coding_type")
             p = 1 if self.inter_v is not None else 0
-            w.raw(0, 1, "is_i_new_max")
-            w.raw(0, 1, "is_i_new_min")
+            it = 1 if self.intra_codes is not None and tables else 0
+            w.raw(it, 1, "is_i_new_max")
+            w.raw(it, 1, "is_i_new_min")
             w.raw(p, 1, "is_p_new_max")
             w.raw(p, 1, "is_p_new_min")
+            if it:
+                for t, which in ((0, "intra max"), (1, "intra min")):
+                    j = 0
+                    for i in range(2, 68):
+                        if i in MASK_INDEX:
+                            j = 0
+                        if j % 4 == 0:
+                            w.raw(1, 1, "marker (%s, FAP %d)" % (which, i + 1))
+                        if i + 1 in mask:
+                            w.raw(self.intra_codes[i + 1][t], 5, "%s FAP %d" % (which, i + 1))
+                        j += 1
             if p:
                 for which in ("inter max", "inter min"):
                     j = 0
@@ -503,6 +521,11 @@ def golden(name, log):
     elif name == "stuff":  # coded zero run: FAP 3, 4, 5 at the top of their intra ranges (the last symbol owns [0, 1))
         e = Encoder(q=1, log=log)
         e.frame({3: 4320, 4: 1200, 5: 3720}, True)
+    elif name == "fwlink":  # SPEC.md 4.3/4.4: intra-only q8, PEP-fitted intra tables every 2nd frame, left sides only
+        e = Encoder(q=8, log=log, intra_codes={3: (2, 0), 19: (18, 8), 23: (8, 8)})
+        e.frame({3: 450, 19: 300, 23: -60000}, True, tables=True)
+        e.frame({3: 200, 19: 1050, 23: 30000}, True, tables=False)
+        e.frame({3: 0, 19: -450, 23: 60000}, True, tables=True)
     elif name == "sc":  # the intra2 frame with plane start codes
         e = Encoder(q=1, start_codes=True, log=log)
         e.frame({3: 250, 19: -37}, True)

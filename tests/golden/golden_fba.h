@@ -28,6 +28,8 @@ typedef struct {
     } frame[GOLDEN_MAX_FRAMES];
     const uint8_t *bytes; /* the whole stream: object start code .. end code */
     size_t nbytes;
+    uint8_t pep_ranges;   /* 1: cfg.ranges = pepfap_fba_pep_ranges(fap_quant, 1) */
+    uint8_t table_period; /* cfg.table_period */
 } golden_fba_t;
 
 /* golden/intra2.md: one intra frame, FAP 3 = 250 (level 63, spec 8.5) and FAP 19 = -37, q 1. */
@@ -47,6 +49,13 @@ static const uint8_t golden_stuff_bytes[] = {
     0x00, 0x00, 0x01, 0xBA, 0xB1, 0x90, 0x01, 0x97, 0x80, 0x02, 0x49, 0x24,
     0x90, 0x00, 0x00, 0x00, 0x20, 0x01, 0x7F, 0x00, 0x00, 0x01, 0xB1};
 /* golden/sc.md: the intra2 frame behind a plane start code (0x7F stuffing, 00 00 01 BB). */
+/* golden/fwlink.md: the firmware link's syntax (SPEC.md 4.3, 4.4): intra-only, q 8, PEP-fitted
+ * intra tables in frames 0 and 2 (table_period 2), left sides only (F19, F23; F20, F24 dropped). */
+static const uint8_t golden_fwlink_bytes[] = {
+    0x00, 0x00, 0x01, 0xBA, 0xB1, 0x90, 0x08, 0x96, 0x00, 0x02, 0xC4, 0x04, 0x92, 0x49, 0x0C, 0x8B, 0xE5,
+    0x47, 0xFF, 0xC1, 0xE8, 0xA3, 0xFF, 0xC5, 0xFF, 0xEE, 0xC6, 0x40, 0x22, 0x58, 0x00, 0x0B, 0x10, 0x12,
+    0x49, 0x24, 0x02, 0x41, 0x63, 0xEC, 0x64, 0x02, 0x25, 0x80, 0x00, 0xB1, 0x01, 0x24, 0x92, 0x43, 0x22,
+    0xF9, 0x51, 0xFF, 0xF0, 0x7A, 0x28, 0xFF, 0xFF, 0xF9, 0x7B, 0x7F, 0x00, 0x00, 0x01, 0xB1};
 static const uint8_t golden_sc_bytes[] = {
     0x00, 0x00, 0x01, 0xBA, 0x7F, 0x00, 0x00, 0x01, 0xBB, 0xB1, 0x90, 0x01, 0x96, 0x00,
     0x02, 0xC0, 0x04, 0x92, 0x49, 0x00, 0x78, 0x89, 0x82, 0x00, 0x00, 0x01, 0xB1};
@@ -55,21 +64,26 @@ static const uint8_t golden_sc_bytes[] = {
 static const golden_fba_t golden_fba[] = {
     {"intra2", PEPFAP_FBA_INTRA_ONLY, 1, 0, 1,
      {{{3, 19, 0}, {250, -37, 0}, GOLDEN_NO_EXPR}},
-     golden_intra2_bytes, sizeof golden_intra2_bytes},
+     golden_intra2_bytes, sizeof golden_intra2_bytes, 0, 0},
     {"inter2", PEPFAP_FBA_INTER, 1, 0, 3,
      {{{3, 0, 0}, {250, 0, 0}, GOLDEN_NO_EXPR},
       {{3, 0, 0}, {262, 0, 0}, GOLDEN_NO_EXPR},
       {{3, 0, 0}, {262, 0, 0}, GOLDEN_NO_EXPR}},
-     golden_inter2_bytes, sizeof golden_inter2_bytes},
+     golden_inter2_bytes, sizeof golden_inter2_bytes, 0, 0},
     {"expr", PEPFAP_FBA_INTRA_ONLY, 2, 0, 1,
      {{{3, 0, 0}, {100, 0, 0}, 1, {1, 40, 6, 21, 1, 0}}},
-     golden_expr_bytes, sizeof golden_expr_bytes},
+     golden_expr_bytes, sizeof golden_expr_bytes, 0, 0},
     {"stuff", PEPFAP_FBA_INTRA_ONLY, 1, 0, 1,
      {{{3, 4, 5}, {4320, 1200, 3720}, GOLDEN_NO_EXPR}},
-     golden_stuff_bytes, sizeof golden_stuff_bytes},
+     golden_stuff_bytes, sizeof golden_stuff_bytes, 0, 0},
     {"sc", PEPFAP_FBA_INTRA_ONLY, 1, PEPFAP_FBA_START_CODES, 1,
      {{{3, 19, 0}, {250, -37, 0}, GOLDEN_NO_EXPR}},
-     golden_sc_bytes, sizeof golden_sc_bytes},
+     golden_sc_bytes, sizeof golden_sc_bytes, 0, 0},
+    {"fwlink", PEPFAP_FBA_INTRA_ONLY, 8, 0, 3,
+     {{{3, 19, 23}, {450, 300, -60000}, GOLDEN_NO_EXPR},
+      {{3, 19, 23}, {200, 1050, 30000}, GOLDEN_NO_EXPR},
+      {{3, 19, 23}, {0, -450, 60000}, GOLDEN_NO_EXPR}},
+     golden_fwlink_bytes, sizeof golden_fwlink_bytes, 1, 2},
 };
 #define GOLDEN_FBA_COUNT (sizeof golden_fba / sizeof golden_fba[0])
 
@@ -87,10 +101,14 @@ static void golden_frame(const golden_fba_t *g, unsigned k, pepfap_fap_frame_t *
 
 static void golden_config(const golden_fba_t *g, pepfap_fba_config_t *cfg)
 {
+    static pepfap_fba_ranges_t ranges;
     pepfap_fba_config_default(cfg);
     cfg->profile = g->profile;
     cfg->fap_quant = g->fap_quant;
     cfg->flags = g->flags;
+    cfg->table_period = g->table_period;
+    if (g->pep_ranges && pepfap_fba_pep_ranges(g->fap_quant, 1, &ranges) >= 0)
+        cfg->ranges = &ranges;
 }
 
 /* Encodes golden stream g into out (cap bytes) with the library; returns the length or -1. */
