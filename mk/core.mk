@@ -48,19 +48,21 @@ check-tables: $(GEN_TABLES)
 	@echo "check-tables: generated tables match tables/*.csv"
 	@# a broken table must stop the generator: alpha > 1, an extreme beyond the FAP range, a
 	@# negative extreme on unidirectional F3, a coupling chain, a PEP just above 1 (that would
-	@# round to 1.0), a number too long for the parser
+	@# round to 1.0), a number too long for the parser, a FAP driven by a primary and its
+	@# secondary (1.1 -> F19, the key of 2.1: the fitted ranges of compute_fit() would not be exact)
 	@set -e; d=$(BUILD)/check-tables/bad; \
 	for edit in 's/^3.2,-,13,1,1,/3.2,-,13,1.5,1,/;pep_alphas.csv' \
 	            's/^1.1,L,33,270,/1.1,L,33,1801,/;pep_keys.csv' \
 	            's/^4.1,-,3,450,0,/4.1,-,3,450,-1,/;pep_keys.csv' \
 	            's/^3.1,4.1,/3.4,4.1,/;coupling.csv' \
 	            's/^1,joy,0.78,/1,joy,1.00001,/;expressions.csv' \
-	            's/^1,joy,0.78,/1,joy,123456789012345678901234,/;expressions.csv'; do \
+	            's/^1,joy,0.78,/1,joy,123456789012345678901234,/;expressions.csv' \
+	            's/^1.1,L,31,0.6,0.8,/1.1,L,19,0.6,0.8,/;pep_alphas.csv'; do \
 	  rm -rf $$d && mkdir -p $$d/out && cp tables/*.csv $$d/; \
 	  sed -i "$${edit%;*}" $$d/$${edit#*;}; \
 	  if cmp -s $$d/$${edit#*;} tables/$${edit#*;}; then echo "check-tables: edit '$$edit' did not apply"; exit 1; fi; \
 	  if $(GEN_TABLES) $$d $$d/out 2>/dev/null; then echo "check-tables: generator accepted '$$edit'"; exit 1; fi; \
-	done; echo "check-tables: the generator rejects 6 kinds of broken table"
+	done; echo "check-tables: the generator rejects 7 kinds of broken table"
 
 TEST_TARGETS += check-tables
 

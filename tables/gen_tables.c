@@ -488,6 +488,8 @@ static void compute_fit(void)
     long lim;
     /* which PEP instances drive each FAP, for the independence check */
     static int drives[NUM_FAPS + 1][NUM_INST];
+    cur_file = "pep_alphas.csv + coupling.csv";
+    cur_line = 0;
     for (i = 0; i < NUM_INST; i++) {
         fit_add(key_fap[i], key_plus[i], key_minus[i]);
         drives[key_fap[i]][i] = 1;
@@ -531,7 +533,6 @@ static void write_fit_c(FILE *f)
 {
     long v[NUM_FAPS];
     int i;
-    compute_fit();
     fputs("/* fitted ranges: extremes of pep_to_fap() (compute_fit()) */\n", f);
     for (i = 0; i < NUM_FAPS; i++)
         v[i] = fit_min[i + 1];
@@ -718,6 +719,7 @@ int main(int argc, char **argv)
     read_alphas(argv[1]);
     read_coupling(argv[1]);
     read_expressions(argv[1]);
+    compute_fit();
     write_h(argv[2]);
     write_c(argv[2]);
     return 0;
