@@ -115,6 +115,8 @@ static unsigned decode_and_check(size_t from, unsigned first, uint8_t flags, uns
                     return k - first;
                 continue;
             }
+            if (r < 0 && from > 0 && k == first)
+                continue; /* a late receiver: frames dropped before the first one it can read */
             assert_int_equal(r, PEPFAP_FRAME);
             assert_true(k < NFRAMES);
             pep_frame(k, &want);
@@ -173,6 +175,22 @@ static void late_receiver_from_a_table_frame(void **state)
     assert_int_equal(decode_and_check(frame_end[99], 100, PEPFAP_FBADEC_INTEGRITY, 8), NFRAMES - 100);
 }
 
+/* A receiver that starts between two table frames decodes with its default ranges: on this
+ * sequence, as on the demo's, the integrity field drops every such frame (decoded with other
+ * symbol counts, the frame ends at another bit, so its '1' stuffing and CRC do not line up) and
+ * nothing is emitted before the next table frame (frame 50). The syntax does not guarantee it;
+ * this checks it stays so for the link's configuration (SPEC.md 4.1). */
+static void late_receiver_between_table_frames_emits_nothing_wrong(void **state)
+{
+    pepfap_fba_config_t cfg;
+    unsigned k;
+    (void)state;
+    link_config(&cfg, 8);
+    encode(&cfg, NULL, 0);
+    for (k = 1; k < 50; k++)
+        assert_int_equal(decode_and_check(frame_end[k - 1], 50, PEPFAP_FBADEC_INTEGRITY, 8), NFRAMES - 50);
+}
+
 static void inter_link_reads_back(void **state)
 {
     static uint16_t work[6000];
@@ -222,6 +240,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(intra_only_link_reads_back),
         cmocka_unit_test(late_receiver_from_a_table_frame),
+        cmocka_unit_test(late_receiver_between_table_frames_emits_nothing_wrong),
         cmocka_unit_test(inter_link_reads_back),
         cmocka_unit_test(tables_every_table_period_frames),
     };
