@@ -19,7 +19,12 @@
  * and runs the hobby-face servo mapper over the received frames (NULL for each missing period):
  * no step may exceed a channel's slew limit and no pulse may leave its limits.
  *
- *   faultsim [--inter] [--intra-period N] [--no-integrity] [--frames N] [--seed N] [--runs N]
+ * --link: the serial demo's default link instead (examples/serial_demo/demo.c): fap_quant 8,
+ * intra ranges of pepfap_fba_pep_ranges() sent every 50 frames, symmetric mode (right sides
+ * dropped, filled in by the decoder); the watermark then counts in steps of 8 (225 values) and
+ * FAP 65 gets a range code of its own.
+ *
+ *   faultsim [--link] [--inter] [--intra-period N] [--no-integrity] [--frames N] [--seed N] [--runs N]
  *            [--flip P] [--drop P] [--dup P] [--cut P:LEN] [--check | --strict] [--quiet]
  *
  * --check: exit 1 if any frame passed bad, a resync came later than the second clean intra
@@ -69,6 +74,8 @@ static void put(stream_t *s, const uint8_t *b, size_t n)
     s->len += n;
 }
 
+static int link_mode; /* --link */
+
 /* The firmware's frame loop (demo.c), recording where each frame ends. */
 static int encode(const pepfap_fba_config_t *cfg, size_t frames, stream_t *s)
 {
@@ -97,10 +104,15 @@ static int encode(const pepfap_fba_config_t *cfg, size_t frames, stream_t *s)
         }
         if (r < 0 || pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &fap) < 0)
             return -1;
+        if (link_mode)
+            (void)pepfap_fap_lr_drop_right(&fap);
         /* Watermark: FAP 65 (an ear, unused by the PEPs) counts the frames, so that every sent
          * frame differs from its neighbours and a received frame identifies its sent frame even
          * while the script holds a face. */
-        pepfap_fap_set(&fap, 65, (int32_t)(s->frames % 1024u) - 512);
+        if (link_mode) /* fap_quant 8: whole steps of 8 within FAP 65's +-900: 225 values, code 15 */
+            pepfap_fap_set(&fap, 65, ((int32_t)(s->frames % 225u) - 112) * 8);
+        else
+            pepfap_fap_set(&fap, 65, (int32_t)(s->frames % 1024u) - 512);
         if (pepfap_fba_enc_frame(&enc, &fap, out, sizeof out, &len) < 0)
             return -1;
         put(s, out, len);
@@ -242,7 +254,10 @@ static void classify(const frames_t *sent, const frames_t *got, const stream_t *
     const pepfap_servo_map_t *map = &pepfap_servo_hobby_face;
     (void)s;
     for (k = 0; k < got->n; k++) {
-        size_t j, lim = p + 4 * (size_t)(intra_period ? intra_period : 1) + 200;
+        /* --link: a receiver that lost the range tables (a flip can turn the plane start code's
+         * 0xBB into an object start code 0xBA, which restarts the stream) waits for the next
+         * table frame, and the table frames can be hit in a row: a wider window */
+        size_t j, lim = p + 4 * (size_t)(intra_period ? intra_period : 1) + (link_mode ? 1000u : 200u);
         int found = -1;
         unsigned n;
         for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
@@ -337,6 +352,7 @@ static void classify(const frames_t *sent, const frames_t *got, const stream_t *
 int main(int argc, char **argv)
 {
     pepfap_fba_config_t cfg;
+    static pepfap_fba_ranges_t ranges;
     faults_t fl;
     size_t frames = 2760;
     unsigned long seed = 1, runs = 1, r;
@@ -353,6 +369,8 @@ int main(int argc, char **argv)
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : "0";
         if (strcmp(a, "--inter") == 0)
             cfg.profile = PEPFAP_FBA_INTER;
+        else if (strcmp(a, "--link") == 0)
+            link_mode = 1;
         else if (strcmp(a, "--no-integrity") == 0)
             cfg.flags = PEPFAP_FBA_START_CODES;
         else if (strcmp(a, "--check") == 0)
@@ -381,6 +399,14 @@ int main(int argc, char **argv)
             fprintf(stderr, "faultsim: bad option %s\n", a);
             return 2;
         }
+    }
+    if (link_mode) {
+        cfg.fap_quant = 8;
+        cfg.table_period = 50;
+        if (pepfap_fba_pep_ranges(8, 1, &ranges) != PEPFAP_OK)
+            return 1;
+        ranges.intra_max[64] = ranges.intra_min[64] = 15; /* the watermark FAP 65: 112 levels */
+        cfg.ranges = &ranges;
     }
     integrity = (cfg.flags & PEPFAP_FBA_INTEGRITY) != 0;
     memset(&s, 0, sizeof s);
@@ -433,15 +459,16 @@ int main(int argc, char **argv)
     {
         unsigned long period = cfg.profile == PEPFAP_FBA_INTER ? cfg.intra_period : 1u;
         if (!quiet)
-            printf("faultsim: %s, integrity %s, %lu run(s) x %zu frames (%zu bytes, %.1f bytes/frame); "
+            printf("faultsim: %s%s, integrity %s, %lu run(s) x %zu frames (%zu bytes, %.1f bytes/frame); "
                    "flip %g/bit drop %g dup %g cut %g:%lu\n"
                    "  faults: %lu bit flips, %lu dropped, %lu duplicated, %lu cuts; frames touched %lu\n"
                    "  received %lu; corrupted frames passed on %lu; clean frames lost %lu; "
                    "decoder errors %lu, resyncs %lu\n"
                    "  worst resync %lu frame periods (intra period %lu); resyncs after the next clean intra "
                    "frame %lu, after the second %lu; values out of range %lu; servo limit/slew violations %lu\n",
-                   cfg.profile == PEPFAP_FBA_INTER ? "inter" : "intra-only", integrity ? "CRC-16" : "none",
-                   runs, s.frames, s.len, (double)s.len / (double)s.frames, fl.flip, fl.drop, fl.dup, fl.cut,
+                   cfg.profile == PEPFAP_FBA_INTER ? "inter" : "intra-only",
+                   link_mode ? " (the demo link: q 8, fitted ranges every 50, symmetric)" : "",
+                   integrity ? "CRC-16" : "none", runs, s.frames, s.len, (double)s.len / (double)s.frames, fl.flip, fl.drop, fl.dup, fl.cut,
                    fl.cut_len, total.flips, total.drops, total.dups, total.cuts, total.touched, total.received,
                    total.passed_bad, total.lost_clean, total.dec_errors, total.dec_resyncs, total.worst_resync,
                    period, total.late_resyncs, total.very_late_resyncs, total.out_of_range, total.servo_bad);

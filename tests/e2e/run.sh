@@ -198,6 +198,14 @@ for p in "--flip 1e-4" "--flip 1e-3" "--drop 1e-3 --dup 1e-3" "--cut 1e-4:40"; d
     # shellcheck disable=SC2086
     faultsim --strict --inter --intra-period 25 --frames 1380 --runs 2 $p
 done
+echo "== e2e 6b: the demo link (faultsim --link: q 8, fitted tables every 50 frames, symmetric): no"
+echo "   corrupted frame passed on, no value out of range, no servo violation (checked); lost frames reported"
+for p in "--flip 1e-4" "--flip 1e-3" "--drop 1e-3 --dup 1e-3" "--cut 1e-4:40"; do
+    # shellcheck disable=SC2086
+    faultsim --link --frames 1380 --runs 2 $p
+    grep -q "corrupted frames passed on 0;" "$W/faultsim.out" || fail "faultsim --link $p: corrupted frames passed on"
+    grep -q "values out of range 0; servo limit/slew violations 0" "$W/faultsim.out" || fail "faultsim --link $p: range or servo"
+done
 echo "== e2e 7: fault measurement without the integrity field (reported, not checked)"
 for p in "--flip 1e-4" "--flip 1e-3"; do
     # shellcheck disable=SC2086
