@@ -372,9 +372,14 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
                                int tables)
 {
     unsigned g, i, type, send_i, send_p, bit;
-    fba_bitw_raw_bits(w, cfg->frame_rate, 8);
-    fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
-    fba_bitw_raw(w, 0u);         /* frequency_offset */
+    /* with cfg.table_period the frame rate travels with the tables (SPEC.md 4.1) */
+    unsigned rate = cfg->table_period == 0u || tables;
+    fba_bitw_raw(w, rate); /* is_frame_rate */
+    if (rate) {
+        fba_bitw_raw_bits(w, cfg->frame_rate, 8);
+        fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
+        fba_bitw_raw(w, 0u);         /* frequency_offset */
+    }
     fba_bitw_raw(w, 0u);         /* is_time_code */
     fba_bitw_raw(w, 0u);         /* skip_frames */
     fba_bitw_raw_bits(w, cfg->fap_quant, 5);
@@ -458,8 +463,7 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_bitw_raw(w, p->intra);
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
     if (p->intra) {
-        fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, mask, tables_due(enc));
+        write_intra_header(w, &enc->cfg, mask, tables_due(enc)); /* from is_frame_rate on */
     } else {
         fba_bitw_raw(w, 0u); /* skip_frames */
     }
@@ -772,7 +776,6 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
         fba_arith_enc_t ae;
         fba_bitw_raw(w, 1u); /* is_intra */
         fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
-        fba_bitw_raw(w, 1u); /* is_frame_rate */
         write_intra_header(w, &enc->cfg, none, tables_due(enc));
         fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
         fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);

@@ -205,7 +205,8 @@ static void inter_link_reads_back(void **state)
 }
 
 /* Which frames carry the tables: the bits of identical frames differ by exactly the tables,
- * 2 x (18 markers + 5 bits x 24 FAPs) = 276 (intra-only: no inter tables). */
+ * 2 x (18 markers + 5 bits x 24 FAPs) = 276 (intra-only: no inter tables), and the frame rate
+ * fields that go with them (13 bits). */
 static void tables_every_table_period_frames(void **state)
 {
     pepfap_fba_config_t cfg;
@@ -230,7 +231,8 @@ static void tables_every_table_period_frames(void **state)
         }
         for (k = 1; k < 13; k++) {
             int tables = period == 0 || k == 5 || k == 7 || k == 12;
-            assert_int_equal(bits[k], bits[2] + (tables && period ? 276 : 0));
+            /* + the frame rate fields (8 + 4 + 1 bits), which go with the tables */
+            assert_int_equal(bits[k], bits[2] + (tables && period ? 276 + 13 : 0));
         }
     }
 }

@@ -49,7 +49,7 @@ typedef struct {
 } demo_config_t;
 
 /* Intra-only, start codes and integrity on, 25 fps, fap_quant 8, fitted ranges (tables every 50
- * frames, 2 s), symmetric mode, the built-in script once: about 290 bits per frame (SPEC.md
+ * frames, 2 s), symmetric mode, the built-in script once: about 287 bits per frame (SPEC.md
  * "Firmware ranges"). */
 void demo_config_default(demo_config_t *cfg);
 

@@ -215,10 +215,14 @@ class Encoder:
         w.raw(1 if intra else 0, 1, "is_intra")
         w.raw(1, 2, "fba_object_mask (FAP)")
         if intra:
-            w.raw(1, 1, "is_frame_rate")
-            w.raw(self.rate, 8, "frame_rate")
-            w.raw(0, 4, "seconds")
-            w.raw(0, 1, "frequency_offset")
+            # SPEC.md 4.1: with the intra tables sent only in some frames (table_period), the
+            # frame rate goes with them
+            rate = 1 if self.intra_codes is None or tables else 0
+            w.raw(rate, 1, "is_frame_rate")
+            if rate:
+                w.raw(self.rate, 8, "frame_rate")
+                w.raw(0, 4, "seconds")
+                w.raw(0, 1, "frequency_offset")
             w.raw(0, 1, "is_time_code")
         w.raw(0, 1, "skip_frames")
         if intra:
