@@ -150,6 +150,21 @@ grep -q '^init FE 79' "$W/servo.pca" || fail "servo --pca9685: no PRESCALE write
 "$B/pepfap" servo "$W/sent1a.fap" > "$W/servo_a.csv"
 "$B/pepfap" servo "$W/demo.fba" | cmp -s - "$W/servo_a.csv" || fail "servo of the .fba differs from servo of its .fap"
 
+echo "== e2e 4b: the symmetric link shows the same face as both sides sent (decode, servo, render)"
+"$B/serial_demo" --fast --no-integrity 2> /dev/null > "$W/sym.fba"
+"$B/serial_demo" --fast --no-integrity --both-sides 2> /dev/null > "$W/both.fba"
+[ "$(wc -c < "$W/sym.fba")" -lt "$(wc -c < "$W/both.fba")" ] || fail "symmetric mode: the stream is not shorter"
+"$B/pepfap" decode "$W/sym.fba" -o "$W/sym.fap" 2> /dev/null || fail "decode of the symmetric stream"
+"$B/pepfap" decode "$W/both.fba" -o "$W/both.fap" 2> /dev/null || fail "decode of the both-sides stream"
+tail -n +2 "$W/sym.fap" > "$W/sym.body"  # line 1 names the file
+tail -n +2 "$W/both.fap" > "$W/both.body"
+cmp -s "$W/sym.body" "$W/both.body" || fail "symmetric mode: decoded frames differ"
+"$B/pepfap" servo "$W/sym.fap" > "$W/sym.csv" && "$B/pepfap" servo "$W/both.fap" > "$W/both.csv" || fail "pepfap servo"
+cmp -s "$W/sym.csv" "$W/both.csv" || fail "symmetric mode: servo pulses differ"
+"$B/pepfap" render "$W/sym.fba" --frame 150 -o "$W/sym.svg" 2> /dev/null && "$B/pepfap" render "$W/both.fba" --frame 150 -o "$W/both.svg" 2> /dev/null || fail "pepfap render"
+cmp -s "$W/sym.svg" "$W/both.svg" || fail "symmetric mode: render differs"
+echo "  $(wc -c < "$W/sym.fba") bytes symmetric, $(wc -c < "$W/both.fba") both sides: same frames, pulses, picture"
+
 echo "== e2e 5: command lines"
 "$B/pepfap" listen --help > /dev/null || fail "listen --help"
 "$B/pepfap" servo --help > /dev/null || fail "servo --help"
