@@ -346,7 +346,8 @@ pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_r
     if (!config_ok(&c))
         return PEPFAP_ERR_ARG;
     enc->cfg = c;
-    enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+    /* new tables go out in that intra frame whatever cfg.table_period says */
+    enc->state = (uint8_t)((enc->state | ST_WANT_INTRA) & ~ST_HAVE_TABLES);
     return PEPFAP_OK;
 }
 

@@ -237,6 +237,37 @@ static void tables_every_table_period_frames(void **state)
     }
 }
 
+/* New ranges in the middle of a table period (pepfap_fba_enc_set_ranges) go out at once: frame 3
+ * carries the tables although table_period 50 has not passed, and decodes right. */
+static void set_ranges_sends_the_new_tables_at_once(void **state)
+{
+    static pepfap_fba_ranges_t wider;
+    pepfap_fba_config_t cfg;
+    pepfap_fba_enc_t enc;
+    pepfap_fap_frame_t f;
+    uint16_t bits[6];
+    size_t len;
+    unsigned k;
+    (void)state;
+    link_config(&cfg, 8);
+    cfg.flags = 0;
+    assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, NULL, 0), PEPFAP_OK);
+    wider = ranges;
+    wider.intra_max[2] = 20; /* F3 */
+    pep_frame(1, &f);
+    pepfap_fap_lr_drop_right(&f);
+    for (k = 0; k < 6; k++) {
+        if (k == 3)
+            assert_int_equal(pepfap_fba_enc_set_ranges(&enc, &wider, 0), PEPFAP_OK);
+        assert_int_equal(pepfap_fba_enc_frame(&enc, &f, stream, sizeof stream, &len), PEPFAP_OK);
+        bits[k] = enc.last_bits;
+    }
+    /* frame 3: tables and rate again (+ 289 bits, and F3's symbol now one of 151 instead of 16) */
+    assert_int_equal(bits[2], bits[1]);
+    assert_true(bits[3] >= bits[2] + 289);
+    assert_true(bits[4] <= bits[2] + 5); /* then no tables again, F3 a little dearer */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -245,6 +276,7 @@ int main(void)
         cmocka_unit_test(late_receiver_between_table_frames_emits_nothing_wrong),
         cmocka_unit_test(inter_link_reads_back),
         cmocka_unit_test(tables_every_table_period_frames),
+        cmocka_unit_test(set_ranges_sends_the_new_tables_at_once),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

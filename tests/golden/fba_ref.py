@@ -525,7 +525,7 @@ def golden(name, log):
     elif name == "stuff":  # coded zero run: FAP 3, 4, 5 at the top of their intra ranges (the last symbol owns [0, 1))
         e = Encoder(q=1, log=log)
         e.frame({3: 4320, 4: 1200, 5: 3720}, True)
-    elif name == "fwlink":  # SPEC.md 4.3/4.4: intra-only q8, PEP-fitted intra tables every 2nd frame, left sides only
+    elif name == "fwlink":  # SPEC.md 4.5/4.6: intra-only q8, PEP-fitted intra tables every 2nd frame, left sides only
         e = Encoder(q=8, log=log, intra_codes={3: (2, 0), 19: (18, 8), 23: (8, 8)})
         e.frame({3: 450, 19: 300, 23: -60000}, True, tables=True)
         e.frame({3: 200, 19: 1050, 23: 30000}, True, tables=False)

@@ -49,7 +49,7 @@ static const uint8_t golden_stuff_bytes[] = {
     0x00, 0x00, 0x01, 0xBA, 0xB1, 0x90, 0x01, 0x97, 0x80, 0x02, 0x49, 0x24,
     0x90, 0x00, 0x00, 0x00, 0x20, 0x01, 0x7F, 0x00, 0x00, 0x01, 0xB1};
 /* golden/sc.md: the intra2 frame behind a plane start code (0x7F stuffing, 00 00 01 BB). */
-/* golden/fwlink.md: the firmware link's syntax (SPEC.md 4.3, 4.4): intra-only, q 8, PEP-fitted
+/* golden/fwlink.md: the firmware link's syntax (SPEC.md 4.5, 4.6): intra-only, q 8, PEP-fitted
  * intra tables and frame rate in frames 0 and 2 (table_period 2), left sides only (F19, F23;
  * F20, F24 dropped). */
 static const uint8_t golden_fwlink_bytes[] = {
