@@ -12,7 +12,8 @@
  *   - poll() terminates: after finish() the decoder reaches PEPFAP_END within a bounded number
  *     of calls, and it never returns anything outside the documented results;
  *   - every emitted value lies inside the declared ranges (the decoder's intra range times the
- *     step for FAP 3..68, 0..14 / 0..6 / 0..63 for the viseme and expression fields);
+ *     step for FAP 3..68, or, for a FAP the left/right interpolation filled, its partner's;
+ *     0..14 / 0..6 / 0..63 for the viseme and expression fields);
  *   - the same bytes fed all at once and in pieces give the same results and frames.
  */
 #include <stdint.h>
@@ -47,22 +48,42 @@ static uint32_t hash_frame(const pepfap_fap_frame_t *f)
     return h;
 }
 
+/* Is value v inside FAP n's declared range? */
+static int in_range(const pepfap_fba_dec_t *dec, unsigned n, int32_t v)
+{
+    pepfap_fap_info_t info;
+    int32_t step, lo, hi;
+    check(pepfap_fap_info(n, &info) == PEPFAP_OK);
+    step = (int32_t)info.qp * (int32_t)dec->fap_quant;
+    if (step == 0)
+        step = 1;
+    lo = (int32_t)dec->irange_ok[n - 3].min * step;
+    hi = (int32_t)dec->irange_ok[n - 3].max * step;
+    check(lo <= 0 && hi >= 0 && hi <= 1860 * step && lo >= -1860 * step);
+    return v >= lo && v <= hi;
+}
+
+/* The left/right partner of FAP n, 0 if none. */
+static unsigned lr_partner(unsigned n)
+{
+    unsigned k, l, r;
+    for (k = 0; pepfap_fap_lr_pair(k, &l, &r) == PEPFAP_OK; k++)
+        if (n == l || n == r)
+            return n == l ? r : l;
+    return 0;
+}
+
 static void check_frame_in_range(const pepfap_fba_dec_t *dec, const pepfap_fap_frame_t *f)
 {
-    unsigned n;
+    unsigned n, p;
     for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
-        pepfap_fap_info_t info;
-        int32_t step, lo, hi;
         if (!pepfap_fap_is_set(f, n))
             continue;
-        check(pepfap_fap_info(n, &info) == PEPFAP_OK);
-        step = (int32_t)info.qp * (int32_t)dec->fap_quant;
-        if (step == 0)
-            step = 1;
-        lo = (int32_t)dec->irange_ok[n - 3].min * step;
-        hi = (int32_t)dec->irange_ok[n - 3].max * step;
-        check(lo <= 0 && hi >= 0 && hi <= 1860 * step && lo >= -1860 * step);
-        check(f->value[n - 1] >= lo && f->value[n - 1] <= hi);
+        /* in its own range, or (filled by the left/right interpolation, on by default) equal to
+         * its masked partner, which lies in the partner's range */
+        p = lr_partner(n);
+        check(in_range(dec, n, f->value[n - 1]) ||
+              (p && pepfap_fap_is_set(f, p) && f->value[p - 1] == f->value[n - 1] && in_range(dec, p, f->value[p - 1])));
     }
     check(f->viseme.select1 <= 14 && f->viseme.select2 <= 14 && f->viseme.blend <= 63);
     check(f->expression.select1 <= 6 && f->expression.select2 <= 6);
