@@ -21,6 +21,14 @@ typedef struct {
     int fitted;        /* 1 (default): ranges fitted per intra period; 0: cfg's built-in ranges */
     int keep;          /* 1 (default): may leave out tables the decoder holds; only without start
                         * codes (with them a receiver may join at any intra frame) */
+    int place;         /* 1 (default): inter profile, intra_period N > 1: intra frames where they
+                        * cost least, at most N frames apart (dynamic programming over measured
+                        * period costs); 0: exactly every N frames */
+    int lr;            /* 1 (default): a left/right pair whose sides mean the same value in every
+                        * frame of a period is coded by its left side alone: MPEG-4 decoders copy
+                        * it to the right ([DEC]'s interpolateLR; pepfap's decoder with
+                        * left/right interpolation on). 0: both sides coded. Either way never
+                        * exactly one side of a pair that differs (SPEC.md 4.3). */
     int unflagged_zero; /* 1 (default): the frames come from a reader with the Xface meaning
                         * (unflagged = 0); 0: hold meaning (unflagged = previous value) */
 } fapenc_opts_t;
@@ -29,6 +37,8 @@ typedef struct {
     unsigned long frames, intra, bits; /* bits: every frame's, start codes and stuffing included */
     unsigned long clamped;             /* values the syntax cannot code at this fap_quant */
     unsigned long nudged, forced, omitted, tables_sent, tables_kept, explicit_zero_faps;
+    unsigned long tables_unread; /* inter tables of one-frame periods, left out (never read) */
+    unsigned long lr_filled; /* right sides left to the decoder's left/right copy, per period */
 } fapenc_stats_t;
 
 /* Receives the stream's bytes; returns 0, or -1 to stop (a write error). */
