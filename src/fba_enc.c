@@ -11,6 +11,7 @@
 #define ST_HAVE_INTRA 0x02u /* an intra frame has been written: inter frames may follow */
 #define ST_ENDED 0x04u
 #define ST_WANT_INTRA 0x08u
+#define ST_HAVE_TABLES 0x10u /* a frame with the range tables has been written (cfg.table_period) */
 
 /* Workspace layout (uint16_t words), INTER profile. */
 /* Two words per FAP index: the reconstruction in levels (recon / step, or recon for step 0), then
@@ -255,6 +256,7 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
     cfg->intra_period = 25;
     cfg->inter_range = 1;
     cfg->ranges = NULL;
+    cfg->table_period = 0;
     cfg->keep_tables = 0;
 }
 
@@ -308,6 +310,7 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
     enc->work_words = cfg->profile == PEPFAP_FBA_INTER ? work_words : 0u;
     enc->frames = 0;
     enc->since_intra = 0;
+    enc->since_tables = 0;
     enc->last_bits = 0;
     enc->last_events = 0;
     enc->last_clamped = 0;
@@ -322,8 +325,17 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
 
 void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
 {
-    if (enc)
+    if (enc) {
         enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+        enc->since_tables = 0xFFu; /* and with the range tables (cfg.table_period) */
+    }
+}
+
+/* Do the range tables go into an intra frame now (SPEC.md 4.1, cfg.table_period)? */
+static int tables_due(const pepfap_fba_enc_t *enc)
+{
+    return enc->cfg.table_period == 0u || !(enc->state & ST_HAVE_TABLES) ||
+           (uint32_t)enc->since_tables + 1u >= enc->cfg.table_period;
 }
 
 pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_ranges_t *ranges,
@@ -338,7 +350,8 @@ pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_r
     if (!config_ok(&c))
         return PEPFAP_ERR_ARG;
     enc->cfg = c;
-    enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+    /* new tables go out in that intra frame whatever cfg.table_period says */
+    enc->state = (uint8_t)((enc->state | ST_WANT_INTRA) & ~ST_HAVE_TABLES);
     return PEPFAP_OK;
 }
 
@@ -361,14 +374,20 @@ static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, con
 }
 
 /* alt_group: 0, or the group (1..10) whose fap_mask_type 0 / 3 is written as type 1 with a group
- * mask of zeros / ones instead: the same mask, other bits and length (SPEC.md 7.1). */
+ * mask of zeros / ones instead: the same mask, other bits and length (SPEC.md 7.1). tables: the
+ * range tables (and, with cfg.table_period, the frame rate) go into this frame. */
 static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
-                               unsigned alt_group)
+                               int tables, unsigned alt_group)
 {
     unsigned g, i, type, send_i, send_p, bit;
-    fba_bitw_raw_bits(w, cfg->frame_rate, 8);
-    fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
-    fba_bitw_raw(w, 0u);         /* frequency_offset */
+    /* with cfg.table_period the frame rate travels with the tables (SPEC.md 4.1) */
+    unsigned rate = cfg->table_period == 0u || tables;
+    fba_bitw_raw(w, rate); /* is_frame_rate */
+    if (rate) {
+        fba_bitw_raw_bits(w, cfg->frame_rate, 8);
+        fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
+        fba_bitw_raw(w, 0u);         /* frequency_offset */
+    }
     fba_bitw_raw(w, 0u);         /* is_time_code */
     fba_bitw_raw(w, 0u);         /* skip_frames */
     fba_bitw_raw_bits(w, cfg->fap_quant, 5);
@@ -397,6 +416,10 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     send_i = (send_i ? 3u : 0u) | (send_p ? 12u : 0u);
     if (cfg->ranges)
         send_i &= ~(unsigned)cfg->keep_tables;
+    if (cfg->profile == PEPFAP_FBA_INTRA_ONLY) /* an intra-only stream never reads inter tables */
+        send_i &= 3u;
+    if (!tables) /* cfg.table_period: the decoder holds the last tables */
+        send_i = 0;
     for (i = 0; i < 4u; i++)
         fba_bitw_raw(w, (send_i >> i) & 1u);
     for (i = 0; i < 4u; i++)
@@ -454,8 +477,7 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_bitw_raw(w, p->intra);
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
     if (p->intra) {
-        fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, mask, p->alt_group);
+        write_intra_header(w, &enc->cfg, mask, tables_due(enc), p->alt_group); /* from is_frame_rate on */
     } else {
         fba_bitw_raw(w, 0u); /* skip_frames */
     }
@@ -532,6 +554,12 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     fba_model_t m;
     coded_t c;
 
+    if (p->intra && tables_due(enc)) {
+        enc->since_tables = 0;
+        enc->state = (uint8_t)(enc->state | ST_HAVE_TABLES);
+    } else if (enc->since_tables < 0xFFu) {
+        enc->since_tables++;
+    }
     if (p->intra) {
         for (i = 0; i < PEPFAP_MASK_BYTES; i++)
             enc->intra_mask[i] = f->mask[i];
@@ -778,8 +806,7 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
         fba_arith_enc_t ae;
         fba_bitw_raw(w, 1u); /* is_intra */
         fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
-        fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, none, 0u);
+        write_intra_header(w, &enc->cfg, none, tables_due(enc), 0u);
         fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
         fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     } else if (!(enc->state & ST_STARTED)) {

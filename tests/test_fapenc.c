@@ -336,7 +336,9 @@ static void left_right_pairs(void **state)
         assert_int_equal(st.lr_filled, lr);
         for (k = 0; k < 3; k++) {
             assert_true(pepfap_fap_is_set(&decoded[k], 6));
-            assert_int_equal(pepfap_fap_is_set(&decoded[k], 7) != 0, !lr);
+            /* F7: coded (lr off), or filled from F6 by the decoder's left/right interpolation */
+            assert_true(pepfap_fap_is_set(&decoded[k], 7));
+            assert_int_equal(decoded[k].value[6], decoded[k].value[5]);
             assert_true(pepfap_fap_is_set(&decoded[k], 8));
             assert_true(pepfap_fap_is_set(&decoded[k], 9));
             assert_int_equal(decoded[k].value[5], 40 + 20 * (int)k);

@@ -115,6 +115,8 @@ static void issue_frame_has_no_emulation_and_decodes(void **state)
         for (k = 3; k <= 68; k++) {
             pepfap_fap_info_t info;
             int32_t step, e;
+            if (!pepfap_fap_is_set(&f, k))
+                continue; /* F7: filled from F6 by the decoder's left/right interpolation */
             assert_int_equal(pepfap_fap_info(k, &info), PEPFAP_OK);
             step = (int32_t)info.qp * 2;
             e = got.value[k - 1] - f.value[k - 1];

@@ -539,10 +539,14 @@ static void frame_bytes_max_is_an_upper_bound(void **state)
     unsigned i, k, flags;
     (void)state;
     memset(&wide, 31, sizeof wide);
+    /* inter codes 1: the models of 66 FAPs fit the workspace (121 words each); the tables are as
+     * long as ever (codes 0 would write runs of zeros, a start-code emulation, SPEC.md 7.1) */
+    memset(wide.inter_max, 1, sizeof wide.inter_max);
+    memset(wide.inter_min, 1, sizeof wide.inter_min);
     for (flags = 0; flags < 3; flags++)
         for (k = 0; k < 60; k++) {
             pepfap_fba_config_default(&cfg);
-            cfg.profile = PEPFAP_FBA_INTRA_ONLY; /* intra frames are the heaviest: all tables */
+            cfg.profile = PEPFAP_FBA_INTER; /* intra frames are the heaviest: all four tables */
             cfg.ranges = &wide;
             cfg.fap_quant = 0; /* widest symbol ranges: 3721 symbols */
             cfg.flags = (uint8_t)(flags == 0 ? 0 : flags == 1 ? PEPFAP_FBA_START_CODES
@@ -700,7 +704,9 @@ static void context_sizes(void **state)
     (void)state;
     print_message("sizeof(pepfap_fba_enc_t) = %u, sizeof(pepfap_fba_config_t) = %u\n",
                   (unsigned)sizeof(pepfap_fba_enc_t), (unsigned)sizeof(pepfap_fba_config_t));
-    assert_true(sizeof(pepfap_fba_enc_t) <= 64); /* a few dozen bytes (less on AVR) */
+    /* a few dozen bytes (less on AVR): 72 on x86-64 since the config has table_period and
+     * keep_tables beside its pointer */
+    assert_true(sizeof(pepfap_fba_enc_t) <= 72);
 }
 
 int main(void)
