@@ -9,6 +9,8 @@
 
 #include "cmds.h"
 #include "face.h"
+#include "face3d.h"
+#include "raster.h"
 #include "fapfile.h"
 #include "pepargs.h"
 #include "pepfap.h"
@@ -60,6 +62,8 @@ typedef struct {
     double fps;
     float scale;
     int sheet, html, hold, profile, pep_sheet;
+    int threed;
+    face3d_view_t view;
     int peps_given; /* a PEP option was given: draw pep_to_fap() of peps */
     pepargs_t peps;
 } render_opts_t;
@@ -748,6 +752,78 @@ done:
     return r;
 }
 
+/* ---- the 3-D head (face3d/) ------------------------------------------------------------------ */
+
+/* Draws frames (every o->every-th, or only o->frame when not a sheet) as one PNG: a grid of
+ * labelled cells under a title (sheet), or a single head. Each cell is rendered at twice its size
+ * and halved (anti-aliasing). */
+static int write_3d(FILE *out, const render_opts_t *o, const frames_t *f, const char *title)
+{
+    static const uint8_t bg[3] = {246, 246, 248}, ink[3] = {34, 34, 34};
+    const int cw = (int)(300.0f * o->scale + 0.5f), chh = (int)(330.0f * o->scale + 0.5f);
+    const int label_h = (int)(24.0f * o->scale + 0.5f), font = o->scale >= 1.4f ? 3 : 2;
+    int single = !o->sheet, title_h = single ? 0 : (int)(34.0f * o->scale + 0.5f);
+    size_t n = single ? 1u : (f->count + (size_t)o->every - 1u) / (size_t)o->every;
+    size_t cols = single ? 1u : (n < (size_t)o->columns ? n : (size_t)o->columns);
+    size_t rows = (n + cols - 1u) / cols, i;
+    int cell_h = chh + ((single && !o->label) ? 0 : label_h);
+    int W = (int)cols * cw, H = title_h + (int)rows * cell_h;
+    face3d_t *m = malloc(sizeof *m);
+    uint8_t *big = malloc((size_t)(4 * cw * chh * 3)), *small = malloc((size_t)(cw * chh * 3));
+    float *zbuf = malloc((size_t)(4 * cw * chh) * sizeof *zbuf);
+    uint8_t *img = malloc((size_t)W * (size_t)H * 3u), *png = NULL;
+    size_t len, k;
+    int r = -1;
+
+    if (!m || !big || !small || !zbuf || !img) {
+        fputs(CMD ": out of memory\n", stderr);
+        goto done;
+    }
+    if (single && (size_t)o->frame >= f->count) {
+        fprintf(stderr, CMD ": --frame %ld: the input has %zu frame%s\n", o->frame, f->count,
+                f->count == 1 ? "" : "s");
+        goto done;
+    }
+    if (face3d_build(m) != 0) {
+        fputs(CMD ": the 3-D head does not fit its arrays\n", stderr);
+        goto done;
+    }
+    for (k = 0; k < (size_t)W * (size_t)H; k++)
+        memcpy(img + 3 * k, bg, 3);
+    if (!single)
+        face3d_text(img, W, H, (W - face3d_text_width(title, font)) / 2, (title_h - 7 * font) / 2, font, title, ink);
+    for (i = 0; i < n; i++) {
+        size_t fi = single ? (size_t)o->frame : i * (size_t)o->every;
+        const char *label = single ? o->label : f->labels[fi];
+        int x0 = (int)(i % cols) * cw, y0 = title_h + (int)(i / cols) * cell_h, y;
+        face3d_deform(m, f->frames[fi].value, f->frames[fi].mask);
+        for (k = 0; k < (size_t)(4 * cw * chh); k++)
+            memcpy(big + 3 * k, bg, 3);
+        face3d_raster(m, &o->view, big, zbuf, 2 * cw, 2 * chh);
+        face3d_downsample(big, cw, chh, small);
+        for (y = 0; y < chh; y++)
+            memcpy(img + 3 * ((size_t)(y0 + y) * (size_t)W + (size_t)x0), small + 3 * (size_t)y * (size_t)cw, 3 * (size_t)cw);
+        if (label)
+            face3d_text(img, W, H, x0 + (cw - face3d_text_width(label, font)) / 2,
+                        y0 + chh + (label_h - 7 * font) / 2 - (int)(4.0f * o->scale), font, label, ink);
+    }
+    len = face3d_png(NULL, 0, img, W, H);
+    png = malloc(len);
+    if (!png || face3d_png(png, len, img, W, H) != len) {
+        fputs(CMD ": out of memory\n", stderr);
+        goto done;
+    }
+    r = fwrite(png, 1, len, out) == len ? 0 : -1;
+done:
+    free(m);
+    free(big);
+    free(small);
+    free(zbuf);
+    free(img);
+    free(png);
+    return r;
+}
+
 /* ---- main ------------------------------------------------------------------------------------ */
 
 int cmd_render(int argc, char **argv)
@@ -764,6 +840,7 @@ int cmd_render(int argc, char **argv)
     o.columns = 4;
     o.scale = 1.0f;
     o.profile = 1;
+    face3d_view_default(&o.view);
     pepargs_init(&o.peps);
 
     for (i = 1; i < argc; i++) {
@@ -829,6 +906,20 @@ int cmd_render(int argc, char **argv)
             o.hold = 1;
         } else if (strcmp(a, "--no-profile") == 0) {
             o.profile = 0;
+        } else if (strcmp(a, "--3d") == 0) {
+            o.threed = 1;
+        } else if (strcmp(a, "--yaw") == 0 || strcmp(a, "--pitch") == 0 || strcmp(a, "--zoom") == 0) {
+            int zoom = a[2] == 'z';
+            if (!v || parse_double(v, zoom ? 0.1 : -180.0, zoom ? 10.0 : 180.0, &d) != 0)
+                return usage_error(zoom ? "--zoom needs a factor in 0.1..10, not '%s'"
+                                        : "--yaw/--pitch need degrees in -180..180, not '%s'", v ? v : "");
+            if (zoom)
+                o.view.zoom = (float)d;
+            else if (a[2] == 'y')
+                o.view.yaw_deg = (float)d;
+            else
+                o.view.pitch_deg = (float)d;
+            i++;
         } else if (a[0] == '-' && a[1] != '\0') {
             return usage_error("unknown option '%s'", a);
         } else {
@@ -839,6 +930,8 @@ int cmd_render(int argc, char **argv)
     }
     if (o.sheet && o.html)
         return usage_error("%s", "--sheet and --html exclude each other");
+    if (o.threed && o.html)
+        return usage_error("%s", "--3d draws pictures (PNG), not an --html page: see pepfap editor / view");
     if (o.pep_sheet && (o.file || o.peps_given))
         return usage_error("%s", "--pep-sheet draws the PEPs itself: no FILE or PEP options");
     if (o.file && o.peps_given)
@@ -870,7 +963,9 @@ int cmd_render(int argc, char **argv)
         frames_free(&frames);
         return 1;
     }
-    if (o.sheet)
+    if (o.threed)
+        r = write_3d(out, &o, &frames, title);
+    else if (o.sheet)
         r = write_sheet(out, &o, &frames, title);
     else if (o.html)
         r = write_html(out, &o, &frames, title);
