@@ -47,7 +47,19 @@ static float sin_f(float a)
         a = -PI_F - a;
     return sin_series(a);
 }
-static float cos_f(float a) { return sin_f(a + PI_F / 2.0f); }
+static float cos_f(float a)
+{
+    float a2, sign = 1.0f;
+    a = reduce_angle(a);
+    if (a < 0.0f)
+        a = -a;
+    if (a > PI_F / 2.0f) {
+        a = PI_F - a;
+        sign = -1.0f;
+    }
+    a2 = a * a; /* cos(0) is exactly 1: the neutral pose is exact */
+    return sign * (1.0f - a2 / 2.0f * (1.0f - a2 / 12.0f * (1.0f - a2 / 30.0f * (1.0f - a2 / 56.0f * (1.0f - a2 / 90.0f)))));
+}
 
 /* Catmull-Rom through (x[i], y[i]) (x increasing), clamped at both ends. */
 static float curve(const float *xs, const float *ys, int n, float x)
@@ -782,8 +794,8 @@ int face3d_build(face3d_t *m)
         m->eye_c[e][2] = front_base(c->x, c->y) + features(c->x, c->y) - m->eye_r - 0.8f;
     }
     m->jaw_pivot[0] = 100.0f;
-    m->jaw_pivot[1] = 120.0f;
-    m->jaw_pivot[2] = 4.0f;
+    m->jaw_pivot[1] = 110.0f;
+    m->jaw_pivot[2] = -15.0f;
     m->head_pivot[0] = 100.0f;
     m->head_pivot[1] = 185.0f;
     m->head_pivot[2] = -8.0f;
@@ -1151,6 +1163,8 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
         float s, th_p, c[3];
         rot_t r;
         uint32_t k;
+        if (pupil == m->pupil_r0 && yaw == 0.0f && pitch == 0.0f && thrust == 0.0f)
+            continue; /* no eyeball FAP: the eyeball stays exactly where it is */
         pupil = clamp_f(pupil, 0.3f, 0.9f * m->iris_r);
         s = pupil / m->eye_r;
         th_p = 2.0f * s / (1.0f + sqrt_f(1.0f - s * s));
@@ -1181,18 +1195,27 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
         rot_t r;
         if (open < 0.0f)
             open = 0.0f; /* open_jaw is unidirectional */
-        if (open > 0.0f)
-            a = jaw_angle_for(chin[1] - m->jaw_pivot[1], chin[2] - m->jaw_pivot[2], open);
+        float drop = 0.0f; /* the part of the opening that is a glide down, not the rotation */
+        if (open > 0.0f) {
+            float dy0 = chin[1] - m->jaw_pivot[1], dz0 = chin[2] - m->jaw_pivot[2];
+            float turn = 0.6f * open, reach = 0.95f * (sqrt_f(dy0 * dy0 + dz0 * dz0) - dy0);
+            if (turn > reach)
+                turn = reach;
+            drop = open - turn;
+            a = jaw_angle_for(dy0, dz0, turn);
+        }
         m->jaw_angle = a;
         rot_make(&r, a, 0.0f, 0.0f); /* a positive pitch turns the chin down and back */
-        if (thrust != 0.0f || shift != 0.0f || a != 0.0f)
+        if (thrust != 0.0f || shift != 0.0f || open != 0.0f)
             for (i = 0; i < n; i++) {
                 float w = m->jaw_w[i], q[3], pv[3];
                 if (w <= 0.0f)
                     continue;
                 pv[0] = m->jaw_pivot[0] + shift, pv[1] = m->jaw_pivot[1], pv[2] = m->jaw_pivot[2] + thrust;
                 q[0] = m->pos[i][0] + shift, q[1] = m->pos[i][1], q[2] = m->pos[i][2] + thrust;
-                rot_apply(&r, pv, q, q);
+                if (a != 0.0f)
+                    rot_apply(&r, pv, q, q);
+                q[1] += drop;
                 m->pos[i][0] += w * (q[0] - m->pos[i][0]);
                 m->pos[i][1] += w * (q[1] - m->pos[i][1]);
                 m->pos[i][2] += w * (q[2] - m->pos[i][2]);

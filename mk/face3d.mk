@@ -51,3 +51,38 @@ faces3d: $(BUILD)/faces3d.png
 
 docs-faces3d: $(BUILD)/faces3d.png
 	cp $(BUILD)/faces3d.png docs/faces3d.png
+
+# wasm: built from the files alone (no imports), runs under node with the spec's displacements;
+# render --3d: usage errors, one frame, a sheet, decoded by Python's zlib with every CRC checked.
+test-face3d: $(TOOL) $(FACE3D_WASM) $(BUILD)/tests/test_face3d
+	@set -e; d=$(FACE3D_DIR)/test; mkdir -p $$d; t=$(TOOL); \
+	./$(BUILD)/tests/test_face3d >/dev/null 2>&1 || { ./$(BUILD)/tests/test_face3d; exit 1; }; \
+	echo "test-face3d: deformation unit tests passed (tests/test_face3d.c)"; \
+	[ -s $(FACE3D_WASM) ] || { echo "test-face3d: the wasm is empty"; exit 1; }; \
+	if command -v llvm-nm >/dev/null 2>&1; then \
+	  undef=$$(llvm-nm -u $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o | grep -v -e __stack_pointer -e ':$$' -e '^$$' \
+	           | awk '{print $$2}' | grep -v -x -e face_fapu -e face_points -e face3d_build -e face3d_deform || true); \
+	  [ -z "$$undef" ] || { echo "test-face3d: the wasm objects need: $$undef"; exit 1; }; \
+	  echo "test-face3d: the wasm needs nothing from outside (no libc, no imports)"; fi; \
+	if command -v node >/dev/null 2>&1; then node tests/face3d/wasm_check.js $(FACE3D_WASM); \
+	else echo "test-face3d: node not installed: the wasm was not run (make test-editor runs it in Chromium)"; fi; \
+	for bad in "--3d --html" "--3d --yaw x" "--3d --zoom 0" "--3d --pitch 500"; do \
+	  st=0; $$t render $$bad -o $$d/bad.png 2>$$d/err.txt || st=$$?; \
+	  [ "$$st" = 2 ] || { echo "test-face3d: 'render $$bad' exit $$st, expected 2"; exit 1; }; \
+	  grep -q '^pepfap render: ' $$d/err.txt || { echo "test-face3d: '$$bad': no 'pepfap render:' message"; exit 1; }; \
+	done; \
+	$$t render --3d -o $$d/neutral.png; $$t render --3d --preset joy -o - > $$d/joy.png; \
+	$$t render --3d --preset joy --label joy --yaw -40 --pitch -10 --zoom 1.3 -o $$d/joy-turned.png; \
+	$$t render --3d --sheet -o $$d/sheet.png; \
+	python3 tests/face3d/png_check.py $$d/neutral.png 300 330 >/dev/null; \
+	python3 tests/face3d/png_check.py $$d/joy-turned.png 300 354 >/dev/null; \
+	python3 tests/face3d/png_check.py $$d/sheet.png 1200 742 >/dev/null || { echo "test-face3d: the sheet is not 4 x 2 faces"; exit 1; }; \
+	python3 tests/face3d/png_check.py --differ $$d/neutral.png $$d/joy.png || { echo "test-face3d: joy looks neutral"; exit 1; }; \
+	$$t render --3d --preset joy -o $$d/joy2.png; cmp -s $$d/joy.png $$d/joy2.png || { echo "test-face3d: render --3d is not deterministic"; exit 1; }; \
+	$$t render --3d $(RENDER_FAP) --frame 4 -o $$d/frame4.png; python3 tests/face3d/png_check.py $$d/frame4.png 300 330 >/dev/null; \
+	if [ -f docs/faces3d.png ]; then $$t render --3d --sheet -o $$d/docs.png; cmp -s $$d/docs.png docs/faces3d.png || \
+	  echo "test-face3d: warning: docs/faces3d.png is not what the head draws now: make docs-faces3d"; fi; \
+	echo "test-face3d: render --3d checks passed (PNGs decoded with zlib, CRCs checked)"
+
+TEST_TARGETS += test-face3d
+CLEAN_FILES  +=
