@@ -17,6 +17,7 @@ let previousFaps = null;   /* FAP values of the previous state, for the "changed
 let imported = null;       /* {name, fps, frames: [Map n -> value]} while viewing a .fap file */
 let playTimer = null;
 let lastSvg = '';          /* the face as the library wrote it (innerHTML re-serialises it) */
+let face3d = null;         /* the 3-D head (face3d.js), once it has started */
 /* Where the sliders' values came from: the preset controls ({kind: 1 expr / 2 blend, a, b, w, k})
  * until a PEP is edited ({kind: 0}). The script line then names the preset instead of 12 numbers. */
 let origin = {kind: 0};
@@ -219,7 +220,38 @@ function showFaps(note) {
   previousFaps = now;
   lastSvg = outText(lib.ed_render_svg());
   $('face').innerHTML = lastSvg;
+  show3d();
   setStatus(note || 'ready', Boolean(note));
+}
+
+/* The 3-D head shows the module's current FAP frame (every FAP, as the 2-D face does). */
+function show3d() {
+  if (!face3d) return;
+  const values = new Int32Array(68), mask = new Uint8Array(9);
+  for (let n = 1; n <= 68; n++) {
+    if (lib.ed_fap_masked(n) !== 1) continue;
+    values[n - 1] = lib.ed_fap_value(n);
+    mask[(n - 1) >> 3] |= 1 << ((n - 1) & 7);
+  }
+  face3d.setFrame(values, mask);
+}
+
+function start3d() {
+  const canvas = $('face3d');
+  const fail = (why) => {
+    window.pepfapEditor3dError = why;
+    $('face3d-note').textContent = '3-D head not shown: ' + why;
+    canvas.hidden = true;
+  };
+  if (typeof Face3D === 'undefined' || !FACE3D_WASM_BASE64) { fail('this build has no face3d module'); return; }
+  const bytes = Uint8Array.from(atob(FACE3D_WASM_BASE64), (c) => c.charCodeAt(0));
+  Face3D.create(canvas, bytes).then((f) => {
+    face3d = f;
+    canvas.addEventListener('dblclick', () => f.setView(32, 6, 1));
+    show3d();
+    f.draw();
+    window.pepfapEditor3dReady = true;
+  }).catch((e) => fail(e.message));
 }
 
 /* Preset names: what the script parser and the table generator accept (15 characters keeps it
@@ -434,8 +466,9 @@ async function start() {
   buildPresets();
   wire();
   update();
-  window.pepfapEditor = {svg: () => lastSvg, lib}; /* for tests */
+  window.pepfapEditor = {svg: () => lastSvg, lib, face3d: () => face3d}; /* for tests */
   window.pepfapEditorReady = true;
+  start3d();
 }
 
 start().catch((e) => setStatus('failed to start: ' + e.message, true));

@@ -3,9 +3,11 @@
  * JavaScript and the WebAssembly module (as base64), writes the page, and writes the same bytes
  * as a C array for tools/pepfap/cmd_editor.c.
  *
- *   gen_page PAGE.html STYLE.css SCRIPT.js MODULE.wasm OUT.html OUT.h
+ *   gen_page PAGE.html STYLE.css SCRIPT.js MODULE.wasm OUT.html OUT.h [FACE3D.js FACE3D.wasm]
  *
- * Placeholders (each exactly once in the template): @@CSS@@, @@JS@@, @@WASM_BASE64@@.
+ * Placeholders (each exactly once in the template): @@CSS@@, @@JS@@, @@WASM_BASE64@@, and, when
+ * the 3-D face's script and module are given (face3d/), @@FACE3D_JS@@ and @@FACE3D_WASM_BASE64@@
+ * (without them these two become empty: the page then shows the 2-D face only).
  * An empty module is allowed (failed wasm build): the page then reports it.
  */
 #include <stdio.h>
@@ -92,14 +94,15 @@ static blob_t base64(const blob_t *in)
 
 int main(int argc, char **argv)
 {
-    static const char *const keys[] = {"@@CSS@@", "@@JS@@", "@@WASM_BASE64@@"};
-    blob_t page, parts[3], out = {NULL, 0};
+    static const char *const keys[] = {"@@CSS@@", "@@JS@@", "@@WASM_BASE64@@", "@@FACE3D_JS@@", "@@FACE3D_WASM_BASE64@@"};
+    enum { NKEYS = 5 };
+    blob_t page, parts[NKEYS], out = {NULL, 0};
     int has_wasm;
     size_t cap = 0, i, k;
     const unsigned char *p;
     FILE *f;
-    if (argc != 7) {
-        fprintf(stderr, "usage: gen_page PAGE.html STYLE.css SCRIPT.js MODULE.wasm OUT.html OUT.h\n");
+    if (argc != 7 && argc != 9) {
+        fprintf(stderr, "usage: gen_page PAGE.html STYLE.css SCRIPT.js MODULE.wasm OUT.html OUT.h [FACE3D.js FACE3D.wasm]\n");
         return 2;
     }
     page = slurp(argv[1]);
@@ -111,7 +114,16 @@ int main(int argc, char **argv)
         parts[2] = base64(&wasm);
         free(wasm.data);
     }
-    for (k = 0; k < 3; k++) {
+    if (argc == 9) {
+        blob_t wasm = slurp(argv[8]);
+        parts[3] = slurp(argv[7]);
+        parts[4] = base64(&wasm);
+        free(wasm.data);
+    } else {
+        parts[3].data = parts[4].data = NULL;
+        parts[3].len = parts[4].len = 0;
+    }
+    for (k = 0; k < NKEYS; k++) {
         const char *first = strstr((const char *)page.data, keys[k]);
         if (!first || strstr(first + 1, keys[k]))
             die("placeholder missing or repeated in the template", keys[k]);
@@ -119,7 +131,7 @@ int main(int argc, char **argv)
     /* Replace placeholders in one pass over the template. */
     for (p = page.data; *p;) {
         int hit = 0;
-        for (k = 0; k < 3 && !hit; k++) {
+        for (k = 0; k < NKEYS && !hit; k++) {
             size_t n = strlen(keys[k]);
             if (strncmp((const char *)p, keys[k], n) == 0) {
                 append(&out, &cap, parts[k].data, parts[k].len);

@@ -50,9 +50,10 @@ $(EDITOR_DIR)/gen_page: editor/gen_page.c
 	@mkdir -p $(dir $@)
 	$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L $(WARN) -O2 -o $@ $<
 
-# The page and the C array, in one step.
-$(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm
-	$(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h
+# The page and the C array, in one step; with the 3-D face (mk/face3d.mk) when it is there.
+EDITOR_FACE3D := $(if $(wildcard face3d/face3d.js),face3d/face3d.js $(BUILD)/face3d/face3d.wasm)
+$(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_FACE3D)
+	$(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h $(EDITOR_FACE3D)
 
 $(BUILD)/obj/tools/pepfap/cmd_editor.o: $(EDITOR_DIR)/editor_page.h
 $(BUILD)/obj/tools/pepfap/cmd_editor.o: HOST_CFLAGS += -I$(EDITOR_DIR)

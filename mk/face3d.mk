@@ -32,13 +32,20 @@ $(BUILD)/obj/tools/pepfap/cmd_render.o: HOST_CFLAGS += -Iface3d
 $(BUILD)/tests/test_face3d: HOST_CFLAGS += -Iface3d
 $(BUILD)/tests/test_face3d: $(wildcard face3d/*.h)
 
+# As for the editor's module: a failing wasm build leaves an empty module (the pages then show
+# the 2-D face only) and does not break `make all`; make test-face3d fails on it.
 $(FACE3D_WASM): tools/pepfap/face.c face3d/face3d.c face3d/wasm.c $(wildcard face3d/*.h) tools/pepfap/face.h mk/face3d.mk
 	@mkdir -p $(FACE3D_DIR)
-	$(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c tools/pepfap/face.c -o $(FACE3D_DIR)/face.o
-	$(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c face3d/face3d.c -o $(FACE3D_DIR)/face3d.o
-	$(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c face3d/wasm.c -o $(FACE3D_DIR)/wasm.o
-	$(FACE3D_CLANG) $(FACE3D_WASM_LDFLAGS) -o $@ $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o
-	@echo "face3d: built $@ ($$(wc -c < $@) bytes)"
+	@if $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c tools/pepfap/face.c -o $(FACE3D_DIR)/face.o 2>$(FACE3D_DIR)/wasm.log && \
+	    $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c face3d/face3d.c -o $(FACE3D_DIR)/face3d.o 2>>$(FACE3D_DIR)/wasm.log && \
+	    $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c face3d/wasm.c -o $(FACE3D_DIR)/wasm.o 2>>$(FACE3D_DIR)/wasm.log && \
+	    $(FACE3D_CLANG) $(FACE3D_WASM_LDFLAGS) -o $@ $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o 2>>$(FACE3D_DIR)/wasm.log; then \
+	    echo "face3d: built $@ ($$(wc -c < $@) bytes)"; \
+	else \
+	    cat $(FACE3D_DIR)/wasm.log >&2; \
+	    echo "face3d: WARNING: the WebAssembly build failed (see $(FACE3D_DIR)/wasm.log); pages show no 3-D head" >&2; \
+	    : > $@; \
+	fi
 
 .PHONY: face3d-wasm faces3d docs-faces3d test-face3d
 face3d-wasm: $(FACE3D_WASM)

@@ -7,7 +7,8 @@ Writes the page with `TOOL editor -o`, loads it from file:// (no network), and c
 user does on the page gives exactly what the host tool computes for the same PEPs:
   - dragging the mouth-corner slider (PEP 3.2) with the mouse: F12/F13 in the FAP table equal
     `TOOL fap --pep 3.2=VALUE`, bit for bit, and the page's .fap export is that output byte for
-    byte; the face changes; a screenshot of the smile is left at SCREENSHOT;
+    byte; the face changes, and so do the pixels of the 3-D head (WebGL2 canvas), which stay
+    when the value does not change; a screenshot of the smile is left at SCREENSHOT;
   - typed PEP values (one side, symmetry off, coupling off), presets with intensity, a blend:
     the .fap export equals `TOOL fap` with the same options;
   - the decimal -> Q14 rule on awkward inputs (ties, 15+ digits, clamping) matches the tool;
@@ -72,6 +73,20 @@ def page_table(b):
 def slider_box(b, element_id):
     return b.eval(f"""(() => {{ const r = document.getElementById({element_id!r}).getBoundingClientRect();
         return [r.left, r.top, r.width, r.height]; }})()""")
+
+
+def canvas3d(b):
+    """[pixels off the background, hash of all pixels] of the 3-D canvas, after the next frame."""
+    b.eval("new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok)))")
+    b.eval("window.pepfapEditor.face3d() && window.pepfapEditor.face3d().draw()")
+    return b.eval("""(() => { const c = document.getElementById('face3d');
+        const t = document.createElement('canvas'); t.width = c.width; t.height = c.height;
+        const g = t.getContext('2d'); g.drawImage(c, 0, 0);
+        const d = g.getImageData(0, 0, t.width, t.height).data; let n = 0, h = 0;
+        for (let i = 0; i < d.length; i += 4) {
+          if (Math.abs(d[i] - 246) + Math.abs(d[i + 1] - 246) + Math.abs(d[i + 2] - 248) > 12) n++;
+          h = (Math.imul(h, 31) + d[i] + 7 * d[i + 1] + 13 * d[i + 2]) >>> 0; }
+        return [n, h]; })()""")
 
 
 def set_box(b, element_id, text):
@@ -229,6 +244,11 @@ def main():
         check(len(neutral) == 40 and not any(neutral.values()), "neutral: 40 PEP-driven FAPs shown, all 0")
         neutral_svg = b.eval("document.getElementById('face').innerHTML")
         check("<svg" in neutral_svg, "the face preview is an SVG")
+        b.wait_for("window.pepfapEditor3dReady === true || Boolean(window.pepfapEditor3dError)", "the 3-D head to start")
+        check(b.eval("window.pepfapEditor3dReady === true"),
+              f"the 3-D head starts (WebGL2 + face3d.wasm) ({b.eval('window.pepfapEditor3dError || 0')})")
+        neutral_3d = canvas3d(b)
+        check(neutral_3d[0] > 20000, f"the 3-D canvas shows a head ({neutral_3d[0]} pixels off the background)")
 
         # --- the acceptance test: drag PEP 3.2 (mouth corners) with the mouse ---
         v = drag_slider_to(b, "pep-3.2", 0.95)
@@ -249,6 +269,10 @@ def main():
               "F3 (not driven by 3.2) is not highlighted")
         smile_svg = b.eval("document.getElementById('face').innerHTML")
         check(smile_svg != neutral_svg, "the face changed")
+        smile_3d = canvas3d(b)
+        check(smile_3d[1] != neutral_3d[1], "the 3-D head's pixels changed when the slider moved")
+        set_box(b, "pep-3.2-value", value)  # the same value again: the same face
+        check(canvas3d(b)[1] == smile_3d[1], "the 3-D head's pixels stay when the value does not change")
         r = subprocess.run([tool, "render", "--pep", f"3.2={value}", "-o", "-"], capture_output=True,
                            text=True, timeout=120)
         if "not available in this build" in r.stderr:
