@@ -1016,7 +1016,7 @@ static float fap_val(const int32_t *values, const uint8_t *mask, unsigned n)
     unsigned i = n - 1u;
     if (!values || !mask || n < 1u || n > FACE3D_NUM_FAPS)
         return 0.0f;
-    if (!((mask[i >> 3] >> (i & 7u)) & 1u))
+    if (!(((unsigned)mask[i >> 3] >> (i & 7u)) & 1u))
         return 0.0f;
     return (float)values[i];
 }
@@ -1098,7 +1098,14 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
         m->pos[i][1] = m->pos0[i][1];
         m->pos[i][2] = m->pos0[i][2];
     }
-    /* 1. translations of feature points, spread by the falloff */
+    /* 1. translations of feature points, spread by the falloff. Where the falloffs of several
+     * FAPs moving along the same axis overlap (a brow's inner, middle and outer points, the inner
+     * and outer lip contours, the two corners of a lip) the vertex takes their weighted mean
+     * rather than their sum once the weights add up to more than 1: each point keeps its own
+     * FAP's displacement and the skin between them interpolates (a FAP alone: w x value x FAPU). */
+    for (i = 0; i < n; i++)
+        for (e = 0; e < 6; e++)
+            m->acc[i][e] = 0.0f;
     for (d = 0; d < NUM_FAP_DEFS; d++) {
         const fap_def_t *fd = &fap_defs[d];
         float v = fap_val(values, mask, fd->fap), amount, dir[3];
@@ -1137,11 +1144,17 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
             }
             if (w <= 0.0f)
                 continue;
-            m->pos[i][0] += w * amount * dir[0];
-            m->pos[i][1] += w * amount * dir[1];
-            m->pos[i][2] += w * amount * dir[2];
+            for (e = 0; e < 3; e++)
+                if (dir[e] != 0.0f) {
+                    m->acc[i][e] += w * amount * dir[e];
+                    m->acc[i][3 + e] += w;
+                }
         }
     }
+    for (i = 0; i < n; i++)
+        for (e = 0; e < 3; e++)
+            if (m->acc[i][3 + e] > 0.0f)
+                m->pos[i][e] += m->acc[i][e] / (m->acc[i][3 + e] > 1.0f ? m->acc[i][3 + e] : 1.0f);
     /* 2. lids and the skin around the eyes stay on the lid sphere as they slide */
     for (i = 0; i < n; i++) {
         float w = m->lid_w[i];

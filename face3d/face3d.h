@@ -80,6 +80,7 @@ typedef struct {
     uint32_t eye_first[2], eye_count[2];
     float eye_theta[2][512], eye_phi[2][512];
     uint8_t eye_pupil[2][512];       /* 0: fixed ring; else ring k of the pupil (theta = k/2 x pupil angle) */
+    float acc[FACE3D_MAX_VERTS][6];  /* face3d_deform()'s scratch: weighted sums, weights per axis */
 } face3d_t;
 
 /* Builds the neutral head into m (pos = pos0, normals computed). Returns 0, or -1 if the mesh

@@ -53,7 +53,7 @@ void main() {
   float dk = clamp(dot(n, KEY), 0.0, 1.0);
   float df = clamp(dot(n, FILL), 0.0, 1.0);
   float sp = pow(clamp(dot(n, h), 0.0, 1.0), 32.0) * 0.35 * vC.a;
-  vec3 c = vC.rgb * (0.30 + 0.72 * dk + 0.30 * df) + vec3(sp);
+  vec3 c = vC.rgb * (0.34 + 0.72 * dk + 0.34 * df) + vec3(sp);
   outColor = vec4(min(c, vec3(1.0)), 1.0);
 }`;
 
@@ -153,7 +153,11 @@ void main() {
         return [mv, P];
       }
 
+      const raf = global.requestAnimationFrame ? global.requestAnimationFrame.bind(global) : ((f) => setTimeout(f, 16));
+      const cancel = global.cancelAnimationFrame ? global.cancelAnimationFrame.bind(global) : clearTimeout;
+
       function draw() {
+        if (pending) cancel(pending); /* drawn now: the scheduled frame is not needed */
         pending = 0;
         if (gl.isContextLost()) return;
         const [mv, P] = matrices();
@@ -174,7 +178,7 @@ void main() {
 
       function schedule() {
         if (pending) return;
-        pending = (global.requestAnimationFrame || ((f) => setTimeout(f, 16)))(draw);
+        pending = raf(draw);
       }
 
       const face = {

@@ -45,9 +45,9 @@ void face3d_view_default(face3d_view_t *v)
 #define FILL_X 0.65f
 #define FILL_Y 0.05f
 #define FILL_Z 0.55f
-#define AMBIENT 0.30f
+#define AMBIENT 0.34f
 #define KEY_I 0.72f
-#define FILL_I 0.30f
+#define FILL_I 0.34f
 #define SPEC_I 0.35f
 #define VIEW_DIST 700.0f
 #define VIEW_CX 100.0f

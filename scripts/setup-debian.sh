@@ -11,6 +11,7 @@ PKGS=(
   clang lld libclang-rt-14-dev                  # fuzzer, WebAssembly
   valgrind socat libxml2-utils librsvg2-bin     # callgrind, pty pairs, SVG checks, SVG -> PNG
   chromium python3                              # editor page test in a real browser (CDP driver)
+  nodejs                                        # the 3-D head's wasm run outside the browser (test-face3d)
 )
 missing=()
 for p in "${PKGS[@]}"; do
