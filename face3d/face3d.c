@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * face3d: the head mesh generated from the feature points of face.c, and its FAP deformation.
  * See face3d.h. No libc, no <math.h>: also built freestanding for WebAssembly.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * face3d: a low-poly 3-D head of our own, generated from the MPEG-4 feature points of the 2-D
  * preview face (tools/pepfap/face.c), and its deformation by FAPs.

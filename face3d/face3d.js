@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Zlib
 /*
  * face3d.js: the 3-D head (face3d/face3d.c compiled to build/face3d/face3d.wasm) drawn with
  * WebGL2 directly. A plain script, no modules, no library; it defines one global, Face3D:

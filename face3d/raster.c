@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The software renderer, the PNG encoder and the label font of face3d (see raster.h). No libc. */
 #include "raster.h"
 

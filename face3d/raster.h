@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * A software renderer for the face3d mesh (no GPU): z-buffered triangles with per-vertex
  * (Gouraud) lighting, the same key + fill light and colours as face3d.js, and a PNG encoder

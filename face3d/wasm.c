@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The WebAssembly face of face3d (mk/face3d.mk builds build/face3d/face3d.wasm from face.c,
  * face3d.c and this file; face3d.js drives it). One head per module instance, in static memory:

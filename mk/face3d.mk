@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # The 3-D head (issue 12 items 2-3): face3d/ holds the mesh + FAP deformation (face3d.c), the
 # software renderer + PNG encoder (raster.c), the WebAssembly glue (wasm.c) and the WebGL2 module
 # (face3d.js). No libc in the C: the same files build natively (tests, pepfap render --3d) and

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The 3-D head (face3d/face3d.c): the neutral face is the undeformed mesh; each FAP alone moves
  * the vertex of its feature point by value x FAPU along the FAP table's direction and leaves the
@@ -6,7 +7,7 @@
  * the mesh follow their definition; normals are unit length after a deformation.
  *
  * Expected feature points and directions come from the FAP table
- * (../shared/spec/mpeg4-fap-coding.md, section 2) and are written here by hand in face.h axes:
+ * (ref/spec/mpeg4-fap-coding.md, section 2) and are written here by hand in face.h axes:
  * "up" = y decreases, "down" = y increases, the face's own "left" = x increases, "right" = x
  * decreases, "forward" = z increases (toward the viewer).
  */

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Zlib
 """make test-face3d: PNGs of `pepfap render --3d`, decoded independently (zlib, CRC-32).
 
     png_check.py FILE WIDTH HEIGHT      -> prints "W H distinct-colours" and checks the size

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Zlib
 // make test-face3d: build/face3d/face3d.wasm run under node, checked against the FAP table
 // (expected displacements = value x FAPU, FAPU from face.c's neutral points, by hand:
 // MNS0 = 9.15.y - 2.2.y = 20, IRISD0 = 10). Usage: node wasm_check.js face3d.wasm
