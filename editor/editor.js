@@ -248,7 +248,7 @@ function start3d() {
   const bytes = Uint8Array.from(atob(FACE3D_WASM_BASE64), (c) => c.charCodeAt(0));
   Face3D.create(canvas, bytes).then((f) => {
     face3d = f;
-    canvas.addEventListener('dblclick', () => f.setView(32, 6, 1));
+    canvas.addEventListener('dblclick', () => f.setView(32, 6, 1.2));
     show3d();
     f.draw();
     window.pepfapEditor3dReady = true;

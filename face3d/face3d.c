@@ -318,6 +318,29 @@ static uint32_t add_ellipsoid(builder_t *b, const float c[3], const float s[3], 
     return first;
 }
 
+/* The brow e's centre line y and half thickness at x (0 outside it). */
+static int brow_at(const face_points_t *f, int e, float x, float *y, float *hw)
+{
+    static const uint8_t pts[2][3] = {{FACE_P_4_1, FACE_P_4_3, FACE_P_4_5}, {FACE_P_4_6, FACE_P_4_4, FACE_P_4_2}};
+    float xs[3], ys[3], t, inner;
+    int k;
+    for (k = 0; k < 3; k++) {
+        xs[k] = f->p[pts[e][k]].x;
+        ys[k] = f->p[pts[e][k]].y;
+    }
+    if (xs[0] > xs[2]) { /* x increasing */
+        float tx = xs[0], ty = ys[0];
+        xs[0] = xs[2], ys[0] = ys[2], xs[2] = tx, ys[2] = ty;
+    }
+    if (x < xs[0] || x > xs[2])
+        return 0;
+    t = (x - xs[0]) / (xs[2] - xs[0]);
+    inner = e ? t : 1.0f - t;
+    *y = curve(xs, ys, 3, x);
+    *hw = (1.3f + 1.2f * inner) * (t < 0.06f || t > 0.94f ? 0.6f : 1.0f);
+    return 1;
+}
+
 /* Skin colour at a neutral point: skin, lips, hair, blush, nostrils. */
 static void skin_colour(builder_t *b, uint32_t v, int upper_side, int lash)
 {
@@ -360,6 +383,19 @@ static void skin_colour(builder_t *b, uint32_t v, int upper_side, int lash)
     bl += hair * (40.0f - bl);
     if (hair > 0.5f)
         shine = 25;
+    /* under the brow ribbons: the brows' colour, so that a stretched brow still shows */
+    if (z > 20.0f) {
+        int e;
+        for (e = 0; e < 2; e++) {
+            float yb, hw;
+            if (brow_at(f, e, x, &yb, &hw)) {
+                a = clamp_f((hw - abs_f(y - yb)) / 1.2f + 0.5f, 0.0f, 1.0f) * 0.85f;
+                r += a * (62.0f - r);
+                g += a * (43.0f - g);
+                bl += a * (33.0f - bl);
+            }
+        }
+    }
     if (lash == 1) { /* upper lid edge: the lash line */
         r = 58.0f, g = 40.0f, bl = 34.0f;
     } else if (lash == 2) {
@@ -548,6 +584,61 @@ static void build_brow(builder_t *b, int e)
         add_tri(b, a + 2u, a + 3u, a + 1u);
     }
     orient(b, t0, head_c);
+}
+
+/* Each brow vertex: the front skin triangle under it (in x, y) and its barycentric coordinates. */
+static void attach_brows(builder_t *b)
+{
+    face3d_t *m = b->m;
+    uint32_t k, t;
+    for (k = 0; k < m->brow_count && k < 64; k++) {
+        const float *p = m->pos0[m->brow_first + k];
+        m->brow_tri[k] = 0xFFFFFFFFu;
+        for (t = 0; t < m->ntris; t++) {
+            const uint32_t *v = m->tri[t];
+            const float *a = m->pos0[v[0]], *c = m->pos0[v[1]], *d = m->pos0[v[2]];
+            float det, l0, l1, l2;
+            if (m->part[v[0]] != FACE3D_SKIN || a[2] < 20.0f)
+                continue;
+            det = (c[1] - d[1]) * (a[0] - d[0]) + (d[0] - c[0]) * (a[1] - d[1]);
+            if (abs_f(det) < 1e-9f)
+                continue;
+            l0 = ((c[1] - d[1]) * (p[0] - d[0]) + (d[0] - c[0]) * (p[1] - d[1])) / det;
+            l1 = ((d[1] - a[1]) * (p[0] - d[0]) + (a[0] - d[0]) * (p[1] - d[1])) / det;
+            l2 = 1.0f - l0 - l1;
+            if (l0 >= -1e-4f && l1 >= -1e-4f && l2 >= -1e-4f) {
+                m->brow_tri[k] = t;
+                m->brow_bary[k][0] = l0, m->brow_bary[k][1] = l1, m->brow_bary[k][2] = l2;
+                break;
+            }
+        }
+    }
+}
+
+/* Puts the brow vertices back on their skin triangles (after the skin moved). */
+static void place_brows(face3d_t *m)
+{
+    uint32_t k;
+    int c;
+    for (k = 0; k < m->brow_count && k < 64; k++) {
+        uint32_t t = m->brow_tri[k], vi = m->brow_first + k;
+        const float *a, *bb, *d;
+        float e1[3], e2[3], n[3], l;
+        if (t == 0xFFFFFFFFu)
+            continue;
+        a = m->pos[m->tri[t][0]], bb = m->pos[m->tri[t][1]], d = m->pos[m->tri[t][2]];
+        for (c = 0; c < 3; c++) {
+            e1[c] = bb[c] - a[c];
+            e2[c] = d[c] - a[c];
+        }
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        l = sqrt_f(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (c = 0; c < 3; c++)
+            m->pos[vi][c] = m->brow_bary[k][0] * a[c] + m->brow_bary[k][1] * bb[c] + m->brow_bary[k][2] * d[c] +
+                            (l > 0.0f ? 0.6f * n[c] / l : 0.0f);
+    }
 }
 
 /* The skin grid with its cuts; fills fp[] for the skin feature points. */
@@ -804,8 +895,11 @@ int face3d_build(face3d_t *m)
     build_skin(&b);
     build_eyeball(&b, 0);
     build_eyeball(&b, 1);
+    m->brow_first = m->nverts;
     build_brow(&b, 0);
     build_brow(&b, 1);
+    m->brow_count = m->nverts - m->brow_first;
+    attach_brows(&b);
     {
         /* teeth just behind the lips; the tongue inside the lower arch */
         float zl = front_z(&b, 100.0f, b.f.p[FACE_P_2_2].y, &lw, &eye), zt = zl - 5.0f;
@@ -857,6 +951,21 @@ int face3d_build(face3d_t *m)
     }
     if (b.overflow)
         return -1;
+    {
+        /* the brows' neutral places are where place_brows() puts them on the neutral skin */
+        uint32_t k;
+        for (k = 0; k < m->nverts; k++) {
+            m->pos[k][0] = m->pos0[k][0];
+            m->pos[k][1] = m->pos0[k][1];
+            m->pos[k][2] = m->pos0[k][2];
+        }
+        place_brows(m);
+        for (k = m->brow_first; k < m->brow_first + m->brow_count; k++) {
+            m->pos0[k][0] = m->pos[k][0];
+            m->pos0[k][1] = m->pos[k][1];
+            m->pos0[k][2] = m->pos[k][2];
+        }
+    }
     {
         uint32_t k;
         for (k = 0; k < m->nverts; k++) {
@@ -951,8 +1060,8 @@ static const fap_def_t fap_defs[] = {
     {34, FACE_P_4_4, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14},     /* raise_r_m_eyebrow */
     {35, FACE_P_4_5, U_ENS, UP, P_SKIN, FACE3D_EYEL_UP, 0, 15, 12, 14},     /* raise_l_o_eyebrow */
     {36, FACE_P_4_6, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14},     /* raise_r_o_eyebrow */
-    {37, FACE_P_4_3, U_ES, RIGHT, P_SKIN, FACE3D_EYEL_UP, 0, 20, 11, 14},   /* squeeze_l_eyebrow */
-    {38, FACE_P_4_4, U_ES, LEFT, P_SKIN, FACE3D_EYER_UP, 0, 20, 11, 14},    /* squeeze_r_eyebrow */
+    {37, FACE_P_4_3, U_ES, RIGHT, P_SKIN, FACE3D_EYEL_UP, 0, 24, 12, 14},   /* squeeze_l_eyebrow */
+    {38, FACE_P_4_4, U_ES, LEFT, P_SKIN, FACE3D_EYER_UP, 0, 24, 12, 14},    /* squeeze_r_eyebrow */
     {39, FACE_P_5_1, U_ES, LEFT, P_SKIN, S_ANY, 0, 16, 20, 30},             /* puff_l_cheek */
     {40, FACE_P_5_2, U_ES, RIGHT, P_SKIN, S_ANY, 0, 16, 20, 30},            /* puff_r_cheek */
     {41, FACE_P_5_3, U_ENS, UP, P_SKIN, S_ANY, 0, 15, 13, 14},              /* lift_l_cheek */
@@ -1235,6 +1344,8 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
                 m->pos[i][2] += w * (q[2] - m->pos[i][2]);
             }
     }
+    /* the brows stay on the skin, whatever moved it */
+    place_brows(m);
     /* 5. the head turns about the top of the neck; the neck stays */
     {
         float pitch = clamp_f(fap_val(values, mask, 48u) * 1e-5f, -MAX_HEAD_ANGLE, MAX_HEAD_ANGLE);

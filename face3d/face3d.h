@@ -82,6 +82,11 @@ typedef struct {
     float eye_theta[2][512], eye_phi[2][512];
     uint8_t eye_pupil[2][512];       /* 0: fixed ring; else ring k of the pupil (theta = k/2 x pupil angle) */
     float acc[FACE3D_MAX_VERTS][6];  /* face3d_deform()'s scratch: weighted sums, weights per axis */
+    /* the eyebrow ribbons ride on the skin: each vertex sits at fixed barycentric coordinates of
+     * a skin triangle, lifted along its normal */
+    uint32_t brow_first, brow_count;
+    uint32_t brow_tri[64];
+    float brow_bary[64][3];
 } face3d_t;
 
 /* Builds the neutral head into m (pos = pos0, normals computed). Returns 0, or -1 if the mesh

@@ -10,7 +10,7 @@
  *   face.draw()                   draws now
  *   face.setView(yawDeg, pitchDeg, zoom)
  *                                 yaw > 0 turns the face's left side toward the viewer, pitch > 0
- *                                 looks from above, zoom 1 fits the head. Drag orbits, the wheel zooms.
+ *                                 looks from above, zoom 1 fits the head (default 32, 6, 1.2: a 3/4 view). Drag orbits, the wheel zooms.
  *   face.info                     {vertices, triangles}
  *
  * The deformation is the C code's (the same as `pepfap render --3d`): this file only moves the
@@ -58,7 +58,7 @@ void main() {
   outColor = vec4(min(c, vec3(1.0)), 1.0);
 }`;
 
-  const VIEW_DIST = 700, CX = 100, CY = 118, CZ = 0, VIEW_H = 235;
+  const VIEW_DIST = 700, CX = 100, CY = 112, CZ = 0, VIEW_H = 235;
 
   function compile(gl, type, src) {
     const s = gl.createShader(type);
@@ -119,7 +119,7 @@ void main() {
       gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, new Uint32Array(mem(), lib.f3_tri(), nt * 3), gl.STATIC_DRAW);
       gl.bindVertexArray(null);
 
-      let yaw = 32, pitch = 6, zoom = 1, pending = 0;
+      let yaw = 32, pitch = 6, zoom = 1.2, pending = 0;
 
       function upload() {
         gl.bindBuffer(gl.ARRAY_BUFFER, posBuf);

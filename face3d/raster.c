@@ -35,7 +35,7 @@ void face3d_view_default(face3d_view_t *v)
 {
     v->yaw_deg = 32.0f;
     v->pitch_deg = 6.0f;
-    v->zoom = 1.0f;
+    v->zoom = 1.2f;
 }
 
 /* The lights, in view space (x right, y down, z toward the viewer): a key light from the upper
@@ -52,7 +52,7 @@ void face3d_view_default(face3d_view_t *v)
 #define SPEC_I 0.35f
 #define VIEW_DIST 700.0f
 #define VIEW_CX 100.0f
-#define VIEW_CY 118.0f
+#define VIEW_CY 112.0f
 #define VIEW_CZ 0.0f
 #define VIEW_H 235.0f
 

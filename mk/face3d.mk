@@ -6,7 +6,8 @@
 #
 #   build/face3d/face3d.wasm     face.c + face3d.c, wasm32, for face3d.js (pages embed it as base64)
 #   make faces3d                 build/faces3d.png: the eight Table 4 expressions, 3/4 view (look at it)
-#   make docs-faces3d            copies it to docs/faces3d.png (the README's picture)
+#   make docs-faces3d            docs/faces3d.png (the README's picture): it, recompressed by
+#                                face3d/png_pack.py (the encoder itself writes stored blocks)
 #   make test-face3d             (part of make test) the deformation tests natively and under
 #                                ASan+UBSan, the wasm builds with no imports, render --3d end to end
 
@@ -58,7 +59,7 @@ faces3d: $(BUILD)/faces3d.png
 	@echo "faces3d: $(BUILD)/faces3d.png (Table 4 expressions, 3-D, 3/4 view): open and look"
 
 docs-faces3d: $(BUILD)/faces3d.png
-	cp $(BUILD)/faces3d.png docs/faces3d.png
+	python3 face3d/png_pack.py $(BUILD)/faces3d.png docs/faces3d.png
 
 # wasm: built from the files alone (no imports), runs under node with the spec's displacements;
 # render --3d: usage errors, one frame, a sheet, decoded by Python's zlib with every CRC checked.
@@ -88,7 +89,9 @@ test-face3d: $(TOOL) $(FACE3D_WASM) $(BUILD)/tests/test_face3d
 	python3 tests/face3d/png_check.py --differ $$d/neutral.png $$d/joy.png || { echo "test-face3d: joy looks neutral"; exit 1; }; \
 	$$t render --3d --preset joy -o $$d/joy2.png; cmp -s $$d/joy.png $$d/joy2.png || { echo "test-face3d: render --3d is not deterministic"; exit 1; }; \
 	$$t render --3d $(RENDER_FAP) --frame 4 -o $$d/frame4.png; python3 tests/face3d/png_check.py $$d/frame4.png 300 330 >/dev/null; \
-	if [ -f docs/faces3d.png ]; then $$t render --3d --sheet -o $$d/docs.png; cmp -s $$d/docs.png docs/faces3d.png || \
+	python3 face3d/png_pack.py $$d/sheet.png $$d/sheet-packed.png; python3 tests/face3d/png_check.py --same $$d/sheet.png $$d/sheet-packed.png || \
+	  { echo "test-face3d: png_pack.py changed the pixels"; exit 1; }; \
+	if [ -f docs/faces3d.png ]; then python3 tests/face3d/png_check.py --same $$d/sheet.png docs/faces3d.png || \
 	  echo "test-face3d: warning: docs/faces3d.png is not what the head draws now: make docs-faces3d"; fi; \
 	echo "test-face3d: render --3d checks passed (PNGs decoded with zlib, CRCs checked)"
 

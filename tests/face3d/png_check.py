@@ -4,6 +4,7 @@
 
     png_check.py FILE WIDTH HEIGHT      -> prints "W H distinct-colours" and checks the size
     png_check.py --differ A B           -> exit 1 unless the two images differ
+    png_check.py --same A B             -> exit 1 unless the two images have the same pixels
 """
 import struct
 import sys
@@ -29,13 +30,22 @@ def decode(path):
     raw = zlib.decompress(idat)
     assert len(raw) == h * (1 + 3 * w), "wrong amount of pixel data"
     rows = [raw[y * (1 + 3 * w) + 1:(y + 1) * (1 + 3 * w)] for y in range(h)]
-    assert all(raw[y * (1 + 3 * w)] == 0 for y in range(h)), "unexpected filter"
-    return w, h, b"".join(rows)
+    out, prev = [], bytes(3 * w)
+    for y in range(h):
+        f, row = raw[y * (1 + 3 * w)], rows[y]
+        assert f in (0, 2), "unexpected filter"
+        if f == 2:  # up (png_pack.py)
+            row = bytes((a + b) & 0xFF for a, b in zip(row, prev))
+        out.append(row)
+        prev = row
+    return w, h, b"".join(out)
 
 
 if sys.argv[1] == "--differ":
     a, b = decode(sys.argv[2]), decode(sys.argv[3])
     sys.exit(0 if a[:2] == b[:2] and a[2] != b[2] else 1)
+if sys.argv[1] == "--same":
+    sys.exit(0 if decode(sys.argv[2]) == decode(sys.argv[3]) else 1)
 w, h, px = decode(sys.argv[1])
 colours = len({px[i:i + 3] for i in range(0, len(px), 3)})
 print(w, h, colours)
