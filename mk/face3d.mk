@@ -97,3 +97,13 @@ test-face3d: $(TOOL) $(FACE3D_WASM) $(BUILD)/tests/test_face3d
 
 TEST_TARGETS += test-face3d
 CLEAN_FILES  +=
+
+# Timing of the 3-D head (not part of make test or BENCHMARKS.md): host build/deform/raster, and
+# the wasm's f3_update under node.
+.PHONY: bench-face3d
+$(FACE3D_DIR)/face3d_time: bench/face3d_time.c $(FACE3D_OBJS) $(BUILD)/obj/tools/pepfap/face.o $(LIB) $(wildcard face3d/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Iface3d -o $@ $< $(FACE3D_OBJS) $(BUILD)/obj/tools/pepfap/face.o $(LIB) -lm
+bench-face3d: $(FACE3D_DIR)/face3d_time $(FACE3D_WASM)
+	@$(FACE3D_DIR)/face3d_time
+	@if command -v node >/dev/null 2>&1; then node bench/face3d_wasm_time.js $(FACE3D_WASM); fi
