@@ -202,7 +202,7 @@ static float features(float x, float y)
 
 /* ---- building ------------------------------------------------------------------------------- */
 #define N_FRONT 96
-#define N_BACK 36
+#define N_BACK 48
 #define NCOL (N_FRONT + N_BACK)
 #define MAX_ROWS 100
 
@@ -377,7 +377,7 @@ static void skin_colour(builder_t *b, uint32_t v, int upper_side, int lash)
     } else {
         hl = 84.0f + 62.0f * clamp_f(-z / 60.0f, 0.0f, 1.0f);
     }
-    hair = clamp_f((hl - y) / 2.5f + 0.5f, 0.0f, 1.0f);
+    hair = clamp_f((hl - y) / 3.5f + 0.5f, 0.0f, 1.0f);
     r += hair * (74.0f - r);
     g += hair * (52.0f - g);
     bl += hair * (40.0f - bl);
@@ -415,7 +415,7 @@ static float front_z(builder_t *b, float x, float y, float *lid_w, int *eye)
     for (e = 0; e < 2; e++) {
         float ex = x - m->eye_c[e][0], ey = y - m->eye_c[e][1], d = sqrt_f(ex * ex + ey * ey);
         if (d < 18.0f) {
-            float w = 1.0f - smooth01((d - 7.0f) / 8.0f);
+            float w = 1.0f - smooth01((d - 10.0f) / 8.0f);
             float zs = m->eye_c[e][2] + sqrt_f(m->lid_r * m->lid_r - d * d);
             z += w * (zs - z);
             *lid_w = w;
@@ -874,7 +874,7 @@ int face3d_build(face3d_t *m)
     eye_geo(&b.f, 1, &b.eg[1]);
     {
         float irisd0 = m->fapu.irisd * 1024.0f;
-        m->eye_r = 1.3f * irisd0;
+        m->eye_r = 1.5f * irisd0;
         m->lid_r = m->eye_r + 0.8f;
         m->iris_r = 0.6f * irisd0;
         m->pupil_r0 = 0.22f * irisd0;
@@ -883,7 +883,7 @@ int face3d_build(face3d_t *m)
         const face_point_t *c = &b.f.p[e ? FACE_P_3_6 : FACE_P_3_5];
         m->eye_c[e][0] = c->x;
         m->eye_c[e][1] = c->y;
-        m->eye_c[e][2] = front_base(c->x, c->y) + features(c->x, c->y) - m->eye_r - 0.8f;
+        m->eye_c[e][2] = front_base(c->x, c->y) + features(c->x, c->y) - m->eye_r - 0.3f;
     }
     m->jaw_pivot[0] = 100.0f;
     m->jaw_pivot[1] = 110.0f;

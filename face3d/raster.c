@@ -104,6 +104,8 @@ void face3d_raster(const face3d_t *m, const face3d_view_t *v, uint8_t *rgb, floa
             float y2v = py * cp + z1v * sp, z2v = -py * sp + z1v * cp;
             vp[k][0] = x1v, vp[k][1] = y2v, vp[k][2] = z2v;
         }
+        if (!(vp[0][2] < VIEW_DIST - 1.0f && vp[1][2] < VIEW_DIST - 1.0f && vp[2][2] < VIEW_DIST - 1.0f))
+            continue; /* at or behind the eye (or not a number): not drawn */
         for (k = 0; k < 3; k++) {
             e1[k] = vp[1][k] - vp[0][k];
             e2[k] = vp[2][k] - vp[0][k];
