@@ -246,6 +246,9 @@ function start3d() {
   };
   if (typeof Face3D === 'undefined' || !FACE3D_WASM_BASE64) { fail('this build has no face3d module'); return; }
   const bytes = Uint8Array.from(atob(FACE3D_WASM_BASE64), (c) => c.charCodeAt(0));
+  const dpr = Math.min(2, window.devicePixelRatio || 1); /* sharp on high-density screens */
+  canvas.width = Math.round(360 * dpr);
+  canvas.height = Math.round(400 * dpr);
   Face3D.create(canvas, bytes).then((f) => {
     face3d = f;
     canvas.addEventListener('dblclick', () => f.setView(32, 6, 1.2));

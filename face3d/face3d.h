@@ -14,6 +14,9 @@
  * along the FAP's direction (mpeg4-fap-coding.md section 2), nearby vertices follow with a smooth
  * falloff (1 - t^2)^2, and the falloff never crosses the mouth line (upper lip FAPs move only the
  * upper side, lower lip FAPs only the lower side) nor an eye line (a lid FAP moves only its lid).
+ * Where the falloffs of several FAPs moving along one axis overlap and their weights add up to
+ * more than 1, a vertex takes their weighted mean (so neighbouring feature points, say a brow's
+ * inner and middle points, each keep their own displacement and the skin between interpolates).
  * Rigid parts: the eyeballs rotate about their centres (yaw, pitch), the jaw (lower teeth, tongue,
  * chin, lower lip, with a smooth blend into the cheeks) rotates about the jaw joint for open_jaw
  * so that the chin 2.1 goes down by exactly value x MNS, and the whole head (not the neck) turns
@@ -101,10 +104,11 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask);
 /* Recomputes m->nrm from m->pos (area-weighted, shared across welded colour seams). */
 void face3d_normals(face3d_t *m);
 
-/* The feature point vertex and unit of FAP n as this model applies it: the FDP (face.h id) moved,
- * the unit size in face units per FAP unit (0 for angles), and the direction (x, y, z) of a
- * positive value. Returns 0, or -1 for a FAP that is not a translation of a point (1, 2, 3, 23-30,
- * 43-50: rotations, sizes, not shown). For tests and documentation. */
+/* The feature point and unit of FAP n as this model applies it: the FDP (face.h id) moved, the
+ * unit size in face units per FAP unit, and the direction (x, y, z) of a positive value (for
+ * open_jaw, 3: the chin 2.1 goes down by exactly value x MNS, and also back, as the jaw turns).
+ * Returns 0, or -1 for FAPs 1, 2, 23-30 (eyeball angles, thrust and pupils: about the eyeball's
+ * centre), 43-47 (tongue: not shown) and 48-50 (head angles). For tests and documentation. */
 int face3d_fap_point(const face3d_t *m, unsigned n, unsigned *fdp, float *unit, float dir[3]);
 
 #endif /* PEPFAP_FACE3D_H */
