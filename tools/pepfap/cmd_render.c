@@ -796,8 +796,12 @@ static int write_3d(FILE *out, const render_opts_t *o, const frames_t *f, const 
     }
     for (k = 0; k < (size_t)W * (size_t)H; k++)
         memcpy(img + 3 * k, bg, 3);
-    if (!single)
-        face3d_text(img, W, H, (W - face3d_text_width(title, font)) / 2, (title_h - 7 * font) / 2, font, title, ink);
+    if (!single) {
+        int tf = font;
+        while (tf > 1 && face3d_text_width(title, tf) > W - 8)
+            tf--; /* a long title on a narrow sheet: smaller */
+        face3d_text(img, W, H, (W - face3d_text_width(title, tf)) / 2, (title_h - 7 * tf) / 2, tf, title, ink);
+    }
     for (i = 0; i < n; i++) {
         size_t fi = single ? (size_t)o->frame : i * (size_t)o->every;
         const char *label = single ? o->label : f->labels[fi];
