@@ -121,8 +121,9 @@ static float front_base(float x, float y)
 static float mouth_line(const face_points_t *f, float x)
 {
     float dx = x - 100.0f, hw = f->p[FACE_P_2_4].x - 100.0f;
-    float t = clamp_f(dx / hw, -1.0f, 1.0f);
-    return f->p[FACE_P_2_2].y + (f->p[FACE_P_2_4].y - f->p[FACE_P_2_2].y) * t * t;
+    float t = clamp_f(dx / hw, -1.0f, 1.0f), corner = f->p[FACE_P_2_4].y - f->p[FACE_P_2_2].y;
+    /* beyond the corners the line returns to the middle's height (the grid row's) */
+    return f->p[FACE_P_2_2].y + corner * t * t * (1.0f - smooth01((abs_f(dx) - hw) / 10.0f));
 }
 static float lip_outer(const face_points_t *f, int lower, float x)
 {
@@ -259,10 +260,32 @@ static void add_tri(builder_t *b, uint32_t a, uint32_t c, uint32_t d)
 /* Turns triangles [from, to) so that they face away from centre (the part is star-shaped around
  * it); centre_y < 0: the neck, whose centre is on its axis at the triangle's own height. Drops
  * degenerate triangles (the poles of the grid). */
-static void orient(builder_t *b, uint32_t from, const float centre[3])
+static void orient_all(builder_t *b, uint32_t from, const float centre[3], int as_one);
+static void orient(builder_t *b, uint32_t from, const float centre[3]) { orient_all(b, from, centre, 0); }
+
+/* as_one: the triangles form one consistently wound grid; turn them all by the majority (a steep
+ * or overhanging bit, such as the side of the nose, may face away from the centre). */
+static void orient_all(builder_t *b, uint32_t from, const float centre[3], int as_one)
 {
     face3d_t *m = b->m;
     uint32_t t, out = from;
+    float total = 0.0f;
+    if (as_one)
+        for (t = from; t < m->ntris; t++) {
+            const uint32_t *v = m->tri[t];
+            const float *p0 = m->pos0[v[0]], *p1 = m->pos0[v[1]], *p2 = m->pos0[v[2]];
+            float e1[3], e2[3], n[3], c[3];
+            int k;
+            for (k = 0; k < 3; k++) {
+                e1[k] = p1[k] - p0[k];
+                e2[k] = p2[k] - p0[k];
+                c[k] = (p0[k] + p1[k] + p2[k]) / 3.0f;
+            }
+            n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            total += n[0] * (c[0] - centre[0]) + n[1] * (c[1] - centre[1]) + n[2] * (c[2] - centre[2]);
+        }
     for (t = from; t < m->ntris; t++) {
         uint32_t *v = m->tri[t];
         const float *p0 = m->pos0[v[0]], *p1 = m->pos0[v[1]], *p2 = m->pos0[v[2]];
@@ -278,8 +301,9 @@ static void orient(builder_t *b, uint32_t from, const float centre[3])
         n[2] = e1[0] * e2[1] - e1[1] * e2[0];
         if (n[0] * n[0] + n[1] * n[1] + n[2] * n[2] < 1e-8f)
             continue;
-        d = n[0] * (c[0] - centre[0]) + (centre[1] < 0.0f ? 0.0f : n[1] * (c[1] - centre[1])) +
-            n[2] * (c[2] - centre[2]);
+        d = as_one ? total
+                   : n[0] * (c[0] - centre[0]) + (centre[1] < 0.0f ? 0.0f : n[1] * (c[1] - centre[1])) +
+                         n[2] * (c[2] - centre[2]);
         m->tri[out][0] = v[0];
         if (d < 0.0f) {
             m->tri[out][1] = v[2];
@@ -716,7 +740,6 @@ static void build_skin(builder_t *b)
                 ny[row_eye][j] = eye_line(g, nx[row_eye][j]);
         }
     }
-    ny[row_mouth][0] = ny[row_mouth][N_FRONT] = row_y[row_mouth];
     /* the other skin feature points: the nearest free front node off the cut rows */
     {
         static const uint8_t others[] = {
@@ -740,8 +763,12 @@ static void build_skin(builder_t *b)
                         bd = d, bi = i, bj = j;
                 }
             }
-            nx[bi][bj] = p->x;
-            ny[bi][bj] = p->y;
+            /* the node moves onto the point where the grid is even (the face's middle); near the
+             * silhouette the columns crowd in x, and moving a node there would fold the grid */
+            if (abs_f(p->x - 100.0f) < 40.0f) {
+                nx[bi][bj] = p->x;
+                ny[bi][bj] = p->y;
+            }
             taken[bi][bj] = (uint8_t)(100 + q);
         }
     }
@@ -854,7 +881,7 @@ static void build_skin(builder_t *b)
             add_tri(b, a, a2, c);
             add_tri(b, a2, c2, c);
         }
-    orient(b, t0, head_c);
+    orient_all(b, t0, head_c, 1);
 }
 
 int face3d_build(face3d_t *m)
@@ -1026,6 +1053,9 @@ typedef struct {
     uint8_t sides;
     uint8_t lid; /* 1: an eyelid (the falloff follows the lid's shape) */
     float rx, ry, rz;
+    float cap; /* > 0: the widest falloff ahead of the moving point (a squeezed brow: not past the
+                * midline; a lifted cheek: not into the brow); < 0: the same, only below a point
+                * moving down (a lowered brow: not into the lid; a raised one lifts the forehead) */
 } fap_def_t;
 
 #define UP 0, -1, 0
@@ -1037,53 +1067,53 @@ typedef struct {
 #define ML FACE3D_MOUTH_LO
 
 static const fap_def_t fap_defs[] = {
-    {4, FACE_P_2_2, U_MNS, DOWN, P_SKIN, MU, 0, 15, 9, 12},     /* lower_t_midlip */
-    {5, FACE_P_2_3, U_MNS, UP, P_SKIN, ML, 0, 15, 10, 12},      /* raise_b_midlip */
-    {6, FACE_P_2_4, U_MW, LEFT, P_SKIN, S_ANY, 0, 13, 12, 12},  /* stretch_l_cornerlip */
-    {7, FACE_P_2_5, U_MW, RIGHT, P_SKIN, S_ANY, 0, 13, 12, 12}, /* stretch_r_cornerlip */
-    {8, FACE_P_2_6, U_MNS, DOWN, P_SKIN, MU, 0, 11, 9, 12},     /* lower_t_lip_lm */
-    {9, FACE_P_2_7, U_MNS, DOWN, P_SKIN, MU, 0, 11, 9, 12},     /* lower_t_lip_rm */
-    {10, FACE_P_2_8, U_MNS, UP, P_SKIN, ML, 0, 11, 10, 12},     /* raise_b_lip_lm */
-    {11, FACE_P_2_9, U_MNS, UP, P_SKIN, ML, 0, 11, 10, 12},     /* raise_b_lip_rm */
-    {12, FACE_P_2_4, U_MNS, UP, P_SKIN, S_ANY, 0, 13, 13, 12},  /* raise_l_cornerlip */
-    {13, FACE_P_2_5, U_MNS, UP, P_SKIN, S_ANY, 0, 13, 13, 12},  /* raise_r_cornerlip */
-    {16, FACE_P_2_3, U_MNS, FWD, P_SKIN, ML, 0, 20, 10, 14},    /* push_b_lip */
-    {17, FACE_P_2_2, U_MNS, FWD, P_SKIN, MU, 0, 20, 10, 14},    /* push_t_lip */
-    {18, FACE_P_2_10, U_MNS, UP, P_SKIN, ML, 0, 15, 12, 14},    /* depress_chin */
-    {19, FACE_P_3_1, U_IRISD, DOWN, P_SKIN, FACE3D_EYEL_UP, 1, 14, 11, 14}, /* close_t_l_eyelid */
-    {20, FACE_P_3_2, U_IRISD, DOWN, P_SKIN, FACE3D_EYER_UP, 1, 14, 11, 14}, /* close_t_r_eyelid */
-    {21, FACE_P_3_3, U_IRISD, UP, P_SKIN, FACE3D_EYEL_LO, 1, 14, 8, 14},    /* close_b_l_eyelid */
-    {22, FACE_P_3_4, U_IRISD, UP, P_SKIN, FACE3D_EYER_LO, 1, 14, 8, 14},    /* close_b_r_eyelid */
-    {31, FACE_P_4_1, U_ENS, UP, P_SKIN, FACE3D_EYEL_UP, 0, 15, 12, 14},     /* raise_l_i_eyebrow */
-    {32, FACE_P_4_2, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14},     /* raise_r_i_eyebrow */
-    {33, FACE_P_4_3, U_ENS, UP, P_SKIN, FACE3D_EYEL_UP, 0, 15, 12, 14},     /* raise_l_m_eyebrow */
-    {34, FACE_P_4_4, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14},     /* raise_r_m_eyebrow */
-    {35, FACE_P_4_5, U_ENS, UP, P_SKIN, FACE3D_EYEL_UP, 0, 15, 12, 14},     /* raise_l_o_eyebrow */
-    {36, FACE_P_4_6, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14},     /* raise_r_o_eyebrow */
-    {37, FACE_P_4_3, U_ES, RIGHT, P_SKIN, FACE3D_EYEL_UP, 0, 24, 12, 14},   /* squeeze_l_eyebrow */
-    {38, FACE_P_4_4, U_ES, LEFT, P_SKIN, FACE3D_EYER_UP, 0, 24, 12, 14},    /* squeeze_r_eyebrow */
-    {39, FACE_P_5_1, U_ES, LEFT, P_SKIN, S_ANY, 0, 16, 20, 30},             /* puff_l_cheek */
-    {40, FACE_P_5_2, U_ES, RIGHT, P_SKIN, S_ANY, 0, 16, 20, 30},            /* puff_r_cheek */
-    {41, FACE_P_5_3, U_ENS, UP, P_SKIN, S_ANY, 0, 15, 13, 14},              /* lift_l_cheek */
-    {42, FACE_P_5_4, U_ENS, UP, P_SKIN, S_ANY, 0, 15, 13, 14},              /* lift_r_cheek */
-    {51, FACE_P_8_1, U_MNS, DOWN, P_SKIN, MU, 0, 15, 9, 12},    /* lower_t_midlip_o */
-    {52, FACE_P_8_2, U_MNS, UP, P_SKIN, ML, 0, 15, 10, 12},     /* raise_b_midlip_o */
-    {53, FACE_P_8_3, U_MW, LEFT, P_SKIN, S_ANY, 0, 13, 12, 12}, /* stretch_l_cornerlip_o */
-    {54, FACE_P_8_4, U_MW, RIGHT, P_SKIN, S_ANY, 0, 13, 12, 12}, /* stretch_r_cornerlip_o */
-    {55, FACE_P_8_5, U_MNS, DOWN, P_SKIN, MU, 0, 11, 9, 12},    /* lower_t_lip_lm_o */
-    {56, FACE_P_8_6, U_MNS, DOWN, P_SKIN, MU, 0, 11, 9, 12},    /* lower_t_lip_rm_o */
-    {57, FACE_P_8_7, U_MNS, UP, P_SKIN, ML, 0, 11, 10, 12},     /* raise_b_lip_lm_o */
-    {58, FACE_P_8_8, U_MNS, UP, P_SKIN, ML, 0, 11, 10, 12},     /* raise_b_lip_rm_o */
-    {59, FACE_P_8_3, U_MNS, UP, P_SKIN, S_ANY, 0, 13, 13, 12},  /* raise_l_cornerlip_o */
-    {60, FACE_P_8_4, U_MNS, UP, P_SKIN, S_ANY, 0, 13, 13, 12},  /* raise_r_cornerlip_o */
-    {61, FACE_P_9_1, U_ENS, LEFT, P_SKIN, S_ANY, 0, 7, 7, 10},  /* stretch_l_nose */
-    {62, FACE_P_9_2, U_ENS, RIGHT, P_SKIN, S_ANY, 0, 7, 7, 10}, /* stretch_r_nose */
-    {63, FACE_P_9_3, U_ENS, UP, P_SKIN, S_ANY, 0, 11, 14, 16},  /* raise_nose */
-    {64, FACE_P_9_3, U_ENS, RIGHT, P_SKIN, S_ANY, 0, 11, 16, 16}, /* bend_nose */
-    {65, FACE_P_EAR_L, U_ENS, UP, 1u << FACE3D_EAR_L, S_ANY, 2, 0, 0, 0},   /* raise_l_ear */
-    {66, FACE_P_EAR_R, U_ENS, UP, 1u << FACE3D_EAR_R, S_ANY, 2, 0, 0, 0},   /* raise_r_ear */
-    {67, FACE_P_EAR_L, U_ENS, LEFT, 1u << FACE3D_EAR_L, S_ANY, 2, 0, 0, 0}, /* pull_l_ear */
-    {68, FACE_P_EAR_R, U_ENS, RIGHT, 1u << FACE3D_EAR_R, S_ANY, 2, 0, 0, 0}, /* pull_r_ear */
+    {4, FACE_P_2_2, U_MNS, DOWN, P_SKIN, MU, 0, 15, 9, 12, 0},     /* lower_t_midlip */
+    {5, FACE_P_2_3, U_MNS, UP, P_SKIN, ML, 0, 15, 10, 12, 0},      /* raise_b_midlip */
+    {6, FACE_P_2_4, U_MW, LEFT, P_SKIN, S_ANY, 0, 13, 12, 12, 0},  /* stretch_l_cornerlip */
+    {7, FACE_P_2_5, U_MW, RIGHT, P_SKIN, S_ANY, 0, 13, 12, 12, 0}, /* stretch_r_cornerlip */
+    {8, FACE_P_2_6, U_MNS, DOWN, P_SKIN, MU, 0, 11, 9, 12, 0},     /* lower_t_lip_lm */
+    {9, FACE_P_2_7, U_MNS, DOWN, P_SKIN, MU, 0, 11, 9, 12, 0},     /* lower_t_lip_rm */
+    {10, FACE_P_2_8, U_MNS, UP, P_SKIN, ML, 0, 11, 10, 12, 0},     /* raise_b_lip_lm */
+    {11, FACE_P_2_9, U_MNS, UP, P_SKIN, ML, 0, 11, 10, 12, 0},     /* raise_b_lip_rm */
+    {12, FACE_P_2_4, U_MNS, UP, P_SKIN, S_ANY, 0, 13, 13, 12, 0},  /* raise_l_cornerlip */
+    {13, FACE_P_2_5, U_MNS, UP, P_SKIN, S_ANY, 0, 13, 13, 12, 0},  /* raise_r_cornerlip */
+    {16, FACE_P_2_3, U_MNS, FWD, P_SKIN, ML, 0, 20, 10, 14, 0},    /* push_b_lip */
+    {17, FACE_P_2_2, U_MNS, FWD, P_SKIN, MU, 0, 20, 10, 14, 0},    /* push_t_lip */
+    {18, FACE_P_2_10, U_MNS, UP, P_SKIN, ML, 0, 15, 12, 14, 0},    /* depress_chin */
+    {19, FACE_P_3_1, U_IRISD, DOWN, P_SKIN, FACE3D_EYEL_UP, 1, 14, 11, 14, 0}, /* close_t_l_eyelid */
+    {20, FACE_P_3_2, U_IRISD, DOWN, P_SKIN, FACE3D_EYER_UP, 1, 14, 11, 14, 0}, /* close_t_r_eyelid */
+    {21, FACE_P_3_3, U_IRISD, UP, P_SKIN, FACE3D_EYEL_LO, 1, 14, 8, 14, 0},    /* close_b_l_eyelid */
+    {22, FACE_P_3_4, U_IRISD, UP, P_SKIN, FACE3D_EYER_LO, 1, 14, 8, 14, 0},    /* close_b_r_eyelid */
+    {31, FACE_P_4_1, U_ENS, UP, P_SKIN, FACE3D_EYEL_UP, 0, 15, 12, 14, -15},     /* raise_l_i_eyebrow */
+    {32, FACE_P_4_2, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14, -15},     /* raise_r_i_eyebrow */
+    {33, FACE_P_4_3, U_ENS, UP, P_SKIN, FACE3D_EYEL_UP, 0, 15, 12, 14, -15},     /* raise_l_m_eyebrow */
+    {34, FACE_P_4_4, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14, -15},     /* raise_r_m_eyebrow */
+    {35, FACE_P_4_5, U_ENS, UP, P_SKIN, FACE3D_EYEL_UP, 0, 15, 12, 14, -15},     /* raise_l_o_eyebrow */
+    {36, FACE_P_4_6, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14, -15},     /* raise_r_o_eyebrow */
+    {37, FACE_P_4_3, U_ES, RIGHT, P_SKIN, FACE3D_EYEL_UP, 0, 24, 12, 14, 24},   /* squeeze_l_eyebrow */
+    {38, FACE_P_4_4, U_ES, LEFT, P_SKIN, FACE3D_EYER_UP, 0, 24, 12, 14, 24},    /* squeeze_r_eyebrow */
+    {39, FACE_P_5_1, U_ES, LEFT, P_SKIN, S_ANY, 0, 16, 20, 30, 0},             /* puff_l_cheek */
+    {40, FACE_P_5_2, U_ES, RIGHT, P_SKIN, S_ANY, 0, 16, 20, 30, 0},            /* puff_r_cheek */
+    {41, FACE_P_5_3, U_ENS, UP, P_SKIN, S_ANY, 0, 15, 13, 14, 20},              /* lift_l_cheek */
+    {42, FACE_P_5_4, U_ENS, UP, P_SKIN, S_ANY, 0, 15, 13, 14, 20},              /* lift_r_cheek */
+    {51, FACE_P_8_1, U_MNS, DOWN, P_SKIN, MU, 0, 15, 9, 12, 0},    /* lower_t_midlip_o */
+    {52, FACE_P_8_2, U_MNS, UP, P_SKIN, ML, 0, 15, 10, 12, 0},     /* raise_b_midlip_o */
+    {53, FACE_P_8_3, U_MW, LEFT, P_SKIN, S_ANY, 0, 13, 12, 12, 0}, /* stretch_l_cornerlip_o */
+    {54, FACE_P_8_4, U_MW, RIGHT, P_SKIN, S_ANY, 0, 13, 12, 12, 0}, /* stretch_r_cornerlip_o */
+    {55, FACE_P_8_5, U_MNS, DOWN, P_SKIN, MU, 0, 11, 9, 12, 0},    /* lower_t_lip_lm_o */
+    {56, FACE_P_8_6, U_MNS, DOWN, P_SKIN, MU, 0, 11, 9, 12, 0},    /* lower_t_lip_rm_o */
+    {57, FACE_P_8_7, U_MNS, UP, P_SKIN, ML, 0, 11, 10, 12, 0},     /* raise_b_lip_lm_o */
+    {58, FACE_P_8_8, U_MNS, UP, P_SKIN, ML, 0, 11, 10, 12, 0},     /* raise_b_lip_rm_o */
+    {59, FACE_P_8_3, U_MNS, UP, P_SKIN, S_ANY, 0, 13, 13, 12, 0},  /* raise_l_cornerlip_o */
+    {60, FACE_P_8_4, U_MNS, UP, P_SKIN, S_ANY, 0, 13, 13, 12, 0},  /* raise_r_cornerlip_o */
+    {61, FACE_P_9_1, U_ENS, LEFT, P_SKIN, S_ANY, 0, 7, 7, 10, 0},  /* stretch_l_nose */
+    {62, FACE_P_9_2, U_ENS, RIGHT, P_SKIN, S_ANY, 0, 7, 7, 10, 0}, /* stretch_r_nose */
+    {63, FACE_P_9_3, U_ENS, UP, P_SKIN, S_ANY, 0, 11, 14, 16, 0},  /* raise_nose */
+    {64, FACE_P_9_3, U_ENS, RIGHT, P_SKIN, S_ANY, 0, 11, 16, 16, 0}, /* bend_nose */
+    {65, FACE_P_EAR_L, U_ENS, UP, 1u << FACE3D_EAR_L, S_ANY, 2, 0, 0, 0, 0},   /* raise_l_ear */
+    {66, FACE_P_EAR_R, U_ENS, UP, 1u << FACE3D_EAR_R, S_ANY, 2, 0, 0, 0, 0},   /* raise_r_ear */
+    {67, FACE_P_EAR_L, U_ENS, LEFT, 1u << FACE3D_EAR_L, S_ANY, 2, 0, 0, 0, 0}, /* pull_l_ear */
+    {68, FACE_P_EAR_R, U_ENS, RIGHT, 1u << FACE3D_EAR_R, S_ANY, 2, 0, 0, 0, 0}, /* pull_r_ear */
 };
 #define NUM_FAP_DEFS (sizeof fap_defs / sizeof fap_defs[0])
 
@@ -1210,21 +1240,31 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
     }
     /* 1. translations of feature points, spread by the falloff. Where the falloffs of several
      * FAPs moving along the same axis overlap (a brow's inner, middle and outer points, the inner
-     * and outer lip contours, the two corners of a lip) the vertex takes their weighted mean
-     * rather than their sum once the weights add up to more than 1: each point keeps its own
-     * FAP's displacement and the skin between them interpolates (a FAP alone: w x value x FAPU). */
+     * and outer lip contours, the two corners of a lip) the vertex takes their weighted mean,
+     * scaled by 1 - prod(1 - w) rather than by the sum of the weights: each point keeps about its
+     * own FAP's displacement, the skin between them interpolates, and two FAPs at nearly one
+     * point do not move it twice (a FAP alone: exactly w x value x FAPU). */
     for (i = 0; i < n; i++)
-        for (e = 0; e < 6; e++)
-            m->acc[i][e] = 0.0f;
+        for (e = 0; e < 9; e++)
+            m->acc[i][e] = e < 6 ? 0.0f : 1.0f;
     for (d = 0; d < NUM_FAP_DEFS; d++) {
         const fap_def_t *fd = &fap_defs[d];
-        float v = fap_val(values, mask, fd->fap), amount, dir[3];
+        float v = fap_val(values, mask, fd->fap), amount, dir[3], ahead, sgn;
         const float *c;
         int eye = -1;
         eye_geo_t g;
         if (v == 0.0f)
             continue;
         amount = v * unit_of(&m->fapu, fd->unit);
+        /* Ahead of the motion (where the skin is pushed into) a large displacement spreads
+         * wider: the falloff's steepest slope (1.54 / radius) times the displacement stays below
+         * 0.4 (0.8 where two FAPs overlap), so the skin never folds over. Behind, the skin only
+         * stretches: the radius stays. */
+        ahead = 4.0f * abs_f(amount);
+        if (amount < 0.0f)
+            sgn = -1.0f;
+        else
+            sgn = 1.0f;
         dir[0] = (float)fd->dx, dir[1] = (float)fd->dy, dir[2] = (float)fd->dz;
         c = m->pos0[m->fp[fd->point]];
         if (fd->lid == 1) {
@@ -1235,9 +1275,17 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
         }
         for (i = 0; i < n; i++) {
             const float *p = m->pos0[i];
-            float w;
+            float w, rx = fd->rx, ry = fd->ry, rz = fd->rz;
             if (!((fd->parts >> m->part[i]) & 1u) || !(m->side[i] & fd->sides))
                 continue;
+            if (sgn * dir[0] * (p[0] - c[0]) > 0.0f && rx < ahead)
+                rx = (fd->cap > 0.0f && ahead > fd->cap) ? (rx > fd->cap ? rx : fd->cap) : ahead;
+            if (sgn * dir[1] * (p[1] - c[1]) > 0.0f && ry < ahead) {
+                float cap = fd->cap > 0.0f || (fd->cap < 0.0f && p[1] > c[1]) ? abs_f(fd->cap) : 0.0f;
+                ry = (cap > 0.0f && ahead > cap) ? (ry > cap ? ry : cap) : ahead;
+            }
+            if (sgn * dir[2] * (p[2] - c[2]) > 0.0f && rz < ahead)
+                rz = ahead;
             if (fd->lid == 2) {
                 w = 1.0f; /* a rigid part */
             } else if (fd->lid == 1) {
@@ -1245,11 +1293,11 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
                  * across: the falloff from the lid's edge; behind: the falloff in depth */
                 float up = fd->dy > 0 ? 1.0f : -1.0f; /* the upper lid moves down */
                 float edge = eye_line(&g, p[0]) - up * (up > 0 ? g.up_amp : g.lo_amp) * eye_span(&g, p[0]);
-                if (abs_f(p[2] - c[2]) > fd->rz)
+                if (abs_f(p[2] - c[2]) > rz)
                     continue; /* not this face's skin (the back of the head) */
-                w = eye_span(&g, p[0]) * bell((p[1] - edge) / fd->ry);
+                w = eye_span(&g, p[0]) * bell((p[1] - edge) / ry);
             } else {
-                float tx = (p[0] - c[0]) / fd->rx, ty = (p[1] - c[1]) / fd->ry, tz = (p[2] - c[2]) / fd->rz;
+                float tx = (p[0] - c[0]) / rx, ty = (p[1] - c[1]) / ry, tz = (p[2] - c[2]) / rz;
                 w = bell(sqrt_f(tx * tx + ty * ty + tz * tz));
             }
             if (w <= 0.0f)
@@ -1258,13 +1306,18 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
                 if (dir[e] != 0.0f) {
                     m->acc[i][e] += w * amount * dir[e];
                     m->acc[i][3 + e] += w;
+                    m->acc[i][6 + e] *= 1.0f - (w < 1.0f ? w : 1.0f);
                 }
         }
     }
     for (i = 0; i < n; i++)
         for (e = 0; e < 3; e++)
-            if (m->acc[i][3 + e] > 0.0f)
-                m->pos[i][e] += m->acc[i][e] / (m->acc[i][3 + e] > 1.0f ? m->acc[i][3 + e] : 1.0f);
+            if (m->acc[i][3 + e] > 0.0f) {
+                float sum = m->acc[i][3 + e], reach = 1.0f - m->acc[i][6 + e];
+                /* the weighted mean of the displacements, times 1 - prod(1 - w): w itself for one
+                 * FAP, and never more than 1, nor a plateau with a steep edge, for several */
+                m->pos[i][e] += sum == reach ? m->acc[i][e] : m->acc[i][e] / sum * reach;
+            }
     /* 2. lids and the skin around the eyes stay on the lid sphere as they slide */
     for (i = 0; i < n; i++) {
         float w = m->lid_w[i];

@@ -14,9 +14,10 @@
  * along the FAP's direction (mpeg4-fap-coding.md section 2), nearby vertices follow with a smooth
  * falloff (1 - t^2)^2, and the falloff never crosses the mouth line (upper lip FAPs move only the
  * upper side, lower lip FAPs only the lower side) nor an eye line (a lid FAP moves only its lid).
- * Where the falloffs of several FAPs moving along one axis overlap and their weights add up to
- * more than 1, a vertex takes their weighted mean (so neighbouring feature points, say a brow's
- * inner and middle points, each keep their own displacement and the skin between interpolates).
+ * Where the falloffs of several FAPs moving along one axis overlap, a vertex takes their weighted
+ * mean scaled by 1 - prod(1 - w) (so neighbouring feature points, say a brow's inner and middle
+ * points, keep about their own displacements, the skin between interpolates, and two FAPs at
+ * nearly one point, such as a lip's inner and outer corner, do not move it twice).
  * Rigid parts: the eyeballs rotate about their centres (yaw, pitch), the jaw (lower teeth, tongue,
  * chin, lower lip, with a smooth blend into the cheeks) rotates about the jaw joint for open_jaw
  * so that the chin 2.1 goes down by exactly value x MNS, and the whole head (not the neck) turns
@@ -84,7 +85,7 @@ typedef struct {
     uint32_t eye_first[2], eye_count[2];
     float eye_theta[2][512], eye_phi[2][512];
     uint8_t eye_pupil[2][512];       /* 0: fixed ring; else ring k of the pupil (theta = k/2 x pupil angle) */
-    float acc[FACE3D_MAX_VERTS][6];  /* face3d_deform()'s scratch: weighted sums, weights per axis */
+    float acc[FACE3D_MAX_VERTS][9];  /* face3d_deform()'s scratch per axis: sum w d, sum w, prod (1 - w) */
     /* the eyebrow ribbons ride on the skin: each vertex sits at fixed barycentric coordinates of
      * a skin triangle, lifted along its normal */
     uint32_t brow_first, brow_count;

@@ -24,6 +24,7 @@
 
 #include "face.h"
 #include "face3d.h"
+#include "pepfap.h"
 #include "raster.h"
 
 enum { X, Y, Z };
@@ -450,6 +451,57 @@ static void test_normals_after_deformation(void **state)
     assert_true(mesh->nrm[mesh->fp[FACE_P_3_5]][Z] > 0.9f);
 }
 
+/* Skin triangles whose normal turned by more than 90 degrees (the skin folded over itself). */
+static unsigned turned_over(void)
+{
+    uint32_t t;
+    unsigned bad = 0;
+    for (t = 0; t < mesh->ntris; t++) {
+        const uint32_t *v = mesh->tri[t];
+        float n0[3], n1[3];
+        int k;
+        if (mesh->part[v[0]] != FACE3D_SKIN)
+            continue;
+        for (k = 0; k < 2; k++) {
+            float(*p)[3] = k ? mesh->pos : mesh->pos0;
+            float e1[3], e2[3], *n = k ? n1 : n0;
+            int c;
+            for (c = 0; c < 3; c++) {
+                e1[c] = p[v[1]][c] - p[v[0]][c];
+                e2[c] = p[v[2]][c] - p[v[0]][c];
+            }
+            n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        }
+        bad += n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] < 0.0f;
+    }
+    return bad;
+}
+
+static void test_the_skin_does_not_fold(void **state)
+{
+    int e;
+    (void)state;
+    for (e = 0; e < PEPFAP_NUM_EXPRESSIONS; e++) {
+        pepfap_pep_frame_t pep;
+        pepfap_fap_frame_t f;
+        unsigned bad;
+        const char *name = pepfap_expression_name((pepfap_expr_id_t)e);
+        assert_true(pepfap_expression_pep((pepfap_expr_id_t)e, PEPFAP_Q14_ONE, &pep) >= 0);
+        assert_true(pep_to_fap(&pep, PEPFAP_SYMMETRY | PEPFAP_COUPLING, &f) >= 0);
+        face3d_deform(mesh, f.value, f.mask);
+        bad = turned_over();
+        print_message("%s: %u skin triangles turned over\n", name, bad);
+        /* the smile, sadness and surprise (strong corners, brows, an open mouth): none; the
+         * knitted brows of the others may crease a few of the ~24000 (fear: 40 today) */
+        if (!strcmp(name, "neutral") || !strcmp(name, "joy") || !strcmp(name, "sadness") || !strcmp(name, "surprise"))
+            assert_int_equal(bad, 0);
+        else
+            assert_true(bad < 60);
+    }
+}
+
 static void test_png_and_raster(void **state)
 {
     const int w = 40, h = 44;
@@ -493,6 +545,7 @@ int main(void)
         cmocka_unit_test(test_eyeballs_rotate_rigidly),
         cmocka_unit_test(test_head_turns_but_not_the_neck),
         cmocka_unit_test(test_normals_after_deformation),
+        cmocka_unit_test(test_the_skin_does_not_fold),
         cmocka_unit_test(test_png_and_raster),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
