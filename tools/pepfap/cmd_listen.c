@@ -15,6 +15,7 @@
 #include "fapfile.h"
 #include "pepfap.h"
 #include "tty.h"
+#include "view.h"
 
 #define LISTEN_BUF 2048 /* decoder input buffer: several frames with all range tables */
 
@@ -55,6 +56,7 @@ static void usage(FILE *out)
 {
     fputs("usage: pepfap listen DEVICE|- [--baud B] [-o OUT.fap] [--print] [--frames N]\n"
           "                     [--ends N] [--timeout S] [--no-integrity] [--quiet]\n"
+          "       pepfap listen DEVICE|- --view [--port P] ...   (also live in the browser: pepfap view --help)\n"
           "Receives an MPEG-4 FBA FAP stream from a serial device (raw 8N1, default 115200 baud)\n"
           "or stdin ('-'), decodes it live and writes the frames as an ASCII .fap file (-o).\n"
           "  --print         print each frame's FAPs on stdout\n"
@@ -273,6 +275,9 @@ int cmd_listen(int argc, char **argv)
     double last_status = 0, t;
     struct sigaction sa;
 
+    for (rc = 1; rc < argc; rc++) /* --view: the same stream, shown live (cmd_view.c) */
+        if (strcmp(argv[rc], "--view") == 0)
+            return view_main(argc, argv, 1);
     if ((rc = parse_args(argc, argv, &o)) >= 0)
         return rc;
     rc = 0;

@@ -11,5 +11,6 @@ int cmd_listen(int argc, char **argv);  /* live stream from a tty or stdin      
 int cmd_servo(int argc, char **argv);   /* stream or .fap -> servo pulse widths  (cmd_servo.c)  */
 int cmd_render(int argc, char **argv);  /* SVG / contact sheet / HTML animation  (cmd_render.c) */
 int cmd_editor(int argc, char **argv);  /* writes the expression editor page     (cmd_editor.c) */
+int cmd_view(int argc, char **argv);    /* live page server: stream -> browser   (cmd_view.c)   */
 
 #endif

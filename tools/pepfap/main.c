@@ -19,6 +19,7 @@ static const command_t commands[] = {
     {"servo", cmd_servo, "turn a stream or .fap file into servo pulse widths"},
     {"render", cmd_render, "draw the face as SVG, a contact sheet or an HTML animation"},
     {"editor", cmd_editor, "write the interactive expression editor page"},
+    {"view", cmd_view, "show a live stream or a file in the browser (local web page)"},
 };
 
 static void usage(FILE *out)
