@@ -198,6 +198,8 @@ function connect() {
   };
   view.source = es;
 }
+/* Tests: drop the connection and open a new one, as EventSource does after a network error. */
+view.reconnect = () => { view.source.close(); connect(); };
 
 function b64bytes(b64) { return Uint8Array.from(atob(b64), (c) => c.charCodeAt(0)); }
 

@@ -317,6 +317,12 @@ static void handle_request(httpd_t *h, httpd_client_t *c, double now)
         c->body = NULL;
         c->body_len = c->body_off = 0;
         c->state = ST_STREAM;
+        /* A small kernel buffer too (about 20 frames): what a slow page has not read yet is
+         * bounded there as well, and the latest-frame slot takes over sooner. */
+        {
+            int sndbuf = HTTPD_STREAM_SNDBUF;
+            setsockopt(c->fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
+        }
         c->out_is_frame = 0;
         c->lat_skip = 1;
         c->pending = HTTPD_EV_FRAME; /* a page that (re)connects starts at the current frame */
@@ -341,8 +347,12 @@ static void read_client(httpd_t *h, httpd_client_t *c, double now)
                 continue;
             if (n < 0 && errno == EINTR)
                 continue;
-            if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK))
+            if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK)) {
+                if ((c->state == ST_REPLY || c->state == ST_STREAM) &&
+                    (c->out_off < c->out_len || c->body_off < c->body_len))
+                    h->vanished++; /* gone in the middle of a write */
                 client_close(h, c);
+            }
             return;
         }
     }

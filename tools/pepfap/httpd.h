@@ -24,6 +24,7 @@
 #define HTTPD_OUT_MAX 8192      /* one event (a frame is about 600 bytes of JSON) */
 #define HTTPD_MAX_CLIENTS 64    /* hard bound of --max-clients */
 #define HTTPD_REQ_TIMEOUT 5.0   /* seconds to send a complete request */
+#define HTTPD_STREAM_SNDBUF 8192 /* SO_SNDBUF of an event stream (Linux doubles it) */
 
 typedef enum { HTTPD_EV_FRAME = 1, HTTPD_EV_STATUS = 2 } httpd_event_t;
 
