@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # The live view (issue 12 item 1): `pepfap view` and `pepfap listen --view` serve one page that
 # shows the stream as it arrives (tools/pepfap/cmd_view.c, tools/pepfap/httpd.c).
 #

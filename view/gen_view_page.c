@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Build-time generator of the live view page (`pepfap view`): fills the template's @@KEY@@
  * placeholders with files, as text or as base64, writes the page and the same bytes as a C array

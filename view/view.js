@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Zlib
 /*
  * The live view page. The server (pepfap view, tools/pepfap/cmd_view.c) pushes one event per
  * decoded frame on /events: {seq, n, t, intra, m: 9 mask bytes, v: 68 values, st: {status}},

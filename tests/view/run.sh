@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Zlib
 # make test-view: the live view server (raw sockets), then the page in headless Chromium fed by
 # the demo over a pty pair. Leaves BUILD/view.png (the live page) to look at.
 #   run.sh BUILD_DIR

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Zlib
 """The live view in a real browser (headless Chromium over the DevTools protocol).
 
     test_page.py BUILD_DIR WORK_DIR SCREENSHOT

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Zlib
 """The live view server without a browser: raw sockets against `pepfap view`.
 
     test_server.py BUILD_DIR WORK_DIR

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap view: decodes a live FBA FAP stream (serial device, pipe, stdin) or plays a .fba/.fap
  * file at its frame rate, and serves one page on http://127.0.0.1:PORT/ that shows the face,
  * the stream status and the FAP table, pushed frame by frame with Server-Sent Events.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The small HTTP/SSE server of `pepfap view` (see httpd.h). */
 #include "httpd.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * A very small HTTP/1.1 server for `pepfap view`: one page, one Server-Sent Events stream and one
  * JSON snapshot, on POSIX sockets, driven by the caller's single-threaded poll() loop.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* pepfap view: the live page server (cmd_view.c), also behind `pepfap listen ... --view`. */
 #ifndef PEPFAP_VIEW_H
 #define PEPFAP_VIEW_H
