@@ -163,8 +163,8 @@ async function draw() {
       const mask = new Uint8Array(9), values = new Int32Array(NUM_FAPS);
       for (let n = 3; n <= NUM_FAPS; n++)
         if (present(f, n)) { mask[(n - 1) >> 3] |= 1 << ((n - 1) & 7); values[n - 1] = f.v[n - 1]; }
-      face3d.setFrame(values, mask);
-      face3d.draw();
+      face3d.setFrame(values, mask); /* draws at the next animation frame */
+      if (view.probe) face3d.draw(); /* now: the probe reads its pixels below */
     }
     showTable(f);
     $('frame-caption').textContent = 'frame ' + f.n + ' (t = ' + (f.t / 1000).toFixed(2) + ' s, ' + (f.intra ? 'intra' : 'inter') + ')';
@@ -230,6 +230,7 @@ async function start() {
     c.fillText('This build has no WebAssembly face (clang failed at build time).', 10, 30);
   }
   view.has3d = !!face3d;
+  view.face3d = face3d;
   view.ready = true;
   connect();
 }
