@@ -6,6 +6,7 @@
 #   make demo DEVICE=/dev/ttyUSB0      the sender on a real serial device (listen elsewhere)
 #   make demo DEMO_FAST=1              no pacing (seconds instead of the script's 11 s)
 #   make demo LISTEN_DEVICE=/dev/ttyUSB1   ... and the listener on another one
+#   make demo VIEW=1                   ... and watch it live: http://127.0.0.1:8765/ (VIEW_PORT=)
 #   make demo-size                     flash/RAM of the ATmega328P and Cortex-M4 firmware
 #   make demo-avr-stack                stack high-water mark of the AVR build under simavr (slow)
 
@@ -76,9 +77,11 @@ endif
 
 # ---- make demo ----------------------------------------------------------------------------------
 LISTEN_DEVICE ?=
+VIEW ?=
+VIEW_PORT ?= 8765
 .PHONY: demo
 demo: $(SERIAL_DEMO) $(TOOL) $(E2E)/ptylink
-	@sh $(DEMO_DIR)/run_demo.sh $(BUILD) $(DEMO_BAUD) "$(DEMO_FAST)" "$(DEVICE)" "$(LISTEN_DEVICE)"
+	@sh $(DEMO_DIR)/run_demo.sh $(BUILD) $(DEMO_BAUD) "$(DEMO_FAST)" "$(DEVICE)" "$(LISTEN_DEVICE)" "$(VIEW)" "$(VIEW_PORT)"
 
 # ---- cross builds ---------------------------------------------------------------------------------
 # The library sources go in whole; --gc-sections keeps what the demo uses.

@@ -1,17 +1,24 @@
 #!/bin/sh
 # SPDX-License-Identifier: Zlib
 # `make demo`: the serial demo end to end.
-#   run_demo.sh BUILD_DIR BAUD FAST DEVICE LISTEN_DEVICE
+#   run_demo.sh BUILD_DIR BAUD FAST DEVICE LISTEN_DEVICE [VIEW [VIEW_PORT]]
 # Without DEVICE: a pty pair joined by build/e2e/ptylink, paced at BAUD; the sender plays the
 # built-in script on one end, `pepfap listen` decodes it on the other and writes build/demo.fap.
 # With DEVICE: the sender writes to DEVICE and the listener reads LISTEN_DEVICE (default: the
 # same device, for a loopback plug or a TX-RX jumper on a USB-serial adapter).
+# With VIEW (make demo VIEW=1): the listener also serves the live view (pepfap listen --view) on
+# http://127.0.0.1:VIEW_PORT/ (8765); the sender starts DEMO_VIEW_WAIT s (5) after the URL is
+# printed, and the page stays up DEMO_VIEW_LINGER s (15) after the end.
 set -eu
 B=$1
 BAUD=$2
 FAST=$3
 DEVICE=${4:-}
 LISTEN_DEVICE=${5:-$DEVICE}
+VIEW=${6:-}
+VIEW_PORT=${7:-8765}
+VIEW_ARGS=
+[ -n "$VIEW" ] && VIEW_ARGS="--view --port $VIEW_PORT --linger ${DEMO_VIEW_LINGER:-15}"
 OUT=$B/demo.fap
 LINK=
 LISTEN=
@@ -40,7 +47,8 @@ else
     echo "make demo: sending on $DEVICE, listening on $LISTEN_DEVICE at $BAUD baud"
 fi
 # The listener stops at the sender's end code; 10 s without a byte ends it if that was lost.
-timeout 120 "$B/pepfap" listen "$LISTEN_DEVICE" --baud "$BAUD" --ends 1 --timeout 10 -o "$OUT" &
+# shellcheck disable=SC2086
+timeout 120 "$B/pepfap" listen "$LISTEN_DEVICE" --baud "$BAUD" --ends 1 --timeout 10 -o "$OUT" $VIEW_ARGS &
 LISTEN=$!
 # A real port loses what arrives before the listener has opened it (a pty keeps it): wait until
 # the listener (the child of timeout) holds the device, as /proc shows; 5 s at most, and where
@@ -63,6 +71,14 @@ if [ -d /proc/self/fd ]; then
     done
 else
     sleep 0.5
+fi
+if [ -n "$VIEW" ]; then
+    URL=http://127.0.0.1:$VIEW_PORT/
+    echo "make demo: live view at $URL (open it now: the demo starts in ${DEMO_VIEW_WAIT:-5} s)"
+    if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ] && command -v xdg-open > /dev/null 2>&1; then
+        xdg-open "$URL" > /dev/null 2>&1 &
+    fi
+    sleep "${DEMO_VIEW_WAIT:-5}"
 fi
 "$B/serial_demo" "$DEVICE" --baud "$BAUD" $SPEED
 wait "$LISTEN"

@@ -356,6 +356,35 @@ def main():
     r = subprocess.run([os.path.join(BUILD, "e2e", "fapcheck"), out, dump, "--expect-all"], capture_output=True, timeout=20)
     check(r.returncode == 0, "listen --view -o: every frame, equal to the sender's")
 
+    # make demo VIEW=1 (examples/serial_demo/run_demo.sh with VIEW): the URL is printed before
+    # the sender starts, and a page open at that URL sees the whole demo.
+    blocker = socket.socket()
+    blocker.bind(("127.0.0.1", 0))
+    free_port = blocker.getsockname()[1]
+    blocker.close()
+    env = dict(os.environ, DEMO_VIEW_WAIT="2", DEMO_VIEW_LINGER="2")
+    demo_out = open(os.path.join(WORK, "demo.out"), "w+")
+    d = subprocess.Popen(["sh", "examples/serial_demo/run_demo.sh", BUILD, "115200", "1", "", "", "1", str(free_port)],
+                         stdout=demo_out, stderr=subprocess.STDOUT, env=env)
+    try:
+        url = f"http://127.0.0.1:{free_port}/"
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:
+            demo_out.seek(0)
+            if f"make demo: live view at {url}" in demo_out.read():
+                break
+            time.sleep(0.05)
+        s = Sse(free_port)
+        s.head()
+        df = frames_of(s.events(5, until_seq=len(sent), max_time=40))
+        s.close()
+        check([shown(x) for x in df] == sent, f"make demo VIEW=1: the page at {url} sees all {len(df)} demo frames")
+        check(d.wait(timeout=60) == 0, "make demo VIEW=1: the demo ends (exit 0)")
+    finally:
+        if d.poll() is None:
+            d.kill()
+            d.wait()
+
     if FAILURES:
         print(f"test-view (server): {len(FAILURES)} FAILED")
         sys.exit(1)
