@@ -9,6 +9,7 @@
 #   make test-view            server tests + the demo stream over a pty -> pepfap view -> headless
 #                             Chromium (tests/view); leaves build/view.png to look at
 #   make bench-view           latency serial byte -> event on the socket, page draw rate
+#                             (bench/view_bench.py; build/bench/view.txt)
 
 VIEW_DIR   := $(BUILD)/view
 VIEW_PARTS := view/page.html view/view.css view/view.js
@@ -40,7 +41,10 @@ test-view: $(TOOL) $(SERIAL_DEMO) $(E2E)/ptylink $(E2E)/fapcheck
 
 TEST_TARGETS += test-view
 
+# Figures on stdout and in build/bench/view.txt (not in BENCHMARKS.md's results: the lead folds
+# them in). Uses a pty, loopback sockets and headless Chromium; about 1 minute.
 bench-view: $(TOOL) $(SERIAL_DEMO)
-	@tests/view/bench.sh $(BUILD)
+	@mkdir -p $(BUILD)/bench
+	@timeout 300 python3 bench/view_bench.py $(BUILD) $(BUILD)/bench/view.txt
 
 BENCH_TARGETS += bench-view

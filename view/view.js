@@ -214,7 +214,8 @@ async function start() {
   }
   buildFapTable();
   const note = $('face3d-note');
-  if (typeof Face3D !== 'undefined' && FACE3D_WASM_BASE64) {
+  const no3d = /[?&]no3d(=|&|$)/.test(location.search); /* ?no3d: the 2-D face alone */
+  if (typeof Face3D !== 'undefined' && FACE3D_WASM_BASE64 && !no3d) {
     try {
       face3d = await Face3D.create($('face3d'), b64bytes(FACE3D_WASM_BASE64));
       note.textContent = '';
@@ -223,7 +224,7 @@ async function start() {
       note.textContent = '3-D head unavailable here: ' + e.message;
     }
   } else
-    note.textContent = 'The 3-D head is not in this build yet (face3d/): the 2-D face shows the stream.';
+    note.textContent = no3d ? '3-D head off (?no3d)' : 'The 3-D head is not in this build yet (face3d/): the 2-D face shows the stream.';
   if (!lib) {
     const c = $('face2d').getContext('2d');
     c.font = '14px sans-serif';
