@@ -32,6 +32,7 @@ SPEED=
 
 if [ -z "$DEVICE" ]; then
     mkdir -p "$B/demo"
+    rm -f "$B/demo/link.out" # the loop below must not see the "ready" of an earlier run
     "$B/e2e/ptylink" "$B/demo/ttyA" "$B/demo/ttyB" --baud "$BAUD" > "$B/demo/link.out" 2> "$B/demo/link.err" &
     LINK=$!
     i=0

@@ -98,7 +98,19 @@ class Sse:
         if rcvbuf:
             self.s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
         self.s.settimeout(5)
-        self.s.connect(("127.0.0.1", port))
+        for attempt in range(50):  # a server that is still starting (bounded: 5 s)
+            try:
+                self.s.connect(("127.0.0.1", port))
+                break
+            except ConnectionRefusedError:
+                if attempt == 49:
+                    raise
+                self.s.close()
+                self.s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+                if rcvbuf:
+                    self.s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
+                self.s.settimeout(5)
+                time.sleep(0.1)
         self.s.sendall(b"GET /events HTTP/1.1\r\nHost: x\r\nAccept: text/event-stream\r\n\r\n")
         self.buf = b""
 

@@ -630,11 +630,19 @@ int view_main(int argc, char **argv, int from_listen)
         free(dc.model_mem);
         return 1;
     }
+    /* The server first: when the device is open (what make demo waits for), the page is up. */
+    if (httpd_open(&v.http, v.o.bind, (unsigned)v.o.port, (unsigned)v.o.max_clients, (const char *)view_page,
+                   view_page_len, format_event, &v, err, sizeof err) != 0) {
+        fprintf(stderr, "pepfap %s: %s\n", v.o.cmd, err);
+        free(dc.model_mem);
+        return 1;
+    }
     is_stdin = strcmp(v.o.device, "-") == 0;
     if (is_stdin)
         fd = STDIN_FILENO;
     else if ((fd = tty_open(v.o.device, v.o.baud, 1, err, sizeof err)) < 0) {
         fprintf(stderr, "pepfap %s: %s\n", v.o.cmd, err);
+        httpd_close(&v.http);
         free(dc.model_mem);
         return 1;
     }
@@ -653,14 +661,6 @@ int view_main(int argc, char **argv, int from_listen)
     }
     if (v.o.out_path && !(out = strcmp(v.o.out_path, "-") == 0 ? stdout : fopen(v.o.out_path, "w"))) {
         fprintf(stderr, "pepfap %s: cannot write %s: %s\n", v.o.cmd, v.o.out_path, strerror(errno));
-        rc = 1;
-        goto done_early;
-    }
-    if (httpd_open(&v.http, v.o.bind, (unsigned)v.o.port, (unsigned)v.o.max_clients, (const char *)view_page,
-                   view_page_len, format_event, &v, err, sizeof err) != 0) {
-        fprintf(stderr, "pepfap %s: %s\n", v.o.cmd, err);
-        if (out && out != stdout)
-            fclose(out);
         rc = 1;
         goto done_early;
     }
@@ -788,8 +788,8 @@ int view_main(int argc, char **argv, int from_listen)
         summary(&v);
     if (out && write_fap(&v, out) != 0)
         rc = 1;
-    httpd_close(&v.http);
 done_early:
+    httpd_close(&v.http);
     if (fd >= 0 && fd != STDIN_FILENO)
         close(fd);
     free(dc.model_mem);
