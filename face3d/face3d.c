@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * face3d: the head mesh generated from the feature points of face.c, and its FAP deformation.
  * See face3d.h. No libc, no <math.h>: also built freestanding for WebAssembly.
@@ -47,7 +48,19 @@ static float sin_f(float a)
         a = -PI_F - a;
     return sin_series(a);
 }
-static float cos_f(float a) { return sin_f(a + PI_F / 2.0f); }
+static float cos_f(float a)
+{
+    float a2, sign = 1.0f;
+    a = reduce_angle(a);
+    if (a < 0.0f)
+        a = -a;
+    if (a > PI_F / 2.0f) {
+        a = PI_F - a;
+        sign = -1.0f;
+    }
+    a2 = a * a; /* cos(0) is exactly 1: the neutral pose is exact */
+    return sign * (1.0f - a2 / 2.0f * (1.0f - a2 / 12.0f * (1.0f - a2 / 30.0f * (1.0f - a2 / 56.0f * (1.0f - a2 / 90.0f)))));
+}
 
 /* Catmull-Rom through (x[i], y[i]) (x increasing), clamped at both ends. */
 static float curve(const float *xs, const float *ys, int n, float x)
@@ -189,7 +202,7 @@ static float features(float x, float y)
 
 /* ---- building ------------------------------------------------------------------------------- */
 #define N_FRONT 96
-#define N_BACK 36
+#define N_BACK 48
 #define NCOL (N_FRONT + N_BACK)
 #define MAX_ROWS 100
 
@@ -305,6 +318,29 @@ static uint32_t add_ellipsoid(builder_t *b, const float c[3], const float s[3], 
     return first;
 }
 
+/* The brow e's centre line y and half thickness at x (0 outside it). */
+static int brow_at(const face_points_t *f, int e, float x, float *y, float *hw)
+{
+    static const uint8_t pts[2][3] = {{FACE_P_4_1, FACE_P_4_3, FACE_P_4_5}, {FACE_P_4_6, FACE_P_4_4, FACE_P_4_2}};
+    float xs[3], ys[3], t, inner;
+    int k;
+    for (k = 0; k < 3; k++) {
+        xs[k] = f->p[pts[e][k]].x;
+        ys[k] = f->p[pts[e][k]].y;
+    }
+    if (xs[0] > xs[2]) { /* x increasing */
+        float tx = xs[0], ty = ys[0];
+        xs[0] = xs[2], ys[0] = ys[2], xs[2] = tx, ys[2] = ty;
+    }
+    if (x < xs[0] || x > xs[2])
+        return 0;
+    t = (x - xs[0]) / (xs[2] - xs[0]);
+    inner = e ? t : 1.0f - t;
+    *y = curve(xs, ys, 3, x);
+    *hw = (1.3f + 1.2f * inner) * (t < 0.06f || t > 0.94f ? 0.6f : 1.0f);
+    return 1;
+}
+
 /* Skin colour at a neutral point: skin, lips, hair, blush, nostrils. */
 static void skin_colour(builder_t *b, uint32_t v, int upper_side, int lash)
 {
@@ -341,12 +377,25 @@ static void skin_colour(builder_t *b, uint32_t v, int upper_side, int lash)
     } else {
         hl = 84.0f + 62.0f * clamp_f(-z / 60.0f, 0.0f, 1.0f);
     }
-    hair = clamp_f((hl - y) / 2.5f + 0.5f, 0.0f, 1.0f);
+    hair = clamp_f((hl - y) / 3.5f + 0.5f, 0.0f, 1.0f);
     r += hair * (74.0f - r);
     g += hair * (52.0f - g);
     bl += hair * (40.0f - bl);
     if (hair > 0.5f)
         shine = 25;
+    /* under the brow ribbons: the brows' colour, so that a stretched brow still shows */
+    if (z > 20.0f) {
+        int e;
+        for (e = 0; e < 2; e++) {
+            float yb, hw;
+            if (brow_at(f, e, x, &yb, &hw)) {
+                a = clamp_f((hw - abs_f(y - yb)) / 1.2f + 0.5f, 0.0f, 1.0f) * 0.85f;
+                r += a * (62.0f - r);
+                g += a * (43.0f - g);
+                bl += a * (33.0f - bl);
+            }
+        }
+    }
     if (lash == 1) { /* upper lid edge: the lash line */
         r = 58.0f, g = 40.0f, bl = 34.0f;
     } else if (lash == 2) {
@@ -366,7 +415,7 @@ static float front_z(builder_t *b, float x, float y, float *lid_w, int *eye)
     for (e = 0; e < 2; e++) {
         float ex = x - m->eye_c[e][0], ey = y - m->eye_c[e][1], d = sqrt_f(ex * ex + ey * ey);
         if (d < 18.0f) {
-            float w = 1.0f - smooth01((d - 7.0f) / 8.0f);
+            float w = 1.0f - smooth01((d - 10.0f) / 8.0f);
             float zs = m->eye_c[e][2] + sqrt_f(m->lid_r * m->lid_r - d * d);
             z += w * (zs - z);
             *lid_w = w;
@@ -535,6 +584,61 @@ static void build_brow(builder_t *b, int e)
         add_tri(b, a + 2u, a + 3u, a + 1u);
     }
     orient(b, t0, head_c);
+}
+
+/* Each brow vertex: the front skin triangle under it (in x, y) and its barycentric coordinates. */
+static void attach_brows(builder_t *b)
+{
+    face3d_t *m = b->m;
+    uint32_t k, t;
+    for (k = 0; k < m->brow_count && k < 64; k++) {
+        const float *p = m->pos0[m->brow_first + k];
+        m->brow_tri[k] = 0xFFFFFFFFu;
+        for (t = 0; t < m->ntris; t++) {
+            const uint32_t *v = m->tri[t];
+            const float *a = m->pos0[v[0]], *c = m->pos0[v[1]], *d = m->pos0[v[2]];
+            float det, l0, l1, l2;
+            if (m->part[v[0]] != FACE3D_SKIN || a[2] < 20.0f)
+                continue;
+            det = (c[1] - d[1]) * (a[0] - d[0]) + (d[0] - c[0]) * (a[1] - d[1]);
+            if (abs_f(det) < 1e-9f)
+                continue;
+            l0 = ((c[1] - d[1]) * (p[0] - d[0]) + (d[0] - c[0]) * (p[1] - d[1])) / det;
+            l1 = ((d[1] - a[1]) * (p[0] - d[0]) + (a[0] - d[0]) * (p[1] - d[1])) / det;
+            l2 = 1.0f - l0 - l1;
+            if (l0 >= -1e-4f && l1 >= -1e-4f && l2 >= -1e-4f) {
+                m->brow_tri[k] = t;
+                m->brow_bary[k][0] = l0, m->brow_bary[k][1] = l1, m->brow_bary[k][2] = l2;
+                break;
+            }
+        }
+    }
+}
+
+/* Puts the brow vertices back on their skin triangles (after the skin moved). */
+static void place_brows(face3d_t *m)
+{
+    uint32_t k;
+    int c;
+    for (k = 0; k < m->brow_count && k < 64; k++) {
+        uint32_t t = m->brow_tri[k], vi = m->brow_first + k;
+        const float *a, *bb, *d;
+        float e1[3], e2[3], n[3], l;
+        if (t == 0xFFFFFFFFu)
+            continue;
+        a = m->pos[m->tri[t][0]], bb = m->pos[m->tri[t][1]], d = m->pos[m->tri[t][2]];
+        for (c = 0; c < 3; c++) {
+            e1[c] = bb[c] - a[c];
+            e2[c] = d[c] - a[c];
+        }
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        l = sqrt_f(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (c = 0; c < 3; c++)
+            m->pos[vi][c] = m->brow_bary[k][0] * a[c] + m->brow_bary[k][1] * bb[c] + m->brow_bary[k][2] * d[c] +
+                            (l > 0.0f ? 0.6f * n[c] / l : 0.0f);
+    }
 }
 
 /* The skin grid with its cuts; fills fp[] for the skin feature points. */
@@ -770,7 +874,7 @@ int face3d_build(face3d_t *m)
     eye_geo(&b.f, 1, &b.eg[1]);
     {
         float irisd0 = m->fapu.irisd * 1024.0f;
-        m->eye_r = 1.3f * irisd0;
+        m->eye_r = 1.5f * irisd0;
         m->lid_r = m->eye_r + 0.8f;
         m->iris_r = 0.6f * irisd0;
         m->pupil_r0 = 0.22f * irisd0;
@@ -779,11 +883,11 @@ int face3d_build(face3d_t *m)
         const face_point_t *c = &b.f.p[e ? FACE_P_3_6 : FACE_P_3_5];
         m->eye_c[e][0] = c->x;
         m->eye_c[e][1] = c->y;
-        m->eye_c[e][2] = front_base(c->x, c->y) + features(c->x, c->y) - m->eye_r - 0.8f;
+        m->eye_c[e][2] = front_base(c->x, c->y) + features(c->x, c->y) - m->eye_r - 0.3f;
     }
     m->jaw_pivot[0] = 100.0f;
-    m->jaw_pivot[1] = 120.0f;
-    m->jaw_pivot[2] = 4.0f;
+    m->jaw_pivot[1] = 110.0f;
+    m->jaw_pivot[2] = -15.0f;
     m->head_pivot[0] = 100.0f;
     m->head_pivot[1] = 185.0f;
     m->head_pivot[2] = -8.0f;
@@ -791,8 +895,11 @@ int face3d_build(face3d_t *m)
     build_skin(&b);
     build_eyeball(&b, 0);
     build_eyeball(&b, 1);
+    m->brow_first = m->nverts;
     build_brow(&b, 0);
     build_brow(&b, 1);
+    m->brow_count = m->nverts - m->brow_first;
+    attach_brows(&b);
     {
         /* teeth just behind the lips; the tongue inside the lower arch */
         float zl = front_z(&b, 100.0f, b.f.p[FACE_P_2_2].y, &lw, &eye), zt = zl - 5.0f;
@@ -844,6 +951,21 @@ int face3d_build(face3d_t *m)
     }
     if (b.overflow)
         return -1;
+    {
+        /* the brows' neutral places are where place_brows() puts them on the neutral skin */
+        uint32_t k;
+        for (k = 0; k < m->nverts; k++) {
+            m->pos[k][0] = m->pos0[k][0];
+            m->pos[k][1] = m->pos0[k][1];
+            m->pos[k][2] = m->pos0[k][2];
+        }
+        place_brows(m);
+        for (k = m->brow_first; k < m->brow_first + m->brow_count; k++) {
+            m->pos0[k][0] = m->pos[k][0];
+            m->pos0[k][1] = m->pos[k][1];
+            m->pos0[k][2] = m->pos[k][2];
+        }
+    }
     {
         uint32_t k;
         for (k = 0; k < m->nverts; k++) {
@@ -938,8 +1060,8 @@ static const fap_def_t fap_defs[] = {
     {34, FACE_P_4_4, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14},     /* raise_r_m_eyebrow */
     {35, FACE_P_4_5, U_ENS, UP, P_SKIN, FACE3D_EYEL_UP, 0, 15, 12, 14},     /* raise_l_o_eyebrow */
     {36, FACE_P_4_6, U_ENS, UP, P_SKIN, FACE3D_EYER_UP, 0, 15, 12, 14},     /* raise_r_o_eyebrow */
-    {37, FACE_P_4_3, U_ES, RIGHT, P_SKIN, FACE3D_EYEL_UP, 0, 20, 11, 14},   /* squeeze_l_eyebrow */
-    {38, FACE_P_4_4, U_ES, LEFT, P_SKIN, FACE3D_EYER_UP, 0, 20, 11, 14},    /* squeeze_r_eyebrow */
+    {37, FACE_P_4_3, U_ES, RIGHT, P_SKIN, FACE3D_EYEL_UP, 0, 24, 12, 14},   /* squeeze_l_eyebrow */
+    {38, FACE_P_4_4, U_ES, LEFT, P_SKIN, FACE3D_EYER_UP, 0, 24, 12, 14},    /* squeeze_r_eyebrow */
     {39, FACE_P_5_1, U_ES, LEFT, P_SKIN, S_ANY, 0, 16, 20, 30},             /* puff_l_cheek */
     {40, FACE_P_5_2, U_ES, RIGHT, P_SKIN, S_ANY, 0, 16, 20, 30},            /* puff_r_cheek */
     {41, FACE_P_5_3, U_ENS, UP, P_SKIN, S_ANY, 0, 15, 13, 14},              /* lift_l_cheek */
@@ -1004,7 +1126,7 @@ static float fap_val(const int32_t *values, const uint8_t *mask, unsigned n)
     unsigned i = n - 1u;
     if (!values || !mask || n < 1u || n > FACE3D_NUM_FAPS)
         return 0.0f;
-    if (!((mask[i >> 3] >> (i & 7u)) & 1u))
+    if (!(((unsigned)mask[i >> 3] >> (i & 7u)) & 1u))
         return 0.0f;
     return (float)values[i];
 }
@@ -1086,7 +1208,14 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
         m->pos[i][1] = m->pos0[i][1];
         m->pos[i][2] = m->pos0[i][2];
     }
-    /* 1. translations of feature points, spread by the falloff */
+    /* 1. translations of feature points, spread by the falloff. Where the falloffs of several
+     * FAPs moving along the same axis overlap (a brow's inner, middle and outer points, the inner
+     * and outer lip contours, the two corners of a lip) the vertex takes their weighted mean
+     * rather than their sum once the weights add up to more than 1: each point keeps its own
+     * FAP's displacement and the skin between them interpolates (a FAP alone: w x value x FAPU). */
+    for (i = 0; i < n; i++)
+        for (e = 0; e < 6; e++)
+            m->acc[i][e] = 0.0f;
     for (d = 0; d < NUM_FAP_DEFS; d++) {
         const fap_def_t *fd = &fap_defs[d];
         float v = fap_val(values, mask, fd->fap), amount, dir[3];
@@ -1125,11 +1254,17 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
             }
             if (w <= 0.0f)
                 continue;
-            m->pos[i][0] += w * amount * dir[0];
-            m->pos[i][1] += w * amount * dir[1];
-            m->pos[i][2] += w * amount * dir[2];
+            for (e = 0; e < 3; e++)
+                if (dir[e] != 0.0f) {
+                    m->acc[i][e] += w * amount * dir[e];
+                    m->acc[i][3 + e] += w;
+                }
         }
     }
+    for (i = 0; i < n; i++)
+        for (e = 0; e < 3; e++)
+            if (m->acc[i][3 + e] > 0.0f)
+                m->pos[i][e] += m->acc[i][e] / (m->acc[i][3 + e] > 1.0f ? m->acc[i][3 + e] : 1.0f);
     /* 2. lids and the skin around the eyes stay on the lid sphere as they slide */
     for (i = 0; i < n; i++) {
         float w = m->lid_w[i];
@@ -1151,6 +1286,8 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
         float s, th_p, c[3];
         rot_t r;
         uint32_t k;
+        if (pupil == m->pupil_r0 && yaw == 0.0f && pitch == 0.0f && thrust == 0.0f)
+            continue; /* no eyeball FAP: the eyeball stays exactly where it is */
         pupil = clamp_f(pupil, 0.3f, 0.9f * m->iris_r);
         s = pupil / m->eye_r;
         th_p = 2.0f * s / (1.0f + sqrt_f(1.0f - s * s));
@@ -1181,23 +1318,34 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
         rot_t r;
         if (open < 0.0f)
             open = 0.0f; /* open_jaw is unidirectional */
-        if (open > 0.0f)
-            a = jaw_angle_for(chin[1] - m->jaw_pivot[1], chin[2] - m->jaw_pivot[2], open);
+        float drop = 0.0f; /* the part of the opening that is a glide down, not the rotation */
+        if (open > 0.0f) {
+            float dy0 = chin[1] - m->jaw_pivot[1], dz0 = chin[2] - m->jaw_pivot[2];
+            float turn = 0.6f * open, reach = 0.95f * (sqrt_f(dy0 * dy0 + dz0 * dz0) - dy0);
+            if (turn > reach)
+                turn = reach;
+            drop = open - turn;
+            a = jaw_angle_for(dy0, dz0, turn);
+        }
         m->jaw_angle = a;
         rot_make(&r, a, 0.0f, 0.0f); /* a positive pitch turns the chin down and back */
-        if (thrust != 0.0f || shift != 0.0f || a != 0.0f)
+        if (thrust != 0.0f || shift != 0.0f || open != 0.0f)
             for (i = 0; i < n; i++) {
                 float w = m->jaw_w[i], q[3], pv[3];
                 if (w <= 0.0f)
                     continue;
                 pv[0] = m->jaw_pivot[0] + shift, pv[1] = m->jaw_pivot[1], pv[2] = m->jaw_pivot[2] + thrust;
                 q[0] = m->pos[i][0] + shift, q[1] = m->pos[i][1], q[2] = m->pos[i][2] + thrust;
-                rot_apply(&r, pv, q, q);
+                if (a != 0.0f)
+                    rot_apply(&r, pv, q, q);
+                q[1] += drop;
                 m->pos[i][0] += w * (q[0] - m->pos[i][0]);
                 m->pos[i][1] += w * (q[1] - m->pos[i][1]);
                 m->pos[i][2] += w * (q[2] - m->pos[i][2]);
             }
     }
+    /* the brows stay on the skin, whatever moved it */
+    place_brows(m);
     /* 5. the head turns about the top of the neck; the neck stays */
     {
         float pitch = clamp_f(fap_val(values, mask, 48u) * 1e-5f, -MAX_HEAD_ANGLE, MAX_HEAD_ANGLE);

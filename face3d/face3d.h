@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * face3d: a low-poly 3-D head of our own, generated from the MPEG-4 feature points of the 2-D
  * preview face (tools/pepfap/face.c), and its deformation by FAPs.
@@ -13,6 +14,9 @@
  * along the FAP's direction (mpeg4-fap-coding.md section 2), nearby vertices follow with a smooth
  * falloff (1 - t^2)^2, and the falloff never crosses the mouth line (upper lip FAPs move only the
  * upper side, lower lip FAPs only the lower side) nor an eye line (a lid FAP moves only its lid).
+ * Where the falloffs of several FAPs moving along one axis overlap and their weights add up to
+ * more than 1, a vertex takes their weighted mean (so neighbouring feature points, say a brow's
+ * inner and middle points, each keep their own displacement and the skin between interpolates).
  * Rigid parts: the eyeballs rotate about their centres (yaw, pitch), the jaw (lower teeth, tongue,
  * chin, lower lip, with a smooth blend into the cheeks) rotates about the jaw joint for open_jaw
  * so that the chin 2.1 goes down by exactly value x MNS, and the whole head (not the neck) turns
@@ -80,6 +84,12 @@ typedef struct {
     uint32_t eye_first[2], eye_count[2];
     float eye_theta[2][512], eye_phi[2][512];
     uint8_t eye_pupil[2][512];       /* 0: fixed ring; else ring k of the pupil (theta = k/2 x pupil angle) */
+    float acc[FACE3D_MAX_VERTS][6];  /* face3d_deform()'s scratch: weighted sums, weights per axis */
+    /* the eyebrow ribbons ride on the skin: each vertex sits at fixed barycentric coordinates of
+     * a skin triangle, lifted along its normal */
+    uint32_t brow_first, brow_count;
+    uint32_t brow_tri[64];
+    float brow_bary[64][3];
 } face3d_t;
 
 /* Builds the neutral head into m (pos = pos0, normals computed). Returns 0, or -1 if the mesh
@@ -94,10 +104,11 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask);
 /* Recomputes m->nrm from m->pos (area-weighted, shared across welded colour seams). */
 void face3d_normals(face3d_t *m);
 
-/* The feature point vertex and unit of FAP n as this model applies it: the FDP (face.h id) moved,
- * the unit size in face units per FAP unit (0 for angles), and the direction (x, y, z) of a
- * positive value. Returns 0, or -1 for a FAP that is not a translation of a point (1, 2, 3, 23-30,
- * 43-50: rotations, sizes, not shown). For tests and documentation. */
+/* The feature point and unit of FAP n as this model applies it: the FDP (face.h id) moved, the
+ * unit size in face units per FAP unit, and the direction (x, y, z) of a positive value (for
+ * open_jaw, 3: the chin 2.1 goes down by exactly value x MNS, and also back, as the jaw turns).
+ * Returns 0, or -1 for FAPs 1, 2, 23-30 (eyeball angles, thrust and pupils: about the eyeball's
+ * centre), 43-47 (tongue: not shown) and 48-50 (head angles). For tests and documentation. */
 int face3d_fap_point(const face3d_t *m, unsigned n, unsigned *fdp, float *unit, float dir[3]);
 
 #endif /* PEPFAP_FACE3D_H */

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Zlib
 /*
  * face3d.js: the 3-D head (face3d/face3d.c compiled to build/face3d/face3d.wasm) drawn with
  * WebGL2 directly. A plain script, no modules, no library; it defines one global, Face3D:
@@ -9,7 +10,7 @@
  *   face.draw()                   draws now
  *   face.setView(yawDeg, pitchDeg, zoom)
  *                                 yaw > 0 turns the face's left side toward the viewer, pitch > 0
- *                                 looks from above, zoom 1 fits the head. Drag orbits, the wheel zooms.
+ *                                 looks from above, zoom 1 fits the head (default 32, 6, 1.2: a 3/4 view). Drag orbits, the wheel zooms.
  *   face.info                     {vertices, triangles}
  *
  * The deformation is the C code's (the same as `pepfap render --3d`): this file only moves the
@@ -53,11 +54,11 @@ void main() {
   float dk = clamp(dot(n, KEY), 0.0, 1.0);
   float df = clamp(dot(n, FILL), 0.0, 1.0);
   float sp = pow(clamp(dot(n, h), 0.0, 1.0), 32.0) * 0.35 * vC.a;
-  vec3 c = vC.rgb * (0.30 + 0.72 * dk + 0.30 * df) + vec3(sp);
+  vec3 c = vC.rgb * (0.34 + 0.72 * dk + 0.34 * df) + vec3(sp);
   outColor = vec4(min(c, vec3(1.0)), 1.0);
 }`;
 
-  const VIEW_DIST = 700, CX = 100, CY = 118, CZ = 0, VIEW_H = 235;
+  const VIEW_DIST = 700, CX = 100, CY = 112, CZ = 0, VIEW_H = 235;
 
   function compile(gl, type, src) {
     const s = gl.createShader(type);
@@ -118,7 +119,7 @@ void main() {
       gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, new Uint32Array(mem(), lib.f3_tri(), nt * 3), gl.STATIC_DRAW);
       gl.bindVertexArray(null);
 
-      let yaw = 32, pitch = 6, zoom = 1, pending = 0;
+      let yaw = 32, pitch = 6, zoom = 1.2, pending = 0;
 
       function upload() {
         gl.bindBuffer(gl.ARRAY_BUFFER, posBuf);
@@ -153,7 +154,11 @@ void main() {
         return [mv, P];
       }
 
+      const raf = global.requestAnimationFrame ? global.requestAnimationFrame.bind(global) : ((f) => setTimeout(f, 16));
+      const cancel = global.cancelAnimationFrame ? global.cancelAnimationFrame.bind(global) : clearTimeout;
+
       function draw() {
+        if (pending) cancel(pending); /* drawn now: the scheduled frame is not needed */
         pending = 0;
         if (gl.isContextLost()) return;
         const [mv, P] = matrices();
@@ -174,7 +179,7 @@ void main() {
 
       function schedule() {
         if (pending) return;
-        pending = (global.requestAnimationFrame || ((f) => setTimeout(f, 16)))(draw);
+        pending = raf(draw);
       }
 
       const face = {

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The software renderer, the PNG encoder and the label font of face3d (see raster.h). No libc. */
 #include "raster.h"
 
@@ -34,7 +35,7 @@ void face3d_view_default(face3d_view_t *v)
 {
     v->yaw_deg = 32.0f;
     v->pitch_deg = 6.0f;
-    v->zoom = 1.0f;
+    v->zoom = 1.2f;
 }
 
 /* The lights, in view space (x right, y down, z toward the viewer): a key light from the upper
@@ -45,13 +46,13 @@ void face3d_view_default(face3d_view_t *v)
 #define FILL_X 0.65f
 #define FILL_Y 0.05f
 #define FILL_Z 0.55f
-#define AMBIENT 0.30f
+#define AMBIENT 0.34f
 #define KEY_I 0.72f
-#define FILL_I 0.30f
+#define FILL_I 0.34f
 #define SPEC_I 0.35f
 #define VIEW_DIST 700.0f
 #define VIEW_CX 100.0f
-#define VIEW_CY 118.0f
+#define VIEW_CY 112.0f
 #define VIEW_CZ 0.0f
 #define VIEW_H 235.0f
 
@@ -103,6 +104,8 @@ void face3d_raster(const face3d_t *m, const face3d_view_t *v, uint8_t *rgb, floa
             float y2v = py * cp + z1v * sp, z2v = -py * sp + z1v * cp;
             vp[k][0] = x1v, vp[k][1] = y2v, vp[k][2] = z2v;
         }
+        if (!(vp[0][2] < VIEW_DIST - 1.0f && vp[1][2] < VIEW_DIST - 1.0f && vp[2][2] < VIEW_DIST - 1.0f))
+            continue; /* at or behind the eye (or not a number): not drawn */
         for (k = 0; k < 3; k++) {
             e1[k] = vp[1][k] - vp[0][k];
             e2[k] = vp[2][k] - vp[0][k];

@@ -29,6 +29,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from cdp import Browser  # noqa: E402
 
 BUILD, WORK, SHOT = sys.argv[1], sys.argv[2], sys.argv[3]
+# `timeout` ends a stuck run with SIGTERM: exit through the finally blocks, which kill what this
+# script started.
+signal.signal(signal.SIGTERM, lambda *_: sys.exit("test-view: stopped by SIGTERM"))
 TOOL = os.path.join(BUILD, "pepfap")
 FAILURES = []
 procs = []

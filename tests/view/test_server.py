@@ -23,6 +23,9 @@ import threading
 import time
 
 BUILD, WORK = sys.argv[1], sys.argv[2]
+# `timeout` ends a stuck run with SIGTERM: exit through the finally blocks, which kill what this
+# script started.
+signal.signal(signal.SIGTERM, lambda *_: sys.exit("test-view: stopped by SIGTERM"))
 TOOL = os.path.join(BUILD, "pepfap")
 FAILURES = []
 

@@ -47,8 +47,13 @@ static const char usage_text[] =
     "  --hold                a FAP not flagged in a frame keeps its previous value (as a stream\n"
     "                        decoder does); default: it is 0 in that frame (as Xface plays it)\n"
     "  --label TEXT          label of a single frame\n"
-    "  --scale S             size factor of the picture (default 1; 1 = 232 x 244)\n"
+    "  --scale S             size factor of the picture (default 1; 1 = 232 x 244, --3d: 300 x 330)\n"
     "  --no-profile          leave out the side-profile inset\n"
+    "  --3d                  the 3-D head (face3d/) instead, software-rendered to a PNG: one\n"
+    "                        frame, or with --sheet the sheet (labels, title); not with --html\n"
+    "  --yaw DEG, --pitch DEG, --zoom Z\n"
+    "                        the 3-D view (default 32, 6, 1.2: a 3/4 view from a little above;\n"
+    "                        yaw > 0 shows the face's left side)\n"
     "  -h, --help            this text\n"
     "\n"
     "PEP options (as for pepfap fap):\n";
@@ -791,8 +796,12 @@ static int write_3d(FILE *out, const render_opts_t *o, const frames_t *f, const 
     }
     for (k = 0; k < (size_t)W * (size_t)H; k++)
         memcpy(img + 3 * k, bg, 3);
-    if (!single)
-        face3d_text(img, W, H, (W - face3d_text_width(title, font)) / 2, (title_h - 7 * font) / 2, font, title, ink);
+    if (!single) {
+        int tf = font;
+        while (tf > 1 && face3d_text_width(title, tf) > W - 8)
+            tf--; /* a long title on a narrow sheet: smaller */
+        face3d_text(img, W, H, (W - face3d_text_width(title, tf)) / 2, (title_h - 7 * tf) / 2, tf, title, ink);
+    }
     for (i = 0; i < n; i++) {
         size_t fi = single ? (size_t)o->frame : i * (size_t)o->every;
         const char *label = single ? o->label : f->labels[fi];
