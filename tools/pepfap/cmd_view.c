@@ -211,8 +211,8 @@ static int parse_args(int argc, char **argv, view_opts_t *o, int from_listen)
             o->device = a;
     }
     if (!o->device) {
-        if (from_listen)
-            return usage_error(o, "missing DEVICE (or - for stdin)", NULL);
+        if (from_listen || isatty(STDIN_FILENO)) /* a terminal on stdin is not a FAP stream */
+            return usage_error(o, "missing DEVICE|FILE (or - for stdin)", NULL);
         o->device = "-";
     }
     if (o->print && o->out_path && strcmp(o->out_path, "-") == 0)
