@@ -218,6 +218,7 @@ async function start() {
   if (typeof Face3D !== 'undefined' && FACE3D_WASM_BASE64 && !no3d) {
     try {
       face3d = await Face3D.create($('face3d'), b64bytes(FACE3D_WASM_BASE64));
+      face3d.setView(25, 4, 1.0); /* a 3/4 view with the whole head in the canvas */
       note.textContent = '';
     } catch (e) {
       face3d = null;

@@ -306,6 +306,23 @@ def main():
     p, err, host, port = start_view(["-", "--bind", "0.0.0.0"], stdin=subprocess.DEVNULL)
     try:
         check(listen_addr(port) == "0.0.0.0", "--bind 0.0.0.0 listens on every interface")
+        # A client that stops in the middle of its request: the (single-threaded) server goes on
+        # serving the others, and drops it after its 5 s request timeout.
+        stalled = socket.create_connection(("127.0.0.1", port), timeout=5)
+        stalled.sendall(b"GET / HT")
+        t_stalled = time.monotonic()
+        time.sleep(0.2)
+        check(status_of(get(port, "/frame")) == 200, "a stalled request does not hold up the others")
+        stalled.settimeout(max(0.1, t_stalled + 20 - time.monotonic()))
+        try:
+            closed = stalled.recv(1024) == b""
+        except socket.timeout:
+            closed = False
+        except ConnectionResetError:
+            closed = True
+        stalled.close()
+        check(closed and time.monotonic() - t_stalled >= 4.5,
+              f"the stalled request is dropped after its timeout ({time.monotonic() - t_stalled:.1f} s)")
     finally:
         p.kill()
         p.wait()
