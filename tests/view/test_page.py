@@ -13,7 +13,8 @@ end -> the page. Checks:
   - a burst (the sender unpaced, as fast as the line goes): the page ends on the newest frame,
     face, caption and FAP table;
   - the serial side goes away and comes back: the page goes on with the new frames;
-  - the page's event stream reconnects: it picks up at the current frame.
+  - the page's event stream reconnects: it picks up at the current frame (also by itself,
+    when the server went away and another one comes up on the port).
 Leaves SCREENSHOT (the page during the paced run). Every wait is bounded; what this starts is
 killed at the end (by process id).
 """
@@ -201,12 +202,30 @@ def main():
         time.sleep(0.3)
         b.screenshot(SHOT)
 
-    view.send_signal(signal.SIGTERM)
-    rc = view.wait(timeout=10)
-    procs.remove(view)
-    check(rc == 0, f"pepfap view: exit 0 after SIGTERM ({rc})")
-    err.seek(0)
-    print("  " + "\n  ".join(l for l in err.read().split("\n") if l.startswith("pepfap view: ") and "frames" in l or "latency" in l))
+        # 6. the server goes away and another one comes up on the same port: EventSource
+        # reconnects by itself and the page shows that server's current frame.
+        view.send_signal(signal.SIGTERM)
+        rc = view.wait(timeout=10)
+        procs.remove(view)
+        check(rc == 0, f"pepfap view: exit 0 after SIGTERM ({rc})")
+        err.seek(0)
+        print("  " + "\n  ".join(l for l in err.read().split("\n") if l.startswith("pepfap view: ") and "frames" in l or "latency" in l))
+        b.wait_for("!pepfapView.connected", "the page to notice the server is gone", timeout=10)
+        demo = subprocess.run([os.path.join(BUILD, "serial_demo"), "--fast", "--frames", "10"], capture_output=True,
+                              check=True, timeout=60).stdout
+        port = url.rsplit(":", 1)[1].strip("/")
+        view2 = subprocess.Popen([TOOL, "view", "-", "--port", port], stdin=subprocess.PIPE,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        procs.append(view2)
+        view2.stdin.write(demo)
+        view2.stdin.close()
+        b.wait_for("pepfapView.connected && pepfapView.status && pepfapView.status.state === 'ended' && "
+                   "pepfapView.shown && pepfapView.shown.seq === 10", "the page to reconnect to the new server", timeout=30)
+        cur = json.loads(b.eval("JSON.stringify(pepfapView.shown)"))
+        check(shown(cur) == s1[9], "EventSource reconnected by itself to the new server and shows its current frame")
+        view2.send_signal(signal.SIGTERM)
+        view2.wait(timeout=10)
+        procs.remove(view2)
 
 
 try:
