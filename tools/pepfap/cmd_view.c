@@ -556,7 +556,8 @@ static int write_fap(view_t *v, FILE *out)
 {
     size_t i, count = v->kept_count;
     int bad = 0;
-    bad |= fapfile_write_header(out, "pepfap_view", v->stream_fps ? v->stream_fps : 25u, count);
+    bad |= fapfile_write_header(out, strcmp(v->o.cmd, "listen") == 0 ? "pepfap_listen" : "pepfap_view",
+                                v->stream_fps ? v->stream_fps : 25u, count);
     for (i = 0; i < count && !bad; i++)
         bad |= fapfile_write_frame(out, i, &v->kept[i]);
     if (out != stdout)
@@ -671,9 +672,19 @@ int view_main(int argc, char **argv, int from_listen)
     sa.sa_handler = SIG_IGN; /* a page that vanishes mid-write must not end the server */
     sigaction(SIGPIPE, &sa, NULL);
     view_stop = 0;
-    fprintf(stderr, "pepfap %s: live view at http://%s%s%s:%u/ (%s%s)\n", v.o.cmd,
-            strchr(v.http.addr, ':') ? "[" : "", v.http.addr, strchr(v.http.addr, ':') ? "]" : "", v.http.port,
-            v.file ? "playing " : "decoding ", is_stdin ? "stdin" : v.o.device);
+    {
+        /* every interface: the URL names the loopback one, which works here */
+        const char *host = strcmp(v.http.addr, "0.0.0.0") == 0 ? "127.0.0.1"
+                           : strcmp(v.http.addr, "::") == 0    ? "::1"
+                                                                : v.http.addr;
+        int v6 = strchr(host, ':') != NULL;
+        fprintf(stderr, "pepfap %s: live view at http://%s%s%s:%u/ (%s%s)\n", v.o.cmd, v6 ? "[" : "", host,
+                v6 ? "]" : "", v.http.port, v.file ? "playing " : "decoding ", is_stdin ? "stdin" : v.o.device);
+    }
+    if (strcmp(v.http.addr, "127.0.0.1") != 0 && strcmp(v.http.addr, "::1") != 0)
+        fprintf(stderr, "pepfap %s: note: listening on %s, not only the loopback: whoever reaches this "
+                        "machine on port %u can watch the stream\n",
+                v.o.cmd, v.http.addr, v.http.port);
     if (!view_page_has_wasm)
         fprintf(stderr, "pepfap %s: warning: this build has no WebAssembly face (clang failed at build time)\n",
                 v.o.cmd);
