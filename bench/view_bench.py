@@ -114,9 +114,9 @@ def page_fps(fap, query, seconds, label):
         with Browser(width=1400, height=900, timeout=30) as b:
             b.call("Page.navigate", url=f"http://127.0.0.1:{port}/{query}")
             b.wait_for("window.pepfapView && pepfapView.ready && pepfapView.draws > 5", "the page to draw", timeout=30)
-            d0, f0, t0 = b.eval("pepfapView.draws"), b.eval("pepfapView.log.length"), time.monotonic()
+            d0, f0, t0 = b.eval("pepfapView.draws"), b.eval("pepfapView.received"), time.monotonic()
             time.sleep(seconds)
-            d1, f1, t1 = b.eval("pepfapView.draws"), b.eval("pepfapView.log.length"), time.monotonic()
+            d1, f1, t1 = b.eval("pepfapView.draws"), b.eval("pepfapView.received"), time.monotonic()
             has3d = b.eval("pepfapView.has3d")
         say(f"VIEW page_fps {label} 3d={int(bool(has3d))} drawn_per_s={(d1 - d0) / (t1 - t0):.1f} "
             f"received_per_s={(f1 - f0) / (t1 - t0):.1f} seconds={t1 - t0:.1f}")

@@ -11,7 +11,8 @@
 
 const $ = (id) => document.getElementById(id);
 const NUM_FAPS = 68;
-const LOG_MAX = 100000;
+const LOG_ALL = /[?&]log(=|&|$)/.test(location.search); /* ?log: keep every frame (tests) */
+const LOG_MAX = LOG_ALL ? 200000 : 300;  /* else the last few, so a page left open stays small */
 
 let lib = null;            /* the editor's wasm exports (2-D face, FAP names) */
 let face3d = null;         /* the 3-D head, or null */
@@ -24,7 +25,8 @@ const img = new Image();
 
 /* For tests and benchmarks (tests/view): what arrived, what is shown. */
 const view = {
-  log: [],                 /* every frame event: {seq, n, t, m, v} */
+  log: [],                 /* the frame events, {seq, n, t, m, v}: all with ?log, else the last 300 */
+  received: 0,             /* frame events received */
   shown: null,             /* the frame on screen: {seq, m, v} */
   draws: 0,
   probe: false,            /* true: hash the canvases after every draw into probes[] */
@@ -104,7 +106,9 @@ function onEvent(d) {
   if (d.st) showStatus(d.st);
   if (!d.v) return;
   const f = {seq: d.seq, n: d.n, t: d.t, intra: d.intra, m: d.m, v: d.v};
-  if (view.log.length < LOG_MAX) view.log.push(f);
+  view.received++;
+  view.log.push(f);
+  if (view.log.length > LOG_MAX) view.log.shift();
   latest = f;
   queueDraw();
 }

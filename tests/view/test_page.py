@@ -112,7 +112,7 @@ def main():
         raise RuntimeError("pepfap view printed no URL")
 
     with Browser(width=1400, height=900, timeout=30) as b:
-        b.call("Page.navigate", url=url)
+        b.call("Page.navigate", url=url + "?log")  # ?log: the page keeps every frame
         b.wait_for("window.pepfapView && pepfapView.ready && pepfapView.connected", "the page to connect")
         check(b.eval("document.querySelectorAll('#fap-table tbody tr').length") == 66, "the FAP table has FAPs 3..68")
         b.eval("pepfapView.probe = true")
