@@ -354,6 +354,19 @@ def main():
             p.kill()
             p.wait()
 
+    # A .fba file with --ends (a file is decoded ahead: its end code must not stop it before it
+    # plays), -o and --now: every frame, equal to the sender's.
+    short_fba, short_dump, short_out = (os.path.join(WORK, n) for n in ("s.fba", "s_sent.fap", "s_got.fap"))
+    with open(short_fba, "wb") as f:
+        subprocess.run([os.path.join(BUILD, "serial_demo"), "--fast", "--frames", "10", "--dump", short_dump],
+                       stdout=f, stderr=subprocess.DEVNULL, check=True, timeout=60)
+    r = subprocess.run([TOOL, "view", short_fba, "--port", "0", "--now", "--ends", "1", "--linger", "0.1",
+                        "-o", short_out], capture_output=True, timeout=30)
+    check(r.returncode == 0, f"view FILE.fba --now --ends 1 -o: exit 0 ({r.returncode})")
+    r = subprocess.run([os.path.join(BUILD, "e2e", "fapcheck"), short_out, short_dump, "--expect-all"],
+                       capture_output=True, timeout=20)
+    check(r.returncode == 0, "view FILE.fba -o: all 10 frames played, equal to the sender's")
+
     # The command line.
     def run(args, stdin=subprocess.DEVNULL):
         r = subprocess.run([TOOL] + args, stdin=stdin, capture_output=True, text=True, timeout=20)

@@ -310,8 +310,9 @@ static int frame_in_limits(const pepfap_fap_frame_t *f)
 
 static int enough(const view_t *v)
 {
+    /* (a file is decoded ahead: its end codes are all counted before it plays) */
     return (v->o.max_frames && v->seq >= v->o.max_frames) ||
-           (v->o.max_ends && pepfap_fba_dec_stats(&v->dec)->end_codes >= v->o.max_ends);
+           (v->o.max_ends && !v->file && pepfap_fba_dec_stats(&v->dec)->end_codes >= v->o.max_ends);
 }
 
 static void print_frame(const pepfap_fap_frame_t *f, const pepfap_fba_dec_info_t *info)
