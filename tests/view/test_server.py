@@ -426,9 +426,13 @@ def main():
         check([shown(x) for x in df] == sent, f"make demo VIEW=1: the page at {url} sees all {len(df)} demo frames")
         check(d.wait(timeout=60) == 0, "make demo VIEW=1: the demo ends (exit 0)")
     finally:
-        if d.poll() is None:
-            d.kill()
-            d.wait()
+        if d.poll() is None:  # SIGTERM: run_demo.sh's trap stops its ptylink and listener
+            d.terminate()
+            try:
+                d.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                d.kill()
+                d.wait()
 
     if FAILURES:
         print(f"test-view (server): {len(FAILURES)} FAILED")
