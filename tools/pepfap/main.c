@@ -24,6 +24,7 @@ static const command_t commands[] = {
     {"calibrate", cmd_calibrate, "fit the open coefficients to reference expressions"},
     {"fidelity", cmd_fidelity, "how well the presets agree with reference expressions"},
     {"editor", cmd_editor, "write the interactive expression editor page"},
+    {"view", cmd_view, "show a live stream or a file in the browser (local web page)"},
 };
 
 static void usage(FILE *out)
