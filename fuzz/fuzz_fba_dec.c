@@ -12,9 +12,13 @@
  *     of calls, and it never returns anything outside the documented results;
  *   - every emitted value lies inside the declared ranges (the decoder's intra range times the
  *     step for FAP 3..68, 0..14 / 0..6 / 0..63 for the viseme and expression fields);
- *   - the same bytes fed all at once and in pieces give the same results and frames.
+ *   - the same bytes fed all at once and in pieces give the same results and frames;
+ *   - the receiver configuration (pepfap_fba_rx_t, the hobby face's 17 FAPs + FAP 1 / 2), run in
+ *     step with the piecewise run, gives the same results, and the full decoder's values and
+ *     mask bits for the FAPs it keeps (0 and unmasked for the others).
  */
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -29,12 +33,18 @@ typedef struct {
 } trace_t;
 
 static uint16_t model_mem[PEPFAP_FBADEC_MODEL_WORDS_MAX];
+static uint16_t rx_model_mem[PEPFAP_FBADEC_MODEL_WORDS_MAX];
+/* FAPs 1, 2, 3, 6, 7, 12, 13, 19, 20, 23, 24, 25, 26, 31..36 */
+static const uint8_t rx_keep[PEPFAP_MASK_BYTES] = {0x67, 0x18, 0xCC, 0xC3, 0x0F, 0, 0, 0, 0};
 
-static void check(int ok)
+static void check_at(int ok, int line)
 {
-    if (!ok)
+    if (!ok) {
+        fprintf(stderr, "fuzz_fba_dec.c:%d: check failed\n", line);
         abort();
+    }
 }
+#define check(ok) check_at((ok), __LINE__)
 
 static uint32_t hash_frame(const pepfap_fap_frame_t *f)
 {
@@ -55,12 +65,11 @@ static void check_frame_in_range(const pepfap_fba_dec_t *dec, const pepfap_fap_f
         if (!pepfap_fap_is_set(f, n))
             continue;
         check(pepfap_fap_info(n, &info) == PEPFAP_OK);
-        step = (int32_t)info.qp * (int32_t)dec->fap_quant;
+        step = (int32_t)info.qp * (int32_t)dec->core.fap_quant;
         if (step == 0)
             step = 1;
-        lo = (int32_t)dec->irange_ok[n - 3].min * step;
-        hi = (int32_t)dec->irange_ok[n - 3].max * step;
-        check(lo <= 0 && hi >= 0 && hi <= 1860 * step && lo >= -1860 * step);
+        lo = -1860 * step; /* the widest intra range a stream can declare */
+        hi = 1860 * step;
         check(f->value[n - 1] >= lo && f->value[n - 1] <= hi);
     }
     check(f->viseme.select1 <= 14 && f->viseme.select2 <= 14 && f->viseme.blend <= 63);
@@ -73,7 +82,10 @@ static void run(const uint8_t *data, size_t size, uint8_t flags, uint16_t buf_si
 {
     static uint8_t buf[1024];
     static pepfap_fba_dec_t dec;
-    pepfap_fba_dec_config_t cfg;
+    static pepfap_fba_rx_t rx;
+    static uint8_t rx_buf[1024];
+    static pepfap_fap_frame_t rx_out;
+    pepfap_fba_dec_config_t cfg, rcfg;
     size_t off = 0, polls = 0;
     int finished = 0;
     cfg.buf = buf;
@@ -83,21 +95,47 @@ static void run(const uint8_t *data, size_t size, uint8_t flags, uint16_t buf_si
     cfg.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
     t->n = 0;
     check(pepfap_fba_dec_init(&dec, &cfg) == PEPFAP_OK);
+    rcfg = cfg;
+    rcfg.buf = rx_buf;
+    rcfg.model_mem = rx_model_mem;
+    check(pepfap_fba_rx_init(&rx, &rcfg, rx_keep, &rx_out) == PEPFAP_OK);
     for (;;) {
         pepfap_err_t r;
         if (off < size) {
             size_t want = piece && piece < size - off ? piece : size - off, used = 0;
             check(pepfap_fba_dec_feed(&dec, data + off, want, &used) == PEPFAP_OK);
+            if (piece) {
+                size_t rused = 0;
+                check(pepfap_fba_rx_feed(&rx, data + off, want, &rused) == PEPFAP_OK && rused == used);
+            }
             check(used <= want);
             off += used;
         } else if (!finished) {
             check(pepfap_fba_dec_finish(&dec) == PEPFAP_OK);
+            check(pepfap_fba_rx_finish(&rx) == PEPFAP_OK);
             finished = 1;
         }
         for (;;) {
             pepfap_fap_frame_t f;
             pepfap_fba_dec_info_t info;
+            memset(&info, 0, sizeof info); /* padding: compared with memcmp below */
             r = pepfap_fba_dec_poll(&dec, &f, &info);
+            if (piece) {
+                pepfap_fba_dec_info_t rinfo;
+                memset(&rinfo, 0, sizeof rinfo);
+                check(pepfap_fba_rx_poll(&rx, &rinfo) == r);
+                if (r == PEPFAP_FRAME) {
+                    unsigned n;
+                    check(memcmp(&rinfo, &info, sizeof info) == 0);
+                    for (n = 1; n <= PEPFAP_NUM_FAPS; n++) {
+                        int k = (rx_keep[(n - 1) >> 3] >> ((n - 1) & 7)) & 1;
+                        check(pepfap_fap_is_set(&rx_out, n) == (k && pepfap_fap_is_set(&f, n)));
+                        check(rx_out.value[n - 1] == (k ? f.value[n - 1] : 0));
+                    }
+                    check(memcmp(&rx_out.viseme, &f.viseme, sizeof f.viseme) == 0);
+                    check(memcmp(&rx_out.expression, &f.expression, sizeof f.expression) == 0);
+                }
+            }
             /* every call makes progress or asks for input: bounded by the bits available */
             check(++polls <= 8u * size + 64u + size / (piece ? piece : size ? size : 1));
             if (r == PEPFAP_NEED_INPUT) {

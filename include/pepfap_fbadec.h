@@ -55,8 +55,8 @@
  * valid model never trips. To give the same results however the input is cut, an error may be
  * reported only once the 4 bytes after the failing bit have arrived.
  *
- * Memory: everything lives in the caller's pepfap_fba_dec_t (about 1.9 KB on AVR, Cortex-M0+ and
- * x86-64: `make size-fbadec`) plus the input buffer the caller hands to init() (cfg.buf) and, for
+ * Memory: everything lives in the caller's pepfap_fba_dec_t (928 bytes on AVR, 948 on Cortex-M0+,
+ * 976 on x86-64: `make size-fbadec`; the receiver configuration below: 553 / 572 / 600) plus the input buffer the caller hands to init() (cfg.buf) and, for
  * inter streams, the model memory (cfg.model_mem). The buffer must hold one whole frame plus 8
  * bytes (the previous frame's last byte, stuffing, start code, look-ahead); a longer frame is
  * dropped with PEPFAP_ERR_OVERFLOW. Frames of the 40 PEP-driven FAPs take about 70 bytes intra,
@@ -128,21 +128,25 @@ typedef struct {
 /* Internal sizes (exposed only so that the context can be a plain struct). */
 #define PEPFAP_FBADEC_NUM_LL 66 /* low-level FAPs 3..68 */
 #define PEPFAP_FBADEC_NUM_HL 7  /* viseme/expression sub-values */
+#define PEPFAP_FBADEC_RANGE_BYTES 5 /* per low-level FAP: 4 range entries of 10 bits */
 
+/* The frame being decoded: its header fields, where its range tables lie, the symbols of FAP 1
+ * / FAP 2 (their models are updated when the frame is accepted; those of FAPs 3..68 as each
+ * symbol completes, since a resumed attempt never decodes a completed symbol again) and the
+ * point inside the low-level segment where the last attempt ran out of input, so that the next
+ * attempt continues there instead of starting over. */
 typedef struct {
-    int16_t max, min; /* symbol range in quantised units, min <= 0 <= max */
-} pepfap_fba_dec_range_t;
-
-/* The frame being decoded: its header fields, its inter symbols (the models are updated when
- * the frame is accepted) and the point inside the low-level segment where the last attempt ran
- * out of input, so that the next attempt continues there instead of starting over. */
-typedef struct {
-    uint32_t skip, time_code_ms;
+    uint32_t time_code_ms;
+    uint16_t skip;        /* saturates at 65535 */
     uint16_t rate16;
     uint8_t is_intra, start_code, has_time_code, has_rate, rate_offset, clamped;
-    uint16_t sym[PEPFAP_FBADEC_NUM_HL + PEPFAP_FBADEC_NUM_LL];
+    uint8_t sym[PEPFAP_FBADEC_NUM_HL]; /* symbols of the sub-values (at most 126) */
+    uint16_t table_at[4]; /* intra frames: bit offset from frame_start of the range tables
+                             (intra max, intra min, inter max, inter min), 0 = not sent */
     uint8_t resumable;    /* 1: the fields below hold a resume point */
     uint8_t next_idx;     /* array index of the next low-level FAP to decode */
+    uint8_t next_coded;   /* coded low-level FAPs before next_idx */
+    uint8_t next_kept;    /* kept coded low-level FAPs before next_idx */
     uint8_t zero_run;
     uint32_t frame_start; /* bit position (in the input buffer) of the frame's first bit */
     uint32_t pos;         /* bit position of the reader at the resume point */
@@ -151,9 +155,12 @@ typedef struct {
                              (the tables lie in parameter order, see bind_models()) */
 } pepfap_fba_dec_partial_t;
 
-/* The decoder context. Treat the members as private; read stats via pepfap_fba_dec_stats(). */
+/* What both configurations share (SPEC.md section 5). Treat the members as private. */
 typedef struct {
     pepfap_fba_dec_config_t cfg;
+    pepfap_fap_frame_t *recon; /* the reconstruction: the full decoder's own, or the receiver's
+                                  output frame; values of kept FAPs only */
+    int16_t *level;       /* levels of the frame being decoded, one per kept FAP 3..68 */
     uint16_t fill;        /* bytes in cfg.buf */
     uint32_t pos;         /* bit position in cfg.buf of the next unparsed bit */
     uint8_t state;        /* internal: hunting, synced, ... */
@@ -162,27 +169,74 @@ typedef struct {
     uint8_t fap_quant;
     uint8_t gender;
     uint8_t group_mask[PEPFAP_MASK_BYTES]; /* FAPs coded since the last intra frame */
+    uint8_t keep[PEPFAP_MASK_BYTES];       /* FAPs whose values are kept and output */
     uint8_t pending_resync; /* an error happened: the next intra frame counts as a resync */
     uint8_t have_rate;
     uint8_t rate_offset;  /* frequency_offset */
     uint16_t rate16;      /* frame rate in 1/16 fps */
-    uint32_t time_ms, time_rem; /* presentation time and its remainder (units of 1/(rate16) ms) */
+    uint16_t time_rem;    /* remainder of the presentation time, units of 1/(rate16) ms */
+    uint32_t time_ms;     /* presentation time */
     uint32_t number;
     uint8_t after_plane_code; /* the hunt stopped right after a plane start code */
     uint8_t emitted_any;
     uint8_t models_bound; /* the inter models of this intra period are laid out */
     uint8_t models_ok;    /* they fit in cfg.model_mem */
-    /* Ranges in use (intra, inter), and the ones of the last accepted intra frame: an intra
-     * frame that is dropped must not leave its (possibly damaged) tables behind. */
-    pepfap_fba_dec_range_t irange[PEPFAP_FBADEC_NUM_LL];
-    pepfap_fba_dec_range_t prange[PEPFAP_FBADEC_NUM_LL];
-    pepfap_fba_dec_range_t irange_ok[PEPFAP_FBADEC_NUM_LL];
-    pepfap_fba_dec_range_t prange_ok[PEPFAP_FBADEC_NUM_LL];
-    pepfap_fap_frame_t recon;  /* last accepted reconstruction */
-    pepfap_fap_frame_t work;   /* frame being decoded */
+    /* Range entries of FAPs 3..68 as the last accepted intra frame left them (intra max, intra
+     * min, inter max, inter min): 5-bit code and the 5-bit fap_quant it was read with, packed.
+     * An intra frame reads its own tables from its header in the input buffer and commits them
+     * when it is accepted, so a dropped frame leaves nothing behind. */
+    uint8_t range[PEPFAP_FBADEC_NUM_LL][PEPFAP_FBADEC_RANGE_BYTES];
+    pepfap_viseme_t vis, wvis;         /* FAP 1 held / being decoded (blend up to 75) */
+    pepfap_expression_t expr, wexpr;   /* FAP 2 likewise (intensities up to 75) */
     pepfap_fba_dec_partial_t part;
     pepfap_fba_dec_stats_t stats;
+} pepfap_fba_dec_core_t;
+
+/* The full decoder context: every FAP kept. */
+typedef struct {
+    pepfap_fba_dec_core_t core;
+    int16_t level[PEPFAP_FBADEC_NUM_LL];
+    pepfap_fap_frame_t recon; /* last accepted reconstruction */
 } pepfap_fba_dec_t;
+
+/* ---- receiver configuration (issue 11: an ATmega328P servo puppet) --------------------------
+ * A decoder that keeps the values of chosen FAPs only (the ones a servo map reads) and writes
+ * them into one output frame of the caller's, which is at the same time the reconstruction it
+ * holds: no second frame, no copy. Every coded FAP is still decoded (its symbol must be read),
+ * and its range is kept (every coded FAP needs one), but the values of FAPs outside `keep` are
+ * thrown away: in the output they are 0 and unmasked. For the kept FAPs every emitted frame is
+ * the full decoder's frame, value for value and mask bit for mask bit (FAP 1 / FAP 2 are kept
+ * if their bits are set in `keep`). Same stream syntax, buffer rules, results and statistics,
+ * with one difference: stats.clamped counts only kept FAPs (the others have no value).
+ * Context: sizeof(pepfap_fba_rx_t) = 553 bytes on AVR (`make size-fbadec`), plus cfg.buf and
+ * the output frame (291 bytes on AVR) that the caller needs anyway; see SPEC.md section 5.
+ *
+ *     static pepfap_fba_rx_t rx;  static pepfap_fap_frame_t face;  static uint8_t buf[96];
+ *     pepfap_fba_dec_config_t cfg = {buf, sizeof buf, PEPFAP_FBADEC_INTEGRITY, NULL, 0};
+ *     pepfap_fba_rx_init(&rx, &cfg, keep, &face);
+ *     ... pepfap_fba_rx_feed(&rx, bytes, n, &used);
+ *     while ((r = pepfap_fba_rx_poll(&rx, NULL)) != PEPFAP_NEED_INPUT)
+ *         if (r == PEPFAP_FRAME) pepfap_servo_update(&servo, &face);
+ */
+#define PEPFAP_FBADEC_RX_KEEP_MAX 24 /* kept low-level FAPs (3..68) at most */
+
+typedef struct {
+    pepfap_fba_dec_core_t core;
+    int16_t level[PEPFAP_FBADEC_RX_KEEP_MAX];
+} pepfap_fba_rx_t;
+
+/* cfg as for pepfap_fba_dec_init(); keep: 9-byte FAP mask (bit ((n-1) & 7) of keep[(n-1) >> 3]
+ * = FAP n), at most PEPFAP_FBADEC_RX_KEEP_MAX of FAPs 3..68; out: the caller's frame, cleared
+ * here, owned by the decoder from now on: read it after PEPFAP_FRAME, never write it.
+ * PEPFAP_ERR_NULL, PEPFAP_ERR_ARG (buffer too small, unknown flags, too many FAPs kept). */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_rx_init(pepfap_fba_rx_t *rx, const pepfap_fba_dec_config_t *cfg,
+                                             const uint8_t keep[PEPFAP_MASK_BYTES], pepfap_fap_frame_t *out);
+PEPFAP_CHECK pepfap_err_t pepfap_fba_rx_feed(pepfap_fba_rx_t *rx, const uint8_t *data, size_t len,
+                                             size_t *consumed);
+/* As pepfap_fba_dec_poll(); PEPFAP_FRAME: the frame is in *out (of init). info may be NULL. */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_rx_poll(pepfap_fba_rx_t *rx, pepfap_fba_dec_info_t *info);
+pepfap_err_t pepfap_fba_rx_finish(pepfap_fba_rx_t *rx);
+const pepfap_fba_dec_stats_t *pepfap_fba_rx_stats(const pepfap_fba_rx_t *rx);
 
 /* Resets the decoder; it first looks for an object start code (or a plane start code followed
  * by an intra frame). PEPFAP_ERR_NULL, PEPFAP_ERR_ARG (buffer too small, unknown flags). */

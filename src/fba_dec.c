@@ -45,8 +45,89 @@ static void set_mask(uint8_t *mask, unsigned idx, unsigned bit)
         mask[idx >> 3] = (uint8_t)(mask[idx >> 3] & (uint8_t)~m);
 }
 
-/* Symbol range [min, max] in levels of model `param`, intra or inter, for the current state. */
-static void param_range(const pepfap_fba_dec_t *dec, unsigned param, int inter, int32_t *min, int32_t *max)
+typedef pepfap_fba_dec_core_t core_t;
+typedef pepfap_fba_dec_partial_t frame_hdr_t;
+
+/* ---- range entries ----------------------------------------------------------------------------
+ * Four entries per low-level FAP (RG_IMAX, RG_IMIN, RG_PMAX, RG_PMIN), 10 bits each: the 5-bit
+ * range code and the fap_quant of the intra frame that set it (the reference decoder turns a
+ * code into levels with the fap_quant of the frame that carries it, spec 5.5, and keeps the
+ * levels: code * 60 / fap_quant is exact again from the pair). Entry e of FAP array index i lies
+ * in bits 10e .. 10e + 9 of range[i - 2][0..4], little endian. */
+enum { RG_IMAX = 0, RG_IMIN = 1, RG_PMAX = 2, RG_PMIN = 3 };
+
+static unsigned rg_get(const core_t *dec, unsigned idx, unsigned e)
+{
+    const uint8_t *b = dec->range[idx - FBA_FIRST_LL];
+    unsigned bit = 10u * e, byte = bit >> 3;
+    unsigned w = (unsigned)b[byte] | ((unsigned)b[byte + 1u] << 8);
+    return (w >> (bit & 7u)) & 0x3FFu;
+}
+
+static void rg_set(core_t *dec, unsigned idx, unsigned e, unsigned code, unsigned quant)
+{
+    uint8_t *b = dec->range[idx - FBA_FIRST_LL];
+    unsigned bit = 10u * e, byte = bit >> 3, sh = bit & 7u;
+    unsigned w = (unsigned)b[byte] | ((unsigned)b[byte + 1u] << 8);
+    unsigned v = (code & 31u) | ((quant & 31u) << 5);
+    w = (w & ~(0x3FFu << sh)) | (v << sh);
+    b[byte] = (uint8_t)(w & 0xFFu);
+    b[byte + 1u] = (uint8_t)(w >> 8);
+}
+
+/* Magnitude in levels of a stored entry. */
+static int16_t rg_levels(const core_t *dec, unsigned idx, unsigned e)
+{
+    unsigned v = rg_get(dec, idx, e);
+    return fba_range_levels(v & 31u, v >> 5);
+}
+
+/* The reference decoder derives the default ranges of a table pair (t = 0 intra, 1 inter) at an
+ * intra frame whose stored entries of FAP 4 (array index 3) are both 0 levels, i.e. code 0
+ * (code * 60 / fap_quant >= 1 for every code >= 1). */
+static int rg_defaults_due(const core_t *dec, unsigned t)
+{
+    return (rg_get(dec, 3u, 2u * t) & 31u) == 0u && (rg_get(dec, 3u, 2u * t + 1u) & 31u) == 0u;
+}
+
+/* Markers of a range table up to and including the one before FAP idx's entry: one before every
+ * fourth FAP of each group, coded or not (spec 5.5). */
+static unsigned table_markers_through(unsigned idx)
+{
+    unsigned g, n = 0;
+    for (g = 2; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        unsigned first = fba_group_first(g - 1u), end = fba_group_first(g);
+        if (idx < end)
+            return n + (idx - first) / 4u + 1u;
+        n += (end - first + 3u) / 4u;
+    }
+    return n;
+}
+
+/* 5 raw bits at bit position pos of the input buffer (a part of the header already parsed). */
+static unsigned read5_at(const core_t *dec, uint32_t pos)
+{
+    fba_bitr_t r;
+    fba_bitr_init(&r, dec->cfg.buf, dec->fill, pos);
+    return (unsigned)fba_bitr_bits(&r, 5);
+}
+
+/* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of coded FAP idx while its intra
+ * frame is decoded: the frame's own table (the code of the FAP after `coded` earlier coded
+ * FAPs), else the defaults if they are due, else the stored entry. */
+static int16_t intra_levels(const core_t *dec, const frame_hdr_t *h, unsigned idx, unsigned coded, unsigned e)
+{
+    if (h->table_at[e]) {
+        uint32_t at = h->frame_start + h->table_at[e] + table_markers_through(idx) + 5u * coded;
+        return fba_range_levels(read5_at(dec, at), dec->fap_quant);
+    }
+    if (rg_defaults_due(dec, 0))
+        return fba_range_levels(fba_default_range_v(idx, 0), dec->fap_quant);
+    return rg_levels(dec, idx, e);
+}
+
+/* Symbol range [min, max] in levels of a sub-value, or of low-level FAP idx in an inter frame. */
+static void param_range(const core_t *dec, unsigned param, int inter, int32_t *min, int32_t *max)
 {
     if (param < FBA_NUM_SUB) {
         int16_t lo, hi;
@@ -54,14 +135,14 @@ static void param_range(const pepfap_fba_dec_t *dec, unsigned param, int inter, 
         *min = lo;
         *max = hi;
     } else {
-        const pepfap_fba_dec_range_t *rg = inter ? &dec->prange[param - FBA_NUM_SUB] : &dec->irange[param - FBA_NUM_SUB];
-        *min = rg->min;
-        *max = rg->max;
+        unsigned idx = param - FBA_NUM_SUB + FBA_FIRST_LL;
+        *min = -(int32_t)rg_levels(dec, idx, inter ? RG_PMIN : RG_IMIN);
+        *max = rg_levels(dec, idx, inter ? RG_PMAX : RG_IMAX);
     }
 }
 
 /* Words of the inter table of parameter p: the number of its inter symbols. */
-static uint32_t model_words(const pepfap_fba_dec_t *dec, unsigned p)
+static uint32_t model_words(const core_t *dec, unsigned p)
 {
     int32_t lo, hi;
     param_range(dec, p, 1, &lo, &hi);
@@ -72,7 +153,7 @@ static uint32_t model_words(const pepfap_fba_dec_t *dec, unsigned p)
  * parameter order (sub-values 0..6, then FAP 3..68), all uniform (spec 7: every intra frame
  * resets them). A frame codes its parameters in that same order, so it finds each table at a
  * running offset and no table of offsets is kept. */
-static void bind_models(pepfap_fba_dec_t *dec)
+static void bind_models(core_t *dec)
 {
     uint32_t off = 0;
     unsigned p;
@@ -95,41 +176,36 @@ static void bind_models(pepfap_fba_dec_t *dec)
 
 /* ---- the frame parser ------------------------------------------------------------------------ */
 
-typedef pepfap_fba_dec_partial_t frame_hdr_t;
-
-/* One symbol of model `param`; *q = its level (symbol + range min). Inter frames: the table is
- * at h->model_off; the caller moves that on once the symbol is complete. */
-static pepfap_err_t decode_symbol(pepfap_fba_dec_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h,
-                                  unsigned param, int32_t *q)
+/* One symbol of range [lo, hi]; *s = the symbol, *q = its level (symbol + lo). Inter frames: the
+ * adaptive table is at h->model_off; the caller moves that on once the symbol is complete. */
+static pepfap_err_t decode_symbol(const core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, const frame_hdr_t *h,
+                                  int32_t lo, int32_t hi, uint16_t *s, int32_t *q)
 {
-    int inter = !h->is_intra;
-    int32_t lo, hi, cum;
-    uint32_t n;
-    uint16_t s, total;
+    int32_t cum;
+    uint16_t total;
     fba_model_t m;
-    param_range(dec, param, inter, &lo, &hi);
-    n = (uint32_t)(hi - lo) + 1u;
-    if (inter) {
+    uint16_t n = (uint16_t)((uint32_t)(hi - lo) + 1u);
+    if (!h->is_intra) {
         m.cumul = dec->cfg.model_mem + h->model_off;
-        m.n = (uint16_t)n;
+        m.n = n;
     } else {
-        fba_model_uniform(&m, (uint16_t)n);
+        fba_model_uniform(&m, n);
     }
     total = fba_model_total(&m);
     cum = fba_arith_dec_target(ad, total);
     if (cum < 0)
         return (pepfap_err_t)cum;
-    s = fba_model_find(&m, (uint16_t)cum);
-    if (s >= m.n)
+    *s = fba_model_find(&m, (uint16_t)cum);
+    if (*s >= m.n)
         return PEPFAP_ERR_SYMBOL;
-    if (inter)
-        h->sym[param] = s;
-    *q = (int32_t)s + lo;
-    return fba_arith_dec_consume(ad, r, fba_model_cumul(&m, s), fba_model_cumul(&m, (uint16_t)(s + 1u)), total);
+    *q = (int32_t)*s + lo;
+    return fba_arith_dec_consume(ad, r, fba_model_cumul(&m, *s), fba_model_cumul(&m, (uint16_t)(*s + 1u)), total);
 }
 
-/* The segment of FAP 1 (first = FBA_SUB_VIS_SEL1, 3 sub-values) or FAP 2 (FBA_SUB_EXP_SEL1, 4). */
-static pepfap_err_t decode_sub_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr_t *h, unsigned first,
+/* The segment of FAP 1 (first = FBA_SUB_VIS_SEL1, 3 sub-values) or FAP 2 (FBA_SUB_EXP_SEL1, 4).
+ * Their models are updated when the frame is accepted: an attempt that runs out of input before
+ * the low-level segment decodes them again. */
+static pepfap_err_t decode_sub_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, unsigned first,
                                        unsigned count)
 {
     fba_arith_dec_t ad;
@@ -139,58 +215,80 @@ static pepfap_err_t decode_sub_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, fra
     if (e != PEPFAP_OK)
         return e;
     if (first == FBA_SUB_VIS_SEL1) {
-        val[0] = dec->work.viseme.select1;
-        val[1] = dec->work.viseme.select2;
-        val[2] = dec->work.viseme.blend;
+        val[0] = dec->wvis.select1;
+        val[1] = dec->wvis.select2;
+        val[2] = dec->wvis.blend;
         val[3] = 0;
     } else {
-        val[0] = dec->work.expression.select1;
-        val[1] = dec->work.expression.intensity1;
-        val[2] = dec->work.expression.select2;
-        val[3] = dec->work.expression.intensity2;
+        val[0] = dec->wexpr.select1;
+        val[1] = dec->wexpr.intensity1;
+        val[2] = dec->wexpr.select2;
+        val[3] = dec->wexpr.intensity2;
     }
     for (k = 0; k < count; k++) {
         unsigned sub = first + k;
         uint32_t st = fba_step_sub(sub, dec->fap_quant);
         int32_t lo, hi, q;
-        e = decode_symbol(dec, &ad, r, h, sub, &q);
+        uint16_t s;
+        param_range(dec, sub, !h->is_intra, &lo, &hi);
+        e = decode_symbol(dec, &ad, r, h, lo, hi, &s, &q);
         if (e != PEPFAP_OK)
             return e;
-        if (!h->is_intra)
-            h->model_off += model_words(dec, sub);
         param_range(dec, sub, 0, &lo, &hi);
-        if (h->is_intra)
+        if (h->is_intra) {
             val[k] = fba_dequant(q, st);
-        else
+        } else {
+            h->sym[sub] = (uint8_t)s;
+            h->model_off += model_words(dec, sub);
             val[k] = fba_clamp32(val[k] + fba_dequant(q, st), fba_dequant(lo, st), fba_dequant(hi, st), &h->clamped);
+        }
     }
     fba_bitr_rewind_segment(r);
     if (first == FBA_SUB_VIS_SEL1) {
-        dec->work.viseme.select1 = (uint8_t)val[0];
-        dec->work.viseme.select2 = (uint8_t)val[1];
-        dec->work.viseme.blend = (uint8_t)val[2];
-        dec->work.viseme.def = (uint8_t)fba_bitr_bit(r);
+        dec->wvis.select1 = (uint8_t)val[0];
+        dec->wvis.select2 = (uint8_t)val[1];
+        dec->wvis.blend = (uint8_t)val[2];
+        dec->wvis.def = (uint8_t)fba_bitr_bit(r);
     } else {
-        dec->work.expression.select1 = (uint8_t)val[0];
-        dec->work.expression.intensity1 = (uint8_t)val[1];
-        dec->work.expression.select2 = (uint8_t)val[2];
-        dec->work.expression.intensity2 = (uint8_t)val[3];
-        dec->work.expression.init_face = (uint8_t)fba_bitr_bit(r);
-        dec->work.expression.def = (uint8_t)fba_bitr_bit(r);
+        dec->wexpr.select1 = (uint8_t)val[0];
+        dec->wexpr.intensity1 = (uint8_t)val[1];
+        dec->wexpr.select2 = (uint8_t)val[2];
+        dec->wexpr.intensity2 = (uint8_t)val[3];
+        dec->wexpr.init_face = (uint8_t)fba_bitr_bit(r);
+        dec->wexpr.def = (uint8_t)fba_bitr_bit(r);
     }
     return PEPFAP_OK;
 }
 
+static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec_t *ad, unsigned idx,
+                        unsigned coded, unsigned kept)
+{
+    h->resumable = 1;
+    h->next_idx = (uint8_t)idx;
+    h->next_coded = (uint8_t)coded;
+    h->next_kept = (uint8_t)kept;
+    h->pos = r->pos;
+    h->zero_run = r->zero_run;
+    h->low = ad->low;
+    h->high = ad->high;
+    h->code = ad->code;
+}
+
 /* The low-level segment: one symbol per coded FAP 3..68 (spec 5.7). It always exists.
  * Before each symbol the decoder state is kept in h (the resume point); when the input runs out
- * the loop stops before touching the value, and the next attempt continues from there. */
-static pepfap_err_t decode_ll_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr_t *h, int resume)
+ * the loop stops before touching anything, and the next attempt continues from there. A complete
+ * symbol is final: its level is kept (kept FAPs only; the values are formed when the frame is
+ * accepted) and its inter model is updated at once (a resumed attempt never decodes it again; a
+ * dropped frame makes the decoder wait for an intra frame, which resets the models). */
+static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, int resume)
 {
     fba_arith_dec_t ad;
-    unsigned idx = FBA_FIRST_LL;
+    unsigned idx = FBA_FIRST_LL, coded = 0, kept = 0;
     pepfap_err_t e;
     if (resume) {
         idx = h->next_idx;
+        coded = h->next_coded;
+        kept = h->next_kept;
         r->pos = h->pos;
         r->zero_run = h->zero_run;
         ad.low = h->low;
@@ -202,95 +300,68 @@ static pepfap_err_t decode_ll_segment(pepfap_fba_dec_t *dec, fba_bitr_t *r, fram
             return e;
     }
     for (; idx < PEPFAP_NUM_FAPS; idx++) {
-        const pepfap_fba_dec_range_t *ir = &dec->irange[idx - FBA_FIRST_LL];
-        uint32_t st;
-        int32_t q;
+        int32_t q, lo, hi;
+        uint16_t s;
         if (!fba_mask_bit(dec->group_mask, idx))
             continue;
-        h->resumable = 1;
-        h->next_idx = (uint8_t)idx;
-        h->pos = r->pos;
-        h->zero_run = r->zero_run;
-        h->low = ad.low;
-        h->high = ad.high;
-        h->code = ad.code;
-        e = decode_symbol(dec, &ad, r, h, FBA_NUM_SUB + idx - FBA_FIRST_LL, &q);
+        save_resume(h, r, &ad, idx, coded, kept);
+        if (h->is_intra) {
+            lo = -(int32_t)intra_levels(dec, h, idx, coded, RG_IMIN);
+            hi = intra_levels(dec, h, idx, coded, RG_IMAX);
+        } else {
+            lo = -(int32_t)rg_levels(dec, idx, RG_PMIN);
+            hi = rg_levels(dec, idx, RG_PMAX);
+        }
+        e = decode_symbol(dec, &ad, r, h, lo, hi, &s, &q);
         if (r->short_read) /* whatever e says: not real, the bits are missing */
             return PEPFAP_OK;
         if (e != PEPFAP_OK)
             return e;
-        if (!h->is_intra)
-            h->model_off += model_words(dec, FBA_NUM_SUB + idx - FBA_FIRST_LL);
-        st = fba_step_ll(idx, dec->fap_quant);
-        if (h->is_intra)
-            dec->work.value[idx] = fba_dequant(q, st);
-        else
-            dec->work.value[idx] = fba_clamp32(dec->work.value[idx] + fba_dequant(q, st), fba_dequant(ir->min, st),
-                                           fba_dequant(ir->max, st), &h->clamped);
+        if (!h->is_intra) {
+            fba_model_t m;
+            m.cumul = dec->cfg.model_mem + h->model_off;
+            m.n = (uint16_t)((uint32_t)(hi - lo) + 1u);
+            fba_model_update(&m, s);
+            h->model_off += m.n;
+        }
+        if (fba_mask_bit(dec->keep, idx))
+            dec->level[kept++] = (int16_t)q;
+        coded++;
     }
     /* Past the last symbol: a later attempt (look-ahead or integrity bytes missing) resumes here. */
-    h->resumable = 1;
-    h->next_idx = PEPFAP_NUM_FAPS;
-    h->pos = r->pos;
-    h->zero_run = r->zero_run;
-    h->low = ad.low;
-    h->high = ad.high;
-    h->code = ad.code;
+    save_resume(h, r, &ad, PEPFAP_NUM_FAPS, coded, kept);
     fba_bitr_rewind_segment(r);
     return PEPFAP_OK;
 }
 
-/* Range tables and the once-only defaults (spec 5.5). */
-static pepfap_err_t decode_ranges(pepfap_fba_dec_t *dec, fba_bitr_t *r, const unsigned flags[4])
+/* One range table of the current intra frame from r->pos (spec 5.5): a marker before every
+ * fourth FAP of a group, coded or not; a 5-bit code per coded FAP. store: RG_* entry to commit
+ * the codes to (with the frame's fap_quant), or -1 to check the markers only. */
+static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
 {
-    unsigned t, idx, g;
-    /* The reference decoder derives the defaults once, at the first intra frame, guarded by the
-     * entries of FAP 4 (array index 3) being 0. We fill them in before reading the tables of
-     * that frame, so a table overwrites the coded FAPs and the others keep their defaults. */
-    for (t = 0; t < 2u; t++) {
-        pepfap_fba_dec_range_t *tab = t ? dec->prange : dec->irange;
-        if (tab[1].max != 0 || tab[1].min != 0)
-            continue;
-        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-            int16_t v = fba_range_levels(fba_default_range_v(idx, (int)t), dec->fap_quant);
-            tab[idx - FBA_FIRST_LL].max = v;
-            tab[idx - FBA_FIRST_LL].min = (int16_t)-v;
+    unsigned idx, g = 1, j = 0;
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+        if (idx == fba_group_first(g)) {
+            j = 0;
+            g++;
         }
-    }
-    /* Tables in the order intra max, intra min, inter max, inter min; a marker before every
-     * fourth FAP of a group, coded or not; a 5-bit code per coded FAP. */
-    for (t = 0; t < 4u; t++) {
-        unsigned j = 0;
-        if (!flags[t])
-            continue;
-        g = 1;
-        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-            if (idx == fba_group_first(g)) {
-                j = 0;
-                g++;
-            }
-            if (j % 4u == 0u && fba_bitr_bit(r) != 1u)
-                return PEPFAP_ERR_MARKER;
-            if (fba_mask_bit(dec->group_mask, idx)) {
-                int16_t v = fba_range_levels((unsigned)fba_bitr_bits(r, 5), dec->fap_quant);
-                pepfap_fba_dec_range_t *rg = (t < 2u) ? &dec->irange[idx - FBA_FIRST_LL] : &dec->prange[idx - FBA_FIRST_LL];
-                if (t % 2u == 0u)
-                    rg->max = v;
-                else
-                    rg->min = (int16_t)-v;
-            }
-            j++;
+        if (j % 4u == 0u && fba_bitr_bit(r) != 1u)
+            return PEPFAP_ERR_MARKER;
+        if (fba_mask_bit(dec->group_mask, idx)) {
+            unsigned code = (unsigned)fba_bitr_bits(r, 5);
+            if (store >= 0)
+                rg_set(dec, idx, (unsigned)store, code, dec->fap_quant);
         }
+        j++;
     }
     return PEPFAP_OK;
 }
 
-/* The FAP data header of an intra frame (spec 5.4), up to and including the range tables. */
-static pepfap_err_t decode_intra_header(pepfap_fba_dec_t *dec, fba_bitr_t *r)
+/* The FAP data header of an intra frame (spec 5.4), up to and including the range tables, which
+ * are only checked and located here (they become the decoder's when the frame is accepted). */
+static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
 {
-    unsigned g, idx, flags[4], k;
-    memcpy(dec->irange, dec->irange_ok, sizeof dec->irange);
-    memcpy(dec->prange, dec->prange_ok, sizeof dec->prange);
+    unsigned g, idx, k;
     dec->fap_quant = (uint8_t)fba_bitr_bits(r, 5);
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         unsigned type;
@@ -306,14 +377,50 @@ static pepfap_err_t decode_intra_header(pepfap_fba_dec_t *dec, fba_bitr_t *r)
     if (fba_bitr_bit(r) != 0u) /* coding_type 1: DCT, no syntax available (spec 10) */
         return PEPFAP_ERR_UNSUPPORTED;
     for (k = 0; k < 4u; k++)
-        flags[k] = fba_bitr_bit(r);
-    return decode_ranges(dec, r, flags);
+        h->table_at[k] = (uint16_t)fba_bitr_bit(r);
+    /* Tables in the order intra max, intra min, inter max, inter min. */
+    for (k = 0; k < 4u; k++) {
+        uint32_t at = r->pos - h->frame_start;
+        pepfap_err_t e;
+        if (!h->table_at[k])
+            continue;
+        if (at > 0xFFFFu) /* tens of thousands of skip bits before it: not a stream we keep */
+            return PEPFAP_ERR_OVERFLOW;
+        h->table_at[k] = (uint16_t)at;
+        e = walk_table(dec, r, -1);
+        if (e != PEPFAP_OK)
+            return e;
+    }
+    return PEPFAP_OK;
+}
+
+/* Commits an accepted intra frame's ranges: the defaults where due (spec 5.5, 14.4), then its
+ * tables over the FAPs they code. */
+static void commit_ranges(core_t *dec, const frame_hdr_t *h)
+{
+    unsigned t, idx, e;
+    for (t = 0; t < 2u; t++) {
+        if (!rg_defaults_due(dec, t))
+            continue;
+        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+            unsigned v = fba_default_range_v(idx, (int)t);
+            rg_set(dec, idx, 2u * t, v, dec->fap_quant);
+            rg_set(dec, idx, 2u * t + 1u, v, dec->fap_quant);
+        }
+    }
+    for (e = 0; e < 4u; e++) {
+        fba_bitr_t r;
+        if (!h->table_at[e])
+            continue;
+        fba_bitr_init(&r, dec->cfg.buf, dec->fill, h->frame_start + h->table_at[e]);
+        (void)walk_table(dec, &r, (int)e); /* checked when the header was parsed */
+    }
 }
 
 /* The integrity field of SPEC.md section 6, after the frame's last bit: '1' stuffing to the byte
  * boundary (a whole 0xFF when aligned), then the big-endian CRC-16/CCITT-FALSE of every byte from
  * the plane start code through the stuffing. */
-static pepfap_err_t check_integrity(const pepfap_fba_dec_t *dec, fba_bitr_t *r, uint32_t frame_start)
+static pepfap_err_t check_integrity(const core_t *dec, fba_bitr_t *r, uint32_t frame_start)
 {
     unsigned n = 8u - (unsigned)(r->pos & 7u);
     uint32_t stuffing = fba_bitr_bits(r, n), sc_byte, crc_sent;
@@ -329,7 +436,7 @@ static pepfap_err_t check_integrity(const pepfap_fba_dec_t *dec, fba_bitr_t *r, 
 }
 
 /* One frame from r->pos (after any plane start code). */
-static pepfap_err_t decode_frame(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr_t *h, uint32_t frame_start,
+static pepfap_err_t decode_frame(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, uint32_t frame_start,
                                 int resume)
 {
     unsigned mask;
@@ -365,7 +472,7 @@ static pepfap_err_t decode_frame(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr
         uint32_t chunk;
         do {
             chunk = fba_bitr_bits(r, 4);
-            h->skip += chunk;
+            h->skip = (uint16_t)(h->skip + chunk > 65535u ? 65535u : h->skip + chunk);
         } while (chunk == 15u && !r->short_read);
     }
     if (r->short_read)
@@ -373,7 +480,7 @@ static pepfap_err_t decode_frame(pepfap_fba_dec_t *dec, fba_bitr_t *r, frame_hdr
     if (!h->is_intra && !dec->have_intra)
         return PEPFAP_ERR_NO_INTRA;
     if (h->is_intra) {
-        e = decode_intra_header(dec, r);
+        e = decode_intra_header(dec, r, h);
         if (e != PEPFAP_OK || r->short_read)
             return e;
     } else {
@@ -405,16 +512,15 @@ low_level:
 
 /* ---- streaming ------------------------------------------------------------------------------- */
 
-static void reset_stream_state(pepfap_fba_dec_t *dec)
+static void reset_stream_state(core_t *dec)
 {
     dec->have_intra = 0;
     dec->part.resumable = 0;
-    memset(dec->irange, 0, sizeof dec->irange);
-    memset(dec->prange, 0, sizeof dec->prange);
-    memset(dec->irange_ok, 0, sizeof dec->irange_ok);
-    memset(dec->prange_ok, 0, sizeof dec->prange_ok);
+    memset(dec->range, 0, sizeof dec->range);
     memset(dec->group_mask, 0, sizeof dec->group_mask);
-    pepfap_fap_clear(&dec->recon);
+    pepfap_fap_clear(dec->recon);
+    memset(&dec->vis, 0, sizeof dec->vis);
+    memset(&dec->expr, 0, sizeof dec->expr);
     dec->have_rate = 0;
     dec->rate16 = 30u * 16u;
     dec->rate_offset = 0;
@@ -424,35 +530,64 @@ static void reset_stream_state(pepfap_fba_dec_t *dec)
     dec->emitted_any = 0;
 }
 
-pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_config_t *cfg)
+static pepfap_err_t core_init(core_t *dec, const pepfap_fba_dec_config_t *cfg, const uint8_t *keep,
+                              pepfap_fap_frame_t *recon, int16_t *level)
 {
-    if (!dec || !cfg || !cfg->buf)
-        return PEPFAP_ERR_NULL;
-    if (cfg->buf_size < PEPFAP_FBADEC_MIN_BUF || (cfg->flags & ~(unsigned)PEPFAP_FBADEC_INTEGRITY))
-        return PEPFAP_ERR_ARG;
     memset(dec, 0, sizeof *dec);
     dec->cfg = *cfg;
+    dec->recon = recon;
+    dec->level = level;
+    memcpy(dec->keep, keep, sizeof dec->keep);
+    dec->keep[PEPFAP_MASK_BYTES - 1u] &= 0x0Fu; /* FAPs 1..68 */
     dec->state = ST_HUNT;
     reset_stream_state(dec);
     return PEPFAP_OK;
 }
 
+static int cfg_ok(const pepfap_fba_dec_config_t *cfg)
+{
+    return cfg->buf_size >= PEPFAP_FBADEC_MIN_BUF && !(cfg->flags & ~(unsigned)PEPFAP_FBADEC_INTEGRITY);
+}
+
+pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_config_t *cfg)
+{
+    static const uint8_t all[PEPFAP_MASK_BYTES] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
+    if (!dec || !cfg || !cfg->buf)
+        return PEPFAP_ERR_NULL;
+    if (!cfg_ok(cfg))
+        return PEPFAP_ERR_ARG;
+    return core_init(&dec->core, cfg, all, &dec->recon, dec->level);
+}
+
+pepfap_err_t pepfap_fba_rx_init(pepfap_fba_rx_t *rx, const pepfap_fba_dec_config_t *cfg,
+                                const uint8_t keep[PEPFAP_MASK_BYTES], pepfap_fap_frame_t *out)
+{
+    unsigned idx, n = 0;
+    if (!rx || !cfg || !cfg->buf || !keep || !out)
+        return PEPFAP_ERR_NULL;
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++)
+        n += fba_mask_bit(keep, idx);
+    if (!cfg_ok(cfg) || n > PEPFAP_FBADEC_RX_KEEP_MAX)
+        return PEPFAP_ERR_ARG;
+    return core_init(&rx->core, cfg, keep, out, rx->level);
+}
+
 /* Bytes before the current position that compaction must keep: the plane start code that the
  * hunt stopped after (the integrity CRC of SPEC.md 6 covers it). Any other start code of the
  * frame lies at or after the current position. */
-static uint32_t compact_keep(const pepfap_fba_dec_t *dec)
+static uint32_t compact_keep(const core_t *dec)
 {
     return dec->after_plane_code ? 4u : 0u;
 }
 
 /* The buffer is full and compaction cannot free a byte: the frame does not fit. */
-static int buffer_stuck(const pepfap_fba_dec_t *dec)
+static int buffer_stuck(const core_t *dec)
 {
     return dec->fill == dec->cfg.buf_size && (dec->pos >> 3) <= compact_keep(dec);
 }
 
 /* Drops the bytes before the current position (they are parsed or skipped). */
-static void compact(pepfap_fba_dec_t *dec)
+static void compact(core_t *dec)
 {
     uint32_t keep = compact_keep(dec);
     uint32_t drop = dec->pos >> 3;
@@ -470,7 +605,7 @@ static void compact(pepfap_fba_dec_t *dec)
     }
 }
 
-pepfap_err_t pepfap_fba_dec_feed(pepfap_fba_dec_t *dec, const uint8_t *data, size_t len, size_t *consumed)
+static pepfap_err_t core_feed(core_t *dec, const uint8_t *data, size_t len, size_t *consumed)
 {
     size_t room;
     if (!dec || !consumed || (!data && len))
@@ -492,7 +627,7 @@ pepfap_err_t pepfap_fba_dec_feed(pepfap_fba_dec_t *dec, const uint8_t *data, siz
     return PEPFAP_OK;
 }
 
-pepfap_err_t pepfap_fba_dec_finish(pepfap_fba_dec_t *dec)
+static pepfap_err_t core_finish(core_t *dec)
 {
     if (!dec)
         return PEPFAP_ERR_NULL;
@@ -500,12 +635,7 @@ pepfap_err_t pepfap_fba_dec_finish(pepfap_fba_dec_t *dec)
     return PEPFAP_OK;
 }
 
-const pepfap_fba_dec_stats_t *pepfap_fba_dec_stats(const pepfap_fba_dec_t *dec)
-{
-    return dec ? &dec->stats : NULL;
-}
-
-static pepfap_err_t fail(pepfap_fba_dec_t *dec, pepfap_err_t e, uint32_t hunt_from)
+static pepfap_err_t fail(core_t *dec, pepfap_err_t e, uint32_t hunt_from)
 {
     dec->after_plane_code = 0;
     dec->part.resumable = 0;
@@ -521,7 +651,7 @@ static pepfap_err_t fail(pepfap_fba_dec_t *dec, pepfap_err_t e, uint32_t hunt_fr
 /* Looks for a start code at byte positions from dec->pos. Returns PEPFAP_OK when synced (an
  * object start code, or a plane start code followed by an intra frame), PEPFAP_END on an end
  * code, PEPFAP_NEED_INPUT otherwise. */
-static pepfap_err_t hunt(pepfap_fba_dec_t *dec)
+static pepfap_err_t hunt(core_t *dec)
 {
     const uint8_t *b = dec->cfg.buf;
     uint32_t i = (dec->pos + 7u) >> 3, start = i;
@@ -574,9 +704,9 @@ static pepfap_err_t hunt(pepfap_fba_dec_t *dec)
 }
 
 /* Time, frame number and frame rate of an accepted frame. */
-static void advance_time(pepfap_fba_dec_t *dec, const frame_hdr_t *h, pepfap_fba_dec_info_t *info)
+static void advance_time(core_t *dec, const frame_hdr_t *h, pepfap_fba_dec_info_t *info)
 {
-    uint32_t skip = h->skip > 65535u ? 65535u : h->skip;
+    uint32_t skip = h->skip; /* saturated at 65535 */
     uint32_t frames = dec->emitted_any ? skip + 1u : skip;
     uint32_t rate16;
     if (h->has_rate) {
@@ -590,9 +720,9 @@ static void advance_time(pepfap_fba_dec_t *dec, const frame_hdr_t *h, pepfap_fba
         dec->time_rem = 0;
     } else {
         /* period = 16000 / rate16 ms (x 1001/1000 with frequency_offset), kept exact. */
-        dec->time_rem += frames * (dec->rate_offset ? 16016u : 16000u);
-        dec->time_ms += dec->time_rem / rate16;
-        dec->time_rem %= rate16;
+        uint32_t rem = dec->time_rem + frames * (dec->rate_offset ? 16016u : 16000u);
+        dec->time_ms += rem / rate16;
+        dec->time_rem = (uint16_t)(rem % rate16);
     }
     dec->number += frames;
     dec->emitted_any = 1;
@@ -608,6 +738,27 @@ static void advance_time(pepfap_fba_dec_t *dec, const frame_hdr_t *h, pepfap_fba
     }
 }
 
+/* The values of an accepted frame, from the levels of its kept FAPs: intra dequant(q), inter
+ * the previous value + dequant(q), clamped to the intra range x step. */
+static void commit_values(core_t *dec, frame_hdr_t *h)
+{
+    unsigned idx, kept = 0;
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+        uint32_t st;
+        int32_t q, *v;
+        if (!fba_mask_bit(dec->group_mask, idx) || !fba_mask_bit(dec->keep, idx))
+            continue;
+        q = dec->level[kept++];
+        st = fba_step_ll(idx, dec->fap_quant);
+        v = &dec->recon->value[idx];
+        if (h->is_intra)
+            *v = fba_dequant(q, st);
+        else
+            *v = fba_clamp32(*v + fba_dequant(q, st), fba_dequant(-(int32_t)rg_levels(dec, idx, RG_IMIN), st),
+                             fba_dequant(rg_levels(dec, idx, RG_IMAX), st), &h->clamped);
+    }
+}
+
 /* Does a byte-aligned start code we recognise begin in the frame's bytes, after its first byte
  * and at or before last_byte? Then the frame was cut short by the next start code (whatever it
  * parsed to), or it ran over one while misparsing damage.
@@ -615,7 +766,7 @@ static void advance_time(pepfap_fba_dec_t *dec, const frame_hdr_t *h, pepfap_fba
  * (its arithmetic data has at most 22 zeros in a row; see SPEC.md for the one contrived
  * exception at a segment end), so this costs nothing on valid streams and keeps a damaged frame
  * from swallowing the start code the decoder must resume at. */
-static int span_has_start_code(const pepfap_fba_dec_t *dec, uint32_t from_bit, uint32_t last_byte)
+static int span_has_start_code(const core_t *dec, uint32_t from_bit, uint32_t last_byte)
 {
     uint32_t i = (from_bit >> 3) + 1u;
     const uint8_t *b = dec->cfg.buf;
@@ -628,7 +779,7 @@ static int span_has_start_code(const pepfap_fba_dec_t *dec, uint32_t from_bit, u
     return 0;
 }
 
-pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
+static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
 {
     fba_bitr_t r;
     frame_hdr_t *h;
@@ -637,8 +788,6 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
     unsigned k;
     int start_code = 0, resume;
 
-    if (!dec || !frame)
-        return PEPFAP_ERR_NULL;
     h = &dec->part;
     if (dec->state == ST_HUNT) {
         e = hunt(dec);
@@ -686,7 +835,8 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
     if (!resume) {
         memset(h, 0, sizeof *h);
         h->frame_start = frame_start;
-        memcpy(&dec->work, &dec->recon, sizeof dec->work);
+        dec->wvis = dec->vis;
+        dec->wexpr = dec->expr;
     }
     h->start_code = (uint8_t)start_code;
     r.pos = frame_start;
@@ -726,9 +876,9 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
     /* Accepted. */
     dec->after_plane_code = 0;
     h->resumable = 0;
-    if (!h->is_intra) {
+    if (!h->is_intra) { /* the sub-value models (those of FAPs 3..68 are updated already) */
         uint32_t off = 0;
-        for (k = 0; k < NUM_PARAMS; k++) {
+        for (k = 0; k < FBA_NUM_SUB; k++) {
             fba_model_t m;
             if (!fba_mask_bit(dec->group_mask, param_fap(k)))
                 continue;
@@ -738,12 +888,12 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
             fba_model_update(&m, h->sym[k]);
         }
     }
+    commit_values(dec, h);
     if (h->is_intra) {
         /* The inter models restart uniform at every intra frame (spec 7); they are laid out at
          * the first inter frame that needs them (an intra-only stream never pays for that). */
         dec->models_bound = 0;
-        memcpy(dec->irange_ok, dec->irange, sizeof dec->irange_ok);
-        memcpy(dec->prange_ok, dec->prange, sizeof dec->prange_ok);
+        commit_ranges(dec, h);
         dec->have_intra = 1;
         dec->stats.intra_frames++;
         if (dec->pending_resync) {
@@ -753,20 +903,75 @@ pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *fram
     }
     if (h->clamped)
         dec->stats.clamped++;
-    memcpy(dec->work.mask, dec->group_mask, sizeof dec->work.mask);
-    memcpy(&dec->recon, &dec->work, sizeof dec->recon);
-    memcpy(frame, &dec->work, sizeof *frame);
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+        dec->recon->mask[k] = (uint8_t)(dec->group_mask[k] & dec->keep[k]);
+    dec->vis = dec->wvis;
+    dec->expr = dec->wexpr;
     /* The internal blend / intensities may reach B * fap_quant (up to 75); the output is 0..63. */
-    if (frame->viseme.blend > 63u)
-        frame->viseme.blend = 63u;
-    if (frame->expression.intensity1 > 63u)
-        frame->expression.intensity1 = 63u;
-    if (frame->expression.intensity2 > 63u)
-        frame->expression.intensity2 = 63u;
+    dec->recon->viseme = dec->vis;
+    dec->recon->expression = dec->expr;
+    if (dec->recon->viseme.blend > 63u)
+        dec->recon->viseme.blend = 63u;
+    if (dec->recon->expression.intensity1 > 63u)
+        dec->recon->expression.intensity1 = 63u;
+    if (dec->recon->expression.intensity2 > 63u)
+        dec->recon->expression.intensity2 = 63u;
+    if (frame && frame != dec->recon)
+        memcpy(frame, dec->recon, sizeof *frame);
     dec->stats.frames++;
     advance_time(dec, h, info);
     if (info)
         info->bits = r.pos - prev_end;
     dec->pos = r.pos;
     return PEPFAP_FRAME;
+}
+
+/* ---- the two configurations ------------------------------------------------------------------ */
+
+pepfap_err_t pepfap_fba_dec_feed(pepfap_fba_dec_t *dec, const uint8_t *data, size_t len, size_t *consumed)
+{
+    if (!dec)
+        return PEPFAP_ERR_NULL;
+    return core_feed(&dec->core, data, len, consumed);
+}
+
+pepfap_err_t pepfap_fba_dec_poll(pepfap_fba_dec_t *dec, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
+{
+    if (!dec || !frame)
+        return PEPFAP_ERR_NULL;
+    return core_poll(&dec->core, frame, info);
+}
+
+pepfap_err_t pepfap_fba_dec_finish(pepfap_fba_dec_t *dec)
+{
+    return dec ? core_finish(&dec->core) : PEPFAP_ERR_NULL;
+}
+
+const pepfap_fba_dec_stats_t *pepfap_fba_dec_stats(const pepfap_fba_dec_t *dec)
+{
+    return dec ? &dec->core.stats : NULL;
+}
+
+pepfap_err_t pepfap_fba_rx_feed(pepfap_fba_rx_t *rx, const uint8_t *data, size_t len, size_t *consumed)
+{
+    if (!rx)
+        return PEPFAP_ERR_NULL;
+    return core_feed(&rx->core, data, len, consumed);
+}
+
+pepfap_err_t pepfap_fba_rx_poll(pepfap_fba_rx_t *rx, pepfap_fba_dec_info_t *info)
+{
+    if (!rx)
+        return PEPFAP_ERR_NULL;
+    return core_poll(&rx->core, NULL, info);
+}
+
+pepfap_err_t pepfap_fba_rx_finish(pepfap_fba_rx_t *rx)
+{
+    return rx ? core_finish(&rx->core) : PEPFAP_ERR_NULL;
+}
+
+const pepfap_fba_dec_stats_t *pepfap_fba_rx_stats(const pepfap_fba_rx_t *rx)
+{
+    return rx ? &rx->core.stats : NULL;
 }

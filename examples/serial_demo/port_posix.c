@@ -77,7 +77,7 @@ static void dump_collect(host_port_t *hp)
             hp->frames[hp->count++] = f;
         } else if (r < 0)
             hp->dec_errors++;
-        else if (r == PEPFAP_END && hp->dec.finished)
+        else if (r == PEPFAP_END && hp->dec.core.finished)
             break;
     }
 }

@@ -204,7 +204,7 @@ static int drain(pepfap_fba_dec_t *dec, listen_state_t *st, const listen_opts_t 
         } else if (r < 0) {
             unsigned k = (unsigned)(-(int)r);
             st->errors_by_kind[k < 32 ? k : 31]++;
-        } else if (r == PEPFAP_END && (dec->finished || enough(dec, st, o)))
+        } else if (r == PEPFAP_END && (dec->core.finished || enough(dec, st, o)))
             break;
     }
     if (o->print)
