@@ -83,3 +83,23 @@ test-avr-fbadec: $(BUILD)/cross/avr-sim/vec_fbadec.elf
 	  *) echo "FAILED"; echo "$$out" | grep -v '^Loaded' | tail -20; exit 1;; esac
 
 TEST_TARGETS += test-avr-fbadec
+
+# ---- receiver configuration cycles on the ATmega328P (bench/avr/rx_cycles.c, simavr) ----------
+#   make bench-rx-avr   the 17 FAPs of the hobby face kept, a stream of RX_FAP encoded with
+#                       RX_ENC (default: the 328P link, intra-only + CRC), fed in 16-byte pieces:
+#                       cycles of every poll() that returns a frame (max, mean); not a test
+RX_FAP ?= $(SHARED)/data/fap/xface/joy.fap
+RX_ENC ?= --profile intra --integrity --quant 1
+RX_PIECE ?= 16
+RX_DIR := $(BUILD)/bench-rx
+.PHONY: bench-rx-avr
+bench-rx-avr: $(TOOL)
+	@mkdir -p $(RX_DIR)
+	$(TOOL) encode $(RX_FAP) -o $(RX_DIR)/s.fba $(RX_ENC)
+	@{ echo '#include <avr/pgmspace.h>'; \
+	   case "$(RX_ENC)" in *--integrity*) echo '#define RX_FLAGS PEPFAP_FBADEC_INTEGRITY';; *) echo '#define RX_FLAGS 0';; esac; \
+	   echo 'static const uint8_t rx_stream[] PROGMEM = {'; od -An -v -tu1 $(RX_DIR)/s.fba | sed 's/\([0-9][0-9]*\)/\1,/g'; echo '};'; } > $(RX_DIR)/rx_stream.h
+	avr-gcc -mmcu=atmega328p -std=c99 -Os -ffunction-sections -fdata-sections -Wl,--gc-sections -Iinclude \
+	  -DRX_PIECE=$(RX_PIECE) -I$(RX_DIR) -I/usr/include/simavr -o $(RX_DIR)/rx_cycles.elf bench/avr/rx_cycles.c $(LIB_SRCS)
+	@avr-size $(RX_DIR)/rx_cycles.elf | tail -1
+	@timeout 300 simavr -m atmega328p -f 16000000 $(RX_DIR)/rx_cycles.elf 2>&1 | sed 's/\x1b\[[0-9;]*m//g' | grep '^RX'

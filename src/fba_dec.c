@@ -114,14 +114,16 @@ static unsigned read5_at(const core_t *dec, uint32_t pos)
 
 /* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of coded FAP idx while its intra
  * frame is decoded: the frame's own table (the code of the FAP after `coded` earlier coded
- * FAPs), else the defaults if they are due, else the stored entry. */
-static int16_t intra_levels(const core_t *dec, const frame_hdr_t *h, unsigned idx, unsigned coded, unsigned e)
+ * FAPs), else the defaults if they are due (`due`: rg_defaults_due(dec, 0), constant during the
+ * frame), else the stored entry. */
+static int16_t intra_levels(const core_t *dec, const frame_hdr_t *h, unsigned idx, unsigned coded, unsigned e,
+                            int due)
 {
     if (h->table_at[e]) {
         uint32_t at = h->frame_start + h->table_at[e] + table_markers_through(idx) + 5u * coded;
         return fba_range_levels(read5_at(dec, at), dec->fap_quant);
     }
-    if (rg_defaults_due(dec, 0))
+    if (due)
         return fba_range_levels(fba_default_range_v(idx, 0), dec->fap_quant);
     return rg_levels(dec, idx, e);
 }
@@ -284,6 +286,7 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
 {
     fba_arith_dec_t ad;
     unsigned idx = FBA_FIRST_LL, coded = 0, kept = 0;
+    int due = h->is_intra && rg_defaults_due(dec, 0);
     pepfap_err_t e;
     if (resume) {
         idx = h->next_idx;
@@ -306,8 +309,8 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
             continue;
         save_resume(h, r, &ad, idx, coded, kept);
         if (h->is_intra) {
-            lo = -(int32_t)intra_levels(dec, h, idx, coded, RG_IMIN);
-            hi = intra_levels(dec, h, idx, coded, RG_IMAX);
+            lo = -(int32_t)intra_levels(dec, h, idx, coded, RG_IMIN, due);
+            hi = intra_levels(dec, h, idx, coded, RG_IMAX, due);
         } else {
             lo = -(int32_t)rg_levels(dec, idx, RG_PMIN);
             hi = rg_levels(dec, idx, RG_PMAX);
