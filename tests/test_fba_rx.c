@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The decoder's receiver configuration (pepfap_fba_rx_t, issue 11): on every shared .fap file,
  * encoded in several profiles, and on damaged and hand-written streams, it must give exactly the
@@ -58,7 +59,7 @@ static int load_files(void **state)
     size_t d;
     (void)state;
     if (!shared || !*shared)
-        shared = "../shared";
+        shared = "ref";
     for (d = 0; d < 2; d++) {
         char path[512], name[1100];
         DIR *dir;
