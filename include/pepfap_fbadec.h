@@ -49,7 +49,9 @@
  * Errors: PEPFAP_ERR_MARKER / _SYNTAX / _STUFFING / _SYMBOL / _UNSUPPORTED (coding_type 1 = DCT,
  * or BAP data) / _NO_INTRA / _INTEGRITY / _OVERFLOW / _BUF_SMALL (model memory) as documented in
  * pepfap.h. PEPFAP_ERR_TRUNCATED: the input ended inside the frame (after finish()), or a fixed
- * field of the frame ran into the next start code (the frame was cut short by it). A stuffing
+ * field of the frame ran into the next start code (the frame was cut short by it), or the bits
+ * before a start code or end code are not next_start_code stuffing: a frame there that no
+ * decoder of the standard sees (SPEC.md 2.4), counted as dropped, never discarded silently. A stuffing
  * error keeps its name even there: the reference decoder's false stuffing in the look-ahead
  * (spec 14.6), which this decoder reproduces, is the same bit pattern. The arithmetic decoder of
  * spec 6.5 maps every code value to a symbol of the model, so PEPFAP_ERR_SYMBOL is a guard that a

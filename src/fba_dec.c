@@ -763,6 +763,20 @@ static void commit_values(core_t *dec, frame_hdr_t *h)
     }
 }
 
+/* Are the bits [from, to) of the input buffer next_start_code stuffing (spec 5.2): a '0' and
+ * then '1's up to the byte boundary, or the whole byte 0x7F when `from` is aligned? An empty
+ * span (to <= from) counts as stuffing. to - from is at most 8. */
+static int only_stuffing(const core_t *dec, uint32_t from, uint32_t to)
+{
+    fba_bitr_t r;
+    unsigned n;
+    if (to <= from)
+        return 1;
+    n = (unsigned)(to - from);
+    fba_bitr_init(&r, dec->cfg.buf, dec->fill, from);
+    return fba_bitr_bits(&r, n) == (1u << (n - 1u)) - 1u;
+}
+
 /* Does a byte-aligned start code we recognise begin in the frame's bytes, after its first byte
  * and at or before last_byte? Then the frame was cut short by the next start code (whatever it
  * parsed to), or it ran over one while misparsing damage.
@@ -815,10 +829,17 @@ static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba
         if (!ok) {
             if (!dec->finished)
                 return PEPFAP_NEED_INPUT;
-            if (a >= r.end) { /* at most the stuffing of a last byte is left */
+            if (a >= r.end && only_stuffing(dec, dec->pos, r.end)) { /* nothing but stuffing left */
                 dec->pos = (uint32_t)dec->fill * 8u;
                 return PEPFAP_END;
             }
+            /* else what is left is decoded as a frame (the end of the data is its end) */
+        } else if (!integrity && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) &&
+                   !only_stuffing(dec, dec->pos, a)) {
+            /* Bits before the code that are not next_start_code stuffing: a frame a decoder
+             * of the standard cannot see, as nextbits_bytealigned() finds the code first
+             * (issue 18). Counted as dropped; its update is lost, so resync at an intra frame. */
+            return fail(dec, PEPFAP_ERR_TRUNCATED, a);
         } else if (v == SC_PLANE || v == SC_PLANE_OLD) {
             frame_start = a + 32u;
             start_code = 1;

@@ -686,6 +686,44 @@ pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     return frame_common(enc, frame, &p, out, cap, len);
 }
 
+/* Issue 18: would the last frame vanish? A decoder checks nextbits_bytealigned() for a start or
+ * end code before every frame (spec 5.2). A frame written without a plane start code that lies,
+ * with its stuffing, entirely in the byte where the previous frame ended is followed there by
+ * the end code: the decoder sees the end code before the frame and never reads it. That frame's
+ * bits are all still in the partial byte (nothing of it went out), so end() can move it behind a
+ * plane start code instead (SPEC.md 2.4). */
+static int last_frame_hidden(const pepfap_fba_enc_t *enc)
+{
+    return !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && enc->frames > 0u &&
+           !(enc->last_events & PEPFAP_FBA_EV_START_CODE) && enc->last_bits > 0u &&
+           enc->last_bits <= enc->nacc;
+}
+
+/* The bit writer state before the last frame, and that frame's bits (last_frame_hidden()). */
+static void split_last_frame(const pepfap_fba_enc_t *enc, uint8_t *acc, uint8_t *nacc, uint8_t *bits)
+{
+    unsigned n = enc->last_bits, before = (unsigned)enc->nacc - n;
+    *bits = (uint8_t)(((unsigned)enc->acc >> (8u - enc->nacc)) & ((1u << n) - 1u));
+    *acc = (uint8_t)(before ? (unsigned)enc->acc & (0xFFu << (8u - before)) & 0xFFu : 0u);
+    *nacc = (uint8_t)before;
+}
+
+/* The moved last frame: next_start_code after the previous frame, a plane start code, the frame's
+ * bits again (the same bits: nothing in them depends on where they lie), its false-stuffing
+ * window. The previous frame's window is closed by the stuffing's "01": the last frame is a
+ * short inter frame, so its own "001" header did not trip that window, i.e. it is not 1 or 2
+ * bits long. */
+static void write_moved_frame(const pepfap_fba_enc_t *enc, fba_bitw_t *w, uint8_t *out, size_t cap)
+{
+    uint8_t acc, nacc, bits;
+    split_last_frame(enc, &acc, &nacc, &bits);
+    fba_bitw_init(w, out, cap, acc, nacc, 0);
+    fba_bitw_next_start_code(w);
+    fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+    fba_bitw_raw_bits(w, bits, enc->last_bits);
+    w->watch = enc->watch;
+}
+
 /* Object start code if no frame went out, the empty intra frame if the tail would trip the
  * false-stuffing window (SPEC.md 7), next_start_code (not in integrity streams) and the end
  * code. */
@@ -714,13 +752,20 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
 pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap, size_t *len)
 {
     fba_bitw_t w;
-    int empty_frame;
+    int empty_frame, move = 0;
     if (!enc || !len)
         return PEPFAP_ERR_NULL;
     if (enc->state & ST_ENDED)
         return PEPFAP_ERR_STATE;
-    fba_bitw_init(&w, NULL, 0, enc->acc, enc->nacc, enc->watch);
-    empty_frame = !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && stuffing_trips(&w);
+    if (last_frame_hidden(enc)) {
+        write_moved_frame(enc, &w, NULL, 0);
+        move = !stuffing_trips(&w);
+        /* Otherwise (not seen: the stuffing after the frame trips its window wherever it lies)
+         * the empty intra frame follows it, which makes it visible too. */
+    }
+    if (!move)
+        fba_bitw_init(&w, NULL, 0, enc->acc, enc->nacc, enc->watch);
+    empty_frame = !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && (stuffing_trips(&w) || (!move && last_frame_hidden(enc)));
     write_tail(enc, empty_frame, &w);
     if (!out) {
         *len = w.len;
@@ -728,7 +773,10 @@ pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap,
     }
     if (w.len > cap)
         return PEPFAP_ERR_BUF_SMALL;
-    fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
+    if (move)
+        write_moved_frame(enc, &w, out, cap);
+    else
+        fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
     write_tail(enc, empty_frame, &w);
     *len = w.len;
     if (empty_frame) {
