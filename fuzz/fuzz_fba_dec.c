@@ -11,8 +11,8 @@
  *   - no crash, no out-of-bounds access, no UB (ASan + UBSan);
  *   - poll() terminates: after finish() the decoder reaches PEPFAP_END within a bounded number
  *     of calls, and it never returns anything outside the documented results;
- *   - every emitted value lies inside the declared ranges (the decoder's intra range times the
- *     step for FAP 3..68, 0..14 / 0..6 / 0..63 for the viseme and expression fields);
+ *   - every emitted value is one a legal stream can carry (|value| <= 1860 x QP for FAP 3..68,
+ *     coded or held; 0..14 / 0..6 / 0..63 for the viseme and expression fields);
  *   - the same bytes fed all at once and in pieces give the same results and frames;
  *   - the receiver configuration (pepfap_fba_rx_t, the hobby face's 17 FAPs + FAP 1 / 2), run in
  *     step with the piecewise run, gives the same results, and the full decoder's values and
@@ -60,18 +60,13 @@ static uint32_t hash_frame(const pepfap_fap_frame_t *f)
 static void check_frame_in_range(const pepfap_fba_dec_t *dec, const pepfap_fap_frame_t *f)
 {
     unsigned n;
-    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+    (void)dec;
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) { /* coded or held: what a legal stream can carry */
         pepfap_fap_info_t info;
-        int32_t step, lo, hi;
-        if (!pepfap_fap_is_set(f, n))
-            continue;
+        int32_t lim;
         check(pepfap_fap_info(n, &info) == PEPFAP_OK);
-        step = (int32_t)info.qp * (int32_t)dec->core.fap_quant;
-        if (step == 0)
-            step = 1;
-        lo = -1860 * step; /* the widest intra range a stream can declare */
-        hi = 1860 * step;
-        check(f->value[n - 1] >= lo && f->value[n - 1] <= hi);
+        lim = 1860 * (int32_t)info.qp;
+        check(f->value[n - 1] >= -lim && f->value[n - 1] <= lim);
     }
     check(f->viseme.select1 <= 14 && f->viseme.select2 <= 14 && f->viseme.blend <= 63);
     check(f->expression.select1 <= 6 && f->expression.select2 <= 6);
@@ -88,7 +83,7 @@ static void run(const uint8_t *data, size_t size, uint8_t flags, uint16_t buf_si
     static pepfap_fap_frame_t rx_out;
     pepfap_fba_dec_config_t cfg, rcfg;
     size_t off = 0, polls = 0;
-    int finished = 0;
+    int finished = 0, rx_apart = 0;
     cfg.buf = buf;
     cfg.buf_size = buf_size;
     cfg.flags = flags;
@@ -105,7 +100,7 @@ static void run(const uint8_t *data, size_t size, uint8_t flags, uint16_t buf_si
         if (off < size) {
             size_t want = piece && piece < size - off ? piece : size - off, used = 0;
             check(pepfap_fba_dec_feed(&dec, data + off, want, &used) == PEPFAP_OK);
-            if (piece) {
+            if (piece && !rx_apart) {
                 size_t rused = 0;
                 check(pepfap_fba_rx_feed(&rx, data + off, want, &rused) == PEPFAP_OK && rused == used);
             }
@@ -113,7 +108,7 @@ static void run(const uint8_t *data, size_t size, uint8_t flags, uint16_t buf_si
             off += used;
         } else if (!finished) {
             check(pepfap_fba_dec_finish(&dec) == PEPFAP_OK);
-            check(pepfap_fba_rx_finish(&rx) == PEPFAP_OK);
+            check(pepfap_fba_rx_finish(&rx) == PEPFAP_OK); /* (also when apart: harmless) */
             finished = 1;
         }
         for (;;) {
@@ -121,11 +116,18 @@ static void run(const uint8_t *data, size_t size, uint8_t flags, uint16_t buf_si
             pepfap_fba_dec_info_t info;
             memset(&info, 0, sizeof info); /* padding: compared with memcmp below */
             r = pepfap_fba_dec_poll(&dec, &f, &info);
-            if (piece) {
+            if (piece && !rx_apart) {
                 pepfap_fba_dec_info_t rinfo;
+                pepfap_err_t rr;
                 memset(&rinfo, 0, sizeof rinfo);
-                check(pepfap_fba_rx_poll(&rx, &rinfo) == r);
-                if (r == PEPFAP_FRAME) {
+                rr = pepfap_fba_rx_poll(&rx, &rinfo);
+                /* an illegal value in a FAP the receiver does not keep: it cannot see it, and
+                 * the two part from here on */
+                if (r == PEPFAP_ERR_VALUE && rr != r) /* FRAME, or NEED_INPUT for its framing */
+                    rx_apart = 1;
+                else
+                    check(rr == r);
+                if (r == PEPFAP_FRAME && !rx_apart) {
                     unsigned n;
                     check(memcmp(&rinfo, &info, sizeof info) == 0);
                     for (n = 1; n <= PEPFAP_NUM_FAPS; n++) {

@@ -80,7 +80,8 @@ typedef enum {
     PEPFAP_ERR_NO_INTRA = -12,  /* bitstream: inter frame without a preceding intra frame */
     PEPFAP_ERR_UNSUPPORTED = -13, /* bitstream: valid syntax we do not decode (DCT, BAP) */
     PEPFAP_ERR_INTEGRITY = -14, /* bitstream: the frame's integrity check failed */
-    PEPFAP_ERR_VALUE = -15      /* a value outside the coded range could not be coded */
+    PEPFAP_ERR_VALUE = -15      /* a value outside the coded range could not be coded; decoder: a
+                                   frame holds a value no legal stream can carry */
 } pepfap_err_t;
 
 /* A short constant English text for an error code (never NULL). */

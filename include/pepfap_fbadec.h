@@ -41,10 +41,15 @@
  * (as the reference decoder: "not coded, keep the previous reconstruction"; 0 before any frame
  * masked them). The mask says which FAPs this frame coded. FAP 1 / FAP 2 likewise.
  *
- * Values always lie inside the declared ranges: an intra value is at most the intra range times
- * the step; an inter reconstruction that would leave the intra range (only a foreign or corrupt
- * stream does that) is clamped to it and counted in stats.clamped. Viseme blend and expression
- * intensities are clamped to 0..63 in the output, selects to 0..14 / 0..6.
+ * Values (issue 10): as the reference decoder, intra value = dequant(level), inter value =
+ * previous + dequant(level), never clamped (a stream may send intra tables that span only its
+ * intra frame's values, and negative values of unidirectional FAPs). A frame whose values no
+ * legal stream can carry (|value| > 1860 x QP of the FAP: the widest range the syntax declares;
+ * a spliced or damaged stream) is dropped with PEPFAP_ERR_VALUE, never emitted clamped; so is a
+ * frame that does not end where the framing says (non-stuffing bits before the next start code,
+ * or a start code inside it: PEPFAP_ERR_TRUNCATED), so a misread frame's values are not held.
+ * Viseme blend and expression intensities are clamped to 0..63 in the output, selects to
+ * 0..14 / 0..6 (stats.clamped counts frames where a sub-value was clamped).
  *
  * Errors: PEPFAP_ERR_MARKER / _SYNTAX / _STUFFING / _SYMBOL / _UNSUPPORTED (coding_type 1 = DCT,
  * or BAP data) / _NO_INTRA / _INTEGRITY / _OVERFLOW / _BUF_SMALL (model memory) as documented in
@@ -210,7 +215,9 @@ typedef struct {
  * thrown away: in the output they are 0 and unmasked. For the kept FAPs every emitted frame is
  * the full decoder's frame, value for value and mask bit for mask bit (FAP 1 / FAP 2 are kept
  * if their bits are set in `keep`). Same stream syntax, buffer rules, results and statistics,
- * with one difference: stats.clamped counts only kept FAPs (the others have no value).
+ * with one difference: an inter value no legal stream carries (PEPFAP_ERR_VALUE) is seen only in
+ * a kept FAP (the others have no value), so on a spliced or damaged inter stream the receiver may
+ * emit a frame the full decoder drops.
  * Context: sizeof(pepfap_fba_rx_t) = 553 bytes on AVR (`make size-fbadec`), plus cfg.buf and
  * the output frame (291 bytes on AVR) that the caller needs anyway; see SPEC.md section 5.
  *

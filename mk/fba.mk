@@ -61,7 +61,7 @@ test-fba-ref: $(TOOL)
 	  for opts in "--profile intra --quant 1" "--profile inter --quant 4 --no-start-codes" \
 	              "--profile inter --quant 2 --inter-range 3 --intra-period 10"; do \
 	    $(TOOL) encode "$$f" -o $(FBA_REF_DIR)/s.fba $$opts 2>/dev/null; \
-	    $(TOOL) decode $(FBA_REF_DIR)/s.fba -o $(FBA_REF_DIR)/s.fap 2>/dev/null; \
+	    $(TOOL) decode $(FBA_REF_DIR)/s.fba -o $(FBA_REF_DIR)/s.fap --no-lip-guard 2>/dev/null; \
 	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py compare $(FBA_REF_DIR)/s.fba $(FBA_REF_DIR)/s.fap >$(FBA_REF_DIR)/log \
 	      || { echo "test-fba-ref: $$f ($$opts):"; cat $(FBA_REF_DIR)/log; exit 1; }; \
 	    n=$$((n + 1)); done; done; \

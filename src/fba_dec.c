@@ -177,6 +177,14 @@ static void bind_models(core_t *dec)
     }
 }
 
+/* The largest magnitude a legal stream can carry for low-level FAP idx: the widest intra range
+ * (code 31: 1860 levels at fap_quant 1, 1860 / q levels of QP x q, or 1860 units at fap_quant 0)
+ * times QP, i.e. 1860 x QP in FAP units. */
+static int32_t legal_max(unsigned idx)
+{
+    return (int32_t)(FBA_RANGE_V_MAX * FBA_RANGE_DELTA) * (int32_t)fba_step_ll(idx, 1u);
+}
+
 /* ---- the frame parser ------------------------------------------------------------------------ */
 
 /* One symbol of range [lo, hi]; *s = the symbol, *q = its level (symbol + lo). Inter frames: the
@@ -327,6 +335,11 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
             m.n = (uint16_t)((uint32_t)(hi - lo) + 1u);
             fba_model_update(&m, s);
             h->model_off += m.n;
+        }
+        if (h->is_intra) { /* an intra value a legal stream cannot carry: see legal_max() */
+            int32_t v = fba_dequant(q, fba_step_ll(idx, dec->fap_quant)), lim = legal_max(idx);
+            if (v > lim || v < -lim)
+                return PEPFAP_ERR_VALUE;
         }
         if (fba_mask_bit(dec->keep, idx))
             dec->level[kept++] = (int16_t)q;
@@ -577,11 +590,11 @@ pepfap_err_t pepfap_fba_rx_init(pepfap_fba_rx_t *rx, const pepfap_fba_dec_config
 }
 
 /* Bytes before the current position that compaction must keep: the plane start code that the
- * hunt stopped after (the integrity CRC of SPEC.md 6 covers it). Any other start code of the
+ * hunt stopped after, in integrity streams (the CRC of SPEC.md 6 covers it). Any other start code of the
  * frame lies at or after the current position. */
 static uint32_t compact_keep(const core_t *dec)
 {
-    return dec->after_plane_code ? 4u : 0u;
+    return dec->after_plane_code && (dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY) ? 4u : 0u;
 }
 
 /* The buffer is full and compaction cannot free a byte: the frame does not fit. */
@@ -742,24 +755,55 @@ static void advance_time(core_t *dec, const frame_hdr_t *h, pepfap_fba_dec_info_
     }
 }
 
-/* The values of an accepted frame, from the levels of its kept FAPs: intra dequant(q), inter
- * the previous value + dequant(q), clamped to the intra range x step. */
-static void commit_values(core_t *dec, frame_hdr_t *h)
+/* a + b, saturating (never reached: held values are legal, |dequant| < 2^25). */
+static int32_t add_sat32(int32_t a, int32_t b)
+{
+    if (b > 0 && a > 0x7FFFFFFFl - b)
+        return 0x7FFFFFFFl;
+    if (b < 0 && a < (-0x7FFFFFFFl - 1) - b)
+        return -0x7FFFFFFFl - 1;
+    return a + b;
+}
+
+/* The value of kept coded FAP idx in the frame being accepted, from its level: intra
+ * dequant(q), inter the previous value + dequant(q) (spec 8: no clamping; the reference decoder
+ * does none). */
+static int32_t new_value(const core_t *dec, const frame_hdr_t *h, unsigned idx, int32_t q)
+{
+    int32_t d = fba_dequant(q, fba_step_ll(idx, dec->fap_quant));
+    if (h->is_intra)
+        return d;
+    return add_sat32(dec->recon->value[idx], d);
+}
+
+/* Can the inter frame's values be legal? A reconstruction beyond legal_max() (a spliced or
+ * damaged stream: prediction from another stream's values or fap_quant) cannot. Intra values are
+ * checked as they are decoded; here only kept FAPs have values to check. */
+static int values_legal(const core_t *dec, const frame_hdr_t *h)
+{
+    unsigned idx, kept = 0;
+    if (h->is_intra)
+        return 1;
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+        int32_t v, lim;
+        if (!fba_mask_bit(dec->group_mask, idx) || !fba_mask_bit(dec->keep, idx))
+            continue;
+        v = new_value(dec, h, idx, dec->level[kept++]);
+        lim = legal_max(idx);
+        if (v > lim || v < -lim)
+            return 0;
+    }
+    return 1;
+}
+
+/* The values of an accepted frame, from the levels of its kept FAPs. */
+static void commit_values(core_t *dec, const frame_hdr_t *h)
 {
     unsigned idx, kept = 0;
     for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-        uint32_t st;
-        int32_t q, *v;
         if (!fba_mask_bit(dec->group_mask, idx) || !fba_mask_bit(dec->keep, idx))
             continue;
-        q = dec->level[kept++];
-        st = fba_step_ll(idx, dec->fap_quant);
-        v = &dec->recon->value[idx];
-        if (h->is_intra)
-            *v = fba_dequant(q, st);
-        else
-            *v = fba_clamp32(*v + fba_dequant(q, st), fba_dequant(-(int32_t)rg_levels(dec, idx, RG_IMIN), st),
-                             fba_dequant(rg_levels(dec, idx, RG_IMAX), st), &h->clamped);
+        dec->recon->value[idx] = new_value(dec, h, idx, dec->level[kept++]);
     }
 }
 
@@ -775,6 +819,18 @@ static int only_stuffing(const core_t *dec, uint32_t from, uint32_t to)
     n = (unsigned)(to - from);
     fba_bitr_init(&r, dec->cfg.buf, dec->fill, from);
     return fba_bitr_bits(&r, n) == (1u << (n - 1u)) - 1u;
+}
+
+/* Could the bits [from, to) before a code be a frame the code hides (SPEC.md 2.4)? Such a frame
+ * is a short inter frame (header 0 01) lying with at least one stuffing bit in one byte: at
+ * least 7 bits. */
+static int hidden_frame_header(const core_t *dec, uint32_t from, uint32_t to)
+{
+    fba_bitr_t r;
+    if (to < from + 7u)
+        return 0;
+    fba_bitr_init(&r, dec->cfg.buf, dec->fill, from);
+    return fba_bitr_bits(&r, 3) == 1u;
 }
 
 /* Does a byte-aligned start code we recognise begin in the frame's bytes, after its first byte
@@ -897,6 +953,32 @@ static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba
     }
     if ((r.pos >> 3) >= 4u && span_has_start_code(dec, frame_start, (r.pos >> 3) - 4u))
         return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
+
+    if (!values_legal(dec, h))
+        return fail(dec, PEPFAP_ERR_VALUE, frame_start);
+    if (!(dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY)) {
+        /* Does the frame end where the stream's framing says? If a start or end code follows
+         * at the next byte boundary, only next_start_code stuffing may lie before it. Other bits
+         * there mean the frame was misread (a flipped bit that changed its mask or symbols:
+         * it ended early, or ran into the stuffing), unless they are a short inter frame that
+         * the code hides (SPEC.md 2.4: the next poll reports that one as dropped). The check
+         * waits for the code's 32 bits, so that however the input is cut the result is the same. */
+        uint32_t a = fba_bitr_next_aligned(r.pos);
+        int ok;
+        uint32_t v = fba_bitr_peek32_at(&r, a, &ok);
+        if (!ok && !dec->finished) {
+            if (buffer_stuck(dec))
+                return fail(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u);
+            return PEPFAP_NEED_INPUT;
+        }
+        if (ok && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) && !only_stuffing(dec, r.pos, a) &&
+            !hidden_frame_header(dec, r.pos, a))
+            return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
+        /* nor may a start code begin before its end (it ran into the code: misread too); the
+         * bytes of such a code have arrived, they lie before a + 32 */
+        if (r.pos > 0u && span_has_start_code(dec, frame_start, (r.pos - 1u) >> 3))
+            return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
+    }
 
     /* Accepted. */
     dec->after_plane_code = 0;

@@ -165,13 +165,14 @@ static void expected_record(char *buf, size_t size, unsigned frame, const unsign
     snprintf(buf + used, size - used, "\n");
 }
 
-static void writer_clamps_to_the_fap_limits(void **state)
+static void writer_writes_values_as_they_are(void **state)
 {
-    /* Limits from mpeg4-fap-coding.md section 2 (intra span at fap_quant 1, min 0 if U):
-     * F3 open_jaw U 0..4320; F19 +-1080; F23 +-153600 (1200 x QP 128); F47 tongue_roll U
-     * 0..552960 (1080 x 512); F63 +-720 (680 rounded up to 720 by the decoder); F5 +-3720. */
-    static const unsigned flags[] = {3, 5, 19, 23, 47, 63};
-    static const long want[] = {0, 3720, -1080, 153600, 552960, 720};
+    /* Issue 10: no clamping on the way out. Values beyond the default ranges of
+     * mpeg4-fap-coding.md section 2 (F3 open_jaw U 0..4320, F19 +-1080, F23 +-153600, F47
+     * tongue_roll U 0..552960, F63 +-720) and negative values of unidirectional FAPs (F3, F41:
+     * a stream with range tables carries them legally) are written unchanged. */
+    static const unsigned flags[] = {3, 5, 19, 23, 41, 47, 63};
+    static const long want[] = {-50, 3720, -2000, 600000, -161, 2000000000, 721};
     capture_t c;
     pepfap_fap_frame_t f;
     char expect[512];
@@ -181,13 +182,43 @@ static void writer_clamps_to_the_fap_limits(void **state)
     pepfap_fap_set(&f, 5, 3720);
     pepfap_fap_set(&f, 19, -2000);
     pepfap_fap_set(&f, 23, 600000);
+    pepfap_fap_set(&f, 41, -161);
     pepfap_fap_set(&f, 47, 2000000000);
     pepfap_fap_set(&f, 63, 721);
-    expected_record(expect, sizeof expect, 7, flags, want, 6);
+    expected_record(expect, sizeof expect, 7, flags, want, 7);
     capture_open(&c);
     assert_int_equal(fapfile_write_frame(c.f, 7, &f), 0);
     assert_string_equal(capture_text(&c), expect);
     capture_close(&c);
+}
+
+/* Xface's lip fill (spec A.6): a 0 whose partner is not 0 becomes +-1 (the partner's sign),
+ * flagged; pairs F4-F51 .. F11-F58 both ways, F12 -> F59 and F13 -> F60 one way only. */
+static void lip_guard_keeps_xface_from_filling_zeros(void **state)
+{
+    pepfap_fap_frame_t f;
+    (void)state;
+    pepfap_fap_clear(&f);
+    pepfap_fap_set(&f, 4, 0);    /* flagged 0, partner F51 = -30: -> -1 */
+    pepfap_fap_set(&f, 51, -30);
+    pepfap_fap_set(&f, 52, 25);  /* F5 unflagged 0, partner 25: -> 1, flagged */
+    pepfap_fap_set(&f, 6, 10);   /* both non-zero: unchanged */
+    pepfap_fap_set(&f, 53, 7);
+    pepfap_fap_set(&f, 12, 40);  /* F59 = 0 is filled by Xface: -> 1 */
+    pepfap_fap_set(&f, 60, 40);  /* F13 = 0 is NOT filled from F60 (one way): unchanged */
+    assert_int_equal(fapfile_guard_lip_pairs(&f), 3);
+    assert_int_equal(f.value[3], -1);
+    assert_true(pepfap_fap_is_set(&f, 4));
+    assert_int_equal(f.value[4], 1);
+    assert_true(pepfap_fap_is_set(&f, 5));
+    assert_int_equal(f.value[5], 10);
+    assert_int_equal(f.value[52], 7);
+    assert_int_equal(f.value[58], 1);
+    assert_int_equal(f.value[12], 0);
+    assert_false(pepfap_fap_is_set(&f, 13));
+    assert_int_equal(f.value[50], -30); /* partners untouched */
+    assert_int_equal(fapfile_guard_lip_pairs(&f), 0); /* nothing left to guard */
+    assert_int_equal(fapfile_guard_lip_pairs(NULL), 0);
 }
 
 static void writer_flags_nonzero_values_and_never_fap1_fap2(void **state)
@@ -1281,7 +1312,8 @@ static void check_read_result(int rc, const fapfile_t *f, int clamp)
 }
 
 /* Whatever the reader accepted, the writer turns into a file the reader takes back without a
- * single warning, with the same (clamped) values. */
+ * single warning, with the same values (the writer does not clamp, issue 10: read back without
+ * the reader's clamp). */
 static void check_rewrite(const fapfile_t *a)
 {
     fapfile_read_opts_t o;
@@ -1296,6 +1328,7 @@ static void check_rewrite(const fapfile_t *a)
     assert_int_equal(greta_model_records(c.buf, c.len), (long)a->count);
     assert_int_equal(xface_model_records(c.buf, c.len), (long)a->count);
     opts_capture(&o, &diag);
+    o.clamp = 0;
     in = fmemopen(c.buf, c.len, "r");
     assert_non_null(in);
     if (fapfile_read(in, &o, &b) != 0)
@@ -1305,12 +1338,8 @@ static void check_rewrite(const fapfile_t *a)
         fail_msg("rewritten file warned: %s", diag_text);
     assert_int_equal(b.count, a->count);
     for (k = 0; k < a->count; k++)
-        for (n = 3; n <= 68; n++) {
-            int32_t lo, hi, v = a->frames[k].value[n - 1];
-            assert_int_equal(pepfap_fap_limits(n, &lo, &hi), PEPFAP_OK);
-            v = v < lo ? lo : v > hi ? hi : v;
-            assert_int_equal(b.frames[k].value[n - 1], v);
-        }
+        for (n = 3; n <= 68; n++)
+            assert_int_equal(b.frames[k].value[n - 1], a->frames[k].value[n - 1]);
     fapfile_free(&b);
     capture_close(&c);
     fclose(diag);
@@ -1371,7 +1400,8 @@ int main(void)
         cmocka_unit_test(writer_matches_spec_example_whole_file),
         cmocka_unit_test(header_name_becomes_one_printable_token),
         cmocka_unit_test(header_rejects_zero_fps_and_writes_nothing),
-        cmocka_unit_test(writer_clamps_to_the_fap_limits),
+        cmocka_unit_test(writer_writes_values_as_they_are),
+        cmocka_unit_test(lip_guard_keeps_xface_from_filling_zeros),
         cmocka_unit_test(writer_flags_nonzero_values_and_never_fap1_fap2),
         cmocka_unit_test(write_rounds_the_frame_rate_and_numbers_frames_from_zero),
         cmocka_unit_test(writer_reports_io_errors),

@@ -524,11 +524,13 @@ static void range_tables_and_defaults_once(void **state)
     F.level[3] = 180;
     F.level[30] = -1860;
     tw_frame(&W, &ST, &F, 0);
-    /* fap_quant 2 without tables: the ranges keep their levels (computed once) */
+    /* fap_quant 2 without tables: the ranges keep their levels (computed once): FAP 3 and 31
+     * at levels that recomputed ranges (-540, -450) would not allow, inside what a legal stream
+     * carries (1860 x QP: FAP 3 -930 levels of 8, FAP 31 -930 of 4; issue 10) */
     memset(F.tflags, 0, sizeof F.tflags);
     F.fq = 2;
-    F.level[2] = -1000;
-    F.level[3] = 1860;
+    F.level[2] = -900;
+    F.level[3] = 900;
     F.level[30] = -900;
     tw_frame(&W, &ST, &F, 1);
     finish_stream();
@@ -539,10 +541,12 @@ static void range_tables_and_defaults_once(void **state)
     assert_int_equal(run_a.frame[0].value[30], 120);
     assert_int_equal(run_a.frame[1].value[2], 480 - 240);
     assert_int_equal(run_a.frame[1].value[3], -1200 + 360);
-    assert_int_equal(run_a.frame[1].value[30], -1800); /* 120 - 3720, clamped to the intra -900 x 2 */
-    assert_int_equal(run_a.stats.clamped, 1);
-    assert_int_equal(run_a.frame[2].value[2], -8000);  /* step 8 */
-    assert_int_equal(run_a.frame[2].value[3], 1860 * 4);
+    /* 120 - 3720: beyond the intra range (-900 x 2) but not clamped (issue 10: recon = prev +
+     * dequant(q), as the reference decoder; legal up to 1860 x QP = 3720) */
+    assert_int_equal(run_a.frame[1].value[30], -3600);
+    assert_int_equal(run_a.stats.clamped, 0);
+    assert_int_equal(run_a.frame[2].value[2], -7200);  /* step 8 */
+    assert_int_equal(run_a.frame[2].value[3], 900 * 4);
     assert_int_equal(run_a.frame[2].value[30], -900 * 4);
     end_test();
 }

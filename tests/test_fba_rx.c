@@ -152,6 +152,13 @@ static unsigned long compare(const uint8_t *data, size_t len, size_t piece, uint
             memset(&i2, 0, sizeof i2);
             r1 = pepfap_fba_dec_poll(&full, &f, &i1);
             r2 = pepfap_fba_rx_poll(&rx, &i2);
+            if (r1 == PEPFAP_ERR_VALUE && r2 != r1) {
+                /* A damaged inter frame that only the full decoder can see is impossible: the
+                 * illegal value is in a FAP the receiver does not keep (SPEC.md 5.1). From here
+                 * on the two may differ. */
+                assert_true(r2 == PEPFAP_FRAME || r2 == PEPFAP_NEED_INPUT); /* or its framing check waits */
+                return frames;
+            }
             assert_int_equal(r1, r2);
             assert_true(++polls < 100000000ul);
             if (r1 == PEPFAP_NEED_INPUT)

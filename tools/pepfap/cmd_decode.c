@@ -21,9 +21,14 @@ static const char decode_help[] =
     "  --integrity    the stream carries pepfap's per-frame CRC (encode --integrity)\n"
     "  --strict       exit 1 if any frame was dropped\n"
     "  --quiet        no per-error messages, only the summary\n"
+    "  --no-lip-guard write lip FAPs at 0 as 0 even where Xface fills them from their partner\n"
     "\n"
-    "Each record flags the FAPs the frame coded, with their decoded values. FAP 1 (viseme) and\n"
-    "FAP 2 (expression) are decoded but not written (the .fap writer never flags them). Frames\n"
+    "Each record holds the face the decoder holds after that frame (SPEC.md 11.6): every FAP\n"
+    "the stream has coded so far is flagged in every frame with its held value (Xface plays an\n"
+    "unflagged FAP as 0), values exactly as decoded (no clamping), and a lip FAP at 0 whose\n"
+    "inner/outer partner is not 0 is written as 1 (or -1) so that Xface does not fill it from\n"
+    "the partner (counted on stderr). FAP 1 (viseme) and FAP 2 (expression) are decoded but not\n"
+    "written (the .fap writer never flags them). Frames\n"
     "announced as skipped (skip_frames) are filled with copies of the previous frame, so the\n"
     "file keeps the stream's timing. The frame rate is the stream's, rounded to an integer\n"
     "(30 if the stream sends none).\n"
@@ -70,12 +75,14 @@ int cmd_decode(int argc, char **argv)
     static uint16_t models[PEPFAP_FBADEC_MODEL_WORDS_MAX];
     static pepfap_fba_dec_t dec;
     const char *in_path = NULL, *out_path = "-", *name = NULL;
-    int strict = 0, quiet = 0, i, status = 0, read_error = 0;
+    int strict = 0, quiet = 0, lip_guard = 1, i, status = 0, read_error = 0;
     unsigned fps = 0;
     FILE *in, *out;
     pepfap_fba_dec_config_t cfg;
     frame_list_t list = {NULL, 0, 0};
     uint32_t last_number = 0;
+    uint8_t held[PEPFAP_MASK_BYTES] = {0}; /* FAPs coded since the stream started */
+    unsigned long lip_guarded = 0;
     const pepfap_fba_dec_stats_t *st;
     int finished = 0;
     size_t k;
@@ -103,6 +110,8 @@ int cmd_decode(int argc, char **argv)
             strict = 1;
         } else if (strcmp(argv[i], "--quiet") == 0) {
             quiet = 1;
+        } else if (strcmp(argv[i], "--no-lip-guard") == 0) {
+            lip_guard = 0;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             fprintf(stderr, "pepfap decode: unknown option '%s' (try --help)\n", argv[i]);
             return 2;
@@ -159,7 +168,17 @@ int cmd_decode(int argc, char **argv)
                 r = pepfap_fba_dec_poll(&dec, &f, &info);
                 if (r == PEPFAP_NEED_INPUT || (r == PEPFAP_END && finished && off >= got))
                     break;
+                if (r == PEPFAP_END) /* a new stream starts from nothing held */
+                    memset(held, 0, sizeof held);
                 if (r == PEPFAP_FRAME) {
+                    unsigned b;
+                    /* what the decoder holds, as Xface and Greta show it (SPEC.md 11.6) */
+                    for (b = 0; b < PEPFAP_MASK_BYTES; b++) {
+                        held[b] = (uint8_t)(held[b] | f.mask[b]);
+                        f.mask[b] = held[b];
+                    }
+                    if (lip_guard)
+                        lip_guarded += fapfile_guard_lip_pairs(&f);
                     if (!fps)
                         fps = (info.fps_milli + 500u) / 1000u;
                     /* skipped frames: repeat the previous one to keep the timing (at most
@@ -192,6 +211,9 @@ int cmd_decode(int argc, char **argv)
     fprintf(stderr, "pepfap decode: %s: %lu frames (%lu intra), %lu dropped, %lu resyncs, %lu bytes skipped\n",
             in_path, (unsigned long)st->frames, (unsigned long)st->intra_frames, (unsigned long)st->errors,
             (unsigned long)st->resyncs, (unsigned long)st->bytes_skipped);
+    if (lip_guarded && !quiet)
+        fprintf(stderr, "pepfap decode: %s: %lu lip values written as 1 or -1 instead of 0 (Xface would show "
+                        "their partner's value, SPEC.md 11.6)\n", in_path, lip_guarded);
     if (list.count == 0) {
         fprintf(stderr, "pepfap decode: %s: no frame could be decoded\n", in_path);
         free(list.frames);

@@ -19,12 +19,6 @@ static void fap_limits(unsigned n, int32_t *min, int32_t *max)
     }
 }
 
-static int32_t clamp_to_limits(unsigned n, int32_t v)
-{
-    int32_t lo, hi;
-    fap_limits(n, &lo, &hi);
-    return v < lo ? lo : v > hi ? hi : v;
-}
 
 /* ---- writer ----------------------------------------------------------------------------------- */
 
@@ -75,12 +69,39 @@ int fapfile_write_frame(FILE *out, size_t frame_number, const pepfap_fap_frame_t
         return -1;
     for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
         if (written_flag(frame, n) &&
-            fprintf(out, " %ld", (long)clamp_to_limits(n, frame->value[n - 1u])) < 0)
+            fprintf(out, " %ld", (long)frame->value[n - 1u]) < 0)
             return -1;
     }
     if (fputc('\n', out) == EOF)
         return -1;
     return ferror(out) ? -1 : 0;
+}
+
+/* Xface's adjustFAPs pairs (spec A.6): inner lip FAP, outer lip FAP, 1 if the fill goes both ways. */
+static const uint8_t lip_pairs[10][3] = {{4, 51, 1}, {5, 52, 1}, {6, 53, 1}, {7, 54, 1}, {8, 55, 1},
+                                          {9, 56, 1}, {10, 57, 1}, {11, 58, 1}, {12, 59, 0}, {13, 60, 0}};
+
+/* The zero member `to` that Xface would fill from `from`: written as +-1, flagged. */
+static unsigned guard_one(pepfap_fap_frame_t *f, unsigned to, unsigned from)
+{
+    int32_t src = f->value[from - 1u];
+    if (f->value[to - 1u] != 0 || src == 0)
+        return 0;
+    pepfap_fap_set(f, to, src < 0 ? -1 : 1);
+    return 1;
+}
+
+unsigned fapfile_guard_lip_pairs(pepfap_fap_frame_t *frame)
+{
+    unsigned k, n = 0;
+    if (!frame)
+        return 0;
+    for (k = 0; k < 10u; k++) {
+        n += guard_one(frame, lip_pairs[k][1], lip_pairs[k][0]);
+        if (lip_pairs[k][2])
+            n += guard_one(frame, lip_pairs[k][0], lip_pairs[k][1]);
+    }
+    return n;
 }
 
 int fapfile_write(FILE *out, const fapfile_t *file)

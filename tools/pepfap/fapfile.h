@@ -72,9 +72,17 @@ void fapfile_free(fapfile_t *file);
 int fapfile_write_header(FILE *out, const char *name, unsigned fps, size_t count);
 /* Writes one record: the mask line (68 tokens, FAP 1/2 always 0) and the value line. A low-level
  * FAP is flagged when its mask bit is set OR its value is non-zero (A.3 rule 8: Xface plays an
- * unflagged FAP as 0). FAP 1/2 (viseme, expression) are never written. Values are clamped to the
- * FAP limits. Returns 0, or -1 on an I/O error (or a NULL argument). */
+ * unflagged FAP as 0). FAP 1/2 (viseme, expression) are never written. Values are written as
+ * they are (no clamping: a stream may carry any value its syntax codes, issue 10; e.g. negative
+ * values of unidirectional FAPs). Returns 0, or -1 on an I/O error (or a NULL argument). */
 int fapfile_write_frame(FILE *out, size_t frame_number, const pepfap_fap_frame_t *frame);
+
+/* Xface fills a lip FAP that is 0 from its inner/outer partner when that one is not (spec A.6:
+ * F4-F51 .. F11-F58 both ways, F12 -> F59 and F13 -> F60 one way), flagged or not, so a frame
+ * where exactly one member of such a pair is 0 shows differently in Xface and Greta. This writes
+ * that 0 as 1 with the partner's sign (-1 for a negative partner) and flags it, so that both
+ * players show what the frame holds to within one unit. Returns the number of values changed. */
+unsigned fapfile_guard_lip_pairs(pepfap_fap_frame_t *frame);
 /* Header plus every frame of `file`, numbered 0..count-1. fps = frame_rate rounded to the
  * nearest integer, at least 1. */
 int fapfile_write(FILE *out, const fapfile_t *file);
