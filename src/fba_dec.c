@@ -563,7 +563,8 @@ static pepfap_err_t core_init(core_t *dec, const pepfap_fba_dec_config_t *cfg, c
 
 static int cfg_ok(const pepfap_fba_dec_config_t *cfg)
 {
-    return cfg->buf_size >= PEPFAP_FBADEC_MIN_BUF && !(cfg->flags & ~(unsigned)PEPFAP_FBADEC_INTEGRITY);
+    return cfg->buf_size >= PEPFAP_FBADEC_MIN_BUF &&
+           !(cfg->flags & ~(unsigned)(PEPFAP_FBADEC_INTEGRITY | PEPFAP_FBADEC_NO_LR));
 }
 
 pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_config_t *cfg)
@@ -579,14 +580,24 @@ pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_con
 pepfap_err_t pepfap_fba_rx_init(pepfap_fba_rx_t *rx, const pepfap_fba_dec_config_t *cfg,
                                 const uint8_t keep[PEPFAP_MASK_BYTES], pepfap_fap_frame_t *out)
 {
-    unsigned idx, n = 0;
+    unsigned idx, k, n = 0;
+    uint8_t want[PEPFAP_MASK_BYTES];
     if (!rx || !cfg || !cfg->buf || !keep || !out)
         return PEPFAP_ERR_NULL;
+    memcpy(want, keep, sizeof want);
+    /* With the left/right fill on, a kept FAP may take its partner's value: keep both. */
+    for (k = 0; !(cfg->flags & PEPFAP_FBADEC_NO_LR) && k < PEPFAP_NUM_LR_PAIRS; k++) {
+        unsigned l, r;
+        if (pepfap_fap_lr_pair(k, &l, &r) == PEPFAP_OK && (fba_mask_bit(want, l - 1u) || fba_mask_bit(want, r - 1u))) {
+            set_mask(want, l - 1u, 1);
+            set_mask(want, r - 1u, 1);
+        }
+    }
     for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++)
-        n += fba_mask_bit(keep, idx);
+        n += fba_mask_bit(want, idx);
     if (!cfg_ok(cfg) || n > PEPFAP_FBADEC_RX_KEEP_MAX)
         return PEPFAP_ERR_ARG;
-    return core_init(&rx->core, cfg, keep, out, rx->level);
+    return core_init(&rx->core, cfg, want, out, rx->level);
 }
 
 /* Bytes before the current position that compaction must keep: the plane start code that the
@@ -1012,6 +1023,11 @@ static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba
         dec->stats.clamped++;
     for (k = 0; k < PEPFAP_MASK_BYTES; k++)
         dec->recon->mask[k] = (uint8_t)(dec->group_mask[k] & dec->keep[k]);
+    /* MPEG-4 left/right fill (SPEC.md 11.1), on the frame the decoder holds: the filled side is
+     * held like a decoded one. The receiver keeps both members of a pair (rx_init), so it fills
+     * exactly as the full decoder does. */
+    if (!(dec->cfg.flags & PEPFAP_FBADEC_NO_LR))
+        (void)pepfap_fap_interpolate_lr(dec->recon);
     dec->vis = dec->wvis;
     dec->expr = dec->wexpr;
     /* The internal blend / intensities may reach B * fap_quant (up to 75); the output is 0..63. */

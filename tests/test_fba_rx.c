@@ -47,6 +47,21 @@ static int kept(const uint8_t keep[PEPFAP_MASK_BYTES], unsigned n)
     return (keep[(n - 1u) >> 3] >> ((n - 1u) & 7u)) & 1u;
 }
 
+/* What the receiver keeps: keep, plus the left/right partner of every kept FAP while the
+ * decoder's left/right fill is on (SPEC.md 5.1: the fill needs the partner's value). */
+static void effective_keep(const uint8_t keep[PEPFAP_MASK_BYTES], uint8_t flags, uint8_t out[PEPFAP_MASK_BYTES])
+{
+    unsigned k, l, r;
+    memcpy(out, keep, PEPFAP_MASK_BYTES);
+    for (k = 0; !(flags & PEPFAP_FBADEC_NO_LR) && k < PEPFAP_NUM_LR_PAIRS; k++) {
+        assert_int_equal(pepfap_fap_lr_pair(k, &l, &r), PEPFAP_OK);
+        if (kept(keep, l) || kept(keep, r)) {
+            out[(l - 1u) >> 3] |= (uint8_t)(1u << ((l - 1u) & 7u));
+            out[(r - 1u) >> 3] |= (uint8_t)(1u << ((r - 1u) & 7u));
+        }
+    }
+}
+
 /* ---- the shared files ---- */
 #define MAX_FILES 32
 static fapfile_t files[MAX_FILES];
@@ -120,8 +135,9 @@ static uint8_t *encode_file(const fapfile_t *f, const pepfap_fba_config_t *cfg, 
  * with the same buffer size, and checks every poll result against each other. Returns the
  * number of frames. */
 static unsigned long compare(const uint8_t *data, size_t len, size_t piece, uint8_t flags, uint16_t buf_size,
-                             const uint8_t keep[PEPFAP_MASK_BYTES], int with_models)
+                             const uint8_t keep_asked[PEPFAP_MASK_BYTES], int with_models)
 {
+    uint8_t keep[PEPFAP_MASK_BYTES];
     pepfap_fba_dec_config_t cf = {buf_full, buf_size, flags, with_models ? model_full : NULL,
                                   with_models ? PEPFAP_FBADEC_MODEL_WORDS_MAX : 0};
     pepfap_fba_dec_config_t cr = {buf_rx, buf_size, flags, with_models ? model_rx : NULL,
@@ -130,7 +146,8 @@ static unsigned long compare(const uint8_t *data, size_t len, size_t piece, uint
     int finished = 0, ends = 0;
     unsigned long frames = 0, polls = 0;
     assert_int_equal(pepfap_fba_dec_init(&full, &cf), PEPFAP_OK);
-    assert_int_equal(pepfap_fba_rx_init(&rx, &cr, keep, &rx_out), PEPFAP_OK);
+    effective_keep(keep_asked, flags, keep);
+    assert_int_equal(pepfap_fba_rx_init(&rx, &cr, keep_asked, &rx_out), PEPFAP_OK);
     for (;;) {
         if (off < len) {
             size_t want = piece && piece < len - off ? piece : len - off, u1, u2;
@@ -233,7 +250,8 @@ static void same_frames_as_full_decoder_on_shared_data(void **state)
             cfg.intra_period = cfgs[ci].period;
             s = encode_file(&files[fi], &cfg, &len);
             frames += compare(s, len, 0, dflags, sizeof buf_full, kh, cfgs[ci].models);
-            frames += compare(s, len, fi % 2 ? 1 : 7, dflags, 300, ke, cfgs[ci].models);
+            frames += compare(s, len, fi % 2 ? 1 : 7, (uint8_t)(dflags | (ci % 2 ? PEPFAP_FBADEC_NO_LR : 0)), 300, ke,
+                              cfgs[ci].models);
             free(s);
         }
     assert_true(frames > 10000ul);

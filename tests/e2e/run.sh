@@ -125,7 +125,8 @@ sed 's/^/  /' "$W/link.err"
 [ "$(field resyncs)" -ge 1 ] || fail "faults were injected but the listener counted no resync"
 
 echo "== e2e 3: faults on the line, inter profile, intra every 25 frames"
-start_link --baud 115200 --flip 2e-5 --drop 1e-5 --dup 1e-5 --seed 5 --clean 1500
+# (the fitted fap_quant 8 link sends about 4.4 KB here: faults from byte 300 on)
+start_link --baud 115200 --flip 1e-4 --drop 1e-5 --dup 1e-5 --seed 5 --clean 300
 start_listen "$W/got3.fap" 3 --ends 1
 send --inter --intra-period 25 --dump "$W/sent3.fap"
 wait_listen
@@ -148,6 +149,21 @@ grep -q '^init FE 79' "$W/servo.pca" || fail "servo --pca9685: no PRESCALE write
 "$B/serial_demo" --fast 2> /dev/null > "$W/demo.fba"
 "$B/pepfap" servo "$W/sent1a.fap" > "$W/servo_a.csv"
 "$B/pepfap" servo "$W/demo.fba" | cmp -s - "$W/servo_a.csv" || fail "servo of the .fba differs from servo of its .fap"
+
+echo "== e2e 4b: the symmetric link shows the same face as both sides sent (decode, servo, render)"
+"$B/serial_demo" --fast --no-integrity 2> /dev/null > "$W/sym.fba"
+"$B/serial_demo" --fast --no-integrity --both-sides 2> /dev/null > "$W/both.fba"
+[ "$(wc -c < "$W/sym.fba")" -lt "$(wc -c < "$W/both.fba")" ] || fail "symmetric mode: the stream is not shorter"
+"$B/pepfap" decode "$W/sym.fba" -o "$W/sym.fap" 2> /dev/null || fail "decode of the symmetric stream"
+"$B/pepfap" decode "$W/both.fba" -o "$W/both.fap" 2> /dev/null || fail "decode of the both-sides stream"
+tail -n +2 "$W/sym.fap" > "$W/sym.body"  # line 1 names the file
+tail -n +2 "$W/both.fap" > "$W/both.body"
+cmp -s "$W/sym.body" "$W/both.body" || fail "symmetric mode: decoded frames differ"
+"$B/pepfap" servo "$W/sym.fap" > "$W/sym.csv" && "$B/pepfap" servo "$W/both.fap" > "$W/both.csv" || fail "pepfap servo"
+cmp -s "$W/sym.csv" "$W/both.csv" || fail "symmetric mode: servo pulses differ"
+"$B/pepfap" render "$W/sym.fba" --frame 150 -o "$W/sym.svg" 2> /dev/null && "$B/pepfap" render "$W/both.fba" --frame 150 -o "$W/both.svg" 2> /dev/null || fail "pepfap render"
+cmp -s "$W/sym.svg" "$W/both.svg" || fail "symmetric mode: render differs"
+echo "  $(wc -c < "$W/sym.fba") bytes symmetric, $(wc -c < "$W/both.fba") both sides: same frames, pulses, picture"
 
 echo "== e2e 5: command lines"
 "$B/pepfap" listen --help > /dev/null || fail "listen --help"
@@ -196,6 +212,14 @@ for p in "--flip 1e-4" "--flip 1e-3" "--drop 1e-3 --dup 1e-3" "--cut 1e-4:40"; d
     faultsim --strict --frames 1380 --runs 2 $p
     # shellcheck disable=SC2086
     faultsim --strict --inter --intra-period 25 --frames 1380 --runs 2 $p
+done
+echo "== e2e 6b: the demo link (faultsim --link: q 8, fitted tables every 50 frames, symmetric): no"
+echo "   corrupted frame passed on, no value out of range, no servo violation (checked); lost frames reported"
+for p in "--flip 1e-4" "--flip 1e-3" "--drop 1e-3 --dup 1e-3" "--cut 1e-4:40"; do
+    # shellcheck disable=SC2086
+    faultsim --link --frames 1380 --runs 2 $p
+    grep -q "corrupted frames passed on 0;" "$W/faultsim.out" || fail "faultsim --link $p: corrupted frames passed on"
+    grep -q "values out of range 0; servo limit/slew violations 0" "$W/faultsim.out" || fail "faultsim --link $p: range or servo"
 done
 echo "== e2e 7: fault measurement without the integrity field (reported, not checked)"
 for p in "--flip 1e-4" "--flip 1e-3"; do
