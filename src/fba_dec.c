@@ -105,23 +105,28 @@ static unsigned table_markers_through(unsigned idx)
     return n;
 }
 
-/* 5 raw bits at bit position pos of the input buffer (a part of the header already parsed). */
+/* 5 raw bits at bit position pos of the input buffer (a part of the header already parsed, so
+ * the bytes are there; the second one is read only when the field reaches into it). */
 static unsigned read5_at(const core_t *dec, uint32_t pos)
 {
-    fba_bitr_t r;
-    fba_bitr_init(&r, dec->cfg.buf, dec->fill, pos);
-    return (unsigned)fba_bitr_bits(&r, 5);
+    const uint8_t *b = dec->cfg.buf + (pos >> 3);
+    unsigned sh = (unsigned)(pos & 7u);
+    unsigned w = (unsigned)b[0] << 8;
+    if (sh > 3u)
+        w |= b[1];
+    return (w >> (11u - sh)) & 31u;
 }
 
 /* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of coded FAP idx while its intra
  * frame is decoded: the frame's own table (the code of the FAP after `coded` earlier coded
- * FAPs), else the defaults if they are due (`due`: rg_defaults_due(dec, 0), constant during the
- * frame), else the stored entry. */
+ * FAPs and `markers` markers, table_markers_through(idx)), else the defaults if they are due
+ * (`due`: rg_defaults_due(dec, 0), constant during the frame), else the stored entry. */
 static int16_t intra_levels(const core_t *dec, const frame_hdr_t *h, unsigned idx, unsigned coded, unsigned e,
-                            int due)
+                            int due, unsigned markers)
 {
+    (void)idx;
     if (h->table_at[e]) {
-        uint32_t at = h->frame_start + h->table_at[e] + table_markers_through(idx) + 5u * coded;
+        uint32_t at = h->frame_start + h->table_at[e] + markers + 5u * coded;
         return fba_range_levels(read5_at(dec, at), dec->fap_quant);
     }
     if (due)
@@ -294,7 +299,7 @@ static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec
 static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, int resume)
 {
     fba_arith_dec_t ad;
-    unsigned idx = FBA_FIRST_LL, coded = 0, kept = 0;
+    unsigned idx = FBA_FIRST_LL, coded = 0, kept = 0, first_idx, markers, g, gfirst, gend;
     int due = h->is_intra && rg_defaults_due(dec, 0);
     pepfap_err_t e;
     if (resume) {
@@ -311,15 +316,30 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
         if (e != PEPFAP_OK || r->short_read)
             return e;
     }
+    /* Markers of a range table up to FAP idx (table_markers_through()), counted along. */
+    first_idx = idx;
+    markers = table_markers_through(idx);
+    for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
+        ;
+    gfirst = fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
+    gend = fba_group_first(g);
     for (; idx < PEPFAP_NUM_FAPS; idx++) {
         int32_t q, lo, hi;
         uint16_t s;
+        if (idx != first_idx) {
+            if (idx == gend) {
+                gfirst = gend;
+                gend = fba_group_first(++g);
+            }
+            if ((idx - gfirst) % 4u == 0u)
+                markers++;
+        }
         if (!fba_mask_bit(dec->group_mask, idx))
             continue;
         save_resume(h, r, &ad, idx, coded, kept);
         if (h->is_intra) {
-            lo = -(int32_t)intra_levels(dec, h, idx, coded, RG_IMIN, due);
-            hi = intra_levels(dec, h, idx, coded, RG_IMAX, due);
+            lo = -(int32_t)intra_levels(dec, h, idx, coded, RG_IMIN, due, markers);
+            hi = intra_levels(dec, h, idx, coded, RG_IMAX, due, markers);
         } else {
             lo = -(int32_t)rg_levels(dec, idx, RG_PMIN);
             hi = rg_levels(dec, idx, RG_PMAX);
@@ -356,18 +376,22 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
  * the codes to (with the frame's fap_quant), or -1 to check the markers only. */
 static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
 {
-    unsigned idx, g = 1, j = 0;
+    unsigned idx, g = 1, j = 0, gend = fba_group_first(1);
     for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-        if (idx == fba_group_first(g)) {
+        if (idx == gend) {
             j = 0;
-            g++;
+            gend = fba_group_first(++g);
         }
         if (j % 4u == 0u && fba_bitr_bit(r) != 1u)
             return PEPFAP_ERR_MARKER;
         if (fba_mask_bit(dec->group_mask, idx)) {
-            unsigned code = (unsigned)fba_bitr_bits(r, 5);
-            if (store >= 0)
-                rg_set(dec, idx, (unsigned)store, code, dec->fap_quant);
+            /* the codes are read only to commit them; checking the markers skips them */
+            if (r->pos + 5u > r->end) {
+                r->short_read = 1;
+            } else if (store >= 0) {
+                rg_set(dec, idx, (unsigned)store, read5_at(dec, r->pos), dec->fap_quant);
+            }
+            r->pos += 5u;
         }
         j++;
     }
