@@ -11,10 +11,10 @@
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
-#include <util/delay.h>
 
 #include "pca9685.h"
 #include "port.h"
+#include "twi_avr.h"
 
 #ifndef F_CPU
 #define F_CPU 16000000UL
@@ -106,52 +106,6 @@ static void timer_wait_frame(void *ctx)
 }
 
 #if DEMO_SERVOS
-/* TWI master, polled, every wait bounded (a missing chip or a stuck bus never hangs the loop). */
-#define TW_STATUS_MASK 0xF8u
-static int twi_wait(uint8_t expect)
-{
-    uint16_t n = 0;
-    while (!(TWCR & _BV(TWINT)))
-        if (++n == 0u)
-            return -1;
-    return (TWSR & TW_STATUS_MASK) == expect ? 0 : -1;
-}
-
-static int twi_write(void *ctx, uint8_t addr7, const uint8_t *data, size_t len)
-{
-    int r = -1;
-    (void)ctx;
-    TWCR = _BV(TWINT) | _BV(TWSTA) | _BV(TWEN);
-    if (twi_wait(0x08u) != 0) /* START sent */
-        goto stop;
-    TWDR = (uint8_t)(addr7 << 1);
-    TWCR = _BV(TWINT) | _BV(TWEN);
-    if (twi_wait(0x18u) != 0) /* SLA+W acknowledged */
-        goto stop;
-    while (len--) {
-        TWDR = *data++;
-        TWCR = _BV(TWINT) | _BV(TWEN);
-        if (twi_wait(0x28u) != 0) /* data acknowledged */
-            goto stop;
-    }
-    r = 0;
-stop:
-    TWCR = _BV(TWINT) | _BV(TWSTO) | _BV(TWEN);
-    {
-        uint16_t n = 0; /* the STOP is on the bus once TWSTO clears; bounded like every wait */
-        while ((TWCR & _BV(TWSTO)) && ++n != 0u)
-            ;
-    }
-    return r;
-}
-
-static void delay_us(void *ctx, uint16_t us)
-{
-    (void)ctx;
-    while (us--)
-        _delay_us(1);
-}
-
 /* After each frame went out: the same FAPs move the local face. */
 static void servo_frame(void *ctx, const pepfap_fap_frame_t *frame, const uint8_t *data, size_t len)
 {
@@ -166,11 +120,10 @@ static void servo_frame(void *ctx, const pepfap_fap_frame_t *frame, const uint8_
 
 static void servos_init(avr_port_t *p)
 {
-    TWSR = 0;                                    /* prescaler 1 */
-    TWBR = (uint8_t)((F_CPU / 400000UL - 16u) / 2u); /* 400 kHz: 12 at 16 MHz */
+    twi_init(400000UL); /* 400 kHz: TWBR 12 at 16 MHz */
     p->pca.ctx = NULL;
     p->pca.i2c_write = twi_write;
-    p->pca.delay_us = delay_us;
+    p->pca.delay_us = twi_delay_us;
     p->pca.addr7 = PEPFAP_PCA9685_ADDR;
     p->servos_ok = pepfap_servo_init(&p->servo, &pepfap_servo_hobby_face) == PEPFAP_OK &&
                    pca9685_begin(&p->pca) == 0;

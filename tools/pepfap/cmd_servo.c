@@ -18,12 +18,14 @@ typedef struct {
 
 static void usage(FILE *out)
 {
-    fputs("usage: pepfap servo IN.fba|IN.fap|- [--map FILE] [--pca9685] [-o OUT]\n"
+    fputs("usage: pepfap servo IN.fba|IN.fap|- [--map FILE] [--pca9685] [--relax] [-o OUT]\n"
           "       pepfap servo --print-map [--map FILE]\n"
           "Runs every frame through the servo mapper (built-in: the 9-servo hobby face) and\n"
           "prints the pulse widths in microseconds per frame as CSV (0 = outputs off).\n"
           "  --pca9685    print the PCA9685 I2C writes instead (register byte first, hex)\n"
           "  --map FILE   a servo map in the text format printed by --print-map\n"
+          "  --relax      after the input, frame periods without frames until the outputs are\n"
+          "               off (what a receiver does when its sender stops)\n"
           "A frame the decoder drops counts as a frame period without a valid frame.\n",
           out);
 }
@@ -254,7 +256,7 @@ static long run_fba(const unsigned char *data, size_t len, int integrity, sink_t
 int cmd_servo(int argc, char **argv)
 {
     const char *in_path = NULL, *out_path = "-", *map_path = NULL;
-    int pca = 0, print = 0, i, rc = 0;
+    int pca = 0, print = 0, relax = 0, i, rc = 0;
     map_file_t mf;
     const pepfap_servo_map_t *map = &pepfap_servo_hobby_face;
     pepfap_servo_t servo;
@@ -270,6 +272,8 @@ int cmd_servo(int argc, char **argv)
             return 0;
         } else if (strcmp(a, "--pca9685") == 0)
             pca = 1;
+        else if (strcmp(a, "--relax") == 0)
+            relax = 1;
         else if (strcmp(a, "--print-map") == 0)
             print = 1;
         else if (strcmp(a, "--map") == 0 || strcmp(a, "-o") == 0) {
@@ -351,6 +355,13 @@ int cmd_servo(int argc, char **argv)
             fprintf(stderr, "pepfap servo: cannot start the decoder\n");
             rc = 1;
         }
+    }
+    /* The relax state ends OFF after relax_after - 1 holds, at most 3000 / relax_slew_us easing
+     * periods and one at neutral: 65535 periods are more than enough, the bound is a guard. */
+    if (relax && rc == 0 && servo.state != PEPFAP_SERVO_OFF) {
+        unsigned long k;
+        for (k = 0; k < 65535ul + 3000ul + 2ul && servo.state != PEPFAP_SERVO_OFF; k++)
+            emit(&sink, &servo, NULL);
     }
     if (sink.out != stdout ? fclose(sink.out) != 0 : fflush(stdout) != 0 || ferror(stdout)) {
         fprintf(stderr, "pepfap servo: cannot write %s\n", out_path);

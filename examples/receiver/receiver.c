@@ -1,0 +1,105 @@
+/* The receiver core: decoder events -> servo updates -> PCA9685 writes (receiver.h). */
+#include "receiver.h"
+
+#include <string.h>
+
+/* Instrumentation for the measurements under simavr: -DRX_PROBE_HEADER='"probe_avr.h"' defines
+ * RX_BUSY_ON() / RX_BUSY_OFF() around the decoder and servo work and RX_UPDATED() after each
+ * servo update (GPIO pins the harness times). Nothing otherwise. */
+#ifdef RX_PROBE_HEADER
+#include RX_PROBE_HEADER
+#else
+#define RX_BUSY_ON() ((void)0)
+#define RX_BUSY_OFF() ((void)0)
+#define RX_UPDATED() ((void)0)
+#endif
+
+/* Half periods without a decoder event before the first frame period counted as missing: one and
+ * a half periods, so that the jitter of a paced sender never counts as a missing frame. */
+#define RX_FIRST_IDLE_HALVES 3u
+
+pepfap_err_t receiver_init(receiver_t *rx, uint8_t *buf, uint16_t buf_size, uint16_t *model_mem,
+                           uint32_t model_words, const pca9685_t *pca)
+{
+    pepfap_fba_dec_config_t dc;
+    pepfap_err_t r;
+    memset(rx, 0, sizeof *rx);
+    memset(&dc, 0, sizeof dc);
+    dc.buf = buf;
+    dc.buf_size = buf_size;
+    dc.flags = PEPFAP_FBADEC_INTEGRITY; /* the link carries the CRC-16 (SPEC.md section 6) */
+    dc.model_mem = model_mem;
+    dc.model_words = model_words;
+    r = pepfap_fba_dec_init(&rx->dec, &dc);
+    if (r != PEPFAP_OK)
+        return r;
+    r = pepfap_servo_init(&rx->servo, &pepfap_servo_hobby_face);
+    if (r != PEPFAP_OK)
+        return r;
+    rx->pca = *pca;
+    rx->pca_ok = pca9685_begin(&rx->pca) == 0;
+    return PEPFAP_OK;
+}
+
+/* One frame period: frame, or NULL for a period without a valid frame. The servo library does
+ * the limits, the slew and the relax; the bytes go to the PCA9685 at once. */
+static void period(receiver_t *rx, const pepfap_fap_frame_t *frame)
+{
+    pepfap_err_t r = pepfap_servo_update(&rx->servo, frame);
+    (void)r; /* PEPFAP_CLAMPED (a target beyond a limit: the limit is used) is the only other result */
+    RX_BUSY_OFF();
+    RX_UPDATED();
+    rx->idle_halves = 0;
+    if (rx->pca_ok && pca9685_update(&rx->pca, &rx->servo) != 0)
+        rx->i2c_errors++;
+    RX_BUSY_ON();
+}
+
+void receiver_poll(receiver_t *rx)
+{
+    pepfap_err_t r;
+    RX_BUSY_ON();
+    while ((r = pepfap_fba_dec_poll(&rx->dec, &rx->frame, NULL)) != PEPFAP_NEED_INPUT) {
+        if (r == PEPFAP_FRAME) {
+            rx->frames++;
+            rx->went_off = 0;
+            period(rx, &rx->frame);
+        } else if (r < 0) {
+            rx->drops++;
+            period(rx, NULL);
+        }
+        /* PEPFAP_END: the sender ended its stream; the half ticks relax the face. */
+    }
+    RX_BUSY_OFF();
+}
+
+void receiver_feed(receiver_t *rx, const uint8_t *data, size_t len)
+{
+    /* A feed into a full buffer takes nothing, but the poll after it makes room: a frame longer
+     * than the buffer is dropped (PEPFAP_ERR_OVERFLOW). So 2 * len + 2 rounds bound the loop. */
+    size_t off = 0, rounds = 2u * len + 2u;
+    while (off < len && rounds--) {
+        size_t used = 0;
+        if (pepfap_fba_dec_feed(&rx->dec, data + off, len - off, &used) != PEPFAP_OK)
+            return; /* only after finish(), which the receiver never calls */
+        off += used;
+        if (off < len)
+            receiver_poll(rx);
+    }
+}
+
+void receiver_half_tick(receiver_t *rx)
+{
+    /* Nothing to relax before the first frame, or once the outputs are off. */
+    if (rx->servo.state == PEPFAP_SERVO_OFF)
+        return;
+    if (++rx->idle_halves < RX_FIRST_IDLE_HALVES)
+        return;
+    rx->idles++;
+    RX_BUSY_ON();
+    period(rx, NULL);
+    RX_BUSY_OFF();
+    rx->idle_halves = 1; /* the next one a whole period later */
+    if (rx->servo.state == PEPFAP_SERVO_OFF)
+        rx->went_off = 1;
+}
