@@ -92,7 +92,7 @@ test-receiver-cm4: $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) $(RX_TEST_STREAMS) $(
 	@echo "== receiver on Cortex-M4 under qemu-system-arm -M mps2-an386: PCA9685 writes = pepfap servo --pca9685 --relax"
 	@sh tests/receiver/run.sh cm4 $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) - $(RX_OUT)/cm4 $(RX_TEST_STREAMS) $(RX_STREAMS)/demo_inter.fba
 
-RX_SIZE_ELFS := $(RX_OUT)/avr328p/receiver.elf $(RX_OUT)/avr1284p/receiver.elf $(RX_OUT)/cm4/receiver.elf
+RX_SIZE_ELFS := $(RX_OUT)/avr1284p/receiver.elf $(RX_OUT)/cm4/receiver.elf
 receiver-size: $(RX_SIZE_ELFS)
 	@echo "receiver firmware sizes (bytes; RAM = .data + .bss, stack not included):"
 	@for e in $(RX_SIZE_ELFS); do \
@@ -101,3 +101,25 @@ receiver-size: $(RX_SIZE_ELFS)
 
 TEST_TARGETS += test-receiver
 SIZE_TARGETS += receiver-size
+
+# ---- figures (make bench) -----------------------------------------------------------------------
+# RAM: static (.data + .bss) + the stack painted at start-up and measured after the run; cycles:
+# the probe pin of the simavr build (PB0 high around every decoder poll and servo update): per
+# servo update, the cycles of the polls that worked on its frame + the update (interrupts that
+# fall inside count too). The TWI write (about 37 bytes at 400 kHz) is outside.
+RX_BENCH_STREAMS := $(RX_STREAMS)/demo.fba $(RX_STREAMS)/joy.fba
+$(BENCH_RES)/receiver.txt: $(RX_AVR_SIM) $(RX_OUT)/simavr_rx $(RX_BENCH_STREAMS) mk/receiver.mk
+	@mkdir -p $(dir $@)
+	@t=$$(basename $$(dirname $(RX_AVR_SIM))); \
+	 avr-size $(RX_AVR_SIM) | awk -v t=$$t 'NR == 2 { printf "SIZE what=elf:receiver target=%s config=examples/receiver,avr-gcc,-Os,simavr-build flash=%d ram=%d\n", t, $$1 + $$2, $$2 + $$3 }' > $@.tmp; \
+	 for s in $(RX_BENCH_STREAMS); do n=$$(basename $$s .fba); \
+	   timeout 600 $(RX_OUT)/simavr_rx $(RX_AVR_SIM) $$s 40 120 2>&1 > /dev/null | awk -v t=$$t -v n=$$n ' \
+	     /^STACK / { stack = $$2 } \
+	     /^CYCLES / { for (i = 2; i <= NF; i++) { split($$i, kv, "="); F[kv[1]] = kv[2] } } \
+	     END { printf "RESULT target=%s_receiver seq=%s probe=receiver_decode_frame_and_servo_update n=%d sum=%s max=%s unit=cycles stack=%s\n", t, n, F["updates"], F["sum"], F["max"], stack; \
+	           printf "RECEIVER target=%s seq=%s stack=%s max_single_poll=%s\n", t, n, stack, F["max_span"] }' >> $@.tmp; done; \
+	 mv $@.tmp $@; cat $@
+receiver-bench: $(BENCH_RES)/receiver.txt
+BENCH_TARGETS += receiver-bench
+# the report collects results/*.txt: make it wait for this one
+bench-report: $(BENCH_RES)/receiver.txt

@@ -1,5 +1,12 @@
 /* The 16-bit arithmetic decoder of MPEG-4 FBA (spec 6.5), model-agnostic: the caller looks the
- * target count up in whatever model it keeps and hands the symbol's bounds back. */
+ * target count up in whatever model it keeps and hands the symbol's bounds back.
+ *
+ * Speed (the receiver decodes a frame per 40 ms on an 8-bit part): the three divisions of a
+ * symbol have small quotients (14 and 17 bits) and 14-bit divisors, so they are done by
+ * restoring division on 16-bit remainders instead of libgcc's 32-bit loop (about 650 cycles
+ * each on AVR); low and high always lie in 0..0xFFFF (see consume()), so they are 16-bit here.
+ * The results are those of the plain formulas, for every input: any case outside the proven
+ * ranges takes the plain formulas (`generic` below). */
 #include "fba_dec_internal.h"
 
 pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
@@ -19,28 +26,182 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
     return PEPFAP_OK;
 }
 
+/* One step of restoring division: the next bit of the dividend (the top bit of *bits) into the
+ * remainder, one quotient bit out. rem < d before; after the shift it is < 2d < 2^17, its 17th
+ * bit is the carry. Written so that avr-gcc emits bit tests, not 32-bit shifts by variables. */
+#define DIV_STEP(rem, bits, q, d)                                                                  \
+    do {                                                                                           \
+        uint8_t carry_ = ((rem) & 0x8000u) != 0u;                                                  \
+        (rem) = (uint16_t)((rem) << 1);                                                            \
+        if ((bits) & 0x80000000u)                                                                  \
+            (rem) |= 1u;                                                                           \
+        (bits) <<= 1;                                                                              \
+        (q) <<= 1;                                                                                 \
+        if (carry_ || (rem) >= (d)) {                                                              \
+            (rem) = (uint16_t)((rem) - (d)); /* mod 2^16: right, the true remainder is < d */     \
+            (q) |= 1u;                                                                             \
+        }                                                                                          \
+    } while (0)
+
+/* floor(num / d) for num < d * 2^14, d in 1..0xFFFF. */
+static uint16_t div_q14(uint32_t num, uint16_t d)
+{
+    uint16_t hi = (uint16_t)(num >> 16), lo = (uint16_t)num;
+    uint16_t rem = (uint16_t)((uint16_t)(hi << 2) | (uint16_t)(lo >> 14)); /* num >> 14 */
+    uint32_t bits = (uint32_t)lo << 18;                                     /* num << 18 */
+    uint16_t q = 0;
+    uint8_t n;
+    for (n = 0; n < 14u; n++)
+        DIV_STEP(rem, bits, q, d);
+    return q;
+}
+
+/* floor(num / d) for num < d * 2^17, d in 1..0xFFFF. */
+static uint32_t div_q17(uint32_t num, uint16_t d)
+{
+    uint16_t rem = (uint16_t)((uint16_t)(num >> 16) >> 1); /* num >> 17 */
+    uint32_t bits = (uint32_t)(uint16_t)num << 15;         /* num << 15 (bit 16 at the top) */
+    uint32_t q = 0;
+    uint8_t n;
+    if (num & 0x10000u)
+        bits |= 0x80000000u;
+    for (n = 0; n < 17u; n++)
+        DIV_STEP(rem, bits, q, d);
+    return q;
+}
+
 int32_t fba_arith_dec_target(const fba_arith_dec_t *ad, uint32_t total)
 {
     uint32_t length = ad->high - ad->low + 1u;
-    uint32_t cum;
+    uint32_t cum, num;
     /* A valid stream keeps low <= code <= high; anything else is garbage, not arithmetic. */
     if (ad->code < ad->low || ad->code > ad->high || total == 0u || total > 16383u)
         return (int32_t)PEPFAP_ERR_SYMBOL;
-    /* (code - low + 1) <= 65536 and total <= 16383: the product stays below 2^30. */
-    cum = ((ad->code - ad->low + 1u) * total - 1u) / length;
+    /* (code - low + 1) <= length <= 65536 and total <= 16383: the product stays below 2^30,
+     * and the quotient below total < 2^14. */
+    num = (ad->code - ad->low + 1u) * total - 1u;
+    if (length == 65536u)
+        cum = num >> 16;
+    else if (length < 65536u && num < ((uint32_t)length << 14))
+        cum = div_q14(num, (uint16_t)length);
+    else
+        cum = num / length; /* not reached: the quotient is below 2^14 */
     if (cum >= total)
         return (int32_t)PEPFAP_ERR_SYMBOL;
     return (int32_t)cum;
+}
+
+/* floor(length * c / total), length <= 65536, c <= total <= 16383: the quotient is at most
+ * length (17 bits). */
+static uint32_t scale(uint32_t length, uint32_t c, uint32_t total)
+{
+    uint32_t num = length == 65536u ? c << 16 : (uint32_t)(uint16_t)length * (uint16_t)c;
+    return div_q17(num, (uint16_t)total);
 }
 
 pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t c_hi, uint32_t c_lo,
                                    uint32_t total)
 {
     uint32_t length = ad->high - ad->low + 1u;
+    uint16_t low, high;
     unsigned b;
     pepfap_err_t e;
     if (total == 0u || c_lo >= c_hi || c_hi > total)
         return PEPFAP_ERR_SYMBOL;
+    /* Invariant: 0 <= low <= high <= 0xFFFF. reset() starts there; the narrowing keeps
+     * low <= high because length > 2^14 > total after every renormalisation, so the two
+     * quotients differ; each renormalisation step below keeps high < 2^15 before doubling. */
+    if (ad->high > FBA_TOP || ad->low > ad->high || total > 16383u)
+        goto generic;
+    high = (uint16_t)(ad->low - 1u + scale(length, c_hi, total));
+    low = (uint16_t)(ad->low + scale(length, c_lo, total));
+    {
+        /* The renormalisation with fba_bitr_coded_bit() done on local copies: a byte pointer
+         * and a mask instead of the 32-bit bit position, the bits left instead of comparisons
+         * with the end, code in a local (ad and r could alias, so through the pointers every
+         * step would be a load and a store). Same bits, same results; on AVR about 40 instead
+         * of 350 cycles a bit. */
+        uint32_t code = ad->code;
+        uint32_t left = r->pos < r->end ? r->end - r->pos : 0u;
+        uint16_t avail = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left; /* a symbol reads far fewer */
+        uint16_t nread = 0;       /* bits taken, present or not: the position moves that much */
+        const uint8_t *p = r->data + (r->pos >> 3); /* not moved once the data ran out */
+        uint8_t mask = (uint8_t)(0x80u >> (r->pos & 7u));
+        uint8_t zero_run = r->zero_run, short_read = 0;
+        e = PEPFAP_OK;
+/* one raw bit into b; 0 and short_read when it is not there */
+#define RAW_BIT()                                                                                  \
+    do {                                                                                           \
+        nread++;                                                                                   \
+        if (avail == 0u) {                                                                         \
+            short_read = 1;                                                                        \
+            b = 0;                                                                                 \
+        } else {                                                                                   \
+            avail--;                                                                               \
+            b = (*p & mask) != 0u;                                                                 \
+            mask = (uint8_t)(mask >> 1);                                                           \
+            if (mask == 0u) {                                                                      \
+                mask = 0x80u;                                                                      \
+                p++;                                                                               \
+            }                                                                                      \
+        }                                                                                          \
+    } while (0)
+        for (;;) {
+            if (high < 0x8000u) {
+                /* nothing subtracted */
+            } else if (low >= 0x8000u) {
+                code -= FBA_Q2;
+                low = (uint16_t)(low - 0x8000u);
+                high = (uint16_t)(high - 0x8000u);
+            } else if (low >= 0x4000u && high < 0xC000u) {
+                code -= FBA_Q1;
+                low = (uint16_t)(low - 0x4000u);
+                high = (uint16_t)(high - 0x4000u);
+            } else {
+                break;
+            }
+            /* fba_bitr_coded_bit(), step for step */
+            if (avail == 0u) { /* not there (yet): reads as 0, not counted in the zero run */
+                nread++;
+                short_read = 1;
+                b = 0;
+            } else {
+                RAW_BIT();
+                if (zero_run == FBA_STUFF_RUN) {
+                    if (b == 0u) {
+                        e = PEPFAP_ERR_STUFFING;
+                        break;
+                    }
+                    if (avail == 0u) {
+                        nread++;
+                        short_read = 1;
+                        b = 0;
+                    } else {
+                        RAW_BIT();
+                        zero_run = (uint8_t)(b == 0u ? 1u : 0u);
+                    }
+                } else {
+                    zero_run = (uint8_t)(b == 0u ? zero_run + 1u : 0u);
+                }
+            }
+            low = (uint16_t)(low << 1);
+            high = (uint16_t)((uint16_t)(high << 1) | 1u);
+            /* For garbage input code may have left [low, high] and wrapped (unsigned,
+             * defined); the next fba_arith_dec_target() rejects it. */
+            code = (code << 1) | (uint32_t)b;
+        }
+#undef RAW_BIT
+        r->pos += nread;
+        r->zero_run = zero_run;
+        if (short_read)
+            r->short_read = 1;
+        ad->code = code;
+        ad->low = low;
+        ad->high = high;
+        return e;
+    }
+
+generic: /* the plain formulas (not reached from a reset decoder) */
     ad->high = ad->low - 1u + (length * c_hi) / total;
     ad->low = ad->low + (length * c_lo) / total;
     for (;;) {
@@ -62,8 +223,6 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
             return e;
         ad->low = 2u * ad->low;
         ad->high = 2u * ad->high + 1u;
-        /* For garbage input code may have left [low, high] and wrapped (unsigned, defined);
-         * the next fba_arith_dec_target() rejects it. */
         ad->code = (2u * ad->code) | (uint32_t)b;
     }
     return PEPFAP_OK;

@@ -11,9 +11,10 @@ void fba_bitr_init(fba_bitr_t *r, const uint8_t *data, uint32_t nbytes, uint32_t
     r->zero_run = 0;
 }
 
+/* The mask instead of a shift by 7 - (pos & 7): avr-gcc shifts by a variable amount in a loop. */
 static unsigned bit_at(const fba_bitr_t *r, uint32_t pos)
 {
-    return (unsigned)(r->data[pos >> 3] >> (7u - (pos & 7u))) & 1u;
+    return (r->data[pos >> 3] & (uint8_t)(0x80u >> (pos & 7u))) != 0u;
 }
 
 unsigned fba_bitr_bit(fba_bitr_t *r)
@@ -36,30 +37,38 @@ uint32_t fba_bitr_bits(fba_bitr_t *r, unsigned n)
     return v;
 }
 
+/* Called once per arithmetic-coded bit: the position is read and written once, the bit taken
+ * with bit_at() directly (the checks of fba_bitr_bit() are already done here). */
 pepfap_err_t fba_bitr_coded_bit(fba_bitr_t *r, unsigned *bit)
 {
+    uint32_t pos = r->pos;
     unsigned b;
-    if (r->pos >= r->end) { /* not there (yet): the caller retries or drops the frame */
+    if (pos >= r->end) { /* not there (yet): the caller retries or drops the frame */
         r->short_read = 1;
-        r->pos++;
+        r->pos = pos + 1u;
         *bit = 0;
         return PEPFAP_OK;
     }
-    b = fba_bitr_bit(r);
+    b = bit_at(r, pos);
+    pos++;
     if (r->zero_run == FBA_STUFF_RUN) {
-        if (b == 0)
+        if (b == 0) {
+            r->pos = pos;
             return PEPFAP_ERR_STUFFING;
-        if (r->pos >= r->end) {
+        }
+        if (pos >= r->end) {
             r->short_read = 1;
-            r->pos++;
+            r->pos = pos + 1u;
             *bit = 0;
             return PEPFAP_OK;
         }
-        b = fba_bitr_bit(r);
+        b = bit_at(r, pos);
+        pos++;
         r->zero_run = (uint8_t)(b == 0 ? 1u : 0u);
     } else {
         r->zero_run = (uint8_t)(b == 0 ? r->zero_run + 1u : 0u);
     }
+    r->pos = pos;
     *bit = b;
     return PEPFAP_OK;
 }

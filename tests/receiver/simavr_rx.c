@@ -174,7 +174,8 @@ int main(int argc, char **argv)
     unsigned char *data;
     size_t len, sent = 0, piece_end = 0;
     double period_ms = argc > 3 ? atof(argv[3]) : 40.0, max_s = argc > 4 ? atof(argv[4]) : 60.0;
-    avr_cycle_count_t next_due, period, limit, byte_due = 0, byte_cycles;
+    avr_cycle_count_t next_due, period, limit, byte_due = 0, byte_cycles, prof_next = 0;
+    FILE *prof;
     avr_irq_t *uart_in;
     uint32_t flags = 0;
     int state;
@@ -227,8 +228,13 @@ int main(int argc, char **argv)
     /* 10 bits per byte at the firmware's rate: 115200 baud from 16 MHz is 117647 (U2X, UBRR 16) */
     byte_cycles = (avr_cycle_count_t)(10.0 * avr->frequency / 117647.0) + 1;
     next_due = (avr_cycle_count_t)(0.05 * avr->frequency); /* 50 ms: the firmware is up */
+    prof = getenv("RXPROF") ? fopen(getenv("RXPROF"), "w") : NULL;
     for (;;) {
         state = avr_run(avr);
+        if (prof && probe.busy && avr->cycle >= prof_next) { /* PC samples while busy */
+            fprintf(prof, "%x\n", (unsigned)avr->pc);
+            prof_next = avr->cycle + 101;
+        }
         if (state == cpu_Done || state == cpu_Crashed || avr->cycle > limit)
             break;
         if (sent == piece_end && sent < len && avr->cycle >= next_due) {
@@ -248,6 +254,8 @@ int main(int argc, char **argv)
             byte_due = avr->cycle + byte_cycles;
         }
     }
+    if (prof)
+        fclose(prof);
     fflush(stdout);
     fprintf(stderr, "\nCYCLES updates=%lu max=%llu sum=%llu max_span=%llu\n", probe.updates,
             (unsigned long long)probe.max, (unsigned long long)probe.sum,

@@ -1,0 +1,226 @@
+/* The arithmetic decoder's fast paths (16-bit registers, small-quotient divisions, the local bit
+ * reader of the renormalisation) against an independent model: the plain formulas of spec 6.5
+ * and the stuffing filter of spec 6.4 on a plain bit position, written out here. Random states,
+ * buffers with long zero runs (stuffing and stuffing errors), buffers that end early (short
+ * reads) and garbage code values: every result, register, position and flag must agree. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "../src/fba_dec_internal.h"
+
+/* ---- the model ---------------------------------------------------------------------------- */
+typedef struct {
+    const uint8_t *data;
+    uint32_t end, pos;
+    unsigned short_read, zero_run;
+} ref_bitr_t;
+
+static unsigned ref_raw(ref_bitr_t *r)
+{
+    unsigned b = 0;
+    if (r->pos < r->end)
+        b = (r->data[r->pos / 8u] >> (7u - r->pos % 8u)) & 1u;
+    else
+        r->short_read = 1;
+    r->pos++;
+    return b;
+}
+
+/* spec 6.4: after 22 coded zeros a '1' is stuffed (a '0' there is an error); a missing bit
+ * reads as 0 and does not count */
+static int ref_coded(ref_bitr_t *r, unsigned *bit)
+{
+    unsigned b;
+    *bit = 0;
+    if (r->pos >= r->end) {
+        r->short_read = 1;
+        r->pos++;
+        return 0;
+    }
+    b = ref_raw(r);
+    if (r->zero_run == 22u) {
+        if (b == 0u)
+            return -1;
+        if (r->pos >= r->end) {
+            r->short_read = 1;
+            r->pos++;
+            return 0;
+        }
+        b = ref_raw(r);
+        r->zero_run = b == 0u ? 1u : 0u;
+    } else {
+        r->zero_run = b == 0u ? r->zero_run + 1u : 0u;
+    }
+    *bit = b;
+    return 0;
+}
+
+typedef struct {
+    uint32_t low, high, code;
+} ref_ad_t;
+
+static int32_t ref_target(const ref_ad_t *a, uint32_t total)
+{
+    uint32_t length = a->high - a->low + 1u, cum;
+    if (a->code < a->low || a->code > a->high || total == 0u || total > 16383u)
+        return -1;
+    cum = ((a->code - a->low + 1u) * total - 1u) / length;
+    return cum >= total ? -1 : (int32_t)cum;
+}
+
+static int ref_consume(ref_ad_t *a, ref_bitr_t *r, uint32_t c_hi, uint32_t c_lo, uint32_t total)
+{
+    uint32_t length = a->high - a->low + 1u;
+    unsigned b;
+    if (total == 0u || c_lo >= c_hi || c_hi > total)
+        return -2;
+    a->high = a->low - 1u + (length * c_hi) / total;
+    a->low = a->low + (length * c_lo) / total;
+    for (;;) {
+        if (a->high < 32768u) {
+        } else if (a->low >= 32768u) {
+            a->code -= 32768u, a->low -= 32768u, a->high -= 32768u;
+        } else if (a->low >= 16384u && a->high < 49152u) {
+            a->code -= 16384u, a->low -= 16384u, a->high -= 16384u;
+        } else {
+            break;
+        }
+        if (ref_coded(r, &b) != 0)
+            return -1;
+        a->low = 2u * a->low;
+        a->high = 2u * a->high + 1u;
+        a->code = (2u * a->code) | b;
+    }
+    return 0;
+}
+
+/* ---- random cases ------------------------------------------------------------------------- */
+static uint32_t rng = 12345u;
+static uint32_t rnd(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 17;
+    rng ^= rng << 5;
+    return rng;
+}
+
+/* Bytes mostly random, with runs of zero bytes (stuffing positions and stuffing errors). */
+static void fill(uint8_t *buf, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        buf[i] = (uint8_t)rnd();
+    for (i = 0; i < 3; i++) {
+        size_t at = rnd() % n, len = 1 + rnd() % 4;
+        while (len-- && at < n)
+            buf[at++] = (rnd() % 4u) ? 0u : 0x01u; /* 0x01: a stuffed-looking '1' */
+    }
+}
+
+/* A model-like symbol: total in 1..16383 (small ones often), [c_lo, c_hi) inside it; now and
+ * then arguments that consume() must reject. */
+static void pick_symbol(uint32_t *total, uint32_t *c_hi, uint32_t *c_lo)
+{
+    uint32_t t = (rnd() % 3u) ? 1u + rnd() % 300u : 1u + rnd() % 16383u, a, b;
+    if (rnd() % 50u == 0u)
+        t = rnd() % 20000u; /* 0 or above 16383 */
+    a = t ? rnd() % (t + 1u) : 0u;
+    b = t ? rnd() % (t + 1u) : 0u;
+    if (rnd() % 40u != 0u) { /* usually a proper interval */
+        if (a == b)
+            b = a + 1u <= t ? a + 1u : a - 1u;
+        if (a < b) {
+            uint32_t x = a;
+            a = b;
+            b = x;
+        }
+    }
+    *total = t, *c_hi = a, *c_lo = b;
+}
+
+static void same_state(const fba_arith_dec_t *ad, const fba_bitr_t *r, const ref_ad_t *ra, const ref_bitr_t *rr)
+{
+    assert_int_equal(ad->low, ra->low);
+    assert_int_equal(ad->high, ra->high);
+    assert_int_equal(ad->code, ra->code);
+    assert_int_equal(r->pos, rr->pos);
+    assert_int_equal(r->zero_run, rr->zero_run);
+    assert_int_equal(r->short_read, rr->short_read);
+}
+
+/* Symbol chains from a reset decoder, as a segment decodes them, on random data. */
+static void chains_from_reset_match_the_plain_formulas(void **state)
+{
+    uint8_t buf[96];
+    unsigned run, k, compared = 0, short_reads = 0, stuffing = 0, rejected = 0;
+    (void)state;
+    for (run = 0; run < 4000u; run++) {
+        fba_bitr_t r;
+        ref_bitr_t rr;
+        fba_arith_dec_t ad;
+        ref_ad_t ra;
+        uint32_t nbytes = 1u + rnd() % sizeof buf, pos = rnd() % 16u;
+        pepfap_err_t e;
+        fill(buf, sizeof buf);
+        fba_bitr_init(&r, buf, nbytes, pos);
+        rr.data = buf, rr.end = nbytes * 8u, rr.pos = pos, rr.short_read = 0, rr.zero_run = 0;
+        e = fba_arith_dec_reset(&ad, &r);
+        ra.low = 0, ra.high = 65535u, ra.code = 0;
+        for (k = 0; k < 16u; k++) {
+            unsigned b;
+            assert_int_equal(ref_coded(&rr, &b), 0);
+            ra.code = (ra.code << 1) | b;
+        }
+        assert_int_equal(e, PEPFAP_OK);
+        same_state(&ad, &r, &ra, &rr);
+        for (k = 0; k < 60u; k++) {
+            uint32_t total, c_hi, c_lo;
+            int32_t t1, t2;
+            int c2;
+            pepfap_err_t c1;
+            pick_symbol(&total, &c_hi, &c_lo);
+            if (rnd() % 8u == 0u) /* garbage code values, including far outside [low, high] */
+                ad.code = ra.code = (rnd() % 2u) ? rnd() : ra.low + rnd() % 70000u;
+            t1 = fba_arith_dec_target(&ad, total);
+            t2 = ref_target(&ra, total);
+            assert_int_equal(t1 < 0, t2 < 0);
+            if (t1 >= 0)
+                assert_int_equal(t1, t2);
+            c1 = fba_arith_dec_consume(&ad, &r, c_hi, c_lo, total);
+            c2 = ref_consume(&ra, &rr, c_hi, c_lo, total);
+            compared++;
+            if (c2 == -2) {
+                assert_int_equal(c1, PEPFAP_ERR_SYMBOL);
+                rejected++;
+                continue;
+            }
+            assert_int_equal(c1, c2 == 0 ? PEPFAP_OK : PEPFAP_ERR_STUFFING);
+            same_state(&ad, &r, &ra, &rr);
+            if (c2 != 0) {
+                stuffing++;
+                break;
+            }
+            if (rr.short_read) {
+                short_reads++;
+                break;
+            }
+        }
+    }
+    /* the cases the fast paths must get right did occur */
+    assert_true(compared > 50000u);
+    assert_true(short_reads > 500u);
+    assert_true(stuffing > 10u);
+    assert_true(rejected > 100u);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(chains_from_reset_match_the_plain_formulas),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
