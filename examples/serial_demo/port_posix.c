@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Host port of the serial demo: a tty (termios raw 8N1 at --baud) or stdout, paced with
  * clock_nanosleep at the frame rate (--fast: no pacing, for tests). --dump writes the frames a
  * receiver must reconstruct (the sender decodes its own bytes) as an ASCII .fap file. */
@@ -77,7 +78,7 @@ static void dump_collect(host_port_t *hp)
             hp->frames[hp->count++] = f;
         } else if (r < 0)
             hp->dec_errors++;
-        else if (r == PEPFAP_END && hp->dec.finished)
+        else if (r == PEPFAP_END && hp->dec.core.finished)
             break;
     }
 }
