@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # The servo-puppet receiver (issue 11 item 3): examples/receiver, UART bytes -> the streaming
 # decoder -> pepfap_servo -> PCA9685, on AVR (simavr) and Cortex-M4 (qemu), checked against
 # `pepfap servo --pca9685 --relax` on the same streams.
@@ -9,20 +10,20 @@
 
 RX_DIR   := examples/receiver
 RX_OUT   := $(BUILD)/receiver
-RX_HDRS  := $(wildcard $(RX_DIR)/*.h) $(wildcard examples/serial_demo/*.h) $(wildcard include/*.h) $(wildcard src/*.h)
+RX_HDRS  := $(wildcard $(RX_DIR)/*.h) $(wildcard examples/serial_demo/*.h) $(wildcard include/*.h) $(wildcard src/*.h) mk/receiver.mk
 RX_CORE  := $(RX_DIR)/receiver.c examples/serial_demo/pca9685.c
 RX_INCS  := -Iinclude -I$(RX_DIR) -Iexamples/serial_demo
 
 # ---- AVR ----------------------------------------------------------------------------------------
 RX_AVR_CC    ?= avr-gcc
-RX_AVR_FLAGS  = -std=c99 $(WARN) -Os -DF_CPU=16000000UL -ffunction-sections -fdata-sections $(RX_INCS) -Wl,--gc-sections
+RX_AVR_FLAGS  = -DPCA9685_MAX_CHANNELS=PEPFAP_SERVO_FACE_CHANNELS -std=c99 $(WARN) -Os -DF_CPU=16000000UL -ffunction-sections -fdata-sections $(RX_INCS) -Wl,--gc-sections
 RX_AVR_SRCS   = $(RX_DIR)/port_avr.c $(RX_CORE) examples/serial_demo/twi_avr.c $(LIB_SRCS)
 # simavr builds: tagged ELF, the stop-and-report at the end, simavr's TWI status quirk, probe pins
 RX_SIM_FLAGS  = -DRX_SIMAVR -DTWI_SIMAVR -DRX_PROBE_HEADER='"probe_avr.h"' -I/usr/include/simavr \
                 -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000
 # The 328P has 2 KB of RAM; the 1284P (16 KB, same core timing) holds today's 1.9 KB decoder
 # context with a receive ring big enough for a whole frame.
-RX_328P_FLAGS  = -mmcu=atmega328p -DRX_RING_BYTES=64 -DRX_POLL_BYTES=48
+RX_328P_FLAGS  = -mmcu=atmega328p -DRX_RING_BYTES=16 -DRX_POLL_BYTES=255
 RX_1284P_FLAGS = -mmcu=atmega1284p -DRX_RING_BYTES=128 -DRX_POLL_BYTES=100
 
 $(RX_OUT)/avr328p/receiver.elf: $(RX_AVR_SRCS) $(RX_HDRS)
@@ -39,7 +40,7 @@ $(RX_OUT)/avr328p/receiver_sim.elf: $(RX_AVR_SRCS) $(RX_HDRS)
 	$(RX_AVR_CC) $(RX_328P_FLAGS) $(RX_AVR_FLAGS) $(RX_SIM_FLAGS) -o $@ $(RX_AVR_SRCS)
 
 # The AVR build the tests run (the 1284P until the decoder's receiver configuration fits the 328P).
-RX_AVR_SIM ?= $(RX_OUT)/avr1284p/receiver_sim.elf
+RX_AVR_SIM ?= $(RX_OUT)/avr328p/receiver_sim.elf
 
 # simavr harness (Debian libsimavr-dev), host
 $(RX_OUT)/simavr_rx: tests/receiver/simavr_rx.c
@@ -92,7 +93,7 @@ test-receiver-cm4: $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) $(RX_TEST_STREAMS) $(
 	@echo "== receiver on Cortex-M4 under qemu-system-arm -M mps2-an386: PCA9685 writes = pepfap servo --pca9685 --relax"
 	@sh tests/receiver/run.sh cm4 $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) - $(RX_OUT)/cm4 $(RX_TEST_STREAMS) $(RX_STREAMS)/demo_inter.fba
 
-RX_SIZE_ELFS := $(RX_OUT)/avr1284p/receiver.elf $(RX_OUT)/cm4/receiver.elf
+RX_SIZE_ELFS := $(RX_OUT)/avr328p/receiver.elf $(RX_OUT)/avr1284p/receiver.elf $(RX_OUT)/cm4/receiver.elf
 receiver-size: $(RX_SIZE_ELFS)
 	@echo "receiver firmware sizes (bytes; RAM = .data + .bss, stack not included):"
 	@for e in $(RX_SIZE_ELFS); do \

@@ -96,7 +96,8 @@ int32_t fba_arith_dec_target(const fba_arith_dec_t *ad, uint32_t total)
  * length (17 bits). */
 static uint32_t scale(uint32_t length, uint32_t c, uint32_t total)
 {
-    uint32_t num = length == 65536u ? c << 16 : (uint32_t)(uint16_t)length * (uint16_t)c;
+    uint16_t l16 = (uint16_t)length, c16 = (uint16_t)c; /* 16 x 16 bits: avr-gcc's __umulhisi3 */
+    uint32_t num = length == 65536u ? (uint32_t)c16 << 16 : (uint32_t)l16 * c16;
     return div_q17(num, (uint16_t)total);
 }
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The arithmetic decoder's fast paths (16-bit registers, small-quotient divisions, the local bit
  * reader of the renormalisation) against an independent model: the plain formulas of spec 6.5
  * and the stuffing filter of spec 6.4 on a plain bit position, written out here. Random states,

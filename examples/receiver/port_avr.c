@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* ATmega328P (and 1284P) port of the receiver: USART0 receives at RX_BAUD (8N1) into a ring
  * buffer from its interrupt, Timer1 (CTC) ticks every half frame period, the PCA9685 sits on TWI
  * (SDA = PC4/A4, SCL = PC5/A5 on the 328P, 400 kHz). F_CPU 16 MHz (Arduino Uno / Nano). The
@@ -24,7 +25,8 @@
 #define RX_FPS 25u /* the hobby face's relax timing counts frame periods at 25 fps */
 #endif
 #ifndef RX_BUF_BYTES
-#define RX_BUF_BYTES 96u /* an intra frame of the demo link is 72 bytes with start code and CRC */
+#define RX_BUF_BYTES 82u /* one frame + 8: the demo link's intra frames are 72 bytes with start code
+                            and CRC, joy.fap's 73 */
 #endif
 #ifndef RX_RING_BYTES
 #define RX_RING_BYTES 64u /* 5.6 ms of bytes at 115200 baud: longer than any decode + TWI write */
@@ -58,7 +60,7 @@ static uint8_t dec_buf[RX_BUF_BYTES];
 static uint8_t ring[RX_RING_BYTES];
 static volatile uint8_t ring_head;
 static volatile uint8_t ring_tail;
-static volatile uint16_t ring_lost;
+static volatile uint8_t ring_lost; /* bytes lost to a full ring (wraps) */
 static volatile uint8_t tick;
 #ifdef RX_SIMAVR
 static volatile uint32_t rx_bytes; /* received by the interrupt */
@@ -174,15 +176,15 @@ static void report_and_stop(void)
     while (*p == STACK_PAINT && p < (const uint8_t *)RAMEND)
         p++;
     put_num("\nSTACK ", (uint32_t)(RAMEND - (uint16_t)p + 1u));
-    put_num("\nFRAMES ", rx.frames);
-    put_num(" DROPS ", rx.drops);
+    put_num("\nFRAMES ", pepfap_fba_rx_stats(&rx.dec)->frames);
+    put_num(" DROPS ", pepfap_fba_rx_stats(&rx.dec)->errors);
     put_num(" IDLES ", rx.idles);
     put_num(" I2C_ERRORS ", rx.i2c_errors);
     put_num(" RING_LOST ", ring_lost);
     put_num(" RX ", rx_bytes);
     put_num(" FED ", fed_total);
-    put_num(" BYTES ", pepfap_fba_dec_stats(&rx.dec)->bytes_in);
-    put_num(" LAST_ERROR -", (uint32_t)-pepfap_fba_dec_stats(&rx.dec)->last_error);
+    put_num(" BYTES ", pepfap_fba_rx_stats(&rx.dec)->bytes_in);
+    put_num(" LAST_ERROR -", (uint32_t)-pepfap_fba_rx_stats(&rx.dec)->last_error);
     put("\n");
     loop_until_bit_is_set(UCSR0A, TXC0);
     cli();
@@ -191,10 +193,10 @@ static void report_and_stop(void)
 }
 #endif
 
-int main(void)
+/* Out of main() so that its locals do not stay on the stack for good. */
+static __attribute__((noinline)) void start(void)
 {
     pca9685_t pca;
-    uint8_t pending = 0; /* bytes fed since the last poll */
 #ifdef RX_PROBE_HEADER
     DDRB |= _BV(PB0) | _BV(PB1);
 #endif
@@ -208,6 +210,12 @@ int main(void)
         for (;;)
             ; /* a build error (buffer size): nothing is driven */
     timer_init();
+}
+
+int main(void)
+{
+    uint8_t pending = 0; /* bytes fed since the last poll */
+    start();
     SMCR = (uint8_t)(SMCR & (uint8_t)~(_BV(SM2) | _BV(SM1) | _BV(SM0))); /* idle (set_sleep_mode trips -Wconversion) */
     sei();
     for (;;) {

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Cortex-M4 port of the receiver for the Arm MPS2+ AN386 board (and qemu-system-arm -M
  * mps2-an386): CMSDK APB UART0 receives at RX_BAUD from its RX interrupt (IRQ 0) into a ring,
  * SysTick at 1 kHz times the half frame periods, the main loop sleeps (WFI) in between. This
@@ -151,9 +152,9 @@ static void semihosting_exit(void)
 
 static void report_and_stop(void)
 {
-    const pepfap_fba_dec_stats_t *st = pepfap_fba_dec_stats(&rx.dec);
-    put_counter("# FRAMES ", rx.frames);
-    put_counter(" DROPS ", rx.drops);
+    const pepfap_fba_dec_stats_t *st = pepfap_fba_rx_stats(&rx.dec);
+    put_counter("# FRAMES ", st->frames);
+    put_counter(" DROPS ", st->errors);
     put_counter(" IDLES ", rx.idles);
     put_counter(" BYTES ", st->bytes_in);
     put_counter(" INTRA ", st->intra_frames);

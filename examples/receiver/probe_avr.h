@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Measurement pins of the AVR receiver under simavr (RX_PROBE_HEADER, receiver.c): PB0 is high
  * while the decoder or the servo mapper runs (not the PCA9685 write), PB1 toggles after every
  * servo update. The harness (tests/receiver/simavr_rx.c) sums the cycles PB0 is high per

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* The receiver core: decoder events -> servo updates -> PCA9685 writes (receiver.h). */
 #include "receiver.h"
 
@@ -18,10 +19,31 @@
  * a half periods, so that the jitter of a paced sender never counts as a missing frame. */
 #define RX_FIRST_IDLE_HALVES 3u
 
+/* The FAPs the map's channels read (the map's channel array is in flash on AVR). */
+static void map_faps(const pepfap_servo_map_t *map, uint8_t keep[PEPFAP_MASK_BYTES])
+{
+    unsigned c, t;
+    memset(keep, 0, PEPFAP_MASK_BYTES);
+    for (c = 0; c < map->count; c++) {
+        pepfap_servo_channel_t ch;
+#if defined(__AVR__)
+        memcpy_P(&ch, &map->channel[c], sizeof ch);
+#else
+        ch = map->channel[c];
+#endif
+        for (t = 0; t < PEPFAP_SERVO_MAX_TERMS && ch.term[t].fap != 0u; t++) {
+            unsigned n = ch.term[t].fap;
+            if (n >= 1u && n <= PEPFAP_NUM_FAPS)
+                keep[(n - 1u) >> 3] = (uint8_t)(keep[(n - 1u) >> 3] | (1u << ((n - 1u) & 7u)));
+        }
+    }
+}
+
 pepfap_err_t receiver_init(receiver_t *rx, uint8_t *buf, uint16_t buf_size, uint16_t *model_mem,
                            uint32_t model_words, const pca9685_t *pca)
 {
     pepfap_fba_dec_config_t dc;
+    uint8_t keep[PEPFAP_MASK_BYTES];
     pepfap_err_t r;
     memset(rx, 0, sizeof *rx);
     memset(&dc, 0, sizeof dc);
@@ -30,10 +52,11 @@ pepfap_err_t receiver_init(receiver_t *rx, uint8_t *buf, uint16_t buf_size, uint
     dc.flags = PEPFAP_FBADEC_INTEGRITY; /* the link carries the CRC-16 (SPEC.md section 6) */
     dc.model_mem = model_mem;
     dc.model_words = model_words;
-    r = pepfap_fba_dec_init(&rx->dec, &dc);
+    r = pepfap_servo_init(&rx->servo, &pepfap_servo_hobby_face);
     if (r != PEPFAP_OK)
         return r;
-    r = pepfap_servo_init(&rx->servo, &pepfap_servo_hobby_face);
+    map_faps(&pepfap_servo_hobby_face, keep);
+    r = pepfap_fba_rx_init(&rx->dec, &dc, keep, &rx->frame);
     if (r != PEPFAP_OK)
         return r;
     rx->pca = *pca;
@@ -59,13 +82,11 @@ void receiver_poll(receiver_t *rx)
 {
     pepfap_err_t r;
     RX_BUSY_ON();
-    while ((r = pepfap_fba_dec_poll(&rx->dec, &rx->frame, NULL)) != PEPFAP_NEED_INPUT) {
+    while ((r = pepfap_fba_rx_poll(&rx->dec, NULL)) != PEPFAP_NEED_INPUT) {
         if (r == PEPFAP_FRAME) {
-            rx->frames++;
             rx->went_off = 0;
             period(rx, &rx->frame);
         } else if (r < 0) {
-            rx->drops++;
             period(rx, NULL);
         }
         /* PEPFAP_END: the sender ended its stream; the half ticks relax the face. */
@@ -80,7 +101,7 @@ void receiver_feed(receiver_t *rx, const uint8_t *data, size_t len)
     size_t off = 0, rounds = 2u * len + 2u;
     while (off < len && rounds--) {
         size_t used = 0;
-        if (pepfap_fba_dec_feed(&rx->dec, data + off, len - off, &used) != PEPFAP_OK)
+        if (pepfap_fba_rx_feed(&rx->dec, data + off, len - off, &used) != PEPFAP_OK)
             return; /* only after finish(), which the receiver never calls */
         off += used;
         if (off < len)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * The servo-puppet receiver (issue 11 item 3): UART bytes -> the streaming FBA decoder ->
  * pepfap_servo -> PCA9685 register writes. Target-independent; a port (port_avr.c,
@@ -24,19 +25,21 @@
 #include "pepfap.h"
 
 typedef struct {
-    pepfap_fba_dec_t dec;
+    pepfap_fba_rx_t dec;      /* the decoder's receiver configuration: only the mapped FAPs */
     pepfap_servo_t servo;
-    pepfap_fap_frame_t frame; /* the decoder's output */
+    pepfap_fap_frame_t frame; /* the decoder's output and reconstruction (read only) */
     pca9685_t pca;
     uint8_t pca_ok;           /* the PCA9685 answered its power-up sequence */
     uint8_t idle_halves;      /* half frame periods since the last servo update */
     uint8_t went_off;         /* the relax state ran to OFF after frames stopped (once per stop) */
-    uint32_t frames, drops, idles, i2c_errors;
+    uint8_t i2c_errors;       /* failed PCA9685 writes (wraps); frames and drops: the decoder's
+                                 stats (pepfap_fba_rx_stats: frames, errors) */
+    uint16_t idles;           /* frame periods without a decoder event (wraps) */
 } receiver_t;
 
 /* Starts the decoder (buf: the input buffer, one whole frame + 8 bytes; model_mem/model_words:
- * the inter models, NULL/0 for an intra-only receiver), the servo state (hobby face, OFF at
- * neutral) and the PCA9685 (power-up sequence through pca->i2c_write). PEPFAP_OK or the error
+ * the inter models, NULL/0 for an intra-only receiver; it keeps the values of the FAPs the servo
+ * map reads, pepfap_fba_rx_init()), the servo state (hobby face, OFF at neutral) and the PCA9685 (power-up sequence through pca->i2c_write). PEPFAP_OK or the error
  * of the decoder / servo init; a PCA9685 that does not answer is not an error (pca_ok = 0: the
  * receiver keeps decoding, it drives nothing). */
 pepfap_err_t receiver_init(receiver_t *rx, uint8_t *buf, uint16_t buf_size, uint16_t *model_mem,

@@ -16,9 +16,15 @@ int pca9685_begin(const pca9685_t *dev)
     return 0;
 }
 
+/* A firmware that drives fewer channels can say so (-DPCA9685_MAX_CHANNELS=9) and save the
+ * stack of the rest; a map with more channels then fails cleanly (-1). */
+#ifndef PCA9685_MAX_CHANNELS
+#define PCA9685_MAX_CHANNELS PEPFAP_SERVO_MAX_CHANNELS
+#endif
+
 int pca9685_update(const pca9685_t *dev, const pepfap_servo_t *servo)
 {
-    uint8_t buf[1u + 4u * PEPFAP_SERVO_MAX_CHANNELS];
+    uint8_t buf[1u + 4u * PCA9685_MAX_CHANNELS];
     size_t n = pepfap_pca9685_frame_write(servo, buf, sizeof buf);
     if (n == 0)
         return -1;

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* AVR TWI master (twi_avr.h). */
 #include <avr/io.h>
 #include <util/delay.h>

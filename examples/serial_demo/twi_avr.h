@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* AVR TWI (I2C) master, polled, every wait bounded: a missing chip or a stuck bus never hangs the
  * caller. Shared by the serial demo (port_avr.c) and the receiver (examples/receiver). */
 #ifndef SERIAL_DEMO_TWI_AVR_H

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Zlib
 # The receiver against the host tool (mk/receiver.mk, make test-receiver):
 #   run.sh avr|cm4 FIRMWARE.elf TOOL HARNESS OUTDIR STREAM.fba...
 # For every stream, the PCA9685 writes of the firmware (avr: captured on the TWI bus by the

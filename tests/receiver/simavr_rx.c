@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * simavr harness for the AVR receiver (examples/receiver/port_avr.c built with -DRX_SIMAVR):
  * plays an FBA stream into USART0 as a paced sender does (each piece that starts at a
@@ -14,6 +15,10 @@
  * (MAX_S simulated seconds), a crash or a bad argument.
  *
  *   simavr_rx FIRMWARE.elf STREAM.fba [PERIOD_MS [MAX_S]]
+ *
+ * Diagnostics (environment): RXTRACE=1 logs pieces, busy spans and updates; RXPROF=FILE writes
+ * a PC sample every 101 busy cycles (a profile: map the addresses with avr-nm); RXSTACK=1
+ * prints the lowest SP, the PC there and the stack bytes (return addresses) at that moment.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -176,6 +181,9 @@ int main(int argc, char **argv)
     double period_ms = argc > 3 ? atof(argv[3]) : 40.0, max_s = argc > 4 ? atof(argv[4]) : 60.0;
     avr_cycle_count_t next_due, period, limit, byte_due = 0, byte_cycles, prof_next = 0;
     FILE *prof;
+    int stack_watch = getenv("RXSTACK") != NULL;
+    unsigned min_sp = 0xFFFFu, min_sp_pc = 0;
+    static uint8_t stack_copy[512];
     avr_irq_t *uart_in;
     uint32_t flags = 0;
     int state;
@@ -231,6 +239,14 @@ int main(int argc, char **argv)
     prof = getenv("RXPROF") ? fopen(getenv("RXPROF"), "w") : NULL;
     for (;;) {
         state = avr_run(avr);
+        if (stack_watch) { /* the deepest stack and where it happened */
+            unsigned sp = (unsigned)avr->data[0x5D] | ((unsigned)avr->data[0x5E] << 8);
+            if (sp < min_sp) {
+                min_sp = sp;
+                min_sp_pc = (unsigned)avr->pc;
+                memcpy(stack_copy, avr->data + sp, 0x900u - sp < sizeof stack_copy ? 0x900u - sp : sizeof stack_copy);
+            }
+        }
         if (prof && probe.busy && avr->cycle >= prof_next) { /* PC samples while busy */
             fprintf(prof, "%x\n", (unsigned)avr->pc);
             prof_next = avr->cycle + 101;
@@ -256,6 +272,13 @@ int main(int argc, char **argv)
     }
     if (prof)
         fclose(prof);
+    if (stack_watch)
+    {
+        unsigned k;
+        fprintf(stderr, "MINSP 0x%x at pc 0x%x\n", min_sp, min_sp_pc);
+        for (k = 0; k + 1 < 0x900u - min_sp && k < sizeof stack_copy - 1; k++)
+            fprintf(stderr, "STK %u %02x%02x\n", min_sp + k, stack_copy[k], stack_copy[k + 1]);
+    }
     fflush(stdout);
     fprintf(stderr, "\nCYCLES updates=%lu max=%llu sum=%llu max_span=%llu\n", probe.updates,
             (unsigned long long)probe.max, (unsigned long long)probe.sum,

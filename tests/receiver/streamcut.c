@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Test streams for the receiver (mk/receiver.mk): copies an FBA stream, optionally damaged or
  * cut, so that the firmware under simavr / qemu and `pepfap servo` read the very same bytes.
