@@ -27,48 +27,41 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
     return PEPFAP_OK;
 }
 
-/* One step of restoring division: the next bit of the dividend (the top bit of *bits) into the
- * remainder, one quotient bit out. rem < d before; after the shift it is < 2d < 2^17, its 17th
- * bit is the carry. Written so that avr-gcc emits bit tests, not 32-bit shifts by variables. */
-#define DIV_STEP(rem, bits, q, d)                                                                  \
-    do {                                                                                           \
-        uint8_t carry_ = ((rem) & 0x8000u) != 0u;                                                  \
-        (rem) = (uint16_t)((rem) << 1);                                                            \
-        if ((bits) & 0x80000000u)                                                                  \
-            (rem) |= 1u;                                                                           \
-        (bits) <<= 1;                                                                              \
-        (q) <<= 1;                                                                                 \
-        if (carry_ || (rem) >= (d)) {                                                              \
-            (rem) = (uint16_t)((rem) - (d)); /* mod 2^16: right, the true remainder is < d */     \
-            (q) |= 1u;                                                                             \
-        }                                                                                          \
-    } while (0)
-
-/* floor(num / d) for num < d * 2^14, d in 1..0xFFFF. */
-static uint16_t div_q14(uint32_t num, uint16_t d)
+/* Restoring division in place: x = remainder (high 16 bits) : dividend bits, then quotient
+ * bits (low 16 bits); each step shifts one dividend bit into the remainder and one quotient bit
+ * in at the bottom. Needs x < d * 2^16; n steps. The remainder before the subtraction is below
+ * 2d < 2^17: its 17th bit is the carry out of the shift. The high half is a register pair on
+ * AVR, so a step is a 32-bit shift, a 16-bit compare and a 16-bit subtract. */
+static uint16_t div_inplace(uint32_t x, uint16_t d, uint8_t n)
 {
-    uint16_t hi = (uint16_t)(num >> 16), lo = (uint16_t)num;
-    uint16_t rem = (uint16_t)((uint16_t)(hi << 2) | (uint16_t)(lo >> 14)); /* num >> 14 */
-    uint32_t bits = (uint32_t)lo << 18;                                     /* num << 18 */
-    uint16_t q = 0;
-    uint8_t n;
-    for (n = 0; n < 14u; n++)
-        DIV_STEP(rem, bits, q, d);
-    return q;
+    while (n--) {
+        uint8_t carry = (x & 0x80000000u) != 0u;
+        x <<= 1;
+        if (carry || (uint16_t)(x >> 16) >= d) {
+            x -= (uint32_t)d << 16; /* mod 2^32: right, the true remainder is < d */
+            x |= 1u;
+        }
+    }
+    return (uint16_t)x;
 }
 
-/* floor(num / d) for num < d * 2^17, d in 1..0xFFFF. */
+/* floor(num / d) for num < d * 2^14, d in 1..0xFFFF: num << 2 < d * 2^16, and after 14 steps
+ * the 2 zero bits shifted in first sit above the 14 quotient bits. */
+static uint16_t div_q14(uint32_t num, uint16_t d)
+{
+    return div_inplace(num << 2, d, 14u);
+}
+
+/* floor(num / d) for num < d * 2^17 (and num < 2^31), d in 1..0xFFFF: the top quotient bit
+ * first, then 16 steps. */
 static uint32_t div_q17(uint32_t num, uint16_t d)
 {
-    uint16_t rem = (uint16_t)((uint16_t)(num >> 16) >> 1); /* num >> 17 */
-    uint32_t bits = (uint32_t)(uint16_t)num << 15;         /* num << 15 (bit 16 at the top) */
-    uint32_t q = 0;
-    uint8_t n;
-    if (num & 0x10000u)
-        bits |= 0x80000000u;
-    for (n = 0; n < 17u; n++)
-        DIV_STEP(rem, bits, q, d);
-    return q;
+    uint32_t top = 0;
+    if ((uint16_t)(num >> 16) >= d) {
+        top = 0x10000u;
+        num -= (uint32_t)d << 16;
+    }
+    return top | div_inplace(num, d, 16u);
 }
 
 int32_t fba_arith_dec_target(const fba_arith_dec_t *ad, uint32_t total)
