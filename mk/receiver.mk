@@ -124,3 +124,9 @@ receiver-bench: $(BENCH_RES)/receiver.txt
 BENCH_TARGETS += receiver-bench
 # the report collects results/*.txt: make it wait for this one
 bench-report: $(BENCH_RES)/receiver.txt
+
+# The decoder's golden vectors on AVR under simavr (make test-avr): the arithmetic decoder's
+# 16-bit fast paths run there for real (16-bit int). Appended as mk/demo.mk does for vec_servo.
+VEC_AVR += tests/vec_fbadec.c
+AVR_VEC_BINS += $(BUILD)/cross/avr-sim/vec_fbadec.elf
+test-avr: $(BUILD)/cross/avr-sim/vec_fbadec.elf

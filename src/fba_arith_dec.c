@@ -32,6 +32,10 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
  * in at the bottom. Needs x < d * 2^16; n steps. The remainder before the subtraction is below
  * 2d < 2^17: its 17th bit is the carry out of the shift. The high half is a register pair on
  * AVR, so a step is a 32-bit shift, a 16-bit compare and a 16-bit subtract. */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* its few registers are call-clobbered ones: no stack; inlined, the
+                             callers would save more (the stack of the receiver is measured) */
+#endif
 static uint16_t div_inplace(uint32_t x, uint16_t d, uint8_t n)
 {
     while (n--) {
