@@ -130,3 +130,10 @@ bench-report: $(BENCH_RES)/receiver.txt
 VEC_AVR += tests/vec_fbadec.c
 AVR_VEC_BINS += $(BUILD)/cross/avr-sim/vec_fbadec.elf
 test-avr: $(BUILD)/cross/avr-sim/vec_fbadec.elf
+
+# The receiver core on the host (tests/test_receiver.c, part of make unit-tests): it links the
+# receiver's own sources, so it needs their include paths (a rule of its own).
+$(BUILD)/tests/test_receiver: tests/test_receiver.c $(RX_DIR)/receiver.c examples/serial_demo/pca9685.c $(RX_HDRS) $(TOOLLIB) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Wno-conversion -Itests $(RX_INCS) -o $@ tests/test_receiver.c $(RX_DIR)/receiver.c \
+	  examples/serial_demo/pca9685.c $(TOOLLIB) $(LIB) $(LDSAN) $(TEST_LIBS)

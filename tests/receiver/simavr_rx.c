@@ -64,7 +64,8 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
     (void)irq;
     (void)param;
     v.u.v = value;
-    if (getenv("TWIDBG")) fprintf(stderr, "twi msg %02x addr %02x data %02x\n", v.u.twi.msg, v.u.twi.addr, v.u.twi.data);
+    if (getenv("RXTRACE"))
+        fprintf(stderr, "twi msg %02x addr %02x data %02x\n", v.u.twi.msg, v.u.twi.addr, v.u.twi.data);
     if (v.u.twi.msg & TWI_COND_STOP) {
         if (pca.selected)
             print_transaction();
@@ -225,7 +226,6 @@ int main(int argc, char **argv)
 
     /* TWI: we are the PCA9685 */
     twi_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
-    fprintf(stderr, "twi0 %p twi'0' %p\n", (void*)twi_in, (void*)avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ('0'), TWI_IRQ_INPUT));
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT), twi_hook, NULL);
 
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), IOPORT_IRQ_PIN0), busy_hook, NULL);
