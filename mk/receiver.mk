@@ -106,8 +106,9 @@ SIZE_TARGETS += receiver-size
 # ---- figures (make bench) -----------------------------------------------------------------------
 # RAM: static (.data + .bss) + the stack painted at start-up and measured after the run; cycles:
 # the probe pin of the simavr build (PB0 high around every decoder poll and servo update): per
-# servo update, the cycles of the polls that worked on its frame + the update (interrupts that
-# fall inside count too). The TWI write (about 37 bytes at 400 kHz) is outside.
+# servo update after a decoder result (frame or dropped frame; not the relax periods), the cycles
+# of the polls that worked on its frame + the update (interrupts that fall inside count too).
+# The TWI write (about 37 bytes at 400 kHz) is outside.
 RX_BENCH_STREAMS := $(RX_STREAMS)/demo.fba $(RX_STREAMS)/joy.fba
 $(BENCH_RES)/receiver.txt: $(RX_AVR_SIM) $(RX_OUT)/simavr_rx $(RX_BENCH_STREAMS) mk/receiver.mk
 	@mkdir -p $(dir $@)
@@ -117,7 +118,7 @@ $(BENCH_RES)/receiver.txt: $(RX_AVR_SIM) $(RX_OUT)/simavr_rx $(RX_BENCH_STREAMS)
 	   timeout 600 $(RX_OUT)/simavr_rx $(RX_AVR_SIM) $$s 40 120 2>&1 > /dev/null | awk -v t=$$t -v n=$$n ' \
 	     /^STACK / { stack = $$2 } \
 	     /^CYCLES / { for (i = 2; i <= NF; i++) { split($$i, kv, "="); F[kv[1]] = kv[2] } } \
-	     END { printf "RESULT target=%s_receiver seq=%s probe=receiver_decode_frame_and_servo_update n=%d sum=%s max=%s unit=cycles stack=%s\n", t, n, F["updates"], F["sum"], F["max"], stack; \
+	     END { printf "RESULT target=%s_receiver seq=%s probe=receiver_decode_frame_and_servo_update n=%d sum=%s max=%s unit=cycles stack=%s\n", t, n, F["events"], F["event_sum"], F["event_max"], stack; \
 	           printf "RECEIVER target=%s seq=%s stack=%s max_single_poll=%s\n", t, n, stack, F["max_span"] }' >> $@.tmp; done; \
 	 mv $@.tmp $@; cat $@
 receiver-bench: $(BENCH_RES)/receiver.txt

@@ -198,7 +198,7 @@ static __attribute__((noinline)) void start(void)
 {
     pca9685_t pca;
 #ifdef RX_PROBE_HEADER
-    DDRB |= _BV(PB0) | _BV(PB1);
+    DDRB |= _BV(PB0) | _BV(PB1) | _BV(PB2);
 #endif
     uart_init();
     twi_init(400000UL);

@@ -5,14 +5,14 @@
 #include <string.h>
 
 /* Instrumentation for the measurements under simavr: -DRX_PROBE_HEADER='"probe_avr.h"' defines
- * RX_BUSY_ON() / RX_BUSY_OFF() around the decoder and servo work and RX_UPDATED() after each
+ * RX_BUSY_ON() / RX_BUSY_OFF() around the decoder and servo work and RX_UPDATED(event) after each
  * servo update (GPIO pins the harness times). Nothing otherwise. */
 #ifdef RX_PROBE_HEADER
 #include RX_PROBE_HEADER
 #else
 #define RX_BUSY_ON() ((void)0)
 #define RX_BUSY_OFF() ((void)0)
-#define RX_UPDATED() ((void)0)
+#define RX_UPDATED(event) ((void)0)
 #endif
 
 /* Half periods without a decoder event before the first frame period counted as missing: one and
@@ -66,12 +66,13 @@ pepfap_err_t receiver_init(receiver_t *rx, uint8_t *buf, uint16_t buf_size, uint
 
 /* One frame period: frame, or NULL for a period without a valid frame. The servo library does
  * the limits, the slew and the relax; the bytes go to the PCA9685 at once. */
-static void period(receiver_t *rx, const pepfap_fap_frame_t *frame)
+static void period(receiver_t *rx, const pepfap_fap_frame_t *frame, int event)
 {
     pepfap_err_t r = pepfap_servo_update(&rx->servo, frame);
     (void)r; /* PEPFAP_CLAMPED (a target beyond a limit: the limit is used) is the only other result */
     RX_BUSY_OFF();
-    RX_UPDATED();
+    RX_UPDATED(event); /* event: 1 after a decoder result, 0 for a missing frame period */
+    (void)event;
     rx->idle_halves = 0;
     if (rx->pca_ok && pca9685_update(&rx->pca, &rx->servo) != 0)
         rx->i2c_errors++;
@@ -85,9 +86,9 @@ void receiver_poll(receiver_t *rx)
     while ((r = pepfap_fba_rx_poll(&rx->dec, NULL)) != PEPFAP_NEED_INPUT) {
         if (r == PEPFAP_FRAME) {
             rx->went_off = 0;
-            period(rx, &rx->frame);
+            period(rx, &rx->frame, 1);
         } else if (r < 0) {
-            period(rx, NULL);
+            period(rx, NULL, 1);
         }
         /* PEPFAP_END: the sender ended its stream; the half ticks relax the face. */
     }
@@ -118,7 +119,7 @@ void receiver_half_tick(receiver_t *rx)
         return;
     rx->idles++;
     RX_BUSY_ON();
-    period(rx, NULL);
+    period(rx, NULL, 0);
     RX_BUSY_OFF();
     rx->idle_halves = 1; /* the next one a whole period later */
     if (rx->servo.state == PEPFAP_SERVO_OFF)

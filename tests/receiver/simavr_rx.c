@@ -9,8 +9,10 @@
  *     frame N RR B0 B1 ...  every later one, N counted from 0
  * The firmware's UART output (its STACK / counter report) goes to stderr, and so do the cycle
  * figures from the probe pins (examples/receiver/probe_avr.h):
- *     CYCLES updates=U max=M sum=S max_span=X   PB0-high cycles per servo update (the decode work
- *                                               since the previous update + the update itself)
+ *     CYCLES updates=U max=M sum=S max_span=X events=E event_max=M2 event_sum=S2
+ *         PB0-high cycles per servo update (the decode work since the previous update + the
+ *         update itself); events: only the updates after a decoder result (PB2), not the relax
+ *         periods; max_span: the longest single busy stretch
  * Exit status 0 when the firmware stopped by itself (sleep with interrupts off), 1 on a time-out
  * (MAX_S simulated seconds), a crash or a bad argument.
  *
@@ -112,9 +114,15 @@ static void xoff_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 static avr_t *avr;
 static struct {
     int busy;
-    avr_cycle_count_t since, acc, max_span, max, sum;
-    unsigned long updates;
+    avr_cycle_count_t since, acc, max_span, max, sum, ev_max, ev_sum;
+    unsigned long updates, events;
+    int event_pin;
 } probe;
+static void event_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq, (void)param;
+    probe.event_pin = value != 0;
+}
 static void busy_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 {
     (void)irq, (void)param;
@@ -144,6 +152,12 @@ static void update_hook(struct avr_irq_t *irq, uint32_t value, void *param)
         probe.sum += probe.acc;
         if (probe.acc > probe.max)
             probe.max = probe.acc;
+        if (probe.event_pin) { /* after a decoder result, not a relax period */
+            probe.events++;
+            probe.ev_sum += probe.acc;
+            if (probe.acc > probe.ev_max)
+                probe.ev_max = probe.acc;
+        }
         probe.acc = 0;
     }
     upd_level = value != 0;
@@ -230,6 +244,7 @@ int main(int argc, char **argv)
 
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), IOPORT_IRQ_PIN0), busy_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), IOPORT_IRQ_PIN1), update_hook, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), IOPORT_IRQ_PIN2), event_hook, NULL);
 
     period = (avr_cycle_count_t)(period_ms * 1e-3 * avr->frequency);
     limit = (avr_cycle_count_t)(max_s * avr->frequency);
@@ -280,9 +295,10 @@ int main(int argc, char **argv)
             fprintf(stderr, "STK %u %02x%02x\n", min_sp + k, stack_copy[k], stack_copy[k + 1]);
     }
     fflush(stdout);
-    fprintf(stderr, "\nCYCLES updates=%lu max=%llu sum=%llu max_span=%llu\n", probe.updates,
-            (unsigned long long)probe.max, (unsigned long long)probe.sum,
-            (unsigned long long)probe.max_span);
+    fprintf(stderr, "\nCYCLES updates=%lu max=%llu sum=%llu max_span=%llu events=%lu event_max=%llu event_sum=%llu\n",
+            probe.updates, (unsigned long long)probe.max, (unsigned long long)probe.sum,
+            (unsigned long long)probe.max_span, probe.events, (unsigned long long)probe.ev_max,
+            (unsigned long long)probe.ev_sum);
     fprintf(stderr, "SIM cycles=%llu bytes_sent=%zu of %zu transactions=%lu\n",
             (unsigned long long)avr->cycle, sent, len, pca.transactions);
     free(data);
