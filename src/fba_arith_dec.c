@@ -4,8 +4,8 @@
  *
  * Speed (the receiver decodes a frame per 40 ms on an 8-bit part): the three divisions of a
  * symbol have small quotients (14 and 17 bits) and 14-bit divisors, so they are done by
- * restoring division on 16-bit remainders instead of libgcc's 32-bit loop (about 650 cycles
- * each on AVR); low and high always lie in 0..0xFFFF (see consume()), so they are 16-bit here.
+ * restoring division with a 16-bit remainder (div_inplace) instead of libgcc's 32-bit loop
+ * (about 650 cycles each on AVR); low and high always lie in 0..0xFFFF (see consume()), so they are 16-bit here.
  * The results are those of the plain formulas, for every input: any case outside the proven
  * ranges takes the plain formulas (`generic` below). */
 #include "fba_dec_internal.h"
@@ -118,8 +118,8 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
         /* The renormalisation with fba_bitr_coded_bit() done on local copies: a byte pointer
          * and a mask instead of the 32-bit bit position, the bits left instead of comparisons
          * with the end, code in a local (ad and r could alias, so through the pointers every
-         * step would be a load and a store). Same bits, same results; on AVR about 40 instead
-         * of 350 cycles a bit. */
+         * step would be a load and a store). Same bits, same results; on AVR (receiver under
+         * simavr, PC samples) about 130 instead of 330 cycles a bit, the loop included. */
         uint32_t code = ad->code;
         uint32_t left = r->pos < r->end ? r->end - r->pos : 0u;
         uint16_t avail = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left; /* a symbol reads far fewer */
