@@ -374,7 +374,7 @@ static int drain(view_t *v, double stamp)
         } else if (r < 0) {
             unsigned k = (unsigned)(-(int)r);
             v->errors_by_kind[k < 32 ? k : 31]++;
-        } else if (r == PEPFAP_END && v->dec.finished)
+        } else if (r == PEPFAP_END && v->dec.core.finished)
             break;
     }
     return 0;
@@ -466,7 +466,7 @@ static int load_file(view_t *v, int fd)
                     } else if (r < 0) {
                         unsigned k = (unsigned)(-(int)r);
                         v->errors_by_kind[k < 32 ? k : 31]++;
-                    } else if (r == PEPFAP_END && v->dec.finished)
+                    } else if (r == PEPFAP_END && v->dec.core.finished)
                         break;
                 }
             } while (off < (size_t)m);
