@@ -12,6 +12,7 @@
 #   PEPFAP_ENC_SRCS    the MPEG-4 FBA encoder (include/pepfap_fba.h)
 #   PEPFAP_DEC_SRCS    the streaming FBA decoder (include/pepfap_fbadec.h)
 #   PEPFAP_SERVO_SRCS  FAP frames to servo pulse widths (include/pepfap_servo.h)
+#   PEPFAP_ANIM_SRCS   a living face: easing, idle behaviour, speech (include/pepfap_anim.h)
 #   PEPFAP_SRCS        all of them
 # C99, no heap, no floating point, no stdio: the sources build freestanding (AVR, Cortex-M, wasm).
 
@@ -23,7 +24,8 @@ PEPFAP_FBA_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_model.c)
 PEPFAP_ENC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_enc.c fba_arith_enc.c fba_bitw.c)
 PEPFAP_DEC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_dec.c fba_arith_dec.c fba_bitr.c)
 PEPFAP_SERVO_SRCS := $(addprefix $(PEPFAP_DIR)/src/,servo.c)
+PEPFAP_ANIM_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,anim.c)
 PEPFAP_SRCS       := $(PEPFAP_CORE_SRCS) $(PEPFAP_FBA_SRCS) $(PEPFAP_ENC_SRCS) $(PEPFAP_DEC_SRCS) \
-                     $(PEPFAP_SERVO_SRCS)
+                     $(PEPFAP_SERVO_SRCS) $(PEPFAP_ANIM_SRCS)
 PEPFAP_INC        := $(PEPFAP_DIR)/include
 PEPFAP_CFLAGS     := -std=c99 -I$(PEPFAP_INC)

@@ -135,7 +135,7 @@ test-cross: $(VEC_BINS)
 # AVR vector runs (16-bit int, 8-bit core) under simavr. Opt-in per program: append to VEC_AVR
 # (a program must fit the ATmega1284P: 128 KB flash, 16 KB RAM; golden data is in RAM on AVR).
 # The simulation ends when vec_report() sleeps with interrupts off; its last line is checked.
-VEC_AVR += tests/vec_core.c
+VEC_AVR += tests/vec_core.c tests/vec_anim.c
 AVR_VEC_MCU := atmega1284p
 AVR_VEC_BINS := $(patsubst tests/%.c,$(BUILD)/cross/avr-sim/%.elf,$(VEC_AVR))
 $(BUILD)/cross/avr-sim/%.elf: tests/%.c $(LIB_SRCS) $(wildcard include/*.h) $(wildcard src/*.h) $(wildcard tests/*.h)

@@ -1,0 +1,90 @@
+/* SPDX-License-Identifier: Zlib */
+/*
+ * Cycles of pepfap_anim_tick() on the ATmega328P under simavr (make bench-anim-avr): 10,000
+ * ticks at 25 fps (6 minutes 40 s) with every idle layer on, a transition per region every
+ * 2 s (all four easing cases), and speech for the first 3 s of every 8 (the costly path).
+ * Timer1 at prescaler 1 counts CPU cycles (up to 65,535 per tick: an overflow reads as
+ * "overflow 1"). Prints "ANIM ticks N max C mean C worst-tick K sizeof S overflow F" on UART0.
+ */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+#include <avr/avr_mcu_section.h>
+
+#include "pepfap_anim.h"
+
+AVR_MCU(16000000UL, "atmega328p");
+
+static pepfap_anim_t anim;
+static const pepfap_viseme_key_t phrase[] = {{1, 0}, {10, 120}, {1, 280}, {10, 400}, {1, 600}, {10, 720},
+                                              {7, 880}, {11, 1000}, {12, 1300}, {13, 1700}, {14, 2100}, {0, 2600}};
+
+static void putc0(char c)
+{
+    while (!(UCSR0A & _BV(UDRE0)))
+        ;
+    UDR0 = (uint8_t)c;
+}
+
+static void putu(const char *label, uint32_t v)
+{
+    char d[11];
+    int n = 0;
+    while (*label)
+        putc0(*label++);
+    do {
+        d[n++] = (char)('0' + v % 10u);
+        v /= 10u;
+    } while (v);
+    while (n)
+        putc0(d[--n]);
+}
+
+int main(void)
+{
+    pepfap_anim_config_t cfg;
+    pepfap_pep_frame_t out;
+    uint32_t k, max = 0, sum = 0, worst = 0, overflow = 0;
+    UCSR0B = _BV(TXEN0);
+    pepfap_anim_config_default(&cfg);
+    cfg.seed = 7;
+    if (pepfap_anim_init(&anim, &cfg) != PEPFAP_OK)
+        goto out;
+    for (k = 0; k < 10000u; k++) {
+        uint16_t c;
+        if (k % 50u == 0u) {
+            pepfap_expr_id_t e = (pepfap_expr_id_t)(1u + (k / 50u) % 7u);
+            if (pepfap_anim_expression(&anim, e, 16384, PEPFAP_REGION_ALL, 800, (pepfap_ease_t)((k / 50u) % 3u)) < 0)
+                goto out;
+        }
+        if (k % 200u == 0u && pepfap_anim_say(&anim, phrase, 12) != PEPFAP_OK)
+            goto out;
+        TCCR1B = 0;
+        TCNT1 = 0;
+        TIFR1 = _BV(TOV1);
+        TCCR1B = _BV(CS10);
+        if (pepfap_anim_tick(&anim, &out) != PEPFAP_OK)
+            goto out;
+        c = TCNT1;
+        TCCR1B = 0;
+        if (TIFR1 & _BV(TOV1))
+            overflow = 1;
+        sum += c;
+        if (c > max) {
+            max = c;
+            worst = k;
+        }
+    }
+    putu("ANIM ticks ", k);
+    putu(" max ", max);
+    putu(" mean ", sum / k);
+    putu(" worst-tick ", worst);
+    putu(" sizeof ", sizeof anim);
+    putu(" overflow ", overflow);
+    putc0('\n');
+out:
+    putc0('\n');
+    cli();
+    sleep_mode();
+    return 0;
+}

@@ -1,0 +1,405 @@
+/* SPDX-License-Identifier: Zlib */
+/* pepfap_anim: transitions, idle behaviour and speech as PEP frames (include/pepfap_anim.h).
+ * Q14 throughout; every product is formed in 32 bits; nothing depends on the width of int. */
+#include "pepfap_anim.h"
+
+#include <string.h>
+
+#define ONE PEPFAP_Q14_ONE
+#define NVAL (PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS)
+
+/* q * x / 2^14 rounded (pepfap_q14_mul): q a Q14 factor in [-1, 1], x any value up to 2^17. */
+static int32_t mul(int32_t q, int32_t x) { return pepfap_q14_mul(q, x); }
+
+static pepfap_q14_t clamp1(int32_t v) { return (pepfap_q14_t)(v > ONE ? ONE : v < -ONE ? -ONE : v); }
+
+/* 1 - (1 + 6t) e^(-6t), divided by its value at t = 1 so that it ends at exactly 1: 65 points in
+ * Q14 (t = k / 64, computed in double from the formula; test_anim.c checks the curve against
+ * it), linear in between (at most 18 Q14 steps off the formula). */
+static const int16_t damped[65] = {
+    0,     69,    259,   548,   917,   1349,  1829,  2347,  2890,  3452,  4023,  4597,  5171,  5738,  6296,  6841,  7373,
+    7887,  8384,  8863,  9322,  9762,  10181, 10582, 10962, 11323, 11665, 11989, 12295, 12584, 12856, 13112, 13353,
+    13579, 13792, 13991, 14177, 14352, 14515, 14668, 14811, 14944, 15068, 15184, 15292, 15393, 15486, 15574, 15655,
+    15730, 15800, 15865, 15925, 15981, 16033, 16082, 16126, 16168, 16206, 16242, 16275, 16305, 16334, 16360, 16384};
+
+pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
+{
+    uint32_t x = t < 0 ? 0u : t > ONE ? (uint32_t)ONE : (uint32_t)t;
+    switch (ease) {
+    case PEPFAP_EASE_INOUT: {
+        /* x^2 (3 - 2x) / 2^28 with x^2 split in 14-bit halves: every partial product < 2^31 */
+        uint32_t sq = x * x, b = 3u * ONE - 2u * x;
+        return (pepfap_q14_t)(((sq >> 14) * b + 8192u + (((sq & 0x3FFFu) * b) >> 14)) >> 14);
+    }
+    case PEPFAP_EASE_DAMPED: {
+        uint32_t k = x >> 8, f = x & 255u; /* 64 segments of 256 */
+        if (k >= 64u)
+            return ONE;
+        return (pepfap_q14_t)(damped[k] + (int32_t)(((uint32_t)(damped[k + 1] - damped[k]) * f + 128u) >> 8));
+    }
+    default:
+        return (pepfap_q14_t)x;
+    }
+}
+
+/* ---- values by region ------------------------------------------------------------------------- */
+
+/* Value j (0..17: value[0..11], then right[0..5]) of a frame. */
+static pepfap_q14_t *val(pepfap_pep_frame_t *f, unsigned j)
+{
+    return j < PEPFAP_NUM_PEPS ? &f->value[j] : &f->right[j - PEPFAP_NUM_PEPS];
+}
+
+static unsigned region_of(unsigned j)
+{
+    unsigned id = j < PEPFAP_NUM_PEPS ? j : j - PEPFAP_NUM_PEPS;
+    return id < 3u ? 0u : id < 6u ? 1u : id < 10u ? 2u : 3u;
+}
+
+/* ---- random ----------------------------------------------------------------------------------- */
+
+static uint32_t rnd(pepfap_anim_t *a) /* xorshift32 */
+{
+    uint32_t x = a->rng;
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    a->rng = x;
+    return x;
+}
+
+/* Uniform in [0, 16384). */
+static uint32_t rnd_q14(pepfap_anim_t *a) { return rnd(a) >> 18; }
+
+static uint16_t ms_to_frames(const pepfap_anim_t *a, uint32_t ms)
+{
+    uint32_t f = (ms * a->cfg.fps + 500u) / 1000u;
+    return (uint16_t)(f > 65535u ? 65535u : f);
+}
+
+/* ---- idle: blinks ------------------------------------------------------------------------------ */
+
+static void schedule_blink(pepfap_anim_t *a)
+{
+    /* 1000 + 6000 u^2 ms: 1 to 7 s, mean 3 s, most of them short */
+    uint32_t u = rnd_q14(a), ms = 1000u + ((6000u * ((u * u) >> 14)) >> 14);
+    if (a->cfg.blink_rate <= 0) {
+        a->blink_wait = 65535u;
+        return;
+    }
+    {
+        uint32_t rate = (uint32_t)(uint16_t)a->cfg.blink_rate; /* > 0 here */
+        ms = (ms << 14) / rate; /* a higher rate, a shorter wait */
+    }
+    a->blink_wait = ms_to_frames(a, ms > 600000u ? 600000u : ms);
+    if (a->blink_wait == 0u)
+        a->blink_wait = 1u;
+}
+
+static void start_blink(pepfap_anim_t *a)
+{
+    uint8_t c = (uint8_t)ms_to_frames(a, 70u + (rnd_q14(a) * 25u >> 14));
+    uint8_t o = (uint8_t)ms_to_frames(a, 160u + (rnd_q14(a) * 100u >> 14));
+    a->blink_close = c ? c : 1u;
+    a->blink_open = o ? o : 1u;
+    a->blink_pos = 1u;
+}
+
+/* How closed the lids are in this frame of a blink, Q14: up to 1 over the closing frames, down
+ * over the opening ones, smoothed. */
+static pepfap_q14_t blink_amount(const pepfap_anim_t *a)
+{
+    uint32_t p = a->blink_pos, c = a->blink_close, o = a->blink_open, t;
+    if (p <= c)
+        t = (p * (uint32_t)ONE) / c;
+    else
+        t = ((c + o - p) * (uint32_t)ONE) / o;
+    return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)t);
+}
+
+static pepfap_q14_t step_blink(pepfap_anim_t *a)
+{
+    pepfap_q14_t b = 0;
+    if (a->blink_pos) {
+        b = blink_amount(a);
+        if (++a->blink_pos > a->blink_close + a->blink_open) {
+            a->blink_pos = 0;
+            if (!a->blink_again && rnd_q14(a) < ONE / 12u) { /* a double blink, 100 ms on */
+                a->blink_again = 1;
+                a->blink_wait = ms_to_frames(a, 100u);
+                if (a->blink_wait == 0u)
+                    a->blink_wait = 1u;
+            } else {
+                a->blink_again = 0;
+                schedule_blink(a);
+            }
+        }
+    } else if (a->blink_wait != 65535u && --a->blink_wait == 0u) {
+        start_blink(a);
+        b = blink_amount(a);
+        a->blink_pos++;
+    }
+    return b;
+}
+
+/* ---- idle: gaze -------------------------------------------------------------------------------- */
+
+static void step_gaze(pepfap_anim_t *a, unsigned idle)
+{
+    unsigned k;
+    if ((idle & PEPFAP_IDLE_SACCADE) && !a->saccade_pos && --a->saccade_wait == 0u) {
+        /* a new direction: yaw within +-0.35, pitch within +-0.2 of the expression's gaze */
+        int32_t yaw = ((int32_t)rnd_q14(a) - 8192) * 2 * 35 / 100, pitch = ((int32_t)rnd_q14(a) - 8192) * 2 * 20 / 100;
+        a->gaze_from[0] = a->gaze_now[0];
+        a->gaze_from[1] = a->gaze_now[1];
+        a->gaze_to[0] = (pepfap_q14_t)mul(a->cfg.gaze_scale, yaw);
+        a->gaze_to[1] = (pepfap_q14_t)mul(a->cfg.gaze_scale, pitch);
+        a->saccade_len = (uint8_t)((a->cfg.fps >= 40u ? 2u : 1u) + (rnd_q14(a) < ONE / 2u ? 1u : 0u));
+        a->saccade_pos = 1;
+        a->saccade_wait = ms_to_frames(a, 800u + (rnd_q14(a) * 2200u >> 14));
+        if (a->saccade_wait == 0u)
+            a->saccade_wait = 1u;
+    }
+    if (a->saccade_pos) {
+        pepfap_q14_t e = (pepfap_q14_t)((uint32_t)a->saccade_pos * ONE / a->saccade_len);
+        for (k = 0; k < 2u; k++)
+            a->gaze_now[k] = (pepfap_q14_t)(a->gaze_from[k] + mul(e, a->gaze_to[k] - a->gaze_from[k]));
+        if (++a->saccade_pos > a->saccade_len)
+            a->saccade_pos = 0;
+    }
+    if (idle & PEPFAP_IDLE_DRIFT) {
+        /* a slow random walk pulled back to 0: steps of at most 0.004, 1/32 of the way home */
+        for (k = 0; k < 2u; k++) {
+            int32_t d = a->drift[k] + mul(a->cfg.gaze_scale, ((int32_t)rnd_q14(a) - 8192) / 64);
+            d -= d / 32;
+            a->drift[k] = clamp1(d);
+        }
+    }
+}
+
+/* ---- idle: breath ------------------------------------------------------------------------------- */
+
+/* 0..1 over a 4 s breath: in and out as a smoothed triangle. */
+static pepfap_q14_t breath(pepfap_anim_t *a)
+{
+    uint32_t period = (uint32_t)a->cfg.fps * 4u, p, tri;
+    p = (a->breath_pos * (uint32_t)ONE * 2u) / period; /* 0 .. 2 in Q14 */
+    tri = p <= ONE ? p : 2u * ONE - p;
+    if (++a->breath_pos >= period)
+        a->breath_pos = 0;
+    return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)tri);
+}
+
+/* ---- speech ------------------------------------------------------------------------------------ */
+
+/* Mouth shape per MPEG-4 viseme: PEPs 3.1 (lips part), 3.3 (pushed forward), 3.4 (corners apart),
+ * 4.1 (jaw down), Q14. Chosen by hand from the lab's viseme targets (ref/spec/fap-files-and-data.md
+ * B.1: open vowels open the jaw most, 'o'/'u' round and push the lips, 'i'/'e' spread them,
+ * bilabials close and press the lips, labiodentals tuck the lower lip). */
+static const int16_t viseme_mouth[15][4] = {
+    {0, 0, 0, 0},                /* 0 none: at rest */
+    {-9830, 0, 0, 0},            /* 1 p b m: closed, pressed (-0.6) */
+    {-3277, -1638, 0, 1638},     /* 2 f v: lower lip to the teeth */
+    {3277, 0, 0, 3277},          /* 3 th */
+    {3277, 0, 1638, 3277},       /* 4 t d */
+    {4915, 0, 0, 4915},          /* 5 k g */
+    {3277, 6554, -1638, 2458},   /* 6 ch j sh: rounded, forward */
+    {2458, 0, 3277, 1638},       /* 7 s z: teeth together, spread */
+    {3277, 0, 1638, 3277},       /* 8 n l */
+    {3277, 4915, -1638, 3277},   /* 9 r */
+    {11469, 0, 1638, 13107},     /* 10 a: wide open (0.7, jaw 0.8) */
+    {6554, 0, 6554, 6554},       /* 11 e */
+    {4096, 0, 11469, 3277},      /* 12 i: spread */
+    {8192, 9830, -6554, 8192},   /* 13 o: round */
+    {3277, 14746, -9830, 3277},  /* 14 u: round, pushed */
+};
+
+#define SPEECH_PEPS {PEPFAP_PEP_3_1, PEPFAP_PEP_3_3, PEPFAP_PEP_3_4, PEPFAP_PEP_4_1}
+
+static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
+{
+    static const uint8_t peps[4] = SPEECH_PEPS;
+    uint32_t t_ms = (a->speech_frame * 1000u + a->cfg.fps / 2u) / a->cfg.fps, next_ms;
+    const int16_t *target;
+    int32_t w = 0;
+    unsigned k, v;
+    while (a->track_key + 1u < a->track_len && a->track[a->track_key + 1u].start_ms <= t_ms)
+        a->track_key++;
+    v = a->track[a->track_key].viseme;
+    target = viseme_mouth[v];
+    /* Coarticulation: in the last 80 ms of a viseme the mouth already moves toward the next
+     * one (up to half way), then a one-pole smoothing at about 40 ms. A bilabial closure is
+     * reached exactly in its frame: p, b and m must close the lips to sound. */
+    if (a->track_key + 1u < a->track_len) {
+        next_ms = a->track[a->track_key + 1u].start_ms;
+        if (next_ms - t_ms < 80u && v != 1u)
+            w = (int32_t)((80u - (next_ms - t_ms)) * (uint32_t)(ONE / 2) / 80u);
+    }
+    for (k = 0; k < 4u; k++) {
+        int32_t goal = target[k];
+        if (w)
+            goal += mul(w, (int32_t)viseme_mouth[a->track[a->track_key + 1u].viseme][k] - goal);
+        if (v == 1u && k == 0u)
+            a->mouth[k] = (pepfap_q14_t)goal;
+        else
+            a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul(10923, goal - a->mouth[k])); /* 2/3 a frame */
+        out->value[peps[k]] = clamp1(out->value[peps[k]] + a->mouth[k]);
+    }
+    a->speech_frame++;
+    if (a->track_key + 1u >= a->track_len && t_ms >= a->track[a->track_key].start_ms + 200u) {
+        a->speaking = 0; /* the last key held 200 ms: the mouth is the expression's again */
+        a->track = NULL;
+    }
+}
+
+/* ---- API ---------------------------------------------------------------------------------------- */
+
+void pepfap_anim_config_default(pepfap_anim_config_t *cfg)
+{
+    if (!cfg)
+        return;
+    cfg->fps = 25;
+    cfg->idle = PEPFAP_IDLE_ALL;
+    cfg->blink_rate = ONE;
+    cfg->gaze_scale = ONE;
+    cfg->breath_scale = ONE;
+    cfg->seed = 1;
+}
+
+pepfap_err_t pepfap_anim_init(pepfap_anim_t *a, const pepfap_anim_config_t *cfg)
+{
+    if (!a || !cfg)
+        return PEPFAP_ERR_NULL;
+    if (cfg->fps == 0u || (cfg->idle & ~PEPFAP_IDLE_ALL) || cfg->blink_rate < 0 || cfg->gaze_scale < 0 ||
+        cfg->gaze_scale > ONE || cfg->breath_scale < 0 || cfg->breath_scale > ONE)
+        return PEPFAP_ERR_ARG;
+    memset(a, 0, sizeof *a);
+    a->cfg = *cfg;
+    a->rng = cfg->seed ? cfg->seed : 1u;
+    schedule_blink(a);
+    a->saccade_wait = ms_to_frames(a, 800u + (rnd_q14(a) * 2200u >> 14));
+    if (a->saccade_wait == 0u)
+        a->saccade_wait = 1u;
+    return PEPFAP_OK;
+}
+
+pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_frame_t *to, unsigned regions,
+                                uint32_t duration_ms, pepfap_ease_t ease)
+{
+    pepfap_err_t ret = PEPFAP_OK;
+    unsigned j, r;
+    if (!a || !to)
+        return PEPFAP_ERR_NULL;
+    if (!(regions & PEPFAP_REGION_ALL) || (regions & ~PEPFAP_REGION_ALL) || (unsigned)ease > PEPFAP_EASE_DAMPED ||
+        duration_ms > 60000u)
+        return PEPFAP_ERR_ARG;
+    for (j = 0; j < NVAL; j++) {
+        pepfap_q14_t v = *val((pepfap_pep_frame_t *)to, j);
+        r = region_of(j);
+        if (!(regions & (1u << r)))
+            continue;
+        if (v > ONE || v < -ONE)
+            ret = PEPFAP_CLAMPED;
+        *val(&a->from, j) = *val(&a->base, j);
+        *val(&a->to, j) = clamp1(v);
+    }
+    for (r = 0; r < 4u; r++)
+        if (regions & (1u << r)) {
+            a->elapsed[r] = 0;
+            a->frames[r] = ms_to_frames(a, duration_ms);
+            a->ease[r] = (uint8_t)ease;
+        }
+    return ret;
+}
+
+pepfap_err_t pepfap_anim_expression(pepfap_anim_t *a, pepfap_expr_id_t id, pepfap_q14_t intensity,
+                                    unsigned regions, uint32_t duration_ms, pepfap_ease_t ease)
+{
+    pepfap_pep_frame_t p;
+    pepfap_err_t r;
+    unsigned i;
+    if (!a)
+        return PEPFAP_ERR_NULL;
+    r = pepfap_expression_pep(id, intensity, &p);
+    if (r < 0)
+        return r;
+    for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++)
+        p.right[i] = p.value[i];
+    return pepfap_anim_target(a, &p, regions, duration_ms, ease);
+}
+
+pepfap_err_t pepfap_anim_say(pepfap_anim_t *a, const pepfap_viseme_key_t *track, uint16_t n)
+{
+    uint16_t i;
+    if (!a)
+        return PEPFAP_ERR_NULL;
+    if (!track || n == 0u) {
+        a->track = NULL;
+        a->speaking = 0;
+        return PEPFAP_OK;
+    }
+    for (i = 0; i < n; i++)
+        if (track[i].viseme > 14u || (i && track[i].start_ms < track[i - 1u].start_ms))
+            return PEPFAP_ERR_ARG;
+    a->track = track;
+    a->track_len = n;
+    a->track_key = 0;
+    a->speech_frame = 0;
+    a->speaking = 1;
+    return PEPFAP_OK;
+}
+
+int pepfap_anim_speaking(const pepfap_anim_t *a) { return a && a->speaking; }
+
+pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
+{
+    unsigned j, r, idle;
+    pepfap_q14_t e[4], b;
+    if (!a || !out)
+        return PEPFAP_ERR_NULL;
+    idle = a->cfg.idle;
+    /* transitions, per region */
+    for (r = 0; r < 4u; r++) {
+        if (a->elapsed[r] < a->frames[r]) {
+            a->elapsed[r]++;
+            e[r] = pepfap_ease((pepfap_ease_t)a->ease[r], (pepfap_q14_t)((uint32_t)a->elapsed[r] * ONE / a->frames[r]));
+        } else {
+            e[r] = ONE;
+        }
+    }
+    for (j = 0; j < NVAL; j++) {
+        pepfap_q14_t f = *val(&a->from, j), t = *val(&a->to, j);
+        *val(&a->base, j) = (pepfap_q14_t)(f + mul(e[region_of(j)], t - f));
+    }
+    *out = a->base;
+    /* speech: lips and jaw, on top of the expression's mouth */
+    if (a->speaking && a->track) {
+        static const uint8_t peps[4] = SPEECH_PEPS;
+        for (j = 0; j < 4u; j++)
+            if (peps[j] != PEPFAP_PEP_3_2)
+                out->value[peps[j]] = a->base.value[peps[j]];
+        step_speech(a, out);
+    } else if (idle & PEPFAP_IDLE_BREATH) {
+        pepfap_q14_t s = (pepfap_q14_t)mul(a->cfg.breath_scale, breath(a));
+        out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + mul(s, ONE / 25)); /* 0.04 */
+        out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + mul(s, ONE / 33)); /* 0.03 */
+    }
+    /* gaze: saccades and drift, both eyes alike */
+    step_gaze(a, idle);
+    if (idle & (PEPFAP_IDLE_SACCADE | PEPFAP_IDLE_DRIFT)) {
+        pepfap_q14_t dy = (pepfap_q14_t)(a->gaze_now[0] + a->drift[0]), dp = (pepfap_q14_t)(a->gaze_now[1] + a->drift[1]);
+        out->value[PEPFAP_PEP_2_2] = clamp1(out->value[PEPFAP_PEP_2_2] + dy);
+        out->right[PEPFAP_PEP_2_2] = clamp1(out->right[PEPFAP_PEP_2_2] + dy);
+        out->value[PEPFAP_PEP_2_3] = clamp1(out->value[PEPFAP_PEP_2_3] + dp);
+        out->right[PEPFAP_PEP_2_3] = clamp1(out->right[PEPFAP_PEP_2_3] + dp);
+    }
+    /* blink: the lids (2.1 both sides) toward closed (-1), then back to the expression's */
+    if (idle & PEPFAP_IDLE_BLINK) {
+        b = step_blink(a);
+        if (b) {
+            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->value[PEPFAP_PEP_2_1] + mul(b, -(int32_t)ONE - out->value[PEPFAP_PEP_2_1]));
+            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_1] + mul(b, -(int32_t)ONE - out->right[PEPFAP_PEP_2_1]));
+        }
+    }
+    return PEPFAP_OK;
+}
