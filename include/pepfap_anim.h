@@ -96,20 +96,29 @@ typedef struct {
     pepfap_anim_config_t cfg;
     pepfap_pep_frame_t from, to, base; /* transitions: where each value comes from, goes to, is */
     uint16_t elapsed[4], frames[4];    /* per region */
+    uint16_t t[4], t_rem[4], t_step[4], t_step_rem[4]; /* elapsed / frames in Q14, kept exact */
     uint8_t ease[4];
+    uint8_t moving;                    /* regions on their way */
     uint32_t rng;
+    uint16_t frames_per_ms16;          /* fps * 2^16 / 1000 */
+    uint32_t per_rate16;               /* 2^16 / blink_rate */
+    uint16_t ms_per_frame, breath_inc;
+    uint8_t ms_rem;
     /* blink: frames to the next one, position in the current one, its phases */
     uint16_t blink_wait;
     uint8_t blink_pos, blink_close, blink_open, blink_again;
+    uint16_t blink_rc, blink_ro;       /* 1 / close, 1 / open frames, Q14 */
     /* gaze: frames to the next saccade, its position, start and end offsets, drift */
     uint16_t saccade_wait;
     uint8_t saccade_pos, saccade_len;
+    uint16_t saccade_r;
     pepfap_q14_t gaze_from[2], gaze_to[2], gaze_now[2], drift[2];
     uint16_t breath_pos;
     /* speech */
     const pepfap_viseme_key_t *track;
     uint16_t track_len, track_key;
-    uint32_t speech_frame;
+    uint32_t speech_ms;
+    uint8_t speech_rem;
     pepfap_q14_t mouth[4]; /* 3.1 3.3 3.4 4.1 as spoken, smoothed */
     uint8_t speaking;
 } pepfap_anim_t;

@@ -8,8 +8,16 @@
 #define ONE PEPFAP_Q14_ONE
 #define NVAL (PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS)
 
-/* q * x / 2^14 rounded (pepfap_q14_mul): q a Q14 factor in [-1, 1], x any value up to 2^17. */
-static int32_t mul(int32_t q, int32_t x) { return pepfap_q14_mul(q, x); }
+/* q * x / 2^14, rounded half away from zero, for a factor q in [0, 1] (Q14) and |x| <= 32768:
+ * one 16 x 16 -> 32-bit product (avr-gcc's __umulhisi3, a few dozen cycles, where a general
+ * 32-bit product or pepfap_q14_mul's clamps cost several times that). Magnitudes, so no
+ * negative number is shifted. */
+static int32_t mul(int32_t q, int32_t x)
+{
+    uint16_t ax = (uint16_t)(x < 0 ? -x : x);
+    uint32_t m = ((uint32_t)ax * (uint16_t)q + 8192u) >> 14;
+    return x < 0 ? -(int32_t)m : (int32_t)m;
+}
 
 static pepfap_q14_t clamp1(int32_t v) { return (pepfap_q14_t)(v > ONE ? ONE : v < -ONE ? -ONE : v); }
 
@@ -28,8 +36,9 @@ pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
     switch (ease) {
     case PEPFAP_EASE_INOUT: {
         /* x^2 (3 - 2x) / 2^28 with x^2 split in 14-bit halves: every partial product < 2^31 */
-        uint32_t sq = x * x, b = 3u * ONE - 2u * x;
-        return (pepfap_q14_t)(((sq >> 14) * b + 8192u + (((sq & 0x3FFFu) * b) >> 14)) >> 14);
+        uint32_t sq = (uint32_t)(uint16_t)x * (uint16_t)x;
+        uint16_t b = (uint16_t)(3u * ONE - 2u * x), hi = (uint16_t)(sq >> 14), lo = (uint16_t)(sq & 0x3FFFu);
+        return (pepfap_q14_t)(((uint32_t)hi * b + 8192u + (((uint32_t)lo * b) >> 14)) >> 14);
     }
     case PEPFAP_EASE_DAMPED: {
         uint32_t k = x >> 8, f = x & 255u; /* 64 segments of 256 */
@@ -50,6 +59,14 @@ static pepfap_q14_t *val(pepfap_pep_frame_t *f, unsigned j)
     return j < PEPFAP_NUM_PEPS ? &f->value[j] : &f->right[j - PEPFAP_NUM_PEPS];
 }
 
+/* Region of each PEP id (brows 0, eyes 1, lips 2, jaw 3); a right value has its id's region. */
+static const uint8_t value_region[PEPFAP_NUM_PEPS] = {0, 0, 0, 1, 1, 1, 2, 2, 2, 2, 3, 3};
+
+static pepfap_q14_t lerp(pepfap_q14_t f, pepfap_q14_t t, pepfap_q14_t e)
+{
+    return e == ONE ? t : (pepfap_q14_t)(f + mul(e, (int32_t)t - f));
+}
+
 static unsigned region_of(unsigned j)
 {
     unsigned id = j < PEPFAP_NUM_PEPS ? j : j - PEPFAP_NUM_PEPS;
@@ -58,23 +75,24 @@ static unsigned region_of(unsigned j)
 
 /* ---- random ----------------------------------------------------------------------------------- */
 
-static uint32_t rnd(pepfap_anim_t *a) /* xorshift32 */
+/* A 32-bit linear congruential generator (Numerical Recipes' constants), of which only the
+ * high bits are used: one 32-bit multiply (the three variable-length 32-bit shifts of a
+ * xorshift are loops on AVR and cost more). Plenty for blink timing and glances. */
+static uint32_t rnd(pepfap_anim_t *a)
 {
-    uint32_t x = a->rng;
-    x ^= x << 13;
-    x ^= x >> 17;
-    x ^= x << 5;
-    a->rng = x;
-    return x;
+    a->rng = (uint32_t)(a->rng * 1664525u + 1013904223u);
+    return a->rng;
 }
 
 /* Uniform in [0, 16384). */
 static uint32_t rnd_q14(pepfap_anim_t *a) { return rnd(a) >> 18; }
 
+/* ms * fps / 1000 by a multiply with fps * 2^16 / 1000 (set once in init): no division per
+ * tick. ms is capped at one minute, so the product stays below 2^32. */
 static uint16_t ms_to_frames(const pepfap_anim_t *a, uint32_t ms)
 {
-    uint32_t f = (ms * a->cfg.fps + 500u) / 1000u;
-    return (uint16_t)(f > 65535u ? 65535u : f);
+    uint32_t f = ((ms > 60000u ? 60000u : ms) * a->frames_per_ms16 + 32768u) >> 16;
+    return (uint16_t)f;
 }
 
 /* ---- idle: blinks ------------------------------------------------------------------------------ */
@@ -87,11 +105,8 @@ static void schedule_blink(pepfap_anim_t *a)
         a->blink_wait = 65535u;
         return;
     }
-    {
-        uint32_t rate = (uint32_t)(uint16_t)a->cfg.blink_rate; /* > 0 here */
-        ms = (ms << 14) / rate; /* a higher rate, a shorter wait */
-    }
-    a->blink_wait = ms_to_frames(a, ms > 600000u ? 600000u : ms);
+    ms = (ms * a->per_rate16) >> 16; /* a higher rate, a shorter wait (1/rate set in init) */
+    a->blink_wait = ms_to_frames(a, ms);
     if (a->blink_wait == 0u)
         a->blink_wait = 1u;
 }
@@ -102,6 +117,8 @@ static void start_blink(pepfap_anim_t *a)
     uint8_t o = (uint8_t)ms_to_frames(a, 160u + (rnd_q14(a) * 100u >> 14));
     a->blink_close = c ? c : 1u;
     a->blink_open = o ? o : 1u;
+    a->blink_rc = (uint16_t)(ONE / a->blink_close); /* the two divisions of a blink, here once */
+    a->blink_ro = (uint16_t)(ONE / a->blink_open);
     a->blink_pos = 1u;
 }
 
@@ -110,10 +127,12 @@ static void start_blink(pepfap_anim_t *a)
 static pepfap_q14_t blink_amount(const pepfap_anim_t *a)
 {
     uint32_t p = a->blink_pos, c = a->blink_close, o = a->blink_open, t;
-    if (p <= c)
-        t = (p * (uint32_t)ONE) / c;
+    if (p >= c && p <= c) /* the closed frame: exactly 1 */
+        t = ONE;
+    else if (p < c)
+        t = p * a->blink_rc;
     else
-        t = ((c + o - p) * (uint32_t)ONE) / o;
+        t = (c + o - p) * a->blink_ro;
     return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)t);
 }
 
@@ -156,23 +175,30 @@ static void step_gaze(pepfap_anim_t *a, unsigned idle)
         a->gaze_to[1] = (pepfap_q14_t)mul(a->cfg.gaze_scale, pitch);
         a->saccade_len = (uint8_t)((a->cfg.fps >= 40u ? 2u : 1u) + (rnd_q14(a) < ONE / 2u ? 1u : 0u));
         a->saccade_pos = 1;
+        a->saccade_r = (uint16_t)(ONE / a->saccade_len);
         a->saccade_wait = ms_to_frames(a, 800u + (rnd_q14(a) * 2200u >> 14));
         if (a->saccade_wait == 0u)
             a->saccade_wait = 1u;
     }
     if (a->saccade_pos) {
-        pepfap_q14_t e = (pepfap_q14_t)((uint32_t)a->saccade_pos * ONE / a->saccade_len);
+        pepfap_q14_t e = (pepfap_q14_t)(a->saccade_pos >= a->saccade_len ? ONE : a->saccade_pos * a->saccade_r);
         for (k = 0; k < 2u; k++)
             a->gaze_now[k] = (pepfap_q14_t)(a->gaze_from[k] + mul(e, a->gaze_to[k] - a->gaze_from[k]));
         if (++a->saccade_pos > a->saccade_len)
             a->saccade_pos = 0;
     }
     if (idle & PEPFAP_IDLE_DRIFT) {
-        /* a slow random walk pulled back to 0: steps of at most 0.004, 1/32 of the way home */
+        /* a slow random walk pulled back to 0: steps of at most 0.004, 1/32 of the way home; one
+         * random number gives both axes (its top two 14-bit fields) */
+        uint32_t r = rnd(a);
         for (k = 0; k < 2u; k++) {
-            int32_t d = a->drift[k] + mul(a->cfg.gaze_scale, ((int32_t)rnd_q14(a) - 8192) / 64);
-            d -= d / 32;
-            a->drift[k] = clamp1(d);
+            /* 16-bit arithmetic on offsets (no 32-bit division: a library call on AVR): a step
+             * in -128..127 (a 14-bit random field / 64, floored), scaled, then 1/32 of the way
+             * back to 0 (on the magnitude) */
+            int16_t step = (int16_t)((int16_t)(((k ? (r >> 4) : (r >> 18)) & 0x3FFFu) >> 6) - 128);
+            int16_t d = (int16_t)(a->drift[k] + mul(a->cfg.gaze_scale, step));
+            d = (int16_t)(d >= 0 ? d - (d >> 5) : d + ((int16_t)-d >> 5));
+            a->drift[k] = d;
         }
     }
 }
@@ -182,11 +208,8 @@ static void step_gaze(pepfap_anim_t *a, unsigned idle)
 /* 0..1 over a 4 s breath: in and out as a smoothed triangle. */
 static pepfap_q14_t breath(pepfap_anim_t *a)
 {
-    uint32_t period = (uint32_t)a->cfg.fps * 4u, p, tri;
-    p = (a->breath_pos * (uint32_t)ONE * 2u) / period; /* 0 .. 2 in Q14 */
-    tri = p <= ONE ? p : 2u * ONE - p;
-    if (++a->breath_pos >= period)
-        a->breath_pos = 0;
+    uint16_t ph = a->breath_pos, tri = (uint16_t)((ph < 32768u ? ph : (uint16_t)(65535u - ph)) >> 1);
+    a->breath_pos = (uint16_t)(ph + a->breath_inc); /* a phase that wraps every 4 s */
     return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)tri);
 }
 
@@ -219,7 +242,7 @@ static const int16_t viseme_mouth[15][4] = {
 static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 {
     static const uint8_t peps[4] = SPEECH_PEPS;
-    uint32_t t_ms = (a->speech_frame * 1000u + a->cfg.fps / 2u) / a->cfg.fps, next_ms;
+    uint32_t t_ms = a->speech_ms, next_ms;
     const int16_t *target;
     int32_t w = 0;
     unsigned k, v;
@@ -245,7 +268,12 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
             a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul(10923, goal - a->mouth[k])); /* 2/3 a frame */
         out->value[peps[k]] = clamp1(out->value[peps[k]] + a->mouth[k]);
     }
-    a->speech_frame++;
+    a->speech_ms += a->ms_per_frame; /* the speech clock in whole ms, exact over time: */
+    a->speech_rem = (uint8_t)(a->speech_rem + a->ms_rem);
+    if (a->speech_rem >= a->cfg.fps) {
+        a->speech_rem = (uint8_t)(a->speech_rem - a->cfg.fps);
+        a->speech_ms++;
+    }
     if (a->track_key + 1u >= a->track_len && t_ms >= a->track[a->track_key].start_ms + 200u) {
         a->speaking = 0; /* the last key held 200 ms: the mouth is the expression's again */
         a->track = NULL;
@@ -276,6 +304,12 @@ pepfap_err_t pepfap_anim_init(pepfap_anim_t *a, const pepfap_anim_config_t *cfg)
     memset(a, 0, sizeof *a);
     a->cfg = *cfg;
     a->rng = cfg->seed ? cfg->seed : 1u;
+    /* the divisions of the whole run, done once */
+    a->frames_per_ms16 = (uint16_t)(((uint32_t)cfg->fps * 65536u + 500u) / 1000u);
+    a->per_rate16 = cfg->blink_rate > 0 ? ((uint32_t)ONE << 16) / (uint32_t)(uint16_t)cfg->blink_rate : 0u;
+    a->ms_per_frame = (uint16_t)(1000u / cfg->fps);
+    a->ms_rem = (uint8_t)(1000u % cfg->fps);
+    a->breath_inc = (uint16_t)((65536u + 2u * cfg->fps) / (4u * cfg->fps));
     schedule_blink(a);
     a->saccade_wait = ms_to_frames(a, 800u + (rnd_q14(a) * 2200u >> 14));
     if (a->saccade_wait == 0u)
@@ -305,9 +339,16 @@ pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_frame_t *to, 
     }
     for (r = 0; r < 4u; r++)
         if (regions & (1u << r)) {
+            uint16_t n = ms_to_frames(a, duration_ms);
             a->elapsed[r] = 0;
-            a->frames[r] = ms_to_frames(a, duration_ms);
+            a->frames[r] = n;
             a->ease[r] = (uint8_t)ease;
+            /* t = elapsed / frames in Q14 without a division per tick: step and remainder */
+            a->t[r] = 0;
+            a->t_rem[r] = 0;
+            a->t_step[r] = n ? (uint16_t)(ONE / n) : 0u;
+            a->t_step_rem[r] = n ? (uint16_t)(ONE % n) : 0u;
+            a->moving |= (uint8_t)(1u << r);
         }
     return ret;
 }
@@ -344,7 +385,8 @@ pepfap_err_t pepfap_anim_say(pepfap_anim_t *a, const pepfap_viseme_key_t *track,
     a->track = track;
     a->track_len = n;
     a->track_key = 0;
-    a->speech_frame = 0;
+    a->speech_ms = 0;
+    a->speech_rem = 0;
     a->speaking = 1;
     return PEPFAP_OK;
 }
@@ -358,18 +400,31 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     if (!a || !out)
         return PEPFAP_ERR_NULL;
     idle = a->cfg.idle;
-    /* transitions, per region */
-    for (r = 0; r < 4u; r++) {
-        if (a->elapsed[r] < a->frames[r]) {
-            a->elapsed[r]++;
-            e[r] = pepfap_ease((pepfap_ease_t)a->ease[r], (pepfap_q14_t)((uint32_t)a->elapsed[r] * ONE / a->frames[r]));
-        } else {
+    /* transitions, per region: only the regions on their way cost anything */
+    if (a->moving) {
+        for (r = 0; r < 4u; r++) {
             e[r] = ONE;
+            if (!(a->moving & (1u << r)))
+                continue;
+            if (a->elapsed[r] + 1u < a->frames[r]) {
+                a->elapsed[r]++;
+                a->t[r] = (uint16_t)(a->t[r] + a->t_step[r]);
+                a->t_rem[r] = (uint16_t)(a->t_rem[r] + a->t_step_rem[r]);
+                if (a->t_rem[r] >= a->frames[r]) {
+                    a->t_rem[r] = (uint16_t)(a->t_rem[r] - a->frames[r]);
+                    a->t[r]++;
+                }
+                e[r] = pepfap_ease((pepfap_ease_t)a->ease[r], (pepfap_q14_t)a->t[r]);
+            } else {
+                a->elapsed[r] = a->frames[r]; /* arrived: exactly the target, then still */
+                a->moving = (uint8_t)(a->moving & ~(1u << r));
+            }
         }
-    }
-    for (j = 0; j < NVAL; j++) {
-        pepfap_q14_t f = *val(&a->from, j), t = *val(&a->to, j);
-        *val(&a->base, j) = (pepfap_q14_t)(f + mul(e[region_of(j)], t - f));
+        /* the 12 values, then the 6 right ones: region by index (Table 1 order) */
+        for (j = 0; j < PEPFAP_NUM_PEPS; j++)
+            a->base.value[j] = lerp(a->from.value[j], a->to.value[j], e[value_region[j]]);
+        for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++)
+            a->base.right[j] = lerp(a->from.right[j], a->to.right[j], e[value_region[j]]);
     }
     *out = a->base;
     /* speech: lips and jaw, on top of the expression's mouth */

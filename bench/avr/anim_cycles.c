@@ -14,6 +14,12 @@
 #include "pepfap_anim.h"
 
 AVR_MCU(16000000UL, "atmega328p");
+#ifndef NO_TRANS
+#define NO_TRANS 0
+#endif
+#ifndef NO_SPEECH
+#define NO_SPEECH 0
+#endif
 
 static pepfap_anim_t anim;
 static const pepfap_viseme_key_t phrase[] = {{1, 0}, {10, 120}, {1, 280}, {10, 400}, {1, 600}, {10, 720},
@@ -48,16 +54,19 @@ int main(void)
     UCSR0B = _BV(TXEN0);
     pepfap_anim_config_default(&cfg);
     cfg.seed = 7;
+#ifdef IDLE
+    cfg.idle = IDLE;
+#endif
     if (pepfap_anim_init(&anim, &cfg) != PEPFAP_OK)
         goto out;
     for (k = 0; k < 10000u; k++) {
         uint16_t c;
-        if (k % 50u == 0u) {
+        if (k % 50u == 0u && !NO_TRANS) {
             pepfap_expr_id_t e = (pepfap_expr_id_t)(1u + (k / 50u) % 7u);
             if (pepfap_anim_expression(&anim, e, 16384, PEPFAP_REGION_ALL, 800, (pepfap_ease_t)((k / 50u) % 3u)) < 0)
                 goto out;
         }
-        if (k % 200u == 0u && pepfap_anim_say(&anim, phrase, 12) != PEPFAP_OK)
+        if (k % 200u == 0u && !NO_SPEECH && pepfap_anim_say(&anim, phrase, 12) != PEPFAP_OK)
             goto out;
         TCCR1B = 0;
         TCNT1 = 0;
