@@ -8,6 +8,11 @@ reference decoder [DEC] does (stuffing filter in the 14-bit look-ahead, spec 14.
 
     fba_ref.py trace GOLDEN      print the derivation of one golden stream (see STREAMS below)
     fba_ref.py decode FILE.fba   decode a stream (plain or with plane start codes), print frames
+    fba_ref.py check-rt DIR      decode the random round-trip streams of tests/roundtrip/rt_random.c
+                                 and check them against the encoder's input (make test-roundtrip)
+    fba_ref.py check-file SRC.fap STREAM.fba Q syntax|default [--integrity]
+                                 a shared .fap file and its `pepfap encode --quant Q` stream: every
+                                 flagged value decodes to the quantiser rule (make test-roundtrip)
     fba_ref.py compare FILE.fba FILE.fap
                                  decode FILE.fba here and compare every coded low-level FAP with
                                  FILE.fap (written by `pepfap decode`): two decoders written
@@ -360,8 +365,19 @@ class ArithDec:  # spec 6.5
         k = 1
         while cumul[k] > cum:
             k += 1
-        self.high = self.low - 1 + (length * cumul[k - 1]) // cumul[0]
-        self.low = self.low + (length * cumul[k]) // cumul[0]
+        return self._narrow(length, cumul[k - 1], cumul[k], cumul[0], k)
+
+    def decode_uniform(self, n):
+        """decode() on the uniform table of n symbols (spec 7: cumul[j] = n - j), without
+        building it: the smallest k >= 1 with n - k <= cum is max(1, n - cum)."""
+        length = self.high - self.low + 1
+        cum = ((self.code - self.low + 1) * n - 1) // length
+        k = max(1, n - cum)
+        return self._narrow(length, n - k + 1, n - k, n, k)
+
+    def _narrow(self, length, c_km1, c_k, total, k):
+        self.high = self.low - 1 + (length * c_km1) // total
+        self.low = self.low + (length * c_k) // total
         while True:
             if self.high < Q2:
                 pass
@@ -384,21 +400,43 @@ class ArithDec:  # spec 6.5
         self.r.pos -= 14  # spec 6.6
 
 
-def decode(data):
-    """Yields (is_intra, {fap: value}) for every frame; plain and start-code streams."""
+def crc16(data):  # CRC-16/CCITT-FALSE (SPEC.md 6): poly 0x1021, init 0xFFFF, no reflection
+    c = 0xFFFF
+    for b in data:
+        c ^= b << 8
+        for _ in range(8):
+            c = ((c << 1) ^ 0x1021) if c & 0x8000 else c << 1
+            c &= 0xFFFF
+    return c
+
+
+def decode(data, integrity=False, info=None):
+    """Yields (is_intra, {fap: value}) for every frame; plain and start-code streams, and
+    (integrity=True) the integrity frames of SPEC.md 6: plane start code, frame, '1' stuffing to
+    the byte boundary (at least one bit), CRC-16 of everything from the start code on.
+    info, a dict, receives 'fap_quant' of the last intra frame."""
     r = Reader(data)
     assert r.raw(32) in (0x1BA, 0x101), "no object start code"
+    assert crc16(b"123456789") == 0x29B1
     q = None
     mask = set()
     ranges = {}
     recon = {}
     models = {}
     while True:
-        v, p = r.peek_aligned32()
-        if v == 0x1B1:
-            return
-        if v in (0x1BB, 0x103):
-            r.pos = p + 32
+        if integrity:
+            assert r.pos % 8 == 0, "integrity frame not byte-aligned"
+            v = r.raw(32)
+            if v == 0x1B1:
+                return
+            assert v == 0x1BB, "integrity: no plane start code at byte %d" % (r.pos // 8 - 4)
+            frame_start = r.pos // 8 - 4
+        else:
+            v, p = r.peek_aligned32()
+            if v == 0x1B1:
+                return
+            if v in (0x1BB, 0x103):
+                r.pos = p + 32
         intra = r.raw(1)
         assert r.raw(2) == 1
         if intra:
@@ -454,7 +492,7 @@ def decode(data):
                 step = q if sub in (2, 4, 6) else 0
                 n = hi - lo + 1
                 if intra:
-                    lv = ad.decode(uniform(n)) + lo
+                    lv = ad.decode_uniform(n) + lo
                     recon[("s", sub)] = lv * step if step else lv
                 else:
                     m = models.setdefault(("s", sub), Model(n))
@@ -473,7 +511,7 @@ def decode(data):
             step = FAPS[n][0] * q
             if intra:
                 lo, hi = ranges[n][1], ranges[n][0]
-                lv = ad.decode(uniform(hi - lo + 1)) + lo
+                lv = ad.decode_uniform(hi - lo + 1) + lo
                 recon[n] = lv * step if step else lv
             else:
                 lo, hi = ranges[n][3], ranges[n][2]
@@ -483,7 +521,190 @@ def decode(data):
                 recon[n] += (k + lo) * step if step else (k + lo)
             out[n] = recon[n]
         ad.done()
+        if integrity:
+            k = 8 - r.pos % 8
+            assert r.raw(k) == (1 << k) - 1, "integrity: stuffing is not all '1'"
+            crc = crc16(data[frame_start:r.pos // 8])
+            assert r.raw(16) == crc, "integrity: CRC mismatch"
+        if info is not None:
+            info["fap_quant"] = q
         yield intra, out
+
+
+# ---- round trips: what a decoded frame must be, from the encoder's input (spec 8.3, 8.4) -------
+def expect(x, prev, step, intra):
+    """intra: dequant(quant(x)); inter (closed loop): prev + dequant(quant(x - prev))."""
+    dq = lambda lv: lv * step if step else lv
+    return dq(quant(x, step)) if intra else prev + dq(quant(x - prev, step))
+
+
+def check_rt(directory):
+    """The streams rt_random (tests/roundtrip/rt_random.c) wrote: sNNNNN.fba with sNNNNN.txt
+    holding, per frame, the encoder's input (X: nudged flag, V=viseme, E=expression, n=value) and
+    pepfap's decoder output (D: n=value of every coded low-level FAP). Decodes each stream here and
+    checks (1) every given value decodes to the quantiser rule of expect() (nudged frames, SPEC.md
+    7: within 2.5 steps), (2) pepfap decoded exactly the same values. Returns the failure count."""
+    names = sorted(f[:-4] for f in os.listdir(directory) if f.endswith(".txt"))
+    bad = frames = values = 0
+
+    def fail(msg):
+        nonlocal bad
+        if bad < 20:
+            print("check-rt: " + msg)
+        bad += 1
+
+    for name in names:
+        lines = open(os.path.join(directory, name + ".txt")).read().splitlines()
+        head = dict(t.split("=") for t in lines[0].split()[1:])
+        q, nfr = int(head["q"]), int(head["frames"])
+        data = open(os.path.join(directory, name + ".fba"), "rb").read()
+        try:
+            got = list(decode(data, integrity=head["integrity"] == "1"))
+        except (AssertionError, IndexError, ValueError) as e:
+            fail("%s: the spec model cannot decode it: %s" % (name, e))
+            continue
+        if len(got) == nfr + 1 and not got[-1][1] and got[-1][0]:
+            got = got[:-1]  # the empty intra frame appended before the end code (SPEC.md 7)
+        if len(got) != nfr:
+            fail("%s: %d frames decoded, %d encoded" % (name, len(got), nfr))
+            continue
+        prev = {}
+        for k in range(nfr):
+            xs, ds = lines[1 + 2 * k].split(), lines[2 + 2 * k].split()
+            nudged = xs[1] == "1"
+            intra, vals = got[k]
+            if head["profile"] == "0" and not intra:
+                fail("%s frame %d: inter frame in an intra-only stream" % (name, k))
+            ours = dict((int(a), int(b)) for a, b in (t.split("=") for t in ds[1:]))
+            mine = dict((n, v) for n, v in vals.items() if isinstance(n, int))
+            if ours != mine:
+                diff = sorted(n for n in set(ours) | set(mine) if ours.get(n) != mine.get(n))
+                fail("%s frame %d: pepfap and the spec model differ at FAPs %s (pepfap %s, model %s)" % (
+                    name, k, diff[:5], [ours.get(n) for n in diff[:5]], [mine.get(n) for n in diff[:5]]))
+            for t in xs[2:]:
+                key, val = t.split("=")
+                if key in ("V", "E"):
+                    xv = [int(c) for c in val.split(",")]
+                    dv = vals.get("viseme" if key == "V" else "expression")
+                    if dv is None:
+                        fail("%s frame %d: FAP %s not coded" % (name, k, key))
+                        continue
+                    subs = (0, 1, 2, 3) if key == "V" else (0, 1, 2, 3, 4, 5)
+                    quantised = (2,) if key == "V" else (1, 3)
+                    for j in subs:
+                        if j in quantised:  # blend / intensity: step fap_quant (spec 5.6)
+                            pv = prev.get((key, j), 0)
+                            w = expect(xv[j], pv, q, intra)
+                            ok = abs(dv[j] - xv[j]) * 2 <= 5 * max(q, 1) if nudged else dv[j] == w
+                            prev[(key, j)] = dv[j]
+                        else:  # selects (exact, also in inter frames) and the def bits
+                            ok = dv[j] == xv[j]
+                        if not ok:
+                            fail("%s frame %d: %s[%d] = %d for %d" % (name, k, key, j, dv[j], xv[j]))
+                    continue
+                n, x = int(key), int(val)
+                values += 1
+                if n not in vals:
+                    fail("%s frame %d: FAP %d given, not coded" % (name, k, n))
+                    continue
+                step = FAPS[n][0] * q
+                w = expect(x, prev.get(n, 0), step, intra)
+                ok = abs(vals[n] - x) * 2 <= 5 * max(step, 1) if nudged else vals[n] == w
+                if not ok:
+                    fail("%s frame %d (%s) FAP %d: %d, want %d (x %d, step %d)" % (
+                        name, k, "I" if intra else "P", n, vals[n], w, x, step))
+            for n, v in vals.items():
+                if isinstance(n, int):
+                    prev[n] = v
+            frames += 1
+    print("check-rt: %d streams, %d frames, %d values: %s" % (
+        len(names), frames, values, "the spec model agrees" if bad == 0 else "%d FAILURES" % bad))
+    return bad
+
+
+def read_fap(path):
+    """A .fap file, read leniently as ../shared/spec/fap-files-and-data.md A.5 says: blank and '#'
+    lines skipped, 68 or 69 mask tokens, float values rounded to the nearest integer (ties away
+    from zero), FAP 1 / FAP 2 as 4 / 6 tokens (or Greta's single token). Returns the frame rate
+    and a list of {fap: value} of the flagged low-level FAPs, frame k = the record numbered k."""
+    lines = [l.strip() for l in open(path, "rb").read().decode("latin-1").replace("\r", "\n").split("\n")]
+    lines = [l for l in lines if l and not l.startswith("#")]
+    head = lines[0].split()
+    count = int(float(head[-1]))
+    frames = {}
+    for i in range(1, len(lines) - 1, 2):
+        mask = [t == "1" for t in lines[i].split()[:68]]
+        toks = lines[i + 1].split()
+        k = int(toks[0])
+        low = [n for n in range(3, 69) if mask[n - 1]]
+        extra = len(toks) - 1 - len(low)
+        skip = extra if extra in (0, 4 * mask[0] + 6 * mask[1], mask[0] + mask[1]) else None
+        assert skip is not None, "%s: record %d: %d values for the mask" % (path, k, len(toks) - 1)
+        vals = toks[1 + skip:]
+        rnd = lambda v: int(abs(v) + 0.5) * (1 if v >= 0 else -1)
+        frames[k] = dict((n, rnd(float(v))) for n, v in zip(low, vals))
+    n = max(max(frames) + 1, 0) if frames else 0
+    return float(head[-2]), [frames.get(k, {}) for k in range(n)], count
+
+
+UNIDIRECTIONAL = (3, 14, 41, 42, 47)  # spec section 2, U column
+
+
+def check_file(src, stream, q, clamp, integrity=False):
+    """A shared .fap file and its encoding by `pepfap encode --quant q`: every frame of the file is
+    a frame of the stream; every FAP the file flags is coded there and decodes to the quantiser
+    rule of expect() applied to the file's value, clamped only as `clamp` says:
+      'syntax':  to what the syntax can code (range code 31: +-(1860 / s) levels): issue 10 says
+                 never to clamp anything else;
+      'default': to the decoder's default intra range (SPEC.md 4: the encoder before issue 10),
+                 unidirectional FAPs at >= 0 (pepfap_fap_limits) as the reader clamped them.
+    A coded FAP the file does not flag in that frame is 0 there (the Xface meaning, A.5 rule 8)."""
+    rate, frames, count = read_fap(src)
+    got = list(decode(open(stream, "rb").read(), integrity=integrity))
+    bad = 0
+
+    def fail(msg):
+        nonlocal bad
+        if bad < 10:
+            print("check-file: %s q %d: %s" % (os.path.basename(src), q, msg))
+        bad += 1
+
+    if len(got) == len(frames) + 1 and not got[-1][1]:
+        got = got[:-1]
+    if len(got) != len(frames):
+        fail("%d frames in the stream, %d in the file" % (len(got), len(frames)))
+    s = q or 1
+    prev = {}
+    values = 0
+    for k, ((intra, vals), src_frame) in enumerate(zip(got, frames)):
+        for n in range(3, 69):
+            step = FAPS[n][0] * q
+            u = step or 1
+            if n in src_frame:
+                x = src_frame[n]
+                if clamp == "syntax":
+                    lim_hi = lim_lo = (1860 // s) * u
+                else:
+                    lim_hi = lim_lo = (FAPS[n][1] // s) * u
+                    if n in UNIDIRECTIONAL:
+                        lim_lo = 0
+                x = max(-lim_lo, min(lim_hi, x))
+                if n not in vals:
+                    fail("frame %d: FAP %d flagged in the file, not coded" % (k, n))
+                    continue
+            elif n in vals:
+                x = 0
+            else:
+                continue
+            values += 1
+            w = expect(x, prev.get(n, 0), step, intra)
+            if vals[n] != w:
+                fail("frame %d (%s) FAP %d: %d, want %d (file %s, step %d)" % (
+                    k, "I" if intra else "P", n, vals[n], w, src_frame.get(n, "unflagged"), step))
+        for n, v in vals.items():
+            if isinstance(n, int):
+                prev[n] = v
+    return bad, len(got), values
 
 
 # ---- the golden streams -----------------------------------------------------------------------
@@ -539,6 +760,14 @@ def main():
                         print("compare: frame %d FAP %d: reference %d, pepfap %s" % (k, n, v, theirs.get(n)))
                     bad += 1
         print("compare: %d frames, %s" % (len(ours), "agree" if bad == 0 else "%d differences" % bad))
+        sys.exit(1 if bad else 0)
+    elif len(sys.argv) == 3 and sys.argv[1] == "check-rt":
+        sys.exit(1 if check_rt(sys.argv[2]) else 0)
+    elif len(sys.argv) >= 6 and sys.argv[1] == "check-file":
+        bad, nfr, nval = check_file(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5],
+                                    integrity="--integrity" in sys.argv[6:])
+        print("check-file: %s: %d frames, %d values: %s" % (
+            os.path.basename(sys.argv[2]), nfr, nval, "agree" if not bad else "%d FAILURES" % bad))
         sys.exit(1 if bad else 0)
     else:
         raise SystemExit(__doc__)

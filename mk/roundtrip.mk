@@ -1,0 +1,47 @@
+# Round trip is a test (issue 10, item 5).
+#
+#   make test-roundtrip   10^5 random frames (every profile, fap_quant 0..31, start codes on/off,
+#                         integrity on/off, built-in and random range tables, random masks,
+#                         FAP 1 / FAP 2) through pepfap's encoder and decoder, checked against the
+#                         quantiser rules of the spec (tests/roundtrip/rt_random.c); every 7th
+#                         stream decoded again by tests/golden/fba_ref.py (the spec model, written
+#                         from the spec alone) and checked the same way and against our decoder;
+#                         every shared .fap file encoded by `pepfap encode` in 6 configurations
+#                         (fap_quant 0..31 over the set) and checked by the spec model against the
+#                         file's own values.
+#   RT_CLAMP=syntax       the shared files may be clamped only where the syntax cannot code the
+#                         value (issue 10: "never clamp a value the syntax can code");
+#                         RT_CLAMP=default (today's encoder) also to the decoder's default ranges.
+
+RT_RANDOM := $(BUILD)/tests/rt_random
+RT_DIR    := $(BUILD)/roundtrip
+RT_CLAMP  ?= default
+RT_FILES  := $(sort $(wildcard $(SHARED)/data/fap/*/*.fap))
+
+$(RT_RANDOM): tests/roundtrip/rt_random.c tests/fba_testenc.h $(LIB) $(wildcard include/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Wno-conversion -Wno-unused-function -Itests -o $@ $< $(LIB) $(LDSAN)
+
+.PHONY: test-roundtrip test-roundtrip-files
+test-roundtrip: $(RT_RANDOM) $(TOOL)
+	@rm -rf $(RT_DIR)/random && mkdir -p $(RT_DIR)/random
+	$(RT_RANDOM) -n 100000 -s 20261212 -d $(RT_DIR)/random -k 7
+	PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-rt $(RT_DIR)/random
+	@$(MAKE) --no-print-directory test-roundtrip-files
+
+# file i, configuration j: fap_quant (6 i + j) mod 32, so the 10 files x 6 cover 0..31
+test-roundtrip-files: $(TOOL)
+	@mkdir -p $(RT_DIR); set -e; i=0; n=0; \
+	for f in $(RT_FILES); do j=0; \
+	  for opts in "--profile intra" "--profile intra --no-start-codes" "--profile inter" \
+	              "--profile inter --no-start-codes --intra-period 0" \
+	              "--profile inter --integrity --inter-range 3 --intra-period 10" "--profile intra --integrity"; do \
+	    q=$$(( (6 * i + j) % 32 )); integ=""; case "$$opts" in *--integrity*) integ=--integrity;; esac; \
+	    $(TOOL) encode "$$f" -o $(RT_DIR)/file.fba --quant $$q $$opts 2>/dev/null \
+	      || { echo "test-roundtrip: pepfap encode $$f --quant $$q $$opts failed"; exit 1; }; \
+	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-file "$$f" $(RT_DIR)/file.fba $$q $(RT_CLAMP) $$integ >$(RT_DIR)/file.log \
+	      || { echo "test-roundtrip: $$f --quant $$q $$opts:"; cat $(RT_DIR)/file.log; exit 1; }; \
+	    n=$$((n + 1)); j=$$((j + 1)); done; i=$$((i + 1)); done; \
+	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant 0..31, clamp rule '$(RT_CLAMP)'): the spec model decodes every flagged value as the quantiser rule says"
+
+TEST_TARGETS += test-roundtrip
