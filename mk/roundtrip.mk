@@ -45,3 +45,10 @@ test-roundtrip-files: $(TOOL)
 	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant 0..31, clamp rule '$(RT_CLAMP)'): the spec model decodes every flagged value as the quantiser rule says"
 
 TEST_TARGETS += test-roundtrip
+
+# Tests that wait for another branch's fix (tests/pending/*.c, not part of `make test`): each
+# moves to tests/ once the branch it waits for is merged. `make test-pending` shows where they are.
+PENDING_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(sort $(wildcard tests/pending/test_*.c)))
+.PHONY: test-pending
+test-pending: $(PENDING_BINS) $(TOOL)
+	@st=0; for t in $(PENDING_BINS); do echo "== $$t"; ./$$t || st=1; done; exit $$st
