@@ -173,6 +173,11 @@ static void fd_decode(const uint8_t *bytes, size_t len, uint8_t flags, size_t pi
     size_t off = 0, cap = 0, guard = 0;
     int finished = 0, ends = 0;
     memset(res, 0, sizeof *res);
+#ifdef PEPFAP_FBADEC_NO_LR
+    /* values as decoded: the left/right interpolation of one-sided pairs (the reference
+     * decoder's post-processing, spec 5.4) is tested on its own */
+    cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBADEC_NO_LR);
+#endif
     assert_int_equal(pepfap_fba_dec_init(dec, &cfg), PEPFAP_OK);
     while (guard++ < 10000000u) {
         pepfap_fap_frame_t f;

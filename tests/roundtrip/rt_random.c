@@ -253,6 +253,11 @@ int main(int argc, char **argv)
         dcfg.buf = dec_buf;
         dcfg.buf_size = sizeof dec_buf;
         dcfg.flags = cfg.flags & PEPFAP_FBA_INTEGRITY ? PEPFAP_FBADEC_INTEGRITY : 0u;
+#ifdef PEPFAP_FBADEC_NO_LR
+        /* the codec itself: no left/right interpolation of one-sided pairs (post-processing of the
+         * reference decoder, spec 5.4, tested on its own) */
+        dcfg.flags |= PEPFAP_FBADEC_NO_LR;
+#endif
         dcfg.model_mem = model_mem;
         dcfg.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
         r = pepfap_fba_dec_init(&dec, &dcfg);
