@@ -18,7 +18,10 @@
  * our decoder's output) for tests/golden/fba_ref.py check-rt, the spec model written from the
  * spec alone, which decodes it on its own and checks the same rules and agreement with us.
  *
- *     rt_random [-n FRAMES] [-s SEED] [-d DIR] [-k SAMPLE]
+ *     rt_random [-n FRAMES] [-s SEED] [-d DIR] [-k SAMPLE] [-x PERCENT]
+ *
+ * -x: that percentage of frames holds only range ends and zeros (the frames of issue 10's "a frame
+ * we write that we cannot read": raw zero fields next to coded zero runs, start-code emulation).
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -124,7 +127,7 @@ int main(int argc, char **argv)
     unsigned long total_frames = 100000, frames_done = 0, stream_no = 0, values = 0, sampled = 0;
     unsigned long intra_count = 0, inter_count = 0, nudges = 0, sampled_frames = 0;
     unsigned long by_q[32] = {0}, by_kind[2][2][2] = {{{0}}};
-    unsigned seed = 1, sample = 50;
+    unsigned seed = 1, sample = 50, extremes = 0;
     const char *dir = NULL;
     int a;
     for (a = 1; a + 1 < argc; a += 2) {
@@ -136,6 +139,8 @@ int main(int argc, char **argv)
             dir = argv[a + 1];
         else if (strcmp(argv[a], "-k") == 0)
             sample = (unsigned)strtoul(argv[a + 1], NULL, 10);
+        else if (strcmp(argv[a], "-x") == 0)
+            extremes = (unsigned)strtoul(argv[a + 1], NULL, 10);
     }
     rng = seed ? seed : 1;
     while (frames_done < total_frames) {
@@ -148,7 +153,8 @@ int main(int argc, char **argv)
         int32_t cur[PEPFAP_NUM_FAPS + 1];
         size_t len = 0, used, words, k, nout = 0;
         unsigned nframes = 1 + rnd() % (rnd() % 4 == 0 ? MAXF : 30), n, q;
-        int has_v = 0, has_e = 0, finished = 0, ends = 0, calm;
+        int has_v = 0, has_e = 0, finished = 0, ends = 0, calm, hostile;
+        unsigned hostile_stream;
         pepfap_err_t r;
         stream_no++;
         pepfap_fba_config_default(&cfg);
@@ -191,6 +197,7 @@ int main(int argc, char **argv)
             continue;
         has_v = rnd() % 5 == 0;
         has_e = rnd() % 5 == 0;
+        hostile_stream = extremes && rnd() % 2 ? 1u | (rnd() & 6u) : 0u;
         for (k = 0; k < nframes; k++) {
             pepfap_fap_frame_t *f = &in[k];
             size_t l;
@@ -201,7 +208,13 @@ int main(int argc, char **argv)
                 has_e = rnd() % 5 == 0;
             }
             memcpy(f->mask, mask, sizeof mask);
+            if (hostile_stream && k == 0) /* sparse masks: raw zeros before the segment */
+                for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
+                    if (rnd() % 8 != 0 && !(n <= 6 && (hostile_stream & 2u)))
+                        mask[(n - 1) >> 3] &= (uint8_t)~(1u << ((n - 1) & 7u));
+            memcpy(f->mask, mask, sizeof mask);
             calm = rnd() % 5 != 0; /* most frames stay within the inter ranges */
+            hostile = hostile_stream && rnd() % 100 < extremes;
             for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
                 int32_t hi, lo, st = (int32_t)te_spec_qp[n] * (int32_t)q, u = st ? st : 1;
                 int32_t w = inter_levels(&cfg, n) * u, c = rnd() % 100;
@@ -209,7 +222,11 @@ int main(int argc, char **argv)
                 if (calm)
                     c = c < 95 ? 0 : 99;
                 w = calm ? w * 7 / 8 : w * 5 / 4 + 1;
-                if (c < 60)
+                if (hostile) /* the ends of the ranges and 0: long runs of zero bits (issue 10) */
+                    c = c < 20 ? 75 : c < 80 ? 70 : 72;
+                if (c == 70 || c == 72)
+                    cur[n] = c == 70 ? hi * u : -lo * u;
+                else if (c < 60)
                     cur[n] += rnd_in(-w, w);
                 else if (c < 70)
                     cur[n] = rnd_in(-lo * u, hi * u);
