@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Zlib
 # Round trip is a test (issue 10, item 5).
 #
 #   make test-roundtrip   10^5 random frames (every profile, fap_quant 0..31, start codes on/off,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * "Another MPEG-4 encoder" for the foreign-stream tests (issue 10): a FAP encoder written from
  * ../shared/spec/mpeg4-fap-coding.md alone on top of tests/fba_testenc.h (the independent bit

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Foreign streams (issue 10): streams as another MPEG-4 encoder writes them, from
  * tests/fba_foreign.h (an encoder written from the spec alone on the independent bit writer of
@@ -33,7 +34,7 @@ static size_t nfiles;
 static const char *shared_dir(void)
 {
     const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "../shared";
+    return s && *s ? s : "ref";
 }
 
 static int load_files(void **state)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Damage that spreads (issue 10): waits here (`make test-pending`) until branch dec has issue
  * 10's decoder items "a frame whose values cannot be legal is dropped as damaged, never emitted
@@ -30,7 +31,7 @@
 static const char *shared_dir(void)
 {
     const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "../shared";
+    return s && *s ? s : "ref";
 }
 
 static void load(const char *rel, fapfile_t *f)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * "A frame we write that we cannot read" (issue 10): waits here (`make test-pending`) until
  * branch enc has the start-code emulation fix, then moves to tests/.

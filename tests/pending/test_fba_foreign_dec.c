@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Foreign streams that today's decoder misreads (issue 10, "Legal streams misread", "Values
  * lost"): they wait here (not picked up by `make unit-tests`; `make test-pending` runs them)
@@ -28,7 +29,7 @@ static char tool_path[1024];
 static const char *shared_dir(void)
 {
     const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "../shared";
+    return s && *s ? s : "ref";
 }
 
 static void load(const char *rel, fapfile_t *f)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /*
  * Round trip is a test (issue 10, item 5): random frames through pepfap's encoder
  * (src/fba_enc.c) and back through pepfap's decoder (src/fba_dec.c), over every profile,
