@@ -652,14 +652,18 @@ UNIDIRECTIONAL = (3, 14, 41, 42, 47)  # spec section 2, U column
 
 
 def check_file(src, stream, q, clamp, integrity=False):
-    """A shared .fap file and its encoding by `pepfap encode --quant q`: every frame of the file is
-    a frame of the stream; every FAP the file flags is coded there and decodes to the quantiser
-    rule of expect() applied to the file's value, clamped only as `clamp` says:
+    """A shared .fap file and its encoding by `pepfap encode --quant q`: after every frame, what a
+    decoder shows (spec 5.7: coded FAPs take their decoded value, the others keep theirs, 0 before
+    the first one) is the file's frame in its Xface meaning (A.5 rule 8: unflagged = 0), each value
+    t as the quantiser puts it: a FAP coded in the frame decodes to expect(t) (spec 8.3 / 8.4,
+    exact); a FAP not coded shows a value within half a step of t (exact at q 0). t is the file's
+    value clamped only as `clamp` says:
       'syntax':  to what the syntax can code (range code 31: +-(1860 / s) levels): issue 10 says
                  never to clamp anything else;
       'default': to the decoder's default intra range (SPEC.md 4: the encoder before issue 10),
                  unidirectional FAPs at >= 0 (pepfap_fap_limits) as the reader clamped them.
-    A coded FAP the file does not flag in that frame is 0 there (the Xface meaning, A.5 rule 8)."""
+    A value moved by one to two steps (an encoder's nudge, SPEC.md 7) counts as a nudge: at most
+    one per frame, within 2.5 steps. Returns (failures, frames, values, nudges)."""
     rate, frames, count = read_fap(src)
     got = list(decode(open(stream, "rb").read(), integrity=integrity))
     bad = 0
@@ -675,37 +679,37 @@ def check_file(src, stream, q, clamp, integrity=False):
     if len(got) != len(frames):
         fail("%d frames in the stream, %d in the file" % (len(got), len(frames)))
     s = q or 1
-    prev = {}
-    values = 0
+    shown = dict((n, 0) for n in range(3, 69))
+    values = nudges = 0
     for k, ((intra, vals), src_frame) in enumerate(zip(got, frames)):
+        nudged = 0
         for n in range(3, 69):
             step = FAPS[n][0] * q
             u = step or 1
-            if n in src_frame:
-                x = src_frame[n]
-                if clamp == "syntax":
-                    lim_hi = lim_lo = (1860 // s) * u
-                else:
-                    lim_hi = lim_lo = (FAPS[n][1] // s) * u
-                    if n in UNIDIRECTIONAL:
-                        lim_lo = 0
-                x = max(-lim_lo, min(lim_hi, x))
-                if n not in vals:
-                    fail("frame %d: FAP %d flagged in the file, not coded" % (k, n))
-                    continue
-            elif n in vals:
-                x = 0
+            x = src_frame.get(n, 0)
+            if clamp == "syntax":
+                lim_hi = lim_lo = (1860 // s) * u
             else:
-                continue
-            values += 1
-            w = expect(x, prev.get(n, 0), step, intra)
-            if vals[n] != w:
-                fail("frame %d (%s) FAP %d: %d, want %d (file %s, step %d)" % (
-                    k, "I" if intra else "P", n, vals[n], w, src_frame.get(n, "unflagged"), step))
-        for n, v in vals.items():
-            if isinstance(n, int):
-                prev[n] = v
-    return bad, len(got), values
+                lim_hi = lim_lo = (FAPS[n][1] // s) * u
+                if n in UNIDIRECTIONAL:
+                    lim_lo = 0
+            t = max(-lim_lo, min(lim_hi, x))
+            if n in src_frame:
+                values += 1
+            if n in vals:
+                w = expect(t, shown[n], step, intra)
+                v = vals[n]
+                if v != w and 2 * abs(v - t) <= 5 * u and nudged == 0:
+                    nudged = 1  # one value moved by a step or two
+                elif v != w:
+                    fail("frame %d (%s) FAP %d: %d, want %d (file %s, step %d)" % (
+                        k, "I" if intra else "P", n, v, w, src_frame.get(n, "unflagged"), step))
+                shown[n] = v
+            elif 2 * abs(shown[n] - t) > step:
+                fail("frame %d FAP %d not coded: shows %d, the file says %s (step %d)" % (
+                    k, n, shown[n], src_frame.get(n, "unflagged = 0"), step))
+        nudges += nudged
+    return bad, len(got), values, nudges
 
 
 # ---- the golden streams -----------------------------------------------------------------------
@@ -765,10 +769,10 @@ def main():
     elif len(sys.argv) == 3 and sys.argv[1] == "check-rt":
         sys.exit(1 if check_rt(sys.argv[2]) else 0)
     elif len(sys.argv) >= 6 and sys.argv[1] == "check-file":
-        bad, nfr, nval = check_file(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5],
-                                    integrity="--integrity" in sys.argv[6:])
-        print("check-file: %s: %d frames, %d values: %s" % (
-            os.path.basename(sys.argv[2]), nfr, nval, "agree" if not bad else "%d FAILURES" % bad))
+        bad, nfr, nval, nudges = check_file(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5],
+                                            integrity="--integrity" in sys.argv[6:])
+        print("check-file: %s: %d frames, %d values, %d nudged frames: %s" % (
+            os.path.basename(sys.argv[2]), nfr, nval, nudges, "agree" if not bad else "%d FAILURES" % bad))
         sys.exit(1 if bad else 0)
     else:
         raise SystemExit(__doc__)

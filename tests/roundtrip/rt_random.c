@@ -19,10 +19,12 @@
  * our decoder's output) for tests/golden/fba_ref.py check-rt, the spec model written from the
  * spec alone, which decodes it on its own and checks the same rules and agreement with us.
  *
- *     rt_random [-n FRAMES] [-s SEED] [-d DIR] [-k SAMPLE] [-x PERCENT]
+ *     rt_random [-n FRAMES] [-s SEED] [-d DIR] [-k SAMPLE] [-x PERCENT] [-v STREAM]
  *
  * -x: that percentage of frames holds only range ends and zeros (the frames of issue 10's "a frame
  * we write that we cannot read": raw zero fields next to coded zero runs, start-code emulation).
+ * -v: print the configuration and every frame given to the encoder for stream number STREAM (a
+ * reproduction for a bug report).
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -49,7 +51,7 @@ static unsigned long failures;
 #define CHECK(cond, ...)                                                                          \
     do {                                                                                          \
         if (!(cond)) {                                                                            \
-            if (failures < 20) {                                                                  \
+            if (failures < 400) {                                                                \
                 fprintf(stderr, "rt_random: stream %lu (seed %u, q %u, profile %u, flags %u, %s "  \
                                 "ranges): ",                                                      \
                         stream_no, seed, cfg.fap_quant, cfg.profile, cfg.flags,                   \
@@ -129,6 +131,7 @@ int main(int argc, char **argv)
     unsigned long intra_count = 0, inter_count = 0, nudges = 0, sampled_frames = 0;
     unsigned long by_q[32] = {0}, by_kind[2][2][2] = {{{0}}};
     unsigned seed = 1, sample = 50, extremes = 0;
+    unsigned long verbose = 0;
     const char *dir = NULL;
     int a;
     for (a = 1; a + 1 < argc; a += 2) {
@@ -140,6 +143,8 @@ int main(int argc, char **argv)
             dir = argv[a + 1];
         else if (strcmp(argv[a], "-k") == 0)
             sample = (unsigned)strtoul(argv[a + 1], NULL, 10);
+        else if (strcmp(argv[a], "-v") == 0)
+            verbose = strtoul(argv[a + 1], NULL, 10);
         else if (strcmp(argv[a], "-x") == 0)
             extremes = (unsigned)strtoul(argv[a + 1], NULL, 10);
     }
@@ -156,6 +161,7 @@ int main(int argc, char **argv)
         unsigned nframes = 1 + rnd() % (rnd() % 4 == 0 ? MAXF : 30), n, q;
         int has_v = 0, has_e = 0, finished = 0, ends = 0, calm, hostile;
         unsigned hostile_stream;
+        int enc_failed = 0;
         pepfap_err_t r;
         stream_no++;
         pepfap_fba_config_default(&cfg);
@@ -258,10 +264,42 @@ int main(int argc, char **argv)
                 f->expression.def = (uint8_t)(rnd() % 2);
             }
             r = pepfap_fba_enc_frame(&enc, f, bytes + len, sizeof bytes - len, &l);
-            CHECK(r == PEPFAP_OK, "frame %zu: enc_frame returned %d (a codable value clamped?)", k, r);
+            CHECK(r == PEPFAP_OK, "frame %zu: enc_frame returned %d (%s)", k, r,
+                  r == PEPFAP_CLAMPED ? "a codable value clamped" : pepfap_strerror(r));
+            if (verbose == stream_no) { /* the reproduction of one stream */
+                printf("stream %lu frame %zu: enc_frame %d, events 0x%02x, fap_quant %u profile %u flags %u "
+                       "intra_period %u inter_range %u frame_rate %u ranges %s\n  given:",
+                       stream_no, k, r, enc.last_events, q, cfg.profile, cfg.flags, cfg.intra_period,
+                       cfg.inter_range, cfg.frame_rate, cfg.ranges ? "sent" : "built-in");
+                for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
+                    if (is_set(f->mask, n))
+                        printf(" F%u=%d", n, f->value[n - 1]);
+                if (is_set(f->mask, 1))
+                    printf(" viseme %u,%u,%u,%u", f->viseme.select1, f->viseme.select2, f->viseme.blend, f->viseme.def);
+                if (is_set(f->mask, 2))
+                    printf(" expression %u,%u,%u,%u,%u,%u", f->expression.select1, f->expression.intensity1,
+                           f->expression.select2, f->expression.intensity2, f->expression.init_face,
+                           f->expression.def);
+                printf("\n");
+                if (k == 0 && cfg.ranges) {
+                    printf("  ranges (intra max/min, inter max/min codes by FAP):");
+                    for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
+                        printf(" F%u=%u/%u/%u/%u", n, ranges.intra_max[n - 1], ranges.intra_min[n - 1],
+                               ranges.inter_max[n - 1], ranges.inter_min[n - 1]);
+                    printf("\n");
+                }
+            }
+            if (r < 0) {
+                enc_failed = 1;
+                break;
+            }
             len += l;
             nudged[k] = (enc.last_events & PEPFAP_FBA_EV_NUDGED) != 0;
             nudges += nudged[k];
+        }
+        if (enc_failed) {
+            frames_done += nframes;
+            continue; /* reported; the rest of the stream would only repeat it */
         }
         r = pepfap_fba_enc_end(&enc, bytes + len, sizeof bytes - len, &used);
         CHECK(r >= 0, "enc_end %d", r);
