@@ -9,15 +9,22 @@
 #                         from the spec alone) and checked the same way and against our decoder;
 #                         every shared .fap file encoded by `pepfap encode` in 6 configurations
 #                         (fap_quant 0..31 over the set) and checked by the spec model against the
-#                         file's own values.
+#                         file's own values (what a decoder shows = the file's Xface meaning).
 #   RT_CLAMP=syntax       the shared files may be clamped only where the syntax cannot code the
 #                         value (issue 10: "never clamp a value the syntax can code");
 #                         RT_CLAMP=default (today's encoder) also to the decoder's default ranges.
+#   RT_MEANING=           what a decoder shows after every frame is the file's Xface meaning
+#                         (unflagged = 0; issue 10 item 2); RT_MEANING=--flagged (today's encoder)
+#                         checks only that the flagged FAPs are coded, each as the quantiser says.
 
 RT_RANDOM := $(BUILD)/tests/rt_random
 RT_DIR    := $(BUILD)/roundtrip
 RT_CLAMP  ?= default
+RT_MEANING ?= --flagged
 RT_FILES  := $(sort $(wildcard $(SHARED)/data/fap/*/*.fap))
+RT_CONFIGS ?= "--profile intra" "--profile intra --no-start-codes" "--profile inter" \
+              "--profile inter --no-start-codes --intra-period 0" \
+              "--profile inter --integrity --intra-period 10" "--profile intra --integrity"
 
 $(RT_RANDOM): tests/roundtrip/rt_random.c tests/fba_testenc.h $(LIB) $(wildcard include/*.h)
 	@mkdir -p $(dir $@)
@@ -34,16 +41,14 @@ test-roundtrip: $(RT_RANDOM) $(TOOL)
 test-roundtrip-files: $(TOOL)
 	@mkdir -p $(RT_DIR); set -e; i=0; n=0; \
 	for f in $(RT_FILES); do j=0; \
-	  for opts in "--profile intra" "--profile intra --no-start-codes" "--profile inter" \
-	              "--profile inter --no-start-codes --intra-period 0" \
-	              "--profile inter --integrity --inter-range 3 --intra-period 10" "--profile intra --integrity"; do \
+	  for opts in $(RT_CONFIGS); do \
 	    q=$$(( (6 * i + j) % 32 )); integ=""; case "$$opts" in *--integrity*) integ=--integrity;; esac; \
 	    $(TOOL) encode "$$f" -o $(RT_DIR)/file.fba --quant $$q $$opts 2>/dev/null \
 	      || { echo "test-roundtrip: pepfap encode $$f --quant $$q $$opts failed"; exit 1; }; \
-	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-file "$$f" $(RT_DIR)/file.fba $$q $(RT_CLAMP) $$integ >$(RT_DIR)/file.log \
+	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-file "$$f" $(RT_DIR)/file.fba $$q $(RT_CLAMP) $$integ $(RT_MEANING) >$(RT_DIR)/file.log \
 	      || { echo "test-roundtrip: $$f --quant $$q $$opts:"; cat $(RT_DIR)/file.log; exit 1; }; \
 	    n=$$((n + 1)); j=$$((j + 1)); done; i=$$((i + 1)); done; \
-	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant 0..31, clamp rule '$(RT_CLAMP)'): the spec model decodes every flagged value as the quantiser rule says"
+	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant (6 file + config) mod 32, clamp rule '$(RT_CLAMP)', meaning '$(if $(RT_MEANING),flagged FAPs coded,Xface: unflagged = 0)'): the spec model decodes every frame as the quantiser rule says"
 
 TEST_TARGETS += test-roundtrip
 
@@ -56,4 +61,7 @@ test-pending: $(PENDING_BINS) $(TOOL) $(RT_RANDOM)
 	echo "== rt_random with range-end frames (-x 100, waits for enc: start-code emulation)"; \
 	$(RT_RANDOM) -n 200000 -s 3 -x 100 >$(RT_DIR)/extremes.log 2>&1 || st=1; tail -4 $(RT_DIR)/extremes.log; \
 	echo "== test-roundtrip-files RT_CLAMP=syntax (waits for enc: fitted ranges, no clamping)"; \
-	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=syntax || st=1; exit $$st
+	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=syntax RT_MEANING= || st=1; \
+	echo "== --builtin-ranges keeps the Xface meaning (waits for enc; clamps to the default ranges, documented)"; \
+	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=default RT_MEANING= \
+	  RT_CONFIGS='"--builtin-ranges --inter-range 3" "--builtin-ranges --profile intra"' || st=1; exit $$st

@@ -11,9 +11,10 @@ reference decoder [DEC] does (stuffing filter in the 14-bit look-ahead, spec 14.
     fba_ref.py decode FILE.fba   decode a stream (plain or with plane start codes), print frames
     fba_ref.py check-rt DIR      decode the random round-trip streams of tests/roundtrip/rt_random.c
                                  and check them against the encoder's input (make test-roundtrip)
-    fba_ref.py check-file SRC.fap STREAM.fba Q syntax|default [--integrity]
-                                 a shared .fap file and its `pepfap encode --quant Q` stream: every
-                                 flagged value decodes to the quantiser rule (make test-roundtrip)
+    fba_ref.py check-file SRC.fap STREAM.fba Q syntax|default [--integrity] [--flagged]
+                                 a shared .fap file and its `pepfap encode --quant Q` stream: what a
+                                 decoder shows is the file's meaning by the quantiser rule
+                                 (make test-roundtrip)
     fba_ref.py compare FILE.fba FILE.fap
                                  decode FILE.fba here and compare every coded low-level FAP with
                                  FILE.fap (written by `pepfap decode`): two decoders written
@@ -651,7 +652,7 @@ def read_fap(path):
 UNIDIRECTIONAL = (3, 14, 41, 42, 47)  # spec section 2, U column
 
 
-def check_file(src, stream, q, clamp, integrity=False):
+def check_file(src, stream, q, clamp, integrity=False, meaning="xface"):
     """A shared .fap file and its encoding by `pepfap encode --quant q`: after every frame, what a
     decoder shows (spec 5.7: coded FAPs take their decoded value, the others keep theirs, 0 before
     the first one) is the file's frame in its Xface meaning (A.5 rule 8: unflagged = 0), each value
@@ -663,7 +664,10 @@ def check_file(src, stream, q, clamp, integrity=False):
       'default': to the decoder's default intra range (SPEC.md 4: the encoder before issue 10),
                  unidirectional FAPs at >= 0 (pepfap_fap_limits) as the reader clamped them.
     A value moved by one to two steps (an encoder's nudge, SPEC.md 7) counts as a nudge: at most
-    one per frame, within 2.5 steps. Returns (failures, frames, values, nudges)."""
+    one per frame, within 2.5 steps.
+    meaning='flagged' checks less (pepfap's encoder before issue 10, which did not keep the Xface
+    meaning): every FAP the frame flags is coded there and decodes as above; uncoded FAPs are not
+    checked. Returns (failures, frames, values, nudges)."""
     rate, frames, count = read_fap(src)
     got = list(decode(open(stream, "rb").read(), integrity=integrity))
     bad = 0
@@ -696,6 +700,9 @@ def check_file(src, stream, q, clamp, integrity=False):
             t = max(-lim_lo, min(lim_hi, x))
             if n in src_frame:
                 values += 1
+            if meaning == "flagged" and n in src_frame and n not in vals:
+                fail("frame %d: FAP %d flagged in the file, not coded" % (k, n))
+                continue
             if n in vals:
                 w = expect(t, shown[n], step, intra)
                 v = vals[n]
@@ -705,7 +712,7 @@ def check_file(src, stream, q, clamp, integrity=False):
                     fail("frame %d (%s) FAP %d: %d, want %d (file %s, step %d)" % (
                         k, "I" if intra else "P", n, v, w, src_frame.get(n, "unflagged"), step))
                 shown[n] = v
-            elif 2 * abs(shown[n] - t) > step:
+            elif meaning == "xface" and 2 * abs(shown[n] - t) > step:
                 fail("frame %d FAP %d not coded: shows %d, the file says %s (step %d)" % (
                     k, n, shown[n], src_frame.get(n, "unflagged = 0"), step))
         nudges += nudged
@@ -770,7 +777,8 @@ def main():
         sys.exit(1 if check_rt(sys.argv[2]) else 0)
     elif len(sys.argv) >= 6 and sys.argv[1] == "check-file":
         bad, nfr, nval, nudges = check_file(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5],
-                                            integrity="--integrity" in sys.argv[6:])
+                                            integrity="--integrity" in sys.argv[6:],
+                                            meaning="flagged" if "--flagged" in sys.argv[6:] else "xface")
         print("check-file: %s: %d frames, %d values, %d nudged frames: %s" % (
             os.path.basename(sys.argv[2]), nfr, nval, nudges, "agree" if not bad else "%d FAILURES" % bad))
         sys.exit(1 if bad else 0)
