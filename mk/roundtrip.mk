@@ -57,7 +57,7 @@ TEST_TARGETS += test-roundtrip
 PENDING_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(sort $(wildcard tests/pending/test_*.c)))
 .PHONY: test-pending
 test-pending: $(PENDING_BINS) $(TOOL) $(RT_RANDOM)
-	@st=0; for t in $(PENDING_BINS); do echo "== $$t"; ./$$t || st=1; done; \
+	@mkdir -p $(RT_DIR); st=0; for t in $(PENDING_BINS); do echo "== $$t"; ./$$t || st=1; done; \
 	echo "== rt_random with range-end frames (-x 100, waits for enc: start-code emulation)"; \
 	$(RT_RANDOM) -n 200000 -s 3 -x 100 >$(RT_DIR)/extremes.log 2>&1 || st=1; tail -4 $(RT_DIR)/extremes.log; \
 	echo "== test-roundtrip-files RT_CLAMP=syntax (waits for enc: fitted ranges, no clamping)"; \
