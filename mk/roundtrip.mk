@@ -30,11 +30,20 @@ $(RT_RANDOM): tests/roundtrip/rt_random.c tests/fba_testenc.h $(LIB) $(wildcard 
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Wno-conversion -Wno-unused-function -Itests -o $@ $< $(LIB) $(LDSAN)
 
+FE_DUMP := $(BUILD)/tests/fe_dump
+$(FE_DUMP): tests/roundtrip/fe_dump.c tests/fba_foreign.h tests/fba_testenc.h $(TOOLLIB) $(LIB) $(wildcard include/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Wno-conversion -Wno-unused-function -Itests -o $@ $< $(TOOLLIB) $(LIB) $(LDSAN) -lcmocka -lm
+
 .PHONY: test-roundtrip test-roundtrip-files
-test-roundtrip: $(RT_RANDOM) $(TOOL)
-	@rm -rf $(RT_DIR)/random && mkdir -p $(RT_DIR)/random
+test-roundtrip: $(RT_RANDOM) $(FE_DUMP) $(TOOL)
+	@rm -rf $(RT_DIR)/random $(RT_DIR)/foreign && mkdir -p $(RT_DIR)/random $(RT_DIR)/foreign
 	$(RT_RANDOM) -n 100000 -s 20261212 -d $(RT_DIR)/random -k 7
 	PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-rt $(RT_DIR)/random
+	@# the foreign encoder of tests/fba_foreign.h against the spec model (its expectations are what
+	@# test_fba_foreign and the pending decoder tests assert)
+	$(FE_DUMP) $(RT_DIR)/foreign $(RT_FILES)
+	PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-rt $(RT_DIR)/foreign
 	@$(MAKE) --no-print-directory test-roundtrip-files
 
 # file i, configuration j: fap_quant (6 i + j) mod 32, so the 10 files x 6 cover 0..31

@@ -58,8 +58,31 @@ static uint8_t fe_code(int32_t levels, unsigned s)
 /* Encodes frames[0..n-1] (low-level FAPs; FAP 1/2 ignored) into w, a complete stream (object
  * start code ... end code). expect[k]: what the reference decoder outputs for frame k (values of
  * every FAP, mask = the FAPs coded in frame k). Returns the number of intra frames. */
+static unsigned fe_encode_x(const pepfap_fap_frame_t *frames, size_t n, const fe_opts_t *o, tw_t *w,
+                            pepfap_fap_frame_t *expect, pepfap_fap_frame_t *given);
+
+/* Frames of the last fe_encode() whose end the reference decoder misreads (spec 14.6 / 14.10:
+ * the segment ends in z >= 9 coded zeros and the next 22 - z bits are zeros: the decoder's
+ * 14-bit look-ahead takes the following bit for stuffing). A straightforward encoder, the
+ * reference encoder included, writes such streams now and then; no decoder that follows [DEC]
+ * reads them, so the tests leave them out (and count them). */
+static unsigned fe_hazards;
+
+static int fe_bit(const tw_t *w, uint32_t pos)
+{
+    return pos < w->nbits ? (w->buf[pos >> 3] >> (7u - (pos & 7u))) & 1 : 0;
+}
+
 static unsigned fe_encode(const pepfap_fap_frame_t *frames, size_t n, const fe_opts_t *o, tw_t *w,
                           pepfap_fap_frame_t *expect)
+{
+    return fe_encode_x(frames, n, o, w, expect, NULL);
+}
+
+/* As fe_encode(); given (may be NULL): per frame, the value each coded FAP was encoded from (the
+ * frame's value, 0 where the frame does not flag it, limited to what the syntax can code). */
+static unsigned fe_encode_x(const pepfap_fap_frame_t *frames, size_t n, const fe_opts_t *o, tw_t *w,
+                            pepfap_fap_frame_t *expect, pepfap_fap_frame_t *given)
 {
     tst_t st;
     tfr_t fr;
@@ -68,6 +91,8 @@ static unsigned fe_encode(const pepfap_fap_frame_t *frames, size_t n, const fe_o
     int32_t held[68] = {0};
     int32_t (*lv)[68] = (int32_t(*)[68])calloc(n ? n : 1, sizeof *lv);
     int32_t (*rec)[68] = (int32_t(*)[68])calloc(n ? n : 1, sizeof *rec);
+    uint32_t *end_pos = (uint32_t *)calloc(n ? n : 1, sizeof *end_pos);
+    unsigned *end_z = (unsigned *)calloc(n ? n : 1, sizeof *end_z);
     tst_init(&st);
     tw_putn(w, 0x1BAu, 32);
     for (a = 0; a < n; a = b) {
@@ -92,6 +117,8 @@ static unsigned fe_encode(const pepfap_fap_frame_t *frames, size_t n, const fe_o
                     x = lim * u;
                 if (x < -lim * u)
                     x = -lim * u;
+                if (given)
+                    given[k].value[i] = x;
                 l = k == a ? fe_quant(x, step) : fe_quant(x - r, step);
                 if (l > lim)
                     l = lim;
@@ -136,8 +163,12 @@ static unsigned fe_encode(const pepfap_fap_frame_t *frames, size_t n, const fe_o
             if (o->start_codes)
                 tw_start_code(w, 0x1BBu);
             tw_frame(w, &st, &fr, intra);
+            end_pos[k] = w->nbits;
+            end_z[k] = w->zrun;
             pepfap_fap_clear(&expect[k]);
             memcpy(expect[k].mask, mask, 9);
+            if (given)
+                memcpy(given[k].mask, expect[k].mask, 9);
             expect[k].mask[0] &= 0xFCu;
             for (i = 2; i < 68; i++) {
                 if ((mask[i >> 3] >> (i & 7u)) & 1u)
@@ -147,7 +178,19 @@ static unsigned fe_encode(const pepfap_fap_frame_t *frames, size_t n, const fe_o
         }
     }
     tw_start_code(w, 0x1B1u);
+    fe_hazards = 0;
+    for (k = 0; k < n; k++) {
+        uint32_t j;
+        int zeros = 1;
+        if (end_z[k] < 9u)
+            continue;
+        for (j = 0; j < 22u - end_z[k]; j++)
+            zeros &= !fe_bit(w, end_pos[k] + j);
+        fe_hazards += (unsigned)zeros;
+    }
     tst_free(&st);
+    free(end_pos);
+    free(end_z);
     free(lv);
     free(rec);
     return intra_frames;

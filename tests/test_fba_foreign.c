@@ -100,6 +100,8 @@ static void foreign_round(const pepfap_fap_frame_t *frames, size_t n, const fe_o
     char label[1400];
     tw_init(&w, (uint32_t)(n * 600 + 64));
     (void)fe_encode(frames, n, o, &w, expect);
+    if (fe_hazards) /* the reference decoder could not read it either (spec 14.6): choose another case */
+        fail_msg("%s: q %u: the foreign stream has %u false-stuffing frame ends", what, o->q, fe_hazards);
     fd_decode(w.buf, tw_bytes(&w), 0, piece, &res);
     snprintf(label, sizeof label, "%s (q %u, intra every %u, %s, %s start codes, pieces of %zu)", what, o->q,
              o->period, o->fit == FE_FIT_PERIOD ? "tables fitted to the period" : "tables of the intra frame",

@@ -52,6 +52,8 @@ static void round_trip(const pepfap_fap_frame_t *frames, size_t n, const fe_opts
     char label[400];
     tw_init(&w, (uint32_t)(n * 600 + 64));
     (void)fe_encode(frames, n, o, &w, expect);
+    if (fe_hazards) /* the reference decoder could not read it either (spec 14.6): choose another case */
+        fail_msg("%s: q %u: the foreign stream has %u false-stuffing frame ends", what, o->q, fe_hazards);
     fd_decode(w.buf, tw_bytes(&w), 0, piece, &res);
     snprintf(label, sizeof label, "%s (q %u, intra every %u, %s)", what, o->q, o->period,
              o->fit == FE_FIT_PERIOD ? "fitted tables" : "I-frame-only tables");
