@@ -26,6 +26,8 @@
 #include "fba_foreign.h"
 #include "pepfap.h"
 
+static unsigned hazard_skips; /* cases moved to the next fap_quant (spec 14.6) */
+
 #define MAX_FILES 32
 static fapfile_t files[MAX_FILES];
 static char file_names[MAX_FILES][1100];
@@ -99,9 +101,22 @@ static void foreign_round(const pepfap_fap_frame_t *frames, size_t n, const fe_o
     pepfap_fap_frame_t *expect = (pepfap_fap_frame_t *)calloc(n, sizeof *expect);
     char label[1400];
     tw_init(&w, (uint32_t)(n * 600 + 64));
-    (void)fe_encode(frames, n, o, &w, expect);
-    if (fe_hazards) /* the reference decoder could not read it either (spec 14.6): choose another case */
-        fail_msg("%s: q %u: the foreign stream has %u false-stuffing frame ends", what, o->q, fe_hazards);
+    fe_opts_t oq = *o;
+    unsigned tries;
+    for (tries = 0;; tries++) {
+        (void)fe_encode(frames, n, &oq, &w, expect);
+        if (!fe_hazards)
+            break;
+        /* the reference decoder cannot read this one either (false stuffing, spec 14.6): the
+         * next fap_quant instead (counted) */
+        if (tries == 8)
+            fail_msg("%s: q %u..%u: every stream has false-stuffing frame ends", what, o->q, oq.q);
+        hazard_skips++;
+        oq.q = (oq.q + 1) % 32;
+        tw_free(&w);
+        tw_init(&w, (uint32_t)(n * 600 + 64));
+    }
+    o = &oq;
     fd_decode(w.buf, tw_bytes(&w), 0, piece, &res);
     snprintf(label, sizeof label, "%s (q %u, intra every %u, %s, %s start codes, pieces of %zu)", what, o->q,
              o->period, o->fit == FE_FIT_PERIOD ? "tables fitted to the period" : "tables of the intra frame",
@@ -130,6 +145,7 @@ static void fitted_tables_every_file(void **state)
             o.start_codes = (int)(j % 2);
             foreign_round(files[fi].frames, files[fi].count, &o, j == 1 ? 1 : 0, file_names[fi], NULL);
         }
+    assert_true(hazard_skips <= 4); /* 40 cases */
 }
 
 /* The quant levels the spec's quantiser gives: spot checks by hand on joy.fap frame 0 / 1 (FAP 4

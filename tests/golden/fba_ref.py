@@ -11,7 +11,7 @@ reference decoder [DEC] does (stuffing filter in the 14-bit look-ahead, spec 14.
     fba_ref.py decode FILE.fba   decode a stream (plain or with plane start codes), print frames
     fba_ref.py check-rt DIR      decode the random round-trip streams of tests/roundtrip/rt_random.c
                                  and check them against the encoder's input (make test-roundtrip)
-    fba_ref.py check-file SRC.fap STREAM.fba Q syntax|default [--integrity] [--flagged]
+    fba_ref.py check-file SRC.fap STREAM.fba Q syntax|default [--integrity] [--flagged] [--lr]
                                  a shared .fap file and its `pepfap encode --quant Q` stream: what a
                                  decoder shows is the file's meaning by the quantiser rule
                                  (make test-roundtrip)
@@ -49,6 +49,29 @@ def fap_table():
 
 
 FAPS = fap_table()
+
+
+def lr_pairs():
+    """The left/right pairs (left FAP, right FAP) from the names of spec section 2: a name with an
+    'l' part (_l_, _l, _lm) and the same name with 'r' in its place (_r_, _r, _rm)."""
+    text = open(os.path.join(SHARED, "spec/mpeg4-fap-coding.md")).read()
+    names = {}
+    for line in text.splitlines():
+        m = re.match(r"\| (\d+) \| (\w+) \| (\w+) \| (U|B) \|", line)
+        if m:
+            names[m.group(2)] = int(m.group(1))
+    pairs = []
+    for name, n in names.items():
+        parts = name.split("_")
+        for i, t in enumerate(parts):
+            if t in ("l", "lm"):
+                other = "_".join(parts[:i] + ["r" if t == "l" else "rm"] + parts[i + 1:])
+                if other in names:
+                    pairs.append((n, names[other]))
+    return sorted(pairs)
+
+
+LR_PAIRS = lr_pairs()
 
 
 # ---- bit writer -------------------------------------------------------------------------------
@@ -652,7 +675,7 @@ def read_fap(path):
 UNIDIRECTIONAL = (3, 14, 41, 42, 47)  # spec section 2, U column
 
 
-def check_file(src, stream, q, clamp, integrity=False, meaning="xface"):
+def check_file(src, stream, q, clamp, integrity=False, meaning="xface", lr=False):
     """A shared .fap file and its encoding by `pepfap encode --quant q`: after every frame, what a
     decoder shows (spec 5.7: coded FAPs take their decoded value, the others keep theirs, 0 before
     the first one) is the file's frame in its Xface meaning (A.5 rule 8: unflagged = 0), each value
@@ -667,7 +690,11 @@ def check_file(src, stream, q, clamp, integrity=False, meaning="xface"):
     one per frame, within 2.5 steps.
     meaning='flagged' checks less (pepfap's encoder before issue 10, which did not keep the Xface
     meaning): every FAP the frame flags is coded there and decodes as above; uncoded FAPs are not
-    checked. Returns (failures, frames, values, nudges)."""
+    checked.
+    lr=True: what is shown includes the reference decoder's left/right fill (spec 5.4, [DEC]
+    interpolateLR: after each frame, a pair with only one side coded shows that side's value on
+    both), in both readings: the copy kept in the decoder's state, or in the output only; the
+    file's meaning must hold in both. Returns (failures, frames, values, nudges)."""
     rate, frames, count = read_fap(src)
     got = list(decode(open(stream, "rb").read(), integrity=integrity))
     bad = 0
@@ -683,38 +710,61 @@ def check_file(src, stream, q, clamp, integrity=False, meaning="xface"):
     if len(got) != len(frames):
         fail("%d frames in the stream, %d in the file" % (len(got), len(frames)))
     s = q or 1
-    shown = dict((n, 0) for n in range(3, 69))
+
+    def target(n, src_frame):  # the file's value (Xface meaning), clamped as `clamp` says
+        u = FAPS[n][0] * q or 1
+        if clamp == "syntax":
+            hi = lo = (1860 // s) * u
+        else:
+            hi = lo = (FAPS[n][1] // s) * u
+            if n in UNIDIRECTIONAL:
+                lo = 0
+        return max(-lo, min(hi, src_frame.get(n, 0)))
+
+    def fill(view, vals):  # [DEC] interpolateLR on a view of the values
+        for a, b in LR_PAIRS:
+            if (a in vals) != (b in vals):
+                src_n, dst = (a, b) if a in vals else (b, a)
+                view[dst] = view[src_n]
+
+    state = dict((n, 0) for n in range(3, 69))  # reading A: the copy kept in the decoder state
+    state_b = dict(state)                        # reading B: the copy in the output only
     values = nudges = 0
     for k, ((intra, vals), src_frame) in enumerate(zip(got, frames)):
         nudged = 0
+        values += sum(1 for n in src_frame if n >= 3)
         for n in range(3, 69):
             step = FAPS[n][0] * q
             u = step or 1
-            x = src_frame.get(n, 0)
-            if clamp == "syntax":
-                lim_hi = lim_lo = (1860 // s) * u
-            else:
-                lim_hi = lim_lo = (FAPS[n][1] // s) * u
-                if n in UNIDIRECTIONAL:
-                    lim_lo = 0
-            t = max(-lim_lo, min(lim_hi, x))
-            if n in src_frame:
-                values += 1
+            t = target(n, src_frame)
             if meaning == "flagged" and n in src_frame and n not in vals:
                 fail("frame %d: FAP %d flagged in the file, not coded" % (k, n))
+            if n not in vals:
                 continue
-            if n in vals:
-                w = expect(t, shown[n], step, intra)
-                v = vals[n]
-                if v != w and 2 * abs(v - t) <= 5 * u and nudged == 0:
-                    nudged = 1  # one value moved by a step or two
-                elif v != w:
-                    fail("frame %d (%s) FAP %d: %d, want %d (file %s, step %d)" % (
-                        k, "I" if intra else "P", n, v, w, src_frame.get(n, "unflagged"), step))
-                shown[n] = v
-            elif meaning == "xface" and 2 * abs(shown[n] - t) > step:
-                fail("frame %d FAP %d not coded: shows %d, the file says %s (step %d)" % (
-                    k, n, shown[n], src_frame.get(n, "unflagged = 0"), step))
+            w = expect(t, state[n], step, intra)
+            v = vals[n]
+            if v != w and 2 * abs(v - t) <= 5 * u and nudged == 0:
+                nudged = 1  # one value moved by a step or two
+            elif v != w:
+                fail("frame %d (%s) FAP %d: %d, want %d (file %s, step %d)" % (
+                    k, "I" if intra else "P", n, v, w, src_frame.get(n, "unflagged"), step))
+            state[n] = state_b[n] = v
+        views = [("decoder", state)]
+        if lr:
+            out_b = dict(state_b)
+            fill(out_b, vals)
+            fill(state, vals)
+            views = [("left/right copy kept", state), ("left/right copy in the output only", out_b)]
+        if meaning == "xface":
+            for n in range(3, 69):
+                if n in vals:
+                    continue
+                step = FAPS[n][0] * q
+                t = target(n, src_frame)
+                for reading, view in views:
+                    if 2 * abs(view[n] - t) > step:
+                        fail("frame %d FAP %d not coded: shows %d (%s), the file says %s (step %d)" % (
+                            k, n, view[n], reading, src_frame.get(n, "unflagged = 0"), step))
         nudges += nudged
     return bad, len(got), values, nudges
 
@@ -778,7 +828,8 @@ def main():
     elif len(sys.argv) >= 6 and sys.argv[1] == "check-file":
         bad, nfr, nval, nudges = check_file(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5],
                                             integrity="--integrity" in sys.argv[6:],
-                                            meaning="flagged" if "--flagged" in sys.argv[6:] else "xface")
+                                            meaning="flagged" if "--flagged" in sys.argv[6:] else "xface",
+                                            lr="--lr" in sys.argv[6:])
         print("check-file: %s: %d frames, %d values, %d nudged frames: %s" % (
             os.path.basename(sys.argv[2]), nfr, nval, nudges, "agree" if not bad else "%d FAILURES" % bad))
         sys.exit(1 if bad else 0)

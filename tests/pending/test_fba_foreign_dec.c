@@ -24,6 +24,8 @@
 #include "fba_foreign.h"
 #include "pepfap.h"
 
+static unsigned hazard_skips; /* cases moved to the next fap_quant (spec 14.6) */
+
 static char tool_path[1024];
 
 static const char *shared_dir(void)
@@ -51,9 +53,22 @@ static void round_trip(const pepfap_fap_frame_t *frames, size_t n, const fe_opts
     fd_result_t res;
     char label[400];
     tw_init(&w, (uint32_t)(n * 600 + 64));
-    (void)fe_encode(frames, n, o, &w, expect);
-    if (fe_hazards) /* the reference decoder could not read it either (spec 14.6): choose another case */
-        fail_msg("%s: q %u: the foreign stream has %u false-stuffing frame ends", what, o->q, fe_hazards);
+    fe_opts_t oq = *o;
+    unsigned tries;
+    for (tries = 0;; tries++) {
+        (void)fe_encode(frames, n, &oq, &w, expect);
+        if (!fe_hazards)
+            break;
+        /* the reference decoder cannot read this one either (false stuffing, spec 14.6): the
+         * next fap_quant instead (counted) */
+        if (tries == 8)
+            fail_msg("%s: q %u..%u: every stream has false-stuffing frame ends", what, o->q, oq.q);
+        hazard_skips++;
+        oq.q = (oq.q + 1) % 32;
+        tw_free(&w);
+        tw_init(&w, (uint32_t)(n * 600 + 64));
+    }
+    o = &oq;
     fd_decode(w.buf, tw_bytes(&w), 0, piece, &res);
     snprintf(label, sizeof label, "%s (q %u, intra every %u, %s)", what, o->q, o->period,
              o->fit == FE_FIT_PERIOD ? "fitted tables" : "I-frame-only tables");
@@ -128,6 +143,7 @@ static void iframe_only_tables_every_file(void **state)
         free(expect);
         fapfile_free(&f);
     }
+    assert_true(hazard_skips <= 4); /* 40 cases */
 }
 
 /* Issue 10: "decode sets negative values of the unidirectional FAPs to 0 although the stream
