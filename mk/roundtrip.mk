@@ -15,7 +15,9 @@
 #                         RT_CLAMP=default (today's encoder) also to the decoder's default ranges.
 #   RT_MEANING=           what a decoder shows after every frame is the file's Xface meaning
 #                         (unflagged = 0; issue 10 item 2); RT_MEANING=--flagged (today's encoder)
-#                         checks only that the flagged FAPs are coded, each as the quantiser says.
+#                         checks only that the flagged FAPs are coded, each as the quantiser says;
+#                         --lr: what is shown includes the reference decoder's left/right fill (spec
+#                         5.4; enc's encoder codes a pair equal in a whole period by its left side).
 
 RT_RANDOM := $(BUILD)/tests/rt_random
 RT_DIR    := $(BUILD)/roundtrip
@@ -57,7 +59,7 @@ test-roundtrip-files: $(TOOL)
 	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-file "$$f" $(RT_DIR)/file.fba $$q $(RT_CLAMP) $$integ $(RT_MEANING) >$(RT_DIR)/file.log \
 	      || { echo "test-roundtrip: $$f --quant $$q $$opts:"; cat $(RT_DIR)/file.log; exit 1; }; \
 	    n=$$((n + 1)); j=$$((j + 1)); done; i=$$((i + 1)); done; \
-	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant (6 file + config) mod 32, clamp rule '$(RT_CLAMP)', meaning '$(if $(RT_MEANING),flagged FAPs coded,Xface: unflagged = 0)'): the spec model decodes every frame as the quantiser rule says"
+	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant (6 file + config) mod 32, clamp rule '$(RT_CLAMP)', meaning '$(if $(findstring --flagged,$(RT_MEANING)),flagged FAPs coded,Xface: unflagged = 0)$(if $(findstring --lr,$(RT_MEANING)), + left/right fill)'): the spec model decodes every frame as the quantiser rule says"
 
 TEST_TARGETS += test-roundtrip
 
@@ -70,7 +72,7 @@ test-pending: $(PENDING_BINS) $(TOOL) $(RT_RANDOM)
 	echo "== rt_random with range-end frames (-x 100, waits for enc: start-code emulation)"; \
 	$(RT_RANDOM) -n 200000 -s 3 -x 100 >$(RT_DIR)/extremes.log 2>&1 || st=1; tail -4 $(RT_DIR)/extremes.log; \
 	echo "== test-roundtrip-files RT_CLAMP=syntax (waits for enc: fitted ranges, no clamping)"; \
-	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=syntax RT_MEANING= || st=1; \
+	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=syntax RT_MEANING=--lr || st=1; \
 	echo "== --builtin-ranges keeps the Xface meaning (waits for enc; clamps to the default ranges, documented)"; \
-	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=default RT_MEANING= \
+	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=default RT_MEANING=--lr \
 	  RT_CONFIGS='"--builtin-ranges --inter-range 3" "--builtin-ranges --profile intra"' || st=1; exit $$st
