@@ -11,6 +11,7 @@
 #define ST_HAVE_INTRA 0x02u /* an intra frame has been written: inter frames may follow */
 #define ST_ENDED 0x04u
 #define ST_WANT_INTRA 0x08u
+#define ST_HAVE_TABLES 0x10u /* a frame with the range tables has been written (cfg.table_period) */
 
 /* Workspace layout (uint16_t words), INTER profile. */
 /* Two words per FAP index: the reconstruction in levels (recon / step, or recon for step 0), then
@@ -37,6 +38,7 @@ typedef struct {
     uint8_t start_code;
     uint8_t nudge_seg;   /* SEG_* whose last symbol is moved, SEG_NONE for none */
     int8_t nudge;        /* levels added to that symbol */
+    uint8_t nudge_first; /* 1: the nudge moves the segment's first symbol instead (SPEC.md 7.1) */
     uint8_t natural_intra; /* intra for the reasons of SPEC.md 3.1 before any forcing */
 } plan_t;
 
@@ -253,6 +255,8 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
     cfg->intra_period = 25;
     cfg->inter_range = 1;
     cfg->ranges = NULL;
+    cfg->table_period = 0;
+    cfg->keep_tables = 0;
 }
 
 static int config_ok(const pepfap_fba_config_t *cfg)
@@ -265,6 +269,8 @@ static int config_ok(const pepfap_fba_config_t *cfg)
     if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY))
         return 0;
     if ((cfg->flags & PEPFAP_FBA_INTEGRITY) && !(cfg->flags & PEPFAP_FBA_START_CODES))
+        return 0;
+    if (cfg->keep_tables > 0xFu)
         return 0;
     if (cfg->ranges)
         for (i = 0; i < PEPFAP_NUM_FAPS; i++)
@@ -300,6 +306,7 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
     enc->work_words = cfg->profile == PEPFAP_FBA_INTER ? work_words : 0u;
     enc->frames = 0;
     enc->since_intra = 0;
+    enc->since_tables = 0;
     enc->last_bits = 0;
     enc->last_events = 0;
     enc->last_clamped = 0;
@@ -314,8 +321,34 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
 
 void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
 {
-    if (enc)
+    if (enc) {
         enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+        enc->since_tables = 0xFFu; /* and with the range tables (cfg.table_period) */
+    }
+}
+
+/* Do the range tables go into an intra frame now (SPEC.md 4.1, cfg.table_period)? */
+static int tables_due(const pepfap_fba_enc_t *enc)
+{
+    return enc->cfg.table_period == 0u || !(enc->state & ST_HAVE_TABLES) ||
+           (uint32_t)enc->since_tables + 1u >= enc->cfg.table_period;
+}
+
+pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_ranges_t *ranges,
+                                       uint8_t keep_tables)
+{
+    pepfap_fba_config_t c;
+    if (!enc || !ranges)
+        return PEPFAP_ERR_NULL;
+    c = enc->cfg;
+    c.ranges = ranges;
+    c.keep_tables = keep_tables;
+    if (!config_ok(&c))
+        return PEPFAP_ERR_ARG;
+    enc->cfg = c;
+    /* new tables go out in that intra frame whatever cfg.table_period says */
+    enc->state = (uint8_t)((enc->state | ST_WANT_INTRA) & ~ST_HAVE_TABLES);
+    return PEPFAP_OK;
 }
 
 /* ---- the syntax ---------------------------------------------------------------------------- */
@@ -336,12 +369,18 @@ static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, con
     }
 }
 
-static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask)
+static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
+                               int tables)
 {
     unsigned g, i, type, send_i, send_p, bit;
-    fba_bitw_raw_bits(w, cfg->frame_rate, 8);
-    fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
-    fba_bitw_raw(w, 0u);         /* frequency_offset */
+    /* with cfg.table_period the frame rate travels with the tables (SPEC.md 4.1) */
+    unsigned rate = cfg->table_period == 0u || tables;
+    fba_bitw_raw(w, rate); /* is_frame_rate */
+    if (rate) {
+        fba_bitw_raw_bits(w, cfg->frame_rate, 8);
+        fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
+        fba_bitw_raw(w, 0u);         /* frequency_offset */
+    }
     fba_bitw_raw(w, 0u);         /* is_time_code */
     fba_bitw_raw(w, 0u);         /* skip_frames */
     fba_bitw_raw_bits(w, cfg->fap_quant, 5);
@@ -360,18 +399,19 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     fba_bitw_raw(w, 0u); /* coding_type: predictive */
     send_i = cfg->ranges != NULL;
     send_p = cfg->ranges != NULL || cfg->profile == PEPFAP_FBA_INTER;
-    fba_bitw_raw(w, send_i);
-    fba_bitw_raw(w, send_i);
-    fba_bitw_raw(w, send_p);
-    fba_bitw_raw(w, send_p);
-    if (send_i) {
-        write_range_table(w, cfg, mask, 0, 1);
-        write_range_table(w, cfg, mask, 0, 0);
-    }
-    if (send_p) {
-        write_range_table(w, cfg, mask, 1, 1);
-        write_range_table(w, cfg, mask, 1, 0);
-    }
+    /* send bits: I max, I min, P max, P min (SPEC.md 4.1, 4.3) */
+    send_i = (send_i ? 3u : 0u) | (send_p ? 12u : 0u);
+    if (cfg->ranges)
+        send_i &= ~(unsigned)cfg->keep_tables;
+    if (cfg->profile == PEPFAP_FBA_INTRA_ONLY) /* an intra-only stream never reads inter tables */
+        send_i &= 3u;
+    if (!tables) /* cfg.table_period: the decoder holds the last tables */
+        send_i = 0;
+    for (i = 0; i < 4u; i++)
+        fba_bitw_raw(w, (send_i >> i) & 1u);
+    for (i = 0; i < 4u; i++)
+        if ((send_i >> i) & 1u)
+            write_range_table(w, cfg, mask, i >= 2u, !(i & 1u));
 }
 
 /* Model of a coded parameter: uniform for intra; for inter the dense table at *mem. */
@@ -387,9 +427,11 @@ static void param_model(fba_model_t *m, int inter, uint16_t **mem, uint16_t n)
 }
 
 /* Writes the whole frame (preamble included) to w. Returns the number of clamped values, or -1
- * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible. */
+ * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible.
+ * *emul_seg: the segment during which a start-code emulation (SPEC.md 7.1) was written, or
+ * SEG_NONE. */
 static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
-                       fba_bitw_t *w)
+                       fba_bitw_t *w, uint8_t *emul_seg)
 {
     const uint8_t *mask = f->mask;
     int inter = !p->intra;
@@ -403,21 +445,26 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_model_t m;
     coded_t c;
     int integrity = (enc->cfg.flags & PEPFAP_FBA_INTEGRITY) != 0u;
+    uint8_t emul;
 
-    if (!(enc->state & ST_STARTED))
+    *emul_seg = SEG_NONE;
+    if (!(enc->state & ST_STARTED)) {
         fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
+        w->emul = 0; /* the real one */
+    }
     if (p->start_code) {
         if (!integrity) /* integrity streams are aligned here (SPEC.md 6) */
             fba_bitw_next_start_code(w);
         if (integrity)
             fba_bitw_crc_start(w);
+        emul = w->emul;
         fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+        w->emul = emul; /* the real one does not count */
     }
     fba_bitw_raw(w, p->intra);
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
     if (p->intra) {
-        fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, mask);
+        write_intra_header(w, &enc->cfg, mask, tables_due(enc)); /* from is_frame_rate on */
     } else {
         fba_bitw_raw(w, 0u); /* skip_frames */
     }
@@ -430,7 +477,8 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         end = seg == SEG_VISEME ? FBA_SUB_EXP_SEL1 : FBA_NUM_SUB;
         fba_arith_enc_start(&ae, w);
         for (sub = first; sub < end; sub++) {
-            code_sub(enc, f, sub, inter, (p->nudge_seg == seg && sub == end - 1u) ? p->nudge : 0, &c);
+            code_sub(enc, f, sub, inter,
+                     (p->nudge_seg == seg && sub == end - 1u && !p->nudge_first) ? p->nudge : 0, &c);
             if (!c.ok)
                 return -1;
             clamped += c.clamped;
@@ -444,10 +492,15 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
             fba_bitw_raw(w, f->expression.init_face);
             fba_bitw_raw(w, f->expression.def);
         }
+        if (w->emul && *emul_seg == SEG_NONE)
+            *emul_seg = (uint8_t)seg;
     }
 
-    /* low-level segment, always present */
+    /* low-level segment, always present; a first-symbol nudge moves the lowest masked FAP */
     last = last_ll(mask);
+    if (p->nudge_first)
+        for (last = FBA_FIRST_LL; last < PEPFAP_NUM_FAPS && !fba_mask_bit(mask, last); last++)
+            ;
     fba_arith_enc_start(&ae, w);
     bit = 1u << (FBA_FIRST_LL & 7u);
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
@@ -464,6 +517,8 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         fba_arith_enc_symbol(&ae, w, &m, c.symbol);
     }
     fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
+    if (w->emul && *emul_seg == SEG_NONE)
+        *emul_seg = SEG_LOW_LEVEL;
 
     if (integrity) {
         uint16_t crc;
@@ -486,6 +541,12 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     fba_model_t m;
     coded_t c;
 
+    if (p->intra && tables_due(enc)) {
+        enc->since_tables = 0;
+        enc->state = (uint8_t)(enc->state | ST_HAVE_TABLES);
+    } else if (enc->since_tables < 0xFFu) {
+        enc->since_tables++;
+    }
     if (p->intra) {
         for (i = 0; i < PEPFAP_MASK_BYTES; i++)
             enc->intra_mask[i] = f->mask[i];
@@ -503,7 +564,8 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
         if (!(seg == SEG_VISEME ? has_viseme(f->mask) : has_expression(f->mask)))
             continue;
         code_sub(enc, f, sub, inter,
-                 (p->nudge_seg == seg && (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
+                 (p->nudge_seg == seg && !p->nudge_first &&
+                  (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
                  &c);
         enc->work[WS_SUB + sub] = (uint16_t)c.recon;
         if (p->intra) {
@@ -560,10 +622,11 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                     fba_bitw_t *w, uint8_t *out, size_t cap)
 {
     unsigned attempt;
+    uint8_t emul_seg;
     int r;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
         fba_bitw_init(w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, w);
+        r = encode_pass(enc, f, p, w, &emul_seg);
         if (r < 0) {
             if (p->nudge_seg == SEG_NONE)
                 return (int)PEPFAP_ERR_STATE; /* escape: the caller re-plans as intra */
@@ -571,8 +634,21 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                 break;
             continue;
         }
+        if (emul_seg != SEG_NONE && !w->hazard) {
+            /* a start-code emulation (SPEC.md 7.1): an inter frame is coded intra instead (the
+             * same values, other header bits); an intra frame moves the first low-level symbol
+             * (or the last symbol of a viseme / expression segment) by a step */
+            if (!p->intra && p->nudge_seg == SEG_NONE)
+                return (int)PEPFAP_ERR_STATE;
+            if (p->nudge_seg != emul_seg)
+                p->nudge_first = emul_seg == SEG_LOW_LEVEL;
+            if (!next_nudge(p, emul_seg))
+                break;
+            continue;
+        }
         if (!w->hazard)
             return r;
+        p->nudge_first = 0;
         if (!next_nudge(p, w->hazard_tag))
             break;
     }
@@ -598,6 +674,7 @@ static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
 
     p->nudge_seg = SEG_NONE;
     p->nudge = 0;
+    p->nudge_first = 0;
     p->intra = (uint8_t)(enc->cfg.profile == PEPFAP_FBA_INTRA_ONLY || !(enc->state & ST_HAVE_INTRA) ||
                          (enc->state & ST_WANT_INTRA) || !mask_equal(f->mask, enc->intra_mask) ||
                          (enc->cfg.intra_period != 0u &&
@@ -650,8 +727,9 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
     if (w.len > cap || w.overflow)
         return PEPFAP_ERR_BUF_SMALL;
     if (!direct) {
+        uint8_t emul_seg;
         fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, &w);
+        r = encode_pass(enc, f, p, &w, &emul_seg);
     }
     *len = w.len;
     apply_frame(enc, f, p);
@@ -686,6 +764,44 @@ pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     return frame_common(enc, frame, &p, out, cap, len);
 }
 
+/* Issue 18: would the last frame vanish? A decoder checks nextbits_bytealigned() for a start or
+ * end code before every frame (spec 5.2). A frame written without a plane start code that lies,
+ * with its stuffing, entirely in the byte where the previous frame ended is followed there by
+ * the end code: the decoder sees the end code before the frame and never reads it. That frame's
+ * bits are all still in the partial byte (nothing of it went out), so end() can move it behind a
+ * plane start code instead (SPEC.md 2.4). */
+static int last_frame_hidden(const pepfap_fba_enc_t *enc)
+{
+    return !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && enc->frames > 0u &&
+           !(enc->last_events & PEPFAP_FBA_EV_START_CODE) && enc->last_bits > 0u &&
+           enc->last_bits <= enc->nacc;
+}
+
+/* The bit writer state before the last frame, and that frame's bits (last_frame_hidden()). */
+static void split_last_frame(const pepfap_fba_enc_t *enc, uint8_t *acc, uint8_t *nacc, uint8_t *bits)
+{
+    unsigned n = enc->last_bits, before = (unsigned)enc->nacc - n;
+    *bits = (uint8_t)(((unsigned)enc->acc >> (8u - enc->nacc)) & ((1u << n) - 1u));
+    *acc = (uint8_t)(before ? (unsigned)enc->acc & (0xFFu << (8u - before)) & 0xFFu : 0u);
+    *nacc = (uint8_t)before;
+}
+
+/* The moved last frame: next_start_code after the previous frame, a plane start code, the frame's
+ * bits again (the same bits: nothing in them depends on where they lie), its false-stuffing
+ * window. The previous frame's window is closed by the stuffing's "01": the last frame is a
+ * short inter frame, so its own "001" header did not trip that window, i.e. it is not 1 or 2
+ * bits long. */
+static void write_moved_frame(const pepfap_fba_enc_t *enc, fba_bitw_t *w, uint8_t *out, size_t cap)
+{
+    uint8_t acc, nacc, bits;
+    split_last_frame(enc, &acc, &nacc, &bits);
+    fba_bitw_init(w, out, cap, acc, nacc, 0);
+    fba_bitw_next_start_code(w);
+    fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+    fba_bitw_raw_bits(w, bits, enc->last_bits);
+    w->watch = enc->watch;
+}
+
 /* Object start code if no frame went out, the empty intra frame if the tail would trip the
  * false-stuffing window (SPEC.md 7), next_start_code (not in integrity streams) and the end
  * code. */
@@ -699,8 +815,7 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
         fba_arith_enc_t ae;
         fba_bitw_raw(w, 1u); /* is_intra */
         fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
-        fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, none);
+        write_intra_header(w, &enc->cfg, none, tables_due(enc));
         fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
         fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     } else if (!(enc->state & ST_STARTED)) {
@@ -714,13 +829,20 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
 pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap, size_t *len)
 {
     fba_bitw_t w;
-    int empty_frame;
+    int empty_frame, move = 0;
     if (!enc || !len)
         return PEPFAP_ERR_NULL;
     if (enc->state & ST_ENDED)
         return PEPFAP_ERR_STATE;
-    fba_bitw_init(&w, NULL, 0, enc->acc, enc->nacc, enc->watch);
-    empty_frame = !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && stuffing_trips(&w);
+    if (last_frame_hidden(enc)) {
+        write_moved_frame(enc, &w, NULL, 0);
+        move = !stuffing_trips(&w);
+        /* Otherwise (not seen: the stuffing after the frame trips its window wherever it lies)
+         * the empty intra frame follows it, which makes it visible too. */
+    }
+    if (!move)
+        fba_bitw_init(&w, NULL, 0, enc->acc, enc->nacc, enc->watch);
+    empty_frame = !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && (stuffing_trips(&w) || (!move && last_frame_hidden(enc)));
     write_tail(enc, empty_frame, &w);
     if (!out) {
         *len = w.len;
@@ -728,7 +850,10 @@ pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap,
     }
     if (w.len > cap)
         return PEPFAP_ERR_BUF_SMALL;
-    fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
+    if (move)
+        write_moved_frame(enc, &w, out, cap);
+    else
+        fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
     write_tail(enc, empty_frame, &w);
     *len = w.len;
     if (empty_frame) {
