@@ -12,17 +12,18 @@
 #                         file's own values (what a decoder shows = the file's Xface meaning).
 #   RT_CLAMP=syntax       the shared files may be clamped only where the syntax cannot code the
 #                         value (issue 10: "never clamp a value the syntax can code");
-#                         RT_CLAMP=default (today's encoder) also to the decoder's default ranges.
+#                         (default); RT_CLAMP=default (the encoder before issue 10, and
+#                         --builtin-ranges) also to the decoder's default ranges.
 #   RT_MEANING=           what a decoder shows after every frame is the file's Xface meaning
-#                         (unflagged = 0; issue 10 item 2); RT_MEANING=--flagged (today's encoder)
+#                         (unflagged = 0; issue 10 item 2; default); RT_MEANING=--flagged (the encoder before issue 10)
 #                         checks only that the flagged FAPs are coded, each as the quantiser says;
 #                         --lr: what is shown includes the reference decoder's left/right fill (spec
 #                         5.4; enc's encoder codes a pair equal in a whole period by its left side).
 
 RT_RANDOM := $(BUILD)/tests/rt_random
 RT_DIR    := $(BUILD)/roundtrip
-RT_CLAMP  ?= default
-RT_MEANING ?= --flagged
+RT_CLAMP  ?= syntax
+RT_MEANING ?=
 RT_FILES  := $(sort $(wildcard $(SHARED)/data/fap/*/*.fap))
 RT_CONFIGS ?= "--profile intra" "--profile intra --no-start-codes" "--profile inter" \
               "--profile inter --no-start-codes --intra-period 0" \
@@ -66,13 +67,14 @@ TEST_TARGETS += test-roundtrip
 # Tests that wait for another branch's fix (tests/pending/*.c, not part of `make test`): each
 # moves to tests/ once the branch it waits for is merged. `make test-pending` shows where they are.
 PENDING_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(sort $(wildcard tests/pending/test_*.c)))
+# (none at the moment: the dec- and enc-dependent CMocka tests moved to tests/ with the merge of dec)
 .PHONY: test-pending
 test-pending: $(PENDING_BINS) $(TOOL) $(RT_RANDOM)
 	@mkdir -p $(RT_DIR); st=0; for t in $(PENDING_BINS); do echo "== $$t"; ./$$t || st=1; done; \
-	echo "== rt_random with range-end frames (-x 100, waits for enc: start-code emulation)"; \
+	echo "== rt_random with range-end frames (-x 100; enc: PEPFAP_ERR_VALUE on legal frames)"; \
 	$(RT_RANDOM) -n 200000 -s 3 -x 100 >$(RT_DIR)/extremes.log 2>&1 || st=1; tail -4 $(RT_DIR)/extremes.log; \
-	echo "== test-roundtrip-files RT_CLAMP=syntax (waits for enc: fitted ranges, no clamping)"; \
+	echo "== test-roundtrip-files with the left/right fill (waits for enc c5abe20: pairs the decoder fills)"; \
 	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=syntax RT_MEANING=--lr || st=1; \
-	echo "== --builtin-ranges keeps the Xface meaning (waits for enc; clamps to the default ranges, documented)"; \
+	echo "== --builtin-ranges keeps the Xface meaning (enc; it clamps to the default ranges, documented)"; \
 	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=default RT_MEANING=--lr \
 	  RT_CONFIGS='"--builtin-ranges --inter-range 3" "--builtin-ranges --profile intra"' || st=1; exit $$st

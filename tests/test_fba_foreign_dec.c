@@ -1,8 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /*
- * Foreign streams that today's decoder misreads (issue 10, "Legal streams misread", "Values
- * lost"): they wait here (not picked up by `make unit-tests`; `make test-pending` runs them)
- * until branch dec has issue 10's decoder fix, then move to tests/.
+ * Foreign streams that the decoder before issue 10 misread (main 8870ed0 failed all four; issue
+ * 10, "Legal streams misread", "Values lost"; fixed on branch dec 3bcf8c0).
  *
  * I-frame-only tables: another encoder may send an intra range table that spans only its intra
  * frame's values (tests/fba_foreign.h, FE_FIT_IFRAME); the following inter reconstructions then

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /*
- * "A frame we write that we cannot read" (issue 10): waits here (`make test-pending`) until
- * branch enc has the start-code emulation fix, then moves to tests/.
+ * "A frame we write that we cannot read" (issue 10; on main 8870ed0 58 of these 3000 frames were
+ * not read back; fixed by enc 3e916c7).
  *
  * The issue's frame: FAP 3 = 4320, FAP 4 = 1200, FAP 6 = 1200 (the tops of their default intra
  * ranges at fap_quant 2: 540 x 8, 300 x 4, 300 x 4) and eleven other FAPs flagged at 0,

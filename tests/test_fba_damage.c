@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: Zlib */
 /*
- * Damage that spreads (issue 10): waits here (`make test-pending`) until branch dec has issue
- * 10's decoder items "a frame whose values cannot be legal is dropped as damaged, never emitted
- * clamped" and "an uncoded FAP never carries a damaged frame's value into later frames".
+ * Damage that spreads (issue 10), the decoder items "a frame whose values cannot be legal is
+ * dropped as damaged, never emitted clamped" and "an uncoded FAP never carries a damaged frame's
+ * value into later frames" (branch dec 3bcf8c0; both failed on main 8870ed0).
  *
  * 1. Splice: two valid streams with different fap_quant joined at a plane start code. The
  *    decoder keeps the first stream's default ranges (computed once, spec 5.5), so the second
@@ -104,7 +104,8 @@ static int same_coded(const pepfap_fap_frame_t *a, const pepfap_fap_frame_t *b)
     return 1;
 }
 
-/* Today (main 8870ed0) joy.fap q 1 + 7_basic_emotion.fap q 2 emits F10 = 7172 (legal +-3720). */
+/* Before the fix (main 8870ed0) joy.fap q 1 + 7_basic_emotion.fap q 2 emitted F10 = 7172 (legal
+ * +-3720). */
 static void splice_different_fap_quant(void **state)
 {
     static const struct {
