@@ -12,18 +12,21 @@
 #                         file's own values (what a decoder shows = the file's Xface meaning).
 #   RT_CLAMP=syntax       the shared files may be clamped only where the syntax cannot code the
 #                         value (issue 10: "never clamp a value the syntax can code");
-#                         (default); RT_CLAMP=default (the encoder before issue 10, and
-#                         --builtin-ranges) also to the decoder's default ranges.
+#                         (default); RT_CLAMP=default also to the decoder's default intra ranges
+#                         (--builtin-ranges); RT_CLAMP=main as well as unidirectional FAPs at >= 0
+#                         (the encoder before issue 10: RT_CLAMP=main RT_MEANING=--flagged).
 #   RT_MEANING=           what a decoder shows after every frame is the file's Xface meaning
 #                         (unflagged = 0; issue 10 item 2; default); RT_MEANING=--flagged (the encoder before issue 10)
 #                         checks only that the flagged FAPs are coded, each as the quantiser says;
 #                         --lr: what is shown includes the reference decoder's left/right fill (spec
 #                         5.4; enc's encoder codes a pair equal in a whole period by its left side).
+#                         auto (default): --lr when `pepfap encode` relies on the fill (it then has
+#                         --no-lr), else the Xface meaning without it.
 
 RT_RANDOM := $(BUILD)/tests/rt_random
 RT_DIR    := $(BUILD)/roundtrip
 RT_CLAMP  ?= syntax
-RT_MEANING ?=
+RT_MEANING ?= auto
 RT_FILES  := $(sort $(wildcard $(SHARED)/data/fap/*/*.fap))
 RT_CONFIGS ?= "--profile intra" "--profile intra --no-start-codes" "--profile inter" \
               "--profile inter --no-start-codes --intra-period 0" \
@@ -51,16 +54,18 @@ test-roundtrip: $(RT_RANDOM) $(FE_DUMP) $(TOOL)
 
 # file i, configuration j: fap_quant (6 i + j) mod 32, so the 10 files x 6 cover 0..31
 test-roundtrip-files: $(TOOL)
-	@mkdir -p $(RT_DIR); set -e; i=0; n=0; \
+	@mkdir -p $(RT_DIR); set -e; i=0; n=0; meaning="$(RT_MEANING)"; \
+	if [ "$$meaning" = auto ]; then meaning=""; \
+	  if $(TOOL) encode --help 2>&1 | grep -q -- '--no-lr'; then meaning=--lr; fi; fi; \
 	for f in $(RT_FILES); do j=0; \
 	  for opts in $(RT_CONFIGS); do \
 	    q=$$(( (6 * i + j) % 32 )); integ=""; case "$$opts" in *--integrity*) integ=--integrity;; esac; \
 	    $(TOOL) encode "$$f" -o $(RT_DIR)/file.fba --quant $$q $$opts 2>/dev/null \
 	      || { echo "test-roundtrip: pepfap encode $$f --quant $$q $$opts failed"; exit 1; }; \
-	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-file "$$f" $(RT_DIR)/file.fba $$q $(RT_CLAMP) $$integ $(RT_MEANING) >$(RT_DIR)/file.log \
+	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-file "$$f" $(RT_DIR)/file.fba $$q $(RT_CLAMP) $$integ $$meaning >$(RT_DIR)/file.log \
 	      || { echo "test-roundtrip: $$f --quant $$q $$opts:"; cat $(RT_DIR)/file.log; exit 1; }; \
 	    n=$$((n + 1)); j=$$((j + 1)); done; i=$$((i + 1)); done; \
-	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant (6 file + config) mod 32, clamp rule '$(RT_CLAMP)', meaning '$(if $(findstring --flagged,$(RT_MEANING)),flagged FAPs coded,Xface: unflagged = 0)$(if $(findstring --lr,$(RT_MEANING)), + left/right fill)'): the spec model decodes every frame as the quantiser rule says"
+	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant (6 file + config) mod 32, clamp rule '$(RT_CLAMP)', meaning '$$(case "$$meaning" in *--flagged*) echo flagged FAPs coded;; *) echo Xface: unflagged = 0;; esac)$$(case "$$meaning" in *--lr*) echo " + left/right fill";; esac)'): the spec model decodes every frame as the quantiser rule says"
 
 TEST_TARGETS += test-roundtrip
 

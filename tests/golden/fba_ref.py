@@ -11,7 +11,7 @@ reference decoder [DEC] does (stuffing filter in the 14-bit look-ahead, spec 14.
     fba_ref.py decode FILE.fba   decode a stream (plain or with plane start codes), print frames
     fba_ref.py check-rt DIR      decode the random round-trip streams of tests/roundtrip/rt_random.c
                                  and check them against the encoder's input (make test-roundtrip)
-    fba_ref.py check-file SRC.fap STREAM.fba Q syntax|default [--integrity] [--flagged] [--lr]
+    fba_ref.py check-file SRC.fap STREAM.fba Q syntax|default|main [--integrity] [--flagged] [--lr]
                                  a shared .fap file and its `pepfap encode --quant Q` stream: what a
                                  decoder shows is the file's meaning by the quantiser rule
                                  (make test-roundtrip)
@@ -706,8 +706,10 @@ def check_file(src, stream, q, clamp, integrity=False, meaning="xface", lr=False
     value clamped only as `clamp` says:
       'syntax':  to what the syntax can code (range code 31: +-(1860 / s) levels): issue 10 says
                  never to clamp anything else;
-      'default': to the decoder's default intra range (SPEC.md 4: the encoder before issue 10),
-                 unidirectional FAPs at >= 0 (pepfap_fap_limits) as the reader clamped them.
+      'default': to the decoder's default intra range, +-(R60 / s) levels (spec 2, 5.5): the
+                 encoder's --builtin-ranges mode;
+      'main':    as 'default', unidirectional FAPs also at >= 0 (pepfap_fap_limits): the encoder
+                 and reader before issue 10.
     A value moved by one to two steps (an encoder's nudge, SPEC.md 7) counts as a nudge: at most
     one per frame, within 2.5 steps.
     meaning='flagged' checks less (pepfap's encoder before issue 10, which did not keep the Xface
@@ -739,7 +741,7 @@ def check_file(src, stream, q, clamp, integrity=False, meaning="xface", lr=False
             hi = lo = (1860 // s) * u
         else:
             hi = lo = (FAPS[n][1] // s) * u
-            if n in UNIDIRECTIONAL:
+            if n in UNIDIRECTIONAL and clamp == "main":
                 lo = 0
         return max(-lo, min(hi, src_frame.get(n, 0)))
 
