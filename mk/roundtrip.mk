@@ -72,14 +72,15 @@ TEST_TARGETS += test-roundtrip
 # Tests that wait for another branch's fix (tests/pending/*.c, not part of `make test`): each
 # moves to tests/ once the branch it waits for is merged. `make test-pending` shows where they are.
 PENDING_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(sort $(wildcard tests/pending/test_*.c)))
-# (none at the moment: the dec- and enc-dependent CMocka tests moved to tests/ with the merge of dec)
+# (none at the moment: the dec- and enc-dependent CMocka tests moved to tests/ with the merge of dec).
+# The three make checks below pass on enc 756bb43; they join test-roundtrip once enc is merged.
 .PHONY: test-pending
 test-pending: $(PENDING_BINS) $(TOOL) $(RT_RANDOM)
 	@mkdir -p $(RT_DIR); st=0; for t in $(PENDING_BINS); do echo "== $$t"; ./$$t || st=1; done; \
-	echo "== rt_random with range-end frames (-x 100; enc: PEPFAP_ERR_VALUE on legal frames)"; \
+	echo "== rt_random with range-end frames (-x 100; PEPFAP_ERR_VALUE on legal frames: fixed on enc 86cd6ad, passes there)"; \
 	$(RT_RANDOM) -n 200000 -s 3 -x 100 >$(RT_DIR)/extremes.log 2>&1 || st=1; tail -4 $(RT_DIR)/extremes.log; \
-	echo "== test-roundtrip-files with the left/right fill (waits for enc c5abe20: pairs the decoder fills)"; \
+	echo "== test-roundtrip-files with the left/right fill (passes on enc 756bb43: c5abe20 codes pairs the decoder fills)"; \
 	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=syntax RT_MEANING=--lr || st=1; \
-	echo "== --builtin-ranges keeps the Xface meaning (enc; it clamps to the default ranges, documented)"; \
+	echo "== --builtin-ranges keeps the Xface meaning (fixed on enc 5abb8dd, passes there)"; \
 	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=default RT_MEANING=--lr \
 	  RT_CONFIGS='"--builtin-ranges --inter-range 3" "--builtin-ranges --profile intra"' || st=1; exit $$st
