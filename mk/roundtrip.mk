@@ -73,11 +73,12 @@ TEST_TARGETS += test-roundtrip
 # moves to tests/ once the branch it waits for is merged. `make test-pending` shows where they are.
 PENDING_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(sort $(wildcard tests/pending/test_*.c)))
 # (none at the moment: the dec- and enc-dependent CMocka tests moved to tests/ with the merge of dec).
-# The three make checks below pass on enc 756bb43; they join test-roundtrip once enc is merged.
+# The two file checks below pass on enc 756bb43, rt_random -x needs enc 86cd6ad + dec 7b2e3e1 (each fix
+# verified on its own branch); they join test-roundtrip once enc and dec are merged together.
 .PHONY: test-pending
 test-pending: $(PENDING_BINS) $(TOOL) $(RT_RANDOM)
 	@mkdir -p $(RT_DIR); st=0; for t in $(PENDING_BINS); do echo "== $$t"; ./$$t || st=1; done; \
-	echo "== rt_random with range-end frames (-x 100; PEPFAP_ERR_VALUE on legal frames: fixed on enc 86cd6ad, passes there)"; \
+	echo "== rt_random with range-end frames (-x 100; PEPFAP_ERR_VALUE on legal frames: fixed on enc 86cd6ad; the lost last frames enc alone shows are fixed by dec 7b2e3e1)"; \
 	$(RT_RANDOM) -n 200000 -s 3 -x 100 >$(RT_DIR)/extremes.log 2>&1 || st=1; tail -4 $(RT_DIR)/extremes.log; \
 	echo "== test-roundtrip-files with the left/right fill (passes on enc 756bb43: c5abe20 codes pairs the decoder fills)"; \
 	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=syntax RT_MEANING=--lr || st=1; \
