@@ -73,8 +73,7 @@ TEST_TARGETS += test-roundtrip
 # moves to tests/ once the branch it waits for is merged. `make test-pending` shows where they are.
 PENDING_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(sort $(wildcard tests/pending/test_*.c)))
 # (none at the moment: the dec- and enc-dependent CMocka tests moved to tests/ with the merge of dec).
-# The two file checks below pass on enc 756bb43, rt_random -x needs enc 86cd6ad + dec 7b2e3e1 (each fix
-# verified on its own branch); they join test-roundtrip once enc and dec are merged together.
+# The checks below needed enc and dec together; with both merged they pass and run in make test.
 .PHONY: test-pending
 test-pending: $(PENDING_BINS) $(TOOL) $(RT_RANDOM)
 	@mkdir -p $(RT_DIR); st=0; for t in $(PENDING_BINS); do echo "== $$t"; ./$$t || st=1; done; \
@@ -85,3 +84,4 @@ test-pending: $(PENDING_BINS) $(TOOL) $(RT_RANDOM)
 	echo "== --builtin-ranges keeps the Xface meaning (fixed on enc 5abb8dd, passes there)"; \
 	$(MAKE) --no-print-directory test-roundtrip-files RT_CLAMP=default RT_MEANING=--lr \
 	  RT_CONFIGS='"--builtin-ranges --inter-range 3" "--builtin-ranges --profile intra"' || st=1; exit $$st
+TEST_TARGETS += test-pending
