@@ -109,6 +109,15 @@ const int16_t pepfap_tab_couple_coef[5] PEPFAP_FLASH = {
     4915, -5407, -1638, -4915, 8192
 };
 
+/* pep_to_fap() fast path: derived from pep_keys.csv, pep_alphas.csv, fap_table.csv */
+const uint8_t pepfap_tab_pep_mask[9] PEPFAP_FLASH = {
+    252, 223, 253, 195, 63, 0, 252, 15, 0
+};
+
+const uint8_t pepfap_tab_sat_fap[1] PEPFAP_FLASH = {
+    0
+};
+
 /* tables/expressions.csv */
 const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12] PEPFAP_FLASH = {
     {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, /* neutral */

@@ -54,10 +54,16 @@ extern const uint8_t pepfap_tab_dep_fap[PEPFAP_TAB_NUM_DEPS];
 extern const int16_t pepfap_tab_dep_alpha_pos[PEPFAP_TAB_NUM_DEPS];
 extern const int16_t pepfap_tab_dep_alpha_neg[PEPFAP_TAB_NUM_DEPS];
 
-/* Couplings: signed Q14 coefficient, primary and secondary PEP ids */
+/* Couplings: signed Q14 coefficient, primary and secondary PEP ids; sorted by secondary */
 extern const uint8_t pepfap_tab_couple_primary[PEPFAP_TAB_NUM_COUPLINGS];
 extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];
 extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];
+
+/* pep_to_fap() (src/pep.c): the mask of the FAPs it sets, and the FAPs whose sum can
+ * leave their saturation range (bounded from the tables by the generator); 0 ends the list */
+extern const uint8_t pepfap_tab_pep_mask[9];
+#define PEPFAP_TAB_NUM_SAT 0
+extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];
 
 /* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expr_id_t), then 0 user
  * preset(s) of tables/expressions.csv */

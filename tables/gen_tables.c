@@ -449,6 +449,89 @@ static void list_u(FILE *f, const char *type, const char *name, const long *v, i
     fprintf(f, "\n};\n\n");
 }
 
+/* ---- pep_to_fap() fast path (src/pep.c, issue 11) -------------------------------------------
+ * The FAPs pep_to_fap() sets (always the same set: every key and non-key FAP of Table 2), and
+ * those of them whose sum can leave the FAP's saturation range for some input. The bound: PEPs
+ * are clamped to [-1, 1]; per instance and sign of P every term has a fixed sign and a magnitude
+ * that grows with |P| (key = round(|P| * |t| / 2^14), term = round(|alpha| * |key| / 2^14)), so
+ * each term lies between 0 and its value at P = +-1; the sum of a FAP lies between the sums of
+ * the per-instance minima and maxima. A FAP whose bounds stay inside [min, max] of
+ * pepfap_fap_limits() is never moved by the saturation, so the library skips it. */
+static long q14_mul_ref(long a, long b)
+{
+    long ma = labs(a), mb = labs(b) > KEY_LIMIT ? KEY_LIMIT : labs(b);
+    long m = (ma * mb + 8192) >> 14;
+    return (a < 0) != (b < 0) ? -m : m;
+}
+
+static int pep_sets_fap[NUM_FAPS + 1], pep_sat_fap[NUM_FAPS + 1], npep_sat;
+
+static void pep_fast_analyse(void)
+{
+    long hi[NUM_FAPS + 1] = {0}, lo[NUM_FAPS + 1] = {0};
+    int i, j, s, n;
+    /* The couplings sorted by secondary (stable), so that src/pep.c sums the rows of one
+     * secondary in one run; the result does not depend on the order (sum, then clamp once). */
+    for (i = 1; i < ncpl; i++)
+        for (j = i; j > 0 && cpl_sec[j - 1] > cpl_sec[j]; j--) {
+            int t = cpl_sec[j]; long tc = cpl_coef[j];
+            cpl_sec[j] = cpl_sec[j - 1]; cpl_sec[j - 1] = t;
+            t = cpl_pri[j]; cpl_pri[j] = cpl_pri[j - 1]; cpl_pri[j - 1] = t;
+            cpl_coef[j] = cpl_coef[j - 1]; cpl_coef[j - 1] = tc;
+        }
+    for (i = 0; i < NUM_INST; i++) {
+        long term[NUM_FAPS + 1][2];
+        memset(term, 0, sizeof term);
+        for (s = 0; s < 2; s++) { /* s = 0: P = +1, s = 1: P = -1 */
+            long key = q14_mul_ref(16384, s ? key_minus[i] : key_plus[i]);
+            term[key_fap[i]][s] += key;
+            for (j = 0; j < ndeps; j++)
+                if (deps[j].inst == i)
+                    term[deps[j].fap][s] += q14_mul_ref(key >= 0 ? deps[j].apos : deps[j].aneg, key);
+        }
+        pep_sets_fap[key_fap[i]] = 1;
+        for (j = 0; j < ndeps; j++)
+            if (deps[j].inst == i)
+                pep_sets_fap[deps[j].fap] = 1;
+        for (n = 1; n <= NUM_FAPS; n++) {
+            long a = term[n][0], b = term[n][1];
+            hi[n] += a > b ? (a > 0 ? a : 0) : (b > 0 ? b : 0);
+            lo[n] += a < b ? (a < 0 ? a : 0) : (b < 0 ? b : 0);
+        }
+    }
+    for (n = 3; n <= NUM_FAPS; n++) {
+        long span = fap_intra[n] * fap_qp[n];
+        if (pep_sets_fap[n] && (hi[n] > span || lo[n] < (fap_unidir[n] ? 0 : -span)))
+            pep_sat_fap[npep_sat++] = n;
+    }
+}
+
+static void write_pep_fast_h(FILE *f)
+{
+    fputs("/* pep_to_fap() (src/pep.c): the mask of the FAPs it sets, and the FAPs whose sum can\n"
+          " * leave their saturation range (bounded from the tables by the generator); 0 ends the list */\n"
+          "extern const uint8_t pepfap_tab_pep_mask[9];\n", f);
+    fprintf(f, "#define PEPFAP_TAB_NUM_SAT %d\n"
+               "extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];\n\n", npep_sat);
+}
+
+static void write_pep_fast_c(FILE *f)
+{
+    long v[NUM_FAPS + 1];
+    int n;
+    fputs("/* pep_to_fap() fast path: derived from pep_keys.csv, pep_alphas.csv, fap_table.csv */\n", f);
+    for (n = 0; n < 9; n++)
+        v[n] = 0;
+    for (n = 1; n <= NUM_FAPS; n++)
+        if (pep_sets_fap[n])
+            v[(n - 1) >> 3] |= 1L << ((n - 1) & 7);
+    list_u(f, "uint8_t", "pepfap_tab_pep_mask", v, 9, 0);
+    for (n = 0; n < npep_sat; n++)
+        v[n] = pep_sat_fap[n];
+    v[npep_sat] = 0;
+    list_u(f, "uint8_t", "pepfap_tab_sat_fap", v, npep_sat + 1, 0);
+}
+
 static void write_h(const char *dir)
 {
     FILE *f = create(dir, "pepfap_tables.h");
@@ -493,11 +576,12 @@ static void write_h(const char *dir)
           "extern const uint8_t pepfap_tab_dep_fap[PEPFAP_TAB_NUM_DEPS];\n"
           "extern const int16_t pepfap_tab_dep_alpha_pos[PEPFAP_TAB_NUM_DEPS];\n"
           "extern const int16_t pepfap_tab_dep_alpha_neg[PEPFAP_TAB_NUM_DEPS];\n\n"
-          "/* Couplings: signed Q14 coefficient, primary and secondary PEP ids */\n"
+          "/* Couplings: signed Q14 coefficient, primary and secondary PEP ids; sorted by secondary */\n"
           "extern const uint8_t pepfap_tab_couple_primary[PEPFAP_TAB_NUM_COUPLINGS];\n"
           "extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];\n"
           "extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];\n\n",
           f);
+    write_pep_fast_h(f);
     fprintf(f, "/* Expressions, Q14: rows 0..%d neutral + paper Table 4 (pepfap_expr_id_t), then %d user\n"
                " * preset(s) of tables/expressions.csv */\n"
                "#define PEPFAP_EXPR_TABLE_COUNT %d\n"
@@ -599,6 +683,7 @@ static void write_c(const char *dir)
         v[i] = cpl_sec[i];
     list_u(f, "uint8_t", "pepfap_tab_couple_secondary", v, ncpl, 0);
     list_u(f, "int16_t", "pepfap_tab_couple_coef", cpl_coef, ncpl, 0);
+    write_pep_fast_c(f);
 
     fputs("/* tables/expressions.csv */\n"
           "const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12] PEPFAP_FLASH = {\n", f);
@@ -624,6 +709,7 @@ int main(int argc, char **argv)
     read_alphas(argv[1]);
     read_coupling(argv[1]);
     read_expressions(argv[1]);
+    pep_fast_analyse();
     write_h(argv[2]);
     write_c(argv[2]);
     return 0;

@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "../src/fba_internal.h"
+#include "../src/pepfap_tables.h"
 
 /* ---- the reference formulas -------------------------------------------------------------- */
 static uint16_t ref_crc16_byte(uint16_t crc, uint8_t byte)
@@ -544,10 +545,168 @@ static void inter_stream_independent_of_sizing_and_buffers(void **state)
     assert_true(intra > 30u);
 }
 
+/* ---- pep_to_fap(): the plain code it replaced (src/pep.c before issue 11) ------------------
+ * 32 x 32 bit products with the operand clamps, coupling summed over every instance, every
+ * FAP set through pepfap_fap_set() and the whole frame saturated with pepfap_fap_saturate():
+ * the fast path (16-bit magnitudes, the generator's mask and saturation list, couplings run
+ * by secondary) must give the same frame and the same return value for every input. */
+static int32_t ref_q14_mul(int32_t a, int32_t b)
+{
+    uint32_t ma, mb, m;
+    int neg = (a < 0) != (b < 0);
+    a = a > 16384 ? 16384 : a < -16384 ? -16384 : a;
+    b = b > 131071 ? 131071 : b < -131071 ? -131071 : b;
+    ma = a < 0 ? (uint32_t)-a : (uint32_t)a;
+    mb = b < 0 ? (uint32_t)-b : (uint32_t)b;
+    m = (ma * mb + 8192u) >> 14;
+    return neg ? -(int32_t)m : (int32_t)m;
+}
+
+static pepfap_q14_t ref_clamp_pep(int32_t v)
+{
+    return (pepfap_q14_t)(v > 16384 ? 16384 : v < -16384 ? -16384 : v);
+}
+
+static pepfap_q14_t *ref_inst(pepfap_pep_frame_t *f, unsigned i)
+{
+    return i < PEPFAP_NUM_PEPS ? &f->value[i] : &f->right[i - PEPFAP_NUM_PEPS];
+}
+
+static pepfap_err_t ref_couple(const pepfap_pep_frame_t *in, unsigned options, pepfap_pep_frame_t *out)
+{
+    pepfap_pep_frame_t user;
+    pepfap_err_t ret = PEPFAP_OK;
+    unsigned i, c, s;
+    if (options & ~(unsigned)PEPFAP_DEFAULT_OPTIONS)
+        return PEPFAP_ERR_ARG;
+    for (i = 0; i < PEPFAP_NUM_PEPS; i++) {
+        user.value[i] = ref_clamp_pep(in->value[i]);
+        if (user.value[i] != in->value[i])
+            ret = PEPFAP_CLAMPED;
+    }
+    for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++) {
+        user.right[i] = (options & PEPFAP_SYMMETRY) ? user.value[i] : ref_clamp_pep(in->right[i]);
+        if (!(options & PEPFAP_SYMMETRY) && user.right[i] != in->right[i])
+            ret = PEPFAP_CLAMPED;
+    }
+    *out = user;
+    if (options & PEPFAP_COUPLING) {
+        int32_t sum[PEPFAP_TAB_NUM_INST];
+        for (i = 0; i < PEPFAP_TAB_NUM_INST; i++)
+            sum[i] = *ref_inst(&user, i);
+        for (c = 0; c < PEPFAP_TAB_NUM_COUPLINGS; c++) {
+            unsigned pri = pepfap_tab_couple_primary[c], sec = pepfap_tab_couple_secondary[c];
+            for (s = 0; s < (pri < PEPFAP_NUM_SIDED_PEPS ? 2u : 1u); s++) {
+                unsigned off = s ? (unsigned)PEPFAP_NUM_PEPS : 0u;
+                sum[sec + off] += ref_q14_mul(pepfap_tab_couple_coef[c], *ref_inst(&user, pri + off));
+            }
+        }
+        for (i = 0; i < PEPFAP_TAB_NUM_INST; i++)
+            *ref_inst(out, i) = ref_clamp_pep(sum[i]);
+    }
+    return ret;
+}
+
+static pepfap_err_t ref_pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_fap_frame_t *out)
+{
+    pepfap_pep_frame_t c;
+    pepfap_err_t ret = ref_couple(pep, options, &c);
+    unsigned i, d;
+    if (ret < 0)
+        return ret;
+    pepfap_fap_clear(out);
+    for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
+        int32_t p = *ref_inst(&c, i), key;
+        unsigned key_fap = pepfap_tab_key_fap[i];
+        key = p >= 0 ? ref_q14_mul(p, pepfap_tab_key_plus[i]) : ref_q14_mul(-p, pepfap_tab_key_minus[i]);
+        pepfap_fap_set(out, key_fap, out->value[key_fap - 1u] + key);
+        for (d = pepfap_tab_dep_first[i]; d < pepfap_tab_dep_first[i + 1u]; d++) {
+            unsigned f = pepfap_tab_dep_fap[d];
+            int32_t alpha = key >= 0 ? pepfap_tab_dep_alpha_pos[d] : pepfap_tab_dep_alpha_neg[d];
+            pepfap_fap_set(out, f, out->value[f - 1u] + ref_q14_mul(alpha, key));
+        }
+    }
+    (void)pepfap_fap_saturate(out);
+    return ret;
+}
+
+static void check_pep_frame(const pepfap_pep_frame_t *in, unsigned options)
+{
+    pepfap_fap_frame_t got, want;
+    pepfap_pep_frame_t cgot, cwant, alias = *in;
+    memset(&got, 0x5A, sizeof got);
+    memset(&want, 0xA5, sizeof want);
+    assert_int_equal(pep_to_fap(in, options, &got), ref_pep_to_fap(in, options, &want));
+    if (options <= PEPFAP_DEFAULT_OPTIONS) {
+        assert_memory_equal(got.value, want.value, sizeof got.value);
+        assert_memory_equal(got.mask, want.mask, sizeof got.mask);
+        assert_memory_equal(&got.viseme, &want.viseme, sizeof got.viseme);
+        assert_memory_equal(&got.expression, &want.expression, sizeof got.expression);
+        assert_int_equal(pepfap_pep_couple(in, options, &cgot), ref_couple(in, options, &cwant));
+        assert_memory_equal(&cgot, &cwant, sizeof cgot);
+        assert_int_equal(pepfap_pep_couple(&alias, options, &alias), ref_couple(in, options, &cwant));
+        assert_memory_equal(&alias, &cwant, sizeof alias); /* in == out */
+    }
+}
+
+static uint32_t pep_rng = 12345u;
+static int16_t pep_random(void)
+{
+    static const int16_t edge[] = {0, 1, -1, 8191, 8192, -8192, 16383, -16383, 16384, -16384, 16385,
+                                   -16385, 32767, -32768};
+    pep_rng = pep_rng * 1103515245u + 12345u;
+    if ((pep_rng >> 28) < 4u)
+        return edge[(pep_rng >> 16) % (sizeof edge / sizeof edge[0])];
+    return (int16_t)((int32_t)((pep_rng >> 8) % 40961u) - 20480);
+}
+
+static void pep_to_fap_matches_reference(void **state)
+{
+    pepfap_pep_frame_t in;
+    unsigned i, k, o;
+    (void)state;
+    /* every PEP at +1 / -1 in every combination, both sides alike and the sides opposite */
+    for (i = 0; i < 4096u; i++) {
+        for (k = 0; k < PEPFAP_NUM_PEPS; k++)
+            in.value[k] = ((i >> k) & 1u) ? -16384 : 16384;
+        for (k = 0; k < PEPFAP_NUM_SIDED_PEPS; k++)
+            in.right[k] = (i & 1u) ? in.value[k] : (pepfap_q14_t)-in.value[k];
+        for (o = 0; o <= PEPFAP_DEFAULT_OPTIONS; o++)
+            check_pep_frame(&in, o);
+    }
+    /* random and edge values, every option set, and a bad option */
+    for (i = 0; i < 20000u; i++) {
+        for (k = 0; k < PEPFAP_NUM_PEPS; k++)
+            in.value[k] = pep_random();
+        for (k = 0; k < PEPFAP_NUM_SIDED_PEPS; k++)
+            in.right[k] = pep_random();
+        check_pep_frame(&in, i % 5u == 4u ? 8u : i % 4u);
+    }
+}
+
+static void q14_mul_matches_reference(void **state)
+{
+    int32_t a, b;
+    static const int32_t wide[] = {INT32_MIN, -131072, -131071, -65537, -65536, -65535, 65535,
+                                   65536, 65537, 131071, 131072, INT32_MAX};
+    unsigned k;
+    (void)state;
+    for (a = -16400; a <= 16400; a += 7)
+        for (b = -140000; b <= 140000; b += 997)
+            assert_int_equal(pepfap_q14_mul(a, b), ref_q14_mul(a, b));
+    for (a = -16384; a <= 16384; a++)
+        for (k = 0; k < sizeof wide / sizeof wide[0]; k++) {
+            assert_int_equal(pepfap_q14_mul(a, wide[k]), ref_q14_mul(a, wide[k]));
+            assert_int_equal(pepfap_q14_mul(wide[k], a), ref_q14_mul(wide[k], a));
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(crc_table_matches_bitwise),
+        cmocka_unit_test(pep_to_fap_matches_reference),
+        cmocka_unit_test(q14_mul_matches_reference),
         cmocka_unit_test(range_ceil_matches_division),
         cmocka_unit_test(quant_dequant_match_reference),
         cmocka_unit_test(group_mask_type_matches_count),
