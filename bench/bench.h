@@ -56,7 +56,15 @@ typedef struct {
     const pepfap_q14_t (*pep)[PEPFAP_NUM_PEPS]; /* PEP frames (both sides equal), or NULL */
     const bench_fap_rec_t *fap;       /* FAP frames from a file, or NULL (then pep_to_fap's) */
     const int16_t *values;            /* FAP values of fap[] */
+    /* Generated sequences (bench/slow.h): frame i computed on the target instead of read from a
+     * table; NULL for table sequences. gen_pep fills the 12 PEPs (both sides equal). */
+    void (*gen_pep)(unsigned i, pepfap_q14_t out[PEPFAP_NUM_PEPS]);
+    void (*gen_fap)(unsigned i, pepfap_fap_frame_t *out);
 } bench_seq_t;
+
+/* Which frames a sequence has. */
+#define BENCH_SEQ_HAS_PEP(s) ((s)->pep != NULL || (s)->gen_pep != NULL)
+#define BENCH_SEQ_HAS_FAP(s) ((s)->fap != NULL || (s)->gen_fap != NULL)
 
 /* The sequences linked into this program, NULL-terminated (generated). */
 extern const bench_seq_t *const bench_sequences[];

@@ -21,7 +21,10 @@ void bench_seq_pep(const bench_seq_t *seq, unsigned i, pepfap_pep_frame_t *out)
 {
     /* Sequences store one value per PEP (12 x 2 bytes per frame keeps a 224-frame sequence in
      * the ATmega328P's flash); both sides are equal, as PEPFAP_SYMMETRY makes them anyway. */
-    bench_flash_read(out->value, seq->pep[i], sizeof out->value);
+    if (seq->gen_pep != NULL)
+        seq->gen_pep(i, out->value);
+    else
+        bench_flash_read(out->value, seq->pep[i], sizeof out->value);
     memcpy(out->right, out->value, sizeof out->right);
 }
 
@@ -29,6 +32,11 @@ void bench_seq_fap(const bench_seq_t *seq, unsigned i, pepfap_fap_frame_t *out)
 {
     bench_fap_rec_t rec;
     unsigned n, k;
+    if (seq->gen_fap != NULL) {
+        memset(out, 0, sizeof *out);
+        seq->gen_fap(i, out);
+        return;
+    }
     bench_flash_read(&rec, &seq->fap[i], sizeof rec);
     memset(out, 0, sizeof *out);
     memcpy(out->mask, rec.mask, sizeof out->mask);
@@ -104,7 +112,7 @@ static void union_mask(const bench_seq_t *seq, uint8_t mask[PEPFAP_MASK_BYTES])
     unsigned i, k;
     memset(mask, 0, PEPFAP_MASK_BYTES);
     for (i = 0; i < seq->count; i++) {
-        if (seq->fap != NULL) {
+        if (BENCH_SEQ_HAS_FAP(seq)) {
             bench_seq_fap(seq, i, &fap_from_file);
         } else {
 #if BENCH_HAVE_PEP_TO_FAP
@@ -139,7 +147,7 @@ unsigned bench_run(const bench_seq_t *seq)
         bench_probe_commit(seq, BENCH_PROBE_EMPTY);
 
         memset(&fap_from_pep, 0, sizeof fap_from_pep);
-        if (seq->pep != NULL && BENCH_HAVE_PEP_TO_FAP) {
+        if (BENCH_SEQ_HAS_PEP(seq) && BENCH_HAVE_PEP_TO_FAP) {
             pepfap_err_t e;
             bench_seq_pep(seq, i, &pep_in);
             bench_probe_begin();
@@ -153,7 +161,7 @@ unsigned bench_run(const bench_seq_t *seq)
             failures += e < 0;
             check_pep = fold_fap(check_pep, &fap_from_pep);
         }
-        if (seq->fap != NULL) {
+        if (BENCH_SEQ_HAS_FAP(seq)) {
             bench_seq_fap(seq, i, &fap_from_file);
             to_encode = &fap_from_file;
         }
@@ -181,7 +189,7 @@ unsigned bench_run(const bench_seq_t *seq)
     bench_print("CHECK seq=");
     bench_print(seq->name);
     bench_print_u32("frames", seq->count);
-    if (seq->pep != NULL && BENCH_HAVE_PEP_TO_FAP)
+    if (BENCH_SEQ_HAS_PEP(seq) && BENCH_HAVE_PEP_TO_FAP)
         bench_print_u32("pep", check_pep);
     if (have_intra) /* only what ran: the ATmega328P program runs no INTER stream */
         bench_print_u32("enc_intra", check_intra);

@@ -56,6 +56,8 @@ function probe_text(p) {
 function seq_text(s) {
     if (s == "emot") return "interpolation_emot.fap"
     if (s == "demo") return "demo default script"
+    if (s == "slowpep") return "slow PEPs: all 4096 +-1 sign combinations + 1024 random (bench/seq_slowpep.c)"
+    if (s == "slowfap") return "slow FAP frames: limits, max inter ramps, random, 2x range (bench/seq_slowfap.c)"
     return s
 }
 function target_text(t) {
@@ -98,7 +100,7 @@ BEGIN { host_arch = ENVIRON["HOST_ARCH"] }
 }
 { kv($0) }
 F["kind"] == "RESULT" {
-    t = F["target"]; sub(/_(emot|demo).*$/, "", t)
+    t = F["target"]; sub(/_(emot|demo|slow).*$/, "", t)
     k = t SUBSEP F["seq"] SUBSEP F["probe"]
     sum = ("sum_lo" in F) ? F["sum_hi"] * 4294967296 + F["sum_lo"] : F["sum"]
     N[k] = F["n"]; SUM[k] = sum; MAX[k] = F["max"]; UNIT[k] = F["unit"]
@@ -134,7 +136,7 @@ END {
     print "|---|---|---|---|---|---|---|---|"
     # time per call, overhead (the empty probe) subtracted; fixed order of targets and probes
     nt = split("avr328p avr1284p m0plus m4 host", TL, " ")
-    nq = split("demo emot", SL, " ")
+    nq = split("demo emot slowpep slowfap", SL, " ")
     np = split("pep_to_fap enc_intra_only enc_inter_intra enc_inter_inter", PL, " ")
     for (pi = 1; pi <= np; pi++) for (ti = 1; ti <= nt; ti++) for (si = 1; si <= nq; si++) {
         k = TL[ti] SUBSEP SL[si] SUBSEP PL[pi]
@@ -146,7 +148,7 @@ END {
     }
     # the whole frame path on AVR: pep_to_fap + one INTRA_ONLY frame of its output (the demo;
     # emot encodes the file frames, not pep_to_fap output)
-    for (ti = 1; ti <= nt; ti++) for (si = 1; si <= nq; si++) if (SL[si] == "demo") {
+    for (ti = 1; ti <= nt; ti++) for (si = 1; si <= nq; si++) if (SL[si] == "demo" || SL[si] == "slowpep") {
         a = TL[ti] SUBSEP SL[si] SUBSEP "pep_to_fap"; b = TL[ti] SUBSEP SL[si] SUBSEP "enc_intra_only"
         e = TL[ti] SUBSEP SL[si] SUBSEP "empty"
         if (!(a in N) || !(b in N) || N[a] != N[b] || UNIT[a] != "cycles") continue

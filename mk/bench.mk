@@ -45,6 +45,14 @@ $(BENCH_DIR)/demo_peps.txt: $(BENCH_DIR)/demo_peps
 $(BENCH_DIR)/seq_demo.c: $(BENCH_DIR)/demo_peps.txt $(BENCH_DIR)/gen_seq
 	$(BENCH_DIR)/gen_seq --name demo --pep-table $< -o $@
 
+# Slow inputs for the worst-case rows (issue 11 item 2): generated on the target (bench/slow.h),
+# so the sources are copied into place, not generated. Own programs (avr328p_slow, ...), so that the table
+# sequences' programs and their numbers stay as they are.
+BENCH_SLOW := slowpep slowfap
+$(BENCH_DIR)/seq_slow%.c: bench/seq_slow%.c bench/slow.h
+	@mkdir -p $(dir $@)
+	cp $< $@
+
 # Sequence lists: one C file per program, naming the bench_seq_* it links. $(1) are seq_*.c
 # stems; emot_pep / emot_fap are halves of emot (symbol bench_seq_emot).
 define bench_seqlist
@@ -88,7 +96,10 @@ $(eval $(call bench_avr,avr328p_emot_pep,atmega328p,emot_pep,-DBENCH_WORK_WORDS=
 $(eval $(call bench_avr,avr328p_emot_fap,atmega328p,emot_fap,-DBENCH_WORK_WORDS=0))
 $(eval $(call bench_avr,avr328p_demo,atmega328p,demo,-DBENCH_WORK_WORDS=0))
 $(eval $(call bench_avr,avr1284p,atmega1284p,$(BENCH_SEQS),-DBENCH_WORK_WORDS=6000))
-bench-avr: $(foreach s,$(BENCH_328P),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/avr1284p.txt
+$(eval $(call bench_avr,avr328p_slow,atmega328p,$(BENCH_SLOW),-DBENCH_WORK_WORDS=0))
+$(eval $(call bench_avr,avr1284p_slow,atmega1284p,$(BENCH_SLOW),-DBENCH_WORK_WORDS=6000))
+bench-avr: $(foreach s,$(BENCH_328P),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/avr1284p.txt \
+	$(BENCH_RES)/avr328p_slow.txt $(BENCH_RES)/avr1284p_slow.txt
 .PHONY: bench-avr
 
 # ---- Cortex-M0+ / M4 under qemu-system-arm ---------------------------------------------------
@@ -124,7 +135,10 @@ endef
 $(eval $(call bench_arm,m0plus,$(ARM_M0_CPU) $(ARM_M0_TICK) -DBENCH_WORK_WORDS=5200,microbit.ld,microbit,$(BENCH_SEQS)))
 $(eval $(call bench_arm,m4,$(ARM_M4_CPU) $(ARM_M4_TICK) -DBENCH_WORK_WORDS=9000,mps2.ld,mps2-an386,$(BENCH_SEQS)))
 
-bench-arm: $(BENCH_RES)/m0plus.txt $(BENCH_RES)/m4.txt
+$(eval $(call bench_arm,m0plus_slow,$(ARM_M0_CPU) $(ARM_M0_TICK) -DBENCH_WORK_WORDS=5200,microbit.ld,microbit,$(BENCH_SLOW)))
+$(eval $(call bench_arm,m4_slow,$(ARM_M4_CPU) $(ARM_M4_TICK) -DBENCH_WORK_WORDS=9000,mps2.ld,mps2-an386,$(BENCH_SLOW)))
+
+bench-arm: $(BENCH_RES)/m0plus.txt $(BENCH_RES)/m4.txt $(BENCH_RES)/m0plus_slow.txt $(BENCH_RES)/m4_slow.txt
 # Not part of `make bench` (tens of minutes): compares with the icount results.
 bench-arm-trace: $(BENCH_RES)/trace/m0plus.txt $(BENCH_RES)/trace/m4.txt
 	sh bench/compare_trace.sh $(BENCH_RES) m0plus m4
@@ -204,6 +218,7 @@ bench-bits: $(BENCH_RES)/text_bits.txt $(BENCH_RES)/link_bits.txt
 # ---- the report ------------------------------------------------------------------------------
 # Results are deterministic: they are re-measured when a program or a script changes.
 BENCH_RESULTS = $(foreach s,$(BENCH_328P),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/avr1284p.txt $(BENCH_RES)/m0plus.txt \
+	$(BENCH_RES)/avr328p_slow.txt $(BENCH_RES)/avr1284p_slow.txt $(BENCH_RES)/m0plus_slow.txt $(BENCH_RES)/m4_slow.txt \
 	$(BENCH_RES)/m4.txt $(BENCH_RES)/host.txt $(BENCH_RES)/sizes.txt $(BENCH_RES)/elf_sizes.txt \
 	$(BENCH_RES)/text_bits.txt $(BENCH_RES)/link_bits.txt
 # The encoder's own table (bench/fba_bits.c and its rule in mk/fba.mk, the ENC part), when present.
