@@ -23,22 +23,26 @@
 #endif
 
 /* round(a * b / 2^14) on magnitudes a <= 2^14, b <= 0xFFFF; the result is <= 0xFFFF.
- * One 16 x 16 -> 32 bit product (avr-gcc: __umulhisi3, some 20 cycles, against __mulsi3's
- * 32 x 32), and the shift by 14 as (upper half << 2) | (bits 14, 15): avr-gcc -Os shifts a
- * 32-bit value by 14 in a 14-step loop. Out of line on purpose: inlined, avr-gcc loses the
- * 16-bit operand widths and calls __mulsi3. */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
-static uint16_t mul_q14_u16(uint16_t a, uint16_t b)
+ * AVR: one 16 x 16 -> 32 bit product (__umulhisi3, some 20 cycles, against __mulsi3's 32 x 32),
+ * and the shift by 14 as (upper half << 2) | (bits 14, 15), because avr-gcc -Os shifts a 32-bit
+ * value by 14 in a 14-step loop; out of line on purpose: inlined, avr-gcc loses the 16-bit
+ * operand widths and calls __mulsi3. Elsewhere the plain expression (one MUL, one shift). */
+#if defined(__AVR__)
+__attribute__((noinline)) static uint16_t mul_q14_u16(uint16_t a, uint16_t b)
 {
     uint32_t m = (uint32_t)a * b + Q14_HALF; /* < 2^30 + 2^13: no wrap */
     return (uint16_t)((uint16_t)((uint16_t)(m >> 16) << 2) | (uint8_t)((uint8_t)(m >> 8) >> 6));
 }
+#else
+PEP_INLINE uint16_t mul_q14_u16(uint16_t a, uint16_t b)
+{
+    return (uint16_t)(((uint32_t)a * b + Q14_HALF) >> 14);
+}
+#endif
 
 /* The same for b <= 131071 (< 2^17, pepfap_q14_mul's bound): b's bit 16 is rare (only extremes
  * beyond 65535 FAP units set it) and takes the plain 32-bit product. */
-static uint32_t mul_q14_mag(uint16_t a, uint32_t b)
+PEP_INLINE uint32_t mul_q14_mag(uint16_t a, uint32_t b)
 {
     if (b <= 0xFFFFu)
         return mul_q14_u16(a, (uint16_t)b);
@@ -73,17 +77,6 @@ static pepfap_q14_t clamp_pep(int32_t v)
     return (pepfap_q14_t)v;
 }
 
-/* The same for an int16 input: 16-bit compares (avr-gcc widens an int16 argument of
- * clamp_pep() and compares 32 bits) */
-static pepfap_q14_t clamp_pep16(int16_t v)
-{
-    if (v > PEPFAP_Q14_ONE)
-        return PEPFAP_Q14_ONE;
-    if (v < -PEPFAP_Q14_ONE)
-        return (pepfap_q14_t)-PEPFAP_Q14_ONE;
-    return v;
-}
-
 /* PEP value of instance i: ids 0..11 (left side or single), 12..17 (right side of ids 0..5) */
 static pepfap_q14_t *inst_value(pepfap_pep_frame_t *f, unsigned i)
 {
@@ -103,21 +96,26 @@ PEP_INLINE int32_t mul_q14_q14(int16_t c, int16_t q)
 static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfap_q14_t v[PEPFAP_TAB_NUM_INST])
 {
     pepfap_err_t ret = PEPFAP_OK;
-    unsigned i, c;
+    uint_fast8_t i, c;
 
-    for (i = 0; i < PEPFAP_NUM_PEPS; i++) {
-        v[i] = clamp_pep16(in->value[i]);
-        if (v[i] != in->value[i])
-            ret = PEPFAP_CLAMPED;
-    }
-    for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++) {
-        if (options & PEPFAP_SYMMETRY) {
-            v[PEPFAP_NUM_PEPS + i] = v[i]; /* eq. 3: one value drives both sides */
+    for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
+        int16_t x;
+        if (i < PEPFAP_NUM_PEPS) {
+            x = in->value[i];
+        } else if (options & PEPFAP_SYMMETRY) {
+            v[i] = v[i - PEPFAP_NUM_PEPS]; /* eq. 3: one value drives both sides */
+            continue;
         } else {
-            v[PEPFAP_NUM_PEPS + i] = clamp_pep16(in->right[i]);
-            if (v[PEPFAP_NUM_PEPS + i] != in->right[i])
-                ret = PEPFAP_CLAMPED;
+            x = in->right[i - PEPFAP_NUM_PEPS];
         }
+        if (x > PEPFAP_Q14_ONE) {
+            x = PEPFAP_Q14_ONE;
+            ret = PEPFAP_CLAMPED;
+        } else if (x < -PEPFAP_Q14_ONE) {
+            x = (int16_t)-PEPFAP_Q14_ONE;
+            ret = PEPFAP_CLAMPED;
+        }
+        v[i] = x;
     }
     if (!(options & PEPFAP_COUPLING))
         return ret;
@@ -129,18 +127,20 @@ static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfa
      * so one run of rows makes one sum; it rejects chains, so no primary is a secondary and
      * every primary read below is still the user's (clamped) value. */
     for (c = 0; c < PEPFAP_TAB_NUM_COUPLINGS;) {
-        unsigned sec = PEPFAP_RD_U8(&pepfap_tab_couple_secondary[c]), end = c, s;
-        while (end < PEPFAP_TAB_NUM_COUPLINGS && PEPFAP_RD_U8(&pepfap_tab_couple_secondary[end]) == sec)
-            end++;
-        for (s = 0; s < (sec < PEPFAP_NUM_SIDED_PEPS ? 2u : 1u); s++) {
-            unsigned off = s ? (unsigned)PEPFAP_NUM_PEPS : 0u, k;
+        uint_fast8_t sec = PEPFAP_RD_U8(&pepfap_tab_couple_secondary[c]), end = c, off = 0, k;
+        while (++end < PEPFAP_TAB_NUM_COUPLINGS && PEPFAP_RD_U8(&pepfap_tab_couple_secondary[end]) == sec)
+            ;
+        for (;;) { /* the left (or only) side, then the right side of a sided secondary */
             int32_t sum = v[sec + off];
             for (k = c; k < end; k++) {
-                unsigned pri = PEPFAP_RD_U8(&pepfap_tab_couple_primary[k]);
+                uint_fast8_t pri = PEPFAP_RD_U8(&pepfap_tab_couple_primary[k]);
                 /* |coef| <= 2^14 (generator), |primary| <= 2^14: no clamp needed */
                 sum += mul_q14_q14(pepfap_rd_i16(&pepfap_tab_couple_coef[k]), v[pri + off]);
             }
             v[sec + off] = clamp_pep(sum);
+            if (sec >= PEPFAP_NUM_SIDED_PEPS || off != 0u)
+                break;
+            off = PEPFAP_NUM_PEPS;
         }
         c = end;
     }
@@ -163,14 +163,14 @@ pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options, p
     return ret;
 }
 
-/* All 291 bytes of the frame to 0, the values four at a time: memset() stores one byte per 6
- * cycles on AVR, this about one per 3. */
+/* The values to 0, four at a time (memset() stores one byte per 6 cycles on AVR, this about one
+ * per 3), FAP 1 and 2 field by field (a 4- and a 6-byte memset() call on ARM otherwise); the
+ * mask is written afterwards. */
 typedef char fap_count_is_multiple_of_4[PEPFAP_NUM_FAPS % 4 == 0 ? 1 : -1];
 static void clear_frame(pepfap_fap_frame_t *out)
 {
     int32_t *v = out->value;
-    uint8_t *b;
-    unsigned k;
+    uint_fast8_t k;
     for (k = 0; k < PEPFAP_NUM_FAPS / 4u; k++) {
         v[0] = 0;
         v[1] = 0;
@@ -178,16 +178,28 @@ static void clear_frame(pepfap_fap_frame_t *out)
         v[3] = 0;
         v += 4;
     }
-    b = out->mask;
-    for (k = 0; k < sizeof *out - offsetof(pepfap_fap_frame_t, mask); k++)
-        *b++ = 0;
+    out->viseme.select1 = out->viseme.select2 = out->viseme.blend = out->viseme.def = 0;
+    out->expression.select1 = out->expression.intensity1 = 0;
+    out->expression.select2 = out->expression.intensity2 = 0;
+    out->expression.init_face = out->expression.def = 0;
+}
+
+/* out->value[fap & 0x7F] += or -= (bit 7) m: one term of pepfap_tab_pep_prog */
+PEP_INLINE void add_term(pepfap_fap_frame_t *out, uint8_t fap, uint32_t m)
+{
+    int32_t *v = &out->value[fap & 0x7Fu];
+    if (fap & 0x80u)
+        *v -= (int32_t)m;
+    else
+        *v += (int32_t)m;
 }
 
 pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_fap_frame_t *out)
 {
     pepfap_q14_t c[PEPFAP_TAB_NUM_INST];
     pepfap_err_t ret;
-    unsigned i, d, k, n;
+    /* uint_fast8_t: a byte on AVR (8-bit counters and indices), a word on ARM */
+    uint_fast8_t i, k, n;
 
     if (!pep || !out)
         return PEPFAP_ERR_NULL;
@@ -196,41 +208,29 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
     ret = couple(pep, options, c);
 
     clear_frame(out);
-    d = 0;          /* the dependents of instance i are dep_first[i] .. dep_first[i+1]-1, in order */
     for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
         int16_t p = c[i];
-        unsigned end = PEPFAP_RD_U8(&pepfap_tab_dep_first[i + 1u]);
-        uint32_t t, key;
-        uint8_t key_neg;
-        int32_t *fv;
-        if (p == 0) { /* every term of this instance is round(0) = 0 */
-            d = end;
+        uint_fast8_t sel = (uint_fast8_t)(2u * i + (p < 0));
+        const pepfap_pep_term_t *t, *end;
+        uint32_t key;
+        if (p == 0) /* every term of this instance is round(0) = 0 */
             continue;
-        }
-        /* eq. 1 with signed extremes: F = P * T+ (P >= 0), F = |P| * T- (P < 0); the key's
-         * sign is the extreme's, |P| <= 2^14 and |T| <= 131071 (generator) */
-        t = PEPFAP_RD_U32(p > 0 ? (const uint32_t *)&pepfap_tab_key_plus[i]
-                                : (const uint32_t *)&pepfap_tab_key_minus[i]);
-        key_neg = (uint8_t)(t >> 31);
-        if (key_neg)
-            t = 0u - t;
-        key = mul_q14_mag((uint16_t)(p < 0 ? -p : p), t);
-        fv = &out->value[PEPFAP_RD_U8(&pepfap_tab_key_fap[i]) - 1u];
-        *fv += key_neg ? -(int32_t)key : (int32_t)key;
-        /* eq. 2, k = 1: F_j = alpha_j * key, alpha chosen by the key FAP's sign (key 0 counts as
-         * >= 0; its terms are 0 either way) */
-        for (; d < end; d++) {
-            uint16_t a = PEPFAP_RD_U16(key_neg ? (const uint16_t *)&pepfap_tab_dep_alpha_neg[d]
-                                               : (const uint16_t *)&pepfap_tab_dep_alpha_pos[d]);
-            uint8_t neg = key_neg;
-            uint32_t m;
-            if (a & 0x8000u) { /* a negative alpha: |alpha| <= 2^14 (generator) */
-                a = (uint16_t)(0u - a);
-                neg ^= 1u;
-            }
-            m = mul_q14_mag(a, key);
-            fv = &out->value[PEPFAP_RD_U8(&pepfap_tab_dep_fap[d]) - 1u];
-            *fv += neg ? -(int32_t)m : (int32_t)m;
+        /* The generator lists the terms of this instance for the sign of P (pepfap_tab_pep_prog):
+         * eq. 1 with signed extremes, F = P * T+ (P > 0) or |P| * T- (P < 0), the key FAP's sign
+         * being the extreme's; then eq. 2 with k = 1, F_j = alpha_j * key, with the alpha the
+         * key's sign selects and the sign of the product already in the term. */
+        t = &pepfap_tab_pep_prog[PEPFAP_RD_U8(&pepfap_tab_pep_prog_first[sel])];
+        end = &pepfap_tab_pep_prog[PEPFAP_RD_U8(&pepfap_tab_pep_prog_first[sel + 1u])];
+        if (t == end) /* a zero extreme: key and terms are 0 */
+            continue;
+        /* |P| <= 2^14, |T| <= 131071 (generator) */
+        key = mul_q14_mag((uint16_t)(p < 0 ? -p : p),
+                          ((uint32_t)PEPFAP_RD_U8(&t->mag_hi) << 16) | PEPFAP_RD_U16(&t->mag));
+        add_term(out, PEPFAP_RD_U8(&t->fap), key);
+        for (t++; t < end; t++) {
+            uint16_t a = PEPFAP_RD_U16(&t->mag); /* |alpha| <= 2^14 (generator) */
+            /* alpha 1 (half of Table 2): round(2^14 * key / 2^14) is key itself */
+            add_term(out, PEPFAP_RD_U8(&t->fap), a == (uint16_t)PEPFAP_Q14_ONE ? key : mul_q14_mag(a, key));
         }
     }
     /* every PEP-driven FAP is masked, whatever its value */

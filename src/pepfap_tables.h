@@ -62,8 +62,20 @@ extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];
 /* pep_to_fap() (src/pep.c): the mask of the FAPs it sets, and the FAPs whose sum can
  * leave their saturation range (bounded from the tables by the generator); 0 ends the list */
 extern const uint8_t pepfap_tab_pep_mask[9];
+/* Its terms per PEP instance i and sign case s (0: P > 0, 1: P < 0): entries
+ * pep_prog_first[2i+s] .. pep_prog_first[2i+s+1]-1, the key first, then the non-key FAPs.
+ * fap: FAP number - 1, bit 7 set for a negative term; mag: |extreme| (key; mag_hi its bit
+ * 16) or |alpha| (Q14, the alpha the key's sign selects). */
+typedef struct {
+    uint8_t fap;
+    uint8_t mag_hi;
+    uint16_t mag;
+} pepfap_pep_term_t;
 #define PEPFAP_TAB_NUM_SAT 0
 extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];
+#define PEPFAP_TAB_NUM_PEP_TERMS 91
+extern const uint8_t pepfap_tab_pep_prog_first[2 * PEPFAP_TAB_NUM_INST + 1];
+extern const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS];
 
 /* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expr_id_t), then 0 user
  * preset(s) of tables/expressions.csv */

@@ -466,6 +466,40 @@ static long q14_mul_ref(long a, long b)
 
 static int pep_sets_fap[NUM_FAPS + 1], pep_sat_fap[NUM_FAPS + 1], npep_sat;
 
+/* The terms of pep_to_fap() per PEP instance i and sign case s (0: P > 0, 1: P < 0), in the order
+ * key, then the non-key FAPs in CSV order: terms prog_first[2i+s] .. prog_first[2i+s+1]-1. The
+ * key's sign is the extreme's, so every alpha (chosen by the key's sign) and every term's sign is
+ * known here: term = sign * round(mag * |key| / 2^14), key = sign * round(|P| * mag / 2^14). A
+ * zero extreme has no terms (its key and every term are 0). */
+#define MAX_PROG (2 * (NUM_INST + MAX_DEPS))
+static int prog_fap[MAX_PROG], prog_neg[MAX_PROG], nprog, prog_first[2 * NUM_INST + 1];
+static long prog_mag[MAX_PROG];
+
+static void pep_prog_build(void)
+{
+    int i, s, j;
+    for (i = 0; i < NUM_INST; i++)
+        for (s = 0; s < 2; s++) {
+            long t = s ? key_minus[i] : key_plus[i];
+            prog_first[2 * i + s] = nprog;
+            if (t == 0)
+                continue;
+            prog_fap[nprog] = key_fap[i];
+            prog_neg[nprog] = t < 0;
+            prog_mag[nprog++] = labs(t);
+            for (j = 0; j < ndeps; j++)
+                if (deps[j].inst == i) {
+                    long a = t >= 0 ? deps[j].apos : deps[j].aneg;
+                    prog_fap[nprog] = deps[j].fap;
+                    prog_neg[nprog] = (a < 0) != (t < 0);
+                    prog_mag[nprog++] = labs(a);
+                }
+        }
+    prog_first[2 * NUM_INST] = nprog;
+    if (nprog > 255)
+        die("too many pep_to_fap terms (%d) for 8-bit offsets", nprog);
+}
+
 static void pep_fast_analyse(void)
 {
     long hi[NUM_FAPS + 1] = {0}, lo[NUM_FAPS + 1] = {0};
@@ -510,9 +544,17 @@ static void write_pep_fast_h(FILE *f)
 {
     fputs("/* pep_to_fap() (src/pep.c): the mask of the FAPs it sets, and the FAPs whose sum can\n"
           " * leave their saturation range (bounded from the tables by the generator); 0 ends the list */\n"
-          "extern const uint8_t pepfap_tab_pep_mask[9];\n", f);
+          "extern const uint8_t pepfap_tab_pep_mask[9];\n"
+          "/* Its terms per PEP instance i and sign case s (0: P > 0, 1: P < 0): entries\n"
+          " * pep_prog_first[2i+s] .. pep_prog_first[2i+s+1]-1, the key first, then the non-key FAPs.\n"
+          " * fap: FAP number - 1, bit 7 set for a negative term; mag: |extreme| (key; mag_hi its bit\n"
+          " * 16) or |alpha| (Q14, the alpha the key's sign selects). */\n"
+          "typedef struct {\n    uint8_t fap;\n    uint8_t mag_hi;\n    uint16_t mag;\n} pepfap_pep_term_t;\n", f);
     fprintf(f, "#define PEPFAP_TAB_NUM_SAT %d\n"
-               "extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];\n\n", npep_sat);
+               "extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];\n", npep_sat);
+    fprintf(f, "#define PEPFAP_TAB_NUM_PEP_TERMS %d\n"
+               "extern const uint8_t pepfap_tab_pep_prog_first[2 * PEPFAP_TAB_NUM_INST + 1];\n"
+               "extern const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS];\n\n", nprog);
 }
 
 static void write_pep_fast_c(FILE *f)
@@ -530,6 +572,14 @@ static void write_pep_fast_c(FILE *f)
         v[n] = pep_sat_fap[n];
     v[npep_sat] = 0;
     list_u(f, "uint8_t", "pepfap_tab_sat_fap", v, npep_sat + 1, 0);
+    for (n = 0; n <= 2 * NUM_INST; n++)
+        v[n] = prog_first[n];
+    list_u(f, "uint8_t", "pepfap_tab_pep_prog_first", v, 2 * NUM_INST + 1, 0);
+    fputs("const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS] PEPFAP_FLASH = {", f);
+    for (n = 0; n < nprog; n++)
+        fprintf(f, "%s{%d, %ld, %ld}", n == 0 ? "\n    " : (n % 4 ? ", " : ",\n    "),
+                (prog_fap[n] - 1) | (prog_neg[n] ? 0x80 : 0), prog_mag[n] >> 16, prog_mag[n] & 0xFFFF);
+    fputs("\n};\n\n", f);
 }
 
 static void write_h(const char *dir)
@@ -710,6 +760,7 @@ int main(int argc, char **argv)
     read_coupling(argv[1]);
     read_expressions(argv[1]);
     pep_fast_analyse();
+    pep_prog_build();
     write_h(argv[2]);
     write_c(argv[2]);
     return 0;
