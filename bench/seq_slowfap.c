@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Slow FAP frames for the encoder (bench/slow.h): the 40 FAPs pep_to_fap() sets, at and around
  * the limits of their range. In blocks of 25 frames (the INTER profile's intra period, so each
  * block starts with an intra frame), block b % 4 chooses:

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Slow PEP frames (bench/slow.h): pep_to_fap() and the encoder on its output.
  *   frames 0 .. 4095     every PEP at +1 or -1, bit k of the frame number the sign of PEP k: every
  *                        combination of key extremes, alpha signs (chosen by the key's sign) and

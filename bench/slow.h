@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Zlib */
 /* Inputs chosen to be slow, for the worst-case bench rows (issue 11 item 2): generated on the
  * target from the frame index, so that thousands of frames need no flash (the ATmega328P could
  * not hold 4096 PEP frames as a table). bench/seq_slowpep.c and seq_slowfap.c use it. */
