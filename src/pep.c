@@ -92,6 +92,23 @@ PEP_INLINE int32_t mul_q14_q14(int16_t c, int16_t q)
     return (c < 0) != (q < 0) ? -m : m;
 }
 
+/* dst[k] = src[k] clamped to [-1, +1], k < n; PEPFAP_CLAMPED if one had to move. One unsigned
+ * compare tests both bounds: x in [-2^14, 2^14] <=> x + 2^14 in [0, 2^15] (mod 2^16). */
+static pepfap_err_t clamp_into(const pepfap_q14_t *src, pepfap_q14_t *dst, uint_fast8_t n)
+{
+    pepfap_err_t ret = PEPFAP_OK;
+    uint_fast8_t k;
+    for (k = 0; k < n; k++) {
+        pepfap_q14_t x = src[k];
+        if ((uint16_t)((uint16_t)x + 0x4000u) > 0x8000u) {
+            x = x > 0 ? PEPFAP_Q14_ONE : (pepfap_q14_t)-PEPFAP_Q14_ONE;
+            ret = PEPFAP_CLAMPED;
+        }
+        dst[k] = x;
+    }
+    return ret;
+}
+
 /* Symmetry and coupling from in (not aliasing v) into v[instance id]: the work of
  * pepfap_pep_couple() once the arguments are checked. */
 static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfap_q14_t v[PEPFAP_TAB_NUM_INST])
@@ -99,24 +116,12 @@ static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfa
     pepfap_err_t ret = PEPFAP_OK;
     uint_fast8_t i, c;
 
-    for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
-        int16_t x;
-        if (i < PEPFAP_NUM_PEPS) {
-            x = in->value[i];
-        } else if (options & PEPFAP_SYMMETRY) {
-            v[i] = v[i - PEPFAP_NUM_PEPS]; /* eq. 3: one value drives both sides */
-            continue;
-        } else {
-            x = in->right[i - PEPFAP_NUM_PEPS];
-        }
-        if (x > PEPFAP_Q14_ONE) {
-            x = PEPFAP_Q14_ONE;
-            ret = PEPFAP_CLAMPED;
-        } else if (x < -PEPFAP_Q14_ONE) {
-            x = (int16_t)-PEPFAP_Q14_ONE;
-            ret = PEPFAP_CLAMPED;
-        }
-        v[i] = x;
+    ret = clamp_into(in->value, v, PEPFAP_NUM_PEPS);
+    if (options & PEPFAP_SYMMETRY) {
+        for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++)
+            v[PEPFAP_NUM_PEPS + i] = v[i]; /* eq. 3: one value drives both sides */
+    } else if (clamp_into(in->right, v + PEPFAP_NUM_PEPS, PEPFAP_NUM_SIDED_PEPS) != PEPFAP_OK) {
+        ret = PEPFAP_CLAMPED;
     }
     if (!(options & PEPFAP_COUPLING))
         return ret;
@@ -124,26 +129,19 @@ static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfa
      * side for the sided PEPs (a coupling joins two sided or two single PEPs: generator). All
      * contributions to one secondary are summed first (in int32: a few terms of up to 2^14
      * overflow int16) and clamped once, so that the result does not depend on the order of the
-     * rows in coupling.csv (2.1 has three primaries). The generator sorts the rows by secondary,
-     * so one run of rows makes one sum; it rejects chains, so no primary is a secondary and
-     * every primary read below is still the user's (clamped) value. */
-    for (c = 0; c < PEPFAP_TAB_NUM_COUPLINGS;) {
-        uint_fast8_t sec = PEPFAP_RD_U8(&pepfap_tab_couple_secondary[c]), end = c, off = 0, k;
-        while (++end < PEPFAP_TAB_NUM_COUPLINGS && PEPFAP_RD_U8(&pepfap_tab_couple_secondary[end]) == sec)
-            ;
-        for (;;) { /* the left (or only) side, then the right side of a sided secondary */
-            int32_t sum = v[sec + off];
-            for (k = c; k < end; k++) {
-                uint_fast8_t pri = PEPFAP_RD_U8(&pepfap_tab_couple_primary[k]);
-                /* |coef| <= 2^14 (generator), |primary| <= 2^14: no clamp needed */
-                sum += mul_q14_q14(pepfap_rd_i16(&pepfap_tab_couple_coef[k]), v[pri + off]);
-            }
-            v[sec + off] = clamp_pep(sum);
-            if (sec >= PEPFAP_NUM_SIDED_PEPS || off != 0u)
-                break;
-            off = PEPFAP_NUM_PEPS;
-        }
-        c = end;
+     * rows in coupling.csv (2.1 has three primaries). The generator lists the rows per instance
+     * (pepfap_tab_couple_term_*: both sides of a sided pair) sorted by secondary, so one run of
+     * rows makes one sum; it rejects chains, so no primary is a secondary and every primary read
+     * below is still the user's (clamped) value. */
+    for (c = 0; c < PEPFAP_TAB_NUM_COUPLE_TERMS;) {
+        uint_fast8_t sec = PEPFAP_RD_U8(&pepfap_tab_couple_term_sec[c]);
+        int32_t sum = v[sec];
+        do {
+            /* |coef| <= 2^14 (generator), |primary| <= 2^14: no clamp needed */
+            sum += mul_q14_q14(pepfap_rd_i16(&pepfap_tab_couple_term_coef[c]),
+                               v[PEPFAP_RD_U8(&pepfap_tab_couple_term_pri[c])]);
+        } while (++c < PEPFAP_TAB_NUM_COUPLE_TERMS && PEPFAP_RD_U8(&pepfap_tab_couple_term_sec[c]) == sec);
+        v[sec] = clamp_pep(sum);
     }
     return ret;
 }
@@ -185,14 +183,25 @@ static void clear_frame(pepfap_fap_frame_t *out)
     out->expression.init_face = out->expression.def = 0;
 }
 
-/* out->value[fap & 0x7F] += or -= (bit 7) m: one term of pepfap_tab_pep_prog */
-PEP_INLINE void add_term(pepfap_fap_frame_t *out, uint8_t fap, uint32_t m)
+/* One term of pepfap_tab_pep_prog added to (bit 15 of at: subtracted from) the value at byte
+ * offset at & PEPFAP_TERM_AT_MASK of out->value: the generator scales the index, so that the
+ * hot loop does not (4 * index costs shifts on AVR). */
+PEP_INLINE void add_term(pepfap_fap_frame_t *out, uint16_t at, uint32_t m)
 {
-    int32_t *v = &out->value[fap & 0x7Fu];
-    if (fap & 0x80u)
+    int32_t *v = (int32_t *)(void *)((uint8_t *)out->value + (at & PEPFAP_TERM_AT_MASK));
+    if (at & PEPFAP_TERM_NEG)
         *v -= (int32_t)m;
     else
         *v += (int32_t)m;
+}
+
+/* The terms t .. end-1 of an instance whose key (the first term) may exceed 16 bits. */
+static void add_terms_wide(pepfap_fap_frame_t *out, const pepfap_pep_term_t *t,
+                           const pepfap_pep_term_t *end, uint32_t key)
+{
+    add_term(out, PEPFAP_RD_U16(&t->at), key);
+    for (t++; t < end; t++)
+        add_term(out, PEPFAP_RD_U16(&t->at), mul_q14_mag(PEPFAP_RD_U16(&t->mag), key));
 }
 
 pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_fap_frame_t *out)
@@ -213,7 +222,7 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
         int16_t p = c[i];
         uint_fast8_t sel = (uint_fast8_t)(2u * i + (p < 0));
         const pepfap_pep_term_t *t, *end;
-        uint32_t key;
+        uint16_t at, ap, key;
         if (p == 0) /* every term of this instance is round(0) = 0 */
             continue;
         /* The generator lists the terms of this instance for the sign of P (pepfap_tab_pep_prog):
@@ -225,13 +234,19 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
         if (t == end) /* a zero extreme: key and terms are 0 */
             continue;
         /* |P| <= 2^14, |T| <= 131071 (generator) */
-        key = mul_q14_mag((uint16_t)(p < 0 ? -p : p),
-                          ((uint32_t)PEPFAP_RD_U8(&t->mag_hi) << 16) | PEPFAP_RD_U16(&t->mag));
-        add_term(out, PEPFAP_RD_U8(&t->fap), key);
+        at = PEPFAP_RD_U16(&t->at);
+        ap = (uint16_t)(p < 0 ? -p : p);
+        if (at & PEPFAP_TERM_MAG_BIT16) { /* an extreme beyond 65535 FAP units: 32-bit terms */
+            add_terms_wide(out, t, end, mul_q14_mag(ap, 0x10000ul | PEPFAP_RD_U16(&t->mag)));
+            continue;
+        }
+        /* the usual case: key and every term fit 16 bits */
+        key = mul_q14_u16(ap, PEPFAP_RD_U16(&t->mag));
+        add_term(out, at, key);
         for (t++; t < end; t++) {
             uint16_t a = PEPFAP_RD_U16(&t->mag); /* |alpha| <= 2^14 (generator) */
             /* alpha 1 (half of Table 2): round(2^14 * key / 2^14) is key itself */
-            add_term(out, PEPFAP_RD_U8(&t->fap), a == (uint16_t)PEPFAP_Q14_ONE ? key : mul_q14_mag(a, key));
+            add_term(out, PEPFAP_RD_U16(&t->at), a == (uint16_t)PEPFAP_Q14_ONE ? key : mul_q14_u16(a, key));
         }
     }
     /* every PEP-driven FAP is masked, whatever its value */

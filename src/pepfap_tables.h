@@ -65,11 +65,14 @@ extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];
 extern const uint8_t pepfap_tab_pep_mask[9];
 /* Its terms per PEP instance i and sign case s (0: P > 0, 1: P < 0): entries
  * pep_prog_first[2i+s] .. pep_prog_first[2i+s+1]-1, the key first, then the non-key FAPs.
- * fap: FAP number - 1, bit 7 set for a negative term; mag: |extreme| (key; mag_hi its bit
- * 16) or |alpha| (Q14, the alpha the key's sign selects). */
+ * at: bits 0..13 the byte offset of the FAP's value in pepfap_fap_frame_t.value (4 * (FAP
+ * number - 1): no index scaling at run time), bit 15 set for a negative term, bit 14 bit 16
+ * of mag; mag: |extreme| (the key) or |alpha| (Q14, the alpha the key's sign selects). */
+#define PEPFAP_TERM_AT_MASK 0x3FFFu
+#define PEPFAP_TERM_NEG 0x8000u
+#define PEPFAP_TERM_MAG_BIT16 0x4000u
 typedef struct {
-    uint8_t fap;
-    uint8_t mag_hi;
+    uint16_t at;
     uint16_t mag;
 } pepfap_pep_term_t;
 #define PEPFAP_TAB_NUM_SAT 0
@@ -77,6 +80,11 @@ extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];
 #define PEPFAP_TAB_NUM_PEP_TERMS 91
 extern const uint8_t pepfap_tab_pep_prog_first[2 * PEPFAP_TAB_NUM_INST + 1];
 extern const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS];
+/* The couplings per PEP instance (both sides of a sided pair), sorted by secondary */
+#define PEPFAP_TAB_NUM_COUPLE_TERMS 8
+extern const uint8_t pepfap_tab_couple_term_sec[PEPFAP_TAB_NUM_COUPLE_TERMS];
+extern const uint8_t pepfap_tab_couple_term_pri[PEPFAP_TAB_NUM_COUPLE_TERMS];
+extern const int16_t pepfap_tab_couple_term_coef[PEPFAP_TAB_NUM_COUPLE_TERMS];
 
 /* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expr_id_t), then 0 user
  * preset(s) of tables/expressions.csv */

@@ -476,6 +476,8 @@ static int pep_sets_fap[NUM_FAPS + 1], pep_sat_fap[NUM_FAPS + 1], npep_sat;
 #define MAX_PROG (2 * (NUM_INST + MAX_DEPS))
 static int prog_fap[MAX_PROG], prog_neg[MAX_PROG], nprog, prog_first[2 * NUM_INST + 1];
 static long prog_mag[MAX_PROG];
+static int cterm_sec[2 * MAX_COUPLINGS], cterm_pri[2 * MAX_COUPLINGS], ncterm;
+static long cterm_coef[2 * MAX_COUPLINGS];
 
 static void pep_prog_build(void)
 {
@@ -498,6 +500,22 @@ static void pep_prog_build(void)
                 }
         }
     prog_first[2 * NUM_INST] = nprog;
+    /* the couplings per PEP instance: a sided pair couples on both sides; sorted by secondary
+     * instance (stable), so that pep.c sums one secondary's rows in one run */
+    for (j = 0; j < ncpl; j++)
+        for (s = 0; s < (cpl_pri[j] < NUM_SIDED ? 2 : 1); s++) {
+            int k = ncterm++;
+            int sec = cpl_sec[j] + (s ? NUM_PEPS : 0);
+            while (k > 0 && cterm_sec[k - 1] > sec) {
+                cterm_sec[k] = cterm_sec[k - 1];
+                cterm_pri[k] = cterm_pri[k - 1];
+                cterm_coef[k] = cterm_coef[k - 1];
+                k--;
+            }
+            cterm_sec[k] = sec;
+            cterm_pri[k] = cpl_pri[j] + (s ? NUM_PEPS : 0);
+            cterm_coef[k] = cpl_coef[j];
+        }
     if (nprog > 255)
         die("too many pep_to_fap terms (%d) for 8-bit offsets", nprog);
 }
@@ -549,14 +567,21 @@ static void write_pep_fast_h(FILE *f)
           "extern const uint8_t pepfap_tab_pep_mask[9];\n"
           "/* Its terms per PEP instance i and sign case s (0: P > 0, 1: P < 0): entries\n"
           " * pep_prog_first[2i+s] .. pep_prog_first[2i+s+1]-1, the key first, then the non-key FAPs.\n"
-          " * fap: FAP number - 1, bit 7 set for a negative term; mag: |extreme| (key; mag_hi its bit\n"
-          " * 16) or |alpha| (Q14, the alpha the key's sign selects). */\n"
-          "typedef struct {\n    uint8_t fap;\n    uint8_t mag_hi;\n    uint16_t mag;\n} pepfap_pep_term_t;\n", f);
+          " * at: bits 0..13 the byte offset of the FAP's value in pepfap_fap_frame_t.value (4 * (FAP\n"
+          " * number - 1): no index scaling at run time), bit 15 set for a negative term, bit 14 bit 16\n"
+          " * of mag; mag: |extreme| (the key) or |alpha| (Q14, the alpha the key's sign selects). */\n"
+          "#define PEPFAP_TERM_AT_MASK 0x3FFFu\n#define PEPFAP_TERM_NEG 0x8000u\n#define PEPFAP_TERM_MAG_BIT16 0x4000u\n"
+          "typedef struct {\n    uint16_t at;\n    uint16_t mag;\n} pepfap_pep_term_t;\n", f);
     fprintf(f, "#define PEPFAP_TAB_NUM_SAT %d\n"
                "extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];\n", npep_sat);
     fprintf(f, "#define PEPFAP_TAB_NUM_PEP_TERMS %d\n"
                "extern const uint8_t pepfap_tab_pep_prog_first[2 * PEPFAP_TAB_NUM_INST + 1];\n"
-               "extern const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS];\n\n", nprog);
+               "extern const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS];\n", nprog);
+    fprintf(f, "/* The couplings per PEP instance (both sides of a sided pair), sorted by secondary */\n"
+               "#define PEPFAP_TAB_NUM_COUPLE_TERMS %d\n"
+               "extern const uint8_t pepfap_tab_couple_term_sec[PEPFAP_TAB_NUM_COUPLE_TERMS];\n"
+               "extern const uint8_t pepfap_tab_couple_term_pri[PEPFAP_TAB_NUM_COUPLE_TERMS];\n"
+               "extern const int16_t pepfap_tab_couple_term_coef[PEPFAP_TAB_NUM_COUPLE_TERMS];\n\n", ncterm);
 }
 
 static void write_pep_fast_c(FILE *f)
@@ -579,9 +604,17 @@ static void write_pep_fast_c(FILE *f)
     list_u(f, "uint8_t", "pepfap_tab_pep_prog_first", v, 2 * NUM_INST + 1, 0);
     fputs("const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS] PEPFAP_FLASH = {", f);
     for (n = 0; n < nprog; n++)
-        fprintf(f, "%s{%d, %ld, %ld}", n == 0 ? "\n    " : (n % 4 ? ", " : ",\n    "),
-                (prog_fap[n] - 1) | (prog_neg[n] ? 0x80 : 0), prog_mag[n] >> 16, prog_mag[n] & 0xFFFF);
+        fprintf(f, "%s{0x%04lx, %ld}", n == 0 ? "\n    " : (n % 4 ? ", " : ",\n    "),
+                4L * (prog_fap[n] - 1) | (prog_neg[n] ? 0x8000L : 0) | (prog_mag[n] >> 16 ? 0x4000L : 0),
+                prog_mag[n] & 0xFFFF);
     fputs("\n};\n\n", f);
+    for (n = 0; n < ncterm; n++)
+        v[n] = cterm_sec[n];
+    list_u(f, "uint8_t", "pepfap_tab_couple_term_sec", v, ncterm, 0);
+    for (n = 0; n < ncterm; n++)
+        v[n] = cterm_pri[n];
+    list_u(f, "uint8_t", "pepfap_tab_couple_term_pri", v, ncterm, 0);
+    list_u(f, "int16_t", "pepfap_tab_couple_term_coef", cterm_coef, ncterm, 0);
 }
 
 static void write_h(const char *dir)
