@@ -10,6 +10,8 @@
  * this replaced. The set of FAPs pep_to_fap() writes, and which of them can leave their range at
  * all, are known from the tables: the generator emits them (pepfap_tab_pep_mask,
  * pepfap_tab_sat_fap), so only those are saturated. */
+#include <string.h>
+
 #include "pepfap.h"
 #include "pepfap_tables.h"
 
@@ -162,9 +164,9 @@ pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options, p
     return ret;
 }
 
-/* The values to 0, four at a time (memset() stores one byte per 6 cycles on AVR, this about one
- * per 3), FAP 1 and 2 field by field (a 4- and a 6-byte memset() call on ARM otherwise); the
- * mask is written afterwards. */
+/* The frame to 0 (padding included: callers compare frames with memcmp): the values four at a
+ * time (memset() stores one byte per 6 cycles on AVR, this about one per 3), the 20 bytes from
+ * the mask on by a memset() of constant size, which the compilers inline. */
 typedef char fap_count_is_multiple_of_4[PEPFAP_NUM_FAPS % 4 == 0 ? 1 : -1];
 static void clear_frame(pepfap_fap_frame_t *out)
 {
@@ -177,10 +179,7 @@ static void clear_frame(pepfap_fap_frame_t *out)
         v[3] = 0;
         v += 4;
     }
-    out->viseme.select1 = out->viseme.select2 = out->viseme.blend = out->viseme.def = 0;
-    out->expression.select1 = out->expression.intensity1 = 0;
-    out->expression.select2 = out->expression.intensity2 = 0;
-    out->expression.init_face = out->expression.def = 0;
+    memset(out->mask, 0, sizeof *out - offsetof(pepfap_fap_frame_t, mask));
 }
 
 /* One term of pepfap_tab_pep_prog added to (bit 15 of at: subtracted from) the value at byte
