@@ -3,6 +3,7 @@
  * (spec 6.4), next_start_code stuffing (5.2), the CRC of the integrity field, and an exact model
  * of the decoder's 14-bit look-ahead after each segment (spec 14.6, SPEC.md section 7). */
 #include "fba_internal.h"
+#include "pepfap_tables.h"
 
 void fba_bitw_init(fba_bitw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t nacc,
                    uint8_t watch)
@@ -128,11 +129,16 @@ void fba_bitw_coded_follow(fba_bitw_t *w, unsigned bit, uint32_t follow)
     fba_bitw_coded_bits(w, (bit & 1u) ? 0x8000u : 0u, 1u, follow);
 }
 
-void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow)
+/* The general form: every bit through the look-ahead window (watch_bit()) as well. Out of
+ * line, so that its registers do not cost the fast loop below a prologue of 18 pushes (AVR). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void coded_bits_watched(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow)
 {
     unsigned first = (unsigned)(bits >> 15), b = first;
     uint8_t acc = w->acc, next = w->next_bit, nacc = w->nacc, run = w->zero_run;
-    for (;;) { /* one bit through the zero-run filter (6.4); the only inlined copy (flash) */
+    for (;;) { /* one bit through the zero-run filter (6.4) */
         if (run == FBA_STUFF_RUN) {
             put_local(w, &acc, &next, &nacc, 1u);
             run = 0;
@@ -153,6 +159,92 @@ void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t foll
     w->next_bit = next;
     w->nacc = nacc;
     w->zero_run = run;
+}
+
+/* The k (1..16) high bits of `bits` appended as coded bits in one piece, for a call that cannot
+ * stuff (zero_run + k <= 22: the run can reach 22 only before the last bit) with no look-ahead
+ * window open: the partial byte and the new bits are lined up in one 24-bit word and whole
+ * bytes go out, instead of one bit at a time (about 25 cycles a bit on AVR). No variable shift
+ * (a loop on AVR): the line-up is two 8 x 8 bit products by 2^(8 - nacc) (one MUL instruction
+ * each), the trailing zeros and the next bit's position come from small tables. */
+static const uint16_t high_mask_tab[17] PEPFAP_FLASH = {
+    0x0000, 0x8000, 0xC000, 0xE000, 0xF000, 0xF800, 0xFC00, 0xFE00, 0xFF00,
+    0xFF80, 0xFFC0, 0xFFE0, 0xFFF0, 0xFFF8, 0xFFFC, 0xFFFE, 0xFFFF};
+/* trailing zeros of a nibble (tz4[0] unused), 2^(8 - nacc) for nacc 1..7, 0x80 >> nacc */
+static const uint8_t tz4_tab[16] PEPFAP_FLASH = {4, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
+static const uint8_t pow2_tab[8] PEPFAP_FLASH = {0, 128, 64, 32, 16, 8, 4, 2};
+static const uint8_t next_tab[8] PEPFAP_FLASH = {0x80, 0x40, 0x20, 0x10, 0x08, 0x04, 0x02, 0x01};
+
+static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
+{
+    uint8_t nacc = w->nacc, total, b0, b1, b2;
+    bits = (uint16_t)(bits & PEPFAP_RD_U16(&high_mask_tab[k]));
+    /* the zero run after the piece: its trailing zeros, or the old run grown by k */
+    if (bits == 0u) {
+        w->zero_run = (uint8_t)(w->zero_run + k);
+    } else {
+        uint8_t t = (uint8_t)bits, tz = 0;
+        if (t == 0u) {
+            t = (uint8_t)(bits >> 8);
+            tz = 8;
+        }
+        if ((t & 0x0Fu) == 0u) {
+            t = (uint8_t)(t >> 4);
+            tz = (uint8_t)(tz + 4u);
+        }
+        tz = (uint8_t)(tz + PEPFAP_RD_U8(&tz4_tab[t & 0x0Fu]));
+        w->zero_run = (uint8_t)(tz - (16u - k));
+    }
+    /* b0 b1 b2: the nacc valid bits of acc, then the piece, then 0s */
+    if (nacc == 0u) {
+        b0 = (uint8_t)(bits >> 8);
+        b1 = (uint8_t)bits;
+        b2 = 0;
+    } else {
+        uint8_t f = PEPFAP_RD_U8(&pow2_tab[nacc]);
+        uint16_t ph = (uint16_t)((uint8_t)(bits >> 8) * f), pl = (uint16_t)((uint8_t)bits * f);
+        b0 = (uint8_t)(w->acc | (uint8_t)(ph >> 8));
+        b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
+        b2 = (uint8_t)pl;
+    }
+    total = (uint8_t)(nacc + k);
+    if (total >= 8u) {
+        w->acc = b0;
+        byte_out(w); /* acc 0, nacc 0, next_bit 0x80 */
+        b0 = b1;
+        b1 = b2;
+        total = (uint8_t)(total - 8u);
+        if (total >= 8u) {
+            w->acc = b0;
+            byte_out(w);
+            b0 = b1;
+            total = (uint8_t)(total - 8u);
+        }
+    }
+    w->acc = b0;
+    w->nacc = total;
+    w->next_bit = PEPFAP_RD_U8(&next_tab[total]);
+}
+
+void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow)
+{
+    /* The look-ahead window is open only right after a segment; a stuffing '1' can be due
+     * within the call only if the zero run can reach 22. Both are rare: the bit-by-bit form.
+     * Otherwise the bits go out in pieces: with owed opposites, the first bit and the run of
+     * opposites (all equal), then the rest. */
+    if (w->watch != 0u || follow > 16u || (uint32_t)w->zero_run + n + follow > FBA_STUFF_RUN) {
+        coded_bits_watched(w, bits, n, follow);
+        return;
+    }
+    if (follow > 0u) {
+        uint16_t first = (uint16_t)(bits & 0x8000u);
+        coded_piece(w, first, 1u);
+        coded_piece(w, first ? 0u : 0xFFFFu, (uint8_t)follow);
+        if (--n == 0u)
+            return;
+        bits = (uint16_t)(bits << 1);
+    }
+    coded_piece(w, bits, (uint8_t)n);
 }
 
 void fba_bitw_segment_start(fba_bitw_t *w)

@@ -419,6 +419,7 @@ static void coded_bits_match_reference(void **state)
         assert_memory_equal(a, r.out, r.len);
         assert_int_equal(w.acc, r.acc);
         assert_int_equal(w.nacc, r.nacc);
+        assert_int_equal(w.next_bit, 0x80u >> r.nacc);
         assert_int_equal(w.zero_run, r.zero_run);
         assert_int_equal(w.watch, r.watch);
         assert_int_equal(w.hazard, r.hazard);
