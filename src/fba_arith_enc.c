@@ -2,6 +2,7 @@
 /* The 16-bit arithmetic encoder of MPEG-4 FBA (spec 6.2, 6.3). Registers are uint32_t so the
  * products length * cumul (< 2^16 * 2^14) are exact on 16-bit-int targets too. */
 #include "fba_internal.h"
+#include "pepfap_tables.h"
 
 /* emit(b): b, then the owed opposite bits; all through the stuffing filter. */
 static void emit(fba_arith_enc_t *ae, fba_bitw_t *w, unsigned bit)
@@ -18,10 +19,20 @@ void fba_arith_enc_start(fba_arith_enc_t *ae, fba_bitw_t *w)
     fba_bitw_segment_start(w);
 }
 
+/* One quotient bit of div_q17(): the top half holds the remainder */
+#define DIV_STEP(acc, d)                                                                           \
+    do {                                                                                           \
+        (acc) <<= 1;                                                                               \
+        if ((uint16_t)((acc) >> 16) >= (d)) {                                                      \
+            (acc) -= (uint32_t)(d) << 16;                                                          \
+            (acc) |= 1u;                                                                           \
+        }                                                                                          \
+    } while (0)
+
 /* num / d for num < d * 2^17 and 1 <= d < 2^15: the 17 quotient bits by shift and subtract with
  * a 16-bit remainder (rem < d before each shift). AVR has no divider; this costs well under half
  * of the 32-bit library division. */
-static uint32_t div_q17(uint32_t num, uint16_t d)
+static uint32_t div_q17(uint32_t num, uint16_t d, uint16_t *rem_out)
 {
     uint16_t hi = (uint16_t)(num >> 16);
     uint16_t rem = (uint16_t)(hi >> 1);
@@ -36,30 +47,119 @@ static uint32_t div_q17(uint32_t num, uint16_t d)
     /* lo's bits leave at the top while the quotient bits enter at the bottom; rem < d < 2^15,
      * so the shifted remainder never loses a bit */
     acc = ((uint32_t)rem << 16) | (uint16_t)num;
-    for (k = 0; k < 16u; k++) {
-        acc <<= 1;
-        if ((uint16_t)(acc >> 16) >= d) {
-            acc -= (uint32_t)d << 16;
-            acc |= 1u;
-        }
+    /* four steps per pass: a quarter of the loop overhead (AVR) */
+    for (k = 0; k < 4u; k++) {
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
     }
+    *rem_out = (uint16_t)(acc >> 16);
     return q16 | (uint16_t)acc;
 }
 
-/* (length * c) / total, length <= 2^16, c <= total */
-static uint32_t scale(uint32_t length, uint16_t c, uint16_t total)
+/* num / d for num < d * 2^8 (8 quotient bits) and for num < d * 2^12 (12), d < 2^15: the same
+ * steps, started where the quotient's top bit is */
+static uint16_t div_q8(uint32_t num, uint16_t d)
 {
-    uint32_t num = length * c;
-    if (total < 0x8000u) /* always: totals stay below 16384 (spec 7) */
-        return div_q17(num, total);
-    return num / total;
+    uint32_t acc = ((uint32_t)(uint16_t)(num >> 8) << 16) | (uint16_t)((uint16_t)num << 8);
+    uint8_t k;
+    for (k = 0; k < 2u; k++) {
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
+    }
+    return (uint16_t)(acc & 0xFFu);
+}
+
+static uint16_t div_q12(uint32_t num, uint16_t d)
+{
+    uint32_t acc = ((uint32_t)(uint16_t)(num >> 12) << 16) | (uint16_t)((uint16_t)num << 4);
+    uint8_t k;
+    for (k = 0; k < 3u; k++) {
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
+        DIV_STEP(acc, d);
+    }
+    return (uint16_t)(acc & 0xFFFu);
+}
+
+/* length * c for length = len16 (1 .. 2^16 - 1) or 2^16 (len16 = 0): a 16 x 16 bit product.
+ * Out of line and with 16-bit parameters on purpose: otherwise avr-gcc loses the operand widths
+ * and calls __mulsi3. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static uint32_t mul_len(uint16_t len16, uint16_t c)
+{
+    if (len16 == 0u)
+        return (uint32_t)c << 16;
+    return (uint32_t)len16 * c;
+}
+
+/* *q_lo = (length * c_lo) / total, *q_hi = (length * c_hi) / total for length <= 2^16 (as in
+ * mul_len()),
+ * c_lo < c_hi <= total. One full division: with length * c_lo = q_lo * total + r,
+ * q_hi = q_lo + (r + length * (c_hi - c_lo)) / total, and that second quotient is small
+ * (uniform models: about length / total), so it takes 8 or 12 steps instead of 17. */
+static void scale_pair(uint16_t length, uint16_t c_lo, uint16_t c_hi, uint16_t total,
+                       uint32_t *q_lo, uint32_t *q_hi)
+{
+    uint32_t num = mul_len(length, c_lo), num2;
+    uint16_t r = 0;
+    if (total >= 0x8000u) { /* never: totals stay below 16384 (spec 7) */
+        *q_lo = num / total;
+        *q_hi = mul_len(length, c_hi) / total;
+        return;
+    }
+    *q_lo = c_lo == 0u ? 0u : div_q17(num, total, &r);
+    num2 = (uint32_t)r + mul_len(length, (uint16_t)(c_hi - c_lo));
+    if ((uint16_t)(num2 >> 8) < total && (num2 >> 24) == 0u)
+        *q_hi = *q_lo + div_q8(num2, total);
+    else if ((uint16_t)(num2 >> 12) < total && (num2 >> 28) == 0u)
+        *q_hi = *q_lo + div_q12(num2, total);
+    else
+        *q_hi = *q_lo + div_q17(num2, total, &r);
+}
+
+
+/* Leading zeros of a byte (8 for 0). */
+static const uint8_t clz8_tab[256] PEPFAP_FLASH = {
+    8, 7, 6, 6, 5, 5, 5, 5, 4, 4, 4, 4, 4, 4, 4, 4, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3,
+    2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
+    1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1,
+    1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1,
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+/* 2^k for k = 0..7 */
+static const uint8_t pow2_8_tab[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
+
+/* x << n for n = 0..16: a byte move for n >= 8, then x * 2^(n & 7) from two 8 x 8 bit
+ * products (AVR: one MUL instruction each; a variable shift is a loop) */
+static uint16_t shl16(uint16_t x, uint8_t n)
+{
+    uint8_t f, lo, hi;
+    if (n >= 16u)
+        return 0;
+    if (n >= 8u) {
+        x = (uint16_t)(x << 8);
+        n = (uint8_t)(n - 8u);
+    }
+    f = PEPFAP_RD_U8(&pow2_8_tab[n]);
+    lo = (uint8_t)x;
+    hi = (uint8_t)(x >> 8);
+    return (uint16_t)((uint16_t)((uint16_t)lo * f) + (uint16_t)((uint8_t)(hi * f) << 8));
 }
 
 void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s)
 {
     /* low and high always fit 16 bits (0 .. FBA_TOP); 16-bit locals halve the work on AVR */
     uint16_t low = (uint16_t)ae->low, high = (uint16_t)ae->high;
-    uint32_t length = (uint32_t)high - low + 1u;
+    uint16_t length = (uint16_t)(high - low + 1u); /* 0 stands for 2^16 (low 0, high 0xFFFF) */
     uint16_t total, c_hi, c_lo;
     if (m->cumul == NULL && s < m->n) { /* uniform (every intra table): cumul[k] = n - k */
         total = m->n;
@@ -72,8 +172,12 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
     }
     /* Both lines use the old low. (length * c_hi) / total >= 1 because c_hi >= 1 and
      * length > total, so the "- 1" never wraps; neither result exceeds the old high. */
-    high = (uint16_t)(low + scale(length, c_hi, total) - 1u);
-    low = (uint16_t)(low + scale(length, c_lo, total));
+    {
+        uint32_t q_lo, q_hi;
+        scale_pair(length, c_lo, c_hi, total, &q_lo, &q_hi);
+        high = (uint16_t)(low + q_hi - 1u);
+        low = (uint16_t)(low + q_lo);
+    }
     /* The renormalisation of 6.2 in two runs, the same steps in the same order:
      * 1. while the top bits of low and high agree (high < Q2: a 0; low >= Q2: a 1), that bit
      *    goes out and both shift (low in 0s, high in 1s); after 16 steps they differ for sure.
@@ -81,14 +185,19 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
      * 2. then low < Q2 <= high, and each underflow step (Q1 <= low, high < Q3) keeps it so:
      *    low - Q1 < Q1 doubles to below Q2, high - Q1 >= Q1 to above it; so no bit can follow. */
     {
-        uint16_t out = low;
-        unsigned n = 0;
-        while (((low ^ high) & 0x8000u) == 0u) {
-            low = (uint16_t)(low << 1);
-            high = (uint16_t)((unsigned)(high << 1) | 1u);
-            n++;
+        /* n = the leading bits low and high share (16 if equal): a table for the first set bit
+         * of low ^ high. Shifted by n in one go: low in 0s, high in 1s (~(~high << n)), the
+         * shift as a byte move and an 8 x 8 bit product by 2^(n & 7) (no 16-step loop). */
+        uint16_t out = low, x = (uint16_t)(low ^ high);
+        uint8_t n;
+        if (x >> 8) {
+            n = PEPFAP_RD_U8(&clz8_tab[x >> 8]);
+        } else {
+            n = (uint8_t)(8u + PEPFAP_RD_U8(&clz8_tab[x & 0xFFu]));
         }
         if (n > 0u) {
+            low = shl16(low, n);
+            high = (uint16_t)~shl16((uint16_t)~high, n);
             fba_bitw_coded_bits(w, out, n, ae->pending);
             ae->pending = 0;
         }
