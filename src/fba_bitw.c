@@ -84,6 +84,12 @@ void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n)
 {
     if (n == 0u)
         return;
+    if (n <= 8u) { /* short fields (most of the header): 8-bit work, no 32-bit shift */
+        uint8_t v = (uint8_t)value, k = (uint8_t)n, m = (uint8_t)(1u << (k - 1u));
+        for (; m != 0u; m = (uint8_t)(m >> 1))
+            put(w, (v & m) != 0u);
+        return;
+    }
     value <<= 32u - n; /* MSB first from bit 31: no variable shift per bit (AVR) */
     while (n > 0u) {
         if (n >= 8u && w->nacc == 0u && w->watch == 0u) {

@@ -17,49 +17,90 @@ unsigned fba_group_first(unsigned g)
 
 unsigned fba_group_mask_type(const uint8_t *mask, unsigned g)
 {
-    unsigned i, set = 0, first = fba_group_first(g - 1u), end = fba_group_first(g);
-    unsigned bit = 1u << (first & 7u); /* walks the mask: no variable shift per bit (AVR) */
-    for (i = first; i < end; i++) {
-        if (mask[i >> 3] & bit)
+    unsigned first = fba_group_first(g - 1u), end = fba_group_first(g);
+    /* walks the mask byte by byte with a one-bit mask and 8-bit counters: no variable shift and
+     * no index arithmetic per bit (AVR) */
+    const uint8_t *p = &mask[first >> 3];
+    uint8_t bit = (uint8_t)(1u << (first & 7u)), set = 0, k = (uint8_t)(end - first), left = k;
+    for (; left > 0u; left--) {
+        if (*p & bit)
             set++;
-        bit = bit == 0x80u ? 1u : bit << 1;
+        bit = (uint8_t)(bit << 1);
+        if (bit == 0u) {
+            bit = 1u;
+            p++;
+        }
     }
     if (set == 0u)
         return 0u;
-    return set == end - first ? 3u : 1u;
+    return set == k ? 3u : 1u;
 }
 
 /* ---- quantiser ----------------------------------------------------------------------------- */
-int32_t fba_quant(int32_t x, uint32_t step)
+/* num / d for num < d * 2^16 and d < 2^15: 16 quotient bits by shift and subtract, the
+ * remainder in the top half (AVR has no divider; __udivmodsi4 takes some 600 cycles) */
+static uint16_t div_q16(uint32_t num, uint16_t d)
 {
-    uint32_t mag, half, level;
-    if (step == 0u)
-        return x;
+    uint32_t acc = num;
+    uint8_t k;
+    for (k = 0; k < 16u; k++) {
+        acc <<= 1;
+        if ((uint16_t)(acc >> 16) >= d) {
+            acc -= (uint32_t)d << 16;
+            acc |= 1u;
+        }
+    }
+    return (uint16_t)acc;
+}
+
+/* fba_quant() for steps > 2. Out of line, so that the usual steps pay no prologue for its
+ * registers (AVR). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int32_t quant_general(int32_t x, uint32_t step)
+{
     /* Magnitude in unsigned arithmetic: -INT32_MIN does not exist in int32_t. */
-    mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
-    half = step / 2u;
+    uint32_t mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x, half = step / 2u, level, num;
     if (mag <= half)
         return 0;
-    /* (mag + half) / step; mag <= 2^31 and half < 2^31, so mag + half never wraps. AVR: no
-     * division for the usual steps 1 and 2 (qp 1, 2 at fap_quant 1), a 16-bit one when it fits
-     * (a third of the cycles of the 32-bit one). */
-    if (step <= 2u && mag <= 0x7FFFFFFFul)
-        level = step == 1u ? mag : (mag + 1u) >> 1;
-    else if (mag + half <= 0xFFFFu && step <= 0xFFFFu)
-        level = (uint16_t)(mag + half) / (uint16_t)step;
+    /* (mag + half) / step; mag <= 2^31 and half < 2^31, so mag + half never wraps. AVR: a
+     * 16-bit division when it fits, a 16-bit quotient by shift and subtract when that fits
+     * (every level of a range: |level| <= 1860), the 32-bit library division otherwise. */
+    num = mag + half;
+    if (num <= 0xFFFFu && step <= 0xFFFFu)
+        level = (uint16_t)num / (uint16_t)step;
+    else if (step < 0x8000u && (num >> 16) < step)
+        level = div_q16(num, (uint16_t)step);
     else
-        level = (mag + half) / step;
+        level = num / step;
     if (level > 0x7FFFFFFFul)
         level = 0x7FFFFFFFul;
     return x < 0 ? -(int32_t)level : (int32_t)level;
 }
 
-int32_t fba_dequant(int32_t level, uint32_t step)
+int32_t fba_quant(int32_t x, uint32_t step)
 {
-    uint32_t mag, limit;
+    uint32_t mag, level;
     if (step == 0u)
-        return level;
-    mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level;
+        return x;
+    if (step == 1u && x != INT32_MIN) /* the usual steps (qp 1 and 2, fap_quant 1) first */
+        return x;
+    if (step == 2u) { /* round half up on the magnitude: (mag + 1) / 2, exactly 1 to 0 */
+        mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
+        level = mag <= 1u ? 0u : (mag + 1u) >> 1;
+        return x < 0 ? -(int32_t)level : (int32_t)level;
+    }
+    return quant_general(x, step);
+}
+
+/* fba_dequant() beyond the usual steps; out of line as quant_general() */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int32_t dequant_general(int32_t level, uint32_t step)
+{
+    uint32_t mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level, limit;
     if (mag <= 0xFFFFu && step <= 0x7FFFu) { /* < 2^31, no division for the limit (AVR) */
         uint32_t prod = (uint32_t)(uint16_t)mag * (uint16_t)step;
         return level < 0 ? -(int32_t)prod : (int32_t)prod;
@@ -68,6 +109,19 @@ int32_t fba_dequant(int32_t level, uint32_t step)
     if (mag > limit)
         return level < 0 ? -0x7FFFFFFFl - 1 : 0x7FFFFFFFl;
     return level < 0 ? -(int32_t)(mag * step) : (int32_t)(mag * step);
+}
+
+int32_t fba_dequant(int32_t level, uint32_t step)
+{
+    uint32_t mag;
+    if (step <= 1u) /* 0: levels are values; 1: level * 1 never saturates */
+        return level;
+    if (step == 2u) { /* the usual step (qp 2): a shift */
+        mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level;
+        if (mag <= 0x3FFFFFFFul)
+            return level < 0 ? -(int32_t)(mag << 1) : (int32_t)(mag << 1);
+    }
+    return dequant_general(level, step);
 }
 
 uint32_t fba_step_ll(unsigned i, unsigned fap_quant)

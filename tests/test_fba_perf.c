@@ -216,6 +216,10 @@ static void quant_dequant_match_reference(void **state)
             assert_int_equal(fba_quant(x, steps[k]), ref_quant(x, steps[k]));
             assert_int_equal(fba_dequant(x, steps[k]), ref_dequant(x, steps[k]));
         }
+        for (x = -40000000; x <= 40000000; x += 1237) { /* quotients of 16 bits and a few more */
+            assert_int_equal(fba_quant(x, steps[k]), ref_quant(x, steps[k]));
+            assert_int_equal(fba_dequant(x, steps[k]), ref_dequant(x, steps[k]));
+        }
         for (n = 0; n < 20000u; n++) {
             x = (int32_t)(rnd() ^ (rnd() << 24));
             assert_int_equal(fba_quant(x, steps[k]), ref_quant(x, steps[k]));
