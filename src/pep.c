@@ -10,8 +10,6 @@
  * this replaced. The set of FAPs pep_to_fap() writes, and which of them can leave their range at
  * all, are known from the tables: the generator emits them (pepfap_tab_pep_mask,
  * pepfap_tab_sat_fap), so only those are saturated. */
-#include <string.h>
-
 #include "pepfap.h"
 #include "pepfap_tables.h"
 
@@ -94,19 +92,23 @@ PEP_INLINE int32_t mul_q14_q14(int16_t c, int16_t q)
     return (c < 0) != (q < 0) ? -m : m;
 }
 
-/* dst[k] = src[k] clamped to [-1, +1], k < n; PEPFAP_CLAMPED if one had to move. One unsigned
- * compare tests both bounds: x in [-2^14, 2^14] <=> x + 2^14 in [0, 2^15] (mod 2^16). */
-static pepfap_err_t clamp_into(const pepfap_q14_t *src, pepfap_q14_t *dst, uint_fast8_t n)
+/* dst[k] = src[k] clamped to [-1, +1], k < n, and copied to also[k] for k < n_also (the right
+ * side under PEPFAP_SYMMETRY: in this loop, not a separate copy, which arm-none-eabi-gcc would
+ * make a memcpy() call); PEPFAP_CLAMPED if one had to move. */
+static pepfap_err_t clamp_into(const pepfap_q14_t *src, pepfap_q14_t *dst, uint_fast8_t n,
+                               pepfap_q14_t *also, uint_fast8_t n_also)
 {
     pepfap_err_t ret = PEPFAP_OK;
     uint_fast8_t k;
     for (k = 0; k < n; k++) {
         pepfap_q14_t x = src[k];
-        if ((uint16_t)((uint16_t)x + 0x4000u) > 0x8000u) {
+        if (x > PEPFAP_Q14_ONE || x < -PEPFAP_Q14_ONE) {
             x = x > 0 ? PEPFAP_Q14_ONE : (pepfap_q14_t)-PEPFAP_Q14_ONE;
             ret = PEPFAP_CLAMPED;
         }
         dst[k] = x;
+        if (k < n_also)
+            also[k] = x;
     }
     return ret;
 }
@@ -115,16 +117,15 @@ static pepfap_err_t clamp_into(const pepfap_q14_t *src, pepfap_q14_t *dst, uint_
  * pepfap_pep_couple() once the arguments are checked. */
 static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfap_q14_t v[PEPFAP_TAB_NUM_INST])
 {
-    pepfap_err_t ret = PEPFAP_OK;
-    uint_fast8_t i, c;
+    pepfap_err_t ret;
+    uint_fast8_t c;
 
-    ret = clamp_into(in->value, v, PEPFAP_NUM_PEPS);
-    if (options & PEPFAP_SYMMETRY) {
-        for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++)
-            v[PEPFAP_NUM_PEPS + i] = v[i]; /* eq. 3: one value drives both sides */
-    } else if (clamp_into(in->right, v + PEPFAP_NUM_PEPS, PEPFAP_NUM_SIDED_PEPS) != PEPFAP_OK) {
+    /* eq. 3 under PEPFAP_SYMMETRY: the left value drives both sides */
+    ret = clamp_into(in->value, v, PEPFAP_NUM_PEPS, v + PEPFAP_NUM_PEPS,
+                     (options & PEPFAP_SYMMETRY) ? PEPFAP_NUM_SIDED_PEPS : 0u);
+    if (!(options & PEPFAP_SYMMETRY) &&
+        clamp_into(in->right, v + PEPFAP_NUM_PEPS, PEPFAP_NUM_SIDED_PEPS, v, 0u) != PEPFAP_OK)
         ret = PEPFAP_CLAMPED;
-    }
     if (!(options & PEPFAP_COUPLING))
         return ret;
     /* eq. 4 with the neutral face as reference state: secondary += sign * alpha * primary, per
@@ -164,13 +165,18 @@ pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options, p
     return ret;
 }
 
-/* The frame to 0 (padding included: callers compare frames with memcmp): the values four at a
- * time (memset() stores one byte per 6 cycles on AVR, this about one per 3), the 20 bytes from
- * the mask on by a memset() of constant size, which the compilers inline. */
+/* The frame to 0 (padding included: callers compare frames with memcmp) and the mask of the
+ * PEP-driven FAPs: the values four at a time (memset() stores one byte per 6 cycles on AVR,
+ * this about one per 3); the rest field by field, the mask as nine statements: as loops or a
+ * memset(), arm-none-eabi-gcc calls memset() and memcpy() for them (some 130 instructions on
+ * Cortex-M0+), while the stores below merge into a few word stores. */
 typedef char fap_count_is_multiple_of_4[PEPFAP_NUM_FAPS % 4 == 0 ? 1 : -1];
+typedef char mask_is_9_bytes[PEPFAP_MASK_BYTES == 9 ? 1 : -1];
+#define PEP_MASK_BYTE(k) (out->mask[k] = PEPFAP_RD_U8(&pepfap_tab_pep_mask[k]))
 static void clear_frame(pepfap_fap_frame_t *out)
 {
     int32_t *v = out->value;
+    uint8_t *pad;
     uint_fast8_t k;
     for (k = 0; k < PEPFAP_NUM_FAPS / 4u; k++) {
         v[0] = 0;
@@ -179,7 +185,28 @@ static void clear_frame(pepfap_fap_frame_t *out)
         v[3] = 0;
         v += 4;
     }
-    memset(out->mask, 0, sizeof *out - offsetof(pepfap_fap_frame_t, mask));
+    PEP_MASK_BYTE(0);
+    PEP_MASK_BYTE(1);
+    PEP_MASK_BYTE(2);
+    PEP_MASK_BYTE(3);
+    PEP_MASK_BYTE(4);
+    PEP_MASK_BYTE(5);
+    PEP_MASK_BYTE(6);
+    PEP_MASK_BYTE(7);
+    PEP_MASK_BYTE(8);
+    out->viseme.select1 = 0;
+    out->viseme.select2 = 0;
+    out->viseme.blend = 0;
+    out->viseme.def = 0;
+    out->expression.select1 = 0;
+    out->expression.intensity1 = 0;
+    out->expression.select2 = 0;
+    out->expression.intensity2 = 0;
+    out->expression.init_face = 0;
+    out->expression.def = 0;
+    /* trailing padding, if the target has any (bytes of the object: character access) */
+    for (pad = (uint8_t *)&out->expression + sizeof out->expression; pad < (uint8_t *)(out + 1); pad++)
+        *pad = 0;
 }
 
 /* One term of pepfap_tab_pep_prog added to (bit 15 of at: subtracted from) the value at byte
@@ -244,13 +271,16 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
         add_term(out, at, key);
         for (t++; t < end; t++) {
             uint16_t a = PEPFAP_RD_U16(&t->mag); /* |alpha| <= 2^14 (generator) */
-            /* alpha 1 (half of Table 2): round(2^14 * key / 2^14) is key itself */
+#if defined(__AVR__)
+            /* alpha 1 (half of Table 2): round(2^14 * key / 2^14) is key itself, no product
+             * (on AVR a call of some 50 cycles; elsewhere MUL is one instruction) */
             add_term(out, PEPFAP_RD_U16(&t->at), a == (uint16_t)PEPFAP_Q14_ONE ? key : mul_q14_u16(a, key));
+#else
+            add_term(out, PEPFAP_RD_U16(&t->at), mul_q14_u16(a, key));
+#endif
         }
     }
-    /* every PEP-driven FAP is masked, whatever its value */
-    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
-        out->mask[k] = PEPFAP_RD_U8(&pepfap_tab_pep_mask[k]);
+    /* every PEP-driven FAP is masked, whatever its value: clear_frame() wrote the mask */
     /* contributions add; the sum saturates at the FAP's range (unidirectional: at 0). Only the
      * FAPs whose sum can leave the range at all are listed (the generator bounds every sum from
      * the tables): for the others the clamp of pepfap_fap_saturate() never moves a value. */
