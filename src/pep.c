@@ -24,15 +24,18 @@
 #endif
 
 /* round(a * b / 2^14) on magnitudes a <= 2^14, b <= 0xFFFF; the result is <= 0xFFFF.
- * AVR: one 16 x 16 -> 32 bit product (__umulhisi3, some 20 cycles, against __mulsi3's 32 x 32),
- * and the shift by 14 as (upper half << 2) | (bits 14, 15), because avr-gcc -Os shifts a 32-bit
- * value by 14 in a 14-step loop; out of line on purpose: inlined, avr-gcc loses the 16-bit
- * operand widths and calls __mulsi3. Elsewhere the plain expression (one MUL, one shift). */
+ * AVR: one 16 x 16 -> 32 bit product (__umulhisi3, some 20 cycles, against __mulsi3's 32 x 32)
+ * of 4a and b, whose upper half is the result (avr-gcc -Os shifts a 32-bit value by 14 in a
+ * 14-step loop); out of line on purpose: inlined, avr-gcc loses the 16-bit operand widths and
+ * calls __mulsi3. Elsewhere the plain expression (one MUL, one shift). */
 #if defined(__AVR__)
 __attribute__((noinline)) static uint16_t mul_q14_u16(uint16_t a, uint16_t b)
 {
-    uint32_t m = (uint32_t)a * b + Q14_HALF; /* < 2^30 + 2^13: no wrap */
-    return (uint16_t)((uint16_t)((uint16_t)(m >> 16) << 2) | (uint8_t)((uint8_t)(m >> 8) >> 6));
+    /* (a * b + 2^13) >> 14 == (4a * b + 2^15) >> 16: the result is the upper half of the
+     * product, no shift at all; 4a fits 16 bits unless a = 2^14, where the result is b */
+    if (a == 0x4000u)
+        return b;
+    return (uint16_t)(((uint32_t)(uint16_t)(a << 2) * b + 0x8000u) >> 16);
 }
 #else
 PEP_INLINE uint16_t mul_q14_u16(uint16_t a, uint16_t b)
