@@ -105,9 +105,10 @@ void fba_sub_range(unsigned sub, unsigned fap_quant, int inter, int16_t *min, in
 
 /* ---- frequency models (7) -------------------------------------------------------------------- */
 /* A downward cumulative table of n symbols: cumul[0] = total, cumul[n] = 0, symbol s owns
- * [cumul[s+1], cumul[s]). Dense models store cumul[0..n-1] in caller memory (n words; cumul[n]
- * is always 0 and not stored). A model with cumul == NULL is uniform in closed form,
- * cumul[k] = n - k, and needs no storage: every intra table. */
+ * [cumul[s+1], cumul[s]). Dense models keep it in n words of caller memory, as a Fenwick tree of
+ * the frequencies (fba_model.c): read it through fba_model_cumul() / fba_model_find() only. A
+ * model with cumul == NULL is uniform in closed form, cumul[k] = n - k, and needs no storage:
+ * every intra table. */
 #define FBA_MODEL_MAX_SYMBOLS 3721u /* 2 * 1860 + 1: the widest range a stream can declare */
 
 typedef struct {

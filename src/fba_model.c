@@ -199,16 +199,35 @@ void fba_model_bind(fba_model_t *m, uint16_t *mem, uint16_t n)
     fba_model_reset(m);
 }
 
+/* Dense models keep a Fenwick (binary indexed) tree of the frequencies in their n words, not
+ * the cumulative table itself: the adaptive update (spec 7: cumul[0..s] += 1) then costs
+ * log2(n) steps instead of s + 1 (up to 3721), and every cumul[k] is a prefix sum of log2(n)
+ * steps. Tree index i = n - s holds symbol s (so that cumul[k] = prefix(n - k)); word i - 1
+ * holds the sum of the frequencies of indices i - lowbit(i) + 1 .. i. The values the API
+ * returns are exactly those of the plain table (tests/test_fba_perf.c checks it against the
+ * plain code). */
+#define LOWBIT(i) ((uint16_t)((i) & (uint16_t)(0u - (i))))
+
+/* sum of the frequencies of tree indices 1..i (i <= n) */
+static uint16_t fen_prefix(const uint16_t *t, uint16_t i)
+{
+    uint16_t sum = 0;
+    while (i > 0u) {
+        sum = (uint16_t)(sum + t[i - 1u]);
+        i = (uint16_t)(i - LOWBIT(i));
+    }
+    return sum;
+}
+
 void fba_model_reset(fba_model_t *m)
 {
-    /* cumul[k] = n - k through a local pointer and count: m->cumul and m->n are not reloaded
-     * after every store (they could alias it), 19 -> 9 cycles a word on AVR */
+    /* every frequency 1: word i - 1 covers lowbit(i) indices */
     uint16_t *p = m->cumul;
-    uint16_t v = m->n;
+    uint16_t i, n = m->n;
     if (p == NULL)
         return;
-    while (v > 0u)
-        *p++ = v--;
+    for (i = 1; i <= n; i++)
+        *p++ = LOWBIT(i);
 }
 
 uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
@@ -217,63 +236,62 @@ uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
         return 0u;
     if (m->cumul == NULL)
         return (uint16_t)(m->n - k);
-    return m->cumul[k];
+    return fen_prefix(m->cumul, (uint16_t)(m->n - k));
 }
 
 uint16_t fba_model_find(const fba_model_t *m, uint16_t cum)
 {
-    uint16_t lo = 0, hi = m->n, mid;
+    uint16_t pos = 0, step = 1, n = m->n;
     if (cum >= fba_model_total(m))
         return 0u;
     if (m->cumul == NULL) /* n - k <= cum  <=>  k >= n - cum; the symbol is that k minus 1 */
         return (uint16_t)(m->n - cum - 1u);
-    /* Invariant: cumul[lo] > cum >= cumul[hi]. Frequencies never drop below 1, so cumul is
-     * strictly decreasing and the answer is unique. */
-    while ((uint16_t)(hi - lo) > 1u) {
-        mid = (uint16_t)(lo + (uint16_t)(hi - lo) / 2u);
-        if (m->cumul[mid] > cum)
-            lo = mid;
-        else
-            hi = mid;
+    /* The largest index pos with prefix(pos) <= cum (frequencies are >= 1, so prefixes rise
+     * strictly): then cumul[s + 1] = prefix(pos) <= cum < prefix(pos + 1) = cumul[s] for the
+     * symbol s = n - 1 - pos. Binary descent over the tree. */
+    while ((uint16_t)(step << 1) <= n && (uint16_t)(step << 1) != 0u)
+        step = (uint16_t)(step << 1);
+    for (; step > 0u; step = (uint16_t)(step >> 1)) {
+        uint16_t next = (uint16_t)(pos + step);
+        if (next <= n && m->cumul[next - 1u] <= cum) {
+            pos = next;
+            cum = (uint16_t)(cum - m->cumul[next - 1u]);
+        }
     }
-    return lo;
+    return (uint16_t)(n - 1u - pos);
 }
 
 static void model_halve(fba_model_t *m)
 {
-    /* freq[j] = (freq[j] + 1) / 2 from the top symbol down, cumul[j] the running sum. Going
-     * down, cumul[j+1] is overwritten before j is reached, so its old value is carried. */
-    uint16_t j = m->n, old_above = 0, new_above = 0, old_here, freq;
-    while (j > 0u) {
-        j--;
-        old_here = m->cumul[j];
-        freq = (uint16_t)(old_here - old_above);
-        freq = (uint16_t)((freq + 1u) / 2u);
-        new_above = (uint16_t)(new_above + freq);
-        m->cumul[j] = new_above;
-        old_above = old_here;
+    /* freq = (freq + 1) / 2 for every symbol: the tree back to plain frequencies (each word
+     * minus the words it covers, from the top), halved, and built again (each word added to
+     * the one that covers it, from the bottom) */
+    uint16_t *t = m->cumul, n = m->n, i, j;
+    for (i = n; i > 0u; i--) {
+        j = (uint16_t)(i + LOWBIT(i));
+        if (j <= n && j > i)
+            t[j - 1u] = (uint16_t)(t[j - 1u] - t[i - 1u]);
+    }
+    for (i = 0; i < n; i++)
+        t[i] = (uint16_t)((t[i] + 1u) / 2u);
+    for (i = 1; i <= n; i++) {
+        j = (uint16_t)(i + LOWBIT(i));
+        if (j <= n && j > i)
+            t[j - 1u] = (uint16_t)(t[j - 1u] + t[i - 1u]);
     }
 }
 
 void fba_model_update(fba_model_t *m, uint16_t s)
 {
-    uint16_t k, *p;
+    uint16_t i, n;
     if (m->cumul == NULL || s >= m->n)
         return;
-    if (m->cumul[0] == FBA_MAX_FREQ) /* tested before the increment (spec 7) */
+    n = m->n;
+    if (fen_prefix(m->cumul, n) == FBA_MAX_FREQ) /* cumul[0] == 16383, tested before the increment (spec 7) */
         model_halve(m);
-    /* cumul[0..s] += 1, four words a step (a quarter of the loop overhead on AVR); s < n <=
-     * 3721, so s + 1 does not wrap */
-    p = m->cumul;
-    for (k = (uint16_t)((s + 1u) & 3u); k > 0u; k--)
-        (*p++)++;
-    for (k = (uint16_t)((s + 1u) >> 2); k > 0u; k--) {
-        p[0]++;
-        p[1]++;
-        p[2]++;
-        p[3]++;
-        p += 4;
-    }
+    /* frequency of symbol s += 1: every word that covers index n - s */
+    for (i = (uint16_t)(n - s); i <= n && i > 0u; i = (uint16_t)(i + LOWBIT(i)))
+        m->cumul[i - 1u]++;
 }
 
 /* ---- CRC-16/CCITT-FALSE -------------------------------------------------------------------- */

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: Zlib */
-/* The shared FBA codec core (src/fba_model.c): frequency models of spec 7, quantiser of spec 8,
+/* The shared FBA codec core (src/fba_model.c): frequency models of spec 7 (read through
+ * fba_model_cumul(): the memory holds a Fenwick tree, not the table), quantiser of spec 8,
  * ranges of spec 5.5/5.6, group masks of spec 4, the CRC of SPEC.md. Expected values are the
  * spec's own examples or hand computations written next to them. */
 #include <setjmp.h>
@@ -36,7 +37,7 @@ static void bound_model_starts_uniform(void **state)
     (void)state;
     fba_model_bind(&m, mem, 7);
     for (k = 0; k < 7; k++)
-        assert_int_equal(mem[k], 7 - k);
+        assert_int_equal(fba_model_cumul(&m, k), 7 - k);
     assert_int_equal(fba_model_cumul(&m, 7), 0);
     assert_int_equal(fba_model_cumul(&m, 8), 0);
 }
@@ -48,20 +49,20 @@ static void update_adds_one_to_cumul_0_to_s(void **state)
     (void)state;
     fba_model_bind(&m, mem, 5); /* freq 1 1 1 1 1, cumul 5 4 3 2 1 */
     fba_model_update(&m, 2);    /* freq 1 1 2 1 1 -> cumul 6 5 4 2 1 */
-    assert_int_equal(mem[0], 6);
-    assert_int_equal(mem[1], 5);
-    assert_int_equal(mem[2], 4);
-    assert_int_equal(mem[3], 2);
-    assert_int_equal(mem[4], 1);
+    assert_int_equal(fba_model_cumul(&m, 0), 6);
+    assert_int_equal(fba_model_cumul(&m, 1), 5);
+    assert_int_equal(fba_model_cumul(&m, 2), 4);
+    assert_int_equal(fba_model_cumul(&m, 3), 2);
+    assert_int_equal(fba_model_cumul(&m, 4), 1);
     fba_model_update(&m, 4); /* freq 1 1 2 1 2 -> cumul 7 6 5 3 2 */
-    assert_int_equal(mem[0], 7);
-    assert_int_equal(mem[3], 3);
-    assert_int_equal(mem[4], 2);
+    assert_int_equal(fba_model_cumul(&m, 0), 7);
+    assert_int_equal(fba_model_cumul(&m, 3), 3);
+    assert_int_equal(fba_model_cumul(&m, 4), 2);
     fba_model_update(&m, 9); /* outside the model: nothing */
-    assert_int_equal(mem[0], 7);
+    assert_int_equal(fba_model_cumul(&m, 0), 7);
     fba_model_reset(&m);
-    assert_int_equal(mem[0], 5);
-    assert_int_equal(mem[4], 1);
+    assert_int_equal(fba_model_cumul(&m, 0), 5);
+    assert_int_equal(fba_model_cumul(&m, 4), 1);
 }
 
 static void find_inverts_cumul_on_an_adapted_model(void **state)
@@ -75,12 +76,12 @@ static void find_inverts_cumul_on_an_adapted_model(void **state)
     fba_model_update(&m, 3);
     fba_model_update(&m, 3);
     fba_model_update(&m, 5); /* freq 2 1 1 3 1 2: cumul 10 8 7 6 3 2 */
-    assert_int_equal(mem[0], 10);
-    assert_int_equal(mem[1], 8);
-    assert_int_equal(mem[2], 7);
-    assert_int_equal(mem[3], 6);
-    assert_int_equal(mem[4], 3);
-    assert_int_equal(mem[5], 2);
+    assert_int_equal(fba_model_cumul(&m, 0), 10);
+    assert_int_equal(fba_model_cumul(&m, 1), 8);
+    assert_int_equal(fba_model_cumul(&m, 2), 7);
+    assert_int_equal(fba_model_cumul(&m, 3), 6);
+    assert_int_equal(fba_model_cumul(&m, 4), 3);
+    assert_int_equal(fba_model_cumul(&m, 5), 2);
     for (cum = 0; cum < 10; cum++) {
         s = fba_model_find(&m, cum);
         assert_true(fba_model_cumul(&m, (uint16_t)(s + 1)) <= cum);
@@ -103,15 +104,15 @@ static void halving_at_total_16383(void **state)
         fba_model_update(&m, 0);
     /* freq 16381 1 1, total 16383: no halving yet (the test comes before each increment, and
      * the last increment started from 16382). */
-    assert_int_equal(mem[0], 16383);
-    assert_int_equal(mem[1], 2);
-    assert_int_equal(mem[2], 1);
+    assert_int_equal(fba_model_cumul(&m, 0), 16383);
+    assert_int_equal(fba_model_cumul(&m, 1), 2);
+    assert_int_equal(fba_model_cumul(&m, 2), 1);
     fba_model_update(&m, 2);
     /* Halve: (16381+1)/2 = 8191, (1+1)/2 = 1, 1 -> cumul 8193 2 1; then freq[2] += 1:
      * cumul 8194 3 2. */
-    assert_int_equal(mem[0], 8194);
-    assert_int_equal(mem[1], 3);
-    assert_int_equal(mem[2], 2);
+    assert_int_equal(fba_model_cumul(&m, 0), 8194);
+    assert_int_equal(fba_model_cumul(&m, 1), 3);
+    assert_int_equal(fba_model_cumul(&m, 2), 2);
     assert_int_equal(fba_model_cumul(&m, 3), 0);
 }
 
@@ -127,10 +128,10 @@ static void halving_on_a_wide_table_keeps_unseen_symbols_at_one(void **state)
     fba_model_bind(&m, mem, 721);
     for (i = 0; i < 15662u; i++)
         fba_model_update(&m, 360); /* the zero difference of an inter range of +-360 */
-    assert_int_equal(mem[0], 16383);
+    assert_int_equal(fba_model_cumul(&m, 0), 16383);
     fba_model_update(&m, 360);
     /* freq[360] = 15663 -> (15663+1)/2 = 7832, + 1 = 7833; 720 others stay 1: total 8553. */
-    assert_int_equal(mem[0], 8553);
+    assert_int_equal(fba_model_cumul(&m, 0), 8553);
     for (k = 0; k < 721; k++) {
         uint16_t f = (uint16_t)(fba_model_cumul(&m, k) - fba_model_cumul(&m, (uint16_t)(k + 1)));
         assert_int_equal(f, k == 360 ? 7833 : 1);

@@ -269,15 +269,17 @@ static void arith_coder_matches_reference(void **state)
         fba_model_t m;
         uint16_t n = (uint16_t)(1u + rnd() % (trial % 3u == 0u ? 8u : FBA_MODEL_MAX_SYMBOLS));
         int dense = trial % 2u == 1u;
-        if (dense) { /* random frequencies 1..f, total <= 16383 */
-            uint32_t f = 1u + rnd() % (16383u / n), total = 0;
+        if (dense) { /* random frequencies 1..f, total <= 16383, through the model's own updates */
+            uint32_t f = 1u + rnd() % (16383u / n), total = 0, u;
+            fba_model_bind(&m, cumul, n);
             for (k = n; k-- > 0u;) {
-                total += 1u + rnd() % f;
-                cumul[k] = (uint16_t)total;
+                uint32_t freq = 1u + rnd() % f;
+                total += freq;
+                for (u = 1; u < freq; u++)
+                    fba_model_update(&m, (uint16_t)k);
             }
             assert_true(total <= 16383u);
-            m.cumul = cumul;
-            m.n = n;
+            assert_int_equal(fba_model_total(&m), total);
         } else {
             fba_model_uniform(&m, n);
         }
@@ -434,6 +436,24 @@ static void coded_bits_match_reference(void **state)
 
 /* fba_model_reset / fba_model_update (local pointer, two words a step) against the plain loops,
  * for odd and even n and s, through several halvings, with guard words past n untouched. */
+/* The model's view (cumul, total, find) equals the plain table ref[0..n-1]; the words past
+ * the model's n are untouched (0xBEEF). */
+static void check_model(const fba_model_t *m, const uint16_t *ref, uint16_t n, const uint16_t *mem)
+{
+    uint16_t k, cum;
+    for (k = 0; k < n; k++)
+        assert_int_equal(fba_model_cumul(m, k), ref[k]);
+    assert_int_equal(fba_model_cumul(m, n), 0);
+    assert_int_equal(fba_model_total(m), ref[0]);
+    for (cum = 0; cum < ref[0]; cum = (uint16_t)(cum + 1u + cum / 64u)) {
+        uint16_t s = fba_model_find(m, cum);
+        assert_true(s < n);
+        assert_true((s + 1u < n ? ref[s + 1u] : 0u) <= cum && cum < ref[s]);
+    }
+    assert_int_equal(mem[n], 0xBEEFu);
+    assert_int_equal(mem[n + 1u], 0xBEEFu);
+}
+
 static void model_update_matches_reference(void **state)
 {
     static uint16_t mem[FBA_MODEL_MAX_SYMBOLS + 2u], ref[FBA_MODEL_MAX_SYMBOLS + 2u];
@@ -447,7 +467,7 @@ static void model_update_matches_reference(void **state)
             mem[k] = ref[k] = 0xBEEFu;
         fba_model_bind(&m, mem, n);
         ref_model_reset(ref, n);
-        assert_memory_equal(mem, ref, sizeof mem);
+        check_model(&m, ref, n, mem);
         for (u = 0; u < 40000u; u++) {
             /* mostly near the middle (small inter differences), sometimes anywhere, and s >= n */
             uint32_t r = rnd();
@@ -456,11 +476,11 @@ static void model_update_matches_reference(void **state)
             fba_model_update(&m, s);
             ref_model_update(ref, n, s);
             if (u % 997u == 0u || u + 1u == 40000u)
-                assert_memory_equal(mem, ref, sizeof mem);
+                check_model(&m, ref, n, mem);
         }
         fba_model_reset(&m);
         ref_model_reset(ref, n);
-        assert_memory_equal(mem, ref, sizeof mem);
+        check_model(&m, ref, n, mem);
     }
 }
 
