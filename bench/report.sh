@@ -264,6 +264,14 @@ cat <<'NOTES'
   Table 2 / B.4). The demo script is the serial demo's built-in default, played on the host by its own
   player (`examples/serial_demo/script.c`) into a PEP table; its frames go through `pep_to_fap()` and
   then the encoder.
+- **Worst case** (issue 11): the `slow PEPs` and `slow FAP frames` rows come from inputs chosen to be
+  slow, generated on the target from the frame number (`bench/slow.h`, `bench/seq_slowpep.c`,
+  `bench/seq_slowfap.c`; own programs `*_slow`): all 4096 combinations of every PEP at +1 or -1 (every
+  key extreme, alpha sign and coupling saturation; no PEP is 0, so nothing is skipped) and 1024
+  pseudo-random PEP frames in [-1.25, 1.25]; FAP frames of the 40 PEP FAPs at their range limits,
+  ramps of +60 quantised levels a frame (the largest difference the default inter range codes: the
+  slowest adaptive-model updates), random values in and beyond the range. "worst" is the largest
+  count over all of them; the CHECK lines prove the same outputs on every target.
 - **Link budget**: kbit/s = bits/frame x 25 / 1000. The baud column is the lowest standard UART rate
   that sends the **worst** frame, rounded up to whole bytes at 10 bits per byte (8N1), within one
   40 ms frame period (no buffering across frames).
