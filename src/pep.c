@@ -97,26 +97,22 @@ PEP_INLINE int32_t mul_q14_q14(int16_t c, int16_t q)
 
 /* dst[k] = src[k] clamped to [-1, +1], k < n, and copied to also[k] for k < n_also (the right
  * side under PEPFAP_SYMMETRY: in this loop, not a separate copy, which arm-none-eabi-gcc would
- * make a memcpy() call); PEPFAP_CLAMPED if one had to move. The clamp as two selects and the
- * "moved" flag as an or: both compilers make a range test with branches of it otherwise, which
- * costs twice as much (Cortex-M0+: 14 instructions a value). */
+ * make a memcpy() call); PEPFAP_CLAMPED if one had to move. */
 static pepfap_err_t clamp_into(const pepfap_q14_t *src, pepfap_q14_t *dst, uint_fast8_t n,
                                pepfap_q14_t *also, uint_fast8_t n_also)
 {
     pepfap_err_t ret = PEPFAP_OK;
     uint_fast8_t k;
-    uint_fast8_t moved = 0;
     for (k = 0; k < n; k++) {
-        pepfap_q14_t x = src[k], y = x;
-        y = y > PEPFAP_Q14_ONE ? PEPFAP_Q14_ONE : y;
-        y = y < -PEPFAP_Q14_ONE ? (pepfap_q14_t)-PEPFAP_Q14_ONE : y;
-        moved = (uint_fast8_t)(moved | (uint_fast8_t)(y != x));
-        dst[k] = y;
+        pepfap_q14_t x = src[k];
+        if (x > PEPFAP_Q14_ONE || x < -PEPFAP_Q14_ONE) {
+            x = x > 0 ? PEPFAP_Q14_ONE : (pepfap_q14_t)-PEPFAP_Q14_ONE;
+            ret = PEPFAP_CLAMPED;
+        }
+        dst[k] = x;
         if (k < n_also)
-            also[k] = y;
+            also[k] = x;
     }
-    if (moved)
-        ret = PEPFAP_CLAMPED;
     return ret;
 }
 
