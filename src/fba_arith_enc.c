@@ -125,16 +125,23 @@ static void scale_pair(uint16_t length, uint16_t c_lo, uint16_t c_hi, uint16_t t
 }
 
 
-/* Leading zeros of a byte (8 for 0). */
-static const uint8_t clz8_tab[256] PEPFAP_FLASH = {
-    8, 7, 6, 6, 5, 5, 5, 5, 4, 4, 4, 4, 4, 4, 4, 4, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3,
-    2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
-    1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1,
-    1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1,
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+/* Leading zeros of a nibble (4 for 0): 16 bytes of flash rather than a 256-byte byte table. */
+static const uint8_t clz4_tab[16] PEPFAP_FLASH = {4, 3, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0};
+
+/* Leading zeros of a 16-bit value (16 for 0) */
+static uint8_t clz16(uint16_t x)
+{
+    uint8_t n = 0, b = (uint8_t)(x >> 8);
+    if (b == 0u) {
+        b = (uint8_t)x;
+        n = 8;
+    }
+    if ((b & 0xF0u) == 0u) {
+        b = (uint8_t)(b << 4);
+        n = (uint8_t)(n + 4u);
+    }
+    return (uint8_t)(n + PEPFAP_RD_U8(&clz4_tab[b >> 4]));
+}
 /* 2^k for k = 0..7 */
 static const uint8_t pow2_8_tab[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
 
@@ -185,16 +192,11 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
      * 2. then low < Q2 <= high, and each underflow step (Q1 <= low, high < Q3) keeps it so:
      *    low - Q1 < Q1 doubles to below Q2, high - Q1 >= Q1 to above it; so no bit can follow. */
     {
-        /* n = the leading bits low and high share (16 if equal): a table for the first set bit
-         * of low ^ high. Shifted by n in one go: low in 0s, high in 1s (~(~high << n)), the
+        /* n = the leading bits low and high share (16 if equal): the leading zeros of
+         * low ^ high, by a nibble table. Shifted by n in one go: low in 0s, high in 1s (~(~high << n)), the
          * shift as a byte move and an 8 x 8 bit product by 2^(n & 7) (no 16-step loop). */
-        uint16_t out = low, x = (uint16_t)(low ^ high);
-        uint8_t n;
-        if (x >> 8) {
-            n = PEPFAP_RD_U8(&clz8_tab[x >> 8]);
-        } else {
-            n = (uint8_t)(8u + PEPFAP_RD_U8(&clz8_tab[x & 0xFFu]));
-        }
+        uint16_t out = low;
+        uint8_t n = clz16((uint16_t)(low ^ high));
         if (n > 0u) {
             low = shl16(low, n);
             high = (uint16_t)~shl16((uint16_t)~high, n);
