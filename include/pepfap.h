@@ -220,8 +220,8 @@ PEPFAP_CHECK pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsign
  * each non-key FAP = alpha * key with alpha chosen by the key's sign (tables/pep_keys.csv,
  * pep_alphas.csv); contributions to one FAP add, then pepfap_fap_saturate(). Returns PEPFAP_OK,
  * PEPFAP_CLAMPED (an input PEP was outside [-1, +1]; output valid), or an error of
- * pepfap_pep_couple() with out untouched. Stack: about 230 bytes on AVR (avr-gcc -Os,
- * -fstack-usage: pep_to_fap 70 + pepfap_pep_couple 136 + pepfap_q14_mul 16 + calls). */
+ * pepfap_pep_couple() with out untouched. Stack: about 100 bytes on AVR (avr-gcc -Os,
+ * -fstack-usage: pep_to_fap 69 + couple 23 + the product helper 2 + calls; 96 B measured). */
 PEPFAP_CHECK pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options,
                                      pepfap_fap_frame_t *out);
 
