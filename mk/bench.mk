@@ -11,9 +11,9 @@ BENCH_HDRS  := $(wildcard bench/*.h) $(wildcard include/*.h) $(wildcard src/*.h)
 
 # ---- host side: the sequence generator and the feature probe -------------------------------
 # Links only the .fap reader, not the whole tool library.
-$(BENCH_DIR)/gen_seq: bench/gen_seq.c $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB)
+$(BENCH_DIR)/gen_seq: bench/gen_seq.c $(TOOLLIB) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
+	$(CC) $(HOST_CFLAGS) -o $@ $< $(TOOLLIB) $(LIB) -lm
 
 # Which library parts exist, from the host library's symbols (the harness builds without them).
 $(BENCH_DIR)/bench_features.h: $(LIB) mk/bench.mk $(wildcard include/*.h)
@@ -199,15 +199,15 @@ bench-sizes: $(BENCH_RES)/sizes.txt $(BENCH_RES)/elf_sizes.txt
 
 # ---- bits per frame: the encoder's table (bench/fba_bits.c, ENC) and the text/raw rows ------
 BENCH_FAP_FILES = $(sort $(wildcard $(SHARED)/data/fap/*/*.fap))
-$(BENCH_DIR)/text_bits: bench/text_bits.c bench/pep_table.h $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) $(BENCH_DIR)/bench_features.h
-	$(CC) $(HOST_CFLAGS) -include $(BENCH_DIR)/bench_features.h -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
+$(BENCH_DIR)/text_bits: bench/text_bits.c bench/pep_table.h $(TOOLLIB) $(LIB) $(BENCH_DIR)/bench_features.h
+	$(CC) $(HOST_CFLAGS) -include $(BENCH_DIR)/bench_features.h -o $@ $< $(TOOLLIB) $(LIB) -lm
 $(BENCH_RES)/text_bits.txt: $(BENCH_DIR)/text_bits $(BENCH_FAP_FILES) $(if $(BENCH_DEMO_SRCS),$(BENCH_DIR)/demo_peps.txt)
 	@mkdir -p $(dir $@)
 	{ $(BENCH_DIR)/text_bits $(BENCH_FAP_FILES); \
 	  if [ -n "$(BENCH_DEMO_SRCS)" ]; then $(BENCH_DIR)/text_bits --pep-table $(BENCH_DIR)/demo_peps.txt demo; fi; \
 	} > $@.tmp && mv $@.tmp $@
-$(BENCH_DIR)/link_bits: bench/link_bits.c bench/pep_table.h $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB)
-	$(CC) $(HOST_CFLAGS) -o $@ $< $(BUILD)/obj/tools/pepfap/fapfile.o $(LIB) -lm
+$(BENCH_DIR)/link_bits: bench/link_bits.c bench/pep_table.h $(TOOLLIB) $(LIB)
+	$(CC) $(HOST_CFLAGS) -o $@ $< $(TOOLLIB) $(LIB) -lm
 $(BENCH_RES)/link_bits.txt: $(BENCH_DIR)/link_bits $(BENCH_FAP_FILES) $(if $(BENCH_DEMO_SRCS),$(BENCH_DIR)/demo_peps.txt)
 	@mkdir -p $(dir $@)
 	{ $(BENCH_DIR)/link_bits $(BENCH_EMOT); \
