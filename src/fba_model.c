@@ -17,49 +17,90 @@ unsigned fba_group_first(unsigned g)
 
 unsigned fba_group_mask_type(const uint8_t *mask, unsigned g)
 {
-    unsigned i, set = 0, first = fba_group_first(g - 1u), end = fba_group_first(g);
-    unsigned bit = 1u << (first & 7u); /* walks the mask: no variable shift per bit (AVR) */
-    for (i = first; i < end; i++) {
-        if (mask[i >> 3] & bit)
+    unsigned first = fba_group_first(g - 1u), end = fba_group_first(g);
+    /* walks the mask byte by byte with a one-bit mask and 8-bit counters: no variable shift and
+     * no index arithmetic per bit (AVR) */
+    const uint8_t *p = &mask[first >> 3];
+    uint8_t bit = (uint8_t)(1u << (first & 7u)), set = 0, k = (uint8_t)(end - first), left = k;
+    for (; left > 0u; left--) {
+        if (*p & bit)
             set++;
-        bit = bit == 0x80u ? 1u : bit << 1;
+        bit = (uint8_t)(bit << 1);
+        if (bit == 0u) {
+            bit = 1u;
+            p++;
+        }
     }
     if (set == 0u)
         return 0u;
-    return set == end - first ? 3u : 1u;
+    return set == k ? 3u : 1u;
 }
 
 /* ---- quantiser ----------------------------------------------------------------------------- */
-int32_t fba_quant(int32_t x, uint32_t step)
+/* num / d for num < d * 2^16 and d < 2^15: 16 quotient bits by shift and subtract, the
+ * remainder in the top half (AVR has no divider; __udivmodsi4 takes some 600 cycles) */
+static uint16_t div_q16(uint32_t num, uint16_t d)
 {
-    uint32_t mag, half, level;
-    if (step == 0u)
-        return x;
+    uint32_t acc = num;
+    uint8_t k;
+    for (k = 0; k < 16u; k++) {
+        acc <<= 1;
+        if ((uint16_t)(acc >> 16) >= d) {
+            acc -= (uint32_t)d << 16;
+            acc |= 1u;
+        }
+    }
+    return (uint16_t)acc;
+}
+
+/* fba_quant() for steps > 2. Out of line, so that the usual steps pay no prologue for its
+ * registers (AVR). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int32_t quant_general(int32_t x, uint32_t step)
+{
     /* Magnitude in unsigned arithmetic: -INT32_MIN does not exist in int32_t. */
-    mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
-    half = step / 2u;
+    uint32_t mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x, half = step / 2u, level, num;
     if (mag <= half)
         return 0;
-    /* (mag + half) / step; mag <= 2^31 and half < 2^31, so mag + half never wraps. AVR: no
-     * division for the usual steps 1 and 2 (qp 1, 2 at fap_quant 1), a 16-bit one when it fits
-     * (a third of the cycles of the 32-bit one). */
-    if (step <= 2u && mag <= 0x7FFFFFFFul)
-        level = step == 1u ? mag : (mag + 1u) >> 1;
-    else if (mag + half <= 0xFFFFu && step <= 0xFFFFu)
-        level = (uint16_t)(mag + half) / (uint16_t)step;
+    /* (mag + half) / step; mag <= 2^31 and half < 2^31, so mag + half never wraps. AVR: a
+     * 16-bit division when it fits, a 16-bit quotient by shift and subtract when that fits
+     * (every level of a range: |level| <= 1860), the 32-bit library division otherwise. */
+    num = mag + half;
+    if (num <= 0xFFFFu && step <= 0xFFFFu)
+        level = (uint16_t)num / (uint16_t)step;
+    else if (step < 0x8000u && (num >> 16) < step)
+        level = div_q16(num, (uint16_t)step);
     else
-        level = (mag + half) / step;
+        level = num / step;
     if (level > 0x7FFFFFFFul)
         level = 0x7FFFFFFFul;
     return x < 0 ? -(int32_t)level : (int32_t)level;
 }
 
-int32_t fba_dequant(int32_t level, uint32_t step)
+int32_t fba_quant(int32_t x, uint32_t step)
 {
-    uint32_t mag, limit;
+    uint32_t mag, level;
     if (step == 0u)
-        return level;
-    mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level;
+        return x;
+    if (step == 1u && x != INT32_MIN) /* the usual steps (qp 1 and 2, fap_quant 1) first */
+        return x;
+    if (step == 2u) { /* round half up on the magnitude: (mag + 1) / 2, exactly 1 to 0 */
+        mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
+        level = mag <= 1u ? 0u : (mag + 1u) >> 1;
+        return x < 0 ? -(int32_t)level : (int32_t)level;
+    }
+    return quant_general(x, step);
+}
+
+/* fba_dequant() beyond the usual steps; out of line as quant_general() */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int32_t dequant_general(int32_t level, uint32_t step)
+{
+    uint32_t mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level, limit;
     if (mag <= 0xFFFFu && step <= 0x7FFFu) { /* < 2^31, no division for the limit (AVR) */
         uint32_t prod = (uint32_t)(uint16_t)mag * (uint16_t)step;
         return level < 0 ? -(int32_t)prod : (int32_t)prod;
@@ -68,6 +109,19 @@ int32_t fba_dequant(int32_t level, uint32_t step)
     if (mag > limit)
         return level < 0 ? -0x7FFFFFFFl - 1 : 0x7FFFFFFFl;
     return level < 0 ? -(int32_t)(mag * step) : (int32_t)(mag * step);
+}
+
+int32_t fba_dequant(int32_t level, uint32_t step)
+{
+    uint32_t mag;
+    if (step <= 1u) /* 0: levels are values; 1: level * 1 never saturates */
+        return level;
+    if (step == 2u) { /* the usual step (qp 2): a shift */
+        mag = level < 0 ? 0u - (uint32_t)level : (uint32_t)level;
+        if (mag <= 0x3FFFFFFFul)
+            return level < 0 ? -(int32_t)(mag << 1) : (int32_t)(mag << 1);
+    }
+    return dequant_general(level, step);
 }
 
 uint32_t fba_step_ll(unsigned i, unsigned fap_quant)
@@ -145,16 +199,35 @@ void fba_model_bind(fba_model_t *m, uint16_t *mem, uint16_t n)
     fba_model_reset(m);
 }
 
+/* Dense models keep a Fenwick (binary indexed) tree of the frequencies in their n words, not
+ * the cumulative table itself: the adaptive update (spec 7: cumul[0..s] += 1) then costs
+ * log2(n) steps instead of s + 1 (up to 3721), and every cumul[k] is a prefix sum of log2(n)
+ * steps. Tree index i = n - s holds symbol s (so that cumul[k] = prefix(n - k)); word i - 1
+ * holds the sum of the frequencies of indices i - lowbit(i) + 1 .. i. The values the API
+ * returns are exactly those of the plain table (tests/test_fba_perf.c checks it against the
+ * plain code). */
+#define LOWBIT(i) ((uint16_t)((i) & (uint16_t)(0u - (i))))
+
+/* sum of the frequencies of tree indices 1..i (i <= n) */
+static uint16_t fen_prefix(const uint16_t *t, uint16_t i)
+{
+    uint16_t sum = 0;
+    while (i > 0u) {
+        sum = (uint16_t)(sum + t[i - 1u]);
+        i = (uint16_t)(i - LOWBIT(i));
+    }
+    return sum;
+}
+
 void fba_model_reset(fba_model_t *m)
 {
-    /* cumul[k] = n - k through a local pointer and count: m->cumul and m->n are not reloaded
-     * after every store (they could alias it), 19 -> 9 cycles a word on AVR */
+    /* every frequency 1: word i - 1 covers lowbit(i) indices */
     uint16_t *p = m->cumul;
-    uint16_t v = m->n;
+    uint16_t i, n = m->n;
     if (p == NULL)
         return;
-    while (v > 0u)
-        *p++ = v--;
+    for (i = 1; i <= n; i++)
+        *p++ = LOWBIT(i);
 }
 
 uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
@@ -163,63 +236,62 @@ uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
         return 0u;
     if (m->cumul == NULL)
         return (uint16_t)(m->n - k);
-    return m->cumul[k];
+    return fen_prefix(m->cumul, (uint16_t)(m->n - k));
 }
 
 uint16_t fba_model_find(const fba_model_t *m, uint16_t cum)
 {
-    uint16_t lo = 0, hi = m->n, mid;
+    uint16_t pos = 0, step = 1, n = m->n;
     if (cum >= fba_model_total(m))
         return 0u;
     if (m->cumul == NULL) /* n - k <= cum  <=>  k >= n - cum; the symbol is that k minus 1 */
         return (uint16_t)(m->n - cum - 1u);
-    /* Invariant: cumul[lo] > cum >= cumul[hi]. Frequencies never drop below 1, so cumul is
-     * strictly decreasing and the answer is unique. */
-    while ((uint16_t)(hi - lo) > 1u) {
-        mid = (uint16_t)(lo + (uint16_t)(hi - lo) / 2u);
-        if (m->cumul[mid] > cum)
-            lo = mid;
-        else
-            hi = mid;
+    /* The largest index pos with prefix(pos) <= cum (frequencies are >= 1, so prefixes rise
+     * strictly): then cumul[s + 1] = prefix(pos) <= cum < prefix(pos + 1) = cumul[s] for the
+     * symbol s = n - 1 - pos. Binary descent over the tree. */
+    while ((uint16_t)(step << 1) <= n && (uint16_t)(step << 1) != 0u)
+        step = (uint16_t)(step << 1);
+    for (; step > 0u; step = (uint16_t)(step >> 1)) {
+        uint16_t next = (uint16_t)(pos + step);
+        if (next <= n && m->cumul[next - 1u] <= cum) {
+            pos = next;
+            cum = (uint16_t)(cum - m->cumul[next - 1u]);
+        }
     }
-    return lo;
+    return (uint16_t)(n - 1u - pos);
 }
 
 static void model_halve(fba_model_t *m)
 {
-    /* freq[j] = (freq[j] + 1) / 2 from the top symbol down, cumul[j] the running sum. Going
-     * down, cumul[j+1] is overwritten before j is reached, so its old value is carried. */
-    uint16_t j = m->n, old_above = 0, new_above = 0, old_here, freq;
-    while (j > 0u) {
-        j--;
-        old_here = m->cumul[j];
-        freq = (uint16_t)(old_here - old_above);
-        freq = (uint16_t)((freq + 1u) / 2u);
-        new_above = (uint16_t)(new_above + freq);
-        m->cumul[j] = new_above;
-        old_above = old_here;
+    /* freq = (freq + 1) / 2 for every symbol: the tree back to plain frequencies (each word
+     * minus the words it covers, from the top), halved, and built again (each word added to
+     * the one that covers it, from the bottom) */
+    uint16_t *t = m->cumul, n = m->n, i, j;
+    for (i = n; i > 0u; i--) {
+        j = (uint16_t)(i + LOWBIT(i));
+        if (j <= n && j > i)
+            t[j - 1u] = (uint16_t)(t[j - 1u] - t[i - 1u]);
+    }
+    for (i = 0; i < n; i++)
+        t[i] = (uint16_t)((t[i] + 1u) / 2u);
+    for (i = 1; i <= n; i++) {
+        j = (uint16_t)(i + LOWBIT(i));
+        if (j <= n && j > i)
+            t[j - 1u] = (uint16_t)(t[j - 1u] + t[i - 1u]);
     }
 }
 
 void fba_model_update(fba_model_t *m, uint16_t s)
 {
-    uint16_t k, *p;
+    uint16_t i, n;
     if (m->cumul == NULL || s >= m->n)
         return;
-    if (m->cumul[0] == FBA_MAX_FREQ) /* tested before the increment (spec 7) */
+    n = m->n;
+    if (fen_prefix(m->cumul, n) == FBA_MAX_FREQ) /* cumul[0] == 16383, tested before the increment (spec 7) */
         model_halve(m);
-    /* cumul[0..s] += 1, four words a step (a quarter of the loop overhead on AVR); s < n <=
-     * 3721, so s + 1 does not wrap */
-    p = m->cumul;
-    for (k = (uint16_t)((s + 1u) & 3u); k > 0u; k--)
-        (*p++)++;
-    for (k = (uint16_t)((s + 1u) >> 2); k > 0u; k--) {
-        p[0]++;
-        p[1]++;
-        p[2]++;
-        p[3]++;
-        p += 4;
-    }
+    /* frequency of symbol s += 1: every word that covers index n - s */
+    for (i = (uint16_t)(n - s); i <= n && i > 0u; i = (uint16_t)(i + LOWBIT(i)))
+        m->cumul[i - 1u]++;
 }
 
 /* ---- CRC-16/CCITT-FALSE -------------------------------------------------------------------- */

@@ -542,6 +542,172 @@ static void write_fit_c(FILE *f)
     list_u(f, "int32_t", "pepfap_tab_fit_max", v, NUM_FAPS, 0);
 }
 
+/* ---- pep_to_fap() fast path (src/pep.c, issue 11) -------------------------------------------
+ * The FAPs pep_to_fap() sets (always the same set: every key and non-key FAP of Table 2), and
+ * those of them whose sum can leave the FAP's saturation range for some input. The bound: PEPs
+ * are clamped to [-1, 1]; per instance and sign of P every term has a fixed sign and a magnitude
+ * that grows with |P| (key = round(|P| * |t| / 2^14), term = round(|alpha| * |key| / 2^14)), so
+ * each term lies between 0 and its value at P = +-1; the sum of a FAP lies between the sums of
+ * the per-instance minima and maxima. A FAP whose bounds stay inside [min, max] of
+ * pepfap_fap_limits() is never moved by the saturation, so the library skips it. */
+static long q14_mul_ref(long a, long b)
+{
+    long ma = labs(a), mb = labs(b) > KEY_LIMIT ? KEY_LIMIT : labs(b);
+    long m = (ma * mb + 8192) >> 14;
+    return (a < 0) != (b < 0) ? -m : m;
+}
+
+static int pep_sets_fap[NUM_FAPS + 1], pep_sat_fap[NUM_FAPS + 1], npep_sat;
+
+/* The terms of pep_to_fap() per PEP instance i and sign case s (0: P > 0, 1: P < 0), in the order
+ * key, then the non-key FAPs in CSV order: terms prog_first[2i+s] .. prog_first[2i+s+1]-1. The
+ * key's sign is the extreme's, so every alpha (chosen by the key's sign) and every term's sign is
+ * known here: term = sign * round(mag * |key| / 2^14), key = sign * round(|P| * mag / 2^14). A
+ * zero extreme has no terms (its key and every term are 0). */
+#define MAX_PROG (2 * (NUM_INST + MAX_DEPS))
+static int prog_fap[MAX_PROG], prog_neg[MAX_PROG], nprog, prog_first[2 * NUM_INST + 1];
+static long prog_mag[MAX_PROG];
+static int cterm_sec[2 * MAX_COUPLINGS], cterm_pri[2 * MAX_COUPLINGS], ncterm;
+static long cterm_coef[2 * MAX_COUPLINGS];
+
+static void pep_prog_build(void)
+{
+    int i, s, j;
+    for (i = 0; i < NUM_INST; i++)
+        for (s = 0; s < 2; s++) {
+            long t = s ? key_minus[i] : key_plus[i];
+            prog_first[2 * i + s] = nprog;
+            if (t == 0)
+                continue;
+            prog_fap[nprog] = key_fap[i];
+            prog_neg[nprog] = t < 0;
+            prog_mag[nprog++] = labs(t);
+            for (j = 0; j < ndeps; j++)
+                if (deps[j].inst == i) {
+                    long a = t >= 0 ? deps[j].apos : deps[j].aneg;
+                    prog_fap[nprog] = deps[j].fap;
+                    prog_neg[nprog] = (a < 0) != (t < 0);
+                    prog_mag[nprog++] = labs(a);
+                }
+        }
+    prog_first[2 * NUM_INST] = nprog;
+    /* the couplings per PEP instance: a sided pair couples on both sides; sorted by secondary
+     * instance (stable), so that pep.c sums one secondary's rows in one run */
+    for (j = 0; j < ncpl; j++)
+        for (s = 0; s < (cpl_pri[j] < NUM_SIDED ? 2 : 1); s++) {
+            int k = ncterm++;
+            int sec = cpl_sec[j] + (s ? NUM_PEPS : 0);
+            while (k > 0 && cterm_sec[k - 1] > sec) {
+                cterm_sec[k] = cterm_sec[k - 1];
+                cterm_pri[k] = cterm_pri[k - 1];
+                cterm_coef[k] = cterm_coef[k - 1];
+                k--;
+            }
+            cterm_sec[k] = sec;
+            cterm_pri[k] = cpl_pri[j] + (s ? NUM_PEPS : 0);
+            cterm_coef[k] = cpl_coef[j];
+        }
+    if (nprog > 255)
+        die("too many pep_to_fap terms (%d) for 8-bit offsets", nprog);
+}
+
+static void pep_fast_analyse(void)
+{
+    long hi[NUM_FAPS + 1] = {0}, lo[NUM_FAPS + 1] = {0};
+    int i, j, s, n;
+    /* The couplings sorted by secondary (stable), so that src/pep.c sums the rows of one
+     * secondary in one run; the result does not depend on the order (sum, then clamp once). */
+    for (i = 1; i < ncpl; i++)
+        for (j = i; j > 0 && cpl_sec[j - 1] > cpl_sec[j]; j--) {
+            int t = cpl_sec[j]; long tc = cpl_coef[j];
+            cpl_sec[j] = cpl_sec[j - 1]; cpl_sec[j - 1] = t;
+            t = cpl_pri[j]; cpl_pri[j] = cpl_pri[j - 1]; cpl_pri[j - 1] = t;
+            cpl_coef[j] = cpl_coef[j - 1]; cpl_coef[j - 1] = tc;
+        }
+    for (i = 0; i < NUM_INST; i++) {
+        long term[NUM_FAPS + 1][2];
+        memset(term, 0, sizeof term);
+        for (s = 0; s < 2; s++) { /* s = 0: P = +1, s = 1: P = -1 */
+            long key = q14_mul_ref(16384, s ? key_minus[i] : key_plus[i]);
+            term[key_fap[i]][s] += key;
+            for (j = 0; j < ndeps; j++)
+                if (deps[j].inst == i)
+                    term[deps[j].fap][s] += q14_mul_ref(key >= 0 ? deps[j].apos : deps[j].aneg, key);
+        }
+        pep_sets_fap[key_fap[i]] = 1;
+        for (j = 0; j < ndeps; j++)
+            if (deps[j].inst == i)
+                pep_sets_fap[deps[j].fap] = 1;
+        for (n = 1; n <= NUM_FAPS; n++) {
+            long a = term[n][0], b = term[n][1];
+            hi[n] += a > b ? (a > 0 ? a : 0) : (b > 0 ? b : 0);
+            lo[n] += a < b ? (a < 0 ? a : 0) : (b < 0 ? b : 0);
+        }
+    }
+    for (n = 3; n <= NUM_FAPS; n++) {
+        long span = fap_intra[n] * fap_qp[n];
+        if (pep_sets_fap[n] && (hi[n] > span || lo[n] < (fap_unidir[n] ? 0 : -span)))
+            pep_sat_fap[npep_sat++] = n;
+    }
+}
+
+static void write_pep_fast_h(FILE *f)
+{
+    fputs("/* pep_to_fap() (src/pep.c): the mask of the FAPs it sets, and the FAPs whose sum can\n"
+          " * leave their saturation range (bounded from the tables by the generator); 0 ends the list */\n"
+          "extern const uint8_t pepfap_tab_pep_mask[9];\n"
+          "/* Its terms per PEP instance i and sign case s (0: P > 0, 1: P < 0): entries\n"
+          " * pep_prog_first[2i+s] .. pep_prog_first[2i+s+1]-1, the key first, then the non-key FAPs.\n"
+          " * at: bits 0..13 the byte offset of the FAP's value in pepfap_fap_frame_t.value (4 * (FAP\n"
+          " * number - 1): no index scaling at run time), bit 15 set for a negative term, bit 14 bit 16\n"
+          " * of mag; mag: |extreme| (the key) or |alpha| (Q14, the alpha the key's sign selects). */\n"
+          "#define PEPFAP_TERM_AT_MASK 0x3FFFu\n#define PEPFAP_TERM_NEG 0x8000u\n#define PEPFAP_TERM_MAG_BIT16 0x4000u\n"
+          "typedef struct {\n    uint16_t at;\n    uint16_t mag;\n} pepfap_pep_term_t;\n", f);
+    fprintf(f, "#define PEPFAP_TAB_NUM_SAT %d\n"
+               "extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];\n", npep_sat);
+    fprintf(f, "#define PEPFAP_TAB_NUM_PEP_TERMS %d\n"
+               "extern const uint8_t pepfap_tab_pep_prog_first[2 * PEPFAP_TAB_NUM_INST + 1];\n"
+               "extern const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS];\n", nprog);
+    fprintf(f, "/* The couplings per PEP instance (both sides of a sided pair), sorted by secondary */\n"
+               "#define PEPFAP_TAB_NUM_COUPLE_TERMS %d\n"
+               "extern const uint8_t pepfap_tab_couple_term_sec[PEPFAP_TAB_NUM_COUPLE_TERMS];\n"
+               "extern const uint8_t pepfap_tab_couple_term_pri[PEPFAP_TAB_NUM_COUPLE_TERMS];\n"
+               "extern const int16_t pepfap_tab_couple_term_coef[PEPFAP_TAB_NUM_COUPLE_TERMS];\n\n", ncterm);
+}
+
+static void write_pep_fast_c(FILE *f)
+{
+    long v[NUM_FAPS + 1];
+    int n;
+    fputs("/* pep_to_fap() fast path: derived from pep_keys.csv, pep_alphas.csv, fap_table.csv */\n", f);
+    for (n = 0; n < 9; n++)
+        v[n] = 0;
+    for (n = 1; n <= NUM_FAPS; n++)
+        if (pep_sets_fap[n])
+            v[(n - 1) >> 3] |= 1L << ((n - 1) & 7);
+    list_u(f, "uint8_t", "pepfap_tab_pep_mask", v, 9, 0);
+    for (n = 0; n < npep_sat; n++)
+        v[n] = pep_sat_fap[n];
+    v[npep_sat] = 0;
+    list_u(f, "uint8_t", "pepfap_tab_sat_fap", v, npep_sat + 1, 0);
+    for (n = 0; n <= 2 * NUM_INST; n++)
+        v[n] = prog_first[n];
+    list_u(f, "uint8_t", "pepfap_tab_pep_prog_first", v, 2 * NUM_INST + 1, 0);
+    fputs("const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS] PEPFAP_FLASH = {", f);
+    for (n = 0; n < nprog; n++)
+        fprintf(f, "%s{0x%04lx, %ld}", n == 0 ? "\n    " : (n % 4 ? ", " : ",\n    "),
+                4L * (prog_fap[n] - 1) | (prog_neg[n] ? 0x8000L : 0) | (prog_mag[n] >> 16 ? 0x4000L : 0),
+                prog_mag[n] & 0xFFFF);
+    fputs("\n};\n\n", f);
+    for (n = 0; n < ncterm; n++)
+        v[n] = cterm_sec[n];
+    list_u(f, "uint8_t", "pepfap_tab_couple_term_sec", v, ncterm, 0);
+    for (n = 0; n < ncterm; n++)
+        v[n] = cterm_pri[n];
+    list_u(f, "uint8_t", "pepfap_tab_couple_term_pri", v, ncterm, 0);
+    list_u(f, "int16_t", "pepfap_tab_couple_term_coef", cterm_coef, ncterm, 0);
+}
+
 static void write_h(const char *dir)
 {
     FILE *f = create(dir, "pepfap_tables.h");
@@ -586,12 +752,13 @@ static void write_h(const char *dir)
           "extern const uint8_t pepfap_tab_dep_fap[PEPFAP_TAB_NUM_DEPS];\n"
           "extern const int16_t pepfap_tab_dep_alpha_pos[PEPFAP_TAB_NUM_DEPS];\n"
           "extern const int16_t pepfap_tab_dep_alpha_neg[PEPFAP_TAB_NUM_DEPS];\n\n"
-          "/* Couplings: signed Q14 coefficient, primary and secondary PEP ids */\n"
+          "/* Couplings: signed Q14 coefficient, primary and secondary PEP ids; sorted by secondary */\n"
           "extern const uint8_t pepfap_tab_couple_primary[PEPFAP_TAB_NUM_COUPLINGS];\n"
           "extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];\n"
           "extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];\n\n",
           f);
     write_fit_h(f);
+    write_pep_fast_h(f);
     fprintf(f, "/* Expressions, Q14: rows 0..%d neutral + paper Table 4 (pepfap_expr_id_t), then %d user\n"
                " * preset(s) of tables/expressions.csv */\n"
                "#define PEPFAP_EXPR_TABLE_COUNT %d\n"
@@ -693,6 +860,7 @@ static void write_c(const char *dir)
         v[i] = cpl_sec[i];
     list_u(f, "uint8_t", "pepfap_tab_couple_secondary", v, ncpl, 0);
     list_u(f, "int16_t", "pepfap_tab_couple_coef", cpl_coef, ncpl, 0);
+    write_pep_fast_c(f);
 
     fputs("/* tables/expressions.csv */\n"
           "const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12] PEPFAP_FLASH = {\n", f);
@@ -720,6 +888,8 @@ int main(int argc, char **argv)
     read_coupling(argv[1]);
     read_expressions(argv[1]);
     compute_fit();
+    pep_fast_analyse();
+    pep_prog_build();
     write_h(argv[2]);
     write_c(argv[2]);
     return 0;
