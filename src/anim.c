@@ -346,8 +346,8 @@ pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_frame_t *to, 
             /* t = elapsed / frames in Q14 without a division per tick: step and remainder */
             a->t[r] = 0;
             a->t_rem[r] = 0;
-            a->t_step[r] = (uint16_t)(n ? ONE / n : 0u);
-            a->t_step_rem[r] = (uint16_t)(n ? ONE % n : 0u);
+            a->t_step[r] = (uint16_t)(n ? 16384u / n : 0u);
+            a->t_step_rem[r] = (uint16_t)(n ? 16384u % n : 0u);
             a->moving = (uint8_t)(a->moving | (1u << r));
         }
     return ret;
