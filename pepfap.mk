@@ -22,7 +22,7 @@ PEPFAP_CORE_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,pep.c expr.c fap_frame.c fap
 PEPFAP_FBA_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_model.c)
 PEPFAP_ENC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_enc.c fba_arith_enc.c fba_bitw.c)
 PEPFAP_DEC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_dec.c fba_arith_dec.c fba_bitr.c)
-PEPFAP_SERVO_SRCS := $(addprefix $(PEPFAP_DIR)/src/,servo.c)
+PEPFAP_SERVO_SRCS := $(addprefix $(PEPFAP_DIR)/src/,servo.c servo_cal.c servo_cmd.c)
 PEPFAP_SRCS       := $(PEPFAP_CORE_SRCS) $(PEPFAP_FBA_SRCS) $(PEPFAP_ENC_SRCS) $(PEPFAP_DEC_SRCS) \
                      $(PEPFAP_SERVO_SRCS)
 PEPFAP_INC        := $(PEPFAP_DIR)/include

@@ -88,10 +88,20 @@ typedef struct {
     uint16_t pulse_us[PEPFAP_SERVO_MAX_CHANNELS]; /* position commanded (kept while OFF) */
     uint16_t missed;                              /* frame periods since the last valid frame */
     uint8_t state;                                /* pepfap_servo_state_t */
+    /* NULL: map is a const map (channels in PEPFAP_SERVO_FLASH). Else (pepfap_servo_init_cal())
+     * map's channels are a calibrated copy in RAM and hard the compiled-in channels (flash, count
+     * entries) whose min_us/max_us clamp every target again: the HARD limits. */
+    const pepfap_servo_channel_t *hard;
 } pepfap_servo_t;
 
 /* Checks the map (PEPFAP_ERR_ARG if a channel breaks the rules above) and starts OFF at neutral. */
 PEPFAP_CHECK pepfap_err_t pepfap_servo_init(pepfap_servo_t *servo, const pepfap_servo_map_t *map);
+
+/* As pepfap_servo_init() for a calibrated map (pepfap_servo_cal_apply()): map's channels are in
+ * RAM, hard is the const map they came from; a channel wider than hard's limits is
+ * PEPFAP_ERR_ARG. */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_init_cal(pepfap_servo_t *servo, const pepfap_servo_map_t *map,
+                                                const pepfap_servo_map_t *hard);
 
 /* One frame period. frame == NULL: no valid frame in this period. Returns PEPFAP_OK, or
  * PEPFAP_CLAMPED when a channel's target lay outside [min_us, max_us]. */
@@ -112,6 +122,128 @@ uint16_t pepfap_servo_target(const pepfap_servo_channel_t *channel, const pepfap
  * relax_slew_us 10 per frame. */
 #define PEPFAP_SERVO_FACE_CHANNELS 9
 extern const pepfap_servo_map_t pepfap_servo_hobby_face;
+
+/* ---- calibration record (src/servo_cal.c) -----------------------------------------------------
+ * Per channel: neutral, min, max, direction, trim, fixed on the board without reflashing. A record
+ * can only NARROW a channel: hard min_us <= min <= neutral + trim <= max <= hard max_us, else it is
+ * refused. Applied, a channel keeps its terms, gain and slew from the const map and gets
+ * neutral_us = neutral + trim, min_us, max_us and direction from the record.
+ *
+ * Byte layout (PEPFAP_SERVO_CAL_BYTES(n) bytes, every multi-byte field little-endian, read and
+ * written byte by byte, so the same on every ISA):
+ *   0  'P' (0x50)   1  'C' (0x43)   2  version 1   3  n (channels, 1..16)
+ *   4 + 9k:  neutral u16, min u16, max u16, trim s16 (two's complement), direction s8 (+1 / -1)
+ *   4 + 9n:  CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no final xor) of bytes
+ *            0 .. 3 + 9n, high byte first.  CRC of "123456789" = 0x29B1.
+ */
+#define PEPFAP_SERVO_CAL_VERSION 1u
+#define PEPFAP_SERVO_CAL_BYTES(n) (6u + 9u * (unsigned)(n))
+#define PEPFAP_SERVO_CAL_BYTES_MAX PEPFAP_SERVO_CAL_BYTES(PEPFAP_SERVO_MAX_CHANNELS)
+#define PEPFAP_SERVO_TRIM_MAX 500 /* |trim_us| */
+
+typedef struct {
+    uint16_t neutral_us, min_us, max_us;
+    int16_t trim_us;
+    int8_t direction;
+} pepfap_servo_cal_channel_t;
+
+typedef struct {
+    uint8_t count;
+    pepfap_servo_cal_channel_t ch[PEPFAP_SERVO_MAX_CHANNELS];
+} pepfap_servo_cal_t;
+
+/* CRC-16/CCITT-FALSE of n bytes, continuing from crc (start with 0xFFFF). */
+uint16_t pepfap_servo_cal_crc16(uint16_t crc, const uint8_t *data, size_t n);
+
+/* The record of the compiled-in map (trim 0). */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_cal_defaults(pepfap_servo_cal_t *cal, const pepfap_servo_map_t *hard);
+
+/* Checks cal against the hard map (channel count equal, every rule above). PEPFAP_OK or
+ * PEPFAP_ERR_ARG. hard is a const map (hard->hard == NULL). */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_cal_check(const pepfap_servo_cal_t *cal, const pepfap_servo_map_t *hard);
+
+/* Writes the record's bytes; returns PEPFAP_SERVO_CAL_BYTES(cal->count), or 0 if size is too small
+ * or count is out of 1..16. */
+size_t pepfap_servo_cal_write(const pepfap_servo_cal_t *cal, uint8_t *buf, size_t size);
+
+/* Reads a record: PEPFAP_ERR_SYNTAX (magic, version, count, length), PEPFAP_ERR_INTEGRITY (CRC),
+ * PEPFAP_ERR_ARG (a field breaks the rules against hard, which may be NULL to skip that check).
+ * *cal is written only on PEPFAP_OK. */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_cal_read(pepfap_servo_cal_t *cal, const uint8_t *buf, size_t len,
+                                                const pepfap_servo_map_t *hard);
+
+/* Fills ram[0 .. hard->count-1] from the hard map and the record and *out as the map to give
+ * pepfap_servo_init_cal() with hard (out->channel = ram). cal NULL: the defaults.
+ * The record is checked first (PEPFAP_ERR_ARG: nothing written). An out already used by a
+ * running servo may be re-applied in place: the next update moves, slew-limited, from where
+ * the horns are. */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_cal_apply(const pepfap_servo_cal_t *cal, const pepfap_servo_map_t *hard,
+                                                 pepfap_servo_channel_t *ram, pepfap_servo_map_t *out);
+
+/* Boot: reads the stored bytes (NULL / damaged / refused: the compiled-in defaults) into *cal and
+ * applies it as pepfap_servo_cal_apply(). Returns PEPFAP_OK when the stored record was used,
+ * PEPFAP_CLAMPED when the defaults were (outputs valid either way), an error for bad arguments. */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_cal_boot(pepfap_servo_cal_t *cal, const uint8_t *stored, size_t len,
+                                                const pepfap_servo_map_t *hard, pepfap_servo_channel_t *ram,
+                                                pepfap_servo_map_t *out);
+
+/* ---- calibration commands on the stream's UART (src/servo_cmd.c) -------------------------------
+ * A frame, in both directions (host -> board commands, board -> host replies):
+ *   00 00 01 B2  'p' 'c'  TYPE  HEX...  CRC  '\n'
+ * 00 00 01 B2 is MPEG-4's user_data_start_code, which the FBA encoder never writes (it writes BA,
+ * BB, B1); TYPE is one ASCII letter; HEX the payload bytes as upper-case hex pairs; CRC four hex
+ * digits: CRC-16/CCITT-FALSE of TYPE and the payload bytes. Nothing after the start code is a 00
+ * byte, so a frame cannot contain or cut a start code (see examples/serial_demo/README.md).
+ * Commands (replies: the lower-case letter, first payload byte the status, an int8 pepfap_err_t):
+ *   'R'                read the working record     -> 'r' status, record bytes
+ *   'T' ch, us u16le   try: channel ch moves to us, slew-limited, within the HARD limits only
+ *                      (outside them: refused, PEPFAP_ERR_ARG, nothing moves) -> 't' status, ch, us
+ *   'P'                positions                   -> 'p' status, count, pulse u16le per channel
+ *   'W' record bytes   the working record (checked, applied at once) -> 'w' status
+ *   'S'                store the working record (EEPROM / flash page) -> 's' status
+ *   'D'                defaults: working record = compiled-in, stored record erased -> 'd' status
+ *   'X'                end of trying: the stream drives the servos again -> 'x' status
+ * A frame with a bad CRC, an unknown letter or a bad length is dropped without a reply. Trying
+ * ends by itself PEPFAP_SERVO_CMD_TIMEOUT frame periods after the last command. */
+#define PEPFAP_SERVO_CMD_PAYLOAD_MAX (PEPFAP_SERVO_CAL_BYTES_MAX + 2u) /* + the frame CRC */
+#define PEPFAP_SERVO_CMD_TIMEOUT 250u /* 10 s at 25 fps */
+#define PEPFAP_SERVO_CMD_NONE 0xFFu
+
+typedef struct {
+    pepfap_servo_t *servo;
+    const pepfap_servo_map_t *hard;
+    pepfap_servo_channel_t *ram;     /* hard->count entries */
+    pepfap_servo_map_t map;          /* the applied map; servo->map points here */
+    pepfap_servo_cal_t cal;          /* the working record */
+    void *ctx;
+    int (*write)(void *ctx, const uint8_t *data, size_t len); /* replies; 0 = ok */
+    /* Stores len record bytes (data NULL: erase the stored record); 0 = ok. May be NULL. */
+    int (*store)(void *ctx, const uint8_t *data, size_t len);
+    uint16_t try_us, idle;
+    uint8_t try_ch;                  /* PEPFAP_SERVO_CMD_NONE: the stream drives the servos */
+    uint8_t st, n, hexhi;            /* parser state */
+    uint8_t type;
+    uint8_t buf[PEPFAP_SERVO_CMD_PAYLOAD_MAX];
+} pepfap_servo_cmd_t;
+
+/* Boot: the stored record (or the defaults, see pepfap_servo_cal_boot()) applied, the servo
+ * initialised on it. cmd->write, store, ctx must be set before or after (used by feed only).
+ * Returns as pepfap_servo_cal_boot(). */
+PEPFAP_CHECK pepfap_err_t pepfap_servo_cmd_init(pepfap_servo_cmd_t *cmd, pepfap_servo_t *servo,
+                                                const pepfap_servo_map_t *hard, pepfap_servo_channel_t *ram,
+                                                const uint8_t *stored, size_t len);
+
+/* One received byte. Returns 1 if the byte completed a command frame (handled, replied), else 0. */
+int pepfap_servo_cmd_feed(pepfap_servo_cmd_t *cmd, uint8_t byte);
+
+/* One frame period. While a channel is being tried: moves it toward the try value (at most its
+ * slew_us, or relax_slew_us for an unlimited channel, within the hard limits), holds the others,
+ * and returns 1: the firmware must not give this period's stream frame to the servo. Else 0. */
+int pepfap_servo_cmd_tick(pepfap_servo_cmd_t *cmd);
+
+/* Builds a frame (host side and tests): TYPE and payload -> buf. Returns the length, or 0 if
+ * size is too small (needs 4 + 2 + 1 + 2 * len + 4 + 1 bytes). */
+size_t pepfap_servo_cmd_frame(uint8_t type, const uint8_t *payload, size_t len, uint8_t *buf, size_t size);
 
 /* ---- PCA9685 ---------------------------------------------------------------------------------- */
 #define PEPFAP_PCA9685_ADDR 0x40u     /* 7-bit I2C address with A0..A5 low */

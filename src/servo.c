@@ -48,6 +48,30 @@ static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
     return d < 0 ? -(int32_t)r : (int32_t)r;
 }
 
+/* Channel c of the servo's map: from flash for a const map, from RAM for a calibrated one. */
+static void map_channel(pepfap_servo_channel_t *dst, const pepfap_servo_t *servo, unsigned c)
+{
+    const pepfap_servo_map_t *map = servo->map;
+    if (servo->hard)
+        *dst = map->channel[c];
+    else
+        read_channel(dst, &map->channel[c]);
+}
+
+/* A calibrated map's target clamped again into the compiled-in hard limits. */
+static uint16_t hard_clamp(const pepfap_servo_t *servo, unsigned c, uint16_t t, int *clamped)
+{
+    pepfap_servo_channel_t h;
+    if (!servo->hard)
+        return t;
+    read_channel(&h, &servo->hard[c]);
+    if (t < h.min_us || t > h.max_us) {
+        *clamped = 1;
+        t = t < h.min_us ? h.min_us : h.max_us;
+    }
+    return t;
+}
+
 /* The target of a channel already in RAM; frame is not NULL. */
 static uint16_t channel_target(const pepfap_servo_channel_t *ch, const pepfap_fap_frame_t *frame,
                                int *clamped)
@@ -107,29 +131,48 @@ static int channel_ok(const pepfap_servo_channel_t *ch)
     return 1;
 }
 
-pepfap_err_t pepfap_servo_init(pepfap_servo_t *servo, const pepfap_servo_map_t *map)
+static pepfap_err_t init_common(pepfap_servo_t *servo, const pepfap_servo_map_t *map,
+                                const pepfap_servo_map_t *hard)
 {
+    pepfap_servo_t tmp;
     unsigned c;
-    if (!servo || !map || !map->channel)
+    if (!servo || !map || !map->channel || (hard && !hard->channel))
         return PEPFAP_ERR_NULL;
     if (map->count < 1u || map->count > PEPFAP_SERVO_MAX_CHANNELS || map->relax_after < 1u ||
-        map->relax_slew_us < 1u)
+        map->relax_slew_us < 1u || (hard && hard->count != map->count))
         return PEPFAP_ERR_ARG;
+    memset(&tmp, 0, sizeof tmp);
+    tmp.map = map;
+    tmp.hard = hard ? hard->channel : NULL;
     for (c = 0; c < map->count; c++) {
         pepfap_servo_channel_t ch;
-        read_channel(&ch, &map->channel[c]);
+        map_channel(&ch, &tmp, c);
         if (!channel_ok(&ch))
             return PEPFAP_ERR_ARG;
+        if (hard) { /* a calibrated copy may only narrow the compiled-in limits */
+            pepfap_servo_channel_t h;
+            read_channel(&h, &hard->channel[c]);
+            if (!channel_ok(&h) || ch.min_us < h.min_us || ch.max_us > h.max_us)
+                return PEPFAP_ERR_ARG;
+        }
+        tmp.pulse_us[c] = ch.neutral_us;
     }
-    memset(servo, 0, sizeof *servo);
-    servo->map = map;
-    for (c = 0; c < map->count; c++) {
-        pepfap_servo_channel_t ch;
-        read_channel(&ch, &map->channel[c]);
-        servo->pulse_us[c] = ch.neutral_us;
-    }
-    servo->state = PEPFAP_SERVO_OFF;
+    tmp.state = PEPFAP_SERVO_OFF;
+    *servo = tmp;
     return PEPFAP_OK;
+}
+
+pepfap_err_t pepfap_servo_init(pepfap_servo_t *servo, const pepfap_servo_map_t *map)
+{
+    return init_common(servo, map, NULL);
+}
+
+pepfap_err_t pepfap_servo_init_cal(pepfap_servo_t *servo, const pepfap_servo_map_t *map,
+                                   const pepfap_servo_map_t *hard)
+{
+    if (!hard)
+        return PEPFAP_ERR_NULL;
+    return init_common(servo, map, hard);
 }
 
 /* Moves *pos toward target by at most step (step 0: all the way). */
@@ -156,8 +199,8 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
             pepfap_servo_channel_t ch;
             int clamped;
             uint16_t t;
-            read_channel(&ch, &map->channel[c]);
-            t = channel_target(&ch, frame, &clamped);
+            map_channel(&ch, servo, c);
+            t = hard_clamp(servo, c, channel_target(&ch, frame, &clamped), &clamped);
             any_clamped |= clamped;
             step_toward(&servo->pulse_us[c], t, ch.slew_us);
         }
@@ -174,7 +217,7 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
         int was_neutral = 1;
         for (c = 0; c < map->count; c++) {
             pepfap_servo_channel_t ch;
-            read_channel(&ch, &map->channel[c]);
+            map_channel(&ch, servo, c);
             if (servo->pulse_us[c] != ch.neutral_us)
                 was_neutral = 0;
         }
@@ -186,7 +229,7 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
         for (c = 0; c < map->count; c++) {
             pepfap_servo_channel_t ch;
             uint16_t step = map->relax_slew_us;
-            read_channel(&ch, &map->channel[c]);
+            map_channel(&ch, servo, c);
             if (ch.slew_us != 0u && ch.slew_us < step)
                 step = ch.slew_us;
             step_toward(&servo->pulse_us[c], ch.neutral_us, step);
