@@ -138,7 +138,13 @@ extern const pepfap_servo_map_t pepfap_servo_hobby_face;
  */
 #define PEPFAP_SERVO_CAL_VERSION 1u
 #define PEPFAP_SERVO_CAL_BYTES(n) (6u + 9u * (unsigned)(n))
-#define PEPFAP_SERVO_CAL_BYTES_MAX PEPFAP_SERVO_CAL_BYTES(PEPFAP_SERVO_MAX_CHANNELS)
+/* Channels a record can hold (RAM: 1 + 9 per channel for each record, and the command buffer). A
+ * board with fewer servos may build the library and itself with -DPEPFAP_SERVO_CAL_CHANNELS=N
+ * (the ATmega328P demo: 9); a map with more channels than this cannot be calibrated. */
+#ifndef PEPFAP_SERVO_CAL_CHANNELS
+#define PEPFAP_SERVO_CAL_CHANNELS PEPFAP_SERVO_MAX_CHANNELS
+#endif
+#define PEPFAP_SERVO_CAL_BYTES_MAX PEPFAP_SERVO_CAL_BYTES(PEPFAP_SERVO_CAL_CHANNELS)
 #define PEPFAP_SERVO_TRIM_MAX 500 /* |trim_us| */
 
 typedef struct {
@@ -149,7 +155,7 @@ typedef struct {
 
 typedef struct {
     uint8_t count;
-    pepfap_servo_cal_channel_t ch[PEPFAP_SERVO_MAX_CHANNELS];
+    pepfap_servo_cal_channel_t ch[PEPFAP_SERVO_CAL_CHANNELS];
 } pepfap_servo_cal_t;
 
 /* CRC-16/CCITT-FALSE of n bytes, continuing from crc (start with 0xFFFF). */
@@ -163,7 +169,7 @@ PEPFAP_CHECK pepfap_err_t pepfap_servo_cal_defaults(pepfap_servo_cal_t *cal, con
 PEPFAP_CHECK pepfap_err_t pepfap_servo_cal_check(const pepfap_servo_cal_t *cal, const pepfap_servo_map_t *hard);
 
 /* Writes the record's bytes; returns PEPFAP_SERVO_CAL_BYTES(cal->count), or 0 if size is too small
- * or count is out of 1..16. */
+ * or count is out of 1..PEPFAP_SERVO_CAL_CHANNELS. */
 size_t pepfap_servo_cal_write(const pepfap_servo_cal_t *cal, uint8_t *buf, size_t size);
 
 /* Reads a record: PEPFAP_ERR_SYNTAX (magic, version, count, length), PEPFAP_ERR_INTEGRITY (CRC),
@@ -233,8 +239,16 @@ PEPFAP_CHECK pepfap_err_t pepfap_servo_cmd_init(pepfap_servo_cmd_t *cmd, pepfap_
                                                 const pepfap_servo_map_t *hard, pepfap_servo_channel_t *ram,
                                                 const uint8_t *stored, size_t len);
 
-/* One received byte. Returns 1 if the byte completed a command frame (handled, replied), else 0. */
+/* One received byte. Returns 1 if the byte completed a command frame (handled, replied), else 0.
+ * Same as pepfap_servo_cmd_parse() then pepfap_servo_cmd_handle(). */
 int pepfap_servo_cmd_feed(pepfap_servo_cmd_t *cmd, uint8_t byte);
+
+/* The two halves, for a UART receive interrupt: parse() only collects bytes (cheap, no reply)
+ * and returns 1 when a complete frame with a good CRC waits; until handle() has run (in the
+ * main loop, between stream frames, where the reply may go out) further bytes are ignored.
+ * handle() returns 1 if it handled a waiting frame. */
+int pepfap_servo_cmd_parse(pepfap_servo_cmd_t *cmd, uint8_t byte);
+int pepfap_servo_cmd_handle(pepfap_servo_cmd_t *cmd);
 
 /* One frame period. While a channel is being tried: moves it toward the try value (at most its
  * slew_us, or relax_slew_us for an unlimited channel, within the hard limits), holds the others,

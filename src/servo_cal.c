@@ -29,7 +29,7 @@ uint16_t pepfap_servo_cal_crc16(uint16_t crc, const uint8_t *data, size_t n)
 
 static int hard_ok(const pepfap_servo_map_t *hard)
 {
-    return hard && hard->channel && hard->count >= 1u && hard->count <= PEPFAP_SERVO_MAX_CHANNELS;
+    return hard && hard->channel && hard->count >= 1u && hard->count <= PEPFAP_SERVO_CAL_CHANNELS;
 }
 
 pepfap_err_t pepfap_servo_cal_defaults(pepfap_servo_cal_t *cal, const pepfap_servo_map_t *hard)
@@ -90,7 +90,7 @@ size_t pepfap_servo_cal_write(const pepfap_servo_cal_t *cal, uint8_t *buf, size_
     size_t need, k = 4;
     unsigned c;
     uint16_t crc;
-    if (!cal || !buf || cal->count < 1u || cal->count > PEPFAP_SERVO_MAX_CHANNELS)
+    if (!cal || !buf || cal->count < 1u || cal->count > PEPFAP_SERVO_CAL_CHANNELS)
         return 0;
     need = PEPFAP_SERVO_CAL_BYTES(cal->count);
     if (size < need)
@@ -126,7 +126,7 @@ pepfap_err_t pepfap_servo_cal_read(pepfap_servo_cal_t *cal, const uint8_t *buf, 
     if (!cal || !buf)
         return PEPFAP_ERR_NULL;
     if (len < PEPFAP_SERVO_CAL_BYTES(1) || buf[0] != 'P' || buf[1] != 'C' ||
-        buf[2] != PEPFAP_SERVO_CAL_VERSION || buf[3] < 1u || buf[3] > PEPFAP_SERVO_MAX_CHANNELS ||
+        buf[2] != PEPFAP_SERVO_CAL_VERSION || buf[3] < 1u || buf[3] > PEPFAP_SERVO_CAL_CHANNELS ||
         len < PEPFAP_SERVO_CAL_BYTES(buf[3]))
         return PEPFAP_ERR_SYNTAX;
     memset(&tmp, 0, sizeof tmp);
@@ -150,21 +150,11 @@ pepfap_err_t pepfap_servo_cal_read(pepfap_servo_cal_t *cal, const uint8_t *buf, 
     return PEPFAP_OK;
 }
 
-pepfap_err_t pepfap_servo_cal_apply(const pepfap_servo_cal_t *cal, const pepfap_servo_map_t *hard,
-                                    pepfap_servo_channel_t *ram, pepfap_servo_map_t *out)
+/* The record applied; cal already checked. */
+static void apply_checked(const pepfap_servo_cal_t *cal, const pepfap_servo_map_t *hard,
+                          pepfap_servo_channel_t *ram, pepfap_servo_map_t *out)
 {
-    pepfap_servo_cal_t def;
     unsigned c;
-    if (!hard || !hard->channel || !ram || !out)
-        return PEPFAP_ERR_NULL;
-    if (!cal) {
-        pepfap_err_t e = pepfap_servo_cal_defaults(&def, hard);
-        if (e != PEPFAP_OK)
-            return e;
-        cal = &def;
-    }
-    if (pepfap_servo_cal_check(cal, hard) != PEPFAP_OK)
-        return PEPFAP_ERR_ARG;
     for (c = 0; c < hard->count; c++) {
         pepfap_servo_channel_t ch;
         const pepfap_servo_cal_channel_t *k = &cal->ch[c];
@@ -179,6 +169,32 @@ pepfap_err_t pepfap_servo_cal_apply(const pepfap_servo_cal_t *cal, const pepfap_
     out->count = hard->count;
     out->relax_after = hard->relax_after;
     out->relax_slew_us = hard->relax_slew_us;
+}
+
+/* The defaults applied (a record on the stack only on this path: small boards). */
+static pepfap_err_t apply_defaults(const pepfap_servo_map_t *hard, pepfap_servo_channel_t *ram,
+                                   pepfap_servo_map_t *out)
+{
+    pepfap_servo_cal_t def;
+    pepfap_err_t e = pepfap_servo_cal_defaults(&def, hard);
+    if (e != PEPFAP_OK)
+        return e;
+    if (pepfap_servo_cal_check(&def, hard) != PEPFAP_OK)
+        return PEPFAP_ERR_ARG;
+    apply_checked(&def, hard, ram, out);
+    return PEPFAP_OK;
+}
+
+pepfap_err_t pepfap_servo_cal_apply(const pepfap_servo_cal_t *cal, const pepfap_servo_map_t *hard,
+                                    pepfap_servo_channel_t *ram, pepfap_servo_map_t *out)
+{
+    if (!hard || !hard->channel || !ram || !out)
+        return PEPFAP_ERR_NULL;
+    if (!cal)
+        return apply_defaults(hard, ram, out);
+    if (pepfap_servo_cal_check(cal, hard) != PEPFAP_OK)
+        return PEPFAP_ERR_ARG;
+    apply_checked(cal, hard, ram, out);
     return PEPFAP_OK;
 }
 

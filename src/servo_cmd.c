@@ -10,6 +10,7 @@ static const uint8_t prefix[PREFIX_LEN] = {0x00u, 0x00u, 0x01u, 0xB2u, 'p', 'c'}
 /* parser states: 0..PREFIX_LEN-1 matching the prefix, then: */
 #define ST_TYPE PREFIX_LEN
 #define ST_BODY (PREFIX_LEN + 1u)
+#define ST_DONE 0xFEu /* a complete frame in buf */
 
 static uint8_t hex_digit(unsigned v) { return (uint8_t)(v < 10u ? '0' + v : 'A' + (v - 10u)); }
 
@@ -136,104 +137,127 @@ pepfap_err_t pepfap_servo_cmd_init(pepfap_servo_cmd_t *cmd, pepfap_servo_t *serv
     return e != PEPFAP_OK ? e : b;
 }
 
-static void handle(pepfap_servo_cmd_t *cmd, uint8_t type, const uint8_t *p, size_t n)
+/* One command per function, so that only the running one's locals are on the stack. */
+static void cmd_read(pepfap_servo_cmd_t *cmd, uint8_t type)
 {
     reply_t r;
-    pepfap_err_t e;
     uint8_t b[PEPFAP_SERVO_CAL_BYTES_MAX];
-    size_t len;
+    size_t len = pepfap_servo_cal_write(&cmd->cal, b, sizeof b);
+    reply_begin(&r, cmd, type, len ? PEPFAP_OK : PEPFAP_ERR_STATE);
+    reply_put(&r, b, len);
+    reply_end(&r);
+}
+
+static void cmd_positions(pepfap_servo_cmd_t *cmd, uint8_t type)
+{
+    reply_t r;
+    uint8_t b[2];
     unsigned c;
+    reply_begin(&r, cmd, type, PEPFAP_OK);
+    b[0] = cmd->hard->count;
+    reply_put(&r, b, 1);
+    for (c = 0; c < cmd->hard->count; c++) {
+        uint16_t us = cmd->servo->pulse_us[c];
+        b[0] = (uint8_t)(us & 0xFFu);
+        b[1] = (uint8_t)(us >> 8);
+        reply_put(&r, b, 2);
+    }
+    reply_end(&r);
+}
+
+static void cmd_try(pepfap_servo_cmd_t *cmd, uint8_t type, const uint8_t *p)
+{
+    reply_t r;
+    pepfap_servo_channel_t h;
+    uint16_t us = (uint16_t)(p[1] | ((uint16_t)p[2] << 8));
+    pepfap_err_t e = PEPFAP_OK;
+    if (p[0] >= cmd->hard->count)
+        e = PEPFAP_ERR_ARG;
+    else {
+        hard_channel(&h, cmd->hard, p[0]);
+        if (us < h.min_us || us > h.max_us)
+            e = PEPFAP_ERR_ARG; /* outside the compiled-in limits: refused, nothing moves */
+    }
+    if (e == PEPFAP_OK) {
+        cmd->try_ch = p[0];
+        cmd->try_us = us;
+    }
+    reply_begin(&r, cmd, type, e);
+    reply_put(&r, p, 3);
+    reply_end(&r);
+}
+
+static void cmd_write(pepfap_servo_cmd_t *cmd, uint8_t type, const uint8_t *p, size_t n)
+{
+    pepfap_servo_cal_t cal;
+    pepfap_err_t e = pepfap_servo_cal_read(&cal, p, n, cmd->hard);
+    if (e == PEPFAP_OK && n != PEPFAP_SERVO_CAL_BYTES(cal.count))
+        e = PEPFAP_ERR_SYNTAX;
+    if (e == PEPFAP_OK)
+        e = pepfap_servo_cal_apply(&cal, cmd->hard, cmd->ram, &cmd->map);
+    if (e == PEPFAP_OK)
+        cmd->cal = cal;
+    reply_status(cmd, type, e);
+}
+
+static void cmd_store(pepfap_servo_cmd_t *cmd, uint8_t type)
+{
+    uint8_t b[PEPFAP_SERVO_CAL_BYTES_MAX];
+    size_t len = pepfap_servo_cal_write(&cmd->cal, b, sizeof b);
+    pepfap_err_t e = !cmd->store ? PEPFAP_ERR_STATE
+                                 : (len && cmd->store(cmd->ctx, b, len) == 0 ? PEPFAP_OK : PEPFAP_ERR_STATE);
+    reply_status(cmd, type, e);
+}
+
+static void cmd_defaults(pepfap_servo_cmd_t *cmd, uint8_t type)
+{
+    pepfap_err_t e = pepfap_servo_cal_defaults(&cmd->cal, cmd->hard);
+    if (e == PEPFAP_OK)
+        e = pepfap_servo_cal_apply(&cmd->cal, cmd->hard, cmd->ram, &cmd->map);
+    if (e == PEPFAP_OK && cmd->store && cmd->store(cmd->ctx, NULL, 0) != 0)
+        e = PEPFAP_ERR_STATE;
+    reply_status(cmd, type, e);
+}
+
+static void handle(pepfap_servo_cmd_t *cmd, uint8_t type, const uint8_t *p, size_t n)
+{
+    if (type == 'T') {
+        if (n == 3u)
+            cmd_try(cmd, type, p);
+        return;
+    }
+    if (type == 'W') {
+        cmd_write(cmd, type, p, n);
+        return;
+    }
+    if (n != 0u)
+        return; /* the others take no payload */
     switch (type) {
     case 'R':
-        if (n != 0u)
-            return;
-        len = pepfap_servo_cal_write(&cmd->cal, b, sizeof b);
-        reply_begin(&r, cmd, type, len ? PEPFAP_OK : PEPFAP_ERR_STATE);
-        reply_put(&r, b, len);
-        reply_end(&r);
-        return;
+        cmd_read(cmd, type);
+        break;
     case 'P':
-        if (n != 0u)
-            return;
-        reply_begin(&r, cmd, type, PEPFAP_OK);
-        b[0] = cmd->hard->count;
-        reply_put(&r, b, 1);
-        for (c = 0; c < cmd->hard->count; c++) {
-            uint16_t us = cmd->servo->pulse_us[c];
-            b[0] = (uint8_t)(us & 0xFFu);
-            b[1] = (uint8_t)(us >> 8);
-            reply_put(&r, b, 2);
-        }
-        reply_end(&r);
-        return;
-    case 'T': {
-        pepfap_servo_channel_t h;
-        uint16_t us;
-        if (n != 3u)
-            return;
-        us = (uint16_t)(p[1] | ((uint16_t)p[2] << 8));
-        e = PEPFAP_OK;
-        if (p[0] >= cmd->hard->count)
-            e = PEPFAP_ERR_ARG;
-        else {
-            hard_channel(&h, cmd->hard, p[0]);
-            if (us < h.min_us || us > h.max_us)
-                e = PEPFAP_ERR_ARG; /* outside the compiled-in limits: refused, nothing moves */
-        }
-        if (e == PEPFAP_OK) {
-            cmd->try_ch = p[0];
-            cmd->try_us = us;
-        }
-        reply_begin(&r, cmd, type, e);
-        reply_put(&r, p, 3);
-        reply_end(&r);
-        return;
-    }
-    case 'W': {
-        pepfap_servo_cal_t cal;
-        e = pepfap_servo_cal_read(&cal, p, n, cmd->hard);
-        if (e == PEPFAP_OK && n != PEPFAP_SERVO_CAL_BYTES(cal.count))
-            e = PEPFAP_ERR_SYNTAX;
-        if (e == PEPFAP_OK)
-            e = pepfap_servo_cal_apply(&cal, cmd->hard, cmd->ram, &cmd->map);
-        if (e == PEPFAP_OK)
-            cmd->cal = cal;
-        reply_status(cmd, type, e);
-        return;
-    }
+        cmd_positions(cmd, type);
+        break;
     case 'S':
-        if (n != 0u)
-            return;
-        len = pepfap_servo_cal_write(&cmd->cal, b, sizeof b);
-        e = !cmd->store ? PEPFAP_ERR_STATE
-                        : (len && cmd->store(cmd->ctx, b, len) == 0 ? PEPFAP_OK : PEPFAP_ERR_STATE);
-        reply_status(cmd, type, e);
-        return;
+        cmd_store(cmd, type);
+        break;
     case 'D':
-        if (n != 0u)
-            return;
-        e = pepfap_servo_cal_defaults(&cmd->cal, cmd->hard);
-        if (e == PEPFAP_OK)
-            e = pepfap_servo_cal_apply(&cmd->cal, cmd->hard, cmd->ram, &cmd->map);
-        if (e == PEPFAP_OK && cmd->store && cmd->store(cmd->ctx, NULL, 0) != 0)
-            e = PEPFAP_ERR_STATE;
-        reply_status(cmd, type, e);
-        return;
+        cmd_defaults(cmd, type);
+        break;
     case 'X':
-        if (n != 0u)
-            return;
         cmd->try_ch = PEPFAP_SERVO_CMD_NONE;
         reply_status(cmd, type, PEPFAP_OK);
-        return;
+        break;
     default:
-        return; /* unknown: dropped */
+        break; /* unknown: dropped */
     }
 }
 
-int pepfap_servo_cmd_feed(pepfap_servo_cmd_t *cmd, uint8_t byte)
+int pepfap_servo_cmd_parse(pepfap_servo_cmd_t *cmd, uint8_t byte)
 {
     int v;
-    if (!cmd || !cmd->hard)
+    if (!cmd || cmd->st == ST_DONE) /* a frame waits for pepfap_servo_cmd_handle() */
         return 0;
     if (cmd->st < PREFIX_LEN) {
         if (byte == prefix[cmd->st])
@@ -265,8 +289,7 @@ int pepfap_servo_cmd_feed(pepfap_servo_cmd_t *cmd, uint8_t byte)
         got = (uint16_t)(((uint16_t)cmd->buf[cmd->n - 2u] << 8) | cmd->buf[cmd->n - 1u]);
         if (crc != got)
             return 0;
-        cmd->idle = 0;
-        handle(cmd, cmd->type, cmd->buf, (size_t)cmd->n - 2u);
+        cmd->st = ST_DONE;
         return 1;
     }
     v = hex_value(byte);
@@ -281,6 +304,21 @@ int pepfap_servo_cmd_feed(pepfap_servo_cmd_t *cmd, uint8_t byte)
         cmd->hexhi = 0xFFu;
     }
     return 0;
+}
+
+int pepfap_servo_cmd_handle(pepfap_servo_cmd_t *cmd)
+{
+    if (!cmd || !cmd->hard || cmd->st != ST_DONE)
+        return 0;
+    cmd->idle = 0;
+    handle(cmd, cmd->type, cmd->buf, (size_t)cmd->n - 2u);
+    cmd->st = 0;
+    return 1;
+}
+
+int pepfap_servo_cmd_feed(pepfap_servo_cmd_t *cmd, uint8_t byte)
+{
+    return pepfap_servo_cmd_parse(cmd, byte) ? pepfap_servo_cmd_handle(cmd) : 0;
 }
 
 int pepfap_servo_cmd_tick(pepfap_servo_cmd_t *cmd)

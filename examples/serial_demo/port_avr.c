@@ -4,7 +4,8 @@
  * tables fit in 2 KB of RAM. The board also drives the hobby face itself: each frame goes
  * through the servo mapper to a PCA9685 on the TWI bus (SDA = PC4/A4, SCL = PC5/A5, 400 kHz);
  * without a PCA9685 on the bus the servo part switches itself off (-DDEMO_SERVOS=0 leaves it
- * out).
+ * out). Servo calibration (cal_avr.c): the record in EEPROM, commands on the RX line, replies
+ * between frames on TX.
  *
  * Build flags: -DDEMO_LOOP=0 plays the script once and then sleeps (simavr stops there);
  * -DDEMO_FAST skips the pacing; -DDEMO_FRAMES=N stops after N frames; -DDEMO_SIMAVR tags the ELF for simavr and prints the stack
@@ -32,13 +33,18 @@
 #ifndef DEMO_SERVOS
 #define DEMO_SERVOS 1
 #endif
+#if DEMO_SERVOS
+#include "cal_avr.h"
+#endif
 
 typedef struct {
     uint8_t started; /* the first frame went out: pace from now on */
 #if DEMO_SERVOS
     uint8_t servos_ok;
+    uint8_t cal_ok;
     pepfap_servo_t servo;
     pca9685_t pca;
+    cal_avr_t cal;
 #endif
 } avr_port_t;
 
@@ -88,21 +94,35 @@ static void timer_init(uint8_t fps)
     TCCR1B = _BV(WGM12) | _BV(CS12);
 }
 
+/* Between frames: a received calibration command is handled (its reply goes out here, never
+ * inside a stream frame). */
+static void poll_commands(avr_port_t *p)
+{
+#if DEMO_SERVOS
+    if (p->cal_ok)
+        cal_avr_poll(&p->cal);
+#else
+    (void)p;
+#endif
+    __asm__ __volatile__("" ::: "memory"); /* the RX interrupt changes the parser's state */
+}
+
 /* The first frame goes out at once. */
 static void timer_wait_frame(void *ctx)
 {
-#ifndef DEMO_FAST
     avr_port_t *p = ctx;
+#ifndef DEMO_FAST
     if (!p->started) {
         p->started = 1;
         TCNT1 = 0;
         TIFR1 = _BV(OCF1A);
         return;
     }
-    loop_until_bit_is_set(TIFR1, OCF1A);
+    while (bit_is_clear(TIFR1, OCF1A))
+        poll_commands(p);
     TIFR1 = _BV(OCF1A);
 #else
-    (void)ctx;
+    poll_commands(p);
 #endif
 }
 
@@ -159,9 +179,12 @@ static void servo_frame(void *ctx, const pepfap_fap_frame_t *frame, const uint8_
     avr_port_t *p = ctx;
     (void)data;
     (void)len;
-    if (!p->servos_ok || !frame)
+    if (!p->cal_ok || !frame)
         return;
-    if (pepfap_servo_update(&p->servo, frame) < 0 || pca9685_update(&p->pca, &p->servo) != 0)
+    /* While a channel is being calibrated the stream does not drive the servos. */
+    if (!pepfap_servo_cmd_tick(&p->cal.cmd) && pepfap_servo_update(&p->servo, frame) < 0)
+        p->servos_ok = 0;
+    if (p->servos_ok && pca9685_update(&p->pca, &p->servo) != 0)
         p->servos_ok = 0;
 }
 
@@ -173,8 +196,9 @@ static void servos_init(avr_port_t *p)
     p->pca.i2c_write = twi_write;
     p->pca.delay_us = delay_us;
     p->pca.addr7 = PEPFAP_PCA9685_ADDR;
-    p->servos_ok = pepfap_servo_init(&p->servo, &pepfap_servo_hobby_face) == PEPFAP_OK &&
-                   pca9685_begin(&p->pca) == 0;
+    /* The calibration (EEPROM record, commands) runs with or without a PCA9685 on the bus. */
+    p->cal_ok = cal_avr_begin(&p->cal, &p->servo, &pepfap_servo_hobby_face, uart_write) == 0;
+    p->servos_ok = p->cal_ok && pca9685_begin(&p->pca) == 0;
 }
 #endif
 

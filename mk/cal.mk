@@ -1,0 +1,29 @@
+# SPDX-License-Identifier: Zlib
+# Servo calibration (issue 15 item 3): the ATmega328P demo calibrated over its UART under
+# libsimavr (the EEPROM record survives a reset and a power cycle, a damaged one falls back to
+# the defaults), and `pepfap servo --calibrate` driven through tmux against a simulated board.
+#
+#   make test-cal        both (the AVR part needs libsimavr-dev, tmux the tool part)
+
+CAL_DIR := $(BUILD)/cal
+
+# The demo firmware, unpaced, looping (it never stops by itself: the harness bounds the run),
+# RAM painted for the stack high-water mark.
+$(BUILD)/demo/avr/serial_demo_cal_sim.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
+	@mkdir -p $(dir $@)
+	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -DDEMO_SIMAVR -DDEMO_FAST -DDEMO_LOOP=1 \
+	  -I/usr/include/simavr -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000 \
+	  -o $@ $(AVR_DEMO_SRCS) $(DEMO_LIB_SRCS)
+
+$(CAL_DIR)/simavr_cal: tests/cal/simavr_cal.c $(LIB) $(wildcard include/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Wno-conversion -o $@ $< $(LIB) -lsimavr $(LDSAN)
+
+.PHONY: test-cal test-cal-avr
+test-cal: test-cal-avr
+
+test-cal-avr: $(CAL_DIR)/simavr_cal $(BUILD)/demo/avr/serial_demo_cal_sim.elf
+	@echo "== servo calibration on the ATmega328P demo under libsimavr (EEPROM, reset, power cycle)"
+	@timeout 300 ./$(CAL_DIR)/simavr_cal $(BUILD)/demo/avr/serial_demo_cal_sim.elf
+
+TEST_TARGETS += test-cal
