@@ -27,3 +27,21 @@ test-cal-avr: $(CAL_DIR)/simavr_cal $(BUILD)/demo/avr/serial_demo_cal_sim.elf
 	@timeout 300 ./$(CAL_DIR)/simavr_cal $(BUILD)/demo/avr/serial_demo_cal_sim.elf
 
 TEST_TARGETS += test-cal
+
+# `pepfap servo --calibrate` in a tmux session against calboard (the library's command handler
+# on a pty, with an FBA stream on the same line).
+$(CAL_DIR)/calboard: tests/cal/calboard.c $(TOOLLIB) $(LIB) $(wildcard include/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -o $@ $< $(TOOLLIB) $(LIB) $(LDSAN) -lutil
+
+HAVE_TMUX := $(shell command -v tmux 2> /dev/null)
+.PHONY: test-cal-tool
+test-cal: test-cal-tool
+ifneq ($(HAVE_TMUX),)
+test-cal-tool: $(CAL_DIR)/calboard $(TOOL)
+	@echo "== pepfap servo --calibrate driven through tmux against a simulated board"
+	@timeout 120 sh tests/cal/tool_tmux.sh $(BUILD)
+else
+test-cal-tool:
+	@echo "== pepfap servo --calibrate through tmux: SKIPPED, tmux is not installed"
+endif

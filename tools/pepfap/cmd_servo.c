@@ -10,6 +10,7 @@
 #include "cmds.h"
 #include "fapfile.h"
 #include "pepfap.h"
+#include "servo_calibrate.h"
 
 typedef struct {
     pepfap_servo_channel_t ch[PEPFAP_SERVO_MAX_CHANNELS];
@@ -21,6 +22,7 @@ static void usage(FILE *out)
 {
     fputs("usage: pepfap servo IN.fba|IN.fap|- [--map FILE] [--pca9685] [-o OUT]\n"
           "       pepfap servo --print-map [--map FILE]\n"
+          "       pepfap servo --calibrate DEVICE [--baud B]   (interactive, see --calibrate --help)\n"
           "Runs every frame through the servo mapper (built-in: the 9-servo hobby face) and\n"
           "prints the pulse widths in microseconds per frame as CSV (0 = outputs off).\n"
           "  --pca9685    print the PCA9685 I2C writes instead (register byte first, hex)\n"
@@ -264,6 +266,9 @@ int cmd_servo(int argc, char **argv)
     unsigned char *data;
     size_t len;
 
+    for (i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--calibrate") == 0)
+            return servo_calibrate(argc, argv);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
