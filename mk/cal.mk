@@ -45,3 +45,20 @@ else
 test-cal-tool:
 	@echo "== pepfap servo --calibrate through tmux: SKIPPED, tmux is not installed"
 endif
+
+# The Cortex-M4 demo under qemu (mps2-an386): commands on UART0's input, the record in the page
+# at 0x3FFC00 preloaded with -device loader (the page's content surviving a power cycle).
+$(CAL_DIR)/calframes: tests/cal/calframes.c $(LIB) $(wildcard include/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -o $@ $< $(LIB) $(LDSAN)
+
+.PHONY: test-cal-cortexm
+test-cal: test-cal-cortexm
+ifneq ($(HAVE_QEMU_ARM),)
+test-cal-cortexm: $(CAL_DIR)/calframes $(BUILD)/demo/cm4/serial_demo_qemu.elf $(SERIAL_DEMO)
+	@echo "== servo calibration on the Cortex-M4 demo under qemu-system-arm -M mps2-an386 (flash page)"
+	@timeout 300 sh tests/cal/cm4_cal.sh $(BUILD)
+else
+test-cal-cortexm:
+	@echo "== servo calibration on the Cortex-M4 demo under qemu: SKIPPED, qemu-system-arm is not installed"
+endif

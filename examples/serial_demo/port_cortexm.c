@@ -5,11 +5,20 @@
  *
  * Build flags: -DDEMO_LOOP=0 plays the script once, then stops (under qemu with -semihosting
  * it exits); -DDEMO_FAST skips the pacing; -DDEMO_INTER uses the inter profile (the workspace
- * is a static array). */
+ * is a static array). Servo calibration (cal_cortexm.c): the record in a page of the code memory,
+ * commands on UART0's RX line, polled between frames (qemu holds the input until it is read; on
+ * hardware at 115200 baud use the RX interrupt), replies between frames on TX; the servo state
+ * follows the frames (no servo driver on this board). -DDEMO_SERVOS=0 leaves it out. */
 #include <stdint.h>
 #include <string.h>
 
 #include "port.h"
+#ifndef DEMO_SERVOS
+#define DEMO_SERVOS 1
+#endif
+#if DEMO_SERVOS
+#include "cal_cortexm.h"
+#endif
 
 #ifndef DEMO_BAUD
 #define DEMO_BAUD 115200u
@@ -49,13 +58,43 @@ typedef struct {
     uint32_t ms_per_frame_x1000; /* frame period in microseconds */
     uint32_t elapsed_us;         /* time since the last frame went out */
     uint8_t started;
+#if DEMO_SERVOS
+    uint8_t cal_ok;
+    pepfap_servo_t servo;
+    cal_cm_t cal;
+#endif
 } pacer_t;
+
+static void poll_commands(pacer_t *p)
+{
+#if DEMO_SERVOS
+    if (p->cal_ok)
+        cal_cm_poll(&p->cal);
+#else
+    (void)p;
+#endif
+}
+
+#if DEMO_SERVOS
+/* After each frame went out: the servo state follows it, unless a channel is being tried. */
+static void servo_frame(void *ctx, const pepfap_fap_frame_t *frame, const uint8_t *data, size_t len)
+{
+    pacer_t *p = ctx;
+    (void)data;
+    (void)len;
+    if (!p->cal_ok || !frame)
+        return;
+    if (!pepfap_servo_cmd_tick(&p->cal.cmd) && pepfap_servo_update(&p->servo, frame) < 0)
+        p->cal_ok = 0;
+}
+#endif
 
 /* SysTick wraps once per millisecond; a frame period is counted in whole wraps of 1000 us. */
 static void systick_wait_frame(void *ctx)
 {
-#ifndef DEMO_FAST
     pacer_t *p = ctx;
+    poll_commands(p);
+#ifndef DEMO_FAST
     if (!p->started) {
         p->started = 1;
         SYST_CVR = 0;
@@ -64,12 +103,10 @@ static void systick_wait_frame(void *ctx)
     }
     while (p->elapsed_us < p->ms_per_frame_x1000) {
         while (!(SYST_CSR & SYST_CSR_COUNTFLAG))
-            ;
+            poll_commands(p);
         p->elapsed_us += 1000u;
     }
     p->elapsed_us -= p->ms_per_frame_x1000;
-#else
-    (void)ctx;
 #endif
 }
 
@@ -110,6 +147,10 @@ int main(void)
     port.write = uart_write;
     port.wait_frame = systick_wait_frame;
     port.sent = NULL;
+#if DEMO_SERVOS
+    pacer.cal_ok = cal_cm_begin(&pacer.cal, &pacer.servo, &pepfap_servo_hobby_face, uart_write) == 0;
+    port.sent = servo_frame;
+#endif
     (void)demo_run(&cfg, &port, &res);
     semihosting_exit();
     for (;;)
