@@ -62,3 +62,8 @@ else
 test-cal-cortexm:
 	@echo "== servo calibration on the Cortex-M4 demo under qemu: SKIPPED, qemu-system-arm is not installed"
 endif
+
+# The record and frames byte for byte on AVR too (tests/vec_servo_cal.c also runs in test-cross).
+VEC_AVR += tests/vec_servo_cal.c
+AVR_VEC_BINS += $(BUILD)/cross/avr-sim/vec_servo_cal.elf
+test-avr: $(BUILD)/cross/avr-sim/vec_servo_cal.elf
