@@ -64,6 +64,8 @@ test-cal-cortexm:
 endif
 
 # The record and frames byte for byte on AVR too (tests/vec_servo_cal.c also runs in test-cross).
+# This file is read after mk/cross.mk (it expanded VEC_AVR into AVR_VEC_BINS already) and after
+# mk/demo.mk (the firmware sources, SERIAL_DEMO, HAVE_QEMU_ARM), so both lists are extended here.
 VEC_AVR += tests/vec_servo_cal.c
 AVR_VEC_BINS += $(BUILD)/cross/avr-sim/vec_servo_cal.elf
 test-avr: $(BUILD)/cross/avr-sim/vec_servo_cal.elf
