@@ -273,12 +273,19 @@ int servo_calibrate(int argc, char **argv)
     ui_t u;
     int i, rc = 0, interactive;
     uint8_t p[16];
-    for (i = 1; i < argc; i++) {
+    for (i = 1; i < argc; i++)
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             usage(stdout);
             return 0;
-        } else if (strcmp(argv[i], "--calibrate") == 0 && i + 1 < argc && !dev)
+        }
+    for (i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--calibrate") == 0) {
+            if (i + 1 >= argc || dev) {
+                fprintf(stderr, "pepfap servo: --calibrate needs one DEVICE\n");
+                return 2;
+            }
             dev = argv[++i];
+        }
         else if (strcmp(argv[i], "--baud") == 0 && i + 1 < argc) {
             if (!(baud = tty_parse_baud(argv[++i]))) {
                 fprintf(stderr, "pepfap servo: bad baud rate %s\n", argv[i]);
