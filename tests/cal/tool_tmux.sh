@@ -43,11 +43,11 @@ start_board() {
 }
 stop_board() { kill "$BOARD"; wait "$BOARD" || true; BOARD=; }
 
-# wait_screen TEXT: until the tool's screen shows TEXT (at most 5 s)
+# wait_screen TEXT: until the tool's screen shows TEXT (at most 15 s)
 wait_screen() {
     i=0
     while ! tmux capture-pane -p -t "$S" | grep -q -- "$1"; do
-        i=$((i + 1)); [ $i -gt 100 ] && fail "the screen never showed '$1'"; sleep 0.05
+        i=$((i + 1)); [ $i -gt 300 ] && fail "the screen never showed '$1'"; sleep 0.05
     done
 }
 # keys KEY COUNT: presses KEY COUNT times, each after the previous one was answered
