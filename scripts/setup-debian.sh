@@ -14,6 +14,7 @@ PKGS=(
   valgrind socat libxml2-utils librsvg2-bin     # callgrind, pty pairs, SVG checks, SVG -> PNG
   chromium python3                              # editor page test in a real browser (CDP driver)
   nodejs                                        # the 3-D head's wasm run outside the browser (test-face3d)
+  tmux                                          # pepfap servo --calibrate driven through tmux (make test-cal)
 )
 missing=()
 for p in "${PKGS[@]}"; do
