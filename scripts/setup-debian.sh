@@ -13,6 +13,7 @@ PKGS=(
   cmake pkgconf arduino-builder arduino-core-avr # packaging checks: CMake consumer, pkg-config, Arduino Uno build
   valgrind socat libxml2-utils librsvg2-bin     # callgrind, pty pairs, SVG checks, SVG -> PNG
   chromium python3                              # editor page test in a real browser (CDP driver)
+  espeak-ng                                     # pepfap speak: phoneme times and audio (its libespeak-ng1)
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -14,6 +14,7 @@ int cmd_render(int argc, char **argv);  /* SVG / contact sheet / HTML animation 
 int cmd_fit(int argc, char **argv);     /* FAP animation -> PEP track            (cmd_fit.c)    */
 int cmd_calibrate(int argc, char **argv); /* fit the open coefficients to references (cmd_calibrate.c) */
 int cmd_fidelity(int argc, char **argv);  /* presets against reference frames     (cmd_calibrate.c) */
+int cmd_speak(int argc, char **argv);   /* text -> lip-synced animation + audio  (cmd_speak.c)  */
 int cmd_editor(int argc, char **argv);  /* writes the expression editor page     (cmd_editor.c) */
 
 #endif

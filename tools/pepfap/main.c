@@ -23,6 +23,7 @@ static const command_t commands[] = {
     {"fit", cmd_fit, "fit PEPs to a FAP animation: a PEP track and its error"},
     {"calibrate", cmd_calibrate, "fit the open coefficients to reference expressions"},
     {"fidelity", cmd_fidelity, "how well the presets agree with reference expressions"},
+    {"speak", cmd_speak, "speak a text: lip-synced animation (and audio) via espeak-ng"},
     {"editor", cmd_editor, "write the interactive expression editor page"},
 };
 

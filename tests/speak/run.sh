@@ -1,0 +1,64 @@
+#!/bin/sh
+# SPDX-License-Identifier: Zlib
+# pepfap speak (issue 15 item 2): "papa mama" against espeak-ng's own phoneme times, the .wav
+# against espeak-ng -w, the three output kinds, usage and a missing espeak-ng.
+# usage: run.sh BUILD_DIR
+set -u
+B=$1
+P=$(cd "$B" && pwd)/pepfap
+T=$B/speak
+mkdir -p "$T"
+fail=0
+check() { if [ "$1" -ne 0 ]; then echo "FAIL: $2"; fail=1; else echo "  ok: $2"; fi; }
+
+if ! command -v espeak-ng > /dev/null 2>&1; then
+    echo "== test-speak: espeak-ng is not installed (Debian package espeak-ng): FAILED"
+    exit 1
+fi
+echo "== pepfap speak"
+"$B/speak/es_phonemes" "papa mama" > "$T/pm.phon" && espeak-ng -w "$T/cli.wav" "papa mama"
+check $? "espeak-ng's own phoneme times and audio"
+for fps in 25 10 50; do
+    "$P" speak "papa mama" --fps $fps -o "$T/pm$fps.pep" --wav "$T/pm$fps.wav" &&
+        python3 tests/speak/check.py "$T/pm$fps.pep" "$T/pm.phon" "$T/pm$fps.wav" "$T/cli.wav"
+    check $? "papa mama at $fps fps: lips closed on p/m, jaw open on the vowels, within a frame; closed at the end; wav = espeak-ng -w, same length"
+done
+
+# the other kinds: the same frames (a .fap of the track's FAPs; the .fba decodes to as many frames)
+"$P" speak "papa mama" --expression sadness -o "$T/pm.fap" && "$P" speak "papa mama" --expression sadness -o "$T/pm.fba" &&
+    "$P" speak "papa mama" --expression sadness -o "$T/pms.pep" && "$P" encode "$T/pms.pep" --profile intra -o "$T/pms.fba" 2> /dev/null
+check $? ".fap, .fba and .pep written"
+n_fap=$(sed -n 1p "$T/pm.fap" | awk '{print $4}')
+n_pep=$(grep -c '^frame ' "$T/pms.pep")
+[ "$n_fap" = "$n_pep" ]
+check $? ".fap frame count $n_fap = track frames $n_pep"
+cmp -s "$T/pm.fba" "$T/pms.fba"
+check $? ".fba = pepfap encode of the .pep track (same frames, same stream)"
+# the upper face keeps sadness: brow 1.2 (both sides) the same in every frame and not neutral
+awk '/^frame / { if (!n++) { a = $4; b = $5 } else if ($4 != a || $5 != b) bad = 1 } END { exit !(n > 0 && !bad && a != 0) }' "$T/pms.pep"
+check $? "--expression sadness holds the brows while speaking"
+
+# usage and failures
+"$P" speak --help | grep -q '^usage: pepfap speak'
+check $? "--help: usage on stdout, exit 0"
+"$P" speak "papa" > /dev/null 2> "$T/err"; rc=$?
+[ $rc -eq 2 ] && grep -q '^pepfap speak: no output' "$T/err"
+check $? "no -o: exit 2 ($rc)"
+"$P" speak "papa" -o "$T/x.txt" 2> "$T/err"; rc=$?
+[ $rc -eq 2 ]
+check $? "unknown output kind: exit 2 ($rc)"
+"$P" speak "papa" -o "$T/x.pep" --expression nosuch 2> "$T/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'unknown expression' "$T/err"
+check $? "unknown expression: exit 2 ($rc)"
+"$P" speak "papa" -o "$T/x.pep" --voice nosuch-voice 2> "$T/err"; rc=$?
+[ $rc -eq 1 ] && grep -q "^pepfap speak: espeak-ng has no voice" "$T/err" && [ ! -e "$T/x.pep" ]
+check $? "unknown voice: exit 1 ($rc), nothing written"
+rm -f "$T/x.pep"
+PATH=/nonexistent "$P" speak "papa" -o "$T/x.pep" 2> "$T/err"; rc=$?
+[ $rc -eq 1 ] && grep -q "^pepfap speak: espeak-ng is not installed" "$T/err" && [ ! -e "$T/x.pep" ]
+check $? "no espeak-ng on PATH: exit 1 ($rc): $(cat "$T/err")"
+PEPFAP_ESPEAK_LIB=/nonexistent/libespeak-ng.so.1 "$P" speak "papa" -o "$T/x.pep" 2> "$T/err"; rc=$?
+[ $rc -eq 1 ] && grep -q "espeak-ng is not installed" "$T/err"
+check $? "no espeak-ng library: exit 1 ($rc)"
+[ $fail -eq 0 ] && echo "test-speak: all passed" || echo "test-speak: FAILED"
+exit $fail
