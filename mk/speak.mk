@@ -8,6 +8,6 @@ $(BUILD)/speak/es_phonemes: tests/speak/es_phonemes.c
 	$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L $(WARN) -o $@ $<
 
 .PHONY: test-speak
-test-speak: $(TOOL) $(BUILD)/speak/es_phonemes
+test-speak: $(TOOL) $(SERIAL_DEMO) $(BUILD)/speak/es_phonemes
 	@sh tests/speak/run.sh $(BUILD)
 TEST_TARGETS += test-speak

@@ -1,9 +1,11 @@
 /* SPDX-License-Identifier: Zlib */
 /* The serial demo's frame loop, as firmware writes it: one frame per period, from the expression
- * script through pep_to_fap() and the FBA encoder to the UART. Target-independent: the UART and
+ * script through the animation layer (pepfap_anim: idle blinks and glances, speech from the
+ * script's viseme tracks) and pep_to_fap() and the FBA encoder to the UART. Target-independent: the UART and
  * the frame timer are behind demo_port_t (port.h). */
 #include <string.h>
 
+#include "pepfap_anim.h"
 #include "port.h"
 #include "script.h"
 
@@ -23,9 +25,22 @@ static pepfap_err_t stop(demo_result_t *res, pepfap_err_t err, uint8_t where)
     return err;
 }
 
+/* The animation layer for the script's "idle" state: every idle layer or none; seeded alike on
+ * every target, so the host, the AVR and the Cortex-M builds send the same bytes. */
+static pepfap_err_t anim_start(pepfap_anim_t *anim, uint8_t fps, uint8_t idle)
+{
+    pepfap_anim_config_t ac;
+    pepfap_anim_config_default(&ac);
+    ac.fps = fps;
+    ac.idle = idle ? (uint8_t)PEPFAP_IDLE_ALL : 0u;
+    ac.seed = 2026u;
+    return pepfap_anim_init(anim, &ac);
+}
+
 pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_result_t *res)
 {
     script_player_t script;
+    pepfap_anim_t anim;
     pepfap_pep_frame_t pep;
     pepfap_fap_frame_t fap;
     pepfap_fba_enc_t enc;
@@ -38,10 +53,16 @@ pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_re
     if (r < 0)
         return stop(res, r, DEMO_AT_ENCODER);
     script_begin(&script, cfg->script, cfg->enc.frame_rate);
+    r = anim_start(&anim, script.fps, 0);
+    if (r < 0)
+        return stop(res, r, DEMO_AT_PEP);
     while (cfg->max_frames == 0 || res->frames < cfg->max_frames) {
         r = script_next(&script, &pep);
         if (r == PEPFAP_END && cfg->loop && script.produced) {
             script_begin(&script, cfg->script, cfg->enc.frame_rate);
+            r = anim_start(&anim, script.fps, 0); /* idle off again, as the script starts */
+            if (r < 0)
+                return stop(res, r, DEMO_AT_PEP);
             continue;
         }
         if (r == PEPFAP_END)
@@ -50,6 +71,26 @@ pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_re
             res->line = script.line;
             return stop(res, r, DEMO_AT_SCRIPT);
         }
+        /* The script's face is the animation's base (reached at once: the script eases its own
+         * targets); idle and speech go on top. With idle off and no speech the frame is the
+         * script's, bit for bit. An "idle" line starts the layer afresh. */
+        if (script.idle_changed) {
+            script.idle_changed = 0;
+            r = anim_start(&anim, script.fps, script.idle);
+            if (r < 0)
+                return stop(res, r, DEMO_AT_PEP);
+        }
+        if (script.say) {
+            script.say = 0;
+            r = pepfap_anim_say(&anim, script.track, script.ntrack);
+            if (r < 0)
+                return stop(res, r, DEMO_AT_PEP);
+        }
+        r = pepfap_anim_target(&anim, &pep, PEPFAP_REGION_ALL, 0, PEPFAP_EASE_LINEAR);
+        if (r >= 0)
+            r = pepfap_anim_tick(&anim, &pep);
+        if (r < 0)
+            return stop(res, r, DEMO_AT_PEP);
         /* A script that sets one side on its own drives the sides separately (no symmetry). */
         r = pep_to_fap(&pep, script.sided ? PEPFAP_COUPLING : PEPFAP_DEFAULT_OPTIONS, &fap);
         if (r < 0)

@@ -12,6 +12,7 @@
 
 #include "fapfile.h"
 #include "port.h"
+#include "sayscript.h"
 #include "script.h"
 #include "tty.h"
 
@@ -105,9 +106,11 @@ static void usage(FILE *out)
 {
     fputs("usage: serial_demo [DEVICE|-] [--baud B] [--script FILE] [--fps N] [--frames N] [--loop]\n"
           "                   [--fast] [--inter] [--intra-period N] [--quant Q] [--no-integrity]\n"
-          "                   [--no-start-codes] [--dump FILE.fap]\n"
+          "                   [--no-start-codes] [--dump FILE.fap] [--expand]\n"
           "Plays an expression script (built-in default: about 11 s) as an MPEG-4 FBA FAP stream\n"
-          "on a serial device (raw 8N1, default 115200 baud) or stdout ('-', the default).\n",
+          "on a serial device (raw 8N1, default 115200 baud) or stdout ('-', the default).\n"
+          "'say \"TEXT\"' lines of the script are expanded here (espeak-ng) into the 'visemes' lines\n"
+          "a board plays; --expand prints the expanded script and stops.\n",
           out);
 }
 
@@ -163,7 +166,7 @@ int main(int argc, char **argv)
     const char *device = "-", *script_path = NULL, *dump_path = NULL;
     char *script = NULL, err[256];
     unsigned long baud = 115200, v;
-    int i, have_device = 0;
+    int i, have_device = 0, expand_only = 0;
     pepfap_err_t r;
 
     demo_config_default(&cfg);
@@ -204,7 +207,9 @@ int main(int argc, char **argv)
             if (!next)
                 return usage_error("--dump needs a file", NULL);
             dump_path = argv[++i];
-        } else if (strcmp(a, "--loop") == 0)
+        } else if (strcmp(a, "--expand") == 0)
+            expand_only = 1;
+        else if (strcmp(a, "--loop") == 0)
             cfg.loop = 1;
         else if (strcmp(a, "--fast") == 0)
             hp.fast = 1;
@@ -229,7 +234,19 @@ int main(int argc, char **argv)
             fprintf(stderr, "serial_demo: cannot read %s: %s\n", script_path, strerror(errno));
             return 1;
         }
+        if (sayscript_has_say(script)) { /* the board cannot speak: the host makes the tracks */
+            char *x = sayscript_expand(script, cfg.enc.frame_rate, "serial_demo", script_path, stderr);
+            free(script);
+            if (!x)
+                return 1;
+            script = x;
+        }
         cfg.script = script;
+    }
+    if (expand_only) {
+        int bad = fputs(script ? script : script_default, stdout) == EOF || fflush(stdout) != 0;
+        free(script);
+        return bad ? 1 : 0;
     }
     if (cfg.enc.profile == PEPFAP_FBA_INTER) {
         cfg.enc_work_words = pepfap_fba_enc_work_words(&cfg.enc, NULL);

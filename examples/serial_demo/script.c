@@ -7,7 +7,8 @@
 #include "../../src/pepfap_tables.h"
 
 const char script_default[] SCRIPT_FLASH =
-    "# pepfap serial demo: the built-in script (11 s)\n"
+    "# pepfap serial demo: the built-in script (13.4 s): idle blinks and glances, one line said\n"
+    "idle on\n"
     "neutral in 0 hold 0.5\n"
     "expr joy 0.9 in 0.6 hold 0.8\n"
     "blink 0.2\n"
@@ -19,6 +20,12 @@ const char script_default[] SCRIPT_FLASH =
     "pep 2.2=0.6 3.2=0.3 in 0.5 hold 0.5  # a glance to the left with a small smile\n"
     "expr fear 0.8 in 0.5 hold 0.6\n"
     "expr disgust 0.7 in 0.5 hold 0.5 ease out\n"
+    "expr joy 0.5 in 0.4\n"
+    /* say "Hello, I am a talking face." expanded on the host, at 25 fps, by
+     * `build/serial_demo --script F --expand` (espeak-ng 1.51, its default voice) */
+    "visemes 5:0 11:80 8:120 13:240 0:400 10:560 1:720 10:760 4:840 13:880 5:1040 12:1120 5:1160 2:1280 "
+    "11:1320 7:1520 0:1640\n"
+    "hold 0.32\n"
     "neutral in 0.8 hold 0.4\n";
 
 /* ---- small fixed-point helpers ---------------------------------------------------------------- */
@@ -48,6 +55,9 @@ pepfap_q14_t script_ease(script_ease_t ease, pepfap_q14_t t)
         r = (int32_t)(((sq >> 14) * b + 8192u + (((sq & 0x3FFFu) * b) >> 14)) >> 14);
         break;
     }
+    case SCRIPT_EASE_DAMPED:
+        r = pepfap_ease(PEPFAP_EASE_DAMPED, (pepfap_q14_t)x);
+        break;
     default:
         r = x;
         break;
@@ -315,6 +325,45 @@ static pepfap_err_t parse_target(const char **p, token_t word, script_step_t *st
     return PEPFAP_ERR_SYNTAX;
 }
 
+/* "linear" | "in" | "out" | "inout" | "damped" */
+static pepfap_err_t parse_ease(token_t e, uint8_t *ease)
+{
+    if (token_is(e, KW("linear")))
+        *ease = SCRIPT_EASE_LINEAR;
+    else if (token_is(e, KW("in")))
+        *ease = SCRIPT_EASE_IN;
+    else if (token_is(e, KW("out")))
+        *ease = SCRIPT_EASE_OUT;
+    else if (token_is(e, KW("inout")))
+        *ease = SCRIPT_EASE_INOUT;
+    else if (token_is(e, KW("damped")))
+        *ease = SCRIPT_EASE_DAMPED;
+    else
+        return PEPFAP_ERR_SYNTAX;
+    return PEPFAP_OK;
+}
+
+/* "V:MS": viseme 0..14, its start in ms from the step's start (0 .. 600000). */
+static pepfap_err_t parse_key(token_t t, pepfap_viseme_key_t *key)
+{
+    size_t i = 0;
+    uint32_t v = 0, ms = 0;
+    while (i < t.n && is_digit(t.s[i]) && i < 2u)
+        v = v * 10u + (uint32_t)(t.s[i++] - '0');
+    if (i == 0 || i >= t.n || t.s[i] != ':' || i + 1u == t.n)
+        return PEPFAP_ERR_SYNTAX;
+    for (i++; i < t.n; i++) {
+        if (!is_digit(t.s[i]) || ms > SCRIPT_MAX_SECONDS * 1000u)
+            return PEPFAP_ERR_SYNTAX;
+        ms = ms * 10u + (uint32_t)(t.s[i] - '0');
+    }
+    if (v > 14u || ms > SCRIPT_MAX_SECONDS * 1000u)
+        return PEPFAP_ERR_ARG;
+    key->viseme = (uint8_t)v;
+    key->start_ms = ms;
+    return PEPFAP_OK;
+}
+
 pepfap_err_t script_parse_line(const char *line, script_step_t *step)
 {
     const char *p = line;
@@ -356,6 +405,36 @@ pepfap_err_t script_parse_line(const char *line, script_step_t *step)
                 step->target.value[i - PEPFAP_NUM_SIDED_PEPS] = v;
             }
         }
+    } else if (token_is(word, KW("idle"))) {
+        t = next_token(&p);
+        step->kind = SCRIPT_IDLE;
+        if (token_is(t, KW("on")))
+            step->on = 1;
+        else if (!token_is(t, KW("off")))
+            return PEPFAP_ERR_SYNTAX;
+    } else if (token_is(word, KW("ease"))) {
+        step->kind = SCRIPT_EASE;
+        r = parse_ease(next_token(&p), &step->ease);
+        if (r != PEPFAP_OK)
+            return r;
+    } else if (token_is(word, KW("visemes"))) {
+        /* the track a host made of a "say" line: keys in time order, the step lasting until the
+         * last one starts */
+        step->kind = SCRIPT_VISEMES;
+        for (t = next_token(&p); t.n > 0; t = next_token(&p)) {
+            if (step->nkeys >= SCRIPT_VISEMES_MAX)
+                return PEPFAP_ERR_ARG;
+            r = parse_key(t, &step->keys[step->nkeys]);
+            if (r != PEPFAP_OK)
+                return r;
+            if (step->nkeys && step->keys[step->nkeys].start_ms < step->keys[step->nkeys - 1u].start_ms)
+                return PEPFAP_ERR_ARG;
+            step->nkeys++;
+        }
+        if (step->nkeys == 0u)
+            return PEPFAP_ERR_SYNTAX;
+        step->hold_ms = step->keys[step->nkeys - 1u].start_ms;
+        return PEPFAP_OK;
     } else if (token_is(word, KW("blink"))) {
         const char *save = p;
         step->kind = SCRIPT_BLINK;
@@ -383,18 +462,8 @@ pepfap_err_t script_parse_line(const char *line, script_step_t *step)
             else if (token_is(t, KW("hold")))
                 r = parse_seconds(next_token(&p), &step->hold_ms);
             else if (token_is(t, KW("ease"))) {
-                token_t e = next_token(&p);
-                r = PEPFAP_OK;
-                if (token_is(e, KW("linear")))
-                    step->ease = SCRIPT_EASE_LINEAR;
-                else if (token_is(e, KW("in")))
-                    step->ease = SCRIPT_EASE_IN;
-                else if (token_is(e, KW("out")))
-                    step->ease = SCRIPT_EASE_OUT;
-                else if (token_is(e, KW("inout")))
-                    step->ease = SCRIPT_EASE_INOUT;
-                else
-                    r = PEPFAP_ERR_SYNTAX;
+                r = parse_ease(next_token(&p), &step->ease);
+                step->ease_set = 1;
             } else {
                 r = parse_assignment(t, step);
                 if (r == PEPFAP_ERR_NOT_FOUND)
@@ -430,6 +499,7 @@ void script_begin(script_player_t *p, const char *text, uint8_t fps)
     p->text = text ? text : script_default;
     p->fps = fps ? fps : 25u;
     p->next_line = 1;
+    p->ease_default = SCRIPT_EASE_INOUT;
     /* Start from the neutral face; pep_frame_t zero == neutral. */
 }
 
@@ -462,6 +532,20 @@ static int fetch_line(script_player_t *p, char *buf, size_t size)
 static void load_step(script_player_t *p)
 {
     uint32_t start, mid, end;
+    unsigned k;
+    if (p->step.kind == SCRIPT_IDLE) {
+        p->idle = p->step.on;
+        p->idle_changed = 1;
+    } else if (p->step.kind == SCRIPT_EASE) {
+        p->ease_default = p->step.ease;
+    } else if (p->step.kind == SCRIPT_VISEMES) {
+        for (k = 0; k < p->step.nkeys; k++)
+            p->track[k] = p->step.keys[k];
+        p->ntrack = p->step.nkeys;
+        p->say = 1;
+    } else if (p->step.kind == SCRIPT_MOVE && !p->step.ease_set) {
+        p->step.ease = p->ease_default;
+    }
     p->start_ms %= 1000u; /* rebase by whole seconds: frame counts stay exact */
     start = frames_at(p->start_ms, p->fps);
     if (p->step.kind == SCRIPT_FRAME) {

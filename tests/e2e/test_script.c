@@ -269,18 +269,19 @@ static void player_keeps_time_without_drift(void **state)
     while (script_next(&p, &f) == PEPFAP_OK)
         n++;
     assert_int_equal(n, 4);
-    /* The built-in script: 0.5 + 1.4 + 0.2 + 0.4 + 1.2 + 1.4 + 0.24 + 1.4 + 1.0 + 1.1 + 1.0 + 1.2
-     * = 11.04 s of steps -> 276 frames at 25 fps, 552 at 50. */
+    /* The built-in script: 0.5 + 1.4 + 0.2 + 0.4 + 1.2 + 1.4 + 0.24 + 1.4 + 1.0 + 1.1 + 1.0 + 0.4
+     * + 1.64 (the visemes line: its last key) + 0.32 + 1.2 = 13.4 s of steps -> 335 frames at
+     * 25 fps, 670 at 50. */
     n = 0;
     script_begin(&p, NULL, 25);
     while (script_next(&p, &f) == PEPFAP_OK)
         n++;
-    assert_int_equal(n, 276);
+    assert_int_equal(n, 335);
     n = 0;
     script_begin(&p, NULL, 50);
     while (script_next(&p, &f) == PEPFAP_OK)
         n++;
-    assert_int_equal(n, 552);
+    assert_int_equal(n, 670);
 }
 
 static void player_loops_and_reports_lines(void **state)
@@ -307,6 +308,88 @@ static void player_loops_and_reports_lines(void **state)
     assert_int_equal(f.value[PEPFAP_PEP_2_1], 0);
 }
 
+/* issue 15: "idle on|off", "ease CURVE" as the default, "visemes V:MS ..." (what the host makes
+ * of "say"), and "say" itself refused on the board. */
+static void idle_ease_and_visemes_steps(void **state)
+{
+    script_step_t st;
+    script_player_t p;
+    pepfap_pep_frame_t f;
+    unsigned n;
+    (void)state;
+    st = parse_ok("idle on");
+    assert_int_equal(st.kind, SCRIPT_IDLE);
+    assert_int_equal(st.on, 1);
+    st = parse_ok("idle off  # quiet");
+    assert_int_equal(st.kind, SCRIPT_IDLE);
+    assert_int_equal(st.on, 0);
+    st = parse_ok("ease linear");
+    assert_int_equal(st.kind, SCRIPT_EASE);
+    assert_int_equal(st.ease, SCRIPT_EASE_LINEAR);
+    assert_int_equal(parse_ok("ease damped").ease, SCRIPT_EASE_DAMPED);
+    assert_int_equal(parse_ok("neutral ease damped").ease, SCRIPT_EASE_DAMPED);
+    assert_int_equal(parse_ok("neutral ease out").ease_set, 1);
+    assert_int_equal(parse_ok("neutral").ease_set, 0);
+    st = parse_ok("visemes 0:0 1:40 10:120 0:1640");
+    assert_int_equal(st.kind, SCRIPT_VISEMES);
+    assert_int_equal(st.nkeys, 4);
+    assert_int_equal(st.keys[1].viseme, 1);
+    assert_int_equal(st.keys[1].start_ms, 40);
+    assert_int_equal(st.keys[2].viseme, 10);
+    assert_int_equal(st.keys[3].start_ms, 1640);
+    assert_int_equal(st.hold_ms, 1640); /* the step lasts until its last key */
+    /* bad lines */
+    assert_int_equal(script_parse_line("idle", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("idle maybe", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("idle on off", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("ease", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("ease bouncy", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("visemes", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("visemes 1", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("visemes 1:", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("visemes 1:4x", &st), PEPFAP_ERR_SYNTAX);
+    assert_int_equal(script_parse_line("visemes 15:0", &st), PEPFAP_ERR_ARG);      /* visemes 0..14 */
+    assert_int_equal(script_parse_line("visemes 1:80 10:40", &st), PEPFAP_ERR_ARG); /* out of order */
+    assert_int_equal(script_parse_line("visemes 0:600001", &st), PEPFAP_ERR_ARG);
+    assert_int_equal(script_parse_line("visemes 0:0 1:1 0:2 1:3 0:4 1:5 0:6 1:7 0:8 1:9 0:10 1:11 0:12 1:13 0:14 "
+                                       "1:15 0:16 1:17 0:18 1:19 0:20 1:21 0:22 1:23 0:24", &st),
+                     PEPFAP_ERR_ARG); /* 25 keys: more than SCRIPT_VISEMES_MAX */
+    /* the board never sees a say line: the host expands it */
+    assert_int_equal(script_parse_line("say \"hello\"", &st), PEPFAP_ERR_SYNTAX);
+
+    /* player: "ease linear" is the default of the targets after it; a target's own ease wins.
+     * pep 4.1=1 in 0.2 (5 frames): linear 0.2 0.4 0.6 0.8 1 -> 3277 (16384 / 5 = 3276.8: k * 16384
+     * / 5 truncated to 3276, then exact); inout at 1/5: 3276^2 (3 * 16384 - 6552) / 2^28 = 1703.2. */
+    script_begin(&p, "ease linear\npep 4.1=1 in 0.2\nneutral in 0.2 ease inout\n", 25);
+    assert_int_equal(script_next(&p, &f), PEPFAP_OK);
+    assert_int_equal(f.value[PEPFAP_PEP_4_1], 3276);
+    for (n = 0; n < 5; n++)
+        assert_int_equal(script_next(&p, &f), PEPFAP_OK);
+    assert_int_equal(f.value[PEPFAP_PEP_4_1], 16384 - 1703); /* back down, smoothstep */
+    /* idle on/off: the state for the frame loop, flagged when it changes; no frames of its own */
+    script_begin(&p, "idle on\nhold 0.04\nidle off\nhold 0.04\n", 25);
+    assert_int_equal(p.idle, 0);
+    assert_int_equal(script_next(&p, &f), PEPFAP_OK);
+    assert_int_equal(p.idle, 1);
+    assert_int_equal(p.idle_changed, 1);
+    p.idle_changed = 0;
+    assert_int_equal(script_next(&p, &f), PEPFAP_OK);
+    assert_int_equal(p.idle, 0);
+    assert_int_equal(p.idle_changed, 1);
+    assert_int_equal(script_next(&p, &f), PEPFAP_END);
+    /* visemes: the track handed over at its first frame, the face held for 1640 ms = 41 frames */
+    script_begin(&p, "pep 3.2=0.5 in 0\nvisemes 0:0 1:40 10:120 0:1640\n", 25);
+    assert_int_equal(script_next(&p, &f), PEPFAP_OK);
+    assert_int_equal(p.say, 1);
+    assert_int_equal(p.ntrack, 4);
+    assert_int_equal(p.track[2].viseme, 10);
+    assert_int_equal(p.track[2].start_ms, 120);
+    assert_int_equal(f.value[PEPFAP_PEP_3_2], 8192);
+    for (n = 1; script_next(&p, &f) == PEPFAP_OK; n++)
+        assert_int_equal(f.value[PEPFAP_PEP_3_2], 8192);
+    assert_int_equal(n, 41);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -322,6 +405,7 @@ int main(void)
         cmocka_unit_test(player_blinks_over_the_current_face),
         cmocka_unit_test(player_keeps_time_without_drift),
         cmocka_unit_test(player_loops_and_reports_lines),
+        cmocka_unit_test(idle_ease_and_visemes_steps),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

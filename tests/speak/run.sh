@@ -60,5 +60,32 @@ check $? "no espeak-ng on PATH: exit 1 ($rc): $(cat "$T/err")"
 PEPFAP_ESPEAK_LIB=/nonexistent/libespeak-ng.so.1 "$P" speak "papa" -o "$T/x.pep" 2> "$T/err"; rc=$?
 [ $rc -eq 1 ] && grep -q "espeak-ng is not installed" "$T/err"
 check $? "no espeak-ng library: exit 1 ($rc)"
+# the demo script's say: the host sender expands it into visemes lines the board plays
+D=$(cd "$B" && pwd)/serial_demo
+printf 'idle on\nexpr joy 0.5 in 0.2\nsay "Hello, I am a face that talks, and this sentence is long enough to need more than one line of visemes."  # two lines\nhold 0.2\n' > "$T/say.script"
+"$D" --script "$T/say.script" --expand > "$T/say.expanded"
+check $? "serial_demo --expand"
+nv=$(grep -c '^visemes ' "$T/say.expanded")
+long=$(awk 'length($0) > 160' "$T/say.expanded" | wc -l)
+[ "$nv" -ge 2 ] && [ "$long" -eq 0 ] && ! grep -q '^say' "$T/say.expanded"
+check $? "a long say becomes $nv visemes lines of <= 160 characters"
+# the expanded script plays as it is (as the board would get it) and gives the same stream
+"$D" --script "$T/say.script" --fast --dump "$T/say1.fap" > "$T/say1.fba" 2> /dev/null &&
+    "$D" --script "$T/say.expanded" --fast > "$T/say2.fba" 2> /dev/null && cmp -s "$T/say1.fba" "$T/say2.fba"
+check $? "the sender plays the expanded script: the same bytes as the board's script"
+# the length: 0.2 s + the visemes lines' last keys + 0.2 s
+want=$(awk '/^visemes / { n = split($NF, a, ":"); ms += a[2] } END { printf "%d", (200 + ms + 200) * 25 / 1000 + 0.5 }' "$T/say.expanded")
+got=$(sed -n 1p "$T/say1.fap" | awk '{print $4}')
+[ "$got" = "$want" ]
+check $? "say played over its track: $got frames (want $want)"
+printf 'say hello\n' > "$T/bad.script"
+"$D" --script "$T/bad.script" --expand > /dev/null 2> "$T/err"; rc=$?
+[ $rc -eq 1 ] && grep -q 'bad.script:1: say needs a text in double quotes' "$T/err"
+check $? "say without quotes: exit 1 ($rc) with the line"
+printf 'say "hello"\n' > "$T/say0.script"
+PATH=/nonexistent "$D" --script "$T/say0.script" --expand > /dev/null 2> "$T/err"; rc=$?
+[ $rc -eq 1 ] && grep -q 'espeak-ng is not installed' "$T/err"
+check $? "say without espeak-ng: exit 1 ($rc)"
+
 [ $fail -eq 0 ] && echo "test-speak: all passed" || echo "test-speak: FAILED"
 exit $fail
