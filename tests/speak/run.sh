@@ -87,5 +87,13 @@ PATH=/nonexistent "$D" --script "$T/say0.script" --expand > /dev/null 2> "$T/err
 [ $rc -eq 1 ] && grep -q 'espeak-ng is not installed' "$T/err"
 check $? "say without espeak-ng: exit 1 ($rc)"
 
+# make demo's built-in script (no espeak-ng needed: its track is compiled in)
+"$D" --fast --dump "$T/demo.fap" > /dev/null 2>&1 && python3 tests/speak/demo_check.py "$T/demo.fap"
+check $? "the built-in demo blinks, glances and says its line, the mouth at rest at the end"
+printf 'idle off\nneutral in 0 hold 0.4\n' > "$T/quiet.script"
+"$D" --script "$T/quiet.script" --fast --dump "$T/quiet.fap" > /dev/null 2>&1 &&
+    [ "$(awk 'NR > 1 && NR % 2 == 1 { for (i = 2; i <= NF; i++) if ($i != 0) bad = 1 } END { print bad + 0 }' "$T/quiet.fap")" = 0 ]
+check $? "idle off: a neutral face stays exactly neutral (no blink, glance or breath)"
+
 [ $fail -eq 0 ] && echo "test-speak: all passed" || echo "test-speak: FAILED"
 exit $fail
