@@ -48,13 +48,11 @@ pepfap_q14_t script_ease(script_ease_t ease, pepfap_q14_t t)
     case SCRIPT_EASE_OUT: /* 1 - (1 - t)^2 */
         r = PEPFAP_Q14_ONE - mul_q14(PEPFAP_Q14_ONE - x, PEPFAP_Q14_ONE - x);
         break;
-    case SCRIPT_EASE_INOUT: {
+    case SCRIPT_EASE_INOUT:
         /* smoothstep t^2 (3 - 2t) = x^2 (3 * 2^14 - 2x) / 2^28, rounded exactly (so it stays
-         * monotonic): x^2 = hi * 2^14 + lo keeps every partial product below 2^31. */
-        uint32_t sq = (uint32_t)x * (uint32_t)x, b = (uint32_t)(3 * (int32_t)PEPFAP_Q14_ONE - 2 * x);
-        r = (int32_t)(((sq >> 14) * b + 8192u + (((sq & 0x3FFFu) * b) >> 14)) >> 14);
+         * monotonic): the animation layer's, the same formula (one copy in flash) */
+        r = pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)x);
         break;
-    }
     case SCRIPT_EASE_DAMPED:
         r = pepfap_ease(PEPFAP_EASE_DAMPED, (pepfap_q14_t)x);
         break;
