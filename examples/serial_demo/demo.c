@@ -25,6 +25,13 @@ static pepfap_err_t stop(demo_result_t *res, pepfap_err_t err, uint8_t where)
     return err;
 }
 
+/* DEMO_ANIM 0 builds the frame loop without the animation layer (about 6 KB less flash on AVR):
+ * "idle" and "visemes" lines are then read and ignored, the frames are the script's. */
+#ifndef DEMO_ANIM
+#define DEMO_ANIM 1
+#endif
+
+#if DEMO_ANIM
 /* The animation layer for the script's "idle" state: every idle layer or none; seeded alike on
  * every target, so the host, the AVR and the Cortex-M builds send the same bytes. */
 static pepfap_err_t anim_start(pepfap_anim_t *anim, uint8_t fps, uint8_t idle)
@@ -37,10 +44,41 @@ static pepfap_err_t anim_start(pepfap_anim_t *anim, uint8_t fps, uint8_t idle)
     return pepfap_anim_init(anim, &ac);
 }
 
+/* The script's face is the animation's base (reached at once: the script eases its own
+ * targets); idle and speech go on top. With idle off and no speech the frame is the script's,
+ * bit for bit. An "idle" line starts the layer afresh. */
+static pepfap_err_t anim_frame(pepfap_anim_t *anim, script_player_t *script, pepfap_pep_frame_t *pep)
+{
+    pepfap_err_t r;
+    if (script->idle_changed) {
+        script->idle_changed = 0;
+        r = anim_start(anim, script->fps, script->idle);
+        if (r < 0)
+            return r;
+    }
+    if (script->say) {
+        script->say = 0;
+        r = pepfap_anim_say(anim, script->track, script->ntrack);
+        if (r < 0)
+            return r;
+    }
+    r = pepfap_anim_target(anim, pep, PEPFAP_REGION_ALL, 0, PEPFAP_EASE_LINEAR);
+    return r < 0 ? r : pepfap_anim_tick(anim, pep);
+}
+#else
+typedef int pepfap_demo_no_anim_t;
+#define anim_start(anim, fps, idle) ((void)(anim), PEPFAP_OK)
+#define anim_frame(anim, script, pep) ((void)(anim), PEPFAP_OK)
+#endif
+
 pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_result_t *res)
 {
     script_player_t script;
+#if DEMO_ANIM
     pepfap_anim_t anim;
+#else
+    pepfap_demo_no_anim_t anim = 0;
+#endif
     pepfap_pep_frame_t pep;
     pepfap_fap_frame_t fap;
     pepfap_fba_enc_t enc;
@@ -71,24 +109,7 @@ pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_re
             res->line = script.line;
             return stop(res, r, DEMO_AT_SCRIPT);
         }
-        /* The script's face is the animation's base (reached at once: the script eases its own
-         * targets); idle and speech go on top. With idle off and no speech the frame is the
-         * script's, bit for bit. An "idle" line starts the layer afresh. */
-        if (script.idle_changed) {
-            script.idle_changed = 0;
-            r = anim_start(&anim, script.fps, script.idle);
-            if (r < 0)
-                return stop(res, r, DEMO_AT_PEP);
-        }
-        if (script.say) {
-            script.say = 0;
-            r = pepfap_anim_say(&anim, script.track, script.ntrack);
-            if (r < 0)
-                return stop(res, r, DEMO_AT_PEP);
-        }
-        r = pepfap_anim_target(&anim, &pep, PEPFAP_REGION_ALL, 0, PEPFAP_EASE_LINEAR);
-        if (r >= 0)
-            r = pepfap_anim_tick(&anim, &pep);
+        r = anim_frame(&anim, &script, &pep);
         if (r < 0)
             return stop(res, r, DEMO_AT_PEP);
         /* A script that sets one side on its own drives the sides separately (no symmetry). */
