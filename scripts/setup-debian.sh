@@ -15,6 +15,7 @@ PKGS=(
   chromium python3                              # editor page test in a real browser (CDP driver)
   nodejs                                        # the 3-D head's wasm run outside the browser (test-face3d)
   tmux                                          # pepfap servo --calibrate driven through tmux (make test-cal)
+  espeak-ng                                     # pepfap speak: phoneme times and audio (its libespeak-ng1)
 )
 missing=()
 for p in "${PKGS[@]}"; do

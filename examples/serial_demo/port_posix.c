@@ -12,6 +12,7 @@
 
 #include "fapfile.h"
 #include "port.h"
+#include "sayscript.h"
 #include "script.h"
 #include "tty.h"
 
@@ -106,12 +107,14 @@ static void usage(FILE *out)
     fputs("usage: serial_demo [DEVICE|-] [--baud B] [--script FILE] [--fps N] [--frames N] [--loop]\n"
           "                   [--fast] [--inter] [--intra-period N] [--quant Q] [--no-integrity]\n"
           "                   [--no-start-codes] [--default-ranges] [--table-period N]\n"
-          "                   [--both-sides] [--dump FILE.fap]\n"
-          "Plays an expression script (built-in default: about 11 s) as an MPEG-4 FBA FAP stream\n"
+          "                   [--both-sides] [--dump FILE.fap] [--expand]\n"
+          "Plays an expression script (built-in default: about 13 s) as an MPEG-4 FBA FAP stream\n"
           "on a serial device (raw 8N1, default 115200 baud) or stdout ('-', the default).\n"
           "Default link: intra-only, fap_quant 8, CRC-16, intra ranges fitted to pep_to_fap() (range\n"
           "tables every 50 frames; --default-ranges: the decoder's defaults, --table-period N: every N),\n"
-          "symmetric mode (one side of equal left/right pairs; --both-sides: both).\n",
+          "symmetric mode (one side of equal left/right pairs; --both-sides: both).\n"
+          "'say \"TEXT\"' lines of the script are expanded here (espeak-ng) into the 'visemes' lines\n"
+          "a board plays; --expand prints the expanded script and stops.\n",
           out);
 }
 
@@ -167,7 +170,7 @@ int main(int argc, char **argv)
     const char *device = "-", *script_path = NULL, *dump_path = NULL;
     char *script = NULL, err[256];
     unsigned long baud = 115200, v;
-    int i, have_device = 0;
+    int i, have_device = 0, expand_only = 0;
     pepfap_err_t r;
 
     demo_config_default(&cfg);
@@ -213,7 +216,9 @@ int main(int argc, char **argv)
             if (!next)
                 return usage_error("--dump needs a file", NULL);
             dump_path = argv[++i];
-        } else if (strcmp(a, "--loop") == 0)
+        } else if (strcmp(a, "--expand") == 0)
+            expand_only = 1;
+        else if (strcmp(a, "--loop") == 0)
             cfg.loop = 1;
         else if (strcmp(a, "--fast") == 0)
             hp.fast = 1;
@@ -242,7 +247,19 @@ int main(int argc, char **argv)
             fprintf(stderr, "serial_demo: cannot read %s: %s\n", script_path, strerror(errno));
             return 1;
         }
+        if (sayscript_has_say(script)) { /* the board cannot speak: the host makes the tracks */
+            char *x = sayscript_expand(script, cfg.enc.frame_rate, "serial_demo", script_path, stderr);
+            free(script);
+            if (!x)
+                return 1;
+            script = x;
+        }
         cfg.script = script;
+    }
+    if (expand_only) {
+        int bad = fputs(script ? script : script_default, stdout) == EOF || fflush(stdout) != 0;
+        free(script);
+        return bad ? 1 : 0;
     }
     if (cfg.enc.profile == PEPFAP_FBA_INTER) {
         cfg.enc_work_words = pepfap_fba_enc_work_words(&cfg.enc, NULL);
