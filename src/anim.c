@@ -5,6 +5,8 @@
 
 #include <string.h>
 
+#include "pepfap_tables.h" /* PEPFAP_FLASH, pepfap_rd_i16: const tables in flash on AVR */
+
 #define ONE PEPFAP_Q14_ONE
 #define NVAL (PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS)
 
@@ -24,7 +26,7 @@ static pepfap_q14_t clamp1(int32_t v) { return (pepfap_q14_t)(v > ONE ? ONE : v 
 /* 1 - (1 + 6t) e^(-6t), divided by its value at t = 1 so that it ends at exactly 1: 65 points in
  * Q14 (t = k / 64, computed in double from the formula; test_anim.c checks the curve against
  * it), linear in between (at most 18 Q14 steps off the formula). */
-static const int16_t damped[65] = {
+static const int16_t damped[65] PEPFAP_FLASH = {
     0,     69,    259,   548,   917,   1349,  1829,  2347,  2890,  3452,  4023,  4597,  5171,  5738,  6296,  6841,  7373,
     7887,  8384,  8863,  9322,  9762,  10181, 10582, 10962, 11323, 11665, 11989, 12295, 12584, 12856, 13112, 13353,
     13579, 13792, 13991, 14177, 14352, 14515, 14668, 14811, 14944, 15068, 15184, 15292, 15393, 15486, 15574, 15655,
@@ -44,7 +46,10 @@ pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
         uint32_t k = x >> 8, f = x & 255u; /* 64 segments of 256 */
         if (k >= 64u)
             return ONE;
-        return (pepfap_q14_t)(damped[k] + (int32_t)(((uint32_t)(damped[k + 1] - damped[k]) * f + 128u) >> 8));
+        {
+            int16_t d0 = pepfap_rd_i16(&damped[k]), d1 = pepfap_rd_i16(&damped[k + 1]);
+            return (pepfap_q14_t)(d0 + (int32_t)(((uint32_t)(d1 - d0) * f + 128u) >> 8));
+        }
     }
     default:
         return (pepfap_q14_t)x;
@@ -60,7 +65,7 @@ static pepfap_q14_t *val(pepfap_pep_frame_t *f, unsigned j)
 }
 
 /* Region of each PEP id (brows 0, eyes 1, lips 2, jaw 3); a right value has its id's region. */
-static const uint8_t value_region[PEPFAP_NUM_PEPS] = {0, 0, 0, 1, 1, 1, 2, 2, 2, 2, 3, 3};
+static const uint8_t value_region[PEPFAP_NUM_PEPS] PEPFAP_FLASH = {0, 0, 0, 1, 1, 1, 2, 2, 2, 2, 3, 3};
 
 static pepfap_q14_t lerp(pepfap_q14_t f, pepfap_q14_t t, pepfap_q14_t e)
 {
@@ -219,7 +224,7 @@ static pepfap_q14_t breath(pepfap_anim_t *a)
  * 4.1 (jaw down), Q14. Chosen by hand from the lab's viseme targets (ref/spec/fap-files-and-data.md
  * B.1: open vowels open the jaw most, 'o'/'u' round and push the lips, 'i'/'e' spread them,
  * bilabials close and press the lips, labiodentals tuck the lower lip). */
-static const int16_t viseme_mouth[15][4] = {
+static const int16_t viseme_mouth[15][4] PEPFAP_FLASH = {
     {0, 0, 0, 0},                /* 0 none: at rest */
     {-9830, 0, 0, 0},            /* 1 p b m: closed, pressed (-0.6) */
     {-3277, -1638, 0, 1638},     /* 2 f v: lower lip to the teeth */
@@ -241,7 +246,7 @@ static const int16_t viseme_mouth[15][4] = {
 
 static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 {
-    static const uint8_t peps[4] = SPEECH_PEPS;
+    static const uint8_t peps[4] PEPFAP_FLASH = SPEECH_PEPS;
     uint32_t t_ms = a->speech_ms, next_ms;
     const int16_t *target;
     int32_t w = 0;
@@ -259,14 +264,14 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
             w = (int32_t)((80u - (next_ms - t_ms)) * (uint32_t)(ONE / 2) / 80u);
     }
     for (k = 0; k < 4u; k++) {
-        int32_t goal = target[k];
+        int32_t goal = pepfap_rd_i16(&target[k]);
         if (w)
-            goal += mul(w, (int32_t)viseme_mouth[a->track[a->track_key + 1u].viseme][k] - goal);
+            goal += mul(w, (int32_t)pepfap_rd_i16(&viseme_mouth[a->track[a->track_key + 1u].viseme][k]) - goal);
         if (v == 1u && k == 0u)
             a->mouth[k] = (pepfap_q14_t)goal;
         else
             a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul(10923, goal - a->mouth[k])); /* 2/3 a frame */
-        out->value[peps[k]] = clamp1(out->value[peps[k]] + a->mouth[k]);
+        out->value[PEPFAP_RD_U8(&peps[k])] = clamp1(out->value[PEPFAP_RD_U8(&peps[k])] + a->mouth[k]);
     }
     a->speech_ms += a->ms_per_frame; /* the speech clock in whole ms, exact over time: */
     a->speech_rem = (uint8_t)(a->speech_rem + a->ms_rem);
@@ -422,17 +427,13 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         }
         /* the 12 values, then the 6 right ones: region by index (Table 1 order) */
         for (j = 0; j < PEPFAP_NUM_PEPS; j++)
-            a->base.value[j] = lerp(a->from.value[j], a->to.value[j], e[value_region[j]]);
+            a->base.value[j] = lerp(a->from.value[j], a->to.value[j], e[PEPFAP_RD_U8(&value_region[j])]);
         for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++)
-            a->base.right[j] = lerp(a->from.right[j], a->to.right[j], e[value_region[j]]);
+            a->base.right[j] = lerp(a->from.right[j], a->to.right[j], e[PEPFAP_RD_U8(&value_region[j])]);
     }
     *out = a->base;
     /* speech: lips and jaw, on top of the expression's mouth */
     if (a->speaking && a->track) {
-        static const uint8_t peps[4] = SPEECH_PEPS;
-        for (j = 0; j < 4u; j++)
-            if (peps[j] != PEPFAP_PEP_3_2)
-                out->value[peps[j]] = a->base.value[peps[j]];
         step_speech(a, out);
     } else if (idle & PEPFAP_IDLE_BREATH) {
         pepfap_q14_t s = (pepfap_q14_t)mul(a->cfg.breath_scale, breath(a));
