@@ -1,10 +1,12 @@
 /* SPDX-License-Identifier: Zlib */
 /* pepfap editor: writes the expression editor page, one self-contained HTML file (the library
  * compiled to WebAssembly is inside it as base64), built by mk/editor.mk from editor/. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "cmds.h"
+#include "outfile.h"
 #include "editor_page.h" /* generated: editor_page[], editor_page_len, editor_page_has_wasm */
 
 static const char editor_usage[] =
@@ -19,6 +21,7 @@ int cmd_editor(int argc, char **argv)
 {
     const char *path = "-";
     FILE *out;
+    outfile_t of;
     int i, failed;
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
@@ -39,16 +42,15 @@ int cmd_editor(int argc, char **argv)
         fputs("pepfap editor: warning: this build has no WebAssembly module (clang failed at build "
               "time); the page will not compute anything\n",
               stderr);
-    out = strcmp(path, "-") == 0 ? stdout : fopen(path, "wb");
-    if (!out) {
-        fprintf(stderr, "pepfap editor: cannot write %s\n", path);
+    if (outfile_open(&of, "pepfap editor", path, NULL, 0) != 0)
         return 1;
-    }
+    out = of.fp;
     failed = fwrite(editor_page, 1, editor_page_len, out) != editor_page_len;
-    failed |= out == stdout ? fflush(out) != 0 : fclose(out) != 0;
     if (failed) {
-        fprintf(stderr, "pepfap editor: write error on %s\n", path);
+        fprintf(stderr, "pepfap editor: %s: write error: %s\n", strcmp(path, "-") == 0 ? "<stdout>" : path,
+                strerror(errno));
+        outfile_abort(&of);
         return 1;
     }
-    return 0;
+    return outfile_commit(&of) == 0 ? 0 : 1;
 }

@@ -8,6 +8,7 @@
 #include "cmds.h"
 #include "fapfile.h"
 #include "pepargs.h"
+#include "outfile.h"
 #include "peptrack.h"
 
 /* --track: the frames of a PEP track as a .fap file. */
@@ -16,6 +17,7 @@ static int write_track_fap(const char *track, const char *out_path)
     fapfile_read_opts_t ro;
     fapfile_t file;
     FILE *out;
+    outfile_t of;
     size_t k;
     int r;
     fapfile_read_opts_default(&ro);
@@ -28,25 +30,21 @@ static int write_track_fap(const char *track, const char *out_path)
         fapfile_free(&file);
         return 1;
     }
-    out = strcmp(out_path, "-") == 0 ? stdout : fopen(out_path, "w");
-    if (!out) {
-        fprintf(stderr, "pepfap fap: cannot open %s: %s\n", out_path, strerror(errno));
+    if (outfile_open(&of, "pepfap fap", out_path, &track, 1) != 0) {
         fapfile_free(&file);
         return 1;
     }
+    out = of.fp;
     r = fapfile_write_header(out, "pepfap_track", (unsigned)(file.frame_rate + 0.5), file.count);
     for (k = 0; k < file.count && r == 0; k++)
         r = fapfile_write_frame(out, k, &file.frames[k]);
     fapfile_free(&file);
-    if (fflush(out) != 0 || ferror(out))
-        r = -1;
-    if (out != stdout && fclose(out) != 0)
-        r = -1;
     if (r != 0) {
-        fprintf(stderr, "pepfap fap: write error on %s: %s\n", out_path, strerror(errno));
+        fprintf(stderr, "pepfap fap: %s: write error: %s\n", out_path, strerror(errno));
+        outfile_abort(&of);
         return 1;
     }
-    return 0;
+    return outfile_commit(&of) == 0 ? 0 : 1;
 }
 
 static void usage(FILE *out)
@@ -116,6 +114,7 @@ int cmd_fap(int argc, char **argv)
     const char *out_path = "-", *track = NULL;
     int table = 0, i, r;
     FILE *out;
+    outfile_t of;
 
     pepargs_init(&a);
     for (i = 1; i < argc; i++) {
@@ -161,11 +160,9 @@ int cmd_fap(int argc, char **argv)
         return 1;
     }
 
-    out = strcmp(out_path, "-") == 0 ? stdout : fopen(out_path, "w");
-    if (!out) {
-        fprintf(stderr, "pepfap fap: cannot open %s: %s\n", out_path, strerror(errno));
+    if (outfile_open(&of, "pepfap fap", out_path, NULL, 0) != 0)
         return 1;
-    }
+    out = of.fp;
     if (table) {
         print_table(out, &a, &coupled, &frame);
         r = 0;
@@ -174,14 +171,11 @@ int cmd_fap(int argc, char **argv)
         if (r == 0)
             r = fapfile_write_frame(out, 0, &frame);
     }
-    if (fflush(out) != 0 || ferror(out))
-        r = -1;
-    if (out != stdout && fclose(out) != 0)
-        r = -1;
     if (r != 0) {
-        fprintf(stderr, "pepfap fap: write error on %s: %s\n", strcmp(out_path, "-") == 0 ? "<stdout>" : out_path,
+        fprintf(stderr, "pepfap fap: %s: write error: %s\n", strcmp(out_path, "-") == 0 ? "<stdout>" : out_path,
                 strerror(errno));
+        outfile_abort(&of);
         return 1;
     }
-    return 0;
+    return outfile_commit(&of) == 0 ? 0 : 1;
 }

@@ -12,6 +12,7 @@
 #include "cmds.h"
 #include "fit.h"
 #include "frames_in.h"
+#include "outfile.h"
 #include "peptrack.h"
 
 #define CMD "pepfap fit"
@@ -44,46 +45,23 @@ typedef struct {
     unsigned long n;
 } fap_stat_t;
 
-static int write_track(const char *path, const char *source, unsigned fps, const pepfap_pep_frame_t *peps,
-                       size_t count)
+static int write_track(const char *path, const char *in, const char *source, unsigned fps,
+                       const pepfap_pep_frame_t *peps, size_t count)
 {
-    char tmp[4096];
-    FILE *out;
+    outfile_t of;
     size_t k;
     int bad = 0;
-    if (strcmp(path, "-") == 0) {
-        out = stdout;
-    } else {
-        if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp) {
-            fprintf(stderr, CMD ": %s: path too long\n", path);
-            return -1;
-        }
-        out = fopen(tmp, "w");
-        if (!out) {
-            fprintf(stderr, CMD ": %s: cannot write: %s\n", path, strerror(errno));
-            return -1;
-        }
-    }
-    bad |= peptrack_write_header(out, fps, source);
+    if (outfile_open(&of, CMD, path, &in, 1) != 0)
+        return -1;
+    bad |= peptrack_write_header(of.fp, fps, source);
     for (k = 0; k < count && !bad; k++)
-        bad |= peptrack_write_frame(out, &peps[k]);
-    if (out == stdout) {
-        if (fflush(stdout) != 0 || bad) {
-            fprintf(stderr, CMD ": <stdout>: write error: %s\n", strerror(errno));
-            return -1;
-        }
-        return 0;
-    }
-    if (fflush(out) != 0 || fsync(fileno(out)) != 0)
-        bad = 1;
-    if (fclose(out) != 0)
-        bad = 1;
-    if (bad || rename(tmp, path) != 0) {
-        fprintf(stderr, CMD ": %s: write error: %s\n", path, strerror(errno));
-        remove(tmp);
+        bad |= peptrack_write_frame(of.fp, &peps[k]);
+    if (bad) {
+        fprintf(stderr, CMD ": %s: write error: %s\n", strcmp(path, "-") == 0 ? "<stdout>" : path, strerror(errno));
+        outfile_abort(&of);
         return -1;
     }
-    return 0;
+    return outfile_commit(&of);
 }
 
 int cmd_fit(int argc, char **argv)
@@ -139,7 +117,7 @@ int cmd_fit(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    if (strcmp(outpath, "-") != 0 && strcmp(in, "-") != 0 && strcmp(in, outpath) == 0) {
+    if (outfile_is_input(outpath, (const char *const *)&in, 1)) {
         fprintf(stderr, CMD ": the output '%s' is the input\n", outpath);
         return 2;
     }
@@ -241,7 +219,7 @@ int cmd_fit(int argc, char **argv)
 
     snprintf(source, sizeof source, "fitted by pepfap fit from %s (%zu frames, smoothing %g)",
              strcmp(in, "-") == 0 ? "<stdin>" : in, file.count, fo.smooth);
-    if (write_track(outpath, source, fps, peps, file.count) != 0)
+    if (write_track(outpath, in, source, fps, peps, file.count) != 0)
         goto done;
     rc = 0;
 done:
