@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: Zlib */
 /* pepfap host tool: dispatches `pepfap COMMAND [ARGS]` to cmd_COMMAND(). */
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -41,6 +42,9 @@ static void usage(FILE *out)
 int main(int argc, char **argv)
 {
     size_t i;
+    /* A file size limit (ulimit -f, RLIMIT_FSIZE) makes a write fail with EFBIG, reported like a
+     * full disk, instead of killing the run halfway (outfile.h: nothing lost). */
+    signal(SIGXFSZ, SIG_IGN);
     if (argc < 2) {
         usage(stderr);
         return 2;
