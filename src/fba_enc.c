@@ -30,13 +30,15 @@
 #define SEG_LOW_LEVEL 2u
 #define SEG_NONE 3u
 
-#define MAX_ATTEMPTS 8u
+#define MAX_ATTEMPTS 24u
 
 typedef struct {
     uint8_t intra;
     uint8_t start_code;
     uint8_t nudge_seg;   /* SEG_* whose last symbol is moved, SEG_NONE for none */
     int8_t nudge;        /* levels added to that symbol */
+    uint8_t nudge_first; /* 1: the nudge moves the segment's first symbol instead (SPEC.md 7.1) */
+    uint8_t alt_group;   /* intra: group (1..10) whose mask goes in its other legal form, 0: none */
     uint8_t natural_intra; /* intra for the reasons of SPEC.md 3.1 before any forcing */
 } plan_t;
 
@@ -253,6 +255,7 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
     cfg->intra_period = 25;
     cfg->inter_range = 1;
     cfg->ranges = NULL;
+    cfg->keep_tables = 0;
 }
 
 static int config_ok(const pepfap_fba_config_t *cfg)
@@ -262,9 +265,14 @@ static int config_ok(const pepfap_fba_config_t *cfg)
         return 0;
     if (cfg->fap_quant > 31u || cfg->frame_rate == 0u || cfg->inter_range > FBA_RANGE_V_MAX)
         return 0;
-    if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY))
+    if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY | PEPFAP_FBA_SC_INTRA))
+        return 0;
+    if ((cfg->flags & PEPFAP_FBA_SC_INTRA) &&
+        (!(cfg->flags & PEPFAP_FBA_START_CODES) || (cfg->flags & PEPFAP_FBA_INTEGRITY)))
         return 0;
     if ((cfg->flags & PEPFAP_FBA_INTEGRITY) && !(cfg->flags & PEPFAP_FBA_START_CODES))
+        return 0;
+    if (cfg->keep_tables > 0xFu)
         return 0;
     if (cfg->ranges)
         for (i = 0; i < PEPFAP_NUM_FAPS; i++)
@@ -318,6 +326,22 @@ void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
         enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
 }
 
+pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_ranges_t *ranges,
+                                       uint8_t keep_tables)
+{
+    pepfap_fba_config_t c;
+    if (!enc || !ranges)
+        return PEPFAP_ERR_NULL;
+    c = enc->cfg;
+    c.ranges = ranges;
+    c.keep_tables = keep_tables;
+    if (!config_ok(&c))
+        return PEPFAP_ERR_ARG;
+    enc->cfg = c;
+    enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+    return PEPFAP_OK;
+}
+
 /* ---- the syntax ---------------------------------------------------------------------------- */
 static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
                               int inter, int is_max)
@@ -336,7 +360,10 @@ static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, con
     }
 }
 
-static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask)
+/* alt_group: 0, or the group (1..10) whose fap_mask_type 0 / 3 is written as type 1 with a group
+ * mask of zeros / ones instead: the same mask, other bits and length (SPEC.md 7.1). */
+static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
+                               unsigned alt_group)
 {
     unsigned g, i, type, send_i, send_p, bit;
     fba_bitw_raw_bits(w, cfg->frame_rate, 8);
@@ -348,6 +375,12 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         fba_bitw_raw(w, 1u); /* marker_bit */
         type = fba_group_mask_type(mask, g);
+        if (g == alt_group && type != 1u) {
+            unsigned n = fba_group_first(g) - fba_group_first(g - 1u);
+            fba_bitw_raw_bits(w, 1u, 2);
+            fba_bitw_raw_bits(w, type == 3u ? (1u << n) - 1u : 0u, n);
+            continue;
+        }
         fba_bitw_raw_bits(w, type, 2);
         if (type == 1u) {
             unsigned end = fba_group_first(g);
@@ -360,18 +393,15 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     fba_bitw_raw(w, 0u); /* coding_type: predictive */
     send_i = cfg->ranges != NULL;
     send_p = cfg->ranges != NULL || cfg->profile == PEPFAP_FBA_INTER;
-    fba_bitw_raw(w, send_i);
-    fba_bitw_raw(w, send_i);
-    fba_bitw_raw(w, send_p);
-    fba_bitw_raw(w, send_p);
-    if (send_i) {
-        write_range_table(w, cfg, mask, 0, 1);
-        write_range_table(w, cfg, mask, 0, 0);
-    }
-    if (send_p) {
-        write_range_table(w, cfg, mask, 1, 1);
-        write_range_table(w, cfg, mask, 1, 0);
-    }
+    /* send bits: I max, I min, P max, P min (SPEC.md 4.1, 4.3) */
+    send_i = (send_i ? 3u : 0u) | (send_p ? 12u : 0u);
+    if (cfg->ranges)
+        send_i &= ~(unsigned)cfg->keep_tables;
+    for (i = 0; i < 4u; i++)
+        fba_bitw_raw(w, (send_i >> i) & 1u);
+    for (i = 0; i < 4u; i++)
+        if ((send_i >> i) & 1u)
+            write_range_table(w, cfg, mask, i >= 2u, !(i & 1u));
 }
 
 /* Model of a coded parameter: uniform for intra; for inter the dense table at *mem. */
@@ -387,9 +417,11 @@ static void param_model(fba_model_t *m, int inter, uint16_t **mem, uint16_t n)
 }
 
 /* Writes the whole frame (preamble included) to w. Returns the number of clamped values, or -1
- * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible. */
+ * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible.
+ * *emul_seg: the segment during which a start-code emulation (SPEC.md 7.1) was written, or
+ * SEG_NONE. */
 static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
-                       fba_bitw_t *w)
+                       fba_bitw_t *w, uint8_t *emul_seg)
 {
     const uint8_t *mask = f->mask;
     int inter = !p->intra;
@@ -403,21 +435,27 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_model_t m;
     coded_t c;
     int integrity = (enc->cfg.flags & PEPFAP_FBA_INTEGRITY) != 0u;
+    uint8_t emul;
 
-    if (!(enc->state & ST_STARTED))
+    *emul_seg = SEG_NONE;
+    if (!(enc->state & ST_STARTED)) {
         fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
+        w->emul = 0; /* the real one */
+    }
     if (p->start_code) {
         if (!integrity) /* integrity streams are aligned here (SPEC.md 6) */
             fba_bitw_next_start_code(w);
         if (integrity)
             fba_bitw_crc_start(w);
+        emul = w->emul;
         fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+        w->emul = emul; /* the real one does not count */
     }
     fba_bitw_raw(w, p->intra);
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
     if (p->intra) {
         fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, mask);
+        write_intra_header(w, &enc->cfg, mask, p->alt_group);
     } else {
         fba_bitw_raw(w, 0u); /* skip_frames */
     }
@@ -430,7 +468,8 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         end = seg == SEG_VISEME ? FBA_SUB_EXP_SEL1 : FBA_NUM_SUB;
         fba_arith_enc_start(&ae, w);
         for (sub = first; sub < end; sub++) {
-            code_sub(enc, f, sub, inter, (p->nudge_seg == seg && sub == end - 1u) ? p->nudge : 0, &c);
+            code_sub(enc, f, sub, inter,
+                     (p->nudge_seg == seg && sub == end - 1u && !p->nudge_first) ? p->nudge : 0, &c);
             if (!c.ok)
                 return -1;
             clamped += c.clamped;
@@ -444,10 +483,15 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
             fba_bitw_raw(w, f->expression.init_face);
             fba_bitw_raw(w, f->expression.def);
         }
+        if (w->emul && *emul_seg == SEG_NONE)
+            *emul_seg = (uint8_t)seg;
     }
 
-    /* low-level segment, always present */
+    /* low-level segment, always present; a first-symbol nudge moves the lowest masked FAP */
     last = last_ll(mask);
+    if (p->nudge_first)
+        for (last = FBA_FIRST_LL; last < PEPFAP_NUM_FAPS && !fba_mask_bit(mask, last); last++)
+            ;
     fba_arith_enc_start(&ae, w);
     bit = 1u << (FBA_FIRST_LL & 7u);
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
@@ -464,6 +508,8 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         fba_arith_enc_symbol(&ae, w, &m, c.symbol);
     }
     fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
+    if (w->emul && *emul_seg == SEG_NONE)
+        *emul_seg = SEG_LOW_LEVEL;
 
     if (integrity) {
         uint16_t crc;
@@ -503,7 +549,8 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
         if (!(seg == SEG_VISEME ? has_viseme(f->mask) : has_expression(f->mask)))
             continue;
         code_sub(enc, f, sub, inter,
-                 (p->nudge_seg == seg && (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
+                 (p->nudge_seg == seg && !p->nudge_first &&
+                  (sub == FBA_SUB_VIS_BLEND || sub == FBA_SUB_EXP_INT2)) ? p->nudge : 0,
                  &c);
         enc->work[WS_SUB + sub] = (uint16_t)c.recon;
         if (p->intra) {
@@ -560,10 +607,11 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                     fba_bitw_t *w, uint8_t *out, size_t cap)
 {
     unsigned attempt;
+    uint8_t emul_seg;
     int r;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
         fba_bitw_init(w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, w);
+        r = encode_pass(enc, f, p, w, &emul_seg);
         if (r < 0) {
             if (p->nudge_seg == SEG_NONE)
                 return (int)PEPFAP_ERR_STATE; /* escape: the caller re-plans as intra */
@@ -571,8 +619,34 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                 break;
             continue;
         }
+        if (emul_seg != SEG_NONE && !w->hazard) {
+            /* a start-code emulation (SPEC.md 7.1): an inter frame is coded intra instead (the
+             * same values, other header bits); an intra frame moves the first low-level symbol
+             * (or the last symbol of a viseme / expression segment) by a step */
+            if (!p->intra && p->nudge_seg == SEG_NONE)
+                return (int)PEPFAP_ERR_STATE;
+            /* lossless first: a group mask of type 0 / 3 in its type-1 form shifts and changes
+             * every bit after it */
+            if (p->nudge_seg == SEG_NONE) {
+                unsigned g = p->alt_group, t = 0;
+                while (++g <= PEPFAP_NUM_FAP_GROUPS && (t = fba_group_mask_type(f->mask, g)) == 1u)
+                    ;
+                if (g <= PEPFAP_NUM_FAP_GROUPS) {
+                    (void)t;
+                    p->alt_group = (uint8_t)g;
+                    continue;
+                }
+                p->alt_group = 0;
+            }
+            if (p->nudge_seg != emul_seg)
+                p->nudge_first = emul_seg == SEG_LOW_LEVEL;
+            if (!next_nudge(p, emul_seg))
+                break;
+            continue;
+        }
         if (!w->hazard)
             return r;
+        p->nudge_first = 0;
         if (!next_nudge(p, w->hazard_tag))
             break;
     }
@@ -598,12 +672,15 @@ static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
 
     p->nudge_seg = SEG_NONE;
     p->nudge = 0;
+    p->nudge_first = 0;
+    p->alt_group = 0;
     p->intra = (uint8_t)(enc->cfg.profile == PEPFAP_FBA_INTRA_ONLY || !(enc->state & ST_HAVE_INTRA) ||
                          (enc->state & ST_WANT_INTRA) || !mask_equal(f->mask, enc->intra_mask) ||
                          (enc->cfg.intra_period != 0u &&
                           (uint32_t)enc->since_intra + 1u >= enc->cfg.intra_period));
     p->natural_intra = p->intra;
-    p->start_code = (enc->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
+    p->start_code = (enc->cfg.flags & PEPFAP_FBA_START_CODES) != 0u &&
+                    (!(enc->cfg.flags & PEPFAP_FBA_SC_INTRA) || p->intra);
     if (integrity)
         return; /* aligned here, and the previous frame's '1' stuffing closed any window */
 
@@ -650,8 +727,9 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
     if (w.len > cap || w.overflow)
         return PEPFAP_ERR_BUF_SMALL;
     if (!direct) {
+        uint8_t emul_seg;
         fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, &w);
+        r = encode_pass(enc, f, p, &w, &emul_seg);
     }
     *len = w.len;
     apply_frame(enc, f, p);
@@ -667,7 +745,8 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
     enc->last_clamped = (uint8_t)(r > 255 ? 255 : r);
     enc->last_events = (uint8_t)((p->intra ? PEPFAP_FBA_EV_INTRA : 0u) |
                                  (p->start_code ? PEPFAP_FBA_EV_START_CODE : 0u) |
-                                 ((enc->cfg.flags & PEPFAP_FBA_START_CODES) && !p->start_code
+                                 ((enc->cfg.flags & PEPFAP_FBA_START_CODES) && !p->start_code &&
+                                  (!(enc->cfg.flags & PEPFAP_FBA_SC_INTRA) || p->natural_intra)
                                       ? PEPFAP_FBA_EV_SC_OMITTED : 0u) |
                                  (p->intra && !p->natural_intra ? PEPFAP_FBA_EV_FORCED_INTRA : 0u) |
                                  (p->nudge_seg != SEG_NONE ? PEPFAP_FBA_EV_NUDGED : 0u));
@@ -700,7 +779,7 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
         fba_bitw_raw(w, 1u); /* is_intra */
         fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
         fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, none);
+        write_intra_header(w, &enc->cfg, none, 0u);
         fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
         fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     } else if (!(enc->state & ST_STARTED)) {

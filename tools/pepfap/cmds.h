@@ -15,5 +15,6 @@ int cmd_fit(int argc, char **argv);     /* FAP animation -> PEP track           
 int cmd_calibrate(int argc, char **argv); /* fit the open coefficients to references (cmd_calibrate.c) */
 int cmd_fidelity(int argc, char **argv);  /* presets against reference frames     (cmd_calibrate.c) */
 int cmd_editor(int argc, char **argv);  /* writes the expression editor page     (cmd_editor.c) */
+int cmd_view(int argc, char **argv);    /* live page server: stream -> browser   (cmd_view.c)   */
 
 #endif

@@ -1,0 +1,609 @@
+/* SPDX-License-Identifier: Zlib */
+/* Host encoding of a .fap sequence: see fapenc.h and SPEC.md 4.3, 12.1. */
+#include "fapenc.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define NT 4 /* tables: intra max, intra min, inter max, inter min (PEPFAP_FBA_KEEP_* bit order) */
+
+void fapenc_opts_default(fapenc_opts_t *o)
+{
+    pepfap_fba_config_default(&o->cfg);
+    o->fitted = 1;
+    o->keep = 1;
+    o->place = 1;
+    o->lr = 1;
+    o->unflagged_zero = 1;
+}
+
+static uint8_t *table(pepfap_fba_ranges_t *r, unsigned t)
+{
+    return t == 0 ? r->intra_max : t == 1 ? r->intra_min : t == 2 ? r->inter_max : r->inter_min;
+}
+
+static int mask_ll(const uint8_t *mask, unsigned i)
+{
+    return (mask[i >> 3] >> (i & 7u)) & 1;
+}
+
+static void mask_put(uint8_t *mask, unsigned i, int on)
+{
+    if (on)
+        mask[i >> 3] = (uint8_t)(mask[i >> 3] | (1u << (i & 7u)));
+    else
+        mask[i >> 3] = (uint8_t)(mask[i >> 3] & ~(1u << (i & 7u)));
+}
+
+/* Left/right FAP pairs (spec section 2 names: ..._l_... then ..._r_...): FAP numbers of the left
+ * side, the right one is the next. MPEG-4 decoders ([DEC]'s interpolateLR) copy a pair's masked
+ * side to the other when only one side is masked (SPEC.md 4.3). */
+static const uint8_t lr_left[] = {6, 8, 10, 12, 19, 21, 23, 25, 27, 29, 31, 33, 35, 37, 39, 41, 53, 55,
+                                  57, 59, 61, 65, 67};
+#define NUM_LR (sizeof lr_left / sizeof lr_left[0])
+
+/* The pair rule on a period's mask (array indices: FAP number - 1): never exactly one side of a
+ * pair masked unless the two sides mean the same value in every frame; with o->lr, such a pair
+ * is coded by its left side alone. Returns the number of right sides left to the decoder's copy,
+ * and marks them in lr_filled. */
+static unsigned pair_rule(const pepfap_fap_frame_t *frames, size_t a, size_t b, int lr, uint8_t *mask,
+                          uint8_t *lr_filled)
+{
+    unsigned k, filled = 0;
+    size_t f;
+    for (k = 0; k < NUM_LR; k++) {
+        unsigned l = lr_left[k] - 1u, r = l + 1u;
+        int sym = 1;
+        if (lr_filled)
+            lr_filled[r] = 0;
+        if (!mask_ll(mask, l) && !mask_ll(mask, r))
+            continue;
+        for (f = a; f < b && sym; f++)
+            sym = frames[f].value[l] == frames[f].value[r];
+        mask_put(mask, l, 1);
+        mask_put(mask, r, !(lr && sym));
+        if (lr && sym) {
+            filled++;
+            if (lr_filled)
+                lr_filled[r] = 1;
+        }
+    }
+    return filled;
+}
+
+typedef struct {
+    pepfap_fba_enc_t enc;
+    uint16_t *work;
+    size_t words;
+    uint8_t *buf;
+    fapenc_stats_t st;
+} runner_t;
+
+/* Codes frames[0..n-1] with enc (a copy for trials); bytes to wr (NULL: dropped). */
+static pepfap_err_t code_frames(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *frames, size_t n,
+                                uint8_t *buf, size_t cap, fapenc_write_fn wr, void *ctx,
+                                fapenc_stats_t *st, int *write_failed)
+{
+    size_t k, len;
+    pepfap_err_t e;
+    for (k = 0; k < n; k++) {
+        e = pepfap_fba_enc_frame(enc, &frames[k], buf, cap, &len);
+        if (e < 0)
+            return e;
+        st->frames++;
+        st->bits += enc->last_bits;
+        st->clamped += enc->last_clamped;
+        st->intra += (enc->last_events & PEPFAP_FBA_EV_INTRA) != 0;
+        st->nudged += (enc->last_events & PEPFAP_FBA_EV_NUDGED) != 0;
+        st->forced += (enc->last_events & PEPFAP_FBA_EV_FORCED_INTRA) != 0;
+        st->omitted += (enc->last_events & PEPFAP_FBA_EV_SC_OMITTED) != 0;
+        if (wr && len && wr(ctx, buf, len) != 0) {
+            *write_failed = 1;
+            return PEPFAP_ERR_ARG;
+        }
+    }
+    return PEPFAP_OK;
+}
+
+/* Does value x need coding when the decoder holds `held` (within half a step, it shows x)? */
+static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsigned q)
+{
+    pepfap_fap_info_t info;
+    int64_t d = (int64_t)f->value[i] - held, step;
+    if (d == 0)
+        return 0;
+    if (q == 0 || pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+        return 1;
+    step = (int64_t)info.qp * q;
+    return 2 * (d < 0 ? -d : d) >= step;
+}
+
+/* gi, gp (NULL: fitted to each period): per period, the intra / inter tables to send when they
+ * are sent (wider ones, fitted to a window of periods, let later periods leave them out). */
+static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                       const size_t *starts, size_t np,
+                       const pepfap_fba_ranges_t *gi, const pepfap_fba_ranges_t *gp,
+                       fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
+{
+    pepfap_fba_config_t cfg = o->cfg, wide;
+    pepfap_fba_ranges_t widest, cur, cand, fit;
+    pepfap_fba_enc_t enc, trial;
+    static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
+    pepfap_fap_frame_t *per = NULL;
+    uint16_t *work = NULL, *scratch = NULL;
+    size_t words = 0, a, b, k, period = 0, len, pi;
+    /* what the decoder holds: codes per table and FAP, and whether it is known */
+    uint8_t held[NT][PEPFAP_NUM_FAPS], known[NT][PEPFAP_NUM_FAPS];
+    /* what the decoder shows for each FAP: held_value if its left/right copies persist in its
+     * state, held_alt if they are output post-processing only; they differ only for a right side
+     * left to the copy, and a FAP is coded whenever its meant value differs from either */
+    int32_t held_value[PEPFAP_NUM_FAPS], held_alt[PEPFAP_NUM_FAPS], last[PEPFAP_NUM_FAPS];
+    uint8_t lr_filled[PEPFAP_NUM_FAPS];
+    uint8_t isent[2] = {0, 0}; /* an intra max / min table was sent */
+    /* with start codes a receiver may start at any intra frame, holding 0 everywhere: every
+     * period codes each FAP that is not 0 in it as well */
+    int late_join = (o->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
+    int write_failed = 0, rc = -1, keep_ok;
+    unsigned i, t, keep;
+    pepfap_err_t e = PEPFAP_OK;
+
+    memset(st, 0, sizeof *st);
+    memset(held_value, 0, sizeof held_value);
+    memset(held_alt, 0, sizeof held_alt);
+    memset(lr_filled, 0, sizeof lr_filled);
+    cfg.ranges = NULL;
+    cfg.keep_tables = 0;
+    if (o->fitted && cfg.profile == PEPFAP_FBA_INTER)
+        cfg.intra_period = 0; /* the periods are placed here */
+    /* workspace for any ranges: every code 31 */
+    memset(&widest, 31, sizeof widest);
+    wide = cfg;
+    if (o->fitted)
+        wide.ranges = &widest;
+    if (cfg.profile == PEPFAP_FBA_INTER) {
+        words = pepfap_fba_enc_work_words(&wide, NULL);
+        work = malloc(words * sizeof *work);
+        scratch = malloc(words * sizeof *scratch);
+        if (!work || !scratch) {
+            snprintf(err, errlen, "out of memory");
+            goto done;
+        }
+    }
+    if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK) {
+        snprintf(err, errlen, "bad configuration");
+        goto done;
+    }
+    if (!o->fitted) {
+        /* frame by frame, the library's built-in ranges; each frame's mask: what it flags plus
+         * every FAP whose meant value differs from what the decoder holds (the file's meaning,
+         * SPEC.md 12.1), and the pair rule (both sides, or the left one of an equal pair) */
+        pepfap_fap_frame_t f;
+        for (k = 0; k < count; k++) {
+            f = frames[k];
+            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+                if (differs(&f, i, held_value[i], cfg.fap_quant) || differs(&f, i, held_alt[i], cfg.fap_quant) ||
+                    (late_join && differs(&f, i, 0, cfg.fap_quant)))
+                    mask_put(f.mask, i, 1);
+            st->lr_filled += pair_rule(frames, k, k + 1, o->lr, f.mask, lr_filled);
+            e = code_frames(&enc, &f, 1, buf, sizeof buf, wr, ctx, st, &write_failed);
+            if (e < 0)
+                goto enc_error;
+            for (i = 2; i < PEPFAP_NUM_FAPS; i++) { /* held: the value coded, clamped as coded */
+                pepfap_fap_info_t info;
+                int32_t v = f.value[i], lim;
+                if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK) {
+                    lim = (int32_t)(((unsigned)info.intra_range + 59u) / 60u * 60u /
+                                    (cfg.fap_quant ? cfg.fap_quant : 1u)) *
+                          (int32_t)(cfg.fap_quant ? info.qp * cfg.fap_quant : 1u);
+                    v = v > lim ? lim : v < -lim ? -lim : v;
+                }
+                if (mask_ll(f.mask, i))
+                    held_value[i] = held_alt[i] = v;
+                else if (lr_filled[i])
+                    held_value[i] = held_value[i - 1];
+            }
+        }
+        goto end;
+    }
+
+    /* the decoder's intra defaults are known (spec section 2); inter tables only once sent */
+    memset(known, 0, sizeof known);
+    memset(held, 0, sizeof held);
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        pepfap_fap_info_t info;
+        if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK) {
+            unsigned v = ((unsigned)info.intra_range + 59u) / 60u;
+            held[0][i] = held[1][i] = (uint8_t)(v > 31u ? 31u : v);
+            known[0][i] = known[1][i] = 1;
+        }
+    }
+    for (pi = 0; pi < np; pi++)
+        if ((pi + 1 < np ? starts[pi + 1] : count) - starts[pi] > period)
+            period = (pi + 1 < np ? starts[pi + 1] : count) - starts[pi];
+    per = malloc((period ? period : 1) * sizeof *per);
+    if (!per) {
+        snprintf(err, errlen, "out of memory");
+        goto done;
+    }
+    for (pi = 0; pi < np; pi++) {
+        uint8_t mask[PEPFAP_MASK_BYTES] = {0};
+        unsigned long best_bits = 0;
+        unsigned best_keep = 0;
+        uint32_t clamped = 0;
+        a = starts[pi];
+        b = pi + 1 < np ? starts[pi + 1] : count;
+        for (k = a; k < b; k++)
+            for (i = 0; i < PEPFAP_MASK_BYTES; i++)
+                mask[i] = (uint8_t)(mask[i] | frames[k].mask[i]);
+        /* Which low-level FAPs this period codes: those whose value (with the source's meaning
+         * of unflagged FAPs, already in value[]) is not what the decoder holds, in some frame.
+         * The others it shows right without a bit: flagged or not in the source. */
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+            int need = 0;
+            for (k = a; k < b && !need; k++)
+                need = differs(&frames[k], i, held_value[i], cfg.fap_quant) ||
+                       differs(&frames[k], i, held_alt[i], cfg.fap_quant) ||
+                       (late_join && differs(&frames[k], i, 0, cfg.fap_quant));
+            if (need && !mask_ll(mask, i))
+                st->explicit_zero_faps++; /* not flagged in the period: an explicit value */
+            mask_put(mask, i, need);
+        }
+        st->lr_filled += pair_rule(frames, a, b, o->lr, mask, lr_filled);
+        for (k = a; k < b; k++) {
+            per[k - a] = frames[k];
+            memcpy(per[k - a].mask, mask, sizeof mask);
+        }
+        if (pepfap_fba_fit_ranges(per, b - a, mask, cfg.fap_quant, &fit, &clamped, last) != PEPFAP_OK) {
+            snprintf(err, errlen, "range fitting failed");
+            goto done;
+        }
+        (void)clamped; /* the encoder counts the same values (st->clamped) */
+        /* every allowed choice of tables to leave out, measured by a trial encode */
+        for (keep = 0; keep < 16u; keep++) {
+            fapenc_stats_t ts;
+            int dummy = 0;
+            /* a one-frame period never reads its inter tables (the next frame is intra again): they
+             * may always be left out; other tables only without start codes */
+            if (keep && !o->keep)
+                break;
+            /* With start codes a receiver may start at any intra frame: it holds the defaults
+             * only. So an intra table may be left out only while none was ever sent (everyone
+             * has the defaults), an inter table only where nobody reads it. */
+            if ((cfg.flags & PEPFAP_FBA_START_CODES) &&
+                (((keep & 1u) && isent[0]) || ((keep & 2u) && isent[1]) ||
+                 ((keep & 12u) && b - a != 1u)))
+                continue;
+            cand = fit;
+            if (gi) {
+                memcpy(cand.intra_max, gi[pi].intra_max, sizeof cand.intra_max);
+                memcpy(cand.intra_min, gi[pi].intra_min, sizeof cand.intra_min);
+            }
+            if (gp) {
+                memcpy(cand.inter_max, gp[pi].inter_max, sizeof cand.inter_max);
+                memcpy(cand.inter_min, gp[pi].inter_min, sizeof cand.inter_min);
+            }
+            keep_ok = 1;
+            for (t = 0; t < NT && keep_ok; t++) {
+                if (!((keep >> t) & 1u))
+                    continue;
+                if (t >= 2u && b - a == 1u)
+                    continue; /* unread: nothing to hold */
+                for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+                    if (mask_ll(mask, i)) {
+                        if (!known[t][i] || held[t][i] < table(&fit, t)[i]) {
+                            keep_ok = 0;
+                            break;
+                        }
+                        table(&cand, t)[i] = held[t][i];
+                    }
+            }
+            if (!keep_ok)
+                continue;
+            /* [DEC] recomputes its default ranges at an intra frame while FAP 4's entries of a
+             * pair are both 0 (spec 14.4, SPEC.md 11.1): never leave them so, or a table that is
+             * not sent again would be replaced by the defaults. (Only a sent entry can be 0 / 0:
+             * the held ones never are.) */
+            if (mask_ll(mask, 3))
+                for (t = 0; t < NT; t += 2)
+                    if (table(&cand, t)[3] == 0 && table(&cand, t + 1)[3] == 0)
+                        table(&cand, (keep >> t) & 1u ? t + 1 : t)[3] = 1;
+            trial = enc;
+            trial.work = scratch;
+            memset(&ts, 0, sizeof ts);
+            if (pepfap_fba_enc_set_ranges(&trial, &cand, (uint8_t)keep) != PEPFAP_OK)
+                continue;
+            if (code_frames(&trial, per, b - a, buf, sizeof buf, NULL, NULL, &ts, &dummy) < 0)
+                continue;
+            if (keep == 0 || ts.bits < best_bits) {
+                best_bits = ts.bits;
+                best_keep = keep;
+                memcpy(&cur, &cand, sizeof cur); /* note: cur is not in use by enc here */
+            }
+        }
+        /* cur is read by enc from here to the next period */
+        e = pepfap_fba_enc_set_ranges(&enc, &cur, (uint8_t)best_keep);
+        if (e < 0)
+            goto enc_error;
+        e = code_frames(&enc, per, b - a, buf, sizeof buf, wr, ctx, st, &write_failed);
+        if (e < 0)
+            goto enc_error;
+        for (t = 0; t < NT; t++) {
+            if ((best_keep >> t) & 1u) {
+                if (t >= 2u && b - a == 1u)
+                    st->tables_unread++;
+                else
+                    st->tables_kept++;
+                continue;
+            }
+            st->tables_sent++;
+            if (t < 2u)
+                isent[t] = 1;
+            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+                if (mask_ll(mask, i)) {
+                    held[t][i] = table(&cur, t)[i];
+                    known[t][i] = 1;
+                }
+        }
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+            if (mask_ll(mask, i))
+                held_value[i] = held_alt[i] = last[i];
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+            if (lr_filled[i]) { /* the right side shows the left one's value, clamped alike */
+                pepfap_fap_info_t info;
+                int64_t lim = (int64_t)(1860u / (cfg.fap_quant ? cfg.fap_quant : 1u));
+                if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK && cfg.fap_quant)
+                    lim *= (int64_t)info.qp * cfg.fap_quant;
+                held_value[i] = last[i - 1];
+                for (k = a; k < b; k++)
+                    st->clamped += frames[k].value[i] > lim || frames[k].value[i] < -lim;
+            }
+    }
+end:
+    e = pepfap_fba_enc_end(&enc, buf, sizeof buf, &len);
+    if (e < 0)
+        goto enc_error;
+    if (len && wr && wr(ctx, buf, len) != 0) {
+        write_failed = 1;
+        goto enc_error;
+    }
+    rc = 0;
+    goto done;
+enc_error:
+    if (write_failed)
+        snprintf(err, errlen, "write");
+    else
+        snprintf(err, errlen, "frame %lu: %s", st->frames, pepfap_strerror(e));
+done:
+    free(per);
+    free(work);
+    free(scratch);
+    return rc;
+}
+
+static void widen(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f)
+{
+    unsigned i;
+    for (i = 0; i < PEPFAP_NUM_FAPS; i++) {
+        g->intra_max[i] = f->intra_max[i] > g->intra_max[i] ? f->intra_max[i] : g->intra_max[i];
+        g->intra_min[i] = f->intra_min[i] > g->intra_min[i] ? f->intra_min[i] : g->intra_min[i];
+        g->inter_max[i] = f->inter_max[i] > g->inter_max[i] ? f->inter_max[i] : g->inter_max[i];
+        g->inter_min[i] = f->inter_min[i] > g->inter_min[i] ? f->inter_min[i] : g->inter_min[i];
+    }
+}
+
+#define NWIN 5
+static const size_t windows[NWIN] = {1, 2, 3, 4, (size_t)-1}; /* periods; -1: to the end */
+
+/* Bits of frames[a..b-1] as one intra period, from a fresh encoder (the cost model of the
+ * placement: fitted tables, intra tables either sent or the decoder's defaults, whichever is
+ * smaller; held values taken as frame a-1's). */
+static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, const fapenc_opts_t *o,
+                       pepfap_fap_frame_t *per, uint16_t *work, size_t words, unsigned long *bits)
+{
+    uint8_t mask[PEPFAP_MASK_BYTES] = {0};
+    pepfap_fba_ranges_t fit, def;
+    pepfap_fba_config_t cfg = o->cfg;
+    pepfap_fba_enc_t enc;
+    static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
+    unsigned i, v, keep;
+    size_t k, len;
+    unsigned long best = 0;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        int need = 0;
+        for (k = a; k < b && !need; k++)
+            need = differs(&frames[k], i, a ? frames[a - 1].value[i] : 0, cfg.fap_quant) ||
+                   ((cfg.flags & PEPFAP_FBA_START_CODES) && differs(&frames[k], i, 0, cfg.fap_quant));
+        mask_put(mask, i, need);
+    }
+    (void)pair_rule(frames, a, b, o->lr, mask, NULL);
+    for (k = a; k < b; k++) {
+        per[k - a] = frames[k];
+        memcpy(per[k - a].mask, mask, sizeof mask);
+    }
+    if (pepfap_fba_fit_ranges(per, b - a, mask, cfg.fap_quant, &fit, NULL, NULL) != PEPFAP_OK)
+        return -1;
+    if (fit.intra_max[3] == 0 && fit.intra_min[3] == 0)
+        fit.intra_max[3] = 1;
+    if (fit.inter_max[3] == 0 && fit.inter_min[3] == 0)
+        fit.inter_max[3] = 1;
+    def = fit;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        pepfap_fap_info_t info;
+        if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+            return -1;
+        v = ((unsigned)info.intra_range + 59u) / 60u;
+        def.intra_max[i] = def.intra_min[i] = (uint8_t)(v > 31u ? 31u : v);
+    }
+    for (keep = 0; keep < 2; keep++) {
+        unsigned long sum = 0;
+        const pepfap_fba_ranges_t *r = keep ? &def : &fit;
+        if (keep) {
+            int ok = 1;
+            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+                if (mask[i >> 3] & (1u << (i & 7u)))
+                    ok &= def.intra_max[i] >= fit.intra_max[i] && def.intra_min[i] >= fit.intra_min[i];
+            if (!ok || !o->keep || (cfg.flags & PEPFAP_FBA_START_CODES))
+                break;
+        }
+        cfg.ranges = r;
+        cfg.keep_tables = (uint8_t)((keep ? 3u : 0u) | (b - a == 1u ? 12u : 0u));
+        cfg.intra_period = 0;
+        if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK)
+            return -1;
+        enc.state |= 0x01u; /* ST_STARTED: no object start code in the cost */
+        for (k = 0; k < b - a; k++) {
+            if (pepfap_fba_enc_frame(&enc, &per[k], buf, sizeof buf, &len) < 0)
+                return -1;
+            sum += enc.last_bits;
+        }
+        if (keep == 0 || sum < best)
+            best = sum;
+    }
+    *bits = best;
+    return 0;
+}
+
+/* Intra frames where they cost least: periods of 1..max frames, chosen by dynamic programming
+ * over the period costs (SPEC.md 4.3). Returns the number of periods, their starts in starts[]. */
+static size_t place_intra(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                          size_t max, size_t *starts)
+{
+    unsigned long *best = calloc(count + 1, sizeof *best);
+    size_t *from = calloc(count + 1, sizeof *from), a, b, np = 0, k;
+    pepfap_fap_frame_t *per = malloc(max * sizeof *per);
+    pepfap_fba_ranges_t widest;
+    pepfap_fba_config_t wide = o->cfg;
+    size_t words;
+    uint16_t *work;
+    memset(&widest, 31, sizeof widest);
+    wide.ranges = &widest;
+    words = pepfap_fba_enc_work_words(&wide, NULL);
+    work = malloc(words * sizeof *work);
+    if (!best || !from || !per || !work)
+        goto fixed;
+    for (b = 1; b <= count; b++) {
+        int first = 1;
+        for (a = b > max ? b - max : 0; a < b; a++) {
+            unsigned long c;
+            if (period_cost(frames, a, b, o, per, work, words, &c) != 0)
+                goto fixed;
+            if (first || best[a] + c < best[b]) {
+                best[b] = best[a] + c;
+                from[b] = a;
+                first = 0;
+            }
+        }
+    }
+    for (b = count; b > 0; b = from[b])
+        np++;
+    k = np;
+    for (b = count; b > 0; b = from[b])
+        starts[--k] = from[b];
+    goto out;
+fixed: /* out of memory or an encoder error: every max frames */
+    for (np = 0, a = 0; a < count; a += max)
+        starts[np++] = a;
+out:
+    free(best);
+    free(from);
+    free(per);
+    free(work);
+    return np;
+}
+/* For periods starts[0..np-1]: each FAP's fit per period (it depends on the FAP's own values
+ * only) and, for each window of w periods starting at a period, the widest of those. */
+static int build_windows(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                         const size_t *starts, size_t np, pepfap_fba_ranges_t *fits,
+                         pepfap_fba_ranges_t *const *win)
+{
+    uint8_t all[PEPFAP_MASK_BYTES];
+    size_t p, q, a, b;
+    unsigned wi;
+    memset(all, 0xFF, sizeof all);
+    for (p = 0; p < np; p++) {
+        a = starts[p];
+        b = p + 1 < np ? starts[p + 1] : count;
+        if (pepfap_fba_fit_ranges(frames + a, b - a, all, o->cfg.fap_quant, &fits[p], NULL, NULL) != PEPFAP_OK)
+            return -1;
+    }
+    for (wi = 0; wi < NWIN; wi++)
+        for (p = 0; p < np; p++) {
+            memset(&win[wi][p], 0, sizeof win[wi][p]);
+            for (q = p; q < np && q - p < windows[wi]; q++)
+                widen(&win[wi][p], &fits[q]);
+        }
+    return 0;
+}
+
+/* Whole-file bits for periods starts[0..np-1] and window pair (wi, wp). */
+static int measure(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                   const size_t *starts, size_t np, pepfap_fba_ranges_t *fits,
+                   pepfap_fba_ranges_t *const *win, unsigned wi, unsigned wp, unsigned long *bits,
+                   char *err, size_t errlen)
+{
+    fapenc_stats_t st;
+    if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
+        snprintf(err, errlen, "range fitting failed");
+        return -1;
+    }
+    if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], NULL, NULL, &st, err, errlen) != 0)
+        return -1;
+    *bits = st.bits;
+    return 0;
+}
+
+int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                  fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
+{
+    pepfap_fba_ranges_t *fits = NULL, *win[NWIN] = {NULL};
+    size_t a, period, np, *starts = NULL;
+    unsigned wi, wp, best_i = 0, best_p = 0;
+    unsigned long best_bits = 0, bits;
+    int rc = -1, first = 1;
+    if (!o->fitted || count == 0)
+        return encode_mode(frames, count, o, NULL, 0, NULL, NULL, wr, ctx, st, err, errlen);
+    period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
+    starts = malloc(count * sizeof *starts);
+    fits = calloc(count, sizeof *fits);
+    for (wi = 0; wi < NWIN; wi++)
+        win[wi] = calloc(count, sizeof *win[wi]);
+    for (wi = 0; wi < NWIN; wi++)
+        if (!win[wi])
+            fits = (free(fits), NULL);
+    if (!starts || !fits) {
+        snprintf(err, errlen, "out of memory");
+        goto out;
+    }
+    if (o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place)
+        np = place_intra(frames, count, o, period, starts);
+    else
+        for (np = 0, a = 0; a < count; a += period)
+            starts[np++] = a;
+    /* every pair of windows (intra tables, inter tables), each measured over the whole file.
+     * Window 1 is the period's own fit. */
+    for (wi = 0; wi < NWIN; wi++)
+        for (wp = 0; wp < NWIN; wp++) {
+            if (measure(frames, count, o, starts, np, fits, win, wi, wp, &bits, err, errlen) != 0)
+                goto out;
+            if (first || bits < best_bits) {
+                best_bits = bits;
+                best_i = wi;
+                best_p = wp;
+                first = 0;
+            }
+            if (np == 1)
+                break;
+        }
+    if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
+        snprintf(err, errlen, "range fitting failed");
+        goto out;
+    }
+    rc = encode_mode(frames, count, o, starts, np, win[best_i], win[best_p], wr, ctx, st, err, errlen);
+out:
+    free(starts);
+    free(fits);
+    for (wi = 0; wi < NWIN; wi++)
+        free(win[wi]);
+    return rc;
+}
