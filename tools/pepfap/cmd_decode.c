@@ -7,6 +7,7 @@
 
 #include "cmds.h"
 #include "fapfile.h"
+#include "outfile.h"
 #include "pepfap.h"
 
 static const char decode_help[] =
@@ -70,9 +71,10 @@ int cmd_decode(int argc, char **argv)
     static uint16_t models[PEPFAP_FBADEC_MODEL_WORDS_MAX];
     static pepfap_fba_dec_t dec;
     const char *in_path = NULL, *out_path = "-", *name = NULL;
-    int strict = 0, quiet = 0, i, status = 0, read_error = 0;
+    int strict = 0, quiet = 0, i, status = 0;
     unsigned fps = 0;
-    FILE *in, *out;
+    FILE *in;
+    outfile_t of;
     pepfap_fba_dec_config_t cfg;
     frame_list_t list = {NULL, 0, 0};
     uint32_t last_number = 0;
@@ -120,9 +122,13 @@ int cmd_decode(int argc, char **argv)
     if (!name)
         name = strcmp(in_path, "-") == 0 ? "pepfap" : base_name(in_path);
 
+    if (outfile_is_input(out_path, &in_path, 1)) {
+        fprintf(stderr, "pepfap decode: the output '%s' is the input (refused; nothing was changed)\n", out_path);
+        return 2;
+    }
     in = strcmp(in_path, "-") == 0 ? stdin : fopen(in_path, "rb");
     if (!in) {
-        fprintf(stderr, "pepfap decode: %s: %s\n", in_path, strerror(errno));
+        fprintf(stderr, "pepfap decode: %s: cannot open: %s\n", in_path, strerror(errno));
         return 1;
     }
     cfg.buf = decbuf;
@@ -137,11 +143,17 @@ int cmd_decode(int argc, char **argv)
     for (;;) {
         size_t got = 0, off = 0;
         if (!finished) {
+            errno = 0;
             got = fread(inbuf, 1, sizeof inbuf, in);
             if (got == 0) {
                 if (ferror(in)) {
-                    fprintf(stderr, "pepfap decode: %s: read error\n", in_path);
-                    read_error = 1;
+                    /* a directory, a closed stdin, an I/O error: a failure, nothing written */
+                    fprintf(stderr, "pepfap decode: %s: read error: %s\n",
+                            in == stdin ? "<stdin>" : in_path, input_errstr(in, errno));
+                    if (in != stdin)
+                        fclose(in);
+                    free(list.frames);
+                    return 1;
                 }
                 (void)pepfap_fba_dec_finish(&dec);
                 finished = 1;
@@ -200,29 +212,29 @@ int cmd_decode(int argc, char **argv)
     if (fps == 0)
         fps = 1;
 
-    out = strcmp(out_path, "-") == 0 ? stdout : fopen(out_path, "w");
-    if (!out) {
-        fprintf(stderr, "pepfap decode: %s: %s\n", out_path, strerror(errno));
+    if (strict && st->errors) {
+        fprintf(stderr, "pepfap decode: %s: --strict: %lu frame%s dropped (nothing written)\n", in_path,
+                (unsigned long)st->errors, st->errors == 1 ? "" : "s");
         free(list.frames);
         return 1;
     }
-    if (fapfile_write_header(out, name, fps, list.count) != 0)
+    /* the output rule (outfile.h): a temporary file renamed over OUT only when all is written */
+    if (outfile_open(&of, "pepfap decode", out_path, &in_path, 1) != 0) {
+        free(list.frames);
+        return 1;
+    }
+    errno = 0;
+    if (fapfile_write_header(of.fp, name, fps, list.count) != 0)
         status = 1;
     for (k = 0; k < list.count && status == 0; k++)
-        if (fapfile_write_frame(out, k, &list.frames[k]) != 0)
+        if (fapfile_write_frame(of.fp, k, &list.frames[k]) != 0)
             status = 1;
-    if (out != stdout) {
-        if (fclose(out) != 0)
-            status = 1;
-    } else if (fflush(out) != 0) {
-        status = 1;
-    }
-    if (status)
-        fprintf(stderr, "pepfap decode: %s: write error\n", out_path);
     free(list.frames);
-    if (strict && st->errors)
+    if (status) {
+        outfile_fail(&of, errno);
         return 1;
-    return status || read_error;
+    }
+    return outfile_commit(&of) == 0 ? 0 : 1;
 
 oom:
     fprintf(stderr, "pepfap decode: out of memory\n");

@@ -4,11 +4,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "cmds.h"
 #include "fapenc.h"
 #include "fapfile.h"
+#include "outfile.h"
 #include "pepfap.h"
 
 static void encode_usage(FILE *out)
@@ -52,19 +52,6 @@ static void encode_usage(FILE *out)
           out);
 }
 
-static int parse_uint(const char *s, unsigned long max, unsigned long *out)
-{
-    char *end;
-    unsigned long v;
-    if (!s || !*s || *s == '-' || *s == '+')
-        return -1;
-    v = strtoul(s, &end, 10);
-    if (*end || v > max)
-        return -1;
-    *out = v;
-    return 0;
-}
-
 static int write_out(void *ctx, const uint8_t *data, size_t len)
 {
     return fwrite(data, 1, len, (FILE *)ctx) == len ? 0 : -1;
@@ -80,8 +67,8 @@ int cmd_encode(int argc, char **argv)
     fapfile_t file;
     unsigned long v, fps = 0;
     char err[128];
-    FILE *out;
-    int i, status = 0, write_error = 0, hold = 0;
+    outfile_t of;
+    int i, status = 0, hold = 0;
 
     fapenc_opts_default(&eo);
     pepfap_fba_config_default(&cfg);
@@ -99,22 +86,19 @@ int cmd_encode(int argc, char **argv)
             outpath = val;
             i++;
         } else if (strcmp(a, "--quant") == 0) {
-            if (parse_uint(val, 31, &v) != 0) {
-                fprintf(stderr, "pepfap encode: --quant needs 0..31\n");
+            if (parse_count("pepfap encode", a, val, 0, 31, &v) != 0) {
                 return 2;
             }
             cfg.fap_quant = (uint8_t)v;
             i++;
         } else if (strcmp(a, "--intra-period") == 0) {
-            if (parse_uint(val, 65535, &v) != 0) {
-                fprintf(stderr, "pepfap encode: --intra-period needs 0..65535\n");
+            if (parse_count("pepfap encode", a, val, 0, 65535, &v) != 0) {
                 return 2;
             }
             cfg.intra_period = (uint16_t)v;
             i++;
         } else if (strcmp(a, "--inter-range") == 0) {
-            if (parse_uint(val, 31, &v) != 0 || v == 0) {
-                fprintf(stderr, "pepfap encode: --inter-range needs 1..31\n");
+            if (parse_count("pepfap encode", a, val, 1, 31, &v) != 0) {
                 return 2;
             }
             cfg.inter_range = (uint8_t)v;
@@ -131,8 +115,7 @@ int cmd_encode(int argc, char **argv)
             }
             i++;
         } else if (strcmp(a, "--fps") == 0) {
-            if (parse_uint(val, 255, &fps) != 0 || fps == 0) {
-                fprintf(stderr, "pepfap encode: --fps needs 1..255\n");
+            if (parse_count("pepfap encode", a, val, 1, 255, &fps) != 0) {
                 return 2;
             }
             i++;
@@ -179,6 +162,10 @@ int cmd_encode(int argc, char **argv)
         return 2;
     }
 
+    if (outfile_is_input(outpath, &in, 1)) {
+        fprintf(stderr, "pepfap encode: the output '%s' is the input (refused; nothing was changed)\n", outpath);
+        return 2;
+    }
     fapfile_read_opts_default(&ro);
     ro.diag = stderr;
     ro.name = strcmp(in, "-") == 0 ? "<stdin>" : in;
@@ -193,32 +180,22 @@ int cmd_encode(int argc, char **argv)
     cfg.frame_rate = (uint8_t)fps;
     eo.cfg = cfg;
     eo.unflagged_zero = !hold;
-    out = strcmp(outpath, "-") == 0 ? stdout : fopen(outpath, "wb");
-    if (!out) {
-        fprintf(stderr, "pepfap encode: %s: %s\n", outpath, strerror(errno));
+    if (outfile_open(&of, "pepfap encode", outpath, &in, 1) != 0) {
         fapfile_free(&file);
         return 1;
     }
-    if (fapenc_encode(file.frames, file.count, &eo, write_out, out, &st, err, sizeof err) != 0) {
-        if (strcmp(err, "write") == 0)
-            write_error = 1;
-        else
+    if (fapenc_encode(file.frames, file.count, &eo, write_out, of.fp, &st, err, sizeof err) != 0) {
+        int e = errno;
+        if (strcmp(err, "write") == 0) {
+            outfile_fail(&of, e); /* the old OUT stays as it was, no partial file */
+        } else {
             fprintf(stderr, "pepfap encode: %s\n", err);
+            outfile_abort(&of);
+        }
+        status = 1;
+    } else if (outfile_commit(&of) != 0) {
         status = 1;
     }
-    if (out != stdout) {
-        /* no half-written stream left behind; only a regular file (never /dev/..., a fifo) */
-        struct stat sb;
-        int regular = fstat(fileno(out), &sb) == 0 && S_ISREG(sb.st_mode);
-        if (fclose(out) != 0)
-            status = write_error = 1;
-        if (status && regular)
-            remove(outpath);
-    } else if (fflush(out) != 0) {
-        status = write_error = 1;
-    }
-    if (write_error)
-        fprintf(stderr, "pepfap encode: failed to write %s\n", outpath);
     if (st.clamped)
         fprintf(stderr, "pepfap encode: %lu value%s clamped to the coded range%s\n", st.clamped,
                 st.clamped == 1 ? "" : "s",

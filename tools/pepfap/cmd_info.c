@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "outfile.h"
 #include "pepfap.h"
 
 static void info_usage(FILE *out)
@@ -43,7 +44,7 @@ int cmd_info(int argc, char **argv)
     uint8_t chunk[4096];
     size_t got = 0, off = 0, used;
     unsigned long frames = 0, intra = 0, bits = 0, fps_milli = 0, errors = 0;
-    int finished = 0, eof = 0, read_error = 0;
+    int finished = 0, eof = 0;
     pepfap_err_t r;
 
     for (i = 1; i < argc; i++) {
@@ -70,7 +71,7 @@ int cmd_info(int argc, char **argv)
     }
     fp = strcmp(in, "-") == 0 ? stdin : fopen(in, "rb");
     if (!fp) {
-        fprintf(stderr, "pepfap info: %s: %s\n", in, strerror(errno));
+        fprintf(stderr, "pepfap info: %s: cannot open: %s\n", in, strerror(errno));
         return 1;
     }
     cfg.buf = dec_buf;
@@ -92,13 +93,17 @@ int cmd_info(int argc, char **argv)
     for (;;) {
         int last_end = 0;
         if (off == got && !eof) {
+            errno = 0;
             got = fread(chunk, 1, sizeof chunk, fp);
             off = 0;
             if (got == 0) {
                 eof = 1;
-                if (ferror(fp)) {
-                    fprintf(stderr, "pepfap info: %s: read error\n", in);
-                    read_error = 1;
+                if (ferror(fp)) { /* a directory, a closed stdin: say what went wrong, and stop */
+                    fprintf(stderr, "pepfap info: %s: read error: %s\n", fp == stdin ? "<stdin>" : in,
+                            input_errstr(fp, errno));
+                    if (fp != stdin)
+                        fclose(fp);
+                    return 1;
                 }
             }
         }
@@ -150,5 +155,10 @@ int cmd_info(int argc, char **argv)
         fprintf(stderr, "pepfap info: %s: no FBA stream found\n", in);
         return 1;
     }
-    return errors || read_error ? 1 : 0;
+    if (fflush(stdout) != 0 || ferror(stdout)) { /* EPIPE with SIGPIPE ignored: quietly */
+        if (errno != EPIPE)
+            fprintf(stderr, "pepfap info: <stdout>: write error: %s\n", strerror(errno ? errno : EIO));
+        return 1;
+    }
+    return errors ? 1 : 0;
 }

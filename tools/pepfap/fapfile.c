@@ -204,6 +204,8 @@ static int slurp(FILE *in, reader_t *r, char **buf, size_t *size)
     size_t cap = 0, len = 0;
     char *b = NULL;
 
+    int err = 0;
+
     for (;;) {
         size_t got;
         if (len == cap) {
@@ -223,14 +225,18 @@ static int slurp(FILE *in, reader_t *r, char **buf, size_t *size)
             b = nb;
             cap = ncap;
         }
+        errno = 0;
         got = fread(b + len, 1, cap - len, in);
         len += got;
-        if (got == 0)
+        if (got == 0) {
+            err = errno ? errno : EIO;
             break;
+        }
     }
     if (ferror(in)) {
         free(b);
-        fail(r, 0, "read error");
+        /* the errno text: "Is a directory", and a closed stdin said as such */
+        fail(r, 0, "read error: %s", err == EBADF && in == stdin ? "stdin is closed" : strerror(err));
         return -1;
     }
     *buf = b;

@@ -186,6 +186,20 @@ void outfile_abort(outfile_t *o)
     pending_tmp[0] = '\0';
 }
 
+int outfile_fail(outfile_t *o, int err)
+{
+    write_error(o, err);
+    outfile_abort(o);
+    return -1;
+}
+
+const char *input_errstr(FILE *in, int err)
+{
+    if (err == EBADF && in == stdin)
+        return "stdin is closed";
+    return strerror(err ? err : EIO);
+}
+
 int parse_count(const char *cmd, const char *opt, const char *text, unsigned long lo, unsigned long hi,
                 unsigned long *out)
 {

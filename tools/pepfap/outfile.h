@@ -40,6 +40,14 @@ int outfile_commit(outfile_t *o);
 /* Failure: closes and removes the temporary file; the target stays as it was. */
 void outfile_abort(outfile_t *o);
 
+/* A write to o->fp failed with errno `err`: one message "CMD: PATH: write error: ..." (none for
+ * EPIPE, a reader that went away), then outfile_abort(). Returns -1. */
+int outfile_fail(outfile_t *o, int err);
+
+/* The errno text for a failed read of input `in`: "stdin is closed" for a closed stdin
+ * (EBADF on stdin), else strerror(err) ("Is a directory", ...). */
+const char *input_errstr(FILE *in, int err);
+
 /* Strict numbers for options: decimal digits only (no sign, no spaces, no trailing junk), within
  * [lo, hi]. 0, or -1 after "CMD: OPT: 'TEXT' is not a whole number in LO..HI". */
 int parse_count(const char *cmd, const char *opt, const char *text, unsigned long lo, unsigned long hi,
