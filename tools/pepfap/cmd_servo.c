@@ -9,6 +9,7 @@
 
 #include "cmds.h"
 #include "fapfile.h"
+#include "outfile.h"
 #include "pepfap.h"
 
 typedef struct {
@@ -177,20 +178,25 @@ static void header(sink_t *s, const pepfap_servo_map_t *map)
     fputc('\n', s->out);
 }
 
-static unsigned char *slurp(FILE *f, size_t *len)
+static unsigned char *slurp(FILE *f, size_t *len, int *err)
 {
     unsigned char *buf = NULL;
     size_t n = 0, cap = 0, got;
+    *err = 0;
     for (;;) {
         if (n == cap) {
             unsigned char *p = realloc(buf, cap = cap ? 2 * cap : 65536);
             if (!p) {
                 free(buf);
+                *err = ENOMEM;
                 return NULL;
             }
             buf = p;
         }
+        errno = 0;
         got = fread(buf + n, 1, cap - n, f);
+        if (got == 0)
+            *err = errno ? errno : EIO;
         n += got;
         if (got == 0)
             break;
@@ -199,6 +205,7 @@ static unsigned char *slurp(FILE *f, size_t *len)
         free(buf);
         return NULL;
     }
+    *err = 0;
     *len = n;
     return buf;
 }
@@ -261,8 +268,11 @@ int cmd_servo(int argc, char **argv)
     pepfap_servo_t servo;
     sink_t sink;
     FILE *in;
+    outfile_t of;
     unsigned char *data;
     size_t len;
+    long frames = 0;
+    int err;
 
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -303,27 +313,38 @@ int cmd_servo(int argc, char **argv)
     }
     if (!in_path)
         return usage_error("missing input (IN.fba, IN.fap or -)", NULL);
+    if (outfile_is_input(out_path, &in_path, 1)) {
+        fprintf(stderr, "pepfap servo: the output '%s' is the input (refused; nothing was changed)\n", out_path);
+        return 2;
+    }
     in = strcmp(in_path, "-") == 0 ? stdin : fopen(in_path, "rb");
     if (!in) {
-        fprintf(stderr, "pepfap servo: cannot open %s: %s\n", in_path, strerror(errno));
+        fprintf(stderr, "pepfap servo: %s: cannot open: %s\n", in_path, strerror(errno));
         return 1;
     }
-    data = slurp(in, &len);
+    data = slurp(in, &len, &err);
+    if (!data || len == 0) {
+        if (data)
+            fprintf(stderr, "pepfap servo: %s: empty input\n", in == stdin ? "<stdin>" : in_path);
+        else
+            fprintf(stderr, "pepfap servo: %s: read error: %s\n", in == stdin ? "<stdin>" : in_path,
+                    input_errstr(in, err));
+        if (in != stdin)
+            fclose(in);
+        free(data);
+        return 1;
+    }
     if (in != stdin)
         fclose(in);
-    if (!data || len == 0) {
-        fprintf(stderr, "pepfap servo: %s %s\n", data ? "empty input:" : "cannot read", in_path);
+    /* the output rule (outfile.h): written to a temporary file, renamed over OUT only when the
+     * whole input went through; a bad input found on the way leaves OUT as it was */
+    if (outfile_open(&of, "pepfap servo", out_path, &in_path, 1) != 0) {
         free(data);
         return 1;
     }
-    sink.out = strcmp(out_path, "-") == 0 ? stdout : fopen(out_path, "w");
+    sink.out = of.fp;
     sink.pca = pca;
     sink.frame = 0;
-    if (!sink.out) {
-        fprintf(stderr, "pepfap servo: cannot write %s: %s\n", out_path, strerror(errno));
-        free(data);
-        return 1;
-    }
     header(&sink, map);
     /* An FBA stream begins with a start code (a 0x00 byte); a .fap file with its version text. */
     if (data[0] != 0) {
@@ -340,6 +361,7 @@ int cmd_servo(int argc, char **argv)
         else {
             for (k = 0; k < ff.count; k++)
                 emit(&sink, &servo, &ff.frames[k]);
+            frames = (long)ff.count;
             fapfile_free(&ff);
         }
         if (mem)
@@ -348,15 +370,24 @@ int cmd_servo(int argc, char **argv)
         /* Live links carry the integrity field, files usually not: take the reading that
          * decodes frames. */
         int integrity = run_fba(data, len, 1, NULL, NULL) > 0;
-        if (run_fba(data, len, integrity, &sink, &servo) < 0) {
+        frames = run_fba(data, len, integrity, &sink, &servo);
+        if (frames < 0) {
             fprintf(stderr, "pepfap servo: cannot start the decoder\n");
             rc = 1;
         }
     }
-    if (sink.out != stdout ? fclose(sink.out) != 0 : fflush(stdout) != 0 || ferror(stdout)) {
-        fprintf(stderr, "pepfap servo: cannot write %s\n", out_path);
+    if (rc == 0 && frames == 0) { /* as decode, info and render: no frame is a failure */
+        fprintf(stderr, "pepfap servo: %s: no frame could be decoded\n", in_path);
         rc = 1;
     }
     free(data);
-    return rc;
+    if (rc != 0) {
+        outfile_abort(&of);
+        return rc;
+    }
+    if (ferror(of.fp)) {
+        outfile_fail(&of, errno);
+        return 1;
+    }
+    return outfile_commit(&of) == 0 ? 0 : 1;
 }

@@ -505,6 +505,10 @@ static int parse_fap_value(reader_t *r, span_t tok, unsigned n, int32_t *out)
         return -1;
     }
     d = round(d);
+    if (d < -2147483647.0 || d > 2147483647.0) { /* no FAP means that: an error, clamping or not */
+        fail(r, r->line, "FAP %u value '%s' does not fit 32 bits", n, shown(tok, text));
+        return -1;
+    }
     if (r->opts->clamp) {
         int32_t lo, hi;
         fap_limits(n, &lo, &hi);
@@ -515,9 +519,6 @@ static int parse_fap_value(reader_t *r, span_t tok, unsigned n, int32_t *out)
             }
             d = d < (double)lo ? (double)lo : (double)hi;
         }
-    } else if (d < -2147483647.0 || d > 2147483647.0) {
-        fail(r, r->line, "FAP %u value '%s' does not fit 32 bits", n, shown(tok, text));
-        return -1;
     }
     *out = (int32_t)d;
     return 0;
