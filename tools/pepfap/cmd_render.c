@@ -13,6 +13,7 @@
 #include "face3d.h"
 #include "raster.h"
 #include "fapfile.h"
+#include "outfile.h"
 #include "pepargs.h"
 #include "pepfap.h"
 
@@ -101,25 +102,28 @@ static int usage_error(const char *fmt, const char *arg)
     return 2;
 }
 
-static int parse_long(const char *s, long lo, long hi, long *out)
+/* Option numbers: the strict parsers of outfile.h (digits and one point only: no sign, no
+ * spaces, no hex, no exponent, no nan/inf, no trailing junk), a message from them on failure. */
+static int parse_long(const char *opt, const char *s, long lo, long hi, long *out)
 {
-    char *end;
-    long v;
-    errno = 0;
-    v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi)
+    unsigned long v;
+    if (parse_count(CMD, opt, s, (unsigned long)lo, (unsigned long)hi, &v) != 0)
         return -1;
-    *out = v;
+    *out = (long)v;
     return 0;
 }
 
-static int parse_double(const char *s, double lo, double hi, double *out)
+/* The same for a decimal; a leading '-' only where lo < 0 (degrees). */
+static int parse_double(const char *opt, const char *s, double lo, double hi, double *out)
 {
-    char *end;
     double v;
-    errno = 0;
-    v = strtod(s, &end);
-    if (errno || end == s || *end || !(v >= lo && v <= hi))
+    if (s && s[0] == '-' && lo < 0.0) {
+        if (parse_seconds(CMD, opt, s + 1, 0.0, -lo, &v) != 0)
+            return -1;
+        *out = -v;
+        return 0;
+    }
+    if (parse_seconds(CMD, opt, s, lo < 0.0 ? 0.0 : lo, hi, &v) != 0)
         return -1;
     *out = v;
     return 0;
@@ -134,7 +138,7 @@ static unsigned char *slurp(const char *path, size_t *len)
     unsigned char *buf = NULL;
     size_t cap = 0, n = 0;
     if (!in) {
-        fprintf(stderr, CMD ": %s: %s\n", path, strerror(errno));
+        fprintf(stderr, CMD ": %s: cannot open: %s\n", path, strerror(errno));
         return NULL;
     }
     for (;;) {
@@ -151,11 +155,13 @@ static unsigned char *slurp(const char *path, size_t *len)
             }
             buf = bigger;
         }
+        errno = 0;
         got = fread(buf + n, 1, cap - n, in);
         n += got;
         if (got == 0) {
             if (ferror(in)) {
-                fprintf(stderr, CMD ": %s: read error: %s\n", path, strerror(errno));
+                fprintf(stderr, CMD ": %s: read error: %s\n", in == stdin ? "<stdin>" : path,
+                        input_errstr(in, errno));
                 free(buf);
                 buf = NULL;
             }
@@ -841,6 +847,7 @@ int cmd_render(int argc, char **argv)
     render_opts_t o;
     frames_t frames;
     FILE *out;
+    outfile_t of;
     int i, r;
     const char *title;
     char title_buf[320];
@@ -877,28 +884,28 @@ int cmd_render(int argc, char **argv)
             o.out_path = v;
             i++;
         } else if (strcmp(a, "--frame") == 0) {
-            if (!v || parse_long(v, 0, 100000000L, &n) != 0)
-                return usage_error("--frame needs a frame number, not '%s'", v ? v : "");
+            if (parse_long(a, v, 0, 100000000L, &n) != 0)
+                return 2;
             o.frame = n;
             i++;
         } else if (strcmp(a, "--every") == 0) {
-            if (!v || parse_long(v, 1, 100000000L, &n) != 0)
-                return usage_error("--every needs a positive step, not '%s'", v ? v : "");
+            if (parse_long(a, v, 1, 100000000L, &n) != 0)
+                return 2;
             o.every = n;
             i++;
         } else if (strcmp(a, "--columns") == 0) {
-            if (!v || parse_long(v, 1, 64, &n) != 0)
-                return usage_error("--columns needs 1..64, not '%s'", v ? v : "");
+            if (parse_long(a, v, 1, 64, &n) != 0)
+                return 2;
             o.columns = n;
             i++;
         } else if (strcmp(a, "--fps") == 0) {
-            if (!v || parse_double(v, 0.01, 1000.0, &d) != 0)
-                return usage_error("--fps needs a rate in 0.01..1000, not '%s'", v ? v : "");
+            if (parse_double(a, v, 0.01, 1000.0, &d) != 0)
+                return 2;
             o.fps = d;
             i++;
         } else if (strcmp(a, "--scale") == 0) {
-            if (!v || parse_double(v, 0.05, 20.0, &d) != 0)
-                return usage_error("--scale needs a factor in 0.05..20, not '%s'", v ? v : "");
+            if (parse_double(a, v, 0.05, 20.0, &d) != 0)
+                return 2;
             o.scale = (float)d;
             i++;
         } else if (strcmp(a, "--label") == 0) {
@@ -920,9 +927,8 @@ int cmd_render(int argc, char **argv)
             o.threed = 1;
         } else if (strcmp(a, "--yaw") == 0 || strcmp(a, "--pitch") == 0 || strcmp(a, "--zoom") == 0) {
             int zoom = a[2] == 'z';
-            if (!v || parse_double(v, zoom ? 0.1 : -180.0, zoom ? 10.0 : 180.0, &d) != 0)
-                return usage_error(zoom ? "--zoom needs a factor in 0.1..10, not '%s'"
-                                        : "--yaw/--pitch need degrees in -180..180, not '%s'", v ? v : "");
+            if (parse_double(a, v, zoom ? 0.1 : -180.0, zoom ? 10.0 : 180.0, &d) != 0)
+                return 2;
             if (zoom)
                 o.view.zoom = (float)d;
             else if (a[2] == 'y')
@@ -949,6 +955,10 @@ int cmd_render(int argc, char **argv)
     if (pepargs_finish(&o.peps, "render") != 0)
         return 2;
 
+    if (o.file && outfile_is_input(o.out_path, &o.file, 1)) {
+        fprintf(stderr, CMD ": the output '%s' is the input (refused; nothing was changed)\n", o.out_path);
+        return 2;
+    }
     if (load_input(&o, &frames) != 0) {
         frames_free(&frames);
         return 1;
@@ -967,12 +977,13 @@ int cmd_render(int argc, char **argv)
         title = frames.name;
     }
 
-    out = (!o.out_path || strcmp(o.out_path, "-") == 0) ? stdout : fopen(o.out_path, "w");
-    if (!out) {
-        fprintf(stderr, CMD ": %s: %s\n", o.out_path, strerror(errno));
+    /* the output rule (outfile.h): a temporary file renamed over OUT when all is written */
+    if (outfile_open(&of, CMD, o.out_path ? o.out_path : "-", &o.file, o.file ? 1 : 0) != 0) {
         frames_free(&frames);
         return 1;
     }
+    out = of.fp;
+    errno = 0;
     if (o.threed)
         r = write_3d(out, &o, &frames, title);
     else if (o.sheet)
@@ -981,16 +992,14 @@ int cmd_render(int argc, char **argv)
         r = write_html(out, &o, &frames, title);
     else
         r = write_single(out, &o, &frames);
-    {
-        int to_stdout = out == stdout, failed = fflush(out) != 0 || ferror(out);
-        if (!to_stdout && fclose(out) != 0)
-            failed = 1;
-        if (failed) {
-            fprintf(stderr, CMD ": %s: write error: %s\n", to_stdout ? "<stdout>" : o.out_path,
-                    strerror(errno));
-            r = -1;
-        }
-    }
     frames_free(&frames);
-    return r == 0 ? 0 : 1;
+    if (ferror(out)) {
+        outfile_fail(&of, errno);
+        return 1;
+    }
+    if (r != 0) {
+        outfile_abort(&of);
+        return 1;
+    }
+    return outfile_commit(&of) == 0 ? 0 : 1;
 }
