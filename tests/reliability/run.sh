@@ -105,7 +105,7 @@ for c in $cmds; do
             run "listen --ends $v" 2 - -- "$P" listen "$W/good.fba" --ends "$v" --no-integrity
         done
         rm -f "$W/fifo"; mkfifo "$W/fifo"
-        run "listen FIFO nobody writes, --timeout 1" 0 - -- "$P" listen "$W/fifo" --timeout 1 --no-integrity --quiet
+        run "listen FIFO nobody writes, --timeout 1" 1 - -- "$P" listen "$W/fifo" --timeout 1 --no-integrity --quiet
         cp "$W/good.fba" "$W/cap.fba"
         run "listen -o = the capture" 2 "$W/cap.fba" -- "$P" listen "$W/cap.fba" -o "$W/cap.fba" --no-integrity
         ;;

@@ -14,6 +14,7 @@
 
 #include "cmds.h"
 #include "fapfile.h"
+#include "outfile.h"
 #include "pepfap.h"
 #include "tty.h"
 #include "view.h"
@@ -89,7 +90,6 @@ static int parse_args(int argc, char **argv, listen_opts_t *o)
     o->integrity = 1;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
-        char *end;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage(stdout);
             return 0;
@@ -101,22 +101,15 @@ static int parse_args(int argc, char **argv, listen_opts_t *o)
             if (!next)
                 return usage_error("-o needs a file", NULL);
             o->out_path = argv[++i];
-        } else if (strcmp(a, "--frames") == 0) {
-            errno = 0;
-            o->max_frames = next ? strtoul(next, &end, 10) : 0;
-            if (!next || errno || *end || o->max_frames == 0)
-                return usage_error("--frames needs a positive count", next);
-            i++;
-        } else if (strcmp(a, "--ends") == 0) {
-            errno = 0;
-            o->max_ends = next ? strtoul(next, &end, 10) : 0;
-            if (!next || errno || *end || o->max_ends == 0)
-                return usage_error("--ends needs a positive count", next);
+        } else if (strcmp(a, "--frames") == 0 || strcmp(a, "--ends") == 0) {
+            /* strict: digits only (strtoul took "-1" as ULONG_MAX), 1 or more */
+            if (parse_count("pepfap listen", a, next, 1, 4000000000ul,
+                            a[2] == 'f' ? &o->max_frames : &o->max_ends) != 0)
+                return 2;
             i++;
         } else if (strcmp(a, "--timeout") == 0) {
-            o->timeout = next ? strtod(next, &end) : 0;
-            if (!next || *end || !(o->timeout > 0))
-                return usage_error("--timeout needs a positive number of seconds", next);
+            if (parse_seconds("pepfap listen", a, next, 0.001, 1e6, &o->timeout) != 0)
+                return 2;
             i++;
         } else if (strcmp(a, "--print") == 0)
             o->print = 1;
@@ -135,6 +128,13 @@ static int parse_args(int argc, char **argv, listen_opts_t *o)
         return usage_error("missing DEVICE (or - for stdin)", NULL);
     if (o->print && o->out_path && strcmp(o->out_path, "-") == 0)
         return usage_error("--print and -o - both write to stdout", NULL);
+    /* `listen capture.fba -o capture.fba` would replace the capture: refused before anything
+     * is opened */
+    if (o->out_path && outfile_is_input(o->out_path, &o->device, 1)) {
+        fprintf(stderr, "pepfap listen: the output '%s' is the input (refused; nothing was changed)\n",
+                o->out_path);
+        return 2;
+    }
     return -1; /* go on */
 }
 
@@ -243,23 +243,21 @@ static void status_line(FILE *out, const pepfap_fba_dec_t *dec, const listen_sta
     fflush(out);
 }
 
-/* out was opened before listening, so a bad path fails at once, not after a long capture. */
-static int write_fap(FILE *out, const char *path, const listen_state_t *st)
+/* OUT was opened (as its temporary file, outfile.h) before listening, so a bad path fails at
+ * once, not after a long capture; it replaces OUT only now, when all is written. */
+static int write_fap(outfile_t *of, const listen_state_t *st)
 {
     size_t i;
     int bad = 0;
-    bad |= fapfile_write_header(out, "pepfap_listen", st->fps ? st->fps : 25u, st->count);
+    errno = 0;
+    bad |= fapfile_write_header(of->fp, "pepfap_listen", st->fps ? st->fps : 25u, st->count);
     for (i = 0; i < st->count && !bad; i++)
-        bad |= fapfile_write_frame(out, i, &st->frames[i]);
-    if (out != stdout)
-        bad |= fclose(out);
-    else
-        bad |= fflush(out);
+        bad |= fapfile_write_frame(of->fp, i, &st->frames[i]);
     if (bad) {
-        fprintf(stderr, "pepfap listen: cannot write %s\n", path);
+        outfile_fail(of, errno);
         return 1;
     }
-    return 0;
+    return outfile_commit(of) == 0 ? 0 : 1;
 }
 
 int cmd_listen(int argc, char **argv)
@@ -272,7 +270,8 @@ int cmd_listen(int argc, char **argv)
     uint8_t chunk[512];
     char err[256];
     int fd, rc = 0, live, eof = 0, reopen;
-    FILE *out = NULL;
+    outfile_t of;
+    int have_out = 0;
     double last_status = 0, t;
     struct sigaction sa;
 
@@ -302,12 +301,14 @@ int cmd_listen(int argc, char **argv)
         return 1;
     }
     /* The device first (a missing one leaves an existing OUT alone), then OUT. */
-    if (o.out_path && !(out = strcmp(o.out_path, "-") == 0 ? stdout : fopen(o.out_path, "w"))) {
-        fprintf(stderr, "pepfap listen: cannot write %s: %s\n", o.out_path, strerror(errno));
-        if (fd != STDIN_FILENO)
-            close(fd);
-        free(dc.model_mem);
-        return 1;
+    if (o.out_path) {
+        if (outfile_open(&of, "pepfap listen", o.out_path, &o.device, 1) != 0) {
+            if (fd != STDIN_FILENO)
+                close(fd);
+            free(dc.model_mem);
+            return 1;
+        }
+        have_out = 1;
     }
     /* Only a terminal can come back after a hang-up; a file would be read again from the start. */
     reopen = fd != STDIN_FILENO && isatty(fd);
@@ -401,8 +402,22 @@ int cmd_listen(int argc, char **argv)
         fputs("\r\033[K", stderr);
     if (!o.quiet)
         status_line(stderr, &dec, &st, now_s(), 1);
-    if (out && write_fap(out, o.out_path, &st) != 0)
+    if (rc == 0 && st.count == 0) { /* as every subcommand: no frame from the input is a failure */
+        fprintf(stderr, "pepfap listen: %s: no frame received%s\n", o.device,
+                have_out ? " (nothing written)" : "");
         rc = 1;
+    }
+    if (o.print && (fflush(stdout) != 0 || ferror(stdout))) {
+        if (errno != EPIPE)
+            fprintf(stderr, "pepfap listen: <stdout>: write error: %s\n", strerror(errno ? errno : EIO));
+        rc = 1;
+    }
+    if (have_out) {
+        if (rc != 0)
+            outfile_abort(&of);
+        else if (write_fap(&of, &st) != 0)
+            rc = 1;
+    }
     if (fd >= 0 && fd != STDIN_FILENO)
         close(fd);
     free(dc.model_mem);

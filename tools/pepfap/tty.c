@@ -68,13 +68,17 @@ int tty_baud_supported(unsigned long baud)
 
 unsigned long tty_parse_baud(const char *text)
 {
-    char *end;
-    unsigned long v;
+    unsigned long v = 0;
+    const char *p;
     if (!text || !*text)
         return 0;
-    errno = 0;
-    v = strtoul(text, &end, 10);
-    if (errno || *end || !tty_baud_supported(v))
+    /* digits only: no sign (strtoul would wrap "-1"), no spaces, no junk; every rate fits */
+    for (p = text; *p; p++) {
+        if (*p < '0' || *p > '9' || v > 100000000ul)
+            return 0;
+        v = v * 10u + (unsigned long)(*p - '0');
+    }
+    if (!tty_baud_supported(v))
         return 0;
     return v;
 }
@@ -111,11 +115,19 @@ int tty_set_raw(int fd, unsigned long baud)
 
 int tty_open(const char *path, unsigned long baud, int for_reading, char *err, size_t err_size)
 {
-    int fd = open(path, (for_reading ? O_RDONLY : O_WRONLY) | O_NOCTTY);
+    /* Reading: O_NONBLOCK so that the open itself never blocks (a FIFO nobody writes yet, a
+     * modem line without carrier); the caller polls with its --timeout. The descriptor is made
+     * blocking again right after (reads follow poll()). */
+    int fd = open(path, (for_reading ? O_RDONLY | O_NONBLOCK : O_WRONLY) | O_NOCTTY);
     struct stat st;
     if (fd < 0) {
         snprintf(err, err_size, "cannot open %s: %s", path, strerror(errno));
         return -1;
+    }
+    if (for_reading) {
+        int fl = fcntl(fd, F_GETFL);
+        if (fl != -1)
+            (void)fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
     }
     if (fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) { /* open(O_RDONLY) accepts a directory */
         snprintf(err, err_size, "cannot open %s: %s", path, strerror(EISDIR));
