@@ -21,6 +21,7 @@
 
 #include "cmds.h"
 #include "fapfile.h"
+#include "outfile.h"
 #include "httpd.h"
 #include "pepfap.h"
 #include "tty.h"
@@ -124,14 +125,20 @@ static int usage_error(const view_opts_t *o, const char *msg, const char *arg)
     return 2;
 }
 
-static int parse_count(const char *text, unsigned long *out, unsigned long max)
+/* digits only (no sign, no spaces, no junk), at most max; 1 if good */
+static int count_arg(const char *text, unsigned long *out, unsigned long max)
 {
-    char *end;
-    if (!text || !*text || *text == '-')
+    unsigned long v = 0;
+    const char *p;
+    if (!text || !*text)
         return 0;
-    errno = 0;
-    *out = strtoul(text, &end, 10);
-    return !errno && !*end && *out <= max;
+    for (p = text; *p; p++) {
+        if (*p < '0' || *p > '9' || v > (max - (unsigned long)(*p - '0')) / 10u)
+            return 0;
+        v = v * 10u + (unsigned long)(*p - '0');
+    }
+    *out = v;
+    return 1;
 }
 
 static int parse_args(int argc, char **argv, view_opts_t *o, int from_listen)
@@ -148,14 +155,13 @@ static int parse_args(int argc, char **argv, view_opts_t *o, int from_listen)
     o->now = from_listen;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
-        char *end;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage(stdout);
             return 0;
         } else if (strcmp(a, "--view") == 0 && from_listen) {
             continue;
         } else if (strcmp(a, "--port") == 0) {
-            if (!parse_count(next, &o->port, 65535))
+            if (!count_arg(next, &o->port, 65535))
                 return usage_error(o, "--port needs a port number 0..65535", next);
             i++;
         } else if (strcmp(a, "--bind") == 0) {
@@ -163,7 +169,7 @@ static int parse_args(int argc, char **argv, view_opts_t *o, int from_listen)
                 return usage_error(o, "--bind needs an address", NULL);
             o->bind = argv[++i];
         } else if (strcmp(a, "--max-clients") == 0) {
-            if (!parse_count(next, &o->max_clients, HTTPD_MAX_CLIENTS) || o->max_clients == 0)
+            if (!count_arg(next, &o->max_clients, HTTPD_MAX_CLIENTS) || o->max_clients == 0)
                 return usage_error(o, "--max-clients needs a count 1..64", next);
             i++;
         } else if (strcmp(a, "--baud") == 0) {
@@ -175,19 +181,19 @@ static int parse_args(int argc, char **argv, view_opts_t *o, int from_listen)
                 return usage_error(o, "-o needs a file", NULL);
             o->out_path = argv[++i];
         } else if (strcmp(a, "--frames") == 0) {
-            if (!parse_count(next, &o->max_frames, 4000000000ul) || o->max_frames == 0)
+            if (!count_arg(next, &o->max_frames, 4000000000ul) || o->max_frames == 0)
                 return usage_error(o, "--frames needs a positive count", next);
             i++;
         } else if (strcmp(a, "--ends") == 0) {
-            if (!parse_count(next, &o->max_ends, 4000000000ul) || o->max_ends == 0)
+            if (!count_arg(next, &o->max_ends, 4000000000ul) || o->max_ends == 0)
                 return usage_error(o, "--ends needs a positive count", next);
             i++;
         } else if (strcmp(a, "--timeout") == 0 || strcmp(a, "--linger") == 0) {
-            double v = next ? strtod(next, &end) : 0;
-            if (!next || *end || !(v > 0) || !(v < 1e9))
-                return usage_error(o, strcmp(a, "--timeout") == 0 ? "--timeout needs a positive number of seconds"
-                                                                  : "--linger needs a positive number of seconds",
-                                   next);
+            double v;
+            char cmdname[32];
+            snprintf(cmdname, sizeof cmdname, "pepfap %s", o->cmd);
+            if (parse_seconds(cmdname, a, next, 0.001, 1e6, &v) != 0)
+                return 2;
             if (strcmp(a, "--timeout") == 0)
                 o->timeout = v;
             else
@@ -217,6 +223,11 @@ static int parse_args(int argc, char **argv, view_opts_t *o, int from_listen)
     }
     if (o->print && o->out_path && strcmp(o->out_path, "-") == 0)
         return usage_error(o, "--print and -o - both write to stdout", NULL);
+    if (o->out_path && outfile_is_input(o->out_path, &o->device, 1)) { /* before anything is opened */
+        fprintf(stderr, "pepfap %s: the output '%s' is the input (refused; nothing was changed)\n", o->cmd,
+                o->out_path);
+        return 2;
+    }
     return -1; /* go on */
 }
 
@@ -553,23 +564,21 @@ static double next_due(const view_t *v, double now)
 
 /* ---- -o and the summary ----------------------------------------------------------------------- */
 
-static int write_fap(view_t *v, FILE *out)
+/* -o through the output rule (outfile.h): OUT is replaced only now, when all is written. */
+static int write_fap(view_t *v, outfile_t *of)
 {
     size_t i, count = v->kept_count;
     int bad = 0;
-    bad |= fapfile_write_header(out, strcmp(v->o.cmd, "listen") == 0 ? "pepfap_listen" : "pepfap_view",
+    errno = 0;
+    bad |= fapfile_write_header(of->fp, strcmp(v->o.cmd, "listen") == 0 ? "pepfap_listen" : "pepfap_view",
                                 v->stream_fps ? v->stream_fps : 25u, count);
     for (i = 0; i < count && !bad; i++)
-        bad |= fapfile_write_frame(out, i, &v->kept[i]);
-    if (out != stdout)
-        bad |= fclose(out);
-    else
-        bad |= fflush(out);
+        bad |= fapfile_write_frame(of->fp, i, &v->kept[i]);
     if (bad) {
-        fprintf(stderr, "pepfap %s: cannot write %s\n", v->o.cmd, v->o.out_path);
+        outfile_fail(of, errno);
         return 1;
     }
-    return 0;
+    return outfile_commit(of) == 0 ? 0 : 1;
 }
 
 static void summary(const view_t *v)
@@ -613,7 +622,8 @@ int view_main(int argc, char **argv, int from_listen)
     char err[256];
     uint8_t chunk[512];
     int fd = -1, rc, reopen = 0, is_stdin;
-    FILE *out = NULL;
+    outfile_t of;
+    int have_out = 0;
     double t_done = 0, t_status = 0, t_reopen = 0;
 
     memset(&v, 0, sizeof v);
@@ -661,10 +671,13 @@ int view_main(int argc, char **argv, int from_listen)
         fd = -1;
         v.state = v.o.now ? "playing" : "waiting for a page";
     }
-    if (v.o.out_path && !(out = strcmp(v.o.out_path, "-") == 0 ? stdout : fopen(v.o.out_path, "w"))) {
-        fprintf(stderr, "pepfap %s: cannot write %s: %s\n", v.o.cmd, v.o.out_path, strerror(errno));
-        rc = 1;
-        goto done_early;
+    if (v.o.out_path) {
+        if (outfile_open(&of, strcmp(v.o.cmd, "listen") == 0 ? "pepfap listen" : "pepfap view", v.o.out_path,
+                         &v.o.device, 1) != 0) {
+            rc = 1;
+            goto done_early;
+        }
+        have_out = 1;
     }
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -798,8 +811,16 @@ int view_main(int argc, char **argv, int from_listen)
     }
     if (!v.o.quiet)
         summary(&v);
-    if (out && write_fap(&v, out) != 0)
-        rc = 1;
+    if (have_out) {
+        if (rc == 0 && v.kept_count == 0) { /* no frame from the input: a failure, nothing written */
+            fprintf(stderr, "pepfap %s: %s: no frame received (nothing written)\n", v.o.cmd, v.o.device);
+            rc = 1;
+        }
+        if (rc != 0)
+            outfile_abort(&of);
+        else if (write_fap(&v, &of) != 0)
+            rc = 1;
+    }
 done_early:
     httpd_close(&v.http);
     if (fd >= 0 && fd != STDIN_FILENO)
