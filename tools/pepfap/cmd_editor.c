@@ -47,9 +47,7 @@ int cmd_editor(int argc, char **argv)
     out = of.fp;
     failed = fwrite(editor_page, 1, editor_page_len, out) != editor_page_len;
     if (failed) {
-        fprintf(stderr, "pepfap editor: %s: write error: %s\n", strcmp(path, "-") == 0 ? "<stdout>" : path,
-                strerror(errno));
-        outfile_abort(&of);
+        outfile_fail(&of, errno); /* no word for EPIPE */
         return 1;
     }
     return outfile_commit(&of) == 0 ? 0 : 1;

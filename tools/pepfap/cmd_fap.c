@@ -20,6 +20,10 @@ static int write_track_fap(const char *track, const char *out_path)
     outfile_t of;
     size_t k;
     int r;
+    if (outfile_is_input(out_path, &track, 1)) { /* before the track is read */
+        fprintf(stderr, "pepfap fap: the output '%s' is the track (refused; nothing was changed)\n", out_path);
+        return 2;
+    }
     fapfile_read_opts_default(&ro);
     ro.clamp = 0;
     if (fapfile_load(track, &ro, &file) != 0)
@@ -40,8 +44,7 @@ static int write_track_fap(const char *track, const char *out_path)
         r = fapfile_write_frame(out, k, &file.frames[k]);
     fapfile_free(&file);
     if (r != 0) {
-        fprintf(stderr, "pepfap fap: %s: write error: %s\n", out_path, strerror(errno));
-        outfile_abort(&of);
+        outfile_fail(&of, errno); /* no word for EPIPE */
         return 1;
     }
     return outfile_commit(&of) == 0 ? 0 : 1;
@@ -172,9 +175,7 @@ int cmd_fap(int argc, char **argv)
             r = fapfile_write_frame(out, 0, &frame);
     }
     if (r != 0) {
-        fprintf(stderr, "pepfap fap: %s: write error: %s\n", strcmp(out_path, "-") == 0 ? "<stdout>" : out_path,
-                strerror(errno));
-        outfile_abort(&of);
+        outfile_fail(&of, errno); /* no word for EPIPE */
         return 1;
     }
     return outfile_commit(&of) == 0 ? 0 : 1;

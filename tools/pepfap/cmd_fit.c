@@ -57,8 +57,7 @@ static int write_track(const char *path, const char *in, const char *source, uns
     for (k = 0; k < count && !bad; k++)
         bad |= peptrack_write_frame(of.fp, &peps[k]);
     if (bad) {
-        fprintf(stderr, CMD ": %s: write error: %s\n", strcmp(path, "-") == 0 ? "<stdout>" : path, strerror(errno));
-        outfile_abort(&of);
+        outfile_fail(&of, errno); /* no word for EPIPE */
         return -1;
     }
     return outfile_commit(&of);

@@ -4,6 +4,7 @@
  * Bad frames (integrity check, syntax, lost sync) are dropped by the decoder and counted here;
  * a restarted sender is picked up at its next start code. */
 #include <errno.h>
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
@@ -290,6 +291,11 @@ int cmd_listen(int argc, char **argv)
     dc.model_mem = calloc(dc.model_words, sizeof *dc.model_mem);
     if (!dc.model_mem || pepfap_fba_dec_init(&dec, &dc) != PEPFAP_OK) {
         fprintf(stderr, "pepfap listen: cannot start the decoder\n");
+        free(dc.model_mem);
+        return 1;
+    }
+    if (strcmp(o.device, "-") == 0 && fcntl(STDIN_FILENO, F_GETFD) == -1) {
+        fprintf(stderr, "pepfap listen: <stdin>: cannot read: stdin is closed\n");
         free(dc.model_mem);
         return 1;
     }

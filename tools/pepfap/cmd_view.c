@@ -9,6 +9,7 @@
  * of the read() that brought its last byte; the latency shown is from that stamp to the event's
  * last byte written to the page's socket. */
 #include <errno.h>
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -639,6 +640,12 @@ int view_main(int argc, char **argv, int from_listen)
     dc.model_mem = calloc(dc.model_words, sizeof *dc.model_mem);
     if (!dc.model_mem || pepfap_fba_dec_init(&v.dec, &dc) != PEPFAP_OK) {
         fprintf(stderr, "pepfap %s: cannot start the decoder\n", v.o.cmd);
+        free(dc.model_mem);
+        return 1;
+    }
+    /* A closed stdin, checked before the server's socket could take descriptor 0. */
+    if (strcmp(v.o.device, "-") == 0 && fcntl(STDIN_FILENO, F_GETFD) == -1) {
+        fprintf(stderr, "pepfap %s: <stdin>: cannot read: stdin is closed\n", v.o.cmd);
         free(dc.model_mem);
         return 1;
     }

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /* Loading any input as FAP frames: see frames_in.h. */
 #include "frames_in.h"
+#include "outfile.h"
 
 #include <errno.h>
 #include <stdint.h>
@@ -33,12 +34,14 @@ static unsigned char *read_all(const char *path, const frames_in_opts_t *o, size
             buf = bigger;
             cap = cap ? 2 * cap : 65536;
         }
+        errno = 0;
         got = fread(buf + n, 1, cap - n, in);
         n += got;
         if (got == 0) {
             if (ferror(in)) {
                 if (o->diag)
-                    fprintf(o->diag, "%s: %s: read error: %s\n", o->cmd, path, strerror(errno));
+                    fprintf(o->diag, "%s: %s: read error: %s\n", o->cmd, in == stdin ? "<stdin>" : path,
+                            input_errstr(in, errno));
                 free(buf);
                 buf = NULL;
             }
