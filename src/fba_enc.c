@@ -759,7 +759,7 @@ pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     plan_t p;
     if (!enc || !frame || !len)
         return PEPFAP_ERR_NULL;
-    if (enc->state & ST_ENDED)
+    if ((enc->state & ST_ENDED) || enc->cfg.frame_rate == 0u) /* ended, or never initialised */
         return PEPFAP_ERR_STATE;
     make_plan(enc, frame, &p);
     return frame_common(enc, frame, &p, out, cap, len);
@@ -796,7 +796,7 @@ pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap,
     int empty_frame;
     if (!enc || !len)
         return PEPFAP_ERR_NULL;
-    if (enc->state & ST_ENDED)
+    if ((enc->state & ST_ENDED) || enc->cfg.frame_rate == 0u) /* ended, or never initialised */
         return PEPFAP_ERR_STATE;
     fba_bitw_init(&w, NULL, 0, enc->acc, enc->nacc, enc->watch);
     empty_frame = !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && stuffing_trips(&w);
