@@ -80,7 +80,7 @@ check-cli-fap: $(TOOL)
 	rc=0; $$t fap --preset joy -o /nonexistent/dir/x.fap 2>$(BUILD)/fap-err.txt || rc=$$?; [ $$rc -eq 1 ] || { echo "check-cli-fap: unwritable -o exited $$rc"; exit 1; }; \
 	if [ -w /dev/full ]; then rc=0; $$t fap --preset joy > /dev/full 2>/dev/null || rc=$$?; \
 	  [ $$rc -eq 1 ] || { echo "check-cli-fap: a full stdout exited $$rc, want 1"; exit 1; }; fi; \
-	grep -q '^pepfap fap: cannot open /nonexistent/dir/x.fap: ' $(BUILD)/fap-err.txt || { echo "check-cli-fap: unwritable -o: message does not name the file"; exit 1; }; \
+	grep -q '^pepfap fap: /nonexistent/dir/x.fap: cannot write: ' $(BUILD)/fap-err.txt || { echo "check-cli-fap: unwritable -o: message does not name the file"; exit 1; }; \
 	for bad in "--pep 1.1=nan" "--pep 1.1=inf" "--pep 1.1=0.5junk" "--pep 1.1=1e309" "--pep 1.1=0x0.8" "--pep 9.9=1" "--preset joy@2" "--preset joy@" "--blend joy:anger:2" "--pep"; do \
 	  rc=0; $$t fap $$bad >/dev/null 2>$(BUILD)/fap-err.txt || rc=$$?; \
 	  [ $$rc -eq 2 ] || { echo "check-cli-fap: '$$bad' exited $$rc, want 2"; exit 1; }; \
