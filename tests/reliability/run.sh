@@ -104,7 +104,7 @@ os.execv(sys.argv[2], sys.argv[2:])' $sig "$@" 2> "$W/err" < /dev/null; rc=$?
 reset_keep() { printf 'precious\n' > "$W/keep"; }
 
 # every subcommand that reads a .fap / stream file and writes -o
-cmds=${*:-encode decode servo render fit fap info listen view editor}
+cmds=${*:-encode decode servo render fit fap info listen view editor options}
 for c in $cmds; do
     case $c in
     encode|servo|render|fit|decode)
@@ -195,6 +195,29 @@ for c in $cmds; do
         reset_keep; run "$c full disk (RLIMIT_FSIZE)" 1 "$W/keep" -- bash -c "ulimit -f 1; exec \"$P\" $c \"$W/big.fba\" --no-integrity --quiet -o \"$W/keep\" $x"
         reset_keep; run "$c good" 0 - -- "$P" $c "$W/good.fba" --no-integrity --quiet -o "$W/keep" $x
         [ $c = listen ] && stdout_cases "listen --print to stdout" "$P" listen "$W/big.fba" --no-integrity --quiet --print
+        ;;
+    options) # numeric options of the writers: one strict parser, a usage error (2) for anything else
+        for v in -1 +1 " 1" 1x 0x10 1e1 nan inf 99999999999999999999; do
+            reset_keep; run "encode --quant '$v'" 2 "$W/keep" -- "$P" encode "$W/good.fap" --quant "$v" -o "$W/keep"
+            reset_keep; run "encode --fps '$v'" 2 "$W/keep" -- "$P" encode "$W/good.fap" --fps "$v" -o "$W/keep"
+            reset_keep; run "encode --intra-period '$v'" 2 "$W/keep" -- "$P" encode "$W/good.fap" --intra-period "$v" -o "$W/keep"
+            reset_keep; run "render --every '$v'" 2 "$W/keep" -- "$P" render "$W/good.fap" --every "$v" -o "$W/keep"
+            reset_keep; run "render --fps '$v'" 2 "$W/keep" -- "$P" render "$W/good.fap" --fps "$v" -o "$W/keep"
+            run "calibrate --rounds '$v'" 2 - -- "$P" calibrate "$W/good.fap" --rounds "$v" -o "$W/dir"
+        done
+        reset_keep; run "encode --quant 32" 2 "$W/keep" -- "$P" encode "$W/good.fap" --quant 32 -o "$W/keep"
+        reset_keep; run "encode --fps 0" 2 "$W/keep" -- "$P" encode "$W/good.fap" --fps 0 -o "$W/keep"
+        reset_keep; run "encode --fps 256" 2 "$W/keep" -- "$P" encode "$W/good.fap" --fps 256 -o "$W/keep"
+        reset_keep; run "encode --intra-period 65536" 2 "$W/keep" -- "$P" encode "$W/good.fap" --intra-period 65536 -o "$W/keep"
+        reset_keep; run "encode --inter-range 0" 2 "$W/keep" -- "$P" encode "$W/good.fap" --inter-range 0 -o "$W/keep"
+        reset_keep; run "render --columns 65" 2 "$W/keep" -- "$P" render "$W/good.fap" --sheet --columns 65 -o "$W/keep"
+        reset_keep; run "render --yaw 181" 2 "$W/keep" -- "$P" render "$W/good.fap" --3d --yaw 181 -o "$W/keep"
+        reset_keep; run "render --yaw -181" 2 "$W/keep" -- "$P" render "$W/good.fap" --3d --yaw -181 -o "$W/keep"
+        reset_keep; run "render --scale 0" 2 "$W/keep" -- "$P" render "$W/good.fap" --scale 0 -o "$W/keep"
+        reset_keep; run "render --yaw -30 (good)" 0 - -- "$P" render "$W/good.fap" --3d --yaw -30 -o "$W/keep"
+        reset_keep; run "servo --map missing" 1 "$W/keep" -- "$P" servo "$W/good.fap" --map "$W/nope" -o "$W/keep"
+        printf 'jaw 1500 1000 2000 +1 -1 65536 10 3:1\n' > "$W/bad.map"
+        reset_keep; run "servo --map with a negative gain" 1 "$W/keep" -- "$P" servo "$W/good.fap" --map "$W/bad.map" -o "$W/keep"
         ;;
     esac
 done

@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "fit.h"
 
@@ -297,9 +298,13 @@ static int rewrite(const char *in_dir, const char *out_dir, const char *name, un
         row++;
     }
     fclose(in);
+    /* the output rule (outfile.h): flushed and fsync'ed before the rename, errors named */
+    errno = 0;
+    if (fflush(out) != 0 || ferror(out) || fsync(fileno(out)) != 0)
+        rc = rc ? rc : -2;
     if (fclose(out) != 0 || rc != 0 || rename(tpath, opath) != 0) {
         if (diag)
-            fprintf(diag, "%s: write error\n", opath);
+            fprintf(diag, "%s: write error%s%s\n", opath, errno ? ": " : "", errno ? strerror(errno) : "");
         remove(tpath);
         return -1;
     }

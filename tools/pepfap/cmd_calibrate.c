@@ -14,6 +14,7 @@
 #include "cmds.h"
 #include "fapfile.h"
 #include "fit.h"
+#include "outfile.h"
 
 #define MAX_REFS 64
 
@@ -394,7 +395,10 @@ int cmd_calibrate(int argc, char **argv)
         } else if (strcmp(argv[i], "--names") == 0 && i + 1 < argc) {
             names = argv[++i];
         } else if (strcmp(argv[i], "--rounds") == 0 && i + 1 < argc) {
-            g_rounds = (unsigned)strtoul(argv[++i], NULL, 10);
+            unsigned long r;
+            if (parse_count("pepfap calibrate", "--rounds", argv[++i], 0, 1000000ul, &r) != 0)
+                return 2;
+            g_rounds = (unsigned)r;
         } else if (strcmp(argv[i], "--reg") == 0 && i + 1 < argc) {
             char *end;
             g_reg = strtod(argv[++i], &end);
