@@ -57,6 +57,8 @@ function probe_text(p) {
 function seq_text(s) {
     if (s == "emot") return "interpolation_emot.fap"
     if (s == "demo") return "demo default script"
+    if (s == "slowpep") return "slow PEPs: all 4096 +-1 sign combinations + 1024 random (bench/seq_slowpep.c)"
+    if (s == "slowfap") return "slow FAP frames: limits, max inter ramps, random, 2x range (bench/seq_slowfap.c)"
     return s
 }
 function target_text(t) {
@@ -99,7 +101,7 @@ BEGIN { host_arch = ENVIRON["HOST_ARCH"] }
 }
 { kv($0) }
 F["kind"] == "RESULT" {
-    t = F["target"]; sub(/_(emot|demo).*$/, "", t)
+    t = F["target"]; sub(/_(emot|demo|slow).*$/, "", t)
     k = t SUBSEP F["seq"] SUBSEP F["probe"]
     sum = ("sum_lo" in F) ? F["sum_hi"] * 4294967296 + F["sum_lo"] : F["sum"]
     N[k] = F["n"]; SUM[k] = sum; MAX[k] = F["max"]; UNIT[k] = F["unit"]
@@ -135,7 +137,7 @@ END {
     print "|---|---|---|---|---|---|---|---|"
     # time per call, overhead (the empty probe) subtracted; fixed order of targets and probes
     nt = split("avr328p avr1284p m0plus m4 host", TL, " ")
-    nq = split("demo emot", SL, " ")
+    nq = split("demo emot slowpep slowfap", SL, " ")
     np = split("pep_to_fap enc_intra_only enc_inter_intra enc_inter_inter", PL, " ")
     for (pi = 1; pi <= np; pi++) for (ti = 1; ti <= nt; ti++) for (si = 1; si <= nq; si++) {
         k = TL[ti] SUBSEP SL[si] SUBSEP PL[pi]
@@ -147,7 +149,7 @@ END {
     }
     # the whole frame path on AVR: pep_to_fap + one INTRA_ONLY frame of its output (the demo;
     # emot encodes the file frames, not pep_to_fap output)
-    for (ti = 1; ti <= nt; ti++) for (si = 1; si <= nq; si++) if (SL[si] == "demo") {
+    for (ti = 1; ti <= nt; ti++) for (si = 1; si <= nq; si++) if (SL[si] == "demo" || SL[si] == "slowpep") {
         a = TL[ti] SUBSEP SL[si] SUBSEP "pep_to_fap"; b = TL[ti] SUBSEP SL[si] SUBSEP "enc_intra_only"
         e = TL[ti] SUBSEP SL[si] SUBSEP "empty"
         if (!(a in N) || !(b in N) || N[a] != N[b] || UNIT[a] != "cycles") continue
@@ -196,10 +198,12 @@ END {
         cfg = F["source"] " " F["coding"]
         if (F["profile"] != "") cfg = F["source"] ", " F["profile"] ", fap_quant " F["quant"]
         if (F["coding"] == "fba_integrity") cfg = seq_text(F["source"] == "interpolation_emot.fap" ? "emot" : F["source"]) ", " F["profile"] ", fap_quant " F["quant"] ", start codes + integrity field (CRC-16), as on the UART"
+        if (F["coding"] == "fba_integrity_fit") cfg = seq_text(F["source"]) ", " F["profile"] ", fap_quant " F["quant"] ", symmetric mode, fitted intra ranges (tables every " F["table_period"] " frames), start codes + CRC-16: the serial demo link"
         if (F["coding"] == "fap_text") cfg = F["source"] ", ASCII .fap as the strict writer writes it"
         if (F["coding"] == "fap_text_as_file") cfg = F["source"] ", ASCII .fap as the file holds it"
         row("bits", F["coding"] ~ /fap_text/ ? "ASCII .fap text (comparison)" : "MPEG-4 FBA stream on the link", "", cfg, F["mean"], F["max"], "bits/frame",
-            sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], F["mean"] * 25 / 1000, baud(F["max"], 25)))
+            sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], F["mean"] * 25 / 1000, baud(F["max"], 25)) \
+            (F["h0_levels"] == "" ? "" : sprintf("; coded values: %s bits/frame as uniform intra symbols, zero-order entropy %s (levels) / %s (level differences)", F["payload"], F["h0_levels"], F["h0_diffs"])))
     }
     for (i = 1; i <= nchk; i++) {
         g = CHKS[i]; split(g, gs, " ")
@@ -262,6 +266,14 @@ cat <<'NOTES'
   Table 2 / B.4). The demo script is the serial demo's built-in default, played on the host by its own
   player (`examples/serial_demo/script.c`) into a PEP table; its frames go through `pep_to_fap()` and
   then the encoder.
+- **Worst case** (issue 11): the `slow PEPs` and `slow FAP frames` rows come from inputs chosen to be
+  slow, generated on the target from the frame number (`bench/slow.h`, `bench/seq_slowpep.c`,
+  `bench/seq_slowfap.c`; own programs `*_slow`): all 4096 combinations of every PEP at +1 or -1 (every
+  key extreme, alpha sign and coupling saturation; no PEP is 0, so nothing is skipped) and 1024
+  pseudo-random PEP frames in [-1.25, 1.25]; FAP frames of the 40 PEP FAPs at their range limits,
+  ramps of +60 quantised levels a frame (the largest difference the default inter range codes: the
+  slowest adaptive-model updates), random values in and beyond the range. "worst" is the largest
+  count over all of them; the CHECK lines prove the same outputs on every target.
 - **Link budget**: kbit/s = bits/frame x 25 / 1000. The baud column is the lowest standard UART rate
   that sends the **worst** frame, rounded up to whole bytes at 10 bits per byte (8N1), within one
   40 ms frame period (no buffering across frames).

@@ -85,7 +85,8 @@ typedef enum {
     PEPFAP_ERR_NO_INTRA = -12,  /* bitstream: inter frame without a preceding intra frame */
     PEPFAP_ERR_UNSUPPORTED = -13, /* bitstream: valid syntax we do not decode (DCT, BAP) */
     PEPFAP_ERR_INTEGRITY = -14, /* bitstream: the frame's integrity check failed */
-    PEPFAP_ERR_VALUE = -15      /* a value outside the coded range could not be coded */
+    PEPFAP_ERR_VALUE = -15      /* a value outside the coded range could not be coded; decoder: a
+                                   frame holds a value no legal stream can carry */
 } pepfap_err_t;
 
 /* A short constant English text for an error code (never NULL). */
@@ -167,6 +168,21 @@ pepfap_err_t pepfap_fap_limits(unsigned n, int32_t *min, int32_t *max);
  * number of values it changed (0 for NULL). pep_to_fap() ends with it. */
 unsigned pepfap_fap_saturate(pepfap_fap_frame_t *frame);
 
+/* Left/right pairs (src/fap_lr.c, SPEC.md "Symmetric mode"): 23 pairs of a left FAP n and its
+ * right twin n + 1 (6/7 stretch_l/r_cornerlip ... 67/68 pull_l/r_ear). The FAP directions make a
+ * copied value symmetric (both corners outward, both brows to the midline, both eyes the same way).
+ * pepfap_fap_lr_pair(): FAP numbers of pair k < PEPFAP_NUM_LR_PAIRS (PEPFAP_ERR_ARG beyond).
+ * pepfap_fap_lr_drop_right(): symmetric mode, sender side: unmasks the right member of every pair
+ *   whose two members are masked with equal values (so the receiver's interpolation restores it
+ *   exactly); returns how many it unmasked.
+ * pepfap_fap_interpolate_lr(): MPEG-4 left-right interpolation, receiver side (the reference
+ *   decoder's interpolateLR): every pair with exactly one member masked gets the other member set
+ *   to the same value and masked; returns how many it filled. NULL frames: no effect, 0. */
+#define PEPFAP_NUM_LR_PAIRS 23
+pepfap_err_t pepfap_fap_lr_pair(unsigned k, unsigned *left, unsigned *right);
+unsigned pepfap_fap_lr_drop_right(pepfap_fap_frame_t *frame);
+unsigned pepfap_fap_interpolate_lr(pepfap_fap_frame_t *frame);
+
 /* Names for hosts (src/fap_names.c; firmware that does not call these does not link them). */
 const char *pepfap_fap_name(unsigned n);      /* "open_jaw"; NULL if n is out of range */
 const char *pepfap_fap_direction(unsigned n); /* "down", "up", "left", ... ; NULL if out of range */
@@ -225,8 +241,8 @@ PEPFAP_CHECK pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsign
  * each non-key FAP = alpha * key with alpha chosen by the key's sign (tables/pep_keys.csv,
  * pep_alphas.csv); contributions to one FAP add, then pepfap_fap_saturate(). Returns PEPFAP_OK,
  * PEPFAP_CLAMPED (an input PEP was outside [-1, +1]; output valid), or an error of
- * pepfap_pep_couple() with out untouched. Stack: about 230 bytes on AVR (avr-gcc -Os,
- * -fstack-usage: pep_to_fap 70 + pepfap_pep_couple 136 + pepfap_q14_mul 16 + calls). */
+ * pepfap_pep_couple() with out untouched. Stack: about 100 bytes on AVR (avr-gcc -Os,
+ * -fstack-usage: pep_to_fap 69 + couple 23 + the product helper 2 + calls; 96 B measured). */
 PEPFAP_CHECK pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options,
                                      pepfap_fap_frame_t *out);
 

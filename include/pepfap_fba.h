@@ -53,6 +53,15 @@ typedef struct {
     uint8_t inter_min[PEPFAP_NUM_FAPS];
 } pepfap_fba_ranges_t;
 
+/* Intra range codes fitted to what pep_to_fap() can produce at this fap_quant (SPEC.md "Firmware
+ * ranges"; src/fap_ranges.c, from the extremes tables/gen_tables.c derives from tables/): for each
+ * FAP the smallest codes that hold every value pep_to_fap() can give it (0 / 0 for FAPs it never
+ * sets, so only pep_to_fap() frames fit them); inter codes all inter_range (0 means 1). For
+ * cfg.ranges. PEPFAP_CLAMPED: fap_quant 0, where the eyeball rotations exceed the widest code
+ * (they get 31); PEPFAP_ERR_ARG: fap_quant > 31 or inter_range > 31; PEPFAP_ERR_NULL. */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_pep_ranges(unsigned fap_quant, unsigned inter_range,
+                                                   pepfap_fba_ranges_t *out);
+
 typedef struct {
     uint8_t profile;       /* pepfap_fba_profile_t */
     uint8_t fap_quant;     /* 0..31; 0 = lossless */
@@ -63,15 +72,23 @@ typedef struct {
      * +-60 v / s levels per frame. RAM grows with it (SPEC.md 5); a bigger v means fewer escapes
      * to intra on jumpy data. */
     uint8_t inter_range;
-    /* NULL: built-in ranges (SPEC.md 4.1): the decoder's default intra ranges, not sent; in the
-     * INTER profile inter ranges of code inter_range, sent in every intra frame. Otherwise all
-     * four tables are sent in every intra frame. The table must outlive the encoder. */
-    const pepfap_fba_ranges_t *ranges;
-    /* With ranges: the tables intra frames do NOT send (PEPFAP_FBA_KEEP_*), because the decoder
+    /* 0: the range tables (cfg.ranges, or the INTER profile's inter tables) go in every intra
+     * frame. N (1..255): in the first intra frame, then in the first intra frame once N frames have
+     * passed since the last one that carried them (and after pepfap_fba_enc_request_intra());
+     * other intra frames send none and decoders keep the last tables (SPEC.md 4.1). The
+     * INTRA_ONLY profile never sends inter tables. */
+    uint8_t table_period;
+    /* (Before `ranges` to keep the struct small.) With `ranges`: the tables intra frames do NOT send (PEPFAP_FBA_KEEP_*), because the decoder
      * already holds exactly those codes for every masked FAP (from an earlier intra frame, or its
      * defaults for the intra tables). 0 (the default): all four are sent. Ignored without ranges.
      * The encoder codes with `ranges` either way: the caller keeps them equal to what is held. */
     uint8_t keep_tables;
+    /* NULL: built-in ranges (SPEC.md 4.1): the decoder's default intra ranges, not sent; in the
+     * INTER profile inter ranges of code inter_range, sent with the tables. Otherwise these
+     * ranges, sent as tables (intra max/min; inter max/min in the INTER profile) in the intra
+     * frames table_period says. pepfap_fba_pep_ranges() gives ranges fitted to pep_to_fap().
+     * The table must outlive the encoder. */
+    const pepfap_fba_ranges_t *ranges;
 } pepfap_fba_config_t;
 
 #define PEPFAP_FBA_KEEP_INTRA_MAX 0x1u
@@ -80,7 +97,7 @@ typedef struct {
 #define PEPFAP_FBA_KEEP_INTER_MIN 0x8u
 
 /* profile INTER, fap_quant 1, 25 fps, start codes on, integrity off, intra every 25 frames,
- * built-in ranges with inter range code 1. */
+ * built-in ranges with inter range code 1, range tables in every intra frame (table_period 0). */
 void pepfap_fba_config_default(pepfap_fba_config_t *cfg);
 
 /* The largest output of one pepfap_fba_enc_frame() call (all 68 FAPs, all four range tables,
@@ -104,6 +121,7 @@ typedef struct {
     size_t work_words;
     uint32_t frames;       /* frames encoded so far */
     uint16_t since_intra;  /* frames since the last intra frame */
+    uint8_t since_tables;  /* frames since the last frame with range tables (saturates) */
     uint16_t last_bits;    /* bits of the last frame, from its first preamble bit to its last bit */
     uint8_t last_events;   /* PEPFAP_FBA_EV_* of the last frame */
     uint8_t last_clamped;  /* values clamped in the last frame */

@@ -1,6 +1,13 @@
 /* SPDX-License-Identifier: Zlib */
 /* The 16-bit arithmetic decoder of MPEG-4 FBA (spec 6.5), model-agnostic: the caller looks the
- * target count up in whatever model it keeps and hands the symbol's bounds back. */
+ * target count up in whatever model it keeps and hands the symbol's bounds back.
+ *
+ * Speed (the receiver decodes a frame per 40 ms on an 8-bit part): the three divisions of a
+ * symbol have small quotients (14 and 17 bits) and 14-bit divisors, so they are done by
+ * restoring division with a 16-bit remainder (div_inplace) instead of libgcc's 32-bit loop
+ * (about 650 cycles each on AVR); low and high always lie in 0..0xFFFF (see consume()), so they are 16-bit here.
+ * The results are those of the plain formulas, for every input: any case outside the proven
+ * ranges takes the plain formulas (`generic` below). */
 #include "fba_dec_internal.h"
 
 pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
@@ -20,28 +27,180 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
     return PEPFAP_OK;
 }
 
+/* Restoring division in place: x = remainder (high 16 bits) : dividend bits, then quotient
+ * bits (low 16 bits); each step shifts one dividend bit into the remainder and one quotient bit
+ * in at the bottom. Needs x < d * 2^16; n steps. The remainder before the subtraction is below
+ * 2d < 2^17: its 17th bit is the carry out of the shift. The high half is a register pair on
+ * AVR, so a step is a 32-bit shift, a 16-bit compare and a 16-bit subtract. */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* its few registers are call-clobbered ones: no stack; inlined, the
+                             callers would save more (the stack of the receiver is measured) */
+#endif
+static uint16_t div_inplace(uint32_t x, uint16_t d, uint8_t n)
+{
+    while (n--) {
+        uint8_t carry = (x & 0x80000000u) != 0u;
+        x <<= 1;
+        if (carry || (uint16_t)(x >> 16) >= d) {
+            x -= (uint32_t)d << 16; /* mod 2^32: right, the true remainder is < d */
+            x |= 1u;
+        }
+    }
+    return (uint16_t)x;
+}
+
+/* floor(num / d) for num < d * 2^14, d in 1..0xFFFF: num << 2 < d * 2^16, and after 14 steps
+ * the 2 zero bits shifted in first sit above the 14 quotient bits. */
+static uint16_t div_q14(uint32_t num, uint16_t d)
+{
+    return div_inplace(num << 2, d, 14u);
+}
+
+/* floor(num / d) for num < d * 2^17 (and num < 2^31), d in 1..0xFFFF: the top quotient bit
+ * first, then 16 steps. */
+static uint32_t div_q17(uint32_t num, uint16_t d)
+{
+    uint32_t top = 0;
+    if ((uint16_t)(num >> 16) >= d) {
+        top = 0x10000u;
+        num -= (uint32_t)d << 16;
+    }
+    return top | div_inplace(num, d, 16u);
+}
+
 int32_t fba_arith_dec_target(const fba_arith_dec_t *ad, uint32_t total)
 {
     uint32_t length = ad->high - ad->low + 1u;
-    uint32_t cum;
+    uint32_t cum, num;
     /* A valid stream keeps low <= code <= high; anything else is garbage, not arithmetic. */
     if (ad->code < ad->low || ad->code > ad->high || total == 0u || total > 16383u)
         return (int32_t)PEPFAP_ERR_SYMBOL;
-    /* (code - low + 1) <= 65536 and total <= 16383: the product stays below 2^30. */
-    cum = ((ad->code - ad->low + 1u) * total - 1u) / length;
+    /* (code - low + 1) <= length <= 65536 and total <= 16383: the product stays below 2^30,
+     * and the quotient below total < 2^14. */
+    num = (ad->code - ad->low + 1u) * total - 1u;
+    if (length == 65536u)
+        cum = num >> 16;
+    else if (length < 65536u && num < ((uint32_t)length << 14))
+        cum = div_q14(num, (uint16_t)length);
+    else
+        cum = num / length; /* not reached: the quotient is below 2^14 */
     if (cum >= total)
         return (int32_t)PEPFAP_ERR_SYMBOL;
     return (int32_t)cum;
+}
+
+/* floor(length * c / total), length <= 65536, c <= total <= 16383: the quotient is at most
+ * length (17 bits). */
+static uint32_t scale(uint32_t length, uint32_t c, uint32_t total)
+{
+    uint16_t l16 = (uint16_t)length, c16 = (uint16_t)c; /* 16 x 16 bits: avr-gcc's __umulhisi3 */
+    uint32_t num = length == 65536u ? (uint32_t)c16 << 16 : (uint32_t)l16 * c16;
+    return div_q17(num, (uint16_t)total);
 }
 
 pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t c_hi, uint32_t c_lo,
                                    uint32_t total)
 {
     uint32_t length = ad->high - ad->low + 1u;
+    uint16_t low, high;
     unsigned b;
     pepfap_err_t e;
     if (total == 0u || c_lo >= c_hi || c_hi > total)
         return PEPFAP_ERR_SYMBOL;
+    /* Invariant: 0 <= low <= high <= 0xFFFF. reset() starts there; the narrowing keeps
+     * low <= high because length > 2^14 > total after every renormalisation, so the two
+     * quotients differ; each renormalisation step below keeps high < 2^15 before doubling. */
+    if (ad->high > FBA_TOP || ad->low > ad->high || total > 16383u)
+        goto generic;
+    high = (uint16_t)(ad->low - 1u + scale(length, c_hi, total));
+    low = (uint16_t)(ad->low + scale(length, c_lo, total));
+    {
+        /* The renormalisation with fba_bitr_coded_bit() done on local copies: a byte pointer
+         * and a mask instead of the 32-bit bit position, the bits left instead of comparisons
+         * with the end, code in a local (ad and r could alias, so through the pointers every
+         * step would be a load and a store). Same bits, same results; on AVR (receiver under
+         * simavr, PC samples) about 130 instead of 330 cycles a bit, the loop included. */
+        uint32_t code = ad->code;
+        uint32_t left = r->pos < r->end ? r->end - r->pos : 0u;
+        uint16_t avail = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left; /* a symbol reads far fewer */
+        uint16_t nread = 0;       /* bits taken, present or not: the position moves that much */
+        const uint8_t *p = r->data + (r->pos >> 3); /* not moved once the data ran out */
+        uint8_t mask = (uint8_t)(0x80u >> (r->pos & 7u));
+        uint8_t zero_run = r->zero_run, short_read = 0;
+        e = PEPFAP_OK;
+/* one raw bit into b; 0 and short_read when it is not there */
+#define RAW_BIT()                                                                                  \
+    do {                                                                                           \
+        nread++;                                                                                   \
+        if (avail == 0u) {                                                                         \
+            short_read = 1;                                                                        \
+            b = 0;                                                                                 \
+        } else {                                                                                   \
+            avail--;                                                                               \
+            b = (*p & mask) != 0u;                                                                 \
+            mask = (uint8_t)(mask >> 1);                                                           \
+            if (mask == 0u) {                                                                      \
+                mask = 0x80u;                                                                      \
+                p++;                                                                               \
+            }                                                                                      \
+        }                                                                                          \
+    } while (0)
+        for (;;) {
+            if (high < 0x8000u) {
+                /* nothing subtracted */
+            } else if (low >= 0x8000u) {
+                code -= FBA_Q2;
+                low = (uint16_t)(low - 0x8000u);
+                high = (uint16_t)(high - 0x8000u);
+            } else if (low >= 0x4000u && high < 0xC000u) {
+                code -= FBA_Q1;
+                low = (uint16_t)(low - 0x4000u);
+                high = (uint16_t)(high - 0x4000u);
+            } else {
+                break;
+            }
+            /* fba_bitr_coded_bit(), step for step */
+            if (avail == 0u) { /* not there (yet): reads as 0, not counted in the zero run */
+                nread++;
+                short_read = 1;
+                b = 0;
+            } else {
+                RAW_BIT();
+                if (zero_run == FBA_STUFF_RUN) {
+                    if (b == 0u) {
+                        e = PEPFAP_ERR_STUFFING;
+                        break;
+                    }
+                    if (avail == 0u) {
+                        nread++;
+                        short_read = 1;
+                        b = 0;
+                    } else {
+                        RAW_BIT();
+                        zero_run = (uint8_t)(b == 0u ? 1u : 0u);
+                    }
+                } else {
+                    zero_run = (uint8_t)(b == 0u ? zero_run + 1u : 0u);
+                }
+            }
+            low = (uint16_t)(low << 1);
+            high = (uint16_t)((uint16_t)(high << 1) | 1u);
+            /* For garbage input code may have left [low, high] and wrapped (unsigned,
+             * defined); the next fba_arith_dec_target() rejects it. */
+            code = (code << 1) | (uint32_t)b;
+        }
+#undef RAW_BIT
+        r->pos += nread;
+        r->zero_run = zero_run;
+        if (short_read)
+            r->short_read = 1;
+        ad->code = code;
+        ad->low = low;
+        ad->high = high;
+        return e;
+    }
+
+generic: /* the plain formulas (not reached from a reset decoder) */
     ad->high = ad->low - 1u + (length * c_hi) / total;
     ad->low = ad->low + (length * c_lo) / total;
     for (;;) {
@@ -63,8 +222,6 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
             return e;
         ad->low = 2u * ad->low;
         ad->high = 2u * ad->high + 1u;
-        /* For garbage input code may have left [low, high] and wrapped (unsigned, defined);
-         * the next fba_arith_dec_target() rejects it. */
         ad->code = (2u * ad->code) | (uint32_t)b;
     }
     return PEPFAP_OK;

@@ -11,6 +11,7 @@
 #define ST_HAVE_INTRA 0x02u /* an intra frame has been written: inter frames may follow */
 #define ST_ENDED 0x04u
 #define ST_WANT_INTRA 0x08u
+#define ST_HAVE_TABLES 0x10u /* a frame with the range tables has been written (cfg.table_period) */
 
 /* Workspace layout (uint16_t words), INTER profile. */
 /* Two words per FAP index: the reconstruction in levels (recon / step, or recon for step 0), then
@@ -255,6 +256,7 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
     cfg->intra_period = 25;
     cfg->inter_range = 1;
     cfg->ranges = NULL;
+    cfg->table_period = 0;
     cfg->keep_tables = 0;
 }
 
@@ -308,6 +310,7 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
     enc->work_words = cfg->profile == PEPFAP_FBA_INTER ? work_words : 0u;
     enc->frames = 0;
     enc->since_intra = 0;
+    enc->since_tables = 0;
     enc->last_bits = 0;
     enc->last_events = 0;
     enc->last_clamped = 0;
@@ -322,8 +325,17 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
 
 void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
 {
-    if (enc)
+    if (enc) {
         enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+        enc->since_tables = 0xFFu; /* and with the range tables (cfg.table_period) */
+    }
+}
+
+/* Do the range tables go into an intra frame now (SPEC.md 4.1, cfg.table_period)? */
+static int tables_due(const pepfap_fba_enc_t *enc)
+{
+    return enc->cfg.table_period == 0u || !(enc->state & ST_HAVE_TABLES) ||
+           (uint32_t)enc->since_tables + 1u >= enc->cfg.table_period;
 }
 
 pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_ranges_t *ranges,
@@ -338,7 +350,8 @@ pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_r
     if (!config_ok(&c))
         return PEPFAP_ERR_ARG;
     enc->cfg = c;
-    enc->state = (uint8_t)(enc->state | ST_WANT_INTRA);
+    /* new tables go out in that intra frame whatever cfg.table_period says */
+    enc->state = (uint8_t)((enc->state | ST_WANT_INTRA) & ~ST_HAVE_TABLES);
     return PEPFAP_OK;
 }
 
@@ -361,14 +374,20 @@ static void write_range_table(fba_bitw_t *w, const pepfap_fba_config_t *cfg, con
 }
 
 /* alt_group: 0, or the group (1..10) whose fap_mask_type 0 / 3 is written as type 1 with a group
- * mask of zeros / ones instead: the same mask, other bits and length (SPEC.md 7.1). */
+ * mask of zeros / ones instead: the same mask, other bits and length (SPEC.md 7.1). tables: the
+ * range tables (and, with cfg.table_period, the frame rate) go into this frame. */
 static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, const uint8_t *mask,
-                               unsigned alt_group)
+                               int tables, unsigned alt_group)
 {
     unsigned g, i, type, send_i, send_p, bit;
-    fba_bitw_raw_bits(w, cfg->frame_rate, 8);
-    fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
-    fba_bitw_raw(w, 0u);         /* frequency_offset */
+    /* with cfg.table_period the frame rate travels with the tables (SPEC.md 4.1) */
+    unsigned rate = cfg->table_period == 0u || tables;
+    fba_bitw_raw(w, rate); /* is_frame_rate */
+    if (rate) {
+        fba_bitw_raw_bits(w, cfg->frame_rate, 8);
+        fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
+        fba_bitw_raw(w, 0u);         /* frequency_offset */
+    }
     fba_bitw_raw(w, 0u);         /* is_time_code */
     fba_bitw_raw(w, 0u);         /* skip_frames */
     fba_bitw_raw_bits(w, cfg->fap_quant, 5);
@@ -397,6 +416,10 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     send_i = (send_i ? 3u : 0u) | (send_p ? 12u : 0u);
     if (cfg->ranges)
         send_i &= ~(unsigned)cfg->keep_tables;
+    if (cfg->profile == PEPFAP_FBA_INTRA_ONLY) /* an intra-only stream never reads inter tables */
+        send_i &= 3u;
+    if (!tables) /* cfg.table_period: the decoder holds the last tables */
+        send_i = 0;
     for (i = 0; i < 4u; i++)
         fba_bitw_raw(w, (send_i >> i) & 1u);
     for (i = 0; i < 4u; i++)
@@ -454,8 +477,7 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     fba_bitw_raw(w, p->intra);
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
     if (p->intra) {
-        fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, mask, p->alt_group);
+        write_intra_header(w, &enc->cfg, mask, tables_due(enc), p->alt_group); /* from is_frame_rate on */
     } else {
         fba_bitw_raw(w, 0u); /* skip_frames */
     }
@@ -532,6 +554,12 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     fba_model_t m;
     coded_t c;
 
+    if (p->intra && tables_due(enc)) {
+        enc->since_tables = 0;
+        enc->state = (uint8_t)(enc->state | ST_HAVE_TABLES);
+    } else if (enc->since_tables < 0xFFu) {
+        enc->since_tables++;
+    }
     if (p->intra) {
         for (i = 0; i < PEPFAP_MASK_BYTES; i++)
             enc->intra_mask[i] = f->mask[i];
@@ -765,6 +793,44 @@ pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     return frame_common(enc, frame, &p, out, cap, len);
 }
 
+/* Issue 18: would the last frame vanish? A decoder checks nextbits_bytealigned() for a start or
+ * end code before every frame (spec 5.2). A frame written without a plane start code that lies,
+ * with its stuffing, entirely in the byte where the previous frame ended is followed there by
+ * the end code: the decoder sees the end code before the frame and never reads it. That frame's
+ * bits are all still in the partial byte (nothing of it went out), so end() can move it behind a
+ * plane start code instead (SPEC.md 2.4). */
+static int last_frame_hidden(const pepfap_fba_enc_t *enc)
+{
+    return !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && enc->frames > 0u &&
+           !(enc->last_events & PEPFAP_FBA_EV_START_CODE) && enc->last_bits > 0u &&
+           enc->last_bits <= enc->nacc;
+}
+
+/* The bit writer state before the last frame, and that frame's bits (last_frame_hidden()). */
+static void split_last_frame(const pepfap_fba_enc_t *enc, uint8_t *acc, uint8_t *nacc, uint8_t *bits)
+{
+    unsigned n = enc->last_bits, before = (unsigned)enc->nacc - n;
+    *bits = (uint8_t)(((unsigned)enc->acc >> (8u - enc->nacc)) & ((1u << n) - 1u));
+    *acc = (uint8_t)(before ? (unsigned)enc->acc & (0xFFu << (8u - before)) & 0xFFu : 0u);
+    *nacc = (uint8_t)before;
+}
+
+/* The moved last frame: next_start_code after the previous frame, a plane start code, the frame's
+ * bits again (the same bits: nothing in them depends on where they lie), its false-stuffing
+ * window. The previous frame's window is closed by the stuffing's "01": the last frame is a
+ * short inter frame, so its own "001" header did not trip that window, i.e. it is not 1 or 2
+ * bits long. */
+static void write_moved_frame(const pepfap_fba_enc_t *enc, fba_bitw_t *w, uint8_t *out, size_t cap)
+{
+    uint8_t acc, nacc, bits;
+    split_last_frame(enc, &acc, &nacc, &bits);
+    fba_bitw_init(w, out, cap, acc, nacc, 0);
+    fba_bitw_next_start_code(w);
+    fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+    fba_bitw_raw_bits(w, bits, enc->last_bits);
+    w->watch = enc->watch;
+}
+
 /* Object start code if no frame went out, the empty intra frame if the tail would trip the
  * false-stuffing window (SPEC.md 7), next_start_code (not in integrity streams) and the end
  * code. */
@@ -778,8 +844,7 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
         fba_arith_enc_t ae;
         fba_bitw_raw(w, 1u); /* is_intra */
         fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
-        fba_bitw_raw(w, 1u); /* is_frame_rate */
-        write_intra_header(w, &enc->cfg, none, 0u);
+        write_intra_header(w, &enc->cfg, none, tables_due(enc), 0u);
         fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
         fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     } else if (!(enc->state & ST_STARTED)) {
@@ -793,13 +858,20 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
 pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap, size_t *len)
 {
     fba_bitw_t w;
-    int empty_frame;
+    int empty_frame, move = 0;
     if (!enc || !len)
         return PEPFAP_ERR_NULL;
     if ((enc->state & ST_ENDED) || enc->cfg.frame_rate == 0u) /* ended, or never initialised */
         return PEPFAP_ERR_STATE;
-    fba_bitw_init(&w, NULL, 0, enc->acc, enc->nacc, enc->watch);
-    empty_frame = !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && stuffing_trips(&w);
+    if (last_frame_hidden(enc)) {
+        write_moved_frame(enc, &w, NULL, 0);
+        move = !stuffing_trips(&w);
+        /* Otherwise (not seen: the stuffing after the frame trips its window wherever it lies)
+         * the empty intra frame follows it, which makes it visible too. */
+    }
+    if (!move)
+        fba_bitw_init(&w, NULL, 0, enc->acc, enc->nacc, enc->watch);
+    empty_frame = !(enc->cfg.flags & PEPFAP_FBA_INTEGRITY) && (stuffing_trips(&w) || (!move && last_frame_hidden(enc)));
     write_tail(enc, empty_frame, &w);
     if (!out) {
         *len = w.len;
@@ -807,7 +879,10 @@ pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap,
     }
     if (w.len > cap)
         return PEPFAP_ERR_BUF_SMALL;
-    fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
+    if (move)
+        write_moved_frame(enc, &w, out, cap);
+    else
+        fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
     write_tail(enc, empty_frame, &w);
     *len = w.len;
     if (empty_frame) {

@@ -55,10 +55,42 @@ extern const uint8_t pepfap_tab_dep_fap[PEPFAP_TAB_NUM_DEPS];
 extern const int16_t pepfap_tab_dep_alpha_pos[PEPFAP_TAB_NUM_DEPS];
 extern const int16_t pepfap_tab_dep_alpha_neg[PEPFAP_TAB_NUM_DEPS];
 
-/* Couplings: signed Q14 coefficient, primary and secondary PEP ids */
+/* Couplings: signed Q14 coefficient, primary and secondary PEP ids; sorted by secondary */
 extern const uint8_t pepfap_tab_couple_primary[PEPFAP_TAB_NUM_COUPLINGS];
 extern const uint8_t pepfap_tab_couple_secondary[PEPFAP_TAB_NUM_COUPLINGS];
 extern const int16_t pepfap_tab_couple_coef[PEPFAP_TAB_NUM_COUPLINGS];
+
+/* Fitted ranges (tables/gen_tables.c compute_fit(), SPEC.md "Firmware ranges"): the extremes
+ * of pep_to_fap() per FAP over every PEP input in [-1, 1], any options, after saturation;
+ * FAP units, index = FAP number - 1; 0 and 0 for a FAP it never sets. */
+extern const int32_t pepfap_tab_fit_min[68];
+extern const int32_t pepfap_tab_fit_max[68];
+
+/* pep_to_fap() (src/pep.c): the mask of the FAPs it sets, and the FAPs whose sum can
+ * leave their saturation range (bounded from the tables by the generator); 0 ends the list */
+extern const uint8_t pepfap_tab_pep_mask[9];
+/* Its terms per PEP instance i and sign case s (0: P > 0, 1: P < 0): entries
+ * pep_prog_first[2i+s] .. pep_prog_first[2i+s+1]-1, the key first, then the non-key FAPs.
+ * at: bits 0..13 the byte offset of the FAP's value in pepfap_fap_frame_t.value (4 * (FAP
+ * number - 1): no index scaling at run time), bit 15 set for a negative term, bit 14 bit 16
+ * of mag; mag: |extreme| (the key) or |alpha| (Q14, the alpha the key's sign selects). */
+#define PEPFAP_TERM_AT_MASK 0x3FFFu
+#define PEPFAP_TERM_NEG 0x8000u
+#define PEPFAP_TERM_MAG_BIT16 0x4000u
+typedef struct {
+    uint16_t at;
+    uint16_t mag;
+} pepfap_pep_term_t;
+#define PEPFAP_TAB_NUM_SAT 0
+extern const uint8_t pepfap_tab_sat_fap[PEPFAP_TAB_NUM_SAT + 1];
+#define PEPFAP_TAB_NUM_PEP_TERMS 91
+extern const uint8_t pepfap_tab_pep_prog_first[2 * PEPFAP_TAB_NUM_INST + 1];
+extern const pepfap_pep_term_t pepfap_tab_pep_prog[PEPFAP_TAB_NUM_PEP_TERMS];
+/* The couplings per PEP instance (both sides of a sided pair), sorted by secondary */
+#define PEPFAP_TAB_NUM_COUPLE_TERMS 8
+extern const uint8_t pepfap_tab_couple_term_sec[PEPFAP_TAB_NUM_COUPLE_TERMS];
+extern const uint8_t pepfap_tab_couple_term_pri[PEPFAP_TAB_NUM_COUPLE_TERMS];
+extern const int16_t pepfap_tab_couple_term_coef[PEPFAP_TAB_NUM_COUPLE_TERMS];
 
 /* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expr_id_t), then 0 user
  * preset(s) of tables/expressions.csv */
