@@ -60,8 +60,8 @@ extern "C" {
 /* NULL: every call that returns pepfap_err_t returns PEPFAP_ERR_NULL when a pointer it needs is
  * NULL (pointers documented as "may be NULL" excepted) and changes nothing; calls returning a
  * number (a count, a size, a pulse, a FAP number) or a flag return 0, calls returning a pointer
- * return NULL, void calls do nothing (tests/test_api_null.c). An encoder context that was never
- * initialised (zeroed memory) is refused with PEPFAP_ERR_STATE. */
+ * return NULL, void calls do nothing (tests/test_api_null.c). An encoder or decoder context that
+ * was never initialised (zeroed memory) is refused with PEPFAP_ERR_STATE (frame/end, feed/poll). */
 typedef enum {
     /* results that carry valid output */
     PEPFAP_OK = 0,

@@ -258,7 +258,8 @@ const pepfap_fba_dec_stats_t *pepfap_fba_rx_stats(const pepfap_fba_rx_t *rx);
 PEPFAP_CHECK pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_config_t *cfg);
 
 /* Copies up to len bytes into the input buffer; *consumed says how many (0 when the buffer is
- * full: poll first). PEPFAP_OK, PEPFAP_ERR_NULL, PEPFAP_ERR_STATE (after finish()). */
+ * full: poll first). PEPFAP_OK, PEPFAP_ERR_NULL, PEPFAP_ERR_STATE (after finish(), or dec never
+ * initialised: zeroed memory; poll returns it too). */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_dec_feed(pepfap_fba_dec_t *dec, const uint8_t *data, size_t len,
                                               size_t *consumed);
 

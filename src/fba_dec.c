@@ -663,7 +663,7 @@ static pepfap_err_t core_feed(core_t *dec, const uint8_t *data, size_t len, size
     if (!dec || !consumed || (!data && len))
         return PEPFAP_ERR_NULL;
     *consumed = 0;
-    if (dec->finished)
+    if (dec->finished || !dec->cfg.buf) /* finished, or never initialised (zeroed memory) */
         return PEPFAP_ERR_STATE;
     if (dec->fill == dec->cfg.buf_size)
         compact(dec);
@@ -897,6 +897,8 @@ static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba
     unsigned k;
     int start_code = 0, resume;
 
+    if (!dec->cfg.buf) /* never initialised (zeroed memory): init always sets buf */
+        return PEPFAP_ERR_STATE;
     h = &dec->part;
     if (dec->state == ST_HUNT) {
         e = hunt(dec);

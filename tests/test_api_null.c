@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: Zlib */
 /* Issue 14 item 4: every public call with a NULL pointer does what pepfap.h says (PEPFAP_ERR_NULL
  * for the calls that return pepfap_err_t, 0 / NULL / nothing for the others, never a crash), and
- * an encoder context that was never initialised (zeroed memory) is refused rather than used. */
+ * an encoder or decoder context that was never initialised (zeroed memory) is refused rather
+ * than used. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -103,12 +104,28 @@ static void zeroed_encoder_is_refused(void **state)
     assert_int_equal(pepfap_fba_enc_end(&enc, buf, sizeof buf, &n), PEPFAP_ERR_STATE);
 }
 
+/* The same for the decoder: feed used to take 0 bytes with PEPFAP_OK and poll to say NEED_INPUT,
+ * so a caller waited forever. */
+static void zeroed_decoder_is_refused(void **state)
+{
+    pepfap_fba_dec_t dec;
+    pepfap_fap_frame_t f;
+    static const uint8_t bytes[4] = {0x00, 0x00, 0x01, 0xB0};
+    size_t n = 12345;
+    (void)state;
+    memset(&dec, 0, sizeof dec);
+    assert_int_equal(pepfap_fba_dec_feed(&dec, bytes, sizeof bytes, &n), PEPFAP_ERR_STATE);
+    assert_int_equal(n, 0);
+    assert_int_equal(pepfap_fba_dec_poll(&dec, &f, NULL), PEPFAP_ERR_STATE);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(err_calls_refuse_null),
         cmocka_unit_test(other_calls_on_null),
         cmocka_unit_test(zeroed_encoder_is_refused),
+        cmocka_unit_test(zeroed_decoder_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
