@@ -11,6 +11,7 @@
 #include "fapfile.h"
 #include "outfile.h"
 #include "pepfap.h"
+#include "servo_calibrate.h"
 
 typedef struct {
     pepfap_servo_channel_t ch[PEPFAP_SERVO_MAX_CHANNELS];
@@ -22,6 +23,7 @@ static void usage(FILE *out)
 {
     fputs("usage: pepfap servo IN.fba|IN.fap|- [--map FILE] [--pca9685] [--relax] [-o OUT]\n"
           "       pepfap servo --print-map [--map FILE]\n"
+          "       pepfap servo --calibrate DEVICE [--baud B]   (interactive, see --calibrate --help)\n"
           "Runs every frame through the servo mapper (built-in: the 9-servo hobby face) and\n"
           "prints the pulse widths in microseconds per frame as CSV (0 = outputs off).\n"
           "  --pca9685    print the PCA9685 I2C writes instead (register byte first, hex)\n"
@@ -276,6 +278,9 @@ int cmd_servo(int argc, char **argv)
     long frames = 0;
     int err;
 
+    for (i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--calibrate") == 0)
+            return servo_calibrate(argc, argv);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
