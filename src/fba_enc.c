@@ -787,7 +787,7 @@ pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     plan_t p;
     if (!enc || !frame || !len)
         return PEPFAP_ERR_NULL;
-    if (enc->state & ST_ENDED)
+    if ((enc->state & ST_ENDED) || enc->cfg.frame_rate == 0u) /* ended, or never initialised */
         return PEPFAP_ERR_STATE;
     make_plan(enc, frame, &p);
     return frame_common(enc, frame, &p, out, cap, len);
@@ -861,7 +861,7 @@ pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out, size_t cap,
     int empty_frame, move = 0;
     if (!enc || !len)
         return PEPFAP_ERR_NULL;
-    if (enc->state & ST_ENDED)
+    if ((enc->state & ST_ENDED) || enc->cfg.frame_rate == 0u) /* ended, or never initialised */
         return PEPFAP_ERR_STATE;
     if (last_frame_hidden(enc)) {
         write_moved_frame(enc, &w, NULL, 0);

@@ -225,6 +225,8 @@ static int slurp(FILE *in, reader_t *r, char **buf, size_t *size)
     size_t cap = 0, len = 0;
     char *b = NULL;
 
+    int err = 0;
+
     for (;;) {
         size_t got;
         if (len == cap) {
@@ -244,14 +246,18 @@ static int slurp(FILE *in, reader_t *r, char **buf, size_t *size)
             b = nb;
             cap = ncap;
         }
+        errno = 0;
         got = fread(b + len, 1, cap - len, in);
         len += got;
-        if (got == 0)
+        if (got == 0) {
+            err = errno ? errno : EIO;
             break;
+        }
     }
     if (ferror(in)) {
         free(b);
-        fail(r, 0, "read error");
+        /* the errno text: "Is a directory", and a closed stdin said as such */
+        fail(r, 0, "read error: %s", err == EBADF && in == stdin ? "stdin is closed" : strerror(err));
         return -1;
     }
     *buf = b;
@@ -520,6 +526,10 @@ static int parse_fap_value(reader_t *r, span_t tok, unsigned n, int32_t *out)
         return -1;
     }
     d = round(d);
+    if (d < -2147483647.0 || d > 2147483647.0) { /* no FAP means that: an error, clamping or not */
+        fail(r, r->line, "FAP %u value '%s' does not fit 32 bits", n, shown(tok, text));
+        return -1;
+    }
     if (r->opts->clamp) {
         int32_t lo, hi;
         fap_limits(n, &lo, &hi);
@@ -530,9 +540,6 @@ static int parse_fap_value(reader_t *r, span_t tok, unsigned n, int32_t *out)
             }
             d = d < (double)lo ? (double)lo : (double)hi;
         }
-    } else if (d < -2147483647.0 || d > 2147483647.0) {
-        fail(r, r->line, "FAP %u value '%s' does not fit 32 bits", n, shown(tok, text));
-        return -1;
     }
     *out = (int32_t)d;
     return 0;
