@@ -2,17 +2,31 @@
 # The animation layer (issue 15, include/pepfap_anim.h): tests are tests/test_anim.c (unit) and
 # tests/vec_anim.c (every ISA, listed in mk/cross.mk); here its AVR cost.
 #
-#   make bench-anim-avr   pepfap_anim_tick() cycles on the ATmega328P (simavr, avr-gcc -Os), into
-#                         build/bench/anim_avr.txt
-ANIM_AVR_ELF := $(BUILD)/bench/anim_cycles.elf
-$(ANIM_AVR_ELF): bench/avr/anim_cycles.c $(LIB_SRCS) $(wildcard include/*.h) $(wildcard src/*.h)
-	@mkdir -p $(dir $@)
+#   make bench-anim-avr   pepfap_anim_tick() cycles on the ATmega328P (simavr, avr-gcc -Os, Timer1
+#                         at prescaler 1), 10,000 ticks at 25 fps in three loads: the idle face
+#                         (blinks, glances, drift, breath), idle + speech 3 s of every 8, and all of
+#                         that + a transition of all four regions every 2 s; RESULT lines into
+#                         build/bench/results/anim.txt (BENCHMARKS.md)
+ANIM_BENCH_DIR := $(BUILD)/bench/anim
+ANIM_LOADS     := idle:-DNO_TRANS=1+-DNO_SPEECH=1 idle_speech:-DNO_TRANS=1 all:
+define anim_elf
+$(ANIM_BENCH_DIR)/$(1).elf: bench/avr/anim_cycles.c $$(LIB_SRCS) $$(wildcard include/*.h) $$(wildcard src/*.h)
+	@mkdir -p $$(dir $$@)
 	avr-gcc -mmcu=atmega328p -DF_CPU=16000000UL -std=c99 -Os -Wall -Wextra -Werror -Iinclude -I/usr/include/simavr \
-	  -ffunction-sections -fdata-sections -Wl,--gc-sections -o $@ $< $(LIB_SRCS)
+	  $(subst +, ,$(2)) -ffunction-sections -fdata-sections -Wl,--gc-sections -o $$@ $$< $$(LIB_SRCS)
+endef
+$(foreach l,$(ANIM_LOADS),$(eval $(call anim_elf,$(word 1,$(subst :, ,$(l))),$(word 2,$(subst :, ,$(l))))))
+ANIM_ELFS := $(foreach l,$(ANIM_LOADS),$(ANIM_BENCH_DIR)/$(word 1,$(subst :, ,$(l))).elf)
 
 .PHONY: bench-anim-avr
-bench-anim-avr: $(ANIM_AVR_ELF)
-	@timeout 600 simavr -m atmega328p -f 16000000 $< 2>&1 | sed 's/\x1b\[[0-9;]*m//g' | grep '^ANIM' \
-	  | tee $(BUILD)/bench/anim_avr.txt
-	@grep -q 'overflow 0' $(BUILD)/bench/anim_avr.txt
+bench-anim-avr: $(ANIM_ELFS)
+	@mkdir -p $(BUILD)/bench/results
+	@for e in $(ANIM_ELFS); do n=$$(basename $$e .elf); \
+	  timeout 600 simavr -m atmega328p -f 16000000 $$e 2>&1 | sed 's/\x1b\[[0-9;]*m//g' | grep '^ANIM' \
+	  | awk -v n=$$n '{ for (i = 2; i < NF; i += 2) F[$$i] = $$(i + 1); \
+	      if (F["overflow"] + 0 != 0) { print "FAIL anim " n ": a tick overflowed Timer1"; exit 1 } \
+	      printf "RESULT target=avr328p_anim seq=%s probe=pepfap_anim_tick n=%d sum=%d max=%d unit=cycles\n", n, F["ticks"], F["sum"], F["max"] }'; \
+	done > $(BUILD)/bench/results/anim.txt.tmp && mv $(BUILD)/bench/results/anim.txt.tmp $(BUILD)/bench/results/anim.txt
+	@cat $(BUILD)/bench/results/anim.txt
 BENCH_TARGETS += bench-anim-avr
+bench-report: bench-anim-avr

@@ -87,6 +87,7 @@ int main(void)
     putu("ANIM ticks ", k);
     putu(" max ", max);
     putu(" mean ", sum / k);
+    putu(" sum ", sum);
     putu(" worst-tick ", worst);
     putu(" sizeof ", sizeof anim);
     putu(" overflow ", overflow);
