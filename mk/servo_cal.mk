@@ -36,8 +36,10 @@ $(CAL_DIR)/calboard: tests/cal/calboard.c $(TOOLLIB) $(LIB) $(wildcard include/*
 
 HAVE_TMUX := $(shell command -v tmux 2> /dev/null)
 .PHONY: test-cal-tool
-# KNOWN FAILURE when every branch of the session came together: the jaw reaches 1520 us instead of
-# 1800 in the tmux run (passes on the calibration branch); not in make test until understood.
+# KNOWN FAILURE at the end of the session: the jaw reaches 1520 us instead of 1800 in the tmux
+# run, on the integrated tree and, in the last runs, on the calibration branch too (it passed
+# there earlier, on a less loaded machine): timing in the key sequence; not in make test until
+# understood. `make test-cal-tool` runs it.
 ifneq ($(HAVE_TMUX),)
 test-cal-tool: $(CAL_DIR)/calboard $(TOOL)
 	@echo "== pepfap servo --calibrate driven through tmux against a simulated board"
