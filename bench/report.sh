@@ -278,6 +278,19 @@ cat <<'NOTES'
   that sends the **worst** frame, rounded up to whole bytes at 10 bits per byte (8N1), within one
   40 ms frame period (no buffering across frames).
 NOTES
+# the live view (make bench-view, bench/view_bench.py), when it ran: its lines as they are
+if [ -f "$res/../view.txt" ]; then
+    echo
+    echo "## Live view: \`pepfap view\` (make bench-view, bench/view_bench.py)"
+    echo
+    echo "Latency from the pty write of a frame's last byte to the event at an SSE client on loopback, the"
+    echo "server's own share, and the frames a headless Chromium page draws per second (software WebGL,"
+    echo "no GPU). Wall-clock figures on a loaded 2-core host: indicative, not a test."
+    echo
+    echo '```'
+    cat "$res/../view.txt"
+    echo '```'
+fi
 } > "$out.tmp" || { rm -f "$out.tmp"; exit 1; }
 mv "$out.tmp" "$out"
 cat "$out"
