@@ -639,6 +639,17 @@ static void attach_brows(builder_t *b)
     }
 }
 
+/* Every vertex back at its neutral place. */
+static void reset_pose(face3d_t *m)
+{
+    uint32_t k;
+    for (k = 0; k < m->nverts; k++) {
+        m->pos[k][0] = m->pos0[k][0];
+        m->pos[k][1] = m->pos0[k][1];
+        m->pos[k][2] = m->pos0[k][2];
+    }
+}
+
 /* Puts the brow vertices back on their skin triangles (after the skin moved). */
 static void place_brows(face3d_t *m)
 {
@@ -665,249 +676,281 @@ static void place_brows(face3d_t *m)
     }
 }
 
-/* The skin grid with its cuts; fills fp[] for the skin feature points. */
-static void build_skin(builder_t *b)
+/* The skin grid: rows from the crown to the chin (one of them on the eye line, one on the mouth
+ * line), columns around the head (N_FRONT on the face, N_BACK behind). Node (i, j) sits at
+ * (nx, ny); cut nodes get a second vertex (dup) for the lower side of the cut; taken marks a
+ * node that holds a feature point (1 + its index in on_cut[], or 100 + its index in others[]). */
+typedef struct {
+    float row_y[MAX_ROWS], col_th[NCOL];
+    float nx[MAX_ROWS][NCOL], ny[MAX_ROWS][NCOL];
+    uint32_t vid[MAX_ROWS][NCOL], dup[MAX_ROWS][NCOL];
+    uint8_t taken[MAX_ROWS][NCOL];
+    int nrows, row_eye, row_mouth;
+} skin_grid_t;
+
+/* Feature points on the cut rows: the node nearest to point `snap` (its x) gets the vertex ids
+ * of points `upper` and `lower` (the cut's upper and lower copy; 0xFF: none). */
+static const struct {
+    uint8_t snap, upper, lower, row_is_mouth;
+} on_cut[] = {
+    {FACE_P_2_2, FACE_P_2_2, FACE_P_2_3, 1}, {FACE_P_2_6, FACE_P_2_6, FACE_P_2_8, 1},
+    {FACE_P_2_7, FACE_P_2_7, FACE_P_2_9, 1}, {FACE_P_2_4, FACE_P_2_4, 0xFF, 1},
+    {FACE_P_2_5, FACE_P_2_5, 0xFF, 1}, {FACE_P_8_3, FACE_P_8_3, 0xFF, 1},
+    {FACE_P_8_4, FACE_P_8_4, 0xFF, 1}, {FACE_P_3_11, FACE_P_3_11, 0xFF, 0},
+    {FACE_P_3_7, FACE_P_3_7, 0xFF, 0}, {FACE_P_3_12, FACE_P_3_12, 0xFF, 0},
+    {FACE_P_3_8, FACE_P_3_8, 0xFF, 0}, {FACE_P_3_5, FACE_P_3_1, FACE_P_3_3, 0},
+    {FACE_P_3_6, FACE_P_3_2, FACE_P_3_4, 0},
+};
+
+/* The other skin feature points: on the nearest free front node off the cut rows. */
+static const uint8_t others[] = {
+    FACE_P_2_1, FACE_P_2_10, FACE_P_2_11, FACE_P_2_12, FACE_P_2_13, FACE_P_2_14,
+    FACE_P_4_1, FACE_P_4_2, FACE_P_4_3, FACE_P_4_4, FACE_P_4_5, FACE_P_4_6,
+    FACE_P_5_1, FACE_P_5_2, FACE_P_5_3, FACE_P_5_4,
+    FACE_P_8_1, FACE_P_8_2, FACE_P_8_5, FACE_P_8_6, FACE_P_8_7, FACE_P_8_8,
+    FACE_P_9_1, FACE_P_9_2, FACE_P_9_3, FACE_P_9_15,
+};
+
+/* The eye opening's x span of eye geometry g. */
+static void eye_x_span(const eye_geo_t *g, float *lo, float *hi)
 {
-    face3d_t *m = b->m;
-    const face_points_t *f = &b->f;
-    static float row_y[MAX_ROWS];
-    static float nx[MAX_ROWS][NCOL], ny[MAX_ROWS][NCOL];
-    static uint32_t vid[MAX_ROWS][NCOL], dup[MAX_ROWS][NCOL];
-    static uint8_t taken[MAX_ROWS][NCOL];
-    float col_th[NCOL];
-    int nrows = 0, i, j, k, row_eye = -1, row_mouth = -1;
+    *lo = g->x_in < g->x_out ? g->x_in : g->x_out;
+    *hi = g->x_in < g->x_out ? g->x_out : g->x_in;
+}
+
+/* Rows, columns and the nodes' first places. */
+static void skin_layout(skin_grid_t *s, const face_points_t *f)
+{
     const float keys[4] = {CROWN_Y, 97.5f, 158.0f, BOTTOM_Y};
     const float steps[3] = {2.4f, 2.0f, 2.2f};
-    uint32_t t0 = m->ntris;
-    float head_c[3] = {100.0f, 110.0f, -5.0f};
-
-    row_eye = -1;
+    int i, j, k;
+    s->nrows = 0;
+    s->row_eye = -1;
+    s->row_mouth = -1;
     for (k = 0; k < 3; k++) {
         int n = (int)((keys[k + 1] - keys[k]) / steps[k] + 0.999f);
         if (k == 1)
-            row_eye = nrows;
+            s->row_eye = s->nrows;
         if (k == 2)
-            row_mouth = nrows;
-        for (i = 0; i < n && nrows < MAX_ROWS - 1; i++)
-            row_y[nrows++] = keys[k] + (keys[k + 1] - keys[k]) * (float)i / (float)n;
+            s->row_mouth = s->nrows;
+        for (i = 0; i < n && s->nrows < MAX_ROWS - 1; i++)
+            s->row_y[s->nrows++] = keys[k] + (keys[k + 1] - keys[k]) * (float)i / (float)n;
     }
-    row_y[nrows++] = BOTTOM_Y;
-    row_y[row_eye] = keys[1];
-    row_y[row_mouth] = f->p[FACE_P_2_2].y;
-
+    s->row_y[s->nrows++] = BOTTOM_Y;
+    s->row_y[s->row_eye] = keys[1];
+    s->row_y[s->row_mouth] = f->p[FACE_P_2_2].y;
     for (j = 0; j < NCOL; j++)
-        col_th[j] = j <= N_FRONT ? -PI_F / 2.0f + PI_F * (float)j / (float)N_FRONT
-                                 : PI_F / 2.0f + PI_F * (float)(j - N_FRONT) / (float)N_BACK;
-    for (i = 0; i < nrows; i++)
+        s->col_th[j] = j <= N_FRONT ? -PI_F / 2.0f + PI_F * (float)j / (float)N_FRONT
+                                    : PI_F / 2.0f + PI_F * (float)(j - N_FRONT) / (float)N_BACK;
+    for (i = 0; i < s->nrows; i++)
         for (j = 0; j < NCOL; j++) {
-            nx[i][j] = 100.0f + head_w(row_y[i]) * sin_f(col_th[j]);
-            ny[i][j] = row_y[i];
-            taken[i][j] = 0;
-            dup[i][j] = 0xFFFFFFFFu;
+            s->nx[i][j] = 100.0f + head_w(s->row_y[i]) * sin_f(s->col_th[j]);
+            s->ny[i][j] = s->row_y[i];
+            s->taken[i][j] = 0;
+            s->dup[i][j] = 0xFFFFFFFFu;
         }
+}
 
-    /* feature points on the cut rows: snap x, and y to the lines */
-    {
-        static const struct {
-            uint8_t fp, twin, row_is_mouth;
-        } on_cut[] = {
-            {FACE_P_2_2, FACE_P_2_3, 1}, {FACE_P_2_6, FACE_P_2_8, 1}, {FACE_P_2_7, FACE_P_2_9, 1},
-            {FACE_P_2_4, 0xFF, 1}, {FACE_P_2_5, 0xFF, 1}, {FACE_P_8_3, 0xFF, 1}, {FACE_P_8_4, 0xFF, 1},
-            {FACE_P_3_11, 0xFF, 0}, {FACE_P_3_7, 0xFF, 0}, {FACE_P_3_12, 0xFF, 0}, {FACE_P_3_8, 0xFF, 0},
-            {FACE_P_3_5, 0xFF, 0}, {FACE_P_3_6, 0xFF, 0},
-        };
-        size_t q;
-        for (q = 0; q < sizeof on_cut / sizeof on_cut[0]; q++) {
-            int r = on_cut[q].row_is_mouth ? row_mouth : row_eye, best = -1;
-            float bd = 1e9f, fx = f->p[on_cut[q].fp].x;
-            for (j = 1; j < N_FRONT; j++) {
-                float d = abs_f(nx[r][j] - fx);
-                if (!taken[r][j] && d < bd)
-                    bd = d, best = j;
-            }
-            nx[r][best] = fx;
-            taken[r][best] = (uint8_t)(1 + q);
+/* Feature points on the cut rows: snap x; then the cut rows follow the mouth and eye lines. */
+static void skin_cut_rows(skin_grid_t *s, const builder_t *b)
+{
+    const face_points_t *f = &b->f;
+    size_t q;
+    int j, k;
+    for (q = 0; q < sizeof on_cut / sizeof on_cut[0]; q++) {
+        int r = on_cut[q].row_is_mouth ? s->row_mouth : s->row_eye, best = -1;
+        float bd = 1e9f, fx = f->p[on_cut[q].snap].x;
+        for (j = 1; j < N_FRONT; j++) {
+            float d = abs_f(s->nx[r][j] - fx);
+            if (!s->taken[r][j] && d < bd)
+                bd = d, best = j;
         }
+        s->nx[r][best] = fx;
+        s->taken[r][best] = (uint8_t)(1 + q);
     }
-    /* the cut rows follow the mouth line and the eye lines */
     for (j = 0; j <= N_FRONT; j++) {
-        float x = nx[row_mouth][j];
-        ny[row_mouth][j] = mouth_line(f, x);
+        float x = s->nx[s->row_mouth][j];
+        s->ny[s->row_mouth][j] = mouth_line(f, x);
         for (k = 0; k < 2; k++) {
-            const eye_geo_t *g = &b->eg[k];
-            float lo = g->x_in < g->x_out ? g->x_in : g->x_out, hi = g->x_in < g->x_out ? g->x_out : g->x_in;
-            if (nx[row_eye][j] >= lo - 0.01f && nx[row_eye][j] <= hi + 0.01f)
-                ny[row_eye][j] = eye_line(g, nx[row_eye][j]);
+            float lo, hi, ex = s->nx[s->row_eye][j];
+            eye_x_span(&b->eg[k], &lo, &hi);
+            if (ex >= lo - 0.01f && ex <= hi + 0.01f)
+                s->ny[s->row_eye][j] = eye_line(&b->eg[k], ex);
         }
     }
-    /* the other skin feature points: the nearest free front node off the cut rows */
-    {
-        static const uint8_t others[] = {
-            FACE_P_2_1, FACE_P_2_10, FACE_P_2_11, FACE_P_2_12, FACE_P_2_13, FACE_P_2_14,
-            FACE_P_4_1, FACE_P_4_2, FACE_P_4_3, FACE_P_4_4, FACE_P_4_5, FACE_P_4_6,
-            FACE_P_5_1, FACE_P_5_2, FACE_P_5_3, FACE_P_5_4,
-            FACE_P_8_1, FACE_P_8_2, FACE_P_8_5, FACE_P_8_6, FACE_P_8_7, FACE_P_8_8,
-            FACE_P_9_1, FACE_P_9_2, FACE_P_9_3, FACE_P_9_15,
-        };
-        size_t q;
-        for (q = 0; q < sizeof others / sizeof others[0]; q++) {
-            const face_point_t *p = &f->p[others[q]];
-            int bi = -1, bj = -1;
-            float bd = 1e9f;
-            for (i = 1; i + 1 < nrows; i++) {
-                if (i == row_eye || i == row_mouth)
-                    continue;
-                for (j = 1; j < N_FRONT; j++) {
-                    float ddx = nx[i][j] - p->x, ddy = ny[i][j] - p->y, d = ddx * ddx + ddy * ddy;
-                    if (!taken[i][j] && d < bd)
-                        bd = d, bi = i, bj = j;
-                }
-            }
-            /* the node moves onto the point where the grid is even (the face's middle); near the
-             * silhouette the columns crowd in x, and moving a node there would fold the grid */
-            if (abs_f(p->x - 100.0f) < 40.0f) {
-                nx[bi][bj] = p->x;
-                ny[bi][bj] = p->y;
-            }
-            taken[bi][bj] = (uint8_t)(100 + q);
-        }
-    }
+}
 
-    /* vertices; cut nodes get a second (lower) copy */
-    for (i = 0; i < nrows; i++)
-        for (j = 0; j < NCOL; j++) {
-            int front = j > 0 && j < N_FRONT;
-            int cut = 0, copies, c;
-            if (front && i == row_mouth)
-                cut = nx[i][j] > f->p[FACE_P_2_5].x + 0.01f && nx[i][j] < f->p[FACE_P_2_4].x - 0.01f;
-            if (front && i == row_eye)
-                for (k = 0; k < 2; k++) {
-                    const eye_geo_t *g = &b->eg[k];
-                    float lo = g->x_in < g->x_out ? g->x_in : g->x_out, hi = g->x_in < g->x_out ? g->x_out : g->x_in;
-                    if (nx[i][j] > lo + 0.01f && nx[i][j] < hi - 0.01f)
-                        cut = 1;
-                }
-            copies = cut ? 2 : 1;
-            for (c = 0; c < copies; c++) {
-                float x = nx[i][j], y = ny[i][j], z, lw = 0.0f;
-                int eye = -1, e, upper_mouth, upper_eye;
-                uint8_t side = 0;
-                uint32_t v;
-                /* sides */
-                upper_mouth = i < row_mouth || (i == row_mouth && c == 0);
-                if (i < row_mouth || (i == row_mouth && (c == 0 || !cut)))
-                    side |= FACE3D_MOUTH_UP;
-                if (i > row_mouth || (i == row_mouth && (c == 1 || !cut)))
-                    side |= FACE3D_MOUTH_LO;
-                upper_eye = i < row_eye || (i == row_eye && c == 0);
-                for (e = 0; e < 2; e++) {
-                    const eye_geo_t *g = &b->eg[e];
-                    float lo = g->x_in < g->x_out ? g->x_in : g->x_out, hi = g->x_in < g->x_out ? g->x_out : g->x_in;
-                    int in_span = i == row_eye && x > lo + 0.01f && x < hi - 0.01f;
-                    uint8_t up = e ? FACE3D_EYER_UP : FACE3D_EYEL_UP, dn = e ? FACE3D_EYER_LO : FACE3D_EYEL_LO;
-                    if (i < row_eye || (i == row_eye && (!in_span || c == 0)))
-                        side |= up;
-                    if (i > row_eye || (i == row_eye && (!in_span || c == 1)))
-                        side |= dn;
-                    /* the eye opening: lids apart in the neutral face */
-                    if (front) {
-                        float s = eye_span(g, x), dist = abs_f(y - eye_line(g, x));
-                        float gfall = 1.0f - smooth01(dist / 14.0f);
-                        if (upper_eye)
-                            y -= g->up_amp * s * gfall;
-                        else
-                            y += g->lo_amp * s * gfall;
-                    }
-                }
-                if (front) {
-                    z = front_z(b, x, y, &lw, &eye);
-                } else if (j == 0 || j == N_FRONT) {
-                    z = 0.0f;
-                } else {
-                    z = head_b(y) * cos_f(col_th[j]);
-                }
-                v = add_vert(b, x, y, z, FACE3D_SKIN);
-                m->side[v] = side;
-                m->lid_w[v] = lw;
-                if (eye >= 0 && lw > 0.0f)
-                    m->side[v] |= (uint8_t)(eye ? 0x80u : 0x40u); /* which eye's sphere */
-                m->jaw_w[v] = jaw_weight(x, ny[i][j], z, upper_mouth);
-                {
-                    int lash = 0;
-                    if (i == row_eye && cut)
-                        lash = c == 0 ? 1 : 2;
-                    skin_colour(b, v, upper_mouth, lash);
-                }
-                if (c == 0)
-                    vid[i][j] = v;
-                else
-                    dup[i][j] = v;
+/* The other skin feature points: the nearest free front node off the cut rows. */
+static void skin_other_points(skin_grid_t *s, const face_points_t *f)
+{
+    size_t q;
+    int i, j;
+    for (q = 0; q < sizeof others / sizeof others[0]; q++) {
+        const face_point_t *p = &f->p[others[q]];
+        int bi = -1, bj = -1;
+        float bd = 1e9f;
+        for (i = 1; i + 1 < s->nrows; i++) {
+            if (i == s->row_eye || i == s->row_mouth)
+                continue;
+            for (j = 1; j < N_FRONT; j++) {
+                float ddx = s->nx[i][j] - p->x, ddy = s->ny[i][j] - p->y, d = ddx * ddx + ddy * ddy;
+                if (!s->taken[i][j] && d < bd)
+                    bd = d, bi = i, bj = j;
             }
         }
-    /* feature point vertices */
-    for (i = 0; i < nrows; i++)
+        /* the node moves onto the point where the grid is even (the face's middle); near the
+         * silhouette the columns crowd in x, and moving a node there would fold the grid */
+        if (abs_f(p->x - 100.0f) < 40.0f) {
+            s->nx[bi][bj] = p->x;
+            s->ny[bi][bj] = p->y;
+        }
+        s->taken[bi][bj] = (uint8_t)(100 + q);
+    }
+}
+
+/* Whether node (i, j) lies on a cut (the mouth's or an eye's opening). */
+static int skin_node_is_cut(const skin_grid_t *s, const builder_t *b, int i, int j)
+{
+    int k, cut = 0;
+    float x = s->nx[i][j];
+    if (!(j > 0 && j < N_FRONT))
+        return 0;
+    if (i == s->row_mouth)
+        cut = x > b->f.p[FACE_P_2_5].x + 0.01f && x < b->f.p[FACE_P_2_4].x - 0.01f;
+    if (i == s->row_eye)
+        for (k = 0; k < 2; k++) {
+            float lo, hi;
+            eye_x_span(&b->eg[k], &lo, &hi);
+            if (x > lo + 0.01f && x < hi - 0.01f)
+                cut = 1;
+        }
+    return cut;
+}
+
+/* The side bits of copy c of node (i, j) (which lip and lid region it belongs to), and its y
+ * moved so the lids stand apart in the neutral face. */
+static uint8_t skin_node_side(const skin_grid_t *s, const builder_t *b, int i, int j, int c, int cut, float *y)
+{
+    int front = j > 0 && j < N_FRONT, e;
+    int upper_eye = i < s->row_eye || (i == s->row_eye && c == 0);
+    float x = s->nx[i][j];
+    uint8_t side = 0;
+    if (i < s->row_mouth || (i == s->row_mouth && (c == 0 || !cut)))
+        side |= FACE3D_MOUTH_UP;
+    if (i > s->row_mouth || (i == s->row_mouth && (c == 1 || !cut)))
+        side |= FACE3D_MOUTH_LO;
+    for (e = 0; e < 2; e++) {
+        const eye_geo_t *g = &b->eg[e];
+        float lo, hi;
+        int in_span;
+        uint8_t up = e ? FACE3D_EYER_UP : FACE3D_EYEL_UP, dn = e ? FACE3D_EYER_LO : FACE3D_EYEL_LO;
+        eye_x_span(g, &lo, &hi);
+        in_span = i == s->row_eye && x > lo + 0.01f && x < hi - 0.01f;
+        if (i < s->row_eye || (i == s->row_eye && (!in_span || c == 0)))
+            side |= up;
+        if (i > s->row_eye || (i == s->row_eye && (!in_span || c == 1)))
+            side |= dn;
+        /* the eye opening: lids apart in the neutral face */
+        if (front) {
+            float sp = eye_span(g, x), dist = abs_f(*y - eye_line(g, x));
+            float gfall = 1.0f - smooth01(dist / 14.0f);
+            if (upper_eye)
+                *y -= g->up_amp * sp * gfall;
+            else
+                *y += g->lo_amp * sp * gfall;
+        }
+    }
+    return side;
+}
+
+/* The vertex of copy c of node (i, j). */
+static uint32_t skin_vertex(skin_grid_t *s, builder_t *b, int i, int j, int c, int cut)
+{
+    face3d_t *m = b->m;
+    int front = j > 0 && j < N_FRONT, eye = -1, lash = 0;
+    int upper_mouth = i < s->row_mouth || (i == s->row_mouth && c == 0);
+    float x = s->nx[i][j], y = s->ny[i][j], z, lw = 0.0f;
+    uint8_t side = skin_node_side(s, b, i, j, c, cut, &y);
+    uint32_t v;
+    if (front)
+        z = front_z(b, x, y, &lw, &eye);
+    else if (j == 0 || j == N_FRONT)
+        z = 0.0f;
+    else
+        z = head_b(y) * cos_f(s->col_th[j]);
+    v = add_vert(b, x, y, z, FACE3D_SKIN);
+    m->side[v] = side;
+    m->lid_w[v] = lw;
+    if (eye >= 0 && lw > 0.0f)
+        m->side[v] |= (uint8_t)(eye ? 0x80u : 0x40u); /* which eye's sphere */
+    m->jaw_w[v] = jaw_weight(x, s->ny[i][j], z, upper_mouth);
+    if (i == s->row_eye && cut)
+        lash = c == 0 ? 1 : 2;
+    skin_colour(b, v, upper_mouth, lash);
+    return v;
+}
+
+/* The grid's vertices (cut nodes get a second, lower copy), the feature points' ids, the quads. */
+static void skin_mesh(skin_grid_t *s, builder_t *b)
+{
+    face3d_t *m = b->m;
+    int i, j;
+    for (i = 0; i < s->nrows; i++)
         for (j = 0; j < NCOL; j++) {
-            int q = taken[i][j];
+            int cut = skin_node_is_cut(s, b, i, j);
+            s->vid[i][j] = skin_vertex(s, b, i, j, 0, cut);
+            if (cut)
+                s->dup[i][j] = skin_vertex(s, b, i, j, 1, cut);
+        }
+    for (i = 0; i < s->nrows; i++)
+        for (j = 0; j < NCOL; j++) {
+            int q = s->taken[i][j];
             if (!q)
                 continue;
             if (q >= 100) {
-                static const uint8_t others_ids[] = {
-                    FACE_P_2_1, FACE_P_2_10, FACE_P_2_11, FACE_P_2_12, FACE_P_2_13, FACE_P_2_14,
-                    FACE_P_4_1, FACE_P_4_2, FACE_P_4_3, FACE_P_4_4, FACE_P_4_5, FACE_P_4_6,
-                    FACE_P_5_1, FACE_P_5_2, FACE_P_5_3, FACE_P_5_4,
-                    FACE_P_8_1, FACE_P_8_2, FACE_P_8_5, FACE_P_8_6, FACE_P_8_7, FACE_P_8_8,
-                    FACE_P_9_1, FACE_P_9_2, FACE_P_9_3, FACE_P_9_15,
-                };
-                m->fp[others_ids[q - 100]] = vid[i][j];
+                m->fp[others[q - 100]] = s->vid[i][j];
             } else {
-                static const uint8_t cut_ids[][2] = {
-                    {FACE_P_2_2, FACE_P_2_3}, {FACE_P_2_6, FACE_P_2_8}, {FACE_P_2_7, FACE_P_2_9},
-                    {FACE_P_2_4, 0xFF}, {FACE_P_2_5, 0xFF}, {FACE_P_8_3, 0xFF}, {FACE_P_8_4, 0xFF},
-                    {FACE_P_3_11, 0xFF}, {FACE_P_3_7, 0xFF}, {FACE_P_3_12, 0xFF}, {FACE_P_3_8, 0xFF},
-                    {FACE_P_3_1, FACE_P_3_3}, {FACE_P_3_2, FACE_P_3_4},
-                };
-                m->fp[cut_ids[q - 1][0]] = vid[i][j];
-                if (cut_ids[q - 1][1] != 0xFF)
-                    m->fp[cut_ids[q - 1][1]] = dup[i][j];
+                m->fp[on_cut[q - 1].upper] = s->vid[i][j];
+                if (on_cut[q - 1].lower != 0xFF)
+                    m->fp[on_cut[q - 1].lower] = s->dup[i][j];
             }
         }
-    /* quads */
-    for (i = 0; i + 1 < nrows; i++)
+    for (i = 0; i + 1 < s->nrows; i++)
         for (j = 0; j < NCOL; j++) {
             int j2 = (j + 1) % NCOL;
-            uint32_t a = dup[i][j] != 0xFFFFFFFFu ? dup[i][j] : vid[i][j];
-            uint32_t a2 = dup[i][j2] != 0xFFFFFFFFu ? dup[i][j2] : vid[i][j2];
-            uint32_t c = vid[i + 1][j], c2 = vid[i + 1][j2];
+            uint32_t a = s->dup[i][j] != 0xFFFFFFFFu ? s->dup[i][j] : s->vid[i][j];
+            uint32_t a2 = s->dup[i][j2] != 0xFFFFFFFFu ? s->dup[i][j2] : s->vid[i][j2];
+            uint32_t c = s->vid[i + 1][j], c2 = s->vid[i + 1][j2];
             add_tri(b, a, a2, c);
             add_tri(b, a2, c2, c);
         }
+}
+
+/* The skin grid with its cuts; fills fp[] for the skin feature points. */
+static void build_skin(builder_t *b)
+{
+    static skin_grid_t s; /* 240 KB: static like the builder (face3d has no heap) */
+    uint32_t t0 = b->m->ntris;
+    float head_c[3] = {100.0f, 110.0f, -5.0f};
+    skin_layout(&s, &b->f);
+    skin_cut_rows(&s, b);
+    skin_other_points(&s, &b->f);
+    skin_mesh(&s, b);
     orient_all(b, t0, head_c, 1);
 }
 
-int face3d_build(face3d_t *m)
+/* Eye, jaw and head geometry from the neutral feature points. */
+static void set_pivots(builder_t *b)
 {
-    static builder_t b;
+    face3d_t *m = b->m;
+    float irisd0 = m->fapu.irisd * 1024.0f;
     int e;
-    float lw;
-    int eye;
-    if (!m)
-        return -1;
-    b.m = m;
-    b.overflow = 0;
-    m->nverts = m->ntris = 0;
-    (void)face_points(0, &b.f);
-    face_fapu(&m->fapu);
-    eye_geo(&b.f, 0, &b.eg[0]);
-    eye_geo(&b.f, 1, &b.eg[1]);
-    {
-        float irisd0 = m->fapu.irisd * 1024.0f;
-        m->eye_r = 1.5f * irisd0;
-        m->lid_r = m->eye_r + 0.8f;
-        m->iris_r = 0.6f * irisd0;
-        m->pupil_r0 = 0.22f * irisd0;
-    }
+    m->eye_r = 1.5f * irisd0;
+    m->lid_r = m->eye_r + 0.8f;
+    m->iris_r = 0.6f * irisd0;
+    m->pupil_r0 = 0.22f * irisd0;
     for (e = 0; e < 2; e++) {
-        const face_point_t *c = &b.f.p[e ? FACE_P_3_6 : FACE_P_3_5];
+        const face_point_t *c = &b->f.p[e ? FACE_P_3_6 : FACE_P_3_5];
         m->eye_c[e][0] = c->x;
         m->eye_c[e][1] = c->y;
         m->eye_c[e][2] = front_base(c->x, c->y) + features(c->x, c->y) - m->eye_r - 0.3f;
@@ -918,7 +961,72 @@ int face3d_build(face3d_t *m)
     m->head_pivot[0] = 100.0f;
     m->head_pivot[1] = 185.0f;
     m->head_pivot[2] = -8.0f;
+}
 
+/* Teeth just behind the lips, the tongue inside the lower arch, and the ears. */
+static void build_mouth_and_ears(builder_t *b)
+{
+    face3d_t *m = b->m;
+    float lw;
+    int eye, e;
+    float zl = front_z(b, 100.0f, b->f.p[FACE_P_2_2].y, &lw, &eye), zt = zl - 5.0f;
+    float y_line = b->f.p[FACE_P_2_2].y;
+    static const uint8_t tongue_rgb[4] = {190, 88, 96, 120};
+    static const uint8_t ear_rgb[4] = {220, 164, 136, 40};
+    float tc[3], ts[3] = {12.0f, 3.2f, 9.0f};
+    build_teeth(b, zt, y_line - 8.0f, y_line + 1.4f, 0);
+    build_teeth(b, zt - 1.5f, y_line + 0.8f, y_line + 10.0f, 1);
+    tc[0] = 100.0f, tc[1] = y_line + 8.5f, tc[2] = zt - 10.0f;
+    (void)add_ellipsoid(b, tc, ts, 8, 16, FACE3D_TONGUE, tongue_rgb);
+    for (e = 0; e < 2; e++) {
+        const face_point_t *ep = &b->f.p[e ? FACE_P_EAR_R : FACE_P_EAR_L];
+        float ec[3], es[3] = {4.0f, 13.0f, 8.0f};
+        ec[0] = ep->x + (e ? 1.0f : -1.0f);
+        ec[1] = ep->y;
+        ec[2] = -6.0f;
+        m->fp[e ? FACE_P_EAR_R : FACE_P_EAR_L] = add_ellipsoid(b, ec, es, 8, 14, (uint8_t)(FACE3D_EAR_L + e), ear_rgb);
+    }
+}
+
+/* The neck: an open cylinder under the head. */
+static void build_neck(builder_t *b)
+{
+    face3d_t *m = b->m;
+    static const uint8_t neck_rgb[4] = {214, 160, 130, 30};
+    const int segs = 28, rings = 10;
+    uint32_t t0 = m->ntris, first = m->nverts;
+    float axis[3] = {100.0f, -1.0f, -6.0f};
+    int i, j;
+    for (i = 0; i <= rings; i++)
+        for (j = 0; j < segs; j++) {
+            float ph = 2.0f * PI_F * (float)j / (float)segs;
+            uint32_t v = add_vert(b, 100.0f + 29.0f * sin_f(ph), 165.0f + 7.0f * (float)i,
+                                  -10.0f + 31.0f * cos_f(ph), FACE3D_NECK);
+            set_col(m, v, neck_rgb[0], neck_rgb[1], neck_rgb[2], neck_rgb[3]);
+        }
+    for (i = 0; i < rings; i++)
+        for (j = 0; j < segs; j++) {
+            uint32_t a = first + (uint32_t)(i * segs + j), a2 = first + (uint32_t)(i * segs + (j + 1) % segs);
+            add_tri(b, a, a2, a + (uint32_t)segs);
+            add_tri(b, a2, a2 + (uint32_t)segs, a + (uint32_t)segs);
+        }
+    orient(b, t0, axis);
+}
+
+int face3d_build(face3d_t *m)
+{
+    static builder_t b;
+    uint32_t k;
+    if (!m)
+        return -1;
+    b.m = m;
+    b.overflow = 0;
+    m->nverts = m->ntris = 0;
+    (void)face_points(0, &b.f);
+    face_fapu(&m->fapu);
+    eye_geo(&b.f, 0, &b.eg[0]);
+    eye_geo(&b.f, 1, &b.eg[1]);
+    set_pivots(&b);
     build_skin(&b);
     build_eyeball(&b, 0);
     build_eyeball(&b, 1);
@@ -927,80 +1035,22 @@ int face3d_build(face3d_t *m)
     build_brow(&b, 1);
     m->brow_count = m->nverts - m->brow_first;
     attach_brows(&b);
-    {
-        /* teeth just behind the lips; the tongue inside the lower arch */
-        float zl = front_z(&b, 100.0f, b.f.p[FACE_P_2_2].y, &lw, &eye), zt = zl - 5.0f;
-        float y_line = b.f.p[FACE_P_2_2].y;
-        static const uint8_t tongue_rgb[4] = {190, 88, 96, 120};
-        static const uint8_t ear_rgb[4] = {220, 164, 136, 40};
-        static const uint8_t neck_rgb[4] = {214, 160, 130, 30};
-        float tc[3], ts[3] = {12.0f, 3.2f, 9.0f};
-        uint32_t first, k;
-        build_teeth(&b, zt, y_line - 8.0f, y_line + 1.4f, 0);
-        build_teeth(&b, zt - 1.5f, y_line + 0.8f, y_line + 10.0f, 1);
-        tc[0] = 100.0f, tc[1] = y_line + 8.5f, tc[2] = zt - 10.0f;
-        first = add_ellipsoid(&b, tc, ts, 8, 16, FACE3D_TONGUE, tongue_rgb);
-        (void)first;
-        for (e = 0; e < 2; e++) {
-            const face_point_t *ep = &b.f.p[e ? FACE_P_EAR_R : FACE_P_EAR_L];
-            float ec[3], es[3] = {4.0f, 13.0f, 8.0f};
-            ec[0] = ep->x + (e ? 1.0f : -1.0f);
-            ec[1] = ep->y;
-            ec[2] = -6.0f;
-            m->fp[e ? FACE_P_EAR_R : FACE_P_EAR_L] = add_ellipsoid(&b, ec, es, 8, 14, (uint8_t)(FACE3D_EAR_L + e), ear_rgb);
-        }
-        /* the neck: an open cylinder under the head */
-        {
-            const int segs = 28, rings = 10;
-            uint32_t t0 = m->ntris;
-            float axis[3] = {100.0f, -1.0f, -6.0f};
-            int i, j;
-            first = m->nverts;
-            for (i = 0; i <= rings; i++)
-                for (j = 0; j < segs; j++) {
-                    float ph = 2.0f * PI_F * (float)j / (float)segs;
-                    uint32_t v = add_vert(&b, 100.0f + 29.0f * sin_f(ph), 165.0f + 7.0f * (float)i,
-                                          -10.0f + 31.0f * cos_f(ph), FACE3D_NECK);
-                    set_col(m, v, neck_rgb[0], neck_rgb[1], neck_rgb[2], neck_rgb[3]);
-                }
-            for (i = 0; i < rings; i++)
-                for (j = 0; j < segs; j++) {
-                    uint32_t a = first + (uint32_t)(i * segs + j), a2 = first + (uint32_t)(i * segs + (j + 1) % segs);
-                    add_tri(&b, a, a2, a + (uint32_t)segs);
-                    add_tri(&b, a2, a2 + (uint32_t)segs, a + (uint32_t)segs);
-                }
-            orient(&b, t0, axis);
-        }
-        /* the parts on the jaw */
-        for (k = 0; k < m->nverts; k++)
-            if (m->part[k] == FACE3D_TEETH_L || m->part[k] == FACE3D_TONGUE)
-                m->jaw_w[k] = 1.0f;
-    }
+    build_mouth_and_ears(&b);
+    build_neck(&b);
+    for (k = 0; k < m->nverts; k++) /* the parts on the jaw */
+        if (m->part[k] == FACE3D_TEETH_L || m->part[k] == FACE3D_TONGUE)
+            m->jaw_w[k] = 1.0f;
     if (b.overflow)
         return -1;
-    {
-        /* the brows' neutral places are where place_brows() puts them on the neutral skin */
-        uint32_t k;
-        for (k = 0; k < m->nverts; k++) {
-            m->pos[k][0] = m->pos0[k][0];
-            m->pos[k][1] = m->pos0[k][1];
-            m->pos[k][2] = m->pos0[k][2];
-        }
-        place_brows(m);
-        for (k = m->brow_first; k < m->brow_first + m->brow_count; k++) {
-            m->pos0[k][0] = m->pos[k][0];
-            m->pos0[k][1] = m->pos[k][1];
-            m->pos0[k][2] = m->pos[k][2];
-        }
+    /* the brows' neutral places are where place_brows() puts them on the neutral skin */
+    reset_pose(m);
+    place_brows(m);
+    for (k = m->brow_first; k < m->brow_first + m->brow_count; k++) {
+        m->pos0[k][0] = m->pos[k][0];
+        m->pos0[k][1] = m->pos[k][1];
+        m->pos0[k][2] = m->pos[k][2];
     }
-    {
-        uint32_t k;
-        for (k = 0; k < m->nverts; k++) {
-            m->pos[k][0] = m->pos0[k][0];
-            m->pos[k][1] = m->pos0[k][1];
-            m->pos[k][2] = m->pos0[k][2];
-        }
-    }
+    reset_pose(m);
     face3d_normals(m);
     return 0;
 }
@@ -1228,87 +1278,93 @@ static float jaw_angle_for(float dy0, float dz0, float d)
 #define MAX_EYE_ANGLE 1.0f
 #define MAX_HEAD_ANGLE 1.0f
 
-void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
+/* The weight of FAP definition fd at neutral vertex p, its feature point at c (0: not moved).
+ * Ahead of the motion (where the skin is pushed into) a large displacement spreads wider: the
+ * falloff's steepest slope (1.54 / radius) times the displacement stays below 0.4 (0.8 where two
+ * FAPs overlap), so the skin never folds over. Behind, the skin only stretches: the radius stays. */
+static float fap_weight(const fap_def_t *fd, const float *p, const float *c, const float dir[3], float sgn,
+                        float ahead, const eye_geo_t *g)
+{
+    float rx = fd->rx, ry = fd->ry, rz = fd->rz;
+    if (sgn * dir[0] * (p[0] - c[0]) > 0.0f && rx < ahead)
+        rx = (fd->cap > 0.0f && ahead > fd->cap) ? (rx > fd->cap ? rx : fd->cap) : ahead;
+    if (sgn * dir[1] * (p[1] - c[1]) > 0.0f && ry < ahead) {
+        float cap = fd->cap > 0.0f || (fd->cap < 0.0f && p[1] > c[1]) ? abs_f(fd->cap) : 0.0f;
+        ry = (cap > 0.0f && ahead > cap) ? (ry > cap ? ry : cap) : ahead;
+    }
+    if (sgn * dir[2] * (p[2] - c[2]) > 0.0f && rz < ahead)
+        rz = ahead;
+    if (fd->lid == 2)
+        return 1.0f; /* a rigid part */
+    if (fd->lid == 1) {
+        /* along the lid: its own shape (so that a closed lid meets the other one);
+         * across: the falloff from the lid's edge; behind: the falloff in depth */
+        float up = fd->dy > 0 ? 1.0f : -1.0f; /* the upper lid moves down */
+        float edge = eye_line(g, p[0]) - up * (up > 0 ? g->up_amp : g->lo_amp) * eye_span(g, p[0]);
+        if (abs_f(p[2] - c[2]) > rz)
+            return 0.0f; /* not this face's skin (the back of the head) */
+        return eye_span(g, p[0]) * bell((p[1] - edge) / ry);
+    }
+    {
+        float tx = (p[0] - c[0]) / rx, ty = (p[1] - c[1]) / ry, tz = (p[2] - c[2]) / rz;
+        return bell(sqrt_f(tx * tx + ty * ty + tz * tz));
+    }
+}
+
+/* Adds FAP definition fd's displacement (value v) to every vertex it reaches, in m->acc. */
+static void accumulate_fap(face3d_t *m, const fap_def_t *fd, float v)
+{
+    uint32_t i, n = m->nverts;
+    int e;
+    float amount = v * unit_of(&m->fapu, fd->unit), dir[3], ahead, sgn;
+    const float *c = m->pos0[m->fp[fd->point]];
+    eye_geo_t g;
+    ahead = 4.0f * abs_f(amount);
+    if (amount < 0.0f)
+        sgn = -1.0f;
+    else
+        sgn = 1.0f;
+    dir[0] = (float)fd->dx, dir[1] = (float)fd->dy, dir[2] = (float)fd->dz;
+    if (fd->lid == 1) {
+        face_points_t fpts;
+        int eye = (fd->sides & (FACE3D_EYER_UP | FACE3D_EYER_LO)) ? 1 : 0;
+        (void)face_points(0, &fpts);
+        eye_geo(&fpts, eye, &g);
+    }
+    for (i = 0; i < n; i++) {
+        float w;
+        if (!((fd->parts >> m->part[i]) & 1u) || !(m->side[i] & fd->sides))
+            continue;
+        w = fap_weight(fd, m->pos0[i], c, dir, sgn, ahead, &g);
+        if (w <= 0.0f)
+            continue;
+        for (e = 0; e < 3; e++)
+            if (dir[e] != 0.0f) {
+                m->acc[i][e] += w * amount * dir[e];
+                m->acc[i][3 + e] += w;
+                m->acc[i][6 + e] *= 1.0f - (w < 1.0f ? w : 1.0f);
+            }
+    }
+}
+
+/* 1. Translations of feature points, spread by the falloff. Where the falloffs of several FAPs
+ * moving along the same axis overlap (a brow's inner, middle and outer points, the inner and
+ * outer lip contours, the two corners of a lip) the vertex takes their weighted mean, scaled by
+ * 1 - prod(1 - w) rather than by the sum of the weights: each point keeps about its own FAP's
+ * displacement, the skin between them interpolates, and two FAPs at nearly one point do not move
+ * it twice (a FAP alone: exactly w x value x FAPU). */
+static void deform_translations(face3d_t *m, const int32_t *values, const uint8_t *mask)
 {
     uint32_t i, n = m->nverts;
     size_t d;
     int e;
-    for (i = 0; i < n; i++) {
-        m->pos[i][0] = m->pos0[i][0];
-        m->pos[i][1] = m->pos0[i][1];
-        m->pos[i][2] = m->pos0[i][2];
-    }
-    /* 1. translations of feature points, spread by the falloff. Where the falloffs of several
-     * FAPs moving along the same axis overlap (a brow's inner, middle and outer points, the inner
-     * and outer lip contours, the two corners of a lip) the vertex takes their weighted mean,
-     * scaled by 1 - prod(1 - w) rather than by the sum of the weights: each point keeps about its
-     * own FAP's displacement, the skin between them interpolates, and two FAPs at nearly one
-     * point do not move it twice (a FAP alone: exactly w x value x FAPU). */
     for (i = 0; i < n; i++)
         for (e = 0; e < 9; e++)
             m->acc[i][e] = e < 6 ? 0.0f : 1.0f;
     for (d = 0; d < NUM_FAP_DEFS; d++) {
-        const fap_def_t *fd = &fap_defs[d];
-        float v = fap_val(values, mask, fd->fap), amount, dir[3], ahead, sgn;
-        const float *c;
-        int eye = -1;
-        eye_geo_t g;
-        if (v == 0.0f)
-            continue;
-        amount = v * unit_of(&m->fapu, fd->unit);
-        /* Ahead of the motion (where the skin is pushed into) a large displacement spreads
-         * wider: the falloff's steepest slope (1.54 / radius) times the displacement stays below
-         * 0.4 (0.8 where two FAPs overlap), so the skin never folds over. Behind, the skin only
-         * stretches: the radius stays. */
-        ahead = 4.0f * abs_f(amount);
-        if (amount < 0.0f)
-            sgn = -1.0f;
-        else
-            sgn = 1.0f;
-        dir[0] = (float)fd->dx, dir[1] = (float)fd->dy, dir[2] = (float)fd->dz;
-        c = m->pos0[m->fp[fd->point]];
-        if (fd->lid == 1) {
-            face_points_t fpts;
-            eye = (fd->sides & (FACE3D_EYER_UP | FACE3D_EYER_LO)) ? 1 : 0;
-            (void)face_points(0, &fpts);
-            eye_geo(&fpts, eye, &g);
-        }
-        for (i = 0; i < n; i++) {
-            const float *p = m->pos0[i];
-            float w, rx = fd->rx, ry = fd->ry, rz = fd->rz;
-            if (!((fd->parts >> m->part[i]) & 1u) || !(m->side[i] & fd->sides))
-                continue;
-            if (sgn * dir[0] * (p[0] - c[0]) > 0.0f && rx < ahead)
-                rx = (fd->cap > 0.0f && ahead > fd->cap) ? (rx > fd->cap ? rx : fd->cap) : ahead;
-            if (sgn * dir[1] * (p[1] - c[1]) > 0.0f && ry < ahead) {
-                float cap = fd->cap > 0.0f || (fd->cap < 0.0f && p[1] > c[1]) ? abs_f(fd->cap) : 0.0f;
-                ry = (cap > 0.0f && ahead > cap) ? (ry > cap ? ry : cap) : ahead;
-            }
-            if (sgn * dir[2] * (p[2] - c[2]) > 0.0f && rz < ahead)
-                rz = ahead;
-            if (fd->lid == 2) {
-                w = 1.0f; /* a rigid part */
-            } else if (fd->lid == 1) {
-                /* along the lid: its own shape (so that a closed lid meets the other one);
-                 * across: the falloff from the lid's edge; behind: the falloff in depth */
-                float up = fd->dy > 0 ? 1.0f : -1.0f; /* the upper lid moves down */
-                float edge = eye_line(&g, p[0]) - up * (up > 0 ? g.up_amp : g.lo_amp) * eye_span(&g, p[0]);
-                if (abs_f(p[2] - c[2]) > rz)
-                    continue; /* not this face's skin (the back of the head) */
-                w = eye_span(&g, p[0]) * bell((p[1] - edge) / ry);
-            } else {
-                float tx = (p[0] - c[0]) / rx, ty = (p[1] - c[1]) / ry, tz = (p[2] - c[2]) / rz;
-                w = bell(sqrt_f(tx * tx + ty * ty + tz * tz));
-            }
-            if (w <= 0.0f)
-                continue;
-            for (e = 0; e < 3; e++)
-                if (dir[e] != 0.0f) {
-                    m->acc[i][e] += w * amount * dir[e];
-                    m->acc[i][3 + e] += w;
-                    m->acc[i][6 + e] *= 1.0f - (w < 1.0f ? w : 1.0f);
-                }
-        }
+        float v = fap_val(values, mask, fap_defs[d].fap);
+        if (v != 0.0f)
+            accumulate_fap(m, &fap_defs[d], v);
     }
     for (i = 0; i < n; i++)
         for (e = 0; e < 3; e++)
@@ -1318,7 +1374,12 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
                  * FAP, and never more than 1, nor a plateau with a steep edge, for several */
                 m->pos[i][e] += sum == reach ? m->acc[i][e] : m->acc[i][e] / sum * reach;
             }
-    /* 2. lids and the skin around the eyes stay on the lid sphere as they slide */
+}
+
+/* 2. Lids and the skin around the eyes stay on the lid sphere as they slide. */
+static void deform_lid_sphere(face3d_t *m)
+{
+    uint32_t i, n = m->nverts;
     for (i = 0; i < n; i++) {
         float w = m->lid_w[i];
         if (w > 0.0f && (m->part[i] == FACE3D_SKIN)) {
@@ -1330,87 +1391,107 @@ void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
             m->pos[i][2] += w * (zb - za);
         }
     }
-    /* 3. eyeballs: pupil size, then thrust, then rotation about the centre */
-    for (e = 0; e < 2; e++) {
-        float pupil = m->pupil_r0 + fap_val(values, mask, 29u + (unsigned)e) * m->fapu.irisd;
-        float yaw = clamp_f(fap_val(values, mask, 23u + (unsigned)e) * 1e-5f, -MAX_EYE_ANGLE, MAX_EYE_ANGLE);
-        float pitch = clamp_f(fap_val(values, mask, 25u + (unsigned)e) * 1e-5f, -MAX_EYE_ANGLE, MAX_EYE_ANGLE);
-        float thrust = fap_val(values, mask, 27u + (unsigned)e) * m->fapu.es;
-        float s, th_p, c[3];
-        rot_t r;
-        uint32_t k;
-        if (pupil == m->pupil_r0 && yaw == 0.0f && pitch == 0.0f && thrust == 0.0f)
-            continue; /* no eyeball FAP: the eyeball stays exactly where it is */
-        pupil = clamp_f(pupil, 0.3f, 0.9f * m->iris_r);
-        s = pupil / m->eye_r;
-        th_p = 2.0f * s / (1.0f + sqrt_f(1.0f - s * s));
-        c[0] = m->eye_c[e][0], c[1] = m->eye_c[e][1], c[2] = m->eye_c[e][2] + thrust;
-        rot_make(&r, pitch, yaw, 0.0f);
-        for (k = 0; k < m->eye_count[e] && k < 512; k++) {
-            uint32_t vi = m->eye_first[e] + k;
-            float p[3];
-            if (m->eye_pupil[e][k]) {
-                float th = th_p * (float)(m->eye_pupil[e][k] - 1) / 2.0f, ph = m->eye_phi[e][k];
-                p[0] = m->eye_c[e][0] + m->eye_r * sin_f(th) * cos_f(ph);
-                p[1] = m->eye_c[e][1] + m->eye_r * sin_f(th) * sin_f(ph);
-                p[2] = m->eye_c[e][2] + m->eye_r * cos_f(th);
-            } else {
-                p[0] = m->pos0[vi][0], p[1] = m->pos0[vi][1], p[2] = m->pos0[vi][2];
-            }
-            p[2] += thrust;
-            rot_apply(&r, c, p, m->pos[vi]);
+}
+
+/* 3. Eyeball e: pupil size, then thrust, then rotation about the centre. */
+static void deform_eyeball(face3d_t *m, int e, const int32_t *values, const uint8_t *mask)
+{
+    float pupil = m->pupil_r0 + fap_val(values, mask, 29u + (unsigned)e) * m->fapu.irisd;
+    float yaw = clamp_f(fap_val(values, mask, 23u + (unsigned)e) * 1e-5f, -MAX_EYE_ANGLE, MAX_EYE_ANGLE);
+    float pitch = clamp_f(fap_val(values, mask, 25u + (unsigned)e) * 1e-5f, -MAX_EYE_ANGLE, MAX_EYE_ANGLE);
+    float thrust = fap_val(values, mask, 27u + (unsigned)e) * m->fapu.es;
+    float s, th_p, c[3];
+    rot_t r;
+    uint32_t k;
+    if (pupil == m->pupil_r0 && yaw == 0.0f && pitch == 0.0f && thrust == 0.0f)
+        return; /* no eyeball FAP: the eyeball stays exactly where it is */
+    pupil = clamp_f(pupil, 0.3f, 0.9f * m->iris_r);
+    s = pupil / m->eye_r;
+    th_p = 2.0f * s / (1.0f + sqrt_f(1.0f - s * s));
+    c[0] = m->eye_c[e][0], c[1] = m->eye_c[e][1], c[2] = m->eye_c[e][2] + thrust;
+    rot_make(&r, pitch, yaw, 0.0f);
+    for (k = 0; k < m->eye_count[e] && k < 512; k++) {
+        uint32_t vi = m->eye_first[e] + k;
+        float p[3];
+        if (m->eye_pupil[e][k]) {
+            float th = th_p * (float)(m->eye_pupil[e][k] - 1) / 2.0f, ph = m->eye_phi[e][k];
+            p[0] = m->eye_c[e][0] + m->eye_r * sin_f(th) * cos_f(ph);
+            p[1] = m->eye_c[e][1] + m->eye_r * sin_f(th) * sin_f(ph);
+            p[2] = m->eye_c[e][2] + m->eye_r * cos_f(th);
+        } else {
+            p[0] = m->pos0[vi][0], p[1] = m->pos0[vi][1], p[2] = m->pos0[vi][2];
         }
+        p[2] += thrust;
+        rot_apply(&r, c, p, m->pos[vi]);
     }
-    /* 4. the jaw: thrust and shift, then open_jaw as a rotation about the jaw joint */
-    {
-        float thrust = fap_val(values, mask, 14u) * m->fapu.mns;
-        float shift = -fap_val(values, mask, 15u) * m->fapu.mw; /* + = to the face's right */
-        float open = fap_val(values, mask, 3u) * m->fapu.mns;
-        const float *chin = m->pos0[m->fp[FACE_P_2_1]];
-        float a = 0.0f;
-        rot_t r;
-        if (open < 0.0f)
-            open = 0.0f; /* open_jaw is unidirectional */
-        float drop = 0.0f; /* the part of the opening that is a glide down, not the rotation */
-        if (open > 0.0f) {
-            float dy0 = chin[1] - m->jaw_pivot[1], dz0 = chin[2] - m->jaw_pivot[2];
-            float turn = 0.6f * open, reach = 0.95f * (sqrt_f(dy0 * dy0 + dz0 * dz0) - dy0);
-            if (turn > reach)
-                turn = reach;
-            drop = open - turn;
-            a = jaw_angle_for(dy0, dz0, turn);
-        }
-        m->jaw_angle = a;
-        rot_make(&r, a, 0.0f, 0.0f); /* a positive pitch turns the chin down and back */
-        if (thrust != 0.0f || shift != 0.0f || open != 0.0f)
-            for (i = 0; i < n; i++) {
-                float w = m->jaw_w[i], q[3], pv[3];
-                if (w <= 0.0f)
-                    continue;
-                pv[0] = m->jaw_pivot[0] + shift, pv[1] = m->jaw_pivot[1], pv[2] = m->jaw_pivot[2] + thrust;
-                q[0] = m->pos[i][0] + shift, q[1] = m->pos[i][1], q[2] = m->pos[i][2] + thrust;
-                if (a != 0.0f)
-                    rot_apply(&r, pv, q, q);
-                q[1] += drop;
-                m->pos[i][0] += w * (q[0] - m->pos[i][0]);
-                m->pos[i][1] += w * (q[1] - m->pos[i][1]);
-                m->pos[i][2] += w * (q[2] - m->pos[i][2]);
-            }
+}
+
+/* 4. The jaw: thrust and shift, then open_jaw as a rotation about the jaw joint. */
+static void deform_jaw(face3d_t *m, const int32_t *values, const uint8_t *mask)
+{
+    uint32_t i, n = m->nverts;
+    float thrust = fap_val(values, mask, 14u) * m->fapu.mns;
+    float shift = -fap_val(values, mask, 15u) * m->fapu.mw; /* + = to the face's right */
+    float open = fap_val(values, mask, 3u) * m->fapu.mns;
+    const float *chin = m->pos0[m->fp[FACE_P_2_1]];
+    float a = 0.0f;
+    float drop = 0.0f; /* the part of the opening that is a glide down, not the rotation */
+    rot_t r;
+    if (open < 0.0f)
+        open = 0.0f; /* open_jaw is unidirectional */
+    if (open > 0.0f) {
+        float dy0 = chin[1] - m->jaw_pivot[1], dz0 = chin[2] - m->jaw_pivot[2];
+        float turn = 0.6f * open, reach = 0.95f * (sqrt_f(dy0 * dy0 + dz0 * dz0) - dy0);
+        if (turn > reach)
+            turn = reach;
+        drop = open - turn;
+        a = jaw_angle_for(dy0, dz0, turn);
     }
-    /* the brows stay on the skin, whatever moved it */
-    place_brows(m);
-    /* 5. the head turns about the top of the neck; the neck stays */
-    {
-        float pitch = clamp_f(fap_val(values, mask, 48u) * 1e-5f, -MAX_HEAD_ANGLE, MAX_HEAD_ANGLE);
-        float yaw = clamp_f(fap_val(values, mask, 49u) * 1e-5f, -MAX_HEAD_ANGLE, MAX_HEAD_ANGLE);
-        float roll = clamp_f(fap_val(values, mask, 50u) * 1e-5f, -MAX_HEAD_ANGLE, MAX_HEAD_ANGLE);
-        if (pitch != 0.0f || yaw != 0.0f || roll != 0.0f) {
-            rot_t r;
-            rot_make(&r, pitch, yaw, roll);
-            for (i = 0; i < n; i++)
-                if (m->part[i] != FACE3D_NECK)
-                    rot_apply(&r, m->head_pivot, m->pos[i], m->pos[i]);
-        }
+    m->jaw_angle = a;
+    rot_make(&r, a, 0.0f, 0.0f); /* a positive pitch turns the chin down and back */
+    if (thrust == 0.0f && shift == 0.0f && open == 0.0f)
+        return;
+    for (i = 0; i < n; i++) {
+        float w = m->jaw_w[i], q[3], pv[3];
+        if (w <= 0.0f)
+            continue;
+        pv[0] = m->jaw_pivot[0] + shift, pv[1] = m->jaw_pivot[1], pv[2] = m->jaw_pivot[2] + thrust;
+        q[0] = m->pos[i][0] + shift, q[1] = m->pos[i][1], q[2] = m->pos[i][2] + thrust;
+        if (a != 0.0f)
+            rot_apply(&r, pv, q, q);
+        q[1] += drop;
+        m->pos[i][0] += w * (q[0] - m->pos[i][0]);
+        m->pos[i][1] += w * (q[1] - m->pos[i][1]);
+        m->pos[i][2] += w * (q[2] - m->pos[i][2]);
     }
+}
+
+/* 5. The head turns about the top of the neck; the neck stays. */
+static void deform_head(face3d_t *m, const int32_t *values, const uint8_t *mask)
+{
+    uint32_t i, n = m->nverts;
+    float pitch = clamp_f(fap_val(values, mask, 48u) * 1e-5f, -MAX_HEAD_ANGLE, MAX_HEAD_ANGLE);
+    float yaw = clamp_f(fap_val(values, mask, 49u) * 1e-5f, -MAX_HEAD_ANGLE, MAX_HEAD_ANGLE);
+    float roll = clamp_f(fap_val(values, mask, 50u) * 1e-5f, -MAX_HEAD_ANGLE, MAX_HEAD_ANGLE);
+    rot_t r;
+    if (pitch == 0.0f && yaw == 0.0f && roll == 0.0f)
+        return;
+    rot_make(&r, pitch, yaw, roll);
+    for (i = 0; i < n; i++)
+        if (m->part[i] != FACE3D_NECK)
+            rot_apply(&r, m->head_pivot, m->pos[i], m->pos[i]);
+}
+
+void face3d_deform(face3d_t *m, const int32_t *values, const uint8_t *mask)
+{
+    int e;
+    reset_pose(m);
+    deform_translations(m, values, mask);
+    deform_lid_sphere(m);
+    for (e = 0; e < 2; e++)
+        deform_eyeball(m, e, values, mask);
+    deform_jaw(m, values, mask);
+    place_brows(m); /* the brows stay on the skin, whatever moved it */
+    deform_head(m, values, mask);
     face3d_normals(m);
 }
