@@ -1,0 +1,23 @@
+# SPDX-License-Identifier: Zlib
+# Code shape (issue 16): no library function longer than 60 lines, no host function longer than
+# 80 (signature to closing brace; data tables are not functions). tests/check_func_length.py.
+STYLE_LIB_SRCS  := $(wildcard src/*.c)
+STYLE_HOST_SRCS := $(wildcard host/*.c tools/pepfap/*.c examples/serial_demo/*.c examples/receiver/*.c \
+                     face3d/*.c view/*.c editor/*.c bench/*.c tables/*.c)
+
+.PHONY: check-func-length
+check-func-length:
+	@python3 tests/check_func_length.py 60 $(STYLE_LIB_SRCS)
+	@python3 tests/check_func_length.py 80 $(STYLE_HOST_SRCS)
+	@echo "check-func-length: no function in src/ over 60 lines, none in the host code over 80"
+
+# The checker itself: a 60-line function passes the limit 60, a 61-line one fails it.
+.PHONY: check-func-length-selftest
+check-func-length-selftest:
+	@mkdir -p $(BUILD)/style
+	@{ echo 'static int f(int x)'; echo '{'; for i in $$(seq 57); do echo '    x++;'; done; echo '    return x;'; echo '}'; } > $(BUILD)/style/f60.c
+	@{ echo 'static int f(int x)'; echo '{'; for i in $$(seq 58); do echo '    x++;'; done; echo '    return x;'; echo '}'; } > $(BUILD)/style/f61.c
+	@python3 tests/check_func_length.py 60 $(BUILD)/style/f60.c
+	@! python3 tests/check_func_length.py 60 $(BUILD)/style/f61.c >/dev/null
+	@echo "check-func-length-selftest: 60 lines pass, 61 fail"
+check-func-length: check-func-length-selftest
