@@ -15,8 +15,8 @@ check-func-length:
 .PHONY: check-func-length-selftest
 check-func-length-selftest:
 	@mkdir -p $(BUILD)/style
-	@{ echo 'static int f(int x)'; echo '{'; for i in $$(seq 57); do echo '    x++;'; done; echo '    return x;'; echo '}'; } > $(BUILD)/style/f60.c
-	@{ echo 'static int f(int x)'; echo '{'; for i in $$(seq 58); do echo '    x++;'; done; echo '    return x;'; echo '}'; } > $(BUILD)/style/f61.c
+	@python3 -c "import sys; n=int(sys.argv[1]); print('static int f(int x)\n{\n' + '    x++;\n' * (n - 4) + '    return x;\n}')" 60 > $(BUILD)/style/f60.c
+	@python3 -c "import sys; n=int(sys.argv[1]); print('static int f(int x)\n{\n' + '    x++;\n' * (n - 4) + '    return x;\n}')" 61 > $(BUILD)/style/f61.c
 	@python3 tests/check_func_length.py 60 $(BUILD)/style/f60.c
 	@! python3 tests/check_func_length.py 60 $(BUILD)/style/f61.c >/dev/null
 	@echo "check-func-length-selftest: 60 lines pass, 61 fail"
