@@ -32,6 +32,7 @@
 #define PEPFAP_SERVO_H
 
 #include "pepfap.h"
+#include "pepfap_port.h" /* PEPFAP_FLASH */
 
 #ifdef __cplusplus
 extern "C" {
@@ -42,13 +43,9 @@ extern "C" {
  * library reads them with memcpy_P: the limits cannot be overwritten by a stray RAM write, and
  * the 9-channel face costs no RAM. Elsewhere it is empty (const data is in flash already). The
  * pepfap_servo_map_t itself (7 bytes) is ordinary const data; channel names are for hosts (the
- * built-in face has none on AVR: a name would be a pointer to RAM). */
-#if defined(__AVR__)
-#include <avr/pgmspace.h>
-#define PEPFAP_SERVO_FLASH PROGMEM
-#else
-#define PEPFAP_SERVO_FLASH
-#endif
+ * built-in face has none on AVR: a name would be a pointer to RAM). Defined by the port header
+ * (pepfap_port.h, PEPFAP_FLASH): a target's PEPFAP_PORT_CONFIG changes both together. */
+#define PEPFAP_SERVO_FLASH PEPFAP_FLASH
 
 #define PEPFAP_SERVO_MAX_TERMS 3     /* FAPs per actuator */
 #define PEPFAP_SERVO_MAX_CHANNELS 16 /* one PCA9685 */

@@ -4,16 +4,12 @@
 #include <string.h>
 
 #include "pepfap.h"
-#include "pepfap_tables.h" /* PEPFAP_FLASH, PEPFAP_RD_U8 */
+#include "pepfap_port.h" /* PEPFAP_FLASH, PEPFAP_RD_U8, PEPFAP_RD_OBJ */
 
-/* A channel from the map's storage (flash on AVR, see PEPFAP_SERVO_FLASH) into RAM. */
+/* A channel from the map's storage (PEPFAP_SERVO_FLASH) into RAM. */
 static void read_channel(pepfap_servo_channel_t *dst, const pepfap_servo_channel_t *src)
 {
-#if defined(__AVR__)
-    memcpy_P(dst, src, sizeof *dst);
-#else
-    *dst = *src;
-#endif
+    PEPFAP_RD_OBJ(dst, src);
 }
 
 #define FAP_SATURATION 1048576L /* 2^20: above every FAP's coding range (largest 552960) */
@@ -251,7 +247,7 @@ uint16_t pepfap_servo_pulse(const pepfap_servo_t *servo, unsigned ch)
 #define GAIN(us, units) ((uint32_t)(((us) * 65536uL + (units) / 2u) / (units)))
 #define THIRD ((pepfap_q14_t)5461) /* 1/3 in Q14 */
 #define HALF ((pepfap_q14_t)8192)
-#if defined(__AVR__)
+#if PEPFAP_CONST_IN_RAM
 #define NAME(s) NULL /* a string literal would sit in RAM */
 #else
 #define NAME(s) s

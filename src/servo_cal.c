@@ -4,15 +4,12 @@
 #include <string.h>
 
 #include "pepfap.h"
+#include "pepfap_port.h" /* PEPFAP_RD_OBJ */
 
-/* A channel from the map's storage (flash on AVR, see PEPFAP_SERVO_FLASH) into RAM. */
+/* A channel from the map's storage (PEPFAP_SERVO_FLASH) into RAM. */
 static void read_hard(pepfap_servo_channel_t *dst, const pepfap_servo_map_t *hard, unsigned c)
 {
-#if defined(__AVR__)
-    memcpy_P(dst, &hard->channel[c], sizeof *dst);
-#else
-    *dst = hard->channel[c];
-#endif
+    PEPFAP_RD_OBJ(dst, &hard->channel[c]);
 }
 
 uint16_t pepfap_servo_cal_crc16(uint16_t crc, const uint8_t *data, size_t n)

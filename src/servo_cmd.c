@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "pepfap.h"
+#include "pepfap_port.h" /* PEPFAP_RD_OBJ */
 
 #define PREFIX_LEN 6u /* 00 00 01 B2 'p' 'c' */
 static const uint8_t prefix[PREFIX_LEN] = {0x00u, 0x00u, 0x01u, 0xB2u, 'p', 'c'};
@@ -106,14 +107,10 @@ static void reply_status(pepfap_servo_cmd_t *cmd, uint8_t type, pepfap_err_t sta
     reply_end(&r);
 }
 
-/* The hard channel c (flash on AVR). */
+/* The hard channel c (PEPFAP_SERVO_FLASH) into RAM. */
 static void hard_channel(pepfap_servo_channel_t *dst, const pepfap_servo_map_t *hard, unsigned c)
 {
-#if defined(__AVR__)
-    memcpy_P(dst, &hard->channel[c], sizeof *dst);
-#else
-    *dst = hard->channel[c];
-#endif
+    PEPFAP_RD_OBJ(dst, &hard->channel[c]);
 }
 
 pepfap_err_t pepfap_servo_cmd_init(pepfap_servo_cmd_t *cmd, pepfap_servo_t *servo, const pepfap_servo_map_t *hard,

@@ -2,8 +2,12 @@
 /*
  * gen_tables: turns the CSV tables of tables/ into the library's const C arrays.
  *
- *   gen_tables TABLE_DIR OUT_DIR    reads the CSV files of TABLE_DIR, writes OUT_DIR/pepfap_tables.c and
- *                                   OUT_DIR/pepfap_tables.h
+ *   gen_tables TABLE_DIR OUT_DIR [INC_DIR]   reads the CSV files of TABLE_DIR, writes
+ *                       OUT_DIR/pepfap_tables.c and OUT_DIR/pepfap_tables.h (internal) and
+ *                       INC_DIR/pepfap_expr_names.h (public; INC_DIR defaults to OUT_DIR)
+ *
+ * Data only: how a target places and reads the tables (PEPFAP_FLASH, PEPFAP_RD_*) is the
+ * hand-written include/pepfap_port.h, which the generated header includes.
  *
  * Host program, C99 + libc only. Every number is parsed as exact decimal text (no floating
  * point), so the output is the same on every host. Decimal fractions become Q14 by rounding to
@@ -713,25 +717,11 @@ static void write_h(const char *dir)
     FILE *f = create(dir, "pepfap_tables.h");
     int i;
     fputs(banner, f);
-    fputs("/* Internal: the library's const tables (flash) and how to read them. */\n"
+    fputs("/* Internal: the library's const tables (in flash, PEPFAP_FLASH). */\n"
           "#ifndef PEPFAP_TABLES_H\n#define PEPFAP_TABLES_H\n\n#include <stdint.h>\n\n"
-          "/* On AVR the tables live in flash (PROGMEM) and are read with pgm_read_*; elsewhere\n"
-          " * const data is in flash already and is read directly. */\n"
-          "#if defined(__AVR__)\n#include <avr/pgmspace.h>\n#define PEPFAP_FLASH PROGMEM\n"
-          "#define PEPFAP_RD_U8(p) ((uint8_t)pgm_read_byte(p))\n"
-          "#define PEPFAP_RD_U16(p) ((uint16_t)pgm_read_word(p))\n"
-          "#define PEPFAP_RD_U32(p) ((uint32_t)pgm_read_dword(p))\n"
-          "#else\n#define PEPFAP_FLASH\n#define PEPFAP_RD_U8(p) (*(const uint8_t *)(p))\n"
-          "#define PEPFAP_RD_U16(p) (*(const uint16_t *)(p))\n"
-          "#define PEPFAP_RD_U32(p) (*(const uint32_t *)(p))\n#endif\n"
-          "/* Signed reads: a two's-complement bit pattern back to its value without an\n"
-          " * implementation-defined conversion. */\n"
-          "static inline int16_t pepfap_rd_i16(const int16_t *p)\n{\n"
-          "    uint16_t u = PEPFAP_RD_U16(p);\n"
-          "    return u < 0x8000u ? (int16_t)u : (int16_t)(-(int16_t)(0xFFFFu - u) - 1);\n}\n"
-          "static inline int32_t pepfap_rd_i32(const int32_t *p)\n{\n"
-          "    uint32_t u = PEPFAP_RD_U32(p);\n"
-          "    return u < 0x80000000u ? (int32_t)u : -(int32_t)(0xFFFFFFFFu - u) - 1;\n}\n\n",
+          "/* Flash placement and reads (PEPFAP_FLASH, PEPFAP_RD_*, pepfap_rd_i16/i32): the\n"
+          " * hand-written port header; this file holds data only. */\n"
+          "#include \"pepfap_port.h\"\n\n",
           f);
     fprintf(f, "#define PEPFAP_TAB_NUM_INST %d /* PEP instances: id (left/single), %d + id (right) */\n",
             NUM_INST, NUM_PEPS);
@@ -764,17 +754,6 @@ static void write_h(const char *dir)
                "#define PEPFAP_EXPR_TABLE_COUNT %d\n"
                "extern const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12];\n\n",
             NUM_PAPER_EXPR - 1, nexpr - NUM_PAPER_EXPR, nexpr);
-    /* Firmware that looks names up itself keeps them in flash as one string (a pointer table of
-     * string literals would sit in AVR RAM): "name\0" per row, the literal's own NUL as an empty
-     * last name. A macro, so it costs nothing where it is not used. Names start with a letter,
-     * so no "\0" is read together with a following digit as a longer octal escape. */
-    fputs("/* The same names as one string: each ended by '\\0', the list by an empty name (for\n"
-          " * firmware that searches them in flash, examples/serial_demo/script.c) */\n"
-          "#define PEPFAP_EXPR_NAMES_PACKED",
-          f);
-    for (i = 0; i < nexpr; i++)
-        fprintf(f, "%s\"%s\\0\"", i % 6 ? " " : " \\\n    ", expr_name[i]);
-    fputs("\n\n", f);
     fputs("/* Texts, for the host-name functions only (src/fap_names.c defines\n"
           " * PEPFAP_TABLES_WANT_NAMES); kept out of the numeric object so firmware that never asks\n"
           " * for a name does not carry them. */\n#ifdef PEPFAP_TABLES_WANT_NAMES\n", f);
@@ -797,6 +776,30 @@ static void write_h(const char *dir)
     for (i = 0; i < nexpr; i++)
         fprintf(f, "%s\"%s\"", i ? ", " : "", expr_name[i]);
     fputs("};\n#endif /* PEPFAP_TABLES_WANT_NAMES */\n\n#endif /* PEPFAP_TABLES_H */\n", f);
+    close_out(f);
+}
+
+/* Public: the compiled-in expression names for firmware that looks names up itself and keeps
+ * them in flash as one string (a pointer table of string literals would sit in AVR RAM):
+ * "name\0" per row, the literal's own NUL as an empty last name. A macro, so it costs nothing
+ * where it is not used. Names start with a letter, so no "\0" is read together with a following
+ * digit as a longer octal escape. */
+static void write_names_h(const char *dir)
+{
+    FILE *f = create(dir, "pepfap_expr_names.h");
+    int i;
+    fputs(banner, f);
+    fputs("/* The compiled-in expressions by name (tables/expressions.csv): the paper's 8, then the user\n"
+          " * presets, in pepfap_expr_id_t order. */\n"
+          "#ifndef PEPFAP_EXPR_NAMES_H\n#define PEPFAP_EXPR_NAMES_H\n\n",
+          f);
+    fputs("/* The names as one string: each ended by '\\0', the list by an empty name (for firmware\n"
+          " * that searches them in flash, examples/serial_demo/script.c) */\n"
+          "#define PEPFAP_EXPR_NAMES_PACKED",
+          f);
+    for (i = 0; i < nexpr; i++)
+        fprintf(f, "%s\"%s\\0\"", i % 6 ? " " : " \\\n    ", expr_name[i]);
+    fputs("\n\n#endif /* PEPFAP_EXPR_NAMES_H */\n", f);
     close_out(f);
 }
 
@@ -877,8 +880,8 @@ static void write_c(const char *dir)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: gen_tables TABLE_DIR OUT_DIR\n");
+    if (argc != 3 && argc != 4) {
+        fprintf(stderr, "usage: gen_tables TABLE_DIR OUT_DIR [PUBLIC_INCLUDE_DIR]\n");
         return 2;
     }
     read_fap_table(argv[1]);
@@ -892,5 +895,6 @@ int main(int argc, char **argv)
     pep_prog_build();
     write_h(argv[2]);
     write_c(argv[2]);
+    write_names_h(argc == 4 ? argv[3] : argv[2]); /* public: pepfap_expr_names.h */
     return 0;
 }

@@ -3,10 +3,9 @@
 #include <string.h>
 
 #include "script.h"
-/* The library's internal table header (hence the path), for PEPFAP_EXPR_NAMES_PACKED only. */
-#include "../../src/pepfap_tables.h"
+#include "pepfap_expr_names.h" /* PEPFAP_EXPR_NAMES_PACKED */
 
-const char script_default[] SCRIPT_FLASH =
+const char script_default[] PEPFAP_FLASH =
     "# pepfap serial demo: the built-in script (13.4 s): idle blinks and glances, one line said\n"
     "idle on\n"
     "neutral in 0 hold 0.5\n"
@@ -92,12 +91,9 @@ static token_t next_token(const char **p)
     return t;
 }
 
-/* Keywords live in flash on AVR (PSTR), like the script itself. */
-#ifdef __AVR__
-#define KW(s) PSTR(s)
-#else
-#define KW(s) (s)
-#endif
+/* Keywords live in flash (PSTR on AVR), like the script itself; read a character with SCRIPT_CHAR. */
+#define KW(s) PEPFAP_FLASH_STR(s)
+#define SCRIPT_CHAR(p) ((char)PEPFAP_RD_U8(p))
 
 static int token_is(token_t t, const char *word)
 {
@@ -205,11 +201,11 @@ static int looks_like_value(token_t t)
 }
 
 /* Every expression compiled in (the paper's 8, then the user presets of tables/expressions.csv),
- * in id order, as the table generator writes them into src/pepfap_tables.h: one string of
+ * in id order, as the table generator writes them into include/pepfap_expr_names.h: one string of
  * "name\0" entries ended by an empty name, kept here in flash. The library's
  * pepfap_expression_find() would link its table of name pointers, which avr-gcc puts in RAM;
  * tests/e2e/test_script.c checks that both agree. */
-static const char expr_names[] SCRIPT_FLASH = PEPFAP_EXPR_NAMES_PACKED;
+static const char expr_names[] PEPFAP_FLASH = PEPFAP_EXPR_NAMES_PACKED;
 
 static char lower(char c) { return c >= 'A' && c <= 'Z' ? (char)(c - 'A' + 'a') : c; }
 

@@ -17,15 +17,7 @@
 
 #include "pepfap.h"
 #include "pepfap_anim.h"
-
-#ifdef __AVR__
-#include <avr/pgmspace.h>
-#define SCRIPT_FLASH PROGMEM
-#define SCRIPT_CHAR(p) ((char)pgm_read_byte(p))
-#else
-#define SCRIPT_FLASH
-#define SCRIPT_CHAR(p) (*(p))
-#endif
+#include "pepfap_port.h" /* PEPFAP_FLASH, PEPFAP_RD_U8, PEPFAP_FLASH_STR: the script sits in flash */
 
 #define SCRIPT_LINE_MAX 160       /* characters per line, without the line end (a "frame" line
                                      with 18 values of 4 decimals fits) */
@@ -108,6 +100,6 @@ PEPFAP_CHECK pepfap_err_t script_next(script_player_t *p, pepfap_pep_frame_t *ou
 
 /* The built-in default: idle on, neutral -> joy -> blink -> surprise -> sadness -> anger -> ...
  * -> joy, says a line (a pre-expanded viseme track) -> neutral, 13.4 s (335 frames at 25 fps). */
-extern const char script_default[] SCRIPT_FLASH;
+extern const char script_default[] PEPFAP_FLASH;
 
 #endif /* SERIAL_DEMO_SCRIPT_H */
