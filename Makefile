@@ -55,7 +55,9 @@ CLEAN_FILES   :=
 .PHONY: all test unit-tests unit-tests-san size bench clean
 all: $(LIB) $(TOOL)
 
--include $(sort $(wildcard mk/*.mk))
+# mk/targets.mk first: the toolchain table and simulator runners the other fragments use.
+include mk/targets.mk
+-include $(sort $(filter-out mk/targets.mk,$(wildcard mk/*.mk)))
 
 $(BUILD)/obj/src/%.o: src/%.c $(wildcard include/*.h) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)

@@ -64,9 +64,9 @@ define bench_seqlist
 endef
 
 # ---- AVR under simavr ------------------------------------------------------------------------
-AVR_CC     ?= avr-gcc
-AVR_SIZE   ?= avr-size
-AVR_FLAGS   = -std=c99 $(WARN) -Os -DF_CPU=16000000UL -ffunction-sections -fdata-sections
+AVR_CC     ?= $(TARGET_CC_avr328p)
+AVR_SIZE   ?= $(TARGET_SIZE_avr328p)
+AVR_FLAGS   = -std=c99 $(WARN) -Os -DF_CPU=$(AVR_F_CPU) -ffunction-sections -fdata-sections
 AVR_LDFLAGS = -Wl,--gc-sections -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000
 BENCH_AVR_SRCS = $(BENCH_COMMON_SRCS) bench/avr/target.c $(LIB_SRCS)
 
@@ -76,7 +76,7 @@ $(BENCH_DIR)/$(1)/seqlist.c: mk/bench.mk
 	$$(call bench_seqlist,$(3))
 $(BENCH_DIR)/$(1)/bench.elf: $(BENCH_AVR_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h \
 		$(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(3),$(BENCH_DIR)/seq_$(s).c)
-	$(AVR_CC) -mmcu=$(2) $(AVR_FLAGS) $(4) -Iinclude -Ibench -I/usr/include/simavr \
+	$(AVR_CC) -mmcu=$(2) $(AVR_FLAGS) $(4) -Iinclude -Ibench $(SIMAVR_INC) \
 	  -include $(BENCH_DIR)/bench_features.h $(AVR_LDFLAGS) -o $$@ \
 	  $(BENCH_AVR_SRCS) $(BENCH_DIR)/$(1)/seqlist.c $(foreach s,$(3),$(BENCH_DIR)/seq_$(s).c)
 $(BENCH_RES)/$(1).txt: $(BENCH_DIR)/$(1)/bench.elf bench/run_avr.sh
@@ -104,11 +104,11 @@ bench-avr: $(foreach s,$(BENCH_328P),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)
 .PHONY: bench-avr
 
 # ---- Cortex-M0+ / M4 under qemu-system-arm ---------------------------------------------------
-ARM_CC     ?= arm-none-eabi-gcc
-ARM_SIZE   ?= arm-none-eabi-size
+ARM_CC     ?= $(TARGET_CC_m4)
+ARM_SIZE   ?= $(TARGET_SIZE_m4)
 ARM_FLAGS   = -std=c99 $(WARN) -Os -mthumb -ffunction-sections -fdata-sections
-ARM_M0_CPU := -mcpu=cortex-m0plus
-ARM_M4_CPU := -mcpu=cortex-m4 -mfloat-abi=soft
+ARM_M0_CPU := $(TARGET_ARCH_m0plus)
+ARM_M4_CPU := $(TARGET_ARCH_m4) -mfloat-abi=soft
 # System clock periods of the qemu boards (SysTick runs on them): microbit 16 MHz, mps2 25 MHz.
 ARM_M0_TICK := -DBENCH_TICK_PS=62500u
 ARM_M4_TICK := -DBENCH_TICK_PS=40000u
@@ -162,9 +162,9 @@ bench-host: $(BENCH_RES)/host.txt
 # ---- sizes -----------------------------------------------------------------------------------
 $(BENCH_RES)/sizes.txt: $(LIB_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h bench/sizes.sh bench/sizeof_probe.c
 	@mkdir -p $(dir $@)
-	{ sh bench/sizes.sh avr328p $(BENCH_DIR)/bench_features.h $(AVR_SIZE) avr-nm $(AVR_CC) -mmcu=atmega328p $(AVR_FLAGS); \
-	  sh bench/sizes.sh m0plus $(BENCH_DIR)/bench_features.h $(ARM_SIZE) arm-none-eabi-nm $(ARM_CC) $(ARM_M0_CPU) $(ARM_FLAGS); \
-	  sh bench/sizes.sh m4 $(BENCH_DIR)/bench_features.h $(ARM_SIZE) arm-none-eabi-nm $(ARM_CC) $(ARM_M4_CPU) $(ARM_FLAGS); \
+	{ sh bench/sizes.sh avr328p $(BENCH_DIR)/bench_features.h $(AVR_SIZE) $(TARGET_NM_avr328p) $(AVR_CC) $(TARGET_ARCH_avr328p) $(AVR_FLAGS); \
+	  sh bench/sizes.sh m0plus $(BENCH_DIR)/bench_features.h $(ARM_SIZE) $(TARGET_NM_m0plus) $(ARM_CC) $(ARM_M0_CPU) $(ARM_FLAGS); \
+	  sh bench/sizes.sh m4 $(BENCH_DIR)/bench_features.h $(ARM_SIZE) $(TARGET_NM_m4) $(ARM_CC) $(ARM_M4_CPU) $(ARM_FLAGS); \
 	  sh bench/sizes.sh host $(BENCH_DIR)/bench_features.h size nm $(CC) $(LIB_CFLAGS); } > $@.tmp && mv $@.tmp $@
 
 # The frame path as a firmware, per target and profile; and the serial demo's firmware (SERIAL
@@ -172,7 +172,7 @@ $(BENCH_RES)/sizes.txt: $(LIB_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h 
 BENCH_SIZE_ELFS := avr328p_intra avr328p_inter m0plus_intra m0plus_inter m4_intra m4_inter
 $(BENCH_DIR)/size/avr328p_%.elf: bench/size_frame.c $(LIB_SRCS) $(BENCH_HDRS)
 	@mkdir -p $(dir $@)
-	$(AVR_CC) -mmcu=atmega328p $(AVR_FLAGS) -DBENCH_PROFILE=$(if $(filter inter,$*),1,0) -Iinclude \
+	$(AVR_CC) $(TARGET_ARCH_avr328p) $(AVR_FLAGS) -DBENCH_PROFILE=$(if $(filter inter,$*),1,0) -Iinclude \
 	  -Wl,--gc-sections -o $@ $< $(LIB_SRCS)
 $(BENCH_DIR)/size/m0plus_%.elf: bench/size_frame.c bench/arm/startup.c $(LIB_SRCS) $(BENCH_HDRS)
 	@mkdir -p $(dir $@)

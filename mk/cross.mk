@@ -19,31 +19,32 @@
 
 CROSS_CFLAGS = -std=c99 $(WARN) -Iinclude -ffunction-sections -fdata-sections -Os
 
-CROSS_CC_avr    := avr-gcc -mmcu=atmega328p
-CROSS_CC_m0plus := arm-none-eabi-gcc -mcpu=cortex-m0plus -mthumb
-CROSS_CC_m4     := arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb
+# The library's cross builds, by short name, from the toolchain table (mk/targets.mk).
 # i686: no SSE/x87 registers at all, so a float operation in the library is a compile error
-CROSS_CC_i686   := i686-linux-gnu-gcc -mgeneral-regs-only
-CROSS_CC_s390x  := s390x-linux-gnu-gcc
-CROSS_NM_avr    := avr-nm
-CROSS_NM_m0plus := arm-none-eabi-nm
-CROSS_NM_m4     := arm-none-eabi-nm
-CROSS_NM_i686   := i686-linux-gnu-nm
-CROSS_NM_s390x  := s390x-linux-gnu-nm
-CROSS_SIZE_avr    := avr-size
-CROSS_SIZE_m0plus := arm-none-eabi-size
-CROSS_SIZE_m4     := arm-none-eabi-size
+CROSS_CC_avr    := $(call target_cc,avr328p)
+CROSS_CC_m0plus := $(call target_cc,m0plus)
+CROSS_CC_m4     := $(call target_cc,m4)
+CROSS_CC_i686   := $(call target_cc,i686) -mgeneral-regs-only
+CROSS_CC_s390x  := $(call target_cc,s390x)
+CROSS_NM_avr    := $(TARGET_NM_avr328p)
+CROSS_NM_m0plus := $(TARGET_NM_m0plus)
+CROSS_NM_m4     := $(TARGET_NM_m4)
+CROSS_NM_i686   := $(TARGET_NM_i686)
+CROSS_NM_s390x  := $(TARGET_NM_s390x)
+CROSS_SIZE_avr    := $(TARGET_SIZE_avr328p)
+CROSS_SIZE_m0plus := $(TARGET_SIZE_m0plus)
+CROSS_SIZE_m4     := $(TARGET_SIZE_m4)
 
 FIRMWARE_TARGETS := avr m0plus m4
 LINUX_TARGETS    := i686 s390x
 
 # How to run a Linux vector program per target (native: directly).
-VEC_RUN_native := env
-VEC_RUN_i686   := qemu-i386 -L /usr/i686-linux-gnu
-VEC_RUN_s390x  := qemu-s390x -L /usr/s390x-linux-gnu
-VEC_CC_native  := $(CC)
-VEC_CC_i686    := i686-linux-gnu-gcc
-VEC_CC_s390x   := s390x-linux-gnu-gcc
+VEC_RUN_native := $(TARGET_RUN_host)
+VEC_RUN_i686   := $(TARGET_RUN_i686)
+VEC_RUN_s390x  := $(TARGET_RUN_s390x)
+VEC_CC_native   = $(call target_cc,host)
+VEC_CC_i686    := $(call target_cc,i686)
+VEC_CC_s390x   := $(call target_cc,s390x)
 VEC_CFLAGS      = -std=c99 -D_DEFAULT_SOURCE -Wall -Wextra -Wpedantic -Werror -Wshadow -Iinclude -Itests -O2
 
 VEC_SRCS := $(sort $(wildcard tests/vec_*.c))
@@ -89,9 +90,9 @@ SIZE_AWK = 'function flush() { if (obj != "") { printf "  %-28s %7d %6d\n", obj,
 
 size-lib: $(foreach t,$(FIRMWARE_TARGETS),$(CROSS_OBJS_$(t)))
 	@for t in $(FIRMWARE_TARGETS); do \
-	  case $$t in avr) sz=avr-size; avr=1; what="avr-gcc -mmcu=atmega328p -Os";; \
-	    m0plus) sz=arm-none-eabi-size; avr=0; what="arm-none-eabi-gcc -mcpu=cortex-m0plus -mthumb -Os";; \
-	    m4) sz=arm-none-eabi-size; avr=0; what="arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -Os";; esac; \
+	  case $$t in avr) sz="$(CROSS_SIZE_avr)"; avr=1; what="$(CROSS_CC_avr) -Os";; \
+	    m0plus) sz="$(CROSS_SIZE_m0plus)"; avr=0; what="$(CROSS_CC_m0plus) -Os";; \
+	    m4) sz="$(CROSS_SIZE_m4)"; avr=0; what="$(CROSS_CC_m4) -Os";; esac; \
 	  echo "== libpepfap for $$t ($$what)"; \
 	  printf "  %-28s %7s %6s\n" object flash RAM; \
 	  $$sz -A $(BUILD)/cross/$$t/obj/*.o | awk -v avr=$$avr $(SIZE_AWK); \
@@ -117,7 +118,8 @@ check-lib-symbols: $(LIB) $(foreach t,$(FIRMWARE_TARGETS) $(LINUX_TARGETS),$(CRO
 	  if [ -n "$$out" ]; then echo "check-lib-symbols: $$2 references: $$out"; bad=1; fi; }; \
 	for o in $(LIB_OBJS); do check nm $$o; done; \
 	for t in $(FIRMWARE_TARGETS) $(LINUX_TARGETS); do \
-	  case $$t in avr) n=avr-nm;; m0plus|m4) n=arm-none-eabi-nm;; i686) n=i686-linux-gnu-nm;; s390x) n=s390x-linux-gnu-nm;; esac; \
+	  case $$t in avr) n=$(CROSS_NM_avr);; m0plus) n=$(CROSS_NM_m0plus);; m4) n=$(CROSS_NM_m4);; \
+	    i686) n=$(CROSS_NM_i686);; s390x) n=$(CROSS_NM_s390x);; esac; \
 	  for o in $(BUILD)/cross/$$t/obj/*.o; do check $$n $$o; done; done; \
 	[ $$bad -eq 0 ] && echo "check-lib-symbols: no heap, stdio, libm or float symbols in $(words $(LIB_OBJS)) objects x 6 builds (host, avr, m0plus, m4, i686, s390x); host also builds with -mgeneral-regs-only"; \
 	exit $$bad
@@ -134,23 +136,19 @@ test-cross: $(VEC_BINS)
 
 # AVR vector runs (16-bit int, 8-bit core) under simavr. Opt-in per program: append to VEC_AVR
 # (a program must fit the ATmega1284P: 128 KB flash, 16 KB RAM; golden data is in RAM on AVR).
-# The simulation ends when vec_report() sleeps with interrupts off; its last line is checked.
+# The simulation ends when vec_report() sleeps with interrupts off; its last line is checked
+# (scripts/sim/avr_vec.sh, the runner of every AVR vector stage).
 VEC_AVR += tests/vec_core.c tests/vec_anim.c
-AVR_VEC_MCU := atmega1284p
+AVR_VEC_MCU := $(patsubst -mmcu=%,%,$(TARGET_ARCH_avr1284p))
 AVR_VEC_BINS := $(patsubst tests/%.c,$(BUILD)/cross/avr-sim/%.elf,$(VEC_AVR))
 $(BUILD)/cross/avr-sim/%.elf: tests/%.c $(LIB_SRCS) $(wildcard include/*.h) $(wildcard src/*.h) $(wildcard tests/*.h)
 	@mkdir -p $(dir $@)
-	avr-gcc -mmcu=$(AVR_VEC_MCU) -std=c99 -Wall -Wextra -Wpedantic -Werror -Wshadow -Iinclude -Itests -Os \
+	$(call target_cc,avr1284p) -std=c99 -Wall -Wextra -Wpedantic -Werror -Wshadow -Iinclude -Itests -Os \
 	  -ffunction-sections -fdata-sections -Wl,--gc-sections -o $@ $< $(LIB_SRCS)
 
 .PHONY: test-avr
 test-avr: $(AVR_VEC_BINS)
-	@set -e; for e in $(AVR_VEC_BINS); do \
-	  printf "== %s on AVR (%s, simavr): " $$(basename $$e .elf) $(AVR_VEC_MCU); \
-	  out=$$(timeout 600 simavr -m $(AVR_VEC_MCU) -f 16000000 $$e 2>&1 | sed 's/\x1b\[[0-9;]*m//g'); \
-	  line=$$(echo "$$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -1); \
-	  case "$$line" in *", 0 failed"*) echo "$$line";; \
-	    *) echo "FAILED"; echo "$$out" | grep -v '^Loaded' | tail -20; exit 1;; esac; done
+	@$(SIMAVR_VEC) $(AVR_VEC_MCU) $(AVR_VEC_BINS)
 
 TEST_TARGETS += check-lib-symbols test-cross test-avr
 CLEAN_FILES +=

@@ -57,13 +57,11 @@ test-e2e: $(E2E_BINS) test-e2e-cortexm
 # host build sends.
 define cm4_vs_host # $(1) ELF, $(2) name, $(3) host flags
 	@rm -f $(E2E)/cm4_$(2).fba
-	@timeout 60 qemu-system-arm -M mps2-an386 -display none -semihosting -monitor none \
-	  -serial file:$(E2E)/cm4_$(2).fba -kernel $(1) > $(E2E)/qemu_$(2).log 2>&1
+	@$(QEMU_M4) -t 60 $(1) -serial file:$(E2E)/cm4_$(2).fba > $(E2E)/qemu_$(2).log 2>&1
 	@$(SERIAL_DEMO) --fast $(3) > $(E2E)/host_$(2).fba 2> /dev/null
 	@cmp $(E2E)/host_$(2).fba $(E2E)/cm4_$(2).fba && echo "  $(2): $$(wc -c < $(E2E)/cm4_$(2).fba) bytes, identical"
 endef
-# Debian package qemu-system-arm; without it the check says so and is skipped.
-HAVE_QEMU_ARM := $(shell command -v qemu-system-arm 2> /dev/null)
+# Without qemu-system-arm (HAVE_QEMU_ARM, mk/targets.mk) the check says so and is skipped.
 ifneq ($(HAVE_QEMU_ARM),)
 test-e2e-cortexm: $(BUILD)/demo/cm4/serial_demo_qemu.elf $(BUILD)/demo/cm4/serial_demo_qemu_inter.elf $(SERIAL_DEMO)
 	@echo "== Cortex-M4 firmware under qemu-system-arm -M mps2-an386: output equals the host's"
@@ -87,8 +85,8 @@ demo: $(SERIAL_DEMO) $(TOOL) $(E2E)/ptylink
 # The library sources go in whole; --gc-sections keeps what the demo uses.
 DEMO_LIB_SRCS = $(LIB_SRCS)
 
-AVR_DEMO_CC    ?= avr-gcc
-AVR_DEMO_FLAGS  = -mmcu=atmega328p -std=c99 $(WARN) -Os -mcall-prologues -DF_CPU=16000000UL -DDEMO_OUT_BYTES=128 -DPEPFAP_SERVO_CAL_CHANNELS=9 -DDEMO_ANIM=0 \
+AVR_DEMO_CC    ?= $(TARGET_CC_avr328p)
+AVR_DEMO_FLAGS  = $(TARGET_ARCH_avr328p) -std=c99 $(WARN) -Os -mcall-prologues -DF_CPU=$(AVR_F_CPU) -DDEMO_OUT_BYTES=128 -DPEPFAP_SERVO_CAL_CHANNELS=9 -DDEMO_ANIM=0 \
                   -ffunction-sections -fdata-sections -Iinclude -I$(DEMO_DIR) -Wl,--gc-sections
 AVR_DEMO_SRCS  = $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_DIR)/pca9685.c $(DEMO_DIR)/twi_avr.c $(DEMO_DIR)/cal_avr.c
 $(BUILD)/demo/avr/serial_demo.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
@@ -101,11 +99,11 @@ $(BUILD)/demo/avr/serial_demo_noservo.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_S
 $(BUILD)/demo/avr/serial_demo_sim.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
 	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -DDEMO_SIMAVR -DDEMO_FAST -DDEMO_LOOP=0 -DDEMO_FRAMES=10 \
-	  -I/usr/include/simavr -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000 \
+	  $(SIMAVR_INC) -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000 \
 	  -o $@ $(AVR_DEMO_SRCS) $(DEMO_LIB_SRCS)
 
-CM_DEMO_CC    ?= arm-none-eabi-gcc
-CM_DEMO_FLAGS  = -mcpu=cortex-m4 -mthumb -std=c99 $(WARN) -Os -ffunction-sections -fdata-sections \
+CM_DEMO_CC    ?= $(TARGET_CC_m4)
+CM_DEMO_FLAGS  = $(TARGET_ARCH_m4) -std=c99 $(WARN) -Os -ffunction-sections -fdata-sections \
                  -Iinclude -I$(DEMO_DIR) -nostartfiles --specs=nano.specs -Wl,--gc-sections \
                  -T $(DEMO_DIR)/cortexm.ld
 CM_DEMO_DEPS   = $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_DIR)/cortexm.ld $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
@@ -131,14 +129,14 @@ DEMO_CROSS := $(BUILD)/demo/avr/serial_demo.elf $(BUILD)/demo/avr/serial_demo_no
 .PHONY: demo-size demo-avr-stack
 demo-size: $(DEMO_CROSS)
 	@echo "serial_demo firmware sizes (bytes):"
-	@avr-size $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 {printf "  ATmega328P (avr-gcc -Os, intra-only, + 9 servos on a PCA9685): flash %d of 32768, RAM static %d of 2048 (+ stack, see demo-avr-stack)\n", $$1+$$2, $$2+$$3}'
-	@avr-size $(BUILD)/demo/avr/serial_demo_noservo.elf | awk 'NR==2 {printf "  ATmega328P (avr-gcc -Os, intra-only, stream only): flash %d of 32768, RAM static %d of 2048\n", $$1+$$2, $$2+$$3}'
-	@arm-none-eabi-size $(BUILD)/demo/cm4/serial_demo.elf | awk 'NR==2 {printf "  Cortex-M4 MPS2-AN386 (-Os, intra-only): flash %d, RAM static %d (incl. 4096 stack reserve)\n", $$1+$$2, $$2+$$3}'
-	@arm-none-eabi-size $(BUILD)/demo/cm4/serial_demo_inter.elf | awk 'NR==2 {printf "  Cortex-M4 MPS2-AN386 (-Os, inter, 10 KB workspace): flash %d, RAM static %d (incl. 4096 stack reserve)\n", $$1+$$2, $$2+$$3}'
-	@avr-size $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 { if ($$1+$$2 > 32768 || $$2+$$3 > 2048) { print "demo-size: the ATmega328P build does not fit"; exit 1 } }'
+	@$(TARGET_SIZE_avr328p) $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 {printf "  ATmega328P (avr-gcc -Os, intra-only, + 9 servos on a PCA9685): flash %d of 32768, RAM static %d of 2048 (+ stack, see demo-avr-stack)\n", $$1+$$2, $$2+$$3}'
+	@$(TARGET_SIZE_avr328p) $(BUILD)/demo/avr/serial_demo_noservo.elf | awk 'NR==2 {printf "  ATmega328P (avr-gcc -Os, intra-only, stream only): flash %d of 32768, RAM static %d of 2048\n", $$1+$$2, $$2+$$3}'
+	@$(TARGET_SIZE_m4) $(BUILD)/demo/cm4/serial_demo.elf | awk 'NR==2 {printf "  Cortex-M4 MPS2-AN386 (-Os, intra-only): flash %d, RAM static %d (incl. 4096 stack reserve)\n", $$1+$$2, $$2+$$3}'
+	@$(TARGET_SIZE_m4) $(BUILD)/demo/cm4/serial_demo_inter.elf | awk 'NR==2 {printf "  Cortex-M4 MPS2-AN386 (-Os, inter, 10 KB workspace): flash %d, RAM static %d (incl. 4096 stack reserve)\n", $$1+$$2, $$2+$$3}'
+	@$(TARGET_SIZE_avr328p) $(BUILD)/demo/avr/serial_demo.elf | awk 'NR==2 { if ($$1+$$2 > 32768 || $$2+$$3 > 2048) { print "demo-size: the ATmega328P build does not fit"; exit 1 } }'
 
 demo-avr-stack: $(BUILD)/demo/avr/serial_demo_sim.elf
-	@timeout 300 simavr $< 2>&1 | grep -a -o 'STACK [0-9]*' | sed 's/^/ATmega328P serial_demo: bytes of stack used (simavr, 10 frames): /'
+	@$(SIMAVR) -t 300 - $< | grep -a -o 'STACK [0-9]*' | sed 's/^/ATmega328P serial_demo: bytes of stack used (simavr, 10 frames): /'
 
 SIZE_TARGETS += demo-size
 

@@ -13,16 +13,16 @@
 # page then says so, and `make test-editor` fails loudly.
 
 EDITOR_DIR    := $(BUILD)/editor
-EDITOR_CLANG  ?= clang
+EDITOR_CLANG  ?= $(TARGET_CC_wasm)
 EDITOR_FACE   := $(wildcard tools/pepfap/face.c)
 # The library sources (its generated tables are committed in src/), the face, the glue.
 EDITOR_WASM_SRCS = $(LIB_SRCS) $(EDITOR_FACE) editor/wasm_glue.c
-EDITOR_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib \
+EDITOR_WASM_CFLAGS := $(TARGET_ARCH_wasm) -std=c99 -O2 -ffreestanding -nostdlib \
     -isystem editor/wasm_include -Iinclude -Itools/pepfap $(if $(EDITOR_FACE),-DEDITOR_HAVE_FACE) \
     -Wall -Wextra -Wno-unused-parameter
 # The glue is ours: held to the house warnings (others' files get -Wall -Wextra, not -Werror).
 EDITOR_GLUE_STRICT := -Wpedantic -Wconversion -Wshadow -Wstrict-prototypes -Werror
-EDITOR_WASM_LDFLAGS := --target=wasm32 -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
+EDITOR_WASM_LDFLAGS := $(TARGET_ARCH_wasm) -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
     -Wl,-z,stack-size=1048576
 EDITOR_PARTS  := editor/page.html editor/editor.css editor/editor.js
 

@@ -14,12 +14,12 @@
 FACE3D_DIR     := $(BUILD)/face3d
 FACE3D_SRCS    := face3d/face3d.c face3d/raster.c
 FACE3D_OBJS    := $(FACE3D_SRCS:%.c=$(BUILD)/obj/%.o)
-FACE3D_CLANG   ?= clang
+FACE3D_CLANG   ?= $(TARGET_CC_wasm)
 FACE3D_WASM    := $(FACE3D_DIR)/face3d.wasm
 FACE3D_JS      := face3d/face3d.js
-FACE3D_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib -Iinclude -Itools/pepfap -Iface3d \
+FACE3D_WASM_CFLAGS := $(TARGET_ARCH_wasm) -std=c99 -O2 -ffreestanding -nostdlib -Iinclude -Itools/pepfap -Iface3d \
     $(WARN)
-FACE3D_WASM_LDFLAGS := --target=wasm32 -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
+FACE3D_WASM_LDFLAGS := $(TARGET_ARCH_wasm) -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
     -Wl,-z,stack-size=262144 -Wl,--export-dynamic
 
 # The tool and the tests link the face3d objects like the tool's own.
@@ -68,8 +68,8 @@ test-face3d: $(TOOL) $(FACE3D_WASM) $(BUILD)/tests/test_face3d
 	./$(BUILD)/tests/test_face3d >/dev/null 2>&1 || { ./$(BUILD)/tests/test_face3d; exit 1; }; \
 	echo "test-face3d: deformation unit tests passed (tests/test_face3d.c)"; \
 	[ -s $(FACE3D_WASM) ] || { echo "test-face3d: the wasm is empty"; exit 1; }; \
-	if command -v llvm-nm >/dev/null 2>&1; then \
-	  undef=$$(llvm-nm -u $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o | grep -v -e __stack_pointer -e ':$$' -e '^$$' \
+	if command -v $(TARGET_NM_wasm) >/dev/null 2>&1; then \
+	  undef=$$($(TARGET_NM_wasm) -u $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o | grep -v -e __stack_pointer -e ':$$' -e '^$$' \
 	           | awk '{print $$2}' | grep -v -x -e face_fapu -e face_points -e face3d_build -e face3d_deform || true); \
 	  [ -z "$$undef" ] || { echo "test-face3d: the wasm objects need: $$undef"; exit 1; }; \
 	  echo "test-face3d: the wasm needs nothing from outside (no libc, no imports)"; fi; \

@@ -21,11 +21,7 @@ BENCH_TARGETS += bench-fba
 
 # The golden streams on AVR (the same ELF rule and runner as cross.mk's test-avr).
 test-avr-fba: $(BUILD)/cross/avr-sim/vec_fba.elf
-	@printf "== vec_fba on AVR (atmega1284p, simavr): "; \
-	out=$$(timeout 600 simavr -m atmega1284p -f 16000000 $< 2>&1 | sed 's/\x1b\[[0-9;]*m//g'); \
-	line=$$(echo "$$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -1); \
-	case "$$line" in *", 0 failed"*) echo "$$line";; \
-	  *) echo "FAILED"; echo "$$out" | grep -v '^Loaded' | tail -20; exit 1;; esac
+	@$(SIMAVR_VEC) $(AVR_VEC_MCU) $<
 
 $(BUILD)/cross/avr-sim/vec_fba.elf: tests/golden/golden_fba.h
 
@@ -40,8 +36,9 @@ $(FBA_SIZEOF_SRC): include/pepfap_fba.h include/pepfap.h
 size-fba: $(FBA_SIZEOF_SRC)
 	@echo "== FBA encoder contexts (bytes): host, avr (atmega328p), cortex-m0+"
 	@for t in host avr m0; do \
-	  case $$t in host) cc="$(CC)"; nm=nm;; avr) cc="avr-gcc -mmcu=atmega328p"; nm=avr-nm;; \
-	    m0) cc="arm-none-eabi-gcc -mcpu=cortex-m0plus -mthumb"; nm=arm-none-eabi-nm;; esac; \
+	  case $$t in host) cc="$(call target_cc,host)"; nm=$(TARGET_NM_host);; \
+	    avr) cc="$(call target_cc,avr328p)"; nm=$(TARGET_NM_avr328p);; \
+	    m0) cc="$(call target_cc,m0plus)"; nm=$(TARGET_NM_m0plus);; esac; \
 	  $$cc -std=c99 -Iinclude -fcommon -c $(FBA_SIZEOF_SRC) -o $(BUILD)/fba_sizeof_$$t.o && \
 	  $$nm -S $(BUILD)/fba_sizeof_$$t.o | grep ' sizeof_' | while read a s k n; do \
 	    printf "  %-5s %-28s %d\n" $$t $${n#sizeof_} $$((0x$$s)); done; \

@@ -55,9 +55,9 @@ $(FBADEC_SIZEOF_SRC): include/pepfap_fbadec.h include/pepfap.h
 size-fbadec: $(FBADEC_SIZEOF_SRC)
 	@echo "== FBA decoder (bytes): host, avr (atmega328p), cortex-m0+"
 	@for t in host avr m0; do \
-	  case $$t in host) cc="$(CC)"; nm=nm; sz=size;; \
-	    avr) cc="avr-gcc -mmcu=atmega328p"; nm=avr-nm; sz=avr-size;; \
-	    m0) cc="arm-none-eabi-gcc -mcpu=cortex-m0plus -mthumb"; nm=arm-none-eabi-nm; sz=arm-none-eabi-size;; esac; \
+	  case $$t in host) cc="$(call target_cc,host)"; nm=$(TARGET_NM_host); sz=$(TARGET_SIZE_host);; \
+	    avr) cc="$(call target_cc,avr328p)"; nm=$(TARGET_NM_avr328p); sz=$(TARGET_SIZE_avr328p);; \
+	    m0) cc="$(call target_cc,m0plus)"; nm=$(TARGET_NM_m0plus); sz=$(TARGET_SIZE_m0plus);; esac; \
 	  $$cc -std=c99 -Iinclude -fcommon -c $(FBADEC_SIZEOF_SRC) -o $(BUILD)/fbadec_sizeof_$$t.o && \
 	  $$nm -S $(BUILD)/fbadec_sizeof_$$t.o | grep ' sizeof_' | while read a s k n; do \
 	    printf "  %-5s %-28s %d\n" $$t $${n#sizeof_} $$((0x$$s)); done; \
@@ -77,11 +77,7 @@ SIZE_TARGETS += size-fbadec
 $(BUILD)/cross/avr-sim/vec_fbadec.elf: tests/golden/golden_fba.h
 
 test-avr-fbadec: $(BUILD)/cross/avr-sim/vec_fbadec.elf
-	@printf "== vec_fbadec on AVR (atmega1284p, simavr): "; \
-	out=$$(timeout 600 simavr -m atmega1284p -f 16000000 $< 2>&1 | sed 's/\x1b\[[0-9;]*m//g'); \
-	line=$$(echo "$$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -1); \
-	case "$$line" in *", 0 failed"*) echo "$$line";; \
-	  *) echo "FAILED"; echo "$$out" | grep -v '^Loaded' | tail -20; exit 1;; esac
+	@$(SIMAVR_VEC) $(AVR_VEC_MCU) $<
 
 TEST_TARGETS += test-avr-fbadec
 
@@ -100,7 +96,7 @@ bench-rx-avr: $(TOOL)
 	@{ echo '#include <avr/pgmspace.h>'; \
 	   case "$(RX_ENC)" in *--integrity*) echo '#define RX_FLAGS PEPFAP_FBADEC_INTEGRITY';; *) echo '#define RX_FLAGS 0';; esac; \
 	   echo 'static const uint8_t rx_stream[] PROGMEM = {'; od -An -v -tu1 $(RX_DIR)/s.fba | sed 's/\([0-9][0-9]*\)/\1,/g'; echo '};'; } > $(RX_DIR)/rx_stream.h
-	avr-gcc -mmcu=atmega328p -std=c99 -Os -ffunction-sections -fdata-sections -Wl,--gc-sections -Iinclude \
-	  -DRX_PIECE=$(RX_PIECE) -I$(RX_DIR) -I/usr/include/simavr -o $(RX_DIR)/rx_cycles.elf bench/avr/rx_cycles.c $(LIB_SRCS)
-	@avr-size $(RX_DIR)/rx_cycles.elf | tail -1
-	@timeout 300 simavr -m atmega328p -f 16000000 $(RX_DIR)/rx_cycles.elf 2>&1 | sed 's/\x1b\[[0-9;]*m//g' | grep '^RX'
+	$(call target_cc,avr328p) -std=c99 -Os -ffunction-sections -fdata-sections -Wl,--gc-sections -Iinclude \
+	  -DRX_PIECE=$(RX_PIECE) -I$(RX_DIR) $(SIMAVR_INC) -o $(RX_DIR)/rx_cycles.elf bench/avr/rx_cycles.c $(LIB_SRCS)
+	@$(TARGET_SIZE_avr328p) $(RX_DIR)/rx_cycles.elf | tail -1
+	@$(SIMAVR) -t 300 atmega328p $(RX_DIR)/rx_cycles.elf | grep '^RX'

@@ -40,11 +40,11 @@ docs-sheet: $(BUILD)/faces.svg $(BUILD)/faces.png
 
 # Fails if face.c needs anything from outside itself when built like the editor builds it.
 render-wasm-check:
-	@if command -v clang >/dev/null 2>&1 && command -v llvm-nm >/dev/null 2>&1; then \
+	@if command -v $(TARGET_CC_wasm) >/dev/null 2>&1 && command -v $(TARGET_NM_wasm) >/dev/null 2>&1; then \
 	  mkdir -p $(RENDER_DIR); \
-	  clang --target=wasm32 -std=c99 $(WARN) -O2 -ffreestanding -nostdlib -Iinclude -Itools/pepfap \
+	  $(call target_cc,wasm) -std=c99 $(WARN) -O2 -ffreestanding -nostdlib -Iinclude -Itools/pepfap \
 	    -c tools/pepfap/face.c -o $(RENDER_DIR)/face.wasm.o || exit 1; \
-	  undef=$$(llvm-nm -u $(RENDER_DIR)/face.wasm.o | grep -v __stack_pointer || true); \
+	  undef=$$($(TARGET_NM_wasm) -u $(RENDER_DIR)/face.wasm.o | grep -v __stack_pointer || true); \
 	  if [ -n "$$undef" ]; then echo "render-wasm-check: face.c imports: $$undef"; exit 1; fi; \
 	  echo "render-wasm-check: face.c builds for wasm32 with no imports"; \
 	else echo "render-wasm-check: clang/llvm-nm not installed, skipped"; fi
