@@ -3,6 +3,11 @@
  * pepfap_port.h: everything a target changes, in one place (hand-written; the table generator
  * emits data only and includes this file). The rest of the library is portable C99.
  *
+ * Public (include/, not src/) because user code needs it too: a servo map's channel table is
+ * declared by the application PEPFAP_SERVO_FLASH (= PEPFAP_FLASH, pepfap_servo.h) and read by the
+ * library with PEPFAP_RD_OBJ, so both sides must see the same port; likewise the demo's script
+ * in flash. The library's own code includes it through src/pepfap_tables.h.
+ *
  * What a target provides:
  *   PEPFAP_FLASH           placement of const tables (and of a servo map's channels, see
  *                          PEPFAP_SERVO_FLASH in pepfap_servo.h) in flash

@@ -53,16 +53,7 @@ SIZE_TARGETS += size-fba
 FBA_REF_DIR := $(BUILD)/fba-ref
 .PHONY: test-fba-ref
 test-fba-ref: $(TOOL)
-	@mkdir -p $(FBA_REF_DIR); set -e; n=0; \
-	for f in $(sort $(wildcard $(SHARED)/data/fap/*/*.fap)); do \
-	  for opts in "--profile intra --quant 1" "--profile inter --quant 4 --no-start-codes" \
-	              "--profile inter --quant 2 --inter-range 3 --intra-period 10"; do \
-	    $(TOOL) encode "$$f" -o $(FBA_REF_DIR)/s.fba $$opts 2>/dev/null; \
-	    $(TOOL) decode $(FBA_REF_DIR)/s.fba -o $(FBA_REF_DIR)/s.fap --no-lip-guard 2>/dev/null; \
-	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py compare $(FBA_REF_DIR)/s.fba $(FBA_REF_DIR)/s.fap >$(FBA_REF_DIR)/log \
-	      || { echo "test-fba-ref: $$f ($$opts):"; cat $(FBA_REF_DIR)/log; exit 1; }; \
-	    n=$$((n + 1)); done; done; \
-	echo "test-fba-ref: $$n streams, the C decoder and the spec model agree"
+	@sh tests/cli/fba_ref.sh $(TOOL) $(BUILD)
 
 TEST_TARGETS += test-fba-ref
 
@@ -70,28 +61,6 @@ TEST_TARGETS += test-fba-ref
 # concatenated streams.
 .PHONY: test-fba-cli
 test-fba-cli: $(TOOL)
-	@mkdir -p $(FBA_REF_DIR); set -e; joy=$(SHARED)/data/fap/xface/joy.fap; \
-	fail() { echo "test-fba-cli: $$1"; exit 1; }; \
-	$(TOOL) encode --help >/dev/null || fail "encode --help"; \
-	$(TOOL) info --help >/dev/null || fail "info --help"; \
-	st=0; $(TOOL) encode 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "encode without args: $$st"; \
-	st=0; $(TOOL) encode $$joy -o - --quant 32 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "--quant 32: $$st"; \
-	st=0; $(TOOL) encode $$joy -o - --no-start-codes --integrity 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "--integrity without start codes: $$st"; \
-	st=0; $(TOOL) encode /nonexistent.fap -o $(FBA_REF_DIR)/x.fba 2>/dev/null || st=$$?; [ $$st -eq 1 ] || fail "missing input: $$st"; \
-	cat $$joy | $(TOOL) encode - -o - --profile intra 2>/dev/null > $(FBA_REF_DIR)/joy.fba; \
-	$(TOOL) info $(FBA_REF_DIR)/joy.fba --totals | grep -q "^total: 108 frames (108 intra, 0 inter)" || fail "info totals"; \
-	[ $$($(TOOL) info $(FBA_REF_DIR)/joy.fba | wc -l) -eq 110 ] || fail "info: one line per frame"; \
-	$(TOOL) encode $$joy -o - --integrity 2>/dev/null | $(TOOL) info - --integrity --totals | grep -q "^total: 108 frames" || fail "integrity stream"; \
-	st=0; $(TOOL) info $(FBA_REF_DIR)/joy.fba --integrity >/dev/null 2>&1 || st=$$?; [ $$st -eq 1 ] || fail "CRC errors must exit 1: $$st"; \
-	cat $(FBA_REF_DIR)/joy.fba $(FBA_REF_DIR)/joy.fba | $(TOOL) info - --totals | grep -q "^total: 216 frames (216 intra, 0 inter)" || fail "info: concatenated streams"; \
-	st=0; $(TOOL) info /dev/null >/dev/null 2>&1 || st=$$?; [ $$st -eq 1 ] || fail "info of an empty file must exit 1: $$st"; \
-	st=0; $(TOOL) info $(FBA_REF_DIR)/nonexistent.fba >/dev/null 2>&1 || st=$$?; [ $$st -eq 1 ] || fail "info of a missing file: $$st"; \
-	st=0; $(TOOL) decode /dev/null -o $(FBA_REF_DIR)/x.fap 2>/dev/null || st=$$?; [ $$st -eq 1 ] || fail "decode of an empty file must exit 1: $$st"; \
-	st=0; $(TOOL) decode $(FBA_REF_DIR)/joy.fba -o /nonexistent/x.fap 2>/dev/null || st=$$?; [ $$st -eq 1 ] || fail "decode to an unwritable file: $$st"; \
-	st=0; $(TOOL) decode 2>/dev/null || st=$$?; [ $$st -eq 2 ] || fail "decode without args: $$st"; \
-	if [ -c /dev/full ]; then st=0; $(TOOL) encode $$joy -o /dev/full 2>/dev/null || st=$$?; \
-	  [ $$st -eq 1 ] || fail "encode to a full device must exit 1: $$st"; [ -c /dev/full ] || fail "encode removed /dev/full"; fi; \
-	$(TOOL) decode $(FBA_REF_DIR)/joy.fba 2>/dev/null | head -1 | grep -q "^2.1 joy.fba 25 108$$" || fail "decode to stdout"; \
-	echo "test-fba-cli: encode and info behave"
+	@sh tests/cli/fba.sh $(TOOL) $(BUILD)
 
 TEST_TARGETS += test-fba-cli
