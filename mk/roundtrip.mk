@@ -53,19 +53,9 @@ test-roundtrip: $(RT_RANDOM) $(FE_DUMP) $(TOOL)
 	@$(MAKE) --no-print-directory test-roundtrip-files
 
 # file i, configuration j: fap_quant (6 i + j) mod 32, so the 10 files x 6 cover 0..31
+# (tests/cli/roundtrip_files.sh)
 test-roundtrip-files: $(TOOL)
-	@mkdir -p $(RT_DIR); set -e; i=0; n=0; meaning="$(RT_MEANING)"; \
-	if [ "$$meaning" = auto ]; then meaning=""; \
-	  if $(TOOL) encode --help 2>&1 | grep -q -- '--no-lr'; then meaning=--lr; fi; fi; \
-	for f in $(RT_FILES); do j=0; \
-	  for opts in $(RT_CONFIGS); do \
-	    q=$$(( (6 * i + j) % 32 )); integ=""; case "$$opts" in *--integrity*) integ=--integrity;; esac; \
-	    $(TOOL) encode "$$f" -o $(RT_DIR)/file.fba --quant $$q $$opts 2>/dev/null \
-	      || { echo "test-roundtrip: pepfap encode $$f --quant $$q $$opts failed"; exit 1; }; \
-	    PEPFAP_SHARED=$(SHARED) python3 tests/golden/fba_ref.py check-file "$$f" $(RT_DIR)/file.fba $$q $(RT_CLAMP) $$integ $$meaning >$(RT_DIR)/file.log \
-	      || { echo "test-roundtrip: $$f --quant $$q $$opts:"; cat $(RT_DIR)/file.log; exit 1; }; \
-	    n=$$((n + 1)); j=$$((j + 1)); done; i=$$((i + 1)); done; \
-	echo "test-roundtrip: $$n encodes of $$i shared files (fap_quant (6 file + config) mod 32, clamp rule '$(RT_CLAMP)', meaning '$$(case "$$meaning" in *--flagged*) echo flagged FAPs coded;; *) echo Xface: unflagged = 0;; esac)$$(case "$$meaning" in *--lr*) echo " + left/right fill";; esac)'): the spec model decodes every frame as the quantiser rule says"
+	@sh tests/cli/roundtrip_files.sh $(TOOL) $(BUILD) "$(RT_CLAMP)" "$(RT_MEANING)" $(RT_CONFIGS)
 
 TEST_TARGETS += test-roundtrip
 
