@@ -47,14 +47,21 @@ $(EDITOR_DIR)/pepfap.wasm: $(EDITOR_WASM_SRCS) $(wildcard include/*.h) $(wildcar
 	    : > $@; \
 	fi
 
-$(EDITOR_DIR)/gen_page: editor/gen_page.c
+# The page generator the editor and the live view share (tools/gen_page.c), and an empty part.
+GEN_PAGE := $(BUILD)/gen/gen_page
+$(GEN_PAGE): tools/gen_page.c
 	@mkdir -p $(dir $@)
 	$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L $(WARN) -O2 -o $@ $<
+$(BUILD)/gen/empty:
+	@mkdir -p $(dir $@)
+	@: > $@
 
 # The page and the C array, in one step; with the 3-D face (mk/face3d.mk) when it is there.
-EDITOR_FACE3D := $(if $(wildcard face3d/face3d.js),face3d/face3d.js $(BUILD)/face3d/face3d.wasm)
-$(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_FACE3D)
-	$(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h $(EDITOR_FACE3D)
+EDITOR_FACE3D := $(if $(wildcard face3d/face3d.js),face3d/face3d.js $(BUILD)/face3d/face3d.wasm,$(BUILD)/gen/empty $(BUILD)/gen/empty)
+$(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(GEN_PAGE) $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_FACE3D)
+	$(GEN_PAGE) editor_page editor/page.html $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h \
+	    CSS=editor/editor.css JS=editor/editor.js WASM_BASE64=base64:$(EDITOR_DIR)/pepfap.wasm \
+	    FACE3D_JS=$(word 1,$(EDITOR_FACE3D)) FACE3D_WASM_BASE64=base64:$(word 2,$(EDITOR_FACE3D))
 
 $(BUILD)/obj/tools/pepfap/cmd_editor.o: $(EDITOR_DIR)/editor_page.h
 $(BUILD)/obj/tools/pepfap/cmd_editor.o: HOST_CFLAGS += -I$(EDITOR_DIR)

@@ -15,20 +15,13 @@ VIEW_DIR   := $(BUILD)/view
 VIEW_PARTS := view/page.html view/view.css view/view.js
 # The 3-D head, once face3d/ exists (mk/face3d.mk builds its wasm); else empty parts.
 VIEW_FACE3D_JS   := $(wildcard face3d/face3d.js)
-VIEW_FACE3D_WASM := $(if $(VIEW_FACE3D_JS),$(BUILD)/face3d/face3d.wasm,$(VIEW_DIR)/none.wasm)
-VIEW_FACE3D_JS_IN := $(if $(VIEW_FACE3D_JS),$(VIEW_FACE3D_JS),$(VIEW_DIR)/none.js)
+VIEW_FACE3D_WASM := $(if $(VIEW_FACE3D_JS),$(BUILD)/face3d/face3d.wasm,$(BUILD)/gen/empty)
+VIEW_FACE3D_JS_IN := $(if $(VIEW_FACE3D_JS),$(VIEW_FACE3D_JS),$(BUILD)/gen/empty)
 
-$(VIEW_DIR)/none.js $(VIEW_DIR)/none.wasm:
-	@mkdir -p $(dir $@)
-	@: > $@
-
-$(VIEW_DIR)/gen_view_page: view/gen_view_page.c
-	@mkdir -p $(dir $@)
-	$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L $(WARN) -O2 -o $@ $<
-
-$(VIEW_DIR)/view.html $(VIEW_DIR)/view_page.h &: $(VIEW_DIR)/gen_view_page $(VIEW_PARTS) $(EDITOR_DIR)/pepfap.wasm \
+# The page generator is the editor's (GEN_PAGE, mk/editor.mk, read before this file: tools/gen_page.c).
+$(VIEW_DIR)/view.html $(VIEW_DIR)/view_page.h &: $(GEN_PAGE) $(VIEW_PARTS) $(EDITOR_DIR)/pepfap.wasm \
         $(VIEW_FACE3D_JS_IN) $(VIEW_FACE3D_WASM)
-	$(VIEW_DIR)/gen_view_page view/page.html $(VIEW_DIR)/view.html $(VIEW_DIR)/view_page.h \
+	$(GEN_PAGE) view_page view/page.html $(VIEW_DIR)/view.html $(VIEW_DIR)/view_page.h \
 	    CSS=view/view.css JS=view/view.js WASM_BASE64=base64:$(EDITOR_DIR)/pepfap.wasm \
 	    FACE3D_JS=$(VIEW_FACE3D_JS_IN) FACE3D_WASM_BASE64=base64:$(VIEW_FACE3D_WASM)
 

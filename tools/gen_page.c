@@ -1,28 +1,31 @@
 /* SPDX-License-Identifier: Zlib */
 /*
- * Build-time generator of the editor page: fills the template's placeholders with the CSS, the
- * JavaScript and the WebAssembly module (as base64), writes the page, and writes the same bytes
- * as a C array for tools/pepfap/cmd_editor.c.
+ * Build-time generator of the single-file pages the tool serves (the editor, `pepfap editor`,
+ * mk/editor.mk; the live view, `pepfap view`, mk/view.mk): fills the template's @@KEY@@
+ * placeholders with files, as text or as base64, writes the page and the same bytes as a C array
+ * for tools/pepfap/cmd_editor.c / cmd_view.c.
  *
- *   gen_page PAGE.html STYLE.css SCRIPT.js MODULE.wasm OUT.html OUT.h [FACE3D.js FACE3D.wasm]
+ *   gen_page NAME PAGE.html OUT.html OUT.h KEY=FILE|KEY=base64:FILE ...
  *
- * Placeholders (each exactly once in the template): @@CSS@@, @@JS@@, @@WASM_BASE64@@, and, when
- * the 3-D face's script and module are given (face3d/), @@FACE3D_JS@@ and @@FACE3D_WASM_BASE64@@
- * (without them these two become empty: the page then shows the 2-D face only).
- * An empty module is allowed (failed wasm build): the page then reports it.
+ * Each @@KEY@@ must appear exactly once in the template (an empty FILE fills it with nothing:
+ * the pages then go without the 3-D face). The C array is NAME[] (NUL-terminated), with
+ * NAME_len, and NAME_has_wasm = 1 when the file of the key WASM_BASE64 is not empty (a failed
+ * wasm build leaves an empty module; the page says so).
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#define MAX_PARTS 16
 
 typedef struct {
     unsigned char *data;
     size_t len;
 } blob_t;
 
-static void die(const char *what, const char *path)
+static void die(const char *what, const char *arg)
 {
-    fprintf(stderr, "gen_page: %s: %s\n", what, path);
+    fprintf(stderr, "gen_page: %s: %s\n", what, arg);
     exit(1);
 }
 
@@ -95,44 +98,44 @@ static blob_t base64(const blob_t *in)
 
 int main(int argc, char **argv)
 {
-    static const char *const keys[] = {"@@CSS@@", "@@JS@@", "@@WASM_BASE64@@", "@@FACE3D_JS@@", "@@FACE3D_WASM_BASE64@@"};
-    enum { NKEYS = 5 };
-    blob_t page, parts[NKEYS], out = {NULL, 0};
-    int has_wasm;
-    size_t cap = 0, i, k;
+    char keys[MAX_PARTS][64];
+    blob_t page, parts[MAX_PARTS], out = {NULL, 0};
+    int nparts = 0, has_wasm = 0, k;
+    size_t cap = 0, i;
     const unsigned char *p;
     FILE *f;
-    if (argc != 7 && argc != 9) {
-        fprintf(stderr, "usage: gen_page PAGE.html STYLE.css SCRIPT.js MODULE.wasm OUT.html OUT.h [FACE3D.js FACE3D.wasm]\n");
+    const char *name;
+    if (argc < 5 || argc - 5 > MAX_PARTS) {
+        fprintf(stderr, "usage: gen_page NAME PAGE.html OUT.html OUT.h KEY=FILE|KEY=base64:FILE ...\n");
         return 2;
     }
+    name = argv[1];
+    argv++, argc--;
     page = slurp(argv[1]);
-    parts[0] = slurp(argv[2]);
-    parts[1] = slurp(argv[3]);
-    {
-        blob_t wasm = slurp(argv[4]);
-        has_wasm = wasm.len > 0;
-        parts[2] = base64(&wasm);
-        free(wasm.data);
+    for (k = 4; k < argc; k++, nparts++) {
+        const char *eq = strchr(argv[k], '=');
+        const char *path;
+        if (!eq || eq == argv[k] || (size_t)(eq - argv[k]) > sizeof keys[0] - 5)
+            die("bad KEY=FILE argument", argv[k]);
+        snprintf(keys[nparts], sizeof keys[nparts], "@@%.*s@@", (int)(eq - argv[k]), argv[k]);
+        path = eq + 1;
+        if (strncmp(path, "base64:", 7) == 0) {
+            blob_t raw = slurp(path + 7);
+            if (strcmp(keys[nparts], "@@WASM_BASE64@@") == 0)
+                has_wasm = raw.len > 0;
+            parts[nparts] = base64(&raw);
+            free(raw.data);
+        } else
+            parts[nparts] = slurp(path);
+        {
+            const char *first = strstr((const char *)page.data, keys[nparts]);
+            if (!first || strstr(first + 1, keys[nparts]))
+                die("placeholder missing or repeated in the template", keys[nparts]);
+        }
     }
-    if (argc == 9) {
-        blob_t wasm = slurp(argv[8]);
-        parts[3] = slurp(argv[7]);
-        parts[4] = base64(&wasm);
-        free(wasm.data);
-    } else {
-        parts[3].data = parts[4].data = NULL;
-        parts[3].len = parts[4].len = 0;
-    }
-    for (k = 0; k < NKEYS; k++) {
-        const char *first = strstr((const char *)page.data, keys[k]);
-        if (!first || strstr(first + 1, keys[k]))
-            die("placeholder missing or repeated in the template", keys[k]);
-    }
-    /* Replace placeholders in one pass over the template. */
     for (p = page.data; *p;) {
         int hit = 0;
-        for (k = 0; k < NKEYS && !hit; k++) {
+        for (k = 0; k < nparts && !hit; k++) {
             size_t n = strlen(keys[k]);
             if (strncmp((const char *)p, keys[k], n) == 0) {
                 append(&out, &cap, parts[k].data, parts[k].len);
@@ -143,23 +146,20 @@ int main(int argc, char **argv)
         if (!hit)
             append(&out, &cap, p++, 1);
     }
-
-    f = fopen(argv[5], "wb");
+    f = fopen(argv[2], "wb");
     if (!f || fwrite(out.data, 1, out.len, f) != out.len || fclose(f) != 0)
-        die("cannot write", argv[5]);
-
-    f = fopen(argv[6], "w");
+        die("cannot write", argv[2]);
+    f = fopen(argv[3], "w");
     if (!f)
-        die("cannot write", argv[6]);
-    fprintf(f, "/* Generated by editor/gen_page.c from %s, %s, %s, %s: do not edit. */\n",
-            argv[1], argv[2], argv[3], argv[4]);
-    fprintf(f, "static const int editor_page_has_wasm = %d;\n", has_wasm);
-    fprintf(f, "static const size_t editor_page_len = %zu;\n", out.len);
-    fprintf(f, "static const unsigned char editor_page[%zu] = {\n", out.len + 1);
+        die("cannot write", argv[3]);
+    fprintf(f, "/* Generated by tools/gen_page.c from %s: do not edit. */\n", argv[1]);
+    fprintf(f, "static const int %s_has_wasm = %d;\n", name, has_wasm);
+    fprintf(f, "static const size_t %s_len = %zu;\n", name, out.len);
+    fprintf(f, "static const unsigned char %s[%zu] = {\n", name, out.len + 1);
     for (i = 0; i < out.len; i++)
         fprintf(f, "%u,%s", out.data[i], i % 24 == 23 ? "\n" : "");
     fprintf(f, "0};\n");
     if (fclose(f) != 0)
-        die("cannot write", argv[6]);
+        die("cannot write", argv[3]);
     return 0;
 }
