@@ -12,6 +12,7 @@
 #include <avr/avr_mcu_section.h>
 
 #include "pepfap_anim.h"
+#include "sim_uart.h" /* putc0, putu */
 
 AVR_MCU(16000000UL, "atmega328p");
 #ifndef NO_TRANS
@@ -24,27 +25,6 @@ AVR_MCU(16000000UL, "atmega328p");
 static pepfap_anim_t anim;
 static const pepfap_viseme_key_t phrase[] = {{1, 0}, {10, 120}, {1, 280}, {10, 400}, {1, 600}, {10, 720},
                                               {7, 880}, {11, 1000}, {12, 1300}, {13, 1700}, {14, 2100}, {0, 2600}};
-
-static void putc0(char c)
-{
-    while (!(UCSR0A & _BV(UDRE0)))
-        ;
-    UDR0 = (uint8_t)c;
-}
-
-static void putu(const char *label, uint32_t v)
-{
-    char d[11];
-    int n = 0;
-    while (*label)
-        putc0(*label++);
-    do {
-        d[n++] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v);
-    while (n)
-        putc0(d[--n]);
-}
 
 int main(void)
 {

@@ -18,6 +18,7 @@
 #include <avr/avr_mcu_section.h>
 #include "pepfap.h"
 #include "rx_stream.h" /* static const uint8_t rx_stream[] PROGMEM; RX_FLAGS */
+#include "sim_uart.h" /* putc0, putu */
 
 #ifndef RX_PIECE
 #define RX_PIECE 16 /* bytes per feed() */
@@ -29,27 +30,6 @@ static pepfap_fba_rx_t rx;
 static pepfap_fap_frame_t face;
 static uint8_t buf[160];
 static const uint8_t keep[PEPFAP_MASK_BYTES] = {0x64, 0x18, 0xCC, 0xC3, 0x0F, 0, 0, 0, 0};
-
-static void putc0(char c)
-{
-    while (!(UCSR0A & _BV(UDRE0)))
-        ;
-    UDR0 = (uint8_t)c;
-}
-
-static void putu(const char *label, uint32_t v)
-{
-    char d[11];
-    int n = 0;
-    while (*label)
-        putc0(*label++);
-    do {
-        d[n++] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v);
-    while (n)
-        putc0(d[--n]);
-}
 
 int main(void)
 {
