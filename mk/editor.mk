@@ -59,6 +59,7 @@ $(BUILD)/gen/empty:
 # The page and the C array, in one step; with the 3-D face (mk/face3d.mk) when it is there.
 EDITOR_FACE3D := $(if $(wildcard face3d/face3d.js),face3d/face3d.js $(BUILD)/face3d/face3d.wasm,$(BUILD)/gen/empty $(BUILD)/gen/empty)
 $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(GEN_PAGE) $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_FACE3D)
+	@mkdir -p $(dir $@)
 	$(GEN_PAGE) editor_page editor/page.html $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h \
 	    CSS=editor/editor.css JS=editor/editor.js WASM_BASE64=base64:$(EDITOR_DIR)/pepfap.wasm \
 	    FACE3D_JS=$(word 1,$(EDITOR_FACE3D)) FACE3D_WASM_BASE64=base64:$(word 2,$(EDITOR_FACE3D))

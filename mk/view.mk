@@ -21,6 +21,7 @@ VIEW_FACE3D_JS_IN := $(if $(VIEW_FACE3D_JS),$(VIEW_FACE3D_JS),$(BUILD)/gen/empty
 # The page generator is the editor's (GEN_PAGE, mk/editor.mk, read before this file: tools/gen_page.c).
 $(VIEW_DIR)/view.html $(VIEW_DIR)/view_page.h &: $(GEN_PAGE) $(VIEW_PARTS) $(EDITOR_DIR)/pepfap.wasm \
         $(VIEW_FACE3D_JS_IN) $(VIEW_FACE3D_WASM)
+	@mkdir -p $(dir $@)
 	$(GEN_PAGE) view_page view/page.html $(VIEW_DIR)/view.html $(VIEW_DIR)/view_page.h \
 	    CSS=view/view.css JS=view/view.js WASM_BASE64=base64:$(EDITOR_DIR)/pepfap.wasm \
 	    FACE3D_JS=$(VIEW_FACE3D_JS_IN) FACE3D_WASM_BASE64=base64:$(VIEW_FACE3D_WASM)
