@@ -2,6 +2,7 @@
 # Core (issue 2): table generation and its CI check.
 #
 # tables/*.csv --(tables/gen_tables.c, a host C program)--> src/pepfap_tables.c + src/pepfap_tables.h
+#                                                            + include/pepfap_expr_names.h (public)
 # The generated files are committed. `make` regenerates them when a CSV or the generator changes
 # (the generator rewrites a file only if its content changed); `check-tables` (part of make test)
 # regenerates into build/ and fails if that differs from what is committed in src/.
@@ -9,7 +10,7 @@
 GEN_CC      ?= cc
 GEN_TABLES  := $(BUILD)/gen/gen_tables
 TABLE_CSVS  := $(sort $(wildcard tables/*.csv))
-TABLES_GEN  := src/pepfap_tables.c src/pepfap_tables.h
+TABLES_GEN  := src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expr_names.h
 
 $(GEN_TABLES): tables/gen_tables.c
 	@mkdir -p $(dir $@)
@@ -19,7 +20,7 @@ $(GEN_TABLES): tables/gen_tables.c
 # sub-make, and two generators must not race on src/.
 ifneq ($(SAN),1)
 $(TABLES_GEN) &: $(TABLE_CSVS) tables/gen_tables.c | $(GEN_TABLES)
-	$(GEN_TABLES) tables src
+	$(GEN_TABLES) tables src include
 	@touch $(TABLES_GEN)
 endif
 
@@ -29,20 +30,20 @@ tables: $(TABLES_GEN)
 check-tables: $(GEN_TABLES)
 	@rm -rf $(BUILD)/check-tables && mkdir -p $(BUILD)/check-tables
 	$(GEN_TABLES) tables $(BUILD)/check-tables
-	@for f in pepfap_tables.c pepfap_tables.h; do \
-	  cmp -s $(BUILD)/check-tables/$$f src/$$f || { \
-	    echo "check-tables: src/$$f differs from what tables/*.csv generate; run make and commit it"; \
-	    diff -u src/$$f $(BUILD)/check-tables/$$f | head -20; exit 1; }; done
+	@for f in src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expr_names.h; do \
+	  cmp -s $(BUILD)/check-tables/$${f#*/} $$f || { \
+	    echo "check-tables: $$f differs from what tables/*.csv generate; run make and commit it"; \
+	    diff -u $$f $(BUILD)/check-tables/$${f#*/} | head -20; exit 1; }; done
 	@# CI runs `make all` first, which regenerates src/ from the CSV files: the check above then
 	@# compares the generator with itself. So, when tables/ is as committed, the committed C
 	@# must be what the committed CSV files generate (a CSV edit committed without its C fails).
-	@if [ "$$(git rev-parse --show-toplevel 2>/dev/null)" = "$$(pwd -P)" ] && git cat-file -e HEAD:src/pepfap_tables.c 2>/dev/null; then \
+	@if [ "$$(git rev-parse --show-toplevel 2>/dev/null)" = "$$(pwd -P)" ] && git cat-file -e HEAD:include/pepfap_expr_names.h 2>/dev/null; then \
 	  if git diff --quiet HEAD -- tables/; then \
-	    for f in pepfap_tables.c pepfap_tables.h; do \
-	      git show HEAD:src/$$f | cmp -s - $(BUILD)/check-tables/$$f || { \
-	        echo "check-tables: the committed src/$$f is not what the committed tables/*.csv generate; run make and commit src/$$f"; \
+	    for f in src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expr_names.h; do \
+	      git show HEAD:$$f | cmp -s - $(BUILD)/check-tables/$${f#*/} || { \
+	        echo "check-tables: the committed $$f is not what the committed tables/*.csv generate; run make and commit $$f"; \
 	        exit 1; }; done; \
-	    echo "check-tables: committed src/pepfap_tables.* match the committed tables/*.csv"; \
+	    echo "check-tables: committed src/pepfap_tables.* and include/pepfap_expr_names.h match the committed tables/*.csv"; \
 	  else echo "check-tables: tables/ has uncommitted edits: commit src/pepfap_tables.* with them"; fi; \
 	else echo "check-tables: not a git checkout: committed C not compared"; fi
 	@echo "check-tables: generated tables match tables/*.csv"
@@ -67,28 +68,9 @@ check-tables: $(GEN_TABLES)
 TEST_TARGETS += check-tables
 
 # pepfap fap as a user sees it: exit codes, the .fap shape, one value checked by hand
-# (joy: PEP 3.2 = 0.74 -> Q14 12124; F12 = 12124 * 480 / 16384 = 355.2 -> 355).
+# (joy: PEP 3.2 = 0.74 -> Q14 12124; F12 = 12124 * 480 / 16384 = 355.2 -> 355): tests/cli/fap.sh.
 .PHONY: check-cli-fap
 check-cli-fap: $(TOOL)
-	@set -e; t=$(TOOL); \
-	$$t fap --help >/dev/null; \
-	for bad in "--preset nosuch" "--pep 1.1=1.5" "--pep 4.1L=0" "--blend joy" "--frobnicate"; do \
-	  rc=0; $$t fap $$bad >/dev/null 2>&1 || rc=$$?; \
-	  [ $$rc -eq 2 ] || { echo "check-cli-fap: '$$bad' exited $$rc, want 2"; exit 1; }; done; \
-	$$t fap --preset joy > $(BUILD)/joy.fap; \
-	[ "$$(head -1 $(BUILD)/joy.fap)" = "2.1 pepfap 25 1" ] || { echo "check-cli-fap: bad header"; exit 1; }; \
-	[ "$$(wc -l < $(BUILD)/joy.fap)" -eq 3 ] || { echo "check-cli-fap: want 3 lines"; exit 1; }; \
-	$$t fap --preset joy --table | grep -q '^F12  raise_l_cornerlip  *355  MNS' || { echo "check-cli-fap: joy F12 != 355"; exit 1; }; \
-	rc=0; $$t fap --preset joy -o /nonexistent/dir/x.fap 2>$(BUILD)/fap-err.txt || rc=$$?; [ $$rc -eq 1 ] || { echo "check-cli-fap: unwritable -o exited $$rc"; exit 1; }; \
-	if [ -w /dev/full ]; then rc=0; $$t fap --preset joy > /dev/full 2>/dev/null || rc=$$?; \
-	  [ $$rc -eq 1 ] || { echo "check-cli-fap: a full stdout exited $$rc, want 1"; exit 1; }; fi; \
-	grep -q '^pepfap fap: /nonexistent/dir/x.fap: cannot write: ' $(BUILD)/fap-err.txt || { echo "check-cli-fap: unwritable -o: message does not name the file"; exit 1; }; \
-	for bad in "--pep 1.1=nan" "--pep 1.1=inf" "--pep 1.1=0.5junk" "--pep 1.1=1e309" "--pep 1.1=0x0.8" "--pep 9.9=1" "--preset joy@2" "--preset joy@" "--blend joy:anger:2" "--pep"; do \
-	  rc=0; $$t fap $$bad >/dev/null 2>$(BUILD)/fap-err.txt || rc=$$?; \
-	  [ $$rc -eq 2 ] || { echo "check-cli-fap: '$$bad' exited $$rc, want 2"; exit 1; }; \
-	  [ $$(wc -l < $(BUILD)/fap-err.txt) -eq 1 ] && grep -q '^pepfap fap: --' $(BUILD)/fap-err.txt || \
-	    { echo "check-cli-fap: '$$bad': want one line 'pepfap fap: --...'"; cat $(BUILD)/fap-err.txt; exit 1; }; done; \
-	grep -qx 'pepfap fap: --pep needs a value' $(BUILD)/fap-err.txt || { echo "check-cli-fap: bad message for a missing --pep value"; exit 1; }; \
-	echo "check-cli-fap: ok"
+	@sh tests/cli/fap.sh $(TOOL) $(BUILD)
 
 TEST_TARGETS += check-cli-fap
