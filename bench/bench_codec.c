@@ -10,7 +10,13 @@
 
 #if BENCH_HAVE_ENCODER
 
+/* Without a workspace (the 328P programs) the INTER encoder never starts: one context less of
+ * the 2 KB of RAM (bench_enc_begin() refuses it before touching encoders[]). */
+#if BENCH_WORK_WORDS > 0
 static pepfap_fba_enc_t encoders[BENCH_NUM_ENC];
+#else
+static pepfap_fba_enc_t encoders[1];
+#endif
 #if BENCH_WORK_WORDS > 0
 static uint16_t work[BENCH_WORK_WORDS];
 #endif
@@ -31,6 +37,9 @@ int bench_enc_begin(bench_enc_id_t id, const uint8_t mask[PEPFAP_MASK_BYTES])
             bench_print("\n");
             return -1;
         }
+#if BENCH_WORK_WORDS == 0
+        return -1;
+#endif
 #if BENCH_WORK_WORDS > 0
         ws = work;
         words = BENCH_WORK_WORDS;

@@ -96,7 +96,10 @@ static uint32_t fold_fap(uint32_t h, const pepfap_fap_frame_t *f)
 
 /* Static: the AVR stack is small and the probes paint it. */
 static pepfap_pep_frame_t pep_in;
-static pepfap_fap_frame_t fap_from_pep, fap_from_file;
+/* One frame for both: a sequence's FAP frame replaces the pep_to_fap() result only after that
+ * was hashed (the 328P's 2 KB hold the encoder context beside it) */
+static pepfap_fap_frame_t fap_from_pep;
+#define fap_from_file fap_from_pep
 static uint8_t stream_buf[BENCH_STREAM_BUF];
 
 

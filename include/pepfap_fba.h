@@ -115,6 +115,14 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg);
                                             or to avoid false stuffing */
 #define PEPFAP_FBA_EV_NUDGED 0x10u      /* one level moved by a step to avoid false stuffing */
 
+/* Internal to the encoder: the intra symbol range of one low-level FAP, derived from the
+ * configuration once (pepfap_fba_enc_init(), pepfap_fba_enc_set_ranges()) instead of in every
+ * frame. */
+typedef struct {
+    uint16_t nsh; /* symbols of the intra range (bits 0..11), their normalising shift (12..15) */
+    uint16_t inv; /* the arithmetic coder's reciprocal for that symbol count */
+} pepfap_fba_enc_fap_t;
+
 typedef struct {
     pepfap_fba_config_t cfg;
     uint16_t *work;        /* INTER: caller's workspace (reconstruction + models) */
@@ -129,6 +137,8 @@ typedef struct {
     uint8_t acc, nacc;     /* the partial byte not yet emitted */
     uint8_t watch;         /* false-stuffing look-ahead still open after the last frame */
     uint8_t state;         /* internal flags */
+    /* low-level FAPs 3..68 (index = FAP number - 3): 4 bytes each, 264 in all */
+    pepfap_fba_enc_fap_t fap[PEPFAP_NUM_FAPS - 2];
 } pepfap_fba_enc_t;
 
 /* Workspace (uint16_t words) the INTER profile needs for frames with this mask (NULL: every FAP

@@ -162,29 +162,16 @@ static uint16_t shl16(uint16_t x, uint8_t n)
     return (uint16_t)((uint16_t)((uint16_t)lo * f) + (uint16_t)((uint8_t)(hi * f) << 8));
 }
 
-void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s)
+/* The interval update of 6.2 with the two quotients q_lo = (length * c_lo) / total and q_hi =
+ * (length * c_hi) / total, then the renormalisation. Both lines use the old low. q_hi >= 1
+ * because c_hi >= 1 and length > total, so the "- 1" never wraps; neither result exceeds the old
+ * high. */
+static void narrow(fba_arith_enc_t *ae, fba_bitw_t *w, uint32_t q_lo, uint32_t q_hi)
 {
     /* low and high always fit 16 bits (0 .. FBA_TOP); 16-bit locals halve the work on AVR */
-    uint16_t low = (uint16_t)ae->low, high = (uint16_t)ae->high;
-    uint16_t length = (uint16_t)(high - low + 1u); /* 0 stands for 2^16 (low 0, high 0xFFFF) */
-    uint16_t total, c_hi, c_lo;
-    if (m->cumul == NULL && s < m->n) { /* uniform (every intra table): cumul[k] = n - k */
-        total = m->n;
-        c_hi = (uint16_t)(m->n - s);
-        c_lo = (uint16_t)(c_hi - 1u);
-    } else {
-        total = fba_model_total(m);
-        c_hi = fba_model_cumul(m, s);
-        c_lo = fba_model_cumul(m, (uint16_t)(s + 1u));
-    }
-    /* Both lines use the old low. (length * c_hi) / total >= 1 because c_hi >= 1 and
-     * length > total, so the "- 1" never wraps; neither result exceeds the old high. */
-    {
-        uint32_t q_lo, q_hi;
-        scale_pair(length, c_lo, c_hi, total, &q_lo, &q_hi);
-        high = (uint16_t)(low + q_hi - 1u);
-        low = (uint16_t)(low + q_lo);
-    }
+    uint16_t low = (uint16_t)ae->low, high;
+    high = (uint16_t)(low + q_hi - 1u);
+    low = (uint16_t)(low + q_lo);
     /* The renormalisation of 6.2 in two runs, the same steps in the same order:
      * 1. while the top bits of low and high agree (high < Q2: a 0; low >= Q2: a 1), that bit
      *    goes out and both shift (low in 0s, high in 1s); after 16 steps they differ for sure.
@@ -211,6 +198,78 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
     }
     ae->low = low;
     ae->high = high;
+}
+
+/* The interval's length high - low + 1: 1 .. 2^16, with 0 standing for 2^16 (low 0, high 0xFFFF). */
+static uint16_t length16(const fba_arith_enc_t *ae)
+{
+    return (uint16_t)((uint16_t)ae->high - (uint16_t)ae->low + 1u);
+}
+
+void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s)
+{
+    uint16_t total, c_hi, c_lo;
+    uint32_t q_lo, q_hi;
+    if (m->cumul == NULL && s < m->n) { /* uniform (every intra table): cumul[k] = n - k */
+        total = m->n;
+        c_hi = (uint16_t)(m->n - s);
+        c_lo = (uint16_t)(c_hi - 1u);
+    } else {
+        total = fba_model_total(m);
+        c_hi = fba_model_cumul(m, s);
+        c_lo = fba_model_cumul(m, (uint16_t)(s + 1u));
+    }
+    scale_pair(length16(ae), c_lo, c_hi, total, &q_lo, &q_hi);
+    narrow(ae, w, q_lo, q_hi);
+}
+
+/* 2^k, k = 0..15: the shift of a normalisation as a product (a variable shift is a loop on AVR) */
+static const uint16_t pow2_16_tab[16] PEPFAP_FLASH = {
+    0x0001, 0x0002, 0x0004, 0x0008, 0x0010, 0x0020, 0x0040, 0x0080,
+    0x0100, 0x0200, 0x0400, 0x0800, 0x1000, 0x2000, 0x4000, 0x8000};
+
+void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv)
+{
+    uint8_t shift = clz16(n);
+    uint16_t d = (uint16_t)(n * PEPFAP_RD_U16(&pow2_16_tab[shift & 15u]));
+    *nsh = (uint16_t)(n | (uint16_t)((uint16_t)shift << 12));
+    /* once per FAP and configuration: the one library division of the scheme */
+    *inv = (uint16_t)(0xFFFFFFFFul / d - 0x10000ul);
+}
+
+uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
+{
+    uint16_t u1 = (uint16_t)(u >> 16), u0 = (uint16_t)u, q1, q0, r;
+    /* <q1, q0> = v * u1 + <u1 + 1, u0> mod 2^32: a quotient estimate one too high or up to a
+     * few too low, and r the remainder that goes with it, taken mod 2^16 */
+    uint32_t q = (uint32_t)v * u1 + u;
+    q1 = (uint16_t)((uint16_t)(q >> 16) + 1u);
+    q0 = (uint16_t)q;
+    r = (uint16_t)(u0 - (uint16_t)(q1 * d));
+    if (r > q0) { /* one too high: r wrapped */
+        q1--;
+        r = (uint16_t)(r + d);
+    }
+    if (r >= d) /* one too low (rare) */
+        q1++;
+    return q1;
+}
+
+void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uint16_t inv, uint16_t s)
+{
+    /* With d = n << shift, c << shift < d for c < n: length * (c << shift) < d * 2^16, the
+     * condition of fba_div_preinv(), and its quotient by d is (length * c) / n. */
+    uint16_t n = (uint16_t)(nsh & 0x0FFFu), pow = PEPFAP_RD_U16(&pow2_16_tab[nsh >> 12]);
+    uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
+    uint16_t c_lo = (uint16_t)(c_hi - pow), length = length16(ae);
+    uint32_t q_lo, q_hi;
+    q_lo = c_lo == 0u ? 0u : fba_div_preinv(mul_len(length, c_lo), d, inv);
+    /* s = 0: c_hi = n, and (length * n) / n = length (2^16 for 0) */
+    if (s == 0u)
+        q_hi = length == 0u ? 0x10000ul : length;
+    else
+        q_hi = fba_div_preinv(mul_len(length, c_hi), d, inv);
+    narrow(ae, w, q_lo, q_hi);
 }
 
 void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w, uint8_t tag)

@@ -5,6 +5,7 @@
  * after a pass succeeded (fits, no false-stuffing hazard) does apply_frame() commit it: models,
  * reconstruction, counters. So a failed or sizing call leaves everything as it was. */
 #include "fba_internal.h"
+#include "pepfap_tables.h"
 
 /* enc->state bits */
 #define ST_STARTED 0x01u    /* object start code written */
@@ -163,37 +164,81 @@ static void code_value(int32_t value, int32_t prev, uint32_t step, int16_t min, 
         c->ok = 0;
 }
 
-/* Low-level FAP index i of frame f; *next = the new reconstruction in levels (see WS_RECON),
- * meaningful when c->ok. */
-static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
-                    int inter, int nudge, coded_t *c, int16_t *next)
+/* Step of low-level FAP index i (2..67): fba_step_ll(), in 16 bits (qp <= 512, fap_quant <= 31:
+ * at most 15872), with no product for the usual fap_quant 1. */
+static uint16_t ll_step(unsigned i, unsigned fap_quant)
 {
-    int16_t imin, imax, min, max, prev_levels = 0;
-    uint32_t step = fba_step_ll(i, enc->cfg.fap_quant);
-    int32_t unit = step ? (int32_t)step : 1;
-    int32_t prev = 0;
+    uint16_t qp = PEPFAP_RD_U16(&pepfap_tab_fap_qp[i]);
+    return fap_quant == 1u ? qp : (uint16_t)(qp * (uint16_t)fap_quant);
+}
+
+/* level * unit for |level| <= 1860 and unit <= 15872: exact in int32, a 16 x 16 bit product
+ * (avr-gcc calls __mulsi3 for a 32-bit one) */
+static int32_t mul_levels(int16_t level, uint16_t unit)
+{
+    return (int32_t)level * (int16_t)unit;
+}
+
+/* Intra range minimum of low-level FAP index i with n symbols (the table keeps only n, 264
+ * bytes of RAM instead of 396): the built-in ranges are symmetric, n = 2 max + 1. */
+static int16_t intra_min(const pepfap_fba_config_t *cfg, unsigned i, uint16_t n)
+{
+    if (cfg->ranges)
+        return (int16_t)-fba_range_levels(cfg->ranges->intra_min[i], cfg->fap_quant);
+    return (int16_t)-(int16_t)(n >> 1);
+}
+
+/* Intra coding of low-level FAP index i from the table of pepfap_fba_enc_init(): what
+ * code_value() gives for inter = 0, without re-deriving range and bounds (perf). The clamp to
+ * [min * unit, max * unit] comes first, so |x| <= 1860 * step: fba_quant_small() applies; a
+ * level in [min, max] reconstructs inside the range, so only a nudge can fail. */
+static void code_ll_intra(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
+                          int nudge, coded_t *c)
+{
+    const pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
+    uint16_t n = (uint16_t)(t->nsh & 0x0FFFu), step = ll_step(i, enc->cfg.fap_quant);
+    int16_t min = intra_min(&enc->cfg, i, n), max = (int16_t)(min + (int16_t)(n - 1u)), level;
+    int32_t x = f->value[i], lo = min, hi = max;
+    c->clamped = 0;
+    c->ok = 1;
+    c->n = n;
+    if (step > 1u) {
+        lo = mul_levels(min, step);
+        hi = mul_levels(max, step);
+    }
+    if (x < lo) {
+        x = lo;
+        c->clamped = 1;
+    } else if (x > hi) {
+        x = hi;
+        c->clamped = 1;
+    }
+    level = (int16_t)(fba_quant_small(x, step) + nudge);
+    if (level < min || level > max) {
+        c->ok = 0; /* that nudge is not possible */
+        level = level < min ? min : max;
+    }
+    c->symbol = (uint16_t)(level - min);
+    c->level = level;
+    c->recon = 0; /* not read for low-level FAPs: *next (code_ll()) carries the reconstruction */
+}
+
+/* Inter coding of low-level FAP index i of frame f; *next = the new reconstruction in levels
+ * (see WS_RECON), meaningful when c->ok. */
+static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
+                    int nudge, coded_t *c, int16_t *next)
+{
+    const pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
+    uint16_t n = (uint16_t)(t->nsh & 0x0FFFu);
+    int16_t imin = intra_min(&enc->cfg, i, n), imax = (int16_t)(imin + (int16_t)(n - 1u)), min, max;
+    int16_t prev_levels = rd16(enc->work[WS_RECON + 2u * i]);
+    uint16_t step = ll_step(i, enc->cfg.fap_quant), unit = step ? step : 1u;
     bounds_t b;
-    ll_range(&enc->cfg, i, 0, &imin, &imax);
-    if (inter) {
-        ll_range(&enc->cfg, i, 1, &min, &max);
-        prev_levels = rd16(enc->work[WS_RECON + 2u * i]);
-        /* |prev_levels| <= 1860 and unit <= 15872: exact in int32 */
-        prev = unit <= 0x7FFF ? (int32_t)prev_levels * (int32_t)(int16_t)unit
-                              : (int32_t)prev_levels * unit;
-    } else {
-        min = imin;
-        max = imax;
-    }
-    /* |imin| * unit <= 1860 * 15872 < 2^25: exact in int32; a 16 x 16 bit product when the
-     * unit fits (always: qp <= 512, fap_quant <= 31), cheaper on AVR */
-    if (unit <= 0x7FFF) {
-        b.vlo = b.rlo = (int32_t)imin * (int32_t)(int16_t)unit;
-        b.vhi = b.rhi = (int32_t)imax * (int32_t)(int16_t)unit;
-    } else {
-        b.vlo = b.rlo = (int32_t)imin * unit;
-        b.vhi = b.rhi = (int32_t)imax * unit;
-    }
-    code_value(f->value[i], prev, step, min, max, &b, inter, nudge, c);
+    ll_range(&enc->cfg, i, 1, &min, &max);
+    /* |prev_levels|, |imin|, |imax| <= 1860 and unit <= 15872: exact in int32 */
+    b.vlo = b.rlo = mul_levels(imin, unit);
+    b.vhi = b.rhi = mul_levels(imax, unit);
+    code_value(f->value[i], mul_levels(prev_levels, unit), step, min, max, &b, 1, nudge, c);
     /* when c->ok: |prev_levels + level| <= 1860 (the reconstruction is in the intra range) */
     *next = c->ok ? (int16_t)(prev_levels + c->level) : 0;
 }
@@ -284,6 +329,21 @@ static int config_ok(const pepfap_fba_config_t *cfg)
     return 1;
 }
 
+/* The per-FAP intra table (pepfap_fba_enc_fap_t) for enc->cfg: the ranges change only with the
+ * configuration, so frames read them instead of deriving them (some 40 000 cycles a frame on
+ * AVR) and the arithmetic coder's reciprocals cost one division per FAP here, not two per
+ * symbol. */
+static void derive_faps(pepfap_fba_enc_t *enc)
+{
+    unsigned i;
+    int16_t min, max;
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
+        pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
+        ll_range(&enc->cfg, i, 0, &min, &max);
+        fba_uniform_prepare(range_n(min, max), &t->nsh, &t->inv); /* n <= 3721 */
+    }
+}
+
 size_t pepfap_fba_enc_work_words(const pepfap_fba_config_t *cfg, const uint8_t *mask)
 {
     uint8_t all[PEPFAP_MASK_BYTES];
@@ -320,6 +380,7 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
     enc->nacc = 0;
     enc->watch = 0;
     enc->state = 0;
+    derive_faps(enc);
     return PEPFAP_OK;
 }
 
@@ -350,6 +411,7 @@ pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_r
     if (!config_ok(&c))
         return PEPFAP_ERR_ARG;
     enc->cfg = c;
+    derive_faps(enc);
     /* new tables go out in that intra frame whatever cfg.table_period says */
     enc->state = (uint8_t)((enc->state | ST_WANT_INTRA) & ~ST_HAVE_TABLES);
     return PEPFAP_OK;
@@ -439,6 +501,130 @@ static void param_model(fba_model_t *m, int inter, uint16_t **mem, uint16_t n)
     }
 }
 
+/* The object start code (first frame), the plane start code (p->start_code) and the frame
+ * header up to the first segment. */
+static void write_preamble(const pepfap_fba_enc_t *enc, const uint8_t *mask, const plan_t *p,
+                           fba_bitw_t *w)
+{
+    uint8_t emul;
+    if (!(enc->state & ST_STARTED)) {
+        fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
+        w->emul = 0; /* the real one */
+    }
+    if (p->start_code) {
+        if (enc->cfg.flags & PEPFAP_FBA_INTEGRITY)
+            fba_bitw_crc_start(w); /* integrity streams are aligned here (SPEC.md 6) */
+        else
+            fba_bitw_next_start_code(w);
+        emul = w->emul;
+        fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+        w->emul = emul; /* the real one does not count */
+    }
+    fba_bitw_raw(w, p->intra);
+    fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
+    if (p->intra)
+        write_intra_header(w, &enc->cfg, mask, tables_due(enc), p->alt_group); /* from is_frame_rate on */
+    else
+        fba_bitw_raw(w, 0u); /* skip_frames */
+}
+
+/* The FAP 1 (seg SEG_VISEME) or FAP 2 (SEG_EXPRESSION) segment and the flags after it; *mem
+ * walks the inter models. Returns the clamped count, or -1 as encode_pass(). */
+static int write_sub_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
+                             const plan_t *p, fba_bitw_t *w, unsigned seg, uint16_t **mem)
+{
+    unsigned sub, first = seg == SEG_VISEME ? FBA_SUB_VIS_SEL1 : FBA_SUB_EXP_SEL1;
+    unsigned end = seg == SEG_VISEME ? FBA_SUB_EXP_SEL1 : FBA_NUM_SUB;
+    int inter = !p->intra, clamped = 0;
+    fba_arith_enc_t ae;
+    fba_model_t m;
+    coded_t c;
+    fba_arith_enc_start(&ae, w);
+    for (sub = first; sub < end; sub++) {
+        code_sub(enc, f, sub, inter,
+                 (p->nudge_seg == seg && sub == end - 1u && !p->nudge_first) ? p->nudge : 0, &c);
+        if (!c.ok)
+            return -1;
+        clamped += c.clamped;
+        param_model(&m, inter, mem, c.n);
+        fba_arith_enc_symbol(&ae, w, &m, c.symbol);
+    }
+    fba_arith_enc_flush(&ae, w, (uint8_t)seg);
+    if (seg == SEG_VISEME) {
+        fba_bitw_raw(w, f->viseme.def);
+    } else {
+        fba_bitw_raw(w, f->expression.init_face);
+        fba_bitw_raw(w, f->expression.def);
+    }
+    return clamped;
+}
+
+/* The FAP a low-level nudge moves: the last masked one, or with p->nudge_first the first. */
+static unsigned nudged_ll(const uint8_t *mask, const plan_t *p)
+{
+    unsigned i;
+    if (!p->nudge_first)
+        return last_ll(mask);
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS && !fba_mask_bit(mask, i); i++)
+        ;
+    return i;
+}
+
+/* The low-level segment, always present. Intra symbols go through the per-FAP table and the
+ * coder's uniform fast path; inter ones through the models at mem. A pass that writes output
+ * leaves the new reconstructions in the workspace (WS_RECON_NEXT). Returns the clamped count,
+ * or -1 as encode_pass(). */
+static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
+                            const plan_t *p, fba_bitw_t *w, uint16_t *mem)
+{
+    const uint8_t *mask = f->mask;
+    uint16_t *recon_next = enc->work && w->out ? enc->work + WS_RECON + WS_RECON_NEXT : NULL;
+    unsigned i, bit, nudged = p->nudge_seg == SEG_LOW_LEVEL ? nudged_ll(mask, p) : PEPFAP_NUM_FAPS;
+    int clamped = 0;
+    int16_t next;
+    fba_arith_enc_t ae;
+    fba_model_t m;
+    coded_t c;
+    fba_arith_enc_start(&ae, w);
+    bit = 1u << (FBA_FIRST_LL & 7u);
+    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
+        int nudge = i == nudged ? p->nudge : 0;
+        if (!(mask[i >> 3] & bit))
+            continue;
+        if (p->intra) {
+            const pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
+            code_ll_intra(enc, f, i, nudge, &c);
+            next = c.level;
+            if (!c.ok)
+                return -1;
+            fba_arith_enc_uniform(&ae, w, t->nsh, t->inv, c.symbol);
+        } else {
+            code_ll(enc, f, i, nudge, &c, &next);
+            if (!c.ok)
+                return -1;
+            param_model(&m, 1, &mem, c.n);
+            fba_arith_enc_symbol(&ae, w, &m, c.symbol);
+        }
+        if (recon_next)
+            recon_next[2u * i] = (uint16_t)next;
+        clamped += c.clamped;
+    }
+    fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
+    return clamped;
+}
+
+/* The integrity field: '1' stuffing to the byte boundary (at least one bit), the CRC-16. */
+static void write_integrity(fba_bitw_t *w)
+{
+    uint16_t crc;
+    do
+        fba_bitw_raw(w, 1u);
+    while (w->nacc != 0u);
+    crc = w->crc;
+    w->crc_on = 0;
+    fba_bitw_raw_bits(w, crc, 16);
+}
+
 /* Writes the whole frame (preamble included) to w. Returns the number of clamped values, or -1
  * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible.
  * *emul_seg: the segment during which a start-code emulation (SPEC.md 7.1) was written, or
@@ -446,102 +632,27 @@ static void param_model(fba_model_t *m, int inter, uint16_t **mem, uint16_t n)
 static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
                        fba_bitw_t *w, uint8_t *emul_seg)
 {
-    const uint8_t *mask = f->mask;
-    int inter = !p->intra;
-    int clamped = 0;
-    unsigned i, sub, seg, first, end, last, bit;
     uint16_t *mem = enc->work ? enc->work + WS_MODELS : NULL;
-    /* the new reconstructions go to the workspace only from a pass that writes output */
-    uint16_t *recon_next = enc->work && w->out ? enc->work + WS_RECON + WS_RECON_NEXT : NULL;
-    int16_t next;
-    fba_arith_enc_t ae;
-    fba_model_t m;
-    coded_t c;
-    int integrity = (enc->cfg.flags & PEPFAP_FBA_INTEGRITY) != 0u;
-    uint8_t emul;
-
+    unsigned seg;
+    int clamped = 0, r;
     *emul_seg = SEG_NONE;
-    if (!(enc->state & ST_STARTED)) {
-        fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
-        w->emul = 0; /* the real one */
-    }
-    if (p->start_code) {
-        if (!integrity) /* integrity streams are aligned here (SPEC.md 6) */
-            fba_bitw_next_start_code(w);
-        if (integrity)
-            fba_bitw_crc_start(w);
-        emul = w->emul;
-        fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
-        w->emul = emul; /* the real one does not count */
-    }
-    fba_bitw_raw(w, p->intra);
-    fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
-    if (p->intra) {
-        write_intra_header(w, &enc->cfg, mask, tables_due(enc), p->alt_group); /* from is_frame_rate on */
-    } else {
-        fba_bitw_raw(w, 0u); /* skip_frames */
-    }
-
-    /* FAP 1 and FAP 2 segments */
+    write_preamble(enc, f->mask, p, w);
     for (seg = SEG_VISEME; seg <= SEG_EXPRESSION; seg++) {
-        if (!(seg == SEG_VISEME ? has_viseme(mask) : has_expression(mask)))
+        if (!(seg == SEG_VISEME ? has_viseme(f->mask) : has_expression(f->mask)))
             continue;
-        first = seg == SEG_VISEME ? FBA_SUB_VIS_SEL1 : FBA_SUB_EXP_SEL1;
-        end = seg == SEG_VISEME ? FBA_SUB_EXP_SEL1 : FBA_NUM_SUB;
-        fba_arith_enc_start(&ae, w);
-        for (sub = first; sub < end; sub++) {
-            code_sub(enc, f, sub, inter,
-                     (p->nudge_seg == seg && sub == end - 1u && !p->nudge_first) ? p->nudge : 0, &c);
-            if (!c.ok)
-                return -1;
-            clamped += c.clamped;
-            param_model(&m, inter, &mem, c.n);
-            fba_arith_enc_symbol(&ae, w, &m, c.symbol);
-        }
-        fba_arith_enc_flush(&ae, w, (uint8_t)seg);
-        if (seg == SEG_VISEME) {
-            fba_bitw_raw(w, f->viseme.def);
-        } else {
-            fba_bitw_raw(w, f->expression.init_face);
-            fba_bitw_raw(w, f->expression.def);
-        }
+        if ((r = write_sub_segment(enc, f, p, w, seg, &mem)) < 0)
+            return -1;
+        clamped += r;
         if (w->emul && *emul_seg == SEG_NONE)
             *emul_seg = (uint8_t)seg;
     }
-
-    /* low-level segment, always present; a first-symbol nudge moves the lowest masked FAP */
-    last = last_ll(mask);
-    if (p->nudge_first)
-        for (last = FBA_FIRST_LL; last < PEPFAP_NUM_FAPS && !fba_mask_bit(mask, last); last++)
-            ;
-    fba_arith_enc_start(&ae, w);
-    bit = 1u << (FBA_FIRST_LL & 7u);
-    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
-        if (!(mask[i >> 3] & bit))
-            continue;
-        code_ll(enc, f, i, inter, (p->nudge_seg == SEG_LOW_LEVEL && i == last) ? p->nudge : 0, &c,
-                &next);
-        if (!c.ok)
-            return -1;
-        if (recon_next)
-            recon_next[2u * i] = (uint16_t)next;
-        clamped += c.clamped;
-        param_model(&m, inter, &mem, c.n);
-        fba_arith_enc_symbol(&ae, w, &m, c.symbol);
-    }
-    fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
+    if ((r = write_ll_segment(enc, f, p, w, mem)) < 0)
+        return -1;
+    clamped += r;
     if (w->emul && *emul_seg == SEG_NONE)
         *emul_seg = SEG_LOW_LEVEL;
-
-    if (integrity) {
-        uint16_t crc;
-        do /* '1' stuffing to the byte boundary, at least one bit */
-            fba_bitw_raw(w, 1u);
-        while (w->nacc != 0u);
-        crc = w->crc;
-        w->crc_on = 0;
-        fba_bitw_raw_bits(w, crc, 16);
-    }
+    if (enc->cfg.flags & PEPFAP_FBA_INTEGRITY)
+        write_integrity(w);
     return clamped;
 }
 

@@ -217,4 +217,23 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
 /* Flush (6.3) and arm the look-ahead check (tag: see fba_bitw_segment_end). */
 void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w, uint8_t tag);
 
+/* Uniform models (every intra table) without a division per symbol: the total n is fixed per
+ * FAP for as long as the ranges are, so its reciprocal is computed once (fba_uniform_prepare(),
+ * at pepfap_fba_enc_init() / _set_ranges()) and each symbol costs two multiply-and-correct
+ * quotients (fba_div_preinv()) instead of two divisions. *nsh = n | shift << 12 (shift = leading
+ * zeros of n, n <= 4095), *inv = the reciprocal of d = n << shift. n in 1 .. 4095. */
+void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv);
+/* floor(u / d) for a normalised d (bit 15 set), u < d * 2^16 and v = floor((2^32 - 1) / d) -
+ * 2^16: Moeller and Granlund's 2-by-1 division by an invariant integer ("Improved division by
+ * invariant integers", IEEE Trans. Computers 2011, algorithm 4) with 16-bit words: exact, no
+ * loop. */
+uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v);
+/* fba_arith_enc_symbol() of symbol s (< n) of the uniform model of fba_uniform_prepare(n). */
+void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uint16_t inv, uint16_t s);
+
+/* ---- encoder side: quantiser fast path (fba_model.c) -------------------------------------- */
+/* fba_quant(x, step) for |x| <= 4095 * step and step < 2^15 (a value already clamped to its
+ * range: |level| <= 1860): the 12 quotient bits by shift and subtract, no library division. */
+int16_t fba_quant_small(int32_t x, uint16_t step);
+
 #endif /* PEPFAP_FBA_INTERNAL_H */

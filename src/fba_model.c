@@ -94,6 +94,36 @@ int32_t fba_quant(int32_t x, uint32_t step)
     return quant_general(x, step);
 }
 
+int16_t fba_quant_small(int32_t x, uint16_t step)
+{
+    uint32_t mag, num, acc;
+    uint16_t half;
+    uint8_t k;
+    if (step <= 1u) /* |x| <= 4095: the level is the value */
+        return (int16_t)x;
+    mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
+    half = (uint16_t)(step >> 1);
+    if (mag <= half)
+        return 0;
+    num = mag + half; /* < 4096 * step: 12 quotient bits */
+    if (step == 2u) {
+        acc = num >> 1;
+    } else {
+        /* shift and subtract as div_q16() above, started 12 bits from the end: num >> 12 <
+         * step is the remainder before the first step, the low 12 bits of num enter below */
+        acc = ((uint32_t)(uint16_t)(num >> 12) << 16) | (uint16_t)((uint16_t)num << 4);
+        for (k = 0; k < 12u; k++) {
+            acc <<= 1;
+            if ((uint16_t)(acc >> 16) >= step) {
+                acc -= (uint32_t)step << 16;
+                acc |= 1u;
+            }
+        }
+        acc &= 0xFFFu;
+    }
+    return x < 0 ? (int16_t)-(int16_t)acc : (int16_t)acc;
+}
+
 /* fba_dequant() beyond the usual steps; out of line as quant_general() */
 #if defined(__GNUC__)
 __attribute__((noinline))
