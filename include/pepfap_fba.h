@@ -115,6 +115,11 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg);
                                             or to avoid false stuffing */
 #define PEPFAP_FBA_EV_NUDGED 0x10u      /* one level moved by a step to avoid false stuffing */
 
+/* Compile time: with PEPFAP_FBA_ENC_INTRA_ONLY defined to 1 the library is built for firmware
+ * that only uses the INTRA_ONLY profile: the INTER profile's code (adaptive models, workspace,
+ * inter symbols and their escapes) is left out and pepfap_fba_enc_init() refuses
+ * PEPFAP_FBA_INTER with PEPFAP_ERR_ARG. The streams of the INTRA_ONLY profile are the same. */
+
 /* Internal to the encoder: the intra symbol range of one low-level FAP, derived from the
  * configuration once (pepfap_fba_enc_init(), pepfap_fba_enc_set_ranges()) instead of in every
  * frame. */
@@ -139,6 +144,7 @@ typedef struct {
     uint8_t state;         /* internal flags */
     /* low-level FAPs 3..68 (index = FAP number - 3): 4 bytes each, 264 in all */
     pepfap_fba_enc_fap_t fap[PEPFAP_NUM_FAPS - 2];
+    pepfap_fba_enc_fap_t sub[7]; /* the viseme / expression sub-values (n only), 28 bytes */
 } pepfap_fba_enc_t;
 
 /* Workspace (uint16_t words) the INTER profile needs for frames with this mask (NULL: every FAP

@@ -88,7 +88,7 @@ demo: $(SERIAL_DEMO) $(TOOL) $(E2E)/ptylink
 DEMO_LIB_SRCS = $(LIB_SRCS)
 
 AVR_DEMO_CC    ?= avr-gcc
-AVR_DEMO_FLAGS  = -mmcu=atmega328p -std=c99 $(WARN) -Os -mcall-prologues -DF_CPU=16000000UL -DDEMO_OUT_BYTES=128 -DPEPFAP_SERVO_CAL_CHANNELS=9 -DDEMO_ANIM=0 \
+AVR_DEMO_FLAGS  = -mmcu=atmega328p -std=c99 $(WARN) -Os -mcall-prologues -DF_CPU=16000000UL -DPEPFAP_FBA_ENC_INTRA_ONLY=1 -DDEMO_OUT_BYTES=128 -DPEPFAP_SERVO_CAL_CHANNELS=9 -DDEMO_ANIM=0 \
                   -ffunction-sections -fdata-sections -Iinclude -I$(DEMO_DIR) -Wl,--gc-sections
 AVR_DEMO_SRCS  = $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_DIR)/pca9685.c $(DEMO_DIR)/twi_avr.c $(DEMO_DIR)/cal_avr.c
 $(BUILD)/demo/avr/serial_demo.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)

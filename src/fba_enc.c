@@ -7,6 +7,13 @@
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 
+/* PEPFAP_FBA_ENC_INTRA_ONLY (include/pepfap_fba.h): HAVE_INTER 0 leaves the INTER profile out;
+ * every `if (HAVE_INTER ...)` below is then a constant the compiler drops with its code. */
+#ifndef PEPFAP_FBA_ENC_INTRA_ONLY
+#define PEPFAP_FBA_ENC_INTRA_ONLY 0
+#endif
+#define HAVE_INTER (!PEPFAP_FBA_ENC_INTRA_ONLY)
+
 /* enc->state bits */
 #define ST_STARTED 0x01u    /* object start code written */
 #define ST_HAVE_INTRA 0x02u /* an intra frame has been written: inter frames may follow */
@@ -308,7 +315,7 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg)
 static int config_ok(const pepfap_fba_config_t *cfg)
 {
     unsigned i;
-    if (cfg->profile != PEPFAP_FBA_INTRA_ONLY && cfg->profile != PEPFAP_FBA_INTER)
+    if (cfg->profile != PEPFAP_FBA_INTRA_ONLY && (!HAVE_INTER || cfg->profile != PEPFAP_FBA_INTER))
         return 0;
     if (cfg->fap_quant > 31u || cfg->frame_rate == 0u || cfg->inter_range > FBA_RANGE_V_MAX)
         return 0;
@@ -342,13 +349,17 @@ static void derive_faps(pepfap_fba_enc_t *enc)
         ll_range(&enc->cfg, i, 0, &min, &max);
         fba_uniform_prepare(range_n(min, max), &t->nsh, &t->inv); /* n <= 3721 */
     }
+    for (i = 0; i < FBA_NUM_SUB; i++) {
+        fba_sub_range(i, enc->cfg.fap_quant, 0, &min, &max);
+        fba_uniform_prepare(range_n(min, max), &enc->sub[i].nsh, &enc->sub[i].inv);
+    }
 }
 
 size_t pepfap_fba_enc_work_words(const pepfap_fba_config_t *cfg, const uint8_t *mask)
 {
     uint8_t all[PEPFAP_MASK_BYTES];
     unsigned k;
-    if (!cfg || cfg->profile != PEPFAP_FBA_INTER)
+    if (!HAVE_INTER || !cfg || cfg->profile != PEPFAP_FBA_INTER)
         return 0;
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) /* on the stack: AVR would copy a const to RAM */
         all[k] = k + 1u < PEPFAP_MASK_BYTES ? 0xFFu : 0x0Fu;
@@ -535,7 +546,7 @@ static int write_sub_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame
 {
     unsigned sub, first = seg == SEG_VISEME ? FBA_SUB_VIS_SEL1 : FBA_SUB_EXP_SEL1;
     unsigned end = seg == SEG_VISEME ? FBA_SUB_EXP_SEL1 : FBA_NUM_SUB;
-    int inter = !p->intra, clamped = 0;
+    int inter = HAVE_INTER && !p->intra, clamped = 0;
     fba_arith_enc_t ae;
     fba_model_t m;
     coded_t c;
@@ -546,8 +557,12 @@ static int write_sub_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame
         if (!c.ok)
             return -1;
         clamped += c.clamped;
-        param_model(&m, inter, mem, c.n);
-        fba_arith_enc_symbol(&ae, w, &m, c.symbol);
+        if (HAVE_INTER && inter) {
+            param_model(&m, 1, mem, c.n);
+            fba_arith_enc_symbol(&ae, w, &m, c.symbol);
+        } else { /* uniform: the reciprocal of pepfap_fba_enc_init() */
+            fba_arith_enc_uniform(&ae, w, enc->sub[sub].nsh, enc->sub[sub].inv, c.symbol);
+        }
     }
     fba_arith_enc_flush(&ae, w, (uint8_t)seg);
     if (seg == SEG_VISEME) {
@@ -570,44 +585,69 @@ static unsigned nudged_ll(const uint8_t *mask, const plan_t *p)
     return i;
 }
 
-/* The low-level segment, always present. Intra symbols go through the per-FAP table and the
- * coder's uniform fast path; inter ones through the models at mem. A pass that writes output
- * leaves the new reconstructions in the workspace (WS_RECON_NEXT). Returns the clamped count,
- * or -1 as encode_pass(). */
+#if defined(__GNUC__)
+#define ENC_NOINLINE __attribute__((noinline))
+#else
+#define ENC_NOINLINE
+#endif
+
+/* One low-level FAP of the segment: its symbol coded (intra: the per-FAP table and the coder's
+ * uniform fast path; inter: the model at *mem), its new reconstruction in levels to *next.
+ * Returns 0 / 1 (clamped), or -1 as encode_pass(). Out of line: the mask walk around it then
+ * keeps its few variables in registers instead of spilling them (AVR). */
+static ENC_NOINLINE int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
+                                  int intra, unsigned i, int nudge, fba_arith_enc_t *ae,
+                                  fba_bitw_t *w, uint16_t **mem, int16_t *next)
+{
+    fba_model_t m;
+    coded_t c;
+    if (!HAVE_INTER || intra) {
+        const pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
+        code_ll_intra(enc, f, i, nudge, &c);
+        *next = c.level;
+        if (!c.ok)
+            return -1;
+        fba_arith_enc_uniform(ae, w, t->nsh, t->inv, c.symbol);
+    } else {
+        code_ll(enc, f, i, nudge, &c, next);
+        if (!c.ok)
+            return -1;
+        param_model(&m, 1, mem, c.n);
+        fba_arith_enc_symbol(ae, w, &m, c.symbol);
+    }
+    return c.clamped;
+}
+
+/* Mask bits of the low-level FAPs in each mask byte: not FAP 1, 2; nothing past FAP 68. */
+static const uint8_t ll_bits_tab[PEPFAP_MASK_BYTES] PEPFAP_FLASH = {
+    0xFC, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
+
+/* The low-level segment, always present. A pass that writes output leaves the new
+ * reconstructions in the workspace (WS_RECON_NEXT). The mask is walked byte by byte (a zero
+ * byte costs one test) with a one-bit shift per FAP. Returns the clamped count, or -1 as
+ * encode_pass(). */
 static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
                             const plan_t *p, fba_bitw_t *w, uint16_t *mem)
 {
-    const uint8_t *mask = f->mask;
     uint16_t *recon_next = enc->work && w->out ? enc->work + WS_RECON + WS_RECON_NEXT : NULL;
-    unsigned i, bit, nudged = p->nudge_seg == SEG_LOW_LEVEL ? nudged_ll(mask, p) : PEPFAP_NUM_FAPS;
-    int clamped = 0;
+    unsigned nudged = p->nudge_seg == SEG_LOW_LEVEL ? nudged_ll(f->mask, p) : PEPFAP_NUM_FAPS;
+    unsigned k, i;
+    int clamped = 0, r;
     int16_t next;
     fba_arith_enc_t ae;
-    fba_model_t m;
-    coded_t c;
     fba_arith_enc_start(&ae, w);
-    bit = 1u << (FBA_FIRST_LL & 7u);
-    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++, bit = next_mask_bit(bit)) {
-        int nudge = i == nudged ? p->nudge : 0;
-        if (!(mask[i >> 3] & bit))
-            continue;
-        if (p->intra) {
-            const pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
-            code_ll_intra(enc, f, i, nudge, &c);
-            next = c.level;
-            if (!c.ok)
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
+        uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
+        for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+            if (!(bits & 1u))
+                continue;
+            r = ll_symbol(enc, f, p->intra, i, i == nudged ? p->nudge : 0, &ae, w, &mem, &next);
+            if (r < 0)
                 return -1;
-            fba_arith_enc_uniform(&ae, w, t->nsh, t->inv, c.symbol);
-        } else {
-            code_ll(enc, f, i, nudge, &c, &next);
-            if (!c.ok)
-                return -1;
-            param_model(&m, 1, &mem, c.n);
-            fba_arith_enc_symbol(&ae, w, &m, c.symbol);
+            if (recon_next)
+                recon_next[2u * i] = (uint16_t)next;
+            clamped += r;
         }
-        if (recon_next)
-            recon_next[2u * i] = (uint16_t)next;
-        clamped += c.clamped;
     }
     fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     return clamped;
@@ -679,7 +719,7 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     } else if (enc->since_intra < 0xFFFFu) {
         enc->since_intra++;
     }
-    if (!enc->work)
+    if (!HAVE_INTER || !enc->work)
         return;
     /* INTER profile: new reconstruction; inter models reset (intra) or updated (inter). */
     mem = enc->work + WS_MODELS;
@@ -813,7 +853,7 @@ static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
     p->nudge = 0;
     p->nudge_first = 0;
     p->alt_group = 0;
-    p->intra = (uint8_t)(enc->cfg.profile == PEPFAP_FBA_INTRA_ONLY || !(enc->state & ST_HAVE_INTRA) ||
+    p->intra = (uint8_t)(!HAVE_INTER || enc->cfg.profile == PEPFAP_FBA_INTRA_ONLY || !(enc->state & ST_HAVE_INTRA) ||
                          (enc->state & ST_WANT_INTRA) || !mask_equal(f->mask, enc->intra_mask) ||
                          (enc->cfg.intra_period != 0u &&
                           (uint32_t)enc->since_intra + 1u >= enc->cfg.intra_period));
@@ -833,7 +873,7 @@ static void make_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
 
 static int ws_too_small(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f)
 {
-    return enc->work != NULL && WS_MODELS + model_words(&enc->cfg, f->mask) > enc->work_words;
+    return HAVE_INTER && enc->work != NULL && WS_MODELS + model_words(&enc->cfg, f->mask) > enc->work_words;
 }
 
 /* Codes frame f with plan p: sizing (out == NULL), or writes and commits. */

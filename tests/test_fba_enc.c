@@ -706,9 +706,9 @@ static void context_sizes(void **state)
                   (unsigned)sizeof(pepfap_fba_enc_t), (unsigned)sizeof(pepfap_fba_config_t));
     /* a few dozen bytes (less on AVR): 72 on x86-64 since the config has table_period and
      * keep_tables beside its pointer; plus the per-FAP intra table (issue 11: derived once per
-     * configuration instead of every frame), 4 bytes for each of the 66 low-level FAPs */
+     * configuration instead of every frame), 4 bytes for each of the 66 low-level FAPs and the 7 sub-values */
     assert_int_equal(sizeof(pepfap_fba_enc_fap_t), 4);
-    assert_true(sizeof(pepfap_fba_enc_t) <= 72 + 66 * 4);
+    assert_true(sizeof(pepfap_fba_enc_t) <= 72 + (66 + 7) * 4);
 }
 
 int main(void)
