@@ -83,25 +83,28 @@ $(RX_STREAMS)/damaged.fba: $(RX_STREAMS)/demo.fba $(RX_OUT)/streamcut
 $(RX_STREAMS)/cut.fba: $(RX_STREAMS)/demo.fba $(RX_OUT)/streamcut
 	$(RX_OUT)/streamcut $< $@ --cut 120
 RX_TEST_STREAMS := $(RX_STREAMS)/demo.fba $(RX_STREAMS)/joy.fba $(RX_STREAMS)/damaged.fba $(RX_STREAMS)/cut.fba
-# KNOWN FAILURES (found when every branch of the session came together; issue 11 stays open for
-# them): on the ATmega328P the damaged demo stream gives one servo update more than the host after
-# frame 300 of the new 335-frame demo (a damaged frame next to a range-table frame), and on the
-# Cortex-M4 the INTER demo stream stops after 598 bytes (29 frames) under qemu. Both pass on the
-# receiver's own branch with the old 276-frame demo. `make test-receiver-known` runs them.
-RX_AVR_STREAMS  := $(filter-out %/damaged.fba,$(RX_TEST_STREAMS))
+# (Known failures of issue 11, fixed: on the 328P the damaged demo stream gave one servo update
+# more than the host after frame 300 of the 335-frame demo: the receiver counted a missing frame
+# period while the bytes of a late-decoded damaged range-table frame were arriving, receiver.c;
+# on the Cortex-M4 the INTER stream stopped after 598 bytes whenever the receive ring had filled
+# during a decode: a byte left in the UART raised no interrupt again, port_cortexm.c. The 16-byte
+# ring build below fills it at every frame: the old port stops there after about 100 bytes.)
+RX_AVR_STREAMS  := $(RX_TEST_STREAMS)
+$(RX_OUT)/cm4/receiver_qemu_ring16.elf: $(RX_CM_SRCS) $(RX_HDRS) examples/serial_demo/cortexm.ld
+	@mkdir -p $(dir $@)
+	$(RX_CM_CC) $(RX_CM_FLAGS) -DRX_QEMU -DRX_RING_BYTES=16 -o $@ $(RX_CM_SRCS)
 
-.PHONY: test-receiver test-receiver-avr test-receiver-cm4 receiver-size receiver-bench
-test-receiver: test-receiver-avr test-receiver-cm4
+.PHONY: test-receiver test-receiver-avr test-receiver-cm4 test-receiver-cm4-ring16 receiver-size receiver-bench
+test-receiver: test-receiver-avr test-receiver-cm4 test-receiver-cm4-ring16
 test-receiver-avr: $(RX_AVR_SIM) $(RX_OUT)/simavr_rx $(TOOL) $(RX_TEST_STREAMS)
 	@echo "== receiver on AVR ($(notdir $(patsubst %/,%,$(dir $(RX_AVR_SIM))))) under simavr: PCA9685 writes on TWI = pepfap servo --pca9685 --relax"
 	@sh tests/receiver/run.sh avr $(RX_AVR_SIM) $(TOOL) $(RX_OUT)/simavr_rx $(RX_OUT)/avr $(RX_AVR_STREAMS)
-test-receiver-cm4: $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) $(RX_TEST_STREAMS)
+test-receiver-cm4: $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) $(RX_TEST_STREAMS) $(RX_STREAMS)/demo_inter.fba
 	@echo "== receiver on Cortex-M4 under qemu-system-arm -M mps2-an386: PCA9685 writes = pepfap servo --pca9685 --relax"
-	@sh tests/receiver/run.sh cm4 $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) - $(RX_OUT)/cm4 $(RX_TEST_STREAMS)
-.PHONY: test-receiver-known
-test-receiver-known: $(RX_AVR_SIM) $(RX_OUT)/simavr_rx $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) $(RX_STREAMS)/damaged.fba $(RX_STREAMS)/demo_inter.fba
-	-@sh tests/receiver/run.sh avr $(RX_AVR_SIM) $(TOOL) $(RX_OUT)/simavr_rx $(RX_OUT)/avr $(RX_STREAMS)/damaged.fba
-	-@sh tests/receiver/run.sh cm4 $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) - $(RX_OUT)/cm4 $(RX_STREAMS)/demo_inter.fba
+	@sh tests/receiver/run.sh cm4 $(RX_OUT)/cm4/receiver_qemu.elf $(TOOL) - $(RX_OUT)/cm4 $(RX_TEST_STREAMS) $(RX_STREAMS)/demo_inter.fba
+test-receiver-cm4-ring16: $(RX_OUT)/cm4/receiver_qemu_ring16.elf $(TOOL) $(RX_STREAMS)/demo.fba $(RX_STREAMS)/demo_inter.fba
+	@echo "== receiver on Cortex-M4, 16-byte receive ring (full at every frame): same writes"
+	@sh tests/receiver/run.sh cm4 $(RX_OUT)/cm4/receiver_qemu_ring16.elf $(TOOL) - $(RX_OUT)/cm4r16 $(RX_STREAMS)/demo.fba $(RX_STREAMS)/demo_inter.fba
 
 RX_SIZE_ELFS := $(RX_OUT)/avr328p/receiver.elf $(RX_OUT)/avr1284p/receiver.elf $(RX_OUT)/cm4/receiver.elf
 receiver-size: $(RX_SIZE_ELFS)

@@ -106,6 +106,7 @@ static void ref_feed(const uint8_t *d, size_t n)
 
 static receiver_t rx;
 static uint8_t rx_buf[96];
+#define RX_TEST_DEAD_HALVES 50u /* receiver.c's RX_DEAD_HALVES, by its spec: 1 s at 25 fps */
 
 static int setup(void **state)
 {
@@ -216,6 +217,72 @@ static void a_damaged_frame_holds_the_servos(void **state)
     assert_int_equal(rx.idles, 0);
 }
 
+/* Known failure (a) of issue 11: a frame whose result comes late (its bytes trickle in over
+ * several half periods, as a damaged frame that is dropped only when the next one fills the
+ * buffer) is no missing frame period while bytes arrive: the writes stay those of the host. */
+static void bytes_on_the_line_are_no_missing_period(void **state)
+{
+    size_t k, m = NFRAMES / 2, at, len;
+    (void)state;
+    for (k = 0; k < m; k++)
+        period_with_piece(k);
+    at = piece_at[m];
+    len = piece_at[m + 1] - at;
+    for (k = 0; k + 1u < len && k < 8u; k++) { /* one byte per half period: 8 half periods */
+        receiver_feed(&rx, stream + at + k, 1);
+        receiver_poll(&rx);
+        receiver_half_tick(&rx);
+        assert_int_equal(bus.n, PEPFAP_PCA9685_INIT_WRITES + ref.updates); /* nothing written */
+    }
+    receiver_feed(&rx, stream + at + k, len - k);
+    receiver_poll(&rx);
+    ref_feed(stream + at, len);
+    same_write();
+    for (k = m + 1u; k < NFRAMES; k++)
+        period_with_piece(k);
+    assert_int_equal(rx.idles, 0);
+    assert_int_equal(pepfap_fba_rx_stats(&rx.dec)->frames, NFRAMES);
+}
+
+/* Bytes that never decode (noise) do not keep the face up for good: after 1 s without a decoder
+ * event the missing periods start, one per period, and the relax runs to OFF. */
+static void noise_on_the_line_still_relaxes(void **state)
+{
+    size_t k;
+    unsigned half;
+    static const uint8_t noise[4] = {0x55, 0xAA, 0x12, 0x34};
+    (void)state;
+    for (k = 0; k < NFRAMES; k++)
+        period_with_piece(k);
+    /* the first noise bytes after a frame's CRC are a drop (no start code follows): one update */
+    receiver_feed(&rx, noise, sizeof noise);
+    receiver_poll(&rx);
+    ref_feed(noise, sizeof noise);
+    same_write();
+    for (half = 1; half < RX_TEST_DEAD_HALVES; half++) {
+        receiver_feed(&rx, noise, sizeof noise);
+        receiver_poll(&rx);
+        receiver_half_tick(&rx);
+        assert_int_equal(rx.idles, 0);
+        assert_int_equal(bus.n, PEPFAP_PCA9685_INIT_WRITES + ref.updates);
+    }
+    for (half = 0; half <= 4000u && !rx.went_off; half++) {
+        unsigned before = rx.idles;
+        receiver_feed(&rx, noise, sizeof noise);
+        receiver_poll(&rx);
+        receiver_half_tick(&rx);
+        if (half % 2u == 0u) { /* the first at the 50th half period, then one per period */
+            assert_int_equal(rx.idles, before + 1u);
+            ref_update(NULL);
+            same_write();
+        } else {
+            assert_int_equal(rx.idles, before);
+        }
+    }
+    assert_true(rx.went_off);
+    assert_int_equal(ref.servo.state, PEPFAP_SERVO_OFF);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -223,6 +290,8 @@ int main(void)
         cmocka_unit_test_setup(one_write_per_frame_as_the_full_decoder, setup),
         cmocka_unit_test_setup(frames_stop_then_relax_to_off, setup),
         cmocka_unit_test_setup(a_damaged_frame_holds_the_servos, setup),
+        cmocka_unit_test_setup(bytes_on_the_line_are_no_missing_period, setup),
+        cmocka_unit_test_setup(noise_on_the_line_still_relaxes, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -44,6 +44,7 @@ typedef struct {
 #define UART_INT_RX 0x2u
 
 #define NVIC_ISER0 (*(volatile uint32_t *)0xE000E100u)
+#define NVIC_ISPR0 (*(volatile uint32_t *)0xE000E200u)
 #define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
 #define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
 #define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
@@ -73,6 +74,20 @@ void UART0RX_Handler(void)
         ring[h & (RX_RING_BYTES - 1u)] = (uint8_t)UART0->data;
         ring_head = h + 1u;
     }
+}
+
+/* Room in the ring again: the RX interrupt back on. A byte the handler left in the UART when
+ * the ring was full raises no interrupt when it is switched on again: the UART latches its RX
+ * interrupt only when a byte arrives with the interrupt enabled (qemu's cmsdk-apb-uart does the
+ * same). So that byte would sit there for good and, as the sender waits for it to be read (under
+ * qemu) or the next bytes overrun it (on the board), nothing more would arrive: the receiver
+ * stopped reading the INTER demo after 598 bytes whenever its ring had filled up during a
+ * decode (a known failure of issue 11). The interrupt is set pending by hand instead. */
+static void uart_rx_resume(void)
+{
+    UART0->ctrl |= UART_CTRL_RXINT;
+    if (UART0->state & UART_STATE_RXFULL)
+        NVIC_ISPR0 = 1u << 0;
 }
 
 void SysTick_Handler(void);
@@ -191,7 +206,7 @@ int main(void)
                 n = RX_RING_BYTES - t;
             receiver_feed(&rx, &ring[t], n);
             ring_tail += n;
-            UART0->ctrl |= UART_CTRL_RXINT; /* room again */
+            uart_rx_resume();
             continue; /* take what else has arrived before decoding */
         }
         /* The line is quiet (nothing new since the last look): decode. */

@@ -15,9 +15,17 @@
 #define RX_UPDATED(event) ((void)0)
 #endif
 
-/* Half periods without a decoder event before the first frame period counted as missing: one and
- * a half periods, so that the jitter of a paced sender never counts as a missing frame. */
+/* Half periods without a decoder event, and without a byte on the line, before the first frame
+ * period counted as missing: one and a half periods, so that the jitter of a paced sender never
+ * counts as a missing frame. While bytes keep arriving the sender has not stopped: the result of
+ * what it sends comes when its frame is complete, however long that takes (issue 11, known
+ * failure (a): a damaged 71-byte range-table frame of the demo was dropped only once 11 bytes of
+ * the next frame had filled the 82-byte buffer, 64 ms after the previous update; counted from
+ * the update alone that was a missing period, a servo update the host tool does not make).
+ * Bytes that never decode (noise on the line) still relax the face: after RX_DEAD_HALVES half
+ * periods without a decoder event, one missing period per period whatever arrives. */
 #define RX_FIRST_IDLE_HALVES 3u
+#define RX_DEAD_HALVES 50u /* 1 s at 25 fps */
 
 /* The FAPs the map's channels read (the map's channel array is in flash on AVR). */
 static void map_faps(const pepfap_servo_map_t *map, uint8_t keep[PEPFAP_MASK_BYTES])
@@ -108,20 +116,31 @@ void receiver_feed(receiver_t *rx, const uint8_t *data, size_t len)
         if (off < len)
             receiver_poll(rx);
     }
+    if (len)
+        rx->quiet_halves = 0;
 }
 
 void receiver_half_tick(receiver_t *rx)
 {
+    int dead;
     /* Nothing to relax before the first frame, or once the outputs are off. */
     if (rx->servo.state == PEPFAP_SERVO_OFF)
         return;
-    if (++rx->idle_halves < RX_FIRST_IDLE_HALVES)
+    if (rx->quiet_halves < 255u)
+        rx->quiet_halves++;
+    if (rx->idle_halves < 255u)
+        rx->idle_halves++;
+    if (rx->idle_halves < RX_FIRST_IDLE_HALVES)
+        return;
+    dead = rx->quiet_halves < RX_FIRST_IDLE_HALVES; /* bytes arrive, nothing decodes */
+    if (dead && rx->idle_halves < RX_DEAD_HALVES)
         return;
     rx->idles++;
     RX_BUSY_ON();
     period(rx, NULL, 0);
     RX_BUSY_OFF();
-    rx->idle_halves = 1; /* the next one a whole period later */
+    /* the next one a whole period later */
+    rx->idle_halves = (uint8_t)(dead ? RX_DEAD_HALVES - 2u : 1u);
     if (rx->servo.state == PEPFAP_SERVO_OFF)
         rx->went_off = 1;
 }

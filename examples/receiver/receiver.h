@@ -9,8 +9,8 @@
  *   a decoded frame      -> pepfap_servo_update(frame), then one PCA9685 write
  *   a dropped frame (<0) -> pepfap_servo_update(NULL): a period without a valid frame; a damaged
  *                           frame never moves a servo toward a new target
- * and, when the sender stops (no decoder event for one and a half frame periods, then every
- * further period), pepfap_servo_update(NULL) as well, until the relax state of pepfap_servo has
+ * and, when the sender stops (no decoder event and no byte for one and a half frame periods,
+ * then every further period; bytes that decode to nothing for 1 s count as stopped too), pepfap_servo_update(NULL) as well, until the relax state of pepfap_servo has
  * brought every horn to neutral and switched the outputs off. Then the receiver stays silent
  * until the next frame. So the PCA9685 writes equal those of `pepfap servo --pca9685 --relax`
  * on the same bytes, which is what the CI tests check (mk/receiver.mk).
@@ -30,7 +30,8 @@ typedef struct {
     pepfap_fap_frame_t frame; /* the decoder's output and reconstruction (read only) */
     pca9685_t pca;
     uint8_t pca_ok;           /* the PCA9685 answered its power-up sequence */
-    uint8_t idle_halves;      /* half frame periods since the last servo update */
+    uint8_t idle_halves;      /* half frame periods since the last servo update (saturates) */
+    uint8_t quiet_halves;     /* half frame periods since the last byte arrived (saturates) */
     uint8_t went_off;         /* the relax state ran to OFF after frames stopped (once per stop) */
     uint8_t i2c_errors;       /* failed PCA9685 writes (wraps); frames and drops: the decoder's
                                  stats (pepfap_fba_rx_stats: frames, errors) */

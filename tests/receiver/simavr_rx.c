@@ -146,7 +146,7 @@ static void update_hook(struct avr_irq_t *irq, uint32_t value, void *param)
         return;
     if (upd_level >= 0) {
         if (getenv("RXTRACE"))
-            fprintf(stderr, "update %lu at %.3f ms: %llu cycles\n", probe.updates, avr->cycle / 16000.0,
+            fprintf(stderr, "update %lu at %.3f ms (%s): %llu cycles\n", probe.updates, avr->cycle / 16000.0, probe.event_pin ? "event" : "idle",
                     (unsigned long long)probe.acc);
         probe.updates++;
         probe.sum += probe.acc;
