@@ -36,7 +36,7 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
 __attribute__((noinline)) /* its few registers are call-clobbered ones: no stack; inlined, the
                              callers would save more (the stack of the receiver is measured) */
 #endif
-static uint16_t div_inplace(uint32_t x, uint16_t d, uint8_t n)
+static uint32_t div_steps(uint32_t x, uint16_t d, uint8_t n)
 {
     while (n--) {
         uint8_t carry = (x & 0x80000000u) != 0u;
@@ -46,7 +46,12 @@ static uint16_t div_inplace(uint32_t x, uint16_t d, uint8_t n)
             x |= 1u;
         }
     }
-    return (uint16_t)x;
+    return x; /* remainder : (dividend bits left) quotient bits */
+}
+
+static uint16_t div_inplace(uint32_t x, uint16_t d, uint8_t n)
+{
+    return (uint16_t)div_steps(x, d, n);
 }
 
 /* floor(num / d) for num < d * 2^14, d in 1..0xFFFF: num << 2 < d * 2^16, and after 14 steps
@@ -225,4 +230,146 @@ generic: /* the plain formulas (not reached from a reset decoder) */
         ad->code = (2u * ad->code) | (uint32_t)b;
     }
     return PEPFAP_OK;
+}
+
+/* ---- intra symbols: the uniform model, decoded in one call ------------------------------------
+ * Every symbol of an intra frame is coded with the uniform model of its range (n symbols:
+ * cumul[k] = n - k), so target, find and consume collapse. With t = code - low + 1 and
+ * length = high - low + 1 (spec 6.5):
+ *   cum = floor((t * n - 1) / length),  symbol n - 1 - cum, c_hi = cum + 1, c_lo = cum,
+ *   low' = low + floor(length * cum / n),  high' = low - 1 + floor(length * (cum + 1) / n).
+ * With length = a * n + b (0 <= b < n) and b * cum = Q * n + R (0 <= R < n):
+ *   floor(length * cum / n)       = a * cum + Q
+ *   floor(length * (cum + 1) / n) = a * cum + Q + a + (R + b >= n ? 1 : 0)
+ * (length * (cum + 1) = n * (a * (cum + 1) + Q) + R + b, and R + b < 2n). So three divisions
+ * whose quotients are small: cum < n, a < 2^16 / n, Q < n. With n < 2^k (k <= 12) the
+ * restoring division of div_steps() needs k, 17 - k and k steps: 17 + k in all instead of the
+ * 14 + 17 + 17 of the general path, and no step is a 32-bit shift by a variable amount (the
+ * alignments are 16 x 16-bit products with 2^(16-k) and 2^(k-1)). Then the renormalisation of
+ * renorm16(). Same results as fba_arith_dec_target() + consume() with the uniform model for
+ * every state and input (tests/test_fba_arith_dec.c checks against the plain formulas); states
+ * outside the proven ranges (length 2^16: the first symbol after a reset; n >= 4096; registers
+ * outside 0..0xFFFF or code outside [low, high]: garbage) take that general path. */
+
+/* The renormalisation loop of consume() for registers known to fit 16 bits with
+ * low <= code <= high (then every subtraction leaves code in 0..0xFFFF and 2 * code + 1 never
+ * exceeds 0xFFFF, so 16-bit code is the 32-bit one). The quadrant tests look at the top two
+ * bits only: high < Q2 and low >= Q2 are "top bits equal", Q1 <= low, high < Q3 (with the top
+ * bits different) is "bit 14 of low set, of high clear". Same bits, positions and flags as
+ * fba_bitr_coded_bit() (the loop of consume() above). */
+static pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high, uint16_t code)
+{
+    uint32_t left = r->pos < r->end ? r->end - r->pos : 0u;
+    uint16_t avail = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left;
+    uint16_t nread = 0;
+    const uint8_t *p = r->data + (r->pos >> 3);
+    uint8_t mask = (uint8_t)(0x80u >> (r->pos & 7u));
+    uint8_t zero_run = r->zero_run, short_read = 0, b;
+    pepfap_err_t e = PEPFAP_OK;
+    for (;;) {
+        if ((uint8_t)((uint8_t)(low >> 8) ^ (uint8_t)(high >> 8)) & 0x80u) {
+            /* top bits differ: low < Q2 <= high; Q1 <= low and high < Q3, or stop */
+            if (!(low & 0x4000u) || (high & 0x4000u))
+                break;
+            low = (uint16_t)(low - 0x4000u);
+            high = (uint16_t)(high - 0x4000u);
+            code = (uint16_t)(code - 0x4000u);
+        } else { /* both below Q2, or both at or above it: minus Q2 where it is */
+            low &= 0x7FFFu;
+            high &= 0x7FFFu;
+            code &= 0x7FFFu;
+        }
+        nread++;
+        if (avail == 0u) { /* not there (yet): reads as 0, not counted in the zero run */
+            short_read = 1;
+            b = 0;
+        } else {
+            avail--;
+            b = (*p & mask) != 0u;
+            mask = (uint8_t)(mask >> 1);
+            if (mask == 0u) {
+                mask = 0x80u;
+                p++;
+            }
+            if (zero_run != FBA_STUFF_RUN) {
+                zero_run = (uint8_t)(b ? 0u : zero_run + 1u);
+            } else if (b == 0u) {
+                e = PEPFAP_ERR_STUFFING;
+                break;
+            } else { /* the stuffed '1' is dropped; the next bit is the coded one */
+                nread++;
+                if (avail == 0u) {
+                    short_read = 1;
+                    b = 0;
+                } else {
+                    avail--;
+                    b = (*p & mask) != 0u;
+                    mask = (uint8_t)(mask >> 1);
+                    if (mask == 0u) {
+                        mask = 0x80u;
+                        p++;
+                    }
+                    zero_run = (uint8_t)(b ? 0u : 1u);
+                }
+            }
+        }
+        low = (uint16_t)(low << 1);
+        high = (uint16_t)((uint16_t)(high << 1) | 1u);
+        code = (uint16_t)((uint16_t)(code << 1) | b);
+    }
+    r->pos += nread;
+    r->zero_run = zero_run;
+    if (short_read)
+        r->short_read = 1;
+    ad->code = code;
+    ad->low = low;
+    ad->high = high;
+    return e;
+}
+
+pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)
+{
+    uint16_t low, high, code, length, t, ns, one, half, cum, a, b, q, rem, lo_off, hi_off;
+    uint8_t k;
+    uint32_t x;
+    if (ad->high > FBA_TOP || ad->low > ad->code || ad->code > ad->high || n == 0u || n > 4095u ||
+        (ad->low == 0u && ad->high == FBA_TOP)) {
+        int32_t c = fba_arith_dec_target(ad, n); /* the general path */
+        if (c < 0)
+            return (pepfap_err_t)c;
+        *cum_out = (uint16_t)c;
+        return fba_arith_dec_consume(ad, r, (uint32_t)c + 1u, (uint32_t)c, n);
+    }
+    low = (uint16_t)ad->low;
+    high = (uint16_t)ad->high;
+    code = (uint16_t)ad->code;
+    length = (uint16_t)(high - low + 1u); /* < 2^16 here */
+    t = (uint16_t)(code - low + 1u);
+    /* n < 2^k: ns = n * 2^(16-k) in [2^15, 2^16), one = 2^(16-k), half = 2^(k-1) */
+    ns = n;
+    one = 1u;
+    half = 0x8000u;
+    k = 16u;
+    while (!(ns & 0x8000u)) {
+        ns = (uint16_t)(ns << 1);
+        one = (uint16_t)(one << 1);
+        half = (uint16_t)(half >> 1);
+        k--;
+    }
+    /* cum: (t * n - 1) * 2^(16-k) < length * 2^16, k steps */
+    cum = (uint16_t)div_steps((uint32_t)t * ns - one, length, k);
+    if (cum >= n)
+        return PEPFAP_ERR_SYMBOL; /* not reached: t <= length */
+    /* a, b = divmod(length, n): length * 2^(k-1) < n * 2^16, 17 - k steps */
+    x = div_steps((uint32_t)length * half, n, (uint8_t)(17u - k));
+    a = (uint16_t)x;
+    b = (uint16_t)(x >> 16);
+    /* Q, R = divmod(b * cum, n): b * cum * 2^(16-k) < n * 2^16, k steps */
+    x = div_steps((uint32_t)b * (uint16_t)(cum * one), n, k);
+    q = (uint16_t)x;
+    rem = (uint16_t)(x >> 16);
+    lo_off = (uint16_t)(a * cum + q);
+    hi_off = (uint16_t)(lo_off + a + ((uint32_t)rem + b >= n ? 1u : 0u));
+    *cum_out = cum;
+    return renorm16(ad, r, (uint16_t)(low + lo_off), (uint16_t)(low - 1u + hi_off), code);
 }

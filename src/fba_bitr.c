@@ -33,6 +33,21 @@ uint32_t fba_bitr_bits(fba_bitr_t *r, unsigned n)
 {
     uint32_t v = 0;
     unsigned i;
+    if (r->pos <= r->end && r->end - r->pos >= n) {
+        /* all there: a byte pointer and a mask instead of a bit position per bit */
+        const uint8_t *p = r->data + (r->pos >> 3);
+        uint8_t mask = (uint8_t)(0x80u >> (r->pos & 7u));
+        r->pos += n;
+        for (i = 0; i < n; i++) {
+            v = (v << 1) | ((*p & mask) != 0u);
+            mask = (uint8_t)(mask >> 1);
+            if (!mask) {
+                mask = 0x80u;
+                p++;
+            }
+        }
+        return v;
+    }
     for (i = 0; i < n; i++)
         v = (v << 1) | (uint32_t)fba_bitr_bit(r);
     return v;
@@ -92,6 +107,11 @@ uint32_t fba_bitr_peek32_at(const fba_bitr_t *r, uint32_t pos, int *ok)
     if (pos > r->end || r->end - pos < 32u) {
         *ok = 0;
         return 0;
+    }
+    *ok = 1;
+    if ((pos & 7u) == 0u) { /* byte-aligned: the usual case (start codes) */
+        const uint8_t *p = r->data + (pos >> 3);
+        return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | p[3];
     }
     for (i = 0; i < 32u; i++)
         v = (v << 1) | (uint32_t)bit_at(r, pos + i);

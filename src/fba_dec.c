@@ -57,23 +57,66 @@ typedef pepfap_fba_dec_partial_t frame_hdr_t;
  * in bits 10e .. 10e + 9 of range[i - 2][0..4], little endian. */
 enum { RG_IMAX = 0, RG_IMIN = 1, RG_PMAX = 2, RG_PMIN = 3 };
 
+/* Entry e lies in bytes e and e + 1, shifted left by 2e bits: a shift by a constant per case
+ * (avr-gcc shifts by a variable amount in a loop). */
 static unsigned rg_get(const core_t *dec, unsigned idx, unsigned e)
 {
-    const uint8_t *b = dec->range[idx - FBA_FIRST_LL];
-    unsigned bit = 10u * e, byte = bit >> 3;
-    unsigned w = (unsigned)b[byte] | ((unsigned)b[byte + 1u] << 8);
-    return (w >> (bit & 7u)) & 0x3FFu;
+    const uint8_t *b = dec->range[idx - FBA_FIRST_LL] + e;
+    unsigned w = (unsigned)b[0] | ((unsigned)b[1] << 8);
+    switch (e) {
+    case 0:
+        break;
+    case 1:
+        w >>= 2;
+        break;
+    case 2:
+        w >>= 4;
+        break;
+    default:
+        w >>= 6;
+        break;
+    }
+    return w & 0x3FFu;
 }
 
 static void rg_set(core_t *dec, unsigned idx, unsigned e, unsigned code, unsigned quant)
 {
-    uint8_t *b = dec->range[idx - FBA_FIRST_LL];
-    unsigned bit = 10u * e, byte = bit >> 3, sh = bit & 7u;
-    unsigned w = (unsigned)b[byte] | ((unsigned)b[byte + 1u] << 8);
-    unsigned v = (code & 31u) | ((quant & 31u) << 5);
-    w = (w & ~(0x3FFu << sh)) | (v << sh);
-    b[byte] = (uint8_t)(w & 0xFFu);
-    b[byte + 1u] = (uint8_t)(w >> 8);
+    uint8_t *b = dec->range[idx - FBA_FIRST_LL] + e;
+    unsigned w = (unsigned)b[0] | ((unsigned)b[1] << 8);
+    unsigned v = (code & 31u) | ((quant & 31u) << 5), m = 0x3FFu;
+    switch (e) {
+    case 0:
+        break;
+    case 1:
+        v <<= 2, m <<= 2;
+        break;
+    case 2:
+        v <<= 4, m <<= 4;
+        break;
+    default:
+        v <<= 6, m <<= 6;
+        break;
+    }
+    w = (w & ~m) | v;
+    b[0] = (uint8_t)(w & 0xFFu);
+    b[1] = (uint8_t)(w >> 8);
+}
+
+/* fba_range_levels(v, quant) = v * 60 / max(quant, 1) (v <= 31) without the division: the
+ * divisor's reciprocal recip = 65536 / d + 1 (d = 2..31; 0 for d = 1) gives
+ * (v * 60 * recip) >> 16 = v * 60 / d for every v <= 31 (tests/test_fba_dec_fast.c checks
+ * every pair against fba_range_levels()). */
+static uint16_t range_recip(unsigned quant)
+{
+    return quant <= 1u ? 0u : (uint16_t)(65536ul / quant + 1u);
+}
+
+static int16_t levels_fast(unsigned v, uint16_t recip)
+{
+    uint16_t x = (uint16_t)((v & 31u) * FBA_RANGE_DELTA);
+    if (!recip)
+        return (int16_t)x;
+    return (int16_t)(((uint32_t)x * recip) >> 16);
 }
 
 /* Magnitude in levels of a stored entry. */
@@ -81,6 +124,16 @@ static int16_t rg_levels(const core_t *dec, unsigned idx, unsigned e)
 {
     unsigned v = rg_get(dec, idx, e);
     return fba_range_levels(v & 31u, v >> 5);
+}
+
+/* rg_levels() with the reciprocal of quant at hand (recip = range_recip(quant)): entries
+ * stored with that fap_quant (the usual case) take no division. */
+static int16_t rg_levels_q(const core_t *dec, unsigned idx, unsigned e, unsigned quant, uint16_t recip)
+{
+    unsigned v = rg_get(dec, idx, e);
+    if ((v >> 5) != quant)
+        return fba_range_levels(v & 31u, v >> 5);
+    return levels_fast(v, recip);
 }
 
 /* The reference decoder derives the default ranges of a table pair (t = 0 intra, 1 inter) at an
@@ -115,23 +168,6 @@ static unsigned read5_at(const core_t *dec, uint32_t pos)
     if (sh > 3u)
         w |= b[1];
     return (w >> (11u - sh)) & 31u;
-}
-
-/* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of coded FAP idx while its intra
- * frame is decoded: the frame's own table (the code of the FAP after `coded` earlier coded
- * FAPs and `markers` markers, table_markers_through(idx)), else the defaults if they are due
- * (`due`: rg_defaults_due(dec, 0), constant during the frame), else the stored entry. */
-static int16_t intra_levels(const core_t *dec, const frame_hdr_t *h, unsigned idx, unsigned coded, unsigned e,
-                            int due, unsigned markers)
-{
-    (void)idx;
-    if (h->table_at[e]) {
-        uint32_t at = h->frame_start + h->table_at[e] + markers + 5u * coded;
-        return fba_range_levels(read5_at(dec, at), dec->fap_quant);
-    }
-    if (due)
-        return fba_range_levels(fba_default_range_v(idx, 0), dec->fap_quant);
-    return rg_levels(dec, idx, e);
 }
 
 /* Symbol range [min, max] in levels of a sub-value, or of low-level FAP idx in an inter frame. */
@@ -201,12 +237,15 @@ static pepfap_err_t decode_symbol(const core_t *dec, fba_arith_dec_t *ad, fba_bi
     uint16_t total;
     fba_model_t m;
     uint16_t n = (uint16_t)((uint32_t)(hi - lo) + 1u);
-    if (!h->is_intra) {
-        m.cumul = dec->cfg.model_mem + h->model_off;
-        m.n = n;
-    } else {
-        fba_model_uniform(&m, n);
+    if (h->is_intra) { /* the uniform model: one call (fba_arith_dec_uniform) */
+        uint16_t c;
+        pepfap_err_t e = fba_arith_dec_uniform(ad, r, n, &c);
+        *s = (uint16_t)(n - 1u - c);
+        *q = (int32_t)*s + lo;
+        return e;
     }
+    m.cumul = dec->cfg.model_mem + h->model_off;
+    m.n = n;
     total = fba_model_total(&m);
     cum = fba_arith_dec_target(ad, total);
     if (cum < 0)
@@ -276,13 +315,90 @@ static pepfap_err_t decode_sub_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *
     return PEPFAP_OK;
 }
 
-static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec_t *ad, unsigned idx,
-                        unsigned coded, unsigned kept)
+
+/* ---- the low-level segment -------------------------------------------------------------------
+ * One symbol per coded FAP 3..68 (spec 5.7); the segment always exists. The walk over the FAPs
+ * keeps, instead of recomputing them per FAP: the mask byte and bit of the FAP (no variable
+ * shift), its group and the range-table markers (one before every fourth FAP of a group), and in
+ * an intra frame that sends its own intra tables the bit position of the FAP's code in each. */
+typedef struct {
+    unsigned idx, coded, kept, g, gfirst, gend;
+    const uint8_t *gm, *km; /* the bytes of group_mask and keep that hold idx's bit */
+    uint8_t bit;
+    uint8_t due;            /* intra frame: the default intra ranges apply (rg_defaults_due) */
+    uint16_t recip;         /* range_recip(fap_quant) */
+    uint32_t at[2];         /* intra frame: position of idx's code in its intra max / min table */
+} ll_walk_t;
+
+static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w, unsigned idx)
+{
+    unsigned g, e, markers = table_markers_through(idx);
+    for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
+        ;
+    w->idx = idx;
+    w->g = g;
+    w->gfirst = fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
+    w->gend = fba_group_first(g);
+    w->gm = dec->group_mask + (idx >> 3);
+    w->km = dec->keep + (idx >> 3);
+    w->bit = (uint8_t)(1u << (idx & 7u));
+    w->due = (uint8_t)(h->is_intra && rg_defaults_due(dec, 0));
+    w->recip = range_recip(dec->fap_quant);
+    for (e = 0; e < 2u; e++)
+        w->at[e] = h->is_intra && h->table_at[e] ? h->frame_start + h->table_at[e] + markers + 5u * w->coded : 0u;
+}
+
+static void ll_walk_next(ll_walk_t *w)
+{
+    w->idx++;
+    w->bit = (uint8_t)(w->bit << 1);
+    if (!w->bit) {
+        w->bit = 1u;
+        w->gm++;
+        w->km++;
+    }
+    if (w->idx == w->gend) {
+        w->gfirst = w->gend;
+        w->gend = fba_group_first(++w->g);
+    }
+    if (((w->idx - w->gfirst) & 3u) == 0u) { /* a marker before this FAP's code */
+        w->at[0] += w->at[0] != 0u;
+        w->at[1] += w->at[1] != 0u;
+    }
+}
+
+/* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of the coded FAP w->idx: the frame's
+ * own table, else the defaults if they are due, else the stored entry. */
+static int16_t ll_intra_levels(const core_t *dec, const ll_walk_t *w, unsigned e)
+{
+    if (w->at[e])
+        return levels_fast(read5_at(dec, w->at[e]), w->recip);
+    if (w->due)
+        return levels_fast(fba_default_range_v(w->idx, 0), w->recip);
+    return rg_levels_q(dec, w->idx, e, dec->fap_quant, w->recip);
+}
+
+/* Can a legal stream carry intra level q of FAP idx (|dequant(q)| <= legal_max(idx))? For the
+ * levels a range admits (|q| <= 1860) and fap_quant <= 31 that is |q| * fap_quant <= 1860
+ * (value q * QP * fap_quant against 1860 * QP; QP >= 1 for FAPs 3..68; tests check it against
+ * the plain formula for every FAP, level and fap_quant). */
+static int intra_legal(unsigned idx, int32_t q, unsigned fq)
+{
+    uint32_t mag = q < 0 ? 0u - (uint32_t)q : (uint32_t)q;
+    int32_t v, lim;
+    if (mag <= FBA_RANGE_V_MAX * FBA_RANGE_DELTA && fq <= 31u)
+        return (uint16_t)((uint16_t)mag * (uint16_t)fq) <= (uint16_t)(FBA_RANGE_V_MAX * FBA_RANGE_DELTA);
+    v = fba_dequant(q, fba_step_ll(idx, fq));
+    lim = legal_max(idx);
+    return v <= lim && v >= -lim;
+}
+
+static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec_t *ad, const ll_walk_t *w)
 {
     h->resumable = 1;
-    h->next_idx = (uint8_t)idx;
-    h->next_coded = (uint8_t)coded;
-    h->next_kept = (uint8_t)kept;
+    h->next_idx = (uint8_t)w->idx;
+    h->next_coded = (uint8_t)w->coded;
+    h->next_kept = (uint8_t)w->kept;
     h->pos = r->pos;
     h->zero_run = r->zero_run;
     h->low = ad->low;
@@ -290,8 +406,45 @@ static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec
     h->code = ad->code;
 }
 
-/* The low-level segment: one symbol per coded FAP 3..68 (spec 5.7). It always exists.
- * Before each symbol the decoder state is kept in h (the resume point); when the input runs out
+/* One coded low-level FAP: its symbol, then what a complete symbol settles (the inter model,
+ * the intra legality, the kept level). */
+static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h, ll_walk_t *w)
+{
+    int32_t q, lo, hi;
+    uint16_t s;
+    pepfap_err_t e;
+    if (h->is_intra) {
+        uint16_t cum;
+        lo = -(int32_t)ll_intra_levels(dec, w, RG_IMIN);
+        hi = ll_intra_levels(dec, w, RG_IMAX);
+        e = fba_arith_dec_uniform(ad, r, (uint16_t)(hi - lo + 1), &cum);
+        s = (uint16_t)((uint16_t)(hi - lo) - cum);
+        q = (int32_t)s + lo;
+    } else {
+        lo = -(int32_t)rg_levels(dec, w->idx, RG_PMIN);
+        hi = rg_levels(dec, w->idx, RG_PMAX);
+        e = decode_symbol(dec, ad, r, h, lo, hi, &s, &q);
+    }
+    if (r->short_read || e != PEPFAP_OK) /* short: whatever e says, the bits are missing */
+        return e;
+    if (!h->is_intra) {
+        fba_model_t m;
+        m.cumul = dec->cfg.model_mem + h->model_off;
+        m.n = (uint16_t)((uint32_t)(hi - lo) + 1u);
+        fba_model_update(&m, s);
+        h->model_off += m.n;
+    } else if (!intra_legal(w->idx, q, dec->fap_quant)) { /* see legal_max() */
+        return PEPFAP_ERR_VALUE;
+    }
+    if (*w->km & w->bit)
+        dec->level[w->kept++] = (int16_t)q;
+    w->coded++;
+    w->at[0] += w->at[0] ? 5u : 0u;
+    w->at[1] += w->at[1] ? 5u : 0u;
+    return PEPFAP_OK;
+}
+
+/* Before each symbol the decoder state is kept in h (the resume point); when the input runs out
  * the loop stops before touching anything, and the next attempt continues from there. A complete
  * symbol is final: its level is kept (kept FAPs only; the values are formed when the frame is
  * accepted) and its inter model is updated at once (a resumed attempt never decodes it again; a
@@ -299,13 +452,13 @@ static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec
 static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, int resume)
 {
     fba_arith_dec_t ad;
-    unsigned idx = FBA_FIRST_LL, coded = 0, kept = 0, first_idx, markers, g, gfirst, gend;
-    int due = h->is_intra && rg_defaults_due(dec, 0);
+    ll_walk_t w;
     pepfap_err_t e;
+    w.coded = 0;
+    w.kept = 0;
     if (resume) {
-        idx = h->next_idx;
-        coded = h->next_coded;
-        kept = h->next_kept;
+        w.coded = h->next_coded;
+        w.kept = h->next_kept;
         r->pos = h->pos;
         r->zero_run = h->zero_run;
         ad.low = h->low;
@@ -316,57 +469,19 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
         if (e != PEPFAP_OK || r->short_read)
             return e;
     }
-    /* Markers of a range table up to FAP idx (table_markers_through()), counted along. */
-    first_idx = idx;
-    markers = table_markers_through(idx);
-    for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
-        ;
-    gfirst = fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
-    gend = fba_group_first(g);
-    for (; idx < PEPFAP_NUM_FAPS; idx++) {
-        int32_t q, lo, hi;
-        uint16_t s;
-        if (idx != first_idx) {
-            if (idx == gend) {
-                gfirst = gend;
-                gend = fba_group_first(++g);
-            }
-            if ((idx - gfirst) % 4u == 0u)
-                markers++;
-        }
-        if (!fba_mask_bit(dec->group_mask, idx))
+    ll_walk_start(dec, h, &w, resume ? h->next_idx : FBA_FIRST_LL);
+    for (; w.idx < PEPFAP_NUM_FAPS; ll_walk_next(&w)) {
+        if (!(*w.gm & w.bit))
             continue;
-        save_resume(h, r, &ad, idx, coded, kept);
-        if (h->is_intra) {
-            lo = -(int32_t)intra_levels(dec, h, idx, coded, RG_IMIN, due, markers);
-            hi = intra_levels(dec, h, idx, coded, RG_IMAX, due, markers);
-        } else {
-            lo = -(int32_t)rg_levels(dec, idx, RG_PMIN);
-            hi = rg_levels(dec, idx, RG_PMAX);
-        }
-        e = decode_symbol(dec, &ad, r, h, lo, hi, &s, &q);
-        if (r->short_read) /* whatever e says: not real, the bits are missing */
+        save_resume(h, r, &ad, &w);
+        e = ll_symbol(dec, &ad, r, h, &w);
+        if (r->short_read)
             return PEPFAP_OK;
         if (e != PEPFAP_OK)
             return e;
-        if (!h->is_intra) {
-            fba_model_t m;
-            m.cumul = dec->cfg.model_mem + h->model_off;
-            m.n = (uint16_t)((uint32_t)(hi - lo) + 1u);
-            fba_model_update(&m, s);
-            h->model_off += m.n;
-        }
-        if (h->is_intra) { /* an intra value a legal stream cannot carry: see legal_max() */
-            int32_t v = fba_dequant(q, fba_step_ll(idx, dec->fap_quant)), lim = legal_max(idx);
-            if (v > lim || v < -lim)
-                return PEPFAP_ERR_VALUE;
-        }
-        if (fba_mask_bit(dec->keep, idx))
-            dec->level[kept++] = (int16_t)q;
-        coded++;
     }
     /* Past the last symbol: a later attempt (look-ahead or integrity bytes missing) resumes here. */
-    save_resume(h, r, &ad, PEPFAP_NUM_FAPS, coded, kept);
+    save_resume(h, r, &ad, &w);
     fba_bitr_rewind_segment(r);
     return PEPFAP_OK;
 }
@@ -377,14 +492,22 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
 static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
 {
     unsigned idx, g = 1, j = 0, gend = fba_group_first(1);
+    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
+    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u));
     for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+        uint8_t coded = *m & bit;
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            m++;
+        }
         if (idx == gend) {
             j = 0;
             gend = fba_group_first(++g);
         }
-        if (j % 4u == 0u && fba_bitr_bit(r) != 1u)
+        if ((j & 3u) == 0u && fba_bitr_bit(r) != 1u)
             return PEPFAP_ERR_MARKER;
-        if (fba_mask_bit(dec->group_mask, idx)) {
+        if (coded) {
             /* the codes are read only to commit them; checking the markers skips them */
             if (r->pos + 5u > r->end) {
                 r->short_read = 1;
@@ -398,21 +521,41 @@ static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
     return PEPFAP_OK;
 }
 
+/* The mask bits of group g (types 1 and 2: one bit per FAP, at most 16, read at once; 0: none
+ * coded; 3: all), written with a moving bit instead of a shift by the FAP index. */
+static void set_group_mask(core_t *dec, fba_bitr_t *r, unsigned g, unsigned type)
+{
+    unsigned idx = fba_group_first(g - 1u), end = fba_group_first(g), n = end - idx;
+    uint8_t *m = dec->group_mask + (idx >> 3), bit = (uint8_t)(1u << (idx & 7u));
+    uint16_t bits = type == 3u ? 0xFFFFu : 0u, top = (uint16_t)(1u << (n - 1u));
+    if (type == 1u || type == 2u)
+        bits = (uint16_t)fba_bitr_bits(r, n);
+    for (; idx < end; idx++) {
+        if (bits & top)
+            *m = (uint8_t)(*m | bit);
+        else
+            *m = (uint8_t)(*m & (uint8_t)~bit);
+        bits = (uint16_t)(bits << 1);
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            m++;
+        }
+    }
+}
+
 /* The FAP data header of an intra frame (spec 5.4), up to and including the range tables, which
  * are only checked and located here (they become the decoder's when the frame is accepted). */
 static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
 {
-    unsigned g, idx, k;
+    unsigned g, k;
     dec->fap_quant = (uint8_t)fba_bitr_bits(r, 5);
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         unsigned type;
         if (fba_bitr_bit(r) != 1u)
             return PEPFAP_ERR_MARKER;
         type = (unsigned)fba_bitr_bits(r, 2);
-        for (idx = fba_group_first(g - 1u); idx < fba_group_first(g); idx++) {
-            unsigned bit = (type == 3u) ? 1u : (type == 0u) ? 0u : fba_bitr_bit(r);
-            set_mask(dec->group_mask, idx, bit);
-        }
+        set_group_mask(dec, r, g, type);
     }
     dec->gender = (uint8_t)fba_bitr_bit(r);
     if (fba_bitr_bit(r) != 0u) /* coding_type 1: DCT, no syntax available (spec 10) */

@@ -59,4 +59,9 @@ int32_t fba_arith_dec_target(const fba_arith_dec_t *ad, uint32_t total);
 pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t c_hi, uint32_t c_lo,
                                    uint32_t total);
 
+/* One symbol of the uniform model of n symbols (cumul[k] = n - k: every intra symbol): the cum
+ * that target() returns (the symbol is n - 1 - cum) and the consume() of that symbol, with the
+ * same results, registers and bit positions for every state and input, errors included. */
+pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum);
+
 #endif /* PEPFAP_FBA_DEC_INTERNAL_H */

@@ -218,10 +218,78 @@ static void chains_from_reset_match_the_plain_formulas(void **state)
     assert_true(rejected > 100u);
 }
 
+/* fba_arith_dec_uniform() (every intra symbol) against the plain formulas with the uniform
+ * model (cumul[k] = n - k): symbol chains from a reset decoder, n from 1 to beyond the fast
+ * path's 4095, garbage code values now and then. */
+static void uniform_symbols_match_the_plain_formulas(void **state)
+{
+    uint8_t buf[96];
+    unsigned run, k, compared = 0, short_reads = 0, stuffing = 0, garbage = 0, fast = 0;
+    (void)state;
+    for (run = 0; run < 6000u; run++) {
+        fba_bitr_t r;
+        ref_bitr_t rr;
+        fba_arith_dec_t ad;
+        ref_ad_t ra;
+        uint32_t nbytes = 1u + rnd() % sizeof buf, pos = rnd() % 16u;
+        fill(buf, sizeof buf);
+        fba_bitr_init(&r, buf, nbytes, pos);
+        rr.data = buf, rr.end = nbytes * 8u, rr.pos = pos, rr.short_read = 0, rr.zero_run = 0;
+        assert_int_equal(fba_arith_dec_reset(&ad, &r), PEPFAP_OK);
+        ra.low = 0, ra.high = 65535u, ra.code = 0;
+        for (k = 0; k < 16u; k++) {
+            unsigned b;
+            assert_int_equal(ref_coded(&rr, &b), 0);
+            ra.code = (ra.code << 1) | b;
+        }
+        for (k = 0; k < 60u; k++) {
+            uint32_t pick = rnd() % 8u;
+            uint16_t n = (uint16_t)(pick < 5u ? 1u + rnd() % 400u : pick < 7u ? 1u + rnd() % 4095u : 1u + rnd() % 16383u);
+            uint16_t cum = 0xFFFFu;
+            int32_t t2;
+            int c2;
+            pepfap_err_t c1;
+            if (rnd() % 10u == 0u) { /* garbage code values, including far outside [low, high] */
+                ad.code = ra.code = (rnd() % 2u) ? rnd() : ra.low + rnd() % 70000u;
+                garbage++;
+            }
+            if (ra.high <= 0xFFFFu && ra.low <= ra.code && ra.code <= ra.high && n <= 4095u &&
+                !(ra.low == 0u && ra.high == 0xFFFFu))
+                fast++;
+            c1 = fba_arith_dec_uniform(&ad, &r, n, &cum);
+            t2 = ref_target(&ra, n);
+            compared++;
+            if (t2 < 0) {
+                assert_int_equal(c1, PEPFAP_ERR_SYMBOL);
+                same_state(&ad, &r, &ra, &rr);
+                break;
+            }
+            assert_int_equal(cum, (uint16_t)t2);
+            c2 = ref_consume(&ra, &rr, (uint32_t)t2 + 1u, (uint32_t)t2, n);
+            assert_int_equal(c1, c2 == 0 ? PEPFAP_OK : PEPFAP_ERR_STUFFING);
+            same_state(&ad, &r, &ra, &rr);
+            if (c2 != 0) {
+                stuffing++;
+                break;
+            }
+            if (rr.short_read) {
+                short_reads++;
+                break;
+            }
+        }
+    }
+    assert_true(compared > 50000u);
+    assert_true(fast > 30000u);
+    assert_true(short_reads > 500u);
+    assert_true(stuffing > 10u);
+    assert_true(garbage > 1000u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(chains_from_reset_match_the_plain_formulas),
+        cmocka_unit_test(uniform_symbols_match_the_plain_formulas),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
