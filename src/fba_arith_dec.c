@@ -7,7 +7,8 @@
  * restoring division with a 16-bit remainder (div_inplace) instead of libgcc's 32-bit loop
  * (about 650 cycles each on AVR); low and high always lie in 0..0xFFFF (see consume()), so they are 16-bit here.
  * The results are those of the plain formulas, for every input: any case outside the proven
- * ranges takes the plain formulas (`generic` below). */
+ * ranges takes the plain formulas (renorm_plain() and the divisions as written). Intra symbols
+ * take fba_arith_dec_uniform() below. */
 #include "fba_dec_internal.h"
 
 pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
@@ -103,111 +104,12 @@ static uint32_t scale(uint32_t length, uint32_t c, uint32_t total)
     return div_q17(num, (uint16_t)total);
 }
 
-pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t c_hi, uint32_t c_lo,
-                                   uint32_t total)
+/* The renormalisation loop of spec 6.5 on the registers in ad, as written there (32-bit code:
+ * a garbage code value outside [low, high] wraps as it does in the plain formulas). */
+static pepfap_err_t renorm_plain(fba_arith_dec_t *ad, fba_bitr_t *r)
 {
-    uint32_t length = ad->high - ad->low + 1u;
-    uint16_t low, high;
     unsigned b;
     pepfap_err_t e;
-    if (total == 0u || c_lo >= c_hi || c_hi > total)
-        return PEPFAP_ERR_SYMBOL;
-    /* Invariant: 0 <= low <= high <= 0xFFFF. reset() starts there; the narrowing keeps
-     * low <= high because length > 2^14 > total after every renormalisation, so the two
-     * quotients differ; each renormalisation step below keeps high < 2^15 before doubling. */
-    if (ad->high > FBA_TOP || ad->low > ad->high || total > 16383u)
-        goto generic;
-    high = (uint16_t)(ad->low - 1u + scale(length, c_hi, total));
-    low = (uint16_t)(ad->low + scale(length, c_lo, total));
-    {
-        /* The renormalisation with fba_bitr_coded_bit() done on local copies: a byte pointer
-         * and a mask instead of the 32-bit bit position, the bits left instead of comparisons
-         * with the end, code in a local (ad and r could alias, so through the pointers every
-         * step would be a load and a store). Same bits, same results; on AVR (receiver under
-         * simavr, PC samples) about 130 instead of 330 cycles a bit, the loop included. */
-        uint32_t code = ad->code;
-        uint32_t left = r->pos < r->end ? r->end - r->pos : 0u;
-        uint16_t avail = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left; /* a symbol reads far fewer */
-        uint16_t nread = 0;       /* bits taken, present or not: the position moves that much */
-        const uint8_t *p = r->data + (r->pos >> 3); /* not moved once the data ran out */
-        uint8_t mask = (uint8_t)(0x80u >> (r->pos & 7u));
-        uint8_t zero_run = r->zero_run, short_read = 0;
-        e = PEPFAP_OK;
-/* one raw bit into b; 0 and short_read when it is not there */
-#define RAW_BIT()                                                                                  \
-    do {                                                                                           \
-        nread++;                                                                                   \
-        if (avail == 0u) {                                                                         \
-            short_read = 1;                                                                        \
-            b = 0;                                                                                 \
-        } else {                                                                                   \
-            avail--;                                                                               \
-            b = (*p & mask) != 0u;                                                                 \
-            mask = (uint8_t)(mask >> 1);                                                           \
-            if (mask == 0u) {                                                                      \
-                mask = 0x80u;                                                                      \
-                p++;                                                                               \
-            }                                                                                      \
-        }                                                                                          \
-    } while (0)
-        for (;;) {
-            if (high < 0x8000u) {
-                /* nothing subtracted */
-            } else if (low >= 0x8000u) {
-                code -= FBA_Q2;
-                low = (uint16_t)(low - 0x8000u);
-                high = (uint16_t)(high - 0x8000u);
-            } else if (low >= 0x4000u && high < 0xC000u) {
-                code -= FBA_Q1;
-                low = (uint16_t)(low - 0x4000u);
-                high = (uint16_t)(high - 0x4000u);
-            } else {
-                break;
-            }
-            /* fba_bitr_coded_bit(), step for step */
-            if (avail == 0u) { /* not there (yet): reads as 0, not counted in the zero run */
-                nread++;
-                short_read = 1;
-                b = 0;
-            } else {
-                RAW_BIT();
-                if (zero_run == FBA_STUFF_RUN) {
-                    if (b == 0u) {
-                        e = PEPFAP_ERR_STUFFING;
-                        break;
-                    }
-                    if (avail == 0u) {
-                        nread++;
-                        short_read = 1;
-                        b = 0;
-                    } else {
-                        RAW_BIT();
-                        zero_run = (uint8_t)(b == 0u ? 1u : 0u);
-                    }
-                } else {
-                    zero_run = (uint8_t)(b == 0u ? zero_run + 1u : 0u);
-                }
-            }
-            low = (uint16_t)(low << 1);
-            high = (uint16_t)((uint16_t)(high << 1) | 1u);
-            /* For garbage input code may have left [low, high] and wrapped (unsigned,
-             * defined); the next fba_arith_dec_target() rejects it. */
-            code = (code << 1) | (uint32_t)b;
-        }
-#undef RAW_BIT
-        r->pos += nread;
-        r->zero_run = zero_run;
-        if (short_read)
-            r->short_read = 1;
-        ad->code = code;
-        ad->low = low;
-        ad->high = high;
-        return e;
-    }
-
-generic: /* the plain formulas (not reached from a reset decoder) */
-    ad->high = ad->low - 1u + (length * c_hi) / total;
-    ad->low = ad->low + (length * c_lo) / total;
     for (;;) {
         if (ad->high < FBA_Q2) {
             /* nothing subtracted */
@@ -232,6 +134,32 @@ generic: /* the plain formulas (not reached from a reset decoder) */
     return PEPFAP_OK;
 }
 
+static pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high, uint16_t code);
+
+pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t c_hi, uint32_t c_lo,
+                                   uint32_t total)
+{
+    uint32_t length = ad->high - ad->low + 1u;
+    if (total == 0u || c_lo >= c_hi || c_hi > total)
+        return PEPFAP_ERR_SYMBOL;
+    /* Invariant: 0 <= low <= high <= 0xFFFF. reset() starts there; the narrowing keeps
+     * low <= high because length > 2^14 > total after every renormalisation, so the two
+     * quotients differ; each renormalisation step keeps high < 2^15 before doubling. */
+    if (ad->high <= FBA_TOP && ad->low <= ad->high && total <= 16383u) {
+        uint16_t high = (uint16_t)(ad->low - 1u + scale(length, c_hi, total));
+        uint16_t low = (uint16_t)(ad->low + scale(length, c_lo, total));
+        if (ad->code >= low && ad->code <= high) /* always, on a valid stream */
+            return renorm16(ad, r, low, high, (uint16_t)ad->code);
+        ad->low = low;
+        ad->high = high;
+        return renorm_plain(ad, r);
+    }
+    /* the plain formulas (not reached from a reset decoder) */
+    ad->high = ad->low - 1u + (length * c_hi) / total;
+    ad->low = ad->low + (length * c_lo) / total;
+    return renorm_plain(ad, r);
+}
+
 /* ---- intra symbols: the uniform model, decoded in one call ------------------------------------
  * Every symbol of an intra frame is coded with the uniform model of its range (n symbols:
  * cumul[k] = n - k), so target, find and consume collapse. With t = code - low + 1 and
@@ -251,21 +179,79 @@ generic: /* the plain formulas (not reached from a reset decoder) */
  * outside the proven ranges (length 2^16: the first symbol after a reset; n >= 4096; registers
  * outside 0..0xFFFF or code outside [low, high]: garbage) take that general path. */
 
+/* The bits of renorm16(): a byte pointer and a mask instead of the 32-bit bit position, the
+ * bits present counted down instead of comparisons with the end; the position moves by the
+ * bits taken (avail0 - avail) plus the missing ones read as 0. */
+typedef struct {
+    const uint8_t *p;
+    uint16_t avail, missing;
+    uint8_t mask, zero_run, short_read;
+} bitsrc_t;
+
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint8_t src_raw(bitsrc_t *s)
+{
+    uint8_t b;
+    if (s->avail == 0u) { /* not there (yet): reads as 0 */
+        s->missing++;
+        s->short_read = 1;
+        return 0u;
+    }
+    s->avail--;
+    b = (*s->p & s->mask) != 0u;
+    s->mask = (uint8_t)(s->mask >> 1);
+    if (s->mask == 0u) {
+        s->mask = 0x80u;
+        s->p++;
+    }
+    return b;
+}
+
+/* One coded bit through the stuffing filter (fba_bitr_coded_bit(), step for step): 0 or 1,
+ * or 2 for a stuffing error. A missing bit is not counted in the zero run. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint8_t src_coded(bitsrc_t *s)
+{
+    uint8_t b;
+    if (s->avail == 0u)
+        return src_raw(s);
+    b = src_raw(s);
+    if (s->zero_run != FBA_STUFF_RUN) {
+        s->zero_run = (uint8_t)(b ? 0u : s->zero_run + 1u);
+        return b;
+    }
+    if (b == 0u)
+        return 2u;
+    if (s->avail == 0u) /* the stuffed '1' is dropped; the next bit is the coded one */
+        return src_raw(s);
+    b = src_raw(s);
+    s->zero_run = (uint8_t)(b ? 0u : 1u);
+    return b;
+}
+
 /* The renormalisation loop of consume() for registers known to fit 16 bits with
  * low <= code <= high (then every subtraction leaves code in 0..0xFFFF and 2 * code + 1 never
  * exceeds 0xFFFF, so 16-bit code is the 32-bit one). The quadrant tests look at the top two
  * bits only: high < Q2 and low >= Q2 are "top bits equal", Q1 <= low, high < Q3 (with the top
- * bits different) is "bit 14 of low set, of high clear". Same bits, positions and flags as
- * fba_bitr_coded_bit() (the loop of consume() above). */
+ * bits different) is "bit 14 of low set, of high clear". Same bits, positions, flags and
+ * registers (after a stuffing error too) as renorm_plain(). */
 static pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high, uint16_t code)
 {
     uint32_t left = r->pos < r->end ? r->end - r->pos : 0u;
-    uint16_t avail = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left;
-    uint16_t nread = 0;
-    const uint8_t *p = r->data + (r->pos >> 3);
-    uint8_t mask = (uint8_t)(0x80u >> (r->pos & 7u));
-    uint8_t zero_run = r->zero_run, short_read = 0, b;
+    bitsrc_t src;
+    uint16_t avail0;
+    uint8_t b;
     pepfap_err_t e = PEPFAP_OK;
+    src.p = r->data + (r->pos >> 3);
+    src.avail = avail0 = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left; /* a symbol reads far fewer */
+    src.missing = 0;
+    src.mask = (uint8_t)(0x80u >> (r->pos & 7u));
+    src.zero_run = r->zero_run;
+    src.short_read = 0;
     for (;;) {
         if ((uint8_t)((uint8_t)(low >> 8) ^ (uint8_t)(high >> 8)) & 0x80u) {
             /* top bits differ: low < Q2 <= high; Q1 <= low and high < Q3, or stop */
@@ -279,47 +265,18 @@ static pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, u
             high &= 0x7FFFu;
             code &= 0x7FFFu;
         }
-        nread++;
-        if (avail == 0u) { /* not there (yet): reads as 0, not counted in the zero run */
-            short_read = 1;
-            b = 0;
-        } else {
-            avail--;
-            b = (*p & mask) != 0u;
-            mask = (uint8_t)(mask >> 1);
-            if (mask == 0u) {
-                mask = 0x80u;
-                p++;
-            }
-            if (zero_run != FBA_STUFF_RUN) {
-                zero_run = (uint8_t)(b ? 0u : zero_run + 1u);
-            } else if (b == 0u) {
-                e = PEPFAP_ERR_STUFFING;
-                break;
-            } else { /* the stuffed '1' is dropped; the next bit is the coded one */
-                nread++;
-                if (avail == 0u) {
-                    short_read = 1;
-                    b = 0;
-                } else {
-                    avail--;
-                    b = (*p & mask) != 0u;
-                    mask = (uint8_t)(mask >> 1);
-                    if (mask == 0u) {
-                        mask = 0x80u;
-                        p++;
-                    }
-                    zero_run = (uint8_t)(b ? 0u : 1u);
-                }
-            }
+        b = src_coded(&src);
+        if (b > 1u) {
+            e = PEPFAP_ERR_STUFFING;
+            break;
         }
         low = (uint16_t)(low << 1);
         high = (uint16_t)((uint16_t)(high << 1) | 1u);
         code = (uint16_t)((uint16_t)(code << 1) | b);
     }
-    r->pos += nread;
-    r->zero_run = zero_run;
-    if (short_read)
+    r->pos += (uint32_t)(uint16_t)(avail0 - src.avail) + src.missing;
+    r->zero_run = src.zero_run;
+    if (src.short_read)
         r->short_read = 1;
     ad->code = code;
     ad->low = low;

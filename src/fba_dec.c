@@ -26,6 +26,7 @@
 #define SC_END FBA_END_CODE
 
 enum { ST_HUNT = 0, ST_SYNCED = 1 };
+typedef enum { HUNT_MORE = 0, HUNT_SYNCED, HUNT_END } hunt_t; /* hunt()'s results */
 
 #define NUM_PARAMS (FBA_NUM_SUB + FBA_NUM_LL) /* model index: sub-values 0..6, then FAP 3..68 */
 
@@ -619,14 +620,11 @@ static pepfap_err_t check_integrity(const core_t *dec, fba_bitr_t *r, uint32_t f
     return crc == crc_sent ? PEPFAP_OK : PEPFAP_ERR_INTEGRITY;
 }
 
-/* One frame from r->pos (after any plane start code). */
-static pepfap_err_t decode_frame(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, uint32_t frame_start,
-                                int resume)
+/* The frame header (spec 5.3): is_intra, the object mask, an intra frame's rate and time code,
+ * the frames to skip. */
+static pepfap_err_t decode_frame_header(fba_bitr_t *r, frame_hdr_t *h)
 {
     unsigned mask;
-    pepfap_err_t e;
-    if (resume)
-        goto low_level;
     h->is_intra = (uint8_t)fba_bitr_bit(r);
     mask = (unsigned)fba_bitr_bits(r, 2);
     if (r->short_read)
@@ -659,8 +657,20 @@ static pepfap_err_t decode_frame(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, uin
             h->skip = (uint16_t)(h->skip + chunk > 65535u ? 65535u : h->skip + chunk);
         } while (chunk == 15u && !r->short_read);
     }
-    if (r->short_read)
-        return PEPFAP_OK;
+    return PEPFAP_OK;
+}
+
+/* One frame from r->pos (after any plane start code); resume: continue in its low-level
+ * segment where the last attempt stopped. */
+static pepfap_err_t decode_frame(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, uint32_t frame_start,
+                                int resume)
+{
+    pepfap_err_t e;
+    if (resume)
+        goto low_level;
+    e = decode_frame_header(r, h);
+    if (e != PEPFAP_OK || r->short_read)
+        return e;
     if (!h->is_intra && !dec->have_intra)
         return PEPFAP_ERR_NO_INTRA;
     if (h->is_intra) {
@@ -843,14 +853,14 @@ static pepfap_err_t fail(core_t *dec, pepfap_err_t e, uint32_t hunt_from)
     return e;
 }
 
-/* Looks for a start code at byte positions from dec->pos. Returns PEPFAP_OK when synced (an
- * object start code, or a plane start code followed by an intra frame), PEPFAP_END on an end
- * code, PEPFAP_NEED_INPUT otherwise. */
-static pepfap_err_t hunt(core_t *dec)
+/* Looks for a start code at byte positions from dec->pos: HUNT_SYNCED at an object start code,
+ * or a plane start code followed by an intra frame; HUNT_END at an end code; HUNT_MORE when the
+ * bytes fed so far hold neither. */
+static hunt_t hunt(core_t *dec)
 {
     const uint8_t *b = dec->cfg.buf;
     uint32_t i = (dec->pos + 7u) >> 3, start = i;
-    pepfap_err_t res = PEPFAP_NEED_INPUT;
+    hunt_t res = HUNT_MORE;
     for (; i + 4u <= dec->fill; i++) {
         uint8_t c;
         if (b[i] != 0u || b[i + 1u] != 0u || b[i + 2u] != 1u)
@@ -860,7 +870,7 @@ static pepfap_err_t hunt(core_t *dec)
             dec->pos = (i + 4u) * 8u;
             dec->stats.end_codes++;
             reset_stream_state(dec);
-            res = PEPFAP_END;
+            res = HUNT_END;
             break;
         }
         if (c == (SC_OBJECT & 0xFFu) || c == (SC_OBJECT_OLD & 0xFFu)) {
@@ -868,7 +878,7 @@ static pepfap_err_t hunt(core_t *dec)
             dec->pos = (i + 4u) * 8u;
             dec->state = ST_SYNCED;
             dec->after_plane_code = 0;
-            res = PEPFAP_OK;
+            res = HUNT_SYNCED;
             break;
         }
         if (c == (SC_PLANE & 0xFFu) || c == (SC_PLANE_OLD & 0xFFu)) {
@@ -878,12 +888,12 @@ static pepfap_err_t hunt(core_t *dec)
                 dec->pos = (i + 4u) * 8u;
                 dec->state = ST_SYNCED;
                 dec->after_plane_code = 1;
-                res = PEPFAP_OK;
+                res = HUNT_SYNCED;
                 break;
             }
         }
     }
-    if (res == PEPFAP_NEED_INPUT) {
+    if (res == HUNT_MORE) {
         /* Keep the last 3 bytes: a start code may straddle the next piece. */
         if (dec->finished)
             i = dec->fill;
@@ -1031,68 +1041,116 @@ static int span_has_start_code(const core_t *dec, uint32_t from_bit, uint32_t la
     return 0;
 }
 
-static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
-{
-    fba_bitr_t r;
-    frame_hdr_t *h;
-    uint32_t prev_end, frame_start;
-    pepfap_err_t e;
-    unsigned k;
-    int start_code = 0, resume;
+/* ---- poll(): the stages of one call ----------------------------------------------------------
+ *
+ *          init / end code / error
+ *                  |
+ *                  v                      no start code yet: NEED_INPUT (after finish(): END)
+ *   +-----> [ HUNT ] ---------------------------------------------------------------------+
+ *   |          | object start code, or plane start code + intra frame                    |
+ *   |          v                                                                         |
+ *   |     [ SYNCED ] 1. stage_boundary: where does the next frame start?                 |
+ *   |          |       end code -> END (back to HUNT); bytes missing -> NEED_INPUT         |
+ *   |          |       bits before a code that are not stuffing -> drop (TRUNCATED)        |
+ *   |          v                                                                         |
+ *   |        2. stage_resume: continue the last attempt of this frame (its low-level     |
+ *   |          |       segment's resume point), or start it afresh                        |
+ *   |          v                                                                         |
+ *   |        3. decode_frame: header, FAP 1 / FAP 2, low-level segment, integrity field  |
+ *   |          v                                                                         |
+ *   |        4. stage_classify: bits missing -> NEED_INPUT (the next poll resumes);      |
+ *   |          |       an error -> its name (a start code inside: TRUNCATED)             |
+ *   |          v                                                                         |
+ *   |        5. stage_framing: legal values, the frame ends where the framing says       |
+ *   |          v                                                                         |
+ *   |        6. stage_commit: models, values, ranges, output, time -> FRAME (SYNCED)     |
+ *   |                                                                                    |
+ *   +-- drop(): any failure returns the error (< 0); the decoder hunts from the frame  <-+
+ *
+ * Each stage returns an internal step_t: go on, wait for bytes, or return *res to the caller
+ * (the public pepfap_err_t is only ever what poll() returns). */
+typedef enum {
+    STEP_NEXT = 0, /* go on with the next stage */
+    STEP_MORE,     /* the bytes so far do not settle it: poll() says PEPFAP_NEED_INPUT */
+    STEP_RETURN    /* poll() returns *res: an end code, or a dropped frame */
+} step_t;
 
-    if (!dec->cfg.buf) /* never initialised (zeroed memory): init always sets buf */
-        return PEPFAP_ERR_STATE;
-    h = &dec->part;
-    if (dec->state == ST_HUNT) {
-        e = hunt(dec);
-        if (e == PEPFAP_NEED_INPUT && dec->finished)
-            return PEPFAP_END;
-        if (e != PEPFAP_OK)
-            return e;
+static step_t drop(core_t *dec, pepfap_err_t e, uint32_t hunt_from, pepfap_err_t *res)
+{
+    *res = fail(dec, e, hunt_from);
+    return STEP_RETURN;
+}
+
+/* HUNT: look for the next object start code (or plane start code + intra frame). */
+static step_t stage_sync(core_t *dec, pepfap_err_t *res)
+{
+    hunt_t hr;
+    if (dec->state != ST_HUNT)
+        return STEP_NEXT;
+    hr = hunt(dec);
+    if (hr == HUNT_MORE && !dec->finished)
+        return STEP_MORE;
+    if (hr != HUNT_SYNCED) { /* an end code, or every byte used after finish() */
+        *res = PEPFAP_END;
+        return STEP_RETURN;
     }
-    fba_bitr_init(&r, dec->cfg.buf, dec->fill, dec->pos);
-    prev_end = dec->pos;
-    frame_start = dec->pos;
+    return STEP_NEXT;
+}
+
+/* 1. Where the next frame starts: after a plane start code (the hunt stopped there, or one
+ * follows the next_start_code stuffing), or right here (an inter frame without one). */
+static step_t stage_boundary(core_t *dec, fba_bitr_t *r, uint32_t *frame_start, int *start_code,
+                             pepfap_err_t *res)
+{
+    /* nextbits_bytealigned(): 32 bits after the stuffing (spec 5.2). Integrity streams have no
+     * stuffing between frames: the start code follows the CRC directly (SPEC.md 6). */
+    int integrity = (dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY) != 0, ok;
+    uint32_t a = integrity ? dec->pos : fba_bitr_next_aligned(dec->pos), v;
+    *frame_start = dec->pos;
+    *start_code = 0;
     if (dec->after_plane_code) {
-        start_code = 1;
-    } else {
-        /* nextbits_bytealigned(): 32 bits after the stuffing (spec 5.2). Integrity streams have
-         * no stuffing between frames: the start code follows the CRC directly (SPEC.md 6). */
-        int integrity = (dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY) != 0;
-        uint32_t a = integrity ? dec->pos : fba_bitr_next_aligned(dec->pos);
-        int ok;
-        uint32_t v = fba_bitr_peek32_at(&r, a, &ok);
-        if (!ok) {
-            if (!dec->finished)
-                return PEPFAP_NEED_INPUT;
-            if (a >= r.end && only_stuffing(dec, dec->pos, r.end)) { /* nothing but stuffing left */
-                dec->pos = (uint32_t)dec->fill * 8u;
-                return PEPFAP_END;
-            }
-            /* else what is left is decoded as a frame (the end of the data is its end) */
-        } else if (!integrity && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) &&
-                   !only_stuffing(dec, dec->pos, a)) {
-            /* Bits before the code that are not next_start_code stuffing: a frame a decoder
-             * of the standard cannot see, as nextbits_bytealigned() finds the code first
-             * (issue 18). Counted as dropped; its update is lost, so resync at an intra frame. */
-            return fail(dec, PEPFAP_ERR_TRUNCATED, a);
-        } else if (v == SC_PLANE || v == SC_PLANE_OLD) {
-            frame_start = a + 32u;
-            start_code = 1;
-        } else if (v == SC_END) {
-            dec->pos = a + 32u;
-            dec->stats.end_codes++;
-            dec->state = ST_HUNT;
-            reset_stream_state(dec);
-            return PEPFAP_END;
-        } else if (integrity) { /* every integrity frame has its start code */
-            return fail(dec, PEPFAP_ERR_INTEGRITY, dec->pos);
-        }
-        if (!ok && integrity)
-            return fail(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u);
+        *start_code = 1;
+        return STEP_NEXT;
     }
-    /* Continue the last attempt of this frame if it got into the low-level segment. */
-    resume = h->resumable && h->frame_start == frame_start;
+    v = fba_bitr_peek32_at(r, a, &ok);
+    if (!ok) {
+        if (!dec->finished)
+            return STEP_MORE;
+        if (a >= r->end && only_stuffing(dec, dec->pos, r->end)) { /* nothing but stuffing left */
+            dec->pos = (uint32_t)dec->fill * 8u;
+            *res = PEPFAP_END;
+            return STEP_RETURN;
+        }
+        /* else what is left is decoded as a frame (the end of the data is its end) */
+        return integrity ? drop(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u, res) : STEP_NEXT;
+    }
+    if (!integrity && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) && !only_stuffing(dec, dec->pos, a))
+        /* Bits before the code that are not next_start_code stuffing: a frame a decoder of the
+         * standard cannot see, as nextbits_bytealigned() finds the code first (issue 18).
+         * Counted as dropped; its update is lost, so resync at an intra frame. */
+        return drop(dec, PEPFAP_ERR_TRUNCATED, a, res);
+    if (v == SC_PLANE || v == SC_PLANE_OLD) {
+        *frame_start = a + 32u;
+        *start_code = 1;
+    } else if (v == SC_END) {
+        dec->pos = a + 32u;
+        dec->stats.end_codes++;
+        dec->state = ST_HUNT;
+        reset_stream_state(dec);
+        *res = PEPFAP_END;
+        return STEP_RETURN;
+    } else if (integrity) { /* every integrity frame has its start code */
+        return drop(dec, PEPFAP_ERR_INTEGRITY, dec->pos, res);
+    }
+    return STEP_NEXT;
+}
+
+/* 2. Continue the last attempt of this frame if it got into the low-level segment, else start
+ * the frame afresh (from the held FAP 1 / FAP 2). Returns 1 to resume. */
+static int stage_resume(core_t *dec, uint32_t frame_start, int start_code)
+{
+    frame_hdr_t *h = &dec->part;
+    int resume = h->resumable && h->frame_start == frame_start;
     if (!resume) {
         memset(h, 0, sizeof *h);
         h->frame_start = frame_start;
@@ -1100,96 +1158,100 @@ static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba
         dec->wexpr = dec->expr;
     }
     h->start_code = (uint8_t)start_code;
-    r.pos = frame_start;
-    e = decode_frame(dec, &r, h, frame_start, resume);
-    if (r.short_read) {
-        /* Some bit was not there. Before finish() the same frame is tried again with more bytes
-         * (whatever error the missing bits caused is not real); after it, the frame is cut
-         * short, unless only arithmetic look-ahead beyond the frame was missing. */
-        if (!dec->finished) {
-            if (buffer_stuck(dec))
-                return fail(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u);
-            return PEPFAP_NEED_INPUT;
-        }
-        if (e != PEPFAP_OK || r.pos > r.end)
-            return fail(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u);
+    return resume;
+}
+
+/* The buffer is full with a frame not complete yet: it can never be (PEPFAP_ERR_OVERFLOW). */
+static step_t wait_or_overflow(core_t *dec, uint32_t frame_start, pepfap_err_t *res)
+{
+    if (buffer_stuck(dec))
+        return drop(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u, res);
+    return STEP_MORE;
+}
+
+/* 4. The attempt's outcome. Some bit was not there: before finish() the same frame is tried
+ * again with more bytes (whatever error the missing bits caused is not real); after it, the
+ * frame is cut short, unless only arithmetic look-ahead beyond the frame was missing.
+ * A fixed field broken by the zeros of a start code that begins in the bytes read (or the
+ * next byte) means the frame was cut short by that code: PEPFAP_ERR_TRUNCATED. Other errors
+ * keep their names: a stuffing error looks exactly like the reference decoder's false
+ * stuffing in the look-ahead (spec 14.6), and an unsupported or inter-before-intra frame
+ * followed by a start code is just that. The check waits for the code's bytes, so that the
+ * same input gives the same result however it is cut into pieces. An accepted frame must not
+ * contain a start code at all (start codes after r->pos belong to what follows). */
+static step_t stage_classify(core_t *dec, const fba_bitr_t *r, pepfap_err_t e, uint32_t frame_start,
+                             pepfap_err_t *res)
+{
+    if (r->short_read) {
+        if (!dec->finished)
+            return wait_or_overflow(dec, frame_start, res);
+        if (e != PEPFAP_OK || r->pos > r->end)
+            return drop(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u, res);
     }
-    /* A fixed field broken by the zeros of a start code that begins in the bytes read (or the
-     * next byte) means the frame was cut short by that code: PEPFAP_ERR_TRUNCATED. Other errors
-     * keep their names: a stuffing error looks exactly like the reference decoder's false
-     * stuffing in the look-ahead (spec 14.6), and an unsupported or inter-before-intra frame
-     * followed by a start code is just that. The check waits for the code's bytes, so that the
-     * same input gives the same result however it is cut into pieces. An accepted frame must not
-     * contain a start code at all (start codes after r.pos belong to what follows). */
     if (e != PEPFAP_OK) {
-        uint32_t last = (r.pos - 1u) >> 3;
+        uint32_t last = (r->pos - 1u) >> 3;
         if (e == PEPFAP_ERR_MARKER || e == PEPFAP_ERR_SYNTAX) {
             if (last + 5u > dec->fill && !dec->finished && !buffer_stuck(dec))
-                return PEPFAP_NEED_INPUT;
+                return STEP_MORE;
             if (span_has_start_code(dec, frame_start, last + 1u))
                 e = PEPFAP_ERR_TRUNCATED;
         }
-        return fail(dec, e, frame_start);
+        return drop(dec, e, frame_start, res);
     }
-    if ((r.pos >> 3) >= 4u && span_has_start_code(dec, frame_start, (r.pos >> 3) - 4u))
-        return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
+    if ((r->pos >> 3) >= 4u && span_has_start_code(dec, frame_start, (r->pos >> 3) - 4u))
+        return drop(dec, PEPFAP_ERR_TRUNCATED, frame_start, res);
+    return STEP_NEXT;
+}
 
-    if (!values_legal(dec, h))
-        return fail(dec, PEPFAP_ERR_VALUE, frame_start);
-    if (!(dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY)) {
-        /* Does the frame end where the stream's framing says? If a start or end code follows
-         * at the next byte boundary, only next_start_code stuffing may lie before it. Other bits
-         * there mean the frame was misread (a flipped bit that changed its mask or symbols:
-         * it ended early, or ran into the stuffing), unless they are a short inter frame that
-         * the code hides (SPEC.md 2.4: the next poll reports that one as dropped). The check
-         * waits for the code's 32 bits, so that however the input is cut the result is the same. */
-        uint32_t a = fba_bitr_next_aligned(r.pos);
-        int ok;
-        uint32_t v = fba_bitr_peek32_at(&r, a, &ok);
-        if (!ok && !dec->finished) {
-            if (buffer_stuck(dec))
-                return fail(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u);
-            return PEPFAP_NEED_INPUT;
-        }
-        if (ok && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) && !only_stuffing(dec, r.pos, a) &&
-            !hidden_frame_header(dec, r.pos, a))
-            return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
-        /* nor may a start code begin before its end (it ran into the code: misread too); the
-         * bytes of such a code have arrived, they lie before a + 32 */
-        if (r.pos > 0u && span_has_start_code(dec, frame_start, (r.pos - 1u) >> 3))
-            return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
-    }
+/* 5. Values a legal stream can carry; without the integrity field, does the frame end where the
+ * stream's framing says? If a start or end code follows at the next byte boundary, only
+ * next_start_code stuffing may lie before it. Other bits there mean the frame was misread (a
+ * flipped bit that changed its mask or symbols: it ended early, or ran into the stuffing),
+ * unless they are a short inter frame that the code hides (SPEC.md 2.4: the next poll reports
+ * that one as dropped). The check waits for the code's 32 bits, so that however the input is
+ * cut the result is the same. */
+static step_t stage_framing(core_t *dec, const fba_bitr_t *r, uint32_t frame_start, pepfap_err_t *res)
+{
+    uint32_t a, v;
+    int ok;
+    if (!values_legal(dec, &dec->part))
+        return drop(dec, PEPFAP_ERR_VALUE, frame_start, res);
+    if (dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY)
+        return STEP_NEXT;
+    a = fba_bitr_next_aligned(r->pos);
+    v = fba_bitr_peek32_at(r, a, &ok);
+    if (!ok && !dec->finished)
+        return wait_or_overflow(dec, frame_start, res);
+    if (ok && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) && !only_stuffing(dec, r->pos, a) &&
+        !hidden_frame_header(dec, r->pos, a))
+        return drop(dec, PEPFAP_ERR_TRUNCATED, frame_start, res);
+    /* nor may a start code begin before its end (it ran into the code: misread too); the bytes
+     * of such a code have arrived, they lie before a + 32 */
+    if (r->pos > 0u && span_has_start_code(dec, frame_start, (r->pos - 1u) >> 3))
+        return drop(dec, PEPFAP_ERR_TRUNCATED, frame_start, res);
+    return STEP_NEXT;
+}
 
-    /* Accepted. */
-    dec->after_plane_code = 0;
-    h->resumable = 0;
-    if (!h->is_intra) { /* the sub-value models (those of FAPs 3..68 are updated already) */
-        uint32_t off = 0;
-        for (k = 0; k < FBA_NUM_SUB; k++) {
-            fba_model_t m;
-            if (!fba_mask_bit(dec->group_mask, param_fap(k)))
-                continue;
-            m.cumul = dec->cfg.model_mem + off;
-            m.n = (uint16_t)model_words(dec, k);
-            off += m.n;
-            fba_model_update(&m, h->sym[k]);
-        }
+/* 6a. The sub-value models of an accepted inter frame (those of FAPs 3..68 are updated already). */
+static void commit_sub_models(core_t *dec, const frame_hdr_t *h)
+{
+    uint32_t off = 0;
+    unsigned k;
+    for (k = 0; k < FBA_NUM_SUB; k++) {
+        fba_model_t m;
+        if (!fba_mask_bit(dec->group_mask, param_fap(k)))
+            continue;
+        m.cumul = dec->cfg.model_mem + off;
+        m.n = (uint16_t)model_words(dec, k);
+        off += m.n;
+        fba_model_update(&m, h->sym[k]);
     }
-    commit_values(dec, h);
-    if (h->is_intra) {
-        /* The inter models restart uniform at every intra frame (spec 7); they are laid out at
-         * the first inter frame that needs them (an intra-only stream never pays for that). */
-        dec->models_bound = 0;
-        commit_ranges(dec, h);
-        dec->have_intra = 1;
-        dec->stats.intra_frames++;
-        if (dec->pending_resync) {
-            dec->pending_resync = 0;
-            dec->stats.resyncs++;
-        }
-    }
-    if (h->clamped)
-        dec->stats.clamped++;
+}
+
+/* 6b. The frame the decoder holds becomes the output: mask, left/right fill, FAP 1 / FAP 2. */
+static void commit_output(core_t *dec, pepfap_fap_frame_t *frame)
+{
+    unsigned k;
     for (k = 0; k < PEPFAP_MASK_BYTES; k++)
         dec->recon->mask[k] = (uint8_t)(dec->group_mask[k] & dec->keep[k]);
     /* MPEG-4 left/right fill (SPEC.md 11.1), on the frame the decoder holds: the filled side is
@@ -1210,12 +1272,66 @@ static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba
         dec->recon->expression.intensity2 = 63u;
     if (frame && frame != dec->recon)
         memcpy(frame, dec->recon, sizeof *frame);
+}
+
+/* 6. Accepted: everything the frame changes becomes the decoder's. */
+static void stage_commit(core_t *dec, const fba_bitr_t *r, pepfap_fap_frame_t *frame,
+                         pepfap_fba_dec_info_t *info, uint32_t prev_end)
+{
+    frame_hdr_t *h = &dec->part;
+    dec->after_plane_code = 0;
+    h->resumable = 0;
+    if (!h->is_intra)
+        commit_sub_models(dec, h);
+    commit_values(dec, h);
+    if (h->is_intra) {
+        /* The inter models restart uniform at every intra frame (spec 7); they are laid out at
+         * the first inter frame that needs them (an intra-only stream never pays for that). */
+        dec->models_bound = 0;
+        commit_ranges(dec, h);
+        dec->have_intra = 1;
+        dec->stats.intra_frames++;
+        if (dec->pending_resync) {
+            dec->pending_resync = 0;
+            dec->stats.resyncs++;
+        }
+    }
+    if (h->clamped)
+        dec->stats.clamped++;
+    commit_output(dec, frame);
     dec->stats.frames++;
     advance_time(dec, h, info);
     if (info)
-        info->bits = r.pos - prev_end;
-    dec->pos = r.pos;
-    return PEPFAP_FRAME;
+        info->bits = r->pos - prev_end;
+    dec->pos = r->pos;
+}
+
+static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
+{
+    fba_bitr_t r;
+    uint32_t prev_end, frame_start = 0;
+    pepfap_err_t res = PEPFAP_NEED_INPUT;
+    int start_code = 0;
+    step_t st;
+    if (!dec->cfg.buf) /* never initialised (zeroed memory): init always sets buf */
+        return PEPFAP_ERR_STATE;
+    st = stage_sync(dec, &res);
+    fba_bitr_init(&r, dec->cfg.buf, dec->fill, dec->pos);
+    prev_end = dec->pos;
+    if (st == STEP_NEXT)
+        st = stage_boundary(dec, &r, &frame_start, &start_code, &res);
+    if (st == STEP_NEXT) {
+        int resume = stage_resume(dec, frame_start, start_code);
+        r.pos = frame_start;
+        st = stage_classify(dec, &r, decode_frame(dec, &r, &dec->part, frame_start, resume), frame_start, &res);
+    }
+    if (st == STEP_NEXT)
+        st = stage_framing(dec, &r, frame_start, &res);
+    if (st == STEP_NEXT) {
+        stage_commit(dec, &r, frame, info, prev_end);
+        return PEPFAP_FRAME;
+    }
+    return st == STEP_MORE ? PEPFAP_NEED_INPUT : res;
 }
 
 /* ---- the two configurations ------------------------------------------------------------------ */
