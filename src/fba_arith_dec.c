@@ -19,6 +19,19 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
     ad->high = FBA_TOP;
     ad->code = 0;
     r->zero_run = 0;
+    if (r->pos <= r->end && r->end - r->pos >= 16u) {
+        /* all there: from a zero run of 0, no stuffing bit can come within 16 bits (it takes
+         * 22 zeros), so the coded bits are the raw ones and the zero run their trailing zeros */
+        uint16_t v = (uint16_t)fba_bitr_bits(r, 16);
+        uint8_t z = 0;
+        ad->code = v;
+        while (z < 16u && !(v & 1u)) {
+            v = (uint16_t)(v >> 1);
+            z++;
+        }
+        r->zero_run = z;
+        return PEPFAP_OK;
+    }
     for (i = 0; i < 16u; i++) {
         e = fba_bitr_coded_bit(r, &b);
         if (e != PEPFAP_OK)

@@ -38,6 +38,18 @@ uint32_t fba_bitr_bits(fba_bitr_t *r, unsigned n)
         const uint8_t *p = r->data + (r->pos >> 3);
         uint8_t mask = (uint8_t)(0x80u >> (r->pos & 7u));
         r->pos += n;
+        if (n <= 16u) { /* the usual widths: a 16-bit accumulator (AVR: half the shifting) */
+            uint16_t v16 = 0;
+            for (i = 0; i < n; i++) {
+                v16 = (uint16_t)((uint16_t)(v16 << 1) | ((*p & mask) != 0u));
+                mask = (uint8_t)(mask >> 1);
+                if (!mask) {
+                    mask = 0x80u;
+                    p++;
+                }
+            }
+            return v16;
+        }
         for (i = 0; i < n; i++) {
             v = (v << 1) | ((*p & mask) != 0u);
             mask = (uint8_t)(mask >> 1);

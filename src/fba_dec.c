@@ -327,13 +327,14 @@ typedef struct {
     const uint8_t *gm, *km; /* the bytes of group_mask and keep that hold idx's bit */
     uint8_t bit;
     uint8_t due;            /* intra frame: the default intra ranges apply (rg_defaults_due) */
+    uint8_t tables;         /* intra frame: bit e set = it sends its own intra table e */
     uint16_t recip;         /* range_recip(fap_quant) */
-    uint32_t at[2];         /* intra frame: position of idx's code in its intra max / min table */
+    uint16_t tab_off;       /* offset of idx's code in each of them: markers + 5 x coded FAPs */
 } ll_walk_t;
 
 static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w, unsigned idx)
 {
-    unsigned g, e, markers = table_markers_through(idx);
+    unsigned g;
     for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
         ;
     w->idx = idx;
@@ -345,8 +346,8 @@ static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w,
     w->bit = (uint8_t)(1u << (idx & 7u));
     w->due = (uint8_t)(h->is_intra && rg_defaults_due(dec, 0));
     w->recip = range_recip(dec->fap_quant);
-    for (e = 0; e < 2u; e++)
-        w->at[e] = h->is_intra && h->table_at[e] ? h->frame_start + h->table_at[e] + markers + 5u * w->coded : 0u;
+    w->tables = (uint8_t)(h->is_intra ? (h->table_at[RG_IMAX] ? 1u : 0u) | (h->table_at[RG_IMIN] ? 2u : 0u) : 0u);
+    w->tab_off = (uint16_t)(table_markers_through(idx) + 5u * w->coded);
 }
 
 static void ll_walk_next(ll_walk_t *w)
@@ -362,18 +363,16 @@ static void ll_walk_next(ll_walk_t *w)
         w->gfirst = w->gend;
         w->gend = fba_group_first(++w->g);
     }
-    if (((w->idx - w->gfirst) & 3u) == 0u) { /* a marker before this FAP's code */
-        w->at[0] += w->at[0] != 0u;
-        w->at[1] += w->at[1] != 0u;
-    }
+    if (((w->idx - w->gfirst) & 3u) == 0u) /* a marker before this FAP's code */
+        w->tab_off++;
 }
 
 /* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of the coded FAP w->idx: the frame's
  * own table, else the defaults if they are due, else the stored entry. */
-static int16_t ll_intra_levels(const core_t *dec, const ll_walk_t *w, unsigned e)
+static int16_t ll_intra_levels(const core_t *dec, const frame_hdr_t *h, const ll_walk_t *w, unsigned e)
 {
-    if (w->at[e])
-        return levels_fast(read5_at(dec, w->at[e]), w->recip);
+    if (w->tables & (1u << e))
+        return levels_fast(read5_at(dec, h->frame_start + h->table_at[e] + w->tab_off), w->recip);
     if (w->due)
         return levels_fast(fba_default_range_v(w->idx, 0), w->recip);
     return rg_levels_q(dec, w->idx, e, dec->fap_quant, w->recip);
@@ -416,8 +415,8 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     pepfap_err_t e;
     if (h->is_intra) {
         uint16_t cum;
-        lo = -(int32_t)ll_intra_levels(dec, w, RG_IMIN);
-        hi = ll_intra_levels(dec, w, RG_IMAX);
+        lo = -(int32_t)ll_intra_levels(dec, h, w, RG_IMIN);
+        hi = ll_intra_levels(dec, h, w, RG_IMAX);
         e = fba_arith_dec_uniform(ad, r, (uint16_t)(hi - lo + 1), &cum);
         s = (uint16_t)((uint16_t)(hi - lo) - cum);
         q = (int32_t)s + lo;
@@ -440,8 +439,7 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     if (*w->km & w->bit)
         dec->level[w->kept++] = (int16_t)q;
     w->coded++;
-    w->at[0] += w->at[0] ? 5u : 0u;
-    w->at[1] += w->at[1] ? 5u : 0u;
+    w->tab_off = (uint16_t)(w->tab_off + 5u);
     return PEPFAP_OK;
 }
 
@@ -967,19 +965,30 @@ static int32_t new_value(const core_t *dec, const frame_hdr_t *h, unsigned idx, 
 /* Can the inter frame's values be legal? A reconstruction beyond legal_max() (a spliced or
  * damaged stream: prediction from another stream's values or fap_quant) cannot. Intra values are
  * checked as they are decoded; here only kept FAPs have values to check. */
+/* The kept coded FAPs 3..68 of mask byte i (FAP 8i + 1 .. 8i + 8), as bits. */
+static uint8_t kept_coded(const core_t *dec, unsigned i)
+{
+    uint8_t m = (uint8_t)(dec->group_mask[i] & dec->keep[i]);
+    return i == 0u ? (uint8_t)(m & 0xFCu) : m; /* not FAP 1 / FAP 2 */
+}
+
 static int values_legal(const core_t *dec, const frame_hdr_t *h)
 {
-    unsigned idx, kept = 0;
+    unsigned i, idx, kept = 0;
     if (h->is_intra)
         return 1;
-    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-        int32_t v, lim;
-        if (!fba_mask_bit(dec->group_mask, idx) || !fba_mask_bit(dec->keep, idx))
-            continue;
-        v = new_value(dec, h, idx, dec->level[kept++]);
-        lim = legal_max(idx);
-        if (v > lim || v < -lim)
-            return 0;
+    for (i = 0; i < PEPFAP_MASK_BYTES; i++) {
+        uint8_t m = kept_coded(dec, i), bit = 1u;
+        for (idx = 8u * i; m; idx++, bit = (uint8_t)(bit << 1)) {
+            int32_t v, lim;
+            if (!(m & bit))
+                continue;
+            m = (uint8_t)(m & (uint8_t)~bit);
+            v = new_value(dec, h, idx, dec->level[kept++]);
+            lim = legal_max(idx);
+            if (v > lim || v < -lim)
+                return 0;
+        }
     }
     return 1;
 }
@@ -987,11 +996,15 @@ static int values_legal(const core_t *dec, const frame_hdr_t *h)
 /* The values of an accepted frame, from the levels of its kept FAPs. */
 static void commit_values(core_t *dec, const frame_hdr_t *h)
 {
-    unsigned idx, kept = 0;
-    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-        if (!fba_mask_bit(dec->group_mask, idx) || !fba_mask_bit(dec->keep, idx))
-            continue;
-        dec->recon->value[idx] = new_value(dec, h, idx, dec->level[kept++]);
+    unsigned i, idx, kept = 0;
+    for (i = 0; i < PEPFAP_MASK_BYTES; i++) {
+        uint8_t m = kept_coded(dec, i), bit = 1u;
+        for (idx = 8u * i; m; idx++, bit = (uint8_t)(bit << 1)) {
+            if (!(m & bit))
+                continue;
+            m = (uint8_t)(m & (uint8_t)~bit);
+            dec->recon->value[idx] = new_value(dec, h, idx, dec->level[kept++]);
+        }
     }
 }
 
