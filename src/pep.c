@@ -24,23 +24,62 @@
 #endif
 
 /* round(a * b / 2^14) on magnitudes a <= 2^14, b <= 0xFFFF; the result is <= 0xFFFF.
- * AVR: one 16 x 16 -> 32 bit product (__umulhisi3, some 20 cycles, against __mulsi3's 32 x 32)
- * of 4a and b, whose upper half is the result (avr-gcc -Os shifts a 32-bit value by 14 in a
- * 14-step loop); out of line on purpose: inlined, avr-gcc loses the 16-bit operand widths and
- * calls __mulsi3. Elsewhere the plain expression (one MUL, one shift). */
+ * AVR: (a * b + 2^13) >> 14 == (4a * b + 2^15) >> 16, the upper half of one 16 x 16 bit product
+ * of 4a and b, rounded: no shift at all (avr-gcc -Os shifts a 32-bit value by 14 in a 14-step
+ * loop). The product is four MULs inline, 23 cycles: libgcc's __umulhisi3 forms all 32 bits
+ * behind a call, and avr-gcc moves its operands and result around it (some 40 cycles in all);
+ * this is the hot operation of pep_to_fap() (up to some 50 per frame). Adding 2^15 carries into
+ * the upper half exactly when bit 15 of the product is set, so the rounding is that bit added.
+ * Elsewhere the plain expression (one MUL, one shift). */
+/* A magnitude below 2^16: 16 bits on AVR, 32 elsewhere (no halfword truncations on ARM) */
 #if defined(__AVR__)
-__attribute__((noinline)) static uint16_t mul_q14_u16(uint16_t a, uint16_t b)
+typedef uint16_t pep_mag_t;
+#else
+typedef uint32_t pep_mag_t;
+#endif
+
+#if defined(__AVR__)
+PEP_INLINE uint16_t mulhi_round_u16(uint16_t x, uint16_t y)
 {
-    /* (a * b + 2^13) >> 14 == (4a * b + 2^15) >> 16: the result is the upper half of the
-     * product, no shift at all; 4a fits 16 bits unless a = 2^14, where the result is b */
+    uint16_t r;
+    uint8_t mid; /* bits 8..15 of the product */
+    __asm__("mul %A[x], %A[y]\n\t"
+            "mov %[mid], r1\n\t"
+            "mul %B[x], %B[y]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul %A[x], %B[y]\n\t"
+            "add %[mid], r0\n\t"
+            "adc %A[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "mul %B[x], %A[y]\n\t"
+            "add %[mid], r0\n\t"
+            "adc %A[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "lsl %[mid]\n\t" /* bit 15 into carry: the rounding */
+            "adc %A[r], __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__"
+            : [r] "=&r"(r), [mid] "=&r"(mid)
+            : [x] "r"(x), [y] "r"(y));
+    return r;
+}
+
+PEP_INLINE pep_mag_t mul_q14_u16(pep_mag_t a, pep_mag_t b)
+{
+    /* 4a fits 16 bits unless a = 2^14, where the result is b (every PEP at +-1, and half of
+     * Table 2's alphas) */
     if (a == 0x4000u)
         return b;
-    return (uint16_t)(((uint32_t)(uint16_t)(a << 2) * b + 0x8000u) >> 16);
+    return mulhi_round_u16((uint16_t)(a << 2), b);
 }
 #else
-PEP_INLINE uint16_t mul_q14_u16(uint16_t a, uint16_t b)
+PEP_INLINE pep_mag_t mul_q14_u16(pep_mag_t a, pep_mag_t b)
 {
-    return (uint16_t)(((uint32_t)a * b + Q14_HALF) >> 14);
+    /* (x + 2^13) >> 14 == ((x >> 13) + 1) >> 1: the same rounding without the constant 2^13,
+     * which Thumb-1 cannot add as an immediate (it took a register, and the loop of
+     * pep_to_fap() then spilled to the stack) */
+    return (pep_mag_t)(((((uint32_t)a * b) >> 13) + 1u) >> 1);
 }
 #endif
 
@@ -49,7 +88,7 @@ PEP_INLINE uint16_t mul_q14_u16(uint16_t a, uint16_t b)
 PEP_INLINE uint32_t mul_q14_mag(uint16_t a, uint32_t b)
 {
     if (b <= 0xFFFFu)
-        return mul_q14_u16(a, (uint16_t)b);
+        return mul_q14_u16(a, (pep_mag_t)b);
     return ((uint32_t)a * b + Q14_HALF) >> 14;
 }
 
@@ -87,31 +126,20 @@ static pepfap_q14_t *inst_value(pepfap_pep_frame_t *f, unsigned i)
     return i < PEPFAP_NUM_PEPS ? &f->value[i] : &f->right[i - PEPFAP_NUM_PEPS];
 }
 
-/* q * c / 2^14 rounded, for Q14 values |q|, |c| <= 2^14 (the coupling terms) */
-PEP_INLINE int32_t mul_q14_q14(int16_t c, int16_t q)
-{
-    uint16_t mc = (uint16_t)(c < 0 ? -c : c), mq = (uint16_t)(q < 0 ? -q : q);
-    int32_t m = (int32_t)mul_q14_u16(mc, mq);
-    return (c < 0) != (q < 0) ? -m : m;
-}
-
-/* dst[k] = src[k] clamped to [-1, +1], k < n, and copied to also[k] for k < n_also (the right
- * side under PEPFAP_SYMMETRY: in this loop, not a separate copy, which arm-none-eabi-gcc would
- * make a memcpy() call); PEPFAP_CLAMPED if one had to move. */
-static pepfap_err_t clamp_into(const pepfap_q14_t *src, pepfap_q14_t *dst, uint_fast8_t n,
-                               pepfap_q14_t *also, uint_fast8_t n_also)
+/* dst[k] = src[k] clamped to [-1, +1], k < n; PEPFAP_CLAMPED if one had to move. One unsigned
+ * compare finds both cases (x + 1 outside [0, 2]); int_fast16_t: 16 bits on AVR, a register
+ * on ARM (no halfword truncations). */
+static pepfap_err_t clamp_into(const pepfap_q14_t *src, pepfap_q14_t *dst, uint_fast8_t n)
 {
     pepfap_err_t ret = PEPFAP_OK;
     uint_fast8_t k;
     for (k = 0; k < n; k++) {
-        pepfap_q14_t x = src[k];
-        if (x > PEPFAP_Q14_ONE || x < -PEPFAP_Q14_ONE) {
-            x = x > 0 ? PEPFAP_Q14_ONE : (pepfap_q14_t)-PEPFAP_Q14_ONE;
+        int_fast16_t x = src[k];
+        if ((uint_fast16_t)(x + PEPFAP_Q14_ONE) > 2u * PEPFAP_Q14_ONE) {
+            x = x > 0 ? PEPFAP_Q14_ONE : -PEPFAP_Q14_ONE;
             ret = PEPFAP_CLAMPED;
         }
-        dst[k] = x;
-        if (k < n_also)
-            also[k] = x;
+        dst[k] = (pepfap_q14_t)x;
     }
     return ret;
 }
@@ -122,13 +150,22 @@ static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfa
 {
     pepfap_err_t ret;
     uint_fast8_t c;
+    typedef char six_sided_peps[PEPFAP_NUM_SIDED_PEPS == 6 ? 1 : -1];
+    (void)sizeof(six_sided_peps);
 
-    /* eq. 3 under PEPFAP_SYMMETRY: the left value drives both sides */
-    ret = clamp_into(in->value, v, PEPFAP_NUM_PEPS, v + PEPFAP_NUM_PEPS,
-                     (options & PEPFAP_SYMMETRY) ? PEPFAP_NUM_SIDED_PEPS : 0u);
-    if (!(options & PEPFAP_SYMMETRY) &&
-        clamp_into(in->right, v + PEPFAP_NUM_PEPS, PEPFAP_NUM_SIDED_PEPS, v, 0u) != PEPFAP_OK)
+    ret = clamp_into(in->value, v, PEPFAP_NUM_PEPS);
+    if (options & PEPFAP_SYMMETRY) {
+        /* eq. 3: the left value drives both sides. Six statements: as a loop,
+         * arm-none-eabi-gcc calls memcpy() for it. */
+        v[PEPFAP_NUM_PEPS + 0] = v[0];
+        v[PEPFAP_NUM_PEPS + 1] = v[1];
+        v[PEPFAP_NUM_PEPS + 2] = v[2];
+        v[PEPFAP_NUM_PEPS + 3] = v[3];
+        v[PEPFAP_NUM_PEPS + 4] = v[4];
+        v[PEPFAP_NUM_PEPS + 5] = v[5];
+    } else if (clamp_into(in->right, v + PEPFAP_NUM_PEPS, PEPFAP_NUM_SIDED_PEPS) != PEPFAP_OK) {
         ret = PEPFAP_CLAMPED;
+    }
     if (!(options & PEPFAP_COUPLING))
         return ret;
     /* eq. 4 with the neutral face as reference state: secondary += sign * alpha * primary, per
@@ -143,9 +180,19 @@ static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfa
         uint_fast8_t sec = PEPFAP_RD_U8(&pepfap_tab_couple_term_sec[c]);
         int32_t sum = v[sec];
         do {
-            /* |coef| <= 2^14 (generator), |primary| <= 2^14: no clamp needed */
-            sum += mul_q14_q14(pepfap_rd_i16(&pepfap_tab_couple_term_coef[c]),
-                               v[PEPFAP_RD_U8(&pepfap_tab_couple_term_pri[c])]);
+            /* round(coef * primary / 2^14) on magnitudes, the sign put back by adding or
+             * subtracting; |coef| <= 2^14 (generator), |primary| <= 2^14: no clamp needed. The
+             * primary is the product's first operand: at +-1 (often, and every slow bench
+             * input) mul_q14_u16() returns |coef| without a product; at 0 the term is 0. */
+            int16_t q = v[PEPFAP_RD_U8(&pepfap_tab_couple_term_pri[c])];
+            if (q != 0) {
+                int16_t coef = pepfap_rd_i16(&pepfap_tab_couple_term_coef[c]);
+                pep_mag_t m = mul_q14_u16((pep_mag_t)(q < 0 ? -q : q), (pep_mag_t)(coef < 0 ? -coef : coef));
+                if ((q < 0) != (coef < 0))
+                    sum -= (int32_t)m;
+                else
+                    sum += (int32_t)m;
+            }
         } while (++c < PEPFAP_TAB_NUM_COUPLE_TERMS && PEPFAP_RD_U8(&pepfap_tab_couple_term_sec[c]) == sec);
         v[sec] = clamp_pep(sum);
     }
@@ -178,8 +225,31 @@ typedef char mask_is_9_bytes[PEPFAP_MASK_BYTES == 9 ? 1 : -1];
 #define PEP_MASK_BYTE(k) (out->mask[k] = PEPFAP_RD_U8(&pepfap_tab_pep_mask[k]))
 static void clear_frame(pepfap_fap_frame_t *out)
 {
-    int32_t *v = out->value;
     uint8_t *pad;
+#if defined(__AVR__)
+    /* AVR: 16 bytes a step, ST through one post-incremented pointer (2 cycles a byte: 600 for
+     * the values). In assembly because avr-gcc 5 picks X for any C form of this loop and, X
+     * having no displacement, brackets every store with SBIW/ADIW (4 to 6 cycles a byte). */
+    uint8_t *b = (uint8_t *)out->value;
+    uint8_t n16 = (uint8_t)(sizeof out->value / 16u);
+    typedef char values_are_16_byte_steps[sizeof out->value % 16u == 0 && sizeof out->value / 16u < 256u ? 1 : -1];
+    (void)sizeof(values_are_16_byte_steps);
+    __asm__ volatile("1:\n\t"
+                     "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
+                     "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
+                     "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
+                     "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
+                     "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
+                     "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
+                     "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
+                     "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
+                     "dec %1\n\t"
+                     "brne 1b"
+                     : "+e"(b), "+r"(n16)
+                     :
+                     : "memory");
+#else
+    int32_t *v = out->value;
     uint_fast8_t k;
     for (k = 0; k < PEPFAP_NUM_FAPS / 4u; k++) {
         v[0] = 0;
@@ -188,6 +258,7 @@ static void clear_frame(pepfap_fap_frame_t *out)
         v[3] = 0;
         v += 4;
     }
+#endif
     PEP_MASK_BYTE(0);
     PEP_MASK_BYTE(1);
     PEP_MASK_BYTE(2);
@@ -218,13 +289,42 @@ static void clear_frame(pepfap_fap_frame_t *out)
 PEP_INLINE void add_term(pepfap_fap_frame_t *out, uint16_t at, uint32_t m)
 {
     int32_t *v = (int32_t *)(void *)((uint8_t *)out->value + (at & PEPFAP_TERM_AT_MASK));
+#if defined(__AVR__)
+    /* two branches: a 32-bit negation would cost more than the SUB/SBC chain */
     if (at & PEPFAP_TERM_NEG)
         *v -= (int32_t)m;
     else
         *v += (int32_t)m;
+#else
+    /* the term negated in its register, one add: Thumb-1 has 8 low registers, and the two
+     * branches made gcc keep the old value and both results at once (stack spills) */
+    int32_t d = (int32_t)m;
+    if (at & PEPFAP_TERM_NEG)
+        d = -d;
+    *v += d;
+#endif
 }
 
-/* The terms t .. end-1 of an instance whose key (the first term) may exceed 16 bits. */
+/* at and mag of the term at t: on AVR one 4-byte flash read (four sequential LPM Z+, against
+ * two address set-ups for two words; the struct is little-endian there, at first); elsewhere
+ * two halfword loads (a word load could be unaligned, or big-endian). */
+#if defined(__AVR__)
+#define TERM_READ(t, at_, mag_)                                                                   \
+    do {                                                                                          \
+        uint32_t w_ = PEPFAP_RD_U32(t);                                                           \
+        (at_) = (uint16_t)w_;                                                                     \
+        (mag_) = (uint16_t)(w_ >> 16);                                                            \
+    } while (0)
+#else
+#define TERM_READ(t, at_, mag_) ((at_) = (t)->at, (mag_) = (t)->mag)
+#endif
+
+/* The terms t .. end-1 of an instance whose key (the first term) may exceed 16 bits. Out of line
+ * (rare: an extreme beyond 65535 FAP units), so that its 32-bit values do not take the main
+ * loop's registers. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static void add_terms_wide(pepfap_fap_frame_t *out, const pepfap_pep_term_t *t,
                            const pepfap_pep_term_t *end, uint32_t key)
 {
@@ -248,39 +348,47 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
 
     clear_frame(out);
     for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
-        int16_t p = c[i];
-        uint_fast8_t sel = (uint_fast8_t)(2u * i + (p < 0));
-        const pepfap_pep_term_t *t, *end;
-        uint16_t at, ap, key;
+        int_fast16_t p = c[i];
+        uint_fast8_t sel = (uint_fast8_t)(2u * i + (p < 0)), first;
+        const pepfap_pep_term_t *t;
+#if !defined(__AVR__)
+        const pepfap_pep_term_t *end;
+#endif
+        uint16_t at, mag;
+        pep_mag_t ap, key;
         if (p == 0) /* every term of this instance is round(0) = 0 */
             continue;
         /* The generator lists the terms of this instance for the sign of P (pepfap_tab_pep_prog):
          * eq. 1 with signed extremes, F = P * T+ (P > 0) or |P| * T- (P < 0), the key FAP's sign
          * being the extreme's; then eq. 2 with k = 1, F_j = alpha_j * key, with the alpha the
-         * key's sign selects and the sign of the product already in the term. */
-        t = &pepfap_tab_pep_prog[PEPFAP_RD_U8(&pepfap_tab_pep_prog_first[sel])];
-        end = &pepfap_tab_pep_prog[PEPFAP_RD_U8(&pepfap_tab_pep_prog_first[sel + 1u])];
-        if (t == end) /* a zero extreme: key and terms are 0 */
+         * key's sign selects and the sign of the product already in the term. The count of
+         * terms in a byte (a dec/brne on AVR, no pointer compare). */
+        first = PEPFAP_RD_U8(&pepfap_tab_pep_prog_first[sel]);
+        n = (uint_fast8_t)(PEPFAP_RD_U8(&pepfap_tab_pep_prog_first[sel + 1u]) - first);
+        if (n == 0u) /* a zero extreme: key and terms are 0 */
             continue;
+        t = &pepfap_tab_pep_prog[first];
+        TERM_READ(t, at, mag);
         /* |P| <= 2^14, |T| <= 131071 (generator) */
-        at = PEPFAP_RD_U16(&t->at);
-        ap = (uint16_t)(p < 0 ? -p : p);
+        ap = (pep_mag_t)(p < 0 ? -p : p);
         if (at & PEPFAP_TERM_MAG_BIT16) { /* an extreme beyond 65535 FAP units: 32-bit terms */
-            add_terms_wide(out, t, end, mul_q14_mag(ap, 0x10000ul | PEPFAP_RD_U16(&t->mag)));
+            add_terms_wide(out, t, t + n, mul_q14_mag((uint16_t)ap, 0x10000ul | mag));
             continue;
         }
         /* the usual case: key and every term fit 16 bits */
-        key = mul_q14_u16(ap, PEPFAP_RD_U16(&t->mag));
+        key = mul_q14_u16(ap, mag);
         add_term(out, at, key);
-        for (t++; t < end; t++) {
-            uint16_t a = PEPFAP_RD_U16(&t->mag); /* |alpha| <= 2^14 (generator) */
+        /* the alpha terms: on AVR a byte counter (DEC/BRNE), elsewhere an end pointer (the
+         * counter took one of Thumb-1's high registers, 6 instructions a step) */
 #if defined(__AVR__)
-            /* alpha 1 (half of Table 2): round(2^14 * key / 2^14) is key itself, no product
-             * (on AVR a call of some 50 cycles; elsewhere MUL is one instruction) */
-            add_term(out, PEPFAP_RD_U16(&t->at), a == (uint16_t)PEPFAP_Q14_ONE ? key : mul_q14_u16(a, key));
+        while (--n != 0u) {
+            t++;
 #else
-            add_term(out, PEPFAP_RD_U16(&t->at), mul_q14_u16(a, key));
+        for (end = t + n; ++t != end;) {
 #endif
+            TERM_READ(t, at, mag);
+            /* |alpha| <= 2^14 (generator) */
+            add_term(out, at, mul_q14_u16(mag, key));
         }
     }
     /* every PEP-driven FAP is masked, whatever its value: clear_frame() wrote the mask */
