@@ -3,11 +3,13 @@
  * coupling, the piecewise-linear key FAP, the alpha-proportional non-key FAPs, the sum and its
  * saturation. Numbers: the generated tables (tables/ CSV files -> pepfap_tables.c).
  *
- * Speed (issue 11; ATmega328P 44k -> see BENCHMARKS.md): every product is formed on magnitudes
- * as one 16 x 16 -> 32 bit multiply (a Q14 factor <= 2^14 times a value < 2^17, the bounds the
+ * Speed (issue 11; ATmega328P 44k, then 8.6k -> 7.0k cycles worst case, Cortex-M0+ 2.65k -> 2.3k
+ * instructions; bench/seq_slowpep.c): every product is formed on magnitudes as one 16 x 16 -> 32
+ * bit multiply (a Q14 factor <= 2^14 times a value < 2^17, the bounds the
  * generator enforces), the sign put back afterwards; the result is the same as
  * pepfap_q14_mul() for every input, and tests/test_fba_perf.c checks it against the plain code
- * this replaced. The set of FAPs pep_to_fap() writes, and which of them can leave their range at
+ * this replaced (tests/vec_core.c checks the product against the plain formula on every ISA,
+ * the AVR assembly included). The set of FAPs pep_to_fap() writes, and which of them can leave their range at
  * all, are known from the tables: the generator emits them (pepfap_tab_pep_mask,
  * pepfap_tab_sat_fap), so only those are saturated. */
 #include "pepfap.h"

@@ -224,11 +224,45 @@ static void coupled(void)
     VEC_EQ(c.value[PEPFAP_PEP_2_1], -3611, "anxiety 2.1'");
 }
 
+/* pepfap_q14_mul() (the product every term of pep_to_fap() uses; on AVR four inline MULs, src/pep.c)
+ * against the plain formula on this target: round(|a| * |b| / 2^14) ties away from zero, sign
+ * put back, with 32-bit arithmetic only (on AVR __mulsi3 and a shift loop: a different code
+ * path). a over the Q14 range in steps of 127 plus the edges, b over 0..131071 in steps that
+ * hit both 16-bit halves; counts only mismatches so the line count stays small. */
+static long plain_q14_mul(long a, long b)
+{
+    unsigned long ma = (unsigned long)(a < 0 ? -a : a), mb = (unsigned long)(b < 0 ? -b : b);
+    unsigned long m = (ma * mb + 8192ul) >> 14;
+    return ((a < 0) != (b < 0)) ? -(long)m : (long)m;
+}
+
+static void products(void)
+{
+    static const long edge_a[] = {0, 1, -1, 2, 8191, 8192, 16383, -16383, 16384, -16384};
+    static const long edge_b[] = {0, 1, 255, 256, 32767, 32768, 65535, 65536, 65537, 131071, -65535, -1};
+    long a, b, bad = 0, n = 0;
+    unsigned i, j;
+    for (a = -16384; a <= 16384; a += 127)
+        for (b = 0; b <= 131071; b += 2047) {
+            n += 2;
+            bad += pepfap_q14_mul((int32_t)a, (int32_t)b) != plain_q14_mul(a, b);
+            bad += pepfap_q14_mul((int32_t)a, (int32_t)-b) != plain_q14_mul(a, -b);
+        }
+    for (i = 0; i < sizeof edge_a / sizeof edge_a[0]; i++)
+        for (j = 0; j < sizeof edge_b / sizeof edge_b[0]; j++) {
+            n++;
+            bad += pepfap_q14_mul((int32_t)edge_a[i], (int32_t)edge_b[j]) != plain_q14_mul(edge_a[i], edge_b[j]);
+        }
+    VEC_EQ(n, 33790, "products checked");
+    VEC_EQ(bad, 0, "pepfap_q14_mul against the plain formula");
+}
+
 int main(void)
 {
     presets();
     special();
     keys();
     coupled();
+    products();
     return vec_report();
 }
