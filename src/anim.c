@@ -1,25 +1,52 @@
 /* SPDX-License-Identifier: Zlib */
 /* pepfap_anim: transitions, idle behaviour and speech as PEP frames (include/pepfap_anim.h).
- * Q14 throughout; every product is formed in 32 bits; nothing depends on the width of int. */
+ * Q14 throughout; nothing depends on the width of int.
+ *
+ * Cost (issue 15: <= 4,000 AVR cycles per tick, mean and worst; make bench-anim-avr): no
+ * division and no 32-bit shift loop in a tick. Products are 16 x 16 bit (pepfap_q14.h: four
+ * inline MULs on AVR, the rounding without a shift); a 32-bit value shifted by 14 is shifted
+ * left by 2 and its upper half taken (avr-gcc -Os shifts right by 14 in a 14-step loop); the
+ * divisions by constants are exact multiply-shifts (checked over their whole input range in
+ * tests/test_anim.c), 1 / n for the short blink and saccade phases comes from a table; only the
+ * regions on their way are interpolated. Same results, bit for bit: the anim vectors
+ * (tests/vec_anim.c, every ISA) and the hash of bench/avr/anim_cycles.c did not change. */
 #include "pepfap_anim.h"
 
 #include <string.h>
 
+#include "pepfap_q14.h"    /* pepfap_mul_q14_u16 */
 #include "pepfap_tables.h" /* PEPFAP_FLASH, pepfap_rd_i16: const tables in flash on AVR */
 
 #define ONE PEPFAP_Q14_ONE
 #define NVAL (PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS)
 
-/* q * x / 2^14, rounded half away from zero, for a factor q in [0, 1] (Q14) and |x| <= 32768:
- * one 16 x 16 -> 32-bit product (avr-gcc's __umulhisi3, a few dozen cycles, where a general
- * 32-bit product or pepfap_q14_mul's clamps cost several times that). Magnitudes, so no
- * negative number is shifted. */
+/* q * x / 2^14, rounded half away from zero, for a factor q in [0, 1] (Q14; every caller's q is
+ * an easing value, a scale of the config or a constant in that range) and |x| <= 32768: one
+ * 16 x 16 bit product on magnitudes (pepfap_q14.h), so no negative number is shifted. */
 static int32_t mul(int32_t q, int32_t x)
 {
     uint16_t ax = (uint16_t)(x < 0 ? -x : x);
-    uint32_t m = ((uint32_t)ax * (uint16_t)q + 8192u) >> 14;
-    return x < 0 ? -(int32_t)m : (int32_t)m;
+    int32_t m = (int32_t)pepfap_mul_q14_u16((uint16_t)q, ax);
+    return x < 0 ? -m : m;
 }
+
+/* v >> 14 for v < 2^30, as (v << 2) >> 16: two 4-byte shifts and the upper half on AVR, where
+ * avr-gcc -Os shifts right by 14 in a loop (some 70 cycles). */
+static uint16_t shr14(uint32_t v) { return (uint16_t)((v << 2) >> 16); }
+
+/* The upper half of a 16 x 16 bit product (no rounding): the exact divisions by constants
+ * below, (m * 52429) >> 19 == m / 10 and >> 18 == m / 5 for every m < 2^16. */
+static uint16_t mulhi(uint16_t x, uint16_t y) { return (uint16_t)(((uint32_t)x * y) >> 16); }
+
+/* 16384 / n for the short phases (a blink's closing and opening frames, a saccade): a table
+ * up to 63 frames (2.5 s at 25 fps; the division for longer ones, which only a very high frame
+ * rate makes). */
+static const uint16_t q14_recip[64] PEPFAP_FLASH = {
+    0,    16384, 8192, 5461, 4096, 3276, 2730, 2340, 2048, 1820, 1638, 1489, 1365, 1260, 1170, 1092,
+    1024, 963,  910,  862,  819,  780,  744,  712,  682,  655,  630,  606,  585,  564,  546,  528,
+    512,  496,  481,  468,  455,  442,  431,  420,  409,  399,  390,  381,  372,  364,  356,  348,
+    341,  334,  327,  321,  315,  309,  303,  297,  292,  287,  282,  277,  273,  268,  264,  260};
+static uint16_t recip(uint8_t n) { return n < 64u ? PEPFAP_RD_U16(&q14_recip[n]) : (uint16_t)(ONE / n); }
 
 static pepfap_q14_t clamp1(int32_t v) { return (pepfap_q14_t)(v > ONE ? ONE : v < -ONE ? -ONE : v); }
 
@@ -34,21 +61,24 @@ static const int16_t damped[65] PEPFAP_FLASH = {
 
 pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
 {
-    uint32_t x = t < 0 ? 0u : t > ONE ? (uint32_t)ONE : (uint32_t)t;
+    uint16_t x = (uint16_t)(t < 0 ? 0 : t > ONE ? ONE : t);
     switch (ease) {
     case PEPFAP_EASE_INOUT: {
-        /* x^2 (3 - 2x) / 2^28 with x^2 split in 14-bit halves: every partial product < 2^31 */
-        uint32_t sq = (uint32_t)(uint16_t)x * (uint16_t)x;
-        uint16_t b = (uint16_t)(3u * ONE - 2u * x), hi = (uint16_t)(sq >> 14), lo = (uint16_t)(sq & 0x3FFFu);
-        return (pepfap_q14_t)(((uint32_t)hi * b + 8192u + (((uint32_t)lo * b) >> 14)) >> 14);
+        /* x^2 (3 - 2x) / 2^28 with x^2 split in 14-bit halves: every partial product and sum
+         * < 2^30 (so shr14 applies) */
+        uint32_t sq = (uint32_t)x * x;
+        uint16_t b = (uint16_t)(3u * ONE - 2u * x), hi = shr14(sq), lo = (uint16_t)((uint16_t)sq & 0x3FFFu);
+        return (pepfap_q14_t)shr14((uint32_t)hi * b + 8192u + shr14((uint32_t)lo * b));
     }
     case PEPFAP_EASE_DAMPED: {
-        uint32_t k = x >> 8, f = x & 255u; /* 64 segments of 256 */
+        uint8_t k = (uint8_t)(x >> 8), f = (uint8_t)x; /* 64 segments of 256 */
         if (k >= 64u)
             return ONE;
         {
-            int16_t d0 = pepfap_rd_i16(&damped[k]), d1 = pepfap_rd_i16(&damped[k + 1]);
-            return (pepfap_q14_t)(d0 + (int32_t)(((uint32_t)(d1 - d0) * f + 128u) >> 8));
+            /* the curve rises: d1 - d0 >= 0, and (d1 - d0) * f < 2^16 * 2^8 */
+            int16_t d0 = pepfap_rd_i16(&damped[k]), d1 = pepfap_rd_i16(&damped[k + 1u]);
+            uint32_t m = (uint32_t)(uint16_t)(d1 - d0) * f + 128u;
+            return (pepfap_q14_t)(d0 + (int16_t)(uint16_t)(m >> 8));
         }
     }
     default:
@@ -90,13 +120,15 @@ static uint32_t rnd(pepfap_anim_t *a)
 }
 
 /* Uniform in [0, 16384). */
-static uint32_t rnd_q14(pepfap_anim_t *a) { return rnd(a) >> 18; }
+/* (the upper half shifted by 2: no 32-bit shift) */
+static uint16_t rnd_q14(pepfap_anim_t *a) { return (uint16_t)((uint16_t)(rnd(a) >> 16) >> 2); }
 
 /* ms * fps / 1000 by a multiply with fps * 2^16 / 1000 (set once in init): no division per
  * tick. ms is capped at one minute, so the product stays below 2^32. */
 static uint16_t ms_to_frames(const pepfap_anim_t *a, uint32_t ms)
 {
-    uint32_t f = ((ms > 60000u ? 60000u : ms) * a->frames_per_ms16 + 32768u) >> 16;
+    /* a 16 x 16 bit product (ms <= 60000), its upper half rounded */
+    uint32_t f = ((uint32_t)(uint16_t)(ms > 60000u ? 60000u : ms) * a->frames_per_ms16 + 32768u) >> 16;
     return (uint16_t)f;
 }
 
@@ -105,7 +137,8 @@ static uint16_t ms_to_frames(const pepfap_anim_t *a, uint32_t ms)
 static void schedule_blink(pepfap_anim_t *a)
 {
     /* 1000 + 6000 u^2 ms: 1 to 7 s, mean 3 s, most of them short */
-    uint32_t u = rnd_q14(a), ms = 1000u + ((6000u * ((u * u) >> 14)) >> 14);
+    uint16_t u = rnd_q14(a);
+    uint32_t ms = 1000u + shr14(6000u * (uint32_t)shr14((uint32_t)u * u));
     if (a->cfg.blink_rate <= 0) {
         a->blink_wait = 65535u;
         return;
@@ -118,12 +151,12 @@ static void schedule_blink(pepfap_anim_t *a)
 
 static void start_blink(pepfap_anim_t *a)
 {
-    uint8_t c = (uint8_t)ms_to_frames(a, 70u + (rnd_q14(a) * 25u >> 14));
-    uint8_t o = (uint8_t)ms_to_frames(a, 160u + (rnd_q14(a) * 100u >> 14));
+    uint8_t c = (uint8_t)ms_to_frames(a, 70u + shr14((uint32_t)rnd_q14(a) * 25u));
+    uint8_t o = (uint8_t)ms_to_frames(a, 160u + shr14((uint32_t)rnd_q14(a) * 100u));
     a->blink_close = c ? c : 1u;
     a->blink_open = o ? o : 1u;
-    a->blink_rc = (uint16_t)(ONE / a->blink_close); /* the two divisions of a blink, here once */
-    a->blink_ro = (uint16_t)(ONE / a->blink_open);
+    a->blink_rc = recip(a->blink_close); /* 1 / phase, once a blink, from the table */
+    a->blink_ro = recip(a->blink_open);
     a->blink_pos = 1u;
 }
 
@@ -131,13 +164,14 @@ static void start_blink(pepfap_anim_t *a)
  * over the opening ones, smoothed. */
 static pepfap_q14_t blink_amount(const pepfap_anim_t *a)
 {
-    uint32_t p = a->blink_pos, c = a->blink_close, o = a->blink_open, t;
-    if (p >= c && p <= c) /* the closed frame: exactly 1 */
+    /* 16-bit products: p * (2^14 / c) < 2^14 for p < c, likewise for the opening */
+    uint16_t p = a->blink_pos, c = a->blink_close, o = a->blink_open, t;
+    if (p == c) /* the closed frame: exactly 1 */
         t = ONE;
     else if (p < c)
-        t = p * a->blink_rc;
+        t = (uint16_t)(p * a->blink_rc);
     else
-        t = (c + o - p) * a->blink_ro;
+        t = (uint16_t)((uint16_t)(c + o - p) * a->blink_ro);
     return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)t);
 }
 
@@ -172,21 +206,28 @@ static void step_gaze(pepfap_anim_t *a, unsigned idle)
 {
     unsigned k;
     if ((idle & PEPFAP_IDLE_SACCADE) && !a->saccade_pos && --a->saccade_wait == 0u) {
-        /* a new direction: yaw within +-0.35, pitch within +-0.2 of the expression's gaze */
-        int32_t yaw = ((int32_t)rnd_q14(a) - 8192) * 2 * 35 / 100, pitch = ((int32_t)rnd_q14(a) - 8192) * 2 * 20 / 100;
+        /* a new direction: yaw within +-0.35, pitch within +-0.2 of the expression's gaze:
+         * d * 70 / 100 and d * 40 / 100 (C division, toward 0) as m / 10 and m / 5 of the
+         * magnitude by multiply-shift, exact for these m < 2^16 */
+        int16_t dy = (int16_t)((int16_t)rnd_q14(a) - 8192), dp;
+        uint16_t my = (uint16_t)(mulhi((uint16_t)((uint16_t)(dy < 0 ? -dy : dy) * 7u), 52429u) >> 3), mp;
+        int16_t yaw = (int16_t)(dy < 0 ? -(int16_t)my : (int16_t)my), pitch;
+        dp = (int16_t)((int16_t)rnd_q14(a) - 8192);
+        mp = (uint16_t)(mulhi((uint16_t)((uint16_t)(dp < 0 ? -dp : dp) * 2u), 52429u) >> 2);
+        pitch = (int16_t)(dp < 0 ? -(int16_t)mp : (int16_t)mp);
         a->gaze_from[0] = a->gaze_now[0];
         a->gaze_from[1] = a->gaze_now[1];
         a->gaze_to[0] = (pepfap_q14_t)mul(a->cfg.gaze_scale, yaw);
         a->gaze_to[1] = (pepfap_q14_t)mul(a->cfg.gaze_scale, pitch);
         a->saccade_len = (uint8_t)((a->cfg.fps >= 40u ? 2u : 1u) + (rnd_q14(a) < ONE / 2u ? 1u : 0u));
         a->saccade_pos = 1;
-        a->saccade_r = (uint16_t)(ONE / a->saccade_len);
-        a->saccade_wait = ms_to_frames(a, 800u + (rnd_q14(a) * 2200u >> 14));
+        a->saccade_r = recip(a->saccade_len);
+        a->saccade_wait = ms_to_frames(a, 800u + shr14((uint32_t)rnd_q14(a) * 2200u));
         if (a->saccade_wait == 0u)
             a->saccade_wait = 1u;
     }
     if (a->saccade_pos) {
-        pepfap_q14_t e = (pepfap_q14_t)(a->saccade_pos >= a->saccade_len ? ONE : a->saccade_pos * a->saccade_r);
+        pepfap_q14_t e = (pepfap_q14_t)(a->saccade_pos >= a->saccade_len ? ONE : (uint16_t)(a->saccade_pos * a->saccade_r));
         for (k = 0; k < 2u; k++)
             a->gaze_now[k] = (pepfap_q14_t)(a->gaze_from[k] + mul(e, a->gaze_to[k] - a->gaze_from[k]));
         if (++a->saccade_pos > a->saccade_len)
@@ -200,7 +241,8 @@ static void step_gaze(pepfap_anim_t *a, unsigned idle)
             /* 16-bit arithmetic on offsets (no 32-bit division: a library call on AVR): a step
              * in -128..127 (a 14-bit random field / 64, floored), scaled, then 1/32 of the way
              * back to 0 (on the magnitude) */
-            int16_t step = (int16_t)((int16_t)(((k ? (r >> 4) : (r >> 18)) & 0x3FFFu) >> 6) - 128);
+            /* the 14-bit field (r >> 4 or r >> 18) / 64 is bits 10..17 or 24..31 of r: a byte */
+            int16_t step = (int16_t)((int16_t)(k ? (uint8_t)((uint16_t)(r >> 8) >> 2) : (uint8_t)(r >> 24)) - 128);
             int16_t d = (int16_t)(a->drift[k] + mul(a->cfg.gaze_scale, step));
             d = (int16_t)(d >= 0 ? d - (d >> 5) : d + ((int16_t)-d >> 5));
             a->drift[k] = d;
@@ -260,8 +302,9 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
      * reached exactly in its frame: p, b and m must close the lips to sound. */
     if (a->track_key + 1u < a->track_len) {
         next_ms = a->track[a->track_key + 1u].start_ms;
+        /* (80 - left) * 8192 / 80 == m / 5 for m = (80 - left) * 512 < 2^16: multiply-shift */
         if (next_ms - t_ms < 80u && v != 1u)
-            w = (int32_t)((80u - (next_ms - t_ms)) * (uint32_t)(ONE / 2) / 80u);
+            w = (int32_t)(mulhi((uint16_t)((80u - (uint16_t)(next_ms - t_ms)) * 512u), 52429u) >> 2);
     }
     for (k = 0; k < 4u; k++) {
         int32_t goal = pepfap_rd_i16(&target[k]);
@@ -316,7 +359,7 @@ pepfap_err_t pepfap_anim_init(pepfap_anim_t *a, const pepfap_anim_config_t *cfg)
     a->ms_rem = (uint8_t)(1000u % cfg->fps);
     a->breath_inc = (uint16_t)((65536u + 2u * cfg->fps) / (4u * cfg->fps));
     schedule_blink(a);
-    a->saccade_wait = ms_to_frames(a, 800u + (rnd_q14(a) * 2200u >> 14));
+    a->saccade_wait = ms_to_frames(a, 800u + shr14((uint32_t)rnd_q14(a) * 2200u));
     if (a->saccade_wait == 0u)
         a->saccade_wait = 1u;
     return PEPFAP_OK;
@@ -407,6 +450,7 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     idle = a->cfg.idle;
     /* transitions, per region: only the regions on their way cost anything */
     if (a->moving) {
+        unsigned upd = a->moving; /* the regions interpolated this tick (arriving ones too) */
         for (r = 0; r < 4u; r++) {
             e[r] = ONE;
             if (!(a->moving & (1u << r)))
@@ -425,11 +469,19 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
                 a->moving = (uint8_t)(a->moving & ~(1u << r));
             }
         }
-        /* the 12 values, then the 6 right ones: region by index (Table 1 order) */
-        for (j = 0; j < PEPFAP_NUM_PEPS; j++)
-            a->base.value[j] = lerp(a->from.value[j], a->to.value[j], e[PEPFAP_RD_U8(&value_region[j])]);
-        for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++)
-            a->base.right[j] = lerp(a->from.right[j], a->to.right[j], e[PEPFAP_RD_U8(&value_region[j])]);
+        /* the 12 values, then the 6 right ones: region by index (Table 1 order). Only the regions
+         * on their way: a region that arrived holds base == to (its last tick set it, with
+         * e = 1), which is what lerp() would give again. */
+        for (j = 0; j < PEPFAP_NUM_PEPS; j++) {
+            unsigned rj = PEPFAP_RD_U8(&value_region[j]);
+            if (upd & (1u << rj))
+                a->base.value[j] = lerp(a->from.value[j], a->to.value[j], e[rj]);
+        }
+        for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++) {
+            unsigned rj = PEPFAP_RD_U8(&value_region[j]);
+            if (upd & (1u << rj))
+                a->base.right[j] = lerp(a->from.right[j], a->to.right[j], e[rj]);
+        }
     }
     *out = a->base;
     /* speech: lips and jaw, on top of the expression's mouth */

@@ -14,76 +14,15 @@
  * pepfap_tab_sat_fap), so only those are saturated. */
 #include "pepfap.h"
 #include "pepfap_tables.h"
+#include "pepfap_q14.h" /* the product: 4 inline MULs on AVR */
 
 #define Q14_HALF 8192u
 #define Q14_MAG_MAX 16384     /* |a| bound of pepfap_q14_mul */
 #define FAP_MAG_MAX 131071L   /* |b| bound: 16384 * 131071 < 2^31 */
 
-#if defined(__GNUC__)
-#define PEP_INLINE static inline __attribute__((always_inline))
-#else
-#define PEP_INLINE static inline
-#endif
-
-/* round(a * b / 2^14) on magnitudes a <= 2^14, b <= 0xFFFF; the result is <= 0xFFFF.
- * AVR: (a * b + 2^13) >> 14 == (4a * b + 2^15) >> 16, the upper half of one 16 x 16 bit product
- * of 4a and b, rounded: no shift at all (avr-gcc -Os shifts a 32-bit value by 14 in a 14-step
- * loop). The product is four MULs inline, 23 cycles: libgcc's __umulhisi3 forms all 32 bits
- * behind a call, and avr-gcc moves its operands and result around it (some 40 cycles in all);
- * this is the hot operation of pep_to_fap() (up to some 50 per frame). Adding 2^15 carries into
- * the upper half exactly when bit 15 of the product is set, so the rounding is that bit added.
- * Elsewhere the plain expression (one MUL, one shift). */
-/* A magnitude below 2^16: 16 bits on AVR, 32 elsewhere (no halfword truncations on ARM) */
-#if defined(__AVR__)
-typedef uint16_t pep_mag_t;
-#else
-typedef uint32_t pep_mag_t;
-#endif
-
-#if defined(__AVR__)
-PEP_INLINE uint16_t mulhi_round_u16(uint16_t x, uint16_t y)
-{
-    uint16_t r;
-    uint8_t mid; /* bits 8..15 of the product */
-    __asm__("mul %A[x], %A[y]\n\t"
-            "mov %[mid], r1\n\t"
-            "mul %B[x], %B[y]\n\t"
-            "movw %A[r], r0\n\t"
-            "mul %A[x], %B[y]\n\t"
-            "add %[mid], r0\n\t"
-            "adc %A[r], r1\n\t"
-            "clr __zero_reg__\n\t"
-            "adc %B[r], __zero_reg__\n\t"
-            "mul %B[x], %A[y]\n\t"
-            "add %[mid], r0\n\t"
-            "adc %A[r], r1\n\t"
-            "clr __zero_reg__\n\t"
-            "adc %B[r], __zero_reg__\n\t"
-            "lsl %[mid]\n\t" /* bit 15 into carry: the rounding */
-            "adc %A[r], __zero_reg__\n\t"
-            "adc %B[r], __zero_reg__"
-            : [r] "=&r"(r), [mid] "=&r"(mid)
-            : [x] "r"(x), [y] "r"(y));
-    return r;
-}
-
-PEP_INLINE pep_mag_t mul_q14_u16(pep_mag_t a, pep_mag_t b)
-{
-    /* 4a fits 16 bits unless a = 2^14, where the result is b (every PEP at +-1, and half of
-     * Table 2's alphas) */
-    if (a == 0x4000u)
-        return b;
-    return mulhi_round_u16((uint16_t)(a << 2), b);
-}
-#else
-PEP_INLINE pep_mag_t mul_q14_u16(pep_mag_t a, pep_mag_t b)
-{
-    /* (x + 2^13) >> 14 == ((x >> 13) + 1) >> 1: the same rounding without the constant 2^13,
-     * which Thumb-1 cannot add as an immediate (it took a register, and the loop of
-     * pep_to_fap() then spilled to the stack) */
-    return (pep_mag_t)(((((uint32_t)a * b) >> 13) + 1u) >> 1);
-}
-#endif
+#define PEP_INLINE PEPFAP_INLINE
+#define mul_q14_u16 pepfap_mul_q14_u16
+typedef pepfap_mag_t pep_mag_t;
 
 /* The same for b <= 131071 (< 2^17, pepfap_q14_mul's bound): b's bit 16 is rare (only extremes
  * beyond 65535 FAP units set it) and takes the plain 32-bit product. */

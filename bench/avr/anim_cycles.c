@@ -4,7 +4,8 @@
  * ticks at 25 fps (6 minutes 40 s) with every idle layer on, a transition per region every
  * 2 s (all four easing cases), and speech for the first 3 s of every 8 (the costly path).
  * Timer1 at prescaler 1 counts CPU cycles (up to 65,535 per tick: an overflow reads as
- * "overflow 1"). Prints "ANIM ticks N max C mean C worst-tick K sizeof S overflow F" on UART0.
+ * "overflow 1"). Prints "ANIM ticks N max C mean C worst-tick K sizeof S overflow F hash H" on
+ * UART0; H is a hash of every output frame (not timed), the same as long as the output is.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -50,7 +51,7 @@ int main(void)
 {
     pepfap_anim_config_t cfg;
     pepfap_pep_frame_t out;
-    uint32_t k, max = 0, sum = 0, worst = 0, overflow = 0;
+    uint32_t k, max = 0, sum = 0, worst = 0, overflow = 0, hash = 2166136261u;
     UCSR0B = _BV(TXEN0);
     pepfap_anim_config_default(&cfg);
     cfg.seed = 7;
@@ -78,6 +79,13 @@ int main(void)
         TCCR1B = 0;
         if (TIFR1 & _BV(TOV1))
             overflow = 1;
+        {
+            /* FNV-1a over the frame's values (untimed): a faster tick must print the same hash */
+            const pepfap_q14_t *v = out.value;
+            unsigned i;
+            for (i = 0; i < PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS; i++)
+                hash = (hash ^ (uint16_t)(i < PEPFAP_NUM_PEPS ? v[i] : out.right[i - PEPFAP_NUM_PEPS])) * 16777619u;
+        }
         sum += c;
         if (c > max) {
             max = c;
@@ -91,6 +99,7 @@ int main(void)
     putu(" worst-tick ", worst);
     putu(" sizeof ", sizeof anim);
     putu(" overflow ", overflow);
+    putu(" hash ", hash);
     putc0('\n');
 out:
     putc0('\n');
