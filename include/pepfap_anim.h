@@ -95,9 +95,11 @@ typedef struct {
 typedef struct {
     pepfap_anim_config_t cfg;
     pepfap_pep_frame_t from, to, base; /* transitions: where each value comes from, goes to, is */
-    uint16_t elapsed[4], frames[4];    /* per region */
-    uint16_t t[4], t_rem[4], t_step[4], t_step_rem[4]; /* elapsed / frames in Q14, kept exact */
-    uint8_t ease[4];
+    struct pepfap_anim_region_s {      /* per region */
+        uint16_t elapsed, frames;
+        uint16_t t, t_rem, t_step, t_step_rem; /* elapsed / frames in Q14, kept exact */
+        uint8_t ease;
+    } region[4];
     uint8_t moving;                    /* regions on their way */
     uint32_t rng;
     uint16_t frames_per_ms16;          /* fps * 2^16 / 1000 */

@@ -21,13 +21,15 @@
 #define NVAL (PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS)
 
 /* q * x / 2^14, rounded half away from zero, for a factor q in [0, 1] (Q14; every caller's q is
- * an easing value, a scale of the config or a constant in that range) and |x| <= 32768: one
- * 16 x 16 bit product on magnitudes (pepfap_q14.h), so no negative number is shifted. */
-static int32_t mul(int32_t q, int32_t x)
+ * an easing value, a scale of the config or a constant in that range) and an int16_t x (every
+ * caller's x is a difference of two values within [-1, 1], or smaller): one 16 x 16 bit product
+ * on magnitudes (pepfap_q14.h), so no negative number is shifted; |result| <= |x|, so it is an
+ * int16_t too, and the callers' sums stay 16-bit (cheap on AVR). */
+static int16_t mul(pepfap_q14_t q, int16_t x)
 {
-    uint16_t ax = (uint16_t)(x < 0 ? -x : x);
-    int32_t m = (int32_t)pepfap_mul_q14_u16((uint16_t)q, ax);
-    return x < 0 ? -m : m;
+    uint16_t ax = (uint16_t)(x < 0 ? (uint16_t)-(uint16_t)x : (uint16_t)x);
+    uint16_t m = (uint16_t)pepfap_mul_q14_u16((uint16_t)q, ax);
+    return (int16_t)(x < 0 ? -(int32_t)m : (int32_t)m);
 }
 
 /* v >> 14 for v < 2^30, as (v << 2) >> 16: two 4-byte shifts and the upper half on AVR, where
@@ -36,7 +38,7 @@ static uint16_t shr14(uint32_t v) { return (uint16_t)((v << 2) >> 16); }
 
 /* The upper half of a 16 x 16 bit product (no rounding): the exact divisions by constants
  * below, (m * 52429) >> 19 == m / 10 and >> 18 == m / 5 for every m < 2^16. */
-static uint16_t mulhi(uint16_t x, uint16_t y) { return (uint16_t)(((uint32_t)x * y) >> 16); }
+static uint16_t mulhi(uint16_t x, uint16_t y) { return (uint16_t)(pepfap_mul_u16(x, y) >> 16); }
 
 /* 16384 / n for the short phases (a blink's closing and opening frames, a saccade): a table
  * up to 63 frames (2.5 s at 25 fps; the division for longer ones, which only a very high frame
@@ -48,7 +50,8 @@ static const uint16_t q14_recip[64] PEPFAP_FLASH = {
     341,  334,  327,  321,  315,  309,  303,  297,  292,  287,  282,  277,  273,  268,  264,  260};
 static uint16_t recip(uint8_t n) { return n < 64u ? PEPFAP_RD_U16(&q14_recip[n]) : (uint16_t)(ONE / n); }
 
-static pepfap_q14_t clamp1(int32_t v) { return (pepfap_q14_t)(v > ONE ? ONE : v < -ONE ? -ONE : v); }
+/* int: every caller's sum is of two Q14 values (int arithmetic on every target, 16-bit on AVR) */
+static pepfap_q14_t clamp1(int v) { return (pepfap_q14_t)(v > ONE ? ONE : v < -ONE ? -ONE : v); }
 
 /* 1 - (1 + 6t) e^(-6t), divided by its value at t = 1 so that it ends at exactly 1: 65 points in
  * Q14 (t = k / 64, computed in double from the formula; test_anim.c checks the curve against
@@ -64,11 +67,14 @@ pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
     uint16_t x = (uint16_t)(t < 0 ? 0 : t > ONE ? ONE : t);
     switch (ease) {
     case PEPFAP_EASE_INOUT: {
-        /* x^2 (3 - 2x) / 2^28 with x^2 split in 14-bit halves: every partial product and sum
-         * < 2^30 (so shr14 applies) */
-        uint32_t sq = (uint32_t)x * x;
-        uint16_t b = (uint16_t)(3u * ONE - 2u * x), hi = shr14(sq), lo = (uint16_t)((uint16_t)sq & 0x3FFFu);
-        return (pepfap_q14_t)shr14((uint32_t)hi * b + 8192u + shr14((uint32_t)lo * b));
+        /* round(x^2 (3 - 2x) / 2^28), halves up: with y = x^2 = yh 2^16 + yl and b = 3 - 2x,
+         * (y b + 2^27) >> 28 == (yh b + ((yl b) >> 16) + 2^11) >> 12, every term < 2^29 (the
+         * same value as the first form, x^2 split in 14-bit halves and rounded twice, for
+         * every x: tests/test_anim.c checks the curve). Three 16 x 16 products. */
+        uint32_t y = pepfap_mul_u16(x, x), v;
+        uint16_t b = (uint16_t)(3u * ONE - 2u * x);
+        v = pepfap_mul_u16((uint16_t)(y >> 16), b) + mulhi((uint16_t)y, b) + 2048u;
+        return (pepfap_q14_t)(uint16_t)((v << 4) >> 16); /* >> 12, as above: no shift loop */
     }
     case PEPFAP_EASE_DAMPED: {
         uint8_t k = (uint8_t)(x >> 8), f = (uint8_t)x; /* 64 segments of 256 */
@@ -94,13 +100,25 @@ static pepfap_q14_t *val(pepfap_pep_frame_t *f, unsigned j)
     return j < PEPFAP_NUM_PEPS ? &f->value[j] : &f->right[j - PEPFAP_NUM_PEPS];
 }
 
-/* Region of each PEP id (brows 0, eyes 1, lips 2, jaw 3); a right value has its id's region. */
-static const uint8_t value_region[PEPFAP_NUM_PEPS] PEPFAP_FLASH = {0, 0, 0, 1, 1, 1, 2, 2, 2, 2, 3, 3};
 
-static pepfap_q14_t lerp(pepfap_q14_t f, pepfap_q14_t t, pepfap_q14_t e)
+/* base[k] = from[k] + e * (to[k] - from[k]) for k < n, rounded as mul() (e < 1: the caller
+ * copies at e = 1): the difference as a 16-bit magnitude (it can be 2, beyond int16_t), the
+ * product below it, so the sum lies between from and to. */
+static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_q14_t *to, uint8_t n, uint16_t e)
 {
-    return e == ONE ? t : (pepfap_q14_t)(f + mul(e, (int32_t)t - f));
+    do {
+        pepfap_q14_t f = *from++, t = *to++;
+        if (t >= f)
+            *base = (pepfap_q14_t)(f + (pepfap_q14_t)pepfap_mul_q14_u16(e, (uint16_t)((uint16_t)t - (uint16_t)f)));
+        else
+            *base = (pepfap_q14_t)(f - (pepfap_q14_t)pepfap_mul_q14_u16(e, (uint16_t)((uint16_t)f - (uint16_t)t)));
+        base++;
+    } while (--n != 0u);
 }
+
+/* The first PEP id of each region (Table 1 order), and the end; the sided PEPs (ids < 6) are
+ * regions 0 and 1, so a region's right values have the same ids. */
+static const uint8_t region_first[5] PEPFAP_FLASH = {0, 3, 6, 10, 12};
 
 static unsigned region_of(unsigned j)
 {
@@ -217,8 +235,8 @@ static void step_gaze(pepfap_anim_t *a, unsigned idle)
         pitch = (int16_t)(dp < 0 ? -(int16_t)mp : (int16_t)mp);
         a->gaze_from[0] = a->gaze_now[0];
         a->gaze_from[1] = a->gaze_now[1];
-        a->gaze_to[0] = (pepfap_q14_t)mul(a->cfg.gaze_scale, yaw);
-        a->gaze_to[1] = (pepfap_q14_t)mul(a->cfg.gaze_scale, pitch);
+        a->gaze_to[0] = mul(a->cfg.gaze_scale, yaw);
+        a->gaze_to[1] = mul(a->cfg.gaze_scale, pitch);
         a->saccade_len = (uint8_t)((a->cfg.fps >= 40u ? 2u : 1u) + (rnd_q14(a) < ONE / 2u ? 1u : 0u));
         a->saccade_pos = 1;
         a->saccade_r = recip(a->saccade_len);
@@ -229,7 +247,7 @@ static void step_gaze(pepfap_anim_t *a, unsigned idle)
     if (a->saccade_pos) {
         pepfap_q14_t e = (pepfap_q14_t)(a->saccade_pos >= a->saccade_len ? ONE : (uint16_t)(a->saccade_pos * a->saccade_r));
         for (k = 0; k < 2u; k++)
-            a->gaze_now[k] = (pepfap_q14_t)(a->gaze_from[k] + mul(e, a->gaze_to[k] - a->gaze_from[k]));
+            a->gaze_now[k] = (pepfap_q14_t)(a->gaze_from[k] + mul(e, (int16_t)(a->gaze_to[k] - a->gaze_from[k])));
         if (++a->saccade_pos > a->saccade_len)
             a->saccade_pos = 0;
     }
@@ -289,32 +307,40 @@ static const int16_t viseme_mouth[15][4] PEPFAP_FLASH = {
 static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 {
     static const uint8_t peps[4] PEPFAP_FLASH = SPEECH_PEPS;
-    uint32_t t_ms = a->speech_ms, next_ms;
-    const int16_t *target;
-    int32_t w = 0;
+    uint32_t t_ms = a->speech_ms;
+    const pepfap_viseme_key_t *key, *next = NULL;
+    const int16_t *target, *target_next = NULL;
+    int16_t w = 0;
     unsigned k, v;
     while (a->track_key + 1u < a->track_len && a->track[a->track_key + 1u].start_ms <= t_ms)
         a->track_key++;
-    v = a->track[a->track_key].viseme;
+    key = &a->track[a->track_key];
+    if (a->track_key + 1u < a->track_len)
+        next = key + 1;
+    v = key->viseme;
     target = viseme_mouth[v];
     /* Coarticulation: in the last 80 ms of a viseme the mouth already moves toward the next
      * one (up to half way), then a one-pole smoothing at about 40 ms. A bilabial closure is
-     * reached exactly in its frame: p, b and m must close the lips to sound. */
-    if (a->track_key + 1u < a->track_len) {
-        next_ms = a->track[a->track_key + 1u].start_ms;
-        /* (80 - left) * 8192 / 80 == m / 5 for m = (80 - left) * 512 < 2^16: multiply-shift */
-        if (next_ms - t_ms < 80u && v != 1u)
-            w = (int32_t)(mulhi((uint16_t)((80u - (uint16_t)(next_ms - t_ms)) * 512u), 52429u) >> 2);
+     * reached exactly in its frame: p, b and m must close the lips to sound. The weight
+     * (80 - left) * 8192 / 80 is m / 5 for m = (80 - left) * 512 < 2^16: a multiply-shift. */
+    if (next) {
+        uint32_t left = next->start_ms - t_ms;
+        target_next = viseme_mouth[next->viseme];
+        if (left < 80u && v != 1u)
+            w = (int16_t)(mulhi((uint16_t)((80u - (uint16_t)left) * 512u), 52429u) >> 2);
     }
+    /* 16-bit sums: the shapes, their blends and the smoothed mouth lie within the table's
+     * [-0.6, 0.9], their differences within +-1.5, the mouth plus a value within +-1.9 */
     for (k = 0; k < 4u; k++) {
-        int32_t goal = pepfap_rd_i16(&target[k]);
+        int16_t goal = pepfap_rd_i16(&target[k]);
+        pepfap_q14_t *o = &out->value[PEPFAP_RD_U8(&peps[k])];
         if (w)
-            goal += mul(w, (int32_t)pepfap_rd_i16(&viseme_mouth[a->track[a->track_key + 1u].viseme][k]) - goal);
+            goal = (int16_t)(goal + mul(w, (int16_t)(pepfap_rd_i16(&target_next[k]) - goal)));
         if (v == 1u && k == 0u)
-            a->mouth[k] = (pepfap_q14_t)goal;
+            a->mouth[k] = goal;
         else
-            a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul(10923, goal - a->mouth[k])); /* 2/3 a frame */
-        out->value[PEPFAP_RD_U8(&peps[k])] = clamp1(out->value[PEPFAP_RD_U8(&peps[k])] + a->mouth[k]);
+            a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul(10923, (int16_t)(goal - a->mouth[k]))); /* 2/3 a frame */
+        *o = clamp1(*o + a->mouth[k]);
     }
     a->speech_ms += a->ms_per_frame; /* the speech clock in whole ms, exact over time: */
     a->speech_rem = (uint8_t)(a->speech_rem + a->ms_rem);
@@ -322,9 +348,74 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         a->speech_rem = (uint8_t)(a->speech_rem - a->cfg.fps);
         a->speech_ms++;
     }
-    if (a->track_key + 1u >= a->track_len && t_ms >= a->track[a->track_key].start_ms + 200u) {
+    if (!next && t_ms >= key->start_ms + 200u) {
         a->speaking = 0; /* the last key held 200 ms: the mouth is the expression's again */
         a->track = NULL;
+    }
+}
+
+/* ---- transitions --------------------------------------------------------------------------------- */
+
+/* One tick of the regions on their way: t = elapsed / frames advanced by step and remainder,
+ * the curve, the values. Out of the tick function and through a pointer per region (AVR:
+ * displacement loads, a bit that shifts instead of 1 << r loops). */
+static void step_regions(pepfap_anim_t *a)
+{
+    uint8_t upd = a->moving, bit = 1u, r; /* the regions interpolated this tick (arriving ones too) */
+    pepfap_q14_t prev_e = 0;
+    uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
+    uint8_t prev_ease = 0xFFu;
+    for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
+        uint8_t lo, n, j;
+        pepfap_q14_t e = ONE;
+        if (!(upd & bit))
+            continue;
+        {
+            struct pepfap_anim_region_s *g = &a->region[r];
+            if (g->elapsed + 1u < g->frames) {
+                uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
+                g->elapsed++;
+                if (rem >= g->frames) {
+                    rem = (uint16_t)(rem - g->frames);
+                    t++;
+                }
+                g->t = t;
+                g->t_rem = rem;
+                /* regions started together (PEPFAP_REGION_ALL) share t and the curve: the curve
+                 * once */
+                if (t != prev_t || g->ease != prev_ease) {
+                    prev_t = t;
+                    prev_ease = g->ease;
+                    prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
+                }
+                e = prev_e;
+            } else {
+                g->elapsed = g->frames; /* arrived: exactly the target, then still */
+                a->moving = (uint8_t)(a->moving & ~bit);
+            }
+        }
+        /* the region's values, and for the sided regions (brows, eyes) the right ones */
+        lo = PEPFAP_RD_U8(&region_first[r]);
+        n = (uint8_t)(PEPFAP_RD_U8(&region_first[r + 1u]) - lo);
+        if (e == ONE) {
+            for (j = 0; j < n; j++)
+                a->base.value[lo + j] = a->to.value[lo + j];
+            if (r < 2u)
+                for (j = 0; j < 3u; j++)
+                    a->base.right[lo + j] = a->to.right[lo + j];
+        } else {
+            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], n, (uint16_t)e);
+            if (r < 2u) {
+                /* a right value with the left one's from and to (an expression: both sides
+                 * alike) takes its result: the same inputs, the same bits, no product */
+                for (j = lo; j < lo + 3u; j++) {
+                    if (a->from.right[j] == a->from.value[j] && a->to.right[j] == a->to.value[j])
+                        a->base.right[j] = a->base.value[j];
+                    else
+                        lerp_run(&a->base.right[j], &a->from.right[j], &a->to.right[j], 1u, (uint16_t)e);
+                }
+            }
+        }
     }
 }
 
@@ -388,14 +479,14 @@ pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_frame_t *to, 
     for (r = 0; r < 4u; r++)
         if (regions & (1u << r)) {
             uint16_t n = ms_to_frames(a, duration_ms);
-            a->elapsed[r] = 0;
-            a->frames[r] = n;
-            a->ease[r] = (uint8_t)ease;
+            a->region[r].elapsed = 0;
+            a->region[r].frames = n;
+            a->region[r].ease = (uint8_t)ease;
             /* t = elapsed / frames in Q14 without a division per tick: step and remainder */
-            a->t[r] = 0;
-            a->t_rem[r] = 0;
-            a->t_step[r] = (uint16_t)(n ? 16384u / n : 0u);
-            a->t_step_rem[r] = (uint16_t)(n ? 16384u % n : 0u);
+            a->region[r].t = 0;
+            a->region[r].t_rem = 0;
+            a->region[r].t_step = (uint16_t)(n ? 16384u / n : 0u);
+            a->region[r].t_step_rem = (uint16_t)(n ? 16384u % n : 0u);
             a->moving = (uint8_t)(a->moving | (1u << r));
         }
     return ret;
@@ -443,52 +534,20 @@ int pepfap_anim_speaking(const pepfap_anim_t *a) { return a && a->speaking; }
 
 pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 {
-    unsigned j, r, idle;
-    pepfap_q14_t e[4], b;
+    unsigned idle;
+    pepfap_q14_t b;
     if (!a || !out)
         return PEPFAP_ERR_NULL;
     idle = a->cfg.idle;
     /* transitions, per region: only the regions on their way cost anything */
-    if (a->moving) {
-        unsigned upd = a->moving; /* the regions interpolated this tick (arriving ones too) */
-        for (r = 0; r < 4u; r++) {
-            e[r] = ONE;
-            if (!(a->moving & (1u << r)))
-                continue;
-            if (a->elapsed[r] + 1u < a->frames[r]) {
-                a->elapsed[r]++;
-                a->t[r] = (uint16_t)(a->t[r] + a->t_step[r]);
-                a->t_rem[r] = (uint16_t)(a->t_rem[r] + a->t_step_rem[r]);
-                if (a->t_rem[r] >= a->frames[r]) {
-                    a->t_rem[r] = (uint16_t)(a->t_rem[r] - a->frames[r]);
-                    a->t[r]++;
-                }
-                e[r] = pepfap_ease((pepfap_ease_t)a->ease[r], (pepfap_q14_t)a->t[r]);
-            } else {
-                a->elapsed[r] = a->frames[r]; /* arrived: exactly the target, then still */
-                a->moving = (uint8_t)(a->moving & ~(1u << r));
-            }
-        }
-        /* the 12 values, then the 6 right ones: region by index (Table 1 order). Only the regions
-         * on their way: a region that arrived holds base == to (its last tick set it, with
-         * e = 1), which is what lerp() would give again. */
-        for (j = 0; j < PEPFAP_NUM_PEPS; j++) {
-            unsigned rj = PEPFAP_RD_U8(&value_region[j]);
-            if (upd & (1u << rj))
-                a->base.value[j] = lerp(a->from.value[j], a->to.value[j], e[rj]);
-        }
-        for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++) {
-            unsigned rj = PEPFAP_RD_U8(&value_region[j]);
-            if (upd & (1u << rj))
-                a->base.right[j] = lerp(a->from.right[j], a->to.right[j], e[rj]);
-        }
-    }
+    if (a->moving)
+        step_regions(a);
     *out = a->base;
     /* speech: lips and jaw, on top of the expression's mouth */
     if (a->speaking && a->track) {
         step_speech(a, out);
     } else if (idle & PEPFAP_IDLE_BREATH) {
-        pepfap_q14_t s = (pepfap_q14_t)mul(a->cfg.breath_scale, breath(a));
+        pepfap_q14_t s = mul(a->cfg.breath_scale, breath(a));
         out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + mul(s, ONE / 25)); /* 0.04 */
         out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + mul(s, ONE / 33)); /* 0.03 */
     }
@@ -505,8 +564,9 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     if (idle & PEPFAP_IDLE_BLINK) {
         b = step_blink(a);
         if (b) {
-            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->value[PEPFAP_PEP_2_1] + mul(b, -(int32_t)ONE - out->value[PEPFAP_PEP_2_1]));
-            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_1] + mul(b, -(int32_t)ONE - out->right[PEPFAP_PEP_2_1]));
+            /* -1 - lid in [-2, 0]: -2 is -32768, an int16_t */
+            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->value[PEPFAP_PEP_2_1] + mul(b, (int16_t)(-(int32_t)ONE - out->value[PEPFAP_PEP_2_1])));
+            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_1] + mul(b, (int16_t)(-(int32_t)ONE - out->right[PEPFAP_PEP_2_1])));
         }
     }
     return PEPFAP_OK;

@@ -58,6 +58,29 @@ PEPFAP_INLINE uint16_t pepfap_mulhi_round_u16(uint16_t x, uint16_t y)
     return r;
 }
 
+/* x * y, all 32 bits (four MULs inline: libgcc's __umulhisi3 is the same work behind a call) */
+PEPFAP_INLINE uint32_t pepfap_mul_u16(uint16_t x, uint16_t y)
+{
+    uint32_t r;
+    __asm__("mul %A[x], %A[y]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul %B[x], %B[y]\n\t"
+            "movw %C[r], r0\n\t"
+            "mul %A[x], %B[y]\n\t"
+            "add %B[r], r0\n\t"
+            "adc %C[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[r], __zero_reg__\n\t"
+            "mul %B[x], %A[y]\n\t"
+            "add %B[r], r0\n\t"
+            "adc %C[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[r], __zero_reg__"
+            : [r] "=&r"(r)
+            : [x] "r"(x), [y] "r"(y));
+    return r;
+}
+
 PEPFAP_INLINE pepfap_mag_t pepfap_mul_q14_u16(pepfap_mag_t a, pepfap_mag_t b)
 {
     if (a == 0x4000u)
@@ -65,6 +88,8 @@ PEPFAP_INLINE pepfap_mag_t pepfap_mul_q14_u16(pepfap_mag_t a, pepfap_mag_t b)
     return pepfap_mulhi_round_u16((uint16_t)(a << 2), b);
 }
 #else
+PEPFAP_INLINE uint32_t pepfap_mul_u16(uint16_t x, uint16_t y) { return (uint32_t)x * y; }
+
 PEPFAP_INLINE pepfap_mag_t pepfap_mul_q14_u16(pepfap_mag_t a, pepfap_mag_t b)
 {
     /* (x + 2^13) >> 14 == ((x >> 13) + 1) >> 1: the same rounding without the constant 2^13,
