@@ -36,10 +36,11 @@ $(CAL_DIR)/calboard: tests/cal/calboard.c $(TOOLLIB) $(LIB) $(wildcard include/*
 
 HAVE_TMUX := $(shell command -v tmux 2> /dev/null)
 .PHONY: test-cal-tool
-# KNOWN FAILURE at the end of the session: the jaw reaches 1520 us instead of 1800 in the tmux
-# run, on the integrated tree and, in the last runs, on the calibration branch too (it passed
-# there earlier, on a less loaded machine): timing in the key sequence; not in make test until
-# understood. `make test-cal-tool` runs it.
+# (Once a known failure, "jaw max 1520 instead of 1800": the tool answers a key as soon as the
+# board accepted the try, but the board slews there at 40 us a frame; on a loaded machine the
+# script could quit before the servo arrived. The script now waits for the board's own log to
+# show the jaw at 1800 before it goes on; every wait is bounded.)
+TEST_TARGETS += test-cal-tool
 ifneq ($(HAVE_TMUX),)
 test-cal-tool: $(CAL_DIR)/calboard $(TOOL)
 	@echo "== pepfap servo --calibrate driven through tmux against a simulated board"

@@ -50,7 +50,18 @@ wait_screen() {
         i=$((i + 1)); [ $i -gt 300 ] && fail "the screen never showed '$1'"; sleep 0.05
     done
 }
-# keys KEY COUNT: presses KEY COUNT times, each after the previous one was answered
+# wait_jaw US: until the board's log shows the jaw (channel 0) at US (at most 15 s). The tool's
+# screen shows the position it commanded, answered at once; the board slews there at 40 us a
+# frame, so the servo arrives later (0.8 s for 1020 -> 1800, longer on a loaded machine). A step
+# that must see the servo there waits for the board, not for a fixed time.
+wait_jaw() {
+    i=0
+    while ! awk -v us="$1" '$2 == us { found = 1 } END { exit !found }' "$W/pos.log" 2>/dev/null; do
+        i=$((i + 1)); [ $i -gt 300 ] && fail "the board's jaw never reached $1 us (log: $(tail -1 "$W/pos.log" 2>/dev/null))"; sleep 0.05
+    done
+}
+# keys KEY COUNT: presses KEY COUNT times (the tool reads its terminal byte by byte and answers
+# them in order: none is lost; the caller waits for the screen of the last one)
 keys() {
     n=0
     while [ $n -lt "$2" ]; do
@@ -76,7 +87,7 @@ keys '[' 1; wait_screen 'jaw min = 1020'
 keys l 68; wait_screen 'jaw at 1700 us'
 keys ']' 1; wait_screen 'jaw max = 1700'
 # on to the hard limit 1800, then one step more: refused
-keys l 10; wait_screen 'jaw at 1800 us'
+keys l 10; wait_screen 'jaw at 1800 us'; wait_jaw 1800
 keys . 1; wait_screen 'refused: 1801 us is outside jaw'
 # brow_l reversed, then write + store
 keys j 1; wait_screen '> *1 brow_l'
