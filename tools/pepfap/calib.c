@@ -364,3 +364,477 @@ void calib_fidelity(const double ours[PEPFAP_NUM_FAPS], const pepfap_fap_frame_t
     out->r = pearson(n[0], s[0][0], s[0][1], s[0][2], s[0][3], s[0][4]);
     out->r_recorded = pearson(n[1], s[1][0], s[1][1], s[1][2], s[1][3], s[1][4]);
 }
+
+/* ---- the fidelity bound (calib.h) ----------------------------------------------------------------- */
+
+#define BD_UNITS PEPFAP_NUM_PEPS
+#define BD_MAXP 96 /* parts: keys, fixed and free non-key FAPs */
+
+typedef struct {
+    unsigned nf;                       /* the PEP-driven FAPs */
+    unsigned fap[PEPFAP_NUM_FAPS];
+    int idx[PEPFAP_NUM_FAPS + 1];      /* FAP -> index, or -1 */
+    double y[PEPFAP_NUM_FAPS], v[PEPFAP_NUM_FAPS]; /* reference; centred */
+    int set_of[PEPFAP_NUM_FAPS];       /* index -> the free set holding it, or -1 */
+    unsigned np;
+    unsigned pu[BD_MAXP], pf[BD_MAXP]; /* part: unit, FAP index */
+    int pkind[BD_MAXP];                /* 0 key, 1 fixed alpha, 2 free (capacity |k| in set pset) */
+    double pap[BD_MAXP], pan[BD_MAXP]; /* fixed: alpha for k >= 0, k < 0 */
+    int pset[BD_MAXP];
+    unsigned nset;
+    int group[BD_UNITS];               /* units sharing a FAP share a group */
+    int opt[BD_UNITS][2];              /* key signs the unit may take */
+    unsigned nopt[BD_UNITS];
+    int zero_ok[BD_UNITS];
+    uint8_t ingroup[BD_UNITS][PEPFAP_NUM_FAPS]; /* group g touches FAP index */
+} bd_t;
+
+static unsigned bd_unit(unsigned inst) { return inst < PEPFAP_NUM_PEPS ? inst : inst - PEPFAP_NUM_PEPS; }
+
+static int bd_find(int *g, int u) { return g[u] == u ? u : (g[u] = bd_find(g, g[u])); }
+
+static void bd_setup(bd_t *b, const calib_tables_t *t, const pepfap_pep_frame_t *row, const pepfap_fap_frame_t *ref,
+                     unsigned flags)
+{
+    unsigned i, d, n, k, u;
+    double mean = 0.0, user[BD_UNITS], lo[BD_UNITS], hi[BD_UNITS];
+    int set_fap[PEPFAP_NUM_FAPS + 1];
+    memset(b, 0, sizeof *b);
+    for (n = 0; n <= PEPFAP_NUM_FAPS; n++) {
+        b->idx[n] = -1;
+        set_fap[n] = -1;
+    }
+#define BD_ADD_FAP(N)                                                                              \
+    do {                                                                                           \
+        if (b->idx[N] < 0) {                                                                       \
+            b->idx[N] = (int)b->nf;                                                                \
+            b->fap[b->nf++] = (N);                                                                 \
+        }                                                                                          \
+    } while (0)
+    for (i = 0; i < CALIB_NUM_INST; i++)
+        if (t->key_fap[i]) {
+            BD_ADD_FAP(t->key_fap[i]);
+            b->pu[b->np] = bd_unit(i);
+            b->pf[b->np] = (unsigned)b->idx[t->key_fap[i]];
+            b->pkind[b->np++] = 0;
+        }
+    for (d = 0; d < t->ndep && b->np < BD_MAXP; d++) {
+        unsigned f = t->dep_fap[d];
+        BD_ADD_FAP(f);
+        b->pu[b->np] = bd_unit(t->dep_inst[d]);
+        b->pf[b->np] = (unsigned)b->idx[f];
+        if (t->dep_fixed[d] && !(flags & CALIB_FREE_FIXED)) {
+            b->pkind[b->np] = 1;
+            b->pap[b->np] = t->alpha_pos[d];
+            b->pan[b->np] = t->alpha_neg[d];
+        } else { /* one free alpha per left row and its mirror: one set per left FAP */
+            unsigned left = t->dep_mirror_of[d] >= 0 ? t->dep_fap[t->dep_mirror_of[d]] : f;
+            if (set_fap[left] < 0)
+                set_fap[left] = (int)b->nset++;
+            b->pkind[b->np] = 2;
+            b->pset[b->np] = set_fap[left];
+        }
+        b->np++;
+    }
+#undef BD_ADD_FAP
+    for (n = 0; n < b->nf; n++)
+        b->set_of[n] = -1;
+    for (k = 0; k < b->np; k++)
+        if (b->pkind[k] == 2)
+            b->set_of[b->pf[k]] = b->pset[k];
+    for (n = 0; n < b->nf; n++) {
+        b->y[n] = fit_target(ref, b->fap[n]);
+        mean += b->y[n];
+    }
+    mean /= b->nf ? b->nf : 1u;
+    for (n = 0; n < b->nf; n++)
+        b->v[n] = b->y[n] - mean;
+    /* groups: units that share a FAP */
+    for (u = 0; u < BD_UNITS; u++)
+        b->group[u] = (int)u;
+    for (n = 0; n < b->nf; n++) {
+        int first = -1;
+        for (k = 0; k < b->np; k++)
+            if (b->pf[k] == n) {
+                if (first < 0)
+                    first = (int)b->pu[k];
+                else
+                    b->group[bd_find(b->group, (int)b->pu[k])] = bd_find(b->group, first);
+            }
+    }
+    for (u = 0; u < BD_UNITS; u++)
+        b->group[u] = bd_find(b->group, (int)u);
+    for (k = 0; k < b->np; k++)
+        b->ingroup[b->group[b->pu[k]]][b->pf[k]] = 1;
+    /* the signs each PEP's key FAP may take in this row */
+    for (u = 0; u < BD_UNITS; u++)
+        user[u] = clamp1(row->value[u] / 16384.0);
+    for (u = 0; u < BD_UNITS; u++) {
+        lo[u] = hi[u] = user[u];
+        if (flags & CALIB_FREE_PEPS) {
+            lo[u] = -1.0;
+            hi[u] = 1.0;
+            continue;
+        }
+        for (k = 0; k < t->ncpl; k++)
+            if (t->cpl_sec[k] == u && user[t->cpl_pri[k]] != 0.0) {
+                double a = fabs(user[t->cpl_pri[k]]);
+                if (flags & CALIB_FREE_CPL_SIGNS) {
+                    lo[u] -= a;
+                    hi[u] += a;
+                } else if (t->cpl_sign[k] * user[t->cpl_pri[k]] > 0.0) {
+                    hi[u] += a;
+                } else {
+                    lo[u] -= a;
+                }
+            }
+    }
+    for (u = 0; u < BD_UNITS; u++) {
+        int32_t flo = -1, fhi = 1;
+        unsigned s;
+        if (t->key_fap[u])
+            (void)pepfap_fap_limits(t->key_fap[u], &flo, &fhi);
+        for (s = 0; s < 2; s++) {
+            double ext = s == 0 ? t->t_plus[u] : t->t_minus[u];
+            int sg, cand[2], nc = 0, j, m;
+            if ((s == 0 && !(hi[u] > 0.0)) || (s == 1 && !(lo[u] < 0.0)) || ext == 0.0 || !t->key_fap[u])
+                continue;
+            sg = ext > 0.0 ? 1 : -1;
+            if (flags & CALIB_FREE_KEY_SIGNS) {
+                cand[nc++] = 1;
+                if (flo < 0)
+                    cand[nc++] = -1;
+            } else {
+                cand[nc++] = sg;
+            }
+            for (j = 0; j < nc; j++) {
+                for (m = 0; m < (int)b->nopt[u]; m++)
+                    if (b->opt[u][m] == cand[j])
+                        break;
+                if (m == (int)b->nopt[u])
+                    b->opt[u][b->nopt[u]++] = cand[j];
+            }
+        }
+        b->zero_ok[u] = (flags & CALIB_FREE_PEPS) || (lo[u] <= 0.0 && hi[u] >= 0.0) || b->nopt[u] == 0;
+    }
+}
+
+/* The cost of the FAPs of group g (all FAPs: g < 0) with the keys k[], free alphas at their
+ * best; x (optional) receives the face. */
+static double bd_cost(const bd_t *b, int g, double c, const double *k, double *x)
+{
+    double a[PEPFAP_NUM_FAPS], cap[PEPFAP_NUM_FAPS], sum[PEPFAP_NUM_FAPS], cost = 0.0;
+    unsigned cnt[PEPFAP_NUM_FAPS], p, n;
+    for (n = 0; n < b->nf; n++) {
+        a[n] = cap[n] = sum[n] = 0.0;
+        cnt[n] = 0;
+    }
+    for (p = 0; p < b->np; p++) {
+        double kk = k[b->pu[p]];
+        if (g >= 0 && b->group[b->pu[p]] != g)
+            continue;
+        if (b->pkind[p] == 0)
+            a[b->pf[p]] += kk;
+        else if (b->pkind[p] == 1)
+            a[b->pf[p]] += (kk >= 0.0 ? b->pap[p] : b->pan[p]) * kk;
+        else
+            cap[b->pset[p]] += fabs(kk); /* one row per FAP of the set: divided by their count below */
+    }
+    for (n = 0; n < b->nf; n++)
+        if ((g < 0 || b->ingroup[g][n]) && b->set_of[n] >= 0) {
+            sum[b->set_of[n]] += c + b->v[n] - a[n];
+            cnt[b->set_of[n]]++;
+        }
+    for (n = 0; n < b->nf; n++) {
+        double xv, w;
+        if (g >= 0 && !b->ingroup[g][n])
+            continue;
+        w = c + b->v[n];
+        xv = a[n];
+        if (b->set_of[n] >= 0) {
+            unsigned s = (unsigned)b->set_of[n];
+            double lim = cap[s] / cnt[s], yv = sum[s] / cnt[s];
+            xv += yv > lim ? lim : yv < -lim ? -lim : yv;
+        }
+        cost += (xv - w) * (xv - w);
+        if (x)
+            x[n] = xv;
+    }
+    return cost;
+}
+
+/* min over m in [0, hi] of bd_cost with k[u] = s m (convex in m: golden section). */
+static double bd_line(const bd_t *b, int g, double c, double *k, unsigned u, int s, double hi)
+{
+    static const double gr = 0.6180339887498949;
+    double lo = 0.0, x1, x2, f1, f2, f0, m;
+    unsigned it;
+    x1 = hi - gr * hi;
+    x2 = gr * hi;
+    k[u] = s * x1;
+    f1 = bd_cost(b, g, c, k, NULL);
+    k[u] = s * x2;
+    f2 = bd_cost(b, g, c, k, NULL);
+    for (it = 0; it < 60; it++) {
+        if (f1 <= f2) {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - gr * (hi - lo);
+            k[u] = s * x1;
+            f1 = bd_cost(b, g, c, k, NULL);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + gr * (hi - lo);
+            k[u] = s * x2;
+            f2 = bd_cost(b, g, c, k, NULL);
+        }
+    }
+    m = f1 <= f2 ? x1 : x2;
+    k[u] = 0.0;
+    f0 = bd_cost(b, g, c, k, NULL);
+    if (f0 <= fmin(f1, f2))
+        return f0;
+    k[u] = s * m;
+    return fmin(f1, f2);
+}
+
+/* min over the keys of group g's PEPs (each sign they may take; coordinate descent when two PEPs
+ * share FAPs). k receives the best keys of the group. */
+static double bd_group(const bd_t *b, int g, double c, double hi, double *k)
+{
+    unsigned us[BD_UNITS], nu = 0, u, combo, ncombo = 1, j, it;
+    double best = -1.0, kb[BD_UNITS];
+    for (u = 0; u < BD_UNITS; u++)
+        if (b->group[u] == g) {
+            us[nu++] = u;
+            ncombo *= b->nopt[u] + 1u;
+            k[u] = 0.0;
+        }
+    memcpy(kb, k, sizeof kb);
+    for (combo = 0; combo < ncombo; combo++) {
+        unsigned q = combo;
+        int s[BD_UNITS];
+        double f = 0.0, prev = -1.0;
+        for (j = 0; j < nu; j++) {
+            unsigned o = q % (b->nopt[us[j]] + 1u);
+            q /= b->nopt[us[j]] + 1u;
+            s[j] = o == 0 ? 0 : b->opt[us[j]][o - 1];
+            k[us[j]] = 0.0;
+        }
+        if (nu == 2 && s[0] && s[1]) {
+            /* two PEPs on shared FAPs: convex in both magnitudes jointly, so a golden section
+             * over the first of the best along the second is exact (coordinate descent zigzags) */
+            static const double gr = 0.6180339887498949;
+            double lo = 0.0, up = hi, x1 = hi - gr * hi, x2 = gr * hi, f1, f2;
+            k[us[0]] = s[0] * x1;
+            f1 = bd_line(b, g, c, k, us[1], s[1], hi);
+            k[us[0]] = s[0] * x2;
+            f2 = bd_line(b, g, c, k, us[1], s[1], hi);
+            for (it = 0; it < 60; it++) {
+                if (f1 <= f2) {
+                    up = x2;
+                    x2 = x1;
+                    f2 = f1;
+                    x1 = up - gr * (up - lo);
+                    k[us[0]] = s[0] * x1;
+                    f1 = bd_line(b, g, c, k, us[1], s[1], hi);
+                } else {
+                    lo = x1;
+                    x1 = x2;
+                    f1 = f2;
+                    x2 = lo + gr * (up - lo);
+                    k[us[0]] = s[0] * x2;
+                    f2 = bd_line(b, g, c, k, us[1], s[1], hi);
+                }
+            }
+            k[us[0]] = s[0] * (f1 <= f2 ? x1 : x2);
+            f = bd_line(b, g, c, k, us[1], s[1], hi);
+            if (bd_line(b, g, c, (k[us[0]] = 0.0, k), us[1], s[1], hi) > f) { /* the edge m1 = 0 */
+                k[us[0]] = s[0] * (f1 <= f2 ? x1 : x2);
+                f = bd_line(b, g, c, k, us[1], s[1], hi);
+            }
+        } else {
+            for (it = 0; it < 40; it++) {
+                for (j = 0; j < nu; j++)
+                    if (s[j])
+                        f = bd_line(b, g, c, k, us[j], s[j], hi);
+                if (it == 0 && nu == 1)
+                    break;
+                if (prev >= 0.0 && prev - f <= 1e-12 * (1.0 + prev))
+                    break;
+                prev = f;
+            }
+        }
+        f = bd_cost(b, g, c, k, NULL);
+        if (best < 0.0 || f < best) {
+            best = f;
+            for (j = 0; j < nu; j++)
+                kb[us[j]] = k[us[j]];
+        }
+    }
+    for (j = 0; j < nu; j++)
+        k[us[j]] = kb[us[j]];
+    return best;
+}
+
+static double bd_total(const bd_t *b, double c, double *k)
+{
+    double hi = 1.0, cost = 0.0;
+    unsigned n, u;
+    for (n = 0; n < b->nf; n++)
+        hi = fmax(hi, 4.0 * fabs(c + b->v[n]) + 1.0);
+    for (u = 0; u < BD_UNITS; u++)
+        if (b->group[u] == (int)u)
+            cost += bd_group(b, (int)u, c, hi, k);
+    return cost;
+}
+
+/* The sign bound: per group, the (agree, disagree) pairs of each sign choice; combined. */
+static void bd_signs(const bd_t *b, unsigned *agree, unsigned *both)
+{
+    static uint8_t reach[PEPFAP_NUM_FAPS + 1][PEPFAP_NUM_FAPS + 1], nxt[PEPFAP_NUM_FAPS + 1][PEPFAP_NUM_FAPS + 1];
+    unsigned g, a, d;
+    double bestr = -1.0;
+    memset(reach, 0, sizeof reach);
+    reach[0][0] = 1;
+    for (g = 0; g < BD_UNITS; g++) {
+        unsigned us[BD_UNITS], nu = 0, u, combo, ncombo = 1, j, n, p;
+        if (b->group[g] != (int)g)
+            continue;
+        for (u = 0; u < BD_UNITS; u++)
+            if (b->group[u] == (int)g) {
+                us[nu++] = u;
+                ncombo *= b->nopt[u] + 1u;
+            }
+        memset(nxt, 0, sizeof nxt);
+        for (combo = 0; combo < ncombo; combo++) {
+            unsigned q = combo, ag = 0, di = 0;
+            int s[BD_UNITS] = {0}, ok = 1;
+            for (j = 0; j < nu; j++) {
+                unsigned o = q % (b->nopt[us[j]] + 1u);
+                q /= b->nopt[us[j]] + 1u;
+                s[us[j]] = o == 0 ? 0 : b->opt[us[j]][o - 1];
+                if (o == 0 && !b->zero_ok[us[j]])
+                    ok = 0; /* a PEP the row sets keeps moving */
+            }
+            if (!ok)
+                continue;
+            for (n = 0; n < b->nf; n++) {
+                int fixed = 0, free_part = 0, mixed = 0;
+                if (!b->ingroup[g][n] || fabs(b->y[n]) < 5.0)
+                    continue;
+                for (p = 0; p < b->np; p++) {
+                    int sg = s[b->pu[p]], ps;
+                    if (b->pf[p] != n || !sg || b->group[b->pu[p]] != (int)g)
+                        continue;
+                    if (b->pkind[p] == 2) {
+                        free_part = 1;
+                        continue;
+                    }
+                    ps = b->pkind[p] == 0 ? sg : ((sg > 0 ? b->pap[p] : -b->pan[p]) > 0.0 ? 1 : -1);
+                    if (b->pkind[p] == 1 && (sg > 0 ? b->pap[p] : b->pan[p]) == 0.0)
+                        continue;
+                    if (fixed && fixed != ps)
+                        mixed = 1;
+                    fixed = ps;
+                }
+                if (free_part || mixed)
+                    ag++; /* can be matched (optimistic where two PEPs share the FAP) */
+                else if (fixed)
+                    (fixed > 0) == (b->y[n] > 0.0) ? ag++ : di++;
+            }
+            for (a = 0; a + ag <= PEPFAP_NUM_FAPS; a++)
+                for (d = 0; d + di <= PEPFAP_NUM_FAPS; d++)
+                    if (reach[a][d])
+                        nxt[a + ag][d + di] = 1;
+        }
+        memcpy(reach, nxt, sizeof reach);
+    }
+    *agree = *both = 0;
+    for (a = 0; a <= PEPFAP_NUM_FAPS; a++)
+        for (d = 0; d <= PEPFAP_NUM_FAPS; d++)
+            if (reach[a][d] && a + d) {
+                double r = (double)a / (a + d);
+                if (r > bestr || (r == bestr && a > *agree)) {
+                    bestr = r;
+                    *agree = a;
+                    *both = a + d;
+                }
+            }
+}
+
+void calib_bound(const calib_tables_t *t, const pepfap_pep_frame_t *row, const pepfap_fap_frame_t *ref,
+                 unsigned flags, calib_bound_t *out)
+{
+    static bd_t b;
+    double k[BD_UNITS], v2 = 0.0, span = 0.0, bestc = 0.0, best = -1.0, x[PEPFAP_NUM_FAPS];
+    double a, c, x1, x2, f1, f2, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    static const double gr = 0.6180339887498949;
+    unsigned i, n, ib = 0;
+    enum { GRID = 80 };
+    memset(out, 0, sizeof *out);
+    bd_setup(&b, t, row, ref, flags);
+    for (n = 0; n < b.nf; n++) {
+        v2 += b.v[n] * b.v[n];
+        span = fmax(span, fabs(b.v[n]));
+    }
+    if (v2 <= 0.0)
+        return;
+    for (i = 0; i <= GRID; i++) {
+        double f;
+        c = -span + 2.0 * span * i / GRID;
+        f = bd_total(&b, c, k);
+        if (best < 0.0 || f < best) {
+            best = f;
+            bestc = c;
+            ib = i;
+        }
+    }
+    a = -span + 2.0 * span * (ib ? ib - 1 : 0) / GRID;
+    c = -span + 2.0 * span * (ib < GRID ? ib + 1 : GRID) / GRID;
+    x1 = c - gr * (c - a);
+    x2 = a + gr * (c - a);
+    f1 = bd_total(&b, x1, k);
+    f2 = bd_total(&b, x2, k);
+    for (i = 0; i < 40; i++) {
+        if (f1 <= f2) {
+            c = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = c - gr * (c - a);
+            f1 = bd_total(&b, x1, k);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + gr * (c - a);
+            f2 = bd_total(&b, x2, k);
+        }
+    }
+    if (fmin(f1, f2) < best) {
+        best = fmin(f1, f2);
+        bestc = f1 <= f2 ? x1 : x2;
+    }
+    best = bd_total(&b, bestc, k);
+    out->r = sqrt(fmax(0.0, 1.0 - best / v2));
+    (void)bd_cost(&b, -1, bestc, k, x);
+    for (n = 0; n < b.nf; n++) {
+        double xv = x[n], yv = b.y[n];
+        out->face[b.fap[n] - 1] = xv;
+        sx += xv;
+        sy += yv;
+        sxx += xv * xv;
+        syy += yv * yv;
+        sxy += xv * yv;
+        if (fabs(xv) >= 5.0 && fabs(yv) >= 5.0) {
+            out->w_both++;
+            if ((xv > 0.0) == (yv > 0.0))
+                out->w_agree++;
+        }
+    }
+    out->r_witness = pearson(b.nf, sx, sy, sxx, syy, sxy);
+    bd_signs(&b, &out->agree, &out->both);
+}

@@ -61,4 +61,32 @@ typedef struct {
 void calib_fidelity(const double ours[PEPFAP_NUM_FAPS], const pepfap_fap_frame_t *ref, const uint8_t *recorded,
                     calib_fidelity_t *out);
 
+/* The fidelity bound: the best r (and sign agreement) ONE preset can reach against its reference
+ * over every coefficient set the constraints allow, each preset on its own (coefficients shared
+ * between presets make the joint optimum lower: this is an upper bound on any calibration).
+ * r is scale-free, so r_max is the cosine between the centred reference and the centred cone of
+ * FAP vectors the model reaches: per PEP, key FAP = k (sign from Table 1 and the PEP's sign,
+ * magnitude free), each non-key FAP = alpha * k with |alpha| <= 1 free, PEP 1.3's two alphas as
+ * the tables fix them, left = right; r_max^2 = 1 - min |x - c 1 - v|^2 / |v|^2, minimised over the
+ * cone and c. Given c the PEPs sharing no FAP separate; each is a convex problem in |k| (golden
+ * section), 1.1 and 1.3 (F31..F36) by coordinate descent; c by a grid and golden refinement.
+ * Signs: the most FAPs (both move >= 5) that can agree when every PEP the row sets keeps its key
+ * FAP moving: a FAP counts as a forced disagreement when every part of it has a sign fixed by
+ * the PEP signs chosen, and they are all wrong. */
+enum {
+    CALIB_FREE_CPL_SIGNS = 1u, /* eq. 4 gives magnitudes only: each coupling may have either sign */
+    CALIB_FREE_KEY_SIGNS = 2u, /* Table 1's signs relaxed: F(+1), F(-1) of any sign */
+    CALIB_FREE_FIXED = 4u,     /* PEP 1.3's 0.9008 / 0.7584 relaxed to free alphas */
+    CALIB_FREE_PEPS = 8u       /* Table 4's row fitted too (any PEP value in [-1, 1]) */
+};
+typedef struct {
+    double r;                /* the bound on r over the 40 PEP-driven FAPs */
+    double r_witness;        /* Pearson r of the face that reaches it (checks the solve) */
+    unsigned agree, both;    /* the sign bound: at most agree of both */
+    unsigned w_agree, w_both; /* the witness face at the reference's scale */
+    double face[PEPFAP_NUM_FAPS]; /* the witness */
+} calib_bound_t;
+void calib_bound(const calib_tables_t *t, const pepfap_pep_frame_t *row, const pepfap_fap_frame_t *ref,
+                 unsigned flags, calib_bound_t *out);
+
 #endif /* PEPFAP_CALIB_H */

@@ -189,6 +189,8 @@ static const ref_t *g_refs;
 static unsigned g_nrefs;
 
 static double g_reg = 1e-2; /* weight of ((v - start) / scale)^2 per parameter */
+static int g_obj_r;        /* --objective r: maximise the mean r (40 FAPs), no preset below +0.6 */
+static int g_cpl_free;     /* --free-coupling-signs: eq. 4 gives magnitudes only */
 static unsigned g_rounds = 20; /* perturb-and-descend rounds */
 
 /* Mirrors copy left rows to right rows. */
@@ -221,6 +223,28 @@ static double objective(calib_tables_t *t, const param_t *ps, unsigned np)
         have_m = 1;
     }
     sync_mirrors(t);
+    if (g_obj_r) {
+        double sum = 0.0, pen = 0.0;
+        unsigned nr = 0;
+        for (k = 0; k < g_nrefs; k++) {
+            double f[PEPFAP_NUM_FAPS];
+            calib_fidelity_t fi;
+            if (g_refs[k].expr == PEPFAP_EXPR_NEUTRAL)
+                continue;
+            preset_faps(t, g_refs[k].expr, f);
+            calib_fidelity(f, &g_refs[k].frame, NULL, &fi);
+            sum += fi.r;
+            if (fi.r < 0.6)
+                pen += (0.6 - fi.r);
+            nr++;
+        }
+        c = -(nr ? sum / nr : 0.0) + pen;
+        for (p = 0; p < np; p++) {
+            double d = (*ps[p].v - ps[p].start) / ps[p].scale;
+            c += g_reg * d * d;
+        }
+        return c;
+    }
     for (k = 0; k < g_nrefs; k++) {
         double f[PEPFAP_NUM_FAPS], e = 0.0, norm = 1.0;
         if (g_refs[k].expr == PEPFAP_EXPR_NEUTRAL)
@@ -339,7 +363,7 @@ static unsigned collect(calib_tables_t *t, param_t *ps)
     }
     for (c = 0; c < t->ncpl; c++) {
         ps[np].v = &t->cpl_coef[c];
-        ps[np].lo = 0.0;
+        ps[np].lo = g_cpl_free ? -1.0 : 0.0; /* negative: the sign turned */
         ps[np].hi = 1.0;
         ps[np].start = t->cpl_coef[c];
         ps[np].scale = 0.5;
@@ -399,6 +423,16 @@ int cmd_calibrate(int argc, char **argv)
             if (parse_count("pepfap calibrate", "--rounds", argv[++i], 0, 1000000ul, &r) != 0)
                 return 2;
             g_rounds = (unsigned)r;
+        } else if (strcmp(argv[i], "--objective") == 0 && i + 1 < argc) {
+            i++;
+            if (strcmp(argv[i], "r") == 0)
+                g_obj_r = 1;
+            else if (strcmp(argv[i], "lsq") != 0) {
+                fprintf(stderr, "pepfap calibrate: --objective wants lsq or r\n");
+                return 2;
+            }
+        } else if (strcmp(argv[i], "--free-coupling-signs") == 0) {
+            g_cpl_free = 1;
         } else if (strcmp(argv[i], "--reg") == 0 && i + 1 < argc) {
             char *end;
             g_reg = strtod(argv[++i], &end);
@@ -477,6 +511,84 @@ int cmd_calibrate(int argc, char **argv)
 
 /* ---- fidelity ---------------------------------------------------------------------------------- */
 
+/* The constraint sets of the bound (tables/README.md, "The fidelity bound"). */
+static const struct {
+    const char *name;
+    unsigned flags;
+} g_scen[] = {
+    {"A0", 0u},
+    {"A", CALIB_FREE_CPL_SIGNS},
+    {"A13", CALIB_FREE_CPL_SIGNS | CALIB_FREE_FIXED},
+    {"B", CALIB_FREE_CPL_SIGNS | CALIB_FREE_KEY_SIGNS},
+    {"C", CALIB_FREE_CPL_SIGNS | CALIB_FREE_KEY_SIGNS | CALIB_FREE_PEPS},
+};
+#define NSCEN (sizeof g_scen / sizeof g_scen[0])
+
+/* Per reference: the achieved r and signs beside the best any coefficient set could reach for
+ * that preset alone under each constraint set. */
+static void report_bound(FILE *out, const calib_tables_t *t, const calib_tables_t *shape, const ref_t *refs,
+                         unsigned nrefs, int check)
+{
+    unsigned k, s, nr = 0, both = 0, agree = 0, sa[NSCEN] = {0}, sb[NSCEN] = {0};
+    double sum = 0.0, minr = 2.0, rs[NSCEN] = {0}, rmin[NSCEN];
+    for (s = 0; s < NSCEN; s++)
+        rmin[s] = 2.0;
+    fputs("| expression | r now |", out);
+    for (s = 0; s < NSCEN; s++)
+        fprintf(out, " r bound %s |", g_scen[s].name);
+    fputs(" signs now |", out);
+    for (s = 0; s < NSCEN; s++)
+        fprintf(out, " sign bound %s |", g_scen[s].name);
+    fputs("\n|---|---|", out);
+    for (s = 0; s < 2 * NSCEN + 1; s++)
+        fputs("---|", out);
+    fputc('\n', out);
+    for (k = 0; k < nrefs; k++) {
+        double f[PEPFAP_NUM_FAPS];
+        calib_fidelity_t fi;
+        pepfap_pep_frame_t row;
+        if (refs[k].expr == PEPFAP_EXPR_NEUTRAL)
+            continue;
+        preset_faps(t, refs[k].expr, f);
+        calib_fidelity(f, &refs[k].frame, NULL, &fi);
+        if (pepfap_expression_pep(refs[k].expr, PEPFAP_Q14_ONE, &row) < 0)
+            memset(&row, 0, sizeof row);
+        fprintf(out, "| %s | %+.2f |", refs[k].name, fi.r);
+        sum += fi.r;
+        minr = fmin(minr, fi.r);
+        both += fi.both;
+        agree += fi.agree;
+        nr++;
+        {
+            calib_bound_t bd[NSCEN];
+            for (s = 0; s < NSCEN; s++) {
+                calib_bound(shape, &row, &refs[k].frame, g_scen[s].flags, &bd[s]);
+                fprintf(out, " %+.3f |", bd[s].r);
+                rs[s] += bd[s].r;
+                rmin[s] = fmin(rmin[s], bd[s].r);
+                sa[s] += bd[s].agree;
+                sb[s] += bd[s].both;
+                if (check && fabs(bd[s].r - bd[s].r_witness) > 1e-6)
+                    fprintf(stderr, "pepfap fidelity: %s %s: bound %.6f but its face gives %.6f\n", refs[k].name,
+                            g_scen[s].name, bd[s].r, bd[s].r_witness);
+            }
+            fprintf(out, " %u of %u |", fi.agree, fi.both);
+            for (s = 0; s < NSCEN; s++)
+                fprintf(out, " %u of %u |", bd[s].agree, bd[s].both);
+        }
+        fputc('\n', out);
+    }
+    if (!nr)
+        return;
+    fprintf(out, "| **mean** (lowest) | **%+.2f** (%+.2f) |", sum / nr, minr);
+    for (s = 0; s < NSCEN; s++)
+        fprintf(out, " **%+.3f** (%+.3f) |", rs[s] / nr, rmin[s]);
+    fprintf(out, " **%.1f %%** |", both ? 100.0 * agree / both : 0.0);
+    for (s = 0; s < NSCEN; s++)
+        fprintf(out, " **%.1f %%** |", sb[s] ? 100.0 * sa[s] / sb[s] : 0.0);
+    fputc('\n', out);
+}
+
 int cmd_fidelity(int argc, char **argv)
 {
     static ref_t refs[MAX_REFS];
@@ -486,13 +598,20 @@ int cmd_fidelity(int argc, char **argv)
     int nfiles = 0, i;
     unsigned nrefs;
     double minr, signs;
+    int bound = 0;
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             fputs("usage: pepfap fidelity REF.fap... [--names a,b,...] [--tables DIR]\n\n"
                   "How well the expressions agree with reference frames of the same expressions:\n"
                   "Pearson r over the 40 PEP-driven FAPs (raw values) and the signs of the FAPs both\n"
                   "move by 5 units or more. The compiled-in tables, or with --tables the CSV files\n"
-                  "of DIR (through a double-precision model of pep_to_fap).\n",
+                  "of DIR (through a double-precision model of pep_to_fap).\n\n"
+                  "  --bound    beside each figure, the best any coefficient set could reach for that\n"
+                  "             preset alone, under each constraint set (tables/README.md, \"The\n"
+                  "             fidelity bound\"): A0 the tables' constraints, A the issue's (coupling\n"
+                  "             signs free), A13 A without PEP 1.3's 0.9008/0.7584, B A with Table 1's\n"
+                  "             signs free, C B with Table 4's rows fitted too\n"
+                  "  --verbose  list the FAPs whose signs disagree\n",
                   stdout);
             return 0;
         } else if (strcmp(argv[i], "--tables") == 0 && i + 1 < argc) {
@@ -501,6 +620,8 @@ int cmd_fidelity(int argc, char **argv)
             names = argv[++i];
         } else if (strcmp(argv[i], "--verbose") == 0) {
             g_verbose = 1;
+        } else if (strcmp(argv[i], "--bound") == 0) {
+            bound = 1;
         } else if (argv[i][0] == '-') {
             fprintf(stderr, "pepfap fidelity: unknown option '%s' (try --help)\n", argv[i]);
             return 2;
@@ -518,6 +639,13 @@ int cmd_fidelity(int argc, char **argv)
         return 1;
     mark_recorded(refs, nrefs);
     printf("tables: %s\n\n", dir ? dir : "compiled in");
+    if (bound) {
+        calib_tables_t shape; /* the model's structure: Table 2 membership, signs, 1.3's numbers */
+        if (calib_read(dir ? dir : "tables", &shape, stderr) != 0)
+            return 1;
+        report_bound(stdout, dir ? &t : NULL, &shape, refs, nrefs, 1);
+        return 0;
+    }
     report(stdout, dir ? &t : NULL, refs, nrefs, &minr, &signs);
     return 0;
 }
