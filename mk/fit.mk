@@ -33,6 +33,15 @@ check-calibrated: $(GEN_TABLES)
 	$(GEN_TABLES) $(FID_DIR)/tables $(FID_DIR)/src > /dev/null
 	@echo "check-calibrated: tables/calibrated is a table set the generator takes"
 
+# The bound (tables/README.md, "The fidelity bound"): per preset, the best r and sign agreement any
+# coefficient set can reach under each constraint set, computed by the tool (C) and again by
+# tests/fit/bound.py (Python, the model written out from the paper, exact inner solves); they
+# must agree, each bound must be reached by its own face and no table set may exceed it.
+.PHONY: check-bound
+check-bound: $(TOOL)
+	@bash tests/fit/bound.sh $(BUILD) $(FIDELITY_REF)
+TEST_TARGETS += check-bound
+
 fidelity: $(TOOL) check-calibrated
 	@{ echo "# Fidelity: the presets against the paper authors' lab targets"; echo; \
 	   echo "\`make fidelity\` writes this page. Reference: \`ref/data/fap/crystal-ttvs/7_basic_emotion.fap\`"; \
@@ -44,7 +53,15 @@ fidelity: $(TOOL) check-calibrated
 	   echo "## The tables compiled in (tables/*.csv)"; echo; \
 	   $(TOOL) fidelity $(FIDELITY_REF) | tail -n +3; echo; \
 	   echo "## Calibrated (tables/calibrated/, \`pepfap calibrate\`)"; echo; \
-	   $(TOOL) fidelity $(FIDELITY_REF) --tables $(FID_DIR)/tables | tail -n +3; } > docs/fidelity.md.tmp
+	   $(TOOL) fidelity $(FIDELITY_REF) --tables $(FID_DIR)/tables | tail -n +3; echo; \
+	   echo "## The bound: the best each preset could reach (tables/README.md, \"The fidelity bound\")"; echo; \
+	   echo "Per preset, over every coefficient set a constraint set allows, that preset alone (coefficients"; \
+	   echo "shared between presets can only do worse: an upper bound on any calibration). A0: the tables'"; \
+	   echo "constraints (Table 1 signs, Table 2, 1.3's 0.9008/0.7584, Table 4, the coupling signs of paper 8.6);"; \
+	   echo "A: the issue's (coupling signs free: eq. 4 gives magnitudes only); A13: A without 0.9008/0.7584;"; \
+	   echo "B: A with Table 1's signs free; C: B with Table 4's rows fitted. r now: the tables compiled in."; \
+	   echo "Sign bound: the most that can agree with every PEP the row sets still moving its key FAP."; echo; \
+	   $(TOOL) fidelity $(FIDELITY_REF) --bound | tail -n +3; } > docs/fidelity.md.tmp
 	@mv docs/fidelity.md.tmp docs/fidelity.md
 	@echo "fidelity: docs/fidelity.md"
 TEST_TARGETS += check-calibrated

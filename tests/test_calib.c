@@ -180,12 +180,75 @@ static void calibration_keeps_the_constraints(void **state)
     assert_int_equal(system(path), 0);
 }
 
+/* The bound (calib_bound): a preset's own face is reachable, so against it the bound is 1 and
+ * every sign can agree; against the lab, anger's sign bound is the hand count (paper 4.5 and
+ * Table 3): with the tables' constraints (A0) its 1.3 = -0.76 forces F35/F36 = -0.7584 x F31 > 0
+ * against the lab's -50 (2 of the 24 FAPs both move; the eyelids and 3.4 may stay still), with
+ * the coupling signs free (A) the lids may close (+4, 26 of 28), and without 1.3's numbers (A13)
+ * nothing is forced (28 of 28). Each relaxation can only raise the bound, and no table set
+ * reaches above it. */
+static void bound_is_an_upper_bound(void **state)
+{
+    static const unsigned scen[5] = {0u, CALIB_FREE_CPL_SIGNS, CALIB_FREE_CPL_SIGNS | CALIB_FREE_FIXED,
+                                     CALIB_FREE_CPL_SIGNS | CALIB_FREE_KEY_SIGNS,
+                                     CALIB_FREE_CPL_SIGNS | CALIB_FREE_KEY_SIGNS | CALIB_FREE_PEPS};
+    calib_tables_t t, cal;
+    fapfile_t lab;
+    unsigned k, s;
+    (void)state;
+    assert_int_equal(calib_read("tables", &t, stderr), 0);
+    assert_int_equal(calib_read("tables/calibrated", &cal, stderr), 0);
+    load_lab(&lab);
+    for (k = 1; k < PEPFAP_NUM_EXPRESSIONS; k++) { /* against its own face */
+        pepfap_pep_frame_t p;
+        pepfap_fap_frame_t own;
+        calib_bound_t b;
+        assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)k, PEPFAP_Q14_ONE, &p), PEPFAP_OK);
+        assert_true(pep_to_fap(&p, PEPFAP_DEFAULT_OPTIONS, &own) >= 0);
+        calib_bound(&t, &p, &own, 0u, &b);
+        if (b.r < 0.9995 || b.agree != b.both)
+            fail_msg("expression %u: bound against its own face r %.5f, signs %u of %u", k, b.r, b.agree, b.both);
+    }
+    for (k = 0; k < 6; k++) {
+        pepfap_pep_frame_t p;
+        double f[PEPFAP_NUM_FAPS], prev = -2.0;
+        calib_fidelity_t now, ncal;
+        calib_bound_t b[5];
+        assert_int_equal(pepfap_expression_pep(lab_order[k], PEPFAP_Q14_ONE, &p), PEPFAP_OK);
+        calib_eval(&t, &p, PEPFAP_DEFAULT_OPTIONS, f);
+        calib_fidelity(f, &lab.frames[k], NULL, &now);
+        calib_eval(&cal, &p, PEPFAP_DEFAULT_OPTIONS, f);
+        calib_fidelity(f, &lab.frames[k], NULL, &ncal);
+        for (s = 0; s < 5; s++) {
+            calib_bound(&t, &p, &lab.frames[k], scen[s], &b[s]);
+            assert_true(b[s].r >= now.r - 1e-9 && b[s].r >= ncal.r - 1e-9);
+            assert_true(b[s].r - b[s].r_witness < 1e-6 && b[s].r_witness - b[s].r < 1e-6);
+            assert_true(b[s].agree <= b[s].both && b[s].w_agree <= b[s].w_both);
+            if (s != 2 && s != 3)
+                assert_true(b[s].r >= prev - 1e-4); /* A0 <= A <= ... (A13 and B both above A) */
+            if (s != 2)
+                prev = b[s].r;
+        }
+        assert_true(b[2].r >= b[1].r - 1e-4 && b[4].r >= b[3].r - 1e-4);
+        if (lab_order[k] == PEPFAP_EXPR_ANGER) {
+            assert_int_equal(b[0].agree, 22);
+            assert_int_equal(b[0].both, 24);
+            assert_int_equal(b[1].agree, 26);
+            assert_int_equal(b[1].both, 28);
+            assert_int_equal(b[2].agree, 28);
+            assert_int_equal(b[2].both, 28);
+        }
+    }
+    fapfile_free(&lab);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(model_equals_converter),
         cmocka_unit_test(fidelity_matches_the_issue),
         cmocka_unit_test(calibration_keeps_the_constraints),
+        cmocka_unit_test(bound_is_an_upper_bound),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -279,10 +279,11 @@ static int rewrite(const char *in_dir, const char *out_dir, const char *name, un
             num(b, sizeof b, t->alpha_neg[row], 4);
             num(oa, sizeof oa, old->alpha_pos[row], 4);
             num(ob, sizeof ob, old->alpha_neg[row], 4);
-        } else {
+        } else { /* the sign column too: a fit with free coupling signs may turn one */
             num(a, sizeof a, t->cpl_coef[row], 4);
             num(oa, sizeof oa, old->cpl_coef[row], 4);
-            b[0] = ob[0] = '\0';
+            strcpy(b, t->cpl_sign[row] < 0 ? "-" : "+");
+            strcpy(ob, old->cpl_sign[row] < 0 ? "-" : "+");
         }
         if (nfields == 5) {
             if (strcmp(a, oa) == 0 && strcmp(b, ob) == 0)
@@ -290,10 +291,10 @@ static int rewrite(const char *in_dir, const char *out_dir, const char *name, un
             else
                 fprintf(out, "%s,%s,%s,%s,%s,%s; was %s %s; %s\n", f[0], f[1], f[2], a, b, note, oa, ob, rest);
         } else {
-            if (strcmp(a, oa) == 0)
-                fprintf(out, "%s,%s,%s,%s,%s\n", f[0], f[1], a, f[3], rest);
+            if (strcmp(a, oa) == 0 && strcmp(b, ob) == 0)
+                fprintf(out, "%s,%s,%s,%s,%s\n", f[0], f[1], a, b, rest);
             else
-                fprintf(out, "%s,%s,%s,%s,%s; was %s; %s\n", f[0], f[1], a, f[3], note, oa, rest);
+                fprintf(out, "%s,%s,%s,%s,%s; was %s %s; %s\n", f[0], f[1], a, b, note, oa, ob, rest);
         }
         row++;
     }

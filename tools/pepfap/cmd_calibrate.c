@@ -192,6 +192,7 @@ static double g_reg = 1e-2; /* weight of ((v - start) / scale)^2 per parameter *
 static int g_obj_r;        /* --objective r: maximise the mean r (40 FAPs), no preset below +0.6 */
 static int g_cpl_free;     /* --free-coupling-signs: eq. 4 gives magnitudes only */
 static unsigned g_rounds = 20; /* perturb-and-descend rounds */
+static uint32_t g_seed = 2026u; /* --seed: the perturbation generator's start */
 
 /* Mirrors copy left rows to right rows. */
 static void sync_mirrors(calib_tables_t *t)
@@ -431,6 +432,11 @@ int cmd_calibrate(int argc, char **argv)
                 fprintf(stderr, "pepfap calibrate: --objective wants lsq or r\n");
                 return 2;
             }
+        } else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc) {
+            unsigned long r;
+            if (parse_count("pepfap calibrate", "--seed", argv[++i], 0, 4294967295ul, &r) != 0)
+                return 2;
+            g_seed = (uint32_t)r;
         } else if (strcmp(argv[i], "--free-coupling-signs") == 0) {
             g_cpl_free = 1;
         } else if (strcmp(argv[i], "--reg") == 0 && i + 1 < argc) {
@@ -471,7 +477,7 @@ int cmd_calibrate(int argc, char **argv)
     {
         static double keep[256];
         unsigned round, k;
-        uint32_t seed = 2026u;
+        uint32_t seed = g_seed;
         double best = objective(&t, ps, np);
         for (round = 0; round < g_rounds; round++) {
             double now;
@@ -494,6 +500,14 @@ int cmd_calibrate(int argc, char **argv)
                     *ps[p].v = keep[p];
         }
         sync_mirrors(&t);
+    }
+    {   /* a coupling fitted below 0 (--free-coupling-signs) is that coupling with its sign turned */
+        unsigned c;
+        for (c = 0; c < t.ncpl; c++)
+            if (t.cpl_coef[c] < 0.0) {
+                t.cpl_coef[c] = -t.cpl_coef[c];
+                t.cpl_sign[c] = -t.cpl_sign[c];
+            }
     }
     /* The tables hold whole FAP units and 4-decimal alphas: round, then report what they give. */
     for (p = 0; p < np; p++)

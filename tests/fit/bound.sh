@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: Zlib
+# The fidelity bound (issue 17), computed twice: `pepfap fidelity --bound` (C, reads tables/,
+# golden-section inner solves) and tests/fit/bound.py (Python, the model written out from the
+# paper, exact piecewise-quadratic inner solves). They must agree per preset and constraint set
+# (r within 0.003, the sign bound exactly); each bound's own face must reach it; and no preset's
+# achieved r (hand-set or calibrated tables) may exceed its bound. Usage: bound.sh BUILD LAB.fap
+set -euo pipefail
+B=$1; LAB=$2; T=$B/bound-test
+rm -rf "$T"; mkdir -p "$T"
+pass=0; fail=0
+ok()  { echo "ok   $*"; pass=$((pass + 1)); }
+bad() { echo "FAIL $*"; fail=$((fail + 1)); }
+
+"$B/pepfap" fidelity "$LAB" --bound > "$T/c.md" 2> "$T/c.err"
+"$B/pepfap" fidelity "$LAB" --bound --tables tables/calibrated > "$T/cal.md" 2>> "$T/c.err" || true
+python3 tests/fit/bound.py "$LAB" > "$T/py.txt"
+# C rows -> "SCEN NAME R AGREE BOTH"
+for f in c cal; do
+    awk -F'|' 'NR > 4 && $2 !~ /mean/ && NF > 10 {
+        name = $2; gsub(/ /, "", name); split("A0 A A13 B C", sc, " ")
+        for (s = 1; s <= 5; s++) {
+            r = $(3 + s); gsub(/ /, "", r); sg = $(9 + s); split(sg, w, " ")
+            printf "%s %s %.4f %s %s now %s\n", sc[s], name, r, w[1], w[3], $3
+        }
+    }' "$T/$f.md" > "$T/$f.rows"
+done
+[ -s "$T/c.err" ] && bad "a bound's face does not reach it: $(head -2 "$T/c.err")" || ok "every C bound is reached by its own face (witness r = bound)"
+n=$(wc -l < "$T/c.rows")
+[ "$n" = 30 ] && ok "30 bounds (6 presets x 5 constraint sets) from pepfap fidelity --bound" || bad "$n bound rows"
+mism=$(awk 'NR == FNR { if ($3 == "r" && $2 != "mean") { split($8, s, "/"); r[$1 " " $2] = $4; a[$1 " " $2] = s[1]; b[$1 " " $2] = s[2] } ; next }
+    { k = $1 " " $2; if (!(k in r)) { print "missing " k; next }
+      d = $3 - r[k]; if (d < 0) d = -d
+      if (d > 0.003 || $4 != a[k] || $5 != b[k]) print k ": C r " $3 " signs " $4 "/" $5 ", Python r " r[k] " signs " a[k] "/" b[k] }' \
+    "$T/py.txt" "$T/c.rows")
+[ -z "$mism" ] && ok "C and Python bounds agree (r within 0.003, sign bounds exactly) on all 30" || bad "C vs Python: $mism"
+wit=$(awk '$3 == "r" && $2 != "mean" && ($4 - $6 > 1e-3 || $6 - $4 > 1e-3) { print $1 " " $2 ": bound " $4 ", its face " $6 }' "$T/py.txt")
+[ -z "$wit" ] && ok "every Python bound is reached by its own face" || bad "Python witness: $wit"
+for f in c cal; do
+    over=$(awk '{ now = $7; gsub(/[ +]/, "", now); if (now + 0 > $3 + 0.0005) print $1 " " $2 ": achieved " now " > bound " $3 }' "$T/$f.rows")
+    [ -z "$over" ] && ok "no preset's achieved r exceeds its bound ($f tables)" || bad "$f: $over"
+done
+# nesting: every relaxation can only raise the bound
+nest=$(awk '{ r[$1 " " $2] = $3; n[$2] = 1 } END { for (p in n) {
+        if (r["A0 " p] > r["A " p] + 1e-3 || r["A " p] > r["A13 " p] + 1e-3 || r["A " p] > r["B " p] + 1e-3 || r["B " p] > r["C " p] + 1e-3)
+            print p } }' "$T/c.rows")
+[ -z "$nest" ] && ok "the bounds nest: A0 <= A <= A13, A <= B <= C for every preset" || bad "nesting broken: $nest"
+echo "bound: $pass passed, $fail failed"
+[ "$fail" = 0 ]
