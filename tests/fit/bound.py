@@ -423,6 +423,135 @@ def pearson(x, y):
     return sxy / math.sqrt(sxx * syy) if sxx > 0 and syy > 0 else 0.0
 
 
+def merge(front, options):
+    """(min, +) product of a frontier {agree: least disagree} with one item's options."""
+    out = {}
+    for a, d in front.items():
+        for oa, od in options:
+            k = a + oa
+            if out.get(k, 1 << 30) > d + od:
+                out[k] = d + od
+    return out
+
+
+def best_ratio(front):
+    best = (0.0, 0, 0)
+    for a, d in front.items():
+        if a + d and (a / (a + d), a) > best[:2]:
+            best = (a / (a + d), a, a + d)
+    return best
+
+
+def joint_signs(lab, cpl_free, sign_free):
+    """The JOINT sign bound: the coefficients are shared between presets (one F(+1), F(-1) and
+    one alpha per side of a PEP, one coefficient per coupling), so each alpha's sign is chosen
+    once for every preset that uses that side. Upper bound: per side of a PEP, the key's sign
+    (Table 1, or either with Table 1 relaxed), per non-key FAP an alpha sign (+, - or 0) and
+    which presets count it (its size is |PEP| x |F alpha|, so those with |PEP| above a
+    threshold); a PEP a row sets keeps moving its key FAP; presets reached only through a
+    coupling may drop out freely; where a coupled value's sign depends on magnitudes, its FAPs
+    count as agreeing. Coupling states (off, on, or either sign) are enumerated."""
+    order = list(TABLE4)
+    ys = {e: {n: lab[e].get(n, 0.0) for n in DRIVEN} for e in order}
+    user = {e: dict(zip(PEPS, TABLE4[e])) for e in order}
+    sg = lambda v: (v > 0) - (v < 0)
+    secondaries = {sec for _, sec, _ in COUPLINGS}
+
+    def side_items(p, side, mand, opt, mag):
+        t1 = SIGN_POS[p] if side > 0 else SIGN_NEG[p]
+        if t1 == 0:
+            return []
+        per_kappa = []
+        for kappa in ((1, -1) if sign_free and p != "4.1" else (t1,)):
+            front = {0: 0}
+            a = d = 0
+            for e in mand:
+                for n in KEYS[p]:
+                    if abs(ys[e][n]) >= 5:
+                        if kappa == sg(ys[e][n]):
+                            a += 1
+                        else:
+                            d += 1
+            for e in opt:  # may drop out: count only what agrees
+                a += sum(1 for n in KEYS[p] if abs(ys[e][n]) >= 5 and kappa == sg(ys[e][n]))
+            front = merge(front, [(a, d)])
+            taus = sorted({mag[e] for e in mand}) + [float("inf")]
+            for grp in DEPS[p]:
+                fixed = p == "1.3"
+                if fixed:  # lin: F = rho k (k has the sign kappa); abs: F = rho |k| < 0
+                    kind, rho = FIXED13[grp[0]]
+                    signs = [sg(rho * kappa)] if kind == "lin" else [sg(rho)]
+                else:
+                    signs = [1, -1]
+                opts = [] if fixed else [(0, 0)]
+                for s_ in signs:
+                    for tau in (taus[:1] if fixed else taus):  # 1.3's fixed parts move with its key
+                        oa = od = 0
+                        for e in mand:
+                            if mag[e] < tau:
+                                continue
+                            for n in grp:
+                                if abs(ys[e][n]) >= 5:
+                                    if s_ == sg(ys[e][n]):
+                                        oa += 1
+                                    else:
+                                        od += 1
+                        for e in opt:
+                            oa += sum(1 for n in grp if abs(ys[e][n]) >= 5 and s_ == sg(ys[e][n]))
+                        opts.append((oa, od))
+                front = merge(front, opts)
+            per_kappa.append(front)
+        opts = [(a, d) for f in per_kappa for a, d in f.items()]
+        if not mand:
+            opts.append((0, 0))  # the side may stay still (F = 0): no preset sets it
+        return [opts]
+
+    base = {0: 0}
+    for p in PEPS:
+        if p in secondaries:
+            continue
+        for side in (1, -1):
+            mand = [e for e in order if sg(user[e][p]) == side]
+            mag = {e: abs(user[e][p]) for e in mand}
+            for it in side_items(p, side, mand, [], mag):
+                base = merge(base, it)
+    best = (0.0, 0, 0)
+    states_per = [(0, 1, -1) if cpl_free else (0, s) for _, _, s in COUPLINGS]
+    import itertools
+    for state in itertools.product(*states_per):
+        front = dict(base)
+        for p in secondaries:
+            amb = 0
+            for side in (1, -1):
+                mand, opt, mag = [], [], {}
+                for e in order:
+                    contrib = set()
+                    if user[e][p]:
+                        contrib.add(sg(user[e][p]))
+                    for (pri, sec, _), st in zip(COUPLINGS, state):
+                        if sec == p and st and user[e][pri]:
+                            contrib.add(st * sg(user[e][pri]))
+                    if len(contrib) > 1:
+                        if side == 1:  # optimistic: every FAP of it agrees
+                            amb += sum(1 for n in KEYS[p] + [g for gg in DEPS[p] for g in gg]
+                                       if abs(ys[e][n]) >= 5)
+                        continue
+                    if contrib != {side}:
+                        continue
+                    if user[e][p]:
+                        mand.append(e)
+                        mag[e] = abs(user[e][p])
+                    else:
+                        opt.append(e)
+                for it in side_items(p, side, mand, opt, mag):
+                    front = merge(front, it)
+            front = merge(front, [(amb, 0)])
+        r = best_ratio(front)
+        if r > best:
+            best = r
+    return best
+
+
 def main():
     if len(sys.argv) < 2:
         print(__doc__, file=sys.stderr)
@@ -446,6 +575,9 @@ def main():
             rs.append(r)
             tot = {(a + b, d + e) for a, d in tot for b, e in sp}
         print("%s mean r %.4f min r %.4f signs %.1f %%" % (scen[0], sum(rs) / len(rs), min(rs), sign_pct(tot)))
+        if "--joint" in sys.argv and not scen[4] and not scen[3]:
+            j = joint_signs(lab, scen[1], scen[2])
+            print("%s joint signs %d/%d %.1f %%" % (scen[0], j[1], j[2], 100.0 * j[0]))
 
 
 if __name__ == "__main__":

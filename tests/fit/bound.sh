@@ -14,7 +14,7 @@ bad() { echo "FAIL $*"; fail=$((fail + 1)); }
 
 "$B/pepfap" fidelity "$LAB" --bound > "$T/c.md" 2> "$T/c.err"
 "$B/pepfap" fidelity "$LAB" --bound --tables tables/calibrated > "$T/cal.md" 2>> "$T/c.err" || true
-python3 tests/fit/bound.py "$LAB" > "$T/py.txt"
+python3 tests/fit/bound.py "$LAB" --joint > "$T/py.txt"
 # C rows -> "SCEN NAME R AGREE BOTH"
 for f in c cal; do
     awk -F'|' 'NR > 4 && $2 !~ /mean/ && NF > 10 {
@@ -45,5 +45,9 @@ nest=$(awk '{ r[$1 " " $2] = $3; n[$2] = 1 } END { for (p in n) {
         if (r["A0 " p] > r["A " p] + 1e-3 || r["A " p] > r["A13 " p] + 1e-3 || r["A " p] > r["B " p] + 1e-3 || r["B " p] > r["C " p] + 1e-3)
             print p } }' "$T/c.rows")
 [ -z "$nest" ] && ok "the bounds nest: A0 <= A <= A13, A <= B <= C for every preset" || bad "nesting broken: $nest"
+# the joint sign bound (alpha signs shared between presets) cannot exceed the per-preset one
+jt=$(awk '$2 == "mean" { pp[$1] = $9 } $2 == "joint" { split($4, f, "/"); j = 100.0 * f[1] / f[2]; if (j > pp[$1] + 0.05) print $1 ": joint " j " > per preset " pp[$1]; n++ }
+          END { if (n != 3) print n " joint lines" }' "$T/py.txt")
+[ -z "$jt" ] && ok "the joint sign bounds (A0, A, B) are at most the per-preset ones" || bad "$jt"
 echo "bound: $pass passed, $fail failed"
 [ "$fail" = 0 ]
