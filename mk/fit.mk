@@ -23,9 +23,13 @@ TEST_TARGETS += test-fit
 FIDELITY_REF := $(SHARED)/data/fap/crystal-ttvs/7_basic_emotion.fap
 FID_DIR      := $(BUILD)/fidelity
 .PHONY: fidelity calibrate check-calibrated
+# (c) of the bound: the coefficients held (the tables compiled in) and Table 4's rows re-fitted
+# to the lab instead, by pepfap fit: what the presets would need to be.
+FIT_PRESETS := tables/calibrated/presets_fitted.pep
 calibrate: $(TOOL)
 	@mkdir -p tables/calibrated
 	$(TOOL) calibrate $(FIDELITY_REF) -o tables/calibrated
+	$(TOOL) fit $(FIDELITY_REF) -o $(FIT_PRESETS) --quiet > /dev/null
 
 check-calibrated: $(GEN_TABLES)
 	@rm -rf $(FID_DIR) && mkdir -p $(FID_DIR)/tables $(FID_DIR)/src
@@ -61,7 +65,13 @@ fidelity: $(TOOL) check-calibrated
 	   echo "A: the issue's (coupling signs free: eq. 4 gives magnitudes only); A13: A without 0.9008/0.7584;"; \
 	   echo "B: A with Table 1's signs free; C: B with Table 4's rows fitted. r now: the tables compiled in."; \
 	   echo "Sign bound: the most that can agree with every PEP the row sets still moving its key FAP."; echo; \
-	   $(TOOL) fidelity $(FIDELITY_REF) --bound | tail -n +3; } > docs/fidelity.md.tmp
+	   $(TOOL) fidelity $(FIDELITY_REF) --bound | tail -n +3; echo; \
+	   echo "## (c) Table 4 re-fitted, the tables compiled in (\`$(FIT_PRESETS)\`)"; echo; \
+	   echo "The coefficients as compiled in, each preset's PEPs fitted to its lab record by \`pepfap fit\`"; \
+	   echo "(weighted least squares, couplings on) and played by \`pepfap fap --track\`: what the presets"; \
+	   echo "would need to be for the lab's faces. Not Table 4 as printed."; echo; \
+	   $(TOOL) fap --track $(FIT_PRESETS) -o $(FID_DIR)/fitted.fap && \
+	   $(TOOL) fidelity $(FIDELITY_REF) --faces $(FID_DIR)/fitted.fap | tail -n +3; } > docs/fidelity.md.tmp
 	@mv docs/fidelity.md.tmp docs/fidelity.md
 	@echo "fidelity: docs/fidelity.md"
 TEST_TARGETS += check-calibrated

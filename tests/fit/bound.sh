@@ -49,5 +49,40 @@ nest=$(awk '{ r[$1 " " $2] = $3; n[$2] = 1 } END { for (p in n) {
 jt=$(awk '$2 == "mean" { pp[$1] = $9 } $2 == "joint" { split($4, f, "/"); j = 100.0 * f[1] / f[2]; if (j > pp[$1] + 0.05) print $1 ": joint " j " > per preset " pp[$1]; n++ }
           END { if (n != 3) print n " joint lines" }' "$T/py.txt")
 [ -z "$jt" ] && ok "the joint sign bounds (A0, A, B) are at most the per-preset ones" || bad "$jt"
+# (c) with the tables held: the presets re-fitted (tables/calibrated/presets_fitted.pep), played by
+# the converter, measured here in Python (not by calib_fidelity) against the issue's figures
+"$B/pepfap" fap --track tables/calibrated/presets_fitted.pep -o "$T/fitted.fap"
+"$B/pepfap" fidelity "$LAB" --faces "$T/fitted.fap" > "$T/fitted.md"
+python3 - "$LAB" "$T/fitted.fap" > "$T/fitted.py.txt" <<'PY'
+import sys
+sys.path.insert(0, "tests/fit")
+import bound
+lab = bound.read_lab(sys.argv[1])
+rows = [l.split() for l in open(sys.argv[2]) if l.strip() and not l.startswith("#")][1:]
+names = ["anger", "disgust", "fear", "sadness", "surprise", "joy", "neutral"]
+rs, ag, bo = [], 0, 0
+for i, nm in enumerate(names[:6]):
+    mask = [int(t) for t in rows[2 * i]]
+    vals = [float(t) for t in rows[2 * i + 1]]
+    fr, k = {}, 1
+    for n in range(68):
+        if mask[n]:
+            fr[n + 1] = vals[k]
+            k += 1
+    x = [fr.get(n, 0.0) for n in bound.DRIVEN]
+    y = [lab[nm].get(n, 0.0) for n in bound.DRIVEN]
+    rs.append(bound.pearson(x, y))
+    pairs = [(p, q) for p, q in zip(x, y) if abs(p) >= 5 and abs(q) >= 5]
+    ag += sum(1 for p, q in pairs if (p > 0) == (q > 0))
+    bo += len(pairs)
+print("%.4f %.4f %d %d" % (sum(rs) / 6, min(rs), ag, bo))
+PY
+read -r pm pmin pag pbo < "$T/fitted.py.txt"
+cm=$(awk -F'|' '/\*\*mean/ { v = $3; gsub(/[ *+]/, "", v); split(v, a, "("); print a[1] }' "$T/fitted.md")
+awk -v m="$pm" -v mn="$pmin" -v a="$pag" -v b="$pbo" -v c="$cm" 'BEGIN {
+    d = m - c; if (d < 0) d = -d
+    exit !(m >= 0.85 && mn >= 0.6 && a >= 0.9 * b && d < 0.006) }' \
+    && ok "(c) presets re-fitted, tables held: mean r $pm, lowest $pmin, signs $pag of $pbo (Python; the tool says $cm): the issue's figures" \
+    || bad "(c) re-fitted presets: Python mean $pm lowest $pmin signs $pag/$pbo, tool $cm"
 echo "bound: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -128,6 +128,21 @@ static void preset_faps(const calib_tables_t *t, pepfap_expr_id_t e, double fap[
     }
 }
 
+/* --faces FILE: frame k of FILE stands for our face of reference k (e.g. presets re-fitted by
+ * pepfap fit and played by pepfap fap --track), instead of the compiled-in preset. */
+static const fapfile_t *g_faces;
+
+static void our_face(const calib_tables_t *t, const ref_t *refs, unsigned k, double fap[PEPFAP_NUM_FAPS])
+{
+    unsigned n;
+    if (g_faces && k < g_faces->count) {
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+            fap[n] = pepfap_fap_is_set(&g_faces->frames[k], n + 1) ? g_faces->frames[k].value[n] : 0.0;
+        return;
+    }
+    preset_faps(t, refs[k].expr, fap);
+}
+
 /* The agreement table: per reference, r and signs; totals. Returns the mean r (40 FAPs). */
 static double g_last_rec; /* the mean r over the recorded FAPs of the last report() */
 
@@ -146,7 +161,7 @@ static double report(FILE *out, const calib_tables_t *t, const ref_t *refs, unsi
         calib_fidelity_t fi;
         if (refs[k].expr == PEPFAP_EXPR_NEUTRAL)
             continue; /* all zero on both sides: no r */
-        preset_faps(t, refs[k].expr, f);
+        our_face(t, refs, k, f);
         calib_fidelity(f, &refs[k].frame, g_recorded, &fi);
         fprintf(out, "| %s | %+.2f | %+.2f | %u of %u |", refs[k].name, fi.r, fi.r_recorded, fi.agree, fi.both);
         if (g_verbose) {
@@ -374,6 +389,389 @@ static unsigned collect(calib_tables_t *t, param_t *ps)
     return np;
 }
 
+
+/* ---- --method shape: the joint fit in the space where the model is linear ------------------------
+ * With the couplings fixed, a preset's face is linear in S = (per side of each PEP: the key's
+ * extreme K = F(+1) or F(-1), and per free non-key FAP Y = alpha K): face_e = M_e S. The sign
+ * of K is Table 1's (or free, --free-key-signs) and |Y| <= |K| (eq. 2): a convex cone. So
+ *   min_S sum_e |C M_e S - l_e v_e|^2 / |v_e|^2      (C: centring over the 40 FAPs, v_e: centred lab)
+ * is a convex problem (projected gradient, FISTA); l_e (each preset's scale, r is scale-free)
+ * alternates with it; the five couplings are searched outside (golden section, coordinate-wise).
+ * Every figure reported afterwards comes from the model itself (calib_eval). */
+#define SH_MAXV 160
+typedef struct {
+    unsigned nv;
+    int vu[SH_MAXV], vside[SH_MAXV], vdep[SH_MAXV]; /* unit, side (0 +, 1 -), left dep row or -1 (key) */
+    int kvar[PEPFAP_NUM_PEPS][2];                           /* the key variable of (unit, side), or -1 */
+    int sgn[SH_MAXV];                                 /* a key's sign (0: free) */
+} sh_vars_t;
+
+static int g_method_shape, g_free_keys;
+
+static unsigned sh_unit(unsigned inst) { return inst < PEPFAP_NUM_PEPS ? inst : inst - PEPFAP_NUM_PEPS; }
+
+static void sh_setup(const calib_tables_t *t, sh_vars_t *v)
+{
+    unsigned u, sd, d;
+    memset(v, 0, sizeof *v);
+    for (u = 0; u < PEPFAP_NUM_PEPS; u++)
+        for (sd = 0; sd < 2; sd++) {
+            double ext = sd ? t->t_minus[u] : t->t_plus[u];
+            v->kvar[u][sd] = -1;
+            if (!t->key_fap[u] || ext == 0.0 || v->nv >= SH_MAXV)
+                continue;
+            v->kvar[u][sd] = (int)v->nv;
+            v->vu[v->nv] = (int)u;
+            v->vside[v->nv] = (int)sd;
+            v->vdep[v->nv] = -1;
+            v->sgn[v->nv] = g_free_keys && t->key_fap[u] != 3 ? 0 : (ext > 0.0 ? 1 : -1);
+            v->nv++;
+            for (d = 0; d < t->ndep && v->nv < SH_MAXV; d++)
+                if (t->dep_inst[d] == u && !t->dep_fixed[d]) {
+                    v->vu[v->nv] = (int)u;
+                    v->vside[v->nv] = (int)sd;
+                    v->vdep[v->nv] = (int)d;
+                    v->nv++;
+                }
+        }
+}
+
+/* p_eff of every unit for a row (couplings as in t), clamped as the converter does. */
+static void sh_peff(const calib_tables_t *t, pepfap_expr_id_t e, double *p)
+{
+    pepfap_pep_frame_t row;
+    double user[PEPFAP_NUM_PEPS];
+    unsigned u, c;
+    if (pepfap_expression_pep(e, PEPFAP_Q14_ONE, &row) < 0)
+        memset(&row, 0, sizeof row);
+    for (u = 0; u < PEPFAP_NUM_PEPS; u++)
+        p[u] = user[u] = fmax(-1.0, fmin(1.0, row.value[u] / 16384.0));
+    for (c = 0; c < t->ncpl; c++)
+        p[t->cpl_sec[c]] += t->cpl_sign[c] * t->cpl_coef[c] * user[t->cpl_pri[c]];
+    for (u = 0; u < PEPFAP_NUM_PEPS; u++)
+        p[u] = fmax(-1.0, fmin(1.0, p[u]));
+}
+
+/* M_e: column j = the face (68 FAPs) of a unit of variable j. */
+static void sh_matrix(const calib_tables_t *t, const sh_vars_t *v, const double *p, double m[][SH_MAXV])
+{
+    unsigned j, n, d;
+    for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+        for (j = 0; j < v->nv; j++)
+            m[n][j] = 0.0;
+    for (j = 0; j < v->nv; j++) {
+        unsigned u = (unsigned)v->vu[j];
+        int sd = v->vside[j];
+        double a = p[u] >= 0.0 ? (sd == 0 ? p[u] : 0.0) : (sd == 1 ? -p[u] : 0.0);
+        if (a == 0.0)
+            continue;
+        if (v->vdep[j] < 0) { /* the key FAP(s) and the fixed non-key FAPs of both sides */
+            m[t->key_fap[u] - 1][j] += a;
+            if (u < PEPFAP_NUM_SIDED_PEPS && t->key_fap[PEPFAP_NUM_PEPS + u])
+                m[t->key_fap[PEPFAP_NUM_PEPS + u] - 1][j] += a;
+            for (d = 0; d < t->ndep; d++)
+                if (sh_unit(t->dep_inst[d]) == u && t->dep_fixed[d]) /* by the key's sign, as pep_to_fap */
+                    m[t->dep_fap[d] - 1][j] += a * ((sd ? t->t_minus[u] : t->t_plus[u]) >= 0.0 ? t->alpha_pos[d] : t->alpha_neg[d]);
+        } else {
+            unsigned dd = (unsigned)v->vdep[j];
+            m[t->dep_fap[dd] - 1][j] += a;
+            for (d = 0; d < t->ndep; d++)
+                if (t->dep_mirror_of[d] == (int)dd)
+                    m[t->dep_fap[d] - 1][j] += a;
+        }
+    }
+}
+
+/* Projection onto the cone of one (unit, side): sign of K, |Y| <= |K|. */
+static void sh_project(const sh_vars_t *v, double *x)
+{
+    unsigned j, k;
+    for (j = 0; j < v->nv; j++) {
+        double y[16], tt, best_t = 0.0, best = -1.0;
+        unsigned ny = 0, idx[16];
+        int s, sbest = 1, so;
+        if (v->vdep[j] >= 0)
+            continue;
+        for (k = j + 1; k < v->nv && v->vdep[k] >= 0 && ny < 16; k++) {
+            idx[ny] = k;
+            y[ny++] = fabs(x[k]);
+        }
+        for (so = 0; so < 2; so++) { /* the sign(s) K may take */
+            double tgt, cand, f;
+            unsigned it, q;
+            s = v->sgn[j] ? v->sgn[j] : (so ? -1 : 1);
+            if (so && v->sgn[j])
+                break;
+            tgt = s * x[j];
+            /* t' minimises (t' - tgt)^2 + sum max(0, y - t')^2, t' >= 0: fixed point on the active set */
+            cand = fmax(0.0, tgt);
+            for (it = 0; it < 40; it++) {
+                double num = tgt, den = 1.0, nc;
+                for (q = 0; q < ny; q++)
+                    if (y[q] > cand) {
+                        num += y[q];
+                        den += 1.0;
+                    }
+                nc = fmax(0.0, num / den);
+                if (fabs(nc - cand) < 1e-12)
+                    break;
+                cand = nc;
+            }
+            f = (cand - tgt) * (cand - tgt);
+            for (q = 0; q < ny; q++)
+                if (y[q] > cand)
+                    f += (y[q] - cand) * (y[q] - cand);
+            if (best < 0.0 || f < best) {
+                best = f;
+                best_t = cand;
+                sbest = s;
+            }
+        }
+        tt = best_t;
+        x[j] = sbest * tt;
+        for (k = 0; k < ny; k++)
+            x[idx[k]] = fmax(-tt, fmin(tt, x[idx[k]]));
+    }
+}
+
+typedef struct {
+    unsigned ne;
+    pepfap_expr_id_t e[MAX_REFS];
+    double v[MAX_REFS][PEPFAP_NUM_FAPS]; /* centred lab, driven FAPs; 0 elsewhere */
+    double w[MAX_REFS];                  /* 1 / |v|^2 */
+    uint8_t driven[PEPFAP_NUM_FAPS];
+    unsigned ndriven;
+} sh_data_t;
+
+/* Solves for S given the couplings in t; returns the mean r of the faces M_e S (and S in x). */
+static double sh_solve(const calib_tables_t *t, const sh_vars_t *v, const sh_data_t *dd, double *x)
+{
+    static double m[MAX_REFS][PEPFAP_NUM_FAPS][SH_MAXV], h[SH_MAXV][SH_MAXV];
+    double bvec[SH_MAXV], lam[MAX_REFS], yk[SH_MAXV], xo[SH_MAXV], g[SH_MAXV], lip, sum = 0.0, tk;
+    unsigned e, n, i, j, it, outer;
+    const unsigned nv = v->nv;
+    for (e = 0; e < dd->ne; e++) {
+        double p[PEPFAP_NUM_PEPS];
+        sh_peff(t, dd->e[e], p);
+        sh_matrix(t, v, p, m[e]);
+        for (j = 0; j < nv; j++) { /* centre each column over the driven FAPs */
+            double mean = 0.0;
+            for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+                if (dd->driven[n])
+                    mean += m[e][n][j];
+            mean /= dd->ndriven;
+            for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+                m[e][n][j] = dd->driven[n] ? m[e][n][j] - mean : 0.0;
+        }
+        lam[e] = 1.0;
+    }
+    for (i = 0; i < nv; i++)
+        for (j = 0; j < nv; j++) {
+            double a = 0.0;
+            for (e = 0; e < dd->ne; e++)
+                for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+                    a += dd->w[e] * m[e][n][i] * m[e][n][j];
+            h[i][j] = a;
+        }
+    { /* the largest eigenvalue of H by power iteration: the step */
+        double q[SH_MAXV], r2[SH_MAXV], nrm = 0.0;
+        for (i = 0; i < nv; i++)
+            q[i] = 1.0 + 0.01 * i;
+        lip = 1.0;
+        for (it = 0; it < 60; it++) {
+            nrm = 0.0;
+            for (i = 0; i < nv; i++) {
+                r2[i] = 0.0;
+                for (j = 0; j < nv; j++)
+                    r2[i] += h[i][j] * q[j];
+                nrm += r2[i] * r2[i];
+            }
+            nrm = sqrt(nrm);
+            if (nrm <= 0.0)
+                break;
+            for (i = 0; i < nv; i++)
+                q[i] = r2[i] / nrm;
+            lip = nrm;
+        }
+        lip = lip * 1.05 + 1e-12;
+    }
+    for (outer = 0; outer < 8; outer++) {
+        for (i = 0; i < nv; i++) {
+            double a = 0.0;
+            for (e = 0; e < dd->ne; e++)
+                for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+                    a += dd->w[e] * lam[e] * m[e][n][i] * dd->v[e][n];
+            bvec[i] = a;
+        }
+        memcpy(yk, x, nv * sizeof *x);
+        memcpy(xo, x, nv * sizeof *x);
+        tk = 1.0;
+        for (it = 0; it < 1500; it++) { /* FISTA on S'HS - 2b'S */
+            double tn;
+            for (i = 0; i < nv; i++) {
+                double a = -bvec[i];
+                for (j = 0; j < nv; j++)
+                    a += h[i][j] * yk[j];
+                g[i] = yk[i] - a / lip;
+            }
+            sh_project(v, g);
+            tn = 0.5 * (1.0 + sqrt(1.0 + 4.0 * tk * tk));
+            for (i = 0; i < nv; i++) {
+                yk[i] = g[i] + (tk - 1.0) / tn * (g[i] - xo[i]);
+                xo[i] = g[i];
+            }
+            tk = tn;
+        }
+        memcpy(x, xo, nv * sizeof *x);
+        /* each preset's best scale; the mean kept at 1 (the lab's size) */
+        {
+            double ls = 0.0;
+            for (e = 0; e < dd->ne; e++) {
+                double fv = 0.0, ff = 0.0;
+                for (n = 0; n < PEPFAP_NUM_FAPS; n++) {
+                    double f = 0.0;
+                    for (j = 0; j < nv; j++)
+                        f += m[e][n][j] * x[j];
+                    fv += f * dd->v[e][n];
+                    ff += f * f;
+                }
+                lam[e] = fv > 0.0 ? fv * dd->w[e] : 0.05;
+                (void)ff;
+                ls += lam[e];
+            }
+            for (e = 0; e < dd->ne; e++)
+                lam[e] *= dd->ne / ls;
+        }
+    }
+    for (e = 0; e < dd->ne; e++) { /* r of each face (centred already) */
+        double fv = 0.0, ff = 0.0, vv = 0.0;
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++) {
+            double f = 0.0;
+            for (j = 0; j < nv; j++)
+                f += m[e][n][j] * x[j];
+            fv += f * dd->v[e][n];
+            ff += f * f;
+            vv += dd->v[e][n] * dd->v[e][n];
+        }
+        sum += ff > 0.0 && vv > 0.0 ? fv / sqrt(ff * vv) : 0.0;
+    }
+    return sum / dd->ne;
+}
+
+/* S -> the tables: K = F(+1)/F(-1) (mirrored), alpha = Y / K (mirrored). */
+static void sh_store(calib_tables_t *t, const sh_vars_t *v, const double *x)
+{
+    unsigned j, d;
+    for (j = 0; j < v->nv; j++) {
+        unsigned u = (unsigned)v->vu[j];
+        int sd = v->vside[j];
+        if (v->vdep[j] < 0) {
+            double *ext = sd ? &t->t_minus[u] : &t->t_plus[u];
+            *ext = x[j];
+        }
+    }
+    for (j = 0; j < v->nv; j++) {
+        unsigned u = (unsigned)v->vu[j];
+        int sd = v->vside[j], kv = v->kvar[u][sd];
+        double k = kv >= 0 ? x[kv] : 0.0, a;
+        if (v->vdep[j] < 0)
+            continue;
+        d = (unsigned)v->vdep[j];
+        a = fabs(k) > 1e-9 ? x[j] / k : 0.0;
+        a = fmax(-1.0, fmin(1.0, a));
+        if (k >= 0.0) /* the converter picks an alpha by the key's sign, not the PEP's */
+            t->alpha_pos[d] = a;
+        else
+            t->alpha_neg[d] = a;
+    }
+    sync_mirrors(t);
+}
+
+static double sh_eval(calib_tables_t *t, const sh_vars_t *v, const sh_data_t *dd, double *x)
+{
+    double r = sh_solve(t, v, dd, x);
+    return r;
+}
+
+/* The joint fit: couplings by coordinate golden section around the convex solve. */
+static void shape_fit(calib_tables_t *t, const ref_t *refs, unsigned nrefs)
+{
+    static sh_vars_t v;
+    static sh_data_t dd;
+    static double x[SH_MAXV];
+    fit_model_t fm;
+    unsigned k, n, c, sweep, j;
+    double best;
+    fit_model_init(&fm);
+    sh_setup(t, &v);
+    memset(&dd, 0, sizeof dd);
+    for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+        if (fm.driven[n]) {
+            dd.driven[n] = 1;
+            dd.ndriven++;
+        }
+    for (k = 0; k < nrefs; k++) {
+        double mean = 0.0, v2 = 0.0;
+        if (refs[k].expr == PEPFAP_EXPR_NEUTRAL || dd.ne >= MAX_REFS)
+            continue;
+        dd.e[dd.ne] = refs[k].expr;
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+            if (dd.driven[n])
+                mean += fit_target(&refs[k].frame, n + 1);
+        mean /= dd.ndriven;
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++) {
+            dd.v[dd.ne][n] = dd.driven[n] ? fit_target(&refs[k].frame, n + 1) - mean : 0.0;
+            v2 += dd.v[dd.ne][n] * dd.v[dd.ne][n];
+        }
+        dd.w[dd.ne] = v2 > 0.0 ? 1.0 / v2 : 0.0;
+        dd.ne++;
+    }
+    for (j = 0; j < v.nv; j++) { /* start: the tables' own numbers */
+        unsigned u = (unsigned)v.vu[j];
+        int sd = v.vside[j];
+        double kk = sd ? t->t_minus[u] : t->t_plus[u];
+        x[j] = v.vdep[j] < 0 ? kk : kk * (sd ? t->alpha_neg[v.vdep[j]] : t->alpha_pos[v.vdep[j]]);
+    }
+    best = sh_eval(t, &v, &dd, x);
+    for (sweep = 0; sweep < 3; sweep++)
+        for (c = 0; c < t->ncpl; c++) { /* golden section on this coupling, signed if free */
+            static const double gr = 0.6180339887498949;
+            double lo = g_cpl_free ? -1.0 : 0.0, hi = 1.0, x1, x2, f1, f2, keep = t->cpl_coef[c];
+            unsigned it;
+            x1 = hi - gr * (hi - lo);
+            x2 = lo + gr * (hi - lo);
+            t->cpl_coef[c] = x1;
+            f1 = sh_eval(t, &v, &dd, x);
+            t->cpl_coef[c] = x2;
+            f2 = sh_eval(t, &v, &dd, x);
+            for (it = 0; it < 14; it++) {
+                if (f1 >= f2) {
+                    hi = x2;
+                    x2 = x1;
+                    f2 = f1;
+                    x1 = hi - gr * (hi - lo);
+                    t->cpl_coef[c] = x1;
+                    f1 = sh_eval(t, &v, &dd, x);
+                } else {
+                    lo = x1;
+                    x1 = x2;
+                    f1 = f2;
+                    x2 = lo + gr * (hi - lo);
+                    t->cpl_coef[c] = x2;
+                    f2 = sh_eval(t, &v, &dd, x);
+                }
+            }
+            if (fmax(f1, f2) > best) {
+                best = fmax(f1, f2);
+                t->cpl_coef[c] = f1 >= f2 ? x1 : x2;
+            } else {
+                t->cpl_coef[c] = keep;
+            }
+        }
+    (void)sh_eval(t, &v, &dd, x);
+    sh_store(t, &v, x);
+}
+
 static void usage_calibrate(FILE *out)
 {
     fputs("usage: pepfap calibrate REF.fap... [--names a,b,...] [--tables DIR] -o OUTDIR [--reg R]\n"
@@ -437,6 +835,16 @@ int cmd_calibrate(int argc, char **argv)
             if (parse_count("pepfap calibrate", "--seed", argv[++i], 0, 4294967295ul, &r) != 0)
                 return 2;
             g_seed = (uint32_t)r;
+        } else if (strcmp(argv[i], "--method") == 0 && i + 1 < argc) {
+            i++;
+            if (strcmp(argv[i], "shape") == 0)
+                g_method_shape = 1;
+            else if (strcmp(argv[i], "descent") != 0) {
+                fprintf(stderr, "pepfap calibrate: --method wants descent or shape\n");
+                return 2;
+            }
+        } else if (strcmp(argv[i], "--free-key-signs") == 0) {
+            g_free_keys = 1;
         } else if (strcmp(argv[i], "--free-coupling-signs") == 0) {
             g_cpl_free = 1;
         } else if (strcmp(argv[i], "--reg") == 0 && i + 1 < argc) {
@@ -471,6 +879,11 @@ int cmd_calibrate(int argc, char **argv)
     before = report(stdout, &t, refs, nrefs, &minr, &signs);
     before_rec = g_last_rec;
     np = collect(&t, ps);
+    if (g_method_shape) {
+        shape_fit(&t, refs, nrefs);
+        sweep = 0;
+        goto fitted;
+    }
     sweep = descend(&t, ps, np, 60);
     /* The objective has many local minima (signs, clamps): perturb a few parameters at a time
      * and descend again, keeping what improves (a seeded generator: the same run every time). */
@@ -501,6 +914,7 @@ int cmd_calibrate(int argc, char **argv)
         }
         sync_mirrors(&t);
     }
+fitted:
     {   /* a coupling fitted below 0 (--free-coupling-signs) is that coupling with its sign turned */
         unsigned c;
         for (c = 0; c < t.ncpl; c++)
@@ -613,6 +1027,8 @@ int cmd_fidelity(int argc, char **argv)
     unsigned nrefs;
     double minr, signs;
     int bound = 0;
+    const char *faces_path = NULL;
+    static fapfile_t faces;
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             fputs("usage: pepfap fidelity REF.fap... [--names a,b,...] [--tables DIR]\n\n"
@@ -625,6 +1041,8 @@ int cmd_fidelity(int argc, char **argv)
                   "             fidelity bound\"): A0 the tables' constraints, A the issue's (coupling\n"
                   "             signs free), A13 A without PEP 1.3's 0.9008/0.7584, B A with Table 1's\n"
                   "             signs free, C B with Table 4's rows fitted too\n"
+                  "  --faces F  frame k of the .fap file F is our face for reference k (e.g. the\n"
+                  "             presets re-fitted by pepfap fit, played by pepfap fap --track)\n"
                   "  --verbose  list the FAPs whose signs disagree\n",
                   stdout);
             return 0;
@@ -636,6 +1054,8 @@ int cmd_fidelity(int argc, char **argv)
             g_verbose = 1;
         } else if (strcmp(argv[i], "--bound") == 0) {
             bound = 1;
+        } else if (strcmp(argv[i], "--faces") == 0 && i + 1 < argc) {
+            faces_path = argv[++i];
         } else if (argv[i][0] == '-') {
             fprintf(stderr, "pepfap fidelity: unknown option '%s' (try --help)\n", argv[i]);
             return 2;
@@ -651,8 +1071,22 @@ int cmd_fidelity(int argc, char **argv)
         return 1;
     if (dir && calib_read(dir, &t, stderr) != 0)
         return 1;
+    if (faces_path) {
+        fapfile_read_opts_t ro;
+        fapfile_read_opts_default(&ro);
+        ro.clamp = 0;
+        ro.diag = stderr;
+        if (fapfile_load(faces_path, &ro, &faces) != 0)
+            return 1;
+        if (faces.count != nrefs) {
+            fprintf(stderr, "pepfap fidelity: %s: %zu frames for %u references\n", faces_path, faces.count, nrefs);
+            fapfile_free(&faces);
+            return 1;
+        }
+        g_faces = &faces;
+    }
     mark_recorded(refs, nrefs);
-    printf("tables: %s\n\n", dir ? dir : "compiled in");
+    printf("tables: %s\n\n", faces_path ? faces_path : dir ? dir : "compiled in");
     if (bound) {
         calib_tables_t shape; /* the model's structure: Table 2 membership, signs, 1.3's numbers */
         if (calib_read(dir ? dir : "tables", &shape, stderr) != 0)
@@ -661,5 +1095,9 @@ int cmd_fidelity(int argc, char **argv)
         return 0;
     }
     report(stdout, dir ? &t : NULL, refs, nrefs, &minr, &signs);
+    if (g_faces) {
+        g_faces = NULL;
+        fapfile_free(&faces);
+    }
     return 0;
 }
