@@ -49,6 +49,12 @@ nest=$(awk '{ r[$1 " " $2] = $3; n[$2] = 1 } END { for (p in n) {
 jt=$(awk '$2 == "mean" { pp[$1] = $9 } $2 == "joint" { split($4, f, "/"); j = 100.0 * f[1] / f[2]; if (j > pp[$1] + 0.05) print $1 ": joint " j " > per preset " pp[$1]; n++ }
           END { if (n != 3) print n " joint lines" }' "$T/py.txt")
 [ -z "$jt" ] && ok "the joint sign bounds (A0, A, B) are at most the per-preset ones" || bad "$jt"
+# one sign per coupling for all presets: the best pattern lies between ours (A0 is one pattern)
+# and the per-preset bound with free signs (A); likewise for B
+js=$(awk -F'|' '/\*\*mean/ && !done { for (i = 4; i <= 8; i++) { v = $i; gsub(/[ *+]/, "", v); split(v, a, "("); m[i - 3] = a[1] } done = 1 }
+    /with one sign per coupling/ { split($0, w, "at most "); j = w[2] + 0; if ($0 ~ /^\(a\)/) ja = j; else jb = j }
+    END { if (!(ja >= m[1] - 0.002 && ja <= m[2] + 0.002 && jb <= m[4] + 0.002 && jb >= ja - 0.002)) print "A0 " m[1] " A " m[2] " B " m[4] ": shared-sign (a) " ja " (b) " jb }' "$T/c.md")
+[ -z "$js" ] && ok "the shared-coupling-sign bounds lie between A0's and the per-preset ones" || bad "$js"
 # (c) with the tables held: the presets re-fitted (tables/calibrated/presets_fitted.pep), played by
 # the converter, measured here in Python (not by calib_fidelity) against the issue's figures
 "$B/pepfap" fap --track tables/calibrated/presets_fitted.pep -o "$T/fitted.fap"

@@ -939,6 +939,9 @@ fitted:
 
 /* ---- fidelity ---------------------------------------------------------------------------------- */
 
+static const char *const g_pep_label[PEPFAP_NUM_PEPS] = {"1.1", "1.2", "1.3", "2.1", "2.2", "2.3",
+                                                          "3.1", "3.2", "3.3", "3.4", "4.1", "4.2"};
+
 /* The constraint sets of the bound (tables/README.md, "The fidelity bound"). */
 static const struct {
     const char *name;
@@ -1015,6 +1018,46 @@ static void report_bound(FILE *out, const calib_tables_t *t, const calib_tables_
     for (s = 0; s < NSCEN; s++)
         fprintf(out, " **%.1f %%** |", sb[s] ? 100.0 * sa[s] / sb[s] : 0.0);
     fputc('\n', out);
+    /* A tighter bound for (a) and (b): one coupling coefficient serves every preset, so its sign
+     * is shared. The best over the 2^ncpl sign patterns of the per-preset bound with the signs
+     * fixed (a coefficient may still be 0) bounds every joint calibration from above. */
+    {
+        unsigned pat, sc, c, npat = 1u << shape->ncpl;
+        for (sc = 0; sc < 2; sc++) {
+            double bestm = -2.0, bestmin = -2.0;
+            unsigned bestpat = 0;
+            for (pat = 0; pat < npat; pat++) {
+                calib_tables_t tt = *shape;
+                double m = 0.0, mn = 2.0;
+                unsigned cnt = 0;
+                for (c = 0; c < tt.ncpl; c++)
+                    tt.cpl_sign[c] = (pat >> c) & 1u ? -1 : 1;
+                for (k = 0; k < nrefs; k++) {
+                    pepfap_pep_frame_t row;
+                    calib_bound_t bd;
+                    if (refs[k].expr == PEPFAP_EXPR_NEUTRAL)
+                        continue;
+                    if (pepfap_expression_pep(refs[k].expr, PEPFAP_Q14_ONE, &row) < 0)
+                        memset(&row, 0, sizeof row);
+                    calib_bound(&tt, &row, &refs[k].frame, sc ? CALIB_FREE_KEY_SIGNS : 0u, &bd);
+                    m += bd.r;
+                    mn = fmin(mn, bd.r);
+                    cnt++;
+                }
+                m /= cnt ? cnt : 1u;
+                if (m > bestm) {
+                    bestm = m;
+                    bestmin = mn;
+                    bestpat = pat;
+                }
+            }
+            fprintf(out, "\n%s with one sign per coupling for every preset: mean r at most %+.3f (lowest %+.3f), signs ",
+                    sc ? "(b) B" : "(a) A", bestm, bestmin);
+            for (c = 0; c < shape->ncpl; c++)
+                fprintf(out, "%s%s%s", c ? " " : "", g_pep_label[shape->cpl_pri[c]], (bestpat >> c) & 1u ? "-" : "+");
+            fputc('\n', out);
+        }
+    }
 }
 
 int cmd_fidelity(int argc, char **argv)
