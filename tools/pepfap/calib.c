@@ -229,6 +229,29 @@ static void num(char *buf, size_t cap, double v, int dec)
         strcpy(buf, "0");
 }
 
+/* The new and old numbers of one CSV row as text (32 bytes each). */
+static void row_values(const char *name, unsigned nfields, char **f, const calib_tables_t *t, const calib_tables_t *old,
+                       unsigned row, char *a, char *b, char *oa, char *ob)
+{
+    if (nfields == 5 && strcmp(name, "pep_keys.csv") == 0) {
+        int i = instance(f[0], f[1]);
+        num(a, 32, t->t_plus[i], 0);
+        num(b, 32, t->t_minus[i], 0);
+        num(oa, 32, old->t_plus[i], 0);
+        num(ob, 32, old->t_minus[i], 0);
+    } else if (nfields == 5) {
+        num(a, 32, t->alpha_pos[row], 4);
+        num(b, 32, t->alpha_neg[row], 4);
+        num(oa, 32, old->alpha_pos[row], 4);
+        num(ob, 32, old->alpha_neg[row], 4);
+    } else { /* the sign column too: a fit with free coupling signs may turn one */
+        num(a, 32, t->cpl_coef[row], 4);
+        num(oa, 32, old->cpl_coef[row], 4);
+        strcpy(b, t->cpl_sign[row] < 0 ? "-" : "+");
+        strcpy(ob, old->cpl_sign[row] < 0 ? "-" : "+");
+    }
+}
+
 static int rewrite(const char *in_dir, const char *out_dir, const char *name, unsigned nfields, const calib_tables_t *t,
                    const calib_tables_t *old, const char *note, FILE *diag)
 {
@@ -268,23 +291,7 @@ static int rewrite(const char *in_dir, const char *out_dir, const char *name, un
             rc = -1;
             break;
         }
-        if (nfields == 5 && strcmp(name, "pep_keys.csv") == 0) {
-            int i = instance(f[0], f[1]);
-            num(a, sizeof a, t->t_plus[i], 0);
-            num(b, sizeof b, t->t_minus[i], 0);
-            num(oa, sizeof oa, old->t_plus[i], 0);
-            num(ob, sizeof ob, old->t_minus[i], 0);
-        } else if (nfields == 5) {
-            num(a, sizeof a, t->alpha_pos[row], 4);
-            num(b, sizeof b, t->alpha_neg[row], 4);
-            num(oa, sizeof oa, old->alpha_pos[row], 4);
-            num(ob, sizeof ob, old->alpha_neg[row], 4);
-        } else { /* the sign column too: a fit with free coupling signs may turn one */
-            num(a, sizeof a, t->cpl_coef[row], 4);
-            num(oa, sizeof oa, old->cpl_coef[row], 4);
-            strcpy(b, t->cpl_sign[row] < 0 ? "-" : "+");
-            strcpy(ob, old->cpl_sign[row] < 0 ? "-" : "+");
-        }
+        row_values(name, nfields, f, t, old, row, a, b, oa, ob);
         if (nfields == 5) {
             if (strcmp(a, oa) == 0 && strcmp(b, ob) == 0)
                 fprintf(out, "%s,%s,%s,%s,%s,%s\n", f[0], f[1], f[2], a, b, rest);
@@ -394,11 +401,11 @@ static unsigned bd_unit(unsigned inst) { return inst < PEPFAP_NUM_PEPS ? inst : 
 
 static int bd_find(int *g, int u) { return g[u] == u ? u : (g[u] = bd_find(g, g[u])); }
 
-static void bd_setup(bd_t *b, const calib_tables_t *t, const pepfap_pep_frame_t *row, const pepfap_fap_frame_t *ref,
-                     unsigned flags)
+/* The parts of every FAP (keys, fixed and free non-key FAPs), the reference, the groups. */
+static void bd_parts(bd_t *b, const calib_tables_t *t, const pepfap_fap_frame_t *ref, unsigned flags)
 {
     unsigned i, d, n, k, u;
-    double mean = 0.0, user[BD_UNITS], lo[BD_UNITS], hi[BD_UNITS];
+    double mean = 0.0;
     int set_fap[PEPFAP_NUM_FAPS + 1];
     memset(b, 0, sizeof *b);
     for (n = 0; n <= PEPFAP_NUM_FAPS; n++) {
@@ -467,7 +474,13 @@ static void bd_setup(bd_t *b, const calib_tables_t *t, const pepfap_pep_frame_t 
         b->group[u] = bd_find(b->group, (int)u);
     for (k = 0; k < b->np; k++)
         b->ingroup[b->group[b->pu[k]]][b->pf[k]] = 1;
-    /* the signs each PEP's key FAP may take in this row */
+}
+
+/* The range of each PEP's value in this row (couplings at any strength in [0, 1]). */
+static void bd_range(const calib_tables_t *t, const pepfap_pep_frame_t *row, unsigned flags, double *lo, double *hi)
+{
+    double user[BD_UNITS];
+    unsigned u, k;
     for (u = 0; u < BD_UNITS; u++)
         user[u] = clamp1(row->value[u] / 16384.0);
     for (u = 0; u < BD_UNITS; u++) {
@@ -490,6 +503,16 @@ static void bd_setup(bd_t *b, const calib_tables_t *t, const pepfap_pep_frame_t 
                 }
             }
     }
+}
+
+/* The signs each PEP's key FAP may take in this row, and whether it may stay still. */
+static void bd_setup(bd_t *b, const calib_tables_t *t, const pepfap_pep_frame_t *row, const pepfap_fap_frame_t *ref,
+                     unsigned flags)
+{
+    double lo[BD_UNITS], hi[BD_UNITS];
+    unsigned u;
+    bd_parts(b, t, ref, flags);
+    bd_range(t, row, flags, lo, hi);
     for (u = 0; u < BD_UNITS; u++) {
         int32_t flo = -1, fhi = 1;
         unsigned s;

@@ -543,6 +543,75 @@ typedef struct {
     unsigned ndriven;
 } sh_data_t;
 
+static double sh_face(double m[][SH_MAXV], unsigned n, const double *x, unsigned nv)
+{
+    double f = 0.0;
+    unsigned j;
+    for (j = 0; j < nv; j++)
+        f += m[n][j] * x[j];
+    return f;
+}
+
+/* The largest eigenvalue of H (power iteration), a little above: the gradient step is 1/it. */
+static double sh_step(double h[][SH_MAXV], unsigned nv)
+{
+    double q[SH_MAXV], r2[SH_MAXV], nrm, lip = 1.0;
+    unsigned i, j, it;
+    for (i = 0; i < nv; i++)
+        q[i] = 1.0 + 0.01 * i;
+    for (it = 0; it < 60; it++) {
+        nrm = 0.0;
+        for (i = 0; i < nv; i++) {
+            r2[i] = 0.0;
+            for (j = 0; j < nv; j++)
+                r2[i] += h[i][j] * q[j];
+            nrm += r2[i] * r2[i];
+        }
+        nrm = sqrt(nrm);
+        if (nrm <= 0.0)
+            break;
+        for (i = 0; i < nv; i++)
+            q[i] = r2[i] / nrm;
+        lip = nrm;
+    }
+    return lip * 1.05 + 1e-12;
+}
+
+/* Each preset's best scale for the faces of x; their mean kept at 1 (the lab's size). */
+static void sh_rescale(const sh_data_t *dd, double m[][PEPFAP_NUM_FAPS][SH_MAXV], const double *x, unsigned nv,
+                       double *lam)
+{
+    double ls = 0.0;
+    unsigned e, n;
+    for (e = 0; e < dd->ne; e++) {
+        double fv = 0.0;
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+            fv += sh_face(m[e], n, x, nv) * dd->v[e][n];
+        lam[e] = fv > 0.0 ? fv * dd->w[e] : 0.05;
+        ls += lam[e];
+    }
+    for (e = 0; e < dd->ne; e++)
+        lam[e] *= dd->ne / ls;
+}
+
+/* The sum of the presets' r for the faces of x (the columns of m are centred). */
+static double sh_rsum(const sh_data_t *dd, double m[][PEPFAP_NUM_FAPS][SH_MAXV], const double *x, unsigned nv)
+{
+    double sum = 0.0;
+    unsigned e, n;
+    for (e = 0; e < dd->ne; e++) {
+        double fv = 0.0, ff = 0.0, vv = 0.0;
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++) {
+            double f = sh_face(m[e], n, x, nv);
+            fv += f * dd->v[e][n];
+            ff += f * f;
+            vv += dd->v[e][n] * dd->v[e][n];
+        }
+        sum += ff > 0.0 && vv > 0.0 ? fv / sqrt(ff * vv) : 0.0;
+    }
+    return sum;
+}
+
 /* Solves for S given the couplings in t; returns the mean r of the faces M_e S (and S in x). */
 static double sh_solve(const calib_tables_t *t, const sh_vars_t *v, const sh_data_t *dd, double *x)
 {
@@ -573,28 +642,7 @@ static double sh_solve(const calib_tables_t *t, const sh_vars_t *v, const sh_dat
                     a += dd->w[e] * m[e][n][i] * m[e][n][j];
             h[i][j] = a;
         }
-    { /* the largest eigenvalue of H by power iteration: the step */
-        double q[SH_MAXV], r2[SH_MAXV], nrm = 0.0;
-        for (i = 0; i < nv; i++)
-            q[i] = 1.0 + 0.01 * i;
-        lip = 1.0;
-        for (it = 0; it < 60; it++) {
-            nrm = 0.0;
-            for (i = 0; i < nv; i++) {
-                r2[i] = 0.0;
-                for (j = 0; j < nv; j++)
-                    r2[i] += h[i][j] * q[j];
-                nrm += r2[i] * r2[i];
-            }
-            nrm = sqrt(nrm);
-            if (nrm <= 0.0)
-                break;
-            for (i = 0; i < nv; i++)
-                q[i] = r2[i] / nrm;
-            lip = nrm;
-        }
-        lip = lip * 1.05 + 1e-12;
-    }
+    lip = sh_step(h, nv);
     for (outer = 0; outer < 8; outer++) {
         for (i = 0; i < nv; i++) {
             double a = 0.0;
@@ -623,38 +671,9 @@ static double sh_solve(const calib_tables_t *t, const sh_vars_t *v, const sh_dat
             tk = tn;
         }
         memcpy(x, xo, nv * sizeof *x);
-        /* each preset's best scale; the mean kept at 1 (the lab's size) */
-        {
-            double ls = 0.0;
-            for (e = 0; e < dd->ne; e++) {
-                double fv = 0.0, ff = 0.0;
-                for (n = 0; n < PEPFAP_NUM_FAPS; n++) {
-                    double f = 0.0;
-                    for (j = 0; j < nv; j++)
-                        f += m[e][n][j] * x[j];
-                    fv += f * dd->v[e][n];
-                    ff += f * f;
-                }
-                lam[e] = fv > 0.0 ? fv * dd->w[e] : 0.05;
-                (void)ff;
-                ls += lam[e];
-            }
-            for (e = 0; e < dd->ne; e++)
-                lam[e] *= dd->ne / ls;
-        }
+        sh_rescale(dd, m, x, nv, lam);
     }
-    for (e = 0; e < dd->ne; e++) { /* r of each face (centred already) */
-        double fv = 0.0, ff = 0.0, vv = 0.0;
-        for (n = 0; n < PEPFAP_NUM_FAPS; n++) {
-            double f = 0.0;
-            for (j = 0; j < nv; j++)
-                f += m[e][n][j] * x[j];
-            fv += f * dd->v[e][n];
-            ff += f * f;
-            vv += dd->v[e][n] * dd->v[e][n];
-        }
-        sum += ff > 0.0 && vv > 0.0 ? fv / sqrt(ff * vv) : 0.0;
-    }
+    sum = sh_rsum(dd, m, x, nv);
     return sum / dd->ne;
 }
 
@@ -775,7 +794,8 @@ static void shape_fit(calib_tables_t *t, const ref_t *refs, unsigned nrefs)
 static void usage_calibrate(FILE *out)
 {
     fputs("usage: pepfap calibrate REF.fap... [--names a,b,...] [--tables DIR] -o OUTDIR [--reg R]\n"
-          "                        [--rounds N]\n"
+          "                        [--rounds N] [--seed N] [--objective lsq|r] [--method descent|shape]\n"
+          "                        [--free-coupling-signs] [--free-key-signs]\n"
           "\n"
           "Fits the coefficients the paper leaves open (F(+1)/F(-1) of every PEP, the alphas\n"
           "except PEP 1.3's 0.9008 and 0.7584, the five coupling strengths) so that Table 4's\n"
@@ -789,58 +809,61 @@ static void usage_calibrate(FILE *out)
           "\n"
           "  --tables DIR  the coefficients to start from (default: tables)\n"
           "  --rounds N    perturb-and-descend rounds after the first descent (default 20)\n"
+          "  --seed N      the perturbation generator's start (default 2026)\n"
+          "  --objective lsq|r  least squares (default) or the mean r over the 40 FAPs (no\n"
+          "                preset below +0.6; scale-free, so magnitudes may shrink)\n"
+          "  --method descent|shape  coordinate descent in (F, alpha) (default), or the joint\n"
+          "                convex fit in (F, alpha F) at the lab's scale, couplings searched outside\n"
+          "  --free-coupling-signs   a coupling may turn its sign (eq. 4 gives magnitudes only)\n"
+          "  --free-key-signs        (--method shape) F(+1), F(-1) of either sign (Table 1 relaxed)\n"
           "\n"
           "Exit status: 0 done, 1 failed, 2 usage.\n",
           out);
 }
 
-int cmd_calibrate(int argc, char **argv)
-{
-    static ref_t refs[MAX_REFS];
-    static param_t ps[256];
-    calib_tables_t t, old;
-    const char *dir = "tables", *out = NULL, *names = NULL;
+typedef struct {
+    const char *dir, *out, *names;
     char *files[MAX_REFS];
-    int nfiles = 0, i;
-    unsigned nrefs, np, sweep, p;
-    double before, after, minr, signs, before_rec;
-    char note[256];
-    struct stat st;
+    int nfiles;
+} calib_args_t;
 
+/* The options of pepfap calibrate: -1 go on, else the exit status (0 --help, 2 usage). */
+static int calibrate_args(int argc, char **argv, calib_args_t *a)
+{
+    int i;
+    a->dir = "tables";
+    a->out = a->names = NULL;
+    a->nfiles = 0;
     for (i = 1; i < argc; i++) {
+        unsigned long r;
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             usage_calibrate(stdout);
             return 0;
         } else if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
-            out = argv[++i];
+            a->out = argv[++i];
         } else if (strcmp(argv[i], "--tables") == 0 && i + 1 < argc) {
-            dir = argv[++i];
+            a->dir = argv[++i];
         } else if (strcmp(argv[i], "--names") == 0 && i + 1 < argc) {
-            names = argv[++i];
+            a->names = argv[++i];
         } else if (strcmp(argv[i], "--rounds") == 0 && i + 1 < argc) {
-            unsigned long r;
             if (parse_count("pepfap calibrate", "--rounds", argv[++i], 0, 1000000ul, &r) != 0)
                 return 2;
             g_rounds = (unsigned)r;
-        } else if (strcmp(argv[i], "--objective") == 0 && i + 1 < argc) {
-            i++;
-            if (strcmp(argv[i], "r") == 0)
-                g_obj_r = 1;
-            else if (strcmp(argv[i], "lsq") != 0) {
-                fprintf(stderr, "pepfap calibrate: --objective wants lsq or r\n");
-                return 2;
-            }
         } else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc) {
-            unsigned long r;
             if (parse_count("pepfap calibrate", "--seed", argv[++i], 0, 4294967295ul, &r) != 0)
                 return 2;
             g_seed = (uint32_t)r;
-        } else if (strcmp(argv[i], "--method") == 0 && i + 1 < argc) {
+        } else if ((strcmp(argv[i], "--objective") == 0 || strcmp(argv[i], "--method") == 0) && i + 1 < argc) {
+            int obj = argv[i][2] == 'o';
             i++;
-            if (strcmp(argv[i], "shape") == 0)
-                g_method_shape = 1;
-            else if (strcmp(argv[i], "descent") != 0) {
-                fprintf(stderr, "pepfap calibrate: --method wants descent or shape\n");
+            if (strcmp(argv[i], obj ? "r" : "shape") == 0) {
+                if (obj)
+                    g_obj_r = 1;
+                else
+                    g_method_shape = 1;
+            } else if (strcmp(argv[i], obj ? "lsq" : "descent") != 0) {
+                fprintf(stderr, "pepfap calibrate: %s wants %s\n", obj ? "--objective" : "--method",
+                        obj ? "lsq or r" : "descent or shape");
                 return 2;
             }
         } else if (strcmp(argv[i], "--free-key-signs") == 0) {
@@ -857,72 +880,88 @@ int cmd_calibrate(int argc, char **argv)
         } else if (argv[i][0] == '-') {
             fprintf(stderr, "pepfap calibrate: unknown option '%s' (try --help)\n", argv[i]);
             return 2;
-        } else if (nfiles < MAX_REFS) {
-            files[nfiles++] = argv[i];
+        } else if (a->nfiles < MAX_REFS) {
+            a->files[a->nfiles++] = argv[i];
         }
     }
-    if (nfiles == 0 || !out) {
+    if (a->nfiles == 0 || !a->out) {
         usage_calibrate(stderr);
         return 2;
     }
-    if (stat(out, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        fprintf(stderr, "pepfap calibrate: %s: not a directory\n", out);
+    return -1;
+}
+
+/* The objective has many local minima (signs, clamps): perturb a few parameters at a time and
+ * descend again, keeping what improves (a seeded generator: the same run every time). */
+static unsigned perturb_rounds(calib_tables_t *t, const param_t *ps, unsigned np)
+{
+    static double keep[256];
+    unsigned round, k, p, sweep = 0;
+    uint32_t seed = g_seed;
+    double best = objective(t, ps, np);
+    for (round = 0; round < g_rounds; round++) {
+        double now;
+        for (p = 0; p < np; p++)
+            keep[p] = *ps[p].v;
+        for (k = 0; k < 4; k++) {
+            double u;
+            seed = seed * 1103515245u + 12345u;
+            p = (seed >> 8) % np;
+            seed = seed * 1103515245u + 12345u;
+            u = (double)((seed >> 8) & 0xFFFFu) / 65535.0;
+            *ps[p].v = ps[p].lo + u * (ps[p].hi - ps[p].lo);
+        }
+        sweep += descend(t, ps, np, 4);
+        now = objective(t, ps, np);
+        if (now < best - 1e-12)
+            best = now;
+        else
+            for (p = 0; p < np; p++)
+                *ps[p].v = keep[p];
+    }
+    sync_mirrors(t);
+    return sweep;
+}
+
+int cmd_calibrate(int argc, char **argv)
+{
+    static ref_t refs[MAX_REFS];
+    static param_t ps[256];
+    calib_tables_t t, old;
+    calib_args_t a;
+    unsigned nrefs, np, sweep = 0, p, c;
+    double before, after, minr, signs, before_rec;
+    char note[256];
+    struct stat st;
+    int rc = calibrate_args(argc, argv, &a);
+    if (rc >= 0)
+        return rc;
+    if (stat(a.out, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "pepfap calibrate: %s: not a directory\n", a.out);
         return 1;
     }
-    if (load_refs(nfiles, files, names, refs, &nrefs, "pepfap calibrate") != 0 || calib_read(dir, &t, stderr) != 0)
+    if (load_refs(a.nfiles, a.files, a.names, refs, &nrefs, "pepfap calibrate") != 0 ||
+        calib_read(a.dir, &t, stderr) != 0)
         return 1;
     old = t;
     g_refs = refs;
     g_nrefs = nrefs;
     mark_recorded(refs, nrefs);
-    printf("before (%s):\n\n", dir);
+    printf("before (%s):\n\n", a.dir);
     before = report(stdout, &t, refs, nrefs, &minr, &signs);
     before_rec = g_last_rec;
     np = collect(&t, ps);
     if (g_method_shape) {
         shape_fit(&t, refs, nrefs);
-        sweep = 0;
-        goto fitted;
+    } else {
+        sweep = descend(&t, ps, np, 60);
+        sweep += perturb_rounds(&t, ps, np);
     }
-    sweep = descend(&t, ps, np, 60);
-    /* The objective has many local minima (signs, clamps): perturb a few parameters at a time
-     * and descend again, keeping what improves (a seeded generator: the same run every time). */
-    {
-        static double keep[256];
-        unsigned round, k;
-        uint32_t seed = g_seed;
-        double best = objective(&t, ps, np);
-        for (round = 0; round < g_rounds; round++) {
-            double now;
-            for (p = 0; p < np; p++)
-                keep[p] = *ps[p].v;
-            for (k = 0; k < 4; k++) {
-                double u;
-                seed = seed * 1103515245u + 12345u;
-                p = (seed >> 8) % np;
-                seed = seed * 1103515245u + 12345u;
-                u = (double)((seed >> 8) & 0xFFFFu) / 65535.0;
-                *ps[p].v = ps[p].lo + u * (ps[p].hi - ps[p].lo);
-            }
-            sweep += descend(&t, ps, np, 4);
-            now = objective(&t, ps, np);
-            if (now < best - 1e-12)
-                best = now;
-            else
-                for (p = 0; p < np; p++)
-                    *ps[p].v = keep[p];
+    for (c = 0; c < t.ncpl; c++) /* a coupling fitted below 0 is that coupling with its sign turned */
+        if (t.cpl_coef[c] < 0.0) {
+            t.cpl_coef[c] = -t.cpl_coef[c];
+            t.cpl_sign[c] = -t.cpl_sign[c];
         }
-        sync_mirrors(&t);
-    }
-fitted:
-    {   /* a coupling fitted below 0 (--free-coupling-signs) is that coupling with its sign turned */
-        unsigned c;
-        for (c = 0; c < t.ncpl; c++)
-            if (t.cpl_coef[c] < 0.0) {
-                t.cpl_coef[c] = -t.cpl_coef[c];
-                t.cpl_sign[c] = -t.cpl_sign[c];
-            }
-    }
     /* The tables hold whole FAP units and 4-decimal alphas: round, then report what they give. */
     for (p = 0; p < np; p++)
         *ps[p].v = ps[p].whole ? round(*ps[p].v) : round(*ps[p].v * 1e4) / 1e4;
@@ -930,14 +969,32 @@ fitted:
     printf("\nafter (%u parameters, %u sweeps, pull %g):\n\n", np, sweep, g_reg);
     after = report(stdout, &t, refs, nrefs, &minr, &signs);
     snprintf(note, sizeof note, "pepfap calibrate against %s (mean r %.2f -> %.2f; over the recorded FAPs %.2f -> %.2f)",
-             files[0], before, after, before_rec, g_last_rec);
-    if (calib_write(dir, out, &t, &old, note, stderr) != 0)
+             a.files[0], before, after, before_rec, g_last_rec);
+    if (calib_write(a.dir, a.out, &t, &old, note, stderr) != 0)
         return 1;
-    printf("wrote %s/pep_keys.csv, pep_alphas.csv, coupling.csv\n", out);
+    printf("wrote %s/pep_keys.csv, pep_alphas.csv, coupling.csv\n", a.out);
     return 0;
 }
 
 /* ---- fidelity ---------------------------------------------------------------------------------- */
+
+/* --faces FILE: one frame per reference. 0, or -1 after a message. */
+static int load_faces(const char *path, fapfile_t *faces, unsigned nrefs)
+{
+    fapfile_read_opts_t ro;
+    fapfile_read_opts_default(&ro);
+    ro.clamp = 0;
+    ro.diag = stderr;
+    if (fapfile_load(path, &ro, faces) != 0)
+        return -1;
+    if (faces->count != nrefs) {
+        fprintf(stderr, "pepfap fidelity: %s: %zu frames for %u references\n", path, faces->count, nrefs);
+        fapfile_free(faces);
+        return -1;
+    }
+    g_faces = faces;
+    return 0;
+}
 
 static const char *const g_pep_label[PEPFAP_NUM_PEPS] = {"1.1", "1.2", "1.3", "2.1", "2.2", "2.3",
                                                           "3.1", "3.2", "3.3", "3.4", "4.1", "4.2"};
@@ -954,6 +1011,48 @@ static const struct {
     {"C", CALIB_FREE_CPL_SIGNS | CALIB_FREE_KEY_SIGNS | CALIB_FREE_PEPS},
 };
 #define NSCEN (sizeof g_scen / sizeof g_scen[0])
+
+/* A tighter bound for (a) and (b): one coupling coefficient serves every preset, so its sign is
+ * shared. The best over the 2^ncpl sign patterns of the per-preset bound with the signs fixed (a
+ * coefficient may still be 0) bounds every joint calibration from above. */
+static void report_shared_signs(FILE *out, const calib_tables_t *shape, const ref_t *refs, unsigned nrefs)
+{
+    unsigned pat, sc, c, k, npat = 1u << shape->ncpl;
+    for (sc = 0; sc < 2; sc++) {
+        double bestm = -2.0, bestmin = -2.0;
+        unsigned bestpat = 0;
+        for (pat = 0; pat < npat; pat++) {
+            calib_tables_t tt = *shape;
+            double m = 0.0, mn = 2.0;
+            unsigned cnt = 0;
+            for (c = 0; c < tt.ncpl; c++)
+                tt.cpl_sign[c] = (pat >> c) & 1u ? -1 : 1;
+            for (k = 0; k < nrefs; k++) {
+                pepfap_pep_frame_t row;
+                calib_bound_t bd;
+                if (refs[k].expr == PEPFAP_EXPR_NEUTRAL)
+                    continue;
+                if (pepfap_expression_pep(refs[k].expr, PEPFAP_Q14_ONE, &row) < 0)
+                    memset(&row, 0, sizeof row);
+                calib_bound(&tt, &row, &refs[k].frame, sc ? CALIB_FREE_KEY_SIGNS : 0u, &bd);
+                m += bd.r;
+                mn = fmin(mn, bd.r);
+                cnt++;
+            }
+            m /= cnt ? cnt : 1u;
+            if (m > bestm) {
+                bestm = m;
+                bestmin = mn;
+                bestpat = pat;
+            }
+        }
+        fprintf(out, "\n%s with one sign per coupling for every preset: mean r at most %+.3f (lowest %+.3f), signs ",
+                sc ? "(b) B" : "(a) A", bestm, bestmin);
+        for (c = 0; c < shape->ncpl; c++)
+            fprintf(out, "%s%s%s", c ? " " : "", g_pep_label[shape->cpl_pri[c]], (bestpat >> c) & 1u ? "-" : "+");
+        fputc('\n', out);
+    }
+}
 
 /* Per reference: the achieved r and signs beside the best any coefficient set could reach for
  * that preset alone under each constraint set. */
@@ -1018,46 +1117,7 @@ static void report_bound(FILE *out, const calib_tables_t *t, const calib_tables_
     for (s = 0; s < NSCEN; s++)
         fprintf(out, " **%.1f %%** |", sb[s] ? 100.0 * sa[s] / sb[s] : 0.0);
     fputc('\n', out);
-    /* A tighter bound for (a) and (b): one coupling coefficient serves every preset, so its sign
-     * is shared. The best over the 2^ncpl sign patterns of the per-preset bound with the signs
-     * fixed (a coefficient may still be 0) bounds every joint calibration from above. */
-    {
-        unsigned pat, sc, c, npat = 1u << shape->ncpl;
-        for (sc = 0; sc < 2; sc++) {
-            double bestm = -2.0, bestmin = -2.0;
-            unsigned bestpat = 0;
-            for (pat = 0; pat < npat; pat++) {
-                calib_tables_t tt = *shape;
-                double m = 0.0, mn = 2.0;
-                unsigned cnt = 0;
-                for (c = 0; c < tt.ncpl; c++)
-                    tt.cpl_sign[c] = (pat >> c) & 1u ? -1 : 1;
-                for (k = 0; k < nrefs; k++) {
-                    pepfap_pep_frame_t row;
-                    calib_bound_t bd;
-                    if (refs[k].expr == PEPFAP_EXPR_NEUTRAL)
-                        continue;
-                    if (pepfap_expression_pep(refs[k].expr, PEPFAP_Q14_ONE, &row) < 0)
-                        memset(&row, 0, sizeof row);
-                    calib_bound(&tt, &row, &refs[k].frame, sc ? CALIB_FREE_KEY_SIGNS : 0u, &bd);
-                    m += bd.r;
-                    mn = fmin(mn, bd.r);
-                    cnt++;
-                }
-                m /= cnt ? cnt : 1u;
-                if (m > bestm) {
-                    bestm = m;
-                    bestmin = mn;
-                    bestpat = pat;
-                }
-            }
-            fprintf(out, "\n%s with one sign per coupling for every preset: mean r at most %+.3f (lowest %+.3f), signs ",
-                    sc ? "(b) B" : "(a) A", bestm, bestmin);
-            for (c = 0; c < shape->ncpl; c++)
-                fprintf(out, "%s%s%s", c ? " " : "", g_pep_label[shape->cpl_pri[c]], (bestpat >> c) & 1u ? "-" : "+");
-            fputc('\n', out);
-        }
-    }
+    report_shared_signs(out, shape, refs, nrefs);
 }
 
 int cmd_fidelity(int argc, char **argv)
@@ -1114,20 +1174,8 @@ int cmd_fidelity(int argc, char **argv)
         return 1;
     if (dir && calib_read(dir, &t, stderr) != 0)
         return 1;
-    if (faces_path) {
-        fapfile_read_opts_t ro;
-        fapfile_read_opts_default(&ro);
-        ro.clamp = 0;
-        ro.diag = stderr;
-        if (fapfile_load(faces_path, &ro, &faces) != 0)
-            return 1;
-        if (faces.count != nrefs) {
-            fprintf(stderr, "pepfap fidelity: %s: %zu frames for %u references\n", faces_path, faces.count, nrefs);
-            fapfile_free(&faces);
-            return 1;
-        }
-        g_faces = &faces;
-    }
+    if (faces_path && load_faces(faces_path, &faces, nrefs) != 0)
+        return 1;
     mark_recorded(refs, nrefs);
     printf("tables: %s\n\n", faces_path ? faces_path : dir ? dir : "compiled in");
     if (bound) {
