@@ -27,7 +27,7 @@ LDSAN      := $(SAN_FLAGS)
 endif
 LIB_CFLAGS  = -std=c99 $(WARN) -Iinclude -ffunction-sections -fdata-sections $(OPT)
 # Host tools and tests: POSIX, stdio allowed.
-HOST_CFLAGS = -std=c99 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L $(WARN) -Iinclude -Itools/pepfap $(OPT)
+HOST_CFLAGS = -std=c99 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L $(WARN) -Iinclude -Ihost -Itools/pepfap $(OPT)
 
 # The library's sources come from pepfap.mk (the lists Makefile users include); check-pepfap-mk
 # fails if a src/*.c is missing from them.
@@ -40,7 +40,13 @@ LIB        := $(BUILD)/libpepfap.a
 TOOL_MAIN  := tools/pepfap/main.c
 TOOL_SRCS  := $(filter-out $(TOOL_MAIN),$(sort $(wildcard tools/pepfap/*.c)))
 TOOL_OBJS  := $(TOOL_SRCS:%.c=$(BUILD)/obj/%.o)
-TOOLLIB    := $(BUILD)/libpepfap_tool.a   # tool code for tests (no main, no stubs)
+TOOLARCH   := $(BUILD)/libpepfap_tool.a   # the subcommands' code (no main)
+# The host library (host/): .fap files, PEP tracks, stream input (fbaio), tty, the face drawing.
+# Used by the tool, the tests, the bench programs and the POSIX demo; it never uses tools/.
+HOST_SRCS  := $(sort $(wildcard host/*.c))
+HOST_OBJS  := $(HOST_SRCS:%.c=$(BUILD)/obj/%.o)
+HOSTLIB    := $(BUILD)/libpepfap_host.a
+TOOLLIB    := $(TOOLARCH) $(HOSTLIB)      # link both, in this order, for tests and bench
 TOOL       := $(BUILD)/pepfap
 
 TEST_SRCS  := $(sort $(wildcard tests/test_*.c))
@@ -61,23 +67,34 @@ $(BUILD)/obj/src/%.o: src/%.c $(wildcard include/*.h) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(LIB_CFLAGS) -c $< -o $@
 
-$(BUILD)/obj/tools/%.o: tools/%.c $(wildcard include/*.h) $(wildcard tools/pepfap/*.h)
+$(BUILD)/obj/tools/%.o: tools/%.c $(wildcard include/*.h) $(wildcard host/*.h) $(wildcard tools/pepfap/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/host/%.o: host/%.c $(wildcard include/*.h) $(wildcard host/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -c $< -o $@
+
+# The demo's script player (mk/fit.mk) plays PEP tracks: host code (host/peptrack.c).
+HOST_OBJS  += $(SCRIPT_OBJ)
+TOOL_OBJS  := $(filter-out $(HOST_OBJS),$(TOOL_OBJS))
 
 $(LIB): $(LIB_OBJS)
 	@mkdir -p $(dir $@)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(TOOLLIB): $(filter-out %/stubs.o,$(TOOL_OBJS))
+$(TOOLARCH): $(TOOL_OBJS)
 	@mkdir -p $(dir $@)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-# The tool links its objects directly (not through the archive) so that a real cmd_*.o always
-# replaces the weak stub in stubs.o.
-$(TOOL): $(BUILD)/obj/$(TOOL_MAIN:.c=.o) $(TOOL_OBJS) $(LIB)
+$(HOSTLIB): $(HOST_OBJS)
+	@mkdir -p $(dir $@)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(TOOL): $(BUILD)/obj/$(TOOL_MAIN:.c=.o) $(TOOL_OBJS) $(HOSTLIB) $(LIB)
 	$(CC) $(LDSAN) -o $@ $^ -lm
 
 $(BUILD)/tests/%: tests/%.c $(TOOLLIB) $(LIB) $(wildcard tests/*.h)

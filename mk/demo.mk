@@ -11,7 +11,7 @@
 #   make demo-avr-stack                stack high-water mark of the AVR build under simavr (slow)
 
 DEMO_DIR    := examples/serial_demo
-DEMO_HDRS   := $(wildcard $(DEMO_DIR)/*.h) $(wildcard include/*.h) tools/pepfap/tty.h tools/pepfap/fapfile.h
+DEMO_HDRS   := $(wildcard $(DEMO_DIR)/*.h) $(wildcard include/*.h) host/tty.h host/fapfile.h
 DEMO_CORE   := $(DEMO_DIR)/demo.c $(DEMO_DIR)/script.c
 E2E         := $(BUILD)/e2e
 DEMO_BAUD   ?= 115200
@@ -35,10 +35,10 @@ $(E2E)/test_script: tests/e2e/test_script.c $(DEMO_DIR)/script.c $(DEMO_HDRS) $(
 	  tests/e2e/test_script.c $(DEMO_DIR)/script.c $(LIB) $(TEST_LIBS)
 
 # Pty pair with a paced, fault-injecting relay; received-vs-sent checker; offline fault measurement.
-$(E2E)/ptylink: tests/e2e/ptylink.c tools/pepfap/tty.c tools/pepfap/tty.h
+$(E2E)/ptylink: tests/e2e/ptylink.c host/tty.c host/tty.h
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) -o $@ tests/e2e/ptylink.c tools/pepfap/tty.c -lutil
-$(E2E)/fapcheck: tests/e2e/fapcheck.c tests/e2e/same_frame.h $(TOOLLIB) $(LIB) tools/pepfap/fapfile.h
+	$(CC) $(HOST_CFLAGS) -o $@ tests/e2e/ptylink.c host/tty.c -lutil
+$(E2E)/fapcheck: tests/e2e/fapcheck.c tests/e2e/same_frame.h $(TOOLLIB) $(LIB) host/fapfile.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -o $@ tests/e2e/fapcheck.c $(TOOLLIB) $(LIB) -lm
 $(E2E)/faultsim: tests/e2e/faultsim.c tests/e2e/same_frame.h $(DEMO_DIR)/script.c $(DEMO_HDRS) $(LIB)

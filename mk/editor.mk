@@ -3,7 +3,7 @@
 # WebAssembly, embedded with the page's HTML/CSS/JS into one self-contained HTML file, which is
 # compiled into the host tool (`pepfap editor -o editor.html` writes it).
 #
-#   build/editor/pepfap.wasm      library + tools/pepfap/face.c + editor/wasm_glue.c, wasm32
+#   build/editor/pepfap.wasm      library + host/face.c + editor/wasm_glue.c, wasm32
 #   build/editor/editor.html      the page (template + CSS + JS + wasm as base64)
 #   build/editor/editor_page.h    the page as a C array, included by tools/pepfap/cmd_editor.c
 #   make test-editor              headless Chromium test; leaves build/editor.png (and
@@ -14,11 +14,11 @@
 
 EDITOR_DIR    := $(BUILD)/editor
 EDITOR_CLANG  ?= clang
-EDITOR_FACE   := $(wildcard tools/pepfap/face.c)
+EDITOR_FACE   := $(wildcard host/face.c)
 # The library sources (its generated tables are committed in src/), the face, the glue.
 EDITOR_WASM_SRCS = $(LIB_SRCS) $(EDITOR_FACE) editor/wasm_glue.c
 EDITOR_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib \
-    -isystem editor/wasm_include -Iinclude -Itools/pepfap $(if $(EDITOR_FACE),-DEDITOR_HAVE_FACE) \
+    -isystem editor/wasm_include -Iinclude -Ihost -Itools/pepfap $(if $(EDITOR_FACE),-DEDITOR_HAVE_FACE) \
     -Wall -Wextra -Wno-unused-parameter
 # The glue is ours: held to the house warnings (others' files get -Wall -Wextra, not -Werror).
 EDITOR_GLUE_STRICT := -Wpedantic -Wconversion -Wshadow -Wstrict-prototypes -Werror
@@ -30,7 +30,7 @@ EDITOR_PARTS  := editor/page.html editor/editor.css editor/editor.js
 # the middle of a change) is skipped with a note, and only matters if the editor needs it: the
 # link then fails on its missing symbols.
 $(EDITOR_DIR)/pepfap.wasm: $(EDITOR_WASM_SRCS) $(wildcard include/*.h) $(wildcard src/*.h) \
-        $(wildcard tools/pepfap/face.h) $(wildcard editor/wasm_include/*.h) mk/editor.mk
+        $(wildcard host/face.h) $(wildcard editor/wasm_include/*.h) mk/editor.mk
 	@rm -rf $(EDITOR_DIR)/wasm-obj && mkdir -p $(EDITOR_DIR)/wasm-obj
 	@: > $(EDITOR_DIR)/wasm.log; objs=; \
 	for f in $(EDITOR_WASM_SRCS); do \

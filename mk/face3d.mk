@@ -17,7 +17,7 @@ FACE3D_OBJS    := $(FACE3D_SRCS:%.c=$(BUILD)/obj/%.o)
 FACE3D_CLANG   ?= clang
 FACE3D_WASM    := $(FACE3D_DIR)/face3d.wasm
 FACE3D_JS      := face3d/face3d.js
-FACE3D_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib -Iinclude -Itools/pepfap -Iface3d \
+FACE3D_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib -Iinclude -Ihost -Itools/pepfap -Iface3d \
     $(WARN)
 FACE3D_WASM_LDFLAGS := --target=wasm32 -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
     -Wl,-z,stack-size=262144 -Wl,--export-dynamic
@@ -25,7 +25,7 @@ FACE3D_WASM_LDFLAGS := --target=wasm32 -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl
 # The tool and the tests link the face3d objects like the tool's own.
 TOOL_OBJS += $(FACE3D_OBJS)
 
-$(BUILD)/obj/face3d/%.o: face3d/%.c $(wildcard face3d/*.h) $(wildcard tools/pepfap/face.h) $(wildcard include/*.h)
+$(BUILD)/obj/face3d/%.o: face3d/%.c $(wildcard face3d/*.h) $(wildcard host/face.h) $(wildcard include/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Iface3d -c $< -o $@
 
@@ -36,9 +36,9 @@ $(BUILD)/tests/test_face3d: $(wildcard face3d/*.h)
 
 # As for the editor's module: a failing wasm build leaves an empty module (the pages then show
 # the 2-D face only) and does not break `make all`; make test-face3d fails on it.
-$(FACE3D_WASM): tools/pepfap/face.c face3d/face3d.c face3d/wasm.c $(wildcard face3d/*.h) tools/pepfap/face.h mk/face3d.mk
+$(FACE3D_WASM): host/face.c face3d/face3d.c face3d/wasm.c $(wildcard face3d/*.h) host/face.h mk/face3d.mk
 	@mkdir -p $(FACE3D_DIR)
-	@if $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c tools/pepfap/face.c -o $(FACE3D_DIR)/face.o 2>$(FACE3D_DIR)/wasm.log && \
+	@if $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c host/face.c -o $(FACE3D_DIR)/face.o 2>$(FACE3D_DIR)/wasm.log && \
 	    $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c face3d/face3d.c -o $(FACE3D_DIR)/face3d.o 2>>$(FACE3D_DIR)/wasm.log && \
 	    $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c face3d/wasm.c -o $(FACE3D_DIR)/wasm.o 2>>$(FACE3D_DIR)/wasm.log && \
 	    $(FACE3D_CLANG) $(FACE3D_WASM_LDFLAGS) -o $@ $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o 2>>$(FACE3D_DIR)/wasm.log; then \
@@ -101,9 +101,9 @@ CLEAN_FILES  +=
 # Timing of the 3-D head (not part of make test or BENCHMARKS.md): host build/deform/raster, and
 # the wasm's f3_update under node.
 .PHONY: bench-face3d
-$(FACE3D_DIR)/face3d_time: bench/face3d_time.c $(FACE3D_OBJS) $(BUILD)/obj/tools/pepfap/face.o $(LIB) $(wildcard face3d/*.h)
+$(FACE3D_DIR)/face3d_time: bench/face3d_time.c $(FACE3D_OBJS) $(BUILD)/obj/host/face.o $(LIB) $(wildcard face3d/*.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) -Iface3d -o $@ $< $(FACE3D_OBJS) $(BUILD)/obj/tools/pepfap/face.o $(LIB) -lm
+	$(CC) $(HOST_CFLAGS) -Iface3d -o $@ $< $(FACE3D_OBJS) $(BUILD)/obj/host/face.o $(LIB) -lm
 bench-face3d: $(FACE3D_DIR)/face3d_time $(FACE3D_WASM)
 	@$(FACE3D_DIR)/face3d_time
 	@if command -v node >/dev/null 2>&1; then node bench/face3d_wasm_time.js $(FACE3D_WASM); fi

@@ -9,7 +9,7 @@
 
 BENCH_FBA := $(BUILD)/bench_fba
 
-$(BENCH_FBA): bench/fba_bits.c $(TOOLLIB) $(LIB) $(wildcard include/*.h) tools/pepfap/fapfile.h
+$(BENCH_FBA): bench/fba_bits.c $(TOOLLIB) $(LIB) $(wildcard include/*.h) host/fapfile.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -o $@ $< $(TOOLLIB) $(LIB) $(LDSAN) -lm
 

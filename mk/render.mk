@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Zlib
-# The preview renderer (issue 5): pepfap render, the face model in tools/pepfap/face.c.
+# The preview renderer (issue 5): pepfap render, the face model in host/face.c.
 #
 #   make sheet         build/faces.svg + build/faces.png: the eight Table 4 expressions, and
 #                      build/peps.png: each PEP alone at +1 and -1 (look at them)
@@ -42,8 +42,8 @@ docs-sheet: $(BUILD)/faces.svg $(BUILD)/faces.png
 render-wasm-check:
 	@if command -v clang >/dev/null 2>&1 && command -v llvm-nm >/dev/null 2>&1; then \
 	  mkdir -p $(RENDER_DIR); \
-	  clang --target=wasm32 -std=c99 $(WARN) -O2 -ffreestanding -nostdlib -Iinclude -Itools/pepfap \
-	    -c tools/pepfap/face.c -o $(RENDER_DIR)/face.wasm.o || exit 1; \
+	  clang --target=wasm32 -std=c99 $(WARN) -O2 -ffreestanding -nostdlib -Iinclude -Ihost -Itools/pepfap \
+	    -c host/face.c -o $(RENDER_DIR)/face.wasm.o || exit 1; \
 	  undef=$$(llvm-nm -u $(RENDER_DIR)/face.wasm.o | grep -v __stack_pointer || true); \
 	  if [ -n "$$undef" ]; then echo "render-wasm-check: face.c imports: $$undef"; exit 1; fi; \
 	  echo "render-wasm-check: face.c builds for wasm32 with no imports"; \
