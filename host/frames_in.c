@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /* Loading any input as FAP frames: see frames_in.h. */
 #include "frames_in.h"
-#include "outfile.h"
+#include "fbaio.h"
 
 #include <errno.h>
 #include <stdint.h>
@@ -10,135 +10,70 @@
 
 #include "pepfap.h"
 
-static unsigned char *read_all(const char *path, const frames_in_opts_t *o, size_t *len)
-{
-    FILE *in = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    unsigned char *buf = NULL;
-    size_t cap = 0, n = 0;
-    if (!in) {
-        if (o->diag)
-            fprintf(o->diag, "%s: %s: cannot open: %s\n", o->cmd, path, strerror(errno));
-        return NULL;
-    }
-    for (;;) {
-        size_t got;
-        if (n == cap) {
-            unsigned char *bigger = realloc(buf, cap ? 2 * cap : 65536);
-            if (!bigger) {
-                if (o->diag)
-                    fprintf(o->diag, "%s: %s: out of memory\n", o->cmd, path);
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = bigger;
-            cap = cap ? 2 * cap : 65536;
-        }
-        errno = 0;
-        got = fread(buf + n, 1, cap - n, in);
-        n += got;
-        if (got == 0) {
-            if (ferror(in)) {
-                if (o->diag)
-                    fprintf(o->diag, "%s: %s: read error: %s\n", o->cmd, in == stdin ? "<stdin>" : path,
-                            input_errstr(in, errno));
-                free(buf);
-                buf = NULL;
-            }
-            break;
-        }
-    }
-    if (in != stdin)
-        fclose(in);
-    *len = n;
-    return buf;
-}
+/* Collects the frames of a stream (fbaio sink). */
+typedef struct {
+    frames_in_opts_t *o;
+    const char *name;
+    fapfile_t *out;
+    size_t cap;
+    int have_rate;
+} collect_t;
 
-static int is_fba(const unsigned char *d, size_t len)
+static int collect(void *ctx, pepfap_err_t r, const pepfap_fap_frame_t *f, const pepfap_fba_dec_info_t *info)
 {
-    return len >= 4 && d[0] == 0 && d[1] == 0 && d[2] == 1 && (d[3] == 0xBA || d[3] == 0x01);
+    collect_t *c = ctx;
+    fapfile_t *out = c->out;
+    pepfap_fap_frame_t frame;
+    if (r < 0 && c->o->dropped++ < c->o->warn_drops && c->o->diag)
+        fprintf(c->o->diag, "%s: %s: warning: a frame was dropped: %s\n", c->o->cmd, c->name, pepfap_strerror(r));
+    if (r != PEPFAP_FRAME)
+        return 0;
+    if (!c->have_rate) {
+        out->frame_rate = (double)info->fps_milli / 1000.0;
+        c->have_rate = 1;
+    }
+    /* The decoder holds an uncoded FAP at its last value: flag it, so that the frame reads as
+     * what a receiver shows. */
+    frame = *f;
+    if (out->count > 0) {
+        unsigned b;
+        for (b = 0; b < PEPFAP_MASK_BYTES; b++)
+            frame.mask[b] |= out->frames[out->count - 1].mask[b];
+    }
+    return fbaio_push_frame(&out->frames, &out->count, &c->cap, &frame) != 0 ? -1 : 0;
 }
 
 static int decode_all(const char *name, const unsigned char *data, size_t len, frames_in_opts_t *o,
                       fapfile_t *out)
 {
-    static uint8_t inbuf[4096];
-    pepfap_fba_dec_config_t cfg;
-    pepfap_fba_dec_t *dec = malloc(sizeof *dec);
-    uint16_t *models = malloc(PEPFAP_FBADEC_MODEL_WORDS_MAX * sizeof *models);
-    pepfap_fap_frame_t frame;
-    pepfap_fba_dec_info_t info;
-    size_t off = 0, cap = 0;
-    int finished = 0, r = -1, have_rate = 0;
-
-    if (!dec || !models)
-        goto oom;
-    memset(&cfg, 0, sizeof cfg);
-    cfg.buf = inbuf;
-    cfg.buf_size = (uint16_t)sizeof inbuf;
-    cfg.model_mem = models;
-    cfg.model_words = (uint32_t)PEPFAP_FBADEC_MODEL_WORDS_MAX;
-    if (pepfap_fba_dec_init(dec, &cfg) != PEPFAP_OK) {
+    fbaio_t *io = malloc(sizeof *io);
+    collect_t c;
+    int r;
+    if (!io || fbaio_init(io, 0, 0) != 0) {
         if (o->diag)
-            fprintf(o->diag, "%s: %s: decoder init failed\n", o->cmd, name);
-        goto done;
+            fprintf(o->diag, "%s: %s: out of memory\n", o->cmd, name);
+        free(io);
+        return -1;
     }
+    memset(&c, 0, sizeof c);
+    c.o = o;
+    c.name = name;
+    c.out = out;
     out->frame_rate = 25.0;
-    for (;;) {
-        pepfap_err_t e = pepfap_fba_dec_poll(dec, &frame, &info);
-        if (e == PEPFAP_FRAME) {
-            if (!have_rate) {
-                out->frame_rate = (double)info.fps_milli / 1000.0;
-                have_rate = 1;
-            }
-            if (out->count == cap) {
-                size_t ncap = cap ? 2 * cap : 256;
-                pepfap_fap_frame_t *bigger = realloc(out->frames, ncap * sizeof *bigger);
-                if (!bigger)
-                    goto oom;
-                out->frames = bigger;
-                cap = ncap;
-            }
-            /* The decoder holds an uncoded FAP at its last value: flag it, so that the frame
-             * reads as what a receiver shows. */
-            if (out->count > 0) {
-                unsigned b;
-                for (b = 0; b < PEPFAP_MASK_BYTES; b++)
-                    frame.mask[b] |= out->frames[out->count - 1].mask[b];
-            }
-            out->frames[out->count++] = frame;
-        } else if (e < 0) {
-            o->dropped++;
-        } else if (e == PEPFAP_END) {
-            if (finished && off == len)
-                break;
-        } else if (off < len) { /* PEPFAP_NEED_INPUT */
-            size_t used = 0;
-            if (pepfap_fba_dec_feed(dec, data + off, len - off, &used) != PEPFAP_OK || used == 0) {
-                if (o->diag)
-                    fprintf(o->diag, "%s: %s: the decoder takes no more input\n", o->cmd, name);
-                goto done;
-            }
-            off += used;
-        } else if (!finished) {
-            (void)pepfap_fba_dec_finish(dec);
-            finished = 1;
-        } else {
-            break;
-        }
+    r = fbaio_run_mem(io, data, len, collect, &c);
+    fbaio_free(io);
+    free(io);
+    if (r != 0) {
+        if (o->diag)
+            fprintf(o->diag, "%s: %s: out of memory\n", o->cmd, name);
+        return -1;
     }
+    if (o->dropped && o->warn_drops && o->diag)
+        fprintf(o->diag, "%s: %s: %zu frame%s dropped\n", o->cmd, name, o->dropped, o->dropped == 1 ? "" : "s");
     out->records = out->count;
     out->header_count = (long)out->count;
     snprintf(out->name, sizeof out->name, "%s", "fba_stream");
-    r = 0;
-    goto done;
-oom:
-    if (o->diag)
-        fprintf(o->diag, "%s: %s: out of memory\n", o->cmd, name);
-done:
-    free(dec);
-    free(models);
-    return r;
+    return 0;
 }
 
 int frames_in_load(const char *path, frames_in_opts_t *o, fapfile_t *out)
@@ -150,16 +85,17 @@ int frames_in_load(const char *path, frames_in_opts_t *o, fapfile_t *out)
     memset(out, 0, sizeof *out);
     o->dropped = 0;
     o->is_stream = 0;
-    data = read_all(path, o, &len);
+    data = fbaio_read_all(o->cmd, path, o->diag, &len);
     if (!data)
         return -1;
     if (len == 0) {
         if (o->diag)
-            fprintf(o->diag, "%s: %s: empty input (not a .fap file, PEP track or FBA stream)\n", o->cmd, name);
+            fprintf(o->diag, "%s: %s: empty input (%s)\n", o->cmd, name,
+                    o->empty_what ? o->empty_what : "not a .fap file, PEP track or FBA stream");
         free(data);
         return -1;
     }
-    if (is_fba(data, len)) {
+    if (fbaio_is_stream(data, len)) {
         o->is_stream = 1;
         r = decode_all(name, data, len, o, out);
     } else {
@@ -176,7 +112,9 @@ int frames_in_load(const char *path, frames_in_opts_t *o, fapfile_t *out)
     }
     free(data);
     if (r == 0 && out->count == 0) {
-        if (o->diag)
+        if (o->diag && o->is_stream && o->no_frames)
+            fprintf(o->diag, "%s: %s: %s\n", o->cmd, name, o->no_frames);
+        else if (o->diag)
             fprintf(o->diag, "%s: %s: no frames%s\n", o->cmd, name, o->dropped ? " (every frame was dropped)" : "");
         fapfile_free(out);
         return -1;

@@ -16,6 +16,10 @@ typedef struct {
     int hold;         /* .fap: an unflagged FAP keeps its previous value (else it is 0) */
     FILE *diag;       /* messages ("CMD: NAME: what"); NULL: silent */
     const char *cmd;  /* "pepfap fit" ... for messages */
+    unsigned warn_drops; /* streams: a warning for each of the first N dropped frames, then
+                            their number ("CMD: NAME: N frames dropped"); 0: none */
+    const char *empty_what; /* "CMD: NAME: empty input (WHAT)"; NULL: "not a .fap file, ..." */
+    const char *no_frames;  /* a stream without frames: "CMD: NAME: NO_FRAMES"; NULL: "no frames" */
     size_t dropped;   /* out: frames the decoder dropped (streams) */
     int is_stream;    /* out: 1 if the input was an FBA stream */
 } frames_in_opts_t;

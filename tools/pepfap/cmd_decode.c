@@ -7,6 +7,7 @@
 
 #include "cmds.h"
 #include "fapfile.h"
+#include "fbaio.h"
 #include "outfile.h"
 #include "pepfap.h"
 
@@ -45,23 +46,21 @@ static const char decode_help[] =
 #define SKIP_FILL_MAX 1000u
 
 typedef struct {
+    const char *in_path, *out_path, *name;
+    int strict, quiet, lip_guard;
+    uint8_t flags; /* PEPFAP_FBADEC_* */
+} decode_opts_t;
+
+/* What the decoded frames become: the records of the .fap file. */
+typedef struct {
+    const decode_opts_t *o;
     pepfap_fap_frame_t *frames;
     size_t count, cap;
-} frame_list_t;
-
-static int push_frame(frame_list_t *l, const pepfap_fap_frame_t *f)
-{
-    if (l->count == l->cap) {
-        size_t cap = l->cap ? l->cap * 2u : 256u;
-        pepfap_fap_frame_t *p = realloc(l->frames, cap * sizeof *p);
-        if (!p)
-            return -1;
-        l->frames = p;
-        l->cap = cap;
-    }
-    l->frames[l->count++] = *f;
-    return 0;
-}
+    uint32_t last_number;
+    uint8_t held[PEPFAP_MASK_BYTES]; /* FAPs coded since the stream started */
+    unsigned long lip_guarded;
+    unsigned fps;
+} decode_state_t;
 
 static const char *base_name(const char *path)
 {
@@ -69,199 +68,185 @@ static const char *base_name(const char *path)
     return s ? s + 1 : path;
 }
 
-int cmd_decode(int argc, char **argv)
+static int decode_value(int argc, char **argv, int *i, const char *what, const char **out)
 {
-    static uint8_t inbuf[4096];
-    static uint8_t decbuf[4096];
-    static uint16_t models[PEPFAP_FBADEC_MODEL_WORDS_MAX];
-    static pepfap_fba_dec_t dec;
-    const char *in_path = NULL, *out_path = "-", *name = NULL;
-    int strict = 0, quiet = 0, lip_guard = 1, i, status = 0;
-    unsigned fps = 0;
-    FILE *in;
-    outfile_t of;
-    pepfap_fba_dec_config_t cfg;
-    frame_list_t list = {NULL, 0, 0};
-    uint32_t last_number = 0;
-    uint8_t held[PEPFAP_MASK_BYTES] = {0}; /* FAPs coded since the stream started */
-    unsigned long lip_guarded = 0;
-    const pepfap_fba_dec_stats_t *st;
-    int finished = 0;
-    size_t k;
+    if (++*i >= argc) {
+        fprintf(stderr, "pepfap decode: %s needs %s\n", argv[*i - 1], what);
+        return 2;
+    }
+    *out = argv[*i];
+    return -1;
+}
 
-    memset(&cfg, 0, sizeof cfg);
+/* The options; -1 to go on, else the exit status. */
+static int decode_parse(int argc, char **argv, decode_opts_t *o)
+{
+    int i, r;
+    memset(o, 0, sizeof *o);
+    o->out_path = "-";
+    o->lip_guard = 1;
     for (i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             fputs(decode_help, stdout);
             return 0;
-        } else if (strcmp(argv[i], "-o") == 0) {
-            if (++i >= argc) {
-                fprintf(stderr, "pepfap decode: -o needs a file name\n");
-                return 2;
-            }
-            out_path = argv[i];
-        } else if (strcmp(argv[i], "--name") == 0) {
-            if (++i >= argc) {
-                fprintf(stderr, "pepfap decode: --name needs a value\n");
-                return 2;
-            }
-            name = argv[i];
-        } else if (strcmp(argv[i], "--integrity") == 0) {
-            cfg.flags |= PEPFAP_FBADEC_INTEGRITY;
-        } else if (strcmp(argv[i], "--strict") == 0) {
-            strict = 1;
-        } else if (strcmp(argv[i], "--quiet") == 0) {
-            quiet = 1;
-        } else if (strcmp(argv[i], "--no-lip-guard") == 0) {
-            lip_guard = 0;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            fprintf(stderr, "pepfap decode: unknown option '%s' (try --help)\n", argv[i]);
+        } else if (strcmp(a, "-o") == 0) {
+            if ((r = decode_value(argc, argv, &i, "a file name", &o->out_path)) >= 0)
+                return r;
+        } else if (strcmp(a, "--name") == 0) {
+            if ((r = decode_value(argc, argv, &i, "a value", &o->name)) >= 0)
+                return r;
+        } else if (strcmp(a, "--integrity") == 0) {
+            o->flags |= PEPFAP_FBADEC_INTEGRITY;
+        } else if (strcmp(a, "--strict") == 0) {
+            o->strict = 1;
+        } else if (strcmp(a, "--quiet") == 0) {
+            o->quiet = 1;
+        } else if (strcmp(a, "--no-lip-guard") == 0) {
+            o->lip_guard = 0;
+        } else if (a[0] == '-' && a[1] != '\0') {
+            fprintf(stderr, "pepfap decode: unknown option '%s' (try --help)\n", a);
             return 2;
-        } else if (!in_path) {
-            in_path = argv[i];
+        } else if (!o->in_path) {
+            o->in_path = a;
         } else {
-            fprintf(stderr, "pepfap decode: more than one input ('%s')\n", argv[i]);
+            fprintf(stderr, "pepfap decode: more than one input ('%s')\n", a);
             return 2;
         }
     }
-    if (!in_path) {
+    if (!o->in_path) {
         fprintf(stderr, "pepfap decode: no input stream (try --help)\n");
         return 2;
     }
-    if (!name)
-        name = strcmp(in_path, "-") == 0 ? "pepfap" : base_name(in_path);
-
-    if (outfile_is_input(out_path, &in_path, 1)) {
-        fprintf(stderr, "pepfap decode: the output '%s' is the input (refused; nothing was changed)\n", out_path);
+    if (!o->name)
+        o->name = strcmp(o->in_path, "-") == 0 ? "pepfap" : base_name(o->in_path);
+    if (outfile_is_input(o->out_path, &o->in_path, 1)) {
+        fprintf(stderr, "pepfap decode: the output '%s' is the input (refused; nothing was changed)\n",
+                o->out_path);
         return 2;
     }
-    in = strcmp(in_path, "-") == 0 ? stdin : fopen(in_path, "rb");
-    if (!in) {
-        fprintf(stderr, "pepfap decode: %s: cannot open: %s\n", in_path, strerror(errno));
-        return 1;
-    }
-    cfg.buf = decbuf;
-    cfg.buf_size = (uint16_t)sizeof decbuf;
-    cfg.model_mem = models;
-    cfg.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
-    if (pepfap_fba_dec_init(&dec, &cfg) != PEPFAP_OK) {
-        fprintf(stderr, "pepfap decode: decoder setup failed\n");
-        return 1;
-    }
+    return -1;
+}
 
-    for (;;) {
-        size_t got = 0, off = 0;
-        if (!finished) {
-            errno = 0;
-            got = fread(inbuf, 1, sizeof inbuf, in);
-            if (got == 0) {
-                if (ferror(in)) {
-                    /* a directory, a closed stdin, an I/O error: a failure, nothing written */
-                    fprintf(stderr, "pepfap decode: %s: read error: %s\n",
-                            in == stdin ? "<stdin>" : in_path, input_errstr(in, errno));
-                    if (in != stdin)
-                        fclose(in);
-                    free(list.frames);
-                    return 1;
-                }
-                (void)pepfap_fba_dec_finish(&dec);
-                finished = 1;
-            }
+/* One decoded frame as a record: what the decoder holds, as Xface and Greta show it (SPEC.md
+ * 11.6); skipped frames repeat the previous one to keep the timing (at most SKIP_FILL_MAX per
+ * gap, so a damaged skip count cannot eat the memory). -1: out of memory. */
+static int decode_frame(decode_state_t *st, const pepfap_fap_frame_t *frame, const pepfap_fba_dec_info_t *info)
+{
+    pepfap_fap_frame_t f = *frame;
+    unsigned b;
+    for (b = 0; b < PEPFAP_MASK_BYTES; b++) {
+        st->held[b] = (uint8_t)(st->held[b] | f.mask[b]);
+        f.mask[b] = st->held[b];
+    }
+    if (st->o->lip_guard)
+        st->lip_guarded += fapfile_guard_lip_pairs(&f);
+    if (!st->fps)
+        st->fps = (info->fps_milli + 500u) / 1000u;
+    /* a new stream after an end code restarts the numbering */
+    if (st->count && info->number > st->last_number + 1u) {
+        uint32_t gap = info->number - st->last_number - 1u;
+        if (gap > SKIP_FILL_MAX)
+            gap = SKIP_FILL_MAX;
+        while (gap-- > 0u) {
+            pepfap_fap_frame_t prev = st->frames[st->count - 1];
+            if (fbaio_push_frame(&st->frames, &st->count, &st->cap, &prev) != 0)
+                return -1;
         }
-        do {
-            size_t used = 0;
-            pepfap_err_t r;
-            if (off < got && pepfap_fba_dec_feed(&dec, inbuf + off, got - off, &used) != PEPFAP_OK)
-                break; /* cannot happen: feed fails only on NULL or after finish() */
-            off += used;
-            for (;;) {
-                pepfap_fap_frame_t f;
-                pepfap_fba_dec_info_t info;
-                r = pepfap_fba_dec_poll(&dec, &f, &info);
-                if (r == PEPFAP_NEED_INPUT || (r == PEPFAP_END && finished && off >= got))
-                    break;
-                if (r == PEPFAP_END) /* a new stream starts from nothing held */
-                    memset(held, 0, sizeof held);
-                if (r == PEPFAP_FRAME) {
-                    unsigned b;
-                    /* what the decoder holds, as Xface and Greta show it (SPEC.md 11.6) */
-                    for (b = 0; b < PEPFAP_MASK_BYTES; b++) {
-                        held[b] = (uint8_t)(held[b] | f.mask[b]);
-                        f.mask[b] = held[b];
-                    }
-                    if (lip_guard)
-                        lip_guarded += fapfile_guard_lip_pairs(&f);
-                    if (!fps)
-                        fps = (info.fps_milli + 500u) / 1000u;
-                    /* skipped frames: repeat the previous one to keep the timing (at most
-                     * SKIP_FILL_MAX per gap, so a damaged skip count cannot eat the memory;
-                     * a new stream after an end code restarts the numbering) */
-                    if (list.count && info.number > last_number + 1u) {
-                        uint32_t gap = info.number - last_number - 1u;
-                        if (gap > SKIP_FILL_MAX)
-                            gap = SKIP_FILL_MAX;
-                        while (gap-- > 0u)
-                            if (push_frame(&list, &list.frames[list.count - 1]) != 0)
-                                goto oom;
-                    }
-                    last_number = info.number;
-                    if (push_frame(&list, &f) != 0)
-                        goto oom;
-                } else if (r < 0 && !quiet) {
-                    fprintf(stderr, "pepfap decode: %s: frame dropped after %zu frames: %s\n", in_path,
-                            list.count, pepfap_strerror(r));
-                }
-            }
-        } while (off < got);
-        if (finished)
-            break;
     }
-    if (in != stdin)
-        fclose(in);
+    st->last_number = info->number;
+    return fbaio_push_frame(&st->frames, &st->count, &st->cap, &f);
+}
 
-    st = pepfap_fba_dec_stats(&dec);
+static int decode_sink(void *ctx, pepfap_err_t r, const pepfap_fap_frame_t *f, const pepfap_fba_dec_info_t *info)
+{
+    decode_state_t *st = ctx;
+    if (r == PEPFAP_END) /* a new stream starts from nothing held */
+        memset(st->held, 0, sizeof st->held);
+    else if (r == PEPFAP_FRAME)
+        return decode_frame(st, f, info) != 0 ? 1 : 0; /* 1: out of memory */
+    else if (r < 0 && !st->o->quiet)
+        fprintf(stderr, "pepfap decode: %s: frame dropped after %zu frames: %s\n", st->o->in_path, st->count,
+                pepfap_strerror(r));
+    return 0;
+}
+
+/* The summary on stderr; 0 if the records are to be written, else 1. */
+static int decode_report(const decode_state_t *st, const pepfap_fba_dec_stats_t *s)
+{
+    const char *in = st->o->in_path;
     fprintf(stderr, "pepfap decode: %s: %lu frames (%lu intra), %lu dropped, %lu resyncs, %lu bytes skipped\n",
-            in_path, (unsigned long)st->frames, (unsigned long)st->intra_frames, (unsigned long)st->errors,
-            (unsigned long)st->resyncs, (unsigned long)st->bytes_skipped);
-    if (lip_guarded && !quiet)
+            in, (unsigned long)s->frames, (unsigned long)s->intra_frames, (unsigned long)s->errors,
+            (unsigned long)s->resyncs, (unsigned long)s->bytes_skipped);
+    if (st->lip_guarded && !st->o->quiet)
         fprintf(stderr, "pepfap decode: %s: %lu lip values written as 1 or -1 instead of 0 (Xface would show "
-                        "their partner's value, SPEC.md 11.6)\n", in_path, lip_guarded);
-    if (list.count == 0) {
-        fprintf(stderr, "pepfap decode: %s: no frame could be decoded\n", in_path);
-        free(list.frames);
+                        "their partner's value, SPEC.md 11.6)\n", in, st->lip_guarded);
+    if (st->count == 0) {
+        fprintf(stderr, "pepfap decode: %s: no frame could be decoded\n", in);
         return 1;
     }
-    if (fps == 0)
-        fps = 1;
+    if (st->o->strict && s->errors) {
+        fprintf(stderr, "pepfap decode: %s: --strict: %lu frame%s dropped (nothing written)\n", in,
+                (unsigned long)s->errors, s->errors == 1 ? "" : "s");
+        return 1;
+    }
+    return 0;
+}
 
-    if (strict && st->errors) {
-        fprintf(stderr, "pepfap decode: %s: --strict: %lu frame%s dropped (nothing written)\n", in_path,
-                (unsigned long)st->errors, st->errors == 1 ? "" : "s");
-        free(list.frames);
+/* The output rule (outfile.h): a temporary file renamed over OUT only when all is written. */
+static int decode_write(const decode_state_t *st)
+{
+    const decode_opts_t *o = st->o;
+    outfile_t of;
+    int status = 0;
+    size_t k;
+    if (outfile_open(&of, "pepfap decode", o->out_path, &o->in_path, 1) != 0)
         return 1;
-    }
-    /* the output rule (outfile.h): a temporary file renamed over OUT only when all is written */
-    if (outfile_open(&of, "pepfap decode", out_path, &in_path, 1) != 0) {
-        free(list.frames);
-        return 1;
-    }
     errno = 0;
-    if (fapfile_write_header(of.fp, name, fps, list.count) != 0)
+    if (fapfile_write_header(of.fp, o->name, st->fps ? st->fps : 1u, st->count) != 0)
         status = 1;
-    for (k = 0; k < list.count && status == 0; k++)
-        if (fapfile_write_frame(of.fp, k, &list.frames[k]) != 0)
+    for (k = 0; k < st->count && status == 0; k++)
+        if (fapfile_write_frame(of.fp, k, &st->frames[k]) != 0)
             status = 1;
-    free(list.frames);
     if (status) {
         outfile_fail(&of, errno);
         return 1;
     }
     return outfile_commit(&of) == 0 ? 0 : 1;
+}
 
-oom:
-    fprintf(stderr, "pepfap decode: out of memory\n");
-    free(list.frames);
-    if (in != stdin)
-        fclose(in);
-    return 1;
+static int decode_run(const decode_opts_t *o)
+{
+    static fbaio_t io;
+    decode_state_t st;
+    FILE *in;
+    int r;
+    memset(&st, 0, sizeof st);
+    st.o = o;
+    if (!(in = fbaio_open("pepfap decode", o->in_path, stderr)))
+        return 1;
+    if (fbaio_init(&io, o->flags, 0) != 0) {
+        fprintf(stderr, "pepfap decode: decoder setup failed\n");
+        fbaio_close(in);
+        return 1;
+    }
+    /* -1: a read error (a directory, a closed stdin): a failure, nothing written */
+    r = fbaio_run(&io, in, "pepfap decode", o->in_path, decode_sink, &st);
+    fbaio_close(in);
+    if (r > 0)
+        fprintf(stderr, "pepfap decode: out of memory\n");
+    if (r != 0)
+        r = 1;
+    else
+        r = decode_report(&st, fbaio_stats(&io)) || decode_write(&st);
+    fbaio_free(&io);
+    free(st.frames);
+    return r;
+}
+
+int cmd_decode(int argc, char **argv)
+{
+    decode_opts_t o;
+    int r = decode_parse(argc, argv, &o);
+    return r >= 0 ? r : decode_run(&o);
 }

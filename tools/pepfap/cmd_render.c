@@ -13,6 +13,7 @@
 #include "face3d.h"
 #include "raster.h"
 #include "fapfile.h"
+#include "frames_in.h"
 #include "outfile.h"
 #include "pepargs.h"
 #include "pepfap.h"
@@ -131,51 +132,6 @@ static int parse_double(const char *opt, const char *s, double lo, double hi, do
 
 /* ---- input ----------------------------------------------------------------------------------- */
 
-/* Reads all of path ('-' = stdin) into a heap buffer. */
-static unsigned char *slurp(const char *path, size_t *len)
-{
-    FILE *in = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    unsigned char *buf = NULL;
-    size_t cap = 0, n = 0;
-    if (!in) {
-        fprintf(stderr, CMD ": %s: cannot open: %s\n", path, strerror(errno));
-        return NULL;
-    }
-    for (;;) {
-        size_t got;
-        if (n == cap) {
-            unsigned char *bigger;
-            cap = cap ? 2 * cap : 65536;
-            bigger = realloc(buf, cap + 1);
-            if (!bigger) {
-                fprintf(stderr, CMD ": %s: out of memory\n", path);
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = bigger;
-        }
-        errno = 0;
-        got = fread(buf + n, 1, cap - n, in);
-        n += got;
-        if (got == 0) {
-            if (ferror(in)) {
-                fprintf(stderr, CMD ": %s: read error: %s\n", in == stdin ? "<stdin>" : path,
-                        input_errstr(in, errno));
-                free(buf);
-                buf = NULL;
-            }
-            break;
-        }
-    }
-    if (in != stdin)
-        fclose(in);
-    if (buf)
-        buf[n] = '\0';
-    *len = n;
-    return buf;
-}
-
 /* Every FAP coded so far stays masked, so that a held value (decoder, --hold) is drawn. */
 static void accumulate_masks(frames_t *f)
 {
@@ -196,40 +152,6 @@ static int label_frames(frames_t *f)
     for (k = 0; k < f->count; k++)
         snprintf(f->labels[k], sizeof f->labels[k], "frame %zu  %.2f s", k, (double)k / f->fps);
     return 0;
-}
-
-static int load_fap(const char *path, const unsigned char *data, size_t len, int hold, frames_t *out)
-{
-    fapfile_read_opts_t opts;
-    fapfile_t file;
-    FILE *mem;
-    int r;
-    fapfile_read_opts_default(&opts);
-    opts.unflagged = hold ? FAPFILE_UNFLAGGED_HOLD : FAPFILE_UNFLAGGED_ZERO;
-    opts.clamp = 0; /* draw what the file says; the face keeps absurd angles in the eye */
-    opts.diag = stderr;
-    opts.name = strcmp(path, "-") == 0 ? "<stdin>" : path;
-    mem = fmemopen((void *)(uintptr_t)data, len, "r"); /* len > 0: load_input() */
-    if (!mem) {
-        fprintf(stderr, CMD ": %s: %s\n", path, strerror(errno));
-        return -1;
-    }
-    r = fapfile_read(mem, &opts, &file);
-    fclose(mem);
-    if (r != 0)
-        return -1;
-    if (file.count == 0) {
-        fprintf(stderr, CMD ": %s: no frames\n", opts.name);
-        fapfile_free(&file);
-        return -1;
-    }
-    out->frames = file.frames; /* ownership moves to out */
-    out->count = file.count;
-    out->fps = file.frame_rate > 0.0 ? file.frame_rate : 25.0;
-    snprintf(out->name, sizeof out->name, "%s", file.name);
-    if (hold)
-        accumulate_masks(out);
-    return label_frames(out);
 }
 
 static int frames_alloc(frames_t *out, size_t count, double fps)
@@ -330,107 +252,32 @@ static int load_tour(unsigned options, frames_t *out)
     return 0;
 }
 
-/* An MPEG-4 FBA stream starts with the object start code 0x000001BA (or the old 0x00000101). */
-static int is_fba(const unsigned char *d, size_t len)
+/* A .fap file, PEP track or FBA stream (frames_in.h: a stream is decoded as a receiver would,
+ * dropped frames are reported and skipped). */
+static int load_file(const char *path, int hold, frames_t *out)
 {
-    return len >= 4 && d[0] == 0 && d[1] == 0 && d[2] == 1 && (d[3] == 0xBA || d[3] == 0x01);
-}
-
-static int append_frame(frames_t *out, size_t *cap, const pepfap_fap_frame_t *frame)
-{
-    if (out->count == *cap) {
-        size_t new_cap = *cap ? 2 * *cap : 256;
-        pepfap_fap_frame_t *bigger = realloc(out->frames, new_cap * sizeof *bigger);
-        if (!bigger)
-            return -1;
-        out->frames = bigger;
-        *cap = new_cap;
-    }
-    out->frames[out->count++] = *frame;
-    return 0;
-}
-
-/* Decodes a whole stream with the streaming decoder, as a receiver would; dropped frames are
- * reported and skipped. */
-static int load_fba(const char *path, const unsigned char *data, size_t len, frames_t *out)
-{
-    static uint8_t inbuf[4096];
-    pepfap_fba_dec_config_t cfg;
-    pepfap_fba_dec_t *dec = malloc(sizeof *dec);
-    uint16_t *models = malloc(PEPFAP_FBADEC_MODEL_WORDS_MAX * sizeof *models);
-    pepfap_fap_frame_t frame;
-    pepfap_fba_dec_info_t info;
-    size_t off = 0, cap = 0, dropped = 0;
-    int finished = 0, r = -1, have_rate = 0;
-    const char *name = strcmp(path, "-") == 0 ? "<stdin>" : path;
-
-    if (!dec || !models) {
-        fputs(CMD ": out of memory\n", stderr);
-        goto done;
-    }
-    memset(&cfg, 0, sizeof cfg);
-    cfg.buf = inbuf;
-    cfg.buf_size = (uint16_t)sizeof inbuf;
-    cfg.model_mem = models;
-    cfg.model_words = (uint32_t)PEPFAP_FBADEC_MODEL_WORDS_MAX;
-    if (pepfap_fba_dec_init(dec, &cfg) != PEPFAP_OK) {
-        fputs(CMD ": decoder init failed\n", stderr);
-        goto done;
-    }
-    out->fps = 25.0;
-    for (;;) {
-        pepfap_err_t e = pepfap_fba_dec_poll(dec, &frame, &info);
-        if (e == PEPFAP_FRAME) {
-            if (!have_rate) {
-                out->fps = (double)info.fps_milli / 1000.0;
-                have_rate = 1;
-            }
-            if (append_frame(out, &cap, &frame) != 0) {
-                fputs(CMD ": out of memory\n", stderr);
-                goto done;
-            }
-        } else if (e < 0) {
-            if (dropped++ < 10)
-                fprintf(stderr, CMD ": %s: warning: a frame was dropped: %s\n", name, pepfap_strerror(e));
-        } else if (e == PEPFAP_END) {
-            if (finished && off == len)
-                break;
-        } else if (off < len) { /* PEPFAP_NEED_INPUT */
-            size_t used = 0;
-            if (pepfap_fba_dec_feed(dec, data + off, len - off, &used) != PEPFAP_OK || used == 0) {
-                fprintf(stderr, CMD ": %s: the decoder takes no more input\n", name);
-                goto done;
-            }
-            off += used;
-        } else if (!finished) {
-            (void)pepfap_fba_dec_finish(dec);
-            finished = 1;
-        } else {
-            break;
-        }
-    }
-    if (dropped)
-        fprintf(stderr, CMD ": %s: %zu frame%s dropped\n", name, dropped, dropped == 1 ? "" : "s");
-    if (out->count == 0) {
-        fprintf(stderr, CMD ": %s: no frames decoded\n", name);
-        goto done;
-    }
-    if (!(out->fps > 0.0))
-        out->fps = 25.0;
-    snprintf(out->name, sizeof out->name, "FBA stream");
-    accumulate_masks(out); /* the decoder keeps uncoded FAPs at their previous values */
-    r = label_frames(out);
-done:
-    free(dec);
-    free(models);
-    return r;
+    frames_in_opts_t fo;
+    fapfile_t file;
+    memset(&fo, 0, sizeof fo);
+    fo.hold = hold;
+    fo.diag = stderr;
+    fo.cmd = CMD;
+    fo.warn_drops = 10;
+    fo.empty_what = "neither a .fap file nor an FBA stream";
+    fo.no_frames = "no frames decoded";
+    if (frames_in_load(path, &fo, &file) != 0)
+        return -1;
+    out->frames = file.frames; /* ownership moves to out */
+    out->count = file.count;
+    out->fps = file.frame_rate > 0.0 ? file.frame_rate : 25.0;
+    snprintf(out->name, sizeof out->name, "%s", fo.is_stream ? "FBA stream" : file.name);
+    if (hold)
+        accumulate_masks(out); /* a stream's frames hold their values already (frames_in.h) */
+    return label_frames(out);
 }
 
 static int load_input(const render_opts_t *o, frames_t *out)
 {
-    size_t len;
-    unsigned char *data;
-    int r;
     memset(out, 0, sizeof *out);
     if (o->peps_given) {
         if (frames_alloc(out, 1, 25.0) != 0)
@@ -453,21 +300,7 @@ static int load_input(const render_opts_t *o, frames_t *out)
         snprintf(out->labels[0], sizeof out->labels[0], "neutral");
         return 0;
     }
-    data = slurp(o->file, &len);
-    if (!data)
-        return -1;
-    if (len == 0) {
-        fprintf(stderr, CMD ": %s: empty input (neither a .fap file nor an FBA stream)\n",
-                strcmp(o->file, "-") == 0 ? "<stdin>" : o->file);
-        free(data);
-        return -1;
-    }
-    if (is_fba(data, len))
-        r = load_fba(o->file, data, len, out);
-    else
-        r = load_fap(o->file, data, len, o->hold, out);
-    free(data);
-    return r;
+    return load_file(o->file, o->hold, out);
 }
 
 /* ---- output ---------------------------------------------------------------------------------- */

@@ -3,12 +3,14 @@
  * through the library's servo mapper (limits, slew, relax), as CSV text, or as the PCA9685 I2C
  * register writes a firmware would send. */
 #include <errno.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cmds.h"
 #include "fapfile.h"
+#include "fbaio.h"
 #include "outfile.h"
 #include "pepfap.h"
 #include "servo_calibrate.h"
@@ -182,221 +184,153 @@ static void header(sink_t *s, const pepfap_servo_map_t *map)
     fputc('\n', s->out);
 }
 
-static unsigned char *slurp(FILE *f, size_t *len, int *err)
+/* Decoding an .fba held in memory: every frame (or NULL for a dropped frame) goes to emit()
+ * when sink is not NULL. */
+typedef struct {
+    sink_t *sink;
+    pepfap_servo_t *servo;
+    long frames;
+} fba_run_t;
+
+static int fba_event(void *ctx, pepfap_err_t r, const pepfap_fap_frame_t *f, const pepfap_fba_dec_info_t *info)
 {
-    unsigned char *buf = NULL;
-    size_t n = 0, cap = 0, got;
-    *err = 0;
-    for (;;) {
-        if (n == cap) {
-            unsigned char *p = realloc(buf, cap = cap ? 2 * cap : 65536);
-            if (!p) {
-                free(buf);
-                *err = ENOMEM;
-                return NULL;
-            }
-            buf = p;
-        }
-        errno = 0;
-        got = fread(buf + n, 1, cap - n, f);
-        if (got == 0)
-            *err = errno ? errno : EIO;
-        n += got;
-        if (got == 0)
-            break;
-    }
-    if (ferror(f)) { /* a directory, an I/O error: not an empty input */
-        free(buf);
-        return NULL;
-    }
-    *err = 0;
-    *len = n;
-    return buf;
+    fba_run_t *run = ctx;
+    (void)info;
+    if (r == PEPFAP_FRAME)
+        run->frames++;
+    if (run->sink && (r == PEPFAP_FRAME || r < 0))
+        emit(run->sink, run->servo, f);
+    return 0;
 }
 
-/* Decodes an .fba held in memory; every frame (or NULL for a dropped frame) goes to emit() when
- * s is not NULL. Returns the number of frames decoded, or -1 if the decoder could not start. */
+/* Returns the number of frames decoded, or -1 if the decoder could not start. */
 static long run_fba(const unsigned char *data, size_t len, int integrity, sink_t *s, pepfap_servo_t *servo)
 {
-    pepfap_fba_dec_t dec;
-    pepfap_fba_dec_config_t dc;
-    static uint8_t inbuf[4096];
-    pepfap_fap_frame_t f;
-    size_t off = 0;
-    long frames = 0;
-    int finished = 0;
-    memset(&dc, 0, sizeof dc);
-    dc.buf = inbuf;
-    dc.buf_size = sizeof inbuf;
-    dc.flags = integrity ? PEPFAP_FBADEC_INTEGRITY : 0u;
-    dc.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
-    dc.model_mem = calloc(dc.model_words, sizeof *dc.model_mem);
-    if (!dc.model_mem || pepfap_fba_dec_init(&dec, &dc) != PEPFAP_OK) {
-        free(dc.model_mem);
+    static fbaio_t io;
+    fba_run_t run;
+    run.sink = s;
+    run.servo = servo;
+    run.frames = 0;
+    if (fbaio_init(&io, integrity ? PEPFAP_FBADEC_INTEGRITY : 0u, 0) != 0)
         return -1;
-    }
-    for (;;) {
-        pepfap_err_t r;
-        if (off < len) {
-            size_t used = 0;
-            if (pepfap_fba_dec_feed(&dec, data + off, len - off, &used) != PEPFAP_OK)
-                break;
-            off += used;
-        } else if (!finished) {
-            pepfap_fba_dec_finish(&dec);
-            finished = 1;
-        }
-        while ((r = pepfap_fba_dec_poll(&dec, &f, NULL)) != PEPFAP_NEED_INPUT) {
-            if (r == PEPFAP_FRAME) {
-                frames++;
-                if (s)
-                    emit(s, servo, &f);
-            } else if (r < 0 && s)
-                emit(s, servo, NULL);
-            else if (r == PEPFAP_END && finished)
-                break;
-        }
-        if (finished)
-            break;
-    }
-    free(dc.model_mem);
-    return frames;
+    (void)fbaio_run_mem(&io, data, len, fba_event, &run);
+    fbaio_free(&io);
+    return run.frames;
 }
 
-int cmd_servo(int argc, char **argv)
-{
-    const char *in_path = NULL, *out_path = "-", *map_path = NULL;
-    int pca = 0, print = 0, relax = 0, i, rc = 0;
-    map_file_t mf;
-    const pepfap_servo_map_t *map = &pepfap_servo_hobby_face;
-    pepfap_servo_t servo;
-    sink_t sink;
-    FILE *in;
-    outfile_t of;
-    unsigned char *data;
-    size_t len;
-    long frames = 0;
-    int err;
+typedef struct {
+    const char *in_path, *out_path, *map_path;
+    int pca, print, relax;
+} servo_opts_t;
 
-    for (i = 1; i < argc; i++)
-        if (strcmp(argv[i], "--calibrate") == 0)
-            return servo_calibrate(argc, argv);
+/* The options; -1 to go on, else the exit status. */
+static int servo_parse(int argc, char **argv, servo_opts_t *o)
+{
+    int i;
+    memset(o, 0, sizeof *o);
+    o->out_path = "-";
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage(stdout);
             return 0;
         } else if (strcmp(a, "--pca9685") == 0)
-            pca = 1;
+            o->pca = 1;
         else if (strcmp(a, "--relax") == 0)
-            relax = 1;
+            o->relax = 1;
         else if (strcmp(a, "--print-map") == 0)
-            print = 1;
+            o->print = 1;
         else if (strcmp(a, "--map") == 0 || strcmp(a, "-o") == 0) {
             if (i + 1 >= argc)
                 return usage_error(a[1] == 'o' ? "-o needs a file" : "--map needs a file", NULL);
             if (a[1] == 'o')
-                out_path = argv[++i];
+                o->out_path = argv[++i];
             else
-                map_path = argv[++i];
+                o->map_path = argv[++i];
         } else if (a[0] == '-' && a[1] != '\0')
             return usage_error("unknown option", a);
-        else if (in_path)
+        else if (o->in_path)
             return usage_error("more than one input", a);
         else
-            in_path = a;
+            o->in_path = a;
     }
-    if (map_path) {
-        if (load_map(map_path, &mf) != 0)
-            return 1;
-        map = &mf.map;
-    }
-    if (pepfap_servo_init(&servo, map) != PEPFAP_OK) {
-        fprintf(stderr, "pepfap servo: %s: the map breaks a rule of pepfap_servo.h (limits, direction, "
-                        "FAP 3..68, 1..16 channels)\n", map_path ? map_path : "built-in map");
-        return 1;
-    }
-    if (print) {
-        print_map(stdout, map);
-        return 0;
-    }
-    if (!in_path)
-        return usage_error("missing input (IN.fba, IN.fap or -)", NULL);
-    if (outfile_is_input(out_path, &in_path, 1)) {
-        fprintf(stderr, "pepfap servo: the output '%s' is the input (refused; nothing was changed)\n", out_path);
-        return 2;
-    }
-    in = strcmp(in_path, "-") == 0 ? stdin : fopen(in_path, "rb");
-    if (!in) {
-        fprintf(stderr, "pepfap servo: %s: cannot open: %s\n", in_path, strerror(errno));
-        return 1;
-    }
-    data = slurp(in, &len, &err);
-    if (!data || len == 0) {
-        if (data)
-            fprintf(stderr, "pepfap servo: %s: empty input\n", in == stdin ? "<stdin>" : in_path);
-        else
-            fprintf(stderr, "pepfap servo: %s: read error: %s\n", in == stdin ? "<stdin>" : in_path,
-                    input_errstr(in, err));
-        if (in != stdin)
-            fclose(in);
-        free(data);
-        return 1;
-    }
-    if (in != stdin)
-        fclose(in);
-    /* the output rule (outfile.h): written to a temporary file, renamed over OUT only when the
-     * whole input went through; a bad input found on the way leaves OUT as it was */
-    if (outfile_open(&of, "pepfap servo", out_path, &in_path, 1) != 0) {
-        free(data);
-        return 1;
-    }
-    sink.out = of.fp;
-    sink.pca = pca;
-    sink.frame = 0;
-    header(&sink, map);
+    return -1;
+}
+
+/* The input's frames through the mapper into sink. 0, or 1 after a message. */
+static int servo_frames(const servo_opts_t *o, const unsigned char *data, size_t len, sink_t *sink,
+                        pepfap_servo_t *servo)
+{
+    long frames = 0;
     /* An FBA stream begins with a start code (a 0x00 byte); a .fap file with its version text. */
     if (data[0] != 0) {
         fapfile_read_opts_t ro;
         fapfile_t ff;
-        FILE *mem = fmemopen(data, len, "r");
+        FILE *mem = fmemopen((void *)(uintptr_t)data, len, "r");
         size_t k;
+        int bad;
         fapfile_read_opts_default(&ro);
         ro.diag = stderr;
-        ro.name = in_path;
+        ro.name = o->in_path;
         ro.clamp = 1;
-        if (!mem || fapfile_read(mem, &ro, &ff) != 0)
-            rc = 1;
-        else {
-            for (k = 0; k < ff.count; k++)
-                emit(&sink, &servo, &ff.frames[k]);
-            frames = (long)ff.count;
-            fapfile_free(&ff);
-        }
+        bad = !mem || fapfile_read(mem, &ro, &ff) != 0;
         if (mem)
             fclose(mem);
+        if (bad)
+            return 1;
+        for (k = 0; k < ff.count; k++)
+            emit(sink, servo, &ff.frames[k]);
+        frames = (long)ff.count;
+        fapfile_free(&ff);
     } else {
         /* Live links carry the integrity field, files usually not: take the reading that
          * decodes frames. */
         int integrity = run_fba(data, len, 1, NULL, NULL) > 0;
-        frames = run_fba(data, len, integrity, &sink, &servo);
-        if (frames < 0) {
+        if ((frames = run_fba(data, len, integrity, sink, servo)) < 0) {
             fprintf(stderr, "pepfap servo: cannot start the decoder\n");
-            rc = 1;
+            return 1;
         }
     }
-    if (rc == 0 && frames == 0) { /* as decode, info and render: no frame is a failure */
-        fprintf(stderr, "pepfap servo: %s: no frame could be decoded\n", in_path);
-        rc = 1;
+    if (frames == 0) { /* as decode, info and render: no frame is a failure */
+        fprintf(stderr, "pepfap servo: %s: no frame could be decoded\n", o->in_path);
+        return 1;
     }
+    return 0;
+}
+
+/* Input to OUT, by the output rule (outfile.h): written to a temporary file, renamed over OUT
+ * only when the whole input went through; a bad input found on the way leaves OUT as it was. */
+static int servo_run(const servo_opts_t *o, const pepfap_servo_map_t *map, pepfap_servo_t *servo)
+{
+    sink_t sink;
+    outfile_t of;
+    unsigned char *data;
+    size_t len = 0;
+    int rc;
+    if (!(data = fbaio_read_all("pepfap servo", o->in_path, stderr, &len)))
+        return 1;
+    if (len == 0) {
+        fprintf(stderr, "pepfap servo: %s: empty input\n", fbaio_name(o->in_path));
+        free(data);
+        return 1;
+    }
+    if (outfile_open(&of, "pepfap servo", o->out_path, &o->in_path, 1) != 0) {
+        free(data);
+        return 1;
+    }
+    sink.out = of.fp;
+    sink.pca = o->pca;
+    sink.frame = 0;
+    header(&sink, map);
+    rc = servo_frames(o, data, len, &sink, servo);
+    free(data);
     /* The relax state ends OFF after relax_after - 1 holds, at most 3000 / relax_slew_us easing
      * periods and one at neutral: 65535 periods are more than enough, the bound is a guard. */
-    if (relax && rc == 0 && servo.state != PEPFAP_SERVO_OFF) {
+    if (o->relax && rc == 0 && servo->state != PEPFAP_SERVO_OFF) {
         unsigned long k;
-        for (k = 0; k < 65535ul + 3000ul + 2ul && servo.state != PEPFAP_SERVO_OFF; k++)
-            emit(&sink, &servo, NULL);
+        for (k = 0; k < 65535ul + 3000ul + 2ul && servo->state != PEPFAP_SERVO_OFF; k++)
+            emit(&sink, servo, NULL);
     }
-    free(data);
     if (rc != 0) {
         outfile_abort(&of);
         return rc;
@@ -406,4 +340,40 @@ int cmd_servo(int argc, char **argv)
         return 1;
     }
     return outfile_commit(&of) == 0 ? 0 : 1;
+}
+
+int cmd_servo(int argc, char **argv)
+{
+    servo_opts_t o;
+    map_file_t mf;
+    const pepfap_servo_map_t *map = &pepfap_servo_hobby_face;
+    pepfap_servo_t servo;
+    int i, r;
+
+    for (i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--calibrate") == 0)
+            return servo_calibrate(argc, argv);
+    if ((r = servo_parse(argc, argv, &o)) >= 0)
+        return r;
+    if (o.map_path) {
+        if (load_map(o.map_path, &mf) != 0)
+            return 1;
+        map = &mf.map;
+    }
+    if (pepfap_servo_init(&servo, map) != PEPFAP_OK) {
+        fprintf(stderr, "pepfap servo: %s: the map breaks a rule of pepfap_servo.h (limits, direction, "
+                        "FAP 3..68, 1..16 channels)\n", o.map_path ? o.map_path : "built-in map");
+        return 1;
+    }
+    if (o.print) {
+        print_map(stdout, map);
+        return 0;
+    }
+    if (!o.in_path)
+        return usage_error("missing input (IN.fba, IN.fap or -)", NULL);
+    if (outfile_is_input(o.out_path, &o.in_path, 1)) {
+        fprintf(stderr, "pepfap servo: the output '%s' is the input (refused; nothing was changed)\n", o.out_path);
+        return 2;
+    }
+    return servo_run(&o, map, &servo);
 }
