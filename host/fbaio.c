@@ -54,23 +54,28 @@ pepfap_err_t fbaio_next(fbaio_t *io, pepfap_fap_frame_t *frame, pepfap_fba_dec_i
     pepfap_fba_dec_info_t spare;
     for (;;) {
         uint32_t ends = io->dec.core.stats.end_codes;
+        size_t used = 0;
         pepfap_err_t r;
         if (io->done)
             return PEPFAP_NEED_INPUT;
-        r = pepfap_fba_dec_poll(&io->dec, frame, info ? info : &spare);
-        if (r == PEPFAP_NEED_INPUT) {
-            size_t used = 0;
-            if (io->in_off >= io->in_len) {
-                io->done = io->finished; /* (after finish() the decoder says END instead) */
-                return PEPFAP_NEED_INPUT;
-            }
-            if (pepfap_fba_dec_feed(&io->dec, io->in + io->in_off, io->in_len - io->in_off, &used) !=
-                    PEPFAP_OK || used == 0) {
-                io->done = 1; /* cannot happen: a full buffer is dropped as PEPFAP_ERR_OVERFLOW */
+        /* As much as the buffer takes first (the counters then say what was received). */
+        if (io->in_off < io->in_len) {
+            if (pepfap_fba_dec_feed(&io->dec, io->in + io->in_off, io->in_len - io->in_off, &used) != PEPFAP_OK) {
+                io->done = 1; /* cannot happen: feed fails only on NULL or after finish() */
                 return PEPFAP_ERR_STATE;
             }
             io->in_off += used;
-            continue;
+        }
+        r = pepfap_fba_dec_poll(&io->dec, frame, info ? info : &spare);
+        if (r == PEPFAP_NEED_INPUT) {
+            if (io->in_off < io->in_len) {
+                if (used > 0)
+                    continue;
+                io->done = 1; /* cannot happen: a full buffer is dropped as PEPFAP_ERR_OVERFLOW */
+                return PEPFAP_ERR_STATE;
+            }
+            io->done = io->finished; /* (after finish() the decoder says END instead) */
+            return PEPFAP_NEED_INPUT;
         }
         /* After finish(), an END that is no end code says every byte is used. */
         if (r == PEPFAP_END && io->finished && io->dec.core.stats.end_codes == ends) {

@@ -57,21 +57,105 @@ static int write_out(void *ctx, const uint8_t *data, size_t len)
     return fwrite(data, 1, len, (FILE *)ctx) == len ? 0 : -1;
 }
 
-int cmd_encode(int argc, char **argv)
-{
-    const char *in = NULL, *outpath = NULL;
+typedef struct {
+    const char *in, *outpath;
     fapenc_opts_t eo;
     pepfap_fba_config_t cfg;
-    fapenc_stats_t st;
-    fapfile_read_opts_t ro;
-    fapfile_t file;
-    unsigned long v, fps = 0;
-    char err[128];
-    outfile_t of;
-    int i, status = 0, hold = 0;
+    unsigned long fps; /* 0: the file's */
+    int hold;
+} encode_opts_t;
 
-    fapenc_opts_default(&eo);
-    pepfap_fba_config_default(&cfg);
+/* An option with a number; 1 taken, 0 not one of them, 2 usage error. */
+static int encode_number(encode_opts_t *o, const char *a, const char *val)
+{
+    unsigned long v;
+    if (strcmp(a, "--quant") == 0) {
+        if (parse_count("pepfap encode", a, val, 0, 31, &v) != 0)
+            return 2;
+        o->cfg.fap_quant = (uint8_t)v;
+    } else if (strcmp(a, "--intra-period") == 0) {
+        if (parse_count("pepfap encode", a, val, 0, 65535, &v) != 0)
+            return 2;
+        o->cfg.intra_period = (uint16_t)v;
+    } else if (strcmp(a, "--inter-range") == 0) {
+        if (parse_count("pepfap encode", a, val, 1, 31, &v) != 0)
+            return 2;
+        o->cfg.inter_range = (uint8_t)v;
+        o->eo.fitted = 0;
+    } else if (strcmp(a, "--fps") == 0) {
+        if (parse_count("pepfap encode", a, val, 1, 255, &o->fps) != 0)
+            return 2;
+    } else if (strcmp(a, "--profile") == 0) {
+        if (val && strcmp(val, "intra") == 0)
+            o->cfg.profile = PEPFAP_FBA_INTRA_ONLY;
+        else if (val && strcmp(val, "inter") == 0)
+            o->cfg.profile = PEPFAP_FBA_INTER;
+        else {
+            fprintf(stderr, "pepfap encode: --profile needs intra or inter\n");
+            return 2;
+        }
+    } else
+        return 0;
+    return 1;
+}
+
+/* A switch; 1 taken, 0 not one of them. */
+static int encode_switch(encode_opts_t *o, const char *a)
+{
+    uint8_t *flags = &o->cfg.flags;
+    if (strcmp(a, "--hold") == 0)
+        o->hold = 1;
+    else if (strcmp(a, "--builtin-ranges") == 0)
+        o->eo.fitted = 0;
+    else if (strcmp(a, "--all-tables") == 0)
+        o->eo.keep = 0;
+    else if (strcmp(a, "--no-lr") == 0)
+        o->eo.lr = 0;
+    else if (strcmp(a, "--fixed-intra") == 0)
+        o->eo.place = 0;
+    else if (strcmp(a, "--no-start-codes") == 0)
+        *flags = (uint8_t)(*flags & ~PEPFAP_FBA_START_CODES);
+    else if (strcmp(a, "--intra-start-codes") == 0)
+        *flags = (uint8_t)(*flags | PEPFAP_FBA_START_CODES | PEPFAP_FBA_SC_INTRA);
+    else if (strcmp(a, "--integrity") == 0)
+        *flags = (uint8_t)(*flags | PEPFAP_FBA_INTEGRITY);
+    else
+        return 0;
+    return 1;
+}
+
+/* The options that exclude each other, and OUT the input. -1 to go on, else 2. */
+static int encode_check(const encode_opts_t *o)
+{
+    uint8_t flags = o->cfg.flags;
+    const char *why = NULL;
+    if (!o->in || !o->outpath)
+        why = "needs IN.fap and -o OUT.fba (try --help)";
+    else if ((flags & PEPFAP_FBA_INTEGRITY) && !(flags & PEPFAP_FBA_START_CODES))
+        why = "--integrity needs start codes";
+    else if ((flags & PEPFAP_FBA_INTEGRITY) && (flags & PEPFAP_FBA_SC_INTRA))
+        why = "--integrity needs a start code before every frame";
+    else if ((flags & PEPFAP_FBA_SC_INTRA) && !(flags & PEPFAP_FBA_START_CODES))
+        why = "--intra-start-codes and --no-start-codes exclude each other";
+    if (why) {
+        fprintf(stderr, "pepfap encode: %s\n", why);
+        return 2;
+    }
+    if (outfile_is_input(o->outpath, &o->in, 1)) {
+        fprintf(stderr, "pepfap encode: the output '%s' is the input (refused; nothing was changed)\n",
+                o->outpath);
+        return 2;
+    }
+    return -1;
+}
+
+/* The options; -1 to go on, else the exit status. */
+static int encode_parse(int argc, char **argv, encode_opts_t *o)
+{
+    int i, r;
+    memset(o, 0, sizeof *o);
+    fapenc_opts_default(&o->eo);
+    pepfap_fba_config_default(&o->cfg);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -83,108 +167,66 @@ int cmd_encode(int argc, char **argv)
                 fprintf(stderr, "pepfap encode: -o needs a file name\n");
                 return 2;
             }
-            outpath = val;
+            o->outpath = val;
             i++;
-        } else if (strcmp(a, "--quant") == 0) {
-            if (parse_count("pepfap encode", a, val, 0, 31, &v) != 0) {
+        } else if ((r = encode_number(o, a, val)) != 0) {
+            if (r == 2)
                 return 2;
-            }
-            cfg.fap_quant = (uint8_t)v;
             i++;
-        } else if (strcmp(a, "--intra-period") == 0) {
-            if (parse_count("pepfap encode", a, val, 0, 65535, &v) != 0) {
-                return 2;
-            }
-            cfg.intra_period = (uint16_t)v;
-            i++;
-        } else if (strcmp(a, "--inter-range") == 0) {
-            if (parse_count("pepfap encode", a, val, 1, 31, &v) != 0) {
-                return 2;
-            }
-            cfg.inter_range = (uint8_t)v;
-            eo.fitted = 0;
-            i++;
-        } else if (strcmp(a, "--profile") == 0) {
-            if (val && strcmp(val, "intra") == 0)
-                cfg.profile = PEPFAP_FBA_INTRA_ONLY;
-            else if (val && strcmp(val, "inter") == 0)
-                cfg.profile = PEPFAP_FBA_INTER;
-            else {
-                fprintf(stderr, "pepfap encode: --profile needs intra or inter\n");
-                return 2;
-            }
-            i++;
-        } else if (strcmp(a, "--fps") == 0) {
-            if (parse_count("pepfap encode", a, val, 1, 255, &fps) != 0) {
-                return 2;
-            }
-            i++;
-        } else if (strcmp(a, "--hold") == 0) {
-            hold = 1;
-        } else if (strcmp(a, "--builtin-ranges") == 0) {
-            eo.fitted = 0;
-        } else if (strcmp(a, "--all-tables") == 0) {
-            eo.keep = 0;
-        } else if (strcmp(a, "--no-lr") == 0) {
-            eo.lr = 0;
-        } else if (strcmp(a, "--fixed-intra") == 0) {
-            eo.place = 0;
-        } else if (strcmp(a, "--no-start-codes") == 0) {
-            cfg.flags = (uint8_t)(cfg.flags & ~PEPFAP_FBA_START_CODES);
-        } else if (strcmp(a, "--intra-start-codes") == 0) {
-            cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBA_START_CODES | PEPFAP_FBA_SC_INTRA);
-        } else if (strcmp(a, "--integrity") == 0) {
-            cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBA_INTEGRITY);
+        } else if (encode_switch(o, a)) {
+            continue;
         } else if (a[0] == '-' && a[1] != '\0') {
             fprintf(stderr, "pepfap encode: unknown option '%s'\n", a);
             return 2;
-        } else if (!in) {
-            in = a;
+        } else if (!o->in) {
+            o->in = a;
         } else {
             fprintf(stderr, "pepfap encode: more than one input file\n");
             return 2;
         }
     }
-    if (!in || !outpath) {
-        fprintf(stderr, "pepfap encode: needs IN.fap and -o OUT.fba (try --help)\n");
-        return 2;
-    }
-    if ((cfg.flags & PEPFAP_FBA_INTEGRITY) && !(cfg.flags & PEPFAP_FBA_START_CODES)) {
-        fprintf(stderr, "pepfap encode: --integrity needs start codes\n");
-        return 2;
-    }
-    if ((cfg.flags & PEPFAP_FBA_INTEGRITY) && (cfg.flags & PEPFAP_FBA_SC_INTRA)) {
-        fprintf(stderr, "pepfap encode: --integrity needs a start code before every frame\n");
-        return 2;
-    }
-    if ((cfg.flags & PEPFAP_FBA_SC_INTRA) && !(cfg.flags & PEPFAP_FBA_START_CODES)) {
-        fprintf(stderr, "pepfap encode: --intra-start-codes and --no-start-codes exclude each other\n");
-        return 2;
-    }
+    return encode_check(o);
+}
 
-    if (outfile_is_input(outpath, &in, 1)) {
-        fprintf(stderr, "pepfap encode: the output '%s' is the input (refused; nothing was changed)\n", outpath);
-        return 2;
-    }
+/* The counters of the encoder on stderr. */
+static void encode_report(const encode_opts_t *o, const fapenc_stats_t *st)
+{
+    if (st->clamped)
+        fprintf(stderr, "pepfap encode: %lu value%s clamped to the coded range%s\n", st->clamped,
+                st->clamped == 1 ? "" : "s",
+                o->eo.fitted ? " (beyond what the syntax can code at this fap_quant)" : "");
+    if (st->nudged)
+        fprintf(stderr, "pepfap encode: %lu frame%s with a value moved by a step (SPEC.md 7)\n",
+                st->nudged, st->nudged == 1 ? "" : "s");
+}
+
+static int encode_run(encode_opts_t *o)
+{
+    fapenc_stats_t st;
+    fapfile_read_opts_t ro;
+    fapfile_t file;
+    char err[128];
+    outfile_t of;
+    int status = 0;
     fapfile_read_opts_default(&ro);
     ro.diag = stderr;
-    ro.name = strcmp(in, "-") == 0 ? "<stdin>" : in;
-    ro.unflagged = hold ? FAPFILE_UNFLAGGED_HOLD : FAPFILE_UNFLAGGED_ZERO;
+    ro.name = strcmp(o->in, "-") == 0 ? "<stdin>" : o->in;
+    ro.unflagged = o->hold ? FAPFILE_UNFLAGGED_HOLD : FAPFILE_UNFLAGGED_ZERO;
     ro.clamp = 0; /* every value the syntax can code goes through as it is */
-    if (fapfile_load(in, &ro, &file) != 0)
+    if (fapfile_load(o->in, &ro, &file) != 0)
         return 1;
-    if (fps == 0) {
+    if (o->fps == 0) {
         double r = file.frame_rate + 0.5;
-        fps = r < 1.0 ? 1ul : r > 255.0 ? 255ul : (unsigned long)r;
+        o->fps = r < 1.0 ? 1ul : r > 255.0 ? 255ul : (unsigned long)r;
     }
-    cfg.frame_rate = (uint8_t)fps;
-    eo.cfg = cfg;
-    eo.unflagged_zero = !hold;
-    if (outfile_open(&of, "pepfap encode", outpath, &in, 1) != 0) {
+    o->cfg.frame_rate = (uint8_t)o->fps;
+    o->eo.cfg = o->cfg;
+    o->eo.unflagged_zero = !o->hold;
+    if (outfile_open(&of, "pepfap encode", o->outpath, &o->in, 1) != 0) {
         fapfile_free(&file);
         return 1;
     }
-    if (fapenc_encode(file.frames, file.count, &eo, write_out, of.fp, &st, err, sizeof err) != 0) {
+    if (fapenc_encode(file.frames, file.count, &o->eo, write_out, of.fp, &st, err, sizeof err) != 0) {
         int e = errno;
         if (strcmp(err, "write") == 0) {
             outfile_fail(&of, e); /* the old OUT stays as it was, no partial file */
@@ -196,13 +238,14 @@ int cmd_encode(int argc, char **argv)
     } else if (outfile_commit(&of) != 0) {
         status = 1;
     }
-    if (st.clamped)
-        fprintf(stderr, "pepfap encode: %lu value%s clamped to the coded range%s\n", st.clamped,
-                st.clamped == 1 ? "" : "s",
-                eo.fitted ? " (beyond what the syntax can code at this fap_quant)" : "");
-    if (st.nudged)
-        fprintf(stderr, "pepfap encode: %lu frame%s with a value moved by a step (SPEC.md 7)\n",
-                st.nudged, st.nudged == 1 ? "" : "s");
+    encode_report(o, &st);
     fapfile_free(&file);
     return status;
+}
+
+int cmd_encode(int argc, char **argv)
+{
+    encode_opts_t o;
+    int r = encode_parse(argc, argv, &o);
+    return r >= 0 ? r : encode_run(&o);
 }

@@ -675,158 +675,172 @@ done:
 
 /* ---- main ------------------------------------------------------------------------------------ */
 
-int cmd_render(int argc, char **argv)
+/* An option with a number; 1 taken, 0 not one of them, 2 usage error (after a message). */
+static int render_number(render_opts_t *o, const char *a, const char *v)
 {
-    render_opts_t o;
-    frames_t frames;
-    FILE *out;
-    outfile_t of;
-    int i, r;
-    const char *title;
-    char title_buf[320];
-
-    memset(&o, 0, sizeof o);
-    o.every = 1;
-    o.columns = 4;
-    o.scale = 1.0f;
-    o.profile = 1;
-    face3d_view_default(&o.view);
-    pepargs_init(&o.peps);
-
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        long n;
-        double d;
-        int p = pepargs_parse(&o.peps, argc, argv, &i, "render");
-        if (p < 0)
+    long n;
+    double d;
+    int zoom = strcmp(a, "--zoom") == 0;
+    if (strcmp(a, "--frame") == 0 || strcmp(a, "--every") == 0 || strcmp(a, "--columns") == 0) {
+        long *dst = a[2] == 'f' ? &o->frame : a[2] == 'e' ? &o->every : &o->columns;
+        if (parse_long(a, v, a[2] == 'f' ? 0 : 1, a[2] == 'c' ? 64 : 100000000L, &n) != 0)
             return 2;
-        if (p > 0) {
-            /* --no-symmetry / --no-coupling alone only change how presets are computed */
-            if (strcmp(a, "--no-symmetry") != 0 && strcmp(a, "--no-coupling") != 0)
-                o.peps_given = 1;
-            continue;
-        }
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            fputs(usage_text, stdout);
-            pepargs_usage(stdout);
-            return 0;
-        } else if (strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0) {
-            if (!v)
-                return usage_error("%s needs a file name", a);
-            o.out_path = v;
-            i++;
-        } else if (strcmp(a, "--frame") == 0) {
-            if (parse_long(a, v, 0, 100000000L, &n) != 0)
-                return 2;
-            o.frame = n;
-            i++;
-        } else if (strcmp(a, "--every") == 0) {
-            if (parse_long(a, v, 1, 100000000L, &n) != 0)
-                return 2;
-            o.every = n;
-            i++;
-        } else if (strcmp(a, "--columns") == 0) {
-            if (parse_long(a, v, 1, 64, &n) != 0)
-                return 2;
-            o.columns = n;
-            i++;
-        } else if (strcmp(a, "--fps") == 0) {
-            if (parse_double(a, v, 0.01, 1000.0, &d) != 0)
-                return 2;
-            o.fps = d;
-            i++;
-        } else if (strcmp(a, "--scale") == 0) {
-            if (parse_double(a, v, 0.05, 20.0, &d) != 0)
-                return 2;
-            o.scale = (float)d;
-            i++;
-        } else if (strcmp(a, "--label") == 0) {
-            if (!v)
-                return usage_error("%s needs a text", a);
-            o.label = v;
-            i++;
-        } else if (strcmp(a, "--sheet") == 0) {
-            o.sheet = 1;
-        } else if (strcmp(a, "--pep-sheet") == 0) {
-            o.pep_sheet = o.sheet = 1;
-        } else if (strcmp(a, "--html") == 0) {
-            o.html = 1;
-        } else if (strcmp(a, "--hold") == 0) {
-            o.hold = 1;
-        } else if (strcmp(a, "--no-profile") == 0) {
-            o.profile = 0;
-        } else if (strcmp(a, "--3d") == 0) {
-            o.threed = 1;
-        } else if (strcmp(a, "--yaw") == 0 || strcmp(a, "--pitch") == 0 || strcmp(a, "--zoom") == 0) {
-            int zoom = a[2] == 'z';
-            if (parse_double(a, v, zoom ? 0.1 : -180.0, zoom ? 10.0 : 180.0, &d) != 0)
-                return 2;
-            if (zoom)
-                o.view.zoom = (float)d;
-            else if (a[2] == 'y')
-                o.view.yaw_deg = (float)d;
-            else
-                o.view.pitch_deg = (float)d;
-            i++;
-        } else if (a[0] == '-' && a[1] != '\0') {
-            return usage_error("unknown option '%s'", a);
-        } else {
-            if (o.file)
-                return usage_error("more than one input file ('%s')", a);
-            o.file = a;
-        }
-    }
-    if (o.sheet && o.html)
-        return usage_error("%s", "--sheet and --html exclude each other");
-    if (o.threed && o.html)
-        return usage_error("%s", "--3d draws pictures (PNG), not an --html page: see pepfap editor / view");
-    if (o.pep_sheet && (o.file || o.peps_given))
-        return usage_error("%s", "--pep-sheet draws the PEPs itself: no FILE or PEP options");
-    if (o.file && o.peps_given)
-        return usage_error("give PEP options or a FILE ('%s'), not both", o.file);
-    if (pepargs_finish(&o.peps, "render") != 0)
-        return 2;
+        *dst = n;
+    } else if (strcmp(a, "--fps") == 0) {
+        if (parse_double(a, v, 0.01, 1000.0, &d) != 0)
+            return 2;
+        o->fps = d;
+    } else if (strcmp(a, "--scale") == 0) {
+        if (parse_double(a, v, 0.05, 20.0, &d) != 0)
+            return 2;
+        o->scale = (float)d;
+    } else if (strcmp(a, "--yaw") == 0 || strcmp(a, "--pitch") == 0 || zoom) {
+        if (parse_double(a, v, zoom ? 0.1 : -180.0, zoom ? 10.0 : 180.0, &d) != 0)
+            return 2;
+        if (zoom)
+            o->view.zoom = (float)d;
+        else if (a[2] == 'y')
+            o->view.yaw_deg = (float)d;
+        else
+            o->view.pitch_deg = (float)d;
+    } else
+        return 0;
+    return 1;
+}
 
-    if (o.file && outfile_is_input(o.out_path, &o.file, 1)) {
-        fprintf(stderr, CMD ": the output '%s' is the input (refused; nothing was changed)\n", o.out_path);
-        return 2;
-    }
-    if (load_input(&o, &frames) != 0) {
-        frames_free(&frames);
-        return 1;
-    }
-    if (o.fps > 0.0) {
-        size_t k;
-        frames.fps = o.fps;
-        for (k = 0; k < frames.count; k++)
-            snprintf(frames.labels[k], sizeof frames.labels[k], "frame %zu  %.2f s", k, (double)k / o.fps);
-    }
-    if (o.file) {
-        const char *base = strrchr(o.file, '/');
-        snprintf(title_buf, sizeof title_buf, "%s (%s)", base ? base + 1 : o.file, frames.name);
-        title = title_buf;
-    } else {
-        title = frames.name;
-    }
-
-    /* the output rule (outfile.h): a temporary file renamed over OUT when all is written */
-    if (outfile_open(&of, CMD, o.out_path ? o.out_path : "-", &o.file, o.file ? 1 : 0) != 0) {
-        frames_free(&frames);
-        return 1;
-    }
-    out = of.fp;
-    errno = 0;
-    if (o.threed)
-        r = write_3d(out, &o, &frames, title);
-    else if (o.sheet)
-        r = write_sheet(out, &o, &frames, title);
-    else if (o.html)
-        r = write_html(out, &o, &frames, title);
+/* A switch; 1 taken, 0 not one of them. */
+static int render_switch(render_opts_t *o, const char *a)
+{
+    if (strcmp(a, "--sheet") == 0)
+        o->sheet = 1;
+    else if (strcmp(a, "--pep-sheet") == 0)
+        o->pep_sheet = o->sheet = 1;
+    else if (strcmp(a, "--html") == 0)
+        o->html = 1;
+    else if (strcmp(a, "--hold") == 0)
+        o->hold = 1;
+    else if (strcmp(a, "--no-profile") == 0)
+        o->profile = 0;
+    else if (strcmp(a, "--3d") == 0)
+        o->threed = 1;
     else
-        r = write_single(out, &o, &frames);
+        return 0;
+    return 1;
+}
+
+/* One argument (or an option and its value: *i moves on). -1 to go on, else the exit status. */
+static int render_arg(render_opts_t *o, int argc, char **argv, int *i)
+{
+    const char *a = argv[*i];
+    const char *v = *i + 1 < argc ? argv[*i + 1] : NULL;
+    int r, p = pepargs_parse(&o->peps, argc, argv, i, "render");
+    if (p < 0)
+        return 2;
+    if (p > 0) {
+        /* --no-symmetry / --no-coupling alone only change how presets are computed */
+        if (strcmp(a, "--no-symmetry") != 0 && strcmp(a, "--no-coupling") != 0)
+            o->peps_given = 1;
+        return -1;
+    }
+    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+        fputs(usage_text, stdout);
+        pepargs_usage(stdout);
+        return 0;
+    } else if (strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0 || strcmp(a, "--label") == 0) {
+        if (!v)
+            return usage_error(a[2] == 'l' ? "%s needs a text" : "%s needs a file name", a);
+        *(a[2] == 'l' ? &o->label : &o->out_path) = v;
+        ++*i;
+    } else if ((r = render_number(o, a, v)) != 0) {
+        if (r == 2)
+            return 2;
+        ++*i;
+    } else if (render_switch(o, a)) {
+        return -1;
+    } else if (a[0] == '-' && a[1] != '\0') {
+        return usage_error("unknown option '%s'", a);
+    } else {
+        if (o->file)
+            return usage_error("more than one input file ('%s')", a);
+        o->file = a;
+    }
+    return -1;
+}
+
+/* The options; -1 to go on, else the exit status. */
+static int render_parse(int argc, char **argv, render_opts_t *o)
+{
+    int i, r;
+    memset(o, 0, sizeof *o);
+    o->every = 1;
+    o->columns = 4;
+    o->scale = 1.0f;
+    o->profile = 1;
+    face3d_view_default(&o->view);
+    pepargs_init(&o->peps);
+    for (i = 1; i < argc; i++)
+        if ((r = render_arg(o, argc, argv, &i)) >= 0)
+            return r;
+    if (o->sheet && o->html)
+        return usage_error("%s", "--sheet and --html exclude each other");
+    if (o->threed && o->html)
+        return usage_error("%s", "--3d draws pictures (PNG), not an --html page: see pepfap editor / view");
+    if (o->pep_sheet && (o->file || o->peps_given))
+        return usage_error("%s", "--pep-sheet draws the PEPs itself: no FILE or PEP options");
+    if (o->file && o->peps_given)
+        return usage_error("give PEP options or a FILE ('%s'), not both", o->file);
+    if (pepargs_finish(&o->peps, "render") != 0)
+        return 2;
+    if (o->file && outfile_is_input(o->out_path, &o->file, 1)) {
+        fprintf(stderr, CMD ": the output '%s' is the input (refused; nothing was changed)\n", o->out_path);
+        return 2;
+    }
+    return -1;
+}
+
+/* The picture, sheet or page of the frames into out. 0, or -1. */
+static int render_write(FILE *out, const render_opts_t *o, const frames_t *frames)
+{
+    char title_buf[320];
+    const char *title = frames->name;
+    if (o->file) {
+        const char *base = strrchr(o->file, '/');
+        snprintf(title_buf, sizeof title_buf, "%s (%s)", base ? base + 1 : o->file, frames->name);
+        title = title_buf;
+    }
+    if (o->threed)
+        return write_3d(out, o, frames, title);
+    if (o->sheet)
+        return write_sheet(out, o, frames, title);
+    if (o->html)
+        return write_html(out, o, frames, title);
+    return write_single(out, o, frames);
+}
+
+static int render_run(const render_opts_t *o)
+{
+    frames_t frames;
+    outfile_t of;
+    int r;
+    if (load_input(o, &frames) != 0) {
+        frames_free(&frames);
+        return 1;
+    }
+    if (o->fps > 0.0) {
+        size_t k;
+        frames.fps = o->fps;
+        for (k = 0; k < frames.count; k++)
+            snprintf(frames.labels[k], sizeof frames.labels[k], "frame %zu  %.2f s", k, (double)k / o->fps);
+    }
+    /* the output rule (outfile.h): a temporary file renamed over OUT when all is written */
+    if (outfile_open(&of, CMD, o->out_path ? o->out_path : "-", &o->file, o->file ? 1 : 0) != 0) {
+        frames_free(&frames);
+        return 1;
+    }
+    errno = 0;
+    r = render_write(of.fp, o, &frames);
     frames_free(&frames);
-    if (ferror(out)) {
+    if (ferror(of.fp)) {
         outfile_fail(&of, errno);
         return 1;
     }
@@ -835,4 +849,11 @@ int cmd_render(int argc, char **argv)
         return 1;
     }
     return outfile_commit(&of) == 0 ? 0 : 1;
+}
+
+int cmd_render(int argc, char **argv)
+{
+    render_opts_t o;
+    int r = render_parse(argc, argv, &o);
+    return r >= 0 ? r : render_run(&o);
 }
