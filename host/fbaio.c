@@ -44,9 +44,7 @@ void fbaio_push(fbaio_t *io, const void *data, size_t len)
 
 void fbaio_finish(fbaio_t *io)
 {
-    if (!io->finished)
-        (void)pepfap_fba_dec_finish(&io->dec);
-    io->finished = 1;
+    io->finished = 1; /* the decoder hears it once every pushed byte is in (fbaio_next) */
 }
 
 pepfap_err_t fbaio_next(fbaio_t *io, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
@@ -74,11 +72,16 @@ pepfap_err_t fbaio_next(fbaio_t *io, pepfap_fap_frame_t *frame, pepfap_fba_dec_i
                 io->done = 1; /* cannot happen: a full buffer is dropped as PEPFAP_ERR_OVERFLOW */
                 return PEPFAP_ERR_STATE;
             }
-            io->done = io->finished; /* (after finish() the decoder says END instead) */
+            if (io->finished && !io->dec_finished) {
+                (void)pepfap_fba_dec_finish(&io->dec);
+                io->dec_finished = 1;
+                continue;
+            }
+            io->done = io->dec_finished; /* (after finish() the decoder says END instead) */
             return PEPFAP_NEED_INPUT;
         }
         /* After finish(), an END that is no end code says every byte is used. */
-        if (r == PEPFAP_END && io->finished && io->dec.core.stats.end_codes == ends) {
+        if (r == PEPFAP_END && io->dec_finished && io->dec.core.stats.end_codes == ends) {
             io->done = 1;
             return PEPFAP_NEED_INPUT;
         }

@@ -37,6 +37,7 @@ typedef struct {
     const uint8_t *in;         /* pushed bytes the decoder has not taken yet */
     size_t in_len, in_off;
     int finished;              /* fbaio_finish() was called */
+    int dec_finished;          /* ... and the decoder was told (every pushed byte is in) */
     int done;                  /* finished and every byte used: fbaio_next() says NEED_INPUT */
 } fbaio_t;
 
@@ -47,7 +48,7 @@ void fbaio_free(fbaio_t *io);
 
 /* Bytes to decode; they must stay valid until fbaio_next() returns PEPFAP_NEED_INPUT. */
 void fbaio_push(fbaio_t *io, const void *data, size_t len);
-/* No more input: the last frame may end with the data. */
+/* No more input after the bytes pushed: the last frame may end with the data. */
 void fbaio_finish(fbaio_t *io);
 /* The next event: PEPFAP_FRAME (*frame, *info; info may be NULL), PEPFAP_END (an end code),
  * < 0 (a frame was dropped, pepfap_fbadec.h), or PEPFAP_NEED_INPUT: every pushed byte is used

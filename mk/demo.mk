@@ -41,9 +41,9 @@ $(E2E)/ptylink: tests/e2e/ptylink.c host/tty.c host/tty.h
 $(E2E)/fapcheck: tests/e2e/fapcheck.c tests/e2e/same_frame.h $(TOOLLIB) $(LIB) host/fapfile.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -o $@ tests/e2e/fapcheck.c $(TOOLLIB) $(LIB) -lm
-$(E2E)/faultsim: tests/e2e/faultsim.c tests/e2e/same_frame.h $(DEMO_DIR)/script.c $(DEMO_HDRS) $(LIB)
+$(E2E)/faultsim: tests/e2e/faultsim.c tests/e2e/same_frame.h $(DEMO_DIR)/script.c host/fbaio.c host/fbaio.h $(DEMO_HDRS) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) -I$(DEMO_DIR) -O1 -g $(E2E_SAN) -o $@ tests/e2e/faultsim.c $(DEMO_DIR)/script.c $(LIB)
+	$(CC) $(HOST_CFLAGS) -I$(DEMO_DIR) -O1 -g $(E2E_SAN) -o $@ tests/e2e/faultsim.c $(DEMO_DIR)/script.c host/fbaio.c host/outfile.c $(LIB)
 
 E2E_BINS := $(E2E)/test_script $(E2E)/ptylink $(E2E)/fapcheck $(E2E)/faultsim $(SERIAL_DEMO) $(TOOL)
 

@@ -16,6 +16,7 @@
 
 #include "fapenc.h"
 #include "fapfile.h"
+#include "fbaio.h"
 #include "pepfap.h"
 
 static const char *shared_dir(void)
@@ -26,8 +27,6 @@ static const char *shared_dir(void)
 
 static uint8_t stream[1u << 20];
 static size_t stream_len;
-static uint8_t dec_buf[8192];
-static uint16_t dec_models[PEPFAP_FBADEC_MODEL_WORDS_MAX];
 static pepfap_fap_frame_t decoded[4096];
 static size_t ndecoded;
 static uint8_t decoded_intra[4096];
@@ -44,24 +43,15 @@ static int to_mem(void *ctx, const uint8_t *data, size_t len)
 
 static void decode_stream(void)
 {
-    pepfap_fba_dec_config_t cfg = {dec_buf, sizeof dec_buf, 0, dec_models, PEPFAP_FBADEC_MODEL_WORDS_MAX};
-    static pepfap_fba_dec_t dec;
+    static fbaio_t io; /* the host library's decoder loop (host/fbaio.h) */
     pepfap_fap_frame_t f;
     pepfap_fba_dec_info_t info;
-    size_t pos = 0, used;
-    unsigned guard, finished = 0;
     pepfap_err_t r;
     ndecoded = 0;
-    assert_int_equal(pepfap_fba_dec_init(&dec, &cfg), PEPFAP_OK);
-    for (guard = 0; guard < 1000000u; guard++) {
-        if (pos < stream_len) {
-            assert_int_equal(pepfap_fba_dec_feed(&dec, stream + pos, stream_len - pos, &used), PEPFAP_OK);
-            pos += used;
-        } else if (!finished) {
-            assert_int_equal(pepfap_fba_dec_finish(&dec), PEPFAP_OK);
-            finished = 1;
-        }
-        r = pepfap_fba_dec_poll(&dec, &f, &info);
+    assert_int_equal(fbaio_init(&io, 0, 8192), 0);
+    fbaio_push(&io, stream, stream_len);
+    fbaio_finish(&io);
+    while ((r = fbaio_next(&io, &f, &info)) != PEPFAP_NEED_INPUT) {
         if (r < 0)
             print_message("decoder: %d after %lu frames\n", (int)r, (unsigned long)ndecoded);
         assert_true(r >= 0); /* no frame is dropped */
@@ -69,10 +59,8 @@ static void decode_stream(void)
             decoded_intra[ndecoded] = info.is_intra;
             decoded[ndecoded++] = f;
         }
-        if (finished && (r == PEPFAP_NEED_INPUT || r == PEPFAP_END))
-            break;
     }
-    assert_true(guard < 1000000u);
+    fbaio_free(&io);
 }
 
 /* MPEG-4 left/right interpolation ([DEC]'s interpolateLR) on decoded frames: where exactly one

@@ -10,13 +10,12 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "fbaio.h"
 #include "pepfap.h"
 #include "../src/fba_internal.h"
 
 static uint16_t work[120000];
 static uint8_t stream[1u << 16];
-static uint8_t dec_buf[4096];
-static uint16_t dec_models[PEPFAP_FBADEC_MODEL_WORDS_MAX];
 
 /* Byte-aligned 00 00 01 prefixes in data[0..n-1] (counted independently of the encoder). */
 static unsigned prefixes(const uint8_t *data, size_t n)
@@ -32,25 +31,14 @@ static unsigned prefixes(const uint8_t *data, size_t n)
 static void decode_all(const uint8_t *data, size_t len, unsigned *frames, unsigned *errors,
                        pepfap_fap_frame_t *last)
 {
-    pepfap_fba_dec_config_t cfg = {dec_buf, sizeof dec_buf, 0, dec_models, PEPFAP_FBADEC_MODEL_WORDS_MAX};
-    static pepfap_fba_dec_t dec;
+    static fbaio_t io; /* the host library's decoder loop (host/fbaio.h) */
     pepfap_fap_frame_t f;
-    size_t used, pos = 0;
     pepfap_err_t r;
-    unsigned guard, ends = 0, finished = 0;
     *frames = *errors = 0;
-    assert_int_equal(pepfap_fba_dec_init(&dec, &cfg), PEPFAP_OK);
-    for (guard = 0; guard < 100000u; guard++) {
-        if (pos < len) {
-            assert_int_equal(pepfap_fba_dec_feed(&dec, data + pos, len - pos, &used), PEPFAP_OK);
-            pos += used;
-        } else if (!finished) {
-            assert_int_equal(pepfap_fba_dec_finish(&dec), PEPFAP_OK);
-            finished = 1;
-        }
-        r = pepfap_fba_dec_poll(&dec, &f, NULL);
-        if (finished && (r == PEPFAP_NEED_INPUT || (r == PEPFAP_END && ends++ > 0)))
-            break;
+    assert_int_equal(fbaio_init(&io, 0, 4096), 0);
+    fbaio_push(&io, data, len);
+    fbaio_finish(&io);
+    while ((r = fbaio_next(&io, &f, NULL)) != PEPFAP_NEED_INPUT) {
         if (r == PEPFAP_FRAME) {
             ++*frames;
             if (last)
@@ -59,7 +47,7 @@ static void decode_all(const uint8_t *data, size_t len, unsigned *frames, unsign
             ++*errors;
         }
     }
-    assert_true(guard < 100000u);
+    fbaio_free(&io);
 }
 
 /* The detector in the bit writer: 01 after two zero bytes, aligned, and nothing else. */

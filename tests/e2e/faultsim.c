@@ -36,6 +36,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fbaio.h"
 #include "pepfap.h"
 #include "same_frame.h"
 #include "script.h"
@@ -132,53 +133,28 @@ typedef struct {
     unsigned long errors, resyncs;
 } frames_t;
 
+/* Decodes the bytes as a receiver would, arriving in UART-sized pieces (host/fbaio.h). */
 static int decode(const uint8_t *b, size_t len, int integrity, frames_t *out)
 {
-    pepfap_fba_dec_t dec;
-    pepfap_fba_dec_config_t dc;
-    static uint8_t buf[2048];
+    static fbaio_t io;
     pepfap_fap_frame_t f;
-    size_t off = 0;
-    int fin = 0;
-    memset(&dc, 0, sizeof dc);
-    dc.buf = buf;
-    dc.buf_size = sizeof buf;
-    dc.flags = integrity ? PEPFAP_FBADEC_INTEGRITY : 0u;
-    dc.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
-    dc.model_mem = calloc(dc.model_words, sizeof *dc.model_mem);
-    if (!dc.model_mem || pepfap_fba_dec_init(&dec, &dc) != PEPFAP_OK)
+    size_t off = 0, chunk = getenv("FAULTSIM_PIECE") ? (size_t)atol(getenv("FAULTSIM_PIECE")) : 64u;
+    pepfap_err_t r;
+    if (fbaio_init(&io, integrity ? PEPFAP_FBADEC_INTEGRITY : 0u, 2048) != 0)
         return -1;
-    for (;;) {
-        pepfap_err_t r;
-        if (off < len) {
-            size_t used = 0;
-            size_t chunk = getenv("FAULTSIM_PIECE") ? (size_t)atol(getenv("FAULTSIM_PIECE")) : 64u;
-            size_t piece = len - off < chunk ? len - off : chunk; /* arrive in UART-sized pieces */
-            if (pepfap_fba_dec_feed(&dec, b + off, piece, &used) != PEPFAP_OK)
-                return -1;
-            off += used;
-        } else if (!fin) {
-            pepfap_fba_dec_finish(&dec);
-            fin = 1;
-        }
-        while ((r = pepfap_fba_dec_poll(&dec, &f, NULL)) != PEPFAP_NEED_INPUT) {
-            if (r == PEPFAP_FRAME) {
-                if (out->n == out->cap) {
-                    out->cap = out->cap ? 2 * out->cap : 1024;
-                    out->f = realloc(out->f, out->cap * sizeof *out->f);
-                    if (!out->f)
-                        exit(3);
-                }
-                out->f[out->n++] = f;
-            } else if (r == PEPFAP_END && fin)
-                break;
-        }
-        if (fin)
-            break;
+    while (!io.done) {
+        size_t piece = len - off < chunk ? len - off : chunk;
+        if (piece == 0)
+            fbaio_finish(&io);
+        fbaio_push(&io, b + off, piece);
+        off += piece;
+        while ((r = fbaio_next(&io, &f, NULL)) != PEPFAP_NEED_INPUT)
+            if (r == PEPFAP_FRAME && fbaio_push_frame(&out->f, &out->n, &out->cap, &f) != 0)
+                exit(3);
     }
-    out->errors = pepfap_fba_dec_stats(&dec)->errors;
-    out->resyncs = pepfap_fba_dec_stats(&dec)->resyncs;
-    free(dc.model_mem);
+    out->errors = fbaio_stats(&io)->errors;
+    out->resyncs = fbaio_stats(&io)->resyncs;
+    fbaio_free(&io);
     return 0;
 }
 
