@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "fapfile.h"
+#include "fbaio.h"
 #include "port.h"
 #include "sayscript.h"
 #include "script.h"
@@ -23,9 +24,7 @@ typedef struct {
     long period_ns;
     int started;
     /* --dump */
-    pepfap_fba_dec_t dec;
-    uint8_t dec_buf[1024];
-    uint16_t *models;
+    fbaio_t io; /* the host library's decoder loop (host/fbaio.h) */
     pepfap_fap_frame_t *frames;
     size_t count, cap;
     unsigned dec_errors;
@@ -64,36 +63,21 @@ static void dump_collect(host_port_t *hp)
 {
     pepfap_fap_frame_t f;
     pepfap_err_t r;
-    while ((r = pepfap_fba_dec_poll(&hp->dec, &f, NULL)) != PEPFAP_NEED_INPUT) {
+    while ((r = fbaio_next(&hp->io, &f, NULL)) != PEPFAP_NEED_INPUT) {
         if (r == PEPFAP_FRAME) {
-            if (hp->count == hp->cap) {
-                size_t cap = hp->cap ? 2 * hp->cap : 512;
-                pepfap_fap_frame_t *p = realloc(hp->frames, cap * sizeof *p);
-                if (!p) {
-                    fprintf(stderr, "serial_demo: out of memory\n");
-                    exit(1);
-                }
-                hp->frames = p;
-                hp->cap = cap;
+            if (fbaio_push_frame(&hp->frames, &hp->count, &hp->cap, &f) != 0) {
+                fprintf(stderr, "serial_demo: out of memory\n");
+                exit(1);
             }
-            hp->frames[hp->count++] = f;
         } else if (r < 0)
             hp->dec_errors++;
-        else if (r == PEPFAP_END && hp->dec.core.finished)
-            break;
     }
 }
 
 static void dump_feed(host_port_t *hp, const uint8_t *data, size_t len)
 {
-    size_t off = 0;
-    while (off < len) {
-        size_t used = 0;
-        if (pepfap_fba_dec_feed(&hp->dec, data + off, len - off, &used) < 0)
-            break;
-        off += used;
-        dump_collect(hp);
-    }
+    fbaio_push(&hp->io, data, len);
+    dump_collect(hp);
 }
 
 static void host_sent(void *ctx, const pepfap_fap_frame_t *frame, const uint8_t *data, size_t len)
@@ -283,15 +267,7 @@ int main(int argc, char **argv)
     port.wait_frame = host_wait_frame;
     port.sent = NULL;
     if (dump_path) {
-        pepfap_fba_dec_config_t dc;
-        memset(&dc, 0, sizeof dc);
-        dc.buf = hp.dec_buf;
-        dc.buf_size = sizeof hp.dec_buf;
-        if (cfg.enc.flags & PEPFAP_FBA_INTEGRITY)
-            dc.flags = PEPFAP_FBADEC_INTEGRITY;
-        dc.model_words = PEPFAP_FBADEC_MODEL_WORDS_MAX;
-        dc.model_mem = hp.models = calloc(dc.model_words, sizeof *hp.models);
-        if (!hp.models || pepfap_fba_dec_init(&hp.dec, &dc) < 0) {
+        if (fbaio_init(&hp.io, (cfg.enc.flags & PEPFAP_FBA_INTEGRITY) ? PEPFAP_FBADEC_INTEGRITY : 0u, 1024) != 0) {
             fprintf(stderr, "serial_demo: cannot start the --dump decoder\n");
             return 1;
         }
@@ -309,7 +285,7 @@ int main(int argc, char **argv)
     }
     if (dump_path) {
         FILE *out;
-        pepfap_fba_dec_finish(&hp.dec);
+        fbaio_finish(&hp.io);
         dump_collect(&hp);
         out = strcmp(dump_path, "-") == 0 ? stdout : fopen(dump_path, "w");
         if (!out || fapfile_write_header(out, "serial_demo", cfg.enc.frame_rate, hp.count) != 0) {
@@ -339,7 +315,7 @@ int main(int argc, char **argv)
     }
     free(script);
     free(cfg.enc_work);
-    free(hp.models);
+    fbaio_free(&hp.io);
     free(hp.frames);
     return 0;
 }
