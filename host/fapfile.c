@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /* ASCII .fap reader (lenient, spec A.5) and writer (strict, spec A.3). See fapfile.h. */
 #include "fapfile.h"
+#include "fbaio.h"
 #include "peptrack.h"
 
 #include <errno.h>
@@ -222,47 +223,17 @@ static void fail(reader_t *r, unsigned long line, const char *fmt, ...)
 /* Whole stream into one heap buffer. */
 static int slurp(FILE *in, reader_t *r, char **buf, size_t *size)
 {
-    size_t cap = 0, len = 0;
-    char *b = NULL;
-
-    int err = 0;
-
-    for (;;) {
-        size_t got;
-        if (len == cap) {
-            size_t ncap = cap ? cap * 2u : 65536u;
-            char *nb;
-            if (cap >= READ_MAX_BYTES) {
-                free(b);
-                fail(r, 0, "input larger than %lu bytes", READ_MAX_BYTES);
-                return -1;
-            }
-            nb = realloc(b, ncap);
-            if (!nb) {
-                free(b);
-                fail(r, 0, "out of memory");
-                return -1;
-            }
-            b = nb;
-            cap = ncap;
-        }
-        errno = 0;
-        got = fread(b + len, 1, cap - len, in);
-        len += got;
-        if (got == 0) {
-            err = errno ? errno : EIO;
-            break;
-        }
-    }
-    if (ferror(in)) {
-        free(b);
-        /* the errno text: "Is a directory", and a closed stdin said as such */
+    int err;
+    *buf = (char *)fbaio_read_file(in, READ_MAX_BYTES, size, &err);
+    if (*buf)
+        return 0;
+    if (err == EFBIG)
+        fail(r, 0, "input larger than %lu bytes", READ_MAX_BYTES);
+    else if (err == ENOMEM)
+        fail(r, 0, "out of memory");
+    else /* the errno text: "Is a directory", and a closed stdin said as such */
         fail(r, 0, "read error: %s", err == EBADF && in == stdin ? "stdin is closed" : strerror(err));
-        return -1;
-    }
-    *buf = b;
-    *size = len;
-    return 0;
+    return -1;
 }
 
 static int is_blank(char c)

@@ -161,24 +161,25 @@ const char *fbaio_name(const char *path)
     return strcmp(path, "-") == 0 ? "<stdin>" : path;
 }
 
-unsigned char *fbaio_read_all(const char *cmd, const char *path, FILE *diag, size_t *len)
+unsigned char *fbaio_read_file(FILE *in, size_t max, size_t *len, int *err)
 {
-    FILE *in = fbaio_open(cmd, path, diag);
     unsigned char *buf = NULL;
     size_t cap = 0, n = 0;
-    if (!in)
-        return NULL;
+    *err = 0;
     for (;;) {
         size_t got;
         if (n == cap) {
             size_t ncap = cap ? 2 * cap : 65536;
-            unsigned char *bigger = realloc(buf, ncap + 1);
-            if (!bigger) {
-                if (diag)
-                    fprintf(diag, "%s: %s: out of memory\n", cmd, path);
+            unsigned char *bigger;
+            if (max && cap >= max) {
                 free(buf);
-                buf = NULL;
-                break;
+                *err = EFBIG;
+                return NULL;
+            }
+            if (!(bigger = realloc(buf, ncap + 1))) {
+                free(buf);
+                *err = ENOMEM;
+                return NULL;
             }
             buf = bigger;
             cap = ncap;
@@ -187,19 +188,32 @@ unsigned char *fbaio_read_all(const char *cmd, const char *path, FILE *diag, siz
         got = fread(buf + n, 1, cap - n, in);
         n += got;
         if (got == 0) {
-            if (ferror(in)) {
-                if (diag)
-                    fprintf(diag, "%s: %s: read error: %s\n", cmd, fbaio_name(path), input_errstr(in, errno));
+            if (ferror(in)) { /* a directory, a closed stdin, an I/O error: not an empty input */
+                *err = errno ? errno : EIO;
                 free(buf);
-                buf = NULL;
+                return NULL;
             }
             break;
         }
     }
-    fbaio_close(in);
-    if (buf)
-        buf[n] = '\0';
+    buf[n] = '\0';
     *len = n;
+    return buf;
+}
+
+unsigned char *fbaio_read_all(const char *cmd, const char *path, FILE *diag, size_t *len)
+{
+    FILE *in = fbaio_open(cmd, path, diag);
+    unsigned char *buf;
+    int err;
+    if (!in)
+        return NULL;
+    buf = fbaio_read_file(in, 0, len, &err);
+    if (!buf && diag && err == ENOMEM)
+        fprintf(diag, "%s: %s: out of memory\n", cmd, path);
+    else if (!buf && diag)
+        fprintf(diag, "%s: %s: read error: %s\n", cmd, fbaio_name(path), input_errstr(in, err));
+    fbaio_close(in);
     return buf;
 }
 

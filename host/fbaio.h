@@ -73,6 +73,10 @@ void fbaio_close(FILE *f); /* closes it unless it is stdin */
 /* "<stdin>" for "-", else path. */
 const char *fbaio_name(const char *path);
 
+/* All of in in a heap buffer (free()), NUL-terminated after *len bytes; max: refused beyond
+ * about that many bytes (0: no limit). NULL with *err = ENOMEM, EFBIG (over max) or the errno
+ * of the failed read. */
+unsigned char *fbaio_read_file(FILE *in, size_t max, size_t *len, int *err);
 /* All of path ('-' = stdin) in a heap buffer (free()), NUL-terminated after *len bytes. NULL
  * after "CMD: PATH: cannot open / out of memory / read error: ..." on diag (NULL: silent). */
 unsigned char *fbaio_read_all(const char *cmd, const char *path, FILE *diag, size_t *len);
