@@ -63,130 +63,132 @@ static int write_track(const char *path, const char *in, const char *source, uns
     return outfile_commit(&of);
 }
 
-int cmd_fit(int argc, char **argv)
-{
-    const char *in = NULL, *outpath = "-";
-    frames_in_opts_t io;
+typedef struct {
+    const char *in, *outpath;
     fit_opts_t fo;
-    fit_model_t model;
-    fapfile_t file;
-    pepfap_pep_frame_t *peps;
-    pepfap_fap_frame_t recon;
-    fap_stat_t st[PEPFAP_NUM_FAPS];
-    FILE *rep;
-    int quiet = 0, hold = 0, i, rc = 1;
-    size_t k;
-    unsigned n, fps;
-    double total_abs = 0.0, total_pct = 0.0, secs;
-    unsigned long total_n = 0, sweeps = 0;
-    clock_t t0;
-    char source[400];
+    int quiet, hold;
+} fit_cli_t;
 
-    fit_opts_default(&fo);
+/* The options; -1 to go on, else the exit status. */
+static int fit_parse(int argc, char **argv, fit_cli_t *o)
+{
+    int i;
+    memset(o, 0, sizeof *o);
+    o->outpath = "-";
+    fit_opts_default(&o->fo);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage(stdout);
             return 0;
         } else if (strcmp(a, "-o") == 0 && i + 1 < argc) {
-            outpath = argv[++i];
+            o->outpath = argv[++i];
         } else if (strcmp(a, "--smooth") == 0 && i + 1 < argc) {
             char *end;
             errno = 0;
-            fo.smooth = strtod(argv[++i], &end);
-            if (errno || *end || end == argv[i] || !(fo.smooth >= 0.0) || fo.smooth > 1e12) {
+            o->fo.smooth = strtod(argv[++i], &end);
+            if (errno || *end || end == argv[i] || !(o->fo.smooth >= 0.0) || o->fo.smooth > 1e12) {
                 fprintf(stderr, CMD ": --smooth wants a number in [0, 1e12], not '%s'\n", argv[i]);
                 return 2;
             }
         } else if (strcmp(a, "--hold") == 0) {
-            hold = 1;
+            o->hold = 1;
         } else if (strcmp(a, "--quiet") == 0) {
-            quiet = 1;
+            o->quiet = 1;
         } else if (a[0] == '-' && a[1] != '\0') {
             fprintf(stderr, CMD ": unknown option '%s' (try --help)\n", a);
             return 2;
-        } else if (!in) {
-            in = a;
+        } else if (!o->in) {
+            o->in = a;
         } else {
-            fprintf(stderr, CMD ": one input only ('%s' and '%s')\n", in, a);
+            fprintf(stderr, CMD ": one input only ('%s' and '%s')\n", o->in, a);
             return 2;
         }
     }
-    if (!in) {
+    if (!o->in) {
         usage(stderr);
         return 2;
     }
-    if (outfile_is_input(outpath, (const char *const *)&in, 1)) {
-        fprintf(stderr, CMD ": the output '%s' is the input\n", outpath);
+    if (outfile_is_input(o->outpath, (const char *const *)&o->in, 1)) {
+        fprintf(stderr, CMD ": the output '%s' is the input\n", o->outpath);
         return 2;
     }
-    memset(&io, 0, sizeof io);
-    io.hold = hold;
-    io.diag = stderr;
-    io.cmd = CMD;
-    if (frames_in_load(in, &io, &file) != 0)
-        return 1;
-    rep = strcmp(outpath, "-") == 0 ? stderr : stdout;
-    peps = calloc(file.count, sizeof *peps);
-    if (!peps) {
-        fprintf(stderr, CMD ": out of memory\n");
-        fapfile_free(&file);
-        return 1;
+    return -1;
+}
+
+/* The errors of one fitted frame into st; the worst FAP (0: none) and its error. */
+static unsigned fit_errors(const fit_model_t *model, const pepfap_fap_frame_t *t, const pepfap_fap_frame_t *recon,
+                           fap_stat_t *st, double *worst)
+{
+    unsigned n, worst_n = 0;
+    *worst = 0.0;
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        double tv = fit_target(t, n), d;
+        fap_stat_t *s = &st[n - 1];
+        if (!model->driven[n - 1]) {
+            if (tv != 0.0) {
+                s->sum_val += fabs(tv);
+                if (fabs(tv) > s->max_val)
+                    s->max_val = fabs(tv);
+                s->n++;
+            }
+            continue;
+        }
+        d = fabs((double)recon->value[n - 1] - tv);
+        s->sum_abs += d;
+        s->n++;
+        if (d > s->max_abs)
+            s->max_abs = d;
+        if (d > *worst) {
+            *worst = d;
+            worst_n = n;
+        }
     }
-    fit_model_init(&model);
-    memset(st, 0, sizeof st);
-    fps = file.frame_rate >= 1.0 && file.frame_rate <= 255.0 ? (unsigned)lround(file.frame_rate) : 25u;
-    fprintf(rep, "%s: %zu frames%s, %u PEP-driven FAPs, smoothing %g\n", in, file.count,
-            io.dropped ? " (frames dropped by the decoder are not in them)" : "", model.num_driven, fo.smooth);
-    if (!quiet)
-        fprintf(rep, "frame  rms_err(face units)  max_err  at FAP  sweeps\n");
-    t0 = clock();
-    for (k = 0; k < file.count; k++) {
-        const pepfap_fap_frame_t *t = &file.frames[k];
-        double e2, worst = 0.0;
-        unsigned worst_n = 0;
-        int s = fit_frame(&model, &fo, t, k ? &peps[k - 1] : NULL, (k && fo.smooth > 0.0) ? &peps[k - 1] : NULL,
+    return worst_n;
+}
+
+/* Fits every frame (a line each unless quiet). The sweeps used, or -1 after a message. */
+static long fit_all(const fit_cli_t *o, const fit_model_t *model, const fapfile_t *file, pepfap_pep_frame_t *peps,
+                    fap_stat_t *st, FILE *rep)
+{
+    const fit_opts_t *fo = &o->fo;
+    long sweeps = 0;
+    size_t k;
+    for (k = 0; k < file->count; k++) {
+        const pepfap_fap_frame_t *t = &file->frames[k];
+        pepfap_fap_frame_t recon;
+        char name[16];
+        double worst;
+        unsigned worst_n;
+        int s = fit_frame(model, fo, t, k ? &peps[k - 1] : NULL, (k && fo->smooth > 0.0) ? &peps[k - 1] : NULL,
                           &peps[k], &recon);
         if (s < 0) {
             fprintf(stderr, CMD ": frame %zu: pep_to_fap failed\n", k);
-            goto done;
+            return -1;
         }
-        sweeps += (unsigned long)s;
-        e2 = fit_error2(&model, t, &recon);
-        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
-            double tv = fit_target(t, n), d;
-            if (!model.driven[n - 1]) {
-                if (tv != 0.0) {
-                    st[n - 1].sum_val += fabs(tv);
-                    if (fabs(tv) > st[n - 1].max_val)
-                        st[n - 1].max_val = fabs(tv);
-                    st[n - 1].n++;
-                }
-                continue;
-            }
-            d = fabs((double)recon.value[n - 1] - tv);
-            st[n - 1].sum_abs += d;
-            st[n - 1].n++;
-            if (d > st[n - 1].max_abs)
-                st[n - 1].max_abs = d;
-            if (d > worst) {
-                worst = d;
-                worst_n = n;
-            }
-        }
-        if (!quiet)
-            fprintf(rep, "%5zu  %19.3f  %7.0f  %6s  %6d\n", k, sqrt(e2 / model.num_driven), worst,
-                    worst_n ? (snprintf(source, sizeof source, "F%u", worst_n), source) : "-", s);
+        sweeps += s;
+        worst_n = fit_errors(model, t, &recon, st, &worst);
+        if (!o->quiet)
+            fprintf(rep, "%5zu  %19.3f  %7.0f  %6s  %6d\n", k, sqrt(fit_error2(model, t, &recon) / model->num_driven),
+                    worst, worst_n ? (snprintf(name, sizeof name, "F%u", worst_n), name) : "-", s);
     }
-    secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    return sweeps;
+}
 
+/* The table per FAP, the residual of the FAPs no PEP drives, the mean error. */
+static void fit_report(const fit_model_t *model, const fap_stat_t *st, FILE *rep)
+{
+    double total_abs = 0.0, total_pct = 0.0;
+    unsigned long total_n = 0;
+    unsigned n;
+    int any = 0;
     fprintf(rep, "\nper FAP (PEP-driven): mean and max |error| in FAP units and in %% of the FAP's range\n");
     fprintf(rep, "  FAP  name                        unit    mean     max  mean%%   max%%\n");
     for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
         int32_t lo, hi;
         pepfap_fap_info_t info;
         double range, mean;
-        if (!model.driven[n - 1] || st[n - 1].n == 0 || pepfap_fap_limits(n, &lo, &hi) < 0 ||
+        if (!model->driven[n - 1] || st[n - 1].n == 0 || pepfap_fap_limits(n, &lo, &hi) < 0 ||
             pepfap_fap_info(n, &info) < 0)
             continue;
         range = (double)hi - (double)lo;
@@ -198,31 +200,70 @@ int cmd_fit(int argc, char **argv)
                 pepfap_unit_name((pepfap_unit_t)info.unit), mean, st[n - 1].max_abs, mean * 100.0 / range,
                 st[n - 1].max_abs * 100.0 / range);
     }
-    {
-        int any = 0;
-        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
-            if (model.driven[n - 1] || st[n - 1].n == 0)
-                continue;
-            if (!any)
-                fprintf(rep, "residual (FAPs no PEP drives, left as they are): mean and max |value| where non-zero\n");
-            any = 1;
-            fprintf(rep, "  %3u  %-26s  %7.1f %7.0f  (%lu frames)\n", n, pepfap_fap_name(n),
-                    st[n - 1].sum_val / (double)st[n - 1].n, st[n - 1].max_val, st[n - 1].n);
-        }
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        if (model->driven[n - 1] || st[n - 1].n == 0)
+            continue;
+        if (!any)
+            fprintf(rep, "residual (FAPs no PEP drives, left as they are): mean and max |value| where non-zero\n");
+        any = 1;
+        fprintf(rep, "  %3u  %-26s  %7.1f %7.0f  (%lu frames)\n", n, pepfap_fap_name(n),
+                st[n - 1].sum_val / (double)st[n - 1].n, st[n - 1].max_val, st[n - 1].n);
     }
     fprintf(rep, "mean reconstruction error over the PEP-driven FAPs: %.2f FAP units (%.3f %% of the range)\n",
             total_n ? total_abs / (double)total_n : 0.0, total_n ? total_pct / (double)total_n : 0.0);
-    fprintf(rep, "fit time: %.3f s, %.2f ms per frame (%.1f coordinate sweeps per frame)\n", secs,
-            file.count ? 1000.0 * secs / (double)file.count : 0.0,
-            file.count ? (double)sweeps / (double)file.count : 0.0);
+}
 
-    snprintf(source, sizeof source, "fitted by pepfap fit from %s (%zu frames, smoothing %g)",
-             strcmp(in, "-") == 0 ? "<stdin>" : in, file.count, fo.smooth);
-    if (write_track(outpath, in, source, fps, peps, file.count) != 0)
-        goto done;
-    rc = 0;
-done:
+static int fit_run(const fit_cli_t *o)
+{
+    static fap_stat_t st[PEPFAP_NUM_FAPS];
+    frames_in_opts_t io;
+    fit_model_t model;
+    fapfile_t file;
+    pepfap_pep_frame_t *peps;
+    FILE *rep = strcmp(o->outpath, "-") == 0 ? stderr : stdout;
+    unsigned fps;
+    long sweeps;
+    double secs;
+    clock_t t0;
+    char source[400];
+    int rc = 1;
+    memset(&io, 0, sizeof io);
+    io.hold = o->hold;
+    io.diag = stderr;
+    io.cmd = CMD;
+    if (frames_in_load(o->in, &io, &file) != 0)
+        return 1;
+    if (!(peps = calloc(file.count, sizeof *peps))) {
+        fprintf(stderr, CMD ": out of memory\n");
+        fapfile_free(&file);
+        return 1;
+    }
+    fit_model_init(&model);
+    memset(st, 0, sizeof st);
+    fps = file.frame_rate >= 1.0 && file.frame_rate <= 255.0 ? (unsigned)lround(file.frame_rate) : 25u;
+    fprintf(rep, "%s: %zu frames%s, %u PEP-driven FAPs, smoothing %g\n", o->in, file.count,
+            io.dropped ? " (frames dropped by the decoder are not in them)" : "", model.num_driven, o->fo.smooth);
+    if (!o->quiet)
+        fprintf(rep, "frame  rms_err(face units)  max_err  at FAP  sweeps\n");
+    t0 = clock();
+    if ((sweeps = fit_all(o, &model, &file, peps, st, rep)) >= 0) {
+        secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+        fit_report(&model, st, rep);
+        fprintf(rep, "fit time: %.3f s, %.2f ms per frame (%.1f coordinate sweeps per frame)\n", secs,
+                file.count ? 1000.0 * secs / (double)file.count : 0.0,
+                file.count ? (double)sweeps / (double)file.count : 0.0);
+        snprintf(source, sizeof source, "fitted by pepfap fit from %s (%zu frames, smoothing %g)",
+                 strcmp(o->in, "-") == 0 ? "<stdin>" : o->in, file.count, o->fo.smooth);
+        rc = write_track(o->outpath, o->in, source, fps, peps, file.count) != 0;
+    }
     free(peps);
     fapfile_free(&file);
     return rc;
+}
+
+int cmd_fit(int argc, char **argv)
+{
+    fit_cli_t o;
+    int r = fit_parse(argc, argv, &o);
+    return r >= 0 ? r : fit_run(&o);
 }
