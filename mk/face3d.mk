@@ -17,6 +17,7 @@ FACE3D_OBJS    := $(FACE3D_SRCS:%.c=$(BUILD)/obj/%.o)
 FACE3D_CLANG   ?= $(TARGET_CC_wasm)
 FACE3D_WASM    := $(FACE3D_DIR)/face3d.wasm
 FACE3D_JS      := face3d/face3d.js
+FACE3D_FAP     := $(SHARED)/data/fap/crystal-ttvs/7_basic_emotion.fap
 FACE3D_WASM_CFLAGS := $(TARGET_ARCH_wasm) -std=c99 -O2 -ffreestanding -nostdlib -Iinclude -Ihost -Itools/pepfap -Iface3d \
     $(WARN)
 FACE3D_WASM_LDFLAGS := $(TARGET_ARCH_wasm) -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
@@ -88,7 +89,7 @@ test-face3d: $(TOOL) $(FACE3D_WASM) $(BUILD)/tests/test_face3d
 	python3 tests/face3d/png_check.py $$d/sheet.png 1200 742 >/dev/null || { echo "test-face3d: the sheet is not 4 x 2 faces"; exit 1; }; \
 	python3 tests/face3d/png_check.py --differ $$d/neutral.png $$d/joy.png || { echo "test-face3d: joy looks neutral"; exit 1; }; \
 	$$t render --3d --preset joy -o $$d/joy2.png; cmp -s $$d/joy.png $$d/joy2.png || { echo "test-face3d: render --3d is not deterministic"; exit 1; }; \
-	$$t render --3d $(RENDER_FAP) --frame 4 -o $$d/frame4.png; python3 tests/face3d/png_check.py $$d/frame4.png 300 330 >/dev/null; \
+	$$t render --3d $(FACE3D_FAP) --frame 4 -o $$d/frame4.png; python3 tests/face3d/png_check.py $$d/frame4.png 300 330 >/dev/null; \
 	python3 face3d/png_pack.py $$d/sheet.png $$d/sheet-packed.png; python3 tests/face3d/png_check.py --same $$d/sheet.png $$d/sheet-packed.png || \
 	  { echo "test-face3d: png_pack.py changed the pixels"; exit 1; }; \
 	if [ -f docs/faces3d.png ]; then python3 tests/face3d/png_check.py --same $$d/sheet.png docs/faces3d.png || \
