@@ -361,59 +361,70 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
  * displacement loads, a bit that shifts instead of 1 << r loops). */
 static void step_regions(pepfap_anim_t *a)
 {
-    uint8_t upd = a->moving, bit = 1u, r; /* the regions interpolated this tick (arriving ones too) */
-    pepfap_q14_t prev_e = 0;
+    uint8_t upd = a->moving, bit = 1u, r, lo, n, j, same = 1u; /* upd: interpolated this tick (arriving ones too) */
+    pepfap_q14_t e[4], prev_e = 0;
     uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
     uint8_t prev_ease = 0xFFu;
     for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
-        uint8_t lo, n, j;
-        pepfap_q14_t e = ONE;
+        struct pepfap_anim_region_s *g = &a->region[r];
+        e[r] = ONE;
         if (!(upd & bit))
             continue;
-        {
-            struct pepfap_anim_region_s *g = &a->region[r];
-            if (g->elapsed + 1u < g->frames) {
-                uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
-                g->elapsed++;
-                if (rem >= g->frames) {
-                    rem = (uint16_t)(rem - g->frames);
-                    t++;
-                }
-                g->t = t;
-                g->t_rem = rem;
-                /* regions started together (PEPFAP_REGION_ALL) share t and the curve: the curve
-                 * once */
-                if (t != prev_t || g->ease != prev_ease) {
-                    prev_t = t;
-                    prev_ease = g->ease;
-                    prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
-                }
-                e = prev_e;
-            } else {
-                g->elapsed = g->frames; /* arrived: exactly the target, then still */
-                a->moving = (uint8_t)(a->moving & ~bit);
+        if (g->elapsed + 1u < g->frames) {
+            uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
+            g->elapsed++;
+            if (rem >= g->frames) {
+                rem = (uint16_t)(rem - g->frames);
+                t++;
             }
-        }
-        /* the region's values, and for the sided regions (brows, eyes) the right ones */
-        lo = PEPFAP_RD_U8(&region_first[r]);
-        n = (uint8_t)(PEPFAP_RD_U8(&region_first[r + 1u]) - lo);
-        if (e == ONE) {
-            for (j = 0; j < n; j++)
-                a->base.value[lo + j] = a->to.value[lo + j];
-            if (r < 2u)
-                for (j = 0; j < 3u; j++)
-                    a->base.right[lo + j] = a->to.right[lo + j];
+            g->t = t;
+            g->t_rem = rem;
+            /* regions started together (PEPFAP_REGION_ALL) share t and the curve: the curve
+             * once */
+            if (t != prev_t || g->ease != prev_ease) {
+                prev_t = t;
+                prev_ease = g->ease;
+                prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
+            }
+            e[r] = prev_e;
         } else {
-            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], n, (uint16_t)e);
-            if (r < 2u) {
+            g->elapsed = g->frames; /* arrived: exactly the target, then still */
+            a->moving = (uint8_t)(a->moving & ~bit);
+        }
+        if (r && e[r] != e[0])
+            same = 0;
+    }
+    /* the values: all four regions at one e (one transition of the whole face) in one run, else
+     * region by region; a region at e = 1 is its target */
+    for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
+        if (!(upd & bit))
+            continue;
+        if (upd == 0xFu && same) {
+            lo = 0;
+            n = PEPFAP_NUM_PEPS;
+            r = 3u; /* one pass for all */
+        } else {
+            lo = PEPFAP_RD_U8(&region_first[r]);
+            n = (uint8_t)(PEPFAP_RD_U8(&region_first[r + 1u]) - lo);
+        }
+        if (e[r] == ONE) {
+            for (j = lo; j < lo + n; j++)
+                a->base.value[j] = a->to.value[j];
+        } else {
+            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], n, (uint16_t)e[r]);
+        }
+        /* the right values of the sided regions (brows, eyes: ids < 6) */
+        if (lo < PEPFAP_NUM_SIDED_PEPS) {
+            uint8_t end = (uint8_t)(lo + n < PEPFAP_NUM_SIDED_PEPS ? lo + n : PEPFAP_NUM_SIDED_PEPS);
+            for (j = lo; j < end; j++) {
                 /* a right value with the left one's from and to (an expression: both sides
                  * alike) takes its result: the same inputs, the same bits, no product */
-                for (j = lo; j < lo + 3u; j++) {
-                    if (a->from.right[j] == a->from.value[j] && a->to.right[j] == a->to.value[j])
-                        a->base.right[j] = a->base.value[j];
-                    else
-                        lerp_run(&a->base.right[j], &a->from.right[j], &a->to.right[j], 1u, (uint16_t)e);
-                }
+                if (e[r] == ONE)
+                    a->base.right[j] = a->to.right[j];
+                else if (a->from.right[j] == a->from.value[j] && a->to.right[j] == a->to.value[j])
+                    a->base.right[j] = a->base.value[j];
+                else
+                    lerp_run(&a->base.right[j], &a->from.right[j], &a->to.right[j], 1u, (uint16_t)e[r]);
             }
         }
     }
@@ -542,7 +553,28 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     /* transitions, per region: only the regions on their way cost anything */
     if (a->moving)
         step_regions(a);
+#if defined(__AVR__)
+    {
+        /* the 36 bytes four at a time through post-incremented pointers (LD Z+ / ST X+, 4.75
+         * cycles a byte; avr-gcc's struct copy loop takes 7) */
+        const uint8_t *src = (const uint8_t *)&a->base;
+        uint8_t *dst = (uint8_t *)out, n4 = (uint8_t)(sizeof *out / 4u);
+        typedef char frame_is_4_byte_steps[sizeof *out % 4u == 0 ? 1 : -1];
+        (void)sizeof(frame_is_4_byte_steps);
+        __asm__ volatile("1:\n\t"
+                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                         "dec %2\n\t"
+                         "brne 1b"
+                         : "+z"(src), "+x"(dst), "+r"(n4)
+                         :
+                         : "memory");
+    }
+#else
     *out = a->base;
+#endif
     /* speech: lips and jaw, on top of the expression's mouth */
     if (a->speaking && a->track) {
         step_speech(a, out);
