@@ -25,12 +25,15 @@
  * caller's x is a difference of two values within [-1, 1], or smaller): one 16 x 16 bit product
  * on magnitudes (pepfap_q14.h), so no negative number is shifted; |result| <= |x|, so it is an
  * int16_t too, and the callers' sums stay 16-bit (cheap on AVR). */
-static int16_t mul(pepfap_q14_t q, int16_t x)
+PEPFAP_INLINE int16_t mul_inline(pepfap_q14_t q, int16_t x)
 {
     uint16_t ax = (uint16_t)(x < 0 ? (uint16_t)-(uint16_t)x : (uint16_t)x);
     uint16_t m = (uint16_t)pepfap_mul_q14_u16((uint16_t)q, ax);
     return (int16_t)(x < 0 ? -(int32_t)m : (int32_t)m);
 }
+/* out of line where a call is cheap enough (flash: the ATmega328P demo is tight); the speech
+ * loop, run every frame of a talking face, takes the inline one */
+static int16_t mul(pepfap_q14_t q, int16_t x) { return mul_inline(q, x); }
 
 /* v >> 14 for v < 2^30, as (v << 2) >> 16: two 4-byte shifts and the upper half on AVR, where
  * avr-gcc -Os shifts right by 14 in a loop (some 70 cycles). */
@@ -335,11 +338,11 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         int16_t goal = pepfap_rd_i16(&target[k]);
         pepfap_q14_t *o = &out->value[PEPFAP_RD_U8(&peps[k])];
         if (w)
-            goal = (int16_t)(goal + mul(w, (int16_t)(pepfap_rd_i16(&target_next[k]) - goal)));
+            goal = (int16_t)(goal + mul_inline(w, (int16_t)(pepfap_rd_i16(&target_next[k]) - goal)));
         if (v == 1u && k == 0u)
             a->mouth[k] = goal;
         else
-            a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul(10923, (int16_t)(goal - a->mouth[k]))); /* 2/3 a frame */
+            a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul_inline(10923, (int16_t)(goal - a->mouth[k]))); /* 2/3 a frame */
         *o = clamp1(*o + a->mouth[k]);
     }
     a->speech_ms += a->ms_per_frame; /* the speech clock in whole ms, exact over time: */
