@@ -20,7 +20,7 @@
  *   every frame: pepfap_anim_tick(&a, &pep); pep_to_fap(&pep, pepfap_anim_options(&a), &fap);
  *
  * Fixed point (Q14 PEPs, integer frames), no heap, no float, no global data: the state is the
- * caller's struct (about 150 bytes on AVR), the same bits on every ISA. The random layers come
+ * caller's struct (242 bytes on AVR), the same bits on every ISA. The random layers come
  * from a 32-bit xorshift seeded by the caller, so a test (or a second board) can replay them.
  *
  * The figures the idle layer follows (defaults, scaled by the config):
