@@ -51,7 +51,12 @@ static const uint16_t q14_recip[64] PEPFAP_FLASH = {
     1024, 963,  910,  862,  819,  780,  744,  712,  682,  655,  630,  606,  585,  564,  546,  528,
     512,  496,  481,  468,  455,  442,  431,  420,  409,  399,  390,  381,  372,  364,  356,  348,
     341,  334,  327,  321,  315,  309,  303,  297,  292,  287,  282,  277,  273,  268,  264,  260};
-static uint16_t recip(uint8_t n) { return n < 64u ? PEPFAP_RD_U16(&q14_recip[n]) : (uint16_t)(ONE / n); }
+static uint16_t recip(uint8_t n)
+{
+    if (n < 64u)
+        return PEPFAP_RD_U16(&q14_recip[n]);
+    return (uint16_t)(ONE / n);
+}
 
 /* int: every caller's sum is of two Q14 values (int arithmetic on every target, 16-bit on AVR) */
 static pepfap_q14_t clamp1(int v) { return (pepfap_q14_t)(v > ONE ? ONE : v < -ONE ? -ONE : v); }
