@@ -6,8 +6,8 @@
  * division and no 32-bit shift loop in a tick. Products are 16 x 16 bit (pepfap_q14.h: four
  * inline MULs on AVR, the rounding without a shift); a 32-bit value shifted by 14 is shifted
  * left by 2 and its upper half taken (avr-gcc -Os shifts right by 14 in a 14-step loop); the
- * divisions by constants are exact multiply-shifts (checked over their whole input range in
- * tests/test_anim.c), 1 / n for the short blink and saccade phases comes from a table; only the
+ * divisions by constants are exact multiply-shifts (tests/test_anim.c, integer_shortcuts,
+ * checks them and the one-rounding smoothstep over their whole input ranges), 1 / n for the short blink and saccade phases comes from a table; only the
  * regions on their way are interpolated. Same results, bit for bit: the anim vectors
  * (tests/vec_anim.c, every ISA) and the hash of bench/avr/anim_cycles.c did not change. */
 #include "pepfap_anim.h"
@@ -78,7 +78,7 @@ pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
         /* round(x^2 (3 - 2x) / 2^28), halves up: with y = x^2 = yh 2^16 + yl and b = 3 - 2x,
          * (y b + 2^27) >> 28 == (yh b + ((yl b) >> 16) + 2^11) >> 12, every term < 2^29 (the
          * same value as the first form, x^2 split in 14-bit halves and rounded twice, for
-         * every x: tests/test_anim.c checks the curve). Three 16 x 16 products. */
+         * every x: tests/test_anim.c integer_shortcuts). Three 16 x 16 products. */
         uint32_t y = pepfap_mul_u16(x, x), v;
         uint16_t b = (uint16_t)(3u * ONE - 2u * x);
         v = pepfap_mul_u16((uint16_t)(y >> 16), b) + mulhi((uint16_t)y, b) + 2048u;

@@ -40,6 +40,35 @@ static void easing_curves(void **state)
     }
 }
 
+/* The tick's integer shortcuts (src/anim.c, issue 15) against the plain forms they replaced, over
+ * their whole input ranges: smoothstep in one rounding against the earlier x^2 split in 14-bit
+ * halves, rounded twice (through the public pepfap_ease, every t); and the exact divisions by
+ * constants (m * 52429 >> 19 == m / 10, >> 18 == m / 5 for every 16-bit m; the coarticulation
+ * weight and the saccade's yaw and pitch in C's truncating division, every input). */
+static void integer_shortcuts(void **state)
+{
+    uint32_t x, m;
+    int32_t d;
+    (void)state;
+    for (x = 0; x <= ONE; x++) {
+        uint32_t sq = x * x, b = 3u * ONE - 2u * x, hi = sq >> 14, lo = sq & 0x3FFFu;
+        uint32_t plain = (hi * b + 8192u + ((lo * b) >> 14)) >> 14;
+        assert_int_equal(pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)x), (int)plain);
+    }
+    for (m = 0; m < 65536u; m++) {
+        assert_int_equal((m * 52429u) >> 19, m / 10u);
+        assert_int_equal((m * 52429u) >> 18, m / 5u);
+    }
+    for (m = 0; m <= 80u; m++) /* speech: (80 - left) * 8192 / 80 */
+        assert_int_equal(((m * 512u) * 52429u) >> 18, m * 8192u / 80u);
+    for (d = -8192; d < 8192; d++) { /* saccade: d * 70 / 100 and d * 40 / 100 */
+        uint32_t ad = (uint32_t)(d < 0 ? -d : d);
+        int32_t y = (int32_t)(((ad * 7u) * 52429u) >> 19), p = (int32_t)(((ad * 2u) * 52429u) >> 18);
+        assert_int_equal(d < 0 ? -y : y, d * 2 * 35 / 100);
+        assert_int_equal(d < 0 ? -p : p, d * 2 * 20 / 100);
+    }
+}
+
 static pepfap_anim_t anim;
 
 static void quiet_config(pepfap_anim_config_t *cfg, unsigned idle)
@@ -275,6 +304,7 @@ int main(void)
         cmocka_unit_test(easing_curves),      cmocka_unit_test(transitions_per_region),
         cmocka_unit_test(blink_statistics),   cmocka_unit_test(saccade_statistics),
         cmocka_unit_test(speech_papa_mama),   cmocka_unit_test(replay_by_seed),
+        cmocka_unit_test(integer_shortcuts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
