@@ -152,3 +152,37 @@ test-avr: $(AVR_VEC_BINS)
 
 TEST_TARGETS += check-lib-symbols test-cross test-avr
 CLEAN_FILES +=
+
+# The port hook (include/pepfap_port.h): the library and two vector programs built with
+# -DPEPFAP_PORT_CONFIG='"port_config.h"' (tests/port/: tables in a section of their own, every
+# flash read through a counting reader). Checks: the generated tables, the servo channels and
+# the library's own const tables are in that section; the vectors pass through the readers, and
+# reads were counted; a configuration with PEPFAP_FLASH but no readers does not compile.
+PORT_DIR    := $(BUILD)/port
+PORT_DEFS   := -Itests/port -DPEPFAP_PORT_CONFIG='"port_config.h"'
+PORT_OBJS   := $(LIB_SRCS:src/%.c=$(PORT_DIR)/obj/%.o)
+$(PORT_DIR)/obj/%.o: src/%.c $(wildcard include/*.h) $(wildcard src/*.h) tests/port/port_config.h
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 $(WARN) -Iinclude $(PORT_DEFS) -O2 -c $< -o $@
+$(PORT_DIR)/vec_%: tests/vec_%.c $(PORT_OBJS) tests/port/port_reads.c $(wildcard tests/*.h)
+	$(CC) $(VEC_CFLAGS) $(PORT_DEFS) -o $@ $< tests/port/port_reads.c $(PORT_OBJS) -lm
+
+.PHONY: test-port
+test-port: $(PORT_DIR)/vec_core $(PORT_DIR)/vec_servo $(PORT_OBJS)
+	@set -e; for o in pepfap_tables servo fba_model fap_lr anim; do \
+	  h=$$(objdump -h $(PORT_DIR)/obj/$$o.o | awk '$$2 == ".pepfap_flash" { print $$3 }'); n=$$((0x$${h:-0})); \
+	  [ "$$n" -gt 0 ] || { echo "test-port: $$o.o has no .pepfap_flash section: PEPFAP_FLASH ignored"; exit 1; }; \
+	  echo "test-port: $$o.o: $$n bytes in .pepfap_flash"; done
+	@set -e; for v in vec_core vec_servo; do \
+	  out=$$($(PORT_DIR)/$$v 2>&1) || { echo "test-port: $$v FAILED"; echo "$$out" | tail -20; exit 1; }; \
+	  echo "$$out" | grep -Eq '^[0-9]+ passed, 0 failed' || { echo "test-port: $$v: no '0 failed' line"; exit 1; }; \
+	  reads=$$(echo "$$out" | sed -n 's/^port reads: //p'); \
+	  [ -n "$$reads" ] && [ "$$reads" -gt 0 ] || { echo "test-port: $$v: no read went through the port's readers"; exit 1; }; \
+	  echo "test-port: $$v: $$(echo "$$out" | grep -E '^[0-9]+ passed' | tail -1) through the port readers ($$reads reads)"; done
+	@if $(CC) -std=c99 -Iinclude -Itests/port -DPEPFAP_PORT_CONFIG='"port_incomplete.h"' -fsyntax-only src/pep.c 2>$(PORT_DIR)/incomplete.log; then \
+	  echo "test-port: a port with PEPFAP_FLASH and no readers compiled"; exit 1; fi; \
+	grep -q 'must define PEPFAP_RD_U8/U16/U32 and PEPFAP_RD_OBJ' $(PORT_DIR)/incomplete.log || \
+	  { echo "test-port: the incomplete port failed for another reason:"; cat $(PORT_DIR)/incomplete.log; exit 1; }; \
+	echo "test-port: a port with PEPFAP_FLASH but no readers is refused (#error)"
+
+TEST_TARGETS += test-port
