@@ -12,7 +12,7 @@ ANIM_LOADS     := idle:-DNO_TRANS=1+-DNO_SPEECH=1 idle_speech:-DNO_TRANS=1 all:
 define anim_elf
 $(ANIM_BENCH_DIR)/$(1).elf: bench/avr/anim_cycles.c $$(LIB_SRCS) $$(wildcard include/*.h) $$(wildcard src/*.h)
 	@mkdir -p $$(dir $$@)
-	avr-gcc -mmcu=atmega328p -DF_CPU=16000000UL -std=c99 -Os -Wall -Wextra -Werror -Iinclude -I/usr/include/simavr \
+	$(call target_cc,avr328p) -DF_CPU=$(AVR_F_CPU) -std=c99 -Os -Wall -Wextra -Werror -Iinclude $(SIMAVR_INC) \
 	  $(subst +, ,$(2)) -ffunction-sections -fdata-sections -Wl,--gc-sections -o $$@ $$< $$(LIB_SRCS)
 endef
 $(foreach l,$(ANIM_LOADS),$(eval $(call anim_elf,$(word 1,$(subst :, ,$(l))),$(word 2,$(subst :, ,$(l))))))
@@ -22,7 +22,7 @@ ANIM_ELFS := $(foreach l,$(ANIM_LOADS),$(ANIM_BENCH_DIR)/$(word 1,$(subst :, ,$(
 bench-anim-avr: $(ANIM_ELFS)
 	@mkdir -p $(BUILD)/bench/results
 	@for e in $(ANIM_ELFS); do n=$$(basename $$e .elf); \
-	  timeout 600 simavr -m atmega328p -f 16000000 $$e 2>&1 | sed 's/\x1b\[[0-9;]*m//g' | grep '^ANIM' \
+	  $(SIMAVR) -t 600 atmega328p $$e | grep '^ANIM' \
 	  | awk -v n=$$n '{ for (i = 2; i < NF; i += 2) F[$$i] = $$(i + 1); \
 	      if (F["overflow"] + 0 != 0) { print "FAIL anim " n ": a tick overflowed Timer1"; exit 1 } \
 	      printf "RESULT target=avr328p_anim seq=%s probe=pepfap_anim_tick n=%d sum=%d max=%d unit=cycles\n", n, F["ticks"], F["sum"], F["max"] }'; \

@@ -12,7 +12,7 @@ CAL_DIR := $(BUILD)/cal
 $(BUILD)/demo/avr/serial_demo_cal_sim.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
 	$(AVR_DEMO_CC) $(AVR_DEMO_FLAGS) -DDEMO_SIMAVR -DDEMO_FAST -DDEMO_LOOP=1 \
-	  -I/usr/include/simavr -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000 \
+	  $(SIMAVR_INC) -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000 \
 	  -o $@ $(AVR_DEMO_SRCS) $(DEMO_LIB_SRCS)
 
 $(CAL_DIR)/simavr_cal: tests/cal/simavr_cal.c $(LIB) $(wildcard include/*.h)
