@@ -358,12 +358,108 @@ static pepfap_err_t parse_key(token_t t, pepfap_viseme_key_t *key)
     return PEPFAP_OK;
 }
 
+/* "frame V x 18": a PEP track line, the values in the order 1.1l 1.1r 1.2l 1.2r 1.3l 1.3r 2.1l
+ * 2.1r 2.2l 2.2r 2.3l 2.3r 3.1 3.2 3.3 3.4 4.1 4.2 (left then right of each sided PEP). */
+static pepfap_err_t parse_frame(const char **p, script_step_t *step)
+{
+    unsigned i;
+    step->kind = SCRIPT_FRAME;
+    step->sided = 1;
+    for (i = 0; i < PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS; i++) {
+        pepfap_q14_t v;
+        token_t tv = next_token(p);
+        pepfap_err_t r = tv.n == 0 ? PEPFAP_ERR_SYNTAX : parse_value_d(tv.s, tv.n, 5u, &v);
+        if (r != PEPFAP_OK)
+            return r;
+        if (i < 2u * PEPFAP_NUM_SIDED_PEPS) {
+            if (i & 1u)
+                step->target.right[i / 2u] = v;
+            else
+                step->target.value[i / 2u] = v;
+        } else {
+            step->target.value[i - PEPFAP_NUM_SIDED_PEPS] = v;
+        }
+    }
+    return PEPFAP_OK;
+}
+
+/* "visemes V@T ...": the track a host made of a "say" line: keys in time order, the step lasting
+ * until the last one starts. The whole rest of the line is keys. */
+static pepfap_err_t parse_visemes(const char **p, script_step_t *step)
+{
+    token_t t;
+    step->kind = SCRIPT_VISEMES;
+    for (t = next_token(p); t.n > 0; t = next_token(p)) {
+        pepfap_err_t r;
+        if (step->nkeys >= SCRIPT_VISEMES_MAX)
+            return PEPFAP_ERR_ARG;
+        r = parse_key(t, &step->keys[step->nkeys]);
+        if (r != PEPFAP_OK)
+            return r;
+        if (step->nkeys && step->keys[step->nkeys].start_ms < step->keys[step->nkeys - 1u].start_ms)
+            return PEPFAP_ERR_ARG;
+        step->nkeys++;
+    }
+    if (step->nkeys == 0u)
+        return PEPFAP_ERR_SYNTAX;
+    step->hold_ms = step->keys[step->nkeys - 1u].start_ms;
+    return PEPFAP_OK;
+}
+
+/* "blink [SECONDS]" */
+static pepfap_err_t parse_blink(const char **p, script_step_t *step)
+{
+    const char *save = *p;
+    token_t t;
+    step->kind = SCRIPT_BLINK;
+    step->in_ms = SCRIPT_DEFAULT_BLINK_MS;
+    t = next_token(p);
+    if (t.n > 0)
+        return parse_seconds(t, &step->in_ms);
+    *p = save;
+    return PEPFAP_OK;
+}
+
+/* "TARGET [in S] [hold S] [ease E] [X.Y[l|r]=V ...]": a move; the whole rest of the line is
+ * options and assignments. */
+static pepfap_err_t parse_move(const char **p, token_t word, script_step_t *step)
+{
+    token_t t;
+    unsigned i;
+    pepfap_err_t r;
+    step->kind = SCRIPT_MOVE;
+    step->ease = SCRIPT_EASE_INOUT;
+    step->in_ms = SCRIPT_DEFAULT_IN_MS;
+    r = parse_target(p, word, step);
+    if (r != PEPFAP_OK)
+        return r;
+    /* Presets give both sides equal; keep right[] explicit so sided lines can change one. */
+    for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++)
+        step->target.right[i] = step->target.value[i];
+    for (t = next_token(p); t.n > 0; t = next_token(p)) {
+        if (token_is(t, KW("in")))
+            r = parse_seconds(next_token(p), &step->in_ms);
+        else if (token_is(t, KW("hold")))
+            r = parse_seconds(next_token(p), &step->hold_ms);
+        else if (token_is(t, KW("ease"))) {
+            r = parse_ease(next_token(p), &step->ease);
+            step->ease_set = 1;
+        } else {
+            r = parse_assignment(t, step);
+            if (r == PEPFAP_ERR_NOT_FOUND)
+                r = PEPFAP_ERR_SYNTAX;
+        }
+        if (r != PEPFAP_OK)
+            return r;
+    }
+    return PEPFAP_OK;
+}
+
 pepfap_err_t script_parse_line(const char *line, script_step_t *step)
 {
     const char *p = line;
     token_t word, t;
-    pepfap_err_t r;
-    unsigned i;
+    pepfap_err_t r = PEPFAP_OK;
     if (!line || !step)
         return PEPFAP_ERR_NULL;
     memset(step, 0, sizeof *step);
@@ -377,28 +473,8 @@ pepfap_err_t script_parse_line(const char *line, script_step_t *step)
     } else if (token_is(word, KW("hold"))) {
         step->kind = SCRIPT_HOLD;
         r = parse_seconds(next_token(&p), &step->hold_ms);
-        if (r != PEPFAP_OK)
-            return r;
     } else if (token_is(word, KW("frame"))) {
-        /* A PEP track line: 18 values in the order 1.1l 1.1r 1.2l 1.2r 1.3l 1.3r 2.1l 2.1r 2.2l
-         * 2.2r 2.3l 2.3r 3.1 3.2 3.3 3.4 4.1 4.2 (left then right of each sided PEP). */
-        step->kind = SCRIPT_FRAME;
-        step->sided = 1;
-        for (i = 0; i < PEPFAP_NUM_PEPS + PEPFAP_NUM_SIDED_PEPS; i++) {
-            pepfap_q14_t v;
-            token_t tv = next_token(&p);
-            r = tv.n == 0 ? PEPFAP_ERR_SYNTAX : parse_value_d(tv.s, tv.n, 5u, &v);
-            if (r != PEPFAP_OK)
-                return r;
-            if (i < 2u * PEPFAP_NUM_SIDED_PEPS) {
-                if (i & 1u)
-                    step->target.right[i / 2u] = v;
-                else
-                    step->target.value[i / 2u] = v;
-            } else {
-                step->target.value[i - PEPFAP_NUM_SIDED_PEPS] = v;
-            }
-        }
+        r = parse_frame(&p, step);
     } else if (token_is(word, KW("idle"))) {
         t = next_token(&p);
         step->kind = SCRIPT_IDLE;
@@ -409,66 +485,16 @@ pepfap_err_t script_parse_line(const char *line, script_step_t *step)
     } else if (token_is(word, KW("ease"))) {
         step->kind = SCRIPT_EASE;
         r = parse_ease(next_token(&p), &step->ease);
-        if (r != PEPFAP_OK)
-            return r;
     } else if (token_is(word, KW("visemes"))) {
-        /* the track a host made of a "say" line: keys in time order, the step lasting until the
-         * last one starts */
-        step->kind = SCRIPT_VISEMES;
-        for (t = next_token(&p); t.n > 0; t = next_token(&p)) {
-            if (step->nkeys >= SCRIPT_VISEMES_MAX)
-                return PEPFAP_ERR_ARG;
-            r = parse_key(t, &step->keys[step->nkeys]);
-            if (r != PEPFAP_OK)
-                return r;
-            if (step->nkeys && step->keys[step->nkeys].start_ms < step->keys[step->nkeys - 1u].start_ms)
-                return PEPFAP_ERR_ARG;
-            step->nkeys++;
-        }
-        if (step->nkeys == 0u)
-            return PEPFAP_ERR_SYNTAX;
-        step->hold_ms = step->keys[step->nkeys - 1u].start_ms;
-        return PEPFAP_OK;
+        return parse_visemes(&p, step);
     } else if (token_is(word, KW("blink"))) {
-        const char *save = p;
-        step->kind = SCRIPT_BLINK;
-        step->in_ms = SCRIPT_DEFAULT_BLINK_MS;
-        t = next_token(&p);
-        if (t.n > 0) {
-            r = parse_seconds(t, &step->in_ms);
-            if (r != PEPFAP_OK)
-                return r;
-        } else
-            p = save;
+        r = parse_blink(&p, step);
     } else {
-        step->kind = SCRIPT_MOVE;
-        step->ease = SCRIPT_EASE_INOUT;
-        step->in_ms = SCRIPT_DEFAULT_IN_MS;
-        r = parse_target(&p, word, step);
-        if (r != PEPFAP_OK)
-            return r;
-        /* Presets give both sides equal; keep right[] explicit so sided lines can change one. */
-        for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++)
-            step->target.right[i] = step->target.value[i];
-        for (t = next_token(&p); t.n > 0; t = next_token(&p)) {
-            if (token_is(t, KW("in")))
-                r = parse_seconds(next_token(&p), &step->in_ms);
-            else if (token_is(t, KW("hold")))
-                r = parse_seconds(next_token(&p), &step->hold_ms);
-            else if (token_is(t, KW("ease"))) {
-                r = parse_ease(next_token(&p), &step->ease);
-                step->ease_set = 1;
-            } else {
-                r = parse_assignment(t, step);
-                if (r == PEPFAP_ERR_NOT_FOUND)
-                    r = PEPFAP_ERR_SYNTAX;
-            }
-            if (r != PEPFAP_OK)
-                return r;
-        }
-        return PEPFAP_OK;
+        return parse_move(&p, word, step);
     }
-    /* Commands other than targets take no further tokens. */
+    if (r != PEPFAP_OK)
+        return r;
+    /* Commands other than targets and visemes take no further tokens. */
     return next_token(&p).n == 0 ? PEPFAP_OK : PEPFAP_ERR_SYNTAX;
 }
 
