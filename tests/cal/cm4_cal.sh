@@ -25,8 +25,8 @@ fail() {
 run() {
     extra=
     [ $# -ge 3 ] && extra="-device loader,file=$3,addr=0x3FFC00"
-    timeout 60 qemu-system-arm -M mps2-an386 -display none -semihosting -monitor none \
-      -serial stdio $extra -kernel "$ELF" < "$2" > "$W/$1.out" 2> "$W/$1.log" || fail "qemu run $1"
+    sh "$(dirname "$0")/../../scripts/sim/qemu_m4.sh" -t 60 "$ELF" \
+      -serial stdio $extra < "$2" > "$W/$1.out" 2> "$W/$1.log" || fail "qemu run $1"
     "$F" --split "$W/$1.out" "$W/$1.stream" > "$W/$1.replies"
 }
 
