@@ -547,6 +547,10 @@ int main(int argc, char **argv)
     size_t n;
     pepfap_fba_config_t cfg;
 
+    if (argc > 1 && strcmp(argv[1], "--host-only") == 0) { /* only the host-encode table */
+        host_table(argc - 1, argv + 1, &bad);
+        return bad;
+    }
     printf("### FBA encoder: bits per frame on real data\n\n");
     printf("Encoder: pepfap_fba_enc (SPEC.md); intra = INTRA_ONLY profile; inter/25 = INTER profile "
            "with an intra frame every 25 frames (the default), inter/0 = INTER with intra frames only "

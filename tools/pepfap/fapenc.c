@@ -119,6 +119,13 @@ static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsign
     return 2 * (d < 0 ? -d : d) >= step;
 }
 
+/* The range code of a default range magnitude (spec section 2: rounded up to 60 levels). */
+static uint8_t default_code(unsigned magnitude)
+{
+    unsigned v = (magnitude + 59u) / 60u;
+    return (uint8_t)(v > 31u ? 31u : v);
+}
+
 /* gi, gp (NULL: fitted to each period): per period, the intra / inter tables to send when they
  * are sent (wider ones, fitted to a window of periods, let later periods leave them out). */
 static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
@@ -140,7 +147,7 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
      * left to the copy, and a FAP is coded whenever its meant value differs from either */
     int32_t held_value[PEPFAP_NUM_FAPS], held_alt[PEPFAP_NUM_FAPS], last[PEPFAP_NUM_FAPS];
     uint8_t lr_filled[PEPFAP_NUM_FAPS];
-    uint8_t isent[2] = {0, 0}; /* an intra max / min table was sent */
+    uint8_t isent[NT] = {0, 0, 0, 0}; /* a table of this kind was sent (read by a receiver) */
     /* with start codes a receiver may start at any intra frame, holding 0 everywhere: every
      * period codes each FAP that is not 0 in it as well */
     int late_join = (o->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
@@ -207,15 +214,16 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
         goto end;
     }
 
-    /* the decoder's intra defaults are known (spec section 2); inter tables only once sent */
+    /* the decoder's default ranges are known (spec section 2; both decoders derive the intra and
+     * the inter defaults at the first intra frame, SPEC.md 11.1) */
     memset(known, 0, sizeof known);
     memset(held, 0, sizeof held);
     for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
         pepfap_fap_info_t info;
         if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK) {
-            unsigned v = ((unsigned)info.intra_range + 59u) / 60u;
-            held[0][i] = held[1][i] = (uint8_t)(v > 31u ? 31u : v);
-            known[0][i] = known[1][i] = 1;
+            held[0][i] = held[1][i] = default_code(info.intra_range);
+            held[2][i] = held[3][i] = default_code(info.inter_range);
+            known[0][i] = known[1][i] = known[2][i] = known[3][i] = 1;
         }
     }
     for (pi = 0; pi < np; pi++)
@@ -268,12 +276,15 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
             if (keep && !o->keep)
                 break;
             /* With start codes a receiver may start at any intra frame: it holds the defaults
-             * only. So an intra table may be left out only while none was ever sent (everyone
-             * has the defaults), an inter table only where nobody reads it. */
-            if ((cfg.flags & PEPFAP_FBA_START_CODES) &&
-                (((keep & 1u) && isent[0]) || ((keep & 2u) && isent[1]) ||
-                 ((keep & 12u) && b - a != 1u)))
-                continue;
+             * only. So a table may be left out only while none of its kind was ever read
+             * (everyone has the defaults), an inter table also where nobody reads it. */
+            if (cfg.flags & PEPFAP_FBA_START_CODES) {
+                int bad_keep = 0;
+                for (t = 0; t < NT; t++)
+                    bad_keep |= ((keep >> t) & 1u) && isent[t] && !(t >= 2u && b - a == 1u);
+                if (bad_keep)
+                    continue;
+            }
             cand = fit;
             if (gi) {
                 memcpy(cand.intra_max, gi[pi].intra_max, sizeof cand.intra_max);
@@ -337,8 +348,7 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
                 continue;
             }
             st->tables_sent++;
-            if (t < 2u)
-                isent[t] = 1;
+            isent[t] = 1;
             for (i = 2; i < PEPFAP_NUM_FAPS; i++)
                 if (mask_ll(mask, i)) {
                     held[t][i] = table(&cur, t)[i];
@@ -393,20 +403,23 @@ static void widen(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f)
 }
 
 #define NWIN 5
+#define NVARIANT 2 /* cost models of the placement (period_cost's variant) */
 static const size_t windows[NWIN] = {1, 2, 3, 4, (size_t)-1}; /* periods; -1: to the end */
 
 /* Bits of frames[a..b-1] as one intra period, from a fresh encoder (the cost model of the
  * placement: fitted tables, intra tables either sent or the decoder's defaults, whichever is
  * smaller; held values taken as frame a-1's). */
 static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, const fapenc_opts_t *o,
-                       pepfap_fap_frame_t *per, uint16_t *work, size_t words, unsigned long *bits)
+                       unsigned variant, pepfap_fap_frame_t *per, uint16_t *work, size_t words,
+                       unsigned long *bits)
 {
     uint8_t mask[PEPFAP_MASK_BYTES] = {0};
     pepfap_fba_ranges_t fit, def;
     pepfap_fba_config_t cfg = o->cfg;
+    int have = 0;
     pepfap_fba_enc_t enc;
     static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
-    unsigned i, v, keep;
+    unsigned i, keep;
     size_t k, len;
     unsigned long best = 0;
     for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
@@ -427,27 +440,40 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
         fit.intra_max[3] = 1;
     if (fit.inter_max[3] == 0 && fit.inter_min[3] == 0)
         fit.inter_max[3] = 1;
-    def = fit;
     for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
         pepfap_fap_info_t info;
         if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
             return -1;
-        v = ((unsigned)info.intra_range + 59u) / 60u;
-        def.intra_max[i] = def.intra_min[i] = (uint8_t)(v > 31u ? 31u : v);
+        def.intra_max[i] = def.intra_min[i] = default_code(info.intra_range);
+        def.inter_max[i] = def.inter_min[i] = default_code(info.inter_range);
     }
-    for (keep = 0; keep < 2; keep++) {
+    /* keep: bit 0 the intra tables, bit 1 the inter tables left to the decoder's defaults */
+    for (keep = 0; keep < 4; keep++) {
         unsigned long sum = 0;
-        const pepfap_fba_ranges_t *r = keep ? &def : &fit;
-        if (keep) {
-            int ok = 1;
-            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-                if (mask[i >> 3] & (1u << (i & 7u)))
-                    ok &= def.intra_max[i] >= fit.intra_max[i] && def.intra_min[i] >= fit.intra_min[i];
-            if (!ok || !o->keep || (cfg.flags & PEPFAP_FBA_START_CODES))
-                break;
+        pepfap_fba_ranges_t r = fit;
+        int ok = 1;
+        if (keep && (!o->keep || (cfg.flags & PEPFAP_FBA_START_CODES)))
+            break;
+        if ((keep & 2u) && (b - a == 1u || !(variant & 1u)))
+            continue; /* unread anyway; or this variant of the cost model sends them */
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+            if (!(mask[i >> 3] & (1u << (i & 7u))))
+                continue;
+            if (keep & 1u) {
+                ok &= def.intra_max[i] >= fit.intra_max[i] && def.intra_min[i] >= fit.intra_min[i];
+                r.intra_max[i] = def.intra_max[i];
+                r.intra_min[i] = def.intra_min[i];
+            }
+            if (keep & 2u) {
+                ok &= def.inter_max[i] >= fit.inter_max[i] && def.inter_min[i] >= fit.inter_min[i];
+                r.inter_max[i] = def.inter_max[i];
+                r.inter_min[i] = def.inter_min[i];
+            }
         }
-        cfg.ranges = r;
-        cfg.keep_tables = (uint8_t)((keep ? 3u : 0u) | (b - a == 1u ? 12u : 0u));
+        if (!ok)
+            continue;
+        cfg.ranges = &r;
+        cfg.keep_tables = (uint8_t)((keep & 1u ? 3u : 0u) | (keep & 2u || b - a == 1u ? 12u : 0u));
         cfg.intra_period = 0;
         if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK)
             return -1;
@@ -457,9 +483,12 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
                 return -1;
             sum += enc.last_bits;
         }
-        if (keep == 0 || sum < best)
+        if (!have || sum < best)
             best = sum;
+        have = 1;
     }
+    if (!have)
+        return -1;
     *bits = best;
     return 0;
 }
@@ -467,7 +496,7 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
 /* Intra frames where they cost least: periods of 1..max frames, chosen by dynamic programming
  * over the period costs (SPEC.md 4.3). Returns the number of periods, their starts in starts[]. */
 static size_t place_intra(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
-                          size_t max, size_t *starts)
+                          unsigned variant, size_t max, size_t *starts)
 {
     unsigned long *best = calloc(count + 1, sizeof *best);
     size_t *from = calloc(count + 1, sizeof *from), a, b, np = 0, k;
@@ -486,7 +515,7 @@ static size_t place_intra(const pepfap_fap_frame_t *frames, size_t count, const 
         int first = 1;
         for (a = b > max ? b - max : 0; a < b; a++) {
             unsigned long c;
-            if (period_cost(frames, a, b, o, per, work, words, &c) != 0)
+            if (period_cost(frames, a, b, o, variant, per, work, words, &c) != 0)
                 goto fixed;
             if (first || best[a] + c < best[b]) {
                 best[b] = best[a] + c;
@@ -538,15 +567,10 @@ static int build_windows(const pepfap_fap_frame_t *frames, size_t count, const f
 
 /* Whole-file bits for periods starts[0..np-1] and window pair (wi, wp). */
 static int measure(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
-                   const size_t *starts, size_t np, pepfap_fba_ranges_t *fits,
-                   pepfap_fba_ranges_t *const *win, unsigned wi, unsigned wp, unsigned long *bits,
-                   char *err, size_t errlen)
+                   const size_t *starts, size_t np, pepfap_fba_ranges_t *const *win, unsigned wi,
+                   unsigned wp, unsigned long *bits, char *err, size_t errlen)
 {
     fapenc_stats_t st;
-    if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
-        snprintf(err, errlen, "range fitting failed");
-        return -1;
-    }
     if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], NULL, NULL, &st, err, errlen) != 0)
         return -1;
     *bits = st.bits;
@@ -557,44 +581,60 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                   fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     pepfap_fba_ranges_t *fits = NULL, *win[NWIN] = {NULL};
-    size_t a, period, np, *starts = NULL;
-    unsigned wi, wp, best_i = 0, best_p = 0;
+    size_t a, period, np, best_np = 0, *starts = NULL, *best_starts = NULL;
+    unsigned wi, wp, best_i = 0, best_p = 0, variant;
     unsigned long best_bits = 0, bits;
     int rc = -1, first = 1;
     if (!o->fitted || count == 0)
         return encode_mode(frames, count, o, NULL, 0, NULL, NULL, wr, ctx, st, err, errlen);
     period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
     starts = malloc(count * sizeof *starts);
+    best_starts = malloc(count * sizeof *best_starts);
     fits = calloc(count, sizeof *fits);
     for (wi = 0; wi < NWIN; wi++)
         win[wi] = calloc(count, sizeof *win[wi]);
     for (wi = 0; wi < NWIN; wi++)
         if (!win[wi])
             fits = (free(fits), NULL);
-    if (!starts || !fits) {
+    if (!starts || !best_starts || !fits) {
         snprintf(err, errlen, "out of memory");
         goto out;
     }
-    if (o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place)
-        np = place_intra(frames, count, o, period, starts);
-    else
-        for (np = 0, a = 0; a < count; a += period)
-            starts[np++] = a;
-    /* every pair of windows (intra tables, inter tables), each measured over the whole file.
-     * Window 1 is the period's own fit. */
-    for (wi = 0; wi < NWIN; wi++)
-        for (wp = 0; wp < NWIN; wp++) {
-            if (measure(frames, count, o, starts, np, fits, win, wi, wp, &bits, err, errlen) != 0)
-                goto out;
-            if (first || bits < best_bits) {
-                best_bits = bits;
-                best_i = wi;
-                best_p = wp;
-                first = 0;
-            }
-            if (np == 1)
+    /* Candidate placements: the dynamic programming under each variant of its cost model (which
+     * sees each period alone, from a fresh encoder, so neither is exact), each measured over the
+     * whole file with every pair of windows (intra tables, inter tables; window 1 is the
+     * period's own fit); the smallest is written. */
+    for (variant = 0; variant < NVARIANT; variant++) {
+        if (o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place) {
+            np = place_intra(frames, count, o, variant, period, starts);
+        } else {
+            if (variant)
                 break;
+            for (np = 0, a = 0; a < count; a += period)
+                starts[np++] = a;
         }
+        if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
+            snprintf(err, errlen, "range fitting failed");
+            goto out;
+        }
+        for (wi = 0; wi < NWIN; wi++)
+            for (wp = 0; wp < NWIN; wp++) {
+                if (measure(frames, count, o, starts, np, win, wi, wp, &bits, err, errlen) != 0)
+                    goto out;
+                if (first || bits < best_bits) {
+                    best_bits = bits;
+                    best_i = wi;
+                    best_p = wp;
+                    best_np = np;
+                    memcpy(best_starts, starts, np * sizeof *starts);
+                    first = 0;
+                }
+                if (np == 1)
+                    break;
+            }
+    }
+    np = best_np;
+    memcpy(starts, best_starts, np * sizeof *starts);
     if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
         snprintf(err, errlen, "range fitting failed");
         goto out;
@@ -602,6 +642,7 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
     rc = encode_mode(frames, count, o, starts, np, win[best_i], win[best_p], wr, ctx, st, err, errlen);
 out:
     free(starts);
+    free(best_starts);
     free(fits);
     for (wi = 0; wi < NWIN; wi++)
         free(win[wi]);
