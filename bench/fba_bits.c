@@ -387,11 +387,50 @@ typedef struct {
     unsigned long intra, beyond, wrong;
 } host_result_t;
 
+/* Where the bits go (issue 10): the stream just written, decoded by the spec model
+ * (bench/fba_breakdown.py --md, from tests/golden/fba_ref.py: independent of the encoder), one
+ * Markdown row per stream, collected here and printed after the table. Skipped (a note instead)
+ * when python3 or the script is not there. */
+static char breakdown_rows[32768];
+static size_t breakdown_len;
+static int breakdown_failed;
+
+static void breakdown_row(const char *name, const char *setting, size_t frames)
+{
+    char path[] = "/tmp/pepfap_bench_XXXXXX", cmd[512], line[512];
+    FILE *p;
+    int fd = mkstemp(path);
+    size_t n;
+    if (fd < 0) {
+        breakdown_failed = 1;
+        return;
+    }
+    p = fdopen(fd, "wb");
+    if (!p || fwrite(host_stream, 1, host_len, p) != host_len || fclose(p) != 0) {
+        breakdown_failed = 1;
+        remove(path);
+        return;
+    }
+    snprintf(cmd, sizeof cmd, "python3 bench/fba_breakdown.py --md '%s' '%s' %s %lu 2>/dev/null", name, setting,
+             path, (unsigned long)frames);
+    p = popen(cmd, "r");
+    while (p && fgets(line, sizeof line, p)) {
+        n = strlen(line);
+        if (line[0] == '|' && breakdown_len + n < sizeof breakdown_rows) {
+            memcpy(breakdown_rows + breakdown_len, line, n);
+            breakdown_len += n;
+        }
+    }
+    if (!p || pclose(p) != 0)
+        breakdown_failed = 1;
+    remove(path);
+}
+
 /* pepfap encode's path on one file: bits per frame, entropy bound, and the decoded check: every
  * value the syntax can code (|level| <= 1860 / s) within half a step of the file's meaning
  * (`wrong` counts the others: must be 0), and the values beyond the syntax (`beyond`). */
 static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned flags, int fitted,
-                    host_result_t *res)
+                    host_result_t *res, const char *name, const char *setting)
 {
     fapenc_opts_t o;
     fapenc_stats_t st;
@@ -411,6 +450,8 @@ static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned
         return -1;
     if (host_decode() != 0 || host_ndec < file->count)
         return -2;
+    if (name)
+        breakdown_row(name, setting, file->count);
     res->bits = (double)st.bits / (double)file->count;
     res->intra = st.intra;
     res->bound = entropy_bound(file->frames, file->count, q);
@@ -451,9 +492,12 @@ static void host_table(int argc, char **argv, int *bad)
     printf("`pepfap encode FILE --quant Q --intra-period 25 [start codes]` (tools/pepfap/fapenc.c): per "
            "intra period the mask codes the FAPs whose shown value changes (a FAP unflagged in a frame is 0 "
            "there, as Xface plays it), a left/right pair whose sides are equal in the whole period by "
-           "its left side (MPEG-4 decoders copy it to the right), range tables fitted to the period's data or left out where the "
-           "decoder holds wider ones, intra frames at most 25 frames apart where they cost least; all "
-           "measured by trial encodes. *built-in*: the same frames through the firmware's ranges "
+           "its left side (MPEG-4 decoders copy it to the right), range tables fitted to the period's data (the intra tables to the intra frame's values alone: "
+           "inter values are not bound by them, PEPFAP_FBA_FREE_INTER) or left out where the decoder holds "
+           "wider ones (its defaults, or tables sent earlier: windows of periods, chosen over the whole file), "
+           "the frame rate in the first intra frame only (without start codes), intra frames at most 25 "
+           "frames apart where they cost least (dynamic programming under four cost models, each placement "
+           "measured over the whole file); all measured by trial encodes. *built-in*: the same frames through the firmware's ranges "
            "(`--builtin-ranges`: decoder default intra ranges, inter code 1, a mask change forces an "
            "intra frame). Bits count start codes and stuffing. *Bound*: zero-order entropy of the "
            "quantised level differences (per FAP, over the file), bits per frame: values alone, no "
@@ -480,7 +524,8 @@ static void host_table(int argc, char **argv, int *bad)
             continue;
         base = base ? base + 1 : argv[i];
         /* q1, no start codes: every file (the mean row) */
-        if (host_run(&file, 1, 25, 0, 1, &r) != 0 || host_run(&file, 1, 25, 0, 0, &b) != 0) {
+        if (host_run(&file, 1, 25, 0, 1, &r, base, "1, none") != 0 ||
+            host_run(&file, 1, 25, 0, 0, &b, NULL, NULL) != 0) {
             printf("| %s | 1 | none | FAILED | | | | | |\n", base);
             *bad = 1;
         } else {
@@ -497,8 +542,10 @@ static void host_table(int argc, char **argv, int *bad)
         }
         if (interp) /* the issue's file at q4, the three start-code settings */
             for (si = 0; si < 3; si++) {
-                if (host_run(&file, 4, 25, scs[si].flags, 1, &r) != 0 ||
-                    host_run(&file, 4, 25, scs[si].flags, 0, &b) != 0) {
+                char setting[64];
+                snprintf(setting, sizeof setting, "4, %s", scs[si].name);
+                if (host_run(&file, 4, 25, scs[si].flags, 1, &r, base, setting) != 0 ||
+                    host_run(&file, 4, 25, scs[si].flags, 0, &b, NULL, NULL) != 0) {
                     printf("| %s | 4 | %s | FAILED | | | | | |\n", base, scs[si].name);
                     *bad = 1;
                     continue;
@@ -510,14 +557,14 @@ static void host_table(int argc, char **argv, int *bad)
                 runs_host++;
             }
         /* more settings for the clamp count: q 0 (lossless), q 2 with start codes, q 8 */
-        if (host_run(&file, 0, 25, 0, 1, &r) == 0) {
+        if (host_run(&file, 0, 25, 0, 1, &r, NULL, NULL) == 0) {
             wrong += r.wrong;
             beyond += r.beyond;
             runs_host++;
         } else {
             *bad = 1;
         }
-        if (host_run(&file, 8, 25, PEPFAP_FBA_START_CODES, 1, &r) == 0) {
+        if (host_run(&file, 8, 25, PEPFAP_FBA_START_CODES, 1, &r, NULL, NULL) == 0) {
             wrong += r.wrong;
             beyond += r.beyond;
             runs_host++;
@@ -537,6 +584,26 @@ static void host_table(int argc, char **argv, int *bad)
            runs_host, wrong, beyond);
     if (wrong)
         *bad = 1;
+    printf("\n#### Where the bits go\n\n");
+    if (breakdown_failed || !breakdown_len) {
+        printf("(not measured: bench/fba_breakdown.py needs python3 and the repository root as the working "
+               "directory)\n");
+        return;
+    }
+    printf("Each stream above decoded by the spec model (`bench/fba_breakdown.py`, on tests/golden/fba_ref.py: "
+           "independent of the encoder) and every bit charged to what it codes, in bits per frame of the "
+           "file. *Values*: the ideal cost of the symbols (intra: log2 n, uniform; inter: -log2 p under the "
+           "standard's adaptive model); *segment overhead*: the arithmetic coder's real bits minus that "
+           "(flush, rounding, stuffing); *intra header*: the fixed fields (frame rate in the first intra "
+           "frame only, without start codes), *masks*: marker, type and group bits; *tables*: flags, "
+           "markers, codes; *ends*: the object start code and the end code with its stuffing. "
+           "With plane start codes before every frame the cost is the start-code setting's base (its "
+           "values, headers, tables) + 32 bits + 1..8 stuffing bits per frame: no coder choice moves "
+           "these 33..40 bits.\n\n");
+    printf("| file | q, start codes | intra | start codes + stuffing | intra header | masks | tables | "
+           "intra values | inter header | inter values | segment overhead | def bits | ends | total |\n");
+    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    fwrite(breakdown_rows, 1, breakdown_len, stdout);
 }
 
 int main(int argc, char **argv)

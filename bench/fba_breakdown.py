@@ -5,6 +5,8 @@ tests/golden/fba_ref.py (independent of the C encoder) and charges every bit to 
 
     fba_breakdown.py FILE.fba [FRAMES]     bits per frame by category (FRAMES: divide by this
                                            many source frames; default: the decoded frames)
+    fba_breakdown.py --md NAME SETTING FILE.fba FRAMES
+                                           the same as one Markdown row (bench/fba_bits.c)
 
 Categories: start codes and their next_start_code stuffing; inter header (0 01 0); intra header
 (the fixed fields, the masks); range tables (flags, markers, codes); intra values (ideal:
@@ -151,7 +153,24 @@ def breakdown(data):
     return cat
 
 
+MD_KEYS = ("start codes", "intra header", "intra mask", "range tables", "intra values", "inter header",
+           "inter values", "segment overhead", "def bits")
+
+
+def md_row(name, setting, data, nframes):
+    """One Markdown row: bits per source frame by category, the object start and end code apart."""
+    cat = breakdown(data)
+    per = lambda k: cat.get(k, 0) / nframes
+    cells = ["%.1f" % per(k) for k in MD_KEYS]
+    ends = (cat.get("object start", 0) + cat.get("end code", 0)) / nframes
+    total = sum(per(k) for k in MD_KEYS) + ends
+    print("| %s | %s | %d | %s | %.1f | %.1f |" % (name, setting, cat["intra frames"], " | ".join(cells), ends, total))
+
+
 def main():
+    if len(sys.argv) == 6 and sys.argv[1] == "--md":  # --md NAME SETTING FILE.fba FRAMES
+        md_row(sys.argv[2], sys.argv[3], open(sys.argv[4], "rb").read(), int(sys.argv[5]))
+        return
     if len(sys.argv) not in (2, 3):
         print(__doc__)
         sys.exit(2)

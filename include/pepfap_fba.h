@@ -43,6 +43,10 @@ typedef enum {
 #define PEPFAP_FBA_SC_INTRA 0x4u    /* with START_CODES: the plane start code only before intra frames
                                        (the only frames a receiver can resync at, SPEC.md 2.2); not
                                        with INTEGRITY */
+#define PEPFAP_FBA_FREE_INTER 0x8u  /* INTER: inter values are bounded by the widest range (code 31)
+                                       only, not by the intra range: intra tables may span the
+                                       intra frame's values alone (host encoders, SPEC.md 4.3;
+                                       decoders do not clamp inter reconstructions, SPEC.md 11.1) */
 
 /* Range codes per FAP, as sent in the range tables of intra frames (spec 5.5): magnitude in units
  * of 60 quantised levels, 0..31. Index = FAP number - 1; entries 0 and 1 (FAP 1, 2) are unused. */
@@ -95,6 +99,9 @@ typedef struct {
 #define PEPFAP_FBA_KEEP_INTRA_MIN 0x2u
 #define PEPFAP_FBA_KEEP_INTER_MAX 0x4u
 #define PEPFAP_FBA_KEEP_INTER_MIN 0x8u
+/* With ranges: the decoder holds the frame rate (an earlier intra frame sent it; streams read from
+ * their start): intra frames send is_frame_rate 0 (13 bits less, SPEC.md 4.3). */
+#define PEPFAP_FBA_KEEP_RATE 0x10u
 
 /* profile INTER, fap_quant 1, 25 fps, start codes on, integrity off, intra every 25 frames,
  * built-in ranges with inter range code 1, range tables in every intra frame (table_period 0). */

@@ -186,6 +186,10 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
     }
     /* |imin| * unit <= 1860 * 15872 < 2^25: exact in int32; a 16 x 16 bit product when the
      * unit fits (always: qp <= 512, fap_quant <= 31), cheaper on AVR */
+    if (inter && (enc->cfg.flags & PEPFAP_FBA_FREE_INTER)) { /* the widest range bounds them */
+        imax = fba_range_levels(FBA_RANGE_V_MAX, enc->cfg.fap_quant);
+        imin = (int16_t)-imax;
+    }
     if (unit <= 0x7FFF) {
         b.vlo = b.rlo = (int32_t)imin * (int32_t)(int16_t)unit;
         b.vhi = b.rhi = (int32_t)imax * (int32_t)(int16_t)unit;
@@ -267,14 +271,15 @@ static int config_ok(const pepfap_fba_config_t *cfg)
         return 0;
     if (cfg->fap_quant > 31u || cfg->frame_rate == 0u || cfg->inter_range > FBA_RANGE_V_MAX)
         return 0;
-    if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY | PEPFAP_FBA_SC_INTRA))
+    if (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY | PEPFAP_FBA_SC_INTRA |
+                                 PEPFAP_FBA_FREE_INTER))
         return 0;
     if ((cfg->flags & PEPFAP_FBA_SC_INTRA) &&
         (!(cfg->flags & PEPFAP_FBA_START_CODES) || (cfg->flags & PEPFAP_FBA_INTEGRITY)))
         return 0;
     if ((cfg->flags & PEPFAP_FBA_INTEGRITY) && !(cfg->flags & PEPFAP_FBA_START_CODES))
         return 0;
-    if (cfg->keep_tables > 0xFu)
+    if (cfg->keep_tables > 0x1Fu)
         return 0;
     if (cfg->ranges)
         for (i = 0; i < PEPFAP_NUM_FAPS; i++)
@@ -381,7 +386,8 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
 {
     unsigned g, i, type, send_i, send_p, bit;
     /* with cfg.table_period the frame rate travels with the tables (SPEC.md 4.1) */
-    unsigned rate = cfg->table_period == 0u || tables;
+    unsigned rate = (cfg->table_period == 0u || tables) &&
+                    !(cfg->ranges && (cfg->keep_tables & PEPFAP_FBA_KEEP_RATE));
     fba_bitw_raw(w, rate); /* is_frame_rate */
     if (rate) {
         fba_bitw_raw_bits(w, cfg->frame_rate, 8);
@@ -415,7 +421,7 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     /* send bits: I max, I min, P max, P min (SPEC.md 4.1, 4.3) */
     send_i = (send_i ? 3u : 0u) | (send_p ? 12u : 0u);
     if (cfg->ranges)
-        send_i &= ~(unsigned)cfg->keep_tables;
+        send_i &= ~(unsigned)cfg->keep_tables & 0xFu;
     if (cfg->profile == PEPFAP_FBA_INTRA_ONLY) /* an intra-only stream never reads inter tables */
         send_i &= 3u;
     if (!tables) /* cfg.table_period: the decoder holds the last tables */

@@ -128,9 +128,13 @@ static uint8_t default_code(unsigned magnitude)
 
 /* gi, gp (NULL: fitted to each period): per period, the intra / inter tables to send when they
  * are sent (wider ones, fitted to a window of periods, let later periods leave them out). */
+/* force: where a window begins (every wi-th / wp-th period; the first one for the window to the
+ * end), its intra (bit 0) / inter (bit 1) tables are sent: a choice made period by period sees
+ * the cost of a wide table now, not what later periods save by keeping it. */
 static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
                        const size_t *starts, size_t np,
-                       const pepfap_fba_ranges_t *gi, const pepfap_fba_ranges_t *gp,
+                       const pepfap_fba_ranges_t *gi, const pepfap_fba_ranges_t *gp, size_t wi,
+                       size_t wp, unsigned force,
                        fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     pepfap_fba_config_t cfg = o->cfg, wide;
@@ -151,8 +155,9 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
     /* with start codes a receiver may start at any intra frame, holding 0 everywhere: every
      * period codes each FAP that is not 0 in it as well */
     int late_join = (o->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
-    int write_failed = 0, rc = -1, keep_ok;
-    unsigned i, t, keep;
+    int write_failed = 0, rc = -1, keep_ok, found;
+    unsigned i, t, keep, pass, rate_keep;
+    uint8_t full_imax[PEPFAP_NUM_FAPS], full_imin[PEPFAP_NUM_FAPS];
     pepfap_err_t e = PEPFAP_OK;
 
     memset(st, 0, sizeof *st);
@@ -161,8 +166,10 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
     memset(lr_filled, 0, sizeof lr_filled);
     cfg.ranges = NULL;
     cfg.keep_tables = 0;
-    if (o->fitted && cfg.profile == PEPFAP_FBA_INTER)
+    if (o->fitted && cfg.profile == PEPFAP_FBA_INTER) {
         cfg.intra_period = 0; /* the periods are placed here */
+        cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBA_FREE_INTER); /* intra tables: see below */
+    }
     /* workspace for any ranges: every code 31 */
     memset(&widest, 31, sizeof widest);
     wide = cfg;
@@ -266,11 +273,38 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
             snprintf(err, errlen, "range fitting failed");
             goto done;
         }
-        (void)clamped; /* the encoder counts the same values (st->clamped) */
-        /* every allowed choice of tables to leave out, measured by a trial encode */
+        /* The intra tables need to hold the intra frame's values only (the encoder codes the
+         * inter values within the widest range, PEPFAP_FBA_FREE_INTER; decoders do not clamp
+         * inter reconstructions): pass 0 fits them to frame a alone. A trial that clamps more
+         * than the fit says cannot be helped (an intra frame forced mid-period against false
+         * stuffing or a start-code emulation, SPEC.md 7, holds its values with the intra
+         * tables) is not taken; if none is left, pass 1 fits the intra tables to the whole
+         * period, as before. */
+        memcpy(full_imax, fit.intra_max, sizeof full_imax);
+        memcpy(full_imin, fit.intra_min, sizeof full_imin);
+        if (cfg.profile == PEPFAP_FBA_INTER) {
+            pepfap_fba_ranges_t own;
+            if (pepfap_fba_fit_ranges(per, 1, mask, cfg.fap_quant, &own, NULL, NULL) != PEPFAP_OK) {
+                snprintf(err, errlen, "range fitting failed");
+                goto done;
+            }
+            memcpy(fit.intra_max, own.intra_max, sizeof fit.intra_max);
+            memcpy(fit.intra_min, own.intra_min, sizeof fit.intra_min);
+        }
+        rate_keep = o->keep && pi > 0 && !(cfg.flags & PEPFAP_FBA_START_CODES) ? PEPFAP_FBA_KEEP_RATE : 0u;
+        found = 0;
+        for (pass = 0; pass < 2 && !found; pass++)
         for (keep = 0; keep < 16u; keep++) {
             fapenc_stats_t ts;
             int dummy = 0;
+            if (pass == 1) {
+                memcpy(fit.intra_max, full_imax, sizeof fit.intra_max);
+                memcpy(fit.intra_min, full_imin, sizeof fit.intra_min);
+            }
+            if (pass == 0 && (keep & 3u) && (force & 1u) && gi && pi % wi == 0u)
+                continue; /* the window's intra tables go out here */
+            if (pass == 0 && (keep & 12u) && (force & 2u) && gp && pi % wp == 0u && b - a > 1u)
+                continue;
             /* a one-frame period never reads its inter tables (the next frame is intra again): they
              * may always be left out; other tables only without start codes */
             if (keep && !o->keep)
@@ -286,7 +320,7 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
                     continue;
             }
             cand = fit;
-            if (gi) {
+            if (gi && pass == 0) {
                 memcpy(cand.intra_max, gi[pi].intra_max, sizeof cand.intra_max);
                 memcpy(cand.intra_min, gi[pi].intra_min, sizeof cand.intra_min);
             }
@@ -322,18 +356,25 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
             trial = enc;
             trial.work = scratch;
             memset(&ts, 0, sizeof ts);
-            if (pepfap_fba_enc_set_ranges(&trial, &cand, (uint8_t)keep) != PEPFAP_OK)
+            if (pepfap_fba_enc_set_ranges(&trial, &cand, (uint8_t)(keep | rate_keep)) != PEPFAP_OK)
                 continue;
             if (code_frames(&trial, per, b - a, buf, sizeof buf, NULL, NULL, &ts, &dummy) < 0)
                 continue;
-            if (keep == 0 || ts.bits < best_bits) {
+            if (ts.clamped > clamped)
+                continue; /* a forced intra frame clamped a value (see above) */
+            if (!found || ts.bits < best_bits) {
+                found = 1;
                 best_bits = ts.bits;
                 best_keep = keep;
                 memcpy(&cur, &cand, sizeof cur); /* note: cur is not in use by enc here */
             }
         }
+        if (!found) {
+            snprintf(err, errlen, "frame %lu: no table choice codes the period", (unsigned long)a);
+            goto done;
+        }
         /* cur is read by enc from here to the next period */
-        e = pepfap_fba_enc_set_ranges(&enc, &cur, (uint8_t)best_keep);
+        e = pepfap_fba_enc_set_ranges(&enc, &cur, (uint8_t)(best_keep | rate_keep));
         if (e < 0)
             goto enc_error;
         e = code_frames(&enc, per, b - a, buf, sizeof buf, wr, ctx, st, &write_failed);
@@ -403,25 +444,37 @@ static void widen(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f)
 }
 
 #define NWIN 5
-#define NVARIANT 2 /* cost models of the placement (period_cost's variant) */
+#define NVARIANT 4 /* cost models of the placement (period_cost's variant) */
 static const size_t windows[NWIN] = {1, 2, 3, 4, (size_t)-1}; /* periods; -1: to the end */
 
-/* Bits of frames[a..b-1] as one intra period, from a fresh encoder (the cost model of the
- * placement: fitted tables, intra tables either sent or the decoder's defaults, whichever is
- * smaller; held values taken as frame a-1's). */
+/* Bits of frames[a..b-1] as one intra period, from a fresh encoder, under each cost model of the
+ * placement (bits[v], v < NVARIANT; held values taken as frame a-1's). Every model has the tables
+ * fitted to the period (intra: the intra frame's values, PEPFAP_FBA_FREE_INTER); they differ in
+ * which tables may be left to the decoder, each the smallest of its options:
+ *   v0: intra tables sent or the decoder's defaults; inter tables sent;
+ *   v1: as v0, the decoder's default inter tables allowed as well;
+ *   v2: the intra tables held at the intra frame's fit (one table sent early and kept: its cost
+ *       is not this period's); inter tables sent;   v3: as v2 with default inter tables allowed.
+ * Without leaving tables out (--all-tables, start codes) every model is v0's. */
+#define NOPT 6
 static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, const fapenc_opts_t *o,
-                       unsigned variant, pepfap_fap_frame_t *per, uint16_t *work, size_t words,
-                       unsigned long *bits)
+                       pepfap_fap_frame_t *per, uint16_t *work, size_t words, unsigned long *bits)
 {
+    /* options: intra (0 sent, 1 defaults, 2 held at the fit) x inter (0 sent, 1 defaults) */
+    static const uint8_t opt_intra[NOPT] = {0, 1, 0, 1, 2, 2}, opt_inter[NOPT] = {0, 0, 1, 1, 0, 1};
+    /* the options each model may take (bit o) */
+    static const uint8_t allowed[NVARIANT] = {0x03u, 0x0Fu, 0x10u, 0x30u};
     uint8_t mask[PEPFAP_MASK_BYTES] = {0};
-    pepfap_fba_ranges_t fit, def;
+    pepfap_fba_ranges_t fit, def, own, full;
     pepfap_fba_config_t cfg = o->cfg;
-    int have = 0;
+    uint32_t nclamped = 0;
+    unsigned rate_keep, opt, v, valid = 0, retried = 0;
+    unsigned long cost[NOPT];
     pepfap_fba_enc_t enc;
     static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
-    unsigned i, keep;
+    unsigned i;
     size_t k, len;
-    unsigned long best = 0;
+    int leave_out = o->keep && !(o->cfg.flags & PEPFAP_FBA_START_CODES);
     for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
         int need = 0;
         for (k = a; k < b && !need; k++)
@@ -434,12 +487,16 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
         per[k - a] = frames[k];
         memcpy(per[k - a].mask, mask, sizeof mask);
     }
-    if (pepfap_fba_fit_ranges(per, b - a, mask, cfg.fap_quant, &fit, NULL, NULL) != PEPFAP_OK)
+    if (pepfap_fba_fit_ranges(per, b - a, mask, cfg.fap_quant, &fit, &nclamped, NULL) != PEPFAP_OK)
         return -1;
-    if (fit.intra_max[3] == 0 && fit.intra_min[3] == 0)
-        fit.intra_max[3] = 1;
-    if (fit.inter_max[3] == 0 && fit.inter_min[3] == 0)
-        fit.inter_max[3] = 1;
+    full = fit;
+    if (pepfap_fba_fit_ranges(per, 1, mask, cfg.fap_quant, &own, NULL, NULL) != PEPFAP_OK)
+        return -1;
+    memcpy(fit.intra_max, own.intra_max, sizeof fit.intra_max);
+    memcpy(fit.intra_min, own.intra_min, sizeof fit.intra_min);
+    cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBA_FREE_INTER);
+    cfg.intra_period = 0;
+    rate_keep = leave_out && a > 0 ? PEPFAP_FBA_KEEP_RATE : 0u;
     for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
         pepfap_fap_info_t info;
         if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
@@ -447,24 +504,29 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
         def.intra_max[i] = def.intra_min[i] = default_code(info.intra_range);
         def.inter_max[i] = def.inter_min[i] = default_code(info.inter_range);
     }
-    /* keep: bit 0 the intra tables, bit 1 the inter tables left to the decoder's defaults */
-    for (keep = 0; keep < 4; keep++) {
-        unsigned long sum = 0;
+again:
+    if (fit.intra_max[3] == 0 && fit.intra_min[3] == 0)
+        fit.intra_max[3] = 1;
+    if (fit.inter_max[3] == 0 && fit.inter_min[3] == 0)
+        fit.inter_max[3] = 1;
+    for (opt = 0; opt < NOPT; opt++) {
+        unsigned long sum = 0, clamped_now = 0;
         pepfap_fba_ranges_t r = fit;
+        unsigned keep = 0;
         int ok = 1;
-        if (keep && (!o->keep || (cfg.flags & PEPFAP_FBA_START_CODES)))
+        if (opt && (!leave_out || retried))
             break;
-        if ((keep & 2u) && (b - a == 1u || !(variant & 1u)))
-            continue; /* unread anyway; or this variant of the cost model sends them */
+        if (opt_inter[opt] && b - a == 1u)
+            continue; /* unread anyway: the same as sending none */
         for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
             if (!(mask[i >> 3] & (1u << (i & 7u))))
                 continue;
-            if (keep & 1u) {
+            if (opt_intra[opt] == 1u) {
                 ok &= def.intra_max[i] >= fit.intra_max[i] && def.intra_min[i] >= fit.intra_min[i];
                 r.intra_max[i] = def.intra_max[i];
                 r.intra_min[i] = def.intra_min[i];
             }
-            if (keep & 2u) {
+            if (opt_inter[opt]) {
                 ok &= def.inter_max[i] >= fit.inter_max[i] && def.inter_min[i] >= fit.inter_min[i];
                 r.inter_max[i] = def.inter_max[i];
                 r.inter_min[i] = def.inter_min[i];
@@ -472,9 +534,9 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
         }
         if (!ok)
             continue;
+        keep = (opt_intra[opt] ? 3u : 0u) | (opt_inter[opt] || b - a == 1u ? 12u : 0u);
         cfg.ranges = &r;
-        cfg.keep_tables = (uint8_t)((keep & 1u ? 3u : 0u) | (keep & 2u || b - a == 1u ? 12u : 0u));
-        cfg.intra_period = 0;
+        cfg.keep_tables = (uint8_t)(keep | rate_keep);
         if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK)
             return -1;
         enc.state |= 0x01u; /* ST_STARTED: no object start code in the cost */
@@ -482,63 +544,86 @@ static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, con
             if (pepfap_fba_enc_frame(&enc, &per[k], buf, sizeof buf, &len) < 0)
                 return -1;
             sum += enc.last_bits;
+            clamped_now += enc.last_clamped;
         }
-        if (!have || sum < best)
-            best = sum;
-        have = 1;
+        if (clamped_now > nclamped)
+            continue; /* a forced intra frame clamped: see encode_mode's pass 1 */
+        cost[opt] = sum;
+        valid |= 1u << opt;
     }
-    if (!have)
-        return -1;
-    *bits = best;
+    for (v = 0; v < NVARIANT; v++) {
+        unsigned m = valid & (leave_out && !retried ? allowed[v] : 1u);
+        int have = 0;
+        for (opt = 0; opt < NOPT; opt++)
+            if ((m >> opt) & 1u) {
+                if (!have || cost[opt] < bits[v])
+                    bits[v] = cost[opt];
+                have = 1;
+            }
+        if (!have) { /* as encode_mode's pass 1: intra tables over the whole period, sent */
+            if (retried)
+                return -1;
+            retried = 1;
+            fit = full;
+            valid = 0;
+            goto again;
+        }
+    }
     return 0;
 }
 
 /* Intra frames where they cost least: periods of 1..max frames, chosen by dynamic programming
- * over the period costs (SPEC.md 4.3). Returns the number of periods, their starts in starts[]. */
-static size_t place_intra(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
-                          unsigned variant, size_t max, size_t *starts)
+ * over the period costs (SPEC.md 4.3), one placement per cost model: np[v] periods starting at
+ * starts[v * count ..]. Returns 0, or -1 (out of memory, an encoder error: the caller places
+ * them every max frames). */
+static int place_intra(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                       size_t max, size_t *starts, size_t *np)
 {
-    unsigned long *best = calloc(count + 1, sizeof *best);
-    size_t *from = calloc(count + 1, sizeof *from), a, b, np = 0, k;
+    unsigned long *best = calloc((count + 1) * NVARIANT, sizeof *best);
+    size_t *from = calloc((count + 1) * NVARIANT, sizeof *from), a, b, k;
     pepfap_fap_frame_t *per = malloc(max * sizeof *per);
     pepfap_fba_ranges_t widest;
     pepfap_fba_config_t wide = o->cfg;
     size_t words;
     uint16_t *work;
+    unsigned v;
+    int rc = -1;
     memset(&widest, 31, sizeof widest);
     wide.ranges = &widest;
     words = pepfap_fba_enc_work_words(&wide, NULL);
     work = malloc(words * sizeof *work);
     if (!best || !from || !per || !work)
-        goto fixed;
+        goto out;
     for (b = 1; b <= count; b++) {
-        int first = 1;
         for (a = b > max ? b - max : 0; a < b; a++) {
-            unsigned long c;
-            if (period_cost(frames, a, b, o, variant, per, work, words, &c) != 0)
-                goto fixed;
-            if (first || best[a] + c < best[b]) {
-                best[b] = best[a] + c;
-                from[b] = a;
-                first = 0;
+            unsigned long c[NVARIANT];
+            if (period_cost(frames, a, b, o, per, work, words, c) != 0)
+                goto out;
+            for (v = 0; v < NVARIANT; v++) {
+                unsigned long *bv = best + v * (count + 1);
+                if (a == (b > max ? b - max : 0) || bv[a] + c[v] < bv[b]) {
+                    bv[b] = bv[a] + c[v];
+                    from[v * (count + 1) + b] = a;
+                }
             }
         }
     }
-    for (b = count; b > 0; b = from[b])
-        np++;
-    k = np;
-    for (b = count; b > 0; b = from[b])
-        starts[--k] = from[b];
-    goto out;
-fixed: /* out of memory or an encoder error: every max frames */
-    for (np = 0, a = 0; a < count; a += max)
-        starts[np++] = a;
+    for (v = 0; v < NVARIANT; v++) {
+        const size_t *fv = from + v * (count + 1);
+        np[v] = 0;
+        for (b = count; b > 0; b = fv[b])
+            np[v]++;
+        k = np[v];
+        for (b = count; b > 0; b = fv[b])
+            starts[v * count + --k] = fv[b];
+    }
+    rc = 0;
 out:
     free(best);
     free(from);
     free(per);
     free(work);
-    return np;
+    return rc;
 }
 /* For periods starts[0..np-1]: each FAP's fit per period (it depends on the FAP's own values
  * only) and, for each window of w periods starting at a period, the widest of those. */
@@ -555,6 +640,13 @@ static int build_windows(const pepfap_fap_frame_t *frames, size_t count, const f
         b = p + 1 < np ? starts[p + 1] : count;
         if (pepfap_fba_fit_ranges(frames + a, b - a, all, o->cfg.fap_quant, &fits[p], NULL, NULL) != PEPFAP_OK)
             return -1;
+        if (o->cfg.profile == PEPFAP_FBA_INTER) { /* intra tables: the intra frame's values */
+            pepfap_fba_ranges_t own;
+            if (pepfap_fba_fit_ranges(frames + a, 1, all, o->cfg.fap_quant, &own, NULL, NULL) != PEPFAP_OK)
+                return -1;
+            memcpy(fits[p].intra_max, own.intra_max, sizeof own.intra_max);
+            memcpy(fits[p].intra_min, own.intra_min, sizeof own.intra_min);
+        }
     }
     for (wi = 0; wi < NWIN; wi++)
         for (p = 0; p < np; p++) {
@@ -568,10 +660,11 @@ static int build_windows(const pepfap_fap_frame_t *frames, size_t count, const f
 /* Whole-file bits for periods starts[0..np-1] and window pair (wi, wp). */
 static int measure(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
                    const size_t *starts, size_t np, pepfap_fba_ranges_t *const *win, unsigned wi,
-                   unsigned wp, unsigned long *bits, char *err, size_t errlen)
+                   unsigned wp, unsigned force, unsigned long *bits, char *err, size_t errlen)
 {
     fapenc_stats_t st;
-    if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], NULL, NULL, &st, err, errlen) != 0)
+    if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], windows[wi], windows[wp], force, NULL, NULL,
+                    &st, err, errlen) != 0)
         return -1;
     *bits = st.bits;
     return 0;
@@ -581,22 +674,25 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                   fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     pepfap_fba_ranges_t *fits = NULL, *win[NWIN] = {NULL};
-    size_t a, period, np, best_np = 0, *starts = NULL, *best_starts = NULL;
-    unsigned wi, wp, best_i = 0, best_p = 0, variant;
+    size_t a, period, np, best_np = 0, *starts = NULL, *best_starts = NULL, *all_starts = NULL;
+    size_t all_np[NVARIANT];
+    int placed;
+    unsigned wi, wp, best_i = 0, best_p = 0, variant, best_force = 0;
     unsigned long best_bits = 0, bits;
     int rc = -1, first = 1;
     if (!o->fitted || count == 0)
-        return encode_mode(frames, count, o, NULL, 0, NULL, NULL, wr, ctx, st, err, errlen);
+        return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, wr, ctx, st, err, errlen);
     period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
     starts = malloc(count * sizeof *starts);
     best_starts = malloc(count * sizeof *best_starts);
+    all_starts = malloc(count * NVARIANT * sizeof *all_starts);
     fits = calloc(count, sizeof *fits);
     for (wi = 0; wi < NWIN; wi++)
         win[wi] = calloc(count, sizeof *win[wi]);
     for (wi = 0; wi < NWIN; wi++)
         if (!win[wi])
             fits = (free(fits), NULL);
-    if (!starts || !best_starts || !fits) {
+    if (!starts || !best_starts || !all_starts || !fits) {
         snprintf(err, errlen, "out of memory");
         goto out;
     }
@@ -604,45 +700,138 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
      * sees each period alone, from a fresh encoder, so neither is exact), each measured over the
      * whole file with every pair of windows (intra tables, inter tables; window 1 is the
      * period's own fit); the smallest is written. */
+    placed = o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place &&
+             place_intra(frames, count, o, period, all_starts, all_np) == 0;
     for (variant = 0; variant < NVARIANT; variant++) {
-        if (o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place) {
-            np = place_intra(frames, count, o, variant, period, starts);
+        size_t v2;
+        if (!placed && variant)
+            break;
+        if ((!o->keep || (o->cfg.flags & PEPFAP_FBA_START_CODES)) && variant)
+            break; /* every model is the first there */
+        if (placed) {
+            np = all_np[variant];
+            memcpy(starts, all_starts + variant * count, np * sizeof *starts);
         } else {
-            if (variant)
-                break;
             for (np = 0, a = 0; a < count; a += period)
                 starts[np++] = a;
         }
+        for (v2 = 0; v2 < variant; v2++) /* the same placement as an earlier model: measured */
+            if (placed && all_np[v2] == np && !memcmp(all_starts + v2 * count, starts, np * sizeof *starts))
+                break;
+        if (v2 < variant)
+            continue;
         if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
             snprintf(err, errlen, "range fitting failed");
             goto out;
         }
-        for (wi = 0; wi < NWIN; wi++)
-            for (wp = 0; wp < NWIN; wp++) {
-                if (measure(frames, count, o, starts, np, win, wi, wp, &bits, err, errlen) != 0)
-                    goto out;
-                if (first || bits < best_bits) {
-                    best_bits = bits;
-                    best_i = wi;
-                    best_p = wp;
-                    best_np = np;
-                    memcpy(best_starts, starts, np * sizeof *starts);
-                    first = 0;
+        /* every pair of windows with the tables chosen period by period; then, from the best
+         * pair of this placement, sending the window's tables where it begins (force), for the
+         * intra and the inter tables in turn (two rounds) */
+        {
+            unsigned cand_i = 0, cand_p = 0, cand_f = 0, round, side, w, f;
+            unsigned long cand_bits = 0;
+            int have = 0;
+            for (wi = 0; wi < NWIN; wi++)
+                for (wp = 0; wp < NWIN; wp++) {
+                    if (np == 1 && (wi || wp))
+                        break; /* one period: nothing to choose */
+                    if (measure(frames, count, o, starts, np, win, wi, wp, 0, &bits, err, errlen) != 0)
+                        goto out;
+                    if (!have || bits < cand_bits) {
+                        cand_bits = bits;
+                        cand_i = wi;
+                        cand_p = wp;
+                        have = 1;
+                    }
                 }
-                if (np == 1)
-                    break;
+            for (round = 0; round < 2u && np > 1; round++)
+                for (side = 0; side < 2u; side++)
+                    for (w = 1; w < NWIN; w++) {
+                        unsigned ti = side ? cand_i : w, tp = side ? w : cand_p;
+                        f = cand_f | (1u << side);
+                        if (measure(frames, count, o, starts, np, win, ti, tp, f, &bits, err, errlen) != 0)
+                            goto out;
+                        if (bits < cand_bits) {
+                            cand_bits = bits;
+                            cand_i = ti;
+                            cand_p = tp;
+                            cand_f = f;
+                        }
+                    }
+            if (first || cand_bits < best_bits) {
+                best_bits = cand_bits;
+                best_i = cand_i;
+                best_p = cand_p;
+                best_force = cand_f;
+                best_np = np;
+                memcpy(best_starts, starts, np * sizeof *starts);
+                first = 0;
             }
+        }
     }
     np = best_np;
     memcpy(starts, best_starts, np * sizeof *starts);
+    /* Local search on the real cost (the placement's model sees each period alone): move each
+     * intra frame by up to 3 frames either way, or drop it where the gap allows, keeping a change
+     * that makes the whole file smaller; two rounds. */
+    if (placed) {
+        unsigned round;
+        size_t j, maxgap = period;
+        for (round = 0; round < 2u; round++) {
+            int better = 0;
+            for (j = 1; j < np; j++) {
+                static const int moves[7] = {-3, -2, -1, 1, 2, 3, 0}; /* 0: drop it */
+                unsigned mi;
+                for (mi = 0; mi < 7u; mi++) {
+                    size_t lo = best_starts[j - 1], hi = j + 1 < np ? best_starts[j + 1] : count, pos;
+                    size_t tnp = np;
+                    if (moves[mi] == 0) {
+                        if (hi - lo > maxgap)
+                            continue;
+                        memcpy(starts, best_starts, j * sizeof *starts);
+                        memcpy(starts + j, best_starts + j + 1, (np - j - 1) * sizeof *starts);
+                        tnp = np - 1;
+                    } else {
+                        if ((moves[mi] < 0 && best_starts[j] < lo + 1u + (size_t)-moves[mi]) ||
+                            (moves[mi] > 0 && best_starts[j] + (size_t)moves[mi] + 1u > hi))
+                            continue; /* it would pass a neighbour */
+                        pos = moves[mi] < 0 ? best_starts[j] - (size_t)-moves[mi] : best_starts[j] + (size_t)moves[mi];
+                        if (pos - lo > maxgap || hi - pos > maxgap)
+                            continue;
+                        memcpy(starts, best_starts, np * sizeof *starts);
+                        starts[j] = pos;
+                    }
+                    if (build_windows(frames, count, o, starts, tnp, fits, win) != 0) {
+                        snprintf(err, errlen, "range fitting failed");
+                        goto out;
+                    }
+                    if (measure(frames, count, o, starts, tnp, win, best_i, best_p, best_force, &bits, err,
+                                errlen) != 0)
+                        goto out;
+                    if (bits < best_bits) {
+                        best_bits = bits;
+                        np = tnp;
+                        memcpy(best_starts, starts, np * sizeof *starts);
+                        better = 1;
+                        break;
+                    }
+                }
+            }
+            if (!better)
+                break;
+        }
+        memcpy(starts, best_starts, np * sizeof *starts);
+    }
     if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
         snprintf(err, errlen, "range fitting failed");
         goto out;
     }
-    rc = encode_mode(frames, count, o, starts, np, win[best_i], win[best_p], wr, ctx, st, err, errlen);
+    rc = encode_mode(frames, count, o, starts, np, win[best_i], win[best_p], windows[best_i], windows[best_p],
+                     best_force, wr, ctx, st, err, errlen);
 out:
     free(starts);
     free(best_starts);
+    free(all_starts);
     free(fits);
     for (wi = 0; wi < NWIN; wi++)
         free(win[wi]);

@@ -4,8 +4,11 @@
  * period. The mask of a period is the union of what its frames flag (plus, with the Xface
  * meaning, every FAP whose held value would otherwise differ from the source, coded as an
  * explicit 0), so a mask change no longer forces an intra frame; the range tables are fitted to
- * the period's data (pepfap_fba_fit_ranges) and, where the decoder already holds codes that do
- * at least as well, left out: every choice is measured by trial encodes (SPEC.md 4.3, 12.1).
+ * the period's data (pepfap_fba_fit_ranges; the intra tables to the intra frame's values alone,
+ * with PEPFAP_FBA_FREE_INTER) and, where the decoder already holds codes that do at least as well
+ * (its defaults, or tables sent earlier), left out; without start codes only the first intra
+ * frame sends the frame rate (PEPFAP_FBA_KEEP_RATE). Every choice is measured by trial encodes
+ * (SPEC.md 4.3, 12.1).
  */
 #ifndef PEPFAP_FAPENC_H
 #define PEPFAP_FAPENC_H
