@@ -6,6 +6,8 @@
  * steps: must be <= 0.5), and the encoder's RAM. Prints Markdown.
  *
  *   build/bench_fba FILE.fap...       (make bench-fba runs it over ref/data/fap)
+ *   build/bench_fba --host-only FILE.fap...   only the host-encode table and where its bits go
+ *                                     (run from the repository root: bench/fba_breakdown.py)
  *
  * Compare with Lavagetto & Pockaj (70 bits/frame at 25 fps for a full face) and the ~2 kbit/s
  * usually quoted for MPEG-4 face streams.
