@@ -817,6 +817,32 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                     }
                 }
             }
+            /* or one more intra frame inside a period (at a quarter, half, three quarters) */
+            for (j = 0; j < np && !better; j++) {
+                size_t lo = best_starts[j], hi = j + 1 < np ? best_starts[j + 1] : count, pos;
+                unsigned qi;
+                for (qi = 1; qi < 4u && !better; qi++) {
+                    pos = lo + (hi - lo) * qi / 4u;
+                    if (pos <= lo || pos >= hi)
+                        continue;
+                    memcpy(starts, best_starts, (j + 1) * sizeof *starts);
+                    starts[j + 1] = pos;
+                    memcpy(starts + j + 2, best_starts + j + 1, (np - j - 1) * sizeof *starts);
+                    if (build_windows(frames, count, o, starts, np + 1, fits, win) != 0) {
+                        snprintf(err, errlen, "range fitting failed");
+                        goto out;
+                    }
+                    if (measure(frames, count, o, starts, np + 1, win, best_i, best_p, best_force, &bits, err,
+                                errlen) != 0)
+                        goto out;
+                    if (bits < best_bits) {
+                        best_bits = bits;
+                        np++;
+                        memcpy(best_starts, starts, np * sizeof *starts);
+                        better = 1;
+                    }
+                }
+            }
             if (!better)
                 break;
         }
