@@ -86,6 +86,16 @@ static uint16_t div_q12(uint32_t num, uint16_t d)
     return (uint16_t)(acc & 0xFFFu);
 }
 
+/* a * b as a 16 x 16 bit product: out of line with 16-bit parameters, or avr-gcc widens one
+ * operand and calls its 16 x 32 bit routine (__muluhisi3, about twice the cost) */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static uint32_t mul_u16(uint16_t a, uint16_t b)
+{
+    return (uint32_t)a * b;
+}
+
 /* length * c for length = len16 (1 .. 2^16 - 1) or 2^16 (len16 = 0): a 16 x 16 bit product.
  * Out of line and with 16-bit parameters on purpose: otherwise avr-gcc loses the operand widths
  * and calls __mulsi3. */
@@ -242,7 +252,7 @@ uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
     uint16_t u1 = (uint16_t)(u >> 16), u0 = (uint16_t)u, q1, q0, r;
     /* <q1, q0> = v * u1 + <u1 + 1, u0> mod 2^32: a quotient estimate one too high or up to a
      * few too low, and r the remainder that goes with it, taken mod 2^16 */
-    uint32_t q = (uint32_t)v * u1 + u;
+    uint32_t q = mul_u16(v, u1) + u;
     q1 = (uint16_t)((uint16_t)(q >> 16) + 1u);
     q0 = (uint16_t)q;
     r = (uint16_t)(u0 - (uint16_t)(q1 * d));

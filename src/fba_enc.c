@@ -696,15 +696,10 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
     return clamped;
 }
 
-/* Commits a frame coded with plan p: models, reconstruction, mask, counters. */
-static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p)
+/* The counters and the intra mask after a frame coded with plan p. */
+static void count_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p)
 {
-    unsigned i, sub, seg;
-    int inter = !p->intra;
-    uint16_t *mem;
-    fba_model_t m;
-    coded_t c;
-
+    unsigned i;
     if (p->intra && tables_due(enc)) {
         enc->since_tables = 0;
         enc->state = (uint8_t)(enc->state | ST_HAVE_TABLES);
@@ -719,6 +714,19 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     } else if (enc->since_intra < 0xFFFFu) {
         enc->since_intra++;
     }
+}
+
+/* Commits a frame coded with plan p: counters, mask, and (INTER profile) models and
+ * reconstruction. */
+static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p)
+{
+    unsigned i, sub, seg;
+    int inter = !p->intra;
+    uint16_t *mem;
+    fba_model_t m;
+    coded_t c;
+
+    count_frame(enc, f, p);
     if (!HAVE_INTER || !enc->work)
         return;
     /* INTER profile: new reconstruction; inter models reset (intra) or updated (inter). */
