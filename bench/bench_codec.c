@@ -14,8 +14,10 @@
  * the 2 KB of RAM (bench_enc_begin() refuses it before touching encoders[]). */
 #if BENCH_WORK_WORDS > 0
 static pepfap_fba_enc_t encoders[BENCH_NUM_ENC];
+static pepfap_fba_enc_fap_t tables[BENCH_NUM_ENC][PEPFAP_FBA_ENC_TABLE_ENTRIES];
 #else
 static pepfap_fba_enc_t encoders[1];
+static pepfap_fba_enc_fap_t tables[1][PEPFAP_FBA_ENC_TABLE_ENTRIES];
 #endif
 #if BENCH_WORK_WORDS > 0
 static uint16_t work[BENCH_WORK_WORDS];
@@ -45,7 +47,10 @@ int bench_enc_begin(bench_enc_id_t id, const uint8_t mask[PEPFAP_MASK_BYTES])
         words = BENCH_WORK_WORDS;
 #endif
     }
-    return pepfap_fba_enc_init(&encoders[id], &cfg, ws, words) < 0 ? -1 : 0;
+    if (pepfap_fba_enc_init(&encoders[id], &cfg, ws, words) < 0)
+        return -1;
+    /* the optional speed table (issue 11): 292 bytes per encoder */
+    return pepfap_fba_enc_set_table(&encoders[id], tables[id], PEPFAP_FBA_ENC_TABLE_ENTRIES) < 0 ? -1 : 0;
 }
 
 int bench_enc_frame(bench_enc_id_t id, const pepfap_fap_frame_t *frame, uint8_t *buf, size_t cap,

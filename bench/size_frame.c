@@ -15,6 +15,7 @@
 static pepfap_pep_frame_t pep;
 static pepfap_fap_frame_t fap;
 static pepfap_fba_enc_t enc;
+static pepfap_fba_enc_fap_t table[PEPFAP_FBA_ENC_TABLE_ENTRIES]; /* the speed table (issue 11) */
 static uint8_t out[PEPFAP_FBA_FRAME_BYTES_MAX];
 volatile size_t bench_sink; /* keeps the results alive */
 
@@ -25,7 +26,8 @@ int main(void)
     size_t len = 0;
     pepfap_fba_config_default(&cfg);
     cfg.profile = BENCH_PROFILE ? PEPFAP_FBA_INTER : PEPFAP_FBA_INTRA_ONLY;
-    if (pepfap_fba_enc_init(&enc, &cfg, NULL, 0) < 0)
+    if (pepfap_fba_enc_init(&enc, &cfg, NULL, 0) < 0 ||
+        pepfap_fba_enc_set_table(&enc, table, PEPFAP_FBA_ENC_TABLE_ENTRIES) < 0)
         return 1;
     for (;;) {
         if (pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &fap) >= 0 &&

@@ -120,9 +120,8 @@ void pepfap_fba_config_default(pepfap_fba_config_t *cfg);
  * inter symbols and their escapes) is left out and pepfap_fba_enc_init() refuses
  * PEPFAP_FBA_INTER with PEPFAP_ERR_ARG. The streams of the INTRA_ONLY profile are the same. */
 
-/* Internal to the encoder: the intra symbol range of one low-level FAP, derived from the
- * configuration once (pepfap_fba_enc_init(), pepfap_fba_enc_set_ranges()) instead of in every
- * frame. */
+/* One entry of the optional speed table (pepfap_fba_enc_set_table()); its contents are internal
+ * to the encoder. */
 typedef struct {
     uint16_t nsh; /* symbols of the intra range (bits 0..11), their normalising shift (12..15) */
     uint16_t inv; /* the arithmetic coder's reciprocal for that symbol count */
@@ -142,10 +141,12 @@ typedef struct {
     uint8_t acc, nacc;     /* the partial byte not yet emitted */
     uint8_t watch;         /* false-stuffing look-ahead still open after the last frame */
     uint8_t state;         /* internal flags */
-    /* low-level FAPs 3..68 (index = FAP number - 3): 4 bytes each, 264 in all */
-    pepfap_fba_enc_fap_t fap[PEPFAP_NUM_FAPS - 2];
-    pepfap_fba_enc_fap_t sub[7]; /* the viseme / expression sub-values (n only), 28 bytes */
+    pepfap_fba_enc_fap_t *table; /* pepfap_fba_enc_set_table(), NULL: none */
 } pepfap_fba_enc_t;
+
+/* Entries of the optional speed table: the 66 low-level FAPs, then the 7 viseme / expression
+ * sub-values (4 bytes each, 292 bytes). */
+#define PEPFAP_FBA_ENC_TABLE_ENTRIES 73u
 
 /* Workspace (uint16_t words) the INTER profile needs for frames with this mask (NULL: every FAP
  * masked, the worst case). 0 for INTRA_ONLY. */
@@ -169,6 +170,15 @@ PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfa
  *  and so may the scratch half of the INTER workspace (rewritten before it is next read). */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *frame,
                                                uint8_t *out, size_t cap, size_t *len);
+
+/* Optional, for speed (issue 11): a caller-owned table of PEPFAP_FBA_ENC_TABLE_ENTRIES entries
+ * in which the encoder keeps what the configuration fixes for each FAP (its intra symbol range
+ * and the arithmetic coder's reciprocal for it), derived here and by pepfap_fba_enc_set_ranges()
+ * instead of in every frame; intra symbols then cost no division. The same bytes either way.
+ * Call after pepfap_fba_enc_init() (which detaches any table); table NULL detaches it. The table
+ * must outlive its use. PEPFAP_ERR_NULL: enc NULL; PEPFAP_ERR_ARG: entries too few. */
+PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_set_table(pepfap_fba_enc_t *enc, pepfap_fba_enc_fap_t *table,
+                                                   size_t entries);
 
 /* Makes the next frame intra (e.g. when a receiver asks to resync). */
 void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc);

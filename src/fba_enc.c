@@ -186,29 +186,40 @@ static int32_t mul_levels(int16_t level, uint16_t unit)
     return (int32_t)level * (int16_t)unit;
 }
 
-/* Intra range minimum of low-level FAP index i with n symbols (the table keeps only n, 264
- * bytes of RAM instead of 396): the built-in ranges are symmetric, n = 2 max + 1. */
-static int16_t intra_min(const pepfap_fba_config_t *cfg, unsigned i, uint16_t n)
+/* Intra range [*min, *max] of low-level FAP index i: from the speed table's symbol count when
+ * there is one (the built-in ranges are symmetric, n = 2 max + 1; a table's minimum is one look-up),
+ * else derived. */
+static void intra_range(const pepfap_fba_enc_t *enc, unsigned i, int16_t *min, int16_t *max)
 {
-    if (cfg->ranges)
-        return (int16_t)-fba_range_levels(cfg->ranges->intra_min[i], cfg->fap_quant);
-    return (int16_t)-(int16_t)(n >> 1);
+    uint16_t n;
+    if (!enc->table) {
+        ll_range(&enc->cfg, i, 0, min, max);
+        return;
+    }
+    n = (uint16_t)(enc->table[i - FBA_FIRST_LL].nsh & 0x0FFFu);
+    if (enc->cfg.ranges)
+        *min = (int16_t)-fba_range_levels(enc->cfg.ranges->intra_min[i], enc->cfg.fap_quant);
+    else
+        *min = (int16_t)-(int16_t)(n >> 1);
+    *max = (int16_t)(*min + (int16_t)(n - 1u));
 }
 
-/* Intra coding of low-level FAP index i from the table of pepfap_fba_enc_init(): what
- * code_value() gives for inter = 0, without re-deriving range and bounds (perf). The clamp to
+/* Intra coding of low-level FAP index i: what code_value() gives for inter = 0, with the 16-bit
+ * operands of the intra case (perf). The clamp to
  * [min * unit, max * unit] comes first, so |x| <= 1860 * step: fba_quant_small() applies; a
  * level in [min, max] reconstructs inside the range, so only a nudge can fail. */
 static void code_ll_intra(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
                           int nudge, coded_t *c)
 {
-    const pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
-    uint16_t n = (uint16_t)(t->nsh & 0x0FFFu), step = ll_step(i, enc->cfg.fap_quant);
-    int16_t min = intra_min(&enc->cfg, i, n), max = (int16_t)(min + (int16_t)(n - 1u)), level;
-    int32_t x = f->value[i], lo = min, hi = max;
+    uint16_t step = ll_step(i, enc->cfg.fap_quant);
+    int16_t min, max, level;
+    int32_t x = f->value[i], lo, hi;
+    intra_range(enc, i, &min, &max);
+    lo = min;
+    hi = max;
     c->clamped = 0;
     c->ok = 1;
-    c->n = n;
+    c->n = range_n(min, max);
     if (step > 1u) {
         lo = mul_levels(min, step);
         hi = mul_levels(max, step);
@@ -235,12 +246,11 @@ static void code_ll_intra(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t 
 static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
                     int nudge, coded_t *c, int16_t *next)
 {
-    const pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
-    uint16_t n = (uint16_t)(t->nsh & 0x0FFFu);
-    int16_t imin = intra_min(&enc->cfg, i, n), imax = (int16_t)(imin + (int16_t)(n - 1u)), min, max;
+    int16_t imin, imax, min, max;
     int16_t prev_levels = rd16(enc->work[WS_RECON + 2u * i]);
     uint16_t step = ll_step(i, enc->cfg.fap_quant), unit = step ? step : 1u;
     bounds_t b;
+    intra_range(enc, i, &imin, &imax);
     ll_range(&enc->cfg, i, 1, &min, &max);
     /* |prev_levels|, |imin|, |imax| <= 1860 and unit <= 15872: exact in int32 */
     b.vlo = b.rlo = mul_levels(imin, unit);
@@ -336,22 +346,24 @@ static int config_ok(const pepfap_fba_config_t *cfg)
     return 1;
 }
 
-/* The per-FAP intra table (pepfap_fba_enc_fap_t) for enc->cfg: the ranges change only with the
- * configuration, so frames read them instead of deriving them (some 40 000 cycles a frame on
- * AVR) and the arithmetic coder's reciprocals cost one division per FAP here, not two per
- * symbol. */
+/* The speed table (pepfap_fba_enc_set_table()) for enc->cfg: the ranges change only with the
+ * configuration, so frames read them instead of deriving them, and the arithmetic coder's
+ * reciprocals cost one division per FAP here, not two per symbol. */
 static void derive_faps(pepfap_fba_enc_t *enc)
 {
     unsigned i;
     int16_t min, max;
+    if (!enc->table)
+        return;
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
-        pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
+        pepfap_fba_enc_fap_t *t = &enc->table[i - FBA_FIRST_LL];
         ll_range(&enc->cfg, i, 0, &min, &max);
         fba_uniform_prepare(range_n(min, max), &t->nsh, &t->inv); /* n <= 3721 */
     }
     for (i = 0; i < FBA_NUM_SUB; i++) {
         fba_sub_range(i, enc->cfg.fap_quant, 0, &min, &max);
-        fba_uniform_prepare(range_n(min, max), &enc->sub[i].nsh, &enc->sub[i].inv);
+        pepfap_fba_enc_fap_t *t = &enc->table[FBA_NUM_LL + i];
+        fba_uniform_prepare(range_n(min, max), &t->nsh, &t->inv);
     }
 }
 
@@ -391,6 +403,18 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
     enc->nacc = 0;
     enc->watch = 0;
     enc->state = 0;
+    enc->table = NULL;
+    return PEPFAP_OK;
+}
+
+pepfap_err_t pepfap_fba_enc_set_table(pepfap_fba_enc_t *enc, pepfap_fba_enc_fap_t *table,
+                                      size_t entries)
+{
+    if (!enc)
+        return PEPFAP_ERR_NULL;
+    if (table && entries < PEPFAP_FBA_ENC_TABLE_ENTRIES)
+        return PEPFAP_ERR_ARG;
+    enc->table = table;
     derive_faps(enc);
     return PEPFAP_OK;
 }
@@ -557,11 +581,12 @@ static int write_sub_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame
         if (!c.ok)
             return -1;
         clamped += c.clamped;
-        if (HAVE_INTER && inter) {
-            param_model(&m, 1, mem, c.n);
+        if (enc->table && !inter) { /* uniform: the reciprocal of the speed table */
+            const pepfap_fba_enc_fap_t *t = &enc->table[FBA_NUM_LL + sub];
+            fba_arith_enc_uniform(&ae, w, t->nsh, t->inv, c.symbol);
+        } else {
+            param_model(&m, inter, mem, c.n);
             fba_arith_enc_symbol(&ae, w, &m, c.symbol);
-        } else { /* uniform: the reciprocal of pepfap_fba_enc_init() */
-            fba_arith_enc_uniform(&ae, w, enc->sub[sub].nsh, enc->sub[sub].inv, c.symbol);
         }
     }
     fba_arith_enc_flush(&ae, w, (uint8_t)seg);
@@ -585,29 +610,28 @@ static unsigned nudged_ll(const uint8_t *mask, const plan_t *p)
     return i;
 }
 
-#if defined(__GNUC__)
-#define ENC_NOINLINE __attribute__((noinline))
-#else
-#define ENC_NOINLINE
-#endif
-
 /* One low-level FAP of the segment: its symbol coded (intra: the per-FAP table and the coder's
  * uniform fast path; inter: the model at *mem), its new reconstruction in levels to *next.
- * Returns 0 / 1 (clamped), or -1 as encode_pass(). Out of line: the mask walk around it then
- * keeps its few variables in registers instead of spilling them (AVR). */
-static ENC_NOINLINE int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
+ * Returns 0 / 1 (clamped), or -1 as encode_pass(). (Left to the compiler to inline: out of
+ * line it costs the 328P serial demo 40 bytes of its last 50 of stack for 2 % of the time.) */
+static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
                                   int intra, unsigned i, int nudge, fba_arith_enc_t *ae,
                                   fba_bitw_t *w, uint16_t **mem, int16_t *next)
 {
     fba_model_t m;
     coded_t c;
     if (!HAVE_INTER || intra) {
-        const pepfap_fba_enc_fap_t *t = &enc->fap[i - FBA_FIRST_LL];
         code_ll_intra(enc, f, i, nudge, &c);
         *next = c.level;
         if (!c.ok)
             return -1;
-        fba_arith_enc_uniform(ae, w, t->nsh, t->inv, c.symbol);
+        if (enc->table) {
+            const pepfap_fba_enc_fap_t *t = &enc->table[i - FBA_FIRST_LL];
+            fba_arith_enc_uniform(ae, w, t->nsh, t->inv, c.symbol);
+        } else {
+            fba_model_uniform(&m, c.n);
+            fba_arith_enc_symbol(ae, w, &m, c.symbol);
+        }
     } else {
         code_ll(enc, f, i, nudge, &c, next);
         if (!c.ok)

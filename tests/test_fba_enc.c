@@ -705,10 +705,10 @@ static void context_sizes(void **state)
     print_message("sizeof(pepfap_fba_enc_t) = %u, sizeof(pepfap_fba_config_t) = %u\n",
                   (unsigned)sizeof(pepfap_fba_enc_t), (unsigned)sizeof(pepfap_fba_config_t));
     /* a few dozen bytes (less on AVR): 72 on x86-64 since the config has table_period and
-     * keep_tables beside its pointer; plus the per-FAP intra table (issue 11: derived once per
-     * configuration instead of every frame), 4 bytes for each of the 66 low-level FAPs and the 7 sub-values */
+     * keep_tables beside its pointer, 80 with the pointer to the optional speed table (issue 11:
+     * the table itself is the caller's, 4 bytes per entry) */
     assert_int_equal(sizeof(pepfap_fba_enc_fap_t), 4);
-    assert_true(sizeof(pepfap_fba_enc_t) <= 72 + (66 + 7) * 4);
+    assert_true(sizeof(pepfap_fba_enc_t) <= 80);
 }
 
 int main(void)

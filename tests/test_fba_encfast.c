@@ -17,6 +17,7 @@
 #include <cmocka.h>
 
 #include "../src/fba_internal.h"
+#include "pepfap.h"
 
 static uint32_t rng = 0x9E3779B9u;
 static uint32_t next_rand(void)
@@ -166,12 +167,113 @@ static void quant_small_matches_quant(void **state)
     }
 }
 
+/* A frame with a random mask (FAP 1 and 2 included at times) and values up to twice the
+ * widest range (clamped), sub-values beyond their ranges at times. */
+static void random_frame(pepfap_fap_frame_t *f, int same_mask)
+{
+    unsigned i;
+    if (!same_mask) {
+        memset(f->mask, 0, sizeof f->mask);
+        for (i = 0; i < PEPFAP_NUM_FAPS; i++)
+            if (next_rand() % 3u)
+                f->mask[i >> 3] = (uint8_t)(f->mask[i >> 3] | (1u << (i & 7u)));
+    }
+    for (i = 0; i < PEPFAP_NUM_FAPS; i++) {
+        uint32_t r = next_rand();
+        int32_t lim = (r & 7u) == 0u ? 2 * 1860 * 512 : (r & 7u) < 4u ? 1860 : 200;
+        f->value[i] = (int32_t)(next_rand() % (2u * (uint32_t)lim + 1u)) - lim;
+    }
+    f->viseme.select1 = (uint8_t)(next_rand() % 17u);
+    f->viseme.select2 = (uint8_t)(next_rand() % 15u);
+    f->viseme.blend = (uint8_t)(next_rand() % 70u);
+    f->viseme.def = (uint8_t)(next_rand() & 1u);
+    f->expression.select1 = (uint8_t)(next_rand() % 8u);
+    f->expression.intensity1 = (uint8_t)(next_rand() % 64u);
+    f->expression.select2 = (uint8_t)(next_rand() % 7u);
+    f->expression.intensity2 = (uint8_t)(next_rand() % 66u);
+    f->expression.init_face = (uint8_t)(next_rand() & 1u);
+    f->expression.def = (uint8_t)(next_rand() & 1u);
+}
+
+/* The speed table (pepfap_fba_enc_set_table()) changes no byte: two encoders, one with and one
+ * without, over random frames in both profiles, every fap_quant class, built-in, fitted and
+ * random asymmetric ranges, with and without start codes and integrity; set_ranges mid-stream. */
+static void speed_table_changes_no_byte(void **state)
+{
+    static const uint8_t quants[] = {0, 1, 2, 3, 5, 8, 17, 31};
+    static const uint8_t flag_sets[] = {0, PEPFAP_FBA_START_CODES, PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY};
+    static uint16_t work_a[20000], work_b[20000];
+    static pepfap_fba_enc_fap_t table[PEPFAP_FBA_ENC_TABLE_ENTRIES];
+    static pepfap_fba_ranges_t ranges, ranges2;
+    unsigned q, fl, prof, rk, k, i, frames = 0;
+    (void)state;
+    assert_int_equal(pepfap_fba_enc_set_table(NULL, table, PEPFAP_FBA_ENC_TABLE_ENTRIES), PEPFAP_ERR_NULL);
+    for (prof = 0; prof < 2u; prof++)
+        for (q = 0; q < sizeof quants; q++)
+            for (fl = 0; fl < sizeof flag_sets; fl++)
+                for (rk = 0; rk < 3u; rk++) {
+                    pepfap_fba_config_t cfg;
+                    pepfap_fba_enc_t a, b;
+                    pepfap_fap_frame_t f;
+                    uint8_t out_a[PEPFAP_FBA_END_BYTES_MAX], out_b[PEPFAP_FBA_END_BYTES_MAX];
+                    size_t la, lb;
+                    pepfap_fba_config_default(&cfg);
+                    cfg.profile = prof ? PEPFAP_FBA_INTER : PEPFAP_FBA_INTRA_ONLY;
+                    cfg.fap_quant = quants[q];
+                    cfg.flags = flag_sets[fl];
+                    cfg.intra_period = 5;
+                    if (rk == 1u) {
+                        assert_true(pepfap_fba_pep_ranges(quants[q], 1, &ranges) >= 0);
+                        cfg.ranges = &ranges;
+                    } else if (rk == 2u) {
+                        for (i = 0; i < PEPFAP_NUM_FAPS; i++) {
+                            ranges.intra_max[i] = (uint8_t)(next_rand() % 32u);
+                            ranges.intra_min[i] = (uint8_t)(next_rand() % 32u);
+                            ranges.inter_max[i] = (uint8_t)(1u + next_rand() % 3u);
+                            ranges.inter_min[i] = (uint8_t)(1u + next_rand() % 3u);
+                        }
+                        cfg.ranges = &ranges;
+                    }
+                    assert_int_equal(pepfap_fba_enc_init(&a, &cfg, work_a, 20000), PEPFAP_OK);
+                    assert_int_equal(pepfap_fba_enc_init(&b, &cfg, work_b, 20000), PEPFAP_OK);
+                    assert_int_equal(pepfap_fba_enc_set_table(&b, table, PEPFAP_FBA_ENC_TABLE_ENTRIES - 1u), PEPFAP_ERR_ARG);
+                    assert_int_equal(pepfap_fba_enc_set_table(&b, table, PEPFAP_FBA_ENC_TABLE_ENTRIES), PEPFAP_OK);
+                    for (k = 0; k < 12u; k++) {
+                        pepfap_err_t ea, eb;
+                        random_frame(&f, k > 0u && (next_rand() & 3u) != 0u);
+                        if (k == 6u && cfg.ranges) { /* new ranges mid-stream */
+                            ranges2 = ranges;
+                            for (i = 0; i < PEPFAP_NUM_FAPS; i++)
+                                ranges2.intra_max[i] = (uint8_t)(next_rand() % 32u);
+                            assert_int_equal(pepfap_fba_enc_set_ranges(&a, &ranges2, 0), PEPFAP_OK);
+                            assert_int_equal(pepfap_fba_enc_set_ranges(&b, &ranges2, 0), PEPFAP_OK);
+                        }
+                        ea = pepfap_fba_enc_frame(&a, &f, out_a, sizeof out_a, &la);
+                        eb = pepfap_fba_enc_frame(&b, &f, out_b, sizeof out_b, &lb);
+                        assert_int_equal(ea, eb);
+                        if (ea < 0)
+                            continue;
+                        assert_int_equal(la, lb);
+                        assert_memory_equal(out_a, out_b, la);
+                        assert_int_equal(a.last_events, b.last_events);
+                        assert_int_equal(a.last_clamped, b.last_clamped);
+                        frames++;
+                    }
+                    assert_int_equal(pepfap_fba_enc_end(&a, out_a, sizeof out_a, &la), PEPFAP_OK);
+                    assert_int_equal(pepfap_fba_enc_end(&b, out_b, sizeof out_b, &lb), PEPFAP_OK);
+                    assert_int_equal(la, lb);
+                    assert_memory_equal(out_a, out_b, la);
+                }
+    assert_true(frames > 1000u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(preinv_divides_exactly),
         cmocka_unit_test(uniform_symbols_match_plain_coder),
         cmocka_unit_test(quant_small_matches_quant),
+        cmocka_unit_test(speed_table_changes_no_byte),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
