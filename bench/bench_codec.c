@@ -49,8 +49,14 @@ int bench_enc_begin(bench_enc_id_t id, const uint8_t mask[PEPFAP_MASK_BYTES])
     }
     if (pepfap_fba_enc_init(&encoders[id], &cfg, ws, words) < 0)
         return -1;
-    /* the optional speed table (issue 11): 292 bytes per encoder */
+    /* the optional speed table (issue 11): 292 bytes per encoder; -DBENCH_ENC_TABLE=0 measures
+     * the encoder without it (what the 328P serial demo runs) */
+#if !defined(BENCH_ENC_TABLE) || BENCH_ENC_TABLE
     return pepfap_fba_enc_set_table(&encoders[id], tables[id], PEPFAP_FBA_ENC_TABLE_ENTRIES) < 0 ? -1 : 0;
+#else
+    (void)tables;
+    return 0;
+#endif
 }
 
 int bench_enc_frame(bench_enc_id_t id, const pepfap_fap_frame_t *frame, uint8_t *buf, size_t cap,

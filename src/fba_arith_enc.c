@@ -242,9 +242,12 @@ void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv)
 {
     uint8_t shift = clz16(n);
     uint16_t d = (uint16_t)(n * PEPFAP_RD_U16(&pow2_16_tab[shift & 15u]));
+    uint16_t rem;
     *nsh = (uint16_t)(n | (uint16_t)((uint16_t)shift << 12));
-    /* once per FAP and configuration: the one library division of the scheme */
-    *inv = (uint16_t)(0xFFFFFFFFul / d - 0x10000ul);
+    /* floor((2^32 - 1) / d) - 2^16 = floor((2^31 - 1) / (d / 2)) - 2^16 (d is even: shift >= 4),
+     * and 2^14 <= d / 2 < 2^15 meets div_q17()'s bounds: 17 shift-and-subtract steps, no library
+     * division (so a per-symbol use without the speed table costs what scale_pair() did) */
+    *inv = (uint16_t)(div_q17(0x7FFFFFFFul, (uint16_t)(d >> 1), &rem) - 0x10000ul);
 }
 
 uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)

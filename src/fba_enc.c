@@ -536,6 +536,20 @@ static void param_model(fba_model_t *m, int inter, uint16_t **mem, uint16_t n)
     }
 }
 
+/* Symbol s of a uniform model of n symbols (every intra table): with the reciprocal from the speed
+ * table t, or (t NULL) one computed here. One routine for both, so an INTRA_ONLY firmware links
+ * no general model code (PEPFAP_FBA_ENC_INTRA_ONLY). */
+static void uniform_symbol(const pepfap_fba_enc_fap_t *t, uint16_t n, fba_arith_enc_t *ae,
+                           fba_bitw_t *w, uint16_t s)
+{
+    pepfap_fba_enc_fap_t own;
+    if (!t) {
+        fba_uniform_prepare(n, &own.nsh, &own.inv);
+        t = &own;
+    }
+    fba_arith_enc_uniform(ae, w, t->nsh, t->inv, s);
+}
+
 /* The object start code (first frame), the plane start code (p->start_code) and the frame
  * header up to the first segment. */
 static void write_preamble(const pepfap_fba_enc_t *enc, const uint8_t *mask, const plan_t *p,
@@ -581,9 +595,8 @@ static int write_sub_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame
         if (!c.ok)
             return -1;
         clamped += c.clamped;
-        if (enc->table && !inter) { /* uniform: the reciprocal of the speed table */
-            const pepfap_fba_enc_fap_t *t = &enc->table[FBA_NUM_LL + sub];
-            fba_arith_enc_uniform(&ae, w, t->nsh, t->inv, c.symbol);
+        if (!inter) {
+            uniform_symbol(enc->table ? &enc->table[FBA_NUM_LL + sub] : NULL, c.n, &ae, w, c.symbol);
         } else {
             param_model(&m, inter, mem, c.n);
             fba_arith_enc_symbol(&ae, w, &m, c.symbol);
@@ -625,13 +638,7 @@ static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         *next = c.level;
         if (!c.ok)
             return -1;
-        if (enc->table) {
-            const pepfap_fba_enc_fap_t *t = &enc->table[i - FBA_FIRST_LL];
-            fba_arith_enc_uniform(ae, w, t->nsh, t->inv, c.symbol);
-        } else {
-            fba_model_uniform(&m, c.n);
-            fba_arith_enc_symbol(ae, w, &m, c.symbol);
-        }
+        uniform_symbol(enc->table ? &enc->table[i - FBA_FIRST_LL] : NULL, c.n, ae, w, c.symbol);
     } else {
         code_ll(enc, f, i, nudge, &c, next);
         if (!c.ok)
