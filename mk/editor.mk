@@ -3,7 +3,7 @@
 # WebAssembly, embedded with the page's HTML/CSS/JS into one self-contained HTML file, which is
 # compiled into the host tool (`pepfap editor -o editor.html` writes it).
 #
-#   build/editor/pepfap.wasm      library + tools/pepfap/face.c + editor/wasm_glue.c, wasm32
+#   build/editor/pepfap.wasm      library + host/face.c + editor/wasm_glue.c, wasm32
 #   build/editor/editor.html      the page (template + CSS + JS + wasm as base64)
 #   build/editor/editor_page.h    the page as a C array, included by tools/pepfap/cmd_editor.c
 #   make test-editor              headless Chromium test; leaves build/editor.png (and
@@ -13,16 +13,16 @@
 # page then says so, and `make test-editor` fails loudly.
 
 EDITOR_DIR    := $(BUILD)/editor
-EDITOR_CLANG  ?= clang
-EDITOR_FACE   := $(wildcard tools/pepfap/face.c)
+EDITOR_CLANG  ?= $(TARGET_CC_wasm)
+EDITOR_FACE   := $(wildcard host/face.c)
 # The library sources (its generated tables are committed in src/), the face, the glue.
 EDITOR_WASM_SRCS = $(LIB_SRCS) $(EDITOR_FACE) editor/wasm_glue.c
-EDITOR_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib \
-    -isystem editor/wasm_include -Iinclude -Itools/pepfap $(if $(EDITOR_FACE),-DEDITOR_HAVE_FACE) \
+EDITOR_WASM_CFLAGS := $(TARGET_ARCH_wasm) -std=c99 -O2 -ffreestanding -nostdlib \
+    -isystem editor/wasm_include -Iinclude -Ihost -Itools/pepfap $(if $(EDITOR_FACE),-DEDITOR_HAVE_FACE) \
     -Wall -Wextra -Wno-unused-parameter
 # The glue is ours: held to the house warnings (others' files get -Wall -Wextra, not -Werror).
 EDITOR_GLUE_STRICT := -Wpedantic -Wconversion -Wshadow -Wstrict-prototypes -Werror
-EDITOR_WASM_LDFLAGS := --target=wasm32 -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
+EDITOR_WASM_LDFLAGS := $(TARGET_ARCH_wasm) -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
     -Wl,-z,stack-size=1048576
 EDITOR_PARTS  := editor/page.html editor/editor.css editor/editor.js
 
@@ -30,7 +30,7 @@ EDITOR_PARTS  := editor/page.html editor/editor.css editor/editor.js
 # the middle of a change) is skipped with a note, and only matters if the editor needs it: the
 # link then fails on its missing symbols.
 $(EDITOR_DIR)/pepfap.wasm: $(EDITOR_WASM_SRCS) $(wildcard include/*.h) $(wildcard src/*.h) \
-        $(wildcard tools/pepfap/face.h) $(wildcard editor/wasm_include/*.h) mk/editor.mk
+        $(wildcard host/face.h) $(wildcard editor/wasm_include/*.h) mk/editor.mk
 	@rm -rf $(EDITOR_DIR)/wasm-obj && mkdir -p $(EDITOR_DIR)/wasm-obj
 	@: > $(EDITOR_DIR)/wasm.log; objs=; \
 	for f in $(EDITOR_WASM_SRCS); do \
@@ -47,14 +47,22 @@ $(EDITOR_DIR)/pepfap.wasm: $(EDITOR_WASM_SRCS) $(wildcard include/*.h) $(wildcar
 	    : > $@; \
 	fi
 
-$(EDITOR_DIR)/gen_page: editor/gen_page.c
+# The page generator the editor and the live view share (tools/gen_page.c), and an empty part.
+GEN_PAGE := $(BUILD)/gen/gen_page
+$(GEN_PAGE): tools/gen_page.c
 	@mkdir -p $(dir $@)
 	$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L $(WARN) -O2 -o $@ $<
+$(BUILD)/gen/empty:
+	@mkdir -p $(dir $@)
+	@: > $@
 
 # The page and the C array, in one step; with the 3-D face (mk/face3d.mk) when it is there.
-EDITOR_FACE3D := $(if $(wildcard face3d/face3d.js),face3d/face3d.js $(BUILD)/face3d/face3d.wasm)
-$(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_FACE3D)
-	$(EDITOR_DIR)/gen_page $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h $(EDITOR_FACE3D)
+EDITOR_FACE3D := $(if $(wildcard face3d/face3d.js),face3d/face3d.js $(BUILD)/face3d/face3d.wasm,$(BUILD)/gen/empty $(BUILD)/gen/empty)
+$(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h &: $(GEN_PAGE) $(EDITOR_PARTS) $(EDITOR_DIR)/pepfap.wasm $(EDITOR_FACE3D)
+	@mkdir -p $(dir $@)
+	$(GEN_PAGE) editor_page editor/page.html $(EDITOR_DIR)/editor.html $(EDITOR_DIR)/editor_page.h \
+	    CSS=editor/editor.css JS=editor/editor.js WASM_BASE64=base64:$(EDITOR_DIR)/pepfap.wasm \
+	    FACE3D_JS=$(word 1,$(EDITOR_FACE3D)) FACE3D_WASM_BASE64=base64:$(word 2,$(EDITOR_FACE3D))
 
 $(BUILD)/obj/tools/pepfap/cmd_editor.o: $(EDITOR_DIR)/editor_page.h
 $(BUILD)/obj/tools/pepfap/cmd_editor.o: HOST_CFLAGS += -I$(EDITOR_DIR)

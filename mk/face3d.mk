@@ -14,18 +14,19 @@
 FACE3D_DIR     := $(BUILD)/face3d
 FACE3D_SRCS    := face3d/face3d.c face3d/raster.c
 FACE3D_OBJS    := $(FACE3D_SRCS:%.c=$(BUILD)/obj/%.o)
-FACE3D_CLANG   ?= clang
+FACE3D_CLANG   ?= $(TARGET_CC_wasm)
 FACE3D_WASM    := $(FACE3D_DIR)/face3d.wasm
 FACE3D_JS      := face3d/face3d.js
-FACE3D_WASM_CFLAGS := --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib -Iinclude -Itools/pepfap -Iface3d \
+FACE3D_FAP     := $(SHARED)/data/fap/crystal-ttvs/7_basic_emotion.fap
+FACE3D_WASM_CFLAGS := $(TARGET_ARCH_wasm) -std=c99 -O2 -ffreestanding -nostdlib -Iinclude -Ihost -Itools/pepfap -Iface3d \
     $(WARN)
-FACE3D_WASM_LDFLAGS := --target=wasm32 -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
+FACE3D_WASM_LDFLAGS := $(TARGET_ARCH_wasm) -nostdlib -fuse-ld=lld -Wl,--no-entry -Wl,--strip-debug \
     -Wl,-z,stack-size=262144 -Wl,--export-dynamic
 
 # The tool and the tests link the face3d objects like the tool's own.
 TOOL_OBJS += $(FACE3D_OBJS)
 
-$(BUILD)/obj/face3d/%.o: face3d/%.c $(wildcard face3d/*.h) $(wildcard tools/pepfap/face.h) $(wildcard include/*.h)
+$(BUILD)/obj/face3d/%.o: face3d/%.c $(wildcard face3d/*.h) $(wildcard host/face.h) $(wildcard include/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Iface3d -c $< -o $@
 
@@ -36,9 +37,9 @@ $(BUILD)/tests/test_face3d: $(wildcard face3d/*.h)
 
 # As for the editor's module: a failing wasm build leaves an empty module (the pages then show
 # the 2-D face only) and does not break `make all`; make test-face3d fails on it.
-$(FACE3D_WASM): tools/pepfap/face.c face3d/face3d.c face3d/wasm.c $(wildcard face3d/*.h) tools/pepfap/face.h mk/face3d.mk
+$(FACE3D_WASM): host/face.c face3d/face3d.c face3d/wasm.c $(wildcard face3d/*.h) host/face.h mk/face3d.mk
 	@mkdir -p $(FACE3D_DIR)
-	@if $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c tools/pepfap/face.c -o $(FACE3D_DIR)/face.o 2>$(FACE3D_DIR)/wasm.log && \
+	@if $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c host/face.c -o $(FACE3D_DIR)/face.o 2>$(FACE3D_DIR)/wasm.log && \
 	    $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c face3d/face3d.c -o $(FACE3D_DIR)/face3d.o 2>>$(FACE3D_DIR)/wasm.log && \
 	    $(FACE3D_CLANG) $(FACE3D_WASM_CFLAGS) -c face3d/wasm.c -o $(FACE3D_DIR)/wasm.o 2>>$(FACE3D_DIR)/wasm.log && \
 	    $(FACE3D_CLANG) $(FACE3D_WASM_LDFLAGS) -o $@ $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o 2>>$(FACE3D_DIR)/wasm.log; then \
@@ -68,8 +69,8 @@ test-face3d: $(TOOL) $(FACE3D_WASM) $(BUILD)/tests/test_face3d
 	./$(BUILD)/tests/test_face3d >/dev/null 2>&1 || { ./$(BUILD)/tests/test_face3d; exit 1; }; \
 	echo "test-face3d: deformation unit tests passed (tests/test_face3d.c)"; \
 	[ -s $(FACE3D_WASM) ] || { echo "test-face3d: the wasm is empty"; exit 1; }; \
-	if command -v llvm-nm >/dev/null 2>&1; then \
-	  undef=$$(llvm-nm -u $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o | grep -v -e __stack_pointer -e ':$$' -e '^$$' \
+	if command -v $(TARGET_NM_wasm) >/dev/null 2>&1; then \
+	  undef=$$($(TARGET_NM_wasm) -u $(FACE3D_DIR)/face.o $(FACE3D_DIR)/face3d.o $(FACE3D_DIR)/wasm.o | grep -v -e __stack_pointer -e ':$$' -e '^$$' \
 	           | awk '{print $$2}' | grep -v -x -e face_fapu -e face_points -e face3d_build -e face3d_deform || true); \
 	  [ -z "$$undef" ] || { echo "test-face3d: the wasm objects need: $$undef"; exit 1; }; \
 	  echo "test-face3d: the wasm needs nothing from outside (no libc, no imports)"; fi; \
@@ -88,7 +89,7 @@ test-face3d: $(TOOL) $(FACE3D_WASM) $(BUILD)/tests/test_face3d
 	python3 tests/face3d/png_check.py $$d/sheet.png 1200 742 >/dev/null || { echo "test-face3d: the sheet is not 4 x 2 faces"; exit 1; }; \
 	python3 tests/face3d/png_check.py --differ $$d/neutral.png $$d/joy.png || { echo "test-face3d: joy looks neutral"; exit 1; }; \
 	$$t render --3d --preset joy -o $$d/joy2.png; cmp -s $$d/joy.png $$d/joy2.png || { echo "test-face3d: render --3d is not deterministic"; exit 1; }; \
-	$$t render --3d $(RENDER_FAP) --frame 4 -o $$d/frame4.png; python3 tests/face3d/png_check.py $$d/frame4.png 300 330 >/dev/null; \
+	$$t render --3d $(FACE3D_FAP) --frame 4 -o $$d/frame4.png; python3 tests/face3d/png_check.py $$d/frame4.png 300 330 >/dev/null; \
 	python3 face3d/png_pack.py $$d/sheet.png $$d/sheet-packed.png; python3 tests/face3d/png_check.py --same $$d/sheet.png $$d/sheet-packed.png || \
 	  { echo "test-face3d: png_pack.py changed the pixels"; exit 1; }; \
 	if [ -f docs/faces3d.png ]; then python3 tests/face3d/png_check.py --same $$d/sheet.png docs/faces3d.png || \
@@ -101,9 +102,9 @@ CLEAN_FILES  +=
 # Timing of the 3-D head (not part of make test or BENCHMARKS.md): host build/deform/raster, and
 # the wasm's f3_update under node.
 .PHONY: bench-face3d
-$(FACE3D_DIR)/face3d_time: bench/face3d_time.c $(FACE3D_OBJS) $(BUILD)/obj/tools/pepfap/face.o $(LIB) $(wildcard face3d/*.h)
+$(FACE3D_DIR)/face3d_time: bench/face3d_time.c $(FACE3D_OBJS) $(BUILD)/obj/host/face.o $(LIB) $(wildcard face3d/*.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) -Iface3d -o $@ $< $(FACE3D_OBJS) $(BUILD)/obj/tools/pepfap/face.o $(LIB) -lm
+	$(CC) $(HOST_CFLAGS) -Iface3d -o $@ $< $(FACE3D_OBJS) $(BUILD)/obj/host/face.o $(LIB) -lm
 bench-face3d: $(FACE3D_DIR)/face3d_time $(FACE3D_WASM)
 	@$(FACE3D_DIR)/face3d_time
 	@if command -v node >/dev/null 2>&1; then node bench/face3d_wasm_time.js $(FACE3D_WASM); fi

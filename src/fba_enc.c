@@ -62,12 +62,6 @@ typedef struct {
 } coded_t;
 
 /* ---- small helpers ------------------------------------------------------------------------- */
-/* A workspace word as the int16 it holds (two's complement, spelled out). */
-static int16_t rd16(uint16_t u)
-{
-    return u < 0x8000u ? (int16_t)u : (int16_t)(-(int16_t)(0xFFFFu - u) - 1);
-}
-
 static int mask_equal(const uint8_t *a, const uint8_t *b)
 {
     unsigned k;
@@ -247,7 +241,7 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
                     int nudge, coded_t *c, int16_t *next)
 {
     int16_t imin, imax, min, max;
-    int16_t prev_levels = rd16(enc->work[WS_RECON + 2u * i]);
+    int16_t prev_levels = pepfap_i16_from_u16(enc->work[WS_RECON + 2u * i]);
     uint16_t step = ll_step(i, enc->cfg.fap_quant), unit = step ? step : 1u;
     bounds_t b;
     intra_range(enc, i, &imin, &imax);
@@ -795,7 +789,7 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
         } else {
             m.cumul = mem;
             m.n = range_n(min, max);
-            fba_model_update(&m, (uint16_t)((int32_t)rd16(r[WS_RECON_NEXT]) - rd16(r[0]) - min));
+            fba_model_update(&m, (uint16_t)((int32_t)pepfap_i16_from_u16(r[WS_RECON_NEXT]) - pepfap_i16_from_u16(r[0]) - min));
         }
         r[0] = r[WS_RECON_NEXT];
         mem += m.n;

@@ -13,6 +13,7 @@
 #include "face3d.h"
 #include "raster.h"
 #include "fapfile.h"
+#include "frames_in.h"
 #include "outfile.h"
 #include "pepargs.h"
 #include "pepfap.h"
@@ -131,51 +132,6 @@ static int parse_double(const char *opt, const char *s, double lo, double hi, do
 
 /* ---- input ----------------------------------------------------------------------------------- */
 
-/* Reads all of path ('-' = stdin) into a heap buffer. */
-static unsigned char *slurp(const char *path, size_t *len)
-{
-    FILE *in = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    unsigned char *buf = NULL;
-    size_t cap = 0, n = 0;
-    if (!in) {
-        fprintf(stderr, CMD ": %s: cannot open: %s\n", path, strerror(errno));
-        return NULL;
-    }
-    for (;;) {
-        size_t got;
-        if (n == cap) {
-            unsigned char *bigger;
-            cap = cap ? 2 * cap : 65536;
-            bigger = realloc(buf, cap + 1);
-            if (!bigger) {
-                fprintf(stderr, CMD ": %s: out of memory\n", path);
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = bigger;
-        }
-        errno = 0;
-        got = fread(buf + n, 1, cap - n, in);
-        n += got;
-        if (got == 0) {
-            if (ferror(in)) {
-                fprintf(stderr, CMD ": %s: read error: %s\n", in == stdin ? "<stdin>" : path,
-                        input_errstr(in, errno));
-                free(buf);
-                buf = NULL;
-            }
-            break;
-        }
-    }
-    if (in != stdin)
-        fclose(in);
-    if (buf)
-        buf[n] = '\0';
-    *len = n;
-    return buf;
-}
-
 /* Every FAP coded so far stays masked, so that a held value (decoder, --hold) is drawn. */
 static void accumulate_masks(frames_t *f)
 {
@@ -196,40 +152,6 @@ static int label_frames(frames_t *f)
     for (k = 0; k < f->count; k++)
         snprintf(f->labels[k], sizeof f->labels[k], "frame %zu  %.2f s", k, (double)k / f->fps);
     return 0;
-}
-
-static int load_fap(const char *path, const unsigned char *data, size_t len, int hold, frames_t *out)
-{
-    fapfile_read_opts_t opts;
-    fapfile_t file;
-    FILE *mem;
-    int r;
-    fapfile_read_opts_default(&opts);
-    opts.unflagged = hold ? FAPFILE_UNFLAGGED_HOLD : FAPFILE_UNFLAGGED_ZERO;
-    opts.clamp = 0; /* draw what the file says; the face keeps absurd angles in the eye */
-    opts.diag = stderr;
-    opts.name = strcmp(path, "-") == 0 ? "<stdin>" : path;
-    mem = fmemopen((void *)(uintptr_t)data, len, "r"); /* len > 0: load_input() */
-    if (!mem) {
-        fprintf(stderr, CMD ": %s: %s\n", path, strerror(errno));
-        return -1;
-    }
-    r = fapfile_read(mem, &opts, &file);
-    fclose(mem);
-    if (r != 0)
-        return -1;
-    if (file.count == 0) {
-        fprintf(stderr, CMD ": %s: no frames\n", opts.name);
-        fapfile_free(&file);
-        return -1;
-    }
-    out->frames = file.frames; /* ownership moves to out */
-    out->count = file.count;
-    out->fps = file.frame_rate > 0.0 ? file.frame_rate : 25.0;
-    snprintf(out->name, sizeof out->name, "%s", file.name);
-    if (hold)
-        accumulate_masks(out);
-    return label_frames(out);
 }
 
 static int frames_alloc(frames_t *out, size_t count, double fps)
@@ -330,107 +252,32 @@ static int load_tour(unsigned options, frames_t *out)
     return 0;
 }
 
-/* An MPEG-4 FBA stream starts with the object start code 0x000001BA (or the old 0x00000101). */
-static int is_fba(const unsigned char *d, size_t len)
+/* A .fap file, PEP track or FBA stream (frames_in.h: a stream is decoded as a receiver would,
+ * dropped frames are reported and skipped). */
+static int load_file(const char *path, int hold, frames_t *out)
 {
-    return len >= 4 && d[0] == 0 && d[1] == 0 && d[2] == 1 && (d[3] == 0xBA || d[3] == 0x01);
-}
-
-static int append_frame(frames_t *out, size_t *cap, const pepfap_fap_frame_t *frame)
-{
-    if (out->count == *cap) {
-        size_t new_cap = *cap ? 2 * *cap : 256;
-        pepfap_fap_frame_t *bigger = realloc(out->frames, new_cap * sizeof *bigger);
-        if (!bigger)
-            return -1;
-        out->frames = bigger;
-        *cap = new_cap;
-    }
-    out->frames[out->count++] = *frame;
-    return 0;
-}
-
-/* Decodes a whole stream with the streaming decoder, as a receiver would; dropped frames are
- * reported and skipped. */
-static int load_fba(const char *path, const unsigned char *data, size_t len, frames_t *out)
-{
-    static uint8_t inbuf[4096];
-    pepfap_fba_dec_config_t cfg;
-    pepfap_fba_dec_t *dec = malloc(sizeof *dec);
-    uint16_t *models = malloc(PEPFAP_FBADEC_MODEL_WORDS_MAX * sizeof *models);
-    pepfap_fap_frame_t frame;
-    pepfap_fba_dec_info_t info;
-    size_t off = 0, cap = 0, dropped = 0;
-    int finished = 0, r = -1, have_rate = 0;
-    const char *name = strcmp(path, "-") == 0 ? "<stdin>" : path;
-
-    if (!dec || !models) {
-        fputs(CMD ": out of memory\n", stderr);
-        goto done;
-    }
-    memset(&cfg, 0, sizeof cfg);
-    cfg.buf = inbuf;
-    cfg.buf_size = (uint16_t)sizeof inbuf;
-    cfg.model_mem = models;
-    cfg.model_words = (uint32_t)PEPFAP_FBADEC_MODEL_WORDS_MAX;
-    if (pepfap_fba_dec_init(dec, &cfg) != PEPFAP_OK) {
-        fputs(CMD ": decoder init failed\n", stderr);
-        goto done;
-    }
-    out->fps = 25.0;
-    for (;;) {
-        pepfap_err_t e = pepfap_fba_dec_poll(dec, &frame, &info);
-        if (e == PEPFAP_FRAME) {
-            if (!have_rate) {
-                out->fps = (double)info.fps_milli / 1000.0;
-                have_rate = 1;
-            }
-            if (append_frame(out, &cap, &frame) != 0) {
-                fputs(CMD ": out of memory\n", stderr);
-                goto done;
-            }
-        } else if (e < 0) {
-            if (dropped++ < 10)
-                fprintf(stderr, CMD ": %s: warning: a frame was dropped: %s\n", name, pepfap_strerror(e));
-        } else if (e == PEPFAP_END) {
-            if (finished && off == len)
-                break;
-        } else if (off < len) { /* PEPFAP_NEED_INPUT */
-            size_t used = 0;
-            if (pepfap_fba_dec_feed(dec, data + off, len - off, &used) != PEPFAP_OK || used == 0) {
-                fprintf(stderr, CMD ": %s: the decoder takes no more input\n", name);
-                goto done;
-            }
-            off += used;
-        } else if (!finished) {
-            (void)pepfap_fba_dec_finish(dec);
-            finished = 1;
-        } else {
-            break;
-        }
-    }
-    if (dropped)
-        fprintf(stderr, CMD ": %s: %zu frame%s dropped\n", name, dropped, dropped == 1 ? "" : "s");
-    if (out->count == 0) {
-        fprintf(stderr, CMD ": %s: no frames decoded\n", name);
-        goto done;
-    }
-    if (!(out->fps > 0.0))
-        out->fps = 25.0;
-    snprintf(out->name, sizeof out->name, "FBA stream");
-    accumulate_masks(out); /* the decoder keeps uncoded FAPs at their previous values */
-    r = label_frames(out);
-done:
-    free(dec);
-    free(models);
-    return r;
+    frames_in_opts_t fo;
+    fapfile_t file;
+    memset(&fo, 0, sizeof fo);
+    fo.hold = hold;
+    fo.diag = stderr;
+    fo.cmd = CMD;
+    fo.warn_drops = 10;
+    fo.empty_what = "neither a .fap file nor an FBA stream";
+    fo.no_frames = "no frames decoded";
+    if (frames_in_load(path, &fo, &file) != 0)
+        return -1;
+    out->frames = file.frames; /* ownership moves to out */
+    out->count = file.count;
+    out->fps = file.frame_rate > 0.0 ? file.frame_rate : 25.0;
+    snprintf(out->name, sizeof out->name, "%s", fo.is_stream ? "FBA stream" : file.name);
+    if (hold)
+        accumulate_masks(out); /* a stream's frames hold their values already (frames_in.h) */
+    return label_frames(out);
 }
 
 static int load_input(const render_opts_t *o, frames_t *out)
 {
-    size_t len;
-    unsigned char *data;
-    int r;
     memset(out, 0, sizeof *out);
     if (o->peps_given) {
         if (frames_alloc(out, 1, 25.0) != 0)
@@ -453,21 +300,7 @@ static int load_input(const render_opts_t *o, frames_t *out)
         snprintf(out->labels[0], sizeof out->labels[0], "neutral");
         return 0;
     }
-    data = slurp(o->file, &len);
-    if (!data)
-        return -1;
-    if (len == 0) {
-        fprintf(stderr, CMD ": %s: empty input (neither a .fap file nor an FBA stream)\n",
-                strcmp(o->file, "-") == 0 ? "<stdin>" : o->file);
-        free(data);
-        return -1;
-    }
-    if (is_fba(data, len))
-        r = load_fba(o->file, data, len, out);
-    else
-        r = load_fap(o->file, data, len, o->hold, out);
-    free(data);
-    return r;
+    return load_file(o->file, o->hold, out);
 }
 
 /* ---- output ---------------------------------------------------------------------------------- */
@@ -842,158 +675,172 @@ done:
 
 /* ---- main ------------------------------------------------------------------------------------ */
 
-int cmd_render(int argc, char **argv)
+/* An option with a number; 1 taken, 0 not one of them, 2 usage error (after a message). */
+static int render_number(render_opts_t *o, const char *a, const char *v)
 {
-    render_opts_t o;
-    frames_t frames;
-    FILE *out;
-    outfile_t of;
-    int i, r;
-    const char *title;
-    char title_buf[320];
-
-    memset(&o, 0, sizeof o);
-    o.every = 1;
-    o.columns = 4;
-    o.scale = 1.0f;
-    o.profile = 1;
-    face3d_view_default(&o.view);
-    pepargs_init(&o.peps);
-
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        long n;
-        double d;
-        int p = pepargs_parse(&o.peps, argc, argv, &i, "render");
-        if (p < 0)
+    long n;
+    double d;
+    int zoom = strcmp(a, "--zoom") == 0;
+    if (strcmp(a, "--frame") == 0 || strcmp(a, "--every") == 0 || strcmp(a, "--columns") == 0) {
+        long *dst = a[2] == 'f' ? &o->frame : a[2] == 'e' ? &o->every : &o->columns;
+        if (parse_long(a, v, a[2] == 'f' ? 0 : 1, a[2] == 'c' ? 64 : 100000000L, &n) != 0)
             return 2;
-        if (p > 0) {
-            /* --no-symmetry / --no-coupling alone only change how presets are computed */
-            if (strcmp(a, "--no-symmetry") != 0 && strcmp(a, "--no-coupling") != 0)
-                o.peps_given = 1;
-            continue;
-        }
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            fputs(usage_text, stdout);
-            pepargs_usage(stdout);
-            return 0;
-        } else if (strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0) {
-            if (!v)
-                return usage_error("%s needs a file name", a);
-            o.out_path = v;
-            i++;
-        } else if (strcmp(a, "--frame") == 0) {
-            if (parse_long(a, v, 0, 100000000L, &n) != 0)
-                return 2;
-            o.frame = n;
-            i++;
-        } else if (strcmp(a, "--every") == 0) {
-            if (parse_long(a, v, 1, 100000000L, &n) != 0)
-                return 2;
-            o.every = n;
-            i++;
-        } else if (strcmp(a, "--columns") == 0) {
-            if (parse_long(a, v, 1, 64, &n) != 0)
-                return 2;
-            o.columns = n;
-            i++;
-        } else if (strcmp(a, "--fps") == 0) {
-            if (parse_double(a, v, 0.01, 1000.0, &d) != 0)
-                return 2;
-            o.fps = d;
-            i++;
-        } else if (strcmp(a, "--scale") == 0) {
-            if (parse_double(a, v, 0.05, 20.0, &d) != 0)
-                return 2;
-            o.scale = (float)d;
-            i++;
-        } else if (strcmp(a, "--label") == 0) {
-            if (!v)
-                return usage_error("%s needs a text", a);
-            o.label = v;
-            i++;
-        } else if (strcmp(a, "--sheet") == 0) {
-            o.sheet = 1;
-        } else if (strcmp(a, "--pep-sheet") == 0) {
-            o.pep_sheet = o.sheet = 1;
-        } else if (strcmp(a, "--html") == 0) {
-            o.html = 1;
-        } else if (strcmp(a, "--hold") == 0) {
-            o.hold = 1;
-        } else if (strcmp(a, "--no-profile") == 0) {
-            o.profile = 0;
-        } else if (strcmp(a, "--3d") == 0) {
-            o.threed = 1;
-        } else if (strcmp(a, "--yaw") == 0 || strcmp(a, "--pitch") == 0 || strcmp(a, "--zoom") == 0) {
-            int zoom = a[2] == 'z';
-            if (parse_double(a, v, zoom ? 0.1 : -180.0, zoom ? 10.0 : 180.0, &d) != 0)
-                return 2;
-            if (zoom)
-                o.view.zoom = (float)d;
-            else if (a[2] == 'y')
-                o.view.yaw_deg = (float)d;
-            else
-                o.view.pitch_deg = (float)d;
-            i++;
-        } else if (a[0] == '-' && a[1] != '\0') {
-            return usage_error("unknown option '%s'", a);
-        } else {
-            if (o.file)
-                return usage_error("more than one input file ('%s')", a);
-            o.file = a;
-        }
-    }
-    if (o.sheet && o.html)
-        return usage_error("%s", "--sheet and --html exclude each other");
-    if (o.threed && o.html)
-        return usage_error("%s", "--3d draws pictures (PNG), not an --html page: see pepfap editor / view");
-    if (o.pep_sheet && (o.file || o.peps_given))
-        return usage_error("%s", "--pep-sheet draws the PEPs itself: no FILE or PEP options");
-    if (o.file && o.peps_given)
-        return usage_error("give PEP options or a FILE ('%s'), not both", o.file);
-    if (pepargs_finish(&o.peps, "render") != 0)
-        return 2;
+        *dst = n;
+    } else if (strcmp(a, "--fps") == 0) {
+        if (parse_double(a, v, 0.01, 1000.0, &d) != 0)
+            return 2;
+        o->fps = d;
+    } else if (strcmp(a, "--scale") == 0) {
+        if (parse_double(a, v, 0.05, 20.0, &d) != 0)
+            return 2;
+        o->scale = (float)d;
+    } else if (strcmp(a, "--yaw") == 0 || strcmp(a, "--pitch") == 0 || zoom) {
+        if (parse_double(a, v, zoom ? 0.1 : -180.0, zoom ? 10.0 : 180.0, &d) != 0)
+            return 2;
+        if (zoom)
+            o->view.zoom = (float)d;
+        else if (a[2] == 'y')
+            o->view.yaw_deg = (float)d;
+        else
+            o->view.pitch_deg = (float)d;
+    } else
+        return 0;
+    return 1;
+}
 
-    if (o.file && outfile_is_input(o.out_path, &o.file, 1)) {
-        fprintf(stderr, CMD ": the output '%s' is the input (refused; nothing was changed)\n", o.out_path);
-        return 2;
-    }
-    if (load_input(&o, &frames) != 0) {
-        frames_free(&frames);
-        return 1;
-    }
-    if (o.fps > 0.0) {
-        size_t k;
-        frames.fps = o.fps;
-        for (k = 0; k < frames.count; k++)
-            snprintf(frames.labels[k], sizeof frames.labels[k], "frame %zu  %.2f s", k, (double)k / o.fps);
-    }
-    if (o.file) {
-        const char *base = strrchr(o.file, '/');
-        snprintf(title_buf, sizeof title_buf, "%s (%s)", base ? base + 1 : o.file, frames.name);
-        title = title_buf;
-    } else {
-        title = frames.name;
-    }
-
-    /* the output rule (outfile.h): a temporary file renamed over OUT when all is written */
-    if (outfile_open(&of, CMD, o.out_path ? o.out_path : "-", &o.file, o.file ? 1 : 0) != 0) {
-        frames_free(&frames);
-        return 1;
-    }
-    out = of.fp;
-    errno = 0;
-    if (o.threed)
-        r = write_3d(out, &o, &frames, title);
-    else if (o.sheet)
-        r = write_sheet(out, &o, &frames, title);
-    else if (o.html)
-        r = write_html(out, &o, &frames, title);
+/* A switch; 1 taken, 0 not one of them. */
+static int render_switch(render_opts_t *o, const char *a)
+{
+    if (strcmp(a, "--sheet") == 0)
+        o->sheet = 1;
+    else if (strcmp(a, "--pep-sheet") == 0)
+        o->pep_sheet = o->sheet = 1;
+    else if (strcmp(a, "--html") == 0)
+        o->html = 1;
+    else if (strcmp(a, "--hold") == 0)
+        o->hold = 1;
+    else if (strcmp(a, "--no-profile") == 0)
+        o->profile = 0;
+    else if (strcmp(a, "--3d") == 0)
+        o->threed = 1;
     else
-        r = write_single(out, &o, &frames);
+        return 0;
+    return 1;
+}
+
+/* One argument (or an option and its value: *i moves on). -1 to go on, else the exit status. */
+static int render_arg(render_opts_t *o, int argc, char **argv, int *i)
+{
+    const char *a = argv[*i];
+    const char *v = *i + 1 < argc ? argv[*i + 1] : NULL;
+    int r, p = pepargs_parse(&o->peps, argc, argv, i, "render");
+    if (p < 0)
+        return 2;
+    if (p > 0) {
+        /* --no-symmetry / --no-coupling alone only change how presets are computed */
+        if (strcmp(a, "--no-symmetry") != 0 && strcmp(a, "--no-coupling") != 0)
+            o->peps_given = 1;
+        return -1;
+    }
+    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+        fputs(usage_text, stdout);
+        pepargs_usage(stdout);
+        return 0;
+    } else if (strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0 || strcmp(a, "--label") == 0) {
+        if (!v)
+            return usage_error(a[2] == 'l' ? "%s needs a text" : "%s needs a file name", a);
+        *(a[2] == 'l' ? &o->label : &o->out_path) = v;
+        ++*i;
+    } else if ((r = render_number(o, a, v)) != 0) {
+        if (r == 2)
+            return 2;
+        ++*i;
+    } else if (render_switch(o, a)) {
+        return -1;
+    } else if (a[0] == '-' && a[1] != '\0') {
+        return usage_error("unknown option '%s'", a);
+    } else {
+        if (o->file)
+            return usage_error("more than one input file ('%s')", a);
+        o->file = a;
+    }
+    return -1;
+}
+
+/* The options; -1 to go on, else the exit status. */
+static int render_parse(int argc, char **argv, render_opts_t *o)
+{
+    int i, r;
+    memset(o, 0, sizeof *o);
+    o->every = 1;
+    o->columns = 4;
+    o->scale = 1.0f;
+    o->profile = 1;
+    face3d_view_default(&o->view);
+    pepargs_init(&o->peps);
+    for (i = 1; i < argc; i++)
+        if ((r = render_arg(o, argc, argv, &i)) >= 0)
+            return r;
+    if (o->sheet && o->html)
+        return usage_error("%s", "--sheet and --html exclude each other");
+    if (o->threed && o->html)
+        return usage_error("%s", "--3d draws pictures (PNG), not an --html page: see pepfap editor / view");
+    if (o->pep_sheet && (o->file || o->peps_given))
+        return usage_error("%s", "--pep-sheet draws the PEPs itself: no FILE or PEP options");
+    if (o->file && o->peps_given)
+        return usage_error("give PEP options or a FILE ('%s'), not both", o->file);
+    if (pepargs_finish(&o->peps, "render") != 0)
+        return 2;
+    if (o->file && outfile_is_input(o->out_path, &o->file, 1)) {
+        fprintf(stderr, CMD ": the output '%s' is the input (refused; nothing was changed)\n", o->out_path);
+        return 2;
+    }
+    return -1;
+}
+
+/* The picture, sheet or page of the frames into out. 0, or -1. */
+static int render_write(FILE *out, const render_opts_t *o, const frames_t *frames)
+{
+    char title_buf[320];
+    const char *title = frames->name;
+    if (o->file) {
+        const char *base = strrchr(o->file, '/');
+        snprintf(title_buf, sizeof title_buf, "%s (%s)", base ? base + 1 : o->file, frames->name);
+        title = title_buf;
+    }
+    if (o->threed)
+        return write_3d(out, o, frames, title);
+    if (o->sheet)
+        return write_sheet(out, o, frames, title);
+    if (o->html)
+        return write_html(out, o, frames, title);
+    return write_single(out, o, frames);
+}
+
+static int render_run(const render_opts_t *o)
+{
+    frames_t frames;
+    outfile_t of;
+    int r;
+    if (load_input(o, &frames) != 0) {
+        frames_free(&frames);
+        return 1;
+    }
+    if (o->fps > 0.0) {
+        size_t k;
+        frames.fps = o->fps;
+        for (k = 0; k < frames.count; k++)
+            snprintf(frames.labels[k], sizeof frames.labels[k], "frame %zu  %.2f s", k, (double)k / o->fps);
+    }
+    /* the output rule (outfile.h): a temporary file renamed over OUT when all is written */
+    if (outfile_open(&of, CMD, o->out_path ? o->out_path : "-", &o->file, o->file ? 1 : 0) != 0) {
+        frames_free(&frames);
+        return 1;
+    }
+    errno = 0;
+    r = render_write(of.fp, o, &frames);
     frames_free(&frames);
-    if (ferror(out)) {
+    if (ferror(of.fp)) {
         outfile_fail(&of, errno);
         return 1;
     }
@@ -1002,4 +849,11 @@ int cmd_render(int argc, char **argv)
         return 1;
     }
     return outfile_commit(&of) == 0 ? 0 : 1;
+}
+
+int cmd_render(int argc, char **argv)
+{
+    render_opts_t o;
+    int r = render_parse(argc, argv, &o);
+    return r >= 0 ? r : render_run(&o);
 }
