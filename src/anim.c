@@ -364,46 +364,12 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 
 /* ---- transitions --------------------------------------------------------------------------------- */
 
-/* One tick of the regions on their way: t = elapsed / frames advanced by step and remainder,
- * the curve, the values. Out of the tick function and through a pointer per region (AVR:
- * displacement loads, a bit that shifts instead of 1 << r loops). */
-static void step_regions(pepfap_anim_t *a)
+/* The values of the regions interpolated this tick (upd) at their curve values e: all four
+ * regions at one e (one transition of the whole face) in one run, else region by region; a region
+ * at e = 1 is its target. */
+static void region_values(pepfap_anim_t *a, uint8_t upd, const pepfap_q14_t e[4], uint8_t same)
 {
-    uint8_t upd = a->moving, bit = 1u, r, lo, n, j, same = 1u; /* upd: interpolated this tick (arriving ones too) */
-    pepfap_q14_t e[4], prev_e = 0;
-    uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
-    uint8_t prev_ease = 0xFFu;
-    for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
-        struct pepfap_anim_region_s *g = &a->region[r];
-        e[r] = ONE;
-        if (!(upd & bit))
-            continue;
-        if (g->elapsed + 1u < g->frames) {
-            uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
-            g->elapsed++;
-            if (rem >= g->frames) {
-                rem = (uint16_t)(rem - g->frames);
-                t++;
-            }
-            g->t = t;
-            g->t_rem = rem;
-            /* regions started together (PEPFAP_REGION_ALL) share t and the curve: the curve
-             * once */
-            if (t != prev_t || g->ease != prev_ease) {
-                prev_t = t;
-                prev_ease = g->ease;
-                prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
-            }
-            e[r] = prev_e;
-        } else {
-            g->elapsed = g->frames; /* arrived: exactly the target, then still */
-            a->moving = (uint8_t)(a->moving & ~bit);
-        }
-        if (r && e[r] != e[0])
-            same = 0;
-    }
-    /* the values: all four regions at one e (one transition of the whole face) in one run, else
-     * region by region; a region at e = 1 is its target */
+    uint8_t bit, r, lo, n, j;
     for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
         if (!(upd & bit))
             continue;
@@ -436,6 +402,47 @@ static void step_regions(pepfap_anim_t *a)
             }
         }
     }
+}
+
+/* One tick of the regions on their way: t = elapsed / frames advanced by step and remainder,
+ * the curve, the values. Out of the tick function and through a pointer per region (AVR:
+ * displacement loads, a bit that shifts instead of 1 << r loops). */
+static void step_regions(pepfap_anim_t *a)
+{
+    uint8_t upd = a->moving, bit = 1u, r, same = 1u; /* upd: interpolated this tick (arriving ones too) */
+    pepfap_q14_t e[4], prev_e = 0;
+    uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
+    uint8_t prev_ease = 0xFFu;
+    for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
+        struct pepfap_anim_region_s *g = &a->region[r];
+        e[r] = ONE;
+        if (!(upd & bit))
+            continue;
+        if (g->elapsed + 1u < g->frames) {
+            uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
+            g->elapsed++;
+            if (rem >= g->frames) {
+                rem = (uint16_t)(rem - g->frames);
+                t++;
+            }
+            g->t = t;
+            g->t_rem = rem;
+            /* regions started together (PEPFAP_REGION_ALL) share t and the curve: the curve
+             * once */
+            if (t != prev_t || g->ease != prev_ease) {
+                prev_t = t;
+                prev_ease = g->ease;
+                prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
+            }
+            e[r] = prev_e;
+        } else {
+            g->elapsed = g->frames; /* arrived: exactly the target, then still */
+            a->moving = (uint8_t)(a->moving & ~bit);
+        }
+        if (r && e[r] != e[0])
+            same = 0;
+    }
+    region_values(a, upd, e, same);
 }
 
 /* ---- API ---------------------------------------------------------------------------------------- */

@@ -274,12 +274,34 @@ static void add_terms_wide(pepfap_fap_frame_t *out, const pepfap_pep_term_t *t,
         add_term(out, PEPFAP_RD_U16(&t->at), mul_q14_mag(PEPFAP_RD_U16(&t->mag), key));
 }
 
+/* Contributions add; the sum saturates at the FAP's range (unidirectional: at 0). Only the FAPs
+ * whose sum can leave the range at all are listed (the generator bounds every sum from the
+ * tables): for the others the clamp of pepfap_fap_saturate() never moves a value. */
+static void saturate_sums(pepfap_fap_frame_t *out)
+{
+    uint_fast8_t k, n;
+    for (k = 0; (n = PEPFAP_RD_U8(&pepfap_tab_sat_fap[k])) != 0u; k++) { /* 0 ends the list */
+        int32_t lo, hi, *v = &out->value[n - 1u];
+        if (pepfap_fap_limits(n, &lo, &hi) != PEPFAP_OK)
+            continue;
+        if (*v > hi)
+            *v = hi;
+        else if (*v < lo)
+            *v = lo;
+    }
+}
+
+/* The generator lists the terms of each instance for the sign of P (pepfap_tab_pep_prog): eq. 1
+ * with signed extremes, F = P * T+ (P > 0) or |P| * T- (P < 0), the key FAP's sign being the
+ * extreme's; then eq. 2 with k = 1, F_j = alpha_j * key, with the alpha the key's sign selects
+ * and the sign of the product already in the term. The count of terms in a byte (a dec/brne on
+ * AVR, no pointer compare). */
 pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_fap_frame_t *out)
 {
     pepfap_q14_t c[PEPFAP_TAB_NUM_INST];
     pepfap_err_t ret;
     /* uint_fast8_t: a byte on AVR (8-bit counters and indices), a word on ARM */
-    uint_fast8_t i, k, n;
+    uint_fast8_t i, n;
 
     if (!pep || !out)
         return PEPFAP_ERR_NULL;
@@ -299,11 +321,6 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
         pep_mag_t ap, key;
         if (p == 0) /* every term of this instance is round(0) = 0 */
             continue;
-        /* The generator lists the terms of this instance for the sign of P (pepfap_tab_pep_prog):
-         * eq. 1 with signed extremes, F = P * T+ (P > 0) or |P| * T- (P < 0), the key FAP's sign
-         * being the extreme's; then eq. 2 with k = 1, F_j = alpha_j * key, with the alpha the
-         * key's sign selects and the sign of the product already in the term. The count of
-         * terms in a byte (a dec/brne on AVR, no pointer compare). */
         first = PEPFAP_RD_U8(&pepfap_tab_pep_prog_first[sel]);
         n = (uint_fast8_t)(PEPFAP_RD_U8(&pepfap_tab_pep_prog_first[sel + 1u]) - first);
         if (n == 0u) /* a zero extreme: key and terms are 0 */
@@ -333,17 +350,6 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
         }
     }
     /* every PEP-driven FAP is masked, whatever its value: clear_frame() wrote the mask */
-    /* contributions add; the sum saturates at the FAP's range (unidirectional: at 0). Only the
-     * FAPs whose sum can leave the range at all are listed (the generator bounds every sum from
-     * the tables): for the others the clamp of pepfap_fap_saturate() never moves a value. */
-    for (k = 0; (n = PEPFAP_RD_U8(&pepfap_tab_sat_fap[k])) != 0u; k++) { /* 0 ends the list */
-        int32_t lo, hi, *v = &out->value[n - 1u];
-        if (pepfap_fap_limits(n, &lo, &hi) != PEPFAP_OK)
-            continue;
-        if (*v > hi)
-            *v = hi;
-        else if (*v < lo)
-            *v = lo;
-    }
+    saturate_sums(out);
     return ret;
 }
