@@ -58,61 +58,59 @@ typedef pepfap_fba_dec_partial_t frame_hdr_t;
  * in bits 10e .. 10e + 9 of range[i - 2][0..4], little endian. */
 enum { RG_IMAX = 0, RG_IMIN = 1, RG_PMAX = 2, RG_PMIN = 3 };
 
-/* Entry e lies in bytes e and e + 1, shifted left by 2e bits: a shift by a constant per case
- * (avr-gcc shifts by a variable amount in a loop). */
+/* Entry e lies in bytes e and e + 1, shifted left by 2e bits: byte operations with constant
+ * shifts per case (avr-gcc shifts by a variable amount in a loop, and 16-bit shifts by 4 or 6
+ * take several instructions per bit). */
 static unsigned rg_get(const core_t *dec, unsigned idx, unsigned e)
 {
-    const uint8_t *b = dec->range[idx - FBA_FIRST_LL] + e;
-    unsigned w = (unsigned)b[0] | ((unsigned)b[1] << 8);
+    const uint8_t *b = dec->range[idx - FBA_FIRST_LL];
     switch (e) {
     case 0:
-        break;
+        return (unsigned)b[0] | ((unsigned)(b[1] & 0x03u) << 8);
     case 1:
-        w >>= 2;
-        break;
+        return (unsigned)(b[1] >> 2) | ((unsigned)(b[2] & 0x0Fu) << 6);
     case 2:
-        w >>= 4;
-        break;
+        return (unsigned)(b[2] >> 4) | ((unsigned)(b[3] & 0x3Fu) << 4);
     default:
-        w >>= 6;
-        break;
+        return (unsigned)(b[3] >> 6) | ((unsigned)b[4] << 2);
     }
-    return w & 0x3FFu;
 }
 
 static void rg_set(core_t *dec, unsigned idx, unsigned e, unsigned code, unsigned quant)
 {
-    uint8_t *b = dec->range[idx - FBA_FIRST_LL] + e;
-    unsigned w = (unsigned)b[0] | ((unsigned)b[1] << 8);
-    unsigned v = (code & 31u) | ((quant & 31u) << 5), m = 0x3FFu;
+    uint8_t *b = dec->range[idx - FBA_FIRST_LL];
+    uint8_t lo = (uint8_t)((code & 31u) | ((quant & 7u) << 5)); /* the entry's low 8 bits */
+    uint8_t hi = (uint8_t)((quant >> 3) & 3u);                    /* and its top 2 */
     switch (e) {
     case 0:
+        b[0] = lo;
+        b[1] = (uint8_t)((b[1] & 0xFCu) | hi);
         break;
     case 1:
-        v <<= 2, m <<= 2;
+        b[1] = (uint8_t)((b[1] & 0x03u) | (uint8_t)(lo << 2));
+        b[2] = (uint8_t)((b[2] & 0xF0u) | (uint8_t)(lo >> 6) | (uint8_t)(hi << 2));
         break;
     case 2:
-        v <<= 4, m <<= 4;
+        b[2] = (uint8_t)((b[2] & 0x0Fu) | (uint8_t)(lo << 4));
+        b[3] = (uint8_t)((b[3] & 0xC0u) | (uint8_t)(lo >> 4) | (uint8_t)(hi << 4));
         break;
     default:
-        v <<= 6, m <<= 6;
+        b[3] = (uint8_t)((b[3] & 0x3Fu) | (uint8_t)(lo << 6));
+        b[4] = (uint8_t)((lo >> 2) | (uint8_t)(hi << 6));
         break;
     }
-    w = (w & ~m) | v;
-    b[0] = (uint8_t)(w & 0xFFu);
-    b[1] = (uint8_t)(w >> 8);
 }
 
 /* fba_range_levels(v, quant) = v * 60 / max(quant, 1) (v <= 31) without the division: the
  * divisor's reciprocal recip = 65536 / d + 1 (d = 2..31; 0 for d = 1) gives
  * (v * 60 * recip) >> 16 = v * 60 / d for every v <= 31 (tests/test_fba_dec_fast.c checks
  * every pair against fba_range_levels()). */
-static uint16_t range_recip(unsigned quant)
+uint16_t fba_dec_range_recip(unsigned quant)
 {
     return quant <= 1u ? 0u : (uint16_t)(65536ul / quant + 1u);
 }
 
-static int16_t levels_fast(unsigned v, uint16_t recip)
+int16_t fba_dec_levels(unsigned v, uint16_t recip)
 {
     uint16_t x = (uint16_t)((v & 31u) * FBA_RANGE_DELTA);
     if (!recip)
@@ -127,14 +125,14 @@ static int16_t rg_levels(const core_t *dec, unsigned idx, unsigned e)
     return fba_range_levels(v & 31u, v >> 5);
 }
 
-/* rg_levels() with the reciprocal of quant at hand (recip = range_recip(quant)): entries
+/* rg_levels() with the reciprocal of quant at hand (recip = fba_dec_range_recip(quant)): entries
  * stored with that fap_quant (the usual case) take no division. */
 static int16_t rg_levels_q(const core_t *dec, unsigned idx, unsigned e, unsigned quant, uint16_t recip)
 {
     unsigned v = rg_get(dec, idx, e);
     if ((v >> 5) != quant)
         return fba_range_levels(v & 31u, v >> 5);
-    return levels_fast(v, recip);
+    return fba_dec_levels(v, recip);
 }
 
 /* The reference decoder derives the default ranges of a table pair (t = 0 intra, 1 inter) at an
@@ -328,7 +326,7 @@ typedef struct {
     uint8_t bit;
     uint8_t due;            /* intra frame: the default intra ranges apply (rg_defaults_due) */
     uint8_t tables;         /* intra frame: bit e set = it sends its own intra table e */
-    uint16_t recip;         /* range_recip(fap_quant) */
+    uint16_t recip;         /* fba_dec_range_recip(fap_quant) */
     uint16_t tab_off;       /* offset of idx's code in each of them: markers + 5 x coded FAPs */
 } ll_walk_t;
 
@@ -345,7 +343,7 @@ static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w,
     w->km = dec->keep + (idx >> 3);
     w->bit = (uint8_t)(1u << (idx & 7u));
     w->due = (uint8_t)(h->is_intra && rg_defaults_due(dec, 0));
-    w->recip = range_recip(dec->fap_quant);
+    w->recip = fba_dec_range_recip(dec->fap_quant);
     w->tables = (uint8_t)(h->is_intra ? (h->table_at[RG_IMAX] ? 1u : 0u) | (h->table_at[RG_IMIN] ? 2u : 0u) : 0u);
     w->tab_off = (uint16_t)(table_markers_through(idx) + 5u * w->coded);
 }
@@ -372,9 +370,9 @@ static void ll_walk_next(ll_walk_t *w)
 static int16_t ll_intra_levels(const core_t *dec, const frame_hdr_t *h, const ll_walk_t *w, unsigned e)
 {
     if (w->tables & (1u << e))
-        return levels_fast(read5_at(dec, h->frame_start + h->table_at[e] + w->tab_off), w->recip);
+        return fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[e] + w->tab_off), w->recip);
     if (w->due)
-        return levels_fast(fba_default_range_v(w->idx, 0), w->recip);
+        return fba_dec_levels(fba_default_range_v(w->idx, 0), w->recip);
     return rg_levels_q(dec, w->idx, e, dec->fap_quant, w->recip);
 }
 
@@ -382,7 +380,7 @@ static int16_t ll_intra_levels(const core_t *dec, const frame_hdr_t *h, const ll
  * levels a range admits (|q| <= 1860) and fap_quant <= 31 that is |q| * fap_quant <= 1860
  * (value q * QP * fap_quant against 1860 * QP; QP >= 1 for FAPs 3..68; tests check it against
  * the plain formula for every FAP, level and fap_quant). */
-static int intra_legal(unsigned idx, int32_t q, unsigned fq)
+int fba_dec_intra_legal(unsigned idx, int32_t q, unsigned fq)
 {
     uint32_t mag = q < 0 ? 0u - (uint32_t)q : (uint32_t)q;
     int32_t v, lim;
@@ -433,7 +431,7 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
         m.n = (uint16_t)((uint32_t)(hi - lo) + 1u);
         fba_model_update(&m, s);
         h->model_off += m.n;
-    } else if (!intra_legal(w->idx, q, dec->fap_quant)) { /* see legal_max() */
+    } else if (!fba_dec_intra_legal(w->idx, q, dec->fap_quant)) { /* see legal_max() */
         return PEPFAP_ERR_VALUE;
     }
     if (*w->km & w->bit)
@@ -493,8 +491,15 @@ static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
     unsigned idx, g = 1, j = 0, gend = fba_group_first(1);
     const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
     uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u));
-    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-        uint8_t coded = *m & bit;
+    /* The bits as a byte pointer and a mask while they are there (the usual case), the position
+     * moved once at the end (`used`); the bit reader's own checks once the end is reached. */
+    uint32_t left32 = r->pos <= r->end ? r->end - r->pos : 0u;
+    uint16_t left = left32 > 0xFFFFu ? 0xFFFFu : (uint16_t)left32, used = 0;
+    const uint8_t *p = r->data + (r->pos >> 3);
+    uint8_t pm = (uint8_t)(0x80u >> (r->pos & 7u));
+    pepfap_err_t e = PEPFAP_OK;
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, j++) {
+        uint8_t coded = *m & bit, ok = 1;
         bit = (uint8_t)(bit << 1);
         if (!bit) {
             bit = 1u;
@@ -504,20 +509,46 @@ static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
             j = 0;
             gend = fba_group_first(++g);
         }
-        if ((j & 3u) == 0u && fba_bitr_bit(r) != 1u)
-            return PEPFAP_ERR_MARKER;
-        if (coded) {
-            /* the codes are read only to commit them; checking the markers skips them */
-            if (r->pos + 5u > r->end) {
-                r->short_read = 1;
-            } else if (store >= 0) {
-                rg_set(dec, idx, (unsigned)store, read5_at(dec, r->pos), dec->fap_quant);
+        if ((j & 3u) == 0u) { /* the marker bit (a missing one reads as 0: an error, short) */
+            if (left == 0u) {
+                r->pos += used;
+                return fba_bitr_bit(r) != 1u ? PEPFAP_ERR_MARKER : PEPFAP_OK;
             }
-            r->pos += 5u;
+            left--;
+            used++;
+            ok = (*p & pm) != 0u;
+            pm = (uint8_t)(pm >> 1);
+            if (!pm) {
+                pm = 0x80u, p++;
+            }
+            if (!ok) {
+                e = PEPFAP_ERR_MARKER;
+                break;
+            }
         }
-        j++;
+        if (coded) { /* the 5-bit code: read only to commit it; checking the markers skips it */
+            unsigned code = 0, k;
+            if (left < 5u) { /* not all there: the frame waits for more bytes */
+                r->short_read = 1;
+                used = (uint16_t)(used + 5u);
+                left = 0;
+                continue;
+            }
+            for (k = 0; k < 5u; k++) {
+                code = (code << 1) | ((*p & pm) != 0u);
+                pm = (uint8_t)(pm >> 1);
+                if (!pm) {
+                    pm = 0x80u, p++;
+                }
+            }
+            left = (uint16_t)(left - 5u);
+            used = (uint16_t)(used + 5u);
+            if (store >= 0)
+                rg_set(dec, idx, (unsigned)store, code, dec->fap_quant);
+        }
     }
-    return PEPFAP_OK;
+    r->pos += used;
+    return e;
 }
 
 /* The mask bits of group g (types 1 and 2: one bit per FAP, at most 16, read at once; 0: none
@@ -583,10 +614,16 @@ static void commit_ranges(core_t *dec, const frame_hdr_t *h)
 {
     unsigned t, idx, e;
     for (t = 0; t < 2u; t++) {
+        /* a coded FAP's entry that the frame's own table sets right after is not defaulted
+         * first (the same entries in the end, fewer writes: the first frame of a stream) */
+        unsigned both = h->table_at[2u * t] && h->table_at[2u * t + 1u];
         if (!rg_defaults_due(dec, t))
             continue;
         for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-            unsigned v = fba_default_range_v(idx, (int)t);
+            unsigned v;
+            if (both && fba_mask_bit(dec->group_mask, idx))
+                continue;
+            v = fba_default_range_v(idx, (int)t);
             rg_set(dec, idx, 2u * t, v, dec->fap_quant);
             rg_set(dec, idx, 2u * t + 1u, v, dec->fap_quant);
         }

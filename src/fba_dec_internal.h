@@ -64,4 +64,13 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
  * same results, registers and bit positions for every state and input, errors included. */
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum);
 
+/* Fast paths of fba_dec.c, exposed for tests/test_fba_dec_fast.c (which checks them against the
+ * plain formulas for every argument they take):
+ * fba_dec_levels(v, fba_dec_range_recip(q)) == fba_range_levels(v, q) for v, q in 0..31, and
+ * fba_dec_intra_legal(idx, q, fq) == (|fba_dequant(q, fba_step_ll(idx, fq))| <= 1860 x QP)
+ * for every FAP 3..68, level and fap_quant. */
+uint16_t fba_dec_range_recip(unsigned quant);
+int16_t fba_dec_levels(unsigned v, uint16_t recip);
+int fba_dec_intra_legal(unsigned idx, int32_t q, unsigned fq);
+
 #endif /* PEPFAP_FBA_DEC_INTERNAL_H */
