@@ -107,7 +107,7 @@ static void rg_set(core_t *dec, unsigned idx, unsigned e, unsigned code, unsigne
  * every pair against fba_range_levels()). */
 uint16_t fba_dec_range_recip(unsigned quant)
 {
-    return quant <= 1u ? 0u : (uint16_t)(65536ul / quant + 1u);
+    return (uint16_t)(quant <= 1u ? 0u : 65536ul / quant + 1u);
 }
 
 int16_t fba_dec_levels(unsigned v, uint16_t recip)
