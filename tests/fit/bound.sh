@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: Zlib
+# The fidelity bound (issue 17), computed twice: `pepfap fidelity --bound` (C, reads tables/,
+# golden-section inner solves) and tests/fit/bound.py (Python, the model written out from the
+# paper, exact piecewise-quadratic inner solves). They must agree per preset and constraint set
+# (r within 0.003, the sign bound exactly); each bound's own face must reach it; and no preset's
+# achieved r (hand-set or calibrated tables) may exceed its bound. Usage: bound.sh BUILD LAB.fap
+set -euo pipefail
+B=$1; LAB=$2; T=$B/bound-test
+rm -rf "$T"; mkdir -p "$T"
+pass=0; fail=0
+ok()  { echo "ok   $*"; pass=$((pass + 1)); }
+bad() { echo "FAIL $*"; fail=$((fail + 1)); }
+
+"$B/pepfap" fidelity "$LAB" --bound > "$T/c.md" 2> "$T/c.err"
+"$B/pepfap" fidelity "$LAB" --bound --tables tables/calibrated > "$T/cal.md" 2>> "$T/c.err" || true
+python3 tests/fit/bound.py "$LAB" --joint > "$T/py.txt"
+# C rows -> "SCEN NAME R AGREE BOTH"
+for f in c cal; do
+    awk -F'|' 'NR > 4 && $2 !~ /mean/ && NF > 10 {
+        name = $2; gsub(/ /, "", name); split("A0 A A13 B C", sc, " ")
+        for (s = 1; s <= 5; s++) {
+            r = $(3 + s); gsub(/ /, "", r); sg = $(9 + s); split(sg, w, " ")
+            printf "%s %s %.4f %s %s now %s\n", sc[s], name, r, w[1], w[3], $3
+        }
+    }' "$T/$f.md" > "$T/$f.rows"
+done
+[ -s "$T/c.err" ] && bad "a bound's face does not reach it: $(head -2 "$T/c.err")" || ok "every C bound is reached by its own face (witness r = bound)"
+n=$(wc -l < "$T/c.rows")
+[ "$n" = 30 ] && ok "30 bounds (6 presets x 5 constraint sets) from pepfap fidelity --bound" || bad "$n bound rows"
+mism=$(awk 'NR == FNR { if ($3 == "r" && $2 != "mean") { split($8, s, "/"); r[$1 " " $2] = $4; a[$1 " " $2] = s[1]; b[$1 " " $2] = s[2] } ; next }
+    { k = $1 " " $2; if (!(k in r)) { print "missing " k; next }
+      d = $3 - r[k]; if (d < 0) d = -d
+      if (d > 0.003 || $4 != a[k] || $5 != b[k]) print k ": C r " $3 " signs " $4 "/" $5 ", Python r " r[k] " signs " a[k] "/" b[k] }' \
+    "$T/py.txt" "$T/c.rows")
+[ -z "$mism" ] && ok "C and Python bounds agree (r within 0.003, sign bounds exactly) on all 30" || bad "C vs Python: $mism"
+wit=$(awk '$3 == "r" && $2 != "mean" && ($4 - $6 > 1e-3 || $6 - $4 > 1e-3) { print $1 " " $2 ": bound " $4 ", its face " $6 }' "$T/py.txt")
+[ -z "$wit" ] && ok "every Python bound is reached by its own face" || bad "Python witness: $wit"
+for f in c cal; do
+    over=$(awk '{ now = $7; gsub(/[ +]/, "", now); if (now + 0 > $3 + 0.0005) print $1 " " $2 ": achieved " now " > bound " $3 }' "$T/$f.rows")
+    [ -z "$over" ] && ok "no preset's achieved r exceeds its bound ($f tables)" || bad "$f: $over"
+done
+# nesting: every relaxation can only raise the bound
+nest=$(awk '{ r[$1 " " $2] = $3; n[$2] = 1 } END { for (p in n) {
+        if (r["A0 " p] > r["A " p] + 1e-3 || r["A " p] > r["A13 " p] + 1e-3 || r["A " p] > r["B " p] + 1e-3 || r["B " p] > r["C " p] + 1e-3)
+            print p } }' "$T/c.rows")
+[ -z "$nest" ] && ok "the bounds nest: A0 <= A <= A13, A <= B <= C for every preset" || bad "nesting broken: $nest"
+# the joint sign bound (alpha signs shared between presets) cannot exceed the per-preset one
+jt=$(awk '$2 == "mean" { pp[$1] = $9 } $2 == "joint" { split($4, f, "/"); j = 100.0 * f[1] / f[2]; if (j > pp[$1] + 0.05) print $1 ": joint " j " > per preset " pp[$1]; n++ }
+          END { if (n != 3) print n " joint lines" }' "$T/py.txt")
+[ -z "$jt" ] && ok "the joint sign bounds (A0, A, B) are at most the per-preset ones" || bad "$jt"
+# one sign per coupling for all presets: the best pattern lies between ours (A0 is one pattern)
+# and the per-preset bound with free signs (A); likewise for B
+js=$(awk -F'|' '/\*\*mean/ && !done { for (i = 4; i <= 8; i++) { v = $i; gsub(/[ *+]/, "", v); split(v, a, "("); m[i - 3] = a[1] } done = 1 }
+    /with one sign per coupling/ { split($0, w, "at most "); j = w[2] + 0; if ($0 ~ /^\(a\)/) ja = j; else jb = j }
+    END { if (!(ja >= m[1] - 0.002 && ja <= m[2] + 0.002 && jb <= m[4] + 0.002 && jb >= ja - 0.002)) print "A0 " m[1] " A " m[2] " B " m[4] ": shared-sign (a) " ja " (b) " jb }' "$T/c.md")
+[ -z "$js" ] && ok "the shared-coupling-sign bounds lie between A0's and the per-preset ones" || bad "$js"
+# (c) with the tables held: the presets re-fitted (tables/calibrated/presets_fitted.pep), played by
+# the converter, measured here in Python (not by calib_fidelity) against the issue's figures
+"$B/pepfap" fap --track tables/calibrated/presets_fitted.pep -o "$T/fitted.fap"
+"$B/pepfap" fidelity "$LAB" --faces "$T/fitted.fap" > "$T/fitted.md"
+python3 - "$LAB" "$T/fitted.fap" > "$T/fitted.py.txt" <<'PY'
+import sys
+sys.path.insert(0, "tests/fit")
+import bound
+lab = bound.read_lab(sys.argv[1])
+rows = [l.split() for l in open(sys.argv[2]) if l.strip() and not l.startswith("#")][1:]
+names = ["anger", "disgust", "fear", "sadness", "surprise", "joy", "neutral"]
+rs, ag, bo = [], 0, 0
+for i, nm in enumerate(names[:6]):
+    mask = [int(t) for t in rows[2 * i]]
+    vals = [float(t) for t in rows[2 * i + 1]]
+    fr, k = {}, 1
+    for n in range(68):
+        if mask[n]:
+            fr[n + 1] = vals[k]
+            k += 1
+    x = [fr.get(n, 0.0) for n in bound.DRIVEN]
+    y = [lab[nm].get(n, 0.0) for n in bound.DRIVEN]
+    rs.append(bound.pearson(x, y))
+    pairs = [(p, q) for p, q in zip(x, y) if abs(p) >= 5 and abs(q) >= 5]
+    ag += sum(1 for p, q in pairs if (p > 0) == (q > 0))
+    bo += len(pairs)
+print("%.4f %.4f %d %d" % (sum(rs) / 6, min(rs), ag, bo))
+PY
+read -r pm pmin pag pbo < "$T/fitted.py.txt"
+cm=$(awk -F'|' '/\*\*mean/ { v = $3; gsub(/[ *+]/, "", v); split(v, a, "("); print a[1] }' "$T/fitted.md")
+awk -v m="$pm" -v mn="$pmin" -v a="$pag" -v b="$pbo" -v c="$cm" 'BEGIN {
+    d = m - c; if (d < 0) d = -d
+    exit !(m >= 0.85 && mn >= 0.6 && a >= 0.9 * b && d < 0.006) }' \
+    && ok "(c) presets re-fitted, tables held: mean r $pm, lowest $pmin, signs $pag of $pbo (Python; the tool says $cm): the issue's figures" \
+    || bad "(c) re-fitted presets: Python mean $pm lowest $pmin signs $pag/$pbo, tool $cm"
+echo "bound: $pass passed, $fail failed"
+[ "$fail" = 0 ]
