@@ -486,20 +486,48 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
 /* One range table of the current intra frame from r->pos (spec 5.5): a marker before every
  * fourth FAP of a group, coded or not; a 5-bit code per coded FAP. store: RG_* entry to commit
  * the codes to (with the frame's fap_quant), or -1 to check the markers only. */
+/* The bits of a range table as a byte pointer and a mask while they are there (the usual
+ * case), the reader's position moved once at the end (`used`). */
+typedef struct {
+    const uint8_t *p;
+    uint8_t pm;
+    uint16_t left, used;
+} tab_reader_t;
+
+/* n (1 or 5) bits that are all there, MSB first (inlined: a call per bit costs more than it) */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline unsigned tab_bits(tab_reader_t *t, unsigned n)
+{
+    unsigned v = 0;
+    t->left = (uint16_t)(t->left - n);
+    t->used = (uint16_t)(t->used + n);
+    while (n--) {
+        v = (v << 1) | ((*t->p & t->pm) != 0u);
+        t->pm = (uint8_t)(t->pm >> 1);
+        if (!t->pm) {
+            t->pm = 0x80u;
+            t->p++;
+        }
+    }
+    return v;
+}
+
 static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
 {
     unsigned idx, g = 1, j = 0, gend = fba_group_first(1);
     const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
     uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u));
-    /* The bits as a byte pointer and a mask while they are there (the usual case), the position
-     * moved once at the end (`used`); the bit reader's own checks once the end is reached. */
-    uint32_t left32 = r->pos <= r->end ? r->end - r->pos : 0u;
-    uint16_t left = left32 > 0xFFFFu ? 0xFFFFu : (uint16_t)left32, used = 0;
-    const uint8_t *p = r->data + (r->pos >> 3);
-    uint8_t pm = (uint8_t)(0x80u >> (r->pos & 7u));
+    uint32_t left = r->pos <= r->end ? r->end - r->pos : 0u;
+    tab_reader_t t;
     pepfap_err_t e = PEPFAP_OK;
-    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, j++) {
-        uint8_t coded = *m & bit, ok = 1;
+    t.p = r->data + (r->pos >> 3);
+    t.pm = (uint8_t)(0x80u >> (r->pos & 7u));
+    t.left = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left;
+    t.used = 0;
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS && e == PEPFAP_OK; idx++, j++) {
+        uint8_t coded = *m & bit;
         bit = (uint8_t)(bit << 1);
         if (!bit) {
             bit = 1u;
@@ -510,44 +538,24 @@ static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
             gend = fba_group_first(++g);
         }
         if ((j & 3u) == 0u) { /* the marker bit (a missing one reads as 0: an error, short) */
-            if (left == 0u) {
-                r->pos += used;
+            if (t.left == 0u) {
+                r->pos += t.used;
                 return fba_bitr_bit(r) != 1u ? PEPFAP_ERR_MARKER : PEPFAP_OK;
             }
-            left--;
-            used++;
-            ok = (*p & pm) != 0u;
-            pm = (uint8_t)(pm >> 1);
-            if (!pm) {
-                pm = 0x80u, p++;
-            }
-            if (!ok) {
+            if (tab_bits(&t, 1) != 1u)
                 e = PEPFAP_ERR_MARKER;
-                break;
-            }
-        }
-        if (coded) { /* the 5-bit code: read only to commit it; checking the markers skips it */
-            unsigned code = 0, k;
-            if (left < 5u) { /* not all there: the frame waits for more bytes */
-                r->short_read = 1;
-                used = (uint16_t)(used + 5u);
-                left = 0;
-                continue;
-            }
-            for (k = 0; k < 5u; k++) {
-                code = (code << 1) | ((*p & pm) != 0u);
-                pm = (uint8_t)(pm >> 1);
-                if (!pm) {
-                    pm = 0x80u, p++;
-                }
-            }
-            left = (uint16_t)(left - 5u);
-            used = (uint16_t)(used + 5u);
+        } /* the 5-bit code: read only to commit it; checking the markers skips it */
+        if (e == PEPFAP_OK && coded && t.left < 5u) { /* not all there: wait for more bytes */
+            r->short_read = 1;
+            t.used = (uint16_t)(t.used + 5u);
+            t.left = 0;
+        } else if (e == PEPFAP_OK && coded) {
+            unsigned code = tab_bits(&t, 5);
             if (store >= 0)
                 rg_set(dec, idx, (unsigned)store, code, dec->fap_quant);
         }
     }
-    r->pos += used;
+    r->pos += t.used;
     return e;
 }
 
