@@ -147,7 +147,8 @@ static pepfap_err_t renorm_plain(fba_arith_dec_t *ad, fba_bitr_t *r)
     return PEPFAP_OK;
 }
 
-static pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high, uint16_t code);
+static inline pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high,
+                                    uint16_t code);
 
 pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t c_hi, uint32_t c_lo,
                                    uint32_t total)
@@ -252,7 +253,11 @@ static inline uint8_t src_coded(bitsrc_t *s)
  * bits only: high < Q2 and low >= Q2 are "top bits equal", Q1 <= low, high < Q3 (with the top
  * bits different) is "bit 14 of low set, of high clear". Same bits, positions, flags and
  * registers (after a stuffing error too) as renorm_plain(). */
-static pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high, uint16_t code)
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* in both callers: the receiver's deepest stack runs through it */
+#endif
+static inline pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high,
+                                    uint16_t code)
 {
     uint32_t left = r->pos < r->end ? r->end - r->pos : 0u;
     bitsrc_t src;

@@ -321,7 +321,7 @@ static pepfap_err_t decode_sub_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *
  * shift), its group and the range-table markers (one before every fourth FAP of a group), and in
  * an intra frame that sends its own intra tables the bit position of the FAP's code in each. */
 typedef struct {
-    unsigned idx, coded, kept, g, gfirst, gend;
+    uint8_t idx, coded, kept, g, gfirst, gend; /* bytes: the receiver's stack is measured */
     const uint8_t *gm, *km; /* the bytes of group_mask and keep that hold idx's bit */
     uint8_t bit;
     uint8_t due;            /* intra frame: the default intra ranges apply (rg_defaults_due) */
@@ -335,10 +335,10 @@ static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w,
     unsigned g;
     for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
         ;
-    w->idx = idx;
-    w->g = g;
-    w->gfirst = fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
-    w->gend = fba_group_first(g);
+    w->idx = (uint8_t)idx;
+    w->g = (uint8_t)g;
+    w->gfirst = (uint8_t)fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
+    w->gend = (uint8_t)fba_group_first(g);
     w->gm = dec->group_mask + (idx >> 3);
     w->km = dec->keep + (idx >> 3);
     w->bit = (uint8_t)(1u << (idx & 7u));
@@ -359,9 +359,10 @@ static void ll_walk_next(ll_walk_t *w)
     }
     if (w->idx == w->gend) {
         w->gfirst = w->gend;
-        w->gend = fba_group_first(++w->g);
+        w->g++;
+        w->gend = (uint8_t)fba_group_first(w->g);
     }
-    if (((w->idx - w->gfirst) & 3u) == 0u) /* a marker before this FAP's code */
+    if (((unsigned)(w->idx - w->gfirst) & 3u) == 0u) /* a marker before this FAP's code */
         w->tab_off++;
 }
 
