@@ -409,20 +409,22 @@ static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec
  * the intra legality, the kept level). */
 static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h, ll_walk_t *w)
 {
-    int32_t q, lo, hi;
+    int16_t q, lo, hi; /* levels: |lo|, |hi| <= 1860 and lo <= q <= hi (16 bits: the stack) */
     uint16_t s;
     pepfap_err_t e;
     if (h->is_intra) {
         uint16_t cum;
-        lo = -(int32_t)ll_intra_levels(dec, h, w, RG_IMIN);
+        lo = (int16_t)-ll_intra_levels(dec, h, w, RG_IMIN);
         hi = ll_intra_levels(dec, h, w, RG_IMAX);
         e = fba_arith_dec_uniform(ad, r, (uint16_t)(hi - lo + 1), &cum);
         s = (uint16_t)((uint16_t)(hi - lo) - cum);
-        q = (int32_t)s + lo;
+        q = (int16_t)((int16_t)s + lo);
     } else {
-        lo = -(int32_t)rg_levels(dec, w->idx, RG_PMIN);
+        int32_t q32;
+        lo = (int16_t)-rg_levels(dec, w->idx, RG_PMIN);
         hi = rg_levels(dec, w->idx, RG_PMAX);
-        e = decode_symbol(dec, ad, r, h, lo, hi, &s, &q);
+        e = decode_symbol(dec, ad, r, h, lo, hi, &s, &q32);
+        q = (int16_t)q32;
     }
     if (r->short_read || e != PEPFAP_OK) /* short: whatever e says, the bits are missing */
         return e;
