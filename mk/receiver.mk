@@ -15,11 +15,11 @@ RX_CORE  := $(RX_DIR)/receiver.c examples/serial_demo/pca9685.c
 RX_INCS  := -Iinclude -I$(RX_DIR) -Iexamples/serial_demo
 
 # ---- AVR ----------------------------------------------------------------------------------------
-RX_AVR_CC    ?= avr-gcc
+RX_AVR_CC    ?= $(TARGET_CC_avr328p)
 RX_AVR_FLAGS  = -DPCA9685_MAX_CHANNELS=PEPFAP_SERVO_FACE_CHANNELS -std=c99 $(WARN) -Os -DF_CPU=16000000UL -ffunction-sections -fdata-sections $(RX_INCS) -Wl,--gc-sections
 RX_AVR_SRCS   = $(RX_DIR)/port_avr.c $(RX_CORE) examples/serial_demo/twi_avr.c $(LIB_SRCS)
 # simavr builds: tagged ELF, the stop-and-report at the end, simavr's TWI status quirk, probe pins
-RX_SIM_FLAGS  = -DRX_SIMAVR -DTWI_SIMAVR -DRX_PROBE_HEADER='"probe_avr.h"' -I/usr/include/simavr \
+RX_SIM_FLAGS  = -DRX_SIMAVR -DTWI_SIMAVR -DRX_PROBE_HEADER='"probe_avr.h"' $(SIMAVR_INC) \
                 -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000
 # The 328P has 2 KB of RAM; the 1284P (16 KB, same core timing) holds today's 1.9 KB decoder
 # context with a receive ring big enough for a whole frame.
@@ -51,7 +51,7 @@ $(RX_OUT)/streamcut: tests/receiver/streamcut.c
 	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -o $@ $<
 
 # ---- Cortex-M4 (MPS2-AN386) -------------------------------------------------------------------
-RX_CM_CC    ?= arm-none-eabi-gcc
+RX_CM_CC    ?= $(TARGET_CC_m4)
 RX_CM_FLAGS  = -mcpu=cortex-m4 -mthumb -std=c99 $(WARN) -Os -ffunction-sections -fdata-sections $(RX_INCS) \
                -nostartfiles --specs=nano.specs -Wl,--gc-sections -T examples/serial_demo/cortexm.ld
 RX_CM_SRCS   = $(RX_DIR)/port_cortexm.c $(RX_CORE) $(LIB_SRCS)

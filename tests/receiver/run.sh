@@ -18,8 +18,7 @@ for s in "$@"; do
     "$tool" servo --pca9685 --relax "$s" | sed 's/ *#.*//' | grep -E '^(init|frame) ' > "$host"
     case $kind in
     avr) timeout 600 "$harness" "$elf" "$s" 40 120 > "$fw.raw" 2> "$log"; rc=$? ;;
-    cm4) timeout 300 qemu-system-arm -M mps2-an386 -display none -semihosting -monitor none \
-             -serial stdio -kernel "$elf" < "$s" > "$fw.raw" 2> "$log"; rc=$?
+    cm4) sh scripts/sim/qemu_m4.sh -t 300 "$elf" -serial stdio < "$s" > "$fw.raw" 2> "$log"; rc=$?
          grep '^# FRAMES' "$fw.raw" >> "$log" ;;
     esac
     grep -E '^(init|frame) ' "$fw.raw" > "$fw"
