@@ -805,15 +805,88 @@ static void draw_profile(writer_t *w, const face_points_t *f)
     put_s(w, "\" fill=\"none\" stroke=\"" C_LINE "\" stroke-width=\"1.2\" stroke-linejoin=\"round\"/>\n</g>");
 }
 
+/* The opening tags: a whole SVG document, or a group placed at (x, y). */
+static void svg_open(writer_t *w, const face_style_t *style)
+{
+    float width = (float)(style->profile ? FACE_WIDTH : FACE_WIDTH_NO_PROFILE);
+    if (style->standalone) {
+        put_s(w, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\"");
+        put_attr_num(w, "width", width * style->scale);
+        put_attr_num(w, "height", (float)FACE_HEIGHT * style->scale);
+        put_s(w, " viewBox=\"0 0 ");
+        put_num(w, width);
+        put_c(w, ' ');
+        put_uint(w, FACE_HEIGHT);
+        put_s(w, "\"><rect width=\"100%\" height=\"100%\" fill=\"#fff\"/>\n<g");
+    } else {
+        put_s(w, "<g transform=\"translate(");
+        put_xy(w, style->x, style->y);
+        put_s(w, ") scale(");
+        put_num(w, style->scale);
+        put_s(w, ")\"");
+    }
+    put_s(w, " id=\"");
+    put_id(w, style->id, "\"");
+    put_s(w, ">\n<defs>");
+}
+
+/* The clip paths of the eyes and the mouth. */
+static void svg_defs(writer_t *w, const face_points_t *f, const face_style_t *style)
+{
+    eye_t e;
+    lips_t l;
+    int side;
+    for (side = 0; side < 2; side++) {
+        put_s(w, "\n<clipPath id=\"");
+        put_id(w, style->id, side == 0 ? "-el\"><path d=\"" : "-er\"><path d=\"");
+        eye_shape(f, side, &e);
+        put_eye_path(w, &e);
+        put_s(w, "\"/></clipPath>");
+    }
+    put_s(w, "\n<clipPath id=\"");
+    put_id(w, style->id, "-m\"><path d=\"");
+    lips_shape(f, &l);
+    put_mouth_path(w, &l);
+    put_s(w, "\"/></clipPath></defs>\n");
+}
+
+/* The face (turned by the head roll), the profile, the label, the closing tags. */
+static void svg_face(writer_t *w, const face_points_t *f, const face_style_t *style)
+{
+    put_s(w, "<g transform=\"rotate(");
+    put_num(w, f->head_roll_deg);
+    put_s(w, " 100 215)\">");
+    draw_head(w, f);
+    put_c(w, '\n');
+    draw_cheeks(w, f);
+    put_c(w, '\n');
+    draw_brows(w, f);
+    put_c(w, '\n');
+    draw_eyes(w, f, style->id);
+    put_c(w, '\n');
+    draw_nose(w, f);
+    put_c(w, '\n');
+    draw_mouth(w, f, style->id);
+    put_s(w, "</g>\n");
+    if (style->profile) {
+        draw_profile(w, f);
+        put_c(w, '\n');
+    }
+    if (style->label) {
+        put_s(w, "<text x=\"100\" y=\"239\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\" fill=\"#222\">");
+        put_escaped(w, style->label);
+        put_s(w, "</text>\n");
+    }
+    put_s(w, "</g>");
+    if (style->standalone)
+        put_s(w, "\n</svg>\n");
+}
+
 long face_svg(const pepfap_fap_frame_t *frame, const face_style_t *style_in, char *buf, size_t cap)
 {
     face_style_t style;
     face_points_t f;
     writer_t w;
-    eye_t e;
-    lips_t l;
-    int side;
-    float width;
 
     if (style_in)
         style = *style_in;
@@ -826,68 +899,9 @@ long face_svg(const pepfap_fap_frame_t *frame, const face_style_t *style_in, cha
     w.buf = buf;
     w.cap = cap;
     w.len = 0;
-    width = (float)(style.profile ? FACE_WIDTH : FACE_WIDTH_NO_PROFILE);
-
-    if (style.standalone) {
-        put_s(&w, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\"");
-        put_attr_num(&w, "width", width * style.scale);
-        put_attr_num(&w, "height", (float)FACE_HEIGHT * style.scale);
-        put_s(&w, " viewBox=\"0 0 ");
-        put_num(&w, width);
-        put_c(&w, ' ');
-        put_uint(&w, FACE_HEIGHT);
-        put_s(&w, "\"><rect width=\"100%\" height=\"100%\" fill=\"#fff\"/>\n<g");
-    } else {
-        put_s(&w, "<g transform=\"translate(");
-        put_xy(&w, style.x, style.y);
-        put_s(&w, ") scale(");
-        put_num(&w, style.scale);
-        put_s(&w, ")\"");
-    }
-    put_s(&w, " id=\"");
-    put_id(&w, style.id, "\"");
-    put_s(&w, ">\n<defs>");
-    for (side = 0; side < 2; side++) {
-        put_s(&w, "\n<clipPath id=\"");
-        put_id(&w, style.id, side == 0 ? "-el\"><path d=\"" : "-er\"><path d=\"");
-        eye_shape(&f, side, &e);
-        put_eye_path(&w, &e);
-        put_s(&w, "\"/></clipPath>");
-    }
-    put_s(&w, "\n<clipPath id=\"");
-    put_id(&w, style.id, "-m\"><path d=\"");
-    lips_shape(&f, &l);
-    put_mouth_path(&w, &l);
-    put_s(&w, "\"/></clipPath></defs>\n");
-
-    put_s(&w, "<g transform=\"rotate(");
-    put_num(&w, f.head_roll_deg);
-    put_s(&w, " 100 215)\">");
-    draw_head(&w, &f);
-    put_c(&w, '\n');
-    draw_cheeks(&w, &f);
-    put_c(&w, '\n');
-    draw_brows(&w, &f);
-    put_c(&w, '\n');
-    draw_eyes(&w, &f, style.id);
-    put_c(&w, '\n');
-    draw_nose(&w, &f);
-    put_c(&w, '\n');
-    draw_mouth(&w, &f, style.id);
-    put_s(&w, "</g>\n");
-    if (style.profile) {
-        draw_profile(&w, &f);
-        put_c(&w, '\n');
-    }
-    if (style.label) {
-        put_s(&w, "<text x=\"100\" y=\"239\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\" fill=\"#222\">");
-        put_escaped(&w, style.label);
-        put_s(&w, "</text>\n");
-    }
-    put_s(&w, "</g>");
-    if (style.standalone)
-        put_s(&w, "\n</svg>\n");
-
+    svg_open(&w, &style);
+    svg_defs(&w, &f, &style);
+    svg_face(&w, &f, &style);
     if (!buf)
         return (long)w.len;
     if (w.len + 1u > cap) {
