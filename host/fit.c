@@ -188,42 +188,40 @@ static double segment_minimiser(const problem_t *pb, double ta, const pepfap_fap
  * to single Q14 steps around the best of those. Returns the best q; *cost and *f are its cost
  * and frame (they hold q = 0, cost c0, frame f0 on entry). */
 #define SIDE_SEGMENTS 16
-static pepfap_q14_t side_search(const problem_t *pb, pepfap_pep_frame_t *p, unsigned j, int sign,
-                                const pepfap_fap_frame_t *f0, double c0, double *cost, pepfap_fap_frame_t *f)
+/* One side of value j: the problem, the frame being changed, the best value so far. */
+typedef struct {
+    const problem_t *pb;
+    pepfap_pep_frame_t *p;
+    unsigned j;
+    int sign;
+    double *cost;         /* the best cost */
+    pepfap_fap_frame_t *f; /* its frame */
+    long best_q;          /* its value (magnitude, 0..16384) */
+} side_t;
+
+/* The cost of magnitude x into *cc (frame *ff), kept if it is the best. -1: eval failed. */
+static int side_eval(side_t *s, long x, double *cc, pepfap_fap_frame_t *ff)
+{
+    fit_set(s->p, s->j, (pepfap_q14_t)((long)s->sign * x));
+    if (eval(s->pb, s->p, ff, cc) != 0)
+        return -1;
+    if (*cc < *s->cost) {
+        *s->cost = *cc;
+        *s->f = *ff;
+        s->best_q = x;
+    }
+    return 0;
+}
+
+/* Golden-section search in [*a, *b] around the best value; *a and *b end within a few steps. */
+static int side_golden(side_t *s, long *pa, long *pb)
 {
     static const double g = 0.6180339887498949;
-    pepfap_fap_frame_t fs[SIDE_SEGMENTS + 1], f1, f2, ft;
-    long a, b, x1, x2, q, best_q = 0, seg = 16384 / SIDE_SEGMENTS;
-    double c1, c2, c;
-    int i;
-    *cost = c0;
-    *f = *f0;
-#define SIDE_EVAL(x, cc, ff)                                                   \
-    do {                                                                       \
-        fit_set(p, j, (pepfap_q14_t)((long)sign * (x)));                      \
-        if (eval(pb, p, &(ff), &(cc)) != 0)                                    \
-            return (pepfap_q14_t)((long)sign * best_q);                        \
-        if ((cc) < *cost) {                                                    \
-            *cost = (cc);                                                      \
-            *f = (ff);                                                         \
-            best_q = (x);                                                      \
-        }                                                                      \
-    } while (0)
-    fs[0] = *f0;
-    for (i = 1; i <= SIDE_SEGMENTS; i++)
-        SIDE_EVAL(i * seg, c, fs[i]);
-    for (i = 0; i < SIDE_SEGMENTS; i++) {
-        double t = segment_minimiser(pb, (double)(i * seg), &fs[i], (double)((i + 1) * seg), &fs[i + 1]);
-        q = lround(t);
-        if (q > i * seg && q < (i + 1) * seg)
-            SIDE_EVAL(q, c, ft);
-    }
-    a = best_q - seg < 0 ? 0 : best_q - seg;
-    b = best_q + seg > 16384 ? 16384 : best_q + seg;
-    x1 = b - lround(g * (double)(b - a));
-    x2 = a + lround(g * (double)(b - a));
-    SIDE_EVAL(x1, c1, f1);
-    SIDE_EVAL(x2, c2, f2);
+    pepfap_fap_frame_t f1, f2;
+    long a = *pa, b = *pb, x1 = b - lround(g * (double)(b - a)), x2 = a + lround(g * (double)(b - a));
+    double c1, c2;
+    if (side_eval(s, x1, &c1, &f1) != 0 || side_eval(s, x2, &c2, &f2) != 0)
+        return -1;
     while (b - a > 3) {
         if (c1 <= c2) {
             b = x2;
@@ -234,7 +232,8 @@ static pepfap_q14_t side_search(const problem_t *pb, pepfap_pep_frame_t *p, unsi
                 x1 = x2 - 1;
             if (x1 <= a)
                 break;
-            SIDE_EVAL(x1, c1, f1);
+            if (side_eval(s, x1, &c1, &f1) != 0)
+                return -1;
         } else {
             a = x1;
             x1 = x2;
@@ -244,59 +243,106 @@ static pepfap_q14_t side_search(const problem_t *pb, pepfap_pep_frame_t *p, unsi
                 x2 = x1 + 1;
             if (x2 >= b)
                 break;
-            SIDE_EVAL(x2, c2, f2);
+            if (side_eval(s, x2, &c2, &f2) != 0)
+                return -1;
         }
     }
+    *pa = a;
+    *pb = b;
+    return 0;
+}
+
+/* The last value in direction dir (-1, +1) from the best that has the same cost: exponential
+ * search for one with another cost, then bisection. -1: eval failed. */
+static int tie_edge(side_t *s, int dir, long *out)
+{
+    pepfap_fap_frame_t ft;
+    long edge = s->best_q, far, step;
+    double c;
+    for (step = 1;; step *= 2) {
+        far = s->best_q + dir * step;
+        if (far < 0 || far > 16384) {
+            far = dir < 0 ? -1 : 16385;
+            break;
+        }
+        fit_set(s->p, s->j, (pepfap_q14_t)((long)s->sign * far));
+        if (eval(s->pb, s->p, &ft, &c) != 0)
+            return -1;
+        if (c != *s->cost)
+            break;
+        edge = far;
+    }
+    while (labs(far - edge) > 1) { /* bisection between edge (same) and far (not) */
+        long mid = (edge + far) / 2;
+        fit_set(s->p, s->j, (pepfap_q14_t)((long)s->sign * mid));
+        if (eval(s->pb, s->p, &ft, &c) != 0)
+            return -1;
+        if (c == *s->cost)
+            edge = mid;
+        else
+            far = mid;
+    }
+    *out = edge;
+    return 0;
+}
+
+/* Ties: the FAPs are whole units, so a run of values has the same cost. Take the middle of the
+ * run (where the exact mapping is nearest the target) unless the run is long (a value the FAPs
+ * stop seeing: 4.1 below 0, a clamped coupling), where the end nearest 0 wins. */
+static void side_ties(side_t *s)
+{
+    pepfap_fap_frame_t ft;
+    long lo, hi, q;
+    double c;
+    if (tie_edge(s, -1, &lo) != 0 || tie_edge(s, 1, &hi) != 0)
+        return;
+    q = hi - lo > 2048 ? lo : (lo + hi) / 2;
+    if (q != s->best_q) {
+        fit_set(s->p, s->j, (pepfap_q14_t)((long)s->sign * q));
+        if (eval(s->pb, s->p, &ft, &c) == 0 && c <= *s->cost) {
+            *s->cost = c;
+            *s->f = ft;
+            s->best_q = q;
+        }
+    }
+}
+
+static pepfap_q14_t side_search(const problem_t *pb, pepfap_pep_frame_t *p, unsigned j, int sign,
+                                const pepfap_fap_frame_t *f0, double c0, double *cost, pepfap_fap_frame_t *f)
+{
+    pepfap_fap_frame_t fs[SIDE_SEGMENTS + 1], ft;
+    long a, b, q, seg = 16384 / SIDE_SEGMENTS;
+    double c;
+    int i;
+    side_t s;
+    s.pb = pb;
+    s.p = p;
+    s.j = j;
+    s.sign = sign;
+    s.cost = cost;
+    s.f = f;
+    s.best_q = 0;
+    *cost = c0;
+    *f = *f0;
+    fs[0] = *f0;
+    for (i = 1; i <= SIDE_SEGMENTS; i++)
+        if (side_eval(&s, i * seg, &c, &fs[i]) != 0)
+            return (pepfap_q14_t)((long)sign * s.best_q);
+    for (i = 0; i < SIDE_SEGMENTS; i++) {
+        double t = segment_minimiser(pb, (double)(i * seg), &fs[i], (double)((i + 1) * seg), &fs[i + 1]);
+        q = lround(t);
+        if (q > i * seg && q < (i + 1) * seg && side_eval(&s, q, &c, &ft) != 0)
+            return (pepfap_q14_t)((long)sign * s.best_q);
+    }
+    a = s.best_q - seg < 0 ? 0 : s.best_q - seg;
+    b = s.best_q + seg > 16384 ? 16384 : s.best_q + seg;
+    if (side_golden(&s, &a, &b) != 0)
+        return (pepfap_q14_t)((long)sign * s.best_q);
     for (q = a; q <= b; q++) /* the last few steps one by one */
-        SIDE_EVAL(q, c, ft);
-#undef SIDE_EVAL
-    /* Ties: the FAPs are whole units, so a run of values has the same cost. Take the middle of
-     * the run (where the exact mapping is nearest the target) unless the run is long (a value
-     * the FAPs stop seeing: 4.1 below 0, a clamped coupling), where the end nearest 0 wins. */
-    {
-        long lo = best_q, hi = best_q, step;
-        int dir;
-        for (dir = -1; dir <= 1; dir += 2) {
-            long edge = best_q, far;
-            for (step = 1;; step *= 2) { /* exponential search for a value with another cost */
-                far = best_q + dir * step;
-                if (far < 0 || far > 16384) {
-                    far = dir < 0 ? -1 : 16385;
-                    break;
-                }
-                fit_set(p, j, (pepfap_q14_t)((long)sign * far));
-                if (eval(pb, p, &ft, &c) != 0)
-                    return (pepfap_q14_t)((long)sign * best_q);
-                if (c != *cost)
-                    break;
-                edge = far;
-            }
-            while (labs(far - edge) > 1) { /* bisection between edge (same) and far (not) */
-                long mid = (edge + far) / 2;
-                fit_set(p, j, (pepfap_q14_t)((long)sign * mid));
-                if (eval(pb, p, &ft, &c) != 0)
-                    return (pepfap_q14_t)((long)sign * best_q);
-                if (c == *cost)
-                    edge = mid;
-                else
-                    far = mid;
-            }
-            if (dir < 0)
-                lo = edge;
-            else
-                hi = edge;
-        }
-        q = hi - lo > 2048 ? lo : (lo + hi) / 2;
-        if (q != best_q) {
-            fit_set(p, j, (pepfap_q14_t)((long)sign * q));
-            if (eval(pb, p, &ft, &c) == 0 && c <= *cost) {
-                *cost = c;
-                *f = ft;
-                best_q = q;
-            }
-        }
-    }
-    return (pepfap_q14_t)((long)sign * best_q);
+        if (side_eval(&s, q, &c, &ft) != 0)
+            return (pepfap_q14_t)((long)sign * s.best_q);
+    side_ties(&s);
+    return (pepfap_q14_t)((long)sign * s.best_q);
 }
 
 /* One step on the linear piece around p: the mapping is F = A p + b there (exactly, up to
