@@ -244,92 +244,104 @@ static int is_token_char(char ch)
 }
 
 /* The request is complete in c->req (request line, headers, empty line): answers it. */
-static void handle_request(httpd_t *h, httpd_client_t *c, double now)
+/* The request line "METHOD /target HTTP/1.x" of c->req, split in place: *target set, the query
+ * string dropped. 0, or -1 if it is malformed. */
+static int parse_request_line(httpd_client_t *c, char **target)
 {
     char *line_end = strstr(c->req, "\r\n"), *sp1, *sp2, *q;
     size_t i, mlen, tlen;
     int bad = 0;
-    h->requests++;
-    if (!line_end) {
-        line_end = strchr(c->req, '\n');
-        if (!line_end) {
-            h->bad_requests++;
-            reply_text(h, c, 400, "Bad Request", "400 bad request\n");
-            return;
-        }
-    }
+    if (!line_end && !(line_end = strchr(c->req, '\n')))
+        return -1;
     *line_end = '\0';
     sp1 = strchr(c->req, ' ');
     sp2 = sp1 ? strchr(sp1 + 1, ' ') : NULL;
     if (!sp1 || !sp2 || strchr(sp2 + 1, ' '))
+        return -1;
+    mlen = (size_t)(sp1 - c->req);
+    tlen = (size_t)(sp2 - sp1 - 1);
+    if (mlen == 0 || mlen > 16 || tlen == 0 || sp1[1] != '/' ||
+        (strcmp(sp2 + 1, "HTTP/1.1") != 0 && strcmp(sp2 + 1, "HTTP/1.0") != 0))
         bad = 1;
-    else {
-        mlen = (size_t)(sp1 - c->req);
-        tlen = (size_t)(sp2 - sp1 - 1);
-        if (mlen == 0 || mlen > 16 || tlen == 0 || sp1[1] != '/' ||
-            (strcmp(sp2 + 1, "HTTP/1.1") != 0 && strcmp(sp2 + 1, "HTTP/1.0") != 0))
-            bad = 1;
-        for (i = 0; !bad && i < mlen; i++)
-            bad = !is_token_char(c->req[i]);
-        for (i = 0; !bad && i < tlen; i++)
-            bad = (unsigned char)sp1[1 + i] <= 0x20 || (unsigned char)sp1[1 + i] >= 0x7f;
-    }
-    if (bad) {
-        h->bad_requests++;
-        reply_text(h, c, 400, "Bad Request", "400 bad request\n");
-        return;
-    }
+    for (i = 0; !bad && i < mlen; i++)
+        bad = !is_token_char(c->req[i]);
+    for (i = 0; !bad && i < tlen; i++)
+        bad = (unsigned char)sp1[1 + i] <= 0x20 || (unsigned char)sp1[1 + i] >= 0x7f;
+    if (bad)
+        return -1;
     *sp1 = '\0';
     *sp2 = '\0';
     if ((q = strchr(sp1 + 1, '?')) != NULL)
         *q = '\0'; /* the query string is ignored */
+    *target = sp1 + 1;
+    return 0;
+}
+
+/* GET /frame: the current frame as JSON. */
+static void reply_frame(httpd_t *h, httpd_client_t *c)
+{
+    /* The snapshot goes in the body part of out: the header is written in front of it. */
+    static char snap[HTTPD_OUT_MAX];
+    size_t len = h->format(h->ctx, NULL, HTTPD_EV_FRAME, snap, sizeof snap - 1);
+    if (len == 0 || len >= sizeof snap - 1)
+        len = (size_t)snprintf(snap, sizeof snap, "null");
+    snap[len++] = '\n';
+    /* copy: snap is shared by every client, and the write may take several polls */
+    if (len < sizeof c->req) {
+        memcpy(c->req, snap, len);
+        reply(h, c, 200, "OK", "application/json", c->req, len);
+    } else
+        reply_text(h, c, 500, "Internal Server Error", "500 frame too large\n");
+}
+
+/* GET /events: the client becomes an event stream. */
+static void start_stream(httpd_t *h, httpd_client_t *c, double now)
+{
+    int n, sndbuf = HTTPD_STREAM_SNDBUF;
+    if (c->head_only) {
+        reply(h, c, 200, "OK", "text/event-stream", "", 0);
+        return;
+    }
+    n = snprintf(c->out, sizeof c->out,
+                 "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
+                 "X-Accel-Buffering: no\r\nConnection: keep-alive\r\n\r\nretry: 1000\n\n");
+    c->out_len = (size_t)n;
+    c->out_off = 0;
+    c->body = NULL;
+    c->body_len = c->body_off = 0;
+    c->state = ST_STREAM;
+    /* A small kernel buffer too (about 20 frames): what a slow page has not read yet is bounded
+     * there as well, and the latest-frame slot takes over sooner. */
+    setsockopt(c->fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
+    c->out_is_frame = 0;
+    c->lat_skip = 1;
+    c->pending = HTTPD_EV_FRAME; /* a page that (re)connects starts at the current frame */
+    h->streams++;
+    flush_client(h, c, now);
+}
+
+static void handle_request(httpd_t *h, httpd_client_t *c, double now)
+{
+    char *target;
+    h->requests++;
+    if (parse_request_line(c, &target) != 0) {
+        h->bad_requests++;
+        reply_text(h, c, 400, "Bad Request", "400 bad request\n");
+        return;
+    }
     c->head_only = strcmp(c->req, "HEAD") == 0;
     if (strcmp(c->req, "GET") != 0 && !c->head_only) {
         h->bad_requests++;
         reply(h, c, 405, "Method Not Allowed", "text/plain; charset=utf-8", "405 only GET\n", 13);
         return;
     }
-    if (strcmp(sp1 + 1, "/") == 0 || strcmp(sp1 + 1, "/index.html") == 0)
+    if (strcmp(target, "/") == 0 || strcmp(target, "/index.html") == 0)
         reply(h, c, 200, "OK", "text/html; charset=utf-8", h->page, h->page_len);
-    else if (strcmp(sp1 + 1, "/frame") == 0) {
-        /* The snapshot goes in the body part of out: the header is written in front of it. */
-        static char snap[HTTPD_OUT_MAX];
-        size_t len = h->format(h->ctx, NULL, HTTPD_EV_FRAME, snap, sizeof snap - 1);
-        if (len == 0 || len >= sizeof snap - 1)
-            len = (size_t)snprintf(snap, sizeof snap, "null");
-        snap[len++] = '\n';
-        /* copy: snap is shared by every client, and the write may take several polls */
-        if (len < sizeof c->req) {
-            memcpy(c->req, snap, len);
-            reply(h, c, 200, "OK", "application/json", c->req, len);
-        } else
-            reply_text(h, c, 500, "Internal Server Error", "500 frame too large\n");
-    } else if (strcmp(sp1 + 1, "/events") == 0) {
-        int n;
-        if (c->head_only) {
-            reply(h, c, 200, "OK", "text/event-stream", "", 0);
-            return;
-        }
-        n = snprintf(c->out, sizeof c->out,
-                     "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
-                     "X-Accel-Buffering: no\r\nConnection: keep-alive\r\n\r\nretry: 1000\n\n");
-        c->out_len = (size_t)n;
-        c->out_off = 0;
-        c->body = NULL;
-        c->body_len = c->body_off = 0;
-        c->state = ST_STREAM;
-        /* A small kernel buffer too (about 20 frames): what a slow page has not read yet is
-         * bounded there as well, and the latest-frame slot takes over sooner. */
-        {
-            int sndbuf = HTTPD_STREAM_SNDBUF;
-            setsockopt(c->fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
-        }
-        c->out_is_frame = 0;
-        c->lat_skip = 1;
-        c->pending = HTTPD_EV_FRAME; /* a page that (re)connects starts at the current frame */
-        h->streams++;
-        flush_client(h, c, now);
-    } else {
+    else if (strcmp(target, "/frame") == 0)
+        reply_frame(h, c);
+    else if (strcmp(target, "/events") == 0)
+        start_stream(h, c, now);
+    else {
         h->not_found++;
         reply_text(h, c, 404, "Not Found", "404 not found\n");
     }
