@@ -26,6 +26,7 @@
 #define SC_END FBA_END_CODE
 
 enum { ST_HUNT = 0, ST_SYNCED = 1 };
+typedef enum { HUNT_MORE = 0, HUNT_SYNCED, HUNT_END } hunt_t; /* hunt()'s results */
 
 #define NUM_PARAMS (FBA_NUM_SUB + FBA_NUM_LL) /* model index: sub-values 0..6, then FAP 3..68 */
 
@@ -57,23 +58,66 @@ typedef pepfap_fba_dec_partial_t frame_hdr_t;
  * in bits 10e .. 10e + 9 of range[i - 2][0..4], little endian. */
 enum { RG_IMAX = 0, RG_IMIN = 1, RG_PMAX = 2, RG_PMIN = 3 };
 
+/* Entry e lies in bytes e and e + 1, shifted left by 2e bits: a shift by a constant per case
+ * (avr-gcc shifts by a variable amount in a loop). */
 static unsigned rg_get(const core_t *dec, unsigned idx, unsigned e)
 {
-    const uint8_t *b = dec->range[idx - FBA_FIRST_LL];
-    unsigned bit = 10u * e, byte = bit >> 3;
-    unsigned w = (unsigned)b[byte] | ((unsigned)b[byte + 1u] << 8);
-    return (w >> (bit & 7u)) & 0x3FFu;
+    const uint8_t *b = dec->range[idx - FBA_FIRST_LL] + e;
+    unsigned w = (unsigned)b[0] | ((unsigned)b[1] << 8);
+    switch (e) {
+    case 0:
+        break;
+    case 1:
+        w >>= 2;
+        break;
+    case 2:
+        w >>= 4;
+        break;
+    default:
+        w >>= 6;
+        break;
+    }
+    return w & 0x3FFu;
 }
 
 static void rg_set(core_t *dec, unsigned idx, unsigned e, unsigned code, unsigned quant)
 {
-    uint8_t *b = dec->range[idx - FBA_FIRST_LL];
-    unsigned bit = 10u * e, byte = bit >> 3, sh = bit & 7u;
-    unsigned w = (unsigned)b[byte] | ((unsigned)b[byte + 1u] << 8);
-    unsigned v = (code & 31u) | ((quant & 31u) << 5);
-    w = (w & ~(0x3FFu << sh)) | (v << sh);
-    b[byte] = (uint8_t)(w & 0xFFu);
-    b[byte + 1u] = (uint8_t)(w >> 8);
+    uint8_t *b = dec->range[idx - FBA_FIRST_LL] + e;
+    unsigned w = (unsigned)b[0] | ((unsigned)b[1] << 8);
+    unsigned v = (code & 31u) | ((quant & 31u) << 5), m = 0x3FFu;
+    switch (e) {
+    case 0:
+        break;
+    case 1:
+        v <<= 2, m <<= 2;
+        break;
+    case 2:
+        v <<= 4, m <<= 4;
+        break;
+    default:
+        v <<= 6, m <<= 6;
+        break;
+    }
+    w = (w & ~m) | v;
+    b[0] = (uint8_t)(w & 0xFFu);
+    b[1] = (uint8_t)(w >> 8);
+}
+
+/* fba_range_levels(v, quant) = v * 60 / max(quant, 1) (v <= 31) without the division: the
+ * divisor's reciprocal recip = 65536 / d + 1 (d = 2..31; 0 for d = 1) gives
+ * (v * 60 * recip) >> 16 = v * 60 / d for every v <= 31 (tests/test_fba_dec_fast.c checks
+ * every pair against fba_range_levels()). */
+static uint16_t range_recip(unsigned quant)
+{
+    return quant <= 1u ? 0u : (uint16_t)(65536ul / quant + 1u);
+}
+
+static int16_t levels_fast(unsigned v, uint16_t recip)
+{
+    uint16_t x = (uint16_t)((v & 31u) * FBA_RANGE_DELTA);
+    if (!recip)
+        return (int16_t)x;
+    return (int16_t)(((uint32_t)x * recip) >> 16);
 }
 
 /* Magnitude in levels of a stored entry. */
@@ -81,6 +125,16 @@ static int16_t rg_levels(const core_t *dec, unsigned idx, unsigned e)
 {
     unsigned v = rg_get(dec, idx, e);
     return fba_range_levels(v & 31u, v >> 5);
+}
+
+/* rg_levels() with the reciprocal of quant at hand (recip = range_recip(quant)): entries
+ * stored with that fap_quant (the usual case) take no division. */
+static int16_t rg_levels_q(const core_t *dec, unsigned idx, unsigned e, unsigned quant, uint16_t recip)
+{
+    unsigned v = rg_get(dec, idx, e);
+    if ((v >> 5) != quant)
+        return fba_range_levels(v & 31u, v >> 5);
+    return levels_fast(v, recip);
 }
 
 /* The reference decoder derives the default ranges of a table pair (t = 0 intra, 1 inter) at an
@@ -115,23 +169,6 @@ static unsigned read5_at(const core_t *dec, uint32_t pos)
     if (sh > 3u)
         w |= b[1];
     return (w >> (11u - sh)) & 31u;
-}
-
-/* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of coded FAP idx while its intra
- * frame is decoded: the frame's own table (the code of the FAP after `coded` earlier coded
- * FAPs and `markers` markers, table_markers_through(idx)), else the defaults if they are due
- * (`due`: rg_defaults_due(dec, 0), constant during the frame), else the stored entry. */
-static int16_t intra_levels(const core_t *dec, const frame_hdr_t *h, unsigned idx, unsigned coded, unsigned e,
-                            int due, unsigned markers)
-{
-    (void)idx;
-    if (h->table_at[e]) {
-        uint32_t at = h->frame_start + h->table_at[e] + markers + 5u * coded;
-        return fba_range_levels(read5_at(dec, at), dec->fap_quant);
-    }
-    if (due)
-        return fba_range_levels(fba_default_range_v(idx, 0), dec->fap_quant);
-    return rg_levels(dec, idx, e);
 }
 
 /* Symbol range [min, max] in levels of a sub-value, or of low-level FAP idx in an inter frame. */
@@ -201,12 +238,15 @@ static pepfap_err_t decode_symbol(const core_t *dec, fba_arith_dec_t *ad, fba_bi
     uint16_t total;
     fba_model_t m;
     uint16_t n = (uint16_t)((uint32_t)(hi - lo) + 1u);
-    if (!h->is_intra) {
-        m.cumul = dec->cfg.model_mem + h->model_off;
-        m.n = n;
-    } else {
-        fba_model_uniform(&m, n);
+    if (h->is_intra) { /* the uniform model: one call (fba_arith_dec_uniform) */
+        uint16_t c;
+        pepfap_err_t e = fba_arith_dec_uniform(ad, r, n, &c);
+        *s = (uint16_t)(n - 1u - c);
+        *q = (int32_t)*s + lo;
+        return e;
     }
+    m.cumul = dec->cfg.model_mem + h->model_off;
+    m.n = n;
     total = fba_model_total(&m);
     cum = fba_arith_dec_target(ad, total);
     if (cum < 0)
@@ -276,13 +316,89 @@ static pepfap_err_t decode_sub_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *
     return PEPFAP_OK;
 }
 
-static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec_t *ad, unsigned idx,
-                        unsigned coded, unsigned kept)
+
+/* ---- the low-level segment -------------------------------------------------------------------
+ * One symbol per coded FAP 3..68 (spec 5.7); the segment always exists. The walk over the FAPs
+ * keeps, instead of recomputing them per FAP: the mask byte and bit of the FAP (no variable
+ * shift), its group and the range-table markers (one before every fourth FAP of a group), and in
+ * an intra frame that sends its own intra tables the bit position of the FAP's code in each. */
+typedef struct {
+    unsigned idx, coded, kept, g, gfirst, gend;
+    const uint8_t *gm, *km; /* the bytes of group_mask and keep that hold idx's bit */
+    uint8_t bit;
+    uint8_t due;            /* intra frame: the default intra ranges apply (rg_defaults_due) */
+    uint8_t tables;         /* intra frame: bit e set = it sends its own intra table e */
+    uint16_t recip;         /* range_recip(fap_quant) */
+    uint16_t tab_off;       /* offset of idx's code in each of them: markers + 5 x coded FAPs */
+} ll_walk_t;
+
+static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w, unsigned idx)
+{
+    unsigned g;
+    for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
+        ;
+    w->idx = idx;
+    w->g = g;
+    w->gfirst = fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
+    w->gend = fba_group_first(g);
+    w->gm = dec->group_mask + (idx >> 3);
+    w->km = dec->keep + (idx >> 3);
+    w->bit = (uint8_t)(1u << (idx & 7u));
+    w->due = (uint8_t)(h->is_intra && rg_defaults_due(dec, 0));
+    w->recip = range_recip(dec->fap_quant);
+    w->tables = (uint8_t)(h->is_intra ? (h->table_at[RG_IMAX] ? 1u : 0u) | (h->table_at[RG_IMIN] ? 2u : 0u) : 0u);
+    w->tab_off = (uint16_t)(table_markers_through(idx) + 5u * w->coded);
+}
+
+static void ll_walk_next(ll_walk_t *w)
+{
+    w->idx++;
+    w->bit = (uint8_t)(w->bit << 1);
+    if (!w->bit) {
+        w->bit = 1u;
+        w->gm++;
+        w->km++;
+    }
+    if (w->idx == w->gend) {
+        w->gfirst = w->gend;
+        w->gend = fba_group_first(++w->g);
+    }
+    if (((w->idx - w->gfirst) & 3u) == 0u) /* a marker before this FAP's code */
+        w->tab_off++;
+}
+
+/* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of the coded FAP w->idx: the frame's
+ * own table, else the defaults if they are due, else the stored entry. */
+static int16_t ll_intra_levels(const core_t *dec, const frame_hdr_t *h, const ll_walk_t *w, unsigned e)
+{
+    if (w->tables & (1u << e))
+        return levels_fast(read5_at(dec, h->frame_start + h->table_at[e] + w->tab_off), w->recip);
+    if (w->due)
+        return levels_fast(fba_default_range_v(w->idx, 0), w->recip);
+    return rg_levels_q(dec, w->idx, e, dec->fap_quant, w->recip);
+}
+
+/* Can a legal stream carry intra level q of FAP idx (|dequant(q)| <= legal_max(idx))? For the
+ * levels a range admits (|q| <= 1860) and fap_quant <= 31 that is |q| * fap_quant <= 1860
+ * (value q * QP * fap_quant against 1860 * QP; QP >= 1 for FAPs 3..68; tests check it against
+ * the plain formula for every FAP, level and fap_quant). */
+static int intra_legal(unsigned idx, int32_t q, unsigned fq)
+{
+    uint32_t mag = q < 0 ? 0u - (uint32_t)q : (uint32_t)q;
+    int32_t v, lim;
+    if (mag <= FBA_RANGE_V_MAX * FBA_RANGE_DELTA && fq <= 31u)
+        return (uint16_t)((uint16_t)mag * (uint16_t)fq) <= (uint16_t)(FBA_RANGE_V_MAX * FBA_RANGE_DELTA);
+    v = fba_dequant(q, fba_step_ll(idx, fq));
+    lim = legal_max(idx);
+    return v <= lim && v >= -lim;
+}
+
+static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec_t *ad, const ll_walk_t *w)
 {
     h->resumable = 1;
-    h->next_idx = (uint8_t)idx;
-    h->next_coded = (uint8_t)coded;
-    h->next_kept = (uint8_t)kept;
+    h->next_idx = (uint8_t)w->idx;
+    h->next_coded = (uint8_t)w->coded;
+    h->next_kept = (uint8_t)w->kept;
     h->pos = r->pos;
     h->zero_run = r->zero_run;
     h->low = ad->low;
@@ -290,8 +406,44 @@ static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec
     h->code = ad->code;
 }
 
-/* The low-level segment: one symbol per coded FAP 3..68 (spec 5.7). It always exists.
- * Before each symbol the decoder state is kept in h (the resume point); when the input runs out
+/* One coded low-level FAP: its symbol, then what a complete symbol settles (the inter model,
+ * the intra legality, the kept level). */
+static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h, ll_walk_t *w)
+{
+    int32_t q, lo, hi;
+    uint16_t s;
+    pepfap_err_t e;
+    if (h->is_intra) {
+        uint16_t cum;
+        lo = -(int32_t)ll_intra_levels(dec, h, w, RG_IMIN);
+        hi = ll_intra_levels(dec, h, w, RG_IMAX);
+        e = fba_arith_dec_uniform(ad, r, (uint16_t)(hi - lo + 1), &cum);
+        s = (uint16_t)((uint16_t)(hi - lo) - cum);
+        q = (int32_t)s + lo;
+    } else {
+        lo = -(int32_t)rg_levels(dec, w->idx, RG_PMIN);
+        hi = rg_levels(dec, w->idx, RG_PMAX);
+        e = decode_symbol(dec, ad, r, h, lo, hi, &s, &q);
+    }
+    if (r->short_read || e != PEPFAP_OK) /* short: whatever e says, the bits are missing */
+        return e;
+    if (!h->is_intra) {
+        fba_model_t m;
+        m.cumul = dec->cfg.model_mem + h->model_off;
+        m.n = (uint16_t)((uint32_t)(hi - lo) + 1u);
+        fba_model_update(&m, s);
+        h->model_off += m.n;
+    } else if (!intra_legal(w->idx, q, dec->fap_quant)) { /* see legal_max() */
+        return PEPFAP_ERR_VALUE;
+    }
+    if (*w->km & w->bit)
+        dec->level[w->kept++] = (int16_t)q;
+    w->coded++;
+    w->tab_off = (uint16_t)(w->tab_off + 5u);
+    return PEPFAP_OK;
+}
+
+/* Before each symbol the decoder state is kept in h (the resume point); when the input runs out
  * the loop stops before touching anything, and the next attempt continues from there. A complete
  * symbol is final: its level is kept (kept FAPs only; the values are formed when the frame is
  * accepted) and its inter model is updated at once (a resumed attempt never decodes it again; a
@@ -299,13 +451,13 @@ static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec
 static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, int resume)
 {
     fba_arith_dec_t ad;
-    unsigned idx = FBA_FIRST_LL, coded = 0, kept = 0, first_idx, markers, g, gfirst, gend;
-    int due = h->is_intra && rg_defaults_due(dec, 0);
+    ll_walk_t w;
     pepfap_err_t e;
+    w.coded = 0;
+    w.kept = 0;
     if (resume) {
-        idx = h->next_idx;
-        coded = h->next_coded;
-        kept = h->next_kept;
+        w.coded = h->next_coded;
+        w.kept = h->next_kept;
         r->pos = h->pos;
         r->zero_run = h->zero_run;
         ad.low = h->low;
@@ -316,57 +468,19 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
         if (e != PEPFAP_OK || r->short_read)
             return e;
     }
-    /* Markers of a range table up to FAP idx (table_markers_through()), counted along. */
-    first_idx = idx;
-    markers = table_markers_through(idx);
-    for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
-        ;
-    gfirst = fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
-    gend = fba_group_first(g);
-    for (; idx < PEPFAP_NUM_FAPS; idx++) {
-        int32_t q, lo, hi;
-        uint16_t s;
-        if (idx != first_idx) {
-            if (idx == gend) {
-                gfirst = gend;
-                gend = fba_group_first(++g);
-            }
-            if ((idx - gfirst) % 4u == 0u)
-                markers++;
-        }
-        if (!fba_mask_bit(dec->group_mask, idx))
+    ll_walk_start(dec, h, &w, resume ? h->next_idx : FBA_FIRST_LL);
+    for (; w.idx < PEPFAP_NUM_FAPS; ll_walk_next(&w)) {
+        if (!(*w.gm & w.bit))
             continue;
-        save_resume(h, r, &ad, idx, coded, kept);
-        if (h->is_intra) {
-            lo = -(int32_t)intra_levels(dec, h, idx, coded, RG_IMIN, due, markers);
-            hi = intra_levels(dec, h, idx, coded, RG_IMAX, due, markers);
-        } else {
-            lo = -(int32_t)rg_levels(dec, idx, RG_PMIN);
-            hi = rg_levels(dec, idx, RG_PMAX);
-        }
-        e = decode_symbol(dec, &ad, r, h, lo, hi, &s, &q);
-        if (r->short_read) /* whatever e says: not real, the bits are missing */
+        save_resume(h, r, &ad, &w);
+        e = ll_symbol(dec, &ad, r, h, &w);
+        if (r->short_read)
             return PEPFAP_OK;
         if (e != PEPFAP_OK)
             return e;
-        if (!h->is_intra) {
-            fba_model_t m;
-            m.cumul = dec->cfg.model_mem + h->model_off;
-            m.n = (uint16_t)((uint32_t)(hi - lo) + 1u);
-            fba_model_update(&m, s);
-            h->model_off += m.n;
-        }
-        if (h->is_intra) { /* an intra value a legal stream cannot carry: see legal_max() */
-            int32_t v = fba_dequant(q, fba_step_ll(idx, dec->fap_quant)), lim = legal_max(idx);
-            if (v > lim || v < -lim)
-                return PEPFAP_ERR_VALUE;
-        }
-        if (fba_mask_bit(dec->keep, idx))
-            dec->level[kept++] = (int16_t)q;
-        coded++;
     }
     /* Past the last symbol: a later attempt (look-ahead or integrity bytes missing) resumes here. */
-    save_resume(h, r, &ad, PEPFAP_NUM_FAPS, coded, kept);
+    save_resume(h, r, &ad, &w);
     fba_bitr_rewind_segment(r);
     return PEPFAP_OK;
 }
@@ -377,14 +491,22 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
 static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
 {
     unsigned idx, g = 1, j = 0, gend = fba_group_first(1);
+    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
+    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u));
     for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+        uint8_t coded = *m & bit;
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            m++;
+        }
         if (idx == gend) {
             j = 0;
             gend = fba_group_first(++g);
         }
-        if (j % 4u == 0u && fba_bitr_bit(r) != 1u)
+        if ((j & 3u) == 0u && fba_bitr_bit(r) != 1u)
             return PEPFAP_ERR_MARKER;
-        if (fba_mask_bit(dec->group_mask, idx)) {
+        if (coded) {
             /* the codes are read only to commit them; checking the markers skips them */
             if (r->pos + 5u > r->end) {
                 r->short_read = 1;
@@ -398,21 +520,41 @@ static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
     return PEPFAP_OK;
 }
 
+/* The mask bits of group g (types 1 and 2: one bit per FAP, at most 16, read at once; 0: none
+ * coded; 3: all), written with a moving bit instead of a shift by the FAP index. */
+static void set_group_mask(core_t *dec, fba_bitr_t *r, unsigned g, unsigned type)
+{
+    unsigned idx = fba_group_first(g - 1u), end = fba_group_first(g), n = end - idx;
+    uint8_t *m = dec->group_mask + (idx >> 3), bit = (uint8_t)(1u << (idx & 7u));
+    uint16_t bits = type == 3u ? 0xFFFFu : 0u, top = (uint16_t)(1u << (n - 1u));
+    if (type == 1u || type == 2u)
+        bits = (uint16_t)fba_bitr_bits(r, n);
+    for (; idx < end; idx++) {
+        if (bits & top)
+            *m = (uint8_t)(*m | bit);
+        else
+            *m = (uint8_t)(*m & (uint8_t)~bit);
+        bits = (uint16_t)(bits << 1);
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            m++;
+        }
+    }
+}
+
 /* The FAP data header of an intra frame (spec 5.4), up to and including the range tables, which
  * are only checked and located here (they become the decoder's when the frame is accepted). */
 static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
 {
-    unsigned g, idx, k;
+    unsigned g, k;
     dec->fap_quant = (uint8_t)fba_bitr_bits(r, 5);
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         unsigned type;
         if (fba_bitr_bit(r) != 1u)
             return PEPFAP_ERR_MARKER;
         type = (unsigned)fba_bitr_bits(r, 2);
-        for (idx = fba_group_first(g - 1u); idx < fba_group_first(g); idx++) {
-            unsigned bit = (type == 3u) ? 1u : (type == 0u) ? 0u : fba_bitr_bit(r);
-            set_mask(dec->group_mask, idx, bit);
-        }
+        set_group_mask(dec, r, g, type);
     }
     dec->gender = (uint8_t)fba_bitr_bit(r);
     if (fba_bitr_bit(r) != 0u) /* coding_type 1: DCT, no syntax available (spec 10) */
@@ -476,14 +618,11 @@ static pepfap_err_t check_integrity(const core_t *dec, fba_bitr_t *r, uint32_t f
     return crc == crc_sent ? PEPFAP_OK : PEPFAP_ERR_INTEGRITY;
 }
 
-/* One frame from r->pos (after any plane start code). */
-static pepfap_err_t decode_frame(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, uint32_t frame_start,
-                                int resume)
+/* The frame header (spec 5.3): is_intra, the object mask, an intra frame's rate and time code,
+ * the frames to skip. */
+static pepfap_err_t decode_frame_header(fba_bitr_t *r, frame_hdr_t *h)
 {
     unsigned mask;
-    pepfap_err_t e;
-    if (resume)
-        goto low_level;
     h->is_intra = (uint8_t)fba_bitr_bit(r);
     mask = (unsigned)fba_bitr_bits(r, 2);
     if (r->short_read)
@@ -516,8 +655,20 @@ static pepfap_err_t decode_frame(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, uin
             h->skip = (uint16_t)(h->skip + chunk > 65535u ? 65535u : h->skip + chunk);
         } while (chunk == 15u && !r->short_read);
     }
-    if (r->short_read)
-        return PEPFAP_OK;
+    return PEPFAP_OK;
+}
+
+/* One frame from r->pos (after any plane start code); resume: continue in its low-level
+ * segment where the last attempt stopped. */
+static pepfap_err_t decode_frame(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, uint32_t frame_start,
+                                int resume)
+{
+    pepfap_err_t e;
+    if (resume)
+        goto low_level;
+    e = decode_frame_header(r, h);
+    if (e != PEPFAP_OK || r->short_read)
+        return e;
     if (!h->is_intra && !dec->have_intra)
         return PEPFAP_ERR_NO_INTRA;
     if (h->is_intra) {
@@ -700,14 +851,14 @@ static pepfap_err_t fail(core_t *dec, pepfap_err_t e, uint32_t hunt_from)
     return e;
 }
 
-/* Looks for a start code at byte positions from dec->pos. Returns PEPFAP_OK when synced (an
- * object start code, or a plane start code followed by an intra frame), PEPFAP_END on an end
- * code, PEPFAP_NEED_INPUT otherwise. */
-static pepfap_err_t hunt(core_t *dec)
+/* Looks for a start code at byte positions from dec->pos: HUNT_SYNCED at an object start code,
+ * or a plane start code followed by an intra frame; HUNT_END at an end code; HUNT_MORE when the
+ * bytes fed so far hold neither. */
+static hunt_t hunt(core_t *dec)
 {
     const uint8_t *b = dec->cfg.buf;
     uint32_t i = (dec->pos + 7u) >> 3, start = i;
-    pepfap_err_t res = PEPFAP_NEED_INPUT;
+    hunt_t res = HUNT_MORE;
     for (; i + 4u <= dec->fill; i++) {
         uint8_t c;
         if (b[i] != 0u || b[i + 1u] != 0u || b[i + 2u] != 1u)
@@ -717,7 +868,7 @@ static pepfap_err_t hunt(core_t *dec)
             dec->pos = (i + 4u) * 8u;
             dec->stats.end_codes++;
             reset_stream_state(dec);
-            res = PEPFAP_END;
+            res = HUNT_END;
             break;
         }
         if (c == (SC_OBJECT & 0xFFu) || c == (SC_OBJECT_OLD & 0xFFu)) {
@@ -725,7 +876,7 @@ static pepfap_err_t hunt(core_t *dec)
             dec->pos = (i + 4u) * 8u;
             dec->state = ST_SYNCED;
             dec->after_plane_code = 0;
-            res = PEPFAP_OK;
+            res = HUNT_SYNCED;
             break;
         }
         if (c == (SC_PLANE & 0xFFu) || c == (SC_PLANE_OLD & 0xFFu)) {
@@ -735,12 +886,12 @@ static pepfap_err_t hunt(core_t *dec)
                 dec->pos = (i + 4u) * 8u;
                 dec->state = ST_SYNCED;
                 dec->after_plane_code = 1;
-                res = PEPFAP_OK;
+                res = HUNT_SYNCED;
                 break;
             }
         }
     }
-    if (res == PEPFAP_NEED_INPUT) {
+    if (res == HUNT_MORE) {
         /* Keep the last 3 bytes: a start code may straddle the next piece. */
         if (dec->finished)
             i = dec->fill;
@@ -814,19 +965,30 @@ static int32_t new_value(const core_t *dec, const frame_hdr_t *h, unsigned idx, 
 /* Can the inter frame's values be legal? A reconstruction beyond legal_max() (a spliced or
  * damaged stream: prediction from another stream's values or fap_quant) cannot. Intra values are
  * checked as they are decoded; here only kept FAPs have values to check. */
+/* The kept coded FAPs 3..68 of mask byte i (FAP 8i + 1 .. 8i + 8), as bits. */
+static uint8_t kept_coded(const core_t *dec, unsigned i)
+{
+    uint8_t m = (uint8_t)(dec->group_mask[i] & dec->keep[i]);
+    return i == 0u ? (uint8_t)(m & 0xFCu) : m; /* not FAP 1 / FAP 2 */
+}
+
 static int values_legal(const core_t *dec, const frame_hdr_t *h)
 {
-    unsigned idx, kept = 0;
+    unsigned i, idx, kept = 0;
     if (h->is_intra)
         return 1;
-    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-        int32_t v, lim;
-        if (!fba_mask_bit(dec->group_mask, idx) || !fba_mask_bit(dec->keep, idx))
-            continue;
-        v = new_value(dec, h, idx, dec->level[kept++]);
-        lim = legal_max(idx);
-        if (v > lim || v < -lim)
-            return 0;
+    for (i = 0; i < PEPFAP_MASK_BYTES; i++) {
+        uint8_t m = kept_coded(dec, i), bit = 1u;
+        for (idx = 8u * i; m; idx++, bit = (uint8_t)(bit << 1)) {
+            int32_t v, lim;
+            if (!(m & bit))
+                continue;
+            m = (uint8_t)(m & (uint8_t)~bit);
+            v = new_value(dec, h, idx, dec->level[kept++]);
+            lim = legal_max(idx);
+            if (v > lim || v < -lim)
+                return 0;
+        }
     }
     return 1;
 }
@@ -834,11 +996,15 @@ static int values_legal(const core_t *dec, const frame_hdr_t *h)
 /* The values of an accepted frame, from the levels of its kept FAPs. */
 static void commit_values(core_t *dec, const frame_hdr_t *h)
 {
-    unsigned idx, kept = 0;
-    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-        if (!fba_mask_bit(dec->group_mask, idx) || !fba_mask_bit(dec->keep, idx))
-            continue;
-        dec->recon->value[idx] = new_value(dec, h, idx, dec->level[kept++]);
+    unsigned i, idx, kept = 0;
+    for (i = 0; i < PEPFAP_MASK_BYTES; i++) {
+        uint8_t m = kept_coded(dec, i), bit = 1u;
+        for (idx = 8u * i; m; idx++, bit = (uint8_t)(bit << 1)) {
+            if (!(m & bit))
+                continue;
+            m = (uint8_t)(m & (uint8_t)~bit);
+            dec->recon->value[idx] = new_value(dec, h, idx, dec->level[kept++]);
+        }
     }
 }
 
@@ -888,68 +1054,116 @@ static int span_has_start_code(const core_t *dec, uint32_t from_bit, uint32_t la
     return 0;
 }
 
-static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
-{
-    fba_bitr_t r;
-    frame_hdr_t *h;
-    uint32_t prev_end, frame_start;
-    pepfap_err_t e;
-    unsigned k;
-    int start_code = 0, resume;
+/* ---- poll(): the stages of one call ----------------------------------------------------------
+ *
+ *          init / end code / error
+ *                  |
+ *                  v                      no start code yet: NEED_INPUT (after finish(): END)
+ *   +-----> [ HUNT ] ---------------------------------------------------------------------+
+ *   |          | object start code, or plane start code + intra frame                    |
+ *   |          v                                                                         |
+ *   |     [ SYNCED ] 1. stage_boundary: where does the next frame start?                 |
+ *   |          |       end code -> END (back to HUNT); bytes missing -> NEED_INPUT         |
+ *   |          |       bits before a code that are not stuffing -> drop (TRUNCATED)        |
+ *   |          v                                                                         |
+ *   |        2. stage_resume: continue the last attempt of this frame (its low-level     |
+ *   |          |       segment's resume point), or start it afresh                        |
+ *   |          v                                                                         |
+ *   |        3. decode_frame: header, FAP 1 / FAP 2, low-level segment, integrity field  |
+ *   |          v                                                                         |
+ *   |        4. stage_classify: bits missing -> NEED_INPUT (the next poll resumes);      |
+ *   |          |       an error -> its name (a start code inside: TRUNCATED)             |
+ *   |          v                                                                         |
+ *   |        5. stage_framing: legal values, the frame ends where the framing says       |
+ *   |          v                                                                         |
+ *   |        6. stage_commit: models, values, ranges, output, time -> FRAME (SYNCED)     |
+ *   |                                                                                    |
+ *   +-- drop(): any failure returns the error (< 0); the decoder hunts from the frame  <-+
+ *
+ * Each stage returns an internal step_t: go on, wait for bytes, or return *res to the caller
+ * (the public pepfap_err_t is only ever what poll() returns). */
+typedef enum {
+    STEP_NEXT = 0, /* go on with the next stage */
+    STEP_MORE,     /* the bytes so far do not settle it: poll() says PEPFAP_NEED_INPUT */
+    STEP_RETURN    /* poll() returns *res: an end code, or a dropped frame */
+} step_t;
 
-    if (!dec->cfg.buf) /* never initialised (zeroed memory): init always sets buf */
-        return PEPFAP_ERR_STATE;
-    h = &dec->part;
-    if (dec->state == ST_HUNT) {
-        e = hunt(dec);
-        if (e == PEPFAP_NEED_INPUT && dec->finished)
-            return PEPFAP_END;
-        if (e != PEPFAP_OK)
-            return e;
+static step_t drop(core_t *dec, pepfap_err_t e, uint32_t hunt_from, pepfap_err_t *res)
+{
+    *res = fail(dec, e, hunt_from);
+    return STEP_RETURN;
+}
+
+/* HUNT: look for the next object start code (or plane start code + intra frame). */
+static step_t stage_sync(core_t *dec, pepfap_err_t *res)
+{
+    hunt_t hr;
+    if (dec->state != ST_HUNT)
+        return STEP_NEXT;
+    hr = hunt(dec);
+    if (hr == HUNT_MORE && !dec->finished)
+        return STEP_MORE;
+    if (hr != HUNT_SYNCED) { /* an end code, or every byte used after finish() */
+        *res = PEPFAP_END;
+        return STEP_RETURN;
     }
-    fba_bitr_init(&r, dec->cfg.buf, dec->fill, dec->pos);
-    prev_end = dec->pos;
-    frame_start = dec->pos;
+    return STEP_NEXT;
+}
+
+/* 1. Where the next frame starts: after a plane start code (the hunt stopped there, or one
+ * follows the next_start_code stuffing), or right here (an inter frame without one). */
+static step_t stage_boundary(core_t *dec, fba_bitr_t *r, uint32_t *frame_start, int *start_code,
+                             pepfap_err_t *res)
+{
+    /* nextbits_bytealigned(): 32 bits after the stuffing (spec 5.2). Integrity streams have no
+     * stuffing between frames: the start code follows the CRC directly (SPEC.md 6). */
+    int integrity = (dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY) != 0, ok;
+    uint32_t a = integrity ? dec->pos : fba_bitr_next_aligned(dec->pos), v;
+    *frame_start = dec->pos;
+    *start_code = 0;
     if (dec->after_plane_code) {
-        start_code = 1;
-    } else {
-        /* nextbits_bytealigned(): 32 bits after the stuffing (spec 5.2). Integrity streams have
-         * no stuffing between frames: the start code follows the CRC directly (SPEC.md 6). */
-        int integrity = (dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY) != 0;
-        uint32_t a = integrity ? dec->pos : fba_bitr_next_aligned(dec->pos);
-        int ok;
-        uint32_t v = fba_bitr_peek32_at(&r, a, &ok);
-        if (!ok) {
-            if (!dec->finished)
-                return PEPFAP_NEED_INPUT;
-            if (a >= r.end && only_stuffing(dec, dec->pos, r.end)) { /* nothing but stuffing left */
-                dec->pos = (uint32_t)dec->fill * 8u;
-                return PEPFAP_END;
-            }
-            /* else what is left is decoded as a frame (the end of the data is its end) */
-        } else if (!integrity && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) &&
-                   !only_stuffing(dec, dec->pos, a)) {
-            /* Bits before the code that are not next_start_code stuffing: a frame a decoder
-             * of the standard cannot see, as nextbits_bytealigned() finds the code first
-             * (issue 18). Counted as dropped; its update is lost, so resync at an intra frame. */
-            return fail(dec, PEPFAP_ERR_TRUNCATED, a);
-        } else if (v == SC_PLANE || v == SC_PLANE_OLD) {
-            frame_start = a + 32u;
-            start_code = 1;
-        } else if (v == SC_END) {
-            dec->pos = a + 32u;
-            dec->stats.end_codes++;
-            dec->state = ST_HUNT;
-            reset_stream_state(dec);
-            return PEPFAP_END;
-        } else if (integrity) { /* every integrity frame has its start code */
-            return fail(dec, PEPFAP_ERR_INTEGRITY, dec->pos);
-        }
-        if (!ok && integrity)
-            return fail(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u);
+        *start_code = 1;
+        return STEP_NEXT;
     }
-    /* Continue the last attempt of this frame if it got into the low-level segment. */
-    resume = h->resumable && h->frame_start == frame_start;
+    v = fba_bitr_peek32_at(r, a, &ok);
+    if (!ok) {
+        if (!dec->finished)
+            return STEP_MORE;
+        if (a >= r->end && only_stuffing(dec, dec->pos, r->end)) { /* nothing but stuffing left */
+            dec->pos = (uint32_t)dec->fill * 8u;
+            *res = PEPFAP_END;
+            return STEP_RETURN;
+        }
+        /* else what is left is decoded as a frame (the end of the data is its end) */
+        return integrity ? drop(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u, res) : STEP_NEXT;
+    }
+    if (!integrity && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) && !only_stuffing(dec, dec->pos, a))
+        /* Bits before the code that are not next_start_code stuffing: a frame a decoder of the
+         * standard cannot see, as nextbits_bytealigned() finds the code first (issue 18).
+         * Counted as dropped; its update is lost, so resync at an intra frame. */
+        return drop(dec, PEPFAP_ERR_TRUNCATED, a, res);
+    if (v == SC_PLANE || v == SC_PLANE_OLD) {
+        *frame_start = a + 32u;
+        *start_code = 1;
+    } else if (v == SC_END) {
+        dec->pos = a + 32u;
+        dec->stats.end_codes++;
+        dec->state = ST_HUNT;
+        reset_stream_state(dec);
+        *res = PEPFAP_END;
+        return STEP_RETURN;
+    } else if (integrity) { /* every integrity frame has its start code */
+        return drop(dec, PEPFAP_ERR_INTEGRITY, dec->pos, res);
+    }
+    return STEP_NEXT;
+}
+
+/* 2. Continue the last attempt of this frame if it got into the low-level segment, else start
+ * the frame afresh (from the held FAP 1 / FAP 2). Returns 1 to resume. */
+static int stage_resume(core_t *dec, uint32_t frame_start, int start_code)
+{
+    frame_hdr_t *h = &dec->part;
+    int resume = h->resumable && h->frame_start == frame_start;
     if (!resume) {
         memset(h, 0, sizeof *h);
         h->frame_start = frame_start;
@@ -957,96 +1171,100 @@ static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba
         dec->wexpr = dec->expr;
     }
     h->start_code = (uint8_t)start_code;
-    r.pos = frame_start;
-    e = decode_frame(dec, &r, h, frame_start, resume);
-    if (r.short_read) {
-        /* Some bit was not there. Before finish() the same frame is tried again with more bytes
-         * (whatever error the missing bits caused is not real); after it, the frame is cut
-         * short, unless only arithmetic look-ahead beyond the frame was missing. */
-        if (!dec->finished) {
-            if (buffer_stuck(dec))
-                return fail(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u);
-            return PEPFAP_NEED_INPUT;
-        }
-        if (e != PEPFAP_OK || r.pos > r.end)
-            return fail(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u);
+    return resume;
+}
+
+/* The buffer is full with a frame not complete yet: it can never be (PEPFAP_ERR_OVERFLOW). */
+static step_t wait_or_overflow(core_t *dec, uint32_t frame_start, pepfap_err_t *res)
+{
+    if (buffer_stuck(dec))
+        return drop(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u, res);
+    return STEP_MORE;
+}
+
+/* 4. The attempt's outcome. Some bit was not there: before finish() the same frame is tried
+ * again with more bytes (whatever error the missing bits caused is not real); after it, the
+ * frame is cut short, unless only arithmetic look-ahead beyond the frame was missing.
+ * A fixed field broken by the zeros of a start code that begins in the bytes read (or the
+ * next byte) means the frame was cut short by that code: PEPFAP_ERR_TRUNCATED. Other errors
+ * keep their names: a stuffing error looks exactly like the reference decoder's false
+ * stuffing in the look-ahead (spec 14.6), and an unsupported or inter-before-intra frame
+ * followed by a start code is just that. The check waits for the code's bytes, so that the
+ * same input gives the same result however it is cut into pieces. An accepted frame must not
+ * contain a start code at all (start codes after r->pos belong to what follows). */
+static step_t stage_classify(core_t *dec, const fba_bitr_t *r, pepfap_err_t e, uint32_t frame_start,
+                             pepfap_err_t *res)
+{
+    if (r->short_read) {
+        if (!dec->finished)
+            return wait_or_overflow(dec, frame_start, res);
+        if (e != PEPFAP_OK || r->pos > r->end)
+            return drop(dec, PEPFAP_ERR_TRUNCATED, (uint32_t)dec->fill * 8u, res);
     }
-    /* A fixed field broken by the zeros of a start code that begins in the bytes read (or the
-     * next byte) means the frame was cut short by that code: PEPFAP_ERR_TRUNCATED. Other errors
-     * keep their names: a stuffing error looks exactly like the reference decoder's false
-     * stuffing in the look-ahead (spec 14.6), and an unsupported or inter-before-intra frame
-     * followed by a start code is just that. The check waits for the code's bytes, so that the
-     * same input gives the same result however it is cut into pieces. An accepted frame must not
-     * contain a start code at all (start codes after r.pos belong to what follows). */
     if (e != PEPFAP_OK) {
-        uint32_t last = (r.pos - 1u) >> 3;
+        uint32_t last = (r->pos - 1u) >> 3;
         if (e == PEPFAP_ERR_MARKER || e == PEPFAP_ERR_SYNTAX) {
             if (last + 5u > dec->fill && !dec->finished && !buffer_stuck(dec))
-                return PEPFAP_NEED_INPUT;
+                return STEP_MORE;
             if (span_has_start_code(dec, frame_start, last + 1u))
                 e = PEPFAP_ERR_TRUNCATED;
         }
-        return fail(dec, e, frame_start);
+        return drop(dec, e, frame_start, res);
     }
-    if ((r.pos >> 3) >= 4u && span_has_start_code(dec, frame_start, (r.pos >> 3) - 4u))
-        return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
+    if ((r->pos >> 3) >= 4u && span_has_start_code(dec, frame_start, (r->pos >> 3) - 4u))
+        return drop(dec, PEPFAP_ERR_TRUNCATED, frame_start, res);
+    return STEP_NEXT;
+}
 
-    if (!values_legal(dec, h))
-        return fail(dec, PEPFAP_ERR_VALUE, frame_start);
-    if (!(dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY)) {
-        /* Does the frame end where the stream's framing says? If a start or end code follows
-         * at the next byte boundary, only next_start_code stuffing may lie before it. Other bits
-         * there mean the frame was misread (a flipped bit that changed its mask or symbols:
-         * it ended early, or ran into the stuffing), unless they are a short inter frame that
-         * the code hides (SPEC.md 2.4: the next poll reports that one as dropped). The check
-         * waits for the code's 32 bits, so that however the input is cut the result is the same. */
-        uint32_t a = fba_bitr_next_aligned(r.pos);
-        int ok;
-        uint32_t v = fba_bitr_peek32_at(&r, a, &ok);
-        if (!ok && !dec->finished) {
-            if (buffer_stuck(dec))
-                return fail(dec, PEPFAP_ERR_OVERFLOW, frame_start + 8u);
-            return PEPFAP_NEED_INPUT;
-        }
-        if (ok && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) && !only_stuffing(dec, r.pos, a) &&
-            !hidden_frame_header(dec, r.pos, a))
-            return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
-        /* nor may a start code begin before its end (it ran into the code: misread too); the
-         * bytes of such a code have arrived, they lie before a + 32 */
-        if (r.pos > 0u && span_has_start_code(dec, frame_start, (r.pos - 1u) >> 3))
-            return fail(dec, PEPFAP_ERR_TRUNCATED, frame_start);
-    }
+/* 5. Values a legal stream can carry; without the integrity field, does the frame end where the
+ * stream's framing says? If a start or end code follows at the next byte boundary, only
+ * next_start_code stuffing may lie before it. Other bits there mean the frame was misread (a
+ * flipped bit that changed its mask or symbols: it ended early, or ran into the stuffing),
+ * unless they are a short inter frame that the code hides (SPEC.md 2.4: the next poll reports
+ * that one as dropped). The check waits for the code's 32 bits, so that however the input is
+ * cut the result is the same. */
+static step_t stage_framing(core_t *dec, const fba_bitr_t *r, uint32_t frame_start, pepfap_err_t *res)
+{
+    uint32_t a, v;
+    int ok;
+    if (!values_legal(dec, &dec->part))
+        return drop(dec, PEPFAP_ERR_VALUE, frame_start, res);
+    if (dec->cfg.flags & PEPFAP_FBADEC_INTEGRITY)
+        return STEP_NEXT;
+    a = fba_bitr_next_aligned(r->pos);
+    v = fba_bitr_peek32_at(r, a, &ok);
+    if (!ok && !dec->finished)
+        return wait_or_overflow(dec, frame_start, res);
+    if (ok && (v == SC_PLANE || v == SC_PLANE_OLD || v == SC_END) && !only_stuffing(dec, r->pos, a) &&
+        !hidden_frame_header(dec, r->pos, a))
+        return drop(dec, PEPFAP_ERR_TRUNCATED, frame_start, res);
+    /* nor may a start code begin before its end (it ran into the code: misread too); the bytes
+     * of such a code have arrived, they lie before a + 32 */
+    if (r->pos > 0u && span_has_start_code(dec, frame_start, (r->pos - 1u) >> 3))
+        return drop(dec, PEPFAP_ERR_TRUNCATED, frame_start, res);
+    return STEP_NEXT;
+}
 
-    /* Accepted. */
-    dec->after_plane_code = 0;
-    h->resumable = 0;
-    if (!h->is_intra) { /* the sub-value models (those of FAPs 3..68 are updated already) */
-        uint32_t off = 0;
-        for (k = 0; k < FBA_NUM_SUB; k++) {
-            fba_model_t m;
-            if (!fba_mask_bit(dec->group_mask, param_fap(k)))
-                continue;
-            m.cumul = dec->cfg.model_mem + off;
-            m.n = (uint16_t)model_words(dec, k);
-            off += m.n;
-            fba_model_update(&m, h->sym[k]);
-        }
+/* 6a. The sub-value models of an accepted inter frame (those of FAPs 3..68 are updated already). */
+static void commit_sub_models(core_t *dec, const frame_hdr_t *h)
+{
+    uint32_t off = 0;
+    unsigned k;
+    for (k = 0; k < FBA_NUM_SUB; k++) {
+        fba_model_t m;
+        if (!fba_mask_bit(dec->group_mask, param_fap(k)))
+            continue;
+        m.cumul = dec->cfg.model_mem + off;
+        m.n = (uint16_t)model_words(dec, k);
+        off += m.n;
+        fba_model_update(&m, h->sym[k]);
     }
-    commit_values(dec, h);
-    if (h->is_intra) {
-        /* The inter models restart uniform at every intra frame (spec 7); they are laid out at
-         * the first inter frame that needs them (an intra-only stream never pays for that). */
-        dec->models_bound = 0;
-        commit_ranges(dec, h);
-        dec->have_intra = 1;
-        dec->stats.intra_frames++;
-        if (dec->pending_resync) {
-            dec->pending_resync = 0;
-            dec->stats.resyncs++;
-        }
-    }
-    if (h->clamped)
-        dec->stats.clamped++;
+}
+
+/* 6b. The frame the decoder holds becomes the output: mask, left/right fill, FAP 1 / FAP 2. */
+static void commit_output(core_t *dec, pepfap_fap_frame_t *frame)
+{
+    unsigned k;
     for (k = 0; k < PEPFAP_MASK_BYTES; k++)
         dec->recon->mask[k] = (uint8_t)(dec->group_mask[k] & dec->keep[k]);
     /* MPEG-4 left/right fill (SPEC.md 11.1), on the frame the decoder holds: the filled side is
@@ -1067,12 +1285,66 @@ static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba
         dec->recon->expression.intensity2 = 63u;
     if (frame && frame != dec->recon)
         memcpy(frame, dec->recon, sizeof *frame);
+}
+
+/* 6. Accepted: everything the frame changes becomes the decoder's. */
+static void stage_commit(core_t *dec, const fba_bitr_t *r, pepfap_fap_frame_t *frame,
+                         pepfap_fba_dec_info_t *info, uint32_t prev_end)
+{
+    frame_hdr_t *h = &dec->part;
+    dec->after_plane_code = 0;
+    h->resumable = 0;
+    if (!h->is_intra)
+        commit_sub_models(dec, h);
+    commit_values(dec, h);
+    if (h->is_intra) {
+        /* The inter models restart uniform at every intra frame (spec 7); they are laid out at
+         * the first inter frame that needs them (an intra-only stream never pays for that). */
+        dec->models_bound = 0;
+        commit_ranges(dec, h);
+        dec->have_intra = 1;
+        dec->stats.intra_frames++;
+        if (dec->pending_resync) {
+            dec->pending_resync = 0;
+            dec->stats.resyncs++;
+        }
+    }
+    if (h->clamped)
+        dec->stats.clamped++;
+    commit_output(dec, frame);
     dec->stats.frames++;
     advance_time(dec, h, info);
     if (info)
-        info->bits = r.pos - prev_end;
-    dec->pos = r.pos;
-    return PEPFAP_FRAME;
+        info->bits = r->pos - prev_end;
+    dec->pos = r->pos;
+}
+
+static pepfap_err_t core_poll(core_t *dec, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info)
+{
+    fba_bitr_t r;
+    uint32_t prev_end, frame_start = 0;
+    pepfap_err_t res = PEPFAP_NEED_INPUT;
+    int start_code = 0;
+    step_t st;
+    if (!dec->cfg.buf) /* never initialised (zeroed memory): init always sets buf */
+        return PEPFAP_ERR_STATE;
+    st = stage_sync(dec, &res);
+    fba_bitr_init(&r, dec->cfg.buf, dec->fill, dec->pos);
+    prev_end = dec->pos;
+    if (st == STEP_NEXT)
+        st = stage_boundary(dec, &r, &frame_start, &start_code, &res);
+    if (st == STEP_NEXT) {
+        int resume = stage_resume(dec, frame_start, start_code);
+        r.pos = frame_start;
+        st = stage_classify(dec, &r, decode_frame(dec, &r, &dec->part, frame_start, resume), frame_start, &res);
+    }
+    if (st == STEP_NEXT)
+        st = stage_framing(dec, &r, frame_start, &res);
+    if (st == STEP_NEXT) {
+        stage_commit(dec, &r, frame, info, prev_end);
+        return PEPFAP_FRAME;
+    }
+    return st == STEP_MORE ? PEPFAP_NEED_INPUT : res;
 }
 
 /* ---- the two configurations ------------------------------------------------------------------ */
