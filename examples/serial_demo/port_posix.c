@@ -108,33 +108,6 @@ static int usage_error(const char *msg, const char *arg)
     return 2;
 }
 
-static char *read_file(const char *path)
-{
-    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    char *buf = NULL;
-    size_t n = 0, cap = 0;
-    int c;
-    if (!f)
-        return NULL;
-    while ((c = getc(f)) != EOF) {
-        if (n + 2 > cap) {
-            char *p = realloc(buf, cap = cap ? 2 * cap : 4096);
-            if (!p) {
-                free(buf);
-                return NULL;
-            }
-            buf = p;
-        }
-        buf[n++] = (char)c;
-    }
-    if (!buf && !(buf = malloc(1)))
-        return NULL;
-    buf[n] = '\0';
-    if (f != stdin)
-        fclose(f);
-    return buf;
-}
-
 static int parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *v)
 {
     char *end;
@@ -145,177 +118,246 @@ static int parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigne
     return !errno && !*end && *v >= lo && *v <= hi;
 }
 
-int main(int argc, char **argv)
-{
-    static host_port_t hp;
+typedef struct {
     demo_config_t cfg;
-    demo_port_t port;
-    demo_result_t res;
-    const char *device = "-", *script_path = NULL, *dump_path = NULL;
-    char *script = NULL, err[256];
-    unsigned long baud = 115200, v;
-    int i, have_device = 0, expand_only = 0;
-    pepfap_err_t r;
+    const char *device, *script_path, *dump_path;
+    unsigned long baud;
+    int have_device, expand_only, fast;
+} demo_opts_t;
 
-    demo_config_default(&cfg);
+/* An option with a number; 1 taken, 0 not one of them, 2 usage error. */
+static int demo_number(demo_opts_t *o, const char *a, const char *next)
+{
+    static const struct {
+        const char *name, *msg;
+        unsigned long lo, hi;
+    } opts[] = {
+        {"--fps", "--fps needs 1..255", 1, 255},
+        {"--frames", "--frames needs a positive count", 1, 100000000},
+        {"--intra-period", "--intra-period needs 0..65535", 0, 65535},
+        {"--quant", "--quant needs 0..31", 0, 31},
+        {"--table-period", "--table-period needs 0..255", 0, 255},
+    };
+    unsigned long v;
+    unsigned k;
+    for (k = 0; k < sizeof opts / sizeof opts[0] && strcmp(a, opts[k].name) != 0; k++)
+        ;
+    if (k == sizeof opts / sizeof opts[0])
+        return 0;
+    if (!parse_uint(next, opts[k].lo, opts[k].hi, &v))
+        return usage_error(opts[k].msg, next);
+    if (k == 0)
+        o->cfg.enc.frame_rate = (uint8_t)v;
+    else if (k == 1)
+        o->cfg.max_frames = (uint32_t)v;
+    else if (k == 2)
+        o->cfg.enc.intra_period = (uint16_t)v;
+    else if (k == 3)
+        o->cfg.enc.fap_quant = (uint8_t)v;
+    else
+        o->cfg.enc.table_period = (uint8_t)v;
+    return 1;
+}
+
+/* A switch; 1 taken, 0 not one of them. */
+static int demo_switch(demo_opts_t *o, const char *a)
+{
+    demo_config_t *cfg = &o->cfg;
+    if (strcmp(a, "--expand") == 0)
+        o->expand_only = 1;
+    else if (strcmp(a, "--loop") == 0)
+        cfg->loop = 1;
+    else if (strcmp(a, "--fast") == 0)
+        o->fast = 1;
+    else if (strcmp(a, "--default-ranges") == 0)
+        cfg->fitted = 0;
+    else if (strcmp(a, "--both-sides") == 0)
+        cfg->symmetric = 0;
+    else if (strcmp(a, "--inter") == 0)
+        cfg->enc.profile = PEPFAP_FBA_INTER;
+    else if (strcmp(a, "--no-integrity") == 0)
+        cfg->enc.flags &= (uint8_t)~PEPFAP_FBA_INTEGRITY;
+    else if (strcmp(a, "--no-start-codes") == 0)
+        cfg->enc.flags &= (uint8_t) ~(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY);
+    else
+        return 0;
+    return 1;
+}
+
+/* The options; -1 to go on, else the exit status. */
+static int parse_args(int argc, char **argv, demo_opts_t *o)
+{
+    int i, r;
+    memset(o, 0, sizeof *o);
+    demo_config_default(&o->cfg);
+    o->device = "-";
+    o->baud = 115200;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage(stdout);
             return 0;
         } else if (strcmp(a, "--baud") == 0) {
-            if (!(baud = tty_parse_baud(next)))
+            if (!(o->baud = tty_parse_baud(next)))
                 return usage_error("--baud needs a supported rate", next);
             i++;
-        } else if (strcmp(a, "--script") == 0) {
+        } else if (strcmp(a, "--script") == 0 || strcmp(a, "--dump") == 0) {
             if (!next)
-                return usage_error("--script needs a file", NULL);
-            script_path = argv[++i];
-        } else if (strcmp(a, "--fps") == 0) {
-            if (!parse_uint(next, 1, 255, &v))
-                return usage_error("--fps needs 1..255", next);
-            cfg.enc.frame_rate = (uint8_t)v;
+                return usage_error(a[2] == 's' ? "--script needs a file" : "--dump needs a file", NULL);
+            *(a[2] == 's' ? &o->script_path : &o->dump_path) = argv[++i];
+        } else if ((r = demo_number(o, a, next)) != 0) {
+            if (r == 2)
+                return 2;
             i++;
-        } else if (strcmp(a, "--frames") == 0) {
-            if (!parse_uint(next, 1, 100000000, &v))
-                return usage_error("--frames needs a positive count", next);
-            cfg.max_frames = (uint32_t)v;
-            i++;
-        } else if (strcmp(a, "--intra-period") == 0) {
-            if (!parse_uint(next, 0, 65535, &v))
-                return usage_error("--intra-period needs 0..65535", next);
-            cfg.enc.intra_period = (uint16_t)v;
-            i++;
-        } else if (strcmp(a, "--quant") == 0) {
-            if (!parse_uint(next, 0, 31, &v))
-                return usage_error("--quant needs 0..31", next);
-            cfg.enc.fap_quant = (uint8_t)v;
-            i++;
-        } else if (strcmp(a, "--table-period") == 0) {
-            if (!parse_uint(next, 0, 255, &v))
-                return usage_error("--table-period needs 0..255", next);
-            cfg.enc.table_period = (uint8_t)v;
-            i++;
-        } else if (strcmp(a, "--dump") == 0) {
-            if (!next)
-                return usage_error("--dump needs a file", NULL);
-            dump_path = argv[++i];
-        } else if (strcmp(a, "--expand") == 0)
-            expand_only = 1;
-        else if (strcmp(a, "--loop") == 0)
-            cfg.loop = 1;
-        else if (strcmp(a, "--fast") == 0)
-            hp.fast = 1;
-        else if (strcmp(a, "--default-ranges") == 0)
-            cfg.fitted = 0;
-        else if (strcmp(a, "--both-sides") == 0)
-            cfg.symmetric = 0;
-        else if (strcmp(a, "--inter") == 0)
-            cfg.enc.profile = PEPFAP_FBA_INTER;
-        else if (strcmp(a, "--no-integrity") == 0)
-            cfg.enc.flags &= (uint8_t)~PEPFAP_FBA_INTEGRITY;
-        else if (strcmp(a, "--no-start-codes") == 0)
-            cfg.enc.flags &= (uint8_t) ~(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY);
+        } else if (demo_switch(o, a))
+            continue;
         else if (a[0] == '-' && a[1] != '\0')
             return usage_error("unknown option", a);
-        else if (have_device)
+        else if (o->have_device)
             return usage_error("more than one device", a);
         else {
-            device = a;
-            have_device = 1;
+            o->device = a;
+            o->have_device = 1;
         }
     }
-    if (script_path) {
-        script = read_file(script_path);
-        if (!script) {
-            fprintf(stderr, "serial_demo: cannot read %s: %s\n", script_path, strerror(errno));
-            return 1;
-        }
-        if (sayscript_has_say(script)) { /* the board cannot speak: the host makes the tracks */
-            char *x = sayscript_expand(script, cfg.enc.frame_rate, "serial_demo", script_path, stderr);
-            free(script);
-            if (!x)
-                return 1;
-            script = x;
-        }
-        cfg.script = script;
+    return -1;
+}
+
+/* --script (its 'say' lines expanded). NULL: the built-in script, or *failed after a message. */
+static char *load_script(const demo_opts_t *o, int *failed)
+{
+    char *script, *x;
+    size_t len;
+    *failed = 0;
+    if (!o->script_path)
+        return NULL;
+    if (!(script = (char *)fbaio_read_all("serial_demo", o->script_path, NULL, &len))) {
+        fprintf(stderr, "serial_demo: cannot read %s: %s\n", o->script_path, strerror(errno));
+        *failed = 1;
+        return NULL;
     }
-    if (expand_only) {
-        int bad = fputs(script ? script : script_default, stdout) == EOF || fflush(stdout) != 0;
-        free(script);
-        return bad ? 1 : 0;
-    }
-    if (cfg.enc.profile == PEPFAP_FBA_INTER) {
-        cfg.enc_work_words = pepfap_fba_enc_work_words(&cfg.enc, NULL);
-        cfg.enc_work = calloc(cfg.enc_work_words ? cfg.enc_work_words : 1, sizeof *cfg.enc_work);
-        if (!cfg.enc_work) {
-            fprintf(stderr, "serial_demo: out of memory\n");
-            return 1;
-        }
-    }
-    if (strcmp(device, "-") == 0) {
+    if (!sayscript_has_say(script)) /* the board cannot speak: the host makes the tracks */
+        return script;
+    x = sayscript_expand(script, o->cfg.enc.frame_rate, "serial_demo", o->script_path, stderr);
+    free(script);
+    *failed = x == NULL;
+    return x;
+}
+
+/* The device (or stdout) and, with --dump, the decoder that reads what is sent. -1, 0, or the
+ * exit status after a message. */
+static int open_port(demo_opts_t *o, host_port_t *hp, demo_port_t *port)
+{
+    char err[256];
+    if (strcmp(o->device, "-") == 0) {
         if (isatty(STDOUT_FILENO))
             return usage_error("stdout is a terminal: give a serial device or redirect the output", NULL);
-        hp.fd = STDOUT_FILENO;
-    } else if ((hp.fd = tty_open(device, baud, 0, err, sizeof err)) < 0) {
+        hp->fd = STDOUT_FILENO;
+    } else if ((hp->fd = tty_open(o->device, o->baud, 0, err, sizeof err)) < 0) {
         fprintf(stderr, "serial_demo: %s\n", err);
         return 1;
     }
-    hp.period_ns = 1000000000L / cfg.enc.frame_rate;
-    port.ctx = &hp;
-    port.write = host_write;
-    port.wait_frame = host_wait_frame;
-    port.sent = NULL;
-    if (dump_path) {
-        if (fbaio_init(&hp.io, (cfg.enc.flags & PEPFAP_FBA_INTEGRITY) ? PEPFAP_FBADEC_INTEGRITY : 0u, 1024) != 0) {
+    hp->fast = o->fast;
+    hp->period_ns = 1000000000L / o->cfg.enc.frame_rate;
+    port->ctx = hp;
+    port->write = host_write;
+    port->wait_frame = host_wait_frame;
+    port->sent = NULL;
+    if (o->dump_path) {
+        if (fbaio_init(&hp->io, (o->cfg.enc.flags & PEPFAP_FBA_INTEGRITY) ? PEPFAP_FBADEC_INTEGRITY : 0u, 1024) != 0) {
             fprintf(stderr, "serial_demo: cannot start the --dump decoder\n");
             return 1;
         }
-        port.sent = host_sent;
+        port->sent = host_sent;
     }
+    return -1;
+}
 
-    r = demo_run(&cfg, &port, &res);
+/* --dump: what the decoder read from the sent bytes, as a .fap file. 0, or 1. */
+static int write_dump(host_port_t *hp, const demo_opts_t *o, const demo_result_t *res)
+{
+    const char *path = o->dump_path;
+    FILE *out;
+    size_t v;
+    fbaio_finish(&hp->io);
+    dump_collect(hp);
+    out = strcmp(path, "-") == 0 ? stdout : fopen(path, "w");
+    if (!out || fapfile_write_header(out, "serial_demo", o->cfg.enc.frame_rate, hp->count) != 0) {
+        fprintf(stderr, "serial_demo: cannot write %s\n", path);
+        return 1;
+    }
+    for (v = 0; v < hp->count; v++)
+        if (fapfile_write_frame(out, v, &hp->frames[v]) != 0) {
+            fprintf(stderr, "serial_demo: cannot write %s\n", path);
+            return 1;
+        }
+    if (out != stdout && fclose(out) != 0) {
+        fprintf(stderr, "serial_demo: cannot write %s\n", path);
+        return 1;
+    }
+    if (hp->count != res->frames || hp->dec_errors)
+        fprintf(stderr, "serial_demo: warning: the dump decoder got %zu of %lu frames (%u errors)\n", hp->count,
+                (unsigned long)res->frames, hp->dec_errors);
+    return 0;
+}
+
+/* Sends the script; the summary on stderr. The exit status. */
+static int run(demo_opts_t *o, host_port_t *hp, demo_port_t *port)
+{
+    const demo_config_t *cfg = &o->cfg;
+    demo_result_t res;
+    pepfap_err_t r = demo_run(cfg, port, &res);
     if (r < 0) {
         if (res.where == DEMO_AT_SCRIPT)
-            fprintf(stderr, "serial_demo: %s:%u: %s\n", script_path ? script_path : "<built-in>",
+            fprintf(stderr, "serial_demo: %s:%u: %s\n", o->script_path ? o->script_path : "<built-in>",
                     (unsigned)res.line, script_strerror(r));
         else if (res.where != DEMO_AT_PORT)
             fprintf(stderr, "serial_demo: frame %lu: %s\n", (unsigned long)res.frames, pepfap_strerror(r));
         return 1;
     }
-    if (dump_path) {
-        FILE *out;
-        fbaio_finish(&hp.io);
-        dump_collect(&hp);
-        out = strcmp(dump_path, "-") == 0 ? stdout : fopen(dump_path, "w");
-        if (!out || fapfile_write_header(out, "serial_demo", cfg.enc.frame_rate, hp.count) != 0) {
-            fprintf(stderr, "serial_demo: cannot write %s\n", dump_path);
+    if (o->dump_path && write_dump(hp, o, &res) != 0)
+        return 1;
+    fprintf(stderr, "serial_demo: sent %lu frames, %lu bytes (%s, %u fps, %s)\n", (unsigned long)res.frames,
+            (unsigned long)res.bytes, cfg->enc.profile == PEPFAP_FBA_INTER ? "inter" : "intra-only",
+            (unsigned)cfg->enc.frame_rate, cfg->enc.flags & PEPFAP_FBA_INTEGRITY ? "CRC-16" : "no integrity field");
+    if (hp->fd != STDOUT_FILENO) {
+        tcdrain(hp->fd);
+        close(hp->fd);
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static host_port_t hp;
+    static demo_opts_t o;
+    demo_port_t port;
+    char *script;
+    int rc, failed;
+
+    if ((rc = parse_args(argc, argv, &o)) >= 0)
+        return rc;
+    if ((script = load_script(&o, &failed)) == NULL && failed)
+        return 1;
+    o.cfg.script = script;
+    if (o.expand_only) {
+        int bad = fputs(script ? script : script_default, stdout) == EOF || fflush(stdout) != 0;
+        free(script);
+        return bad ? 1 : 0;
+    }
+    if (o.cfg.enc.profile == PEPFAP_FBA_INTER) {
+        o.cfg.enc_work_words = pepfap_fba_enc_work_words(&o.cfg.enc, NULL);
+        o.cfg.enc_work = calloc(o.cfg.enc_work_words ? o.cfg.enc_work_words : 1, sizeof *o.cfg.enc_work);
+        if (!o.cfg.enc_work) {
+            fprintf(stderr, "serial_demo: out of memory\n");
             return 1;
         }
-        for (v = 0; v < hp.count; v++)
-            if (fapfile_write_frame(out, v, &hp.frames[v]) != 0) {
-                fprintf(stderr, "serial_demo: cannot write %s\n", dump_path);
-                return 1;
-            }
-        if (out != stdout && fclose(out) != 0) {
-            fprintf(stderr, "serial_demo: cannot write %s\n", dump_path);
-            return 1;
-        }
-        if (hp.count != res.frames || hp.dec_errors)
-            fprintf(stderr, "serial_demo: warning: the dump decoder got %zu of %lu frames (%u errors)\n",
-                    hp.count, (unsigned long)res.frames, hp.dec_errors);
     }
-    fprintf(stderr, "serial_demo: sent %lu frames, %lu bytes (%s, %u fps, %s)\n",
-            (unsigned long)res.frames, (unsigned long)res.bytes,
-            cfg.enc.profile == PEPFAP_FBA_INTER ? "inter" : "intra-only", (unsigned)cfg.enc.frame_rate,
-            cfg.enc.flags & PEPFAP_FBA_INTEGRITY ? "CRC-16" : "no integrity field");
-    if (hp.fd != STDOUT_FILENO) {
-        tcdrain(hp.fd);
-        close(hp.fd);
-    }
+    if ((rc = open_port(&o, &hp, &port)) < 0)
+        rc = run(&o, &hp, &port);
     free(script);
-    free(cfg.enc_work);
+    free(o.cfg.enc_work);
     fbaio_free(&hp.io);
     free(hp.frames);
-    return 0;
+    return rc;
 }
