@@ -150,6 +150,17 @@ FILE *fbaio_open(const char *cmd, const char *path, FILE *diag)
     return f;
 }
 
+FILE *fbaio_start(fbaio_t *io, const char *cmd, const char *path, uint8_t flags, size_t buf_size, const char *why)
+{
+    FILE *in = fbaio_open(cmd, path, stderr);
+    if (in && fbaio_init(io, flags, buf_size) != 0) {
+        fprintf(stderr, "%s: %s\n", cmd, why);
+        fbaio_close(in);
+        return NULL;
+    }
+    return in;
+}
+
 void fbaio_close(FILE *f)
 {
     if (f && f != stdin)

@@ -70,6 +70,9 @@ int fbaio_run(fbaio_t *io, FILE *in, const char *cmd, const char *path, fbaio_si
 /* path '-': stdin. NULL after "CMD: PATH: cannot open: ..." on diag (may be NULL: silent). */
 FILE *fbaio_open(const char *cmd, const char *path, FILE *diag);
 void fbaio_close(FILE *f); /* closes it unless it is stdin */
+/* fbaio_open(), then fbaio_init(): the FILE, or NULL after "CMD: PATH: cannot open: ..." or, when
+ * the decoder does not start (out of memory), "CMD: WHY". */
+FILE *fbaio_start(fbaio_t *io, const char *cmd, const char *path, uint8_t flags, size_t buf_size, const char *why);
 /* "<stdin>" for "-", else path. */
 const char *fbaio_name(const char *path);
 

@@ -193,6 +193,12 @@ int outfile_fail(outfile_t *o, int err)
     return -1;
 }
 
+int usage_msg(const char *cmd, const char *msg, const char *arg)
+{
+    fprintf(stderr, "%s: %s%s%s\n", cmd, msg, arg ? ": " : "", arg ? arg : "");
+    return 2;
+}
+
 const char *input_errstr(FILE *in, int err)
 {
     if (err == EBADF && in == stdin)

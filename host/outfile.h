@@ -48,6 +48,9 @@ int outfile_fail(outfile_t *o, int err);
  * (EBADF on stdin), else strerror(err) ("Is a directory", ...). */
 const char *input_errstr(FILE *in, int err);
 
+/* A usage error: "CMD: MSG" or "CMD: MSG: ARG" (arg not NULL) on stderr. Returns 2. */
+int usage_msg(const char *cmd, const char *msg, const char *arg);
+
 /* Strict numbers for options: decimal digits only (no sign, no spaces, no trailing junk), within
  * [lo, hi]. 0, or -1 after "CMD: OPT: 'TEXT' is not a whole number in LO..HI". */
 int parse_count(const char *cmd, const char *opt, const char *text, unsigned long lo, unsigned long hi,

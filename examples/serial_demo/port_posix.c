@@ -12,6 +12,7 @@
 
 #include "fapfile.h"
 #include "fbaio.h"
+#include "outfile.h"
 #include "port.h"
 #include "sayscript.h"
 #include "script.h"
@@ -104,8 +105,7 @@ static void usage(FILE *out)
 
 static int usage_error(const char *msg, const char *arg)
 {
-    fprintf(stderr, "serial_demo: %s%s%s\n", msg, arg ? ": " : "", arg ? arg : "");
-    return 2;
+    return usage_msg("serial_demo", msg, arg);
 }
 
 static int parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *v)

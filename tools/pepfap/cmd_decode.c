@@ -223,13 +223,8 @@ static int decode_run(const decode_opts_t *o)
     int r;
     memset(&st, 0, sizeof st);
     st.o = o;
-    if (!(in = fbaio_open("pepfap decode", o->in_path, stderr)))
+    if (!(in = fbaio_start(&io, "pepfap decode", o->in_path, o->flags, 0, "decoder setup failed")))
         return 1;
-    if (fbaio_init(&io, o->flags, 0) != 0) {
-        fprintf(stderr, "pepfap decode: decoder setup failed\n");
-        fbaio_close(in);
-        return 1;
-    }
     /* -1: a read error (a directory, a closed stdin): a failure, nothing written */
     r = fbaio_run(&io, in, "pepfap decode", o->in_path, decode_sink, &st);
     fbaio_close(in);

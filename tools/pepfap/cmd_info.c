@@ -124,13 +124,10 @@ static int info_run(const info_opts_t *o)
     int r;
     memset(&t, 0, sizeof t);
     t.o = o;
-    if (!(fp = fbaio_open("pepfap info", o->in, stderr)))
+    fp = fbaio_start(&io, "pepfap info", o->in, o->integrity ? PEPFAP_FBADEC_INTEGRITY : 0u, FBAIO_BUF_MAX,
+                     "decoder init failed");
+    if (!fp)
         return 1;
-    if (fbaio_init(&io, o->integrity ? PEPFAP_FBADEC_INTEGRITY : 0u, FBAIO_BUF_MAX) != 0) {
-        fprintf(stderr, "pepfap info: decoder init failed\n");
-        fbaio_close(fp);
-        return 1;
-    }
     if (!o->totals_only)
         printf("%6s %4s %6s %7s %5s\n", "frame", "type", "bytes", "bits", "faps");
     r = fbaio_run(&io, fp, "pepfap info", o->in, info_sink, &t);

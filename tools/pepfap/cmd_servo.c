@@ -38,8 +38,7 @@ static void usage(FILE *out)
 
 static int usage_error(const char *msg, const char *arg)
 {
-    fprintf(stderr, "pepfap servo: %s%s%s\n", msg, arg ? ": " : "", arg ? arg : "");
-    return 2;
+    return usage_msg("pepfap servo", msg, arg);
 }
 
 /* ---- map files -------------------------------------------------------------------------------

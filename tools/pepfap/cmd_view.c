@@ -121,8 +121,7 @@ static void usage(FILE *out)
 
 static int usage_error(const view_opts_t *o, const char *msg, const char *arg)
 {
-    fprintf(stderr, "pepfap %s: %s%s%s\n", o->cmd, msg, arg ? ": " : "", arg ? arg : "");
-    return 2;
+    return usage_msg(o->cmdname, msg, arg);
 }
 
 /* digits only (no sign, no spaces, no junk), at most max; 1 if good */

@@ -19,21 +19,15 @@ void link_opts_default(link_opts_t *o)
     o->integrity = 1;
 }
 
-static int link_usage(const char *cmd, const char *msg, const char *arg)
-{
-    fprintf(stderr, "%s: %s%s%s\n", cmd, msg, arg ? ": " : "", arg ? arg : "");
-    return 2;
-}
-
 int link_option(link_opts_t *o, const char *cmd, int argc, char **argv, int *i)
 {
     const char *a = argv[*i], *next = *i + 1 < argc ? argv[*i + 1] : NULL;
     if (strcmp(a, "--baud") == 0) {
         if (!(o->baud = tty_parse_baud(next)))
-            return link_usage(cmd, "--baud needs a supported rate", next);
+            return usage_msg(cmd, "--baud needs a supported rate", next);
     } else if (strcmp(a, "-o") == 0) {
         if (!next)
-            return link_usage(cmd, "-o needs a file", NULL);
+            return usage_msg(cmd, "-o needs a file", NULL);
         o->out_path = next;
     } else if (strcmp(a, "--frames") == 0 || strcmp(a, "--ends") == 0) {
         /* strict: digits only (strtoul took "-1" as ULONG_MAX), 1 or more */
@@ -60,7 +54,7 @@ int link_option(link_opts_t *o, const char *cmd, int argc, char **argv, int *i)
 int link_check(const link_opts_t *o, const char *cmd)
 {
     if (o->print && o->out_path && strcmp(o->out_path, "-") == 0)
-        return link_usage(cmd, "--print and -o - both write to stdout", NULL);
+        return usage_msg(cmd, "--print and -o - both write to stdout", NULL);
     /* `listen capture.fba -o capture.fba` would replace the capture: refused before anything
      * is opened */
     if (o->out_path && outfile_is_input(o->out_path, &o->device, 1)) {
