@@ -6,8 +6,8 @@
  * division and no 32-bit shift loop in a tick. Products are 16 x 16 bit (pepfap_q14.h: four
  * inline MULs on AVR, the rounding without a shift); a 32-bit value shifted by 14 is shifted
  * left by 2 and its upper half taken (avr-gcc -Os shifts right by 14 in a 14-step loop); the
- * divisions by constants are exact multiply-shifts (checked over their whole input range in
- * tests/test_anim.c), 1 / n for the short blink and saccade phases comes from a table; only the
+ * divisions by constants are exact multiply-shifts (tests/test_anim.c, integer_shortcuts,
+ * checks them and the one-rounding smoothstep over their whole input ranges), 1 / n for the short blink and saccade phases comes from a table; only the
  * regions on their way are interpolated. Same results, bit for bit: the anim vectors
  * (tests/vec_anim.c, every ISA) and the hash of bench/avr/anim_cycles.c did not change. */
 #include "pepfap_anim.h"
@@ -25,12 +25,15 @@
  * caller's x is a difference of two values within [-1, 1], or smaller): one 16 x 16 bit product
  * on magnitudes (pepfap_q14.h), so no negative number is shifted; |result| <= |x|, so it is an
  * int16_t too, and the callers' sums stay 16-bit (cheap on AVR). */
-static int16_t mul(pepfap_q14_t q, int16_t x)
+PEPFAP_INLINE int16_t mul_inline(pepfap_q14_t q, int16_t x)
 {
     uint16_t ax = (uint16_t)(x < 0 ? (uint16_t)-(uint16_t)x : (uint16_t)x);
     uint16_t m = (uint16_t)pepfap_mul_q14_u16((uint16_t)q, ax);
     return (int16_t)(x < 0 ? -(int32_t)m : (int32_t)m);
 }
+/* out of line where a call is cheap enough (flash: the ATmega328P demo is tight); the speech
+ * loop, run every frame of a talking face, takes the inline one */
+static int16_t mul(pepfap_q14_t q, int16_t x) { return mul_inline(q, x); }
 
 /* v >> 14 for v < 2^30, as (v << 2) >> 16: two 4-byte shifts and the upper half on AVR, where
  * avr-gcc -Os shifts right by 14 in a loop (some 70 cycles). */
@@ -48,7 +51,12 @@ static const uint16_t q14_recip[64] PEPFAP_FLASH = {
     1024, 963,  910,  862,  819,  780,  744,  712,  682,  655,  630,  606,  585,  564,  546,  528,
     512,  496,  481,  468,  455,  442,  431,  420,  409,  399,  390,  381,  372,  364,  356,  348,
     341,  334,  327,  321,  315,  309,  303,  297,  292,  287,  282,  277,  273,  268,  264,  260};
-static uint16_t recip(uint8_t n) { return n < 64u ? PEPFAP_RD_U16(&q14_recip[n]) : (uint16_t)(ONE / n); }
+static uint16_t recip(uint8_t n)
+{
+    if (n < 64u)
+        return PEPFAP_RD_U16(&q14_recip[n]);
+    return (uint16_t)(ONE / n);
+}
 
 /* int: every caller's sum is of two Q14 values (int arithmetic on every target, 16-bit on AVR) */
 static pepfap_q14_t clamp1(int v) { return (pepfap_q14_t)(v > ONE ? ONE : v < -ONE ? -ONE : v); }
@@ -70,7 +78,7 @@ pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
         /* round(x^2 (3 - 2x) / 2^28), halves up: with y = x^2 = yh 2^16 + yl and b = 3 - 2x,
          * (y b + 2^27) >> 28 == (yh b + ((yl b) >> 16) + 2^11) >> 12, every term < 2^29 (the
          * same value as the first form, x^2 split in 14-bit halves and rounded twice, for
-         * every x: tests/test_anim.c checks the curve). Three 16 x 16 products. */
+         * every x: tests/test_anim.c integer_shortcuts). Three 16 x 16 products. */
         uint32_t y = pepfap_mul_u16(x, x), v;
         uint16_t b = (uint16_t)(3u * ONE - 2u * x);
         v = pepfap_mul_u16((uint16_t)(y >> 16), b) + mulhi((uint16_t)y, b) + 2048u;
@@ -335,11 +343,11 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         int16_t goal = pepfap_rd_i16(&target[k]);
         pepfap_q14_t *o = &out->value[PEPFAP_RD_U8(&peps[k])];
         if (w)
-            goal = (int16_t)(goal + mul(w, (int16_t)(pepfap_rd_i16(&target_next[k]) - goal)));
+            goal = (int16_t)(goal + mul_inline(w, (int16_t)(pepfap_rd_i16(&target_next[k]) - goal)));
         if (v == 1u && k == 0u)
             a->mouth[k] = goal;
         else
-            a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul(10923, (int16_t)(goal - a->mouth[k]))); /* 2/3 a frame */
+            a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul_inline(10923, (int16_t)(goal - a->mouth[k]))); /* 2/3 a frame */
         *o = clamp1(*o + a->mouth[k]);
     }
     a->speech_ms += a->ms_per_frame; /* the speech clock in whole ms, exact over time: */
@@ -361,59 +369,70 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
  * displacement loads, a bit that shifts instead of 1 << r loops). */
 static void step_regions(pepfap_anim_t *a)
 {
-    uint8_t upd = a->moving, bit = 1u, r; /* the regions interpolated this tick (arriving ones too) */
-    pepfap_q14_t prev_e = 0;
+    uint8_t upd = a->moving, bit = 1u, r, lo, n, j, same = 1u; /* upd: interpolated this tick (arriving ones too) */
+    pepfap_q14_t e[4], prev_e = 0;
     uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
     uint8_t prev_ease = 0xFFu;
     for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
-        uint8_t lo, n, j;
-        pepfap_q14_t e = ONE;
+        struct pepfap_anim_region_s *g = &a->region[r];
+        e[r] = ONE;
         if (!(upd & bit))
             continue;
-        {
-            struct pepfap_anim_region_s *g = &a->region[r];
-            if (g->elapsed + 1u < g->frames) {
-                uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
-                g->elapsed++;
-                if (rem >= g->frames) {
-                    rem = (uint16_t)(rem - g->frames);
-                    t++;
-                }
-                g->t = t;
-                g->t_rem = rem;
-                /* regions started together (PEPFAP_REGION_ALL) share t and the curve: the curve
-                 * once */
-                if (t != prev_t || g->ease != prev_ease) {
-                    prev_t = t;
-                    prev_ease = g->ease;
-                    prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
-                }
-                e = prev_e;
-            } else {
-                g->elapsed = g->frames; /* arrived: exactly the target, then still */
-                a->moving = (uint8_t)(a->moving & ~bit);
+        if (g->elapsed + 1u < g->frames) {
+            uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
+            g->elapsed++;
+            if (rem >= g->frames) {
+                rem = (uint16_t)(rem - g->frames);
+                t++;
             }
-        }
-        /* the region's values, and for the sided regions (brows, eyes) the right ones */
-        lo = PEPFAP_RD_U8(&region_first[r]);
-        n = (uint8_t)(PEPFAP_RD_U8(&region_first[r + 1u]) - lo);
-        if (e == ONE) {
-            for (j = 0; j < n; j++)
-                a->base.value[lo + j] = a->to.value[lo + j];
-            if (r < 2u)
-                for (j = 0; j < 3u; j++)
-                    a->base.right[lo + j] = a->to.right[lo + j];
+            g->t = t;
+            g->t_rem = rem;
+            /* regions started together (PEPFAP_REGION_ALL) share t and the curve: the curve
+             * once */
+            if (t != prev_t || g->ease != prev_ease) {
+                prev_t = t;
+                prev_ease = g->ease;
+                prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
+            }
+            e[r] = prev_e;
         } else {
-            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], n, (uint16_t)e);
-            if (r < 2u) {
+            g->elapsed = g->frames; /* arrived: exactly the target, then still */
+            a->moving = (uint8_t)(a->moving & ~bit);
+        }
+        if (r && e[r] != e[0])
+            same = 0;
+    }
+    /* the values: all four regions at one e (one transition of the whole face) in one run, else
+     * region by region; a region at e = 1 is its target */
+    for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
+        if (!(upd & bit))
+            continue;
+        if (upd == 0xFu && same) {
+            lo = 0;
+            n = PEPFAP_NUM_PEPS;
+            r = 3u; /* one pass for all */
+        } else {
+            lo = PEPFAP_RD_U8(&region_first[r]);
+            n = (uint8_t)(PEPFAP_RD_U8(&region_first[r + 1u]) - lo);
+        }
+        if (e[r] == ONE) {
+            for (j = lo; j < lo + n; j++)
+                a->base.value[j] = a->to.value[j];
+        } else {
+            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], n, (uint16_t)e[r]);
+        }
+        /* the right values of the sided regions (brows, eyes: ids < 6) */
+        if (lo < PEPFAP_NUM_SIDED_PEPS) {
+            uint8_t end = (uint8_t)(lo + n < PEPFAP_NUM_SIDED_PEPS ? lo + n : PEPFAP_NUM_SIDED_PEPS);
+            for (j = lo; j < end; j++) {
                 /* a right value with the left one's from and to (an expression: both sides
                  * alike) takes its result: the same inputs, the same bits, no product */
-                for (j = lo; j < lo + 3u; j++) {
-                    if (a->from.right[j] == a->from.value[j] && a->to.right[j] == a->to.value[j])
-                        a->base.right[j] = a->base.value[j];
-                    else
-                        lerp_run(&a->base.right[j], &a->from.right[j], &a->to.right[j], 1u, (uint16_t)e);
-                }
+                if (e[r] == ONE)
+                    a->base.right[j] = a->to.right[j];
+                else if (a->from.right[j] == a->from.value[j] && a->to.right[j] == a->to.value[j])
+                    a->base.right[j] = a->base.value[j];
+                else
+                    lerp_run(&a->base.right[j], &a->from.right[j], &a->to.right[j], 1u, (uint16_t)e[r]);
             }
         }
     }
@@ -542,7 +561,28 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     /* transitions, per region: only the regions on their way cost anything */
     if (a->moving)
         step_regions(a);
+#if defined(__AVR__)
+    {
+        /* the 36 bytes four at a time through post-incremented pointers (LD Z+ / ST X+, 4.75
+         * cycles a byte; avr-gcc's struct copy loop takes 7) */
+        const uint8_t *src = (const uint8_t *)&a->base;
+        uint8_t *dst = (uint8_t *)out, n4 = (uint8_t)(sizeof *out / 4u);
+        typedef char frame_is_4_byte_steps[sizeof *out % 4u == 0 ? 1 : -1];
+        (void)sizeof(frame_is_4_byte_steps);
+        __asm__ volatile("1:\n\t"
+                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                         "dec %2\n\t"
+                         "brne 1b"
+                         : "+z"(src), "+x"(dst), "+r"(n4)
+                         :
+                         : "memory");
+    }
+#else
     *out = a->base;
+#endif
     /* speech: lips and jaw, on top of the expression's mouth */
     if (a->speaking && a->track) {
         step_speech(a, out);
