@@ -9,8 +9,8 @@
 # Features (each list needs PEPFAP_CORE_SRCS beside it; the codec lists need PEPFAP_FBA_SRCS):
 #   PEPFAP_CORE_SRCS   pep_to_fap(), expressions, FAP table, names, error strings
 #   PEPFAP_FBA_SRCS    the arithmetic-coding model shared by the FBA encoder and decoder
-#   PEPFAP_ENC_SRCS    the MPEG-4 FBA encoder (include/pepfap_fba.h)
-#   PEPFAP_DEC_SRCS    the streaming FBA decoder (include/pepfap_fbadec.h)
+#   PEPFAP_ENC_SRCS    the MPEG-4 FBA encoder (include/pepfap_fba_enc.h)
+#   PEPFAP_DEC_SRCS    the streaming FBA decoder (include/pepfap_fba_dec.h)
 #   PEPFAP_SERVO_SRCS  FAP frames to servo pulse widths (include/pepfap_servo.h)
 #   PEPFAP_ANIM_SRCS   a living face: easing, idle behaviour, speech (include/pepfap_anim.h)
 #   PEPFAP_SRCS        all of them
@@ -18,7 +18,7 @@
 
 PEPFAP_DIR ?= $(patsubst %/,%,$(dir $(lastword $(MAKEFILE_LIST))))
 
-PEPFAP_CORE_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,pep.c expr.c fap_frame.c fap_info.c fap_lr.c fap_names.c \
+PEPFAP_CORE_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,pep.c expression.c fap_frame.c fap_info.c fap_lr.c fap_names.c \
                        pepfap_tables.c strerror.c)
 PEPFAP_FBA_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_model.c)
 PEPFAP_ENC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_enc.c fba_arith_enc.c fba_bitw.c fba_fit.c fap_ranges.c)

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: Zlib */
-/* bench_codec.h on top of the library's encoder (include/pepfap_fba.h).
+/* bench_codec.h on top of the library's encoder (include/pepfap_fba_enc.h).
  * BENCH_HAVE_ENCODER is set by mk/bench.mk when the library defines pepfap_fba_enc_frame. */
 #include "bench.h"
 #include "bench_codec.h"

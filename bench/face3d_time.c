@@ -35,7 +35,7 @@ int main(void)
         return 1;
     for (e = 0; e < PEPFAP_NUM_EXPRESSIONS; e++) {
         pepfap_pep_frame_t pep;
-        if (pepfap_expression_pep((pepfap_expr_id_t)e, PEPFAP_Q14_ONE, &pep) < 0 ||
+        if (pepfap_expression_pep((pepfap_expression_id_t)e, PEPFAP_Q14_ONE, &pep) < 0 ||
             pep_to_fap(&pep, PEPFAP_SYMMETRY | PEPFAP_COUPLING, &frames[e]) < 0)
             return 1;
     }

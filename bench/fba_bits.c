@@ -163,7 +163,7 @@ static size_t pep_sequence(pepfap_fap_frame_t *frames, size_t max)
         pepfap_pep_frame_t p;
         unsigned seg = (unsigned)(k / 25u), a = seg % 7u + 1u, b = (seg + 1u) % 7u + 1u;
         pepfap_q14_t w = (pepfap_q14_t)((k % 25u) * 16384u / 25u);
-        if (pepfap_expression_blend((pepfap_expr_id_t)a, (pepfap_expr_id_t)b, w, PEPFAP_Q14_ONE, &p) < 0 ||
+        if (pepfap_expression_blend((pepfap_expression_id_t)a, (pepfap_expression_id_t)b, w, PEPFAP_Q14_ONE, &p) < 0 ||
             pep_to_fap(&p, PEPFAP_DEFAULT_OPTIONS, &frames[k]) < 0)
             return k;
     }

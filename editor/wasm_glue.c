@@ -307,7 +307,7 @@ ED_EXPORT(ed_update) int ed_update(unsigned options)
 ED_EXPORT(ed_num_expressions) int ed_num_expressions(void) { return (int)pepfap_expression_count(); }
 /* Ids below this are the paper's rows, which the table generator does not let a row replace. */
 ED_EXPORT(ed_num_paper_expressions) int ed_num_paper_expressions(void) { return PEPFAP_NUM_EXPRESSIONS; }
-ED_EXPORT(ed_expression_name) const char *ed_expression_name(int id) { return pepfap_expression_name((pepfap_expr_id_t)id); }
+ED_EXPORT(ed_expression_name) const char *ed_expression_name(int id) { return pepfap_expression_name((pepfap_expression_id_t)id); }
 
 /* Loads (1 - weight_b) * a + weight_b * b at intensity into the sliders' PEPs. */
 ED_EXPORT(ed_load_blend) int ed_load_blend(int a, int b, int weight_b, int intensity)
@@ -316,7 +316,7 @@ ED_EXPORT(ed_load_blend) int ed_load_blend(int a, int b, int weight_b, int inten
     pepfap_err_t err;
     if (weight_b < 0 || weight_b > PEPFAP_Q14_ONE || intensity < 0 || intensity > PEPFAP_Q14_ONE)
         return PEPFAP_ERR_ARG;
-    err = pepfap_expression_blend((pepfap_expr_id_t)a, (pepfap_expr_id_t)b, (pepfap_q14_t)weight_b,
+    err = pepfap_expression_blend((pepfap_expression_id_t)a, (pepfap_expression_id_t)b, (pepfap_q14_t)weight_b,
                                   (pepfap_q14_t)intensity, &f);
     if (err >= 0)
         ed_pep = f;
@@ -466,8 +466,8 @@ ED_EXPORT(ed_script_line) int ed_script_line(unsigned options, int kind, int a, 
 {
     ed_text_t t = {0, 0};
     int id, any = 0;
-    const char *na = pepfap_expression_name((pepfap_expr_id_t)a);
-    const char *nb = pepfap_expression_name((pepfap_expr_id_t)b);
+    const char *na = pepfap_expression_name((pepfap_expression_id_t)a);
+    const char *nb = pepfap_expression_name((pepfap_expression_id_t)b);
     ed_notes = 0;
     if (kind == 1 && na) {
         put_str(&t, "expr ");

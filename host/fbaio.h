@@ -15,7 +15,7 @@
  * stdin) with the CLI's messages ("CMD: PATH: cannot open: ..."), fbaio_is_stream() tells an FBA
  * stream from a .fap file or PEP track, fbaio_push_frame() grows a frame array.
  *
- * Results do not depend on how the input is cut (pepfap_fbadec.h): a program that pushes the
+ * Results do not depend on how the input is cut (pepfap_fba_dec.h): a program that pushes the
  * bytes of a serial port as they come sees the frames a program reading a file sees.
  */
 #ifndef PEPFAP_FBAIO_H
@@ -51,7 +51,7 @@ void fbaio_push(fbaio_t *io, const void *data, size_t len);
 /* No more input after the bytes pushed: the last frame may end with the data. */
 void fbaio_finish(fbaio_t *io);
 /* The next event: PEPFAP_FRAME (*frame, *info; info may be NULL), PEPFAP_END (an end code),
- * < 0 (a frame was dropped, pepfap_fbadec.h), or PEPFAP_NEED_INPUT: every pushed byte is used
+ * < 0 (a frame was dropped, pepfap_fba_dec.h), or PEPFAP_NEED_INPUT: every pushed byte is used
  * (after fbaio_finish(): the input is over, io->done). */
 pepfap_err_t fbaio_next(fbaio_t *io, pepfap_fap_frame_t *frame, pepfap_fba_dec_info_t *info);
 const pepfap_fba_dec_stats_t *fbaio_stats(const fbaio_t *io);

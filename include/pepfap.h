@@ -3,7 +3,7 @@
  * pepfap — Partial Expression Parameters (PEP) to MPEG-4 Facial Animation Parameters (FAP),
  * for firmware. C99, no heap, no floating point, no stdio, no global mutable data.
  *
- * One header for users: it includes the codec (pepfap_fba.h) and servo (pepfap_servo.h) parts.
+ * One header for users: it includes the codec (pepfap_fba_enc.h) and servo (pepfap_servo.h) parts.
  *
  * ---------------------------------------------------------------------------------------------
  * Fixed-point formats (one per quantity)
@@ -267,7 +267,9 @@ typedef enum {
     PEPFAP_EXPR_SURPRISE,
     PEPFAP_EXPR_ANXIETY,
     PEPFAP_NUM_EXPRESSIONS /* the paper's rows only; see pepfap_expression_count() */
-} pepfap_expr_id_t;
+} pepfap_expression_id_t;
+/* The name before 0.2 (kept until 1.0; CHANGELOG.md). */
+typedef pepfap_expression_id_t pepfap_expr_id_t;
 
 /* Number of expressions compiled in: PEPFAP_NUM_EXPRESSIONS + the user presets of the tables. */
 unsigned pepfap_expression_count(void);
@@ -275,23 +277,23 @@ unsigned pepfap_expression_count(void);
 /* The PEPs of expression id at intensity [0, 1] (both sides equal): round(row * intensity).
  * Table 4 rows are the values before coupling: feed them to pep_to_fap(). intensity outside
  * [0, 1]: clamped, PEPFAP_CLAMPED. Bad id: PEPFAP_ERR_ARG, NULL: PEPFAP_ERR_NULL (out untouched). */
-PEPFAP_CHECK pepfap_err_t pepfap_expression_pep(pepfap_expr_id_t id, pepfap_q14_t intensity,
+PEPFAP_CHECK pepfap_err_t pepfap_expression_pep(pepfap_expression_id_t id, pepfap_q14_t intensity,
                                                 pepfap_pep_frame_t *out);
 /* round((1 - weight_b) * a + weight_b * b), then times intensity (rounded again); weight_b and
  * intensity outside [0, 1] are clamped (PEPFAP_CLAMPED). Errors as pepfap_expression_pep(). */
-PEPFAP_CHECK pepfap_err_t pepfap_expression_blend(pepfap_expr_id_t a, pepfap_expr_id_t b,
+PEPFAP_CHECK pepfap_err_t pepfap_expression_blend(pepfap_expression_id_t a, pepfap_expression_id_t b,
                                                   pepfap_q14_t weight_b, pepfap_q14_t intensity,
                                                   pepfap_pep_frame_t *out);
-const char *pepfap_expression_name(pepfap_expr_id_t id); /* "joy"; NULL if out of range */
+const char *pepfap_expression_name(pepfap_expression_id_t id); /* "joy"; NULL if out of range */
 /* Case-insensitive lookup of a name. */
-PEPFAP_CHECK pepfap_err_t pepfap_expression_find(const char *name, pepfap_expr_id_t *id);
+PEPFAP_CHECK pepfap_err_t pepfap_expression_find(const char *name, pepfap_expression_id_t *id);
 
 #ifdef __cplusplus
 }
 #endif
 
-#include "pepfap_fba.h"
-#include "pepfap_fbadec.h"
+#include "pepfap_fba_enc.h"
+#include "pepfap_fba_dec.h"
 #include "pepfap_servo.h"
 
 #endif /* PEPFAP_H */

@@ -136,7 +136,7 @@ PEPFAP_CHECK pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_
                                              uint32_t duration_ms, pepfap_ease_t ease);
 
 /* The same with an expression of Table 4 (or a preset) at an intensity in [0, 1]. */
-PEPFAP_CHECK pepfap_err_t pepfap_anim_expression(pepfap_anim_t *a, pepfap_expr_id_t id, pepfap_q14_t intensity,
+PEPFAP_CHECK pepfap_err_t pepfap_anim_expression(pepfap_anim_t *a, pepfap_expression_id_t id, pepfap_q14_t intensity,
                                                  unsigned regions, uint32_t duration_ms, pepfap_ease_t ease);
 
 /* Starts a speech track (caller-owned, alive until the track ends or another starts; NULL/0

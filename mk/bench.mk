@@ -170,7 +170,7 @@ $(BENCH_RES)/sizes.txt: $(LIB_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h 
 # The frame path as a firmware, per target and profile; and the serial demo's firmware (SERIAL
 # part, mk/demo.mk) where it is built. "SIZE ... what=elf:NAME config=..." lines.
 # The INTRA_ONLY firmware is built as one would build it: the library without the INTER profile
-# (PEPFAP_FBA_ENC_INTRA_ONLY, include/pepfap_fba.h).
+# (PEPFAP_FBA_ENC_INTRA_ONLY, include/pepfap_fba_enc.h).
 BENCH_SIZE_INTRA_FW = $(if $(filter inter,$*),,-DPEPFAP_FBA_ENC_INTRA_ONLY=1)
 BENCH_SIZE_ELFS := avr328p_intra avr328p_inter m0plus_intra m0plus_inter m4_intra m4_inter
 $(BENCH_DIR)/size/avr328p_%.elf: bench/size_frame.c $(LIB_SRCS) $(BENCH_HDRS)

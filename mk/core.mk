@@ -2,7 +2,7 @@
 # Core (issue 2): table generation and its CI check.
 #
 # tables/*.csv --(tables/gen_tables.c, a host C program)--> src/pepfap_tables.c + src/pepfap_tables.h
-#                                                            + include/pepfap_expr_names.h (public)
+#                                                            + include/pepfap_expression_names.h (public)
 # The generated files are committed. `make` regenerates them when a CSV or the generator changes
 # (the generator rewrites a file only if its content changed); `check-tables` (part of make test)
 # regenerates into build/ and fails if that differs from what is committed in src/.
@@ -10,7 +10,7 @@
 GEN_CC      ?= cc
 GEN_TABLES  := $(BUILD)/gen/gen_tables
 TABLE_CSVS  := $(sort $(wildcard tables/*.csv))
-TABLES_GEN  := src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expr_names.h
+TABLES_GEN  := src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expression_names.h
 
 $(GEN_TABLES): tables/gen_tables.c
 	@mkdir -p $(dir $@)
@@ -30,20 +30,20 @@ tables: $(TABLES_GEN)
 check-tables: $(GEN_TABLES)
 	@rm -rf $(BUILD)/check-tables && mkdir -p $(BUILD)/check-tables
 	$(GEN_TABLES) tables $(BUILD)/check-tables
-	@for f in src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expr_names.h; do \
+	@for f in src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expression_names.h; do \
 	  cmp -s $(BUILD)/check-tables/$${f#*/} $$f || { \
 	    echo "check-tables: $$f differs from what tables/*.csv generate; run make and commit it"; \
 	    diff -u $$f $(BUILD)/check-tables/$${f#*/} | head -20; exit 1; }; done
 	@# CI runs `make all` first, which regenerates src/ from the CSV files: the check above then
 	@# compares the generator with itself. So, when tables/ is as committed, the committed C
 	@# must be what the committed CSV files generate (a CSV edit committed without its C fails).
-	@if [ "$$(git rev-parse --show-toplevel 2>/dev/null)" = "$$(pwd -P)" ] && git cat-file -e HEAD:include/pepfap_expr_names.h 2>/dev/null; then \
+	@if [ "$$(git rev-parse --show-toplevel 2>/dev/null)" = "$$(pwd -P)" ] && git cat-file -e HEAD:include/pepfap_expression_names.h 2>/dev/null; then \
 	  if git diff --quiet HEAD -- tables/; then \
-	    for f in src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expr_names.h; do \
+	    for f in src/pepfap_tables.c src/pepfap_tables.h include/pepfap_expression_names.h; do \
 	      git show HEAD:$$f | cmp -s - $(BUILD)/check-tables/$${f#*/} || { \
 	        echo "check-tables: the committed $$f is not what the committed tables/*.csv generate; run make and commit $$f"; \
 	        exit 1; }; done; \
-	    echo "check-tables: committed src/pepfap_tables.* and include/pepfap_expr_names.h match the committed tables/*.csv"; \
+	    echo "check-tables: committed src/pepfap_tables.* and include/pepfap_expression_names.h match the committed tables/*.csv"; \
 	  else echo "check-tables: tables/ has uncommitted edits: commit src/pepfap_tables.* with them"; fi; \
 	else echo "check-tables: not a git checkout: committed C not compared"; fi
 	@echo "check-tables: generated tables match tables/*.csv"

@@ -29,7 +29,7 @@ TEST_TARGETS += test-avr-fba
 
 # sizeof on the targets themselves: a const array of that many bytes, read back with nm -S.
 FBA_SIZEOF_SRC := $(BUILD)/fba_sizeof.c
-$(FBA_SIZEOF_SRC): include/pepfap_fba.h include/pepfap.h
+$(FBA_SIZEOF_SRC): include/pepfap_fba_enc.h include/pepfap.h
 	@mkdir -p $(dir $@)
 	@printf '#include "pepfap.h"\nconst char sizeof_pepfap_fba_enc_t[sizeof(pepfap_fba_enc_t)];\nconst char sizeof_pepfap_fba_config_t[sizeof(pepfap_fba_config_t)];\nconst char sizeof_pepfap_fba_ranges_t[sizeof(pepfap_fba_ranges_t)];\n' > $@
 

@@ -47,7 +47,7 @@ TEST_TARGETS += fuzz-ci
 #                      Cortex-M0+), and the flash of the decoder objects (-Os)
 FBADEC_SIZEOF_SRC := $(BUILD)/fbadec_sizeof.c
 FBADEC_OBJS := src/fba_dec.c src/fba_bitr.c src/fba_arith_dec.c
-$(FBADEC_SIZEOF_SRC): include/pepfap_fbadec.h include/pepfap.h
+$(FBADEC_SIZEOF_SRC): include/pepfap_fba_dec.h include/pepfap.h
 	@mkdir -p $(dir $@)
 	@printf '#include "pepfap.h"\nconst char sizeof_pepfap_fba_dec_t[sizeof(pepfap_fba_dec_t)];\nconst char sizeof_pepfap_fba_rx_t[sizeof(pepfap_fba_rx_t)];\nconst char sizeof_pepfap_fba_dec_core_t[sizeof(pepfap_fba_dec_core_t)];\nconst char sizeof_pepfap_fba_dec_info_t[sizeof(pepfap_fba_dec_info_t)];\nconst char sizeof_pepfap_fba_dec_stats_t[sizeof(pepfap_fba_dec_stats_t)];\n' > $@
 

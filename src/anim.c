@@ -518,7 +518,7 @@ pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_frame_t *to, 
     return ret;
 }
 
-pepfap_err_t pepfap_anim_expression(pepfap_anim_t *a, pepfap_expr_id_t id, pepfap_q14_t intensity,
+pepfap_err_t pepfap_anim_expression(pepfap_anim_t *a, pepfap_expression_id_t id, pepfap_q14_t intensity,
                                     unsigned regions, uint32_t duration_ms, pepfap_ease_t ease)
 {
     pepfap_pep_frame_t p;

@@ -58,19 +58,19 @@ const char *pepfap_pep_meaning(pepfap_pep_id_t id)
     return (unsigned)id < PEPFAP_NUM_PEPS ? pepfap_tab_pep_meaning[id] : NULL;
 }
 
-const char *pepfap_expression_name(pepfap_expr_id_t id)
+const char *pepfap_expression_name(pepfap_expression_id_t id)
 {
     return (unsigned)id < PEPFAP_EXPR_TABLE_COUNT ? pepfap_tab_expr_name[id] : NULL;
 }
 
-pepfap_err_t pepfap_expression_find(const char *name, pepfap_expr_id_t *id)
+pepfap_err_t pepfap_expression_find(const char *name, pepfap_expression_id_t *id)
 {
     unsigned i;
     if (!name || !id)
         return PEPFAP_ERR_NULL;
     for (i = 0; i < PEPFAP_EXPR_TABLE_COUNT; i++)
         if (same_name(name, pepfap_tab_expr_name[i])) {
-            *id = (pepfap_expr_id_t)i;
+            *id = (pepfap_expression_id_t)i;
             return PEPFAP_OK;
         }
     return PEPFAP_ERR_NOT_FOUND;

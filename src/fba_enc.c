@@ -7,7 +7,7 @@
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 
-/* PEPFAP_FBA_ENC_INTRA_ONLY (include/pepfap_fba.h): HAVE_INTER 0 leaves the INTER profile out;
+/* PEPFAP_FBA_ENC_INTRA_ONLY (include/pepfap_fba_enc.h): HAVE_INTER 0 leaves the INTER profile out;
  * every `if (HAVE_INTER ...)` below is then a constant the compiler drops with its code. */
 #ifndef PEPFAP_FBA_ENC_INTRA_ONLY
 #define PEPFAP_FBA_ENC_INTRA_ONLY 0

@@ -69,7 +69,7 @@ extern const uint8_t pepfap_tab_couple_term_sec[PEPFAP_TAB_NUM_COUPLE_TERMS];
 extern const uint8_t pepfap_tab_couple_term_pri[PEPFAP_TAB_NUM_COUPLE_TERMS];
 extern const int16_t pepfap_tab_couple_term_coef[PEPFAP_TAB_NUM_COUPLE_TERMS];
 
-/* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expr_id_t), then 0 user
+/* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expression_id_t), then 0 user
  * preset(s) of tables/expressions.csv */
 #define PEPFAP_EXPR_TABLE_COUNT 8
 extern const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12];

@@ -4,7 +4,7 @@
  *
  *   gen_tables TABLE_DIR OUT_DIR [INC_DIR]   reads the CSV files of TABLE_DIR, writes
  *                       OUT_DIR/pepfap_tables.c and OUT_DIR/pepfap_tables.h (internal) and
- *                       INC_DIR/pepfap_expr_names.h (public; INC_DIR defaults to OUT_DIR)
+ *                       INC_DIR/pepfap_expression_names.h (public; INC_DIR defaults to OUT_DIR)
  *
  * Data only: how a target places and reads the tables (PEPFAP_FLASH, PEPFAP_RD_*) is the
  * hand-written include/pepfap_port.h, which the generated header includes.
@@ -25,8 +25,8 @@
 #define NUM_INST (NUM_PEPS + NUM_SIDED) /* PEP ids 0..11 (left/single), 12..17 right of 0..5 */
 #define MAX_DEPS 64
 #define MAX_COUPLINGS 16
-#define NUM_PAPER_EXPR 8 /* rows 0..7: neutral + paper Table 4, fixed (pepfap_expr_id_t) */
-/* Rows 8.. are user presets. 127 in all at most: every id must fit pepfap_expr_id_t whatever
+#define NUM_PAPER_EXPR 8 /* rows 0..7: neutral + paper Table 4, fixed (pepfap_expression_id_t) */
+/* Rows 8.. are user presets. 127 in all at most: every id must fit pepfap_expression_id_t whatever
  * integer type the compiler picks for it (arm-none-eabi uses short enums: a signed or unsigned char). */
 #define MAX_EXPR 127
 #define EXPR_NAME_MAX 23 /* characters; the editor's export names are at most 15 */
@@ -200,7 +200,7 @@ static long cpl_coef[MAX_COUPLINGS];
 static char expr_name[MAX_EXPR][EXPR_NAME_MAX + 1];
 static long expr_pep[MAX_EXPR][NUM_PEPS];
 static int nexpr;
-/* The order of pepfap_expr_id_t in include/pepfap.h */
+/* The order of pepfap_expression_id_t in include/pepfap.h */
 static const char *const paper_expr_names[NUM_PAPER_EXPR] = {"neutral", "joy",  "disgust",  "anger",
                                                              "sadness", "fear", "surprise", "anxiety"};
 
@@ -358,7 +358,7 @@ static void read_coupling(const char *dir)
     }
 }
 
-/* Rows 0..7 are the paper's, by name, in pepfap_expr_id_t order; every further row is a user
+/* Rows 0..7 are the paper's, by name, in pepfap_expression_id_t order; every further row is a user
  * preset with the next id. Names: [a-z][a-z0-9_]*, unique (the library looks them up ignoring
  * case; the CLI and the serial demo's script take them as single tokens). */
 static void read_expressions(const char *dir)
@@ -377,7 +377,7 @@ static void read_expressions(const char *dir)
             if (!((*p >= 'a' && *p <= 'z') || (p > name && ((*p >= '0' && *p <= '9') || *p == '_'))))
                 die("name '%s': lowercase letters, digits and '_', starting with a letter", name);
         if (id < NUM_PAPER_EXPR && strcmp(name, paper_expr_names[id]) != 0)
-            die("row %d must be the paper's '%s' (rows 0..%d are neutral + Table 4 in pepfap_expr_id_t "
+            die("row %d must be the paper's '%s' (rows 0..%d are neutral + Table 4 in pepfap_expression_id_t "
                 "order; add presets as new rows after them)", id, paper_expr_names[id], NUM_PAPER_EXPR - 1);
         for (k = 0; k < nexpr; k++)
             if (strcmp(name, expr_name[k]) == 0)
@@ -749,7 +749,7 @@ static void write_h(const char *dir)
           f);
     write_fit_h(f);
     write_pep_fast_h(f);
-    fprintf(f, "/* Expressions, Q14: rows 0..%d neutral + paper Table 4 (pepfap_expr_id_t), then %d user\n"
+    fprintf(f, "/* Expressions, Q14: rows 0..%d neutral + paper Table 4 (pepfap_expression_id_t), then %d user\n"
                " * preset(s) of tables/expressions.csv */\n"
                "#define PEPFAP_EXPR_TABLE_COUNT %d\n"
                "extern const int16_t pepfap_tab_expr_pep[PEPFAP_EXPR_TABLE_COUNT][12];\n\n",
@@ -786,20 +786,20 @@ static void write_h(const char *dir)
  * digit as a longer octal escape. */
 static void write_names_h(const char *dir)
 {
-    FILE *f = create(dir, "pepfap_expr_names.h");
+    FILE *f = create(dir, "pepfap_expression_names.h");
     int i;
     fputs(banner, f);
     fputs("/* The compiled-in expressions by name (tables/expressions.csv): the paper's 8, then the user\n"
-          " * presets, in pepfap_expr_id_t order. */\n"
-          "#ifndef PEPFAP_EXPR_NAMES_H\n#define PEPFAP_EXPR_NAMES_H\n\n",
+          " * presets, in pepfap_expression_id_t order. */\n"
+          "#ifndef PEPFAP_EXPRESSION_NAMES_H\n#define PEPFAP_EXPRESSION_NAMES_H\n\n",
           f);
     fputs("/* The names as one string: each ended by '\\0', the list by an empty name (for firmware\n"
           " * that searches them in flash, examples/serial_demo/script.c) */\n"
-          "#define PEPFAP_EXPR_NAMES_PACKED",
+          "#define PEPFAP_EXPRESSION_NAMES_PACKED",
           f);
     for (i = 0; i < nexpr; i++)
         fprintf(f, "%s\"%s\\0\"", i % 6 ? " " : " \\\n    ", expr_name[i]);
-    fputs("\n\n#endif /* PEPFAP_EXPR_NAMES_H */\n", f);
+    fputs("\n\n#endif /* PEPFAP_EXPRESSION_NAMES_H */\n", f);
     close_out(f);
 }
 
@@ -895,6 +895,6 @@ int main(int argc, char **argv)
     pep_prog_build();
     write_h(argv[2]);
     write_c(argv[2]);
-    write_names_h(argc == 4 ? argv[3] : argv[2]); /* public: pepfap_expr_names.h */
+    write_names_h(argc == 4 ? argv[3] : argv[2]); /* public: pepfap_expression_names.h */
     return 0;
 }

@@ -16,7 +16,7 @@ static void err_calls_refuse_null(void **state)
 {
     pepfap_fap_frame_t f;
     pepfap_pep_frame_t p;
-    pepfap_expr_id_t id;
+    pepfap_expression_id_t id;
     pepfap_servo_t servo;
     pepfap_fba_enc_t enc;
     pepfap_fba_config_t cfg;
@@ -37,8 +37,8 @@ static void err_calls_refuse_null(void **state)
     assert_int_equal(pepfap_pep_couple(&p, 0, NULL), PEPFAP_ERR_NULL);
     assert_int_equal(pep_to_fap(NULL, 0, &f), PEPFAP_ERR_NULL);
     assert_int_equal(pep_to_fap(&p, 0, NULL), PEPFAP_ERR_NULL);
-    assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)0, PEPFAP_Q14_ONE, NULL), PEPFAP_ERR_NULL);
-    assert_int_equal(pepfap_expression_blend((pepfap_expr_id_t)0, (pepfap_expr_id_t)1, 0, PEPFAP_Q14_ONE, NULL),
+    assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)0, PEPFAP_Q14_ONE, NULL), PEPFAP_ERR_NULL);
+    assert_int_equal(pepfap_expression_blend((pepfap_expression_id_t)0, (pepfap_expression_id_t)1, 0, PEPFAP_Q14_ONE, NULL),
                      PEPFAP_ERR_NULL);
     assert_int_equal(pepfap_expression_find(NULL, &id), PEPFAP_ERR_NULL);
     assert_int_equal(pepfap_expression_find("joy", NULL), PEPFAP_ERR_NULL);

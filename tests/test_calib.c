@@ -38,7 +38,7 @@ static void model_equals_converter(void **state)
         pepfap_pep_frame_t p;
         pepfap_fap_frame_t f;
         double d[PEPFAP_NUM_FAPS];
-        assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)e, PEPFAP_Q14_ONE, &p), PEPFAP_OK);
+        assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)e, PEPFAP_Q14_ONE, &p), PEPFAP_OK);
         assert_true(pep_to_fap(&p, PEPFAP_DEFAULT_OPTIONS, &f) >= 0);
         calib_eval(&t, &p, PEPFAP_DEFAULT_OPTIONS, d);
         for (n = 3; n <= PEPFAP_NUM_FAPS; n++)
@@ -73,7 +73,7 @@ static void load_lab(fapfile_t *f)
 }
 
 /* The lab file's frames: anger, disgust, fear, sadness, surprise, joy, neutral. */
-static const pepfap_expr_id_t lab_order[6] = {PEPFAP_EXPR_ANGER, PEPFAP_EXPR_DISGUST, PEPFAP_EXPR_FEAR,
+static const pepfap_expression_id_t lab_order[6] = {PEPFAP_EXPR_ANGER, PEPFAP_EXPR_DISGUST, PEPFAP_EXPR_FEAR,
                                                PEPFAP_EXPR_SADNESS, PEPFAP_EXPR_SURPRISE, PEPFAP_EXPR_JOY};
 
 static void fidelity_matches_the_issue(void **state)
@@ -203,7 +203,7 @@ static void bound_is_an_upper_bound(void **state)
         pepfap_pep_frame_t p;
         pepfap_fap_frame_t own;
         calib_bound_t b;
-        assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)k, PEPFAP_Q14_ONE, &p), PEPFAP_OK);
+        assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)k, PEPFAP_Q14_ONE, &p), PEPFAP_OK);
         assert_true(pep_to_fap(&p, PEPFAP_DEFAULT_OPTIONS, &own) >= 0);
         calib_bound(&t, &p, &own, 0u, &b);
         if (b.r < 0.9995 || b.agree != b.both)

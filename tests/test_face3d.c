@@ -487,8 +487,8 @@ static void test_the_skin_does_not_fold(void **state)
         pepfap_pep_frame_t pep;
         pepfap_fap_frame_t f;
         unsigned bad;
-        const char *name = pepfap_expression_name((pepfap_expr_id_t)e);
-        assert_true(pepfap_expression_pep((pepfap_expr_id_t)e, PEPFAP_Q14_ONE, &pep) >= 0);
+        const char *name = pepfap_expression_name((pepfap_expression_id_t)e);
+        assert_true(pepfap_expression_pep((pepfap_expression_id_t)e, PEPFAP_Q14_ONE, &pep) >= 0);
         assert_true(pep_to_fap(&pep, PEPFAP_SYMMETRY | PEPFAP_COUPLING, &f) >= 0);
         face3d_deform(mesh, f.value, f.mask);
         bad = turned_over();

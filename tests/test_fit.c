@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /* pepfap fit (issue 17): FAPs back to PEPs, PEP tracks, the script's "frame" step.
  * The references are independent of the fitter: the paper's Table 4 rows (pepfap_expression_pep,
- * itself checked against the paper in test_expr.c), PEP frames drawn at random whose FAPs the
+ * itself checked against the paper in test_expression.c), PEP frames drawn at random whose FAPs the
  * converter makes, and the track format's own definition (5 decimals, one frame per line). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -57,7 +57,7 @@ static void presets_round_trip(void **state)
     for (e = 0; e < pepfap_expression_count(); e++) {
         pepfap_pep_frame_t pep, got;
         pepfap_fap_frame_t target, recon;
-        assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)e, PEPFAP_Q14_ONE, &pep), PEPFAP_OK);
+        assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)e, PEPFAP_Q14_ONE, &pep), PEPFAP_OK);
         for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++)
             pep.right[j] = pep.value[j];
         assert_true(pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &target) >= 0);
@@ -73,7 +73,7 @@ static void presets_round_trip(void **state)
                 continue;
             }
             if (abs(want - have) > 64)
-                fail_msg("%s: PEP %s: %d (%.4f) fitted as %d (%.4f)", pepfap_expression_name((pepfap_expr_id_t)e),
+                fail_msg("%s: PEP %s: %d (%.4f) fitted as %d (%.4f)", pepfap_expression_name((pepfap_expression_id_t)e),
                          fit_value_name(j), want, want / 16384.0, have, have / 16384.0);
         }
     }

@@ -32,7 +32,7 @@ static void pep_frame(unsigned k, pepfap_fap_frame_t *f)
     pepfap_pep_frame_t pep;
     unsigned i;
     if (k < 100) {
-        assert_true(pepfap_expression_pep((pepfap_expr_id_t)(k % PEPFAP_NUM_EXPRESSIONS),
+        assert_true(pepfap_expression_pep((pepfap_expression_id_t)(k % PEPFAP_NUM_EXPRESSIONS),
                                           (pepfap_q14_t)(k * 163u), &pep) >= 0);
     } else {
         memset(&pep, 0, sizeof pep);

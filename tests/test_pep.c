@@ -602,7 +602,7 @@ static void library_agrees_with_csv_reference(void **state)
                 pepfap_pep_frame_t p;
                 pepfap_fap_frame_t f;
                 double pep[2][12], fap[69];
-                assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)e, ONE, &p), PEPFAP_OK);
+                assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)e, ONE, &p), PEPFAP_OK);
                 if (w == 1 && e > 0) /* asymmetric variant: right side scaled, 4.x negated */
                     for (i = 0; i < 6; i++)
                         p.right[i] = (pepfap_q14_t)(-p.value[i] / 2);

@@ -488,7 +488,7 @@ static void test_presets_look_like_their_names(void **state)
     for (e = 0; e < PEPFAP_NUM_EXPRESSIONS; e++) {
         pepfap_pep_frame_t pep;
         pepfap_fap_frame_t frame;
-        assert_true(pepfap_expression_pep((pepfap_expr_id_t)e, PEPFAP_Q14_ONE, &pep) >= 0);
+        assert_true(pepfap_expression_pep((pepfap_expression_id_t)e, PEPFAP_Q14_ONE, &pep) >= 0);
         assert_true(pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &frame) >= 0);
         l[e] = look_at(&frame);
         svg = render(&frame);
@@ -538,8 +538,8 @@ static void test_presets_look_like_their_names(void **state)
                         most = fabsf(x[k] - y[k]);
                 if (most < 2.0f)
                     fail_msg("presets %s and %s look alike (largest difference %.2f units)",
-                             pepfap_expression_name((pepfap_expr_id_t)a),
-                             pepfap_expression_name((pepfap_expr_id_t)b), most);
+                             pepfap_expression_name((pepfap_expression_id_t)a),
+                             pepfap_expression_name((pepfap_expression_id_t)b), most);
             }
     }
 }

@@ -147,14 +147,14 @@ static void presets(void)
         pepfap_pep_frame_t p;
         pepfap_fap_frame_t f;
         char what[64];
-        VEC_EQ(pepfap_expression_pep((pepfap_expr_id_t)e, ONE, &p), PEPFAP_OK, "preset %d", e);
+        VEC_EQ(pepfap_expression_pep((pepfap_expression_id_t)e, ONE, &p), PEPFAP_OK, "preset %d", e);
         for (sym = 0; sym < 2; sym++) {
             /* presets are symmetric: symmetry on or off gives the same face */
             unsigned extra = sym ? 0u : PEPFAP_SYMMETRY;
-            sprintf(what, "%s sym%d default", pepfap_expression_name((pepfap_expr_id_t)e), sym);
+            sprintf(what, "%s sym%d default", pepfap_expression_name((pepfap_expression_id_t)e), sym);
             VEC_EQ(pep_to_fap(&p, PEPFAP_COUPLING | extra, &f), PEPFAP_OK, "%s", what);
             check_frame(&f, golden_default[e], what);
-            sprintf(what, "%s sym%d no-coupling", pepfap_expression_name((pepfap_expr_id_t)e), sym);
+            sprintf(what, "%s sym%d no-coupling", pepfap_expression_name((pepfap_expression_id_t)e), sym);
             VEC_EQ(pep_to_fap(&p, extra, &f), PEPFAP_OK, "%s", what);
             check_frame(&f, golden_no_coupling[e], what);
         }

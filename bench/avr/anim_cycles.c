@@ -43,7 +43,7 @@ int main(void)
     for (k = 0; k < 10000u; k++) {
         uint16_t c;
         if (k % 50u == 0u && !NO_TRANS) {
-            pepfap_expr_id_t e = (pepfap_expr_id_t)(1u + (k / 50u) % 7u);
+            pepfap_expression_id_t e = (pepfap_expression_id_t)(1u + (k / 50u) % 7u);
             if (pepfap_anim_expression(&anim, e, 16384, PEPFAP_REGION_ALL, 800, (pepfap_ease_t)((k / 50u) % 3u)) < 0)
                 goto out;
         }

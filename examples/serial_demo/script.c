@@ -3,7 +3,7 @@
 #include <string.h>
 
 #include "script.h"
-#include "pepfap_expr_names.h" /* PEPFAP_EXPR_NAMES_PACKED */
+#include "pepfap_expression_names.h" /* PEPFAP_EXPRESSION_NAMES_PACKED */
 
 const char script_default[] PEPFAP_FLASH =
     "# pepfap serial demo: the built-in script (13.4 s): idle blinks and glances, one line said\n"
@@ -201,16 +201,16 @@ static int looks_like_value(token_t t)
 }
 
 /* Every expression compiled in (the paper's 8, then the user presets of tables/expressions.csv),
- * in id order, as the table generator writes them into include/pepfap_expr_names.h: one string of
+ * in id order, as the table generator writes them into include/pepfap_expression_names.h: one string of
  * "name\0" entries ended by an empty name, kept here in flash. The library's
  * pepfap_expression_find() would link its table of name pointers, which avr-gcc puts in RAM;
  * tests/e2e/test_script.c checks that both agree. */
-static const char expr_names[] PEPFAP_FLASH = PEPFAP_EXPR_NAMES_PACKED;
+static const char expr_names[] PEPFAP_FLASH = PEPFAP_EXPRESSION_NAMES_PACKED;
 
 static char lower(char c) { return c >= 'A' && c <= 'Z' ? (char)(c - 'A' + 'a') : c; }
 
 /* Case-insensitive lookup of an expression name. */
-static pepfap_err_t parse_expression(token_t t, pepfap_expr_id_t *id)
+static pepfap_err_t parse_expression(token_t t, pepfap_expression_id_t *id)
 {
     const char *name = expr_names;
     unsigned k;
@@ -221,7 +221,7 @@ static pepfap_err_t parse_expression(token_t t, pepfap_expr_id_t *id)
         while (i < t.n && SCRIPT_CHAR(name + i) != '\0' && SCRIPT_CHAR(name + i) == lower(t.s[i]))
             i++;
         if (i == t.n && SCRIPT_CHAR(name + i) == '\0') {
-            *id = (pepfap_expr_id_t)k;
+            *id = (pepfap_expression_id_t)k;
             return PEPFAP_OK;
         }
         while (SCRIPT_CHAR(name) != '\0')
@@ -284,7 +284,7 @@ static pepfap_err_t parse_optional_intensity(const char **p, pepfap_q14_t *inten
 
 static pepfap_err_t parse_target(const char **p, token_t word, script_step_t *step)
 {
-    pepfap_expr_id_t a, b;
+    pepfap_expression_id_t a, b;
     pepfap_q14_t weight, intensity = PEPFAP_Q14_ONE;
     pepfap_err_t r;
     if (token_is(word, KW("neutral")) || token_is(word, KW("pep")))

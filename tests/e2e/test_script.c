@@ -123,9 +123,9 @@ static void expression_names_agree_with_the_library(void **state)
         char line[64];
         script_step_t st;
         pepfap_pep_frame_t want;
-        snprintf(line, sizeof line, "expr %s 0.5", pepfap_expression_name((pepfap_expr_id_t)id));
+        snprintf(line, sizeof line, "expr %s 0.5", pepfap_expression_name((pepfap_expression_id_t)id));
         st = parse_ok(line);
-        assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)id, 8192, &want), PEPFAP_OK);
+        assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)id, 8192, &want), PEPFAP_OK);
         assert_memory_equal(st.target.value, want.value, sizeof want.value);
     }
     assert_int_equal(script_parse_line("expr jo", &(script_step_t){0}), PEPFAP_ERR_NOT_FOUND);

@@ -20,7 +20,7 @@
 
 typedef struct {
     pepfap_fap_frame_t frame;
-    pepfap_expr_id_t expr;
+    pepfap_expression_id_t expr;
     char name[32];
 } ref_t;
 
@@ -66,7 +66,7 @@ static int ref_names(const char *path, const char *list, char names[][32], unsig
             return -1;
         while (fgets(line, sizeof line, in) && *n < max) {
             char word[32];
-            pepfap_expr_id_t id;
+            pepfap_expression_id_t id;
             if (line[0] == '#' && sscanf(line + 1, " %31[a-z_0-9]", word) == 1 && pepfap_expression_find(word, &id) == PEPFAP_OK)
                 strcpy(names[(*n)++], word);
         }
@@ -111,7 +111,7 @@ static int load_refs(int nfiles, char **files, const char *names_opt, ref_t *ref
     return 0;
 }
 
-static void preset_faps(const calib_tables_t *t, pepfap_expr_id_t e, double fap[PEPFAP_NUM_FAPS])
+static void preset_faps(const calib_tables_t *t, pepfap_expression_id_t e, double fap[PEPFAP_NUM_FAPS])
 {
     pepfap_pep_frame_t pep;
     if (pepfap_expression_pep(e, PEPFAP_Q14_ONE, &pep) < 0)
@@ -437,7 +437,7 @@ static void sh_setup(const calib_tables_t *t, sh_vars_t *v)
 }
 
 /* p_eff of every unit for a row (couplings as in t), clamped as the converter does. */
-static void sh_peff(const calib_tables_t *t, pepfap_expr_id_t e, double *p)
+static void sh_peff(const calib_tables_t *t, pepfap_expression_id_t e, double *p)
 {
     pepfap_pep_frame_t row;
     double user[PEPFAP_NUM_PEPS];
@@ -536,7 +536,7 @@ static void sh_project(const sh_vars_t *v, double *x)
 
 typedef struct {
     unsigned ne;
-    pepfap_expr_id_t e[MAX_REFS];
+    pepfap_expression_id_t e[MAX_REFS];
     double v[MAX_REFS][PEPFAP_NUM_FAPS]; /* centred lab, driven FAPs; 0 elsewhere */
     double w[MAX_REFS];                  /* 1 / |v|^2 */
     uint8_t driven[PEPFAP_NUM_FAPS];

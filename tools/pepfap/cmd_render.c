@@ -177,7 +177,7 @@ static int pep_frame(const pepfap_pep_frame_t *pep, unsigned options, pepfap_fap
 }
 
 /* Expression e of Table 4 at an intensity in [0, 1]. */
-static int expression_frame(pepfap_expr_id_t e, double intensity, unsigned options, pepfap_fap_frame_t *out)
+static int expression_frame(pepfap_expression_id_t e, double intensity, unsigned options, pepfap_fap_frame_t *out)
 {
     pepfap_pep_frame_t pep;
     pepfap_q14_t q = (pepfap_q14_t)(intensity * 16384.0 + 0.5);
@@ -196,9 +196,9 @@ static int load_presets(unsigned options, frames_t *out)
         return -1;
     snprintf(out->name, sizeof out->name, "the eight expressions of the paper's Table 4 (pep_to_fap)");
     for (e = 0; e < PEPFAP_NUM_EXPRESSIONS; e++) {
-        if (expression_frame((pepfap_expr_id_t)e, 1.0, options, &out->frames[e]) != 0)
+        if (expression_frame((pepfap_expression_id_t)e, 1.0, options, &out->frames[e]) != 0)
             return -1;
-        snprintf(out->labels[e], sizeof out->labels[e], "%s", pepfap_expression_name((pepfap_expr_id_t)e));
+        snprintf(out->labels[e], sizeof out->labels[e], "%s", pepfap_expression_name((pepfap_expression_id_t)e));
     }
     return 0;
 }
@@ -243,10 +243,10 @@ static int load_tour(unsigned options, frames_t *out)
         for (j = 0; j < (int)per; j++, k++) {
             double t = j < TOUR_RAMP ? (double)j / TOUR_RAMP
                        : j < TOUR_RAMP + TOUR_HOLD ? 1.0 : (double)(per - 1 - (size_t)j) / TOUR_RAMP;
-            if (expression_frame((pepfap_expr_id_t)e, t, options, &out->frames[k]) != 0)
+            if (expression_frame((pepfap_expression_id_t)e, t, options, &out->frames[k]) != 0)
                 return -1;
             snprintf(out->labels[k], sizeof out->labels[k], "%s %.2f",
-                     pepfap_expression_name((pepfap_expr_id_t)e), t);
+                     pepfap_expression_name((pepfap_expression_id_t)e), t);
         }
     }
     return 0;

@@ -11,7 +11,7 @@
 #include "fapfile.h"
 #include "pepfap.h"
 #include "pepfap_anim.h"
-#include "pepfap_fba.h"
+#include "pepfap_fba_enc.h"
 #include "peptrack.h"
 #include "speech.h"
 
@@ -144,7 +144,7 @@ typedef struct {
     out_kind_t kind;
     unsigned long fps, seed;
     int idle;
-    pepfap_expr_id_t expr;
+    pepfap_expression_id_t expr;
 } speak_opts_t;
 
 /* An option with a value (argv[*i], val); 1 taken, 0 not one of them, 2 usage error. */

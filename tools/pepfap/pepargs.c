@@ -20,7 +20,7 @@ static void list_expressions(FILE *out, unsigned indent)
     unsigned id, col = indent;
     fprintf(out, "%*s", (int)indent, "");
     for (id = 0; id < pepfap_expression_count(); id++) {
-        const char *name = pepfap_expression_name((pepfap_expr_id_t)id);
+        const char *name = pepfap_expression_name((pepfap_expression_id_t)id);
         unsigned len = (unsigned)strlen(name);
         if (col > indent && col + 1u + len > 79u) {
             fprintf(out, "\n%*s", (int)indent, "");
@@ -66,7 +66,7 @@ static int parse_q14(const char *s, double lo, double hi, pepfap_q14_t *out)
     return 0;
 }
 
-static int find_expr(const char *name, size_t len, pepfap_expr_id_t *id)
+static int find_expr(const char *name, size_t len, pepfap_expression_id_t *id)
 {
     char buf[32];
     if (len == 0 || len >= sizeof buf)
@@ -104,7 +104,7 @@ static int unknown_expression(const char *cmd, const char *opt, const char *val)
     unsigned id;
     fprintf(stderr, "pepfap %s: %s %s: unknown expression (known:", cmd, opt, val);
     for (id = 0; id < pepfap_expression_count(); id++)
-        fprintf(stderr, " %s", pepfap_expression_name((pepfap_expr_id_t)id));
+        fprintf(stderr, " %s", pepfap_expression_name((pepfap_expression_id_t)id));
     fputs(")\n", stderr);
     return -1;
 }
@@ -117,7 +117,7 @@ static int set_base(pepargs_t *a, const char *cmd, const char *opt, const char *
         return bad(cmd, opt, val, "only one --preset or --blend");
     a->have_base = 1;
     if (strcmp(opt, "--preset") == 0) {
-        pepfap_expr_id_t id;
+        pepfap_expression_id_t id;
         if (split_intensity(val, &len, &intensity) != 0)
             return bad(cmd, opt, val, "intensity must be a number in [0, 1]");
         if (find_expr(val, len, &id) != 0)
@@ -125,7 +125,7 @@ static int set_base(pepargs_t *a, const char *cmd, const char *opt, const char *
         if (pepfap_expression_pep(id, intensity, &a->pep) < 0)
             return bad(cmd, opt, val, "internal error");
     } else {
-        pepfap_expr_id_t ea, eb;
+        pepfap_expression_id_t ea, eb;
         pepfap_q14_t w;
         const char *c1 = strchr(val, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
         char wbuf[32];

@@ -31,7 +31,7 @@ void loop()
     return;
   next_ms += 40;
   frame++;
-  if (pepfap_expression_pep((pepfap_expr_id_t)expr, PEPFAP_Q14_ONE, &pep) < 0 || pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &fap) < 0)
+  if (pepfap_expression_pep((pepfap_expression_id_t)expr, PEPFAP_Q14_ONE, &pep) < 0 || pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &fap) < 0)
     return;
   if (pepfap_fba_enc_frame(&enc, &fap, buf, sizeof buf, &len) >= 0)
     Serial.write(buf, len);

@@ -60,7 +60,7 @@ void loop()
     return;
   next_ms += 40;  // 25 fps
   frame++;
-  if (pepfap_expression_pep((pepfap_expr_id_t)expr, intensity, &pep) < 0 || pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &fap) < 0) {
+  if (pepfap_expression_pep((pepfap_expression_id_t)expr, intensity, &pep) < 0 || pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &fap) < 0) {
     (void)pepfap_servo_update(&servo, NULL);  // no valid frame: hold, then relax
   } else {
     (void)pepfap_servo_update(&servo, &fap);

@@ -28,7 +28,7 @@ static int32_t round_q14(int32_t x)
 
 unsigned pepfap_expression_count(void) { return PEPFAP_EXPR_TABLE_COUNT; }
 
-pepfap_err_t pepfap_expression_blend(pepfap_expr_id_t a, pepfap_expr_id_t b, pepfap_q14_t weight_b,
+pepfap_err_t pepfap_expression_blend(pepfap_expression_id_t a, pepfap_expression_id_t b, pepfap_q14_t weight_b,
                                      pepfap_q14_t intensity, pepfap_pep_frame_t *out)
 {
     pepfap_err_t ret = PEPFAP_OK;
@@ -53,7 +53,7 @@ pepfap_err_t pepfap_expression_blend(pepfap_expr_id_t a, pepfap_expr_id_t b, pep
     return ret;
 }
 
-pepfap_err_t pepfap_expression_pep(pepfap_expr_id_t id, pepfap_q14_t intensity, pepfap_pep_frame_t *out)
+pepfap_err_t pepfap_expression_pep(pepfap_expression_id_t id, pepfap_q14_t intensity, pepfap_pep_frame_t *out)
 {
     /* weight 0 of b: exactly row id times intensity (one rounding) */
     return pepfap_expression_blend(id, id, 0, intensity, out);

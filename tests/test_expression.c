@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: Zlib */
-/* Expressions (src/expr.c): Table 4 exactly as printed, intensity, blend, names, the count of
+/* Expressions (src/expression.c): Table 4 exactly as printed, intensity, blend, names, the count of
  * rows (paper rows + user presets of tables/expressions.csv). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -34,7 +34,7 @@ static void rows_are_table4_exactly(void **state)
     (void)state;
     for (e = 0; e < PEPFAP_NUM_EXPRESSIONS; e++) {
         pepfap_pep_frame_t p;
-        assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)e, ONE, &p), PEPFAP_OK);
+        assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)e, ONE, &p), PEPFAP_OK);
         for (k = 0; k < 12; k++)
             assert_int_equal(p.value[k], PEPFAP_Q14(table4[e][k]));
         for (k = 0; k < PEPFAP_NUM_SIDED_PEPS; k++)
@@ -100,22 +100,22 @@ static void blend_of_two_rows(void **state)
 static void bad_ids_and_nulls(void **state)
 {
     pepfap_pep_frame_t p;
-    pepfap_expr_id_t id = PEPFAP_EXPR_JOY;
+    pepfap_expression_id_t id = PEPFAP_EXPR_JOY;
     unsigned n = pepfap_expression_count(); /* the first id past the table */
     (void)state;
     memset(&p, 0x11, sizeof p);
-    assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)n, ONE, &p), PEPFAP_ERR_ARG);
-    assert_int_equal(pepfap_expression_pep((pepfap_expr_id_t)-1, ONE, &p), PEPFAP_ERR_ARG);
-    assert_int_equal(pepfap_expression_blend(PEPFAP_EXPR_JOY, (pepfap_expr_id_t)(n + 1u), 0, ONE, &p),
+    assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)n, ONE, &p), PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_expression_pep((pepfap_expression_id_t)-1, ONE, &p), PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_expression_blend(PEPFAP_EXPR_JOY, (pepfap_expression_id_t)(n + 1u), 0, ONE, &p),
                      PEPFAP_ERR_ARG);
-    assert_int_equal(pepfap_expression_blend((pepfap_expr_id_t)n, PEPFAP_EXPR_JOY, 0, ONE, &p), PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_expression_blend((pepfap_expression_id_t)n, PEPFAP_EXPR_JOY, 0, ONE, &p), PEPFAP_ERR_ARG);
     assert_int_equal(p.value[0], 0x1111); /* untouched */
     assert_int_equal(pepfap_expression_pep(PEPFAP_EXPR_JOY, ONE, NULL), PEPFAP_ERR_NULL);
     assert_int_equal(pepfap_expression_find(NULL, &id), PEPFAP_ERR_NULL);
     assert_int_equal(pepfap_expression_find("joy", NULL), PEPFAP_ERR_NULL);
     assert_int_equal(pepfap_expression_find("happiness", &id), PEPFAP_ERR_NOT_FOUND);
     assert_int_equal(id, PEPFAP_EXPR_JOY);
-    assert_null(pepfap_expression_name((pepfap_expr_id_t)n));
+    assert_null(pepfap_expression_name((pepfap_expression_id_t)n));
 }
 
 /* The data rows of tables/expressions.csv (tests run from the repo root), counted here without
@@ -153,8 +153,8 @@ static void count_matches_the_tables(void **state)
     assert_int_equal(PEPFAP_NUM_EXPRESSIONS, 8); /* the paper's rows keep their ids */
     for (e = PEPFAP_NUM_EXPRESSIONS; e < n; e++) { /* user presets, if any were added */
         pepfap_pep_frame_t p;
-        pepfap_expr_id_t id;
-        const char *name = pepfap_expression_name((pepfap_expr_id_t)e);
+        pepfap_expression_id_t id;
+        const char *name = pepfap_expression_name((pepfap_expression_id_t)e);
         assert_non_null(name);
         assert_int_equal(pepfap_expression_find(name, &id), PEPFAP_OK);
         assert_int_equal(id, e);
@@ -178,13 +178,13 @@ static void names_and_lookup(void **state)
     int e;
     (void)state;
     for (e = 0; e < PEPFAP_NUM_EXPRESSIONS; e++) {
-        pepfap_expr_id_t id;
-        assert_string_equal(pepfap_expression_name((pepfap_expr_id_t)e), names[e]);
+        pepfap_expression_id_t id;
+        assert_string_equal(pepfap_expression_name((pepfap_expression_id_t)e), names[e]);
         assert_int_equal(pepfap_expression_find(names[e], &id), PEPFAP_OK);
         assert_int_equal(id, e);
     }
     {
-        pepfap_expr_id_t id;
+        pepfap_expression_id_t id;
         assert_int_equal(pepfap_expression_find("SurPrise", &id), PEPFAP_OK);
         assert_int_equal(id, PEPFAP_EXPR_SURPRISE);
         assert_int_equal(pepfap_expression_find("sur", &id), PEPFAP_ERR_NOT_FOUND);

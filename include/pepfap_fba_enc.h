@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /*
  * pepfap — MPEG-4 FBA FAP bitstream encoder (predictive mode, arithmetic coded) and the
- * configuration shared with the streaming decoder (pepfap_fbadec.h). Allocation-free: every
+ * configuration shared with the streaming decoder (pepfap_fba_dec.h). Allocation-free: every
  * context is a caller-owned struct. Include pepfap.h, not this.
  *
  * The bytes on the wire, and every choice on the spec's open questions, are in SPEC.md.
@@ -22,8 +22,8 @@
  * reconstruction and the adaptive inter models: pepfap_fba_enc_work_words() says how many for a
  * mask. Each masked low-level FAP costs 2 * (inter range in levels) + 1 words (SPEC.md, "RAM").
  */
-#ifndef PEPFAP_FBA_H
-#define PEPFAP_FBA_H
+#ifndef PEPFAP_FBA_ENC_H
+#define PEPFAP_FBA_ENC_H
 
 #include "pepfap.h"
 
@@ -221,4 +221,4 @@ PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_end(pepfap_fba_enc_t *enc, uint8_t *out
 }
 #endif
 
-#endif /* PEPFAP_FBA_H */
+#endif /* PEPFAP_FBA_ENC_H */

@@ -72,8 +72,8 @@
  * The input is decoded in one pass: a frame that is not complete yet is continued where it
  * stopped inside its low-level segment (the header, at most a few hundred bits, is re-read).
  */
-#ifndef PEPFAP_FBADEC_H
-#define PEPFAP_FBADEC_H
+#ifndef PEPFAP_FBA_DEC_H
+#define PEPFAP_FBA_DEC_H
 
 #include "pepfap.h"
 
@@ -277,4 +277,4 @@ const pepfap_fba_dec_stats_t *pepfap_fba_dec_stats(const pepfap_fba_dec_t *dec);
 }
 #endif
 
-#endif /* PEPFAP_FBADEC_H */
+#endif /* PEPFAP_FBA_DEC_H */
