@@ -20,7 +20,7 @@ PEPFAP_DIR ?= $(patsubst %/,%,$(dir $(lastword $(MAKEFILE_LIST))))
 
 PEPFAP_CORE_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,pep.c expression.c fap_frame.c fap_info.c fap_lr.c fap_names.c \
                        pepfap_tables.c strerror.c)
-PEPFAP_FBA_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_model.c)
+PEPFAP_FBA_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_syntax.c fba_quant.c fba_model.c fba_crc.c)
 PEPFAP_ENC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_enc.c fba_arith_enc.c fba_bitw.c fba_fit.c fap_ranges.c)
 PEPFAP_DEC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_dec.c fba_arith_dec.c fba_bitr.c)
 PEPFAP_SERVO_SRCS := $(addprefix $(PEPFAP_DIR)/src/,servo.c servo_cal.c servo_cmd.c)

@@ -6,7 +6,8 @@
  * Everything here follows ref/spec/mpeg4-fap-coding.md (the "spec"); section numbers in
  * the comments are the spec's. The bytes on the wire, and our choices, are in SPEC.md.
  *
- * Implemented in fba_model.c: group boundaries, quantiser, ranges, frequency models, CRC.
+ * Implemented in fba_syntax.c (group boundaries, range codes), fba_quant.c (quantiser, clamp),
+ * fba_model.c (frequency models) and fba_crc.c (the integrity field's CRC).
  */
 #ifndef PEPFAP_FBA_INTERNAL_H
 #define PEPFAP_FBA_INTERNAL_H
@@ -231,7 +232,7 @@ uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v);
 /* fba_arith_enc_symbol() of symbol s (< n) of the uniform model of fba_uniform_prepare(n). */
 void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uint16_t inv, uint16_t s);
 
-/* ---- encoder side: quantiser fast path (fba_model.c) -------------------------------------- */
+/* ---- encoder side: quantiser fast path (fba_quant.c) -------------------------------------- */
 /* fba_quant(x, step) for |x| <= 4095 * step and step < 2^15 (a value already clamped to its
  * range: |level| <= 1860): the 12 quotient bits by shift and subtract, no library division. */
 int16_t fba_quant_small(int32_t x, uint16_t step);
