@@ -126,6 +126,409 @@ static uint8_t default_code(unsigned magnitude)
     return (uint8_t)(v > 31u ? 31u : v);
 }
 
+/* encode_mode()'s step results: MODE_FAIL with err already written, MODE_ENC_ERROR with the
+ * encoder's error in e (or write_failed): encode_mode() words it once, with the frame count. */
+#define MODE_FAIL (-1)
+#define MODE_ENC_ERROR (-2)
+
+/* Output buffer of the real encoder and of its trials (one frame at a time, never both at once). */
+static uint8_t mode_buf[PEPFAP_FBA_END_BYTES_MAX];
+
+/* One encode_mode() run, passed by pointer between its steps: the plan the caller chose, the
+ * encoder, and what the decoder holds so far (which decides what each period must code). */
+typedef struct {
+    const pepfap_fap_frame_t *frames;
+    size_t count;
+    const fapenc_opts_t *o;
+    const size_t *starts; /* the periods: np of them */
+    size_t np;
+    const pepfap_fba_ranges_t *gi, *gp; /* see encode_mode() */
+    size_t wi, wp;
+    unsigned force;
+    fapenc_write_fn wr;
+    void *ctx;
+    fapenc_stats_t *st;
+    char *err;
+    size_t errlen;
+    pepfap_fba_config_t cfg; /* enc's configuration: it lives as long as enc */
+    pepfap_fba_ranges_t cur; /* the tables enc reads, from one period's choice to the next */
+    pepfap_fba_enc_t enc;
+    uint16_t *work, *scratch; /* enc's workspace, and the trials' */
+    size_t words;
+    pepfap_fap_frame_t *per; /* the period's frames, as coded (the period's mask) */
+    /* what the decoder holds: codes per table and FAP, and whether it is known */
+    uint8_t held[NT][PEPFAP_NUM_FAPS], known[NT][PEPFAP_NUM_FAPS];
+    /* what the decoder shows for each FAP: held_value if its left/right copies persist in its
+     * state, held_alt if they are output post-processing only; they differ only for a right side
+     * left to the copy, and a FAP is coded whenever its meant value differs from either */
+    int32_t held_value[PEPFAP_NUM_FAPS], held_alt[PEPFAP_NUM_FAPS];
+    int32_t last[PEPFAP_NUM_FAPS]; /* the period's last values, as the fit codes them */
+    uint8_t lr_filled[PEPFAP_NUM_FAPS];
+    uint8_t isent[NT]; /* a table of this kind was sent (read by a receiver) */
+    /* with start codes a receiver may start at any intra frame, holding 0 everywhere: every
+     * period codes each FAP that is not 0 in it as well */
+    int late_join;
+    int write_failed;
+    pepfap_err_t e;
+} mode_run_t;
+
+/* The encoder and its workspace. With fitted tables in the inter profile the periods are placed
+ * here (intra_period 0), and the intra tables need hold the intra frame only (FREE_INTER, see
+ * choose_tables()); the workspace is sized for the widest ranges, every code 31, so that any
+ * table choice fits in it. */
+static int mode_setup(mode_run_t *m)
+{
+    pepfap_fba_config_t wide;
+    pepfap_fba_ranges_t widest;
+    m->cfg = m->o->cfg;
+    m->cfg.ranges = NULL;
+    m->cfg.keep_tables = 0;
+    if (m->o->fitted && m->cfg.profile == PEPFAP_FBA_INTER) {
+        m->cfg.intra_period = 0; /* the periods are placed here */
+        m->cfg.flags = (uint8_t)(m->cfg.flags | PEPFAP_FBA_FREE_INTER);
+    }
+    memset(&widest, 31, sizeof widest);
+    wide = m->cfg;
+    if (m->o->fitted)
+        wide.ranges = &widest;
+    if (m->cfg.profile == PEPFAP_FBA_INTER) {
+        m->words = pepfap_fba_enc_work_words(&wide, NULL);
+        m->work = malloc(m->words * sizeof *m->work);
+        m->scratch = malloc(m->words * sizeof *m->scratch);
+        if (!m->work || !m->scratch) {
+            snprintf(m->err, m->errlen, "out of memory");
+            return MODE_FAIL;
+        }
+    }
+    if (pepfap_fba_enc_init(&m->enc, &m->cfg, m->work, m->words) != PEPFAP_OK) {
+        snprintf(m->err, m->errlen, "bad configuration");
+        return MODE_FAIL;
+    }
+    return 0;
+}
+
+/* What the decoder holds after unfitted frame f: the value coded, clamped as coded (the default
+ * intra range); a right side left to the decoder's copy shows the left one's. */
+static void hold_coded(mode_run_t *m, const pepfap_fap_frame_t *f)
+{
+    unsigned i;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        pepfap_fap_info_t info;
+        int32_t v = f->value[i], lim;
+        if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK) {
+            lim = (int32_t)(((unsigned)info.intra_range + 59u) / 60u * 60u /
+                            (m->cfg.fap_quant ? m->cfg.fap_quant : 1u)) *
+                  (int32_t)(m->cfg.fap_quant ? info.qp * m->cfg.fap_quant : 1u);
+            v = v > lim ? lim : v < -lim ? -lim : v;
+        }
+        if (mask_ll(f->mask, i))
+            m->held_value[i] = m->held_alt[i] = v;
+        else if (m->lr_filled[i])
+            m->held_value[i] = m->held_value[i - 1];
+    }
+}
+
+/* Without fitted tables: frame by frame, the library's built-in ranges; each frame's mask: what
+ * it flags plus every FAP whose meant value differs from what the decoder holds (the file's
+ * meaning, SPEC.md 12.1), and the pair rule (both sides, or the left one of an equal pair). */
+static int encode_unfitted(mode_run_t *m)
+{
+    pepfap_fap_frame_t f;
+    unsigned i, q = m->cfg.fap_quant;
+    size_t k;
+    for (k = 0; k < m->count; k++) {
+        f = m->frames[k];
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+            if (differs(&f, i, m->held_value[i], q) || differs(&f, i, m->held_alt[i], q) ||
+                (m->late_join && differs(&f, i, 0, q)))
+                mask_put(f.mask, i, 1);
+        m->st->lr_filled += pair_rule(m->frames, k, k + 1, m->o->lr, f.mask, m->lr_filled);
+        m->e = code_frames(&m->enc, &f, 1, mode_buf, sizeof mode_buf, m->wr, m->ctx, m->st, &m->write_failed);
+        if (m->e < 0)
+            return MODE_ENC_ERROR;
+        hold_coded(m, &f);
+    }
+    return 0;
+}
+
+/* The decoder's default ranges are known (spec section 2; both decoders derive the intra and the
+ * inter defaults at the first intra frame, SPEC.md 11.1). */
+static void defaults_known(mode_run_t *m)
+{
+    unsigned i;
+    memset(m->known, 0, sizeof m->known);
+    memset(m->held, 0, sizeof m->held);
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        pepfap_fap_info_t info;
+        if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK) {
+            m->held[0][i] = m->held[1][i] = default_code(info.intra_range);
+            m->held[2][i] = m->held[3][i] = default_code(info.inter_range);
+            m->known[0][i] = m->known[1][i] = m->known[2][i] = m->known[3][i] = 1;
+        }
+    }
+}
+
+/* Which low-level FAPs period frames[a..b-1] codes: those whose value (with the source's meaning
+ * of unflagged FAPs, already in value[]) is not what the decoder holds, in some frame. The others
+ * it shows right without a bit: flagged or not in the source. Then the pair rule. */
+static void period_mask(mode_run_t *m, size_t a, size_t b, uint8_t *mask)
+{
+    const pepfap_fap_frame_t *frames = m->frames;
+    unsigned i, q = m->cfg.fap_quant;
+    size_t k;
+    for (k = a; k < b; k++)
+        for (i = 0; i < PEPFAP_MASK_BYTES; i++)
+            mask[i] = (uint8_t)(mask[i] | frames[k].mask[i]);
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        int need = 0;
+        for (k = a; k < b && !need; k++)
+            need = differs(&frames[k], i, m->held_value[i], q) || differs(&frames[k], i, m->held_alt[i], q) ||
+                   (m->late_join && differs(&frames[k], i, 0, q));
+        if (need && !mask_ll(mask, i))
+            m->st->explicit_zero_faps++; /* not flagged in the period: an explicit value */
+        mask_put(mask, i, need);
+    }
+    m->st->lr_filled += pair_rule(frames, a, b, m->o->lr, mask, m->lr_filled);
+}
+
+/* With start codes a receiver may start at any intra frame: it holds the defaults only. So a
+ * table may be left out only while none of its kind was ever read (everyone has the defaults),
+ * an inter table also where nobody reads it (a period of n == 1 frame). */
+static int keep_allowed(const mode_run_t *m, unsigned keep, size_t n)
+{
+    int bad_keep = 0;
+    unsigned t;
+    if (!(m->cfg.flags & PEPFAP_FBA_START_CODES))
+        return 1;
+    for (t = 0; t < NT; t++)
+        bad_keep |= ((keep >> t) & 1u) && m->isent[t] && !(t >= 2u && n == 1u);
+    return !bad_keep;
+}
+
+/* The tables period pi (n frames, mask) would send for keep (bit t: table t left to the decoder,
+ * which must hold entries at least as wide as the fit's): 0 if it cannot be left out. */
+static int keep_candidate(const mode_run_t *m, size_t pi, size_t n, const uint8_t *mask,
+                          pepfap_fba_ranges_t *fit, unsigned pass, unsigned keep, pepfap_fba_ranges_t *cand)
+{
+    unsigned i, t;
+    *cand = *fit;
+    if (m->gi && pass == 0) {
+        memcpy(cand->intra_max, m->gi[pi].intra_max, sizeof cand->intra_max);
+        memcpy(cand->intra_min, m->gi[pi].intra_min, sizeof cand->intra_min);
+    }
+    if (m->gp) {
+        memcpy(cand->inter_max, m->gp[pi].inter_max, sizeof cand->inter_max);
+        memcpy(cand->inter_min, m->gp[pi].inter_min, sizeof cand->inter_min);
+    }
+    for (t = 0; t < NT; t++) {
+        if (!((keep >> t) & 1u))
+            continue;
+        if (t >= 2u && n == 1u)
+            continue; /* unread: nothing to hold */
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+            if (mask_ll(mask, i)) {
+                if (!m->known[t][i] || m->held[t][i] < table(fit, t)[i])
+                    return 0;
+                table(cand, t)[i] = m->held[t][i];
+            }
+    }
+    /* [DEC] recomputes its default ranges at an intra frame while FAP 4's entries of a pair are
+     * both 0 (spec 14.4, SPEC.md 11.1): never leave them so, or a table that is not sent again
+     * would be replaced by the defaults. (Only a sent entry can be 0 / 0: the held ones never
+     * are.) */
+    if (mask_ll(mask, 3))
+        for (t = 0; t < NT; t += 2)
+            if (table(cand, t)[3] == 0 && table(cand, t + 1)[3] == 0)
+                table(cand, (keep >> t) & 1u ? t + 1 : t)[3] = 1;
+    return 1;
+}
+
+/* Bits of the period (per[0..n-1]) with tables cand, from a copy of enc on the scratch
+ * workspace; -1 if it fails or clamps more than the fit says cannot be helped (clamped). */
+static int trial_bits(const mode_run_t *m, const pepfap_fba_ranges_t *cand, unsigned keep, size_t n,
+                      uint32_t clamped, unsigned long *bits)
+{
+    pepfap_fba_enc_t trial = m->enc;
+    fapenc_stats_t ts;
+    int dummy = 0;
+    trial.work = m->scratch;
+    memset(&ts, 0, sizeof ts);
+    if (pepfap_fba_enc_set_ranges(&trial, cand, (uint8_t)keep) != PEPFAP_OK)
+        return -1;
+    if (code_frames(&trial, m->per, n, mode_buf, sizeof mode_buf, NULL, NULL, &ts, &dummy) < 0)
+        return -1;
+    if (ts.clamped > clamped)
+        return -1; /* a forced intra frame clamped a value (see choose_tables()) */
+    *bits = ts.bits;
+    return 0;
+}
+
+/* The intra tables need to hold the intra frame's values only (the encoder codes the inter
+ * values within the widest range, PEPFAP_FBA_FREE_INTER; decoders do not clamp inter
+ * reconstructions): pass 0 fits them to frame a alone. A trial that clamps more than the fit
+ * says cannot be helped (an intra frame forced mid-period against false stuffing or a
+ * start-code emulation, SPEC.md 7, holds its values with the intra tables) is not taken; if
+ * none is left, pass 1 fits the intra tables to the whole period, as before. Of the 16 keep
+ * choices (tables left to the decoder) the one of fewest bits goes to m->cur, *best_keep. */
+static int choose_tables(mode_run_t *m, size_t pi, size_t n, const uint8_t *mask, pepfap_fba_ranges_t *fit,
+                         uint32_t clamped, unsigned rate_keep, unsigned *best_keep)
+{
+    uint8_t full_imax[PEPFAP_NUM_FAPS], full_imin[PEPFAP_NUM_FAPS];
+    pepfap_fba_ranges_t cand;
+    unsigned long best_bits = 0, bits;
+    unsigned pass, keep;
+    int found = 0;
+    memcpy(full_imax, fit->intra_max, sizeof full_imax);
+    memcpy(full_imin, fit->intra_min, sizeof full_imin);
+    if (m->cfg.profile == PEPFAP_FBA_INTER) {
+        pepfap_fba_ranges_t own;
+        if (pepfap_fba_fit_ranges(m->per, 1, mask, m->cfg.fap_quant, &own, NULL, NULL) != PEPFAP_OK) {
+            snprintf(m->err, m->errlen, "range fitting failed");
+            return MODE_FAIL;
+        }
+        memcpy(fit->intra_max, own.intra_max, sizeof fit->intra_max);
+        memcpy(fit->intra_min, own.intra_min, sizeof fit->intra_min);
+    }
+    for (pass = 0; pass < 2 && !found; pass++)
+        for (keep = 0; keep < 16u; keep++) {
+            if (pass == 1) {
+                memcpy(fit->intra_max, full_imax, sizeof fit->intra_max);
+                memcpy(fit->intra_min, full_imin, sizeof fit->intra_min);
+            }
+            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && pi % m->wi == 0u)
+                continue; /* the window's intra tables go out here */
+            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && pi % m->wp == 0u && n > 1u)
+                continue;
+            /* a one-frame period never reads its inter tables (the next frame is intra again):
+             * they may always be left out; other tables only without start codes */
+            if (keep && !m->o->keep)
+                break;
+            if (!keep_allowed(m, keep, n) || !keep_candidate(m, pi, n, mask, fit, pass, keep, &cand))
+                continue;
+            if (trial_bits(m, &cand, keep | rate_keep, n, clamped, &bits) != 0)
+                continue;
+            if (!found || bits < best_bits) {
+                found = 1;
+                best_bits = bits;
+                *best_keep = keep;
+                memcpy(&m->cur, &cand, sizeof m->cur); /* note: cur is not in use by enc here */
+            }
+        }
+    if (!found) {
+        snprintf(m->err, m->errlen, "frame %lu: no table choice codes the period", (unsigned long)m->starts[pi]);
+        return MODE_FAIL;
+    }
+    return 0;
+}
+
+/* After period frames[a..b-1] went out with keep: the tables the decoder now holds (and the
+ * statistics of what was sent), and the values it shows. */
+static void hold_period(mode_run_t *m, size_t a, size_t b, const uint8_t *mask, unsigned keep)
+{
+    unsigned i, t;
+    size_t k;
+    for (t = 0; t < NT; t++) {
+        if ((keep >> t) & 1u) {
+            if (t >= 2u && b - a == 1u)
+                m->st->tables_unread++;
+            else
+                m->st->tables_kept++;
+            continue;
+        }
+        m->st->tables_sent++;
+        m->isent[t] = 1;
+        for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+            if (mask_ll(mask, i)) {
+                m->held[t][i] = table(&m->cur, t)[i];
+                m->known[t][i] = 1;
+            }
+    }
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+        if (mask_ll(mask, i))
+            m->held_value[i] = m->held_alt[i] = m->last[i];
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+        if (m->lr_filled[i]) { /* the right side shows the left one's value, clamped alike */
+            pepfap_fap_info_t info;
+            int64_t lim = (int64_t)(1860u / (m->cfg.fap_quant ? m->cfg.fap_quant : 1u));
+            if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK && m->cfg.fap_quant)
+                lim *= (int64_t)info.qp * m->cfg.fap_quant;
+            m->held_value[i] = m->last[i - 1];
+            for (k = a; k < b; k++)
+                m->st->clamped += m->frames[k].value[i] > lim || m->frames[k].value[i] < -lim;
+        }
+}
+
+/* Period pi: its mask, its frames with it, the tables fitted to it, the choice of what to send
+ * (choose_tables()), then the period coded for real and what the decoder holds after it. */
+static int encode_period(mode_run_t *m, size_t pi)
+{
+    uint8_t mask[PEPFAP_MASK_BYTES] = {0};
+    pepfap_fba_ranges_t fit;
+    uint32_t clamped = 0;
+    unsigned best_keep = 0, rate_keep;
+    size_t a = m->starts[pi], b = pi + 1 < m->np ? m->starts[pi + 1] : m->count, k;
+    int rc;
+    period_mask(m, a, b, mask);
+    for (k = a; k < b; k++) {
+        m->per[k - a] = m->frames[k];
+        memcpy(m->per[k - a].mask, mask, sizeof mask);
+    }
+    if (pepfap_fba_fit_ranges(m->per, b - a, mask, m->cfg.fap_quant, &fit, &clamped, m->last) != PEPFAP_OK) {
+        snprintf(m->err, m->errlen, "range fitting failed");
+        return MODE_FAIL;
+    }
+    rate_keep = m->o->keep && pi > 0 && !(m->cfg.flags & PEPFAP_FBA_START_CODES) ? PEPFAP_FBA_KEEP_RATE : 0u;
+    rc = choose_tables(m, pi, b - a, mask, &fit, clamped, rate_keep, &best_keep);
+    if (rc != 0)
+        return rc;
+    /* cur is read by enc from here to the next period */
+    m->e = pepfap_fba_enc_set_ranges(&m->enc, &m->cur, (uint8_t)(best_keep | rate_keep));
+    if (m->e < 0)
+        return MODE_ENC_ERROR;
+    m->e = code_frames(&m->enc, m->per, b - a, mode_buf, sizeof mode_buf, m->wr, m->ctx, m->st, &m->write_failed);
+    if (m->e < 0)
+        return MODE_ENC_ERROR;
+    hold_period(m, a, b, mask, best_keep);
+    return 0;
+}
+
+/* With fitted tables: period by period, from the decoder's defaults, in a buffer of the longest
+ * period's frames. */
+static int encode_fitted(mode_run_t *m)
+{
+    size_t pi, period = 0, n;
+    int rc;
+    defaults_known(m);
+    for (pi = 0; pi < m->np; pi++) {
+        n = (pi + 1 < m->np ? m->starts[pi + 1] : m->count) - m->starts[pi];
+        if (n > period)
+            period = n;
+    }
+    m->per = malloc((period ? period : 1) * sizeof *m->per);
+    if (!m->per) {
+        snprintf(m->err, m->errlen, "out of memory");
+        return MODE_FAIL;
+    }
+    for (pi = 0; pi < m->np; pi++)
+        if ((rc = encode_period(m, pi)) != 0)
+            return rc;
+    return 0;
+}
+
+/* The stream's end (and its bytes written). */
+static int mode_end(mode_run_t *m)
+{
+    size_t len;
+    m->e = pepfap_fba_enc_end(&m->enc, mode_buf, sizeof mode_buf, &len);
+    if (m->e < 0)
+        return MODE_ENC_ERROR;
+    if (len && m->wr && m->wr(m->ctx, mode_buf, len) != 0) {
+        m->write_failed = 1;
+        return MODE_ENC_ERROR;
+    }
+    return 0;
+}
+
 /* gi, gp (NULL: fitted to each period): per period, the intra / inter tables to send when they
  * are sent (wider ones, fitted to a window of periods, let later periods leave them out). */
 /* force: where a window begins (every wi-th / wp-th period; the first one for the window to the
@@ -137,299 +540,42 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
                        size_t wp, unsigned force,
                        fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
-    pepfap_fba_config_t cfg = o->cfg, wide;
-    pepfap_fba_ranges_t widest, cur, cand, fit;
-    pepfap_fba_enc_t enc, trial;
-    static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
-    pepfap_fap_frame_t *per = NULL;
-    uint16_t *work = NULL, *scratch = NULL;
-    size_t words = 0, a, b, k, period = 0, len, pi;
-    /* what the decoder holds: codes per table and FAP, and whether it is known */
-    uint8_t held[NT][PEPFAP_NUM_FAPS], known[NT][PEPFAP_NUM_FAPS];
-    /* what the decoder shows for each FAP: held_value if its left/right copies persist in its
-     * state, held_alt if they are output post-processing only; they differ only for a right side
-     * left to the copy, and a FAP is coded whenever its meant value differs from either */
-    int32_t held_value[PEPFAP_NUM_FAPS], held_alt[PEPFAP_NUM_FAPS], last[PEPFAP_NUM_FAPS];
-    uint8_t lr_filled[PEPFAP_NUM_FAPS];
-    uint8_t isent[NT] = {0, 0, 0, 0}; /* a table of this kind was sent (read by a receiver) */
-    /* with start codes a receiver may start at any intra frame, holding 0 everywhere: every
-     * period codes each FAP that is not 0 in it as well */
-    int late_join = (o->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
-    int write_failed = 0, rc = -1, keep_ok, found;
-    unsigned i, t, keep, pass, rate_keep;
-    uint8_t full_imax[PEPFAP_NUM_FAPS], full_imin[PEPFAP_NUM_FAPS];
-    pepfap_err_t e = PEPFAP_OK;
-
+    mode_run_t m;
+    int rc;
+    memset(&m, 0, sizeof m);
+    m.frames = frames;
+    m.count = count;
+    m.o = o;
+    m.starts = starts;
+    m.np = np;
+    m.gi = gi;
+    m.gp = gp;
+    m.wi = wi;
+    m.wp = wp;
+    m.force = force;
+    m.wr = wr;
+    m.ctx = ctx;
+    m.st = st;
+    m.err = err;
+    m.errlen = errlen;
+    m.late_join = (o->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
+    m.e = PEPFAP_OK;
     memset(st, 0, sizeof *st);
-    memset(held_value, 0, sizeof held_value);
-    memset(held_alt, 0, sizeof held_alt);
-    memset(lr_filled, 0, sizeof lr_filled);
-    cfg.ranges = NULL;
-    cfg.keep_tables = 0;
-    if (o->fitted && cfg.profile == PEPFAP_FBA_INTER) {
-        cfg.intra_period = 0; /* the periods are placed here */
-        cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBA_FREE_INTER); /* intra tables: see below */
+    rc = mode_setup(&m);
+    if (rc == 0)
+        rc = o->fitted ? encode_fitted(&m) : encode_unfitted(&m);
+    if (rc == 0)
+        rc = mode_end(&m);
+    if (rc == MODE_ENC_ERROR) {
+        if (m.write_failed)
+            snprintf(err, errlen, "write");
+        else
+            snprintf(err, errlen, "frame %lu: %s", st->frames, pepfap_strerror(m.e));
     }
-    /* workspace for any ranges: every code 31 */
-    memset(&widest, 31, sizeof widest);
-    wide = cfg;
-    if (o->fitted)
-        wide.ranges = &widest;
-    if (cfg.profile == PEPFAP_FBA_INTER) {
-        words = pepfap_fba_enc_work_words(&wide, NULL);
-        work = malloc(words * sizeof *work);
-        scratch = malloc(words * sizeof *scratch);
-        if (!work || !scratch) {
-            snprintf(err, errlen, "out of memory");
-            goto done;
-        }
-    }
-    if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK) {
-        snprintf(err, errlen, "bad configuration");
-        goto done;
-    }
-    if (!o->fitted) {
-        /* frame by frame, the library's built-in ranges; each frame's mask: what it flags plus
-         * every FAP whose meant value differs from what the decoder holds (the file's meaning,
-         * SPEC.md 12.1), and the pair rule (both sides, or the left one of an equal pair) */
-        pepfap_fap_frame_t f;
-        for (k = 0; k < count; k++) {
-            f = frames[k];
-            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-                if (differs(&f, i, held_value[i], cfg.fap_quant) || differs(&f, i, held_alt[i], cfg.fap_quant) ||
-                    (late_join && differs(&f, i, 0, cfg.fap_quant)))
-                    mask_put(f.mask, i, 1);
-            st->lr_filled += pair_rule(frames, k, k + 1, o->lr, f.mask, lr_filled);
-            e = code_frames(&enc, &f, 1, buf, sizeof buf, wr, ctx, st, &write_failed);
-            if (e < 0)
-                goto enc_error;
-            for (i = 2; i < PEPFAP_NUM_FAPS; i++) { /* held: the value coded, clamped as coded */
-                pepfap_fap_info_t info;
-                int32_t v = f.value[i], lim;
-                if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK) {
-                    lim = (int32_t)(((unsigned)info.intra_range + 59u) / 60u * 60u /
-                                    (cfg.fap_quant ? cfg.fap_quant : 1u)) *
-                          (int32_t)(cfg.fap_quant ? info.qp * cfg.fap_quant : 1u);
-                    v = v > lim ? lim : v < -lim ? -lim : v;
-                }
-                if (mask_ll(f.mask, i))
-                    held_value[i] = held_alt[i] = v;
-                else if (lr_filled[i])
-                    held_value[i] = held_value[i - 1];
-            }
-        }
-        goto end;
-    }
-
-    /* the decoder's default ranges are known (spec section 2; both decoders derive the intra and
-     * the inter defaults at the first intra frame, SPEC.md 11.1) */
-    memset(known, 0, sizeof known);
-    memset(held, 0, sizeof held);
-    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
-        pepfap_fap_info_t info;
-        if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK) {
-            held[0][i] = held[1][i] = default_code(info.intra_range);
-            held[2][i] = held[3][i] = default_code(info.inter_range);
-            known[0][i] = known[1][i] = known[2][i] = known[3][i] = 1;
-        }
-    }
-    for (pi = 0; pi < np; pi++)
-        if ((pi + 1 < np ? starts[pi + 1] : count) - starts[pi] > period)
-            period = (pi + 1 < np ? starts[pi + 1] : count) - starts[pi];
-    per = malloc((period ? period : 1) * sizeof *per);
-    if (!per) {
-        snprintf(err, errlen, "out of memory");
-        goto done;
-    }
-    for (pi = 0; pi < np; pi++) {
-        uint8_t mask[PEPFAP_MASK_BYTES] = {0};
-        unsigned long best_bits = 0;
-        unsigned best_keep = 0;
-        uint32_t clamped = 0;
-        a = starts[pi];
-        b = pi + 1 < np ? starts[pi + 1] : count;
-        for (k = a; k < b; k++)
-            for (i = 0; i < PEPFAP_MASK_BYTES; i++)
-                mask[i] = (uint8_t)(mask[i] | frames[k].mask[i]);
-        /* Which low-level FAPs this period codes: those whose value (with the source's meaning
-         * of unflagged FAPs, already in value[]) is not what the decoder holds, in some frame.
-         * The others it shows right without a bit: flagged or not in the source. */
-        for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
-            int need = 0;
-            for (k = a; k < b && !need; k++)
-                need = differs(&frames[k], i, held_value[i], cfg.fap_quant) ||
-                       differs(&frames[k], i, held_alt[i], cfg.fap_quant) ||
-                       (late_join && differs(&frames[k], i, 0, cfg.fap_quant));
-            if (need && !mask_ll(mask, i))
-                st->explicit_zero_faps++; /* not flagged in the period: an explicit value */
-            mask_put(mask, i, need);
-        }
-        st->lr_filled += pair_rule(frames, a, b, o->lr, mask, lr_filled);
-        for (k = a; k < b; k++) {
-            per[k - a] = frames[k];
-            memcpy(per[k - a].mask, mask, sizeof mask);
-        }
-        if (pepfap_fba_fit_ranges(per, b - a, mask, cfg.fap_quant, &fit, &clamped, last) != PEPFAP_OK) {
-            snprintf(err, errlen, "range fitting failed");
-            goto done;
-        }
-        /* The intra tables need to hold the intra frame's values only (the encoder codes the
-         * inter values within the widest range, PEPFAP_FBA_FREE_INTER; decoders do not clamp
-         * inter reconstructions): pass 0 fits them to frame a alone. A trial that clamps more
-         * than the fit says cannot be helped (an intra frame forced mid-period against false
-         * stuffing or a start-code emulation, SPEC.md 7, holds its values with the intra
-         * tables) is not taken; if none is left, pass 1 fits the intra tables to the whole
-         * period, as before. */
-        memcpy(full_imax, fit.intra_max, sizeof full_imax);
-        memcpy(full_imin, fit.intra_min, sizeof full_imin);
-        if (cfg.profile == PEPFAP_FBA_INTER) {
-            pepfap_fba_ranges_t own;
-            if (pepfap_fba_fit_ranges(per, 1, mask, cfg.fap_quant, &own, NULL, NULL) != PEPFAP_OK) {
-                snprintf(err, errlen, "range fitting failed");
-                goto done;
-            }
-            memcpy(fit.intra_max, own.intra_max, sizeof fit.intra_max);
-            memcpy(fit.intra_min, own.intra_min, sizeof fit.intra_min);
-        }
-        rate_keep = o->keep && pi > 0 && !(cfg.flags & PEPFAP_FBA_START_CODES) ? PEPFAP_FBA_KEEP_RATE : 0u;
-        found = 0;
-        for (pass = 0; pass < 2 && !found; pass++)
-        for (keep = 0; keep < 16u; keep++) {
-            fapenc_stats_t ts;
-            int dummy = 0;
-            if (pass == 1) {
-                memcpy(fit.intra_max, full_imax, sizeof fit.intra_max);
-                memcpy(fit.intra_min, full_imin, sizeof fit.intra_min);
-            }
-            if (pass == 0 && (keep & 3u) && (force & 1u) && gi && pi % wi == 0u)
-                continue; /* the window's intra tables go out here */
-            if (pass == 0 && (keep & 12u) && (force & 2u) && gp && pi % wp == 0u && b - a > 1u)
-                continue;
-            /* a one-frame period never reads its inter tables (the next frame is intra again): they
-             * may always be left out; other tables only without start codes */
-            if (keep && !o->keep)
-                break;
-            /* With start codes a receiver may start at any intra frame: it holds the defaults
-             * only. So a table may be left out only while none of its kind was ever read
-             * (everyone has the defaults), an inter table also where nobody reads it. */
-            if (cfg.flags & PEPFAP_FBA_START_CODES) {
-                int bad_keep = 0;
-                for (t = 0; t < NT; t++)
-                    bad_keep |= ((keep >> t) & 1u) && isent[t] && !(t >= 2u && b - a == 1u);
-                if (bad_keep)
-                    continue;
-            }
-            cand = fit;
-            if (gi && pass == 0) {
-                memcpy(cand.intra_max, gi[pi].intra_max, sizeof cand.intra_max);
-                memcpy(cand.intra_min, gi[pi].intra_min, sizeof cand.intra_min);
-            }
-            if (gp) {
-                memcpy(cand.inter_max, gp[pi].inter_max, sizeof cand.inter_max);
-                memcpy(cand.inter_min, gp[pi].inter_min, sizeof cand.inter_min);
-            }
-            keep_ok = 1;
-            for (t = 0; t < NT && keep_ok; t++) {
-                if (!((keep >> t) & 1u))
-                    continue;
-                if (t >= 2u && b - a == 1u)
-                    continue; /* unread: nothing to hold */
-                for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-                    if (mask_ll(mask, i)) {
-                        if (!known[t][i] || held[t][i] < table(&fit, t)[i]) {
-                            keep_ok = 0;
-                            break;
-                        }
-                        table(&cand, t)[i] = held[t][i];
-                    }
-            }
-            if (!keep_ok)
-                continue;
-            /* [DEC] recomputes its default ranges at an intra frame while FAP 4's entries of a
-             * pair are both 0 (spec 14.4, SPEC.md 11.1): never leave them so, or a table that is
-             * not sent again would be replaced by the defaults. (Only a sent entry can be 0 / 0:
-             * the held ones never are.) */
-            if (mask_ll(mask, 3))
-                for (t = 0; t < NT; t += 2)
-                    if (table(&cand, t)[3] == 0 && table(&cand, t + 1)[3] == 0)
-                        table(&cand, (keep >> t) & 1u ? t + 1 : t)[3] = 1;
-            trial = enc;
-            trial.work = scratch;
-            memset(&ts, 0, sizeof ts);
-            if (pepfap_fba_enc_set_ranges(&trial, &cand, (uint8_t)(keep | rate_keep)) != PEPFAP_OK)
-                continue;
-            if (code_frames(&trial, per, b - a, buf, sizeof buf, NULL, NULL, &ts, &dummy) < 0)
-                continue;
-            if (ts.clamped > clamped)
-                continue; /* a forced intra frame clamped a value (see above) */
-            if (!found || ts.bits < best_bits) {
-                found = 1;
-                best_bits = ts.bits;
-                best_keep = keep;
-                memcpy(&cur, &cand, sizeof cur); /* note: cur is not in use by enc here */
-            }
-        }
-        if (!found) {
-            snprintf(err, errlen, "frame %lu: no table choice codes the period", (unsigned long)a);
-            goto done;
-        }
-        /* cur is read by enc from here to the next period */
-        e = pepfap_fba_enc_set_ranges(&enc, &cur, (uint8_t)(best_keep | rate_keep));
-        if (e < 0)
-            goto enc_error;
-        e = code_frames(&enc, per, b - a, buf, sizeof buf, wr, ctx, st, &write_failed);
-        if (e < 0)
-            goto enc_error;
-        for (t = 0; t < NT; t++) {
-            if ((best_keep >> t) & 1u) {
-                if (t >= 2u && b - a == 1u)
-                    st->tables_unread++;
-                else
-                    st->tables_kept++;
-                continue;
-            }
-            st->tables_sent++;
-            isent[t] = 1;
-            for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-                if (mask_ll(mask, i)) {
-                    held[t][i] = table(&cur, t)[i];
-                    known[t][i] = 1;
-                }
-        }
-        for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-            if (mask_ll(mask, i))
-                held_value[i] = held_alt[i] = last[i];
-        for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-            if (lr_filled[i]) { /* the right side shows the left one's value, clamped alike */
-                pepfap_fap_info_t info;
-                int64_t lim = (int64_t)(1860u / (cfg.fap_quant ? cfg.fap_quant : 1u));
-                if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK && cfg.fap_quant)
-                    lim *= (int64_t)info.qp * cfg.fap_quant;
-                held_value[i] = last[i - 1];
-                for (k = a; k < b; k++)
-                    st->clamped += frames[k].value[i] > lim || frames[k].value[i] < -lim;
-            }
-    }
-end:
-    e = pepfap_fba_enc_end(&enc, buf, sizeof buf, &len);
-    if (e < 0)
-        goto enc_error;
-    if (len && wr && wr(ctx, buf, len) != 0) {
-        write_failed = 1;
-        goto enc_error;
-    }
-    rc = 0;
-    goto done;
-enc_error:
-    if (write_failed)
-        snprintf(err, errlen, "write");
-    else
-        snprintf(err, errlen, "frame %lu: %s", st->frames, pepfap_strerror(e));
-done:
-    free(per);
-    free(work);
-    free(scratch);
-    return rc;
+    free(m.per);
+    free(m.work);
+    free(m.scratch);
+    return rc == 0 ? 0 : -1;
 }
 
 static void widen(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f)
@@ -447,6 +593,145 @@ static void widen(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f)
 #define NVARIANT 4 /* cost models of the placement (period_cost's variant) */
 static const size_t windows[NWIN] = {1, 2, 3, 4, (size_t)-1}; /* periods; -1: to the end */
 
+#define NOPT 6
+/* period_cost()'s options: intra (0 sent, 1 defaults, 2 held at the fit) x inter (0 sent,
+ * 1 defaults) */
+static const uint8_t opt_intra[NOPT] = {0, 1, 0, 1, 2, 2}, opt_inter[NOPT] = {0, 0, 1, 1, 0, 1};
+/* the options each cost model may take (bit o) */
+static const uint8_t opt_allowed[NVARIANT] = {0x03u, 0x0Fu, 0x10u, 0x30u};
+
+/* One period_cost() run, passed by pointer between its steps. */
+typedef struct {
+    const pepfap_fap_frame_t *per; /* the period's n frames, with its mask */
+    size_t n;
+    uint8_t mask[PEPFAP_MASK_BYTES];
+    pepfap_fba_config_t cfg;
+    pepfap_fba_ranges_t fit, def, full; /* full: the intra tables fitted to the whole period */
+    uint32_t nclamped; /* what the fit says cannot be helped */
+    unsigned rate_keep, valid, retried; /* valid: bit o, cost[o] is set */
+    int leave_out; /* tables may be left to the decoder */
+    uint16_t *work;
+    size_t words;
+    unsigned long cost[NOPT];
+} cost_run_t;
+
+/* The mask of frames[a..b-1] (what differs from frame a-1's values, or from 0 with start codes,
+ * and the pair rule), and the period's frames with it in per[]. */
+static void cost_mask(const pepfap_fap_frame_t *frames, size_t a, size_t b, const fapenc_opts_t *o,
+                      pepfap_fap_frame_t *per, uint8_t *mask)
+{
+    unsigned i;
+    size_t k;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        int need = 0;
+        for (k = a; k < b && !need; k++)
+            need = differs(&frames[k], i, a ? frames[a - 1].value[i] : 0, o->cfg.fap_quant) ||
+                   ((o->cfg.flags & PEPFAP_FBA_START_CODES) && differs(&frames[k], i, 0, o->cfg.fap_quant));
+        mask_put(mask, i, need);
+    }
+    (void)pair_rule(frames, a, b, o->lr, mask, NULL);
+    for (k = a; k < b; k++) {
+        per[k - a] = frames[k];
+        memcpy(per[k - a].mask, mask, PEPFAP_MASK_BYTES);
+    }
+}
+
+/* The decoder's default ranges (spec section 2) as range codes, FAPs 3..68. */
+static int default_ranges(pepfap_fba_ranges_t *def)
+{
+    unsigned i;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        pepfap_fap_info_t info;
+        if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+            return -1;
+        def->intra_max[i] = def->intra_min[i] = default_code(info.intra_range);
+        def->inter_max[i] = def->inter_min[i] = default_code(info.inter_range);
+    }
+    return 0;
+}
+
+/* Bits of the period under option opt, from a fresh encoder (no object start code): cost[opt]
+ * and its bit in valid, unless the defaults it takes are narrower than the fit or a forced intra
+ * frame clamped (see encode_mode's pass 1). -1: an encoder error. */
+static int option_cost(cost_run_t *c, unsigned opt)
+{
+    static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
+    unsigned long sum = 0, clamped_now = 0;
+    pepfap_fba_ranges_t r = c->fit;
+    pepfap_fba_enc_t enc;
+    unsigned i, keep;
+    size_t k, len;
+    int ok = 1;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        if (!(c->mask[i >> 3] & (1u << (i & 7u))))
+            continue;
+        if (opt_intra[opt] == 1u) {
+            ok &= c->def.intra_max[i] >= c->fit.intra_max[i] && c->def.intra_min[i] >= c->fit.intra_min[i];
+            r.intra_max[i] = c->def.intra_max[i];
+            r.intra_min[i] = c->def.intra_min[i];
+        }
+        if (opt_inter[opt]) {
+            ok &= c->def.inter_max[i] >= c->fit.inter_max[i] && c->def.inter_min[i] >= c->fit.inter_min[i];
+            r.inter_max[i] = c->def.inter_max[i];
+            r.inter_min[i] = c->def.inter_min[i];
+        }
+    }
+    if (!ok)
+        return 0;
+    keep = (opt_intra[opt] ? 3u : 0u) | (opt_inter[opt] || c->n == 1u ? 12u : 0u);
+    c->cfg.ranges = &r;
+    c->cfg.keep_tables = (uint8_t)(keep | c->rate_keep);
+    if (pepfap_fba_enc_init(&enc, &c->cfg, c->work, c->words) != PEPFAP_OK)
+        return -1;
+    enc.state |= 0x01u; /* ST_STARTED: no object start code in the cost */
+    for (k = 0; k < c->n; k++) {
+        if (pepfap_fba_enc_frame(&enc, &c->per[k], buf, sizeof buf, &len) < 0)
+            return -1;
+        sum += enc.last_bits;
+        clamped_now += enc.last_clamped;
+    }
+    if (clamped_now > c->nclamped)
+        return 0; /* a forced intra frame clamped: see encode_mode's pass 1 */
+    c->cost[opt] = sum;
+    c->valid |= 1u << opt;
+    return 0;
+}
+
+/* Every option open to this run (only sending everything without leaving tables out, or on the
+ * retry). */
+static int cost_options(cost_run_t *c)
+{
+    unsigned opt;
+    for (opt = 0; opt < NOPT; opt++) {
+        if (opt && (!c->leave_out || c->retried))
+            break;
+        if (opt_inter[opt] && c->n == 1u)
+            continue; /* unread anyway: the same as sending none */
+        if (option_cost(c, opt) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* bits[v]: the smallest valid option of each model; -1 if a model has none. */
+static int pick_variants(const cost_run_t *c, unsigned long *bits)
+{
+    unsigned v, opt;
+    for (v = 0; v < NVARIANT; v++) {
+        unsigned m = c->valid & (c->leave_out && !c->retried ? opt_allowed[v] : 1u);
+        int have = 0;
+        for (opt = 0; opt < NOPT; opt++)
+            if ((m >> opt) & 1u) {
+                if (!have || c->cost[opt] < bits[v])
+                    bits[v] = c->cost[opt];
+                have = 1;
+            }
+        if (!have)
+            return -1;
+    }
+    return 0;
+}
+
 /* Bits of frames[a..b-1] as one intra period, from a fresh encoder, under each cost model of the
  * placement (bits[v], v < NVARIANT; held values taken as frame a-1's). Every model has the tables
  * fitted to the period (intra: the intra frame's values, PEPFAP_FBA_FREE_INTER); they differ in
@@ -456,120 +741,47 @@ static const size_t windows[NWIN] = {1, 2, 3, 4, (size_t)-1}; /* periods; -1: to
  *   v2: the intra tables held at the intra frame's fit (one table sent early and kept: its cost
  *       is not this period's); inter tables sent;   v3: as v2 with default inter tables allowed.
  * Without leaving tables out (--all-tables, start codes) every model is v0's. */
-#define NOPT 6
 static int period_cost(const pepfap_fap_frame_t *frames, size_t a, size_t b, const fapenc_opts_t *o,
                        pepfap_fap_frame_t *per, uint16_t *work, size_t words, unsigned long *bits)
 {
-    /* options: intra (0 sent, 1 defaults, 2 held at the fit) x inter (0 sent, 1 defaults) */
-    static const uint8_t opt_intra[NOPT] = {0, 1, 0, 1, 2, 2}, opt_inter[NOPT] = {0, 0, 1, 1, 0, 1};
-    /* the options each model may take (bit o) */
-    static const uint8_t allowed[NVARIANT] = {0x03u, 0x0Fu, 0x10u, 0x30u};
-    uint8_t mask[PEPFAP_MASK_BYTES] = {0};
-    pepfap_fba_ranges_t fit, def, own, full;
-    pepfap_fba_config_t cfg = o->cfg;
-    uint32_t nclamped = 0;
-    unsigned rate_keep, opt, v, valid = 0, retried = 0;
-    unsigned long cost[NOPT];
-    pepfap_fba_enc_t enc;
-    static uint8_t buf[PEPFAP_FBA_END_BYTES_MAX];
-    unsigned i;
-    size_t k, len;
-    int leave_out = o->keep && !(o->cfg.flags & PEPFAP_FBA_START_CODES);
-    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
-        int need = 0;
-        for (k = a; k < b && !need; k++)
-            need = differs(&frames[k], i, a ? frames[a - 1].value[i] : 0, cfg.fap_quant) ||
-                   ((cfg.flags & PEPFAP_FBA_START_CODES) && differs(&frames[k], i, 0, cfg.fap_quant));
-        mask_put(mask, i, need);
-    }
-    (void)pair_rule(frames, a, b, o->lr, mask, NULL);
-    for (k = a; k < b; k++) {
-        per[k - a] = frames[k];
-        memcpy(per[k - a].mask, mask, sizeof mask);
-    }
-    if (pepfap_fba_fit_ranges(per, b - a, mask, cfg.fap_quant, &fit, &nclamped, NULL) != PEPFAP_OK)
+    cost_run_t c;
+    pepfap_fba_ranges_t own;
+    memset(&c, 0, sizeof c);
+    c.per = per;
+    c.n = b - a;
+    c.work = work;
+    c.words = words;
+    c.leave_out = o->keep && !(o->cfg.flags & PEPFAP_FBA_START_CODES);
+    cost_mask(frames, a, b, o, per, c.mask);
+    if (pepfap_fba_fit_ranges(per, b - a, c.mask, o->cfg.fap_quant, &c.fit, &c.nclamped, NULL) != PEPFAP_OK)
         return -1;
-    full = fit;
-    if (pepfap_fba_fit_ranges(per, 1, mask, cfg.fap_quant, &own, NULL, NULL) != PEPFAP_OK)
+    c.full = c.fit;
+    if (pepfap_fba_fit_ranges(per, 1, c.mask, o->cfg.fap_quant, &own, NULL, NULL) != PEPFAP_OK)
         return -1;
-    memcpy(fit.intra_max, own.intra_max, sizeof fit.intra_max);
-    memcpy(fit.intra_min, own.intra_min, sizeof fit.intra_min);
-    cfg.flags = (uint8_t)(cfg.flags | PEPFAP_FBA_FREE_INTER);
-    cfg.intra_period = 0;
-    rate_keep = leave_out && a > 0 ? PEPFAP_FBA_KEEP_RATE : 0u;
-    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
-        pepfap_fap_info_t info;
-        if (pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
+    memcpy(c.fit.intra_max, own.intra_max, sizeof c.fit.intra_max);
+    memcpy(c.fit.intra_min, own.intra_min, sizeof c.fit.intra_min);
+    c.cfg = o->cfg;
+    c.cfg.flags = (uint8_t)(c.cfg.flags | PEPFAP_FBA_FREE_INTER);
+    c.cfg.intra_period = 0;
+    c.rate_keep = c.leave_out && a > 0 ? PEPFAP_FBA_KEEP_RATE : 0u;
+    if (default_ranges(&c.def) != 0)
+        return -1;
+    for (;;) {
+        /* FAP 4's pair never 0 / 0: see keep_candidate() */
+        if (c.fit.intra_max[3] == 0 && c.fit.intra_min[3] == 0)
+            c.fit.intra_max[3] = 1;
+        if (c.fit.inter_max[3] == 0 && c.fit.inter_min[3] == 0)
+            c.fit.inter_max[3] = 1;
+        if (cost_options(&c) != 0)
             return -1;
-        def.intra_max[i] = def.intra_min[i] = default_code(info.intra_range);
-        def.inter_max[i] = def.inter_min[i] = default_code(info.inter_range);
-    }
-again:
-    if (fit.intra_max[3] == 0 && fit.intra_min[3] == 0)
-        fit.intra_max[3] = 1;
-    if (fit.inter_max[3] == 0 && fit.inter_min[3] == 0)
-        fit.inter_max[3] = 1;
-    for (opt = 0; opt < NOPT; opt++) {
-        unsigned long sum = 0, clamped_now = 0;
-        pepfap_fba_ranges_t r = fit;
-        unsigned keep = 0;
-        int ok = 1;
-        if (opt && (!leave_out || retried))
-            break;
-        if (opt_inter[opt] && b - a == 1u)
-            continue; /* unread anyway: the same as sending none */
-        for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
-            if (!(mask[i >> 3] & (1u << (i & 7u))))
-                continue;
-            if (opt_intra[opt] == 1u) {
-                ok &= def.intra_max[i] >= fit.intra_max[i] && def.intra_min[i] >= fit.intra_min[i];
-                r.intra_max[i] = def.intra_max[i];
-                r.intra_min[i] = def.intra_min[i];
-            }
-            if (opt_inter[opt]) {
-                ok &= def.inter_max[i] >= fit.inter_max[i] && def.inter_min[i] >= fit.inter_min[i];
-                r.inter_max[i] = def.inter_max[i];
-                r.inter_min[i] = def.inter_min[i];
-            }
-        }
-        if (!ok)
-            continue;
-        keep = (opt_intra[opt] ? 3u : 0u) | (opt_inter[opt] || b - a == 1u ? 12u : 0u);
-        cfg.ranges = &r;
-        cfg.keep_tables = (uint8_t)(keep | rate_keep);
-        if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK)
+        if (pick_variants(&c, bits) == 0)
+            return 0;
+        if (c.retried) /* as encode_mode's pass 1: intra tables over the whole period, sent */
             return -1;
-        enc.state |= 0x01u; /* ST_STARTED: no object start code in the cost */
-        for (k = 0; k < b - a; k++) {
-            if (pepfap_fba_enc_frame(&enc, &per[k], buf, sizeof buf, &len) < 0)
-                return -1;
-            sum += enc.last_bits;
-            clamped_now += enc.last_clamped;
-        }
-        if (clamped_now > nclamped)
-            continue; /* a forced intra frame clamped: see encode_mode's pass 1 */
-        cost[opt] = sum;
-        valid |= 1u << opt;
+        c.retried = 1;
+        c.fit = c.full;
+        c.valid = 0;
     }
-    for (v = 0; v < NVARIANT; v++) {
-        unsigned m = valid & (leave_out && !retried ? allowed[v] : 1u);
-        int have = 0;
-        for (opt = 0; opt < NOPT; opt++)
-            if ((m >> opt) & 1u) {
-                if (!have || cost[opt] < bits[v])
-                    bits[v] = cost[opt];
-                have = 1;
-            }
-        if (!have) { /* as encode_mode's pass 1: intra tables over the whole period, sent */
-            if (retried)
-                return -1;
-            retried = 1;
-            fit = full;
-            valid = 0;
-            goto again;
-        }
-    }
-    return 0;
 }
 
 /* Intra frames where they cost least: periods of 1..max frames, chosen by dynamic programming
@@ -670,196 +882,285 @@ static int measure(const pepfap_fap_frame_t *frames, size_t count, const fapenc_
     return 0;
 }
 
-int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
-                  fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
-{
-    pepfap_fba_ranges_t *fits = NULL, *win[NWIN] = {NULL};
-    size_t a, period, np, best_np = 0, *starts = NULL, *best_starts = NULL, *all_starts = NULL;
+/* The planner's state in fapenc_encode(), passed by pointer between its steps: the candidate
+ * placements, the windows of fitted tables, and the best choice measured so far. */
+typedef struct {
+    const pepfap_fap_frame_t *frames;
+    size_t count;
+    const fapenc_opts_t *o;
+    char *err;
+    size_t errlen;
+    pepfap_fba_ranges_t *fits, *win[NWIN];
+    size_t *starts;      /* the placement being measured */
+    size_t *best_starts; /* the best one: best_np periods */
+    size_t *all_starts;  /* place_intra()'s, all_np[v] for model v at all_starts + v * count */
     size_t all_np[NVARIANT];
-    int placed;
-    unsigned wi, wp, best_i = 0, best_p = 0, variant, best_force = 0;
-    unsigned long best_bits = 0, bits;
-    int rc = -1, first = 1;
-    if (!o->fitted || count == 0)
-        return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, wr, ctx, st, err, errlen);
-    period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
-    starts = malloc(count * sizeof *starts);
-    best_starts = malloc(count * sizeof *best_starts);
-    all_starts = malloc(count * NVARIANT * sizeof *all_starts);
-    fits = calloc(count, sizeof *fits);
+    size_t period, best_np;
+    int placed; /* place_intra() succeeded: placements to try and to search around */
+    unsigned best_i, best_p, best_force;
+    unsigned long best_bits;
+    int first; /* nothing measured yet */
+} plan_t;
+
+static int plan_alloc(plan_t *p)
+{
+    unsigned wi;
+    p->starts = malloc(p->count * sizeof *p->starts);
+    p->best_starts = malloc(p->count * sizeof *p->best_starts);
+    p->all_starts = malloc(p->count * NVARIANT * sizeof *p->all_starts);
+    p->fits = calloc(p->count, sizeof *p->fits);
     for (wi = 0; wi < NWIN; wi++)
-        win[wi] = calloc(count, sizeof *win[wi]);
+        p->win[wi] = calloc(p->count, sizeof *p->win[wi]);
     for (wi = 0; wi < NWIN; wi++)
-        if (!win[wi])
-            fits = (free(fits), NULL);
-    if (!starts || !best_starts || !all_starts || !fits) {
-        snprintf(err, errlen, "out of memory");
-        goto out;
+        if (!p->win[wi])
+            p->fits = (free(p->fits), NULL);
+    return !p->starts || !p->best_starts || !p->all_starts || !p->fits ? -1 : 0;
+}
+
+static void plan_free(plan_t *p)
+{
+    unsigned wi;
+    free(p->starts);
+    free(p->best_starts);
+    free(p->all_starts);
+    free(p->fits);
+    for (wi = 0; wi < NWIN; wi++)
+        free(p->win[wi]);
+}
+
+/* The windows for periods p->starts[0..np-1]. */
+static int plan_windows(plan_t *p, size_t np)
+{
+    if (build_windows(p->frames, p->count, p->o, p->starts, np, p->fits, p->win) != 0) {
+        snprintf(p->err, p->errlen, "range fitting failed");
+        return -1;
     }
-    /* Candidate placements: the dynamic programming under each variant of its cost model (which
-     * sees each period alone, from a fresh encoder, so neither is exact), each measured over the
-     * whole file with every pair of windows (intra tables, inter tables; window 1 is the
-     * period's own fit); the smallest is written. */
-    placed = o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place &&
-             place_intra(frames, count, o, period, all_starts, all_np) == 0;
+    return 0;
+}
+
+static int plan_measure(plan_t *p, size_t np, unsigned wi, unsigned wp, unsigned force, unsigned long *bits)
+{
+    return measure(p->frames, p->count, p->o, p->starts, np, p->win, wi, wp, force, bits, p->err, p->errlen);
+}
+
+/* Whole-file bits of placement p->starts[0..np-1] with the best windows and force found. */
+static int plan_try(plan_t *p, size_t np, unsigned long *bits)
+{
+    if (plan_windows(p, np) != 0)
+        return -1;
+    return plan_measure(p, np, p->best_i, p->best_p, p->best_force, bits);
+}
+
+/* For placement p->starts[0..np-1] (windows built): every pair of windows with the tables chosen
+ * period by period; then, from the best pair, sending the window's tables where it begins
+ * (force), for the intra and the inter tables in turn (two rounds). The best goes to p->best_*
+ * if it beats it. */
+static int best_windows(plan_t *p, size_t np)
+{
+    unsigned cand_i = 0, cand_p = 0, cand_f = 0, round, side, w, f, wi, wp;
+    unsigned long cand_bits = 0, bits;
+    int have = 0;
+    for (wi = 0; wi < NWIN; wi++)
+        for (wp = 0; wp < NWIN; wp++) {
+            if (np == 1 && (wi || wp))
+                break; /* one period: nothing to choose */
+            if (plan_measure(p, np, wi, wp, 0, &bits) != 0)
+                return -1;
+            if (!have || bits < cand_bits) {
+                cand_bits = bits;
+                cand_i = wi;
+                cand_p = wp;
+                have = 1;
+            }
+        }
+    for (round = 0; round < 2u && np > 1; round++)
+        for (side = 0; side < 2u; side++)
+            for (w = 1; w < NWIN; w++) {
+                unsigned ti = side ? cand_i : w, tp = side ? w : cand_p;
+                f = cand_f | (1u << side);
+                if (plan_measure(p, np, ti, tp, f, &bits) != 0)
+                    return -1;
+                if (bits < cand_bits) {
+                    cand_bits = bits;
+                    cand_i = ti;
+                    cand_p = tp;
+                    cand_f = f;
+                }
+            }
+    if (p->first || cand_bits < p->best_bits) {
+        p->best_bits = cand_bits;
+        p->best_i = cand_i;
+        p->best_p = cand_p;
+        p->best_force = cand_f;
+        p->best_np = np;
+        memcpy(p->best_starts, p->starts, np * sizeof *p->starts);
+        p->first = 0;
+    }
+    return 0;
+}
+
+/* Candidate placements: the dynamic programming under each variant of its cost model (which sees
+ * each period alone, from a fresh encoder, so neither is exact), or intra frames every period
+ * frames; each measured over the whole file with every pair of windows (intra tables, inter
+ * tables; window 1 is the period's own fit), best_windows(). */
+static int plan_placements(plan_t *p)
+{
+    unsigned variant;
+    size_t np, a, v2;
     for (variant = 0; variant < NVARIANT; variant++) {
-        size_t v2;
-        if (!placed && variant)
+        if (!p->placed && variant)
             break;
-        if ((!o->keep || (o->cfg.flags & PEPFAP_FBA_START_CODES)) && variant)
+        if ((!p->o->keep || (p->o->cfg.flags & PEPFAP_FBA_START_CODES)) && variant)
             break; /* every model is the first there */
-        if (placed) {
-            np = all_np[variant];
-            memcpy(starts, all_starts + variant * count, np * sizeof *starts);
+        if (p->placed) {
+            np = p->all_np[variant];
+            memcpy(p->starts, p->all_starts + variant * p->count, np * sizeof *p->starts);
         } else {
-            for (np = 0, a = 0; a < count; a += period)
-                starts[np++] = a;
+            for (np = 0, a = 0; a < p->count; a += p->period)
+                p->starts[np++] = a;
         }
         for (v2 = 0; v2 < variant; v2++) /* the same placement as an earlier model: measured */
-            if (placed && all_np[v2] == np && !memcmp(all_starts + v2 * count, starts, np * sizeof *starts))
+            if (p->placed && p->all_np[v2] == np &&
+                !memcmp(p->all_starts + v2 * p->count, p->starts, np * sizeof *p->starts))
                 break;
         if (v2 < variant)
             continue;
-        if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
-            snprintf(err, errlen, "range fitting failed");
-            goto out;
-        }
-        /* every pair of windows with the tables chosen period by period; then, from the best
-         * pair of this placement, sending the window's tables where it begins (force), for the
-         * intra and the inter tables in turn (two rounds) */
-        {
-            unsigned cand_i = 0, cand_p = 0, cand_f = 0, round, side, w, f;
-            unsigned long cand_bits = 0;
-            int have = 0;
-            for (wi = 0; wi < NWIN; wi++)
-                for (wp = 0; wp < NWIN; wp++) {
-                    if (np == 1 && (wi || wp))
-                        break; /* one period: nothing to choose */
-                    if (measure(frames, count, o, starts, np, win, wi, wp, 0, &bits, err, errlen) != 0)
-                        goto out;
-                    if (!have || bits < cand_bits) {
-                        cand_bits = bits;
-                        cand_i = wi;
-                        cand_p = wp;
-                        have = 1;
-                    }
-                }
-            for (round = 0; round < 2u && np > 1; round++)
-                for (side = 0; side < 2u; side++)
-                    for (w = 1; w < NWIN; w++) {
-                        unsigned ti = side ? cand_i : w, tp = side ? w : cand_p;
-                        f = cand_f | (1u << side);
-                        if (measure(frames, count, o, starts, np, win, ti, tp, f, &bits, err, errlen) != 0)
-                            goto out;
-                        if (bits < cand_bits) {
-                            cand_bits = bits;
-                            cand_i = ti;
-                            cand_p = tp;
-                            cand_f = f;
-                        }
-                    }
-            if (first || cand_bits < best_bits) {
-                best_bits = cand_bits;
-                best_i = cand_i;
-                best_p = cand_p;
-                best_force = cand_f;
-                best_np = np;
-                memcpy(best_starts, starts, np * sizeof *starts);
-                first = 0;
-            }
-        }
+        if (plan_windows(p, np) != 0 || best_windows(p, np) != 0)
+            return -1;
     }
-    np = best_np;
-    memcpy(starts, best_starts, np * sizeof *starts);
-    /* Local search on the real cost (the placement's model sees each period alone): move each
-     * intra frame by up to 3 frames either way, or drop it where the gap allows, keeping a change
-     * that makes the whole file smaller; two rounds. */
-    if (placed) {
-        unsigned round;
-        size_t j, maxgap = period;
-        for (round = 0; round < 2u; round++) {
-            int better = 0;
-            for (j = 1; j < np; j++) {
-                static const int moves[7] = {-3, -2, -1, 1, 2, 3, 0}; /* 0: drop it */
-                unsigned mi;
-                for (mi = 0; mi < 7u; mi++) {
-                    size_t lo = best_starts[j - 1], hi = j + 1 < np ? best_starts[j + 1] : count, pos;
-                    size_t tnp = np;
-                    if (moves[mi] == 0) {
-                        if (hi - lo > maxgap)
-                            continue;
-                        memcpy(starts, best_starts, j * sizeof *starts);
-                        memcpy(starts + j, best_starts + j + 1, (np - j - 1) * sizeof *starts);
-                        tnp = np - 1;
-                    } else {
-                        if ((moves[mi] < 0 && best_starts[j] < lo + 1u + (size_t)-moves[mi]) ||
-                            (moves[mi] > 0 && best_starts[j] + (size_t)moves[mi] + 1u > hi))
-                            continue; /* it would pass a neighbour */
-                        pos = moves[mi] < 0 ? best_starts[j] - (size_t)-moves[mi] : best_starts[j] + (size_t)moves[mi];
-                        if (pos - lo > maxgap || hi - pos > maxgap)
-                            continue;
-                        memcpy(starts, best_starts, np * sizeof *starts);
-                        starts[j] = pos;
-                    }
-                    if (build_windows(frames, count, o, starts, tnp, fits, win) != 0) {
-                        snprintf(err, errlen, "range fitting failed");
-                        goto out;
-                    }
-                    if (measure(frames, count, o, starts, tnp, win, best_i, best_p, best_force, &bits, err,
-                                errlen) != 0)
-                        goto out;
-                    if (bits < best_bits) {
-                        best_bits = bits;
-                        np = tnp;
-                        memcpy(best_starts, starts, np * sizeof *starts);
-                        better = 1;
-                        break;
-                    }
-                }
-            }
-            /* or one more intra frame inside a period (at a quarter, half, three quarters) */
-            for (j = 0; j < np && !better; j++) {
-                size_t lo = best_starts[j], hi = j + 1 < np ? best_starts[j + 1] : count, pos;
-                unsigned qi;
-                for (qi = 1; qi < 4u && !better; qi++) {
-                    pos = lo + (hi - lo) * qi / 4u;
-                    if (pos <= lo || pos >= hi)
-                        continue;
-                    memcpy(starts, best_starts, (j + 1) * sizeof *starts);
-                    starts[j + 1] = pos;
-                    memcpy(starts + j + 2, best_starts + j + 1, (np - j - 1) * sizeof *starts);
-                    if (build_windows(frames, count, o, starts, np + 1, fits, win) != 0) {
-                        snprintf(err, errlen, "range fitting failed");
-                        goto out;
-                    }
-                    if (measure(frames, count, o, starts, np + 1, win, best_i, best_p, best_force, &bits, err,
-                                errlen) != 0)
-                        goto out;
-                    if (bits < best_bits) {
-                        best_bits = bits;
-                        np++;
-                        memcpy(best_starts, starts, np * sizeof *starts);
-                        better = 1;
-                    }
-                }
-            }
-            if (!better)
+    return 0;
+}
+
+/* In p->starts, the best placement with intra frame j moved by `move` frames (0: dropped), into
+ * *tnp periods; 1 if that passes a neighbour or leaves a gap over the intra period. */
+static int moved_starts(plan_t *p, size_t j, int move, size_t *tnp)
+{
+    size_t np = p->best_np, maxgap = p->period, pos;
+    size_t lo = p->best_starts[j - 1], hi = j + 1 < np ? p->best_starts[j + 1] : p->count;
+    const size_t *bs = p->best_starts;
+    if (move == 0) {
+        if (hi - lo > maxgap)
+            return 1;
+        memcpy(p->starts, bs, j * sizeof *p->starts);
+        memcpy(p->starts + j, bs + j + 1, (np - j - 1) * sizeof *p->starts);
+        *tnp = np - 1;
+        return 0;
+    }
+    if ((move < 0 && bs[j] < lo + 1u + (size_t)-move) || (move > 0 && bs[j] + (size_t)move + 1u > hi))
+        return 1; /* it would pass a neighbour */
+    pos = move < 0 ? bs[j] - (size_t)-move : bs[j] + (size_t)move;
+    if (pos - lo > maxgap || hi - pos > maxgap)
+        return 1;
+    memcpy(p->starts, bs, np * sizeof *p->starts);
+    p->starts[j] = pos;
+    *tnp = np;
+    return 0;
+}
+
+/* Each intra frame moved by up to 3 frames either way, or dropped; the first change that makes
+ * the whole file smaller is kept (and the search goes on from it). */
+static int search_moves(plan_t *p, int *better)
+{
+    static const int moves[7] = {-3, -2, -1, 1, 2, 3, 0}; /* 0: drop it */
+    unsigned long bits;
+    unsigned mi;
+    size_t j, tnp;
+    for (j = 1; j < p->best_np; j++)
+        for (mi = 0; mi < 7u; mi++) {
+            if (moved_starts(p, j, moves[mi], &tnp) != 0)
+                continue;
+            if (plan_try(p, tnp, &bits) != 0)
+                return -1;
+            if (bits < p->best_bits) {
+                p->best_bits = bits;
+                p->best_np = tnp;
+                memcpy(p->best_starts, p->starts, tnp * sizeof *p->starts);
+                *better = 1;
                 break;
+            }
         }
-        memcpy(starts, best_starts, np * sizeof *starts);
+    return 0;
+}
+
+/* Or one more intra frame inside a period (at a quarter, half, three quarters). */
+static int search_inserts(plan_t *p, int *better)
+{
+    unsigned long bits;
+    unsigned qi;
+    size_t j, lo, hi, pos, np;
+    for (j = 0; j < p->best_np && !*better; j++) {
+        np = p->best_np;
+        lo = p->best_starts[j];
+        hi = j + 1 < np ? p->best_starts[j + 1] : p->count;
+        for (qi = 1; qi < 4u && !*better; qi++) {
+            pos = lo + (hi - lo) * qi / 4u;
+            if (pos <= lo || pos >= hi)
+                continue;
+            memcpy(p->starts, p->best_starts, (j + 1) * sizeof *p->starts);
+            p->starts[j + 1] = pos;
+            memcpy(p->starts + j + 2, p->best_starts + j + 1, (np - j - 1) * sizeof *p->starts);
+            if (plan_try(p, np + 1, &bits) != 0)
+                return -1;
+            if (bits < p->best_bits) {
+                p->best_bits = bits;
+                p->best_np = np + 1;
+                memcpy(p->best_starts, p->starts, p->best_np * sizeof *p->starts);
+                *better = 1;
+            }
+        }
     }
-    if (build_windows(frames, count, o, starts, np, fits, win) != 0) {
-        snprintf(err, errlen, "range fitting failed");
+    return 0;
+}
+
+/* Local search on the real cost (the placement's model sees each period alone): moves, drops and
+ * insertions of intra frames, keeping a change that makes the whole file smaller; two rounds. */
+static int local_search(plan_t *p)
+{
+    unsigned round;
+    for (round = 0; round < 2u; round++) {
+        int better = 0;
+        if (search_moves(p, &better) != 0 || (!better && search_inserts(p, &better) != 0))
+            return -1;
+        if (!better)
+            break;
+    }
+    return 0;
+}
+
+int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
+                  fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
+{
+    plan_t p;
+    int rc = -1;
+    if (!o->fitted || count == 0)
+        return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, wr, ctx, st, err, errlen);
+    memset(&p, 0, sizeof p);
+    p.frames = frames;
+    p.count = count;
+    p.o = o;
+    p.err = err;
+    p.errlen = errlen;
+    p.first = 1;
+    p.period = o->cfg.profile == PEPFAP_FBA_INTRA_ONLY ? 1u : o->cfg.intra_period ? o->cfg.intra_period : count;
+    if (plan_alloc(&p) != 0) {
+        snprintf(err, errlen, "out of memory");
         goto out;
     }
-    rc = encode_mode(frames, count, o, starts, np, win[best_i], win[best_p], windows[best_i], windows[best_p],
-                     best_force, wr, ctx, st, err, errlen);
+    p.placed = o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place &&
+               place_intra(frames, count, o, p.period, p.all_starts, p.all_np) == 0;
+    if (plan_placements(&p) != 0)
+        goto out;
+    memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
+    if (p.placed) {
+        if (local_search(&p) != 0)
+            goto out;
+        memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
+    }
+    if (plan_windows(&p, p.best_np) != 0)
+        goto out;
+    rc = encode_mode(frames, count, o, p.starts, p.best_np, p.win[p.best_i], p.win[p.best_p], windows[p.best_i],
+                     windows[p.best_p], p.best_force, wr, ctx, st, err, errlen);
 out:
-    free(starts);
-    free(best_starts);
-    free(all_starts);
-    free(fits);
-    for (wi = 0; wi < NWIN; wi++)
-        free(win[wi]);
+    plan_free(&p);
     return rc;
 }
