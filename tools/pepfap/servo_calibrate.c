@@ -266,28 +266,26 @@ static void usage(FILE *out)
           out);
 }
 
-int servo_calibrate(int argc, char **argv)
+/* The command line: 0 with *dev and *baud set, or the exit status to return at once (0 after
+ * --help, 2 on a usage error). --help is looked for first so it wins over any bad argument. */
+static int parse_args(int argc, char **argv, const char **dev, unsigned long *baud)
 {
-    const char *dev = NULL;
-    unsigned long baud = 115200;
-    ui_t u;
-    int i, rc = 0, interactive;
-    uint8_t p[16];
+    int i;
     for (i = 1; i < argc; i++)
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             usage(stdout);
-            return 0;
+            return -1;
         }
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--calibrate") == 0) {
-            if (i + 1 >= argc || dev) {
+            if (i + 1 >= argc || *dev) {
                 fprintf(stderr, "pepfap servo: --calibrate needs one DEVICE\n");
                 return 2;
             }
-            dev = argv[++i];
+            *dev = argv[++i];
         }
         else if (strcmp(argv[i], "--baud") == 0 && i + 1 < argc) {
-            if (!(baud = tty_parse_baud(argv[++i]))) {
+            if (!(*baud = tty_parse_baud(argv[++i]))) {
                 fprintf(stderr, "pepfap servo: bad baud rate %s\n", argv[i]);
                 return 2;
             }
@@ -296,102 +294,153 @@ int servo_calibrate(int argc, char **argv)
             return 2;
         }
     }
-    if (!dev) {
+    if (!*dev) {
         fprintf(stderr, "pepfap servo: --calibrate needs a DEVICE\n");
         return 2;
     }
-    memset(&u, 0, sizeof u);
-    u.link.fd = open(dev, O_RDWR | O_NOCTTY);
-    if (u.link.fd < 0) {
+    return 0;
+}
+
+/* Opens DEVICE raw at the baud rate and reads the board's record into u, so the screen starts
+ * from what the board holds. 0, or 1 with the device closed again. */
+static int open_board(ui_t *u, const char *dev, unsigned long baud)
+{
+    u->link.fd = open(dev, O_RDWR | O_NOCTTY);
+    if (u->link.fd < 0) {
         fprintf(stderr, "pepfap servo: cannot open %s: %s\n", dev, strerror(errno));
         return 1;
     }
-    if (isatty(u.link.fd) && tty_set_raw(u.link.fd, baud) != 0) {
+    if (isatty(u->link.fd) && tty_set_raw(u->link.fd, baud) != 0) {
         fprintf(stderr, "pepfap servo: %s: cannot set %lu baud raw: %s\n", dev, baud, strerror(errno));
-        close(u.link.fd);
+        close(u->link.fd);
         return 1;
     }
-    if (read_record(&u) != 0) {
+    if (read_record(u) != 0) {
         fprintf(stderr, "pepfap servo: %s: the board did not send its calibration record\n", dev);
-        close(u.link.fd);
+        close(u->link.fd);
         return 1;
     }
-    interactive = isatty(STDIN_FILENO);
-    if (interactive) {
-        struct termios t;
-        if (tcgetattr(STDIN_FILENO, &saved_tio) == 0) {
-            tio_saved = 1;
-            atexit(restore_tty);
-            signal(SIGINT, on_signal);
-            signal(SIGTERM, on_signal);
-            signal(SIGHUP, on_signal);
-            t = saved_tio;
-            t.c_lflag &= (tcflag_t) ~(ICANON | ECHO);
-            t.c_cc[VMIN] = 1;
-            t.c_cc[VTIME] = 0;
-            tcsetattr(STDIN_FILENO, TCSANOW, &t);
-        }
+    return 0;
+}
+
+/* Keys arrive one at a time without echo. The saved settings come back at exit and on a fatal
+ * signal too, so an interrupted session never leaves the user's terminal raw. */
+static void keyboard_raw(void)
+{
+    struct termios t;
+    if (!isatty(STDIN_FILENO) || tcgetattr(STDIN_FILENO, &saved_tio) != 0)
+        return;
+    tio_saved = 1;
+    atexit(restore_tty);
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGHUP, on_signal);
+    t = saved_tio;
+    t.c_lflag &= (tcflag_t) ~(ICANON | ECHO);
+    t.c_cc[VMIN] = 1;
+    t.c_cc[VTIME] = 0;
+    tcsetattr(STDIN_FILENO, TCSANOW, &t);
+}
+
+/* The next key, with the arrows turned into k/j/l/h: -1 to quit (end of input, 'q', ^D), 0 for
+ * nothing to do (an interrupted read, an unknown escape sequence), which still redraws. */
+static int read_key(void)
+{
+    unsigned char c;
+    ssize_t got = read(STDIN_FILENO, &c, 1);
+    if (got < 0 && errno == EINTR)
+        return 0;
+    if (got <= 0 || c == 'q' || c == 4)
+        return -1;
+    if (c == 27) { /* arrow keys: ESC [ A..D */
+        unsigned char s[2];
+        if (read(STDIN_FILENO, s, 2) != 2 || s[0] != '[')
+            return 0;
+        c = s[1] == 'A' ? 'k' : s[1] == 'B' ? 'j' : s[1] == 'C' ? 'l' : s[1] == 'D' ? 'h' : 0;
     }
+    return c;
+}
+
+/* '+'/'-': the trim moves 1 us only while the trimmed neutral stays in [min, max] and the trim
+ * within what the record format allows, since the board would refuse the record otherwise. */
+static void trim(ui_t *u, int c)
+{
+    pepfap_servo_cal_channel_t *k = &u->cal.ch[u->sel];
+    long n = (long)k->neutral_us + k->trim_us + (c == '+' ? 1 : -1);
+    if (n < k->min_us || n > k->max_us || k->trim_us + (c == '+' ? 1 : -1) > PEPFAP_SERVO_TRIM_MAX ||
+        k->trim_us + (c == '+' ? 1 : -1) < -PEPFAP_SERVO_TRIM_MAX)
+        snprintf(u->msg, sizeof u->msg, "trim: the neutral would leave [min, max]");
+    else {
+        k->trim_us = (int16_t)(k->trim_us + (c == '+' ? 1 : -1));
+        snprintf(u->msg, sizeof u->msg, "%s trim %+d us", channel_name(u->sel), (int)k->trim_us);
+    }
+}
+
+/* 'd': the board restores its compiled-in defaults; the record is read back so the screen shows
+ * what the board now holds rather than what the tool assumes. */
+static void defaults(ui_t *u)
+{
+    uint8_t p[16];
+    int n = command(&u->link, 'D', NULL, 0, p);
+    status_msg(u, "defaults", n, p);
+    if (n >= 1 && p[0] == 0 && read_record(u) != 0)
+        snprintf(u->msg, sizeof u->msg, "defaults: the board did not send its record");
+}
+
+/* One key of the table in the header comment. */
+static void handle_key(ui_t *u, int c)
+{
+    switch (c) {
+    case 'k':
+        u->sel = u->sel ? u->sel - 1 : u->cal.count - 1u;
+        u->msg[0] = 0;
+        break;
+    case 'j':
+        u->sel = (u->sel + 1u) % u->cal.count;
+        u->msg[0] = 0;
+        break;
+    case 'h': try_pos(u, -10); break;
+    case 'l': try_pos(u, 10); break;
+    case ',': try_pos(u, -1); break;
+    case '.': try_pos(u, 1); break;
+    case '[':
+    case ']':
+    case 'n': mark(u, c); break;
+    case '+':
+    case '-': trim(u, c); break;
+    case 'r':
+        u->cal.ch[u->sel].direction = (int8_t)-u->cal.ch[u->sel].direction;
+        snprintf(u->msg, sizeof u->msg, "%s direction %+d", channel_name(u->sel), (int)u->cal.ch[u->sel].direction);
+        break;
+    case 'w': write_store(u); break;
+    case 'd': defaults(u); break;
+    default: break;
+    }
+}
+
+int servo_calibrate(int argc, char **argv)
+{
+    const char *dev = NULL;
+    unsigned long baud = 115200;
+    ui_t u;
+    int c, rc;
+    uint8_t p[16];
+    rc = parse_args(argc, argv, &dev, &baud);
+    if (rc != 0)
+        return rc < 0 ? 0 : rc;
+    memset(&u, 0, sizeof u);
+    if (open_board(&u, dev, baud) != 0)
+        return 1;
+    keyboard_raw();
     snprintf(u.msg, sizeof u.msg, "record read from %s: %u channels", dev, (unsigned)u.cal.count);
     for (;;) {
-        unsigned char c;
-        ssize_t got;
         draw(&u, stdout);
-        got = read(STDIN_FILENO, &c, 1);
-        if (got < 0 && errno == EINTR)
-            continue;
-        if (got <= 0 || c == 'q' || c == 4)
+        c = read_key();
+        if (c < 0)
             break;
-        if (c == 27) { /* arrow keys: ESC [ A..D */
-            unsigned char s[2];
-            if (read(STDIN_FILENO, s, 2) != 2 || s[0] != '[')
-                continue;
-            c = s[1] == 'A' ? 'k' : s[1] == 'B' ? 'j' : s[1] == 'C' ? 'l' : s[1] == 'D' ? 'h' : 0;
-        }
-        switch (c) {
-        case 'k':
-            u.sel = u.sel ? u.sel - 1 : u.cal.count - 1u;
-            u.msg[0] = 0;
-            break;
-        case 'j':
-            u.sel = (u.sel + 1u) % u.cal.count;
-            u.msg[0] = 0;
-            break;
-        case 'h': try_pos(&u, -10); break;
-        case 'l': try_pos(&u, 10); break;
-        case ',': try_pos(&u, -1); break;
-        case '.': try_pos(&u, 1); break;
-        case '[':
-        case ']':
-        case 'n': mark(&u, c); break;
-        case '+':
-        case '-': {
-            pepfap_servo_cal_channel_t *k = &u.cal.ch[u.sel];
-            long n = (long)k->neutral_us + k->trim_us + (c == '+' ? 1 : -1);
-            if (n < k->min_us || n > k->max_us || k->trim_us + (c == '+' ? 1 : -1) > PEPFAP_SERVO_TRIM_MAX ||
-                k->trim_us + (c == '+' ? 1 : -1) < -PEPFAP_SERVO_TRIM_MAX)
-                snprintf(u.msg, sizeof u.msg, "trim: the neutral would leave [min, max]");
-            else {
-                k->trim_us = (int16_t)(k->trim_us + (c == '+' ? 1 : -1));
-                snprintf(u.msg, sizeof u.msg, "%s trim %+d us", channel_name(u.sel), (int)k->trim_us);
-            }
-            break;
-        }
-        case 'r':
-            u.cal.ch[u.sel].direction = (int8_t)-u.cal.ch[u.sel].direction;
-            snprintf(u.msg, sizeof u.msg, "%s direction %+d", channel_name(u.sel), (int)u.cal.ch[u.sel].direction);
-            break;
-        case 'w': write_store(&u); break;
-        case 'd': {
-            int n = command(&u.link, 'D', NULL, 0, p);
-            status_msg(&u, "defaults", n, p);
-            if (n >= 1 && p[0] == 0 && read_record(&u) != 0)
-                snprintf(u.msg, sizeof u.msg, "defaults: the board did not send its record");
-            break;
-        }
-        default: break;
-        }
+        handle_key(&u, c);
     }
+    /* 'X' ends calibration on the board, so the stream drives the servos again. */
     if (command(&u.link, 'X', NULL, 0, p) < 1) {
         fprintf(stderr, "pepfap servo: %s: the board did not confirm the end of calibration\n", dev);
         rc = 1;
