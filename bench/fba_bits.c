@@ -54,64 +54,70 @@ static int32_t target_of(unsigned i, int32_t v, unsigned q, int32_t *step)
     return v < -lim ? -lim : v > lim ? lim : v;
 }
 
-static int run(const pepfap_fap_frame_t *frames, size_t count, unsigned profile, unsigned period,
-               unsigned inter_range, unsigned q, unsigned flags, result_t *res)
+/* Encodes every frame into stream[] (*pos bytes) and the end of the stream, counting bits,
+ * intra frames, clamps and the false-stuffing events (SPEC.md 7) as they happen. */
+static int encode_frames(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *frames, size_t count,
+                         result_t *res, size_t *pos)
 {
-    pepfap_fba_config_t cfg;
-    pepfap_fba_enc_t enc;
-    pepfap_fba_dec_config_t dcfg = {dec_buf, sizeof dec_buf, 0, dec_models, PEPFAP_FBADEC_MODEL_WORDS_MAX};
-    uint8_t mask[PEPFAP_MASK_BYTES] = {0};
-    uint16_t *work = NULL;
-    size_t words = 0, k, len, pos = 0, used, out = 0;
-    pepfap_fap_frame_t f;
+    size_t k, len;
     pepfap_err_t r;
-    unsigned i, guard, finished = 0;
-
-    memset(res, 0, sizeof *res);
-    pepfap_fba_config_default(&cfg);
-    cfg.profile = (uint8_t)profile;
-    cfg.fap_quant = (uint8_t)q;
-    cfg.flags = (uint8_t)flags;
-    cfg.intra_period = (uint16_t)period;
-    cfg.inter_range = (uint8_t)inter_range;
-    for (k = 0; k < count; k++)
-        for (i = 0; i < PEPFAP_MASK_BYTES; i++)
-            mask[i] = (uint8_t)(mask[i] | frames[k].mask[i]);
-    if (profile == PEPFAP_FBA_INTER) {
-        words = pepfap_fba_enc_work_words(&cfg, mask);
-        work = malloc(words * sizeof *work);
-        if (!work)
-            return -1;
-    }
-    res->ram = sizeof enc + words * sizeof *work;
-    if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK)
-        return -1;
     for (k = 0; k < count; k++) {
-        if (MAX_STREAM - pos < PEPFAP_FBA_END_BYTES_MAX)
+        if (MAX_STREAM - *pos < PEPFAP_FBA_END_BYTES_MAX)
             return -1;
-        r = pepfap_fba_enc_frame(&enc, &frames[k], stream + pos, MAX_STREAM - pos, &len);
+        r = pepfap_fba_enc_frame(enc, &frames[k], stream + *pos, MAX_STREAM - *pos, &len);
         if (r < 0)
             return -1;
-        pos += len;
-        res->bits_total += enc.last_bits;
-        if (enc.last_bits > res->bits_worst)
-            res->bits_worst = enc.last_bits;
-        res->clamped += enc.last_clamped;
-        res->intra += (enc.last_events & PEPFAP_FBA_EV_INTRA) != 0;
-        ev_omitted += (enc.last_events & PEPFAP_FBA_EV_SC_OMITTED) != 0;
-        ev_nudged += (enc.last_events & PEPFAP_FBA_EV_NUDGED) != 0;
-        ev_forced += (enc.last_events & PEPFAP_FBA_EV_FORCED_INTRA) != 0;
+        *pos += len;
+        res->bits_total += enc->last_bits;
+        if (enc->last_bits > res->bits_worst)
+            res->bits_worst = enc->last_bits;
+        res->clamped += enc->last_clamped;
+        res->intra += (enc->last_events & PEPFAP_FBA_EV_INTRA) != 0;
+        ev_omitted += (enc->last_events & PEPFAP_FBA_EV_SC_OMITTED) != 0;
+        ev_nudged += (enc->last_events & PEPFAP_FBA_EV_NUDGED) != 0;
+        ev_forced += (enc->last_events & PEPFAP_FBA_EV_FORCED_INTRA) != 0;
     }
     runs++;
-    if (pepfap_fba_enc_end(&enc, stream + pos, MAX_STREAM - pos, &len) != PEPFAP_OK)
+    if (pepfap_fba_enc_end(enc, stream + *pos, MAX_STREAM - *pos, &len) != PEPFAP_OK)
         return -1;
-    pos += len;
-    ev_appended += enc.frames > count;
-    free(work);
-    res->frames = count;
-    res->bytes = pos;
+    *pos += len;
+    ev_appended += enc->frames > count;
+    return 0;
+}
 
-    /* decode and compare */
+/* One decoded frame against the frame it came from: the largest error in FAP units and in
+ * steps (99 steps where a FAP has no step but an error, so the table shows it). */
+static void frame_error(const pepfap_fap_frame_t *in, const pepfap_fap_frame_t *f, unsigned q, result_t *res)
+{
+    unsigned i;
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
+        int32_t step = 0, t, e;
+        if (!pepfap_fap_is_set(in, i + 1u))
+            continue;
+        t = target_of(i, in->value[i], q, &step);
+        e = f->value[i] - t;
+        if (e < 0)
+            e = -e;
+        if (e > res->max_err)
+            res->max_err = e;
+        if (step && (double)e / step > res->max_steps)
+            res->max_steps = (double)e / step;
+        if (!step && e)
+            res->max_steps = 99.0;
+    }
+}
+
+/* Decodes the pos bytes of stream[] with pepfap_fba_dec, fed in whatever pieces it takes, and
+ * compares every frame: the encoder is measured on what a receiver gets back, not on its own
+ * bookkeeping. -2 when the decoder fails or returns fewer frames than were coded. */
+static int decode_compare(const pepfap_fap_frame_t *frames, size_t count, unsigned q, size_t pos,
+                          result_t *res)
+{
+    pepfap_fba_dec_config_t dcfg = {dec_buf, sizeof dec_buf, 0, dec_models, PEPFAP_FBADEC_MODEL_WORDS_MAX};
+    size_t k, used, out = 0;
+    pepfap_fap_frame_t f;
+    pepfap_err_t r;
+    unsigned guard, finished = 0;
     if (pepfap_fba_dec_init(&dec, &dcfg) != PEPFAP_OK)
         return -1;
     for (k = 0, guard = 0; guard < 100000000u; guard++) {
@@ -132,26 +138,50 @@ static int run(const pepfap_fap_frame_t *frames, size_t count, unsigned profile,
         if (r != PEPFAP_FRAME)
             continue;
         if (out < count)
-            for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
-                int32_t step = 0, t, e;
-                if (!pepfap_fap_is_set(&frames[out], i + 1u))
-                    continue;
-                t = target_of(i, frames[out].value[i], q, &step);
-                e = f.value[i] - t;
-                if (e < 0)
-                    e = -e;
-                if (e > res->max_err)
-                    res->max_err = e;
-                if (step && (double)e / step > res->max_steps)
-                    res->max_steps = (double)e / step;
-                if (!step && e)
-                    res->max_steps = 99.0;
-            }
+            frame_error(&frames[out], &f, q, res);
         out++;
     }
     if (out < count) /* an appended empty frame (SPEC.md 7) may add one, never fewer */
         return -2;
     return 0;
+}
+
+static int run(const pepfap_fap_frame_t *frames, size_t count, unsigned profile, unsigned period,
+               unsigned inter_range, unsigned q, unsigned flags, result_t *res)
+{
+    pepfap_fba_config_t cfg;
+    pepfap_fba_enc_t enc;
+    uint8_t mask[PEPFAP_MASK_BYTES] = {0};
+    uint16_t *work = NULL;
+    size_t words = 0, k, pos = 0;
+    unsigned i;
+
+    memset(res, 0, sizeof *res);
+    pepfap_fba_config_default(&cfg);
+    cfg.profile = (uint8_t)profile;
+    cfg.fap_quant = (uint8_t)q;
+    cfg.flags = (uint8_t)flags;
+    cfg.intra_period = (uint16_t)period;
+    cfg.inter_range = (uint8_t)inter_range;
+    /* the INTER workspace is sized for every FAP any frame sets */
+    for (k = 0; k < count; k++)
+        for (i = 0; i < PEPFAP_MASK_BYTES; i++)
+            mask[i] = (uint8_t)(mask[i] | frames[k].mask[i]);
+    if (profile == PEPFAP_FBA_INTER) {
+        words = pepfap_fba_enc_work_words(&cfg, mask);
+        work = malloc(words * sizeof *work);
+        if (!work)
+            return -1;
+    }
+    res->ram = sizeof enc + words * sizeof *work;
+    if (pepfap_fba_enc_init(&enc, &cfg, work, words) != PEPFAP_OK)
+        return -1;
+    if (encode_frames(&enc, frames, count, res, &pos) != 0)
+        return -1;
+    free(work);
+    res->frames = count;
+    res->bytes = pos;
+    return decode_compare(frames, count, q, pos, res);
 }
 
 /* A PEP-driven sequence: 250 frames (10 s) cycling through the paper's expressions with
@@ -478,18 +508,23 @@ static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned
     return 0;
 }
 
-static void host_table(int argc, char **argv, int *bad)
+/* Over every host encode of host_table(): the clamp counts, and the q1 sums for the mean row. */
+typedef struct {
+    unsigned long wrong, beyond, runs;
+    double sum_bits, sum_bound, sum_builtin, sum_floor;
+    unsigned nfiles;
+} host_tally_t;
+
+static void tally_run(host_tally_t *t, const host_result_t *r)
 {
-    static const struct {
-        const char *name;
-        unsigned flags;
-    } scs[3] = {{"none", 0}, {"every frame", PEPFAP_FBA_START_CODES},
-                {"intra frames", PEPFAP_FBA_START_CODES | PEPFAP_FBA_SC_INTRA}};
-    fapfile_read_opts_t ro;
-    unsigned long wrong = 0, beyond = 0, runs_host = 0;
-    double sum_bits = 0.0, sum_bound = 0.0, sum_builtin = 0.0, sum_floor = 0.0;
-    unsigned nfiles = 0, si;
-    int i;
+    t->wrong += r->wrong;
+    t->beyond += r->beyond;
+    t->runs++;
+}
+
+/* What the host table measures and how, then its header. */
+static void host_intro(void)
+{
     printf("\n### Host encode (`pepfap encode`): fitted ranges per intra period (issue 10)\n\n");
     printf("`pepfap encode FILE --quant Q --intra-period 25 [start codes]` (tools/pepfap/fapenc.c): per "
            "intra period the mask codes the FAPs whose shown value changes (a FAP unflagged in a frame is 0 "
@@ -514,78 +549,63 @@ static void host_table(int argc, char **argv, int *bad)
            "and the model reset at every intra frame put it well above the entropy bound at fap_quant 1.\n\n");
     printf("| file | fap_quant | start codes | frames | intra | bits/frame | built-in | entropy bound | model floor |\n");
     printf("|---|---|---|---|---|---|---|---|---|\n");
-    fapfile_read_opts_default(&ro);
-    ro.diag = NULL;
-    ro.clamp = 0;
-    for (i = 1; i < argc; i++) {
-        fapfile_t file;
-        const char *base = strrchr(argv[i], '/');
-        host_result_t r, b;
-        int interp = strstr(argv[i], "interpolation_emot") != NULL;
-        if (fapfile_load(argv[i], &ro, &file) != 0)
-            continue;
-        base = base ? base + 1 : argv[i];
-        /* q1, no start codes: every file (the mean row) */
-        if (host_run(&file, 1, 25, 0, 1, &r, base, "1, none") != 0 ||
-            host_run(&file, 1, 25, 0, 0, &b, NULL, NULL) != 0) {
-            printf("| %s | 1 | none | FAILED | | | | | |\n", base);
-            *bad = 1;
-        } else {
-            printf("| %s | 1 | none | %lu | %lu | %.1f | %.1f | %.1f | %.1f |\n", base, (unsigned long)file.count,
-                   r.intra, r.bits, b.bits, r.bound, r.floor);
-            sum_floor += r.floor;
-            sum_bits += r.bits;
-            sum_builtin += b.bits;
-            sum_bound += r.bound;
-            nfiles++;
-            wrong += r.wrong;
-            beyond += r.beyond;
-            runs_host++;
-        }
-        if (interp) /* the issue's file at q4, the three start-code settings */
-            for (si = 0; si < 3; si++) {
-                char setting[64];
-                snprintf(setting, sizeof setting, "4, %s", scs[si].name);
-                if (host_run(&file, 4, 25, scs[si].flags, 1, &r, base, setting) != 0 ||
-                    host_run(&file, 4, 25, scs[si].flags, 0, &b, NULL, NULL) != 0) {
-                    printf("| %s | 4 | %s | FAILED | | | | | |\n", base, scs[si].name);
-                    *bad = 1;
-                    continue;
-                }
-                printf("| %s | 4 | %s | %lu | %lu | %.1f | %.1f | %.1f | %.1f |\n", base, scs[si].name,
-                       (unsigned long)file.count, r.intra, r.bits, b.bits, r.bound, r.floor);
-                wrong += r.wrong;
-                beyond += r.beyond;
-                runs_host++;
-            }
-        /* more settings for the clamp count: q 0 (lossless), q 2 with start codes, q 8 */
-        if (host_run(&file, 0, 25, 0, 1, &r, NULL, NULL) == 0) {
-            wrong += r.wrong;
-            beyond += r.beyond;
-            runs_host++;
-        } else {
-            *bad = 1;
-        }
-        if (host_run(&file, 8, 25, PEPFAP_FBA_START_CODES, 1, &r, NULL, NULL) == 0) {
-            wrong += r.wrong;
-            beyond += r.beyond;
-            runs_host++;
-        } else {
-            *bad = 1;
-        }
-        fapfile_free(&file);
-    }
-    if (nfiles)
-        printf("| **mean of the %u files** | 1 | none | | | **%.1f** | %.1f | %.1f | %.1f |\n", nfiles,
-               sum_bits / nfiles, sum_builtin / nfiles, sum_bound / nfiles, sum_floor / nfiles);
-    printf("\nValues clamped that the syntax can code (decoded more than half a step from the file's "
-           "value, |level| <= 1860 / s), over %lu host encodes of these files (q 0, 1, 4, 8; start codes "
-           "none / every frame / intra frames): **%lu**. Values beyond the syntax (clamped to the widest "
-           "range, counted by `pepfap encode` on stderr): %lu (the eyeball rotations of "
-           "interpolation_emot.fap, 600000 AU against 1860 x QP = 238080).\n",
-           runs_host, wrong, beyond);
-    if (wrong)
+}
+
+/* The rows of one file: q1 without start codes (every file, the mean row); the issue's file at
+ * q4 with the three start-code settings; then q0 and q8 with start codes, which only add to the
+ * clamp count. */
+static void host_file(const fapfile_t *file, const char *base, int interp, host_tally_t *t, int *bad)
+{
+    static const struct {
+        const char *name;
+        unsigned flags;
+    } scs[3] = {{"none", 0}, {"every frame", PEPFAP_FBA_START_CODES},
+                {"intra frames", PEPFAP_FBA_START_CODES | PEPFAP_FBA_SC_INTRA}};
+    host_result_t r, b;
+    unsigned si;
+    /* q1, no start codes: every file (the mean row) */
+    if (host_run(file, 1, 25, 0, 1, &r, base, "1, none") != 0 ||
+        host_run(file, 1, 25, 0, 0, &b, NULL, NULL) != 0) {
+        printf("| %s | 1 | none | FAILED | | | | | |\n", base);
         *bad = 1;
+    } else {
+        printf("| %s | 1 | none | %lu | %lu | %.1f | %.1f | %.1f | %.1f |\n", base, (unsigned long)file->count,
+               r.intra, r.bits, b.bits, r.bound, r.floor);
+        t->sum_floor += r.floor;
+        t->sum_bits += r.bits;
+        t->sum_builtin += b.bits;
+        t->sum_bound += r.bound;
+        t->nfiles++;
+        tally_run(t, &r);
+    }
+    if (interp) /* the issue's file at q4, the three start-code settings */
+        for (si = 0; si < 3; si++) {
+            char setting[64];
+            snprintf(setting, sizeof setting, "4, %s", scs[si].name);
+            if (host_run(file, 4, 25, scs[si].flags, 1, &r, base, setting) != 0 ||
+                host_run(file, 4, 25, scs[si].flags, 0, &b, NULL, NULL) != 0) {
+                printf("| %s | 4 | %s | FAILED | | | | | |\n", base, scs[si].name);
+                *bad = 1;
+                continue;
+            }
+            printf("| %s | 4 | %s | %lu | %lu | %.1f | %.1f | %.1f | %.1f |\n", base, scs[si].name,
+                   (unsigned long)file->count, r.intra, r.bits, b.bits, r.bound, r.floor);
+            tally_run(t, &r);
+        }
+    /* more settings for the clamp count: q 0 (lossless), q 8 with start codes */
+    if (host_run(file, 0, 25, 0, 1, &r, NULL, NULL) == 0)
+        tally_run(t, &r);
+    else
+        *bad = 1;
+    if (host_run(file, 8, 25, PEPFAP_FBA_START_CODES, 1, &r, NULL, NULL) == 0)
+        tally_run(t, &r);
+    else
+        *bad = 1;
+}
+
+/* Where the bits go: the spec model's breakdown of every stream the host table encoded. */
+static void host_breakdown(void)
+{
     printf("\n#### Where the bits go\n\n");
     if (breakdown_failed || !breakdown_len) {
         printf("(not measured: bench/fba_breakdown.py needs python3 and the repository root as the working "
@@ -606,6 +626,40 @@ static void host_table(int argc, char **argv, int *bad)
            "intra values | inter header | inter values | segment overhead | def bits | ends | total |\n");
     printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     fwrite(breakdown_rows, 1, breakdown_len, stdout);
+}
+
+static void host_table(int argc, char **argv, int *bad)
+{
+    fapfile_read_opts_t ro;
+    host_tally_t t;
+    int i;
+    memset(&t, 0, sizeof t);
+    host_intro();
+    fapfile_read_opts_default(&ro);
+    ro.diag = NULL;
+    ro.clamp = 0;
+    for (i = 1; i < argc; i++) {
+        fapfile_t file;
+        const char *base = strrchr(argv[i], '/');
+        int interp = strstr(argv[i], "interpolation_emot") != NULL;
+        if (fapfile_load(argv[i], &ro, &file) != 0)
+            continue;
+        base = base ? base + 1 : argv[i];
+        host_file(&file, base, interp, &t, bad);
+        fapfile_free(&file);
+    }
+    if (t.nfiles)
+        printf("| **mean of the %u files** | 1 | none | | | **%.1f** | %.1f | %.1f | %.1f |\n", t.nfiles,
+               t.sum_bits / t.nfiles, t.sum_builtin / t.nfiles, t.sum_bound / t.nfiles, t.sum_floor / t.nfiles);
+    printf("\nValues clamped that the syntax can code (decoded more than half a step from the file's "
+           "value, |level| <= 1860 / s), over %lu host encodes of these files (q 0, 1, 4, 8; start codes "
+           "none / every frame / intra frames): **%lu**. Values beyond the syntax (clamped to the widest "
+           "range, counted by `pepfap encode` on stderr): %lu (the eyeball rotations of "
+           "interpolation_emot.fap, 600000 AU against 1860 x QP = 238080).\n",
+           t.runs, t.wrong, t.beyond);
+    if (t.wrong)
+        *bad = 1;
+    host_breakdown();
 }
 
 int main(int argc, char **argv)
