@@ -130,6 +130,25 @@ static void union_mask(const bench_seq_t *seq, uint8_t mask[PEPFAP_MASK_BYTES])
     }
 }
 
+/* One ENCBITS line per encoder that ran: the bits per frame of the sequence, summed and at
+ * worst, which the bench scripts turn into the bit-rate rows. */
+static void print_encbits(const bench_seq_t *seq, int have_intra, int have_inter, const uint32_t *bits_sum,
+                          const uint32_t *bits_max)
+{
+    unsigned i;
+    for (i = 0; i < BENCH_NUM_ENC; i++) {
+        if (!(i == BENCH_ENC_INTRA_ONLY ? have_intra : have_inter)) continue;
+        bench_print("ENCBITS seq=");
+        bench_print(seq->name);
+        bench_print(i == BENCH_ENC_INTRA_ONLY ? " profile=INTRA_ONLY" : " profile=INTER");
+        bench_print_u32("quant", 1);
+        bench_print_u32("frames", seq->count);
+        bench_print_u32("sum", bits_sum[i]);
+        bench_print_u32("max", bits_max[i]);
+        bench_print("\n");
+    }
+}
+
 unsigned bench_run(const bench_seq_t *seq)
 {
     unsigned i, failures = 0;
@@ -201,16 +220,6 @@ unsigned bench_run(const bench_seq_t *seq)
         bench_print_u32("enc_inter", check_inter);
     bench_print_u32("failures", failures);
     bench_print("\n");
-    for (i = 0; i < BENCH_NUM_ENC; i++) {
-        if (!(i == BENCH_ENC_INTRA_ONLY ? have_intra : have_inter)) continue;
-        bench_print("ENCBITS seq=");
-        bench_print(seq->name);
-        bench_print(i == BENCH_ENC_INTRA_ONLY ? " profile=INTRA_ONLY" : " profile=INTER");
-        bench_print_u32("quant", 1);
-        bench_print_u32("frames", seq->count);
-        bench_print_u32("sum", bits_sum[i]);
-        bench_print_u32("max", bits_max[i]);
-        bench_print("\n");
-    }
+    print_encbits(seq, have_intra, have_inter, bits_sum, bits_max);
     return failures;
 }
