@@ -2,8 +2,10 @@
 # Code shape (issue 16): no library function longer than 60 lines, no host function longer than
 # 80 (signature to closing brace; data tables are not functions). tests/check_func_length.py.
 STYLE_LIB_SRCS  := $(wildcard src/*.c)
-STYLE_HOST_SRCS := $(wildcard host/*.c tools/pepfap/*.c examples/serial_demo/*.c examples/receiver/*.c \
-                     face3d/*.c view/*.c editor/*.c bench/*.c tables/*.c)
+# Host code: the host library, the tools, the examples, the 3-D face, the editor glue, bench,
+# the table generator, the fuzz harnesses. (Test harness programs under tests/ are not held to it.)
+STYLE_HOST_SRCS := $(wildcard host/*.c tools/*.c tools/pepfap/*.c examples/*/*.c face3d/*.c editor/*.c \
+                     bench/*.c bench/*/*.c tables/*.c fuzz/*.c)
 
 .PHONY: check-func-length
 check-func-length:
@@ -21,3 +23,5 @@ check-func-length-selftest:
 	@! python3 tests/check_func_length.py 60 $(BUILD)/style/f61.c >/dev/null
 	@echo "check-func-length-selftest: 60 lines pass, 61 fail"
 check-func-length: check-func-length-selftest
+
+TEST_TARGETS += check-func-length
