@@ -74,6 +74,33 @@ static void check_frame_in_range(const pepfap_fba_dec_t *dec, const pepfap_fap_f
     check(f->viseme.def <= 1 && f->expression.init_face <= 1 && f->expression.def <= 1);
 }
 
+/* The receiver's poll beside the decoder's result r (frame f, info): the same result and, for the
+ * FAPs it keeps, the same frame. Returns 1 where the two part for good: an illegal value in a FAP
+ * the receiver does not keep (it cannot see it). */
+static int rx_matches(pepfap_fba_rx_t *rx, const pepfap_fap_frame_t *rx_out, pepfap_err_t r,
+                      const pepfap_fap_frame_t *f, const pepfap_fba_dec_info_t *info)
+{
+    pepfap_fba_dec_info_t rinfo;
+    pepfap_err_t rr;
+    unsigned n;
+    memset(&rinfo, 0, sizeof rinfo);
+    rr = pepfap_fba_rx_poll(rx, &rinfo);
+    if (r == PEPFAP_ERR_VALUE && rr != r) /* FRAME, or NEED_INPUT for its framing */
+        return 1;
+    check(rr == r);
+    if (r != PEPFAP_FRAME)
+        return 0;
+    check(memcmp(&rinfo, info, sizeof *info) == 0);
+    for (n = 1; n <= PEPFAP_NUM_FAPS; n++) {
+        int k = (rx_keep[(n - 1) >> 3] >> ((n - 1) & 7)) & 1;
+        check(pepfap_fap_is_set(rx_out, n) == (k && pepfap_fap_is_set(f, n)));
+        check(rx_out->value[n - 1] == (k ? f->value[n - 1] : 0));
+    }
+    check(memcmp(&rx_out->viseme, &f->viseme, sizeof f->viseme) == 0);
+    check(memcmp(&rx_out->expression, &f->expression, sizeof f->expression) == 0);
+    return 0;
+}
+
 static void run(const uint8_t *data, size_t size, uint8_t flags, uint16_t buf_size, size_t piece, trace_t *t)
 {
     static uint8_t buf[1024];
@@ -116,29 +143,8 @@ static void run(const uint8_t *data, size_t size, uint8_t flags, uint16_t buf_si
             pepfap_fba_dec_info_t info;
             memset(&info, 0, sizeof info); /* padding: compared with memcmp below */
             r = pepfap_fba_dec_poll(&dec, &f, &info);
-            if (piece && !rx_apart) {
-                pepfap_fba_dec_info_t rinfo;
-                pepfap_err_t rr;
-                memset(&rinfo, 0, sizeof rinfo);
-                rr = pepfap_fba_rx_poll(&rx, &rinfo);
-                /* an illegal value in a FAP the receiver does not keep: it cannot see it, and
-                 * the two part from here on */
-                if (r == PEPFAP_ERR_VALUE && rr != r) /* FRAME, or NEED_INPUT for its framing */
-                    rx_apart = 1;
-                else
-                    check(rr == r);
-                if (r == PEPFAP_FRAME && !rx_apart) {
-                    unsigned n;
-                    check(memcmp(&rinfo, &info, sizeof info) == 0);
-                    for (n = 1; n <= PEPFAP_NUM_FAPS; n++) {
-                        int k = (rx_keep[(n - 1) >> 3] >> ((n - 1) & 7)) & 1;
-                        check(pepfap_fap_is_set(&rx_out, n) == (k && pepfap_fap_is_set(&f, n)));
-                        check(rx_out.value[n - 1] == (k ? f.value[n - 1] : 0));
-                    }
-                    check(memcmp(&rx_out.viseme, &f.viseme, sizeof f.viseme) == 0);
-                    check(memcmp(&rx_out.expression, &f.expression, sizeof f.expression) == 0);
-                }
-            }
+            if (piece && !rx_apart)
+                rx_apart = rx_matches(&rx, &rx_out, r, &f, &info);
             /* every call makes progress or asks for input: bounded by the bits available */
             check(++polls <= 8u * size + 64u + size / (piece ? piece : size ? size : 1));
             if (r == PEPFAP_NEED_INPUT) {
