@@ -5,7 +5,7 @@
 # 1. The generator rejects broken expression tables, each for its own reason (the message is
 #    checked, so a table that fails for another reason does not pass).
 # 2. In a COPY of the source tree, a 9th row (id 8) is added, `make` rebuilds, and the rebuilt
-#    tool and library know it: pepfap fap --preset/--help, pepfap_expression_count() (test_expr).
+#    tool and library know it: pepfap fap --preset/--help, pepfap_expression_count() (test_expression).
 set -euo pipefail
 gen=$1
 repo=$(pwd)
@@ -58,7 +58,7 @@ echo "ok   the generator takes a 9th row: count 9, name and Q14 values of id 8"
 mkdir -p "$tmp/tree"
 tar --exclude=./build --exclude=./.git -C "$repo" -cf - . | tar -x -C "$tmp/tree"
 printf '%s\n' "$preset" >> "$tmp/tree/tables/expressions.csv"
-if ! (cd "$tmp/tree" && make -j2 build/pepfap build/tests/test_expr >"$tmp/make.log" 2>&1); then
+if ! (cd "$tmp/tree" && make -j2 build/pepfap build/tests/test_expression >"$tmp/make.log" 2>&1); then
     tail -20 "$tmp/make.log"
     fail "the rebuild with a 9th row failed"
 fi
@@ -73,7 +73,7 @@ for p in neutral joy disgust anger sadness fear surprise anxiety; do
     "$t" fap --preset "$p" | cmp -s - <("$repo/build/pepfap" fap --preset "$p") || fail "the 9th row changed $p"
 done
 echo "ok   the rebuilt pepfap fap --preset half_smile gives F12 = F13 = 240; --help lists it; the paper's 8 unchanged"
-# test_expr of the rebuilt tree: pepfap_expression_count() == 9 CSV rows, id 8 found by name
-(cd "$tmp/tree" && build/tests/test_expr >"$tmp/test_expr.log" 2>&1) || { cat "$tmp/test_expr.log"; fail "test_expr with a 9th row"; }
-grep -q 'OK \] count_matches_the_tables' "$tmp/test_expr.log" || fail "count_matches_the_tables did not run"
-echo "ok   the rebuilt library: pepfap_expression_count() == 9, id 8 found by name (test_expr)"
+# test_expression of the rebuilt tree: pepfap_expression_count() == 9 CSV rows, id 8 found by name
+(cd "$tmp/tree" && build/tests/test_expression >"$tmp/test_expression.log" 2>&1) || { cat "$tmp/test_expression.log"; fail "test_expression with a 9th row"; }
+grep -q 'OK \] count_matches_the_tables' "$tmp/test_expression.log" || fail "count_matches_the_tables did not run"
+echo "ok   the rebuilt library: pepfap_expression_count() == 9, id 8 found by name (test_expression)"
