@@ -74,7 +74,9 @@ typedef enum {
     PEPFAP_ERR_NULL = -1,       /* a required pointer was NULL */
     PEPFAP_ERR_ARG = -2,        /* argument outside its domain: bad id, bad option, bad config */
     PEPFAP_ERR_NOT_FOUND = -3,  /* no such name (expression, FAP, ...) */
-    PEPFAP_ERR_BUF_SMALL = -4,  /* output buffer too small; nothing was written */
+    PEPFAP_ERR_BUF_SMALL = -4,  /* caller memory too small: an output buffer (nothing was written),
+                                 * the decoder's input buffer or model memory, the encoder's INTER
+                                 * workspace */
     PEPFAP_ERR_STATE = -5,      /* call out of sequence (e.g. frame before begin) */
     PEPFAP_ERR_OVERFLOW = -6,   /* decoder input buffer full: a frame longer than it can hold */
     PEPFAP_ERR_SYNTAX = -7,     /* bitstream: bad start code, reserved value, bad field */

@@ -243,7 +243,8 @@ typedef struct {
 /* cfg as for pepfap_fba_dec_init(); keep: 9-byte FAP mask (bit ((n-1) & 7) of keep[(n-1) >> 3]
  * = FAP n), at most PEPFAP_FBADEC_RX_KEEP_MAX of FAPs 3..68; out: the caller's frame, cleared
  * here, owned by the decoder from now on: read it after PEPFAP_FRAME, never write it.
- * PEPFAP_ERR_NULL, PEPFAP_ERR_ARG (buffer too small, unknown flags, too many FAPs kept). */
+ * PEPFAP_ERR_NULL, PEPFAP_ERR_BUF_SMALL (buf_size < PEPFAP_FBADEC_MIN_BUF), PEPFAP_ERR_ARG
+ * (unknown flags, too many FAPs kept). */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_rx_init(pepfap_fba_rx_t *rx, const pepfap_fba_dec_config_t *cfg,
                                              const uint8_t keep[PEPFAP_MASK_BYTES], pepfap_fap_frame_t *out);
 PEPFAP_CHECK pepfap_err_t pepfap_fba_rx_feed(pepfap_fba_rx_t *rx, const uint8_t *data, size_t len,
@@ -254,7 +255,8 @@ pepfap_err_t pepfap_fba_rx_finish(pepfap_fba_rx_t *rx);
 const pepfap_fba_dec_stats_t *pepfap_fba_rx_stats(const pepfap_fba_rx_t *rx);
 
 /* Resets the decoder; it first looks for an object start code (or a plane start code followed
- * by an intra frame). PEPFAP_ERR_NULL, PEPFAP_ERR_ARG (buffer too small, unknown flags). */
+ * by an intra frame). PEPFAP_ERR_NULL, PEPFAP_ERR_BUF_SMALL (buf_size < PEPFAP_FBADEC_MIN_BUF),
+ * PEPFAP_ERR_ARG (unknown flags). */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_config_t *cfg);
 
 /* Copies up to len bytes into the input buffer; *consumed says how many (0 when the buffer is

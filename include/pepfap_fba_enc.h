@@ -170,7 +170,7 @@ PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfa
  *  PEPFAP_OK / PEPFAP_CLAMPED (a value lay outside its coded range and was clamped; the output
  *  is valid). PEPFAP_ERR_BUF_SMALL: cap too small; nothing was written, nothing changed.
  *  Viseme/expression selects, blends and intensities outside their ranges are clamped as well.
- *  PEPFAP_ERR_ARG: the INTER workspace is too small for this frame's mask.
+ *  PEPFAP_ERR_BUF_SMALL: the INTER workspace is too small for this frame's mask (nothing written).
  *  PEPFAP_ERR_STATE: after pepfap_fba_enc_end(), or enc never initialised (zeroed memory).
  *  PEPFAP_ERR_VALUE: false stuffing could not be avoided (SPEC.md; never seen in practice);
  *  the state is unchanged, but a buffer of PEPFAP_FBA_FRAME_BYTES_MAX or more may hold scratch,

@@ -784,19 +784,26 @@ static pepfap_err_t core_init(core_t *dec, const pepfap_fba_dec_config_t *cfg, c
     return PEPFAP_OK;
 }
 
-static int cfg_ok(const pepfap_fba_dec_config_t *cfg)
+/* PEPFAP_OK, or why cfg is refused: memory too small (one code on both sides: the encoder's
+ * workspace, the decoder's model memory) or unknown flags. */
+static pepfap_err_t cfg_check(const pepfap_fba_dec_config_t *cfg)
 {
-    return cfg->buf_size >= PEPFAP_FBADEC_MIN_BUF &&
-           !(cfg->flags & ~(unsigned)(PEPFAP_FBADEC_INTEGRITY | PEPFAP_FBADEC_NO_LR));
+    if (cfg->buf_size < PEPFAP_FBADEC_MIN_BUF)
+        return PEPFAP_ERR_BUF_SMALL;
+    if (cfg->flags & ~(unsigned)(PEPFAP_FBADEC_INTEGRITY | PEPFAP_FBADEC_NO_LR))
+        return PEPFAP_ERR_ARG;
+    return PEPFAP_OK;
 }
 
 pepfap_err_t pepfap_fba_dec_init(pepfap_fba_dec_t *dec, const pepfap_fba_dec_config_t *cfg)
 {
     static const uint8_t all[PEPFAP_MASK_BYTES] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
+    pepfap_err_t r;
     if (!dec || !cfg || !cfg->buf)
         return PEPFAP_ERR_NULL;
-    if (!cfg_ok(cfg))
-        return PEPFAP_ERR_ARG;
+    r = cfg_check(cfg);
+    if (r != PEPFAP_OK)
+        return r;
     return core_init(&dec->core, cfg, all, &dec->recon, dec->level);
 }
 
@@ -805,6 +812,7 @@ pepfap_err_t pepfap_fba_rx_init(pepfap_fba_rx_t *rx, const pepfap_fba_dec_config
 {
     unsigned idx, k, n = 0;
     uint8_t want[PEPFAP_MASK_BYTES];
+    pepfap_err_t err;
     if (!rx || !cfg || !cfg->buf || !keep || !out)
         return PEPFAP_ERR_NULL;
     memcpy(want, keep, sizeof want);
@@ -818,7 +826,10 @@ pepfap_err_t pepfap_fba_rx_init(pepfap_fba_rx_t *rx, const pepfap_fba_dec_config
     }
     for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++)
         n += fba_mask_bit(want, idx);
-    if (!cfg_ok(cfg) || n > PEPFAP_FBADEC_RX_KEEP_MAX)
+    err = cfg_check(cfg);
+    if (err != PEPFAP_OK)
+        return err;
+    if (n > PEPFAP_FBADEC_RX_KEEP_MAX)
         return PEPFAP_ERR_ARG;
     return core_init(&rx->core, cfg, want, out, rx->level);
 }

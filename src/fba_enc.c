@@ -385,8 +385,10 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
         return PEPFAP_ERR_NULL;
     if (!config_ok(cfg))
         return PEPFAP_ERR_ARG;
-    if (cfg->profile == PEPFAP_FBA_INTER && (!work || work_words < WS_MODELS))
+    if (cfg->profile == PEPFAP_FBA_INTER && !work)
         return PEPFAP_ERR_ARG;
+    if (cfg->profile == PEPFAP_FBA_INTER && work_words < WS_MODELS)
+        return PEPFAP_ERR_BUF_SMALL; /* memory too small: one code on both sides (decoder: models) */
     enc->cfg = *cfg;
     enc->work = cfg->profile == PEPFAP_FBA_INTER ? work : NULL;
     enc->work_words = cfg->profile == PEPFAP_FBA_INTER ? work_words : 0u;
@@ -927,13 +929,13 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
     plan_t first = *p;
 
     if (p->intra && ws_too_small(enc, f))
-        return PEPFAP_ERR_ARG;
+        return PEPFAP_ERR_BUF_SMALL;
     r = run_plan(enc, f, p, &w, direct ? out : NULL, cap);
     if (r == (int)PEPFAP_ERR_STATE) { /* an inter difference left the inter range */
         *p = first;
         p->intra = 1;
         if (ws_too_small(enc, f))
-            return PEPFAP_ERR_ARG;
+            return PEPFAP_ERR_BUF_SMALL;
         r = run_plan(enc, f, p, &w, direct ? out : NULL, cap);
     }
     if (r < 0)

@@ -13,7 +13,7 @@ const char *pepfap_strerror(pepfap_err_t err)
     case PEPFAP_ERR_NULL: return "null pointer argument";
     case PEPFAP_ERR_ARG: return "invalid argument";
     case PEPFAP_ERR_NOT_FOUND: return "no such name";
-    case PEPFAP_ERR_BUF_SMALL: return "output buffer too small";
+    case PEPFAP_ERR_BUF_SMALL: return "buffer or memory too small";
     case PEPFAP_ERR_STATE: return "call out of sequence";
     case PEPFAP_ERR_OVERFLOW: return "decoder input buffer full";
     case PEPFAP_ERR_SYNTAX: return "bitstream syntax error";

@@ -1118,7 +1118,7 @@ static void api_guards(void **state)
     size_t used;
     (void)state;
     assert_int_equal(pepfap_fba_dec_init(NULL, &cfg), PEPFAP_ERR_NULL);
-    assert_int_equal(pepfap_fba_dec_init(&dec, &cfg), PEPFAP_ERR_ARG); /* buffer too small */
+    assert_int_equal(pepfap_fba_dec_init(&dec, &cfg), PEPFAP_ERR_BUF_SMALL); /* buffer too small */
     cfg.buf_size = 16;
     cfg.flags = 0x80;
     assert_int_equal(pepfap_fba_dec_init(&dec, &cfg), PEPFAP_ERR_ARG);

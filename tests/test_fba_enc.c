@@ -316,7 +316,14 @@ static void workspace_too_small_for_the_mask(void **state)
     pepfap_fap_set(&f, 3, 100);
     assert_int_equal(pepfap_fba_enc_frame(&enc, &f, out, sizeof out, &len), PEPFAP_OK);
     pepfap_fap_set(&f, 4, 100);
-    assert_int_equal(pepfap_fba_enc_frame(&enc, &f, out, sizeof out, &len), PEPFAP_ERR_ARG);
+    /* memory too small: the code the decoder gives for too little model memory, nothing written */
+    memset(out, 0xA5, sizeof out);
+    len = 7;
+    assert_int_equal(pepfap_fba_enc_frame(&enc, &f, out, sizeof out, &len), PEPFAP_ERR_BUF_SMALL);
+    assert_int_equal(out[0], 0xA5);
+    assert_int_equal(len, 7);
+    /* at init: a workspace below the reconstruction part */
+    assert_int_equal(pepfap_fba_enc_init(&enc, &cfg, work, 1), PEPFAP_ERR_BUF_SMALL);
 }
 
 /* Writer model of the decoder's look-ahead (SPEC.md 7). */

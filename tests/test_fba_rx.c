@@ -388,7 +388,7 @@ static void init_checks_its_arguments(void **state)
     assert_int_equal(pepfap_fba_rx_init(&rx, &cr, keep, NULL), PEPFAP_ERR_NULL);
     cr.buf_size = PEPFAP_FBADEC_MIN_BUF - 1;
     memset(keep, 0, sizeof keep);
-    assert_int_equal(pepfap_fba_rx_init(&rx, &cr, keep, &rx_out), PEPFAP_ERR_ARG);
+    assert_int_equal(pepfap_fba_rx_init(&rx, &cr, keep, &rx_out), PEPFAP_ERR_BUF_SMALL);
     assert_int_equal(pepfap_fba_rx_poll(NULL, NULL), PEPFAP_ERR_NULL);
     assert_null(pepfap_fba_rx_stats(NULL));
     /* the context stays far below the full decoder's (AVR figures: make size-fbadec) */
