@@ -169,7 +169,7 @@ $(PORT_DIR)/vec_%: tests/vec_%.c $(PORT_OBJS) tests/port/port_reads.c $(wildcard
 
 .PHONY: test-port
 test-port: $(PORT_DIR)/vec_core $(PORT_DIR)/vec_servo $(PORT_OBJS)
-	@set -e; for o in pepfap_tables servo fba_model fap_lr anim; do \
+	@set -e; for o in pepfap_tables servo fba_syntax fap_lr anim; do \
 	  h=$$(objdump -h $(PORT_DIR)/obj/$$o.o | awk '$$2 == ".pepfap_flash" { print $$3 }'); n=$$((0x$${h:-0})); \
 	  [ "$$n" -gt 0 ] || { echo "test-port: $$o.o has no .pepfap_flash section: PEPFAP_FLASH ignored"; exit 1; }; \
 	  echo "test-port: $$o.o: $$n bytes in .pepfap_flash"; done
