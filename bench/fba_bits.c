@@ -281,17 +281,19 @@ static int host_decode(void)
 }
 
 /* MPEG-4 left/right interpolation on decoded frames (as tests/test_fapenc.c): where exactly one
- * side of a pair is masked, the other shows its value; persist: the copy stays in the state. */
-static const unsigned lr_pairs_left[23] = {6, 8, 10, 12, 19, 21, 23, 25, 27, 29, 31, 33, 35, 37, 39, 41,
-                                           53, 55, 57, 59, 61, 65, 67};
+ * side of a pair is masked, the other shows its value; persist: the copy stays in the state. The
+ * pairs are the library's (pepfap_fap_lr_pair(), checked against the FAP names in test_fap_lr). */
 static void lr_show(pepfap_fap_frame_t *fr, size_t n, int persist)
 {
     size_t k;
     unsigned p;
     for (k = 0; k < n; k++)
-        for (p = 0; p < 23; p++) {
-            unsigned l = lr_pairs_left[p], r = l + 1;
-            int hl = pepfap_fap_is_set(&fr[k], l) != 0, hr = pepfap_fap_is_set(&fr[k], r) != 0;
+        for (p = 0; p < PEPFAP_NUM_LR_PAIRS; p++) {
+            unsigned l, r;
+            int hl, hr;
+            (void)pepfap_fap_lr_pair(p, &l, &r);
+            hl = pepfap_fap_is_set(&fr[k], l) != 0;
+            hr = pepfap_fap_is_set(&fr[k], r) != 0;
             if (hl && !hr)
                 fr[k].value[r - 1] = fr[k].value[l - 1];
             else if (hr && !hl)
@@ -372,8 +374,11 @@ static double model_floor(const pepfap_fap_frame_t *frames, size_t count, unsign
     for (n = 3; n <= 68; n++) {
         int32_t step = qp_of(n) * (int32_t)q, unit = step ? step : 1;
         unsigned pr, is_right = 0;
-        for (pr = 0; pr < 23; pr++)
-            is_right |= lr_pairs_left[pr] + 1u == n;
+        for (pr = 0; pr < PEPFAP_NUM_LR_PAIRS; pr++) {
+            unsigned l, r;
+            (void)pepfap_fap_lr_pair(pr, &l, &r);
+            is_right |= r == n;
+        }
         for (a = 0; a < count; a = b) {
             int32_t rec, hi = 0, lo = 0, vmax, vmin, m;
             uint32_t total_f;
