@@ -18,12 +18,7 @@
 #include "fapfile.h"
 #include "fit.h"
 #include "pepfap.h"
-
-static const char *shared_dir(void)
-{
-    const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "ref";
-}
+#include "shared_data.h"
 
 static void model_equals_converter(void **state)
 {
@@ -65,7 +60,7 @@ static void load_lab(fapfile_t *f)
 {
     char path[1024];
     fapfile_read_opts_t ro;
-    snprintf(path, sizeof path, "%s/data/fap/crystal-ttvs/7_basic_emotion.fap", shared_dir());
+    shared_fap_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
     fapfile_read_opts_default(&ro);
     ro.clamp = 0;
     assert_int_equal(fapfile_load(path, &ro, f), 0);
@@ -116,7 +111,7 @@ static void calibration_keeps_the_constraints(void **state)
     int rc;
     (void)state;
     assert_non_null(mkdtemp(dir));
-    snprintf(path, sizeof path, "%s/data/fap/crystal-ttvs/7_basic_emotion.fap", shared_dir());
+    shared_fap_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
     argv[0] = (char *)"calibrate";
     argv[1] = path;
     argv[2] = (char *)"-o";

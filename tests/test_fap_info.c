@@ -12,12 +12,7 @@
 #include <cmocka.h>
 
 #include "pepfap.h"
-
-static const char *shared_dir(void)
-{
-    const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "ref";
-}
+#include "shared_data.h"
 
 static void trim(char *s)
 {

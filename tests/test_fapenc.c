@@ -18,12 +18,7 @@
 #include "fapfile.h"
 #include "fbaio.h"
 #include "pepfap.h"
-
-static const char *shared_dir(void)
-{
-    const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "ref";
-}
+#include "shared_data.h"
 
 static uint8_t stream[1u << 20];
 static size_t stream_len;
@@ -360,7 +355,7 @@ static void shared_files_decode_to_their_meaning(void **state)
         fapenc_stats_t st;
         fapfile_t file;
         char path[512], err[128];
-        snprintf(path, sizeof path, "%s/data/fap/%s", shared_dir(), files[1]);
+        shared_fap_path(path, sizeof path, files[1]);
         fapfile_read_opts_default(&ro);
         ro.diag = NULL;
         ro.clamp = 0;
@@ -383,7 +378,7 @@ static void shared_files_decode_to_their_meaning(void **state)
             fapfile_t file;
             char err[128];
             unsigned long beyond;
-            snprintf(path, sizeof path, "%s/data/fap/%s", shared_dir(), files[fi]);
+            shared_fap_path(path, sizeof path, files[fi]);
             fapfile_read_opts_default(&ro);
             ro.diag = NULL;
             ro.clamp = 0;

@@ -14,6 +14,7 @@
 
 #include "fapfile.h"
 #include "pepfap.h"
+#include "shared_data.h"
 
 /* ---- helpers ---------------------------------------------------------------------------------- */
 
@@ -294,17 +295,6 @@ static void writer_reports_io_errors(void **state)
 
 /* ---- reader: helpers ---------------------------------------------------------------------- */
 
-static const char *shared_dir(void)
-{
-    const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "ref";
-}
-
-static void shared_path(char *buf, size_t size, const char *rel)
-{
-    snprintf(buf, size, "%s/data/fap/%s", shared_dir(), rel);
-}
-
 /* Diagnostics of the last read, kept for assertions. */
 static char diag_text[1 << 16];
 
@@ -376,7 +366,7 @@ static void reads_lab_targets_with_comments_and_floats(void **state)
     fapfile_t f;
     FILE *diag;
     (void)state;
-    shared_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
+    shared_fap_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
     opts_capture(&o, &diag);
     assert_int_equal(fapfile_load(path, &o, &f), 0);
     assert_string_equal(f.name, "Xface::FapFile");
@@ -474,7 +464,7 @@ static void reads_lab_targets_exactly_as_the_spec_table(void **state)
     size_t i, k;
     unsigned flagged[7] = {0};
     (void)state;
-    shared_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
+    shared_fap_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
     opts_capture(&o, &diag);
     o.clamp = 0; /* compare as written (F41/F42 are negative there) */
     assert_int_equal(fapfile_load(path, &o, &f), 0);
@@ -539,7 +529,7 @@ static void reads_demo_sequence_with_huge_eyeball_values(void **state)
     fapfile_t f;
     FILE *diag;
     (void)state;
-    shared_path(path, sizeof path, "crystal-ttvs/interpolation_emot.fap");
+    shared_fap_path(path, sizeof path, "crystal-ttvs/interpolation_emot.fap");
     opts_capture(&o, &diag);
     o.clamp = 0;
     assert_int_equal(fapfile_load(path, &o, &f), 0);
@@ -589,7 +579,7 @@ static void reads_every_xface_sample(void **state)
         fapfile_t f;
         FILE *diag;
         snprintf(rel, sizeof rel, "xface/%s", want[i].file);
-        shared_path(path, sizeof path, rel);
+        shared_fap_path(path, sizeof path, rel);
         opts_capture(&o, &diag);
         assert_int_equal(fapfile_load(path, &o, &f), 0);
         assert_string_equal(f.name, "C:\\Users\\balci\\Work\\FACE\\exml2fap\\files\\TempFile");
@@ -614,7 +604,7 @@ static void xface_first_record_values(void **state)
     FILE *diag;
     unsigned n;
     (void)state;
-    shared_path(path, sizeof path, "xface/disgust.fap");
+    shared_fap_path(path, sizeof path, "xface/disgust.fap");
     opts_capture(&o, &diag);
     assert_int_equal(fapfile_load(path, &o, &f), 0);
     for (n = 1; n <= 68; n++) {
@@ -1117,7 +1107,7 @@ static void models_accept_the_spec_example_and_reject_real_world_quirks(void **s
     (void)state;
     assert_int_equal(greta_model_records(a4_example, sizeof a4_example - 1), 3);
     assert_int_equal(xface_model_records(a4_example, sizeof a4_example - 1), 3);
-    shared_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
+    shared_fap_path(path, sizeof path, "crystal-ttvs/7_basic_emotion.fap");
     text = load_lines(path, 8192, 1000, &len);
     assert_int_equal(greta_model_records(text, len), -1);
     assert_int_equal(xface_model_records(text, len), -1);
@@ -1147,7 +1137,7 @@ static void round_trip_every_shared_file(void **state)
         FILE *diag, *in;
         size_t k;
         unsigned n;
-        shared_path(path, sizeof path, files[i]);
+        shared_fap_path(path, sizeof path, files[i]);
         opts_capture(&o, &diag);
         assert_int_equal(fapfile_load(path, &o, &a), 0);
         capture_open(&c);
@@ -1355,8 +1345,8 @@ static void fuzzed_inputs_never_crash_and_always_report(void **state)
     char *buf = malloc(CAP);
     (void)state;
     assert_non_null(buf);
-    shared_path(seeds[0], sizeof seeds[0], "crystal-ttvs/7_basic_emotion.fap");
-    shared_path(seeds[1], sizeof seeds[1], "xface/anger.fap"); /* header + 6 CRLF records */
+    shared_fap_path(seeds[0], sizeof seeds[0], "crystal-ttvs/7_basic_emotion.fap");
+    shared_fap_path(seeds[1], sizeof seeds[1], "xface/anger.fap"); /* header + 6 CRLF records */
     snprintf(seeds[2], sizeof seeds[2], "tests/data/greta_single.fap");
     snprintf(seeds[3], sizeof seeds[3], "tests/data/sparse.fap");
     for (i = 0; i < 4; i++)

@@ -27,18 +27,13 @@
 #include "fapfile.h"
 #include "fba_foreign.h" /* fd_decode(), te_spec_qp[] */
 #include "pepfap.h"
-
-static const char *shared_dir(void)
-{
-    const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "ref";
-}
+#include "shared_data.h"
 
 static void load(const char *rel, fapfile_t *f)
 {
     char path[1200];
     fapfile_read_opts_t o;
-    snprintf(path, sizeof path, "%s/data/fap/%s", shared_dir(), rel);
+    shared_fap_path(path, sizeof path, rel);
     fapfile_read_opts_default(&o);
     o.diag = NULL;
     assert_int_equal(fapfile_load(path, &o, f), 0);

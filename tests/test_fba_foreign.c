@@ -17,7 +17,6 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,52 +24,27 @@
 #include "fapfile.h"
 #include "fba_foreign.h"
 #include "pepfap.h"
+#include "shared_data.h"
 
 static unsigned hazard_skips; /* cases moved to the next fap_quant (spec 14.6) */
 
 #define MAX_FILES 32
 static fapfile_t files[MAX_FILES];
-static char file_names[MAX_FILES][1100];
+static char file_names[MAX_FILES][SHARED_NAME_MAX];
 static size_t nfiles;
-
-static const char *shared_dir(void)
-{
-    const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "ref";
-}
 
 static int load_files(void **state)
 {
-    static const char *dirs[] = {"data/fap/xface", "data/fap/crystal-ttvs"};
-    size_t d;
+    fapfile_read_opts_t o;
+    int n;
     (void)state;
-    for (d = 0; d < 2; d++) {
-        char path[512];
-        DIR *dir;
-        struct dirent *de;
-        snprintf(path, sizeof path, "%s/%s", shared_dir(), dirs[d]);
-        dir = opendir(path);
-        if (!dir)
-            return -1;
-        while ((de = readdir(dir)) != NULL) {
-            size_t n = strlen(de->d_name);
-            fapfile_read_opts_t o;
-            if (n < 5 || strcmp(de->d_name + n - 4, ".fap") != 0 || nfiles == MAX_FILES)
-                continue;
-            snprintf(file_names[nfiles], sizeof file_names[nfiles], "%s/%s", path, de->d_name);
-            fapfile_read_opts_default(&o);
-            o.clamp = 0;
-            o.diag = NULL;
-            o.unflagged = FAPFILE_UNFLAGGED_ZERO;
-            if (fapfile_load(file_names[nfiles], &o, &files[nfiles]) != 0) {
-                closedir(dir);
-                return -1;
-            }
-            nfiles++;
-        }
-        closedir(dir);
-    }
-    return nfiles >= 10 ? 0 : -1;
+    fapfile_read_opts_default(&o);
+    o.clamp = 0;
+    o.diag = NULL;
+    o.unflagged = FAPFILE_UNFLAGGED_ZERO;
+    n = shared_load_all(files, MAX_FILES, file_names, &o);
+    nfiles = n < 0 ? 0 : (size_t)n;
+    return n >= 10 ? 0 : -1;
 }
 
 static int free_files(void **state)

@@ -22,22 +22,17 @@
 #include "fapfile.h"
 #include "fba_foreign.h"
 #include "pepfap.h"
+#include "shared_data.h"
 
 static unsigned hazard_skips; /* cases moved to the next fap_quant (spec 14.6) */
 
 static char tool_path[1024];
 
-static const char *shared_dir(void)
-{
-    const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "ref";
-}
-
 static void load(const char *rel, fapfile_t *f)
 {
     char path[1200];
     fapfile_read_opts_t o;
-    snprintf(path, sizeof path, "%s/data/fap/%s", shared_dir(), rel);
+    shared_fap_path(path, sizeof path, rel);
     fapfile_read_opts_default(&o);
     o.clamp = 0;
     o.diag = NULL;

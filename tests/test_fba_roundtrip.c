@@ -15,7 +15,6 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,6 +23,7 @@
 #include "fapfile.h"
 #include "golden/golden_fba.h"
 #include "pepfap.h"
+#include "shared_data.h"
 
 static uint16_t model_mem[PEPFAP_FBADEC_MODEL_WORDS_MAX];
 static uint8_t dec_buf[4096];
@@ -32,49 +32,20 @@ static pepfap_fba_dec_t dec;
 /* ---- the shared files ---- */
 #define MAX_FILES 32
 static fapfile_t files[MAX_FILES];
-static char file_names[MAX_FILES][1100];
+static char file_names[MAX_FILES][SHARED_NAME_MAX];
 static size_t nfiles;
-
-static const char *shared_dir(void)
-{
-    const char *s = getenv("PEPFAP_SHARED");
-    return s && *s ? s : "ref";
-}
 
 static int load_files(void **state)
 {
-    static const char *dirs[] = {"data/fap/xface", "data/fap/crystal-ttvs"};
-    size_t d;
+    fapfile_read_opts_t o;
+    int n;
     (void)state;
-    for (d = 0; d < 2; d++) {
-        char path[512];
-        DIR *dir;
-        struct dirent *de;
-        snprintf(path, sizeof path, "%s/%s", shared_dir(), dirs[d]);
-        dir = opendir(path);
-        if (!dir) {
-            fprintf(stderr, "cannot open %s (set PEPFAP_SHARED)\n", path);
-            return -1;
-        }
-        while ((de = readdir(dir)) != NULL) {
-            size_t n = strlen(de->d_name);
-            fapfile_read_opts_t o;
-            if (n < 5 || strcmp(de->d_name + n - 4, ".fap") != 0 || nfiles == MAX_FILES)
-                continue;
-            snprintf(file_names[nfiles], sizeof file_names[nfiles], "%s/%s", path, de->d_name);
-            fapfile_read_opts_default(&o);
-            o.clamp = 0; /* the encoder's own clamp is under test */
-            o.diag = NULL;
-            if (fapfile_load(file_names[nfiles], &o, &files[nfiles]) != 0) {
-                fprintf(stderr, "cannot read %s\n", file_names[nfiles]);
-                closedir(dir);
-                return -1;
-            }
-            nfiles++;
-        }
-        closedir(dir);
-    }
-    return nfiles >= 10 ? 0 : -1; /* 8 xface + 2 crystal-ttvs files */
+    fapfile_read_opts_default(&o);
+    o.clamp = 0; /* the encoder's own clamp is under test */
+    o.diag = NULL;
+    n = shared_load_all(files, MAX_FILES, file_names, &o);
+    nfiles = n < 0 ? 0 : (size_t)n;
+    return n >= 10 ? 0 : -1; /* 8 xface + 2 crystal-ttvs files */
 }
 
 static int free_files(void **state)

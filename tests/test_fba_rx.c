@@ -14,7 +14,6 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,6 +21,7 @@
 #include "fapfile.h"
 #include "fba_testenc.h"
 #include "pepfap.h"
+#include "shared_data.h"
 
 static uint16_t model_full[PEPFAP_FBADEC_MODEL_WORDS_MAX];
 static uint16_t model_rx[PEPFAP_FBADEC_MODEL_WORDS_MAX];
@@ -69,37 +69,14 @@ static size_t nfiles;
 
 static int load_files(void **state)
 {
-    static const char *dirs[] = {"data/fap/xface", "data/fap/crystal-ttvs"};
-    const char *shared = getenv("PEPFAP_SHARED");
-    size_t d;
+    fapfile_read_opts_t o;
+    int n;
     (void)state;
-    if (!shared || !*shared)
-        shared = "ref";
-    for (d = 0; d < 2; d++) {
-        char path[512], name[1100];
-        DIR *dir;
-        struct dirent *de;
-        snprintf(path, sizeof path, "%s/%s", shared, dirs[d]);
-        dir = opendir(path);
-        if (!dir)
-            return -1;
-        while ((de = readdir(dir)) != NULL) {
-            size_t n = strlen(de->d_name);
-            fapfile_read_opts_t o;
-            if (n < 5 || strcmp(de->d_name + n - 4, ".fap") != 0 || nfiles == MAX_FILES)
-                continue;
-            snprintf(name, sizeof name, "%s/%s", path, de->d_name);
-            fapfile_read_opts_default(&o);
-            o.diag = NULL;
-            if (fapfile_load(name, &o, &files[nfiles]) != 0) {
-                closedir(dir);
-                return -1;
-            }
-            nfiles++;
-        }
-        closedir(dir);
-    }
-    return nfiles >= 10 ? 0 : -1;
+    fapfile_read_opts_default(&o);
+    o.diag = NULL;
+    n = shared_load_all(files, MAX_FILES, NULL, &o);
+    nfiles = n < 0 ? 0 : (size_t)n;
+    return n >= 10 ? 0 : -1;
 }
 
 static int free_files(void **state)
