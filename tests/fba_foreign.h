@@ -79,6 +79,28 @@ static unsigned fe_encode(const pepfap_fap_frame_t *frames, size_t n, const fe_o
     return fe_encode_x(frames, n, o, w, expect, NULL);
 }
 
+/* fe_encode() into a fresh w (tw_init, freed by the caller), moving on to the next fap_quant while the
+ * stream has a frame end the reference decoder cannot read either (fe_hazards, spec 14.6); *skips counts
+ * the moves, more than 8 fail the test. Returns the options actually used. */
+static inline fe_opts_t fe_encode_readable(const pepfap_fap_frame_t *frames, size_t n, const fe_opts_t *o, tw_t *w,
+                                           pepfap_fap_frame_t *expect, const char *what, unsigned *skips)
+{
+    fe_opts_t oq = *o;
+    unsigned tries;
+    tw_init(w, (uint32_t)(n * 600 + 64));
+    for (tries = 0;; tries++) {
+        (void)fe_encode(frames, n, &oq, w, expect);
+        if (!fe_hazards)
+            return oq;
+        if (tries == 8)
+            fail_msg("%s: q %u..%u: every stream has false-stuffing frame ends", what, o->q, oq.q);
+        ++*skips;
+        oq.q = (oq.q + 1) % 32;
+        tw_free(w);
+        tw_init(w, (uint32_t)(n * 600 + 64));
+    }
+}
+
 /* As fe_encode(); given (may be NULL): per frame, the value each coded FAP was encoded from (the
  * frame's value, 0 where the frame does not flag it, limited to what the syntax can code). */
 static unsigned fe_encode_x(const pepfap_fap_frame_t *frames, size_t n, const fe_opts_t *o, tw_t *w,

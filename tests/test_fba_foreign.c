@@ -74,22 +74,7 @@ static void foreign_round(const pepfap_fap_frame_t *frames, size_t n, const fe_o
     fd_result_t res;
     pepfap_fap_frame_t *expect = (pepfap_fap_frame_t *)calloc(n, sizeof *expect);
     char label[1400];
-    tw_init(&w, (uint32_t)(n * 600 + 64));
-    fe_opts_t oq = *o;
-    unsigned tries;
-    for (tries = 0;; tries++) {
-        (void)fe_encode(frames, n, &oq, &w, expect);
-        if (!fe_hazards)
-            break;
-        /* the reference decoder cannot read this one either (false stuffing, spec 14.6): the
-         * next fap_quant instead (counted) */
-        if (tries == 8)
-            fail_msg("%s: q %u..%u: every stream has false-stuffing frame ends", what, o->q, oq.q);
-        hazard_skips++;
-        oq.q = (oq.q + 1) % 32;
-        tw_free(&w);
-        tw_init(&w, (uint32_t)(n * 600 + 64));
-    }
+    fe_opts_t oq = fe_encode_readable(frames, n, o, &w, expect, what, &hazard_skips);
     o = &oq;
     fd_decode(w.buf, tw_bytes(&w), 0, piece, &res);
     snprintf(label, sizeof label, "%s (q %u, intra every %u, %s, %s start codes, pieces of %zu)", what, o->q,
