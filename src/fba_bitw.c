@@ -303,6 +303,39 @@ int fba_bitw_would_trip(const fba_bitw_t *w, uint32_t bits, unsigned nbits)
     return 1; /* watch zeros in a row, or too few bits known to tell: assume the worst */
 }
 
+void fba_bitw_copy(fba_bitw_t *w, const uint8_t *src, uint16_t pos, uint16_t n)
+{
+    uint8_t off;
+    src += pos >> 3;
+    off = (uint8_t)(pos & 7u);
+    /* Whole bytes while no look-ahead window is open (put() would only test it): a byte from
+     * src at bit offset off, merged with the partial byte. The second source byte is read only
+     * when off > 0, and then its bits belong to the n still to copy. */
+    while (n >= 8u && w->watch == 0u) {
+        uint8_t b = off ? (uint8_t)((unsigned)src[0] << off | (unsigned)src[1] >> (8u - off)) : src[0];
+        src++;
+        n = (uint16_t)(n - 8u);
+        if (w->nacc == 0u) {
+            w->acc = b;
+            byte_out(w);
+        } else {
+            uint8_t keep = w->nacc; /* b completes acc; its low `keep` bits start the next byte */
+            w->acc = (uint8_t)(w->acc | (unsigned)b >> keep);
+            byte_out(w);
+            w->acc = (uint8_t)((unsigned)b << (8u - keep));
+            w->nacc = keep;
+            w->next_bit = (uint8_t)(0x80u >> keep);
+        }
+    }
+    for (; n > 0u; n--) { /* the rest bit by bit */
+        put(w, (unsigned)(src[0] >> (7u - off)) & 1u);
+        if (++off == 8u) {
+            off = 0;
+            src++;
+        }
+    }
+}
+
 void fba_bitw_next_start_code(fba_bitw_t *w)
 {
     fba_bitw_raw(w, 0u);

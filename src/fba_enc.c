@@ -698,30 +698,42 @@ static void write_integrity(fba_bitw_t *w)
     fba_bitw_raw_bits(w, crc, 16);
 }
 
+/* Where a pass's parts ended, in fba_bitw_bits(): the preamble, then each segment (SEG_*, with
+ * the flags after it; LAYOUT_NONE when the segment is absent). For repack_frame(). */
+#define LAYOUT_NONE 0xFFFFu
+typedef struct {
+    uint16_t pre;
+    uint16_t seg[3];
+} layout_t;
+
 /* Writes the whole frame (preamble included) to w. Returns the number of clamped values, or -1
  * if an inter difference does not fit (escape to intra) or the plan's nudge is not possible.
  * *emul_seg: the segment during which a start-code emulation (SPEC.md 7.1) was written, or
- * SEG_NONE. */
+ * SEG_NONE. *lay: where the parts ended. */
 static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
-                       fba_bitw_t *w, uint8_t *emul_seg)
+                       fba_bitw_t *w, uint8_t *emul_seg, layout_t *lay)
 {
     uint16_t *mem = enc->work ? enc->work + WS_MODELS : NULL;
     unsigned seg;
     int clamped = 0, r;
     *emul_seg = SEG_NONE;
     write_preamble(enc, f->mask, p, w);
+    lay->pre = (uint16_t)fba_bitw_bits(w); /* a frame is at most PEPFAP_FBA_FRAME_BYTES_MAX */
     for (seg = SEG_VISEME; seg <= SEG_EXPRESSION; seg++) {
+        lay->seg[seg] = LAYOUT_NONE;
         if (!(seg == SEG_VISEME ? has_viseme(f->mask) : has_expression(f->mask)))
             continue;
         if ((r = write_sub_segment(enc, f, p, w, seg, &mem)) < 0)
             return -1;
         clamped += r;
+        lay->seg[seg] = (uint16_t)fba_bitw_bits(w);
         if (w->emul && *emul_seg == SEG_NONE)
             *emul_seg = (uint8_t)seg;
     }
     if ((r = write_ll_segment(enc, f, p, w, mem)) < 0)
         return -1;
     clamped += r;
+    lay->seg[SEG_LOW_LEVEL] = (uint16_t)fba_bitw_bits(w);
     if (w->emul && *emul_seg == SEG_NONE)
         *emul_seg = SEG_LOW_LEVEL;
     if (enc->cfg.flags & PEPFAP_FBA_INTEGRITY)
@@ -821,6 +833,61 @@ static int next_nudge(plan_t *p, uint8_t seg)
     return 1;
 }
 
+/* What a pass with p->alt_group changed writes, without coding the frame again (the worst case
+ * of issue 11: a start-code emulation cost a second pass, twice the frame's time). The plan
+ * differs from the pass in w only in its alternative group mask, which lies in the preamble;
+ * every segment is the same bit string wherever it lies (the arithmetic coder and its zero-run
+ * filter see only the segment's own bits), so the new frame is the new preamble followed by the
+ * old bits after the old preamble, shifted. Those are moved to the top of the buffer first
+ * (the new preamble is at most 16 bits longer, so the writer stays 4 or more bytes below what it
+ * reads), then copied back through the writer, whose byte checks find the emulations of the new
+ * alignment; *emul_seg and *lay become what the pass would have given. The look-ahead windows
+ * after the segments are unchanged too: every preamble closes the previous frame's window with a
+ * '1' long before its group masks, and the old pass tripped none (w->hazard 0), so the new one
+ * ends with the old window. Returns 0 (w unusable, the caller codes the frame again) where that
+ * does not hold: counting only, integrity field (its stuffing depends on the alignment), too
+ * little room. */
+static int repack_frame(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
+                        fba_bitw_t *w, layout_t *lay, uint8_t *emul_seg)
+{
+    uint8_t *out = w->out, *src, watch = w->watch, tag = w->tag;
+    size_t cap = w->cap, first, m, k;
+    uint16_t pos, prev, pre;
+    unsigned seg;
+    if (!out || w->overflow || w->hazard || (enc->cfg.flags & PEPFAP_FBA_INTEGRITY) ||
+        w->len + 8u > cap)
+        return 0;
+    pos = (uint16_t)(lay->pre + w->nacc0); /* the old tail's first bit, from out[0]'s MSB */
+    first = pos >> 3;
+    m = w->len - first + 1u; /* its bytes, the partial one last */
+    src = out + cap - m;     /* >= out + first + 7: cap >= len + 8 */
+    src[m - 1u] = w->acc;
+    for (k = m - 1u; k-- > 0u;) /* upwards, overlapping: from the top down */
+        src[k] = out[first + k];
+    pos = (uint16_t)(pos & 7u);
+    fba_bitw_init(w, out, cap, enc->acc, enc->nacc, enc->watch);
+    write_preamble(enc, f->mask, p, w);
+    if (w->watch != 0u || w->hazard)
+        return 0; /* not seen: a preamble always closes the window (see above) */
+    pre = (uint16_t)fba_bitw_bits(w);
+    prev = lay->pre;
+    *emul_seg = SEG_NONE;
+    for (seg = SEG_VISEME; seg <= SEG_LOW_LEVEL; seg++) {
+        if (lay->seg[seg] == LAYOUT_NONE)
+            continue;
+        fba_bitw_copy(w, src, pos, (uint16_t)(lay->seg[seg] - prev));
+        pos = (uint16_t)(pos + lay->seg[seg] - prev);
+        prev = lay->seg[seg];
+        lay->seg[seg] = (uint16_t)fba_bitw_bits(w);
+        if (w->emul && *emul_seg == SEG_NONE)
+            *emul_seg = (uint8_t)seg;
+    }
+    lay->pre = pre;
+    w->watch = watch;
+    w->tag = tag;
+    return 1;
+}
+
 /* Runs the plan (and nudged variants) until a pass without hazard. With out == NULL only counts.
  * Returns clamped count (>= 0) with *p and *w final, or a negative pepfap_err_t. */
 static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, plan_t *p,
@@ -828,10 +895,14 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
 {
     unsigned attempt;
     uint8_t emul_seg;
-    int r;
+    int r = 0, repacked = 0;
+    layout_t lay;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
-        fba_bitw_init(w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, w, &emul_seg);
+        if (!repacked) { /* else w holds the repacked frame: judge it as a pass */
+            fba_bitw_init(w, out, cap, enc->acc, enc->nacc, enc->watch);
+            r = encode_pass(enc, f, p, w, &emul_seg, &lay);
+        }
+        repacked = 0;
         if (r < 0) {
             if (p->nudge_seg == SEG_NONE)
                 return (int)PEPFAP_ERR_STATE; /* escape: the caller re-plans as intra */
@@ -854,6 +925,7 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
                 if (g <= PEPFAP_NUM_FAP_GROUPS) {
                     (void)t;
                     p->alt_group = (uint8_t)g;
+                    repacked = repack_frame(enc, f, p, w, &lay, &emul_seg);
                     continue;
                 }
                 p->alt_group = 0;
@@ -948,8 +1020,9 @@ static pepfap_err_t frame_common(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
         return PEPFAP_ERR_BUF_SMALL;
     if (!direct) {
         uint8_t emul_seg;
+        layout_t lay;
         fba_bitw_init(&w, out, cap, enc->acc, enc->nacc, enc->watch);
-        r = encode_pass(enc, f, p, &w, &emul_seg);
+        r = encode_pass(enc, f, p, &w, &emul_seg, &lay);
     }
     *len = w.len;
     apply_frame(enc, f, p);

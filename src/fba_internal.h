@@ -191,6 +191,10 @@ void fba_bitw_segment_end(fba_bitw_t *w, uint8_t tag);
 /* Would the next bits (the nbits high bits of `bits`, MSB first) trip the armed look-ahead
  * check? Pessimistic when nbits is shorter than the window and all zero. */
 int fba_bitw_would_trip(const fba_bitw_t *w, uint32_t bits, unsigned nbits);
+/* n raw bits copied from src, MSB first from bit `pos` (bit 0 = the MSB of src[0]): bits an earlier
+ * writer produced, moved to another alignment (the encoder's repack of a frame, fba_enc.c). Every
+ * byte that completes goes through the same checks as any other (CRC, start-code emulation). */
+void fba_bitw_copy(fba_bitw_t *w, const uint8_t *src, uint16_t pos, uint16_t n);
 /* next_start_code stuffing (5.2): '0' then '1's to the byte boundary, 0x7F when aligned. */
 void fba_bitw_next_start_code(fba_bitw_t *w);
 /* Bits put since init (stats). */
