@@ -4,6 +4,14 @@
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 
+/* Forced inlining for the uniform fast path (fba_arith_enc_uniform()): on AVR each call saved
+ * there is a prologue and epilogue of up to 18 register pushes and pops, more than the work. */
+#if defined(__GNUC__)
+#define FBA_INLINE static inline __attribute__((always_inline))
+#else
+#define FBA_INLINE static inline
+#endif
+
 /* emit(b): b, then the owed opposite bits; all through the stuffing filter. */
 static void emit(fba_arith_enc_t *ae, fba_bitw_t *w, unsigned bit)
 {
@@ -86,16 +94,6 @@ static uint16_t div_q12(uint32_t num, uint16_t d)
     return (uint16_t)(acc & 0xFFFu);
 }
 
-/* a * b as a 16 x 16 bit product: out of line with 16-bit parameters, or avr-gcc widens one
- * operand and calls its 16 x 32 bit routine (__muluhisi3, about twice the cost) */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
-static uint32_t mul_u16(uint16_t a, uint16_t b)
-{
-    return (uint32_t)a * b;
-}
-
 /* length * c for length = len16 (1 .. 2^16 - 1) or 2^16 (len16 = 0): a 16 x 16 bit product.
  * Out of line and with 16-bit parameters on purpose: otherwise avr-gcc loses the operand widths
  * and calls __mulsi3. */
@@ -139,7 +137,7 @@ static void scale_pair(uint16_t length, uint16_t c_lo, uint16_t c_hi, uint16_t t
 static const uint8_t clz4_tab[16] PEPFAP_FLASH = {4, 3, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0};
 
 /* Leading zeros of a 16-bit value (16 for 0) */
-static uint8_t clz16(uint16_t x)
+FBA_INLINE uint8_t clz16(uint16_t x)
 {
     uint8_t n = 0, b = (uint8_t)(x >> 8);
     if (b == 0u) {
@@ -157,7 +155,7 @@ static const uint8_t pow2_8_tab[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
 
 /* x << n for n = 0..16: a byte move for n >= 8, then x * 2^(n & 7) from two 8 x 8 bit
  * products (AVR: one MUL instruction each; a variable shift is a loop) */
-static uint16_t shl16(uint16_t x, uint8_t n)
+FBA_INLINE uint16_t shl16(uint16_t x, uint8_t n)
 {
     uint8_t f, lo, hi;
     if (n >= 16u)
@@ -176,10 +174,12 @@ static uint16_t shl16(uint16_t x, uint8_t n)
  * (length * c_hi) / total, then the renormalisation. Both lines use the old low. q_hi >= 1
  * because c_hi >= 1 and length > total, so the "- 1" never wraps; neither result exceeds the old
  * high. */
-static void narrow(fba_arith_enc_t *ae, fba_bitw_t *w, uint32_t q_lo, uint32_t q_hi)
+FBA_INLINE void narrow_body(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, uint16_t q_hi)
 {
-    /* low and high always fit 16 bits (0 .. FBA_TOP); 16-bit locals halve the work on AVR */
+    /* low and high always fit 16 bits (0 .. FBA_TOP); 16-bit locals halve the work on AVR.
+     * q_hi may be 2^16 (the whole interval), passed mod 2^16: the sum is taken mod 2^16 anyway. */
     uint16_t low = (uint16_t)ae->low, high;
+    uint8_t under = 0;
     high = (uint16_t)(low + q_hi - 1u);
     low = (uint16_t)(low + q_lo);
     /* The renormalisation of 6.2 in two runs, the same steps in the same order:
@@ -201,13 +201,23 @@ static void narrow(fba_arith_enc_t *ae, fba_bitw_t *w, uint32_t q_lo, uint32_t q
             ae->pending = 0;
         }
     }
+    /* the underflow steps counted in a register, added to the 32-bit count once (at most 15:
+     * each one doubles high - low, which starts above 0) */
     while (low >= (uint16_t)FBA_Q1 && high < (uint16_t)FBA_Q3) {
-        ae->pending++;
+        under++;
         low = (uint16_t)((unsigned)(low - (uint16_t)FBA_Q1) << 1);
         high = (uint16_t)(((unsigned)(high - (uint16_t)FBA_Q1) << 1) | 1u);
     }
+    if (under)
+        ae->pending += under;
     ae->low = low;
     ae->high = high;
+}
+
+/* narrow_body() for the general path (fba_arith_enc_symbol()), out of line: one copy. */
+static void narrow(fba_arith_enc_t *ae, fba_bitw_t *w, uint32_t q_lo, uint32_t q_hi)
+{
+    narrow_body(ae, w, (uint16_t)q_lo, (uint16_t)q_hi);
 }
 
 /* The interval's length high - low + 1: 1 .. 2^16, with 0 standing for 2^16 (low 0, high 0xFFFF). */
@@ -250,12 +260,12 @@ void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv)
     *inv = (uint16_t)(div_q17(0x7FFFFFFFul, (uint16_t)(d >> 1), &rem) - 0x10000ul);
 }
 
-uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
+FBA_INLINE uint16_t div_preinv(uint32_t u, uint16_t d, uint16_t v)
 {
     uint16_t u1 = (uint16_t)(u >> 16), u0 = (uint16_t)u, q1, q0, r;
     /* <q1, q0> = v * u1 + <u1 + 1, u0> mod 2^32: a quotient estimate one too high or up to a
      * few too low, and r the remainder that goes with it, taken mod 2^16 */
-    uint32_t q = mul_u16(v, u1) + u;
+    uint32_t q = (uint32_t)v * u1 + u; /* 16 x 16 bit: __umulhisi3, no pushes */
     q1 = (uint16_t)((uint16_t)(q >> 16) + 1u);
     q0 = (uint16_t)q;
     r = (uint16_t)(u0 - (uint16_t)(q1 * d));
@@ -268,21 +278,41 @@ uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
     return q1;
 }
 
+uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
+{
+    return div_preinv(u, d, v);
+}
+
+/* mul_len() inlined: length * c for length 2^16 (length16() 0) is c << 16. The product goes
+ * through a 16-bit local and the 2^16 case is a separate branch, or avr-gcc merges both into a
+ * 16 x 32 bit product (__muluhisi3, twice the cost of __umulhisi3). */
+FBA_INLINE uint32_t mul_len16(uint16_t length, uint16_t c)
+{
+    uint32_t p;
+    if (length == 0u)
+        return (uint32_t)c << 16;
+    p = (uint32_t)length * c;
+    return p;
+}
+
 void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uint16_t inv, uint16_t s)
 {
     /* With d = n << shift, c << shift < d for c < n: length * (c << shift) < d * 2^16, the
-     * condition of fba_div_preinv(), and its quotient by d is (length * c) / n. */
+     * condition of fba_div_preinv(), and its quotient by d is (length * c) / n. Everything below
+     * is inlined into this one function (see FBA_INLINE). */
     uint16_t n = (uint16_t)(nsh & 0x0FFFu), pow = PEPFAP_RD_U16(&pow2_16_tab[nsh >> 12]);
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
     uint16_t c_lo = (uint16_t)(c_hi - pow), length = length16(ae);
-    uint32_t q_lo, q_hi;
-    q_lo = c_lo == 0u ? 0u : fba_div_preinv(mul_len(length, c_lo), d, inv);
-    /* s = 0: c_hi = n, and (length * n) / n = length (2^16 for 0) */
+    uint16_t q_lo = 0, q_hi;
+    /* length * c for length 2^16 (length16() 0) is c << 16: u1 = c, u0 = 0 */
+    if (c_lo != 0u)
+        q_lo = div_preinv(mul_len16(length, c_lo), d, inv);
+    /* s = 0: c_hi = n, and (length * n) / n = length (2^16 for 0: q_hi goes mod 2^16) */
     if (s == 0u)
-        q_hi = length == 0u ? 0x10000ul : length;
+        q_hi = length;
     else
-        q_hi = fba_div_preinv(mul_len(length, c_hi), d, inv);
-    narrow(ae, w, q_lo, q_hi);
+        q_hi = div_preinv(mul_len16(length, c_hi), d, inv);
+    narrow_body(ae, w, q_lo, q_hi);
 }
 
 void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w, uint8_t tag)
