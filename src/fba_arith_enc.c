@@ -224,10 +224,8 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
         total = m->n;
         c_hi = (uint16_t)(m->n - s);
         c_lo = (uint16_t)(c_hi - 1u);
-    } else {
-        total = fba_model_total(m);
-        c_hi = fba_model_cumul(m, s);
-        c_lo = fba_model_cumul(m, (uint16_t)(s + 1u));
+    } else { /* both bounds and the total in one walk of the tree */
+        total = fba_model_interval(m, s, &c_lo, &c_hi);
     }
     scale_pair(length16(ae), c_lo, c_hi, total, &q_lo, &q_hi);
     narrow(ae, w, q_lo, q_hi);

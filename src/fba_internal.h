@@ -126,13 +126,21 @@ void fba_model_bind(fba_model_t *m, uint16_t *mem, uint16_t n);
 void fba_model_reset(fba_model_t *m);
 /* cumul[k], k in 0..n (cumul[n] = 0; k > n reads as 0). */
 uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k);
+/* cumul[0]: a dense model keeps it in its last word (fba_model.c), so no call */
 static inline uint16_t fba_model_total(const fba_model_t *m)
 {
-    return fba_model_cumul(m, 0);
+    if (m->n == 0u)
+        return 0u;
+    return m->cumul == NULL ? m->n : m->cumul[m->n - 1u];
 }
+/* The total cumul[0], with *hi = cumul[s] and *lo = cumul[s + 1] (s >= n: both 0): what the
+ * encoder needs of a symbol, in one walk (fba_model.c). */
+uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint16_t *hi);
 /* Decoder side: the symbol s with cumul[s+1] <= cum < cumul[s], for cum < total (cum >= total,
  * which a valid stream never produces, gives 0). */
 uint16_t fba_model_find(const fba_model_t *m, uint16_t cum);
+/* fba_model_find(m, cum), with *lo = cumul[s + 1] and *hi = cumul[s] from the same descent. */
+uint16_t fba_model_find_interval(const fba_model_t *m, uint16_t cum, uint16_t *lo, uint16_t *hi);
 /* The adaptive update after symbol s was coded (7): halve first if the total is 16383, then
  * freq[s] += 1. No effect on a uniform model (intra tables are never adapted: both sides treat
  * them as uniform, see SPEC.md). s >= n: no effect. */

@@ -21,31 +21,37 @@ void fba_model_bind(fba_model_t *m, uint16_t *mem, uint16_t n)
  * the cumulative table itself: the adaptive update (spec 7: cumul[0..s] += 1) then costs
  * log2(n) steps instead of s + 1 (up to 3721), and every cumul[k] is a prefix sum of log2(n)
  * steps. Tree index i = n - s holds symbol s (so that cumul[k] = prefix(n - k)); word i - 1
- * holds the sum of the frequencies of indices i - lowbit(i) + 1 .. i. The values the API
- * returns are exactly those of the plain table (tests/test_fba_perf.c checks it against the
- * plain code). */
+ * holds the sum of the frequencies of indices i - lowbit(i) + 1 .. i, for i < n.
+ * The last word (i = n) holds the total, prefix(n), instead of its tree node: a prefix sum
+ * below n never reads that word (the walk from i < n only goes down), so nothing else changes,
+ * and the total that every coded symbol needs (and every update tests against 16383) is one
+ * read instead of popcount(n) (issue 11: up to 6 of them, per symbol and per update).
+ * The values the API returns are exactly those of the plain table (tests/test_fba_perf.c
+ * checks it against the plain code). */
 #define LOWBIT(i) ((uint16_t)((i) & (uint16_t)(0u - (i))))
 
-/* sum of the frequencies of tree indices 1..i (i <= n) */
+/* sum of the frequencies of tree indices 1..i (i < n). i & (i - 1) is i - lowbit(i): one AND
+ * instead of a negation and an AND (AVR: 16-bit ops are two instructions each) */
 static uint16_t fen_prefix(const uint16_t *t, uint16_t i)
 {
     uint16_t sum = 0;
     while (i > 0u) {
         sum = (uint16_t)(sum + t[i - 1u]);
-        i = (uint16_t)(i - LOWBIT(i));
+        i = (uint16_t)(i & (uint16_t)(i - 1u));
     }
     return sum;
 }
 
 void fba_model_reset(fba_model_t *m)
 {
-    /* every frequency 1: word i - 1 covers lowbit(i) indices */
+    /* every frequency 1: word i - 1 covers lowbit(i) indices; the last word the total n */
     uint16_t *p = m->cumul;
     uint16_t i, n = m->n;
-    if (p == NULL)
+    if (p == NULL || n == 0u)
         return;
-    for (i = 1; i <= n; i++)
+    for (i = 1; i < n; i++)
         *p++ = LOWBIT(i);
+    *p = n;
 }
 
 uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
@@ -54,37 +60,106 @@ uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
         return 0u;
     if (m->cumul == NULL)
         return (uint16_t)(m->n - k);
+    if (k == 0u)
+        return m->cumul[m->n - 1u];
     return fen_prefix(m->cumul, (uint16_t)(m->n - k));
+}
+
+uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint16_t *hi)
+{
+    const uint16_t *t = m->cumul;
+    uint16_t n = m->n, i, a, j, sum;
+    if (s >= n) {
+        *lo = *hi = 0u;
+        return fba_model_total(m);
+    }
+    if (t == NULL) {
+        *hi = (uint16_t)(n - s);
+        *lo = (uint16_t)(n - s - 1u);
+        return n;
+    }
+    i = (uint16_t)(n - s); /* cumul[s] = prefix(i), cumul[s + 1] = prefix(i - 1) */
+    if (i == n) {          /* symbol 0: the total word, and the prefix below it */
+        *hi = t[n - 1u];
+        *lo = fen_prefix(t, (uint16_t)(n - 1u));
+        return t[n - 1u];
+    }
+    /* The walks from i and from i - 1 meet at a = i - lowbit(i): prefix(a) once, then node i
+     * for the upper bound and the nodes from i - 1 down to a (trailing zeros of i of them: none
+     * for odd i) for the lower one. */
+    a = (uint16_t)(i & (uint16_t)(i - 1u));
+    sum = fen_prefix(t, a);
+    *hi = (uint16_t)(sum + t[i - 1u]);
+    for (j = (uint16_t)(i - 1u); j > a; j = (uint16_t)(j & (uint16_t)(j - 1u)))
+        sum = (uint16_t)(sum + t[j - 1u]);
+    *lo = sum;
+    return t[n - 1u];
+}
+
+/* The largest tree index pos < n with prefix(pos) <= cum, and prefix(pos) itself (*below):
+ * binary descent over the tree (frequencies are >= 1, so prefixes rise strictly). Index n (the
+ * total word) is never taken: prefix(n) = total > cum. */
+static uint16_t fen_descend(const uint16_t *t, uint16_t n, uint16_t cum, uint16_t *below)
+{
+    uint16_t pos = 0, step = 1, sum = 0;
+    while ((uint16_t)(step << 1) < n && (uint16_t)(step << 1) != 0u)
+        step = (uint16_t)(step << 1);
+    for (; step > 0u; step = (uint16_t)(step >> 1)) {
+        uint16_t next = (uint16_t)(pos + step);
+        if (next < n && (uint16_t)(sum + t[next - 1u]) <= cum) {
+            pos = next;
+            sum = (uint16_t)(sum + t[next - 1u]);
+        }
+    }
+    *below = sum;
+    return pos;
 }
 
 uint16_t fba_model_find(const fba_model_t *m, uint16_t cum)
 {
-    uint16_t pos = 0, step = 1, n = m->n;
+    uint16_t below;
     if (cum >= fba_model_total(m))
         return 0u;
     if (m->cumul == NULL) /* n - k <= cum  <=>  k >= n - cum; the symbol is that k minus 1 */
         return (uint16_t)(m->n - cum - 1u);
-    /* The largest index pos with prefix(pos) <= cum (frequencies are >= 1, so prefixes rise
-     * strictly): then cumul[s + 1] = prefix(pos) <= cum < prefix(pos + 1) = cumul[s] for the
-     * symbol s = n - 1 - pos. Binary descent over the tree. */
-    while ((uint16_t)(step << 1) <= n && (uint16_t)(step << 1) != 0u)
-        step = (uint16_t)(step << 1);
-    for (; step > 0u; step = (uint16_t)(step >> 1)) {
-        uint16_t next = (uint16_t)(pos + step);
-        if (next <= n && m->cumul[next - 1u] <= cum) {
-            pos = next;
-            cum = (uint16_t)(cum - m->cumul[next - 1u]);
-        }
+    /* cumul[s + 1] = prefix(pos) <= cum < prefix(pos + 1) = cumul[s] for s = n - 1 - pos */
+    return (uint16_t)(m->n - 1u - fen_descend(m->cumul, m->n, cum, &below));
+}
+
+uint16_t fba_model_find_interval(const fba_model_t *m, uint16_t cum, uint16_t *lo, uint16_t *hi)
+{
+    const uint16_t *t = m->cumul;
+    uint16_t n = m->n, pos, i, j, a, below;
+    if (t == NULL || cum >= t[n - 1u] || n == 0u) {
+        uint16_t s = fba_model_find(m, cum);
+        (void)fba_model_interval(m, s, lo, hi);
+        return s;
+    }
+    pos = fen_descend(t, n, cum, &below);
+    *lo = below; /* cumul[s + 1] = prefix(pos) */
+    i = (uint16_t)(pos + 1u);
+    if (i == n) {
+        *hi = t[n - 1u];
+    } else {
+        /* cumul[s] = prefix(i) = prefix(i - 1) - (the nodes from i - 1 down to i - lowbit(i))
+         * + node i: the walks from i and i - 1 meet at i - lowbit(i) (fba_model_interval()) */
+        uint16_t sum = (uint16_t)(below + t[i - 1u]);
+        a = (uint16_t)(i & (uint16_t)(i - 1u));
+        for (j = pos; j > a; j = (uint16_t)(j & (uint16_t)(j - 1u)))
+            sum = (uint16_t)(sum - t[j - 1u]);
+        *hi = sum;
     }
     return (uint16_t)(n - 1u - pos);
 }
 
 static void model_halve(fba_model_t *m)
 {
-    /* freq = (freq + 1) / 2 for every symbol: the tree back to plain frequencies (each word
-     * minus the words it covers, from the top), halved, and built again (each word added to
-     * the one that covers it, from the bottom) */
-    uint16_t *t = m->cumul, n = m->n, i, j;
+    /* freq = (freq + 1) / 2 for every symbol: the last word back to its tree node (the total
+     * minus the prefix below it), the tree back to plain frequencies (each word minus the words
+     * it covers, from the top), halved, built again (each word added to the one that covers it,
+     * from the bottom), and the last word back to the total */
+    uint16_t *t = m->cumul, n = m->n, i, j, below = (uint16_t)(n - LOWBIT(n));
+    t[n - 1u] = (uint16_t)(t[n - 1u] - fen_prefix(t, below));
     for (i = n; i > 0u; i--) {
         j = (uint16_t)(i + LOWBIT(i));
         if (j <= n && j > i)
@@ -97,17 +172,21 @@ static void model_halve(fba_model_t *m)
         if (j <= n && j > i)
             t[j - 1u] = (uint16_t)(t[j - 1u] + t[i - 1u]);
     }
+    t[n - 1u] = (uint16_t)(t[n - 1u] + fen_prefix(t, below));
 }
 
 void fba_model_update(fba_model_t *m, uint16_t s)
 {
     uint16_t i, n;
-    if (m->cumul == NULL || s >= m->n)
+    uint16_t *t = m->cumul;
+    if (t == NULL || s >= m->n)
         return;
     n = m->n;
-    if (fen_prefix(m->cumul, n) == FBA_MAX_FREQ) /* cumul[0] == 16383, tested before the increment (spec 7) */
+    if (t[n - 1u] == FBA_MAX_FREQ) /* cumul[0] == 16383, tested before the increment (spec 7) */
         model_halve(m);
-    /* frequency of symbol s += 1: every word that covers index n - s */
-    for (i = (uint16_t)(n - s); i <= n && i > 0u; i = (uint16_t)(i + LOWBIT(i)))
-        m->cumul[i - 1u]++;
+    /* frequency of symbol s += 1: every node below n that covers index n - s (i + lowbit(i) is
+     * (i | (i - 1)) + 1), then the total */
+    for (i = (uint16_t)(n - s); i < n; i = (uint16_t)((i | (uint16_t)(i - 1u)) + 1u))
+        t[i - 1u]++;
+    t[n - 1u]++;
 }

@@ -440,27 +440,36 @@ static void coded_bits_match_reference(void **state)
  * the model's n are untouched (0xBEEF). */
 static void check_model(const fba_model_t *m, const uint16_t *ref, uint16_t n, const uint16_t *mem)
 {
-    uint16_t k, cum;
-    for (k = 0; k < n; k++)
+    uint16_t k, cum, lo, hi;
+    for (k = 0; k < n; k++) {
         assert_int_equal(fba_model_cumul(m, k), ref[k]);
+        /* the encoder's one-walk view: total, cumul[k], cumul[k + 1] */
+        lo = hi = 0xDEADu;
+        assert_int_equal(fba_model_interval(m, k, &lo, &hi), ref[0]);
+        assert_int_equal(hi, ref[k]);
+        assert_int_equal(lo, k + 1u < n ? ref[k + 1u] : 0u);
+    }
     assert_int_equal(fba_model_cumul(m, n), 0);
     assert_int_equal(fba_model_total(m), ref[0]);
     for (cum = 0; cum < ref[0]; cum = (uint16_t)(cum + 1u + cum / 64u)) {
         uint16_t s = fba_model_find(m, cum);
         assert_true(s < n);
         assert_true((s + 1u < n ? ref[s + 1u] : 0u) <= cum && cum < ref[s]);
+        /* the decoder's one-descent view: the same symbol and its bounds from the plain table */
+        lo = hi = 0xDEADu;
+        assert_int_equal(fba_model_find_interval(m, cum, &lo, &hi), s);
+        assert_int_equal(hi, ref[s]);
+        assert_int_equal(lo, s + 1u < n ? ref[s + 1u] : 0u);
     }
     assert_int_equal(mem[n], 0xBEEFu);
     assert_int_equal(mem[n + 1u], 0xBEEFu);
 }
 
-static void model_update_matches_reference(void **state)
+static void model_sizes_match_reference(const uint16_t *sizes, unsigned count)
 {
     static uint16_t mem[FBA_MODEL_MAX_SYMBOLS + 2u], ref[FBA_MODEL_MAX_SYMBOLS + 2u];
-    static const uint16_t sizes[] = {1, 2, 3, 4, 121, 122, 241, FBA_MODEL_MAX_SYMBOLS};
     unsigned t, k, u;
-    (void)state;
-    for (t = 0; t < sizeof sizes / sizeof sizes[0]; t++) {
+    for (t = 0; t < count; t++) {
         uint16_t n = sizes[t];
         fba_model_t m;
         for (k = 0; k < FBA_MODEL_MAX_SYMBOLS + 2u; k++)
@@ -482,6 +491,22 @@ static void model_update_matches_reference(void **state)
         ref_model_reset(ref, n);
         check_model(&m, ref, n, mem);
     }
+}
+
+static void model_update_matches_reference(void **state)
+{
+    static const uint16_t sizes[] = {1, 2, 3, 4, 121, 122, 241, FBA_MODEL_MAX_SYMBOLS};
+    (void)state;
+    model_sizes_match_reference(sizes, sizeof sizes / sizeof sizes[0]);
+}
+
+/* The dense model keeps the total in its last word (fba_model.c): sizes where n is a power of
+ * two (its tree node would cover all of them), one past it, and small ones, through halvings. */
+static void model_total_word_matches_reference(void **state)
+{
+    static const uint16_t sizes[] = {5, 7, 8, 9, 16, 17, 128, 256, 2048, 2049};
+    (void)state;
+    model_sizes_match_reference(sizes, sizeof sizes / sizeof sizes[0]);
 }
 
 /* The INTER encoder keeps each FAP's reconstruction in levels and takes the new one from the
@@ -741,6 +766,7 @@ int main(void)
         cmocka_unit_test(coded_bits_match_reference),
         cmocka_unit_test(model_update_matches_reference),
         cmocka_unit_test(inter_stream_independent_of_sizing_and_buffers),
+        cmocka_unit_test(model_total_word_matches_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
