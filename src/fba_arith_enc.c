@@ -216,6 +216,11 @@ static uint16_t length16(const fba_arith_enc_t *ae)
     return (uint16_t)((uint16_t)ae->high - (uint16_t)ae->low + 1u);
 }
 
+/* 2^k, k = 0..15: the shift of a normalisation as a product (a variable shift is a loop on AVR) */
+static const uint16_t pow2_16_tab[16] PEPFAP_FLASH = {
+    0x0001, 0x0002, 0x0004, 0x0008, 0x0010, 0x0020, 0x0040, 0x0080,
+    0x0100, 0x0200, 0x0400, 0x0800, 0x1000, 0x2000, 0x4000, 0x8000};
+
 void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s)
 {
     uint16_t total, c_hi, c_lo;
@@ -224,17 +229,54 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
         total = m->n;
         c_hi = (uint16_t)(m->n - s);
         c_lo = (uint16_t)(c_hi - 1u);
-    } else { /* both bounds and the total in one walk of the tree */
+    } else if (m->cumul != NULL && s < m->n) {
+        fba_recip_t rc;
+        rc.total = 0;
+        fba_arith_enc_adaptive(ae, w, m, s, &rc);
+        return;
+    } else { /* s outside the model: the plain formulas on the bounds it reads (0, 0) */
         total = fba_model_interval(m, s, &c_lo, &c_hi);
     }
     scale_pair(length16(ae), c_lo, c_hi, total, &q_lo, &q_hi);
     narrow(ae, w, q_lo, q_hi);
 }
 
-/* 2^k, k = 0..15: the shift of a normalisation as a product (a variable shift is a loop on AVR) */
-static const uint16_t pow2_16_tab[16] PEPFAP_FLASH = {
-    0x0001, 0x0002, 0x0004, 0x0008, 0x0010, 0x0020, 0x0040, 0x0080,
-    0x0100, 0x0200, 0x0400, 0x0800, 0x1000, 0x2000, 0x4000, 0x8000};
+/* The reciprocal of rc->total (1 .. 16383) for fba_div_preinv(): d = total << shift has bit 15
+ * set, inv = floor((2^32 - 1) / d) - 2^16, computed as in fba_uniform_prepare() (d is even:
+ * total < 2^14, so shift >= 2). */
+static void recip_prepare(fba_recip_t *rc, uint16_t total)
+{
+    uint16_t rem;
+    rc->total = total;
+    rc->shift = clz16(total);
+    rc->d = (uint16_t)(total * PEPFAP_RD_U16(&pow2_16_tab[rc->shift & 15u]));
+    rc->inv = (uint16_t)(div_q17(0x7FFFFFFFul, (uint16_t)(rc->d >> 1), &rem) - 0x10000ul);
+}
+
+void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
+                            fba_recip_t *rc)
+{
+    uint16_t total, c_hi, c_lo, length = length16(ae), pow;
+    uint32_t q_lo, q_hi;
+    total = fba_model_interval(m, s, &c_lo, &c_hi); /* both bounds and the total in one walk */
+    /* The two quotients (length * c) / total by one reciprocal of the total and two
+     * multiply-and-correct steps (fba_div_preinv) instead of two shift-and-subtract divisions
+     * of 17 steps (issue 11). The reciprocal costs one such division, but the inter models of
+     * one frame share their total (the same range, reset by the same intra frame, one update
+     * per frame each), so the caller keeps it in rc across a segment and it is computed once.
+     * With d = total << shift and c < total, c << shift < d: length * (c << shift) < d * 2^16,
+     * fba_div_preinv()'s condition, and its quotient by d is (length * c) / total. */
+    if (total != rc->total)
+        recip_prepare(rc, total);
+    pow = PEPFAP_RD_U16(&pow2_16_tab[rc->shift & 15u]);
+    q_lo = c_lo == 0u ? 0u : fba_div_preinv(mul_len(length, (uint16_t)(c_lo * pow)), rc->d, rc->inv);
+    if (c_hi == total) /* symbol 0: (length * total) / total = length (2^16 for 0) */
+        q_hi = length == 0u ? 0x10000ul : length;
+    else
+        q_hi = fba_div_preinv(mul_len(length, (uint16_t)(c_hi * pow)), rc->d, rc->inv);
+    narrow(ae, w, q_lo, q_hi);
+}
+
 
 void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv)
 {

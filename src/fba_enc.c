@@ -631,7 +631,7 @@ static unsigned nudged_ll(const uint8_t *mask, const plan_t *p)
  * line it costs the 328P serial demo 40 bytes of its last 50 of stack for 2 % of the time.) */
 static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
                                   int intra, unsigned i, int nudge, fba_arith_enc_t *ae,
-                                  fba_bitw_t *w, uint16_t **mem, int16_t *next)
+                                  fba_bitw_t *w, uint16_t **mem, int16_t *next, fba_recip_t *rc)
 {
     fba_model_t m;
     coded_t c;
@@ -646,7 +646,7 @@ static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
         if (!c.ok)
             return -1;
         param_model(&m, 1, mem, c.n);
-        fba_arith_enc_symbol(ae, w, &m, c.symbol);
+        fba_arith_enc_adaptive(ae, w, &m, c.symbol, rc);
     }
     return c.clamped;
 }
@@ -668,13 +668,15 @@ static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     int clamped = 0, r;
     int16_t next;
     fba_arith_enc_t ae;
+    fba_recip_t rc; /* inter: the models' common total's reciprocal (fba_arith_enc_adaptive) */
+    rc.total = 0;
     fba_arith_enc_start(&ae, w);
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
         for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
             if (!(bits & 1u))
                 continue;
-            r = ll_symbol(enc, f, p->intra, i, i == nudged ? p->nudge : 0, &ae, w, &mem, &next);
+            r = ll_symbol(enc, f, p->intra, i, i == nudged ? p->nudge : 0, &ae, w, &mem, &next, &rc);
             if (r < 0)
                 return -1;
             if (recon_next)

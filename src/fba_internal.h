@@ -223,6 +223,16 @@ typedef struct {
 void fba_arith_enc_start(fba_arith_enc_t *ae, fba_bitw_t *w);
 /* One symbol s (< m->n) of model m (6.2). The model is not updated here. */
 void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s);
+/* A model total's reciprocal for fba_arith_enc_adaptive(), kept by the caller across the
+ * symbols of a segment (total 0: none yet). */
+typedef struct {
+    uint16_t total, d, inv; /* d = total << shift (bit 15 set), inv as in fba_div_preinv() */
+    uint8_t shift;
+} fba_recip_t;
+/* fba_arith_enc_symbol() for a dense model (s < m->n), the division by the total through the
+ * reciprocal in *rc, computed again only when the total differs from rc->total. */
+void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
+                            fba_recip_t *rc);
 /* Flush (6.3) and arm the look-ahead check (tag: see fba_bitw_segment_end). */
 void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w, uint8_t tag);
 

@@ -313,6 +313,69 @@ static void arith_coder_matches_reference(void **state)
     }
 }
 
+/* fba_arith_enc_adaptive() with one reciprocal kept across the symbols (as the INTER encoder's
+ * low-level segment keeps it): models of equal totals (the common case, the reciprocal reused),
+ * of other totals (recomputed), each updated after its symbol so that totals move on, up to
+ * the 16383 limit and through halvings; the interval after every symbol is the reference's
+ * (spec 6.2 with library divisions), and so are the bytes. */
+static void adaptive_coder_with_shared_reciprocal(void **state)
+{
+    enum { CAP = 8192, NMOD = 6, NSYM = 3000 };
+    static uint8_t a[CAP], b[CAP];
+    static uint16_t mem[NMOD][FBA_MODEL_MAX_SYMBOLS];
+    unsigned trial, k, j;
+    (void)state;
+    for (trial = 0; trial < 40u; trial++) {
+        fba_model_t m[NMOD];
+        fba_bitw_t wa, wb;
+        fba_arith_enc_t ae;
+        fba_recip_t rc;
+        ref_ae_t re;
+        /* trial % 4 == 0: all models alike (one total per round); else sizes of their own */
+        uint16_t n0 = (uint16_t)(1u + rnd() % (trial % 8u == 1u ? 6u : 400u));
+        for (j = 0; j < NMOD; j++) {
+            uint16_t n = trial % 4u == 0u ? n0 : (uint16_t)(1u + rnd() % FBA_MODEL_MAX_SYMBOLS);
+            fba_model_bind(&m[j], mem[j], n);
+            if (trial % 5u == 2u) /* near the halving: totals 16383 - a few */
+                for (k = n; k < 16383u - 3u * NMOD; k++)
+                    fba_model_update(&m[j], (uint16_t)(rnd() % n));
+        }
+        fba_bitw_init(&wa, a, CAP, 0, 0, 0);
+        fba_bitw_init(&wb, b, CAP, 0, 0, 0);
+        fba_arith_enc_start(&ae, &wa);
+        rc.total = 0;
+        re.low = 0;
+        re.high = FBA_TOP;
+        re.pending = 0;
+        fba_bitw_segment_start(&wb);
+        for (k = 0; k < NSYM; k++) {
+            fba_model_t *mm = &m[k % NMOD];
+            uint32_t r = rnd();
+            /* mostly the middle symbol (an inter difference of 0) and its neighbours, the
+             * ends, sometimes any */
+            uint16_t s = (uint16_t)((r & 7u) == 0u ? (r >> 3) % mm->n
+                                    : (r & 7u) == 1u ? 0u
+                                    : (r & 7u) == 2u ? mm->n - 1u
+                                                     : (mm->n / 2u + (r >> 3) % 3u) % mm->n);
+            fba_arith_enc_adaptive(&ae, &wa, mm, s, &rc);
+            ref_symbol(&re, &wb, mm, s);
+            assert_int_equal(ae.low, re.low);
+            assert_int_equal(ae.high, re.high);
+            assert_int_equal(ae.pending, re.pending);
+            if (k % NMOD == NMOD - 1u) /* a "frame" done: every model updated once */
+                for (j = 0; j < NMOD; j++)
+                    fba_model_update(&m[j], (uint16_t)(rnd() % m[j].n));
+        }
+        fba_arith_enc_flush(&ae, &wa, 0);
+        ref_flush(&re, &wb);
+        assert_false(wa.overflow);
+        assert_int_equal(wa.len, wb.len);
+        assert_memory_equal(a, b, wa.len);
+        assert_int_equal(wa.nacc, wb.nacc);
+        assert_int_equal(wa.acc, wb.acc);
+    }
+}
+
 /* raw_bits writes aligned bytes whole when no window is open: the same bits as one at a time,
  * from every starting alignment, with and without a window and the CRC. */
 static void raw_bits_match_single_bits(void **state)
@@ -767,6 +830,7 @@ int main(void)
         cmocka_unit_test(model_update_matches_reference),
         cmocka_unit_test(inter_stream_independent_of_sizing_and_buffers),
         cmocka_unit_test(model_total_word_matches_reference),
+        cmocka_unit_test(adaptive_coder_with_shared_reciprocal),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
