@@ -235,27 +235,86 @@ static void code_ll_intra(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t 
     c->recon = 0; /* not read for low-level FAPs: *next (code_ll()) carries the reconstruction */
 }
 
-/* Inter coding of low-level FAP index i of frame f; *next = the new reconstruction in levels
- * (see WS_RECON), meaningful when c->ok. */
-static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
-                    int nudge, coded_t *c, int16_t *next)
+/* State of the inter low-level symbols of one segment (write_ll_segment()), found with the
+ * first symbol and kept for the rest (issue 11: per FAP it was derived again every frame). */
+typedef struct {
+    fba_recip_t rc;     /* the reciprocal of the models' total: they all share it (fba_arith_enc_adaptive) */
+    int16_t min, max;   /* the inter range, when every FAP has the same (no range tables) */
+    uint8_t have_range;
+} inter_seg_t;
+
+/* Inter range [*min, *max] of low-level FAP index i. Without range tables every FAP has the
+ * same (the built-in inter range, SPEC.md 4.1): derived once per segment (seg not NULL). */
+static void inter_range(const pepfap_fba_enc_t *enc, unsigned i, inter_seg_t *seg, int16_t *min,
+                        int16_t *max)
 {
-    int16_t imin, imax, min, max;
-    int16_t prev_levels = pepfap_i16_from_u16(enc->work[WS_RECON + 2u * i]);
-    uint16_t step = ll_step(i, enc->cfg.fap_quant), unit = step ? step : 1u;
-    bounds_t b;
+    if (seg == NULL || enc->cfg.ranges != NULL) {
+        ll_range(&enc->cfg, i, 1, min, max);
+        return;
+    }
+    if (!seg->have_range) {
+        ll_range(&enc->cfg, i, 1, &seg->min, &seg->max);
+        seg->have_range = 1;
+    }
+    *min = seg->min;
+    *max = seg->max;
+}
+
+/* Inter coding of low-level FAP index i of frame f; *next = the new reconstruction in levels
+ * (see WS_RECON), meaningful when c->ok. What code_value() gives for inter = 0 with
+ * prev = prev_levels * unit and the intra range's bounds in FAP units, in levels: a
+ * reconstruction (prev_levels + level) * unit lies in [imin * unit, imax * unit] exactly when
+ * prev_levels + level lies in [imin, imax], and the difference to quantise is below
+ * (1860 + 1860) * step, so fba_quant_small() applies (perf: 16-bit work, no general division).
+ * c->recon is not set (low-level FAPs: *next carries the reconstruction). */
+static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
+                    int nudge, coded_t *c, int16_t *next, inter_seg_t *seg)
+{
+    int16_t imin, imax, min, max, level;
+    int16_t prev = pepfap_i16_from_u16(enc->work[WS_RECON + 2u * i]);
+    uint16_t step = ll_step(i, enc->cfg.fap_quant);
+    int32_t x = f->value[i], lo, hi, d;
     intra_range(enc, i, &imin, &imax);
-    ll_range(&enc->cfg, i, 1, &min, &max);
+    inter_range(enc, i, seg, &min, &max);
     if (enc->cfg.flags & PEPFAP_FBA_FREE_INTER) { /* the widest range bounds them */
         imax = fba_range_levels(FBA_RANGE_V_MAX, enc->cfg.fap_quant);
         imin = (int16_t)-imax;
     }
-    /* |prev_levels|, |imin|, |imax| <= 1860 and unit <= 15872: exact in int32 */
-    b.vlo = b.rlo = mul_levels(imin, unit);
-    b.vhi = b.rhi = mul_levels(imax, unit);
-    code_value(f->value[i], mul_levels(prev_levels, unit), step, min, max, &b, 1, nudge, c);
-    /* when c->ok: |prev_levels + level| <= 1860 (the reconstruction is in the intra range) */
-    *next = c->ok ? (int16_t)(prev_levels + c->level) : 0;
+    c->clamped = 0;
+    c->ok = 1;
+    c->n = range_n(min, max);
+    lo = imin;
+    hi = imax;
+    if (step > 1u) { /* |imin|, |imax| <= 1860 and step <= 15872: exact in int32 */
+        lo = mul_levels(imin, step);
+        hi = mul_levels(imax, step);
+    }
+    if (x < lo) {
+        x = lo;
+        c->clamped = 1;
+    } else if (x > hi) {
+        x = hi;
+        c->clamped = 1;
+    }
+    if (step <= 1u) /* step 0 or 1: a level is a FAP unit, quant() is the identity */
+        d = x - prev;
+    else if (prev >= -(int16_t)FBA_MODEL_MAX_SYMBOLS / 2 && prev <= (int16_t)FBA_MODEL_MAX_SYMBOLS / 2)
+        d = fba_quant_small(x - mul_levels(prev, step), step); /* |x - prev * step| <= 3720 step */
+    else /* not reached: reconstructions lie in the intra range */
+        d = fba_quant(x - (int32_t)prev * (int32_t)step, step);
+    d += nudge;
+    if (d < min || d > max) {
+        c->ok = 0; /* escape to intra; with a nudge: that nudge is not possible */
+        d = d < min ? min : max;
+    }
+    level = (int16_t)d;
+    c->symbol = (uint16_t)(level - min);
+    c->level = level;
+    c->recon = 0;
+    if ((int32_t)prev + level < imin || (int32_t)prev + level > imax)
+        c->ok = 0;
+    /* when c->ok: |prev + level| <= 1860 (the reconstruction is in the intra range) */
+    *next = c->ok ? (int16_t)(prev + level) : 0;
 }
 
 static void code_sub(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned sub,
@@ -631,7 +690,7 @@ static unsigned nudged_ll(const uint8_t *mask, const plan_t *p)
  * line it costs the 328P serial demo 40 bytes of its last 50 of stack for 2 % of the time.) */
 static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
                                   int intra, unsigned i, int nudge, fba_arith_enc_t *ae,
-                                  fba_bitw_t *w, uint16_t **mem, int16_t *next, fba_recip_t *rc)
+                                  fba_bitw_t *w, uint16_t **mem, int16_t *next, inter_seg_t *seg)
 {
     fba_model_t m;
     coded_t c;
@@ -642,11 +701,11 @@ static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
             return -1;
         uniform_symbol(enc->table ? &enc->table[i - FBA_FIRST_LL] : NULL, c.n, ae, w, c.symbol);
     } else {
-        code_ll(enc, f, i, nudge, &c, next);
+        code_ll(enc, f, i, nudge, &c, next, seg);
         if (!c.ok)
             return -1;
         param_model(&m, 1, mem, c.n);
-        fba_arith_enc_adaptive(ae, w, &m, c.symbol, rc);
+        fba_arith_enc_adaptive(ae, w, &m, c.symbol, &seg->rc);
     }
     return c.clamped;
 }
@@ -668,15 +727,16 @@ static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     int clamped = 0, r;
     int16_t next;
     fba_arith_enc_t ae;
-    fba_recip_t rc; /* inter: the models' common total's reciprocal (fba_arith_enc_adaptive) */
-    rc.total = 0;
+    inter_seg_t seg; /* inter: what the symbols share (code_ll()) */
+    seg.rc.total = 0;
+    seg.have_range = 0;
     fba_arith_enc_start(&ae, w);
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
         for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
             if (!(bits & 1u))
                 continue;
-            r = ll_symbol(enc, f, p->intra, i, i == nudged ? p->nudge : 0, &ae, w, &mem, &next, &rc);
+            r = ll_symbol(enc, f, p->intra, i, i == nudged ? p->nudge : 0, &ae, w, &mem, &next, &seg);
             if (r < 0)
                 return -1;
             if (recon_next)
@@ -751,11 +811,44 @@ static void count_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     }
 }
 
+/* Low-level FAPs of a committed frame (INTER profile): the last pass (it wrote the output) left
+ * the new reconstruction in levels beside the old one; the inter symbol is their difference
+ * minus the range's min. Intra: the models start again. The mask is walked byte by byte as in
+ * write_ll_segment(), and the inter range is derived once when all FAPs share it (perf). */
+static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
+                            uint16_t *mem)
+{
+    unsigned k, i;
+    fba_model_t m;
+    inter_seg_t seg;
+    seg.have_range = 0;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
+        uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
+        for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+            uint16_t *r = enc->work + WS_RECON + 2u * i;
+            int16_t min, max;
+            if (!(bits & 1u))
+                continue;
+            inter_range(enc, i, &seg, &min, &max);
+            if (p->intra) {
+                fba_model_bind(&m, mem, range_n(min, max));
+            } else {
+                m.cumul = mem;
+                m.n = range_n(min, max);
+                fba_model_update(&m, (uint16_t)((int32_t)pepfap_i16_from_u16(r[WS_RECON_NEXT]) -
+                                                pepfap_i16_from_u16(r[0]) - min));
+            }
+            r[0] = r[WS_RECON_NEXT];
+            mem += m.n;
+        }
+    }
+}
+
 /* Commits a frame coded with plan p: counters, mask, and (INTER profile) models and
  * reconstruction. */
 static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p)
 {
-    unsigned i, sub, seg;
+    unsigned sub, seg;
     int inter = !p->intra;
     uint16_t *mem;
     fba_model_t m;
@@ -786,24 +879,7 @@ static void apply_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
         }
         mem += m.n;
     }
-    /* Low-level FAPs: the last pass (it wrote the output) left the new reconstruction in levels
-     * beside the old one; the inter symbol is their difference minus the range's min. */
-    for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
-        uint16_t *r = enc->work + WS_RECON + 2u * i;
-        int16_t min, max;
-        if (!fba_mask_bit(f->mask, i))
-            continue;
-        ll_range(&enc->cfg, i, 1, &min, &max);
-        if (p->intra) {
-            fba_model_bind(&m, mem, range_n(min, max));
-        } else {
-            m.cumul = mem;
-            m.n = range_n(min, max);
-            fba_model_update(&m, (uint16_t)((int32_t)pepfap_i16_from_u16(r[WS_RECON_NEXT]) - pepfap_i16_from_u16(r[0]) - min));
-        }
-        r[0] = r[WS_RECON_NEXT];
-        mem += m.n;
-    }
+    apply_ll_models(enc, f, p, mem);
 }
 
 /* The next nudge to try after a hazard in segment `seg`: +1, -1, +2, -2 levels; 0 when there is
