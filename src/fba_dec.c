@@ -233,7 +233,7 @@ static pepfap_err_t decode_symbol(const core_t *dec, fba_arith_dec_t *ad, fba_bi
                                   int32_t lo, int32_t hi, uint16_t *s, int32_t *q)
 {
     int32_t cum;
-    uint16_t total;
+    uint16_t total, c_lo, c_hi;
     fba_model_t m;
     uint16_t n = (uint16_t)((uint32_t)(hi - lo) + 1u);
     if (h->is_intra) { /* the uniform model: one call (fba_arith_dec_uniform) */
@@ -249,11 +249,12 @@ static pepfap_err_t decode_symbol(const core_t *dec, fba_arith_dec_t *ad, fba_bi
     cum = fba_arith_dec_target(ad, total);
     if (cum < 0)
         return (pepfap_err_t)cum;
-    *s = fba_model_find(&m, (uint16_t)cum);
+    /* the symbol and both its bounds from one descent of the tree (fba_model.c) */
+    *s = fba_model_find_interval(&m, (uint16_t)cum, &c_lo, &c_hi);
     if (*s >= m.n)
         return PEPFAP_ERR_SYMBOL;
     *q = (int32_t)*s + lo;
-    return fba_arith_dec_consume(ad, r, fba_model_cumul(&m, *s), fba_model_cumul(&m, (uint16_t)(*s + 1u)), total);
+    return fba_arith_dec_consume(ad, r, c_hi, c_lo, total);
 }
 
 /* The segment of FAP 1 (first = FBA_SUB_VIS_SEL1, 3 sub-values) or FAP 2 (FBA_SUB_EXP_SEL1, 4).
