@@ -126,13 +126,21 @@ void fba_model_bind(fba_model_t *m, uint16_t *mem, uint16_t n);
 void fba_model_reset(fba_model_t *m);
 /* cumul[k], k in 0..n (cumul[n] = 0; k > n reads as 0). */
 uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k);
+/* cumul[0]: a dense model keeps it in its last word (fba_model.c), so no call */
 static inline uint16_t fba_model_total(const fba_model_t *m)
 {
-    return fba_model_cumul(m, 0);
+    if (m->n == 0u)
+        return 0u;
+    return m->cumul == NULL ? m->n : m->cumul[m->n - 1u];
 }
+/* The total cumul[0], with *hi = cumul[s] and *lo = cumul[s + 1] (s >= n: both 0): what the
+ * encoder needs of a symbol, in one walk (fba_model.c). */
+uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint16_t *hi);
 /* Decoder side: the symbol s with cumul[s+1] <= cum < cumul[s], for cum < total (cum >= total,
  * which a valid stream never produces, gives 0). */
 uint16_t fba_model_find(const fba_model_t *m, uint16_t cum);
+/* fba_model_find(m, cum), with *lo = cumul[s + 1] and *hi = cumul[s] from the same descent. */
+uint16_t fba_model_find_interval(const fba_model_t *m, uint16_t cum, uint16_t *lo, uint16_t *hi);
 /* The adaptive update after symbol s was coded (7): halve first if the total is 16383, then
  * freq[s] += 1. No effect on a uniform model (intra tables are never adapted: both sides treat
  * them as uniform, see SPEC.md). s >= n: no effect. */
@@ -219,6 +227,16 @@ typedef struct {
 void fba_arith_enc_start(fba_arith_enc_t *ae, fba_bitw_t *w);
 /* One symbol s (< m->n) of model m (6.2). The model is not updated here. */
 void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s);
+/* A model total's reciprocal for fba_arith_enc_adaptive(), kept by the caller across the
+ * symbols of a segment (total 0: none yet). */
+typedef struct {
+    uint16_t total, d, inv; /* d = total << shift (bit 15 set), inv as in fba_div_preinv() */
+    uint8_t shift;
+} fba_recip_t;
+/* fba_arith_enc_symbol() for a dense model (s < m->n), the division by the total through the
+ * reciprocal in *rc, computed again only when the total differs from rc->total. */
+void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
+                            fba_recip_t *rc);
 /* Flush (6.3) and arm the look-ahead check (tag: see fba_bitw_segment_end). */
 void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w, uint8_t tag);
 

@@ -313,6 +313,69 @@ static void arith_coder_matches_reference(void **state)
     }
 }
 
+/* fba_arith_enc_adaptive() with one reciprocal kept across the symbols (as the INTER encoder's
+ * low-level segment keeps it): models of equal totals (the common case, the reciprocal reused),
+ * of other totals (recomputed), each updated after its symbol so that totals move on, up to
+ * the 16383 limit and through halvings; the interval after every symbol is the reference's
+ * (spec 6.2 with library divisions), and so are the bytes. */
+static void adaptive_coder_with_shared_reciprocal(void **state)
+{
+    enum { CAP = 8192, NMOD = 6, NSYM = 3000 };
+    static uint8_t a[CAP], b[CAP];
+    static uint16_t mem[NMOD][FBA_MODEL_MAX_SYMBOLS];
+    unsigned trial, k, j;
+    (void)state;
+    for (trial = 0; trial < 40u; trial++) {
+        fba_model_t m[NMOD];
+        fba_bitw_t wa, wb;
+        fba_arith_enc_t ae;
+        fba_recip_t rc;
+        ref_ae_t re;
+        /* trial % 4 == 0: all models alike (one total per round); else sizes of their own */
+        uint16_t n0 = (uint16_t)(1u + rnd() % (trial % 8u == 1u ? 6u : 400u));
+        for (j = 0; j < NMOD; j++) {
+            uint16_t n = trial % 4u == 0u ? n0 : (uint16_t)(1u + rnd() % FBA_MODEL_MAX_SYMBOLS);
+            fba_model_bind(&m[j], mem[j], n);
+            if (trial % 5u == 2u) /* near the halving: totals 16383 - a few */
+                for (k = n; k < 16383u - 3u * NMOD; k++)
+                    fba_model_update(&m[j], (uint16_t)(rnd() % n));
+        }
+        fba_bitw_init(&wa, a, CAP, 0, 0, 0);
+        fba_bitw_init(&wb, b, CAP, 0, 0, 0);
+        fba_arith_enc_start(&ae, &wa);
+        rc.total = 0;
+        re.low = 0;
+        re.high = FBA_TOP;
+        re.pending = 0;
+        fba_bitw_segment_start(&wb);
+        for (k = 0; k < NSYM; k++) {
+            fba_model_t *mm = &m[k % NMOD];
+            uint32_t r = rnd();
+            /* mostly the middle symbol (an inter difference of 0) and its neighbours, the
+             * ends, sometimes any */
+            uint16_t s = (uint16_t)((r & 7u) == 0u ? (r >> 3) % mm->n
+                                    : (r & 7u) == 1u ? 0u
+                                    : (r & 7u) == 2u ? mm->n - 1u
+                                                     : (mm->n / 2u + (r >> 3) % 3u) % mm->n);
+            fba_arith_enc_adaptive(&ae, &wa, mm, s, &rc);
+            ref_symbol(&re, &wb, mm, s);
+            assert_int_equal(ae.low, re.low);
+            assert_int_equal(ae.high, re.high);
+            assert_int_equal(ae.pending, re.pending);
+            if (k % NMOD == NMOD - 1u) /* a "frame" done: every model updated once */
+                for (j = 0; j < NMOD; j++)
+                    fba_model_update(&m[j], (uint16_t)(rnd() % m[j].n));
+        }
+        fba_arith_enc_flush(&ae, &wa, 0);
+        ref_flush(&re, &wb);
+        assert_false(wa.overflow);
+        assert_int_equal(wa.len, wb.len);
+        assert_memory_equal(a, b, wa.len);
+        assert_int_equal(wa.nacc, wb.nacc);
+        assert_int_equal(wa.acc, wb.acc);
+    }
+}
+
 /* raw_bits writes aligned bytes whole when no window is open: the same bits as one at a time,
  * from every starting alignment, with and without a window and the CRC. */
 static void raw_bits_match_single_bits(void **state)
@@ -440,27 +503,36 @@ static void coded_bits_match_reference(void **state)
  * the model's n are untouched (0xBEEF). */
 static void check_model(const fba_model_t *m, const uint16_t *ref, uint16_t n, const uint16_t *mem)
 {
-    uint16_t k, cum;
-    for (k = 0; k < n; k++)
+    uint16_t k, cum, lo, hi;
+    for (k = 0; k < n; k++) {
         assert_int_equal(fba_model_cumul(m, k), ref[k]);
+        /* the encoder's one-walk view: total, cumul[k], cumul[k + 1] */
+        lo = hi = 0xDEADu;
+        assert_int_equal(fba_model_interval(m, k, &lo, &hi), ref[0]);
+        assert_int_equal(hi, ref[k]);
+        assert_int_equal(lo, k + 1u < n ? ref[k + 1u] : 0u);
+    }
     assert_int_equal(fba_model_cumul(m, n), 0);
     assert_int_equal(fba_model_total(m), ref[0]);
     for (cum = 0; cum < ref[0]; cum = (uint16_t)(cum + 1u + cum / 64u)) {
         uint16_t s = fba_model_find(m, cum);
         assert_true(s < n);
         assert_true((s + 1u < n ? ref[s + 1u] : 0u) <= cum && cum < ref[s]);
+        /* the decoder's one-descent view: the same symbol and its bounds from the plain table */
+        lo = hi = 0xDEADu;
+        assert_int_equal(fba_model_find_interval(m, cum, &lo, &hi), s);
+        assert_int_equal(hi, ref[s]);
+        assert_int_equal(lo, s + 1u < n ? ref[s + 1u] : 0u);
     }
     assert_int_equal(mem[n], 0xBEEFu);
     assert_int_equal(mem[n + 1u], 0xBEEFu);
 }
 
-static void model_update_matches_reference(void **state)
+static void model_sizes_match_reference(const uint16_t *sizes, unsigned count)
 {
     static uint16_t mem[FBA_MODEL_MAX_SYMBOLS + 2u], ref[FBA_MODEL_MAX_SYMBOLS + 2u];
-    static const uint16_t sizes[] = {1, 2, 3, 4, 121, 122, 241, FBA_MODEL_MAX_SYMBOLS};
     unsigned t, k, u;
-    (void)state;
-    for (t = 0; t < sizeof sizes / sizeof sizes[0]; t++) {
+    for (t = 0; t < count; t++) {
         uint16_t n = sizes[t];
         fba_model_t m;
         for (k = 0; k < FBA_MODEL_MAX_SYMBOLS + 2u; k++)
@@ -482,6 +554,22 @@ static void model_update_matches_reference(void **state)
         ref_model_reset(ref, n);
         check_model(&m, ref, n, mem);
     }
+}
+
+static void model_update_matches_reference(void **state)
+{
+    static const uint16_t sizes[] = {1, 2, 3, 4, 121, 122, 241, FBA_MODEL_MAX_SYMBOLS};
+    (void)state;
+    model_sizes_match_reference(sizes, sizeof sizes / sizeof sizes[0]);
+}
+
+/* The dense model keeps the total in its last word (fba_model.c): sizes where n is a power of
+ * two (its tree node would cover all of them), one past it, and small ones, through halvings. */
+static void model_total_word_matches_reference(void **state)
+{
+    static const uint16_t sizes[] = {5, 7, 8, 9, 16, 17, 128, 256, 2048, 2049};
+    (void)state;
+    model_sizes_match_reference(sizes, sizeof sizes / sizeof sizes[0]);
 }
 
 /* The INTER encoder keeps each FAP's reconstruction in levels and takes the new one from the
@@ -741,6 +829,8 @@ int main(void)
         cmocka_unit_test(coded_bits_match_reference),
         cmocka_unit_test(model_update_matches_reference),
         cmocka_unit_test(inter_stream_independent_of_sizing_and_buffers),
+        cmocka_unit_test(model_total_word_matches_reference),
+        cmocka_unit_test(adaptive_coder_with_shared_reciprocal),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
