@@ -17,27 +17,55 @@ static void read_channel(pepfap_servo_channel_t *dst, const pepfap_servo_channel
 static uint32_t magnitude(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uint32_t)v; }
 
 /* round(v * w / 16384), ties away from zero, with |v| first saturated at 2^20. The product is
- * split so that no intermediate exceeds 2^28: v = hi * 2^14 + lo. */
+ * split so that no intermediate exceeds 2^28: v = hi * 2^14 + lo.
+ * Cost (issue 11, the receiver's servo update on AVR): both products have 16-bit operands (hi
+ * <= 64, lo < 2^14, |w| <= 2^15), so they are 16 x 16 -> 32-bit multiplies (avr-gcc's
+ * __umulhisi3) instead of 32 x 32; the shifts by 14 are a byte move (>> 16) after two single
+ * shifts left, since avr-gcc -Os shifts a 32-bit value by 14 in a 14-step loop. */
+/* 16 x 16 -> 32 bits. Out of line on avr-gcc: inlined, it widens the operands early and calls
+ * the 32 x 32 __mulsi3 instead of __umulhisi3 (about twice the cycles). */
+#if defined(__GNUC__) && defined(__AVR__)
+__attribute__((noinline))
+#endif
+static uint32_t mul16(uint16_t a, uint16_t b)
+{
+    return (uint32_t)a * b;
+}
+
+static uint32_t shr14(uint32_t x) /* x >> 14 for x < 2^30 */
+{
+    return (uint32_t)(x << 2) >> 16;
+}
+
 static int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
 {
-    uint32_t mv = magnitude(v), mw = magnitude((int32_t)w), r;
+    uint32_t mv = magnitude(v), r;
+    uint16_t mw = (uint16_t)(w < 0 ? 0u - (uint16_t)w : (uint16_t)w), hi, lo;
     if (mv > (uint32_t)FAP_SATURATION)
         mv = (uint32_t)FAP_SATURATION;
-    r = (mv >> 14) * mw + (((mv & 0x3FFFu) * mw + 8192u) >> 14);
+    hi = (uint16_t)shr14(mv);
+    lo = (uint16_t)(mv & 0x3FFFu);
+    r = mul16(hi, mw) + shr14(mul16(lo, mw) + 8192u);
     return ((v < 0) != (w < 0)) ? -(int32_t)r : (int32_t)r;
 }
 
-/* round(d * gain / 65536) microseconds, saturated at +-PEPFAP_SERVO_SPAN_US. */
+/* round(d * gain / 65536) microseconds, saturated at +-PEPFAP_SERVO_SPAN_US.
+ * The saturation test |d| > (SPAN << 16) / gain is the same as |d| * gain > SPAN << 16, and
+ * then round(|d| * gain / 65536) >= SPAN: so the offset is min(round(|d| * gain / 65536), SPAN)
+ * for every d and gain (no 32-bit division: about 600 cycles per channel on AVR). The product,
+ * up to 2^55, is formed from 16-bit halves, |d| = mh * 2^16 + ml and gain = gh * 2^16 + gl:
+ * (|d| * gain + 32768) >> 16 = mh * gh * 2^16 + mh * gl + ml * gh + ((ml * gl + 32768) >> 16);
+ * mh * gh > 0 already saturates, else one of the two middle terms is 0 and nothing overflows
+ * (below 2^32). tests/test_servo.c checks it against the division for edge and random cases. */
 static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
 {
     uint32_t md = magnitude(d), r;
-    if (gain_q16 == 0u)
-        return 0;
-    /* md * gain must stay below 2^31: beyond (SPAN << 16) / gain the result saturates anyway. */
-    if (md > ((uint32_t)PEPFAP_SERVO_SPAN_US << 16) / gain_q16)
+    uint16_t mh = (uint16_t)(md >> 16), ml = (uint16_t)md;
+    uint16_t gh = (uint16_t)(gain_q16 >> 16), gl = (uint16_t)gain_q16;
+    if (mh && gh)
         r = PEPFAP_SERVO_SPAN_US;
     else {
-        r = (md * gain_q16 + 32768u) >> 16;
+        r = mul16(mh, gl) + mul16(ml, gh) + ((mul16(ml, gl) + 32768u) >> 16);
         if (r > PEPFAP_SERVO_SPAN_US)
             r = PEPFAP_SERVO_SPAN_US;
     }
@@ -68,6 +96,8 @@ static uint16_t hard_clamp(const pepfap_servo_t *servo, unsigned c, uint16_t t, 
     return t;
 }
 
+static const uint8_t bit_of[8] PEPFAP_FLASH = {0x01, 0x02, 0x04, 0x08, 0x10, 0x20, 0x40, 0x80};
+
 /* The target of a channel already in RAM; frame is not NULL. */
 static uint16_t channel_target(const pepfap_servo_channel_t *ch, const pepfap_fap_frame_t *frame,
                                int *clamped)
@@ -76,9 +106,10 @@ static uint16_t channel_target(const pepfap_servo_channel_t *ch, const pepfap_fa
     unsigned i;
     *clamped = 0;
     for (i = 0; i < PEPFAP_SERVO_MAX_TERMS && ch->term[i].fap != 0u; i++) {
-        unsigned n = ch->term[i].fap;
-        if (pepfap_fap_is_set(frame, n))
-            drive += fap_times_q14(frame->value[n - 1u], ch->term[i].weight);
+        uint8_t k = (uint8_t)(ch->term[i].fap - 1u); /* pepfap_fap_is_set(frame, k + 1), inline:
+                                                       the mask bit from a table, no shift loop */
+        if (k < PEPFAP_NUM_FAPS && (frame->mask[k >> 3] & PEPFAP_RD_U8(&bit_of[k & 7u])))
+            drive += fap_times_q14(frame->value[k], ch->term[i].weight);
     }
     t = drive_to_us(drive, ch->gain_q16);
     t = (int32_t)ch->neutral_us + (ch->direction < 0 ? -t : t);
