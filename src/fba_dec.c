@@ -54,51 +54,44 @@ typedef pepfap_fba_dec_partial_t frame_hdr_t;
  * Four entries per low-level FAP (RG_IMAX, RG_IMIN, RG_PMAX, RG_PMIN), 10 bits each: the 5-bit
  * range code and the fap_quant of the intra frame that set it (the reference decoder turns a
  * code into levels with the fap_quant of the frame that carries it, spec 5.5, and keeps the
- * levels: code * 60 / fap_quant is exact again from the pair). Entry e of FAP array index i lies
- * in bits 10e .. 10e + 9 of range[i - 2][0..4], little endian. */
+ * levels: code * 60 / fap_quant is exact again from the pair). Entry e of FAP array index i:
+ * byte e of range[i - 2] holds the code (bits 0-4) and the quant's low 3 bits (bits 5-7), byte 4
+ * the quant's top 2 bits of all four entries (entry e at bits 2e, 2e + 1). So an entry's code
+ * and, for fap_quant < 8, its whole quant are one byte: a table commit or a lookup is a byte
+ * operation (issue 11: the range-table frames were the receiver's slowest). */
 enum { RG_IMAX = 0, RG_IMIN = 1, RG_PMAX = 2, RG_PMIN = 3 };
 
-/* Entry e lies in bytes e and e + 1, shifted left by 2e bits: byte operations with constant
- * shifts per case (avr-gcc shifts by a variable amount in a loop, and 16-bit shifts by 4 or 6
- * take several instructions per bit). */
+/* The byte-4 bits of entry e (shifts by constants: avr-gcc shifts by a variable count in a loop) */
+static uint8_t rg_hi_mask(unsigned e)
+{
+    return (uint8_t)(e == 0u ? 0x03u : e == 1u ? 0x0Cu : e == 2u ? 0x30u : 0xC0u);
+}
+
+/* quant's top 2 bits repeated in all four fields of byte 4 */
+static uint8_t rg_hi_all(unsigned quant)
+{
+    return (uint8_t)(((quant >> 3) & 3u) * 0x55u);
+}
+
 static unsigned rg_get(const core_t *dec, unsigned idx, unsigned e)
 {
     const uint8_t *b = dec->range[idx - FBA_FIRST_LL];
-    switch (e) {
-    case 0:
-        return (unsigned)b[0] | ((unsigned)(b[1] & 0x03u) << 8);
-    case 1:
-        return (unsigned)(b[1] >> 2) | ((unsigned)(b[2] & 0x0Fu) << 6);
-    case 2:
-        return (unsigned)(b[2] >> 4) | ((unsigned)(b[3] & 0x3Fu) << 4);
-    default:
-        return (unsigned)(b[3] >> 6) | ((unsigned)b[4] << 2);
-    }
+    unsigned hi = b[4] & rg_hi_mask(e);
+    hi = e == 0u ? hi : e == 1u ? hi >> 2 : e == 2u ? hi >> 4 : hi >> 6;
+    return (unsigned)b[e] | (hi << 8);
 }
 
-static void rg_set(core_t *dec, unsigned idx, unsigned e, unsigned code, unsigned quant)
+/* Entry e of FAP idx := code with quant: lo = code | (quant & 7) << 5, hi_all = rg_hi_all(quant). */
+static void rg_put(core_t *dec, unsigned idx, unsigned e, uint8_t lo, uint8_t hi_all)
 {
-    uint8_t *b = dec->range[idx - FBA_FIRST_LL];
-    uint8_t lo = (uint8_t)((code & 31u) | ((quant & 7u) << 5)); /* the entry's low 8 bits */
-    uint8_t hi = (uint8_t)((quant >> 3) & 3u);                    /* and its top 2 */
-    switch (e) {
-    case 0:
-        b[0] = lo;
-        b[1] = (uint8_t)((b[1] & 0xFCu) | hi);
-        break;
-    case 1:
-        b[1] = (uint8_t)((b[1] & 0x03u) | (uint8_t)(lo << 2));
-        b[2] = (uint8_t)((b[2] & 0xF0u) | (uint8_t)(lo >> 6) | (uint8_t)(hi << 2));
-        break;
-    case 2:
-        b[2] = (uint8_t)((b[2] & 0x0Fu) | (uint8_t)(lo << 4));
-        b[3] = (uint8_t)((b[3] & 0xC0u) | (uint8_t)(lo >> 4) | (uint8_t)(hi << 4));
-        break;
-    default:
-        b[3] = (uint8_t)((b[3] & 0x3Fu) | (uint8_t)(lo << 6));
-        b[4] = (uint8_t)((lo >> 2) | (uint8_t)(hi << 6));
-        break;
-    }
+    uint8_t *b = dec->range[idx - FBA_FIRST_LL], m = rg_hi_mask(e);
+    b[e] = lo;
+    b[4] = (uint8_t)((b[4] & (uint8_t)~m) | (hi_all & m));
+}
+
+static uint8_t rg_lo(unsigned code, unsigned quant)
+{
+    return (uint8_t)((code & 31u) | ((quant & 7u) << 5));
 }
 
 /* fba_range_levels(v, quant) = v * 60 / max(quant, 1) (v <= 31) without the division: the
@@ -125,22 +118,13 @@ static int16_t rg_levels(const core_t *dec, unsigned idx, unsigned e)
     return fba_range_levels(v & 31u, v >> 5);
 }
 
-/* rg_levels() with the reciprocal of quant at hand (recip = fba_dec_range_recip(quant)): entries
- * stored with that fap_quant (the usual case) take no division. */
-static int16_t rg_levels_q(const core_t *dec, unsigned idx, unsigned e, unsigned quant, uint16_t recip)
-{
-    unsigned v = rg_get(dec, idx, e);
-    if ((v >> 5) != quant)
-        return fba_range_levels(v & 31u, v >> 5);
-    return fba_dec_levels(v, recip);
-}
-
 /* The reference decoder derives the default ranges of a table pair (t = 0 intra, 1 inter) at an
  * intra frame whose stored entries of FAP 4 (array index 3) are both 0 levels, i.e. code 0
  * (code * 60 / fap_quant >= 1 for every code >= 1). */
 static int rg_defaults_due(const core_t *dec, unsigned t)
 {
-    return (rg_get(dec, 3u, 2u * t) & 31u) == 0u && (rg_get(dec, 3u, 2u * t + 1u) & 31u) == 0u;
+    const uint8_t *b = dec->range[3u - FBA_FIRST_LL];
+    return (b[2u * t] & 31u) == 0u && (b[2u * t + 1u] & 31u) == 0u;
 }
 
 /* Markers of a range table up to and including the one before FAP idx's entry: one before every
@@ -157,16 +141,27 @@ static unsigned table_markers_through(unsigned idx)
     return n;
 }
 
-/* 5 raw bits at bit position pos of the input buffer (a part of the header already parsed, so
- * the bytes are there; the second one is read only when the field reaches into it). */
-static unsigned read5_at(const core_t *dec, uint32_t pos)
+/* Masks and multipliers by bit position (flash tables instead of shifts by a variable count,
+ * which avr-gcc compiles to loops). */
+static const uint8_t bit_msb[8] PEPFAP_FLASH = {0x80, 0x40, 0x20, 0x10, 0x08, 0x04, 0x02, 0x01};
+static const uint8_t pow2[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
+
+/* 5 raw bits at bit offset o from p (bytes that are there; the second one is read only when the
+ * field reaches into it): a 16-bit window moved left by o & 7 with a multiply. */
+static unsigned get5(const uint8_t *p, uint16_t o)
 {
-    const uint8_t *b = dec->cfg.buf + (pos >> 3);
-    unsigned sh = (unsigned)(pos & 7u);
-    unsigned w = (unsigned)b[0] << 8;
+    const uint8_t *b = p + (o >> 3);
+    uint8_t sh = (uint8_t)(o & 7u);
+    unsigned w = (unsigned)b[0] << 8; /* unsigned: the product wraps mod 2^16 on AVR */
     if (sh > 3u)
         w |= b[1];
-    return (w >> (11u - sh)) & 31u;
+    return (uint16_t)(w * PEPFAP_RD_U8(&pow2[sh])) >> 11;
+}
+
+/* 5 raw bits at bit position pos of the input buffer (a part of the header already parsed). */
+static unsigned read5_at(const core_t *dec, uint32_t pos)
+{
+    return get5(dec->cfg.buf + (pos >> 3), (uint16_t)(pos & 7u));
 }
 
 /* Symbol range [min, max] in levels of a sub-value, or of low-level FAP idx in an inter frame. */
@@ -357,6 +352,8 @@ static void ll_walk_next(ll_walk_t *w)
         w->gm++;
         w->km++;
     }
+    if (!w->tables) /* the groups and markers matter only for reading the frame's own tables */
+        return;
     if (w->idx == w->gend) {
         w->gfirst = w->gend;
         w->g++;
@@ -367,14 +364,20 @@ static void ll_walk_next(ll_walk_t *w)
 }
 
 /* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of the coded FAP w->idx: the frame's
- * own table, else the defaults if they are due, else the stored entry. */
-static int16_t ll_intra_levels(const core_t *dec, const frame_hdr_t *h, const ll_walk_t *w, unsigned e)
+ * own table, else the defaults if they are due, else the stored entry. *cur is cleared when the
+ * entry is a stored one of another fap_quant than the frame's. */
+static int16_t ll_intra_levels(const core_t *dec, const frame_hdr_t *h, const ll_walk_t *w, unsigned e,
+                               uint8_t *cur)
 {
+    const uint8_t *b = dec->range[w->idx - FBA_FIRST_LL];
     if (w->tables & (1u << e))
         return fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[e] + w->tab_off), w->recip);
     if (w->due)
         return fba_dec_levels(fba_default_range_v(w->idx, 0), w->recip);
-    return rg_levels_q(dec, w->idx, e, dec->fap_quant, w->recip);
+    if ((b[e] & 0xE0u) == rg_lo(0, dec->fap_quant) && !((b[4] ^ rg_hi_all(dec->fap_quant)) & rg_hi_mask(e)))
+        return fba_dec_levels(b[e], w->recip);
+    *cur = 0;
+    return rg_levels(dec, w->idx, e);
 }
 
 /* Can a legal stream carry intra level q of FAP idx (|dequant(q)| <= legal_max(idx))? For the
@@ -412,10 +415,11 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     int16_t q, lo, hi; /* levels: |lo|, |hi| <= 1860 and lo <= q <= hi (16 bits: the stack) */
     uint16_t s;
     pepfap_err_t e;
+    uint8_t cur = 1; /* intra: both range entries are at the frame's fap_quant */
     if (h->is_intra) {
         uint16_t cum;
-        lo = (int16_t)-ll_intra_levels(dec, h, w, RG_IMIN);
-        hi = ll_intra_levels(dec, h, w, RG_IMAX);
+        lo = (int16_t)-ll_intra_levels(dec, h, w, RG_IMIN, &cur);
+        hi = ll_intra_levels(dec, h, w, RG_IMAX, &cur);
         e = fba_arith_dec_uniform(ad, r, (uint16_t)(hi - lo + 1), &cum);
         s = (uint16_t)((uint16_t)(hi - lo) - cum);
         q = (int16_t)((int16_t)s + lo);
@@ -434,7 +438,10 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
         m.n = (uint16_t)((uint32_t)(hi - lo) + 1u);
         fba_model_update(&m, s);
         h->model_off += m.n;
-    } else if (!fba_dec_intra_legal(w->idx, q, dec->fap_quant)) { /* see legal_max() */
+    } else if (!cur && !fba_dec_intra_legal(w->idx, q, dec->fap_quant)) { /* see legal_max() */
+        /* Only entries of another fap_quant can admit an illegal level: an entry at the frame's
+         * fap_quant fq has floor(60 c / fq) levels (60 c for fq = 0), so |q| * fq <= 60 c <= 1860,
+         * which is fba_dec_intra_legal() for every level it admits. */
         return PEPFAP_ERR_VALUE;
     }
     if (*w->km & w->bit)
@@ -443,6 +450,12 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     w->tab_off = (uint16_t)(w->tab_off + 5u);
     return PEPFAP_OK;
 }
+
+/* Raw bits one symbol reads at most: its renormalisation doubles the interval length (>= 1,
+ * <= 2^16 always) with every coded bit, so at most 16 coded bits (the 16-bit invariant of
+ * fba_arith_dec.c), and 16 coded bits hold at most one stuffing bit (one per FBA_STUFF_RUN
+ * zeros): 17. */
+#define SYMBOL_RAW_BITS_MAX 17u
 
 /* Before each symbol the decoder state is kept in h (the resume point); when the input runs out
  * the loop stops before touching anything, and the next attempt continues from there. A complete
@@ -473,10 +486,14 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
     for (; w.idx < PEPFAP_NUM_FAPS; ll_walk_next(&w)) {
         if (!(*w.gm & w.bit))
             continue;
-        save_resume(h, r, &ad, &w);
+        /* The resume point is needed only if this symbol can run out of input: far from the
+         * end of the bytes so far it cannot (SYMBOL_RAW_BITS_MAX), and the copy is saved. */
+        uint8_t saved = r->pos >= r->end || r->end - r->pos < 2u * SYMBOL_RAW_BITS_MAX;
+        if (saved)
+            save_resume(h, r, &ad, &w);
         e = ll_symbol(dec, &ad, r, h, &w);
         if (r->short_read)
-            return PEPFAP_OK;
+            return saved ? PEPFAP_OK : PEPFAP_ERR_SYMBOL; /* not reached */
         if (e != PEPFAP_OK)
             return e;
     }
@@ -488,99 +505,77 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
 
 /* One range table of the current intra frame from r->pos (spec 5.5): a marker before every
  * fourth FAP of a group, coded or not; a 5-bit code per coded FAP. store: RG_* entry to commit
- * the codes to (with the frame's fap_quant), or -1 to check the markers only. */
-/* The bits of a range table as a byte pointer and a mask while they are there (the usual
- * case), the reader's position moved once at the end (`used`). */
-typedef struct {
-    const uint8_t *p;
-    uint8_t pm;
-    uint16_t left, used;
-} tab_reader_t;
-
-/* n (1 or 5) bits that are all there, MSB first (inlined: a call per bit costs more than it) */
-#if defined(__GNUC__)
-__attribute__((always_inline))
-#endif
-static inline unsigned tab_bits(tab_reader_t *t, unsigned n)
-{
-    unsigned v = 0;
-    t->left = (uint16_t)(t->left - n);
-    t->used = (uint16_t)(t->used + n);
-    while (n--) {
-        v = (v << 1) | ((*t->p & t->pm) != 0u);
-        t->pm = (uint8_t)(t->pm >> 1);
-        if (!t->pm) {
-            t->pm = 0x80u;
-            t->p++;
-        }
-    }
-    return v;
-}
-
+ * the codes to (with the frame's fap_quant), or -1 to check the markers only (the codes are
+ * skipped, not read). The bits are addressed as a 16-bit offset from the table's first byte,
+ * a marker read with a mask from a table, a code with get5(): no per-bit reader calls.
+ * A marker that is not there: short read (reads as 0: PEPFAP_ERR_MARKER, which the short read
+ * overrides, as fba_bitr_bit() would); a code that is not all there: short read. A wrong marker:
+ * PEPFAP_ERR_MARKER with the reader just after it. */
 static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
 {
-    unsigned idx, g = 1, j = 0, gend = fba_group_first(1);
+    uint32_t base = r->pos & ~7u, avail = r->end > base ? r->end - base : 0u;
+    const uint8_t *p = r->data + (base >> 3);
     const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
-    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u));
-    uint32_t left = r->pos <= r->end ? r->end - r->pos : 0u;
-    tab_reader_t t;
-    pepfap_err_t e = PEPFAP_OK;
-    t.p = r->data + (r->pos >> 3);
-    t.pm = (uint8_t)(0x80u >> (r->pos & 7u));
-    t.left = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left;
-    t.used = 0;
-    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS && e == PEPFAP_OK; idx++, j++) {
-        uint8_t coded = *m & bit;
-        bit = (uint8_t)(bit << 1);
-        if (!bit) {
-            bit = 1u;
-            m++;
-        }
-        if (idx == gend) {
-            j = 0;
-            gend = fba_group_first(++g);
-        }
-        if ((j & 3u) == 0u) { /* the marker bit (a missing one reads as 0: an error, short) */
-            if (t.left == 0u) {
-                r->pos += t.used;
-                return fba_bitr_bit(r) != 1u ? PEPFAP_ERR_MARKER : PEPFAP_OK;
+    uint16_t o = (uint16_t)(r->pos & 7u), end = avail > 0xFFFFu ? 0xFFFFu : (uint16_t)avail;
+    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), idx = FBA_FIRST_LL, g;
+    uint8_t lo = rg_lo(0, dec->fap_quant), hi_all = rg_hi_all(dec->fap_quant);
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        uint8_t gend = (uint8_t)fba_group_first(g), j;
+        for (j = 0; idx < gend; idx++, j++) {
+            uint8_t coded = *m & bit;
+            bit = (uint8_t)(bit << 1);
+            if (!bit) {
+                bit = 1u;
+                m++;
             }
-            if (tab_bits(&t, 1) != 1u)
-                e = PEPFAP_ERR_MARKER;
-        } /* the 5-bit code: read only to commit it; checking the markers skips it */
-        if (e == PEPFAP_OK && coded && t.left < 5u) { /* not all there: wait for more bytes */
-            r->short_read = 1;
-            t.used = (uint16_t)(t.used + 5u);
-            t.left = 0;
-        } else if (e == PEPFAP_OK && coded) {
-            unsigned code = tab_bits(&t, 5);
+            if ((j & 3u) == 0u) { /* the marker bit */
+                if (o >= end || !(p[o >> 3] & PEPFAP_RD_U8(&bit_msb[o & 7u]))) {
+                    if (o >= end)
+                        r->short_read = 1;
+                    r->pos = base + o + 1u;
+                    return PEPFAP_ERR_MARKER;
+                }
+                o++;
+            }
+            if (!coded)
+                continue;
+            if ((uint16_t)(end - o) < 5u || o > end) { /* not all there: wait for more bytes */
+                r->short_read = 1;
+                r->pos = base + o + 5u;
+                return PEPFAP_OK;
+            }
             if (store >= 0)
-                rg_set(dec, idx, (unsigned)store, code, dec->fap_quant);
+                rg_put(dec, idx, (unsigned)store, (uint8_t)(lo | get5(p, o)), hi_all);
+            o = (uint16_t)(o + 5u);
         }
     }
-    r->pos += t.used;
-    return e;
+    r->pos = base + o;
+    return PEPFAP_OK;
 }
 
 /* The mask bits of group g (types 1 and 2: one bit per FAP, at most 16, read at once; 0: none
- * coded; 3: all), written with a moving bit instead of a shift by the FAP index. */
+ * coded; 3: all), written from the group's last FAP down: its bit is the lowest of the value
+ * read, so the bits are taken with a shift right by one (no shift by the group size, no moving
+ * 16-bit test mask: avr-gcc shifts by a variable count in a loop). */
 static void set_group_mask(core_t *dec, fba_bitr_t *r, unsigned g, unsigned type)
 {
-    unsigned idx = fba_group_first(g - 1u), end = fba_group_first(g), n = end - idx;
-    uint8_t *m = dec->group_mask + (idx >> 3), bit = (uint8_t)(1u << (idx & 7u));
-    uint16_t bits = type == 3u ? 0xFFFFu : 0u, top = (uint16_t)(1u << (n - 1u));
+    uint8_t last = (uint8_t)(fba_group_first(g) - 1u), n = (uint8_t)(last + 1u - fba_group_first(g - 1u));
+    uint8_t *m = dec->group_mask + (last >> 3), bit = PEPFAP_RD_U8(&bit_msb[7u - (last & 7u)]);
+    uint16_t bits = type == 3u ? 0xFFFFu : 0u;
     if (type == 1u || type == 2u)
         bits = (uint16_t)fba_bitr_bits(r, n);
-    for (; idx < end; idx++) {
-        if (bits & top)
+    for (;;) {
+        if (bits & 1u)
             *m = (uint8_t)(*m | bit);
         else
             *m = (uint8_t)(*m & (uint8_t)~bit);
-        bits = (uint16_t)(bits << 1);
-        bit = (uint8_t)(bit << 1);
+        if (!--n)
+            break;
+        bits = (uint16_t)(bits >> 1);
+        bit = (uint8_t)(bit >> 1);
         if (!bit) {
-            bit = 1u;
-            m++;
+            bit = 0x80u;
+            m--;
         }
     }
 }
@@ -624,19 +619,31 @@ static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t 
 static void commit_ranges(core_t *dec, const frame_hdr_t *h)
 {
     unsigned t, idx, e;
+    uint8_t hi_all = rg_hi_all(dec->fap_quant);
     for (t = 0; t < 2u; t++) {
         /* a coded FAP's entry that the frame's own table sets right after is not defaulted
          * first (the same entries in the end, fewer writes: the first frame of a stream) */
         unsigned both = h->table_at[2u * t] && h->table_at[2u * t + 1u];
         if (!rg_defaults_due(dec, t))
             continue;
+        /* both entries of the pair at once (bytes 2t, 2t + 1 and a nibble of byte 4), the mask
+         * bit moved along instead of shifted out per FAP */
+        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
+        uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), nib = (uint8_t)(t ? 0xF0u : 0x0Fu);
         for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-            unsigned v;
-            if (both && fba_mask_bit(dec->group_mask, idx))
+            uint8_t *b = dec->range[idx - FBA_FIRST_LL], lo;
+            uint8_t coded = *m & bit;
+            bit = (uint8_t)(bit << 1);
+            if (!bit) {
+                bit = 1u;
+                m++;
+            }
+            if (both && coded)
                 continue;
-            v = fba_default_range_v(idx, (int)t);
-            rg_set(dec, idx, 2u * t, v, dec->fap_quant);
-            rg_set(dec, idx, 2u * t + 1u, v, dec->fap_quant);
+            lo = rg_lo(fba_default_range_v(idx, (int)t), dec->fap_quant);
+            b[2u * t] = lo;
+            b[2u * t + 1u] = lo;
+            b[4] = (uint8_t)((b[4] & (uint8_t)~nib) | (hi_all & nib));
         }
     }
     for (e = 0; e < 4u; e++) {
