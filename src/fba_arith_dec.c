@@ -247,6 +247,60 @@ static inline uint8_t src_coded(bitsrc_t *s)
     return b;
 }
 
+static const uint8_t bit_msb[8] PEPFAP_FLASH = {0x80, 0x40, 0x20, 0x10, 0x08, 0x04, 0x02, 0x01};
+
+/* The usual case of renorm16() in a loop of registers only: at least 24 bits there and a zero
+ * run of at most FBA_STUFF_RUN - 16. The loop takes at most 16 coded bits (the interval length,
+ * >= 1, doubles with every bit and stays <= 2^16), so no stuffing bit can come and no bit is
+ * missing: every coded bit is the next raw bit, and the zero run is counted as
+ * fba_bitr_coded_bit() counts it. (The byte after the 16th bit is loaded too: within the 24.)
+ * Returns 0 when the state does not qualify (renorm16() then runs its general loop). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int renorm16_fast(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high,
+                                uint16_t code)
+{
+    const uint8_t *p;
+    uint8_t cur, mask, zr = r->zero_run, n = 0;
+    if (zr > FBA_STUFF_RUN - 16u || r->pos >= r->end || r->end - r->pos < 24u)
+        return 0;
+    p = r->data + (r->pos >> 3);
+    cur = *p;
+    mask = PEPFAP_RD_U8(&bit_msb[r->pos & 7u]);
+    for (;;) {
+        uint8_t b;
+        if ((uint8_t)((uint8_t)(low >> 8) ^ (uint8_t)(high >> 8)) & 0x80u) {
+            if (!(low & 0x4000u) || (high & 0x4000u))
+                break;
+            low = (uint16_t)(low - 0x4000u);
+            high = (uint16_t)(high - 0x4000u);
+            code = (uint16_t)(code - 0x4000u);
+        } else {
+            low &= 0x7FFFu;
+            high &= 0x7FFFu;
+            code &= 0x7FFFu;
+        }
+        b = (uint8_t)((cur & mask) != 0u);
+        mask = (uint8_t)(mask >> 1);
+        if (!mask) {
+            mask = 0x80u;
+            cur = *++p;
+        }
+        zr = (uint8_t)(b ? 0u : zr + 1u);
+        n++;
+        low = (uint16_t)(low << 1);
+        high = (uint16_t)((uint16_t)(high << 1) | 1u);
+        code = (uint16_t)((uint16_t)(code << 1) | b);
+    }
+    r->pos += n;
+    r->zero_run = zr;
+    ad->code = code;
+    ad->low = low;
+    ad->high = high;
+    return 1;
+}
+
 /* The renormalisation loop of consume() for registers known to fit 16 bits with
  * low <= code <= high (then every subtraction leaves code in 0..0xFFFF and 2 * code + 1 never
  * exceeds 0xFFFF, so 16-bit code is the 32-bit one). The quadrant tests look at the top two
@@ -259,11 +313,14 @@ __attribute__((always_inline)) /* in both callers: the receiver's deepest stack 
 static inline pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low, uint16_t high,
                                     uint16_t code)
 {
-    uint32_t left = r->pos < r->end ? r->end - r->pos : 0u;
+    uint32_t left;
     bitsrc_t src;
     uint16_t avail0;
     uint8_t b;
     pepfap_err_t e = PEPFAP_OK;
+    if (renorm16_fast(ad, r, low, high, code))
+        return PEPFAP_OK;
+    left = r->pos < r->end ? r->end - r->pos : 0u;
     src.p = r->data + (r->pos >> 3);
     src.avail = avail0 = left > 0xFFFFu ? 0xFFFFu : (uint16_t)left; /* a symbol reads far fewer */
     src.missing = 0;
@@ -302,6 +359,22 @@ static inline pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t
     return e;
 }
 
+static const uint16_t pow2_16[16] PEPFAP_FLASH = {0x1u,    0x2u,    0x4u,    0x8u,    0x10u,   0x20u,
+                                                   0x40u,   0x80u,   0x100u,  0x200u,  0x400u,  0x800u,
+                                                   0x1000u, 0x2000u, 0x4000u, 0x8000u};
+static const uint8_t nibble_length[16] PEPFAP_FLASH = {0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4};
+
+/* Bits of n, 1 <= n < 4096 (the smallest k with n < 2^k), from a nibble table. */
+static uint8_t bit_length12(uint16_t n)
+{
+    uint8_t h = (uint8_t)(n >> 8), l = (uint8_t)n;
+    if (h)
+        return (uint8_t)(8u + PEPFAP_RD_U8(&nibble_length[h & 15u]));
+    if (l >> 4)
+        return (uint8_t)(4u + PEPFAP_RD_U8(&nibble_length[l >> 4]));
+    return PEPFAP_RD_U8(&nibble_length[l]);
+}
+
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)
 {
     uint16_t low, high, code, length, t, ns, one, half, cum, a, b, q, rem, lo_off, hi_off;
@@ -320,17 +393,13 @@ pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t 
     code = (uint16_t)ad->code;
     length = (uint16_t)(high - low + 1u); /* < 2^16 here */
     t = (uint16_t)(code - low + 1u);
-    /* n < 2^k: ns = n * 2^(16-k) in [2^15, 2^16), one = 2^(16-k), half = 2^(k-1) */
-    ns = n;
-    one = 1u;
-    half = 0x8000u;
-    k = 16u;
-    while (!(ns & 0x8000u)) {
-        ns = (uint16_t)(ns << 1);
-        one = (uint16_t)(one << 1);
-        half = (uint16_t)(half >> 1);
-        k--;
-    }
+    /* n < 2^k: ns = n * 2^(16-k) in [2^15, 2^16), one = 2^(16-k), half = 2^(k-1); k from the
+     * bit length table, the powers of 2 from a table (no shift loop: avr-gcc shifts by a
+     * variable count one bit at a time) */
+    k = bit_length12(n);
+    one = PEPFAP_RD_U16(&pow2_16[16u - k]);
+    half = PEPFAP_RD_U16(&pow2_16[k - 1u]);
+    ns = (uint16_t)((unsigned)n * one); /* unsigned: wraps mod 2^16 on AVR (16-bit int) */
     /* cum: (t * n - 1) * 2^(16-k) < length * 2^16, k steps */
     cum = (uint16_t)div_steps((uint32_t)t * ns - one, length, k);
     if (cum >= n)

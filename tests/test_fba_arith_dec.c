@@ -285,11 +285,59 @@ static void uniform_symbols_match_the_plain_formulas(void **state)
     assert_true(garbage > 1000u);
 }
 
+/* The longest renormalisations (16 coded bits: an interval of length 1, low == code == high,
+ * and the one-symbol uniform model, which keeps it) after every zero run 0..22, over zeros, ones
+ * and stuffing patterns, at every bit offset and with the data ending at every point around the
+ * 16 + 8 bits the byte-wise loop of renorm16() needs: its boundaries (zero run <= 6, 24 bits
+ * there) and the general loop beyond them must agree with the model, stuffing errors included. */
+static void longest_renormalisations_at_every_zero_run(void **state)
+{
+    static const uint8_t patterns[][6] = {{0, 0, 0, 0, 0, 0},       {0, 0, 0x01, 0, 0, 0},
+                                          {0, 0x02, 0, 0, 0, 0},    {0xFF, 0xFF, 0xFF, 0xFF, 0, 0},
+                                          {0, 0, 0x80, 0x40, 0, 0}, {0x00, 0x01, 0xFF, 0x00, 0x00, 0x01}};
+    unsigned p, z, off, nb, errors = 0, shorts = 0, fine = 0;
+    uint16_t x;
+    (void)state;
+    for (p = 0; p < sizeof patterns / sizeof patterns[0]; p++)
+        for (z = 0; z <= 22u; z++)
+            for (off = 0; off < 8u; off++)
+                for (nb = 1; nb <= 6u; nb++)
+                    for (x = 0x0123u; x != 0u && x < 0xF000u; x = (uint16_t)(x + 0x3C71u)) {
+                        fba_bitr_t r;
+                        ref_bitr_t rr;
+                        fba_arith_dec_t ad;
+                        ref_ad_t ra;
+                        uint16_t cum = 0xFFFFu;
+                        pepfap_err_t c1;
+                        int c2;
+                        fba_bitr_init(&r, patterns[p], nb, off);
+                        r.zero_run = (uint8_t)z;
+                        rr.data = patterns[p], rr.end = nb * 8u, rr.pos = off, rr.short_read = 0, rr.zero_run = z;
+                        ad.low = ad.high = ad.code = x;
+                        ra.low = ra.high = ra.code = x;
+                        c1 = fba_arith_dec_uniform(&ad, &r, 1u, &cum);
+                        assert_int_equal(cum, 0);
+                        c2 = ref_consume(&ra, &rr, 1u, 0u, 1u);
+                        assert_int_equal(c1, c2 == 0 ? PEPFAP_OK : PEPFAP_ERR_STUFFING);
+                        same_state(&ad, &r, &ra, &rr);
+                        if (c2 != 0)
+                            errors++;
+                        else if (rr.short_read)
+                            shorts++;
+                        else
+                            fine++;
+                    }
+    assert_true(errors > 100u);
+    assert_true(shorts > 100u);
+    assert_true(fine > 1000u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(chains_from_reset_match_the_plain_formulas),
         cmocka_unit_test(uniform_symbols_match_the_plain_formulas),
+        cmocka_unit_test(longest_renormalisations_at_every_zero_run),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
