@@ -12,52 +12,59 @@ void fba_bitr_init(fba_bitr_t *r, const uint8_t *data, uint32_t nbytes, uint32_t
     r->zero_run = 0;
 }
 
-/* The mask instead of a shift by 7 - (pos & 7): avr-gcc shifts by a variable amount in a loop. */
+/* Masks and multipliers by bit position, from flash: avr-gcc shifts by a variable count one bit
+ * at a time (a loop), a table read is one instruction and a multiply by 2^k two. */
+static const uint8_t bit_msb[8] PEPFAP_FLASH = {0x80, 0x40, 0x20, 0x10, 0x08, 0x04, 0x02, 0x01};
+static const uint8_t pow2[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
+
 static unsigned bit_at(const fba_bitr_t *r, uint32_t pos)
 {
-    return (r->data[pos >> 3] & (uint8_t)(0x80u >> (pos & 7u))) != 0u;
+    return (r->data[pos >> 3] & PEPFAP_RD_U8(&bit_msb[(uint8_t)pos & 7u])) != 0u;
 }
 
 unsigned fba_bitr_bit(fba_bitr_t *r)
 {
-    unsigned b = 0;
-    if (r->pos < r->end)
-        b = bit_at(r, r->pos);
-    else
-        r->short_read = 1;
-    r->pos++;
-    return b;
+    uint32_t pos = r->pos;
+    r->pos = pos + 1u;
+    if (pos < r->end)
+        return bit_at(r, pos);
+    r->short_read = 1;
+    return 0;
+}
+
+/* n (1..16) bits at pos, all there, byte-wise: the (up to) three bytes they span, moved left
+ * by pos & 7 with multiplies (the third byte's part is its top bits: (b * 2^off) >> 8), then the
+ * top n bits of the 16-bit window. Only the bytes the field touches are read. */
+static uint16_t bits16_at(const uint8_t *data, uint32_t pos, uint8_t n)
+{
+    const uint8_t *p = data + (pos >> 3);
+    uint8_t off = (uint8_t)((uint8_t)pos & 7u), span = (uint8_t)(off + n), m = PEPFAP_RD_U8(&pow2[off]);
+    unsigned w = (unsigned)p[0] << 8; /* unsigned: the product wraps mod 2^16 on AVR (16-bit int) */
+    if (span > 8u)
+        w |= p[1];
+    w = (uint16_t)(w * m);
+    if (span > 16u)
+        w |= ((unsigned)p[2] * m) >> 8;
+    if (n < 8u) /* the top byte's top n bits: (t * 2^n) >> 8 */
+        return (uint16_t)(((unsigned)(uint8_t)(w >> 8) * PEPFAP_RD_U8(&pow2[n])) >> 8);
+    if (n == 8u)
+        return (uint16_t)(w >> 8);
+    return (uint16_t)((uint16_t)w >> (16u - n)); /* a shift by at most 7 */
 }
 
 uint32_t fba_bitr_bits(fba_bitr_t *r, unsigned n)
 {
     uint32_t v = 0;
     unsigned i;
+    if (n == 0u)
+        return 0;
     if (r->pos <= r->end && r->end - r->pos >= n) {
-        /* all there: a byte pointer and a mask instead of a bit position per bit */
-        const uint8_t *p = r->data + (r->pos >> 3);
-        uint8_t mask = (uint8_t)(0x80u >> (r->pos & 7u));
-        r->pos += n;
-        if (n <= 16u) { /* the usual widths: a 16-bit accumulator (AVR: half the shifting) */
-            uint16_t v16 = 0;
-            for (i = 0; i < n; i++) {
-                v16 = (uint16_t)((uint16_t)(v16 << 1) | ((*p & mask) != 0u));
-                mask = (uint8_t)(mask >> 1);
-                if (!mask) {
-                    mask = 0x80u;
-                    p++;
-                }
-            }
-            return v16;
-        }
-        for (i = 0; i < n; i++) {
-            v = (v << 1) | ((*p & mask) != 0u);
-            mask = (uint8_t)(mask >> 1);
-            if (!mask) {
-                mask = 0x80u;
-                p++;
-            }
-        }
+        uint32_t pos = r->pos;
+        r->pos = pos + n;
+        if (n <= 16u) /* the usual widths */
+            return bits16_at(r->data, pos, (uint8_t)n);
+        for (i = 0; i < n; i++)
+            v = (v << 1) | (uint32_t)bit_at(r, pos + i);
         return v;
     }
     for (i = 0; i < n; i++)
