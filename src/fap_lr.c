@@ -24,9 +24,11 @@ pepfap_err_t pepfap_fap_lr_pair(unsigned k, unsigned *left, unsigned *right)
     return PEPFAP_OK;
 }
 
-/* Mask bit of FAP number n (1..68) as byte index and bit. */
+/* Mask bit of FAP number n (1..68) as byte index and bit; the bit from a table (avr-gcc shifts by
+ * a variable count in a loop: that was most of the receiver's left/right fill, issue 11). */
+static const uint8_t lr_bit_of[8] PEPFAP_FLASH = {0x01, 0x02, 0x04, 0x08, 0x10, 0x20, 0x40, 0x80};
 #define LR_BYTE(n) (((n) - 1u) >> 3)
-#define LR_BIT(n) ((uint8_t)(1u << (((n) - 1u) & 7u)))
+#define LR_BIT(n) PEPFAP_RD_U8(&lr_bit_of[((n) - 1u) & 7u])
 
 unsigned pepfap_fap_lr_drop_right(pepfap_fap_frame_t *frame)
 {

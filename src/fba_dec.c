@@ -81,14 +81,7 @@ static unsigned rg_get(const core_t *dec, unsigned idx, unsigned e)
     return (unsigned)b[e] | (hi << 8);
 }
 
-/* Entry e of FAP idx := code with quant: lo = code | (quant & 7) << 5, hi_all = rg_hi_all(quant). */
-static void rg_put(core_t *dec, unsigned idx, unsigned e, uint8_t lo, uint8_t hi_all)
-{
-    uint8_t *b = dec->range[idx - FBA_FIRST_LL], m = rg_hi_mask(e);
-    b[e] = lo;
-    b[4] = (uint8_t)((b[4] & (uint8_t)~m) | (hi_all & m));
-}
-
+/* The low byte of an entry: code | (quant & 7) << 5 (its top quant bits: rg_hi_all()). */
 static uint8_t rg_lo(unsigned code, unsigned quant)
 {
     return (uint8_t)((code & 31u) | ((quant & 7u) << 5));
@@ -322,6 +315,7 @@ typedef struct {
     uint8_t due;            /* intra frame: the default intra ranges apply (rg_defaults_due) */
     uint8_t tables;         /* intra frame: bit e set = it sends its own intra table e */
     uint16_t recip;         /* fba_dec_range_recip(fap_quant) */
+    uint8_t qlo, qhi;       /* rg_lo(0, fap_quant), rg_hi_all(fap_quant): an entry at fap_quant */
     uint16_t tab_off;       /* offset of idx's code in each of them: markers + 5 x coded FAPs */
 } ll_walk_t;
 
@@ -339,6 +333,8 @@ static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w,
     w->bit = (uint8_t)(1u << (idx & 7u));
     w->due = (uint8_t)(h->is_intra && rg_defaults_due(dec, 0));
     w->recip = fba_dec_range_recip(dec->fap_quant);
+    w->qlo = rg_lo(0, dec->fap_quant);
+    w->qhi = rg_hi_all(dec->fap_quant);
     w->tables = (uint8_t)(h->is_intra ? (h->table_at[RG_IMAX] ? 1u : 0u) | (h->table_at[RG_IMIN] ? 2u : 0u) : 0u);
     w->tab_off = (uint16_t)(table_markers_through(idx) + 5u * w->coded);
 }
@@ -363,21 +359,37 @@ static void ll_walk_next(ll_walk_t *w)
         w->tab_off++;
 }
 
-/* Magnitude in levels of intra entry e (RG_IMAX / RG_IMIN) of the coded FAP w->idx: the frame's
- * own table, else the defaults if they are due, else the stored entry. *cur is cleared when the
- * entry is a stored one of another fap_quant than the frame's. */
-static int16_t ll_intra_levels(const core_t *dec, const frame_hdr_t *h, const ll_walk_t *w, unsigned e,
-                               uint8_t *cur)
+/* Magnitude in levels of stored intra entry e of the coded FAP w->idx; *cur is cleared when it is
+ * of another fap_quant than the frame's (then the division of fba_range_levels()). */
+static int16_t ll_stored_levels(const core_t *dec, const ll_walk_t *w, unsigned e, uint8_t *cur)
 {
     const uint8_t *b = dec->range[w->idx - FBA_FIRST_LL];
-    if (w->tables & (1u << e))
-        return fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[e] + w->tab_off), w->recip);
-    if (w->due)
-        return fba_dec_levels(fba_default_range_v(w->idx, 0), w->recip);
-    if ((b[e] & 0xE0u) == rg_lo(0, dec->fap_quant) && !((b[4] ^ rg_hi_all(dec->fap_quant)) & rg_hi_mask(e)))
+    if ((b[e] & 0xE0u) == w->qlo && !((b[4] ^ w->qhi) & rg_hi_mask(e)))
         return fba_dec_levels(b[e], w->recip);
     *cur = 0;
     return rg_levels(dec, w->idx, e);
+}
+
+/* The intra symbol range [*lo, *hi] in levels of the coded FAP w->idx: for each bound the
+ * frame's own table, else the defaults if they are due, else the stored entry. Returns 1 when
+ * both bounds are at the frame's fap_quant (every table and default is). */
+static uint8_t ll_intra_range(const core_t *dec, const frame_hdr_t *h, const ll_walk_t *w, int16_t *lo,
+                              int16_t *hi)
+{
+    uint8_t cur = 1;
+    if (w->tables & 1u)
+        *hi = fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[RG_IMAX] + w->tab_off), w->recip);
+    else if (w->due)
+        *hi = fba_dec_levels(fba_default_range_v(w->idx, 0), w->recip);
+    else
+        *hi = ll_stored_levels(dec, w, RG_IMAX, &cur);
+    if (w->tables & 2u)
+        *lo = (int16_t)-fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[RG_IMIN] + w->tab_off), w->recip);
+    else if (w->due)
+        *lo = (int16_t)-fba_dec_levels(fba_default_range_v(w->idx, 0), w->recip);
+    else
+        *lo = (int16_t)-ll_stored_levels(dec, w, RG_IMIN, &cur);
+    return cur;
 }
 
 /* Can a legal stream carry intra level q of FAP idx (|dequant(q)| <= legal_max(idx))? For the
@@ -418,8 +430,7 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     uint8_t cur = 1; /* intra: both range entries are at the frame's fap_quant */
     if (h->is_intra) {
         uint16_t cum;
-        lo = (int16_t)-ll_intra_levels(dec, h, w, RG_IMIN, &cur);
-        hi = ll_intra_levels(dec, h, w, RG_IMAX, &cur);
+        cur = ll_intra_range(dec, h, w, &lo, &hi);
         e = fba_arith_dec_uniform(ad, r, (uint16_t)(hi - lo + 1), &cum);
         s = (uint16_t)((uint16_t)(hi - lo) - cum);
         q = (int16_t)((int16_t)s + lo);
@@ -503,54 +514,117 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
     return PEPFAP_OK;
 }
 
-/* One range table of the current intra frame from r->pos (spec 5.5): a marker before every
- * fourth FAP of a group, coded or not; a 5-bit code per coded FAP. store: RG_* entry to commit
- * the codes to (with the frame's fap_quant), or -1 to check the markers only (the codes are
- * skipped, not read). The bits are addressed as a 16-bit offset from the table's first byte,
- * a marker read with a mask from a table, a code with get5(): no per-bit reader calls.
- * A marker that is not there: short read (reads as 0: PEPFAP_ERR_MARKER, which the short read
- * overrides, as fba_bitr_bit() would); a code that is not all there: short read. A wrong marker:
- * PEPFAP_ERR_MARKER with the reader just after it. */
-static pepfap_err_t walk_table(core_t *dec, fba_bitr_t *r, int store)
+/* The range tables of the current intra frame (spec 5.5), checked together. Every table has the
+ * same layout, len bits: a marker before every fourth FAP of a group, coded or not, and a 5-bit
+ * code per coded FAP; the frame's tables (n of them, 1..4) lie one after the other from r->pos.
+ * So one walk over the FAPs looks at the bit at offset o of each table at o + t * len: one loop
+ * instead of one per table (issue 11: the table frames were the receiver's slowest). Only the
+ * markers are read (the codes are committed by commit_tables() once the frame is accepted). The
+ * bits are addressed as 16-bit offsets from the first table's first byte, a marker with a mask
+ * from a table.
+ * The result is that of walking the tables one after the other, as the stream orders them: the
+ * first table in which something happens decides, at the first thing that happens in it. A wrong
+ * marker: PEPFAP_ERR_MARKER with the reader just after it; a missing marker: the same with a
+ * short read (it reads as 0, as fba_bitr_bit() would); a missing code: a short read. Once table
+ * t has its event only the tables before it are walked on (`live`). */
+static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t len)
 {
     uint32_t base = r->pos & ~7u, avail = r->end > base ? r->end - base : 0u;
     const uint8_t *p = r->data + (base >> 3);
     const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
     uint16_t o = (uint16_t)(r->pos & 7u), end = avail > 0xFFFFu ? 0xFFFFu : (uint16_t)avail;
-    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), idx = FBA_FIRST_LL, g;
-    uint8_t lo = rg_lo(0, dec->fap_quant), hi_all = rg_hi_all(dec->fap_quant);
-    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), idx = FBA_FIRST_LL, g, live = n, t, missing = 0;
+    pepfap_err_t e = PEPFAP_OK;
+    uint32_t last = r->pos + (uint32_t)n * len; /* where the reader ends without an event */
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS && live; g++) {
         uint8_t gend = (uint8_t)fba_group_first(g), j;
-        for (j = 0; idx < gend; idx++, j++) {
+        for (j = 0; idx < gend && live; idx++, j++) {
             uint8_t coded = *m & bit;
+            uint16_t at;
             bit = (uint8_t)(bit << 1);
             if (!bit) {
                 bit = 1u;
                 m++;
             }
             if ((j & 3u) == 0u) { /* the marker bit */
-                if (o >= end || !(p[o >> 3] & PEPFAP_RD_U8(&bit_msb[o & 7u]))) {
-                    if (o >= end)
-                        r->short_read = 1;
-                    r->pos = base + o + 1u;
-                    return PEPFAP_ERR_MARKER;
-                }
+                for (t = 0, at = o; t < live; t++, at = (uint16_t)(at + len))
+                    if (at >= end || !(p[at >> 3] & PEPFAP_RD_U8(&bit_msb[at & 7u]))) {
+                        e = PEPFAP_ERR_MARKER;
+                        missing = (uint8_t)(at >= end);
+                        last = base + at + 1u;
+                        live = t;
+                    }
                 o++;
             }
             if (!coded)
                 continue;
-            if ((uint16_t)(end - o) < 5u || o > end) { /* not all there: wait for more bytes */
-                r->short_read = 1;
-                r->pos = base + o + 5u;
-                return PEPFAP_OK;
+            for (t = 0, at = o; t < live; t++, at = (uint16_t)(at + len)) {
+                if (at > end || (uint16_t)(end - at) < 5u) { /* not all there: wait for more bytes */
+                    e = PEPFAP_OK;
+                    missing = 1;
+                    last = base + at + 5u;
+                    live = t;
+                }
             }
-            if (store >= 0)
-                rg_put(dec, idx, (unsigned)store, (uint8_t)(lo | get5(p, o)), hi_all);
             o = (uint16_t)(o + 5u);
         }
     }
-    r->pos = base + o;
-    return PEPFAP_OK;
+    r->pos = last;
+    if (missing) /* the deciding event is a missing bit */
+        r->short_read = 1;
+    return e;
+}
+
+/* Commits the codes of the n range tables at bit position pos (checked by walk_tables(), so all
+ * there) to entries store[0..n-1] with the frame's fap_quant: per coded FAP one byte per table
+ * and the quant's top bits once, the entry bytes by a pointer moved along with the FAP. */
+static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, const uint8_t *store)
+{
+    const uint8_t *p = dec->cfg.buf + (pos >> 3);
+    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
+    uint8_t *b = dec->range[0];
+    uint16_t o = (uint16_t)(pos & 7u);
+    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), idx = FBA_FIRST_LL, g, t, hmask = 0;
+    uint8_t lo = rg_lo(0, dec->fap_quant), hi;
+    for (t = 0; t < n; t++)
+        hmask = (uint8_t)(hmask | rg_hi_mask(store[t]));
+    hi = (uint8_t)(rg_hi_all(dec->fap_quant) & hmask);
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        uint8_t gend = (uint8_t)fba_group_first(g), j;
+        for (j = 0; idx < gend; idx++, j++, b += PEPFAP_FBADEC_RANGE_BYTES) {
+            uint8_t coded = *m & bit;
+            uint16_t at;
+            bit = (uint8_t)(bit << 1);
+            if (!bit) {
+                bit = 1u;
+                m++;
+            }
+            if ((j & 3u) == 0u) /* the marker */
+                o++;
+            if (!coded)
+                continue;
+            for (t = 0, at = o; t < n; t++, at = (uint16_t)(at + len))
+                b[store[t]] = (uint8_t)(lo | get5(p, at));
+            b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
+            o = (uint16_t)(o + 5u);
+        }
+    }
+}
+
+/* Bits of each range table of the current intra frame: the markers and 5 per coded FAP 3..68. */
+static uint16_t table_bits(const core_t *dec)
+{
+    static const uint8_t ones[16] PEPFAP_FLASH = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+    unsigned i, coded = 0;
+    for (i = 0; i < PEPFAP_MASK_BYTES; i++) {
+        uint8_t b = dec->group_mask[i];
+        if (i == 0u)
+            b &= 0xFCu; /* not FAP 1 / FAP 2 */
+        if (i == PEPFAP_MASK_BYTES - 1u)
+            b &= 0x0Fu; /* FAPs 65..68 */
+        coded += (unsigned)PEPFAP_RD_U8(&ones[b & 15u]) + (unsigned)PEPFAP_RD_U8(&ones[b >> 4]);
+    }
+    return (uint16_t)(table_markers_through(PEPFAP_NUM_FAPS) + 5u * coded);
 }
 
 /* The mask bits of group g (types 1 and 2: one bit per FAP, at most 16, read at once; 0: none
@@ -580,6 +654,43 @@ static void set_group_mask(core_t *dec, fba_bitr_t *r, unsigned g, unsigned type
     }
 }
 
+/* Locates and checks the range tables the header announces (h->table_at[k] = 1), in the order
+ * intra max, intra min, inter max, inter min, from r->pos: h->table_at[k] becomes the table's
+ * bit offset from the frame start. All at once with walk_tables() where every offset fits in 16
+ * bits, else one by one, so that a table beyond 0xFFFF bits is PEPFAP_ERR_OVERFLOW exactly when
+ * the walk gets there. */
+static pepfap_err_t check_tables(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
+{
+    uint16_t len = table_bits(dec);
+    uint32_t at = r->pos - h->frame_start;
+    uint8_t k, n = 0;
+    for (k = 0; k < 4u; k++)
+        n = (uint8_t)(n + h->table_at[k]);
+    if (!n)
+        return PEPFAP_OK;
+    if (at + (uint32_t)(n - 1u) * len <= 0xFFFFu) {
+        for (k = 0; k < 4u; k++)
+            if (h->table_at[k]) {
+                h->table_at[k] = (uint16_t)at;
+                at += len;
+            }
+        return walk_tables(dec, r, n, len);
+    }
+    for (k = 0; k < 4u; k++) {
+        pepfap_err_t e;
+        at = r->pos - h->frame_start;
+        if (!h->table_at[k])
+            continue;
+        if (at > 0xFFFFu) /* tens of thousands of skip bits before it: not a stream we keep */
+            return PEPFAP_ERR_OVERFLOW;
+        h->table_at[k] = (uint16_t)at;
+        e = walk_tables(dec, r, 1, len);
+        if (e != PEPFAP_OK)
+            return e;
+    }
+    return PEPFAP_OK;
+}
+
 /* The FAP data header of an intra frame (spec 5.4), up to and including the range tables, which
  * are only checked and located here (they become the decoder's when the frame is accepted). */
 static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
@@ -598,20 +709,7 @@ static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t 
         return PEPFAP_ERR_UNSUPPORTED;
     for (k = 0; k < 4u; k++)
         h->table_at[k] = (uint16_t)fba_bitr_bit(r);
-    /* Tables in the order intra max, intra min, inter max, inter min. */
-    for (k = 0; k < 4u; k++) {
-        uint32_t at = r->pos - h->frame_start;
-        pepfap_err_t e;
-        if (!h->table_at[k])
-            continue;
-        if (at > 0xFFFFu) /* tens of thousands of skip bits before it: not a stream we keep */
-            return PEPFAP_ERR_OVERFLOW;
-        h->table_at[k] = (uint16_t)at;
-        e = walk_table(dec, r, -1);
-        if (e != PEPFAP_OK)
-            return e;
-    }
-    return PEPFAP_OK;
+    return check_tables(dec, r, h);
 }
 
 /* Commits an accepted intra frame's ranges: the defaults where due (spec 5.5, 14.4), then its
@@ -619,6 +717,7 @@ static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t 
 static void commit_ranges(core_t *dec, const frame_hdr_t *h)
 {
     unsigned t, idx, e;
+    uint8_t store[4], n;
     uint8_t hi_all = rg_hi_all(dec->fap_quant);
     for (t = 0; t < 2u; t++) {
         /* a coded FAP's entry that the frame's own table sets right after is not defaulted
@@ -646,13 +745,11 @@ static void commit_ranges(core_t *dec, const frame_hdr_t *h)
             b[4] = (uint8_t)((b[4] & (uint8_t)~nib) | (hi_all & nib));
         }
     }
-    for (e = 0; e < 4u; e++) {
-        fba_bitr_t r;
-        if (!h->table_at[e])
-            continue;
-        fba_bitr_init(&r, dec->cfg.buf, dec->fill, h->frame_start + h->table_at[e]);
-        (void)walk_table(dec, &r, (int)e); /* checked when the header was parsed */
-    }
+    for (e = 0, n = 0; e < 4u; e++) /* the tables sent, in stream order */
+        if (h->table_at[e])
+            store[n++] = (uint8_t)e;
+    if (n) /* checked when the header was parsed: they are all there, one after the other */
+        commit_tables(dec, h->frame_start + h->table_at[store[0]], n, table_bits(dec), store);
 }
 
 /* The integrity field of SPEC.md section 6, after the frame's last bit: '1' stuffing to the byte
