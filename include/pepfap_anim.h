@@ -20,7 +20,7 @@
  *   every frame: pepfap_anim_tick(&a, &pep); pep_to_fap(&pep, pepfap_anim_options(&a), &fap);
  *
  * Fixed point (Q14 PEPs, integer frames), no heap, no float, no global data: the state is the
- * caller's struct (242 bytes on AVR), the same bits on every ISA. The random layers come
+ * caller's struct (244 bytes on AVR), the same bits on every ISA. The random layers come
  * from a 32-bit xorshift seeded by the caller, so a test (or a second board) can replay them.
  *
  * The figures the idle layer follows (defaults, scaled by the config):
@@ -101,6 +101,8 @@ typedef struct {
         uint8_t ease;
     } region[4];
     uint8_t moving;                    /* regions on their way */
+    uint8_t synced;                    /* all four started together: region[0]'s clock is theirs */
+    uint8_t right_same;                /* bit j: right[j] moves as value[j] (same from, same to) */
     uint32_t rng;
     uint16_t frames_per_ms16;          /* fps * 2^16 / 1000 */
     uint32_t per_rate16;               /* 2^16 / blink_rate */

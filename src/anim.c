@@ -12,6 +12,7 @@
  * (tests/vec_anim.c, every ISA) and the hash of bench/avr/anim_cycles.c did not change. */
 #include "pepfap_anim.h"
 
+#include <stddef.h> /* offsetof */
 #include <string.h>
 
 #include "pepfap_q14.h"    /* pepfap_mul_q14_u16 */
@@ -35,9 +36,51 @@ PEPFAP_INLINE int16_t mul_inline(pepfap_q14_t q, int16_t x)
  * loop, run every frame of a talking face, takes the inline one */
 static int16_t mul(pepfap_q14_t q, int16_t x) { return mul_inline(q, x); }
 
-/* v >> 14 for v < 2^30, as (v << 2) >> 16: two 4-byte shifts and the upper half on AVR, where
- * avr-gcc -Os shifts right by 14 in a loop (some 70 cycles). */
-static uint16_t shr14(uint32_t v) { return (uint16_t)((v << 2) >> 16); }
+/* mul(q, x) for a factor q < 1 known to the caller, given as q4 = 4q (so q4 < 2^16): the same
+ * value (pepfap_q14.h: (4q |x| + 2^15) >> 16 == (q |x| + 2^13) >> 14). AVR: the sign in the T
+ * flag, one rounded 16 x 16 upper half, no branch on q = 1 and no register moves around it. */
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x)
+{
+    uint16_t r;
+    uint8_t mid;
+    __asm__("clt\n\t"
+            "sbrs %B[x], 7\n\t"
+            "rjmp 1f\n\t"
+            "set\n\t"
+            "com %B[x]\n\t"
+            "neg %A[x]\n\t"
+            "sbci %B[x], 0xFF\n"
+            "1:\n\t"
+            "mul %A[q], %A[x]\n\t"
+            "mov %[mid], r1\n\t"
+            "mul %B[q], %B[x]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul %A[q], %B[x]\n\t"
+            "add %[mid], r0\n\t"
+            "adc %A[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "mul %B[q], %A[x]\n\t"
+            "add %[mid], r0\n\t"
+            "adc %A[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "lsl %[mid]\n\t"
+            "adc %A[r], __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "brtc 2f\n\t"
+            "com %B[r]\n\t"
+            "neg %A[r]\n\t"
+            "sbci %B[r], 0xFF\n"
+            "2:"
+            : [r] "=&d"(r), [mid] "=&r"(mid), [x] "+d"(x)
+            : [q] "r"(q4));
+    return (int16_t)r;
+}
+#else
+PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x) { return mul_inline((pepfap_q14_t)(q4 >> 2), x); }
+#endif
 
 /* The upper half of a 16 x 16 bit product (no rounding): the exact divisions by constants
  * below, (m * 52429) >> 19 == m / 10 and >> 18 == m / 5 for every m < 2^16. */
@@ -111,7 +154,69 @@ static pepfap_q14_t *val(pepfap_pep_frame_t *f, unsigned j)
 
 /* base[k] = from[k] + e * (to[k] - from[k]) for k < n, rounded as mul() (e < 1: the caller
  * copies at e = 1): the difference as a 16-bit magnitude (it can be 2, beyond int16_t), the
- * product below it, so the sum lies between from and to. */
+ * product below it, so the sum lies between from and to. Every caller's from and to are the
+ * same element of a->from and a->to. */
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+/* AVR: one loop in assembly, 46 cycles a value (avr-gcc's took 61): `to` read at its fixed
+ * displacement from `from` (the next member of pepfap_anim_t), the sign in the T flag, the
+ * product pepfap_mulhi_round_u16()'s (pepfap_q14.h: (4e d + 2^15) >> 16 == (e d + 2^13) >> 14). */
+#define TO_OFF (offsetof(pepfap_anim_t, to) - offsetof(pepfap_anim_t, from))
+typedef char to_off_fits_ldd[TO_OFF + 1u <= 63u && TO_OFF == sizeof(pepfap_pep_frame_t) ? 1 : -1];
+static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_q14_t *to, uint8_t n, uint16_t e)
+{
+    uint16_t e4 = (uint16_t)(e << 2), f, t, m;
+    uint8_t mid, z;
+    (void)to;
+    (void)sizeof(to_off_fits_ldd);
+    __asm__ volatile("clr %[z]\n"
+                     "1:\n\t"
+                     "ldd %A[t], Z+%[off]\n\t"
+                     "ldd %B[t], Z+%[off]+1\n\t"
+                     "ld %A[f], Z+\n\t"
+                     "ld %B[f], Z+\n\t"
+                     "clt\n\t"
+                     "sub %A[t], %A[f]\n\t"
+                     "sbc %B[t], %B[f]\n\t"
+                     "brge 2f\n\t"
+                     "set\n\t" /* to < from: the magnitude, subtracted below */
+                     "com %B[t]\n\t"
+                     "neg %A[t]\n\t"
+                     "sbci %B[t], 0xFF\n"
+                     "2:\n\t"
+                     "mul %A[e4], %A[t]\n\t"
+                     "mov %[mid], r1\n\t"
+                     "mul %B[e4], %B[t]\n\t"
+                     "movw %A[m], r0\n\t"
+                     "mul %A[e4], %B[t]\n\t"
+                     "add %[mid], r0\n\t"
+                     "adc %A[m], r1\n\t"
+                     "adc %B[m], %[z]\n\t"
+                     "mul %B[e4], %A[t]\n\t"
+                     "add %[mid], r0\n\t"
+                     "adc %A[m], r1\n\t"
+                     "adc %B[m], %[z]\n\t"
+                     "lsl %[mid]\n\t"
+                     "adc %A[m], %[z]\n\t"
+                     "adc %B[m], %[z]\n\t"
+                     "brts 3f\n\t"
+                     "add %A[f], %A[m]\n\t"
+                     "adc %B[f], %B[m]\n\t"
+                     "rjmp 4f\n"
+                     "3:\n\t"
+                     "sub %A[f], %A[m]\n\t"
+                     "sbc %B[f], %B[m]\n"
+                     "4:\n\t"
+                     "st X+, %A[f]\n\t"
+                     "st X+, %B[f]\n\t"
+                     "dec %[n]\n\t"
+                     "brne 1b\n\t"
+                     "clr __zero_reg__"
+                     : [f] "=&r"(f), [t] "=&d"(t), [m] "=&r"(m), [mid] "=&r"(mid), [z] "=&r"(z), "+z"(from),
+                       "+x"(base), [n] "+r"(n)
+                     : [e4] "r"(e4), [off] "I"(TO_OFF)
+                     : "memory");
+}
+#else
 static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_q14_t *to, uint8_t n, uint16_t e)
 {
     do {
@@ -123,6 +228,7 @@ static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_
         base++;
     } while (--n != 0u);
 }
+#endif
 
 /* The first PEP id of each region (Table 1 order), and the end; the sided PEPs (ids < 6) are
  * regions 0 and 1, so a region's right values have the same ids. */
@@ -139,9 +245,59 @@ static unsigned region_of(unsigned j)
 /* A 32-bit linear congruential generator (Numerical Recipes' constants), of which only the
  * high bits are used: one 32-bit multiply (the three variable-length 32-bit shifts of a
  * xorshift are loops on AVR and cost more). Plenty for blink timing and glances. */
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+/* r * 1664525 + 1013904223 mod 2^32 on the bytes: 1664525 = 0x19660D, so nine 8 x 8 bit MULs
+ * (the partial products below bit 32), then the constant added as the subtraction of its
+ * negative 0xC3910CA1 (AVR has no add-immediate). libgcc's __mulsi3 forms all sixteen, and
+ * avr-gcc saves eight registers around it. tests/vec_anim.c (simavr) checks it. */
+static uint32_t lcg_next(uint32_t r)
+{
+    uint32_t p;
+    uint8_t k, z;
+    __asm__("ldi %[k], 0x0D\n\t"
+            "mul %A[r], %[k]\n\t"
+            "movw %A[p], r0\n\t"
+            "mul %C[r], %[k]\n\t"
+            "movw %C[p], r0\n\t"
+            "mul %B[r], %[k]\n\t"
+            "clr %[z]\n\t"
+            "add %B[p], r0\n\t"
+            "adc %C[p], r1\n\t"
+            "adc %D[p], %[z]\n\t"
+            "mul %D[r], %[k]\n\t"
+            "add %D[p], r0\n\t"
+            "ldi %[k], 0x66\n\t"
+            "mul %A[r], %[k]\n\t"
+            "add %B[p], r0\n\t"
+            "adc %C[p], r1\n\t"
+            "adc %D[p], %[z]\n\t"
+            "mul %B[r], %[k]\n\t"
+            "add %C[p], r0\n\t"
+            "adc %D[p], r1\n\t"
+            "mul %C[r], %[k]\n\t"
+            "add %D[p], r0\n\t"
+            "ldi %[k], 0x19\n\t"
+            "mul %A[r], %[k]\n\t"
+            "add %C[p], r0\n\t"
+            "adc %D[p], r1\n\t"
+            "mul %B[r], %[k]\n\t"
+            "add %D[p], r0\n\t"
+            "clr __zero_reg__\n\t"
+            "subi %A[p], 0xA1\n\t"
+            "sbci %B[p], 0x0C\n\t"
+            "sbci %C[p], 0x91\n\t"
+            "sbci %D[p], 0xC3"
+            : [p] "=&d"(p), [k] "=&d"(k), [z] "=&r"(z)
+            : [r] "r"(r));
+    return p;
+}
+#else
+static uint32_t lcg_next(uint32_t r) { return (uint32_t)(r * 1664525u + 1013904223u); }
+#endif
+
 static uint32_t rnd(pepfap_anim_t *a)
 {
-    a->rng = (uint32_t)(a->rng * 1664525u + 1013904223u);
+    a->rng = lcg_next(a->rng);
     return a->rng;
 }
 
@@ -151,25 +307,31 @@ static uint16_t rnd_q14(pepfap_anim_t *a) { return (uint16_t)((uint16_t)(rnd(a) 
 
 /* ms * fps / 1000 by a multiply with fps * 2^16 / 1000 (set once in init): no division per
  * tick. ms is capped at one minute, so the product stays below 2^32. */
-static uint16_t ms_to_frames(const pepfap_anim_t *a, uint32_t ms)
+static uint16_t ms_to_frames(const pepfap_anim_t *a, uint16_t ms)
 {
     /* a 16 x 16 bit product (ms <= 60000), its upper half rounded */
-    uint32_t f = ((uint32_t)(uint16_t)(ms > 60000u ? 60000u : ms) * a->frames_per_ms16 + 32768u) >> 16;
+    uint32_t f = (pepfap_mul_u16((uint16_t)(ms > 60000u ? 60000u : ms), a->frames_per_ms16) + 32768u) >> 16;
     return (uint16_t)f;
 }
+
+/* (u * k) >> 14 for u < 2^14, k < 2^16: the upper half of (4u) k, one 16 x 16 product */
+static uint16_t mul_shr14(uint16_t u, uint16_t k) { return mulhi((uint16_t)(u << 2), k); }
 
 /* ---- idle: blinks ------------------------------------------------------------------------------ */
 
 static void schedule_blink(pepfap_anim_t *a)
 {
     /* 1000 + 6000 u^2 ms: 1 to 7 s, mean 3 s, most of them short */
-    uint16_t u = rnd_q14(a);
-    uint32_t ms = 1000u + shr14(6000u * (uint32_t)shr14((uint32_t)u * u));
+    uint16_t u = rnd_q14(a), ms = (uint16_t)(1000u + mul_shr14(mul_shr14(u, u), 6000u)), ph, pl;
     if (a->cfg.blink_rate <= 0) {
         a->blink_wait = 65535u;
         return;
     }
-    ms = (ms * a->per_rate16) >> 16; /* a higher rate, a shorter wait (1/rate set in init) */
+    /* a higher rate, a shorter wait (1/rate set in init): (ms * per_rate16 mod 2^32) >> 16 for
+     * ms < 2^13, per_rate16 = ph 2^16 + pl, is ms ph + ((ms pl) >> 16), mod 2^16 */
+    ph = (uint16_t)(a->per_rate16 >> 16);
+    pl = (uint16_t)a->per_rate16;
+    ms = (uint16_t)((uint16_t)(ms * ph) + mulhi(ms, pl));
     a->blink_wait = ms_to_frames(a, ms);
     if (a->blink_wait == 0u)
         a->blink_wait = 1u;
@@ -177,8 +339,8 @@ static void schedule_blink(pepfap_anim_t *a)
 
 static void start_blink(pepfap_anim_t *a)
 {
-    uint8_t c = (uint8_t)ms_to_frames(a, 70u + shr14((uint32_t)rnd_q14(a) * 25u));
-    uint8_t o = (uint8_t)ms_to_frames(a, 160u + shr14((uint32_t)rnd_q14(a) * 100u));
+    uint8_t c = (uint8_t)ms_to_frames(a, (uint16_t)(70u + mul_shr14(rnd_q14(a), 25u)));
+    uint8_t o = (uint8_t)ms_to_frames(a, (uint16_t)(160u + mul_shr14(rnd_q14(a), 100u)));
     a->blink_close = c ? c : 1u;
     a->blink_open = o ? o : 1u;
     a->blink_rc = recip(a->blink_close); /* 1 / phase, once a blink, from the table */
@@ -248,7 +410,7 @@ static void step_gaze(pepfap_anim_t *a, unsigned idle)
         a->saccade_len = (uint8_t)((a->cfg.fps >= 40u ? 2u : 1u) + (rnd_q14(a) < ONE / 2u ? 1u : 0u));
         a->saccade_pos = 1;
         a->saccade_r = recip(a->saccade_len);
-        a->saccade_wait = ms_to_frames(a, 800u + shr14((uint32_t)rnd_q14(a) * 2200u));
+        a->saccade_wait = ms_to_frames(a, (uint16_t)(800u + mul_shr14(rnd_q14(a), 2200u)));
         if (a->saccade_wait == 0u)
             a->saccade_wait = 1u;
     }
@@ -310,11 +472,9 @@ static const int16_t viseme_mouth[15][4] PEPFAP_FLASH = {
     {3277, 14746, -9830, 3277},  /* 14 u: round, pushed */
 };
 
-#define SPEECH_PEPS {PEPFAP_PEP_3_1, PEPFAP_PEP_3_3, PEPFAP_PEP_3_4, PEPFAP_PEP_4_1}
 
 static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 {
-    static const uint8_t peps[4] PEPFAP_FLASH = SPEECH_PEPS;
     uint32_t t_ms = a->speech_ms;
     const pepfap_viseme_key_t *key, *next = NULL;
     const int16_t *target, *target_next = NULL;
@@ -339,16 +499,25 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     }
     /* 16-bit sums: the shapes, their blends and the smoothed mouth lie within the table's
      * [-0.6, 0.9], their differences within +-1.5, the mouth plus a value within +-1.9 */
-    for (k = 0; k < 4u; k++) {
-        int16_t goal = pepfap_rd_i16(&target[k]);
-        pepfap_q14_t *o = &out->value[PEPFAP_RD_U8(&peps[k])];
-        if (w)
-            goal = (int16_t)(goal + mul_inline(w, (int16_t)(pepfap_rd_i16(&target_next[k]) - goal)));
-        if (v == 1u && k == 0u)
-            a->mouth[k] = goal;
-        else
-            a->mouth[k] = (pepfap_q14_t)(a->mouth[k] + mul_inline(10923, (int16_t)(goal - a->mouth[k]))); /* 2/3 a frame */
-        *o = clamp1(*o + a->mouth[k]);
+    {
+        int16_t goal[4];
+        pepfap_q14_t *m = a->mouth;
+        uint16_t w4 = (uint16_t)((uint16_t)w << 2); /* w <= 8192 */
+        for (k = 0; k < 4u; k++) {
+            int16_t g = pepfap_rd_i16(&target[k]);
+            if (w4)
+                g = (int16_t)(g + mul_lt1(w4, (int16_t)(pepfap_rd_i16(&target_next[k]) - g)));
+            goal[k] = g;
+        }
+        k = 0;
+        if (v == 1u)
+            m[k++] = goal[0];
+        for (; k < 4u; k++)
+            m[k] = (pepfap_q14_t)(m[k] + mul_lt1(4u * 10923u, (int16_t)(goal[k] - m[k]))); /* 2/3 a frame */
+        out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + m[0]);
+        out->value[PEPFAP_PEP_3_3] = clamp1(out->value[PEPFAP_PEP_3_3] + m[1]);
+        out->value[PEPFAP_PEP_3_4] = clamp1(out->value[PEPFAP_PEP_3_4] + m[2]);
+        out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + m[3]);
     }
     a->speech_ms += a->ms_per_frame; /* the speech clock in whole ms, exact over time: */
     a->speech_rem = (uint8_t)(a->speech_rem + a->ms_rem);
@@ -364,71 +533,83 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 
 /* ---- transitions --------------------------------------------------------------------------------- */
 
-/* The values of the regions interpolated this tick (upd) at their curve values e: all four
- * regions at one e (one transition of the whole face) in one run, else region by region; a region
- * at e = 1 is its target. */
-static void region_values(pepfap_anim_t *a, uint8_t upd, const pepfap_q14_t e[4], uint8_t same)
+/* The values of PEP ids [lo, hi) (one region, or all of them) at curve value e: at e = 1 their
+ * targets, else interpolated; the right values of the sided ids (< 6) along: one whose from and
+ * to are its left value's (right_same, set by pepfap_anim_target: an expression, both sides
+ * alike) takes the left one's result, the same inputs, the same bits, no product. */
+static void range_values(pepfap_anim_t *a, uint8_t lo, uint8_t hi, pepfap_q14_t e)
 {
-    uint8_t bit, r, lo, n, j;
-    for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
-        if (!(upd & bit))
-            continue;
-        if (upd == 0xFu && same) {
-            lo = 0;
-            n = PEPFAP_NUM_PEPS;
-            r = 3u; /* one pass for all */
-        } else {
-            lo = PEPFAP_RD_U8(&region_first[r]);
-            n = (uint8_t)(PEPFAP_RD_U8(&region_first[r + 1u]) - lo);
-        }
-        if (e[r] == ONE) {
-            for (j = lo; j < lo + n; j++)
-                a->base.value[j] = a->to.value[j];
-        } else {
-            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], n, (uint16_t)e[r]);
-        }
-        /* the right values of the sided regions (brows, eyes: ids < 6) */
-        if (lo < PEPFAP_NUM_SIDED_PEPS) {
-            uint8_t end = (uint8_t)(lo + n < PEPFAP_NUM_SIDED_PEPS ? lo + n : PEPFAP_NUM_SIDED_PEPS);
-            for (j = lo; j < end; j++) {
-                /* a right value with the left one's from and to (an expression: both sides
-                 * alike) takes its result: the same inputs, the same bits, no product */
-                if (e[r] == ONE)
-                    a->base.right[j] = a->to.right[j];
-                else if (a->from.right[j] == a->from.value[j] && a->to.right[j] == a->to.value[j])
-                    a->base.right[j] = a->base.value[j];
-                else
-                    lerp_run(&a->base.right[j], &a->from.right[j], &a->to.right[j], 1u, (uint16_t)e[r]);
-            }
-        }
+    uint8_t j, end = (uint8_t)(hi < PEPFAP_NUM_SIDED_PEPS ? hi : PEPFAP_NUM_SIDED_PEPS), same;
+    if (e == ONE) {
+        for (j = lo; j < hi; j++)
+            a->base.value[j] = a->to.value[j];
+        for (j = lo; j < end; j++)
+            a->base.right[j] = a->to.right[j];
+        return;
+    }
+    lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], (uint8_t)(hi - lo), (uint16_t)e);
+    if (lo < end) {
+        pepfap_q14_t *b = &a->base.right[lo];
+        const pepfap_q14_t *v = &a->base.value[lo];
+        same = (uint8_t)(a->right_same >> lo);
+        j = (uint8_t)(end - lo);
+        do {
+            if (same & 1u)
+                *b = *v;
+            else
+                lerp_run(b, &a->from.right[b - a->base.right], &a->to.right[b - a->base.right], 1u, (uint16_t)e);
+            b++;
+            v++;
+            same = (uint8_t)(same >> 1);
+        } while (--j != 0u);
     }
 }
 
-/* One tick of the regions on their way: t = elapsed / frames advanced by step and remainder,
- * the curve, the values. Out of the tick function and through a pointer per region (AVR:
- * displacement loads, a bit that shifts instead of 1 << r loops). */
+/* A region's t = elapsed / frames advanced by a tick (step and remainder, exact), for a region
+ * not yet at its last frame. */
+static uint16_t clock_tick(struct pepfap_anim_region_s *g)
+{
+    uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
+    g->elapsed++;
+    if (rem >= g->frames) {
+        rem = (uint16_t)(rem - g->frames);
+        t++;
+    }
+    g->t = t;
+    g->t_rem = rem;
+    return t;
+}
+
+/* One tick of the regions on their way (upd: interpolated this tick, arriving ones too). All four
+ * started together (synced): region 0's clock is theirs, one clock, one curve, one run of values.
+ * Else region by region through a pointer (AVR: displacement loads, a bit that shifts instead of
+ * 1 << r loops); regions at the same t and curve share the curve, and all four at one e take one
+ * run. */
 static void step_regions(pepfap_anim_t *a)
 {
-    uint8_t upd = a->moving, bit = 1u, r, same = 1u; /* upd: interpolated this tick (arriving ones too) */
+    uint8_t upd = a->moving, bit = 1u, r, same = 1u;
     pepfap_q14_t e[4], prev_e = 0;
     uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
     uint8_t prev_ease = 0xFFu;
+    if (a->synced) {
+        struct pepfap_anim_region_s *g = &a->region[0];
+        e[0] = ONE;
+        if (g->elapsed + 1u < g->frames) {
+            e[0] = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)clock_tick(g));
+        } else {
+            g->elapsed = g->frames; /* arrived: exactly the target, then still */
+            a->moving = 0;
+        }
+        range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
+        return;
+    }
     for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
         struct pepfap_anim_region_s *g = &a->region[r];
         e[r] = ONE;
         if (!(upd & bit))
             continue;
         if (g->elapsed + 1u < g->frames) {
-            uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
-            g->elapsed++;
-            if (rem >= g->frames) {
-                rem = (uint16_t)(rem - g->frames);
-                t++;
-            }
-            g->t = t;
-            g->t_rem = rem;
-            /* regions started together (PEPFAP_REGION_ALL) share t and the curve: the curve
-             * once */
+            uint16_t t = clock_tick(g);
             if (t != prev_t || g->ease != prev_ease) {
                 prev_t = t;
                 prev_ease = g->ease;
@@ -436,13 +617,19 @@ static void step_regions(pepfap_anim_t *a)
             }
             e[r] = prev_e;
         } else {
-            g->elapsed = g->frames; /* arrived: exactly the target, then still */
+            g->elapsed = g->frames;
             a->moving = (uint8_t)(a->moving & ~bit);
         }
         if (r && e[r] != e[0])
             same = 0;
     }
-    region_values(a, upd, e, same);
+    if (upd == 0xFu && same) {
+        range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
+        return;
+    }
+    for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1))
+        if (upd & bit)
+            range_values(a, PEPFAP_RD_U8(&region_first[r]), PEPFAP_RD_U8(&region_first[r + 1u]), e[r]);
 }
 
 /* ---- API ---------------------------------------------------------------------------------------- */
@@ -476,7 +663,7 @@ pepfap_err_t pepfap_anim_init(pepfap_anim_t *a, const pepfap_anim_config_t *cfg)
     a->ms_rem = (uint8_t)(1000u % cfg->fps);
     a->breath_inc = (uint16_t)((65536u + 2u * cfg->fps) / (4u * cfg->fps));
     schedule_blink(a);
-    a->saccade_wait = ms_to_frames(a, 800u + shr14((uint32_t)rnd_q14(a) * 2200u));
+    a->saccade_wait = ms_to_frames(a, (uint16_t)(800u + mul_shr14(rnd_q14(a), 2200u)));
     if (a->saccade_wait == 0u)
         a->saccade_wait = 1u;
     return PEPFAP_OK;
@@ -502,9 +689,18 @@ pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_frame_t *to, 
         *val(&a->from, j) = *val(&a->base, j);
         *val(&a->to, j) = clamp1(v);
     }
+    /* the sided values that follow their left ones (range_values) */
+    a->right_same = 0;
+    for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++)
+        if (a->from.right[j] == a->from.value[j] && a->to.right[j] == a->to.value[j])
+            a->right_same = (uint8_t)(a->right_same | (1u << j));
+    /* the four regions' clocks are region 0's while synced: theirs again before one changes */
+    if (a->synced)
+        a->region[1] = a->region[2] = a->region[3] = a->region[0];
+    a->synced = (uint8_t)(regions == PEPFAP_REGION_ALL);
     for (r = 0; r < 4u; r++)
         if (regions & (1u << r)) {
-            uint16_t n = ms_to_frames(a, duration_ms);
+            uint16_t n = ms_to_frames(a, (uint16_t)duration_ms);
             a->region[r].elapsed = 0;
             a->region[r].frames = n;
             a->region[r].ease = (uint8_t)ease;
@@ -598,7 +794,6 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + mul(s, ONE / 25)); /* 0.04 */
         out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + mul(s, ONE / 33)); /* 0.03 */
     }
-    /* gaze: saccades and drift, both eyes alike */
     step_gaze(a, idle);
     if (idle & (PEPFAP_IDLE_SACCADE | PEPFAP_IDLE_DRIFT)) {
         pepfap_q14_t dy = (pepfap_q14_t)(a->gaze_now[0] + a->drift[0]), dp = (pepfap_q14_t)(a->gaze_now[1] + a->drift[1]);
