@@ -552,8 +552,12 @@ static void host_intro(void)
            "left out), bits per frame: what remains when intra frames, "
            "headers, tables and flushes cost nothing. The syntax's range unit (60 / fap_quant levels) "
            "and the model reset at every intra frame put it well above the entropy bound at fap_quant 1.\n\n");
-    printf("| file | fap_quant | start codes | frames | intra | bits/frame | built-in | entropy bound | model floor |\n");
-    printf("|---|---|---|---|---|---|---|---|---|\n");
+    printf("Plane start codes are shown both ways: *before intra frames* (`--intra-start-codes`: where a "
+           "receiver can resynchronise, as spec 5.2 recommends; the issue's figure \"with plane start codes\", "
+           "target 110) and *before every frame* (`pepfap encode`'s default, needed for `--integrity`).\n\n");
+    printf("| file | fap_quant | start codes | frames | intra | bits/frame | target | built-in | entropy bound | "
+           "model floor |\n");
+    printf("|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
 /* The rows of one file: q1 without start codes (every file, the mean row); the issue's file at
@@ -562,19 +566,20 @@ static void host_intro(void)
 static void host_file(const fapfile_t *file, const char *base, int interp, host_tally_t *t, int *bad)
 {
     static const struct {
-        const char *name;
+        const char *name, *target;
         unsigned flags;
-    } scs[3] = {{"none", 0}, {"every frame", PEPFAP_FBA_START_CODES},
-                {"intra frames", PEPFAP_FBA_START_CODES | PEPFAP_FBA_SC_INTRA}};
+    } scs[3] = {{"none", "<= 90", 0},
+                {"before intra frames", "<= 110", PEPFAP_FBA_START_CODES | PEPFAP_FBA_SC_INTRA},
+                {"before every frame (default)", "", PEPFAP_FBA_START_CODES}};
     host_result_t r, b;
     unsigned si;
     /* q1, no start codes: every file (the mean row) */
     if (host_run(file, 1, 25, 0, 1, &r, base, "1, none") != 0 ||
         host_run(file, 1, 25, 0, 0, &b, NULL, NULL) != 0) {
-        printf("| %s | 1 | none | FAILED | | | | | |\n", base);
+        printf("| %s | 1 | none | FAILED | | | | | | |\n", base);
         *bad = 1;
     } else {
-        printf("| %s | 1 | none | %lu | %lu | %.1f | %.1f | %.1f | %.1f |\n", base, (unsigned long)file->count,
+        printf("| %s | 1 | none | %lu | %lu | %.1f | | %.1f | %.1f | %.1f |\n", base, (unsigned long)file->count,
                r.intra, r.bits, b.bits, r.bound, r.floor);
         t->sum_floor += r.floor;
         t->sum_bits += r.bits;
@@ -589,12 +594,12 @@ static void host_file(const fapfile_t *file, const char *base, int interp, host_
             snprintf(setting, sizeof setting, "4, %s", scs[si].name);
             if (host_run(file, 4, 25, scs[si].flags, 1, &r, base, setting) != 0 ||
                 host_run(file, 4, 25, scs[si].flags, 0, &b, NULL, NULL) != 0) {
-                printf("| %s | 4 | %s | FAILED | | | | | |\n", base, scs[si].name);
+                printf("| %s | 4 | %s | FAILED | | | | | | |\n", base, scs[si].name);
                 *bad = 1;
                 continue;
             }
-            printf("| %s | 4 | %s | %lu | %lu | %.1f | %.1f | %.1f | %.1f |\n", base, scs[si].name,
-                   (unsigned long)file->count, r.intra, r.bits, b.bits, r.bound, r.floor);
+            printf("| %s | 4 | %s | %lu | %lu | %.1f | %s | %.1f | %.1f | %.1f |\n", base, scs[si].name,
+                   (unsigned long)file->count, r.intra, r.bits, scs[si].target, b.bits, r.bound, r.floor);
             tally_run(t, &r);
         }
     /* more settings for the clamp count: q 0 (lossless), q 8 with start codes */
@@ -654,11 +659,11 @@ static void host_table(int argc, char **argv, int *bad)
         fapfile_free(&file);
     }
     if (t.nfiles)
-        printf("| **mean of the %u files** | 1 | none | | | **%.1f** | %.1f | %.1f | %.1f |\n", t.nfiles,
+        printf("| **mean of the %u files** | 1 | none | | | **%.1f** | <= 150 | %.1f | %.1f | %.1f |\n", t.nfiles,
                t.sum_bits / t.nfiles, t.sum_builtin / t.nfiles, t.sum_bound / t.nfiles, t.sum_floor / t.nfiles);
     printf("\nValues clamped that the syntax can code (decoded more than half a step from the file's "
            "value, |level| <= 1860 / s), over %lu host encodes of these files (q 0, 1, 4, 8; start codes "
-           "none / every frame / intra frames): **%lu**. Values beyond the syntax (clamped to the widest "
+           "none / before intra frames / before every frame): **%lu**. Values beyond the syntax (clamped to the widest "
            "range, counted by `pepfap encode` on stderr): %lu (the eyeball rotations of "
            "interpolation_emot.fap, 600000 AU against 1860 x QP = 238080).\n",
            t.runs, t.wrong, t.beyond);

@@ -43,30 +43,52 @@ static const uint8_t lr_left[] = {6, 8, 10, 12, 19, 21, 23, 25, 27, 29, 31, 33, 
                                   57, 59, 61, 65, 67};
 #define NUM_LR (sizeof lr_left / sizeof lr_left[0])
 
+/* pair_rule() modes (per period, chosen by whole-file trials, SPEC.md 4.3) */
+#define PAIR_SIDE 1u /* an equal pair may be coded by its right side, the left one copied */
+#define PAIR_BOTH 2u /* a pair equal and constant over the period is coded on both sides */
+
+/* Does value x need coding when the decoder holds `held` (within half a step, it shows x)? */
+static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsigned q);
+
 /* The pair rule on a period's mask (array indices: FAP number - 1): never exactly one side of a
- * pair masked unless the two sides mean the same value in every frame; with o->lr, such a pair
- * is coded by its left side alone. Returns the number of right sides left to the decoder's copy,
- * and marks them in lr_filled. */
-static unsigned pair_rule(const pepfap_fap_frame_t *frames, size_t a, size_t b, int lr, uint8_t *mask,
-                          uint8_t *lr_filled)
+ * pair masked unless the two sides mean the same value in every frame; with lr, such a pair is
+ * coded by one side alone, the left one, except (PAIR_SIDE, alt given: what a decoder that keeps
+ * the copy out of its state holds per FAP) by the right one where only the left one holds the
+ * period's last value there: after the period that decoder then holds the pair on both sides, and
+ * a later period need not code it while it stays. PAIR_BOTH: a pair whose value is the same in
+ * every frame of the period is coded on both sides (the same, at the cost of a second symbol).
+ * Returns the number of sides left to the decoder's copy; lr_filled[side] = its partner + 1. */
+static unsigned pair_rule(const pepfap_fap_frame_t *frames, size_t a, size_t b, int lr, unsigned mode,
+                          const int32_t *alt, unsigned q, uint8_t *mask, uint8_t *lr_filled)
 {
     unsigned k, filled = 0;
     size_t f;
     for (k = 0; k < NUM_LR; k++) {
-        unsigned l = lr_left[k] - 1u, r = l + 1u;
+        unsigned l = lr_left[k] - 1u, r = l + 1u, keep = l, fill = r;
         int sym = 1;
         if (lr_filled)
-            lr_filled[r] = 0;
+            lr_filled[l] = lr_filled[r] = 0;
         if (!mask_ll(mask, l) && !mask_ll(mask, r))
             continue;
         for (f = a; f < b && sym; f++)
             sym = frames[f].value[l] == frames[f].value[r];
-        mask_put(mask, l, 1);
-        mask_put(mask, r, !(lr && sym));
+        if (sym && (mode & PAIR_BOTH)) {
+            int cst = 1;
+            for (f = a + 1; f < b && cst; f++)
+                cst = frames[f].value[l] == frames[a].value[l];
+            sym = !cst;
+        }
+        if (sym && (mode & PAIR_SIDE) && alt && !differs(&frames[b - 1], l, alt[l], q) &&
+            differs(&frames[b - 1], r, alt[r], q)) {
+            keep = r;
+            fill = l;
+        }
+        mask_put(mask, keep, 1);
+        mask_put(mask, fill, !(lr && sym));
         if (lr && sym) {
             filled++;
             if (lr_filled)
-                lr_filled[r] = 1;
+                lr_filled[fill] = (uint8_t)(keep + 1u);
         }
     }
     return filled;
@@ -106,7 +128,6 @@ static pepfap_err_t code_frames(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t 
     return PEPFAP_OK;
 }
 
-/* Does value x need coding when the decoder holds `held` (within half a step, it shows x)? */
 static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsigned q)
 {
     pepfap_fap_info_t info;
@@ -145,6 +166,7 @@ typedef struct {
     const pepfap_fba_ranges_t *gi, *gp; /* see encode_mode() */
     size_t wi, wp;
     unsigned force;
+    const uint8_t *lrc; /* per period: pair_rule()'s mode (NULL: 0) */
     fapenc_write_fn wr;
     void *ctx;
     fapenc_stats_t *st;
@@ -223,9 +245,10 @@ static void hold_coded(mode_run_t *m, const pepfap_fap_frame_t *f)
         }
         if (mask_ll(f->mask, i))
             m->held_value[i] = m->held_alt[i] = v;
-        else if (m->lr_filled[i])
-            m->held_value[i] = m->held_value[i - 1];
     }
+    for (i = 2; i < PEPFAP_NUM_FAPS; i++)
+        if (m->lr_filled[i])
+            m->held_value[i] = m->held_value[m->lr_filled[i] - 1u];
 }
 
 /* Without fitted tables: frame by frame, the library's built-in ranges; each frame's mask: what
@@ -242,7 +265,7 @@ static int encode_unfitted(mode_run_t *m)
             if (differs(&f, i, m->held_value[i], q) || differs(&f, i, m->held_alt[i], q) ||
                 (m->late_join && differs(&f, i, 0, q)))
                 mask_put(f.mask, i, 1);
-        m->st->lr_filled += pair_rule(m->frames, k, k + 1, m->o->lr, f.mask, m->lr_filled);
+        m->st->lr_filled += pair_rule(m->frames, k, k + 1, m->o->lr, 0, NULL, q, f.mask, m->lr_filled);
         m->e = code_frames(&m->enc, &f, 1, mode_buf, sizeof mode_buf, m->wr, m->ctx, m->st, &m->write_failed);
         if (m->e < 0)
             return MODE_ENC_ERROR;
@@ -271,7 +294,7 @@ static void defaults_known(mode_run_t *m)
 /* Which low-level FAPs period frames[a..b-1] codes: those whose value (with the source's meaning
  * of unflagged FAPs, already in value[]) is not what the decoder holds, in some frame. The others
  * it shows right without a bit: flagged or not in the source. Then the pair rule. */
-static void period_mask(mode_run_t *m, size_t a, size_t b, uint8_t *mask)
+static void period_mask(mode_run_t *m, size_t pi, size_t a, size_t b, uint8_t *mask)
 {
     const pepfap_fap_frame_t *frames = m->frames;
     unsigned i, q = m->cfg.fap_quant;
@@ -288,7 +311,7 @@ static void period_mask(mode_run_t *m, size_t a, size_t b, uint8_t *mask)
             m->st->explicit_zero_faps++; /* not flagged in the period: an explicit value */
         mask_put(mask, i, need);
     }
-    m->st->lr_filled += pair_rule(frames, a, b, m->o->lr, mask, m->lr_filled);
+    m->st->lr_filled += pair_rule(frames, a, b, m->o->lr, m->lrc ? m->lrc[pi] : 0u, m->held_alt, q, mask, m->lr_filled);
 }
 
 /* With start codes a receiver may start at any intra frame: it holds the defaults only. So a
@@ -447,12 +470,12 @@ static void hold_period(mode_run_t *m, size_t a, size_t b, const uint8_t *mask, 
         if (mask_ll(mask, i))
             m->held_value[i] = m->held_alt[i] = m->last[i];
     for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-        if (m->lr_filled[i]) { /* the right side shows the left one's value, clamped alike */
+        if (m->lr_filled[i]) { /* a copied side shows its partner's value, clamped alike */
             pepfap_fap_info_t info;
             int64_t lim = (int64_t)(1860u / (m->cfg.fap_quant ? m->cfg.fap_quant : 1u));
             if (pepfap_fap_info(i + 1u, &info) == PEPFAP_OK && m->cfg.fap_quant)
                 lim *= (int64_t)info.qp * m->cfg.fap_quant;
-            m->held_value[i] = m->last[i - 1];
+            m->held_value[i] = m->last[m->lr_filled[i] - 1u];
             for (k = a; k < b; k++)
                 m->st->clamped += m->frames[k].value[i] > lim || m->frames[k].value[i] < -lim;
         }
@@ -468,7 +491,7 @@ static int encode_period(mode_run_t *m, size_t pi)
     unsigned best_keep = 0, rate_keep;
     size_t a = m->starts[pi], b = pi + 1 < m->np ? m->starts[pi + 1] : m->count, k;
     int rc;
-    period_mask(m, a, b, mask);
+    period_mask(m, pi, a, b, mask);
     for (k = a; k < b; k++) {
         m->per[k - a] = m->frames[k];
         memcpy(m->per[k - a].mask, mask, sizeof mask);
@@ -533,11 +556,12 @@ static int mode_end(mode_run_t *m)
  * are sent (wider ones, fitted to a window of periods, let later periods leave them out). */
 /* force: where a window begins (every wi-th / wp-th period; the first one for the window to the
  * end), its intra (bit 0) / inter (bit 1) tables are sent: a choice made period by period sees
- * the cost of a wide table now, not what later periods save by keeping it. */
+ * the cost of a wide table now, not what later periods save by keeping it. lrc (NULL: all 0):
+ * pair_rule()'s mode per period. */
 static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
                        const size_t *starts, size_t np,
                        const pepfap_fba_ranges_t *gi, const pepfap_fba_ranges_t *gp, size_t wi,
-                       size_t wp, unsigned force,
+                       size_t wp, unsigned force, const uint8_t *lrc,
                        fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     mode_run_t m;
@@ -553,6 +577,7 @@ static int encode_mode(const pepfap_fap_frame_t *frames, size_t count, const fap
     m.wi = wi;
     m.wp = wp;
     m.force = force;
+    m.lrc = lrc;
     m.wr = wr;
     m.ctx = ctx;
     m.st = st;
@@ -629,7 +654,7 @@ static void cost_mask(const pepfap_fap_frame_t *frames, size_t a, size_t b, cons
                    ((o->cfg.flags & PEPFAP_FBA_START_CODES) && differs(&frames[k], i, 0, o->cfg.fap_quant));
         mask_put(mask, i, need);
     }
-    (void)pair_rule(frames, a, b, o->lr, mask, NULL);
+    (void)pair_rule(frames, a, b, o->lr, 0, NULL, 0, mask, NULL);
     for (k = a; k < b; k++) {
         per[k - a] = frames[k];
         memcpy(per[k - a].mask, mask, PEPFAP_MASK_BYTES);
@@ -872,11 +897,12 @@ static int build_windows(const pepfap_fap_frame_t *frames, size_t count, const f
 /* Whole-file bits for periods starts[0..np-1] and window pair (wi, wp). */
 static int measure(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
                    const size_t *starts, size_t np, pepfap_fba_ranges_t *const *win, unsigned wi,
-                   unsigned wp, unsigned force, unsigned long *bits, char *err, size_t errlen)
+                   unsigned wp, unsigned force, const uint8_t *lrc, unsigned long *bits, char *err,
+                   size_t errlen)
 {
     fapenc_stats_t st;
-    if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], windows[wi], windows[wp], force, NULL, NULL,
-                    &st, err, errlen) != 0)
+    if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], windows[wi], windows[wp], force, lrc, NULL,
+                    NULL, &st, err, errlen) != 0)
         return -1;
     *bits = st.bits;
     return 0;
@@ -894,6 +920,7 @@ typedef struct {
     size_t *starts;      /* the placement being measured */
     size_t *best_starts; /* the best one: best_np periods */
     size_t *all_starts;  /* place_intra()'s, all_np[v] for model v at all_starts + v * count */
+    uint8_t *lrc;        /* per period of the best placement: pair_rule()'s mode (0 while placing) */
     size_t all_np[NVARIANT];
     size_t period, best_np;
     int placed; /* place_intra() succeeded: placements to try and to search around */
@@ -908,13 +935,16 @@ static int plan_alloc(plan_t *p)
     p->starts = malloc(p->count * sizeof *p->starts);
     p->best_starts = malloc(p->count * sizeof *p->best_starts);
     p->all_starts = malloc(p->count * NVARIANT * sizeof *p->all_starts);
+    p->lrc = malloc(p->count);
+    if (p->lrc)
+        memset(p->lrc, (int)PAIR_SIDE, p->count);
     p->fits = calloc(p->count, sizeof *p->fits);
     for (wi = 0; wi < NWIN; wi++)
         p->win[wi] = calloc(p->count, sizeof *p->win[wi]);
     for (wi = 0; wi < NWIN; wi++)
         if (!p->win[wi])
             p->fits = (free(p->fits), NULL);
-    return !p->starts || !p->best_starts || !p->all_starts || !p->fits ? -1 : 0;
+    return !p->starts || !p->best_starts || !p->all_starts || !p->lrc || !p->fits ? -1 : 0;
 }
 
 static void plan_free(plan_t *p)
@@ -923,6 +953,7 @@ static void plan_free(plan_t *p)
     free(p->starts);
     free(p->best_starts);
     free(p->all_starts);
+    free(p->lrc);
     free(p->fits);
     for (wi = 0; wi < NWIN; wi++)
         free(p->win[wi]);
@@ -940,7 +971,8 @@ static int plan_windows(plan_t *p, size_t np)
 
 static int plan_measure(plan_t *p, size_t np, unsigned wi, unsigned wp, unsigned force, unsigned long *bits)
 {
-    return measure(p->frames, p->count, p->o, p->starts, np, p->win, wi, wp, force, bits, p->err, p->errlen);
+    return measure(p->frames, p->count, p->o, p->starts, np, p->win, wi, wp, force, p->lrc, bits, p->err,
+                   p->errlen);
 }
 
 /* Whole-file bits of placement p->starts[0..np-1] with the best windows and force found. */
@@ -1061,12 +1093,12 @@ static int moved_starts(plan_t *p, size_t j, int move, size_t *tnp)
  * the whole file smaller is kept (and the search goes on from it). */
 static int search_moves(plan_t *p, int *better)
 {
-    static const int moves[7] = {-3, -2, -1, 1, 2, 3, 0}; /* 0: drop it */
+    static const int moves[13] = {-6, -5, -4, -3, -2, -1, 1, 2, 3, 4, 5, 6, 0}; /* 0: drop it */
     unsigned long bits;
     unsigned mi;
     size_t j, tnp;
     for (j = 1; j < p->best_np; j++)
-        for (mi = 0; mi < 7u; mi++) {
+        for (mi = 0; mi < 13u; mi++) {
             if (moved_starts(p, j, moves[mi], &tnp) != 0)
                 continue;
             if (plan_try(p, tnp, &bits) != 0)
@@ -1117,12 +1149,53 @@ static int search_inserts(plan_t *p, int *better)
 static int local_search(plan_t *p)
 {
     unsigned round;
-    for (round = 0; round < 2u; round++) {
+    for (round = 0; round < 4u; round++) {
         int better = 0;
         if (search_moves(p, &better) != 0 || (!better && search_inserts(p, &better) != 0))
             return -1;
         if (!better)
             break;
+    }
+    return 0;
+}
+
+/* For the best placement (windows built for it): pair_rule()'s mode period by period, each of
+ * PAIR_SIDE, PAIR_BOTH and both kept where the whole file gets smaller (SPEC.md 4.3). */
+static int search_pairs(plan_t *p)
+{
+    static const uint8_t modes[3] = {0, PAIR_BOTH, PAIR_SIDE | PAIR_BOTH};
+    unsigned long bits;
+    unsigned mi;
+    size_t j;
+    for (j = 0; j < p->best_np; j++)
+        for (mi = 0; mi < 3u; mi++) {
+            uint8_t was = p->lrc[j];
+            p->lrc[j] = modes[mi];
+            if (plan_measure(p, p->best_np, p->best_i, p->best_p, p->best_force, &bits) != 0)
+                return -1;
+            if (bits < p->best_bits)
+                p->best_bits = bits;
+            else
+                p->lrc[j] = was;
+        }
+    return 0;
+}
+
+/* From the best plan so far: the local search of intra frames, then the pair modes, twice; the
+ * best plan's windows built, in p->starts. */
+static int refine(plan_t *p)
+{
+    unsigned round;
+    for (round = 0; round < 2u; round++) {
+        if (p->placed && local_search(p) != 0)
+            return -1;
+        memcpy(p->starts, p->best_starts, p->best_np * sizeof *p->starts);
+        if (plan_windows(p, p->best_np) != 0)
+            return -1;
+        if (!p->o->lr || p->o->cfg.profile != PEPFAP_FBA_INTER)
+            break;
+        if (search_pairs(p) != 0)
+            return -1;
     }
     return 0;
 }
@@ -1133,7 +1206,7 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
     plan_t p;
     int rc = -1;
     if (!o->fitted || count == 0)
-        return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, wr, ctx, st, err, errlen);
+        return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, NULL, wr, ctx, st, err, errlen);
     memset(&p, 0, sizeof p);
     p.frames = frames;
     p.count = count;
@@ -1151,15 +1224,10 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
     if (plan_placements(&p) != 0)
         goto out;
     memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
-    if (p.placed) {
-        if (local_search(&p) != 0)
-            goto out;
-        memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
-    }
-    if (plan_windows(&p, p.best_np) != 0)
+    if (refine(&p) != 0)
         goto out;
     rc = encode_mode(frames, count, o, p.starts, p.best_np, p.win[p.best_i], p.win[p.best_p], windows[p.best_i],
-                     windows[p.best_p], p.best_force, wr, ctx, st, err, errlen);
+                     windows[p.best_p], p.best_force, p.lrc, wr, ctx, st, err, errlen);
 out:
     plan_free(&p);
     return rc;
