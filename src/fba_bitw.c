@@ -184,6 +184,27 @@ static void coded_bits_watched(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_
  * bytes go out, instead of one bit at a time (about 25 cycles a bit on AVR). No variable shift
  * (a loop on AVR): the line-up is two 8 x 8 bit products by 2^(8 - nacc) (one MUL instruction
  * each), the trailing zeros and the next bit's position come from small tables. */
+/* byte_out() of b inlined (the coded path writes a byte every 8 bits: the call and its pushes cost
+ * as much as the work). cap is 0 without a buffer (fba_bitw_init()), so len < cap means out. */
+FBA_HOT_INLINE void byte_out_fast(fba_bitw_t *w, uint8_t b)
+{
+    if (w->len < w->cap)
+        w->out[w->len] = b;
+    else if (w->out)
+        w->overflow = 1;
+    if (w->crc_on)
+        w->crc = fba_crc16_byte(w->crc, b);
+    if (b == 0u) { /* start-code emulation (SPEC.md 7.1), as byte_out() */
+        if (w->zbytes < 2u)
+            w->zbytes++;
+    } else {
+        if (b == 1u && w->zbytes == 2u)
+            w->emul = 1;
+        w->zbytes = 0;
+    }
+    w->len++;
+}
+
 static const uint16_t high_mask_tab[17] PEPFAP_FLASH = {
     0x0000, 0x8000, 0xC000, 0xE000, 0xF000, 0xF800, 0xFC00, 0xFE00, 0xFF00,
     0xFF80, 0xFFC0, 0xFFE0, 0xFFF0, 0xFFF8, 0xFFFC, 0xFFFE, 0xFFFF};
@@ -226,14 +247,12 @@ static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
     }
     total = (uint8_t)(nacc + k);
     if (total >= 8u) {
-        w->acc = b0;
-        byte_out(w); /* acc 0, nacc 0, next_bit 0x80 */
+        byte_out_fast(w, b0);
         b0 = b1;
         b1 = b2;
         total = (uint8_t)(total - 8u);
         if (total >= 8u) {
-            w->acc = b0;
-            byte_out(w);
+            byte_out_fast(w, b0);
             b0 = b1;
             total = (uint8_t)(total - 8u);
         }
@@ -249,14 +268,21 @@ void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t foll
      * within the call only if the zero run can reach 22. Both are rare: the bit-by-bit form.
      * Otherwise the bits go out in pieces: with owed opposites, the first bit and the run of
      * opposites (all equal), then the rest. */
-    if (w->watch != 0u || follow > 16u || (uint32_t)w->zero_run + n + follow > FBA_STUFF_RUN) {
+    /* (8-bit sums once follow <= 16: zero_run <= 22, n <= 16) */
+    if (w->watch != 0u || follow > 16u || (uint8_t)(w->zero_run + (uint8_t)n + (uint8_t)follow) > FBA_STUFF_RUN) {
         coded_bits_watched(w, bits, n, follow);
         return;
     }
     if (follow > 0u) {
+        /* the first bit and its follow opposites as one piece of follow + 1 bits: 1 0...0 or
+         * 0 1...1 (coded_piece() keeps the high k bits) */
         uint16_t first = (uint16_t)(bits & 0x8000u);
-        coded_piece(w, first, 1u);
-        coded_piece(w, first ? 0u : 0xFFFFu, (uint8_t)follow);
+        if (follow <= 15u) {
+            coded_piece(w, first ? 0x8000u : 0x7FFFu, (uint8_t)(follow + 1u));
+        } else {
+            coded_piece(w, first, 1u);
+            coded_piece(w, first ? 0u : 0xFFFFu, (uint8_t)follow);
+        }
         if (--n == 0u)
             return;
         bits = (uint16_t)(bits << 1);
@@ -305,26 +331,25 @@ int fba_bitw_would_trip(const fba_bitw_t *w, uint32_t bits, unsigned nbits)
 
 void fba_bitw_copy(fba_bitw_t *w, const uint8_t *src, uint16_t pos, uint16_t n)
 {
-    uint8_t off;
+    uint8_t off, f = 0;
     src += pos >> 3;
     off = (uint8_t)(pos & 7u);
+    if (off)
+        f = PEPFAP_RD_U8(&pow2_tab[8u - off]); /* 2^off */
     /* Whole bytes while no look-ahead window is open (put() would only test it): a byte from
-     * src at bit offset off, merged with the partial byte. The second source byte is read only
+     * src at bit offset off, merged with the partial byte. The shifts are 8 x 8 bit products by
+     * powers of two (a variable shift is a loop on AVR). The second source byte is read only
      * when off > 0, and then its bits belong to the n still to copy. */
     while (n >= 8u && w->watch == 0u) {
-        uint8_t b = off ? (uint8_t)((unsigned)src[0] << off | (unsigned)src[1] >> (8u - off)) : src[0];
+        uint8_t b = off ? (uint8_t)((uint8_t)(src[0] * f) | (uint8_t)((uint16_t)(src[1] * f) >> 8)) : src[0];
         src++;
         n = (uint16_t)(n - 8u);
         if (w->nacc == 0u) {
-            w->acc = b;
-            byte_out(w);
-        } else {
-            uint8_t keep = w->nacc; /* b completes acc; its low `keep` bits start the next byte */
-            w->acc = (uint8_t)(w->acc | (unsigned)b >> keep);
-            byte_out(w);
-            w->acc = (uint8_t)((unsigned)b << (8u - keep));
-            w->nacc = keep;
-            w->next_bit = (uint8_t)(0x80u >> keep);
+            byte_out_fast(w, b);
+        } else { /* b completes acc; its low nacc bits start the next byte */
+            uint16_t p = (uint16_t)(b * PEPFAP_RD_U8(&pow2_tab[w->nacc])); /* b << (8 - nacc) */
+            byte_out_fast(w, (uint8_t)(w->acc | (uint8_t)(p >> 8)));
+            w->acc = (uint8_t)p;
         }
     }
     for (; n > 0u; n--) { /* the rest bit by bit */
