@@ -684,35 +684,60 @@ static unsigned nudged_ll(const uint8_t *mask, const plan_t *p)
     return i;
 }
 
-/* One low-level FAP of the segment: its symbol coded (intra: the per-FAP table and the coder's
- * uniform fast path; inter: the model at *mem), its new reconstruction in levels to *next.
+/* One low-level FAP of an intra segment: its symbol coded (the per-FAP table and the coder's
+ * uniform fast path; inter frames: ll_inter_symbols()), its new reconstruction in levels to *next.
  * Returns 0 / 1 (clamped), or -1 as encode_pass(). (Left to the compiler to inline: out of
  * line it costs the 328P serial demo 40 bytes of its last 50 of stack for 2 % of the time.) */
 static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
-                                  int intra, unsigned i, int nudge, fba_arith_enc_t *ae,
-                                  fba_bitw_t *w, uint16_t **mem, int16_t *next, inter_seg_t *seg)
+                                  unsigned i, int nudge, fba_arith_enc_t *ae,
+                                  fba_bitw_t *w, int16_t *next)
 {
-    fba_model_t m;
     coded_t c;
-    if (!HAVE_INTER || intra) {
-        code_ll_intra(enc, f, i, nudge, &c);
-        *next = c.level;
-        if (!c.ok)
-            return -1;
-        uniform_symbol(enc->table ? &enc->table[i - FBA_FIRST_LL] : NULL, c.n, ae, w, c.symbol);
-    } else {
-        code_ll(enc, f, i, nudge, &c, next, seg);
-        if (!c.ok)
-            return -1;
-        param_model(&m, 1, mem, c.n);
-        fba_arith_enc_adaptive(ae, w, &m, c.symbol, &seg->rc);
-    }
+    code_ll_intra(enc, f, i, nudge, &c);
+    *next = c.level;
+    if (!c.ok)
+        return -1;
+    uniform_symbol(enc->table ? &enc->table[i - FBA_FIRST_LL] : NULL, c.n, ae, w, c.symbol);
     return c.clamped;
 }
 
 /* Mask bits of the low-level FAPs in each mask byte: not FAP 1, 2; nothing past FAP 68. */
 static const uint8_t ll_bits_tab[PEPFAP_MASK_BYTES] PEPFAP_FLASH = {
     0xFC, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
+
+/* The inter symbols of the low-level segment (write_ll_segment()): each FAP's model follows the
+ * one before in mem. Returns the clamped count, or -1 as encode_pass(). */
+static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
+                            unsigned nudged, int nudge, fba_arith_enc_t *ae, fba_bitw_t *w,
+                            uint16_t *mem, uint16_t *recon_next)
+{
+    unsigned k, i;
+    int clamped = 0;
+    int16_t next;
+    fba_model_t m;
+    coded_t c;
+    inter_seg_t seg; /* what the symbols share (code_ll()) */
+    seg.rc.total = 0;
+    seg.have_range = 0;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
+        uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
+        for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+            if (!(bits & 1u))
+                continue;
+            code_ll(enc, f, i, i == nudged ? nudge : 0, &c, &next, &seg);
+            if (!c.ok)
+                return -1;
+            m.cumul = mem;
+            m.n = c.n;
+            mem += c.n;
+            fba_arith_enc_adaptive(ae, w, &m, c.symbol, &seg.rc);
+            if (recon_next)
+                recon_next[2u * i] = (uint16_t)next;
+            clamped += c.clamped;
+        }
+    }
+    return clamped;
+}
 
 /* The low-level segment, always present. A pass that writes output leaves the new
  * reconstructions in the workspace (WS_RECON_NEXT). The mask is walked byte by byte (a zero
@@ -727,21 +752,24 @@ static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     int clamped = 0, r;
     int16_t next;
     fba_arith_enc_t ae;
-    inter_seg_t seg; /* inter: what the symbols share (code_ll()) */
-    seg.rc.total = 0;
-    seg.have_range = 0;
     fba_arith_enc_start(&ae, w);
-    for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
-        uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
-        for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
-            if (!(bits & 1u))
-                continue;
-            r = ll_symbol(enc, f, p->intra, i, i == nudged ? p->nudge : 0, &ae, w, &mem, &next, &seg);
-            if (r < 0)
-                return -1;
-            if (recon_next)
-                recon_next[2u * i] = (uint16_t)next;
-            clamped += r;
+    if (HAVE_INTER && !p->intra) {
+        clamped = ll_inter_symbols(enc, f, nudged, p->nudge, &ae, w, mem, recon_next);
+        if (clamped < 0)
+            return -1;
+    } else {
+        for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
+            uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
+            for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+                if (!(bits & 1u))
+                    continue;
+                r = ll_symbol(enc, f, i, i == nudged ? p->nudge : 0, &ae, w, &next);
+                if (r < 0)
+                    return -1;
+                if (recon_next)
+                    recon_next[2u * i] = (uint16_t)next;
+                clamped += r;
+            }
         }
     }
     fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
@@ -815,6 +843,9 @@ static void count_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
  * the new reconstruction in levels beside the old one; the inter symbol is their difference
  * minus the range's min. Intra: the models start again. The mask is walked byte by byte as in
  * write_ll_segment(), and the inter range is derived once when all FAPs share it (perf). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* its frame not beside the encoding pass's (stack) */
+#endif
 static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
                             uint16_t *mem)
 {

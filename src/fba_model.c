@@ -44,12 +44,26 @@ static uint16_t fen_prefix(const uint16_t *t, uint16_t i)
 
 void fba_model_reset(fba_model_t *m)
 {
-    /* every frequency 1: word i - 1 covers lowbit(i) indices; the last word the total n */
+    /* every frequency 1: word i - 1 covers lowbit(i) indices; the last word the total n.
+     * lowbit(i) repeats 1 2 1 4 1 2 1 with period 8 below every multiple of 8: stored as
+     * constants, eight words a pass, with one lowbit() per pass (an intra frame of the INTER
+     * profile resets every model, thousands of words: issue 11) */
     uint16_t *p = m->cumul;
-    uint16_t i, n = m->n;
+    uint16_t i = 1, n = m->n;
     if (p == NULL || n == 0u)
         return;
-    for (i = 1; i < n; i++)
+    for (; (uint16_t)(i + 7u) < n; i = (uint16_t)(i + 8u)) {
+        p[0] = 1u;
+        p[1] = 2u;
+        p[2] = 1u;
+        p[3] = 4u;
+        p[4] = 1u;
+        p[5] = 2u;
+        p[6] = 1u;
+        p[7] = LOWBIT((uint16_t)(i + 7u));
+        p += 8;
+    }
+    for (; i < n; i++)
         *p++ = LOWBIT(i);
     *p = n;
 }
