@@ -52,15 +52,21 @@ __attribute__((noinline)) /* its few registers are call-clobbered ones: no stack
 #endif
 static uint32_t div_steps(uint32_t x, uint16_t d, uint8_t n)
 {
+    /* the halves as 16-bit variables: avr-gcc then keeps them in call-clobbered registers (the
+     * 32-bit form took 8 saved registers, i.e. 8 bytes of the receiver's deepest stack) */
+    uint16_t hi = (uint16_t)(x >> 16), lo = (uint16_t)x;
     while (n--) {
-        uint8_t carry = (x & 0x80000000u) != 0u;
-        x <<= 1;
-        if (carry || (uint16_t)(x >> 16) >= d) {
-            x -= (uint32_t)d << 16; /* mod 2^32: right, the true remainder is < d */
-            x |= 1u;
+        uint16_t top = hi & 0x8000u; /* the remainder's 17th bit after the shift */
+        hi = (uint16_t)(hi << 1);
+        if (lo & 0x8000u)
+            hi |= 1u;
+        lo = (uint16_t)(lo << 1);
+        if (top || hi >= d) {
+            hi = (uint16_t)(hi - d); /* mod 2^16: right, the true remainder is < d */
+            lo |= 1u;
         }
     }
-    return x; /* remainder : (dividend bits left) quotient bits */
+    return ((uint32_t)hi << 16) | lo; /* remainder : (dividend bits left) quotient bits */
 }
 
 static uint16_t div_inplace(uint32_t x, uint16_t d, uint8_t n)

@@ -158,34 +158,57 @@ static int channel_ok(const pepfap_servo_channel_t *ch)
     return 1;
 }
 
+/* A calibrated map's channel c may only narrow the compiled-in limits of hard's. Out of line, so
+ * that only one channel copy at a time is on the stack (init is the deepest point of the
+ * receiver's stack, which is measured: issue 11). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int narrows_hard(const pepfap_servo_map_t *hard, unsigned c, uint16_t min_us, uint16_t max_us)
+{
+    pepfap_servo_channel_t h;
+    read_channel(&h, &hard->channel[c]);
+    return channel_ok(&h) && min_us >= h.min_us && max_us <= h.max_us;
+}
+
+/* Channel c of a map being checked: in RAM for a calibrated map (hard given), else as stored. */
+static void check_channel(pepfap_servo_channel_t *ch, const pepfap_servo_map_t *map,
+                          const pepfap_servo_map_t *hard, unsigned c)
+{
+    if (hard)
+        *ch = map->channel[c];
+    else
+        read_channel(ch, &map->channel[c]);
+}
+
+/* Every channel is checked before *servo is written (a refused map leaves it as it was); no
+ * second servo state on the stack. */
 static pepfap_err_t init_common(pepfap_servo_t *servo, const pepfap_servo_map_t *map,
                                 const pepfap_servo_map_t *hard)
 {
-    pepfap_servo_t tmp;
     unsigned c;
     if (!servo || !map || !map->channel || (hard && !hard->channel))
         return PEPFAP_ERR_NULL;
     if (map->count < 1u || map->count > PEPFAP_SERVO_MAX_CHANNELS || map->relax_after < 1u ||
         map->relax_slew_us < 1u || (hard && hard->count != map->count))
         return PEPFAP_ERR_ARG;
-    memset(&tmp, 0, sizeof tmp);
-    tmp.map = map;
-    tmp.hard = hard ? hard->channel : NULL;
     for (c = 0; c < map->count; c++) {
         pepfap_servo_channel_t ch;
-        map_channel(&ch, &tmp, c);
+        check_channel(&ch, map, hard, c);
         if (!channel_ok(&ch))
             return PEPFAP_ERR_ARG;
-        if (hard) { /* a calibrated copy may only narrow the compiled-in limits */
-            pepfap_servo_channel_t h;
-            read_channel(&h, &hard->channel[c]);
-            if (!channel_ok(&h) || ch.min_us < h.min_us || ch.max_us > h.max_us)
-                return PEPFAP_ERR_ARG;
-        }
-        tmp.pulse_us[c] = ch.neutral_us;
+        if (hard && !narrows_hard(hard, c, ch.min_us, ch.max_us))
+            return PEPFAP_ERR_ARG;
     }
-    tmp.state = PEPFAP_SERVO_OFF;
-    *servo = tmp;
+    memset(servo, 0, sizeof *servo);
+    servo->map = map;
+    servo->hard = hard ? hard->channel : NULL;
+    for (c = 0; c < map->count; c++) {
+        pepfap_servo_channel_t ch;
+        check_channel(&ch, map, hard, c);
+        servo->pulse_us[c] = ch.neutral_us;
+    }
+    servo->state = PEPFAP_SERVO_OFF;
     return PEPFAP_OK;
 }
 

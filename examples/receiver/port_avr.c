@@ -25,8 +25,12 @@
 #define RX_FPS 25u /* the hobby face's relax timing counts frame periods at 25 fps */
 #endif
 #ifndef RX_BUF_BYTES
-#define RX_BUF_BYTES 82u /* one frame + 8: the demo link's intra frames are 72 bytes with start code
-                            and CRC, joy.fap's 73 */
+#define RX_BUF_BYTES 72u /* the largest frame of the link + 1: the demo's range-table frames are
+                            71 bytes with start code and CRC (joy.fap's frames at most 52). With
+                            the CRC (integrity mode) a frame is decoded as soon as its own bytes
+                            are in: the 14 bits of arithmetic look-ahead lie in its stuffing and
+                            CRC, and compaction drops everything before its start code. A longer
+                            frame is dropped (PEPFAP_ERR_OVERFLOW). */
 #endif
 #ifndef RX_RING_BYTES
 #define RX_RING_BYTES 64u /* 5.6 ms of bytes at 115200 baud: longer than any decode + TWI write */
