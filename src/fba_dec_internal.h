@@ -10,6 +10,7 @@
 #ifndef PEPFAP_FBA_DEC_INTERNAL_H
 #define PEPFAP_FBA_DEC_INTERNAL_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "fba_internal.h" /* the codec constants: FBA_STUFF_RUN, FBA_REWIND_BITS, FBA_Q1.. */
@@ -70,6 +71,8 @@ pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t 
  * fba_dec_intra_legal(idx, q, fq) == (|fba_dequant(q, fba_step_ll(idx, fq))| <= 1860 x QP)
  * for every FAP 3..68, level and fap_quant. */
 uint16_t fba_dec_range_recip(unsigned quant);
+/* fba_crc16() with a byte table (the decoder's integrity check): the same CRC for every input. */
+uint16_t fba_dec_crc16(uint16_t crc, const uint8_t *data, size_t n);
 int16_t fba_dec_levels(unsigned v, uint16_t recip);
 int fba_dec_intra_legal(unsigned idx, int32_t q, unsigned fq);
 

@@ -53,11 +53,46 @@ static void intra_legality_equals_the_dequantised_test(void **state)
     assert_true(illegal > 100000u); /* both outcomes occur */
 }
 
+/* The decoder's byte-table CRC-16/CCITT-FALSE against the bitwise definition (poly 0x1021, MSB
+ * first, no reflection, no final xor) and the check value of the catalogue: "123456789" from
+ * 0xFFFF is 0x29B1. Random data of every length 0..80 and every start value kind. */
+static uint16_t crc_bitwise(uint16_t crc, const uint8_t *d, size_t n)
+{
+    size_t i;
+    unsigned k;
+    for (i = 0; i < n; i++) {
+        crc = (uint16_t)(crc ^ ((unsigned)d[i] << 8));
+        for (k = 0; k < 8u; k++)
+            crc = (uint16_t)((crc & 0x8000u) ? ((unsigned)crc << 1) ^ 0x1021u : (unsigned)crc << 1);
+    }
+    return crc;
+}
+
+static void crc_table_equals_the_bitwise_crc(void **state)
+{
+    static const uint8_t check[9] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+    uint8_t buf[80];
+    uint32_t x = 1u;
+    unsigned n, run, i;
+    (void)state;
+    assert_int_equal(fba_dec_crc16(0xFFFFu, check, sizeof check), 0x29B1u);
+    for (run = 0; run < 300u; run++)
+        for (n = 0; n <= sizeof buf; n++) {
+            uint16_t init = (uint16_t)(run % 3u == 0u ? 0xFFFFu : x >> 7);
+            for (i = 0; i < n; i++) {
+                x = x * 1103515245u + 12345u;
+                buf[i] = (uint8_t)(x >> 16);
+            }
+            assert_int_equal(fba_dec_crc16(init, buf, n), crc_bitwise(init, buf, n));
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(range_levels_by_reciprocal_equal_the_division),
         cmocka_unit_test(intra_legality_equals_the_dequantised_test),
+        cmocka_unit_test(crc_table_equals_the_bitwise_crc),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
