@@ -1255,10 +1255,17 @@ static int hidden_frame_header(const core_t *dec, uint32_t from, uint32_t to)
  * from swallowing the start code the decoder must resume at. */
 static int span_has_start_code(const core_t *dec, uint32_t from_bit, uint32_t last_byte)
 {
-    uint32_t i = (from_bit >> 3) + 1u;
-    const uint8_t *b = dec->cfg.buf;
-    for (; i <= last_byte && i + 4u <= dec->fill; i++) {
+    return fba_dec_has_start_code(dec->cfg.buf, dec->fill, (from_bit >> 3) + 1u, last_byte);
+}
+
+int fba_dec_has_start_code(const uint8_t *b, uint32_t fill, uint32_t i, uint32_t last)
+{
+    for (; i <= last && i + 4u <= fill; i++) {
         uint8_t c = b[i + 3u];
+        if (b[i + 2u] > 1u) { /* no code begins at i, i + 1 or i + 2 (each needs a 0 or 1 there) */
+            i += 2u;
+            continue;
+        }
         if (b[i] == 0u && b[i + 1u] == 0u && b[i + 2u] == 1u &&
             (c == 0xBAu || c == 0xBBu || c == 0xB1u || c == 0x01u || c == 0x03u))
             return 1;

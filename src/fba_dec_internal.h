@@ -71,6 +71,10 @@ pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t 
  * fba_dec_intra_legal(idx, q, fq) == (|fba_dequant(q, fba_step_ll(idx, fq))| <= 1860 x QP)
  * for every FAP 3..68, level and fap_quant. */
 uint16_t fba_dec_range_recip(unsigned quant);
+/* Does one of the start codes the decoder acts on (00 00 01 BA/BB/B1/01/03) begin at a byte
+ * i..last of b (and end within fill bytes)? Skips ahead where b[i + 2] > 1 (no code begins at
+ * i, i + 1, i + 2 then). tests/test_fba_dec_fast.c checks it against a plain scan. */
+int fba_dec_has_start_code(const uint8_t *b, uint32_t fill, uint32_t i, uint32_t last);
 /* fba_crc16() with a byte table (the decoder's integrity check): the same CRC for every input. */
 uint16_t fba_dec_crc16(uint16_t crc, const uint8_t *data, size_t n);
 int16_t fba_dec_levels(unsigned v, uint16_t recip);

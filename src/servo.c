@@ -43,9 +43,13 @@ static int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
     uint16_t mw = (uint16_t)(w < 0 ? 0u - (uint16_t)w : (uint16_t)w), hi, lo;
     if (mv > (uint32_t)FAP_SATURATION)
         mv = (uint32_t)FAP_SATURATION;
-    hi = (uint16_t)shr14(mv);
-    lo = (uint16_t)(mv & 0x3FFFu);
-    r = mul16(hi, mw) + shr14(mul16(lo, mw) + 8192u);
+    if (mv < 0x8000u) { /* the usual values: one product, below 2^30 with the rounding */
+        r = shr14(mul16((uint16_t)mv, mw) + 8192u);
+    } else {
+        hi = (uint16_t)shr14(mv);
+        lo = (uint16_t)(mv & 0x3FFFu);
+        r = mul16(hi, mw) + shr14(mul16(lo, mw) + 8192u);
+    }
     return ((v < 0) != (w < 0)) ? -(int32_t)r : (int32_t)r;
 }
 
@@ -63,12 +67,14 @@ static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
     uint16_t mh = (uint16_t)(md >> 16), ml = (uint16_t)md;
     uint16_t gh = (uint16_t)(gain_q16 >> 16), gl = (uint16_t)gain_q16;
     if (mh && gh)
+        return d < 0 ? -(int32_t)PEPFAP_SERVO_SPAN_US : (int32_t)PEPFAP_SERVO_SPAN_US;
+    r = (mul16(ml, gl) + 32768u) >> 16;
+    if (!mh && gh <= 1u) /* the usual drives and gains (< 2 us per unit): one product */
+        r += gh ? ml : 0u;
+    else
+        r += mul16(mh, gl) + mul16(ml, gh);
+    if (r > PEPFAP_SERVO_SPAN_US)
         r = PEPFAP_SERVO_SPAN_US;
-    else {
-        r = mul16(mh, gl) + mul16(ml, gh) + ((mul16(ml, gl) + 32768u) >> 16);
-        if (r > PEPFAP_SERVO_SPAN_US)
-            r = PEPFAP_SERVO_SPAN_US;
-    }
     return d < 0 ? -(int32_t)r : (int32_t)r;
 }
 

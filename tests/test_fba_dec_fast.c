@@ -87,12 +87,51 @@ static void crc_table_equals_the_bitwise_crc(void **state)
         }
 }
 
+/* The start-code scan with its skips against a plain scan: random bytes full of 00 and 01 with
+ * start codes (and near misses: 00 00 01 with another last byte, 00 00 02) planted at random
+ * places, every start and end. */
+static int plain_scan(const uint8_t *b, uint32_t fill, uint32_t i, uint32_t last)
+{
+    for (; i <= last && i + 4u <= fill; i++)
+        if (b[i] == 0u && b[i + 1u] == 0u && b[i + 2u] == 1u &&
+            (b[i + 3u] == 0xBAu || b[i + 3u] == 0xBBu || b[i + 3u] == 0xB1u || b[i + 3u] == 0x01u ||
+             b[i + 3u] == 0x03u))
+            return 1;
+    return 0;
+}
+
+static void start_code_scan_equals_the_plain_scan(void **state)
+{
+    static const uint8_t last_bytes[] = {0xBA, 0xBB, 0xB1, 0x01, 0x03, 0xB2, 0x00, 0x02};
+    uint8_t buf[40];
+    uint32_t x = 7u, i, from, last, found = 0;
+    unsigned run;
+    (void)state;
+    for (run = 0; run < 20000u; run++) {
+        uint32_t fill = 4u + (x >> 9) % (sizeof buf - 3u);
+        for (i = 0; i < fill; i++) {
+            x = x * 1103515245u + 12345u;
+            buf[i] = (uint8_t)((x >> 16) % 4u == 0u ? (x >> 20) : (x >> 18) % 3u);
+        }
+        x = x * 1103515245u + 12345u;
+        i = (x >> 12) % (fill - 3u);
+        buf[i] = 0, buf[i + 1u] = 0, buf[i + 2u] = (uint8_t)((x >> 8) % 5u ? 1u : 2u);
+        buf[i + 3u] = last_bytes[(x >> 4) % sizeof last_bytes];
+        from = (x >> 22) % fill;
+        last = from + (x >> 25) % fill;
+        found += (uint32_t)plain_scan(buf, fill, from, last);
+        assert_int_equal(fba_dec_has_start_code(buf, fill, from, last), plain_scan(buf, fill, from, last));
+    }
+    assert_true(found > 2000u && found < 18000u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(range_levels_by_reciprocal_equal_the_division),
         cmocka_unit_test(intra_legality_equals_the_dequantised_test),
         cmocka_unit_test(crc_table_equals_the_bitwise_crc),
+        cmocka_unit_test(start_code_scan_equals_the_plain_scan),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
