@@ -91,9 +91,15 @@ static uint8_t rg_lo(unsigned code, unsigned quant)
  * divisor's reciprocal recip = 65536 / d + 1 (d = 2..31; 0 for d = 1) gives
  * (v * 60 * recip) >> 16 = v * 60 / d for every v <= 31 (tests/test_fba_dec_fast.c checks
  * every pair against fba_range_levels()). */
-uint16_t fba_dec_range_recip(unsigned quant)
+static const uint16_t range_recip_tab[32] PEPFAP_FLASH = {
+    0, 0, 32769, 21846, 16385, 13108, 10923, 9363,
+    8193, 7282, 6554, 5958, 5462, 5042, 4682, 4370,
+    4097, 3856, 3641, 3450, 3277, 3121, 2979, 2850,
+    2731, 2622, 2521, 2428, 2341, 2260, 2185, 2115};
+
+uint16_t fba_dec_range_recip(unsigned quant) /* from a table: a 32-bit division per frame on AVR */
 {
-    return (uint16_t)(quant <= 1u ? 0u : 65536ul / quant + 1u);
+    return quant < 32u ? PEPFAP_RD_U16(&range_recip_tab[quant]) : (uint16_t)(65536ul / quant + 1u);
 }
 
 int16_t fba_dec_levels(unsigned v, uint16_t recip)
