@@ -381,6 +381,60 @@ static uint8_t bit_length12(uint16_t n)
     return PEPFAP_RD_U8(&nibble_length[l]);
 }
 
+/* floor(2^16 / n) for n = 2..255 (0 for n < 2, not used). */
+static const uint16_t recip_small[256] PEPFAP_FLASH = {
+    0, 0, 32768, 21845, 16384, 13107, 10922, 9362, 8192, 7281,
+    6553, 5957, 5461, 5041, 4681, 4369, 4096, 3855, 3640, 3449,
+    3276, 3120, 2978, 2849, 2730, 2621, 2520, 2427, 2340, 2259,
+    2184, 2114, 2048, 1985, 1927, 1872, 1820, 1771, 1724, 1680,
+    1638, 1598, 1560, 1524, 1489, 1456, 1424, 1394, 1365, 1337,
+    1310, 1285, 1260, 1236, 1213, 1191, 1170, 1149, 1129, 1110,
+    1092, 1074, 1057, 1040, 1024, 1008, 992, 978, 963, 949,
+    936, 923, 910, 897, 885, 873, 862, 851, 840, 829,
+    819, 809, 799, 789, 780, 771, 762, 753, 744, 736,
+    728, 720, 712, 704, 697, 689, 682, 675, 668, 661,
+    655, 648, 642, 636, 630, 624, 618, 612, 606, 601,
+    595, 590, 585, 579, 574, 569, 564, 560, 555, 550,
+    546, 541, 537, 532, 528, 524, 520, 516, 512, 508,
+    504, 500, 496, 492, 489, 485, 481, 478, 474, 471,
+    468, 464, 461, 458, 455, 451, 448, 445, 442, 439,
+    436, 434, 431, 428, 425, 422, 420, 417, 414, 412,
+    409, 407, 404, 402, 399, 397, 394, 392, 390, 387,
+    385, 383, 381, 378, 376, 374, 372, 370, 368, 366,
+    364, 362, 360, 358, 356, 354, 352, 350, 348, 346,
+    344, 343, 341, 339, 337, 336, 334, 332, 330, 329,
+    327, 326, 324, 322, 321, 319, 318, 316, 315, 313,
+    312, 310, 309, 307, 306, 304, 303, 302, 300, 299,
+    297, 296, 295, 293, 292, 291, 289, 288, 287, 286,
+    284, 283, 282, 281, 280, 278, 277, 276, 275, 274,
+    273, 271, 270, 269, 268, 267, 266, 265, 264, 263,
+    262, 261, 260, 259, 258, 257};
+
+/* x / n and x % n for n in 2..255, any 16-bit x, without division steps: q' = (x * r) >> 16 with
+ * r = floor(2^16 / n) = (2^16 - s) / n, 0 <= s < n, is x / n - x * s / (n * 2^16) rounded down,
+ * so q - 1 <= q' <= q for q = floor(x / n); then x - q' * n (no overflow: q' * n <= x) is below
+ * 2n, and one correction step gives q and the remainder. A 16 x 16-bit product and an 8 x 16
+ * one instead of up to 16 restoring steps (the demo link's intra ranges have n < 256). */
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* a call per division costs more than its body */
+#endif
+static inline uint16_t divmod_small(uint16_t x, uint8_t n, uint16_t *rem)
+{
+    uint16_t q = (uint16_t)(((uint32_t)x * PEPFAP_RD_U16(&recip_small[n])) >> 16);
+    uint16_t rm = (uint16_t)(x - (uint16_t)((unsigned)q * n)); /* unsigned: 16-bit on AVR */
+    if (rm >= n) {
+        rm = (uint16_t)(rm - n);
+        q++;
+    }
+    *rem = rm;
+    return q;
+}
+
+uint16_t fba_arith_dec_divmod_small(uint16_t x, uint8_t n, uint16_t *rem) /* for the tests */
+{
+    return divmod_small(x, n, rem);
+}
+
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)
 {
     uint16_t low, high, code, length, t, ns, one, half, cum, a, b, q, rem, lo_off, hi_off;
@@ -410,14 +464,19 @@ pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t 
     cum = (uint16_t)div_steps((uint32_t)t * ns - one, length, k);
     if (cum >= n)
         return PEPFAP_ERR_SYMBOL; /* not reached: t <= length */
-    /* a, b = divmod(length, n): length * 2^(k-1) < n * 2^16, 17 - k steps */
-    x = div_steps((uint32_t)length * half, n, (uint8_t)(17u - k));
-    a = (uint16_t)x;
-    b = (uint16_t)(x >> 16);
-    /* Q, R = divmod(b * cum, n): b * cum * 2^(16-k) < n * 2^16, k steps */
-    x = div_steps((uint32_t)b * (uint16_t)(cum * one), n, k);
-    q = (uint16_t)x;
-    rem = (uint16_t)(x >> 16);
+    if (n >= 2u && n < 256u) { /* by the reciprocal: no steps */
+        a = divmod_small(length, (uint8_t)n, &b);
+        q = divmod_small((uint16_t)((unsigned)b * cum), (uint8_t)n, &rem); /* b * cum < n^2 < 2^16 */
+    } else {
+        /* a, b = divmod(length, n): length * 2^(k-1) < n * 2^16, 17 - k steps */
+        x = div_steps((uint32_t)length * half, n, (uint8_t)(17u - k));
+        a = (uint16_t)x;
+        b = (uint16_t)(x >> 16);
+        /* Q, R = divmod(b * cum, n): b * cum * 2^(16-k) < n * 2^16, k steps */
+        x = div_steps((uint32_t)b * (uint16_t)(cum * one), n, k);
+        q = (uint16_t)x;
+        rem = (uint16_t)(x >> 16);
+    }
     lo_off = (uint16_t)(a * cum + q);
     hi_off = (uint16_t)(lo_off + a + ((uint32_t)rem + b >= n ? 1u : 0u));
     *cum_out = cum;

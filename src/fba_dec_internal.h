@@ -64,6 +64,9 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
  * that target() returns (the symbol is n - 1 - cum) and the consume() of that symbol, with the
  * same results, registers and bit positions for every state and input, errors included. */
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum);
+/* x / n (and x % n in *rem) for n in 2..255 by a reciprocal from a table (uniform()'s small
+ * ranges); tests/test_fba_arith_dec.c checks every x and n. */
+uint16_t fba_arith_dec_divmod_small(uint16_t x, uint8_t n, uint16_t *rem);
 
 /* Fast paths of fba_dec.c, exposed for tests/test_fba_dec_fast.c (which checks them against the
  * plain formulas for every argument they take):

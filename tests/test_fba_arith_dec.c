@@ -332,12 +332,27 @@ static void longest_renormalisations_at_every_zero_run(void **state)
     assert_true(fine > 1000u);
 }
 
+/* The reciprocal division of the small uniform ranges: every 16-bit x for every n in 2..255. */
+static void small_divisions_are_exact(void **state)
+{
+    unsigned n;
+    uint32_t x;
+    (void)state;
+    for (n = 2; n < 256u; n++)
+        for (x = 0; x < 65536u; x++) {
+            uint16_t rem = 0xFFFFu, q = fba_arith_dec_divmod_small((uint16_t)x, (uint8_t)n, &rem);
+            if (q != x / n || rem != x % n)
+                fail_msg("%lu / %u: %u rem %u", (unsigned long)x, n, q, rem);
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(chains_from_reset_match_the_plain_formulas),
         cmocka_unit_test(uniform_symbols_match_the_plain_formulas),
         cmocka_unit_test(longest_renormalisations_at_every_zero_run),
+        cmocka_unit_test(small_divisions_are_exact),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
