@@ -10,6 +10,7 @@
 #ifndef PEPFAP_FBA_DEC_INTERNAL_H
 #define PEPFAP_FBA_DEC_INTERNAL_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "fba_internal.h" /* the codec constants: FBA_STUFF_RUN, FBA_REWIND_BITS, FBA_Q1.. */
@@ -63,6 +64,9 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
  * that target() returns (the symbol is n - 1 - cum) and the consume() of that symbol, with the
  * same results, registers and bit positions for every state and input, errors included. */
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum);
+/* x / n (and x % n in *rem) for n in 2..255 by a reciprocal from a table (uniform()'s small
+ * ranges); tests/test_fba_arith_dec.c checks every x and n. */
+uint16_t fba_arith_dec_divmod_small(uint16_t x, uint8_t n, uint16_t *rem);
 
 /* Fast paths of fba_dec.c, exposed for tests/test_fba_dec_fast.c (which checks them against the
  * plain formulas for every argument they take):
@@ -70,6 +74,12 @@ pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t 
  * fba_dec_intra_legal(idx, q, fq) == (|fba_dequant(q, fba_step_ll(idx, fq))| <= 1860 x QP)
  * for every FAP 3..68, level and fap_quant. */
 uint16_t fba_dec_range_recip(unsigned quant);
+/* Does one of the start codes the decoder acts on (00 00 01 BA/BB/B1/01/03) begin at a byte
+ * i..last of b (and end within fill bytes)? Skips ahead where b[i + 2] > 1 (no code begins at
+ * i, i + 1, i + 2 then). tests/test_fba_dec_fast.c checks it against a plain scan. */
+int fba_dec_has_start_code(const uint8_t *b, uint32_t fill, uint32_t i, uint32_t last);
+/* fba_crc16() with a byte table (the decoder's integrity check): the same CRC for every input. */
+uint16_t fba_dec_crc16(uint16_t crc, const uint8_t *data, size_t n);
 int16_t fba_dec_levels(unsigned v, uint16_t recip);
 int fba_dec_intra_legal(unsigned idx, int32_t q, unsigned fq);
 

@@ -43,9 +43,13 @@ static int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
     uint16_t mw = (uint16_t)(w < 0 ? 0u - (uint16_t)w : (uint16_t)w), hi, lo;
     if (mv > (uint32_t)FAP_SATURATION)
         mv = (uint32_t)FAP_SATURATION;
-    hi = (uint16_t)shr14(mv);
-    lo = (uint16_t)(mv & 0x3FFFu);
-    r = mul16(hi, mw) + shr14(mul16(lo, mw) + 8192u);
+    if (mv < 0x8000u) { /* the usual values: one product, below 2^30 with the rounding */
+        r = shr14(mul16((uint16_t)mv, mw) + 8192u);
+    } else {
+        hi = (uint16_t)shr14(mv);
+        lo = (uint16_t)(mv & 0x3FFFu);
+        r = mul16(hi, mw) + shr14(mul16(lo, mw) + 8192u);
+    }
     return ((v < 0) != (w < 0)) ? -(int32_t)r : (int32_t)r;
 }
 
@@ -63,12 +67,14 @@ static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
     uint16_t mh = (uint16_t)(md >> 16), ml = (uint16_t)md;
     uint16_t gh = (uint16_t)(gain_q16 >> 16), gl = (uint16_t)gain_q16;
     if (mh && gh)
+        return d < 0 ? -(int32_t)PEPFAP_SERVO_SPAN_US : (int32_t)PEPFAP_SERVO_SPAN_US;
+    r = (mul16(ml, gl) + 32768u) >> 16;
+    if (!mh && gh <= 1u) /* the usual drives and gains (< 2 us per unit): one product */
+        r += gh ? ml : 0u;
+    else
+        r += mul16(mh, gl) + mul16(ml, gh);
+    if (r > PEPFAP_SERVO_SPAN_US)
         r = PEPFAP_SERVO_SPAN_US;
-    else {
-        r = mul16(mh, gl) + mul16(ml, gh) + ((mul16(ml, gl) + 32768u) >> 16);
-        if (r > PEPFAP_SERVO_SPAN_US)
-            r = PEPFAP_SERVO_SPAN_US;
-    }
     return d < 0 ? -(int32_t)r : (int32_t)r;
 }
 
@@ -158,34 +164,57 @@ static int channel_ok(const pepfap_servo_channel_t *ch)
     return 1;
 }
 
+/* A calibrated map's channel c may only narrow the compiled-in limits of hard's. Out of line, so
+ * that only one channel copy at a time is on the stack (init is the deepest point of the
+ * receiver's stack, which is measured: issue 11). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int narrows_hard(const pepfap_servo_map_t *hard, unsigned c, uint16_t min_us, uint16_t max_us)
+{
+    pepfap_servo_channel_t h;
+    read_channel(&h, &hard->channel[c]);
+    return channel_ok(&h) && min_us >= h.min_us && max_us <= h.max_us;
+}
+
+/* Channel c of a map being checked: in RAM for a calibrated map (hard given), else as stored. */
+static void check_channel(pepfap_servo_channel_t *ch, const pepfap_servo_map_t *map,
+                          const pepfap_servo_map_t *hard, unsigned c)
+{
+    if (hard)
+        *ch = map->channel[c];
+    else
+        read_channel(ch, &map->channel[c]);
+}
+
+/* Every channel is checked before *servo is written (a refused map leaves it as it was); no
+ * second servo state on the stack. */
 static pepfap_err_t init_common(pepfap_servo_t *servo, const pepfap_servo_map_t *map,
                                 const pepfap_servo_map_t *hard)
 {
-    pepfap_servo_t tmp;
     unsigned c;
     if (!servo || !map || !map->channel || (hard && !hard->channel))
         return PEPFAP_ERR_NULL;
     if (map->count < 1u || map->count > PEPFAP_SERVO_MAX_CHANNELS || map->relax_after < 1u ||
         map->relax_slew_us < 1u || (hard && hard->count != map->count))
         return PEPFAP_ERR_ARG;
-    memset(&tmp, 0, sizeof tmp);
-    tmp.map = map;
-    tmp.hard = hard ? hard->channel : NULL;
     for (c = 0; c < map->count; c++) {
         pepfap_servo_channel_t ch;
-        map_channel(&ch, &tmp, c);
+        check_channel(&ch, map, hard, c);
         if (!channel_ok(&ch))
             return PEPFAP_ERR_ARG;
-        if (hard) { /* a calibrated copy may only narrow the compiled-in limits */
-            pepfap_servo_channel_t h;
-            read_channel(&h, &hard->channel[c]);
-            if (!channel_ok(&h) || ch.min_us < h.min_us || ch.max_us > h.max_us)
-                return PEPFAP_ERR_ARG;
-        }
-        tmp.pulse_us[c] = ch.neutral_us;
+        if (hard && !narrows_hard(hard, c, ch.min_us, ch.max_us))
+            return PEPFAP_ERR_ARG;
     }
-    tmp.state = PEPFAP_SERVO_OFF;
-    *servo = tmp;
+    memset(servo, 0, sizeof *servo);
+    servo->map = map;
+    servo->hard = hard ? hard->channel : NULL;
+    for (c = 0; c < map->count; c++) {
+        pepfap_servo_channel_t ch;
+        check_channel(&ch, map, hard, c);
+        servo->pulse_us[c] = ch.neutral_us;
+    }
+    servo->state = PEPFAP_SERVO_OFF;
     return PEPFAP_OK;
 }
 
