@@ -20,8 +20,8 @@
  *   every frame: pepfap_anim_tick(&a, &pep); pep_to_fap(&pep, pepfap_anim_options(&a), &fap);
  *
  * Fixed point (Q14 PEPs, integer frames), no heap, no float, no global data: the state is the
- * caller's struct (244 bytes on AVR), the same bits on every ISA. The random layers come
- * from a 32-bit xorshift seeded by the caller, so a test (or a second board) can replay them.
+ * caller's struct (245 bytes on AVR), the same bits on every ISA. The random layers come
+ * from a 32-bit LCG seeded by the caller, so a test (or a second board) can replay them.
  *
  * The figures the idle layer follows (defaults, scaled by the config):
  *  - spontaneous blinks: about 17 per minute at rest, more in conversation, fewer when reading,
@@ -31,8 +31,9 @@
  *  - one blink lasts a few hundred milliseconds, the lid closing faster than it opens
  *    (VanderWerf et al. 2003, "Eyelid movements: behavioral studies of blinking in humans",
  *    J Neurophysiol 89; Caffier et al. 2003, "Experimental evaluation of eye-blink parameters
- *    as a drowsiness measure", Eur J Appl Physiol 89): here closing 70 to 95 ms, opening 160 to
- *    260 ms; our choice, not a cited figure: 1 blink in 12 is followed by a second 100 ms later;
+ *    as a drowsiness measure", Eur J Appl Physiol 89): here closing 70 to 94 ms, opening 160 to
+ *    259 ms; our choice, not a cited figure: 1 blink in 12 (21 in 256) is followed by a second
+ *    100 ms later, with the same phases;
  *  - gaze shifts (saccades) every 0.8 to 3 s when idle, taking 1 to 2 frames (a saccade of 5 to
  *    15 degrees takes 30 to 60 ms: Carpenter, Movements of the Eyes, 1988), plus a slow drift;
  *  - breathing at 15 breaths per minute (rest: 12 to 20), a small opening of jaw and lips.
@@ -103,6 +104,7 @@ typedef struct {
     uint8_t moving;                    /* regions on their way */
     uint8_t synced;                    /* all four started together: region[0]'s clock is theirs */
     uint8_t right_same;                /* bit j: right[j] moves as value[j] (same from, same to) */
+    uint8_t right_lazy;                /* base.right not kept: it is base.value's first six */
     uint32_t rng;
     uint16_t frames_per_ms16;          /* fps * 2^16 / 1000 */
     uint32_t per_rate16;               /* 2^16 / blink_rate */

@@ -5,10 +5,12 @@
 #   make bench-anim-avr   pepfap_anim_tick() cycles on the ATmega328P (simavr, avr-gcc -Os, Timer1
 #                         at prescaler 1), 10,000 ticks at 25 fps in three loads: the idle face
 #                         (blinks, glances, drift, breath), idle + speech 3 s of every 8, and all of
-#                         that + a transition of all four regions every 2 s; RESULT lines into
+#                         that + a transition of all four regions every 2 s, and "forced": all
+#                         of that with a blink and a saccade made to start in one tick, mid-
+#                         transition, every 2 s (bench/avr/anim_cycles.c); RESULT lines into
 #                         build/bench/results/anim.txt (BENCHMARKS.md)
 ANIM_BENCH_DIR := $(BUILD)/bench/anim
-ANIM_LOADS     := idle:-DNO_TRANS=1+-DNO_SPEECH=1 idle_speech:-DNO_TRANS=1 all:
+ANIM_LOADS     := idle:-DNO_TRANS=1+-DNO_SPEECH=1 idle_speech:-DNO_TRANS=1 all: forced:-DFORCE_EVENTS=1
 define anim_elf
 $(ANIM_BENCH_DIR)/$(1).elf: bench/avr/anim_cycles.c $$(LIB_SRCS) $$(wildcard include/*.h) $$(wildcard src/*.h)
 	@mkdir -p $$(dir $$@)

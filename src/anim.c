@@ -2,14 +2,20 @@
 /* pepfap_anim: transitions, idle behaviour and speech as PEP frames (include/pepfap_anim.h).
  * Q14 throughout; nothing depends on the width of int.
  *
- * Cost (issue 15: <= 4,000 AVR cycles per tick, mean and worst; make bench-anim-avr): no
- * division and no 32-bit shift loop in a tick. Products are 16 x 16 bit (pepfap_q14.h: four
- * inline MULs on AVR, the rounding without a shift); a 32-bit value shifted by 14 is shifted
- * left by 2 and its upper half taken (avr-gcc -Os shifts right by 14 in a 14-step loop); the
- * divisions by constants are exact multiply-shifts (tests/test_anim.c, integer_shortcuts,
- * checks them and the one-rounding smoothstep over their whole input ranges), 1 / n for the short blink and saccade phases comes from a table; only the
- * regions on their way are interpolated. Same results, bit for bit: the anim vectors
- * (tests/vec_anim.c, every ISA) and the hash of bench/avr/anim_cycles.c did not change. */
+ * Cost (issue 15: <= 4,000 AVR cycles per tick, mean and worst; make bench-anim-avr, whose load
+ * "forced" lines up a blink and a saccade start with a transition and speech): no division and
+ * no 32-bit shift loop in a tick. Products are 16 x 16 bit (pepfap_q14.h: four inline MULs on
+ * AVR, the rounding without a shift; a q < 1 known to the caller skips the q = 1 branch); the
+ * divisions by constants are exact multiply-shifts (tests/test_anim.c, integer_shortcuts, checks
+ * them and the one-rounding smoothstep over their whole input ranges); 1 / n for the short blink
+ * and saccade phases comes from a table. Only the regions on their way are interpolated, and four
+ * started together share one clock, one curve and one run of values (synced), the right values
+ * that follow their left ones not even kept (right_lazy). The work of an event is spread: a
+ * saccade's direction from one random number at its start, its fixation drawn in the tick after
+ * it; a blink's wait and its phases drawn in the two ticks after the one before, so its start
+ * costs what any of its frames does. AVR assembly for the three inner loops (the interpolation,
+ * the LCG step, the frame copy); the plain C elsewhere gives the same bits (tests/vec_anim.c on
+ * host, i686, s390x and AVR). */
 #include "pepfap_anim.h"
 
 #include <stddef.h> /* offsetof */
@@ -242,9 +248,11 @@ static unsigned region_of(unsigned j)
 
 /* ---- random ----------------------------------------------------------------------------------- */
 
-/* A 32-bit linear congruential generator (Numerical Recipes' constants), of which only the
- * high bits are used: one 32-bit multiply (the three variable-length 32-bit shifts of a
- * xorshift are loops on AVR and cost more). Plenty for blink timing and glances. */
+/* A 32-bit linear congruential generator (Numerical Recipes' constants), of which only bits 8
+ * to 31 are used (bit k of an LCG modulo 2^32 repeats every 2^(k+1) numbers): one 32-bit
+ * multiply (the three variable-length 32-bit shifts of a xorshift are loops on AVR and cost
+ * more). Plenty for blink timing and glances; one number gives several fields (drift: both axes;
+ * a saccade: yaw, pitch and its length). */
 #if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
 /* r * 1664525 + 1013904223 mod 2^32 on the bytes: 1664525 = 0x19660D, so nine 8 x 8 bit MULs
  * (the partial products below bit 32), then the constant added as the subtraction of its
@@ -319,10 +327,11 @@ static uint16_t mul_shr14(uint16_t u, uint16_t k) { return mulhi((uint16_t)(u <<
 
 /* ---- idle: blinks ------------------------------------------------------------------------------ */
 
-static void schedule_blink(pepfap_anim_t *a)
+/* The wait to the next blink from a random number r (its top 14 bits). */
+static void schedule_blink(pepfap_anim_t *a, uint32_t r)
 {
     /* 1000 + 6000 u^2 ms: 1 to 7 s, mean 3 s, most of them short */
-    uint16_t u = rnd_q14(a), ms = (uint16_t)(1000u + mul_shr14(mul_shr14(u, u), 6000u)), ph, pl;
+    uint16_t u = (uint16_t)((uint16_t)(r >> 16) >> 2), ms = (uint16_t)(1000u + mul_shr14(mul_shr14(u, u), 6000u)), ph, pl;
     if (a->cfg.blink_rate <= 0) {
         a->blink_wait = 65535u;
         return;
@@ -337,15 +346,36 @@ static void schedule_blink(pepfap_anim_t *a)
         a->blink_wait = 1u;
 }
 
-static void start_blink(pepfap_anim_t *a)
+/* The next blink, planned over the two ticks after a blink (and in init), not in the costlier
+ * ones of its start and end. The wait: a double blink (may_double, bits 8..15 of one random
+ * number: 21 / 256, about 1 in 12) 100 ms on, the same again; else the wait from its top bits,
+ * and new phases to draw (blink_close 0). */
+static void plan_wait(pepfap_anim_t *a, uint8_t may_double)
 {
-    uint8_t c = (uint8_t)ms_to_frames(a, (uint16_t)(70u + mul_shr14(rnd_q14(a), 25u)));
-    uint8_t o = (uint8_t)ms_to_frames(a, (uint16_t)(160u + mul_shr14(rnd_q14(a), 100u)));
+    uint32_t r = rnd(a);
+    if (may_double && !a->blink_again && (uint8_t)((uint16_t)r >> 8) < 21u) {
+        a->blink_again = 1;
+        a->blink_wait = ms_to_frames(a, 100u);
+        if (a->blink_wait == 0u)
+            a->blink_wait = 1u;
+    } else {
+        a->blink_again = 0;
+        a->blink_close = 0;
+        schedule_blink(a, r);
+    }
+}
+
+/* Then its closing (70 to 94 ms) and opening (160 to 259 ms) frames, from the two top bytes of a
+ * second random number, in a tick after that. */
+static void plan_phases(pepfap_anim_t *a)
+{
+    uint32_t r = rnd(a);
+    uint8_t c = (uint8_t)ms_to_frames(a, (uint16_t)(70u + ((uint16_t)((uint8_t)(r >> 24) * 25u) >> 8)));
+    uint8_t o = (uint8_t)ms_to_frames(a, (uint16_t)(160u + ((uint16_t)((uint8_t)(r >> 16) * 100u) >> 8)));
     a->blink_close = c ? c : 1u;
     a->blink_open = o ? o : 1u;
     a->blink_rc = recip(a->blink_close); /* 1 / phase, once a blink, from the table */
     a->blink_ro = recip(a->blink_open);
-    a->blink_pos = 1u;
 }
 
 /* How closed the lids are in this frame of a blink, Q14: up to 1 over the closing frames, down
@@ -370,18 +400,18 @@ static pepfap_q14_t step_blink(pepfap_anim_t *a)
         b = blink_amount(a);
         if (++a->blink_pos > a->blink_close + a->blink_open) {
             a->blink_pos = 0;
-            if (!a->blink_again && rnd_q14(a) < ONE / 12u) { /* a double blink, 100 ms on */
-                a->blink_again = 1;
-                a->blink_wait = ms_to_frames(a, 100u);
-                if (a->blink_wait == 0u)
-                    a->blink_wait = 1u;
-            } else {
-                a->blink_again = 0;
-                schedule_blink(a);
-            }
+            a->blink_wait = 0; /* the next one: its wait in the next tick, its phases after */
         }
-    } else if (a->blink_wait != 65535u && --a->blink_wait == 0u) {
-        start_blink(a);
+        return b;
+    }
+    if (a->blink_wait == 0u)
+        plan_wait(a, 1u);
+    else if (a->blink_close == 0u)
+        plan_phases(a);
+    if (a->blink_wait != 65535u && --a->blink_wait == 0u) {
+        if (a->blink_close == 0u) /* a wait of one frame (a frame rate of 1) */
+            plan_phases(a);
+        a->blink_pos = 1u;
         b = blink_amount(a);
         a->blink_pos++;
     }
@@ -393,33 +423,37 @@ static pepfap_q14_t step_blink(pepfap_anim_t *a)
 static void step_gaze(pepfap_anim_t *a, unsigned idle)
 {
     unsigned k;
+    if ((idle & PEPFAP_IDLE_SACCADE) && !a->saccade_pos && a->saccade_wait == 0u) {
+        /* the fixation after a saccade, 0.8 to 3 s: a random number of its own, in the tick
+         * after the move rather than the costlier ones of its start and end */
+        a->saccade_wait = ms_to_frames(a, (uint16_t)(800u + mul_shr14(rnd_q14(a), 2200u)));
+        if (a->saccade_wait == 0u)
+            a->saccade_wait = 1u;
+    }
     if ((idle & PEPFAP_IDLE_SACCADE) && !a->saccade_pos && --a->saccade_wait == 0u) {
-        /* a new direction: yaw within +-0.35, pitch within +-0.2 of the expression's gaze:
-         * d * 70 / 100 and d * 40 / 100 (C division, toward 0) as m / 10 and m / 5 of the
-         * magnitude by multiply-shift, exact for these m < 2^16 */
-        int16_t dy = (int16_t)((int16_t)rnd_q14(a) - 8192), dp;
-        uint16_t my = (uint16_t)(mulhi((uint16_t)((uint16_t)(dy < 0 ? -dy : dy) * 7u), 52429u) >> 3), mp;
-        int16_t yaw = (int16_t)(dy < 0 ? -(int16_t)my : (int16_t)my), pitch;
-        dp = (int16_t)((int16_t)rnd_q14(a) - 8192);
-        mp = (uint16_t)(mulhi((uint16_t)((uint16_t)(dp < 0 ? -dp : dp) * 2u), 52429u) >> 2);
-        pitch = (int16_t)(dp < 0 ? -(int16_t)mp : (int16_t)mp);
+        /* a new direction from one random number: yaw within +-0.35 (bits 16..31), pitch within
+         * +-0.2 (bits 8..14, the middle of each of 128 steps) of the expression's gaze, one or
+         * two frames (bit 15) */
+        uint32_t r = rnd(a);
+        uint16_t lo = (uint16_t)r;
+        int16_t yaw = (int16_t)((int16_t)mulhi((uint16_t)(r >> 16), 11469u) - 5734);
+        int16_t pitch = (int16_t)((int16_t)mulhi((uint16_t)((uint16_t)(lo << 1) & 0xFE00u) | 0x100u, 6554u) - 3277);
         a->gaze_from[0] = a->gaze_now[0];
         a->gaze_from[1] = a->gaze_now[1];
         a->gaze_to[0] = mul(a->cfg.gaze_scale, yaw);
         a->gaze_to[1] = mul(a->cfg.gaze_scale, pitch);
-        a->saccade_len = (uint8_t)((a->cfg.fps >= 40u ? 2u : 1u) + (rnd_q14(a) < ONE / 2u ? 1u : 0u));
+        a->saccade_len = (uint8_t)((a->cfg.fps >= 40u ? 2u : 1u) + (lo & 0x8000u ? 1u : 0u));
         a->saccade_pos = 1;
         a->saccade_r = recip(a->saccade_len);
-        a->saccade_wait = ms_to_frames(a, (uint16_t)(800u + mul_shr14(rnd_q14(a), 2200u)));
-        if (a->saccade_wait == 0u)
-            a->saccade_wait = 1u;
     }
     if (a->saccade_pos) {
         pepfap_q14_t e = (pepfap_q14_t)(a->saccade_pos >= a->saccade_len ? ONE : (uint16_t)(a->saccade_pos * a->saccade_r));
         for (k = 0; k < 2u; k++)
             a->gaze_now[k] = (pepfap_q14_t)(a->gaze_from[k] + mul(e, (int16_t)(a->gaze_to[k] - a->gaze_from[k])));
-        if (++a->saccade_pos > a->saccade_len)
+        if (++a->saccade_pos > a->saccade_len) {
             a->saccade_pos = 0;
+            a->saccade_wait = 0; /* there: the fixation drawn in the next tick */
+        }
     }
     if (idle & PEPFAP_IDLE_DRIFT) {
         /* a slow random walk pulled back to 0: steps of at most 0.004, 1/32 of the way home; one
@@ -534,12 +568,15 @@ static void step_speech(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 /* ---- transitions --------------------------------------------------------------------------------- */
 
 /* The values of PEP ids [lo, hi) (one region, or all of them) at curve value e: at e = 1 their
- * targets, else interpolated; the right values of the sided ids (< 6) along: one whose from and
- * to are its left value's (right_same, set by pepfap_anim_target: an expression, both sides
- * alike) takes the left one's result, the same inputs, the same bits, no product. */
+ * targets, else interpolated; the right values of the sided ids (< 6) along (unless right_lazy):
+ * one whose from and to are its left value's (right_same, set by pepfap_anim_target: an
+ * expression, both sides alike) takes the left one's result, the same inputs, the same bits, no
+ * product. */
 static void range_values(pepfap_anim_t *a, uint8_t lo, uint8_t hi, pepfap_q14_t e)
 {
     uint8_t j, end = (uint8_t)(hi < PEPFAP_NUM_SIDED_PEPS ? hi : PEPFAP_NUM_SIDED_PEPS), same;
+    if (a->right_lazy)
+        end = lo; /* the right values are the left ones: not kept */
     if (e == ONE) {
         for (j = lo; j < hi; j++)
             a->base.value[j] = a->to.value[j];
@@ -600,6 +637,10 @@ static void step_regions(pepfap_anim_t *a)
             g->elapsed = g->frames; /* arrived: exactly the target, then still */
             a->moving = 0;
         }
+        /* every right value follows its left one (an expression on the whole face): base.right
+         * is not kept on the way (right_lazy; the tick copies the left values, a target writes
+         * them back first) */
+        a->right_lazy = (uint8_t)(a->right_same == 0x3Fu);
         range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
         return;
     }
@@ -632,6 +673,25 @@ static void step_regions(pepfap_anim_t *a)
             range_values(a, PEPFAP_RD_U8(&region_first[r]), PEPFAP_RD_U8(&region_first[r + 1u]), e[r]);
 }
 
+#if defined(__AVR__)
+/* n4 * 4 bytes from src to dst, four at a time through post-incremented pointers (LD Z+ / ST X+,
+ * 4.75 cycles a byte; avr-gcc's struct copy loop takes 7); returns the end of dst. */
+PEPFAP_INLINE uint8_t *copy4(uint8_t *dst, const uint8_t *src, uint8_t n4)
+{
+    __asm__ volatile("1:\n\t"
+                     "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                     "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                     "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                     "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
+                     "dec %2\n\t"
+                     "brne 1b"
+                     : "+z"(src), "+x"(dst), "+r"(n4)
+                     :
+                     : "memory");
+    return dst;
+}
+#endif
+
 /* ---- API ---------------------------------------------------------------------------------------- */
 
 void pepfap_anim_config_default(pepfap_anim_config_t *cfg)
@@ -662,7 +722,8 @@ pepfap_err_t pepfap_anim_init(pepfap_anim_t *a, const pepfap_anim_config_t *cfg)
     a->ms_per_frame = (uint16_t)(1000u / cfg->fps);
     a->ms_rem = (uint8_t)(1000u % cfg->fps);
     a->breath_inc = (uint16_t)((65536u + 2u * cfg->fps) / (4u * cfg->fps));
-    schedule_blink(a);
+    plan_wait(a, 0u);
+    plan_phases(a);
     a->saccade_wait = ms_to_frames(a, (uint16_t)(800u + mul_shr14(rnd_q14(a), 2200u)));
     if (a->saccade_wait == 0u)
         a->saccade_wait = 1u;
@@ -679,6 +740,10 @@ pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_frame_t *to, 
     if (!(regions & PEPFAP_REGION_ALL) || (regions & ~PEPFAP_REGION_ALL) || (unsigned)ease > PEPFAP_EASE_DAMPED ||
         duration_ms > 60000u)
         return PEPFAP_ERR_ARG;
+    if (a->right_lazy) { /* the right values the tick took from the left ones, written back */
+        memcpy(a->base.right, a->base.value, sizeof a->base.right);
+        a->right_lazy = 0;
+    }
     for (j = 0; j < NVAL; j++) {
         pepfap_q14_t v = *val((pepfap_pep_frame_t *)to, j);
         r = region_of(j);
@@ -764,27 +829,23 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     /* transitions, per region: only the regions on their way cost anything */
     if (a->moving)
         step_regions(a);
+    /* the frame; with right_lazy the right values are the left ones */
 #if defined(__AVR__)
     {
-        /* the 36 bytes four at a time through post-incremented pointers (LD Z+ / ST X+, 4.75
-         * cycles a byte; avr-gcc's struct copy loop takes 7) */
-        const uint8_t *src = (const uint8_t *)&a->base;
-        uint8_t *dst = (uint8_t *)out, n4 = (uint8_t)(sizeof *out / 4u);
-        typedef char frame_is_4_byte_steps[sizeof *out % 4u == 0 ? 1 : -1];
+        typedef char frame_is_4_byte_steps[sizeof out->value % 4u == 0 && sizeof out->right % 4u == 0 &&
+                                                   offsetof(pepfap_pep_frame_t, right) == sizeof out->value
+                                               ? 1
+                                               : -1];
+        uint8_t *dst = (uint8_t *)out;
         (void)sizeof(frame_is_4_byte_steps);
-        __asm__ volatile("1:\n\t"
-                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
-                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
-                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
-                         "ld __tmp_reg__, %a0+\n\tst %a1+, __tmp_reg__\n\t"
-                         "dec %2\n\t"
-                         "brne 1b"
-                         : "+z"(src), "+x"(dst), "+r"(n4)
-                         :
-                         : "memory");
+        dst = copy4(dst, (const uint8_t *)a->base.value, (uint8_t)(sizeof out->value / 4u));
+        (void)copy4(dst, (const uint8_t *)(a->right_lazy ? a->base.value : a->base.right),
+                    (uint8_t)(sizeof out->right / 4u));
     }
 #else
     *out = a->base;
+    if (a->right_lazy)
+        memcpy(out->right, a->base.value, sizeof out->right);
 #endif
     /* speech: lips and jaw, on top of the expression's mouth */
     if (a->speaking && a->track) {
@@ -794,6 +855,7 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + mul(s, ONE / 25)); /* 0.04 */
         out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + mul(s, ONE / 33)); /* 0.03 */
     }
+    /* gaze: saccades and drift, both eyes alike */
     step_gaze(a, idle);
     if (idle & (PEPFAP_IDLE_SACCADE | PEPFAP_IDLE_DRIFT)) {
         pepfap_q14_t dy = (pepfap_q14_t)(a->gaze_now[0] + a->drift[0]), dp = (pepfap_q14_t)(a->gaze_now[1] + a->drift[1]);

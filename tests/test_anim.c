@@ -42,13 +42,13 @@ static void easing_curves(void **state)
 
 /* The tick's integer shortcuts (src/anim.c, issue 15) against the plain forms they replaced, over
  * their whole input ranges: smoothstep in one rounding against the earlier x^2 split in 14-bit
- * halves, rounded twice (through the public pepfap_ease, every t); and the exact divisions by
+ * halves, rounded twice (through the public pepfap_ease, every t); the exact divisions by
  * constants (m * 52429 >> 19 == m / 10, >> 18 == m / 5 for every 16-bit m; the coarticulation
- * weight and the saccade's yaw and pitch in C's truncating division, every input). */
+ * weight in C's truncating division, every input); the blink wait scaled by 1 / rate in 16-bit
+ * halves against the 32-bit product it replaced (every wait, rates 0.1 to 2). */
 static void integer_shortcuts(void **state)
 {
-    uint32_t x, m;
-    int32_t d;
+    uint32_t x, m, rate;
     (void)state;
     for (x = 0; x <= ONE; x++) {
         uint32_t sq = x * x, b = 3u * ONE - 2u * x, hi = sq >> 14, lo = sq & 0x3FFFu;
@@ -61,11 +61,10 @@ static void integer_shortcuts(void **state)
     }
     for (m = 0; m <= 80u; m++) /* speech: (80 - left) * 8192 / 80 */
         assert_int_equal(((m * 512u) * 52429u) >> 18, m * 8192u / 80u);
-    for (d = -8192; d < 8192; d++) { /* saccade: d * 70 / 100 and d * 40 / 100 */
-        uint32_t ad = (uint32_t)(d < 0 ? -d : d);
-        int32_t y = (int32_t)(((ad * 7u) * 52429u) >> 19), p = (int32_t)(((ad * 2u) * 52429u) >> 18);
-        assert_int_equal(d < 0 ? -y : y, d * 2 * 35 / 100);
-        assert_int_equal(d < 0 ? -p : p, d * 2 * 20 / 100);
+    for (rate = 1638; rate <= 32767; rate += 97) { /* blink: (ms * (2^30 / rate) mod 2^32) >> 16 */
+        uint32_t per = (1ul << 30) / rate, ph = per >> 16, pl = per & 0xFFFFu;
+        for (m = 1000; m <= 7000u; m++)
+            assert_int_equal((uint16_t)(m * ph + ((m * pl) >> 16)), (uint32_t)(m * per) >> 16);
     }
 }
 
@@ -229,6 +228,44 @@ static void saccade_statistics(void **state)
     }
 }
 
+/* The saccades' directions come from bit fields of one random number: over ten minutes they span
+ * the cited ranges (yaw +-0.35, pitch +-0.2) on both sides and centre on the expression's gaze. */
+static void saccade_range(void **state)
+{
+    pepfap_anim_config_t cfg;
+    pepfap_pep_frame_t out;
+    unsigned k, n = 0;
+    int yaw_min = 0, yaw_max = 0, pitch_min = 0, pitch_max = 0, prev = 0;
+    long sum = 0;
+    (void)state;
+    pepfap_anim_config_default(&cfg);
+    cfg.idle = PEPFAP_IDLE_SACCADE;
+    cfg.seed = 31337;
+    assert_int_equal(pepfap_anim_init(&anim, &cfg), PEPFAP_OK);
+    for (k = 0; k < 25u * 600u; k++) {
+        int yaw, pitch;
+        assert_int_equal(pepfap_anim_tick(&anim, &out), PEPFAP_OK);
+        yaw = out.value[PEPFAP_PEP_2_2];
+        pitch = out.value[PEPFAP_PEP_2_3];
+        yaw_min = yaw < yaw_min ? yaw : yaw_min;
+        yaw_max = yaw > yaw_max ? yaw : yaw_max;
+        pitch_min = pitch < pitch_min ? pitch : pitch_min;
+        pitch_max = pitch > pitch_max ? pitch : pitch_max;
+        if (yaw != prev) {
+            sum += yaw;
+            n++;
+        }
+        prev = yaw;
+    }
+    print_message("saccades: yaw %d..%d, pitch %d..%d, mean yaw %ld over %u\n", yaw_min, yaw_max, pitch_min, pitch_max,
+                  sum / (long)n, n);
+    assert_true(yaw_min >= -ONE * 35 / 100 - 2 && yaw_min < -ONE * 3 / 10);
+    assert_true(yaw_max <= ONE * 35 / 100 + 2 && yaw_max > ONE * 3 / 10);
+    assert_true(pitch_min >= -ONE / 5 - 2 && pitch_min < -ONE * 15 / 100);
+    assert_true(pitch_max <= ONE / 5 + 2 && pitch_max > ONE * 15 / 100);
+    assert_true(n > 200u && sum / (long)n > -ONE / 20 && sum / (long)n < ONE / 20);
+}
+
 /* "papa mama": p a p a m a m a, then rest. */
 static const pepfap_viseme_key_t papa_mama[] = {
     {1, 0}, {10, 120}, {1, 280}, {10, 400}, {1, 600}, {10, 720}, {1, 880}, {10, 1000}, {0, 1200},
@@ -304,7 +341,7 @@ int main(void)
         cmocka_unit_test(easing_curves),      cmocka_unit_test(transitions_per_region),
         cmocka_unit_test(blink_statistics),   cmocka_unit_test(saccade_statistics),
         cmocka_unit_test(speech_papa_mama),   cmocka_unit_test(replay_by_seed),
-        cmocka_unit_test(integer_shortcuts),
+        cmocka_unit_test(integer_shortcuts),  cmocka_unit_test(saccade_range),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

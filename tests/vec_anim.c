@@ -7,7 +7,7 @@
 #include "vec.h"
 
 #ifndef VEC_ANIM_CRC
-#define VEC_ANIM_CRC 1344162223ul /* x86-64 gcc 12; i686, s390x and AVR must match */
+#define VEC_ANIM_CRC 2847159320ul /* x86-64 gcc 12; i686, s390x and AVR must match */
 #endif
 
 static uint32_t crc_add(uint32_t crc, const pepfap_pep_frame_t *p)

@@ -5,7 +5,16 @@
  * 2 s (all four easing cases), and speech for the first 3 s of every 8 (the costly path).
  * Timer1 at prescaler 1 counts CPU cycles (up to 65,535 per tick: an overflow reads as
  * "overflow 1"). Prints "ANIM ticks N max C mean C worst-tick K sizeof S overflow F hash H" on
- * UART0; H is a hash of every output frame (not timed), the same as long as the output is.
+ * UART0; H is a hash of every output frame (not timed), the same as long as the output is
+ * (src/anim.c of session 4: idle 84453586, idle_speech 930833166, all 1871619416, forced
+ * 1942426524).
+ *
+ * FORCE_EVENTS=1 (the load "forced"): the all load, and every 50 ticks, 6 ticks into each
+ * transition (and, one time in four, in the coarticulated last 80 ms of a viseme), a blink and a
+ * saccade made to start in the same tick (the private waits of a planned blink and a running
+ * fixation set to 1): the costliest events of the idle layers on top of each other, which the
+ * random schedule only rarely lines up. Its max is the figure to hold against the per-tick
+ * target.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -21,6 +30,9 @@ AVR_MCU(16000000UL, "atmega328p");
 #endif
 #ifndef NO_SPEECH
 #define NO_SPEECH 0
+#endif
+#ifndef FORCE_EVENTS
+#define FORCE_EVENTS 0
 #endif
 
 static pepfap_anim_t anim;
@@ -49,6 +61,13 @@ int main(void)
         }
         if (k % 200u == 0u && !NO_SPEECH && pepfap_anim_say(&anim, phrase, 12) != PEPFAP_OK)
             goto out;
+        if (FORCE_EVENTS && k % 50u == 6u) {
+            /* brought forward: a blink planned and waiting, a fixation drawn and running */
+            if (!anim.blink_pos && anim.blink_close && anim.blink_wait >= 2u && anim.blink_wait != 65535u)
+                anim.blink_wait = 1;
+            if (!anim.saccade_pos && anim.saccade_wait >= 2u)
+                anim.saccade_wait = 1;
+        }
         TCCR1B = 0;
         TCNT1 = 0;
         TIFR1 = _BV(TOV1);
