@@ -761,21 +761,24 @@ pepfap_err_t pepfap_anim_target(pepfap_anim_t *a, const pepfap_pep_frame_t *to, 
             a->right_same = (uint8_t)(a->right_same | (1u << j));
     /* the four regions' clocks are region 0's while synced: theirs again before one changes */
     if (a->synced)
-        a->region[1] = a->region[2] = a->region[3] = a->region[0];
+        for (r = 1; r < 4u; r++)
+            a->region[r] = a->region[0];
     a->synced = (uint8_t)(regions == PEPFAP_REGION_ALL);
-    for (r = 0; r < 4u; r++)
-        if (regions & (1u << r)) {
-            uint16_t n = ms_to_frames(a, (uint16_t)duration_ms);
-            a->region[r].elapsed = 0;
-            a->region[r].frames = n;
-            a->region[r].ease = (uint8_t)ease;
-            /* t = elapsed / frames in Q14 without a division per tick: step and remainder */
-            a->region[r].t = 0;
-            a->region[r].t_rem = 0;
-            a->region[r].t_step = (uint16_t)(n ? 16384u / n : 0u);
-            a->region[r].t_step_rem = (uint16_t)(n ? 16384u % n : 0u);
-            a->moving = (uint8_t)(a->moving | (1u << r));
+    {
+        /* t = elapsed / frames in Q14 without a division per tick: step and remainder */
+        struct pepfap_anim_region_s g;
+        memset(&g, 0, sizeof g);
+        g.frames = ms_to_frames(a, (uint16_t)duration_ms);
+        g.ease = (uint8_t)ease;
+        if (g.frames) {
+            g.t_step = (uint16_t)(16384u / g.frames);
+            g.t_step_rem = (uint16_t)(16384u % g.frames);
         }
+        for (r = 0; r < 4u; r++)
+            if (regions & (1u << r))
+                a->region[r] = g;
+    }
+    a->moving = (uint8_t)(a->moving | regions);
     return ret;
 }
 
