@@ -854,9 +854,11 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     if (a->speaking && a->track) {
         step_speech(a, out);
     } else if (idle & PEPFAP_IDLE_BREATH) {
+        /* s * 0.04 and s * 0.03 for s in [0, 1]: the same product as mul(s, c), the factor
+         * the constant */
         pepfap_q14_t s = mul(a->cfg.breath_scale, breath(a));
-        out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + mul(s, ONE / 25)); /* 0.04 */
-        out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + mul(s, ONE / 33)); /* 0.03 */
+        out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + mul_lt1(4u * (ONE / 25), s)); /* 0.04 */
+        out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + mul_lt1(4u * (ONE / 33), s)); /* 0.03 */
     }
     /* gaze: saccades and drift, both eyes alike */
     step_gaze(a, idle);
