@@ -41,6 +41,8 @@ static int to_mem(void *ctx, const uint8_t *data, size_t len)
     return 0;
 }
 
+static uint8_t decode_flags; /* PEPFAP_FBADEC_NO_LR: the coded FAPs only, no left/right copy */
+
 static void decode_stream(void)
 {
     static fbaio_t io; /* the host library's decoder loop (host/fbaio.h) */
@@ -48,7 +50,7 @@ static void decode_stream(void)
     pepfap_fba_dec_info_t info;
     pepfap_err_t r;
     ndecoded = 0;
-    assert_int_equal(fbaio_init(&io, 0, 8192), 0);
+    assert_int_equal(fbaio_init(&io, decode_flags, 8192), 0);
     fbaio_push(&io, stream, stream_len);
     fbaio_finish(&io);
     while ((r = fbaio_next(&io, &f, &info)) != PEPFAP_NEED_INPUT) {
@@ -337,6 +339,53 @@ static void left_right_pairs(void **state)
     }
 }
 
+/* A pair that settles and stays (F31 = F32, raise_l / r_i_eyebrow, QP 2: 20, 40, 60, then 60):
+ * intra frames every 3 frames. Period 0 codes F31 alone (the copy shows F32). A decoder that
+ * keeps the copy out of its state still holds F32 = 0 after it, so period 1 must code the pair
+ * again, and codes it by F32 (F31 already holds 60 there): after that every decoder holds 60 on
+ * both sides, and period 2 codes neither. Decoded without the copy (PEPFAP_FBADEC_NO_LR) to see
+ * what is coded, then shown under both readings of the copy by hand (lr_show). Values are
+ * multiples of the step: exact. */
+static void a_settled_pair_is_coded_by_the_side_that_needs_it(void **state)
+{
+    static const char mask_line[] =
+        "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 "
+        "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
+    static const int v[9] = {20, 40, 60, 60, 60, 60, 60, 60, 60};
+    char text[2048];
+    size_t len;
+    fapenc_opts_t o;
+    fapenc_stats_t st;
+    fapfile_t file;
+    unsigned k, persist;
+    (void)state;
+    len = (size_t)snprintf(text, sizeof text, "2.1 settle 25 9\n");
+    for (k = 0; k < 9; k++)
+        len += (size_t)snprintf(text + len, sizeof text - len, "%s%u %d %d\n", mask_line, k, v[k], v[k]);
+    fapenc_opts_default(&o);
+    o.cfg.flags = 0;
+    o.cfg.intra_period = 3;
+    o.place = 0;
+    decode_flags = PEPFAP_FBADEC_NO_LR;
+    encode_text(text, 0, &o, &file, &st);
+    decode_flags = 0;
+    assert_int_equal(ndecoded, 9);
+    assert_int_equal(st.intra, 3);
+    for (k = 0; k < 9; k++) {
+        assert_int_equal(pepfap_fap_is_set(&decoded[k], 31) != 0, k < 3);
+        assert_int_equal(pepfap_fap_is_set(&decoded[k], 32) != 0, k >= 3 && k < 6);
+    }
+    for (persist = 0; persist < 2; persist++) {
+        memcpy(shown, decoded, ndecoded * sizeof shown[0]);
+        lr_show(shown, ndecoded, (int)persist);
+        for (k = 0; k < 9; k++) {
+            assert_int_equal(shown[k].value[30], v[k]);
+            assert_int_equal(shown[k].value[31], v[k]);
+        }
+    }
+    fapfile_free(&file);
+}
+
 /* Every shared file, several configurations: every frame decodes to the file's meaning, intra
  * frames are placed every N frames only (no mask change forces one), and the only values not
  * carried are the ones the syntax cannot code (counted the same by the encoder). */
@@ -427,6 +476,7 @@ int main(void)
         cmocka_unit_test(a_value_left_behind_is_coded_as_zero),
         cmocka_unit_test(fitted_ranges_match_a_hand_derivation),
         cmocka_unit_test(left_right_pairs),
+        cmocka_unit_test(a_settled_pair_is_coded_by_the_side_that_needs_it),
         cmocka_unit_test(shared_files_decode_to_their_meaning),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
