@@ -16,6 +16,7 @@ PKGS=(
   nodejs                                        # the 3-D head's wasm run outside the browser (test-face3d)
   tmux                                          # pepfap servo --calibrate driven through tmux (make test-cal)
   espeak-ng                                     # pepfap speak: phoneme times and audio (its libespeak-ng1)
+  python3-numpy python3-scipy                   # tests/fit/jointfit.py: the joint calibration search (make joint-fit)
 )
 missing=()
 for p in "${PKGS[@]}"; do
