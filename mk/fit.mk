@@ -71,7 +71,36 @@ fidelity: $(TOOL) check-calibrated
 	   echo "(weighted least squares, couplings on) and played by \`pepfap fap --track\`: what the presets"; \
 	   echo "would need to be for the lab's faces. Not Table 4 as printed."; echo; \
 	   $(TOOL) fap --track $(FIT_PRESETS) -o $(FID_DIR)/fitted.fap && \
-	   $(TOOL) fidelity $(FIDELITY_REF) --faces $(FID_DIR)/fitted.fap | tail -n +3; } > docs/fidelity.md.tmp
+	   $(TOOL) fidelity $(FIDELITY_REF) --faces $(FID_DIR)/fitted.fap | tail -n +3; echo; \
+	   echo "## (d) The joint search under the issue's constraints (\`tests/fit/jointfit.py\`, \`make joint-fit\`)"; echo; \
+	   echo "Table 4 as printed, Table 1's key signs, Table 2, 0.9008/0.7584, |alpha| <= 1, coupling strengths"; \
+	   echo "in [0, 1] of either sign, extremes within the coding range: the best coefficient set found for all"; \
+	   echo "six presets at once (\`tests/fit/joint/all6.json\`), through the tool's model at the lab's scale:"; echo; \
+	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --check tests/fit/joint/all6.json --tables $(FID_DIR)/joint > /dev/null && \
+	   $(TOOL) fidelity $(FIDELITY_REF) --tables $(FID_DIR)/joint | tail -n +3; echo; \
+	   echo "The partition value (tables/README.md, \"The fidelity bound\", item 5): the best found for each group"; \
+	   echo "alone, the groups' coefficients decoupled (a relaxation of the joint problem):"; echo; \
+	   for g in joy_surprise anger_disgust_fear_sadness; do \
+	     $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --check tests/fit/joint/$$g.json | \
+	       awk -v g=$$g '$$1 == "objective" { printf "- %s: sum of r %s (mean %s)\n", g, $$4, $$2 }'; done; } > docs/fidelity.md.tmp
 	@mv docs/fidelity.md.tmp docs/fidelity.md
 	@echo "fidelity: docs/fidelity.md"
 TEST_TARGETS += check-calibrated
+
+# The joint search (tests/fit/jointfit.py, needs python3-numpy and python3-scipy): basin hopping
+# over every open coefficient under the issue's constraints, for all six presets and for the two
+# groups of the partition value; rewrites the witnesses in tests/fit/joint/ when it finds better
+# (about 15 minutes of one core; not part of make test, which checks the witnesses).
+PYN := $(firstword $(foreach p,python3 /usr/bin/python3,$(shell $(p) -c 'import numpy, scipy' 2>/dev/null && echo $(p))))
+JOINT_SECONDS ?= 300
+.PHONY: joint-fit
+joint-fit:
+	@test -n "$(PYN)" || { echo "joint-fit: no python3 with numpy and scipy (scripts/setup-debian.sh)"; exit 1; }
+	@mkdir -p $(BUILD)/joint
+	@for g in anger,disgust,fear,sadness,surprise,joy:all6 joy,surprise:joy_surprise anger,disgust,fear,sadness:anger_disgust_fear_sadness; do \
+	  p=$${g%%:*}; n=$${g##*:}; \
+	  $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --presets $$p --seconds $(JOINT_SECONDS) --seed 1 \
+	    --start tests/fit/joint/$$n.json -o $(BUILD)/joint/$$n.json || exit 1; \
+	  $(PYN) -c 'import json, sys; a, b = (json.load(open(f))["objective"] for f in sys.argv[1:]); sys.exit(0 if a > b + 1e-6 else 1)' \
+	    $(BUILD)/joint/$$n.json tests/fit/joint/$$n.json && cp $(BUILD)/joint/$$n.json tests/fit/joint/$$n.json && echo "joint-fit: $$n improved"; \
+	done; true

@@ -90,5 +90,56 @@ awk -v m="$pm" -v mn="$pmin" -v a="$pag" -v b="$pbo" -v c="$cm" 'BEGIN {
     exit !(m >= 0.85 && mn >= 0.6 && a >= 0.9 * b && d < 0.006) }' \
     && ok "(c) presets re-fitted, tables held: mean r $pm, lowest $pmin, signs $pag of $pbo (Python; the tool says $cm): the issue's figures" \
     || bad "(c) re-fitted presets: Python mean $pm lowest $pmin signs $pag/$pbo, tool $cm"
+# (d) the joint search (tests/fit/jointfit.py, numpy + scipy): the witnesses in tests/fit/joint/
+# (best coefficient sets found for all six presets, and for the two groups of the partition
+# bound) must keep the issue's constraints, give the r they record, and give it through the
+# tool's own model too (pepfap fidelity --tables on the CSV files they write); the six-preset
+# witness cannot beat either group's optimum on that group's presets; and a fresh short search
+# of the joy+surprise group from random starts must not beat its witness.
+PYN=""
+for p in python3 /usr/bin/python3; do "$p" -c 'import numpy, scipy' 2> /dev/null && { PYN=$p; break; }; done
+if [ -z "$PYN" ]; then
+    bad "(d) no python3 with numpy and scipy (scripts/setup-debian.sh installs python3-numpy python3-scipy)"
+else
+    JF=tests/fit/jointfit.py
+    for w in tests/fit/joint/*.json; do
+        nm=$(basename "$w" .json)
+        "$PYN" "$JF" "$LAB" --check "$w" --tables "$T/joint_$nm" > "$T/joint_$nm.txt"
+        "$B/pepfap" fidelity "$LAB" --tables "$T/joint_$nm" > "$T/joint_$nm.md"
+        rec=$("$PYN" -c 'import json,sys; print("%.4f" % json.load(open(sys.argv[1]))["objective"])' "$w")
+        awk -v rec="$rec" -v nm="$nm" 'FILENAME ~ /txt$/ && $1 == "objective" { o = $2 + 0 }
+            FILENAME ~ /txt$/ && $1 == "constraints" { c = $2 }
+            FILENAME ~ /txt$/ && $1 == "r" { for (i = 2; i < NF; i += 2) r[$i] = $(i + 1) + 0 }
+            FILENAME ~ /md$/ && /^\| [a-z]+ \|/ { n = $2; v = $4; gsub(/[+ ]/, "", v); d = v - r[n]; if (d < 0) d = -d; if (d > 0.006) bad = bad " " n }
+            END { d = o - rec; if (d < 0) d = -d; exit !(c == "ok" && d < 1e-4 && bad == "") }' "$T/joint_$nm.txt" "$T/joint_$nm.md" \
+            && ok "(d) witness $nm: constraints kept, objective $rec as recorded, the tool's model agrees per preset" \
+            || bad "(d) witness $nm: $(cat "$T/joint_$nm.txt" | tr '\n' ' ')"
+    done
+    part=$("$PYN" - tests/fit/joint <<'PY'
+import json, sys
+d = sys.argv[1]
+a6 = json.load(open(d + "/all6.json"))
+tot, msg = 0.0, []
+for g in ("joy_surprise", "anger_disgust_fear_sadness"):
+    w = json.load(open("%s/%s.json" % (d, g)))
+    s = w["objective"] * len(w["presets"])
+    tot += s
+    j = sum(a6["r"][p] for p in w["presets"])
+    if j > s + 1e-3:
+        msg.append("the six-preset witness beats group %s: %.4f > %.4f" % (g, j, s))
+print("%.4f %.4f %s" % (tot / 6, a6["objective"], "; ".join(msg) or "-"))
+PY
+)
+    read -r pmean jmean pmsg <<< "$part"
+    awk -v p="$pmean" -v j="$jmean" 'BEGIN { exit !(j <= p + 1e-4 && p < 0.85) }' && [ "$pmsg" = "-" ] \
+        && ok "(d) partition value $pmean (joy+surprise, anger+disgust+fear+sadness) >= joint found $jmean, below the issue's 0.85" \
+        || bad "(d) partition $pmean joint $jmean: $pmsg"
+    "$PYN" "$JF" "$LAB" --presets joy,surprise --seconds "${JOINT_SECONDS:-15}" --seed 7 -o "$T/js.json" > "$T/js.txt" 2> /dev/null
+    fresh=$("$PYN" -c 'import json,sys; print("%.4f" % json.load(open(sys.argv[1]))["objective"])' "$T/js.json")
+    rec=$("$PYN" -c 'import json,sys; print("%.4f" % json.load(open(sys.argv[1]))["objective"])' tests/fit/joint/joy_surprise.json)
+    awk -v f="$fresh" -v r="$rec" 'BEGIN { exit !(f <= r + 1e-3 && f >= r - 0.05) }' \
+        && ok "(d) a fresh search of joy+surprise (${JOINT_SECONDS:-15} s, seed 7) reaches $fresh, not above the witness $rec" \
+        || bad "(d) fresh joy+surprise search $fresh against the witness $rec"
+fi
 echo "bound: $pass passed, $fail failed"
 [ "$fail" = 0 ]

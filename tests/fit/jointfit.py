@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Zlib
-"""Exploration: the JOINT calibration under the issue's constraints (Table 4 fixed, Table 1 key
+"""The JOINT calibration under the issue's constraints (Table 4 fixed, Table 1 key
 signs, Table 2 membership, 1.3's 0.9008/0.7584, |alpha| <= 1, coupling strengths |k| <= 1 with
 either sign), objective the mean Pearson r of the six presets over the 40 PEP-driven FAPs."""
 import math
@@ -145,10 +145,290 @@ def read_tables(model, d):
     return x
 
 
-if __name__ == "__main__":
-    Y = load(sys.argv[1])
+
+
+class Grad:
+    """The same model vectorised, with the analytic gradient of -sum_e w_e r_e."""
+    def __init__(self, m, Y):
+        self.m, self.Y = m, Y
+        E, F = Y.shape
+        self.E, self.F = E, F
+        U = len(m.units)
+        self.U = U
+        # per unit: key sign, index arrays
+        self.sg = np.array([B.SIGN_POS[p] if s > 0 else B.SIGN_NEG[p] for p, s in m.units], float)
+        self.col = np.array([B.PEPS.index(p) for p, s in m.units])
+        self.side = np.array([s for p, s in m.units], float)
+        # basis: W_u = sg*mag*(Kmask_u + sum_g alpha_g Gmask_g + fixedvec_u (lin) ) + mag*absvec_u
+        self.Kmask = np.zeros((U, F)); self.lin = np.zeros((U, F)); self.absv = np.zeros((U, F))
+        self.dep = []  # (u, param index, mask)
+        for ui, u in enumerate(m.units):
+            p, s = u
+            for n in B.KEYS[p]:
+                self.Kmask[ui, IDX[n]] = 1
+            for gi, grp in enumerate(B.DEPS[p]):
+                msk = np.zeros(F)
+                for n in grp: msk[IDX[n]] = 1
+                if (u, gi) in m.alp:
+                    self.dep.append((ui, m.alp[(u, gi)], msk))
+                else:
+                    kind, rho = B.FIXED13[grp[0]]
+                    if kind == "lin": self.lin[ui] += rho * msk
+                    else: self.absv[ui] += rho * msk
+        self.magi = np.array([m.mag[u] for u in m.units])
+        self.rows = m.rows
+        self.Yc = Y - Y.mean(1, keepdims=True)
+        self.ny = np.sqrt((self.Yc ** 2).sum(1))
+        self.C = len(CPL)
+        self.cpa = np.array([B.PEPS.index(a) for a, b in CPL])
+        self.cpb = np.array([B.PEPS.index(b) for a, b in CPL])
+
+    def W(self, x):
+        mag = x[self.magi]
+        shape = self.Kmask + self.lin
+        S = shape.copy()
+        for ui, pi, msk in self.dep:
+            S[ui] += x[pi] * msk
+        return (self.sg * mag)[:, None] * S + mag[:, None] * self.absv, S
+
+    def peff(self, x):
+        k = x[self.m.cpl0:self.m.cpl0 + self.C]
+        P = self.rows.copy()
+        for c in range(self.C):
+            P[:, self.cpb[c]] += k[c] * self.rows[:, self.cpa[c]]
+        inside = np.abs(P) < 1
+        return np.clip(P, -1, 1), inside
+
+    def fg(self, x):
+        W, S = self.W(x)
+        P, inside = self.peff(x)
+        Pu = P[:, self.col]                       # E x U
+        on = (self.side[None, :] * Pu) > 0
+        A = np.where(on, np.abs(Pu), 0.0)         # E x U
+        X = A @ W
+        Xc = X - X.mean(1, keepdims=True)
+        nx = np.sqrt((Xc ** 2).sum(1))
+        nx = np.where(nx > 0, nx, 1e-300)
+        r = (Xc * self.Yc).sum(1) / (nx * self.ny)
+        w = getattr(self, 'w', np.full(self.E, 1.0 / self.E))
+        f = -(w * r).sum()
+        # dr/dX (centred: derivative of projection is itself centred)
+        dX = -(self.Yc / (nx * self.ny)[:, None] - r[:, None] * Xc / (nx ** 2)[:, None]) * w[:, None]
+        dX = dX - dX.mean(1, keepdims=True)
+        g = np.zeros_like(x)
+        dW = A.T @ dX                              # U x F
+        mag = x[self.magi]
+        g[self.magi] += (dW * (self.sg[:, None] * S + self.absv)).sum(1)
+        for ui, pi, msk in self.dep:
+            g[pi] += self.sg[ui] * mag[ui] * (dW[ui] * msk).sum()
+        dA = dX @ W.T                              # E x U
+        # A = side*Pu when on; dPu/dk_c = rows[:,cpa] for col==cpb, if inside
+        for c in range(self.C):
+            sel = self.col == self.cpb[c]
+            d = (dA[:, sel] * np.where(on[:, sel], self.side[sel][None, :], 0.0)).sum(1)
+            d = d * inside[:, self.cpb[c]] * self.rows[:, self.cpa[c]]
+            g[self.m.cpl0 + c] += d.sum()
+        return f, g, r, X
+
+
+# Extremes within the key FAP's coding range (the generator's rule): +-intra_range * QP.
+LIMIT = {3: 4320, 5: 3720, 6: 1200, 12: 1200, 15: 1080, 16: 1080, 19: 1080, 23: 153600, 25: 115200,
+         31: 1800, 33: 1800, 37: 900}
+
+
+NO_LIMIT = False  # --no-limit: extremes of any size (not a table set the generator takes)
+
+
+def box(model):
+    b = np.array([(lo, hi) for lo, hi in zip(model.lo, model.hi)], float)
+    for u, i in model.mag.items():
+        b[i] = (0.0, 1e6 if NO_LIMIT else float(LIMIT[B.KEYS[u[0]][0]]))
+    return b
+
+
+def search(Y, presets, seconds, seed, starts=(), pool_size=12, log=None):
+    """Basin hopping: a pool of local optima (L-BFGS-B on the exact gradient, box constraints),
+    each round one of the best perturbed (a random share of the parameters, sometimes a coupling's
+    sign flipped) and descended again; runs `seconds` of wall time. Objective: the mean r of
+    `presets`. Returns (mean r, x)."""
+    from scipy.optimize import minimize
+    import time
     m = Model()
-    for d in sys.argv[2:]:
-        x = read_tables(m, d)
-        r = rs(m.faces(x), Y)
-        print(d, " ".join("%+.3f" % v for v in r), "mean %+.4f" % r.mean(), signs(m.faces(x), Y)[:2])
+    g = Grad(m, Y)
+    sub = [ORDER.index(n) for n in presets]
+    g.w = np.zeros(len(ORDER))
+    g.w[sub] = 1.0 / len(sub)
+    bx = box(m)
+    top = np.minimum(bx[:, 1], 600.0)
+    rng = np.random.default_rng(seed)
+
+    def local(x0):
+        with np.errstate(all="ignore"):
+            res = minimize(lambda x: g.fg(x)[:2], np.clip(x0, bx[:, 0], bx[:, 1]), jac=True, method="L-BFGS-B",
+                           bounds=bx, options={"maxiter": 5000, "maxfun": 20000})
+        return res.fun, res.x
+    t0 = time.time()
+    pool = [local(x) for x in starts]
+    while len(pool) < pool_size:
+        pool.append(local(rng.uniform(bx[:, 0], top)))
+    pool.sort(key=lambda t: t[0])
+    rounds = 0
+    while time.time() - t0 < seconds:
+        rounds += 1
+        x = pool[min(int(rng.exponential(2.0)), len(pool) - 1)][1].copy()
+        sel = rng.random(m.n) < rng.choice([0.05, 0.15, 0.4])
+        x[sel] += rng.normal(0, rng.choice([0.1, 0.3, 0.6]), sel.sum()) * (top - bx[:, 0])[sel]
+        if rng.random() < 0.3:
+            c = rng.integers(len(CPL))
+            x[m.cpl0 + c] = -x[m.cpl0 + c]
+        f, x = local(x)
+        if f < pool[-1][0] - 1e-6 and all(abs(f - p[0]) > 1e-5 for p in pool):
+            pool[-1] = (f, x)
+            pool.sort(key=lambda t: t[0])
+            if log and pool[0][0] == f:
+                print("  round %d, %.0f s: mean r %+.4f" % (rounds, time.time() - t0, -f), file=log, flush=True)
+    return -pool[0][0], pool[0][1], rounds
+
+
+def write_tables(model, x, scale, src, out, note):
+    """tables/ CSV files with x's coefficients (extremes times `scale`, in FAP units): every row
+    a preset uses, right rows mirrored; the rows no preset reaches keep src's numbers."""
+    import csv
+    import os
+    os.makedirs(out, exist_ok=True)
+    P = model.peff(x)
+    used = set()
+    for u in model.units:
+        j = B.PEPS.index(u[0])
+        if np.any(u[1] * P[:, j] > 0):
+            used.add(u)
+
+    def sg_of(p, side):
+        return B.SIGN_POS[p] if side > 0 else B.SIGN_NEG[p]
+
+    def fmt(v, dec):
+        t = ("%." + str(dec) + "f") % v
+        t = t.rstrip("0").rstrip(".") if "." in t else t
+        return "0" if t in ("-0", "") else t
+
+    def rewrite(name, fn):
+        with open(os.path.join(src, name)) as f:
+            lines = f.read().splitlines()
+        outl, header = [], None
+        for ln in lines:
+            if ln.startswith("#") or not ln.strip():
+                outl.append(ln)
+                continue
+            row = next(csv.reader([ln]))
+            if header is None:
+                header = row
+                outl.append(ln)
+                continue
+            new = fn(row)
+            if new != row:
+                new[-1] = note + "; was " + ",".join(row[:-1])
+                new = [('"%s"' % c if "," in c else c) for c in new]
+                outl.append(",".join(new))
+            else:
+                outl.append(ln)
+        with open(os.path.join(out, name), "w") as f:
+            f.write("\n".join(outl) + "\n")
+
+    def keys(row):
+        row = list(row)
+        p = row[0]
+        for side, col in ((1, 3), (-1, 4)):
+            u = (p, side)
+            if u in used and u in model.mag:
+                row[col] = fmt(sg_of(p, side) * x[model.mag[u]] * scale, 3)
+        return row
+
+    def alphas(row):
+        row = list(row)
+        p, fap = row[0], int(row[2])
+        if p == "1.3":
+            return row
+        for u in model.units:
+            if u[0] != p or u not in used:
+                continue
+            for gi, grp in enumerate(B.DEPS[p]):
+                if fap in grp and (u, gi) in model.alp:
+                    row[3 if sg_of(p, u[1]) > 0 else 4] = fmt(x[model.alp[(u, gi)]], 4)
+        return row
+
+    def cpl(row):
+        row = list(row)
+        k = x[model.cpl0 + CPL.index((row[0], row[1]))]
+        row[2], row[3] = fmt(abs(k), 4), "+" if k >= 0 else "-"
+        return row
+    rewrite("pep_keys.csv", keys)
+    rewrite("pep_alphas.csv", alphas)
+    rewrite("coupling.csv", cpl)
+
+
+def lab_scale(model, x, Y):
+    """The one factor for all extremes that brings the six faces closest to the lab's (least
+    squares over the 40 FAPs of all six)."""
+    X = model.faces(x)
+    return float((X * Y).sum() / (X * X).sum())
+
+
+def main(argv):
+    import argparse
+    import json
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("lab")
+    ap.add_argument("--presets", default=",".join(ORDER))
+    ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--start", action="append", default=[], help="a witness JSON to start from")
+    ap.add_argument("--check", help="a witness JSON: print its figures, search nothing")
+    ap.add_argument("-o", "--out", help="write the best found as a witness JSON")
+    ap.add_argument("--tables", help="with --check: write its CSV files into this folder")
+    ap.add_argument("--no-limit", action="store_true", help="extremes beyond the coding range allowed")
+    a = ap.parse_args(argv)
+    global NO_LIMIT
+    NO_LIMIT = a.no_limit
+    Y = load(a.lab)
+    m = Model()
+    if a.check:
+        w = json.load(open(a.check))
+        x = np.array(w["x"])
+        X = m.faces(x)
+        r = rs(X, Y)
+        s = lab_scale(m, x, Y)
+        ag, bo, _, _ = signs(X * s, Y)
+        sub = [ORDER.index(n) for n in w["presets"]]
+        print("witness %s: presets %s" % (a.check, ",".join(w["presets"])))
+        print("r " + " ".join("%s %+.4f" % (ORDER[e], r[e]) for e in range(len(ORDER))))
+        print("objective %+.4f sum %.4f" % (r[sub].mean(), r[sub].sum()))
+        print("signs %d %d at the lab scale %.4g" % (ag, bo, s))
+        print("constraints %s" % ("ok" if constraints_ok(m, x) else "BROKEN"))
+        if a.tables:
+            write_tables(m, x, s, "tables", a.tables, "joint search (tests/fit/jointfit.py)")
+        return 0
+    presets = a.presets.split(",")
+    starts = [np.array(json.load(open(f))["x"]) for f in a.start]
+    val, x, rounds = search(Y, presets, a.seconds, a.seed, starts, log=sys.stderr)
+    r = rs(m.faces(x), Y)
+    print("presets %s: mean r %+.4f (sum %.4f) after %d rounds; r %s; couplings %s"
+          % (",".join(presets), val, val * len(presets), rounds,
+             " ".join("%s %+.3f" % (ORDER[e], r[e]) for e in range(len(ORDER))),
+             " ".join("%+.3f" % v for v in x[m.cpl0:])))
+    if a.out:
+        with open(a.out, "w") as f:
+            json.dump({"presets": presets, "seed": a.seed, "seconds": a.seconds, "objective": val,
+                       "r": {ORDER[e]: round(float(r[e]), 6) for e in range(len(ORDER))},
+                       "names": m.names, "x": [float(v) for v in x]}, f, indent=0)
+    return 0
+
+
+def constraints_ok(m, x):
+    """The issue's constraints on a parameter vector: extremes within [0, coding range] in
+    magnitude (their signs are Table 1's by construction), |alpha| <= 1, |coupling| <= 1."""
+    bx = box(m)
+    return bool(np.all(x >= bx[:, 0] - 1e-9) and np.all(x <= bx[:, 1] + 1e-9))
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
