@@ -82,7 +82,12 @@ fidelity: $(TOOL) check-calibrated
 	   echo "alone, the groups' coefficients decoupled (a relaxation of the joint problem):"; echo; \
 	   for g in joy_surprise anger_disgust_fear_sadness; do \
 	     $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --check tests/fit/joint/$$g.json | \
-	       awk -v g=$$g '$$1 == "objective" { printf "- %s: sum of r %s (mean %s)\n", g, $$4, $$2 }'; done; } > docs/fidelity.md.tmp
+	       awk -v g=$$g '$$1 == "objective" { printf "- %s: sum of r %s (mean %s)\n", g, $$4, $$2 }'; done; \
+	   $(PYN) -c 'import json, sys; s = sum(json.load(open(f))["objective"] * len(json.load(open(f))["presets"]) for f in sys.argv[1:]); print("- together: %.4f, **mean r %.4f at most if these are the groups\x27 optima** (0.85 needs 5.1)" % (s, s / 6))' \
+	     tests/fit/joint/joy_surprise.json tests/fit/joint/anger_disgust_fear_sadness.json; echo; \
+	   echo "Every pair of presets alone (\`tests/fit/joint/pairs/\`, 40 s of search each): what one coefficient set"; \
+	   echo "for the two can reach; compare the per-preset bounds (A) above."; echo; \
+	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --pair-table tests/fit/joint/pairs/*.json tests/fit/joint/joy_surprise.json; } > docs/fidelity.md.tmp
 	@mv docs/fidelity.md.tmp docs/fidelity.md
 	@echo "fidelity: docs/fidelity.md"
 TEST_TARGETS += check-calibrated

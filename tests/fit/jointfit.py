@@ -385,12 +385,19 @@ def main(argv):
     ap.add_argument("--check", help="a witness JSON: print its figures, search nothing")
     ap.add_argument("-o", "--out", help="write the best found as a witness JSON")
     ap.add_argument("--tables", help="with --check: write its CSV files into this folder")
+    ap.add_argument("--check-all", nargs="+", metavar="W.json",
+                    help="every witness: recorded objective, constraints, and no witness above a group's optimum")
+    ap.add_argument("--pair-table", nargs="+", metavar="W.json", help="the pair witnesses as a markdown table")
     ap.add_argument("--no-limit", action="store_true", help="extremes beyond the coding range allowed")
     a = ap.parse_args(argv)
     global NO_LIMIT
     NO_LIMIT = a.no_limit
     Y = load(a.lab)
     m = Model()
+    if a.pair_table:
+        return pair_table(m, Y, a.pair_table)
+    if a.check_all:
+        return check_all(m, Y, a.check_all)
     if a.check:
         w = json.load(open(a.check))
         x = np.array(w["x"])
@@ -421,6 +428,56 @@ def main(argv):
                        "r": {ORDER[e]: round(float(r[e]), 6) for e in range(len(ORDER))},
                        "names": m.names, "x": [float(v) for v in x]}, f, indent=0)
     return 0
+
+
+def pair_table(m, Y, files):
+    """Markdown: for each pair of presets, the best mean r found for the two with one coefficient
+    set (their witness, recomputed)."""
+    import json
+    best = {}
+    for f in files:
+        w = json.load(open(f))
+        if len(w["presets"]) != 2:
+            continue
+        r = rs(m.faces(np.array(w["x"])), Y)
+        a, b = sorted(ORDER.index(n) for n in w["presets"])
+        if (a, b) not in best or r[a] + r[b] > sum(best[(a, b)]):
+            best[(a, b)] = (r[a], r[b])
+    print("| mean r of the pair (row's r, column's r) | " + " | ".join(ORDER) + " |")
+    print("|---|" + "---|" * len(ORDER))
+    for a in range(len(ORDER)):
+        cells = []
+        for b in range(len(ORDER)):
+            cells.append("" if b <= a or (a, b) not in best else "**%+.3f** (%+.3f, %+.3f)"
+                         % ((best[(a, b)][0] + best[(a, b)][1]) / 2, best[(a, b)][0], best[(a, b)][1]))
+        print("| %s | %s |" % (ORDER[a], " | ".join(cells)))
+    return 0
+
+
+def check_all(m, Y, files):
+    """Each witness: its objective recomputed equals the recorded one, its constraints hold; and
+    any witness restricted to another's presets is a feasible point of that group's problem, so
+    it may not beat that group's recorded optimum. Prints one line per failure; 0 when none."""
+    import json
+    ws = []
+    bad = 0
+    for f in files:
+        w = json.load(open(f))
+        x = np.array(w["x"])
+        r = rs(m.faces(x), Y)
+        sub = [ORDER.index(n) for n in w["presets"]]
+        obj = float(r[sub].mean())
+        if abs(obj - w["objective"]) > 1e-4 or not constraints_ok(m, x) or w["names"] != m.names:
+            print("FAIL %s: objective %.4f recorded %.4f, constraints %s" % (f, obj, w["objective"], constraints_ok(m, x)))
+            bad += 1
+        ws.append((f, sub, r, obj * len(sub)))
+    for fg, sg, _, best in ws:
+        for fw, _, rw, _ in ws:
+            if fw != fg and rw[sg].sum() > best + 1e-3:
+                print("FAIL %s on the presets of %s: %.4f > its optimum %.4f" % (fw, fg, rw[sg].sum(), best))
+                bad += 1
+    print("checked %d witnesses, %d failures" % (len(ws), bad))
+    return 1 if bad else 0
 
 
 def constraints_ok(m, x):
