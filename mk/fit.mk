@@ -84,7 +84,8 @@ fidelity: $(TOOL) check-calibrated
 	     $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --check tests/fit/joint/$$g.json | \
 	       awk -v g=$$g '$$1 == "objective" { printf "- %s: sum of r %s (mean %s)\n", g, $$4, $$2 }'; done; \
 	   $(PYN) -c 'import json, sys; s = sum(json.load(open(f))["objective"] * len(json.load(open(f))["presets"]) for f in sys.argv[1:]); print("- together: %.4f, **mean r %.4f at most if these are the groups\x27 optima** (0.85 needs 5.1)" % (s, s / 6))' \
-	     tests/fit/joint/joy_surprise.json tests/fit/joint/anger_disgust_fear_sadness.json; echo; \
+	     tests/fit/joint/joy_surprise.json tests/fit/joint/anger_disgust_fear_sadness.json; \
+	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --relaxed | awk '/^joy\+surprise|^proven/ { print "- " $$0 }'; echo; \
 	   echo "Every pair of presets alone (\`tests/fit/joint/pairs/\`, 40 s of search each): what one coefficient set"; \
 	   echo "for the two can reach; compare the per-preset bounds (A) above."; echo; \
 	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --pair-table tests/fit/joint/pairs/*.json tests/fit/joint/joy_surprise.json; } > docs/fidelity.md.tmp

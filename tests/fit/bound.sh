@@ -118,6 +118,15 @@ else
     "$PYN" "$JF" "$LAB" --check-all tests/fit/joint/*.json tests/fit/joint/pairs/*.json > "$T/joint_all.txt" \
         && ok "(d) $(tail -1 "$T/joint_all.txt"): every witness as recorded, none beats a group's (or pair's) optimum on its presets" \
         || bad "(d) $(grep FAIL "$T/joint_all.txt" | head -3 | tr '\n' ' ')"
+    "$PYN" "$JF" "$LAB" --relaxed > "$T/relaxed.txt"
+    rel=$(awk 'NR == FNR { if ($1 == "A" && $3 == "r") r[$2] = $4; next }
+        $1 == "A" && $3 == "r" && $2 != "mean" { n++; d = $4 - r[$2]; if (d < 0) d = -d; if (d > 0.002) print $2 ": SLSQP " r[$2] " bound.py " $4 }
+        END { if (n != 6) print n " presets" }' "$T/relaxed.txt" "$T/py.txt")
+    [ -z "$rel" ] && ok "(d) the per-preset bounds (A) once more, as convex QPs by SLSQP: bound.py's within 0.002" || bad "(d) $rel"
+    pb=$(awk '$1 == "proven:" { print $5 }' "$T/relaxed.txt")
+    awk -v p="$pb" 'BEGIN { exit !(p + 0 > 0.8 && p + 0 <= 0.9155 + 1e-4) }' \
+        && ok "(d) proven: mean r <= $pb (joy+surprise sharing F12:F33 <= $(awk '$1 == "joy+surprise" { print $8 }' "$T/relaxed.txt"), the other four by coupling-sign pattern), at most the shared-sign bound" \
+        || bad "(d) proven bound '$pb'"
     part=$("$PYN" - tests/fit/joint <<'PY'
 import json, sys
 d = sys.argv[1]

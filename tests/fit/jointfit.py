@@ -10,6 +10,7 @@ import numpy as np
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 import bound as B  # noqa: E402
 
+LAB_PATH = None
 ORDER = ["anger", "disgust", "fear", "sadness", "surprise", "joy"]
 DRV = B.DRIVEN
 IDX = {n: i for i, n in enumerate(DRV)}
@@ -388,12 +389,26 @@ def main(argv):
     ap.add_argument("--check-all", nargs="+", metavar="W.json",
                     help="every witness: recorded objective, constraints, and no witness above a group's optimum")
     ap.add_argument("--pair-table", nargs="+", metavar="W.json", help="the pair witnesses as a markdown table")
+    ap.add_argument("--relaxed", action="store_true",
+                    help="per preset the relaxed bound (scenario A, by SLSQP), and the joy+surprise ratio bound")
     ap.add_argument("--no-limit", action="store_true", help="extremes beyond the coding range allowed")
     a = ap.parse_args(argv)
     global NO_LIMIT
     NO_LIMIT = a.no_limit
+    global LAB_PATH
+    LAB_PATH = a.lab
     Y = load(a.lab)
     m = Model()
+    if a.relaxed:
+        for e in range(len(ORDER)):
+            print("A %s r %.4f" % (ORDER[e], relaxed_bound(e, Y)))
+        (lo, hi, rj, rsu), _ = pair_bound_js(Y)
+        print("joy+surprise sharing F12:F33 only: r sum <= %.4f (rho in [%.4g, %.4g]: joy %.4f surprise %.4f)"
+              % (rj + rsu, lo, hi, rj, rsu))
+        s4, pat = others_by_pattern()
+        print("proven: mean r <= %.4f (the other four %.4f with coupling signs %s)"
+              % ((rj + rsu + s4) / 6, s4, " ".join("%s%s" % (c[0], "+" if p > 0 else "-") for c, p in zip(CPL, pat))))
+        return 0
     if a.pair_table:
         return pair_table(m, Y, a.pair_table)
     if a.check_all:
@@ -485,6 +500,129 @@ def constraints_ok(m, x):
     magnitude (their signs are Table 1's by construction), |alpha| <= 1, |coupling| <= 1."""
     bx = box(m)
     return bool(np.all(x >= bx[:, 0] - 1e-9) and np.all(x <= bx[:, 1] + 1e-9))
+
+
+
+# ---- a proven bound for joy + surprise: their one shared ratio F12 : F33 -------------------------
+# Each preset alone, every coefficient its own (the per-preset bound's relaxation, bound.py), but
+# for a pair the ratio rho = t(3.2, +) / t(1.1, +) of two extremes both use is one number: in joy
+# the key FAPs are F33 = 0.78 t(1.1) and F12 = 0.74 t(3.2), in surprise 0.74 t(1.1) and 0.62 t(3.2).
+# For rho in an interval [a, b], each preset's best r under "F12 / F33 within its image of [a, b]"
+# is a convex problem (a cone of faces, r^2 = 1 - min |x - c - v|^2 / |v|^2); the sum of the two,
+# maximised over intervals that cover [0, inf], bounds r(joy) + r(surprise) from above for every
+# coefficient set: a relaxation of the pair, so of the joint problem.
+
+def _units_reachable(e):
+    """Per PEP of preset e: the sides its value can take with the couplings free (magnitudes and
+    signs), as bound.py's scenario A."""
+    u = dict(zip(B.PEPS, B.TABLE4[ORDER[e]]))
+    out = {}
+    for p in B.PEPS:
+        lo = hi = u[p]
+        for a, b in CPL:
+            if b == p:
+                lo, hi = lo - abs(u[a]), hi + abs(u[a])
+        sides = [s for s, ok in ((1, hi > 0), (-1, lo < 0)) if ok and (B.SIGN_POS[p] if s > 0 else B.SIGN_NEG[p])]
+        if sides:
+            out[p] = sides
+    return out
+
+
+def relaxed_bound(e, Y, link=None):
+    """Best r of preset e over every coefficient set of its own (bound.py's scenario A), with
+    link = (q_lo, q_hi): F12's key / F33's key (3.2 > 0 over 1.1 > 0) within [q_lo, q_hi]
+    (q_hi may be inf). Convex per choice of sides (SLSQP on the QP); the best over the choices."""
+    import itertools
+    from scipy.optimize import minimize
+    v = Y[e] - Y[e].mean()
+    v2 = float(v @ v)
+    reach = _units_reachable(e)
+    peps = sorted(reach)
+    best = 0.0
+    for choice in itertools.product(*(reach[p] for p in peps)):
+        units = list(zip(peps, choice))
+        cols, kidx, lin = [], {}, []   # columns of M: keys (with fixed deps), then free groups
+        for p, s in units:
+            sg = B.SIGN_POS[p] if s > 0 else B.SIGN_NEG[p]
+            col = np.zeros(len(DRV))
+            for n in B.KEYS[p]:
+                col[IDX[n]] = sg
+            if p == "1.3":
+                for grp in B.DEPS[p]:
+                    kind, rho = B.FIXED13[grp[0]]
+                    for n in grp:
+                        col[IDX[n]] += rho * (sg if kind == "lin" else 1.0)
+            kidx[(p, s)] = len(cols)
+            cols.append(col)
+        for p, s in units:
+            if p == "1.3":
+                continue
+            for grp in B.DEPS[p]:
+                col = np.zeros(len(DRV))
+                for n in grp:
+                    col[IDX[n]] = 1.0
+                lin.append((len(cols), kidx[(p, s)]))
+                cols.append(col)
+        nk = len(kidx)
+        M = np.column_stack(cols + [-np.ones(len(DRV))])   # last: the offset c
+        nz = M.shape[1]
+        cons = []
+        for yi, ki in lin:   # -k <= y <= k
+            a1 = np.zeros(nz); a1[ki] = 1; a1[yi] = -1
+            a2 = np.zeros(nz); a2[ki] = 1; a2[yi] = 1
+            cons += [a1, a2]
+        if link is not None:
+            if ("1.1", 1) not in kidx or ("3.2", 1) not in kidx:
+                continue
+            i11, i32 = kidx[("1.1", 1)], kidx[("3.2", 1)]
+            a = np.zeros(nz); a[i32] = 1; a[i11] = -link[0]; cons.append(a)      # k32 >= q_lo k11
+            if np.isfinite(link[1]):
+                a = np.zeros(nz); a[i32] = -1; a[i11] = link[1]; cons.append(a)  # k32 <= q_hi k11
+        Acon = np.array(cons) if cons else np.zeros((0, nz))
+        sc = np.sqrt(v2)
+        f = lambda z: float(((M @ z) * sc - v) @ ((M @ z) * sc - v)) / v2
+        jac = lambda z: 2.0 * sc * (M.T @ ((M @ z) * sc - v)) / v2
+        bnds = [(0, None)] * nk + [(None, None)] * (nz - nk)
+        z0 = np.zeros(nz)
+        res = minimize(f, z0, jac=jac, method="SLSQP", bounds=bnds,
+                       constraints=[{"type": "ineq", "fun": lambda z: Acon @ z, "jac": lambda z: Acon}] if len(cons) else [],
+                       options={"maxiter": 2000, "ftol": 1e-14})
+        r = np.sqrt(max(0.0, 1.0 - res.fun))
+        best = max(best, r)
+    return best
+
+
+def others_by_pattern(lab_path=None):
+    """bound.py's per-preset bound of anger, disgust, fear and sadness with one sign per coupling
+    for all four: the best of the 32 patterns (sum of r). Valid beside the joy+surprise bound,
+    which holds for any couplings."""
+    import itertools
+    lab = B.read_lab(LAB_PATH)
+    base = list(B.COUPLINGS)
+    best = (-1.0, None)
+    try:
+        for pat in itertools.product((1, -1), repeat=len(base)):
+            B.COUPLINGS = [(a, b, s) for (a, b, _), s in zip(base, pat)]
+            s4 = sum(B.Preset(n, lab[n], ("A0", False, False, False, False)).bound()[0]
+                     for n in ("anger", "disgust", "fear", "sadness"))
+            if s4 > best[0]:
+                best = (s4, pat)
+    finally:
+        B.COUPLINGS = base
+    return best
+
+
+def pair_bound_js(Y, n=48):
+    """max over rho intervals of the two relaxed bounds: r(joy) + r(surprise) <= this."""
+    ej, es = ORDER.index("joy"), ORDER.index("surprise")
+    fj, fs = 0.74 / 0.78, 0.62 / 0.74   # F12 / F33 = f * rho in each
+    edges = [0.0] + list(np.geomspace(1e-3, 1e3, n)) + [np.inf]
+    rows = []
+    for a, b in zip(edges, edges[1:]):
+        rj = relaxed_bound(ej, Y, (fj * a, fj * b))
+        rsu = relaxed_bound(es, Y, (fs * a, fs * b))
+        rows.append((a, b, rj, rsu))
+    return max(rows, key=lambda t: t[2] + t[3]), rows
 
 
 if __name__ == "__main__":
