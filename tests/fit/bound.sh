@@ -124,8 +124,9 @@ else
         END { if (n != 6) print n " presets" }' "$T/relaxed.txt" "$T/py.txt")
     [ -z "$rel" ] && ok "(d) the per-preset bounds (A) once more, as convex QPs by SLSQP: bound.py's within 0.002" || bad "(d) $rel"
     pb=$(awk '$1 == "proven:" { print $5 }' "$T/relaxed.txt")
-    awk -v p="$pb" 'BEGIN { exit !(p + 0 > 0.8 && p + 0 <= 0.9155 + 1e-4) }' \
-        && ok "(d) proven: mean r <= $pb (joy+surprise sharing F12:F33 <= $(awk '$1 == "joy+surprise" { print $8 }' "$T/relaxed.txt"), the other four by coupling-sign pattern), at most the shared-sign bound" \
+    j6=$("$PYN" -c 'import json,sys; print("%.4f" % json.load(open(sys.argv[1]))["objective"])' tests/fit/joint/all6.json)
+    awk -v p="$pb" -v j="$j6" 'BEGIN { exit !(p + 0 >= j + 0 && p + 0 <= 0.9155 + 1e-4) }' \
+        && ok "(d) proven: mean r <= $pb (joy+surprise sharing F12:F33, the other four, per coupling-sign pattern), between the joint witness ($j6) and the shared-sign bound" \
         || bad "(d) proven bound '$pb'"
     part=$("$PYN" - tests/fit/joint <<'PY'
 import json, sys

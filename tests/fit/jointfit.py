@@ -405,9 +405,9 @@ def main(argv):
         (lo, hi, rj, rsu), _ = pair_bound_js(Y)
         print("joy+surprise sharing F12:F33 only: r sum <= %.4f (rho in [%.4g, %.4g]: joy %.4f surprise %.4f)"
               % (rj + rsu, lo, hi, rj, rsu))
-        s4, pat = others_by_pattern()
-        print("proven: mean r <= %.4f (the other four %.4f with coupling signs %s)"
-              % ((rj + rsu + s4) / 6, s4, " ".join("%s%s" % (c[0], "+" if p > 0 else "-") for c, p in zip(CPL, pat))))
+        tot, pat, js = proven_by_pattern(Y)
+        print("proven: mean r <= %.4f (best coupling-sign pattern %s: joy+surprise %.4f, the other four %.4f)"
+              % (tot / 6, " ".join("%s%s" % (c[0], "+" if p > 0 else "-") for c, p in zip(CPL, pat)), js, tot - js))
         return 0
     if a.pair_table:
         return pair_table(m, Y, a.pair_table)
@@ -512,23 +512,27 @@ def constraints_ok(m, x):
 # maximised over intervals that cover [0, inf], bounds r(joy) + r(surprise) from above for every
 # coefficient set: a relaxation of the pair, so of the joint problem.
 
-def _units_reachable(e):
-    """Per PEP of preset e: the sides its value can take with the couplings free (magnitudes and
-    signs), as bound.py's scenario A."""
+def _units_reachable(e, pattern=None):
+    """Per PEP of preset e: the sides its value can take with the couplings' strengths free and
+    their signs free (bound.py's scenario A) or as `pattern` gives them (+1/-1 per coupling)."""
     u = dict(zip(B.PEPS, B.TABLE4[ORDER[e]]))
     out = {}
     for p in B.PEPS:
         lo = hi = u[p]
-        for a, b in CPL:
-            if b == p:
+        for c, (a, b) in enumerate(CPL):
+            if b == p and pattern is None:
                 lo, hi = lo - abs(u[a]), hi + abs(u[a])
+            elif b == p and pattern[c] * u[a] > 0:
+                hi += abs(u[a])
+            elif b == p and u[a]:
+                lo -= abs(u[a])
         sides = [s for s, ok in ((1, hi > 0), (-1, lo < 0)) if ok and (B.SIGN_POS[p] if s > 0 else B.SIGN_NEG[p])]
         if sides:
             out[p] = sides
     return out
 
 
-def relaxed_bound(e, Y, link=None):
+def relaxed_bound(e, Y, link=None, pattern=None):
     """Best r of preset e over every coefficient set of its own (bound.py's scenario A), with
     link = (q_lo, q_hi): F12's key / F33's key (3.2 > 0 over 1.1 > 0) within [q_lo, q_hi]
     (q_hi may be inf). Convex per choice of sides (SLSQP on the QP); the best over the choices."""
@@ -536,12 +540,12 @@ def relaxed_bound(e, Y, link=None):
     from scipy.optimize import minimize
     v = Y[e] - Y[e].mean()
     v2 = float(v @ v)
-    reach = _units_reachable(e)
+    reach = _units_reachable(e, pattern)
     peps = sorted(reach)
     best = 0.0
     for choice in itertools.product(*(reach[p] for p in peps)):
         units = list(zip(peps, choice))
-        cols, kidx, lin = [], {}, []   # columns of M: keys (with fixed deps), then free groups
+        cols, kidx, lin, y32 = [], {}, [], []   # columns of M: keys (with fixed deps), then free groups
         for p, s in units:
             sg = B.SIGN_POS[p] if s > 0 else B.SIGN_NEG[p]
             col = np.zeros(len(DRV))
@@ -562,6 +566,8 @@ def relaxed_bound(e, Y, link=None):
                 for n in grp:
                     col[IDX[n]] = 1.0
                 lin.append((len(cols), kidx[(p, s)]))
+                if (p, s) == ("3.2", 1):
+                    y32.append(len(cols))
                 cols.append(col)
         nk = len(kidx)
         M = np.column_stack(cols + [-np.ones(len(DRV))])   # last: the offset c
@@ -578,6 +584,9 @@ def relaxed_bound(e, Y, link=None):
             a = np.zeros(nz); a[i32] = 1; a[i11] = -link[0]; cons.append(a)      # k32 >= q_lo k11
             if np.isfinite(link[1]):
                 a = np.zeros(nz); a[i32] = -1; a[i11] = link[1]; cons.append(a)  # k32 <= q_hi k11
+            if len(link) > 2:  # the sum of 3.2's three alphas within [s_lo, s_hi]
+                a = np.zeros(nz); a[y32] = 1; a[i32] = -link[2]; cons.append(a)
+                a = np.zeros(nz); a[y32] = -1; a[i32] = link[3]; cons.append(a)
         Acon = np.array(cons) if cons else np.zeros((0, nz))
         sc = np.sqrt(v2)
         f = lambda z: float(((M @ z) * sc - v) @ ((M @ z) * sc - v)) / v2
@@ -589,6 +598,31 @@ def relaxed_bound(e, Y, link=None):
                        options={"maxiter": 2000, "ftol": 1e-14})
         r = np.sqrt(max(0.0, 1.0 - res.fun))
         best = max(best, r)
+    return best
+
+
+def proven_by_pattern(Y):
+    """max over the 32 coupling-sign patterns of [joy+surprise's linked bound for the pattern's
+    signs of 1.1->2.1, 3.3->3.4, 3.1->4.1 (the only couplings they see) + bound.py's per-preset
+    bounds of the other four for the pattern]: an upper bound on the six-preset sum of r."""
+    import itertools
+    lab = B.read_lab(LAB_PATH)
+    base = list(B.COUPLINGS)
+    js = {}
+    best = (-1.0, None, None)
+    try:
+        for pat in itertools.product((1, -1), repeat=len(base)):
+            key = (pat[0], pat[3], pat[4])
+            if key not in js:
+                (_, _, rj, rsu), _ = pair_bound_js(Y, pattern=pat)
+                js[key] = rj + rsu
+            B.COUPLINGS = [(a, b, s) for (a, b, _), s in zip(base, pat)]
+            s4 = sum(B.Preset(n, lab[n], ("A0", False, False, False, False)).bound()[0]
+                     for n in ("anger", "disgust", "fear", "sadness"))
+            if js[key] + s4 > best[0]:
+                best = (js[key] + s4, pat, js[key])
+    finally:
+        B.COUPLINGS = base
     return best
 
 
@@ -612,15 +646,16 @@ def others_by_pattern(lab_path=None):
     return best
 
 
-def pair_bound_js(Y, n=48):
-    """max over rho intervals of the two relaxed bounds: r(joy) + r(surprise) <= this."""
+def pair_bound_js(Y, n=48, pattern=None):
+    """max over rho intervals of the two relaxed bounds: r(joy) + r(surprise) <= this (for the
+    coupling signs of `pattern`, or any)."""
     ej, es = ORDER.index("joy"), ORDER.index("surprise")
     fj, fs = 0.74 / 0.78, 0.62 / 0.74   # F12 / F33 = f * rho in each
     edges = [0.0] + list(np.geomspace(1e-3, 1e3, n)) + [np.inf]
     rows = []
     for a, b in zip(edges, edges[1:]):
-        rj = relaxed_bound(ej, Y, (fj * a, fj * b))
-        rsu = relaxed_bound(es, Y, (fs * a, fs * b))
+        rj = relaxed_bound(ej, Y, (fj * a, fj * b), pattern)
+        rsu = relaxed_bound(es, Y, (fs * a, fs * b), pattern)
         rows.append((a, b, rj, rsu))
     return max(rows, key=lambda t: t[2] + t[3]), rows
 
