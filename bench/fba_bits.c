@@ -466,6 +466,8 @@ static void breakdown_row(const char *name, const char *setting, size_t frames)
 /* pepfap encode's path on one file: bits per frame, entropy bound, and the decoded check: every
  * value the syntax can code (|level| <= 1860 / s) within half a step of the file's meaning
  * (`wrong` counts the others: must be 0), and the values beyond the syntax (`beyond`). */
+static int host_lr_state; /* fapenc_opts_t.lr_state of the next host_run() */
+
 static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned flags, int fitted,
                     host_result_t *res, const char *name, const char *setting)
 {
@@ -482,6 +484,7 @@ static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned
     o.cfg.flags = (uint8_t)flags;
     o.cfg.frame_rate = 25;
     o.fitted = fitted;
+    o.lr_state = host_lr_state;
     host_len = 0;
     if (fapenc_encode(file->frames, file->count, &o, host_write, NULL, &st, err, sizeof err) != 0)
         return -1;
@@ -516,7 +519,7 @@ static int host_run(const fapfile_t *file, unsigned q, unsigned period, unsigned
 /* Over every host encode of host_table(): the clamp counts, and the q1 sums for the mean row. */
 typedef struct {
     unsigned long wrong, beyond, runs;
-    double sum_bits, sum_bound, sum_builtin, sum_floor;
+    double sum_bits, sum_bound, sum_builtin, sum_floor, sum_lr_state;
     unsigned nfiles;
 } host_tally_t;
 
@@ -584,6 +587,11 @@ static void host_file(const fapfile_t *file, const char *base, int interp, host_
         t->sum_floor += r.floor;
         t->sum_bits += r.bits;
         t->sum_builtin += b.bits;
+        host_lr_state = 1; /* the same for decoders that keep the left/right copy in their state */
+        if (host_run(file, 1, 25, 0, 1, &b, NULL, NULL) != 0)
+            *bad = 1;
+        host_lr_state = 0;
+        t->sum_lr_state += b.bits;
         t->sum_bound += r.bound;
         t->nfiles++;
         tally_run(t, &r);
@@ -661,6 +669,11 @@ static void host_table(int argc, char **argv, int *bad)
     if (t.nfiles)
         printf("| **mean of the %u files** | 1 | none | | | **%.1f** | <= 150 | %.1f | %.1f | %.1f |\n", t.nfiles,
                t.sum_bits / t.nfiles, t.sum_builtin / t.nfiles, t.sum_bound / t.nfiles, t.sum_floor / t.nfiles);
+    if (t.nfiles)
+        printf("\nThe same mean with `--lr-state` (a side left to the left/right copy is not coded again "
+               "while it stays: for decoders that keep the copy in their state, as pepfap's does; by default "
+               "it is also right for decoders that copy on output only, SPEC.md 4.3): **%.1f** bits/frame.\n",
+               t.sum_lr_state / t.nfiles);
     printf("\nValues clamped that the syntax can code (decoded more than half a step from the file's "
            "value, |level| <= 1860 / s), over %lu host encodes of these files (q 0, 1, 4, 8; start codes "
            "none / before intra frames / before every frame): **%lu**. Values beyond the syntax (clamped to the widest "

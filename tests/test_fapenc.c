@@ -345,7 +345,8 @@ static void left_right_pairs(void **state)
  * again, and codes it by F32 (F31 already holds 60 there): after that every decoder holds 60 on
  * both sides, and period 2 codes neither. Decoded without the copy (PEPFAP_FBADEC_NO_LR) to see
  * what is coded, then shown under both readings of the copy by hand (lr_show). Values are
- * multiples of the step: exact. */
+ * multiples of the step: exact. With lr_state (decoders that keep the copy) the pair is coded in
+ * period 0 only. */
 static void a_settled_pair_is_coded_by_the_side_that_needs_it(void **state)
 {
     static const char mask_line[] =
@@ -382,6 +383,24 @@ static void a_settled_pair_is_coded_by_the_side_that_needs_it(void **state)
             assert_int_equal(shown[k].value[30], v[k]);
             assert_int_equal(shown[k].value[31], v[k]);
         }
+    }
+    fapfile_free(&file);
+    /* lr_state: for decoders that keep the copy in their state, periods 1 and 2 code nothing: such
+     * a decoder shows 60 on both sides; one that copies on output only would show F32 = 0 */
+    o.lr_state = 1;
+    decode_flags = PEPFAP_FBADEC_NO_LR;
+    encode_text(text, 0, &o, &file, &st);
+    decode_flags = 0;
+    assert_int_equal(ndecoded, 9);
+    for (k = 0; k < 9; k++) {
+        assert_int_equal(pepfap_fap_is_set(&decoded[k], 31) != 0, k < 3);
+        assert_int_equal(pepfap_fap_is_set(&decoded[k], 32) != 0, 0);
+    }
+    for (persist = 0; persist < 2; persist++) {
+        memcpy(shown, decoded, ndecoded * sizeof shown[0]);
+        lr_show(shown, ndecoded, (int)persist);
+        assert_int_equal(shown[8].value[30], 60);
+        assert_int_equal(shown[8].value[31], persist ? 60 : 0);
     }
     fapfile_free(&file);
 }

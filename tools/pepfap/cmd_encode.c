@@ -16,7 +16,7 @@ static void encode_usage(FILE *out)
     fputs("usage: pepfap encode IN.fap -o OUT.fba [--quant Q] [--intra-period N]\n"
           "                     [--profile intra|inter] [--no-start-codes] [--integrity]\n"
           "                     [--hold] [--builtin-ranges] [--inter-range V] [--all-tables]\n"
-          "                     [--no-lr] [--fixed-intra] [--intra-start-codes]\n"
+          "                     [--no-lr] [--lr-state] [--fixed-intra] [--intra-start-codes]\n"
           "                     [--fps N]\n"
           "Encodes a .fap file (read leniently: CRLF, comments, floats, 69 mask flags) to an\n"
           "MPEG-4 FBA FAP stream, predictive mode (SPEC.md). '-' is stdin / stdout.\n"
@@ -36,6 +36,9 @@ static void encode_usage(FILE *out)
           "  --no-lr            code both sides of a left/right pair (by default a pair equal in a\n"
           "                     whole intra period is coded by its left side: MPEG-4 decoders copy\n"
           "                     it to the right; use this for a decoder without that copy)\n"
+          "  --lr-state         for receivers that keep that copy in their state (pepfap's\n"
+          "                     decoder): a copied side is not coded again while it stays (by\n"
+          "                     default it is, for decoders that copy on output only)\n"
           "  --fixed-intra      intra frames exactly every N frames (by default they are placed\n"
           "                     where they cost least, at most N frames apart)\n"
           "  --all-tables       send all four range tables in every intra frame (without start\n"
@@ -111,6 +114,8 @@ static int encode_switch(encode_opts_t *o, const char *a)
         o->eo.keep = 0;
     else if (strcmp(a, "--no-lr") == 0)
         o->eo.lr = 0;
+    else if (strcmp(a, "--lr-state") == 0)
+        o->eo.lr_state = 1;
     else if (strcmp(a, "--fixed-intra") == 0)
         o->eo.place = 0;
     else if (strcmp(a, "--no-start-codes") == 0)

@@ -15,6 +15,7 @@ void fapenc_opts_default(fapenc_opts_t *o)
     o->keep = 1;
     o->place = 1;
     o->lr = 1;
+    o->lr_state = 0;
     o->unflagged_zero = 1;
 }
 
@@ -262,8 +263,8 @@ static int encode_unfitted(mode_run_t *m)
     for (k = 0; k < m->count; k++) {
         f = m->frames[k];
         for (i = 2; i < PEPFAP_NUM_FAPS; i++)
-            if (differs(&f, i, m->held_value[i], q) || differs(&f, i, m->held_alt[i], q) ||
-                (m->late_join && differs(&f, i, 0, q)))
+            if (differs(&f, i, m->held_value[i], q) ||
+                (!m->o->lr_state && differs(&f, i, m->held_alt[i], q)) || (m->late_join && differs(&f, i, 0, q)))
                 mask_put(f.mask, i, 1);
         m->st->lr_filled += pair_rule(m->frames, k, k + 1, m->o->lr, 0, NULL, q, f.mask, m->lr_filled);
         m->e = code_frames(&m->enc, &f, 1, mode_buf, sizeof mode_buf, m->wr, m->ctx, m->st, &m->write_failed);
@@ -305,7 +306,8 @@ static void period_mask(mode_run_t *m, size_t pi, size_t a, size_t b, uint8_t *m
     for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
         int need = 0;
         for (k = a; k < b && !need; k++)
-            need = differs(&frames[k], i, m->held_value[i], q) || differs(&frames[k], i, m->held_alt[i], q) ||
+            need = differs(&frames[k], i, m->held_value[i], q) ||
+                   (!m->o->lr_state && differs(&frames[k], i, m->held_alt[i], q)) ||
                    (m->late_join && differs(&frames[k], i, 0, q));
         if (need && !mask_ll(mask, i))
             m->st->explicit_zero_faps++; /* not flagged in the period: an explicit value */

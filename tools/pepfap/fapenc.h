@@ -32,6 +32,10 @@ typedef struct {
                         * it to the right ([DEC]'s interpolateLR; pepfap's decoder with
                         * left/right interpolation on). 0: both sides coded. Either way never
                         * exactly one side of a pair that differs (SPEC.md 4.3). */
+    int lr_state;      /* 0 (default): a side left to the decoder's left/right copy shows the file's
+                        * value under both readings of the copy (kept in the decoder's state, or
+                        * output post-processing only); 1: only for decoders that keep it in their
+                        * state (pepfap's decoder, SPEC.md 4.6), fewer bits (SPEC.md 4.3) */
     int unflagged_zero; /* 1 (default): the frames come from a reader with the Xface meaning
                         * (unflagged = 0); 0: hold meaning (unflagged = previous value) */
 } fapenc_opts_t;
