@@ -85,6 +85,8 @@ fidelity: $(TOOL) check-calibrated
 	       awk -v g=$$g '$$1 == "objective" { printf "- %s: sum of r %s (mean %s)\n", g, $$4, $$2 }'; done; \
 	   $(PYN) -c 'import json, sys; s = sum(json.load(open(f))["objective"] * len(json.load(open(f))["presets"]) for f in sys.argv[1:]); print("- together: %.4f, **mean r %.4f at most if these are the groups\x27 optima** (0.85 needs 5.1)" % (s, s / 6))' \
 	     tests/fit/joint/joy_surprise.json tests/fit/joint/anger_disgust_fear_sadness.json; \
+	   $(PYN) -c 'import json, sys; w = [json.load(open(f)) for f in sys.argv[1:]]; s = sum(x["objective"] * len(x["presets"]) for x in w); print("- three and three (tests/fit/joint/triples/, 90 s each): " + ", ".join("%s %.4f" % ("+".join(x["presets"]), x["objective"] * 3) for x in w) + ": together %.4f, mean r %.4f" % (s, s / 6))' \
+	     tests/fit/joint/triples/anger_fear_sadness.json tests/fit/joint/triples/disgust_joy_surprise.json; \
 	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --relaxed | awk '/^joy\+surprise|^proven/ { print "- " $$0 }'; echo; \
 	   echo "Every pair of presets alone (\`tests/fit/joint/pairs/\`, 40 s of search each): what one coefficient set"; \
 	   echo "for the two can reach; compare the per-preset bounds (A) above."; echo; \

@@ -115,7 +115,7 @@ else
             && ok "(d) witness $nm: constraints kept, objective $rec as recorded, the tool's model agrees per preset" \
             || bad "(d) witness $nm: $(cat "$T/joint_$nm.txt" | tr '\n' ' ')"
     done
-    "$PYN" "$JF" "$LAB" --check-all tests/fit/joint/*.json tests/fit/joint/pairs/*.json > "$T/joint_all.txt" \
+    "$PYN" "$JF" "$LAB" --check-all tests/fit/joint/*.json tests/fit/joint/pairs/*.json tests/fit/joint/triples/*.json > "$T/joint_all.txt" \
         && ok "(d) $(tail -1 "$T/joint_all.txt"): every witness as recorded, none beats a group's (or pair's) optimum on its presets" \
         || bad "(d) $(grep FAIL "$T/joint_all.txt" | head -3 | tr '\n' ' ')"
     "$PYN" "$JF" "$LAB" --relaxed > "$T/relaxed.txt"

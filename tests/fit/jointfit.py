@@ -466,6 +466,20 @@ def pair_table(m, Y, files):
             cells.append("" if b <= a or (a, b) not in best else "**%+.3f** (%+.3f, %+.3f)"
                          % ((best[(a, b)][0] + best[(a, b)][1]) / 2, best[(a, b)][0], best[(a, b)][1]))
         print("| %s | %s |" % (ORDER[a], " | ".join(cells)))
+
+    def matchings(rest):
+        if not rest:
+            yield []
+            return
+        for b in rest[1:]:
+            for m in matchings([x for x in rest if x not in (rest[0], b)]):
+                yield [(rest[0], b)] + m
+    full = [m for m in matchings(list(range(len(ORDER)))) if all(p in best for p in m)]
+    if full:
+        v, m = min((sum(sum(best[p]) for p in m) / len(ORDER), m) for m in full)
+        print()
+        print("The best pairing, %s: mean r %.4f, the least any split into pairs can show (each pair"
+              " at the optimum found)." % (", ".join("%s + %s" % (ORDER[a], ORDER[b]) for a, b in m), v))
     return 0
 
 
