@@ -78,6 +78,11 @@ fidelity: $(TOOL) check-calibrated
 	   echo "six presets at once (\`tests/fit/joint/all6.json\`), through the tool's model at the lab's scale:"; echo; \
 	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --check tests/fit/joint/all6.json --tables $(FID_DIR)/joint > /dev/null && \
 	   $(TOOL) fidelity $(FIDELITY_REF) --tables $(FID_DIR)/joint | tail -n +3; echo; \
+	   echo "The same search with every preset's face within a factor 2 of the lab's size (least-squares gain;"; \
+	   echo "\`--size 2\`, \`tests/fit/joint/all6_size2.json\`), extremes rounded to whole units:"; \
+	   echo "\`tables/calibrated/joint/\` (make check-bound: the generator takes it, and the library's fixed-point"; \
+	   echo "pep_to_fap() built with it gives these figures too):"; echo; \
+	   $(TOOL) fidelity $(FIDELITY_REF) --tables tables/calibrated/joint | tail -n +3; echo; \
 	   echo "The partition value (tables/README.md, \"The fidelity bound\", item 5): the best found for each group"; \
 	   echo "alone, the groups' coefficients decoupled (a relaxation of the joint problem):"; echo; \
 	   for g in joy_surprise anger_disgust_fear_sadness; do \

@@ -118,6 +118,25 @@ else
     "$PYN" "$JF" "$LAB" --check-all tests/fit/joint/*.json tests/fit/joint/pairs/*.json tests/fit/joint/triples/*.json > "$T/joint_all.txt" \
         && ok "(d) $(tail -1 "$T/joint_all.txt"): every witness as recorded, none beats a group's (or pair's) optimum on its presets" \
         || bad "(d) $(grep FAIL "$T/joint_all.txt" | head -3 | tr '\n' ' ')"
+    # tables/calibrated/joint/ (the search with every face within 2x of the lab's size,
+    # tests/fit/joint/all6_size2.json, extremes rounded to whole units): a table set the generator
+    # takes, and through the library's own fixed-point pep_to_fap() built with it (every src/*.c
+    # compiled with its generated tables) the figures the witness records
+    V=$T/variant; rm -rf "$V"; mkdir -p "$V/tables" "$V/src"
+    cp tables/*.csv "$V/tables/" && cp tables/calibrated/joint/*.csv "$V/tables/"
+    cp src/*.c src/*.h "$V/src/" && rm -f "$V/src/pepfap_tables.c" "$V/src/pepfap_tables.h"
+    if "$B/gen/gen_tables" "$V/tables" "$V/src" > /dev/null 2> "$V/gen.err" &&
+       cc -std=c99 -O2 -Iinclude -I"$V/src" -o "$V/faces" tests/fit/variant_faces.c "$V"/src/*.c &&
+       "$V/faces" > "$V/faces.fap" && "$B/pepfap" fidelity "$LAB" --faces "$V/faces.fap" > "$V/faces.md"; then
+        vm=$(awk -F'|' '/\*\*mean/ { v = $3; gsub(/[ *+]/, "", v); split(v, a, "("); print a[1] }' "$V/faces.md")
+        vs=$(awk -F'|' '/\*\*mean/ { gsub(/[*]/, "", $5); print $5 }' "$V/faces.md")
+        wm=$("$PYN" "$JF" "$LAB" --check tests/fit/joint/all6_size2.json | awk '$1 == "objective" { print $2 }')
+        awk -v a="$vm" -v b="$wm" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d < 0.006) }' \
+            && ok "(d) tables/calibrated/joint: the generator takes it; fixed-point pep_to_fap() with it: mean r $vm (witness $wm), signs$vs" \
+            || bad "(d) tables/calibrated/joint: fixed point mean $vm, witness $wm"
+    else
+        bad "(d) tables/calibrated/joint: not built ($(head -2 "$V/gen.err"))"
+    fi
     "$PYN" "$JF" "$LAB" --relaxed > "$T/relaxed.txt"
     rel=$(awk 'NR == FNR { if ($1 == "A" && $3 == "r") r[$2] = $4; next }
         $1 == "A" && $3 == "r" && $2 != "mean" { n++; d = $4 - r[$2]; if (d < 0) d = -d; if (d > 0.002) print $2 ": SLSQP " r[$2] " bound.py " $4 }

@@ -216,6 +216,19 @@ class Grad:
         # dr/dX (centred: derivative of projection is itself centred)
         dX = -(self.Yc / (nx * self.ny)[:, None] - r[:, None] * Xc / (nx ** 2)[:, None]) * w[:, None]
         dX = dX - dX.mean(1, keepdims=True)
+        size = getattr(self, "size", 0.0)
+        if size > 1.0:  # --size F: each preset's least-squares gain onto the lab within [1/F, F]
+            lf = np.log(size)
+            for e in np.nonzero(w > 0)[0]:
+                xy, xx = float(X[e] @ self.Y[e]), float(X[e] @ X[e])
+                if xy <= 0 or xx <= 0:
+                    f += (lf + 10.0) ** 2
+                    continue
+                lg = np.log(xy / xx)
+                d = lg - lf if lg > lf else lg + lf if lg < -lf else 0.0
+                if d:
+                    f += d * d
+                    dX[e] += 2 * d * (self.Y[e] / xy - 2 * X[e] / xx)
         g = np.zeros_like(x)
         dW = A.T @ dX                              # U x F
         mag = x[self.magi]
@@ -247,7 +260,7 @@ def box(model):
     return b
 
 
-def search(Y, presets, seconds, seed, starts=(), pool_size=12, log=None):
+def search(Y, presets, seconds, seed, starts=(), pool_size=12, log=None, size=0.0):
     """Basin hopping: a pool of local optima (L-BFGS-B on the exact gradient, box constraints),
     each round one of the best perturbed (a random share of the parameters, sometimes a coupling's
     sign flipped) and descended again; runs `seconds` of wall time. Objective: the mean r of
@@ -259,6 +272,7 @@ def search(Y, presets, seconds, seed, starts=(), pool_size=12, log=None):
     sub = [ORDER.index(n) for n in presets]
     g.w = np.zeros(len(ORDER))
     g.w[sub] = 1.0 / len(sub)
+    g.size = size
     bx = box(m)
     top = np.minimum(bx[:, 1], 600.0)
     rng = np.random.default_rng(seed)
@@ -391,6 +405,8 @@ def main(argv):
     ap.add_argument("--pair-table", nargs="+", metavar="W.json", help="the pair witnesses as a markdown table")
     ap.add_argument("--relaxed", action="store_true",
                     help="per preset the relaxed bound (scenario A, by SLSQP), and the joy+surprise ratio bound")
+    ap.add_argument("--size", type=float, default=0.0,
+                    help="F > 1: every preset's face within a factor F of the lab's size (least-squares gain)")
     ap.add_argument("--no-limit", action="store_true", help="extremes beyond the coding range allowed")
     a = ap.parse_args(argv)
     global NO_LIMIT
@@ -431,15 +447,23 @@ def main(argv):
         return 0
     presets = a.presets.split(",")
     starts = [np.array(json.load(open(f))["x"]) for f in a.start]
-    val, x, rounds = search(Y, presets, a.seconds, a.seed, starts, log=sys.stderr)
-    r = rs(m.faces(x), Y)
+    val, x, rounds = search(Y, presets, a.seconds, a.seed, starts, log=sys.stderr, size=a.size)
+    X = m.faces(x)
+    r = rs(X, Y)
+    sub = [ORDER.index(n) for n in presets]
+    if a.size > 1.0:
+        gains = [float(X[e] @ Y[e] / (X[e] @ X[e])) for e in sub]
+        ag, bo, _, _ = signs(X, Y)
+        print("sizes: least-squares gains %s (allowed %.3g .. %.3g); signs %d of %d at the tables' own scale"
+              % (" ".join("%.2f" % v for v in gains), 1 / a.size, a.size, ag, bo))
+        val = float(r[sub].mean())
     print("presets %s: mean r %+.4f (sum %.4f) after %d rounds; r %s; couplings %s"
           % (",".join(presets), val, val * len(presets), rounds,
              " ".join("%s %+.3f" % (ORDER[e], r[e]) for e in range(len(ORDER))),
              " ".join("%+.3f" % v for v in x[m.cpl0:])))
     if a.out:
         with open(a.out, "w") as f:
-            json.dump({"presets": presets, "seed": a.seed, "seconds": a.seconds, "objective": val,
+            json.dump({"presets": presets, "seed": a.seed, "seconds": a.seconds, "objective": val, "size": a.size,
                        "r": {ORDER[e]: round(float(r[e]), 6) for e in range(len(ORDER))},
                        "names": m.names, "x": [float(v) for v in x]}, f, indent=0)
     return 0
@@ -499,10 +523,10 @@ def check_all(m, Y, files):
         if abs(obj - w["objective"]) > 1e-4 or not constraints_ok(m, x) or w["names"] != m.names:
             print("FAIL %s: objective %.4f recorded %.4f, constraints %s" % (f, obj, w["objective"], constraints_ok(m, x)))
             bad += 1
-        ws.append((f, sub, r, obj * len(sub)))
-    for fg, sg, _, best in ws:
-        for fw, _, rw, _ in ws:
-            if fw != fg and rw[sg].sum() > best + 1e-3:
+        ws.append((f, sub, r, obj * len(sub), w.get("size", 0.0) > 1.0))
+    for fg, sg, _, best, constrained in ws:
+        for fw, _, rw, _, _ in ws:
+            if fw != fg and not constrained and rw[sg].sum() > best + 1e-3:
                 print("FAIL %s on the presets of %s: %.4f > its optimum %.4f" % (fw, fg, rw[sg].sum(), best))
                 bad += 1
     print("checked %d witnesses, %d failures" % (len(ws), bad))
