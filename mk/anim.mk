@@ -7,10 +7,11 @@
 #                         (blinks, glances, drift, breath), idle + speech 3 s of every 8, and all of
 #                         that + a transition of all four regions every 2 s, and "forced": all
 #                         of that with a blink and a saccade made to start in one tick, mid-
-#                         transition, every 2 s (bench/avr/anim_cycles.c); RESULT lines into
+#                         transition, every 2 s, and "regions": forced with the four regions
+#                         started apart (bench/avr/anim_cycles.c); RESULT lines into
 #                         build/bench/results/anim.txt (BENCHMARKS.md)
 ANIM_BENCH_DIR := $(BUILD)/bench/anim
-ANIM_LOADS     := idle:-DNO_TRANS=1+-DNO_SPEECH=1 idle_speech:-DNO_TRANS=1 all: forced:-DFORCE_EVENTS=1
+ANIM_LOADS     := idle:-DNO_TRANS=1+-DNO_SPEECH=1 idle_speech:-DNO_TRANS=1 all: forced:-DFORCE_EVENTS=1 regions:-DFORCE_EVENTS=1+-DSEPARATE=1
 define anim_elf
 $(ANIM_BENCH_DIR)/$(1).elf: bench/avr/anim_cycles.c $$(LIB_SRCS) $$(wildcard include/*.h) $$(wildcard src/*.h)
 	@mkdir -p $$(dir $$@)

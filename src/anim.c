@@ -140,7 +140,7 @@ pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
         {
             /* the curve rises: d1 - d0 >= 0, and (d1 - d0) * f < 2^16 * 2^8 */
             int16_t d0 = pepfap_rd_i16(&damped[k]), d1 = pepfap_rd_i16(&damped[k + 1u]);
-            uint32_t m = (uint32_t)(uint16_t)(d1 - d0) * f + 128u;
+            uint32_t m = pepfap_mul_u16((uint16_t)(d1 - d0), f) + 128u;
             return (pepfap_q14_t)(d0 + (int16_t)(uint16_t)(m >> 8));
         }
     }
@@ -628,6 +628,10 @@ static void step_regions(pepfap_anim_t *a)
     pepfap_q14_t e[4], prev_e = 0;
     uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
     uint8_t prev_ease = 0xFFu;
+    /* every right value follows its left one (expressions, both sides alike): base.right[j] ==
+     * base.value[j] since the last target, so it is not kept on the way (right_lazy; the tick
+     * copies the left values, a target writes them back first) */
+    a->right_lazy = (uint8_t)(a->right_same == 0x3Fu);
     if (a->synced) {
         struct pepfap_anim_region_s *g = &a->region[0];
         e[0] = ONE;
@@ -637,10 +641,6 @@ static void step_regions(pepfap_anim_t *a)
             g->elapsed = g->frames; /* arrived: exactly the target, then still */
             a->moving = 0;
         }
-        /* every right value follows its left one (an expression on the whole face): base.right
-         * is not kept on the way (right_lazy; the tick copies the left values, a target writes
-         * them back first) */
-        a->right_lazy = (uint8_t)(a->right_same == 0x3Fu);
         range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
         return;
     }
@@ -668,9 +668,15 @@ static void step_regions(pepfap_anim_t *a)
         range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
         return;
     }
-    for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1))
-        if (upd & bit)
-            range_values(a, PEPFAP_RD_U8(&region_first[r]), PEPFAP_RD_U8(&region_first[r + 1u]), e[r]);
+    for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
+        uint8_t lo = PEPFAP_RD_U8(&region_first[r]), hi = PEPFAP_RD_U8(&region_first[r + 1u]);
+        if (!(upd & bit))
+            continue;
+        if (a->right_lazy && e[r] != ONE) /* the common case without the call */
+            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], (uint8_t)(hi - lo), (uint16_t)e[r]);
+        else
+            range_values(a, lo, hi, e[r]);
+    }
 }
 
 #if defined(__AVR__)

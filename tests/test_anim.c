@@ -9,6 +9,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -266,6 +267,69 @@ static void saccade_range(void **state)
     assert_true(n > 200u && sum / (long)n > -ONE / 20 && sum / (long)n < ONE / 20);
 }
 
+/* One side on its own (right[] apart from value[]), then both sides alike again: each side moves
+ * between its own from and to and lands on its target exactly; once alike, the right values are
+ * the left ones in every frame (src/anim.c keeps them implied then, right_lazy). */
+static void sides_apart_and_together(void **state)
+{
+    pepfap_anim_config_t cfg;
+    pepfap_pep_frame_t wink, joy, out;
+    unsigned k, j;
+    (void)state;
+    quiet_config(&cfg, 0);
+    assert_int_equal(pepfap_anim_init(&anim, &cfg), PEPFAP_OK);
+    assert_int_equal(pepfap_expression_pep(PEPFAP_EXPR_JOY, ONE, &joy), PEPFAP_OK);
+    memcpy(joy.right, joy.value, sizeof joy.right);
+    assert_int_equal(pepfap_anim_expression(&anim, PEPFAP_EXPR_SURPRISE, ONE, PEPFAP_REGION_ALL, 400, PEPFAP_EASE_INOUT),
+                     PEPFAP_OK);
+    for (k = 0; k < 5u; k++) /* half way to surprise, both sides alike */
+        assert_int_equal(pepfap_anim_tick(&anim, &out), PEPFAP_OK);
+    for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++)
+        assert_int_equal(out.right[j], out.value[j]);
+    assert_true(out.value[PEPFAP_PEP_1_1] > ONE / 8); /* inner brows up */
+    wink = joy;
+    wink.value[PEPFAP_PEP_2_1] = -ONE; /* the left lid closed, the right one wide */
+    wink.right[PEPFAP_PEP_2_1] = ONE / 2;
+    wink.right[PEPFAP_PEP_1_1] = -ONE / 4; /* and the right inner brow down */
+    {
+        pepfap_pep_frame_t start = out;
+        assert_int_equal(pepfap_anim_target(&anim, &wink, PEPFAP_REGION_ALL, 400, PEPFAP_EASE_LINEAR), PEPFAP_OK);
+        for (k = 1; k <= 10u; k++) {
+            assert_int_equal(pepfap_anim_tick(&anim, &out), PEPFAP_OK);
+            for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++) { /* each side k / 10 of its own way (linear) */
+                int want = start.right[j] + (int)((wink.right[j] - start.right[j]) * (long)k / 10);
+                assert_true(abs(out.right[j] - want) <= 1);
+                want = start.value[j] + (int)((wink.value[j] - start.value[j]) * (long)k / 10);
+                assert_true(abs(out.value[j] - want) <= 1);
+            }
+        }
+        assert_memory_equal(&out, &wink, sizeof wink); /* both sides exactly there */
+    }
+    assert_int_equal(pepfap_anim_target(&anim, &joy, PEPFAP_REGION_EYES, 200, PEPFAP_EASE_DAMPED), PEPFAP_OK);
+    for (k = 1; k <= 5u; k++)
+        assert_int_equal(pepfap_anim_tick(&anim, &out), PEPFAP_OK);
+    assert_int_equal(out.right[PEPFAP_PEP_2_1], joy.value[PEPFAP_PEP_2_1]); /* the eyes alike again */
+    assert_int_equal(out.value[PEPFAP_PEP_2_1], joy.value[PEPFAP_PEP_2_1]);
+    assert_int_equal(out.right[PEPFAP_PEP_1_1], -ONE / 4); /* the brow kept its own side */
+    assert_int_equal(pepfap_anim_target(&anim, &joy, PEPFAP_REGION_ALL, 400, PEPFAP_EASE_INOUT), PEPFAP_OK);
+    for (k = 1; k <= 10u; k++) {
+        assert_int_equal(pepfap_anim_tick(&anim, &out), PEPFAP_OK);
+        if (k >= 2u) /* from the second frame on the brow's sides move toward one value */
+            assert_true(out.right[PEPFAP_PEP_1_1] >= -ONE / 4 && out.right[PEPFAP_PEP_1_1] <= joy.value[PEPFAP_PEP_1_1]);
+    }
+    assert_memory_equal(&out, &joy, sizeof joy);
+    /* and alike again: from joy to surprise, both sides equal in every frame, then exactly it */
+    assert_int_equal(pepfap_anim_expression(&anim, PEPFAP_EXPR_SURPRISE, ONE, PEPFAP_REGION_ALL, 400, PEPFAP_EASE_DAMPED),
+                     PEPFAP_OK);
+    for (k = 1; k <= 10u; k++) {
+        assert_int_equal(pepfap_anim_tick(&anim, &out), PEPFAP_OK);
+        for (j = 0; j < PEPFAP_NUM_SIDED_PEPS; j++)
+            assert_int_equal(out.right[j], out.value[j]);
+    }
+    assert_int_equal(pepfap_expression_pep(PEPFAP_EXPR_SURPRISE, ONE, &wink), PEPFAP_OK);
+    assert_memory_equal(out.value, wink.value, sizeof wink.value);
+}
+
 /* "papa mama": p a p a m a m a, then rest. */
 static const pepfap_viseme_key_t papa_mama[] = {
     {1, 0}, {10, 120}, {1, 280}, {10, 400}, {1, 600}, {10, 720}, {1, 880}, {10, 1000}, {0, 1200},
@@ -342,6 +406,7 @@ int main(void)
         cmocka_unit_test(blink_statistics),   cmocka_unit_test(saccade_statistics),
         cmocka_unit_test(speech_papa_mama),   cmocka_unit_test(replay_by_seed),
         cmocka_unit_test(integer_shortcuts),  cmocka_unit_test(saccade_range),
+        cmocka_unit_test(sides_apart_and_together),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -7,14 +7,15 @@
  * "overflow 1"). Prints "ANIM ticks N max C mean C worst-tick K sizeof S overflow F hash H" on
  * UART0; H is a hash of every output frame (not timed), the same as long as the output is
  * (src/anim.c of session 4: idle 84453586, idle_speech 930833166, all 1871619416, forced
- * 1942426524).
+ * 1942426524, regions 2925524057).
  *
  * FORCE_EVENTS=1 (the load "forced"): the all load, and every 50 ticks, 6 ticks into each
  * transition (and, one time in four, in the coarticulated last 80 ms of a viseme), a blink and a
  * saccade made to start in the same tick (the private waits of a planned blink and a running
  * fixation set to 1): the costliest events of the idle layers on top of each other, which the
  * random schedule only rarely lines up. Its max is the figure to hold against the per-tick
- * target.
+ * target. SEPARATE=1 (the load "regions"): forced, but the four regions started one tick apart,
+ * each with its own expression, curve and duration (four clocks, four curves, four runs).
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -33,6 +34,9 @@ AVR_MCU(16000000UL, "atmega328p");
 #endif
 #ifndef FORCE_EVENTS
 #define FORCE_EVENTS 0
+#endif
+#ifndef SEPARATE
+#define SEPARATE 0
 #endif
 
 static pepfap_anim_t anim;
@@ -54,9 +58,15 @@ int main(void)
         goto out;
     for (k = 0; k < 10000u; k++) {
         uint16_t c;
-        if (k % 50u == 0u && !NO_TRANS) {
+        if (k % 50u == 0u && !NO_TRANS && !SEPARATE) {
             pepfap_expression_id_t e = (pepfap_expression_id_t)(1u + (k / 50u) % 7u);
             if (pepfap_anim_expression(&anim, e, 16384, PEPFAP_REGION_ALL, 800, (pepfap_ease_t)((k / 50u) % 3u)) < 0)
+                goto out;
+        }
+        if (k % 50u < 4u && SEPARATE) { /* region k % 50 alone, each its own expression, curve, time */
+            unsigned r = (unsigned)(k % 50u);
+            pepfap_expression_id_t e = (pepfap_expression_id_t)(1u + (k / 50u + r) % 7u);
+            if (pepfap_anim_expression(&anim, e, 16384, 1u << r, 700u + 40u * r, (pepfap_ease_t)((k / 50u + r) % 3u)) < 0)
                 goto out;
         }
         if (k % 200u == 0u && !NO_SPEECH && pepfap_anim_say(&anim, phrase, 12) != PEPFAP_OK)
