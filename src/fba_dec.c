@@ -99,7 +99,7 @@ static const uint16_t range_recip_tab[32] PEPFAP_FLASH = {
 
 uint16_t fba_dec_range_recip(unsigned quant) /* from a table: a 32-bit division per frame on AVR */
 {
-    return quant < 32u ? PEPFAP_RD_U16(&range_recip_tab[quant]) : (uint16_t)(65536ul / quant + 1u);
+    return (uint16_t)(quant < 32u ? (uint32_t)PEPFAP_RD_U16(&range_recip_tab[quant]) : 65536ul / quant + 1u);
 }
 
 int16_t fba_dec_levels(unsigned v, uint16_t recip)
@@ -115,6 +115,23 @@ static int16_t rg_levels(const core_t *dec, unsigned idx, unsigned e)
 {
     unsigned v = rg_get(dec, idx, e);
     return fba_range_levels(v & 31u, v >> 5);
+}
+
+/* The default range codes of FAPs 3..68 (fba_default_range_v(idx, t): the spec's ranges / 60,
+ * rounded up; t = 0 intra, 1 inter), as a table: the first frame of a stream writes them for
+ * every FAP it does not code, and fba_default_range_v() computes each (issue 11: the first frame
+ * is the receiver's slowest). tests/test_fba_dec_fast.c checks every entry against it. */
+static const uint8_t default_codes[2][PEPFAP_FBADEC_NUM_LL] PEPFAP_FLASH = {
+    {18, 10, 31, 10, 10, 10, 10, 31, 31, 10, 10, 10, 18, 18, 18, 7,  18, 18, 10, 10, 20, 20,
+     15, 15, 10, 10, 7,  7,  15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 10, 10, 18, 18, 18, 18,
+     18, 31, 31, 31, 10, 31, 10, 10, 10, 10, 31, 31, 10, 10, 9,  9,  12, 15, 15, 15, 15, 15},
+    {6, 3, 10, 3, 3, 3, 3, 10, 10, 3, 3, 3, 6, 6, 6, 3, 10, 10, 4, 4, 7, 7,
+     5, 5, 3, 3, 2, 2, 6, 6, 6, 6, 6, 6, 5, 5, 5, 5, 3, 3, 7, 7, 7, 7,
+     7, 10, 10, 10, 3, 10, 3, 3, 3, 3, 10, 10, 3, 3, 2, 2, 3, 3, 4, 4, 5, 5}};
+
+unsigned fba_dec_default_v(unsigned idx, unsigned inter)
+{
+    return PEPFAP_RD_U8(&default_codes[inter ? 1 : 0][idx - FBA_FIRST_LL]);
 }
 
 /* The reference decoder derives the default ranges of a table pair (t = 0 intra, 1 inter) at an
@@ -386,13 +403,13 @@ static uint8_t ll_intra_range(const core_t *dec, const frame_hdr_t *h, const ll_
     if (w->tables & 1u)
         *hi = fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[RG_IMAX] + w->tab_off), w->recip);
     else if (w->due)
-        *hi = fba_dec_levels(fba_default_range_v(w->idx, 0), w->recip);
+        *hi = fba_dec_levels(fba_dec_default_v(w->idx, 0), w->recip);
     else
         *hi = ll_stored_levels(dec, w, RG_IMAX, &cur);
     if (w->tables & 2u)
         *lo = (int16_t)-fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[RG_IMIN] + w->tab_off), w->recip);
     else if (w->due)
-        *lo = (int16_t)-fba_dec_levels(fba_default_range_v(w->idx, 0), w->recip);
+        *lo = (int16_t)-fba_dec_levels(fba_dec_default_v(w->idx, 0), w->recip);
     else
         *lo = (int16_t)-ll_stored_levels(dec, w, RG_IMIN, &cur);
     return cur;
@@ -745,7 +762,7 @@ static void commit_ranges(core_t *dec, const frame_hdr_t *h)
             }
             if (both && coded)
                 continue;
-            lo = rg_lo(fba_default_range_v(idx, (int)t), dec->fap_quant);
+            lo = rg_lo(fba_dec_default_v(idx, t), dec->fap_quant);
             b[2u * t] = lo;
             b[2u * t + 1u] = lo;
             b[4] = (uint8_t)((b[4] & (uint8_t)~nib) | (hi_all & nib));

@@ -78,6 +78,8 @@ uint16_t fba_dec_range_recip(unsigned quant);
  * i..last of b (and end within fill bytes)? Skips ahead where b[i + 2] > 1 (no code begins at
  * i, i + 1, i + 2 then). tests/test_fba_dec_fast.c checks it against a plain scan. */
 int fba_dec_has_start_code(const uint8_t *b, uint32_t fill, uint32_t i, uint32_t last);
+/* fba_default_range_v(idx, inter) from a table, idx 2..67. */
+unsigned fba_dec_default_v(unsigned idx, unsigned inter);
 /* fba_crc16() with a byte table (the decoder's integrity check): the same CRC for every input. */
 uint16_t fba_dec_crc16(uint16_t crc, const uint8_t *data, size_t n);
 int16_t fba_dec_levels(unsigned v, uint16_t recip);

@@ -70,7 +70,7 @@ static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
         return d < 0 ? -(int32_t)PEPFAP_SERVO_SPAN_US : (int32_t)PEPFAP_SERVO_SPAN_US;
     r = (mul16(ml, gl) + 32768u) >> 16;
     if (!mh && gh <= 1u) /* the usual drives and gains (< 2 us per unit): one product */
-        r += gh ? ml : 0u;
+        r += (uint32_t)(gh ? ml : 0u);
     else
         r += mul16(mh, gl) + mul16(ml, gh);
     if (r > PEPFAP_SERVO_SPAN_US)

@@ -125,6 +125,18 @@ static void start_code_scan_equals_the_plain_scan(void **state)
     assert_true(found > 2000u && found < 18000u);
 }
 
+/* The decoder's table of default range codes against fba_default_range_v() (from the spec's
+ * ranges), every FAP 3..68, intra and inter. */
+static void default_codes_equal_the_spec_ranges(void **state)
+{
+    unsigned idx;
+    (void)state;
+    for (idx = 2; idx < 68u; idx++) {
+        assert_int_equal(fba_dec_default_v(idx, 0), fba_default_range_v(idx, 0));
+        assert_int_equal(fba_dec_default_v(idx, 1), fba_default_range_v(idx, 1));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -132,6 +144,7 @@ int main(void)
         cmocka_unit_test(intra_legality_equals_the_dequantised_test),
         cmocka_unit_test(crc_table_equals_the_bitwise_crc),
         cmocka_unit_test(start_code_scan_equals_the_plain_scan),
+        cmocka_unit_test(default_codes_equal_the_spec_ranges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
