@@ -67,7 +67,9 @@
  * 976 on x86-64: `make size-fbadec`; the receiver configuration below: 553 / 572 / 600) plus the input buffer the caller hands to init() (cfg.buf) and, for
  * inter streams, the model memory (cfg.model_mem). The buffer must hold one whole frame plus 8
  * bytes (the previous frame's last byte, stuffing, start code, look-ahead); a longer frame is
- * dropped with PEPFAP_ERR_OVERFLOW. Frames of the 40 PEP-driven FAPs take about 70 bytes intra,
+ * dropped with PEPFAP_ERR_OVERFLOW. With PEPFAP_FBADEC_INTEGRITY the frame's own bytes (its start
+ * code through its CRC) are enough: its look-ahead lies in its stuffing and CRC, and nothing
+ * after it is needed (the 328P receiver, examples/receiver, runs on that). Frames of the 40 PEP-driven FAPs take about 70 bytes intra,
  * 10-40 bytes inter; PEPFAP_FBA_FRAME_BYTES_MAX + 8 bytes hold anything pepfap's encoder writes.
  * The input is decoded in one pass: a frame that is not complete yet is continued where it
  * stopped inside its low-level segment (the header, at most a few hundred bits, is re-read).
