@@ -260,6 +260,26 @@ static void inter_range(const pepfap_fba_enc_t *enc, unsigned i, inter_seg_t *se
     *max = seg->max;
 }
 
+/* quant(x - prev * step, step) for a value x clamped to the intra range in FAP units (|x| <=
+ * 1860 step) and prev_small (|prev| <= 1860), so that |x - prev * step| <= 3720 step: in 16
+ * bits for steps 0 .. 2, by fba_quant_small() above; the general quantiser otherwise. */
+static int32_t inter_level(int32_t x, int16_t prev, uint16_t step, int prev_small)
+{
+    if (step <= 1u) /* step 0 or 1: a level is a FAP unit, quant() is the identity */
+        return x - prev;
+    if (!prev_small) /* not reached: reconstructions lie in the intra range */
+        return fba_quant(x - (int32_t)prev * (int32_t)step, step);
+    if (step == 2u) {
+        /* quant(v, 2) in 16 bits (|v| <= 7440): round half up on the magnitude, 1 to 0, as
+         * fba_quant() (fba_quant.c) does it for step 2 */
+        int16_t v = (int16_t)((int16_t)x - (int16_t)(prev * 2));
+        uint16_t mag = (uint16_t)(v < 0 ? -v : v);
+        mag = mag <= 1u ? 0u : (uint16_t)((uint16_t)(mag + 1u) >> 1);
+        return v < 0 ? -(int32_t)mag : (int32_t)mag;
+    }
+    return fba_quant_small(x - mul_levels(prev, step), step);
+}
+
 /* Inter coding of low-level FAP index i of frame f; *next = the new reconstruction in levels
  * (see WS_RECON), meaningful when c->ok. What code_value() gives for inter = 0 with
  * prev = prev_levels * unit and the intra range's bounds in FAP units, in levels: a
@@ -274,6 +294,9 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
     int16_t prev = pepfap_i16_from_u16(enc->work[WS_RECON + 2u * i]);
     uint16_t step = ll_step(i, enc->cfg.fap_quant);
     int32_t x = f->value[i], lo, hi, d;
+    /* a reconstruction lies in the intra range, |prev| <= 1860: the 16-bit paths below rely
+     * on it, the general ones (never taken) do not */
+    int prev_small = prev >= -(int16_t)FBA_MODEL_MAX_SYMBOLS / 2 && prev <= (int16_t)FBA_MODEL_MAX_SYMBOLS / 2;
     intra_range(enc, i, &imin, &imax);
     inter_range(enc, i, seg, &min, &max);
     if (enc->cfg.flags & PEPFAP_FBA_FREE_INTER) { /* the widest range bounds them */
@@ -285,7 +308,10 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
     c->n = range_n(min, max);
     lo = imin;
     hi = imax;
-    if (step > 1u) { /* |imin|, |imax| <= 1860 and step <= 15872: exact in int32 */
+    if (step == 2u) { /* the usual step above 1 (qp 2): a 16-bit doubling, |2 imin| <= 3720 */
+        lo = (int16_t)(imin * 2);
+        hi = (int16_t)(imax * 2);
+    } else if (step > 1u) { /* |imin|, |imax| <= 1860 and step <= 15872: exact in int32 */
         lo = mul_levels(imin, step);
         hi = mul_levels(imax, step);
     }
@@ -296,13 +322,7 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
         x = hi;
         c->clamped = 1;
     }
-    if (step <= 1u) /* step 0 or 1: a level is a FAP unit, quant() is the identity */
-        d = x - prev;
-    else if (prev >= -(int16_t)FBA_MODEL_MAX_SYMBOLS / 2 && prev <= (int16_t)FBA_MODEL_MAX_SYMBOLS / 2)
-        d = fba_quant_small(x - mul_levels(prev, step), step); /* |x - prev * step| <= 3720 step */
-    else /* not reached: reconstructions lie in the intra range */
-        d = fba_quant(x - (int32_t)prev * (int32_t)step, step);
-    d += nudge;
+    d = inter_level(x, prev, step, prev_small) + nudge;
     if (d < min || d > max) {
         c->ok = 0; /* escape to intra; with a nudge: that nudge is not possible */
         d = d < min ? min : max;
@@ -311,8 +331,12 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
     c->symbol = (uint16_t)(level - min);
     c->level = level;
     c->recon = 0;
-    if ((int32_t)prev + level < imin || (int32_t)prev + level > imax)
+    if (prev_small) { /* always: |prev + level| <= 1860 + 1862, 16-bit */
+        if ((int16_t)(prev + level) < imin || (int16_t)(prev + level) > imax)
+            c->ok = 0;
+    } else if ((int32_t)prev + level < imin || (int32_t)prev + level > imax) {
         c->ok = 0;
+    }
     /* when c->ok: |prev + level| <= 1860 (the reconstruction is in the intra range) */
     *next = c->ok ? (int16_t)(prev + level) : 0;
 }

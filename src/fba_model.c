@@ -82,7 +82,7 @@ uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
 uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint16_t *hi)
 {
     const uint16_t *t = m->cumul;
-    uint16_t n = m->n, i, a, j, sum;
+    uint16_t n = m->n, i, a, j, sum = 0, above;
     if (s >= n) {
         *lo = *hi = 0u;
         return fba_model_total(m);
@@ -92,21 +92,20 @@ uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint
         *lo = (uint16_t)(n - s - 1u);
         return n;
     }
-    i = (uint16_t)(n - s); /* cumul[s] = prefix(i), cumul[s + 1] = prefix(i - 1) */
-    if (i == n) {          /* symbol 0: the total word, and the prefix below it */
-        *hi = t[n - 1u];
-        *lo = fen_prefix(t, (uint16_t)(n - 1u));
-        return t[n - 1u];
-    }
-    /* The walks from i and from i - 1 meet at a = i - lowbit(i): prefix(a) once, then node i
-     * for the upper bound and the nodes from i - 1 down to a (trailing zeros of i of them: none
-     * for odd i) for the lower one. */
+    /* cumul[s] = prefix(i), cumul[s + 1] = prefix(i - 1) for i = n - s. The walk from i - 1
+     * passes a = i - lowbit(i), where the walk from i goes in one step (node i): so one walk,
+     * from i - 1, gives prefix(i - 1) and, on the way, prefix(a) = prefix(i - 1) - (the nodes
+     * above a); cumul[s] = prefix(a) + node i. For i = n (symbol 0) cumul[s] is the total word.
+     * One loop with no call: few registers to save (AVR). */
+    i = (uint16_t)(n - s);
     a = (uint16_t)(i & (uint16_t)(i - 1u));
-    sum = fen_prefix(t, a);
-    *hi = (uint16_t)(sum + t[i - 1u]);
     for (j = (uint16_t)(i - 1u); j > a; j = (uint16_t)(j & (uint16_t)(j - 1u)))
         sum = (uint16_t)(sum + t[j - 1u]);
+    above = sum;
+    for (; j > 0u; j = (uint16_t)(j & (uint16_t)(j - 1u)))
+        sum = (uint16_t)(sum + t[j - 1u]);
     *lo = sum;
+    *hi = i == n ? t[n - 1u] : (uint16_t)(sum - above + t[i - 1u]);
     return t[n - 1u];
 }
 
@@ -166,6 +165,11 @@ uint16_t fba_model_find_interval(const fba_model_t *m, uint16_t cum, uint16_t *l
     return (uint16_t)(n - 1u - pos);
 }
 
+/* Out of line: inlined, its registers made every update save and restore twelve (AVR), for a
+ * halving once in thousands of updates */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static void model_halve(fba_model_t *m)
 {
     /* freq = (freq + 1) / 2 for every symbol: the last word back to its tree node (the total
