@@ -143,10 +143,15 @@ uint16_t fba_model_find_interval(const fba_model_t *m, uint16_t cum, uint16_t *l
 {
     const uint16_t *t = m->cumul;
     uint16_t n = m->n, pos, i, j, a, below;
-    if (t == NULL || cum >= t[n - 1u] || n == 0u) {
-        uint16_t s = fba_model_find(m, cum);
-        (void)fba_model_interval(m, s, lo, hi);
-        return s;
+    if (n == 0u || cum >= fba_model_total(m)) { /* not a symbol's count: symbol 0, as find() */
+        *hi = fba_model_total(m);
+        *lo = n <= 1u ? 0u : t == NULL ? (uint16_t)(n - 1u) : fen_prefix(t, (uint16_t)(n - 1u));
+        return 0u;
+    }
+    if (t == NULL) { /* uniform: cumul[k] = n - k */
+        *hi = (uint16_t)(cum + 1u);
+        *lo = cum;
+        return (uint16_t)(n - cum - 1u);
     }
     pos = fen_descend(t, n, cum, &below);
     *lo = below; /* cumul[s + 1] = prefix(pos) */

@@ -524,6 +524,11 @@ static void check_model(const fba_model_t *m, const uint16_t *ref, uint16_t n, c
         assert_int_equal(hi, ref[s]);
         assert_int_equal(lo, s + 1u < n ? ref[s + 1u] : 0u);
     }
+    /* a count at or past the total (no valid stream has one): symbol 0 and its bounds */
+    lo = hi = 0xDEADu;
+    assert_int_equal(fba_model_find_interval(m, ref[0], &lo, &hi), 0);
+    assert_int_equal(hi, ref[0]);
+    assert_int_equal(lo, n > 1u ? ref[1] : 0u);
     assert_int_equal(mem[n], 0xBEEFu);
     assert_int_equal(mem[n + 1u], 0xBEEFu);
 }
@@ -568,8 +573,24 @@ static void model_update_matches_reference(void **state)
 static void model_total_word_matches_reference(void **state)
 {
     static const uint16_t sizes[] = {5, 7, 8, 9, 16, 17, 128, 256, 2048, 2049};
+    uint16_t n, cum, lo, hi;
+    fba_model_t m;
     (void)state;
     model_sizes_match_reference(sizes, sizeof sizes / sizeof sizes[0]);
+    /* uniform models (no storage): the closed form cumul[k] = n - k */
+    for (n = 1; n < 300u; n = (uint16_t)(n + 7u)) {
+        fba_model_uniform(&m, n);
+        for (cum = 0; cum <= n; cum++) {
+            uint16_t s = fba_model_find_interval(&m, cum, &lo, &hi);
+            uint16_t want = cum < n ? (uint16_t)(n - 1u - cum) : 0u;
+            assert_int_equal(s, want);
+            assert_int_equal(hi, n - want);
+            assert_int_equal(lo, want + 1u < n ? n - want - 1u : 0u);
+            assert_int_equal(fba_model_interval(&m, want, &lo, &hi), n);
+            assert_int_equal(hi, n - want);
+            assert_int_equal(lo, n - want - 1u);
+        }
+    }
 }
 
 /* The INTER encoder keeps each FAP's reconstruction in levels and takes the new one from the
