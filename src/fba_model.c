@@ -85,7 +85,7 @@ uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint
     uint16_t n = m->n, i, a, j, sum = 0, above;
     if (s >= n) {
         *lo = *hi = 0u;
-        return fba_model_total(m);
+        return (uint16_t)(n == 0u ? 0u : t == NULL ? n : t[n - 1u]); /* fba_model_total() */
     }
     if (t == NULL) {
         *hi = (uint16_t)(n - s);
@@ -143,8 +143,9 @@ uint16_t fba_model_find_interval(const fba_model_t *m, uint16_t cum, uint16_t *l
 {
     const uint16_t *t = m->cumul;
     uint16_t n = m->n, pos, i, j, a, below;
-    if (n == 0u || cum >= fba_model_total(m)) { /* not a symbol's count: symbol 0, as find() */
-        *hi = fba_model_total(m);
+    uint16_t total = (uint16_t)(n == 0u ? 0u : t == NULL ? n : t[n - 1u]); /* fba_model_total() */
+    if (cum >= total) { /* not a symbol's count: symbol 0, as find() */
+        *hi = total;
         *lo = n <= 1u ? 0u : t == NULL ? (uint16_t)(n - 1u) : fen_prefix(t, (uint16_t)(n - 1u));
         return 0u;
     }
