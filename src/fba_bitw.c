@@ -91,11 +91,17 @@ void fba_bitw_raw(fba_bitw_t *w, unsigned bit)
     put(w, bit & 1u);
 }
 
+static void raw_piece(fba_bitw_t *w, uint16_t value, uint8_t n);
+
 void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n)
 {
     if (n == 0u)
         return;
-    if (n <= 8u) { /* short fields (most of the header): 8-bit work, no 32-bit shift */
+    if (n <= 16u && w->watch == 0u) { /* the header's fields, in one piece */
+        raw_piece(w, (uint16_t)value, (uint8_t)n);
+        return;
+    }
+    if (n <= 8u) { /* short fields in a look-ahead window: 8-bit work, no 32-bit shift */
         uint8_t v = (uint8_t)value, k = (uint8_t)n, m = (uint8_t)(1u << (k - 1u));
         for (; m != 0u; m = (uint8_t)(m >> 1))
             put(w, (v & m) != 0u);
@@ -213,26 +219,10 @@ static const uint8_t tz4_tab[16] PEPFAP_FLASH = {4, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1
 static const uint8_t pow2_tab[8] PEPFAP_FLASH = {0, 128, 64, 32, 16, 8, 4, 2};
 static const uint8_t next_tab[8] PEPFAP_FLASH = {0x80, 0x40, 0x20, 0x10, 0x08, 0x04, 0x02, 0x01};
 
-static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
+/* The k (1..16) high bits of `bits` (the rest 0) appended to the partial byte; whole bytes go out. */
+FBA_HOT_INLINE void piece_out(fba_bitw_t *w, uint16_t bits, uint8_t k)
 {
     uint8_t nacc = w->nacc, total, b0, b1, b2;
-    bits = (uint16_t)(bits & PEPFAP_RD_U16(&high_mask_tab[k]));
-    /* the zero run after the piece: its trailing zeros, or the old run grown by k */
-    if (bits == 0u) {
-        w->zero_run = (uint8_t)(w->zero_run + k);
-    } else {
-        uint8_t t = (uint8_t)bits, tz = 0;
-        if (t == 0u) {
-            t = (uint8_t)(bits >> 8);
-            tz = 8;
-        }
-        if ((t & 0x0Fu) == 0u) {
-            t = (uint8_t)(t >> 4);
-            tz = (uint8_t)(tz + 4u);
-        }
-        tz = (uint8_t)(tz + PEPFAP_RD_U8(&tz4_tab[t & 0x0Fu]));
-        w->zero_run = (uint8_t)(tz - (16u - k));
-    }
     /* b0 b1 b2: the nacc valid bits of acc, then the piece, then 0s */
     if (nacc == 0u) {
         b0 = (uint8_t)(bits >> 8);
@@ -260,6 +250,42 @@ static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
     w->acc = b0;
     w->nacc = total;
     w->next_bit = PEPFAP_RD_U8(&next_tab[total]);
+}
+
+static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
+{
+    bits = (uint16_t)(bits & PEPFAP_RD_U16(&high_mask_tab[k]));
+    /* the zero run after the piece: its trailing zeros, or the old run grown by k */
+    if (bits == 0u) {
+        w->zero_run = (uint8_t)(w->zero_run + k);
+    } else {
+        uint8_t t = (uint8_t)bits, tz = 0;
+        if (t == 0u) {
+            t = (uint8_t)(bits >> 8);
+            tz = 8;
+        }
+        if ((t & 0x0Fu) == 0u) {
+            t = (uint8_t)(t >> 4);
+            tz = (uint8_t)(tz + 4u);
+        }
+        tz = (uint8_t)(tz + PEPFAP_RD_U8(&tz4_tab[t & 0x0Fu]));
+        w->zero_run = (uint8_t)(tz - (16u - k));
+    }
+    piece_out(w, bits, k);
+}
+
+/* Raw bits (no zero-run filter) in one piece: the n (1..16) low bits of value, while no
+ * look-ahead window is open (put() would test every bit against it). The line-up to the top of
+ * 16 bits is a product by 2^(16 - n) (a variable shift is a loop on AVR). */
+static void raw_piece(fba_bitw_t *w, uint16_t value, uint8_t n)
+{
+    uint16_t bits;
+    if (n <= 8u)
+        bits = (uint16_t)((uint16_t)(n == 8u ? (uint8_t)value : (uint16_t)((uint8_t)value * PEPFAP_RD_U8(&pow2_tab[n])))
+                          << 8);
+    else
+        bits = n == 16u ? value : (uint16_t)(value * PEPFAP_RD_U8(&pow2_tab[n - 8u]));
+    piece_out(w, (uint16_t)(bits & PEPFAP_RD_U16(&high_mask_tab[n])), n);
 }
 
 void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow)

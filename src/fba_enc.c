@@ -481,34 +481,29 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
     /* with cfg.table_period the frame rate travels with the tables (SPEC.md 4.1) */
     unsigned rate = (cfg->table_period == 0u || tables) &&
                     !(cfg->ranges && (cfg->keep_tables & PEPFAP_FBA_KEEP_RATE));
-    fba_bitw_raw(w, rate); /* is_frame_rate */
-    if (rate) {
-        fba_bitw_raw_bits(w, cfg->frame_rate, 8);
-        fba_bitw_raw_bits(w, 0u, 4); /* seconds (sixteenths of the rate) */
-        fba_bitw_raw(w, 0u);         /* frequency_offset */
-    }
-    fba_bitw_raw(w, 0u);         /* is_time_code */
-    fba_bitw_raw(w, 0u);         /* skip_frames */
-    fba_bitw_raw_bits(w, cfg->fap_quant, 5);
+    /* Fields in as few calls as the bit writer allows (up to 16 bits each: one piece) */
+    if (rate) /* is_frame_rate 1, frame_rate, seconds 0 (sixteenths of the rate), frequency_offset 0 */
+        fba_bitw_raw_bits(w, (1u << 13) | (unsigned)cfg->frame_rate << 5, 14);
+    else
+        fba_bitw_raw(w, 0u);
+    fba_bitw_raw_bits(w, cfg->fap_quant, 7); /* is_time_code 0, skip_frames 0, fap_quant */
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        fba_bitw_raw(w, 1u); /* marker_bit */
+        unsigned first = fba_group_first(g - 1u), end = fba_group_first(g);
+        uint16_t bits = 0;
         type = fba_group_mask_type(mask, g);
-        if (g == alt_group && type != 1u) {
-            unsigned n = fba_group_first(g) - fba_group_first(g - 1u);
-            fba_bitw_raw_bits(w, 1u, 2);
-            fba_bitw_raw_bits(w, type == 3u ? (1u << n) - 1u : 0u, n);
+        if (g == alt_group && type != 1u) { /* type 1 with a group mask of all 0s or all 1s */
+            fba_bitw_raw_bits(w, 4u | 1u, 3); /* marker_bit, type */
+            fba_bitw_raw_bits(w, type == 3u ? (1u << (end - first)) - 1u : 0u, end - first);
             continue;
         }
-        fba_bitw_raw_bits(w, type, 2);
-        if (type == 1u) {
-            unsigned end = fba_group_first(g);
-            i = fba_group_first(g - 1u);
-            for (bit = 1u << (i & 7u); i < end; i++, bit = next_mask_bit(bit))
-                fba_bitw_raw(w, (mask[i >> 3] & bit) != 0u);
+        fba_bitw_raw_bits(w, 4u | type, 3); /* marker_bit, fap_mask_type */
+        if (type == 1u) { /* the group mask, first FAP first (at most 16 bits, one call) */
+            for (i = first, bit = 1u << (i & 7u); i < end; i++, bit = next_mask_bit(bit))
+                bits = (uint16_t)((unsigned)(bits << 1) | ((mask[i >> 3] & bit) != 0u));
+            fba_bitw_raw_bits(w, bits, end - first);
         }
     }
-    fba_bitw_raw(w, 0u); /* suggested_gender */
-    fba_bitw_raw(w, 0u); /* coding_type: predictive */
+    fba_bitw_raw_bits(w, 0u, 2); /* suggested_gender, coding_type: predictive */
     send_i = cfg->ranges != NULL;
     send_p = cfg->ranges != NULL || cfg->profile == PEPFAP_FBA_INTER;
     /* send bits: I max, I min, P max, P min (SPEC.md 4.1, 4.3) */
@@ -519,8 +514,8 @@ static void write_intra_header(fba_bitw_t *w, const pepfap_fba_config_t *cfg, co
         send_i &= 3u;
     if (!tables) /* cfg.table_period: the decoder holds the last tables */
         send_i = 0;
-    for (i = 0; i < 4u; i++)
-        fba_bitw_raw(w, (send_i >> i) & 1u);
+    /* the four send bits, I max first: send_i's bits 0..3 in that order */
+    fba_bitw_raw_bits(w, (send_i & 1u) << 3 | (send_i & 2u) << 1 | (send_i & 4u) >> 1 | (send_i & 8u) >> 3, 4);
     for (i = 0; i < 4u; i++)
         if ((send_i >> i) & 1u)
             write_range_table(w, cfg, mask, i >= 2u, !(i & 1u));

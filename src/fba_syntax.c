@@ -71,7 +71,7 @@ void fba_sub_range(unsigned sub, unsigned fap_quant, int inter, int16_t *min, in
         top = (int16_t)(FBA_NUM_VISEMES - 1u);
     else if (sub == FBA_SUB_EXP_SEL1 || sub == FBA_SUB_EXP_SEL2)
         top = (int16_t)(FBA_NUM_EXPR_SELECTS - 1u);
-    else if (fap_quant == 0u)
+    else if (fap_quant <= 1u) /* 0, and the usual 1: (63 + 0) / 1; no division (AVR) */
         top = (int16_t)FBA_SUB_VALUE_MAX;
     else /* the decoder's B (spec 14.3), not the reference encoder's 63 / fap_quant */
         top = (int16_t)((FBA_SUB_VALUE_MAX + fap_quant / 2u) / fap_quant);
