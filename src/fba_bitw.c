@@ -101,12 +101,7 @@ void fba_bitw_raw_bits(fba_bitw_t *w, uint32_t value, unsigned n)
         raw_piece(w, (uint16_t)value, (uint8_t)n);
         return;
     }
-    if (n <= 8u) { /* short fields in a look-ahead window: 8-bit work, no 32-bit shift */
-        uint8_t v = (uint8_t)value, k = (uint8_t)n, m = (uint8_t)(1u << (k - 1u));
-        for (; m != 0u; m = (uint8_t)(m >> 1))
-            put(w, (v & m) != 0u);
-        return;
-    }
+    /* else (a look-ahead window open: rare) bit by bit */
     value <<= 32u - n; /* MSB first from bit 31: no variable shift per bit (AVR) */
     while (n > 0u) {
         if (n >= 8u && w->nacc == 0u && w->watch == 0u) {
@@ -285,7 +280,13 @@ static void raw_piece(fba_bitw_t *w, uint16_t value, uint8_t n)
                           << 8);
     else
         bits = n == 16u ? value : (uint16_t)(value * PEPFAP_RD_U8(&pow2_tab[n - 8u]));
-    piece_out(w, (uint16_t)(bits & PEPFAP_RD_U16(&high_mask_tab[n])), n);
+    /* coded_piece() without its zero-run update (raw bits do not count): one copy of the byte
+     * merge in flash. The run is only read inside a segment, raw fields lie between segments. */
+    {
+        uint8_t run = w->zero_run;
+        coded_piece(w, bits, n);
+        w->zero_run = run;
+    }
 }
 
 void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow)
@@ -371,11 +372,16 @@ void fba_bitw_copy(fba_bitw_t *w, const uint8_t *src, uint16_t pos, uint16_t n)
         src++;
         n = (uint16_t)(n - 8u);
         if (w->nacc == 0u) {
-            byte_out_fast(w, b);
+            w->acc = b;
+            byte_out(w);
         } else { /* b completes acc; its low nacc bits start the next byte */
-            uint16_t p = (uint16_t)(b * PEPFAP_RD_U8(&pow2_tab[w->nacc])); /* b << (8 - nacc) */
-            byte_out_fast(w, (uint8_t)(w->acc | (uint8_t)(p >> 8)));
+            uint8_t keep = w->nacc;
+            uint16_t p = (uint16_t)(b * PEPFAP_RD_U8(&pow2_tab[keep])); /* b << (8 - nacc) */
+            w->acc = (uint8_t)(w->acc | (uint8_t)(p >> 8));
+            byte_out(w); /* acc 0, nacc 0, next_bit 0x80 */
             w->acc = (uint8_t)p;
+            w->nacc = keep;
+            w->next_bit = PEPFAP_RD_U8(&next_tab[keep]);
         }
     }
     for (; n > 0u; n--) { /* the rest bit by bit */

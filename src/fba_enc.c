@@ -153,14 +153,24 @@ static void code_value(int32_t value, int32_t prev, uint32_t step, int16_t min, 
     c->ok = 1;
     c->n = range_n(min, max);
     target = fba_clamp32(value, b->vlo, b->vhi, &c->clamped);
-    level = fba_quant(inter ? target - prev : target, step) + nudge;
+    /* Intra (the sub-values of intra frames: 0 <= target <= 63, step = fap_quant <= 31) in the
+     * 16-bit forms: fba_quant_small() gives fba_quant() for |x| <= 4095 * step, and level * step
+     * <= 63 * 31 is fba_dequant() without its saturation (step 0: the level). A firmware built
+     * PEPFAP_FBA_ENC_INTRA_ONLY then links neither fba_quant() nor fba_dequant() (flash). */
+    if (!HAVE_INTER || !inter)
+        level = fba_quant_small(target, (uint16_t)step) + nudge;
+    else
+        level = fba_quant(target - prev, step) + nudge;
     if (level < min || level > max) {
         c->ok = 0; /* inter: escape to intra; with a nudge: that nudge is not possible */
         level = level < min ? min : max;
     }
     c->symbol = (uint16_t)(level - min);
     c->level = (int16_t)level;
-    c->recon = (inter ? prev : 0) + fba_dequant(level, step);
+    if (!HAVE_INTER || !inter) /* 0 <= level <= 63 here */
+        c->recon = (int32_t)((int16_t)level * (int16_t)(step ? step : 1u));
+    else
+        c->recon = prev + fba_dequant(level, step);
     if (c->recon < b->rlo || c->recon > b->rhi)
         c->ok = 0;
 }
