@@ -1,4 +1,4 @@
-/* SPDX-License-Identifier: MIT */
+/* SPDX-License-Identifier: Zlib */
 /* The shared reference data as the tests read it: $PEPFAP_SHARED (the Makefile passes ../shared), else ref/.
  * One place for the folder lookup and for loading every shared .fap file, which six tests did alike. */
 #ifndef PEPFAP_TESTS_SHARED_DATA_H
