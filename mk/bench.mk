@@ -93,11 +93,15 @@ BENCH_SEQS := emot $(if $(BENCH_DEMO_SRCS),demo)
 # the 328P encodes every second frame (112 of 224). An INTRA_ONLY frame does not depend on the
 # frames before it; the 1284P program encodes all 224 with the same core timing.
 BENCH_328P := emot_pep emot_fap $(if $(BENCH_DEMO_SRCS),demo)
+# The 328P programs encode INTRA_ONLY frames only (no INTER workspace), so they are built as a 328P
+# firmware is (-DPEPFAP_FBA_ENC_INTRA_ONLY=1, as the serial demo): with the INTER code linked in,
+# interpolation_emot.fap's FAP program no longer fits 32 KB.
+BENCH_328P_ENC := -DBENCH_WORK_WORDS=0 -DPEPFAP_FBA_ENC_INTRA_ONLY=1
 $(eval $(call bench_avr,avr328p_emot_pep,atmega328p,emot_pep,-DBENCH_WORK_WORDS=0 -DBENCH_HAVE_ENCODER=0))
-$(eval $(call bench_avr,avr328p_emot_fap,atmega328p,emot_fap,-DBENCH_WORK_WORDS=0))
-$(eval $(call bench_avr,avr328p_demo,atmega328p,demo,-DBENCH_WORK_WORDS=0))
+$(eval $(call bench_avr,avr328p_emot_fap,atmega328p,emot_fap,$(BENCH_328P_ENC)))
+$(eval $(call bench_avr,avr328p_demo,atmega328p,demo,$(BENCH_328P_ENC)))
 $(eval $(call bench_avr,avr1284p,atmega1284p,$(BENCH_SEQS),-DBENCH_WORK_WORDS=6000))
-$(eval $(call bench_avr,avr328p_slow,atmega328p,$(BENCH_SLOW),-DBENCH_WORK_WORDS=0))
+$(eval $(call bench_avr,avr328p_slow,atmega328p,$(BENCH_SLOW),$(BENCH_328P_ENC)))
 $(eval $(call bench_avr,avr1284p_slow,atmega1284p,$(BENCH_SLOW),-DBENCH_WORK_WORDS=6000))
 bench-avr: $(foreach s,$(BENCH_328P),$(BENCH_RES)/avr328p_$(s).txt) $(BENCH_RES)/avr1284p.txt \
 	$(BENCH_RES)/avr328p_slow.txt $(BENCH_RES)/avr1284p_slow.txt
