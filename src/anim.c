@@ -617,15 +617,21 @@ static uint16_t clock_tick(struct pepfap_anim_region_s *g)
     return t;
 }
 
+/* A region's curve value at t: the linear curve without the call (it is t). */
+static pepfap_q14_t region_ease(uint8_t ease, uint16_t t)
+{
+    return ease == PEPFAP_EASE_LINEAR ? (pepfap_q14_t)t : pepfap_ease((pepfap_ease_t)ease, (pepfap_q14_t)t);
+}
+
 /* One tick of the regions on their way (upd: interpolated this tick, arriving ones too). All four
  * started together (synced): region 0's clock is theirs, one clock, one curve, one run of values.
- * Else region by region through a pointer (AVR: displacement loads, a bit that shifts instead of
- * 1 << r loops); regions at the same t and curve share the curve, and all four at one e take one
- * run. */
+ * Else region by region in one pass (clock, curve, values: no array of curve values between two
+ * loops, which cost some 60 cycles a region on AVR), through a pointer and a bit that shifts
+ * instead of 1 << r loops; regions at the same t and curve share the curve. */
 static void step_regions(pepfap_anim_t *a)
 {
-    uint8_t upd = a->moving, bit = 1u, r, same = 1u;
-    pepfap_q14_t e[4], prev_e = 0;
+    uint8_t upd = a->moving, bit = 1u, r;
+    pepfap_q14_t e = 0;
     uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
     uint8_t prev_ease = 0xFFu;
     /* every right value follows its left one (expressions, both sides alike): base.right[j] ==
@@ -634,48 +640,40 @@ static void step_regions(pepfap_anim_t *a)
     a->right_lazy = (uint8_t)(a->right_same == 0x3Fu);
     if (a->synced) {
         struct pepfap_anim_region_s *g = &a->region[0];
-        e[0] = ONE;
+        e = ONE;
         if (g->elapsed + 1u < g->frames) {
-            e[0] = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)clock_tick(g));
+            e = region_ease(g->ease, clock_tick(g));
         } else {
             g->elapsed = g->frames; /* arrived: exactly the target, then still */
             a->moving = 0;
         }
-        range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
+        range_values(a, 0, PEPFAP_NUM_PEPS, e);
         return;
     }
     for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
         struct pepfap_anim_region_s *g = &a->region[r];
-        e[r] = ONE;
+        uint8_t lo, hi;
         if (!(upd & bit))
             continue;
+        lo = PEPFAP_RD_U8(&region_first[r]);
+        hi = PEPFAP_RD_U8(&region_first[r + 1u]);
         if (g->elapsed + 1u < g->frames) {
             uint16_t t = clock_tick(g);
             if (t != prev_t || g->ease != prev_ease) {
                 prev_t = t;
                 prev_ease = g->ease;
-                prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
+                e = region_ease(g->ease, t);
             }
-            e[r] = prev_e;
         } else {
             g->elapsed = g->frames;
             a->moving = (uint8_t)(a->moving & ~bit);
+            prev_t = 0xFFFFu; /* e is not that curve's any more */
+            e = ONE;
         }
-        if (r && e[r] != e[0])
-            same = 0;
-    }
-    if (upd == 0xFu && same) {
-        range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
-        return;
-    }
-    for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
-        uint8_t lo = PEPFAP_RD_U8(&region_first[r]), hi = PEPFAP_RD_U8(&region_first[r + 1u]);
-        if (!(upd & bit))
-            continue;
-        if (a->right_lazy && e[r] != ONE) /* the common case without the call */
-            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], (uint8_t)(hi - lo), (uint16_t)e[r]);
+        if (a->right_lazy && e != ONE) /* the common case without the call */
+            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], (uint8_t)(hi - lo), (uint16_t)e);
         else
-            range_values(a, lo, hi, e[r]);
+            range_values(a, lo, hi, e);
     }
 }
 
