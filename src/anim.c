@@ -119,20 +119,28 @@ static const int16_t damped[65] PEPFAP_FLASH = {
     13579, 13792, 13991, 14177, 14352, 14515, 14668, 14811, 14944, 15068, 15184, 15292, 15393, 15486, 15574, 15655,
     15730, 15800, 15865, 15925, 15981, 16033, 16082, 16126, 16168, 16206, 16242, 16275, 16305, 16334, 16360, 16384};
 
+/* round(x^2 (3 - 2x) / 2^28), halves up, for x in [0, 16384]: with y = x^2 = yh 2^16 + yl and
+ * b = 3 - 2x, (y b + 2^27) >> 28 == (yh b + ((yl b) >> 16) + 2^11) >> 12, every term < 2^29
+ * (the same value as the first form, x^2 split in 14-bit halves and rounded twice, for every x:
+ * tests/test_anim.c integer_shortcuts). Three 16 x 16 products, all inline (no call for the
+ * middle one), and the final >> 12 as two 16-bit shifts of the halves: avr-gcc shifts a 32-bit
+ * value by 4 in a loop (some 30 cycles). v >> 12 <= 16384, so the upper half shifted by 4 fits
+ * 16 bits, and the two pieces are bits 16..27 and 12..15 of v: the same bits as (v << 4) >> 16.
+ * The blink and the breath call it directly (their x is in range: no clamp, no switch). */
+static pepfap_q14_t smoothstep(uint16_t x)
+{
+    uint32_t y = pepfap_mul_u16(x, x), v;
+    uint16_t b = (uint16_t)(3u * ONE - 2u * x);
+    v = pepfap_mul_u16((uint16_t)(y >> 16), b) + (uint16_t)(pepfap_mul_u16((uint16_t)y, b) >> 16) + 2048u;
+    return (pepfap_q14_t)(uint16_t)((uint16_t)((uint16_t)(v >> 16) << 4) | (uint16_t)((uint16_t)v >> 12));
+}
+
 pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
 {
     uint16_t x = (uint16_t)(t < 0 ? 0 : t > ONE ? ONE : t);
     switch (ease) {
-    case PEPFAP_EASE_INOUT: {
-        /* round(x^2 (3 - 2x) / 2^28), halves up: with y = x^2 = yh 2^16 + yl and b = 3 - 2x,
-         * (y b + 2^27) >> 28 == (yh b + ((yl b) >> 16) + 2^11) >> 12, every term < 2^29 (the
-         * same value as the first form, x^2 split in 14-bit halves and rounded twice, for
-         * every x: tests/test_anim.c integer_shortcuts). Three 16 x 16 products. */
-        uint32_t y = pepfap_mul_u16(x, x), v;
-        uint16_t b = (uint16_t)(3u * ONE - 2u * x);
-        v = pepfap_mul_u16((uint16_t)(y >> 16), b) + mulhi((uint16_t)y, b) + 2048u;
-        return (pepfap_q14_t)(uint16_t)((v << 4) >> 16); /* >> 12, as above: no shift loop */
-    }
+    case PEPFAP_EASE_INOUT:
+        return smoothstep(x);
     case PEPFAP_EASE_DAMPED: {
         uint8_t k = (uint8_t)(x >> 8), f = (uint8_t)x; /* 64 segments of 256 */
         if (k >= 64u)
@@ -390,7 +398,7 @@ static pepfap_q14_t blink_amount(const pepfap_anim_t *a)
         t = (uint16_t)(p * a->blink_rc);
     else
         t = (uint16_t)((uint16_t)(c + o - p) * a->blink_ro);
-    return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)t);
+    return smoothstep(t); /* t <= 16384 */
 }
 
 static pepfap_q14_t step_blink(pepfap_anim_t *a)
@@ -479,7 +487,7 @@ static pepfap_q14_t breath(pepfap_anim_t *a)
 {
     uint16_t ph = a->breath_pos, tri = (uint16_t)((ph < 32768u ? ph : (uint16_t)(65535u - ph)) >> 1);
     a->breath_pos = (uint16_t)(ph + a->breath_inc); /* a phase that wraps every 4 s */
-    return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)tri);
+    return smoothstep(tri); /* tri < 16384 */
 }
 
 /* ---- speech ------------------------------------------------------------------------------------ */
