@@ -38,9 +38,6 @@ PEPFAP_INLINE int16_t mul_inline(pepfap_q14_t q, int16_t x)
     uint16_t m = (uint16_t)pepfap_mul_q14_u16((uint16_t)q, ax);
     return (int16_t)(x < 0 ? -(int32_t)m : (int32_t)m);
 }
-/* out of line where a call is cheap enough (flash: the ATmega328P demo is tight); the speech
- * loop, run every frame of a talking face, takes the inline one */
-static int16_t mul(pepfap_q14_t q, int16_t x) { return mul_inline(q, x); }
 
 /* mul(q, x) for a factor q < 1 known to the caller, given as q4 = 4q (so q4 < 2^16): the same
  * value (pepfap_q14.h: (4q |x| + 2^15) >> 16 == (q |x| + 2^13) >> 14). AVR: the sign in the T
@@ -87,6 +84,16 @@ PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x)
 #else
 PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x) { return mul_inline((pepfap_q14_t)(q4 >> 2), x); }
 #endif
+
+/* mul() out of line where a call is cheap enough (flash: the ATmega328P demo is tight): q = 1
+ * gives x (what the product gives), else mul_lt1 of 4q (the same value, above; on AVR no abs
+ * and negation of 16-bit values in C around the product). */
+static int16_t mul(pepfap_q14_t q, int16_t x)
+{
+    if (q == ONE)
+        return x;
+    return mul_lt1((uint16_t)((uint16_t)q << 2), x);
+}
 
 /* The upper half of a 16 x 16 bit product (no rounding): the exact divisions by constants
  * below, (m * 52429) >> 19 == m / 10 and >> 18 == m / 5 for every m < 2^16. */
