@@ -617,11 +617,73 @@ static void range_values(pepfap_anim_t *a, uint8_t lo, uint8_t hi, pepfap_q14_t 
     }
 }
 
-/* A region's t = elapsed / frames advanced by a tick (step and remainder, exact), for a region
- * not yet at its last frame. */
+/* A region's clock for a tick: if it is not at its last frame, elapsed one more and t = elapsed
+ * / frames advanced (step and remainder, exact), the new t returned; else nothing changed and
+ * 0xFFFF returned (t <= 16384 otherwise). */
+#define CLOCK_ARRIVED 0xFFFFu
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+/* AVR: avr-gcc keeps the region pointer in X (no displacement loads: an ADIW/SBIW pair around
+ * each field, some 70 cycles a region); here through Y or Z with LDD/STD at the fields' offsets,
+ * the remainder's register reused for elapsed: some 40. The same arithmetic as the C below
+ * (16-bit sums; t_rem + t_step_rem < 2 frames < 2^16). tests/vec_anim.c (simavr) checks it. */
+#define RG_OFF(m) offsetof(struct pepfap_anim_region_s, m)
+typedef char region_layout_fits_ldd[RG_OFF(t_step_rem) + 1u <= 63u && sizeof(((struct pepfap_anim_region_s *)0)->frames) == 2u ? 1 : -1];
+PEPFAP_INLINE uint16_t clock_tick(struct pepfap_anim_region_s *g)
+{
+    uint16_t t, r, fr, s;
+    (void)sizeof(region_layout_fits_ldd);
+    __asm__ volatile("ldd %A[r], %a[g]+%[el]\n\t"
+                     "ldd %B[r], %a[g]+%[el]+1\n\t"
+                     "subi %A[r], 0xFF\n\t" /* elapsed + 1 */
+                     "sbci %B[r], 0xFF\n\t"
+                     "ldd %A[fr], %a[g]+%[frm]\n\t"
+                     "ldd %B[fr], %a[g]+%[frm]+1\n\t"
+                     "ldi %A[t], 0xFF\n\t"
+                     "ldi %B[t], 0xFF\n\t"
+                     "cp %A[r], %A[fr]\n\t"
+                     "cpc %B[r], %B[fr]\n\t"
+                     "brsh 1f\n\t" /* elapsed + 1 >= frames: the last frame, CLOCK_ARRIVED */
+                     "std %a[g]+%[el]+1, %B[r]\n\t"
+                     "std %a[g]+%[el], %A[r]\n\t"
+                     "ldd %A[t], %a[g]+%[tt]\n\t"
+                     "ldd %B[t], %a[g]+%[tt]+1\n\t"
+                     "ldd %A[s], %a[g]+%[ts]\n\t"
+                     "ldd %B[s], %a[g]+%[ts]+1\n\t"
+                     "add %A[t], %A[s]\n\t"
+                     "adc %B[t], %B[s]\n\t"
+                     "ldd %A[r], %a[g]+%[tr]\n\t"
+                     "ldd %B[r], %a[g]+%[tr]+1\n\t"
+                     "ldd %A[s], %a[g]+%[tsr]\n\t"
+                     "ldd %B[s], %a[g]+%[tsr]+1\n\t"
+                     "add %A[r], %A[s]\n\t"
+                     "adc %B[r], %B[s]\n\t"
+                     "cp %A[r], %A[fr]\n\t"
+                     "cpc %B[r], %B[fr]\n\t"
+                     "brlo 2f\n\t"
+                     "sub %A[r], %A[fr]\n\t" /* a whole frame in the remainder: t one more */
+                     "sbc %B[r], %B[fr]\n\t"
+                     "subi %A[t], 0xFF\n\t"
+                     "sbci %B[t], 0xFF\n"
+                     "2:\n\t"
+                     "std %a[g]+%[tt]+1, %B[t]\n\t"
+                     "std %a[g]+%[tt], %A[t]\n\t"
+                     "std %a[g]+%[tr]+1, %B[r]\n\t"
+                     "std %a[g]+%[tr], %A[r]\n"
+                     "1:"
+                     : [t] "=&d"(t), [r] "=&d"(r), [fr] "=&r"(fr), [s] "=&r"(s)
+                     : [g] "b"(g), [el] "I"(RG_OFF(elapsed)), [frm] "I"(RG_OFF(frames)), [tt] "I"(RG_OFF(t)),
+                       [tr] "I"(RG_OFF(t_rem)), [ts] "I"(RG_OFF(t_step)), [tsr] "I"(RG_OFF(t_step_rem))
+                     : "memory");
+    return t;
+}
+#else
 static uint16_t clock_tick(struct pepfap_anim_region_s *g)
 {
-    uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
+    uint16_t t, rem;
+    if ((uint16_t)(g->elapsed + 1u) >= g->frames)
+        return CLOCK_ARRIVED;
+    t = (uint16_t)(g->t + g->t_step);
+    rem = (uint16_t)(g->t_rem + g->t_step_rem);
     g->elapsed++;
     if (rem >= g->frames) {
         rem = (uint16_t)(rem - g->frames);
@@ -631,6 +693,7 @@ static uint16_t clock_tick(struct pepfap_anim_region_s *g)
     g->t_rem = rem;
     return t;
 }
+#endif
 
 /* A region's curve value at t: the linear curve without the call (it is t). */
 static pepfap_q14_t region_ease(uint8_t ease, uint16_t t)
@@ -655,9 +718,10 @@ static void step_regions(pepfap_anim_t *a)
     a->right_lazy = (uint8_t)(a->right_same == 0x3Fu);
     if (a->synced) {
         struct pepfap_anim_region_s *g = &a->region[0];
+        uint16_t t = clock_tick(g);
         e = ONE;
-        if (g->elapsed + 1u < g->frames) {
-            e = region_ease(g->ease, clock_tick(g));
+        if (t != CLOCK_ARRIVED) {
+            e = region_ease(g->ease, t);
         } else {
             g->elapsed = g->frames; /* arrived: exactly the target, then still */
             a->moving = 0;
@@ -668,12 +732,13 @@ static void step_regions(pepfap_anim_t *a)
     for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
         struct pepfap_anim_region_s *g = &a->region[r];
         uint8_t lo, hi;
+        uint16_t t;
         if (!(upd & bit))
             continue;
         lo = PEPFAP_RD_U8(&region_first[r]);
         hi = PEPFAP_RD_U8(&region_first[r + 1u]);
-        if (g->elapsed + 1u < g->frames) {
-            uint16_t t = clock_tick(g);
+        t = clock_tick(g);
+        if (t != CLOCK_ARRIVED) {
             if (t != prev_t || g->ease != prev_ease) {
                 prev_t = t;
                 prev_ease = g->ease;
