@@ -142,23 +142,32 @@ static pepfap_q14_t smoothstep(uint16_t x)
     return (pepfap_q14_t)(uint16_t)((uint16_t)((uint16_t)(v >> 16) << 4) | (uint16_t)((uint16_t)v >> 12));
 }
 
+/* The damped curve at x in [0, 16384]: the table, linear in between. A segment's rise d = d1 -
+ * d0 is below 2^10 (the curve rises, by at most 518), so (d f + 128) >> 8 for the fraction f <
+ * 256 is dh f + ((dl f + 128) >> 8) on d's bytes dh, dl: dl f + 128 < 2^16 and dh f < 2^10, two
+ * 8 x 8 bit products (one MUL each on AVR) instead of a 16 x 16 bit one and a 32-bit sum; the
+ * same value. */
+static pepfap_q14_t damped_ease(uint16_t x)
+{
+    uint8_t k = (uint8_t)(x >> 8), f = (uint8_t)x; /* 64 segments of 256 */
+    int16_t d0, d;
+    uint16_t lo;
+    if (k >= 64u)
+        return ONE;
+    d0 = pepfap_rd_i16(&damped[k]);
+    d = (int16_t)(pepfap_rd_i16(&damped[k + 1u]) - d0);
+    lo = (uint16_t)((uint16_t)((uint16_t)(uint8_t)d * f) + 128u);
+    return (pepfap_q14_t)(d0 + (int16_t)((uint16_t)((uint8_t)((uint16_t)d >> 8) * f) + (uint8_t)(lo >> 8)));
+}
+
 pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
 {
     uint16_t x = (uint16_t)(t < 0 ? 0 : t > ONE ? ONE : t);
     switch (ease) {
     case PEPFAP_EASE_INOUT:
         return smoothstep(x);
-    case PEPFAP_EASE_DAMPED: {
-        uint8_t k = (uint8_t)(x >> 8), f = (uint8_t)x; /* 64 segments of 256 */
-        if (k >= 64u)
-            return ONE;
-        {
-            /* the curve rises: d1 - d0 >= 0, and (d1 - d0) * f < 2^16 * 2^8 */
-            int16_t d0 = pepfap_rd_i16(&damped[k]), d1 = pepfap_rd_i16(&damped[k + 1u]);
-            uint32_t m = pepfap_mul_u16((uint16_t)(d1 - d0), f) + 128u;
-            return (pepfap_q14_t)(d0 + (int16_t)(uint16_t)(m >> 8));
-        }
-    }
+    case PEPFAP_EASE_DAMPED:
+        return damped_ease(x);
     default:
         return (pepfap_q14_t)x;
     }
@@ -695,10 +704,15 @@ static uint16_t clock_tick(struct pepfap_anim_region_s *g)
 }
 #endif
 
-/* A region's curve value at t: the linear curve without the call (it is t). */
+/* A region's curve value at t (<= 16384: no clamp), the curves called directly: no switch,
+ * the linear one without a call (it is t). */
 static pepfap_q14_t region_ease(uint8_t ease, uint16_t t)
 {
-    return ease == PEPFAP_EASE_LINEAR ? (pepfap_q14_t)t : pepfap_ease((pepfap_ease_t)ease, (pepfap_q14_t)t);
+    if (ease == PEPFAP_EASE_INOUT)
+        return smoothstep(t);
+    if (ease == PEPFAP_EASE_DAMPED)
+        return damped_ease(t);
+    return (pepfap_q14_t)t;
 }
 
 /* One tick of the regions on their way (upd: interpolated this tick, arriving ones too). All four
