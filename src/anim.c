@@ -187,8 +187,9 @@ static pepfap_q14_t *val(pepfap_pep_frame_t *f, unsigned j)
  * product below it, so the sum lies between from and to. Every caller's from and to are the
  * same element of a->from and a->to. */
 #if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
-/* AVR: one loop in assembly, 46 cycles a value (avr-gcc's took 61): `to` read at its fixed
- * displacement from `from` (the next member of pepfap_anim_t), the sign in the T flag, the
+/* AVR: one loop in assembly, 39 to 43 cycles a value (avr-gcc's took 61): `to` read at its fixed
+ * displacement from `from` (the next member of pepfap_anim_t), the sign as the branch into one
+ * of two copies of the body (adding or subtracting the product: no T flag to set and test), the
  * product pepfap_mulhi_round_u16()'s (pepfap_q14.h: (4e d + 2^15) >> 16 == (e d + 2^13) >> 14). */
 #define TO_OFF (offsetof(pepfap_anim_t, to) - offsetof(pepfap_anim_t, from))
 typedef char to_off_fits_ldd[TO_OFF + 1u <= 63u && TO_OFF == sizeof(pepfap_pep_frame_t) ? 1 : -1];
@@ -204,15 +205,9 @@ static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_
                      "ldd %B[t], Z+%[off]+1\n\t"
                      "ld %A[f], Z+\n\t"
                      "ld %B[f], Z+\n\t"
-                     "clt\n\t"
                      "sub %A[t], %A[f]\n\t"
                      "sbc %B[t], %B[f]\n\t"
-                     "brge 2f\n\t"
-                     "set\n\t" /* to < from: the magnitude, subtracted below */
-                     "com %B[t]\n\t"
-                     "neg %A[t]\n\t"
-                     "sbci %B[t], 0xFF\n"
-                     "2:\n\t"
+                     "brlt 3f\n\t" /* to < from: the magnitude, subtracted (second copy) */
                      "mul %A[e4], %A[t]\n\t"
                      "mov %[mid], r1\n\t"
                      "mul %B[e4], %B[t]\n\t"
@@ -228,18 +223,39 @@ static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_
                      "lsl %[mid]\n\t"
                      "adc %A[m], %[z]\n\t"
                      "adc %B[m], %[z]\n\t"
-                     "brts 3f\n\t"
                      "add %A[f], %A[m]\n\t"
                      "adc %B[f], %B[m]\n\t"
-                     "rjmp 4f\n"
-                     "3:\n\t"
-                     "sub %A[f], %A[m]\n\t"
-                     "sbc %B[f], %B[m]\n"
-                     "4:\n\t"
                      "st X+, %A[f]\n\t"
                      "st X+, %B[f]\n\t"
                      "dec %[n]\n\t"
                      "brne 1b\n\t"
+                     "rjmp 4f\n"
+                     "3:\n\t"
+                     "com %B[t]\n\t"
+                     "neg %A[t]\n\t"
+                     "sbci %B[t], 0xFF\n\t"
+                     "mul %A[e4], %A[t]\n\t"
+                     "mov %[mid], r1\n\t"
+                     "mul %B[e4], %B[t]\n\t"
+                     "movw %A[m], r0\n\t"
+                     "mul %A[e4], %B[t]\n\t"
+                     "add %[mid], r0\n\t"
+                     "adc %A[m], r1\n\t"
+                     "adc %B[m], %[z]\n\t"
+                     "mul %B[e4], %A[t]\n\t"
+                     "add %[mid], r0\n\t"
+                     "adc %A[m], r1\n\t"
+                     "adc %B[m], %[z]\n\t"
+                     "lsl %[mid]\n\t"
+                     "adc %A[m], %[z]\n\t"
+                     "adc %B[m], %[z]\n\t"
+                     "sub %A[f], %A[m]\n\t"
+                     "sbc %B[f], %B[m]\n\t"
+                     "st X+, %A[f]\n\t"
+                     "st X+, %B[f]\n\t"
+                     "dec %[n]\n\t"
+                     "brne 1b\n"
+                     "4:\n\t"
                      "clr __zero_reg__"
                      : [f] "=&r"(f), [t] "=&d"(t), [m] "=&r"(m), [mid] "=&r"(mid), [z] "=&r"(z), "+z"(from),
                        "+x"(base), [n] "+r"(n)
