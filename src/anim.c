@@ -40,21 +40,16 @@ PEPFAP_INLINE int16_t mul_inline(pepfap_q14_t q, int16_t x)
 }
 
 /* mul(q, x) for a factor q < 1 known to the caller, given as q4 = 4q (so q4 < 2^16): the same
- * value (pepfap_q14.h: (4q |x| + 2^15) >> 16 == (q |x| + 2^13) >> 14). AVR: the sign in the T
- * flag, one rounded 16 x 16 upper half, no branch on q = 1 and no register moves around it. */
+ * value (pepfap_q14.h: (4q |x| + 2^15) >> 16 == (q |x| + 2^13) >> 14). AVR: one rounded 16 x 16
+ * upper half, no branch on q = 1 and no register moves around it; the sign as a branch into one
+ * of two copies of it (no T flag to set and test: 3 to 4 cycles less, 34 bytes more a use). */
 #if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
 PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x)
 {
     uint16_t r;
     uint8_t mid;
-    __asm__("clt\n\t"
-            "sbrs %B[x], 7\n\t"
+    __asm__("sbrc %B[x], 7\n\t"
             "rjmp 1f\n\t"
-            "set\n\t"
-            "com %B[x]\n\t"
-            "neg %A[x]\n\t"
-            "sbci %B[x], 0xFF\n"
-            "1:\n\t"
             "mul %A[q], %A[x]\n\t"
             "mov %[mid], r1\n\t"
             "mul %B[q], %B[x]\n\t"
@@ -72,7 +67,28 @@ PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x)
             "lsl %[mid]\n\t"
             "adc %A[r], __zero_reg__\n\t"
             "adc %B[r], __zero_reg__\n\t"
-            "brtc 2f\n\t"
+            "rjmp 2f\n"
+            "1:\n\t" /* x < 0: the product of |x|, negated */
+            "com %B[x]\n\t"
+            "neg %A[x]\n\t"
+            "sbci %B[x], 0xFF\n\t"
+            "mul %A[q], %A[x]\n\t"
+            "mov %[mid], r1\n\t"
+            "mul %B[q], %B[x]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul %A[q], %B[x]\n\t"
+            "add %[mid], r0\n\t"
+            "adc %A[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "mul %B[q], %A[x]\n\t"
+            "add %[mid], r0\n\t"
+            "adc %A[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "lsl %[mid]\n\t"
+            "adc %A[r], __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
             "com %B[r]\n\t"
             "neg %A[r]\n\t"
             "sbci %B[r], 0xFF\n"
