@@ -1004,8 +1004,12 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         b = step_blink(a);
         if (b) {
             /* -1 - lid in [-2, 0]: -2 is -32768, an int16_t */
-            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->value[PEPFAP_PEP_2_1] + mul(b, (int16_t)(-(int32_t)ONE - out->value[PEPFAP_PEP_2_1])));
-            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_1] + mul(b, (int16_t)(-(int32_t)ONE - out->right[PEPFAP_PEP_2_1])));
+            /* both lids alike (an expression's): the right one is the left one's result, the
+             * same inputs, the same bits, one product */
+            pepfap_q14_t l = out->value[PEPFAP_PEP_2_1], rl = out->right[PEPFAP_PEP_2_1];
+            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(l + mul(b, (int16_t)(-(int32_t)ONE - l)));
+            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(rl == l ? out->value[PEPFAP_PEP_2_1]
+                                                                : (pepfap_q14_t)(rl + mul(b, (int16_t)(-(int32_t)ONE - rl))));
         }
     }
     return PEPFAP_OK;
