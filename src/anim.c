@@ -994,10 +994,14 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
     step_gaze(a, idle);
     if (idle & (PEPFAP_IDLE_SACCADE | PEPFAP_IDLE_DRIFT)) {
         pepfap_q14_t dy = (pepfap_q14_t)(a->gaze_now[0] + a->drift[0]), dp = (pepfap_q14_t)(a->gaze_now[1] + a->drift[1]);
-        out->value[PEPFAP_PEP_2_2] = clamp1(out->value[PEPFAP_PEP_2_2] + dy);
-        out->right[PEPFAP_PEP_2_2] = clamp1(out->right[PEPFAP_PEP_2_2] + dy);
-        out->value[PEPFAP_PEP_2_3] = clamp1(out->value[PEPFAP_PEP_2_3] + dp);
-        out->right[PEPFAP_PEP_2_3] = clamp1(out->right[PEPFAP_PEP_2_3] + dp);
+        /* both eyes alike (an expression's): the right one is the left one's result */
+        pepfap_q14_t y = out->value[PEPFAP_PEP_2_2], p = out->value[PEPFAP_PEP_2_3];
+        out->value[PEPFAP_PEP_2_2] = clamp1(y + dy);
+        out->value[PEPFAP_PEP_2_3] = clamp1(p + dp);
+        out->right[PEPFAP_PEP_2_2] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_2] == y ? out->value[PEPFAP_PEP_2_2]
+                                                                                : clamp1(out->right[PEPFAP_PEP_2_2] + dy));
+        out->right[PEPFAP_PEP_2_3] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_3] == p ? out->value[PEPFAP_PEP_2_3]
+                                                                                : clamp1(out->right[PEPFAP_PEP_2_3] + dp));
     }
     /* blink: the lids (2.1 both sides) toward closed (-1), then back to the expression's */
     if (idle & PEPFAP_IDLE_BLINK) {
