@@ -209,6 +209,13 @@ static pepfap_q14_t *val(pepfap_pep_frame_t *f, unsigned j)
  * product pepfap_mulhi_round_u16()'s (pepfap_q14.h: (4e d + 2^15) >> 16 == (e d + 2^13) >> 14). */
 #define TO_OFF (offsetof(pepfap_anim_t, to) - offsetof(pepfap_anim_t, from))
 typedef char to_off_fits_ldd[TO_OFF + 1u <= 63u && TO_OFF == sizeof(pepfap_pep_frame_t) ? 1 : -1];
+/* m = (e4 t + 2^15) >> 16 (the rounded upper half of the 16 x 16 bit product, z = 0), in each of
+ * the loop's two copies */
+#define LERP_PRODUCT                                                                                                   \
+    "mul %A[e4], %A[t]\n\tmov %[mid], r1\n\tmul %B[e4], %B[t]\n\tmovw %A[m], r0\n\t"                                 \
+    "mul %A[e4], %B[t]\n\tadd %[mid], r0\n\tadc %A[m], r1\n\tadc %B[m], %[z]\n\t"                                    \
+    "mul %B[e4], %A[t]\n\tadd %[mid], r0\n\tadc %A[m], r1\n\tadc %B[m], %[z]\n\t"                                    \
+    "lsl %[mid]\n\tadc %A[m], %[z]\n\tadc %B[m], %[z]\n\t"
 static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_q14_t *to, uint8_t n, uint16_t e)
 {
     uint16_t e4 = (uint16_t)(e << 2), f, t, m;
@@ -224,21 +231,7 @@ static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_
                      "sub %A[t], %A[f]\n\t"
                      "sbc %B[t], %B[f]\n\t"
                      "brlt 3f\n\t" /* to < from: the magnitude, subtracted (second copy) */
-                     "mul %A[e4], %A[t]\n\t"
-                     "mov %[mid], r1\n\t"
-                     "mul %B[e4], %B[t]\n\t"
-                     "movw %A[m], r0\n\t"
-                     "mul %A[e4], %B[t]\n\t"
-                     "add %[mid], r0\n\t"
-                     "adc %A[m], r1\n\t"
-                     "adc %B[m], %[z]\n\t"
-                     "mul %B[e4], %A[t]\n\t"
-                     "add %[mid], r0\n\t"
-                     "adc %A[m], r1\n\t"
-                     "adc %B[m], %[z]\n\t"
-                     "lsl %[mid]\n\t"
-                     "adc %A[m], %[z]\n\t"
-                     "adc %B[m], %[z]\n\t"
+                     LERP_PRODUCT
                      "add %A[f], %A[m]\n\t"
                      "adc %B[f], %B[m]\n\t"
                      "st X+, %A[f]\n\t"
@@ -250,21 +243,7 @@ static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_
                      "com %B[t]\n\t"
                      "neg %A[t]\n\t"
                      "sbci %B[t], 0xFF\n\t"
-                     "mul %A[e4], %A[t]\n\t"
-                     "mov %[mid], r1\n\t"
-                     "mul %B[e4], %B[t]\n\t"
-                     "movw %A[m], r0\n\t"
-                     "mul %A[e4], %B[t]\n\t"
-                     "add %[mid], r0\n\t"
-                     "adc %A[m], r1\n\t"
-                     "adc %B[m], %[z]\n\t"
-                     "mul %B[e4], %A[t]\n\t"
-                     "add %[mid], r0\n\t"
-                     "adc %A[m], r1\n\t"
-                     "adc %B[m], %[z]\n\t"
-                     "lsl %[mid]\n\t"
-                     "adc %A[m], %[z]\n\t"
-                     "adc %B[m], %[z]\n\t"
+                     LERP_PRODUCT
                      "sub %A[f], %A[m]\n\t"
                      "sbc %B[f], %B[m]\n\t"
                      "st X+, %A[f]\n\t"
@@ -952,10 +931,42 @@ pepfap_err_t pepfap_anim_say(pepfap_anim_t *a, const pepfap_viseme_key_t *track,
 
 int pepfap_anim_speaking(const pepfap_anim_t *a) { return a && a->speaking; }
 
+/* The eyes of the frame: gaze (saccades and drift, both eyes alike) and blinks, on top of the
+ * expression's values. */
+static void eyes(pepfap_anim_t *a, pepfap_pep_frame_t *out, unsigned idle)
+{
+    pepfap_q14_t b;
+    /* gaze: saccades and drift, both eyes alike */
+    step_gaze(a, idle);
+    if (idle & (PEPFAP_IDLE_SACCADE | PEPFAP_IDLE_DRIFT)) {
+        pepfap_q14_t dy = (pepfap_q14_t)(a->gaze_now[0] + a->drift[0]), dp = (pepfap_q14_t)(a->gaze_now[1] + a->drift[1]);
+        /* both eyes alike (an expression's): the right one is the left one's result */
+        pepfap_q14_t y = out->value[PEPFAP_PEP_2_2], p = out->value[PEPFAP_PEP_2_3];
+        out->value[PEPFAP_PEP_2_2] = clamp1(y + dy);
+        out->value[PEPFAP_PEP_2_3] = clamp1(p + dp);
+        out->right[PEPFAP_PEP_2_2] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_2] == y ? out->value[PEPFAP_PEP_2_2]
+                                                                                : clamp1(out->right[PEPFAP_PEP_2_2] + dy));
+        out->right[PEPFAP_PEP_2_3] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_3] == p ? out->value[PEPFAP_PEP_2_3]
+                                                                                : clamp1(out->right[PEPFAP_PEP_2_3] + dp));
+    }
+    /* blink: the lids (2.1 both sides) toward closed (-1), then back to the expression's */
+    if (idle & PEPFAP_IDLE_BLINK) {
+        b = step_blink(a);
+        if (b) {
+            /* -1 - lid in [-2, 0]: -2 is -32768, an int16_t */
+            /* both lids alike (an expression's): the right one is the left one's result, the
+             * same inputs, the same bits, one product */
+            pepfap_q14_t l = out->value[PEPFAP_PEP_2_1], rl = out->right[PEPFAP_PEP_2_1];
+            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(l + mul(b, (int16_t)(-(int32_t)ONE - l)));
+            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(rl == l ? out->value[PEPFAP_PEP_2_1]
+                                                                : (pepfap_q14_t)(rl + mul(b, (int16_t)(-(int32_t)ONE - rl))));
+        }
+    }
+}
+
 pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 {
     unsigned idle;
-    pepfap_q14_t b;
     if (!a || !out)
         return PEPFAP_ERR_NULL;
     idle = a->cfg.idle;
@@ -990,31 +1001,6 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + mul_lt1(4u * (ONE / 25), s)); /* 0.04 */
         out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + mul_lt1(4u * (ONE / 33), s)); /* 0.03 */
     }
-    /* gaze: saccades and drift, both eyes alike */
-    step_gaze(a, idle);
-    if (idle & (PEPFAP_IDLE_SACCADE | PEPFAP_IDLE_DRIFT)) {
-        pepfap_q14_t dy = (pepfap_q14_t)(a->gaze_now[0] + a->drift[0]), dp = (pepfap_q14_t)(a->gaze_now[1] + a->drift[1]);
-        /* both eyes alike (an expression's): the right one is the left one's result */
-        pepfap_q14_t y = out->value[PEPFAP_PEP_2_2], p = out->value[PEPFAP_PEP_2_3];
-        out->value[PEPFAP_PEP_2_2] = clamp1(y + dy);
-        out->value[PEPFAP_PEP_2_3] = clamp1(p + dp);
-        out->right[PEPFAP_PEP_2_2] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_2] == y ? out->value[PEPFAP_PEP_2_2]
-                                                                                : clamp1(out->right[PEPFAP_PEP_2_2] + dy));
-        out->right[PEPFAP_PEP_2_3] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_3] == p ? out->value[PEPFAP_PEP_2_3]
-                                                                                : clamp1(out->right[PEPFAP_PEP_2_3] + dp));
-    }
-    /* blink: the lids (2.1 both sides) toward closed (-1), then back to the expression's */
-    if (idle & PEPFAP_IDLE_BLINK) {
-        b = step_blink(a);
-        if (b) {
-            /* -1 - lid in [-2, 0]: -2 is -32768, an int16_t */
-            /* both lids alike (an expression's): the right one is the left one's result, the
-             * same inputs, the same bits, one product */
-            pepfap_q14_t l = out->value[PEPFAP_PEP_2_1], rl = out->right[PEPFAP_PEP_2_1];
-            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(l + mul(b, (int16_t)(-(int32_t)ONE - l)));
-            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(rl == l ? out->value[PEPFAP_PEP_2_1]
-                                                                : (pepfap_q14_t)(rl + mul(b, (int16_t)(-(int32_t)ONE - rl))));
-        }
-    }
+    eyes(a, out, idle);
     return PEPFAP_OK;
 }
