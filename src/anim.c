@@ -166,14 +166,15 @@ static pepfap_q14_t smoothstep(uint16_t x)
 static pepfap_q14_t damped_ease(uint16_t x)
 {
     uint8_t k = (uint8_t)(x >> 8), f = (uint8_t)x; /* 64 segments of 256 */
-    int16_t d0, d;
-    uint16_t lo;
+    int16_t d0;
+    uint16_t d, lo, hi;
     if (k >= 64u)
         return ONE;
     d0 = pepfap_rd_i16(&damped[k]);
-    d = (int16_t)(pepfap_rd_i16(&damped[k + 1u]) - d0);
-    lo = (uint16_t)((uint16_t)((uint16_t)(uint8_t)d * f) + 128u);
-    return (pepfap_q14_t)(d0 + (int16_t)((uint16_t)((uint8_t)((uint16_t)d >> 8) * f) + (uint8_t)(lo >> 8)));
+    d = (uint16_t)(pepfap_rd_i16(&damped[k + 1u]) - d0);
+    lo = (uint16_t)((uint16_t)((uint8_t)d * f) + 128u);
+    hi = (uint16_t)((uint8_t)(d >> 8) * f);
+    return (pepfap_q14_t)(d0 + (int16_t)(uint16_t)(hi + (uint16_t)(uint8_t)(lo >> 8)));
 }
 
 pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
