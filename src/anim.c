@@ -13,9 +13,10 @@
  * that follow their left ones not even kept (right_lazy). The work of an event is spread: a
  * saccade's direction from one random number at its start, its fixation drawn in the tick after
  * it; a blink's wait and its phases drawn in the two ticks after the one before, so its start
- * costs what any of its frames does. AVR assembly for the three inner loops (the interpolation,
- * the LCG step, the frame copy); the plain C elsewhere gives the same bits (tests/vec_anim.c on
- * host, i686, s390x and AVR). */
+ * costs what any of its frames does. Where both sides are alike (an expression's), the right
+ * eye and lid take the left one's result. AVR assembly for the inner loops (the interpolation,
+ * the region clock, the LCG step, the frame copy); the plain C elsewhere gives the same bits
+ * (tests/vec_anim.c on host, i686, s390x and AVR). */
 #include "pepfap_anim.h"
 
 #include <stddef.h> /* offsetof */
