@@ -13,9 +13,10 @@
  * that follow their left ones not even kept (right_lazy). The work of an event is spread: a
  * saccade's direction from one random number at its start, its fixation drawn in the tick after
  * it; a blink's wait and its phases drawn in the two ticks after the one before, so its start
- * costs what any of its frames does. AVR assembly for the three inner loops (the interpolation,
- * the LCG step, the frame copy); the plain C elsewhere gives the same bits (tests/vec_anim.c on
- * host, i686, s390x and AVR). */
+ * costs what any of its frames does. Where both sides are alike (an expression's), the right
+ * eye and lid take the left one's result. AVR assembly for the inner loops (the interpolation,
+ * the region clock, the LCG step, the frame copy); the plain C elsewhere gives the same bits
+ * (tests/vec_anim.c on host, i686, s390x and AVR). */
 #include "pepfap_anim.h"
 
 #include <stddef.h> /* offsetof */
@@ -38,26 +39,18 @@ PEPFAP_INLINE int16_t mul_inline(pepfap_q14_t q, int16_t x)
     uint16_t m = (uint16_t)pepfap_mul_q14_u16((uint16_t)q, ax);
     return (int16_t)(x < 0 ? -(int32_t)m : (int32_t)m);
 }
-/* out of line where a call is cheap enough (flash: the ATmega328P demo is tight); the speech
- * loop, run every frame of a talking face, takes the inline one */
-static int16_t mul(pepfap_q14_t q, int16_t x) { return mul_inline(q, x); }
 
 /* mul(q, x) for a factor q < 1 known to the caller, given as q4 = 4q (so q4 < 2^16): the same
- * value (pepfap_q14.h: (4q |x| + 2^15) >> 16 == (q |x| + 2^13) >> 14). AVR: the sign in the T
- * flag, one rounded 16 x 16 upper half, no branch on q = 1 and no register moves around it. */
+ * value (pepfap_q14.h: (4q |x| + 2^15) >> 16 == (q |x| + 2^13) >> 14). AVR: one rounded 16 x 16
+ * upper half, no branch on q = 1 and no register moves around it; the sign as a branch into one
+ * of two copies of it (no T flag to set and test: 3 to 4 cycles less, 34 bytes more a use). */
 #if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
 PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x)
 {
     uint16_t r;
     uint8_t mid;
-    __asm__("clt\n\t"
-            "sbrs %B[x], 7\n\t"
+    __asm__("sbrc %B[x], 7\n\t"
             "rjmp 1f\n\t"
-            "set\n\t"
-            "com %B[x]\n\t"
-            "neg %A[x]\n\t"
-            "sbci %B[x], 0xFF\n"
-            "1:\n\t"
             "mul %A[q], %A[x]\n\t"
             "mov %[mid], r1\n\t"
             "mul %B[q], %B[x]\n\t"
@@ -75,7 +68,28 @@ PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x)
             "lsl %[mid]\n\t"
             "adc %A[r], __zero_reg__\n\t"
             "adc %B[r], __zero_reg__\n\t"
-            "brtc 2f\n\t"
+            "rjmp 2f\n"
+            "1:\n\t" /* x < 0: the product of |x|, negated */
+            "com %B[x]\n\t"
+            "neg %A[x]\n\t"
+            "sbci %B[x], 0xFF\n\t"
+            "mul %A[q], %A[x]\n\t"
+            "mov %[mid], r1\n\t"
+            "mul %B[q], %B[x]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul %A[q], %B[x]\n\t"
+            "add %[mid], r0\n\t"
+            "adc %A[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "mul %B[q], %A[x]\n\t"
+            "add %[mid], r0\n\t"
+            "adc %A[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
+            "lsl %[mid]\n\t"
+            "adc %A[r], __zero_reg__\n\t"
+            "adc %B[r], __zero_reg__\n\t"
             "com %B[r]\n\t"
             "neg %A[r]\n\t"
             "sbci %B[r], 0xFF\n"
@@ -87,6 +101,16 @@ PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x)
 #else
 PEPFAP_INLINE int16_t mul_lt1(uint16_t q4, int16_t x) { return mul_inline((pepfap_q14_t)(q4 >> 2), x); }
 #endif
+
+/* mul() out of line where a call is cheap enough (flash: the ATmega328P demo is tight): q = 1
+ * gives x (what the product gives), else mul_lt1 of 4q (the same value, above; on AVR no abs
+ * and negation of 16-bit values in C around the product). */
+static int16_t mul(pepfap_q14_t q, int16_t x)
+{
+    if (q == ONE)
+        return x;
+    return mul_lt1((uint16_t)((uint16_t)q << 2), x);
+}
 
 /* The upper half of a 16 x 16 bit product (no rounding): the exact divisions by constants
  * below, (m * 52429) >> 19 == m / 10 and >> 18 == m / 5 for every m < 2^16. */
@@ -119,31 +143,49 @@ static const int16_t damped[65] PEPFAP_FLASH = {
     13579, 13792, 13991, 14177, 14352, 14515, 14668, 14811, 14944, 15068, 15184, 15292, 15393, 15486, 15574, 15655,
     15730, 15800, 15865, 15925, 15981, 16033, 16082, 16126, 16168, 16206, 16242, 16275, 16305, 16334, 16360, 16384};
 
+/* round(x^2 (3 - 2x) / 2^28), halves up, for x in [0, 16384]: with y = x^2 = yh 2^16 + yl and
+ * b = 3 - 2x, (y b + 2^27) >> 28 == (yh b + ((yl b) >> 16) + 2^11) >> 12, every term < 2^29
+ * (the same value as the first form, x^2 split in 14-bit halves and rounded twice, for every x:
+ * tests/test_anim.c integer_shortcuts). Three 16 x 16 products, all inline (no call for the
+ * middle one), and the final >> 12 as two 16-bit shifts of the halves: avr-gcc shifts a 32-bit
+ * value by 4 in a loop (some 30 cycles). v >> 12 <= 16384, so the upper half shifted by 4 fits
+ * 16 bits, and the two pieces are bits 16..27 and 12..15 of v: the same bits as (v << 4) >> 16.
+ * The blink and the breath call it directly (their x is in range: no clamp, no switch). */
+static pepfap_q14_t smoothstep(uint16_t x)
+{
+    uint32_t y = pepfap_mul_u16(x, x), v;
+    uint16_t b = (uint16_t)(3u * ONE - 2u * x);
+    v = pepfap_mul_u16((uint16_t)(y >> 16), b) + (uint16_t)(pepfap_mul_u16((uint16_t)y, b) >> 16) + 2048u;
+    return (pepfap_q14_t)(uint16_t)((uint16_t)((uint16_t)(v >> 16) << 4) | (uint16_t)((uint16_t)v >> 12));
+}
+
+/* The damped curve at x in [0, 16384]: the table, linear in between. A segment's rise d = d1 -
+ * d0 is below 2^10 (the curve rises, by at most 518), so (d f + 128) >> 8 for the fraction f <
+ * 256 is dh f + ((dl f + 128) >> 8) on d's bytes dh, dl: dl f + 128 < 2^16 and dh f < 2^10, two
+ * 8 x 8 bit products (one MUL each on AVR) instead of a 16 x 16 bit one and a 32-bit sum; the
+ * same value. */
+static pepfap_q14_t damped_ease(uint16_t x)
+{
+    uint8_t k = (uint8_t)(x >> 8), f = (uint8_t)x; /* 64 segments of 256 */
+    int16_t d0;
+    uint16_t d, lo, hi;
+    if (k >= 64u)
+        return ONE;
+    d0 = pepfap_rd_i16(&damped[k]);
+    d = (uint16_t)(pepfap_rd_i16(&damped[k + 1u]) - d0);
+    lo = (uint16_t)((uint16_t)((uint8_t)d * f) + 128u);
+    hi = (uint16_t)((uint8_t)(d >> 8) * f);
+    return (pepfap_q14_t)(d0 + (int16_t)(uint16_t)(hi + (uint16_t)(uint8_t)(lo >> 8)));
+}
+
 pepfap_q14_t pepfap_ease(pepfap_ease_t ease, pepfap_q14_t t)
 {
     uint16_t x = (uint16_t)(t < 0 ? 0 : t > ONE ? ONE : t);
     switch (ease) {
-    case PEPFAP_EASE_INOUT: {
-        /* round(x^2 (3 - 2x) / 2^28), halves up: with y = x^2 = yh 2^16 + yl and b = 3 - 2x,
-         * (y b + 2^27) >> 28 == (yh b + ((yl b) >> 16) + 2^11) >> 12, every term < 2^29 (the
-         * same value as the first form, x^2 split in 14-bit halves and rounded twice, for
-         * every x: tests/test_anim.c integer_shortcuts). Three 16 x 16 products. */
-        uint32_t y = pepfap_mul_u16(x, x), v;
-        uint16_t b = (uint16_t)(3u * ONE - 2u * x);
-        v = pepfap_mul_u16((uint16_t)(y >> 16), b) + mulhi((uint16_t)y, b) + 2048u;
-        return (pepfap_q14_t)(uint16_t)((v << 4) >> 16); /* >> 12, as above: no shift loop */
-    }
-    case PEPFAP_EASE_DAMPED: {
-        uint8_t k = (uint8_t)(x >> 8), f = (uint8_t)x; /* 64 segments of 256 */
-        if (k >= 64u)
-            return ONE;
-        {
-            /* the curve rises: d1 - d0 >= 0, and (d1 - d0) * f < 2^16 * 2^8 */
-            int16_t d0 = pepfap_rd_i16(&damped[k]), d1 = pepfap_rd_i16(&damped[k + 1u]);
-            uint32_t m = pepfap_mul_u16((uint16_t)(d1 - d0), f) + 128u;
-            return (pepfap_q14_t)(d0 + (int16_t)(uint16_t)(m >> 8));
-        }
-    }
+    case PEPFAP_EASE_INOUT:
+        return smoothstep(x);
+    case PEPFAP_EASE_DAMPED:
+        return damped_ease(x);
     default:
         return (pepfap_q14_t)x;
     }
@@ -163,11 +205,19 @@ static pepfap_q14_t *val(pepfap_pep_frame_t *f, unsigned j)
  * product below it, so the sum lies between from and to. Every caller's from and to are the
  * same element of a->from and a->to. */
 #if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
-/* AVR: one loop in assembly, 46 cycles a value (avr-gcc's took 61): `to` read at its fixed
- * displacement from `from` (the next member of pepfap_anim_t), the sign in the T flag, the
+/* AVR: one loop in assembly, 39 to 43 cycles a value (avr-gcc's took 61): `to` read at its fixed
+ * displacement from `from` (the next member of pepfap_anim_t), the sign as the branch into one
+ * of two copies of the body (adding or subtracting the product: no T flag to set and test), the
  * product pepfap_mulhi_round_u16()'s (pepfap_q14.h: (4e d + 2^15) >> 16 == (e d + 2^13) >> 14). */
 #define TO_OFF (offsetof(pepfap_anim_t, to) - offsetof(pepfap_anim_t, from))
 typedef char to_off_fits_ldd[TO_OFF + 1u <= 63u && TO_OFF == sizeof(pepfap_pep_frame_t) ? 1 : -1];
+/* m = (e4 t + 2^15) >> 16 (the rounded upper half of the 16 x 16 bit product, z = 0), in each of
+ * the loop's two copies */
+#define LERP_PRODUCT                                                                                                   \
+    "mul %A[e4], %A[t]\n\tmov %[mid], r1\n\tmul %B[e4], %B[t]\n\tmovw %A[m], r0\n\t"                                 \
+    "mul %A[e4], %B[t]\n\tadd %[mid], r0\n\tadc %A[m], r1\n\tadc %B[m], %[z]\n\t"                                    \
+    "mul %B[e4], %A[t]\n\tadd %[mid], r0\n\tadc %A[m], r1\n\tadc %B[m], %[z]\n\t"                                    \
+    "lsl %[mid]\n\tadc %A[m], %[z]\n\tadc %B[m], %[z]\n\t"
 static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_q14_t *to, uint8_t n, uint16_t e)
 {
     uint16_t e4 = (uint16_t)(e << 2), f, t, m;
@@ -180,42 +230,29 @@ static void lerp_run(pepfap_q14_t *base, const pepfap_q14_t *from, const pepfap_
                      "ldd %B[t], Z+%[off]+1\n\t"
                      "ld %A[f], Z+\n\t"
                      "ld %B[f], Z+\n\t"
-                     "clt\n\t"
                      "sub %A[t], %A[f]\n\t"
                      "sbc %B[t], %B[f]\n\t"
-                     "brge 2f\n\t"
-                     "set\n\t" /* to < from: the magnitude, subtracted below */
-                     "com %B[t]\n\t"
-                     "neg %A[t]\n\t"
-                     "sbci %B[t], 0xFF\n"
-                     "2:\n\t"
-                     "mul %A[e4], %A[t]\n\t"
-                     "mov %[mid], r1\n\t"
-                     "mul %B[e4], %B[t]\n\t"
-                     "movw %A[m], r0\n\t"
-                     "mul %A[e4], %B[t]\n\t"
-                     "add %[mid], r0\n\t"
-                     "adc %A[m], r1\n\t"
-                     "adc %B[m], %[z]\n\t"
-                     "mul %B[e4], %A[t]\n\t"
-                     "add %[mid], r0\n\t"
-                     "adc %A[m], r1\n\t"
-                     "adc %B[m], %[z]\n\t"
-                     "lsl %[mid]\n\t"
-                     "adc %A[m], %[z]\n\t"
-                     "adc %B[m], %[z]\n\t"
-                     "brts 3f\n\t"
+                     "brlt 3f\n\t" /* to < from: the magnitude, subtracted (second copy) */
+                     LERP_PRODUCT
                      "add %A[f], %A[m]\n\t"
                      "adc %B[f], %B[m]\n\t"
-                     "rjmp 4f\n"
-                     "3:\n\t"
-                     "sub %A[f], %A[m]\n\t"
-                     "sbc %B[f], %B[m]\n"
-                     "4:\n\t"
                      "st X+, %A[f]\n\t"
                      "st X+, %B[f]\n\t"
                      "dec %[n]\n\t"
                      "brne 1b\n\t"
+                     "rjmp 4f\n"
+                     "3:\n\t"
+                     "com %B[t]\n\t"
+                     "neg %A[t]\n\t"
+                     "sbci %B[t], 0xFF\n\t"
+                     LERP_PRODUCT
+                     "sub %A[f], %A[m]\n\t"
+                     "sbc %B[f], %B[m]\n\t"
+                     "st X+, %A[f]\n\t"
+                     "st X+, %B[f]\n\t"
+                     "dec %[n]\n\t"
+                     "brne 1b\n"
+                     "4:\n\t"
                      "clr __zero_reg__"
                      : [f] "=&r"(f), [t] "=&d"(t), [m] "=&r"(m), [mid] "=&r"(mid), [z] "=&r"(z), "+z"(from),
                        "+x"(base), [n] "+r"(n)
@@ -390,7 +427,7 @@ static pepfap_q14_t blink_amount(const pepfap_anim_t *a)
         t = (uint16_t)(p * a->blink_rc);
     else
         t = (uint16_t)((uint16_t)(c + o - p) * a->blink_ro);
-    return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)t);
+    return smoothstep(t); /* t <= 16384 */
 }
 
 static pepfap_q14_t step_blink(pepfap_anim_t *a)
@@ -479,7 +516,7 @@ static pepfap_q14_t breath(pepfap_anim_t *a)
 {
     uint16_t ph = a->breath_pos, tri = (uint16_t)((ph < 32768u ? ph : (uint16_t)(65535u - ph)) >> 1);
     a->breath_pos = (uint16_t)(ph + a->breath_inc); /* a phase that wraps every 4 s */
-    return pepfap_ease(PEPFAP_EASE_INOUT, (pepfap_q14_t)tri);
+    return smoothstep(tri); /* tri < 16384 */
 }
 
 /* ---- speech ------------------------------------------------------------------------------------ */
@@ -602,11 +639,73 @@ static void range_values(pepfap_anim_t *a, uint8_t lo, uint8_t hi, pepfap_q14_t 
     }
 }
 
-/* A region's t = elapsed / frames advanced by a tick (step and remainder, exact), for a region
- * not yet at its last frame. */
+/* A region's clock for a tick: if it is not at its last frame, elapsed one more and t = elapsed
+ * / frames advanced (step and remainder, exact), the new t returned; else nothing changed and
+ * 0xFFFF returned (t <= 16384 otherwise). */
+#define CLOCK_ARRIVED 0xFFFFu
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+/* AVR: avr-gcc keeps the region pointer in X (no displacement loads: an ADIW/SBIW pair around
+ * each field, some 70 cycles a region); here through Y or Z with LDD/STD at the fields' offsets,
+ * the remainder's register reused for elapsed: some 40. The same arithmetic as the C below
+ * (16-bit sums; t_rem + t_step_rem < 2 frames < 2^16). tests/vec_anim.c (simavr) checks it. */
+#define RG_OFF(m) offsetof(struct pepfap_anim_region_s, m)
+typedef char region_layout_fits_ldd[RG_OFF(t_step_rem) + 1u <= 63u && sizeof(((struct pepfap_anim_region_s *)0)->frames) == 2u ? 1 : -1];
+PEPFAP_INLINE uint16_t clock_tick(struct pepfap_anim_region_s *g)
+{
+    uint16_t t, r, fr, s;
+    (void)sizeof(region_layout_fits_ldd);
+    __asm__ volatile("ldd %A[r], %a[g]+%[el]\n\t"
+                     "ldd %B[r], %a[g]+%[el]+1\n\t"
+                     "subi %A[r], 0xFF\n\t" /* elapsed + 1 */
+                     "sbci %B[r], 0xFF\n\t"
+                     "ldd %A[fr], %a[g]+%[frm]\n\t"
+                     "ldd %B[fr], %a[g]+%[frm]+1\n\t"
+                     "ldi %A[t], 0xFF\n\t"
+                     "ldi %B[t], 0xFF\n\t"
+                     "cp %A[r], %A[fr]\n\t"
+                     "cpc %B[r], %B[fr]\n\t"
+                     "brsh 1f\n\t" /* elapsed + 1 >= frames: the last frame, CLOCK_ARRIVED */
+                     "std %a[g]+%[el]+1, %B[r]\n\t"
+                     "std %a[g]+%[el], %A[r]\n\t"
+                     "ldd %A[t], %a[g]+%[tt]\n\t"
+                     "ldd %B[t], %a[g]+%[tt]+1\n\t"
+                     "ldd %A[s], %a[g]+%[ts]\n\t"
+                     "ldd %B[s], %a[g]+%[ts]+1\n\t"
+                     "add %A[t], %A[s]\n\t"
+                     "adc %B[t], %B[s]\n\t"
+                     "ldd %A[r], %a[g]+%[tr]\n\t"
+                     "ldd %B[r], %a[g]+%[tr]+1\n\t"
+                     "ldd %A[s], %a[g]+%[tsr]\n\t"
+                     "ldd %B[s], %a[g]+%[tsr]+1\n\t"
+                     "add %A[r], %A[s]\n\t"
+                     "adc %B[r], %B[s]\n\t"
+                     "cp %A[r], %A[fr]\n\t"
+                     "cpc %B[r], %B[fr]\n\t"
+                     "brlo 2f\n\t"
+                     "sub %A[r], %A[fr]\n\t" /* a whole frame in the remainder: t one more */
+                     "sbc %B[r], %B[fr]\n\t"
+                     "subi %A[t], 0xFF\n\t"
+                     "sbci %B[t], 0xFF\n"
+                     "2:\n\t"
+                     "std %a[g]+%[tt]+1, %B[t]\n\t"
+                     "std %a[g]+%[tt], %A[t]\n\t"
+                     "std %a[g]+%[tr]+1, %B[r]\n\t"
+                     "std %a[g]+%[tr], %A[r]\n"
+                     "1:"
+                     : [t] "=&d"(t), [r] "=&d"(r), [fr] "=&r"(fr), [s] "=&r"(s)
+                     : [g] "b"(g), [el] "I"(RG_OFF(elapsed)), [frm] "I"(RG_OFF(frames)), [tt] "I"(RG_OFF(t)),
+                       [tr] "I"(RG_OFF(t_rem)), [ts] "I"(RG_OFF(t_step)), [tsr] "I"(RG_OFF(t_step_rem))
+                     : "memory");
+    return t;
+}
+#else
 static uint16_t clock_tick(struct pepfap_anim_region_s *g)
 {
-    uint16_t t = (uint16_t)(g->t + g->t_step), rem = (uint16_t)(g->t_rem + g->t_step_rem);
+    uint16_t t, rem;
+    if ((uint16_t)(g->elapsed + 1u) >= g->frames)
+        return CLOCK_ARRIVED;
+    t = (uint16_t)(g->t + g->t_step);
+    rem = (uint16_t)(g->t_rem + g->t_step_rem);
     g->elapsed++;
     if (rem >= g->frames) {
         rem = (uint16_t)(rem - g->frames);
@@ -616,16 +715,28 @@ static uint16_t clock_tick(struct pepfap_anim_region_s *g)
     g->t_rem = rem;
     return t;
 }
+#endif
+
+/* A region's curve value at t (<= 16384: no clamp), the curves called directly: no switch,
+ * the linear one without a call (it is t). */
+static pepfap_q14_t region_ease(uint8_t ease, uint16_t t)
+{
+    if (ease == PEPFAP_EASE_INOUT)
+        return smoothstep(t);
+    if (ease == PEPFAP_EASE_DAMPED)
+        return damped_ease(t);
+    return (pepfap_q14_t)t;
+}
 
 /* One tick of the regions on their way (upd: interpolated this tick, arriving ones too). All four
  * started together (synced): region 0's clock is theirs, one clock, one curve, one run of values.
- * Else region by region through a pointer (AVR: displacement loads, a bit that shifts instead of
- * 1 << r loops); regions at the same t and curve share the curve, and all four at one e take one
- * run. */
+ * Else region by region in one pass (clock, curve, values: no array of curve values between two
+ * loops, which cost some 60 cycles a region on AVR), through a pointer and a bit that shifts
+ * instead of 1 << r loops; regions at the same t and curve share the curve. */
 static void step_regions(pepfap_anim_t *a)
 {
-    uint8_t upd = a->moving, bit = 1u, r, same = 1u;
-    pepfap_q14_t e[4], prev_e = 0;
+    uint8_t upd = a->moving, bit = 1u, r;
+    pepfap_q14_t e = 0;
     uint16_t prev_t = 0xFFFFu; /* no region's t yet (t <= 16384) */
     uint8_t prev_ease = 0xFFu;
     /* every right value follows its left one (expressions, both sides alike): base.right[j] ==
@@ -634,48 +745,42 @@ static void step_regions(pepfap_anim_t *a)
     a->right_lazy = (uint8_t)(a->right_same == 0x3Fu);
     if (a->synced) {
         struct pepfap_anim_region_s *g = &a->region[0];
-        e[0] = ONE;
-        if (g->elapsed + 1u < g->frames) {
-            e[0] = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)clock_tick(g));
+        uint16_t t = clock_tick(g);
+        e = ONE;
+        if (t != CLOCK_ARRIVED) {
+            e = region_ease(g->ease, t);
         } else {
             g->elapsed = g->frames; /* arrived: exactly the target, then still */
             a->moving = 0;
         }
-        range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
+        range_values(a, 0, PEPFAP_NUM_PEPS, e);
         return;
     }
     for (r = 0; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
         struct pepfap_anim_region_s *g = &a->region[r];
-        e[r] = ONE;
+        uint8_t lo, hi;
+        uint16_t t;
         if (!(upd & bit))
             continue;
-        if (g->elapsed + 1u < g->frames) {
-            uint16_t t = clock_tick(g);
+        lo = PEPFAP_RD_U8(&region_first[r]);
+        hi = PEPFAP_RD_U8(&region_first[r + 1u]);
+        t = clock_tick(g);
+        if (t != CLOCK_ARRIVED) {
             if (t != prev_t || g->ease != prev_ease) {
                 prev_t = t;
                 prev_ease = g->ease;
-                prev_e = pepfap_ease((pepfap_ease_t)g->ease, (pepfap_q14_t)t);
+                e = region_ease(g->ease, t);
             }
-            e[r] = prev_e;
         } else {
             g->elapsed = g->frames;
             a->moving = (uint8_t)(a->moving & ~bit);
+            prev_t = 0xFFFFu; /* e is not that curve's any more */
+            e = ONE;
         }
-        if (r && e[r] != e[0])
-            same = 0;
-    }
-    if (upd == 0xFu && same) {
-        range_values(a, 0, PEPFAP_NUM_PEPS, e[0]);
-        return;
-    }
-    for (r = 0, bit = 1u; r < 4u; r++, bit = (uint8_t)(bit << 1)) {
-        uint8_t lo = PEPFAP_RD_U8(&region_first[r]), hi = PEPFAP_RD_U8(&region_first[r + 1u]);
-        if (!(upd & bit))
-            continue;
-        if (a->right_lazy && e[r] != ONE) /* the common case without the call */
-            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], (uint8_t)(hi - lo), (uint16_t)e[r]);
+        if (a->right_lazy && e != ONE) /* the common case without the call */
+            lerp_run(&a->base.value[lo], &a->from.value[lo], &a->to.value[lo], (uint8_t)(hi - lo), (uint16_t)e);
         else
-            range_values(a, lo, hi, e[r]);
+            range_values(a, lo, hi, e);
     }
 }
 
@@ -828,10 +933,42 @@ pepfap_err_t pepfap_anim_say(pepfap_anim_t *a, const pepfap_viseme_key_t *track,
 
 int pepfap_anim_speaking(const pepfap_anim_t *a) { return a && a->speaking; }
 
+/* The eyes of the frame: gaze (saccades and drift, both eyes alike) and blinks, on top of the
+ * expression's values. */
+static void eyes(pepfap_anim_t *a, pepfap_pep_frame_t *out, unsigned idle)
+{
+    pepfap_q14_t b;
+    /* gaze: saccades and drift, both eyes alike */
+    step_gaze(a, idle);
+    if (idle & (PEPFAP_IDLE_SACCADE | PEPFAP_IDLE_DRIFT)) {
+        pepfap_q14_t dy = (pepfap_q14_t)(a->gaze_now[0] + a->drift[0]), dp = (pepfap_q14_t)(a->gaze_now[1] + a->drift[1]);
+        /* both eyes alike (an expression's): the right one is the left one's result */
+        pepfap_q14_t y = out->value[PEPFAP_PEP_2_2], p = out->value[PEPFAP_PEP_2_3];
+        out->value[PEPFAP_PEP_2_2] = clamp1(y + dy);
+        out->value[PEPFAP_PEP_2_3] = clamp1(p + dp);
+        out->right[PEPFAP_PEP_2_2] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_2] == y ? out->value[PEPFAP_PEP_2_2]
+                                                                                : clamp1(out->right[PEPFAP_PEP_2_2] + dy));
+        out->right[PEPFAP_PEP_2_3] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_3] == p ? out->value[PEPFAP_PEP_2_3]
+                                                                                : clamp1(out->right[PEPFAP_PEP_2_3] + dp));
+    }
+    /* blink: the lids (2.1 both sides) toward closed (-1), then back to the expression's */
+    if (idle & PEPFAP_IDLE_BLINK) {
+        b = step_blink(a);
+        if (b) {
+            /* -1 - lid in [-2, 0]: -2 is -32768, an int16_t */
+            /* both lids alike (an expression's): the right one is the left one's result, the
+             * same inputs, the same bits, one product */
+            pepfap_q14_t l = out->value[PEPFAP_PEP_2_1], rl = out->right[PEPFAP_PEP_2_1];
+            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(l + mul(b, (int16_t)(-(int32_t)ONE - l)));
+            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(rl == l ? out->value[PEPFAP_PEP_2_1]
+                                                                : (pepfap_q14_t)(rl + mul(b, (int16_t)(-(int32_t)ONE - rl))));
+        }
+    }
+}
+
 pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
 {
     unsigned idle;
-    pepfap_q14_t b;
     if (!a || !out)
         return PEPFAP_ERR_NULL;
     idle = a->cfg.idle;
@@ -866,23 +1003,6 @@ pepfap_err_t pepfap_anim_tick(pepfap_anim_t *a, pepfap_pep_frame_t *out)
         out->value[PEPFAP_PEP_4_1] = clamp1(out->value[PEPFAP_PEP_4_1] + mul_lt1(4u * (ONE / 25), s)); /* 0.04 */
         out->value[PEPFAP_PEP_3_1] = clamp1(out->value[PEPFAP_PEP_3_1] + mul_lt1(4u * (ONE / 33), s)); /* 0.03 */
     }
-    /* gaze: saccades and drift, both eyes alike */
-    step_gaze(a, idle);
-    if (idle & (PEPFAP_IDLE_SACCADE | PEPFAP_IDLE_DRIFT)) {
-        pepfap_q14_t dy = (pepfap_q14_t)(a->gaze_now[0] + a->drift[0]), dp = (pepfap_q14_t)(a->gaze_now[1] + a->drift[1]);
-        out->value[PEPFAP_PEP_2_2] = clamp1(out->value[PEPFAP_PEP_2_2] + dy);
-        out->right[PEPFAP_PEP_2_2] = clamp1(out->right[PEPFAP_PEP_2_2] + dy);
-        out->value[PEPFAP_PEP_2_3] = clamp1(out->value[PEPFAP_PEP_2_3] + dp);
-        out->right[PEPFAP_PEP_2_3] = clamp1(out->right[PEPFAP_PEP_2_3] + dp);
-    }
-    /* blink: the lids (2.1 both sides) toward closed (-1), then back to the expression's */
-    if (idle & PEPFAP_IDLE_BLINK) {
-        b = step_blink(a);
-        if (b) {
-            /* -1 - lid in [-2, 0]: -2 is -32768, an int16_t */
-            out->value[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->value[PEPFAP_PEP_2_1] + mul(b, (int16_t)(-(int32_t)ONE - out->value[PEPFAP_PEP_2_1])));
-            out->right[PEPFAP_PEP_2_1] = (pepfap_q14_t)(out->right[PEPFAP_PEP_2_1] + mul(b, (int16_t)(-(int32_t)ONE - out->right[PEPFAP_PEP_2_1])));
-        }
-    }
+    eyes(a, out, idle);
     return PEPFAP_OK;
 }
