@@ -15,57 +15,14 @@
 #include <cmocka.h>
 
 #include "../src/fba_dec_internal.h"
+#include "ref_bitr.h" /* the plain model */
 
-typedef struct {
-    const uint8_t *data;
-    uint32_t end, pos;
-    unsigned short_read, zero_run;
-} model_t;
-
-static unsigned m_bit(model_t *m)
-{
-    unsigned b = 0;
-    if (m->pos < m->end)
-        b = (m->data[m->pos / 8u] >> (7u - m->pos % 8u)) & 1u;
-    else
-        m->short_read = 1;
-    m->pos++;
-    return b;
-}
-
-static uint32_t m_bits(model_t *m, unsigned n)
+static uint32_t m_bits(ref_bitr_t *m, unsigned n)
 {
     uint32_t v = 0;
     while (n--)
-        v = (v << 1) | m_bit(m);
+        v = (v << 1) | ref_raw(m);
     return v;
-}
-
-static int m_coded(model_t *m, unsigned *bit)
-{
-    unsigned b;
-    *bit = 0;
-    if (m->pos >= m->end) {
-        m->short_read = 1;
-        m->pos++;
-        return 0;
-    }
-    b = m_bit(m);
-    if (m->zero_run == 22u) {
-        if (b == 0u)
-            return -1;
-        if (m->pos >= m->end) {
-            m->short_read = 1;
-            m->pos++;
-            return 0;
-        }
-        b = m_bit(m);
-        m->zero_run = b == 0u ? 1u : 0u;
-    } else {
-        m->zero_run = b == 0u ? m->zero_run + 1u : 0u;
-    }
-    *bit = b;
-    return 0;
 }
 
 static uint32_t rng = 987654321u;
@@ -90,7 +47,7 @@ static void fill(uint8_t *buf, size_t n)
     }
 }
 
-static void same(const fba_bitr_t *r, const model_t *m)
+static void same(const fba_bitr_t *r, const ref_bitr_t *m)
 {
     assert_int_equal(r->pos, m->pos);
     assert_int_equal(r->short_read, m->short_read);
@@ -105,7 +62,7 @@ static void fields_match_the_bit_model(void **state)
         size_t nbytes = 1u + rnd() % 12u;
         uint8_t *buf = malloc(nbytes); /* plain: ASan (make unit-tests-san) sees a read past it */
         fba_bitr_t r;
-        model_t m;
+        ref_bitr_t m;
         uint32_t pos = rnd() % (uint32_t)(nbytes * 8u + 12u); /* now and then beyond the end */
         unsigned k;
         fill(buf, nbytes);
@@ -114,7 +71,7 @@ static void fields_match_the_bit_model(void **state)
         for (k = 0; k < 8u; k++) {
             unsigned n = rnd() % 4u ? rnd() % 17u : rnd() % 33u, op = rnd() % 4u;
             if (op == 0u) {
-                assert_int_equal(fba_bitr_bit(&r), m_bit(&m));
+                assert_int_equal(fba_bitr_bit(&r), ref_raw(&m));
             } else {
                 uint32_t v = fba_bitr_bits(&r, n), w = m_bits(&m, n);
                 if (v != w)
@@ -139,7 +96,7 @@ static void coded_bits_match_the_stuffing_model(void **state)
         size_t nbytes = 1u + rnd() % 12u;
         uint8_t *buf = malloc(nbytes); /* plain: ASan (make unit-tests-san) sees a read past it */
         fba_bitr_t r;
-        model_t m;
+        ref_bitr_t m;
         uint32_t pos = rnd() % (uint32_t)(nbytes * 8u + 4u);
         unsigned k, z = rnd() % 3u ? rnd() % 23u : 0u;
         fill(buf, nbytes);
@@ -151,7 +108,7 @@ static void coded_bits_match_the_stuffing_model(void **state)
         for (k = 0; k < 120u; k++) {
             unsigned b1 = 9, b2 = 9, was = m.zero_run;
             pepfap_err_t e = fba_bitr_coded_bit(&r, &b1);
-            int e2 = m_coded(&m, &b2);
+            int e2 = ref_coded(&m, &b2);
             assert_int_equal(e, e2 ? PEPFAP_ERR_STUFFING : PEPFAP_OK);
             same(&r, &m);
             if (e2) {
