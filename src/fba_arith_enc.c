@@ -251,53 +251,33 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
     narrow(ae, w, q_lo, q_hi);
 }
 
-/* The reciprocal of rc->total (1 .. 16383) for fba_div_preinv(): d = total << shift has bit 15
- * set, inv = floor((2^32 - 1) / d) - 2^16, computed as in fba_uniform_prepare() (d is even:
- * total < 2^14, so shift >= 2). */
-static void recip_prepare(fba_recip_t *rc, uint16_t total)
+/* a * b, 16 x 16 -> 32 bits. AVR: four MUL instructions inline (issue 11). avr-gcc calls
+ * __umulhisi3 for it, and once inlining hides the operand widths __muluhisi3 (16 x 32 bits,
+ * twice the cycles); either call also pins its operands to fixed registers. */
+FBA_INLINE uint32_t mul16(uint16_t a, uint16_t b)
 {
-    uint16_t rem;
-    rc->total = total;
-    rc->shift = clz16(total);
-    rc->d = (uint16_t)(total * PEPFAP_RD_U16(&pow2_16_tab[rc->shift & 15u]));
-    rc->inv = (uint16_t)(div_q17(0x7FFFFFFFul, (uint16_t)(rc->d >> 1), &rem) - 0x10000ul);
-}
-
-void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
-                            fba_recip_t *rc)
-{
-    uint16_t total, c_hi, c_lo, length = length16(ae), pow;
-    uint32_t q_lo, q_hi;
-    total = fba_model_interval(m, s, &c_lo, &c_hi); /* both bounds and the total in one walk */
-    /* The two quotients (length * c) / total by one reciprocal of the total and two
-     * multiply-and-correct steps (fba_div_preinv) instead of two shift-and-subtract divisions
-     * of 17 steps (issue 11). The reciprocal costs one such division, but the inter models of
-     * one frame share their total (the same range, reset by the same intra frame, one update
-     * per frame each), so the caller keeps it in rc across a segment and it is computed once.
-     * With d = total << shift and c < total, c << shift < d: length * (c << shift) < d * 2^16,
-     * fba_div_preinv()'s condition, and its quotient by d is (length * c) / total. */
-    if (total != rc->total)
-        recip_prepare(rc, total);
-    pow = PEPFAP_RD_U16(&pow2_16_tab[rc->shift & 15u]);
-    q_lo = c_lo == 0u ? 0u : fba_div_preinv(mul_len(length, (uint16_t)(c_lo * pow)), rc->d, rc->inv);
-    if (c_hi == total) /* symbol 0: (length * total) / total = length (2^16 for 0) */
-        q_hi = length == 0u ? 0x10000ul : length;
-    else
-        q_hi = fba_div_preinv(mul_len(length, (uint16_t)(c_hi * pow)), rc->d, rc->inv);
-    narrow(ae, w, q_lo, q_hi);
-}
-
-
-void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv)
-{
-    uint8_t shift = clz16(n);
-    uint16_t d = (uint16_t)(n * PEPFAP_RD_U16(&pow2_16_tab[shift & 15u]));
-    uint16_t rem;
-    *nsh = (uint16_t)(n | (uint16_t)((uint16_t)shift << 12));
-    /* floor((2^32 - 1) / d) - 2^16 = floor((2^31 - 1) / (d / 2)) - 2^16 (d is even: shift >= 4),
-     * and 2^14 <= d / 2 < 2^15 meets div_q17()'s bounds: 17 shift-and-subtract steps, no library
-     * division (so a per-symbol use without the speed table costs what scale_pair() did) */
-    *inv = (uint16_t)(div_q17(0x7FFFFFFFul, (uint16_t)(d >> 1), &rem) - 0x10000ul);
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && !defined(PEPFAP_NO_AVR_ASM)
+    uint32_t r;
+    __asm__("mul %A[a], %A[b]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul %B[a], %B[b]\n\t"
+            "movw %C[r], r0\n\t"
+            "mul %B[a], %A[b]\n\t"
+            "add %B[r], r0\n\t"
+            "adc %C[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[r], __zero_reg__\n\t"
+            "mul %A[a], %B[b]\n\t"
+            "add %B[r], r0\n\t"
+            "adc %C[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[r], __zero_reg__"
+            : [r] "=&r"(r)
+            : [a] "r"(a), [b] "r"(b));
+    return r;
+#else
+    return (uint32_t)a * b;
+#endif
 }
 
 FBA_INLINE uint16_t div_preinv(uint32_t u, uint16_t d, uint16_t v)
@@ -305,7 +285,7 @@ FBA_INLINE uint16_t div_preinv(uint32_t u, uint16_t d, uint16_t v)
     uint16_t u1 = (uint16_t)(u >> 16), u0 = (uint16_t)u, q1, q0, r;
     /* <q1, q0> = v * u1 + <u1 + 1, u0> mod 2^32: a quotient estimate one too high or up to a
      * few too low, and r the remainder that goes with it, taken mod 2^16 */
-    uint32_t q = (uint32_t)v * u1 + u; /* 16 x 16 bit: __umulhisi3, no pushes */
+    uint32_t q = mul16(v, u1) + u;
     q1 = (uint16_t)((uint16_t)(q >> 16) + 1u);
     q0 = (uint16_t)q;
     r = (uint16_t)(u0 - (uint16_t)(q1 * d));
@@ -328,11 +308,64 @@ uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
  * 16 x 32 bit product (__muluhisi3, twice the cost of __umulhisi3). */
 FBA_INLINE uint32_t mul_len16(uint16_t length, uint16_t c)
 {
-    uint32_t p;
     if (length == 0u)
         return (uint32_t)c << 16;
-    p = (uint32_t)length * c;
-    return p;
+    return mul16(length, c);
+}
+
+/* The reciprocal of rc->total (1 .. 16383) for fba_div_preinv(): d = total << shift has bit 15
+ * set, inv = floor((2^32 - 1) / d) - 2^16, computed as in fba_uniform_prepare() (d is even:
+ * total < 2^14, so shift >= 2). Out of line: once per segment (see fba_arith_enc_adaptive()). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void recip_prepare(fba_recip_t *rc, uint16_t total)
+{
+    uint16_t rem;
+    rc->total = total;
+    rc->shift = clz16(total);
+    rc->pow = PEPFAP_RD_U16(&pow2_16_tab[rc->shift & 15u]);
+    rc->d = (uint16_t)(total * rc->pow);
+    rc->inv = (uint16_t)(div_q17(0x7FFFFFFFul, (uint16_t)(rc->d >> 1), &rem) - 0x10000ul);
+}
+
+void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
+                            fba_recip_t *rc)
+{
+    uint16_t total, c_hi, c_lo, length = length16(ae), q_lo = 0, q_hi;
+    /* Both bounds and the total in one walk (inlined). The two quotients (length * c) / total
+     * by one reciprocal of the total and two multiply-and-correct steps (fba_div_preinv)
+     * instead of two shift-and-subtract divisions of 17 steps (issue 11). The reciprocal costs
+     * one such division, but the inter models of one frame share their total (the same range,
+     * reset by the same intra frame, one update per frame each), so the caller keeps it in rc
+     * across a segment and it is computed once. With d = total << shift and c < total,
+     * c << shift < d: length * (c << shift) < d * 2^16, fba_div_preinv()'s condition, and its
+     * quotient by d is (length * c) / total. Everything (walk, products, quotients, interval
+     * update) is inlined into this one function, as in fba_arith_enc_uniform(): on AVR each
+     * call saved is a prologue and epilogue of pushes and pops, more than the work. */
+    total = fba_fen_interval(m->cumul, m->n, s, &c_lo, &c_hi);
+    if (total != rc->total)
+        recip_prepare(rc, total);
+    if (c_lo != 0u)
+        q_lo = div_preinv(mul_len16(length, (uint16_t)(c_lo * rc->pow)), rc->d, rc->inv);
+    if (c_hi == total) /* symbol 0: (length * total) / total = length (2^16 for 0: mod 2^16) */
+        q_hi = length;
+    else
+        q_hi = div_preinv(mul_len16(length, (uint16_t)(c_hi * rc->pow)), rc->d, rc->inv);
+    narrow_body(ae, w, q_lo, q_hi);
+}
+
+
+void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv)
+{
+    uint8_t shift = clz16(n);
+    uint16_t d = (uint16_t)(n * PEPFAP_RD_U16(&pow2_16_tab[shift & 15u]));
+    uint16_t rem;
+    *nsh = (uint16_t)(n | (uint16_t)((uint16_t)shift << 12));
+    /* floor((2^32 - 1) / d) - 2^16 = floor((2^31 - 1) / (d / 2)) - 2^16 (d is even: shift >= 4),
+     * and 2^14 <= d / 2 < 2^15 meets div_q17()'s bounds: 17 shift-and-subtract steps, no library
+     * division (so a per-symbol use without the speed table costs what scale_pair() did) */
+    *inv = (uint16_t)(div_q17(0x7FFFFFFFul, (uint16_t)(d >> 1), &rem) - 0x10000ul);
 }
 
 void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uint16_t inv, uint16_t s)

@@ -136,6 +136,27 @@ static inline uint16_t fba_model_total(const fba_model_t *m)
 /* The total cumul[0], with *hi = cumul[s] and *lo = cumul[s + 1] (s >= n: both 0): what the
  * encoder needs of a symbol, in one walk (fba_model.c). */
 uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint16_t *hi);
+/* fba_model_interval() of a dense model (t = m->cumul != NULL, s < n): inlined into the
+ * encoder's adaptive fast path (fba_arith_enc.c), where a call would cost more than the walk
+ * (AVR). cumul[s] = prefix(i), cumul[s + 1] = prefix(i - 1) for i = n - s (fba_model.c's
+ * tree). The walk from i - 1 passes a = i - lowbit(i), where the walk from i goes in one step
+ * (node i): so one walk, from i - 1, gives prefix(i - 1) and, on the way, prefix(a) =
+ * prefix(i - 1) - (the nodes above a); cumul[s] = prefix(a) + node i. For i = n (symbol 0)
+ * cumul[s] is the total word. Returns the total. */
+static inline uint16_t fba_fen_interval(const uint16_t *t, uint16_t n, uint16_t s, uint16_t *lo,
+                                        uint16_t *hi)
+{
+    uint16_t i = (uint16_t)(n - s), a, j, sum = 0, above;
+    a = (uint16_t)(i & (uint16_t)(i - 1u));
+    for (j = (uint16_t)(i - 1u); j > a; j = (uint16_t)(j & (uint16_t)(j - 1u)))
+        sum = (uint16_t)(sum + t[j - 1u]);
+    above = sum;
+    for (; j > 0u; j = (uint16_t)(j & (uint16_t)(j - 1u)))
+        sum = (uint16_t)(sum + t[j - 1u]);
+    *lo = sum;
+    *hi = i == n ? t[n - 1u] : (uint16_t)(sum - above + t[i - 1u]);
+    return t[n - 1u];
+}
 /* Decoder side: the symbol s with cumul[s+1] <= cum < cumul[s], for cum < total (cum >= total,
  * which a valid stream never produces, gives 0). */
 uint16_t fba_model_find(const fba_model_t *m, uint16_t cum);
@@ -231,6 +252,7 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
  * symbols of a segment (total 0: none yet). */
 typedef struct {
     uint16_t total, d, inv; /* d = total << shift (bit 15 set), inv as in fba_div_preinv() */
+    uint16_t pow;           /* 2^shift */
     uint8_t shift;
 } fba_recip_t;
 /* fba_arith_enc_symbol() for a dense model (s < m->n), the division by the total through the

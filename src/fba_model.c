@@ -82,7 +82,7 @@ uint16_t fba_model_cumul(const fba_model_t *m, uint16_t k)
 uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint16_t *hi)
 {
     const uint16_t *t = m->cumul;
-    uint16_t n = m->n, i, a, j, sum = 0, above;
+    uint16_t n = m->n;
     if (s >= n) {
         *lo = *hi = 0u;
         return (uint16_t)(n == 0u ? 0u : t == NULL ? n : t[n - 1u]); /* fba_model_total() */
@@ -92,21 +92,7 @@ uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint
         *lo = (uint16_t)(n - s - 1u);
         return n;
     }
-    /* cumul[s] = prefix(i), cumul[s + 1] = prefix(i - 1) for i = n - s. The walk from i - 1
-     * passes a = i - lowbit(i), where the walk from i goes in one step (node i): so one walk,
-     * from i - 1, gives prefix(i - 1) and, on the way, prefix(a) = prefix(i - 1) - (the nodes
-     * above a); cumul[s] = prefix(a) + node i. For i = n (symbol 0) cumul[s] is the total word.
-     * One loop with no call: few registers to save (AVR). */
-    i = (uint16_t)(n - s);
-    a = (uint16_t)(i & (uint16_t)(i - 1u));
-    for (j = (uint16_t)(i - 1u); j > a; j = (uint16_t)(j & (uint16_t)(j - 1u)))
-        sum = (uint16_t)(sum + t[j - 1u]);
-    above = sum;
-    for (; j > 0u; j = (uint16_t)(j & (uint16_t)(j - 1u)))
-        sum = (uint16_t)(sum + t[j - 1u]);
-    *lo = sum;
-    *hi = i == n ? t[n - 1u] : (uint16_t)(sum - above + t[i - 1u]);
-    return t[n - 1u];
+    return fba_fen_interval(t, n, s, lo, hi);
 }
 
 /* The largest tree index pos < n with prefix(pos) <= cum, and prefix(pos) itself (*below):
