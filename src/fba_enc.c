@@ -251,6 +251,7 @@ typedef struct {
     fba_recip_t rc;     /* the reciprocal of the models' total: they all share it (fba_arith_enc_adaptive) */
     int16_t min, max;   /* the inter range, when every FAP has the same (no range tables) */
     uint8_t have_range;
+    uint8_t clamped;    /* values clamped so far (code_ll()) */
 } inter_seg_t;
 
 /* Inter range [*min, *max] of low-level FAP index i. Without range tables every FAP has the
@@ -290,32 +291,42 @@ static int32_t inter_level(int32_t x, int16_t prev, uint16_t step, int prev_smal
     return fba_quant_small(x - mul_levels(prev, step), step);
 }
 
-/* Inter coding of low-level FAP index i of frame f; *next = the new reconstruction in levels
- * (see WS_RECON), meaningful when c->ok. What code_value() gives for inter = 0 with
- * prev = prev_levels * unit and the intra range's bounds in FAP units, in levels: a
+/* The intra range [*imin, *imax] that bounds the inter coding of low-level FAP index i. With
+ * the speed table and no range tables (the usual setup) one look-up, inlined: the built-in
+ * ranges are symmetric, n = 2 max + 1 (intra_range()). */
+static void inter_bounds(const pepfap_fba_enc_t *enc, unsigned i, int16_t *imin, int16_t *imax)
+{
+    if (enc->cfg.flags & PEPFAP_FBA_FREE_INTER) { /* the widest range bounds them */
+        *imax = fba_range_levels(FBA_RANGE_V_MAX, enc->cfg.fap_quant);
+        *imin = (int16_t)-*imax;
+    } else if (enc->table && !enc->cfg.ranges) {
+        uint16_t n = (uint16_t)(enc->table[i - FBA_FIRST_LL].nsh & 0x0FFFu);
+        *imin = (int16_t)-(int16_t)(n >> 1);
+        *imax = (int16_t)(*imin + (int16_t)(n - 1u));
+    } else {
+        intra_range(enc, i, imin, imax);
+    }
+}
+
+/* Inter coding of low-level FAP index i with value x: *sym = its symbol, *next = the new
+ * reconstruction in levels (see WS_RECON); returns 0 where the difference does not fit the
+ * inter range (escape to intra) or a nudge is not possible. What code_value() gives for inter
+ * with prev = prev_levels * unit and the intra range's bounds in FAP units, in levels: a
  * reconstruction (prev_levels + level) * unit lies in [imin * unit, imax * unit] exactly when
  * prev_levels + level lies in [imin, imax], and the difference to quantise is below
  * (1860 + 1860) * step, so fba_quant_small() applies (perf: 16-bit work, no general division).
- * c->recon is not set (low-level FAPs: *next carries the reconstruction). */
-static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned i,
-                    int nudge, coded_t *c, int16_t *next, inter_seg_t *seg)
+ * Results in registers, not a coded_t in memory (issue 11: every store is a cycle per byte). */
+static int code_ll(const pepfap_fba_enc_t *enc, int32_t x, unsigned i, int nudge, int16_t min,
+                   int16_t max, inter_seg_t *seg, uint16_t *sym, int16_t *next)
 {
-    int16_t imin, imax, min, max, level;
+    int16_t imin, imax, level;
     int16_t prev = pepfap_i16_from_u16(enc->work[WS_RECON + 2u * i]);
     uint16_t step = ll_step(i, enc->cfg.fap_quant);
-    int32_t x = f->value[i], lo, hi, d;
+    int32_t lo, hi, d;
     /* a reconstruction lies in the intra range, |prev| <= 1860: the 16-bit paths below rely
      * on it, the general ones (never taken) do not */
     int prev_small = prev >= -(int16_t)FBA_MODEL_MAX_SYMBOLS / 2 && prev <= (int16_t)FBA_MODEL_MAX_SYMBOLS / 2;
-    intra_range(enc, i, &imin, &imax);
-    inter_range(enc, i, seg, &min, &max);
-    if (enc->cfg.flags & PEPFAP_FBA_FREE_INTER) { /* the widest range bounds them */
-        imax = fba_range_levels(FBA_RANGE_V_MAX, enc->cfg.fap_quant);
-        imin = (int16_t)-imax;
-    }
-    c->clamped = 0;
-    c->ok = 1;
-    c->n = range_n(min, max);
+    inter_bounds(enc, i, &imin, &imax);
     lo = imin;
     hi = imax;
     if (step == 2u) { /* the usual step above 1 (qp 2): a 16-bit doubling, |2 imin| <= 3720 */
@@ -327,28 +338,25 @@ static void code_ll(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, un
     }
     if (x < lo) {
         x = lo;
-        c->clamped = 1;
+        seg->clamped++;
     } else if (x > hi) {
         x = hi;
-        c->clamped = 1;
+        seg->clamped++;
     }
     d = inter_level(x, prev, step, prev_small) + nudge;
-    if (d < min || d > max) {
-        c->ok = 0; /* escape to intra; with a nudge: that nudge is not possible */
-        d = d < min ? min : max;
-    }
+    if (d < min || d > max)
+        return 0; /* escape to intra; with a nudge: that nudge is not possible */
     level = (int16_t)d;
-    c->symbol = (uint16_t)(level - min);
-    c->level = level;
-    c->recon = 0;
+    *sym = (uint16_t)(level - min);
     if (prev_small) { /* always: |prev + level| <= 1860 + 1862, 16-bit */
         if ((int16_t)(prev + level) < imin || (int16_t)(prev + level) > imax)
-            c->ok = 0;
+            return 0;
     } else if ((int32_t)prev + level < imin || (int32_t)prev + level > imax) {
-        c->ok = 0;
+        return 0;
     }
-    /* when c->ok: |prev + level| <= 1860 (the reconstruction is in the intra range) */
-    *next = c->ok ? (int16_t)(prev + level) : 0;
+    /* |prev + level| <= 1860 (the reconstruction is in the intra range) */
+    *next = (int16_t)(prev + level);
+    return 1;
 }
 
 static void code_sub(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned sub,
@@ -741,31 +749,30 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
                             uint16_t *mem, uint16_t *recon_next)
 {
     unsigned k, i;
-    int clamped = 0;
-    int16_t next;
+    uint16_t sym;
+    int16_t next, min, max;
     fba_model_t m;
-    coded_t c;
     inter_seg_t seg; /* what the symbols share (code_ll()) */
     seg.rc.total = 0;
     seg.have_range = 0;
+    seg.clamped = 0;
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
         for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
             if (!(bits & 1u))
                 continue;
-            code_ll(enc, f, i, i == nudged ? nudge : 0, &c, &next, &seg);
-            if (!c.ok)
+            inter_range(enc, i, &seg, &min, &max);
+            if (!code_ll(enc, f->value[i], i, i == nudged ? nudge : 0, min, max, &seg, &sym, &next))
                 return -1;
             m.cumul = mem;
-            m.n = c.n;
-            mem += c.n;
-            fba_arith_enc_adaptive(ae, w, &m, c.symbol, &seg.rc);
+            m.n = range_n(min, max);
+            mem += m.n;
+            fba_arith_enc_adaptive(ae, w, &m, sym, &seg.rc);
             if (recon_next)
                 recon_next[2u * i] = (uint16_t)next;
-            clamped += c.clamped;
         }
     }
-    return clamped;
+    return seg.clamped;
 }
 
 /* The low-level segment, always present. A pass that writes output leaves the new
@@ -897,21 +904,23 @@ static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
         for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
-            uint16_t *r = enc->work + WS_RECON + 2u * i;
+            uint16_t *r = enc->work + WS_RECON + 2u * i, n, s;
             int16_t min, max;
             if (!(bits & 1u))
                 continue;
             inter_range(enc, i, &seg, &min, &max);
-            if (p->intra) {
-                fba_model_bind(&m, mem, range_n(min, max));
-            } else {
-                m.cumul = mem;
-                m.n = range_n(min, max);
-                fba_model_update(&m, (uint16_t)((int32_t)pepfap_i16_from_u16(r[WS_RECON_NEXT]) -
-                                                pepfap_i16_from_u16(r[0]) - min));
-            }
+            n = range_n(min, max);
+            s = (uint16_t)((uint16_t)(r[WS_RECON_NEXT] - r[0]) - (uint16_t)min); /* mod 2^16 */
+            m.cumul = mem;
+            m.n = n;
+            if (p->intra)
+                fba_model_reset(&m);
+            else if (mem[n - 1u] != FBA_MAX_FREQ) /* the update inlined, with no halving due */
+                fba_fen_add(mem, n, s);
+            else
+                fba_model_update(&m, s);
             r[0] = r[WS_RECON_NEXT];
-            mem += m.n;
+            mem += n;
         }
     }
 }

@@ -167,6 +167,18 @@ uint16_t fba_model_find_interval(const fba_model_t *m, uint16_t cum, uint16_t *l
  * them as uniform, see SPEC.md). s >= n: no effect. */
 void fba_model_update(fba_model_t *m, uint16_t s);
 
+/* fba_model_update() of a dense model (t != NULL, s < n) whose total is below 16383 (no
+ * halving due): freq[s] += 1, every node below n that covers index n - s (i + lowbit(i) is
+ * (i | (i - 1)) + 1), then the total word. Inlined into the encoder's commit loop (fba_enc.c),
+ * where the call cost more than the walk (AVR). */
+static inline void fba_fen_add(uint16_t *t, uint16_t n, uint16_t s)
+{
+    uint16_t i;
+    for (i = (uint16_t)(n - s); i < n; i = (uint16_t)((i | (uint16_t)(i - 1u)) + 1u))
+        t[i - 1u]++;
+    t[n - 1u]++;
+}
+
 /* ---- integrity field (SPEC.md): CRC-16/CCITT-FALSE --------------------------------------------- */
 #define FBA_CRC_INIT 0xFFFFu
 /* poly 0x1021, no reflection, no final xor: "123456789" gives 0x29B1. */

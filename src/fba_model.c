@@ -187,16 +187,12 @@ static void model_halve(fba_model_t *m)
 
 void fba_model_update(fba_model_t *m, uint16_t s)
 {
-    uint16_t i, n;
+    uint16_t n;
     uint16_t *t = m->cumul;
     if (t == NULL || s >= m->n)
         return;
     n = m->n;
     if (t[n - 1u] == FBA_MAX_FREQ) /* cumul[0] == 16383, tested before the increment (spec 7) */
         model_halve(m);
-    /* frequency of symbol s += 1: every node below n that covers index n - s (i + lowbit(i) is
-     * (i | (i - 1)) + 1), then the total */
-    for (i = (uint16_t)(n - s); i < n; i = (uint16_t)((i | (uint16_t)(i - 1u)) + 1u))
-        t[i - 1u]++;
-    t[n - 1u]++;
+    fba_fen_add(t, n, s); /* frequency of symbol s += 1 */
 }
