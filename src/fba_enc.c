@@ -254,9 +254,17 @@ typedef struct {
     uint8_t clamped;    /* values clamped so far (code_ll()) */
 } inter_seg_t;
 
+/* Forced inlining of the per-FAP steps of the INTER profile's loops (issue 11): out of line,
+ * each call is a prologue and epilogue of register pushes (AVR), more than the step itself. */
+#if defined(__GNUC__)
+#define ENC_INLINE static inline __attribute__((always_inline))
+#else
+#define ENC_INLINE static inline
+#endif
+
 /* Inter range [*min, *max] of low-level FAP index i. Without range tables every FAP has the
  * same (the built-in inter range, SPEC.md 4.1): derived once per segment (seg not NULL). */
-static void inter_range(const pepfap_fba_enc_t *enc, unsigned i, inter_seg_t *seg, int16_t *min,
+ENC_INLINE void inter_range(const pepfap_fba_enc_t *enc, unsigned i, inter_seg_t *seg, int16_t *min,
                         int16_t *max)
 {
     if (seg == NULL || enc->cfg.ranges != NULL) {
@@ -294,7 +302,7 @@ static int32_t inter_level(int32_t x, int16_t prev, uint16_t step, int prev_smal
 /* The intra range [*imin, *imax] that bounds the inter coding of low-level FAP index i. With
  * the speed table and no range tables (the usual setup) one look-up, inlined: the built-in
  * ranges are symmetric, n = 2 max + 1 (intra_range()). */
-static void inter_bounds(const pepfap_fba_enc_t *enc, unsigned i, int16_t *imin, int16_t *imax)
+ENC_INLINE void inter_bounds(const pepfap_fba_enc_t *enc, unsigned i, int16_t *imin, int16_t *imax)
 {
     if (enc->cfg.flags & PEPFAP_FBA_FREE_INTER) { /* the widest range bounds them */
         *imax = fba_range_levels(FBA_RANGE_V_MAX, enc->cfg.fap_quant);
@@ -316,7 +324,7 @@ static void inter_bounds(const pepfap_fba_enc_t *enc, unsigned i, int16_t *imin,
  * prev_levels + level lies in [imin, imax], and the difference to quantise is below
  * (1860 + 1860) * step, so fba_quant_small() applies (perf: 16-bit work, no general division).
  * Results in registers, not a coded_t in memory (issue 11: every store is a cycle per byte). */
-static int code_ll(const pepfap_fba_enc_t *enc, int32_t x, unsigned i, int nudge, int16_t min,
+ENC_INLINE int code_ll(const pepfap_fba_enc_t *enc, int32_t x, unsigned i, int nudge, int16_t min,
                    int16_t max, inter_seg_t *seg, uint16_t *sym, int16_t *next)
 {
     int16_t imin, imax, level;
