@@ -752,6 +752,10 @@ static const uint8_t ll_bits_tab[PEPFAP_MASK_BYTES] PEPFAP_FLASH = {
 
 /* The inter symbols of the low-level segment (write_ll_segment()): each FAP's model follows the
  * one before in mem. Returns the clamped count, or -1 as encode_pass(). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* its own small frame: inlined into encode_pass(), its locals lay past
+                           * Y+63, where every access costs two more instructions (AVR) */
+#endif
 static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
                             unsigned nudged, int nudge, fba_arith_enc_t *ae, fba_bitw_t *w,
                             uint16_t *mem, uint16_t *recon_next)
