@@ -923,15 +923,17 @@ static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
             inter_range(enc, i, &seg, &min, &max);
             n = range_n(min, max);
             s = (uint16_t)((uint16_t)(r[WS_RECON_NEXT] - r[0]) - (uint16_t)min); /* mod 2^16 */
-            m.cumul = mem;
-            m.n = n;
-            if (p->intra)
-                fba_model_reset(&m);
-            else if (mem[n - 1u] != FBA_MAX_FREQ) /* the update inlined, with no halving due */
-                fba_fen_add(mem, n, s);
-            else
-                fba_model_update(&m, s);
             r[0] = r[WS_RECON_NEXT];
+            if (!p->intra && mem[n - 1u] != FBA_MAX_FREQ) { /* the update inlined, no halving due */
+                fba_fen_add(mem, n, s);
+            } else {
+                m.cumul = mem;
+                m.n = n;
+                if (p->intra)
+                    fba_model_reset(&m);
+                else
+                    fba_model_update(&m, s);
+            }
             mem += n;
         }
     }
