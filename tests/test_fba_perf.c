@@ -568,6 +568,47 @@ static void model_update_matches_reference(void **state)
     model_sizes_match_reference(sizes, sizeof sizes / sizeof sizes[0]);
 }
 
+/* The encoder's inlined model steps (issue 11): its commit loop (fba_enc.c apply_ll_models())
+ * adds with fba_fen_add() while no halving is due and calls fba_model_update() at total 16383;
+ * its adaptive coder reads the bounds with fba_fen_interval(). Both against the plain table,
+ * through several halvings, every symbol's bounds checked now and then. */
+static void fen_inline_steps_match_reference(void **state)
+{
+    static const uint16_t sizes[] = {1, 2, 3, 121, 128, 129, FBA_MODEL_MAX_SYMBOLS};
+    static uint16_t mem[FBA_MODEL_MAX_SYMBOLS + 2u], ref[FBA_MODEL_MAX_SYMBOLS + 2u];
+    unsigned t, k, u, halvings;
+    (void)state;
+    for (t = 0; t < sizeof sizes / sizeof sizes[0]; t++) {
+        uint16_t n = sizes[t], lo, hi;
+        fba_model_t m;
+        for (k = 0; k < FBA_MODEL_MAX_SYMBOLS + 2u; k++)
+            mem[k] = ref[k] = 0xBEEFu;
+        fba_model_bind(&m, mem, n);
+        ref_model_reset(ref, n);
+        halvings = 0;
+        for (u = 0; u < 50000u; u++) {
+            uint32_t r = rnd();
+            uint16_t s = (uint16_t)((r & 3u) == 0u ? (r >> 2) % n : (n / 2u + (r >> 2) % 3u) % n);
+            if (mem[n - 1u] != FBA_MAX_FREQ) {
+                fba_fen_add(mem, n, s);
+            } else {
+                fba_model_update(&m, s);
+                halvings++;
+            }
+            ref_model_update(ref, n, s);
+            assert_int_equal(mem[n - 1u], ref[0]);
+            /* the usual symbols every step, all of them now and then */
+            for (k = (u % 4999u == 0u) ? 0u : s; k < n && (k == s || u % 4999u == 0u); k++) {
+                assert_int_equal(fba_fen_interval(mem, n, (uint16_t)k, &lo, &hi), ref[0]);
+                assert_int_equal(hi, ref[k]);
+                assert_int_equal(lo, k + 1u < n ? ref[k + 1u] : 0u);
+            }
+        }
+        assert_true(halvings >= 2u); /* 50000 updates pass 16383 at least twice */
+        check_model(&m, ref, n, mem);
+    }
+}
+
 /* The dense model keeps the total in its last word (fba_model.c): sizes where n is a power of
  * two (its tree node would cover all of them), one past it, and small ones, through halvings. */
 static void model_total_word_matches_reference(void **state)
@@ -852,6 +893,7 @@ int main(void)
         cmocka_unit_test(inter_stream_independent_of_sizing_and_buffers),
         cmocka_unit_test(model_total_word_matches_reference),
         cmocka_unit_test(adaptive_coder_with_shared_reciprocal),
+        cmocka_unit_test(fen_inline_steps_match_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
