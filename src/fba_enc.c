@@ -765,19 +765,25 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     int16_t next, min, max;
     fba_model_t m;
     inter_seg_t seg; /* what the symbols share (code_ll()) */
+    int fixed = enc->cfg.ranges == NULL; /* every FAP the same inter range (inter_range()) */
     seg.rc.total = 0;
     seg.have_range = 0;
     seg.clamped = 0;
+    /* an inter frame is of the INTER profile: the built-in range does not depend on the FAP */
+    inter_range(enc, FBA_FIRST_LL, &seg, &min, &max);
+    m.n = range_n(min, max);
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
         for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
             if (!(bits & 1u))
                 continue;
-            inter_range(enc, i, &seg, &min, &max);
+            if (!fixed) {
+                inter_range(enc, i, &seg, &min, &max);
+                m.n = range_n(min, max);
+            }
             if (!code_ll(enc, f->value[i], i, i == nudged ? nudge : 0, min, max, &seg, &sym, &next))
                 return -1;
             m.cumul = mem;
-            m.n = range_n(min, max);
             mem += m.n;
             fba_arith_enc_adaptive(ae, w, &m, sym, &seg.rc);
             if (recon_next)
