@@ -918,16 +918,24 @@ static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
     unsigned k, i;
     fba_model_t m;
     inter_seg_t seg;
+    int16_t min = 0, max = 0;
+    uint16_t n = 0;
+    int fixed = !enc->cfg.ranges && !p->intra; /* as in ll_inter_symbols() */
     seg.have_range = 0;
+    if (fixed) {
+        inter_range(enc, FBA_FIRST_LL, &seg, &min, &max);
+        n = range_n(min, max);
+    }
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
         for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
-            uint16_t *r = enc->work + WS_RECON + 2u * i, n, s;
-            int16_t min, max;
+            uint16_t *r = enc->work + WS_RECON + 2u * i, s;
             if (!(bits & 1u))
                 continue;
-            inter_range(enc, i, &seg, &min, &max);
-            n = range_n(min, max);
+            if (!fixed) {
+                inter_range(enc, i, &seg, &min, &max);
+                n = range_n(min, max);
+            }
             s = (uint16_t)((uint16_t)(r[WS_RECON_NEXT] - r[0]) - (uint16_t)min); /* mod 2^16 */
             r[0] = r[WS_RECON_NEXT];
             if (!p->intra && mem[n - 1u] != FBA_MAX_FREQ) { /* the update inlined, no halving due */
