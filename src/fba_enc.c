@@ -760,7 +760,8 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
                             unsigned nudged, int nudge, fba_arith_enc_t *ae, fba_bitw_t *w,
                             uint16_t *mem, uint16_t *recon_next)
 {
-    unsigned k, i;
+    unsigned k;
+    uint8_t i; /* FAP index < 68: 8-bit arithmetic in the mask walk (AVR) */
     uint16_t sym;
     int16_t next, min, max;
     fba_model_t m;
@@ -774,7 +775,7 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     m.n = range_n(min, max);
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
-        for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+        for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
             if (!(bits & 1u))
                 continue;
             if (!fixed) {
@@ -915,7 +916,8 @@ __attribute__((noinline)) /* its frame not beside the encoding pass's (stack) */
 static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p,
                             uint16_t *mem)
 {
-    unsigned k, i;
+    unsigned k;
+    uint8_t i; /* FAP index < 68: 8-bit arithmetic in the mask walk (AVR) */
     fba_model_t m;
     inter_seg_t seg;
     int16_t min = 0, max = 0;
@@ -928,7 +930,7 @@ static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
     }
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
-        for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+        for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
             uint16_t *r = enc->work + WS_RECON + 2u * i, s;
             if (!(bits & 1u))
                 continue;
