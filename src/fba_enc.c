@@ -803,7 +803,8 @@ static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
 {
     uint16_t *recon_next = enc->work && w->out ? enc->work + WS_RECON + WS_RECON_NEXT : NULL;
     unsigned nudged = p->nudge_seg == SEG_LOW_LEVEL ? nudged_ll(f->mask, p) : PEPFAP_NUM_FAPS;
-    unsigned k, i;
+    unsigned k;
+    uint8_t i; /* FAP index < 68: 8-bit arithmetic in the mask walk (AVR) */
     int clamped = 0, r;
     int16_t next;
     fba_arith_enc_t ae;
@@ -815,7 +816,7 @@ static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     } else {
         for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
             uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
-            for (i = 8u * k; bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+            for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
                 if (!(bits & 1u))
                     continue;
                 r = ll_symbol(enc, f, i, i == nudged ? p->nudge : 0, &ae, w, &next);
