@@ -351,17 +351,22 @@ ENC_INLINE int code_ll(const pepfap_fba_enc_t *enc, int32_t x, unsigned i, int n
         x = hi;
         seg->clamped++;
     }
-    d = inter_level(x, prev, step, prev_small) + nudge;
-    if (d < min || d > max)
-        return 0; /* escape to intra; with a nudge: that nudge is not possible */
-    level = (int16_t)d;
-    *sym = (uint16_t)(level - min);
-    if (prev_small) { /* always: |prev + level| <= 1860 + 1862, 16-bit */
+    d = inter_level(x, prev, step, prev_small);
+    if (prev_small) { /* always: |d| <= 3720 + 1 (the clamp above), so 16-bit work */
+        level = (int16_t)((int16_t)d + nudge);
+        if (level < min || level > max)
+            return 0; /* escape to intra; with a nudge: that nudge is not possible */
         if ((int16_t)(prev + level) < imin || (int16_t)(prev + level) > imax)
+            return 0; /* |prev + level| <= 1860 + 3723 */
+    } else {
+        d += nudge;
+        if (d < min || d > max)
             return 0;
-    } else if ((int32_t)prev + level < imin || (int32_t)prev + level > imax) {
-        return 0;
+        level = (int16_t)d;
+        if ((int32_t)prev + level < imin || (int32_t)prev + level > imax)
+            return 0;
     }
+    *sym = (uint16_t)(level - min);
     /* |prev + level| <= 1860 (the reconstruction is in the intra range) */
     *next = (int16_t)(prev + level);
     return 1;
