@@ -299,18 +299,28 @@ static int32_t inter_level(int32_t x, int16_t prev, uint16_t step, int prev_smal
     return fba_quant_small(x - mul_levels(prev, step), step);
 }
 
-/* The intra range [*imin, *imax] that bounds the inter coding of low-level FAP index i. With
- * the speed table and no range tables (the usual setup) one look-up, inlined: the built-in
- * ranges are symmetric, n = 2 max + 1 (intra_range()). */
-ENC_INLINE void inter_bounds(const pepfap_fba_enc_t *enc, unsigned i, int16_t *imin, int16_t *imax)
+/* The speed table when inter_bounds() may read the intra ranges from it (no FREE_INTER, no
+ * range tables), else NULL. */
+static const pepfap_fba_enc_fap_t *bounds_table(const pepfap_fba_enc_t *enc)
 {
-    if (enc->cfg.flags & PEPFAP_FBA_FREE_INTER) { /* the widest range bounds them */
-        *imax = fba_range_levels(FBA_RANGE_V_MAX, enc->cfg.fap_quant);
-        *imin = (int16_t)-*imax;
-    } else if (enc->table && !enc->cfg.ranges) {
-        uint16_t n = (uint16_t)(enc->table[i - FBA_FIRST_LL].nsh & 0x0FFFu);
+    if ((enc->cfg.flags & PEPFAP_FBA_FREE_INTER) || enc->cfg.ranges)
+        return NULL;
+    return enc->table;
+}
+
+/* The intra range [*imin, *imax] that bounds the inter coding of low-level FAP index i. With
+ * tab (the speed table, no range tables: the usual setup) one look-up, inlined: the built-in
+ * ranges are symmetric, n = 2 max + 1 (intra_range()). */
+ENC_INLINE void inter_bounds(const pepfap_fba_enc_t *enc, const pepfap_fba_enc_fap_t *tab,
+                             unsigned i, int16_t *imin, int16_t *imax)
+{
+    if (tab) { /* the caller's bounds_table(): found once per segment */
+        uint16_t n = (uint16_t)(tab[i - FBA_FIRST_LL].nsh & 0x0FFFu);
         *imin = (int16_t)-(int16_t)(n >> 1);
         *imax = (int16_t)(*imin + (int16_t)(n - 1u));
+    } else if (enc->cfg.flags & PEPFAP_FBA_FREE_INTER) { /* the widest range bounds them */
+        *imax = fba_range_levels(FBA_RANGE_V_MAX, enc->cfg.fap_quant);
+        *imin = (int16_t)-*imax;
     } else {
         intra_range(enc, i, imin, imax);
     }
@@ -324,7 +334,7 @@ ENC_INLINE void inter_bounds(const pepfap_fba_enc_t *enc, unsigned i, int16_t *i
  * prev_levels + level lies in [imin, imax], and the difference to quantise is below
  * (1860 + 1860) * step, so fba_quant_small() applies (perf: 16-bit work, no general division).
  * Results in registers, not a coded_t in memory (issue 11: every store is a cycle per byte). */
-ENC_INLINE int code_ll(const pepfap_fba_enc_t *enc, int32_t x, unsigned i, int nudge, int16_t min,
+ENC_INLINE int code_ll(const pepfap_fba_enc_t *enc, const pepfap_fba_enc_fap_t *tab, int32_t x, unsigned i, int nudge, int16_t min,
                    int16_t max, inter_seg_t *seg, uint16_t *sym, int16_t *next)
 {
     int16_t imin, imax, level;
@@ -334,7 +344,7 @@ ENC_INLINE int code_ll(const pepfap_fba_enc_t *enc, int32_t x, unsigned i, int n
     /* a reconstruction lies in the intra range, |prev| <= 1860: the 16-bit paths below rely
      * on it, the general ones (never taken) do not */
     int prev_small = prev >= -(int16_t)FBA_MODEL_MAX_SYMBOLS / 2 && prev <= (int16_t)FBA_MODEL_MAX_SYMBOLS / 2;
-    inter_bounds(enc, i, &imin, &imax);
+    inter_bounds(enc, tab, i, &imin, &imax);
     lo = imin;
     hi = imax;
     if (step == 2u) { /* the usual step above 1 (qp 2): a 16-bit doubling, |2 imin| <= 3720 */
@@ -772,6 +782,7 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     fba_model_t m;
     inter_seg_t seg; /* what the symbols share (code_ll()) */
     int fixed = enc->cfg.ranges == NULL; /* every FAP the same inter range (inter_range()) */
+    const pepfap_fba_enc_fap_t *tab = bounds_table(enc);
     seg.rc.total = 0;
     seg.have_range = 0;
     seg.clamped = 0;
@@ -787,7 +798,7 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
                 inter_range(enc, i, &seg, &min, &max);
                 m.n = range_n(min, max);
             }
-            if (!code_ll(enc, f->value[i], i, i == nudged ? nudge : 0, min, max, &seg, &sym, &next))
+            if (!code_ll(enc, tab, f->value[i], i, i == nudged ? nudge : 0, min, max, &seg, &sym, &next))
                 return -1;
             m.cumul = mem;
             mem += m.n;
