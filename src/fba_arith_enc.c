@@ -251,56 +251,9 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
     narrow(ae, w, q_lo, q_hi);
 }
 
-/* a * b, 16 x 16 -> 32 bits. AVR: four MUL instructions inline (issue 11). avr-gcc calls
- * __umulhisi3 for it, and once inlining hides the operand widths __muluhisi3 (16 x 32 bits,
- * twice the cycles); either call also pins its operands to fixed registers. */
-FBA_INLINE uint32_t mul16(uint16_t a, uint16_t b)
-{
-#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && !defined(PEPFAP_NO_AVR_ASM)
-    uint32_t r;
-    __asm__("mul %A[a], %A[b]\n\t"
-            "movw %A[r], r0\n\t"
-            "mul %B[a], %B[b]\n\t"
-            "movw %C[r], r0\n\t"
-            "mul %B[a], %A[b]\n\t"
-            "add %B[r], r0\n\t"
-            "adc %C[r], r1\n\t"
-            "clr __zero_reg__\n\t"
-            "adc %D[r], __zero_reg__\n\t"
-            "mul %A[a], %B[b]\n\t"
-            "add %B[r], r0\n\t"
-            "adc %C[r], r1\n\t"
-            "clr __zero_reg__\n\t"
-            "adc %D[r], __zero_reg__"
-            : [r] "=&r"(r)
-            : [a] "r"(a), [b] "r"(b));
-    return r;
-#else
-    return (uint32_t)a * b;
-#endif
-}
-
-FBA_INLINE uint16_t div_preinv(uint32_t u, uint16_t d, uint16_t v)
-{
-    uint16_t u1 = (uint16_t)(u >> 16), u0 = (uint16_t)u, q1, q0, r;
-    /* <q1, q0> = v * u1 + <u1 + 1, u0> mod 2^32: a quotient estimate one too high or up to a
-     * few too low, and r the remainder that goes with it, taken mod 2^16 */
-    uint32_t q = mul16(v, u1) + u;
-    q1 = (uint16_t)((uint16_t)(q >> 16) + 1u);
-    q0 = (uint16_t)q;
-    r = (uint16_t)(u0 - (uint16_t)(q1 * d));
-    if (r > q0) { /* one too high: r wrapped */
-        q1--;
-        r = (uint16_t)(r + d);
-    }
-    if (r >= d) /* one too low (rare) */
-        q1++;
-    return q1;
-}
-
 uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
 {
-    return div_preinv(u, d, v);
+    return fba_div_preinv_inline(u, d, v);
 }
 
 /* mul_len() inlined: length * c for length 2^16 (length16() 0) is c << 16. The product goes
@@ -310,7 +263,7 @@ FBA_INLINE uint32_t mul_len16(uint16_t length, uint16_t c)
 {
     if (length == 0u)
         return (uint32_t)c << 16;
-    return mul16(length, c);
+    return fba_mul16(length, c);
 }
 
 /* The reciprocal of rc->total (1 .. 16383) for fba_div_preinv(): d = total << shift has bit 15
@@ -347,11 +300,13 @@ void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_
     if (total != rc->total)
         recip_prepare(rc, total);
     if (c_lo != 0u)
-        q_lo = div_preinv(mul_len16(length, (uint16_t)(c_lo * rc->pow)), rc->d, rc->inv);
+        q_lo = fba_div_preinv_inline(mul_len16(length, (uint16_t)(c_lo * rc->pow)), rc->d,
+                                     rc->inv);
     if (c_hi == total) /* symbol 0: (length * total) / total = length (2^16 for 0: mod 2^16) */
         q_hi = length;
     else
-        q_hi = div_preinv(mul_len16(length, (uint16_t)(c_hi * rc->pow)), rc->d, rc->inv);
+        q_hi = fba_div_preinv_inline(mul_len16(length, (uint16_t)(c_hi * rc->pow)), rc->d,
+                                     rc->inv);
     narrow_body(ae, w, q_lo, q_hi);
 }
 
@@ -379,12 +334,12 @@ void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uin
     uint16_t q_lo = 0, q_hi;
     /* length * c for length 2^16 (length16() 0) is c << 16: u1 = c, u0 = 0 */
     if (c_lo != 0u)
-        q_lo = div_preinv(mul_len16(length, c_lo), d, inv);
+        q_lo = fba_div_preinv_inline(mul_len16(length, c_lo), d, inv);
     /* s = 0: c_hi = n, and (length * n) / n = length (2^16 for 0: q_hi goes mod 2^16) */
     if (s == 0u)
         q_hi = length;
     else
-        q_hi = div_preinv(mul_len16(length, c_hi), d, inv);
+        q_hi = fba_div_preinv_inline(mul_len16(length, c_hi), d, inv);
     narrow_body(ae, w, q_lo, q_hi);
 }
 

@@ -17,6 +17,14 @@
 
 #include "pepfap.h"
 
+/* Forced inlining for the helpers below that the hot loops call (AVR: a call and its register
+ * pushes cost as much as their work). */
+#if defined(__GNUC__)
+#define FBA_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define FBA_ALWAYS_INLINE static inline
+#endif
+
 /* ---- start codes (5.1), 32 bits, byte-aligned ------------------------------------------------ */
 #define FBA_OBJECT_START_CODE ((uint32_t)0x000001BAu)
 #define FBA_PLANE_START_CODE ((uint32_t)0x000001BBu)
@@ -285,6 +293,55 @@ void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv);
  * invariant integers", IEEE Trans. Computers 2011, algorithm 4) with 16-bit words: exact, no
  * loop. */
 uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v);
+/* fba_div_preinv() inlined (the arithmetic coders' hot loops: on AVR the call costs as much as
+ * the division), on top of fba_mul16(), a * b in 16 x 16 -> 32 bits: on AVR four MUL
+ * instructions inline (issue 11). avr-gcc calls __umulhisi3 for it, and once inlining hides the
+ * operand widths __muluhisi3 (16 x 32 bits, twice the cycles); either call also pins its
+ * operands to fixed registers. */
+FBA_ALWAYS_INLINE uint32_t fba_mul16(uint16_t a, uint16_t b)
+{
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && !defined(PEPFAP_NO_AVR_ASM)
+    uint32_t r;
+    __asm__("mul %A[a], %A[b]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul %B[a], %B[b]\n\t"
+            "movw %C[r], r0\n\t"
+            "mul %B[a], %A[b]\n\t"
+            "add %B[r], r0\n\t"
+            "adc %C[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[r], __zero_reg__\n\t"
+            "mul %A[a], %B[b]\n\t"
+            "add %B[r], r0\n\t"
+            "adc %C[r], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[r], __zero_reg__"
+            : [r] "=&r"(r)
+            : [a] "r"(a), [b] "r"(b));
+    return r;
+#else
+    return (uint32_t)a * b;
+#endif
+}
+
+FBA_ALWAYS_INLINE uint16_t fba_div_preinv_inline(uint32_t u, uint16_t d, uint16_t v)
+{
+    uint16_t u1 = (uint16_t)(u >> 16), u0 = (uint16_t)u, q1, q0, r;
+    /* <q1, q0> = v * u1 + <u1 + 1, u0> mod 2^32: a quotient estimate one too high or up to a
+     * few too low, and r the remainder that goes with it, taken mod 2^16 */
+    uint32_t q = fba_mul16(v, u1) + u;
+    q1 = (uint16_t)((uint16_t)(q >> 16) + 1u);
+    q0 = (uint16_t)q;
+    r = (uint16_t)(u0 - (uint16_t)(q1 * d));
+    if (r > q0) { /* one too high: r wrapped */
+        q1--;
+        r = (uint16_t)(r + d);
+    }
+    if (r >= d) /* one too low (rare) */
+        q1++;
+    return q1;
+}
+
 /* fba_arith_enc_symbol() of symbol s (< n) of the uniform model of fba_uniform_prepare(n). */
 void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uint16_t inv, uint16_t s);
 
