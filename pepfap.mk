@@ -22,10 +22,12 @@ PEPFAP_CORE_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,pep.c expression.c fap_frame
                        pepfap_tables.c strerror.c)
 PEPFAP_FBA_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_syntax.c fba_quant.c fba_model.c fba_crc.c)
 PEPFAP_ENC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_enc.c fba_arith_enc.c fba_bitw.c fba_fit.c fap_ranges.c)
+# the firmware link encoder alone (include/pepfap_fba_link.h): instead of PEPFAP_ENC_SRCS in a firmware
+PEPFAP_LINK_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,fba_link_enc.c fba_arith_enc.c fba_bitw.c)
 PEPFAP_DEC_SRCS   := $(addprefix $(PEPFAP_DIR)/src/,fba_dec.c fba_arith_dec.c fba_bitr.c)
 PEPFAP_SERVO_SRCS := $(addprefix $(PEPFAP_DIR)/src/,servo.c servo_cal.c servo_cmd.c)
 PEPFAP_ANIM_SRCS  := $(addprefix $(PEPFAP_DIR)/src/,anim.c)
-PEPFAP_SRCS       := $(PEPFAP_CORE_SRCS) $(PEPFAP_FBA_SRCS) $(PEPFAP_ENC_SRCS) $(PEPFAP_DEC_SRCS) \
+PEPFAP_SRCS       := $(PEPFAP_CORE_SRCS) $(PEPFAP_FBA_SRCS) $(PEPFAP_ENC_SRCS) $(PEPFAP_DEC_SRCS) $(PEPFAP_DIR)/src/fba_link_enc.c \
                      $(PEPFAP_SERVO_SRCS) $(PEPFAP_ANIM_SRCS)
 PEPFAP_INC        := $(PEPFAP_DIR)/include
 PEPFAP_CFLAGS     := -std=c99 -I$(PEPFAP_INC)

@@ -69,6 +69,32 @@ extern const uint8_t pepfap_tab_couple_term_sec[PEPFAP_TAB_NUM_COUPLE_TERMS];
 extern const uint8_t pepfap_tab_couple_term_pri[PEPFAP_TAB_NUM_COUPLE_TERMS];
 extern const int16_t pepfap_tab_couple_term_coef[PEPFAP_TAB_NUM_COUPLE_TERMS];
 
+/* Firmware link encoder (src/fba_link_enc.c): the PEP-driven low-level FAPs (array index,
+ * ascending) and one profile per fap_quant and range choice (tables/gen_tables.c) */
+#define PEPFAP_TAB_LINK_FAPS 40
+extern const uint8_t pepfap_tab_link_index[PEPFAP_TAB_LINK_FAPS];
+typedef struct {
+    int16_t min;   /* intra range minimum, levels */
+    uint16_t nsh;  /* symbols n (bits 0..11), clz16(n) (bits 12..15) */
+    uint16_t inv;  /* floor((2^32 - 1) / (n << clz16(n))) - 2^16 */
+    uint8_t shift; /* log2 of the step qp * fap_quant */
+    uint8_t vmax;  /* range codes sent in the tables */
+    uint8_t vmin;
+} pepfap_link_fap_t;
+struct pepfap_fba_link_profile {
+    uint8_t fap_quant;
+    uint8_t fitted; /* 1: the ranges go out as range tables */
+    pepfap_link_fap_t fap[PEPFAP_TAB_LINK_FAPS];
+};
+extern const struct pepfap_fba_link_profile pepfap_fba_link_q1;
+extern const struct pepfap_fba_link_profile pepfap_fba_link_q1_fitted;
+extern const struct pepfap_fba_link_profile pepfap_fba_link_q2;
+extern const struct pepfap_fba_link_profile pepfap_fba_link_q2_fitted;
+extern const struct pepfap_fba_link_profile pepfap_fba_link_q4;
+extern const struct pepfap_fba_link_profile pepfap_fba_link_q4_fitted;
+extern const struct pepfap_fba_link_profile pepfap_fba_link_q8;
+extern const struct pepfap_fba_link_profile pepfap_fba_link_q8_fitted;
+
 /* Expressions, Q14: rows 0..7 neutral + paper Table 4 (pepfap_expression_id_t), then 0 user
  * preset(s) of tables/expressions.csv */
 #define PEPFAP_EXPR_TABLE_COUNT 8

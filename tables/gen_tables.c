@@ -712,6 +712,124 @@ static void write_pep_fast_c(FILE *f)
     list_u(f, "int16_t", "pepfap_tab_couple_term_coef", cterm_coef, ncterm, 0);
 }
 
+/* ---- firmware link encoder (src/fba_link_enc.c, include/pepfap_fba_link.h) -----------------
+ * Everything the link encoder would otherwise derive per frame or per configuration, for each
+ * fap_quant it supports (a power of two: every step qp * fap_quant of a PEP-driven FAP is then a
+ * power of two, qp being 1, 2, 4 or 128 for them; checked here) and each range choice:
+ * built-in ranges (SPEC.md 4.1: code ceil(intra_range / 60), the same code for max and min) or
+ * ranges fitted to pep_to_fap() (the codes pepfap_fba_pep_ranges() gives, SPEC.md "Firmware
+ * ranges"). Per PEP-driven FAP, in ascending order: min = -(code_min * 60 / s) levels (C
+ * truncation, s = fap_quant), n = max - min + 1 symbols, shift = log2 step, and the arithmetic
+ * coder's constants for a uniform model of n symbols (fba_uniform_prepare(): nsh = n | clz16(n)
+ * << 12, inv = floor((2^32 - 1) / (n << clz16(n))) - 2^16), computed here with 64-bit host
+ * arithmetic. tests/test_fba_link.c compares them with the library's own derivation. */
+#define LINK_NQ 4
+static const int link_q[LINK_NQ] = {1, 2, 4, 8};
+
+static long link_levels(long v, int q)
+{
+    return q <= 1 ? v * 60 : (v * 60) / q;
+}
+
+static long link_fit_code(long x, int f, int q)
+{
+    long step = fap_qp[f] * q, mag = labs(x), level = (mag + step - 1) / step, v;
+    for (v = 0; v <= 31; v++)
+        if (link_levels(v, q) >= level)
+            return v;
+    die("FAP %d: fitted range beyond code 31 at fap_quant %d", f, q);
+    return 31;
+}
+
+static int link_log2(long x, int f)
+{
+    int k = 0;
+    while ((1L << k) < x)
+        k++;
+    if ((1L << k) != x)
+        die("FAP %d: step %ld is not a power of two (the link encoder needs one)", f, x);
+    return k;
+}
+
+static int link_nfaps(void)
+{
+    int n, c = 0;
+    for (n = 3; n <= NUM_FAPS; n++)
+        c += pep_sets_fap[n];
+    return c;
+}
+
+static void write_link_h(FILE *f)
+{
+    int i;
+    fprintf(f, "/* Firmware link encoder (src/fba_link_enc.c): the PEP-driven low-level FAPs (array index,\n"
+               " * ascending) and one profile per fap_quant and range choice (tables/gen_tables.c) */\n"
+               "#define PEPFAP_TAB_LINK_FAPS %d\n"
+               "extern const uint8_t pepfap_tab_link_index[PEPFAP_TAB_LINK_FAPS];\n"
+               "typedef struct {\n"
+               "    int16_t min;   /* intra range minimum, levels */\n"
+               "    uint16_t nsh;  /* symbols n (bits 0..11), clz16(n) (bits 12..15) */\n"
+               "    uint16_t inv;  /* floor((2^32 - 1) / (n << clz16(n))) - 2^16 */\n"
+               "    uint8_t shift; /* log2 of the step qp * fap_quant */\n"
+               "    uint8_t vmax;  /* range codes sent in the tables */\n"
+               "    uint8_t vmin;\n"
+               "} pepfap_link_fap_t;\n"
+               "struct pepfap_fba_link_profile {\n"
+               "    uint8_t fap_quant;\n"
+               "    uint8_t fitted; /* 1: the ranges go out as range tables */\n"
+               "    pepfap_link_fap_t fap[PEPFAP_TAB_LINK_FAPS];\n"
+               "};\n",
+            link_nfaps());
+    for (i = 0; i < LINK_NQ; i++)
+        fprintf(f, "extern const struct pepfap_fba_link_profile pepfap_fba_link_q%d;\n"
+                   "extern const struct pepfap_fba_link_profile pepfap_fba_link_q%d_fitted;\n",
+                link_q[i], link_q[i]);
+    fputs("\n", f);
+}
+
+static void write_link_c(FILE *f)
+{
+    long v[NUM_FAPS];
+    int n, c = 0, i, fitted;
+    fputs("/* firmware link encoder: PEP-driven FAPs (pep_to_fap()), profiles (write_link_h()) */\n", f);
+    for (n = 3; n <= NUM_FAPS; n++)
+        if (pep_sets_fap[n])
+            v[c++] = n - 1;
+    list_u(f, "uint8_t", "pepfap_tab_link_index", v, c, 0);
+    for (i = 0; i < LINK_NQ; i++)
+        for (fitted = 0; fitted < 2; fitted++) {
+            int q = link_q[i], k = 0;
+            fprintf(f, "const struct pepfap_fba_link_profile pepfap_fba_link_q%d%s PEPFAP_FLASH = {%d, %d, {",
+                    q, fitted ? "_fitted" : "", q, fitted);
+            for (n = 3; n <= NUM_FAPS; n++) {
+                long vmax, vmin, max, min, nsym, d;
+                int clz = 0;
+                unsigned long long inv;
+                if (!pep_sets_fap[n])
+                    continue;
+                if (fitted) {
+                    vmax = link_fit_code(fit_max[n], n, q);
+                    vmin = link_fit_code(fit_min[n], n, q);
+                } else { /* fba_default_range_v(): ceil(intra / 60), at most 31 */
+                    vmax = vmin = fap_intra[n] > 1860 ? 31 : (fap_intra[n] + 59) / 60;
+                }
+                max = link_levels(vmax, q);
+                min = -link_levels(vmin, q);
+                nsym = max - min + 1;
+                if (nsym < 1 || nsym > 4095)
+                    die("FAP %d: %ld symbols", n, nsym);
+                while (((nsym << clz) & 0x8000L) == 0)
+                    clz++;
+                d = nsym << clz;
+                inv = 0xFFFFFFFFull / (unsigned long long)d - 0x10000ull;
+                fprintf(f, "%s{%ld, 0x%04lx, 0x%04llx, %d, %ld, %ld}", k == 0 ? "\n    " : (k % 3 ? ", " : ",\n    "),
+                        min, nsym | (long)clz << 12, inv, link_log2(fap_qp[n] * q, n), vmax, vmin);
+                k++;
+            }
+            fputs("\n}};\n\n", f);
+        }
+}
+
 static void write_h(const char *dir)
 {
     FILE *f = create(dir, "pepfap_tables.h");
@@ -749,6 +867,7 @@ static void write_h(const char *dir)
           f);
     write_fit_h(f);
     write_pep_fast_h(f);
+    write_link_h(f);
     fprintf(f, "/* Expressions, Q14: rows 0..%d neutral + paper Table 4 (pepfap_expression_id_t), then %d user\n"
                " * preset(s) of tables/expressions.csv */\n"
                "#define PEPFAP_EXPR_TABLE_COUNT %d\n"
@@ -875,6 +994,7 @@ static void write_c(const char *dir)
     }
     fputs("};\n", f);
     write_fit_c(f);
+    write_link_c(f);
     close_out(f);
 }
 
