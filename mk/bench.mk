@@ -243,3 +243,21 @@ bench-report: $(BENCH_RESULTS)
 .PHONY: bench-report
 BENCH_TARGETS += bench-report
 CLEAN_FILES +=
+
+# ---- the firmware link encoder on the ATmega328P (fw, issue 11) -------------------------------
+# bench/avr/link_cycles.c: one link frame and the frame path pep_to_fap() + one link frame, over
+# the demo script, the slow PEPs and the slow FAP frames, in the 40-FAP fap_quant-1 configuration
+# and the serial demo's link (q8, fitted, CRC, symmetric); each frame's bytes compared with the
+# general encoder's on the target (CHECK ... equal=). make bench-link-avr.
+BENCH_LINK_SEQS := $(BENCH_DIR)/seq_slowpep.c $(BENCH_DIR)/seq_slowfap.c $(if $(BENCH_DEMO_SRCS),$(BENCH_DIR)/seq_demo.c)
+$(BENCH_DIR)/link/link_cycles.elf: bench/avr/link_cycles.c $(BENCH_LINK_SEQS) $(LIB_SRCS) $(BENCH_HDRS)
+	@mkdir -p $(dir $@)
+	$(AVR_CC) -mmcu=atmega328p $(AVR_FLAGS) -DPEPFAP_FBA_ENC_INTRA_ONLY=1 $(if $(BENCH_DEMO_SRCS),-DLINK_HAVE_DEMO) \
+	  -Iinclude -Ibench -Ibench/avr $(SIMAVR_INC) $(AVR_LDFLAGS) -o $@ $< $(BENCH_LINK_SEQS) $(LIB_SRCS)
+$(BENCH_RES)/link_avr.txt: $(BENCH_DIR)/link/link_cycles.elf bench/run_avr.sh
+	@mkdir -p $(dir $@)
+	sh bench/run_avr.sh avr328p_link $< > $@.tmp && mv $@.tmp $@
+bench-link-avr: $(BENCH_RES)/link_avr.txt
+	@cat $<
+.PHONY: bench-link-avr
+BENCH_RESULTS += $(BENCH_RES)/link_avr.txt
