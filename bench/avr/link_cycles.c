@@ -58,6 +58,15 @@ static uint32_t timer_stop(void)
     return c + ((uint32_t)overflows << 16);
 }
 
+/* For bench/avr/avrprof.c (a per-function profile): called after each timed link frame, the
+ * probe number in r22 as bench_probe_commit() has it. */
+volatile uint8_t prof_sink;
+__attribute__((noinline)) void link_prof_commit(const void *where, uint8_t probe);
+__attribute__((noinline)) void link_prof_commit(const void *where, uint8_t probe)
+{
+    prof_sink = (uint8_t)(probe + (where != NULL));
+}
+
 typedef struct {
     uint32_t n, sum, max;
 } stat_t;
@@ -137,6 +146,7 @@ static void run(unsigned ci, const bench_seq_t *seq)
         timer_start();
         bad |= pepfap_fba_link_frame(&link, &fap, out_link, sizeof out_link, &la) < 0;
         c = timer_stop() - overhead;
+        link_prof_commit(seq, (uint8_t)(1u + ci));
         stat_add(&st_link, c);
         stat_add(&st_path, c_pep + c);
         bad |= pepfap_fba_enc_frame(&enc, &fap, out_gen, sizeof out_gen, &lb) < 0;
