@@ -2,18 +2,30 @@
 /* The firmware link encoder (include/pepfap_fba_link.h): intra-only frames of pep_to_fap()'s FAPs,
  * the same bytes as the general encoder (fba_enc.c) in the INTRA_ONLY profile.
  *
- * What differs from fba_enc.c is only where the numbers come from: each FAP's symbol count,
- * range minimum, step and the arithmetic coder's reciprocal are read from a generated profile
- * (src/pepfap_tables.c, tables/gen_tables.c write_link_c()) instead of being derived, and the
- * quantiser is a shift (every step is a power of two). The bit writer (fba_bitw.c) and the
- * uniform arithmetic coder (fba_arith_enc.c) are the general encoder's own, so the zero-run
- * stuffing, the CRC, the start-code emulation check and the false-stuffing look-ahead are the
- * same code. The plan of a frame follows fba_enc.c make_plan() / run_plan() step by step for an
- * intra frame with low-level FAPs only (the only segment is the low-level one): the start code
- * left out when the stuffing would trip the previous frame's look-ahead; after a start-code
- * emulation the alternative group masks, then nudges of the first FAP; after a false-stuffing
- * hazard nudges of the last FAP. fba_enc.c repacks a frame for an alternative mask; here the
- * frame is coded again (the same bits, SPEC.md 7.1; rare, and no repack code in flash). */
+ * The numbers come from a generated profile (src/pepfap_tables.c, tables/gen_tables.c
+ * write_link_c()): each FAP's symbol count, range minimum, step (a power of two: the quantiser is
+ * a shift) and the arithmetic coder's reciprocal, instead of being derived per frame.
+ *
+ * The bits are written by a writer of its own (lw_*), not by fba_bitw.c, and the symbols are
+ * coded by a loop of its own, not by fba_arith_enc_uniform(): the general ones handle any
+ * segment, any look-ahead window open at any bit and any follow count, which costs a firmware
+ * about 2 KB of flash and most of the cycles of a frame (issue 11). Here:
+ *  - the only segment is the low-level one, and no false-stuffing look-ahead window (SPEC.md 7)
+ *    is open while a frame is written: the one the last frame left is closed by the frame's
+ *    first bits (the stuffing and start code, which the plan leaves out when they would trip
+ *    it, see stuffing_trips(); or the '1' of is_intra); the window after the segment is
+ *    computed from its final zero run once (seg_window());
+ *  - the arithmetic is the spec's (6.2, 6.3) with fba_div_preinv()'s exact quotients, as in
+ *    fba_arith_enc_uniform(), and the zero-run stuffing of 6.4 on every coded bit;
+ *  - every complete byte goes through the same checks: the integrity field's CRC (SPEC.md 6)
+ *    and the start-code emulation check (SPEC.md 7.1).
+ * The plan of a frame follows fba_enc.c make_plan() / run_plan() for an intra frame with
+ * low-level FAPs only: the start code left out when the stuffing would trip the last frame's
+ * window; after a start-code emulation the alternative group masks, then nudges of the first
+ * FAP; after false stuffing at the segment's end nudges of the last FAP. fba_enc.c repacks a
+ * frame for an alternative mask; here it is coded again (the same bits, SPEC.md 7.1).
+ * tests/test_fba_link.c compares the bytes with fba_enc.c's; bench/avr/link_cycles.c does on
+ * the ATmega328P. */
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 #include "pepfap_fba_link.h"
@@ -24,7 +36,6 @@
 #define LS_ENDED 0x04u
 #define LS_INIT 0x08u        /* initialised (zeroed memory is not) */
 
-#define SEG_LOW_LEVEL 2u /* fba_enc.c's tag of the low-level segment (hazard_tag) */
 #define MAX_ATTEMPTS 24u /* as fba_enc.c */
 #define NFAPS PEPFAP_TAB_LINK_FAPS
 
@@ -36,16 +47,16 @@ typedef struct {
     int8_t nudge;
 } link_plan_t;
 
-static const uint8_t bit_tab[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
 /* 2^k, k = 0..15: a variable shift is a loop on AVR */
 static const uint16_t pow2_tab[16] PEPFAP_FLASH = {
     0x0001, 0x0002, 0x0004, 0x0008, 0x0010, 0x0020, 0x0040, 0x0080,
     0x0100, 0x0200, 0x0400, 0x0800, 0x1000, 0x2000, 0x4000, 0x8000};
+/* trailing zeros of a nibble (entry 0 unused) */
+static const uint8_t tz4_tab[16] PEPFAP_FLASH = {4, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
 
-
-PEPFAP_ALWAYS_INLINE unsigned masked(const uint8_t *mask, unsigned i)
+static unsigned masked(const uint8_t *mask, unsigned i)
 {
-    return (mask[i >> 3] & PEPFAP_RD_U8(&bit_tab[i & 7u])) != 0u;
+    return (mask[i >> 3] & (uint8_t)PEPFAP_RD_U16(&pow2_tab[i & 7u])) != 0u;
 }
 
 static unsigned fap_quant(const pepfap_fba_link_t *lk)
@@ -59,45 +70,148 @@ static int tables_due(const pepfap_fba_link_t *lk)
            (unsigned)lk->since_tables + 1u >= lk->cfg.table_period;
 }
 
-/* ---- the preamble ------------------------------------------------------------------------
- * Its fields are gathered into 16-bit pieces for the bit writer (one call each instead of one
- * per field: the call is most of the cost). The bits, and so every check the writer makes on
- * them, are the same. */
+/* ---- the bit writer ------------------------------------------------------------------------ */
 typedef struct {
-    fba_bitw_t *w;
-    uint16_t v; /* the n bits gathered, the last one lowest */
-    uint8_t n;
-} hdr_t;
+    uint8_t *out;
+    size_t cap, len;  /* cap 0 without out: counting only */
+    uint16_t crc;     /* CRC-16 of the bytes since crc_on was set */
+    uint8_t crc_on, zbytes, emul, overflow;
+    uint8_t acc, nacc; /* the partial byte: its nacc high bits */
+    uint8_t run;       /* coded zeros in a row in the segment (spec 6.4) */
+} lw_t;
 
-static void hdr_bit(hdr_t *h, unsigned b)
+static void lw_init(lw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t nacc)
 {
-    h->v = (uint16_t)((unsigned)(h->v << 1) | b);
-    if (++h->n == 16u) {
-        fba_bitw_raw_bits(h->w, h->v, 16);
-        h->v = 0;
-        h->n = 0;
+    w->out = out;
+    w->cap = out ? cap : 0u;
+    w->len = 0;
+    w->crc = FBA_CRC_INIT;
+    w->crc_on = w->zbytes = w->emul = w->overflow = 0;
+    w->acc = (uint8_t)(nacc ? acc : 0u);
+    w->nacc = (uint8_t)(nacc & 7u);
+    w->run = 0;
+}
+
+/* A complete byte: stored (never at or past out + cap: overflow instead), counted, into the CRC,
+ * and checked for a byte-aligned 00 00 01 (start-code emulation, SPEC.md 7.1). */
+static void lw_byte(lw_t *w, uint8_t b)
+{
+    if (w->len < w->cap)
+        w->out[w->len] = b;
+    else if (w->out)
+        w->overflow = 1;
+    w->len++;
+    if (w->crc_on)
+        w->crc = fba_crc16_byte(w->crc, b);
+    if (b == 0u) {
+        w->zbytes = (uint8_t)(w->zbytes < 2u ? w->zbytes + 1u : 2u);
+        return;
+    }
+    if (b == 1u && w->zbytes == 2u)
+        w->emul = 1;
+    w->zbytes = 0;
+}
+
+/* The m (1..16) high bits of v (the rest 0) after the partial byte: the two lined up in 24
+ * bits (v >> nacc as two 8 x 8 bit products by 2^(8 - nacc)), whole bytes out. */
+static void lw_piece(lw_t *w, uint16_t v, uint8_t m)
+{
+    uint8_t b0 = (uint8_t)(v >> 8), b1 = (uint8_t)v, b2 = 0, total = (uint8_t)(w->nacc + m);
+    if (w->nacc != 0u) {
+        uint8_t f = (uint8_t)PEPFAP_RD_U16(&pow2_tab[8u - w->nacc]);
+        uint16_t ph = (uint16_t)(b0 * f), pl = (uint16_t)(b1 * f);
+        b0 = (uint8_t)(w->acc | (uint8_t)(ph >> 8));
+        b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
+        b2 = (uint8_t)pl;
+    }
+    for (; total >= 8u; total = (uint8_t)(total - 8u)) {
+        lw_byte(w, b0);
+        b0 = b1;
+        b1 = b2;
+    }
+    w->acc = b0;
+    w->nacc = total;
+}
+
+/* A raw field: the m (0..16) low bits of value, MSB first. */
+static void lw_raw(lw_t *w, uint16_t value, uint8_t m)
+{
+    if (m != 0u)
+        lw_piece(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
+}
+
+static void lw_raw32(lw_t *w, uint32_t value)
+{
+    lw_raw(w, (uint16_t)(value >> 16), 16);
+    lw_raw(w, (uint16_t)value, 16);
+}
+
+/* next_start_code (spec 5.2): '0', then '1's to the byte boundary (0x7F when aligned) */
+static void lw_next_start_code(lw_t *w)
+{
+    uint8_t m = (uint8_t)(8u - w->nacc);
+    lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m - 1u]) - 1u), m);
+}
+
+/* Coded bits (spec 6.4): the m (1..16) high bits of v (the rest 0), a stuffing '1' before any
+ * bit that follows 22 coded zeros. In one piece when no stuffing can fall inside (run + m <=
+ * 22: the run reaches 22 at the last bit at most), the run then being the piece's trailing
+ * zeros (or the old run + m); else one bit at a time. */
+static void lw_coded(lw_t *w, uint16_t v, uint8_t m)
+{
+    if ((uint8_t)(w->run + m) <= FBA_STUFF_RUN) {
+        if (v == 0u) {
+            w->run = (uint8_t)(w->run + m);
+        } else {
+            uint8_t lo = (uint8_t)v, tz = 0;
+            if (lo == 0u) {
+                lo = (uint8_t)(v >> 8);
+                tz = 8;
+            }
+            if ((lo & 0x0Fu) == 0u) {
+                lo = (uint8_t)(lo >> 4);
+                tz = (uint8_t)(tz + 4u);
+            }
+            tz = (uint8_t)(tz + PEPFAP_RD_U8(&tz4_tab[lo & 0x0Fu]));
+            w->run = (uint8_t)(tz - (uint8_t)(16u - m)); /* tz >= 16 - m: v has m bits */
+        }
+        lw_piece(w, v, m);
+        return;
+    }
+    for (; m > 0u; m--, v = (uint16_t)(v << 1)) {
+        if (w->run == FBA_STUFF_RUN) {
+            lw_piece(w, 0x8000u, 1);
+            w->run = 0;
+        }
+        lw_piece(w, (uint16_t)(v & 0x8000u), 1);
+        w->run = (uint8_t)((v & 0x8000u) ? 0u : w->run + 1u);
     }
 }
 
-/* The k (1..16) low bits of value, MSB first. */
-static void hdr_field(hdr_t *h, uint16_t value, uint8_t k)
+/* The false-stuffing look-ahead window a segment leaves (fba_bitw.c fba_bitw_segment_end(), SPEC.md
+ * 7): its final run z of coded zeros, z >= 22: a hazard now (returns 0xFF); 9 <= z < 22: the
+ * next 22 - z bits must hold a '1'; else none (0). */
+static uint8_t seg_window(uint8_t z)
 {
-    uint16_t m = PEPFAP_RD_U16(&pow2_tab[k - 1u]);
-    for (; m != 0u; m = (uint16_t)(m >> 1))
-        hdr_bit(h, (value & m) != 0u);
+    if (z >= FBA_STUFF_RUN)
+        return 0xFFu;
+    return (uint8_t)(z >= FBA_HAZARD_MIN_ZEROS ? FBA_STUFF_RUN - z : 0u);
 }
 
-static void hdr_flush(hdr_t *h)
+/* Would next_start_code and the start code after it trip the window `watch` (fba_enc.c
+ * stuffing_trips() with fba_bitw_would_trip())? The first '1' of those bits: one stuffing bit
+ * '0' and the start code's 23 zeros put it at bit 24, beyond every window (watch <= 13);
+ * longer stuffing '01...' at bit 1, beyond a window of 1 bit only. */
+static int stuffing_trips(uint8_t watch, uint8_t nacc)
 {
-    if (h->n != 0u)
-        fba_bitw_raw_bits(h->w, h->v, h->n);
-    h->v = 0;
-    h->n = 0;
+    return watch != 0u && (nacc == 7u || watch == 1u);
 }
 
-/* The group masks (spec 4): fap_mask_type 3 bits, then the mask of a type-1 group. The mask is
- * walked with a one-bit mask (a variable shift is a loop on AVR). */
-static void write_masks(hdr_t *h, const uint8_t *mask, unsigned alt_group)
+/* ---- the preamble -------------------------------------------------------------------------- */
+/* The group masks (spec 4): fap_mask_type 3 bits, then the mask of a type-1 group; alt_group's
+ * type 0 / 3 as type 1 with all 0s / all 1s (SPEC.md 7.1; the plan picks only such a group).
+ * The mask is walked with a one-bit mask (a variable shift is a loop on AVR). */
+static void write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
 {
     unsigned g, i = 0;
     uint8_t bit = 1;
@@ -116,80 +230,77 @@ static void write_masks(hdr_t *h, const uint8_t *mask, unsigned alt_group)
             }
         }
         type = set == 0u ? 0u : set == n ? 3u : 1u;
-        if (g == alt_group) /* type 1 with all 0s / all 1s (SPEC.md 7.1; the plan picks 0 / 3) */
+        if (g == alt_group)
             type = 1u;
-        hdr_field(h, (uint16_t)(4u | type), 3);
+        lw_raw(w, (uint16_t)(4u | type), 3); /* marker_bit, fap_mask_type */
         if (type == 1u)
-            hdr_field(h, bits, n);
+            lw_raw(w, bits, n);
     }
 }
 
 /* One intra range table (spec 5.5): a marker before every fourth FAP of a group, masked or not,
- * and the 5-bit code of each masked one; every masked FAP is one of the profile's (slot s: the
- * PEP-driven FAPs before it). */
-static void write_table(hdr_t *h, const pepfap_fba_link_t *lk, const uint8_t *mask, int is_max)
+ * and the 5-bit code of each masked one (one of the profile's: mask_ok()). A marker and the
+ * code after it go in one field. */
+static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mask, int is_max)
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
     const uint8_t *ix = pepfap_tab_link_index;
     unsigned i, j = 0, g = 2;
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
+        uint16_t field = 0;
+        uint8_t m = 0;
         if (i == fba_group_first(g - 1u)) {
             j = 0;
             g++;
         }
-        if (j % 4u == 0u)
-            hdr_bit(h, 1u);
+        if (j++ % 4u == 0u) {
+            field = 1u;
+            m = 1;
+        }
         if (masked(mask, i)) {
             for (; PEPFAP_RD_U8(ix) != i; ix++) /* the slot of FAP i */
                 t++;
-            hdr_field(h, is_max ? PEPFAP_RD_U8(&t->vmax) : PEPFAP_RD_U8(&t->vmin), 5);
+            field = (uint16_t)(field << 5 | (is_max ? PEPFAP_RD_U8(&t->vmax) : PEPFAP_RD_U8(&t->vmin)));
+            m = (uint8_t)(m + 5u);
         }
-        j++;
+        lw_raw(w, field, m);
     }
 }
 
-/* fba_enc.c write_preamble() + write_intra_header() for an intra frame of this link. */
-static void write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask, const link_plan_t *p,
-                           fba_bitw_t *w)
+/* fba_enc.c write_preamble() + write_intra_header() for an intra frame of this link: the object
+ * start code (first frame), the plane start code (p->start_code), the header. */
+static void write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask, const link_plan_t *p, lw_t *w)
 {
     int tables = tables_due(lk), send = tables && PEPFAP_RD_U8(&lk->cfg.profile->fitted);
-    hdr_t h = {w, 0, 0};
-    if (!(lk->state & LS_STARTED)) {
-        fba_bitw_raw_bits(w, FBA_OBJECT_START_CODE, 32);
-        w->emul = 0; /* the real one */
-    }
+    if (!(lk->state & LS_STARTED))
+        lw_raw32(w, FBA_OBJECT_START_CODE);
+    w->emul = 0; /* the real one does not count */
     if (p->start_code) {
         uint8_t emul;
-        if (lk->cfg.flags & PEPFAP_FBA_INTEGRITY)
-            fba_bitw_crc_start(w); /* aligned here (SPEC.md 6) */
-        else
-            fba_bitw_next_start_code(w);
+        if (lk->cfg.flags & PEPFAP_FBA_INTEGRITY) { /* aligned here (SPEC.md 6) */
+            w->crc = FBA_CRC_INIT;
+            w->crc_on = 1;
+        } else {
+            lw_next_start_code(w);
+        }
         emul = w->emul;
-        fba_bitw_raw_bits(w, FBA_PLANE_START_CODE, 32);
+        lw_raw32(w, FBA_PLANE_START_CODE);
         w->emul = emul; /* the real one does not count */
     }
-    hdr_field(&h, 4u | FBA_PARAMSET_FAP, 3); /* is_intra 1, fba_object_mask */
+    lw_raw(w, 4u | FBA_PARAMSET_FAP, 3); /* is_intra 1, fba_object_mask */
     if (lk->cfg.table_period == 0u || tables) /* is_frame_rate 1, rate, seconds 0, offset 0 */
-        hdr_field(&h, (uint16_t)((1u << 13) | (unsigned)lk->cfg.frame_rate << 5), 14);
+        lw_raw(w, (uint16_t)((1u << 13) | (unsigned)lk->cfg.frame_rate << 5), 14);
     else
-        hdr_bit(&h, 0u);
-    hdr_field(&h, (uint16_t)fap_quant(lk), 7); /* is_time_code 0, skip_frames 0, fap_quant */
-    write_masks(&h, mask, p->alt_group);
-    hdr_field(&h, send ? 0xCu : 0u, 6); /* gender 0, coding_type 0; send I max, I min only */
+        lw_raw(w, 0u, 1);
+    lw_raw(w, (uint16_t)fap_quant(lk), 7); /* is_time_code 0, skip_frames 0, fap_quant */
+    write_masks(w, mask, p->alt_group);
+    lw_raw(w, send ? 0xCu : 0u, 6); /* gender 0, coding_type 0; send I max, I min only */
     if (send) {
-        write_table(&h, lk, mask, 1);
-        write_table(&h, lk, mask, 0);
+        write_table(w, lk, mask, 1);
+        write_table(w, lk, mask, 0);
     }
-    hdr_flush(&h);
 }
 
-/* The level of value x for FAP slot t, as fba_enc.c code_ll_intra() finds it: x clamped to
- * [min * step, max * step] (*clamped set if it moved), quantised (spec 8.3: round half up on the
- * magnitude, exactly half a step to 0; the step is 2^k, so a shift), the nudge added. Here the
- * level is quantised first and clamped after: the same level, as quant() is monotone and exact
- * on multiples of the step; only a level at or beyond a bound needs the value compared with
- * bound * step for *clamped (the products are computed there only). Returns 0 when the nudge
- * leaves the range. */
 static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t *sym, uint8_t *clamped)
 {
     int16_t min = pepfap_rd_i16(&t->min);
@@ -221,115 +332,11 @@ static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t 
     return 1;
 }
 
-/* ---- the low-level segment ------------------------------------------------------------------
- * The general coder (fba_arith_enc_uniform() and the bit writer's pieces) costs about 1,000 AVR
- * cycles a symbol, most of it in calls, register saves and its general cases (any look-ahead
- * window, any follow count). In this segment no look-ahead window is open (the preamble always
- * closes the last frame's: see link_pass()), so the segment is coded here in one loop with the
- * coder's registers and the partial byte in locals: the interval update of spec 6.2 with
- * fba_div_preinv()'s quotients (as fba_arith_enc_uniform()), the renormalisation of 6.2 bit by
- * bit, and the zero-run stuffing of 6.4 on each coded bit. The bytes are the same: the
- * arithmetic is the spec's, step for step. The flush and the look-ahead window after it are the
- * general coder's (fba_arith_enc_flush()). */
-
-/* A complete byte of the segment: stored (or counted: out NULL), into the CRC of the integrity
- * field, and checked for a byte-aligned 00 00 01 (start-code emulation, SPEC.md 7.1): the
- * checks every byte the bit writer produces gets. */
-static void seg_byte(fba_bitw_t *w, uint8_t b)
-{
-    if (w->len < w->cap)
-        w->out[w->len] = b;
-    else if (w->out)
-        w->overflow = 1;
-    w->len++;
-    if (w->crc_on)
-        w->crc = fba_crc16_byte(w->crc, b);
-    if (b == 0u) {
-        w->zbytes = (uint8_t)(w->zbytes < 2u ? w->zbytes + 1u : 2u);
-        return;
-    }
-    if (b == 1u && w->zbytes == 2u)
-        w->emul = 1;
-    w->zbytes = 0;
-}
-
-/* The segment's partial byte (the nacc high bits of acc are valid) and its zero run. */
+/* ---- the low-level segment ----------------------------------------------------------------- */
+/* The coder's interval (spec 6.2) in 16 bits: low, high 0 .. 0xFFFF, and the opposite bits owed. */
 typedef struct {
-    fba_bitw_t *w;
-    uint8_t acc, nacc, run;
-} seg_sink_t;
-
-static const uint8_t next_tab[8] PEPFAP_FLASH = {0x80, 0x40, 0x20, 0x10, 0x08, 0x04, 0x02, 0x01};
-/* trailing zeros of a nibble (entry 0 unused) */
-static const uint8_t tz4_tab[16] PEPFAP_FLASH = {4, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
-
-/* One coded bit (0 / 1), a stuffing '1' first when 22 coded zeros went before it (spec 6.4). */
-static void seg_bit(seg_sink_t *k, unsigned b)
-{
-    unsigned stuff = k->run == FBA_STUFF_RUN, j;
-    if (stuff)
-        k->run = 0;
-    for (j = 0; j <= stuff; j++) { /* the stuffing '1', then b */
-        unsigned bit = j < stuff ? 1u : b;
-        if (bit)
-            k->acc = (uint8_t)(k->acc | PEPFAP_RD_U8(&next_tab[k->nacc]));
-        if (++k->nacc == 8u) {
-            seg_byte(k->w, k->acc);
-            k->acc = 0;
-            k->nacc = 0;
-        }
-    }
-    k->run = (uint8_t)(b ? 0u : k->run + 1u);
-}
-
-/* The m (1..16) high bits of v (the rest 0) as coded bits, when no stuffing can fall inside
- * them (run + m <= 22: the run reaches 22 at the last bit at most): the partial byte and v lined
- * up in 24 bits, whole bytes out. */
-static void seg_piece(seg_sink_t *k, uint16_t v, uint8_t m)
-{
-    uint8_t b0 = (uint8_t)(v >> 8), b1 = (uint8_t)v, b2 = 0, total = (uint8_t)(k->nacc + m);
-    if (k->nacc != 0u) { /* v >> nacc as two 8 x 8 bit products by 2^(8 - nacc) */
-        uint8_t f = (uint8_t)PEPFAP_RD_U16(&pow2_tab[8u - k->nacc]);
-        uint16_t ph = (uint16_t)(b0 * f), pl = (uint16_t)(b1 * f);
-        b0 = (uint8_t)(k->acc | (uint8_t)(ph >> 8));
-        b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
-        b2 = (uint8_t)pl;
-    }
-    if (v == 0u) {
-        k->run = (uint8_t)(k->run + m);
-    } else { /* the run after the piece: its trailing zeros (below the 16 - m padding bits) */
-        uint8_t lo = (uint8_t)v, tz = 0;
-        if (lo == 0u) {
-            lo = (uint8_t)(v >> 8);
-            tz = 8;
-        }
-        if ((lo & 0x0Fu) == 0u) {
-            lo = (uint8_t)(lo >> 4);
-            tz = (uint8_t)(tz + 4u);
-        }
-        tz = (uint8_t)(tz + PEPFAP_RD_U8(&tz4_tab[lo & 0x0Fu]));
-        k->run = (uint8_t)(tz - (uint8_t)(16u - m)); /* tz >= 16 - m: v has m bits */
-    }
-    for (; total >= 8u; total = (uint8_t)(total - 8u)) {
-        seg_byte(k->w, b0);
-        b0 = b1;
-        b1 = b2;
-    }
-    k->acc = b0;
-    k->nacc = total;
-}
-
-/* The m (1..16) high bits of v (the rest 0) as coded bits: in one piece when no stuffing bit can
- * fall inside, else one at a time. */
-static void seg_bits(seg_sink_t *k, uint16_t v, uint8_t m)
-{
-    if ((uint8_t)(k->run + m) <= FBA_STUFF_RUN) {
-        seg_piece(k, v, m);
-        return;
-    }
-    for (; m > 0u; m--, v = (uint16_t)(v << 1))
-        seg_bit(k, v >> 15);
-}
+    uint16_t low, high, pending;
+} seg_coder_t;
 
 /* Leading zeros of x (0 < x < 2^16) */
 static uint8_t seg_clz16(uint16_t x)
@@ -346,45 +353,54 @@ static uint8_t seg_clz16(uint16_t x)
     return n;
 }
 
-/* The coder's interval (spec 6.2) in 16 bits: low, high 0 .. 0xFFFF, and the opposite bits owed. */
-typedef struct {
-    uint16_t low, high, pending;
-} seg_coder_t;
-
 /* length * c for length 1 .. 2^16 (0 standing for 2^16) and c < 2^16: a 16 x 16 bit product */
 static uint32_t seg_mul(uint16_t length, uint16_t c)
 {
     return length == 0u ? (uint32_t)c << 16 : (uint32_t)length * c;
 }
 
+/* The k (1..16) high bits set: 2^16 - 2^(16 - k) */
+static uint16_t top_bits(uint8_t k)
+{
+    return (uint16_t)(0u - PEPFAP_RD_U16(&pow2_tab[16u - k]));
+}
+
+/* The m (1..16) high bits of bits going out (spec 6.2 emit): the first, then the owed opposites,
+ * then the other m - 1. */
+static void seg_emit(seg_coder_t *ac, lw_t *w, uint16_t bits, uint8_t m)
+{
+    uint16_t first = (uint16_t)(bits & 0x8000u), opp = first ? 0u : 0xFFFFu;
+    if (ac->pending == 0u) {
+        lw_coded(w, bits, m);
+        return;
+    }
+    if (ac->pending < 16u) { /* first and opposites in one piece: 1000.. or 0111.. */
+        uint8_t k = (uint8_t)(ac->pending + 1u);
+        lw_coded(w, (uint16_t)((first | (opp >> 1)) & top_bits(k)), k);
+    } else { /* (not seen: 16 underflow steps in a row) */
+        lw_coded(w, first, 1);
+        while (ac->pending > 0u) {
+            uint8_t k = (uint8_t)(ac->pending < 16u ? ac->pending : 16u);
+            lw_coded(w, (uint16_t)(opp & top_bits(k)), k);
+            ac->pending = (uint16_t)(ac->pending - k);
+        }
+    }
+    ac->pending = 0;
+    if (m > 1u)
+        lw_coded(w, (uint16_t)(bits << 1), (uint8_t)(m - 1u));
+}
+
 /* The renormalisation of spec 6.2 after an interval update, in two runs with the same steps in
  * the same order: first the m leading bits low and high share go out at once (each such step
- * emits that bit, the owed opposites after the first one, and doubles both); then low < Q2 <=
- * high, and only underflow steps can follow (each keeps it so). */
-static void seg_renorm(seg_coder_t *ac, seg_sink_t *k)
+ * emits that bit and doubles both); then low < Q2 <= high, and only underflow steps can follow
+ * (each keeps it so). The shifts by m are products by 2^m. */
+static void seg_renorm(seg_coder_t *ac, lw_t *w)
 {
     uint16_t x = (uint16_t)(ac->low ^ ac->high);
     uint8_t m = x == 0u ? 16u : seg_clz16(x); /* 16 only if low = high: not seen */
     if (m > 0u) {
         uint16_t pow = m < 16u ? PEPFAP_RD_U16(&pow2_tab[m]) : 0u;
-        /* the m bits going out: the top m of low (2^16 - 2^(16 - m) keeps them) */
-        uint16_t bits = (uint16_t)(ac->low & (uint16_t)(0u - PEPFAP_RD_U16(&pow2_tab[16u - m])));
-        if (ac->pending == 0u) {
-            seg_bits(k, bits, m);
-        } else { /* the first bit, the owed opposites after it, the other m - 1 bits */
-            uint16_t first = (uint16_t)(bits & 0x8000u);
-            if (ac->pending < 16u) {
-                uint8_t len = (uint8_t)(ac->pending + 1u);
-                seg_bits(k, (uint16_t)((first ? 0x8000u : 0x7FFFu) & (uint16_t)(0u - PEPFAP_RD_U16(&pow2_tab[16u - len]))), len);
-            } else { /* (not seen: 15 underflow steps in a row) */
-                seg_bit(k, first != 0u);
-                for (; ac->pending > 0u; ac->pending--)
-                    seg_bit(k, first == 0u);
-            }
-            ac->pending = 0;
-            if (m > 1u)
-                seg_bits(k, (uint16_t)(bits << 1), (uint8_t)(m - 1u));
-        }
+        seg_emit(ac, w, (uint16_t)(ac->low & top_bits(m)), m);
         ac->low = (uint16_t)(ac->low * pow);                        /* low << m, 0s in */
         ac->high = (uint16_t)~(uint16_t)((uint16_t)~ac->high * pow); /* high << m, 1s in */
     }
@@ -395,10 +411,10 @@ static void seg_renorm(seg_coder_t *ac, seg_sink_t *k)
     }
 }
 
-/* Symbol s of the uniform model of t (n symbols; nsh, inv as fba_uniform_prepare() gives them):
+/* Symbol s of the uniform model of n symbols (nsh = n | shift << 12, inv: fba_uniform_prepare()):
  * the interval update as fba_arith_enc_uniform() does it (d = n << shift, c << shift < d, so
- * fba_div_preinv() applies), then the renormalisation. */
-static void seg_symbol(seg_coder_t *ac, seg_sink_t *k, uint16_t nsh, uint16_t inv, uint16_t s)
+ * fba_div_preinv() gives (length * c) / n exactly), then the renormalisation. */
+static void seg_symbol(seg_coder_t *ac, lw_t *w, uint16_t nsh, uint16_t inv, uint16_t s)
 {
     uint16_t pow = PEPFAP_RD_U16(&pow2_tab[nsh >> 12]), n = (uint16_t)(nsh & 0x0FFFu);
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
@@ -409,20 +425,18 @@ static void seg_symbol(seg_coder_t *ac, seg_sink_t *k, uint16_t nsh, uint16_t in
         q_hi = fba_div_preinv(seg_mul(length, c_hi), d, inv);
     ac->high = (uint16_t)(ac->low + q_hi - 1u);
     ac->low = (uint16_t)(ac->low + q_lo);
-    seg_renorm(ac, k);
+    seg_renorm(ac, w);
 }
 
-/* The low-level segment: every masked FAP's uniform symbol, the flush. Returns the clamped
- * count, or -1 when the plan's nudge is not possible. */
-static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
-                         fba_bitw_t *w)
+/* The low-level segment: every masked FAP's uniform symbol, the flush (spec 6.3: one more owed
+ * bit, then 0 if low < Q1, else 1). Returns the clamped count, or -1 when the plan's nudge is
+ * not possible. */
+static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w)
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
     unsigned s, j, first = NFAPS, last = NFAPS, nudged;
     int clamped = 0;
     seg_coder_t ac = {0, 0xFFFFu, 0};
-    seg_sink_t k;
-    fba_arith_enc_t ae;
     if (p->nudging) { /* the slot the nudge moves */
         for (s = 0; s < NFAPS; s++)
             if (masked(f->mask, PEPFAP_RD_U8(&pepfap_tab_link_index[s]))) {
@@ -432,10 +446,7 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
             }
     }
     nudged = p->nudge_first ? first : last;
-    k.w = w;
-    k.acc = w->acc;
-    k.nacc = w->nacc;
-    k.run = 0; /* a segment starts its zero run afresh */
+    w->run = 0; /* a segment starts its zero run afresh */
     /* the slots in FAP order: the set bits of pepfap_tab_pep_mask, walked byte by byte (the
      * frame's mask is a subset of it, mask_ok()) */
     for (s = 0, j = 0; j < PEPFAP_MASK_BYTES; j++) {
@@ -450,51 +461,44 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
                 if (!fap_level(t, *x, p->nudging && s == nudged ? p->nudge : 0, &sym, &c))
                     return -1;
                 clamped += c;
-                seg_symbol(&ac, &k, PEPFAP_RD_U16(&t->nsh), PEPFAP_RD_U16(&t->inv), sym);
+                seg_symbol(&ac, w, PEPFAP_RD_U16(&t->nsh), PEPFAP_RD_U16(&t->inv), sym);
             }
             s++;
             t++;
         }
     }
-    /* back into the writer and the general coder for the flush and its look-ahead window */
-    w->acc = k.acc;
-    w->nacc = k.nacc;
-    w->next_bit = PEPFAP_RD_U8(&next_tab[k.nacc]);
-    w->zero_run = k.run;
-    ae.low = ac.low;
-    ae.high = ac.high;
-    ae.pending = ac.pending;
-    fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
+    ac.pending++;
+    seg_emit(&ac, w, ac.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u, 1);
     return clamped;
 }
 
-/* One pass: the whole frame into w. Returns the clamped count, -1 (write_segment()) or -2 (a
- * window still open, not seen); *emul:
- * a start-code emulation up to the end of the segment (the integrity field is not checked, as
- * in fba_enc.c encode_pass()). */
-static int link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
-                     fba_bitw_t *w, uint8_t *out, size_t cap, uint8_t *emul)
-{
+/* What a pass gave: the clamped count or -1 (write_segment()); a start-code emulation up to the
+ * end of the segment (the integrity field is not checked, as in fba_enc.c encode_pass()); the
+ * window after the segment (seg_window()). */
+typedef struct {
     int r;
-    fba_bitw_init(w, out, cap, lk->acc, lk->nacc, lk->watch);
+    uint8_t emul, window;
+} pass_t;
+
+/* One pass: the whole frame into w. */
+static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
+                      lw_t *w, uint8_t *out, size_t cap, pass_t *res)
+{
+    lw_init(w, out, cap, lk->acc, lk->nacc);
     write_preamble(lk, f->mask, p, w);
-    /* The look-ahead window the last frame left open is closed by now: its first bits are the
-     * stuffing and start code that stuffing_trips() found to hold a '1' inside the window, or
-     * the '1' of is_intra. write_segment() relies on it (not seen otherwise: ERR_VALUE). */
-    if (w->watch != 0u)
-        return -2;
-    r = write_segment(lk, f, p, w);
-    *emul = w->emul;
-    if (r >= 0 && (lk->cfg.flags & PEPFAP_FBA_INTEGRITY)) {
+    res->r = write_segment(lk, f, p, w);
+    res->emul = w->emul;
+    res->window = seg_window(w->run);
+    if (res->r >= 0 && (lk->cfg.flags & PEPFAP_FBA_INTEGRITY)) {
         uint16_t crc;
-        do /* '1' stuffing to the byte boundary (at least one bit), the CRC-16 */
-            fba_bitw_raw(w, 1u);
-        while (w->nacc != 0u);
+        uint8_t m = (uint8_t)(8u - w->nacc);
+        lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m]) - 1u), m); /* '1's to the boundary (>= 1) */
         crc = w->crc;
         w->crc_on = 0;
-        fba_bitw_raw_bits(w, crc, 16);
+        lw_raw(w, crc, 16);
+        if (res->window != 0xFFu)
+            res->window = 0; /* a '1' closed it */
     }
-    return r;
 }
 
 /* The next nudge (fba_enc.c next_nudge() for the low-level segment): +1, -1, +2, -2; 0: none
@@ -512,8 +516,8 @@ static int next_nudge(link_plan_t *p)
     return 1;
 }
 
-/* After a start-code emulation: the next group (after p->alt_group) whose mask has type 0 or 3,
- * as fba_enc.c run_plan(); 0 when there is none. */
+/* After a start-code emulation: the next group (after g) whose mask has type 0 or 3, as
+ * fba_enc.c run_plan(); 0 when there is none. */
 static unsigned next_alt_group(const uint8_t *mask, unsigned g)
 {
     while (++g <= PEPFAP_NUM_FAP_GROUPS && fba_group_mask_type(mask, g) == 1u)
@@ -521,33 +525,20 @@ static unsigned next_alt_group(const uint8_t *mask, unsigned g)
     return g <= PEPFAP_NUM_FAP_GROUPS ? g : 0u;
 }
 
-/* Would next_start_code and the start code after it trip the window the last frame left open
- * (fba_enc.c stuffing_trips())? One stuffing bit: '0' and the start code's 23 zeros and its
- * '1'; else '0' and ones. */
-static int stuffing_trips(const fba_bitw_t *probe)
-{
-    unsigned stuff = fba_bitw_stuffing_len(probe);
-    return stuff == 1u ? fba_bitw_would_trip(probe, 0x1u, 25u)
-                       : fba_bitw_would_trip(probe, (1u << (stuff - 1u)) - 1u, stuff);
-}
-
-/* fba_enc.c run_plan() for an intra frame: passes until one without emulation or hazard.
- * Returns the clamped count (>= 0) with w final, or PEPFAP_ERR_VALUE. */
-static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, link_plan_t *p,
-                    fba_bitw_t *w, uint8_t *out, size_t cap)
+/* fba_enc.c run_plan() for an intra frame: passes until one without emulation or false
+ * stuffing. Returns the clamped count (>= 0) with w and res final, or PEPFAP_ERR_VALUE. */
+static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, link_plan_t *p, lw_t *w,
+                    uint8_t *out, size_t cap, pass_t *res)
 {
     unsigned attempt;
-    uint8_t emul;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
-        int r = link_pass(lk, f, p, w, out, cap, &emul);
-        if (r == -2)
-            break;
-        if (r < 0) { /* the nudge is not possible: the next one */
+        link_pass(lk, f, p, w, out, cap, res);
+        if (res->r < 0) { /* the nudge is not possible: the next one */
             if (!next_nudge(p))
                 break;
             continue;
         }
-        if (emul && !w->hazard) { /* emulation in the frame (SPEC.md 7.1) */
+        if (res->emul && res->window != 0xFFu) { /* emulation in the frame (SPEC.md 7.1) */
             if (!p->nudging) {
                 p->alt_group = (uint8_t)next_alt_group(f->mask, p->alt_group);
                 if (p->alt_group != 0u)
@@ -558,10 +549,10 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
                 break;
             continue;
         }
-        if (!w->hazard)
-            return r;
+        if (res->window != 0xFFu)
+            return res->r;
         p->nudge_first = 0; /* false stuffing after the segment (SPEC.md 7) */
-        if (w->hazard_tag != SEG_LOW_LEVEL || !next_nudge(p))
+        if (!next_nudge(p))
             break;
     }
     return (int)PEPFAP_ERR_VALUE;
@@ -595,7 +586,8 @@ pepfap_err_t pepfap_fba_link_init(pepfap_fba_link_t *link, const pepfap_fba_link
 pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_frame_t *frame,
                                    uint8_t *out, size_t cap, size_t *len)
 {
-    fba_bitw_t w;
+    lw_t w;
+    pass_t res;
     link_plan_t p = {0, 0, 0, 0, 0};
     int r;
     if (!link || !frame || !len)
@@ -604,12 +596,10 @@ pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_fra
         return PEPFAP_ERR_STATE;
     if (!mask_ok(frame->mask))
         return PEPFAP_ERR_ARG;
-    p.start_code = (link->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
-    if (p.start_code && !(link->cfg.flags & PEPFAP_FBA_INTEGRITY)) {
-        fba_bitw_init(&w, NULL, 0, link->acc, link->nacc, link->watch);
-        p.start_code = (uint8_t)!stuffing_trips(&w); /* SPEC.md 7 */
-    }
-    r = run_plan(link, frame, &p, &w, out, out ? cap : 0u);
+    /* SPEC.md 7: no start code where its stuffing would trip the last frame's window */
+    p.start_code = (uint8_t)((link->cfg.flags & PEPFAP_FBA_START_CODES) != 0u &&
+                             ((link->cfg.flags & PEPFAP_FBA_INTEGRITY) || !stuffing_trips(link->watch, link->nacc)));
+    r = run_plan(link, frame, &p, &w, out, out ? cap : 0u, &res);
     if (r < 0)
         return (pepfap_err_t)r;
     *len = w.len;
@@ -626,40 +616,36 @@ pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_fra
     link->state = (uint8_t)(link->state | LS_STARTED);
     link->acc = w.acc;
     link->nacc = w.nacc;
-    link->watch = w.watch;
+    link->watch = res.window;
     link->last_clamped = (uint8_t)(r > 255 ? 255 : r);
     return r > 0 ? PEPFAP_CLAMPED : PEPFAP_OK;
 }
 
 pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t cap, size_t *len)
 {
-    fba_bitw_t w;
-    int integrity, empty;
+    lw_t w;
+    int integrity;
     if (!link || !len)
         return PEPFAP_ERR_NULL;
     if ((link->state & (LS_INIT | LS_ENDED)) != LS_INIT)
         return PEPFAP_ERR_STATE;
     integrity = (link->cfg.flags & PEPFAP_FBA_INTEGRITY) != 0u;
-    fba_bitw_init(&w, NULL, 0, link->acc, link->nacc, link->watch);
+    lw_init(&w, out, out ? cap : 0u, link->acc, link->nacc);
     /* fba_enc.c pepfap_fba_enc_end(): if the stuffing would trip the last frame's window, an
      * empty intra frame (no start code, nothing masked, the empty segment "01") goes first. (Its
      * other case, a last frame hidden in the partial byte, needs a frame under 8 bits: never an
      * intra frame.) A window is open only after a frame: the object start code is out. */
-    empty = !integrity && stuffing_trips(&w);
-    fba_bitw_init(&w, out, out ? cap : 0u, link->acc, link->nacc, link->watch);
-    if (empty) {
+    if (!integrity && stuffing_trips(link->watch, link->nacc)) {
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
         const link_plan_t p = {0, 0, 0, 0, 0};
-        fba_arith_enc_t ae;
         write_preamble(link, none, &p, &w);
-        fba_arith_enc_start(&ae, &w);
-        fba_arith_enc_flush(&ae, &w, SEG_LOW_LEVEL);
+        lw_coded(&w, 0x4000u, 2); /* the flush of an empty segment: 0, then the owed 1 */
     } else if (!(link->state & LS_STARTED)) {
-        fba_bitw_raw_bits(&w, FBA_OBJECT_START_CODE, 32);
+        lw_raw32(&w, FBA_OBJECT_START_CODE);
     }
     if (!integrity)
-        fba_bitw_next_start_code(&w);
-    fba_bitw_raw_bits(&w, FBA_END_CODE, 32);
+        lw_next_start_code(&w);
+    lw_raw32(&w, FBA_END_CODE);
     *len = w.len;
     if (!out)
         return PEPFAP_OK;
