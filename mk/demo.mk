@@ -86,7 +86,10 @@ demo: $(SERIAL_DEMO) $(TOOL) $(E2E)/ptylink
 DEMO_LIB_SRCS = $(LIB_SRCS)
 
 AVR_DEMO_CC    ?= $(TARGET_CC_avr328p)
-AVR_DEMO_FLAGS  = $(TARGET_ARCH_avr328p) -std=c99 $(WARN) -Os -mcall-prologues -DF_CPU=$(AVR_F_CPU) -DPEPFAP_FBA_ENC_INTRA_ONLY=1 -DDEMO_OUT_BYTES=128 -DPEPFAP_SERVO_CAL_CHANNELS=9 -DDEMO_ANIM=0 \
+# The link encoder (pepfap_fba_link.h) with the demo link's one profile (q8, fitted), no general encoder.
+AVR_DEMO_ANIM  ?= 0
+AVR_DEMO_LINK   = -DDEMO_LINK_PROFILE=pepfap_fba_link_q8_fitted -DDEMO_LINK_QUANT=8 -DDEMO_LINK_FITTED=1
+AVR_DEMO_FLAGS  = $(TARGET_ARCH_avr328p) -std=c99 $(WARN) -Os -mcall-prologues -DF_CPU=$(AVR_F_CPU) -DPEPFAP_FBA_ENC_INTRA_ONLY=1 -DDEMO_OUT_BYTES=128 -DPEPFAP_SERVO_CAL_CHANNELS=9 -DDEMO_ANIM=$(AVR_DEMO_ANIM) $(AVR_DEMO_LINK) \
                   -ffunction-sections -fdata-sections -Iinclude -I$(DEMO_DIR) -Wl,--gc-sections
 AVR_DEMO_SRCS  = $(DEMO_CORE) $(DEMO_DIR)/port_avr.c $(DEMO_DIR)/pca9685.c $(DEMO_DIR)/twi_avr.c $(DEMO_DIR)/cal_avr.c
 $(BUILD)/demo/avr/serial_demo.elf: $(AVR_DEMO_SRCS) $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)

@@ -2,10 +2,17 @@
 /* The serial demo's frame loop, as firmware writes it: one frame per period, from the expression
  * script through the animation layer (pepfap_anim: idle blinks and glances, speech from the
  * script's viseme tracks) and pep_to_fap() and the FBA encoder to the UART. Target-independent: the UART and
- * the frame timer are behind demo_port_t (port.h). */
+ * the frame timer are behind demo_port_t (port.h).
+ *
+ * The encoder: the firmware link encoder (pepfap_fba_link.h) wherever the configuration is one
+ * it codes (INTRA_ONLY, fap_quant 1, 2, 4 or 8, start codes / CRC), the general one otherwise
+ * (the INTER profile, other fap_quants, --sc-intra ...): the same bytes either way. A build with
+ * DEMO_LINK_PROFILE set (the ATmega328P: mk/demo.mk) links the link encoder with that one profile
+ * only, and no general encoder (flash). */
 #include <string.h>
 
 #include "pepfap_anim.h"
+#include "pepfap_fba_link.h"
 #include "port.h"
 #include "script.h"
 
@@ -79,6 +86,82 @@ typedef int pepfap_demo_no_anim_t;
 #define anim_frame(anim, script, pep) ((void)(anim), PEPFAP_OK)
 #endif
 
+/* ---- the encoder: the link encoder where it applies, else the general one ---------------- */
+#ifdef DEMO_LINK_PROFILE
+#define DEMO_GENERAL 0
+#else
+#define DEMO_GENERAL 1
+#endif
+
+typedef struct {
+    pepfap_fba_link_t link;
+#if DEMO_GENERAL
+    uint8_t general;            /* 1: the general encoder */
+    pepfap_fba_enc_t enc;
+    pepfap_fba_ranges_t ranges; /* 272 bytes, alive as long as the encoder */
+#endif
+} demo_coder_t;
+
+/* The link profile for this configuration, NULL if the link encoder does not code it. */
+static const pepfap_fba_link_profile_t *link_profile(const demo_config_t *cfg)
+{
+    if (cfg->enc.profile != PEPFAP_FBA_INTRA_ONLY || cfg->enc.keep_tables != 0u ||
+        (cfg->enc.flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY)))
+        return NULL;
+#ifdef DEMO_LINK_PROFILE
+    return cfg->enc.fap_quant == DEMO_LINK_QUANT && cfg->fitted == DEMO_LINK_FITTED ? &DEMO_LINK_PROFILE : NULL;
+#else
+    switch (cfg->enc.fap_quant) {
+    case 1: return cfg->fitted ? &pepfap_fba_link_q1_fitted : &pepfap_fba_link_q1;
+    case 2: return cfg->fitted ? &pepfap_fba_link_q2_fitted : &pepfap_fba_link_q2;
+    case 4: return cfg->fitted ? &pepfap_fba_link_q4_fitted : &pepfap_fba_link_q4;
+    case 8: return cfg->fitted ? &pepfap_fba_link_q8_fitted : &pepfap_fba_link_q8;
+    default: return NULL;
+    }
+#endif
+}
+
+static pepfap_err_t coder_init(demo_coder_t *c, const demo_config_t *cfg)
+{
+    pepfap_fba_link_config_t lc;
+    lc.profile = link_profile(cfg);
+    lc.frame_rate = cfg->enc.frame_rate;
+    lc.flags = cfg->enc.flags;
+    lc.table_period = cfg->enc.table_period;
+#if DEMO_GENERAL
+    c->general = lc.profile == NULL;
+    if (c->general) {
+        pepfap_fba_config_t enc_cfg = cfg->enc;
+        if (cfg->fitted) {
+            pepfap_err_t r = pepfap_fba_pep_ranges(enc_cfg.fap_quant, enc_cfg.inter_range, &c->ranges);
+            if (r < 0)
+                return r;
+            enc_cfg.ranges = &c->ranges;
+        }
+        return pepfap_fba_enc_init(&c->enc, &enc_cfg, cfg->enc_work, cfg->enc_work_words);
+    }
+#endif
+    return pepfap_fba_link_init(&c->link, &lc);
+}
+
+static pepfap_err_t coder_frame(demo_coder_t *c, const pepfap_fap_frame_t *fap, uint8_t *out, size_t cap, size_t *len)
+{
+#if DEMO_GENERAL
+    if (c->general)
+        return pepfap_fba_enc_frame(&c->enc, fap, out, cap, len);
+#endif
+    return pepfap_fba_link_frame(&c->link, fap, out, cap, len);
+}
+
+static pepfap_err_t coder_end(demo_coder_t *c, uint8_t *out, size_t cap, size_t *len)
+{
+#if DEMO_GENERAL
+    if (c->general)
+        return pepfap_fba_enc_end(&c->enc, out, cap, len);
+#endif
+    return pepfap_fba_link_end(&c->link, out, cap, len);
+}
+
 pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_result_t *res)
 {
     script_player_t script;
@@ -89,21 +172,13 @@ pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_re
 #endif
     pepfap_pep_frame_t pep;
     pepfap_fap_frame_t fap;
-    pepfap_fba_enc_t enc;
-    pepfap_fba_config_t enc_cfg = cfg->enc;
-    pepfap_fba_ranges_t ranges; /* 272 bytes, alive as long as the encoder */
+    demo_coder_t coder;
     uint8_t out[DEMO_OUT_BYTES];
     size_t len;
     pepfap_err_t r;
 
     memset(res, 0, sizeof *res);
-    if (cfg->fitted) {
-        r = pepfap_fba_pep_ranges(enc_cfg.fap_quant, enc_cfg.inter_range, &ranges);
-        if (r < 0)
-            return stop(res, r, DEMO_AT_ENCODER);
-        enc_cfg.ranges = &ranges;
-    }
-    r = pepfap_fba_enc_init(&enc, &enc_cfg, cfg->enc_work, cfg->enc_work_words);
+    r = coder_init(&coder, cfg);
     if (r < 0)
         return stop(res, r, DEMO_AT_ENCODER);
     script_begin(&script, cfg->script, cfg->enc.frame_rate);
@@ -134,7 +209,7 @@ pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_re
             return stop(res, r, DEMO_AT_PEP);
         if (cfg->symmetric && !script.sided)
             (void)pepfap_fap_lr_drop_right(&fap);
-        r = pepfap_fba_enc_frame(&enc, &fap, out, sizeof out, &len);
+        r = coder_frame(&coder, &fap, out, sizeof out, &len);
         if (r < 0)
             return stop(res, r, DEMO_AT_ENCODER);
         port->wait_frame(port->ctx);
@@ -145,7 +220,7 @@ pepfap_err_t demo_run(const demo_config_t *cfg, const demo_port_t *port, demo_re
         res->frames++;
         res->bytes += (uint32_t)len;
     }
-    r = pepfap_fba_enc_end(&enc, out, sizeof out, &len);
+    r = coder_end(&coder, out, sizeof out, &len);
     if (r < 0)
         return stop(res, r, DEMO_AT_ENCODER);
     if (port->write(port->ctx, out, len) != 0)
