@@ -52,6 +52,8 @@ function probe_text(p) {
     if (p == "enc_intra_only") return "encode 1 frame, INTRA_ONLY profile"
     if (p == "enc_inter_intra") return "encode 1 intra frame, INTER profile"
     if (p == "enc_inter_inter") return "encode 1 inter frame, INTER profile"
+    if (p == "link_frame") return "firmware link encoder (`pepfap_fba_link_frame()`), 1 frame"
+    if (p == "frame_path") return "frame path: `pep_to_fap()` + firmware link encoder, 1 frame"
     return p
 }
 function seq_text(s) {
@@ -59,6 +61,9 @@ function seq_text(s) {
     if (s == "demo") return "demo default script"
     if (s == "slowpep") return "slow PEPs: all 4096 +-1 sign combinations + 1024 random (bench/seq_slowpep.c)"
     if (s == "slowfap") return "slow FAP frames: limits, max inter ramps, random, 2x range (bench/seq_slowfap.c)"
+    # bench/avr/link_cycles.c: configuration _ sequence
+    if (s ~ /^q1_/) return "link q1: fap_quant 1, built-in ranges, start codes, 40 FAPs; " seq_text(substr(s, 4))
+    if (s ~ /^demo_/) return "demo link: fap_quant 8, fitted (tables every 50), CRC, symmetric; " seq_text(substr(s, 6))
     return s
 }
 function target_text(t) {

@@ -176,25 +176,29 @@ $(BENCH_RES)/sizes.txt: $(LIB_SRCS) $(BENCH_HDRS) $(BENCH_DIR)/bench_features.h 
 # The INTRA_ONLY firmware is built as one would build it: the library without the INTER profile
 # (PEPFAP_FBA_ENC_INTRA_ONLY, include/pepfap_fba_enc.h).
 BENCH_SIZE_INTRA_FW = $(if $(filter inter,$*),,-DPEPFAP_FBA_ENC_INTRA_ONLY=1)
-BENCH_SIZE_ELFS := avr328p_intra avr328p_inter m0plus_intra m0plus_inter m4_intra m4_inter
+BENCH_SIZE_ELFS := avr328p_intra avr328p_inter m0plus_intra m0plus_inter m4_intra m4_inter \
+                   avr328p_link avr328p_linkdemo m0plus_link m0plus_linkdemo
+# bench/size_frame.c's BENCH_PROFILE: intra 0, inter 1, link 2 (the link encoder, q1 40 FAPs), linkdemo 3
+# (the link encoder, the demo's link: q8 fitted CRC symmetric)
+BENCH_SIZE_PROFILE = $(if $(filter inter,$*),1,$(if $(filter link,$*),2,$(if $(filter linkdemo,$*),3,0)))
 $(BENCH_DIR)/size/avr328p_%.elf: bench/size_frame.c $(LIB_SRCS) $(BENCH_HDRS)
 	@mkdir -p $(dir $@)
-	$(AVR_CC) $(TARGET_ARCH_avr328p) $(AVR_FLAGS) -DBENCH_PROFILE=$(if $(filter inter,$*),1,0) $(BENCH_SIZE_INTRA_FW) -Iinclude \
+	$(AVR_CC) $(TARGET_ARCH_avr328p) $(AVR_FLAGS) -DBENCH_PROFILE=$(BENCH_SIZE_PROFILE) $(BENCH_SIZE_INTRA_FW) -Iinclude \
 	  -Wl,--gc-sections -o $@ $< $(LIB_SRCS)
 $(BENCH_DIR)/size/m0plus_%.elf: bench/size_frame.c bench/arm/startup.c $(LIB_SRCS) $(BENCH_HDRS)
 	@mkdir -p $(dir $@)
-	$(ARM_CC) $(ARM_M0_CPU) $(ARM_FLAGS) -DBENCH_PROFILE=$(if $(filter inter,$*),1,0) $(BENCH_SIZE_INTRA_FW) -Iinclude \
+	$(ARM_CC) $(ARM_M0_CPU) $(ARM_FLAGS) -DBENCH_PROFILE=$(BENCH_SIZE_PROFILE) $(BENCH_SIZE_INTRA_FW) -Iinclude \
 	  $(ARM_LDFLAGS) -T bench/arm/microbit.ld -o $@ $< bench/arm/startup.c $(LIB_SRCS)
 $(BENCH_DIR)/size/m4_%.elf: bench/size_frame.c bench/arm/startup.c $(LIB_SRCS) $(BENCH_HDRS)
 	@mkdir -p $(dir $@)
-	$(ARM_CC) $(ARM_M4_CPU) $(ARM_FLAGS) -DBENCH_PROFILE=$(if $(filter inter,$*),1,0) $(BENCH_SIZE_INTRA_FW) -Iinclude \
+	$(ARM_CC) $(ARM_M4_CPU) $(ARM_FLAGS) -DBENCH_PROFILE=$(BENCH_SIZE_PROFILE) $(BENCH_SIZE_INTRA_FW) -Iinclude \
 	  $(ARM_LDFLAGS) -T bench/arm/mps2.ld -o $@ $< bench/arm/startup.c $(LIB_SRCS)
 BENCH_DEMO_ELFS := $(if $(wildcard mk/demo.mk),$(BUILD)/demo/avr/serial_demo.elf $(BUILD)/demo/cm4/serial_demo.elf $(BUILD)/demo/cm4/serial_demo_inter.elf)
 $(BENCH_RES)/elf_sizes.txt: $(foreach e,$(BENCH_SIZE_ELFS),$(BENCH_DIR)/size/$(e).elf) $(BENCH_DEMO_ELFS)
 	@mkdir -p $(dir $@)
 	@{ for e in $(BENCH_SIZE_ELFS); do \
 	     t=$${e%_*}; p=$${e#*_}; case $$t in avr*) sz=$(AVR_SIZE);; *) sz=$(ARM_SIZE);; esac; \
-	     $$sz $(BENCH_DIR)/size/$$e.elf | awk -v t=$$t -v p=$$p 'NR == 2 { printf "SIZE target=%s what=elf:frame_path config=%s text=%d data=%d bss=%d flash=%d ram=%d\n", t, p == "inter" ? "INTER,workspace-not-included" : "INTRA_ONLY,PEPFAP_FBA_ENC_INTRA_ONLY", $$1, $$2, $$3, $$1 + $$2, $$2 + $$3 }'; \
+	     $$sz $(BENCH_DIR)/size/$$e.elf | awk -v t=$$t -v p=$$p 'NR == 2 { printf "SIZE target=%s what=elf:frame_path config=%s text=%d data=%d bss=%d flash=%d ram=%d\n", t, p == "inter" ? "INTER,workspace-not-included" : p == "link" ? "link-encoder,q1,40-FAPs,start-codes" : p == "linkdemo" ? "link-encoder,demo-link:q8,fitted,CRC,symmetric" : "general-encoder,INTRA_ONLY,PEPFAP_FBA_ENC_INTRA_ONLY", $$1, $$2, $$3, $$1 + $$2, $$2 + $$3 }'; \
 	   done; \
 	   for e in $(BENCH_DEMO_ELFS); do \
 	     case $$e in */avr/*) t=avr328p sz=$(AVR_SIZE);; *) t=m4 sz=$(ARM_SIZE);; esac; \
