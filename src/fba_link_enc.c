@@ -210,10 +210,12 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
 /* ---- the preamble -------------------------------------------------------------------------- */
 /* The group masks (spec 4): fap_mask_type 3 bits, then the mask of a type-1 group; alt_group's
  * type 0 / 3 as type 1 with all 0s / all 1s (SPEC.md 7.1; the plan picks only such a group).
- * The mask is walked with a one-bit mask (a variable shift is a loop on AVR). */
-static void write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
+ * The mask is walked with a one-bit mask (a variable shift is a loop on AVR). Returns the groups
+ * of type 0 or 3 (bit g), the plan's choices for alt_group. */
+static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
 {
     unsigned g, i = 0;
+    uint16_t alt_ok = 0;
     uint8_t bit = 1;
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         unsigned end = fba_group_first(g), set = 0, type;
@@ -230,12 +232,15 @@ static void write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
             }
         }
         type = set == 0u ? 0u : set == n ? 3u : 1u;
+        if (type != 1u)
+            alt_ok = (uint16_t)(alt_ok | PEPFAP_RD_U16(&pow2_tab[g]));
         if (g == alt_group)
             type = 1u;
         lw_raw(w, (uint16_t)(4u | type), 3); /* marker_bit, fap_mask_type */
         if (type == 1u)
             lw_raw(w, bits, n);
     }
+    return alt_ok;
 }
 
 /* One intra range table (spec 5.5): a marker before every fourth FAP of a group, masked or not,
@@ -268,10 +273,12 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
 }
 
 /* fba_enc.c write_preamble() + write_intra_header() for an intra frame of this link: the object
- * start code (first frame), the plane start code (p->start_code), the header. */
-static void write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask, const link_plan_t *p, lw_t *w)
+ * start code (first frame), the plane start code (p->start_code), the header. Returns
+ * write_masks()'s groups. */
+static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask, const link_plan_t *p, lw_t *w)
 {
     int tables = tables_due(lk), send = tables && PEPFAP_RD_U8(&lk->cfg.profile->fitted);
+    uint16_t alt_ok;
     if (!(lk->state & LS_STARTED))
         lw_raw32(w, FBA_OBJECT_START_CODE);
     w->emul = 0; /* the real one does not count */
@@ -293,12 +300,13 @@ static void write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask, con
     else
         lw_raw(w, 0u, 1);
     lw_raw(w, (uint16_t)fap_quant(lk), 7); /* is_time_code 0, skip_frames 0, fap_quant */
-    write_masks(w, mask, p->alt_group);
+    alt_ok = write_masks(w, mask, p->alt_group);
     lw_raw(w, send ? 0xCu : 0u, 6); /* gender 0, coding_type 0; send I max, I min only */
     if (send) {
         write_table(w, lk, mask, 1);
         write_table(w, lk, mask, 0);
     }
+    return alt_ok;
 }
 
 static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t *sym, uint8_t *clamped)
@@ -477,6 +485,7 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
  * window after the segment (seg_window()). */
 typedef struct {
     int r;
+    uint16_t alt_ok; /* write_masks() */
     uint8_t emul, window;
 } pass_t;
 
@@ -485,7 +494,7 @@ static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, 
                       lw_t *w, uint8_t *out, size_t cap, pass_t *res)
 {
     lw_init(w, out, cap, lk->acc, lk->nacc);
-    write_preamble(lk, f->mask, p, w);
+    res->alt_ok = write_preamble(lk, f->mask, p, w);
     res->r = write_segment(lk, f, p, w);
     res->emul = w->emul;
     res->window = seg_window(w->run);
@@ -516,11 +525,11 @@ static int next_nudge(link_plan_t *p)
     return 1;
 }
 
-/* After a start-code emulation: the next group (after g) whose mask has type 0 or 3, as
- * fba_enc.c run_plan(); 0 when there is none. */
-static unsigned next_alt_group(const uint8_t *mask, unsigned g)
+/* After a start-code emulation: the next group (after g) whose mask has type 0 or 3 (bit g of
+ * alt_ok), as fba_enc.c run_plan(); 0 when there is none. */
+static unsigned next_alt_group(uint16_t alt_ok, unsigned g)
 {
-    while (++g <= PEPFAP_NUM_FAP_GROUPS && fba_group_mask_type(mask, g) == 1u)
+    while (++g <= PEPFAP_NUM_FAP_GROUPS && !(alt_ok & PEPFAP_RD_U16(&pow2_tab[g])))
         ;
     return g <= PEPFAP_NUM_FAP_GROUPS ? g : 0u;
 }
@@ -540,7 +549,7 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
         }
         if (res->emul && res->window != 0xFFu) { /* emulation in the frame (SPEC.md 7.1) */
             if (!p->nudging) {
-                p->alt_group = (uint8_t)next_alt_group(f->mask, p->alt_group);
+                p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
                 if (p->alt_group != 0u)
                     continue;
                 p->nudge_first = 1;
@@ -638,7 +647,7 @@ pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t c
     if (!integrity && stuffing_trips(link->watch, link->nacc)) {
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
         const link_plan_t p = {0, 0, 0, 0, 0};
-        write_preamble(link, none, &p, &w);
+        (void)write_preamble(link, none, &p, &w);
         lw_coded(&w, 0x4000u, 2); /* the flush of an empty segment: 0, then the owed 1 */
     } else if (!(link->state & LS_STARTED)) {
         lw_raw32(&w, FBA_OBJECT_START_CODE);
