@@ -435,7 +435,67 @@ uint16_t fba_arith_dec_divmod_small(uint16_t x, uint8_t n, uint16_t *rem) /* for
     return divmod_small(x, n, rem);
 }
 
-pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)
+static pepfap_err_t uniform_wide(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out);
+
+/* The uniform symbol for n = 2..255 (the demo link's intra ranges at fap_quant 8: every symbol)
+ * on registers known to be 16-bit with low <= code <= high, length = high - low + 1 in
+ * 1..65536 (65536: the first symbol of a segment). u = code - low, x = t * n - 1 = u * n + n - 1:
+ *   cum = floor(x / length) < n < 2^8: length = 2^16 gives x >> 16; else x < length * 2^8, so
+ *   x >> 8 < length and 8 restoring steps shift the low byte through (the quotient bits come in
+ *   at the bottom as the dividend bits leave: a 16-bit remainder, a carry and one byte);
+ *   a, b = divmod(length, n) as divmod(length - 1, n) plus one (length itself may be 2^16);
+ *   then the offsets as in fba_arith_dec_uniform() below, b * cum < n^2 < 2^16.
+ * 8-bit operands where they fit: avr-gcc multiplies 8 x 8 and 8 x 16 bits in line. */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* its own frame: the 16-bit state in registers, no 32-bit spills */
+#endif
+static pepfap_err_t uniform_small(fba_arith_dec_t *ad, fba_bitr_t *r, uint8_t n, uint16_t *cum_out)
+{
+    uint16_t low = (uint16_t)ad->low, code = (uint16_t)ad->code, high = (uint16_t)ad->high;
+    uint16_t lm1, u, a, b, q, rem, lo_off, hi_off;
+    uint8_t cum;
+    uint32_t x;
+    /* all three registers 16-bit and low <= code <= high, else the general path */
+    if ((ad->low | ad->high | ad->code) > 0xFFFFu || low > code || code > high)
+        return uniform_wide(ad, r, n, cum_out);
+    lm1 = (uint16_t)(high - low);
+    u = (uint16_t)(code - low);
+    /* x = u * n + n - 1 < 2^24: the top 16 bits and the low byte apart */
+    x = (uint32_t)u * n + (uint8_t)(n - 1u);
+    if (lm1 == 0xFFFFu) {
+        cum = (uint8_t)(x >> 16);
+    } else {
+        uint16_t length = (uint16_t)(lm1 + 1u), rm = (uint16_t)(x >> 8);
+        uint8_t bits = (uint8_t)x, i;
+        for (i = 0; i < 8u; i++) {
+            uint8_t top = (uint8_t)(rm >> 15); /* the remainder's 17th bit after the shift */
+            rm = (uint16_t)((uint16_t)(rm << 1) | (uint8_t)(bits >> 7));
+            bits = (uint8_t)(bits << 1);
+            if (top || rm >= length) {
+                rm = (uint16_t)(rm - length); /* mod 2^16: the true remainder is < length */
+                bits |= 1u;
+            }
+        }
+        cum = bits;
+    }
+    a = divmod_small(lm1, n, &b);
+    if (++b == n) { /* length = (lm1 + 1) = a * n + b */
+        b = 0;
+        a++;
+    }
+    q = divmod_small((uint16_t)((uint8_t)b * cum), n, &rem);
+    lo_off = (uint16_t)((uint16_t)(a * cum) + q);
+    hi_off = (uint16_t)(lo_off + a + ((uint16_t)(rem + b) >= n ? 1u : 0u));
+    *cum_out = cum;
+    /* 16-bit sums: the true low' and high' lie in [low, high] */
+    return renorm16(ad, r, (uint16_t)(low + lo_off), (uint16_t)(low - 1u + hi_off), code);
+}
+
+/* Every other n and state (see above). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* so that fba_arith_dec_uniform() is a test and a jump, no frame */
+#endif
+static pepfap_err_t uniform_wide(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)
 {
     uint16_t low, high, code, length, t, ns, one, half, cum, a, b, q, rem, lo_off, hi_off;
     uint8_t k;
@@ -464,21 +524,24 @@ pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t 
     cum = (uint16_t)div_steps((uint32_t)t * ns - one, length, k);
     if (cum >= n)
         return PEPFAP_ERR_SYMBOL; /* not reached: t <= length */
-    if (n >= 2u && n < 256u) { /* by the reciprocal: no steps */
-        a = divmod_small(length, (uint8_t)n, &b);
-        q = divmod_small((uint16_t)((unsigned)b * cum), (uint8_t)n, &rem); /* b * cum < n^2 < 2^16 */
-    } else {
-        /* a, b = divmod(length, n): length * 2^(k-1) < n * 2^16, 17 - k steps */
-        x = div_steps((uint32_t)length * half, n, (uint8_t)(17u - k));
-        a = (uint16_t)x;
-        b = (uint16_t)(x >> 16);
-        /* Q, R = divmod(b * cum, n): b * cum * 2^(16-k) < n * 2^16, k steps */
-        x = div_steps((uint32_t)b * (uint16_t)(cum * one), n, k);
-        q = (uint16_t)x;
-        rem = (uint16_t)(x >> 16);
-    }
+    /* (n < 256 took uniform_small()) a, b = divmod(length, n): length * 2^(k-1) < n * 2^16,
+     * 17 - k steps */
+    x = div_steps((uint32_t)length * half, n, (uint8_t)(17u - k));
+    a = (uint16_t)x;
+    b = (uint16_t)(x >> 16);
+    /* Q, R = divmod(b * cum, n): b * cum * 2^(16-k) < n * 2^16, k steps */
+    x = div_steps((uint32_t)b * (uint16_t)(cum * one), n, k);
+    q = (uint16_t)x;
+    rem = (uint16_t)(x >> 16);
     lo_off = (uint16_t)(a * cum + q);
     hi_off = (uint16_t)(lo_off + a + ((uint32_t)rem + b >= n ? 1u : 0u));
     *cum_out = cum;
     return renorm16(ad, r, (uint16_t)(low + lo_off), (uint16_t)(low - 1u + hi_off), code);
+}
+
+pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)
+{
+    if (n >= 2u && n < 256u)
+        return uniform_small(ad, r, (uint8_t)n, cum_out);
+    return uniform_wide(ad, r, n, cum_out);
 }

@@ -25,7 +25,11 @@
 #define SC_PLANE_OLD FBA_OLD_PLANE_START_CODE
 #define SC_END FBA_END_CODE
 
-enum { ST_HUNT = 0, ST_SYNCED = 1 };
+/* ST_CLEAN: hunting with the stream state just reset (init, an end code) and untouched since:
+ * an object start code found then needs no second reset (issue 11: the two memsets were 4,000
+ * cycles of the receiver's first frame). Any decode attempt leaves ST_CLEAN (ST_SYNCED), and
+ * fail() hunts in ST_HUNT. */
+enum { ST_HUNT = 0, ST_SYNCED = 1, ST_CLEAN = 2 };
 typedef enum { HUNT_MORE = 0, HUNT_SYNCED, HUNT_END } hunt_t; /* hunt()'s results */
 
 #define NUM_PARAMS (FBA_NUM_SUB + FBA_NUM_LL) /* model index: sub-values 0..6, then FAP 3..68 */
@@ -956,8 +960,8 @@ static pepfap_err_t core_init(core_t *dec, const pepfap_fba_dec_config_t *cfg, c
     dec->level = level;
     memcpy(dec->keep, keep, sizeof dec->keep);
     dec->keep[PEPFAP_MASK_BYTES - 1u] &= 0x0Fu; /* FAPs 1..68 */
-    dec->state = ST_HUNT;
     reset_stream_state(dec);
+    dec->state = ST_CLEAN;
     return PEPFAP_OK;
 }
 
@@ -1104,11 +1108,13 @@ static hunt_t hunt(core_t *dec)
             dec->pos = (i + 4u) * 8u;
             dec->stats.end_codes++;
             reset_stream_state(dec);
+            dec->state = ST_CLEAN;
             res = HUNT_END;
             break;
         }
         if (c == (SC_OBJECT & 0xFFu) || c == (SC_OBJECT_OLD & 0xFFu)) {
-            reset_stream_state(dec);
+            if (dec->state != ST_CLEAN)
+                reset_stream_state(dec);
             dec->pos = (i + 4u) * 8u;
             dec->state = ST_SYNCED;
             dec->after_plane_code = 0;
@@ -1160,8 +1166,14 @@ static void advance_time(core_t *dec, const frame_hdr_t *h, pepfap_fba_dec_info_
     } else {
         /* period = 16000 / rate16 ms (x 1001/1000 with frequency_offset), kept exact. */
         uint32_t rem = dec->time_rem + frames * (dec->rate_offset ? 16016u : 16000u);
-        dec->time_ms += rem / rate16;
-        dec->time_rem = (uint16_t)(rem % rate16);
+        if (rem <= 0xFFFFu) { /* the usual frames <= 3 (time_rem < rate16 < 2^12): a 16-bit
+                                 division, a third of libgcc's 32-bit one on AVR */
+            dec->time_ms += (uint16_t)rem / (uint16_t)rate16;
+            dec->time_rem = (uint16_t)((uint16_t)rem % (uint16_t)rate16);
+        } else {
+            dec->time_ms += rem / rate16;
+            dec->time_rem = (uint16_t)(rem % rate16);
+        }
     }
     dec->number += frames;
     dec->emitted_any = 1;
@@ -1341,7 +1353,7 @@ static step_t drop(core_t *dec, pepfap_err_t e, uint32_t hunt_from, pepfap_err_t
 static step_t stage_sync(core_t *dec, pepfap_err_t *res)
 {
     hunt_t hr;
-    if (dec->state != ST_HUNT)
+    if (dec->state == ST_SYNCED)
         return STEP_NEXT;
     hr = hunt(dec);
     if (hr == HUNT_MORE && !dec->finished)
@@ -1391,8 +1403,8 @@ static step_t stage_boundary(core_t *dec, fba_bitr_t *r, uint32_t *frame_start, 
     } else if (v == SC_END) {
         dec->pos = a + 32u;
         dec->stats.end_codes++;
-        dec->state = ST_HUNT;
         reset_stream_state(dec);
+        dec->state = ST_CLEAN;
         *res = PEPFAP_END;
         return STEP_RETURN;
     } else if (integrity) { /* every integrity frame has its start code */

@@ -302,6 +302,66 @@ static void small_divisions_are_exact(void **state)
         }
 }
 
+/* One uniform symbol of n at low / high / code on buf from bit pos (zero run z) against the
+ * plain formulas: cum, result, registers, position and flags. */
+static void one_uniform(const uint8_t *buf, uint32_t nbytes, uint32_t pos, unsigned z, uint32_t low,
+                        uint32_t high, uint32_t code, uint16_t n)
+{
+    fba_bitr_t r;
+    ref_bitr_t rr;
+    fba_arith_dec_t ad;
+    ref_ad_t ra;
+    uint16_t cum = 0xFFFFu;
+    int32_t t2;
+    int c2;
+    pepfap_err_t c1;
+    fba_bitr_init(&r, buf, nbytes, pos);
+    r.zero_run = (uint8_t)z;
+    rr.data = buf, rr.end = nbytes * 8u, rr.pos = pos, rr.short_read = 0, rr.zero_run = z;
+    ad.low = ra.low = low, ad.high = ra.high = high, ad.code = ra.code = code;
+    c1 = fba_arith_dec_uniform(&ad, &r, n, &cum);
+    t2 = ref_target(&ra, n);
+    if (t2 < 0) {
+        assert_int_equal(c1, PEPFAP_ERR_SYMBOL);
+        return;
+    }
+    if (cum != (uint16_t)t2)
+        fail_msg("n %u low %lu high %lu code %lu: cum %u, plain %ld", n, (unsigned long)low, (unsigned long)high,
+                 (unsigned long)code, cum, (long)t2);
+    c2 = ref_consume(&ra, &rr, (uint32_t)t2 + 1u, (uint32_t)t2, n);
+    assert_int_equal(c1, c2 == 0 ? PEPFAP_OK : PEPFAP_ERR_STUFFING);
+    same_state(&ad, &r, &ra, &rr);
+}
+
+/* The byte-sized uniform ranges (n = 2..255, uniform_small() in fba_arith_dec.c: the demo
+ * link's intra symbols) at every interval length a decoder holds between symbols (16385..65535
+ * after a renormalisation, 65536 after a reset) for every n, at code = low, code = high and a
+ * random code in between; the short lengths 1..16384 and stuffing (zero runs up to 22, data
+ * ending early) at random. */
+static void small_uniform_ranges_at_every_length(void **state)
+{
+    uint8_t buf[8];
+    uint32_t len;
+    unsigned n;
+    (void)state;
+    for (n = 2; n < 256u; n++) {
+        size_t i;
+        for (i = 0; i < sizeof buf; i++)
+            buf[i] = (uint8_t)rnd();
+        for (len = 16385u; len <= 65536u; len++) {
+            uint32_t low = rnd() % (65537u - len), high = low + len - 1u, pos = rnd() % 8u;
+            one_uniform(buf, sizeof buf, pos, 0, low, high, low, (uint16_t)n);
+            one_uniform(buf, sizeof buf, pos, 0, low, high, high, (uint16_t)n);
+            one_uniform(buf, sizeof buf, pos, rnd() % 7u, low, high, low + rnd() % len, (uint16_t)n);
+        }
+        for (len = 1; len <= 16384u; len += 1u + rnd() % 16u) {
+            uint32_t low = rnd() % (65537u - len), nb = 1u + rnd() % sizeof buf;
+            fill(buf, sizeof buf);
+            one_uniform(buf, nb, rnd() % 16u, rnd() % 23u, low, low + len - 1u, low + rnd() % len, (uint16_t)n);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -309,6 +369,7 @@ int main(void)
         cmocka_unit_test(uniform_symbols_match_the_plain_formulas),
         cmocka_unit_test(longest_renormalisations_at_every_zero_run),
         cmocka_unit_test(small_divisions_are_exact),
+        cmocka_unit_test(small_uniform_ranges_at_every_length),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
