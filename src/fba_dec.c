@@ -740,39 +740,48 @@ static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t 
     return check_tables(dec, r, h);
 }
 
-/* Commits an accepted intra frame's ranges: the defaults where due (spec 5.5, 14.4), then its
- * tables over the FAPs they code. */
+/* The default entries (spec 5.5, 14.4) at the frame's fap_quant of every FAP 3..68: of table
+ * pair 0 (intra: bytes 0, 1 and the low nibble of byte 4) if due0, of pair 1 (inter: bytes 2, 3,
+ * the high nibble) if due1. One pass with pointers moved along, both pairs at once when both are
+ * due (the first frame of a stream: issue 11, the receiver's slowest frame); the frame's own
+ * tables are committed over them afterwards. */
+static void commit_defaults(core_t *dec, int due0, int due1)
+{
+    const uint8_t *d0 = default_codes[0], *d1 = default_codes[1];
+    uint8_t *b = dec->range[0];
+    uint8_t qlo = rg_lo(0, dec->fap_quant), hi = rg_hi_all(dec->fap_quant), i;
+    uint8_t e = (uint8_t)(due0 ? 0u : 2u), nib = (uint8_t)(due0 ? 0x0Fu : 0xF0u);
+    if (due0 && due1) {
+        for (i = 0; i < PEPFAP_FBADEC_NUM_LL; i++, b += PEPFAP_FBADEC_RANGE_BYTES, d0++, d1++) {
+            uint8_t lo0 = (uint8_t)(PEPFAP_RD_U8(d0) | qlo), lo1 = (uint8_t)(PEPFAP_RD_U8(d1) | qlo);
+            b[0] = lo0; /* rg_lo(code, fap_quant): the default codes are <= 31 */
+            b[1] = lo0;
+            b[2] = lo1;
+            b[3] = lo1;
+            b[4] = hi;
+        }
+        return;
+    }
+    if (!due0 && !due1)
+        return;
+    hi &= nib;
+    if (!due0)
+        d0 = d1;
+    for (i = 0; i < PEPFAP_FBADEC_NUM_LL; i++, b += PEPFAP_FBADEC_RANGE_BYTES, d0++) {
+        uint8_t lo = (uint8_t)(PEPFAP_RD_U8(d0) | qlo);
+        b[e] = lo;
+        b[e + 1u] = lo;
+        b[4] = (uint8_t)((b[4] & (uint8_t)~nib) | hi);
+    }
+}
+
+/* Commits an accepted intra frame's ranges: the defaults where due, then its tables over the
+ * FAPs they code. */
 static void commit_ranges(core_t *dec, const frame_hdr_t *h)
 {
-    unsigned t, idx, e;
+    unsigned e;
     uint8_t store[4], n;
-    uint8_t hi_all = rg_hi_all(dec->fap_quant);
-    for (t = 0; t < 2u; t++) {
-        /* a coded FAP's entry that the frame's own table sets right after is not defaulted
-         * first (the same entries in the end, fewer writes: the first frame of a stream) */
-        unsigned both = h->table_at[2u * t] && h->table_at[2u * t + 1u];
-        if (!rg_defaults_due(dec, t))
-            continue;
-        /* both entries of the pair at once (bytes 2t, 2t + 1 and a nibble of byte 4), the mask
-         * bit moved along instead of shifted out per FAP */
-        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
-        uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), nib = (uint8_t)(t ? 0xF0u : 0x0Fu);
-        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-            uint8_t *b = dec->range[idx - FBA_FIRST_LL], lo;
-            uint8_t coded = *m & bit;
-            bit = (uint8_t)(bit << 1);
-            if (!bit) {
-                bit = 1u;
-                m++;
-            }
-            if (both && coded)
-                continue;
-            lo = rg_lo(fba_dec_default_v(idx, t), dec->fap_quant);
-            b[2u * t] = lo;
-            b[2u * t + 1u] = lo;
-            b[4] = (uint8_t)((b[4] & (uint8_t)~nib) | (hi_all & nib));
-        }
-    }
+    commit_defaults(dec, rg_defaults_due(dec, 0), rg_defaults_due(dec, 1));
     for (e = 0, n = 0; e < 4u; e++) /* the tables sent, in stream order */
         if (h->table_at[e])
             store[n++] = (uint8_t)e;
