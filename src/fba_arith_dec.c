@@ -435,38 +435,33 @@ uint16_t fba_arith_dec_divmod_small(uint16_t x, uint8_t n, uint16_t *rem) /* for
     return divmod_small(x, n, rem);
 }
 
-static pepfap_err_t uniform_wide(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out);
-
-/* The uniform symbol for n = 2..255 (the demo link's intra ranges at fap_quant 8: every symbol)
- * on registers known to be 16-bit with low <= code <= high, length = high - low + 1 in
+/* The narrowing of a uniform symbol of n = 2..255 (the demo link's intra ranges at fap_quant 8:
+ * every symbol) on 16-bit registers with low <= code <= high, length = high - low + 1 in
  * 1..65536 (65536: the first symbol of a segment). u = code - low, x = t * n - 1 = u * n + n - 1:
  *   cum = floor(x / length) < n < 2^8: length = 2^16 gives x >> 16; else x < length * 2^8, so
  *   x >> 8 < length and 8 restoring steps shift the low byte through (the quotient bits come in
  *   at the bottom as the dividend bits leave: a 16-bit remainder, a carry and one byte);
  *   a, b = divmod(length, n) as divmod(length - 1, n) plus one (length itself may be 2^16);
  *   then the offsets as in fba_arith_dec_uniform() below, b * cum < n^2 < 2^16.
- * 8-bit operands where they fit: avr-gcc multiplies 8 x 8 and 8 x 16 bits in line. */
+ * x from two 8 x 8-bit products (u's bytes times n: avr-gcc multiplies those in line).
+ * Returns cum; *nlow, *nhigh: the bounds of the symbol (16-bit sums: they lie in [low, high]). */
 #if defined(__GNUC__)
-__attribute__((noinline)) /* its own frame: the 16-bit state in registers, no 32-bit spills */
+__attribute__((always_inline))
 #endif
-static pepfap_err_t uniform_small(fba_arith_dec_t *ad, fba_bitr_t *r, uint8_t n, uint16_t *cum_out)
+static inline uint8_t narrow_small(uint16_t low, uint16_t high, uint16_t code, uint8_t n, uint16_t *nlow,
+                                   uint16_t *nhigh)
 {
-    uint16_t low = (uint16_t)ad->low, code = (uint16_t)ad->code, high = (uint16_t)ad->high;
-    uint16_t lm1, u, a, b, q, rem, lo_off, hi_off;
-    uint8_t cum;
-    uint32_t x;
-    /* all three registers 16-bit and low <= code <= high, else the general path */
-    if ((ad->low | ad->high | ad->code) > 0xFFFFu || low > code || code > high)
-        return uniform_wide(ad, r, n, cum_out);
-    lm1 = (uint16_t)(high - low);
-    u = (uint16_t)(code - low);
-    /* x = u * n + n - 1 < 2^24: the top 16 bits and the low byte apart */
-    x = (uint32_t)u * n + (uint8_t)(n - 1u);
+    uint16_t lm1 = (uint16_t)(high - low), u = (uint16_t)(code - low);
+    uint16_t a, b, q, rem, lo_off, hi_off;
+    /* x = u * n + n - 1 = xh * 2^8 + xl: xl = (u & 0xFF) * n + n - 1 <= 65279, then its carry */
+    uint16_t xl = (uint16_t)((unsigned)(uint8_t)u * n + (unsigned)n - 1u);
+    uint16_t rm = (uint16_t)((unsigned)(uint8_t)(u >> 8) * n + (unsigned)(xl >> 8)); /* x >> 8 */
+    uint8_t bits = (uint8_t)xl, cum;
     if (lm1 == 0xFFFFu) {
-        cum = (uint8_t)(x >> 16);
+        cum = (uint8_t)(rm >> 8); /* x >> 16 */
     } else {
-        uint16_t length = (uint16_t)(lm1 + 1u), rm = (uint16_t)(x >> 8);
-        uint8_t bits = (uint8_t)x, i;
+        uint16_t length = (uint16_t)(lm1 + 1u);
+        uint8_t i;
         for (i = 0; i < 8u; i++) {
             uint8_t top = (uint8_t)(rm >> 15); /* the remainder's 17th bit after the shift */
             rm = (uint16_t)((uint16_t)(rm << 1) | (uint8_t)(bits >> 7));
@@ -486,28 +481,136 @@ static pepfap_err_t uniform_small(fba_arith_dec_t *ad, fba_bitr_t *r, uint8_t n,
     q = divmod_small((uint16_t)((uint8_t)b * cum), n, &rem);
     lo_off = (uint16_t)((uint16_t)(a * cum) + q);
     hi_off = (uint16_t)(lo_off + a + ((uint16_t)(rem + b) >= n ? 1u : 0u));
-    *cum_out = cum;
-    /* 16-bit sums: the true low' and high' lie in [low, high] */
-    return renorm16(ad, r, (uint16_t)(low + lo_off), (uint16_t)(low - 1u + hi_off), code);
+    *nlow = (uint16_t)(low + lo_off);
+    *nhigh = (uint16_t)(low - 1u + hi_off);
+    return cum;
 }
 
-/* Every other n and state (see above). */
+/* ---- runs of byte-sized uniform symbols (fba_fast_*, fba_dec_internal.h) ---------------------
+ * The state of a run is 16-bit: registers, a byte pointer and a bit offset; a symbol is the
+ * narrowing above and a renormalisation that takes its bits from one 16-bit window S of the
+ * input (a symbol takes at most 16 coded bits, and with a zero run of at most FBA_STUFF_RUN - 16
+ * no stuffing bit can come among them, so they are the next raw bits). */
+int fba_fast_start(fba_fast_ad_t *f, const fba_arith_dec_t *ad, const fba_bitr_t *r)
+{
+    uint32_t bytes = r->end >> 3;
+    if ((ad->low | ad->high | ad->code) > 0xFFFFu || ad->low > ad->code || ad->code > ad->high ||
+        r->pos >= r->end || bytes > 0xFFFFu || (r->end & 7u))
+        return 0;
+    f->p = r->data + (r->pos >> 3);
+    f->end = r->data + bytes;
+    f->off = (uint8_t)(r->pos & 7u);
+    f->zero_run = r->zero_run;
+    f->low = (uint16_t)ad->low;
+    f->high = (uint16_t)ad->high;
+    f->code = (uint16_t)ad->code;
+    return 1;
+}
+
+void fba_fast_end(const fba_fast_ad_t *f, fba_arith_dec_t *ad, fba_bitr_t *r)
+{
+    r->pos = (uint32_t)(uint16_t)(f->p - r->data) * 8u + f->off;
+    r->zero_run = f->zero_run;
+    ad->low = f->low;
+    ad->high = f->high;
+    ad->code = f->code;
+}
+
+static const uint8_t pow2_8[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
+
+/* The 16 raw bits from f->p / f->off, 0 for bits past the data; *avail: how many are there
+ * (16 when all are). Three bytes moved left by off with multiplies (no shift loop). */
+static uint16_t fast_window(const fba_fast_ad_t *f, uint8_t *avail)
+{
+    const uint8_t *p = f->p;
+    uint8_t k = PEPFAP_RD_U8(&pow2_8[f->off]), left = 3;
+    uint16_t s;
+    if (f->end - p < 3) { /* the last bytes: only those there are read */
+        left = (uint8_t)(f->end - p);
+        *avail = (uint8_t)(8u * left - f->off);
+        s = (uint16_t)((unsigned)(left ? p[0] : 0u) << 8);
+        if (left > 1u)
+            s = (uint16_t)(s | p[1]);
+        return (uint16_t)(s * k); /* wraps mod 2^16: the bits moved out are consumed ones */
+    }
+    *avail = 16;
+    s = (uint16_t)((uint16_t)(((unsigned)p[0] << 8) | p[1]) * k);
+    return (uint16_t)(s | (uint16_t)((uint16_t)(p[2] * k) >> 8));
+}
+
+uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint8_t n)
+{
+    uint16_t low, high, code = f->code, s;
+    uint8_t cum = narrow_small(f->low, f->high, code, n, &low, &high), m = 0, zr = f->zero_run, avail;
+    s = fast_window(f, &avail);
+    /* renorm16()'s loop with S as the bit source */
+    for (;;) {
+        if ((uint8_t)((uint8_t)(low >> 8) ^ (uint8_t)(high >> 8)) & 0x80u) {
+            if (!(low & 0x4000u) || (high & 0x4000u))
+                break;
+            low = (uint16_t)(low - 0x4000u);
+            high = (uint16_t)(high - 0x4000u);
+            code = (uint16_t)(code - 0x4000u);
+        } else {
+            low &= 0x7FFFu;
+            high &= 0x7FFFu;
+            code &= 0x7FFFu;
+        }
+        low = (uint16_t)(low << 1);
+        high = (uint16_t)((uint16_t)(high << 1) | 1u);
+        code = (uint16_t)(code << 1);
+        if (s & 0x8000u) {
+            code |= 1u;
+            zr = 0;
+        } else {
+            zr++;
+        }
+        s = (uint16_t)(s << 1);
+        m++;
+    }
+    if (m > avail) /* it needs bits that are not there: the caller takes the general path */
+        return 0xFFFFu;
+    m = (uint8_t)(m + f->off);
+    f->p += m >> 3;
+    f->off = (uint8_t)(m & 7u);
+    f->zero_run = zr;
+    f->low = low;
+    f->high = high;
+    f->code = code;
+    return cum;
+}
+
+/* The three functions below are out of line so that fba_arith_dec_uniform() keeps no frame
+ * while the general path runs (the deepest stack of the receiver goes through it: measured). */
 #if defined(__GNUC__)
-__attribute__((noinline)) /* so that fba_arith_dec_uniform() is a test and a jump, no frame */
+#define UNIFORM_OUT_OF_LINE __attribute__((noinline))
+#else
+#define UNIFORM_OUT_OF_LINE
 #endif
-static pepfap_err_t uniform_wide(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)
+
+/* States and n outside the proven ranges of uniform_k(): the general path. */
+UNIFORM_OUT_OF_LINE static int uniform_is_general(const fba_arith_dec_t *ad, uint16_t n)
+{
+    return ad->high > FBA_TOP || ad->low > ad->code || ad->code > ad->high || n == 0u || n > 4095u ||
+           (ad->low == 0u && ad->high == FBA_TOP);
+}
+
+UNIFORM_OUT_OF_LINE static pepfap_err_t uniform_general(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n,
+                                                        uint16_t *cum_out)
+{
+    int32_t c = fba_arith_dec_target(ad, n);
+    if (c < 0)
+        return (pepfap_err_t)c;
+    *cum_out = (uint16_t)c;
+    return fba_arith_dec_consume(ad, r, (uint32_t)c + 1u, (uint32_t)c, n);
+}
+
+UNIFORM_OUT_OF_LINE static pepfap_err_t uniform_k(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n,
+                                                  uint16_t *cum_out)
 {
     uint16_t low, high, code, length, t, ns, one, half, cum, a, b, q, rem, lo_off, hi_off;
     uint8_t k;
     uint32_t x;
-    if (ad->high > FBA_TOP || ad->low > ad->code || ad->code > ad->high || n == 0u || n > 4095u ||
-        (ad->low == 0u && ad->high == FBA_TOP)) {
-        int32_t c = fba_arith_dec_target(ad, n); /* the general path */
-        if (c < 0)
-            return (pepfap_err_t)c;
-        *cum_out = (uint16_t)c;
-        return fba_arith_dec_consume(ad, r, (uint32_t)c + 1u, (uint32_t)c, n);
-    }
     low = (uint16_t)ad->low;
     high = (uint16_t)ad->high;
     code = (uint16_t)ad->code;
@@ -524,8 +627,7 @@ static pepfap_err_t uniform_wide(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n,
     cum = (uint16_t)div_steps((uint32_t)t * ns - one, length, k);
     if (cum >= n)
         return PEPFAP_ERR_SYMBOL; /* not reached: t <= length */
-    /* (n < 256 took uniform_small()) a, b = divmod(length, n): length * 2^(k-1) < n * 2^16,
-     * 17 - k steps */
+    /* a, b = divmod(length, n): length * 2^(k-1) < n * 2^16, 17 - k steps */
     x = div_steps((uint32_t)length * half, n, (uint8_t)(17u - k));
     a = (uint16_t)x;
     b = (uint16_t)(x >> 16);
@@ -541,7 +643,7 @@ static pepfap_err_t uniform_wide(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n,
 
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)
 {
-    if (n >= 2u && n < 256u)
-        return uniform_small(ad, r, (uint8_t)n, cum_out);
-    return uniform_wide(ad, r, n, cum_out);
+    if (uniform_is_general(ad, n))
+        return uniform_general(ad, r, n, cum_out);
+    return uniform_k(ad, r, n, cum_out);
 }

@@ -449,16 +449,17 @@ static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec
 }
 
 /* One coded low-level FAP: its symbol, then what a complete symbol settles (the inter model,
- * the intra legality, the kept level). */
-static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h, ll_walk_t *w)
+ * the intra legality, the kept level). Intra frames: lo, hi, cur from ll_intra_range(). */
+static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h, ll_walk_t *w,
+                              int16_t lo, int16_t hi, uint8_t cur)
 {
-    int16_t q, lo, hi; /* levels: |lo|, |hi| <= 1860 and lo <= q <= hi (16 bits: the stack) */
+    /* levels: |lo|, |hi| <= 1860 and lo <= q <= hi (16 bits: the stack); intra: the range and cur
+     * (both range entries at the frame's fap_quant) from ll_intra_range() */
+    int16_t q;
     uint16_t s;
     pepfap_err_t e;
-    uint8_t cur = 1; /* intra: both range entries are at the frame's fap_quant */
     if (h->is_intra) {
         uint16_t cum;
-        cur = ll_intra_range(dec, h, w, &lo, &hi);
         e = fba_arith_dec_uniform(ad, r, (uint16_t)(hi - lo + 1), &cum);
         s = (uint16_t)((uint16_t)(hi - lo) - cum);
         q = (int16_t)((int16_t)s + lo);
@@ -488,6 +489,51 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     w->coded++;
     w->tab_off = (uint16_t)(w->tab_off + 5u);
     return PEPFAP_OK;
+}
+
+/* Intra frames: the coded FAP w->idx (its range lo, hi, cur from ll_intra_range(), 2..255
+ * levels) and the coded FAPs after it, their symbols as a run of fba_fast_uniform() on a 16-bit
+ * copy of the decoder state (fba_dec_internal.h), while each range has 2..255 levels and the
+ * run may go on (fba_fast_ready(): no stuffing can come; a symbol that would read past the data
+ * is left to ll_symbol(), so no resume point is needed here). The same per FAP as ll_symbol().
+ * Returns with the state written back, past the last FAP or at the first coded FAP it does not
+ * decode (ll_symbol() then does that one). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* the general symbol path never runs inside it: the stack is measured */
+#endif
+static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, const frame_hdr_t *h,
+                                ll_walk_t *w, int16_t lo, int16_t hi, uint8_t cur)
+{
+    fba_fast_ad_t f;
+    pepfap_err_t e = PEPFAP_OK;
+    if (!fba_fast_start(&f, ad, r))
+        return PEPFAP_OK;
+    for (;;) {
+        uint16_t n = (uint16_t)(hi - lo + 1), c;
+        int16_t q;
+        if (n < 2u || n > 255u || !fba_fast_ready(&f))
+            break;
+        c = fba_fast_uniform(&f, (uint8_t)n);
+        if (c == 0xFFFFu) /* short of bits */
+            break;
+        q = (int16_t)(hi - (int16_t)c); /* symbol + lo */
+        if (!cur && !fba_dec_intra_legal(w->idx, q, dec->fap_quant)) { /* see ll_symbol() */
+            e = PEPFAP_ERR_VALUE;
+            break;
+        }
+        if (*w->km & w->bit)
+            dec->level[w->kept++] = q;
+        w->coded++;
+        w->tab_off = (uint16_t)(w->tab_off + 5u);
+        do /* the next coded FAP */
+            ll_walk_next(w);
+        while (w->idx < PEPFAP_NUM_FAPS && !(*w->gm & w->bit));
+        if (w->idx >= PEPFAP_NUM_FAPS)
+            break;
+        cur = ll_intra_range(dec, h, w, &lo, &hi);
+    }
+    fba_fast_end(&f, ad, r);
+    return e;
 }
 
 /* Raw bits one symbol reads at most: its renormalisation doubles the interval length (>= 1,
@@ -525,12 +571,27 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
     for (; w.idx < PEPFAP_NUM_FAPS; ll_walk_next(&w)) {
         if (!(*w.gm & w.bit))
             continue;
+        int16_t lo = 0, hi = 0;
+        uint8_t cur = 1, saved;
+        if (h->is_intra) {
+            cur = ll_intra_range(dec, h, &w, &lo, &hi);
+            if ((uint16_t)(hi - lo - 1) < 254u) { /* 2..255 levels: as many as a fast run takes */
+                uint8_t at = w.idx;
+                e = ll_fast_run(dec, &ad, r, h, &w, lo, hi, cur);
+                if (e != PEPFAP_OK)
+                    return e;
+                if (w.idx >= PEPFAP_NUM_FAPS)
+                    break;
+                if (w.idx != at) /* it stopped at a later FAP: that one's range */
+                    cur = ll_intra_range(dec, h, &w, &lo, &hi);
+            }
+        }
         /* The resume point is needed only if this symbol can run out of input: far from the
          * end of the bytes so far it cannot (SYMBOL_RAW_BITS_MAX), and the copy is saved. */
-        uint8_t saved = r->pos >= r->end || r->end - r->pos < 2u * SYMBOL_RAW_BITS_MAX;
+        saved = r->pos >= r->end || r->end - r->pos < 2u * SYMBOL_RAW_BITS_MAX;
         if (saved)
             save_resume(h, r, &ad, &w);
-        e = ll_symbol(dec, &ad, r, h, &w);
+        e = ll_symbol(dec, &ad, r, h, &w, lo, hi, cur);
         if (r->short_read)
             return saved ? PEPFAP_OK : PEPFAP_ERR_SYMBOL; /* not reached */
         if (e != PEPFAP_OK)

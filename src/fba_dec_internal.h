@@ -64,6 +64,28 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
  * that target() returns (the symbol is n - 1 - cum) and the consume() of that symbol, with the
  * same results, registers and bit positions for every state and input, errors included. */
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum);
+/* A run of uniform symbols of n = 2..255 (the intra symbols of the demo link) on a 16-bit copy of
+ * the decoder state (the low-level segment's loop, fba_dec.c): fba_fast_start() takes the state
+ * over if its registers are 16-bit with low <= code <= high, the data is whole bytes and there is
+ * some left (else 0: the per-symbol functions go on), fba_fast_end() writes it back.
+ * fba_fast_uniform() decodes one symbol, with the same results as fba_arith_dec_uniform(), and
+ * returns its cum, if f->zero_run <= FBA_STUFF_RUN - 16 (no stuffing bit can come: the caller
+ * checks fba_fast_ready() before each symbol); 0xFFFF with nothing changed if the symbol needs
+ * bits past the data (a short read: the general path decodes it). tests/test_fba_arith_dec.c
+ * checks runs against the plain formulas. */
+typedef struct {
+    const uint8_t *p, *end;  /* the byte of the next raw bit; the end of the data */
+    uint16_t low, high, code;
+    uint8_t off, zero_run;   /* the bit in *p (0: its MSB); the stuffing filter's zero run */
+} fba_fast_ad_t;
+int fba_fast_start(fba_fast_ad_t *f, const fba_arith_dec_t *ad, const fba_bitr_t *r);
+void fba_fast_end(const fba_fast_ad_t *f, fba_arith_dec_t *ad, fba_bitr_t *r);
+uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint8_t n);
+static inline int fba_fast_ready(const fba_fast_ad_t *f)
+{
+    return f->zero_run <= FBA_STUFF_RUN - 16u;
+}
+
 /* x / n (and x % n in *rem) for n in 2..255 by a reciprocal from a table (uniform()'s small
  * ranges); tests/test_fba_arith_dec.c checks every x and n. */
 uint16_t fba_arith_dec_divmod_small(uint16_t x, uint8_t n, uint16_t *rem);

@@ -303,9 +303,10 @@ static void small_divisions_are_exact(void **state)
 }
 
 /* One uniform symbol of n at low / high / code on buf from bit pos (zero run z) against the
- * plain formulas: cum, result, registers, position and flags. */
+ * plain formulas: cum, result, registers, position and flags; fast: by fba_fast_uniform() where
+ * it takes it (else fba_arith_dec_uniform(), as the low-level segment does). */
 static void one_uniform(const uint8_t *buf, uint32_t nbytes, uint32_t pos, unsigned z, uint32_t low,
-                        uint32_t high, uint32_t code, uint16_t n)
+                        uint32_t high, uint32_t code, uint16_t n, int fast)
 {
     fba_bitr_t r;
     ref_bitr_t rr;
@@ -319,7 +320,16 @@ static void one_uniform(const uint8_t *buf, uint32_t nbytes, uint32_t pos, unsig
     r.zero_run = (uint8_t)z;
     rr.data = buf, rr.end = nbytes * 8u, rr.pos = pos, rr.short_read = 0, rr.zero_run = z;
     ad.low = ra.low = low, ad.high = ra.high = high, ad.code = ra.code = code;
-    c1 = fba_arith_dec_uniform(&ad, &r, n, &cum);
+    if (fast) { /* fba_fast_uniform() where it takes the symbol */
+        fba_fast_ad_t f;
+        c1 = PEPFAP_OK;
+        if (fba_fast_start(&f, &ad, &r) && fba_fast_ready(&f) && (cum = fba_fast_uniform(&f, (uint8_t)n)) != 0xFFFFu)
+            fba_fast_end(&f, &ad, &r);
+        else
+            c1 = fba_arith_dec_uniform(&ad, &r, n, &cum);
+    } else {
+        c1 = fba_arith_dec_uniform(&ad, &r, n, &cum);
+    }
     t2 = ref_target(&ra, n);
     if (t2 < 0) {
         assert_int_equal(c1, PEPFAP_ERR_SYMBOL);
@@ -333,8 +343,8 @@ static void one_uniform(const uint8_t *buf, uint32_t nbytes, uint32_t pos, unsig
     same_state(&ad, &r, &ra, &rr);
 }
 
-/* The byte-sized uniform ranges (n = 2..255, uniform_small() in fba_arith_dec.c: the demo
- * link's intra symbols) at every interval length a decoder holds between symbols (16385..65535
+/* The byte-sized uniform ranges (n = 2..255, fba_fast_uniform() in fba_arith_dec.c: the demo
+ * link's intra symbols; at random codes also fba_arith_dec_uniform()) at every interval length a decoder holds between symbols (16385..65535
  * after a renormalisation, 65536 after a reset) for every n, at code = low, code = high and a
  * random code in between; the short lengths 1..16384 and stuffing (zero runs up to 22, data
  * ending early) at random. */
@@ -350,16 +360,90 @@ static void small_uniform_ranges_at_every_length(void **state)
             buf[i] = (uint8_t)rnd();
         for (len = 16385u; len <= 65536u; len++) {
             uint32_t low = rnd() % (65537u - len), high = low + len - 1u, pos = rnd() % 8u;
-            one_uniform(buf, sizeof buf, pos, 0, low, high, low, (uint16_t)n);
-            one_uniform(buf, sizeof buf, pos, 0, low, high, high, (uint16_t)n);
-            one_uniform(buf, sizeof buf, pos, rnd() % 7u, low, high, low + rnd() % len, (uint16_t)n);
+            one_uniform(buf, sizeof buf, pos, 0, low, high, low, (uint16_t)n, 1);
+            one_uniform(buf, sizeof buf, pos, 0, low, high, high, (uint16_t)n, 1);
+            one_uniform(buf, sizeof buf, pos, rnd() % 7u, low, high, low + rnd() % len, (uint16_t)n, (int)(len & 1u));
         }
         for (len = 1; len <= 16384u; len += 1u + rnd() % 16u) {
             uint32_t low = rnd() % (65537u - len), nb = 1u + rnd() % sizeof buf;
             fill(buf, sizeof buf);
-            one_uniform(buf, nb, rnd() % 16u, rnd() % 23u, low, low + len - 1u, low + rnd() % len, (uint16_t)n);
+            one_uniform(buf, nb, rnd() % 16u, rnd() % 23u, low, low + len - 1u, low + rnd() % len, (uint16_t)n, 1);
         }
     }
+}
+
+/* Runs of fba_fast_uniform() (the low-level segment's intra loop) from a reset decoder on random
+ * data with zero runs, n = 2..255, against the plain formulas after every symbol; where the run
+ * may not go on (fba_fast_ready(): zero run above FBA_STUFF_RUN - 16, fewer than 24 bits left)
+ * or where a symbol needs bits past the data (0xFFFF, nothing changed) a symbol through
+ * fba_arith_dec_uniform(), and the run starts again. */
+static void fast_runs_match_the_plain_formulas(void **state)
+{
+    uint8_t buf[64];
+    unsigned run, k, fast = 0, slow = 0, long_runs = 0, short_runs = 0;
+    (void)state;
+    for (run = 0; run < 3000u; run++) {
+        fba_bitr_t r;
+        ref_bitr_t rr;
+        fba_arith_dec_t ad;
+        ref_ad_t ra;
+        fba_fast_ad_t f;
+        uint32_t nbytes = 3u + rnd() % (sizeof buf - 3u), pos = rnd() % 16u;
+        int on;
+        fill(buf, sizeof buf);
+        if (run % 3u == 0u) /* long zero runs: the run must hand over to the stuffing filter */
+            memset(buf + rnd() % 32u, 0, 4u + rnd() % 8u);
+        fba_bitr_init(&r, buf, nbytes, pos);
+        rr.data = buf, rr.end = nbytes * 8u, rr.pos = pos, rr.short_read = 0, rr.zero_run = 0;
+        assert_int_equal(fba_arith_dec_reset(&ad, &r), PEPFAP_OK);
+        ra.low = 0, ra.high = 65535u, ra.code = 0;
+        for (k = 0; k < 16u; k++) {
+            unsigned b;
+            assert_int_equal(ref_coded(&rr, &b), 0);
+            ra.code = (ra.code << 1) | b;
+        }
+        on = fba_fast_start(&f, &ad, &r);
+        for (k = 0; k < 80u; k++) {
+            uint16_t n = (uint16_t)(2u + rnd() % 254u), cum;
+            int32_t t2 = ref_target(&ra, n);
+            int c2;
+            pepfap_err_t c1 = PEPFAP_OK;
+            assert_true(t2 >= 0);
+            int was_fast = on && fba_fast_ready(&f);
+            if (was_fast) { /* the run goes on; its state is compared through a copy */
+                fba_fast_ad_t before = f;
+                cum = fba_fast_uniform(&f, (uint8_t)n);
+                if (cum == 0xFFFFu) { /* short of bits: nothing changed, the general path */
+                    assert_memory_equal(&before, &f, sizeof f);
+                    was_fast = 0;
+                    short_runs++;
+                } else {
+                    fba_fast_end(&f, &ad, &r);
+                    fast++;
+                }
+            }
+            if (!was_fast) {
+                if (on)
+                    fba_fast_end(&f, &ad, &r);
+                c1 = fba_arith_dec_uniform(&ad, &r, n, &cum);
+                slow++;
+            }
+            assert_int_equal(cum, (uint16_t)t2);
+            c2 = ref_consume(&ra, &rr, (uint32_t)t2 + 1u, (uint32_t)t2, n);
+            assert_int_equal(c1, c2 == 0 ? PEPFAP_OK : PEPFAP_ERR_STUFFING);
+            same_state(&ad, &r, &ra, &rr);
+            if (c2 != 0 || rr.short_read)
+                break;
+            if (!was_fast)
+                on = fba_fast_start(&f, &ad, &r);
+        }
+        if (k >= 20u)
+            long_runs++;
+    }
+    assert_true(fast > 20000u);
+    assert_true(slow > 1000u);
+    assert_true(short_runs > 500u);
+    assert_true(long_runs > 1000u);
 }
 
 int main(void)
@@ -370,6 +454,7 @@ int main(void)
         cmocka_unit_test(longest_renormalisations_at_every_zero_run),
         cmocka_unit_test(small_divisions_are_exact),
         cmocka_unit_test(small_uniform_ranges_at_every_length),
+        cmocka_unit_test(fast_runs_match_the_plain_formulas),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
