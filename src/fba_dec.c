@@ -161,6 +161,19 @@ static unsigned table_markers_through(unsigned idx)
     return n;
 }
 
+/* The same markers as a mask over the FAP array indices (the layout of group_mask): bit idx is
+ * set when a marker precedes FAP idx's entry (2, 6, 10, 14 | 18, 22, 26 | 30, 34 | 38 | 42, 46 |
+ * 47 | 50, 54, 58 | 60 | 64: the first of every four of each group 2..10). The table walks test
+ * it with the bit and byte they test group_mask with (issue 11: no group bookkeeping per FAP).
+ * tests/test_fba_dec_fast.c checks it against the groups (fba_dec_marker_before()). */
+static const uint8_t marker_mask[PEPFAP_MASK_BYTES] PEPFAP_FLASH = {0x44, 0x44, 0x44, 0x44, 0x44,
+                                                                     0xC4, 0x44, 0x14, 0x01};
+
+int fba_dec_marker_before(unsigned idx)
+{
+    return idx < PEPFAP_NUM_FAPS && (((unsigned)PEPFAP_RD_U8(&marker_mask[idx >> 3]) >> (idx & 7u)) & 1u);
+}
+
 /* Masks and multipliers by bit position (flash tables instead of shifts by a variable count,
  * which avr-gcc compiles to loops). */
 static const uint8_t bit_msb[8] PEPFAP_FLASH = {0x80, 0x40, 0x20, 0x10, 0x08, 0x04, 0x02, 0x01};
@@ -337,7 +350,8 @@ static pepfap_err_t decode_sub_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *
  * shift), its group and the range-table markers (one before every fourth FAP of a group), and in
  * an intra frame that sends its own intra tables the bit position of the FAP's code in each. */
 typedef struct {
-    uint8_t idx, coded, kept, g, gfirst, gend; /* bytes: the receiver's stack is measured */
+    uint8_t idx, coded, kept, mk; /* bytes: the receiver's stack is measured; mk: the marker_mask
+                                     byte of idx */
     const uint8_t *gm, *km; /* the bytes of group_mask and keep that hold idx's bit */
     uint8_t bit;
     uint8_t due;            /* intra frame: the default intra ranges apply (rg_defaults_due) */
@@ -349,13 +363,8 @@ typedef struct {
 
 static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w, unsigned idx)
 {
-    unsigned g;
-    for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
-        ;
     w->idx = (uint8_t)idx;
-    w->g = (uint8_t)g;
-    w->gfirst = (uint8_t)fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
-    w->gend = (uint8_t)fba_group_first(g);
+    w->mk = PEPFAP_RD_U8(&marker_mask[idx >> 3]);
     w->gm = dec->group_mask + (idx >> 3);
     w->km = dec->keep + (idx >> 3);
     w->bit = (uint8_t)(1u << (idx & 7u));
@@ -375,15 +384,9 @@ static void ll_walk_next(ll_walk_t *w)
         w->bit = 1u;
         w->gm++;
         w->km++;
+        w->mk = PEPFAP_RD_U8(&marker_mask[w->idx >> 3]);
     }
-    if (!w->tables) /* the groups and markers matter only for reading the frame's own tables */
-        return;
-    if (w->idx == w->gend) {
-        w->gfirst = w->gend;
-        w->g++;
-        w->gend = (uint8_t)fba_group_first(w->g);
-    }
-    if (((unsigned)(w->idx - w->gfirst) & 3u) == 0u) /* a marker before this FAP's code */
+    if (w->tables && (w->mk & w->bit)) /* a marker before this FAP's code in the frame's tables */
         w->tab_off++;
 }
 
@@ -603,99 +606,86 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
     return PEPFAP_OK;
 }
 
-/* The range tables of the current intra frame (spec 5.5), checked together. Every table has the
- * same layout, len bits: a marker before every fourth FAP of a group, coded or not, and a 5-bit
- * code per coded FAP; the frame's tables (n of them, 1..4) lie one after the other from r->pos.
- * So one walk over the FAPs looks at the bit at offset o of each table at o + t * len: one loop
- * instead of one per table (issue 11: the table frames were the receiver's slowest). Only the
- * markers are read (the codes are committed by commit_tables() once the frame is accepted). The
- * bits are addressed as 16-bit offsets from the first table's first byte, a marker with a mask
- * from a table.
- * The result is that of walking the tables one after the other, as the stream orders them: the
- * first table in which something happens decides, at the first thing that happens in it. A wrong
- * marker: PEPFAP_ERR_MARKER with the reader just after it; a missing marker: the same with a
- * short read (it reads as 0, as fba_bitr_bit() would); a missing code: a short read. Once table
- * t has its event only the tables before it are walked on (`live`). */
+/* The range tables of the current intra frame (spec 5.5), checked. Every table has the same
+ * layout, len bits: a marker before every fourth FAP of a group, coded or not (marker_mask), and
+ * a 5-bit code per coded FAP; the frame's tables (n of them, 1..4) lie one after the other from
+ * r->pos. Only the markers are read (the codes are committed by commit_tables() once the frame is
+ * accepted). The bits are addressed as 16-bit offsets from the first table's first byte.
+ * As the stream orders them, the tables are walked one after the other: the first table in which
+ * something happens decides, at the first thing that happens in it. A wrong marker:
+ * PEPFAP_ERR_MARKER with the reader just after it; a missing marker: the same with a short read
+ * (it reads as 0, as fba_bitr_bit() would); a missing code: a short read. */
 static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t len)
 {
     uint32_t base = r->pos & ~7u, avail = r->end > base ? r->end - base : 0u;
     const uint8_t *p = r->data + (base >> 3);
-    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
     uint16_t o = (uint16_t)(r->pos & 7u), end = avail > 0xFFFFu ? 0xFFFFu : (uint16_t)avail;
-    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), idx = FBA_FIRST_LL, g, live = n, t, missing = 0;
-    pepfap_err_t e = PEPFAP_OK;
-    uint32_t last = r->pos + (uint32_t)n * len; /* where the reader ends without an event */
-    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS && live; g++) {
-        uint8_t gend = (uint8_t)fba_group_first(g), j;
-        for (j = 0; idx < gend && live; idx++, j++) {
-            uint8_t coded = *m & bit;
-            uint16_t at;
+    uint8_t t;
+    for (t = 0; t < n; t++, o = (uint16_t)(o + len)) {
+        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
+        uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
+        uint16_t at = o;
+        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+            if (mk & bit) { /* the marker bit */
+                if (at >= end || !(p[at >> 3] & PEPFAP_RD_U8(&bit_msb[at & 7u]))) {
+                    r->pos = base + at + 1u;
+                    if (at >= end)
+                        r->short_read = 1;
+                    return PEPFAP_ERR_MARKER;
+                }
+                at++;
+            }
+            if (*m & bit) {
+                if (at > end || (uint16_t)(end - at) < 5u) { /* not all there: wait for more bytes */
+                    r->pos = base + at + 5u;
+                    r->short_read = 1;
+                    return PEPFAP_OK;
+                }
+                at = (uint16_t)(at + 5u);
+            }
             bit = (uint8_t)(bit << 1);
             if (!bit) {
                 bit = 1u;
                 m++;
+                mk = PEPFAP_RD_U8(++mm);
             }
-            if ((j & 3u) == 0u) { /* the marker bit */
-                for (t = 0, at = o; t < live; t++, at = (uint16_t)(at + len))
-                    if (at >= end || !(p[at >> 3] & PEPFAP_RD_U8(&bit_msb[at & 7u]))) {
-                        e = PEPFAP_ERR_MARKER;
-                        missing = (uint8_t)(at >= end);
-                        last = base + at + 1u;
-                        live = t;
-                    }
-                o++;
-            }
-            if (!coded)
-                continue;
-            for (t = 0, at = o; t < live; t++, at = (uint16_t)(at + len)) {
-                if (at > end || (uint16_t)(end - at) < 5u) { /* not all there: wait for more bytes */
-                    e = PEPFAP_OK;
-                    missing = 1;
-                    last = base + at + 5u;
-                    live = t;
-                }
-            }
-            o = (uint16_t)(o + 5u);
         }
     }
-    r->pos = last;
-    if (missing) /* the deciding event is a missing bit */
-        r->short_read = 1;
-    return e;
+    r->pos += (uint32_t)n * len;
+    return PEPFAP_OK;
 }
 
 /* Commits the codes of the n range tables at bit position pos (checked by walk_tables(), so all
- * there) to entries store[0..n-1] with the frame's fap_quant: per coded FAP one byte per table
- * and the quant's top bits once, the entry bytes by a pointer moved along with the FAP. */
+ * there) to entries store[0..n-1] with the frame's fap_quant: table by table, one byte per coded
+ * FAP (the entry bytes by a pointer moved along with the FAP), the quant's top bits once. */
 static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, const uint8_t *store)
 {
     const uint8_t *p = dec->cfg.buf + (pos >> 3);
-    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
-    uint8_t *b = dec->range[0];
     uint16_t o = (uint16_t)(pos & 7u);
-    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), idx = FBA_FIRST_LL, g, t, hmask = 0;
-    uint8_t lo = rg_lo(0, dec->fap_quant), hi;
+    uint8_t t, hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
     for (t = 0; t < n; t++)
         hmask = (uint8_t)(hmask | rg_hi_mask(store[t]));
     hi = (uint8_t)(rg_hi_all(dec->fap_quant) & hmask);
-    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        uint8_t gend = (uint8_t)fba_group_first(g), j;
-        for (j = 0; idx < gend; idx++, j++, b += PEPFAP_FBADEC_RANGE_BYTES) {
-            uint8_t coded = *m & bit;
-            uint16_t at;
+    for (t = 0; t < n; t++, o = (uint16_t)(o + len)) {
+        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
+        uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
+        uint8_t e = store[t];
+        uint16_t at = o;
+        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, b += PEPFAP_FBADEC_RANGE_BYTES) {
+            if (mk & bit) /* the marker */
+                at++;
+            if (*m & bit) {
+                b[e] = (uint8_t)(lo | get5(p, at));
+                if (t == 0u)
+                    b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
+                at = (uint16_t)(at + 5u);
+            }
             bit = (uint8_t)(bit << 1);
             if (!bit) {
                 bit = 1u;
                 m++;
+                mk = PEPFAP_RD_U8(++mm);
             }
-            if ((j & 3u) == 0u) /* the marker */
-                o++;
-            if (!coded)
-                continue;
-            for (t = 0, at = o; t < n; t++, at = (uint16_t)(at + len))
-                b[store[t]] = (uint8_t)(lo | get5(p, at));
-            b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
-            o = (uint16_t)(o + 5u);
         }
     }
 }

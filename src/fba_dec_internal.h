@@ -100,6 +100,9 @@ uint16_t fba_dec_range_recip(unsigned quant);
  * i..last of b (and end within fill bytes)? Skips ahead where b[i + 2] > 1 (no code begins at
  * i, i + 1, i + 2 then). tests/test_fba_dec_fast.c checks it against a plain scan. */
 int fba_dec_has_start_code(const uint8_t *b, uint32_t fill, uint32_t i, uint32_t last);
+/* Does a marker precede FAP idx's entry in a range table (the first of every four FAPs of each
+ * group 2..10, spec 5.5)? From the decoder's marker mask. */
+int fba_dec_marker_before(unsigned idx);
 /* fba_default_range_v(idx, inter) from a table, idx 2..67. */
 unsigned fba_dec_default_v(unsigned idx, unsigned inter);
 /* fba_crc16() with a byte table (the decoder's integrity check): the same CRC for every input. */

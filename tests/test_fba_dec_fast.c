@@ -137,6 +137,26 @@ static void default_codes_equal_the_spec_ranges(void **state)
     }
 }
 
+/* The decoder's marker mask against the rule of spec 5.5 written from the groups (mask_index of
+ * spec section 4): a marker before the FAPs at 0, 4, 8, ... from each group's first FAP. */
+static void marker_mask_equals_the_group_rule(void **state)
+{
+    static const unsigned first[] = {2, 18, 30, 38, 42, 47, 50, 60, 64, 68}; /* spec section 4 */
+    unsigned g, idx, markers = 0;
+    (void)state;
+    for (g = 0; g + 1u < sizeof first / sizeof first[0]; g++)
+        assert_int_equal(fba_group_first(g + 1u), first[g]);
+    for (idx = 0; idx < 72u; idx++) {
+        int want = 0;
+        for (g = 0; g + 1u < sizeof first / sizeof first[0]; g++)
+            if (idx >= first[g] && idx < first[g + 1u])
+                want = (idx - first[g]) % 4u == 0u;
+        assert_int_equal(fba_dec_marker_before(idx), want);
+        markers += (unsigned)want;
+    }
+    assert_int_equal(markers, 18);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -145,6 +165,7 @@ int main(void)
         cmocka_unit_test(crc_table_equals_the_bitwise_crc),
         cmocka_unit_test(start_code_scan_equals_the_plain_scan),
         cmocka_unit_test(default_codes_equal_the_spec_ranges),
+        cmocka_unit_test(marker_mask_equals_the_group_rule),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
