@@ -706,17 +706,15 @@ static uint16_t table_bits(const core_t *dec)
     return (uint16_t)(table_markers_through(PEPFAP_NUM_FAPS) + 5u * coded);
 }
 
-/* The mask bits of group g (types 1 and 2: one bit per FAP, at most 16, read at once; 0: none
- * coded; 3: all), written from the group's last FAP down: its bit is the lowest of the value
- * read, so the bits are taken with a shift right by one (no shift by the group size, no moving
- * 16-bit test mask: avr-gcc shifts by a variable count in a loop). */
-static void set_group_mask(core_t *dec, fba_bitr_t *r, unsigned g, unsigned type)
+/* The mask bits of group g from its field (types 1 and 2: one bit per FAP, at most 16, read at
+ * once, the first FAP's the highest; 0: none coded; 3: all, group_bits_of_type()), written from
+ * the group's last FAP down: its bit is the lowest of the value read, so the bits are taken with
+ * a shift right by one (no shift by the group size, no moving 16-bit test mask: avr-gcc shifts
+ * by a variable count in a loop). */
+static void set_group_bits(core_t *dec, unsigned g, uint16_t bits)
 {
     uint8_t last = (uint8_t)(fba_group_first(g) - 1u), n = (uint8_t)(last + 1u - fba_group_first(g - 1u));
     uint8_t *m = dec->group_mask + (last >> 3), bit = PEPFAP_RD_U8(&bit_msb[7u - (last & 7u)]);
-    uint16_t bits = type == 3u ? 0xFFFFu : 0u;
-    if (type == 1u || type == 2u)
-        bits = (uint16_t)fba_bitr_bits(r, n);
     for (;;) {
         if (bits & 1u)
             *m = (uint8_t)(*m | bit);
@@ -731,6 +729,12 @@ static void set_group_mask(core_t *dec, fba_bitr_t *r, unsigned g, unsigned type
             m--;
         }
     }
+}
+
+/* The bits of group g's mask field for its type (0: none coded, 3: all, 1 and 2: the field). */
+static uint16_t group_bits_of_type(unsigned type)
+{
+    return type == 3u ? 0xFFFFu : 0u;
 }
 
 /* Locates and checks the range tables the header announces (h->table_at[k] = 1), in the order
@@ -770,18 +774,83 @@ static pepfap_err_t check_tables(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
     return PEPFAP_OK;
 }
 
+/* A bit cursor over bytes that are there (a header whose every bit has arrived): a byte pointer
+ * and a bit offset, 8- and 16-bit arithmetic only. */
+typedef struct {
+    const uint8_t *p;
+    uint8_t off;
+} cur_t;
+
+/* n = 1..16 bits at the cursor, MSB first (it reads the three bytes they can span). */
+static uint16_t cur_bits(cur_t *c, uint8_t n)
+{
+    const uint8_t *p = c->p;
+    uint8_t k = PEPFAP_RD_U8(&pow2[c->off]), o = (uint8_t)(c->off + n);
+    uint16_t w = (uint16_t)((uint16_t)(((unsigned)p[0] << 8) | p[1]) * k); /* wraps: consumed bits */
+    w = (uint16_t)(w | (uint16_t)((uint16_t)(p[2] * k) >> 8));
+    c->p = p + (o >> 3);
+    c->off = (uint8_t)(o & 7u);
+    return (uint16_t)(w >> (16u - n));
+}
+
+/* The bits an intra FAP data header can take before its range tables: fap_quant, per group a
+ * marker, the type and up to 16 mask bits, gender, coding_type and the four table flags. */
+#define INTRA_HEADER_BITS_MAX (5u + PEPFAP_NUM_FAP_GROUPS * 19u + 6u)
+
+/* decode_intra_header() up to the tables when all of it has arrived (plus the bytes the cursor
+ * reads ahead): the same fields, errors and reader position, with fewer and cheaper reads
+ * (issue 11: the header's 45 calls of the bit reader were 8,000 cycles of every frame). */
+static pepfap_err_t intra_header_fast(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
+{
+    cur_t c;
+    uint32_t base = r->pos & ~7u;
+    uint8_t g, v;
+    c.p = r->data + (base >> 3);
+    c.off = (uint8_t)(r->pos & 7u);
+    dec->fap_quant = (uint8_t)cur_bits(&c, 5);
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        uint8_t type;
+        v = (uint8_t)cur_bits(&c, 3); /* marker, type */
+        if (!(v & 4u)) { /* the reader just after the marker */
+            r->pos = base + 8u * (uint32_t)(uint16_t)(c.p - (r->data + (base >> 3))) + c.off - 2u;
+            return PEPFAP_ERR_MARKER;
+        }
+        type = (uint8_t)(v & 3u);
+        set_group_bits(dec, g, type == 1u || type == 2u ? cur_bits(&c, (uint8_t)(fba_group_first(g) - fba_group_first(g - 1u)))
+                                                        : group_bits_of_type(type));
+    }
+    v = (uint8_t)cur_bits(&c, 2); /* gender, coding_type */
+    r->pos = base + 8u * (uint32_t)(uint16_t)(c.p - (r->data + (base >> 3))) + c.off;
+    dec->gender = (uint8_t)(v >> 1);
+    if (v & 1u) /* coding_type 1: DCT, no syntax available (spec 10) */
+        return PEPFAP_ERR_UNSUPPORTED;
+    v = (uint8_t)cur_bits(&c, 4);
+    r->pos += 4u;
+    h->table_at[RG_IMAX] = (uint16_t)((v >> 3) & 1u);
+    h->table_at[RG_IMIN] = (uint16_t)((v >> 2) & 1u);
+    h->table_at[RG_PMAX] = (uint16_t)((v >> 1) & 1u);
+    h->table_at[RG_PMIN] = (uint16_t)(v & 1u);
+    return PEPFAP_OK;
+}
+
 /* The FAP data header of an intra frame (spec 5.4), up to and including the range tables, which
  * are only checked and located here (they become the decoder's when the frame is accepted). */
 static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
 {
     unsigned g, k;
+    pepfap_err_t e;
+    if (r->pos <= r->end && r->end - r->pos >= INTRA_HEADER_BITS_MAX + 24u) {
+        e = intra_header_fast(dec, r, h);
+        return e != PEPFAP_OK ? e : check_tables(dec, r, h);
+    }
     dec->fap_quant = (uint8_t)fba_bitr_bits(r, 5);
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         unsigned type;
         if (fba_bitr_bit(r) != 1u)
             return PEPFAP_ERR_MARKER;
         type = (unsigned)fba_bitr_bits(r, 2);
-        set_group_mask(dec, r, g, type);
+        set_group_bits(dec, g, type == 1u || type == 2u ? (uint16_t)fba_bitr_bits(r, fba_group_first(g) - fba_group_first(g - 1u))
+                                                        : group_bits_of_type(type));
     }
     dec->gender = (uint8_t)fba_bitr_bit(r);
     if (fba_bitr_bit(r) != 0u) /* coding_type 1: DCT, no syntax available (spec 10) */

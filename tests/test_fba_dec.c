@@ -689,6 +689,36 @@ static pepfap_err_t first_error(const uint8_t *d, size_t n)
     return PEPFAP_OK;
 }
 
+/* Intra headers long enough for the decoder's cursor path (every FAP 3..68 coded, a frame of
+ * several hundred bits) with the marker of each group broken, and coding_type 1: the error, and
+ * the frames after it, are the same however the bytes arrive (whole: the cursor path; in small
+ * pieces the bit reader sees the header before it has all arrived). */
+static void long_intra_headers_fail_alike_every_way(void **state)
+{
+    int g;
+    unsigned i;
+    (void)state;
+    for (g = 0; g <= 11; g++) {
+        begin(0x000001BAu);
+        for (i = 2; i < 68u; i++) {
+            set_bit(F.mask, i);
+            F.level[i] = (int32_t)(i % 7u) - 3;
+        }
+        F.bad_marker_group = g <= 10 ? g : 0;
+        F.coding_type = g == 11 ? 1u : 0u;
+        tw_frame(&W, &ST, &F, 1);
+        F.bad_marker_group = 0;
+        F.coding_type = 0;
+        tw_start_code(&W, 0x000001BBu);
+        tw_frame(&W, &ST, &F, 1);
+        finish_stream();
+        run_all_ways(W.buf, tw_bytes(&W), 0);
+        assert_int_equal(run_a.result[0], g == 0 ? PEPFAP_FRAME : g <= 10 ? PEPFAP_ERR_MARKER : PEPFAP_ERR_UNSUPPORTED);
+        assert_int_equal(run_a.stats.frames, g == 0 ? 2 : 1);
+        end_test();
+    }
+}
+
 static void errors_are_typed(void **state)
 {
     (void)state;
@@ -1152,6 +1182,7 @@ int main(void)
         cmocka_unit_test(resync_after_damage),
         cmocka_unit_test(stats_count_errors_resyncs_and_skipped_bytes),
         cmocka_unit_test(errors_are_typed),
+        cmocka_unit_test(long_intra_headers_fail_alike_every_way),
         cmocka_unit_test(stuffing_inside_a_segment),
         cmocka_unit_test(truncated_frames),
         cmocka_unit_test(false_stuffing_in_the_look_ahead),
