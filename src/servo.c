@@ -32,7 +32,7 @@ static uint32_t mul16(uint16_t a, uint16_t b)
     return (uint32_t)a * b;
 }
 
-static uint32_t shr14(uint32_t x) /* x >> 14 for x < 2^30 */
+static inline uint32_t shr14(uint32_t x) /* x >> 14 for x < 2^30 */
 {
     return (uint32_t)(x << 2) >> 16;
 }
@@ -43,7 +43,13 @@ static int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
     uint16_t mw = (uint16_t)(w < 0 ? 0u - (uint16_t)w : (uint16_t)w), hi, lo;
     if (mv > (uint32_t)FAP_SATURATION)
         mv = (uint32_t)FAP_SATURATION;
-    if (mv < 0x8000u) { /* the usual values: one product, below 2^30 with the rounding */
+    /* the weights of whole and half FAPs (most terms of a face map) without a product:
+     * (mv * 2^14 + 2^13) >> 14 = mv and (mv * 2^13 + 2^13) >> 14 = (mv + 1) >> 1 */
+    if (mw == (uint16_t)PEPFAP_Q14_ONE)
+        r = mv;
+    else if (mw == (uint16_t)(PEPFAP_Q14_ONE / 2))
+        r = (mv + 1u) >> 1;
+    else if (mv < 0x8000u) { /* the usual values: one product, below 2^30 with the rounding */
         r = shr14(mul16((uint16_t)mv, mw) + 8192u);
     } else {
         hi = (uint16_t)shr14(mv);

@@ -178,11 +178,52 @@ static void decoder_interpolates_by_default(void **state)
     assert_int_equal(out.value[19], 0);
 }
 
+/* The fill against the pair-by-pair rule written here (spec section 11.1 / SPEC.md: a pair with
+ * one side masked copies that side's value to the other and masks it) on random masks and
+ * values, every pair's four mask states included: values, mask and the count. */
+static void interpolation_equals_the_pair_rule(void **state)
+{
+    uint32_t rng = 2463534242u;
+    unsigned run, k, i, fills = 0;
+    (void)state;
+    for (run = 0; run < 20000u; run++) {
+        pepfap_fap_frame_t f, ref;
+        unsigned want = 0;
+        pepfap_fap_clear(&f);
+        for (i = 0; i < PEPFAP_NUM_FAPS; i++) {
+            rng ^= rng << 13, rng ^= rng >> 17, rng ^= rng << 5;
+            f.value[i] = (int32_t)(rng % 2001u) - 1000;
+            if (rng & (run % 3u == 0u ? 0x100000u : 0x300000u))
+                f.mask[i >> 3] = (uint8_t)(f.mask[i >> 3] | (1u << (i & 7u)));
+        }
+        ref = f;
+        for (k = 0; k < PEPFAP_NUM_LR_PAIRS; k++) {
+            unsigned l, r, hl, hr;
+            assert_int_equal(pepfap_fap_lr_pair(k, &l, &r), PEPFAP_OK);
+            hl = (ref.mask[(l - 1u) >> 3] >> ((l - 1u) & 7u)) & 1u;
+            hr = (ref.mask[(r - 1u) >> 3] >> ((r - 1u) & 7u)) & 1u;
+            if (hl == hr)
+                continue;
+            if (hl)
+                ref.value[r - 1u] = ref.value[l - 1u], ref.mask[(r - 1u) >> 3] |= (uint8_t)(1u << ((r - 1u) & 7u));
+            else
+                ref.value[l - 1u] = ref.value[r - 1u], ref.mask[(l - 1u) >> 3] |= (uint8_t)(1u << ((l - 1u) & 7u));
+            want++;
+        }
+        assert_int_equal(pepfap_fap_interpolate_lr(&f), want);
+        assert_memory_equal(f.mask, ref.mask, sizeof f.mask);
+        assert_memory_equal(f.value, ref.value, sizeof f.value);
+        fills += want;
+    }
+    assert_true(fills > 100000u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(pairs_are_the_sided_names),
         cmocka_unit_test(interpolation_fills_the_unmasked_side),
+        cmocka_unit_test(interpolation_equals_the_pair_rule),
         cmocka_unit_test(drop_right_only_where_equal),
         cmocka_unit_test(symmetric_mode_is_lossless_for_pep_frames),
         cmocka_unit_test(decoder_interpolates_by_default),

@@ -144,8 +144,9 @@ static void random_targets_match_the_formula(void **state)
         pepfap_servo_channel_t ch;
         pepfap_fap_frame_t f;
         for (k = 0; k < 3u; k++) {
-            uint32_t m = next() % 4u;
-            w[k] = (int16_t)(m == 0u ? (int32_t)(next() % 65536u) - 32768 : (int32_t)(next() % 32769u) - 16384);
+            static const int16_t exact[] = {16384, -16384, 8192, -8192, 16383, 8193}; /* servo.c's product-free weights and neighbours */
+            uint32_t m = next() % 5u;
+            w[k] = (int16_t)(m == 0u ? (int32_t)(next() % 65536u) - 32768 : m == 1u ? exact[next() % 6u] : (int32_t)(next() % 32769u) - 16384);
         }
         ch = open_channel(gain, w[0], w[1], w[2], (next() & 1u) ? 1 : -1);
         pepfap_fap_clear(&f);
