@@ -25,7 +25,11 @@
 #define SC_PLANE_OLD FBA_OLD_PLANE_START_CODE
 #define SC_END FBA_END_CODE
 
-enum { ST_HUNT = 0, ST_SYNCED = 1 };
+/* ST_CLEAN: hunting with the stream state just reset (init, an end code) and untouched since:
+ * an object start code found then needs no second reset (issue 11: the two memsets were 4,000
+ * cycles of the receiver's first frame). Any decode attempt leaves ST_CLEAN (ST_SYNCED), and
+ * fail() hunts in ST_HUNT. */
+enum { ST_HUNT = 0, ST_SYNCED = 1, ST_CLEAN = 2 };
 typedef enum { HUNT_MORE = 0, HUNT_SYNCED, HUNT_END } hunt_t; /* hunt()'s results */
 
 #define NUM_PARAMS (FBA_NUM_SUB + FBA_NUM_LL) /* model index: sub-values 0..6, then FAP 3..68 */
@@ -155,6 +159,19 @@ static unsigned table_markers_through(unsigned idx)
         n += (end - first + 3u) / 4u;
     }
     return n;
+}
+
+/* The same markers as a mask over the FAP array indices (the layout of group_mask): bit idx is
+ * set when a marker precedes FAP idx's entry (2, 6, 10, 14 | 18, 22, 26 | 30, 34 | 38 | 42, 46 |
+ * 47 | 50, 54, 58 | 60 | 64: the first of every four of each group 2..10). The table walks test
+ * it with the bit and byte they test group_mask with (issue 11: no group bookkeeping per FAP).
+ * tests/test_fba_dec_fast.c checks it against the groups (fba_dec_marker_before()). */
+static const uint8_t marker_mask[PEPFAP_MASK_BYTES] PEPFAP_FLASH = {0x44, 0x44, 0x44, 0x44, 0x44,
+                                                                     0xC4, 0x44, 0x14, 0x01};
+
+int fba_dec_marker_before(unsigned idx)
+{
+    return idx < PEPFAP_NUM_FAPS && (((unsigned)PEPFAP_RD_U8(&marker_mask[idx >> 3]) >> (idx & 7u)) & 1u);
 }
 
 /* Masks and multipliers by bit position (flash tables instead of shifts by a variable count,
@@ -333,7 +350,8 @@ static pepfap_err_t decode_sub_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *
  * shift), its group and the range-table markers (one before every fourth FAP of a group), and in
  * an intra frame that sends its own intra tables the bit position of the FAP's code in each. */
 typedef struct {
-    uint8_t idx, coded, kept, g, gfirst, gend; /* bytes: the receiver's stack is measured */
+    uint8_t idx, coded, kept, mk; /* bytes: the receiver's stack is measured; mk: the marker_mask
+                                     byte of idx */
     const uint8_t *gm, *km; /* the bytes of group_mask and keep that hold idx's bit */
     uint8_t bit;
     uint8_t due;            /* intra frame: the default intra ranges apply (rg_defaults_due) */
@@ -345,13 +363,8 @@ typedef struct {
 
 static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w, unsigned idx)
 {
-    unsigned g;
-    for (g = 2; g < PEPFAP_NUM_FAP_GROUPS && fba_group_first(g) <= idx; g++)
-        ;
     w->idx = (uint8_t)idx;
-    w->g = (uint8_t)g;
-    w->gfirst = (uint8_t)fba_group_first(g - 1u); /* idx lies in group g: gfirst .. gend - 1 */
-    w->gend = (uint8_t)fba_group_first(g);
+    w->mk = PEPFAP_RD_U8(&marker_mask[idx >> 3]);
     w->gm = dec->group_mask + (idx >> 3);
     w->km = dec->keep + (idx >> 3);
     w->bit = (uint8_t)(1u << (idx & 7u));
@@ -371,15 +384,9 @@ static void ll_walk_next(ll_walk_t *w)
         w->bit = 1u;
         w->gm++;
         w->km++;
+        w->mk = PEPFAP_RD_U8(&marker_mask[w->idx >> 3]);
     }
-    if (!w->tables) /* the groups and markers matter only for reading the frame's own tables */
-        return;
-    if (w->idx == w->gend) {
-        w->gfirst = w->gend;
-        w->g++;
-        w->gend = (uint8_t)fba_group_first(w->g);
-    }
-    if (((unsigned)(w->idx - w->gfirst) & 3u) == 0u) /* a marker before this FAP's code */
+    if (w->tables && (w->mk & w->bit)) /* a marker before this FAP's code in the frame's tables */
         w->tab_off++;
 }
 
@@ -445,16 +452,17 @@ static void save_resume(frame_hdr_t *h, const fba_bitr_t *r, const fba_arith_dec
 }
 
 /* One coded low-level FAP: its symbol, then what a complete symbol settles (the inter model,
- * the intra legality, the kept level). */
-static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h, ll_walk_t *w)
+ * the intra legality, the kept level). Intra frames: lo, hi, cur from ll_intra_range(). */
+static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, frame_hdr_t *h, ll_walk_t *w,
+                              int16_t lo, int16_t hi, uint8_t cur)
 {
-    int16_t q, lo, hi; /* levels: |lo|, |hi| <= 1860 and lo <= q <= hi (16 bits: the stack) */
+    /* levels: |lo|, |hi| <= 1860 and lo <= q <= hi (16 bits: the stack); intra: the range and cur
+     * (both range entries at the frame's fap_quant) from ll_intra_range() */
+    int16_t q;
     uint16_t s;
     pepfap_err_t e;
-    uint8_t cur = 1; /* intra: both range entries are at the frame's fap_quant */
     if (h->is_intra) {
         uint16_t cum;
-        cur = ll_intra_range(dec, h, w, &lo, &hi);
         e = fba_arith_dec_uniform(ad, r, (uint16_t)(hi - lo + 1), &cum);
         s = (uint16_t)((uint16_t)(hi - lo) - cum);
         q = (int16_t)((int16_t)s + lo);
@@ -484,6 +492,51 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     w->coded++;
     w->tab_off = (uint16_t)(w->tab_off + 5u);
     return PEPFAP_OK;
+}
+
+/* Intra frames: the coded FAP w->idx (its range lo, hi, cur from ll_intra_range(), 2..255
+ * levels) and the coded FAPs after it, their symbols as a run of fba_fast_uniform() on a 16-bit
+ * copy of the decoder state (fba_dec_internal.h), while each range has 2..255 levels and the
+ * run may go on (fba_fast_ready(): no stuffing can come; a symbol that would read past the data
+ * is left to ll_symbol(), so no resume point is needed here). The same per FAP as ll_symbol().
+ * Returns with the state written back, past the last FAP or at the first coded FAP it does not
+ * decode (ll_symbol() then does that one). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* the general symbol path never runs inside it: the stack is measured */
+#endif
+static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, const frame_hdr_t *h,
+                                ll_walk_t *w, int16_t lo, int16_t hi, uint8_t cur)
+{
+    fba_fast_ad_t f;
+    pepfap_err_t e = PEPFAP_OK;
+    if (!fba_fast_start(&f, ad, r))
+        return PEPFAP_OK;
+    for (;;) {
+        uint16_t n = (uint16_t)(hi - lo + 1), c;
+        int16_t q;
+        if (n < 2u || n > 255u || !fba_fast_ready(&f))
+            break;
+        c = fba_fast_uniform(&f, (uint8_t)n);
+        if (c == 0xFFFFu) /* short of bits */
+            break;
+        q = (int16_t)(hi - (int16_t)c); /* symbol + lo */
+        if (!cur && !fba_dec_intra_legal(w->idx, q, dec->fap_quant)) { /* see ll_symbol() */
+            e = PEPFAP_ERR_VALUE;
+            break;
+        }
+        if (*w->km & w->bit)
+            dec->level[w->kept++] = q;
+        w->coded++;
+        w->tab_off = (uint16_t)(w->tab_off + 5u);
+        do /* the next coded FAP */
+            ll_walk_next(w);
+        while (w->idx < PEPFAP_NUM_FAPS && !(*w->gm & w->bit));
+        if (w->idx >= PEPFAP_NUM_FAPS)
+            break;
+        cur = ll_intra_range(dec, h, w, &lo, &hi);
+    }
+    fba_fast_end(&f, ad, r);
+    return e;
 }
 
 /* Raw bits one symbol reads at most: its renormalisation doubles the interval length (>= 1,
@@ -521,12 +574,27 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
     for (; w.idx < PEPFAP_NUM_FAPS; ll_walk_next(&w)) {
         if (!(*w.gm & w.bit))
             continue;
+        int16_t lo = 0, hi = 0;
+        uint8_t cur = 1, saved;
+        if (h->is_intra) {
+            cur = ll_intra_range(dec, h, &w, &lo, &hi);
+            if ((uint16_t)(hi - lo - 1) < 254u) { /* 2..255 levels: as many as a fast run takes */
+                uint8_t at = w.idx;
+                e = ll_fast_run(dec, &ad, r, h, &w, lo, hi, cur);
+                if (e != PEPFAP_OK)
+                    return e;
+                if (w.idx >= PEPFAP_NUM_FAPS)
+                    break;
+                if (w.idx != at) /* it stopped at a later FAP: that one's range */
+                    cur = ll_intra_range(dec, h, &w, &lo, &hi);
+            }
+        }
         /* The resume point is needed only if this symbol can run out of input: far from the
          * end of the bytes so far it cannot (SYMBOL_RAW_BITS_MAX), and the copy is saved. */
-        uint8_t saved = r->pos >= r->end || r->end - r->pos < 2u * SYMBOL_RAW_BITS_MAX;
+        saved = r->pos >= r->end || r->end - r->pos < 2u * SYMBOL_RAW_BITS_MAX;
         if (saved)
             save_resume(h, r, &ad, &w);
-        e = ll_symbol(dec, &ad, r, h, &w);
+        e = ll_symbol(dec, &ad, r, h, &w, lo, hi, cur);
         if (r->short_read)
             return saved ? PEPFAP_OK : PEPFAP_ERR_SYMBOL; /* not reached */
         if (e != PEPFAP_OK)
@@ -538,99 +606,86 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
     return PEPFAP_OK;
 }
 
-/* The range tables of the current intra frame (spec 5.5), checked together. Every table has the
- * same layout, len bits: a marker before every fourth FAP of a group, coded or not, and a 5-bit
- * code per coded FAP; the frame's tables (n of them, 1..4) lie one after the other from r->pos.
- * So one walk over the FAPs looks at the bit at offset o of each table at o + t * len: one loop
- * instead of one per table (issue 11: the table frames were the receiver's slowest). Only the
- * markers are read (the codes are committed by commit_tables() once the frame is accepted). The
- * bits are addressed as 16-bit offsets from the first table's first byte, a marker with a mask
- * from a table.
- * The result is that of walking the tables one after the other, as the stream orders them: the
- * first table in which something happens decides, at the first thing that happens in it. A wrong
- * marker: PEPFAP_ERR_MARKER with the reader just after it; a missing marker: the same with a
- * short read (it reads as 0, as fba_bitr_bit() would); a missing code: a short read. Once table
- * t has its event only the tables before it are walked on (`live`). */
+/* The range tables of the current intra frame (spec 5.5), checked. Every table has the same
+ * layout, len bits: a marker before every fourth FAP of a group, coded or not (marker_mask), and
+ * a 5-bit code per coded FAP; the frame's tables (n of them, 1..4) lie one after the other from
+ * r->pos. Only the markers are read (the codes are committed by commit_tables() once the frame is
+ * accepted). The bits are addressed as 16-bit offsets from the first table's first byte.
+ * As the stream orders them, the tables are walked one after the other: the first table in which
+ * something happens decides, at the first thing that happens in it. A wrong marker:
+ * PEPFAP_ERR_MARKER with the reader just after it; a missing marker: the same with a short read
+ * (it reads as 0, as fba_bitr_bit() would); a missing code: a short read. */
 static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t len)
 {
     uint32_t base = r->pos & ~7u, avail = r->end > base ? r->end - base : 0u;
     const uint8_t *p = r->data + (base >> 3);
-    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
     uint16_t o = (uint16_t)(r->pos & 7u), end = avail > 0xFFFFu ? 0xFFFFu : (uint16_t)avail;
-    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), idx = FBA_FIRST_LL, g, live = n, t, missing = 0;
-    pepfap_err_t e = PEPFAP_OK;
-    uint32_t last = r->pos + (uint32_t)n * len; /* where the reader ends without an event */
-    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS && live; g++) {
-        uint8_t gend = (uint8_t)fba_group_first(g), j;
-        for (j = 0; idx < gend && live; idx++, j++) {
-            uint8_t coded = *m & bit;
-            uint16_t at;
+    uint8_t t;
+    for (t = 0; t < n; t++, o = (uint16_t)(o + len)) {
+        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
+        uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
+        uint16_t at = o;
+        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+            if (mk & bit) { /* the marker bit */
+                if (at >= end || !(p[at >> 3] & PEPFAP_RD_U8(&bit_msb[at & 7u]))) {
+                    r->pos = base + at + 1u;
+                    if (at >= end)
+                        r->short_read = 1;
+                    return PEPFAP_ERR_MARKER;
+                }
+                at++;
+            }
+            if (*m & bit) {
+                if (at > end || (uint16_t)(end - at) < 5u) { /* not all there: wait for more bytes */
+                    r->pos = base + at + 5u;
+                    r->short_read = 1;
+                    return PEPFAP_OK;
+                }
+                at = (uint16_t)(at + 5u);
+            }
             bit = (uint8_t)(bit << 1);
             if (!bit) {
                 bit = 1u;
                 m++;
+                mk = PEPFAP_RD_U8(++mm);
             }
-            if ((j & 3u) == 0u) { /* the marker bit */
-                for (t = 0, at = o; t < live; t++, at = (uint16_t)(at + len))
-                    if (at >= end || !(p[at >> 3] & PEPFAP_RD_U8(&bit_msb[at & 7u]))) {
-                        e = PEPFAP_ERR_MARKER;
-                        missing = (uint8_t)(at >= end);
-                        last = base + at + 1u;
-                        live = t;
-                    }
-                o++;
-            }
-            if (!coded)
-                continue;
-            for (t = 0, at = o; t < live; t++, at = (uint16_t)(at + len)) {
-                if (at > end || (uint16_t)(end - at) < 5u) { /* not all there: wait for more bytes */
-                    e = PEPFAP_OK;
-                    missing = 1;
-                    last = base + at + 5u;
-                    live = t;
-                }
-            }
-            o = (uint16_t)(o + 5u);
         }
     }
-    r->pos = last;
-    if (missing) /* the deciding event is a missing bit */
-        r->short_read = 1;
-    return e;
+    r->pos += (uint32_t)n * len;
+    return PEPFAP_OK;
 }
 
 /* Commits the codes of the n range tables at bit position pos (checked by walk_tables(), so all
- * there) to entries store[0..n-1] with the frame's fap_quant: per coded FAP one byte per table
- * and the quant's top bits once, the entry bytes by a pointer moved along with the FAP. */
+ * there) to entries store[0..n-1] with the frame's fap_quant: table by table, one byte per coded
+ * FAP (the entry bytes by a pointer moved along with the FAP), the quant's top bits once. */
 static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, const uint8_t *store)
 {
     const uint8_t *p = dec->cfg.buf + (pos >> 3);
-    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
-    uint8_t *b = dec->range[0];
     uint16_t o = (uint16_t)(pos & 7u);
-    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), idx = FBA_FIRST_LL, g, t, hmask = 0;
-    uint8_t lo = rg_lo(0, dec->fap_quant), hi;
+    uint8_t t, hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
     for (t = 0; t < n; t++)
         hmask = (uint8_t)(hmask | rg_hi_mask(store[t]));
     hi = (uint8_t)(rg_hi_all(dec->fap_quant) & hmask);
-    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        uint8_t gend = (uint8_t)fba_group_first(g), j;
-        for (j = 0; idx < gend; idx++, j++, b += PEPFAP_FBADEC_RANGE_BYTES) {
-            uint8_t coded = *m & bit;
-            uint16_t at;
+    for (t = 0; t < n; t++, o = (uint16_t)(o + len)) {
+        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
+        uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
+        uint8_t e = store[t];
+        uint16_t at = o;
+        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, b += PEPFAP_FBADEC_RANGE_BYTES) {
+            if (mk & bit) /* the marker */
+                at++;
+            if (*m & bit) {
+                b[e] = (uint8_t)(lo | get5(p, at));
+                if (t == 0u)
+                    b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
+                at = (uint16_t)(at + 5u);
+            }
             bit = (uint8_t)(bit << 1);
             if (!bit) {
                 bit = 1u;
                 m++;
+                mk = PEPFAP_RD_U8(++mm);
             }
-            if ((j & 3u) == 0u) /* the marker */
-                o++;
-            if (!coded)
-                continue;
-            for (t = 0, at = o; t < n; t++, at = (uint16_t)(at + len))
-                b[store[t]] = (uint8_t)(lo | get5(p, at));
-            b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
-            o = (uint16_t)(o + 5u);
         }
     }
 }
@@ -651,17 +706,15 @@ static uint16_t table_bits(const core_t *dec)
     return (uint16_t)(table_markers_through(PEPFAP_NUM_FAPS) + 5u * coded);
 }
 
-/* The mask bits of group g (types 1 and 2: one bit per FAP, at most 16, read at once; 0: none
- * coded; 3: all), written from the group's last FAP down: its bit is the lowest of the value
- * read, so the bits are taken with a shift right by one (no shift by the group size, no moving
- * 16-bit test mask: avr-gcc shifts by a variable count in a loop). */
-static void set_group_mask(core_t *dec, fba_bitr_t *r, unsigned g, unsigned type)
+/* The mask bits of group g from its field (types 1 and 2: one bit per FAP, at most 16, read at
+ * once, the first FAP's the highest; 0: none coded; 3: all, group_bits_of_type()), written from
+ * the group's last FAP down: its bit is the lowest of the value read, so the bits are taken with
+ * a shift right by one (no shift by the group size, no moving 16-bit test mask: avr-gcc shifts
+ * by a variable count in a loop). */
+static void set_group_bits(core_t *dec, unsigned g, uint16_t bits)
 {
     uint8_t last = (uint8_t)(fba_group_first(g) - 1u), n = (uint8_t)(last + 1u - fba_group_first(g - 1u));
     uint8_t *m = dec->group_mask + (last >> 3), bit = PEPFAP_RD_U8(&bit_msb[7u - (last & 7u)]);
-    uint16_t bits = type == 3u ? 0xFFFFu : 0u;
-    if (type == 1u || type == 2u)
-        bits = (uint16_t)fba_bitr_bits(r, n);
     for (;;) {
         if (bits & 1u)
             *m = (uint8_t)(*m | bit);
@@ -676,6 +729,12 @@ static void set_group_mask(core_t *dec, fba_bitr_t *r, unsigned g, unsigned type
             m--;
         }
     }
+}
+
+/* The bits of group g's mask field for its type (0: none coded, 3: all, 1 and 2: the field). */
+static uint16_t group_bits_of_type(unsigned type)
+{
+    return type == 3u ? 0xFFFFu : 0u;
 }
 
 /* Locates and checks the range tables the header announces (h->table_at[k] = 1), in the order
@@ -715,18 +774,83 @@ static pepfap_err_t check_tables(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
     return PEPFAP_OK;
 }
 
+/* A bit cursor over bytes that are there (a header whose every bit has arrived): a byte pointer
+ * and a bit offset, 8- and 16-bit arithmetic only. */
+typedef struct {
+    const uint8_t *p;
+    uint8_t off;
+} cur_t;
+
+/* n = 1..16 bits at the cursor, MSB first (it reads the three bytes they can span). */
+static uint16_t cur_bits(cur_t *c, uint8_t n)
+{
+    const uint8_t *p = c->p;
+    uint8_t k = PEPFAP_RD_U8(&pow2[c->off]), o = (uint8_t)(c->off + n);
+    uint16_t w = (uint16_t)((uint16_t)(((unsigned)p[0] << 8) | p[1]) * k); /* wraps: consumed bits */
+    w = (uint16_t)(w | (uint16_t)((uint16_t)(p[2] * k) >> 8));
+    c->p = p + (o >> 3);
+    c->off = (uint8_t)(o & 7u);
+    return (uint16_t)(w >> (16u - n));
+}
+
+/* The bits an intra FAP data header can take before its range tables: fap_quant, per group a
+ * marker, the type and up to 16 mask bits, gender, coding_type and the four table flags. */
+#define INTRA_HEADER_BITS_MAX (5u + PEPFAP_NUM_FAP_GROUPS * 19u + 6u)
+
+/* decode_intra_header() up to the tables when all of it has arrived (plus the bytes the cursor
+ * reads ahead): the same fields, errors and reader position, with fewer and cheaper reads
+ * (issue 11: the header's 45 calls of the bit reader were 8,000 cycles of every frame). */
+static pepfap_err_t intra_header_fast(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
+{
+    cur_t c;
+    uint32_t base = r->pos & ~7u;
+    uint8_t g, v;
+    c.p = r->data + (base >> 3);
+    c.off = (uint8_t)(r->pos & 7u);
+    dec->fap_quant = (uint8_t)cur_bits(&c, 5);
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        uint8_t type;
+        v = (uint8_t)cur_bits(&c, 3); /* marker, type */
+        if (!(v & 4u)) { /* the reader just after the marker */
+            r->pos = base + 8u * (uint32_t)(uint16_t)(c.p - (r->data + (base >> 3))) + c.off - 2u;
+            return PEPFAP_ERR_MARKER;
+        }
+        type = (uint8_t)(v & 3u);
+        set_group_bits(dec, g, type == 1u || type == 2u ? cur_bits(&c, (uint8_t)(fba_group_first(g) - fba_group_first(g - 1u)))
+                                                        : group_bits_of_type(type));
+    }
+    v = (uint8_t)cur_bits(&c, 2); /* gender, coding_type */
+    r->pos = base + 8u * (uint32_t)(uint16_t)(c.p - (r->data + (base >> 3))) + c.off;
+    dec->gender = (uint8_t)(v >> 1);
+    if (v & 1u) /* coding_type 1: DCT, no syntax available (spec 10) */
+        return PEPFAP_ERR_UNSUPPORTED;
+    v = (uint8_t)cur_bits(&c, 4);
+    r->pos += 4u;
+    h->table_at[RG_IMAX] = (uint16_t)((v >> 3) & 1u);
+    h->table_at[RG_IMIN] = (uint16_t)((v >> 2) & 1u);
+    h->table_at[RG_PMAX] = (uint16_t)((v >> 1) & 1u);
+    h->table_at[RG_PMIN] = (uint16_t)(v & 1u);
+    return PEPFAP_OK;
+}
+
 /* The FAP data header of an intra frame (spec 5.4), up to and including the range tables, which
  * are only checked and located here (they become the decoder's when the frame is accepted). */
 static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
 {
     unsigned g, k;
+    pepfap_err_t e;
+    if (r->pos <= r->end && r->end - r->pos >= INTRA_HEADER_BITS_MAX + 24u) {
+        e = intra_header_fast(dec, r, h);
+        return e != PEPFAP_OK ? e : check_tables(dec, r, h);
+    }
     dec->fap_quant = (uint8_t)fba_bitr_bits(r, 5);
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         unsigned type;
         if (fba_bitr_bit(r) != 1u)
             return PEPFAP_ERR_MARKER;
         type = (unsigned)fba_bitr_bits(r, 2);
-        set_group_mask(dec, r, g, type);
+        set_group_bits(dec, g, type == 1u || type == 2u ? (uint16_t)fba_bitr_bits(r, fba_group_first(g) - fba_group_first(g - 1u))
+                                                        : group_bits_of_type(type));
     }
     dec->gender = (uint8_t)fba_bitr_bit(r);
     if (fba_bitr_bit(r) != 0u) /* coding_type 1: DCT, no syntax available (spec 10) */
@@ -736,39 +860,48 @@ static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t 
     return check_tables(dec, r, h);
 }
 
-/* Commits an accepted intra frame's ranges: the defaults where due (spec 5.5, 14.4), then its
- * tables over the FAPs they code. */
+/* The default entries (spec 5.5, 14.4) at the frame's fap_quant of every FAP 3..68: of table
+ * pair 0 (intra: bytes 0, 1 and the low nibble of byte 4) if due0, of pair 1 (inter: bytes 2, 3,
+ * the high nibble) if due1. One pass with pointers moved along, both pairs at once when both are
+ * due (the first frame of a stream: issue 11, the receiver's slowest frame); the frame's own
+ * tables are committed over them afterwards. */
+static void commit_defaults(core_t *dec, int due0, int due1)
+{
+    const uint8_t *d0 = default_codes[0], *d1 = default_codes[1];
+    uint8_t *b = dec->range[0];
+    uint8_t qlo = rg_lo(0, dec->fap_quant), hi = rg_hi_all(dec->fap_quant), i;
+    uint8_t e = (uint8_t)(due0 ? 0u : 2u), nib = (uint8_t)(due0 ? 0x0Fu : 0xF0u);
+    if (due0 && due1) {
+        for (i = 0; i < PEPFAP_FBADEC_NUM_LL; i++, b += PEPFAP_FBADEC_RANGE_BYTES, d0++, d1++) {
+            uint8_t lo0 = (uint8_t)(PEPFAP_RD_U8(d0) | qlo), lo1 = (uint8_t)(PEPFAP_RD_U8(d1) | qlo);
+            b[0] = lo0; /* rg_lo(code, fap_quant): the default codes are <= 31 */
+            b[1] = lo0;
+            b[2] = lo1;
+            b[3] = lo1;
+            b[4] = hi;
+        }
+        return;
+    }
+    if (!due0 && !due1)
+        return;
+    hi &= nib;
+    if (!due0)
+        d0 = d1;
+    for (i = 0; i < PEPFAP_FBADEC_NUM_LL; i++, b += PEPFAP_FBADEC_RANGE_BYTES, d0++) {
+        uint8_t lo = (uint8_t)(PEPFAP_RD_U8(d0) | qlo);
+        b[e] = lo;
+        b[e + 1u] = lo;
+        b[4] = (uint8_t)((b[4] & (uint8_t)~nib) | hi);
+    }
+}
+
+/* Commits an accepted intra frame's ranges: the defaults where due, then its tables over the
+ * FAPs they code. */
 static void commit_ranges(core_t *dec, const frame_hdr_t *h)
 {
-    unsigned t, idx, e;
+    unsigned e;
     uint8_t store[4], n;
-    uint8_t hi_all = rg_hi_all(dec->fap_quant);
-    for (t = 0; t < 2u; t++) {
-        /* a coded FAP's entry that the frame's own table sets right after is not defaulted
-         * first (the same entries in the end, fewer writes: the first frame of a stream) */
-        unsigned both = h->table_at[2u * t] && h->table_at[2u * t + 1u];
-        if (!rg_defaults_due(dec, t))
-            continue;
-        /* both entries of the pair at once (bytes 2t, 2t + 1 and a nibble of byte 4), the mask
-         * bit moved along instead of shifted out per FAP */
-        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3);
-        uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), nib = (uint8_t)(t ? 0xF0u : 0x0Fu);
-        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
-            uint8_t *b = dec->range[idx - FBA_FIRST_LL], lo;
-            uint8_t coded = *m & bit;
-            bit = (uint8_t)(bit << 1);
-            if (!bit) {
-                bit = 1u;
-                m++;
-            }
-            if (both && coded)
-                continue;
-            lo = rg_lo(fba_dec_default_v(idx, t), dec->fap_quant);
-            b[2u * t] = lo;
-            b[2u * t + 1u] = lo;
-            b[4] = (uint8_t)((b[4] & (uint8_t)~nib) | (hi_all & nib));
-        }
-    }
+    commit_defaults(dec, rg_defaults_due(dec, 0), rg_defaults_due(dec, 1));
     for (e = 0, n = 0; e < 4u; e++) /* the tables sent, in stream order */
         if (h->table_at[e])
             store[n++] = (uint8_t)e;
@@ -956,8 +1089,8 @@ static pepfap_err_t core_init(core_t *dec, const pepfap_fba_dec_config_t *cfg, c
     dec->level = level;
     memcpy(dec->keep, keep, sizeof dec->keep);
     dec->keep[PEPFAP_MASK_BYTES - 1u] &= 0x0Fu; /* FAPs 1..68 */
-    dec->state = ST_HUNT;
     reset_stream_state(dec);
+    dec->state = ST_CLEAN;
     return PEPFAP_OK;
 }
 
@@ -1104,11 +1237,13 @@ static hunt_t hunt(core_t *dec)
             dec->pos = (i + 4u) * 8u;
             dec->stats.end_codes++;
             reset_stream_state(dec);
+            dec->state = ST_CLEAN;
             res = HUNT_END;
             break;
         }
         if (c == (SC_OBJECT & 0xFFu) || c == (SC_OBJECT_OLD & 0xFFu)) {
-            reset_stream_state(dec);
+            if (dec->state != ST_CLEAN)
+                reset_stream_state(dec);
             dec->pos = (i + 4u) * 8u;
             dec->state = ST_SYNCED;
             dec->after_plane_code = 0;
@@ -1160,8 +1295,14 @@ static void advance_time(core_t *dec, const frame_hdr_t *h, pepfap_fba_dec_info_
     } else {
         /* period = 16000 / rate16 ms (x 1001/1000 with frequency_offset), kept exact. */
         uint32_t rem = dec->time_rem + frames * (dec->rate_offset ? 16016u : 16000u);
-        dec->time_ms += rem / rate16;
-        dec->time_rem = (uint16_t)(rem % rate16);
+        if (rem <= 0xFFFFu) { /* the usual frames <= 3 (time_rem < rate16 < 2^12): a 16-bit
+                                 division, a third of libgcc's 32-bit one on AVR */
+            dec->time_ms += (uint16_t)rem / (uint16_t)rate16;
+            dec->time_rem = (uint16_t)((uint16_t)rem % (uint16_t)rate16);
+        } else {
+            dec->time_ms += rem / rate16;
+            dec->time_rem = (uint16_t)(rem % rate16);
+        }
     }
     dec->number += frames;
     dec->emitted_any = 1;
@@ -1341,7 +1482,7 @@ static step_t drop(core_t *dec, pepfap_err_t e, uint32_t hunt_from, pepfap_err_t
 static step_t stage_sync(core_t *dec, pepfap_err_t *res)
 {
     hunt_t hr;
-    if (dec->state != ST_HUNT)
+    if (dec->state == ST_SYNCED)
         return STEP_NEXT;
     hr = hunt(dec);
     if (hr == HUNT_MORE && !dec->finished)
@@ -1391,8 +1532,8 @@ static step_t stage_boundary(core_t *dec, fba_bitr_t *r, uint32_t *frame_start, 
     } else if (v == SC_END) {
         dec->pos = a + 32u;
         dec->stats.end_codes++;
-        dec->state = ST_HUNT;
         reset_stream_state(dec);
+        dec->state = ST_CLEAN;
         *res = PEPFAP_END;
         return STEP_RETURN;
     } else if (integrity) { /* every integrity frame has its start code */
