@@ -138,7 +138,7 @@ static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsign
     if (q == 0 || pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
         return 1;
     step = (int64_t)info.qp * q;
-    return 2 * (d < 0 ? -d : d) >= step;
+    return 2 * (d < 0 ? -d : d) > step;
 }
 
 /* The range code of a default range magnitude (spec section 2: rounded up to 60 levels). */
@@ -502,7 +502,7 @@ static int encode_period(mode_run_t *m, size_t pi)
         snprintf(m->err, m->errlen, "range fitting failed");
         return MODE_FAIL;
     }
-    rate_keep = m->o->keep && pi > 0 && !(m->cfg.flags & PEPFAP_FBA_START_CODES) ? PEPFAP_FBA_KEEP_RATE : 0u;
+    rate_keep = m->o->keep && a > 0 && !(m->cfg.flags & PEPFAP_FBA_START_CODES) ? PEPFAP_FBA_KEEP_RATE : 0u;
     rc = choose_tables(m, pi, b - a, mask, &fit, clamped, rate_keep, &best_keep);
     if (rc != 0)
         return rc;
@@ -1183,6 +1183,156 @@ static int search_pairs(plan_t *p)
     return 0;
 }
 
+/* ---- Intra placement by dynamic programming over exact period costs (SPEC.md 4.3) ---------- */
+
+/* What encoder and decoder hold at a period boundary (mode_run_t's state), and the cheapest path
+ * of periods found to it. */
+typedef struct {
+    pepfap_fba_enc_t enc; /* enc.cfg.ranges points to the run's cur, enc.work to its work */
+    pepfap_fba_ranges_t cur;
+    uint8_t held[NT][PEPFAP_NUM_FAPS], known[NT][PEPFAP_NUM_FAPS];
+    int32_t held_value[PEPFAP_NUM_FAPS], held_alt[PEPFAP_NUM_FAPS];
+    uint8_t isent[NT];
+    unsigned long bits; /* the path's bits so far */
+    size_t from;        /* where its last period starts */
+    uint8_t lrc;        /* that period's pair_rule() mode */
+    uint8_t valid;
+} dp_node_t;
+
+static void dp_save(const mode_run_t *m, dp_node_t *n)
+{
+    n->enc = m->enc;
+    n->cur = m->cur;
+    memcpy(n->held, m->held, sizeof n->held);
+    memcpy(n->known, m->known, sizeof n->known);
+    memcpy(n->held_value, m->held_value, sizeof n->held_value);
+    memcpy(n->held_alt, m->held_alt, sizeof n->held_alt);
+    memcpy(n->isent, m->isent, sizeof n->isent);
+}
+
+/* The state back; the workspace is not: every period starts with an intra frame, which sets
+ * every reconstruction and model it reads (as choose_tables()'s trials rely on). */
+static void dp_load(mode_run_t *m, const dp_node_t *n)
+{
+    m->enc = n->enc;
+    m->cur = n->cur;
+    memcpy(m->held, n->held, sizeof n->held);
+    memcpy(m->known, n->known, sizeof n->known);
+    memcpy(m->held_value, n->held_value, sizeof n->held_value);
+    memcpy(m->held_alt, n->held_alt, sizeof n->held_alt);
+    memcpy(m->isent, n->isent, sizeof n->isent);
+}
+
+/* The pair_rule() modes the dynamic programming tries for each period. */
+static const uint8_t dp_modes[4] = {PAIR_SIDE, 0, PAIR_BOTH, PAIR_SIDE | PAIR_BOTH};
+
+/* Frames [a, b) as one period after node[a]'s path, with each pair mode: node[b] keeps the
+ * cheapest path. The period is coded for real (encode_period(): its mask from what the decoder
+ * holds, its tables chosen by trial encodes), so the path's bits are exact. */
+static void dp_relax(mode_run_t *m, dp_node_t *node, size_t a, size_t b)
+{
+    size_t span[2];
+    fapenc_stats_t st;
+    unsigned mi, nm = m->o->lr ? 4u : 1u;
+    uint8_t mode;
+    span[0] = a;
+    span[1] = b;
+    for (mi = 0; mi < nm; mi++) {
+        dp_load(m, &node[a]);
+        mode = dp_modes[mi];
+        m->starts = span;
+        m->np = 2;
+        m->lrc = &mode;
+        memset(&st, 0, sizeof st);
+        m->st = &st;
+        if (encode_period(m, 0) != 0)
+            continue; /* no table choice codes it: not a candidate */
+        if (!node[b].valid || node[a].bits + st.bits < node[b].bits) {
+            dp_save(m, &node[b]);
+            node[b].bits = node[a].bits + st.bits;
+            node[b].from = a;
+            node[b].lrc = mode;
+            node[b].valid = 1;
+        }
+    }
+}
+
+/* The run the dynamic programming codes its periods with (no output). */
+static int dp_setup(const plan_t *p, mode_run_t *m, char *err, size_t errlen)
+{
+    memset(m, 0, sizeof *m);
+    m->frames = p->frames;
+    m->count = p->count;
+    m->o = p->o;
+    m->err = err;
+    m->errlen = errlen;
+    m->late_join = (p->o->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
+    if (mode_setup(m) != 0)
+        return -1;
+    defaults_known(m);
+    m->per = malloc(p->period * sizeof *m->per);
+    return m->per ? 0 : -1;
+}
+
+/* Periods of 1..p->period frames by dynamic programming over the frames: for each end b the
+ * cheapest path of periods to it, each period coded exactly after its predecessor's path (the
+ * decoder's tables, values and left/right copies carried along), its pair mode chosen with it.
+ * One state per frame: a dearer path to b with more useful tables is not kept, so the result is
+ * a real plan, measured exactly, but not proved optimal. Into p->starts, *np periods, p->lrc. */
+static int dp_place(plan_t *p, size_t *np)
+{
+    char err[128];
+    mode_run_t m;
+    dp_node_t *node = calloc(p->count + 1, sizeof *node);
+    size_t a, b, k;
+    int rc = -1;
+    memset(&m, 0, sizeof m);
+    if (!node || dp_setup(p, &m, err, sizeof err) != 0)
+        goto out;
+    dp_save(&m, &node[0]);
+    node[0].valid = 1;
+    for (b = 1; b <= p->count; b++)
+        for (a = b > p->period ? b - p->period : 0; a < b; a++)
+            if (node[a].valid)
+                dp_relax(&m, node, a, b);
+    if (!node[p->count].valid)
+        goto out;
+    for (*np = 0, b = p->count; b > 0; b = node[b].from)
+        ++*np;
+    for (k = *np, b = p->count; b > 0; b = node[b].from) {
+        p->starts[--k] = node[b].from;
+        p->lrc[k] = node[b].lrc;
+    }
+    rc = 0;
+out:
+    if (getenv("DPDBG") && node) fprintf(stderr, "dp %lu\n", node[p->count].bits);
+    free(m.per);
+    free(m.work);
+    free(m.scratch);
+    free(node);
+    return rc;
+}
+
+/* The dynamic programming's plan as one more candidate (measured over the whole file with every
+ * pair of windows, best_windows()); its pair modes kept if it is the best, else all PAIR_SIDE
+ * again. A failure (out of memory) leaves the other candidates. */
+static int plan_dp(plan_t *p)
+{
+    unsigned long before = p->best_bits;
+    size_t np = 0;
+    if (dp_place(p, &np) != 0) {
+        memset(p->lrc, (int)PAIR_SIDE, p->count);
+        return 0;
+    }
+    if (plan_windows(p, np) != 0 || best_windows(p, np) != 0)
+        return -1;
+    if (getenv("DPDBG")) fprintf(stderr, "before %lu after %lu\n", before, p->best_bits);
+    if (!p->first && p->best_bits < before)
+        return 0;
+    memset(p->lrc, (int)PAIR_SIDE, p->count);
+    return 0;
+}
+
 /* From the best plan so far: the local search of intra frames, then the pair modes, twice; the
  * best plan's windows built, in p->starts. */
 static int refine(plan_t *p)
@@ -1223,7 +1373,7 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
     }
     p.placed = o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place &&
                place_intra(frames, count, o, p.period, p.all_starts, p.all_np) == 0;
-    if (plan_placements(&p) != 0)
+    if (plan_placements(&p) != 0 || (p.placed && plan_dp(&p) != 0))
         goto out;
     memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
     if (refine(&p) != 0)
