@@ -1223,37 +1223,31 @@ static void dp_load(mode_run_t *m, const dp_node_t *n)
     memcpy(m->isent, n->isent, sizeof n->isent);
 }
 
-/* The pair_rule() modes the dynamic programming tries for each period. */
-static const uint8_t dp_modes[4] = {PAIR_SIDE, 0, PAIR_BOTH, PAIR_SIDE | PAIR_BOTH};
-
-/* Frames [a, b) as one period after node[a]'s path, with each pair mode: node[b] keeps the
- * cheapest path. The period is coded for real (encode_period(): its mask from what the decoder
- * holds, its tables chosen by trial encodes), so the path's bits are exact. */
+/* Frames [a, b) as one period after node[a]'s path: node[b] keeps the cheaper path. The period
+ * is coded for real (encode_period(): its mask from what the decoder holds, its tables chosen by
+ * trial encodes, pairs by PAIR_SIDE; the other pair modes are left to search_pairs(), which
+ * measured as well with them here), so the path's bits are exact. */
 static void dp_relax(mode_run_t *m, dp_node_t *node, size_t a, size_t b)
 {
     size_t span[2];
     fapenc_stats_t st;
-    unsigned mi, nm = m->o->lr ? 4u : 1u;
-    uint8_t mode;
+    uint8_t mode = PAIR_SIDE;
     span[0] = a;
     span[1] = b;
-    for (mi = 0; mi < nm; mi++) {
-        dp_load(m, &node[a]);
-        mode = dp_modes[mi];
-        m->starts = span;
-        m->np = 2;
-        m->lrc = &mode;
-        memset(&st, 0, sizeof st);
-        m->st = &st;
-        if (encode_period(m, 0) != 0)
-            continue; /* no table choice codes it: not a candidate */
-        if (!node[b].valid || node[a].bits + st.bits < node[b].bits) {
-            dp_save(m, &node[b]);
-            node[b].bits = node[a].bits + st.bits;
-            node[b].from = a;
-            node[b].lrc = mode;
-            node[b].valid = 1;
-        }
+    dp_load(m, &node[a]);
+    m->starts = span;
+    m->np = 2;
+    m->lrc = &mode;
+    memset(&st, 0, sizeof st);
+    m->st = &st;
+    if (encode_period(m, 0) != 0)
+        return; /* no table choice codes it: not a candidate */
+    if (!node[b].valid || node[a].bits + st.bits < node[b].bits) {
+        dp_save(m, &node[b]);
+        node[b].bits = node[a].bits + st.bits;
+        node[b].from = a;
+        node[b].lrc = mode;
+        node[b].valid = 1;
     }
 }
 
@@ -1276,10 +1270,11 @@ static int dp_setup(const plan_t *p, mode_run_t *m, char *err, size_t errlen)
 
 /* Periods of 1..p->period frames by dynamic programming over the frames: for each end b the
  * cheapest path of periods to it, each period coded exactly after its predecessor's path (the
- * decoder's tables, values and left/right copies carried along), its pair mode chosen with it.
- * One state per frame: a dearer path to b with more useful tables is not kept, so the result is
- * a real plan, measured exactly, but not proved optimal. Into p->starts, *np periods, p->lrc. */
-static int dp_place(plan_t *p, size_t *np)
+ * decoder's tables, values and left/right copies carried along: the cost the placement models of
+ * place_intra() only estimate, from a fresh encoder). One state per frame: a dearer path to b
+ * whose tables or values would serve later periods better is not kept, so the plan is real and
+ * its bits (*bits) exact, but it is not proved optimal. Into p->starts, *np periods, p->lrc. */
+static int dp_place(plan_t *p, size_t *np, unsigned long *bits)
 {
     char err[128];
     mode_run_t m;
@@ -1297,6 +1292,7 @@ static int dp_place(plan_t *p, size_t *np)
                 dp_relax(&m, node, a, b);
     if (!node[p->count].valid)
         goto out;
+    *bits = node[p->count].bits;
     for (*np = 0, b = p->count; b > 0; b = node[b].from)
         ++*np;
     for (k = *np, b = p->count; b > 0; b = node[b].from) {
@@ -1305,7 +1301,6 @@ static int dp_place(plan_t *p, size_t *np)
     }
     rc = 0;
 out:
-    if (getenv("DPDBG") && node) fprintf(stderr, "dp %lu\n", node[p->count].bits);
     free(m.per);
     free(m.work);
     free(m.scratch);
@@ -1315,22 +1310,38 @@ out:
 
 /* The dynamic programming's plan as one more candidate (measured over the whole file with every
  * pair of windows, best_windows()); its pair modes kept if it is the best, else all PAIR_SIDE
- * again. A failure (out of memory) leaves the other candidates. */
-static int plan_dp(plan_t *p)
+ * again. A failure (out of memory) leaves the other candidates. *dp_bits: its path's bits. */
+static int plan_dp(plan_t *p, unsigned long *dp_bits)
 {
     unsigned long before = p->best_bits;
     size_t np = 0;
-    if (dp_place(p, &np) != 0) {
+    if (dp_place(p, &np, dp_bits) != 0) {
         memset(p->lrc, (int)PAIR_SIDE, p->count);
         return 0;
     }
     if (plan_windows(p, np) != 0 || best_windows(p, np) != 0)
         return -1;
-    if (getenv("DPDBG")) fprintf(stderr, "before %lu after %lu\n", before, p->best_bits);
     if (!p->first && p->best_bits < before)
         return 0;
     memset(p->lrc, (int)PAIR_SIDE, p->count);
     return 0;
+}
+
+/* fapenc_opts_t.place 2: the dynamic programming's plan alone, coded as it coded it (each
+ * period's own tables, its pair modes): st->bits is then its path's bits (st->dp_bits). */
+static int encode_dp_only(plan_t *p, fapenc_write_fn wr, void *ctx, fapenc_stats_t *st)
+{
+    unsigned long bits = 0;
+    size_t np = 0;
+    int rc;
+    if (dp_place(p, &np, &bits) != 0) {
+        snprintf(p->err, p->errlen, "out of memory, or no plan codes the file");
+        return -1;
+    }
+    rc = encode_mode(p->frames, p->count, p->o, p->starts, np, NULL, NULL, 0, 0, 0, p->lrc, wr, ctx, st, p->err,
+                     p->errlen);
+    st->dp_bits = bits;
+    return rc;
 }
 
 /* From the best plan so far: the local search of intra frames, then the pair modes, twice; the
@@ -1356,6 +1367,7 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                   fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     plan_t p;
+    unsigned long dp_bits = 0;
     int rc = -1;
     if (!o->fitted || count == 0)
         return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, NULL, wr, ctx, st, err, errlen);
@@ -1371,15 +1383,20 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
         snprintf(err, errlen, "out of memory");
         goto out;
     }
+    if (o->place == 2 && o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u) {
+        rc = encode_dp_only(&p, wr, ctx, st);
+        goto out;
+    }
     p.placed = o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place &&
                place_intra(frames, count, o, p.period, p.all_starts, p.all_np) == 0;
-    if (plan_placements(&p) != 0 || (p.placed && plan_dp(&p) != 0))
+    if (plan_placements(&p) != 0 || (p.placed && plan_dp(&p, &dp_bits) != 0))
         goto out;
     memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
     if (refine(&p) != 0)
         goto out;
     rc = encode_mode(frames, count, o, p.starts, p.best_np, p.win[p.best_i], p.win[p.best_p], windows[p.best_i],
                      windows[p.best_p], p.best_force, p.lrc, wr, ctx, st, err, errlen);
+    st->dp_bits = dp_bits;
 out:
     plan_free(&p);
     return rc;

@@ -26,7 +26,9 @@ typedef struct {
                         * codes (with them a receiver may join at any intra frame) */
     int place;         /* 1 (default): inter profile, intra_period N > 1: intra frames where they
                         * cost least, at most N frames apart (dynamic programming over measured
-                        * period costs); 0: exactly every N frames */
+                        * period costs, then a search on the whole file's bits, SPEC.md 4.3);
+                        * 2: the exact-path dynamic programming's plan alone (tests: its bits are
+                        * stats.dp_bits); 0: exactly every N frames */
     int lr;            /* 1 (default): a left/right pair whose sides mean the same value in every
                         * frame of a period is coded by its left side alone: MPEG-4 decoders copy
                         * it to the right ([DEC]'s interpolateLR; pepfap's decoder with
@@ -46,6 +48,8 @@ typedef struct {
     unsigned long nudged, forced, omitted, tables_sent, tables_kept, explicit_zero_faps;
     unsigned long tables_unread; /* inter tables of one-frame periods, left out (never read) */
     unsigned long lr_filled; /* right sides left to the decoder's left/right copy, per period */
+    unsigned long dp_bits;   /* the exact-path dynamic programming's plan: its frames' bits (0: not
+                              * run); with place 2 the stream's frames are that plan */
 } fapenc_stats_t;
 
 /* Receives the stream's bytes; returns 0, or -1 to stop (a write error). */
