@@ -191,6 +191,7 @@ typedef struct {
     /* with start codes a receiver may start at any intra frame, holding 0 everywhere: every
      * period codes each FAP that is not 0 in it as well */
     int late_join;
+    unsigned pending; /* bit 0 / 1: a window's forced intra / inter tables still to send */
     int write_failed;
     pepfap_err_t e;
 } mode_run_t;
@@ -420,9 +421,10 @@ static int choose_tables(mode_run_t *m, size_t pi, size_t n, const uint8_t *mask
                 memcpy(fit->intra_max, full_imax, sizeof fit->intra_max);
                 memcpy(fit->intra_min, full_imin, sizeof fit->intra_min);
             }
-            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && pi % m->wi == 0u)
+            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && (pi % m->wi == 0u || m->pending & 1u))
                 continue; /* the window's intra tables go out here */
-            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && pi % m->wp == 0u && n > 1u)
+            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && (pi % m->wp == 0u || m->pending & 2u) &&
+                n > 1u)
                 continue;
             /* a one-frame period never reads its inter tables (the next frame is intra again):
              * they may always be left out; other tables only without start codes */
@@ -513,6 +515,13 @@ static int encode_period(mode_run_t *m, size_t pi)
     m->e = code_frames(&m->enc, m->per, b - a, mode_buf, sizeof mode_buf, m->wr, m->ctx, m->st, &m->write_failed);
     if (m->e < 0)
         return MODE_ENC_ERROR;
+    /* a window's forced tables sent by a period that masks nothing hold nothing (and inter tables
+     * of a one-frame period are not read): the next period sends them (force; an empty first
+     * intra frame, for instance) */
+    for (k = 0, rc = 0; k < PEPFAP_MASK_BYTES; k++)
+        rc |= mask[k];
+    m->pending = (unsigned)((!rc && m->gi && (pi % m->wi == 0u || m->pending & 1u) ? 1u : 0u) |
+                            ((!rc || b - a == 1u) && m->gp && (pi % m->wp == 0u || m->pending & 2u) ? 2u : 0u));
     hold_period(m, a, b, mask, best_keep);
     return 0;
 }
