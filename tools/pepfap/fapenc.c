@@ -138,7 +138,7 @@ static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsign
     if (q == 0 || pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
         return 1;
     step = (int64_t)info.qp * q;
-    return 2 * (d < 0 ? -d : d) >= step;
+    return 2 * (d < 0 ? -d : d) > step;
 }
 
 /* The range code of a default range magnitude (spec section 2: rounded up to 60 levels). */
@@ -191,6 +191,7 @@ typedef struct {
     /* with start codes a receiver may start at any intra frame, holding 0 everywhere: every
      * period codes each FAP that is not 0 in it as well */
     int late_join;
+    unsigned pending; /* bit 0 / 1: a window's forced intra / inter tables still to send */
     int write_failed;
     pepfap_err_t e;
 } mode_run_t;
@@ -420,9 +421,10 @@ static int choose_tables(mode_run_t *m, size_t pi, size_t n, const uint8_t *mask
                 memcpy(fit->intra_max, full_imax, sizeof fit->intra_max);
                 memcpy(fit->intra_min, full_imin, sizeof fit->intra_min);
             }
-            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && pi % m->wi == 0u)
+            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && (pi % m->wi == 0u || m->pending & 1u))
                 continue; /* the window's intra tables go out here */
-            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && pi % m->wp == 0u && n > 1u)
+            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && (pi % m->wp == 0u || m->pending & 2u) &&
+                n > 1u)
                 continue;
             /* a one-frame period never reads its inter tables (the next frame is intra again):
              * they may always be left out; other tables only without start codes */
@@ -502,7 +504,7 @@ static int encode_period(mode_run_t *m, size_t pi)
         snprintf(m->err, m->errlen, "range fitting failed");
         return MODE_FAIL;
     }
-    rate_keep = m->o->keep && pi > 0 && !(m->cfg.flags & PEPFAP_FBA_START_CODES) ? PEPFAP_FBA_KEEP_RATE : 0u;
+    rate_keep = m->o->keep && a > 0 && !(m->cfg.flags & PEPFAP_FBA_START_CODES) ? PEPFAP_FBA_KEEP_RATE : 0u;
     rc = choose_tables(m, pi, b - a, mask, &fit, clamped, rate_keep, &best_keep);
     if (rc != 0)
         return rc;
@@ -513,6 +515,13 @@ static int encode_period(mode_run_t *m, size_t pi)
     m->e = code_frames(&m->enc, m->per, b - a, mode_buf, sizeof mode_buf, m->wr, m->ctx, m->st, &m->write_failed);
     if (m->e < 0)
         return MODE_ENC_ERROR;
+    /* a window's forced tables sent by a period that masks nothing hold nothing (and inter tables
+     * of a one-frame period are not read): the next period sends them (force; an empty first
+     * intra frame, for instance) */
+    for (k = 0, rc = 0; k < PEPFAP_MASK_BYTES; k++)
+        rc |= mask[k];
+    m->pending = (unsigned)((!rc && m->gi && (pi % m->wi == 0u || m->pending & 1u) ? 1u : 0u) |
+                            ((!rc || b - a == 1u) && m->gp && (pi % m->wp == 0u || m->pending & 2u) ? 2u : 0u));
     hold_period(m, a, b, mask, best_keep);
     return 0;
 }
@@ -1183,6 +1192,167 @@ static int search_pairs(plan_t *p)
     return 0;
 }
 
+/* ---- Intra placement by dynamic programming over exact period costs (SPEC.md 4.3) ---------- */
+
+/* What encoder and decoder hold at a period boundary (mode_run_t's state), and the cheapest path
+ * of periods found to it. */
+typedef struct {
+    pepfap_fba_enc_t enc; /* enc.cfg.ranges points to the run's cur, enc.work to its work */
+    pepfap_fba_ranges_t cur;
+    uint8_t held[NT][PEPFAP_NUM_FAPS], known[NT][PEPFAP_NUM_FAPS];
+    int32_t held_value[PEPFAP_NUM_FAPS], held_alt[PEPFAP_NUM_FAPS];
+    uint8_t isent[NT];
+    unsigned long bits; /* the path's bits so far */
+    size_t from;        /* where its last period starts */
+    uint8_t lrc;        /* that period's pair_rule() mode */
+    uint8_t valid;
+} dp_node_t;
+
+static void dp_save(const mode_run_t *m, dp_node_t *n)
+{
+    n->enc = m->enc;
+    n->cur = m->cur;
+    memcpy(n->held, m->held, sizeof n->held);
+    memcpy(n->known, m->known, sizeof n->known);
+    memcpy(n->held_value, m->held_value, sizeof n->held_value);
+    memcpy(n->held_alt, m->held_alt, sizeof n->held_alt);
+    memcpy(n->isent, m->isent, sizeof n->isent);
+}
+
+/* The state back; the workspace is not: every period starts with an intra frame, which sets
+ * every reconstruction and model it reads (as choose_tables()'s trials rely on). */
+static void dp_load(mode_run_t *m, const dp_node_t *n)
+{
+    m->enc = n->enc;
+    m->cur = n->cur;
+    memcpy(m->held, n->held, sizeof n->held);
+    memcpy(m->known, n->known, sizeof n->known);
+    memcpy(m->held_value, n->held_value, sizeof n->held_value);
+    memcpy(m->held_alt, n->held_alt, sizeof n->held_alt);
+    memcpy(m->isent, n->isent, sizeof n->isent);
+}
+
+/* Frames [a, b) as one period after node[a]'s path: node[b] keeps the cheaper path. The period
+ * is coded for real (encode_period(): its mask from what the decoder holds, its tables chosen by
+ * trial encodes, pairs by PAIR_SIDE; the other pair modes are left to search_pairs(), which
+ * measured as well with them here), so the path's bits are exact. */
+static void dp_relax(mode_run_t *m, dp_node_t *node, size_t a, size_t b)
+{
+    size_t span[2];
+    fapenc_stats_t st;
+    uint8_t mode = PAIR_SIDE;
+    span[0] = a;
+    span[1] = b;
+    dp_load(m, &node[a]);
+    m->starts = span;
+    m->np = 2;
+    m->lrc = &mode;
+    memset(&st, 0, sizeof st);
+    m->st = &st;
+    if (encode_period(m, 0) != 0)
+        return; /* no table choice codes it: not a candidate */
+    if (!node[b].valid || node[a].bits + st.bits < node[b].bits) {
+        dp_save(m, &node[b]);
+        node[b].bits = node[a].bits + st.bits;
+        node[b].from = a;
+        node[b].lrc = mode;
+        node[b].valid = 1;
+    }
+}
+
+/* The run the dynamic programming codes its periods with (no output). */
+static int dp_setup(const plan_t *p, mode_run_t *m, char *err, size_t errlen)
+{
+    memset(m, 0, sizeof *m);
+    m->frames = p->frames;
+    m->count = p->count;
+    m->o = p->o;
+    m->err = err;
+    m->errlen = errlen;
+    m->late_join = (p->o->cfg.flags & PEPFAP_FBA_START_CODES) != 0u;
+    if (mode_setup(m) != 0)
+        return -1;
+    defaults_known(m);
+    m->per = malloc(p->period * sizeof *m->per);
+    return m->per ? 0 : -1;
+}
+
+/* Periods of 1..p->period frames by dynamic programming over the frames: for each end b the
+ * cheapest path of periods to it, each period coded exactly after its predecessor's path (the
+ * decoder's tables, values and left/right copies carried along: the cost the placement models of
+ * place_intra() only estimate, from a fresh encoder). One state per frame: a dearer path to b
+ * whose tables or values would serve later periods better is not kept, so the plan is real and
+ * its bits (*bits) exact, but it is not proved optimal. Into p->starts, *np periods, p->lrc. */
+static int dp_place(plan_t *p, size_t *np, unsigned long *bits)
+{
+    char err[128];
+    mode_run_t m;
+    dp_node_t *node = calloc(p->count + 1, sizeof *node);
+    size_t a, b, k;
+    int rc = -1;
+    memset(&m, 0, sizeof m);
+    if (!node || dp_setup(p, &m, err, sizeof err) != 0)
+        goto out;
+    dp_save(&m, &node[0]);
+    node[0].valid = 1;
+    for (b = 1; b <= p->count; b++)
+        for (a = b > p->period ? b - p->period : 0; a < b; a++)
+            if (node[a].valid)
+                dp_relax(&m, node, a, b);
+    if (!node[p->count].valid)
+        goto out;
+    *bits = node[p->count].bits;
+    for (*np = 0, b = p->count; b > 0; b = node[b].from)
+        ++*np;
+    for (k = *np, b = p->count; b > 0; b = node[b].from) {
+        p->starts[--k] = node[b].from;
+        p->lrc[k] = node[b].lrc;
+    }
+    rc = 0;
+out:
+    free(m.per);
+    free(m.work);
+    free(m.scratch);
+    free(node);
+    return rc;
+}
+
+/* The dynamic programming's plan as one more candidate (measured over the whole file with every
+ * pair of windows, best_windows()); its pair modes kept if it is the best, else all PAIR_SIDE
+ * again. A failure (out of memory) leaves the other candidates. *dp_bits: its path's bits. */
+static int plan_dp(plan_t *p, unsigned long *dp_bits)
+{
+    unsigned long before = p->best_bits;
+    size_t np = 0;
+    if (dp_place(p, &np, dp_bits) != 0) {
+        memset(p->lrc, (int)PAIR_SIDE, p->count);
+        return 0;
+    }
+    if (plan_windows(p, np) != 0 || best_windows(p, np) != 0)
+        return -1;
+    if (!p->first && p->best_bits < before)
+        return 0;
+    memset(p->lrc, (int)PAIR_SIDE, p->count);
+    return 0;
+}
+
+/* fapenc_opts_t.place 2: the dynamic programming's plan alone, coded as it coded it (each
+ * period's own tables, its pair modes): st->bits is then its path's bits (st->dp_bits). */
+static int encode_dp_only(plan_t *p, fapenc_write_fn wr, void *ctx, fapenc_stats_t *st)
+{
+    unsigned long bits = 0;
+    size_t np = 0;
+    int rc;
+    if (dp_place(p, &np, &bits) != 0) {
+        snprintf(p->err, p->errlen, "out of memory, or no plan codes the file");
+        return -1;
+    }
+    rc = encode_mode(p->frames, p->count, p->o, p->starts, np, NULL, NULL, 0, 0, 0, p->lrc, wr, ctx, st, p->err,
+                     p->errlen);
+    st->dp_bits = bits;
+    return rc;
+}
+
 /* From the best plan so far: the local search of intra frames, then the pair modes, twice; the
  * best plan's windows built, in p->starts. */
 static int refine(plan_t *p)
@@ -1206,6 +1376,7 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                   fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     plan_t p;
+    unsigned long dp_bits = 0;
     int rc = -1;
     if (!o->fitted || count == 0)
         return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, NULL, wr, ctx, st, err, errlen);
@@ -1221,15 +1392,20 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
         snprintf(err, errlen, "out of memory");
         goto out;
     }
+    if (o->place == 2 && o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u) {
+        rc = encode_dp_only(&p, wr, ctx, st);
+        goto out;
+    }
     p.placed = o->cfg.profile == PEPFAP_FBA_INTER && o->cfg.intra_period > 1u && o->place &&
                place_intra(frames, count, o, p.period, p.all_starts, p.all_np) == 0;
-    if (plan_placements(&p) != 0)
+    if (plan_placements(&p) != 0 || (p.placed && plan_dp(&p, &dp_bits) != 0))
         goto out;
     memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
     if (refine(&p) != 0)
         goto out;
     rc = encode_mode(frames, count, o, p.starts, p.best_np, p.win[p.best_i], p.win[p.best_p], windows[p.best_i],
                      windows[p.best_p], p.best_force, p.lrc, wr, ctx, st, err, errlen);
+    st->dp_bits = dp_bits;
 out:
     plan_free(&p);
     return rc;
