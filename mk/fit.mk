@@ -92,7 +92,9 @@ fidelity: $(TOOL) check-calibrated
 	     tests/fit/joint/joy_surprise.json tests/fit/joint/anger_disgust_fear_sadness.json; \
 	   $(PYN) -c 'import json, sys; w = [json.load(open(f)) for f in sys.argv[1:]]; s = sum(x["objective"] * len(x["presets"]) for x in w); print("- three and three (tests/fit/joint/triples/, 90 s each): " + ", ".join("%s %.4f" % ("+".join(x["presets"]), x["objective"] * 3) for x in w) + ": together %.4f, mean r %.4f" % (s, s / 6))' \
 	     tests/fit/joint/triples/anger_fear_sadness.json tests/fit/joint/triples/disgust_joy_surprise.json; \
-	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --relaxed | awk '/^joy\+surprise|^proven/ { print "- " $$0 }'; echo; \
+	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --relaxed | awk '/^joy\+surprise|^proven/ { print "- " $$0 }'; \
+	   echo "- the branch and bound (tests/fit/bnb.py, tables/README.md item 5; the certificate tests/fit/joint/proof.json.gz):"; \
+	   $(PYN) tests/fit/bnb.py $(FIDELITY_REF) --check tests/fit/joint/proof.json.gz | sed 's/^/  - /'; echo; \
 	   echo "Every pair of presets alone (\`tests/fit/joint/pairs/\`, 40 s of search each): what one coefficient set"; \
 	   echo "for the two can reach; compare the per-preset bounds (A) above."; echo; \
 	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --pair-table tests/fit/joint/pairs/*.json tests/fit/joint/joy_surprise.json; } > docs/fidelity.md.tmp

@@ -137,6 +137,17 @@ else
     else
         bad "(d) tables/calibrated/joint: not built ($(head -2 "$V/gen.err"))"
     fi
+    # the fixed-point converter against the real-valued model the proof is about: the faces of the
+    # joint table set and of the default tables (both through pep_to_fap()) within the rounding
+    # bound of bnb.py's fp_delta on every FAP
+    for set in joint default; do
+        if [ $set = joint ]; then fx=$V/faces.fap; td=$V/tables; else
+            cc -std=c99 -O2 -Iinclude -Isrc -o "$T/faces_default" tests/fit/variant_faces.c src/*.c && "$T/faces_default" > "$T/faces_default.fap"
+            fx=$T/faces_default.fap; td=tables; fi
+        "$PYN" tests/fit/bnb.py "$LAB" --fp-gap "$fx" "$td" > "$T/fpgap_$set.txt" \
+            && ok "(e) fixed point vs real-valued model, $set tables: every FAP within the rounding bound (largest $(awk '{ for (i = 1; i <= NF; i++) if ($i == "max") { v = $(i + 1) + 0; if (v > m) m = v } } END { print m }' "$T/fpgap_$set.txt") FAP units)" \
+            || bad "(e) fixed point vs real, $set: $(tail -2 "$T/fpgap_$set.txt" | tr '\n' ' ')"
+    done
     "$PYN" "$JF" "$LAB" --relaxed > "$T/relaxed.txt"
     rel=$(awk 'NR == FNR { if ($1 == "A" && $3 == "r") r[$2] = $4; next }
         $1 == "A" && $3 == "r" && $2 != "mean" { n++; d = $4 - r[$2]; if (d < 0) d = -d; if (d > 0.002) print $2 ": SLSQP " r[$2] " bound.py " $4 }
@@ -166,6 +177,28 @@ PY
     awk -v p="$pmean" -v j="$jmean" 'BEGIN { exit !(j <= p + 1e-4 && p < 0.85) }' && [ "$pmsg" = "-" ] \
         && ok "(d) partition value $pmean (joy+surprise, anger+disgust+fear+sadness) >= joint found $jmean, below the issue's 0.85" \
         || bad "(d) partition $pmean joint $jmean: $pmsg"
+    # (e) the proof (tests/fit/bnb.py): the certificate tests/fit/joint/proof.json.gz, every leaf's
+    # bound recomputed from the paper's tables and the lab file (the checker takes only the tree of
+    # scale boxes, the tangent points and the residuals from it); broken copies must be refused;
+    # the proven group bounds cannot lie below the group optima the searches found (each witness
+    # is a feasible point of its group's problem)
+    PROOF=tests/fit/joint/proof.json.gz
+    if "$PYN" tests/fit/bnb.py "$LAB" --check "$PROOF" > "$T/proof.txt"; then
+        ok "(e) $(tail -1 "$T/proof.txt") ($(grep -c leaves "$T/proof.txt") trees, $(awk '/leaves/ { n += $4 } END { print n }' "$T/proof.txt") leaves)"
+    else
+        bad "(e) proof: $(tail -3 "$T/proof.txt" | tr '\n' ' ')"
+    fi
+    wv=$(awk '/^js k/ { if ($NF > j) j = $NF } /^four k/ { if ($NF > f) f = $NF } END { print j + 0, f + 0 }' "$T/proof.txt")
+    read -r pj pf <<< "$wv"
+    ws=$("$PYN" -c 'import json,sys; print(" ".join("%.4f" % (json.load(open(f))["objective"] * len(json.load(open(f))["presets"])) for f in sys.argv[1:]))' \
+        tests/fit/joint/joy_surprise.json tests/fit/joint/anger_disgust_fear_sadness.json tests/fit/joint/all6.json)
+    read -r wj wf w6 <<< "$ws"
+    awk -v pj="$pj" -v pf="$pf" -v wj="$wj" -v wf="$wf" -v w6="$w6" 'BEGIN { exit !(pj >= wj && pf >= wf && pj + pf >= w6) }' \
+        && ok "(e) the proven group bounds (js $pj, four $pf) lie above the groups' witnesses ($wj, $wf) and their sum above the six-preset one ($w6)" \
+        || bad "(e) proven js $pj four $pf against witnesses $wj $wf $w6"
+    "$PYN" tests/fit/bnb.py "$LAB" --break-tests "$PROOF" > "$T/break.txt" \
+        && ok "(e) the checker refuses $(grep -c refused "$T/break.txt") broken copies of the certificate ($(sed -n 's/^break test, \([^:]*\):.*/\1/p' "$T/break.txt" | paste -sd ';' | sed 's/;/; /g'))" \
+        || bad "(e) $(grep -v refused "$T/break.txt" | head -3 | tr '\n' ' ')"
     "$PYN" "$JF" "$LAB" --presets joy,surprise --seconds "${JOINT_SECONDS:-15}" --seed 7 -o "$T/js.json" > "$T/js.txt" 2> /dev/null
     fresh=$("$PYN" -c 'import json,sys; print("%.4f" % json.load(open(sys.argv[1]))["objective"])' "$T/js.json")
     rec=$("$PYN" -c 'import json,sys; print("%.4f" % json.load(open(sys.argv[1]))["objective"])' tests/fit/joint/joy_surprise.json)
