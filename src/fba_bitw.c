@@ -247,7 +247,7 @@ FBA_HOT_INLINE void piece_out(fba_bitw_t *w, uint16_t bits, uint8_t k)
     w->next_bit = PEPFAP_RD_U8(&next_tab[total]);
 }
 
-static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
+FBA_HOT_INLINE void coded_piece_body(fba_bitw_t *w, uint16_t bits, uint8_t k)
 {
     bits = (uint16_t)(bits & PEPFAP_RD_U16(&high_mask_tab[k]));
     /* the zero run after the piece: its trailing zeros, or the old run grown by k */
@@ -268,6 +268,19 @@ static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
     }
     piece_out(w, bits, k);
 }
+
+static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
+{
+    coded_piece_body(w, bits, k);
+}
+
+/* The INTER profile's inter symbols end here once per symbol with bits: the body inlined
+ * there (AVR: the call's pushes and pops); an INTRA_ONLY firmware keeps the call (flash). */
+#if defined(PEPFAP_FBA_ENC_INTRA_ONLY) && PEPFAP_FBA_ENC_INTRA_ONLY
+#define coded_piece_last coded_piece
+#else
+#define coded_piece_last coded_piece_body
+#endif
 
 /* Raw bits (no zero-run filter) in one piece: the n (1..16) low bits of value, while no
  * look-ahead window is open (put() would test every bit against it). The line-up to the top of
@@ -314,7 +327,7 @@ void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t foll
             return;
         bits = (uint16_t)(bits << 1);
     }
-    coded_piece(w, bits, (uint8_t)n);
+    coded_piece_last(w, bits, (uint8_t)n);
 }
 
 void fba_bitw_segment_start(fba_bitw_t *w)
