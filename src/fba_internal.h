@@ -261,7 +261,8 @@ void fba_bitw_crc_start(fba_bitw_t *w);
 
 /* ---- encoder side: arithmetic encoder (fba_arith_enc.c) ---------------------------------------- */
 typedef struct {
-    uint32_t low, high, pending;
+    uint16_t low, high; /* 0 .. FBA_TOP: 16-bit loads and stores (AVR) */
+    uint32_t pending;
 } fba_arith_enc_t;
 
 /* Segment start: low 0, high top, pending 0, zero run 0. */
