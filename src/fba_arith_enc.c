@@ -179,7 +179,7 @@ FBA_INLINE void narrow_body(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
     /* low and high always fit 16 bits (0 .. FBA_TOP); 16-bit locals halve the work on AVR.
      * q_hi may be 2^16 (the whole interval), passed mod 2^16: the sum is taken mod 2^16 anyway. */
     uint16_t low = (uint16_t)ae->low, high;
-    uint8_t under = 0;
+    uint8_t under;
     high = (uint16_t)(low + q_hi - 1u);
     low = (uint16_t)(low + q_lo);
     /* The renormalisation of 6.2 in two runs, the same steps in the same order:
@@ -201,15 +201,18 @@ FBA_INLINE void narrow_body(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
             ae->pending = 0;
         }
     }
-    /* the underflow steps counted in a register, added to the 32-bit count once (at most 15:
-     * each one doubles high - low, which starts above 0) */
-    while (low >= (uint16_t)FBA_Q1 && high < (uint16_t)FBA_Q3) {
-        under++;
-        low = (uint16_t)((unsigned)(low - (uint16_t)FBA_Q1) << 1);
-        high = (uint16_t)(((unsigned)(high - (uint16_t)FBA_Q1) << 1) | 1u);
-    }
-    if (under)
+    /* The underflow steps in one go. Each step (Q1 <= low, high < Q3, with low < Q2 <= high:
+     * bit 14 of low 1, of high 0) drops bit 14: low to (low << 1) & 0x7FFF, high to
+     * (high << 1) | 0x8001. So their number k is the run, from bit 14 down, of positions where
+     * low has a 1 and high a 0: the leading zeros of (~low | high) << 1 (at most 15, each
+     * step doubles high - low > 0), and then low = (low << k) & 0x7FFF, high = (high << k) |
+     * (2^k - 1) | 0x8000, by the same shifts as above (no loop of k steps). */
+    if (low >= (uint16_t)FBA_Q1 && high < (uint16_t)FBA_Q3) { /* k >= 1 */
+        under = clz16((uint16_t)((uint16_t)((uint16_t)((uint16_t)~low | high) << 1) | 1u));
+        low = (uint16_t)(shl16(low, under) & 0x7FFFu);
+        high = (uint16_t)(~shl16((uint16_t)~high, under) | 0x8000u);
         ae->pending += under;
+    }
     ae->low = low;
     ae->high = high;
 }
