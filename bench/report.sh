@@ -67,6 +67,7 @@ function seq_text(s) {
     return s
 }
 function target_text(t) {
+    if (t == "avr328p_linkrepack") return "ATmega328P, `PEPFAP_FBA_LINK_REPACK=1`"
     if (t ~ /^avr328p/) return "ATmega328P"
     if (t ~ /^avr1284p/) return "ATmega1284P (328P core timing)"
     if (t == "m0plus") return "Cortex-M0+"

@@ -40,6 +40,12 @@
 extern "C" {
 #endif
 
+/* Compile time: PEPFAP_FBA_LINK_REPACK 1 (default 0) answers a start-code emulation (SPEC.md 7.1,
+ * rare: a few frames in 10,000) by moving the frame's coded segment behind its new header instead
+ * of coding the frame a second time: such a frame then costs about 1.1 frames' time instead of 2
+ * (the worst case of bench/avr/link_cycles.c), for about 700 bytes more AVR flash. The bytes are
+ * the same either way. */
+
 /* The per-FAP constants of one fap_quant and range choice (generated, in flash). */
 typedef struct pepfap_fba_link_profile pepfap_fba_link_profile_t;
 extern const pepfap_fba_link_profile_t pepfap_fba_link_q1, pepfap_fba_link_q1_fitted;

@@ -261,7 +261,15 @@ $(BENCH_DIR)/link/link_cycles.elf: bench/avr/link_cycles.c $(BENCH_LINK_SEQS) $(
 $(BENCH_RES)/link_avr.txt: $(BENCH_DIR)/link/link_cycles.elf bench/run_avr.sh
 	@mkdir -p $(dir $@)
 	sh bench/run_avr.sh avr328p_link $< > $@.tmp && mv $@.tmp $@
-bench-link-avr: $(BENCH_RES)/link_avr.txt
-	@cat $<
+# the same with PEPFAP_FBA_LINK_REPACK=1 (include/pepfap_fba_link.h)
+$(BENCH_DIR)/link/link_cycles_repack.elf: bench/avr/link_cycles.c $(BENCH_LINK_SEQS) $(LIB_SRCS) $(BENCH_HDRS)
+	@mkdir -p $(dir $@)
+	$(AVR_CC) -mmcu=atmega328p $(AVR_FLAGS) -DPEPFAP_FBA_ENC_INTRA_ONLY=1 -DPEPFAP_FBA_LINK_REPACK=1 $(if $(BENCH_DEMO_SRCS),-DLINK_HAVE_DEMO) \
+	  -Iinclude -Ibench -Ibench/avr $(SIMAVR_INC) $(AVR_LDFLAGS) -o $@ $< $(BENCH_LINK_SEQS) $(LIB_SRCS)
+$(BENCH_RES)/link_avr_repack.txt: $(BENCH_DIR)/link/link_cycles_repack.elf bench/run_avr.sh
+	@mkdir -p $(dir $@)
+	sh bench/run_avr.sh avr328p_linkrepack $< > $@.tmp && mv $@.tmp $@
+bench-link-avr: $(BENCH_RES)/link_avr.txt $(BENCH_RES)/link_avr_repack.txt
+	@cat $^
 .PHONY: bench-link-avr
-BENCH_RESULTS += $(BENCH_RES)/link_avr.txt
+BENCH_RESULTS += $(BENCH_RES)/link_avr.txt $(BENCH_RES)/link_avr_repack.txt

@@ -22,13 +22,20 @@
  * The plan of a frame follows fba_enc.c make_plan() / run_plan() for an intra frame with
  * low-level FAPs only: the start code left out when the stuffing would trip the last frame's
  * window; after a start-code emulation the alternative group masks, then nudges of the first
- * FAP; after false stuffing at the segment's end nudges of the last FAP. fba_enc.c repacks a
- * frame for an alternative mask; here it is coded again (the same bits, SPEC.md 7.1).
+ * FAP; after false stuffing at the segment's end nudges of the last FAP. For an alternative mask
+ * the frame is coded again, or (PEPFAP_FBA_LINK_REPACK 1) repacked as fba_enc.c does: the same
+ * bits either way (SPEC.md 7.1).
  * tests/test_fba_link.c compares the bytes with fba_enc.c's; bench/avr/link_cycles.c does on
  * the ATmega328P. */
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 #include "pepfap_fba_link.h"
+
+/* PEPFAP_FBA_LINK_REPACK (include/pepfap_fba_link.h): 1 repacks a frame after a start-code
+ * emulation instead of coding it again */
+#ifndef PEPFAP_FBA_LINK_REPACK
+#define PEPFAP_FBA_LINK_REPACK 0
+#endif
 
 /* link->state bits */
 #define LS_STARTED 0x01u     /* object start code written */
@@ -485,19 +492,24 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
  * window after the segment (seg_window()). */
 typedef struct {
     int r;
-    uint16_t alt_ok; /* write_masks() */
+    uint16_t alt_ok;   /* write_masks() */
+    uint16_t pre, end; /* where the segment starts and ends: bits from out[0]'s MSB (lw_pos()) */
     uint8_t emul, window;
 } pass_t;
 
-/* One pass: the whole frame into w. */
-static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
-                      lw_t *w, uint8_t *out, size_t cap, pass_t *res)
+/* The writer's position: bits from out[0]'s MSB, the carried partial byte's first (a frame is at
+ * most PEPFAP_FBA_LINK_FRAME_BYTES_MAX bytes: 16 bits hold it). */
+static uint16_t lw_pos(const lw_t *w)
 {
-    lw_init(w, out, cap, lk->acc, lk->nacc);
-    res->alt_ok = write_preamble(lk, f->mask, p, w);
-    res->r = write_segment(lk, f, p, w);
+    return (uint16_t)(w->len * 8u + w->nacc);
+}
+
+/* After the segment: the integrity field ('1' stuffing to the byte boundary, at least one bit,
+ * then the CRC-16; the '1' closes the window). */
+static void link_finish(const pepfap_fba_link_t *lk, lw_t *w, pass_t *res)
+{
+    res->end = lw_pos(w);
     res->emul = w->emul;
-    res->window = seg_window(w->run);
     if (res->r >= 0 && (lk->cfg.flags & PEPFAP_FBA_INTEGRITY)) {
         uint16_t crc;
         uint8_t m = (uint8_t)(8u - w->nacc);
@@ -509,6 +521,58 @@ static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, 
             res->window = 0; /* a '1' closed it */
     }
 }
+
+/* One pass: the whole frame into w. */
+static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
+                      lw_t *w, uint8_t *out, size_t cap, pass_t *res)
+{
+    lw_init(w, out, cap, lk->acc, lk->nacc);
+    res->alt_ok = write_preamble(lk, f->mask, p, w);
+    res->pre = lw_pos(w);
+    res->r = write_segment(lk, f, p, w);
+    res->window = seg_window(w->run);
+    link_finish(lk, w, res);
+}
+
+/* The last pass again with p's other group mask, without coding the segment again (fba_enc.c
+ * repack_frame(): the worst case of a start-code emulation would be two frames' time): the
+ * segment is the same bit string wherever it lies (the coder and its zero run see only its own
+ * bits), so the new frame is the new preamble, the old segment's bits moved, and the integrity
+ * field again. The old bits go to the top of out first (the new preamble is at most 16 bits
+ * longer: the writer stays below what it reads); every byte passes the writer's checks again.
+ * The window after the segment is the old one. Returns 0 (nothing done: the caller codes the
+ * frame again) when counting only or with too little room. */
+#if PEPFAP_FBA_LINK_REPACK
+PEPFAP_NOINLINE static int repack(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w,
+                  pass_t *res)
+{
+    uint8_t *out = w->out, *src, off;
+    size_t cap = w->cap, first = res->pre >> 3, m, k;
+    uint16_t left = (uint16_t)(res->end - res->pre);
+    if (!out || w->overflow || w->len + 8u > cap || left == 0u)
+        return 0;
+    m = (size_t)((res->end - 1u) >> 3) - first + 1u; /* bytes holding the segment */
+    src = out + cap - m;
+    for (k = m; k-- > 0u;) /* from the top down: src lies above */
+        src[k] = first + k < w->len ? out[first + k] : w->acc;
+    off = (uint8_t)(res->pre & 7u);
+    lw_init(w, out, cap, lk->acc, lk->nacc);
+    res->alt_ok = write_preamble(lk, f->mask, p, w);
+    res->pre = lw_pos(w);
+    for (k = 0; left > 0u; k++) { /* 8 bits at a time from bit off of src[k] */
+        uint8_t take = (uint8_t)(left < 8u ? left : 8u), j;
+        uint16_t v = (uint16_t)((unsigned)src[k] << 8 | (k + 1u < m ? src[k + 1u] : 0u));
+        for (j = off; j > 0u; j--) /* off <= 7 single shifts */
+            v = (uint16_t)(v << 1);
+        lw_piece(w, (uint16_t)(v & top_bits(take)), take);
+        left = (uint16_t)(left - take);
+    }
+    link_finish(lk, w, res);
+    return 1;
+}
+#else
+#define repack(lk, f, p, w, res) 0 /* the frame is coded again */
+#endif
 
 /* The next nudge (fba_enc.c next_nudge() for the low-level segment): +1, -1, +2, -2; 0: none
  * left. */
@@ -540,8 +604,11 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
                     uint8_t *out, size_t cap, pass_t *res)
 {
     unsigned attempt;
+    int repacked = 0;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
-        link_pass(lk, f, p, w, out, cap, res);
+        if (!repacked) /* else w holds the repacked frame: judged as a pass */
+            link_pass(lk, f, p, w, out, cap, res);
+        repacked = 0;
         if (res->r < 0) { /* the nudge is not possible: the next one */
             if (!next_nudge(p))
                 break;
@@ -550,8 +617,10 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
         if (res->emul && res->window != 0xFFu) { /* emulation in the frame (SPEC.md 7.1) */
             if (!p->nudging) {
                 p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
-                if (p->alt_group != 0u)
+                if (p->alt_group != 0u) {
+                    repacked = repack(lk, f, p, w, res);
                     continue;
+                }
                 p->nudge_first = 1;
             }
             if (!next_nudge(p))
