@@ -58,8 +58,6 @@ typedef struct {
 static const uint16_t pow2_tab[16] PEPFAP_FLASH = {
     0x0001, 0x0002, 0x0004, 0x0008, 0x0010, 0x0020, 0x0040, 0x0080,
     0x0100, 0x0200, 0x0400, 0x0800, 0x1000, 0x2000, 0x4000, 0x8000};
-/* trailing zeros of a nibble (entry 0 unused) */
-static const uint8_t tz4_tab[16] PEPFAP_FLASH = {4, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
 
 static unsigned masked(const uint8_t *mask, unsigned i)
 {
@@ -160,28 +158,33 @@ static void lw_next_start_code(lw_t *w)
     lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m - 1u]) - 1u), m);
 }
 
+/* Leading zeros of x (0 < x < 2^16) */
+static uint8_t seg_clz16(uint16_t x)
+{
+    uint8_t n = 0, hi = (uint8_t)(x >> 8);
+    if (hi == 0u) {
+        hi = (uint8_t)x;
+        n = 8;
+    }
+    while (!(hi & 0x80u)) { /* at most 7 steps */
+        hi = (uint8_t)(hi << 1);
+        n++;
+    }
+    return n;
+}
+
 /* Coded bits (spec 6.4): the m (1..16) high bits of v (the rest 0), a stuffing '1' before any
  * bit that follows 22 coded zeros. In one piece when no stuffing can fall inside (run + m <=
- * 22: the run reaches 22 at the last bit at most), the run then being the piece's trailing
- * zeros (or the old run + m); else one bit at a time. */
+ * 22: the run reaches 22 at the last bit at most); the run is then the old one + m, or, if the
+ * piece holds a '1', the bits after its last '1': v & -v is that bit alone, 2^(15 - clz), and
+ * the piece ends at bit 16 - m. Else one bit at a time. */
 static void lw_coded(lw_t *w, uint16_t v, uint8_t m)
 {
     if ((uint8_t)(w->run + m) <= FBA_STUFF_RUN) {
-        if (v == 0u) {
+        if (v == 0u)
             w->run = (uint8_t)(w->run + m);
-        } else {
-            uint8_t lo = (uint8_t)v, tz = 0;
-            if (lo == 0u) {
-                lo = (uint8_t)(v >> 8);
-                tz = 8;
-            }
-            if ((lo & 0x0Fu) == 0u) {
-                lo = (uint8_t)(lo >> 4);
-                tz = (uint8_t)(tz + 4u);
-            }
-            tz = (uint8_t)(tz + PEPFAP_RD_U8(&tz4_tab[lo & 0x0Fu]));
-            w->run = (uint8_t)(tz - (uint8_t)(16u - m)); /* tz >= 16 - m: v has m bits */
-        }
+        else
+            w->run = (uint8_t)(m - 1u - seg_clz16((uint16_t)(v & (uint16_t)(0u - v))));
         lw_piece(w, v, m);
         return;
     }
@@ -352,21 +355,6 @@ static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t 
 typedef struct {
     uint16_t low, high, pending;
 } seg_coder_t;
-
-/* Leading zeros of x (0 < x < 2^16) */
-static uint8_t seg_clz16(uint16_t x)
-{
-    uint8_t n = 0, hi = (uint8_t)(x >> 8);
-    if (hi == 0u) {
-        hi = (uint8_t)x;
-        n = 8;
-    }
-    while (!(hi & 0x80u)) { /* at most 7 steps */
-        hi = (uint8_t)(hi << 1);
-        n++;
-    }
-    return n;
-}
 
 /* length * c for length 1 .. 2^16 (0 standing for 2^16) and c < 2^16: a 16 x 16 bit product */
 static uint32_t seg_mul(uint16_t length, uint16_t c)
