@@ -31,6 +31,17 @@
 #include "pepfap_tables.h"
 #include "pepfap_fba_link.h"
 
+/* The coder's division: fba_div_preinv() (fba_arith_enc.c), or where fba_internal.h has its inline
+ * form (helper "inter" added fba_div_preinv_inline() and fba_mul16(), AVR inline MULs, in
+ * session 5: marked by FBA_ALWAYS_INLINE) that one: the same quotients, no call per symbol. */
+#ifdef FBA_ALWAYS_INLINE
+#define LINK_DIV(u, d, v) fba_div_preinv_inline((u), (d), (v))
+#define LINK_MUL16(a, b) fba_mul16((a), (b))
+#else
+#define LINK_DIV(u, d, v) fba_div_preinv((u), (d), (v))
+#define LINK_MUL16(a, b) ((uint32_t)(a) * (b))
+#endif
+
 /* PEPFAP_FBA_LINK_REPACK (include/pepfap_fba_link.h): 1 repacks a frame after a start-code
  * emulation instead of coding it again */
 #ifndef PEPFAP_FBA_LINK_REPACK
@@ -359,7 +370,7 @@ typedef struct {
 /* length * c for length 1 .. 2^16 (0 standing for 2^16) and c < 2^16: a 16 x 16 bit product */
 static uint32_t seg_mul(uint16_t length, uint16_t c)
 {
-    return length == 0u ? (uint32_t)c << 16 : (uint32_t)length * c;
+    return length == 0u ? (uint32_t)c << 16 : LINK_MUL16(length, c);
 }
 
 /* The k (1..16) high bits set: 2^16 - 2^(16 - k) */
@@ -423,9 +434,9 @@ static void seg_symbol(seg_coder_t *ac, lw_t *w, uint16_t nsh, uint16_t inv, uin
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
     uint16_t length = (uint16_t)(ac->high - ac->low + 1u), q_lo = 0, q_hi = length;
     if (c_hi != pow) /* c_lo = c_hi - pow > 0 */
-        q_lo = fba_div_preinv(seg_mul(length, (uint16_t)(c_hi - pow)), d, inv);
+        q_lo = LINK_DIV(seg_mul(length, (uint16_t)(c_hi - pow)), d, inv);
     if (s != 0u) /* s = 0: (length * n) / n = length (2^16 as 0: the sums are mod 2^16) */
-        q_hi = fba_div_preinv(seg_mul(length, c_hi), d, inv);
+        q_hi = LINK_DIV(seg_mul(length, c_hi), d, inv);
     ac->high = (uint16_t)(ac->low + q_hi - 1u);
     ac->low = (uint16_t)(ac->low + q_lo);
     seg_renorm(ac, w);
