@@ -432,13 +432,17 @@ static void seg_symbol(seg_coder_t *ac, lw_t *w, uint16_t nsh, uint16_t inv, uin
 {
     uint16_t pow = PEPFAP_RD_U16(&pow2_tab[nsh >> 12]), n = (uint16_t)(nsh & 0x0FFFu);
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
-    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), q_lo = 0, q_hi = length;
-    if (c_hi != pow) /* c_lo = c_hi - pow > 0 */
-        q_lo = LINK_DIV(seg_mul(length, (uint16_t)(c_hi - pow)), d, inv);
-    if (s != 0u) /* s = 0: (length * n) / n = length (2^16 as 0: the sums are mod 2^16) */
-        q_hi = LINK_DIV(seg_mul(length, c_hi), d, inv);
-    ac->high = (uint16_t)(ac->low + q_hi - 1u);
-    ac->low = (uint16_t)(ac->low + q_lo);
+    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), q[2], c = (uint16_t)(c_hi - pow);
+    uint8_t j;
+    /* q[0] = (length * c_lo) / n, 0 for c_lo = 0; q[1] = (length * c_hi) / n, length for s = 0
+     * ((length * n) / n; 2^16 as 0: the sums are mod 2^16). One loop: one inlined division. */
+    q[0] = 0;
+    q[1] = length;
+    for (j = 0; j < 2u; j++, c = c_hi)
+        if (j == 0u ? c != 0u : s != 0u)
+            q[j] = LINK_DIV(seg_mul(length, c), d, inv);
+    ac->high = (uint16_t)(ac->low + q[1] - 1u);
+    ac->low = (uint16_t)(ac->low + q[0]);
     seg_renorm(ac, w);
 }
 
