@@ -8,7 +8,11 @@
  * answers to the rare cases (false stuffing, start-code emulation, clamped values: SPEC.md 7,
  * 7.1). What the general encoder derives per configuration or per frame (symbol counts, the
  * arithmetic coder's reciprocals, steps, range codes) is compile-time data here
- * (tables/gen_tables.c, src/pepfap_tables.c): about a third of the flash and of the cycles.
+ * (tables/gen_tables.c, src/pepfap_tables.c), and its bit writer and coder loop are its own
+ * (src/fba_link_enc.c says why). A firmware's frame path (pep_to_fap() + this, bench/size_frame.c)
+ * takes 7,860 B of ATmega328P flash against 14,440 B with the general encoder; a 40-FAP frame
+ * 62,488 cycles on the demo script against 75,745 (main 8fcd6c6; BENCHMARKS.md, make
+ * bench-link-avr). The context is a few bytes (no tables in RAM).
  *
  * Include this after pepfap.h (or instead of it). C99, no allocation, caller-owned context.
  *
@@ -39,6 +43,12 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* Compile time: PEPFAP_FBA_LINK_REPACK 1 (default 0) answers a start-code emulation (SPEC.md 7.1,
+ * rare: a few frames in 10,000) by moving the frame's coded segment behind its new header instead
+ * of coding the frame a second time: such a frame then costs about 1.1 frames' time instead of 2
+ * (the worst case of bench/avr/link_cycles.c), for about 700 bytes more AVR flash. The bytes are
+ * the same either way. */
 
 /* The per-FAP constants of one fap_quant and range choice (generated, in flash). */
 typedef struct pepfap_fba_link_profile pepfap_fba_link_profile_t;

@@ -22,13 +22,31 @@
  * The plan of a frame follows fba_enc.c make_plan() / run_plan() for an intra frame with
  * low-level FAPs only: the start code left out when the stuffing would trip the last frame's
  * window; after a start-code emulation the alternative group masks, then nudges of the first
- * FAP; after false stuffing at the segment's end nudges of the last FAP. fba_enc.c repacks a
- * frame for an alternative mask; here it is coded again (the same bits, SPEC.md 7.1).
+ * FAP; after false stuffing at the segment's end nudges of the last FAP. For an alternative mask
+ * the frame is coded again, or (PEPFAP_FBA_LINK_REPACK 1) repacked as fba_enc.c does: the same
+ * bits either way (SPEC.md 7.1).
  * tests/test_fba_link.c compares the bytes with fba_enc.c's; bench/avr/link_cycles.c does on
  * the ATmega328P. */
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 #include "pepfap_fba_link.h"
+
+/* The coder's division: fba_div_preinv() (fba_arith_enc.c), or where fba_internal.h has its inline
+ * form (helper "inter" added fba_div_preinv_inline() and fba_mul16(), AVR inline MULs, in
+ * session 5: marked by FBA_ALWAYS_INLINE) that one: the same quotients, no call per symbol. */
+#ifdef FBA_ALWAYS_INLINE
+#define LINK_DIV(u, d, v) fba_div_preinv_inline((u), (d), (v))
+#define LINK_MUL16(a, b) fba_mul16((a), (b))
+#else
+#define LINK_DIV(u, d, v) fba_div_preinv((u), (d), (v))
+#define LINK_MUL16(a, b) ((uint32_t)(a) * (b))
+#endif
+
+/* PEPFAP_FBA_LINK_REPACK (include/pepfap_fba_link.h): 1 repacks a frame after a start-code
+ * emulation instead of coding it again */
+#ifndef PEPFAP_FBA_LINK_REPACK
+#define PEPFAP_FBA_LINK_REPACK 0
+#endif
 
 /* link->state bits */
 #define LS_STARTED 0x01u     /* object start code written */
@@ -51,8 +69,6 @@ typedef struct {
 static const uint16_t pow2_tab[16] PEPFAP_FLASH = {
     0x0001, 0x0002, 0x0004, 0x0008, 0x0010, 0x0020, 0x0040, 0x0080,
     0x0100, 0x0200, 0x0400, 0x0800, 0x1000, 0x2000, 0x4000, 0x8000};
-/* trailing zeros of a nibble (entry 0 unused) */
-static const uint8_t tz4_tab[16] PEPFAP_FLASH = {4, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
 
 static unsigned masked(const uint8_t *mask, unsigned i)
 {
@@ -153,28 +169,33 @@ static void lw_next_start_code(lw_t *w)
     lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m - 1u]) - 1u), m);
 }
 
+/* Leading zeros of x (0 < x < 2^16) */
+static uint8_t seg_clz16(uint16_t x)
+{
+    uint8_t n = 0, hi = (uint8_t)(x >> 8);
+    if (hi == 0u) {
+        hi = (uint8_t)x;
+        n = 8;
+    }
+    while (!(hi & 0x80u)) { /* at most 7 steps */
+        hi = (uint8_t)(hi << 1);
+        n++;
+    }
+    return n;
+}
+
 /* Coded bits (spec 6.4): the m (1..16) high bits of v (the rest 0), a stuffing '1' before any
  * bit that follows 22 coded zeros. In one piece when no stuffing can fall inside (run + m <=
- * 22: the run reaches 22 at the last bit at most), the run then being the piece's trailing
- * zeros (or the old run + m); else one bit at a time. */
+ * 22: the run reaches 22 at the last bit at most); the run is then the old one + m, or, if the
+ * piece holds a '1', the bits after its last '1': v & -v is that bit alone, 2^(15 - clz), and
+ * the piece ends at bit 16 - m. Else one bit at a time. */
 static void lw_coded(lw_t *w, uint16_t v, uint8_t m)
 {
     if ((uint8_t)(w->run + m) <= FBA_STUFF_RUN) {
-        if (v == 0u) {
+        if (v == 0u)
             w->run = (uint8_t)(w->run + m);
-        } else {
-            uint8_t lo = (uint8_t)v, tz = 0;
-            if (lo == 0u) {
-                lo = (uint8_t)(v >> 8);
-                tz = 8;
-            }
-            if ((lo & 0x0Fu) == 0u) {
-                lo = (uint8_t)(lo >> 4);
-                tz = (uint8_t)(tz + 4u);
-            }
-            tz = (uint8_t)(tz + PEPFAP_RD_U8(&tz4_tab[lo & 0x0Fu]));
-            w->run = (uint8_t)(tz - (uint8_t)(16u - m)); /* tz >= 16 - m: v has m bits */
-        }
+        else
+            w->run = (uint8_t)(m - 1u - seg_clz16((uint16_t)(v & (uint16_t)(0u - v))));
         lw_piece(w, v, m);
         return;
     }
@@ -346,25 +367,10 @@ typedef struct {
     uint16_t low, high, pending;
 } seg_coder_t;
 
-/* Leading zeros of x (0 < x < 2^16) */
-static uint8_t seg_clz16(uint16_t x)
-{
-    uint8_t n = 0, hi = (uint8_t)(x >> 8);
-    if (hi == 0u) {
-        hi = (uint8_t)x;
-        n = 8;
-    }
-    while (!(hi & 0x80u)) { /* at most 7 steps */
-        hi = (uint8_t)(hi << 1);
-        n++;
-    }
-    return n;
-}
-
 /* length * c for length 1 .. 2^16 (0 standing for 2^16) and c < 2^16: a 16 x 16 bit product */
 static uint32_t seg_mul(uint16_t length, uint16_t c)
 {
-    return length == 0u ? (uint32_t)c << 16 : (uint32_t)length * c;
+    return length == 0u ? (uint32_t)c << 16 : LINK_MUL16(length, c);
 }
 
 /* The k (1..16) high bits set: 2^16 - 2^(16 - k) */
@@ -426,13 +432,17 @@ static void seg_symbol(seg_coder_t *ac, lw_t *w, uint16_t nsh, uint16_t inv, uin
 {
     uint16_t pow = PEPFAP_RD_U16(&pow2_tab[nsh >> 12]), n = (uint16_t)(nsh & 0x0FFFu);
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
-    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), q_lo = 0, q_hi = length;
-    if (c_hi != pow) /* c_lo = c_hi - pow > 0 */
-        q_lo = fba_div_preinv(seg_mul(length, (uint16_t)(c_hi - pow)), d, inv);
-    if (s != 0u) /* s = 0: (length * n) / n = length (2^16 as 0: the sums are mod 2^16) */
-        q_hi = fba_div_preinv(seg_mul(length, c_hi), d, inv);
-    ac->high = (uint16_t)(ac->low + q_hi - 1u);
-    ac->low = (uint16_t)(ac->low + q_lo);
+    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), q[2], c = (uint16_t)(c_hi - pow);
+    uint8_t j;
+    /* q[0] = (length * c_lo) / n, 0 for c_lo = 0; q[1] = (length * c_hi) / n, length for s = 0
+     * ((length * n) / n; 2^16 as 0: the sums are mod 2^16). One loop: one inlined division. */
+    q[0] = 0;
+    q[1] = length;
+    for (j = 0; j < 2u; j++, c = c_hi)
+        if (j == 0u ? c != 0u : s != 0u)
+            q[j] = LINK_DIV(seg_mul(length, c), d, inv);
+    ac->high = (uint16_t)(ac->low + q[1] - 1u);
+    ac->low = (uint16_t)(ac->low + q[0]);
     seg_renorm(ac, w);
 }
 
@@ -485,19 +495,24 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
  * window after the segment (seg_window()). */
 typedef struct {
     int r;
-    uint16_t alt_ok; /* write_masks() */
+    uint16_t alt_ok;   /* write_masks() */
+    uint16_t pre, end; /* where the segment starts and ends: bits from out[0]'s MSB (lw_pos()) */
     uint8_t emul, window;
 } pass_t;
 
-/* One pass: the whole frame into w. */
-static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
-                      lw_t *w, uint8_t *out, size_t cap, pass_t *res)
+/* The writer's position: bits from out[0]'s MSB, the carried partial byte's first (a frame is at
+ * most PEPFAP_FBA_LINK_FRAME_BYTES_MAX bytes: 16 bits hold it). */
+static uint16_t lw_pos(const lw_t *w)
 {
-    lw_init(w, out, cap, lk->acc, lk->nacc);
-    res->alt_ok = write_preamble(lk, f->mask, p, w);
-    res->r = write_segment(lk, f, p, w);
+    return (uint16_t)(w->len * 8u + w->nacc);
+}
+
+/* After the segment: the integrity field ('1' stuffing to the byte boundary, at least one bit,
+ * then the CRC-16; the '1' closes the window). */
+static void link_finish(const pepfap_fba_link_t *lk, lw_t *w, pass_t *res)
+{
+    res->end = lw_pos(w);
     res->emul = w->emul;
-    res->window = seg_window(w->run);
     if (res->r >= 0 && (lk->cfg.flags & PEPFAP_FBA_INTEGRITY)) {
         uint16_t crc;
         uint8_t m = (uint8_t)(8u - w->nacc);
@@ -509,6 +524,58 @@ static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, 
             res->window = 0; /* a '1' closed it */
     }
 }
+
+/* One pass: the whole frame into w. */
+static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
+                      lw_t *w, uint8_t *out, size_t cap, pass_t *res)
+{
+    lw_init(w, out, cap, lk->acc, lk->nacc);
+    res->alt_ok = write_preamble(lk, f->mask, p, w);
+    res->pre = lw_pos(w);
+    res->r = write_segment(lk, f, p, w);
+    res->window = seg_window(w->run);
+    link_finish(lk, w, res);
+}
+
+/* The last pass again with p's other group mask, without coding the segment again (fba_enc.c
+ * repack_frame(): the worst case of a start-code emulation would be two frames' time): the
+ * segment is the same bit string wherever it lies (the coder and its zero run see only its own
+ * bits), so the new frame is the new preamble, the old segment's bits moved, and the integrity
+ * field again. The old bits go to the top of out first (the new preamble is at most 16 bits
+ * longer: the writer stays below what it reads); every byte passes the writer's checks again.
+ * The window after the segment is the old one. Returns 0 (nothing done: the caller codes the
+ * frame again) when counting only or with too little room. */
+#if PEPFAP_FBA_LINK_REPACK
+PEPFAP_NOINLINE static int repack(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w,
+                  pass_t *res)
+{
+    uint8_t *out = w->out, *src, off;
+    size_t cap = w->cap, first = res->pre >> 3, m, k;
+    uint16_t left = (uint16_t)(res->end - res->pre);
+    if (!out || w->overflow || w->len + 8u > cap || left == 0u)
+        return 0;
+    m = (size_t)((res->end - 1u) >> 3) - first + 1u; /* bytes holding the segment */
+    src = out + cap - m;
+    for (k = m; k-- > 0u;) /* from the top down: src lies above */
+        src[k] = first + k < w->len ? out[first + k] : w->acc;
+    off = (uint8_t)(res->pre & 7u);
+    lw_init(w, out, cap, lk->acc, lk->nacc);
+    res->alt_ok = write_preamble(lk, f->mask, p, w);
+    res->pre = lw_pos(w);
+    for (k = 0; left > 0u; k++) { /* 8 bits at a time from bit off of src[k] */
+        uint8_t take = (uint8_t)(left < 8u ? left : 8u), j;
+        uint16_t v = (uint16_t)((unsigned)src[k] << 8 | (k + 1u < m ? src[k + 1u] : 0u));
+        for (j = off; j > 0u; j--) /* off <= 7 single shifts */
+            v = (uint16_t)(v << 1);
+        lw_piece(w, (uint16_t)(v & top_bits(take)), take);
+        left = (uint16_t)(left - take);
+    }
+    link_finish(lk, w, res);
+    return 1;
+}
+#else
+#define repack(lk, f, p, w, res) 0 /* the frame is coded again */
+#endif
 
 /* The next nudge (fba_enc.c next_nudge() for the low-level segment): +1, -1, +2, -2; 0: none
  * left. */
@@ -540,8 +607,11 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
                     uint8_t *out, size_t cap, pass_t *res)
 {
     unsigned attempt;
+    int repacked = 0;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
-        link_pass(lk, f, p, w, out, cap, res);
+        if (!repacked) /* else w holds the repacked frame: judged as a pass */
+            link_pass(lk, f, p, w, out, cap, res);
+        repacked = 0;
         if (res->r < 0) { /* the nudge is not possible: the next one */
             if (!next_nudge(p))
                 break;
@@ -550,8 +620,10 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
         if (res->emul && res->window != 0xFFu) { /* emulation in the frame (SPEC.md 7.1) */
             if (!p->nudging) {
                 p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
-                if (p->alt_group != 0u)
+                if (p->alt_group != 0u) {
+                    repacked = repack(lk, f, p, w, res);
                     continue;
+                }
                 p->nudge_first = 1;
             }
             if (!next_nudge(p))
