@@ -790,7 +790,9 @@ static uint16_t cur_bits(cur_t *c, uint8_t n)
     w = (uint16_t)(w | (uint16_t)((uint16_t)(p[2] * k) >> 8));
     c->p = p + (o >> 3);
     c->off = (uint8_t)(o & 7u);
-    return (uint16_t)(w >> (16u - n));
+    if (n < 8u) /* the top n bits of the top byte: (t * 2^n) >> 8, no shift loop */
+        return (uint16_t)(((unsigned)(uint8_t)(w >> 8) * PEPFAP_RD_U8(&pow2[n])) >> 8);
+    return (uint16_t)(w >> (16u - n)); /* a shift by at most 8 */
 }
 
 /* The bits an intra FAP data header can take before its range tables: fap_quant, per group a
