@@ -376,7 +376,10 @@ static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w,
     w->tab_off = (uint16_t)(table_markers_through(idx) + 5u * w->coded);
 }
 
-static void ll_walk_next(ll_walk_t *w)
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* once per FAP 3..68 in both segment loops: a call costs more */
+#endif
+static inline void ll_walk_next(ll_walk_t *w)
 {
     w->idx++;
     w->bit = (uint8_t)(w->bit << 1);
