@@ -191,12 +191,6 @@ static unsigned get5(const uint8_t *p, uint16_t o)
     return (uint16_t)(w * PEPFAP_RD_U8(&pow2[sh])) >> 11;
 }
 
-/* 5 raw bits at bit position pos of the input buffer (a part of the header already parsed). */
-static unsigned read5_at(const core_t *dec, uint32_t pos)
-{
-    return get5(dec->cfg.buf + (pos >> 3), (uint16_t)(pos & 7u));
-}
-
 /* Symbol range [min, max] in levels of a sub-value, or of low-level FAP idx in an inter frame. */
 static void param_range(const core_t *dec, unsigned param, int inter, int32_t *min, int32_t *max)
 {
@@ -359,6 +353,8 @@ typedef struct {
     uint16_t recip;         /* fba_dec_range_recip(fap_quant) */
     uint8_t qlo, qhi;       /* rg_lo(0, fap_quant), rg_hi_all(fap_quant): an entry at fap_quant */
     uint16_t tab_off;       /* offset of idx's code in each of them: markers + 5 x coded FAPs */
+    const uint8_t *tp[2];   /* intra tables max, min (if sent): the byte of their first bit, */
+    uint8_t to[2];          /* and its bit (read with get5(): 16-bit offsets, no 32-bit sums) */
 } ll_walk_t;
 
 static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w, unsigned idx)
@@ -374,6 +370,14 @@ static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w,
     w->qhi = rg_hi_all(dec->fap_quant);
     w->tables = (uint8_t)(h->is_intra ? (h->table_at[RG_IMAX] ? 1u : 0u) | (h->table_at[RG_IMIN] ? 2u : 0u) : 0u);
     w->tab_off = (uint16_t)(table_markers_through(idx) + 5u * w->coded);
+    if (w->tables) {
+        uint32_t at = h->frame_start + h->table_at[RG_IMAX];
+        w->tp[0] = dec->cfg.buf + (at >> 3);
+        w->to[0] = (uint8_t)(at & 7u);
+        at = h->frame_start + h->table_at[RG_IMIN];
+        w->tp[1] = dec->cfg.buf + (at >> 3);
+        w->to[1] = (uint8_t)(at & 7u);
+    }
 }
 
 #if defined(__GNUC__)
@@ -407,18 +411,17 @@ static int16_t ll_stored_levels(const core_t *dec, const ll_walk_t *w, unsigned 
 /* The intra symbol range [*lo, *hi] in levels of the coded FAP w->idx: for each bound the
  * frame's own table, else the defaults if they are due, else the stored entry. Returns 1 when
  * both bounds are at the frame's fap_quant (every table and default is). */
-static uint8_t ll_intra_range(const core_t *dec, const frame_hdr_t *h, const ll_walk_t *w, int16_t *lo,
-                              int16_t *hi)
+static uint8_t ll_intra_range(const core_t *dec, const ll_walk_t *w, int16_t *lo, int16_t *hi)
 {
     uint8_t cur = 1;
     if (w->tables & 1u)
-        *hi = fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[RG_IMAX] + w->tab_off), w->recip);
+        *hi = fba_dec_levels(get5(w->tp[0], (uint16_t)(w->to[0] + w->tab_off)), w->recip);
     else if (w->due)
         *hi = fba_dec_levels(fba_dec_default_v(w->idx, 0), w->recip);
     else
         *hi = ll_stored_levels(dec, w, RG_IMAX, &cur);
     if (w->tables & 2u)
-        *lo = (int16_t)-fba_dec_levels(read5_at(dec, h->frame_start + h->table_at[RG_IMIN] + w->tab_off), w->recip);
+        *lo = (int16_t)-fba_dec_levels(get5(w->tp[1], (uint16_t)(w->to[1] + w->tab_off)), w->recip);
     else if (w->due)
         *lo = (int16_t)-fba_dec_levels(fba_dec_default_v(w->idx, 0), w->recip);
     else
@@ -507,8 +510,8 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
 #if defined(__GNUC__)
 __attribute__((noinline)) /* the general symbol path never runs inside it: the stack is measured */
 #endif
-static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, const frame_hdr_t *h,
-                                ll_walk_t *w, int16_t lo, int16_t hi, uint8_t cur)
+static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, ll_walk_t *w, int16_t lo,
+                                int16_t hi, uint8_t cur)
 {
     fba_fast_ad_t f;
     pepfap_err_t e = PEPFAP_OK;
@@ -536,7 +539,7 @@ static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r,
         while (w->idx < PEPFAP_NUM_FAPS && !(*w->gm & w->bit));
         if (w->idx >= PEPFAP_NUM_FAPS)
             break;
-        cur = ll_intra_range(dec, h, w, &lo, &hi);
+        cur = ll_intra_range(dec, w, &lo, &hi);
     }
     fba_fast_end(&f, ad, r);
     return e;
@@ -580,16 +583,16 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
         int16_t lo = 0, hi = 0;
         uint8_t cur = 1, saved;
         if (h->is_intra) {
-            cur = ll_intra_range(dec, h, &w, &lo, &hi);
+            cur = ll_intra_range(dec, &w, &lo, &hi);
             if ((uint16_t)(hi - lo - 1) < 254u) { /* 2..255 levels: as many as a fast run takes */
                 uint8_t at = w.idx;
-                e = ll_fast_run(dec, &ad, r, h, &w, lo, hi, cur);
+                e = ll_fast_run(dec, &ad, r, &w, lo, hi, cur);
                 if (e != PEPFAP_OK)
                     return e;
                 if (w.idx >= PEPFAP_NUM_FAPS)
                     break;
                 if (w.idx != at) /* it stopped at a later FAP: that one's range */
-                    cur = ll_intra_range(dec, h, &w, &lo, &hi);
+                    cur = ll_intra_range(dec, &w, &lo, &hi);
             }
         }
         /* The resume point is needed only if this symbol can run out of input: far from the
