@@ -389,6 +389,15 @@ static int trial_bits(const mode_run_t *m, const pepfap_fba_ranges_t *cand, unsi
     return 0;
 }
 
+/* Does a window of the intra (side 0) / inter (side 1) tables begin at period pi? Every wi-th /
+ * wp-th period; the window to the end at period 0, or at the period the force names (bits 2-4 /
+ * 5-7, see encode_mode()). */
+static int win_start(const mode_run_t *m, size_t pi, unsigned side)
+{
+    size_t w = side ? m->wp : m->wi, at = (m->force >> (2u + 5u * side)) & 31u;
+    return w == (size_t)-1 ? pi == at : pi % w == 0u;
+}
+
 /* The intra tables need to hold the intra frame's values only (the encoder codes the inter
  * values within the widest range, PEPFAP_FBA_FREE_INTER; decoders do not clamp inter
  * reconstructions): pass 0 fits them to frame a alone. A trial that clamps more than the fit
@@ -421,9 +430,9 @@ static int choose_tables(mode_run_t *m, size_t pi, size_t n, const uint8_t *mask
                 memcpy(fit->intra_max, full_imax, sizeof fit->intra_max);
                 memcpy(fit->intra_min, full_imin, sizeof fit->intra_min);
             }
-            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && (pi % m->wi == 0u || m->pending & 1u))
+            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && (win_start(m, pi, 0) || m->pending & 1u))
                 continue; /* the window's intra tables go out here */
-            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && (pi % m->wp == 0u || m->pending & 2u) &&
+            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && (win_start(m, pi, 1) || m->pending & 2u) &&
                 n > 1u)
                 continue;
             /* a one-frame period never reads its inter tables (the next frame is intra again):
@@ -520,8 +529,8 @@ static int encode_period(mode_run_t *m, size_t pi)
      * intra frame, for instance) */
     for (k = 0, rc = 0; k < PEPFAP_MASK_BYTES; k++)
         rc |= mask[k];
-    m->pending = (unsigned)((!rc && m->gi && (pi % m->wi == 0u || m->pending & 1u) ? 1u : 0u) |
-                            ((!rc || b - a == 1u) && m->gp && (pi % m->wp == 0u || m->pending & 2u) ? 2u : 0u));
+    m->pending = (unsigned)((!rc && m->gi && (win_start(m, pi, 0) || m->pending & 1u) ? 1u : 0u) |
+                            ((!rc || b - a == 1u) && m->gp && (win_start(m, pi, 1) || m->pending & 2u) ? 2u : 0u));
     hold_period(m, a, b, mask, best_keep);
     return 0;
 }
@@ -994,6 +1003,30 @@ static int plan_try(plan_t *p, size_t np, unsigned long *bits)
     return plan_measure(p, np, p->best_i, p->best_p, p->best_force, bits);
 }
 
+/* From the windows chosen (*wi, *wp, *force): the intra (side 0) or inter (side 1) tables of the
+ * window to the end sent first at period 1..31 instead of 0 (force bits 2-6 / 7-11; the periods
+ * before it choose their tables alone), kept where that makes the whole file smaller. */
+static int best_late_start(plan_t *p, size_t np, unsigned *wi, unsigned *wp, unsigned *force, unsigned long *best)
+{
+    unsigned side, at, f, ti, tp;
+    unsigned long bits;
+    for (side = 0; side < 2u; side++)
+        for (at = 1; at < 32u && at < np; at++) {
+            ti = side ? *wi : NWIN - 1u;
+            tp = side ? NWIN - 1u : *wp;
+            f = ((*force & ~(31u << (2u + 5u * side))) | (at << (2u + 5u * side))) | (1u << side);
+            if (plan_measure(p, np, ti, tp, f, &bits) != 0)
+                return -1;
+            if (bits < *best) {
+                *best = bits;
+                *force = f;
+                *wi = ti;
+                *wp = tp;
+            }
+        }
+    return 0;
+}
+
 /* For placement p->starts[0..np-1] (windows built): every pair of windows with the tables chosen
  * period by period; then, from the best pair, sending the window's tables where it begins
  * (force), for the intra and the inter tables in turn (two rounds). The best goes to p->best_*
@@ -1030,6 +1063,8 @@ static int best_windows(plan_t *p, size_t np)
                     cand_f = f;
                 }
             }
+    if (np > 1 && best_late_start(p, np, &cand_i, &cand_p, &cand_f, &cand_bits) != 0)
+        return -1;
     if (p->first || cand_bits < p->best_bits) {
         p->best_bits = cand_bits;
         p->best_i = cand_i;
