@@ -1243,28 +1243,25 @@ typedef struct {
     uint8_t valid;
 } dp_node_t;
 
-static void dp_save(const mode_run_t *m, dp_node_t *n)
+/* The state from the run into node n (save 1) or back (save 0); the workspace is not copied:
+ * every period starts with an intra frame, which sets every reconstruction and model it reads
+ * (as choose_tables()'s trials rely on). */
+static void dp_copy(mode_run_t *m, dp_node_t *n, int save)
 {
-    n->enc = m->enc;
-    n->cur = m->cur;
-    memcpy(n->held, m->held, sizeof n->held);
-    memcpy(n->known, m->known, sizeof n->known);
-    memcpy(n->held_value, m->held_value, sizeof n->held_value);
-    memcpy(n->held_alt, m->held_alt, sizeof n->held_alt);
-    memcpy(n->isent, m->isent, sizeof n->isent);
-}
-
-/* The state back; the workspace is not: every period starts with an intra frame, which sets
- * every reconstruction and model it reads (as choose_tables()'s trials rely on). */
-static void dp_load(mode_run_t *m, const dp_node_t *n)
-{
-    m->enc = n->enc;
-    m->cur = n->cur;
-    memcpy(m->held, n->held, sizeof n->held);
-    memcpy(m->known, n->known, sizeof n->known);
-    memcpy(m->held_value, n->held_value, sizeof n->held_value);
-    memcpy(m->held_alt, n->held_alt, sizeof n->held_alt);
-    memcpy(m->isent, n->isent, sizeof n->isent);
+    struct {
+        void *run, *node;
+        size_t size;
+    } f[7];
+    unsigned k;
+    f[0].run = &m->enc, f[0].node = &n->enc, f[0].size = sizeof n->enc;
+    f[1].run = &m->cur, f[1].node = &n->cur, f[1].size = sizeof n->cur;
+    f[2].run = m->held, f[2].node = n->held, f[2].size = sizeof n->held;
+    f[3].run = m->known, f[3].node = n->known, f[3].size = sizeof n->known;
+    f[4].run = m->held_value, f[4].node = n->held_value, f[4].size = sizeof n->held_value;
+    f[5].run = m->held_alt, f[5].node = n->held_alt, f[5].size = sizeof n->held_alt;
+    f[6].run = m->isent, f[6].node = n->isent, f[6].size = sizeof n->isent;
+    for (k = 0; k < 7u; k++)
+        memcpy(save ? f[k].node : f[k].run, save ? f[k].run : f[k].node, f[k].size);
 }
 
 /* Frames [a, b) as one period after node[a]'s path: node[b] keeps the cheaper path. The period
@@ -1278,7 +1275,7 @@ static void dp_relax(mode_run_t *m, dp_node_t *node, size_t a, size_t b)
     uint8_t mode = PAIR_SIDE;
     span[0] = a;
     span[1] = b;
-    dp_load(m, &node[a]);
+    dp_copy(m, &node[a], 0);
     m->starts = span;
     m->np = 2;
     m->lrc = &mode;
@@ -1287,7 +1284,7 @@ static void dp_relax(mode_run_t *m, dp_node_t *node, size_t a, size_t b)
     if (encode_period(m, 0) != 0)
         return; /* no table choice codes it: not a candidate */
     if (!node[b].valid || node[a].bits + st.bits < node[b].bits) {
-        dp_save(m, &node[b]);
+        dp_copy(m, &node[b], 1);
         node[b].bits = node[a].bits + st.bits;
         node[b].from = a;
         node[b].lrc = mode;
@@ -1328,7 +1325,7 @@ static int dp_place(plan_t *p, size_t *np, unsigned long *bits)
     memset(&m, 0, sizeof m);
     if (!node || dp_setup(p, &m, err, sizeof err) != 0)
         goto out;
-    dp_save(&m, &node[0]);
+    dp_copy(&m, &node[0], 1);
     node[0].valid = 1;
     for (b = 1; b <= p->count; b++)
         for (a = b > p->period ? b - p->period : 0; a < b; a++)
