@@ -389,6 +389,15 @@ static int trial_bits(const mode_run_t *m, const pepfap_fba_ranges_t *cand, unsi
     return 0;
 }
 
+/* Does a window of the intra (side 0) / inter (side 1) tables begin at period pi? Every wi-th /
+ * wp-th period; the window to the end at period 0, or at the period the force names (bits 2-4 /
+ * 5-7, see encode_mode()). */
+static int win_start(const mode_run_t *m, size_t pi, unsigned side)
+{
+    size_t w = side ? m->wp : m->wi, at = (m->force >> (2u + 5u * side)) & 31u;
+    return w == (size_t)-1 ? pi == at : pi % w == 0u;
+}
+
 /* The intra tables need to hold the intra frame's values only (the encoder codes the inter
  * values within the widest range, PEPFAP_FBA_FREE_INTER; decoders do not clamp inter
  * reconstructions): pass 0 fits them to frame a alone. A trial that clamps more than the fit
@@ -421,9 +430,9 @@ static int choose_tables(mode_run_t *m, size_t pi, size_t n, const uint8_t *mask
                 memcpy(fit->intra_max, full_imax, sizeof fit->intra_max);
                 memcpy(fit->intra_min, full_imin, sizeof fit->intra_min);
             }
-            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && (pi % m->wi == 0u || m->pending & 1u))
+            if (pass == 0 && (keep & 3u) && (m->force & 1u) && m->gi && (win_start(m, pi, 0) || m->pending & 1u))
                 continue; /* the window's intra tables go out here */
-            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && (pi % m->wp == 0u || m->pending & 2u) &&
+            if (pass == 0 && (keep & 12u) && (m->force & 2u) && m->gp && (win_start(m, pi, 1) || m->pending & 2u) &&
                 n > 1u)
                 continue;
             /* a one-frame period never reads its inter tables (the next frame is intra again):
@@ -520,8 +529,8 @@ static int encode_period(mode_run_t *m, size_t pi)
      * intra frame, for instance) */
     for (k = 0, rc = 0; k < PEPFAP_MASK_BYTES; k++)
         rc |= mask[k];
-    m->pending = (unsigned)((!rc && m->gi && (pi % m->wi == 0u || m->pending & 1u) ? 1u : 0u) |
-                            ((!rc || b - a == 1u) && m->gp && (pi % m->wp == 0u || m->pending & 2u) ? 2u : 0u));
+    m->pending = (unsigned)((!rc && m->gi && (win_start(m, pi, 0) || m->pending & 1u) ? 1u : 0u) |
+                            ((!rc || b - a == 1u) && m->gp && (win_start(m, pi, 1) || m->pending & 2u) ? 2u : 0u));
     hold_period(m, a, b, mask, best_keep);
     return 0;
 }
@@ -994,6 +1003,30 @@ static int plan_try(plan_t *p, size_t np, unsigned long *bits)
     return plan_measure(p, np, p->best_i, p->best_p, p->best_force, bits);
 }
 
+/* From the windows chosen (*wi, *wp, *force): the intra (side 0) or inter (side 1) tables of the
+ * window to the end sent first at period 1..31 instead of 0 (force bits 2-6 / 7-11; the periods
+ * before it choose their tables alone), kept where that makes the whole file smaller. */
+static int best_late_start(plan_t *p, size_t np, unsigned *wi, unsigned *wp, unsigned *force, unsigned long *best)
+{
+    unsigned side, at, f, ti, tp;
+    unsigned long bits;
+    for (side = 0; side < 2u; side++)
+        for (at = 1; at < 32u && at < np; at++) {
+            ti = side ? *wi : NWIN - 1u;
+            tp = side ? NWIN - 1u : *wp;
+            f = ((*force & ~(31u << (2u + 5u * side))) | (at << (2u + 5u * side))) | (1u << side);
+            if (plan_measure(p, np, ti, tp, f, &bits) != 0)
+                return -1;
+            if (bits < *best) {
+                *best = bits;
+                *force = f;
+                *wi = ti;
+                *wp = tp;
+            }
+        }
+    return 0;
+}
+
 /* For placement p->starts[0..np-1] (windows built): every pair of windows with the tables chosen
  * period by period; then, from the best pair, sending the window's tables where it begins
  * (force), for the intra and the inter tables in turn (two rounds). The best goes to p->best_*
@@ -1030,6 +1063,8 @@ static int best_windows(plan_t *p, size_t np)
                     cand_f = f;
                 }
             }
+    if (np > 1 && best_late_start(p, np, &cand_i, &cand_p, &cand_f, &cand_bits) != 0)
+        return -1;
     if (p->first || cand_bits < p->best_bits) {
         p->best_bits = cand_bits;
         p->best_i = cand_i;
@@ -1208,28 +1243,25 @@ typedef struct {
     uint8_t valid;
 } dp_node_t;
 
-static void dp_save(const mode_run_t *m, dp_node_t *n)
+/* The state from the run into node n (save 1) or back (save 0); the workspace is not copied:
+ * every period starts with an intra frame, which sets every reconstruction and model it reads
+ * (as choose_tables()'s trials rely on). */
+static void dp_copy(mode_run_t *m, dp_node_t *n, int save)
 {
-    n->enc = m->enc;
-    n->cur = m->cur;
-    memcpy(n->held, m->held, sizeof n->held);
-    memcpy(n->known, m->known, sizeof n->known);
-    memcpy(n->held_value, m->held_value, sizeof n->held_value);
-    memcpy(n->held_alt, m->held_alt, sizeof n->held_alt);
-    memcpy(n->isent, m->isent, sizeof n->isent);
-}
-
-/* The state back; the workspace is not: every period starts with an intra frame, which sets
- * every reconstruction and model it reads (as choose_tables()'s trials rely on). */
-static void dp_load(mode_run_t *m, const dp_node_t *n)
-{
-    m->enc = n->enc;
-    m->cur = n->cur;
-    memcpy(m->held, n->held, sizeof n->held);
-    memcpy(m->known, n->known, sizeof n->known);
-    memcpy(m->held_value, n->held_value, sizeof n->held_value);
-    memcpy(m->held_alt, n->held_alt, sizeof n->held_alt);
-    memcpy(m->isent, n->isent, sizeof n->isent);
+    struct {
+        void *run, *node;
+        size_t size;
+    } f[7];
+    unsigned k;
+    f[0].run = &m->enc, f[0].node = &n->enc, f[0].size = sizeof n->enc;
+    f[1].run = &m->cur, f[1].node = &n->cur, f[1].size = sizeof n->cur;
+    f[2].run = m->held, f[2].node = n->held, f[2].size = sizeof n->held;
+    f[3].run = m->known, f[3].node = n->known, f[3].size = sizeof n->known;
+    f[4].run = m->held_value, f[4].node = n->held_value, f[4].size = sizeof n->held_value;
+    f[5].run = m->held_alt, f[5].node = n->held_alt, f[5].size = sizeof n->held_alt;
+    f[6].run = m->isent, f[6].node = n->isent, f[6].size = sizeof n->isent;
+    for (k = 0; k < 7u; k++)
+        memcpy(save ? f[k].node : f[k].run, save ? f[k].run : f[k].node, f[k].size);
 }
 
 /* Frames [a, b) as one period after node[a]'s path: node[b] keeps the cheaper path. The period
@@ -1243,7 +1275,7 @@ static void dp_relax(mode_run_t *m, dp_node_t *node, size_t a, size_t b)
     uint8_t mode = PAIR_SIDE;
     span[0] = a;
     span[1] = b;
-    dp_load(m, &node[a]);
+    dp_copy(m, &node[a], 0);
     m->starts = span;
     m->np = 2;
     m->lrc = &mode;
@@ -1252,7 +1284,7 @@ static void dp_relax(mode_run_t *m, dp_node_t *node, size_t a, size_t b)
     if (encode_period(m, 0) != 0)
         return; /* no table choice codes it: not a candidate */
     if (!node[b].valid || node[a].bits + st.bits < node[b].bits) {
-        dp_save(m, &node[b]);
+        dp_copy(m, &node[b], 1);
         node[b].bits = node[a].bits + st.bits;
         node[b].from = a;
         node[b].lrc = mode;
@@ -1293,7 +1325,7 @@ static int dp_place(plan_t *p, size_t *np, unsigned long *bits)
     memset(&m, 0, sizeof m);
     if (!node || dp_setup(p, &m, err, sizeof err) != 0)
         goto out;
-    dp_save(&m, &node[0]);
+    dp_copy(&m, &node[0], 1);
     node[0].valid = 1;
     for (b = 1; b <= p->count; b++)
         for (a = b > p->period ? b - p->period : 0; a < b; a++)
