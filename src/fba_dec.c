@@ -1305,8 +1305,9 @@ static void advance_time(core_t *dec, const frame_hdr_t *h, pepfap_fba_dec_info_
         uint32_t rem = dec->time_rem + frames * (dec->rate_offset ? 16016u : 16000u);
         if (rem <= 0xFFFFu) { /* the usual frames <= 3 (time_rem < rate16 < 2^12): a 16-bit
                                  division, a third of libgcc's 32-bit one on AVR */
-            dec->time_ms += (uint16_t)rem / (uint16_t)rate16;
-            dec->time_rem = (uint16_t)((uint16_t)rem % (uint16_t)rate16);
+            dec->time_ms += (uint32_t)((unsigned)(uint16_t)rem / (unsigned)(uint16_t)rate16); /* unsigned:
+                                                                                 16-bit on AVR */
+            dec->time_rem = (uint16_t)((unsigned)(uint16_t)rem % (unsigned)(uint16_t)rate16);
         } else {
             dec->time_ms += rem / rate16;
             dec->time_rem = (uint16_t)(rem % rate16);
