@@ -16,6 +16,7 @@
 #include <stdint.h>
 
 #include "pepfap.h"
+#include "pepfap_q14.h" /* pepfap_mul_u16() */
 
 /* Forced inlining for the helpers below that the hot loops call (AVR: a call and its register
  * pushes cost as much as their work). */
@@ -301,28 +302,7 @@ uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v);
  * operands to fixed registers. */
 FBA_ALWAYS_INLINE uint32_t fba_mul16(uint16_t a, uint16_t b)
 {
-#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && !defined(PEPFAP_NO_AVR_ASM)
-    uint32_t r;
-    __asm__("mul %A[a], %A[b]\n\t"
-            "movw %A[r], r0\n\t"
-            "mul %B[a], %B[b]\n\t"
-            "movw %C[r], r0\n\t"
-            "mul %B[a], %A[b]\n\t"
-            "add %B[r], r0\n\t"
-            "adc %C[r], r1\n\t"
-            "clr __zero_reg__\n\t"
-            "adc %D[r], __zero_reg__\n\t"
-            "mul %A[a], %B[b]\n\t"
-            "add %B[r], r0\n\t"
-            "adc %C[r], r1\n\t"
-            "clr __zero_reg__\n\t"
-            "adc %D[r], __zero_reg__"
-            : [r] "=&r"(r)
-            : [a] "r"(a), [b] "r"(b));
-    return r;
-#else
-    return (uint32_t)a * b;
-#endif
+    return pepfap_mul_u16(a, b); /* pepfap_q14.h: the four MULs, or the plain product */
 }
 
 FBA_ALWAYS_INLINE uint16_t fba_div_preinv_inline(uint32_t u, uint16_t d, uint16_t v)
