@@ -306,11 +306,12 @@ def split(box):
 
 
 def choose_split(P, boxes, x):
-    """Where the relaxation is loose: per non-reference preset, the scale each shared unit of its
-    relaxed optimum uses, Z_eu / (a_eu m_u) (one kappa in truth); split the preset whose scales
-    spread most, between them (geometric middle, kept inside the box); when none spreads, the
-    widest box as split() would."""
-    best = (0.0, None, None)
+    """Where the relaxation is loose. Per non-reference preset: the scale each shared unit of
+    its relaxed optimum uses, Z_eu / (a_eu m_u) (one kappa in truth), and the box's own width
+    (the alpha links loosen with it), both weighted by the share of the shared units in the
+    preset's face. The preset that scores most is split between its units' scales (geometric
+    middle) when they spread and that lies well inside the box, else as split() would."""
+    best = (-1.0, None, None)
     for e in range(1, len(P.presets)):
         lo, hi = boxes[e - 1]
         eff, shared, total = [], 0.0, 0.0
@@ -323,22 +324,21 @@ def choose_split(P, boxes, x):
                 if m > 1e-9:
                     eff.append(min(max(x[zi] / (alo * m), lo), hi))
         eff = [v for v in eff if v > 0 and math.isfinite(v)]
-        if len(eff) < 2 or total <= 0:
-            continue
-        # a spread matters as much as the shared units weigh in the preset's face
-        spread = math.log(max(eff) / min(eff)) * shared / total
-        c = math.sqrt(max(eff) * min(eff))
-        if spread > best[0] and lo < c < hi:
-            # keep both children proper: at most 1/64 of the box's log width from an end
+        share = shared / total if total > 0 else 0.0
+        spread = math.log(max(eff) / min(eff)) if len(eff) >= 2 else 0.0
+        score = share * (spread + width((lo, hi)))
+        c = split((lo, hi))[0][1]
+        if spread > 0.05:
+            g = math.sqrt(max(eff) * min(eff))
             if lo > 0 and math.isfinite(hi):
-                q = math.log(c / lo) / math.log(hi / lo)
-                if not 1 / 64 < q < 63 / 64:
-                    c = math.sqrt(lo * hi)
-            best = (spread, e - 1, c)
-    if best[1] is not None and best[0] > 0.01:
-        return best[1], best[2]
-    j = max(range(len(boxes)), key=lambda q: width(boxes[q]))
-    return j, split(boxes[j])[0][1]
+                q = math.log(g / lo) / math.log(hi / lo)
+                if 1 / 8 < q < 7 / 8:
+                    c = g
+            elif lo < g < hi:
+                c = g
+        if score > best[0]:
+            best = (score, e - 1, c)
+    return best[1], best[2]
 
 
 def width(box):
@@ -376,12 +376,12 @@ def run(group, lab, k, target, seconds, log, start=None):
         their bound is above the target (the others keep their certificates)."""
         if "leaf" in tr:
             lf = tr["leaf"]
-            if lf["ub"] <= target:
-                i = len(nodes)
-                nodes[i] = {"boxes": boxes, "ub": lf["ub"], "t": np.array(lf["t"]),
-                            "s": [np.array(v) for v in lf["s"]], "x": None, "kids": None}
-                return i
-            return add(boxes, lf["t"], None)
+            i = len(nodes)
+            nodes[i] = {"boxes": boxes, "ub": lf["ub"], "t": np.array(lf["t"]),
+                        "s": [np.array(v) for v in lf["s"]], "x": None, "kids": None}
+            if lf["ub"] > target:   # solved again only when it comes up for splitting
+                heapq.heappush(heap, (-lf["ub"], i))
+            return i
         j, c = tr["split"]
         a, b = list(boxes), list(boxes)
         a[j], b[j] = (boxes[j][0], c), (c, boxes[j][1])
@@ -393,6 +393,15 @@ def run(group, lab, k, target, seconds, log, start=None):
     while heap and -heap[0][0] > target and time.time() - t0 < seconds:
         _, i = heapq.heappop(heap)
         nd = nodes[i]
+        if nd["x"] is None:   # adopted from an earlier certificate: its primal point first
+            ub, t, s_, x = solve_leaf(P, [(1.0, 1.0)] + nd["boxes"], nd["t"], None)
+            solves[0] += 1
+            if ub < nd["ub"]:
+                nd.update(ub=ub, t=t, s=s_)
+            nd["x"] = x
+            if nd["ub"] < -heap[0][0] if heap else False:
+                heapq.heappush(heap, (-nd["ub"], i))
+                continue
         j, c = choose_split(P, nd["boxes"], nd["x"][0])
         a, b = (nd["boxes"][j][0], c), (c, nd["boxes"][j][1])
         kids = []
