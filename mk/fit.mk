@@ -94,7 +94,9 @@ fidelity: $(TOOL) check-calibrated
 	     tests/fit/joint/triples/anger_fear_sadness.json tests/fit/joint/triples/disgust_joy_surprise.json; \
 	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --relaxed | awk '/^joy\+surprise|^proven/ { print "- " $$0 }'; \
 	   echo "- the branch and bound (tests/fit/bnb.py, tables/README.md item 5; the certificate tests/fit/joint/proof.json.gz):"; \
-	   $(PYN) tests/fit/bnb.py $(FIDELITY_REF) --check tests/fit/joint/proof.json.gz | sed 's/^/  - /'; echo; \
+	   $(PYN) tests/fit/bnb.py $(FIDELITY_REF) --check tests/fit/joint/proof.json.gz | sed 's/^/  - /'; \
+	   echo "  - what that covers: the real-valued model (every coefficient set under the issue's constraints,"; \
+	   echo "    Table 4 as printed); through pep_to_fap()'s rounding and saturation: tables/README.md item 5"; echo; \
 	   echo "Every pair of presets alone (\`tests/fit/joint/pairs/\`, 40 s of search each): what one coefficient set"; \
 	   echo "for the two can reach; compare the per-preset bounds (A) above."; echo; \
 	   $(PYN) tests/fit/jointfit.py $(FIDELITY_REF) --pair-table tests/fit/joint/pairs/*.json tests/fit/joint/joy_surprise.json; } > docs/fidelity.md.tmp
@@ -119,3 +121,17 @@ joint-fit:
 	  $(PYN) -c 'import json, sys; a, b = (json.load(open(f))["objective"] for f in sys.argv[1:]); sys.exit(0 if a > b + 1e-6 else 1)' \
 	    $(BUILD)/joint/$$n.json tests/fit/joint/$$n.json && cp $(BUILD)/joint/$$n.json tests/fit/joint/$$n.json && echo "joint-fit: $$n improved"; \
 	done; true
+
+# The proof (tests/fit/bnb.py, tables/README.md "The fidelity bound" item 5): the branch and bound
+# that writes a certificate like tests/fit/joint/proof.json.gz (make check-bound checks the
+# committed one). BNB_SECONDS of search per coupling sign of the four (the committed certificate
+# took some 50 minutes of one core in stages, refined with --resume); not part of make test.
+BNB_SECONDS ?= 1200
+.PHONY: joint-proof
+joint-proof:
+	@test -n "$(PYN)" || { echo "joint-proof: no python3 with numpy and scipy (scripts/setup-debian.sh)"; exit 1; }
+	@mkdir -p $(BUILD)/joint
+	$(PYN) tests/fit/bnb.py $(FIDELITY_REF) --search js --target 1.7545 --seconds 120 -o $(BUILD)/joint/js.json.gz
+	$(PYN) tests/fit/bnb.py $(FIDELITY_REF) --search four --target 3.33 --seconds $(BNB_SECONDS) -o $(BUILD)/joint/four.json.gz
+	$(PYN) tests/fit/bnb.py $(FIDELITY_REF) --merge $(BUILD)/joint/js.json.gz $(BUILD)/joint/four.json.gz -o $(BUILD)/joint/proof.json.gz
+	$(PYN) tests/fit/bnb.py $(FIDELITY_REF) --check $(BUILD)/joint/proof.json.gz
