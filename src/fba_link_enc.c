@@ -60,7 +60,7 @@
 typedef struct {
     uint8_t start_code;
     uint8_t alt_group;   /* group (1..10) whose type 0 / 3 mask goes as type 1, 0: none */
-    uint8_t nudging;     /* 1: nudge applies */
+    uint8_t nudging;     /* nudges tried (next_nudge()); 0: none applies */
     uint8_t nudge_first; /* 1: to the first masked FAP, 0: to the last */
     int8_t nudge;
 } link_plan_t;
@@ -577,18 +577,16 @@ PEPFAP_NOINLINE static int repack(const pepfap_fba_link_t *lk, const pepfap_fap_
 #define repack(lk, f, p, w, res) 0 /* the frame is coded again */
 #endif
 
-/* The next nudge (fba_enc.c next_nudge() for the low-level segment): +1, -1, +2, -2; 0: none
- * left. */
+/* The next nudge, in fba_enc.c's order for the low-level segment: +1, -1, +2, -2 levels
+ * (stored + 2); 0: none left. p->nudging counts the nudges tried. */
+static const uint8_t nudge_tab[4] PEPFAP_FLASH = {3, 1, 4, 0};
+
 static int next_nudge(link_plan_t *p)
 {
-    if (!p->nudging) {
-        p->nudging = 1;
-        p->nudge = 1;
-        return 1;
-    }
-    if (p->nudge == -2)
+    if (p->nudging >= 4u)
         return 0;
-    p->nudge = (int8_t)(p->nudge > 0 ? -p->nudge : 1 - p->nudge);
+    p->nudge = (int8_t)((int)PEPFAP_RD_U8(&nudge_tab[p->nudging]) - 2);
+    p->nudging++;
     return 1;
 }
 
