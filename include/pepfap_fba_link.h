@@ -25,7 +25,8 @@
  * every step a power of two for these FAPs (their qp is 1, 2, 4 or 128), so the quantiser is a
  * shift. Each fap_quant comes with built-in ranges (pepfap_fba_link_qN: SPEC.md 4.1, no range
  * tables) or with the ranges fitted to pep_to_fap() (pepfap_fba_link_qN_fitted: the codes of
- * pepfap_fba_pep_ranges(N, ...), sent as range tables every table_period frames).
+ * pepfap_fba_pep_ranges(N, ...), sent as range tables every table_period frames, and in any
+ * frame that masks a FAP no table sent so far covered: SPEC.md 4.7).
  *
  * Use:
  *     pepfap_fba_link_config_t cfg = {&pepfap_fba_link_q8_fitted, 25,
@@ -71,6 +72,7 @@ typedef struct {
     uint8_t acc, nacc;    /* the partial byte not yet emitted (no start codes only) */
     uint8_t watch;        /* false-stuffing look-ahead still open after the last frame */
     uint8_t last_clamped; /* values clamped in the last frame */
+    uint8_t tables_mask[PEPFAP_MASK_BYTES]; /* FAPs the range tables sent so far covered */
 } pepfap_fba_link_t;
 
 /* The largest output of one pepfap_fba_link_frame() (40 FAPs, both intra range tables, start

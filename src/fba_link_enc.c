@@ -31,10 +31,14 @@
 #include "pepfap_tables.h"
 #include "pepfap_fba_link.h"
 
-/* The coder's division: fba_div_preinv() (fba_arith_enc.c), or where fba_internal.h has its inline
- * form (helper "inter" added fba_div_preinv_inline() and fba_mul16(), AVR inline MULs, in
- * session 5: marked by FBA_ALWAYS_INLINE) that one: the same quotients, no call per symbol. */
-#ifdef FBA_ALWAYS_INLINE
+/* The coder's division: fba_div_preinv() (fba_arith_enc.c), or with PEPFAP_FBA_LINK_INLINE_DIV 1
+ * where fba_internal.h has its inline form (helper "inter" added fba_div_preinv_inline() and
+ * fba_mul16(), AVR inline MULs, in session 5: marked by FBA_ALWAYS_INLINE): the same quotients,
+ * no call per symbol (AVR: about 5,000 cycles a frame less, 60-130 bytes of flash more). */
+#ifndef PEPFAP_FBA_LINK_INLINE_DIV
+#define PEPFAP_FBA_LINK_INLINE_DIV 0
+#endif
+#if defined(FBA_ALWAYS_INLINE) && PEPFAP_FBA_LINK_INLINE_DIV
 #define LINK_DIV(u, d, v) fba_div_preinv_inline((u), (d), (v))
 #define LINK_MUL16(a, b) fba_mul16((a), (b))
 #else
@@ -80,10 +84,19 @@ static unsigned fap_quant(const pepfap_fba_link_t *lk)
     return PEPFAP_RD_U8(&lk->cfg.profile->fap_quant);
 }
 
-static int tables_due(const pepfap_fba_link_t *lk)
+/* Do the range tables go into this frame (fba_enc.c tables_due())? Also, with fitted ranges,
+ * when the frame masks a FAP that no table sent so far covered (SPEC.md 4.7): the decoder
+ * would read it with its default range, not the fitted one the frame is coded with. */
+PEPFAP_NOINLINE static int tables_due(const pepfap_fba_link_t *lk, const uint8_t *mask)
 {
-    return lk->cfg.table_period == 0u || !(lk->state & LS_HAVE_TABLES) ||
-           (unsigned)lk->since_tables + 1u >= lk->cfg.table_period;
+    unsigned k;
+    if (lk->cfg.table_period == 0u || !(lk->state & LS_HAVE_TABLES) ||
+        (unsigned)lk->since_tables + 1u >= lk->cfg.table_period)
+        return 1;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+        if (mask[k] & (uint8_t)~lk->tables_mask[k])
+            return PEPFAP_RD_U8(&lk->cfg.profile->fitted);
+    return 0;
 }
 
 /* ---- the bit writer ------------------------------------------------------------------------ */
@@ -298,7 +311,7 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
  * write_masks()'s groups. */
 static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask, const link_plan_t *p, lw_t *w)
 {
-    int tables = tables_due(lk), send = tables && PEPFAP_RD_U8(&lk->cfg.profile->fitted);
+    int tables = tables_due(lk, mask), send = tables && PEPFAP_RD_U8(&lk->cfg.profile->fitted);
     uint16_t alt_ok;
     if (!(lk->state & LS_STARTED))
         lw_raw32(w, FBA_OBJECT_START_CODE);
@@ -649,6 +662,7 @@ static int mask_ok(const uint8_t *mask)
 
 pepfap_err_t pepfap_fba_link_init(pepfap_fba_link_t *link, const pepfap_fba_link_config_t *cfg)
 {
+    unsigned k;
     if (!link || !cfg || !cfg->profile)
         return PEPFAP_ERR_NULL;
     if (cfg->frame_rate == 0u || (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY)) ||
@@ -659,6 +673,8 @@ pepfap_err_t pepfap_fba_link_init(pepfap_fba_link_t *link, const pepfap_fba_link
     link->since_tables = 0;
     link->acc = link->nacc = link->watch = 0;
     link->last_clamped = 0;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+        link->tables_mask[k] = 0;
     return PEPFAP_OK;
 }
 
@@ -686,7 +702,10 @@ pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_fra
         return PEPFAP_OK; /* sizing */
     if (w.overflow)
         return PEPFAP_ERR_BUF_SMALL;
-    if (tables_due(link)) {
+    if (tables_due(link, frame->mask)) {
+        unsigned k;
+        for (k = 0; k < PEPFAP_MASK_BYTES; k++) /* the decoder now holds these FAPs' codes too */
+            link->tables_mask[k] = (uint8_t)(link->tables_mask[k] | frame->mask[k]);
         link->since_tables = 0;
         link->state = (uint8_t)(link->state | LS_HAVE_TABLES);
     } else if (link->since_tables < 0xFFu) {

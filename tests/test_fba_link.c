@@ -154,7 +154,7 @@ static void make_frame(unsigned src, unsigned k, pepfap_fap_frame_t *f)
 
 /* ---- the comparison ------------------------------------------------------------------------ */
 typedef struct {
-    unsigned frames, clamped, sc_omitted, nudged, alt_mask, end_frames;
+    unsigned frames, clamped, sc_omitted, nudged, alt_mask, end_frames, forced_tables;
 } counts_t;
 
 static uint8_t link_stream[1u << 20];
@@ -197,14 +197,36 @@ static void run_compare(const pepfap_fba_link_config_t *lc, unsigned src, unsign
     pepfap_fap_frame_t f;
     uint8_t a[PEPFAP_FBA_FRAME_BYTES_MAX], b[PEPFAP_FBA_FRAME_BYTES_MAX];
     size_t la, lb, lsize;
-    unsigned k;
+    unsigned k, j, since = 0, have = 0, fitted;
+    uint8_t covered[PEPFAP_MASK_BYTES] = {0}; /* the FAPs the tables sent so far covered */
     pepfap_err_t ra, rb;
     assert_int_equal(pepfap_fba_link_enc_config(lc, &ec, &ranges), PEPFAP_OK);
     assert_int_equal(pepfap_fba_link_init(&link, lc), PEPFAP_OK);
     assert_int_equal(pepfap_fba_enc_init(&enc, &ec, NULL, 0), PEPFAP_OK);
     link_len = 0;
+    fitted = ec.ranges != NULL;
     for (k = first; k < first + count; k++) {
+        unsigned due, new_fap = 0;
         make_frame(src, k, &f);
+        /* SPEC.md 4.7: a fitted stream sends the tables in a frame that masks a FAP they did not
+         * cover yet; the general encoder is told so (pepfap_fba_enc_request_intra(): tables in
+         * the next frame), the link encoder must find it itself */
+        for (j = 0; j < PEPFAP_MASK_BYTES; j++)
+            new_fap |= (unsigned)(f.mask[j] & ~covered[j]);
+        due = lc->table_period == 0u || !have || since + 1u >= lc->table_period;
+        if (fitted && new_fap && !due) {
+            pepfap_fba_enc_request_intra(&enc);
+            cnt->forced_tables++;
+        }
+        due = due || (fitted && new_fap);
+        if (due) {
+            for (j = 0; j < PEPFAP_MASK_BYTES; j++)
+                covered[j] = (uint8_t)(covered[j] | f.mask[j]);
+            since = 0;
+            have = 1;
+        } else if (since < 255u) {
+            since++;
+        }
         assert_int_equal(pepfap_fba_link_frame(&link, &f, NULL, 0, &lsize), PEPFAP_OK); /* sizing */
         ra = pepfap_fba_link_frame(&link, &f, a, sizeof a, &la);
         rb = pepfap_fba_enc_frame(&enc, &f, b, sizeof b, &lb);
@@ -265,9 +287,9 @@ static void same_bytes_every_profile(void **state)
                 run_compare(&lc, SRC_SLOWFAP, 0, 300, &c);
             }
     print_message("profiles x flags x table periods: %u frames, %u clamped, %u start codes left out, "
-                  "%u nudged, %u alternative masks, %u empty end frames\n",
-                  c.frames, c.clamped, c.sc_omitted, c.nudged, c.alt_mask, c.end_frames);
-    assert_true(c.clamped > 0);
+                  "%u nudged, %u alternative masks, %u empty end frames, %u tables for a new FAP\n",
+                  c.frames, c.clamped, c.sc_omitted, c.nudged, c.alt_mask, c.end_frames, c.forced_tables);
+    assert_true(c.clamped > 0 && c.forced_tables > 0);
 }
 
 /* Short streams (1 to 3 frames) of sparse masks, every profile and flag set: where the rare
@@ -392,10 +414,14 @@ static void decoder_reads_the_link(void **state)
     for (p = 0; p < 8; p++)
         for (fl = 0; fl < 2; fl++) {
             pepfap_fba_link_config_t lc = {profiles[p], 25, flag_sets[fl], (uint8_t)(p & 1u ? 50u : 0u)};
-            rng = 5u;
-            sym_mode = 1u + (p >> 1 & 1u);
-            run_compare(&lc, SRC_EXPR, 0, 200, &c);
-            decode_expr_stream(&lc, 200);
+            /* (the tables every 50 frames with a changing mask: SPEC.md 4.7's rule, decoded) */
+            unsigned sm;
+            for (sm = 0; sm < 3u; sm++) { /* the mask changing at random (sm 0), or not */
+                rng = 5u;
+                sym_mode = sm;
+                run_compare(&lc, SRC_EXPR, 0, 200, &c);
+                decode_expr_stream(&lc, 200);
+            }
             sym_mode = 0;
         }
 }
