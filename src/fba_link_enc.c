@@ -668,13 +668,10 @@ pepfap_err_t pepfap_fba_link_init(pepfap_fba_link_t *link, const pepfap_fba_link
     if (cfg->frame_rate == 0u || (cfg->flags & ~(unsigned)(PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY)) ||
         ((cfg->flags & PEPFAP_FBA_INTEGRITY) && !(cfg->flags & PEPFAP_FBA_START_CODES)))
         return PEPFAP_ERR_ARG;
+    for (k = 0; k < sizeof *link; k++) /* every counter and flag 0 (no memset: no libc) */
+        ((uint8_t *)link)[k] = 0;
     link->cfg = *cfg;
     link->state = LS_INIT;
-    link->since_tables = 0;
-    link->acc = link->nacc = link->watch = 0;
-    link->last_clamped = 0;
-    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
-        link->tables_mask[k] = 0;
     return PEPFAP_OK;
 }
 
