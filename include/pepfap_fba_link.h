@@ -10,8 +10,8 @@
  * arithmetic coder's reciprocals, steps, range codes) is compile-time data here
  * (tables/gen_tables.c, src/pepfap_tables.c), and its bit writer and coder loop are its own
  * (src/fba_link_enc.c says why). A firmware's frame path (pep_to_fap() + this, bench/size_frame.c)
- * takes 7,864 B of ATmega328P flash against 14,440 B with the general encoder; a 40-FAP frame
- * 62,488 cycles on the demo script against 75,745 (main 8fcd6c6; BENCHMARKS.md, make
+ * takes 7,982 B of ATmega328P flash against 14,440 B with the general encoder; a 40-FAP frame
+ * 62,348 cycles on the demo script against 75,745 (main 8fcd6c6; BENCHMARKS.md, make
  * bench-link-avr). The context is a few bytes (no tables in RAM).
  *
  * Include this after pepfap.h (or instead of it). C99, no allocation, caller-owned context.
