@@ -10,8 +10,8 @@
  * arithmetic coder's reciprocals, steps, range codes) is compile-time data here
  * (tables/gen_tables.c, src/pepfap_tables.c), and its bit writer and coder loop are its own
  * (src/fba_link_enc.c says why). A firmware's frame path (pep_to_fap() + this, bench/size_frame.c)
- * takes 7,860 B of ATmega328P flash against 14,440 B with the general encoder; a 40-FAP frame
- * 62,488 cycles on the demo script against 75,745 (main 8fcd6c6; BENCHMARKS.md, make
+ * takes 7,982 B of ATmega328P flash against 14,440 B with the general encoder; a 40-FAP frame
+ * 62,348 cycles on the demo script against 75,745 (main 8fcd6c6; BENCHMARKS.md, make
  * bench-link-avr). The context is a few bytes (no tables in RAM).
  *
  * Include this after pepfap.h (or instead of it). C99, no allocation, caller-owned context.
@@ -25,7 +25,8 @@
  * every step a power of two for these FAPs (their qp is 1, 2, 4 or 128), so the quantiser is a
  * shift. Each fap_quant comes with built-in ranges (pepfap_fba_link_qN: SPEC.md 4.1, no range
  * tables) or with the ranges fitted to pep_to_fap() (pepfap_fba_link_qN_fitted: the codes of
- * pepfap_fba_pep_ranges(N, ...), sent as range tables every table_period frames).
+ * pepfap_fba_pep_ranges(N, ...), sent as range tables every table_period frames, and in any
+ * frame that masks a FAP no table sent so far covered: SPEC.md 4.7).
  *
  * Use:
  *     pepfap_fba_link_config_t cfg = {&pepfap_fba_link_q8_fitted, 25,
@@ -71,6 +72,7 @@ typedef struct {
     uint8_t acc, nacc;    /* the partial byte not yet emitted (no start codes only) */
     uint8_t watch;        /* false-stuffing look-ahead still open after the last frame */
     uint8_t last_clamped; /* values clamped in the last frame */
+    uint8_t tables_mask[PEPFAP_MASK_BYTES]; /* FAPs the range tables sent so far covered */
 } pepfap_fba_link_t;
 
 /* The largest output of one pepfap_fba_link_frame() (40 FAPs, both intra range tables, start
