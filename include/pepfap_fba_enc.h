@@ -145,6 +145,7 @@ typedef struct {
     uint8_t last_events;   /* PEPFAP_FBA_EV_* of the last frame */
     uint8_t last_clamped;  /* values clamped in the last frame */
     uint8_t intra_mask[PEPFAP_MASK_BYTES]; /* mask of the current intra period */
+    uint8_t tables_mask[PEPFAP_MASK_BYTES]; /* mask of the last frame with the range tables */
     uint8_t acc, nacc;     /* the partial byte not yet emitted */
     uint8_t watch;         /* false-stuffing look-ahead still open after the last frame */
     uint8_t state;         /* internal flags */

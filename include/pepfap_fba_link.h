@@ -72,7 +72,7 @@ typedef struct {
     uint8_t acc, nacc;    /* the partial byte not yet emitted (no start codes only) */
     uint8_t watch;        /* false-stuffing look-ahead still open after the last frame */
     uint8_t last_clamped; /* values clamped in the last frame */
-    uint8_t tables_mask[PEPFAP_MASK_BYTES]; /* FAPs the range tables sent so far covered */
+    uint8_t tables_mask[PEPFAP_MASK_BYTES]; /* mask of the last frame with the range tables */
 } pepfap_fba_link_t;
 
 /* The largest output of one pepfap_fba_link_frame() (40 FAPs, both intra range tables, start

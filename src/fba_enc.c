@@ -523,7 +523,7 @@ pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfap_fba_config_
     enc->last_events = 0;
     enc->last_clamped = 0;
     for (k = 0; k < PEPFAP_MASK_BYTES; k++)
-        enc->intra_mask[k] = 0;
+        enc->intra_mask[k] = enc->tables_mask[k] = 0;
     enc->acc = 0;
     enc->nacc = 0;
     enc->watch = 0;
@@ -552,11 +552,19 @@ void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
     }
 }
 
-/* Do the range tables go into an intra frame now (SPEC.md 4.1, cfg.table_period)? */
-static int tables_due(const pepfap_fba_enc_t *enc)
+/* Do the range tables go into an intra frame with this mask now (SPEC.md 4.1, cfg.table_period)?
+ * Also when it masks a FAP the last tables did not cover: a decoder that joined at that table
+ * frame holds its default range for it, not the one the frame is coded with. */
+static int tables_due(const pepfap_fba_enc_t *enc, const uint8_t *mask)
 {
-    return enc->cfg.table_period == 0u || !(enc->state & ST_HAVE_TABLES) ||
-           (uint32_t)enc->since_tables + 1u >= enc->cfg.table_period;
+    unsigned k;
+    if (enc->cfg.table_period == 0u || !(enc->state & ST_HAVE_TABLES) ||
+        (uint32_t)enc->since_tables + 1u >= enc->cfg.table_period)
+        return 1;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+        if (mask[k] & (uint8_t)~enc->tables_mask[k])
+            return enc->cfg.ranges != NULL || enc->cfg.profile == PEPFAP_FBA_INTER;
+    return 0;
 }
 
 pepfap_err_t pepfap_fba_enc_set_ranges(pepfap_fba_enc_t *enc, const pepfap_fba_ranges_t *ranges,
@@ -693,7 +701,7 @@ static void write_preamble(const pepfap_fba_enc_t *enc, const uint8_t *mask, con
     fba_bitw_raw(w, p->intra);
     fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
     if (p->intra)
-        write_intra_header(w, &enc->cfg, mask, tables_due(enc), p->alt_group); /* from is_frame_rate on */
+        write_intra_header(w, &enc->cfg, mask, tables_due(enc, mask), p->alt_group); /* from is_frame_rate on */
     else
         fba_bitw_raw(w, 0u); /* skip_frames */
 }
@@ -907,7 +915,9 @@ static int encode_pass(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
 static void count_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, const plan_t *p)
 {
     unsigned i;
-    if (p->intra && tables_due(enc)) {
+    if (p->intra && tables_due(enc, f->mask)) {
+        for (i = 0; i < PEPFAP_MASK_BYTES; i++)
+            enc->tables_mask[i] = f->mask[i];
         enc->since_tables = 0;
         enc->state = (uint8_t)(enc->state | ST_HAVE_TABLES);
     } else if (enc->since_tables < 0xFFu) {
@@ -1303,7 +1313,7 @@ static void write_tail(const pepfap_fba_enc_t *enc, int empty_frame, fba_bitw_t 
         fba_arith_enc_t ae;
         fba_bitw_raw(w, 1u); /* is_intra */
         fba_bitw_raw_bits(w, FBA_PARAMSET_FAP, 2);
-        write_intra_header(w, &enc->cfg, none, tables_due(enc), 0u);
+        write_intra_header(w, &enc->cfg, none, tables_due(enc, none), 0u);
         fba_arith_enc_start(&ae, w); /* the empty low-level segment: "01" */
         fba_arith_enc_flush(&ae, w, SEG_LOW_LEVEL);
     } else if (!(enc->state & ST_STARTED)) {

@@ -85,8 +85,8 @@ static unsigned fap_quant(const pepfap_fba_link_t *lk)
 }
 
 /* Do the range tables go into this frame (fba_enc.c tables_due())? Also, with fitted ranges,
- * when the frame masks a FAP that no table sent so far covered (SPEC.md 4.7): the decoder
- * would read it with its default range, not the fitted one the frame is coded with. */
+ * when the frame masks a FAP the last tables did not cover (SPEC.md 4.1): a decoder that joined
+ * at that table frame would read it with its default range, not the fitted one it is coded with. */
 PEPFAP_NOINLINE static int tables_due(const pepfap_fba_link_t *lk, const uint8_t *mask)
 {
     unsigned k;
@@ -701,8 +701,10 @@ pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_fra
         return PEPFAP_ERR_BUF_SMALL;
     if (tables_due(link, frame->mask)) {
         unsigned k;
-        for (k = 0; k < PEPFAP_MASK_BYTES; k++) /* the decoder now holds these FAPs' codes too */
-            link->tables_mask[k] = (uint8_t)(link->tables_mask[k] | frame->mask[k]);
+        /* the next frames must mask within these, or send the tables again: a receiver that
+         * joins here knows only these FAPs' codes (SPEC.md 4.1) */
+        for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+            link->tables_mask[k] = frame->mask[k];
         link->since_tables = 0;
         link->state = (uint8_t)(link->state | LS_HAVE_TABLES);
     } else if (link->since_tables < 0xFFu) {

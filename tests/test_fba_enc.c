@@ -713,9 +713,10 @@ static void context_sizes(void **state)
                   (unsigned)sizeof(pepfap_fba_enc_t), (unsigned)sizeof(pepfap_fba_config_t));
     /* a few dozen bytes (less on AVR): 72 on x86-64 since the config has table_period and
      * keep_tables beside its pointer, 80 with the pointer to the optional speed table (issue 11:
-     * the table itself is the caller's, 4 bytes per entry) */
+     * the table itself is the caller's, 4 bytes per entry), 88 with the mask of the last table
+     * frame (SPEC.md 4.7, a new mask sends the tables) */
     assert_int_equal(sizeof(pepfap_fba_enc_fap_t), 4);
-    assert_true(sizeof(pepfap_fba_enc_t) <= 80);
+    assert_true(sizeof(pepfap_fba_enc_t) <= 96);
 }
 
 int main(void)

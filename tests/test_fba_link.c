@@ -159,6 +159,10 @@ typedef struct {
 
 static uint8_t link_stream[1u << 20];
 static size_t link_len;
+/* per frame of the last run_compare(): does it carry the range tables, where does it start */
+#define FRAMES_MAX 256u
+static uint8_t frame_tables[FRAMES_MAX];
+static size_t frame_off[FRAMES_MAX];
 
 /* A type-1 group mask of all 0s or all 1s in an intra header (after the plane start code or at
  * the frame's first bit): the alternative form of SPEC.md 7.1. Parses the header from bit pos. */
@@ -198,7 +202,7 @@ static void run_compare(const pepfap_fba_link_config_t *lc, unsigned src, unsign
     uint8_t a[PEPFAP_FBA_FRAME_BYTES_MAX], b[PEPFAP_FBA_FRAME_BYTES_MAX];
     size_t la, lb, lsize;
     unsigned k, j, since = 0, have = 0, fitted;
-    uint8_t covered[PEPFAP_MASK_BYTES] = {0}; /* the FAPs the tables sent so far covered */
+    uint8_t covered[PEPFAP_MASK_BYTES] = {0}; /* the mask of the last frame that sent the tables */
     pepfap_err_t ra, rb;
     assert_int_equal(pepfap_fba_link_enc_config(lc, &ec, &ranges), PEPFAP_OK);
     assert_int_equal(pepfap_fba_link_init(&link, lc), PEPFAP_OK);
@@ -208,20 +212,21 @@ static void run_compare(const pepfap_fba_link_config_t *lc, unsigned src, unsign
     for (k = first; k < first + count; k++) {
         unsigned due, new_fap = 0;
         make_frame(src, k, &f);
-        /* SPEC.md 4.7: a fitted stream sends the tables in a frame that masks a FAP they did not
-         * cover yet; the general encoder is told so (pepfap_fba_enc_request_intra(): tables in
-         * the next frame), the link encoder must find it itself */
+        /* SPEC.md 4.1, 4.7: a fitted stream sends the tables in a frame that masks a FAP the last
+         * tables did not cover; both encoders must find that themselves (this is the rule's model) */
         for (j = 0; j < PEPFAP_MASK_BYTES; j++)
             new_fap |= (unsigned)(f.mask[j] & ~covered[j]);
         due = lc->table_period == 0u || !have || since + 1u >= lc->table_period;
-        if (fitted && new_fap && !due) {
-            pepfap_fba_enc_request_intra(&enc);
+        if (fitted && new_fap && !due)
             cnt->forced_tables++;
-        }
         due = due || (fitted && new_fap);
+        if (k - first < FRAMES_MAX) {
+            frame_tables[k - first] = (uint8_t)due;
+            frame_off[k - first] = link_len;
+        }
         if (due) {
             for (j = 0; j < PEPFAP_MASK_BYTES; j++)
-                covered[j] = (uint8_t)(covered[j] | f.mask[j]);
+                covered[j] = f.mask[j];
             since = 0;
             have = 1;
         } else if (since < 255u) {
@@ -352,7 +357,7 @@ static int32_t quant(int32_t x, int32_t step)
 
 /* Our decoder reads link_stream back: every frame, each value the quantiser's reconstruction of
  * the input (the expression frames lie inside every range: nothing clamped). */
-static void decode_expr_stream(const pepfap_fba_link_config_t *lc, unsigned count)
+static void decode_expr_stream(const pepfap_fba_link_config_t *lc, unsigned start, unsigned count)
 {
     static uint8_t buf[1024];
     static uint16_t models[64];
@@ -360,8 +365,8 @@ static void decode_expr_stream(const pepfap_fba_link_config_t *lc, unsigned coun
     pepfap_fba_dec_t dec;
     pepfap_fba_dec_info_t info;
     pepfap_fap_frame_t got, want;
-    size_t off = 0, used;
-    unsigned k = 0, n, q = PEPFAP_RD_U8(&lc->profile->fap_quant);
+    size_t off = frame_off[start], used;
+    unsigned k = start, n, q = PEPFAP_RD_U8(&lc->profile->fap_quant);
     int r, finished = 0, ends = 0;
     memset(&dc, 0, sizeof dc);
     dc.buf = buf;
@@ -371,7 +376,10 @@ static void decode_expr_stream(const pepfap_fba_link_config_t *lc, unsigned coun
     dc.model_words = sizeof models / sizeof models[0];
     assert_int_equal(pepfap_fba_dec_init(&dec, &dc), PEPFAP_OK);
     rng = 5u;
-    while (ends < 2) {
+    for (n = 0; n < start; n++) /* the frames before it: the same random sides as run_compare() */
+        make_frame(SRC_EXPR, n, &want);
+    /* a receiver that joins at a later frame (start > 0) ends with the one end code it sees */
+    while (ends < (start ? 1 : 2)) {
         if (off < link_len) {
             assert_int_equal(pepfap_fba_dec_feed(&dec, link_stream + off, link_len - off, &used), PEPFAP_OK);
             off += used;
@@ -381,8 +389,8 @@ static void decode_expr_stream(const pepfap_fba_link_config_t *lc, unsigned coun
         }
         while ((r = pepfap_fba_dec_poll(&dec, &got, &info)) != PEPFAP_NEED_INPUT) {
             if (r == PEPFAP_END) {
-                ends += finished;
-                if (ends >= 2)
+                ends += finished || start;
+                if (ends >= (start ? 1 : 2))
                     break;
                 continue;
             }
@@ -419,8 +427,14 @@ static void decoder_reads_the_link(void **state)
             for (sm = 0; sm < 3u; sm++) { /* the mask changing at random (sm 0), or not */
                 rng = 5u;
                 sym_mode = sm;
+                unsigned t;
                 run_compare(&lc, SRC_EXPR, 0, 200, &c);
-                decode_expr_stream(&lc, 200);
+                decode_expr_stream(&lc, 0, 200);
+                /* a receiver that joins at a later frame with the tables reads every frame from
+                 * there: each one's mask lies inside the last tables sent (SPEC.md 4.1) */
+                for (t = 1; t < 200u && lc.table_period > 1u && (flag_sets[fl] & PEPFAP_FBA_START_CODES); t++)
+                    if (frame_tables[t])
+                        decode_expr_stream(&lc, t, 200);
             }
             sym_mode = 0;
         }

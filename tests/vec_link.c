@@ -8,6 +8,8 @@
  * compares the same bytes with the general encoder and decodes them). Frames: the paper's
  * expressions at rising intensity, then FAP frames at, inside and beyond their range limits
  * (clamped), all 40 FAPs or the symmetric 24; the issue's q1 configuration and the demo's link.
+ * Configurations 1 and 2 turn from 24 back to 40 FAPs after a table frame of 24: those frames
+ * send the tables again (SPEC.md 4.7, "Tables for a new mask"; the hashes were re-pinned for it).
  */
 #include <stdint.h>
 #include <string.h>
@@ -87,7 +89,7 @@ int main(void)
         {&pepfap_fba_link_q1, 25, PEPFAP_FBA_START_CODES, 0},
         {&pepfap_fba_link_q8_fitted, 25, PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY, 50},
         {&pepfap_fba_link_q2_fitted, 30, 0, 10}};
-    static const uint32_t want[3] = {3776939641u, 1861172287u, 1412469356u};
+    static const uint32_t want[3] = {3776939641u, 2760229809u, 297309579u};
     unsigned c, unequal;
     for (c = 0; c < 3u; c++) {
         uint32_t h = run(&cfgs[c], &unequal);

@@ -120,8 +120,7 @@ static void run(unsigned ci, const bench_seq_t *seq)
     pepfap_fba_config_t ec;
     stat_t st_link = {0, 0, 0}, st_path = {0, 0, 0};
     uint32_t equal = 0, hash = 2166136261u, c;
-    unsigned i, j, since = 0, have = 0;
-    uint8_t covered[PEPFAP_MASK_BYTES] = {0};
+    unsigned i;
     size_t k, la = 0, lb = 0;
     int has_pep = seq->gen_pep != NULL || seq->pep != NULL, bad = 0;
     if (pepfap_fba_link_enc_config(&configs[ci], &ec, &ranges) < 0 || pepfap_fba_link_init(&link, &configs[ci]) < 0 ||
@@ -150,23 +149,6 @@ static void run(unsigned ci, const bench_seq_t *seq)
         link_prof_commit(seq, (uint8_t)(1u + ci));
         stat_add(&st_link, c);
         stat_add(&st_path, c_pep + c);
-        { /* SPEC.md 4.7: the link sends the tables for a FAP they did not cover yet; the general
-           * encoder is told to (pepfap_fba_enc_request_intra()), as tests/test_fba_link.c does */
-            unsigned new_fap = 0, due = ec.table_period == 0u || !have || since + 1u >= ec.table_period;
-            for (j = 0; j < PEPFAP_MASK_BYTES; j++)
-                new_fap |= (unsigned)(fap.mask[j] & ~covered[j]);
-            new_fap = new_fap && ec.ranges != NULL;
-            if (new_fap && !due)
-                pepfap_fba_enc_request_intra(&enc);
-            if (due || new_fap) {
-                for (j = 0; j < PEPFAP_MASK_BYTES; j++)
-                    covered[j] = (uint8_t)(covered[j] | fap.mask[j]);
-                since = 0;
-                have = 1;
-            } else if (since < 255u) {
-                since++;
-            }
-        }
         bad |= pepfap_fba_enc_frame(&enc, &fap, out_gen, sizeof out_gen, &lb) < 0;
         equal += la == lb && memcmp(out_link, out_gen, la) == 0;
         for (k = 0; k < la; k++)
