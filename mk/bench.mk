@@ -272,4 +272,5 @@ $(BENCH_RES)/link_avr_repack.txt: $(BENCH_DIR)/link/link_cycles_repack.elf bench
 bench-link-avr: $(BENCH_RES)/link_avr.txt $(BENCH_RES)/link_avr_repack.txt
 	@cat $^
 .PHONY: bench-link-avr
-BENCH_RESULTS += $(BENCH_RES)/link_avr.txt $(BENCH_RES)/link_avr_repack.txt
+# (a prerequisite line of its own: bench-report's list above was expanded when it was read)
+bench-report: $(BENCH_RES)/link_avr.txt $(BENCH_RES)/link_avr_repack.txt
