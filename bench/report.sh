@@ -124,6 +124,11 @@ F["kind"] == "ENCBITS" && F["target"] == "host" { ENCB[++nencb] = $0; next }
 F["kind"] == "FAIL" || F["kind"] == "WARN" { FAILS[++nfail] = $0; next }
 F["kind"] == "NOTE" { if (F["target"] ~ /^avr328p_/) NOTES[++nnote] = $0; next }
 F["kind"] == "TRACECHECK" { TRC[++ntrc] = $0; next }
+F["kind"] == "CHECK" && ("equal" in F) {
+    # bench/avr/link_cycles.c: each link frame against the general encoder, on the target
+    LCHK[++nlchk] = $0
+    next
+}
 F["kind"] == "CHECK" {
     # every target must compute the same outputs: compare each checksum among the programs
     # that computed it
@@ -210,6 +215,11 @@ END {
         row("bits", F["coding"] ~ /fap_text/ ? "ASCII .fap text (comparison)" : "MPEG-4 FBA stream on the link", "", cfg, F["mean"], F["max"], "bits/frame",
             sprintf("%d frames; %.2f kbit/s at 25 fps (mean); lowest 8N1 rate for the worst frame in 40 ms: %s baud", F["frames"], F["mean"] * 25 / 1000, baud(F["max"], 25)) \
             (F["h0_levels"] == "" ? "" : sprintf("; coded values: %s bits/frame as uniform intra symbols, zero-order entropy %s (levels) / %s (level differences)", F["payload"], F["h0_levels"], F["h0_diffs"])))
+    }
+    for (i = 1; i <= nlchk; i++) {
+        kv(LCHK[i])
+        row("check", "link encoder bytes = general encoder bytes, frame by frame", target_text(F["target"]), seq_text(F["seq"]) ", " F["frames"] " frames", "", "", "",
+            (F["equal"] == F["frames"] && F["failures"] + 0 == 0 ? "yes" : "NO") ": " F["equal"] " of " F["frames"] " frames equal, " F["failures"] " failed calls")
     }
     for (i = 1; i <= nchk; i++) {
         g = CHKS[i]; split(g, gs, " ")
