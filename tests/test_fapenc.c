@@ -400,54 +400,6 @@ static void a_settled_pair_is_coded_by_the_side_that_needs_it(void **state)
     fapfile_free(&file);
 }
 
-/* A FAP exactly half a step from what the decoder holds (F4 = 11 against 10, step 2 at fap_quant
- * 1) is shown within half a step without a bit: the next period does not code it (the quantiser's
- * own rounding leaves such an error too). F3 (step 4) changes there, so the period codes F3 only;
- * 404 and 10 are multiples of their steps. Intra frames every 2 frames (no placement). With start
- * codes F4 is coded all the same: a receiver may join at that intra frame, holding 0. */
-static void a_value_half_a_step_away_is_not_coded(void **state)
-{
-    static const char text[] =
-        "2.1 half 25 4\n"
-        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
-        "0 400 10\n"
-        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
-        "1 400 10\n"
-        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
-        "2 404 11\n"
-        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
-        "3 408 11\n";
-    fapenc_opts_t o;
-    fapenc_stats_t st;
-    fapfile_t file;
-    unsigned sc;
-    (void)state;
-    for (sc = 0; sc < 2; sc++) {
-        fapenc_opts_default(&o);
-        o.place = 0;
-        o.cfg.intra_period = 2;
-        o.cfg.flags = sc ? PEPFAP_FBA_START_CODES : 0u;
-        encode_text(text, 0, &o, &file, &st);
-        assert_int_equal(ndecoded, 4);
-        assert_int_equal(st.intra, 2);
-        assert_true(decoded_intra[2]);
-        assert_true(pepfap_fap_is_set(&decoded[2], 3)); /* F3 coded: 404, 408 */
-        assert_int_equal(decoded[2].value[2], 404);
-        assert_int_equal(decoded[3].value[2], 408);
-        if (sc) { /* a receiver may join at frame 2 holding 0: F4 is coded (12, round half up) */
-            assert_true(pepfap_fap_is_set(&decoded[2], 4));
-            assert_int_equal(decoded[2].value[3], 12);
-        } else { /* F4 not coded: held at 10 */
-            assert_false(pepfap_fap_is_set(&decoded[2], 4));
-            assert_false(pepfap_fap_is_set(&decoded[3], 4));
-            assert_int_equal(decoded[2].value[3], 10);
-            assert_int_equal(decoded[3].value[3], 10);
-        }
-        assert_int_equal(check_frames(file.frames, file.count, 1), 0);
-        fapfile_free(&file);
-    }
-}
-
 /* The exact-path dynamic programming (fapenc_opts_t.place 2: its plan alone): the bits its path
  * claims are the bits of the stream coded from that plan, so the state it carries from period to
  * period (the decoder's tables, values and left/right copies) is exactly the encoder's; the
@@ -586,7 +538,6 @@ int main(void)
         cmocka_unit_test(fitted_ranges_match_a_hand_derivation),
         cmocka_unit_test(left_right_pairs),
         cmocka_unit_test(a_settled_pair_is_coded_by_the_side_that_needs_it),
-        cmocka_unit_test(a_value_half_a_step_away_is_not_coded),
         cmocka_unit_test(the_dynamic_programming_plan_is_exact),
         cmocka_unit_test(shared_files_decode_to_their_meaning),
     };

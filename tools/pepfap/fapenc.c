@@ -138,7 +138,7 @@ static int differs(const pepfap_fap_frame_t *f, unsigned i, int32_t held, unsign
     if (q == 0 || pepfap_fap_info(i + 1u, &info) != PEPFAP_OK)
         return 1;
     step = (int64_t)info.qp * q;
-    return 2 * (d < 0 ? -d : d) > step;
+    return 2 * (d < 0 ? -d : d) >= step;
 }
 
 /* The range code of a default range magnitude (spec section 2: rounded up to 60 levels). */
