@@ -109,20 +109,20 @@ CM_DEMO_CC    ?= $(TARGET_CC_m4)
 CM_DEMO_FLAGS  = $(TARGET_ARCH_m4) -std=c99 $(WARN) -Os -ffunction-sections -fdata-sections \
                  -Iinclude -I$(DEMO_DIR) -nostartfiles --specs=nano.specs -Wl,--gc-sections \
                  -T $(DEMO_DIR)/cortexm.ld
-CM_DEMO_DEPS   = $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_DIR)/cortexm.ld $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
+CM_DEMO_DEPS   = $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_DIR)/startup_cortexm.c $(DEMO_DIR)/cortexm.ld $(DEMO_HDRS) $(LIB_SRCS) $(wildcard src/*.h)
 $(BUILD)/demo/cm4/serial_demo.elf: $(CM_DEMO_DEPS)
 	@mkdir -p $(dir $@)
-	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_LIB_SRCS)
+	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_DIR)/startup_cortexm.c $(DEMO_LIB_SRCS)
 $(BUILD)/demo/cm4/serial_demo_inter.elf: $(CM_DEMO_DEPS)
 	@mkdir -p $(dir $@)
-	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_INTER -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_LIB_SRCS)
+	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_INTER -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_DIR)/startup_cortexm.c $(DEMO_LIB_SRCS)
 # For qemu: the script once, unpaced, then a semihosting exit.
 $(BUILD)/demo/cm4/serial_demo_qemu.elf: $(CM_DEMO_DEPS)
 	@mkdir -p $(dir $@)
-	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_FAST -DDEMO_LOOP=0 -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_LIB_SRCS)
+	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_FAST -DDEMO_LOOP=0 -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_DIR)/startup_cortexm.c $(DEMO_LIB_SRCS)
 $(BUILD)/demo/cm4/serial_demo_qemu_inter.elf: $(CM_DEMO_DEPS)
 	@mkdir -p $(dir $@)
-	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_FAST -DDEMO_LOOP=0 -DDEMO_INTER -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_LIB_SRCS)
+	$(CM_DEMO_CC) $(CM_DEMO_FLAGS) -DDEMO_FAST -DDEMO_LOOP=0 -DDEMO_INTER -o $@ $(DEMO_CORE) $(DEMO_DIR)/port_cortexm.c $(DEMO_DIR)/cal_cortexm.c $(DEMO_DIR)/startup_cortexm.c $(DEMO_LIB_SRCS)
 
 DEMO_CROSS := $(BUILD)/demo/avr/serial_demo.elf $(BUILD)/demo/avr/serial_demo_noservo.elf \
               $(BUILD)/demo/cm4/serial_demo.elf $(BUILD)/demo/cm4/serial_demo_inter.elf

@@ -54,7 +54,7 @@ $(RX_OUT)/streamcut: tests/receiver/streamcut.c
 RX_CM_CC    ?= $(TARGET_CC_m4)
 RX_CM_FLAGS  = -mcpu=cortex-m4 -mthumb -std=c99 $(WARN) -Os -ffunction-sections -fdata-sections $(RX_INCS) \
                -nostartfiles --specs=nano.specs -Wl,--gc-sections -T examples/serial_demo/cortexm.ld
-RX_CM_SRCS   = $(RX_DIR)/port_cortexm.c $(RX_CORE) $(LIB_SRCS)
+RX_CM_SRCS   = $(RX_DIR)/port_cortexm.c examples/serial_demo/startup_cortexm.c $(RX_CORE) $(LIB_SRCS)
 $(RX_OUT)/cm4/receiver.elf: $(RX_CM_SRCS) $(RX_HDRS) examples/serial_demo/cortexm.ld
 	@mkdir -p $(dir $@)
 	$(RX_CM_CC) $(RX_CM_FLAGS) -o $@ $(RX_CM_SRCS)

@@ -42,19 +42,12 @@
 #error "RX_RING_BYTES must be a power of 2, at most 128"
 #endif
 
+/* USART0 set-up, and for simavr the ELF tag and the stack paint: ../serial_demo/avr_start.h */
 #ifdef RX_SIMAVR
-#include <avr/avr_mcu_section.h>
-#if defined(__AVR_ATmega1284P__)
-AVR_MCU(F_CPU, "atmega1284p");
-#else
-AVR_MCU(F_CPU, "atmega328p");
+#define AVR_START_SIMAVR
 #endif
-#endif
-
-/* 115200 baud from 16 MHz: U2X0 on, UBRR0 = 16: 117647 baud, +2.1 % (serial_demo/port_avr.c). */
-#define BAUD RX_BAUD
-#define BAUD_TOL 3
-#include <util/setbaud.h>
+#define AVR_START_BAUD RX_BAUD
+#include "avr_start.h"
 
 static receiver_t rx;
 static uint8_t dec_buf[RX_BUF_BYTES];
@@ -110,19 +103,11 @@ ISR(TIMER2_COMPA_vect)
 
 static void uart_init(void)
 {
-    UBRR0H = UBRRH_VALUE;
-    UBRR0L = UBRRL_VALUE;
-#if USE_2X
-    UCSR0A = _BV(U2X0);
-#else
-    UCSR0A = 0;
-#endif
-    UCSR0C = _BV(UCSZ01) | _BV(UCSZ00); /* 8N1 */
-    UCSR0B = _BV(RXEN0) | _BV(RXCIE0)
+    avr_uart_init(_BV(RXEN0) | _BV(RXCIE0)
 #ifdef RX_SIMAVR
-             | _BV(TXEN0)
+                  | _BV(TXEN0)
 #endif
-        ;
+    );
 }
 
 /* Timer1, prescaler 256 (62500 ticks per second), CTC every half frame period. */
@@ -141,17 +126,6 @@ static void timer_init(void)
 }
 
 #ifdef RX_SIMAVR
-/* Stack high-water mark: paint the free RAM before main, find the untouched part at the end. */
-extern uint8_t __heap_start;
-#define STACK_PAINT 0xA5u
-static void paint_stack(void) __attribute__((naked, used, section(".init3")));
-static void paint_stack(void)
-{
-    uint8_t *p = &__heap_start;
-    while (p < (uint8_t *)SP - 4)
-        *p++ = STACK_PAINT;
-}
-
 static void put(const char *s)
 {
     while (*s) {
@@ -176,10 +150,7 @@ static void put_num(const char *label, uint32_t v)
 
 static void report_and_stop(void)
 {
-    const uint8_t *p = &__heap_start;
-    while (*p == STACK_PAINT && p < (const uint8_t *)RAMEND)
-        p++;
-    put_num("\nSTACK ", (uint32_t)(RAMEND - (uint16_t)p + 1u));
+    put_num("\nSTACK ", avr_stack_used());
     put_num("\nFRAMES ", pepfap_fba_rx_stats(&rx.dec)->frames);
     put_num(" DROPS ", pepfap_fba_rx_stats(&rx.dec)->errors);
     put_num(" IDLES ", rx.idles);

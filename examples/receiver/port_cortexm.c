@@ -6,8 +6,9 @@
  * array (32 KB: every FAP at inter range code 1, or the 40 PEP FAPs at code 3).
  * The board has no PCA9685; i2c_write() here prints each write transaction on UART0's TX in
  * the format of `pepfap servo --pca9685` ("init RR VV", "frame N RR B0 B1 ..."), which is what
- * the CI test compares. A real board puts its I2C driver there. Startup code and vector table
- * are here (the serial demo's cortexm.ld places them).
+ * the CI test compares. A real board puts its I2C driver there. Start-up code and the core's
+ * vectors: ../serial_demo/startup_cortexm.c (with the serial demo's cortexm.ld); the UART0 RX
+ * entry (IRQ 0) is at the end of this file.
  *
  * -DRX_QEMU: once the face has relaxed to OFF after the frames stopped, print the counters
  * ("# FRAMES ...") and stop through semihosting (qemu -semihosting exits). */
@@ -230,37 +231,8 @@ int main(void)
     }
 }
 
-/* ---- startup ------------------------------------------------------------------------------- */
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
-
-void Reset_Handler(void);
-void Default_Handler(void);
-
-void Reset_Handler(void)
-{
-    uint32_t *src = &_sidata, *dst = &_sdata;
-    while (dst < &_edata)
-        *dst++ = *src++;
-    for (dst = &_sbss; dst < &_ebss;)
-        *dst++ = 0;
-#if defined(__ARM_FP)
-    *(volatile uint32_t *)0xE000ED88u |= 0xFu << 20; /* FPU on: the compiler may use it in memcpy */
-#endif
-    (void)main();
-    for (;;)
-        ;
-}
-
-void Default_Handler(void)
-{
-    for (;;)
-        ;
-}
-
+/* ---- the device interrupts: after the core's vectors (../serial_demo/startup_cortexm.c) ---- */
 typedef void (*vector_t)(void);
-__attribute__((section(".isr_vector"), used)) static const vector_t vectors[16 + 1] = {
-    (vector_t)(uintptr_t)&_estack, Reset_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, 0, 0, 0, 0, Default_Handler,
-    Default_Handler, 0, Default_Handler, SysTick_Handler,
+__attribute__((section(".isr_vector.irq"), used)) static const vector_t irq_vectors[1] = {
     UART0RX_Handler, /* IRQ 0 */
 };

@@ -11,7 +11,8 @@ STACK_SIZE = 0x1000;
 ENTRY(Reset_Handler)
 SECTIONS
 {
-    .isr_vector : { KEEP(*(.isr_vector)) } > FLASH
+    /* the core's vectors (startup_cortexm.c), then a port's device interrupts from IRQ 0 on */
+    .isr_vector : { KEEP(*(.isr_vector)) KEEP(*(.isr_vector.irq)) } > FLASH
     .text : { *(.text*) *(.rodata*) . = ALIGN(4); } > FLASH
     .ARM.exidx : { *(.ARM.exidx*) } > FLASH
     _sidata = LOADADDR(.data);

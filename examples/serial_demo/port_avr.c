@@ -48,28 +48,16 @@ typedef struct {
 #endif
 } avr_port_t;
 
-/* 115200 baud from 16 MHz: U2X0 on, UBRR0 = 16: 16e6 / (8 * 17) = 117647 baud, +2.1 %, inside
- * the tolerance of a UART receiver (about +-4 % for 8N1); the host side runs at 115200. */
-#define BAUD DEMO_BAUD
-#define BAUD_TOL 3
-#include <util/setbaud.h>
-
+/* USART0 set-up, and for simavr the ELF tag and the stack paint: avr_start.h */
 #ifdef DEMO_SIMAVR
-#include <avr/avr_mcu_section.h>
-AVR_MCU(F_CPU, "atmega328p");
+#define AVR_START_SIMAVR
 #endif
+#define AVR_START_BAUD DEMO_BAUD
+#include "avr_start.h"
 
 static void uart_init(void)
 {
-    UBRR0H = UBRRH_VALUE;
-    UBRR0L = UBRRL_VALUE;
-#if USE_2X
-    UCSR0A = _BV(U2X0);
-#else
-    UCSR0A = 0;
-#endif
-    UCSR0C = _BV(UCSZ01) | _BV(UCSZ00); /* 8 data bits, no parity, 1 stop bit */
-    UCSR0B = _BV(TXEN0);
+    avr_uart_init(_BV(TXEN0)); /* TX only: cal_avr.c switches RX on */
 }
 
 static int uart_write(void *ctx, const uint8_t *data, size_t len)
@@ -156,26 +144,11 @@ static void servos_init(avr_port_t *p)
 #endif
 
 #ifdef DEMO_SIMAVR
-/* Stack high-water mark: paint the free RAM before main, find the untouched part after. */
-extern uint8_t __heap_start;
-#define STACK_PAINT 0xA5u
-static void paint_stack(void) __attribute__((naked, used, section(".init3")));
-static void paint_stack(void)
-{
-    uint8_t *p = &__heap_start;
-    while (p < (uint8_t *)SP - 4)
-        *p++ = STACK_PAINT;
-}
-
 static void report_stack(void)
 {
-    const uint8_t *p = &__heap_start;
-    uint16_t used, v;
+    uint16_t used = avr_stack_used(), v;
     char text[16];
     uint8_t i = 0, k;
-    while (*p == STACK_PAINT && p < (const uint8_t *)RAMEND)
-        p++;
-    used = (uint16_t)(RAMEND - (uint16_t)p + 1u);
     text[i++] = '\n';
     text[i++] = 'S'; text[i++] = 'T'; text[i++] = 'A'; text[i++] = 'C'; text[i++] = 'K'; text[i++] = ' ';
     for (v = 10000; v > 0; v /= 10)

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /* Cortex-M4 port of the serial demo for the Arm MPS2+ AN386 board (and qemu-system-arm -M
  * mps2-an386): CMSDK APB UART0 at DEMO_BAUD (8N1, polled), SysTick at 1 kHz paces the frames.
- * The system clock is 25 MHz. Startup code and vector table are here too (no vendor files).
+ * The system clock is 25 MHz. Start-up code and vector table: startup_cortexm.c (no vendor files).
  *
  * Build flags: -DDEMO_LOOP=0 plays the script once, then stops (under qemu with -semihosting
  * it exits); -DDEMO_FAST skips the pacing; -DDEMO_INTER uses the inter profile (the workspace
@@ -156,38 +156,3 @@ int main(void)
     for (;;)
         ;
 }
-
-/* ---- startup ------------------------------------------------------------------------------- */
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
-
-void Reset_Handler(void);
-void Default_Handler(void);
-
-void Reset_Handler(void)
-{
-    uint32_t *src = &_sidata, *dst = &_sdata;
-    while (dst < &_edata)
-        *dst++ = *src++;
-    for (dst = &_sbss; dst < &_ebss;)
-        *dst++ = 0;
-#if defined(__ARM_FP)
-    /* Enable the FPU (CPACR CP10/CP11): the compiler may use it for memcpy and friends. */
-    *(volatile uint32_t *)0xE000ED88u |= 0xFu << 20;
-#endif
-    (void)main();
-    for (;;)
-        ;
-}
-
-void Default_Handler(void)
-{
-    for (;;)
-        ;
-}
-
-typedef void (*vector_t)(void);
-__attribute__((section(".isr_vector"), used)) static const vector_t vectors[16] = {
-    (vector_t)(uintptr_t)&_estack, Reset_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, 0, 0, 0, 0, Default_Handler,
-    Default_Handler, 0, Default_Handler, Default_Handler,
-};
