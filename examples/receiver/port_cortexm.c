@@ -15,6 +15,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "mps2_an386.h"
 #include "receiver.h"
 
 #ifndef RX_BAUD
@@ -29,27 +30,6 @@
 #ifndef RX_RING_BYTES
 #define RX_RING_BYTES 256u /* a power of 2 */
 #endif
-#define SYSCLK_HZ 25000000u
-
-/* CMSDK APB UART (Arm DDI 0479): DATA; STATE bit 0 TX full, bit 1 RX full; CTRL bit 0 TX
- * enable, bit 1 RX enable, bit 3 RX interrupt enable; INTSTATUS bit 1 RX (write 1 clears). */
-typedef struct {
-    volatile uint32_t data, state, ctrl, intstatus, bauddiv;
-} cmsdk_uart_t;
-#define UART0 ((cmsdk_uart_t *)0x40004000u)
-#define UART_CTRL_TX 0x1u
-#define UART_CTRL_RX 0x2u
-#define UART_CTRL_RXINT 0x8u
-#define UART_STATE_TXFULL 0x1u
-#define UART_STATE_RXFULL 0x2u
-#define UART_INT_RX 0x2u
-
-#define NVIC_ISER0 (*(volatile uint32_t *)0xE000E100u)
-#define NVIC_ISPR0 (*(volatile uint32_t *)0xE000E200u)
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-
 static receiver_t rx;
 static uint8_t dec_buf[PEPFAP_FBA_FRAME_BYTES_MAX + 8u];
 static uint16_t model_mem[RX_MODEL_WORDS];
@@ -156,14 +136,6 @@ static void put_counter(const char *label, uint32_t v)
     char t[12];
     uart_put(label, strlen(label));
     uart_put(t, put_dec(t, v));
-}
-
-/* Semihosting SYS_EXIT (ADP_Stopped_ApplicationExit): qemu -semihosting ends the run. */
-static void semihosting_exit(void)
-{
-    register uint32_t op __asm__("r0") = 0x18u;
-    register uint32_t arg __asm__("r1") = 0x20026u;
-    __asm__ volatile("bkpt 0xab" : : "r"(op), "r"(arg) : "memory");
 }
 
 static void report_and_stop(void)

@@ -3,12 +3,7 @@
 #include <string.h>
 
 #include "cal_cortexm.h"
-
-/* CMSDK APB UART (Arm DDI 0479): STATE bit 1 RX buffer full, CTRL bit 1 RX enable. */
-typedef struct {
-    volatile uint32_t data, state, ctrl, intstatus, bauddiv;
-} cal_uart_t;
-#define CAL_UART0 ((cal_uart_t *)0x40004000u)
+#include "mps2_an386.h"
 
 #define PAGE ((volatile uint8_t *)CAL_CM_PAGE_ADDR)
 
@@ -53,7 +48,7 @@ int cal_cm_begin(cal_cm_t *cal, pepfap_servo_t *servo, const pepfap_servo_map_t 
     cal->cmd.ctx = NULL;
     cal->cmd.write = write;
     cal->cmd.store = page_store;
-    CAL_UART0->ctrl |= 2u; /* RX enable */
+    UART0->ctrl |= UART_CTRL_RX;
     return 0;
 }
 
@@ -61,6 +56,6 @@ void cal_cm_poll(cal_cm_t *cal)
 {
     unsigned n;
     /* bounded: at most one frame's worth of bytes per call */
-    for (n = 0; n < 2u * PEPFAP_SERVO_CMD_PAYLOAD_MAX + 16u && (CAL_UART0->state & 2u); n++)
-        (void)pepfap_servo_cmd_feed(&cal->cmd, (uint8_t)(CAL_UART0->data & 0xFFu));
+    for (n = 0; n < 2u * PEPFAP_SERVO_CMD_PAYLOAD_MAX + 16u && (UART0->state & UART_STATE_RXFULL); n++)
+        (void)pepfap_servo_cmd_feed(&cal->cmd, (uint8_t)(UART0->data & 0xFFu));
 }

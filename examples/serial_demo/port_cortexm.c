@@ -12,6 +12,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "mps2_an386.h"
 #include "port.h"
 #ifndef DEMO_SERVOS
 #define DEMO_SERVOS 1
@@ -26,28 +27,11 @@
 #ifndef DEMO_LOOP
 #define DEMO_LOOP 1
 #endif
-#define SYSCLK_HZ 25000000u
-
-/* CMSDK APB UART (Arm DDI 0479): DATA, STATE (bit 0: TX buffer full), CTRL (bit 0: TX enable),
- * BAUDDIV (>= 16). */
-typedef struct {
-    volatile uint32_t data, state, ctrl, intstatus, bauddiv;
-} cmsdk_uart_t;
-#define UART0 ((cmsdk_uart_t *)0x40004000u)
-
-/* SysTick (Armv7-M ARM B3.3). */
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-#define SYST_CSR_ENABLE 0x1u
-#define SYST_CSR_CLKSOURCE 0x4u
-#define SYST_CSR_COUNTFLAG 0x10000u
-
 static int uart_write(void *ctx, const uint8_t *data, size_t len)
 {
     (void)ctx;
     while (len--) {
-        while (UART0->state & 1u)
+        while (UART0->state & UART_STATE_TXFULL)
             ;
         UART0->data = *data++;
     }
@@ -110,14 +94,6 @@ static void systick_wait_frame(void *ctx)
 #endif
 }
 
-/* Semihosting SYS_EXIT (ADP_Stopped_ApplicationExit): qemu -semihosting ends the run. */
-static void semihosting_exit(void)
-{
-    register uint32_t op __asm__("r0") = 0x18u;
-    register uint32_t arg __asm__("r1") = 0x20026u;
-    __asm__ volatile("bkpt 0xab" : : "r"(op), "r"(arg) : "memory");
-}
-
 #ifdef DEMO_INTER
 static uint16_t enc_work[5120]; /* the 40 PEP FAPs need 4983 words (pepfap_fba_enc_work_words) */
 #endif
@@ -137,7 +113,7 @@ int main(void)
     cfg.enc_work_words = sizeof enc_work / sizeof enc_work[0];
 #endif
     UART0->bauddiv = SYSCLK_HZ / DEMO_BAUD;
-    UART0->ctrl = 1u;
+    UART0->ctrl = UART_CTRL_TX;
     SYST_RVR = SYSCLK_HZ / 1000u - 1u;
     SYST_CVR = 0;
     SYST_CSR = SYST_CSR_ENABLE | SYST_CSR_CLKSOURCE;
