@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /* The shared reference data as the tests read it: $PEPFAP_SHARED (the Makefile passes ../shared), else ref/.
- * One place for the folder lookup and for loading every shared .fap file, which six tests did alike. */
+ * One place for the folder lookup, for loading every shared .fap file, which six tests did alike, and for
+ * the group fixture of the three that hold them all (test_fba_foreign.c, test_fba_roundtrip.c, test_fba_rx.c). */
 #ifndef PEPFAP_TESTS_SHARED_DATA_H
 #define PEPFAP_TESTS_SHARED_DATA_H
 
@@ -60,6 +61,33 @@ static inline int shared_load_all(fapfile_t *files, size_t max, char (*names)[SH
         closedir(dir);
     }
     return (int)n;
+}
+
+/* The group fixture of the tests that run over every shared file: the files, their paths, how many. */
+#define SHARED_FILES_MAX 32
+typedef struct {
+    fapfile_t file[SHARED_FILES_MAX];
+    char name[SHARED_FILES_MAX][SHARED_NAME_MAX];
+    size_t n;
+} shared_files_t;
+
+/* For a group set-up: every shared .fap file into s with the read options o. Returns 0, or -1 when
+ * fewer than the 10 files of the shared data (8 xface + 2 crystal-ttvs) could be read. */
+static inline int shared_files_load(shared_files_t *s, const fapfile_read_opts_t *o)
+{
+    int n = shared_load_all(s->file, SHARED_FILES_MAX, s->name, o);
+    s->n = n < 0 ? 0 : (size_t)n;
+    return n >= 10 ? 0 : -1;
+}
+
+/* For the group tear-down. Returns 0. */
+static inline int shared_files_free(shared_files_t *s)
+{
+    size_t i;
+    for (i = 0; i < s->n; i++)
+        fapfile_free(&s->file[i]);
+    s->n = 0;
+    return 0;
 }
 
 #endif

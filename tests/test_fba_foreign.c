@@ -28,39 +28,30 @@
 
 static unsigned hazard_skips; /* cases moved to the next fap_quant (spec 14.6) */
 
-#define MAX_FILES 32
-static fapfile_t files[MAX_FILES];
-static char file_names[MAX_FILES][SHARED_NAME_MAX];
-static size_t nfiles;
+static shared_files_t shared; /* every shared .fap file (the group fixture) */
 
 static int load_files(void **state)
 {
     fapfile_read_opts_t o;
-    int n;
     (void)state;
     fapfile_read_opts_default(&o);
     o.clamp = 0;
     o.diag = NULL;
     o.unflagged = FAPFILE_UNFLAGGED_ZERO;
-    n = shared_load_all(files, MAX_FILES, file_names, &o);
-    nfiles = n < 0 ? 0 : (size_t)n;
-    return n >= 10 ? 0 : -1;
+    return shared_files_load(&shared, &o);
 }
 
 static int free_files(void **state)
 {
-    size_t i;
     (void)state;
-    for (i = 0; i < nfiles; i++)
-        fapfile_free(&files[i]);
-    return 0;
+    return shared_files_free(&shared);
 }
 
 static size_t find_file(const char *name)
 {
     size_t i;
-    for (i = 0; i < nfiles; i++)
-        if (strstr(file_names[i], name))
+    for (i = 0; i < shared.n; i++)
+        if (strstr(shared.name[i], name))
             return i;
     fail_msg("no %s in the shared data", name);
     return 0;
@@ -95,14 +86,14 @@ static void fitted_tables_every_file(void **state)
     unsigned j;
     static const unsigned periods[] = {25, 10, 0, 1};
     (void)state;
-    for (fi = 0; fi < nfiles; fi++)
+    for (fi = 0; fi < shared.n; fi++)
         for (j = 0; j < 4; j++) {
             fe_opts_t o;
             o.q = (unsigned)((4 * fi + j) * 3 % 32); /* 40 (file, period) pairs: every q */
             o.period = periods[j];
             o.fit = FE_FIT_PERIOD;
             o.start_codes = (int)(j % 2);
-            foreign_round(files[fi].frames, files[fi].count, &o, j == 1 ? 1 : 0, file_names[fi], NULL);
+            foreign_round(shared.file[fi].frames, shared.file[fi].count, &o, j == 1 ? 1 : 0, shared.name[fi], NULL);
         }
     assert_true(hazard_skips <= 4); /* 40 cases */
 }
@@ -113,13 +104,13 @@ static void fitted_tables_every_file(void **state)
 static void fitted_tables_joy_by_hand(void **state)
 {
     size_t fi = find_file("xface/joy.fap");
-    pepfap_fap_frame_t *expect = (pepfap_fap_frame_t *)calloc(files[fi].count, sizeof *expect);
+    pepfap_fap_frame_t *expect = (pepfap_fap_frame_t *)calloc(shared.file[fi].count, sizeof *expect);
     fe_opts_t o = {1, 25, FE_FIT_PERIOD, 1};
     (void)state;
-    assert_int_equal(files[fi].frames[0].value[3], 10);
-    assert_int_equal(files[fi].frames[0].value[11], 0);
-    assert_int_equal(files[fi].frames[1].value[11], 3);
-    foreign_round(files[fi].frames, files[fi].count, &o, 0, "joy.fap", expect);
+    assert_int_equal(shared.file[fi].frames[0].value[3], 10);
+    assert_int_equal(shared.file[fi].frames[0].value[11], 0);
+    assert_int_equal(shared.file[fi].frames[1].value[11], 3);
+    foreign_round(shared.file[fi].frames, shared.file[fi].count, &o, 0, "joy.fap", expect);
     assert_int_equal(expect[0].value[3], 10);
     assert_int_equal(expect[0].value[11], 0);
     assert_int_equal(expect[1].value[11], 4);
@@ -131,7 +122,7 @@ static void fitted_tables_joy_by_hand(void **state)
  * -241 exactly; q 1 (QP 2): (161 + 1) / 2 = 81 -> -162, (241 + 1) / 2 = 121 -> -242. */
 static void negative_unidirectional_values(void **state)
 {
-    size_t fi = find_file("7_basic_emotion.fap"), n = files[fi].count;
+    size_t fi = find_file("7_basic_emotion.fap"), n = shared.file[fi].count;
     pepfap_fap_frame_t *expect = (pepfap_fap_frame_t *)calloc(n, sizeof *expect);
     static const struct {
         unsigned q, period;
@@ -140,11 +131,11 @@ static void negative_unidirectional_values(void **state)
     size_t c;
     (void)state;
     assert_int_equal(n, 7);
-    assert_int_equal(files[fi].frames[2].value[40], -161);
-    assert_int_equal(files[fi].frames[3].value[40], -241);
+    assert_int_equal(shared.file[fi].frames[2].value[40], -161);
+    assert_int_equal(shared.file[fi].frames[3].value[40], -241);
     for (c = 0; c < 4; c++) {
         fe_opts_t o = {cases[c].q, cases[c].period, FE_FIT_PERIOD, 1};
-        foreign_round(files[fi].frames, n, &o, 0, "7_basic_emotion.fap", expect);
+        foreign_round(shared.file[fi].frames, n, &o, 0, "7_basic_emotion.fap", expect);
         assert_int_equal(expect[2].value[40], cases[c].f2);
         assert_int_equal(expect[2].value[41], cases[c].f2);
         assert_int_equal(expect[3].value[40], cases[c].f3);

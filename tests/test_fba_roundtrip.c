@@ -30,31 +30,22 @@ static uint8_t dec_buf[4096];
 static pepfap_fba_dec_t dec;
 
 /* ---- the shared files ---- */
-#define MAX_FILES 32
-static fapfile_t files[MAX_FILES];
-static char file_names[MAX_FILES][SHARED_NAME_MAX];
-static size_t nfiles;
+static shared_files_t shared;
 
 static int load_files(void **state)
 {
     fapfile_read_opts_t o;
-    int n;
     (void)state;
     fapfile_read_opts_default(&o);
     o.clamp = 0; /* the encoder's own clamp is under test */
     o.diag = NULL;
-    n = shared_load_all(files, MAX_FILES, file_names, &o);
-    nfiles = n < 0 ? 0 : (size_t)n;
-    return n >= 10 ? 0 : -1; /* 8 xface + 2 crystal-ttvs files */
+    return shared_files_load(&shared, &o);
 }
 
 static int free_files(void **state)
 {
-    size_t i;
     (void)state;
-    for (i = 0; i < nfiles; i++)
-        fapfile_free(&files[i]);
-    return 0;
+    return shared_files_free(&shared);
 }
 
 /* ---- encode a file into one buffer ---- */
@@ -158,7 +149,7 @@ static unsigned long values_checked;
 
 static void check_round_trip(size_t fi, const pepfap_fba_config_t *cfg, size_t piece)
 {
-    const fapfile_t *f = &files[fi];
+    const fapfile_t *f = &shared.file[fi];
     stream_t s;
     pepfap_fba_dec_stats_t st;
     size_t n, k, i;
@@ -168,7 +159,7 @@ static void check_round_trip(size_t fi, const pepfap_fba_config_t *cfg, size_t p
     got = decode_stream(&s, cfg->flags & PEPFAP_FBA_INTEGRITY, piece, 0, &n, &st);
     if (n != f->count || st.errors)
         fprintf(stderr, "%s: q %u profile %u flags %u: %zu of %zu frames, %u errors (last %d)\n",
-                file_names[fi], q, cfg->profile, cfg->flags, n, f->count, (unsigned)st.errors, st.last_error);
+                shared.name[fi], q, cfg->profile, cfg->flags, n, f->count, (unsigned)st.errors, st.last_error);
     assert_int_equal(n, f->count);
     assert_int_equal(st.errors, 0);
     assert_int_equal(st.frames, f->count);
@@ -190,7 +181,7 @@ static void check_round_trip(size_t fi, const pepfap_fba_config_t *cfg, size_t p
                 err = -err;
             if (s.frame_nudged[k] ? 2 * err > 5 * step : 2 * err > step) {
                 fprintf(stderr, "%s frame %zu FAP %zu: q %u profile %u: got %d want %d (from %d) step %d\n",
-                        file_names[fi], k, i + 1, q, cfg->profile, d->value[i], want, o->value[i], step);
+                        shared.name[fi], k, i + 1, q, cfg->profile, d->value[i], want, o->value[i], step);
                 fail();
             }
         }
@@ -207,7 +198,7 @@ static void every_file_every_quant_intra_only(void **state)
     unsigned q;
     (void)state;
     values_checked = 0;
-    for (fi = 0; fi < nfiles; fi++)
+    for (fi = 0; fi < shared.n; fi++)
         for (q = 0; q <= 31; q++) {
             pepfap_fba_config_default(&cfg);
             cfg.profile = PEPFAP_FBA_INTRA_ONLY;
@@ -225,7 +216,7 @@ static void every_file_every_quant_inter(void **state)
     size_t fi;
     unsigned q;
     (void)state;
-    for (fi = 0; fi < nfiles; fi++)
+    for (fi = 0; fi < shared.n; fi++)
         for (q = 0; q <= 31; q++) {
             pepfap_fba_config_default(&cfg);
             cfg.profile = PEPFAP_FBA_INTER;
@@ -244,7 +235,7 @@ static void integrity_and_small_pieces(void **state)
     static const unsigned qs[] = {0, 1, 5, 31};
     size_t qi;
     (void)state;
-    for (fi = 0; fi < nfiles; fi++)
+    for (fi = 0; fi < shared.n; fi++)
         for (qi = 0; qi < 4; qi++) {
             pepfap_fba_config_default(&cfg);
             cfg.fap_quant = (uint8_t)qs[qi];
@@ -291,9 +282,9 @@ static void integrity_drops_every_damaged_frame(void **state)
     pepfap_fba_config_default(&cfg);
     cfg.flags = PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY;
     cfg.intra_period = 10;
-    encode_file(&files[0], &cfg, &ref);
+    encode_file(&shared.file[0], &cfg, &ref);
     good = decode_stream(&ref, PEPFAP_FBA_INTEGRITY, 0, 0, &ngood, &st);
-    assert_int_equal(ngood, files[0].count);
+    assert_int_equal(ngood, shared.file[0].count);
     for (at = 4; at < ref.len; at += 37) {
         s = ref;
         s.bytes = malloc(ref.len);
@@ -441,20 +432,20 @@ static void decode_tool_round_trip_and_exit_codes(void **state)
     static uint8_t bytes[1 << 16];
     size_t n;
     (void)state;
-    for (fi = 0; fi < nfiles; fi++)
-        if (strstr(file_names[fi], "joy.fap"))
+    for (fi = 0; fi < shared.n; fi++)
+        if (strstr(shared.name[fi], "joy.fap"))
             break;
-    assert_true(fi < nfiles);
+    assert_true(fi < shared.n);
     snprintf(out, sizeof out, "%s", "build/test_fba_roundtrip_joy.fap");
     /* through pipes, stdin to stdout: q 3, inter profile */
     assert_int_equal(sh("%1$s encode '%2$s' --quant 3 -o - 2>/dev/null | %1$s decode - -o '%3$s' 2>/dev/null",
-                        file_names[fi], out), 0);
+                        shared.name[fi], out), 0);
     fapfile_read_opts_default(&o);
     o.diag = NULL;
     o.clamp = 0;
     assert_int_equal(fapfile_load(out, &o, &got), 0);
     assert_int_equal(got.warnings, 0); /* the strict writer's output reads back without a remark */
-    assert_int_equal(got.count, files[fi].count);
+    assert_int_equal(got.count, shared.file[fi].count);
     assert_true(got.frame_rate == 25.0);
     lr_show(got.frames, got.count);
     for (k = 0; k < got.count; k++) {
@@ -464,7 +455,7 @@ static void decode_tool_round_trip_and_exit_codes(void **state)
          * lie in the syntax's ranges at q 3 (no clamp). */
         for (i = 2; i < PEPFAP_NUM_FAPS; i++) {
             int32_t step, want, err, shown;
-            want = pepfap_fap_is_set(&files[fi].frames[k], (unsigned)i + 1) ? files[fi].frames[k].value[i] : 0;
+            want = pepfap_fap_is_set(&shared.file[fi].frames[k], (unsigned)i + 1) ? shared.file[fi].frames[k].value[i] : 0;
             want = expected_target((unsigned)i, want, 3, &step);
             shown = pepfap_fap_is_set(&got.frames[k], (unsigned)i + 1) ? got.frames[k].value[i] : 0;
             err = shown - want;
@@ -479,7 +470,7 @@ static void decode_tool_round_trip_and_exit_codes(void **state)
     assert_int_equal(sh("%1$s decode /nonexistent.fba 2>/dev/null", "", ""), 1);
     /* a damaged stream: frames dropped, still exit 0 with a warning; --strict makes it 1 */
     snprintf(damaged, sizeof damaged, "%s", "build/test_fba_roundtrip_damaged.fba");
-    assert_int_equal(sh("%1$s encode '%2$s' -o '%3$s' 2>/dev/null", file_names[fi], damaged), 0);
+    assert_int_equal(sh("%1$s encode '%2$s' -o '%3$s' 2>/dev/null", shared.name[fi], damaged), 0);
     f = fopen(damaged, "r+b");
     assert_non_null(f);
     n = fread(bytes, 1, sizeof bytes, f);

@@ -63,29 +63,21 @@ static void effective_keep(const uint8_t keep[PEPFAP_MASK_BYTES], uint8_t flags,
 }
 
 /* ---- the shared files ---- */
-#define MAX_FILES 32
-static fapfile_t files[MAX_FILES];
-static size_t nfiles;
+static shared_files_t shared;
 
 static int load_files(void **state)
 {
     fapfile_read_opts_t o;
-    int n;
     (void)state;
     fapfile_read_opts_default(&o);
     o.diag = NULL;
-    n = shared_load_all(files, MAX_FILES, NULL, &o);
-    nfiles = n < 0 ? 0 : (size_t)n;
-    return n >= 10 ? 0 : -1;
+    return shared_files_load(&shared, &o);
 }
 
 static int free_files(void **state)
 {
-    size_t i;
     (void)state;
-    for (i = 0; i < nfiles; i++)
-        fapfile_free(&files[i]);
-    return 0;
+    return shared_files_free(&shared);
 }
 
 static uint8_t *encode_file(const fapfile_t *f, const pepfap_fba_config_t *cfg, size_t *len_out)
@@ -214,7 +206,7 @@ static void same_frames_as_full_decoder_on_shared_data(void **state)
     (void)state;
     make_keep(hobby, kh);
     make_keep(edges, ke);
-    for (fi = 0; fi < nfiles; fi++)
+    for (fi = 0; fi < shared.n; fi++)
         for (ci = 0; ci < sizeof cfgs / sizeof cfgs[0]; ci++) {
             pepfap_fba_config_t cfg;
             size_t len;
@@ -225,7 +217,7 @@ static void same_frames_as_full_decoder_on_shared_data(void **state)
             cfg.fap_quant = cfgs[ci].quant;
             cfg.flags = cfgs[ci].flags;
             cfg.intra_period = cfgs[ci].period;
-            s = encode_file(&files[fi], &cfg, &len);
+            s = encode_file(&shared.file[fi], &cfg, &len);
             frames += compare(s, len, 0, dflags, sizeof buf_full, kh, cfgs[ci].models);
             frames += compare(s, len, fi % 2 ? 1 : 7, (uint8_t)(dflags | (ci % 2 ? PEPFAP_FBADEC_NO_LR : 0)), 300, ke,
                               cfgs[ci].models);
@@ -242,14 +234,14 @@ static void same_results_on_damaged_streams(void **state)
     size_t fi;
     (void)state;
     make_keep(hobby, kh);
-    for (fi = 0; fi < nfiles; fi += 3) {
+    for (fi = 0; fi < shared.n; fi += 3) {
         pepfap_fba_config_t cfg;
         size_t len, k;
         uint8_t *s;
         uint32_t seed = 12345u + (uint32_t)fi;
         pepfap_fba_config_default(&cfg);
         cfg.fap_quant = 3;
-        s = encode_file(&files[fi], &cfg, &len);
+        s = encode_file(&shared.file[fi], &cfg, &len);
         (void)compare(s, len, 0, 0, sizeof buf_full, kh, 0); /* inter frames: PEPFAP_ERR_BUF_SMALL */
         for (k = 0; k < 40; k++) { /* 40 flipped bits */
             seed = seed * 1103515245u + 12345u;
