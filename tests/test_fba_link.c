@@ -17,6 +17,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "dec_loop.h"
 #include "pepfap.h"
 #include "pepfap_fba_link.h"
 #include "../src/fba_internal.h"
@@ -361,55 +362,39 @@ static void decode_expr_stream(const pepfap_fba_link_config_t *lc, unsigned star
 {
     static uint8_t buf[1024];
     static uint16_t models[64];
-    pepfap_fba_dec_config_t dc;
-    pepfap_fba_dec_t dec;
+    dec_loop_t dl;
     pepfap_fba_dec_info_t info;
     pepfap_fap_frame_t got, want;
-    size_t off = frame_off[start], used;
     unsigned k = start, n, q = PEPFAP_RD_U8(&lc->profile->fap_quant);
-    int r, finished = 0, ends = 0;
-    memset(&dc, 0, sizeof dc);
-    dc.buf = buf;
-    dc.buf_size = sizeof buf;
-    dc.flags = lc->flags & PEPFAP_FBA_INTEGRITY ? PEPFAP_FBADEC_INTEGRITY : 0u;
-    dc.model_mem = models;
-    dc.model_words = sizeof models / sizeof models[0];
-    assert_int_equal(pepfap_fba_dec_init(&dec, &dc), PEPFAP_OK);
+    int r, ends = 0;
+    dec_loop_init(&dl, buf, sizeof buf, models, sizeof models / sizeof models[0],
+                  (uint8_t)(lc->flags & PEPFAP_FBA_INTEGRITY ? PEPFAP_FBADEC_INTEGRITY : 0u),
+                  link_stream + frame_off[start], link_len - frame_off[start]);
     rng = 5u;
     for (n = 0; n < start; n++) /* the frames before it: the same random sides as run_compare() */
         make_frame(SRC_EXPR, n, &want);
     /* a receiver that joins at a later frame (start > 0) ends with the one end code it sees */
-    while (ends < (start ? 1 : 2)) {
-        if (off < link_len) {
-            assert_int_equal(pepfap_fba_dec_feed(&dec, link_stream + off, link_len - off, &used), PEPFAP_OK);
-            off += used;
-        } else if (!finished) {
-            pepfap_fba_dec_finish(&dec);
-            finished = 1;
+    while (ends < (start ? 1 : 2) && (r = dec_loop_next(&dl, &got, &info)) != PEPFAP_NEED_INPUT) {
+        if (r == PEPFAP_END) {
+            ends += dl.finished || start;
+            continue;
         }
-        while ((r = pepfap_fba_dec_poll(&dec, &got, &info)) != PEPFAP_NEED_INPUT) {
-            if (r == PEPFAP_END) {
-                ends += finished || start;
-                if (ends >= (start ? 1 : 2))
-                    break;
+        if (r != PEPFAP_FRAME)
+            fail_msg("q %u flags %u table period %u: frame %u dropped (%d)", q, lc->flags, lc->table_period, k, r);
+        assert_true(info.is_intra);
+        make_frame(SRC_EXPR, k, &want);
+        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+            pepfap_fap_info_t fi;
+            int32_t step;
+            if (!pepfap_fap_is_set(&want, n))
                 continue;
-            }
-            if (r != PEPFAP_FRAME)
-                fail_msg("q %u flags %u table period %u: frame %u dropped (%d)", q, lc->flags, lc->table_period, k, r);
-            assert_true(info.is_intra);
-            make_frame(SRC_EXPR, k, &want);
-            for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
-                pepfap_fap_info_t fi;
-                int32_t step;
-                if (!pepfap_fap_is_set(&want, n))
-                    continue;
-                assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
-                step = (int32_t)fi.qp * (int32_t)q;
-                assert_int_equal(got.value[n - 1], quant(want.value[n - 1], step) * (step > 1 ? step : 1));
-            }
-            k++;
+            assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
+            step = (int32_t)fi.qp * (int32_t)q;
+            assert_int_equal(got.value[n - 1], quant(want.value[n - 1], step) * (step > 1 ? step : 1));
         }
+        k++;
     }
+    assert_int_equal(ends, start ? 1 : 2);
     assert_int_equal(k, count);
 }
 

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "dec_loop.h"
 #include "pepfap.h"
 
 #define NFRAMES 300
@@ -84,61 +85,47 @@ static unsigned decode_and_check(size_t from, unsigned first, uint8_t flags, uns
 {
     static uint8_t buf[1024];
     static uint16_t models[8000];
-    pepfap_fba_dec_config_t dc;
-    pepfap_fba_dec_t dec;
+    dec_loop_t dl;
     pepfap_fba_dec_info_t info;
     pepfap_fap_frame_t got, want;
-    size_t off = from, used;
     unsigned k = first, n;
-    int r, finished = 0;
-    memset(&dc, 0, sizeof dc);
-    dc.buf = buf;
-    dc.buf_size = sizeof buf;
-    dc.flags = flags;
-    dc.model_mem = models;
-    dc.model_words = sizeof models / sizeof models[0];
-    assert_int_equal(pepfap_fba_dec_init(&dec, &dc), PEPFAP_OK);
+    int r;
+    dec_loop_init(&dl, buf, sizeof buf, models, sizeof models / sizeof models[0], flags, stream + from,
+                  stream_len - from);
     rng = 99u;
     for (n = 0; n < first; n++)
         pep_frame(n, &want); /* the random sequence up to the first frame */
-    for (;;) {
-        if (off < stream_len) {
-            assert_int_equal(pepfap_fba_dec_feed(&dec, stream + off, stream_len - off, &used), PEPFAP_OK);
-            off += used;
-        } else if (!finished) {
-            pepfap_fba_dec_finish(&dec);
-            finished = 1;
+    while ((r = dec_loop_next(&dl, &got, &info)) != PEPFAP_NEED_INPUT) {
+        if (r == PEPFAP_END) {
+            if (dl.finished)
+                return k - first;
+            continue;
         }
-        while ((r = pepfap_fba_dec_poll(&dec, &got, &info)) != PEPFAP_NEED_INPUT) {
-            if (r == PEPFAP_END) {
-                if (finished)
-                    return k - first;
+        if (r < 0 && from > 0 && k == first)
+            continue; /* a late receiver: frames dropped before the first one it can read */
+        assert_int_equal(r, PEPFAP_FRAME);
+        assert_true(k < NFRAMES);
+        pep_frame(k, &want);
+        /* the 40 PEP FAPs, the right sides filled in by the interpolation */
+        assert_memory_equal(got.mask, want.mask, PEPFAP_MASK_BYTES);
+        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+            pepfap_fap_info_t fi;
+            int32_t step;
+            if (!pepfap_fap_is_set(&want, n))
                 continue;
-            }
-            if (r < 0 && from > 0 && k == first)
-                continue; /* a late receiver: frames dropped before the first one it can read */
-            assert_int_equal(r, PEPFAP_FRAME);
-            assert_true(k < NFRAMES);
-            pep_frame(k, &want);
-            /* the 40 PEP FAPs, the right sides filled in by the interpolation */
-            assert_memory_equal(got.mask, want.mask, PEPFAP_MASK_BYTES);
-            for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
-                pepfap_fap_info_t fi;
-                int32_t step;
-                if (!pepfap_fap_is_set(&want, n))
-                    continue;
-                assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
-                step = (int32_t)fi.qp * (int32_t)q;
-                /* inter frames: closed-loop prediction, within half a step of the value */
-                if (!info.is_intra && labs((long)got.value[n - 1] - want.value[n - 1]) <= step / 2)
-                    continue;
-                if (got.value[n - 1] != quant(want.value[n - 1], step) * step)
-                    fail_msg("frame %u FAP %u: got %d, want %d (value %d, step %d)", k, n, got.value[n - 1],
-                             quant(want.value[n - 1], step) * step, want.value[n - 1], step);
-            }
-            k++;
+            assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
+            step = (int32_t)fi.qp * (int32_t)q;
+            /* inter frames: closed-loop prediction, within half a step of the value */
+            if (!info.is_intra && labs((long)got.value[n - 1] - want.value[n - 1]) <= step / 2)
+                continue;
+            if (got.value[n - 1] != quant(want.value[n - 1], step) * step)
+                fail_msg("frame %u FAP %u: got %d, want %d (value %d, step %d)", k, n, got.value[n - 1],
+                         quant(want.value[n - 1], step) * step, want.value[n - 1], step);
         }
+        k++;
     }
+    fail_msg("the stream ended without an end code after the last byte");
+    return 0;
 }
 
 static void link_config(pepfap_fba_config_t *cfg, unsigned q)
