@@ -7,7 +7,7 @@ BENCH_DIR   := $(BUILD)/bench
 BENCH_RES   := $(BENCH_DIR)/results
 BENCH_EMOT  := $(SHARED)/data/fap/crystal-ttvs/interpolation_emot.fap
 BENCH_COMMON_SRCS := bench/bench_run.c bench/bench_codec.c
-BENCH_HDRS  := $(wildcard bench/*.h) $(wildcard include/*.h) $(wildcard src/*.h)
+BENCH_HDRS  := $(wildcard bench/*.h) $(wildcard bench/avr/*.h) $(wildcard include/*.h) $(wildcard src/*.h)
 
 # ---- host side: the sequence generator and the feature probe -------------------------------
 # Links only the .fap reader, not the whole tool library.

@@ -23,6 +23,7 @@
 
 #include "bench.h"
 #include "pepfap_fba_link.h"
+#include "probe.h"    /* probe_timer_start / stop: Timer1 counts cycles */
 #include "sim_uart.h" /* putc0, putu */
 
 AVR_MCU(16000000UL, "atmega328p");
@@ -31,32 +32,6 @@ extern const bench_seq_t bench_seq_slowpep, bench_seq_slowfap;
 #ifdef LINK_HAVE_DEMO
 extern const bench_seq_t bench_seq_demo;
 #endif
-
-static volatile uint16_t overflows;
-ISR(TIMER1_OVF_vect) { overflows++; }
-
-static void timer_start(void)
-{
-    overflows = 0;
-    TCCR1A = 0;
-    TCCR1B = 0;
-    TCNT1 = 0;
-    TIFR1 = _BV(TOV1);
-    TIMSK1 = _BV(TOIE1);
-    sei();
-    TCCR1B = _BV(CS10); /* prescaler 1 */
-}
-
-static uint32_t timer_stop(void)
-{
-    uint32_t c;
-    cli();
-    c = TCNT1;
-    if ((TIFR1 & _BV(TOV1)) && c < 0x8000u) /* an overflow the ISR has not seen yet */
-        overflows++;
-    TCCR1B = 0;
-    return c + ((uint32_t)overflows << 16);
-}
 
 /* For bench/avr/avrprof.c (a per-function profile): called after each timed link frame, the
  * probe number in r22 as bench_probe_commit() has it. */
@@ -134,18 +109,18 @@ static void run(unsigned ci, const bench_seq_t *seq)
             else
                 memcpy_P(pep.value, seq->pep[i], sizeof pep.value);
             memcpy(pep.right, pep.value, sizeof pep.right);
-            timer_start();
+            probe_timer_start();
             bad |= pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, &fap) < 0;
-            c_pep = timer_stop() - overhead;
+            c_pep = probe_timer_stop() - overhead;
         } else {
             memset(&fap, 0, sizeof fap);
             seq->gen_fap(i, &fap);
         }
         if (ci == 1u) /* symmetric mode, as the demo (not timed: the demo's own step) */
             (void)pepfap_fap_lr_drop_right(&fap);
-        timer_start();
+        probe_timer_start();
         bad |= pepfap_fba_link_frame(&link, &fap, out_link, sizeof out_link, &la) < 0;
-        c = timer_stop() - overhead;
+        c = probe_timer_stop() - overhead;
         link_prof_commit(seq, (uint8_t)(1u + ci));
         stat_add(&st_link, c);
         stat_add(&st_path, c_pep + c);
@@ -172,8 +147,8 @@ int main(void)
 {
     unsigned ci;
     UCSR0B = _BV(TXEN0);
-    timer_start();
-    overhead = timer_stop();
+    probe_timer_start();
+    overhead = probe_timer_stop();
     for (ci = 0; ci < 2u; ci++) {
 #ifdef LINK_HAVE_DEMO
         run(ci, &bench_seq_demo);

@@ -22,6 +22,7 @@
 
 #include <avr/avr_mcu_section.h> /* simavr: -I/usr/include/simavr */
 #include "bench.h"
+#include "probe.h" /* probe_timer_start / stop: Timer1 counts cycles */
 
 #ifndef F_CPU
 #define F_CPU 16000000UL
@@ -42,15 +43,12 @@ typedef struct {
     uint16_t stack_max;
 } stat_t;
 
-static volatile uint16_t overflows;
 static stat_t stats[MAX_SEQS][BENCH_NUM_PROBES];
 static const bench_seq_t *seq_slot[MAX_SEQS];
 static uint8_t *paint_low, *paint_high;
 static uintptr_t caller_sp;
 
 extern uint8_t __heap_start;
-
-ISR(TIMER1_OVF_vect) { overflows++; }
 
 void bench_flash_read(void *dst, const void *flash_src, size_t n) { memcpy_P(dst, flash_src, n); }
 
@@ -92,14 +90,7 @@ __attribute__((noinline)) void bench_probe_begin_at(uintptr_t sp)
     paint_high = (uint8_t *)SP - 16;
     for (p = paint_low; p < paint_high; p++)
         *p = PAINT;
-    overflows = 0;
-    TCCR1A = 0;
-    TCCR1B = 0;
-    TCNT1 = 0;
-    TIFR1 = _BV(TOV1);
-    TIMSK1 = _BV(TOIE1);
-    sei();
-    TCCR1B = _BV(CS10); /* start: prescaler 1 */
+    probe_timer_start();
 }
 
 static stat_t *slot(const bench_seq_t *seq, bench_probe_t probe)
@@ -117,15 +108,9 @@ static uint16_t pending_depth;
 
 __attribute__((noinline)) void bench_probe_end(void)
 {
-    uint32_t cycles;
     uint8_t *p;
-    cli();
-    cycles = TCNT1; /* read while running: simavr only updates TCNT1 for a running timer */
-    if ((TIFR1 & _BV(TOV1)) && cycles < 0x8000u) /* an overflow the ISR has not seen yet */
-        overflows++;
-    TCCR1B = 0; /* stop */
+    pending_cycles = probe_timer_stop();
     TIFR1 = _BV(TOV1);
-    pending_cycles = cycles + ((uint32_t)overflows << 16);
     pending_depth = 0;
     for (p = paint_low; p < paint_high; p++)
         if (*p != PAINT) {
