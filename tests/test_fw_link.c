@@ -163,19 +163,28 @@ static void late_receiver_from_a_table_frame(void **state)
 }
 
 /* A receiver that starts between two table frames decodes with its default ranges: on this
- * sequence, as on the demo's, the integrity field drops every such frame (decoded with other
- * symbol counts, the frame ends at another bit, so its '1' stuffing and CRC do not line up) and
- * nothing is emitted before the next table frame (frame 50). The syntax does not guarantee it;
- * this checks it stays so for the link's configuration (SPEC.md 4.1). */
+ * sequence, as on the demo's, every such frame is dropped (decoded with other symbol counts, the
+ * frame ends at another bit: with the CRC its '1' stuffing and CRC do not line up, without it
+ * the parse runs into the next start code) and nothing is emitted before the next table frame
+ * (50 or 100); from there on every frame is right. The syntax does not guarantee it; this checks
+ * it stays so for the link's configuration, with and without the CRC (SPEC.md 4.1). */
 static void late_receiver_between_table_frames_emits_nothing_wrong(void **state)
 {
     pepfap_fba_config_t cfg;
-    unsigned k;
+    unsigned k, crc, t;
     (void)state;
-    link_config(&cfg, 8);
-    encode(&cfg, NULL, 0);
-    for (k = 1; k < 50; k++)
-        assert_int_equal(decode_and_check(frame_end[k - 1], 50, PEPFAP_FBADEC_INTEGRITY, 8), NFRAMES - 50);
+    for (crc = 0; crc < 2; crc++) {
+        link_config(&cfg, 8);
+        if (!crc)
+            cfg.flags = PEPFAP_FBA_START_CODES; /* the plane start codes still mark every frame */
+        encode(&cfg, NULL, 0);
+        for (k = 1; k < 100; k++) {
+            if (k == 50)
+                continue; /* a table frame */
+            t = k < 50 ? 50 : 100;
+            assert_int_equal(decode_and_check(frame_end[k - 1], t, crc ? PEPFAP_FBADEC_INTEGRITY : 0u, 8), NFRAMES - t);
+        }
+    }
 }
 
 static void inter_link_reads_back(void **state)
