@@ -36,7 +36,7 @@
  * fba_mul16(), AVR inline MULs, in session 5: marked by FBA_ALWAYS_INLINE): the same quotients,
  * no call per symbol (AVR: about 5,000 cycles a frame less, 60-130 bytes of flash more). */
 #ifndef PEPFAP_FBA_LINK_INLINE_DIV
-#define PEPFAP_FBA_LINK_INLINE_DIV 0
+#define PEPFAP_FBA_LINK_INLINE_DIV 1
 #endif
 #if defined(FBA_ALWAYS_INLINE) && PEPFAP_FBA_LINK_INLINE_DIV
 #define LINK_DIV(u, d, v) fba_div_preinv_inline((u), (d), (v))
@@ -103,9 +103,9 @@ PEPFAP_NOINLINE static int tables_due(const pepfap_fba_link_t *lk, const uint8_t
 typedef struct {
     uint8_t *out;
     size_t cap, len;  /* cap 0 without out: counting only */
-    uint16_t crc;     /* CRC-16 of the bytes since crc_on was set */
-    uint8_t crc_on, zbytes, emul, overflow;
-    uint8_t acc, nacc; /* the partial byte: its nacc high bits */
+    size_t crc_from;  /* with the integrity field: its CRC-16 covers out[crc_from .. ] (link_finish()) */
+    uint8_t zbytes, emul, overflow;
+    uint8_t acc, nacc; /* the partial byte: its nacc low bits, the first one highest */
     uint8_t run;       /* coded zeros in a row in the segment (spec 6.4) */
 } lw_t;
 
@@ -113,25 +113,23 @@ static void lw_init(lw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t nacc
 {
     w->out = out;
     w->cap = out ? cap : 0u;
-    w->len = 0;
-    w->crc = FBA_CRC_INIT;
-    w->crc_on = w->zbytes = w->emul = w->overflow = 0;
-    w->acc = (uint8_t)(nacc ? acc : 0u);
+    w->len = w->crc_from = 0;
+    w->zbytes = w->emul = w->overflow = 0;
+    w->acc = acc;
     w->nacc = (uint8_t)(nacc & 7u);
     w->run = 0;
 }
 
-/* A complete byte: stored (never at or past out + cap: overflow instead), counted, into the CRC,
- * and checked for a byte-aligned 00 00 01 (start-code emulation, SPEC.md 7.1). */
-static void lw_byte(lw_t *w, uint8_t b)
+/* A complete byte: stored (never at or past out + cap: overflow instead), counted, and checked
+ * for a byte-aligned 00 00 01 (start-code emulation, SPEC.md 7.1). The CRC is taken over the
+ * stored bytes once, at the end (link_finish()). */
+FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
 {
     if (w->len < w->cap)
         w->out[w->len] = b;
     else if (w->out)
         w->overflow = 1;
     w->len++;
-    if (w->crc_on)
-        w->crc = fba_crc16_byte(w->crc, b);
     if (b == 0u) {
         w->zbytes = (uint8_t)(w->zbytes < 2u ? w->zbytes + 1u : 2u);
         return;
@@ -141,32 +139,94 @@ static void lw_byte(lw_t *w, uint8_t b)
     w->zbytes = 0;
 }
 
-/* The m (1..16) high bits of v (the rest 0) after the partial byte: the two lined up in 24
- * bits (v >> nacc as two 8 x 8 bit products by 2^(8 - nacc)), whole bytes out. */
-static void lw_piece(lw_t *w, uint16_t v, uint8_t m)
+/* The m (0..16) high bits of v, MSB first, one bit at a time: a shift and a test per bit, a
+ * byte out every eighth (issue 11: on AVR the 8- and 16-bit shifts by a variable count that
+ * lining up whole pieces needs are loops or multiplies, and the pieces' bookkeeping cost more
+ * than the bits). coded (the segment, spec 6.4): a stuffing '1' before any bit that follows
+ * 22 coded zeros, and the zeros counted. The inner loop runs until the byte is complete or the
+ * bits are out; on AVR it is the inline assembly below (the C is the reference and every other
+ * target's path: the same bits, tests/vec_link.c and bench/avr/link_cycles.c CHECK prove it). */
+#if defined(__AVR__) && !defined(PEPFAP_FBA_LINK_NO_ASM)
+#define LINK_ASM 1
+#else
+#define LINK_ASM 0
+#endif
+static void lw_bits(lw_t *w, uint16_t v, uint8_t m, uint8_t coded)
 {
-    uint8_t b0 = (uint8_t)(v >> 8), b1 = (uint8_t)v, b2 = 0, total = (uint8_t)(w->nacc + m);
-    if (w->nacc != 0u) {
-        uint8_t f = (uint8_t)PEPFAP_RD_U16(&pow2_tab[8u - w->nacc]);
-        uint16_t ph = (uint16_t)(b0 * f), pl = (uint16_t)(b1 * f);
-        b0 = (uint8_t)(w->acc | (uint8_t)(ph >> 8));
-        b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
-        b2 = (uint8_t)pl;
+    uint8_t acc = w->acc, nacc = w->nacc, run = w->run;
+    while (m > 0u) {
+#if LINK_ASM
+        /* The C of the #else branch, one bit per pass: about 10 cycles a raw bit, 13 a coded
+         * one, against about 30 in avr-gcc's code of that C. C carries the bit from v into acc;
+         * inc, clr (eor) and rjmp leave C alone. */
+        if (coded)
+            __asm__("1: cpi %[run], %[stuff]\n\t"
+                    "breq 5f\n\t"
+                    "lsl %A[v]\n\t"
+                    "rol %B[v]\n\t"
+                    "brcs 2f\n\t"
+                    "inc %[run]\n\t"
+                    "rjmp 3f\n"
+                    "2: clr %[run]\n"
+                    "3: rol %[acc]\n\t"
+                    "inc %[nacc]\n\t"
+                    "cpi %[nacc], 8\n\t"
+                    "breq 8f\n\t"
+                    "dec %[m]\n\t"
+                    "brne 1b\n\t"
+                    "rjmp 9f\n"
+                    "5: sec\n\t" /* the stuffing '1': m stays */
+                    "rol %[acc]\n\t"
+                    "clr %[run]\n\t"
+                    "inc %[nacc]\n\t"
+                    "cpi %[nacc], 8\n\t"
+                    "brne 1b\n\t"
+                    "rjmp 9f\n"
+                    "8: dec %[m]\n"
+                    "9:"
+                    : [v] "+r"(v), [m] "+r"(m), [acc] "+r"(acc), [nacc] "+d"(nacc), [run] "+d"(run)
+                    : [stuff] "M"(FBA_STUFF_RUN));
+        else
+            __asm__("1: lsl %A[v]\n\t"
+                    "rol %B[v]\n\t"
+                    "rol %[acc]\n\t"
+                    "inc %[nacc]\n\t"
+                    "cpi %[nacc], 8\n\t"
+                    "breq 8f\n\t"
+                    "dec %[m]\n\t"
+                    "brne 1b\n\t"
+                    "rjmp 9f\n"
+                    "8: dec %[m]\n"
+                    "9:"
+                    : [v] "+r"(v), [m] "+r"(m), [acc] "+r"(acc), [nacc] "+d"(nacc));
+#else
+        do {
+            uint8_t b = 1; /* the stuffing bit */
+            if (!coded || run != FBA_STUFF_RUN) {
+                b = (uint8_t)(v >> 15);
+                v = (uint16_t)(v << 1);
+                m--;
+            }
+            if (coded)
+                run = (uint8_t)(b ? 0u : run + 1u);
+            acc = (uint8_t)(acc << 1 | b);
+        } while (++nacc < 8u && m > 0u);
+#endif
+        if (nacc == 8u) {
+            nacc = 0;
+            lw_byte(w, acc);
+        }
     }
-    for (; total >= 8u; total = (uint8_t)(total - 8u)) {
-        lw_byte(w, b0);
-        b0 = b1;
-        b1 = b2;
-    }
-    w->acc = b0;
-    w->nacc = total;
+    w->acc = acc;
+    w->nacc = nacc;
+    w->run = run;
 }
 
 /* A raw field: the m (0..16) low bits of value, MSB first. */
 static void lw_raw(lw_t *w, uint16_t value, uint8_t m)
 {
     if (m != 0u)
-        lw_piece(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
+        lw_bits(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m, 0);
 }
 
 static void lw_raw32(lw_t *w, uint32_t value)
@@ -182,44 +242,10 @@ static void lw_next_start_code(lw_t *w)
     lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m - 1u]) - 1u), m);
 }
 
-/* Leading zeros of x (0 < x < 2^16) */
-static uint8_t seg_clz16(uint16_t x)
-{
-    uint8_t n = 0, hi = (uint8_t)(x >> 8);
-    if (hi == 0u) {
-        hi = (uint8_t)x;
-        n = 8;
-    }
-    while (!(hi & 0x80u)) { /* at most 7 steps */
-        hi = (uint8_t)(hi << 1);
-        n++;
-    }
-    return n;
-}
-
-/* Coded bits (spec 6.4): the m (1..16) high bits of v (the rest 0), a stuffing '1' before any
- * bit that follows 22 coded zeros. In one piece when no stuffing can fall inside (run + m <=
- * 22: the run reaches 22 at the last bit at most); the run is then the old one + m, or, if the
- * piece holds a '1', the bits after its last '1': v & -v is that bit alone, 2^(15 - clz), and
- * the piece ends at bit 16 - m. Else one bit at a time. */
+/* Coded bits (spec 6.4): the m (0..16) high bits of v */
 static void lw_coded(lw_t *w, uint16_t v, uint8_t m)
 {
-    if ((uint8_t)(w->run + m) <= FBA_STUFF_RUN) {
-        if (v == 0u)
-            w->run = (uint8_t)(w->run + m);
-        else
-            w->run = (uint8_t)(m - 1u - seg_clz16((uint16_t)(v & (uint16_t)(0u - v))));
-        lw_piece(w, v, m);
-        return;
-    }
-    for (; m > 0u; m--, v = (uint16_t)(v << 1)) {
-        if (w->run == FBA_STUFF_RUN) {
-            lw_piece(w, 0x8000u, 1);
-            w->run = 0;
-        }
-        lw_piece(w, (uint16_t)(v & 0x8000u), 1);
-        w->run = (uint8_t)((v & 0x8000u) ? 0u : w->run + 1u);
-    }
+    lw_bits(w, v, m, 1);
 }
 
 /* The false-stuffing look-ahead window a segment leaves (fba_bitw.c fba_bitw_segment_end(), SPEC.md
@@ -319,8 +345,7 @@ static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask,
     if (p->start_code) {
         uint8_t emul;
         if (lk->cfg.flags & PEPFAP_FBA_INTEGRITY) { /* aligned here (SPEC.md 6) */
-            w->crc = FBA_CRC_INIT;
-            w->crc_on = 1;
+            w->crc_from = w->len;
         } else {
             lw_next_start_code(w);
         }
@@ -396,25 +421,33 @@ static uint16_t top_bits(uint8_t k)
  * then the other m - 1. */
 static void seg_emit(seg_coder_t *ac, lw_t *w, uint16_t bits, uint8_t m)
 {
-    uint16_t first = (uint16_t)(bits & 0x8000u), opp = first ? 0u : 0xFFFFu;
+    uint16_t opp = (uint16_t)((bits & 0x8000u) ? 0u : 0xFFFFu);
     if (ac->pending == 0u) {
         lw_coded(w, bits, m);
         return;
     }
-    if (ac->pending < 16u) { /* first and opposites in one piece: 1000.. or 0111.. */
-        uint8_t k = (uint8_t)(ac->pending + 1u);
-        lw_coded(w, (uint16_t)((first | (opp >> 1)) & top_bits(k)), k);
-    } else { /* (not seen: 16 underflow steps in a row) */
-        lw_coded(w, first, 1);
-        while (ac->pending > 0u) {
-            uint8_t k = (uint8_t)(ac->pending < 16u ? ac->pending : 16u);
-            lw_coded(w, (uint16_t)(opp & top_bits(k)), k);
-            ac->pending = (uint16_t)(ac->pending - k);
-        }
+    lw_coded(w, bits, 1);
+    while (ac->pending > 0u) { /* (more than 16: not seen) */
+        uint8_t k = (uint8_t)(ac->pending < 16u ? ac->pending : 16u);
+        lw_coded(w, opp, k);
+        ac->pending = (uint16_t)(ac->pending - k);
     }
-    ac->pending = 0;
-    if (m > 1u)
-        lw_coded(w, (uint16_t)(bits << 1), (uint8_t)(m - 1u));
+    lw_coded(w, (uint16_t)(bits << 1), (uint8_t)(m - 1u));
+}
+
+/* Leading zeros of x (0 < x < 2^16) */
+static uint8_t seg_clz16(uint16_t x)
+{
+    uint8_t n = 0, hi = (uint8_t)(x >> 8);
+    if (hi == 0u) {
+        hi = (uint8_t)x;
+        n = 8;
+    }
+    while (!(hi & 0x80u)) { /* at most 7 steps */
+        hi = (uint8_t)(hi << 1);
+        n++;
+    }
+    return n;
 }
 
 /* The renormalisation of spec 6.2 after an interval update, in two runs with the same steps in
@@ -530,8 +563,8 @@ static void link_finish(const pepfap_fba_link_t *lk, lw_t *w, pass_t *res)
         uint16_t crc;
         uint8_t m = (uint8_t)(8u - w->nacc);
         lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m]) - 1u), m); /* '1's to the boundary (>= 1) */
-        crc = w->crc;
-        w->crc_on = 0;
+        crc = w->out && w->len <= w->cap ? fba_crc16(FBA_CRC_INIT, w->out + w->crc_from, w->len - w->crc_from)
+                                         : 0u; /* (sizing, or too small: not sent) */
         lw_raw(w, crc, 16);
         if (res->window != 0xFFu)
             res->window = 0; /* a '1' closed it */
@@ -570,7 +603,7 @@ PEPFAP_NOINLINE static int repack(const pepfap_fba_link_t *lk, const pepfap_fap_
     m = (size_t)((res->end - 1u) >> 3) - first + 1u; /* bytes holding the segment */
     src = out + cap - m;
     for (k = m; k-- > 0u;) /* from the top down: src lies above */
-        src[k] = first + k < w->len ? out[first + k] : w->acc;
+        src[k] = (uint8_t)(first + k < w->len ? out[first + k] : (uint8_t)(w->acc << (8u - w->nacc)));
     off = (uint8_t)(res->pre & 7u);
     lw_init(w, out, cap, lk->acc, lk->nacc);
     res->alt_ok = write_preamble(lk, f->mask, p, w);
@@ -580,7 +613,7 @@ PEPFAP_NOINLINE static int repack(const pepfap_fba_link_t *lk, const pepfap_fap_
         uint16_t v = (uint16_t)((unsigned)src[k] << 8 | (k + 1u < m ? src[k + 1u] : 0u));
         for (j = off; j > 0u; j--) /* off <= 7 single shifts */
             v = (uint16_t)(v << 1);
-        lw_piece(w, (uint16_t)(v & top_bits(take)), take);
+        lw_bits(w, (uint16_t)(v & top_bits(take)), take, 0);
         left = (uint16_t)(left - take);
     }
     link_finish(lk, w, res);
