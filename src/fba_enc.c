@@ -557,13 +557,11 @@ void pepfap_fba_enc_request_intra(pepfap_fba_enc_t *enc)
  * frame holds its default range for it, not the one the frame is coded with. */
 static int tables_due(const pepfap_fba_enc_t *enc, const uint8_t *mask)
 {
-    unsigned k;
     if (enc->cfg.table_period == 0u || !(enc->state & ST_HAVE_TABLES) ||
         (uint32_t)enc->since_tables + 1u >= enc->cfg.table_period)
         return 1;
-    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
-        if (mask[k] & (uint8_t)~enc->tables_mask[k])
-            return enc->cfg.ranges != NULL || enc->cfg.profile == PEPFAP_FBA_INTER;
+    if (!fba_mask_within(mask, enc->tables_mask))
+        return enc->cfg.ranges != NULL || enc->cfg.profile == PEPFAP_FBA_INTER;
     return 0;
 }
 

@@ -331,4 +331,16 @@ void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uin
  * range: |level| <= 1860): the 12 quotient bits by shift and subtract, no library division. */
 int16_t fba_quant_small(int32_t x, uint16_t step);
 
+/* ---- range tables: which FAPs the last tables covered (fba_enc.c, fba_link_enc.c) ---------- */
+/* 1 when every FAP masked in mask is also masked in within (tables_due(): a frame that masks a FAP
+ * the last range tables did not cover needs them again, SPEC.md 4.1). */
+static inline int fba_mask_within(const uint8_t *mask, const uint8_t *within)
+{
+    unsigned k;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
+        if (mask[k] & (uint8_t)~within[k])
+            return 0;
+    return 1;
+}
+
 #endif /* PEPFAP_FBA_INTERNAL_H */

@@ -89,13 +89,11 @@ static unsigned fap_quant(const pepfap_fba_link_t *lk)
  * at that table frame would read it with its default range, not the fitted one it is coded with. */
 PEPFAP_NOINLINE static int tables_due(const pepfap_fba_link_t *lk, const uint8_t *mask)
 {
-    unsigned k;
     if (lk->cfg.table_period == 0u || !(lk->state & LS_HAVE_TABLES) ||
         (unsigned)lk->since_tables + 1u >= lk->cfg.table_period)
         return 1;
-    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
-        if (mask[k] & (uint8_t)~lk->tables_mask[k])
-            return PEPFAP_RD_U8(&lk->cfg.profile->fitted);
+    if (!fba_mask_within(mask, lk->tables_mask))
+        return PEPFAP_RD_U8(&lk->cfg.profile->fitted);
     return 0;
 }
 
@@ -151,75 +149,91 @@ FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
 #else
 #define LINK_ASM 0
 #endif
+/* The bits of one byte: from v (m > 0 of them) into acc until acc is complete (nacc 8) or m is 0. */
+typedef struct {
+    uint16_t v;
+    uint8_t m, acc, nacc, run;
+} lw_bitstate_t;
+
+FBA_ALWAYS_INLINE void lw_fill(lw_bitstate_t *b, uint8_t coded)
+{
+#if LINK_ASM
+    /* The C of the #else branch, one bit per pass: about 10 cycles a raw bit, 13 a coded one,
+     * against about 30 in avr-gcc's code of that C. C carries the bit from v into acc; inc, clr
+     * (eor) and rjmp leave C alone. */
+    if (coded)
+        __asm__("1: cpi %[run], %[stuff]\n\t"
+                "breq 5f\n\t"
+                "lsl %A[v]\n\t"
+                "rol %B[v]\n\t"
+                "brcs 2f\n\t"
+                "inc %[run]\n\t"
+                "rjmp 3f\n"
+                "2: clr %[run]\n"
+                "3: rol %[acc]\n\t"
+                "inc %[nacc]\n\t"
+                "cpi %[nacc], 8\n\t"
+                "breq 8f\n\t"
+                "dec %[m]\n\t"
+                "brne 1b\n\t"
+                "rjmp 9f\n"
+                "5: sec\n\t" /* the stuffing '1': m stays */
+                "rol %[acc]\n\t"
+                "clr %[run]\n\t"
+                "inc %[nacc]\n\t"
+                "cpi %[nacc], 8\n\t"
+                "brne 1b\n\t"
+                "rjmp 9f\n"
+                "8: dec %[m]\n"
+                "9:"
+                : [v] "+r"(b->v), [m] "+r"(b->m), [acc] "+r"(b->acc), [nacc] "+d"(b->nacc), [run] "+d"(b->run)
+                : [stuff] "M"(FBA_STUFF_RUN));
+    else
+        __asm__("1: lsl %A[v]\n\t"
+                "rol %B[v]\n\t"
+                "rol %[acc]\n\t"
+                "inc %[nacc]\n\t"
+                "cpi %[nacc], 8\n\t"
+                "breq 8f\n\t"
+                "dec %[m]\n\t"
+                "brne 1b\n\t"
+                "rjmp 9f\n"
+                "8: dec %[m]\n"
+                "9:"
+                : [v] "+r"(b->v), [m] "+r"(b->m), [acc] "+r"(b->acc), [nacc] "+d"(b->nacc));
+#else
+    do {
+        uint8_t bit = 1; /* the stuffing bit */
+        if (!coded || b->run != FBA_STUFF_RUN) {
+            bit = (uint8_t)(b->v >> 15);
+            b->v = (uint16_t)(b->v << 1);
+            b->m--;
+        }
+        if (coded)
+            b->run = (uint8_t)(bit ? 0u : b->run + 1u);
+        b->acc = (uint8_t)(b->acc << 1 | bit);
+    } while (++b->nacc < 8u && b->m > 0u);
+#endif
+}
+
 static void lw_bits(lw_t *w, uint16_t v, uint8_t m, uint8_t coded)
 {
-    uint8_t acc = w->acc, nacc = w->nacc, run = w->run;
-    while (m > 0u) {
-#if LINK_ASM
-        /* The C of the #else branch, one bit per pass: about 10 cycles a raw bit, 13 a coded
-         * one, against about 30 in avr-gcc's code of that C. C carries the bit from v into acc;
-         * inc, clr (eor) and rjmp leave C alone. */
-        if (coded)
-            __asm__("1: cpi %[run], %[stuff]\n\t"
-                    "breq 5f\n\t"
-                    "lsl %A[v]\n\t"
-                    "rol %B[v]\n\t"
-                    "brcs 2f\n\t"
-                    "inc %[run]\n\t"
-                    "rjmp 3f\n"
-                    "2: clr %[run]\n"
-                    "3: rol %[acc]\n\t"
-                    "inc %[nacc]\n\t"
-                    "cpi %[nacc], 8\n\t"
-                    "breq 8f\n\t"
-                    "dec %[m]\n\t"
-                    "brne 1b\n\t"
-                    "rjmp 9f\n"
-                    "5: sec\n\t" /* the stuffing '1': m stays */
-                    "rol %[acc]\n\t"
-                    "clr %[run]\n\t"
-                    "inc %[nacc]\n\t"
-                    "cpi %[nacc], 8\n\t"
-                    "brne 1b\n\t"
-                    "rjmp 9f\n"
-                    "8: dec %[m]\n"
-                    "9:"
-                    : [v] "+r"(v), [m] "+r"(m), [acc] "+r"(acc), [nacc] "+d"(nacc), [run] "+d"(run)
-                    : [stuff] "M"(FBA_STUFF_RUN));
-        else
-            __asm__("1: lsl %A[v]\n\t"
-                    "rol %B[v]\n\t"
-                    "rol %[acc]\n\t"
-                    "inc %[nacc]\n\t"
-                    "cpi %[nacc], 8\n\t"
-                    "breq 8f\n\t"
-                    "dec %[m]\n\t"
-                    "brne 1b\n\t"
-                    "rjmp 9f\n"
-                    "8: dec %[m]\n"
-                    "9:"
-                    : [v] "+r"(v), [m] "+r"(m), [acc] "+r"(acc), [nacc] "+d"(nacc));
-#else
-        do {
-            uint8_t b = 1; /* the stuffing bit */
-            if (!coded || run != FBA_STUFF_RUN) {
-                b = (uint8_t)(v >> 15);
-                v = (uint16_t)(v << 1);
-                m--;
-            }
-            if (coded)
-                run = (uint8_t)(b ? 0u : run + 1u);
-            acc = (uint8_t)(acc << 1 | b);
-        } while (++nacc < 8u && m > 0u);
-#endif
-        if (nacc == 8u) {
-            nacc = 0;
-            lw_byte(w, acc);
+    lw_bitstate_t b;
+    b.v = v;
+    b.m = m;
+    b.acc = w->acc;
+    b.nacc = w->nacc;
+    b.run = w->run;
+    while (b.m > 0u) {
+        lw_fill(&b, coded);
+        if (b.nacc == 8u) {
+            b.nacc = 0;
+            lw_byte(w, b.acc);
         }
     }
-    w->acc = acc;
-    w->nacc = nacc;
-    w->run = run;
+    w->acc = b.acc;
+    w->nacc = b.nacc;
+    w->run = b.run;
 }
 
 /* A raw field: the m (0..16) low bits of value, MSB first. */
@@ -571,57 +585,67 @@ static void link_finish(const pepfap_fba_link_t *lk, lw_t *w, pass_t *res)
     }
 }
 
-/* One pass: the whole frame into w. */
-static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
-                      lw_t *w, uint8_t *out, size_t cap, pass_t *res)
+/* The segment of the last pass again, without coding it (fba_enc.c repack_frame(): a start-code
+ * emulation would otherwise cost two frames' time, the worst case of bench/avr/link_cycles.c):
+ * the segment is the same bit string wherever it lies (the coder and its zero run see only its
+ * own bits), so after the new preamble its old bits are moved, and every byte passes the
+ * writer's checks again; the window after it is the old one. repack_src() first puts the old
+ * bits at the top of out (the new preamble is at most 16 bits longer: the writer stays below
+ * what it reads) and returns them, or NULL (nothing done: the frame is coded again) when
+ * counting only or with too little room. copy_segment() feeds them from bit off of src[0]. */
+#if PEPFAP_FBA_LINK_REPACK
+PEPFAP_NOINLINE static const uint8_t *repack_src(lw_t *w, const pass_t *res)
 {
-    lw_init(w, out, cap, lk->acc, lk->nacc);
-    res->alt_ok = write_preamble(lk, f->mask, p, w);
-    res->pre = lw_pos(w);
-    res->r = write_segment(lk, f, p, w);
-    res->window = seg_window(w->run);
-    link_finish(lk, w, res);
+    uint8_t *out = w->out, *src, first = (uint8_t)(res->pre >> 3), n;
+    if (!out || w->len + 8u > w->cap || res->end == res->pre)
+        return NULL;
+    n = (uint8_t)((unsigned)((res->end - 1u) >> 3) - (unsigned)first + 1u); /* bytes holding the segment */
+    out[w->len] = (uint8_t)(w->acc << (8u - w->nacc)); /* the partial byte, if the segment ends in it */
+    src = out + w->cap - n;
+    while (n-- > 0u) /* from the top down: src lies above */
+        src[n] = out[first + n];
+    return src;
 }
 
-/* The last pass again with p's other group mask, without coding the segment again (fba_enc.c
- * repack_frame(): the worst case of a start-code emulation would be two frames' time): the
- * segment is the same bit string wherever it lies (the coder and its zero run see only its own
- * bits), so the new frame is the new preamble, the old segment's bits moved, and the integrity
- * field again. The old bits go to the top of out first (the new preamble is at most 16 bits
- * longer: the writer stays below what it reads); every byte passes the writer's checks again.
- * The window after the segment is the old one. Returns 0 (nothing done: the caller codes the
- * frame again) when counting only or with too little room. */
-#if PEPFAP_FBA_LINK_REPACK
-PEPFAP_NOINLINE static int repack(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w,
-                  pass_t *res)
+PEPFAP_NOINLINE static void copy_segment(lw_t *w, const uint8_t *src, uint8_t off, uint16_t left)
 {
-    uint8_t *out = w->out, *src, off;
-    size_t cap = w->cap, first = res->pre >> 3, m, k;
-    uint16_t left = (uint16_t)(res->end - res->pre);
-    if (!out || w->overflow || w->len + 8u > cap || left == 0u)
-        return 0;
-    m = (size_t)((res->end - 1u) >> 3) - first + 1u; /* bytes holding the segment */
-    src = out + cap - m;
-    for (k = m; k-- > 0u;) /* from the top down: src lies above */
-        src[k] = (uint8_t)(first + k < w->len ? out[first + k] : (uint8_t)(w->acc << (8u - w->nacc)));
-    off = (uint8_t)(res->pre & 7u);
+    uint16_t v = (uint16_t)((unsigned)*src << 8);
+    uint8_t take = (uint8_t)(8u - off);
+    for (; off > 0u; off--) /* the first byte's bits from bit off */
+        v = (uint16_t)(v << 1);
+    for (;;) { /* a byte at a time: lw_bits() takes the top take bits */
+        if (take > left)
+            take = (uint8_t)left;
+        lw_bits(w, v, take, 0);
+        left = (uint16_t)(left - take);
+        if (left == 0u)
+            break;
+        v = (uint16_t)((unsigned)*++src << 8);
+        take = 8;
+    }
+}
+#else
+#define repack_src(w, res) NULL /* the frame is coded again */
+#define copy_segment(w, src, off, left) ((void)0)
+#endif
+
+/* One pass: the whole frame into w; with src (repack_src()) the last pass's segment, moved. */
+static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
+                      lw_t *w, uint8_t *out, size_t cap, pass_t *res, const uint8_t *src)
+{
+    uint16_t old = res->pre;
+    (void)old; /* (without PEPFAP_FBA_LINK_REPACK) */
     lw_init(w, out, cap, lk->acc, lk->nacc);
     res->alt_ok = write_preamble(lk, f->mask, p, w);
     res->pre = lw_pos(w);
-    for (k = 0; left > 0u; k++) { /* 8 bits at a time from bit off of src[k] */
-        uint8_t take = (uint8_t)(left < 8u ? left : 8u), j;
-        uint16_t v = (uint16_t)((unsigned)src[k] << 8 | (k + 1u < m ? src[k + 1u] : 0u));
-        for (j = off; j > 0u; j--) /* off <= 7 single shifts */
-            v = (uint16_t)(v << 1);
-        lw_bits(w, (uint16_t)(v & top_bits(take)), take, 0);
-        left = (uint16_t)(left - take);
+    if (src) { /* res->r and res->window stay */
+        copy_segment(w, src, (uint8_t)(old & 7u), (uint16_t)(res->end - old));
+    } else {
+        res->r = write_segment(lk, f, p, w);
+        res->window = seg_window(w->run);
     }
     link_finish(lk, w, res);
-    return 1;
 }
-#else
-#define repack(lk, f, p, w, res) 0 /* the frame is coded again */
-#endif
 
 /* The next nudge, in fba_enc.c's order for the low-level segment: +1, -1, +2, -2 levels
  * (stored + 2); 0: none left. p->nudging counts the nudges tried. */
@@ -651,11 +675,10 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
                     uint8_t *out, size_t cap, pass_t *res)
 {
     unsigned attempt;
-    int repacked = 0;
+    const uint8_t *src = NULL;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
-        if (!repacked) /* else w holds the repacked frame: judged as a pass */
-            link_pass(lk, f, p, w, out, cap, res);
-        repacked = 0;
+        link_pass(lk, f, p, w, out, cap, res, src);
+        src = NULL;
         if (res->r < 0) { /* the nudge is not possible: the next one */
             if (!next_nudge(p))
                 break;
@@ -665,7 +688,7 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
             if (!p->nudging) {
                 p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
                 if (p->alt_group != 0u) {
-                    repacked = repack(lk, f, p, w, res);
+                    src = repack_src(w, res);
                     continue;
                 }
                 p->nudge_first = 1;
