@@ -216,16 +216,16 @@ FBA_ALWAYS_INLINE void lw_fill(lw_bitstate_t *b, uint8_t coded)
 #endif
 }
 
-static void lw_bits(lw_t *w, uint16_t v, uint8_t m, uint8_t coded)
+/* Raw bits (the segment's coded bits go through seg_emit()) */
+static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
 {
     lw_bitstate_t b;
     b.v = v;
     b.m = m;
     b.acc = w->acc;
     b.nacc = w->nacc;
-    b.run = w->run;
     while (b.m > 0u) {
-        lw_fill(&b, coded);
+        lw_fill(&b, 0);
         if (b.nacc == 8u) {
             b.nacc = 0;
             lw_byte(w, b.acc);
@@ -233,14 +233,13 @@ static void lw_bits(lw_t *w, uint16_t v, uint8_t m, uint8_t coded)
     }
     w->acc = b.acc;
     w->nacc = b.nacc;
-    w->run = b.run;
 }
 
 /* A raw field: the m (0..16) low bits of value, MSB first. */
 static void lw_raw(lw_t *w, uint16_t value, uint8_t m)
 {
     if (m != 0u)
-        lw_bits(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m, 0);
+        lw_bits(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
 }
 
 static void lw_raw32(lw_t *w, uint32_t value)
@@ -254,12 +253,6 @@ static void lw_next_start_code(lw_t *w)
 {
     uint8_t m = (uint8_t)(8u - w->nacc);
     lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m - 1u]) - 1u), m);
-}
-
-/* Coded bits (spec 6.4): the m (0..16) high bits of v */
-static void lw_coded(lw_t *w, uint16_t v, uint8_t m)
-{
-    lw_bits(w, v, m, 1);
 }
 
 /* The false-stuffing look-ahead window a segment leaves (fba_bitw.c fba_bitw_segment_end(), SPEC.md
@@ -432,21 +425,43 @@ static uint16_t top_bits(uint8_t k)
 }
 
 /* The m (1..16) high bits of bits going out (spec 6.2 emit): the first, then the owed opposites,
- * then the other m - 1. */
-static void seg_emit(seg_coder_t *ac, lw_t *w, uint16_t bits, uint8_t m)
+ * then the other m - 1, as coded bits (spec 6.4: a stuffing '1' before any bit that follows 22
+ * coded zeros). One call per renormalisation, the three runs through one copy of the bit loop,
+ * the writer's bit state in registers meanwhile. */
+PEPFAP_NOINLINE static void seg_emit(seg_coder_t *ac, lw_t *w, uint16_t bits, uint8_t m)
 {
-    uint16_t opp = (uint16_t)((bits & 0x8000u) ? 0u : 0xFFFFu);
-    if (ac->pending == 0u) {
-        lw_coded(w, bits, m);
-        return;
+    lw_bitstate_t b;
+    uint16_t pend = ac->pending, opp = (uint16_t)((bits & 0x8000u) ? 0u : 0xFFFFu);
+    uint8_t more = (uint8_t)(pend ? m - 1u : 0u); /* the rest, after the owed bits */
+    b.v = bits;
+    b.m = pend ? 1u : m;
+    b.acc = w->acc;
+    b.nacc = w->nacc;
+    b.run = w->run;
+    for (;;) {
+        while (b.m > 0u) {
+            lw_fill(&b, 1);
+            if (b.nacc == 8u) {
+                b.nacc = 0;
+                lw_byte(w, b.acc);
+            }
+        }
+        if (pend != 0u) { /* 16 at a time (more than 16: not seen) */
+            b.m = (uint8_t)(pend < 16u ? pend : 16u);
+            b.v = opp;
+            pend = (uint16_t)(pend - b.m);
+        } else if (more != 0u) {
+            b.m = more;
+            b.v = (uint16_t)(bits << 1);
+            more = 0;
+        } else {
+            break;
+        }
     }
-    lw_coded(w, bits, 1);
-    while (ac->pending > 0u) { /* (more than 16: not seen) */
-        uint8_t k = (uint8_t)(ac->pending < 16u ? ac->pending : 16u);
-        lw_coded(w, opp, k);
-        ac->pending = (uint16_t)(ac->pending - k);
-    }
-    lw_coded(w, (uint16_t)(bits << 1), (uint8_t)(m - 1u));
+    ac->pending = 0;
+    w->acc = b.acc;
+    w->nacc = b.nacc;
+    w->run = b.run;
 }
 
 /* Leading zeros of x (0 < x < 2^16) */
@@ -616,7 +631,7 @@ PEPFAP_NOINLINE static void copy_segment(lw_t *w, const uint8_t *src, uint8_t of
     for (;;) { /* a byte at a time: lw_bits() takes the top take bits */
         if (take > left)
             take = (uint8_t)left;
-        lw_bits(w, v, take, 0);
+        lw_bits(w, v, take);
         left = (uint16_t)(left - take);
         if (left == 0u)
             break;
@@ -791,8 +806,9 @@ pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t c
     if (!integrity && stuffing_trips(link->watch, link->nacc)) {
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
         const link_plan_t p = {0, 0, 0, 0, 0};
+        seg_coder_t ac = {0, 0, 0};
         (void)write_preamble(link, none, &p, &w);
-        lw_coded(&w, 0x4000u, 2); /* the flush of an empty segment: 0, then the owed 1 */
+        seg_emit(&ac, &w, 0x4000u, 2); /* the flush of an empty segment: 0, then the owed 1 */
     } else if (!(link->state & LS_STARTED)) {
         lw_raw32(&w, FBA_OBJECT_START_CODE);
     }
