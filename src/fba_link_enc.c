@@ -281,24 +281,24 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
  * of type 0 or 3 (bit g), the plan's choices for alt_group. */
 static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
 {
-    unsigned g, i = 0;
+    uint8_t g, i = 0, bit = 1, cur = *mask;
     uint16_t alt_ok = 0;
-    uint8_t bit = 1;
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        unsigned end = fba_group_first(g), set = 0, type;
-        uint8_t n = (uint8_t)(end - i);
+        uint8_t end = (uint8_t)fba_group_first(g), n = (uint8_t)(end - i), set = 0, type;
         uint16_t bits = 0;
         for (; i < end; i++) { /* the group's bits, first FAP first, and how many are set */
-            unsigned b = (*mask & bit) != 0u;
-            bits = (uint16_t)((unsigned)(bits << 1) | b);
-            set += b;
+            bits = (uint16_t)(bits << 1);
+            if (cur & bit) {
+                bits |= 1u;
+                set++;
+            }
             bit = (uint8_t)(bit << 1);
             if (bit == 0u) {
                 bit = 1;
-                mask++;
+                cur = *++mask; /* (the last FAP is bit 3 of mask[8]: never read past it) */
             }
         }
-        type = set == 0u ? 0u : set == n ? 3u : 1u;
+        type = (uint8_t)(set == 0u ? 0u : set == n ? 3u : 1u);
         if (type != 1u)
             alt_ok = (uint16_t)(alt_ok | PEPFAP_RD_U16(&pow2_tab[g]));
         if (g == alt_group)
@@ -317,26 +317,35 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
     const uint8_t *ix = pepfap_tab_link_index;
-    unsigned i, j = 0, g = 2;
+    uint8_t i, j = 0, g = 2, next = (uint8_t)fba_group_first(1), nb = 0, bit = 1u << FBA_FIRST_LL, cur = *mask;
+    uint16_t bits = 0; /* nb bits not written yet: one lw_raw() per 11..16 bits, not per field */
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
-        uint16_t field = 0;
-        uint8_t m = 0;
-        if (i == fba_group_first(g - 1u)) {
+        if (i == next) {
             j = 0;
-            g++;
+            next = (uint8_t)fba_group_first(g++);
         }
-        if (j++ % 4u == 0u) {
-            field = 1u;
-            m = 1;
+        if ((j++ & 3u) == 0u) {
+            bits = (uint16_t)(bits << 1 | 1u);
+            nb++;
         }
-        if (masked(mask, i)) {
+        if (cur & bit) {
             for (; PEPFAP_RD_U8(ix) != i; ix++) /* the slot of FAP i */
                 t++;
-            field = (uint16_t)(field << 5 | (is_max ? PEPFAP_RD_U8(&t->vmax) : PEPFAP_RD_U8(&t->vmin)));
-            m = (uint8_t)(m + 5u);
+            bits = (uint16_t)(bits << 5 | (is_max ? PEPFAP_RD_U8(&t->vmax) : PEPFAP_RD_U8(&t->vmin)));
+            nb = (uint8_t)(nb + 5u);
         }
-        lw_raw(w, field, m);
+        if (nb > 10u) { /* at most 6 more next time */
+            lw_raw(w, bits, nb);
+            bits = 0;
+            nb = 0;
+        }
+        bit = (uint8_t)(bit << 1);
+        if (bit == 0u) {
+            bit = 1;
+            cur = *++mask; /* (never past mask[8]) */
+        }
     }
+    lw_raw(w, bits, nb);
 }
 
 /* fba_enc.c write_preamble() + write_intra_header() for an intra frame of this link: the object
@@ -582,6 +591,25 @@ static uint16_t lw_pos(const lw_t *w)
     return (uint16_t)(w->len * 8u + w->nacc);
 }
 
+/* The integrity field's CRC-16 (fba_crc16(), CRC-16/CCITT-FALSE, SPEC.md 6) of the stored
+ * out[crc_from .. len - 1], a byte at a time without a table: with x = the top byte of crc ^ the
+ * data byte and x ^= x >> 4, the eight steps of poly 0x1021 come to crc << 8 ^ x << 12 ^ x << 5 ^ x
+ * (the same values as fba_crc16_byte() for every crc and byte, checked exhaustively; about 30 AVR
+ * cycles a byte against 60). 0 when counting only or too small (not sent). */
+static uint16_t link_crc16(const lw_t *w)
+{
+    uint16_t crc = FBA_CRC_INIT;
+    size_t k;
+    if (!w->out || w->len > w->cap)
+        return 0;
+    for (k = w->crc_from; k < w->len; k++) {
+        uint8_t x = (uint8_t)((crc >> 8) ^ w->out[k]);
+        x = (uint8_t)(x ^ (x >> 4));
+        crc = (uint16_t)((uint16_t)(crc << 8) ^ (uint16_t)((uint16_t)x << 12) ^ (uint16_t)((uint16_t)x << 5) ^ x);
+    }
+    return crc;
+}
+
 /* After the segment: the integrity field ('1' stuffing to the byte boundary, at least one bit,
  * then the CRC-16; the '1' closes the window). */
 static void link_finish(const pepfap_fba_link_t *lk, lw_t *w, pass_t *res)
@@ -592,8 +620,7 @@ static void link_finish(const pepfap_fba_link_t *lk, lw_t *w, pass_t *res)
         uint16_t crc;
         uint8_t m = (uint8_t)(8u - w->nacc);
         lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m]) - 1u), m); /* '1's to the boundary (>= 1) */
-        crc = w->out && w->len <= w->cap ? fba_crc16(FBA_CRC_INIT, w->out + w->crc_from, w->len - w->crc_from)
-                                         : 0u; /* (sizing, or too small: not sent) */
+        crc = link_crc16(w);
         lw_raw(w, crc, 16);
         if (res->window != 0xFFu)
             res->window = 0; /* a '1' closed it */
