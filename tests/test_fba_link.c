@@ -80,7 +80,7 @@ static void profiles_match_the_library(void **state)
 }
 
 /* ---- the frames -------------------------------------------------------------------------- */
-enum { SRC_EXPR, SRC_CORNER, SRC_RANDOM, SRC_SLOWFAP, SRC_SPARSE };
+enum { SRC_EXPR, SRC_CORNER, SRC_RANDOM, SRC_SLOWFAP, SRC_SPARSE, SRC_RUNS };
 
 /* Symmetric mode of the frames: 0 at random per frame, 1 always, 2 never. A stream with range
  * tables every table_period frames needs one mask (the tables hold the masked FAPs' codes only,
@@ -134,6 +134,17 @@ static void make_frame(unsigned src, unsigned k, pepfap_fap_frame_t *f)
             }
         }
         return;
+    }
+    if (src == SRC_RUNS) { /* every FAP at its lowest / highest / middle level, or a mix: long
+                              * runs of coded zeros (stuffing), ones, and owed (underflow) bits */
+        unsigned n;
+        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+            int32_t lo, hi;
+            unsigned mode = k % 4u == 3u ? next_rand() % 3u : k % 4u;
+            if (!pepfap_fap_is_set(f, n) || pepfap_fap_limits(n, &lo, &hi) != PEPFAP_OK)
+                continue;
+            f->value[n - 1] = mode == 0u ? lo : mode == 1u ? hi : lo + (hi - lo) / 2;
+        }
     }
     if (src == SRC_SLOWFAP) { /* at the limits, random in them, random in twice them (clamped) */
         unsigned n;
@@ -295,6 +306,45 @@ static void same_bytes_every_profile(void **state)
                   "%u nudged, %u alternative masks, %u empty end frames, %u tables for a new FAP\n",
                   c.frames, c.clamped, c.sc_omitted, c.nudged, c.alt_mask, c.end_frames, c.forced_tables);
     assert_true(c.clamped > 0 && c.forced_tables > 0);
+}
+
+/* A run of exactly 22 zero bits followed by a 1 somewhere in the frame: a stuffing bit (start
+ * codes have 23 zeros) */
+static int has_stuffing(const uint8_t *b, size_t len)
+{
+    size_t pos, run = 0;
+    for (pos = 0; pos < len * 8u; pos++) {
+        if (!bit_at(b, pos)) {
+            run++;
+            continue;
+        }
+        if (run == 22u)
+            return 1;
+        run = 0;
+    }
+    return 0;
+}
+
+/* The writer's rare paths (bit-serial writer, AVR asm in bench/avr and tests/vec_link.c): long
+ * runs of coded zeros with their stuffing bits, runs of ones, long owed-bit runs, every profile
+ * and flag set; the same bytes as the general encoder, and stuffing must occur. */
+static void same_bytes_long_runs(void **state)
+{
+    counts_t c;
+    unsigned p, fl, k, stuffed = 0;
+    (void)state;
+    memset(&c, 0, sizeof c);
+    for (p = 0; p < 8; p++)
+        for (fl = 0; fl < 3; fl++) {
+            pepfap_fba_link_config_t lc = {profiles[p], 25, flag_sets[fl], 50};
+            rng = 91u + p * 3u + fl;
+            run_compare(&lc, SRC_RUNS, 0, 200, &c);
+            for (k = 0; k < 200u; k++)
+                stuffed += (unsigned)has_stuffing(link_stream + frame_off[k],
+                                                  (k + 1u < 200u ? frame_off[k + 1u] : link_len) - frame_off[k]);
+        }
+    print_message("long runs: %u frames, %u with a stuffing bit, %u nudged\n", c.frames, stuffed, c.nudged);
+    assert_true(stuffed > 0);
 }
 
 /* Short streams (1 to 3 frames) of sparse masks, every profile and flag set: where the rare
@@ -511,6 +561,7 @@ int main(void)
         cmocka_unit_test(same_bytes_every_profile),
         cmocka_unit_test(same_bytes_issue_configurations),
         cmocka_unit_test(same_bytes_sparse_masks_and_stream_ends),
+        cmocka_unit_test(same_bytes_long_runs),
         cmocka_unit_test(decoder_reads_the_link),
         cmocka_unit_test(bad_inputs_give_typed_errors),
     };
