@@ -437,10 +437,10 @@ static uint16_t top_bits(uint8_t k)
  * then the other m - 1, as coded bits (spec 6.4: a stuffing '1' before any bit that follows 22
  * coded zeros). One call per renormalisation, the three runs through one copy of the bit loop,
  * the writer's bit state in registers meanwhile. */
-PEPFAP_NOINLINE static void seg_emit(seg_coder_t *ac, lw_t *w, uint16_t bits, uint8_t m)
+PEPFAP_NOINLINE static void seg_emit(lw_t *w, uint16_t bits, uint8_t m, uint16_t pend)
 {
     lw_bitstate_t b;
-    uint16_t pend = ac->pending, opp = (uint16_t)((bits & 0x8000u) ? 0u : 0xFFFFu);
+    uint16_t opp = (uint16_t)((bits & 0x8000u) ? 0u : 0xFFFFu);
     uint8_t more = (uint8_t)(pend ? m - 1u : 0u); /* the rest, after the owed bits */
     b.v = bits;
     b.m = pend ? 1u : m;
@@ -467,7 +467,6 @@ PEPFAP_NOINLINE static void seg_emit(seg_coder_t *ac, lw_t *w, uint16_t bits, ui
             break;
         }
     }
-    ac->pending = 0;
     w->acc = b.acc;
     w->nacc = b.nacc;
     w->run = b.run;
@@ -498,7 +497,8 @@ static void seg_renorm(seg_coder_t *ac, lw_t *w)
     uint8_t m = x == 0u ? 16u : seg_clz16(x); /* 16 only if low = high: not seen */
     if (m > 0u) {
         uint16_t pow = m < 16u ? PEPFAP_RD_U16(&pow2_tab[m]) : 0u;
-        seg_emit(ac, w, (uint16_t)(ac->low & top_bits(m)), m);
+        seg_emit(w, (uint16_t)(ac->low & top_bits(m)), m, ac->pending);
+        ac->pending = 0;
         ac->low = (uint16_t)(ac->low * pow);                        /* low << m, 0s in */
         ac->high = (uint16_t)~(uint16_t)((uint16_t)~ac->high * pow); /* high << m, 1s in */
     }
@@ -516,17 +516,15 @@ static void seg_symbol(seg_coder_t *ac, lw_t *w, uint16_t nsh, uint16_t inv, uin
 {
     uint16_t pow = PEPFAP_RD_U16(&pow2_tab[nsh >> 12]), n = (uint16_t)(nsh & 0x0FFFu);
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
-    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), q[2], c = (uint16_t)(c_hi - pow);
-    uint8_t j;
-    /* q[0] = (length * c_lo) / n, 0 for c_lo = 0; q[1] = (length * c_hi) / n, length for s = 0
-     * ((length * n) / n; 2^16 as 0: the sums are mod 2^16). One loop: one inlined division. */
-    q[0] = 0;
-    q[1] = length;
-    for (j = 0; j < 2u; j++, c = c_hi)
-        if (j == 0u ? c != 0u : s != 0u)
-            q[j] = LINK_DIV(seg_mul(length, c), d, inv);
-    ac->high = (uint16_t)(ac->low + q[1] - 1u);
-    ac->low = (uint16_t)(ac->low + q[0]);
+    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), c = (uint16_t)(c_hi - pow), q_hi = length;
+    /* (length * c_lo) / n, 0 for c_lo = 0; (length * c_hi) / n, length for s = 0 ((length * n) /
+     * n; 2^16 as 0: the sums are mod 2^16). Two inlined divisions: no array in memory. */
+    if (s != 0u)
+        q_hi = LINK_DIV(seg_mul(length, c_hi), d, inv);
+    if (c != 0u)
+        c = LINK_DIV(seg_mul(length, c), d, inv);
+    ac->high = (uint16_t)(ac->low + q_hi - 1u);
+    ac->low = (uint16_t)(ac->low + c);
     seg_renorm(ac, w);
 }
 
@@ -569,8 +567,7 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
             t++;
         }
     }
-    ac.pending++;
-    seg_emit(&ac, w, ac.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u, 1);
+    seg_emit(w, ac.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u, 1, (uint16_t)(ac.pending + 1u)); /* one more owed */
     return clamped;
 }
 
@@ -833,9 +830,8 @@ pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t c
     if (!integrity && stuffing_trips(link->watch, link->nacc)) {
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
         const link_plan_t p = {0, 0, 0, 0, 0};
-        seg_coder_t ac = {0, 0, 0};
         (void)write_preamble(link, none, &p, &w);
-        seg_emit(&ac, &w, 0x4000u, 2); /* the flush of an empty segment: 0, then the owed 1 */
+        seg_emit(&w, 0x4000u, 2, 0); /* the flush of an empty segment: 0, then the owed 1 */
     } else if (!(link->state & LS_STARTED)) {
         lw_raw32(&w, FBA_OBJECT_START_CODE);
     }
