@@ -422,7 +422,7 @@ typedef struct {
 } seg_coder_t;
 
 /* length * c for length 1 .. 2^16 (0 standing for 2^16) and c < 2^16: a 16 x 16 bit product */
-static uint32_t seg_mul(uint16_t length, uint16_t c)
+FBA_ALWAYS_INLINE uint32_t seg_mul(uint16_t length, uint16_t c)
 {
     return length == 0u ? (uint32_t)c << 16 : LINK_MUL16(length, c);
 }
@@ -831,7 +831,7 @@ pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t c
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
         const link_plan_t p = {0, 0, 0, 0, 0};
         (void)write_preamble(link, none, &p, &w);
-        seg_emit(&w, 0x4000u, 2, 0); /* the flush of an empty segment: 0, then the owed 1 */
+        lw_raw(&w, 1u, 2); /* the flush of an empty segment: 0, then the owed 1 (no stuffing: 2 bits) */
     } else if (!(link->state & LS_STARTED)) {
         lw_raw32(&w, FBA_OBJECT_START_CODE);
     }
