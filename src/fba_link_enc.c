@@ -36,7 +36,7 @@
  * fba_mul16(), AVR inline MULs, in session 5: marked by FBA_ALWAYS_INLINE): the same quotients,
  * no call per symbol (AVR: about 5,000 cycles a frame less, 60-130 bytes of flash more). */
 #ifndef PEPFAP_FBA_LINK_INLINE_DIV
-#define PEPFAP_FBA_LINK_INLINE_DIV 0
+#define PEPFAP_FBA_LINK_INLINE_DIV 1
 #endif
 #if defined(FBA_ALWAYS_INLINE) && PEPFAP_FBA_LINK_INLINE_DIV
 #define LINK_DIV(u, d, v) fba_div_preinv_inline((u), (d), (v))
@@ -89,13 +89,11 @@ static unsigned fap_quant(const pepfap_fba_link_t *lk)
  * at that table frame would read it with its default range, not the fitted one it is coded with. */
 PEPFAP_NOINLINE static int tables_due(const pepfap_fba_link_t *lk, const uint8_t *mask)
 {
-    unsigned k;
     if (lk->cfg.table_period == 0u || !(lk->state & LS_HAVE_TABLES) ||
         (unsigned)lk->since_tables + 1u >= lk->cfg.table_period)
         return 1;
-    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
-        if (mask[k] & (uint8_t)~lk->tables_mask[k])
-            return PEPFAP_RD_U8(&lk->cfg.profile->fitted);
+    if (!fba_mask_within(mask, lk->tables_mask))
+        return PEPFAP_RD_U8(&lk->cfg.profile->fitted);
     return 0;
 }
 
@@ -103,9 +101,9 @@ PEPFAP_NOINLINE static int tables_due(const pepfap_fba_link_t *lk, const uint8_t
 typedef struct {
     uint8_t *out;
     size_t cap, len;  /* cap 0 without out: counting only */
-    uint16_t crc;     /* CRC-16 of the bytes since crc_on was set */
-    uint8_t crc_on, zbytes, emul, overflow;
-    uint8_t acc, nacc; /* the partial byte: its nacc high bits */
+    size_t crc_from;  /* with the integrity field: its CRC-16 covers out[crc_from .. ] (link_finish()) */
+    uint8_t zbytes, emul, overflow;
+    uint8_t acc, nacc; /* the partial byte: its nacc low bits, the first one highest */
     uint8_t run;       /* coded zeros in a row in the segment (spec 6.4) */
 } lw_t;
 
@@ -113,25 +111,23 @@ static void lw_init(lw_t *w, uint8_t *out, size_t cap, uint8_t acc, uint8_t nacc
 {
     w->out = out;
     w->cap = out ? cap : 0u;
-    w->len = 0;
-    w->crc = FBA_CRC_INIT;
-    w->crc_on = w->zbytes = w->emul = w->overflow = 0;
-    w->acc = (uint8_t)(nacc ? acc : 0u);
+    w->len = w->crc_from = 0;
+    w->zbytes = w->emul = w->overflow = 0;
+    w->acc = acc;
     w->nacc = (uint8_t)(nacc & 7u);
     w->run = 0;
 }
 
-/* A complete byte: stored (never at or past out + cap: overflow instead), counted, into the CRC,
- * and checked for a byte-aligned 00 00 01 (start-code emulation, SPEC.md 7.1). */
-static void lw_byte(lw_t *w, uint8_t b)
+/* A complete byte: stored (never at or past out + cap: overflow instead), counted, and checked
+ * for a byte-aligned 00 00 01 (start-code emulation, SPEC.md 7.1). The CRC is taken over the
+ * stored bytes once, at the end (link_finish()). */
+FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
 {
     if (w->len < w->cap)
         w->out[w->len] = b;
     else if (w->out)
         w->overflow = 1;
     w->len++;
-    if (w->crc_on)
-        w->crc = fba_crc16_byte(w->crc, b);
     if (b == 0u) {
         w->zbytes = (uint8_t)(w->zbytes < 2u ? w->zbytes + 1u : 2u);
         return;
@@ -141,32 +137,109 @@ static void lw_byte(lw_t *w, uint8_t b)
     w->zbytes = 0;
 }
 
-/* The m (1..16) high bits of v (the rest 0) after the partial byte: the two lined up in 24
- * bits (v >> nacc as two 8 x 8 bit products by 2^(8 - nacc)), whole bytes out. */
-static void lw_piece(lw_t *w, uint16_t v, uint8_t m)
+/* The m (0..16) high bits of v, MSB first, one bit at a time: a shift and a test per bit, a
+ * byte out every eighth (issue 11: on AVR the 8- and 16-bit shifts by a variable count that
+ * lining up whole pieces needs are loops or multiplies, and the pieces' bookkeeping cost more
+ * than the bits). coded (the segment, spec 6.4): a stuffing '1' before any bit that follows
+ * 22 coded zeros, and the zeros counted. The inner loop runs until the byte is complete or the
+ * bits are out; on AVR it is the inline assembly below (the C is the reference and every other
+ * target's path: the same bits, tests/vec_link.c and bench/avr/link_cycles.c CHECK prove it). */
+#if defined(__AVR__) && !defined(PEPFAP_FBA_LINK_NO_ASM)
+#define LINK_ASM 1
+#else
+#define LINK_ASM 0
+#endif
+/* The bits of one byte: from v (m > 0 of them) into acc until acc is complete (nacc 8) or m is 0. */
+typedef struct {
+    uint16_t v;
+    uint8_t m, acc, nacc, run;
+} lw_bitstate_t;
+
+FBA_ALWAYS_INLINE void lw_fill(lw_bitstate_t *b, uint8_t coded)
 {
-    uint8_t b0 = (uint8_t)(v >> 8), b1 = (uint8_t)v, b2 = 0, total = (uint8_t)(w->nacc + m);
-    if (w->nacc != 0u) {
-        uint8_t f = (uint8_t)PEPFAP_RD_U16(&pow2_tab[8u - w->nacc]);
-        uint16_t ph = (uint16_t)(b0 * f), pl = (uint16_t)(b1 * f);
-        b0 = (uint8_t)(w->acc | (uint8_t)(ph >> 8));
-        b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
-        b2 = (uint8_t)pl;
+#if LINK_ASM
+    /* The C of the #else branch, one bit per pass: about 10 cycles a raw bit, 13 a coded one,
+     * against about 30 in avr-gcc's code of that C. C carries the bit from v into acc; inc, clr
+     * (eor) and rjmp leave C alone. */
+    if (coded)
+        __asm__("1: cpi %[run], %[stuff]\n\t"
+                "breq 5f\n\t"
+                "lsl %A[v]\n\t"
+                "rol %B[v]\n\t"
+                "brcs 2f\n\t"
+                "inc %[run]\n\t"
+                "rjmp 3f\n"
+                "2: clr %[run]\n"
+                "3: rol %[acc]\n\t"
+                "inc %[nacc]\n\t"
+                "cpi %[nacc], 8\n\t"
+                "breq 8f\n\t"
+                "dec %[m]\n\t"
+                "brne 1b\n\t"
+                "rjmp 9f\n"
+                "5: sec\n\t" /* the stuffing '1': m stays */
+                "rol %[acc]\n\t"
+                "clr %[run]\n\t"
+                "inc %[nacc]\n\t"
+                "cpi %[nacc], 8\n\t"
+                "brne 1b\n\t"
+                "rjmp 9f\n"
+                "8: dec %[m]\n"
+                "9:"
+                : [v] "+r"(b->v), [m] "+r"(b->m), [acc] "+r"(b->acc), [nacc] "+d"(b->nacc), [run] "+d"(b->run)
+                : [stuff] "M"(FBA_STUFF_RUN));
+    else
+        __asm__("1: lsl %A[v]\n\t"
+                "rol %B[v]\n\t"
+                "rol %[acc]\n\t"
+                "inc %[nacc]\n\t"
+                "cpi %[nacc], 8\n\t"
+                "breq 8f\n\t"
+                "dec %[m]\n\t"
+                "brne 1b\n\t"
+                "rjmp 9f\n"
+                "8: dec %[m]\n"
+                "9:"
+                : [v] "+r"(b->v), [m] "+r"(b->m), [acc] "+r"(b->acc), [nacc] "+d"(b->nacc));
+#else
+    do {
+        uint8_t bit = 1; /* the stuffing bit */
+        if (!coded || b->run != FBA_STUFF_RUN) {
+            bit = (uint8_t)(b->v >> 15);
+            b->v = (uint16_t)(b->v << 1);
+            b->m--;
+        }
+        if (coded)
+            b->run = (uint8_t)(bit ? 0u : b->run + 1u);
+        b->acc = (uint8_t)(b->acc << 1 | bit);
+    } while (++b->nacc < 8u && b->m > 0u);
+#endif
+}
+
+/* Raw bits (the segment's coded bits go through seg_emit()) */
+static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
+{
+    lw_bitstate_t b;
+    b.v = v;
+    b.m = m;
+    b.acc = w->acc;
+    b.nacc = w->nacc;
+    while (b.m > 0u) {
+        lw_fill(&b, 0);
+        if (b.nacc == 8u) {
+            b.nacc = 0;
+            lw_byte(w, b.acc);
+        }
     }
-    for (; total >= 8u; total = (uint8_t)(total - 8u)) {
-        lw_byte(w, b0);
-        b0 = b1;
-        b1 = b2;
-    }
-    w->acc = b0;
-    w->nacc = total;
+    w->acc = b.acc;
+    w->nacc = b.nacc;
 }
 
 /* A raw field: the m (0..16) low bits of value, MSB first. */
 static void lw_raw(lw_t *w, uint16_t value, uint8_t m)
 {
     if (m != 0u)
-        lw_piece(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
+        lw_bits(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
 }
 
 static void lw_raw32(lw_t *w, uint32_t value)
@@ -180,46 +253,6 @@ static void lw_next_start_code(lw_t *w)
 {
     uint8_t m = (uint8_t)(8u - w->nacc);
     lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m - 1u]) - 1u), m);
-}
-
-/* Leading zeros of x (0 < x < 2^16) */
-static uint8_t seg_clz16(uint16_t x)
-{
-    uint8_t n = 0, hi = (uint8_t)(x >> 8);
-    if (hi == 0u) {
-        hi = (uint8_t)x;
-        n = 8;
-    }
-    while (!(hi & 0x80u)) { /* at most 7 steps */
-        hi = (uint8_t)(hi << 1);
-        n++;
-    }
-    return n;
-}
-
-/* Coded bits (spec 6.4): the m (1..16) high bits of v (the rest 0), a stuffing '1' before any
- * bit that follows 22 coded zeros. In one piece when no stuffing can fall inside (run + m <=
- * 22: the run reaches 22 at the last bit at most); the run is then the old one + m, or, if the
- * piece holds a '1', the bits after its last '1': v & -v is that bit alone, 2^(15 - clz), and
- * the piece ends at bit 16 - m. Else one bit at a time. */
-static void lw_coded(lw_t *w, uint16_t v, uint8_t m)
-{
-    if ((uint8_t)(w->run + m) <= FBA_STUFF_RUN) {
-        if (v == 0u)
-            w->run = (uint8_t)(w->run + m);
-        else
-            w->run = (uint8_t)(m - 1u - seg_clz16((uint16_t)(v & (uint16_t)(0u - v))));
-        lw_piece(w, v, m);
-        return;
-    }
-    for (; m > 0u; m--, v = (uint16_t)(v << 1)) {
-        if (w->run == FBA_STUFF_RUN) {
-            lw_piece(w, 0x8000u, 1);
-            w->run = 0;
-        }
-        lw_piece(w, (uint16_t)(v & 0x8000u), 1);
-        w->run = (uint8_t)((v & 0x8000u) ? 0u : w->run + 1u);
-    }
 }
 
 /* The false-stuffing look-ahead window a segment leaves (fba_bitw.c fba_bitw_segment_end(), SPEC.md
@@ -248,24 +281,24 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
  * of type 0 or 3 (bit g), the plan's choices for alt_group. */
 static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
 {
-    unsigned g, i = 0;
+    uint8_t g, i = 0, bit = 1, cur = *mask;
     uint16_t alt_ok = 0;
-    uint8_t bit = 1;
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        unsigned end = fba_group_first(g), set = 0, type;
-        uint8_t n = (uint8_t)(end - i);
+        uint8_t end = (uint8_t)fba_group_first(g), n = (uint8_t)(end - i), set = 0, type;
         uint16_t bits = 0;
         for (; i < end; i++) { /* the group's bits, first FAP first, and how many are set */
-            unsigned b = (*mask & bit) != 0u;
-            bits = (uint16_t)((unsigned)(bits << 1) | b);
-            set += b;
+            bits = (uint16_t)(bits << 1);
+            if (cur & bit) {
+                bits |= 1u;
+                set++;
+            }
             bit = (uint8_t)(bit << 1);
             if (bit == 0u) {
                 bit = 1;
-                mask++;
+                cur = *++mask; /* (the last FAP is bit 3 of mask[8]: never read past it) */
             }
         }
-        type = set == 0u ? 0u : set == n ? 3u : 1u;
+        type = (uint8_t)(set == 0u ? 0u : set == n ? 3u : 1u);
         if (type != 1u)
             alt_ok = (uint16_t)(alt_ok | PEPFAP_RD_U16(&pow2_tab[g]));
         if (g == alt_group)
@@ -284,26 +317,35 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
     const uint8_t *ix = pepfap_tab_link_index;
-    unsigned i, j = 0, g = 2;
+    uint8_t i, j = 0, g = 2, next = (uint8_t)fba_group_first(1), nb = 0, bit = 1u << FBA_FIRST_LL, cur = *mask;
+    uint16_t bits = 0; /* nb bits not written yet: one lw_raw() per 11..16 bits, not per field */
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
-        uint16_t field = 0;
-        uint8_t m = 0;
-        if (i == fba_group_first(g - 1u)) {
+        if (i == next) {
             j = 0;
-            g++;
+            next = (uint8_t)fba_group_first(g++);
         }
-        if (j++ % 4u == 0u) {
-            field = 1u;
-            m = 1;
+        if ((j++ & 3u) == 0u) {
+            bits = (uint16_t)(bits << 1 | 1u);
+            nb++;
         }
-        if (masked(mask, i)) {
+        if (cur & bit) {
             for (; PEPFAP_RD_U8(ix) != i; ix++) /* the slot of FAP i */
                 t++;
-            field = (uint16_t)(field << 5 | (is_max ? PEPFAP_RD_U8(&t->vmax) : PEPFAP_RD_U8(&t->vmin)));
-            m = (uint8_t)(m + 5u);
+            bits = (uint16_t)(bits << 5 | (is_max ? PEPFAP_RD_U8(&t->vmax) : PEPFAP_RD_U8(&t->vmin)));
+            nb = (uint8_t)(nb + 5u);
         }
-        lw_raw(w, field, m);
+        if (nb > 10u) { /* at most 6 more next time */
+            lw_raw(w, bits, nb);
+            bits = 0;
+            nb = 0;
+        }
+        bit = (uint8_t)(bit << 1);
+        if (bit == 0u) {
+            bit = 1;
+            cur = *++mask; /* (never past mask[8]) */
+        }
     }
+    lw_raw(w, bits, nb);
 }
 
 /* fba_enc.c write_preamble() + write_intra_header() for an intra frame of this link: the object
@@ -319,8 +361,7 @@ static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask,
     if (p->start_code) {
         uint8_t emul;
         if (lk->cfg.flags & PEPFAP_FBA_INTEGRITY) { /* aligned here (SPEC.md 6) */
-            w->crc = FBA_CRC_INIT;
-            w->crc_on = 1;
+            w->crc_from = w->len;
         } else {
             lw_next_start_code(w);
         }
@@ -381,7 +422,7 @@ typedef struct {
 } seg_coder_t;
 
 /* length * c for length 1 .. 2^16 (0 standing for 2^16) and c < 2^16: a 16 x 16 bit product */
-static uint32_t seg_mul(uint16_t length, uint16_t c)
+FBA_ALWAYS_INLINE uint32_t seg_mul(uint16_t length, uint16_t c)
 {
     return length == 0u ? (uint32_t)c << 16 : LINK_MUL16(length, c);
 }
@@ -393,28 +434,57 @@ static uint16_t top_bits(uint8_t k)
 }
 
 /* The m (1..16) high bits of bits going out (spec 6.2 emit): the first, then the owed opposites,
- * then the other m - 1. */
-static void seg_emit(seg_coder_t *ac, lw_t *w, uint16_t bits, uint8_t m)
+ * then the other m - 1, as coded bits (spec 6.4: a stuffing '1' before any bit that follows 22
+ * coded zeros). One call per renormalisation, the three runs through one copy of the bit loop,
+ * the writer's bit state in registers meanwhile. */
+PEPFAP_NOINLINE static void seg_emit(lw_t *w, uint16_t bits, uint8_t m, uint16_t pend)
 {
-    uint16_t first = (uint16_t)(bits & 0x8000u), opp = first ? 0u : 0xFFFFu;
-    if (ac->pending == 0u) {
-        lw_coded(w, bits, m);
-        return;
-    }
-    if (ac->pending < 16u) { /* first and opposites in one piece: 1000.. or 0111.. */
-        uint8_t k = (uint8_t)(ac->pending + 1u);
-        lw_coded(w, (uint16_t)((first | (opp >> 1)) & top_bits(k)), k);
-    } else { /* (not seen: 16 underflow steps in a row) */
-        lw_coded(w, first, 1);
-        while (ac->pending > 0u) {
-            uint8_t k = (uint8_t)(ac->pending < 16u ? ac->pending : 16u);
-            lw_coded(w, (uint16_t)(opp & top_bits(k)), k);
-            ac->pending = (uint16_t)(ac->pending - k);
+    lw_bitstate_t b;
+    uint16_t opp = (uint16_t)((bits & 0x8000u) ? 0u : 0xFFFFu);
+    uint8_t more = (uint8_t)(pend ? m - 1u : 0u); /* the rest, after the owed bits */
+    b.v = bits;
+    b.m = pend ? 1u : m;
+    b.acc = w->acc;
+    b.nacc = w->nacc;
+    b.run = w->run;
+    for (;;) {
+        while (b.m > 0u) {
+            lw_fill(&b, 1);
+            if (b.nacc == 8u) {
+                b.nacc = 0;
+                lw_byte(w, b.acc);
+            }
+        }
+        if (pend != 0u) { /* 16 at a time (more than 16: not seen) */
+            b.m = (uint8_t)(pend < 16u ? pend : 16u);
+            b.v = opp;
+            pend = (uint16_t)(pend - b.m);
+        } else if (more != 0u) {
+            b.m = more;
+            b.v = (uint16_t)(bits << 1);
+            more = 0;
+        } else {
+            break;
         }
     }
-    ac->pending = 0;
-    if (m > 1u)
-        lw_coded(w, (uint16_t)(bits << 1), (uint8_t)(m - 1u));
+    w->acc = b.acc;
+    w->nacc = b.nacc;
+    w->run = b.run;
+}
+
+/* Leading zeros of x (0 < x < 2^16) */
+static uint8_t seg_clz16(uint16_t x)
+{
+    uint8_t n = 0, hi = (uint8_t)(x >> 8);
+    if (hi == 0u) {
+        hi = (uint8_t)x;
+        n = 8;
+    }
+    while (!(hi & 0x80u)) { /* at most 7 steps */
+        hi = (uint8_t)(hi << 1);
+        n++;
+    }
+    return n;
 }
 
 /* The renormalisation of spec 6.2 after an interval update, in two runs with the same steps in
@@ -427,7 +497,8 @@ static void seg_renorm(seg_coder_t *ac, lw_t *w)
     uint8_t m = x == 0u ? 16u : seg_clz16(x); /* 16 only if low = high: not seen */
     if (m > 0u) {
         uint16_t pow = m < 16u ? PEPFAP_RD_U16(&pow2_tab[m]) : 0u;
-        seg_emit(ac, w, (uint16_t)(ac->low & top_bits(m)), m);
+        seg_emit(w, (uint16_t)(ac->low & top_bits(m)), m, ac->pending);
+        ac->pending = 0;
         ac->low = (uint16_t)(ac->low * pow);                        /* low << m, 0s in */
         ac->high = (uint16_t)~(uint16_t)((uint16_t)~ac->high * pow); /* high << m, 1s in */
     }
@@ -445,17 +516,15 @@ static void seg_symbol(seg_coder_t *ac, lw_t *w, uint16_t nsh, uint16_t inv, uin
 {
     uint16_t pow = PEPFAP_RD_U16(&pow2_tab[nsh >> 12]), n = (uint16_t)(nsh & 0x0FFFu);
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
-    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), q[2], c = (uint16_t)(c_hi - pow);
-    uint8_t j;
-    /* q[0] = (length * c_lo) / n, 0 for c_lo = 0; q[1] = (length * c_hi) / n, length for s = 0
-     * ((length * n) / n; 2^16 as 0: the sums are mod 2^16). One loop: one inlined division. */
-    q[0] = 0;
-    q[1] = length;
-    for (j = 0; j < 2u; j++, c = c_hi)
-        if (j == 0u ? c != 0u : s != 0u)
-            q[j] = LINK_DIV(seg_mul(length, c), d, inv);
-    ac->high = (uint16_t)(ac->low + q[1] - 1u);
-    ac->low = (uint16_t)(ac->low + q[0]);
+    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), c = (uint16_t)(c_hi - pow), q_hi = length;
+    /* (length * c_lo) / n, 0 for c_lo = 0; (length * c_hi) / n, length for s = 0 ((length * n) /
+     * n; 2^16 as 0: the sums are mod 2^16). Two inlined divisions: no array in memory. */
+    if (s != 0u)
+        q_hi = LINK_DIV(seg_mul(length, c_hi), d, inv);
+    if (c != 0u)
+        c = LINK_DIV(seg_mul(length, c), d, inv);
+    ac->high = (uint16_t)(ac->low + q_hi - 1u);
+    ac->low = (uint16_t)(ac->low + c);
     seg_renorm(ac, w);
 }
 
@@ -498,8 +567,7 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
             t++;
         }
     }
-    ac.pending++;
-    seg_emit(&ac, w, ac.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u, 1);
+    seg_emit(w, ac.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u, 1, (uint16_t)(ac.pending + 1u)); /* one more owed */
     return clamped;
 }
 
@@ -520,6 +588,25 @@ static uint16_t lw_pos(const lw_t *w)
     return (uint16_t)(w->len * 8u + w->nacc);
 }
 
+/* The integrity field's CRC-16 (fba_crc16(), CRC-16/CCITT-FALSE, SPEC.md 6) of the stored
+ * out[crc_from .. len - 1], a byte at a time without a table: with x = the top byte of crc ^ the
+ * data byte and x ^= x >> 4, the eight steps of poly 0x1021 come to crc << 8 ^ x << 12 ^ x << 5 ^ x
+ * (the same values as fba_crc16_byte() for every crc and byte, checked exhaustively; about 30 AVR
+ * cycles a byte against 60). 0 when counting only or too small (not sent). */
+static uint16_t link_crc16(const lw_t *w)
+{
+    uint16_t crc = FBA_CRC_INIT;
+    size_t k;
+    if (!w->out || w->len > w->cap)
+        return 0;
+    for (k = w->crc_from; k < w->len; k++) {
+        uint8_t x = (uint8_t)((crc >> 8) ^ w->out[k]);
+        x = (uint8_t)(x ^ (x >> 4));
+        crc = (uint16_t)((uint16_t)(crc << 8) ^ (uint16_t)((uint16_t)x << 12) ^ (uint16_t)((uint16_t)x << 5) ^ x);
+    }
+    return crc;
+}
+
 /* After the segment: the integrity field ('1' stuffing to the byte boundary, at least one bit,
  * then the CRC-16; the '1' closes the window). */
 static void link_finish(const pepfap_fba_link_t *lk, lw_t *w, pass_t *res)
@@ -530,65 +617,74 @@ static void link_finish(const pepfap_fba_link_t *lk, lw_t *w, pass_t *res)
         uint16_t crc;
         uint8_t m = (uint8_t)(8u - w->nacc);
         lw_raw(w, (uint16_t)(PEPFAP_RD_U16(&pow2_tab[m]) - 1u), m); /* '1's to the boundary (>= 1) */
-        crc = w->crc;
-        w->crc_on = 0;
+        crc = link_crc16(w);
         lw_raw(w, crc, 16);
         if (res->window != 0xFFu)
             res->window = 0; /* a '1' closed it */
     }
 }
 
-/* One pass: the whole frame into w. */
-static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
-                      lw_t *w, uint8_t *out, size_t cap, pass_t *res)
+/* The segment of the last pass again, without coding it (fba_enc.c repack_frame(): a start-code
+ * emulation would otherwise cost two frames' time, the worst case of bench/avr/link_cycles.c):
+ * the segment is the same bit string wherever it lies (the coder and its zero run see only its
+ * own bits), so after the new preamble its old bits are moved, and every byte passes the
+ * writer's checks again; the window after it is the old one. repack_src() first puts the old
+ * bits at the top of out (the new preamble is at most 16 bits longer: the writer stays below
+ * what it reads) and returns them, or NULL (nothing done: the frame is coded again) when
+ * counting only or with too little room. copy_segment() feeds them from bit off of src[0]. */
+#if PEPFAP_FBA_LINK_REPACK
+PEPFAP_NOINLINE static const uint8_t *repack_src(lw_t *w, const pass_t *res)
 {
-    lw_init(w, out, cap, lk->acc, lk->nacc);
-    res->alt_ok = write_preamble(lk, f->mask, p, w);
-    res->pre = lw_pos(w);
-    res->r = write_segment(lk, f, p, w);
-    res->window = seg_window(w->run);
-    link_finish(lk, w, res);
+    uint8_t *out = w->out, *src, first = (uint8_t)(res->pre >> 3), n;
+    if (!out || w->len + 8u > w->cap || res->end == res->pre)
+        return NULL;
+    n = (uint8_t)((unsigned)((res->end - 1u) >> 3) - (unsigned)first + 1u); /* bytes holding the segment */
+    out[w->len] = (uint8_t)(w->acc << (8u - w->nacc)); /* the partial byte, if the segment ends in it */
+    src = out + w->cap - n;
+    while (n-- > 0u) /* from the top down: src lies above */
+        src[n] = out[first + n];
+    return src;
 }
 
-/* The last pass again with p's other group mask, without coding the segment again (fba_enc.c
- * repack_frame(): the worst case of a start-code emulation would be two frames' time): the
- * segment is the same bit string wherever it lies (the coder and its zero run see only its own
- * bits), so the new frame is the new preamble, the old segment's bits moved, and the integrity
- * field again. The old bits go to the top of out first (the new preamble is at most 16 bits
- * longer: the writer stays below what it reads); every byte passes the writer's checks again.
- * The window after the segment is the old one. Returns 0 (nothing done: the caller codes the
- * frame again) when counting only or with too little room. */
-#if PEPFAP_FBA_LINK_REPACK
-PEPFAP_NOINLINE static int repack(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w,
-                  pass_t *res)
+PEPFAP_NOINLINE static void copy_segment(lw_t *w, const uint8_t *src, uint8_t off, uint16_t left)
 {
-    uint8_t *out = w->out, *src, off;
-    size_t cap = w->cap, first = res->pre >> 3, m, k;
-    uint16_t left = (uint16_t)(res->end - res->pre);
-    if (!out || w->overflow || w->len + 8u > cap || left == 0u)
-        return 0;
-    m = (size_t)((res->end - 1u) >> 3) - first + 1u; /* bytes holding the segment */
-    src = out + cap - m;
-    for (k = m; k-- > 0u;) /* from the top down: src lies above */
-        src[k] = first + k < w->len ? out[first + k] : w->acc;
-    off = (uint8_t)(res->pre & 7u);
+    uint16_t v = (uint16_t)((unsigned)*src << 8);
+    uint8_t take = (uint8_t)(8u - off);
+    for (; off > 0u; off--) /* the first byte's bits from bit off */
+        v = (uint16_t)(v << 1);
+    for (;;) { /* a byte at a time: lw_bits() takes the top take bits */
+        if (take > left)
+            take = (uint8_t)left;
+        lw_bits(w, v, take);
+        left = (uint16_t)(left - take);
+        if (left == 0u)
+            break;
+        v = (uint16_t)((unsigned)*++src << 8);
+        take = 8;
+    }
+}
+#else
+#define repack_src(w, res) NULL /* the frame is coded again */
+#define copy_segment(w, src, off, left) ((void)0)
+#endif
+
+/* One pass: the whole frame into w; with src (repack_src()) the last pass's segment, moved. */
+static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
+                      lw_t *w, uint8_t *out, size_t cap, pass_t *res, const uint8_t *src)
+{
+    uint16_t old = res->pre;
+    (void)old; /* (without PEPFAP_FBA_LINK_REPACK) */
     lw_init(w, out, cap, lk->acc, lk->nacc);
     res->alt_ok = write_preamble(lk, f->mask, p, w);
     res->pre = lw_pos(w);
-    for (k = 0; left > 0u; k++) { /* 8 bits at a time from bit off of src[k] */
-        uint8_t take = (uint8_t)(left < 8u ? left : 8u), j;
-        uint16_t v = (uint16_t)((unsigned)src[k] << 8 | (k + 1u < m ? src[k + 1u] : 0u));
-        for (j = off; j > 0u; j--) /* off <= 7 single shifts */
-            v = (uint16_t)(v << 1);
-        lw_piece(w, (uint16_t)(v & top_bits(take)), take);
-        left = (uint16_t)(left - take);
+    if (src) { /* res->r and res->window stay */
+        copy_segment(w, src, (uint8_t)(old & 7u), (uint16_t)(res->end - old));
+    } else {
+        res->r = write_segment(lk, f, p, w);
+        res->window = seg_window(w->run);
     }
     link_finish(lk, w, res);
-    return 1;
 }
-#else
-#define repack(lk, f, p, w, res) 0 /* the frame is coded again */
-#endif
 
 /* The next nudge, in fba_enc.c's order for the low-level segment: +1, -1, +2, -2 levels
  * (stored + 2); 0: none left. p->nudging counts the nudges tried. */
@@ -618,11 +714,10 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
                     uint8_t *out, size_t cap, pass_t *res)
 {
     unsigned attempt;
-    int repacked = 0;
+    const uint8_t *src = NULL;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
-        if (!repacked) /* else w holds the repacked frame: judged as a pass */
-            link_pass(lk, f, p, w, out, cap, res);
-        repacked = 0;
+        link_pass(lk, f, p, w, out, cap, res, src);
+        src = NULL;
         if (res->r < 0) { /* the nudge is not possible: the next one */
             if (!next_nudge(p))
                 break;
@@ -632,7 +727,7 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
             if (!p->nudging) {
                 p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
                 if (p->alt_group != 0u) {
-                    repacked = repack(lk, f, p, w, res);
+                    src = repack_src(w, res);
                     continue;
                 }
                 p->nudge_first = 1;
@@ -736,7 +831,7 @@ pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t c
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
         const link_plan_t p = {0, 0, 0, 0, 0};
         (void)write_preamble(link, none, &p, &w);
-        lw_coded(&w, 0x4000u, 2); /* the flush of an empty segment: 0, then the owed 1 */
+        lw_raw(&w, 1u, 2); /* the flush of an empty segment: 0, then the owed 1 (no stuffing: 2 bits) */
     } else if (!(link->state & LS_STARTED)) {
         lw_raw32(&w, FBA_OBJECT_START_CODE);
     }
