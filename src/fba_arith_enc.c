@@ -217,6 +217,42 @@ FBA_INLINE void narrow_body(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
     ae->high = high;
 }
 
+/* narrow_body() with the renormalisation as two plain loops, one step a bit: the adaptive
+ * (inter) symbols' form. Their models are skewed to the likely symbols, so a symbol shifts out
+ * about two or three bits, and a loop step (a 16-bit shift of each bound and a test) costs less
+ * than the table look-ups and products of narrow_body() (issue 11: some 100 cycles a symbol
+ * less on AVR); the uniform intra symbols shift out up to 12 and keep narrow_body(). The same
+ * steps in the same order as narrow_body(): 1. while the top bits agree, out and shift (low in
+ * a 0, high in a 1); after 16 steps low is 0 and high 0xFFFF, so the loop ends by itself.
+ * 2. the underflow steps while low has bit 14 set and high has not (with low < Q2 <= high
+ * after 1, that is Q1 <= low and high < Q3). */
+FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, uint16_t q_hi)
+{
+    uint16_t low = (uint16_t)ae->low, high, out;
+    uint8_t n = 0, under = 0;
+    high = (uint16_t)(low + q_hi - 1u);
+    low = (uint16_t)(low + q_lo);
+    out = low;
+    while (((low ^ high) & 0x8000u) == 0u) {
+        low = (uint16_t)(low << 1);
+        high = (uint16_t)((uint16_t)(high << 1) | 1u);
+        n++;
+    }
+    if (n > 0u) {
+        fba_bitw_coded_bits(w, out, n, ae->pending);
+        ae->pending = 0;
+    }
+    while ((low & 0x4000u) != 0u && (high & 0x4000u) == 0u) {
+        low = (uint16_t)((uint16_t)(low << 1) & 0x7FFFu);
+        high = (uint16_t)((uint16_t)(high << 1) | 0x8001u);
+        under++;
+    }
+    if (under > 0u)
+        ae->pending += under;
+    ae->low = low;
+    ae->high = high;
+}
+
 /* narrow_body() for the general path (fba_arith_enc_symbol()), out of line: one copy. */
 static void narrow(fba_arith_enc_t *ae, fba_bitw_t *w, uint32_t q_lo, uint32_t q_hi)
 {
@@ -259,14 +295,14 @@ uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
     return fba_div_preinv_inline(u, d, v);
 }
 
-/* mul_len() inlined: length * c for length 2^16 (length16() 0) is c << 16. The product goes
- * through a 16-bit local and the 2^16 case is a separate branch, or avr-gcc merges both into a
- * 16 x 32 bit product (__muluhisi3, twice the cost of __umulhisi3). */
-FBA_INLINE uint32_t mul_len16(uint16_t length, uint16_t c)
+/* floor(length * c / d) for the interval's length16() (0 for 2^16), c < d: the per-symbol
+ * quotient of both fast paths. Length 2^16 (only the first symbol of a segment) keeps the plain
+ * form, fba_scale_preinv() the rest (AVR: inline asm). */
+FBA_INLINE uint16_t scale_len16(uint16_t length, uint16_t c, uint16_t d, uint16_t v)
 {
     if (length == 0u)
-        return (uint32_t)c << 16;
-    return fba_mul16(length, c);
+        return fba_div_preinv_inline((uint32_t)c << 16, d, v);
+    return fba_scale_preinv(length, c, d, v);
 }
 
 /* The reciprocal of rc->total (1 .. 16383) for fba_div_preinv(): d = total << shift has bit 15
@@ -285,8 +321,10 @@ static void recip_prepare(fba_recip_t *rc, uint16_t total)
     rc->inv = (uint16_t)(div_q17(0x7FFFFFFFul, (uint16_t)(rc->d >> 1), &rem) - 0x10000ul);
 }
 
-void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
-                            fba_recip_t *rc)
+/* One symbol s of the dense model t[0..n-1] (fba_arith_enc_adaptive()), inlined into both
+ * callers below. */
+FBA_INLINE void adaptive_body(fba_arith_enc_t *ae, fba_bitw_t *w, const uint16_t *t, uint16_t n,
+                              uint16_t s, fba_recip_t *rc)
 {
     uint16_t total, c_hi, c_lo, length = length16(ae), q_lo = 0, q_hi;
     /* Both bounds and the total in one walk (inlined). The two quotients (length * c) / total
@@ -297,22 +335,34 @@ void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_
      * across a segment and it is computed once. With d = total << shift and c < total,
      * c << shift < d: length * (c << shift) < d * 2^16, fba_div_preinv()'s condition, and its
      * quotient by d is (length * c) / total. Everything (walk, products, quotients, interval
-     * update) is inlined into this one function, as in fba_arith_enc_uniform(): on AVR each
-     * call saved is a prologue and epilogue of pushes and pops, more than the work. */
-    total = fba_fen_interval(m->cumul, m->n, s, &c_lo, &c_hi);
+     * update) is inlined, as in fba_arith_enc_uniform(): on AVR each call saved is a prologue
+     * and epilogue of pushes and pops, more than the work. */
+    total = fba_fen_interval(t, n, s, &c_lo, &c_hi);
     if (total != rc->total)
         recip_prepare(rc, total);
     if (c_lo != 0u)
-        q_lo = fba_div_preinv_inline(mul_len16(length, (uint16_t)(c_lo * rc->pow)), rc->d,
-                                     rc->inv);
+        q_lo = scale_len16(length, (uint16_t)(c_lo * rc->pow), rc->d, rc->inv);
     if (c_hi == total) /* symbol 0: (length * total) / total = length (2^16 for 0: mod 2^16) */
         q_hi = length;
     else
-        q_hi = fba_div_preinv_inline(mul_len16(length, (uint16_t)(c_hi * rc->pow)), rc->d,
-                                     rc->inv);
-    narrow_body(ae, w, q_lo, q_hi);
+        q_hi = scale_len16(length, (uint16_t)(c_hi * rc->pow), rc->d, rc->inv);
+    narrow_loop(ae, w, q_lo, q_hi);
 }
 
+void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
+                            fba_recip_t *rc)
+{
+    adaptive_body(ae, w, m->cumul, m->n, s, rc);
+}
+
+void fba_arith_enc_adaptive_run(fba_arith_enc_t *ae, fba_bitw_t *w, const uint16_t *mem,
+                                uint16_t n, const uint16_t *syms, uint8_t count, fba_recip_t *rc)
+{
+    /* one loop around the inlined symbol step: one prologue and epilogue a segment instead of
+     * one a symbol (AVR: 18 register pushes and pops, some 100 cycles; issue 11) */
+    for (; count > 0u; count--, mem += n)
+        adaptive_body(ae, w, mem, n, *syms++, rc);
+}
 
 void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv)
 {
@@ -337,12 +387,12 @@ void fba_arith_enc_uniform(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t nsh, uin
     uint16_t q_lo = 0, q_hi;
     /* length * c for length 2^16 (length16() 0) is c << 16: u1 = c, u0 = 0 */
     if (c_lo != 0u)
-        q_lo = fba_div_preinv_inline(mul_len16(length, c_lo), d, inv);
+        q_lo = scale_len16(length, c_lo, d, inv);
     /* s = 0: c_hi = n, and (length * n) / n = length (2^16 for 0: q_hi goes mod 2^16) */
     if (s == 0u)
         q_hi = length;
     else
-        q_hi = fba_div_preinv_inline(mul_len16(length, c_hi), d, inv);
+        q_hi = scale_len16(length, c_hi, d, inv);
     narrow_body(ae, w, q_lo, q_hi);
 }
 

@@ -313,7 +313,18 @@ void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t foll
         coded_bits_watched(w, bits, n, follow);
         return;
     }
-    if (follow > 0u) {
+    if (follow > 0u && (uint8_t)((uint8_t)follow + (uint8_t)n) <= 16u) {
+        /* all in one piece of follow + n bits: the first bit, its follow opposites, the other
+         * n - 1 bits (the adaptive symbols' usual case: one piece_out() instead of two). The
+         * line-up moves the rest right one bit per opposite (follow is small: a few steps) */
+        uint16_t first = (uint16_t)(bits & 0x8000u), opp = (uint16_t)(first ^ 0x8000u);
+        uint16_t v = (uint16_t)(bits << 1);
+        uint8_t j;
+        for (j = (uint8_t)follow; j > 0u; j--)
+            v = (uint16_t)((v >> 1) | opp);
+        bits = (uint16_t)((v >> 1) | first);
+        n += (unsigned)follow;
+    } else if (follow > 0u) {
         /* the first bit and its follow opposites as one piece of follow + 1 bits: 1 0...0 or
          * 0 1...1 (coded_piece() keeps the high k bits) */
         uint16_t first = (uint16_t)(bits & 0x8000u);

@@ -774,22 +774,26 @@ static const uint8_t ll_bits_tab[PEPFAP_MASK_BYTES] PEPFAP_FLASH = {
     0xFC, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
 
 /* The inter symbols of the low-level segment (write_ll_segment()): each FAP's model follows the
- * one before in mem. Returns the clamped count, or -1 as encode_pass(). */
+ * one before in mem. When all models have the same size (no range tables: the usual case) the
+ * symbols are found first and then coded in one fba_arith_enc_adaptive_run() (one call, not
+ * one a symbol: issue 11); else each is coded as it is found. syms: room for the symbols (one
+ * word per low-level FAP). Returns the clamped count, or -1 as encode_pass(). */
 #if defined(__GNUC__)
 __attribute__((noinline)) /* its own small frame: inlined into encode_pass(), its locals lay past
                            * Y+63, where every access costs two more instructions (AVR) */
 #endif
 static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
                             unsigned nudged, int nudge, fba_arith_enc_t *ae, fba_bitw_t *w,
-                            uint16_t *mem, uint16_t *recon_next)
+                            uint16_t *mem, uint16_t *recon_next, uint16_t *syms)
 {
     unsigned k;
-    uint8_t i; /* FAP index < 68: 8-bit arithmetic in the mask walk (AVR) */
+    uint8_t i, count = 0; /* FAP index < 68: 8-bit arithmetic in the mask walk (AVR) */
     uint16_t sym;
     int16_t next, min, max;
     fba_model_t m;
     inter_seg_t seg; /* what the symbols share (code_ll()) */
     int fixed = enc->cfg.ranges == NULL; /* every FAP the same inter range (inter_range()) */
+    uint16_t *mem0 = mem;
     const pepfap_fba_enc_fap_t *tab = bounds_table(enc);
     seg.rc.total = 0;
     seg.have_range = 0;
@@ -808,14 +812,35 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
             }
             if (!code_ll(enc, tab, f->value[i], i, i == nudged ? nudge : 0, min, max, &seg, &sym, &next))
                 return -1;
+            if (recon_next)
+                recon_next[2u * i] = (uint16_t)next;
+            if (fixed) {
+                syms[count++] = sym;
+                continue;
+            }
             m.cumul = mem;
             mem += m.n;
             fba_arith_enc_adaptive(ae, w, &m, sym, &seg.rc);
-            if (recon_next)
-                recon_next[2u * i] = (uint16_t)next;
         }
     }
+    if (fixed)
+        fba_arith_enc_adaptive_run(ae, w, mem0, m.n, syms, count, &seg.rc);
     return seg.clamped;
+}
+
+/* ll_inter_symbols() with the room for its symbols, out of line: the array is on the stack only
+ * while an inter segment is coded, not in write_ll_segment()'s frame for every frame, and not
+ * in ll_inter_symbols()' frame, whose locals it would push past Y+63 (AVR: two more
+ * instructions an access). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int ll_inter_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
+                            unsigned nudged, int nudge, fba_arith_enc_t *ae, fba_bitw_t *w,
+                            uint16_t *mem, uint16_t *recon_next)
+{
+    uint16_t syms[PEPFAP_NUM_FAPS];
+    return ll_inter_symbols(enc, f, nudged, nudge, ae, w, mem, recon_next, syms);
 }
 
 /* The low-level segment, always present. A pass that writes output leaves the new
@@ -834,7 +859,7 @@ static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     fba_arith_enc_t ae;
     fba_arith_enc_start(&ae, w);
     if (HAVE_INTER && !p->intra) {
-        clamped = ll_inter_symbols(enc, f, nudged, p->nudge, &ae, w, mem, recon_next);
+        clamped = ll_inter_segment(enc, f, nudged, p->nudge, &ae, w, mem, recon_next);
         if (clamped < 0)
             return -1;
     } else {

@@ -152,7 +152,7 @@ uint16_t fba_model_interval(const fba_model_t *m, uint16_t s, uint16_t *lo, uint
  * (node i): so one walk, from i - 1, gives prefix(i - 1) and, on the way, prefix(a) =
  * prefix(i - 1) - (the nodes above a); cumul[s] = prefix(a) + node i. For i = n (symbol 0)
  * cumul[s] is the total word. Returns the total. */
-static inline uint16_t fba_fen_interval(const uint16_t *t, uint16_t n, uint16_t s, uint16_t *lo,
+FBA_ALWAYS_INLINE uint16_t fba_fen_interval(const uint16_t *t, uint16_t n, uint16_t s, uint16_t *lo,
                                         uint16_t *hi)
 {
     uint16_t i = (uint16_t)(n - s), a, j, sum = 0, above;
@@ -281,6 +281,10 @@ typedef struct {
  * reciprocal in *rc, computed again only when the total differs from rc->total. */
 void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
                             fba_recip_t *rc);
+/* fba_arith_enc_adaptive() of count symbols syms[k] (each < n), symbol k in the model of n words
+ * at mem + k * n: the inter models of a segment that all have n symbols, in one call. */
+void fba_arith_enc_adaptive_run(fba_arith_enc_t *ae, fba_bitw_t *w, const uint16_t *mem,
+                                uint16_t n, const uint16_t *syms, uint8_t count, fba_recip_t *rc);
 /* Flush (6.3) and arm the look-ahead check (tag: see fba_bitw_segment_end). */
 void fba_arith_enc_flush(fba_arith_enc_t *ae, fba_bitw_t *w, uint8_t tag);
 
@@ -321,6 +325,103 @@ FBA_ALWAYS_INLINE uint16_t fba_div_preinv_inline(uint32_t u, uint16_t d, uint16_
     if (r >= d) /* one too low (rare) */
         q1++;
     return q1;
+}
+
+/* floor(length * c / d) for 1 <= length <= 0xFFFF, c < d, d normalised and v as in
+ * fba_div_preinv(): fba_div_preinv_inline(fba_mul16(length, c), d, v), the arithmetic encoders'
+ * per-symbol quotient (two a symbol). AVR: one inline asm block of 11 MULs, about 60 cycles
+ * where avr-gcc's code for the C below took some 120 (it spills the 32-bit temporaries and
+ * re-derives the +1 / -1 corrections in 16-bit pairs); its register use is exact, so the callers
+ * keep their values in registers. The C is the reference on every other target (and with
+ * PEPFAP_NO_AVR_ASM); tests/test_fba_perf.c checks it against the plain quotient and the AVR
+ * bench's CHECK hashes the asm. */
+FBA_ALWAYS_INLINE uint16_t fba_scale_preinv(uint16_t length, uint16_t c, uint16_t d, uint16_t v)
+{
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+    /* The C of fba_div_preinv_inline(u = length * c, d, v), step by step:
+     *   u = length * c                        (u3 u2 u1 u0; four MULs)
+     *   q = v * (u >> 16) + u                 (t3 t2 t1 t0; four MULs and a 32-bit add)
+     *   q1 = (q >> 16) + 1, q0 = (uint16_t)q  (q1 in t3 t2, q0 in t1 t0)
+     *   r = (uint16_t)u - (uint16_t)(q1 * d)  (low 16 bits of the product: three MULs; r in u1 u0,
+     *                                          u3 u2 reused for the product)
+     *   if (r > q0) { q1--; r += d; }
+     *   if (r >= d) q1++;
+     * +1 and -1 go through the carry (sec; adc / sbc with the zero register), so any registers do.
+     * MUL writes r1:r0; r1 (__zero_reg__) is cleared again before every use as zero and at the
+     * end. */
+    uint32_t u, t;
+    __asm__("mul %A[l], %A[c]\n\t"
+            "movw %A[u], r0\n\t"
+            "mul %B[l], %B[c]\n\t"
+            "movw %C[u], r0\n\t"
+            "mul %A[l], %B[c]\n\t"
+            "add %B[u], r0\n\t"
+            "adc %C[u], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[u], __zero_reg__\n\t"
+            "mul %B[l], %A[c]\n\t"
+            "add %B[u], r0\n\t"
+            "adc %C[u], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[u], __zero_reg__\n\t"
+            /* t = v * (u3 u2) */
+            "mul %A[v], %C[u]\n\t"
+            "movw %A[t], r0\n\t"
+            "mul %B[v], %D[u]\n\t"
+            "movw %C[t], r0\n\t"
+            "mul %A[v], %D[u]\n\t"
+            "add %B[t], r0\n\t"
+            "adc %C[t], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[t], __zero_reg__\n\t"
+            "mul %B[v], %C[u]\n\t"
+            "add %B[t], r0\n\t"
+            "adc %C[t], r1\n\t"
+            "clr __zero_reg__\n\t"
+            "adc %D[t], __zero_reg__\n\t"
+            /* t += u; q1 = t3 t2 + 1 */
+            "add %A[t], %A[u]\n\t"
+            "adc %B[t], %B[u]\n\t"
+            "adc %C[t], %C[u]\n\t"
+            "adc %D[t], %D[u]\n\t"
+            "sec\n\t"
+            "adc %C[t], __zero_reg__\n\t"
+            "adc %D[t], __zero_reg__\n\t"
+            /* u3 u2 = (uint16_t)(q1 * d) */
+            "mul %C[t], %A[d]\n\t"
+            "movw %C[u], r0\n\t"
+            "mul %C[t], %B[d]\n\t"
+            "add %D[u], r0\n\t"
+            "mul %D[t], %A[d]\n\t"
+            "add %D[u], r0\n\t"
+            "clr __zero_reg__\n\t"
+            /* r = u1 u0 - u3 u2 */
+            "sub %A[u], %C[u]\n\t"
+            "sbc %B[u], %D[u]\n\t"
+            /* r > q0 (q0 < r: carry): q1--, r += d */
+            "cp %A[t], %A[u]\n\t"
+            "cpc %B[t], %B[u]\n\t"
+            "brcc 1f\n\t"
+            "sec\n\t"
+            "sbc %C[t], __zero_reg__\n\t"
+            "sbc %D[t], __zero_reg__\n\t"
+            "add %A[u], %A[d]\n\t"
+            "adc %B[u], %B[d]\n"
+            "1:\n\t"
+            /* r >= d (no carry): q1++ */
+            "cp %A[u], %A[d]\n\t"
+            "cpc %B[u], %B[d]\n\t"
+            "brcs 2f\n\t"
+            "sec\n\t"
+            "adc %C[t], __zero_reg__\n\t"
+            "adc %D[t], __zero_reg__\n"
+            "2:"
+            : [u] "=&r"(u), [t] "=&r"(t)
+            : [l] "r"(length), [c] "r"(c), [d] "r"(d), [v] "r"(v));
+    return (uint16_t)(t >> 16);
+#else
+    return fba_div_preinv_inline(fba_mul16(length, c), d, v);
+#endif
 }
 
 /* fba_arith_enc_symbol() of symbol s (< n) of the uniform model of fba_uniform_prepare(n). */

@@ -376,6 +376,107 @@ static void adaptive_coder_with_shared_reciprocal(void **state)
     }
 }
 
+/* fba_scale_preinv() (AVR: inline asm; here its C) against the plain quotient length * c / total,
+ * for every total the models allow (1 .. 16383) normalised as fba_arith_enc_adaptive() does it
+ * (d = total << shift with bit 15 set, c << shift), at the edges of length and c and at random
+ * points between. */
+static void scale_preinv_matches_division(void **state)
+{
+    uint32_t total;
+    unsigned k, j, checks = 0;
+    (void)state;
+    for (total = 1; total <= 16383u; total++) {
+        uint8_t shift = 0;
+        uint16_t d, v;
+        uint32_t lens[12], cs[6];
+        while ((total << shift) < 0x8000u)
+            shift++;
+        d = (uint16_t)(total << shift);
+        v = (uint16_t)(0xFFFFFFFFul / d - 0x10000ul);
+        lens[0] = 1u;
+        lens[1] = 2u;
+        lens[2] = total > 1u ? total - 1u : 1u;
+        lens[3] = total;
+        lens[4] = total + 1u;
+        lens[5] = 0x7FFFu;
+        lens[6] = 0x8000u;
+        lens[7] = 0xFFFFu;
+        for (k = 8; k < 12u; k++)
+            lens[k] = 1u + rnd() % 0xFFFFu;
+        cs[0] = 0;
+        cs[1] = 1u % total;
+        cs[2] = total - 1u;
+        for (k = 3; k < 6u; k++)
+            cs[k] = rnd() % total;
+        for (k = 0; k < 12u; k++)
+            for (j = 0; j < 6u; j++, checks++)
+                assert_int_equal(fba_scale_preinv((uint16_t)lens[k], (uint16_t)(cs[j] << shift), d, v),
+                                 lens[k] * cs[j] / total);
+    }
+    assert_true(checks > 1000000u);
+}
+
+/* fba_arith_enc_adaptive_run() (the INTER encoder's low-level segment: all models of one size,
+ * one after the other in one array, one symbol each per frame, then all updated) against the
+ * reference symbol by symbol: the interval after every frame and the bytes at the end; model
+ * sizes from 1 to the largest, skewed symbols (long pending and zero runs), totals up to the
+ * 16383 limit and through halvings. */
+static void adaptive_run_matches_reference(void **state)
+{
+    enum { CAP = 8192, NMOD = 8, NFRAMES = 300 };
+    static uint8_t a[CAP], b[CAP];
+    static uint16_t mem[NMOD * FBA_MODEL_MAX_SYMBOLS];
+    unsigned trial, k, j;
+    (void)state;
+    for (trial = 0; trial < 40u; trial++) {
+        uint16_t n = (uint16_t)(trial == 0u ? 1u : trial == 1u ? FBA_MODEL_MAX_SYMBOLS
+                                : 1u + rnd() % (trial % 3u == 0u ? 8u : trial % 3u == 1u ? 400u : FBA_MODEL_MAX_SYMBOLS));
+        uint16_t syms[NMOD];
+        fba_model_t m[NMOD];
+        fba_bitw_t wa, wb;
+        fba_arith_enc_t ae;
+        fba_recip_t rc;
+        ref_ae_t re;
+        for (j = 0; j < NMOD; j++) {
+            fba_model_bind(&m[j], mem + j * n, n);
+            if (trial % 5u == 2u) /* near the halving */
+                for (k = n; k < 16383u - 20u; k++)
+                    fba_model_update(&m[j], (uint16_t)(rnd() % n));
+        }
+        fba_bitw_init(&wa, a, CAP, 0, 0, 0);
+        fba_bitw_init(&wb, b, CAP, 0, 0, 0);
+        fba_arith_enc_start(&ae, &wa);
+        rc.total = 0;
+        re.low = 0;
+        re.high = FBA_TOP;
+        re.pending = 0;
+        fba_bitw_segment_start(&wb);
+        for (k = 0; k < NFRAMES && wb.len + 64u < CAP; k++) {
+            for (j = 0; j < NMOD; j++) {
+                uint32_t r = rnd();
+                syms[j] = (uint16_t)((r & 7u) == 0u ? (r >> 3) % n
+                                     : (r & 7u) == 1u ? 0u
+                                     : (r & 7u) == 2u ? n - 1u
+                                     : (trial & 8u) ? n / 2u : (n / 2u + (r >> 3) % 3u) % n);
+                ref_symbol(&re, &wb, &m[j], syms[j]);
+            }
+            fba_arith_enc_adaptive_run(&ae, &wa, mem, n, syms, NMOD, &rc);
+            assert_int_equal(ae.low, re.low);
+            assert_int_equal(ae.high, re.high);
+            assert_int_equal(ae.pending, re.pending);
+            for (j = 0; j < NMOD; j++)
+                fba_model_update(&m[j], syms[(j + k) % NMOD]);
+        }
+        fba_arith_enc_flush(&ae, &wa, 0);
+        ref_flush(&re, &wb);
+        assert_false(wa.overflow);
+        assert_int_equal(wa.len, wb.len);
+        assert_memory_equal(a, b, wa.len);
+        assert_int_equal(wa.nacc, wb.nacc);
+        assert_int_equal(wa.acc, wb.acc);
+    }
+}
+
 /* raw_bits writes aligned bytes whole when no window is open: the same bits as one at a time,
  * from every starting alignment, with and without a window and the CRC. */
 static void raw_bits_match_single_bits(void **state)
@@ -893,6 +994,8 @@ int main(void)
         cmocka_unit_test(inter_stream_independent_of_sizing_and_buffers),
         cmocka_unit_test(model_total_word_matches_reference),
         cmocka_unit_test(adaptive_coder_with_shared_reciprocal),
+        cmocka_unit_test(scale_preinv_matches_division),
+        cmocka_unit_test(adaptive_run_matches_reference),
         cmocka_unit_test(fen_inline_steps_match_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
