@@ -773,6 +773,92 @@ static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
 static const uint8_t ll_bits_tab[PEPFAP_MASK_BYTES] PEPFAP_FLASH = {
     0xFC, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
 
+/* The inter level of a value x clamped to [imin * step, imax * step] (code_ll()'s first part) for
+ * steps up to 2, in 16 bits: |x| <= 3720 after the clamp. *clamped counts a clamp. */
+ENC_INLINE int16_t level_small(int32_t x, int16_t prev, uint16_t step, int16_t imin, int16_t imax,
+                               uint8_t *clamped)
+{
+    int16_t v;
+    if (step == 2u) {
+        imin = (int16_t)(imin * 2);
+        imax = (int16_t)(imax * 2);
+    }
+    if (x < imin) {
+        v = imin;
+        (*clamped)++;
+    } else if (x > imax) {
+        v = imax;
+        (*clamped)++;
+    } else {
+        v = (int16_t)x;
+    }
+    if (step == 2u) { /* quant(v - 2 prev, 2) as inter_level() */
+        uint16_t mag;
+        v = (int16_t)(v - (int16_t)(prev * 2));
+        mag = (uint16_t)(v < 0 ? -v : v);
+        mag = mag <= 1u ? 0u : (uint16_t)((uint16_t)(mag + 1u) >> 1);
+        return v < 0 ? (int16_t)-(int16_t)mag : (int16_t)mag;
+    }
+    return (int16_t)(v - prev);
+}
+
+/* code_ll() for every masked low-level FAP in the usual setup (no range tables, the speed table,
+ * no PEPFAP_FBA_FREE_INTER: bounds_table() not NULL, every FAP the inter range [min, max]): the
+ * same values in plain locals, the symbols to syms[], the new reconstructions to recon_next
+ * (NULL: not kept). Out of line with few live values, so that avr-gcc keeps them in registers
+ * (issue 11: code_ll() inside ll_inter_symbols() spilled a dozen to the stack, some 150 cycles a
+ * FAP). Returns the number of symbols (*clamped += the clamped values), -1 where code_ll()
+ * fails, or -2 for a reconstruction outside the intra range (never: the caller takes
+ * code_ll()). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int ll_fast_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned nudged,
+                           int nudge, int16_t min, int16_t max, uint16_t *recon_next,
+                           uint16_t *syms, uint8_t *clamped)
+{
+    const uint16_t *recon = enc->work + WS_RECON;
+    unsigned k, fq = enc->cfg.fap_quant;
+    uint8_t i, count = 0;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
+        uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
+        for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+            int16_t prev, imin, imax, level;
+            uint16_t step, n;
+            if (!(bits & 1u))
+                continue;
+            prev = pepfap_i16_from_u16(recon[2u * i]);
+            if (prev < -(int16_t)(FBA_MODEL_MAX_SYMBOLS / 2u) || prev > (int16_t)(FBA_MODEL_MAX_SYMBOLS / 2u))
+                return -2;
+            step = ll_step(i, fq);
+            n = (uint16_t)(enc->table[i - FBA_FIRST_LL].nsh & 0x0FFFu); /* inter_bounds() */
+            imin = (int16_t)-(int16_t)(n >> 1);
+            imax = (int16_t)(imin + (int16_t)(n - 1u));
+            if (step <= 2u) {
+                level = level_small(f->value[i], prev, step, imin, imax, clamped);
+            } else { /* code_ll()'s general clamp and quantiser */
+                int32_t x = f->value[i], lo = mul_levels(imin, step), hi = mul_levels(imax, step);
+                if (x < lo) {
+                    x = lo;
+                    (*clamped)++;
+                } else if (x > hi) {
+                    x = hi;
+                    (*clamped)++;
+                }
+                level = (int16_t)inter_level(x, prev, step, 1);
+            }
+            if (i == nudged)
+                level = (int16_t)(level + nudge);
+            if (level < min || level > max || (int16_t)(prev + level) < imin || (int16_t)(prev + level) > imax)
+                return -1;
+            syms[count++] = (uint16_t)(level - min);
+            if (recon_next)
+                recon_next[2u * i] = (uint16_t)(prev + level);
+        }
+    }
+    return count;
+}
+
 /* The inter symbols of the low-level segment (write_ll_segment()): each FAP's model follows the
  * one before in mem. When all models have the same size (no range tables: the usual case) the
  * symbols are found first and then coded in one fba_arith_enc_adaptive_run() (one call, not
@@ -801,6 +887,16 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     /* an inter frame is of the INTER profile: the built-in range does not depend on the FAP */
     inter_range(enc, FBA_FIRST_LL, &seg, &min, &max);
     m.n = range_n(min, max);
+    if (fixed && tab) {
+        int r = ll_fast_symbols(enc, f, nudged, nudge, min, max, recon_next, syms, &seg.clamped);
+        if (r == -1)
+            return -1;
+        if (r >= 0) {
+            fba_arith_enc_adaptive_run(ae, w, mem0, m.n, syms, (uint8_t)r, &seg.rc);
+            return seg.clamped;
+        }
+        seg.clamped = 0; /* -2: the general loop below, from the start */
+    }
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
         for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {

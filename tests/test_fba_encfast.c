@@ -267,6 +267,58 @@ static void speed_table_changes_no_byte(void **state)
     assert_true(frames > 1000u);
 }
 
+/* Long smooth walks in the INTER profile with the built-in ranges (the inter frames' fast
+ * symbol loop, ll_fast_symbols(), with the table; code_ll() without): the same bytes, clamp
+ * counts and events, for every fap_quant class (steps 0, 1, 2 and above), with values that
+ * leave the inter range at times (escapes) and the intra range (clamps). */
+static void speed_table_inter_walks(void **state)
+{
+    static const uint8_t quants[] = {0, 1, 2, 3, 8, 31};
+    static uint16_t work_a[20000], work_b[20000];
+    static pepfap_fba_enc_fap_t table[PEPFAP_FBA_ENC_TABLE_ENTRIES];
+    unsigned q, k, i, inter = 0;
+    (void)state;
+    for (q = 0; q < sizeof quants; q++) {
+        pepfap_fba_config_t cfg;
+        pepfap_fba_enc_t a, b;
+        pepfap_fap_frame_t f;
+        uint8_t out_a[PEPFAP_FBA_END_BYTES_MAX], out_b[PEPFAP_FBA_END_BYTES_MAX];
+        size_t la, lb;
+        pepfap_fba_config_default(&cfg);
+        cfg.profile = PEPFAP_FBA_INTER;
+        cfg.fap_quant = quants[q];
+        cfg.intra_period = (uint16_t)(q % 2u ? 0u : 50u);
+        assert_int_equal(pepfap_fba_enc_init(&a, &cfg, work_a, 20000), PEPFAP_OK);
+        assert_int_equal(pepfap_fba_enc_init(&b, &cfg, work_b, 20000), PEPFAP_OK);
+        assert_int_equal(pepfap_fba_enc_set_table(&b, table, PEPFAP_FBA_ENC_TABLE_ENTRIES), PEPFAP_OK);
+        random_frame(&f, 0);
+        for (k = 0; k < 400u; k++) {
+            pepfap_err_t ea, eb;
+            for (i = 0; i < PEPFAP_NUM_FAPS; i++) {
+                uint32_t r = next_rand();
+                uint32_t qp = (uint32_t)(i < 48u ? 2u : 1u) * (quants[q] ? quants[q] : 1u);
+                /* mostly a few steps, now and then a jump past the inter range or the limits */
+                int32_t d = (r & 31u) == 0u ? (int32_t)(r >> 8 & 0xFFFFu) - 32768
+                                            : (int32_t)((r >> 8) % (9u * qp)) - (int32_t)(4u * qp);
+                f.value[i] += d;
+                if (f.value[i] > 2 * 1860 * 512 || f.value[i] < -2 * 1860 * 512)
+                    f.value[i] = 0;
+            }
+            ea = pepfap_fba_enc_frame(&a, &f, out_a, sizeof out_a, &la);
+            eb = pepfap_fba_enc_frame(&b, &f, out_b, sizeof out_b, &lb);
+            assert_int_equal(ea, eb);
+            assert_true(ea >= 0);
+            assert_int_equal(la, lb);
+            assert_memory_equal(out_a, out_b, la);
+            assert_int_equal(a.last_events, b.last_events);
+            assert_int_equal(a.last_clamped, b.last_clamped);
+            if (!(a.last_events & PEPFAP_FBA_EV_INTRA))
+                inter++;
+        }
+    }
+    assert_true(inter > 1000u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -274,6 +326,7 @@ int main(void)
         cmocka_unit_test(uniform_symbols_match_plain_coder),
         cmocka_unit_test(quant_small_matches_quant),
         cmocka_unit_test(speed_table_changes_no_byte),
+        cmocka_unit_test(speed_table_inter_walks),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
