@@ -1054,6 +1054,39 @@ static void count_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     }
 }
 
+/* apply_ll_models() of an inter frame whose models all have n symbols (no range tables): the
+ * same steps with plain locals, out of line (as ll_fast_symbols(): issue 11, some 60 cycles a
+ * FAP less on AVR). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void apply_inter_fixed(uint16_t *recon, const uint8_t *mask, uint16_t *mem, uint16_t n,
+                              int16_t min)
+{
+    unsigned k;
+    uint8_t i;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
+        uint8_t bits = (uint8_t)(mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
+        for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+            uint16_t *r, s;
+            if (!(bits & 1u))
+                continue;
+            r = recon + 2u * i;
+            s = (uint16_t)((uint16_t)(r[WS_RECON_NEXT] - r[0]) - (uint16_t)min); /* mod 2^16 */
+            r[0] = r[WS_RECON_NEXT];
+            if (mem[n - 1u] != FBA_MAX_FREQ) { /* the update inlined, no halving due */
+                fba_fen_add(mem, n, s);
+            } else {
+                fba_model_t m;
+                m.cumul = mem;
+                m.n = n;
+                fba_model_update(&m, s);
+            }
+            mem += n;
+        }
+    }
+}
+
 /* Low-level FAPs of a committed frame (INTER profile): the last pass (it wrote the output) left
  * the new reconstruction in levels beside the old one; the inter symbol is their difference
  * minus the range's min. Intra: the models start again. The mask is walked byte by byte as in
@@ -1074,7 +1107,8 @@ static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
     seg.have_range = 0;
     if (fixed) {
         inter_range(enc, FBA_FIRST_LL, &seg, &min, &max);
-        n = range_n(min, max);
+        apply_inter_fixed(enc->work + WS_RECON, f->mask, mem, range_n(min, max), min);
+        return;
     }
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));

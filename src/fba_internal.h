@@ -180,7 +180,7 @@ void fba_model_update(fba_model_t *m, uint16_t s);
  * halving due): freq[s] += 1, every node below n that covers index n - s (i + lowbit(i) is
  * (i | (i - 1)) + 1), then the total word. Inlined into the encoder's commit loop (fba_enc.c),
  * where the call cost more than the walk (AVR). */
-static inline void fba_fen_add(uint16_t *t, uint16_t n, uint16_t s)
+FBA_ALWAYS_INLINE void fba_fen_add(uint16_t *t, uint16_t n, uint16_t s)
 {
     uint16_t i;
     for (i = (uint16_t)(n - s); i < n; i = (uint16_t)((i | (uint16_t)(i - 1u)) + 1u))
