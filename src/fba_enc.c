@@ -817,7 +817,11 @@ static int ll_fast_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
                            int nudge, int16_t min, int16_t max, uint16_t *recon_next,
                            uint16_t *syms, uint8_t *clamped)
 {
+    /* the pointers in locals: the stores below could alias them, and avr-gcc would load them
+     * again for every FAP */
     const uint16_t *recon = enc->work + WS_RECON;
+    const pepfap_fba_enc_fap_t *tab = enc->table;
+    const int32_t *value = f->value;
     unsigned k, fq = enc->cfg.fap_quant;
     uint8_t i, count = 0;
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
@@ -831,13 +835,13 @@ static int ll_fast_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t
             if (prev < -(int16_t)(FBA_MODEL_MAX_SYMBOLS / 2u) || prev > (int16_t)(FBA_MODEL_MAX_SYMBOLS / 2u))
                 return -2;
             step = ll_step(i, fq);
-            n = (uint16_t)(enc->table[i - FBA_FIRST_LL].nsh & 0x0FFFu); /* inter_bounds() */
+            n = (uint16_t)(tab[i - FBA_FIRST_LL].nsh & 0x0FFFu); /* inter_bounds() */
             imin = (int16_t)-(int16_t)(n >> 1);
             imax = (int16_t)(imin + (int16_t)(n - 1u));
             if (step <= 2u) {
-                level = level_small(f->value[i], prev, step, imin, imax, clamped);
+                level = level_small(value[i], prev, step, imin, imax, clamped);
             } else { /* code_ll()'s general clamp and quantiser */
-                int32_t x = f->value[i], lo = mul_levels(imin, step), hi = mul_levels(imax, step);
+                int32_t x = value[i], lo = mul_levels(imin, step), hi = mul_levels(imax, step);
                 if (x < lo) {
                     x = lo;
                     (*clamped)++;
