@@ -239,7 +239,7 @@ FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
         n++;
     }
     if (n > 0u) {
-        fba_bitw_coded_bits(w, out, n, ae->pending);
+        fba_bitw_coded_bits_inline(w, out, n, ae->pending);
         ae->pending = 0;
     }
     while ((low & 0x4000u) != 0u && (high & 0x4000u) == 0u) {
@@ -359,9 +359,13 @@ void fba_arith_enc_adaptive_run(fba_arith_enc_t *ae, fba_bitw_t *w, const uint16
                                 uint16_t n, const uint16_t *syms, uint8_t count, fba_recip_t *rc)
 {
     /* one loop around the inlined symbol step: one prologue and epilogue a segment instead of
-     * one a symbol (AVR: 18 register pushes and pops, some 100 cycles; issue 11) */
+     * one a symbol (AVR: 18 register pushes and pops, some 100 cycles; issue 11). The coder's
+     * registers in a local copy: the bit writer's calls cannot reach it, so avr-gcc keeps it in
+     * registers instead of storing and loading it around every call. */
+    fba_arith_enc_t st = *ae;
     for (; count > 0u; count--, mem += n)
-        adaptive_body(ae, w, mem, n, *syms++, rc);
+        adaptive_body(&st, w, mem, n, *syms++, rc);
+    *ae = st;
 }
 
 void fba_uniform_prepare(uint16_t n, uint16_t *nsh, uint16_t *inv)

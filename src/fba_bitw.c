@@ -269,7 +269,7 @@ FBA_HOT_INLINE void coded_piece_body(fba_bitw_t *w, uint16_t bits, uint8_t k)
     piece_out(w, bits, k);
 }
 
-static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
+void fba_bitw_coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
 {
     coded_piece_body(w, bits, k);
 }
@@ -277,7 +277,7 @@ static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
 /* The INTER profile's inter symbols end here once per symbol with bits: the body inlined
  * there (AVR: the call's pushes and pops); an INTRA_ONLY firmware keeps the call (flash). */
 #if defined(PEPFAP_FBA_ENC_INTRA_ONLY) && PEPFAP_FBA_ENC_INTRA_ONLY
-#define coded_piece_last coded_piece
+#define coded_piece_last fba_bitw_coded_piece
 #else
 #define coded_piece_last coded_piece_body
 #endif
@@ -297,7 +297,7 @@ static void raw_piece(fba_bitw_t *w, uint16_t value, uint8_t n)
      * merge in flash. The run is only read inside a segment, raw fields lie between segments. */
     {
         uint8_t run = w->zero_run;
-        coded_piece(w, bits, n);
+        fba_bitw_coded_piece(w, bits, n);
         w->zero_run = run;
     }
 }
@@ -329,10 +329,10 @@ void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t foll
          * 0 1...1 (coded_piece() keeps the high k bits) */
         uint16_t first = (uint16_t)(bits & 0x8000u);
         if (follow <= 15u) {
-            coded_piece(w, first ? 0x8000u : 0x7FFFu, (uint8_t)(follow + 1u));
+            fba_bitw_coded_piece(w, first ? 0x8000u : 0x7FFFu, (uint8_t)(follow + 1u));
         } else {
-            coded_piece(w, first, 1u);
-            coded_piece(w, first ? 0u : 0xFFFFu, (uint8_t)follow);
+            fba_bitw_coded_piece(w, first, 1u);
+            fba_bitw_coded_piece(w, first ? 0u : 0xFFFFu, (uint8_t)follow);
         }
         if (--n == 0u)
             return;

@@ -233,6 +233,34 @@ void fba_bitw_coded_follow(fba_bitw_t *w, unsigned bit, uint32_t follow);
 /* The n (1..16) high bits of `bits` MSB first as coded bits, the first one followed by `follow`
  * copies of its opposite: the arithmetic coder's run of shifted-out bits. */
 void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t follow);
+/* fba_bitw_coded_bits() of k (1..16) bits with no owed opposites, for a call that cannot stuff
+ * (zero_run + k <= 22) with no look-ahead window open: the piece writer itself. */
+void fba_bitw_coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k);
+/* fba_bitw_coded_bits(w, bits, n, follow), n >= 1, with its usual case decided inline (the
+ * adaptive coder's loop, fba_arith_enc.c: AVR, the general function's register pushes and its
+ * 32-bit tests of follow cost more than the piece): when the first bit, its follow opposites and
+ * the other n - 1 bits fit one piece that cannot stuff and no window is open, they are lined up
+ * here and go to fba_bitw_coded_piece(); anything else to fba_bitw_coded_bits(). */
+FBA_ALWAYS_INLINE void fba_bitw_coded_bits_inline(fba_bitw_t *w, uint16_t bits, uint8_t n,
+                                                  uint32_t follow)
+{
+    uint8_t f8 = (uint8_t)follow, k;
+    if ((follow >> 4) == 0u && w->watch == 0u) {
+        k = (uint8_t)(n + f8); /* n + follow <= 31 */
+        if (k <= 16u && (uint8_t)(w->zero_run + k) <= FBA_STUFF_RUN) {
+            if (f8 > 0u) { /* b1, then follow times !b1, then bits 2..n: the rest moved right */
+                uint16_t first = (uint16_t)(bits & 0x8000u), opp = (uint16_t)(first ^ 0x8000u);
+                uint16_t v = (uint16_t)(bits << 1);
+                for (; f8 > 0u; f8--)
+                    v = (uint16_t)((v >> 1) | opp);
+                bits = (uint16_t)((v >> 1) | first);
+            }
+            fba_bitw_coded_piece(w, bits, k);
+            return;
+        }
+    }
+    fba_bitw_coded_bits(w, bits, n, follow);
+}
 /* Start of a segment: the filter's zero run restarts at 0. */
 void fba_bitw_segment_start(fba_bitw_t *w);
 /* End of a segment (after the flush): arms the look-ahead check for the bits that follow; `tag`
