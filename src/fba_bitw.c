@@ -269,7 +269,7 @@ FBA_HOT_INLINE void coded_piece_body(fba_bitw_t *w, uint16_t bits, uint8_t k)
     piece_out(w, bits, k);
 }
 
-static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
+void fba_bitw_coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
 {
     coded_piece_body(w, bits, k);
 }
@@ -277,7 +277,7 @@ static void coded_piece(fba_bitw_t *w, uint16_t bits, uint8_t k)
 /* The INTER profile's inter symbols end here once per symbol with bits: the body inlined
  * there (AVR: the call's pushes and pops); an INTRA_ONLY firmware keeps the call (flash). */
 #if defined(PEPFAP_FBA_ENC_INTRA_ONLY) && PEPFAP_FBA_ENC_INTRA_ONLY
-#define coded_piece_last coded_piece
+#define coded_piece_last fba_bitw_coded_piece
 #else
 #define coded_piece_last coded_piece_body
 #endif
@@ -297,7 +297,7 @@ static void raw_piece(fba_bitw_t *w, uint16_t value, uint8_t n)
      * merge in flash. The run is only read inside a segment, raw fields lie between segments. */
     {
         uint8_t run = w->zero_run;
-        coded_piece(w, bits, n);
+        fba_bitw_coded_piece(w, bits, n);
         w->zero_run = run;
     }
 }
@@ -313,15 +313,26 @@ void fba_bitw_coded_bits(fba_bitw_t *w, uint16_t bits, unsigned n, uint32_t foll
         coded_bits_watched(w, bits, n, follow);
         return;
     }
-    if (follow > 0u) {
+    if (follow > 0u && (uint8_t)((uint8_t)follow + (uint8_t)n) <= 16u) {
+        /* all in one piece of follow + n bits: the first bit, its follow opposites, the other
+         * n - 1 bits (the adaptive symbols' usual case: one piece_out() instead of two). The
+         * line-up moves the rest right one bit per opposite (follow is small: a few steps) */
+        uint16_t first = (uint16_t)(bits & 0x8000u), opp = (uint16_t)(first ^ 0x8000u);
+        uint16_t v = (uint16_t)(bits << 1);
+        uint8_t j;
+        for (j = (uint8_t)follow; j > 0u; j--)
+            v = (uint16_t)((v >> 1) | opp);
+        bits = (uint16_t)((v >> 1) | first);
+        n += (unsigned)follow;
+    } else if (follow > 0u) {
         /* the first bit and its follow opposites as one piece of follow + 1 bits: 1 0...0 or
          * 0 1...1 (coded_piece() keeps the high k bits) */
         uint16_t first = (uint16_t)(bits & 0x8000u);
         if (follow <= 15u) {
-            coded_piece(w, first ? 0x8000u : 0x7FFFu, (uint8_t)(follow + 1u));
+            fba_bitw_coded_piece(w, first ? 0x8000u : 0x7FFFu, (uint8_t)(follow + 1u));
         } else {
-            coded_piece(w, first, 1u);
-            coded_piece(w, first ? 0u : 0xFFFFu, (uint8_t)follow);
+            fba_bitw_coded_piece(w, first, 1u);
+            fba_bitw_coded_piece(w, first ? 0u : 0xFFFFu, (uint8_t)follow);
         }
         if (--n == 0u)
             return;

@@ -771,23 +771,117 @@ static int ll_symbol(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
 static const uint8_t ll_bits_tab[PEPFAP_MASK_BYTES] PEPFAP_FLASH = {
     0xFC, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
 
+/* The inter level of a value x clamped to [imin * step, imax * step] (code_ll()'s first part) for
+ * steps up to 2, in 16 bits: |x| <= 3720 after the clamp. *clamped counts a clamp. */
+ENC_INLINE int16_t level_small(int32_t x, int16_t prev, uint16_t step, int16_t imin, int16_t imax,
+                               uint8_t *clamped)
+{
+    int16_t v;
+    if (step == 2u) {
+        imin = (int16_t)(imin * 2);
+        imax = (int16_t)(imax * 2);
+    }
+    if (x < imin) {
+        v = imin;
+        (*clamped)++;
+    } else if (x > imax) {
+        v = imax;
+        (*clamped)++;
+    } else {
+        v = (int16_t)x;
+    }
+    if (step == 2u) { /* quant(v - 2 prev, 2) as inter_level() */
+        uint16_t mag;
+        v = (int16_t)(v - (int16_t)(prev * 2));
+        mag = (uint16_t)(v < 0 ? -v : v);
+        mag = mag <= 1u ? 0u : (uint16_t)((uint16_t)(mag + 1u) >> 1);
+        return v < 0 ? (int16_t)-(int16_t)mag : (int16_t)mag;
+    }
+    return (int16_t)(v - prev);
+}
+
+/* code_ll() for every masked low-level FAP in the usual setup (no range tables, the speed table,
+ * no PEPFAP_FBA_FREE_INTER: bounds_table() not NULL, every FAP the inter range [min, max]): the
+ * same values in plain locals, the symbols to syms[], the new reconstructions to recon_next
+ * (NULL: not kept). Out of line with few live values, so that avr-gcc keeps them in registers
+ * (issue 11: code_ll() inside ll_inter_symbols() spilled a dozen to the stack, some 150 cycles a
+ * FAP). Returns the number of symbols (*clamped += the clamped values), -1 where code_ll()
+ * fails, or -2 for a reconstruction outside the intra range (never: the caller takes
+ * code_ll()). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int ll_fast_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, unsigned nudged,
+                           int nudge, int16_t min, int16_t max, uint16_t *recon_next,
+                           uint16_t *syms, uint8_t *clamped)
+{
+    /* the pointers in locals: the stores below could alias them, and avr-gcc would load them
+     * again for every FAP */
+    const uint16_t *recon = enc->work + WS_RECON;
+    const pepfap_fba_enc_fap_t *tab = enc->table;
+    const int32_t *value = f->value;
+    unsigned k, fq = enc->cfg.fap_quant;
+    uint8_t i, count = 0;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
+        uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
+        for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+            int16_t prev, imin, imax, level;
+            uint16_t step, n;
+            if (!(bits & 1u))
+                continue;
+            prev = pepfap_i16_from_u16(recon[2u * i]);
+            if (prev < -(int16_t)(FBA_MODEL_MAX_SYMBOLS / 2u) || prev > (int16_t)(FBA_MODEL_MAX_SYMBOLS / 2u))
+                return -2;
+            step = ll_step(i, fq);
+            n = (uint16_t)(tab[i - FBA_FIRST_LL].nsh & 0x0FFFu); /* inter_bounds() */
+            imin = (int16_t)-(int16_t)(n >> 1);
+            imax = (int16_t)(imin + (int16_t)(n - 1u));
+            if (step <= 2u) {
+                level = level_small(value[i], prev, step, imin, imax, clamped);
+            } else { /* code_ll()'s general clamp and quantiser */
+                int32_t x = value[i], lo = mul_levels(imin, step), hi = mul_levels(imax, step);
+                if (x < lo) {
+                    x = lo;
+                    (*clamped)++;
+                } else if (x > hi) {
+                    x = hi;
+                    (*clamped)++;
+                }
+                level = (int16_t)inter_level(x, prev, step, 1);
+            }
+            if (i == nudged)
+                level = (int16_t)(level + nudge);
+            if (level < min || level > max || (int16_t)(prev + level) < imin || (int16_t)(prev + level) > imax)
+                return -1;
+            syms[count++] = (uint16_t)(level - min);
+            if (recon_next)
+                recon_next[2u * i] = (uint16_t)(prev + level);
+        }
+    }
+    return count;
+}
+
 /* The inter symbols of the low-level segment (write_ll_segment()): each FAP's model follows the
- * one before in mem. Returns the clamped count, or -1 as encode_pass(). */
+ * one before in mem. When all models have the same size (no range tables: the usual case) the
+ * symbols are found first and then coded in one fba_arith_enc_adaptive_run() (one call, not
+ * one a symbol: issue 11); else each is coded as it is found. syms: room for the symbols (one
+ * word per low-level FAP). Returns the clamped count, or -1 as encode_pass(). */
 #if defined(__GNUC__)
 __attribute__((noinline)) /* its own small frame: inlined into encode_pass(), its locals lay past
                            * Y+63, where every access costs two more instructions (AVR) */
 #endif
 static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
                             unsigned nudged, int nudge, fba_arith_enc_t *ae, fba_bitw_t *w,
-                            uint16_t *mem, uint16_t *recon_next)
+                            uint16_t *mem, uint16_t *recon_next, uint16_t *syms)
 {
     unsigned k;
-    uint8_t i; /* FAP index < 68: 8-bit arithmetic in the mask walk (AVR) */
+    uint8_t i, count = 0; /* FAP index < 68: 8-bit arithmetic in the mask walk (AVR) */
     uint16_t sym;
     int16_t next, min, max;
     fba_model_t m;
     inter_seg_t seg; /* what the symbols share (code_ll()) */
     int fixed = enc->cfg.ranges == NULL; /* every FAP the same inter range (inter_range()) */
+    uint16_t *mem0 = mem;
     const pepfap_fba_enc_fap_t *tab = bounds_table(enc);
     seg.rc.total = 0;
     seg.have_range = 0;
@@ -795,6 +889,16 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     /* an inter frame is of the INTER profile: the built-in range does not depend on the FAP */
     inter_range(enc, FBA_FIRST_LL, &seg, &min, &max);
     m.n = range_n(min, max);
+    if (fixed && tab) {
+        int r = ll_fast_symbols(enc, f, nudged, nudge, min, max, recon_next, syms, &seg.clamped);
+        if (r == -1)
+            return -1;
+        if (r >= 0) {
+            fba_arith_enc_adaptive_run(ae, w, mem0, m.n, syms, (uint8_t)r, &seg.rc);
+            return seg.clamped;
+        }
+        seg.clamped = 0; /* -2: the general loop below, from the start */
+    }
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
         for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
@@ -806,14 +910,35 @@ static int ll_inter_symbols(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
             }
             if (!code_ll(enc, tab, f->value[i], i, i == nudged ? nudge : 0, min, max, &seg, &sym, &next))
                 return -1;
+            if (recon_next)
+                recon_next[2u * i] = (uint16_t)next;
+            if (fixed) {
+                syms[count++] = sym;
+                continue;
+            }
             m.cumul = mem;
             mem += m.n;
             fba_arith_enc_adaptive(ae, w, &m, sym, &seg.rc);
-            if (recon_next)
-                recon_next[2u * i] = (uint16_t)next;
         }
     }
+    if (fixed)
+        fba_arith_enc_adaptive_run(ae, w, mem0, m.n, syms, count, &seg.rc);
     return seg.clamped;
+}
+
+/* ll_inter_symbols() with the room for its symbols, out of line: the array is on the stack only
+ * while an inter segment is coded, not in write_ll_segment()'s frame for every frame, and not
+ * in ll_inter_symbols()' frame, whose locals it would push past Y+63 (AVR: two more
+ * instructions an access). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int ll_inter_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
+                            unsigned nudged, int nudge, fba_arith_enc_t *ae, fba_bitw_t *w,
+                            uint16_t *mem, uint16_t *recon_next)
+{
+    uint16_t syms[PEPFAP_NUM_FAPS];
+    return ll_inter_symbols(enc, f, nudged, nudge, ae, w, mem, recon_next, syms);
 }
 
 /* The low-level segment, always present. A pass that writes output leaves the new
@@ -832,7 +957,7 @@ static int write_ll_segment(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_
     fba_arith_enc_t ae;
     fba_arith_enc_start(&ae, w);
     if (HAVE_INTER && !p->intra) {
-        clamped = ll_inter_symbols(enc, f, nudged, p->nudge, &ae, w, mem, recon_next);
+        clamped = ll_inter_segment(enc, f, nudged, p->nudge, &ae, w, mem, recon_next);
         if (clamped < 0)
             return -1;
     } else {
@@ -931,6 +1056,39 @@ static void count_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, cons
     }
 }
 
+/* apply_ll_models() of an inter frame whose models all have n symbols (no range tables): the
+ * same steps with plain locals, out of line (as ll_fast_symbols(): issue 11, some 60 cycles a
+ * FAP less on AVR). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void apply_inter_fixed(uint16_t *recon, const uint8_t *mask, uint16_t *mem, uint16_t n,
+                              int16_t min)
+{
+    unsigned k;
+    uint8_t i;
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
+        uint8_t bits = (uint8_t)(mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
+        for (i = (uint8_t)(8u * k); bits != 0u; bits = (uint8_t)(bits >> 1), i++) {
+            uint16_t *r, s;
+            if (!(bits & 1u))
+                continue;
+            r = recon + 2u * i;
+            s = (uint16_t)((uint16_t)(r[WS_RECON_NEXT] - r[0]) - (uint16_t)min); /* mod 2^16 */
+            r[0] = r[WS_RECON_NEXT];
+            if (mem[n - 1u] != FBA_MAX_FREQ) { /* the update inlined, no halving due */
+                fba_fen_add(mem, n, s);
+            } else {
+                fba_model_t m;
+                m.cumul = mem;
+                m.n = n;
+                fba_model_update(&m, s);
+            }
+            mem += n;
+        }
+    }
+}
+
 /* Low-level FAPs of a committed frame (INTER profile): the last pass (it wrote the output) left
  * the new reconstruction in levels beside the old one; the inter symbol is their difference
  * minus the range's min. Intra: the models start again. The mask is walked byte by byte as in
@@ -951,7 +1109,8 @@ static void apply_ll_models(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, 
     seg.have_range = 0;
     if (fixed) {
         inter_range(enc, FBA_FIRST_LL, &seg, &min, &max);
-        n = range_n(min, max);
+        apply_inter_fixed(enc->work + WS_RECON, f->mask, mem, range_n(min, max), min);
+        return;
     }
     for (k = 0; k < PEPFAP_MASK_BYTES; k++) {
         uint8_t bits = (uint8_t)(f->mask[k] & PEPFAP_RD_U8(&ll_bits_tab[k]));
