@@ -55,6 +55,31 @@ static uint32_t div_steps(uint32_t x, uint16_t d, uint8_t n)
     /* the halves as 16-bit variables: avr-gcc then keeps them in call-clobbered registers (the
      * 32-bit form took 8 saved registers, i.e. 8 bytes of the receiver's deepest stack) */
     uint16_t hi = (uint16_t)(x >> 16), lo = (uint16_t)x;
+#if PEPFAP_DEC_ASM
+    /* The loop below in AVR assembly (issue 11: the receiver's ranges of >= 256 levels take
+     * three of these per symbol, about 22 cycles a step as avr-gcc compiles the C, 13 here):
+     * the 32-bit shift hi:lo <<= 1 leaves the remainder's 17th bit in the carry; then
+     * "if (top || hi >= d) { hi -= d; lo |= 1; }" (lo's bit 0 is 0 after the shift: inc sets it).
+     * Same registers out for every input; n = 0 does nothing. */
+    if (n) {
+        __asm__("1:  lsl  %A1\n\t"
+                "    rol  %B1\n\t"
+                "    rol  %A0\n\t"
+                "    rol  %B0\n\t"
+                "    brcs 2f\n\t"
+                "    cp   %A0, %A3\n\t"
+                "    cpc  %B0, %B3\n\t"
+                "    brcs 3f\n\t"
+                "2:  sub  %A0, %A3\n\t"
+                "    sbc  %B0, %B3\n\t"
+                "    inc  %A1\n\t"
+                "3:  dec  %2\n\t"
+                "    brne 1b"
+                : "+r"(hi), "+r"(lo), "+r"(n)
+                : "r"(d)
+                : "cc");
+    }
+#else
     while (n--) {
         uint16_t top = hi & 0x8000u; /* the remainder's 17th bit after the shift */
         hi = (uint16_t)(hi << 1);
@@ -66,6 +91,7 @@ static uint32_t div_steps(uint32_t x, uint16_t d, uint8_t n)
             lo |= 1u;
         }
     }
+#endif
     return ((uint32_t)hi << 16) | lo; /* remainder : (dividend bits left) quotient bits */
 }
 
@@ -199,6 +225,36 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
  * outside the proven ranges (length 2^16: the first symbol after a reset; n >= 4096; registers
  * outside 0..0xFFFF or code outside [low, high]: garbage) take that general path. */
 
+/* One step of the renormalisation loop of spec 6.5 on 16-bit registers with low <= code <= high
+ * (renorm16(): then every subtraction leaves code in 0..0xFFFF and 2 * code + 1 never exceeds
+ * 0xFFFF). The quadrant tests look at the top two bits only: high < Q2 and low >= Q2 are "top bits
+ * equal", Q1 <= low, high < Q3 (with the top bits different) is "bit 14 of low set, of high
+ * clear". The subtraction and the doubling in one: minus Q2 then doubled is just doubled (bit 15
+ * leaves), minus Q1 then doubled is doubled minus 2^15, i.e. bit 15 flipped (mod 2^16).
+ * renorm_flip() returns 0 when the loop ends here, else the flip (1: none, 0x8000: Q1); then
+ * renorm_shift() doubles the registers with the next coded bit b. The one step of every
+ * renormalisation loop below (the general one, the byte reader's, the fast runs'). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint16_t renorm_flip(uint16_t low, uint16_t high)
+{
+    if ((uint8_t)((uint8_t)(low >> 8) ^ (uint8_t)(high >> 8)) & 0x80u) /* low < Q2 <= high */
+        return (uint16_t)((low & 0x4000u) && !(high & 0x4000u) ? 0x8000u : 0u); /* Q1 <= low, high < Q3 */
+    return 1u; /* both below Q2, or both at or above it */
+}
+
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void renorm_shift(uint16_t *low, uint16_t *high, uint16_t *code, uint16_t flip, uint8_t b)
+{
+    flip &= 0x8000u;
+    *low = (uint16_t)((uint16_t)(*low << 1) ^ flip);
+    *high = (uint16_t)(((uint16_t)(*high << 1) | 1u) ^ flip);
+    *code = (uint16_t)(((uint16_t)(*code << 1) | b) ^ flip);
+}
+
 /* The bits of renorm16(): a byte pointer and a mask instead of the 32-bit bit position, the
  * bits present counted down instead of comparisons with the end; the position moves by the
  * bits taken (avail0 - avail) plus the missing ones read as 0. */
@@ -275,18 +331,10 @@ static inline int renorm16_fast(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low
     cur = *p;
     mask = PEPFAP_RD_U8(&bit_msb[r->pos & 7u]);
     for (;;) {
+        uint16_t flip = renorm_flip(low, high);
         uint8_t b;
-        if ((uint8_t)((uint8_t)(low >> 8) ^ (uint8_t)(high >> 8)) & 0x80u) {
-            if (!(low & 0x4000u) || (high & 0x4000u))
-                break;
-            low = (uint16_t)(low - 0x4000u);
-            high = (uint16_t)(high - 0x4000u);
-            code = (uint16_t)(code - 0x4000u);
-        } else {
-            low &= 0x7FFFu;
-            high &= 0x7FFFu;
-            code &= 0x7FFFu;
-        }
+        if (!flip)
+            break;
         b = (uint8_t)((cur & mask) != 0u);
         mask = (uint8_t)(mask >> 1);
         if (!mask) {
@@ -295,9 +343,7 @@ static inline int renorm16_fast(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t low
         }
         zr = (uint8_t)(b ? 0u : zr + 1u);
         n++;
-        low = (uint16_t)(low << 1);
-        high = (uint16_t)((uint16_t)(high << 1) | 1u);
-        code = (uint16_t)((uint16_t)(code << 1) | b);
+        renorm_shift(&low, &high, &code, flip, b);
     }
     r->pos += n;
     r->zero_run = zr;
@@ -334,26 +380,19 @@ static inline pepfap_err_t renorm16(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t
     src.zero_run = r->zero_run;
     src.short_read = 0;
     for (;;) {
-        if ((uint8_t)((uint8_t)(low >> 8) ^ (uint8_t)(high >> 8)) & 0x80u) {
-            /* top bits differ: low < Q2 <= high; Q1 <= low and high < Q3, or stop */
-            if (!(low & 0x4000u) || (high & 0x4000u))
-                break;
-            low = (uint16_t)(low - 0x4000u);
-            high = (uint16_t)(high - 0x4000u);
-            code = (uint16_t)(code - 0x4000u);
-        } else { /* both below Q2, or both at or above it: minus Q2 where it is */
-            low &= 0x7FFFu;
-            high &= 0x7FFFu;
-            code &= 0x7FFFu;
-        }
+        uint16_t flip = renorm_flip(low, high);
+        if (!flip)
+            break;
         b = src_coded(&src);
-        if (b > 1u) {
+        if (b > 1u) { /* the quadrant's subtraction is done, the doubling not (renorm_plain()) */
+            uint16_t sub = (uint16_t)(flip & 0x8000u ? 0x4000u : (low & 0x8000u));
+            low = (uint16_t)(low - sub);
+            high = (uint16_t)(high - sub);
+            code = (uint16_t)(code - sub);
             e = PEPFAP_ERR_STUFFING;
             break;
         }
-        low = (uint16_t)(low << 1);
-        high = (uint16_t)((uint16_t)(high << 1) | 1u);
-        code = (uint16_t)((uint16_t)(code << 1) | b);
+        renorm_shift(&low, &high, &code, flip, b);
     }
     r->pos += (uint32_t)(uint16_t)(avail0 - src.avail) + src.missing;
     r->zero_run = src.zero_run;
@@ -435,6 +474,48 @@ uint16_t fba_arith_dec_divmod_small(uint16_t x, uint8_t n, uint16_t *rem) /* for
     return divmod_small(x, n, rem);
 }
 
+/* 8 restoring steps of div_steps() on the remainder rm and one byte of dividend bits: the
+ * quotient byte (rm < d on entry: the quotient fits 8 bits). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint8_t div8_steps(uint16_t rm, uint8_t bits, uint16_t d)
+{
+#if PEPFAP_DEC_ASM
+    /* the C below in AVR assembly (issue 11: avr-gcc's loop took about 20 cycles a step, this
+     * 12): the 24-bit shift rm:bits <<= 1 leaves the remainder's 17th bit in the carry, then
+     * "if (top || rm >= d) { rm -= d; bits |= 1; }" (bit 0 is 0 after the shift: inc sets it) */
+    uint8_t i = 8;
+    __asm__("1:  lsl  %1\n\t"
+            "    rol  %A0\n\t"
+            "    rol  %B0\n\t"
+            "    brcs 2f\n\t"
+            "    cp   %A0, %A3\n\t"
+            "    cpc  %B0, %B3\n\t"
+            "    brcs 3f\n\t"
+            "2:  sub  %A0, %A3\n\t"
+            "    sbc  %B0, %B3\n\t"
+            "    inc  %1\n\t"
+            "3:  dec  %2\n\t"
+            "    brne 1b"
+            : "+r"(rm), "+r"(bits), "+r"(i)
+            : "r"(d)
+            : "cc");
+#else
+    uint8_t i;
+    for (i = 0; i < 8u; i++) {
+        uint8_t top = (uint8_t)(rm >> 15); /* the remainder's 17th bit after the shift */
+        rm = (uint16_t)((uint16_t)(rm << 1) | (uint8_t)(bits >> 7));
+        bits = (uint8_t)(bits << 1);
+        if (top || rm >= d) {
+            rm = (uint16_t)(rm - d); /* mod 2^16: the true remainder is < d */
+            bits |= 1u;
+        }
+    }
+#endif
+    return bits;
+}
+
 /* The narrowing of a uniform symbol of n = 2..255 (the demo link's intra ranges at fap_quant 8:
  * every symbol) on 16-bit registers with low <= code <= high, length = high - low + 1 in
  * 1..65536 (65536: the first symbol of a segment). u = code - low, x = t * n - 1 = u * n + n - 1:
@@ -457,22 +538,10 @@ static inline uint8_t narrow_small(uint16_t low, uint16_t high, uint16_t code, u
     uint16_t xl = (uint16_t)((unsigned)(uint8_t)u * n + (unsigned)n - 1u);
     uint16_t rm = (uint16_t)((unsigned)(uint8_t)(u >> 8) * n + (unsigned)(xl >> 8)); /* x >> 8 */
     uint8_t bits = (uint8_t)xl, cum;
-    if (lm1 == 0xFFFFu) {
+    if (lm1 == 0xFFFFu)
         cum = (uint8_t)(rm >> 8); /* x >> 16 */
-    } else {
-        uint16_t length = (uint16_t)(lm1 + 1u);
-        uint8_t i;
-        for (i = 0; i < 8u; i++) {
-            uint8_t top = (uint8_t)(rm >> 15); /* the remainder's 17th bit after the shift */
-            rm = (uint16_t)((uint16_t)(rm << 1) | (uint8_t)(bits >> 7));
-            bits = (uint8_t)(bits << 1);
-            if (top || rm >= length) {
-                rm = (uint16_t)(rm - length); /* mod 2^16: the true remainder is < length */
-                bits |= 1u;
-            }
-        }
-        cum = bits;
-    }
+    else
+        cum = div8_steps(rm, bits, (uint16_t)(lm1 + 1u));
     a = divmod_small(lm1, n, &b);
     if (++b == n) { /* length = (lm1 + 1) = a * n + b */
         b = 0;
@@ -486,7 +555,7 @@ static inline uint8_t narrow_small(uint16_t low, uint16_t high, uint16_t code, u
     return cum;
 }
 
-/* ---- runs of byte-sized uniform symbols (fba_fast_*, fba_dec_internal.h) ---------------------
+/* ---- runs of uniform symbols, n = 2..4095 (fba_fast_*, fba_dec_internal.h) --------------------
  * The state of a run is 16-bit: registers, a byte pointer and a bit offset; a symbol is the
  * narrowing above and a renormalisation that takes its bits from one 16-bit window S of the
  * input (a symbol takes at most 16 coded bits, and with a zero run of at most FBA_STUFF_RUN - 16
@@ -538,36 +607,105 @@ static uint16_t fast_window(const fba_fast_ad_t *f, uint8_t *avail)
     return (uint16_t)(s | (uint16_t)((uint16_t)(p[2] * k) >> 8));
 }
 
-uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint8_t n)
+/* The narrowing of a uniform symbol of n = 1..4095 (uniform_k(), and the fast runs of ranges of
+ * 256..4095 levels): as narrow_small() above with the three divisions as restoring divisions
+ * of k, 17 - k and k steps for n < 2^k (k = 1..12; the alignments are 16 x 16-bit products with
+ * 2^(16-k) and 2^(k-1), no variable shift). lm1 = length - 1 and u = code - low:
+ *   cum = floor(x / length), x = (u + 1) * n - 1: length = 2^16 gives x >> 16; else
+ *     x * 2^(16-k) < length * 2^16 (u < length, n < 2^k): k steps;
+ *   a, b = divmod(lm1, n) (lm1 * 2^(k-1) < 2^16 * n: 17 - k steps), plus one for length;
+ *   Q, R = divmod(b * cum, n) (b * cum * 2^(16-k) < n * 2^16, cum * 2^(16-k) < 2^16: k steps).
+ * Returns cum; *nlow, *nhigh the symbol's bounds. */
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* a frame of its own would be on the receiver's deepest stack */
+#endif
+static inline uint16_t narrow_k(uint16_t low, uint16_t high, uint16_t code, uint16_t n, uint16_t *nlow,
+                         uint16_t *nhigh)
 {
-    uint16_t low, high, code = f->code, s;
-    uint8_t cum = narrow_small(f->low, f->high, code, n, &low, &high), m = 0, zr = f->zero_run, avail;
+    uint16_t lm1 = (uint16_t)(high - low), u = (uint16_t)(code - low), one, half, cum, a, b, lo_off;
+    uint8_t k = bit_length12(n);
+    uint32_t x;
+    one = PEPFAP_RD_U16(&pow2_16[16u - k]);
+    half = PEPFAP_RD_U16(&pow2_16[k - 1u]);
+    if (lm1 == 0xFFFFu)
+        cum = (uint16_t)(((uint32_t)u * n + n - 1u) >> 16);
+    else /* unsigned: n * one wraps mod 2^16 on AVR (16-bit int); it is below 2^16 */
+        cum = (uint16_t)div_steps((uint32_t)(uint16_t)(u + 1u) * (uint16_t)((unsigned)n * one) - one,
+                                  (uint16_t)(lm1 + 1u), k);
+    x = div_steps((uint32_t)lm1 * half, n, (uint8_t)(17u - k));
+    a = (uint16_t)x;
+    b = (uint16_t)((uint16_t)(x >> 16) + 1u);
+    if (b == n) { /* length = lm1 + 1 = a * n + b */
+        b = 0;
+        a++;
+    }
+    x = div_steps((uint32_t)b * (uint16_t)(cum * one), n, k);
+    lo_off = (uint16_t)((uint16_t)(a * cum) + (uint16_t)x);
+    *nlow = (uint16_t)(low + lo_off);
+    *nhigh = (uint16_t)(low - 1u + lo_off + a + ((uint16_t)((uint16_t)(x >> 16) + b) >= n ? 1u : 0u));
+    return cum;
+}
+
+uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint16_t n)
+{
+    uint16_t low, high, code = f->code, s, cum;
+    uint8_t m = 0, zr = f->zero_run, avail;
+    if (n <= 255u)
+        cum = narrow_small(f->low, f->high, code, (uint8_t)n, &low, &high);
+    else
+        cum = narrow_k(f->low, f->high, code, n, &low, &high);
     s = fast_window(f, &avail);
     /* renorm16()'s loop with S as the bit source */
+#if PEPFAP_DEC_ASM
+    /* The C of the #else in AVR assembly (issue 11: avr-gcc kept the flip as a 16-bit value and
+     * took about 45 cycles a bit, this 19, 26 with a Q1 subtraction): renorm_flip()'s tests on
+     * the top bytes (eor: the N flag is bit 15 of low ^ high; sbrs/sbrc: bit 14), the Q1 flip of
+     * bit 15 as a flip of bit 14 before the doubling (eor with 0x40), then renorm_shift() with the
+     * top bit of S shifted into code through the carry, and the zero run: zr + 1, or 0 after a 1. */
+    {
+        uint8_t t, k40 = 0x40;
+        __asm__("1:  mov  %[t], %B[lo]\n\t"
+                "    eor  %[t], %B[hi]\n\t"
+                "    brpl 2f\n\t"
+                "    sbrs %B[lo], 6\n\t"
+                "    rjmp 3f\n\t"
+                "    sbrc %B[hi], 6\n\t"
+                "    rjmp 3f\n\t"
+                "    eor  %B[lo], %[k]\n\t"
+                "    eor  %B[hi], %[k]\n\t"
+                "    eor  %B[c], %[k]\n\t"
+                "2:  lsl  %A[lo]\n\t"
+                "    rol  %B[lo]\n\t"
+                "    lsl  %A[hi]\n\t"
+                "    rol  %B[hi]\n\t"
+                "    inc  %A[hi]\n\t"
+                "    inc  %[zr]\n\t"
+                "    lsl  %A[s]\n\t"
+                "    rol  %B[s]\n\t"
+                "    rol  %A[c]\n\t"
+                "    rol  %B[c]\n\t"
+                "    sbrc %A[c], 0\n\t"
+                "    clr  %[zr]\n\t"
+                "    inc  %[m]\n\t"
+                "    rjmp 1b\n\t"
+                "3:"
+                : [lo] "+r"(low), [hi] "+r"(high), [c] "+r"(code), [s] "+r"(s), [zr] "+r"(zr), [m] "+r"(m),
+                  [t] "=&r"(t)
+                : [k] "r"(k40)
+                : "cc");
+    }
+#else
     for (;;) {
-        if ((uint8_t)((uint8_t)(low >> 8) ^ (uint8_t)(high >> 8)) & 0x80u) {
-            if (!(low & 0x4000u) || (high & 0x4000u))
-                break;
-            low = (uint16_t)(low - 0x4000u);
-            high = (uint16_t)(high - 0x4000u);
-            code = (uint16_t)(code - 0x4000u);
-        } else {
-            low &= 0x7FFFu;
-            high &= 0x7FFFu;
-            code &= 0x7FFFu;
-        }
-        low = (uint16_t)(low << 1);
-        high = (uint16_t)((uint16_t)(high << 1) | 1u);
-        code = (uint16_t)(code << 1);
-        if (s & 0x8000u) {
-            code |= 1u;
-            zr = 0;
-        } else {
-            zr++;
-        }
+        uint16_t flip = renorm_flip(low, high);
+        uint8_t b = (uint8_t)(s >> 15);
+        if (!flip)
+            break;
+        zr = (uint8_t)(b ? 0u : zr + 1u);
+        renorm_shift(&low, &high, &code, flip, b);
         s = (uint16_t)(s << 1);
         m++;
     }
+#endif
     if (m > avail) /* it needs bits that are not there: the caller takes the general path */
         return 0xFFFFu;
     m = (uint8_t)(m + f->off);
@@ -608,37 +746,12 @@ UNIFORM_OUT_OF_LINE static pepfap_err_t uniform_general(fba_arith_dec_t *ad, fba
 UNIFORM_OUT_OF_LINE static pepfap_err_t uniform_k(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n,
                                                   uint16_t *cum_out)
 {
-    uint16_t low, high, code, length, t, ns, one, half, cum, a, b, q, rem, lo_off, hi_off;
-    uint8_t k;
-    uint32_t x;
-    low = (uint16_t)ad->low;
-    high = (uint16_t)ad->high;
-    code = (uint16_t)ad->code;
-    length = (uint16_t)(high - low + 1u); /* < 2^16 here */
-    t = (uint16_t)(code - low + 1u);
-    /* n < 2^k: ns = n * 2^(16-k) in [2^15, 2^16), one = 2^(16-k), half = 2^(k-1); k from the
-     * bit length table, the powers of 2 from a table (no shift loop: avr-gcc shifts by a
-     * variable count one bit at a time) */
-    k = bit_length12(n);
-    one = PEPFAP_RD_U16(&pow2_16[16u - k]);
-    half = PEPFAP_RD_U16(&pow2_16[k - 1u]);
-    ns = (uint16_t)((unsigned)n * one); /* unsigned: wraps mod 2^16 on AVR (16-bit int) */
-    /* cum: (t * n - 1) * 2^(16-k) < length * 2^16, k steps */
-    cum = (uint16_t)div_steps((uint32_t)t * ns - one, length, k);
+    uint16_t low, high, code = (uint16_t)ad->code;
+    uint16_t cum = narrow_k((uint16_t)ad->low, (uint16_t)ad->high, code, n, &low, &high);
     if (cum >= n)
-        return PEPFAP_ERR_SYMBOL; /* not reached: t <= length */
-    /* a, b = divmod(length, n): length * 2^(k-1) < n * 2^16, 17 - k steps */
-    x = div_steps((uint32_t)length * half, n, (uint8_t)(17u - k));
-    a = (uint16_t)x;
-    b = (uint16_t)(x >> 16);
-    /* Q, R = divmod(b * cum, n): b * cum * 2^(16-k) < n * 2^16, k steps */
-    x = div_steps((uint32_t)b * (uint16_t)(cum * one), n, k);
-    q = (uint16_t)x;
-    rem = (uint16_t)(x >> 16);
-    lo_off = (uint16_t)(a * cum + q);
-    hi_off = (uint16_t)(lo_off + a + ((uint32_t)rem + b >= n ? 1u : 0u));
+        return PEPFAP_ERR_SYMBOL; /* not reached: code <= high */
     *cum_out = cum;
-    return renorm16(ad, r, (uint16_t)(low + lo_off), (uint16_t)(low - 1u + hi_off), code);
+    return renorm16(ad, r, low, high, code);
 }
 
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum_out)

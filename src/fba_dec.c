@@ -500,9 +500,9 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     return PEPFAP_OK;
 }
 
-/* Intra frames: the coded FAP w->idx (its range lo, hi, cur from ll_intra_range(), 2..255
+/* Intra frames: the coded FAP w->idx (its range lo, hi, cur from ll_intra_range(), 2..4095
  * levels) and the coded FAPs after it, their symbols as a run of fba_fast_uniform() on a 16-bit
- * copy of the decoder state (fba_dec_internal.h), while each range has 2..255 levels and the
+ * copy of the decoder state (fba_dec_internal.h), while each range has 2..4095 levels and the
  * run may go on (fba_fast_ready(): no stuffing can come; a symbol that would read past the data
  * is left to ll_symbol(), so no resume point is needed here). The same per FAP as ll_symbol().
  * Returns with the state written back, past the last FAP or at the first coded FAP it does not
@@ -520,9 +520,9 @@ static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r,
     for (;;) {
         uint16_t n = (uint16_t)(hi - lo + 1), c;
         int16_t q;
-        if (n < 2u || n > 255u || !fba_fast_ready(&f))
+        if (n < 2u || n > 4095u || !fba_fast_ready(&f))
             break;
-        c = fba_fast_uniform(&f, (uint8_t)n);
+        c = fba_fast_uniform(&f, n);
         if (c == 0xFFFFu) /* short of bits */
             break;
         q = (int16_t)(hi - (int16_t)c); /* symbol + lo */
@@ -584,7 +584,7 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
         uint8_t cur = 1, saved;
         if (h->is_intra) {
             cur = ll_intra_range(dec, &w, &lo, &hi);
-            if ((uint16_t)(hi - lo - 1) < 254u) { /* 2..255 levels: as many as a fast run takes */
+            if ((uint16_t)(hi - lo - 1) < 4094u) { /* 2..4095 levels: as many as a fast run takes */
                 uint8_t at = w.idx;
                 e = ll_fast_run(dec, &ad, r, &w, lo, hi, cur);
                 if (e != PEPFAP_OK)

@@ -16,6 +16,17 @@
 #include "fba_internal.h" /* the codec constants: FBA_STUFF_RUN, FBA_REWIND_BITS, FBA_Q1.. */
 #include "pepfap.h"
 
+/* GCC inline AVR assembly in the decoder's hottest loops (issue 11, COMMON.md session 6): on by
+ * default for AVR, -DPEPFAP_DEC_ASM=0 builds the plain C there too (the C is the reference and
+ * the only path elsewhere; the AVR golden vectors and the receiver's pulse widths prove the asm). */
+#ifndef PEPFAP_DEC_ASM
+#if defined(__AVR__) && defined(__GNUC__)
+#define PEPFAP_DEC_ASM 1
+#else
+#define PEPFAP_DEC_ASM 0
+#endif
+#endif
+
 typedef struct {
     const uint8_t *data;
     uint32_t end;       /* number of bits present in data */
@@ -64,7 +75,8 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
  * that target() returns (the symbol is n - 1 - cum) and the consume() of that symbol, with the
  * same results, registers and bit positions for every state and input, errors included. */
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum);
-/* A run of uniform symbols of n = 2..255 (the intra symbols of the demo link) on a 16-bit copy of
+/* A run of uniform symbols of n = 2..4095 (every intra symbol of a range of 2 levels or more:
+ * intra ranges have at most 2 x 1860 + 1 levels) on a 16-bit copy of
  * the decoder state (the low-level segment's loop, fba_dec.c): fba_fast_start() takes the state
  * over if its registers are 16-bit with low <= code <= high, the data is whole bytes and there is
  * some left (else 0: the per-symbol functions go on), fba_fast_end() writes it back.
@@ -80,7 +92,7 @@ typedef struct {
 } fba_fast_ad_t;
 int fba_fast_start(fba_fast_ad_t *f, const fba_arith_dec_t *ad, const fba_bitr_t *r);
 void fba_fast_end(const fba_fast_ad_t *f, fba_arith_dec_t *ad, fba_bitr_t *r);
-uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint8_t n);
+uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint16_t n);
 static inline int fba_fast_ready(const fba_fast_ad_t *f)
 {
     return f->zero_run <= FBA_STUFF_RUN - 16u;

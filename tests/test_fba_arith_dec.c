@@ -323,7 +323,8 @@ static void one_uniform(const uint8_t *buf, uint32_t nbytes, uint32_t pos, unsig
     if (fast) { /* fba_fast_uniform() where it takes the symbol */
         fba_fast_ad_t f;
         c1 = PEPFAP_OK;
-        if (fba_fast_start(&f, &ad, &r) && fba_fast_ready(&f) && (cum = fba_fast_uniform(&f, (uint8_t)n)) != 0xFFFFu)
+        if (n >= 2u && n <= 4095u && fba_fast_start(&f, &ad, &r) && fba_fast_ready(&f) &&
+            (cum = fba_fast_uniform(&f, n)) != 0xFFFFu)
             fba_fast_end(&f, &ad, &r);
         else
             c1 = fba_arith_dec_uniform(&ad, &r, n, &cum);
@@ -372,8 +373,58 @@ static void small_uniform_ranges_at_every_length(void **state)
     }
 }
 
+/* The ranges of 256..4095 levels (fba_fast_uniform() through narrow_k(), and
+ * fba_arith_dec_uniform() through uniform_k(): the intra ranges of fap_quant 1..7, e.g. the
+ * xface files') at every interval length a decoder holds (16385..65536) for n sampled over the
+ * whole span (every 31st n, with the powers of 2 and their neighbours, where k changes), at
+ * code = low, code = high and a random code; for every other n 256..4095 the lengths 16385 and
+ * 65536 and 18 around multiples of n (where divmod(length, n) wraps), and a few random lengths
+ * with stuffing and data ending early. */
+/* One length of large_uniform_ranges_at_every_length(): code = low, code = high, a random code. */
+static void large_at(const uint8_t *buf, size_t nbuf, uint32_t len, unsigned n)
+{
+    uint32_t low = rnd() % (65537u - len), high = low + len - 1u, pos = rnd() % 8u;
+    one_uniform(buf, (uint32_t)nbuf, pos, 0, low, high, low, (uint16_t)n, 1);
+    one_uniform(buf, (uint32_t)nbuf, pos, 0, low, high, high, (uint16_t)n, 1);
+    one_uniform(buf, (uint32_t)nbuf, pos, rnd() % 7u, low, high, low + rnd() % len, (uint16_t)n, (int)(len & 1u));
+}
+
+static void large_uniform_ranges_at_every_length(void **state)
+{
+    uint8_t buf[8];
+    uint32_t len;
+    unsigned n, i;
+    (void)state;
+    for (n = 256; n < 4096u; n++) {
+        int every = n % 31u == 0u || ((n & (n - 1u)) == 0u) || (((n + 1u) & n) == 0u) || (((n - 1u) & (n - 2u)) == 0u);
+        for (i = 0; i < sizeof buf; i++)
+            buf[i] = (uint8_t)rnd();
+        if (every) {
+            for (len = 16385u; len <= 65536u; len++)
+                large_at(buf, sizeof buf, len, n);
+        } else { /* the edges, and around multiples of n (b = 0 and b = n - 1 in divmod(length, n)) */
+            large_at(buf, sizeof buf, 16385u, n);
+            large_at(buf, sizeof buf, 65536u, n);
+            for (i = 0; i < 6u; i++) {
+                uint32_t j = 16385u / n + 1u + rnd() % (65535u / n - 16385u / n);
+                large_at(buf, sizeof buf, j * n - 1u, n);
+                large_at(buf, sizeof buf, j * n, n);
+                large_at(buf, sizeof buf, j * n + 1u, n);
+            }
+        }
+        for (i = 0; i < 8u; i++) { /* stuffing, data ending early */
+            uint32_t nb = 1u + rnd() % sizeof buf, low;
+            len = 16385u + rnd() % 49152u;
+            low = rnd() % (65537u - len);
+            fill(buf, sizeof buf);
+            one_uniform(buf, nb, rnd() % 16u, rnd() % 23u, low, low + len - 1u, low + rnd() % len, (uint16_t)n,
+                        (int)(i & 1u));
+        }
+    }
+}
+
 /* Runs of fba_fast_uniform() (the low-level segment's intra loop) from a reset decoder on random
- * data with zero runs, n = 2..255, against the plain formulas after every symbol; where the run
+ * data with zero runs, n = 2..255 or 2..4095, against the plain formulas after every symbol; where the run
  * may not go on (fba_fast_ready(): zero run above FBA_STUFF_RUN - 16, fewer than 24 bits left)
  * or where a symbol needs bits past the data (0xFFFF, nothing changed) a symbol through
  * fba_arith_dec_uniform(), and the run starts again. */
@@ -404,7 +455,7 @@ static void fast_runs_match_the_plain_formulas(void **state)
         }
         on = fba_fast_start(&f, &ad, &r);
         for (k = 0; k < 80u; k++) {
-            uint16_t n = (uint16_t)(2u + rnd() % 254u), cum;
+            uint16_t n = (uint16_t)(run & 1u ? 2u + rnd() % 254u : 2u + rnd() % 4094u), cum;
             int32_t t2 = ref_target(&ra, n);
             int c2;
             pepfap_err_t c1 = PEPFAP_OK;
@@ -412,7 +463,7 @@ static void fast_runs_match_the_plain_formulas(void **state)
             int was_fast = on && fba_fast_ready(&f);
             if (was_fast) { /* the run goes on; its state is compared through a copy */
                 fba_fast_ad_t before = f;
-                cum = fba_fast_uniform(&f, (uint8_t)n);
+                cum = fba_fast_uniform(&f, n);
                 if (cum == 0xFFFFu) { /* short of bits: nothing changed, the general path */
                     assert_memory_equal(&before, &f, sizeof f);
                     was_fast = 0;
@@ -454,6 +505,7 @@ int main(void)
         cmocka_unit_test(longest_renormalisations_at_every_zero_run),
         cmocka_unit_test(small_divisions_are_exact),
         cmocka_unit_test(small_uniform_ranges_at_every_length),
+        cmocka_unit_test(large_uniform_ranges_at_every_length),
         cmocka_unit_test(fast_runs_match_the_plain_formulas),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
