@@ -646,16 +646,15 @@ static inline uint16_t narrow_k(uint16_t low, uint16_t high, uint16_t code, uint
     return cum;
 }
 
-uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint16_t n)
+/* renorm16()'s loop with the 16-bit window s as the bit source (all there, no stuffing): the
+ * registers and the zero run *zr updated, returns the bits taken. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint8_t fast_renorm(uint16_t *lowp, uint16_t *highp, uint16_t *codep, uint16_t s, uint8_t *zrp)
 {
-    uint16_t low, high, code = f->code, s, cum;
-    uint8_t m = 0, zr = f->zero_run, avail;
-    if (n <= 255u)
-        cum = narrow_small(f->low, f->high, code, (uint8_t)n, &low, &high);
-    else
-        cum = narrow_k(f->low, f->high, code, n, &low, &high);
-    s = fast_window(f, &avail);
-    /* renorm16()'s loop with S as the bit source */
+    uint16_t low = *lowp, high = *highp, code = *codep;
+    uint8_t m = 0, zr = *zrp;
 #if PEPFAP_DEC_ASM
     /* The C of the #else in AVR assembly (issue 11: avr-gcc kept the flip as a 16-bit value and
      * took about 45 cycles a bit, this 19, 26 with a Q1 subtraction): renorm_flip()'s tests on
@@ -706,6 +705,23 @@ uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint16_t n)
         m++;
     }
 #endif
+    *lowp = low;
+    *highp = high;
+    *codep = code;
+    *zrp = zr;
+    return m;
+}
+
+uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint16_t n)
+{
+    uint16_t low, high, code = f->code, s, cum;
+    uint8_t m, zr = f->zero_run, avail;
+    if (n <= 255u)
+        cum = narrow_small(f->low, f->high, code, (uint8_t)n, &low, &high);
+    else
+        cum = narrow_k(f->low, f->high, code, n, &low, &high);
+    s = fast_window(f, &avail);
+    m = fast_renorm(&low, &high, &code, s, &zr);
     if (m > avail) /* it needs bits that are not there: the caller takes the general path */
         return 0xFFFFu;
     m = (uint8_t)(m + f->off);

@@ -181,7 +181,10 @@ static const uint8_t pow2[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
 
 /* 5 raw bits at bit offset o from p (bytes that are there; the second one is read only when the
  * field reaches into it): a 16-bit window moved left by o & 7 with a multiply. */
-static unsigned get5(const uint8_t *p, uint16_t o)
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* in the table loops: a call costs as much as its body */
+#endif
+static inline unsigned get5(const uint8_t *p, uint16_t o)
 {
     const uint8_t *b = p + (o >> 3);
     uint8_t sh = (uint8_t)(o & 7u);
@@ -612,6 +615,37 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
     return PEPFAP_OK;
 }
 
+/* Are the marker bits of all n tables '1' (every bit there: the caller checked)? One walk over
+ * the FAPs for all the tables (the same layout, table t at o + t * len), 8- and 16-bit
+ * arithmetic only (issue 11: the per-table walk below was 4,800 cycles of a table frame). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* registers of its own: inlined into poll() its loop lived on the stack */
+#endif
+static int markers_set(const core_t *dec, const uint8_t *p, uint16_t o, uint8_t n, uint16_t len)
+{
+    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
+    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx, t;
+    uint16_t at = o;
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+        if (mk & bit) {
+            uint16_t a = at;
+            for (t = 0; t < n; t++, a = (uint16_t)(a + len))
+                if (!(p[a >> 3] & PEPFAP_RD_U8(&bit_msb[a & 7u])))
+                    return 0;
+            at++;
+        }
+        if (*m & bit)
+            at = (uint16_t)(at + 5u);
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            m++;
+            mk = PEPFAP_RD_U8(++mm);
+        }
+    }
+    return 1;
+}
+
 /* The range tables of the current intra frame (spec 5.5), checked. Every table has the same
  * layout, len bits: a marker before every fourth FAP of a group, coded or not (marker_mask), and
  * a 5-bit code per coded FAP; the frame's tables (n of them, 1..4) lie one after the other from
@@ -627,6 +661,10 @@ static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t 
     const uint8_t *p = r->data + (base >> 3);
     uint16_t o = (uint16_t)(r->pos & 7u), end = avail > 0xFFFFu ? 0xFFFFu : (uint16_t)avail;
     uint8_t t;
+    if ((uint32_t)o + (uint32_t)n * len <= end && markers_set(dec, p, o, n, len)) {
+        r->pos += (uint32_t)n * len; /* the usual case: all there, every marker '1' */
+        return PEPFAP_OK;
+    }
     for (t = 0; t < n; t++, o = (uint16_t)(o + len)) {
         const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
         uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
@@ -662,36 +700,38 @@ static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t 
 }
 
 /* Commits the codes of the n range tables at bit position pos (checked by walk_tables(), so all
- * there) to entries store[0..n-1] with the frame's fap_quant: table by table, one byte per coded
- * FAP (the entry bytes by a pointer moved along with the FAP), the quant's top bits once. */
+ * there) to entries store[0..n-1] with the frame's fap_quant: one walk over the FAPs for all the
+ * tables (they have the same layout, table t starts t * len bits after the first), one byte per
+ * coded FAP and table (the entry bytes by a pointer moved along with the FAP), the quant's top
+ * bits once per coded FAP (issue 11: a walk per table was 10,000 cycles of a table frame). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* registers of its own: inlined into poll() its loop lived on the stack */
+#endif
 static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, const uint8_t *store)
 {
     const uint8_t *p = dec->cfg.buf + (pos >> 3);
-    uint16_t o = (uint16_t)(pos & 7u);
-    uint8_t t, hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
+    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
+    uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx, t;
+    uint8_t hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
+    uint16_t at = (uint16_t)(pos & 7u);
     for (t = 0; t < n; t++)
         hmask = (uint8_t)(hmask | rg_hi_mask(store[t]));
     hi = (uint8_t)(rg_hi_all(dec->fap_quant) & hmask);
-    for (t = 0; t < n; t++, o = (uint16_t)(o + len)) {
-        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
-        uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
-        uint8_t e = store[t];
-        uint16_t at = o;
-        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, b += PEPFAP_FBADEC_RANGE_BYTES) {
-            if (mk & bit) /* the marker */
-                at++;
-            if (*m & bit) {
-                b[e] = (uint8_t)(lo | get5(p, at));
-                if (t == 0u)
-                    b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
-                at = (uint16_t)(at + 5u);
-            }
-            bit = (uint8_t)(bit << 1);
-            if (!bit) {
-                bit = 1u;
-                m++;
-                mk = PEPFAP_RD_U8(++mm);
-            }
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, b += PEPFAP_FBADEC_RANGE_BYTES) {
+        if (mk & bit) /* the marker */
+            at++;
+        if (*m & bit) {
+            uint16_t a = at;
+            for (t = 0; t < n; t++, a = (uint16_t)(a + len))
+                b[store[t]] = (uint8_t)(lo | get5(p, a));
+            b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
+            at = (uint16_t)(at + 5u);
+        }
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            m++;
+            mk = PEPFAP_RD_U8(++mm);
         }
     }
 }

@@ -553,6 +553,51 @@ static void range_tables_and_defaults_once(void **state)
     end_test();
 }
 
+/* Range tables are checked at once when all their bits are there (walk_tables(): every marker
+ * of every table in one walk) and table by table, bit by bit, while they arrive: every single
+ * bit flipped in an intra frame with 4 tables (and one with the two intra tables), in 16 of the
+ * 68 FAPs over every group, must decode the same whole and in 1-byte and random pieces (a wrong
+ * marker: PEPFAP_ERR_MARKER either way; the frame after it must decode). */
+static void table_markers_same_whole_and_in_pieces(void **state)
+{
+    static uint8_t copy[4096];
+    unsigned ntab, i, markers = 0;
+    (void)state;
+    for (ntab = 2; ntab <= 4; ntab += 2) {
+        uint32_t len, at, first, last;
+        begin(0x000001BAu);
+        for (i = 2; i < 68; i += 4)
+            set_bit(F.mask, i + (i / 4) % 3u);
+        F.tflags[0] = F.tflags[1] = 1;
+        F.tflags[2] = F.tflags[3] = ntab == 4 ? 1u : 0u;
+        memset(F.tv, 9, sizeof F.tv);
+        for (i = 0; i < 68; i++)
+            F.level[i] = (int32_t)(i % 7u) * 20 - 60;
+        tw_start_code(&W, 0x000001BBu);
+        first = (uint32_t)tw_bytes(&W);
+        tw_frame(&W, &ST, &F, 1);
+        last = (uint32_t)tw_bytes(&W);
+        tw_start_code(&W, 0x000001BBu);
+        tw_frame(&W, &ST, &F, 1);
+        finish_stream();
+        len = (uint32_t)tw_bytes(&W);
+        assert_true(len <= sizeof copy);
+        for (at = first * 8u; at < last * 8u; at++) {
+            memcpy(copy, W.buf, len);
+            copy[at >> 3] = (uint8_t)(copy[at >> 3] ^ (0x80u >> (at & 7u)));
+            run_decoder(copy, len, 0, 0, 4096, &run_a);
+            run_decoder(copy, len, 1, 0, 4096, &run_b);
+            assert_runs_equal(&run_a, &run_b);
+            run_decoder(copy, len, -9, 0, 4096, &run_b);
+            assert_runs_equal(&run_a, &run_b);
+            if (run_a.n && run_a.result[0] == PEPFAP_ERR_MARKER)
+                markers++;
+        }
+        end_test();
+    }
+    assert_true(markers >= 18u * 2u + 18u * 4u + 2u * 10u); /* at least every marker of the tables and groups */
+}
+
 /* A clean stream with plane start codes: frame k codes FAP 3 = 4 * (k - 50) and FAP 19 = k;
  * an intra frame every 5 frames. */
 #define SEQ_FRAMES 40
@@ -1179,6 +1224,7 @@ int main(void)
         cmocka_unit_test(viseme_and_expression),
         cmocka_unit_test(time_fields),
         cmocka_unit_test(range_tables_and_defaults_once),
+        cmocka_unit_test(table_markers_same_whole_and_in_pieces),
         cmocka_unit_test(resync_after_damage),
         cmocka_unit_test(stats_count_errors_resyncs_and_skipped_bytes),
         cmocka_unit_test(errors_are_typed),
