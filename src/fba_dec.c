@@ -820,59 +820,102 @@ static pepfap_err_t check_tables(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
     return PEPFAP_OK;
 }
 
-/* A bit cursor over bytes that are there (a header whose every bit has arrived): a byte pointer
- * and a bit offset, 8- and 16-bit arithmetic only. */
+/* A bit cursor for a header whose bits are all there, read one at a time: the byte and the mask
+ * of the next bit. */
 typedef struct {
     const uint8_t *p;
-    uint8_t off;
-} cur_t;
+    uint8_t mask;
+} seq_t;
 
-/* n = 1..16 bits at the cursor, MSB first (it reads the three bytes they can span). */
-static uint16_t cur_bits(cur_t *c, uint8_t n)
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint8_t seq_bit(seq_t *c)
 {
-    const uint8_t *p = c->p;
-    uint8_t k = PEPFAP_RD_U8(&pow2[c->off]), o = (uint8_t)(c->off + n);
-    uint16_t w = (uint16_t)((uint16_t)(((unsigned)p[0] << 8) | p[1]) * k); /* wraps: consumed bits */
-    w = (uint16_t)(w | (uint16_t)((uint16_t)(p[2] * k) >> 8));
-    c->p = p + (o >> 3);
-    c->off = (uint8_t)(o & 7u);
-    if (n < 8u) /* the top n bits of the top byte: (t * 2^n) >> 8, no shift loop */
-        return (uint16_t)(((unsigned)(uint8_t)(w >> 8) * PEPFAP_RD_U8(&pow2[n])) >> 8);
-    return (uint16_t)(w >> (16u - n)); /* a shift by at most 8 */
+    uint8_t b = (uint8_t)((*c->p & c->mask) != 0u);
+    c->mask = (uint8_t)(c->mask >> 1);
+    if (!c->mask) {
+        c->mask = 0x80u;
+        c->p++;
+    }
+    return b;
+}
+
+/* n = 1..8 bits, MSB first. */
+static uint8_t seq_bits(seq_t *c, uint8_t n)
+{
+    uint8_t v = 0;
+    while (n--)
+        v = (uint8_t)((uint8_t)(v << 1) | seq_bit(c));
+    return v;
+}
+
+/* The bit position of the cursor: base + its bits from start (a loop of at most 7 for the bit). */
+static uint32_t seq_pos(const seq_t *c, const uint8_t *start, uint32_t base)
+{
+    uint8_t off = 0, m;
+    for (m = 0x80u; m != c->mask; m = (uint8_t)(m >> 1))
+        off++;
+    return base + 8u * (uint32_t)(uint16_t)(c->p - start) + off;
+}
+
+/* The group fields of an intra header into group_mask, FAP by FAP as they come (a field's first
+ * bit is its group's first FAP): a byte of the mask is gathered LSB first in acc and stored
+ * whole (issue 11: set_group_bits() and the field reads were 3,600 cycles of every frame). A zero
+ * marker: PEPFAP_ERR_MARKER with the cursor just after it and the mask written up to the group
+ * before, as decode_intra_header() leaves it. */
+static pepfap_err_t seq_group_fields(core_t *dec, seq_t *c)
+{
+    uint8_t *out = dec->group_mask, acc = 0, obit = 1u, g, first = 0;
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        uint8_t end = (uint8_t)fba_group_first(g), n = (uint8_t)(end - first), type;
+        first = end;
+        if (!seq_bit(c)) {
+            *out = (uint8_t)((*out & (uint8_t)(0u - obit)) | acc);
+            return PEPFAP_ERR_MARKER;
+        }
+        type = seq_bits(c, 2);
+        while (n--) {
+            if (type == 3u || ((type == 1u || type == 2u) && seq_bit(c)))
+                acc = (uint8_t)(acc | obit);
+            obit = (uint8_t)(obit << 1);
+            if (!obit) {
+                *out++ = acc;
+                acc = 0;
+                obit = 1u;
+            }
+        }
+    }
+    *out = acc; /* FAPs 65..68; bits 4..7 of the last byte are 0 */
+    return PEPFAP_OK;
 }
 
 /* The bits an intra FAP data header can take before its range tables: fap_quant, per group a
  * marker, the type and up to 16 mask bits, gender, coding_type and the four table flags. */
 #define INTRA_HEADER_BITS_MAX (5u + PEPFAP_NUM_FAP_GROUPS * 19u + 6u)
 
-/* decode_intra_header() up to the tables when all of it has arrived (plus the bytes the cursor
- * reads ahead): the same fields, errors and reader position, with fewer and cheaper reads
- * (issue 11: the header's 45 calls of the bit reader were 8,000 cycles of every frame). */
+/* decode_intra_header() up to the tables when all of it has arrived: the same fields, errors
+ * and reader position, with cheaper reads (issue 11: the header's 45 calls of the bit reader
+ * were 8,000 cycles of every frame). */
 static pepfap_err_t intra_header_fast(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
 {
-    cur_t c;
     uint32_t base = r->pos & ~7u;
-    uint8_t g, v;
-    c.p = r->data + (base >> 3);
-    c.off = (uint8_t)(r->pos & 7u);
-    dec->fap_quant = (uint8_t)cur_bits(&c, 5);
-    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        uint8_t type;
-        v = (uint8_t)cur_bits(&c, 3); /* marker, type */
-        if (!(v & 4u)) { /* the reader just after the marker */
-            r->pos = base + 8u * (uint32_t)(uint16_t)(c.p - (r->data + (base >> 3))) + c.off - 2u;
-            return PEPFAP_ERR_MARKER;
-        }
-        type = (uint8_t)(v & 3u);
-        set_group_bits(dec, g, type == 1u || type == 2u ? cur_bits(&c, (uint8_t)(fba_group_first(g) - fba_group_first(g - 1u)))
-                                                        : group_bits_of_type(type));
-    }
-    v = (uint8_t)cur_bits(&c, 2); /* gender, coding_type */
-    r->pos = base + 8u * (uint32_t)(uint16_t)(c.p - (r->data + (base >> 3))) + c.off;
+    const uint8_t *start = r->data + (base >> 3);
+    seq_t c;
+    uint8_t v;
+    pepfap_err_t e;
+    c.p = start;
+    c.mask = PEPFAP_RD_U8(&bit_msb[r->pos & 7u]);
+    dec->fap_quant = seq_bits(&c, 5);
+    e = seq_group_fields(dec, &c);
+    v = e == PEPFAP_OK ? seq_bits(&c, 2) : 0u; /* gender, coding_type */
+    r->pos = seq_pos(&c, start, base);
+    if (e != PEPFAP_OK)
+        return e;
     dec->gender = (uint8_t)(v >> 1);
     if (v & 1u) /* coding_type 1: DCT, no syntax available (spec 10) */
         return PEPFAP_ERR_UNSUPPORTED;
-    v = (uint8_t)cur_bits(&c, 4);
+    v = seq_bits(&c, 4);
     r->pos += 4u;
     h->table_at[RG_IMAX] = (uint16_t)((v >> 3) & 1u);
     h->table_at[RG_IMIN] = (uint16_t)((v >> 2) & 1u);
