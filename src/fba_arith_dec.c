@@ -459,7 +459,7 @@ __attribute__((always_inline)) /* a call per division costs more than its body *
 #endif
 static inline uint16_t divmod_small(uint16_t x, uint8_t n, uint16_t *rem)
 {
-    uint16_t q = (uint16_t)(((uint32_t)x * PEPFAP_RD_U16(&recip_small[n])) >> 16);
+    uint16_t q = fba_mulhi16(x, PEPFAP_RD_U16(&recip_small[n]));
     uint16_t rm = (uint16_t)(x - (uint16_t)((unsigned)q * n)); /* unsigned: 16-bit on AVR */
     if (rm >= n) {
         rm = (uint16_t)(rm - n);

@@ -111,7 +111,7 @@ int16_t fba_dec_levels(unsigned v, uint16_t recip)
     uint16_t x = (uint16_t)((v & 31u) * FBA_RANGE_DELTA);
     if (!recip)
         return (int16_t)x;
-    return (int16_t)(((uint32_t)x * recip) >> 16);
+    return (int16_t)fba_mulhi16(x, recip);
 }
 
 /* Magnitude in levels of a stored entry. */
@@ -400,6 +400,36 @@ static inline void ll_walk_next(ll_walk_t *w)
         w->tab_off++;
 }
 
+/* ll_walk_next() until the next coded FAP (or past the last), on local copies of the walk's
+ * fields (issue 11: through the pointer, about 40 cycles per FAP skipped). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void ll_walk_to_coded(ll_walk_t *w)
+{
+    uint8_t idx = w->idx, bit = w->bit, mk = w->mk, tables = w->tables;
+    const uint8_t *gm = w->gm, *km = w->km;
+    uint16_t tab_off = w->tab_off;
+    do {
+        idx++;
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            gm++;
+            km++;
+            mk = PEPFAP_RD_U8(&marker_mask[idx >> 3]);
+        }
+        if (tables && (mk & bit)) /* a marker before this FAP's code in the frame's tables */
+            tab_off++;
+    } while (idx < PEPFAP_NUM_FAPS && !(*gm & bit));
+    w->idx = idx;
+    w->bit = bit;
+    w->mk = mk;
+    w->gm = gm;
+    w->km = km;
+    w->tab_off = tab_off;
+}
+
 /* Magnitude in levels of stored intra entry e of the coded FAP w->idx; *cur is cleared when it is
  * of another fap_quant than the frame's (then the division of fba_range_levels()). */
 static int16_t ll_stored_levels(const core_t *dec, const ll_walk_t *w, unsigned e, uint8_t *cur)
@@ -537,9 +567,7 @@ static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r,
             dec->level[w->kept++] = q;
         w->coded++;
         w->tab_off = (uint16_t)(w->tab_off + 5u);
-        do /* the next coded FAP */
-            ll_walk_next(w);
-        while (w->idx < PEPFAP_NUM_FAPS && !(*w->gm & w->bit));
+        ll_walk_to_coded(w);
         if (w->idx >= PEPFAP_NUM_FAPS)
             break;
         cur = ll_intra_range(dec, w, &lo, &hi);
@@ -1425,7 +1453,17 @@ static int32_t add_sat32(int32_t a, int32_t b)
  * does none). */
 static int32_t new_value(const core_t *dec, const frame_hdr_t *h, unsigned idx, int32_t q)
 {
-    int32_t d = fba_dequant(q, fba_step_ll(idx, dec->fap_quant));
+    uint32_t step = fba_step_ll(idx, dec->fap_quant), mag = q < 0 ? 0u - (uint32_t)q : (uint32_t)q;
+    int32_t d;
+    /* fba_dequant(q, step) for the levels a frame carries (|q| <= 1860 < 2^16) and steps below
+     * 2^15: step 0 gives the level, else one 16 x 16-bit product (dequant_general()'s first case,
+     * the same as its shift for step 2), with no calls (issue 11: 100 cycles per kept FAP) */
+    if (step != 0u && step <= 0x7FFFu && mag <= 0xFFFFu) {
+        uint32_t prod = (uint32_t)(uint16_t)mag * (uint16_t)step;
+        d = q < 0 ? -(int32_t)prod : (int32_t)prod;
+    } else {
+        d = fba_dequant(q, step);
+    }
     if (h->is_intra)
         return d;
     return add_sat32(dec->recon->value[idx], d);

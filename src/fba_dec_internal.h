@@ -27,6 +27,42 @@
 #endif
 #endif
 
+/* (a * b) >> 16, the top half of a 16 x 16-bit product (the decoder's reciprocal divisions:
+ * range levels, divmod_small()). AVR: the four 8 x 8 products in line (about 20 cycles; avr-gcc
+ * calls libgcc's __umulhisi3 for the whole 32-bit product and shifts). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint16_t fba_mulhi16(uint16_t a, uint16_t b)
+{
+#if PEPFAP_DEC_ASM
+    /* C: (uint16_t)(((uint32_t)a * b) >> 16). t collects bits 8..15 (its carries go up), r the
+     * top 16 bits; r1 (avr-gcc's zero register) is cleared again at the end. */
+    uint16_t r;
+    uint8_t t, z;
+    __asm__("clr  %[z]\n\t"
+            "mul  %A[a], %A[b]\n\t"
+            "mov  %[t], r1\n\t"
+            "mul  %B[a], %B[b]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul  %B[a], %A[b]\n\t"
+            "add  %[t], r0\n\t"
+            "adc  %A[r], r1\n\t"
+            "adc  %B[r], %[z]\n\t"
+            "mul  %A[a], %B[b]\n\t"
+            "add  %[t], r0\n\t"
+            "adc  %A[r], r1\n\t"
+            "adc  %B[r], %[z]\n\t"
+            "clr  r1"
+            : [r] "=&r"(r), [t] "=&r"(t), [z] "=&r"(z)
+            : [a] "r"(a), [b] "r"(b)
+            : "r0", "cc");
+    return r;
+#else
+    return (uint16_t)(((uint32_t)a * b) >> 16);
+#endif
+}
+
 typedef struct {
     const uint8_t *data;
     uint32_t end;       /* number of bits present in data */
