@@ -111,7 +111,7 @@ int16_t fba_dec_levels(unsigned v, uint16_t recip)
     uint16_t x = (uint16_t)((v & 31u) * FBA_RANGE_DELTA);
     if (!recip)
         return (int16_t)x;
-    return (int16_t)(((uint32_t)x * recip) >> 16);
+    return (int16_t)fba_mulhi16(x, recip);
 }
 
 /* Magnitude in levels of a stored entry. */
@@ -181,7 +181,10 @@ static const uint8_t pow2[8] PEPFAP_FLASH = {1, 2, 4, 8, 16, 32, 64, 128};
 
 /* 5 raw bits at bit offset o from p (bytes that are there; the second one is read only when the
  * field reaches into it): a 16-bit window moved left by o & 7 with a multiply. */
-static unsigned get5(const uint8_t *p, uint16_t o)
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* in the table loops: a call costs as much as its body */
+#endif
+static inline unsigned get5(const uint8_t *p, uint16_t o)
 {
     const uint8_t *b = p + (o >> 3);
     uint8_t sh = (uint8_t)(o & 7u);
@@ -397,6 +400,36 @@ static inline void ll_walk_next(ll_walk_t *w)
         w->tab_off++;
 }
 
+/* ll_walk_next() until the next coded FAP (or past the last), on local copies of the walk's
+ * fields (issue 11: through the pointer, about 40 cycles per FAP skipped). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void ll_walk_to_coded(ll_walk_t *w)
+{
+    uint8_t idx = w->idx, bit = w->bit, mk = w->mk, tables = w->tables;
+    const uint8_t *gm = w->gm, *km = w->km;
+    uint16_t tab_off = w->tab_off;
+    do {
+        idx++;
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            gm++;
+            km++;
+            mk = PEPFAP_RD_U8(&marker_mask[idx >> 3]);
+        }
+        if (tables && (mk & bit)) /* a marker before this FAP's code in the frame's tables */
+            tab_off++;
+    } while (idx < PEPFAP_NUM_FAPS && !(*gm & bit));
+    w->idx = idx;
+    w->bit = bit;
+    w->mk = mk;
+    w->gm = gm;
+    w->km = km;
+    w->tab_off = tab_off;
+}
+
 /* Magnitude in levels of stored intra entry e of the coded FAP w->idx; *cur is cleared when it is
  * of another fap_quant than the frame's (then the division of fba_range_levels()). */
 static int16_t ll_stored_levels(const core_t *dec, const ll_walk_t *w, unsigned e, uint8_t *cur)
@@ -500,9 +533,9 @@ static pepfap_err_t ll_symbol(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r, f
     return PEPFAP_OK;
 }
 
-/* Intra frames: the coded FAP w->idx (its range lo, hi, cur from ll_intra_range(), 2..255
+/* Intra frames: the coded FAP w->idx (its range lo, hi, cur from ll_intra_range(), 2..4095
  * levels) and the coded FAPs after it, their symbols as a run of fba_fast_uniform() on a 16-bit
- * copy of the decoder state (fba_dec_internal.h), while each range has 2..255 levels and the
+ * copy of the decoder state (fba_dec_internal.h), while each range has 2..4095 levels and the
  * run may go on (fba_fast_ready(): no stuffing can come; a symbol that would read past the data
  * is left to ll_symbol(), so no resume point is needed here). The same per FAP as ll_symbol().
  * Returns with the state written back, past the last FAP or at the first coded FAP it does not
@@ -520,9 +553,9 @@ static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r,
     for (;;) {
         uint16_t n = (uint16_t)(hi - lo + 1), c;
         int16_t q;
-        if (n < 2u || n > 255u || !fba_fast_ready(&f))
+        if (n < 2u || n > 4095u || !fba_fast_ready(&f))
             break;
-        c = fba_fast_uniform(&f, (uint8_t)n);
+        c = fba_fast_uniform(&f, n);
         if (c == 0xFFFFu) /* short of bits */
             break;
         q = (int16_t)(hi - (int16_t)c); /* symbol + lo */
@@ -534,9 +567,7 @@ static pepfap_err_t ll_fast_run(core_t *dec, fba_arith_dec_t *ad, fba_bitr_t *r,
             dec->level[w->kept++] = q;
         w->coded++;
         w->tab_off = (uint16_t)(w->tab_off + 5u);
-        do /* the next coded FAP */
-            ll_walk_next(w);
-        while (w->idx < PEPFAP_NUM_FAPS && !(*w->gm & w->bit));
+        ll_walk_to_coded(w);
         if (w->idx >= PEPFAP_NUM_FAPS)
             break;
         cur = ll_intra_range(dec, w, &lo, &hi);
@@ -584,7 +615,7 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
         uint8_t cur = 1, saved;
         if (h->is_intra) {
             cur = ll_intra_range(dec, &w, &lo, &hi);
-            if ((uint16_t)(hi - lo - 1) < 254u) { /* 2..255 levels: as many as a fast run takes */
+            if ((uint16_t)(hi - lo - 1) < 4094u) { /* 2..4095 levels: as many as a fast run takes */
                 uint8_t at = w.idx;
                 e = ll_fast_run(dec, &ad, r, &w, lo, hi, cur);
                 if (e != PEPFAP_OK)
@@ -612,6 +643,37 @@ static pepfap_err_t decode_ll_segment(core_t *dec, fba_bitr_t *r, frame_hdr_t *h
     return PEPFAP_OK;
 }
 
+/* Are the marker bits of all n tables '1' (every bit there: the caller checked)? One walk over
+ * the FAPs for all the tables (the same layout, table t at o + t * len), 8- and 16-bit
+ * arithmetic only (issue 11: the per-table walk below was 4,800 cycles of a table frame). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* registers of its own: inlined into poll() its loop lived on the stack */
+#endif
+static int markers_set(const core_t *dec, const uint8_t *p, uint16_t o, uint8_t n, uint16_t len)
+{
+    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
+    uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx, t;
+    uint16_t at = o;
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++) {
+        if (mk & bit) {
+            uint16_t a = at;
+            for (t = 0; t < n; t++, a = (uint16_t)(a + len))
+                if (!(p[a >> 3] & PEPFAP_RD_U8(&bit_msb[a & 7u])))
+                    return 0;
+            at++;
+        }
+        if (*m & bit)
+            at = (uint16_t)(at + 5u);
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            m++;
+            mk = PEPFAP_RD_U8(++mm);
+        }
+    }
+    return 1;
+}
+
 /* The range tables of the current intra frame (spec 5.5), checked. Every table has the same
  * layout, len bits: a marker before every fourth FAP of a group, coded or not (marker_mask), and
  * a 5-bit code per coded FAP; the frame's tables (n of them, 1..4) lie one after the other from
@@ -627,6 +689,10 @@ static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t 
     const uint8_t *p = r->data + (base >> 3);
     uint16_t o = (uint16_t)(r->pos & 7u), end = avail > 0xFFFFu ? 0xFFFFu : (uint16_t)avail;
     uint8_t t;
+    if ((uint32_t)o + (uint32_t)n * len <= end && markers_set(dec, p, o, n, len)) {
+        r->pos += (uint32_t)n * len; /* the usual case: all there, every marker '1' */
+        return PEPFAP_OK;
+    }
     for (t = 0; t < n; t++, o = (uint16_t)(o + len)) {
         const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
         uint8_t bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
@@ -662,36 +728,38 @@ static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t 
 }
 
 /* Commits the codes of the n range tables at bit position pos (checked by walk_tables(), so all
- * there) to entries store[0..n-1] with the frame's fap_quant: table by table, one byte per coded
- * FAP (the entry bytes by a pointer moved along with the FAP), the quant's top bits once. */
+ * there) to entries store[0..n-1] with the frame's fap_quant: one walk over the FAPs for all the
+ * tables (they have the same layout, table t starts t * len bits after the first), one byte per
+ * coded FAP and table (the entry bytes by a pointer moved along with the FAP), the quant's top
+ * bits once per coded FAP (issue 11: a walk per table was 10,000 cycles of a table frame). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* registers of its own: inlined into poll() its loop lived on the stack */
+#endif
 static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, const uint8_t *store)
 {
     const uint8_t *p = dec->cfg.buf + (pos >> 3);
-    uint16_t o = (uint16_t)(pos & 7u);
-    uint8_t t, hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
+    const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
+    uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx, t;
+    uint8_t hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
+    uint16_t at = (uint16_t)(pos & 7u);
     for (t = 0; t < n; t++)
         hmask = (uint8_t)(hmask | rg_hi_mask(store[t]));
     hi = (uint8_t)(rg_hi_all(dec->fap_quant) & hmask);
-    for (t = 0; t < n; t++, o = (uint16_t)(o + len)) {
-        const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
-        uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
-        uint8_t e = store[t];
-        uint16_t at = o;
-        for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, b += PEPFAP_FBADEC_RANGE_BYTES) {
-            if (mk & bit) /* the marker */
-                at++;
-            if (*m & bit) {
-                b[e] = (uint8_t)(lo | get5(p, at));
-                if (t == 0u)
-                    b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
-                at = (uint16_t)(at + 5u);
-            }
-            bit = (uint8_t)(bit << 1);
-            if (!bit) {
-                bit = 1u;
-                m++;
-                mk = PEPFAP_RD_U8(++mm);
-            }
+    for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, b += PEPFAP_FBADEC_RANGE_BYTES) {
+        if (mk & bit) /* the marker */
+            at++;
+        if (*m & bit) {
+            uint16_t a = at;
+            for (t = 0; t < n; t++, a = (uint16_t)(a + len))
+                b[store[t]] = (uint8_t)(lo | get5(p, a));
+            b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
+            at = (uint16_t)(at + 5u);
+        }
+        bit = (uint8_t)(bit << 1);
+        if (!bit) {
+            bit = 1u;
+            m++;
+            mk = PEPFAP_RD_U8(++mm);
         }
     }
 }
@@ -780,59 +848,102 @@ static pepfap_err_t check_tables(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
     return PEPFAP_OK;
 }
 
-/* A bit cursor over bytes that are there (a header whose every bit has arrived): a byte pointer
- * and a bit offset, 8- and 16-bit arithmetic only. */
+/* A bit cursor for a header whose bits are all there, read one at a time: the byte and the mask
+ * of the next bit. */
 typedef struct {
     const uint8_t *p;
-    uint8_t off;
-} cur_t;
+    uint8_t mask;
+} seq_t;
 
-/* n = 1..16 bits at the cursor, MSB first (it reads the three bytes they can span). */
-static uint16_t cur_bits(cur_t *c, uint8_t n)
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint8_t seq_bit(seq_t *c)
 {
-    const uint8_t *p = c->p;
-    uint8_t k = PEPFAP_RD_U8(&pow2[c->off]), o = (uint8_t)(c->off + n);
-    uint16_t w = (uint16_t)((uint16_t)(((unsigned)p[0] << 8) | p[1]) * k); /* wraps: consumed bits */
-    w = (uint16_t)(w | (uint16_t)((uint16_t)(p[2] * k) >> 8));
-    c->p = p + (o >> 3);
-    c->off = (uint8_t)(o & 7u);
-    if (n < 8u) /* the top n bits of the top byte: (t * 2^n) >> 8, no shift loop */
-        return (uint16_t)(((unsigned)(uint8_t)(w >> 8) * PEPFAP_RD_U8(&pow2[n])) >> 8);
-    return (uint16_t)(w >> (16u - n)); /* a shift by at most 8 */
+    uint8_t b = (uint8_t)((*c->p & c->mask) != 0u);
+    c->mask = (uint8_t)(c->mask >> 1);
+    if (!c->mask) {
+        c->mask = 0x80u;
+        c->p++;
+    }
+    return b;
+}
+
+/* n = 1..8 bits, MSB first. */
+static uint8_t seq_bits(seq_t *c, uint8_t n)
+{
+    uint8_t v = 0;
+    while (n--)
+        v = (uint8_t)((uint8_t)(v << 1) | seq_bit(c));
+    return v;
+}
+
+/* The bit position of the cursor: base + its bits from start (a loop of at most 7 for the bit). */
+static uint32_t seq_pos(const seq_t *c, const uint8_t *start, uint32_t base)
+{
+    uint8_t off = 0, m;
+    for (m = 0x80u; m != c->mask; m = (uint8_t)(m >> 1))
+        off++;
+    return base + 8u * (uint32_t)(uint16_t)(c->p - start) + off;
+}
+
+/* The group fields of an intra header into group_mask, FAP by FAP as they come (a field's first
+ * bit is its group's first FAP): a byte of the mask is gathered LSB first in acc and stored
+ * whole (issue 11: set_group_bits() and the field reads were 3,600 cycles of every frame). A zero
+ * marker: PEPFAP_ERR_MARKER with the cursor just after it and the mask written up to the group
+ * before, as decode_intra_header() leaves it. */
+static pepfap_err_t seq_group_fields(core_t *dec, seq_t *c)
+{
+    uint8_t *out = dec->group_mask, acc = 0, obit = 1u, g, first = 0;
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        uint8_t end = (uint8_t)fba_group_first(g), n = (uint8_t)(end - first), type;
+        first = end;
+        if (!seq_bit(c)) {
+            *out = (uint8_t)((*out & (uint8_t)(0u - obit)) | acc);
+            return PEPFAP_ERR_MARKER;
+        }
+        type = seq_bits(c, 2);
+        while (n--) {
+            if (type == 3u || ((type == 1u || type == 2u) && seq_bit(c)))
+                acc = (uint8_t)(acc | obit);
+            obit = (uint8_t)(obit << 1);
+            if (!obit) {
+                *out++ = acc;
+                acc = 0;
+                obit = 1u;
+            }
+        }
+    }
+    *out = acc; /* FAPs 65..68; bits 4..7 of the last byte are 0 */
+    return PEPFAP_OK;
 }
 
 /* The bits an intra FAP data header can take before its range tables: fap_quant, per group a
  * marker, the type and up to 16 mask bits, gender, coding_type and the four table flags. */
 #define INTRA_HEADER_BITS_MAX (5u + PEPFAP_NUM_FAP_GROUPS * 19u + 6u)
 
-/* decode_intra_header() up to the tables when all of it has arrived (plus the bytes the cursor
- * reads ahead): the same fields, errors and reader position, with fewer and cheaper reads
- * (issue 11: the header's 45 calls of the bit reader were 8,000 cycles of every frame). */
+/* decode_intra_header() up to the tables when all of it has arrived: the same fields, errors
+ * and reader position, with cheaper reads (issue 11: the header's 45 calls of the bit reader
+ * were 8,000 cycles of every frame). */
 static pepfap_err_t intra_header_fast(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
 {
-    cur_t c;
     uint32_t base = r->pos & ~7u;
-    uint8_t g, v;
-    c.p = r->data + (base >> 3);
-    c.off = (uint8_t)(r->pos & 7u);
-    dec->fap_quant = (uint8_t)cur_bits(&c, 5);
-    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        uint8_t type;
-        v = (uint8_t)cur_bits(&c, 3); /* marker, type */
-        if (!(v & 4u)) { /* the reader just after the marker */
-            r->pos = base + 8u * (uint32_t)(uint16_t)(c.p - (r->data + (base >> 3))) + c.off - 2u;
-            return PEPFAP_ERR_MARKER;
-        }
-        type = (uint8_t)(v & 3u);
-        set_group_bits(dec, g, type == 1u || type == 2u ? cur_bits(&c, (uint8_t)(fba_group_first(g) - fba_group_first(g - 1u)))
-                                                        : group_bits_of_type(type));
-    }
-    v = (uint8_t)cur_bits(&c, 2); /* gender, coding_type */
-    r->pos = base + 8u * (uint32_t)(uint16_t)(c.p - (r->data + (base >> 3))) + c.off;
+    const uint8_t *start = r->data + (base >> 3);
+    seq_t c;
+    uint8_t v;
+    pepfap_err_t e;
+    c.p = start;
+    c.mask = PEPFAP_RD_U8(&bit_msb[r->pos & 7u]);
+    dec->fap_quant = seq_bits(&c, 5);
+    e = seq_group_fields(dec, &c);
+    v = e == PEPFAP_OK ? seq_bits(&c, 2) : 0u; /* gender, coding_type */
+    r->pos = seq_pos(&c, start, base);
+    if (e != PEPFAP_OK)
+        return e;
     dec->gender = (uint8_t)(v >> 1);
     if (v & 1u) /* coding_type 1: DCT, no syntax available (spec 10) */
         return PEPFAP_ERR_UNSUPPORTED;
-    v = (uint8_t)cur_bits(&c, 4);
+    v = seq_bits(&c, 4);
     r->pos += 4u;
     h->table_at[RG_IMAX] = (uint16_t)((v >> 3) & 1u);
     h->table_at[RG_IMIN] = (uint16_t)((v >> 2) & 1u);
@@ -1342,7 +1453,17 @@ static int32_t add_sat32(int32_t a, int32_t b)
  * does none). */
 static int32_t new_value(const core_t *dec, const frame_hdr_t *h, unsigned idx, int32_t q)
 {
-    int32_t d = fba_dequant(q, fba_step_ll(idx, dec->fap_quant));
+    uint32_t step = fba_step_ll(idx, dec->fap_quant), mag = q < 0 ? 0u - (uint32_t)q : (uint32_t)q;
+    int32_t d;
+    /* fba_dequant(q, step) for the levels a frame carries (|q| <= 1860 < 2^16) and steps below
+     * 2^15: step 0 gives the level, else one 16 x 16-bit product (dequant_general()'s first case,
+     * the same as its shift for step 2), with no calls (issue 11: 100 cycles per kept FAP) */
+    if (step != 0u && step <= 0x7FFFu && mag <= 0xFFFFu) {
+        uint32_t prod = (uint32_t)(uint16_t)mag * (uint16_t)step;
+        d = q < 0 ? -(int32_t)prod : (int32_t)prod;
+    } else {
+        d = fba_dequant(q, step);
+    }
     if (h->is_intra)
         return d;
     return add_sat32(dec->recon->value[idx], d);

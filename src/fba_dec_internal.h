@@ -16,6 +16,53 @@
 #include "fba_internal.h" /* the codec constants: FBA_STUFF_RUN, FBA_REWIND_BITS, FBA_Q1.. */
 #include "pepfap.h"
 
+/* GCC inline AVR assembly in the decoder's hottest loops (issue 11, COMMON.md session 6): on by
+ * default for AVR, -DPEPFAP_DEC_ASM=0 builds the plain C there too (the C is the reference and
+ * the only path elsewhere; the AVR golden vectors and the receiver's pulse widths prove the asm). */
+#ifndef PEPFAP_DEC_ASM
+#if defined(__AVR__) && defined(__GNUC__)
+#define PEPFAP_DEC_ASM 1
+#else
+#define PEPFAP_DEC_ASM 0
+#endif
+#endif
+
+/* (a * b) >> 16, the top half of a 16 x 16-bit product (the decoder's reciprocal divisions:
+ * range levels, divmod_small()). AVR: the four 8 x 8 products in line (about 20 cycles; avr-gcc
+ * calls libgcc's __umulhisi3 for the whole 32-bit product and shifts). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint16_t fba_mulhi16(uint16_t a, uint16_t b)
+{
+#if PEPFAP_DEC_ASM
+    /* C: (uint16_t)(((uint32_t)a * b) >> 16). t collects bits 8..15 (its carries go up), r the
+     * top 16 bits; r1 (avr-gcc's zero register) is cleared again at the end. */
+    uint16_t r;
+    uint8_t t, z;
+    __asm__("clr  %[z]\n\t"
+            "mul  %A[a], %A[b]\n\t"
+            "mov  %[t], r1\n\t"
+            "mul  %B[a], %B[b]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul  %B[a], %A[b]\n\t"
+            "add  %[t], r0\n\t"
+            "adc  %A[r], r1\n\t"
+            "adc  %B[r], %[z]\n\t"
+            "mul  %A[a], %B[b]\n\t"
+            "add  %[t], r0\n\t"
+            "adc  %A[r], r1\n\t"
+            "adc  %B[r], %[z]\n\t"
+            "clr  r1"
+            : [r] "=&r"(r), [t] "=&r"(t), [z] "=&r"(z)
+            : [a] "r"(a), [b] "r"(b)
+            : "r0", "cc");
+    return r;
+#else
+    return (uint16_t)(((uint32_t)a * b) >> 16);
+#endif
+}
+
 typedef struct {
     const uint8_t *data;
     uint32_t end;       /* number of bits present in data */
@@ -64,7 +111,8 @@ pepfap_err_t fba_arith_dec_consume(fba_arith_dec_t *ad, fba_bitr_t *r, uint32_t 
  * that target() returns (the symbol is n - 1 - cum) and the consume() of that symbol, with the
  * same results, registers and bit positions for every state and input, errors included. */
 pepfap_err_t fba_arith_dec_uniform(fba_arith_dec_t *ad, fba_bitr_t *r, uint16_t n, uint16_t *cum);
-/* A run of uniform symbols of n = 2..255 (the intra symbols of the demo link) on a 16-bit copy of
+/* A run of uniform symbols of n = 2..4095 (every intra symbol of a range of 2 levels or more:
+ * intra ranges have at most 2 x 1860 + 1 levels) on a 16-bit copy of
  * the decoder state (the low-level segment's loop, fba_dec.c): fba_fast_start() takes the state
  * over if its registers are 16-bit with low <= code <= high, the data is whole bytes and there is
  * some left (else 0: the per-symbol functions go on), fba_fast_end() writes it back.
@@ -80,7 +128,7 @@ typedef struct {
 } fba_fast_ad_t;
 int fba_fast_start(fba_fast_ad_t *f, const fba_arith_dec_t *ad, const fba_bitr_t *r);
 void fba_fast_end(const fba_fast_ad_t *f, fba_arith_dec_t *ad, fba_bitr_t *r);
-uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint8_t n);
+uint16_t fba_fast_uniform(fba_fast_ad_t *f, uint16_t n);
 static inline int fba_fast_ready(const fba_fast_ad_t *f)
 {
     return f->zero_run <= FBA_STUFF_RUN - 16u;
