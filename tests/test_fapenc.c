@@ -447,6 +447,48 @@ static void the_dynamic_programming_plan_is_exact(void **state)
         }
 }
 
+/* The periods that send tables may be any set (fapenc.c search_epochs()), not only every w-th
+ * (the windows of session 5): on these files at fap_quant 1, intra at most every 25 frames, no
+ * start codes, that is smaller than the best window plan, the figure main cfcc1dc gave (fear.fap
+ * 16318 bits, beg.fap 14818, disgust.fap 15231: build/bench_fba, BENCHMARKS.md "Host encode"
+ * 152.5, 138.5, 142.3 bits/frame), and the stream still shows the file's meaning in both readings
+ * of the left/right copy, intra frames at most 25 apart. */
+static void tables_go_out_at_any_set_of_periods(void **state)
+{
+    static const struct {
+        const char *name;
+        unsigned long main_bits;
+    } files[] = {{"xface/fear.fap", 16318}, {"xface/beg.fap", 14818}, {"xface/disgust.fap", 15231}};
+    unsigned fi;
+    (void)state;
+    for (fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
+        fapfile_read_opts_t ro;
+        fapenc_opts_t o;
+        fapenc_stats_t st;
+        fapfile_t file;
+        char path[512], err[128];
+        size_t k, gap = 0;
+        shared_fap_path(path, sizeof path, files[fi].name);
+        fapfile_read_opts_default(&ro);
+        ro.diag = NULL;
+        ro.clamp = 0;
+        assert_int_equal(fapfile_load(path, &ro, &file), 0);
+        fapenc_opts_default(&o);
+        o.cfg.flags = 0;
+        stream_len = 0;
+        assert_int_equal(fapenc_encode(file.frames, file.count, &o, to_mem, NULL, &st, err, sizeof err), 0);
+        print_message("%s: %lu bits (main %lu)\n", files[fi].name, st.bits, files[fi].main_bits);
+        assert_true(st.bits < files[fi].main_bits);
+        decode_stream();
+        assert_int_equal(check_frames(file.frames, file.count, 1), 0);
+        for (k = 0; k < file.count; k++) {
+            gap = decoded_intra[k] ? 1 : gap + 1;
+            assert_true(gap <= 25);
+        }
+        fapfile_free(&file);
+    }
+}
+
 /* Every shared file, several configurations: every frame decodes to the file's meaning, intra
  * frames are placed every N frames only (no mask change forces one), and the only values not
  * carried are the ones the syntax cannot code (counted the same by the encoder). */
@@ -539,6 +581,7 @@ int main(void)
         cmocka_unit_test(left_right_pairs),
         cmocka_unit_test(a_settled_pair_is_coded_by_the_side_that_needs_it),
         cmocka_unit_test(the_dynamic_programming_plan_is_exact),
+        cmocka_unit_test(tables_go_out_at_any_set_of_periods),
         cmocka_unit_test(shared_files_decode_to_their_meaning),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -153,6 +153,12 @@ static uint8_t default_code(unsigned magnitude)
 #define MODE_FAIL (-1)
 #define MODE_ENC_ERROR (-2)
 
+/* A window size with EPOCH_BIT set is a set of periods (bit p: period p, p < EPOCH_MAX) where the
+ * tables of that kind go out, each fitted to the periods up to the next one (search_epochs()). */
+#define EPOCH_BIT ((size_t)1 << 31)
+#define EPOCH_MAX 30u
+#define EPOCH_ALL 8u /* up to this many periods, search_epochs() measures every set */
+
 /* Output buffer of the real encoder and of its trials (one frame at a time, never both at once). */
 static uint8_t mode_buf[PEPFAP_FBA_END_BYTES_MAX];
 
@@ -395,7 +401,11 @@ static int trial_bits(const mode_run_t *m, const pepfap_fba_ranges_t *cand, unsi
 static int win_start(const mode_run_t *m, size_t pi, unsigned side)
 {
     size_t w = side ? m->wp : m->wi, at = (m->force >> (2u + 5u * side)) & 31u;
-    return w == (size_t)-1 ? pi == at : pi % w == 0u;
+    if (w == (size_t)-1)
+        return pi == at;
+    if (w & EPOCH_BIT) /* an epoch mask (search_epochs()): bit pi */
+        return pi < EPOCH_MAX && ((w >> pi) & 1u);
+    return pi % w == 0u;
 }
 
 /* The intra tables need to hold the intra frame's values only (the encoder codes the inter
@@ -634,7 +644,23 @@ static void widen(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f)
     }
 }
 
+/* As widen(), the intra (side 0) or the inter (side 1) tables only. */
+static void widen_side(pepfap_fba_ranges_t *g, const pepfap_fba_ranges_t *f, unsigned side)
+{
+    pepfap_fba_ranges_t w = *g;
+    widen(&w, f);
+    if (side) {
+        memcpy(g->inter_max, w.inter_max, sizeof g->inter_max);
+        memcpy(g->inter_min, w.inter_min, sizeof g->inter_min);
+    } else {
+        memcpy(g->intra_max, w.intra_max, sizeof g->intra_max);
+        memcpy(g->intra_min, w.intra_min, sizeof g->intra_min);
+    }
+}
+
 #define NWIN 5
+#define WCUSTOM NWIN       /* the window slot of the epoch masks (search_epochs()) */
+#define NSLOT (NWIN + 1)
 #define NVARIANT 4 /* cost models of the placement (period_cost's variant) */
 static const size_t windows[NWIN] = {1, 2, 3, 4, (size_t)-1}; /* periods; -1: to the end */
 
@@ -917,12 +943,12 @@ static int build_windows(const pepfap_fap_frame_t *frames, size_t count, const f
 /* Whole-file bits for periods starts[0..np-1] and window pair (wi, wp). */
 static int measure(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
                    const size_t *starts, size_t np, pepfap_fba_ranges_t *const *win, unsigned wi,
-                   unsigned wp, unsigned force, const uint8_t *lrc, unsigned long *bits, char *err,
-                   size_t errlen)
+                   unsigned wp, const size_t *wsz, unsigned force, const uint8_t *lrc, unsigned long *bits,
+                   char *err, size_t errlen)
 {
     fapenc_stats_t st;
-    if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], windows[wi], windows[wp], force, lrc, NULL,
-                    NULL, &st, err, errlen) != 0)
+    if (encode_mode(frames, count, o, starts, np, win[wi], win[wp], wsz[0], wsz[1], force, lrc, NULL, NULL, &st,
+                    err, errlen) != 0)
         return -1;
     *bits = st.bits;
     return 0;
@@ -936,7 +962,8 @@ typedef struct {
     const fapenc_opts_t *o;
     char *err;
     size_t errlen;
-    pepfap_fba_ranges_t *fits, *win[NWIN];
+    pepfap_fba_ranges_t *fits, *win[NSLOT];
+    size_t cw[2]; /* the epoch masks of slot WCUSTOM: intra, inter tables (EPOCH_BIT set) */
     size_t *starts;      /* the placement being measured */
     size_t *best_starts; /* the best one: best_np periods */
     size_t *all_starts;  /* place_intra()'s, all_np[v] for model v at all_starts + v * count */
@@ -959,9 +986,10 @@ static int plan_alloc(plan_t *p)
     if (p->lrc)
         memset(p->lrc, (int)PAIR_SIDE, p->count);
     p->fits = calloc(p->count, sizeof *p->fits);
-    for (wi = 0; wi < NWIN; wi++)
+    for (wi = 0; wi < NSLOT; wi++)
         p->win[wi] = calloc(p->count, sizeof *p->win[wi]);
-    for (wi = 0; wi < NWIN; wi++)
+    p->cw[0] = p->cw[1] = EPOCH_BIT | 1u;
+    for (wi = 0; wi < NSLOT; wi++)
         if (!p->win[wi])
             p->fits = (free(p->fits), NULL);
     return !p->starts || !p->best_starts || !p->all_starts || !p->lrc || !p->fits ? -1 : 0;
@@ -975,23 +1003,47 @@ static void plan_free(plan_t *p)
     free(p->all_starts);
     free(p->lrc);
     free(p->fits);
-    for (wi = 0; wi < NWIN; wi++)
+    for (wi = 0; wi < NSLOT; wi++)
         free(p->win[wi]);
 }
 
 /* The windows for periods p->starts[0..np-1]. */
+/* Slot WCUSTOM from the fits: period q's intra / inter tables fitted to the periods from q to the
+ * next one of its epoch mask. */
+static void custom_windows(plan_t *p, size_t np)
+{
+    unsigned side;
+    size_t q, r;
+    for (q = 0; q < np; q++)
+        memset(&p->win[WCUSTOM][q], 0, sizeof p->win[WCUSTOM][q]);
+    for (side = 0; side < 2u; side++)
+        for (q = 0; q < np; q++)
+            for (r = q; r < np && (r == q || r >= EPOCH_MAX || !((p->cw[side] >> r) & 1u)); r++)
+                widen_side(&p->win[WCUSTOM][q], &p->fits[r], side);
+}
+
 static int plan_windows(plan_t *p, size_t np)
 {
     if (build_windows(p->frames, p->count, p->o, p->starts, np, p->fits, p->win) != 0) {
         snprintf(p->err, p->errlen, "range fitting failed");
         return -1;
     }
+    custom_windows(p, np);
     return 0;
+}
+
+/* The window size of slot w for the intra (side 0) / inter (side 1) tables. */
+static size_t slot_size(const plan_t *p, unsigned w, unsigned side)
+{
+    return w == WCUSTOM ? p->cw[side] : windows[w];
 }
 
 static int plan_measure(plan_t *p, size_t np, unsigned wi, unsigned wp, unsigned force, unsigned long *bits)
 {
-    return measure(p->frames, p->count, p->o, p->starts, np, p->win, wi, wp, force, p->lrc, bits, p->err,
+    size_t wsz[2];
+    wsz[0] = slot_size(p, wi, 0);
+    wsz[1] = slot_size(p, wp, 1);
+    return measure(p->frames, p->count, p->o, p->starts, np, p->win, wi, wp, wsz, force, p->lrc, bits, p->err,
                    p->errlen);
 }
 
@@ -1387,6 +1439,63 @@ static int encode_dp_only(plan_t *p, fapenc_write_fn wr, void *ctx, fapenc_stats
 
 /* From the best plan so far: the local search of intra frames, then the pair modes, twice; the
  * best plan's windows built, in p->starts. */
+/* The epoch mask side's tables of the best plan go out with now: its window's starts. */
+static size_t epoch_of_best(const plan_t *p, unsigned side)
+{
+    unsigned w = side ? p->best_p : p->best_i;
+    size_t mask = 0, q, ws;
+    if (w == WCUSTOM)
+        return p->cw[side];
+    ws = windows[w];
+    for (q = 0; q < p->best_np && q < EPOCH_MAX; q++)
+        if (ws == (size_t)-1 ? q == ((p->best_force >> (2u + 5u * side)) & 31u) : q % ws == 0u)
+            mask |= (size_t)1 << q;
+    return EPOCH_BIT | mask;
+}
+
+/* For the best placement (windows built): the periods that send the intra (side 0) / inter
+ * (side 1) tables as any set, not only every w-th (the windows), each set's tables sent where it
+ * says (force) and fitted to the periods up to the next: with up to EPOCH_ALL periods every set
+ * is measured, else from the best window's set each period's bit is flipped while that makes the
+ * whole file smaller (up to 3 rounds); the inter tables first. */
+static int search_epochs(plan_t *p)
+{
+    unsigned side, round, f, wi, wp;
+    size_t k, np = p->best_np, was, ncand = np <= EPOCH_ALL ? (size_t)1 << np : np;
+    unsigned long bits;
+    if (np < 2u || np > EPOCH_MAX)
+        return 0;
+    for (side = 2u; side-- > 0u;) {
+        p->cw[side] = epoch_of_best(p, side);
+        for (round = 0; round < (np <= EPOCH_ALL ? 1u : 3u); round++) {
+            int better = 0;
+            for (k = 0; k < ncand; k++) {
+                was = p->cw[side];
+                p->cw[side] = np <= EPOCH_ALL ? EPOCH_BIT | k : p->cw[side] ^ ((size_t)1 << k);
+                custom_windows(p, np);
+                wi = side ? p->best_i : WCUSTOM;
+                wp = side ? WCUSTOM : p->best_p;
+                f = (p->best_force & ~(31u << (2u + 5u * side))) | (1u << side);
+                if (plan_measure(p, np, wi, wp, f, &bits) != 0)
+                    return -1;
+                if (bits < p->best_bits) {
+                    p->best_bits = bits;
+                    p->best_i = wi;
+                    p->best_p = wp;
+                    p->best_force = f;
+                    better = 1;
+                } else {
+                    p->cw[side] = was;
+                }
+            }
+            if (!better)
+                break;
+        }
+        custom_windows(p, np);
+    }
+    return 0;
+}
+
 static int refine(plan_t *p)
 {
     unsigned round;
@@ -1398,7 +1507,7 @@ static int refine(plan_t *p)
             return -1;
         if (!p->o->lr || p->o->cfg.profile != PEPFAP_FBA_INTER)
             break;
-        if (search_pairs(p) != 0)
+        if (search_pairs(p) != 0 || search_epochs(p) != 0)
             return -1;
     }
     return 0;
@@ -1435,8 +1544,8 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
     memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
     if (refine(&p) != 0)
         goto out;
-    rc = encode_mode(frames, count, o, p.starts, p.best_np, p.win[p.best_i], p.win[p.best_p], windows[p.best_i],
-                     windows[p.best_p], p.best_force, p.lrc, wr, ctx, st, err, errlen);
+    rc = encode_mode(frames, count, o, p.starts, p.best_np, p.win[p.best_i], p.win[p.best_p], slot_size(&p, p.best_i, 0),
+                     slot_size(&p, p.best_p, 1), p.best_force, p.lrc, wr, ctx, st, err, errlen);
     st->dp_bits = dp_bits;
 out:
     plan_free(&p);
