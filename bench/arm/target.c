@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "bench.h"
+#include "bench_row.h"
 
 #define PAINT 0xA5A5A5A5u
 #define PAINT_WORDS 1024u /* 4 KB below the caller's frame (the M0 board has 16 KB RAM) */
@@ -173,15 +174,7 @@ int main(void)
         for (p = 0; p < BENCH_NUM_PROBES; p++) {
             const stat_t *st = &stats[s][p];
             if (st->n == 0) continue;
-            bench_print("ICOUNT unit=instructions seq=");
-            bench_print(seq_slot[s]->name);
-            bench_print(" probe=");
-            bench_print(bench_probe_name((bench_probe_t)p));
-            bench_print_u32("n", st->n);
-            bench_print_u32("sum_hi", st->sum_hi);
-            bench_print_u32("sum_lo", st->sum_lo);
-            bench_print_u32("min", st->min);
-            bench_print_u32("max", st->max);
+            BENCH_PRINT_ROW("ICOUNT unit=instructions", seq_slot[s], (bench_probe_t)p, st);
             bench_print("\n");
         }
     for (p = 0; p < BENCH_NUM_PROBES; p++) {

@@ -22,6 +22,7 @@
 
 #include <avr/avr_mcu_section.h> /* simavr: -I/usr/include/simavr */
 #include "bench.h"
+#include "bench_row.h"
 #include "probe.h" /* probe_timer_start / stop: Timer1 counts cycles */
 
 #ifndef F_CPU
@@ -140,15 +141,7 @@ static void report(void)
         for (p = 0; p < BENCH_NUM_PROBES; p++) {
             const stat_t *st = &stats[s][p];
             if (st->n == 0) continue;
-            bench_print("RESULT unit=cycles seq=");
-            bench_print(seq_slot[s]->name);
-            bench_print(" probe=");
-            bench_print(bench_probe_name((bench_probe_t)p));
-            bench_print_u32("n", st->n);
-            bench_print_u32("sum_hi", st->sum_hi);
-            bench_print_u32("sum_lo", st->sum_lo);
-            bench_print_u32("min", st->min);
-            bench_print_u32("max", st->max);
+            BENCH_PRINT_ROW("RESULT unit=cycles", seq_slot[s], (bench_probe_t)p, st);
             bench_print_u32("stack", st->stack_max);
             bench_print("\n");
         }
