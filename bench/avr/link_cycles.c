@@ -68,15 +68,17 @@ __attribute__((noinline)) void link_prof_commit(const void *where, uint8_t probe
 }
 
 typedef struct {
-    uint32_t n, sum, max;
+    uint32_t n, sum, max, at; /* at: the frame of the max */
 } stat_t;
 
 static void stat_add(stat_t *s, uint32_t c)
 {
+    if (c > s->max) {
+        s->max = c;
+        s->at = s->n;
+    }
     s->n++;
     s->sum += c;
-    if (c > s->max)
-        s->max = c;
 }
 
 void bench_print(const char *text)
@@ -118,7 +120,7 @@ static const char *const config_names[2] = {"q1", "demo"};
 static void run(unsigned ci, const bench_seq_t *seq)
 {
     pepfap_fba_config_t ec;
-    stat_t st_link = {0, 0, 0}, st_path = {0, 0, 0};
+    stat_t st_link = {0, 0, 0, 0}, st_path = {0, 0, 0, 0};
     uint32_t equal = 0, hash = 2166136261u, c;
     unsigned i;
     size_t k, la = 0, lb = 0;
@@ -165,6 +167,7 @@ static void run(unsigned ci, const bench_seq_t *seq)
     putu(" equal=", equal);
     putu(" failures=", (uint32_t)bad);
     putu(" hash=", hash);
+    putu(" worst_frame=", st_link.at); /* the frame of the link_frame max (from 0) */
     putc0('\n');
 }
 
