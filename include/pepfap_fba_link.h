@@ -48,7 +48,7 @@ extern "C" {
 /* Compile time: PEPFAP_FBA_LINK_REPACK 1 (default 0) answers a start-code emulation (SPEC.md 7.1,
  * rare: a few frames in 10,000) by moving the frame's coded segment behind its new header instead
  * of coding the frame a second time: such a frame then costs about 1.1 frames' time instead of 2
- * (the worst case of bench/avr/link_cycles.c: 70,071 cycles instead of 100,314 on the 328P), for
+ * (the worst case of bench/avr/link_cycles.c: 63,207 cycles instead of 91,467 on the 328P), for
  * about 420 bytes more AVR flash (the q1 frame path: 8,194 B instead of 7,776, over the 8,000 B target:
  * hence off by default). The bytes are the same either way. */
 
