@@ -129,11 +129,11 @@ FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
     else if (w->out)
         w->overflow = 1;
     w->len++;
-    if (b == 0u) {
-        w->zbytes = (uint8_t)(w->zbytes < 2u ? w->zbytes + 1u : 2u);
+    if (b == 0u) { /* (no wrap: a frame is under 256 bytes, and lw_init() sets 0) */
+        w->zbytes++;
         return;
     }
-    if (b == 1u && w->zbytes == 2u)
+    if (b == 1u && w->zbytes >= 2u)
         w->emul = 1;
     w->zbytes = 0;
 }
