@@ -214,6 +214,23 @@ static const uint8_t tz4_tab[16] PEPFAP_FLASH = {4, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1
 static const uint8_t pow2_tab[8] PEPFAP_FLASH = {0, 128, 64, 32, 16, 8, 4, 2};
 static const uint8_t next_tab[8] PEPFAP_FLASH = {0x80, 0x40, 0x20, 0x10, 0x08, 0x04, 0x02, 0x01};
 
+/* a * b of two 8-bit values: one MUL on AVR (avr-gcc made a 16 x 16 bit product of these, three
+ * MULs and the moves around them), the plain product elsewhere and with PEPFAP_NO_AVR_ASM */
+FBA_HOT_INLINE uint16_t mul8(uint8_t a, uint8_t b)
+{
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+    uint16_t r; /* r1:r0 = a * b; r1 is the zero register again afterwards */
+    __asm__("mul %[a], %[b]\n\t"
+            "movw %A[r], r0\n\t"
+            "clr __zero_reg__"
+            : [r] "=r"(r)
+            : [a] "r"(a), [b] "r"(b));
+    return r;
+#else
+    return (uint16_t)((uint16_t)a * b);
+#endif
+}
+
 /* The k (1..16) high bits of `bits` (the rest 0) appended to the partial byte; whole bytes go out. */
 FBA_HOT_INLINE void piece_out(fba_bitw_t *w, uint16_t bits, uint8_t k)
 {
@@ -225,7 +242,7 @@ FBA_HOT_INLINE void piece_out(fba_bitw_t *w, uint16_t bits, uint8_t k)
         b2 = 0;
     } else {
         uint8_t f = PEPFAP_RD_U8(&pow2_tab[nacc]);
-        uint16_t ph = (uint16_t)((uint8_t)(bits >> 8) * f), pl = (uint16_t)((uint8_t)bits * f);
+        uint16_t ph = mul8((uint8_t)(bits >> 8), f), pl = mul8((uint8_t)bits, f);
         b0 = (uint8_t)(w->acc | (uint8_t)(ph >> 8));
         b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
         b2 = (uint8_t)pl;
