@@ -233,22 +233,60 @@ FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
     high = (uint16_t)(low + q_hi - 1u);
     low = (uint16_t)(low + q_lo);
     out = low;
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+    /* Both loops of the C below, 11 cycles a bit instead of 15 (avr-gcc tests bit 15 of low ^ high
+     * through a 16-bit xor and sets high's bit 0 by set / bld). Bit 15 of high is set and of low
+     * cleared after an underflow step by bld from T (no immediate operands: any registers do).
+     * Both counts start at 0 (inputs), the bounds are shifted in place. */
+    __asm__("1:\n\t"
+            "mov __tmp_reg__, %B[lo]\n\t"
+            "eor __tmp_reg__, %B[hi]\n\t"
+            "brmi 2f\n\t"          /* top bits differ: done */
+            "lsl %A[lo]\n\t"
+            "rol %B[lo]\n\t"       /* low in a 0 */
+            "sec\n\t"
+            "rol %A[hi]\n\t"
+            "rol %B[hi]\n\t"       /* high in a 1 */
+            "inc %[n]\n\t"
+            "rjmp 1b\n"
+            "2:\n\t"
+            "sbrs %B[lo], 6\n\t"   /* low < Q1 + Q2 (bit 14 clear): no underflow */
+            "rjmp 3f\n\t"
+            "sbrc %B[hi], 6\n\t"   /* high >= Q3 (bit 14 set): none */
+            "rjmp 3f\n\t"
+            "lsl %A[lo]\n\t"
+            "rol %B[lo]\n\t"
+            "clt\n\t"
+            "bld %B[lo], 7\n\t"    /* (low << 1) & 0x7FFF */
+            "sec\n\t"
+            "rol %A[hi]\n\t"
+            "rol %B[hi]\n\t"
+            "set\n\t"
+            "bld %B[hi], 7\n\t"    /* (high << 1) | 0x8001 */
+            "inc %[u]\n\t"
+            "rjmp 2b\n"
+            "3:"
+            : [lo] "+r"(low), [hi] "+r"(high), [n] "+r"(n), [u] "+r"(under));
+#else
     while (((low ^ high) & 0x8000u) == 0u) {
         low = (uint16_t)(low << 1);
         high = (uint16_t)((uint16_t)(high << 1) | 1u);
         n++;
-    }
-    if (n > 0u) {
-        fba_bitw_coded_bits_inline(w, out, n, ae->pending);
-        ae->pending = 0;
     }
     while ((low & 0x4000u) != 0u && (high & 0x4000u) == 0u) {
         low = (uint16_t)((uint16_t)(low << 1) & 0x7FFFu);
         high = (uint16_t)((uint16_t)(high << 1) | 0x8001u);
         under++;
     }
-    if (under > 0u)
+#endif
+    /* the bits (with the opposites owed before this symbol), then the new underflows owed: the
+     * order of 6.2, the underflow steps do not depend on the bits */
+    if (n > 0u) {
+        fba_bitw_coded_bits_inline(w, out, n, ae->pending);
+        ae->pending = under;
+    } else if (under > 0u) {
         ae->pending += under;
+    }
     ae->low = low;
     ae->high = high;
 }
