@@ -195,6 +195,24 @@ static void random_frame(pepfap_fap_frame_t *f, int same_mask)
     f->expression.def = (uint8_t)(next_rand() & 1u);
 }
 
+/* Frame f through both encoders: the same result, bytes, events and clamp count. Returns the
+ * result. */
+static pepfap_err_t same_frame(pepfap_fba_enc_t *a, pepfap_fba_enc_t *b, const pepfap_fap_frame_t *f)
+{
+    uint8_t out_a[PEPFAP_FBA_END_BYTES_MAX], out_b[PEPFAP_FBA_END_BYTES_MAX];
+    size_t la, lb;
+    pepfap_err_t ea = pepfap_fba_enc_frame(a, f, out_a, sizeof out_a, &la);
+    pepfap_err_t eb = pepfap_fba_enc_frame(b, f, out_b, sizeof out_b, &lb);
+    assert_int_equal(ea, eb);
+    if (ea < 0)
+        return ea;
+    assert_int_equal(la, lb);
+    assert_memory_equal(out_a, out_b, la);
+    assert_int_equal(a->last_events, b->last_events);
+    assert_int_equal(a->last_clamped, b->last_clamped);
+    return ea;
+}
+
 /* The speed table (pepfap_fba_enc_set_table()) changes no byte: two encoders, one with and one
  * without, over random frames in both profiles, every fap_quant class, built-in, fitted and
  * random asymmetric ranges, with and without start codes and integrity; set_ranges mid-stream. */
@@ -239,7 +257,6 @@ static void speed_table_changes_no_byte(void **state)
                     assert_int_equal(pepfap_fba_enc_set_table(&b, table, PEPFAP_FBA_ENC_TABLE_ENTRIES - 1u), PEPFAP_ERR_ARG);
                     assert_int_equal(pepfap_fba_enc_set_table(&b, table, PEPFAP_FBA_ENC_TABLE_ENTRIES), PEPFAP_OK);
                     for (k = 0; k < 12u; k++) {
-                        pepfap_err_t ea, eb;
                         random_frame(&f, k > 0u && (next_rand() & 3u) != 0u);
                         if (k == 6u && cfg.ranges) { /* new ranges mid-stream */
                             ranges2 = ranges;
@@ -248,15 +265,8 @@ static void speed_table_changes_no_byte(void **state)
                             assert_int_equal(pepfap_fba_enc_set_ranges(&a, &ranges2, 0), PEPFAP_OK);
                             assert_int_equal(pepfap_fba_enc_set_ranges(&b, &ranges2, 0), PEPFAP_OK);
                         }
-                        ea = pepfap_fba_enc_frame(&a, &f, out_a, sizeof out_a, &la);
-                        eb = pepfap_fba_enc_frame(&b, &f, out_b, sizeof out_b, &lb);
-                        assert_int_equal(ea, eb);
-                        if (ea < 0)
+                        if (same_frame(&a, &b, &f) < 0)
                             continue;
-                        assert_int_equal(la, lb);
-                        assert_memory_equal(out_a, out_b, la);
-                        assert_int_equal(a.last_events, b.last_events);
-                        assert_int_equal(a.last_clamped, b.last_clamped);
                         frames++;
                     }
                     assert_int_equal(pepfap_fba_enc_end(&a, out_a, sizeof out_a, &la), PEPFAP_OK);
@@ -282,8 +292,6 @@ static void speed_table_inter_walks(void **state)
         pepfap_fba_config_t cfg;
         pepfap_fba_enc_t a, b;
         pepfap_fap_frame_t f;
-        uint8_t out_a[PEPFAP_FBA_END_BYTES_MAX], out_b[PEPFAP_FBA_END_BYTES_MAX];
-        size_t la, lb;
         pepfap_fba_config_default(&cfg);
         cfg.profile = PEPFAP_FBA_INTER;
         cfg.fap_quant = quants[q];
@@ -293,7 +301,6 @@ static void speed_table_inter_walks(void **state)
         assert_int_equal(pepfap_fba_enc_set_table(&b, table, PEPFAP_FBA_ENC_TABLE_ENTRIES), PEPFAP_OK);
         random_frame(&f, 0);
         for (k = 0; k < 400u; k++) {
-            pepfap_err_t ea, eb;
             for (i = 0; i < PEPFAP_NUM_FAPS; i++) {
                 uint32_t r = next_rand();
                 uint32_t qp = (uint32_t)(i < 48u ? 2u : 1u) * (quants[q] ? quants[q] : 1u);
@@ -304,14 +311,7 @@ static void speed_table_inter_walks(void **state)
                 if (f.value[i] > 2 * 1860 * 512 || f.value[i] < -2 * 1860 * 512)
                     f.value[i] = 0;
             }
-            ea = pepfap_fba_enc_frame(&a, &f, out_a, sizeof out_a, &la);
-            eb = pepfap_fba_enc_frame(&b, &f, out_b, sizeof out_b, &lb);
-            assert_int_equal(ea, eb);
-            assert_true(ea >= 0);
-            assert_int_equal(la, lb);
-            assert_memory_equal(out_a, out_b, la);
-            assert_int_equal(a.last_events, b.last_events);
-            assert_int_equal(a.last_clamped, b.last_clamped);
+            assert_true(same_frame(&a, &b, &f) >= 0);
             if (!(a.last_events & PEPFAP_FBA_EV_INTRA))
                 inter++;
         }

@@ -252,6 +252,32 @@ static void group_mask_type_matches_count(void **state)
     }
 }
 
+/* The coder under test (writing to a) and the reference (to b) at a segment start. */
+static void start_pair(fba_bitw_t *wa, fba_bitw_t *wb, uint8_t *a, uint8_t *b, size_t cap,
+                       fba_arith_enc_t *ae, ref_ae_t *re)
+{
+    fba_bitw_init(wa, a, cap, 0, 0, 0);
+    fba_bitw_init(wb, b, cap, 0, 0, 0);
+    fba_arith_enc_start(ae, wa);
+    re->low = 0;
+    re->high = FBA_TOP;
+    re->pending = 0;
+    fba_bitw_segment_start(wb);
+}
+
+/* Both flushed: the same bytes and the same partial byte, nothing dropped. */
+static void finish_pair(fba_bitw_t *wa, fba_bitw_t *wb, const uint8_t *a, const uint8_t *b,
+                        fba_arith_enc_t *ae, ref_ae_t *re)
+{
+    fba_arith_enc_flush(ae, wa, 0);
+    ref_flush(re, wb);
+    assert_false(wa->overflow);
+    assert_int_equal(wa->len, wb->len);
+    assert_memory_equal(a, b, wa->len);
+    assert_int_equal(wa->nacc, wb->nacc);
+    assert_int_equal(wa->acc, wb->acc);
+}
+
 /* Random symbol runs through the encoder and the reference: same bytes, same partial byte,
  * same look-ahead state; uniform models of every intra size class and dense models with
  * totals up to the 16383 limit. */
@@ -283,13 +309,7 @@ static void arith_coder_matches_reference(void **state)
         } else {
             fba_model_uniform(&m, n);
         }
-        fba_bitw_init(&wa, a, CAP, 0, 0, 0);
-        fba_bitw_init(&wb, b, CAP, 0, 0, 0);
-        fba_arith_enc_start(&ae, &wa);
-        re.low = 0;
-        re.high = FBA_TOP;
-        re.pending = 0;
-        fba_bitw_segment_start(&wb);
+        start_pair(&wa, &wb, a, b, CAP, &ae, &re);
         for (k = 0; k < NSYM; k++) {
             /* skewed choice: long runs of the first / last symbols give long pending runs and
              * long zero runs (the stuffing filter) */
@@ -340,14 +360,8 @@ static void adaptive_coder_with_shared_reciprocal(void **state)
                 for (k = n; k < 16383u - 3u * NMOD; k++)
                     fba_model_update(&m[j], (uint16_t)(rnd() % n));
         }
-        fba_bitw_init(&wa, a, CAP, 0, 0, 0);
-        fba_bitw_init(&wb, b, CAP, 0, 0, 0);
-        fba_arith_enc_start(&ae, &wa);
+        start_pair(&wa, &wb, a, b, CAP, &ae, &re);
         rc.total = 0;
-        re.low = 0;
-        re.high = FBA_TOP;
-        re.pending = 0;
-        fba_bitw_segment_start(&wb);
         for (k = 0; k < NSYM; k++) {
             fba_model_t *mm = &m[k % NMOD];
             uint32_t r = rnd();
@@ -366,13 +380,7 @@ static void adaptive_coder_with_shared_reciprocal(void **state)
                 for (j = 0; j < NMOD; j++)
                     fba_model_update(&m[j], (uint16_t)(rnd() % m[j].n));
         }
-        fba_arith_enc_flush(&ae, &wa, 0);
-        ref_flush(&re, &wb);
-        assert_false(wa.overflow);
-        assert_int_equal(wa.len, wb.len);
-        assert_memory_equal(a, b, wa.len);
-        assert_int_equal(wa.nacc, wb.nacc);
-        assert_int_equal(wa.acc, wb.acc);
+        finish_pair(&wa, &wb, a, b, &ae, &re);
     }
 }
 
@@ -443,14 +451,8 @@ static void adaptive_run_matches_reference(void **state)
                 for (k = n; k < 16383u - 20u; k++)
                     fba_model_update(&m[j], (uint16_t)(rnd() % n));
         }
-        fba_bitw_init(&wa, a, CAP, 0, 0, 0);
-        fba_bitw_init(&wb, b, CAP, 0, 0, 0);
-        fba_arith_enc_start(&ae, &wa);
+        start_pair(&wa, &wb, a, b, CAP, &ae, &re);
         rc.total = 0;
-        re.low = 0;
-        re.high = FBA_TOP;
-        re.pending = 0;
-        fba_bitw_segment_start(&wb);
         for (k = 0; k < NFRAMES && wb.len + 64u < CAP; k++) {
             for (j = 0; j < NMOD; j++) {
                 uint32_t r = rnd();
@@ -467,13 +469,7 @@ static void adaptive_run_matches_reference(void **state)
             for (j = 0; j < NMOD; j++)
                 fba_model_update(&m[j], syms[(j + k) % NMOD]);
         }
-        fba_arith_enc_flush(&ae, &wa, 0);
-        ref_flush(&re, &wb);
-        assert_false(wa.overflow);
-        assert_int_equal(wa.len, wb.len);
-        assert_memory_equal(a, b, wa.len);
-        assert_int_equal(wa.nacc, wb.nacc);
-        assert_int_equal(wa.acc, wb.acc);
+        finish_pair(&wa, &wb, a, b, &ae, &re);
     }
 }
 
