@@ -727,33 +727,38 @@ static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t 
     return PEPFAP_OK;
 }
 
-/* Commits the codes of the n range tables at bit position pos (checked by walk_tables(), so all
- * there) to entries store[0..n-1] with the frame's fap_quant: one walk over the FAPs for all the
- * tables (they have the same layout, table t starts t * len bits after the first), one byte per
- * coded FAP and table (the entry bytes by a pointer moved along with the FAP), the quant's top
- * bits once per coded FAP (issue 11: a walk per table was 10,000 cycles of a table frame). */
+/* Commits the codes of one range table (all there, checked) at bit offset at from p to entry e
+ * with the frame's fap_quant (lo: its code byte bits; hi, hmask: its top bits in byte 4, written
+ * when hmask is not 0). The bits through a 16-bit window, MSB first, refilled a byte at a time;
+ * the entry bytes by a pointer moved along with the FAP (issue 11: get5() per code was 6,600
+ * cycles of a table frame). The window reads at most one byte past the table's last (a table
+ * is followed by the low-level segment's 16 or more bits). */
 #if defined(__GNUC__)
-__attribute__((noinline)) /* registers of its own: inlined into poll() its loop lived on the stack */
+__attribute__((noinline))
 #endif
-static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, const uint8_t *store)
+static void commit_table(core_t *dec, const uint8_t *p, uint16_t at, uint8_t e, uint8_t lo, uint8_t hmask, uint8_t hi)
 {
-    const uint8_t *p = dec->cfg.buf + (pos >> 3);
+    const uint8_t *q = p + (at >> 3);
     const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
-    uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx, t;
-    uint8_t hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
-    uint16_t at = (uint16_t)(pos & 7u);
-    for (t = 0; t < n; t++)
-        hmask = (uint8_t)(hmask | rg_hi_mask(store[t]));
-    hi = (uint8_t)(rg_hi_all(dec->fap_quant) & hmask);
+    uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
+    uint8_t have = (uint8_t)(16u - (at & 7u)); /* bits of the window still to be used */
+    uint16_t win = (uint16_t)((unsigned)(((unsigned)q[0] << 8) | q[1]) * PEPFAP_RD_U8(&pow2[at & 7u]));
+    q += 2;
     for (idx = FBA_FIRST_LL; idx < PEPFAP_NUM_FAPS; idx++, b += PEPFAP_FBADEC_RANGE_BYTES) {
-        if (mk & bit) /* the marker */
-            at++;
+        if (have < 6u) { /* a FAP takes up to 6 bits: the next byte below the bits left */
+            win = (uint16_t)(win | (uint16_t)((unsigned)((unsigned)*q++ * PEPFAP_RD_U8(&pow2[7u - have])) << 1));
+            have = (uint8_t)(have + 8u);
+        }
+        if (mk & bit) { /* the marker */
+            win = (uint16_t)(win << 1);
+            have--;
+        }
         if (*m & bit) {
-            uint16_t a = at;
-            for (t = 0; t < n; t++, a = (uint16_t)(a + len))
-                b[store[t]] = (uint8_t)(lo | get5(p, a));
-            b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
-            at = (uint16_t)(at + 5u);
+            b[e] = (uint8_t)(lo | (uint8_t)((uint8_t)(win >> 8) >> 3));
+            if (hmask)
+                b[4] = (uint8_t)((b[4] & (uint8_t)~hmask) | hi);
+            win = (uint16_t)(win << 5);
+            have = (uint8_t)(have - 5u);
         }
         bit = (uint8_t)(bit << 1);
         if (!bit) {
@@ -762,6 +767,21 @@ static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, co
             mk = PEPFAP_RD_U8(++mm);
         }
     }
+}
+
+/* Commits the codes of the n range tables at bit position pos (checked by walk_tables(), so all
+ * there) to entries store[0..n-1] with the frame's fap_quant, table by table (table t starts
+ * t * len bits after the first), the quant's top bits of all of them with the first. */
+static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, const uint8_t *store)
+{
+    const uint8_t *p = dec->cfg.buf + (pos >> 3);
+    uint16_t o = (uint16_t)(pos & 7u);
+    uint8_t t, hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
+    for (t = 0; t < n; t++)
+        hmask = (uint8_t)(hmask | rg_hi_mask(store[t]));
+    hi = (uint8_t)(rg_hi_all(dec->fap_quant) & hmask);
+    for (t = 0; t < n; t++, o = (uint16_t)(o + len))
+        commit_table(dec, p, o, store[t], lo, t == 0u ? hmask : 0u, hi);
 }
 
 /* Bits of each range table of the current intra frame: the markers and 5 per coded FAP 3..68. */
@@ -892,20 +912,44 @@ static uint32_t seq_pos(const seq_t *c, const uint8_t *start, uint32_t base)
  * whole (issue 11: set_group_bits() and the field reads were 3,600 cycles of every frame). A zero
  * marker: PEPFAP_ERR_MARKER with the cursor just after it and the mask written up to the group
  * before, as decode_intra_header() leaves it. */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* its cursor in registers (inlined into poll(), it lived on the stack) */
+#endif
 static pepfap_err_t seq_group_fields(core_t *dec, seq_t *c)
 {
-    uint8_t *out = dec->group_mask, acc = 0, obit = 1u, g, first = 0;
+    const uint8_t *p = c->p;
+    uint8_t *out = dec->group_mask, acc = 0, obit = 1u, g, first = 0, mask = c->mask, cur = *p;
+    pepfap_err_t e = PEPFAP_OK;
+#define SEQ_NEXT() /* the cursor to the next bit */                                                 \
+    do {                                                                                           \
+        mask = (uint8_t)(mask >> 1);                                                               \
+        if (!mask) {                                                                               \
+            mask = 0x80u;                                                                          \
+            cur = *++p;                                                                            \
+        }                                                                                          \
+    } while (0)
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
         uint8_t end = (uint8_t)fba_group_first(g), n = (uint8_t)(end - first), type;
         first = end;
-        if (!seq_bit(c)) {
+        if (!(cur & mask)) {
+            SEQ_NEXT();
             *out = (uint8_t)((*out & (uint8_t)(0u - obit)) | acc);
-            return PEPFAP_ERR_MARKER;
+            e = PEPFAP_ERR_MARKER;
+            break;
         }
-        type = seq_bits(c, 2);
+        SEQ_NEXT();
+        type = (uint8_t)((cur & mask) ? 2u : 0u);
+        SEQ_NEXT();
+        type = (uint8_t)(type | ((cur & mask) ? 1u : 0u));
+        SEQ_NEXT();
         while (n--) {
-            if (type == 3u || ((type == 1u || type == 2u) && seq_bit(c)))
+            if (type == 3u)
                 acc = (uint8_t)(acc | obit);
+            else if (type != 0u) {
+                if (cur & mask)
+                    acc = (uint8_t)(acc | obit);
+                SEQ_NEXT();
+            }
             obit = (uint8_t)(obit << 1);
             if (!obit) {
                 *out++ = acc;
@@ -914,8 +958,12 @@ static pepfap_err_t seq_group_fields(core_t *dec, seq_t *c)
             }
         }
     }
-    *out = acc; /* FAPs 65..68; bits 4..7 of the last byte are 0 */
-    return PEPFAP_OK;
+#undef SEQ_NEXT
+    if (e == PEPFAP_OK)
+        *out = acc; /* FAPs 65..68; bits 4..7 of the last byte are 0 */
+    c->p = p;
+    c->mask = mask;
+    return e;
 }
 
 /* The bits an intra FAP data header can take before its range tables: fap_quant, per group a
