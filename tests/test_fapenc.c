@@ -447,6 +447,41 @@ static void the_dynamic_programming_plan_is_exact(void **state)
         }
 }
 
+/* FAP 4's range codes are never 0 / 0 where an intra frame follows ([DEC] would recompute its
+ * defaults there, SPEC.md 11.1), but in the file's last period nothing reads them: FAP 4 = 200 and
+ * FAP 19 = 50 held in every frame of one period have inter codes 0 / 0 there, a one-symbol
+ * alphabet, so each inter frame more costs its header (0 01 0, spec 5.8) and the flush of a
+ * segment that carries no information ("01", spec 5.7): 6 bits (main gave FAP 4 the codes 0 / 1,
+ * 61 symbols, about 2.5 bits more per frame). Decoded by pepfap's decoder to the values. */
+static void fap4_codes_0_0_in_the_last_period(void **state)
+{
+    static pepfap_fap_frame_t f[13];
+    fapenc_opts_t o;
+    fapenc_stats_t st10, st13;
+    char err[128];
+    size_t k;
+    (void)state;
+    for (k = 0; k < 13; k++) {
+        pepfap_fap_clear(&f[k]);
+        pepfap_fap_set(&f[k], 4, 200);
+        pepfap_fap_set(&f[k], 19, 50);
+    }
+    fapenc_opts_default(&o);
+    o.cfg.flags = 0;
+    o.cfg.intra_period = 0; /* one intra frame: the only period is the last */
+    stream_len = 0;
+    assert_int_equal(fapenc_encode(f, 10, &o, to_mem, NULL, &st10, err, sizeof err), 0);
+    decode_stream();
+    assert_int_equal(check_frames(f, 10, 1), 0);
+    stream_len = 0;
+    assert_int_equal(fapenc_encode(f, 13, &o, to_mem, NULL, &st13, err, sizeof err), 0);
+    decode_stream();
+    assert_int_equal(check_frames(f, 13, 1), 0);
+    assert_int_equal(st10.intra, 1);
+    assert_int_equal(st13.intra, 1);
+    assert_int_equal(st13.bits - st10.bits, 3 * 6);
+}
+
 /* The periods that send tables may be any set (fapenc.c search_epochs()), not only every w-th
  * (the windows of session 5): on these files at fap_quant 1, intra at most every 25 frames, no
  * start codes, that is smaller than the best window plan, the figure main cfcc1dc gave (fear.fap
@@ -582,6 +617,7 @@ int main(void)
         cmocka_unit_test(a_settled_pair_is_coded_by_the_side_that_needs_it),
         cmocka_unit_test(the_dynamic_programming_plan_is_exact),
         cmocka_unit_test(tables_go_out_at_any_set_of_periods),
+        cmocka_unit_test(fap4_codes_0_0_in_the_last_period),
         cmocka_unit_test(shared_files_decode_to_their_meaning),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

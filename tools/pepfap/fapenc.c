@@ -367,8 +367,9 @@ static int keep_candidate(const mode_run_t *m, size_t pi, size_t n, const uint8_
     /* [DEC] recomputes its default ranges at an intra frame while FAP 4's entries of a pair are
      * both 0 (spec 14.4, SPEC.md 11.1): never leave them so, or a table that is not sent again
      * would be replaced by the defaults. (Only a sent entry can be 0 / 0: the held ones never
-     * are.) */
-    if (mask_ll(mask, 3))
+     * are.) Not needed in the file's last period: no intra frame follows that would read them
+     * (trial_bits() refuses such tables where an intra frame is forced inside the period). */
+    if (mask_ll(mask, 3) && m->starts[pi] + n < m->count)
         for (t = 0; t < NT; t += 2)
             if (table(cand, t)[3] == 0 && table(cand, t + 1)[3] == 0)
                 table(cand, (keep >> t) & 1u ? t + 1 : t)[3] = 1;
@@ -391,6 +392,9 @@ static int trial_bits(const mode_run_t *m, const pepfap_fba_ranges_t *cand, unsi
         return -1;
     if (ts.clamped > clamped)
         return -1; /* a forced intra frame clamped a value (see choose_tables()) */
+    if (ts.forced && ((cand->intra_max[3] == 0 && cand->intra_min[3] == 0) ||
+                      (cand->inter_max[3] == 0 && cand->inter_min[3] == 0)))
+        return -1; /* FAP 4 at 0 / 0 (the last period, keep_candidate()) before a forced intra frame */
     *bits = ts.bits;
     return 0;
 }
