@@ -156,84 +156,73 @@ typedef struct {
     uint8_t m, acc, nacc, run;
 } lw_bitstate_t;
 
-FBA_ALWAYS_INLINE void lw_fill(lw_bitstate_t *b, uint8_t coded)
+FBA_ALWAYS_INLINE void lw_fill(lw_bitstate_t *b)
 {
 #if LINK_ASM
-    /* The C of the #else branch, one bit per pass: about 10 cycles a raw bit, 13 a coded one,
-     * against about 30 in avr-gcc's code of that C. C carries the bit from v into acc; inc, clr
-     * (eor) and rjmp leave C alone. */
-    if (coded)
-        __asm__("1: cpi %[run], %[stuff]\n\t"
-                "breq 5f\n\t"
-                "lsl %A[v]\n\t"
-                "rol %B[v]\n\t"
-                "brcs 2f\n\t"
-                "inc %[run]\n\t"
-                "rjmp 3f\n"
-                "2: clr %[run]\n"
-                "3: rol %[acc]\n\t"
-                "inc %[nacc]\n\t"
-                "cpi %[nacc], 8\n\t"
-                "breq 8f\n\t"
-                "dec %[m]\n\t"
-                "brne 1b\n\t"
-                "rjmp 9f\n"
-                "5: sec\n\t" /* the stuffing '1': m stays */
-                "rol %[acc]\n\t"
-                "clr %[run]\n\t"
-                "inc %[nacc]\n\t"
-                "cpi %[nacc], 8\n\t"
-                "brne 1b\n\t"
-                "rjmp 9f\n"
-                "8: dec %[m]\n"
-                "9:"
-                : [v] "+r"(b->v), [m] "+r"(b->m), [acc] "+r"(b->acc), [nacc] "+d"(b->nacc), [run] "+d"(b->run)
-                : [stuff] "M"(FBA_STUFF_RUN));
-    else
-        __asm__("1: lsl %A[v]\n\t"
-                "rol %B[v]\n\t"
-                "rol %[acc]\n\t"
-                "inc %[nacc]\n\t"
-                "cpi %[nacc], 8\n\t"
-                "breq 8f\n\t"
-                "dec %[m]\n\t"
-                "brne 1b\n\t"
-                "rjmp 9f\n"
-                "8: dec %[m]\n"
-                "9:"
-                : [v] "+r"(b->v), [m] "+r"(b->m), [acc] "+r"(b->acc), [nacc] "+d"(b->nacc));
+    /* The C of the #else branch, one bit per pass: about 13 cycles a bit against about 30 in
+     * avr-gcc's code of that C. C carries the bit from v into acc; inc, clr (eor) and rjmp leave
+     * C alone. */
+    __asm__("1: cpi %[run], %[stuff]\n\t"
+            "breq 5f\n\t"
+            "lsl %A[v]\n\t"
+            "rol %B[v]\n\t"
+            "brcs 2f\n\t"
+            "inc %[run]\n\t"
+            "rjmp 3f\n"
+            "2: clr %[run]\n"
+            "3: rol %[acc]\n\t"
+            "inc %[nacc]\n\t"
+            "cpi %[nacc], 8\n\t"
+            "breq 8f\n\t"
+            "dec %[m]\n\t"
+            "brne 1b\n\t"
+            "rjmp 9f\n"
+            "5: sec\n\t" /* the stuffing '1': m stays */
+            "rol %[acc]\n\t"
+            "clr %[run]\n\t"
+            "inc %[nacc]\n\t"
+            "cpi %[nacc], 8\n\t"
+            "brne 1b\n\t"
+            "rjmp 9f\n"
+            "8: dec %[m]\n"
+            "9:"
+            : [v] "+r"(b->v), [m] "+r"(b->m), [acc] "+r"(b->acc), [nacc] "+d"(b->nacc), [run] "+d"(b->run)
+            : [stuff] "M"(FBA_STUFF_RUN));
 #else
     do {
         uint8_t bit = 1; /* the stuffing bit */
-        if (!coded || b->run != FBA_STUFF_RUN) {
+        if (b->run != FBA_STUFF_RUN) {
             bit = (uint8_t)(b->v >> 15);
             b->v = (uint16_t)(b->v << 1);
             b->m--;
         }
-        if (coded)
-            b->run = (uint8_t)(bit ? 0u : b->run + 1u);
+        b->run = (uint8_t)(bit ? 0u : b->run + 1u);
         b->acc = (uint8_t)(b->acc << 1 | bit);
     } while (++b->nacc < 8u && b->m > 0u);
 #endif
 }
 
-/* Raw bits (the segment's coded bits go through seg_emit()) */
+/* Raw bits: the m (0..16) high bits of v after the partial byte in one piece (the bits below
+ * them are ignored; the segment's coded bits go through seg_emit()): lined up with the partial
+ * byte by two 8 x 8 bit products by 2^(8 - nacc) (a variable shift is a loop on AVR), whole bytes
+ * out, the rest back as the partial byte (the high byte of a product by 2^rest). */
 static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
 {
-    lw_bitstate_t b;
-    b.v = v;
-    b.m = m;
-    b.acc = w->acc;
-    b.nacc = w->nacc;
-    while (b.m > 0u) {
-        lw_fill(&b, 0);
-        if (b.nacc == 8u) {
-            b.nacc = 0;
-            lw_byte(w, b.acc);
-        }
+    uint8_t b0 = (uint8_t)(v >> 8), b1 = (uint8_t)v, b2 = 0, total = (uint8_t)(w->nacc + m);
+    if (w->nacc != 0u) {
+        uint8_t f = (uint8_t)PEPFAP_RD_U16(&pow2_tab[8u - w->nacc]);
+        uint16_t ph = (uint16_t)(b0 * f), pl = (uint16_t)(b1 * f);
+        b0 = (uint8_t)((uint8_t)(w->acc * f) | (uint8_t)(ph >> 8));
+        b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
+        b2 = (uint8_t)pl;
     }
-    w->acc = b.acc;
-    w->nacc = b.nacc;
+    for (; total >= 8u; total = (uint8_t)(total - 8u)) {
+        lw_byte(w, b0);
+        b0 = b1;
+        b1 = b2;
+    }
+    w->acc = (uint8_t)((uint16_t)(b0 * PEPFAP_RD_U16(&pow2_tab[total])) >> 8);
+    w->nacc = total;
 }
 
 /* A raw field: the m (0..16) low bits of value, MSB first. */
@@ -450,7 +439,7 @@ PEPFAP_NOINLINE static void seg_emit(lw_t *w, uint16_t bits, uint8_t m, uint16_t
     b.run = w->run;
     for (;;) {
         while (b.m > 0u) {
-            lw_fill(&b, 1);
+            lw_fill(&b);
             if (b.nacc == 8u) {
                 b.nacc = 0;
                 lw_byte(w, b.acc);
