@@ -315,13 +315,13 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
             next = (uint8_t)fba_group_first(g++);
         }
         if ((j++ & 3u) == 0u) {
-            bits = (uint16_t)(bits << 1 | 1u);
+            bits = (uint16_t)((unsigned)(bits << 1) | 1u);
             nb++;
         }
         if (cur & bit) {
             for (; PEPFAP_RD_U8(ix) != i; ix++) /* the slot of FAP i */
                 t++;
-            bits = (uint16_t)(bits << 5 | (is_max ? PEPFAP_RD_U8(&t->vmax) : PEPFAP_RD_U8(&t->vmin)));
+            bits = (uint16_t)((unsigned)(bits << 5) | (is_max ? PEPFAP_RD_U8(&t->vmax) : PEPFAP_RD_U8(&t->vmin)));
             nb = (uint8_t)(nb + 5u);
         }
         if (nb > 10u) { /* at most 6 more next time */
