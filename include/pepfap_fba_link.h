@@ -10,8 +10,8 @@
  * arithmetic coder's reciprocals, steps, range codes) is compile-time data here
  * (tables/gen_tables.c, src/pepfap_tables.c), and its bit writer and coder loop are its own
  * (src/fba_link_enc.c says why). A firmware's frame path (pep_to_fap() + this, bench/size_frame.c)
- * takes 7,776 B of ATmega328P flash against 14,440 B with the general encoder; a 40-FAP frame
- * (fap_quant 1, built-in ranges) 48,510 cycles mean, 53,283 worst on the demo script (session 6;
+ * takes 7,840 B of ATmega328P flash against 14,440 B with the general encoder; a 40-FAP frame
+ * (fap_quant 1, built-in ranges) 48,300 cycles mean, 52,779 worst on the demo script (session 6;
  * BENCHMARKS.md, make bench-link-avr). The context is a few bytes (no tables in RAM).
  *
  * Include this after pepfap.h (or instead of it). C99, no allocation, caller-owned context.
@@ -48,8 +48,8 @@ extern "C" {
 /* Compile time: PEPFAP_FBA_LINK_REPACK 1 (default 0) answers a start-code emulation (SPEC.md 7.1,
  * rare: a few frames in 10,000) by moving the frame's coded segment behind its new header instead
  * of coding the frame a second time: such a frame then costs about 1.1 frames' time instead of 2
- * (the worst case of bench/avr/link_cycles.c: 63,207 cycles instead of 91,467 on the 328P), for
- * about 420 bytes more AVR flash (the q1 frame path: 8,194 B instead of 7,776, over the 8,000 B target:
+ * (the worst case of bench/avr/link_cycles.c: 64,939 cycles instead of 91,020 on the 328P), for
+ * about 470 bytes more AVR flash (the q1 frame path: 8,314 B instead of 7,840, over the 8,000 B target:
  * hence off by default). The bytes are the same either way. */
 
 /* The per-FAP constants of one fap_quant and range choice (generated, in flash). */
