@@ -4,6 +4,10 @@
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 
+#ifndef PEPFAP_FBA_ENC_INTRA_ONLY /* fba_enc.c, fba_bitw.c: 1 for an INTRA_ONLY firmware */
+#define PEPFAP_FBA_ENC_INTRA_ONLY 0
+#endif
+
 /* Forced inlining for the uniform fast path (fba_arith_enc_uniform()): on AVR each call saved
  * there is a prologue and epilogue of up to 18 register pushes and pops, more than the work. */
 #if defined(__GNUC__)
@@ -316,12 +320,13 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
         total = m->n;
         c_hi = (uint16_t)(m->n - s);
         c_lo = (uint16_t)(c_hi - 1u);
-    } else if (m->cumul != NULL && s < m->n) {
+    } else if (!PEPFAP_FBA_ENC_INTRA_ONLY && m->cumul != NULL && s < m->n) {
         fba_recip_t rc;
         rc.total = 0;
         fba_arith_enc_adaptive(ae, w, m, s, &rc);
         return;
-    } else { /* s outside the model: the plain formulas on the bounds it reads (0, 0) */
+    } else { /* s outside the model: the plain formulas on the bounds it reads (0, 0); and a
+              * firmware of the INTRA_ONLY profile (no dense models) keeps this one path only */
         total = fba_model_interval(m, s, &c_lo, &c_hi);
     }
     scale_pair(length16(ae), c_lo, c_hi, total, &q_lo, &q_hi);
@@ -336,10 +341,18 @@ uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
 /* floor(length * c / d) for the interval's length16() (0 for 2^16), c < d: the per-symbol
  * quotient of both fast paths. Length 2^16 (only the first symbol of a segment) keeps the plain
  * form, fba_scale_preinv() the rest (AVR: inline asm). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* once a segment: one copy in flash, not one per quotient */
+#endif
+static uint16_t scale_full(uint16_t c, uint16_t d, uint16_t v)
+{
+    return fba_div_preinv_inline((uint32_t)c << 16, d, v);
+}
+
 FBA_INLINE uint16_t scale_len16(uint16_t length, uint16_t c, uint16_t d, uint16_t v)
 {
     if (length == 0u)
-        return fba_div_preinv_inline((uint32_t)c << 16, d, v);
+        return scale_full(c, d, v);
     return fba_scale_preinv(length, c, d, v);
 }
 
