@@ -356,6 +356,16 @@ FBA_INLINE uint16_t scale_len16(uint16_t length, uint16_t c, uint16_t d, uint16_
     return fba_scale_preinv(length, c, d, v);
 }
 
+/* scale_len16() with the 2^16 case inline: the adaptive loop's form (a call there, even a rare
+ * one, makes avr-gcc keep the loop's values out of the call-clobbered registers: 2,600 cycles
+ * more on the worst inter frame) */
+FBA_INLINE uint16_t scale_len16_inline(uint16_t length, uint16_t c, uint16_t d, uint16_t v)
+{
+    if (length == 0u)
+        return fba_div_preinv_inline((uint32_t)c << 16, d, v);
+    return fba_scale_preinv(length, c, d, v);
+}
+
 /* The reciprocal of rc->total (1 .. 16383) for fba_div_preinv(): d = total << shift has bit 15
  * set, inv = floor((2^32 - 1) / d) - 2^16, computed as in fba_uniform_prepare() (d is even:
  * total < 2^14, so shift >= 2). Out of line: once per segment (see fba_arith_enc_adaptive()). */
@@ -392,11 +402,11 @@ FBA_INLINE void adaptive_body(fba_arith_enc_t *ae, fba_bitw_t *w, const uint16_t
     if (total != rc->total)
         recip_prepare(rc, total);
     if (c_lo != 0u)
-        q_lo = scale_len16(length, (uint16_t)(c_lo * rc->pow), rc->d, rc->inv);
+        q_lo = scale_len16_inline(length, (uint16_t)(c_lo * rc->pow), rc->d, rc->inv);
     if (c_hi == total) /* symbol 0: (length * total) / total = length (2^16 for 0: mod 2^16) */
         q_hi = length;
     else
-        q_hi = scale_len16(length, (uint16_t)(c_hi * rc->pow), rc->d, rc->inv);
+        q_hi = scale_len16_inline(length, (uint16_t)(c_hi * rc->pow), rc->d, rc->inv);
     narrow_loop(ae, w, q_lo, q_hi);
 }
 
