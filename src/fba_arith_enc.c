@@ -221,22 +221,12 @@ FBA_INLINE void narrow_body(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
     ae->high = high;
 }
 
-/* narrow_body() with the renormalisation as two plain loops, one step a bit: the adaptive
- * (inter) symbols' form. Their models are skewed to the likely symbols, so a symbol shifts out
- * about two or three bits, and a loop step (a 16-bit shift of each bound and a test) costs less
- * than the table look-ups and products of narrow_body() (issue 11: some 100 cycles a symbol
- * less on AVR); the uniform intra symbols shift out up to 12 and keep narrow_body(). The same
- * steps in the same order as narrow_body(): 1. while the top bits agree, out and shift (low in
- * a 0, high in a 1); after 16 steps low is 0 and high 0xFFFF, so the loop ends by itself.
- * 2. the underflow steps while low has bit 14 set and high has not (with low < Q2 <= high
- * after 1, that is Q1 <= low and high < Q3). */
-FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, uint16_t q_hi)
+/* The two loops of narrow_loop() on *low and *high: *n bits out, then *under underflow steps
+ * (both counted from 0). */
+FBA_INLINE void renorm_steps(uint16_t *lowp, uint16_t *highp, uint8_t *np, uint8_t *underp)
 {
-    uint16_t low = (uint16_t)ae->low, high, out;
+    uint16_t low = *lowp, high = *highp;
     uint8_t n = 0, under = 0;
-    high = (uint16_t)(low + q_hi - 1u);
-    low = (uint16_t)(low + q_lo);
-    out = low;
 #if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
     /* Both loops of the C below, 11 cycles a bit instead of 15 (avr-gcc tests bit 15 of low ^ high
      * through a 16-bit xor and sets high's bit 0 by set / bld). Bit 15 of high is set and of low
@@ -283,6 +273,29 @@ FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
         under++;
     }
 #endif
+    *lowp = low;
+    *highp = high;
+    *np = n;
+    *underp = under;
+}
+
+/* narrow_body() with the renormalisation as two plain loops, one step a bit: the adaptive
+ * (inter) symbols' form. Their models are skewed to the likely symbols, so a symbol shifts out
+ * about two or three bits, and a loop step (a 16-bit shift of each bound and a test) costs less
+ * than the table look-ups and products of narrow_body() (issue 11: some 100 cycles a symbol
+ * less on AVR); the uniform intra symbols shift out up to 12 and keep narrow_body(). The same
+ * steps in the same order as narrow_body(): 1. while the top bits agree, out and shift (low in
+ * a 0, high in a 1); after 16 steps low is 0 and high 0xFFFF, so the loop ends by itself.
+ * 2. the underflow steps while low has bit 14 set and high has not (with low < Q2 <= high
+ * after 1, that is Q1 <= low and high < Q3). */
+FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, uint16_t q_hi)
+{
+    uint16_t low = (uint16_t)ae->low, high, out;
+    uint8_t n = 0, under = 0;
+    high = (uint16_t)(low + q_hi - 1u);
+    low = (uint16_t)(low + q_lo);
+    out = low;
+    renorm_steps(&low, &high, &n, &under);
     /* the bits (with the opposites owed before this symbol), then the new underflows owed: the
      * order of 6.2, the underflow steps do not depend on the bits */
     if (n > 0u) {
