@@ -4,6 +4,10 @@
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 
+#ifndef PEPFAP_FBA_ENC_INTRA_ONLY /* fba_enc.c, fba_bitw.c: 1 for an INTRA_ONLY firmware */
+#define PEPFAP_FBA_ENC_INTRA_ONLY 0
+#endif
+
 /* Forced inlining for the uniform fast path (fba_arith_enc_uniform()): on AVR each call saved
  * there is a prologue and epilogue of up to 18 register pushes and pops, more than the work. */
 #if defined(__GNUC__)
@@ -217,22 +221,12 @@ FBA_INLINE void narrow_body(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
     ae->high = high;
 }
 
-/* narrow_body() with the renormalisation as two plain loops, one step a bit: the adaptive
- * (inter) symbols' form. Their models are skewed to the likely symbols, so a symbol shifts out
- * about two or three bits, and a loop step (a 16-bit shift of each bound and a test) costs less
- * than the table look-ups and products of narrow_body() (issue 11: some 100 cycles a symbol
- * less on AVR); the uniform intra symbols shift out up to 12 and keep narrow_body(). The same
- * steps in the same order as narrow_body(): 1. while the top bits agree, out and shift (low in
- * a 0, high in a 1); after 16 steps low is 0 and high 0xFFFF, so the loop ends by itself.
- * 2. the underflow steps while low has bit 14 set and high has not (with low < Q2 <= high
- * after 1, that is Q1 <= low and high < Q3). */
-FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, uint16_t q_hi)
+/* The two loops of narrow_loop() on *low and *high: *n bits out, then *under underflow steps
+ * (both counted from 0). */
+FBA_INLINE void renorm_steps(uint16_t *lowp, uint16_t *highp, uint8_t *np, uint8_t *underp)
 {
-    uint16_t low = (uint16_t)ae->low, high, out;
+    uint16_t low = *lowp, high = *highp;
     uint8_t n = 0, under = 0;
-    high = (uint16_t)(low + q_hi - 1u);
-    low = (uint16_t)(low + q_lo);
-    out = low;
 #if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
     /* Both loops of the C below, 11 cycles a bit instead of 15 (avr-gcc tests bit 15 of low ^ high
      * through a 16-bit xor and sets high's bit 0 by set / bld). Bit 15 of high is set and of low
@@ -279,6 +273,29 @@ FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, u
         under++;
     }
 #endif
+    *lowp = low;
+    *highp = high;
+    *np = n;
+    *underp = under;
+}
+
+/* narrow_body() with the renormalisation as two plain loops, one step a bit: the adaptive
+ * (inter) symbols' form. Their models are skewed to the likely symbols, so a symbol shifts out
+ * about two or three bits, and a loop step (a 16-bit shift of each bound and a test) costs less
+ * than the table look-ups and products of narrow_body() (issue 11: some 100 cycles a symbol
+ * less on AVR); the uniform intra symbols shift out up to 12 and keep narrow_body(). The same
+ * steps in the same order as narrow_body(): 1. while the top bits agree, out and shift (low in
+ * a 0, high in a 1); after 16 steps low is 0 and high 0xFFFF, so the loop ends by itself.
+ * 2. the underflow steps while low has bit 14 set and high has not (with low < Q2 <= high
+ * after 1, that is Q1 <= low and high < Q3). */
+FBA_INLINE void narrow_loop(fba_arith_enc_t *ae, fba_bitw_t *w, uint16_t q_lo, uint16_t q_hi)
+{
+    uint16_t low = (uint16_t)ae->low, high, out;
+    uint8_t n = 0, under = 0;
+    high = (uint16_t)(low + q_hi - 1u);
+    low = (uint16_t)(low + q_lo);
+    out = low;
+    renorm_steps(&low, &high, &n, &under);
     /* the bits (with the opposites owed before this symbol), then the new underflows owed: the
      * order of 6.2, the underflow steps do not depend on the bits */
     if (n > 0u) {
@@ -316,12 +333,13 @@ void fba_arith_enc_symbol(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t 
         total = m->n;
         c_hi = (uint16_t)(m->n - s);
         c_lo = (uint16_t)(c_hi - 1u);
-    } else if (m->cumul != NULL && s < m->n) {
+    } else if (!PEPFAP_FBA_ENC_INTRA_ONLY && m->cumul != NULL && s < m->n) {
         fba_recip_t rc;
         rc.total = 0;
         fba_arith_enc_adaptive(ae, w, m, s, &rc);
         return;
-    } else { /* s outside the model: the plain formulas on the bounds it reads (0, 0) */
+    } else { /* s outside the model: the plain formulas on the bounds it reads (0, 0); and a
+              * firmware of the INTRA_ONLY profile (no dense models) keeps this one path only */
         total = fba_model_interval(m, s, &c_lo, &c_hi);
     }
     scale_pair(length16(ae), c_lo, c_hi, total, &q_lo, &q_hi);
@@ -336,7 +354,25 @@ uint16_t fba_div_preinv(uint32_t u, uint16_t d, uint16_t v)
 /* floor(length * c / d) for the interval's length16() (0 for 2^16), c < d: the per-symbol
  * quotient of both fast paths. Length 2^16 (only the first symbol of a segment) keeps the plain
  * form, fba_scale_preinv() the rest (AVR: inline asm). */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* once a segment: one copy in flash, not one per quotient */
+#endif
+static uint16_t scale_full(uint16_t c, uint16_t d, uint16_t v)
+{
+    return fba_div_preinv_inline((uint32_t)c << 16, d, v);
+}
+
 FBA_INLINE uint16_t scale_len16(uint16_t length, uint16_t c, uint16_t d, uint16_t v)
+{
+    if (length == 0u)
+        return scale_full(c, d, v);
+    return fba_scale_preinv(length, c, d, v);
+}
+
+/* scale_len16() with the 2^16 case inline: the adaptive loop's form (a call there, even a rare
+ * one, makes avr-gcc keep the loop's values out of the call-clobbered registers: 2,600 cycles
+ * more on the worst inter frame) */
+FBA_INLINE uint16_t scale_len16_inline(uint16_t length, uint16_t c, uint16_t d, uint16_t v)
 {
     if (length == 0u)
         return fba_div_preinv_inline((uint32_t)c << 16, d, v);
@@ -379,11 +415,11 @@ FBA_INLINE void adaptive_body(fba_arith_enc_t *ae, fba_bitw_t *w, const uint16_t
     if (total != rc->total)
         recip_prepare(rc, total);
     if (c_lo != 0u)
-        q_lo = scale_len16(length, (uint16_t)(c_lo * rc->pow), rc->d, rc->inv);
+        q_lo = scale_len16_inline(length, (uint16_t)(c_lo * rc->pow), rc->d, rc->inv);
     if (c_hi == total) /* symbol 0: (length * total) / total = length (2^16 for 0: mod 2^16) */
         q_hi = length;
     else
-        q_hi = scale_len16(length, (uint16_t)(c_hi * rc->pow), rc->d, rc->inv);
+        q_hi = scale_len16_inline(length, (uint16_t)(c_hi * rc->pow), rc->d, rc->inv);
     narrow_loop(ae, w, q_lo, q_hi);
 }
 
