@@ -372,7 +372,8 @@ static void ll_walk_start(const core_t *dec, const frame_hdr_t *h, ll_walk_t *w,
     w->qlo = rg_lo(0, dec->fap_quant);
     w->qhi = rg_hi_all(dec->fap_quant);
     w->tables = (uint8_t)(h->is_intra ? (h->table_at[RG_IMAX] ? 1u : 0u) | (h->table_at[RG_IMIN] ? 2u : 0u) : 0u);
-    w->tab_off = (uint16_t)(table_markers_through(idx) + 5u * w->coded);
+    /* read only with tables (ll_intra_range(), ll_walk_next()): the marker count only then */
+    w->tab_off = (uint16_t)(w->tables ? table_markers_through(idx) + 5u * w->coded : 0u);
     if (w->tables) {
         uint32_t at = h->frame_start + h->table_at[RG_IMAX];
         w->tp[0] = dec->cfg.buf + (at >> 3);
@@ -788,16 +789,19 @@ static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, co
 static uint16_t table_bits(const core_t *dec)
 {
     static const uint8_t ones[16] PEPFAP_FLASH = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
-    unsigned i, coded = 0;
+    unsigned i, coded = 0, markers = 0;
     for (i = 0; i < PEPFAP_MASK_BYTES; i++) {
-        uint8_t b = dec->group_mask[i];
+        uint8_t b = dec->group_mask[i], mk = PEPFAP_RD_U8(&marker_mask[i]);
         if (i == 0u)
             b &= 0xFCu; /* not FAP 1 / FAP 2 */
         if (i == PEPFAP_MASK_BYTES - 1u)
             b &= 0x0Fu; /* FAPs 65..68 */
         coded += (unsigned)PEPFAP_RD_U8(&ones[b & 15u]) + (unsigned)PEPFAP_RD_U8(&ones[b >> 4]);
+        markers += (unsigned)PEPFAP_RD_U8(&ones[mk & 15u]) + (unsigned)PEPFAP_RD_U8(&ones[mk >> 4]);
     }
-    return (uint16_t)(table_markers_through(PEPFAP_NUM_FAPS) + 5u * coded);
+    /* markers: table_markers_through(PEPFAP_NUM_FAPS), counted in marker_mask (issue 11: the
+     * group loop, twice per table frame, was 1,500 cycles) */
+    return (uint16_t)(markers + 5u * coded);
 }
 
 /* The mask bits of group g from its field (types 1 and 2: one bit per FAP, at most 16, read at
@@ -838,13 +842,14 @@ static uint16_t group_bits_of_type(unsigned type)
  * the walk gets there. */
 static pepfap_err_t check_tables(core_t *dec, fba_bitr_t *r, frame_hdr_t *h)
 {
-    uint16_t len = table_bits(dec);
+    uint16_t len;
     uint32_t at = r->pos - h->frame_start;
     uint8_t k, n = 0;
     for (k = 0; k < 4u; k++)
         n = (uint8_t)(n + h->table_at[k]);
     if (!n)
         return PEPFAP_OK;
+    len = table_bits(dec); /* only for a frame with tables (issue 11: 400 cycles per frame) */
     if (at + (uint32_t)(n - 1u) * len <= 0xFFFFu) {
         for (k = 0; k < 4u; k++)
             if (h->table_at[k]) {
