@@ -448,6 +448,14 @@ static int16_t ll_stored_levels(const core_t *dec, const ll_walk_t *w, unsigned 
 static uint8_t ll_intra_range(const core_t *dec, const ll_walk_t *w, int16_t *lo, int16_t *hi)
 {
     uint8_t cur = 1;
+    if (!w->tables && !w->due) { /* the usual frame: both stored, at the frame's fap_quant? */
+        const uint8_t *b = dec->range[w->idx - FBA_FIRST_LL];
+        if ((b[RG_IMAX] & 0xE0u) == w->qlo && (b[RG_IMIN] & 0xE0u) == w->qlo && !((b[4] ^ w->qhi) & 0x0Fu)) {
+            *hi = fba_dec_levels(b[RG_IMAX], w->recip); /* ll_stored_levels(), both bounds at once */
+            *lo = (int16_t)-fba_dec_levels(b[RG_IMIN], w->recip);
+            return 1;
+        }
+    }
     if (w->tables & 1u)
         *hi = fba_dec_levels(get5(w->tp[0], (uint16_t)(w->to[0] + w->tab_off)), w->recip);
     else if (w->due)
