@@ -1052,13 +1052,22 @@ static void commit_defaults(core_t *dec, int due0, int due1)
     uint8_t qlo = rg_lo(0, dec->fap_quant), hi = rg_hi_all(dec->fap_quant), i;
     uint8_t e = (uint8_t)(due0 ? 0u : 2u), nib = (uint8_t)(due0 ? 0x0Fu : 0xF0u);
     if (due0 && due1) {
-        for (i = 0; i < PEPFAP_FBADEC_NUM_LL; i++, b += PEPFAP_FBADEC_RANGE_BYTES, d0++, d1++) {
+        for (i = 0; i < PEPFAP_FBADEC_NUM_LL; i++, d0++, d1++) {
             uint8_t lo0 = (uint8_t)(PEPFAP_RD_U8(d0) | qlo), lo1 = (uint8_t)(PEPFAP_RD_U8(d1) | qlo);
-            b[0] = lo0; /* rg_lo(code, fap_quant): the default codes are <= 31 */
-            b[1] = lo0;
-            b[2] = lo1;
-            b[3] = lo1;
-            b[4] = hi;
+#if PEPFAP_DEC_ASM
+            /* the C below as 5 post-increment stores (avr-gcc put b in X, which has no
+             * displacement, and moved it back and forth around every store: 40 cycles a FAP) */
+            __asm__("st %a0+, %1\n\tst %a0+, %1\n\tst %a0+, %2\n\tst %a0+, %2\n\tst %a0+, %3"
+                    : "+e"(b)
+                    : "r"(lo0), "r"(lo1), "r"(hi)
+                    : "memory");
+#else
+            *b++ = lo0; /* rg_lo(code, fap_quant): the default codes are <= 31 */
+            *b++ = lo0;
+            *b++ = lo1;
+            *b++ = lo1;
+            *b++ = hi;
+#endif
         }
         return;
     }
