@@ -1056,11 +1056,12 @@ static void commit_defaults(core_t *dec, int due0, int due1)
             uint8_t lo0 = (uint8_t)(PEPFAP_RD_U8(d0) | qlo), lo1 = (uint8_t)(PEPFAP_RD_U8(d1) | qlo);
 #if PEPFAP_DEC_ASM
             /* the C below as 5 post-increment stores (avr-gcc put b in X, which has no
-             * displacement, and moved it back and forth around every store: 40 cycles a FAP) */
-            __asm__("st %a0+, %1\n\tst %a0+, %1\n\tst %a0+, %2\n\tst %a0+, %2\n\tst %a0+, %3"
-                    : "+e"(b)
-                    : "r"(lo0), "r"(lo1), "r"(hi)
-                    : "memory");
+             * displacement, and moved it back and forth around every store: 40 cycles a FAP);
+             * volatile: the stores are its purpose (b is dead after the loop) */
+            __asm__ __volatile__("st %a0+, %1\n\tst %a0+, %1\n\tst %a0+, %2\n\tst %a0+, %2\n\tst %a0+, %3"
+                                 : "+e"(b)
+                                 : "r"(lo0), "r"(lo1), "r"(hi)
+                                 : "memory");
 #else
             *b++ = lo0; /* rg_lo(code, fap_quant): the default codes are <= 31 */
             *b++ = lo0;
