@@ -426,7 +426,8 @@ FBA_INLINE void adaptive_body(fba_arith_enc_t *ae, fba_bitw_t *w, const uint16_t
 void fba_arith_enc_adaptive(fba_arith_enc_t *ae, fba_bitw_t *w, const fba_model_t *m, uint16_t s,
                             fba_recip_t *rc)
 {
-    adaptive_body(ae, w, m->cumul, m->n, s, rc);
+    /* a run of one: one inlined copy of the symbol step in flash, not two (AVR: 1.2 KB) */
+    fba_arith_enc_adaptive_run(ae, w, m->cumul, m->n, &s, 1u, rc);
 }
 
 void fba_arith_enc_adaptive_run(fba_arith_enc_t *ae, fba_bitw_t *w, const uint16_t *mem,
