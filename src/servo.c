@@ -6,10 +6,35 @@
 #include "pepfap.h"
 #include "pepfap_port.h" /* PEPFAP_FLASH, PEPFAP_RD_U8, PEPFAP_RD_OBJ */
 
-/* A channel from the map's storage (PEPFAP_SERVO_FLASH) into RAM. */
+/* A channel from the map's storage (PEPFAP_SERVO_FLASH) into RAM.
+ * AVR with the default port (PROGMEM, LPM): the C it replaces is PEPFAP_RD_OBJ(dst, src), i.e.
+ * memcpy_P(dst, src, sizeof *dst). Why: the receiver's servo update reads its 9 channels every
+ * frame, and memcpy_P's byte loop plus the call cost about 270 cycles per channel (issue 11,
+ * the 328P receiver's worst frame); unrolled, LPM Z+ / ST X+ is 5 cycles per byte. Reads
+ * sizeof *dst bytes of flash at src (LPM: the low 64 KB, as memcpy_P), writes them to dst. */
+#if defined(__AVR__) && defined(__GNUC__) && !defined(PEPFAP_PORT_CONFIG)
+#define SERVO_COPY_ASM 1
+#else
+#define SERVO_COPY_ASM 0
+#endif
+#if SERVO_COPY_ASM
+/* Out of line: GCC counts the .rept block as a few instructions, so inlined it would pick short
+ * branches that the 48 real instructions put out of reach. */
+__attribute__((noinline))
+#endif
 static void read_channel(pepfap_servo_channel_t *dst, const pepfap_servo_channel_t *src)
 {
+#if SERVO_COPY_ASM
+    __asm__ volatile(".rept %[n]\n\t"
+                     "lpm __tmp_reg__, Z+\n\t"
+                     "st X+, __tmp_reg__\n\t"
+                     ".endr"
+                     : "+z"(src), "+x"(dst)
+                     : [n] "n"(sizeof *dst)
+                     : "memory");
+#else
     PEPFAP_RD_OBJ(dst, src);
+#endif
 }
 
 #define FAP_SATURATION 1048576L /* 2^20: above every FAP's coding range (largest 552960) */
@@ -32,6 +57,47 @@ static uint32_t mul16(uint16_t a, uint16_t b)
     return (uint32_t)a * b;
 }
 
+/* round(a * b / 65536) = (a * b + 32768) >> 16, which fits in 16 bits (a * b + 2^15 < 2^32).
+ * AVR asm: the C below, which avr-gcc -Os compiles to a __umulhisi3 call and a 32-bit add and
+ * shift (about 60 cycles); here four hardware 8 x 8 MULs, 19 cycles. t collects bits 8..15 of
+ * the product (its carries go up), r the top 16 bits; the carry out of the low 16 bits when 2^15
+ * is added is bit 15 of the product, bit 7 of t, so "lsl t" puts it in C for the final adds.
+ * r1 (avr-gcc's zero register) is cleared again at the end. Checked bit for bit by the AVR
+ * golden vectors (vec_servo) and the receiver's PCA9685 writes (test-receiver). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint16_t mulhi16_round(uint16_t a, uint16_t b)
+{
+#if defined(__AVR__) && defined(__GNUC__) && defined(__AVR_HAVE_MUL__)
+    uint16_t r;
+    uint8_t t, z;
+    __asm__("clr  %[z]\n\t"
+            "mul  %A[a], %A[b]\n\t"
+            "mov  %[t], r1\n\t"
+            "mul  %B[a], %B[b]\n\t"
+            "movw %A[r], r0\n\t"
+            "mul  %B[a], %A[b]\n\t"
+            "add  %[t], r0\n\t"
+            "adc  %A[r], r1\n\t"
+            "adc  %B[r], %[z]\n\t"
+            "mul  %A[a], %B[b]\n\t"
+            "add  %[t], r0\n\t"
+            "adc  %A[r], r1\n\t"
+            "adc  %B[r], %[z]\n\t"
+            "lsl  %[t]\n\t"
+            "adc  %A[r], %[z]\n\t"
+            "adc  %B[r], %[z]\n\t"
+            "clr  r1"
+            : [r] "=&r"(r), [t] "=&r"(t), [z] "=&r"(z)
+            : [a] "r"(a), [b] "r"(b)
+            : "r0", "cc");
+    return r;
+#else
+    return (uint16_t)(((uint32_t)a * b + 32768u) >> 16);
+#endif
+}
+
 static inline uint32_t shr14(uint32_t x) /* x >> 14 for x < 2^30 */
 {
     return (uint32_t)(x << 2) >> 16;
@@ -49,8 +115,10 @@ static int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
         r = mv;
     else if (mw == (uint16_t)(PEPFAP_Q14_ONE / 2))
         r = (mv + 1u) >> 1;
-    else if (mv < 0x8000u) { /* the usual values: one product, below 2^30 with the rounding */
-        r = shr14(mul16((uint16_t)mv, mw) + 8192u);
+    else if (mv < 0x10000u && mw < 0x4000u) { /* the usual values: one product; 4 * mw < 2^16
+                                                 and (mv * mw + 2^13) >> 14 is
+                                                 (mv * 4mw + 2^15) >> 16 exactly */
+        r = mulhi16_round((uint16_t)mv, (uint16_t)(mw << 2));
     } else {
         hi = (uint16_t)shr14(mv);
         lo = (uint16_t)(mv & 0x3FFFu);
@@ -74,7 +142,7 @@ static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
     uint16_t gh = (uint16_t)(gain_q16 >> 16), gl = (uint16_t)gain_q16;
     if (mh && gh)
         return d < 0 ? -(int32_t)PEPFAP_SERVO_SPAN_US : (int32_t)PEPFAP_SERVO_SPAN_US;
-    r = (mul16(ml, gl) + 32768u) >> 16;
+    r = mulhi16_round(ml, gl);
     if (!mh && gh <= 1u) /* the usual drives and gains (< 2 us per unit): one product */
         r += (uint32_t)(gh ? ml : 0u);
     else
