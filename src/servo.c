@@ -103,7 +103,10 @@ static inline uint32_t shr14(uint32_t x) /* x >> 14 for x < 2^30 */
     return (uint32_t)(x << 2) >> 16;
 }
 
-static int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
 {
     uint32_t mv = magnitude(v), r;
     uint16_t mw = (uint16_t)(w < 0 ? 0u - (uint16_t)w : (uint16_t)w), hi, lo;
@@ -135,7 +138,10 @@ static int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
  * (|d| * gain + 32768) >> 16 = mh * gh * 2^16 + mh * gl + ml * gh + ((ml * gl + 32768) >> 16);
  * mh * gh > 0 already saturates, else one of the two middle terms is 0 and nothing overflows
  * (below 2^32). tests/test_servo.c checks it against the division for edge and random cases. */
-static int32_t drive_to_us(int32_t d, uint32_t gain_q16)
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int32_t drive_to_us(int32_t d, uint32_t gain_q16)
 {
     uint32_t md = magnitude(d), r;
     uint16_t mh = (uint16_t)(md >> 16), ml = (uint16_t)md;
@@ -179,7 +185,10 @@ static uint16_t hard_clamp(const pepfap_servo_t *servo, unsigned c, uint16_t t, 
 static const uint8_t bit_of[8] PEPFAP_FLASH = {0x01, 0x02, 0x04, 0x08, 0x10, 0x20, 0x40, 0x80};
 
 /* The target of a channel already in RAM; frame is not NULL. */
-static uint16_t channel_target(const pepfap_servo_channel_t *ch, const pepfap_fap_frame_t *frame,
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline uint16_t channel_target(const pepfap_servo_channel_t *ch, const pepfap_fap_frame_t *frame,
                                int *clamped)
 {
     int32_t drive = 0, t;
