@@ -130,6 +130,27 @@ static inline int32_t fap_times_q14(int32_t v, pepfap_q14_t w)
     return ((v < 0) != (w < 0)) ? -(int32_t)r : (int32_t)r;
 }
 
+/* fap_times_q14(v, w) with the weights of whole and half FAPs (most terms of a face map) on the
+ * signed value, without taking the magnitude and negating it again (issue 11: the 328P
+ * receiver runs this for 17 terms a frame). The same results: after the saturation of v to
+ * +-2^20, round(v * 2^14 / 2^14) = v, and round(v / 2), ties away from zero, is
+ * (v + 1) >> 1 for v >= 0 and -((-v + 1) >> 1) for v < 0, as fap_times_q14's HALF case. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int32_t term_q14(int32_t v, pepfap_q14_t w)
+{
+    if (v > FAP_SATURATION)
+        v = FAP_SATURATION;
+    else if (v < -FAP_SATURATION)
+        v = -FAP_SATURATION;
+    if (w == PEPFAP_Q14_ONE)
+        return v;
+    if (w == PEPFAP_Q14_ONE / 2)
+        return v >= 0 ? (int32_t)(((uint32_t)v + 1u) >> 1) : -(int32_t)((0u - (uint32_t)v + 1u) >> 1);
+    return fap_times_q14(v, w);
+}
+
 /* round(d * gain / 65536) microseconds, saturated at +-PEPFAP_SERVO_SPAN_US.
  * The saturation test |d| > (SPAN << 16) / gain is the same as |d| * gain > SPAN << 16, and
  * then round(|d| * gain / 65536) >= SPAN: so the offset is min(round(|d| * gain / 65536), SPAN)
@@ -168,7 +189,12 @@ static void map_channel(pepfap_servo_channel_t *dst, const pepfap_servo_t *servo
         read_channel(dst, &map->channel[c]);
 }
 
-/* A calibrated map's target clamped again into the compiled-in hard limits. */
+/* A calibrated map's target clamped again into the compiled-in hard limits. Out of line: its
+ * channel copy would else take 24 bytes more of pepfap_servo_update's frame, whose locals then
+ * lie beyond avr-gcc's Y+63 reach (slower loads on AVR, issue 11). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static uint16_t hard_clamp(const pepfap_servo_t *servo, unsigned c, uint16_t t, int *clamped)
 {
     pepfap_servo_channel_t h;
@@ -198,7 +224,7 @@ static inline uint16_t channel_target(const pepfap_servo_channel_t *ch, const pe
         uint8_t k = (uint8_t)(ch->term[i].fap - 1u); /* pepfap_fap_is_set(frame, k + 1), inline:
                                                        the mask bit from a table, no shift loop */
         if (k < PEPFAP_NUM_FAPS && (frame->mask[k >> 3] & PEPFAP_RD_U8(&bit_of[k & 7u])))
-            drive += fap_times_q14(frame->value[k], ch->term[i].weight);
+            drive += term_q14(frame->value[k], ch->term[i].weight);
     }
     t = drive_to_us(drive, ch->gain_q16);
     t = (int32_t)ch->neutral_us + (ch->direction < 0 ? -t : t);
@@ -339,7 +365,9 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
             int clamped;
             uint16_t t;
             map_channel(&ch, servo, c);
-            t = hard_clamp(servo, c, channel_target(&ch, frame, &clamped), &clamped);
+            t = channel_target(&ch, frame, &clamped);
+            if (servo->hard)
+                t = hard_clamp(servo, c, t, &clamped);
             any_clamped |= clamped;
             step_toward(&servo->pulse_us[c], t, ch.slew_us);
         }
