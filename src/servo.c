@@ -364,7 +364,10 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
             pepfap_servo_channel_t ch;
             int clamped;
             uint16_t t;
-            map_channel(&ch, servo, c);
+            if (servo->hard) /* map_channel(), inline here: called per channel every frame */
+                ch = map->channel[c];
+            else
+                read_channel(&ch, &map->channel[c]);
             t = channel_target(&ch, frame, &clamped);
             if (servo->hard)
                 t = hard_clamp(servo, c, t, &clamped);
