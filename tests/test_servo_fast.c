@@ -162,11 +162,77 @@ static void random_targets_match_the_formula(void **state)
     }
 }
 
+/* The edges of servo.c's fast term paths (issue 11, round 2): weights 1 and 1/2 summed on the
+ * signed value (ties of odd values at 1/2, the saturation at exactly +-2^20 and one beyond, the
+ * int32 ends), and the one-product path for |v| < 2^16 with |w| < 2^14 (4 |w| up to 65532,
+ * |v| = 65535 / 65536 on both sides of it). Gain 1 us per unit shows each drive below the span
+ * as it is; the others show the drive's rounding and saturation. Every term alone and the
+ * pairs, against the 64-bit formula. */
+static void fast_term_edges_match_the_formula(void **state)
+{
+    static const int32_t values[] = {0, 1, -1, 2, -2, 3, -3, 1999, -1999, 7999, -7999, 32767, -32768,
+                                     65535, -65535, 65536, -65536, 65537, -65537, 1048575, -1048575,
+                                     1048576, -1048576, 1048577, -1048577, INT32_MAX, INT32_MIN};
+    static const int16_t weights[] = {16384, -16384, 8192, -8192, 16383, -16383, 8191, 8193, 5461, -5461,
+                                      1, -1, 0, 16385, -16385, 32767, -32768};
+    static const uint32_t gains[] = {65536u, 1u << 12, 437u, 87381u};
+    const unsigned nv = sizeof values / sizeof values[0], nw = sizeof weights / sizeof weights[0];
+    unsigned g, a, b, x, y;
+    (void)state;
+    for (g = 0; g < sizeof gains / sizeof gains[0]; g++)
+        for (a = 0; a < nw; a++)
+            for (x = 0; x < nv; x++) {
+                for (b = 0; b < nw; b += 3u)
+                    for (y = 0; y < nv; y += 2u) {
+                        pepfap_servo_channel_t ch = open_channel(gains[g], weights[a], weights[b], 0,
+                                                                 (x & 1u) ? -1 : 1);
+                        pepfap_fap_frame_t f;
+                        pepfap_fap_clear(&f);
+                        pepfap_fap_set(&f, 3, values[x]);
+                        pepfap_fap_set(&f, 4, values[y]);
+                        check(&ch, &f);
+                    }
+                {
+                    pepfap_servo_channel_t ch = open_channel(gains[g], weights[a], 0, 0, 1);
+                    pepfap_fap_frame_t f;
+                    pepfap_fap_clear(&f);
+                    pepfap_fap_set(&f, 3, values[x]);
+                    check(&ch, &f);
+                }
+            }
+    /* by hand: weight 1/2 rounds ties away from zero; weight 1 saturates at 2^20 (then the span) */
+    {
+        pepfap_servo_channel_t ch = open_channel(65536u, 8192, 0, 0, 1);
+        pepfap_fap_frame_t f;
+        pepfap_fap_clear(&f);
+        pepfap_fap_set(&f, 3, 3);
+        assert_int_equal(pepfap_servo_target(&ch, &f, NULL), NEUTRAL + 2);
+        pepfap_fap_set(&f, 3, -3);
+        assert_int_equal(pepfap_servo_target(&ch, &f, NULL), NEUTRAL - 2);
+        pepfap_fap_set(&f, 3, -1);
+        assert_int_equal(pepfap_servo_target(&ch, &f, NULL), NEUTRAL - 1);
+        ch.term[0].weight = -8192;
+        pepfap_fap_set(&f, 3, 5);
+        assert_int_equal(pepfap_servo_target(&ch, &f, NULL), NEUTRAL - 3);
+        ch.term[0].weight = PEPFAP_Q14_ONE;
+        ch.gain_q16 = 256u; /* 1/256 us per unit: 2^20 -> 4096 -> span 4000; 2^20 - 256 * 100 -> 3996 */
+        pepfap_fap_set(&f, 3, INT32_MIN);
+        assert_int_equal(pepfap_servo_target(&ch, &f, NULL), NEUTRAL - 4000);
+        pepfap_fap_set(&f, 3, 1048576 - 25600);
+        assert_int_equal(pepfap_servo_target(&ch, &f, NULL), NEUTRAL + 3996);
+        ch.term[0].weight = 5461; /* one product: round(65535 * 5461 / 16384) = 21844 */
+        ch.gain_q16 = 65536u / 8u; /* 21844 / 8 = 2730.5 -> 2731 */
+        pepfap_fap_set(&f, 3, 65535);
+        assert_int_equal(pepfap_servo_target(&ch, &f, NULL), NEUTRAL + 2731);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(offset_saturates_exactly_at_the_threshold),
         cmocka_unit_test(random_targets_match_the_formula),
+        cmocka_unit_test(fast_term_edges_match_the_formula),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
