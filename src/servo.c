@@ -360,19 +360,24 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
         return PEPFAP_ERR_NULL;
     map = servo->map;
     if (frame) {
-        for (c = 0; c < map->count; c++) {
+        /* pointers walked and the count and kind of map in locals: the channel read's asm
+         * clobbers memory, which would reload them and multiply c by 24 per channel */
+        const pepfap_servo_channel_t *src = map->channel;
+        uint16_t *pos = servo->pulse_us;
+        uint8_t n = map->count, cal = servo->hard != NULL;
+        for (c = 0; c < n; c++, src++, pos++) {
             pepfap_servo_channel_t ch;
             int clamped;
             uint16_t t;
-            if (servo->hard) /* map_channel(), inline here: called per channel every frame */
-                ch = map->channel[c];
+            if (cal) /* map_channel(), inline here: called per channel every frame */
+                ch = *src;
             else
-                read_channel(&ch, &map->channel[c]);
+                read_channel(&ch, src);
             t = channel_target(&ch, frame, &clamped);
-            if (servo->hard)
+            if (cal)
                 t = hard_clamp(servo, c, t, &clamped);
             any_clamped |= clamped;
-            step_toward(&servo->pulse_us[c], t, ch.slew_us);
+            step_toward(pos, t, ch.slew_us);
         }
         servo->missed = 0;
         servo->state = PEPFAP_SERVO_ACTIVE;
