@@ -13,6 +13,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "mul16.h"        /* pepfap_mul16_hi_avr */
 #include "fba_internal.h" /* the codec constants: FBA_STUFF_RUN, FBA_REWIND_BITS, FBA_Q1.. */
 #include "pepfap.h"
 
@@ -36,28 +37,7 @@ __attribute__((always_inline))
 static inline uint16_t fba_mulhi16(uint16_t a, uint16_t b)
 {
 #if PEPFAP_DEC_ASM
-    /* C: (uint16_t)(((uint32_t)a * b) >> 16). t collects bits 8..15 (its carries go up), r the
-     * top 16 bits; r1 (avr-gcc's zero register) is cleared again at the end. */
-    uint16_t r;
-    uint8_t t, z;
-    __asm__("clr  %[z]\n\t"
-            "mul  %A[a], %A[b]\n\t"
-            "mov  %[t], r1\n\t"
-            "mul  %B[a], %B[b]\n\t"
-            "movw %A[r], r0\n\t"
-            "mul  %B[a], %A[b]\n\t"
-            "add  %[t], r0\n\t"
-            "adc  %A[r], r1\n\t"
-            "adc  %B[r], %[z]\n\t"
-            "mul  %A[a], %B[b]\n\t"
-            "add  %[t], r0\n\t"
-            "adc  %A[r], r1\n\t"
-            "adc  %B[r], %[z]\n\t"
-            "clr  r1"
-            : [r] "=&r"(r), [t] "=&r"(t), [z] "=&r"(z)
-            : [a] "r"(a), [b] "r"(b)
-            : "r0", "cc");
-    return r;
+    return pepfap_mul16_hi_avr(a, b); /* the C below, mul16.h's asm (shared with servo.c) */
 #else
     return (uint16_t)(((uint32_t)a * b) >> 16);
 #endif

@@ -5,6 +5,7 @@
 
 #include "pepfap.h"
 #include "pepfap_port.h" /* PEPFAP_FLASH, PEPFAP_RD_U8, PEPFAP_RD_OBJ */
+#include "mul16.h"
 
 /* A channel from the map's storage (PEPFAP_SERVO_FLASH) into RAM.
  * AVR with the default port (PROGMEM, LPM): the C it replaces is PEPFAP_RD_OBJ(dst, src), i.e.
@@ -58,41 +59,17 @@ static uint32_t mul16(uint16_t a, uint16_t b)
 }
 
 /* round(a * b / 65536) = (a * b + 32768) >> 16, which fits in 16 bits (a * b + 2^15 < 2^32).
- * AVR asm: the C below, which avr-gcc -Os compiles to a __umulhisi3 call and a 32-bit add and
- * shift (about 60 cycles); here four hardware 8 x 8 MULs, 19 cycles. t collects bits 8..15 of
- * the product (its carries go up), r the top 16 bits; the carry out of the low 16 bits when 2^15
- * is added is bit 15 of the product, bit 7 of t, so "lsl t" puts it in C for the final adds.
- * r1 (avr-gcc's zero register) is cleared again at the end. Checked bit for bit by the AVR
- * golden vectors (vec_servo) and the receiver's PCA9685 writes (test-receiver). */
+ * AVR: the C below, which avr-gcc -Os compiles to a __umulhisi3 call and a 32-bit add and
+ * shift (about 60 cycles), as the four 8 x 8 MULs of mul16.h's asm (about 22 cycles with the
+ * rounding). Checked bit for bit by the AVR golden vectors (vec_servo) and the receiver's
+ * PCA9685 writes (test-receiver). */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
 static inline uint16_t mulhi16_round(uint16_t a, uint16_t b)
 {
 #if defined(__AVR__) && defined(__GNUC__) && defined(__AVR_HAVE_MUL__)
-    uint16_t r;
-    uint8_t t, z;
-    __asm__("clr  %[z]\n\t"
-            "mul  %A[a], %A[b]\n\t"
-            "mov  %[t], r1\n\t"
-            "mul  %B[a], %B[b]\n\t"
-            "movw %A[r], r0\n\t"
-            "mul  %B[a], %A[b]\n\t"
-            "add  %[t], r0\n\t"
-            "adc  %A[r], r1\n\t"
-            "adc  %B[r], %[z]\n\t"
-            "mul  %A[a], %B[b]\n\t"
-            "add  %[t], r0\n\t"
-            "adc  %A[r], r1\n\t"
-            "adc  %B[r], %[z]\n\t"
-            "lsl  %[t]\n\t"
-            "adc  %A[r], %[z]\n\t"
-            "adc  %B[r], %[z]\n\t"
-            "clr  r1"
-            : [r] "=&r"(r), [t] "=&r"(t), [z] "=&r"(z)
-            : [a] "r"(a), [b] "r"(b)
-            : "r0", "cc");
-    return r;
+    return pepfap_mul16_hi_round_avr(a, b);
 #else
     return (uint16_t)(((uint32_t)a * b + 32768u) >> 16);
 #endif
@@ -360,8 +337,7 @@ pepfap_err_t pepfap_servo_update(pepfap_servo_t *servo, const pepfap_fap_frame_t
         return PEPFAP_ERR_NULL;
     map = servo->map;
     if (frame) {
-        /* pointers walked and the count and kind of map in locals: the channel read's asm
-         * clobbers memory, which would reload them and multiply c by 24 per channel */
+        /* pointers walked, count and map kind in locals (no reload, no c * 24 per channel) */
         const pepfap_servo_channel_t *src = map->channel;
         uint16_t *pos = servo->pulse_us;
         uint8_t n = map->count, cal = servo->hard != NULL;
