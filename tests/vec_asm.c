@@ -1,0 +1,108 @@
+/* SPDX-License-Identifier: Zlib */
+/*
+ * The inline-asm arithmetic primitives of the codec on their own (make test-avr: ATmega1284P
+ * under simavr, the AVR assembly; make test-cross: host, i686, s390x, their plain C), each against
+ * the plain 32-bit product or libgcc's division, which share no code with them:
+ *   fba_mulhi16()                 (fba_dec_internal.h) the top half of a 16 x 16-bit product;
+ *   fba_arith_dec_divmod_small()  (fba_arith_dec.c) x / n, x % n for n 2..255 by reciprocal;
+ *   fba_scale_preinv()            (fba_internal.h) floor(length * c / total) by a reciprocal,
+ *                                 d, v normalised as fba_arith_enc_adaptive() does it.
+ * The streams of vec_fba / vec_fbadec / vec_link prove the asm inside the coders; this proves the
+ * rare branches too: the cases below marked "q1 one too low" take fba_scale_preinv()'s last
+ * correction (found by a host search over 3.3 million random arguments: 1,504 took it).
+ */
+#include <stdint.h>
+
+#include "../src/fba_dec_internal.h"
+#include "vec.h"
+
+static uint32_t rng = 12345u;
+static uint16_t next16(void)
+{
+    rng = rng * 1664525u + 1013904223u;
+    return (uint16_t)(rng >> 12);
+}
+
+static const uint16_t edges[] = {0u, 1u, 2u, 3u, 0x7Fu, 0x80u, 0xFFu, 0x100u, 0x101u, 0x3FFFu,
+                                 0x4000u, 0x7FFFu, 0x8000u, 0x8001u, 0xFFFEu, 0xFFFFu};
+#define NEDGES (sizeof edges / sizeof edges[0])
+
+static void mulhi16(void)
+{
+    unsigned i, j, bad = 0, k;
+    for (i = 0; i < NEDGES; i++)
+        for (j = 0; j < NEDGES; j++)
+            if (fba_mulhi16(edges[i], edges[j]) != (uint16_t)(((uint32_t)edges[i] * edges[j]) >> 16))
+                bad++;
+    for (k = 0; k < 4000u; k++) {
+        uint16_t a = next16(), b = next16();
+        if (fba_mulhi16(a, b) != (uint16_t)(((uint32_t)a * b) >> 16))
+            bad++;
+    }
+    VEC_EQ(bad, 0, "fba_mulhi16: products unlike (a * b) >> 16");
+}
+
+static void divmod_small(void)
+{
+    unsigned n, i, bad = 0;
+    for (n = 2; n <= 255u; n++)
+        for (i = 0; i < NEDGES + 24u; i++) {
+            uint16_t x = i < NEDGES ? edges[i] : next16(), rem = 0xFFFFu;
+            uint16_t q = fba_arith_dec_divmod_small(x, (uint8_t)n, &rem);
+            if (q != (uint16_t)(x / n) || rem != (uint16_t)(x % n))
+                bad++;
+        }
+    VEC_EQ(bad, 0, "fba_arith_dec_divmod_small: quotients or remainders unlike x / n, x %% n");
+}
+
+/* fba_scale_preinv(length, c << shift, total << shift, v) == length * c / total */
+static int scale_ok(uint16_t total, uint16_t length, uint16_t c)
+{
+    uint8_t shift = 0;
+    uint16_t d, v;
+    while (((uint32_t)total << shift) < 0x8000u)
+        shift++;
+    d = (uint16_t)(total << shift);
+    v = (uint16_t)(0xFFFFFFFFul / d - 0x10000ul);
+    return fba_scale_preinv(length, (uint16_t)(c << shift), d, v) == (uint16_t)((uint32_t)length * c / total);
+}
+
+static void scale_preinv(void)
+{
+    static const uint16_t rare[][3] = {/* total, length, c: q1 one too low */
+                                       {65, 63373, 59}, {65, 65169, 45}, {68, 60762, 54},
+                                       {68, 51044, 51}, {68, 65358, 62}, {129, 42642, 70}};
+    unsigned i, bad = 0, checks = 0;
+    uint16_t total;
+    for (i = 0; i < sizeof rare / sizeof rare[0]; i++, checks++)
+        bad += !scale_ok(rare[i][0], rare[i][1], rare[i][2]);
+    for (total = 1; total <= 16383u; total = (uint16_t)(total < 300u ? total + 1u : total + 37u)) {
+        uint16_t lens[8], cs[5];
+        unsigned k, j;
+        lens[0] = 1u;
+        lens[1] = (uint16_t)(total > 1u ? total - 1u : 1u);
+        lens[2] = total;
+        lens[3] = 0x8000u;
+        lens[4] = 0xFFFFu;
+        for (k = 5; k < 8u; k++)
+            lens[k] = (uint16_t)(1u + next16() % 0xFFFFu);
+        cs[0] = 0;
+        cs[1] = (uint16_t)(total - 1u);
+        cs[2] = (uint16_t)(1u % total);
+        cs[3] = (uint16_t)(next16() % total);
+        cs[4] = (uint16_t)(next16() % total);
+        for (k = 0; k < 8u; k++)
+            for (j = 0; j < 5u; j++, checks++)
+                bad += !scale_ok(total, lens[k], cs[j]);
+    }
+    bad += !scale_ok(16383u, 0xFFFFu, 16382u);
+    VEC_EQ(bad, 0, "fba_scale_preinv: quotients unlike length * c / total (%u checks)", checks + 1u);
+}
+
+int main(void)
+{
+    mulhi16();
+    divmod_small();
+    scale_preinv();
+    return vec_report();
+}
