@@ -10,9 +10,10 @@
  * arithmetic coder's reciprocals, steps, range codes) is compile-time data here
  * (tables/gen_tables.c, src/pepfap_tables.c), and its bit writer and coder loop are its own
  * (src/fba_link_enc.c says why). A firmware's frame path (pep_to_fap() + this, bench/size_frame.c)
- * takes 7,840 B of ATmega328P flash against 14,440 B with the general encoder; a 40-FAP frame
- * (fap_quant 1, built-in ranges) 48,300 cycles mean, 52,779 worst on the demo script (session 6;
- * BENCHMARKS.md, make bench-link-avr). The context is a few bytes (no tables in RAM).
+ * takes 7,840 B of ATmega328P flash against 14,742 B with the general encoder (INTRA_ONLY;
+ * make bench-sizes at session 6's trial); a 40-FAP frame (fap_quant 1, built-in ranges) 48,300
+ * cycles mean, 52,779 worst on the demo script (session 6; BENCHMARKS.md, make bench-link-avr).
+ * The context is a few bytes (no tables in RAM).
  *
  * Include this after pepfap.h (or instead of it). C99, no allocation, caller-owned context.
  *
