@@ -135,6 +135,19 @@ static unsigned long check_frames(const pepfap_fap_frame_t *meant, size_t count,
     return beyond;
 }
 
+/* One of the shared .fap files (data/fap/), read as the tests below need it: values as written
+ * (no clamping), no diagnostics. */
+static void load_shared(const char *rel, fapfile_t *file)
+{
+    fapfile_read_opts_t ro;
+    char path[512];
+    shared_fap_path(path, sizeof path, rel);
+    fapfile_read_opts_default(&ro);
+    ro.diag = NULL;
+    ro.clamp = 0;
+    assert_int_equal(fapfile_load(path, &ro, file), 0);
+}
+
 static void encode_text(const char *text, int hold, const fapenc_opts_t *o, fapfile_t *file,
                         fapenc_stats_t *st)
 {
@@ -412,17 +425,12 @@ static void the_dynamic_programming_plan_is_exact(void **state)
     (void)state;
     for (fi = 0; fi < sizeof files / sizeof files[0]; fi++)
         for (lr_state = 0; lr_state < 2; lr_state++) {
-            fapfile_read_opts_t ro;
             fapenc_opts_t o;
             fapenc_stats_t st, full;
             fapfile_t file;
-            char path[512], err[128];
+            char err[128];
             size_t k, gap = 0;
-            shared_fap_path(path, sizeof path, files[fi]);
-            fapfile_read_opts_default(&ro);
-            ro.diag = NULL;
-            ro.clamp = 0;
-            assert_int_equal(fapfile_load(path, &ro, &file), 0);
+            load_shared(files[fi], &file);
             fapenc_opts_default(&o);
             o.cfg.flags = 0;
             o.lr_state = (int)lr_state;
@@ -497,17 +505,12 @@ static void tables_go_out_at_any_set_of_periods(void **state)
     unsigned fi;
     (void)state;
     for (fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
-        fapfile_read_opts_t ro;
         fapenc_opts_t o;
         fapenc_stats_t st;
         fapfile_t file;
-        char path[512], err[128];
+        char err[128];
         size_t k, gap = 0;
-        shared_fap_path(path, sizeof path, files[fi].name);
-        fapfile_read_opts_default(&ro);
-        ro.diag = NULL;
-        ro.clamp = 0;
-        assert_int_equal(fapfile_load(path, &ro, &file), 0);
+        load_shared(files[fi].name, &file);
         fapenc_opts_default(&o);
         o.cfg.flags = 0;
         stream_len = 0;
@@ -542,16 +545,11 @@ static void shared_files_decode_to_their_meaning(void **state)
     unsigned long kept = 0;
     (void)state;
     {   /* without placement, intra frames come exactly every N frames: no mask change forces one */
-        fapfile_read_opts_t ro;
         fapenc_opts_t o;
         fapenc_stats_t st;
         fapfile_t file;
-        char path[512], err[128];
-        shared_fap_path(path, sizeof path, files[1]);
-        fapfile_read_opts_default(&ro);
-        ro.diag = NULL;
-        ro.clamp = 0;
-        assert_int_equal(fapfile_load(path, &ro, &file), 0);
+        char err[128];
+        load_shared(files[1], &file);
         fapenc_opts_default(&o);
         o.place = 0;
         o.cfg.fap_quant = 4;
