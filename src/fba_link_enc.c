@@ -17,7 +17,9 @@
  *    computed from its final zero run once (seg_window());
  *  - the arithmetic is the spec's (6.2, 6.3) with fba_div_preinv()'s exact quotients, as in
  *    fba_arith_enc_uniform(), and the zero-run stuffing of 6.4 on every coded bit;
- *  - the bits go out one at a time (lw_bits(), seg_emit(); on AVR an inline-asm inner loop);
+ *  - the segment's coded bits go out one at a time (seg_emit(), lw_fill(); on AVR an inline-asm
+ *    inner loop), raw bits in pieces of up to 16 (lw_bits(): the header fields and a repacked
+ *    segment; products by powers of two, no shift loops);
  *    every complete byte goes through the start-code emulation check (SPEC.md 7.1), and the
  *    integrity field's CRC (SPEC.md 6) is taken once over the stored bytes (link_crc16()).
  * The plan of a frame follows fba_enc.c make_plan() / run_plan() for an intra frame with
