@@ -17,10 +17,11 @@
 #include "pepfap.h"
 
 /* GCC inline AVR assembly in the decoder's hottest loops (issue 11, COMMON.md session 6): on by
- * default for AVR, -DPEPFAP_DEC_ASM=0 builds the plain C there too (the C is the reference and
- * the only path elsewhere; the AVR golden vectors and the receiver's pulse widths prove the asm). */
+ * default for AVR, -DPEPFAP_DEC_ASM=0 (or the library-wide -DPEPFAP_NO_AVR_ASM) builds the plain
+ * C there too (the C is the reference and the only path elsewhere; the AVR golden vectors and the
+ * receiver's pulse widths prove the asm). */
 #ifndef PEPFAP_DEC_ASM
-#if defined(__AVR__) && defined(__GNUC__)
+#if defined(__AVR__) && defined(__GNUC__) && !defined(PEPFAP_NO_AVR_ASM)
 #define PEPFAP_DEC_ASM 1
 #else
 #define PEPFAP_DEC_ASM 0

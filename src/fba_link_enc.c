@@ -146,8 +146,9 @@ FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
  * than the bits). coded (the segment, spec 6.4): a stuffing '1' before any bit that follows
  * 22 coded zeros, and the zeros counted. The inner loop runs until the byte is complete or the
  * bits are out; on AVR it is the inline assembly below (the C is the reference and every other
- * target's path: the same bits, tests/vec_link.c and bench/avr/link_cycles.c CHECK prove it). */
-#if defined(__AVR__) && !defined(PEPFAP_FBA_LINK_NO_ASM)
+ * target's path: the same bits, tests/vec_link.c and bench/avr/link_cycles.c CHECK prove it;
+ * -DPEPFAP_FBA_LINK_NO_ASM or the library-wide -DPEPFAP_NO_AVR_ASM build the C on AVR too). */
+#if defined(__AVR__) && !defined(PEPFAP_FBA_LINK_NO_ASM) && !defined(PEPFAP_NO_AVR_ASM)
 #define LINK_ASM 1
 #else
 #define LINK_ASM 0
