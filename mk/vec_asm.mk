@@ -8,7 +8,7 @@ AVR_VEC_BINS += $(BUILD)/cross/avr-sim/vec_asm.elf
 test-avr: $(BUILD)/cross/avr-sim/vec_asm.elf
 
 # The AVR vector programs of the asm code with -DPEPFAP_NO_AVR_ASM: the plain C of the inline asm
-# (anim.c, pepfap_q14.h, the encoders, the decoder; not servo.c, which has no switch),
+# (anim.c, pepfap_q14.h, the encoders, the decoder; not pep.c and servo.c: no switch there),
 # compiled by avr-gcc (16-bit int), against the same pinned hashes and golden data as the asm.
 AVR_C_VECS := vec_core vec_anim vec_asm vec_fba vec_fbadec vec_link
 AVR_C_BINS := $(AVR_C_VECS:%=$(BUILD)/cross/avr-sim-c/%.elf)
