@@ -547,7 +547,7 @@ static inline uint8_t narrow_small(uint16_t low, uint16_t high, uint16_t code, u
         b = 0;
         a++;
     }
-    q = divmod_small((uint16_t)((uint8_t)b * cum), n, &rem);
+    q = divmod_small((uint16_t)((unsigned)(uint8_t)b * cum), n, &rem); /* unsigned: up to 254 * 254 */
     lo_off = (uint16_t)((uint16_t)(a * cum) + q);
     hi_off = (uint16_t)(lo_off + a + ((uint16_t)(rem + b) >= n ? 1u : 0u));
     *nlow = (uint16_t)(low + lo_off);
