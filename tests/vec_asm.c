@@ -6,7 +6,9 @@
  *   fba_mulhi16()                 (fba_dec_internal.h) the top half of a 16 x 16-bit product;
  *   fba_arith_dec_divmod_small()  (fba_arith_dec.c) x / n, x % n for n 2..255 by reciprocal;
  *   fba_scale_preinv()            (fba_internal.h) floor(length * c / total) by a reciprocal,
- *                                 d, v normalised as fba_arith_enc_adaptive() does it.
+ *                                 d, v normalised as fba_arith_enc_adaptive() does it;
+ *   fba_fast_uniform(), n 129..255 (fba_arith_dec.c: div8_steps(), fast_renorm()) against the
+ *                                 general decoder (fba_arith_dec_target() / _consume()).
  * The streams of vec_fba / vec_fbadec / vec_link prove the asm inside the coders; this proves the
  * rare branches too: the cases below marked "q1 one too low" take fba_scale_preinv()'s last
  * correction (found by a host search over 3.3 million random arguments: 1,504 took it).
@@ -99,10 +101,54 @@ static void scale_preinv(void)
     VEC_EQ(bad, 0, "fba_scale_preinv: quotients unlike length * c / total (%u checks)", checks + 1u);
 }
 
+/* fba_fast_uniform() for n = 129..255 (narrow_small(): div8_steps()'s asm, which the streams of
+ * vec_fbadec leave with the top-bit branch untried: the remainder reaches 2^15 only for long
+ * intervals with n >= 129 and a large offset) against the general decoder's
+ * fba_arith_dec_target() + fba_arith_dec_consume() of the same uniform model, symbol by symbol
+ * over random data: the same cum and registers. */
+static void fast_small_runs(void)
+{
+    static uint8_t buf[200];
+    unsigned t, i, bad = 0, symbols = 0;
+    for (t = 0; t < 8u; t++) {
+        fba_bitr_t r1, r2;
+        fba_arith_dec_t a1, a2;
+        fba_fast_ad_t f;
+        for (i = 0; i < sizeof buf; i++)
+            buf[i] = (uint8_t)(next16() | 1u); /* no long zero runs: no stuffing bits */
+        fba_bitr_init(&r1, buf, sizeof buf, 0);
+        if (fba_arith_dec_reset(&a1, &r1) != PEPFAP_OK) {
+            bad++;
+            continue;
+        }
+        r2 = r1;
+        a2 = a1;
+        if (!fba_fast_start(&f, &a2, &r2)) {
+            bad++;
+            continue;
+        }
+        for (i = 0; i < 150u && fba_fast_ready(&f); i++, symbols++) {
+            uint16_t n = (uint16_t)(129u + next16() % 127u), c = fba_fast_uniform(&f, n);
+            int32_t want = fba_arith_dec_target(&a1, n);
+            if (c == 0xFFFFu)
+                break; /* the data ends: the general path's case */
+            if (want < 0 || c != (uint16_t)want ||
+                fba_arith_dec_consume(&a1, &r1, (uint32_t)want + 1u, (uint32_t)want, n) != PEPFAP_OK ||
+                f.low != a1.low || f.high != a1.high || f.code != a1.code) {
+                bad++;
+                break;
+            }
+        }
+    }
+    VEC_EQ(bad, 0, "fba_fast_uniform: symbols or registers unlike the general decoder's (%u symbols)", symbols);
+    VEC_EQ(symbols > 800u, 1, "fba_fast_uniform: only %u symbols compared", symbols);
+}
+
 int main(void)
 {
     mulhi16();
     divmod_small();
     scale_preinv();
+    fast_small_runs();
     return vec_report();
 }
