@@ -17,7 +17,9 @@
  *    computed from its final zero run once (seg_window());
  *  - the arithmetic is the spec's (6.2, 6.3) with fba_div_preinv()'s exact quotients, as in
  *    fba_arith_enc_uniform(), and the zero-run stuffing of 6.4 on every coded bit;
- *  - the bits go out one at a time (lw_bits(), seg_emit(); on AVR an inline-asm inner loop);
+ *  - the segment's coded bits go out one at a time (seg_emit(), lw_fill(); on AVR an inline-asm
+ *    inner loop), raw bits in pieces of up to 16 (lw_bits(): the header fields and a repacked
+ *    segment; products by powers of two, no shift loops);
  *    every complete byte goes through the start-code emulation check (SPEC.md 7.1), and the
  *    integrity field's CRC (SPEC.md 6) is taken once over the stored bytes (link_crc16()).
  * The plan of a frame follows fba_enc.c make_plan() / run_plan() for an intra frame with
@@ -144,8 +146,9 @@ FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
  * than the bits). coded (the segment, spec 6.4): a stuffing '1' before any bit that follows
  * 22 coded zeros, and the zeros counted. The inner loop runs until the byte is complete or the
  * bits are out; on AVR it is the inline assembly below (the C is the reference and every other
- * target's path: the same bits, tests/vec_link.c and bench/avr/link_cycles.c CHECK prove it). */
-#if defined(__AVR__) && !defined(PEPFAP_FBA_LINK_NO_ASM)
+ * target's path: the same bits, tests/vec_link.c and bench/avr/link_cycles.c CHECK prove it;
+ * -DPEPFAP_FBA_LINK_NO_ASM or the library-wide -DPEPFAP_NO_AVR_ASM build the C on AVR too). */
+#if defined(__AVR__) && !defined(PEPFAP_FBA_LINK_NO_ASM) && !defined(PEPFAP_NO_AVR_ASM)
 #define LINK_ASM 1
 #else
 #define LINK_ASM 0
