@@ -7,6 +7,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "pepfap.h"
@@ -56,6 +57,38 @@ static inline int dec_loop_next(dec_loop_t *l, pepfap_fap_frame_t *got, pepfap_f
         } else {
             return PEPFAP_NEED_INPUT;
         }
+    }
+}
+
+/* The spec quantiser (spec 8.3): the level of x at step (step <= 1: x itself). */
+static inline int32_t dec_loop_quant(int32_t x, int32_t step)
+{
+    int32_t m = x < 0 ? -x : x, h = step / 2, level;
+    if (step <= 1)
+        return x;
+    level = m <= h ? 0 : (m + h) / step;
+    return x < 0 ? -level : level;
+}
+
+/* Every FAP set in want is decoded as its quantised value at fap_quant q (step = QP x q); in an inter
+ * frame (intra == 0, closed-loop prediction) within half a step of the value instead. */
+static inline void dec_loop_check_values(const pepfap_fap_frame_t *got, const pepfap_fap_frame_t *want, uint32_t q,
+                                         int intra, unsigned frame)
+{
+    unsigned n;
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        pepfap_fap_info_t fi;
+        int32_t step, v;
+        if (!pepfap_fap_is_set(want, n))
+            continue;
+        assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
+        step = (int32_t)fi.qp * (int32_t)q;
+        if (!intra && labs((long)got->value[n - 1] - want->value[n - 1]) <= step / 2)
+            continue;
+        v = dec_loop_quant(want->value[n - 1], step) * (step > 1 ? step : 1);
+        if (got->value[n - 1] != v)
+            fail_msg("frame %u FAP %u: got %d, want %d (value %d, step %d)", frame, n, (int)got->value[n - 1], (int)v,
+                     (int)want->value[n - 1], (int)step);
     }
 }
 

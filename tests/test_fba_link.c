@@ -397,15 +397,6 @@ static void same_bytes_issue_configurations(void **state)
 }
 
 /* spec 8.3: round half up on the magnitude, exactly half a step to 0 */
-static int32_t quant(int32_t x, int32_t step)
-{
-    int32_t m = x < 0 ? -x : x, h = step / 2, level;
-    if (step <= 1)
-        return x;
-    level = m <= h ? 0 : (m + h) / step;
-    return x < 0 ? -level : level;
-}
-
 /* Our decoder reads link_stream back: every frame, each value the quantiser's reconstruction of
  * the input (the expression frames lie inside every range: nothing clamped). */
 static void decode_expr_stream(const pepfap_fba_link_config_t *lc, unsigned start, unsigned count)
@@ -433,15 +424,7 @@ static void decode_expr_stream(const pepfap_fba_link_config_t *lc, unsigned star
             fail_msg("q %u flags %u table period %u: frame %u dropped (%d)", q, lc->flags, lc->table_period, k, r);
         assert_true(info.is_intra);
         make_frame(SRC_EXPR, k, &want);
-        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
-            pepfap_fap_info_t fi;
-            int32_t step;
-            if (!pepfap_fap_is_set(&want, n))
-                continue;
-            assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
-            step = (int32_t)fi.qp * (int32_t)q;
-            assert_int_equal(got.value[n - 1], quant(want.value[n - 1], step) * (step > 1 ? step : 1));
-        }
+        dec_loop_check_values(&got, &want, q, 1, k);
         k++;
     }
     assert_int_equal(ends, start ? 1 : 2);

@@ -46,13 +46,6 @@ static void pep_frame(unsigned k, pepfap_fap_frame_t *f)
     assert_true(pep_to_fap(&pep, PEPFAP_DEFAULT_OPTIONS, f) >= 0);
 }
 
-static int32_t quant(int32_t x, int32_t step) /* spec 8.3 */
-{
-    int32_t m = x < 0 ? -x : x, h = step / 2, level;
-    level = m <= h ? 0 : (m + h) / step;
-    return x < 0 ? -level : level;
-}
-
 static uint8_t stream[NFRAMES * 120];
 static size_t frame_end[NFRAMES], stream_len;
 static pepfap_fba_ranges_t ranges;
@@ -108,20 +101,7 @@ static unsigned decode_and_check(size_t from, unsigned first, uint8_t flags, uns
         pep_frame(k, &want);
         /* the 40 PEP FAPs, the right sides filled in by the interpolation */
         assert_memory_equal(got.mask, want.mask, PEPFAP_MASK_BYTES);
-        for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
-            pepfap_fap_info_t fi;
-            int32_t step;
-            if (!pepfap_fap_is_set(&want, n))
-                continue;
-            assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
-            step = (int32_t)fi.qp * (int32_t)q;
-            /* inter frames: closed-loop prediction, within half a step of the value */
-            if (!info.is_intra && labs((long)got.value[n - 1] - want.value[n - 1]) <= step / 2)
-                continue;
-            if (got.value[n - 1] != quant(want.value[n - 1], step) * step)
-                fail_msg("frame %u FAP %u: got %d, want %d (value %d, step %d)", k, n, got.value[n - 1],
-                         quant(want.value[n - 1], step) * step, want.value[n - 1], step);
-        }
+        dec_loop_check_values(&got, &want, q, info.is_intra, k);
         k++;
     }
     fail_msg("the stream ended without an end code after the last byte");
