@@ -17,8 +17,9 @@
  *    computed from its final zero run once (seg_window());
  *  - the arithmetic is the spec's (6.2, 6.3) with fba_div_preinv()'s exact quotients, as in
  *    fba_arith_enc_uniform(), and the zero-run stuffing of 6.4 on every coded bit;
- *  - the segment's coded bits go out one at a time (seg_emit(), lw_fill(); on AVR an inline-asm
- *    inner loop), raw bits in pieces of up to 16 (lw_bits(): the header fields and a repacked
+ *  - the segment's coded bits go out one at a time, the renormalisation and the writer in one
+ *    step per symbol (link_settle(), src/fba_link_internal.h: on AVR one inline-asm block with
+ *    the coder and the writer in registers), raw bits in pieces of up to 16 (lw_bits(): the header fields and a repacked
  *    segment; products by powers of two, no shift loops);
  *    every complete byte goes through the start-code emulation check (SPEC.md 7.1), and the
  *    integrity field's CRC (SPEC.md 6) is taken once over the stored bytes (link_crc16()).
@@ -30,7 +31,7 @@
  * bits either way (SPEC.md 7.1).
  * tests/test_fba_link.c compares the bytes with fba_enc.c's; bench/avr/link_cycles.c does on
  * the ATmega328P. */
-#include "fba_internal.h"
+#include "fba_link_internal.h" /* link_settle(), fba_internal.h */
 #include "pepfap_tables.h"
 #include "pepfap_fba_link.h"
 
@@ -140,73 +141,8 @@ FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
     w->zbytes = 0;
 }
 
-/* The m (0..16) high bits of v, MSB first, one bit at a time: a shift and a test per bit, a
- * byte out every eighth (issue 11: on AVR the 8- and 16-bit shifts by a variable count that
- * lining up whole pieces needs are loops or multiplies, and the pieces' bookkeeping cost more
- * than the bits). coded (the segment, spec 6.4): a stuffing '1' before any bit that follows
- * 22 coded zeros, and the zeros counted. The inner loop runs until the byte is complete or the
- * bits are out; on AVR it is the inline assembly below (the C is the reference and every other
- * target's path: the same bits, tests/vec_link.c and bench/avr/link_cycles.c CHECK prove it;
- * -DPEPFAP_FBA_LINK_NO_ASM or the library-wide -DPEPFAP_NO_AVR_ASM build the C on AVR too). */
-#if defined(__AVR__) && !defined(PEPFAP_FBA_LINK_NO_ASM) && !defined(PEPFAP_NO_AVR_ASM)
-#define LINK_ASM 1
-#else
-#define LINK_ASM 0
-#endif
-/* The bits of one byte: from v (m > 0 of them) into acc until acc is complete (nacc 8) or m is 0. */
-typedef struct {
-    uint16_t v;
-    uint8_t m, acc, nacc, run;
-} lw_bitstate_t;
-
-FBA_ALWAYS_INLINE void lw_fill(lw_bitstate_t *b)
-{
-#if LINK_ASM
-    /* The C of the #else branch, one bit per pass: about 13 cycles a bit against about 30 in
-     * avr-gcc's code of that C. C carries the bit from v into acc; inc, clr (eor) and rjmp leave
-     * C alone. */
-    __asm__("1: cpi %[run], %[stuff]\n\t"
-            "breq 5f\n\t"
-            "lsl %A[v]\n\t"
-            "rol %B[v]\n\t"
-            "brcs 2f\n\t"
-            "inc %[run]\n\t"
-            "rjmp 3f\n"
-            "2: clr %[run]\n"
-            "3: rol %[acc]\n\t"
-            "inc %[nacc]\n\t"
-            "cpi %[nacc], 8\n\t"
-            "breq 8f\n\t"
-            "dec %[m]\n\t"
-            "brne 1b\n\t"
-            "rjmp 9f\n"
-            "5: sec\n\t" /* the stuffing '1': m stays */
-            "rol %[acc]\n\t"
-            "clr %[run]\n\t"
-            "inc %[nacc]\n\t"
-            "cpi %[nacc], 8\n\t"
-            "brne 1b\n\t"
-            "rjmp 9f\n"
-            "8: dec %[m]\n"
-            "9:"
-            : [v] "+r"(b->v), [m] "+r"(b->m), [acc] "+r"(b->acc), [nacc] "+d"(b->nacc), [run] "+d"(b->run)
-            : [stuff] "M"(FBA_STUFF_RUN));
-#else
-    do {
-        uint8_t bit = 1; /* the stuffing bit */
-        if (b->run != FBA_STUFF_RUN) {
-            bit = (uint8_t)(b->v >> 15);
-            b->v = (uint16_t)(b->v << 1);
-            b->m--;
-        }
-        b->run = (uint8_t)(bit ? 0u : b->run + 1u);
-        b->acc = (uint8_t)(b->acc << 1 | bit);
-    } while (++b->nacc < 8u && b->m > 0u);
-#endif
-}
-
 /* Raw bits: the m (0..16) high bits of v after the partial byte in one piece (the bits below
- * them are ignored; the segment's coded bits go through seg_emit()): lined up with the partial
+ * them are ignored; the segment's coded bits go through link_settle()): lined up with the partial
  * byte by two 8 x 8 bit products by 2^(8 - nacc) (a variable shift is a loop on AVR), whole bytes
  * out, the rest back as the partial byte (the high byte of a product by 2^rest). */
 static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
@@ -409,127 +345,80 @@ static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t 
 }
 
 /* ---- the low-level segment ----------------------------------------------------------------- */
-/* The coder's interval (spec 6.2) in 16 bits: low, high 0 .. 0xFFFF, and the opposite bits owed. */
-typedef struct {
-    uint16_t low, high, pending;
-} seg_coder_t;
-
-/* length * c for length 1 .. 2^16 (0 standing for 2^16) and c < 2^16: a 16 x 16 bit product */
-FBA_ALWAYS_INLINE uint32_t seg_mul(uint16_t length, uint16_t c)
+/* floor(length * c / d) (c < d, d normalised, inv as fba_div_preinv()'s) for length 1 .. 2^16,
+ * 0 standing for 2^16: fba_scale_preinv() (fba_internal.h; on AVR its inline asm, 11 MULs), or
+ * for 2^16 (low 0, high 0xFFFF: the first symbol, rare after) the division of c << 16. */
+PEPFAP_NOINLINE static uint16_t seg_scale_full(uint16_t c, uint16_t d, uint16_t inv)
 {
-    return length == 0u ? (uint32_t)c << 16 : LINK_MUL16(length, c);
+    return LINK_DIV((uint32_t)c << 16, d, inv);
 }
 
-/* The k (1..16) high bits set: 2^16 - 2^(16 - k) */
-static uint16_t top_bits(uint8_t k)
+FBA_ALWAYS_INLINE uint16_t seg_scale(uint16_t length, uint16_t c, uint16_t d, uint16_t inv)
 {
-    return (uint16_t)(0u - PEPFAP_RD_U16(&pow2_tab[16u - k]));
-}
-
-/* The m (1..16) high bits of bits going out (spec 6.2 emit): the first, then the owed opposites,
- * then the other m - 1, as coded bits (spec 6.4: a stuffing '1' before any bit that follows 22
- * coded zeros). One call per renormalisation, the three runs through one copy of the bit loop,
- * the writer's bit state in registers meanwhile. */
-PEPFAP_NOINLINE static void seg_emit(lw_t *w, uint16_t bits, uint8_t m, uint16_t pend)
-{
-    lw_bitstate_t b;
-    uint16_t opp = (uint16_t)((bits & 0x8000u) ? 0u : 0xFFFFu);
-    uint8_t more = (uint8_t)(pend ? m - 1u : 0u); /* the rest, after the owed bits */
-    b.v = bits;
-    b.m = pend ? 1u : m;
-    b.acc = w->acc;
-    b.nacc = w->nacc;
-    b.run = w->run;
-    for (;;) {
-        while (b.m > 0u) {
-            lw_fill(&b);
-            if (b.nacc == 8u) {
-                b.nacc = 0;
-                lw_byte(w, b.acc);
-            }
-        }
-        if (pend != 0u) { /* 16 at a time (more than 16: not seen) */
-            b.m = (uint8_t)(pend < 16u ? pend : 16u);
-            b.v = opp;
-            pend = (uint16_t)(pend - b.m);
-        } else if (more != 0u) {
-            b.m = more;
-            b.v = (uint16_t)(bits << 1);
-            more = 0;
-        } else {
-            break;
-        }
-    }
-    w->acc = b.acc;
-    w->nacc = b.nacc;
-    w->run = b.run;
-}
-
-/* Leading zeros of x (0 < x < 2^16) */
-static uint8_t seg_clz16(uint16_t x)
-{
-    uint8_t n = 0, hi = (uint8_t)(x >> 8);
-    if (hi == 0u) {
-        hi = (uint8_t)x;
-        n = 8;
-    }
-    while (!(hi & 0x80u)) { /* at most 7 steps */
-        hi = (uint8_t)(hi << 1);
-        n++;
-    }
-    return n;
-}
-
-/* The renormalisation of spec 6.2 after an interval update, in two runs with the same steps in
- * the same order: first the m leading bits low and high share go out at once (each such step
- * emits that bit and doubles both); then low < Q2 <= high, and only underflow steps can follow
- * (each keeps it so). The shifts by m are products by 2^m. */
-static void seg_renorm(seg_coder_t *ac, lw_t *w)
-{
-    uint16_t x = (uint16_t)(ac->low ^ ac->high);
-    uint8_t m = x == 0u ? 16u : seg_clz16(x); /* 16 only if low = high: not seen */
-    if (m > 0u) {
-        uint16_t pow = m < 16u ? PEPFAP_RD_U16(&pow2_tab[m]) : 0u;
-        seg_emit(w, (uint16_t)(ac->low & top_bits(m)), m, ac->pending);
-        ac->pending = 0;
-        ac->low = (uint16_t)(ac->low * pow);                        /* low << m, 0s in */
-        ac->high = (uint16_t)~(uint16_t)((uint16_t)~ac->high * pow); /* high << m, 1s in */
-    }
-    while (ac->low >= (uint16_t)FBA_Q1 && ac->high < (uint16_t)FBA_Q3) {
-        ac->pending++;
-        ac->low = (uint16_t)((uint16_t)(ac->low - (uint16_t)FBA_Q1) << 1);
-        ac->high = (uint16_t)((uint16_t)((uint16_t)(ac->high - (uint16_t)FBA_Q1) << 1) | 1u);
-    }
+    return length == 0u ? seg_scale_full(c, d, inv) : fba_scale_preinv(length, c, d, inv);
 }
 
 /* Symbol s of the uniform model of n symbols (nsh = n | shift << 12, inv: fba_uniform_prepare()):
- * the interval update as fba_arith_enc_uniform() does it (d = n << shift, c << shift < d, so
- * fba_div_preinv() gives (length * c) / n exactly), then the renormalisation. */
-static void seg_symbol(seg_coder_t *ac, lw_t *w, uint16_t nsh, uint16_t inv, uint16_t s)
+ * the interval update as fba_arith_enc_uniform() does it (d = n << shift, c << shift < d, so the
+ * quotients are (length * c) / n exactly), then the renormalisation and the bits out
+ * (link_settle(), src/fba_link_internal.h: on AVR one inline-asm block). */
+FBA_ALWAYS_INLINE void seg_symbol(link_seg_t *sg, uint16_t nsh, uint16_t inv, uint16_t s)
 {
     uint16_t pow = PEPFAP_RD_U16(&pow2_tab[nsh >> 12]), n = (uint16_t)(nsh & 0x0FFFu);
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
-    uint16_t length = (uint16_t)(ac->high - ac->low + 1u), c = (uint16_t)(c_hi - pow), q_hi = length;
+    uint16_t length = (uint16_t)(sg->high - sg->low + 1u), c = (uint16_t)(c_hi - pow), q_hi = length;
     /* (length * c_lo) / n, 0 for c_lo = 0; (length * c_hi) / n, length for s = 0 ((length * n) /
-     * n; 2^16 as 0: the sums are mod 2^16). Two inlined divisions: no array in memory. */
+     * n; 2^16 as 0: the sums are mod 2^16) */
     if (s != 0u)
-        q_hi = LINK_DIV(seg_mul(length, c_hi), d, inv);
+        q_hi = seg_scale(length, c_hi, d, inv);
     if (c != 0u)
-        c = LINK_DIV(seg_mul(length, c), d, inv);
-    ac->high = (uint16_t)(ac->low + q_hi - 1u);
-    ac->low = (uint16_t)(ac->low + c);
-    seg_renorm(ac, w);
+        c = seg_scale(length, c, d, inv);
+    sg->high = (uint16_t)(sg->low + q_hi - 1u);
+    sg->low = (uint16_t)(sg->low + c);
+    link_settle(sg);
+}
+
+/* The writer's state into a segment's (link_seg_t: bytes from out[len], stored while they fit,
+ * at most 255 of them: a frame is under 256 bytes) and back: the same bytes and counts as
+ * lw_byte() would give. */
+static void seg_begin(link_seg_t *sg, const lw_t *w)
+{
+    size_t room = w->len < w->cap ? w->cap - w->len : 0u;
+    sg->low = 0;
+    sg->high = 0xFFFFu;
+    sg->pending = 0;
+    sg->p = room != 0u ? w->out + w->len : w->out;
+    sg->n = 0;
+    sg->room = (uint8_t)(room < 255u ? room : 255u);
+    sg->acc = w->acc;
+    sg->cnt = (uint8_t)(8u - w->nacc);
+    sg->run = 0; /* a segment starts its zero run afresh */
+    sg->zb = w->zbytes;
+    sg->em = w->emul;
+}
+
+static void seg_end(const link_seg_t *sg, lw_t *w)
+{
+    w->len += sg->n;
+    if (w->out && w->len > w->cap)
+        w->overflow = 1;
+    w->acc = sg->acc;
+    w->nacc = (uint8_t)(8u - sg->cnt);
+    w->run = sg->run;
+    w->zbytes = sg->zb;
+    w->emul = sg->em;
 }
 
 /* The low-level segment: every masked FAP's uniform symbol, the flush (spec 6.3: one more owed
- * bit, then 0 if low < Q1, else 1). Returns the clamped count, or -1 when the plan's nudge is
+ * bit, then 0 if low < Q1, else 1: as a settled bit of low = that bit << 15, high = low | 0x7FFF,
+ * which settles nothing after it). Returns the clamped count, or -1 when the plan's nudge is
  * not possible. */
 static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w)
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
     unsigned s, j, first = NFAPS, last = NFAPS, nudged;
     int clamped = 0;
-    seg_coder_t ac = {0, 0xFFFFu, 0};
+    link_seg_t sg;
     if (p->nudging) { /* the slot the nudge moves */
         for (s = 0; s < NFAPS; s++)
             if (masked(f->mask, PEPFAP_RD_U8(&pepfap_tab_link_index[s]))) {
@@ -539,7 +428,7 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
             }
     }
     nudged = p->nudge_first ? first : last;
-    w->run = 0; /* a segment starts its zero run afresh */
+    seg_begin(&sg, w);
     /* the slots in FAP order: the set bits of pepfap_tab_pep_mask, walked byte by byte (the
      * frame's mask is a subset of it, mask_ok()) */
     for (s = 0, j = 0; j < PEPFAP_MASK_BYTES; j++) {
@@ -554,13 +443,17 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
                 if (!fap_level(t, *x, p->nudging && s == nudged ? p->nudge : 0, &sym, &c))
                     return -1;
                 clamped += c;
-                seg_symbol(&ac, w, PEPFAP_RD_U16(&t->nsh), PEPFAP_RD_U16(&t->inv), sym);
+                seg_symbol(&sg, PEPFAP_RD_U16(&t->nsh), PEPFAP_RD_U16(&t->inv), sym);
             }
             s++;
             t++;
         }
     }
-    seg_emit(w, ac.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u, 1, (uint16_t)(ac.pending + 1u)); /* one more owed */
+    sg.low = sg.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u;
+    sg.high = (uint16_t)(sg.low | 0x7FFFu);
+    sg.pending++;
+    link_settle(&sg);
+    seg_end(&sg, w);
     return clamped;
 }
 

@@ -1,0 +1,210 @@
+/* SPDX-License-Identifier: Zlib */
+/*
+ * The symbol step of the firmware link encoder (fba_link_enc.c, issue 11): the renormalisation
+ * of spec 6.2 after an interval update, the settled bits and the owed (pending) opposite bits
+ * going out as coded bits (spec 6.4: a stuffing '1' before any bit that follows 22 coded zeros),
+ * a byte at a time into the output with the start-code emulation count (SPEC.md 7.1). Not public:
+ * here so that tests/vec_asm.c can hold the AVR assembly against the plain C.
+ *
+ * link_settle_c() is the reference, one bit at a time as the spec writes it; link_settle() is
+ * the same on AVR as one inline-asm block (PEPFAP_NO_AVR_ASM or PEPFAP_FBA_LINK_NO_ASM: the C),
+ * with the coder and the writer in registers for the whole step.
+ */
+#ifndef PEPFAP_FBA_LINK_INTERNAL_H
+#define PEPFAP_FBA_LINK_INTERNAL_H
+
+#include "fba_internal.h"
+
+#if defined(__AVR__) && !defined(PEPFAP_FBA_LINK_NO_ASM) && !defined(PEPFAP_NO_AVR_ASM)
+#define LINK_ASM 1
+#else
+#define LINK_ASM 0
+#endif
+
+/* The coder (low, high, pending: spec 6.2) and the writer of a segment. Bytes go to p[0], p[1],
+ * ..: byte k is stored only if k < room (else only counted: n); cnt is the number of bits the
+ * partial byte acc still takes (1..8; its bits are acc's low 8 - cnt, the first one highest),
+ * run the coded zeros in a row (spec 6.4), zb the zero bytes in a row before the next byte and
+ * em 1 once a byte 01 followed two or more zero bytes (lw_byte() of fba_link_enc.c). */
+typedef struct {
+    uint16_t low, high, pending;
+    uint8_t *p;
+    uint8_t n, room, acc, cnt, run, zb, em;
+} link_seg_t;
+
+/* One complete byte out */
+FBA_ALWAYS_INLINE void link_byte_c(link_seg_t *s)
+{
+    if (s->n < s->room)
+        s->p[s->n] = s->acc;
+    s->n++;
+    s->cnt = 8;
+    if (s->acc == 0u) {
+        s->zb++;
+        return;
+    }
+    if (s->acc == 1u && s->zb >= 2u)
+        s->em = 1;
+    s->zb = 0;
+}
+
+/* One coded bit, after a stuffing '1' if 22 coded zeros went before it */
+FBA_ALWAYS_INLINE void link_bit_c(link_seg_t *s, uint8_t bit)
+{
+    if (s->run == FBA_STUFF_RUN) {
+        s->acc = (uint8_t)((unsigned)(s->acc << 1) | 1u);
+        s->run = 0;
+        if (--s->cnt == 0u)
+            link_byte_c(s);
+    }
+    s->acc = (uint8_t)((unsigned)(s->acc << 1) | bit);
+    s->run = (uint8_t)(bit ? 0u : s->run + 1u);
+    if (--s->cnt == 0u)
+        link_byte_c(s);
+}
+
+/* spec 6.2, after low and high have been set: while their top bits agree, that bit goes out
+ * (after the first, the owed opposite bits) and both double (high with a 1 in); then, low < Q2
+ * <= high, while Q1 <= low and high < Q3 (bit 14 of low set, of high clear) one more opposite
+ * bit is owed and both double around Q2. */
+static inline void link_settle_c(link_seg_t *s)
+{
+    while (((s->low ^ s->high) & 0x8000u) == 0u) {
+        uint8_t bit = (uint8_t)(s->low >> 15);
+        link_bit_c(s, bit);
+        s->low = (uint16_t)(s->low << 1);
+        s->high = (uint16_t)((unsigned)(s->high << 1) | 1u);
+        for (; s->pending != 0u; s->pending--)
+            link_bit_c(s, (uint8_t)(bit ^ 1u));
+    }
+    while ((s->low & 0x4000u) && !(s->high & 0x4000u)) {
+        s->pending++;
+        s->low = (uint16_t)((s->low & 0x3FFFu) << 1);                /* (low - Q1) << 1 */
+        s->high = (uint16_t)((uint16_t)((s->high | 0x4000u) << 1) | 1u); /* (high - Q1) << 1 | 1 */
+    }
+}
+
+#if LINK_ASM
+/* link_settle_c() in AVR assembly: about 18 cycles a settled bit where avr-gcc's code of the
+ * C (the general renormalisation, a shift loop and a call per run of bits) took some 40 (issue
+ * 11). The settled loop shifts high (a 1 in) and low, the bit low's top bit via C into acc;
+ * run counts it (inc, cleared if the bit is 1); cnt counts the bits of the byte down. The rare
+ * parts (a stuffing bit, the owed bits after the first settled bit, a complete byte) go through
+ * two local subroutines (8: push C into acc; 9: the byte out), rcall / ret inside the block
+ * (2 bytes of stack). Underflow steps: bit 14 of low cleared, of high set, by the T flag (bld)
+ * before the doubling: (low - Q1) << 1 and (high - Q1) << 1 | 1 for low, high in their
+ * quarters. __zero_reg__ is only read. */
+FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
+{
+    uint8_t *p = s->p + 0; /* (the asm stores at p and steps it; p[n] in the C) */
+    uint8_t tmp;
+    if (s->n < s->room)
+        p += s->n;
+    __asm__ volatile(
+        "cp %A[pend], __zero_reg__\n\t"
+        "cpc %B[pend], __zero_reg__\n\t"
+        "breq 2f\n\t"
+        "mov %[tmp], %B[lo]\n\t" /* owed bits: only after a settled bit */
+        "eor %[tmp], %B[hi]\n\t"
+        "brmi 5f\n\t"
+        "cpi %[run], 22\n\t"
+        "brne 1f\n\t"
+        "sec\n\t"
+        "rcall 8f\n\t"
+        "clr %[run]\n"
+        "1: sec\n\t" /* the first settled bit */
+        "rol %A[hi]\n\t"
+        "rol %B[hi]\n\t"
+        "lsl %A[lo]\n\t"
+        "rol %B[lo]\n\t"
+        "rcall 8f\n\t"
+        "inc %[run]\n\t"
+        "sbrc %[acc], 0\n\t"
+        "clr %[run]\n\t"
+        "bst %[acc], 0\n" /* T: that bit; the owed ones are its opposite */
+        "4: cpi %[run], 22\n\t"
+        "brne 6f\n\t"
+        "sec\n\t"
+        "rcall 8f\n\t"
+        "clr %[run]\n"
+        "6: sec\n\t"
+        "brtc 7f\n\t"
+        "clc\n"
+        "7: rcall 8f\n\t"
+        "inc %[run]\n\t"
+        "sbrc %[acc], 0\n\t"
+        "clr %[run]\n\t"
+        "subi %A[pend], 1\n\t"
+        "sbci %B[pend], 0\n\t"
+        "brne 4b\n\t"
+        "rjmp 2f\n"
+        "3: sec\n\t" /* a stuffing '1' before the settled bit */
+        "rcall 8f\n\t"
+        "clr %[run]\n\t"
+        "rjmp 1f\n"
+        "2: mov %[tmp], %B[lo]\n\t" /* the settled loop */
+        "eor %[tmp], %B[hi]\n\t"
+        "brmi 5f\n\t"
+        "cpi %[run], 22\n\t"
+        "breq 3b\n"
+        "1: sec\n\t"
+        "rol %A[hi]\n\t"
+        "rol %B[hi]\n\t"
+        "lsl %A[lo]\n\t"
+        "rol %B[lo]\n\t"
+        "rol %[acc]\n\t"
+        "inc %[run]\n\t"
+        "sbrc %[acc], 0\n\t"
+        "clr %[run]\n\t"
+        "dec %[cnt]\n\t"
+        "brne 2b\n\t"
+        "rcall 9f\n\t"
+        "rjmp 2b\n"
+        "5: sbrs %B[lo], 6\n\t" /* underflow steps: Q1 <= low, high < Q3 */
+        "rjmp 0f\n\t"
+        "sbrc %B[hi], 6\n\t"
+        "rjmp 0f\n\t"
+        "subi %A[pend], 0xFF\n\t"
+        "sbci %B[pend], 0xFF\n\t"
+        "clt\n\t"
+        "bld %B[lo], 6\n\t"
+        "lsl %A[lo]\n\t"
+        "rol %B[lo]\n\t"
+        "set\n\t"
+        "bld %B[hi], 6\n\t"
+        "sec\n\t"
+        "rol %A[hi]\n\t"
+        "rol %B[hi]\n\t"
+        "rjmp 5b\n"
+        "8: rol %[acc]\n\t" /* push C into acc; the byte out when complete */
+        "dec %[cnt]\n\t"
+        "breq 9f\n\t"
+        "ret\n"
+        "9: ldi %[cnt], 8\n\t" /* link_byte_c() */
+        "cp %[n], %[room]\n\t"
+        "brsh 1f\n\t"
+        "st %a[p]+, %[acc]\n"
+        "1: inc %[n]\n\t"
+        "tst %[acc]\n\t"
+        "brne 1f\n\t"
+        "inc %[zb]\n\t"
+        "ret\n"
+        "1: cpi %[acc], 1\n\t"
+        "brne 1f\n\t"
+        "cpi %[zb], 2\n\t"
+        "brlo 1f\n\t"
+        "ldi %[em], 1\n"
+        "1: clr %[zb]\n\t"
+        "ret\n"
+        "0:"
+        : [lo] "+r"(s->low), [hi] "+r"(s->high), [pend] "+d"(s->pending), [p] "+e"(p), [n] "+r"(s->n),
+          [acc] "+d"(s->acc), [cnt] "+d"(s->cnt), [run] "+d"(s->run), [zb] "+d"(s->zb), [em] "+d"(s->em),
+          [tmp] "=&r"(tmp)
+        : [room] "r"(s->room)
+        : "memory");
+}
+#else
+#define link_settle(s) link_settle_c(s)
+#endif
+
+#endif
