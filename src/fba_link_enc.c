@@ -232,9 +232,14 @@ static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
             alt_ok = (uint16_t)(alt_ok | PEPFAP_RD_U16(&pow2_tab[g]));
         if (g == alt_group)
             type = 1u;
-        lw_raw(w, (uint16_t)(4u | type), 3); /* marker_bit, fap_mask_type */
-        if (type == 1u)
+        if (type != 1u) {
+            lw_raw(w, (uint16_t)(4u | type), 3); /* marker_bit, fap_mask_type */
+        } else if (n <= 13u) { /* the two in one field (a product by 2^n: no shift loop) */
+            lw_raw(w, (uint16_t)((uint16_t)(5u * PEPFAP_RD_U16(&pow2_tab[n])) | bits), (uint8_t)(n + 3u));
+        } else {
+            lw_raw(w, 5u, 3);
             lw_raw(w, bits, n);
+        }
     }
     return alt_ok;
 }
@@ -320,10 +325,14 @@ static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t 
     uint8_t k = PEPFAP_RD_U8(&t->shift), j;
     uint32_t mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x, lm = mag;
     if (k != 0u) {
-        uint32_t half = PEPFAP_RD_U16(&pow2_tab[k - 1u]);
-        lm = mag <= half ? 0u : mag + half;
-        for (j = k; j > 0u; j--) /* k <= 10 single shifts: no library call */
-            lm >>= 1;
+        uint16_t half = PEPFAP_RD_U16(&pow2_tab[k - 1u]);
+        if (mag < 0x8000u) { /* (mag + half) >> k as the high half of a 16 x 16 bit product */
+            lm = mag <= half ? 0u : LINK_MUL16((uint16_t)((uint16_t)mag + half), PEPFAP_RD_U16(&pow2_tab[16u - k])) >> 16;
+        } else {
+            lm = mag + half;
+            for (j = k; j > 0u; j--) /* k <= 10 single shifts: no library call */
+                lm >>= 1;
+        }
     }
     if (lm > 0x7FFFu)
         lm = 0x7FFFu; /* far beyond every range: clamped below */
@@ -360,9 +369,9 @@ FBA_ALWAYS_INLINE uint16_t seg_scale(uint16_t length, uint16_t c, uint16_t d, ui
 
 /* Symbol s of the uniform model of n symbols (nsh = n | shift << 12, inv: fba_uniform_prepare()):
  * the interval update as fba_arith_enc_uniform() does it (d = n << shift, c << shift < d, so the
- * quotients are (length * c) / n exactly), then the renormalisation and the bits out
+ * quotients are (length * c) / n exactly); the renormalisation and the bits out follow
  * (link_settle(), src/fba_link_internal.h: on AVR one inline-asm block). */
-FBA_ALWAYS_INLINE void seg_symbol(link_seg_t *sg, uint16_t nsh, uint16_t inv, uint16_t s)
+FBA_ALWAYS_INLINE void seg_update(link_seg_t *sg, uint16_t nsh, uint16_t inv, uint16_t s)
 {
     uint16_t pow = PEPFAP_RD_U16(&pow2_tab[nsh >> 12]), n = (uint16_t)(nsh & 0x0FFFu);
     uint16_t d = (uint16_t)(n * pow), c_hi = (uint16_t)((uint16_t)(n - s) * pow);
@@ -375,7 +384,6 @@ FBA_ALWAYS_INLINE void seg_symbol(link_seg_t *sg, uint16_t nsh, uint16_t inv, ui
         c = seg_scale(length, c, d, inv);
     sg->high = (uint16_t)(sg->low + q_hi - 1u);
     sg->low = (uint16_t)(sg->low + c);
-    link_settle(sg);
 }
 
 /* The writer's state into a segment's (link_seg_t: bytes from out[len], stored while they fit,
@@ -411,12 +419,13 @@ static void seg_end(const link_seg_t *sg, lw_t *w)
 
 /* The low-level segment: every masked FAP's uniform symbol, the flush (spec 6.3: one more owed
  * bit, then 0 if low < Q1, else 1: as a settled bit of low = that bit << 15, high = low | 0x7FFF,
- * which settles nothing after it). Returns the clamped count, or -1 when the plan's nudge is
- * not possible. */
+ * which settles nothing after it), one link_settle() for both (one copy of the asm). The slots
+ * in FAP order (pepfap_tab_link_index; the frame's mask is a subset of them, mask_ok()). Returns
+ * the clamped count, or -1 when the plan's nudge is not possible. */
 static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w)
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
-    unsigned s, j, first = NFAPS, last = NFAPS, nudged;
+    uint8_t s, first = NFAPS, last = NFAPS, nudged;
     int clamped = 0;
     link_seg_t sg;
     if (p->nudging) { /* the slot the nudge moves */
@@ -429,30 +438,25 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
     }
     nudged = p->nudge_first ? first : last;
     seg_begin(&sg, w);
-    /* the slots in FAP order: the set bits of pepfap_tab_pep_mask, walked byte by byte (the
-     * frame's mask is a subset of it, mask_ok()) */
-    for (s = 0, j = 0; j < PEPFAP_MASK_BYTES; j++) {
-        uint8_t pm = PEPFAP_RD_U8(&pepfap_tab_pep_mask[j]), fm = f->mask[j];
-        const int32_t *x = &f->value[8u * j];
-        for (; pm != 0u; pm = (uint8_t)(pm >> 1), fm = (uint8_t)(fm >> 1), x++) {
+    for (s = 0;; s++, t++) {
+        if (s < NFAPS) {
+            uint8_t i = PEPFAP_RD_U8(&pepfap_tab_link_index[s]), c = 0;
             uint16_t sym;
-            uint8_t c = 0;
-            if (!(pm & 1u))
+            if (!(f->mask[i >> 3] & (uint8_t)PEPFAP_RD_U16(&pow2_tab[i & 7u])))
                 continue;
-            if (fm & 1u) {
-                if (!fap_level(t, *x, p->nudging && s == nudged ? p->nudge : 0, &sym, &c))
-                    return -1;
-                clamped += c;
-                seg_symbol(&sg, PEPFAP_RD_U16(&t->nsh), PEPFAP_RD_U16(&t->inv), sym);
-            }
-            s++;
-            t++;
+            if (!fap_level(t, f->value[i], p->nudging && s == nudged ? p->nudge : 0, &sym, &c))
+                return -1;
+            clamped += c;
+            seg_update(&sg, PEPFAP_RD_U16(&t->nsh), PEPFAP_RD_U16(&t->inv), sym);
+        } else { /* the flush */
+            sg.low = sg.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u;
+            sg.high = (uint16_t)(sg.low | 0x7FFFu);
+            sg.pending++;
         }
+        link_settle(&sg);
+        if (s >= NFAPS)
+            break;
     }
-    sg.low = sg.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u;
-    sg.high = (uint16_t)(sg.low | 0x7FFFu);
-    sg.pending++;
-    link_settle(&sg);
     seg_end(&sg, w);
     return clamped;
 }

@@ -85,34 +85,37 @@ static inline void link_settle_c(link_seg_t *s)
 }
 
 #if LINK_ASM
-/* link_settle_c() in AVR assembly: about 18 cycles a settled bit where avr-gcc's code of the
- * C (the general renormalisation, a shift loop and a call per run of bits) took some 40 (issue
- * 11). The settled loop shifts high (a 1 in) and low, the bit low's top bit via C into acc;
- * run counts it (inc, cleared if the bit is 1); cnt counts the bits of the byte down. The rare
- * parts (a stuffing bit, the owed bits after the first settled bit, a complete byte) go through
- * two local subroutines (8: push C into acc; 9: the byte out), rcall / ret inside the block
- * (2 bytes of stack). Underflow steps: bit 14 of low cleared, of high set, by the T flag (bld)
- * before the doubling: (low - Q1) << 1 and (high - Q1) << 1 | 1 for low, high in their
- * quarters. __zero_reg__ is only read. */
+/* link_settle_c() in AVR assembly: 14 (a 1) or 16 (a 0) cycles a settled bit where avr-gcc's
+ * code of the general renormalisation (a shift loop and a call per run of bits) took some 40
+ * (issue 11). During the settled bits high holds x = low ^ high: its top bit 0 while low's and
+ * high's agree, and with x = x << 1 | 1, low = low << 1 per bit, low ^ x is high << 1 | 1 (the
+ * 1 shifted in): one shift pair less per bit; high = low ^ x again before the underflow steps.
+ * The bit, low's top bit, goes via C into acc; a 1 clears run, a 0 counts it, and a stuffing '1'
+ * goes out when 22 zeros are followed by another bit (here, or at the next entry); cnt counts the
+ * bits of the byte down. The rare parts (a stuffing bit, the owed bits after the first settled
+ * bit, a complete byte) go through two local subroutines (8: push C into acc; 9: the byte out),
+ * rcall / ret inside the block (2 bytes of stack). Underflow steps: bit 14 of low cleared, of
+ * high set, by the T flag (bld) before the doubling: (low - Q1) << 1 and (high - Q1) << 1 | 1
+ * for low, high in their quarters. __zero_reg__ is only read. */
 FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
 {
     uint8_t *p = s->p + 0; /* (the asm stores at p and steps it; p[n] in the C) */
-    uint8_t tmp;
     if (s->n < s->room)
         p += s->n;
     __asm__ volatile(
-        "cp %A[pend], __zero_reg__\n\t"
-        "cpc %B[pend], __zero_reg__\n\t"
-        "breq 2f\n\t"
-        "mov %[tmp], %B[lo]\n\t" /* owed bits: only after a settled bit */
-        "eor %[tmp], %B[hi]\n\t"
-        "brmi 5f\n\t"
+        "eor %A[hi], %A[lo]\n\t" /* x = low ^ high */
+        "eor %B[hi], %B[lo]\n\t"
+        "sbrc %B[hi], 7\n\t"
+        "rjmp 5f\n\t" /* no settled bit */
         "cpi %[run], 22\n\t"
         "brne 1f\n\t"
-        "sec\n\t"
+        "sec\n\t" /* the stuffing '1' the last call left owed */
         "rcall 8f\n\t"
         "clr %[run]\n"
-        "1: sec\n\t" /* the first settled bit */
+        "1: cp %A[pend], __zero_reg__\n\t"
+        "cpc %B[pend], __zero_reg__\n\t"
+        "breq 3f\n\t"
+        "sec\n\t" /* the first settled bit, then the owed opposite ones */
         "rol %A[hi]\n\t"
         "rol %B[hi]\n\t"
         "lsl %A[lo]\n\t"
@@ -121,46 +124,53 @@ FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
         "inc %[run]\n\t"
         "sbrc %[acc], 0\n\t"
         "clr %[run]\n\t"
-        "bst %[acc], 0\n" /* T: that bit; the owed ones are its opposite */
-        "4: cpi %[run], 22\n\t"
-        "brne 6f\n\t"
+        "bst %[acc], 0\n" /* T: that bit */
+        "6: cpi %[run], 22\n\t"
+        "brne 7f\n\t"
         "sec\n\t"
         "rcall 8f\n\t"
         "clr %[run]\n"
-        "6: sec\n\t"
-        "brtc 7f\n\t"
+        "7: sec\n\t" /* C = !T */
+        "brtc 1f\n\t"
         "clc\n"
-        "7: rcall 8f\n\t"
+        "1: rcall 8f\n\t"
         "inc %[run]\n\t"
         "sbrc %[acc], 0\n\t"
         "clr %[run]\n\t"
         "subi %A[pend], 1\n\t"
         "sbci %B[pend], 0\n\t"
-        "brne 4b\n\t"
-        "rjmp 2f\n"
-        "3: sec\n\t" /* a stuffing '1' before the settled bit */
-        "rcall 8f\n\t"
-        "clr %[run]\n\t"
-        "rjmp 1f\n"
-        "2: mov %[tmp], %B[lo]\n\t" /* the settled loop */
-        "eor %[tmp], %B[hi]\n\t"
-        "brmi 5f\n\t"
-        "cpi %[run], 22\n\t"
-        "breq 3b\n"
-        "1: sec\n\t"
+        "brne 6b\n\t"
+        "rjmp 4f\n"
+        "2: sbrc %B[hi], 7\n\t" /* the settled loop */
+        "rjmp 5f\n"
+        "3: sec\n\t"
         "rol %A[hi]\n\t"
         "rol %B[hi]\n\t"
         "lsl %A[lo]\n\t"
         "rol %B[lo]\n\t"
-        "rol %[acc]\n\t"
-        "inc %[run]\n\t"
-        "sbrc %[acc], 0\n\t"
+        "brcs 1f\n\t"
+        "lsl %[acc]\n\t" /* a 0 */
+        "dec %[cnt]\n\t"
+        "brne 10f\n\t"
+        "rcall 9f\n"
+        "10: inc %[run]\n"
+        "4: cpi %[run], 22\n\t"
+        "brne 2b\n\t"
+        "sbrc %B[hi], 7\n\t" /* 22 zeros: the stuffing '1' if a bit follows here */
+        "rjmp 5f\n\t"
+        "sec\n\t"
+        "rcall 8f\n\t"
+        "clr %[run]\n\t"
+        "rjmp 3b\n"
+        "1: rol %[acc]\n\t" /* a 1 */
         "clr %[run]\n\t"
         "dec %[cnt]\n\t"
         "brne 2b\n\t"
         "rcall 9f\n\t"
         "rjmp 2b\n"
-        "5: sbrs %B[lo], 6\n\t" /* underflow steps: Q1 <= low, high < Q3 */
+        "5: eor %A[hi], %A[lo]\n\t" /* high = low ^ x */
+        "eor %B[hi], %B[lo]\n"
+        "11: sbrs %B[lo], 6\n\t" /* underflow steps: Q1 <= low, high < Q3 */
         "rjmp 0f\n\t"
         "sbrc %B[hi], 6\n\t"
         "rjmp 0f\n\t"
@@ -175,7 +185,7 @@ FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
         "sec\n\t"
         "rol %A[hi]\n\t"
         "rol %B[hi]\n\t"
-        "rjmp 5b\n"
+        "rjmp 11b\n"
         "8: rol %[acc]\n\t" /* push C into acc; the byte out when complete */
         "dec %[cnt]\n\t"
         "breq 9f\n\t"
@@ -198,8 +208,7 @@ FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
         "ret\n"
         "0:"
         : [lo] "+r"(s->low), [hi] "+r"(s->high), [pend] "+d"(s->pending), [p] "+e"(p), [n] "+r"(s->n),
-          [acc] "+d"(s->acc), [cnt] "+d"(s->cnt), [run] "+d"(s->run), [zb] "+d"(s->zb), [em] "+d"(s->em),
-          [tmp] "=&r"(tmp)
+          [acc] "+d"(s->acc), [cnt] "+d"(s->cnt), [run] "+d"(s->run), [zb] "+d"(s->zb), [em] "+d"(s->em)
         : [room] "r"(s->room)
         : "memory");
 }
