@@ -78,9 +78,12 @@ static const uint16_t pow2_tab[16] PEPFAP_FLASH = {
     0x0001, 0x0002, 0x0004, 0x0008, 0x0010, 0x0020, 0x0040, 0x0080,
     0x0100, 0x0200, 0x0400, 0x0800, 0x1000, 0x2000, 0x4000, 0x8000};
 
+/* 2^k, k = 0..7 */
+static const uint8_t bit8_tab[8] PEPFAP_FLASH = {0x01, 0x02, 0x04, 0x08, 0x10, 0x20, 0x40, 0x80};
+
 static unsigned masked(const uint8_t *mask, unsigned i)
 {
-    return (mask[i >> 3] & (uint8_t)PEPFAP_RD_U16(&pow2_tab[i & 7u])) != 0u;
+    return (mask[i >> 3] & PEPFAP_RD_U8(&bit8_tab[i & 7u])) != 0u;
 }
 
 static unsigned fap_quant(const pepfap_fba_link_t *lk)
@@ -318,25 +321,34 @@ static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask,
     return alt_ok;
 }
 
+/* The level of x (fba_quant() with the step 2^k, rounded half away from zero as mag <= half ? 0 :
+ * (mag + half) >> k), clamped to min .. max (*clamped = 1 when x lies beyond the range), then the
+ * nudge; 0 when the nudged level leaves the range. |x| < 2^15 (every value in range): 16-bit
+ * arithmetic, the shift as the high half of a product by 2^(16 - k). */
 static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t *sym, uint8_t *clamped)
 {
     int16_t min = pepfap_rd_i16(&t->min);
     int16_t max = (int16_t)(min + (int16_t)((PEPFAP_RD_U16(&t->nsh) & 0x0FFFu) - 1u)), level;
     uint8_t k = PEPFAP_RD_U8(&t->shift), j;
-    uint32_t mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x, lm = mag;
-    if (k != 0u) {
-        uint16_t half = PEPFAP_RD_U16(&pow2_tab[k - 1u]);
-        if (mag < 0x8000u) { /* (mag + half) >> k as the high half of a 16 x 16 bit product */
-            lm = mag <= half ? 0u : LINK_MUL16((uint16_t)((uint16_t)mag + half), PEPFAP_RD_U16(&pow2_tab[16u - k])) >> 16;
-        } else {
-            lm = mag + half;
+    if ((uint32_t)x + 0x7FFFu <= 0xFFFEu) {
+        uint16_t mag = (uint16_t)(x < 0 ? -(int16_t)x : (int16_t)x), lm = mag;
+        if (k != 0u)
+            lm = mag <= PEPFAP_RD_U16(&pow2_tab[k - 1u])
+                     ? 0u
+                     : (uint16_t)(LINK_MUL16((uint16_t)(mag + PEPFAP_RD_U16(&pow2_tab[k - 1u])),
+                                             PEPFAP_RD_U16(&pow2_tab[16u - k])) >> 16);
+        level = (int16_t)(x < 0 ? -(int16_t)lm : (int16_t)lm);
+    } else {
+        uint32_t mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x, lm = mag;
+        if (k != 0u) {
+            lm = mag + PEPFAP_RD_U16(&pow2_tab[k - 1u]); /* (mag >= 2^15 > half) */
             for (j = k; j > 0u; j--) /* k <= 10 single shifts: no library call */
                 lm >>= 1;
         }
+        if (lm > 0x7FFFu)
+            lm = 0x7FFFu; /* far beyond every range: clamped below */
+        level = (int16_t)(x < 0 ? -(int16_t)lm : (int16_t)lm);
     }
-    if (lm > 0x7FFFu)
-        lm = 0x7FFFu; /* far beyond every range: clamped below */
-    level = (int16_t)(x < 0 ? -(int16_t)lm : (int16_t)lm);
     if (level >= max) { /* at or above the top: was x above max * step? */
         if (level > max || x > (int32_t)max * (int32_t)PEPFAP_RD_U16(&pow2_tab[k]))
             *clamped = 1;
@@ -442,7 +454,7 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
         if (s < NFAPS) {
             uint8_t i = PEPFAP_RD_U8(&pepfap_tab_link_index[s]), c = 0;
             uint16_t sym;
-            if (!(f->mask[i >> 3] & (uint8_t)PEPFAP_RD_U16(&pow2_tab[i & 7u])))
+            if (!(f->mask[i >> 3] & PEPFAP_RD_U8(&bit8_tab[i & 7u])))
                 continue;
             if (!fap_level(t, f->value[i], p->nudging && s == nudged ? p->nudge : 0, &sym, &c))
                 return -1;
