@@ -323,12 +323,12 @@ static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask,
 
 /* The level of x (fba_quant() with the step 2^k, rounded half away from zero as mag <= half ? 0 :
  * (mag + half) >> k), clamped to min .. max (*clamped = 1 when x lies beyond the range), then the
- * nudge; 0 when the nudged level leaves the range. |x| < 2^15 (every value in range): 16-bit
+ * nudge: the symbol, level - min; 0xFFFF when the nudged level leaves the range. |x| < 2^15 (every value in range): 16-bit
  * arithmetic, the shift as the high half of a product by 2^(16 - k). */
-static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t *sym, uint8_t *clamped)
+static uint16_t fap_level(const pepfap_link_fap_t *t, uint16_t nsh, int32_t x, int8_t nudge, uint8_t *clamped)
 {
     int16_t min = pepfap_rd_i16(&t->min);
-    int16_t max = (int16_t)(min + (int16_t)((PEPFAP_RD_U16(&t->nsh) & 0x0FFFu) - 1u)), level;
+    int16_t max = (int16_t)(min + (int16_t)((nsh & 0x0FFFu) - 1u)), level;
     uint8_t k = PEPFAP_RD_U8(&t->shift), j;
     if ((uint32_t)x + 0x7FFFu <= 0xFFFEu) {
         uint16_t mag = (uint16_t)(x < 0 ? -(int16_t)x : (int16_t)x), lm = mag;
@@ -351,18 +351,17 @@ static int fap_level(const pepfap_link_fap_t *t, int32_t x, int nudge, uint16_t 
     }
     if (level >= max) { /* at or above the top: was x above max * step? */
         if (level > max || x > (int32_t)max * (int32_t)PEPFAP_RD_U16(&pow2_tab[k]))
-            *clamped = 1;
+            ++*clamped;
         level = max;
     } else if (level <= min) {
         if (level < min || x < (int32_t)min * (int32_t)PEPFAP_RD_U16(&pow2_tab[k]))
-            *clamped = 1;
+            ++*clamped;
         level = min;
     }
     level = (int16_t)(level + nudge);
     if (level < min || level > max)
-        return 0;
-    *sym = (uint16_t)(level - min);
-    return 1;
+        return 0xFFFFu;
+    return (uint16_t)(level - min);
 }
 
 /* ---- the low-level segment ----------------------------------------------------------------- */
@@ -437,8 +436,7 @@ static void seg_end(const link_seg_t *sg, lw_t *w)
 static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w)
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
-    uint8_t s, first = NFAPS, last = NFAPS, nudged;
-    int clamped = 0;
+    uint8_t s, first = NFAPS, last = NFAPS, nudged, clamped = 0;
     link_seg_t sg;
     if (p->nudging) { /* the slot the nudge moves */
         for (s = 0; s < NFAPS; s++)
@@ -448,18 +446,19 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
                 last = s;
             }
     }
-    nudged = p->nudge_first ? first : last;
+    nudged = p->nudge_first ? first : last; /* (NFAPS: none) */
     seg_begin(&sg, w);
     for (s = 0;; s++, t++) {
         if (s < NFAPS) {
-            uint8_t i = PEPFAP_RD_U8(&pepfap_tab_link_index[s]), c = 0;
-            uint16_t sym;
+            uint8_t i = PEPFAP_RD_U8(&pepfap_tab_link_index[s]);
+            uint16_t sym, nsh;
             if (!(f->mask[i >> 3] & PEPFAP_RD_U8(&bit8_tab[i & 7u])))
                 continue;
-            if (!fap_level(t, f->value[i], p->nudging && s == nudged ? p->nudge : 0, &sym, &c))
+            nsh = PEPFAP_RD_U16(&t->nsh);
+            sym = fap_level(t, nsh, f->value[i], (int8_t)(s == nudged ? p->nudge : 0), &clamped);
+            if (sym == 0xFFFFu)
                 return -1;
-            clamped += c;
-            seg_update(&sg, PEPFAP_RD_U16(&t->nsh), PEPFAP_RD_U16(&t->inv), sym);
+            seg_update(&sg, nsh, PEPFAP_RD_U16(&t->inv), sym);
         } else { /* the flush */
             sg.low = sg.low < (uint16_t)FBA_Q1 ? 0u : 0x8000u;
             sg.high = (uint16_t)(sg.low | 0x7FFFu);
