@@ -8,7 +8,10 @@
  *   fba_scale_preinv()            (fba_internal.h) floor(length * c / total) by a reciprocal,
  *                                 d, v normalised as fba_arith_enc_adaptive() does it;
  *   fba_fast_uniform(), n 129..255 (fba_arith_dec.c: div8_steps(), fast_renorm()) against the
- *                                 general decoder (fba_arith_dec_target() / _consume()).
+ *                                 general decoder (fba_arith_dec_target() / _consume());
+ *   link_settle()                 (fba_link_internal.h) the link encoder's renormalisation and
+ *                                 bit writer against its plain C, link_settle_c(), one bit at a
+ *                                 time as spec 6.2 / 6.4 write it: every field and stored byte.
  * The streams of vec_fba / vec_fbadec / vec_link prove the asm inside the coders; this proves the
  * rare branches too: the cases below marked "q1 one too low" take fba_scale_preinv()'s last
  * correction (found by a host search over 3.3 million random arguments: 1,504 took it).
@@ -16,6 +19,7 @@
 #include <stdint.h>
 
 #include "../src/fba_dec_internal.h"
+#include "../src/fba_link_internal.h"
 #include "vec.h"
 
 static uint32_t rng = 12345u;
@@ -144,11 +148,65 @@ static void fast_small_runs(void)
     VEC_EQ(symbols > 800u, 1, "fba_fast_uniform: only %u symbols compared", symbols);
 }
 
+/* link_settle() against link_settle_c() from random states: low <= high, owed bits 0..40, any
+ * partial byte, zero runs up to 22 (the stuffing before the next bit), zero-byte counts around 2
+ * (the 00 00 01 check), and a room of 0..8 bytes with n at or past it (bytes counted, not
+ * stored). Low and high are often drawn with long runs of equal top bits and with zeros, so the
+ * stuffing, the owed-bit and the underflow paths all run. */
+static void settle_runs(void)
+{
+    static uint8_t buf_a[64], buf_b[64];
+    unsigned t, k, bad = 0, stuffed = 0, owed = 0, under = 0;
+    for (t = 0; t < 3000u; t++) {
+        link_seg_t a, b;
+        uint16_t r = next16(), lo = next16(), hi = next16();
+        if (r & 1u) { /* long settled runs: high = low with its low bits set */
+            hi = (uint16_t)(lo | (uint16_t)(0xFFFFu >> (next16() % 16u)));
+            if (r & 2u)
+                lo = (uint16_t)(lo & (uint16_t)(0xFFFFu << (next16() % 16u))); /* zeros */
+        }
+        if (lo > hi) {
+            uint16_t x = lo;
+            lo = hi;
+            hi = x;
+        }
+        a.low = lo;
+        a.high = hi;
+        a.pending = (uint16_t)((r & 4u) ? next16() % 41u : 0u);
+        a.p = buf_a;
+        a.room = (uint8_t)(next16() % 9u);
+        a.n = (uint8_t)(next16() % ((unsigned)a.room + 3u));
+        a.acc = (uint8_t)next16();
+        a.cnt = (uint8_t)(1u + next16() % 8u);
+        a.run = (uint8_t)((r & 8u) ? 22u - next16() % 4u : next16() % 23u);
+        a.zb = (uint8_t)(next16() % 4u);
+        a.em = (uint8_t)(next16() & 1u);
+        b = a;
+        b.p = buf_b;
+        for (k = 0; k < sizeof buf_a; k++)
+            buf_a[k] = buf_b[k] = (uint8_t)k;
+        stuffed += a.run == 22u && ((a.low ^ a.high) & 0x8000u) == 0u;
+        owed += a.pending != 0u && ((a.low ^ a.high) & 0x8000u) == 0u;
+        link_settle(&a);
+        link_settle_c(&b);
+        under += b.pending != 0u;
+        if (a.low != b.low || a.high != b.high || a.pending != b.pending || a.n != b.n || a.acc != b.acc ||
+            a.cnt != b.cnt || a.run != b.run || a.zb != b.zb || a.em != b.em)
+            bad++;
+        for (k = 0; k < sizeof buf_a; k++)
+            bad += buf_a[k] != buf_b[k];
+    }
+    VEC_EQ(bad, 0, "link_settle: fields or bytes unlike link_settle_c()");
+    VEC_EQ(stuffed > 100u && owed > 300u && under > 300u, 1, "link_settle: paths not covered (%u stuffing, %u owed, %u underflow)",
+           stuffed, owed, under);
+}
+
 int main(void)
 {
     mulhi16();
     divmod_small();
     scale_preinv();
     fast_small_runs();
+    settle_runs();
     return vec_report();
 }
