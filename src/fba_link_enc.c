@@ -31,6 +31,8 @@
  * bits either way (SPEC.md 7.1).
  * tests/test_fba_link.c compares the bytes with fba_enc.c's; bench/avr/link_cycles.c does on
  * the ATmega328P. */
+#include <limits.h> /* UINT_MAX */
+
 #include "fba_link_internal.h" /* link_settle(), fba_internal.h */
 #include "pepfap_tables.h"
 #include "pepfap_fba_link.h"
@@ -322,14 +324,16 @@ static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask,
 }
 
 /* The level of x (fba_quant() with the step 2^k, rounded half away from zero as mag <= half ? 0 :
- * (mag + half) >> k), clamped to min .. max (*clamped = 1 when x lies beyond the range), then the
- * nudge: the symbol, level - min; 0xFFFF when the nudged level leaves the range. |x| < 2^15 (every value in range): 16-bit
- * arithmetic, the shift as the high half of a product by 2^(16 - k). */
+ * (mag + half) >> k), clamped to min .. max (++*clamped when x lies beyond the range), then the
+ * nudge: the symbol, level - min; 0xFFFF when the nudged level leaves the range. With 16-bit int
+ * and |x| < 2^15 (every value in range): 16-bit arithmetic, the shift as the high half of a
+ * product by 2^(16 - k). */
 static uint16_t fap_level(const pepfap_link_fap_t *t, uint16_t nsh, int32_t x, int8_t nudge, uint8_t *clamped)
 {
     int16_t min = pepfap_rd_i16(&t->min);
     int16_t max = (int16_t)(min + (int16_t)((nsh & 0x0FFFu) - 1u)), level;
     uint8_t k = PEPFAP_RD_U8(&t->shift), j;
+#if UINT_MAX == 0xFFFFu /* (16-bit int: the 8- and 16-bit cores; 32-bit ones take the other path) */
     if ((uint32_t)x + 0x7FFFu <= 0xFFFEu) {
         uint16_t mag = (uint16_t)(x < 0 ? -(int16_t)x : (int16_t)x), lm = mag;
         if (k != 0u)
@@ -338,10 +342,13 @@ static uint16_t fap_level(const pepfap_link_fap_t *t, uint16_t nsh, int32_t x, i
                      : (uint16_t)(LINK_MUL16((uint16_t)(mag + PEPFAP_RD_U16(&pow2_tab[k - 1u])),
                                              PEPFAP_RD_U16(&pow2_tab[16u - k])) >> 16);
         level = (int16_t)(x < 0 ? -(int16_t)lm : (int16_t)lm);
-    } else {
+    } else
+#endif
+    {
         uint32_t mag = x < 0 ? 0u - (uint32_t)x : (uint32_t)x, lm = mag;
         if (k != 0u) {
-            lm = mag + PEPFAP_RD_U16(&pow2_tab[k - 1u]); /* (mag >= 2^15 > half) */
+            uint16_t half = PEPFAP_RD_U16(&pow2_tab[k - 1u]);
+            lm = mag <= half ? 0u : mag + half;
             for (j = k; j > 0u; j--) /* k <= 10 single shifts: no library call */
                 lm >>= 1;
         }
@@ -366,8 +373,10 @@ static uint16_t fap_level(const pepfap_link_fap_t *t, uint16_t nsh, int32_t x, i
 
 /* ---- the low-level segment ----------------------------------------------------------------- */
 /* floor(length * c / d) (c < d, d normalised, inv as fba_div_preinv()'s) for length 1 .. 2^16,
- * 0 standing for 2^16: fba_scale_preinv() (fba_internal.h; on AVR its inline asm, 11 MULs), or
- * for 2^16 (low 0, high 0xFFFF: the first symbol, rare after) the division of c << 16. */
+ * 0 standing for 2^16 (low 0, high 0xFFFF: the first symbol, rare after). On AVR
+ * fba_scale_preinv() (fba_internal.h: one inline-asm block of 11 MULs) and, for 2^16, the
+ * division of c << 16 out of line; elsewhere the product and the inline division. */
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
 PEPFAP_NOINLINE static uint16_t seg_scale_full(uint16_t c, uint16_t d, uint16_t inv)
 {
     return LINK_DIV((uint32_t)c << 16, d, inv);
@@ -377,6 +386,12 @@ FBA_ALWAYS_INLINE uint16_t seg_scale(uint16_t length, uint16_t c, uint16_t d, ui
 {
     return length == 0u ? seg_scale_full(c, d, inv) : fba_scale_preinv(length, c, d, inv);
 }
+#else
+FBA_ALWAYS_INLINE uint16_t seg_scale(uint16_t length, uint16_t c, uint16_t d, uint16_t inv)
+{
+    return LINK_DIV(length == 0u ? (uint32_t)c << 16 : LINK_MUL16(length, c), d, inv);
+}
+#endif
 
 /* Symbol s of the uniform model of n symbols (nsh = n | shift << 12, inv: fba_uniform_prepare()):
  * the interval update as fba_arith_enc_uniform() does it (d = n << shift, c << shift < d, so the

@@ -32,8 +32,8 @@ typedef struct {
     uint8_t n, room, acc, cnt, run, zb, em;
 } link_seg_t;
 
-/* One complete byte out */
-FBA_ALWAYS_INLINE void link_byte_c(link_seg_t *s)
+/* One complete byte out (the C helpers are left to the compiler to inline: one copy each at -Os) */
+static inline void link_byte_c(link_seg_t *s)
 {
     if (s->n < s->room)
         s->p[s->n] = s->acc;
@@ -48,19 +48,23 @@ FBA_ALWAYS_INLINE void link_byte_c(link_seg_t *s)
     s->zb = 0;
 }
 
-/* One coded bit, after a stuffing '1' if 22 coded zeros went before it */
-FBA_ALWAYS_INLINE void link_bit_c(link_seg_t *s, uint8_t bit)
+/* One bit into the partial byte */
+static inline void link_push_c(link_seg_t *s, uint8_t bit)
 {
-    if (s->run == FBA_STUFF_RUN) {
-        s->acc = (uint8_t)((unsigned)(s->acc << 1) | 1u);
-        s->run = 0;
-        if (--s->cnt == 0u)
-            link_byte_c(s);
-    }
     s->acc = (uint8_t)((unsigned)(s->acc << 1) | bit);
-    s->run = (uint8_t)(bit ? 0u : s->run + 1u);
     if (--s->cnt == 0u)
         link_byte_c(s);
+}
+
+/* One coded bit, after a stuffing '1' if 22 coded zeros went before it */
+static inline void link_bit_c(link_seg_t *s, uint8_t bit)
+{
+    if (s->run == FBA_STUFF_RUN) {
+        link_push_c(s, 1u);
+        s->run = 0;
+    }
+    link_push_c(s, bit);
+    s->run = (uint8_t)(bit ? 0u : s->run + 1u);
 }
 
 /* spec 6.2, after low and high have been set: while their top bits agree, that bit goes out
@@ -70,12 +74,16 @@ FBA_ALWAYS_INLINE void link_bit_c(link_seg_t *s, uint8_t bit)
 static inline void link_settle_c(link_seg_t *s)
 {
     while (((s->low ^ s->high) & 0x8000u) == 0u) {
-        uint8_t bit = (uint8_t)(s->low >> 15);
-        link_bit_c(s, bit);
+        uint8_t bit = (uint8_t)(s->low >> 15), b = bit;
+        uint16_t k = s->pending;
+        s->pending = 0;
+        for (;; k--, b = (uint8_t)(bit ^ 1u)) { /* the bit, then k owed opposite bits */
+            link_bit_c(s, b);
+            if (k == 0u)
+                break;
+        }
         s->low = (uint16_t)(s->low << 1);
         s->high = (uint16_t)((unsigned)(s->high << 1) | 1u);
-        for (; s->pending != 0u; s->pending--)
-            link_bit_c(s, (uint8_t)(bit ^ 1u));
     }
     while ((s->low & 0x4000u) && !(s->high & 0x4000u)) {
         s->pending++;
