@@ -196,6 +196,8 @@ typedef struct {
     uint8_t emitted_any;
     uint8_t models_bound; /* the inter models of this intra period are laid out */
     uint8_t models_ok;    /* they fit in cfg.model_mem */
+    uint8_t rg_pend1;     /* 0x80 | fap_quant: the inter entries are the defaults at that
+                             fap_quant, not written yet (fba_dec.c, rg_unpend()) */
     /* Range entries of FAPs 3..68 as the last accepted intra frame left them (intra max, intra
      * min, inter max, inter min): 5-bit code and the 5-bit fap_quant it was read with, packed.
      * An intra frame reads its own tables from its header in the input buffer and commits them

@@ -66,7 +66,10 @@ typedef pepfap_fba_dec_partial_t frame_hdr_t;
 enum { RG_IMAX = 0, RG_IMIN = 1, RG_PMAX = 2, RG_PMIN = 3 };
 
 /* The byte-4 bits of entry e (shifts by constants: avr-gcc shifts by a variable count in a loop) */
-static uint8_t rg_hi_mask(unsigned e)
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* a constant where e is one (the table walks) */
+#endif
+static inline uint8_t rg_hi_mask(unsigned e)
 {
     return (uint8_t)(e == 0u ? 0x03u : e == 1u ? 0x0Cu : e == 2u ? 0x30u : 0xC0u);
 }
@@ -144,6 +147,8 @@ unsigned fba_dec_default_v(unsigned idx, unsigned inter)
 static int rg_defaults_due(const core_t *dec, unsigned t)
 {
     const uint8_t *b = dec->range[3u - FBA_FIRST_LL];
+    if (t && dec->rg_pend1) /* the inter defaults are there (FAP 4's codes 3), only not written */
+        return 0;
     return (b[2u * t] & 31u) == 0u && (b[2u * t + 1u] & 31u) == 0u;
 }
 
@@ -433,7 +438,10 @@ static inline void ll_walk_to_coded(ll_walk_t *w)
 
 /* Magnitude in levels of stored intra entry e of the coded FAP w->idx; *cur is cleared when it is
  * of another fap_quant than the frame's (then the division of fba_range_levels()). */
-static int16_t ll_stored_levels(const core_t *dec, const ll_walk_t *w, unsigned e, uint8_t *cur)
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* per coded FAP of an intra frame */
+#endif
+static inline int16_t ll_stored_levels(const core_t *dec, const ll_walk_t *w, unsigned e, uint8_t *cur)
 {
     const uint8_t *b = dec->range[w->idx - FBA_FIRST_LL];
     if ((b[e] & 0xE0u) == w->qlo && !((b[4] ^ w->qhi) & rg_hi_mask(e)))
@@ -686,7 +694,7 @@ static int markers_set(const core_t *dec, const uint8_t *p, uint16_t o, uint8_t 
 /* The range tables of the current intra frame (spec 5.5), checked. Every table has the same
  * layout, len bits: a marker before every fourth FAP of a group, coded or not (marker_mask), and
  * a 5-bit code per coded FAP; the frame's tables (n of them, 1..4) lie one after the other from
- * r->pos. Only the markers are read (the codes are committed by commit_tables() once the frame is
+ * r->pos. Only the markers are read (the codes are committed by commit_ranges() once the frame is
  * accepted). The bits are addressed as 16-bit offsets from the first table's first byte.
  * As the stream orders them, the tables are walked one after the other: the first table in which
  * something happens decides, at the first thing that happens in it. A wrong marker:
@@ -736,18 +744,86 @@ static pepfap_err_t walk_tables(core_t *dec, fba_bitr_t *r, uint8_t n, uint16_t 
     return PEPFAP_OK;
 }
 
+#if PEPFAP_DEC_ASM
+/* The codes of one mask byte's FAPs (n of them, from bit): commit_table()'s loop in AVR assembly
+ * (issue 11: avr-gcc's took about 47 cycles a FAP, 3,100 a table; this about 13 for a FAP the
+ * frame does not code, 43 for one it codes). The table's bits are read one at a time from cur,
+ * which holds the bits of the current byte not yet read and a 1 after them (the sentinel: when
+ * it is shifted out, cur is 0 and the next byte comes from *x, with a new sentinel). Per FAP:
+ * the marker bit (if mk has its bit) is dropped; a coded FAP (gm) gets its 5-bit code | lo in
+ * *z and, when fl is 1, byte 4 of its entries (at z + k4) its top quant bits: (b4 & nhm) | hi.
+ * z moves 5 bytes per FAP. */
+#define COMMIT_BYTE_ASM(x, z, cur, bit, n, mk, gm, lo, fl, k4, nhm, hi)                            \
+    do {                                                                                           \
+        uint8_t u_;                                                                                \
+        __asm__ __volatile__("1:  mov  %[u], %[mk]\n\t"                                             \
+                             "    and  %[u], %[bit]\n\t"                                            \
+                             "    breq 2f\n\t"                                                      \
+                             "    lsl  %[cur]\n\t"                                                  \
+                             "    brne 2f\n\t"                                                      \
+                             "    ld   %[cur], X+\n\t"                                              \
+                             "    sec\n\t"                                                          \
+                             "    rol  %[cur]\n\t"                                                  \
+                             "2:  mov  %[u], %[gm]\n\t"                                             \
+                             "    and  %[u], %[bit]\n\t"                                            \
+                             "    breq 4f\n\t"                                                      \
+                             "    clr  %[u]\n\t"                                                    \
+                             "    .rept 5\n\t"                                                      \
+                             "    lsl  %[cur]\n\t"                                                  \
+                             "    brne 3f\n\t"                                                      \
+                             "    ld   %[cur], X+\n\t"                                              \
+                             "    sec\n\t"                                                          \
+                             "    rol  %[cur]\n\t"                                                  \
+                             "3:  rol  %[u]\n\t"                                                    \
+                             "    .endr\n\t"                                                        \
+                             "    or   %[u], %[lo]\n\t"                                             \
+                             "    st   Z, %[u]\n\t"                                                 \
+                             "    sbrs %[fl], 0\n\t"                                                \
+                             "    rjmp 4f\n\t"                                                      \
+                             "    add  r30, %[k4]\n\t"                                              \
+                             "    adc  r31, __zero_reg__\n\t"                                       \
+                             "    ld   %[u], Z\n\t"                                                 \
+                             "    and  %[u], %[nhm]\n\t"                                            \
+                             "    or   %[u], %[hi]\n\t"                                             \
+                             "    st   Z, %[u]\n\t"                                                 \
+                             "    sub  r30, %[k4]\n\t"                                              \
+                             "    sbc  r31, __zero_reg__\n\t"                                       \
+                             "4:  adiw r30, 5\n\t"                                                  \
+                             "    lsl  %[bit]\n\t"                                                  \
+                             "    dec  %[n]\n\t"                                                    \
+                             "    brne 1b"                                                         \
+                             : "+x"(x), "+z"(z), [cur] "+r"(cur), [bit] "+r"(bit), [n] "+r"(n),   \
+                               [u] "=&r"(u_)                                                       \
+                             : [mk] "r"(mk), [gm] "r"(gm), [lo] "r"(lo), [fl] "r"(fl), [k4] "r"(k4), \
+                               [nhm] "r"(nhm), [hi] "r"(hi)                                        \
+                             : "memory", "cc");                                                    \
+    } while (0)
+#endif
+
 /* Commits the codes of one range table (all there, checked) at bit offset at from p to entry e
  * with the frame's fap_quant (lo: its code byte bits; hi, hmask: its top bits in byte 4, written
- * when hmask is not 0). The bits through a 16-bit window, MSB first, refilled a byte at a time;
- * the entry bytes by a pointer moved along with the FAP (issue 11: get5() per code was 6,600
- * cycles of a table frame). The window reads at most one byte past the table's last (a table
- * is followed by the low-level segment's 16 or more bits). */
+ * when hmask is not 0). AVR: COMMIT_BYTE_ASM() per mask byte. Else the bits through a 16-bit
+ * window, MSB first, refilled a byte at a time; the entry bytes by a pointer moved along with
+ * the FAP (issue 11: get5() per code was 6,600 cycles of a table frame). The window reads at
+ * most one byte past the table's last (a table is followed by the low-level segment's 16 or more
+ * bits); the AVR loop none. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
 static void commit_table(core_t *dec, const uint8_t *p, uint16_t at, uint8_t e, uint8_t lo, uint8_t hmask, uint8_t hi)
 {
     const uint8_t *q = p + (at >> 3);
+#if PEPFAP_DEC_ASM
+    uint8_t *z = dec->range[0] + e, o = (uint8_t)(at & 7u), bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u));
+    uint8_t n = 8u - (FBA_FIRST_LL & 7u), i, fl = hmask ? 1u : 0u, k4 = (uint8_t)(4u - e), nhm = (uint8_t)~hmask;
+    uint8_t cur = 0x80u; /* the sentinel alone: the first bit comes from q[0] */
+    if (o) /* the bits of q[0] from o on, then the sentinel */
+        cur = (uint8_t)((uint8_t)(*q++ * PEPFAP_RD_U8(&pow2[o])) | PEPFAP_RD_U8(&pow2[o - 1u]));
+    for (i = FBA_FIRST_LL >> 3; i < PEPFAP_MASK_BYTES; i++, n = i + 1u < PEPFAP_MASK_BYTES ? 8u : 4u, bit = 1u) {
+        uint8_t mk = PEPFAP_RD_U8(&marker_mask[i]), gm = dec->group_mask[i];
+        COMMIT_BYTE_ASM(q, z, cur, bit, n, mk, gm, lo, fl, k4, nhm, hi);
+    }
+#else
     const uint8_t *m = dec->group_mask + (FBA_FIRST_LL >> 3), *mm = marker_mask + (FBA_FIRST_LL >> 3);
     uint8_t *b = dec->range[0], bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), mk = PEPFAP_RD_U8(mm), idx;
     uint8_t have = (uint8_t)(16u - (at & 7u)); /* bits of the window still to be used */
@@ -776,21 +852,106 @@ static void commit_table(core_t *dec, const uint8_t *p, uint16_t at, uint8_t e, 
             mk = PEPFAP_RD_U8(++mm);
         }
     }
+#endif
 }
 
-/* Commits the codes of the n range tables at bit position pos (checked by walk_tables(), so all
- * there) to entries store[0..n-1] with the frame's fap_quant, table by table (table t starts
- * t * len bits after the first), the quant's top bits of all of them with the first. */
-static void commit_tables(core_t *dec, uint32_t pos, uint8_t n, uint16_t len, const uint8_t *store)
+/* The default entries (spec 5.5, 14.4) of table pair t (0 intra: bytes 0, 1 and the low nibble
+ * of byte 4; 1 inter: bytes 2, 3, the high nibble) at fap_quant quant: of every FAP 3..68, or
+ * (uncoded) only of those the current frame does not code (its tables, sent for both entries of
+ * the pair, are committed over the others: issue 11, the first frame of the demo link). Mask
+ * byte by mask byte (gm: the FAPs skipped), FAP by FAP within it. */
+static void commit_defaults(core_t *dec, unsigned t, unsigned quant, int uncoded)
 {
-    const uint8_t *p = dec->cfg.buf + (pos >> 3);
-    uint16_t o = (uint16_t)(pos & 7u);
-    uint8_t t, hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
-    for (t = 0; t < n; t++)
-        hmask = (uint8_t)(hmask | rg_hi_mask(store[t]));
+    const uint8_t *d = default_codes[t], *m = dec->group_mask;
+    uint8_t *b = dec->range[0] + 2u * t, bit = (uint8_t)(1u << (FBA_FIRST_LL & 7u)), i, n = 8u - (FBA_FIRST_LL & 7u);
+    uint8_t qlo = rg_lo(0, quant), nib = (uint8_t)(t ? 0xF0u : 0x0Fu), hi = (uint8_t)(rg_hi_all(quant) & nib);
+    for (i = 0; i < PEPFAP_MASK_BYTES; i++, n = i + 1u < PEPFAP_MASK_BYTES ? 8u : 4u, bit = 1u) {
+        uint8_t gm = (uint8_t)(uncoded ? m[i] : 0u);
+#if PEPFAP_DEC_ASM
+        /* The C of the #else in AVR assembly (issue 11: avr-gcc moved b between X and Z around
+         * each store, about 33 cycles a FAP, this 27, 9 for a FAP skipped): b walks the entries
+         * of pair t, k1 = 2 - 2t and k2 = 2t the steps to byte 4 and on to the next FAP's. */
+        uint8_t k1 = (uint8_t)(2u - 2u * t), k2 = (uint8_t)(2u * t), nnib = (uint8_t)~nib, u;
+        __asm__ __volatile__("1:  lpm  __tmp_reg__, Z+\n\t"
+                             "    mov  %[u], %[gm]\n\t"
+                             "    and  %[u], %[bit]\n\t"
+                             "    brne 2f\n\t"
+                             "    or   __tmp_reg__, %[qlo]\n\t"
+                             "    st   X+, __tmp_reg__\n\t"
+                             "    st   X+, __tmp_reg__\n\t"
+                             "    add  r26, %[k1]\n\t"
+                             "    adc  r27, __zero_reg__\n\t"
+                             "    ld   %[u], X\n\t"
+                             "    and  %[u], %[nnib]\n\t"
+                             "    or   %[u], %[hi]\n\t"
+                             "    st   X+, %[u]\n\t"
+                             "    add  r26, %[k2]\n\t"
+                             "    adc  r27, __zero_reg__\n\t"
+                             "    rjmp 3f\n\t"
+                             "2:  adiw r26, 5\n\t"
+                             "3:  lsl  %[bit]\n\t"
+                             "    dec  %[n]\n\t"
+                             "    brne 1b"
+                             : "+x"(b), "+z"(d), [bit] "+r"(bit), [n] "+r"(n), [u] "=&r"(u)
+                             : [gm] "r"(gm), [qlo] "r"(qlo), [k1] "r"(k1), [k2] "r"(k2), [nnib] "r"(nnib), [hi] "r"(hi)
+                             : "memory", "cc");
+#else
+        for (; n; n--, bit = (uint8_t)(bit << 1), d++) {
+            uint8_t lo = (uint8_t)(PEPFAP_RD_U8(d) | qlo); /* rg_lo(code, quant): codes <= 31 */
+            if (!(gm & bit)) {
+                b[0] = lo;
+                b[1] = lo;
+                b[4u - 2u * t] = (uint8_t)((b[4u - 2u * t] & (uint8_t)~nib) | hi);
+            }
+            b += PEPFAP_FBADEC_RANGE_BYTES;
+        }
+#endif
+    }
+}
+
+/* The inter entries an earlier intra frame left as defaults without writing them (dec->rg_pend1:
+ * 0x80 | its fap_quant), written before anything reads or overwrites an inter entry: the inter
+ * frames (and their models) and an intra frame's inter tables. An intra-only stream never reads
+ * them (issue 11: half of the first frame's default commit). */
+static void rg_unpend(core_t *dec)
+{
+    if (dec->rg_pend1) {
+        commit_defaults(dec, 1, dec->rg_pend1 & 31u, 0);
+        dec->rg_pend1 = 0;
+    }
+}
+
+/* Commits an accepted intra frame's ranges, all at its fap_quant: the defaults where due (spec
+ * 5.5: at a frame whose stored entries of FAP 4 are 0), then its tables over the FAPs they code;
+ * of a pair whose two tables it sends, only the FAPs it does not code get defaults, and the
+ * inter defaults of a frame without inter tables are left pending (rg_unpend(); issue 11: the
+ * default commit was 1,850 cycles of the receiver's first frame). The tables lie where
+ * check_tables() found them (table_at: their offsets from the frame start, never 0). */
+static void commit_ranges(core_t *dec, const frame_hdr_t *h)
+{
+    unsigned e, sent = 0, due0 = (unsigned)rg_defaults_due(dec, 0), due1 = (unsigned)rg_defaults_due(dec, 1);
+    uint8_t hmask = 0, lo = rg_lo(0, dec->fap_quant), hi;
+    for (e = 0; e < 4u; e++)
+        if (h->table_at[e]) {
+            sent |= 1u << e;
+            hmask = (uint8_t)(hmask | rg_hi_mask(e));
+        }
+    if (sent & 0x0Cu)
+        rg_unpend(dec);
+    if (due0)
+        commit_defaults(dec, 0, dec->fap_quant, (sent & 3u) == 3u);
+    if (due1 && !(sent & 0x0Cu))
+        dec->rg_pend1 = (uint8_t)(0x80u | dec->fap_quant); /* read by nothing before rg_unpend() */
+    else if (due1)
+        commit_defaults(dec, 1, dec->fap_quant, (sent & 0x0Cu) == 0x0Cu);
     hi = (uint8_t)(rg_hi_all(dec->fap_quant) & hmask);
-    for (t = 0; t < n; t++, o = (uint16_t)(o + len))
-        commit_table(dec, p, o, store[t], lo, t == 0u ? hmask : 0u, hi);
+    for (e = 0; e < 4u; e++) { /* stream order; the quant's top bits of all of them with the first */
+        uint32_t at = h->frame_start + h->table_at[e];
+        if (!((sent >> e) & 1u))
+            continue;
+        commit_table(dec, dec->cfg.buf + (at >> 3), (uint16_t)(at & 7u), (uint8_t)e, lo, hmask, hi);
+        hmask = 0;
+    }
 }
 
 /* Bits of each range table of the current intra frame: the markers and 5 per coded FAP 3..68. */
@@ -1040,65 +1201,6 @@ static pepfap_err_t decode_intra_header(core_t *dec, fba_bitr_t *r, frame_hdr_t 
     return check_tables(dec, r, h);
 }
 
-/* The default entries (spec 5.5, 14.4) at the frame's fap_quant of every FAP 3..68: of table
- * pair 0 (intra: bytes 0, 1 and the low nibble of byte 4) if due0, of pair 1 (inter: bytes 2, 3,
- * the high nibble) if due1. One pass with pointers moved along, both pairs at once when both are
- * due (the first frame of a stream: issue 11, the receiver's slowest frame); the frame's own
- * tables are committed over them afterwards. */
-static void commit_defaults(core_t *dec, int due0, int due1)
-{
-    const uint8_t *d0 = default_codes[0], *d1 = default_codes[1];
-    uint8_t *b = dec->range[0];
-    uint8_t qlo = rg_lo(0, dec->fap_quant), hi = rg_hi_all(dec->fap_quant), i;
-    uint8_t e = (uint8_t)(due0 ? 0u : 2u), nib = (uint8_t)(due0 ? 0x0Fu : 0xF0u);
-    if (due0 && due1) {
-        for (i = 0; i < PEPFAP_FBADEC_NUM_LL; i++, d0++, d1++) {
-            uint8_t lo0 = (uint8_t)(PEPFAP_RD_U8(d0) | qlo), lo1 = (uint8_t)(PEPFAP_RD_U8(d1) | qlo);
-#if PEPFAP_DEC_ASM
-            /* the C below as 5 post-increment stores (avr-gcc put b in X, which has no
-             * displacement, and moved it back and forth around every store: 40 cycles a FAP);
-             * volatile: the stores are its purpose (b is dead after the loop) */
-            __asm__ __volatile__("st %a0+, %1\n\tst %a0+, %1\n\tst %a0+, %2\n\tst %a0+, %2\n\tst %a0+, %3"
-                                 : "+e"(b)
-                                 : "r"(lo0), "r"(lo1), "r"(hi)
-                                 : "memory");
-#else
-            *b++ = lo0; /* rg_lo(code, fap_quant): the default codes are <= 31 */
-            *b++ = lo0;
-            *b++ = lo1;
-            *b++ = lo1;
-            *b++ = hi;
-#endif
-        }
-        return;
-    }
-    if (!due0 && !due1)
-        return;
-    hi &= nib;
-    if (!due0)
-        d0 = d1;
-    for (i = 0; i < PEPFAP_FBADEC_NUM_LL; i++, b += PEPFAP_FBADEC_RANGE_BYTES, d0++) {
-        uint8_t lo = (uint8_t)(PEPFAP_RD_U8(d0) | qlo);
-        b[e] = lo;
-        b[e + 1u] = lo;
-        b[4] = (uint8_t)((b[4] & (uint8_t)~nib) | hi);
-    }
-}
-
-/* Commits an accepted intra frame's ranges: the defaults where due, then its tables over the
- * FAPs they code. */
-static void commit_ranges(core_t *dec, const frame_hdr_t *h)
-{
-    unsigned e;
-    uint8_t store[4], n;
-    commit_defaults(dec, rg_defaults_due(dec, 0), rg_defaults_due(dec, 1));
-    for (e = 0, n = 0; e < 4u; e++) /* the tables sent, in stream order */
-        if (h->table_at[e])
-            store[n++] = (uint8_t)e;
-    if (n) /* checked when the header was parsed: they are all there, one after the other */
-        commit_tables(dec, h->frame_start + h->table_at[store[0]], n, table_bits(dec), store);
-}
-
 /* CRC-16/CCITT-FALSE (the integrity field's, fba_crc16()) a byte at a time from a 256-entry
  * table: the receiver checks every frame's bytes (35 to 71 per frame on the demo link), and
  * fba_crc16()'s two nibble steps per byte (32 bytes of table, shared with the encoder, whose
@@ -1224,6 +1326,7 @@ static pepfap_err_t decode_frame(core_t *dec, fba_bitr_t *r, frame_hdr_t *h, uin
         if (e != PEPFAP_OK || r->short_read)
             return e;
     } else {
+        rg_unpend(dec); /* the inter entries: written before anything reads them */
         if (!dec->models_bound) { /* uniform: nothing was updated since the intra frame */
             bind_models(dec);
             dec->models_bound = 1;

@@ -553,6 +553,106 @@ static void range_tables_and_defaults_once(void **state)
     end_test();
 }
 
+/* The default ranges the decoder derives (its table of codes, divided by s = fap_quant with the
+ * reciprocal, fba_dec.c) against spec 5.5's formula on the spec's own table (fba_testenc.h:
+ * the ranges rounded up to multiples of 60), every FAP 3..68 and every s 0..31. */
+static void default_ranges_equal_the_spec_formula(void **state)
+{
+    unsigned idx, s;
+    (void)state;
+    for (s = 0; s < 32u; s++)
+        for (idx = 2; idx < 68u; idx++) {
+            unsigned d = s ? s : 1u;
+            assert_int_equal(fba_dec_levels(fba_dec_default_v(idx, 0), fba_dec_range_recip(s)), te_spec_intra[idx + 1u] / d);
+            assert_int_equal(fba_dec_levels(fba_dec_default_v(idx, 1), fba_dec_range_recip(s)), te_spec_inter[idx + 1u] / d);
+        }
+}
+
+/* The inter defaults of a first frame without inter tables are written only when something
+ * reads or overwrites them (fba_dec.c, rg_unpend()), and then at that frame's fap_quant: here
+ * fap_quant 1, read after an intra frame at fap_quant 2 that sends one inter table (FAP 3 inter
+ * min -360 levels, as at fap_quant 1, not -180; FAP 31 likewise). Levels at the range bottoms
+ * and tops, values by hand: QP 4 (FAP 3) and 2 (FAP 31) x fap_quant 2. */
+static void inter_defaults_of_the_first_frame_when_read(void **state)
+{
+    (void)state;
+    begin(0x000001BAu);
+    set_bit(F.mask, 2);
+    F.level[2] = 100;
+    tw_frame(&W, &ST, &F, 1); /* no tables: all defaults, at fap_quant 1 */
+    set_bit(F.mask, 30);
+    F.fq = 2;
+    F.tflags[2] = 1;
+    F.tv[2][2] = 1;  /* FAP 3 inter max 30 levels at fap_quant 2 */
+    F.tv[2][30] = 2; /* FAP 31: 60 */
+    F.level[2] = 10;
+    F.level[30] = -5;
+    tw_frame(&W, &ST, &F, 1);
+    memset(F.tflags, 0, sizeof F.tflags);
+    F.level[2] = -360; /* the default inter min of fap_quant 1 */
+    F.level[30] = 60;
+    tw_frame(&W, &ST, &F, 0);
+    F.level[2] = 30;
+    F.level[30] = -360;
+    tw_frame(&W, &ST, &F, 0);
+    finish_stream();
+    run_all_ways(W.buf, tw_bytes(&W), 0);
+    assert_int_equal(run_a.n, 5);
+    assert_int_equal(run_a.stats.errors, 0);
+    assert_int_equal(run_a.frame[0].value[2], 400);
+    assert_int_equal(run_a.frame[1].value[2], 80);
+    assert_int_equal(run_a.frame[1].value[30], -20);
+    assert_int_equal(run_a.frame[2].value[2], 80 - 360 * 8);
+    assert_int_equal(run_a.frame[2].value[30], -20 + 60 * 4);
+    assert_int_equal(run_a.frame[3].value[2], 80 - 360 * 8 + 30 * 8);
+    assert_int_equal(run_a.frame[3].value[30], -20 + 60 * 4 - 360 * 4);
+    end_test();
+}
+
+/* A first frame with all four tables: its tables for the FAPs it codes and the defaults for the
+ * others, in one pass per table pair (fba_dec.c, commit_defaults(..., uncoded)): FAP 4, not coded
+ * there, has its default ranges (at fap_quant 3: 200 intra, 60 inter levels) in the frames after
+ * it, and keeps their levels at fap_quant 1. QP 4 (FAP 3), 2 (FAP 4). */
+static void first_frame_tables_and_defaults(void **state)
+{
+    unsigned t;
+    static const uint8_t code3[4] = {2, 3, 1, 2}; /* FAP 3: 40, 60, 20, 40 levels at fap_quant 3 */
+    (void)state;
+    begin(0x000001BAu);
+    set_bit(F.mask, 2);
+    F.fq = 3;
+    for (t = 0; t < 4u; t++) {
+        F.tflags[t] = 1;
+        F.tv[t][2] = code3[t];
+    }
+    F.level[2] = 40;
+    tw_frame(&W, &ST, &F, 1);
+    memset(F.tflags, 0, sizeof F.tflags);
+    set_bit(F.mask, 3);
+    F.level[2] = -60;
+    F.level[3] = -200; /* FAP 4's default intra min at fap_quant 3 */
+    tw_frame(&W, &ST, &F, 1);
+    F.level[2] = -40;
+    F.level[3] = 60; /* its default inter max */
+    tw_frame(&W, &ST, &F, 0);
+    F.fq = 1;
+    F.level[2] = 40;
+    F.level[3] = 200; /* the range's levels kept at fap_quant 1 */
+    tw_frame(&W, &ST, &F, 1);
+    finish_stream();
+    run_all_ways(W.buf, tw_bytes(&W), 0);
+    assert_int_equal(run_a.n, 5);
+    assert_int_equal(run_a.stats.errors, 0);
+    assert_int_equal(run_a.frame[0].value[2], 480);
+    assert_int_equal(run_a.frame[1].value[2], -720);
+    assert_int_equal(run_a.frame[1].value[3], -1200);
+    assert_int_equal(run_a.frame[2].value[2], -1200);
+    assert_int_equal(run_a.frame[2].value[3], -840);
+    assert_int_equal(run_a.frame[3].value[2], 160);
+    assert_int_equal(run_a.frame[3].value[3], 400);
+    end_test();
+}
+
 /* Range tables are checked at once when all their bits are there (walk_tables(): every marker
  * of every table in one walk) and table by table, bit by bit, while they arrive: every single
  * bit flipped in an intra frame with 4 tables (and one with the two intra tables), in 16 of the
@@ -1224,6 +1324,9 @@ int main(void)
         cmocka_unit_test(viseme_and_expression),
         cmocka_unit_test(time_fields),
         cmocka_unit_test(range_tables_and_defaults_once),
+        cmocka_unit_test(default_ranges_equal_the_spec_formula),
+        cmocka_unit_test(inter_defaults_of_the_first_frame_when_read),
+        cmocka_unit_test(first_frame_tables_and_defaults),
         cmocka_unit_test(table_markers_same_whole_and_in_pieces),
         cmocka_unit_test(resync_after_damage),
         cmocka_unit_test(stats_count_errors_resyncs_and_skipped_bytes),
