@@ -16,6 +16,14 @@
 #include "pepfap_tables.h"
 #include "pepfap_q14.h" /* the product: 4 inline MULs on AVR */
 
+/* The AVR assembly of this file (clear_frame(), add_instance()); PEPFAP_NO_AVR_ASM builds the
+ * plain C, the reference, on the AVR too (make test-avr-c) */
+#if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
+#define PEP_AVR_ASM 1
+#else
+#define PEP_AVR_ASM 0
+#endif
+
 #define Q14_HALF 8192u
 #define Q14_MAG_MAX 16384     /* |a| bound of pepfap_q14_mul */
 #define FAP_MAG_MAX 131071L   /* |b| bound: 16384 * 131071 < 2^31 */
@@ -167,7 +175,7 @@ typedef char mask_is_9_bytes[PEPFAP_MASK_BYTES == 9 ? 1 : -1];
 static void clear_frame(pepfap_fap_frame_t *out)
 {
     uint8_t *pad;
-#if defined(__AVR__)
+#if PEP_AVR_ASM
     /* AVR: 16 bytes a step, ST through one post-incremented pointer (2 cycles a byte: 600 for
      * the values). In assembly because avr-gcc 5 picks X for any C form of this loop and, X
      * having no displacement, brackets every store with SBIW/ADIW (4 to 6 cycles a byte). */
@@ -291,6 +299,113 @@ static void saturate_sums(pepfap_fap_frame_t *out)
     }
 }
 
+/* The terms of one instance (n >= 1, t its first: the key's) for the PEP magnitude ap: eq. 1,
+ * key = round(ap * |T| / 2^14), then eq. 2, round(|alpha| * key / 2^14) per non-key FAP, each
+ * added to or subtracted from its FAP (the sign is in the term). */
+#if PEP_AVR_ASM
+/* AVR: the C of pep_to_fap()'s loop below as one assembly loop (a term 48 cycles, 71 with a
+ * product, against 61 and 85 from avr-gcc): the term read with four LPM Z+, the value's address
+ * formed in X, the product pepfap_mulhi_round_u16() of pepfap_q14.h (the same four MULs: 4 * mag
+ * times the key, rounded by bit 15 of the product; mag 0x4000 takes the key itself), the sign
+ * kept in T, the 32-bit value read with LD X+ and written back with ST -X. The key term enters
+ * at 4: with the key as its product (|P| = 1: |T| itself). A key whose extreme exceeds 65535 (bit
+ * 14 of its at) leaves at once with n untouched, for add_terms_wide(). */
+#define PEP_MULHI_ROUND(x, y)                                                                    \
+    "mul %A[" x "], %A[" y "]\n\t"                                                               \
+    "mov %A[a23], r1\n\t"                                                                        \
+    "mul %B[" x "], %B[" y "]\n\t"                                                               \
+    "movw %A[v], r0\n\t"                                                                         \
+    "mul %A[" x "], %B[" y "]\n\t"                                                               \
+    "add %A[a23], r0\n\t"                                                                        \
+    "adc %A[v], r1\n\t"                                                                          \
+    "clr __zero_reg__\n\t"                                                                       \
+    "adc %B[v], __zero_reg__\n\t"                                                                \
+    "mul %B[" x "], %A[" y "]\n\t"                                                               \
+    "add %A[a23], r0\n\t"                                                                        \
+    "adc %A[v], r1\n\t"                                                                          \
+    "clr __zero_reg__\n\t"                                                                       \
+    "adc %B[v], __zero_reg__\n\t"                                                                \
+    "lsl %A[a23]\n\t"                                                                            \
+    "adc %A[v], __zero_reg__\n\t"                                                                \
+    "adc %B[v], __zero_reg__\n\t"
+/* The loop of add_instance() below (operands named there) */
+#define PEP_TERMS_ASM                                                                              \
+    "lpm %A[a01], Z+\n\t"                                                                          \
+    "lpm %B[a01], Z+\n\t"                                                                          \
+    "lpm %A[k], Z+\n\t"                                                                            \
+    "lpm %B[k], Z+\n\t"                                                                            \
+    "sbrc %B[a01], 6\n\t" /* PEPFAP_TERM_MAG_BIT16 */                                              \
+    "rjmp 9f\n\t"                                                                                  \
+    "cpi %B[ap], 0x40\n\t" /* ap == 2^14: key = |T| */                                             \
+    "cpc %A[ap], __zero_reg__\n\t"                                                                 \
+    "breq 2f\n\t"                                                                                  \
+    "movw %A[m], %A[ap]\n\t"                                                                       \
+    "lsl %A[m]\n\t"                                                                                \
+    "rol %B[m]\n\t"                                                                                \
+    "lsl %A[m]\n\t"                                                                                \
+    "rol %B[m]\n\t" PEP_MULHI_ROUND("m", "k")                                                      \
+    "movw %A[k], %A[v]\n\t"                                                                        \
+    "2:\n\t"                                                                                       \
+    "movw %A[v], %A[k]\n\t"                                                                        \
+    "rjmp 4f\n\t"                                                                                  \
+    "1:\n\t"                                                                                       \
+    "lpm %A[a01], Z+\n\t"                                                                          \
+    "lpm %B[a01], Z+\n\t"                                                                          \
+    "lpm %A[m], Z+\n\t"                                                                            \
+    "lpm %B[m], Z+\n\t"                                                                            \
+    "movw %A[v], %A[k]\n\t"                                                                        \
+    "cpi %B[m], 0x40\n\t" /* alpha 1: the key itself */                                            \
+    "cpc %A[m], __zero_reg__\n\t"                                                                  \
+    "breq 4f\n\t"                                                                                  \
+    "lsl %A[m]\n\t"                                                                                \
+    "rol %B[m]\n\t"                                                                                \
+    "lsl %A[m]\n\t"                                                                                \
+    "rol %B[m]\n\t" PEP_MULHI_ROUND("m", "k")                                                      \
+    "4:\n\t"                                                                                       \
+    "movw %A[x], %A[base]\n\t"                                                                     \
+    "add %A[x], %A[a01]\n\t"                                                                       \
+    "bst %B[a01], 7\n\t"         /* PEPFAP_TERM_NEG */                                             \
+    "andi %B[a01], 0x3f\n\t"     /* PEPFAP_TERM_AT_MASK (ANDI keeps C) */                          \
+    "adc %B[x], %B[a01]\n\t"                                                                       \
+    "ld %A[a01], %a[x]+\n\t"                                                                       \
+    "ld %B[a01], %a[x]+\n\t"                                                                       \
+    "ld %A[a23], %a[x]+\n\t"                                                                       \
+    "ld %B[a23], %a[x]\n\t"                                                                        \
+    "brts 5f\n\t"                                                                                  \
+    "add %A[a01], %A[v]\n\t"                                                                       \
+    "adc %B[a01], %B[v]\n\t"                                                                       \
+    "adc %A[a23], __zero_reg__\n\t"                                                                \
+    "adc %B[a23], __zero_reg__\n\t"                                                                \
+    "rjmp 6f\n\t"                                                                                  \
+    "5:\n\t"                                                                                       \
+    "sub %A[a01], %A[v]\n\t"                                                                       \
+    "sbc %B[a01], %B[v]\n\t"                                                                       \
+    "sbc %A[a23], __zero_reg__\n\t"                                                                \
+    "sbc %B[a23], __zero_reg__\n\t"                                                                \
+    "6:\n\t"                                                                                       \
+    "st %a[x], %B[a23]\n\t"                                                                        \
+    "st -%a[x], %A[a23]\n\t"                                                                       \
+    "st -%a[x], %B[a01]\n\t"                                                                       \
+    "st -%a[x], %A[a01]\n\t"                                                                       \
+    "dec %[n]\n\t"                                                                                 \
+    "brne 1b\n\t"                                                                                  \
+    "9:"
+PEP_INLINE void add_instance(pepfap_fap_frame_t *out, const pepfap_pep_term_t *t, uint8_t n, uint16_t ap)
+{
+    const pepfap_pep_term_t *z = t;
+    uint8_t *x;
+    uint16_t a01, a23, m, k, v;
+    __asm__ volatile(PEP_TERMS_ASM
+                     : [z] "+z"(z), [n] "+r"(n), [x] "=&x"(x), [a01] "=&d"(a01), [a23] "=&r"(a23),
+                       [m] "=&d"(m), [k] "=&r"(k), [v] "=&r"(v)
+                     : [base] "r"(out->value), [ap] "d"(ap)
+                     : "memory");
+    if (n != 0u) { /* an extreme beyond 65535 FAP units: 32-bit terms */
+        add_terms_wide(out, t, t + n, mul_q14_mag(ap, 0x10000ul | PEPFAP_RD_U16(&t->mag)));
+    }
+}
+#endif
+
 /* The generator lists the terms of each instance for the sign of P (pepfap_tab_pep_prog): eq. 1
  * with signed extremes, F = P * T+ (P > 0) or |P| * T- (P < 0), the key FAP's sign being the
  * extreme's; then eq. 2 with k = 1, F_j = alpha_j * key, with the alpha the key's sign selects
@@ -308,7 +423,6 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
     if (options & ~(unsigned)PEPFAP_DEFAULT_OPTIONS)
         return PEPFAP_ERR_ARG;
     ret = couple(pep, options, c);
-
     clear_frame(out);
     for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
         int_fast16_t p = c[i];
@@ -326,6 +440,10 @@ pepfap_err_t pep_to_fap(const pepfap_pep_frame_t *pep, unsigned options, pepfap_
         if (n == 0u) /* a zero extreme: key and terms are 0 */
             continue;
         t = &pepfap_tab_pep_prog[first];
+#if PEP_AVR_ASM
+        add_instance(out, t, (uint8_t)n, (uint16_t)(p < 0 ? -p : p)); /* the C below in asm */
+        continue;
+#endif
         TERM_READ(t, at, mag);
         /* |P| <= 2^14, |T| <= 131071 (generator) */
         ap = (pep_mag_t)(p < 0 ? -p : p);

@@ -144,11 +144,80 @@ static void fast_small_runs(void)
     VEC_EQ(symbols > 800u, 1, "fba_fast_uniform: only %u symbols compared", symbols);
 }
 
+/* pep_to_fap() (src/pep.c: on AVR the assembly of add_instance(), built with PEPFAP_NO_AVR_ASM
+ * its plain C) without symmetry and coupling, against eq. 1-2 computed here from the plain
+ * tables (key FAPs and extremes, alphas: not the generator's term program the code walks), the
+ * products rounded half away from zero in plain 32-bit arithmetic: every sign combination of
+ * PEPs at +-1 drawn at random (the slow inputs), random PEPs with zeros and edges mixed in. */
+#include "../src/pepfap_tables.h"
+
+static int32_t pepref_term(int32_t a, int32_t b) /* round(a * b / 2^14), ties away from zero */
+{
+    uint32_t m = ((uint32_t)(a < 0 ? -a : a) * (uint32_t)(b < 0 ? -b : b) + 8192u) >> 14;
+    return (a < 0) != (b < 0) ? -(int32_t)m : (int32_t)m;
+}
+
+static void pepref_frame(const int16_t p[PEPFAP_TAB_NUM_INST], int32_t f[PEPFAP_NUM_FAPS])
+{
+    unsigned i, j, n;
+    for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+        f[n] = 0;
+    for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
+        int32_t t, key;
+        if (p[i] == 0)
+            continue;
+        t = pepfap_rd_i32(p[i] > 0 ? &pepfap_tab_key_plus[i] : &pepfap_tab_key_minus[i]);
+        key = pepref_term(p[i] < 0 ? -p[i] : p[i], t); /* eq. 1: |P| * T+ or T- */
+        f[PEPFAP_RD_U8(&pepfap_tab_key_fap[i]) - 1u] += key;
+        for (j = PEPFAP_RD_U8(&pepfap_tab_dep_first[i]); j < PEPFAP_RD_U8(&pepfap_tab_dep_first[i + 1u]); j++) {
+            int32_t alpha = pepfap_rd_i16(t >= 0 ? &pepfap_tab_dep_alpha_pos[j] : &pepfap_tab_dep_alpha_neg[j]);
+            f[PEPFAP_RD_U8(&pepfap_tab_dep_fap[j]) - 1u] += pepref_term(alpha, key); /* eq. 2 */
+        }
+    }
+    for (n = 1; n <= PEPFAP_NUM_FAPS; n++) {
+        int32_t lo, hi;
+        if (pepfap_fap_limits(n, &lo, &hi) == PEPFAP_OK)
+            f[n - 1u] = f[n - 1u] > hi ? hi : f[n - 1u] < lo ? lo : f[n - 1u];
+    }
+}
+
+static void pep_instances(void)
+{
+    static const int16_t edge[] = {16384, -16384, 16383, -16383, 1, -1, 0, 8192, -8192, 12345};
+    pepfap_pep_frame_t in;
+    pepfap_fap_frame_t out;
+    int16_t p[PEPFAP_TAB_NUM_INST];
+    int32_t want[PEPFAP_NUM_FAPS];
+    unsigned k, i, n, bad = 0, errs = 0;
+    for (k = 0; k < 1200u; k++) {
+        for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
+            uint16_t r = next16();
+            if (k < 600u) /* +-1 in every instance */
+                p[i] = (r & 1u) ? 16384 : -16384;
+            else if ((r & 7u) == 0u)
+                p[i] = edge[(r >> 3) % (sizeof edge / sizeof edge[0])];
+            else /* in [-16384, 16384] */
+                p[i] = (int16_t)((int32_t)(r % 32769u) - 16384);
+            if (i < PEPFAP_NUM_PEPS)
+                in.value[i] = p[i];
+            else
+                in.right[i - PEPFAP_NUM_PEPS] = p[i];
+        }
+        pepref_frame(p, want);
+        errs += pep_to_fap(&in, 0u, &out) != PEPFAP_OK;
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+            bad += out.value[n] != want[n];
+    }
+    VEC_EQ(errs, 0, "pep_to_fap: errors on PEPs inside [-1, 1]");
+    VEC_EQ(bad, 0, "pep_to_fap: FAP values unlike eq. 1-2 from the plain tables");
+}
+
 int main(void)
 {
     mulhi16();
     divmod_small();
     scale_preinv();
     fast_small_runs();
+    pep_instances();
     return vec_report();
 }
