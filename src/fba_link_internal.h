@@ -100,14 +100,18 @@ static inline void link_settle_c(link_seg_t *s)
  * 1 shifted in): one shift pair less per bit; high = low ^ x again before the underflow steps.
  * The bit, low's top bit, goes via C into acc; a 1 clears run, a 0 counts it, and a stuffing '1'
  * goes out when 22 zeros are followed by another bit (here, or at the next entry); cnt counts the
- * bits of the byte down. The rare parts (a stuffing bit, the owed bits after the first settled
- * bit, a complete byte) go through two local subroutines (8: push C into acc; 9: the byte out),
- * rcall / ret inside the block (2 bytes of stack). Underflow steps: bit 14 of low cleared, of
- * high set, by the T flag (bld) before the doubling: (low - Q1) << 1 and (high - Q1) << 1 | 1
- * for low, high in their quarters. __zero_reg__ is only read. */
+ * bits of the byte down; the owed bits after the first settled bit, !T each, in a loop of their
+ * own. The rare parts (a stuffing bit, the first settled bit, a complete byte) go through local
+ * subroutines (8: push C into acc; 9: the byte out, 13: without resetting cnt), rcall / ret
+ * inside the block (2 bytes of stack). Eight settled bits with run < 14 (no stuffing
+ * can fall in them) go out as low's top byte, acc completed by a shift of cnt bits. Underflow
+ * steps: doublings while bit 14 of low is 1 and of high 0; bit 15 set right once after them
+ * (low's 0, high's 1: (low - Q1) << 1 and (high - Q1) << 1 | 1 for low, high in their
+ * quarters). __zero_reg__ is only read. */
 FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
 {
     uint8_t *p = s->p + 0; /* (the asm stores at p and steps it; p[n] in the C) */
+    uint8_t t, c2;
     if (s->n < s->room)
         p += s->n;
     __asm__ volatile(
@@ -122,7 +126,7 @@ FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
         "clr %[run]\n"
         "1: cp %A[pend], __zero_reg__\n\t"
         "cpc %B[pend], __zero_reg__\n\t"
-        "breq 3f\n\t"
+        "breq 12f\n\t"
         "sec\n\t" /* the first settled bit, then the owed opposite ones */
         "rol %A[hi]\n\t"
         "rol %B[hi]\n\t"
@@ -133,22 +137,53 @@ FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
         "sbrc %[acc], 0\n\t"
         "clr %[run]\n\t"
         "bst %[acc], 0\n" /* T: that bit */
-        "6: cpi %[run], 22\n\t"
+        "6: cpi %[run], 22\n\t" /* the owed bits, !T each */
         "brne 7f\n\t"
         "sec\n\t"
         "rcall 8f\n\t"
         "clr %[run]\n"
-        "7: sec\n\t" /* C = !T */
-        "brtc 1f\n\t"
-        "clc\n"
-        "1: rcall 8f\n\t"
-        "inc %[run]\n\t"
-        "sbrc %[acc], 0\n\t"
+        "7: brts 20f\n\t"
+        "sec\n\t" /* a 1 */
+        "rol %[acc]\n\t"
         "clr %[run]\n\t"
-        "subi %A[pend], 1\n\t"
+        "rjmp 18f\n"
+        "20: lsl %[acc]\n\t" /* a 0 */
+        "inc %[run]\n"
+        "18: dec %[cnt]\n\t"
+        "brne 19f\n\t"
+        "rcall 9f\n"
+        "19: subi %A[pend], 1\n\t"
         "sbci %B[pend], 0\n\t"
         "brne 6b\n\t"
-        "rjmp 4f\n"
+        "cpi %[run], 22\n\t"
+        "breq 4f\n"
+        "12: tst %B[hi]\n\t" /* 8 settled bits: a byte at a time if no stuffing can fall in them */
+        "brne 2f\n\t"
+        "cpi %[run], 14\n\t"
+        "brsh 2f\n\t"
+        "mov %[t], %B[lo]\n\t"
+        "mov %[c2], %[cnt]\n"
+        "14: lsl %[t]\n\t" /* acc: its partial bits and the first cnt of low's top byte */
+        "rol %[acc]\n\t"
+        "dec %[c2]\n\t"
+        "brne 14b\n\t"
+        "rcall 13f\n\t"
+        "mov %[acc], %B[lo]\n\t" /* the partial byte: the other 8 - cnt, cnt stays */
+        "tst %B[lo]\n\t"
+        "brne 15f\n\t"
+        "subi %[run], 0xF8\n\t" /* run += 8 */
+        "rjmp 16f\n"
+        "15: clr %[run]\n\t" /* run = the trailing zeros */
+        "mov %[t], %B[lo]\n"
+        "17: lsr %[t]\n\t"
+        "brcs 16f\n\t"
+        "inc %[run]\n\t"
+        "rjmp 17b\n"
+        "16: mov %B[lo], %A[lo]\n\t" /* low << 8, x << 8 | 0xFF */
+        "clr %A[lo]\n\t"
+        "mov %B[hi], %A[hi]\n\t"
+        "clr %A[hi]\n\t"
+        "com %A[hi]\n"
         "2: sbrc %B[hi], 7\n\t" /* the settled loop */
         "rjmp 5f\n"
         "3: sec\n\t"
@@ -178,28 +213,29 @@ FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
         "rjmp 2b\n"
         "5: eor %A[hi], %A[lo]\n\t" /* high = low ^ x */
         "eor %B[hi], %B[lo]\n"
-        "11: sbrs %B[lo], 6\n\t" /* underflow steps: Q1 <= low, high < Q3 */
-        "rjmp 0f\n\t"
+        "11: sbrs %B[lo], 6\n\t" /* underflow steps: Q1 <= low, high < Q3 (bits 14) */
+        "rjmp 21f\n\t"
         "sbrc %B[hi], 6\n\t"
-        "rjmp 0f\n\t"
+        "rjmp 21f\n\t"
         "subi %A[pend], 0xFF\n\t"
         "sbci %B[pend], 0xFF\n\t"
-        "clt\n\t"
-        "bld %B[lo], 6\n\t"
         "lsl %A[lo]\n\t"
         "rol %B[lo]\n\t"
-        "set\n\t"
-        "bld %B[hi], 6\n\t"
         "sec\n\t"
         "rol %A[hi]\n\t"
         "rol %B[hi]\n\t"
         "rjmp 11b\n"
+        "21: clt\n\t" /* bits 15 once: low's 0, high's 1 (each step's - Q1 of the doubled bit 14) */
+        "bld %B[lo], 7\n\t"
+        "set\n\t"
+        "bld %B[hi], 7\n\t"
+        "rjmp 0f\n"
         "8: rol %[acc]\n\t" /* push C into acc; the byte out when complete */
         "dec %[cnt]\n\t"
         "breq 9f\n\t"
         "ret\n"
-        "9: ldi %[cnt], 8\n\t" /* link_byte_c() */
-        "cp %[n], %[room]\n\t"
+        "9: ldi %[cnt], 8\n" /* link_byte_c() */
+        "13: cp %[n], %[room]\n\t"
         "brsh 1f\n\t"
         "st %a[p]+, %[acc]\n"
         "1: inc %[n]\n\t"
@@ -216,7 +252,8 @@ FBA_ALWAYS_INLINE void link_settle(link_seg_t *s)
         "ret\n"
         "0:"
         : [lo] "+r"(s->low), [hi] "+r"(s->high), [pend] "+d"(s->pending), [p] "+e"(p), [n] "+r"(s->n),
-          [acc] "+d"(s->acc), [cnt] "+d"(s->cnt), [run] "+d"(s->run), [zb] "+d"(s->zb), [em] "+d"(s->em)
+          [acc] "+d"(s->acc), [cnt] "+d"(s->cnt), [run] "+d"(s->run), [zb] "+d"(s->zb), [em] "+d"(s->em),
+          [t] "=&r"(t), [c2] "=&r"(c2)
         : [room] "r"(s->room)
         : "memory");
 }

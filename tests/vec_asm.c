@@ -156,7 +156,7 @@ static void fast_small_runs(void)
 static void settle_runs(void)
 {
     static uint8_t buf_a[64], buf_b[64];
-    unsigned t, k, bad = 0, stuffed = 0, owed = 0, under = 0;
+    unsigned t, k, bad = 0, stuffed = 0, owed = 0, under = 0, bytewise = 0;
     for (t = 0; t < 3000u; t++) {
         link_seg_t a, b;
         uint16_t r = next16(), lo = next16(), hi = next16();
@@ -186,6 +186,7 @@ static void settle_runs(void)
         for (k = 0; k < sizeof buf_a; k++)
             buf_a[k] = buf_b[k] = (uint8_t)k;
         stuffed += a.run == 22u && ((a.low ^ a.high) & 0x8000u) == 0u;
+        bytewise += ((a.low ^ a.high) >> 8) == 0u && a.run < 14u; /* (the asm's byte-at-a-time path) */
         owed += a.pending != 0u && ((a.low ^ a.high) & 0x8000u) == 0u;
         link_settle(&a);
         link_settle_c(&b);
@@ -197,8 +198,9 @@ static void settle_runs(void)
             bad += buf_a[k] != buf_b[k];
     }
     VEC_EQ(bad, 0, "link_settle: fields or bytes unlike link_settle_c()");
-    VEC_EQ(stuffed > 100u && owed > 300u && under > 300u, 1, "link_settle: paths not covered (%u stuffing, %u owed, %u underflow)",
-           stuffed, owed, under);
+    VEC_EQ(stuffed > 100u && owed > 300u && under > 300u && bytewise > 100u, 1,
+           "link_settle: paths not covered (%u stuffing, %u owed, %u underflow, %u a byte at a time)", stuffed, owed, under,
+           bytewise);
 }
 
 int main(void)
