@@ -46,12 +46,15 @@
 extern "C" {
 #endif
 
-/* Compile time: PEPFAP_FBA_LINK_REPACK 1 (default 0) answers a start-code emulation (SPEC.md 7.1,
- * rare: a few frames in 10,000) by moving the frame's coded segment behind its new header instead
- * of coding the frame a second time: such a frame then costs about 1.1 frames' time instead of 2
- * (the worst case of bench/avr/link_cycles.c: 64,939 cycles instead of 91,020 on the 328P), for
- * about 470 bytes more AVR flash (the q1 frame path: 8,314 B instead of 7,840, over the 8,000 B target:
- * hence off by default). The bytes are the same either way. */
+/* Compile time: a start-code emulation (SPEC.md 7.1, rare: a few frames in 10,000) makes a frame
+ * try an alternative group mask. By default the frame is then coded again, but the pass that
+ * found the emulation stops there (it can only lie in the header or where the segment's first
+ * zeros meet it: found within the segment's first bytes), so such a frame costs about 1.25
+ * frames' time (the worst case of bench/avr/link_cycles.c: 57,009 cycles on the 328P, 91,020
+ * when the whole frame was coded twice), for about 94 bytes of AVR flash. PEPFAP_FBA_LINK_REPACK 1
+ * instead moves the frame's coded segment behind its new header (about 1.4 frames' time here,
+ * 65,000 cycles; about 470 bytes more AVR flash: off by default). The bytes are the same either
+ * way. */
 
 /* The per-FAP constants of one fap_quant and range choice (generated, in flash). */
 typedef struct pepfap_fba_link_profile pepfap_fba_link_profile_t;

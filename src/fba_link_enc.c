@@ -26,8 +26,8 @@
  * low-level FAPs only: the start code left out when the stuffing would trip the last frame's
  * window; after a start-code emulation the alternative group masks, then nudges of the first
  * FAP; after false stuffing at the segment's end nudges of the last FAP. For an alternative mask
- * the frame is coded again, or (PEPFAP_FBA_LINK_REPACK 1) repacked as fba_enc.c does: the same
- * bits either way (SPEC.md 7.1).
+ * the frame is coded again, the pass that found the emulation cut short (run_plan()), or
+ * (PEPFAP_FBA_LINK_REPACK 1) repacked as fba_enc.c does: the same bits either way (SPEC.md 7.1).
  * tests/test_fba_link.c compares the bytes with fba_enc.c's; bench/avr/link_cycles.c does on
  * the ATmega328P. */
 #include "fba_internal.h"
@@ -50,7 +50,8 @@
 #endif
 
 /* PEPFAP_FBA_LINK_REPACK (include/pepfap_fba_link.h): 1 repacks a frame after a start-code
- * emulation instead of coding it again */
+ * emulation instead of coding it again; 0 (default) codes it again, but the pass that found the
+ * emulation stops at it (link_pass(), run_plan()): it lies within the segment's first bytes. */
 #ifndef PEPFAP_FBA_LINK_REPACK
 #define PEPFAP_FBA_LINK_REPACK 0
 #endif
@@ -70,6 +71,7 @@ typedef struct {
     uint8_t nudging;     /* nudges tried (next_nudge()); 0: none applies */
     uint8_t nudge_first; /* 1: to the first masked FAP, 0: to the last */
     int8_t nudge;
+    uint8_t probe;       /* 1: the segment stops at a start-code emulation (run_plan()) */
 } link_plan_t;
 
 /* 2^k, k = 0..15: a variable shift is a loop on AVR */
@@ -523,7 +525,8 @@ static void seg_symbol(seg_coder_t *ac, lw_t *w, uint16_t nsh, uint16_t inv, uin
 
 /* The low-level segment: every masked FAP's uniform symbol, the flush (spec 6.3: one more owed
  * bit, then 0 if low < Q1, else 1). Returns the clamped count, or -1 when the plan's nudge is
- * not possible. */
+ * not possible, or LINK_LEFT_EARLY (p->probe) once a start-code emulation was written. */
+#define LINK_LEFT_EARLY (-2)
 static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p, lw_t *w)
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
@@ -545,6 +548,8 @@ static int write_segment(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *
     for (s = 0, j = 0; j < PEPFAP_MASK_BYTES; j++) {
         uint8_t pm = PEPFAP_RD_U8(&pepfap_tab_pep_mask[j]), fm = f->mask[j];
         const int32_t *x = &f->value[8u * j];
+        if (w->emul && p->probe) /* this pass is not the last (run_plan()): no need to finish it */
+            return LINK_LEFT_EARLY;
         for (; pm != 0u; pm = (uint8_t)(pm >> 1), fm = (uint8_t)(fm >> 1), x++) {
             uint16_t sym;
             uint8_t c = 0;
@@ -661,8 +666,11 @@ PEPFAP_NOINLINE static void copy_segment(lw_t *w, const uint8_t *src, uint8_t of
 #define copy_segment(w, src, off, left) ((void)0)
 #endif
 
-/* One pass: the whole frame into w; with src (repack_src()) the last pass's segment, moved. */
-static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, const link_plan_t *p,
+/* One pass: the whole frame into w; with src (repack_src()) the last pass's segment, moved.
+ * p->probe (run_plan()): without nudges a start-code emulation makes the frame try the next
+ * alternative group mask, if there is one (a group after p->alt_group in alt_ok): then the
+ * segment stops at the emulation (the repack needs the whole segment: not with it). */
+static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, link_plan_t *p,
                       lw_t *w, uint8_t *out, size_t cap, pass_t *res, const uint8_t *src)
 {
     uint16_t old = res->pre;
@@ -670,6 +678,8 @@ static void link_pass(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, 
     lw_init(w, out, cap, lk->acc, lk->nacc);
     res->alt_ok = write_preamble(lk, f->mask, p, w);
     res->pre = lw_pos(w);
+    p->probe = (uint8_t)(!PEPFAP_FBA_LINK_REPACK && !p->nudging &&
+                         res->alt_ok >= PEPFAP_RD_U16(&pow2_tab[p->alt_group + 1u])); /* a bit above */
     if (src) { /* res->r and res->window stay */
         copy_segment(w, src, (uint8_t)(old & 7u), (uint16_t)(res->end - old));
     } else {
@@ -708,9 +718,24 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
 {
     unsigned attempt;
     const uint8_t *src = NULL;
+    uint8_t guess = 0; /* 1 + p->alt_group of the first pass left early, 0: none */
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
         link_pass(lk, f, p, w, out, cap, res, src);
         src = NULL;
+        if (res->r == LINK_LEFT_EARLY) {
+            /* a start-code emulation before the segment's end (SPEC.md 7.1: it can only lie in
+             * the preamble or where the segment's first zeros meet it): the next group mask
+             * (link_pass(): there is one), as fba_enc.c does unless the window after the
+             * segment is a hazard. The segment is the same in every such pass, so the next
+             * whole pass tells; if it is one, the plan goes back to that first pass's mask. */
+            if (!guess)
+                guess = (uint8_t)(p->alt_group + 1u);
+            p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
+            continue;
+        }
+        if (guess && res->window == 0xFFu) /* false stuffing after the segment: below */
+            p->alt_group = (uint8_t)(guess - 1u);
+        guess = 0;
         if (res->r < 0) { /* the nudge is not possible: the next one */
             if (!next_nudge(p))
                 break;
@@ -768,7 +793,7 @@ pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_fra
 {
     lw_t w;
     pass_t res;
-    link_plan_t p = {0, 0, 0, 0, 0};
+    link_plan_t p = {0, 0, 0, 0, 0, 0};
     int r;
     if (!link || !frame || !len)
         return PEPFAP_ERR_NULL;
@@ -822,7 +847,7 @@ pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t c
      * intra frame.) A window is open only after a frame: the object start code is out. */
     if (!integrity && stuffing_trips(link->watch, link->nacc)) {
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
-        const link_plan_t p = {0, 0, 0, 0, 0};
+        const link_plan_t p = {0, 0, 0, 0, 0, 0};
         (void)write_preamble(link, none, &p, &w);
         lw_raw(&w, 1u, 2); /* the flush of an empty segment: 0, then the owed 1 (no stuffing: 2 bits) */
     } else if (!(link->state & LS_STARTED)) {
