@@ -1,0 +1,360 @@
+/* SPDX-License-Identifier: Zlib */
+/* The link encoder's retries (src/fba_link_enc.c run_plan(), SPEC.md 4.7, 7.1) on frames built to
+ * need them, byte for byte against the general encoder (fba_enc.c, the reference the link must
+ * equal) and decoded back:
+ *   - start-code emulations answered by an alternative group mask: FAP frames whose first coded
+ *     values lie at the top of their range (the arithmetic coder's output then starts with a run
+ *     of zeros) after a header ending in raw zeros, with masks, configurations and the carried
+ *     partial byte (no start codes) varied so that the boundary between the header and the
+ *     segment falls at every bit alignment; the frames of bench/seq_slowfap.c's ramp;
+ *   - the nudges: frames found by a search (with the general encoder alone) that need one.
+ * Which retry a frame took is read from the general encoder's output and events, not from the
+ * link: the header is parsed (an alternative mask is a type-1 group mask of all 0s or 1s), the
+ * first pass's bits are rebuilt from it (the same header without that alternative, then the same
+ * segment bits) and the start-code emulation that pass wrote is located: in the header, or where
+ * the segment's first zeros meet the header's last ones (never inside the segment: at most 22
+ * coded zeros in a row; that is why the link can stop a pass at it, run_plan()).
+ * Every frame also goes through a second link into a buffer of exactly its size, and a sizing
+ * call (out NULL). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "dec_loop.h"
+#include "pepfap.h"
+#include "pepfap_fba_link.h"
+#include "../src/fba_internal.h"
+#include "../src/pepfap_tables.h"
+
+static uint32_t rng = 3u;
+static uint32_t next_rand(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 17;
+    rng ^= rng << 5;
+    return rng;
+}
+
+typedef struct {
+    unsigned frames, alt, nudged, in_header, across, elsewhere, align[8];
+} tally_t;
+
+static unsigned bit_at(const uint8_t *b, size_t pos)
+{
+    return (b[pos >> 3] >> (7u - (pos & 7u))) & 1u;
+}
+
+/* The intra header from bit pos (is_intra on, SPEC.md 4, spec 5.2): where the segment starts
+ * (no range tables in the configurations here: checked), and the group written in its
+ * alternative form (0: none) with where its mask bits start. */
+static size_t parse_header(const uint8_t *b, size_t pos, unsigned *alt, size_t *alt_at)
+{
+    unsigned g, k, ones;
+    *alt = 0;
+    assert_int_equal(bit_at(b, pos), 1u); /* is_intra */
+    pos += 3;
+    pos += bit_at(b, pos) ? 14u : 1u;
+    pos += 7;
+    for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
+        unsigned len = fba_group_first(g) - fba_group_first(g - 1u);
+        unsigned type = bit_at(b, pos + 1) << 1 | bit_at(b, pos + 2);
+        pos += 3;
+        if (type != 1u)
+            continue;
+        for (k = 0, ones = 0; k < len; k++)
+            ones += bit_at(b, pos + k);
+        if (ones == 0u || ones == len) {
+            assert_int_equal(*alt, 0u); /* one at a time */
+            *alt = g;
+            *alt_at = pos;
+        }
+        pos += len;
+    }
+    for (k = 0; k < 6u; k++) /* gender, coding_type, the four range-table flags: all 0 here */
+        assert_int_equal(bit_at(b, pos + k), 0u);
+    return pos + 6u;
+}
+
+/* The first pass of a frame whose final form has group alt's mask (len bits at alt_at) in its
+ * alternative form: the same bits without that mask, its fap_mask_type 0 or 3 again. Locates the
+ * byte-aligned 00 00 01 of that pass between the header's start h and a little past the
+ * segment's start (bits of the frame from a[0]'s MSB; the real start codes lie before h). */
+static void locate_emulation(const uint8_t *a, size_t la, size_t h, size_t seg, unsigned alt, size_t alt_at,
+                             tally_t *t)
+{
+    static uint8_t bits[8u * PEPFAP_FBA_FRAME_BYTES_MAX];
+    unsigned len = fba_group_first(alt) - fba_group_first(alt - 1u), type = bit_at(a, alt_at) ? 3u : 0u, z = 0;
+    size_t n = 0, k, seg0 = seg - len;
+    int found = 0;
+    for (k = 0; k < 8u * la; k++) {
+        if (k >= alt_at && k < alt_at + len)
+            continue;
+        bits[n++] = (uint8_t)bit_at(a, k);
+    }
+    bits[alt_at - 2u] = (uint8_t)(type >> 1); /* fap_mask_type of the group, before its mask */
+    bits[alt_at - 1u] = (uint8_t)(type & 1u);
+    for (k = h & ~(size_t)7u; k + 8u <= n; k += 8u) { /* to the frame's end (any integrity field too) */
+        unsigned byte = 0, j;
+        for (j = 0; j < 8u; j++)
+            byte = byte << 1 | bits[k + j];
+        if (byte == 1u && z >= 2u) {
+            if (k + 8u <= seg0) {
+                t->in_header++;
+            } else if (k + 8u <= seg0 + 23u) { /* the 1 is the segment's first (at most 22 zeros before) */
+                t->across++;
+            } else {
+                t->elsewhere++;
+                continue;
+            }
+            found = 1;
+            t->align[seg0 & 7u]++;
+        }
+        z = byte == 0u ? z + 1u : 0u;
+    }
+    assert_true(found);
+}
+
+static uint8_t stream[1u << 20];
+static size_t stream_len;
+static pepfap_fap_frame_t inputs[4096];
+static uint8_t nudged_frame[4096];
+
+/* One frame through both encoders (and a second link into a buffer of exactly the frame's size) */
+static void one_frame(pepfap_fba_link_t *lk, pepfap_fba_link_t *lk2, pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f,
+                      tally_t *t)
+{
+    uint8_t a[PEPFAP_FBA_FRAME_BYTES_MAX], b[PEPFAP_FBA_FRAME_BYTES_MAX], c[PEPFAP_FBA_FRAME_BYTES_MAX];
+    size_t la, lb, lc, ls, h = lk->nacc + (t->frames ? 0u : 32u), seg, alt_at = 0; /* (the object start code) */
+    unsigned alt;
+    pepfap_err_t ra, rb;
+    assert_true(pepfap_fba_link_frame(lk, f, NULL, 0, &ls) >= 0);
+    ra = pepfap_fba_link_frame(lk, f, a, sizeof a, &la);
+    rb = pepfap_fba_enc_frame(enc, f, b, sizeof b, &lb);
+    assert_int_equal(ra, rb);
+    assert_true(ra >= 0);
+    assert_int_equal(ls, la);
+    assert_int_equal(la, lb);
+    assert_memory_equal(a, b, la);
+    assert_true(pepfap_fba_link_frame(lk2, f, c, la, &lc) >= 0);
+    assert_int_equal(lc, la);
+    assert_memory_equal(c, a, la);
+    if ((lk->cfg.flags & PEPFAP_FBA_START_CODES) && !(enc->last_events & PEPFAP_FBA_EV_SC_OMITTED)) {
+        size_t at = 0;
+        while (at + 4u <= la && !(a[at] == 0 && a[at + 1] == 0 && a[at + 2] == 1 && a[at + 3] == 0xBB))
+            at++;
+        assert_true(at + 4u <= la);
+        h = (at + 4u) * 8u;
+    }
+    seg = parse_header(a, h, &alt, &alt_at);
+    if (alt) {
+        t->alt++;
+        locate_emulation(a, la, h, seg, alt, alt_at, t);
+    }
+    if (t->frames < sizeof nudged_frame) {
+        inputs[t->frames] = *f;
+        nudged_frame[t->frames] = (enc->last_events & PEPFAP_FBA_EV_NUDGED) != 0u;
+    }
+    t->nudged += (enc->last_events & PEPFAP_FBA_EV_NUDGED) != 0u;
+    t->frames++;
+    assert_true(stream_len + la <= sizeof stream);
+    memcpy(stream + stream_len, a, la);
+    stream_len += la;
+}
+
+/* The stream decoded back: every frame, each value its quantised input (the inputs lie in their
+ * ranges); a nudged frame: all but one value so, that one a step or two off. */
+static void decode_back(const pepfap_fba_link_config_t *lc, const tally_t *t)
+{
+    static uint8_t buf[1024];
+    static uint16_t models[64];
+    dec_loop_t dl;
+    pepfap_fba_dec_info_t info;
+    pepfap_fap_frame_t got;
+    unsigned k = 0, q = PEPFAP_RD_U8(&lc->profile->fap_quant);
+    int r, ends = 0;
+    dec_loop_init(&dl, buf, sizeof buf, models, sizeof models / sizeof models[0],
+                  (uint8_t)(lc->flags & PEPFAP_FBA_INTEGRITY ? PEPFAP_FBADEC_INTEGRITY : 0u), stream, stream_len);
+    while (ends < 2 && (r = dec_loop_next(&dl, &got, &info)) != PEPFAP_NEED_INPUT) {
+        if (r == PEPFAP_END) {
+            ends += dl.finished;
+            continue;
+        }
+        if (r != PEPFAP_FRAME)
+            fail_msg("frame %u dropped (%d)", k, r);
+        assert_true(k < t->frames);
+        if (!nudged_frame[k]) {
+            dec_loop_check_values(&got, &inputs[k], q, 1, k);
+        } else {
+            unsigned n, off = 0;
+            for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+                pepfap_fap_info_t fi;
+                int32_t step, v;
+                if (!pepfap_fap_is_set(&inputs[k], n))
+                    continue;
+                assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
+                step = (int32_t)fi.qp * (int32_t)q;
+                v = dec_loop_quant(inputs[k].value[n - 1], step) * step;
+                if (got.value[n - 1] != v) {
+                    off++;
+                    assert_true(labs((long)(got.value[n - 1] - v)) <= 2L * step);
+                }
+            }
+            assert_int_equal(off, 1u);
+        }
+        k++;
+    }
+    assert_int_equal(k, t->frames);
+}
+
+static void run_stream(const pepfap_fba_link_config_t *lc, void (*make)(unsigned, pepfap_fap_frame_t *), unsigned n,
+                       tally_t *t)
+{
+    pepfap_fba_link_t lk, lk2;
+    pepfap_fba_enc_t enc;
+    pepfap_fba_config_t ec;
+    pepfap_fba_ranges_t ranges;
+    pepfap_fap_frame_t f;
+    uint8_t a[PEPFAP_FBA_FRAME_BYTES_MAX], b[PEPFAP_FBA_FRAME_BYTES_MAX];
+    size_t la, lb;
+    unsigned k;
+    assert_int_equal(pepfap_fba_link_enc_config(lc, &ec, &ranges), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_link_init(&lk, lc), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_link_init(&lk2, lc), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_enc_init(&enc, &ec, NULL, 0), PEPFAP_OK);
+    memset(t, 0, sizeof *t);
+    stream_len = 0;
+    for (k = 0; k < n; k++) {
+        make(k, &f);
+        one_frame(&lk, &lk2, &enc, &f, t);
+    }
+    assert_int_equal(pepfap_fba_link_end(&lk, a, sizeof a, &la), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_enc_end(&enc, b, sizeof b, &lb), PEPFAP_OK);
+    assert_int_equal(la, lb);
+    assert_memory_equal(a, b, la);
+    memcpy(stream + stream_len, a, la);
+    stream_len += la;
+    decode_back(lc, t);
+}
+
+/* pep_to_fap()'s mask, values 0 */
+static void base_frame(pepfap_fap_frame_t *f)
+{
+    pepfap_pep_frame_t zero;
+    memset(&zero, 0, sizeof zero);
+    assert_true(pep_to_fap(&zero, PEPFAP_DEFAULT_OPTIONS, f) >= 0);
+}
+
+static void limits(unsigned n, int32_t *lo, int32_t *hi, int32_t *qp)
+{
+    pepfap_fap_info_t fi;
+    assert_int_equal(pepfap_fap_limits(n, lo, hi), PEPFAP_OK);
+    assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
+    *qp = (int32_t)fi.qp;
+}
+
+/* bench/seq_slowfap.c's ramp (its frame 19 is the bench's only retry): frame k of a ramp of 25 */
+static void make_ramp(unsigned k, pepfap_fap_frame_t *f)
+{
+    unsigned n;
+    base_frame(f);
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        int32_t lo, hi, qp;
+        if (!pepfap_fap_is_set(f, n))
+            continue;
+        limits(n, &lo, &hi, &qp);
+        f->value[n - 1] = lo + (int32_t)(k % 25u) * 60 * qp;
+        if (f->value[n - 1] > hi)
+            f->value[n - 1] = hi;
+    }
+}
+
+/* The first masked FAPs at (or a level or two under) the top of their range, the others at
+ * random in it; FAPs dropped from the mask at random (the header's length and its last groups'
+ * types vary, so does the boundary's alignment); half the frames in symmetric mode. */
+static unsigned cur_q = 1; /* the fap_quant of the stream */
+static void make_top_first(unsigned k, pepfap_fap_frame_t *f)
+{
+    unsigned n, top = 1u + next_rand() % 4u, drop = next_rand() % 4u;
+    (void)k;
+    base_frame(f);
+    for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
+        int32_t lo, hi, qp;
+        if (!pepfap_fap_is_set(f, n))
+            continue;
+        if (drop && next_rand() % 16u < drop && top == 0u) {
+            f->mask[(n - 1u) >> 3] = (uint8_t)(f->mask[(n - 1u) >> 3] & ~(1u << ((n - 1u) & 7u)));
+            continue;
+        }
+        limits(n, &lo, &hi, &qp);
+        qp *= (int32_t)cur_q; /* the step: levels lo / step .. hi / step (rounded in), nothing clamped */
+        lo = (lo + qp - 1) / qp;
+        hi /= qp;
+        if (top) {
+            top--;
+            f->value[n - 1] = (hi - (int32_t)(next_rand() % 3u)) * qp;
+        } else {
+            f->value[n - 1] = (lo + (int32_t)(next_rand() % (uint32_t)(hi - lo + 1))) * qp;
+        }
+    }
+    if (next_rand() & 1u)
+        (void)pepfap_fap_lr_drop_right(f);
+}
+
+static const pepfap_fba_link_config_t configs[] = {
+    {&pepfap_fba_link_q1, 25, PEPFAP_FBA_START_CODES, 0},
+    {&pepfap_fba_link_q1, 25, PEPFAP_FBA_START_CODES | PEPFAP_FBA_INTEGRITY, 0},
+    {&pepfap_fba_link_q1, 25, 0, 0},
+    {&pepfap_fba_link_q2, 25, 0, 0},
+    {&pepfap_fba_link_q8, 25, PEPFAP_FBA_START_CODES, 0},
+};
+
+static void ramp_takes_an_alternative_mask(void **state)
+{
+    tally_t t;
+    (void)state;
+    run_stream(&configs[0], make_ramp, 100, &t);
+    print_message("ramp: %u frames, %u alternative masks (across the boundary %u, in the header %u)\n", t.frames,
+                  t.alt, t.across, t.in_header);
+    assert_int_equal(t.alt, 4u); /* frames 19, 44, 69, 94: the bench's */
+    assert_int_equal(t.across, 4u);
+    assert_int_equal(t.nudged, 0u);
+}
+
+static void alternative_masks_at_every_alignment(void **state)
+{
+    tally_t t, all;
+    unsigned c, k;
+    (void)state;
+    memset(&all, 0, sizeof all);
+    for (c = 0; c < sizeof configs / sizeof configs[0]; c++) {
+        cur_q = PEPFAP_RD_U8(&configs[c].profile->fap_quant);
+        run_stream(&configs[c], make_top_first, 4000, &t);
+        print_message("config %u: %u frames, %u alternative masks (across %u, header %u, other %u), %u nudged\n",
+                      c, t.frames, t.alt, t.across, t.in_header, t.elsewhere, t.nudged);
+        all.alt += t.alt;
+        all.across += t.across;
+        all.in_header += t.in_header;
+        all.elsewhere += t.elsewhere;
+        for (k = 0; k < 8u; k++)
+            all.align[k] += t.align[k];
+    }
+    for (k = 0; k < 8u; k++) {
+        print_message("  segment starting at bit %u of a byte: %u\n", k, all.align[k]);
+        assert_true(all.align[k] > 0u);
+    }
+    assert_true(all.across > 0u);
+    assert_int_equal(all.elsewhere, 0u); /* never where only coded bits are */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(ramp_takes_an_alternative_mask),
+        cmocka_unit_test(alternative_masks_at_every_alignment),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
