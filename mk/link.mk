@@ -10,15 +10,15 @@ AVR_VEC_BINS += $(BUILD)/cross/avr-sim/vec_link.elf
 test-avr: $(BUILD)/cross/avr-sim/vec_link.elf
 
 # The link encoder built with PEPFAP_FBA_LINK_REPACK=1 (a start-code emulation repacked, not coded
-# again): tests/test_fba_link.c against it (the object given first, so the library's is not
-# linked), with the sanitizers.
+# again): tests/test_fba_link.c and tests/test_fba_link_emul.c (the retries) against it (the
+# object given first, so the library's is not linked), with the sanitizers.
 LINK_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-$(BUILD)/link/test_fba_link_repack: tests/test_fba_link.c src/fba_link_enc.c $(LIB) $(wildcard include/*.h) $(wildcard src/*.h)
+LINK_REPACK_BINS := $(BUILD)/link/test_fba_link_repack $(BUILD)/link/test_fba_link_emul_repack
+$(LINK_REPACK_BINS): $(BUILD)/link/%_repack: tests/%.c src/fba_link_enc.c $(LIB) $(wildcard include/*.h) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Wno-conversion -O1 -g $(LINK_SAN) -DPEPFAP_FBA_LINK_REPACK=1 -Itests -o $@ \
-	  tests/test_fba_link.c src/fba_link_enc.c $(LIB) $(TEST_LIBS)
+	  $< src/fba_link_enc.c $(LIB) $(TEST_LIBS)
 .PHONY: test-link-repack
-test-link-repack: $(BUILD)/link/test_fba_link_repack
-	@echo "== $< (PEPFAP_FBA_LINK_REPACK=1, ASan + UBSan)"
-	@./$<
+test-link-repack: $(LINK_REPACK_BINS)
+	@for t in $^; do echo "== $$t (PEPFAP_FBA_LINK_REPACK=1, ASan + UBSan)"; ./$$t || exit 1; done
 TEST_TARGETS += test-link-repack

@@ -166,7 +166,7 @@ static void one_frame(pepfap_fba_link_t *lk, pepfap_fba_link_t *lk2, pepfap_fba_
 }
 
 /* The stream decoded back: every frame, each value its quantised input (the inputs lie in their
- * ranges); a nudged frame: all but one value so, that one a step or two off. */
+ * ranges); a nudged frame: all but its last value so, that one a step or two off. */
 static void decode_back(const pepfap_fba_link_config_t *lc, const tally_t *t)
 {
     static uint8_t buf[1024];
@@ -189,7 +189,7 @@ static void decode_back(const pepfap_fba_link_config_t *lc, const tally_t *t)
         if (!nudged_frame[k]) {
             dec_loop_check_values(&got, &inputs[k], q, 1, k);
         } else {
-            unsigned n, off = 0;
+            unsigned n, off = 0, which = 0, last = 0;
             for (n = 3; n <= PEPFAP_NUM_FAPS; n++) {
                 pepfap_fap_info_t fi;
                 int32_t step, v;
@@ -198,12 +198,15 @@ static void decode_back(const pepfap_fba_link_config_t *lc, const tally_t *t)
                 assert_int_equal(pepfap_fap_info(n, &fi), PEPFAP_OK);
                 step = (int32_t)fi.qp * (int32_t)q;
                 v = dec_loop_quant(inputs[k].value[n - 1], step) * step;
+                last = n;
                 if (got.value[n - 1] != v) {
                     off++;
+                    which = n;
                     assert_true(labs((long)(got.value[n - 1] - v)) <= 2L * step);
                 }
             }
             assert_int_equal(off, 1u);
+            assert_int_equal(which, last); /* false stuffing: the last FAP (none of the first here) */
         }
         k++;
     }
@@ -350,11 +353,52 @@ static void alternative_masks_at_every_alignment(void **state)
     assert_int_equal(all.elsewhere, 0u); /* never where only coded bits are */
 }
 
+/* Frames that end their segment in false stuffing (a run of 22 coded zeros, SPEC.md 7): the
+ * last FAP moves by a step. Found by a search with the general encoder alone (12 million
+ * random frames of 3..5 FAPs near the middle of their range, fap_quant 1: these 4); each is
+ * nudged whatever comes before it (the segment's end does not depend on the header). Every
+ * FAP number, value; 0 ends a frame. */
+static const int16_t stuffing_frames[4][11] = {
+    {11, -4, 31, -26, 38, 12, 53, 0, 56, -30, 0},
+    {9, -10, 22, 15, 56, 0, 60, -30, 0},
+    {7, -4, 10, 40, 12, 0, 19, -20, 0},
+    {32, -40, 33, -40, 35, 14, 59, 0, 60, -30, 0}};
+
+/* Frame k: a found frame every other frame, between them ramp frames (the carried partial byte
+ * and the last frame's window differ each time). */
+static void make_stuffing(unsigned k, pepfap_fap_frame_t *f)
+{
+    const int16_t *v = stuffing_frames[(k / 2u) % 4u];
+    if (k & 1u) {
+        make_ramp(k * 7u, f);
+        return;
+    }
+    memset(f, 0, sizeof *f);
+    for (; *v != 0; v += 2) {
+        unsigned n = (unsigned)v[0];
+        f->mask[(n - 1u) >> 3] = (uint8_t)(f->mask[(n - 1u) >> 3] | 1u << ((n - 1u) & 7u));
+        f->value[n - 1u] = v[1];
+    }
+}
+
+static void nudges_against_false_stuffing(void **state)
+{
+    tally_t t;
+    unsigned c;
+    (void)state;
+    for (c = 0; c < 3u; c++) { /* q1: start codes, start codes + integrity, none */
+        run_stream(&configs[c], make_stuffing, 64, &t);
+        print_message("config %u: %u frames, %u nudged, %u alternative masks\n", c, t.frames, t.nudged, t.alt);
+        assert_int_equal(t.nudged, 32u);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(ramp_takes_an_alternative_mask),
         cmocka_unit_test(alternative_masks_at_every_alignment),
+        cmocka_unit_test(nudges_against_false_stuffing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
