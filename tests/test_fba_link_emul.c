@@ -7,7 +7,12 @@
  *     of zeros) after a header ending in raw zeros, with masks, configurations and the carried
  *     partial byte (no start codes) varied so that the boundary between the header and the
  *     segment falls at every bit alignment; the frames of bench/seq_slowfap.c's ramp;
- *   - the nudges: frames found by a search (with the general encoder alone) that need one.
+ *   - the nudge against false stuffing after the segment: frames found by a search (with the
+ *     general encoder alone) that need one;
+ *   - both at once (an emulation and false stuffing): the link, which stops its first pass at
+ *     the emulation, must go back from the group mask it tried to the general encoder's answer
+ *     (here PEPFAP_ERR_VALUE: no attempt works). No frame of the bench or of test_fba_link.c
+ *     is nudged after an emulation (every group mask left to try fails first): not built here.
  * Which retry a frame took is read from the general encoder's output and events, not from the
  * link: the header is parsed (an alternative mask is a type-1 group mask of all 0s or 1s), the
  * first pass's bits are rebuilt from it (the same header without that alternative, then the same
@@ -40,7 +45,7 @@ static uint32_t next_rand(void)
 }
 
 typedef struct {
-    unsigned frames, alt, nudged, in_header, across, elsewhere, align[8];
+    unsigned frames, alt, nudged, in_header, across, elsewhere, align[8], failed;
 } tally_t;
 
 static unsigned bit_at(const uint8_t *b, size_t pos)
@@ -131,11 +136,17 @@ static void one_frame(pepfap_fba_link_t *lk, pepfap_fba_link_t *lk2, pepfap_fba_
     size_t la, lb, lc, ls, h = lk->nacc + (t->frames ? 0u : 32u), seg, alt_at = 0; /* (the object start code) */
     unsigned alt;
     pepfap_err_t ra, rb;
-    assert_true(pepfap_fba_link_frame(lk, f, NULL, 0, &ls) >= 0);
+    pepfap_err_t rs = pepfap_fba_link_frame(lk, f, NULL, 0, &ls);
     ra = pepfap_fba_link_frame(lk, f, a, sizeof a, &la);
     rb = pepfap_fba_enc_frame(enc, f, b, sizeof b, &lb);
     assert_int_equal(ra, rb);
-    assert_true(ra >= 0);
+    assert_int_equal(rs, ra);
+    if (ra < 0) { /* no attempt works (SPEC.md 7.1): both say so, and both keep their state */
+        assert_int_equal(ra, PEPFAP_ERR_VALUE);
+        assert_int_equal(pepfap_fba_link_frame(lk2, f, c, sizeof c, &lc), ra);
+        t->failed++;
+        return;
+    }
     assert_int_equal(ls, la);
     assert_int_equal(la, lb);
     assert_memory_equal(a, b, la);
@@ -213,34 +224,53 @@ static void decode_back(const pepfap_fba_link_config_t *lc, const tally_t *t)
     assert_int_equal(k, t->frames);
 }
 
-static void run_stream(const pepfap_fba_link_config_t *lc, void (*make)(unsigned, pepfap_fap_frame_t *), unsigned n,
-                       tally_t *t)
-{
+/* Both encoders (and the second link) at the start of a stream */
+typedef struct {
     pepfap_fba_link_t lk, lk2;
     pepfap_fba_enc_t enc;
+    tally_t t;
+} encoders_t;
+
+static void stream_begin(const pepfap_fba_link_config_t *lc, encoders_t *e)
+{
     pepfap_fba_config_t ec;
     pepfap_fba_ranges_t ranges;
-    pepfap_fap_frame_t f;
+    assert_int_equal(pepfap_fba_link_enc_config(lc, &ec, &ranges), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_link_init(&e->lk, lc), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_link_init(&e->lk2, lc), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_enc_init(&e->enc, &ec, NULL, 0), PEPFAP_OK);
+    memset(&e->t, 0, sizeof e->t);
+    stream_len = 0;
+}
+
+/* The end of the stream, equal from both, then the whole stream decoded */
+static void stream_end(const pepfap_fba_link_config_t *lc, encoders_t *e)
+{
     uint8_t a[PEPFAP_FBA_FRAME_BYTES_MAX], b[PEPFAP_FBA_FRAME_BYTES_MAX];
     size_t la, lb;
-    unsigned k;
-    assert_int_equal(pepfap_fba_link_enc_config(lc, &ec, &ranges), PEPFAP_OK);
-    assert_int_equal(pepfap_fba_link_init(&lk, lc), PEPFAP_OK);
-    assert_int_equal(pepfap_fba_link_init(&lk2, lc), PEPFAP_OK);
-    assert_int_equal(pepfap_fba_enc_init(&enc, &ec, NULL, 0), PEPFAP_OK);
-    memset(t, 0, sizeof *t);
-    stream_len = 0;
-    for (k = 0; k < n; k++) {
-        make(k, &f);
-        one_frame(&lk, &lk2, &enc, &f, t);
-    }
-    assert_int_equal(pepfap_fba_link_end(&lk, a, sizeof a, &la), PEPFAP_OK);
-    assert_int_equal(pepfap_fba_enc_end(&enc, b, sizeof b, &lb), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_link_end(&e->lk, a, sizeof a, &la), PEPFAP_OK);
+    assert_int_equal(pepfap_fba_enc_end(&e->enc, b, sizeof b, &lb), PEPFAP_OK);
     assert_int_equal(la, lb);
     assert_memory_equal(a, b, la);
     memcpy(stream + stream_len, a, la);
     stream_len += la;
-    decode_back(lc, t);
+    decode_back(lc, &e->t);
+}
+
+static encoders_t encs;
+
+static void run_stream(const pepfap_fba_link_config_t *lc, void (*make)(unsigned, pepfap_fap_frame_t *), unsigned n,
+                       tally_t *t)
+{
+    pepfap_fap_frame_t f;
+    unsigned k;
+    stream_begin(lc, &encs);
+    for (k = 0; k < n; k++) {
+        make(k, &f);
+        one_frame(&encs.lk, &encs.lk2, &encs.enc, &f, &encs.t);
+    }
+    stream_end(lc, &encs);
+    *t = encs.t;
 }
 
 /* pep_to_fap()'s mask, values 0 */
@@ -393,12 +423,64 @@ static void nudges_against_false_stuffing(void **state)
     }
 }
 
+/* A start-code emulation where the segment's first zeros meet the header AND false stuffing at
+ * the segment's end (found by a search over such frames, fap_quant 1, no start codes): fba_enc.c
+ * answers the false stuffing (the last FAP nudged), never trying a group mask, and as every
+ * nudge of the last FAP keeps the segment's first bits, and so the emulation, it gives up
+ * (PEPFAP_ERR_VALUE: such a frame cannot be sent). The link, which stops the first pass at the
+ * emulation, tries a group mask, finds the hazard in that whole pass and must go back
+ * (run_plan()), to the same answer. The emulation needs the frame to start at the given bit of
+ * a byte (the partial byte the last frame left); the hazard does not: at any other bit the
+ * frame is nudged. */
+static const int16_t rollback_frames[4][14] = {
+    {1, 3, 4319, 4, 1199, 5, 3720, 10, 2, 12, 0, 19, -20, 0},
+    {5, 3, 4320, 4, 1198, 38, -21, 53, 0, 56, -25, 0},
+    {7, 3, 4318, 4, 1200, 5, 3718, 22, 4, 56, 0, 60, -30, 0},
+    {2, 3, 4320, 4, 1198, 5, 3718, 10, 110, 12, 0, 19, -20, 0}};
+
+static void emulation_and_false_stuffing(void **state)
+{
+    pepfap_fap_frame_t f;
+    unsigned k, r, hit = 0;
+    (void)state;
+    stream_begin(&configs[2], &encs);
+    for (k = 0; k < 4u * 8u; k++) { /* each frame after each partial byte length */
+        const int16_t *v = rollback_frames[k / 8u] + 1;
+        for (r = 0; r < 64u && encs.lk.nacc != k % 8u; r++) { /* a filler frame to reach it */
+            unsigned m = r % 12u, s;
+            make_ramp(r * 5u + k, &f);
+            for (s = 1u + m; s < PEPFAP_TAB_LINK_FAPS; s++) { /* the first m + 1 FAPs of it */
+                unsigned n = pepfap_tab_link_index[s];
+                f.mask[n >> 3] = (uint8_t)(f.mask[n >> 3] & ~(1u << (n & 7u)));
+            }
+            one_frame(&encs.lk, &encs.lk2, &encs.enc, &f, &encs.t);
+        }
+        assert_int_equal(encs.lk.nacc, k % 8u);
+        memset(&f, 0, sizeof f);
+        for (; *v != 0; v += 2) {
+            unsigned n = (unsigned)v[0];
+            f.mask[(n - 1u) >> 3] = (uint8_t)(f.mask[(n - 1u) >> 3] | 1u << ((n - 1u) & 7u));
+            f.value[n - 1u] = v[1];
+        }
+        r = encs.t.nudged + encs.t.failed;
+        hit = encs.t.failed;
+        one_frame(&encs.lk, &encs.lk2, &encs.enc, &f, &encs.t);
+        assert_int_equal(encs.t.nudged + encs.t.failed, r + 1u);
+        assert_int_equal(encs.t.failed - hit, k % 8u == (unsigned)rollback_frames[k / 8u][0]);
+    }
+    stream_end(&configs[2], &encs);
+    print_message("%u frames, %u nudged, %u alternative masks, %u not codable\n", encs.t.frames, encs.t.nudged,
+                  encs.t.alt, encs.t.failed);
+    assert_int_equal(encs.t.failed, 4u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(ramp_takes_an_alternative_mask),
         cmocka_unit_test(alternative_masks_at_every_alignment),
         cmocka_unit_test(nudges_against_false_stuffing),
+        cmocka_unit_test(emulation_and_false_stuffing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
