@@ -157,7 +157,7 @@ static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
     uint8_t b0 = (uint8_t)(v >> 8), b1 = (uint8_t)v, b2 = 0, total = (uint8_t)(w->nacc + m);
     if (w->nacc != 0u) {
         uint8_t f = (uint8_t)PEPFAP_RD_U16(&pow2_tab[8u - w->nacc]);
-        uint16_t ph = (uint16_t)(b0 * f), pl = (uint16_t)(b1 * f);
+        uint16_t ph = (uint16_t)((unsigned)b0 * f), pl = (uint16_t)((unsigned)b1 * f); /* (unsigned: no int overflow on AVR) */
         b0 = (uint8_t)((uint8_t)(w->acc * f) | (uint8_t)(ph >> 8));
         b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
         b2 = (uint8_t)pl;
@@ -376,24 +376,21 @@ static uint16_t fap_level(const pepfap_link_fap_t *t, uint16_t nsh, int32_t x, i
 /* ---- the low-level segment ----------------------------------------------------------------- */
 /* floor(length * c / d) (c < d, d normalised, inv as fba_div_preinv()'s) for length 1 .. 2^16,
  * 0 standing for 2^16 (low 0, high 0xFFFF: the first symbol, rare after). On AVR
- * fba_scale_preinv() (fba_internal.h: one inline-asm block of 11 MULs) and, for 2^16, the
- * division of c << 16 out of line; elsewhere the product and the inline division. */
+ * fba_scale_preinv() (fba_internal.h: one inline-asm block of 11 MULs); for 2^16 that of 0xFFFF,
+ * q0, and one more if its remainder r0 = 0xFFFF * c - q0 * d (< d: exact mod 2^16) and c reach d
+ * (2^16 * c = q0 * d + r0 + c, r0 + c < 2 * d): no second copy of the division. Elsewhere the
+ * product and the inline division. */
+FBA_ALWAYS_INLINE uint16_t seg_scale(uint16_t length, uint16_t c, uint16_t d, uint16_t inv)
+{
 #if defined(__AVR__) && !defined(PEPFAP_NO_AVR_ASM)
-PEPFAP_NOINLINE static uint16_t seg_scale_full(uint16_t c, uint16_t d, uint16_t inv)
-{
-    return LINK_DIV((uint32_t)c << 16, d, inv);
-}
-
-FBA_ALWAYS_INLINE uint16_t seg_scale(uint16_t length, uint16_t c, uint16_t d, uint16_t inv)
-{
-    return length == 0u ? seg_scale_full(c, d, inv) : fba_scale_preinv(length, c, d, inv);
-}
+    uint16_t q = fba_scale_preinv(length == 0u ? 0xFFFFu : length, c, d, inv);
+    if (length == 0u && (uint16_t)(0u - c - (uint16_t)(q * d)) >= (uint16_t)(d - c))
+        q++;
+    return q;
 #else
-FBA_ALWAYS_INLINE uint16_t seg_scale(uint16_t length, uint16_t c, uint16_t d, uint16_t inv)
-{
     return LINK_DIV(length == 0u ? (uint32_t)c << 16 : LINK_MUL16(length, c), d, inv);
-}
 #endif
+}
 
 /* Symbol s of the uniform model of n symbols (nsh = n | shift << 12, inv: fba_uniform_prepare()):
  * the interval update as fba_arith_enc_uniform() does it (d = n << shift, c << shift < d, so the
