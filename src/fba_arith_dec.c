@@ -41,6 +41,32 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
     return PEPFAP_OK;
 }
 
+#if PEPFAP_DEC_ASM
+/* One restoring division step in AVR assembly for div_steps() and div8_steps() (the same step on
+ * a 32- or a 24-bit register chain): SHIFT shifts the chain (dividend bits : remainder r) left by
+ * one, leaving the remainder's 17th bit in the carry; then "if (carry || r >= d) { r -= d; q |= 1; }"
+ * (q's bit 0 is 0 after the shift: inc sets it). Labels 3 and 4 are its own (forward). */
+#define DIV_STEP_ASM(SHIFT, Q)                                                                     \
+    SHIFT "    brcs 3f\n\t"                                                                        \
+          "    cp   %A[r], %A[d]\n\t"                                                              \
+          "    cpc  %B[r], %B[d]\n\t"                                                              \
+          "    brcs 4f\n\t"                                                                        \
+          "3:  sub  %A[r], %A[d]\n\t"                                                              \
+          "    sbc  %B[r], %B[d]\n\t"                                                              \
+          "    inc  " Q "\n\t"                                                                     \
+          "4:\n\t"
+/* n >= 1 steps, two per turn of the loop (issue 11: the loop's own 3 cycles a step were about
+ * 20 % of the receiver's joy frames, three divisions per symbol): an odd n enters at the second
+ * step of the turn with n + 1. n is an upper register (subi). */
+#define DIV_LOOP_ASM(SHIFT, Q)                                                                     \
+    "    sbrs %[n], 0\n\t"                                                                         \
+    "    rjmp 1f\n\t"                                                                              \
+    "    subi %[n], 0xFF\n\t"                                                                      \
+    "    rjmp 2f\n\t"                                                                              \
+    "1:\n\t" DIV_STEP_ASM(SHIFT, Q) "2:\n\t" DIV_STEP_ASM(SHIFT, Q) "    subi %[n], 2\n\t"          \
+    "    brne 1b"
+#endif
+
 /* Restoring division in place: x = remainder (high 16 bits) : dividend bits, then quotient
  * bits (low 16 bits); each step shifts one dividend bit into the remainder and one quotient bit
  * in at the bottom. Needs x < d * 2^16; n steps. The remainder before the subtraction is below
@@ -57,26 +83,18 @@ static uint32_t div_steps(uint32_t x, uint16_t d, uint8_t n)
     uint16_t hi = (uint16_t)(x >> 16), lo = (uint16_t)x;
 #if PEPFAP_DEC_ASM
     /* The loop below in AVR assembly (issue 11: the receiver's ranges of >= 256 levels take
-     * three of these per symbol, about 22 cycles a step as avr-gcc compiles the C, 13 here):
+     * three of these per symbol, about 22 cycles a step as avr-gcc compiles the C, 12 here):
      * the 32-bit shift hi:lo <<= 1 leaves the remainder's 17th bit in the carry; then
      * "if (top || hi >= d) { hi -= d; lo |= 1; }" (lo's bit 0 is 0 after the shift: inc sets it).
      * Same registers out for every input; n = 0 does nothing. */
     if (n) {
-        __asm__("1:  lsl  %A1\n\t"
-                "    rol  %B1\n\t"
-                "    rol  %A0\n\t"
-                "    rol  %B0\n\t"
-                "    brcs 2f\n\t"
-                "    cp   %A0, %A3\n\t"
-                "    cpc  %B0, %B3\n\t"
-                "    brcs 3f\n\t"
-                "2:  sub  %A0, %A3\n\t"
-                "    sbc  %B0, %B3\n\t"
-                "    inc  %A1\n\t"
-                "3:  dec  %2\n\t"
-                "    brne 1b"
-                : "+r"(hi), "+r"(lo), "+r"(n)
-                : "r"(d)
+        __asm__(DIV_LOOP_ASM("    lsl  %A[lo]\n\t"
+                             "    rol  %B[lo]\n\t"
+                             "    rol  %A[r]\n\t"
+                             "    rol  %B[r]\n\t",
+                             "%A[lo]")
+                : [r] "+r"(hi), [lo] "+r"(lo), [n] "+d"(n)
+                : [d] "r"(d)
                 : "cc");
     }
 #else
@@ -483,23 +501,15 @@ static inline uint8_t div8_steps(uint16_t rm, uint8_t bits, uint16_t d)
 {
 #if PEPFAP_DEC_ASM
     /* the C below in AVR assembly (issue 11: avr-gcc's loop took about 20 cycles a step, this
-     * 12): the 24-bit shift rm:bits <<= 1 leaves the remainder's 17th bit in the carry, then
+     * 11): the 24-bit shift rm:bits <<= 1 leaves the remainder's 17th bit in the carry, then
      * "if (top || rm >= d) { rm -= d; bits |= 1; }" (bit 0 is 0 after the shift: inc sets it) */
     uint8_t i = 8;
-    __asm__("1:  lsl  %1\n\t"
-            "    rol  %A0\n\t"
-            "    rol  %B0\n\t"
-            "    brcs 2f\n\t"
-            "    cp   %A0, %A3\n\t"
-            "    cpc  %B0, %B3\n\t"
-            "    brcs 3f\n\t"
-            "2:  sub  %A0, %A3\n\t"
-            "    sbc  %B0, %B3\n\t"
-            "    inc  %1\n\t"
-            "3:  dec  %2\n\t"
-            "    brne 1b"
-            : "+r"(rm), "+r"(bits), "+r"(i)
-            : "r"(d)
+    __asm__(DIV_LOOP_ASM("    lsl  %[q]\n\t"
+                         "    rol  %A[r]\n\t"
+                         "    rol  %B[r]\n\t",
+                         "%[q]")
+            : [r] "+r"(rm), [q] "+r"(bits), [n] "+d"(i)
+            : [d] "r"(d)
             : "cc");
 #else
     uint8_t i;
@@ -604,7 +614,7 @@ static uint16_t fast_window(const fba_fast_ad_t *f, uint8_t *avail)
     }
     *avail = 16;
     s = (uint16_t)((uint16_t)(((unsigned)p[0] << 8) | p[1]) * k);
-    return (uint16_t)(s | (uint16_t)((uint16_t)(p[2] * k) >> 8));
+    return (uint16_t)(s | (uint16_t)((uint16_t)((unsigned)p[2] * k) >> 8)); /* unsigned: no int overflow */
 }
 
 /* The narrowing of a uniform symbol of n = 1..4095 (uniform_k(), and the fast runs of ranges of

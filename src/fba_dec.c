@@ -65,6 +65,11 @@ typedef pepfap_fba_dec_partial_t frame_hdr_t;
  * operation (issue 11: the range-table frames were the receiver's slowest). */
 enum { RG_IMAX = 0, RG_IMIN = 1, RG_PMAX = 2, RG_PMIN = 3 };
 
+/* The AVR assembly of commit_table() and commit_defaults() steps 5 bytes per FAP (adiw 5, the
+ * offsets to byte 4): a compile-time check that the entries are 5 bytes (C99: a negative array
+ * size is an error). */
+typedef char fba_dec_range_bytes_are_5[PEPFAP_FBADEC_RANGE_BYTES == 5 ? 1 : -1];
+
 /* The byte-4 bits of entry e (shifts by constants: avr-gcc shifts by a variable count in a loop) */
 #if defined(__GNUC__)
 __attribute__((always_inline)) /* a constant where e is one (the table walks) */
@@ -1570,6 +1575,18 @@ static hunt_t hunt(core_t *dec)
     return res;
 }
 
+/* (uint32_t)a * b. avr-gcc -Os, where it sees 16-bit operands widened inside 32-bit code (a
+ * level times a step in new_value(), frames times the period in advance_time()), multiplies
+ * with libgcc's 32 x 32 __mulsi3 (about 70 cycles); out of line the operands are 16-bit and it
+ * calls __umulhisi3 (about 25: issue 11, the receiver's kept FAPs). */
+#if defined(__GNUC__) && defined(__AVR__)
+__attribute__((noinline))
+#endif
+static uint32_t mul16x16(uint16_t a, uint16_t b)
+{
+    return (uint32_t)a * b;
+}
+
 /* Time, frame number and frame rate of an accepted frame. */
 static void advance_time(core_t *dec, const frame_hdr_t *h, pepfap_fba_dec_info_t *info)
 {
@@ -1587,7 +1604,8 @@ static void advance_time(core_t *dec, const frame_hdr_t *h, pepfap_fba_dec_info_
         dec->time_rem = 0;
     } else {
         /* period = 16000 / rate16 ms (x 1001/1000 with frequency_offset), kept exact. */
-        uint32_t rem = dec->time_rem + frames * (dec->rate_offset ? 16016u : 16000u);
+        uint16_t per = (uint16_t)(dec->rate_offset ? 16016u : 16000u);
+        uint32_t rem = dec->time_rem + (frames <= 0xFFFFu ? mul16x16((uint16_t)frames, per) : frames * per);
         if (rem <= 0xFFFFu) { /* the usual frames <= 3 (time_rem < rate16 < 2^12): a 16-bit
                                  division, a third of libgcc's 32-bit one on AVR */
             dec->time_ms += (uint32_t)((unsigned)(uint16_t)rem / (unsigned)(uint16_t)rate16); /* unsigned:
@@ -1633,7 +1651,7 @@ static int32_t new_value(const core_t *dec, const frame_hdr_t *h, unsigned idx, 
      * 2^15: step 0 gives the level, else one 16 x 16-bit product (dequant_general()'s first case,
      * the same as its shift for step 2), with no calls (issue 11: 100 cycles per kept FAP) */
     if (step != 0u && step <= 0x7FFFu && mag <= 0xFFFFu) {
-        uint32_t prod = (uint32_t)(uint16_t)mag * (uint16_t)step;
+        uint32_t prod = mul16x16((uint16_t)mag, (uint16_t)step);
         d = q < 0 ? -(int32_t)prod : (int32_t)prod;
     } else {
         d = fba_dequant(q, step);

@@ -8,7 +8,9 @@
  *   fba_scale_preinv()            (fba_internal.h) floor(length * c / total) by a reciprocal,
  *                                 d, v normalised as fba_arith_enc_adaptive() does it;
  *   fba_fast_uniform(), n 129..255 (fba_arith_dec.c: div8_steps(), fast_renorm()) against the
- *                                 general decoder (fba_arith_dec_target() / _consume()).
+ *                                 general decoder (fba_arith_dec_target() / _consume());
+ *   fba_fast_uniform(), n 256..4095 (div_steps(), odd and even step counts) against the plain
+ *                                 32-bit formulas of spec 6.5.
  * The streams of vec_fba / vec_fbadec / vec_link prove the asm inside the coders; this proves the
  * rare branches too: the cases below marked "q1 one too low" take fba_scale_preinv()'s last
  * correction (found by a host search over 3.3 million random arguments: 1,504 took it).
@@ -144,11 +146,73 @@ static void fast_small_runs(void)
     VEC_EQ(symbols > 800u, 1, "fba_fast_uniform: only %u symbols compared", symbols);
 }
 
+/* The uniform narrowing of spec 6.5 with the plain 32-bit formulas (libgcc's divisions on AVR,
+ * no code shared with div_steps()), then its renormalisation, bit by bit from buf at *pos (no
+ * stuffing: the data below has no long zero runs). Returns cum. */
+static uint16_t plain_uniform(uint32_t *low, uint32_t *high, uint32_t *code, const uint8_t *buf, uint32_t *pos,
+                              uint16_t n)
+{
+    uint32_t length = *high - *low + 1u, cum = ((*code - *low + 1u) * n - 1u) / length;
+    uint32_t nh = *low - 1u + length * (cum + 1u) / n;
+    *low += length * cum / n;
+    *high = nh;
+    for (;;) {
+        uint32_t sub = *high < 0x8000u ? 0u : *low >= 0x8000u ? 0x8000u : *low >= 0x4000u && *high < 0xC000u ? 0x4000u : 1u;
+        if (sub == 1u)
+            break;
+        *code -= sub;
+        *low -= sub;
+        *high -= sub;
+        *low = 2u * *low;
+        *high = 2u * *high + 1u;
+        *code = (2u * *code) | (uint32_t)((buf[*pos >> 3] >> (7u - (*pos & 7u))) & 1u);
+        (*pos)++;
+    }
+    return (uint16_t)cum;
+}
+
+/* fba_fast_uniform() for n = 256..4095 (narrow_k(): three div_steps() per symbol, the asm's odd
+ * and even step counts: k and 17 - k for k = 9..12) against plain_uniform(), symbol by symbol
+ * over random data: the same cum, registers and bit position. */
+static void fast_k_runs(void)
+{
+    static uint8_t buf[200];
+    unsigned t, i, bad = 0, symbols = 0;
+    for (t = 0; t < 8u; t++) {
+        fba_bitr_t r;
+        fba_arith_dec_t a;
+        fba_fast_ad_t f;
+        uint32_t low, high, code, pos;
+        for (i = 0; i < sizeof buf; i++)
+            buf[i] = (uint8_t)(next16() | 1u); /* no long zero runs: no stuffing bits */
+        fba_bitr_init(&r, buf, sizeof buf, 0);
+        if (fba_arith_dec_reset(&a, &r) != PEPFAP_OK || !fba_fast_start(&f, &a, &r)) {
+            bad++;
+            continue;
+        }
+        low = a.low, high = a.high, code = a.code, pos = r.pos;
+        for (i = 0; i < 100u && fba_fast_ready(&f); i++, symbols++) {
+            uint16_t n = (uint16_t)(256u + next16() % 3840u), c = fba_fast_uniform(&f, n), want;
+            if (c == 0xFFFFu)
+                break; /* the data ends: the general path's case */
+            want = plain_uniform(&low, &high, &code, buf, &pos, n);
+            if (c != want || f.low != low || f.high != high || f.code != code ||
+                (uint32_t)(f.p - buf) * 8u + f.off != pos) {
+                bad++;
+                break;
+            }
+        }
+    }
+    VEC_EQ(bad, 0, "fba_fast_uniform: n >= 256 unlike the plain formulas (%u symbols)", symbols);
+    VEC_EQ(symbols > 400u, 1, "fba_fast_uniform: only %u symbols of n >= 256 compared", symbols);
+}
+
 int main(void)
 {
     mulhi16();
     divmod_small();
     scale_preinv();
     fast_small_runs();
+    fast_k_runs();
     return vec_report();
 }
