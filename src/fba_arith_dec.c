@@ -45,25 +45,27 @@ pepfap_err_t fba_arith_dec_reset(fba_arith_dec_t *ad, fba_bitr_t *r)
 /* One restoring division step in AVR assembly for div_steps() and div8_steps() (the same step on
  * a 32- or a 24-bit register chain): SHIFT shifts the chain (dividend bits : remainder r) left by
  * one, leaving the remainder's 17th bit in the carry; then "if (carry || r >= d) { r -= d; q |= 1; }"
- * (q's bit 0 is 0 after the shift: inc sets it). Labels 3 and 4 are its own (forward). */
-#define DIV_STEP_ASM(SHIFT, Q)                                                                     \
+ * (q's bit 0 is 0 after the shift: inc sets it); RL, RH: the remainder's bytes. Labels 3 and 4
+ * are its own (forward). */
+#define DIV_STEP_ASM(SHIFT, Q, RL, RH)                                                             \
     SHIFT "    brcs 3f\n\t"                                                                        \
-          "    cp   %A[r], %A[d]\n\t"                                                              \
-          "    cpc  %B[r], %B[d]\n\t"                                                              \
+          "    cp   " RL ", %A[d]\n\t"                                                             \
+          "    cpc  " RH ", %B[d]\n\t"                                                             \
           "    brcs 4f\n\t"                                                                        \
-          "3:  sub  %A[r], %A[d]\n\t"                                                              \
-          "    sbc  %B[r], %B[d]\n\t"                                                              \
+          "3:  sub  " RL ", %A[d]\n\t"                                                             \
+          "    sbc  " RH ", %B[d]\n\t"                                                             \
           "    inc  " Q "\n\t"                                                                     \
           "4:\n\t"
 /* n >= 1 steps, two per turn of the loop (issue 11: the loop's own 3 cycles a step were about
  * 20 % of the receiver's joy frames, three divisions per symbol): an odd n enters at the second
  * step of the turn with n + 1. n is an upper register (subi). */
-#define DIV_LOOP_ASM(SHIFT, Q)                                                                     \
+#define DIV_LOOP_ASM(SHIFT, Q, RL, RH)                                                             \
     "    sbrs %[n], 0\n\t"                                                                         \
     "    rjmp 1f\n\t"                                                                              \
     "    subi %[n], 0xFF\n\t"                                                                      \
     "    rjmp 2f\n\t"                                                                              \
-    "1:\n\t" DIV_STEP_ASM(SHIFT, Q) "2:\n\t" DIV_STEP_ASM(SHIFT, Q) "    subi %[n], 2\n\t"          \
+    "1:\n\t" DIV_STEP_ASM(SHIFT, Q, RL, RH) "2:\n\t" DIV_STEP_ASM(SHIFT, Q, RL, RH)                   \
+    "    subi %[n], 2\n\t"                                                                         \
     "    brne 1b"
 #endif
 
@@ -78,26 +80,27 @@ __attribute__((noinline)) /* its few registers are call-clobbered ones: no stack
 #endif
 static uint32_t div_steps(uint32_t x, uint16_t d, uint8_t n)
 {
+#if PEPFAP_DEC_ASM
+    /* The loop of the #else in AVR assembly (issue 11: the receiver's ranges of >= 256 levels
+     * take three of these per symbol, about 22 cycles a step as avr-gcc compiles the C, 12
+     * here), on x in place (the argument and result registers: no moves around the call): the
+     * 32-bit shift x <<= 1 leaves the remainder's 17th bit in the carry; then
+     * "if (top || hi >= d) { hi -= d; lo |= 1; }" (lo's bit 0 is 0 after the shift: inc sets it).
+     * Same registers out for every input; n = 0 does nothing. */
+    if (n)
+        __asm__(DIV_LOOP_ASM("    lsl  %A[x]\n\t"
+                             "    rol  %B[x]\n\t"
+                             "    rol  %C[x]\n\t"
+                             "    rol  %D[x]\n\t",
+                             "%A[x]", "%C[x]", "%D[x]")
+                : [x] "+r"(x), [n] "+d"(n)
+                : [d] "r"(d)
+                : "cc");
+    return x;
+#else
     /* the halves as 16-bit variables: avr-gcc then keeps them in call-clobbered registers (the
      * 32-bit form took 8 saved registers, i.e. 8 bytes of the receiver's deepest stack) */
     uint16_t hi = (uint16_t)(x >> 16), lo = (uint16_t)x;
-#if PEPFAP_DEC_ASM
-    /* The loop below in AVR assembly (issue 11: the receiver's ranges of >= 256 levels take
-     * three of these per symbol, about 22 cycles a step as avr-gcc compiles the C, 12 here):
-     * the 32-bit shift hi:lo <<= 1 leaves the remainder's 17th bit in the carry; then
-     * "if (top || hi >= d) { hi -= d; lo |= 1; }" (lo's bit 0 is 0 after the shift: inc sets it).
-     * Same registers out for every input; n = 0 does nothing. */
-    if (n) {
-        __asm__(DIV_LOOP_ASM("    lsl  %A[lo]\n\t"
-                             "    rol  %B[lo]\n\t"
-                             "    rol  %A[r]\n\t"
-                             "    rol  %B[r]\n\t",
-                             "%A[lo]")
-                : [r] "+r"(hi), [lo] "+r"(lo), [n] "+d"(n)
-                : [d] "r"(d)
-                : "cc");
-    }
-#else
     while (n--) {
         uint16_t top = hi & 0x8000u; /* the remainder's 17th bit after the shift */
         hi = (uint16_t)(hi << 1);
@@ -109,8 +112,8 @@ static uint32_t div_steps(uint32_t x, uint16_t d, uint8_t n)
             lo |= 1u;
         }
     }
-#endif
     return ((uint32_t)hi << 16) | lo; /* remainder : (dividend bits left) quotient bits */
+#endif
 }
 
 static uint16_t div_inplace(uint32_t x, uint16_t d, uint8_t n)
@@ -507,7 +510,7 @@ static inline uint8_t div8_steps(uint16_t rm, uint8_t bits, uint16_t d)
     __asm__(DIV_LOOP_ASM("    lsl  %[q]\n\t"
                          "    rol  %A[r]\n\t"
                          "    rol  %B[r]\n\t",
-                         "%[q]")
+                         "%[q]", "%A[r]", "%B[r]")
             : [r] "+r"(rm), [q] "+r"(bits), [n] "+d"(i)
             : [d] "r"(d)
             : "cc");

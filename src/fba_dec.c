@@ -114,12 +114,20 @@ uint16_t fba_dec_range_recip(unsigned quant) /* from a table: a 32-bit division 
     return (uint16_t)(quant < 32u ? (uint32_t)PEPFAP_RD_U16(&range_recip_tab[quant]) : 65536ul / quant + 1u);
 }
 
-int16_t fba_dec_levels(unsigned v, uint16_t recip)
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* in line for the codes of a frame's own tables (2 per coded FAP) */
+#endif
+static inline int16_t levels_of(unsigned v, uint16_t recip)
 {
     uint16_t x = (uint16_t)((v & 31u) * FBA_RANGE_DELTA);
     if (!recip)
         return (int16_t)x;
     return (int16_t)fba_mulhi16(x, recip);
+}
+
+int16_t fba_dec_levels(unsigned v, uint16_t recip)
+{
+    return levels_of(v, recip);
 }
 
 /* Magnitude in levels of a stored entry. */
@@ -470,13 +478,13 @@ static uint8_t ll_intra_range(const core_t *dec, const ll_walk_t *w, int16_t *lo
         }
     }
     if (w->tables & 1u)
-        *hi = fba_dec_levels(get5(w->tp[0], (uint16_t)(w->to[0] + w->tab_off)), w->recip);
+        *hi = levels_of(get5(w->tp[0], (uint16_t)(w->to[0] + w->tab_off)), w->recip);
     else if (w->due)
         *hi = fba_dec_levels(fba_dec_default_v(w->idx, 0), w->recip);
     else
         *hi = ll_stored_levels(dec, w, RG_IMAX, &cur);
     if (w->tables & 2u)
-        *lo = (int16_t)-fba_dec_levels(get5(w->tp[1], (uint16_t)(w->to[1] + w->tab_off)), w->recip);
+        *lo = (int16_t)-levels_of(get5(w->tp[1], (uint16_t)(w->to[1] + w->tab_off)), w->recip);
     else if (w->due)
         *lo = (int16_t)-fba_dec_levels(fba_dec_default_v(w->idx, 0), w->recip);
     else
@@ -1970,9 +1978,10 @@ static void commit_sub_models(core_t *dec, const frame_hdr_t *h)
 /* 6b. The frame the decoder holds becomes the output: mask, left/right fill, FAP 1 / FAP 2. */
 static void commit_output(core_t *dec, pepfap_fap_frame_t *frame)
 {
+    uint8_t *mask = dec->recon->mask;
     unsigned k;
-    for (k = 0; k < PEPFAP_MASK_BYTES; k++)
-        dec->recon->mask[k] = (uint8_t)(dec->group_mask[k] & dec->keep[k]);
+    for (k = 0; k < PEPFAP_MASK_BYTES; k++) /* the pointer in a register (avr-gcc reloaded it) */
+        mask[k] = (uint8_t)(dec->group_mask[k] & dec->keep[k]);
     /* MPEG-4 left/right fill (SPEC.md 11.1), on the frame the decoder holds: the filled side is
      * held like a decoded one. The receiver keeps both members of a pair (rx_init), so it fills
      * exactly as the full decoder does. */
