@@ -63,8 +63,8 @@
  * valid model never trips. To give the same results however the input is cut, an error may be
  * reported only once the 4 bytes after the failing bit have arrived.
  *
- * Memory: everything lives in the caller's pepfap_fba_dec_t (928 bytes on AVR, 948 on Cortex-M0+,
- * 976 on x86-64: `make size-fbadec`; the receiver configuration below: 553 / 572 / 600) plus the input buffer the caller hands to init() (cfg.buf) and, for
+ * Memory: everything lives in the caller's pepfap_fba_dec_t (929 bytes on AVR, 948 on Cortex-M0+,
+ * 976 on x86-64: `make size-fbadec`; the receiver configuration below: 554 / 572 / 600) plus the input buffer the caller hands to init() (cfg.buf) and, for
  * inter streams, the model memory (cfg.model_mem). The buffer must hold one whole frame plus 8
  * bytes (the previous frame's last byte, stuffing, start code, look-ahead); a longer frame is
  * dropped with PEPFAP_ERR_OVERFLOW. With PEPFAP_FBADEC_INTEGRITY the frame's own bytes (its start
@@ -227,7 +227,7 @@ typedef struct {
  * with one difference: an inter value no legal stream carries (PEPFAP_ERR_VALUE) is seen only in
  * a kept FAP (the others have no value), so on a spliced or damaged inter stream the receiver may
  * emit a frame the full decoder drops.
- * Context: sizeof(pepfap_fba_rx_t) = 553 bytes on AVR (`make size-fbadec`), plus cfg.buf and
+ * Context: sizeof(pepfap_fba_rx_t) = 554 bytes on AVR (`make size-fbadec`), plus cfg.buf and
  * the output frame (291 bytes on AVR) that the caller needs anyway; see SPEC.md section 5.
  *
  *     static pepfap_fba_rx_t rx;  static pepfap_fap_frame_t face;  static uint8_t buf[96];

@@ -20,7 +20,10 @@
  *
  * Diagnostics (environment): RXTRACE=1 logs pieces, busy spans and updates; RXPROF=FILE writes
  * a PC sample every 101 busy cycles (a profile: map the addresses with avr-nm); RXSTACK=1
- * prints the lowest SP, the PC there and the stack bytes (return addresses) at that moment.
+ * prints the lowest SP, the PC there and the stack bytes (return addresses) at that moment;
+ * RXCYC_UPD=N RXCYC_OUT=FILE charges every instruction's cycles to its address in the busy time
+ * of update N after a decoder result (-1: all of them) and writes the profile to FILE for
+ * `python3 bench/avr/avrprof.py ELF FILE [LINES]` (the ELF built with -g for source lines).
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -139,6 +142,12 @@ static void busy_hook(struct avr_irq_t *irq, uint32_t value, void *param)
     probe.busy = value != 0;
 }
 static int upd_level = -1;
+/* RXCYC_UPD: cycles charged to each instruction's address while busy, for one update after a
+ * decoder result (N counted from 0) or all of them (-1) */
+static unsigned long long cyc_win[65536], cyc_tot[65536];
+static long cyc_upd = -2; /* -2: off */
+static unsigned long cyc_calls;
+
 static void update_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 {
     (void)irq, (void)param;
@@ -152,6 +161,16 @@ static void update_hook(struct avr_irq_t *irq, uint32_t value, void *param)
         probe.sum += probe.acc;
         if (probe.acc > probe.max)
             probe.max = probe.acc;
+        if (cyc_upd != -2) {
+            int take = probe.event_pin && (cyc_upd == -1 || (long)probe.events == cyc_upd);
+            unsigned k;
+            for (k = 0; k < 65536u; k++) {
+                if (take)
+                    cyc_tot[k] += cyc_win[k];
+                cyc_win[k] = 0;
+            }
+            cyc_calls += (unsigned long)take;
+        }
         if (probe.event_pin) { /* after a decoder result, not a relax period */
             probe.events++;
             probe.ev_sum += probe.acc;
@@ -251,9 +270,18 @@ int main(int argc, char **argv)
     /* 10 bits per byte at the firmware's rate: 115200 baud from 16 MHz is 117647 (U2X, UBRR 16) */
     byte_cycles = (avr_cycle_count_t)(10.0 * avr->frequency / 117647.0) + 1;
     next_due = (avr_cycle_count_t)(0.05 * avr->frequency); /* 50 ms: the firmware is up */
+    if (getenv("RXCYC_UPD") && getenv("RXCYC_OUT"))
+        cyc_upd = atol(getenv("RXCYC_UPD"));
     prof = getenv("RXPROF") ? fopen(getenv("RXPROF"), "w") : NULL;
     for (;;) {
-        state = avr_run(avr);
+        {
+            avr_flashaddr_t pc0 = avr->pc;
+            avr_cycle_count_t c0 = avr->cycle;
+            int busy0 = probe.busy;
+            state = avr_run(avr);
+            if (cyc_upd != -2 && (busy0 || probe.busy))
+                cyc_win[(pc0 >> 1) & 65535u] += avr->cycle - c0;
+        }
         if (stack_watch) { /* the deepest stack and where it happened */
             unsigned sp = (unsigned)avr->data[0x5D] | ((unsigned)avr->data[0x5E] << 8);
             if (sp < min_sp) {
@@ -293,6 +321,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "MINSP 0x%x at pc 0x%x\n", min_sp, min_sp_pc);
         for (k = 0; k + 1 < 0x900u - min_sp && k < sizeof stack_copy - 1; k++)
             fprintf(stderr, "STK %u %02x%02x\n", min_sp + k, stack_copy[k], stack_copy[k + 1]);
+    }
+    if (cyc_upd != -2) { /* bench/avr/avrprof.py reads this: "pc cycles" lines, then the calls */
+        FILE *o = fopen(getenv("RXCYC_OUT"), "w");
+        unsigned k;
+        if (o) {
+            for (k = 0; k < 65536u; k++)
+                if (cyc_tot[k])
+                    fprintf(o, "%#x %llu\n", k * 2u, cyc_tot[k]);
+            fprintf(o, "avrprof: probe 0: %lu calls, 0 cycles\n", cyc_calls);
+            fclose(o);
+        }
     }
     fflush(stdout);
     fprintf(stderr, "\nCYCLES updates=%lu max=%llu sum=%llu max_span=%llu events=%lu event_max=%llu event_sum=%llu\n",
