@@ -93,6 +93,173 @@ static pepfap_err_t clamp_into(const pepfap_q14_t *src, pepfap_q14_t *dst, uint_
     return ret;
 }
 
+#if PEP_AVR_ASM
+/* AVR: (x * y + 2^15) >> 16 of the 16-bit operands x, y into the 16-bit r, mid a byte for bits
+ * 8..15: pepfap_mulhi_round_u16() of pepfap_q14.h (four MULs, rounded by bit 15) as assembly
+ * text for the loops below (operand names as strings) */
+#define PEP_MULHI_ROUND(x, y, mid, r)                                                              \
+    "mul %A[" x "], %A[" y "]\n\t"                                                                 \
+    "mov %A[" mid "], r1\n\t"                                                                      \
+    "mul %B[" x "], %B[" y "]\n\t"                                                                 \
+    "movw %A[" r "], r0\n\t"                                                                       \
+    "mul %A[" x "], %B[" y "]\n\t"                                                                 \
+    "add %A[" mid "], r0\n\t"                                                                      \
+    "adc %A[" r "], r1\n\t"                                                                        \
+    "clr __zero_reg__\n\t"                                                                         \
+    "adc %B[" r "], __zero_reg__\n\t"                                                              \
+    "mul %B[" x "], %A[" y "]\n\t"                                                                 \
+    "add %A[" mid "], r0\n\t"                                                                      \
+    "adc %A[" r "], r1\n\t"                                                                        \
+    "clr __zero_reg__\n\t"                                                                         \
+    "adc %B[" r "], __zero_reg__\n\t"                                                              \
+    "lsl %A[" mid "]\n\t"                                                                          \
+    "adc %A[" r "], __zero_reg__\n\t"                                                              \
+    "adc %B[" r "], __zero_reg__\n\t"
+
+/* The coupling rows (couple() below) in assembly: the loop of its C, with the table entries
+ * addressed from their symbols (LDI of lo8/hi8: no pointer registers held), the signs compared
+ * by one EOR into T, the product PEP_MULHI_ROUND (a primary at +-1 takes |coef| itself), the sum
+ * in four registers and clamped to [-2^14, 2^14] once per secondary: about half the cycles of
+ * avr-gcc's code for it (some 100 a row, with its address forming). */
+#define PEP_COUPLE_ASM                                                                            \
+    "clr %[c]\n\t"                                                                                \
+    "ldi %A[z], lo8(%[tsec])\n\t"                                                                 \
+    "ldi %B[z], hi8(%[tsec])\n\t"                                                                 \
+    "lpm %[sec], %a[z]\n\t"                                                                       \
+    "0:\n\t" /* a run of rows: sum = v[sec] */                                                    \
+    "movw %A[x], %A[v]\n\t"                                                                       \
+    "add %A[x], %[sec]\n\t"                                                                       \
+    "adc %B[x], __zero_reg__\n\t"                                                                 \
+    "add %A[x], %[sec]\n\t"                                                                       \
+    "adc %B[x], __zero_reg__\n\t"                                                                 \
+    "ld %A[s01], %a[x]+\n\t"                                                                      \
+    "ld %B[s01], %a[x]\n\t"                                                                       \
+    "mov %A[s23], %B[s01]\n\t"                                                                    \
+    "lsl %A[s23]\n\t"                                                                             \
+    "sbc %A[s23], %A[s23]\n\t"                                                                    \
+    "mov %B[s23], %A[s23]\n\t"                                                                    \
+    "1:\n\t" /* row c: q = v[pri] */                                                              \
+    "ldi %A[z], lo8(%[tpri])\n\t"                                                                 \
+    "ldi %B[z], hi8(%[tpri])\n\t"                                                                 \
+    "add %A[z], %[c]\n\t"                                                                         \
+    "adc %B[z], __zero_reg__\n\t"                                                                 \
+    "lpm %[t], %a[z]\n\t"                                                                         \
+    "movw %A[x], %A[v]\n\t"                                                                       \
+    "add %A[x], %[t]\n\t"                                                                         \
+    "adc %B[x], __zero_reg__\n\t"                                                                 \
+    "add %A[x], %[t]\n\t"                                                                         \
+    "adc %B[x], __zero_reg__\n\t"                                                                 \
+    "ld %A[q], %a[x]+\n\t"                                                                        \
+    "ld %B[q], %a[x]\n\t"                                                                         \
+    "cp %A[q], __zero_reg__\n\t"                                                                  \
+    "cpc %B[q], __zero_reg__\n\t"                                                                 \
+    "brne 2f\n\t"                                                                                 \
+    "rjmp 3f\n\t" /* q = 0: the term is 0 */                                                      \
+    "2:\n\t"                                                                                      \
+    "ldi %A[z], lo8(%[tcoef])\n\t"                                                                \
+    "ldi %B[z], hi8(%[tcoef])\n\t"                                                                \
+    "add %A[z], %[c]\n\t"                                                                         \
+    "adc %B[z], __zero_reg__\n\t"                                                                 \
+    "add %A[z], %[c]\n\t"                                                                         \
+    "adc %B[z], __zero_reg__\n\t"                                                                 \
+    "lpm %A[cf], %a[z]+\n\t"                                                                      \
+    "lpm %B[cf], %a[z]\n\t"                                                                       \
+    "mov %[t], %B[q]\n\t"                                                                         \
+    "eor %[t], %B[cf]\n\t"                                                                        \
+    "bst %[t], 7\n\t" /* T: the signs differ */                                                   \
+    "sbrs %B[q], 7\n\t"                                                                           \
+    "rjmp 4f\n\t"                                                                                 \
+    "neg %B[q]\n\t"                                                                               \
+    "neg %A[q]\n\t"                                                                               \
+    "sbc %B[q], __zero_reg__\n\t"                                                                 \
+    "4:\n\t"                                                                                      \
+    "sbrs %B[cf], 7\n\t"                                                                          \
+    "rjmp 5f\n\t"                                                                                 \
+    "neg %B[cf]\n\t"                                                                              \
+    "neg %A[cf]\n\t"                                                                              \
+    "sbc %B[cf], __zero_reg__\n\t"                                                                \
+    "5:\n\t"                                                                                      \
+    "movw %A[r], %A[cf]\n\t"                                                                      \
+    "cpi %B[q], 0x40\n\t" /* |q| = 2^14: |coef| */                                                \
+    "cpc %A[q], __zero_reg__\n\t"                                                                 \
+    "breq 6f\n\t"                                                                                 \
+    "lsl %A[q]\n\t"                                                                               \
+    "rol %B[q]\n\t"                                                                               \
+    "lsl %A[q]\n\t"                                                                               \
+    "rol %B[q]\n\t" PEP_MULHI_ROUND("q", "cf", "t", "r")                                          \
+    "6:\n\t"                                                                                      \
+    "brts 7f\n\t"                                                                                 \
+    "add %A[s01], %A[r]\n\t"                                                                      \
+    "adc %B[s01], %B[r]\n\t"                                                                      \
+    "adc %A[s23], __zero_reg__\n\t"                                                               \
+    "adc %B[s23], __zero_reg__\n\t"                                                               \
+    "rjmp 3f\n\t"                                                                                 \
+    "7:\n\t"                                                                                      \
+    "sub %A[s01], %A[r]\n\t"                                                                      \
+    "sbc %B[s01], %B[r]\n\t"                                                                      \
+    "sbc %A[s23], __zero_reg__\n\t"                                                               \
+    "sbc %B[s23], __zero_reg__\n\t"                                                               \
+    "3:\n\t" /* next row: the same secondary? */                                                  \
+    "inc %[c]\n\t"                                                                                \
+    "cpi %[c], %[nt]\n\t"                                                                         \
+    "breq 8f\n\t"                                                                                 \
+    "ldi %A[z], lo8(%[tsec])\n\t"                                                                 \
+    "ldi %B[z], hi8(%[tsec])\n\t"                                                                 \
+    "add %A[z], %[c]\n\t"                                                                         \
+    "adc %B[z], __zero_reg__\n\t"                                                                 \
+    "lpm %[t], %a[z]\n\t"                                                                         \
+    "cpse %[t], %[sec]\n\t"                                                                       \
+    "rjmp 8f\n\t"                                                                                 \
+    "rjmp 1b\n\t"                                                                                 \
+    "8:\n\t" /* v[sec] = sum clamped to [-2^14, 2^14] */                                          \
+    "cpi %A[s01], 0x01\n\t"                                                                       \
+    "ldi %[tmp], 0x40\n\t"                                                                        \
+    "cpc %B[s01], %[tmp]\n\t"                                                                     \
+    "cpc %A[s23], __zero_reg__\n\t"                                                               \
+    "cpc %B[s23], __zero_reg__\n\t"                                                               \
+    "brlt 10f\n\t" /* sum < 2^14 + 1 */                                                           \
+    "ldi %A[s01], 0x00\n\t"                                                                       \
+    "ldi %B[s01], 0x40\n\t"                                                                       \
+    "rjmp 11f\n\t"                                                                                \
+    "10:\n\t"                                                                                     \
+    "cpi %A[s01], 0x00\n\t"                                                                       \
+    "ldi %[tmp], 0xC0\n\t"                                                                        \
+    "cpc %B[s01], %[tmp]\n\t"                                                                     \
+    "ldi %[tmp], 0xFF\n\t"                                                                        \
+    "cpc %A[s23], %[tmp]\n\t"                                                                     \
+    "cpc %B[s23], %[tmp]\n\t"                                                                     \
+    "brge 11f\n\t" /* sum >= -2^14 */                                                             \
+    "ldi %A[s01], 0x00\n\t"                                                                       \
+    "ldi %B[s01], 0xC0\n\t"                                                                       \
+    "11:\n\t"                                                                                     \
+    "movw %A[x], %A[v]\n\t"                                                                       \
+    "add %A[x], %[sec]\n\t"                                                                       \
+    "adc %B[x], __zero_reg__\n\t"                                                                 \
+    "add %A[x], %[sec]\n\t"                                                                       \
+    "adc %B[x], __zero_reg__\n\t"                                                                 \
+    "st %a[x]+, %A[s01]\n\t"                                                                      \
+    "st %a[x], %B[s01]\n\t"                                                                       \
+    "cpi %[c], %[nt]\n\t"                                                                         \
+    "breq 9f\n\t"                                                                                 \
+    "mov %[sec], %[t]\n\t"                                                                        \
+    "rjmp 0b\n\t"                                                                                 \
+    "9:"
+typedef char couple_terms_fit_a_byte[PEPFAP_TAB_NUM_COUPLE_TERMS > 0 && PEPFAP_TAB_NUM_COUPLE_TERMS < 256 ? 1 : -1];
+PEP_INLINE void couple_terms_avr(pepfap_q14_t v[PEPFAP_TAB_NUM_INST])
+{
+    const uint8_t *z, *x;
+    uint8_t c, sec, t, tmp;
+    uint16_t s01, s23, q, cf, r;
+    __asm__ volatile(PEP_COUPLE_ASM
+                     : [z] "=&z"(z), [x] "=&x"(x), [c] "=&d"(c), [sec] "=&r"(sec), [t] "=&r"(t),
+                       [tmp] "=&d"(tmp), [s01] "=&d"(s01), [s23] "=&r"(s23), [q] "=&d"(q), [cf] "=&r"(cf),
+                       [r] "=&r"(r)
+                     : [v] "r"(v), [tsec] "i"(pepfap_tab_couple_term_sec), [tpri] "i"(pepfap_tab_couple_term_pri),
+                       [tcoef] "i"(pepfap_tab_couple_term_coef), [nt] "M"(PEPFAP_TAB_NUM_COUPLE_TERMS)
+                     : "memory");
+}
+#endif
+
 /* Symmetry and coupling from in (not aliasing v) into v[instance id]: the work of
  * pepfap_pep_couple() once the arguments are checked. */
 static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfap_q14_t v[PEPFAP_TAB_NUM_INST])
@@ -117,6 +284,10 @@ static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfa
     }
     if (!(options & PEPFAP_COUPLING))
         return ret;
+#if PEP_AVR_ASM
+    couple_terms_avr(v); /* the loop below in assembly */
+    return ret;
+#endif
     /* eq. 4 with the neutral face as reference state: secondary += sign * alpha * primary, per
      * side for the sided PEPs (a coupling joins two sided or two single PEPs: generator). All
      * contributions to one secondary are summed first (in int32: a few terms of up to 2^14
@@ -137,7 +308,7 @@ static pepfap_err_t couple(const pepfap_pep_frame_t *in, unsigned options, pepfa
             if (q != 0) {
                 int16_t coef = pepfap_rd_i16(&pepfap_tab_couple_term_coef[c]);
                 pep_mag_t m = mul_q14_u16((pep_mag_t)(q < 0 ? -q : q), (pep_mag_t)(coef < 0 ? -coef : coef));
-                if ((q < 0) != (coef < 0))
+                if ((q ^ coef) < 0) /* the signs differ */
                     sum -= (int32_t)m;
                 else
                     sum += (int32_t)m;
@@ -310,24 +481,6 @@ static void saturate_sums(pepfap_fap_frame_t *out)
  * kept in T, the 32-bit value read with LD X+ and written back with ST -X. The key term enters
  * at 4: with the key as its product (|P| = 1: |T| itself). A key whose extreme exceeds 65535 (bit
  * 14 of its at) leaves at once with n untouched, for add_terms_wide(). */
-#define PEP_MULHI_ROUND(x, y)                                                                    \
-    "mul %A[" x "], %A[" y "]\n\t"                                                               \
-    "mov %A[a23], r1\n\t"                                                                        \
-    "mul %B[" x "], %B[" y "]\n\t"                                                               \
-    "movw %A[v], r0\n\t"                                                                         \
-    "mul %A[" x "], %B[" y "]\n\t"                                                               \
-    "add %A[a23], r0\n\t"                                                                        \
-    "adc %A[v], r1\n\t"                                                                          \
-    "clr __zero_reg__\n\t"                                                                       \
-    "adc %B[v], __zero_reg__\n\t"                                                                \
-    "mul %B[" x "], %A[" y "]\n\t"                                                               \
-    "add %A[a23], r0\n\t"                                                                        \
-    "adc %A[v], r1\n\t"                                                                          \
-    "clr __zero_reg__\n\t"                                                                       \
-    "adc %B[v], __zero_reg__\n\t"                                                                \
-    "lsl %A[a23]\n\t"                                                                            \
-    "adc %A[v], __zero_reg__\n\t"                                                                \
-    "adc %B[v], __zero_reg__\n\t"
 /* The loop of add_instance() below (operands named there) */
 #define PEP_TERMS_ASM                                                                              \
     "lpm %A[a01], Z+\n\t"                                                                          \
@@ -343,7 +496,7 @@ static void saturate_sums(pepfap_fap_frame_t *out)
     "lsl %A[m]\n\t"                                                                                \
     "rol %B[m]\n\t"                                                                                \
     "lsl %A[m]\n\t"                                                                                \
-    "rol %B[m]\n\t" PEP_MULHI_ROUND("m", "k")                                                      \
+    "rol %B[m]\n\t" PEP_MULHI_ROUND("m", "k", "a23", "v")                                                      \
     "movw %A[k], %A[v]\n\t"                                                                        \
     "2:\n\t"                                                                                       \
     "movw %A[v], %A[k]\n\t"                                                                        \
@@ -360,7 +513,7 @@ static void saturate_sums(pepfap_fap_frame_t *out)
     "lsl %A[m]\n\t"                                                                                \
     "rol %B[m]\n\t"                                                                                \
     "lsl %A[m]\n\t"                                                                                \
-    "rol %B[m]\n\t" PEP_MULHI_ROUND("m", "k")                                                      \
+    "rol %B[m]\n\t" PEP_MULHI_ROUND("m", "k", "a23", "v")                                                      \
     "4:\n\t"                                                                                       \
     "movw %A[x], %A[base]\n\t"                                                                     \
     "add %A[x], %A[a01]\n\t"                                                                       \

@@ -144,11 +144,12 @@ static void fast_small_runs(void)
     VEC_EQ(symbols > 800u, 1, "fba_fast_uniform: only %u symbols compared", symbols);
 }
 
-/* pep_to_fap() (src/pep.c: on AVR the assembly of add_instance(), built with PEPFAP_NO_AVR_ASM
- * its plain C) without symmetry and coupling, against eq. 1-2 computed here from the plain
- * tables (key FAPs and extremes, alphas: not the generator's term program the code walks), the
- * products rounded half away from zero in plain 32-bit arithmetic: every sign combination of
- * PEPs at +-1 drawn at random (the slow inputs), random PEPs with zeros and edges mixed in. */
+/* pep_to_fap() (src/pep.c: on AVR the assembly of add_instance() and couple_terms_avr(), built
+ * with PEPFAP_NO_AVR_ASM its plain C) against eq. 1-4 computed here from the plain tables (key
+ * FAPs and extremes, alphas, the five coupling rows: not the generator's term program and
+ * per-instance coupling rows the code walks), the products rounded half away from zero in plain
+ * 32-bit arithmetic, options none, coupling, symmetry + coupling in turn: PEPs at +-1 in random
+ * sign combinations (the slow inputs), random PEPs with zeros and edges mixed in. */
 #include "../src/pepfap_tables.h"
 
 static int32_t pepref_term(int32_t a, int32_t b) /* round(a * b / 2^14), ties away from zero */
@@ -181,6 +182,30 @@ static void pepref_frame(const int16_t p[PEPFAP_TAB_NUM_INST], int32_t f[PEPFAP_
     }
 }
 
+/* eq. 4: secondary += round(coef * primary / 2^14) per coupling row, per side for a sided pair
+ * (both ends sided), summed from the user's values and clamped to [-1, 1] once */
+static void pepref_couple(int16_t p[PEPFAP_TAB_NUM_INST])
+{
+    int32_t sum[PEPFAP_TAB_NUM_INST];
+    int sec_of[PEPFAP_TAB_NUM_INST];
+    unsigned i, j, side;
+    for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
+        sum[i] = p[i];
+        sec_of[i] = 0;
+    }
+    for (j = 0; j < PEPFAP_TAB_NUM_COUPLINGS; j++) {
+        unsigned pri = PEPFAP_RD_U8(&pepfap_tab_couple_primary[j]), sec = PEPFAP_RD_U8(&pepfap_tab_couple_secondary[j]);
+        for (side = 0; side < (pri < PEPFAP_NUM_SIDED_PEPS ? 2u : 1u); side++) {
+            unsigned pi = pri + side * PEPFAP_NUM_PEPS, si = sec + side * PEPFAP_NUM_PEPS;
+            sum[si] += pepref_term(pepfap_rd_i16(&pepfap_tab_couple_coef[j]), p[pi]);
+            sec_of[si] = 1;
+        }
+    }
+    for (i = 0; i < PEPFAP_TAB_NUM_INST; i++)
+        if (sec_of[i])
+            p[i] = (int16_t)(sum[i] > 16384 ? 16384 : sum[i] < -16384 ? -16384 : sum[i]);
+}
+
 static void pep_instances(void)
 {
     static const int16_t edge[] = {16384, -16384, 16383, -16383, 1, -1, 0, 8192, -8192, 12345};
@@ -188,7 +213,7 @@ static void pep_instances(void)
     pepfap_fap_frame_t out;
     int16_t p[PEPFAP_TAB_NUM_INST];
     int32_t want[PEPFAP_NUM_FAPS];
-    unsigned k, i, n, bad = 0, errs = 0;
+    unsigned k, i, n, opt, bad = 0, errs = 0;
     for (k = 0; k < 1200u; k++) {
         for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
             uint16_t r = next16();
@@ -203,13 +228,19 @@ static void pep_instances(void)
             else
                 in.right[i - PEPFAP_NUM_PEPS] = p[i];
         }
+        opt = k % 3u == 0u ? 0u : k % 3u == 1u ? PEPFAP_COUPLING : PEPFAP_SYMMETRY | PEPFAP_COUPLING;
+        if (opt & PEPFAP_SYMMETRY)
+            for (i = 0; i < PEPFAP_NUM_SIDED_PEPS; i++)
+                p[i + PEPFAP_NUM_PEPS] = p[i];
+        if (opt & PEPFAP_COUPLING)
+            pepref_couple(p);
         pepref_frame(p, want);
-        errs += pep_to_fap(&in, 0u, &out) != PEPFAP_OK;
+        errs += pep_to_fap(&in, opt, &out) != PEPFAP_OK;
         for (n = 0; n < PEPFAP_NUM_FAPS; n++)
             bad += out.value[n] != want[n];
     }
     VEC_EQ(errs, 0, "pep_to_fap: errors on PEPs inside [-1, 1]");
-    VEC_EQ(bad, 0, "pep_to_fap: FAP values unlike eq. 1-2 from the plain tables");
+    VEC_EQ(bad, 0, "pep_to_fap: FAP values unlike eq. 1-4 from the plain tables");
 }
 
 int main(void)
