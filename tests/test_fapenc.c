@@ -527,6 +527,46 @@ static void tables_go_out_at_any_set_of_periods(void **state)
     }
 }
 
+/* The local search on the whole file's bits ends in a local minimum, so the planner refines from
+ * the best three candidate placements, one of them the exact-path dynamic programming's plan for
+ * a decoder that keeps the left/right copy (fapenc.c multi_start(), plan_dp_state()), and keeps
+ * the smallest result: on these files at fap_quant 1, intra at most every 25 frames, no start
+ * codes, that is smaller than what main 3c7c813 gave from its best candidate alone (hate.fap
+ * 14605 bits, beg.fap 14758, happy-for.fap 14928: this test built on main's fapenc.c, equal to
+ * BENCHMARKS.md "Host encode" 136.5, 137.9, 139.5 bits/frame less the object start code), and
+ * the stream still shows the file's meaning in both readings of the left/right copy, intra frames
+ * at most 25 apart. */
+static void the_search_starts_from_several_plans(void **state)
+{
+    static const struct {
+        const char *name;
+        unsigned long main_bits;
+    } files[] = {{"xface/hate.fap", 14605}, {"xface/beg.fap", 14758}, {"xface/happy-for.fap", 14928}};
+    unsigned fi;
+    (void)state;
+    for (fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
+        fapenc_opts_t o;
+        fapenc_stats_t st;
+        fapfile_t file;
+        char err[128];
+        size_t k, gap = 0;
+        load_shared(files[fi].name, &file);
+        fapenc_opts_default(&o);
+        o.cfg.flags = 0;
+        stream_len = 0;
+        assert_int_equal(fapenc_encode(file.frames, file.count, &o, to_mem, NULL, &st, err, sizeof err), 0);
+        print_message("%s: %lu bits (main %lu)\n", files[fi].name, st.bits, files[fi].main_bits);
+        assert_true(st.bits < files[fi].main_bits);
+        decode_stream();
+        assert_int_equal(check_frames(file.frames, file.count, 1), 0);
+        for (k = 0; k < file.count; k++) {
+            gap = decoded_intra[k] ? 1 : gap + 1;
+            assert_true(gap <= 25);
+        }
+        fapfile_free(&file);
+    }
+}
+
 /* Every shared file, several configurations: every frame decodes to the file's meaning, intra
  * frames are placed every N frames only (no mask change forces one), and the only values not
  * carried are the ones the syntax cannot code (counted the same by the encoder). */
@@ -616,6 +656,7 @@ int main(void)
         cmocka_unit_test(the_dynamic_programming_plan_is_exact),
         cmocka_unit_test(tables_go_out_at_any_set_of_periods),
         cmocka_unit_test(fap4_codes_0_0_in_the_last_period),
+        cmocka_unit_test(the_search_starts_from_several_plans),
         cmocka_unit_test(shared_files_decode_to_their_meaning),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

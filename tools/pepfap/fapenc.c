@@ -958,6 +958,19 @@ static int measure(const pepfap_fap_frame_t *frames, size_t count, const fapenc_
     return 0;
 }
 
+/* A plan as measured: its periods, pair modes per period, the windows and epoch masks chosen
+ * (slot indices into plan_t.win), and its whole-file bits. */
+typedef struct {
+    size_t *starts, np, cw[2];
+    uint8_t *lrc;
+    unsigned wi, wp, force;
+    unsigned long bits;
+    int valid;
+    int full; /* the best plan of the candidates main measured: refined with two rounds */
+} snap_t;
+
+#define NSTART 3 /* refine() runs from this many of the best candidate placements (multi_start()) */
+
 /* The planner's state in fapenc_encode(), passed by pointer between its steps: the candidate
  * placements, the windows of fitted tables, and the best choice measured so far. */
 typedef struct {
@@ -978,6 +991,7 @@ typedef struct {
     unsigned best_i, best_p, best_force;
     unsigned long best_bits;
     int first; /* nothing measured yet */
+    snap_t top[NSTART]; /* the best candidate placements, fewest bits first (best_windows()) */
 } plan_t;
 
 static int plan_alloc(plan_t *p)
@@ -996,6 +1010,12 @@ static int plan_alloc(plan_t *p)
     for (wi = 0; wi < NSLOT; wi++)
         if (!p->win[wi])
             p->fits = (free(p->fits), NULL);
+    for (wi = 0; wi < NSTART; wi++) {
+        p->top[wi].starts = malloc(p->count * sizeof *p->top[wi].starts);
+        p->top[wi].lrc = malloc(p->count);
+        if (!p->top[wi].starts || !p->top[wi].lrc)
+            p->fits = (free(p->fits), NULL);
+    }
     return !p->starts || !p->best_starts || !p->all_starts || !p->lrc || !p->fits ? -1 : 0;
 }
 
@@ -1009,6 +1029,73 @@ static void plan_free(plan_t *p)
     free(p->fits);
     for (wi = 0; wi < NSLOT; wi++)
         free(p->win[wi]);
+    for (wi = 0; wi < NSTART; wi++) {
+        free(p->top[wi].starts);
+        free(p->top[wi].lrc);
+    }
+}
+
+/* The plan in p->starts[0..np-1] with p->lrc, p->cw and the windows (wi, wp, force) into s. */
+static void snap_save(const plan_t *p, snap_t *s, size_t np, unsigned wi, unsigned wp, unsigned force,
+                      unsigned long bits)
+{
+    memcpy(s->starts, p->starts, np * sizeof *s->starts);
+    memcpy(s->lrc, p->lrc, p->count);
+    s->np = np;
+    s->cw[0] = p->cw[0];
+    s->cw[1] = p->cw[1];
+    s->wi = wi;
+    s->wp = wp;
+    s->force = force;
+    s->bits = bits;
+    s->valid = 1;
+}
+
+/* Plan s as the best one so far (p->best_*, p->starts, p->lrc, p->cw). */
+static void snap_load(plan_t *p, const snap_t *s)
+{
+    memcpy(p->starts, s->starts, s->np * sizeof *p->starts);
+    memcpy(p->best_starts, s->starts, s->np * sizeof *p->best_starts);
+    memcpy(p->lrc, s->lrc, p->count);
+    p->best_np = s->np;
+    p->cw[0] = s->cw[0];
+    p->cw[1] = s->cw[1];
+    p->best_i = s->wi;
+    p->best_p = s->wp;
+    p->best_force = s->force;
+    p->best_bits = s->bits;
+    p->first = 0;
+}
+
+/* A candidate placement measured (p->starts[0..np-1], p->lrc): into the list of the best NSTART
+ * distinct ones. */
+static void top_insert(plan_t *p, size_t np, unsigned wi, unsigned wp, unsigned force, unsigned long bits)
+{
+    snap_t tmp;
+    unsigned k, j;
+    for (k = 0; k < NSTART; k++)
+        if (p->top[k].valid && p->top[k].np == np && !memcmp(p->top[k].starts, p->starts, np * sizeof *p->starts)) {
+            if (bits >= p->top[k].bits)
+                return;
+            break; /* the same placement, better: replaced in place below */
+        }
+    if (k == NSTART) {
+        for (k = 0; k < NSTART && p->top[k].valid && p->top[k].bits <= bits; k++)
+            ;
+        if (k == NSTART)
+            return;
+        tmp = p->top[NSTART - 1u]; /* the last one's buffers are reused */
+        for (j = NSTART - 1u; j > k; j--)
+            p->top[j] = p->top[j - 1u];
+        p->top[k] = tmp;
+        p->top[k].full = 0;
+    }
+    snap_save(p, &p->top[k], np, wi, wp, force, bits);
+    for (; k > 0 && p->top[k].bits < p->top[k - 1u].bits; k--) {
+        tmp = p->top[k];
+        p->top[k] = p->top[k - 1u];
+        p->top[k - 1u] = tmp;
+    }
 }
 
 /* The windows for periods p->starts[0..np-1]. */
@@ -1121,6 +1208,7 @@ static int best_windows(plan_t *p, size_t np)
             }
     if (np > 1 && best_late_start(p, np, &cand_i, &cand_p, &cand_f, &cand_bits) != 0)
         return -1;
+    top_insert(p, np, cand_i, cand_p, cand_f, cand_bits);
     if (p->first || cand_bits < p->best_bits) {
         p->best_bits = cand_bits;
         p->best_i = cand_i;
@@ -1424,6 +1512,36 @@ static int plan_dp(plan_t *p, unsigned long *dp_bits)
     return 0;
 }
 
+/* One more candidate placement: the exact-path dynamic programming run for a decoder that keeps
+ * the left/right copy in its state (lr_state 1; its plan then coded for both readings like every
+ * other, best_windows()). Its paths leave pairs to the copy where the safe reading would pay for
+ * it at once; measured for both readings over the whole file, its plan can still be the better
+ * start (hate.fap, SPEC.md 4.3). Out of memory: no candidate. */
+static int plan_dp_state(plan_t *p)
+{
+    const fapenc_opts_t *o = p->o;
+    fapenc_opts_t state_reading = *o;
+    unsigned long bits = 0, before = p->best_bits;
+    size_t np = 0;
+    int rc;
+    uint8_t *lrc = malloc(p->count);
+    if (!lrc)
+        return 0;
+    memcpy(lrc, p->lrc, p->count);
+    state_reading.lr_state = 1;
+    p->o = &state_reading;
+    rc = dp_place(p, &np, &bits);
+    p->o = o;
+    if (rc == 0 && (plan_windows(p, np) != 0 || best_windows(p, np) != 0)) {
+        free(lrc);
+        return -1;
+    }
+    if (!(p->best_bits < before)) /* the best plan's pair modes back (dp_place() wrote its own) */
+        memcpy(p->lrc, lrc, p->count);
+    free(lrc);
+    return 0;
+}
+
 /* fapenc_opts_t.place 2: the dynamic programming's plan alone, coded as it coded it (each
  * period's own tables, its pair modes): st->bits is then its path's bits (st->dp_bits). */
 static int encode_dp_only(plan_t *p, fapenc_write_fn wr, void *ctx, fapenc_stats_t *st)
@@ -1500,10 +1618,10 @@ static int search_epochs(plan_t *p)
     return 0;
 }
 
-static int refine(plan_t *p)
+static int refine(plan_t *p, unsigned rounds)
 {
     unsigned round;
-    for (round = 0; round < 2u; round++) {
+    for (round = 0; round < rounds; round++) {
         if (p->placed && local_search(p) != 0)
             return -1;
         memcpy(p->starts, p->best_starts, p->best_np * sizeof *p->starts);
@@ -1515,6 +1633,41 @@ static int refine(plan_t *p)
             return -1;
     }
     return 0;
+}
+
+/* refine() from each of the best NSTART candidate placements in turn (the local search ends in a
+ * local minimum: another start may end lower), the best result as p's best plan, windows built.
+ * The best candidate and the plan main refined alone (snap_t.full) get two rounds, so the result
+ * is never bigger than main's; the others one (two found no more on the shared files). */
+static int multi_start(plan_t *p)
+{
+    snap_t res;
+    unsigned k;
+    int rc = -1;
+    memset(&res, 0, sizeof res);
+    res.starts = malloc(p->count * sizeof *res.starts);
+    res.lrc = malloc(p->count);
+    if (!res.starts || !res.lrc) {
+        snprintf(p->err, p->errlen, "out of memory");
+        goto out;
+    }
+    for (k = 0; k < NSTART && p->top[k].valid; k++) {
+        snap_load(p, &p->top[k]);
+        if (refine(p, k == 0 || p->top[k].full ? 2u : 1u) != 0)
+            goto out;
+        if (!res.valid || p->best_bits < res.bits)
+            snap_save(p, &res, p->best_np, p->best_i, p->best_p, p->best_force, p->best_bits);
+    }
+    if (!res.valid) { /* nothing measured (cannot happen: the first placement always is) */
+        snprintf(p->err, p->errlen, "no plan");
+        goto out;
+    }
+    snap_load(p, &res);
+    rc = plan_windows(p, res.np);
+out:
+    free(res.starts);
+    free(res.lrc);
+    return rc;
 }
 
 int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
@@ -1545,8 +1698,10 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                place_intra(frames, count, o, p.period, p.all_starts, p.all_np) == 0;
     if (plan_placements(&p) != 0 || (p.placed && plan_dp(&p, &dp_bits) != 0))
         goto out;
-    memcpy(p.starts, p.best_starts, p.best_np * sizeof *p.starts);
-    if (refine(&p) != 0)
+    p.top[0].full = 1;
+    if (p.placed && !o->lr_state && o->lr && plan_dp_state(&p) != 0)
+        goto out;
+    if (multi_start(&p) != 0)
         goto out;
     rc = encode_mode(frames, count, o, p.starts, p.best_np, p.win[p.best_i], p.win[p.best_p], slot_size(&p, p.best_i, 0),
                      slot_size(&p, p.best_p, 1), p.best_force, p.lrc, wr, ctx, st, err, errlen);
