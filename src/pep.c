@@ -12,6 +12,8 @@
  * the AVR assembly included). The set of FAPs pep_to_fap() writes, and which of them can leave their range at
  * all, are known from the tables: the generator emits them (pepfap_tab_pep_mask,
  * pepfap_tab_sat_fap), so only those are saturated. */
+#include <stddef.h> /* offsetof */
+
 #include "pepfap.h"
 #include "pepfap_tables.h"
 #include "pepfap_q14.h" /* the product: 4 inline MULs on AVR */
@@ -343,17 +345,21 @@ pepfap_err_t pepfap_pep_couple(const pepfap_pep_frame_t *in, unsigned options, p
 typedef char fap_count_is_multiple_of_4[PEPFAP_NUM_FAPS % 4 == 0 ? 1 : -1];
 typedef char mask_is_9_bytes[PEPFAP_MASK_BYTES == 9 ? 1 : -1];
 #define PEP_MASK_BYTE(k) (out->mask[k] = PEPFAP_RD_U8(&pepfap_tab_pep_mask[k]))
-static void clear_frame(pepfap_fap_frame_t *out)
-{
-    uint8_t *pad;
 #if PEP_AVR_ASM
+PEP_INLINE void clear_frame_avr(pepfap_fap_frame_t *out)
+{
     /* AVR: 16 bytes a step, ST through one post-incremented pointer (2 cycles a byte: 600 for
      * the values). In assembly because avr-gcc 5 picks X for any C form of this loop and, X
-     * having no displacement, brackets every store with SBIW/ADIW (4 to 6 cycles a byte). */
+     * having no displacement, brackets every store with SBIW/ADIW (4 to 6 cycles a byte). Then,
+     * through the same pointer, the mask from flash (LPM Z+ / ST X+, 5 cycles a byte against 9)
+     * and every byte after it to 0 (viseme, expression, any padding: what the C below writes). */
     uint8_t *b = (uint8_t *)out->value;
+    const uint8_t *z;
     uint8_t n16 = (uint8_t)(sizeof out->value / 16u);
     typedef char values_are_16_byte_steps[sizeof out->value % 16u == 0 && sizeof out->value / 16u < 256u ? 1 : -1];
+    typedef char mask_follows_values[offsetof(pepfap_fap_frame_t, mask) == sizeof out->value ? 1 : -1];
     (void)sizeof(values_are_16_byte_steps);
+    (void)sizeof(mask_follows_values);
     __asm__ volatile("1:\n\t"
                      "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
                      "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
@@ -364,11 +370,28 @@ static void clear_frame(pepfap_fap_frame_t *out)
                      "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
                      "st %a0+, __zero_reg__\n\tst %a0+, __zero_reg__\n\t"
                      "dec %1\n\t"
-                     "brne 1b"
-                     : "+e"(b), "+r"(n16)
-                     :
+                     "brne 1b\n\t"
+                     "ldi %A2, lo8(%3)\n\t"
+                     "ldi %B2, hi8(%3)\n\t"
+                     ".rept %4\n\t"
+                     "lpm __tmp_reg__, %a2+\n\t"
+                     "st %a0+, __tmp_reg__\n\t"
+                     ".endr\n\t"
+                     ".rept %5\n\t"
+                     "st %a0+, __zero_reg__\n\t"
+                     ".endr"
+                     : "+x"(b), "+r"(n16), "=&z"(z)
+                     : "i"(pepfap_tab_pep_mask), "n"(PEPFAP_MASK_BYTES),
+                       "n"(sizeof *out - sizeof out->value - PEPFAP_MASK_BYTES)
                      : "memory");
+}
+#endif
+static void clear_frame(pepfap_fap_frame_t *out)
+{
+#if PEP_AVR_ASM
+    clear_frame_avr(out);
 #else
+    uint8_t *pad;
     int32_t *v = out->value;
     uint_fast8_t k;
     for (k = 0; k < PEPFAP_NUM_FAPS / 4u; k++) {
@@ -378,7 +401,6 @@ static void clear_frame(pepfap_fap_frame_t *out)
         v[3] = 0;
         v += 4;
     }
-#endif
     PEP_MASK_BYTE(0);
     PEP_MASK_BYTE(1);
     PEP_MASK_BYTE(2);
@@ -401,6 +423,7 @@ static void clear_frame(pepfap_fap_frame_t *out)
     /* trailing padding, if the target has any (bytes of the object: character access) */
     for (pad = (uint8_t *)&out->expression + sizeof out->expression; pad < (uint8_t *)(out + 1); pad++)
         *pad = 0;
+#endif
 }
 
 /* One term of pepfap_tab_pep_prog added to (bit 15 of at: subtracted from) the value at byte

@@ -150,6 +150,8 @@ static void fast_small_runs(void)
  * per-instance coupling rows the code walks), the products rounded half away from zero in plain
  * 32-bit arithmetic, options none, coupling, symmetry + coupling in turn: PEPs at +-1 in random
  * sign combinations (the slow inputs), random PEPs with zeros and edges mixed in. */
+#include <string.h>
+
 #include "../src/pepfap_tables.h"
 
 static int32_t pepref_term(int32_t a, int32_t b) /* round(a * b / 2^14), ties away from zero */
@@ -206,14 +208,25 @@ static void pepref_couple(int16_t p[PEPFAP_TAB_NUM_INST])
             p[i] = (int16_t)(sum[i] > 16384 ? 16384 : sum[i] < -16384 ? -16384 : sum[i]);
 }
 
+/* a frame of zeros (padding included) with the mask of every key and non-key FAP of the tables */
+static void pepref_mask(pepfap_fap_frame_t *f)
+{
+    unsigned i;
+    memset(f, 0, sizeof *f);
+    for (i = 0; i < PEPFAP_TAB_NUM_INST; i++)
+        pepfap_fap_set(f, PEPFAP_RD_U8(&pepfap_tab_key_fap[i]), 0);
+    for (i = 0; i < PEPFAP_TAB_NUM_DEPS; i++)
+        pepfap_fap_set(f, PEPFAP_RD_U8(&pepfap_tab_dep_fap[i]), 0);
+}
+
 static void pep_instances(void)
 {
     static const int16_t edge[] = {16384, -16384, 16383, -16383, 1, -1, 0, 8192, -8192, 12345};
     pepfap_pep_frame_t in;
-    pepfap_fap_frame_t out;
+    pepfap_fap_frame_t out, ref;
     int16_t p[PEPFAP_TAB_NUM_INST];
     int32_t want[PEPFAP_NUM_FAPS];
-    unsigned k, i, n, opt, bad = 0, errs = 0;
+    unsigned k, i, n, opt, bad = 0, errs = 0, rest = 0;
     for (k = 0; k < 1200u; k++) {
         for (i = 0; i < PEPFAP_TAB_NUM_INST; i++) {
             uint16_t r = next16();
@@ -235,10 +248,16 @@ static void pep_instances(void)
         if (opt & PEPFAP_COUPLING)
             pepref_couple(p);
         pepref_frame(p, want);
+        memset(&out, 0xA5, sizeof out); /* every byte must be written */
         errs += pep_to_fap(&in, opt, &out) != PEPFAP_OK;
         for (n = 0; n < PEPFAP_NUM_FAPS; n++)
             bad += out.value[n] != want[n];
+        pepref_mask(&ref);
+        for (n = 0; n < PEPFAP_NUM_FAPS; n++)
+            ref.value[n] = out.value[n];
+        rest += memcmp(&ref, &out, sizeof out) != 0;
     }
+    VEC_EQ(rest, 0, "pep_to_fap: mask, viseme, expression or padding unlike the plain tables / 0");
     VEC_EQ(errs, 0, "pep_to_fap: errors on PEPs inside [-1, 1]");
     VEC_EQ(bad, 0, "pep_to_fap: FAP values unlike eq. 1-4 from the plain tables");
 }
