@@ -213,9 +213,12 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
 /* ---- the preamble -------------------------------------------------------------------------- */
 /* The group masks (spec 4): fap_mask_type 3 bits, then the mask of a type-1 group; alt_group's
  * type 0 / 3 as type 1 with all 0s / all 1s (SPEC.md 7.1; the plan picks only such a group).
- * The mask is walked with a one-bit mask (a variable shift is a loop on AVR). Returns the groups
- * of type 0 or 3 (bit g), the plan's choices for alt_group. */
-static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
+ * The mask is walked with a one-bit mask (a variable shift is a loop on AVR). The fields are
+ * gathered in acc (its na low bits not written yet: first the header's na bits, last the 6-bit
+ * tail) and written one lw_raw() per up to 16 bits, not one a field (lw_bits() is ~120 cycles on
+ * AVR). Returns the groups of type 0 or 3 (bit g), the plan's choices for alt_group. */
+static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group, uint16_t acc, uint8_t na,
+                            uint8_t tail)
 {
     uint8_t g, i = 0, bit = 1, cur = *mask;
     uint16_t alt_ok = 0;
@@ -239,15 +242,32 @@ static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group)
             alt_ok = (uint16_t)(alt_ok | PEPFAP_RD_U16(&pow2_tab[g]));
         if (g == alt_group)
             type = 1u;
-        if (type != 1u) {
-            lw_raw(w, (uint16_t)(4u | type), 3); /* marker_bit, fap_mask_type */
-        } else if (n <= 13u) { /* the two in one field (a product by 2^n: no shift loop) */
-            lw_raw(w, (uint16_t)((uint16_t)(5u * PEPFAP_RD_U16(&pow2_tab[n])) | bits), (uint8_t)(n + 3u));
-        } else {
+        if (type != 1u) { /* marker_bit, fap_mask_type (then the mask: one field, no shift loop) */
+            bits = (uint16_t)(4u | type);
+            n = 3;
+        } else if (n <= 13u) {
+            bits = (uint16_t)((uint16_t)(5u * PEPFAP_RD_U16(&pow2_tab[n])) | bits);
+            n = (uint8_t)(n + 3u);
+        } else { /* (16 bits: the acc out first) */
+            lw_raw(w, acc, na);
             lw_raw(w, 5u, 3);
-            lw_raw(w, bits, n);
+            acc = 0;
+            na = 0;
         }
+        if ((uint8_t)(na + n) > 16u) {
+            lw_raw(w, acc, na);
+            acc = 0;
+            na = 0;
+        }
+        acc = (uint16_t)((uint16_t)(acc * PEPFAP_RD_U16(&pow2_tab[n & 15u])) | bits); /* (n 16: acc 0) */
+        na = (uint8_t)(na + n);
     }
+    if (na > 10u) {
+        lw_raw(w, acc, na);
+        acc = 0;
+        na = 0;
+    }
+    lw_raw(w, (uint16_t)((uint16_t)(acc * 64u) | tail), (uint8_t)(na + 6u));
     return alt_ok;
 }
 
@@ -295,7 +315,8 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
 static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask, const link_plan_t *p, lw_t *w)
 {
     int tables = tables_due(lk, mask), send = tables && PEPFAP_RD_U8(&lk->cfg.profile->fitted);
-    uint16_t alt_ok;
+    uint16_t alt_ok, acc;
+    uint8_t na;
     if (!(lk->state & LS_STARTED))
         lw_raw32(w, FBA_OBJECT_START_CODE);
     w->emul = 0; /* the real one does not count */
@@ -310,14 +331,18 @@ static uint16_t write_preamble(const pepfap_fba_link_t *lk, const uint8_t *mask,
         lw_raw32(w, FBA_PLANE_START_CODE);
         w->emul = emul; /* the real one does not count */
     }
-    lw_raw(w, 4u | FBA_PARAMSET_FAP, 3); /* is_intra 1, fba_object_mask */
-    if (lk->cfg.table_period == 0u || tables) /* is_frame_rate 1, rate, seconds 0, offset 0 */
-        lw_raw(w, (uint16_t)((1u << 13) | (unsigned)lk->cfg.frame_rate << 5), 14);
-    else
-        lw_raw(w, 0u, 1);
-    lw_raw(w, (uint16_t)fap_quant(lk), 7); /* is_time_code 0, skip_frames 0, fap_quant */
-    alt_ok = write_masks(w, mask, p->alt_group);
-    lw_raw(w, send ? 0xCu : 0u, 6); /* gender 0, coding_type 0; send I max, I min only */
+    /* is_intra 1, fba_object_mask; is_frame_rate 1, rate (8 bits), then seconds 0, offset 0 (5 bits)
+     * or is_frame_rate 0; is_time_code 0, skip_frames 0, fap_quant (7 bits); gender 0, coding_type
+     * 0, send I max, I min only (the tail) */
+    if (lk->cfg.table_period == 0u || tables) {
+        lw_raw(w, (uint16_t)(((4u | FBA_PARAMSET_FAP) << 9) | 0x100u | lk->cfg.frame_rate), 12);
+        acc = (uint16_t)fap_quant(lk);
+        na = 12;
+    } else {
+        acc = (uint16_t)((((4u | FBA_PARAMSET_FAP) << 1) << 7) | fap_quant(lk));
+        na = 11;
+    }
+    alt_ok = write_masks(w, mask, p->alt_group, acc, na, send ? 0xCu : 0u);
     if (send) {
         write_table(w, lk, mask, 1);
         write_table(w, lk, mask, 0);
