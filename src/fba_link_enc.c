@@ -217,7 +217,7 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
  * gathered in acc (its na low bits not written yet: first the header's na bits, last the 6-bit
  * tail) and written one lw_raw() per up to 16 bits, not one a field (lw_bits() is ~120 cycles on
  * AVR). Returns the groups of type 0 or 3 (bit g), the plan's choices for alt_group. */
-static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group, uint16_t acc, uint8_t na,
+PEPFAP_NOINLINE static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group, uint16_t acc, uint8_t na,
                             uint8_t tail)
 {
     uint8_t g, i = 0, bit = 1, cur = *mask;
