@@ -217,13 +217,16 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
  * gathered in acc (its na low bits not written yet: first the header's na bits, last the 6-bit
  * tail) and written one lw_raw() per up to 16 bits, not one a field (lw_bits() is ~120 cycles on
  * AVR). Returns the groups of type 0 or 3 (bit g), the plan's choices for alt_group. */
+/* fba_group_first(g), g = 1..10 (spec 4 mask_index), as a table here: no call per group */
+static const uint8_t group_end_tab[PEPFAP_NUM_FAP_GROUPS] PEPFAP_FLASH = {2, 18, 30, 38, 42, 47, 50, 60, 64, 68};
+
 PEPFAP_NOINLINE static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group, uint16_t acc, uint8_t na,
                             uint8_t tail)
 {
     uint8_t g, i = 0, bit = 1, cur = *mask;
     uint16_t alt_ok = 0;
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        uint8_t end = (uint8_t)fba_group_first(g), n = (uint8_t)(end - i), set = 0, type;
+        uint8_t end = PEPFAP_RD_U8(&group_end_tab[g - 1u]), n = (uint8_t)(end - i), set = 0, type;
         uint16_t bits = 0;
         for (; i < end; i++) { /* the group's bits, first FAP first, and how many are set */
             bits = (uint16_t)(bits << 1);
