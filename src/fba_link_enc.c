@@ -217,8 +217,9 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
  * gathered in acc (its na low bits not written yet: first the header's na bits, last the 6-bit
  * tail) and written one lw_raw() per up to 16 bits, not one a field (lw_bits() is ~120 cycles on
  * AVR). Returns the groups of type 0 or 3 (bit g), the plan's choices for alt_group. */
-/* fba_group_first(g), g = 1..10 (spec 4 mask_index), as a table here: no call per group */
-static const uint8_t group_end_tab[PEPFAP_NUM_FAP_GROUPS] PEPFAP_FLASH = {2, 18, 30, 38, 42, 47, 50, 60, 64, 68};
+/* fba_group_first(g), g = 1..11 (spec 4 mask_index; 11 as fba_group_first() clamps it: write_table()
+ * reads one past group 10), as a table here: no call per group */
+static const uint8_t group_end_tab[PEPFAP_NUM_FAP_GROUPS + 1u] PEPFAP_FLASH = {2, 18, 30, 38, 42, 47, 50, 60, 64, 68, 68};
 
 PEPFAP_NOINLINE static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group, uint16_t acc, uint8_t na,
                             uint8_t tail)
@@ -281,12 +282,12 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
     const uint8_t *ix = pepfap_tab_link_index;
-    uint8_t i, j = 0, g = 2, next = (uint8_t)fba_group_first(1), nb = 0, bit = 1u << FBA_FIRST_LL, cur = *mask;
+    uint8_t i, j = 0, g = 1, next = PEPFAP_RD_U8(&group_end_tab[0]), nb = 0, bit = 1u << FBA_FIRST_LL, cur = *mask;
     uint16_t bits = 0; /* nb bits not written yet: one lw_raw() per 11..16 bits, not per field */
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
         if (i == next) {
             j = 0;
-            next = (uint8_t)fba_group_first(g++);
+            next = PEPFAP_RD_U8(&group_end_tab[g++]);
         }
         if ((j++ & 3u) == 0u) {
             bits = (uint16_t)((unsigned)(bits << 1) | 1u);
