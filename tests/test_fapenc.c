@@ -490,21 +490,19 @@ static void fap4_codes_0_0_in_the_last_period(void **state)
     assert_int_equal(st13.bits - st10.bits, 3 * 6);
 }
 
-/* The periods that send tables may be any set (fapenc.c search_epochs()), not only every w-th
- * (the windows of session 5): on these files at fap_quant 1, intra at most every 25 frames, no
- * start codes, that is smaller than the best window plan, the figure main cfcc1dc gave (fear.fap
- * 16318 bits, beg.fap 14818, disgust.fap 15231: build/bench_fba, BENCHMARKS.md "Host encode"
- * 152.5, 138.5, 142.3 bits/frame), and the stream still shows the file's meaning in both readings
- * of the left/right copy, intra frames at most 25 apart. */
-static void tables_go_out_at_any_set_of_periods(void **state)
+/* A shared file and the frame bits an earlier main's planner gave it (default options, fap_quant 1,
+ * no start codes) */
+typedef struct {
+    const char *name;
+    unsigned long main_bits;
+} smaller_t;
+
+/* Each file encodes to fewer bits than main_bits and still shows the file's meaning in both
+ * readings of the left/right copy, intra frames at most 25 apart. */
+static void encodes_smaller(const smaller_t *files, size_t n)
 {
-    static const struct {
-        const char *name;
-        unsigned long main_bits;
-    } files[] = {{"xface/fear.fap", 16318}, {"xface/beg.fap", 14818}, {"xface/disgust.fap", 15231}};
-    unsigned fi;
-    (void)state;
-    for (fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
+    size_t fi;
+    for (fi = 0; fi < n; fi++) {
         fapenc_opts_t o;
         fapenc_stats_t st;
         fapfile_t file;
@@ -527,6 +525,19 @@ static void tables_go_out_at_any_set_of_periods(void **state)
     }
 }
 
+/* The periods that send tables may be any set (fapenc.c search_epochs()), not only every w-th
+ * (the windows of session 5): on these files at fap_quant 1, intra at most every 25 frames, no
+ * start codes, that is smaller than the best window plan, the figure main cfcc1dc gave (fear.fap
+ * 16318 bits, beg.fap 14818, disgust.fap 15231: build/bench_fba, BENCHMARKS.md "Host encode"
+ * 152.5, 138.5, 142.3 bits/frame), and the stream still shows the file's meaning in both readings
+ * of the left/right copy, intra frames at most 25 apart. */
+static void tables_go_out_at_any_set_of_periods(void **state)
+{
+    static const smaller_t files[] = {{"xface/fear.fap", 16318}, {"xface/beg.fap", 14818}, {"xface/disgust.fap", 15231}};
+    (void)state;
+    encodes_smaller(files, sizeof files / sizeof files[0]);
+}
+
 /* The local search on the whole file's bits ends in a local minimum, so the planner refines from
  * the best three candidate placements, one of them the exact-path dynamic programming's plan for
  * a decoder that keeps the left/right copy (fapenc.c multi_start(), plan_dp_state()), and keeps
@@ -538,33 +549,9 @@ static void tables_go_out_at_any_set_of_periods(void **state)
  * at most 25 apart. */
 static void the_search_starts_from_several_plans(void **state)
 {
-    static const struct {
-        const char *name;
-        unsigned long main_bits;
-    } files[] = {{"xface/hate.fap", 14605}, {"xface/beg.fap", 14758}, {"xface/happy-for.fap", 14928}};
-    unsigned fi;
+    static const smaller_t files[] = {{"xface/hate.fap", 14605}, {"xface/beg.fap", 14758}, {"xface/happy-for.fap", 14928}};
     (void)state;
-    for (fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
-        fapenc_opts_t o;
-        fapenc_stats_t st;
-        fapfile_t file;
-        char err[128];
-        size_t k, gap = 0;
-        load_shared(files[fi].name, &file);
-        fapenc_opts_default(&o);
-        o.cfg.flags = 0;
-        stream_len = 0;
-        assert_int_equal(fapenc_encode(file.frames, file.count, &o, to_mem, NULL, &st, err, sizeof err), 0);
-        print_message("%s: %lu bits (main %lu)\n", files[fi].name, st.bits, files[fi].main_bits);
-        assert_true(st.bits < files[fi].main_bits);
-        decode_stream();
-        assert_int_equal(check_frames(file.frames, file.count, 1), 0);
-        for (k = 0; k < file.count; k++) {
-            gap = decoded_intra[k] ? 1 : gap + 1;
-            assert_true(gap <= 25);
-        }
-        fapfile_free(&file);
-    }
+    encodes_smaller(files, sizeof files / sizeof files[0]);
 }
 
 /* Every shared file, several configurations: every frame decodes to the file's meaning, intra
