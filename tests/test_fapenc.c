@@ -271,6 +271,46 @@ static void a_value_left_behind_is_coded_as_zero(void **state)
     fapfile_free(&file);
 }
 
+/* The quantiser's ties (fapenc.c choose_ties(), SPEC.md 4.3): F3 (step 4 at fap_quant 1) means 8,
+ * 14, 8, 14, ...: 14 lies exactly half-way between 12 and 16, and either decodes within half a
+ * step. The library's quantiser alone (spec 8.3: 1.5 steps round to 2) codes 8, 16, 8, 16; the
+ * planner takes the multiple nearer the previous value: 8, 12, 8, 12, smaller differences. F4 (a
+ * lip FAP, step 2) means 1, half-way between 0 and 2: the quantiser gives 0 (exactly half a step
+ * rounds to 0), the planner never 0 there, which Xface would fill from its partner F51 (spec A.6). */
+static void a_value_half_way_is_decoded_near_the_previous_one(void **state)
+{
+    static const char text[] =
+        "2.1 ties 25 6\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "0 8 1\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "1 14 1\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "2 8 1\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "3 14 1\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "4 8 1\n"
+        "0 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+        "5 14 1\n";
+    fapenc_opts_t o;
+    fapenc_stats_t st;
+    fapfile_t file;
+    size_t k;
+    (void)state;
+    fapenc_opts_default(&o);
+    o.cfg.flags = 0;
+    encode_text(text, 0, &o, &file, &st);
+    assert_int_equal(ndecoded, 6);
+    for (k = 0; k < 6; k++) {
+        assert_int_equal(decoded[k].value[2], k % 2 ? 12 : 8);
+        assert_int_equal(decoded[k].value[3], 2);
+    }
+    assert_int_equal(check_frames(file.frames, file.count, 1), 0);
+    assert_int_equal(st.ties, 3); /* F3's three 14s; F4's 1 has one candidate only */
+    fapfile_free(&file);
+}
+
 /* pepfap_fba_fit_ranges() against a hand derivation: FAP 3 (step 4 at fap_quant 1) = 250, 262, 262.
  * Intra: every value within 66 levels (262 / 4 = 65.5, up): code 2 (120 levels), min code 0.
  * Closed loop: 250 -> level 63 (252); 262 - 252 = 10 -> 3 (264); 262 - 264 = -2 -> 0 (half a step
@@ -554,6 +594,18 @@ static void the_search_starts_from_several_plans(void **state)
     encodes_smaller(files, sizeof files / sizeof files[0]);
 }
 
+/* The tie choice (choose_ties(), SPEC.md 4.3) on whole files: at fap_quant 1, intra at most every
+ * 25 frames, no start codes, fewer bits than main e0574d0 gave without it (hate.fap 14401 bits,
+ * pride.fap 15061: this test's encodes_smaller() on that commit, = BENCHMARKS.md "Host encode"
+ * 134.6 and 140.8 bits/frame), every frame still within half a step of the file in both readings
+ * of the left/right copy. */
+static void ties_make_the_shared_files_smaller(void **state)
+{
+    static const smaller_t files[] = {{"xface/hate.fap", 14401}, {"xface/pride.fap", 15061}};
+    (void)state;
+    encodes_smaller(files, sizeof files / sizeof files[0]);
+}
+
 /* Every shared file, several configurations: every frame decodes to the file's meaning, intra
  * frames are placed every N frames only (no mask change forces one), and the only values not
  * carried are the ones the syntax cannot code (counted the same by the encoder). */
@@ -637,6 +689,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(unflagged_means_zero_and_hold_means_hold),
         cmocka_unit_test(a_value_left_behind_is_coded_as_zero),
+        cmocka_unit_test(a_value_half_way_is_decoded_near_the_previous_one),
         cmocka_unit_test(fitted_ranges_match_a_hand_derivation),
         cmocka_unit_test(left_right_pairs),
         cmocka_unit_test(a_settled_pair_is_coded_by_the_side_that_needs_it),
@@ -644,6 +697,7 @@ int main(void)
         cmocka_unit_test(tables_go_out_at_any_set_of_periods),
         cmocka_unit_test(fap4_codes_0_0_in_the_last_period),
         cmocka_unit_test(the_search_starts_from_several_plans),
+        cmocka_unit_test(ties_make_the_shared_files_smaller),
         cmocka_unit_test(shared_files_decode_to_their_meaning),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -702,7 +702,8 @@ def check_file(src, stream, q, clamp, integrity=False, meaning="xface", lr=False
     decoder shows (spec 5.7: coded FAPs take their decoded value, the others keep theirs, 0 before
     the first one) is the file's frame in its Xface meaning (A.5 rule 8: unflagged = 0), each value
     t as the quantiser puts it: a FAP coded in the frame decodes to expect(t) (spec 8.3 / 8.4,
-    exact); a FAP not coded shows a value within half a step of t (exact at q 0). t is the file's
+    exact), or, where t lies exactly half-way between two multiples of the step, to the other one
+    (the syntax allows both; `pepfap encode` chooses, SPEC.md 4.3); a FAP not coded shows a value within half a step of t (exact at q 0). t is the file's
     value clamped only as `clamp` says:
       'syntax':  to what the syntax can code (range code 31: +-(1860 / s) levels): issue 10 says
                  never to clamp anything else;
@@ -767,7 +768,9 @@ def check_file(src, stream, q, clamp, integrity=False, meaning="xface", lr=False
                 continue
             w = expect(t, state[n], step, intra)
             v = vals[n]
-            if v != w and 2 * abs(v - t) <= 5 * u and nudged == 0:
+            if v != w and step and (2 * t) % step == 0 and ((2 * t) // step) % 2 != 0 and 2 * abs(v - t) == step:
+                pass  # t half-way between two multiples: either one (pepfap encode's tie choice, SPEC.md 4.3)
+            elif v != w and 2 * abs(v - t) <= 5 * u and nudged == 0:
                 nudged = 1  # one value moved by a step or two
             elif v != w:
                 fail("frame %d (%s) FAP %d: %d, want %d (file %s, step %d)" % (

@@ -1670,15 +1670,103 @@ out:
     return rc;
 }
 
+/* Xface's zero-filled lip FAPs (spec A.6: a lip FAP at 0 shows its inner / outer partner's value):
+ * 4..13 and 51..60. A tie is never resolved to 0 there. */
+static int xface_lip(unsigned n)
+{
+    return (n >= 4u && n <= 13u) || (n >= 51u && n <= 60u);
+}
+
+/* The values value x of FAP n may decode to at fap_step step: x itself, or at a tie (x exactly half
+ * a step between two multiples of the step, which decode within half a step of it, SPEC.md 4.3)
+ * the two multiples, the lower first; never 0 for an Xface lip FAP. Returns how many (1 or 2). */
+static unsigned tie_values(unsigned n, int64_t x, int64_t step, int64_t *c)
+{
+    c[0] = x;
+    if (step % 2 != 0 || (2 * x) % step != 0 || ((2 * x) / step) % 2 == 0)
+        return 1; /* an odd step has no integer value half-way */
+    c[0] = x - step / 2;
+    c[1] = x + step / 2;
+    if (xface_lip(n) && (c[0] == 0 || c[1] == 0)) {
+        c[0] = c[0] == 0 ? c[1] : c[0];
+        return 1;
+    }
+    return 2;
+}
+
+/* The quantiser's ties: the syntax does not say which multiple a value half-way decodes to (the
+ * library's quantiser, spec 8.3, decides by the coded difference alone: half a step to 0, 1.5 or
+ * more steps away from the prediction). Per FAP over the file the choice is a shortest path over
+ * the frames (two states at a tie, one elsewhere): a change from the previous frame's value costs
+ * TIE_CHANGE steps plus its size in steps, so the face stays put where the file allows and a FAP
+ * moving back and forth by 1.5 steps moves by one. The chosen values replace the
+ * file's (every later choice - masks, ranges, pairs, placement - sees values on the grid, decoded
+ * exactly); equal inputs give equal choices, so the sides of a pair stay equal. Returns the number
+ * of values at a tie; -1 out of memory. */
+#define TIE_CHANGE 3
+static long choose_ties(pepfap_fap_frame_t *fr, size_t count, unsigned q)
+{
+    uint8_t *back = malloc(count * 2u);
+    long ties = 0;
+    unsigned n;
+    if (!back)
+        return -1;
+    for (n = 3; n <= PEPFAP_NUM_FAPS && q > 0u; n++) {
+        pepfap_fap_info_t info;
+        int64_t step, cost[2] = {0, 0}, prev[2] = {0, 0}, c[2];
+        unsigned nprev = 1, nc, j, k;
+        size_t t;
+        if (pepfap_fap_info(n, &info) != PEPFAP_OK)
+            continue;
+        step = (int64_t)info.qp * q;
+        for (t = 0; t < count; t++) {
+            int64_t best[2] = {0, 0};
+            nc = tie_values(n, fr[t].value[n - 1u], step, c);
+            ties += nc == 2u;
+            for (j = 0; j < nc; j++)
+                for (k = 0; k < nprev; k++) {
+                    int64_t d = c[j] > prev[k] ? c[j] - prev[k] : prev[k] - c[j];
+                    int64_t cc = cost[k] + (d ? TIE_CHANGE * step : 0) + d;
+                    if (k == 0 || cc < best[j]) {
+                        best[j] = cc;
+                        back[2u * t + j] = (uint8_t)k;
+                    }
+                }
+            for (j = 0; j < nc; j++) {
+                cost[j] = best[j];
+                prev[j] = c[j];
+            }
+            nprev = nc;
+        }
+        k = nprev == 2u && cost[1] < cost[0] ? 1u : 0u;
+        for (t = count; t-- > 0;) { /* back along the cheapest path */
+            (void)tie_values(n, fr[t].value[n - 1u], step, c);
+            fr[t].value[n - 1u] = (int32_t)c[k];
+            k = back[2u * t + k];
+        }
+    }
+    free(back);
+    return ties;
+}
+
 int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_opts_t *o,
                   fapenc_write_fn wr, void *ctx, fapenc_stats_t *st, char *err, size_t errlen)
 {
     plan_t p;
     unsigned long dp_bits = 0;
+    pepfap_fap_frame_t *tied;
+    long ties;
     int rc = -1;
     if (!o->fitted || count == 0)
         return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, NULL, wr, ctx, st, err, errlen);
     memset(&p, 0, sizeof p);
+    tied = malloc(count * sizeof *tied);
+    if (!tied || (memcpy(tied, frames, count * sizeof *tied), ties = choose_ties(tied, count, o->cfg.fap_quant)) < 0) {
+        free(tied);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    frames = tied;
     p.frames = frames;
     p.count = count;
     p.o = o;
@@ -1707,6 +1795,9 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
                      slot_size(&p, p.best_p, 1), p.best_force, p.lrc, wr, ctx, st, err, errlen);
     st->dp_bits = dp_bits;
 out:
+    if (rc == 0)
+        st->ties = (unsigned long)ties;
     plan_free(&p);
+    free(tied);
     return rc;
 }

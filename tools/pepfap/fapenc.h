@@ -50,6 +50,8 @@ typedef struct {
     unsigned long lr_filled; /* right sides left to the decoder's left/right copy, per period */
     unsigned long dp_bits;   /* the exact-path dynamic programming's plan: its frames' bits (0: not
                               * run); with place 2 the stream's frames are that plan */
+    unsigned long ties;      /* values exactly half a step between two multiples of it, decoded to
+                              * the multiple the planner chose (fitted ranges only, SPEC.md 4.3) */
 } fapenc_stats_t;
 
 /* Receives the stream's bytes; returns 0, or -1 to stop (a write error). */
