@@ -1677,13 +1677,13 @@ static int xface_lip(unsigned n)
     return (n >= 4u && n <= 13u) || (n >= 51u && n <= 60u);
 }
 
-/* The values value x of FAP n may decode to at fap_step step: x itself, or at a tie (x exactly half
- * a step between two multiples of the step, which decode within half a step of it, SPEC.md 4.3)
- * the two multiples, the lower first; never 0 for an Xface lip FAP. Returns how many (1 or 2). */
+/* What value x of FAP n is coded as at quantiser step `step`: x itself, or at a tie (x exactly
+ * half-way between two multiples of the step, both within half a step of it, SPEC.md 4.3) the two
+ * multiples, the lower first; never 0 for an Xface lip FAP. Returns how many (1 or 2) in c. */
 static unsigned tie_values(unsigned n, int64_t x, int64_t step, int64_t *c)
 {
     c[0] = x;
-    if (step % 2 != 0 || (2 * x) % step != 0 || ((2 * x) / step) % 2 == 0)
+    if (step <= 0 || step % 2 != 0 || (2 * x) % step != 0 || ((2 * x) / step) % 2 == 0)
         return 1; /* an odd step has no integer value half-way */
     c[0] = x - step / 2;
     c[1] = x + step / 2;
@@ -1701,8 +1701,8 @@ static unsigned tie_values(unsigned n, int64_t x, int64_t step, int64_t *c)
  * TIE_CHANGE steps plus its size in steps, so the face stays put where the file allows and a FAP
  * moving back and forth by 1.5 steps moves by one. The chosen values replace the
  * file's (every later choice - masks, ranges, pairs, placement - sees values on the grid, decoded
- * exactly); equal inputs give equal choices, so the sides of a pair stay equal. Returns the number
- * of values at a tie; -1 out of memory. */
+ * exactly); two FAPs with the same value in every frame (the sides of a symmetric pair) get the
+ * same choices. Returns the number of values at a tie; -1 out of memory. */
 #define TIE_CHANGE 3
 static long choose_ties(pepfap_fap_frame_t *fr, size_t count, unsigned q)
 {
