@@ -173,7 +173,8 @@ PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_init(pepfap_fba_enc_t *enc, const pepfa
  *  Viseme/expression selects, blends and intensities outside their ranges are clamped as well.
  *  PEPFAP_ERR_BUF_SMALL: the INTER workspace is too small for this frame's mask (nothing written).
  *  PEPFAP_ERR_STATE: after pepfap_fba_enc_end(), or enc never initialised (zeroed memory).
- *  PEPFAP_ERR_VALUE: false stuffing could not be avoided (SPEC.md; never seen in practice);
+ *  PEPFAP_ERR_VALUE: false stuffing or a start-code emulation could not be avoided (SPEC.md
+ *  7, 7.1; not seen);
  *  the state is unchanged, but a buffer of PEPFAP_FBA_FRAME_BYTES_MAX or more may hold scratch,
  *  and so may the scratch half of the INTER workspace (rewritten before it is next read). */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_enc_frame(pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *frame,

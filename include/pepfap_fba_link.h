@@ -94,7 +94,8 @@ PEPFAP_CHECK pepfap_err_t pepfap_fba_link_init(pepfap_fba_link_t *link, const pe
  * small; nothing was written at or past out + cap and the state is unchanged (out[0..cap-1] may
  * hold a partial frame). PEPFAP_ERR_ARG: a FAP outside the link's set (see above);
  * PEPFAP_ERR_STATE: after pepfap_fba_link_end() or never initialised; PEPFAP_ERR_VALUE: false
- * stuffing could not be avoided (as the general encoder; never seen). */
+ * stuffing or a start-code emulation could not be avoided (as the general encoder; SPEC.md 7.1:
+ * not seen), nothing changed. */
 PEPFAP_CHECK pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_frame_t *frame,
                                                 uint8_t *out, size_t cap, size_t *len);
 

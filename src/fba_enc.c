@@ -1249,6 +1249,44 @@ static int repack_frame(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f
     return 1;
 }
 
+/* After a start-code emulation in an intra frame (SPEC.md 7.1): the next group after p->alt_group
+ * whose mask has type 0 or 3 into p->alt_group (its type-1 form), or 0 when none is left. */
+static unsigned next_alt_group(const uint8_t *mask, plan_t *p)
+{
+    unsigned g = p->alt_group;
+    while (++g <= PEPFAP_NUM_FAP_GROUPS && fba_group_mask_type(mask, g) == 1u)
+        ;
+    p->alt_group = (uint8_t)(g <= PEPFAP_NUM_FAP_GROUPS ? g : 0u);
+    return p->alt_group;
+}
+
+/* The plan's answer to a start-code emulation (SPEC.md 7.1) in segment emul_seg: 1 to code the
+ * frame again with the changed plan (*alt: with the next alternative group mask, the only
+ * change), 0 when nothing is left to try, -1 for an inter frame (coded intra instead: the same
+ * values, other header bits). Lossless first: a group mask of type 0 / 3 in its type-1 form
+ * shifts and changes every bit after it; tried without a nudge, and again with each nudge of the
+ * low-level segment's last symbol against false stuffing after it (that nudge keeps the
+ * segment's first bits, where the emulation lies). Then the segment's symbols: its first (the
+ * low-level segment) or last one (a viseme / expression segment) moves by a step. */
+static int emulation_replan(const uint8_t *mask, plan_t *p, uint8_t emul_seg, int *alt)
+{
+    int stuffing = p->nudge_seg == SEG_LOW_LEVEL && !p->nudge_first;
+    *alt = 0;
+    if (!p->intra && p->nudge_seg == SEG_NONE)
+        return -1;
+    if (p->intra && (p->nudge_seg == SEG_NONE || stuffing)) {
+        if (next_alt_group(mask, p) != 0u) {
+            *alt = 1;
+            return 1;
+        }
+        if (stuffing) /* every mask with this nudge: the next one against the stuffing */
+            return next_nudge(p, SEG_LOW_LEVEL);
+    }
+    if (p->nudge_seg != emul_seg)
+        p->nudge_first = emul_seg == SEG_LOW_LEVEL;
+    return next_nudge(p, emul_seg);
+}
+
 /* Runs the plan (and nudged variants) until a pass without hazard. With out == NULL only counts.
  * Returns clamped count (>= 0) with *p and *w final, or a negative pepfap_err_t. */
 static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, plan_t *p,
@@ -1256,7 +1294,7 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
 {
     unsigned attempt;
     uint8_t emul_seg;
-    int r = 0, repacked = 0;
+    int r = 0, repacked = 0, alt;
     layout_t lay;
     for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
         if (!repacked) { /* else w holds the repacked frame: judge it as a pass */
@@ -1272,34 +1310,18 @@ static int run_plan(const pepfap_fba_enc_t *enc, const pepfap_fap_frame_t *f, pl
             continue;
         }
         if (emul_seg != SEG_NONE && !w->hazard) {
-            /* a start-code emulation (SPEC.md 7.1): an inter frame is coded intra instead (the
-             * same values, other header bits); an intra frame moves the first low-level symbol
-             * (or the last symbol of a viseme / expression segment) by a step */
-            if (!p->intra && p->nudge_seg == SEG_NONE)
+            int next = emulation_replan(f->mask, p, emul_seg, &alt);
+            if (next < 0)
                 return (int)PEPFAP_ERR_STATE;
-            /* lossless first: a group mask of type 0 / 3 in its type-1 form shifts and changes
-             * every bit after it */
-            if (p->nudge_seg == SEG_NONE) {
-                unsigned g = p->alt_group, t = 0;
-                while (++g <= PEPFAP_NUM_FAP_GROUPS && (t = fba_group_mask_type(f->mask, g)) == 1u)
-                    ;
-                if (g <= PEPFAP_NUM_FAP_GROUPS) {
-                    (void)t;
-                    p->alt_group = (uint8_t)g;
-                    repacked = repack_frame(enc, f, p, w, &lay, &emul_seg);
-                    continue;
-                }
-                p->alt_group = 0;
-            }
-            if (p->nudge_seg != emul_seg)
-                p->nudge_first = emul_seg == SEG_LOW_LEVEL;
-            if (!next_nudge(p, emul_seg))
+            if (next == 0)
                 break;
+            if (alt) /* the same pass but for the mask: moved, not coded again */
+                repacked = repack_frame(enc, f, p, w, &lay, &emul_seg);
             continue;
         }
         if (!w->hazard)
             return r;
-        p->nudge_first = 0;
+        p->nudge_first = 0; /* false stuffing: the last symbol of the segment before it moves */
         if (!next_nudge(p, w->hazard_tag))
             break;
     }

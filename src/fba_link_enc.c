@@ -26,7 +26,8 @@
  * The plan of a frame follows fba_enc.c make_plan() / run_plan() for an intra frame with
  * low-level FAPs only: the start code left out when the stuffing would trip the last frame's
  * window; after a start-code emulation the alternative group masks, then nudges of the first
- * FAP; after false stuffing at the segment's end nudges of the last FAP. For an alternative mask
+ * FAP; after false stuffing at the segment's end nudges of the last FAP, and with each of those
+ * the alternative group masks again where an emulation stays. For an alternative mask
  * the frame is coded again, the pass that found the emulation cut short (run_plan()), or
  * (PEPFAP_FBA_LINK_REPACK 1) repacked as fba_enc.c does: the same bits either way (SPEC.md 7.1).
  * tests/test_fba_link.c compares the bytes with fba_enc.c's; bench/avr/link_cycles.c does on
@@ -75,6 +76,7 @@ typedef struct {
     uint8_t nudge_first; /* 1: to the first masked FAP, 0: to the last */
     int8_t nudge;
     uint8_t probe;       /* 1: the segment stops at a start-code emulation (run_plan()) */
+    uint8_t spent;       /* passes left early that fba_enc.c did not make (run_plan()) */
 } link_plan_t;
 
 /* 2^k, k = 0..15: a variable shift is a loop on AVR */
@@ -662,14 +664,19 @@ static unsigned next_alt_group(uint16_t alt_ok, unsigned g)
 }
 
 /* fba_enc.c run_plan() for an intra frame: passes until one without emulation or false
- * stuffing. Returns the clamped count (>= 0) with w and res final, or PEPFAP_ERR_VALUE. */
+ * stuffing, in its order and within its MAX_ATTEMPTS passes: where the link went back from
+ * passes it left early (below), fba_enc.c made one whole pass for them, so they do not count
+ * (p->spent; tried with both caps at 3: 39,129 of a million frames differ without it). A
+ * counter of its own in the plan, not a change of `attempt`: that cost every frame ~550 to
+ * ~2,000 AVR cycles (register allocation of the inlined pass). Returns the clamped count (>= 0)
+ * with w and res final, or PEPFAP_ERR_VALUE. */
 static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, link_plan_t *p, lw_t *w,
                     uint8_t *out, size_t cap, pass_t *res)
 {
     unsigned attempt;
     const uint8_t *src = NULL;
     uint8_t guess = 0; /* 1 + p->alt_group of the first pass left early, 0: none */
-    for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
+    for (attempt = 0; attempt < MAX_ATTEMPTS + (unsigned)p->spent; attempt++) {
         link_pass(lk, f, p, w, out, cap, res, src);
         src = NULL;
         if (res->r == LINK_LEFT_EARLY) {
@@ -683,8 +690,10 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
             p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
             continue;
         }
-        if (guess && res->window == 0xFFu) /* false stuffing after the segment: below */
+        if (guess && res->window == 0xFFu) { /* false stuffing after the segment: below */
             p->alt_group = (uint8_t)(guess - 1u);
+            p->spent = (uint8_t)attempt; /* the passes before this one (from 0: no nudge yet) */
+        }
         guess = 0;
         if (res->r < 0) { /* the nudge is not possible: the next one */
             if (!next_nudge(p))
@@ -692,13 +701,15 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
             continue;
         }
         if (res->emul && res->window != 0xFFu) { /* emulation in the frame (SPEC.md 7.1) */
-            if (!p->nudging) {
+            /* the group masks without a nudge, and again with each nudge of the last FAP against
+             * false stuffing (it keeps the segment's first bits, and so the emulation) */
+            if (!p->nudge_first) { /* (no nudge yet: nudge_first is 0 too) */
                 p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
                 if (p->alt_group != 0u) {
                     src = repack_src(w, res);
                     continue;
                 }
-                p->nudge_first = 1;
+                p->nudge_first = (uint8_t)!p->nudging; /* else the next nudge of the last FAP */
             }
             if (!next_nudge(p))
                 break;
@@ -743,7 +754,7 @@ pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_fra
 {
     lw_t w;
     pass_t res;
-    link_plan_t p = {0, 0, 0, 0, 0, 0};
+    link_plan_t p = {0, 0, 0, 0, 0, 0, 0};
     int r;
     if (!link || !frame || !len)
         return PEPFAP_ERR_NULL;
@@ -797,7 +808,7 @@ pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t c
      * intra frame.) A window is open only after a frame: the object start code is out. */
     if (!integrity && stuffing_trips(link->watch, link->nacc)) {
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
-        const link_plan_t p = {0, 0, 0, 0, 0, 0};
+        const link_plan_t p = {0, 0, 0, 0, 0, 0, 0};
         (void)write_preamble(link, none, &p, &w);
         lw_raw(&w, 1u, 2); /* the flush of an empty segment: 0, then the owed 1 (no stuffing: 2 bits) */
     } else if (!(link->state & LS_STARTED)) {

@@ -9,10 +9,11 @@
  *     segment falls at every bit alignment; the frames of bench/seq_slowfap.c's ramp;
  *   - the nudge against false stuffing after the segment: frames found by a search (with the
  *     general encoder alone) that need one;
- *   - both at once (an emulation and false stuffing): the link, which stops its first pass at
- *     the emulation, must go back from the group mask it tried to the general encoder's answer
- *     (here PEPFAP_ERR_VALUE: no attempt works). No frame of the bench or of test_fba_link.c
- *     is nudged after an emulation (every group mask left to try fails first): not built here.
+ *   - both at once (an emulation and false stuffing): the last FAP nudged against the stuffing
+ *     and, with that nudge, an alternative group mask against the emulation (SPEC.md 7.1); the
+ *     link, which stops its first pass at the emulation, must go back from the group mask it
+ *     tried to the general encoder's answer. Frames of a search that main's encoders could not
+ *     code (PEPFAP_ERR_VALUE), and variations of them.
  * Which retry a frame took is read from the general encoder's output and events, not from the
  * link: the header is parsed (an alternative mask is a type-1 group mask of all 0s or 1s), the
  * first pass's bits are rebuilt from it (the same header without that alternative, then the same
@@ -45,7 +46,7 @@ static uint32_t next_rand(void)
 }
 
 typedef struct {
-    unsigned frames, alt, nudged, in_header, across, elsewhere, align[8], failed;
+    unsigned frames, alt, nudged, both, sc, in_header, across, elsewhere, align[8], failed;
 } tally_t;
 
 static unsigned bit_at(const uint8_t *b, size_t pos)
@@ -170,6 +171,8 @@ static void one_frame(pepfap_fba_link_t *lk, pepfap_fba_link_t *lk2, pepfap_fba_
         nudged_frame[t->frames] = (enc->last_events & PEPFAP_FBA_EV_NUDGED) != 0u;
     }
     t->nudged += (enc->last_events & PEPFAP_FBA_EV_NUDGED) != 0u;
+    t->both += alt && (enc->last_events & PEPFAP_FBA_EV_NUDGED) != 0u;
+    t->sc += (enc->last_events & PEPFAP_FBA_EV_START_CODE) != 0u;
     t->frames++;
     assert_true(stream_len + la <= sizeof stream);
     memcpy(stream + stream_len, a, la);
@@ -177,7 +180,8 @@ static void one_frame(pepfap_fba_link_t *lk, pepfap_fba_link_t *lk2, pepfap_fba_
 }
 
 /* The stream decoded back: every frame, each value its quantised input (the inputs lie in their
- * ranges); a nudged frame: all but its last value so, that one a step or two off. */
+ * ranges); a nudged frame: all but its last value so, that one a step or two off (SPEC.md 7: up
+ * to 2.5 steps from the input). */
 static void decode_back(const pepfap_fba_link_config_t *lc, const tally_t *t)
 {
     static uint8_t buf[1024];
@@ -214,6 +218,7 @@ static void decode_back(const pepfap_fba_link_config_t *lc, const tally_t *t)
                     off++;
                     which = n;
                     assert_true(labs((long)(got.value[n - 1] - v)) <= 2L * step);
+                    assert_true(2L * labs((long)(got.value[n - 1] - inputs[k].value[n - 1])) <= 5L * step);
                 }
             }
             assert_int_equal(off, 1u);
@@ -424,28 +429,55 @@ static void nudges_against_false_stuffing(void **state)
 }
 
 /* A start-code emulation where the segment's first zeros meet the header AND false stuffing at
- * the segment's end (found by a search over such frames, fap_quant 1, no start codes): fba_enc.c
- * answers the false stuffing (the last FAP nudged), never trying a group mask, and as every
- * nudge of the last FAP keeps the segment's first bits, and so the emulation, it gives up
- * (PEPFAP_ERR_VALUE: such a frame cannot be sent). The link, which stops the first pass at the
+ * the segment's end (found by a search over such frames, fap_quant 1, no start codes), which
+ * main's encoders (e0574d0) could not code: fba_enc.c answered the false stuffing (the last FAP
+ * nudged), never trying a group mask, and as every nudge of the last FAP keeps the segment's
+ * first bits, and so the emulation, it gave up (PEPFAP_ERR_VALUE). Now the group masks are
+ * tried with each such nudge (SPEC.md 7.1). The link, which stops the first pass at the
  * emulation, tries a group mask, finds the hazard in that whole pass and must go back
- * (run_plan()), to the same answer. The emulation needs the frame to start at the given bit of
+ * (run_plan()) to the same answer. The emulation needs the frame to start at the given bit of
  * a byte (the partial byte the last frame left); the hazard does not: at any other bit the
- * frame is nudged. */
+ * frame is nudged only. */
 static const int16_t rollback_frames[4][14] = {
     {1, 3, 4319, 4, 1199, 5, 3720, 10, 2, 12, 0, 19, -20, 0},
     {5, 3, 4320, 4, 1198, 38, -21, 53, 0, 56, -25, 0},
     {7, 3, 4318, 4, 1200, 5, 3718, 22, 4, 56, 0, 60, -30, 0},
     {2, 3, 4320, 4, 1198, 5, 3718, 10, 110, 12, 0, 19, -20, 0}};
 
+/* rollback_frames[j], every value moved by -2..2 steps (within its range) with odds 1 in 3
+ * when jitter is set */
+static void rollback_frame(unsigned j, int jitter, pepfap_fap_frame_t *f)
+{
+    const int16_t *v = rollback_frames[j] + 1;
+    memset(f, 0, sizeof *f);
+    for (; *v != 0; v += 2) {
+        unsigned n = (unsigned)v[0];
+        int32_t x = v[1], lo, hi, qp;
+        limits(n, &lo, &hi, &qp);
+        if (jitter && next_rand() % 3u == 0u)
+            x += ((int32_t)(next_rand() % 5u) - 2) * qp;
+        f->mask[(n - 1u) >> 3] = (uint8_t)(f->mask[(n - 1u) >> 3] | 1u << ((n - 1u) & 7u));
+        f->value[n - 1u] = x < lo ? lo : x > hi ? hi : x;
+    }
+}
+
+/* Byte-aligned 00 00 01 in the stream, counted here (not by the encoders' check) */
+static unsigned prefixes(void)
+{
+    unsigned c = 0;
+    size_t i;
+    for (i = 0; i + 2u < stream_len; i++)
+        c += stream[i] == 0u && stream[i + 1u] == 0u && stream[i + 2u] == 1u;
+    return c;
+}
+
 static void emulation_and_false_stuffing(void **state)
 {
     pepfap_fap_frame_t f;
-    unsigned k, r, hit = 0;
+    unsigned k, r, both;
     (void)state;
     stream_begin(&configs[2], &encs);
     for (k = 0; k < 4u * 8u; k++) { /* each frame after each partial byte length */
-        const int16_t *v = rollback_frames[k / 8u] + 1;
         for (r = 0; r < 64u && encs.lk.nacc != k % 8u; r++) { /* a filler frame to reach it */
             unsigned m = r % 12u, s;
             make_ramp(r * 5u + k, &f);
@@ -456,22 +488,45 @@ static void emulation_and_false_stuffing(void **state)
             one_frame(&encs.lk, &encs.lk2, &encs.enc, &f, &encs.t);
         }
         assert_int_equal(encs.lk.nacc, k % 8u);
-        memset(&f, 0, sizeof f);
-        for (; *v != 0; v += 2) {
-            unsigned n = (unsigned)v[0];
-            f.mask[(n - 1u) >> 3] = (uint8_t)(f.mask[(n - 1u) >> 3] | 1u << ((n - 1u) & 7u));
-            f.value[n - 1u] = v[1];
-        }
-        r = encs.t.nudged + encs.t.failed;
-        hit = encs.t.failed;
+        rollback_frame(k / 8u, 0, &f);
+        r = encs.t.nudged;
+        both = encs.t.both;
         one_frame(&encs.lk, &encs.lk2, &encs.enc, &f, &encs.t);
-        assert_int_equal(encs.t.nudged + encs.t.failed, r + 1u);
-        assert_int_equal(encs.t.failed - hit, k % 8u == (unsigned)rollback_frames[k / 8u][0]);
+        assert_int_equal(encs.t.nudged, r + 1u); /* the stuffing, at every alignment */
+        /* the emulation: a group mask with the nudge, at the one alignment */
+        assert_int_equal(encs.t.both - both, k % 8u == (unsigned)rollback_frames[k / 8u][0]);
     }
     stream_end(&configs[2], &encs);
-    print_message("%u frames, %u nudged, %u alternative masks, %u not codable\n", encs.t.frames, encs.t.nudged,
-                  encs.t.alt, encs.t.failed);
-    assert_int_equal(encs.t.failed, 4u);
+    print_message("%u frames, %u nudged, %u alternative masks, %u both, %u not codable\n", encs.t.frames,
+                  encs.t.nudged, encs.t.alt, encs.t.both, encs.t.failed);
+    assert_int_equal(encs.t.failed, 0u);
+    assert_int_equal(encs.t.both, 4u);
+    assert_int_equal(encs.t.sc, 0u);
+    assert_int_equal(prefixes(), 2u); /* the object start code and the end code */
+}
+
+/* Variations of those frames, one after the other (the partial byte and the window the last
+ * frame left vary): about 4 % of them main could not code (a search over a million: 38,996);
+ * now every one is coded, byte for byte the same by both encoders, and decoded back. */
+static void variations_of_them(void **state)
+{
+    pepfap_fap_frame_t f;
+    unsigned c, k;
+    (void)state;
+    for (c = 0; c < 3u; c++) { /* q1: start codes, + integrity, none */
+        rng = 7u + c;
+        stream_begin(&configs[c], &encs);
+        for (k = 0; k < 3000u; k++) {
+            rollback_frame(next_rand() % 4u, 1, &f);
+            one_frame(&encs.lk, &encs.lk2, &encs.enc, &f, &encs.t);
+        }
+        stream_end(&configs[c], &encs);
+        print_message("config %u: %u frames, %u nudged, %u alternative masks, %u both, %u not codable\n", c,
+                      encs.t.frames, encs.t.nudged, encs.t.alt, encs.t.both, encs.t.failed);
+        assert_int_equal(encs.t.failed, 0u);
+        assert_true(encs.t.both >= 5u);
+        assert_int_equal(prefixes(), 2u + encs.t.sc); /* and the plane start codes */
+    }
 }
 
 int main(void)
@@ -481,6 +536,7 @@ int main(void)
         cmocka_unit_test(alternative_masks_at_every_alignment),
         cmocka_unit_test(nudges_against_false_stuffing),
         cmocka_unit_test(emulation_and_false_stuffing),
+        cmocka_unit_test(variations_of_them),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
