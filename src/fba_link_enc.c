@@ -153,14 +153,19 @@ FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
 /* Raw bits: the m (0..16) high bits of v after the partial byte in one piece (the bits below
  * them are ignored; the segment's coded bits go through link_settle()): lined up with the partial
  * byte by two 8 x 8 bit products by 2^(8 - nacc) (a variable shift is a loop on AVR), whole bytes
- * out, the rest back as the partial byte (the high byte of a product by 2^rest). */
+ * out, the rest back as the partial byte (the high byte of a product by 2^rest).
+ * Every product is a byte times 2^k, k <= 7 (nacc 1..7, total < 8): at most 255 x 128 = 32,640.
+ * Each has an unsigned operand: uint8_t x uint8_t would be a signed int product (16 bits on AVR),
+ * which stays under INT_MAX only because of that bound; unsigned, it cannot overflow whatever
+ * the operands (and 32,640 < 2^16 does not even wrap). The same instructions as with int on AVR
+ * and Cortex-M0+ (checked: identical objects), so the same bytes and cycles. */
 static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
 {
     uint8_t b0 = (uint8_t)(v >> 8), b1 = (uint8_t)v, b2 = 0, total = (uint8_t)(w->nacc + m);
     if (w->nacc != 0u) {
         uint8_t f = (uint8_t)PEPFAP_RD_U16(&pow2_tab[8u - w->nacc]);
-        uint16_t ph = (uint16_t)((unsigned)b0 * f), pl = (uint16_t)((unsigned)b1 * f); /* (unsigned: no int overflow on AVR) */
-        b0 = (uint8_t)((uint8_t)(w->acc * f) | (uint8_t)(ph >> 8));
+        uint16_t ph = (uint16_t)((unsigned)b0 * f), pl = (uint16_t)((unsigned)b1 * f);
+        b0 = (uint8_t)((uint8_t)((unsigned)w->acc * f) | (uint8_t)(ph >> 8));
         b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
         b2 = (uint8_t)pl;
     }
@@ -169,15 +174,17 @@ static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
         b0 = b1;
         b1 = b2;
     }
-    w->acc = (uint8_t)((uint16_t)(b0 * PEPFAP_RD_U16(&pow2_tab[total])) >> 8);
+    w->acc = (uint8_t)((uint16_t)((unsigned)b0 * PEPFAP_RD_U16(&pow2_tab[total])) >> 8);
     w->nacc = total;
 }
 
-/* A raw field: the m (0..16) low bits of value, MSB first. */
+/* A raw field: the m (0..16) low bits of value, MSB first. (The product unsigned as in
+ * lw_bits(): with 32-bit int, uint16_t x uint16_t is an int product, up to 65,535 x 2^15, 32,767
+ * under INT_MAX; unsigned it wraps to the same 16 bits.) */
 static void lw_raw(lw_t *w, uint16_t value, uint8_t m)
 {
     if (m != 0u)
-        lw_bits(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
+        lw_bits(w, (uint16_t)((unsigned)value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
 }
 
 static void lw_raw32(lw_t *w, uint32_t value)
@@ -265,7 +272,7 @@ PEPFAP_NOINLINE static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsign
             acc = 0;
             na = 0;
         }
-        acc = (uint16_t)((uint16_t)(acc * PEPFAP_RD_U16(&pow2_tab[n & 15u])) | bits); /* (n 16: acc 0) */
+        acc = (uint16_t)((uint16_t)((unsigned)acc * PEPFAP_RD_U16(&pow2_tab[n & 15u])) | bits); /* (n 16: acc 0) */
         na = (uint8_t)(na + n);
     }
     if (na > 10u) {
