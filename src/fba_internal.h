@@ -71,8 +71,12 @@ enum {
 };
 
 /* Group g (1..10) holds array indices fba_group_first(g-1) .. fba_group_first(g)-1 (section 4:
- * mask_index = {0, 2, 18, 30, 38, 42, 47, 50, 60, 64, 68}). g in 0..10. */
+ * mask_index = {0, 2, 18, 30, 38, 42, 47, 50, 60, 64, 68}). g in 0..10 (more: 10). */
 unsigned fba_group_first(unsigned g);
+/* The same numbers, g = 0..10, and entry 11 = entry 10 (68), PEPFAP_FLASH (read with
+ * PEPFAP_RD_U8(&fba_group_first_tab[g])): the link encoder reads it in its loops, without a call
+ * per group (src/fba_link_enc.c). The one copy, in src/fba_syntax.c. */
+extern const uint8_t fba_group_first_tab[PEPFAP_NUM_FAP_GROUPS + 2u];
 
 /* Mask bit of array index i (FAP i+1) in a pepfap_fap_frame_t-style 9-byte mask. */
 static inline unsigned fba_mask_bit(const uint8_t *mask, unsigned i)

@@ -225,18 +225,17 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
  * The mask is walked with a one-bit mask (a variable shift is a loop on AVR). The fields are
  * gathered in acc (its na low bits not written yet: first the header's na bits, last the 6-bit
  * tail) and written one lw_raw() per up to 16 bits, not one a field (lw_bits() is ~120 cycles on
- * AVR). Returns the groups of type 0 or 3 (bit g), the plan's choices for alt_group. */
-/* fba_group_first(g), g = 1..11 (spec 4 mask_index; 11 as fba_group_first() clamps it: write_table()
- * reads one past group 10), as a table here: no call per group */
-static const uint8_t group_end_tab[PEPFAP_NUM_FAP_GROUPS + 1u] PEPFAP_FLASH = {2, 18, 30, 38, 42, 47, 50, 60, 64, 68, 68};
-
+ * AVR). Returns the groups of type 0 or 3 (bit g), the plan's choices for alt_group. The group
+ * boundaries (here and in write_table()) come from fba_group_first_tab[] (src/fba_syntax.c, the
+ * one copy), read in the loop, not from fba_group_first() (a call per group: ~2.1k AVR cycles a
+ * table frame); write_table() reads its entry 11 (68 again). */
 PEPFAP_NOINLINE static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group, uint16_t acc, uint8_t na,
                             uint8_t tail)
 {
     uint8_t g, i = 0, bit = 1, cur = *mask;
     uint16_t alt_ok = 0;
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        uint8_t end = PEPFAP_RD_U8(&group_end_tab[g - 1u]), n = (uint8_t)(end - i), set = 0, type;
+        uint8_t end = PEPFAP_RD_U8(&fba_group_first_tab[g]), n = (uint8_t)(end - i), set = 0, type;
         uint16_t bits = 0;
         for (; i < end; i++) { /* the group's bits, first FAP first, and how many are set */
             bits = (uint16_t)(bits << 1);
@@ -291,12 +290,12 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
     const uint8_t *ix = pepfap_tab_link_index;
-    uint8_t i, j = 0, g = 1, next = PEPFAP_RD_U8(&group_end_tab[0]), nb = 0, bit = 1u << FBA_FIRST_LL, cur = *mask;
+    uint8_t i, j = 0, g = 1, next = PEPFAP_RD_U8(&fba_group_first_tab[1]), nb = 0, bit = 1u << FBA_FIRST_LL, cur = *mask;
     uint16_t bits = 0; /* nb bits not written yet: one lw_raw() per 11..16 bits, not per field */
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
         if (i == next) {
             j = 0;
-            next = PEPFAP_RD_U8(&group_end_tab[g++]);
+            next = PEPFAP_RD_U8(&fba_group_first_tab[++g]);
         }
         if ((j++ & 3u) == 0u) {
             bits = (uint16_t)((unsigned)(bits << 1) | 1u);

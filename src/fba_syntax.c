@@ -4,15 +4,15 @@
 #include "fba_internal.h"
 #include "pepfap_tables.h"
 
-/* mask_index of spec section 4, in flash (AVR keeps nothing in RAM). */
-static const uint8_t group_first_tab[PEPFAP_NUM_FAP_GROUPS + 1u] PEPFAP_FLASH = {
-    0, 2, 18, 30, 38, 42, 47, 50, 60, 64, 68};
+/* mask_index of spec section 4, in flash (AVR keeps nothing in RAM): fba_internal.h. */
+const uint8_t fba_group_first_tab[PEPFAP_NUM_FAP_GROUPS + 2u] PEPFAP_FLASH = {
+    0, 2, 18, 30, 38, 42, 47, 50, 60, 64, 68, 68};
 
 unsigned fba_group_first(unsigned g)
 {
     if (g > PEPFAP_NUM_FAP_GROUPS)
         g = PEPFAP_NUM_FAP_GROUPS;
-    return PEPFAP_RD_U8(&group_first_tab[g]);
+    return PEPFAP_RD_U8(&fba_group_first_tab[g]);
 }
 
 unsigned fba_group_mask_type(const uint8_t *mask, unsigned g)
