@@ -26,7 +26,8 @@
  * The plan of a frame follows fba_enc.c make_plan() / run_plan() for an intra frame with
  * low-level FAPs only: the start code left out when the stuffing would trip the last frame's
  * window; after a start-code emulation the alternative group masks, then nudges of the first
- * FAP; after false stuffing at the segment's end nudges of the last FAP. For an alternative mask
+ * FAP; after false stuffing at the segment's end nudges of the last FAP, and with each of those
+ * the alternative group masks again where an emulation stays. For an alternative mask
  * the frame is coded again, the pass that found the emulation cut short (run_plan()), or
  * (PEPFAP_FBA_LINK_REPACK 1) repacked as fba_enc.c does: the same bits either way (SPEC.md 7.1).
  * tests/test_fba_link.c compares the bytes with fba_enc.c's; bench/avr/link_cycles.c does on
@@ -75,6 +76,7 @@ typedef struct {
     uint8_t nudge_first; /* 1: to the first masked FAP, 0: to the last */
     int8_t nudge;
     uint8_t probe;       /* 1: the segment stops at a start-code emulation (run_plan()) */
+    uint8_t spent;       /* passes left early that fba_enc.c did not make (run_plan()) */
 } link_plan_t;
 
 /* 2^k, k = 0..15: a variable shift is a loop on AVR */
@@ -151,14 +153,19 @@ FBA_ALWAYS_INLINE void lw_byte(lw_t *w, uint8_t b)
 /* Raw bits: the m (0..16) high bits of v after the partial byte in one piece (the bits below
  * them are ignored; the segment's coded bits go through link_settle()): lined up with the partial
  * byte by two 8 x 8 bit products by 2^(8 - nacc) (a variable shift is a loop on AVR), whole bytes
- * out, the rest back as the partial byte (the high byte of a product by 2^rest). */
+ * out, the rest back as the partial byte (the high byte of a product by 2^rest).
+ * Every product is a byte times 2^k, k <= 7 (nacc 1..7, total < 8): at most 255 x 128 = 32,640.
+ * Each has an unsigned operand: uint8_t x uint8_t would be a signed int product (16 bits on AVR),
+ * which stays under INT_MAX only because of that bound; unsigned, it cannot overflow whatever
+ * the operands (and 32,640 < 2^16 does not even wrap). The same instructions as with int on AVR
+ * and Cortex-M0+ (checked: identical objects), so the same bytes and cycles. */
 static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
 {
     uint8_t b0 = (uint8_t)(v >> 8), b1 = (uint8_t)v, b2 = 0, total = (uint8_t)(w->nacc + m);
     if (w->nacc != 0u) {
         uint8_t f = (uint8_t)PEPFAP_RD_U16(&pow2_tab[8u - w->nacc]);
-        uint16_t ph = (uint16_t)((unsigned)b0 * f), pl = (uint16_t)((unsigned)b1 * f); /* (unsigned: no int overflow on AVR) */
-        b0 = (uint8_t)((uint8_t)(w->acc * f) | (uint8_t)(ph >> 8));
+        uint16_t ph = (uint16_t)((unsigned)b0 * f), pl = (uint16_t)((unsigned)b1 * f);
+        b0 = (uint8_t)((uint8_t)((unsigned)w->acc * f) | (uint8_t)(ph >> 8));
         b1 = (uint8_t)((uint8_t)ph | (uint8_t)(pl >> 8));
         b2 = (uint8_t)pl;
     }
@@ -167,15 +174,17 @@ static void lw_bits(lw_t *w, uint16_t v, uint8_t m)
         b0 = b1;
         b1 = b2;
     }
-    w->acc = (uint8_t)((uint16_t)(b0 * PEPFAP_RD_U16(&pow2_tab[total])) >> 8);
+    w->acc = (uint8_t)((uint16_t)((unsigned)b0 * PEPFAP_RD_U16(&pow2_tab[total])) >> 8);
     w->nacc = total;
 }
 
-/* A raw field: the m (0..16) low bits of value, MSB first. */
+/* A raw field: the m (0..16) low bits of value, MSB first. (The product unsigned as in
+ * lw_bits(): with 32-bit int, uint16_t x uint16_t is an int product, up to 65,535 x 2^15, 32,767
+ * under INT_MAX; unsigned it wraps to the same 16 bits.) */
 static void lw_raw(lw_t *w, uint16_t value, uint8_t m)
 {
     if (m != 0u)
-        lw_bits(w, (uint16_t)(value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
+        lw_bits(w, (uint16_t)((unsigned)value * PEPFAP_RD_U16(&pow2_tab[16u - m])), m);
 }
 
 static void lw_raw32(lw_t *w, uint32_t value)
@@ -216,18 +225,17 @@ static int stuffing_trips(uint8_t watch, uint8_t nacc)
  * The mask is walked with a one-bit mask (a variable shift is a loop on AVR). The fields are
  * gathered in acc (its na low bits not written yet: first the header's na bits, last the 6-bit
  * tail) and written one lw_raw() per up to 16 bits, not one a field (lw_bits() is ~120 cycles on
- * AVR). Returns the groups of type 0 or 3 (bit g), the plan's choices for alt_group. */
-/* fba_group_first(g), g = 1..11 (spec 4 mask_index; 11 as fba_group_first() clamps it: write_table()
- * reads one past group 10), as a table here: no call per group */
-static const uint8_t group_end_tab[PEPFAP_NUM_FAP_GROUPS + 1u] PEPFAP_FLASH = {2, 18, 30, 38, 42, 47, 50, 60, 64, 68, 68};
-
+ * AVR). Returns the groups of type 0 or 3 (bit g), the plan's choices for alt_group. The group
+ * boundaries (here and in write_table()) come from fba_group_first_tab[] (src/fba_syntax.c, the
+ * one copy), read in the loop, not from fba_group_first() (a call per group: ~2.1k AVR cycles a
+ * table frame); write_table() reads its entry 11 (68 again). */
 PEPFAP_NOINLINE static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsigned alt_group, uint16_t acc, uint8_t na,
                             uint8_t tail)
 {
     uint8_t g, i = 0, bit = 1, cur = *mask;
     uint16_t alt_ok = 0;
     for (g = 1; g <= PEPFAP_NUM_FAP_GROUPS; g++) {
-        uint8_t end = PEPFAP_RD_U8(&group_end_tab[g - 1u]), n = (uint8_t)(end - i), set = 0, type;
+        uint8_t end = PEPFAP_RD_U8(&fba_group_first_tab[g]), n = (uint8_t)(end - i), set = 0, type;
         uint16_t bits = 0;
         for (; i < end; i++) { /* the group's bits, first FAP first, and how many are set */
             bits = (uint16_t)(bits << 1);
@@ -263,7 +271,7 @@ PEPFAP_NOINLINE static uint16_t write_masks(lw_t *w, const uint8_t *mask, unsign
             acc = 0;
             na = 0;
         }
-        acc = (uint16_t)((uint16_t)(acc * PEPFAP_RD_U16(&pow2_tab[n & 15u])) | bits); /* (n 16: acc 0) */
+        acc = (uint16_t)((uint16_t)((unsigned)acc * PEPFAP_RD_U16(&pow2_tab[n & 15u])) | bits); /* (n 16: acc 0) */
         na = (uint8_t)(na + n);
     }
     if (na > 10u) {
@@ -282,12 +290,12 @@ static void write_table(lw_t *w, const pepfap_fba_link_t *lk, const uint8_t *mas
 {
     const pepfap_link_fap_t *t = lk->cfg.profile->fap;
     const uint8_t *ix = pepfap_tab_link_index;
-    uint8_t i, j = 0, g = 1, next = PEPFAP_RD_U8(&group_end_tab[0]), nb = 0, bit = 1u << FBA_FIRST_LL, cur = *mask;
+    uint8_t i, j = 0, g = 1, next = PEPFAP_RD_U8(&fba_group_first_tab[1]), nb = 0, bit = 1u << FBA_FIRST_LL, cur = *mask;
     uint16_t bits = 0; /* nb bits not written yet: one lw_raw() per 11..16 bits, not per field */
     for (i = FBA_FIRST_LL; i < PEPFAP_NUM_FAPS; i++) {
         if (i == next) {
             j = 0;
-            next = PEPFAP_RD_U8(&group_end_tab[g++]);
+            next = PEPFAP_RD_U8(&fba_group_first_tab[++g]);
         }
         if ((j++ & 3u) == 0u) {
             bits = (uint16_t)((unsigned)(bits << 1) | 1u);
@@ -662,14 +670,19 @@ static unsigned next_alt_group(uint16_t alt_ok, unsigned g)
 }
 
 /* fba_enc.c run_plan() for an intra frame: passes until one without emulation or false
- * stuffing. Returns the clamped count (>= 0) with w and res final, or PEPFAP_ERR_VALUE. */
+ * stuffing, in its order and within its MAX_ATTEMPTS passes: where the link went back from
+ * passes it left early (below), fba_enc.c made one whole pass for them, so they do not count
+ * (p->spent; tried with both caps at 3: 39,129 of a million frames differ without it). A
+ * counter of its own in the plan, not a change of `attempt`: that cost every frame ~550 to
+ * ~2,000 AVR cycles (register allocation of the inlined pass). Returns the clamped count (>= 0)
+ * with w and res final, or PEPFAP_ERR_VALUE. */
 static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, link_plan_t *p, lw_t *w,
                     uint8_t *out, size_t cap, pass_t *res)
 {
     unsigned attempt;
     const uint8_t *src = NULL;
     uint8_t guess = 0; /* 1 + p->alt_group of the first pass left early, 0: none */
-    for (attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
+    for (attempt = 0; attempt < MAX_ATTEMPTS + (unsigned)p->spent; attempt++) {
         link_pass(lk, f, p, w, out, cap, res, src);
         src = NULL;
         if (res->r == LINK_LEFT_EARLY) {
@@ -683,8 +696,10 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
             p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
             continue;
         }
-        if (guess && res->window == 0xFFu) /* false stuffing after the segment: below */
+        if (guess && res->window == 0xFFu) { /* false stuffing after the segment: below */
             p->alt_group = (uint8_t)(guess - 1u);
+            p->spent = (uint8_t)attempt; /* the passes before this one (from 0: no nudge yet) */
+        }
         guess = 0;
         if (res->r < 0) { /* the nudge is not possible: the next one */
             if (!next_nudge(p))
@@ -692,13 +707,15 @@ static int run_plan(const pepfap_fba_link_t *lk, const pepfap_fap_frame_t *f, li
             continue;
         }
         if (res->emul && res->window != 0xFFu) { /* emulation in the frame (SPEC.md 7.1) */
-            if (!p->nudging) {
+            /* the group masks without a nudge, and again with each nudge of the last FAP against
+             * false stuffing (it keeps the segment's first bits, and so the emulation) */
+            if (!p->nudge_first) { /* (no nudge yet: nudge_first is 0 too) */
                 p->alt_group = (uint8_t)next_alt_group(res->alt_ok, p->alt_group);
                 if (p->alt_group != 0u) {
                     src = repack_src(w, res);
                     continue;
                 }
-                p->nudge_first = 1;
+                p->nudge_first = (uint8_t)!p->nudging; /* else the next nudge of the last FAP */
             }
             if (!next_nudge(p))
                 break;
@@ -743,7 +760,7 @@ pepfap_err_t pepfap_fba_link_frame(pepfap_fba_link_t *link, const pepfap_fap_fra
 {
     lw_t w;
     pass_t res;
-    link_plan_t p = {0, 0, 0, 0, 0, 0};
+    link_plan_t p = {0, 0, 0, 0, 0, 0, 0};
     int r;
     if (!link || !frame || !len)
         return PEPFAP_ERR_NULL;
@@ -797,7 +814,7 @@ pepfap_err_t pepfap_fba_link_end(pepfap_fba_link_t *link, uint8_t *out, size_t c
      * intra frame.) A window is open only after a frame: the object start code is out. */
     if (!integrity && stuffing_trips(link->watch, link->nacc)) {
         uint8_t none[PEPFAP_MASK_BYTES] = {0}; /* on the stack: AVR would copy a const to RAM */
-        const link_plan_t p = {0, 0, 0, 0, 0, 0};
+        const link_plan_t p = {0, 0, 0, 0, 0, 0, 0};
         (void)write_preamble(link, none, &p, &w);
         lw_raw(&w, 1u, 2); /* the flush of an empty segment: 0, then the owed 1 (no stuffing: 2 bits) */
     } else if (!(link->state & LS_STARTED)) {
