@@ -50,7 +50,7 @@ extern "C" {
  * try an alternative group mask. By default the frame is then coded again, but the pass that
  * found the emulation stops there (it can only lie in the header or where the segment's first
  * zeros meet it: found within the segment's first bytes), so such a frame costs about 1.25
- * frames' time (the worst case of bench/avr/link_cycles.c: 39,369 cycles on the 328P, 91,020
+ * frames' time (the worst case of bench/avr/link_cycles.c: 39,396 cycles on the 328P, 91,020
  * when the whole frame was coded twice), for about 94 bytes of AVR flash. PEPFAP_FBA_LINK_REPACK 1
  * instead moves the frame's coded segment behind its new header (about 1.4 frames' time here,
  * 65,000 cycles; about 470 bytes more AVR flash: off by default). The bytes are the same either
