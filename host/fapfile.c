@@ -93,6 +93,15 @@ static unsigned guard_one(pepfap_fap_frame_t *f, unsigned to, unsigned from)
     return 1;
 }
 
+int fapfile_xface_lip_fap(unsigned n)
+{
+    unsigned k;
+    for (k = 0; k < 10u; k++)
+        if (lip_pairs[k][0] == n || lip_pairs[k][1] == n)
+            return 1;
+    return 0;
+}
+
 unsigned fapfile_guard_lip_pairs(pepfap_fap_frame_t *frame)
 {
     unsigned k, n = 0;

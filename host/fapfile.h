@@ -83,6 +83,8 @@ int fapfile_write_frame(FILE *out, size_t frame_number, const pepfap_fap_frame_t
  * that 0 as 1 with the partner's sign (-1 for a negative partner) and flags it, so that both
  * players show what the frame holds to within one unit. Returns the number of values changed. */
 unsigned fapfile_guard_lip_pairs(pepfap_fap_frame_t *frame);
+/* 1 if FAP n is a member of one of those inner/outer lip pairs (F4..F13, F51..F60), else 0. */
+int fapfile_xface_lip_fap(unsigned n);
 /* Header plus every frame of `file`, numbered 0..count-1. fps = frame_rate rounded to the
  * nearest integer, at least 1. */
 int fapfile_write(FILE *out, const fapfile_t *file);

@@ -220,6 +220,11 @@ static void lip_guard_keeps_xface_from_filling_zeros(void **state)
     assert_int_equal(f.value[50], -30); /* partners untouched */
     assert_int_equal(fapfile_guard_lip_pairs(&f), 0); /* nothing left to guard */
     assert_int_equal(fapfile_guard_lip_pairs(NULL), 0);
+    { /* the pairs' members, as spec A.6 lists them: F4..F13 and F51..F60, nothing else */
+        unsigned n;
+        for (n = 1; n <= 68u; n++)
+            assert_int_equal(fapfile_xface_lip_fap(n), (n >= 4u && n <= 13u) || (n >= 51u && n <= 60u));
+    }
 }
 
 static void writer_flags_nonzero_values_and_never_fap1_fap2(void **state)

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: Zlib */
 /* Host encoding of a .fap sequence: see fapenc.h and SPEC.md 4.3, 12.1. */
 #include "fapenc.h"
+#include "fapfile.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -1670,13 +1671,6 @@ out:
     return rc;
 }
 
-/* Xface's zero-filled lip FAPs (spec A.6: a lip FAP at 0 shows its inner / outer partner's value):
- * 4..13 and 51..60. A tie is never resolved to 0 there. */
-static int xface_lip(unsigned n)
-{
-    return (n >= 4u && n <= 13u) || (n >= 51u && n <= 60u);
-}
-
 /* What value x of FAP n is coded as at quantiser step `step`: x itself, or at a tie (x exactly
  * half-way between two multiples of the step, both within half a step of it, SPEC.md 4.3) the two
  * multiples, the lower first; never 0 for an Xface lip FAP. Returns how many (1 or 2) in c. */
@@ -1687,7 +1681,7 @@ static unsigned tie_values(unsigned n, int64_t x, int64_t step, int64_t *c)
         return 1; /* an odd step has no integer value half-way */
     c[0] = x - step / 2;
     c[1] = x + step / 2;
-    if (xface_lip(n) && (c[0] == 0 || c[1] == 0)) {
+    if (fapfile_xface_lip_fap(n) && (c[0] == 0 || c[1] == 0)) { /* Xface would fill a 0 (spec A.6) */
         c[0] = c[0] == 0 ? c[1] : c[0];
         return 1;
     }
@@ -1761,7 +1755,12 @@ int fapenc_encode(const pepfap_fap_frame_t *frames, size_t count, const fapenc_o
         return encode_mode(frames, count, o, NULL, 0, NULL, NULL, 0, 0, 0, NULL, wr, ctx, st, err, errlen);
     memset(&p, 0, sizeof p);
     tied = malloc(count * sizeof *tied);
-    if (!tied || (memcpy(tied, frames, count * sizeof *tied), ties = choose_ties(tied, count, o->cfg.fap_quant)) < 0) {
+    ties = -1;
+    if (tied) {
+        memcpy(tied, frames, count * sizeof *tied);
+        ties = choose_ties(tied, count, o->cfg.fap_quant);
+    }
+    if (ties < 0) {
         free(tied);
         snprintf(err, errlen, "out of memory");
         return -1;
